@@ -1,0 +1,75 @@
+//! The POV-Ray 3.7 scene language front end of luz.
+//!
+//! A scene file is tokenised ([`lexer`]), then read by the [`Parser`], which
+//! carries out directives and macros as it goes (as POV-Ray does) and builds a
+//! [`luz_scene::Scene`]. Parsing never panics: [`parse_file`] returns the scene
+//! (or none, after an error) and every diagnostic, each located by file, line
+//! and column, with the chain of includes and macro calls that led there.
+#![deny(missing_docs)]
+
+mod expr;
+mod function;
+mod includes;
+pub mod keywords;
+pub mod lexer;
+mod objects;
+mod parser;
+mod scene;
+pub mod source;
+mod textures;
+mod value;
+
+pub use function::{Function, Spline};
+pub use objects::PovObject;
+pub use parser::{ParseError, ParseOptions, Parser};
+pub use scene::{CameraBuilder, ParsedScene};
+pub use source::{Diagnostic, Severity, SourceMap, Span};
+pub use value::{Num, Value};
+
+use std::path::Path;
+
+/// Parse the scene at `path`.
+pub fn parse_file(path: &Path, options: &ParseOptions) -> ParsedScene {
+    match std::fs::read(path) {
+        Ok(bytes) => parse_str(path, String::from_utf8_lossy(&bytes).into_owned(), options),
+        Err(e) => ParsedScene {
+            scene: None,
+            diagnostics: vec![Diagnostic {
+                severity: Severity::Error,
+                message: format!("cannot read {}: {e}", path.display()),
+                span: None,
+                chain: Vec::new(),
+            }],
+            sources: SourceMap::default(),
+        },
+    }
+}
+
+/// Parse scene text as if it were the file `path`.
+pub fn parse_str(path: &Path, text: String, options: &ParseOptions) -> ParsedScene {
+    let mut parser = match Parser::new(path, text.clone(), options.clone()) {
+        Ok(p) => p,
+        Err(e) => {
+            let mut sources = SourceMap::default();
+            sources.add(path.to_path_buf(), text);
+            return ParsedScene {
+                scene: None,
+                diagnostics: vec![*e.0],
+                sources,
+            };
+        }
+    };
+    // The parser recurses on nested blocks and macros: run it on a thread with a large stack.
+    let result = parser.parse_scene();
+    let (scene, error) = match result {
+        Ok(s) => (Some(s), None),
+        Err(e) => (None, Some(*e.0)),
+    };
+    let (sources, mut diagnostics) = parser.finish();
+    diagnostics.extend(error);
+    ParsedScene {
+        scene,
+        diagnostics,
+        sources,
+    }
+}

@@ -1,0 +1,1172 @@
+//! Objects: `sphere plane box cylinder cone disc torus polygon triangle
+//! smooth_triangle mesh mesh2 union merge intersection difference object
+//! light_source`, their modifiers (`translate rotate scale matrix transform
+//! inverse hollow no_shadow no_image no_reflection clipped_by bounded_by`,
+//! textures and interiors), in POV-Ray's order: a transform applies to all that
+//! came before it in the object, a texture given after a transform is not moved
+//! by it.
+
+use std::rc::Rc;
+use std::sync::Arc;
+
+use luz_math::{Bounds3, Matrix4, Transform, Vec3};
+use luz_scene::{CsgOperation, Interior, Light, LightKind, MeshData, Object, Shape, Texture};
+
+use crate::lexer::TokenKind;
+use crate::parser::{describe, PResult, Parser};
+use crate::source::Span;
+use crate::textures::transform_texture;
+use crate::value::Value;
+
+/// An object as the parser holds it: the scene object plus the light sources
+/// inside it (already in the object's parent space).
+#[derive(Clone, Debug)]
+pub struct PovObject {
+    /// The object.
+    pub object: Object,
+    /// Lights carried by the object (`light_source` in CSG), parent space.
+    pub lights: Vec<Light>,
+}
+
+impl PovObject {
+    /// Apply a transform after everything so far.
+    pub fn transform(&mut self, t: &Transform) {
+        self.object.transform = self.object.transform.then(t);
+        for l in &mut self.lights {
+            transform_light(l, t);
+        }
+    }
+    /// Bounds in parent space (a conservative box; infinite for planes).
+    pub fn bounds(&self) -> Bounds3 {
+        object_bounds(&self.object)
+    }
+    /// `inside()` at parse time (approximate: inside the bounds).
+    pub fn inside(&self, p: Vec3) -> bool {
+        self.bounds().contains(p)
+    }
+    /// `trace()` at parse time: not available yet.
+    pub fn trace(&self, _origin: Vec3, _direction: Vec3) -> Option<(Vec3, Vec3)> {
+        None
+    }
+}
+
+/// Transform a light's position and targets.
+pub fn transform_light(l: &mut Light, t: &Transform) {
+    l.position = t.point(l.position);
+    match &mut l.kind {
+        LightKind::Spot { point_at, .. } | LightKind::Parallel { point_at } => {
+            *point_at = t.point(*point_at)
+        }
+        LightKind::Point => {}
+    }
+}
+
+/// Object-space bounds of a shape.
+pub fn shape_bounds(s: &Shape) -> Bounds3 {
+    match s {
+        Shape::Sphere { center, radius } => Bounds3::new(
+            *center - Vec3::splat(*radius),
+            *center + Vec3::splat(*radius),
+        ),
+        Shape::Plane { .. } => Bounds3::INFINITE,
+        Shape::Box { min, max } => Bounds3::new(*min, *max),
+        Shape::Cone {
+            base,
+            base_radius,
+            cap,
+            cap_radius,
+            ..
+        } => {
+            let r = base_radius.abs().max(cap_radius.abs());
+            Bounds3::new(*base, *cap)
+                .union(&Bounds3::new(
+                    *base - Vec3::splat(r),
+                    *base + Vec3::splat(r),
+                ))
+                .union(&Bounds3::new(*cap - Vec3::splat(r), *cap + Vec3::splat(r)))
+        }
+        Shape::Disc { center, radius, .. } => Bounds3::new(
+            *center - Vec3::splat(*radius),
+            *center + Vec3::splat(*radius),
+        ),
+        Shape::Torus { major, minor } => {
+            let r = major + minor;
+            Bounds3::new(Vec3::new(-r, -minor, -r), Vec3::new(r, *minor, r))
+        }
+        Shape::Polygon { loops } => loops
+            .iter()
+            .flatten()
+            .fold(Bounds3::EMPTY, |b, p| b.include(*p)),
+        Shape::Mesh(m) => m.vertices.iter().fold(Bounds3::EMPTY, |b, p| b.include(*p)),
+        Shape::Csg {
+            operation,
+            children,
+        } => match operation {
+            CsgOperation::Union | CsgOperation::Merge => children
+                .iter()
+                .fold(Bounds3::EMPTY, |b, c| b.union(&object_bounds(c))),
+            CsgOperation::Intersection => children
+                .iter()
+                .filter(|c| !c.inverse)
+                .fold(Bounds3::INFINITE, |b, c| b.intersect(&object_bounds(c))),
+            CsgOperation::Difference => children.first().map_or(Bounds3::EMPTY, object_bounds),
+        },
+        Shape::Empty => Bounds3::EMPTY,
+    }
+}
+
+/// Parent-space bounds of an object.
+pub fn object_bounds(o: &Object) -> Bounds3 {
+    if o.inverse {
+        return Bounds3::INFINITE;
+    }
+    let mut b = shape_bounds(&o.shape);
+    for c in &o.clipped_by {
+        if !c.inverse {
+            b = b.intersect(&object_bounds(c).transformed(&o.transform.inverted()));
+        }
+    }
+    b.transformed(&o.transform)
+}
+
+fn shape_keyword(k: &str) -> bool {
+    matches!(
+        k,
+        "sphere"
+            | "plane"
+            | "box"
+            | "cylinder"
+            | "cone"
+            | "disc"
+            | "torus"
+            | "polygon"
+            | "triangle"
+            | "smooth_triangle"
+            | "mesh"
+            | "mesh2"
+            | "union"
+            | "merge"
+            | "intersection"
+            | "difference"
+            | "object"
+            | "light_source"
+    )
+}
+
+/// Objects luz parses but does not render yet.
+pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
+    matches!(
+        k,
+        "blob"
+            | "lathe"
+            | "sor"
+            | "prism"
+            | "superellipsoid"
+            | "height_field"
+            | "text"
+            | "julia_fractal"
+            | "isosurface"
+            | "parametric"
+            | "quadric"
+            | "quartic"
+            | "poly"
+            | "cubic"
+            | "bicubic_patch"
+            | "sphere_sweep"
+            | "ovus"
+            | "lemon"
+            | "polynomial"
+    )
+}
+
+/// True for keywords that start an object.
+pub(crate) fn is_object_keyword(k: &str) -> bool {
+    shape_keyword(k) || unsupported_shape_keyword(k)
+}
+
+impl Parser {
+    /// An object starting with keyword `k` (already peeked, not taken).
+    pub(crate) fn parse_object(&mut self) -> PResult<PovObject> {
+        let t = self.next()?;
+        let TokenKind::Ident(k) = &t.kind else {
+            return Err(self.error_at(
+                t.span,
+                format!("expected an object, found {}", describe(&t.kind)),
+            ));
+        };
+        let k = k.clone();
+        let span = t.span;
+        if let Some(Value::Object(o)) = self.lookup(&k) {
+            // A bare object identifier (as in CSG children).
+            return Ok((*o).clone());
+        }
+        if unsupported_shape_keyword(&k) {
+            self.skip_block(&k)?;
+            self.warn_once(
+                span,
+                format!("`{k}` objects are not rendered by luz yet; skipped"),
+            );
+            return Ok(PovObject {
+                object: Object::new(Shape::Empty),
+                lights: Vec::new(),
+            });
+        }
+        self.expect("{", &format!("after `{k}`"))?;
+        let mut obj = match &*k {
+            "sphere" => {
+                let center = self.parse_vector()?;
+                self.expect(",", "after the sphere's centre")?;
+                let radius = self.parse_float()?;
+                new_obj(Shape::Sphere { center, radius })
+            }
+            "plane" => {
+                let sp = self.peek_token()?.span;
+                let n = self.parse_vector()?;
+                self.expect(",", "after the plane's normal")?;
+                let d = self.parse_float()?;
+                let len = n.length();
+                if len == 0.0 {
+                    return Err(self.error_at(sp, "a plane's normal cannot be zero"));
+                }
+                new_obj(Shape::Plane {
+                    normal: n / len,
+                    distance: d * len,
+                })
+            }
+            "box" => {
+                let a = self.parse_vector()?;
+                self.expect(",", "after the box's first corner")?;
+                let b = self.parse_vector()?;
+                new_obj(Shape::Box {
+                    min: a.min(b),
+                    max: a.max(b),
+                })
+            }
+            "cylinder" | "cone" => {
+                let base = self.parse_vector()?;
+                self.expect(",", "after the base point")?;
+                let (base_radius, cap, cap_radius) = if &*k == "cylinder" {
+                    let cap = self.parse_vector()?;
+                    self.expect(",", "after the cap point")?;
+                    let r = self.parse_float()?;
+                    (r, cap, r)
+                } else {
+                    let br = self.parse_float()?;
+                    self.expect(",", "after the base radius")?;
+                    let cap = self.parse_vector()?;
+                    self.expect(",", "after the cap point")?;
+                    let cr = self.parse_float()?;
+                    (br, cap, cr)
+                };
+                if (cap - base).length() == 0.0 {
+                    return Err(
+                        self.error_at(span, format!("a {k}'s base and cap are the same point"))
+                    );
+                }
+                new_obj(Shape::Cone {
+                    base,
+                    base_radius,
+                    cap,
+                    cap_radius,
+                    open: false,
+                })
+            }
+            "disc" => {
+                let center = self.parse_vector()?;
+                self.expect(",", "after the disc's centre")?;
+                let normal = self.parse_vector()?.normalize();
+                self.expect(",", "after the disc's normal")?;
+                let radius = self.parse_float()?;
+                let hole_radius = if self.eat(",")? {
+                    self.parse_float()?
+                } else {
+                    0.0
+                };
+                new_obj(Shape::Disc {
+                    center,
+                    normal,
+                    radius,
+                    hole_radius,
+                })
+            }
+            "torus" => {
+                let major = self.parse_float()?;
+                self.expect(",", "after the torus's major radius")?;
+                let minor = self.parse_float()?;
+                new_obj(Shape::Torus { major, minor })
+            }
+            "polygon" => self.parse_polygon(span)?,
+            "triangle" | "smooth_triangle" => {
+                let mut m = MeshData::default();
+                self.parse_triangle_into(&*k == "smooth_triangle", &mut m)?;
+                new_obj(Shape::Mesh(Arc::new(m)))
+            }
+            "mesh" => self.parse_mesh()?,
+            "mesh2" => self.parse_mesh2(span)?,
+            "union" | "merge" | "intersection" | "difference" => {
+                let operation = match &*k {
+                    "union" => CsgOperation::Union,
+                    "merge" => CsgOperation::Merge,
+                    "intersection" => CsgOperation::Intersection,
+                    _ => CsgOperation::Difference,
+                };
+                let mut children = Vec::new();
+                let mut lights = Vec::new();
+                loop {
+                    let t = self.peek_token()?.clone();
+                    let TokenKind::Ident(n) = &t.kind else { break };
+                    let is_child =
+                        is_object_keyword(n) || matches!(self.lookup(n), Some(Value::Object(_)));
+                    if !is_child {
+                        break;
+                    }
+                    let c = self.parse_object()?;
+                    lights.extend(c.lights);
+                    if !matches!(c.object.shape, Shape::Empty) {
+                        children.push(c.object);
+                    }
+                }
+                PovObject {
+                    object: Object::new(Shape::Csg {
+                        operation,
+                        children,
+                    }),
+                    lights,
+                }
+            }
+            "object" => {
+                let t = self.next()?;
+                match &t.kind {
+                    TokenKind::Ident(n) => match self.lookup(n) {
+                        Some(Value::Object(o)) => (*o).clone(),
+                        Some(other) => {
+                            return Err(self.error_at(
+                                t.span,
+                                format!(
+                                    "object {{ }} needs an object identifier, `{n}` is a {}",
+                                    other.kind()
+                                ),
+                            ))
+                        }
+                        None if is_object_keyword(n) => {
+                            self.unget(t.clone());
+                            self.parse_object()?
+                        }
+                        None => {
+                            return Err(self
+                                .error_at(t.span, format!("undeclared object identifier `{n}`")))
+                        }
+                    },
+                    _ => {
+                        return Err(self.error_at(
+                            t.span,
+                            format!("expected an object identifier, found {}", describe(&t.kind)),
+                        ))
+                    }
+                }
+            }
+            "light_source" => {
+                let l = self.parse_light_body()?;
+                PovObject {
+                    object: Object::new(Shape::Empty),
+                    lights: vec![l],
+                }
+            }
+            _ => unreachable!("checked by the caller"),
+        };
+        if &*k == "light_source" {
+            self.parse_light_modifiers(&mut obj)?;
+        } else {
+            self.parse_object_modifiers(&mut obj, &k)?;
+        }
+        Ok(obj)
+    }
+
+    /// Modifiers until the closing brace.
+    fn parse_object_modifiers(&mut self, obj: &mut PovObject, kind: &str) -> PResult<()> {
+        loop {
+            let t = self.next()?;
+            let TokenKind::Ident(k) = &t.kind else {
+                if matches!(t.kind, TokenKind::Punct("}")) {
+                    return Ok(());
+                }
+                return Err(self.error_at(
+                    t.span,
+                    format!(
+                        "expected an object modifier or `}}` in {kind}, found {}",
+                        describe(&t.kind)
+                    ),
+                ));
+            };
+            if let Some(tr) = self.try_parse_transform(k, t.span)? {
+                obj.transform(&tr);
+                continue;
+            }
+            match &**k {
+                "open" => {
+                    if let Shape::Cone { open, .. } = &mut obj.object.shape {
+                        *open = true;
+                    }
+                }
+                "inverse" => obj.object.inverse = !obj.object.inverse,
+                "hollow" => obj.object.hollow = self.parse_optional_bool()?,
+                "no_shadow" => obj.object.no_shadow = true,
+                "no_image" => obj.object.no_image = self.parse_optional_bool()?,
+                "no_reflection" => obj.object.no_reflection = self.parse_optional_bool()?,
+                "no_radiosity" | "double_illuminate" | "sturm" | "smooth" | "hierarchy"
+                | "split_union" | "cutaway_textures" | "uv_mapping" => {
+                    self.parse_optional_bool()?;
+                }
+                "texture" | "pigment" | "finish" | "normal" | "material" | "interior_texture" => {
+                    self.unget(t.clone());
+                    self.parse_object_texture(obj)?;
+                }
+                "interior" => {
+                    let i = self.parse_interior(t.span)?;
+                    obj.object.interior = Some(i);
+                }
+                "clipped_by" | "bounded_by" => {
+                    self.expect("{", &format!("after {k}"))?;
+                    let mut parts = Vec::new();
+                    if self.eat_keyword("bounded_by")? {
+                        // clipped_by { bounded_by }: the bounds clip.
+                        if let Some(b) = &obj.object.bounded_by {
+                            parts.push((**b).clone());
+                        }
+                    } else {
+                        while !self.peek_is("}")? {
+                            let mut c = self.parse_object()?;
+                            // Express in object space.
+                            c.transform(&obj.object.transform.inverted());
+                            parts.push(c.object);
+                        }
+                    }
+                    self.expect("}", &format!("to close {k}"))?;
+                    if &**k == "clipped_by" {
+                        obj.object.clipped_by.extend(parts);
+                    } else if !parts.is_empty() {
+                        let b = if parts.len() == 1 {
+                            parts.pop().expect("one")
+                        } else {
+                            Object::new(Shape::Csg {
+                                operation: CsgOperation::Union,
+                                children: parts,
+                            })
+                        };
+                        obj.object.bounded_by = Some(Box::new(b));
+                    }
+                }
+                "photons" | "radiosity" => self.skip_braced(k)?,
+                "inside_vector" => {
+                    self.parse_vector()?;
+                }
+                _ => {
+                    if let Some(Value::Object(_)) = self.lookup(k) {
+                        return Err(self.error_at(t.span, format!("an object identifier `{k}` inside {kind}: only CSG objects have children")));
+                    }
+                    return Err(self.unknown_in(t.span, k, kind));
+                }
+            }
+        }
+    }
+
+    /// An "unexpected word" error with a suggestion.
+    pub(crate) fn unknown_in(
+        &self,
+        span: Span,
+        k: &str,
+        context: &str,
+    ) -> crate::parser::ParseError {
+        if crate::keywords::is_reserved(k) {
+            return self.error_at(span, format!("`{k}` is not allowed in {context}"));
+        }
+        if let Some(v) = self.lookup(k) {
+            return self.error_at(
+                span,
+                format!(
+                    "a {} identifier `{k}` is not allowed here in {context}",
+                    v.kind()
+                ),
+            );
+        }
+        let hint = crate::keywords::suggest(k)
+            .map(|s| format!(" (did you mean `{s}`?)"))
+            .unwrap_or_default();
+        self.error_at(
+            span,
+            format!("unknown keyword or undeclared identifier `{k}` in {context}{hint}"),
+        )
+    }
+
+    /// `on`/`off`/a float after a flag keyword, if one follows.
+    pub(crate) fn parse_optional_bool(&mut self) -> PResult<bool> {
+        let t = self.peek_token()?.clone();
+        let starts = match &t.kind {
+            TokenKind::Number(_) => true,
+            TokenKind::Punct("(") | TokenKind::Punct("!") => true,
+            TokenKind::Ident(n) => {
+                matches!(&**n, "on" | "off" | "true" | "false" | "yes" | "no")
+                    || matches!(self.lookup(n), Some(Value::Num(n)) if n.dim == 1)
+            }
+            _ => false,
+        };
+        if starts {
+            Ok(self.parse_float()? != 0.0)
+        } else {
+            Ok(true)
+        }
+    }
+
+    /// `translate rotate scale matrix transform` at keyword `k` (already taken).
+    pub(crate) fn try_parse_transform(
+        &mut self,
+        k: &str,
+        span: Span,
+    ) -> PResult<Option<Transform>> {
+        Ok(Some(match k {
+            "translate" => Transform::translate(self.parse_vector()?),
+            "rotate" => Transform::rotate_degrees(self.parse_vector()?),
+            "scale" => {
+                let sp = self.peek_token()?.span;
+                let mut v = self.parse_vector()?;
+                for a in 0..3 {
+                    if v[a] == 0.0 {
+                        self.warn_once(sp, "scale by 0 changed to 1, as POV-Ray does");
+                        v[a] = 1.0;
+                    }
+                }
+                Transform::scale(v).expect("non-zero scale")
+            }
+            "matrix" => {
+                self.expect("<", "after matrix")?;
+                let mut vals = Vec::new();
+                loop {
+                    vals.push(self.parse_float_no_gt()?);
+                    if self.eat(">")? {
+                        break;
+                    }
+                    self.expect(",", "between matrix values")?;
+                }
+                if vals.len() != 12 {
+                    return Err(
+                        self.error_at(span, format!("matrix needs 12 values, got {}", vals.len()))
+                    );
+                }
+                // POV-Ray's rows are (a b c), (d e f), (g h i), (tx ty tz) acting on row vectors.
+                let mut m = Matrix4::IDENTITY;
+                for r in 0..4 {
+                    for c in 0..3 {
+                        m.m[c][r] = vals[r * 3 + c];
+                    }
+                }
+                match Transform::from_matrix(m) {
+                    Some(t) => t,
+                    None => return Err(self.error_at(span, "singular matrix")),
+                }
+            }
+            "transform" => self.parse_transform_value(span)?,
+            _ => return Ok(None),
+        }))
+    }
+
+    /// `transform { ... }` or `transform Identifier`.
+    pub(crate) fn parse_transform_value(&mut self, span: Span) -> PResult<Transform> {
+        if !self.peek_is("{")? {
+            let t = self.next()?;
+            if let TokenKind::Ident(n) = &t.kind {
+                if let Some(Value::Transform(tr)) = self.lookup(n) {
+                    return Ok(*tr);
+                }
+            }
+            return Err(self.error_at(
+                t.span,
+                "expected `{` or a transform identifier after `transform`",
+            ));
+        }
+        self.next()?;
+        let mut tr = Transform::IDENTITY;
+        loop {
+            let t = self.next()?;
+            match &t.kind {
+                TokenKind::Punct("}") => break,
+                TokenKind::Ident(k) if &**k == "inverse" => tr = tr.inverted(),
+                TokenKind::Ident(k) => {
+                    if let Some(Value::Transform(x)) = self.lookup(k) {
+                        tr = tr.then(&x);
+                    } else if let Some(x) = self.try_parse_transform(k, t.span)? {
+                        tr = tr.then(&x);
+                    } else {
+                        return Err(self.unknown_in(t.span, k, "transform"));
+                    }
+                }
+                _ => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!(
+                            "expected a transformation in transform {{}}, found {}",
+                            describe(&t.kind)
+                        ),
+                    ))
+                }
+            }
+        }
+        let _ = span;
+        Ok(tr)
+    }
+
+    fn parse_float_no_gt(&mut self) -> PResult<f64> {
+        // Inside `matrix < >`, `>` closes.
+        let sp = self.peek_token()?.span;
+        match self.parse_expression_no_gt()? {
+            Value::Num(n) if n.dim == 1 => Ok(n.c[0]),
+            other => Err(self.error_at(sp, format!("expected a float, found a {}", other.kind()))),
+        }
+    }
+
+    fn parse_polygon(&mut self, span: Span) -> PResult<PovObject> {
+        let n = self.parse_float()?;
+        if !(3.0..=1e7).contains(&n) {
+            return Err(self.error_at(span, format!("a polygon needs at least 3 points, got {n}")));
+        }
+        let mut pts = Vec::with_capacity(n as usize);
+        for _ in 0..n as usize {
+            self.eat(",")?;
+            pts.push(self.parse_num()?.promote(3).to_vec3());
+        }
+        // Sub-polygons close by repeating their first point (POV-Ray's rule).
+        let mut loops: Vec<Vec<Vec3>> = Vec::new();
+        let mut cur: Vec<Vec3> = Vec::new();
+        for p in pts {
+            if let Some(&first) = cur.first() {
+                if cur.len() > 1 && (p - first).length() < 1e-10 {
+                    loops.push(std::mem::take(&mut cur));
+                    continue;
+                }
+            }
+            cur.push(p);
+        }
+        if cur.len() >= 3 {
+            self.warn_at(
+                span,
+                "polygon's last sub-polygon is not closed: closed automatically",
+            );
+            loops.push(cur);
+        }
+        loops.retain(|l| l.len() >= 3);
+        if loops.is_empty() {
+            return Err(self.error_at(span, "polygon has no sub-polygon of 3 or more points"));
+        }
+        Ok(new_obj(Shape::Polygon { loops }))
+    }
+
+    fn parse_triangle_into(&mut self, smooth: bool, m: &mut MeshData) -> PResult<()> {
+        if !self.peek_is("{")? {
+            // Called after the keyword with `{` not yet taken, or inside a mesh.
+        }
+        let mut v = [Vec3::ZERO; 3];
+        let mut n = [Vec3::ZERO; 3];
+        for i in 0..3 {
+            if i > 0 {
+                self.expect(",", "between triangle points")?;
+            }
+            v[i] = self.parse_vector()?;
+            if smooth {
+                self.expect(",", "after a smooth triangle's vertex")?;
+                n[i] = self.parse_vector()?;
+            }
+        }
+        let base = m.vertices.len() as u32;
+        m.vertices.extend_from_slice(&v);
+        m.triangles.push([base, base + 1, base + 2]);
+        if smooth {
+            let nb = m.normals.len() as u32;
+            m.normals.extend_from_slice(&n);
+            m.normal_indices.push(Some([nb, nb + 1, nb + 2]));
+        } else {
+            m.normal_indices.push(None);
+        }
+        m.triangle_textures.push(None);
+        Ok(())
+    }
+
+    fn parse_mesh(&mut self) -> PResult<PovObject> {
+        let mut m = MeshData::default();
+        loop {
+            let t = self.peek_token()?.clone();
+            let TokenKind::Ident(k) = &t.kind else { break };
+            match &**k {
+                "triangle" | "smooth_triangle" => {
+                    self.next()?;
+                    self.expect("{", "after triangle")?;
+                    self.parse_triangle_into(&**k == "smooth_triangle", &mut m)?;
+                    // Per-triangle texture.
+                    loop {
+                        if self.eat("}")? {
+                            break;
+                        }
+                        let t2 = self.next()?;
+                        match &t2.kind {
+                            TokenKind::Ident(k2) if &**k2 == "texture" => {
+                                let tex = self.parse_texture_block(t2.span)?;
+                                m.textures.push(tex);
+                                let i = (m.textures.len() - 1) as u32;
+                                if let Some(last) = m.triangle_textures.last_mut() {
+                                    *last = Some(i);
+                                }
+                            }
+                            TokenKind::Ident(k2) if &**k2 == "uv_vectors" => {
+                                for i in 0..3 {
+                                    if i > 0 {
+                                        self.expect(",", "between uv vectors")?;
+                                    }
+                                    self.parse_uv()?;
+                                }
+                            }
+                            _ => {
+                                return Err(self.error_at(
+                                    t2.span,
+                                    format!(
+                                        "expected `texture` or `}}` in a mesh triangle, found {}",
+                                        describe(&t2.kind)
+                                    ),
+                                ))
+                            }
+                        }
+                    }
+                }
+                "inside_vector" => {
+                    self.next()?;
+                    m.inside_vector = Some(self.parse_vector()?);
+                }
+                _ => break,
+            }
+        }
+        Ok(new_obj(Shape::Mesh(Arc::new(m))))
+    }
+
+    fn parse_count_list<T>(
+        &mut self,
+        what: &str,
+        mut item: impl FnMut(&mut Parser) -> PResult<T>,
+    ) -> PResult<Vec<T>> {
+        self.expect("{", &format!("after {what}"))?;
+        let sp = self.peek_token()?.span;
+        let n = self.parse_float()?;
+        if !(0.0..=1e9).contains(&n) {
+            return Err(self.error_at(sp, format!("{what}: bad count {n}")));
+        }
+        let mut out = Vec::with_capacity((n as usize).min(1 << 24));
+        for _ in 0..n as usize {
+            self.eat(",")?;
+            out.push(item(self)?);
+        }
+        self.eat(",")?;
+        self.expect(
+            "}",
+            &format!("to close {what} (more entries than its count?)"),
+        )?;
+        Ok(out)
+    }
+
+    fn parse_mesh2(&mut self, span: Span) -> PResult<PovObject> {
+        let mut m = MeshData::default();
+        let mut normals_given = false;
+        let mut normal_idx: Vec<[u32; 3]> = Vec::new();
+        loop {
+            let t = self.peek_token()?.clone();
+            let TokenKind::Ident(k) = &t.kind else { break };
+            match &**k {
+                "vertex_vectors" => {
+                    self.next()?;
+                    m.vertices = self.parse_count_list("vertex_vectors", |p| p.parse_vector())?;
+                }
+                "normal_vectors" => {
+                    self.next()?;
+                    m.normals = self.parse_count_list("normal_vectors", |p| p.parse_vector())?;
+                    normals_given = true;
+                }
+                "uv_vectors" => {
+                    self.next()?;
+                    self.parse_count_list("uv_vectors", |p| p.parse_uv())?;
+                }
+                "texture_list" => {
+                    self.next()?;
+                    m.textures = self.parse_count_list("texture_list", |p| {
+                        let t = p.next()?;
+                        match &t.kind {
+                            TokenKind::Ident(k) if &**k == "texture" => {
+                                p.parse_texture_block(t.span)
+                            }
+                            _ => Err(p.error_at(t.span, "expected `texture` in texture_list")),
+                        }
+                    })?;
+                }
+                "face_indices" => {
+                    self.next()?;
+                    let ntex = m.textures.len();
+                    let faces = self.parse_count_list("face_indices", |p| {
+                        let sp = p.peek_token()?.span;
+                        let v = p.parse_vector()?;
+                        let mut tex = None;
+                        if p.peek_is(",")? {
+                            // Optional texture indices follow a comma and a float.
+                            p.next()?;
+                            if p.starts_float()? {
+                                let a = p.parse_float()?;
+                                tex = Some(a as u32);
+                                if p.peek_is(",")? {
+                                    p.next()?;
+                                    if p.starts_float()? {
+                                        p.parse_float()?;
+                                        p.eat(",")?;
+                                        p.parse_float()?;
+                                    } else {
+                                        p.unget_comma();
+                                    }
+                                }
+                            } else {
+                                p.unget_comma();
+                            }
+                        }
+                        if v.x < 0.0 || v.y < 0.0 || v.z < 0.0 {
+                            return Err(p.error_at(sp, "negative face index"));
+                        }
+                        Ok(([v.x as u32, v.y as u32, v.z as u32], tex))
+                    })?;
+                    for (f, tex) in faces {
+                        m.triangles.push(f);
+                        m.triangle_textures
+                            .push(tex.filter(|&t| (t as usize) < ntex));
+                    }
+                }
+                "normal_indices" => {
+                    self.next()?;
+                    normal_idx = self.parse_count_list("normal_indices", |p| {
+                        let v = p.parse_vector()?;
+                        Ok([v.x as u32, v.y as u32, v.z as u32])
+                    })?;
+                }
+                "uv_indices" => {
+                    self.next()?;
+                    self.parse_count_list("uv_indices", |p| p.parse_vector())?;
+                }
+                "inside_vector" => {
+                    self.next()?;
+                    m.inside_vector = Some(self.parse_vector()?);
+                }
+                _ => break,
+            }
+        }
+        let nv = m.vertices.len() as u32;
+        if let Some(bad) = m.triangles.iter().find(|f| f.iter().any(|&i| i >= nv)) {
+            return Err(self.error_at(
+                span,
+                format!("mesh2 face {bad:?} refers past the {nv} vertices"),
+            ));
+        }
+        if normals_given {
+            let nn = m.normals.len() as u32;
+            m.normal_indices = if normal_idx.is_empty() {
+                if nn == nv {
+                    m.triangles.iter().map(|f| Some(*f)).collect()
+                } else {
+                    vec![None; m.triangles.len()]
+                }
+            } else {
+                if normal_idx.iter().any(|f| f.iter().any(|&i| i >= nn)) {
+                    return Err(self.error_at(span, "mesh2 normal index past the normals"));
+                }
+                normal_idx.into_iter().map(Some).collect()
+            };
+            m.normal_indices.resize(m.triangles.len(), None);
+        } else {
+            m.normal_indices = vec![None; m.triangles.len()];
+        }
+        Ok(new_obj(Shape::Mesh(Arc::new(m))))
+    }
+
+    /// True when the next token starts a float (not a keyword).
+    pub(crate) fn starts_float(&mut self) -> PResult<bool> {
+        let t = self.peek_token()?.clone();
+        Ok(match &t.kind {
+            TokenKind::Number(_)
+            | TokenKind::Punct("(")
+            | TokenKind::Punct("-")
+            | TokenKind::Punct("+") => true,
+            TokenKind::Ident(n) => {
+                matches!(self.lookup(n), Some(Value::Num(_)))
+                    || (crate::expr::is_builtin_value(n)
+                        && !matches!(&**n, "x" | "y" | "z" | "t" | "u" | "v"))
+            }
+            _ => false,
+        })
+    }
+
+    fn unget_comma(&mut self) {
+        // A comma was taken that belongs to the list: the list reader eats an optional comma anyway.
+    }
+
+    /// Texture, pigment, finish, normal or material on an object.
+    fn parse_object_texture(&mut self, obj: &mut PovObject) -> PResult<()> {
+        let t = self.next()?;
+        let TokenKind::Ident(k) = &t.kind else {
+            unreachable!()
+        };
+        let to_object = obj.object.transform.inverted();
+        let cur = obj.object.texture.as_deref().cloned();
+        let tex = match &**k {
+            "texture" => {
+                let mut tex = self.parse_texture_block(t.span)?;
+                transform_texture(&mut tex, &to_object);
+                // A second `texture` on the same object layers on top.
+                if let Some(mut base) = cur {
+                    base.layers.push(tex);
+                    base
+                } else {
+                    tex
+                }
+            }
+            "interior_texture" => {
+                self.parse_texture_block(t.span)?;
+                return Ok(());
+            }
+            "material" => {
+                let (tx, interior) = self.parse_material(t.span)?;
+                if let Some(i) = interior {
+                    obj.object.interior = Some(i);
+                }
+                let Some(mut tx) = tx else { return Ok(()) };
+                transform_texture(&mut tx, &to_object);
+                tx
+            }
+            _ => {
+                // pigment/finish/normal directly on the object modify its texture.
+                let mut tex = cur.unwrap_or_else(|| self.default_texture());
+                let mut piece = Texture {
+                    pigment: tex.pigment.clone(),
+                    finish: tex.finish,
+                    layers: Vec::new(),
+                };
+                self.parse_texture_item(&mut piece, k, t.span)?;
+                match &**k {
+                    "pigment" => {
+                        transform_texture(&mut piece, &to_object);
+                        tex.pigment = piece.pigment;
+                    }
+                    "finish" => tex.finish = piece.finish,
+                    _ => {}
+                }
+                tex
+            }
+        };
+        obj.object.texture = Some(Arc::new(tex));
+        Ok(())
+    }
+
+    /// Skip `{ ... }` after keyword `k` (already taken), carrying out directives.
+    pub(crate) fn skip_braced(&mut self, k: &str) -> PResult<()> {
+        self.expect("{", &format!("after {k}"))?;
+        let mut depth = 1;
+        while depth > 0 {
+            let t = self.next()?;
+            match t.kind {
+                TokenKind::Punct("{") => depth += 1,
+                TokenKind::Punct("}") => depth -= 1,
+                TokenKind::Eof => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!("end of file inside {k} {{ }}: a `}}` is missing"),
+                    ))
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// Skip a block item like `blob { ... }` whose keyword was taken.
+    pub(crate) fn skip_block(&mut self, k: &str) -> PResult<()> {
+        self.skip_braced(k)
+    }
+
+    /// The interior of a material block.
+    pub(crate) fn parse_material(
+        &mut self,
+        span: Span,
+    ) -> PResult<(Option<Texture>, Option<Interior>)> {
+        if !self.peek_is("{")? {
+            let t = self.next()?;
+            if let TokenKind::Ident(n) = &t.kind {
+                if let Some(Value::Material(m)) = self.lookup(n) {
+                    return Ok((*m).clone());
+                }
+            }
+            return Err(self.error_at(t.span, "expected `{` after material"));
+        }
+        self.next()?;
+        let mut tex: Option<Texture> = None;
+        let mut interior = None;
+        loop {
+            let t = self.next()?;
+            match &t.kind {
+                TokenKind::Punct("}") => break,
+                TokenKind::Ident(k) => {
+                    if let Some(Value::Material(m)) = self.lookup(k) {
+                        tex = m.0.clone();
+                        interior = m.1;
+                        continue;
+                    }
+                    if let Some(tr) = self.try_parse_transform(k, t.span)? {
+                        if let Some(tx) = &mut tex {
+                            transform_texture(tx, &tr);
+                        }
+                        continue;
+                    }
+                    match &**k {
+                        "texture" => {
+                            let tx = self.parse_texture_block(t.span)?;
+                            tex = Some(match tex {
+                                Some(mut base) => {
+                                    base.layers.push(tx);
+                                    base
+                                }
+                                None => tx,
+                            });
+                        }
+                        "interior" => interior = Some(self.parse_interior(t.span)?),
+                        "interior_texture" => {
+                            self.parse_texture_block(t.span)?;
+                        }
+                        _ => return Err(self.unknown_in(t.span, k, "material")),
+                    }
+                }
+                _ => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!(
+                            "expected texture, interior or `}}` in material, found {}",
+                            describe(&t.kind)
+                        ),
+                    ))
+                }
+            }
+        }
+        let _ = span;
+        Ok((tex, interior))
+    }
+
+    /// A light source body after `light_source {`.
+    fn parse_light_body(&mut self) -> PResult<Light> {
+        let position = self.parse_vector()?;
+        self.eat(",")?;
+        let color = self.parse_color()?;
+        Ok(Light {
+            position,
+            color: color.rgb,
+            kind: LightKind::Point,
+            shadowless: false,
+            fade_distance: 0.0,
+            fade_power: 0.0,
+        })
+    }
+
+    fn parse_light_modifiers(&mut self, obj: &mut PovObject) -> PResult<()> {
+        let mut point_at = Vec3::Z;
+        let mut radius = 30.0;
+        let mut falloff = 45.0;
+        let mut tightness = 0.0;
+        let mut kind = 0; // 0 point, 1 spot, 2 parallel
+        let mut post = Transform::IDENTITY;
+        loop {
+            let t = self.next()?;
+            let TokenKind::Ident(k) = &t.kind else {
+                if matches!(t.kind, TokenKind::Punct("}")) {
+                    break;
+                }
+                return Err(self.error_at(
+                    t.span,
+                    format!(
+                        "expected a light modifier or `}}`, found {}",
+                        describe(&t.kind)
+                    ),
+                ));
+            };
+            if let Some(tr) = self.try_parse_transform(k, t.span)? {
+                post = post.then(&tr);
+                // Transforms apply to what came before; keep point_at in step.
+                point_at = tr.point(point_at);
+                if let Some(l) = obj.lights.first_mut() {
+                    l.position = tr.point(l.position);
+                }
+                continue;
+            }
+            let l = obj.lights.first_mut().expect("one light");
+            match &**k {
+                "spotlight" => kind = 1,
+                "parallel" => kind = 2,
+                "cylinder" => {
+                    kind = 1;
+                    self.warn_once(t.span, "cylinder lights are rendered as spotlights");
+                }
+                "point_at" => point_at = self.parse_vector()?,
+                "radius" => radius = self.parse_float()?,
+                "falloff" => falloff = self.parse_float()?,
+                "tightness" => tightness = self.parse_float()?,
+                "shadowless" => l.shadowless = true,
+                "fade_distance" => l.fade_distance = self.parse_float()?,
+                "fade_power" => l.fade_power = self.parse_float()?,
+                "color" | "colour" | "rgb" | "rgbf" | "rgbt" | "rgbft" | "srgb" => {
+                    self.unget(t.clone());
+                    let c = self.parse_color()?;
+                    obj.lights[0].color = c.rgb;
+                }
+                "media_interaction" | "media_attenuation" | "circular" | "orient" | "adaptive"
+                | "jitter" | "area_illumination" | "projected_through" => {
+                    if &**k == "projected_through" {
+                        self.skip_braced(k)?;
+                    } else {
+                        self.parse_optional_bool()?;
+                    }
+                }
+                "area_light" => {
+                    self.parse_vector()?;
+                    self.expect(",", "in area_light")?;
+                    self.parse_vector()?;
+                    self.expect(",", "in area_light")?;
+                    self.parse_float()?;
+                    self.expect(",", "in area_light")?;
+                    self.parse_float()?;
+                    self.warn_once(t.span, "area lights are rendered as point lights until luz has distribution ray tracing");
+                }
+                "looks_like" | "photons" => self.skip_braced(k)?,
+                _ => return Err(self.unknown_in(t.span, k, "light_source")),
+            }
+        }
+        let _ = post;
+        let l = &mut obj.lights[0];
+        l.kind = match kind {
+            1 => LightKind::Spot {
+                point_at,
+                radius,
+                falloff,
+                tightness,
+            },
+            2 => LightKind::Parallel { point_at },
+            _ => LightKind::Point,
+        };
+        Ok(())
+    }
+}
+
+fn new_obj(shape: Shape) -> PovObject {
+    PovObject {
+        object: Object::new(shape),
+        lights: Vec::new(),
+    }
+}
+
+/// Keep `Rc` imported for value constructors elsewhere.
+#[allow(dead_code)]
+fn object_value(o: PovObject) -> Value {
+    Value::Object(Rc::new(o))
+}

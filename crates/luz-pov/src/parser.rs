@@ -1,0 +1,1156 @@
+//! The parser's engine: token frames (files and macro calls), the symbol
+//! tables, and the directives `#declare #local #undef #ifdef #ifndef #if
+//! #elseif #else #end #while #for #switch #case #range #break #macro #include
+//! #version #default #debug #warning #error`.
+//!
+//! POV-Ray's language is interpreted while it is read: a directive takes effect
+//! where it stands, `#while` re-reads its body, a macro call reads its body
+//! with a new local scope. Files are tokenised once; a [`Frame`] is a cursor
+//! into one file's tokens.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+
+use crate::lexer::{tokenize, Token, TokenKind};
+use crate::source::{Diagnostic, FileId, Severity, SourceMap, Span};
+use crate::value::{MacroDef, Num, Value};
+
+/// Most nested include files.
+const MAX_INCLUDE_DEPTH: usize = 64;
+/// Most nested macro calls (unbounded recursion stops here).
+const MAX_MACRO_DEPTH: usize = 200;
+/// Most loop iterations in one parse (an endless `#while` stops here).
+pub(crate) const MAX_LOOP_ITERATIONS: u64 = 20_000_000;
+/// Largest array a scene may allocate.
+pub(crate) const MAX_ARRAY_ELEMENTS: usize = 64 << 20;
+
+/// A parse error: the diagnostic that stopped parsing.
+#[derive(Debug)]
+pub struct ParseError(pub Box<Diagnostic>);
+
+/// Result of parser steps.
+pub type PResult<T> = Result<T, ParseError>;
+
+#[derive(Debug)]
+enum FrameKind {
+    File { scope: usize },
+    Macro { scope: usize, name: Rc<str> },
+}
+
+/// A cursor into one file's tokens.
+#[derive(Debug)]
+struct Frame {
+    tokens: Rc<Vec<Token>>,
+    pos: usize,
+    kind: FrameKind,
+    /// Where this frame was entered from (the `#include` or the macro call).
+    entered_at: Option<Span>,
+    /// Condition stack depth when the frame was entered.
+    cond_base: usize,
+}
+
+/// Open conditional or loop directives.
+#[derive(Debug, Clone)]
+enum Cond {
+    /// In a taken `#if`/`#ifdef`/`#else` branch.
+    If,
+    /// In a `#while` body; `restart` is the position of the `#while` token.
+    While { restart: usize },
+    /// In a `#for` body.
+    For {
+        var: Rc<str>,
+        end: f64,
+        step: f64,
+        body: usize,
+    },
+    /// In a `#switch`, a clause is being parsed.
+    Switch,
+}
+
+/// One entry of a scope: a value or a reference to a caller's identifier.
+#[derive(Debug, Clone)]
+pub(crate) enum Binding {
+    Value(Value),
+    Ref { scope: usize, name: Rc<str> },
+}
+
+/// Options for a parse.
+#[derive(Debug, Clone, Default)]
+pub struct ParseOptions {
+    /// Folders searched for `#include` after the scene's own folder.
+    pub include_paths: Vec<PathBuf>,
+    /// `clock` value.
+    pub clock: f64,
+    /// Image width (for `image_width`).
+    pub image_width: u32,
+    /// Image height.
+    pub image_height: u32,
+}
+
+/// The parser's state. Builders for scene items live in other modules as
+/// `impl Parser` blocks.
+pub struct Parser {
+    pub(crate) sources: SourceMap,
+    file_tokens: HashMap<PathBuf, (FileId, Rc<Vec<Token>>)>,
+    frames: Vec<Frame>,
+    peeked: Option<Token>,
+    conds: Vec<Cond>,
+    pub(crate) scopes: Vec<HashMap<Rc<str>, Binding>>,
+    pub(crate) diagnostics: Vec<Diagnostic>,
+    pub(crate) options: ParseOptions,
+    scene_dir: PathBuf,
+    pub(crate) loop_iterations: u64,
+    pub(crate) last_span: Span,
+    pub(crate) version: f64,
+    pub(crate) version_given: bool,
+    pub(crate) rand_streams: Vec<u32>,
+    pub(crate) function_params: Vec<Rc<str>>,
+}
+
+impl Parser {
+    /// A parser for the scene file at `path` with text `text`.
+    pub fn new(path: &Path, text: String, options: ParseOptions) -> PResult<Parser> {
+        let mut sources = SourceMap::default();
+        let id = sources.add(path.to_path_buf(), text);
+        let tokens = match tokenize(id, &sources.file(id).text) {
+            Ok(t) => Rc::new(t),
+            Err(e) => {
+                let p = Parser::empty(sources, options, path);
+                return Err(p.error_at(e.span, e.message));
+            }
+        };
+        let mut p = Parser::empty(sources, options, path);
+        p.file_tokens
+            .insert(path.to_path_buf(), (id, tokens.clone()));
+        p.frames.push(Frame {
+            tokens,
+            pos: 0,
+            kind: FrameKind::File { scope: 0 },
+            entered_at: None,
+            cond_base: 0,
+        });
+        Ok(p)
+    }
+
+    fn empty(sources: SourceMap, options: ParseOptions, path: &Path) -> Parser {
+        Parser {
+            sources,
+            file_tokens: HashMap::new(),
+            frames: Vec::new(),
+            peeked: None,
+            conds: Vec::new(),
+            scopes: vec![HashMap::new()],
+            diagnostics: Vec::new(),
+            options,
+            scene_dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
+            loop_iterations: 0,
+            last_span: Span::default(),
+            version: 3.7,
+            version_given: false,
+            rand_streams: Vec::new(),
+            function_params: Vec::new(),
+        }
+    }
+
+    /// Take the sources (for rendering diagnostics) and the diagnostics.
+    pub fn finish(self) -> (SourceMap, Vec<Diagnostic>) {
+        (self.sources, self.diagnostics)
+    }
+
+    // ----- diagnostics -------------------------------------------------
+
+    /// The include/macro chain at the current point, outermost first.
+    fn chain(&self) -> Vec<(String, Span)> {
+        let mut out = Vec::new();
+        for f in &self.frames {
+            if let Some(at) = f.entered_at {
+                let what = match &f.kind {
+                    FrameKind::File { .. } => {
+                        let file = f.tokens.first().map_or(0, |t| t.span.file);
+                        format!("file {} included", self.sources.file(file).path.display())
+                    }
+                    FrameKind::Macro { name, .. } => format!("macro {name} called"),
+                };
+                out.push((what, at));
+            }
+        }
+        out
+    }
+
+    /// An error at `span`.
+    pub(crate) fn error_at(&self, span: Span, message: impl Into<String>) -> ParseError {
+        ParseError(Box::new(Diagnostic {
+            severity: Severity::Error,
+            message: message.into(),
+            span: Some(span),
+            chain: self.chain(),
+        }))
+    }
+
+    /// A warning at `span`; parsing goes on.
+    pub(crate) fn warn_at(&mut self, span: Span, message: impl Into<String>) {
+        let d = Diagnostic {
+            severity: Severity::Warning,
+            message: message.into(),
+            span: Some(span),
+            chain: self.chain(),
+        };
+        self.diagnostics.push(d);
+    }
+
+    /// A warning once per message text.
+    pub(crate) fn warn_once(&mut self, span: Span, message: impl Into<String>) {
+        let m = message.into();
+        if !self.diagnostics.iter().any(|d| d.message == m) {
+            self.warn_at(span, m);
+        }
+    }
+
+    // ----- tokens ------------------------------------------------------
+
+    /// The next raw token of the innermost frame, popping finished files.
+    fn raw(&mut self) -> PResult<Token> {
+        loop {
+            let Some(frame) = self.frames.last_mut() else {
+                return Ok(Token {
+                    kind: TokenKind::Eof,
+                    span: self.last_span,
+                });
+            };
+            let tok = frame.tokens[frame.pos].clone();
+            if matches!(tok.kind, TokenKind::Eof) {
+                if self.frames.len() == 1 {
+                    if self.conds.len() > self.frames[0].cond_base {
+                        return Err(self.error_at(
+                            tok.span,
+                            "end of file inside a directive: a `#end` is missing",
+                        ));
+                    }
+                    return Ok(tok);
+                }
+                let f = self.frames.last().expect("frame");
+                if let FrameKind::Macro { name, .. } = &f.kind {
+                    return Err(self.error_at(
+                        tok.span,
+                        format!("end of file inside the body of macro {name}: `#end` missing"),
+                    ));
+                }
+                if self.conds.len() > f.cond_base {
+                    return Err(self.error_at(
+                        tok.span,
+                        "end of included file inside a directive: a `#end` is missing",
+                    ));
+                }
+                self.pop_frame();
+                continue;
+            }
+            frame.pos += 1;
+            self.last_span = tok.span;
+            return Ok(tok);
+        }
+    }
+
+    fn pop_frame(&mut self) {
+        if let Some(f) = self.frames.pop() {
+            let scope = match f.kind {
+                FrameKind::File { scope } | FrameKind::Macro { scope, .. } => scope,
+            };
+            if scope > 0 {
+                self.scopes.truncate(scope);
+            }
+        }
+    }
+
+    /// A raw token with macro calls expanded; directives are returned unprocessed.
+    fn fetch(&mut self) -> PResult<Token> {
+        loop {
+            let tok = self.raw()?;
+            if let TokenKind::Ident(name) = &tok.kind {
+                if let Some(Value::Macro(m)) = self.lookup(name) {
+                    self.call_macro(m, tok.span)?;
+                    continue;
+                }
+            }
+            return Ok(tok);
+        }
+    }
+
+    /// Look at the next token without taking it. A directive is shown as it is,
+    /// unprocessed, so that an expression ends before it.
+    pub(crate) fn peek(&mut self) -> PResult<&Token> {
+        if self.peeked.is_none() {
+            let t = self.fetch()?;
+            self.peeked = Some(t);
+        }
+        Ok(self.peeked.as_ref().expect("peeked"))
+    }
+
+    /// The next token, with directives carried out.
+    pub(crate) fn next(&mut self) -> PResult<Token> {
+        loop {
+            let t = match self.peeked.take() {
+                Some(t) => t,
+                None => self.fetch()?,
+            };
+            if let TokenKind::Directive(d) = &t.kind {
+                let d = d.clone();
+                self.directive(&d, t.span)?;
+                continue;
+            }
+            return Ok(t);
+        }
+    }
+
+    /// Peek past any directives (carrying them out).
+    pub(crate) fn peek_token(&mut self) -> PResult<&Token> {
+        loop {
+            let is_directive = matches!(self.peek()?.kind, TokenKind::Directive(_));
+            if !is_directive {
+                break;
+            }
+            let t = self.peeked.take().expect("peeked");
+            if let TokenKind::Directive(d) = &t.kind {
+                let d = d.clone();
+                self.directive(&d, t.span)?;
+            }
+        }
+        self.peek()
+    }
+
+    /// True when the next token is the punctuation `p` (directives carried out first).
+    pub(crate) fn peek_is(&mut self, p: &str) -> PResult<bool> {
+        Ok(matches!(&self.peek_token()?.kind, TokenKind::Punct(q) if *q == p))
+    }
+
+    /// True when the very next token is the punctuation `p`, without carrying out
+    /// a directive that may stand there (an expression or statement ends before it).
+    pub(crate) fn peek_raw_is(&mut self, p: &str) -> PResult<bool> {
+        Ok(matches!(&self.peek()?.kind, TokenKind::Punct(q) if *q == p))
+    }
+
+    /// Take the punctuation `p` if it is the very next token (no directive processing).
+    pub(crate) fn eat_raw(&mut self, p: &str) -> PResult<bool> {
+        if self.peek_raw_is(p)? {
+            self.next()?;
+            Ok(true)
+        } else {
+            Ok(false)
+        }
+    }
+
+    /// Take the punctuation `p` if it is next.
+    pub(crate) fn eat(&mut self, p: &str) -> PResult<bool> {
+        if self.peek_is(p)? {
+            self.next()?;
+            Ok(true)
+        } else {
+            Ok(false)
+        }
+    }
+
+    /// Require the punctuation `p`.
+    pub(crate) fn expect(&mut self, p: &str, context: &str) -> PResult<Span> {
+        let t = self.next()?;
+        match &t.kind {
+            TokenKind::Punct(q) if *q == p => Ok(t.span),
+            _ => Err(self.error_at(
+                t.span,
+                format!("expected `{p}` {context}, found {}", describe(&t.kind)),
+            )),
+        }
+    }
+
+    /// True when the next token is the keyword `k` (and not a declared identifier).
+    pub(crate) fn peek_keyword(&mut self, k: &str) -> PResult<bool> {
+        Ok(matches!(&self.peek_token()?.kind, TokenKind::Ident(n) if &**n == k))
+    }
+
+    /// Take the keyword `k` if it is next.
+    pub(crate) fn eat_keyword(&mut self, k: &str) -> PResult<bool> {
+        if self.peek_keyword(k)? {
+            self.next()?;
+            Ok(true)
+        } else {
+            Ok(false)
+        }
+    }
+
+    /// Give a peeked token back to its frame, so that a new frame can start before it.
+    fn unpeek(&mut self) {
+        if let Some(t) = &self.peeked {
+            if let Some(f) = self.frames.last_mut() {
+                if f.pos > 0 && f.tokens[f.pos - 1].span == t.span {
+                    f.pos -= 1;
+                    self.peeked = None;
+                }
+            }
+        }
+    }
+
+    /// Put a token back (only one).
+    pub(crate) fn unget(&mut self, t: Token) {
+        debug_assert!(self.peeked.is_none());
+        self.peeked = Some(t);
+    }
+
+    // ----- symbols -----------------------------------------------------
+
+    /// The value bound to `name`, following references.
+    pub(crate) fn lookup(&self, name: &str) -> Option<Value> {
+        let (scope, key) = self.find_binding(name)?;
+        match self.scopes[scope].get(&*key)? {
+            Binding::Value(v) => Some(v.clone()),
+            Binding::Ref { .. } => None,
+        }
+    }
+
+    /// Where `name` is finally bound: (scope index, name there).
+    fn find_binding(&self, name: &str) -> Option<(usize, Rc<str>)> {
+        for i in (0..self.scopes.len()).rev() {
+            if let Some((k, b)) = self.scopes[i].get_key_value(name) {
+                return match b {
+                    Binding::Value(_) => Some((i, k.clone())),
+                    Binding::Ref { scope, name } => {
+                        let (s, n) = (*scope, name.clone());
+                        self.follow(s, &n)
+                    }
+                };
+            }
+        }
+        None
+    }
+
+    fn follow(&self, scope: usize, name: &Rc<str>) -> Option<(usize, Rc<str>)> {
+        for i in (0..=scope.min(self.scopes.len() - 1)).rev() {
+            if let Some(b) = self.scopes[i].get(&**name) {
+                return match b {
+                    Binding::Value(_) => Some((i, name.clone())),
+                    Binding::Ref { scope, name } => self.follow(*scope, &name.clone()),
+                };
+            }
+        }
+        None
+    }
+
+    /// `#declare`: update the innermost existing binding, else create a global one.
+    pub(crate) fn declare(&mut self, name: Rc<str>, value: Value) {
+        for i in (0..self.scopes.len()).rev() {
+            if let Some(b) = self.scopes[i].get(&*name) {
+                match b {
+                    Binding::Value(_) => {
+                        self.scopes[i].insert(name, Binding::Value(value));
+                        return;
+                    }
+                    Binding::Ref { scope, name: n } => {
+                        let (s, n) = (*scope, n.clone());
+                        if let Some((si, key)) = self.follow(s, &n) {
+                            self.scopes[si].insert(key, Binding::Value(value));
+                        } else {
+                            let last = self.scopes.len() - 1;
+                            self.scopes[s.min(last)].insert(n, Binding::Value(value));
+                        }
+                        return;
+                    }
+                }
+            }
+        }
+        self.scopes[0].insert(name, Binding::Value(value));
+    }
+
+    /// `#local`: bind in the innermost scope.
+    pub(crate) fn declare_local(&mut self, name: Rc<str>, value: Value) {
+        let top = self.scopes.len() - 1;
+        self.scopes[top].insert(name, Binding::Value(value));
+    }
+
+    // ----- directives --------------------------------------------------
+
+    fn directive(&mut self, name: &str, span: Span) -> PResult<()> {
+        match name {
+            "declare" | "local" => self.parse_declare(name == "local", span),
+            "undef" => {
+                let (n, _) = self.expect_identifier_name("after #undef")?;
+                for s in self.scopes.iter_mut().rev() {
+                    if s.remove(&*n).is_some() {
+                        break;
+                    }
+                }
+                Ok(())
+            }
+            "if" => {
+                let c = self.parse_condition("#if")?;
+                self.enter_if(c, span)
+            }
+            "ifdef" | "ifndef" => {
+                self.expect("(", "after #ifdef")?;
+                let t = self.raw_ident()?;
+                let mut defined = self.lookup_defined(&t)?;
+                self.expect(")", "to close #ifdef")?;
+                if name == "ifndef" {
+                    defined = !defined;
+                }
+                self.enter_if(defined, span)
+            }
+            "else" | "elseif" => {
+                match self.conds.last() {
+                    Some(Cond::If) => {
+                        self.conds.pop();
+                        self.skip_to_end(span)
+                    }
+                    Some(Cond::Switch) => {
+                        // A taken clause ends at #else.
+                        self.conds.pop();
+                        self.skip_to_end(span)
+                    }
+                    _ => Err(self.error_at(span, format!("#{name} without a matching #if"))),
+                }
+            }
+            "end" => self.end_directive(span),
+            "while" => {
+                let restart = self.frames.last().map_or(0, |f| f.pos - 1);
+                let c = self.parse_condition("#while")?;
+                if c {
+                    self.count_iteration(span)?;
+                    self.conds.push(Cond::While { restart });
+                    Ok(())
+                } else {
+                    self.skip_to_end(span)
+                }
+            }
+            "for" => self.parse_for(span),
+            "switch" => {
+                self.expect("(", "after #switch")?;
+                let v = self.parse_float()?;
+                self.expect(")", "to close #switch")?;
+                self.switch_find_clause(v, span)
+            }
+            "case" | "range" => match self.conds.last() {
+                Some(Cond::Switch) => {
+                    // Fall through from the clause above: skip the label.
+                    self.expect("(", "after #case")?;
+                    self.parse_float()?;
+                    if name == "range" {
+                        self.expect(",", "in #range")?;
+                        self.parse_float()?;
+                    }
+                    self.expect(")", "to close #case")?;
+                    Ok(())
+                }
+                _ => Err(self.error_at(span, format!("#{name} outside a #switch"))),
+            },
+            "break" => {
+                let Some(pos) = self.conds.iter().rposition(|c| !matches!(c, Cond::If)) else {
+                    return Err(self.error_at(span, "#break outside #switch, #while or #for"));
+                };
+                let n_if = self.conds.len() - 1 - pos;
+                self.conds.truncate(pos);
+                // Skip past the #end of each enclosing #if, then the loop's own.
+                for _ in 0..=n_if {
+                    self.skip_to_end(span)?;
+                }
+                Ok(())
+            }
+            "macro" => self.define_macro(span),
+            "include" => {
+                let s = self.parse_string()?;
+                self.unpeek();
+                self.include(&s, span)
+            }
+            "version" => {
+                let v = self.parse_float()?;
+                self.eat_raw(";")?;
+                self.version = v;
+                self.version_given = true;
+                Ok(())
+            }
+            "default" => self.parse_default(),
+            "debug" | "warning" | "error" => {
+                let s = self.parse_string()?;
+                match name {
+                    "error" => Err(self.error_at(span, format!("#error: {s}"))),
+                    "warning" => {
+                        self.warn_at(span, format!("#warning: {s}"));
+                        Ok(())
+                    }
+                    _ => {
+                        self.diagnostics.push(Diagnostic {
+                            severity: Severity::Note,
+                            message: s.to_string(),
+                            span: None,
+                            chain: Vec::new(),
+                        });
+                        Ok(())
+                    }
+                }
+            }
+            "render" | "statistics" => {
+                self.parse_string()?;
+                Ok(())
+            }
+            "fopen" => {
+                let (n, sp) = self.expect_identifier_name("after #fopen")?;
+                self.parse_string()?;
+                let mode = self.next()?;
+                self.warn_at(
+                    sp,
+                    "#fopen: file input and output are not supported; ignored",
+                );
+                let _ = (n, mode);
+                Ok(())
+            }
+            "fclose" => {
+                self.expect_identifier_name("after #fclose")?;
+                Ok(())
+            }
+            "read" | "write" => {
+                self.expect("(", "after #read/#write")?;
+                let mut depth = 1;
+                while depth > 0 {
+                    let t = self.raw()?;
+                    match t.kind {
+                        TokenKind::Punct("(") => depth += 1,
+                        TokenKind::Punct(")") => depth -= 1,
+                        TokenKind::Eof => {
+                            return Err(self.error_at(t.span, "unterminated #read/#write"))
+                        }
+                        _ => {}
+                    }
+                }
+                self.warn_once(span, format!("#{name} is not supported; ignored"));
+                Ok(())
+            }
+            _ => Err(self.error_at(span, format!("unknown directive #{name}"))),
+        }
+    }
+
+    fn lookup_defined(&mut self, t: &Token) -> PResult<bool> {
+        let TokenKind::Ident(n) = &t.kind else {
+            return Err(self.error_at(t.span, "expected an identifier"));
+        };
+        let mut defined = self.lookup(n).is_some();
+        // `#ifdef (A[i])`: an array element.
+        if self.peek_is("[")? {
+            let arr = self.lookup(n);
+            let mut idx = Vec::new();
+            while self.eat("[")? {
+                idx.push(self.parse_float()?);
+                self.expect("]", "after an array index")?;
+            }
+            defined = match arr {
+                Some(Value::Array(a)) => crate::expr::array_offset(&a, &idx)
+                    .and_then(|o| a.items.get(o))
+                    .is_some_and(|e| e.is_some()),
+                _ => false,
+            };
+        }
+        Ok(defined)
+    }
+
+    /// An identifier token, macros not expanded.
+    fn raw_ident(&mut self) -> PResult<Token> {
+        let t = match self.peeked.take() {
+            Some(t) => t,
+            None => self.raw()?,
+        };
+        if matches!(t.kind, TokenKind::Ident(_)) {
+            Ok(t)
+        } else {
+            Err(self.error_at(
+                t.span,
+                format!("expected an identifier, found {}", describe(&t.kind)),
+            ))
+        }
+    }
+
+    pub(crate) fn expect_identifier_name(&mut self, context: &str) -> PResult<(Rc<str>, Span)> {
+        let t = self.raw_ident().map_err(|e| {
+            let mut d = e.0;
+            d.message = format!("expected an identifier {context}");
+            ParseError(d)
+        })?;
+        match t.kind {
+            TokenKind::Ident(n) => Ok((n, t.span)),
+            _ => unreachable!(),
+        }
+    }
+
+    fn count_iteration(&mut self, span: Span) -> PResult<()> {
+        self.loop_iterations += 1;
+        if self.loop_iterations > MAX_LOOP_ITERATIONS {
+            return Err(self.error_at(
+                span,
+                format!("more than {MAX_LOOP_ITERATIONS} loop iterations: is this loop endless?"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn parse_condition(&mut self, what: &str) -> PResult<bool> {
+        self.expect("(", &format!("after {what}"))?;
+        let v = self.parse_float()?;
+        self.expect(")", &format!("to close the condition of {what}"))?;
+        Ok(v != 0.0)
+    }
+
+    fn enter_if(&mut self, cond: bool, span: Span) -> PResult<()> {
+        if cond {
+            self.conds.push(Cond::If);
+            return Ok(());
+        }
+        // Skip to #else, #elseif (true) or #end.
+        loop {
+            let (d, at) = self.skip(&["else", "elseif", "end"], span)?;
+            match &*d {
+                "else" => {
+                    self.conds.push(Cond::If);
+                    return Ok(());
+                }
+                "elseif" => {
+                    if self.parse_condition("#elseif")? {
+                        self.conds.push(Cond::If);
+                        return Ok(());
+                    }
+                }
+                _ => {
+                    let _ = at;
+                    return Ok(());
+                }
+            }
+        }
+    }
+
+    fn end_directive(&mut self, span: Span) -> PResult<()> {
+        let base = self.frames.last().map_or(0, |f| f.cond_base);
+        if self.conds.len() <= base {
+            // The end of a macro body?
+            if let Some(Frame {
+                kind: FrameKind::Macro { .. },
+                ..
+            }) = self.frames.last()
+            {
+                self.pop_frame();
+                return Ok(());
+            }
+            return Err(self.error_at(
+                span,
+                "#end without a matching #if, #while, #for, #switch or #macro",
+            ));
+        }
+        match self.conds.pop().expect("cond") {
+            Cond::If | Cond::Switch => Ok(()),
+            Cond::While { restart } => {
+                if let Some(f) = self.frames.last_mut() {
+                    f.pos = restart;
+                }
+                Ok(())
+            }
+            Cond::For {
+                var,
+                end,
+                step,
+                body,
+            } => {
+                let cur = match self.lookup(&var) {
+                    Some(Value::Num(n)) => n.c[0],
+                    _ => {
+                        return Err(self.error_at(
+                            span,
+                            format!("#for variable {var} was undefined in the loop"),
+                        ))
+                    }
+                };
+                let nv = cur + step;
+                if (step > 0.0 && nv <= end + 1e-12) || (step < 0.0 && nv >= end - 1e-12) {
+                    self.count_iteration(span)?;
+                    self.declare_local_or_global(var.clone(), Value::Num(Num::float(nv)));
+                    self.conds.push(Cond::For {
+                        var,
+                        end,
+                        step,
+                        body,
+                    });
+                    if let Some(f) = self.frames.last_mut() {
+                        f.pos = body;
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+
+    fn declare_local_or_global(&mut self, name: Rc<str>, v: Value) {
+        if self.lookup(&name).is_some() {
+            self.declare(name, v);
+        } else {
+            self.declare_local(name, v);
+        }
+    }
+
+    fn parse_for(&mut self, span: Span) -> PResult<()> {
+        self.expect("(", "after #for")?;
+        let (var, _) = self.expect_identifier_name("as the #for variable")?;
+        self.expect(",", "after the #for variable")?;
+        let start = self.parse_float()?;
+        self.expect(",", "after the start of #for")?;
+        let end = self.parse_float()?;
+        let step = if self.eat(",")? {
+            self.parse_float()?
+        } else {
+            1.0
+        };
+        self.expect(")", "to close #for")?;
+        if step == 0.0 {
+            return Err(self.error_at(span, "#for with a step of 0 never ends"));
+        }
+        let body = self.frames.last().map_or(0, |f| f.pos) - usize::from(self.peeked.is_some());
+        if (step > 0.0 && start <= end) || (step < 0.0 && start >= end) {
+            self.declare_local_or_global(var.clone(), Value::Num(Num::float(start)));
+            self.conds.push(Cond::For {
+                var,
+                end,
+                step,
+                body,
+            });
+            Ok(())
+        } else {
+            self.peeked = None;
+            if let Some(f) = self.frames.last_mut() {
+                f.pos = body;
+            }
+            self.skip_to_end(span)
+        }
+    }
+
+    fn switch_find_clause(&mut self, value: f64, span: Span) -> PResult<()> {
+        loop {
+            let (d, _) = self.skip(&["case", "range", "else", "end"], span)?;
+            match &*d {
+                "case" => {
+                    self.expect("(", "after #case")?;
+                    let v = self.parse_float()?;
+                    self.expect(")", "to close #case")?;
+                    if (v - value).abs() < 1e-12 {
+                        self.conds.push(Cond::Switch);
+                        return Ok(());
+                    }
+                }
+                "range" => {
+                    self.expect("(", "after #range")?;
+                    let a = self.parse_float()?;
+                    self.expect(",", "in #range")?;
+                    let b = self.parse_float()?;
+                    self.expect(")", "to close #range")?;
+                    if value >= a && value <= b {
+                        self.conds.push(Cond::Switch);
+                        return Ok(());
+                    }
+                }
+                "else" => {
+                    self.conds.push(Cond::Switch);
+                    return Ok(());
+                }
+                _ => return Ok(()),
+            }
+        }
+    }
+
+    /// Skip raw tokens to the matching `#end`.
+    fn skip_to_end(&mut self, span: Span) -> PResult<()> {
+        self.skip(&["end"], span).map(|_| ())
+    }
+
+    /// Skip raw tokens, keeping count of nested directives, until one of
+    /// `targets` at depth 0 (which is consumed and returned).
+    fn skip(&mut self, targets: &[&str], span: Span) -> PResult<(Rc<str>, Span)> {
+        self.peeked = None;
+        let mut depth = 0usize;
+        let Some(frame) = self.frames.last_mut() else {
+            return Err(self.error_at(span, "nothing to skip"));
+        };
+        loop {
+            let tok = &frame.tokens[frame.pos];
+            match &tok.kind {
+                TokenKind::Eof => {
+                    let s = tok.span;
+                    let msg = "end of file while skipping: the `#end` of this directive is missing";
+                    let _ = s;
+                    return Err(self.error_at(span, msg));
+                }
+                TokenKind::Directive(d) => {
+                    let d = d.clone();
+                    let s = tok.span;
+                    frame.pos += 1;
+                    match &*d {
+                        "if" | "ifdef" | "ifndef" | "while" | "for" | "switch" | "macro" => {
+                            depth += 1
+                        }
+                        "end" if depth > 0 => depth -= 1,
+                        _ if depth == 0 && targets.contains(&&*d) => return Ok((d, s)),
+                        _ => {}
+                    }
+                }
+                _ => frame.pos += 1,
+            }
+        }
+    }
+
+    fn define_macro(&mut self, span: Span) -> PResult<()> {
+        let (name, nspan) = self.expect_identifier_name("as the macro name")?;
+        if crate::keywords::is_reserved(&name) {
+            return Err(self.error_at(
+                nspan,
+                format!("`{name}` is a reserved word and cannot name a macro"),
+            ));
+        }
+        self.expect("(", "after the macro name")?;
+        let mut params = Vec::new();
+        if !self.eat(")")? {
+            loop {
+                let optional =
+                    matches!(&self.peek()?.kind, TokenKind::Ident(n) if &**n == "optional");
+                if optional {
+                    self.raw()?;
+                    self.peeked = None;
+                }
+                let (p, _) = self.expect_identifier_name("as a macro parameter")?;
+                params.push((p, optional));
+                if self.eat(")")? {
+                    break;
+                }
+                self.expect(",", "between macro parameters")?;
+            }
+        }
+        let frame = self.frames.last().expect("frame");
+        let tokens = frame.tokens.clone();
+        let body = frame.pos - usize::from(self.peeked.is_some());
+        self.peeked = None;
+        if let Some(f) = self.frames.last_mut() {
+            f.pos = body;
+        }
+        let m = MacroDef {
+            name: name.clone(),
+            params,
+            tokens,
+            body,
+            span: nspan,
+        };
+        self.skip_to_end(span)?;
+        self.declare(name, Value::Macro(Rc::new(m)));
+        Ok(())
+    }
+
+    fn call_macro(&mut self, m: Rc<MacroDef>, span: Span) -> PResult<()> {
+        let depth = self
+            .frames
+            .iter()
+            .filter(|f| matches!(f.kind, FrameKind::Macro { .. }))
+            .count();
+        if depth >= MAX_MACRO_DEPTH {
+            return Err(self.error_at(
+                span,
+                format!(
+                    "macro {} nested more than {MAX_MACRO_DEPTH} deep: unbounded recursion?",
+                    m.name
+                ),
+            ));
+        }
+        // Arguments.
+        let open = self.raw()?;
+        if !matches!(open.kind, TokenKind::Punct("(")) {
+            return Err(self.error_at(
+                open.span,
+                format!("expected `(` after macro name {}", m.name),
+            ));
+        }
+        let mut scope: HashMap<Rc<str>, Binding> = HashMap::new();
+        let caller_scope = self.scopes.len() - 1;
+        let mut i = 0;
+        let closed_empty = self.eat(")")?;
+        if !closed_empty {
+            loop {
+                if i >= m.params.len() {
+                    let t = self.peek()?.span;
+                    return Err(self.error_at(
+                        t,
+                        format!(
+                            "too many arguments to macro {} (it takes {})",
+                            m.name,
+                            m.params.len()
+                        ),
+                    ));
+                }
+                // An empty argument for an optional parameter.
+                if self.peek_is(",")? || self.peek_is(")")? {
+                    if !m.params[i].1 {
+                        let t = self.peek()?.span;
+                        return Err(self.error_at(
+                            t,
+                            format!("missing argument {} of macro {}", m.params[i].0, m.name),
+                        ));
+                    }
+                } else {
+                    let b = self.parse_macro_argument()?;
+                    scope.insert(m.params[i].0.clone(), b);
+                }
+                i += 1;
+                if self.eat(")")? {
+                    break;
+                }
+                self.expect(",", "between macro arguments")?;
+            }
+        }
+        for (p, optional) in m.params.iter().skip(i) {
+            if !optional {
+                return Err(self.error_at(span, format!("macro {} needs argument {p}", m.name)));
+            }
+        }
+        let _ = caller_scope;
+        self.scopes.push(scope);
+        let cond_base = self.conds.len();
+        self.frames.push(Frame {
+            tokens: m.tokens.clone(),
+            pos: m.body,
+            kind: FrameKind::Macro {
+                scope: self.scopes.len() - 1,
+                name: m.name.clone(),
+            },
+            entered_at: Some(span),
+            cond_base,
+        });
+        Ok(())
+    }
+
+    /// An argument: a lone identifier is passed by reference, anything else by value.
+    fn parse_macro_argument(&mut self) -> PResult<Binding> {
+        let t = self.peek_token()?.clone();
+        if let TokenKind::Ident(n) = &t.kind {
+            // The raw token after the identifier, in the same frame.
+            let lone = self.frames.last().is_some_and(|f| {
+                matches!(
+                    f.tokens[f.pos].kind,
+                    TokenKind::Punct(",") | TokenKind::Punct(")")
+                )
+            });
+            if lone {
+                if let Some((scope, name)) = self.find_binding(n) {
+                    self.peeked = None;
+                    return Ok(Binding::Ref { scope, name });
+                }
+            }
+        }
+        Ok(Binding::Value(self.parse_rvalue()?))
+    }
+
+    fn include(&mut self, name: &str, span: Span) -> PResult<()> {
+        let depth = self
+            .frames
+            .iter()
+            .filter(|f| matches!(f.kind, FrameKind::File { .. }))
+            .count();
+        if depth >= MAX_INCLUDE_DEPTH {
+            return Err(self.error_at(
+                span,
+                format!("includes nested more than {MAX_INCLUDE_DEPTH} deep"),
+            ));
+        }
+        let Some(path) = self.find_include(name) else {
+            return Err(self.error_at(
+                span,
+                format!(
+                    "cannot find include file \"{name}\" (searched the scene's folder, {}the installed POV-Ray's Library_Path and luz's bundled includes)",
+                    if self.options.include_paths.is_empty() { String::new() } else { format!("{}, ", self.options.include_paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")) }
+                ),
+            ));
+        };
+        let tokens = if let Some((_, t)) = self.file_tokens.get(&path) {
+            t.clone()
+        } else {
+            let text = match &path {
+                p if p.starts_with(BUNDLED_PREFIX) => {
+                    crate::includes::bundled(&p.to_string_lossy()[BUNDLED_PREFIX.len()..])
+                        .unwrap_or_default()
+                        .to_string()
+                }
+                p => match std::fs::read(p) {
+                    Ok(b) => String::from_utf8_lossy(&b).into_owned(),
+                    Err(e) => {
+                        return Err(self.error_at(
+                            span,
+                            format!("cannot read include file {}: {e}", p.display()),
+                        ))
+                    }
+                },
+            };
+            let id = self.sources.add(path.clone(), text);
+            let toks = match tokenize(id, &self.sources.file(id).text) {
+                Ok(t) => Rc::new(t),
+                Err(e) => {
+                    let mut err = self.error_at(e.span, e.message);
+                    err.0
+                        .chain
+                        .push((format!("file {} included", path.display()), span));
+                    return Err(err);
+                }
+            };
+            self.file_tokens.insert(path.clone(), (id, toks.clone()));
+            toks
+        };
+        self.scopes.push(HashMap::new());
+        let cond_base = self.conds.len();
+        self.frames.push(Frame {
+            tokens,
+            pos: 0,
+            kind: FrameKind::File {
+                scope: self.scopes.len() - 1,
+            },
+            entered_at: Some(span),
+            cond_base,
+        });
+        Ok(())
+    }
+
+    fn find_include(&self, name: &str) -> Option<PathBuf> {
+        let p = Path::new(name);
+        if p.is_absolute() {
+            return p.is_file().then(|| p.to_path_buf());
+        }
+        // The folder of the including file first, then the scene's.
+        let mut dirs: Vec<PathBuf> = Vec::new();
+        if let Some(f) = self.frames.last() {
+            if let Some(t) = f.tokens.first() {
+                if let Some(d) = self.sources.file(t.span.file).path.parent() {
+                    dirs.push(d.to_path_buf());
+                }
+            }
+        }
+        dirs.push(self.scene_dir.clone());
+        dirs.extend(self.options.include_paths.iter().cloned());
+        dirs.extend(crate::includes::installed_library_paths());
+        for d in dirs {
+            let c = d.join(p);
+            if c.is_file() {
+                return Some(c);
+            }
+        }
+        if crate::includes::bundled(name).is_some() {
+            return Some(PathBuf::from(format!("{BUNDLED_PREFIX}{name}")));
+        }
+        None
+    }
+}
+
+/// Paths of luz's own bundled includes start with this.
+pub(crate) const BUNDLED_PREFIX: &str = "<luz>/";
+
+/// A token described for messages.
+pub(crate) fn describe(k: &TokenKind) -> String {
+    match k {
+        TokenKind::Ident(n) => format!("`{n}`"),
+        TokenKind::Number(v) => format!("the number {v}"),
+        TokenKind::Str(s) => format!("the string \"{s}\""),
+        TokenKind::Punct(p) => format!("`{p}`"),
+        TokenKind::Directive(d) => format!("`#{d}`"),
+        TokenKind::Eof => "the end of the file".to_string(),
+    }
+}

@@ -1,0 +1,391 @@
+//! The top level of a scene file: `camera`, `light_source`, objects,
+//! `background`, `global_settings`, atmospheric items (parsed, not rendered
+//! yet), and the builder that turns them into a [`luz_scene::Scene`].
+
+use std::rc::Rc;
+
+use luz_math::{Transform, Vec3};
+use luz_scene::{Camera, Projection, Scene};
+
+use crate::lexer::TokenKind;
+use crate::objects::{is_object_keyword, transform_light, PovObject};
+use crate::parser::{describe, PResult, Parser};
+use crate::source::Span;
+use crate::value::Value;
+
+/// A camera being parsed, in POV-Ray's terms.
+#[derive(Clone, Debug)]
+pub struct CameraBuilder {
+    /// Projection.
+    pub projection: Projection,
+    /// `location`.
+    pub location: Vec3,
+    /// `direction`.
+    pub direction: Vec3,
+    /// `up`.
+    pub up: Vec3,
+    /// `right`.
+    pub right: Vec3,
+    /// `sky`.
+    pub sky: Vec3,
+}
+
+impl Default for CameraBuilder {
+    fn default() -> Self {
+        CameraBuilder {
+            projection: Projection::Perspective,
+            location: Vec3::ZERO,
+            direction: Vec3::Z,
+            up: Vec3::Y,
+            right: Vec3::new(1.33, 0.0, 0.0),
+            sky: Vec3::Y,
+        }
+    }
+}
+
+impl CameraBuilder {
+    /// The resolved camera.
+    pub fn build(&self) -> Camera {
+        Camera {
+            projection: self.projection,
+            location: self.location,
+            direction: self.direction,
+            right: self.right,
+            up: self.up,
+        }
+    }
+    fn look_at(&mut self, at: Vec3) -> Result<(), &'static str> {
+        let dl = self.direction.length();
+        let ul = self.up.length();
+        let rl = self.right.length();
+        let handed = self.up.cross(self.direction).dot(self.right);
+        let d = (at - self.location).normalize();
+        if d.length() == 0.0 {
+            return Err("look_at is the camera's location");
+        }
+        let r = self.sky.cross(d);
+        if r.length() < 1e-12 {
+            return Err(
+                "look_at is straight along the sky vector: the camera's orientation is undefined",
+            );
+        }
+        let r = r.normalize();
+        let u = d.cross(r);
+        self.direction = d * dl;
+        self.right = r * if handed > 0.0 { rl } else { -rl };
+        self.up = u * ul;
+        Ok(())
+    }
+    fn transform(&mut self, t: &Transform) {
+        self.location = t.point(self.location);
+        self.direction = t.vector(self.direction);
+        self.up = t.vector(self.up);
+        self.right = t.vector(self.right);
+        self.sky = t.vector(self.sky);
+    }
+}
+
+/// A whole parse: the scene and everything said about it.
+pub struct ParsedScene {
+    /// The scene, when parsing succeeded.
+    pub scene: Option<Scene>,
+    /// Errors (at most one, the one that stopped parsing), warnings, `#debug` notes.
+    pub diagnostics: Vec<crate::source::Diagnostic>,
+    /// The files read, to render the diagnostics.
+    pub sources: crate::source::SourceMap,
+}
+
+impl ParsedScene {
+    /// True when parsing stopped at an error.
+    pub fn has_error(&self) -> bool {
+        self.diagnostics
+            .iter()
+            .any(|d| d.severity == crate::source::Severity::Error)
+    }
+}
+
+impl Parser {
+    /// Parse the whole file into a scene.
+    pub(crate) fn parse_scene(&mut self) -> PResult<Scene> {
+        let mut scene = Scene::default();
+        let mut camera: Option<CameraBuilder> = None;
+        loop {
+            let t = self.next()?;
+            let k =
+                match &t.kind {
+                    TokenKind::Eof => break,
+                    TokenKind::Ident(k) => k.clone(),
+                    TokenKind::Punct(";") => continue,
+                    _ => return Err(self.error_at(
+                        t.span,
+                        format!(
+                            "expected a scene item (object, camera, light_source, ...), found {}",
+                            describe(&t.kind)
+                        ),
+                    )),
+                };
+            match &*k {
+                "camera" => camera = Some(self.parse_camera(t.span)?),
+                "background" => {
+                    self.expect("{", "after background")?;
+                    scene.background = self.parse_color()?;
+                    self.expect("}", "to close background")?;
+                }
+                "global_settings" => self.parse_global_settings(&mut scene)?,
+                "fog" | "rainbow" | "sky_sphere" | "media" | "atmosphere" => {
+                    self.skip_braced(&k)?;
+                    self.warn_once(t.span, format!("`{k}` is parsed but not rendered yet"));
+                }
+                _ => {
+                    let is_obj =
+                        is_object_keyword(&k) || matches!(self.lookup(&k), Some(Value::Object(_)));
+                    if !is_obj {
+                        if let Some(v) = self.lookup(&k) {
+                            if let Value::Camera(c) = v {
+                                camera = Some((*c).clone());
+                                continue;
+                            }
+                            return Err(self.error_at(
+                                t.span,
+                                format!(
+                                    "a {} identifier `{k}` cannot stand alone in a scene",
+                                    v.kind()
+                                ),
+                            ));
+                        }
+                        return Err(self.unknown_in(t.span, &k, "the scene"));
+                    }
+                    self.unget(t.clone());
+                    let o = self.parse_object()?;
+                    self.add_object(&mut scene, o);
+                }
+            }
+        }
+        scene.camera = camera.unwrap_or_default().build();
+        scene.settings.language_version = self.version;
+        scene.settings.version_given = self.version_given;
+        Ok(scene)
+    }
+
+    fn add_object(&mut self, scene: &mut Scene, o: PovObject) {
+        scene.lights.extend(o.lights);
+        if !matches!(o.object.shape, luz_scene::Shape::Empty) {
+            scene.objects.push(o.object);
+        }
+    }
+
+    fn parse_global_settings(&mut self, scene: &mut Scene) -> PResult<()> {
+        self.expect("{", "after global_settings")?;
+        loop {
+            let t = self.next()?;
+            let TokenKind::Ident(k) = &t.kind else {
+                if matches!(t.kind, TokenKind::Punct("}")) {
+                    return Ok(());
+                }
+                return Err(self.error_at(
+                    t.span,
+                    format!(
+                        "expected a global setting or `}}`, found {}",
+                        describe(&t.kind)
+                    ),
+                ));
+            };
+            let s = &mut scene.settings;
+            match &**k {
+                "assumed_gamma" => {
+                    let g = self.parse_float()?;
+                    scene.settings.assumed_gamma = Some(g);
+                }
+                "max_trace_level" => {
+                    let sp = self.peek_token()?.span;
+                    let v = self.parse_float()?;
+                    if !(1.0..=256.0).contains(&v) {
+                        return Err(self.error_at(sp, "max_trace_level must be between 1 and 256"));
+                    }
+                    scene.settings.max_trace_level = v as u32;
+                }
+                "adc_bailout" => scene.settings.adc_bailout = self.parse_float()?,
+                "ambient_light" => scene.settings.ambient_light = self.parse_color()?.rgb,
+                "charset" | "noise_generator" | "number_of_waves" | "max_intersections"
+                | "hf_gray_16" | "irid_wavelength" | "mm_per_unit" | "subsurface" => {
+                    let _ = s;
+                    if self.peek_is("{")? {
+                        self.skip_braced(k)?;
+                    } else {
+                        self.next()?;
+                    }
+                }
+                "radiosity" | "photons" => {
+                    self.skip_braced(k)?;
+                    self.warn_once(
+                        t.span,
+                        format!("global_settings {{ {k} }} is parsed but not computed yet"),
+                    );
+                }
+                _ => return Err(self.unknown_in(t.span, k, "global_settings")),
+            }
+        }
+    }
+
+    fn parse_camera(&mut self, span: Span) -> PResult<CameraBuilder> {
+        self.expect("{", "after camera")?;
+        let mut c = CameraBuilder::default();
+        let mut first = true;
+        loop {
+            let t = self.next()?;
+            let TokenKind::Ident(k) = &t.kind else {
+                if matches!(t.kind, TokenKind::Punct("}")) {
+                    break;
+                }
+                return Err(self.error_at(
+                    t.span,
+                    format!(
+                        "expected a camera item or `}}`, found {}",
+                        describe(&t.kind)
+                    ),
+                ));
+            };
+            if first {
+                first = false;
+                if let Some(Value::Camera(x)) = self.lookup(k) {
+                    c = (*x).clone();
+                    continue;
+                }
+            }
+            if let Some(tr) = self.try_parse_transform(k, t.span)? {
+                c.transform(&tr);
+                continue;
+            }
+            match &**k {
+                "perspective" => c.projection = Projection::Perspective,
+                "orthographic" => c.projection = Projection::Orthographic,
+                "fisheye" | "ultra_wide_angle" | "omnimax" | "panoramic" | "cylinder"
+                | "spherical" => {
+                    if &**k == "cylinder" {
+                        self.parse_float()?;
+                    }
+                    self.warn_once(t.span, format!("the {k} camera is rendered as perspective"));
+                }
+                "location" => c.location = self.parse_vector()?,
+                "direction" => c.direction = self.parse_vector()?,
+                "up" => c.up = self.parse_vector()?,
+                "right" => c.right = self.parse_vector()?,
+                "sky" => c.sky = self.parse_vector()?,
+                "angle" => {
+                    let sp = self.peek_token()?.span;
+                    let a = self.parse_float()?;
+                    if self.eat(",")? {
+                        self.parse_float()?;
+                    }
+                    if c.projection == Projection::Perspective {
+                        if !(0.0..180.0).contains(&a) || a == 0.0 {
+                            return Err(self.error_at(
+                                sp,
+                                "a perspective camera's angle must be between 0 and 180 degrees",
+                            ));
+                        }
+                        let len = 0.5 * c.right.length() / (a.to_radians() / 2.0).tan();
+                        c.direction = c.direction.normalize() * len;
+                    } else {
+                        // Orthographic with angle: film size from the distance to look_at (set later).
+                    }
+                }
+                "look_at" => {
+                    let sp = self.peek_token()?.span;
+                    let at = self.parse_vector()?;
+                    if let Err(m) = c.look_at(at) {
+                        return Err(self.error_at(sp, m));
+                    }
+                }
+                "aperture" | "blur_samples" | "focal_point" | "confidence" | "variance" => {
+                    self.parse_expression()?;
+                    if self.eat(",")? {
+                        self.parse_expression()?;
+                    }
+                    self.warn_once(t.span, "focal blur is parsed but not rendered yet");
+                }
+                "normal" => self.skip_braced(k)?,
+                _ => return Err(self.unknown_in(t.span, k, "camera")),
+            }
+        }
+        let _ = span;
+        Ok(c)
+    }
+
+    /// Scene items that can be declared, by their keyword (peeked, not taken).
+    pub(crate) fn parse_item_by_keyword(&mut self, k: &str, span: Span) -> PResult<Option<Value>> {
+        if is_object_keyword(k) {
+            let o = self.parse_object()?;
+            return Ok(Some(Value::Object(Rc::new(o))));
+        }
+        let v = match k {
+            "texture" => {
+                self.next()?;
+                Value::Texture(Rc::new(self.parse_texture_block(span)?))
+            }
+            "pigment" => {
+                self.next()?;
+                Value::Pigment(Rc::new(self.parse_pigment_block(span)?))
+            }
+            "finish" => {
+                self.next()?;
+                let base = self.default_texture().finish;
+                Value::Finish(Rc::new(self.parse_finish_block(base, span)?))
+            }
+            "interior" => {
+                self.next()?;
+                Value::Interior(Rc::new(self.parse_interior(span)?))
+            }
+            "material" => {
+                self.next()?;
+                Value::Material(Rc::new(self.parse_material(span)?))
+            }
+            "color_map" | "colour_map" => {
+                self.next()?;
+                Value::ColorMap(Rc::new(self.parse_color_map(span)?))
+            }
+            "pigment_map" => {
+                self.next()?;
+                let mut pig = luz_scene::Pigment::default();
+                let _ = &mut pig;
+                self.skip_braced(k)?;
+                Value::Opaque(k.into())
+            }
+            "camera" => {
+                self.next()?;
+                Value::Camera(Rc::new(self.parse_camera(span)?))
+            }
+            "transform" => {
+                self.next()?;
+                Value::Transform(Box::new(self.parse_transform_value(span)?))
+            }
+            "function" => {
+                self.next()?;
+                Value::Function(Rc::new(self.parse_function(span)?))
+            }
+            "spline" => {
+                self.next()?;
+                Value::Spline(Rc::new(self.parse_spline(span)?))
+            }
+            "array" => {
+                self.next()?;
+                self.parse_array(span)?
+            }
+            "normal" | "media" | "density" | "fog" | "rainbow" | "sky_sphere" | "normal_map"
+            | "slope_map" | "density_map" | "texture_map" | "material_map" | "photons"
+            | "radiosity" | "interior_texture" | "atmosphere" => {
+                self.next()?;
+                self.skip_braced(k)?;
+                Value::Opaque(k.into())
+            }
+            _ => return Ok(None),
+        };
+        Ok(Some(v))
+    }
+}
+
+/// Lights are transformed with their CSG parents; re-exported for the builders.
+#[allow(dead_code)]
+pub(crate) fn move_light(l: &mut luz_scene::Light, t: &Transform) {
+    transform_light(l, t);
+}

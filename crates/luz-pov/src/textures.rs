@@ -1,0 +1,802 @@
+//! Textures: `texture pigment finish normal interior material`, colour maps,
+//! the pattern mechanism (checker, hexagon, brick and gradient are evaluated;
+//! every other POV-Ray pattern is parsed and kept as `Pattern::Unsupported`),
+//! and `#default`.
+
+use std::sync::Arc;
+
+use luz_math::{Transform, Vec3};
+use luz_scene::{
+    Blend, Color, Finish, Interior, Pattern, PatternPigment, Pigment, Reflection, Texture, WaveForm,
+};
+
+use crate::lexer::TokenKind;
+use crate::parser::{describe, PResult, Parser};
+use crate::source::Span;
+use crate::value::Value;
+
+/// Apply `t` after a texture's own transforms (its pattern moves with `t`).
+pub fn transform_texture(tex: &mut Texture, t: &Transform) {
+    transform_pigment(&mut tex.pigment, t);
+    for l in &mut tex.layers {
+        transform_texture(l, t);
+    }
+}
+
+/// Apply `t` to a pigment's patterns.
+pub fn transform_pigment(p: &mut Pigment, t: &Transform) {
+    if let Pigment::Pattern(pp) = p {
+        let pp = Arc::make_mut(pp);
+        pp.transform = pp.transform.then(t);
+        match &mut pp.blend {
+            Blend::PigmentMap(m) => m.iter_mut().for_each(|(_, p)| transform_pigment(p, t)),
+            Blend::List(l) => l.iter_mut().for_each(|p| transform_pigment(p, t)),
+            Blend::ColorMap(_) => {}
+        }
+    }
+}
+
+/// Patterns POV-Ray knows, with how many comma-less arguments follow the keyword
+/// (`Some(n)`: n numeric expressions; `None`: none).
+fn pattern_args(k: &str) -> Option<usize> {
+    Some(match k {
+        "agate" | "aoi" | "boxed" | "bozo" | "bumps" | "cells" | "cylindrical" | "dents"
+        | "granite" | "leopard" | "marble" | "onion" | "planar" | "radial" | "ripples"
+        | "spherical" | "spotted" | "waves" | "wood" | "wrinkles" | "crackle" | "facets"
+        | "quilted" | "average" | "pavement" | "tiling" | "noise_generator" => 0,
+        "spiral1" | "spiral2" => 1,
+        "gradient" => 1,
+        "mandel" | "julia" | "magnet" => 1,
+        "slope" => 1,
+        _ => return None,
+    })
+}
+
+fn is_pattern_keyword(k: &str) -> bool {
+    pattern_args(k).is_some()
+        || matches!(
+            k,
+            "checker"
+                | "hexagon"
+                | "brick"
+                | "object"
+                | "image_map"
+                | "image_pattern"
+                | "density_file"
+                | "function"
+                | "pigment_pattern"
+                | "square"
+                | "triangular"
+                | "cubic"
+        )
+}
+
+impl Parser {
+    /// The texture new objects get (`#default`, or POV-Ray's own).
+    pub(crate) fn default_texture(&self) -> Texture {
+        match self.lookup("\u{0}default_texture") {
+            Some(Value::Texture(t)) => (*t).clone(),
+            _ => Texture::default(),
+        }
+    }
+
+    /// `#default { texture | pigment | finish | normal }`.
+    pub(crate) fn parse_default(&mut self) -> PResult<()> {
+        self.expect("{", "after #default")?;
+        let mut tex = self.default_texture();
+        loop {
+            let t = self.next()?;
+            match &t.kind {
+                TokenKind::Punct("}") => break,
+                TokenKind::Ident(k) if &**k == "texture" => {
+                    tex = self.parse_texture_block(t.span)?
+                }
+                TokenKind::Ident(k) if matches!(&**k, "pigment" | "finish" | "normal") => {
+                    self.parse_texture_item(&mut tex, k, t.span)?
+                }
+                TokenKind::Ident(k)
+                    if matches!(&**k, "interior" | "media" | "camera" | "light_source") =>
+                {
+                    self.skip_braced(k)?
+                }
+                _ => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!(
+                            "expected texture, pigment, finish or normal in #default, found {}",
+                            describe(&t.kind)
+                        ),
+                    ))
+                }
+            }
+        }
+        self.scopes[0].insert(
+            "\u{0}default_texture".into(),
+            crate::parser::Binding::Value(Value::Texture(std::rc::Rc::new(tex))),
+        );
+        Ok(())
+    }
+
+    /// `texture { ... }` or `texture { Identifier ... }` (keyword taken).
+    pub(crate) fn parse_texture_block(&mut self, span: Span) -> PResult<Texture> {
+        self.expect("{", "after texture")?;
+        let mut tex = self.default_texture();
+        let mut first = true;
+        loop {
+            let t = self.next()?;
+            let TokenKind::Ident(k) = &t.kind else {
+                if matches!(t.kind, TokenKind::Punct("}")) {
+                    break;
+                }
+                return Err(self.error_at(
+                    t.span,
+                    format!(
+                        "expected pigment, finish, normal or `}}` in texture, found {}",
+                        describe(&t.kind)
+                    ),
+                ));
+            };
+            if first {
+                if let Some(Value::Texture(x)) = self.lookup(k) {
+                    tex = (*x).clone();
+                    first = false;
+                    continue;
+                }
+            }
+            first = false;
+            if let Some(tr) = self.try_parse_transform(k, t.span)? {
+                transform_texture(&mut tex, &tr);
+                continue;
+            }
+            match &**k {
+                "pigment" | "finish" | "normal" => self.parse_texture_item(&mut tex, k, t.span)?,
+                "uv_mapping" => {}
+                _ if is_pattern_keyword(k)
+                    || matches!(&**k, "material_map" | "tiles" | "texture_map") =>
+                {
+                    // Patterned textures: parsed, the first texture stands for all.
+                    self.warn_once(t.span, format!("patterned textures (`texture {{ {k} ... }}`) are not rendered yet: luz uses the first texture"));
+                    self.skip_texture_pattern(&mut tex)?;
+                    break;
+                }
+                _ => return Err(self.unknown_in(t.span, k, "texture")),
+            }
+        }
+        let _ = span;
+        Ok(tex)
+    }
+
+    /// The rest of a patterned texture up to its closing brace.
+    fn skip_texture_pattern(&mut self, tex: &mut Texture) -> PResult<()> {
+        let mut depth = 1;
+        let mut taken = false;
+        while depth > 0 {
+            let t = self.next()?;
+            match &t.kind {
+                TokenKind::Punct("{") => depth += 1,
+                TokenKind::Punct("}") => depth -= 1,
+                TokenKind::Eof => {
+                    return Err(
+                        self.error_at(t.span, "end of file inside a texture: a `}` is missing")
+                    )
+                }
+                TokenKind::Ident(k) if &**k == "texture" && !taken && depth == 1 => {
+                    *tex = self.parse_texture_block(t.span)?;
+                    taken = true;
+                }
+                TokenKind::Ident(k) if !taken && depth == 1 => {
+                    if let Some(Value::Texture(x)) = self.lookup(k) {
+                        *tex = (*x).clone();
+                        taken = true;
+                    }
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// One `pigment`, `finish` or `normal` block (keyword taken) into `tex`.
+    pub(crate) fn parse_texture_item(
+        &mut self,
+        tex: &mut Texture,
+        k: &str,
+        span: Span,
+    ) -> PResult<()> {
+        match k {
+            "pigment" => tex.pigment = self.parse_pigment_block(span)?,
+            "finish" => tex.finish = self.parse_finish_block(tex.finish, span)?,
+            _ => {
+                self.skip_braced("normal")?;
+                self.warn_once(span, "normal perturbations are parsed but not rendered yet");
+            }
+        }
+        Ok(())
+    }
+
+    /// `pigment { ... }` (keyword taken).
+    pub(crate) fn parse_pigment_block(&mut self, span: Span) -> PResult<Pigment> {
+        self.expect("{", "after pigment")?;
+        let p = self.parse_pigment_body(span)?;
+        Ok(p)
+    }
+
+    fn parse_pigment_body(&mut self, span: Span) -> PResult<Pigment> {
+        let mut pig = Pigment::default();
+        let mut first = true;
+        loop {
+            let t = self.peek_token()?.clone();
+            match &t.kind {
+                TokenKind::Punct("}") => {
+                    self.next()?;
+                    break;
+                }
+                TokenKind::Ident(k) => {
+                    let k = k.clone();
+                    if first {
+                        first = false;
+                        match self.lookup(&k) {
+                            Some(Value::Pigment(p)) => {
+                                self.next()?;
+                                pig = (*p).clone();
+                                continue;
+                            }
+                            Some(Value::Num(_)) => {
+                                pig = Pigment::Solid(self.parse_color()?);
+                                continue;
+                            }
+                            _ => {}
+                        }
+                        if crate::expr::is_color_keyword(&k)
+                            || matches!(&*k, "red" | "green" | "blue" | "filter" | "transmit")
+                        {
+                            pig = Pigment::Solid(self.parse_color()?);
+                            continue;
+                        }
+                        if is_pattern_keyword(&k)
+                            || matches!(&*k, "color_map" | "colour_map" | "pigment_map")
+                        {
+                            self.next()?;
+                            pig = self.parse_pattern_pigment(&k, t.span)?;
+                            continue;
+                        }
+                    }
+                    self.next()?;
+                    if let Some(tr) = self.try_parse_transform(&k, t.span)? {
+                        transform_pigment(&mut pig, &tr);
+                        continue;
+                    }
+                    if self.pattern_modifier(&mut pig, &k, t.span)? {
+                        continue;
+                    }
+                    if crate::expr::is_color_keyword(&k) {
+                        // A colour after a pattern: POV-Ray replaces the pigment.
+                        self.unget(t.clone());
+                        pig = Pigment::Solid(self.parse_color()?);
+                        continue;
+                    }
+                    return Err(self.unknown_in(t.span, &k, "pigment"));
+                }
+                _ if first => {
+                    first = false;
+                    pig = Pigment::Solid(self.parse_color()?);
+                }
+                _ => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!(
+                            "expected a pigment modifier or `}}`, found {}",
+                            describe(&t.kind)
+                        ),
+                    ));
+                }
+            }
+        }
+        let _ = span;
+        Ok(pig)
+    }
+
+    fn parse_pattern_pigment(&mut self, k: &str, span: Span) -> PResult<Pigment> {
+        let mut pp = PatternPigment {
+            pattern: Pattern::Unsupported(k.to_string()),
+            blend: Blend::ColorMap(Vec::new()),
+            transform: Transform::IDENTITY,
+            frequency: 1.0,
+            phase: 0.0,
+            wave: WaveForm::Ramp,
+            turbulence: Vec3::ZERO,
+        };
+        match k {
+            "checker" | "hexagon" | "brick" => {
+                pp.pattern = match k {
+                    "checker" => Pattern::Checker,
+                    "hexagon" => Pattern::Hexagon,
+                    _ => Pattern::Brick {
+                        size: Vec3::new(8.0, 3.0, 4.5),
+                        mortar: 0.5,
+                    },
+                };
+                let n = if k == "hexagon" { 3 } else { 2 };
+                let mut list = Vec::new();
+                for i in 0..n {
+                    if i > 0 {
+                        self.eat(",")?;
+                    }
+                    let t = self.peek_token()?.clone();
+                    let entry = match &t.kind {
+                        TokenKind::Ident(n) if &**n == "pigment" => {
+                            self.next()?;
+                            self.parse_pigment_block(t.span)?
+                        }
+                        TokenKind::Ident(n)
+                            if crate::expr::is_color_keyword(n)
+                                || matches!(self.lookup(n), Some(Value::Num(_))) =>
+                        {
+                            Pigment::Solid(self.parse_color()?)
+                        }
+                        TokenKind::Ident(n)
+                            if matches!(self.lookup(n), Some(Value::Pigment(_))) =>
+                        {
+                            self.next()?;
+                            match self.lookup(n) {
+                                Some(Value::Pigment(p)) => (*p).clone(),
+                                _ => unreachable!(),
+                            }
+                        }
+                        TokenKind::Punct("<") | TokenKind::Number(_) => {
+                            Pigment::Solid(self.parse_color()?)
+                        }
+                        _ => break,
+                    };
+                    list.push(entry);
+                }
+                // POV-Ray's defaults for missing entries.
+                let defaults = match k {
+                    "checker" => vec![Color::rgb(Vec3::new(0.0, 0.0, 1.0)), Color::rgb(Vec3::ONE)],
+                    "hexagon" => vec![
+                        Color::rgb(Vec3::new(0.0, 0.0, 1.0)),
+                        Color::rgb(Vec3::new(0.0, 1.0, 0.0)),
+                        Color::rgb(Vec3::new(1.0, 0.0, 0.0)),
+                    ],
+                    _ => vec![Color::rgb(Vec3::ONE), Color::rgb(Vec3::new(1.0, 0.0, 0.0))],
+                };
+                while list.len() < n {
+                    list.push(Pigment::Solid(defaults[list.len()]));
+                }
+                pp.blend = Blend::List(list);
+            }
+            "gradient" => {
+                let v = self.parse_vector()?;
+                pp.pattern = Pattern::Gradient(v);
+            }
+            "color_map" | "colour_map" | "pigment_map" => {
+                // A map with no pattern: POV-Ray's default pattern is... none; keep as unsupported.
+                self.unget_keyword(k, span);
+                pp.pattern = Pattern::Unsupported("map without pattern".into());
+            }
+            "image_map" | "image_pattern" | "density_file" | "function" | "object"
+            | "pigment_pattern" => {
+                if k == "function" {
+                    self.expect("{", "after function")?;
+                    let f = self.parse_function_body()?;
+                    let _ = f;
+                } else {
+                    self.skip_braced(k)?;
+                }
+                self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
+            }
+            _ => {
+                if let Some(nargs) = pattern_args(k) {
+                    for i in 0..nargs {
+                        if i > 0 {
+                            self.eat(",")?;
+                        }
+                        if self.starts_expression()? {
+                            self.parse_expression()?;
+                        }
+                    }
+                }
+                self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
+            }
+        }
+        if !pp.pattern.is_list() {
+            pp.blend = Blend::ColorMap(default_color_map());
+        }
+        Ok(Pigment::Pattern(Arc::new(pp)))
+    }
+
+    fn unget_keyword(&mut self, k: &str, span: Span) {
+        self.unget(crate::lexer::Token {
+            kind: TokenKind::Ident(k.into()),
+            span,
+        });
+    }
+
+    /// Pattern modifiers; returns false when `k` is not one.
+    fn pattern_modifier(&mut self, pig: &mut Pigment, k: &str, span: Span) -> PResult<bool> {
+        let pp = match pig {
+            Pigment::Pattern(pp) => Some(Arc::make_mut(pp)),
+            Pigment::Solid(_) => None,
+        };
+        match k {
+            "color_map" | "colour_map" => {
+                let m = self.parse_color_map(span)?;
+                if let Some(pp) = pp {
+                    if !pp.pattern.is_list() {
+                        pp.blend = Blend::ColorMap(m);
+                    }
+                }
+            }
+            "pigment_map" => {
+                let m = self.parse_pigment_map(span)?;
+                if let Some(pp) = pp {
+                    if !pp.pattern.is_list() {
+                        pp.blend = Blend::PigmentMap(m);
+                    }
+                }
+            }
+            "brick_size" | "mortar" => {
+                let sp = self.peek_token()?.span;
+                let v = self.parse_num()?;
+                if let Some(PatternPigment {
+                    pattern: Pattern::Brick { size, mortar },
+                    ..
+                }) = pp
+                {
+                    if k == "mortar" {
+                        *mortar = v.c[0];
+                    } else {
+                        *size = v.to_vec3();
+                    }
+                } else {
+                    self.warn_at(sp, format!("{k} outside a brick pattern is ignored"));
+                }
+            }
+            "frequency" => {
+                let v = self.parse_float()?;
+                if let Some(pp) = pp {
+                    pp.frequency = v;
+                }
+            }
+            "phase" => {
+                let v = self.parse_float()?;
+                if let Some(pp) = pp {
+                    pp.phase = v;
+                }
+            }
+            "ramp_wave" | "triangle_wave" | "sine_wave" | "scallop_wave" | "cubic_wave" => {
+                if let Some(pp) = pp {
+                    pp.wave = match k {
+                        "ramp_wave" => WaveForm::Ramp,
+                        "triangle_wave" => WaveForm::Triangle,
+                        "sine_wave" => WaveForm::Sine,
+                        "scallop_wave" => WaveForm::Scallop,
+                        _ => WaveForm::Cubic,
+                    };
+                }
+            }
+            "poly_wave" => {
+                let e = if self.starts_float()? {
+                    self.parse_float()?
+                } else {
+                    1.0
+                };
+                if let Some(pp) = pp {
+                    pp.wave = WaveForm::Poly(e);
+                }
+            }
+            "turbulence" => {
+                let v = self.parse_vector()?;
+                if let Some(pp) = pp {
+                    pp.turbulence = v;
+                }
+                self.warn_once(span, "turbulence is parsed but not applied yet");
+            }
+            "octaves" | "omega" | "lambda" | "noise_generator" | "agate_turb" | "control0"
+            | "control1" | "metric" | "offset" | "form" | "orientation" | "dist_exp" | "coords"
+            | "exponent" | "interpolate" | "max_iteration" | "number_of_sides"
+            | "number_of_tiles" | "pattern" | "falloff" | "strength" | "threshold"
+            | "fractal_exponent" => {
+                if self.starts_expression()? {
+                    self.parse_expression()?;
+                }
+            }
+            "solid" | "once" | "use_color" | "use_colour" | "use_index" | "use_alpha"
+            | "repeat" | "mirror" | "exterior" | "interior" | "color" | "colour"
+                if k != "color" && k != "colour" =>
+            {
+                if self.starts_float()? {
+                    self.parse_float()?;
+                }
+            }
+            "warp" => {
+                self.skip_braced(k)?;
+                self.warn_once(span, "warp is parsed but not applied yet");
+            }
+            "quick_color" | "quick_colour" => {
+                self.parse_color()?;
+            }
+            _ => return Ok(false),
+        }
+        Ok(true)
+    }
+
+    /// `color_map { ... }` (keyword taken).
+    pub(crate) fn parse_color_map(&mut self, span: Span) -> PResult<Vec<(f64, Color)>> {
+        self.expect("{", "after color_map")?;
+        let mut out: Vec<(f64, Color)> = Vec::new();
+        loop {
+            let t = self.next()?;
+            match &t.kind {
+                TokenKind::Punct("}") => break,
+                TokenKind::Punct("[") => {
+                    let a = self.parse_float()?;
+                    self.eat(",")?;
+                    if self.starts_float()? {
+                        // Old form: [a, b color c1 color c2].
+                        let b = self.parse_float()?;
+                        let c1 = self.parse_color()?;
+                        let c2 = self.parse_color()?;
+                        out.push((a, c1));
+                        out.push((b, c2));
+                    } else {
+                        let c = self.parse_color()?;
+                        out.push((a, c));
+                    }
+                    self.expect("]", "to close a colour map entry")?;
+                }
+                TokenKind::Ident(k) => match self.lookup(k) {
+                    Some(Value::ColorMap(m)) => out = (*m).clone(),
+                    _ => return Err(self.unknown_in(t.span, k, "color_map")),
+                },
+                _ => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!(
+                            "expected `[` or `}}` in a colour map, found {}",
+                            describe(&t.kind)
+                        ),
+                    ))
+                }
+            }
+        }
+        if out.len() > 256 {
+            self.warn_at(span, "colour map has more than 256 entries");
+        }
+        Ok(out)
+    }
+
+    fn parse_pigment_map(&mut self, _span: Span) -> PResult<Vec<(f64, Pigment)>> {
+        self.expect("{", "after pigment_map")?;
+        let mut out = Vec::new();
+        loop {
+            let t = self.next()?;
+            match &t.kind {
+                TokenKind::Punct("}") => break,
+                TokenKind::Punct("[") => {
+                    let a = self.parse_float()?;
+                    self.eat(",")?;
+                    let t2 = self.next()?;
+                    let p = match &t2.kind {
+                        TokenKind::Ident(k) if &**k == "pigment" => {
+                            self.parse_pigment_block(t2.span)?
+                        }
+                        TokenKind::Ident(k) => match self.lookup(k) {
+                            Some(Value::Pigment(p)) => (*p).clone(),
+                            Some(Value::Num(_)) => {
+                                self.unget(t2.clone());
+                                Pigment::Solid(self.parse_color()?)
+                            }
+                            _ if crate::expr::is_color_keyword(k) => {
+                                self.unget(t2.clone());
+                                Pigment::Solid(self.parse_color()?)
+                            }
+                            _ => return Err(self.unknown_in(t2.span, k, "pigment_map")),
+                        },
+                        _ => {
+                            return Err(
+                                self.error_at(t2.span, "expected a pigment in a pigment map entry")
+                            )
+                        }
+                    };
+                    self.expect("]", "to close a pigment map entry")?;
+                    out.push((a, p));
+                }
+                TokenKind::Ident(k) => match self.lookup(k) {
+                    Some(Value::PigmentMap(m)) => out = (*m).clone(),
+                    _ => return Err(self.unknown_in(t.span, k, "pigment_map")),
+                },
+                _ => return Err(self.error_at(t.span, "expected `[` or `}` in a pigment map")),
+            }
+        }
+        Ok(out)
+    }
+
+    /// `finish { ... }` (keyword taken), starting from `base`.
+    pub(crate) fn parse_finish_block(&mut self, base: Finish, span: Span) -> PResult<Finish> {
+        self.expect("{", "after finish")?;
+        let mut f = base;
+        let _ = span;
+        let mut first = true;
+        loop {
+            let t = self.next()?;
+            let TokenKind::Ident(k) = &t.kind else {
+                if matches!(t.kind, TokenKind::Punct("}")) {
+                    break;
+                }
+                return Err(self.error_at(
+                    t.span,
+                    format!(
+                        "expected a finish item or `}}`, found {}",
+                        describe(&t.kind)
+                    ),
+                ));
+            };
+            if first {
+                first = false;
+                if let Some(Value::Finish(x)) = self.lookup(k) {
+                    f = *x;
+                    continue;
+                }
+            }
+            match &**k {
+                "ambient" => f.ambient = self.parse_color()?.rgb,
+                "emission" => f.emission = self.parse_color()?.rgb,
+                "diffuse" => {
+                    self.eat_keyword("albedo")?;
+                    f.diffuse = self.parse_float()?;
+                    if self.eat(",")? {
+                        self.parse_float()?; // back-side diffuse
+                    }
+                }
+                "brilliance" => f.brilliance = self.parse_float()?,
+                "phong" => {
+                    self.eat_keyword("albedo")?;
+                    f.phong = self.parse_float()?;
+                }
+                "phong_size" => f.phong_size = self.parse_float()?,
+                "specular" => {
+                    self.eat_keyword("albedo")?;
+                    f.specular = self.parse_float()?;
+                }
+                "roughness" => {
+                    let sp = self.peek_token()?.span;
+                    let r = self.parse_float()?;
+                    if r <= 0.0 {
+                        return Err(self.error_at(sp, "roughness must be greater than 0"));
+                    }
+                    f.roughness = r;
+                }
+                "metallic" => {
+                    f.metallic = if self.starts_float()? {
+                        self.parse_float()?
+                    } else {
+                        1.0
+                    }
+                }
+                "crand" => f.crand = self.parse_float()?,
+                "conserve_energy" => f.conserve_energy = self.parse_optional_bool()?,
+                "reflection" => self.parse_reflection(&mut f)?,
+                "reflection_exponent" => f.reflection.exponent = self.parse_float()?,
+                "irid" | "subsurface" => self.skip_braced(k)?,
+                "refraction" | "ior" | "caustics" | "fade_distance" | "fade_power" => {
+                    self.parse_float()?;
+                    self.warn_once(
+                        t.span,
+                        format!("`{k}` in a finish is obsolete: put it in interior {{ }}"),
+                    );
+                }
+                _ => return Err(self.unknown_in(t.span, k, "finish")),
+            }
+        }
+        Ok(f)
+    }
+
+    fn parse_reflection(&mut self, f: &mut Finish) -> PResult<()> {
+        if !self.peek_is("{")? {
+            let c = self.parse_color()?.rgb;
+            f.reflection = Reflection {
+                min: c,
+                max: c,
+                ..f.reflection
+            };
+            return Ok(());
+        }
+        self.next()?;
+        let mut r = Reflection::default();
+        let mut n = 0;
+        loop {
+            let t = self.peek_token()?.clone();
+            match &t.kind {
+                TokenKind::Punct("}") => {
+                    self.next()?;
+                    break;
+                }
+                TokenKind::Punct(",") => {
+                    self.next()?;
+                }
+                TokenKind::Ident(k)
+                    if matches!(&**k, "fresnel" | "falloff" | "exponent" | "metallic") =>
+                {
+                    self.next()?;
+                    match &**k {
+                        "fresnel" => r.fresnel = self.parse_optional_bool()?,
+                        "falloff" => r.falloff = self.parse_float()?,
+                        "exponent" => r.exponent = self.parse_float()?,
+                        _ => {
+                            r.metallic = if self.starts_float()? {
+                                self.parse_float()?
+                            } else {
+                                1.0
+                            }
+                        }
+                    }
+                }
+                _ => {
+                    let c = self.parse_color()?.rgb;
+                    if n == 0 {
+                        r.min = c;
+                        r.max = c;
+                    } else {
+                        r.max = c;
+                    }
+                    n += 1;
+                }
+            }
+        }
+        f.reflection = r;
+        Ok(())
+    }
+
+    /// `interior { ... }` (keyword taken).
+    pub(crate) fn parse_interior(&mut self, span: Span) -> PResult<Interior> {
+        self.expect("{", "after interior")?;
+        let mut i = Interior::default();
+        let mut first = true;
+        loop {
+            let t = self.next()?;
+            let TokenKind::Ident(k) = &t.kind else {
+                if matches!(t.kind, TokenKind::Punct("}")) {
+                    break;
+                }
+                return Err(self.error_at(
+                    t.span,
+                    format!(
+                        "expected an interior item or `}}`, found {}",
+                        describe(&t.kind)
+                    ),
+                ));
+            };
+            if first {
+                first = false;
+                if let Some(Value::Interior(x)) = self.lookup(k) {
+                    i = *x;
+                    continue;
+                }
+            }
+            match &**k {
+                "ior" => i.ior = self.parse_float()?,
+                "fade_distance" => i.fade_distance = self.parse_float()?,
+                "fade_power" => i.fade_power = self.parse_float()?,
+                "fade_color" | "fade_colour" => i.fade_color = self.parse_color()?.rgb,
+                "dispersion" => i.dispersion = self.parse_float()?,
+                "dispersion_samples" => {
+                    self.parse_float()?;
+                }
+                "caustics" => i.caustics = self.parse_float()?,
+                "media" => {
+                    self.skip_braced(k)?;
+                    self.warn_once(t.span, "media are parsed but not rendered yet");
+                }
+                _ => return Err(self.unknown_in(t.span, k, "interior")),
+            }
+        }
+        let _ = span;
+        Ok(i)
+    }
+}
+
+/// POV-Ray's default colour map: a grey ramp... in fact its rainbow-like default.
+pub(crate) fn default_color_map() -> Vec<(f64, Color)> {
+    vec![(0.0, Color::rgb(Vec3::ZERO)), (1.0, Color::rgb(Vec3::ONE))]
+}

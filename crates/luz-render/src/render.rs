@@ -1,0 +1,508 @@
+//! The render driver: camera rays through the film, antialiasing (none, and
+//! POV-Ray's adaptive methods 1 and 2), 32×32 tiles rendered in parallel by
+//! rayon, progress and cancellation. Every sample is a pure function of the
+//! scene, the settings and its film position, so the image is the same on any
+//! number of threads.
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use luz_math::{Ray, Vec3};
+use luz_scene::{Projection, Scene};
+use rayon::prelude::*;
+
+use crate::integrator::whitted::{PathInfo, RayStats, StopReason, TracerOptions, Whitted};
+use crate::texture::eval_pigment;
+use crate::world::{RayKind, World};
+
+/// Antialiasing as POV-Ray does it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Antialias {
+    /// `+A` threshold on the colour distance.
+    pub threshold: f64,
+    /// `+AM`: 1 (supersample pixels that differ from neighbours) or 2 (adaptive recursive).
+    pub method: u8,
+    /// `+R` depth.
+    pub depth: u32,
+    /// Jitter amount (0 with `-J`).
+    pub jitter: f64,
+}
+
+impl Default for Antialias {
+    fn default() -> Self {
+        Antialias {
+            threshold: 0.3,
+            method: 1,
+            depth: 3,
+            jitter: 1.0,
+        }
+    }
+}
+
+/// What to write into the image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum View {
+    /// The rendered image.
+    #[default]
+    Beauty,
+    /// Surface normals as colours (`(n + 1) / 2`).
+    Normal,
+    /// Distance to the first hit, near white to far black.
+    Depth,
+    /// The pigment colour at the first hit, unlit.
+    Albedo,
+    /// How deep the recursion went (the stop rules made visible).
+    RayDepth,
+}
+
+/// Settings of one render.
+#[derive(Clone, Debug)]
+pub struct RenderSettings {
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Antialiasing; `None`: one ray through each pixel centre.
+    pub antialias: Option<Antialias>,
+    /// Tracer options.
+    pub tracer: TracerOptions,
+    /// What to render.
+    pub view: View,
+}
+
+/// A finished (or interrupted) render.
+#[derive(Debug)]
+pub struct Film {
+    /// Width.
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+    /// Linear RGB, row-major, top row first.
+    pub pixels: Vec<[f32; 3]>,
+    /// False when the render was interrupted (unfinished tiles are black).
+    pub complete: bool,
+    /// Ray counts.
+    pub stats: RayStats,
+}
+
+const TILE: u32 = 32;
+
+/// Render `scene` (prepared as `world`). `progress(done, total)` is called as
+/// pixels finish; setting `cancel` stops the render after the tiles in flight.
+pub fn render(
+    scene: &Scene,
+    world: &World,
+    settings: &RenderSettings,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Film {
+    let (w, h) = (settings.width, settings.height);
+    let tracer = Whitted::new(world, scene, settings.tracer);
+    let ctx = Context {
+        scene,
+        world,
+        tracer: &tracer,
+        settings,
+    };
+    let total = (w as usize) * (h as usize);
+    let done = AtomicUsize::new(0);
+    let tiles_x = w.div_ceil(TILE);
+    let tiles_y = h.div_ceil(TILE);
+    let mut pixels = vec![[0.0f32; 3]; total];
+    let mut stats = RayStats::default();
+    let mut complete = true;
+
+    match settings.antialias {
+        Some(aa) if aa.method == 1 && settings.view == View::Beauty => {
+            // Pass 1: every pixel centre. Pass 2: which pixels differ from a neighbour.
+            // Pass 3: supersample those.
+            let (centres, s1, ok1) = run_tiles(tiles_x, tiles_y, w, h, cancel, &|x, y, st| {
+                let c = ctx.sample(x as f64 + 0.5, y as f64 + 0.5, st);
+                done.fetch_add(1, Ordering::Relaxed);
+                progress(done.load(Ordering::Relaxed) / 2, total);
+                c
+            });
+            stats.add(&s1);
+            complete &= ok1;
+            let mut flag = vec![false; total];
+            let enc: Vec<Vec3> = centres.iter().map(|c| aa_encode(*c)).collect();
+            for y in 0..h as usize {
+                for x in 0..w as usize {
+                    let i = y * w as usize + x;
+                    if x > 0 && distance(enc[i], enc[i - 1]) >= aa.threshold {
+                        flag[i] = true;
+                        flag[i - 1] = true;
+                    }
+                    if y > 0 && distance(enc[i], enc[i - w as usize]) >= aa.threshold {
+                        flag[i] = true;
+                        flag[i - w as usize] = true;
+                    }
+                }
+            }
+            let (out, s2, ok2) = if complete {
+                run_tiles(tiles_x, tiles_y, w, h, cancel, &|x, y, st| {
+                    let i = (y * w + x) as usize;
+                    let c = centres[i];
+                    let r = if flag[i] {
+                        ctx.supersample(x, y, c, &aa, st)
+                    } else {
+                        c
+                    };
+                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    progress(n / 2, total);
+                    r
+                })
+            } else {
+                (centres.clone(), RayStats::default(), false)
+            };
+            stats.add(&s2);
+            complete &= ok2;
+            for (p, c) in pixels.iter_mut().zip(out) {
+                *p = to_f32(c);
+            }
+        }
+        Some(aa) if aa.method == 2 && settings.view == View::Beauty => {
+            // Corners of all pixels, then adaptive subdivision per pixel.
+            let cw = w + 1;
+            let ch = h + 1;
+            let (corners, s1, ok1) = run_tiles(
+                cw.div_ceil(TILE),
+                ch.div_ceil(TILE),
+                cw,
+                ch,
+                cancel,
+                &|x, y, st| ctx.sample(x as f64, y as f64, st),
+            );
+            stats.add(&s1);
+            complete &= ok1;
+            let (out, s2, ok2) = if complete {
+                run_tiles(tiles_x, tiles_y, w, h, cancel, &|x, y, st| {
+                    let g = |dx: u32, dy: u32| corners[((y + dy) * cw + x + dx) as usize];
+                    let cell = [g(0, 0), g(1, 0), g(0, 1), g(1, 1)];
+                    let r = ctx.subdivide(
+                        x as f64 + 0.5,
+                        y as f64 + 0.5,
+                        0.5,
+                        cell,
+                        aa.depth.saturating_sub(1),
+                        &aa,
+                        st,
+                    );
+                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    progress(n, total);
+                    r
+                })
+            } else {
+                (vec![Vec3::ZERO; total], RayStats::default(), false)
+            };
+            stats.add(&s2);
+            complete &= ok2;
+            for (p, c) in pixels.iter_mut().zip(out) {
+                *p = to_f32(c);
+            }
+        }
+        _ => {
+            let (out, s, ok) = run_tiles(tiles_x, tiles_y, w, h, cancel, &|x, y, st| {
+                let c = match settings.view {
+                    View::Beauty => ctx.sample(x as f64 + 0.5, y as f64 + 0.5, st),
+                    v => ctx.debug_view(v, x as f64 + 0.5, y as f64 + 0.5, st),
+                };
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress(n, total);
+                c
+            });
+            stats.add(&s);
+            complete &= ok;
+            if settings.view == View::Depth {
+                // Normalise distances to the farthest hit.
+                let far = out
+                    .iter()
+                    .map(|c| c.x)
+                    .filter(|d| d.is_finite())
+                    .fold(0.0f64, f64::max);
+                for (p, c) in pixels.iter_mut().zip(out) {
+                    let v = if c.x.is_finite() && far > 0.0 {
+                        1.0 - 0.9 * c.x / far
+                    } else {
+                        0.0
+                    };
+                    *p = [v as f32; 3];
+                }
+            } else {
+                for (p, c) in pixels.iter_mut().zip(out) {
+                    *p = to_f32(c);
+                }
+            }
+        }
+    }
+    Film {
+        width: w,
+        height: h,
+        pixels,
+        complete,
+        stats,
+    }
+}
+
+fn to_f32(c: Vec3) -> [f32; 3] {
+    [c.x as f32, c.y as f32, c.z as f32]
+}
+
+/// POV-Ray compares colours after encoding with its antialiasing gamma 2.5.
+fn aa_encode(c: Vec3) -> Vec3 {
+    c.map(|v| v.clamp(0.0, 1.0).powf(1.0 / 2.5))
+}
+
+fn distance(a: Vec3, b: Vec3) -> f64 {
+    (a - b).abs().x + (a - b).abs().y + (a - b).abs().z
+}
+
+/// Run `f` on every pixel of a `w`×`h` grid in tiles, in parallel; returns the
+/// values in row-major order, the summed statistics and whether all tiles ran.
+fn run_tiles(
+    tiles_x: u32,
+    tiles_y: u32,
+    w: u32,
+    h: u32,
+    cancel: &AtomicBool,
+    f: &(dyn Fn(u32, u32, &mut RayStats) -> Vec3 + Sync),
+) -> (Vec<Vec3>, RayStats, bool) {
+    let results: Vec<Option<(Vec<Vec3>, RayStats)>> = (0..tiles_x * tiles_y)
+        .into_par_iter()
+        .map(|t| {
+            if cancel.load(Ordering::Relaxed) {
+                return None;
+            }
+            let (tx, ty) = (t % tiles_x, t / tiles_x);
+            let (x0, y0) = (tx * TILE, ty * TILE);
+            let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+            let mut st = RayStats::default();
+            let mut v = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    v.push(f(x, y, &mut st));
+                }
+            }
+            Some((v, st))
+        })
+        .collect();
+    let mut out = vec![Vec3::ZERO; (w * h) as usize];
+    let mut stats = RayStats::default();
+    let mut all = true;
+    for (t, r) in results.into_iter().enumerate() {
+        let Some((v, st)) = r else {
+            all = false;
+            continue;
+        };
+        stats.add(&st);
+        let t = t as u32;
+        let (tx, ty) = (t % tiles_x, t / tiles_x);
+        let (x0, y0) = (tx * TILE, ty * TILE);
+        let x1 = (x0 + TILE).min(w);
+        let mut k = 0;
+        for y in y0..(y0 + TILE).min(h) {
+            for x in x0..x1 {
+                out[(y * w + x) as usize] = v[k];
+                k += 1;
+            }
+        }
+    }
+    (out, stats, all)
+}
+
+struct Context<'a> {
+    scene: &'a Scene,
+    world: &'a World,
+    tracer: &'a Whitted<'a>,
+    settings: &'a RenderSettings,
+}
+
+impl Context<'_> {
+    /// The camera ray through film position `(fx, fy)` in pixels (0,0 = top left corner).
+    fn camera_ray(&self, fx: f64, fy: f64) -> Ray {
+        let c = &self.scene.camera;
+        let x0 = fx / self.settings.width as f64 - 0.5;
+        let y0 = 0.5 - fy / self.settings.height as f64;
+        match c.projection {
+            Projection::Perspective => Ray::new(
+                c.location,
+                (c.direction + c.right * x0 + c.up * y0).normalize(),
+            ),
+            Projection::Orthographic => Ray::new(
+                c.location + c.right * x0 + c.up * y0,
+                c.direction.normalize(),
+            ),
+        }
+    }
+
+    fn sample(&self, fx: f64, fy: f64, st: &mut RayStats) -> Vec3 {
+        let ray = self.camera_ray(fx, fy);
+        let mut info = PathInfo::default();
+        self.tracer.trace_camera(&ray, st, &mut info)
+    }
+
+    /// Method 1: a jittered `depth × depth` grid plus the centre sample.
+    fn supersample(&self, x: u32, y: u32, centre: Vec3, aa: &Antialias, st: &mut RayStats) -> Vec3 {
+        let n = aa.depth.max(1);
+        let step = 1.0 / n as f64;
+        let r = 0.5 - step / 2.0;
+        let mut sum = centre;
+        for j in 0..n {
+            for i in 0..n {
+                let sx = x as f64 + 0.5 - r + i as f64 * step;
+                let sy = y as f64 + 0.5 - r + j as f64 * step;
+                let (jx, jy) = jitter2(sx, sy);
+                let s = aa.jitter / n as f64;
+                sum += self.sample(sx + jx * s, sy + jy * s, st);
+            }
+        }
+        sum / (n * n + 1) as f64
+    }
+
+    /// Method 2: subdivide a cell while its corners differ; the result is the mean of
+    /// the (sub)cells' corners.
+    #[allow(clippy::too_many_arguments)]
+    fn subdivide(
+        &self,
+        cx: f64,
+        cy: f64,
+        d: f64,
+        cell: [Vec3; 4],
+        level: u32,
+        aa: &Antialias,
+        st: &mut RayStats,
+    ) -> Vec3 {
+        let enc = cell.map(aa_encode);
+        let differs = level > 0
+            && (0..4).any(|i| (i + 1..4).any(|j| distance(enc[i], enc[j]) >= aa.threshold));
+        if !differs {
+            return (cell[0] + cell[1] + cell[2] + cell[3]) / 4.0;
+        }
+        let jit = aa.jitter / ((1u32 << aa.depth) + 1) as f64;
+        let at = |x: f64, y: f64, st: &mut RayStats| {
+            let (jx, jy) = jitter2(x, y);
+            self.sample(x + jx * jit, y + jy * jit, st)
+        };
+        let top = at(cx, cy - d, st);
+        let left = at(cx - d, cy, st);
+        let right = at(cx + d, cy, st);
+        let bottom = at(cx, cy + d, st);
+        let centre = at(cx, cy, st);
+        let h = d / 2.0;
+        let q0 = self.subdivide(
+            cx - h,
+            cy - h,
+            h,
+            [cell[0], top, left, centre],
+            level - 1,
+            aa,
+            st,
+        );
+        let q1 = self.subdivide(
+            cx + h,
+            cy - h,
+            h,
+            [top, cell[1], centre, right],
+            level - 1,
+            aa,
+            st,
+        );
+        let q2 = self.subdivide(
+            cx - h,
+            cy + h,
+            h,
+            [left, centre, cell[2], bottom],
+            level - 1,
+            aa,
+            st,
+        );
+        let q3 = self.subdivide(
+            cx + h,
+            cy + h,
+            h,
+            [centre, right, bottom, cell[3]],
+            level - 1,
+            aa,
+            st,
+        );
+        (q0 + q1 + q2 + q3) / 4.0
+    }
+
+    fn debug_view(&self, view: View, fx: f64, fy: f64, st: &mut RayStats) -> Vec3 {
+        let ray = self.camera_ray(fx, fy);
+        match view {
+            View::RayDepth => {
+                let mut info = PathInfo::default();
+                self.tracer.trace_camera(&ray, st, &mut info);
+                ray_depth_color(
+                    info.max_level,
+                    info.stop,
+                    self.scene.settings.max_trace_level,
+                )
+            }
+            _ => {
+                st.camera += 1;
+                let Some(hit) = self
+                    .world
+                    .intersect(&ray, 1e-6, f64::INFINITY, RayKind::Camera)
+                else {
+                    return if view == View::Depth {
+                        Vec3::splat(f64::INFINITY)
+                    } else {
+                        Vec3::ZERO
+                    };
+                };
+                let p = ray.at(hit.t);
+                match view {
+                    View::Normal => {
+                        let n = self.world.normal(&hit, p);
+                        let n = if n.dot(ray.direction) > 0.0 { -n } else { n };
+                        (n + Vec3::ONE) * 0.5
+                    }
+                    View::Depth => Vec3::splat(hit.t),
+                    _ => {
+                        let m = self.world.material(&hit);
+                        let tex = m.texture.layers.last().unwrap_or(&m.texture);
+                        eval_pigment(&tex.pigment, m.texture_transform.point(p)).rgb
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A colour per recursion depth: black for misses, then blue (1) through green,
+/// yellow and red; white where `max_trace_level` cut the recursion.
+fn ray_depth_color(level: u32, stop: StopReason, max: u32) -> Vec3 {
+    if level == 0 {
+        return Vec3::ZERO;
+    }
+    if stop == StopReason::DepthLimit || level > max {
+        return Vec3::ONE;
+    }
+    const RAMP: [Vec3; 6] = [
+        Vec3::new(0.1, 0.2, 0.8),
+        Vec3::new(0.1, 0.7, 0.9),
+        Vec3::new(0.2, 0.8, 0.2),
+        Vec3::new(0.95, 0.85, 0.1),
+        Vec3::new(0.95, 0.45, 0.1),
+        Vec3::new(0.85, 0.1, 0.1),
+    ];
+    RAMP[(level as usize - 1).min(RAMP.len() - 1)]
+}
+
+/// A deterministic jitter in [-0.5, 0.5)² for a film position.
+fn jitter2(x: f64, y: f64) -> (f64, f64) {
+    let xi = (x * 4096.0).round() as i64 as u64;
+    let yi = (y * 4096.0).round() as i64 as u64;
+    let h = splitmix(xi.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ splitmix(yi));
+    let a = (h >> 40) as f64 / (1u64 << 24) as f64 - 0.5;
+    let b = ((h >> 16) & 0xFF_FFFF) as f64 / (1u64 << 24) as f64 - 0.5;
+    (a, b)
+}
+
+fn splitmix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}

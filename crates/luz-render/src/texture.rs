@@ -1,0 +1,289 @@
+//! Pigment evaluation: POV-Ray's pattern pipeline (pattern value, frequency,
+//! phase, wave form, then a colour map, pigment map or list entry), with the
+//! checker, hexagon, brick and gradient patterns (POV-Ray 3.7 `pattern.cpp`
+//! definitions).
+
+use luz_math::Vec3;
+use luz_scene::{Blend, Color, Pattern, PatternPigment, Pigment, WaveForm};
+
+/// The pigment's colour at `p` (texture space).
+pub fn eval_pigment(pigment: &Pigment, p: Vec3) -> Color {
+    match pigment {
+        Pigment::Solid(c) => *c,
+        Pigment::Pattern(pp) => eval_pattern_pigment(pp, p),
+    }
+}
+
+fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
+    let q = pp.transform.inverse_point(p);
+    if pp.pattern.is_list() {
+        let i = list_index(&pp.pattern, q);
+        return match &pp.blend {
+            Blend::List(l) => l.get(i).map_or(Color::BLACK, |e| eval_pigment(e, p)),
+            Blend::ColorMap(m) => m.get(i).map_or(Color::BLACK, |e| e.1),
+            Blend::PigmentMap(m) => m.get(i).map_or(Color::BLACK, |e| eval_pigment(&e.1, p)),
+        };
+    }
+    let raw = match &pp.pattern {
+        Pattern::Gradient(v) => {
+            let g = q.dot(*v);
+            if g > 1.0 {
+                g % 1.0
+            } else {
+                g
+            }
+        }
+        _ => 0.0,
+    };
+    let v = apply_wave(raw, pp.frequency, pp.phase, pp.wave);
+    match &pp.blend {
+        Blend::ColorMap(m) => lookup_map(m, v, |c| *c),
+        Blend::PigmentMap(m) => {
+            // Evaluate the two neighbouring pigments and blend.
+            if m.is_empty() {
+                return Color::BLACK;
+            }
+            let (i0, i1, f) = map_position(m.iter().map(|e| e.0), v);
+            let a = eval_pigment(&m[i0].1, p);
+            if i0 == i1 {
+                return a;
+            }
+            a.lerp(&eval_pigment(&m[i1].1, p), f)
+        }
+        Blend::List(l) => l.first().map_or(Color::BLACK, |e| eval_pigment(e, p)),
+    }
+}
+
+/// POV-Ray's frequency/phase/wave step (`Evaluate_TPat`).
+pub fn apply_wave(v: f64, frequency: f64, phase: f64, wave: WaveForm) -> f64 {
+    let mut v = v;
+    if frequency != 0.0 {
+        v = (v * frequency + phase) % 1.00001;
+        if v < 0.0 {
+            v -= v.floor();
+        }
+    }
+    match wave {
+        WaveForm::Ramp => v,
+        WaveForm::Triangle => {
+            let f = v - v.floor();
+            if (v.floor() as i64) & 1 == 1 {
+                1.0 - f
+            } else {
+                f
+            }
+        }
+        WaveForm::Sine => (1.0 + (std::f64::consts::TAU * v).cos()) / 2.0,
+        WaveForm::Scallop => (std::f64::consts::PI * v).sin().abs(),
+        WaveForm::Cubic => v * v * (3.0 - 2.0 * v),
+        WaveForm::Poly(e) => v.max(0.0).powf(e),
+    }
+}
+
+/// Indices of the map entries around `v` and the blend fraction between them.
+fn map_position(values: impl Iterator<Item = f64> + Clone, v: f64) -> (usize, usize, f64) {
+    let vals: Vec<f64> = values.collect();
+    let n = vals.len();
+    if v >= vals[n - 1] {
+        return (n - 1, n - 1, 0.0);
+    }
+    let Some(i) = vals.iter().position(|&x| x >= v) else {
+        return (n - 1, n - 1, 0.0);
+    };
+    if i == 0 || vals[i] == v {
+        return (i, i, 0.0);
+    }
+    let (a, b) = (vals[i - 1], vals[i]);
+    (i - 1, i, (v - a) / (b - a))
+}
+
+/// Colour map lookup with linear interpolation of all five channels.
+pub fn lookup_map<T>(m: &[(f64, T)], v: f64, color: impl Fn(&T) -> Color) -> Color {
+    if m.is_empty() {
+        return Color::BLACK;
+    }
+    let n = m.len();
+    if v >= m[n - 1].0 {
+        return color(&m[n - 1].1);
+    }
+    for i in 0..n {
+        if m[i].0 >= v {
+            if i == 0 || m[i].0 == v {
+                return color(&m[i].1);
+            }
+            let (a, b) = (m[i - 1].0, m[i].0);
+            return color(&m[i - 1].1).lerp(&color(&m[i].1), (v - a) / (b - a));
+        }
+    }
+    color(&m[n - 1].1)
+}
+
+fn list_index(p: &Pattern, q: Vec3) -> usize {
+    match p {
+        Pattern::Checker => {
+            let s = (q.x + 0.001).floor() as i64
+                + (q.y + 0.001).floor() as i64
+                + (q.z + 0.001).floor() as i64;
+            (s & 1) as usize
+        }
+        Pattern::Hexagon => hexagon(q),
+        Pattern::Brick { size, mortar } => brick(q, *size, *mortar),
+        _ => 0,
+    }
+}
+
+/// Hexagonal tiling of the x-z plane (values 0, 1, 2).
+fn hexagon(q: Vec3) -> usize {
+    let x = q.x.abs();
+    let z = if q.z < 0.0 {
+        5.196152424 - q.z.abs()
+    } else {
+        q.z
+    };
+    let mut xs = x / 0.5;
+    let mut zs = z / 0.866025404;
+    xs -= 6.0 * (xs / 6.0).floor();
+    zs -= 6.0 * (zs / 6.0).floor();
+    let xm = (xs.floor() as i64).rem_euclid(6);
+    let zm = (zs.floor() as i64).rem_euclid(6);
+    match xm {
+        0 | 5 => match zm {
+            0 | 5 => 0,
+            1 | 2 => 1,
+            _ => 2,
+        },
+        2 | 3 => match zm {
+            0 | 1 => 2,
+            2 | 3 => 0,
+            _ => 1,
+        },
+        _ => {
+            let mut xl = xs - xm as f64;
+            let zl = zs - zm as f64;
+            if (xm + zm) % 2 == 1 {
+                xl = 1.0 - xl;
+            }
+            if xl == 0.0 {
+                xl = 1e-4;
+            }
+            if zl / xl < 1.0 {
+                match zm {
+                    0 | 3 => 0,
+                    2 | 5 => 1,
+                    _ => 2,
+                }
+            } else {
+                match zm {
+                    0 | 3 => 2,
+                    2 | 5 => 0,
+                    _ => 1,
+                }
+            }
+        }
+    }
+}
+
+/// Bricks: 0 in the mortar, 1 in a brick.
+fn brick(q: Vec3, size: Vec3, mortar: f64) -> usize {
+    let f = 0.001 + mortar;
+    let (x, y, z) = (q.x + f, q.y + f, q.z + f);
+    let frac = |a: f64| {
+        let r = a - a.trunc();
+        if r < 0.0 {
+            r + 1.0
+        } else {
+            r
+        }
+    };
+    let (w, h, d) = (size.x, size.y, size.z);
+    if frac(y / h) <= mortar / h {
+        return 0;
+    }
+    let by = frac(y / h / 2.0);
+    if (frac(x / w) <= mortar / w && by <= 0.5)
+        || (frac(x / w + 0.5) <= mortar / w && by > 0.5)
+        || (frac(z / d) <= mortar / d && by > 0.5)
+        || (frac(z / d + 0.5) <= mortar / d && by <= 0.5)
+    {
+        return 0;
+    }
+    1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use luz_math::Transform;
+    use std::sync::Arc;
+
+    fn list(p: Pattern, n: usize) -> Pigment {
+        let colors: Vec<Pigment> = (0..n)
+            .map(|i| Pigment::Solid(Color::rgb(Vec3::splat(i as f64))))
+            .collect();
+        Pigment::Pattern(Arc::new(PatternPigment {
+            pattern: p,
+            blend: Blend::List(colors),
+            transform: Transform::IDENTITY,
+            frequency: 0.0,
+            phase: 0.0,
+            wave: WaveForm::Ramp,
+            turbulence: Vec3::ZERO,
+        }))
+    }
+
+    #[test]
+    fn checker_cells() {
+        let c = list(Pattern::Checker, 2);
+        assert_eq!(eval_pigment(&c, Vec3::new(0.5, 0.5, 0.5)).rgb.x, 0.0);
+        assert_eq!(eval_pigment(&c, Vec3::new(1.5, 0.5, 0.5)).rgb.x, 1.0);
+        assert_eq!(eval_pigment(&c, Vec3::new(-0.5, 0.5, 0.5)).rgb.x, 1.0);
+        assert_eq!(eval_pigment(&c, Vec3::new(1.5, 1.5, 0.5)).rgb.x, 0.0);
+    }
+
+    #[test]
+    fn hexagon_centre_and_neighbours() {
+        let h = list(Pattern::Hexagon, 3);
+        assert_eq!(eval_pigment(&h, Vec3::ZERO).rgb.x, 0.0);
+        // Three distinct values occur around the origin's hexagon.
+        let mut seen = [false; 3];
+        for i in 0..60 {
+            let a = i as f64 * 0.1047;
+            let v = eval_pigment(&h, Vec3::new(1.2 * a.cos(), 0.0, 1.2 * a.sin()))
+                .rgb
+                .x;
+            seen[v as usize] = true;
+        }
+        assert!(seen[1] && seen[2]);
+    }
+
+    #[test]
+    fn gradient_map() {
+        let g = Pigment::Pattern(Arc::new(PatternPigment {
+            pattern: Pattern::Gradient(Vec3::X),
+            blend: Blend::ColorMap(vec![
+                (0.0, Color::rgb(Vec3::ZERO)),
+                (1.0, Color::rgb(Vec3::ONE)),
+            ]),
+            transform: Transform::IDENTITY,
+            frequency: 1.0,
+            phase: 0.0,
+            wave: WaveForm::Ramp,
+            turbulence: Vec3::ZERO,
+        }));
+        assert!((eval_pigment(&g, Vec3::new(0.25, 0.0, 0.0)).rgb.x - 0.25).abs() < 1e-4);
+        assert!((eval_pigment(&g, Vec3::new(-0.3, 0.0, 0.0)).rgb.x - 0.7).abs() < 1e-4);
+    }
+
+    #[test]
+    fn brick_mortar() {
+        let b = list(
+            Pattern::Brick {
+                size: Vec3::new(8.0, 3.0, 4.5),
+                mortar: 0.5,
+            },
+            2,
+        );
+        assert_eq!(eval_pigment(&b, Vec3::new(4.0, 1.5, 1.0)).rgb.x, 1.0);
+        assert_eq!(eval_pigment(&b, Vec3::new(4.0, -0.2, 1.0)).rgb.x, 0.0);
+    }
+}

@@ -1,0 +1,736 @@
+//! The runtime scene: the description's object tree flattened into leaves
+//! (one shape, one world_from_object transform, one material) and CSG nodes,
+//! with a BVH over the bounded top-level nodes and a list of unbounded ones
+//! (planes, inverted objects).
+//!
+//! Invariants: every leaf's transform takes object space to world space; a
+//! hit's normal points out of the surface as the shape defines it, flipped for
+//! `inverse`; materials carry the space their texture is evaluated in.
+
+use std::cell::RefCell;
+use std::sync::Arc;
+
+use luz_math::{Bounds3, Ray, Transform, Vec3};
+use luz_scene::{CsgOperation, Interior, Object, Scene, Shape, Texture};
+
+use crate::bvh::Bvh;
+use crate::shapes::{Geometry, HitSink, MeshGeometry, PolygonGeometry, ShapeHit};
+
+/// What a surface is made of, and the space its texture lives in.
+#[derive(Debug)]
+pub struct Material {
+    /// The texture.
+    pub texture: Arc<Texture>,
+    /// texture_from_world.
+    pub texture_transform: Transform,
+    /// The interior.
+    pub interior: Interior,
+    /// Identity of the interior (objects that share an interior share the id).
+    pub interior_id: u32,
+}
+
+/// Visibility flags, inherited from the top-level object.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Flags {
+    /// Invisible to shadow rays.
+    pub no_shadow: bool,
+    /// Invisible to camera rays.
+    pub no_image: bool,
+    /// Invisible to reflected rays.
+    pub no_reflection: bool,
+}
+
+/// One shape with its transform and material.
+#[derive(Debug)]
+pub struct Leaf {
+    /// The geometry, object space.
+    pub geometry: Geometry,
+    /// world_from_object; `None` for identity.
+    pub transform: Option<Transform>,
+    /// Material index.
+    pub material: u32,
+    /// Per-triangle materials of a mesh (index into the scene's materials).
+    pub triangle_materials: Vec<u32>,
+    /// `inverse`.
+    pub inverse: bool,
+    /// Clipping volumes (world space).
+    pub clip: Vec<Node>,
+}
+
+/// A node of the runtime tree.
+#[derive(Debug)]
+pub enum Node {
+    /// A shape (index into the leaves).
+    Leaf(u32),
+    /// CSG: union, merge or intersection (differences are intersections with inverted children).
+    Csg {
+        /// Union, Merge or Intersection.
+        operation: CsgOperation,
+        /// Operands.
+        children: Vec<Node>,
+        /// Inside and outside swapped.
+        inverse: bool,
+        /// Clipping volumes.
+        clip: Vec<Node>,
+    },
+}
+
+/// A hit on the scene.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    /// Ray parameter.
+    pub t: f64,
+    /// The leaf hit.
+    pub leaf: u32,
+    /// The shape's hit record.
+    pub shape_hit: ShapeHit,
+}
+
+/// A top-level entry: a node with its flags and world bounds.
+#[derive(Debug)]
+pub struct TopLevel {
+    /// The node.
+    pub node: Node,
+    /// Flags.
+    pub flags: Flags,
+}
+
+/// The scene prepared for tracing.
+#[derive(Debug)]
+pub struct World {
+    /// All leaves.
+    pub leaves: Vec<Leaf>,
+    /// All materials.
+    pub materials: Vec<Material>,
+    /// Bounded top-level nodes (in the BVH).
+    pub bounded: Vec<TopLevel>,
+    /// Unbounded top-level nodes.
+    pub unbounded: Vec<TopLevel>,
+    /// BVH over `bounded`.
+    pub bvh: Bvh,
+    /// Interior ids of objects that contain the camera.
+    pub camera_interiors: Vec<u32>,
+}
+
+/// Which rays a query is for (the visibility flags differ).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RayKind {
+    /// From the camera.
+    Camera,
+    /// Reflected.
+    Reflected,
+    /// Refracted or passing through.
+    Transmitted,
+    /// Towards a light.
+    Shadow,
+}
+
+thread_local! {
+    static HIT_POOL: RefCell<Vec<Vec<Hit>>> = const { RefCell::new(Vec::new()) };
+}
+
+fn with_hits<R>(f: impl FnOnce(&mut Vec<Hit>) -> R) -> R {
+    let mut v = HIT_POOL.with(|p| p.borrow_mut().pop()).unwrap_or_default();
+    v.clear();
+    let r = f(&mut v);
+    HIT_POOL.with(|p| p.borrow_mut().push(v));
+    r
+}
+
+struct Builder {
+    leaves: Vec<Leaf>,
+    materials: Vec<Material>,
+    next_interior: u32,
+    default_texture: Arc<Texture>,
+}
+
+#[derive(Clone)]
+struct Inherited {
+    texture: Option<(Arc<Texture>, Transform)>,
+    interior: Option<(Interior, u32)>,
+}
+
+impl World {
+    /// Prepare `scene` for tracing.
+    pub fn build(scene: &Scene) -> World {
+        let mut b = Builder {
+            leaves: Vec::new(),
+            materials: Vec::new(),
+            next_interior: 0,
+            default_texture: Arc::new(Texture::default()),
+        };
+        let mut tops = Vec::new();
+        for o in &scene.objects {
+            let flags = Flags {
+                no_shadow: o.no_shadow,
+                no_image: o.no_image,
+                no_reflection: o.no_reflection,
+            };
+            b.flatten_top(
+                o,
+                &Transform::IDENTITY,
+                &Inherited {
+                    texture: None,
+                    interior: None,
+                },
+                flags,
+                &mut tops,
+            );
+        }
+        let mut bounded = Vec::new();
+        let mut unbounded = Vec::new();
+        let mut boxes = Vec::new();
+        for t in tops {
+            let bb = node_bounds(&b.leaves, &t.node);
+            if bb.is_finite() && !bb.is_empty() {
+                boxes.push(bb);
+                bounded.push(t);
+            } else if !bb.is_empty() {
+                unbounded.push(t);
+            }
+        }
+        let bvh = Bvh::build(&boxes);
+        let mut w = World {
+            leaves: b.leaves,
+            materials: b.materials,
+            bounded,
+            unbounded,
+            bvh,
+            camera_interiors: Vec::new(),
+        };
+        let eye = scene.camera.location;
+        let mut ids = Vec::new();
+        for t in w.bounded.iter().chain(&w.unbounded) {
+            w.collect_containing(&t.node, eye, &mut ids);
+        }
+        ids.dedup();
+        w.camera_interiors = ids;
+        w
+    }
+
+    fn collect_containing(&self, node: &Node, p: Vec3, ids: &mut Vec<u32>) {
+        if let Node::Leaf(i) = node {
+            let leaf = &self.leaves[*i as usize];
+            let m = &self.materials[leaf.material as usize];
+            if m.interior.ior != 1.0 && self.node_inside(node, p) && !ids.contains(&m.interior_id) {
+                ids.push(m.interior_id);
+            }
+        } else if let Node::Csg { children, .. } = node {
+            if self.node_inside(node, p) {
+                for c in children {
+                    self.collect_containing(c, p, ids);
+                }
+            }
+        }
+    }
+
+    /// Number of top-level objects.
+    pub fn object_count(&self) -> usize {
+        self.bounded.len() + self.unbounded.len()
+    }
+
+    /// The nearest hit in `(t_min, t_max)` visible to rays of `kind`.
+    pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64, kind: RayKind) -> Option<Hit> {
+        let mut best: Option<Hit> = None;
+        let visible = |f: &Flags| match kind {
+            RayKind::Camera => !f.no_image,
+            RayKind::Reflected => !f.no_reflection,
+            RayKind::Transmitted => true,
+            RayKind::Shadow => !f.no_shadow,
+        };
+        for t in &self.unbounded {
+            if !visible(&t.flags) {
+                continue;
+            }
+            let tm = best.map_or(t_max, |b| b.t);
+            if let Some(h) = self.node_first_hit(&t.node, ray, t_min, tm) {
+                best = Some(h);
+            }
+        }
+        let inv = Vec3::ONE.div_elem(ray.direction);
+        let start = best.map_or(t_max, |b| b.t);
+        self.bvh.for_each_candidate(ray, inv, t_min, start, |i| {
+            let t = &self.bounded[i as usize];
+            let tm = best.map_or(t_max, |b| b.t);
+            if visible(&t.flags) {
+                if let Some(h) = self.node_first_hit(&t.node, ray, t_min, tm) {
+                    best = Some(h);
+                    return h.t;
+                }
+            }
+            tm
+        });
+        best
+    }
+
+    fn node_first_hit(&self, node: &Node, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+        match node {
+            Node::Leaf(i) => {
+                let leaf = &self.leaves[*i as usize];
+                if leaf.clip.is_empty() {
+                    let sh = match &leaf.transform {
+                        None => leaf.geometry.first_hit(ray, t_min, t_max),
+                        Some(tf) => {
+                            let r = Ray::new(
+                                tf.inverse_point(ray.origin),
+                                tf.inverse_vector(ray.direction),
+                            );
+                            leaf.geometry.first_hit(&r, t_min, t_max)
+                        }
+                    }?;
+                    return Some(Hit {
+                        t: sh.t,
+                        leaf: *i,
+                        shape_hit: sh,
+                    });
+                }
+                self.nearest_of_all(node, ray, t_min, t_max)
+            }
+            Node::Csg { .. } => self.nearest_of_all(node, ray, t_min, t_max),
+        }
+    }
+
+    fn nearest_of_all(&self, node: &Node, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+        with_hits(|hits| {
+            self.node_all_hits(node, ray, t_min, t_max, hits);
+            hits.iter().copied().min_by(|a, b| a.t.total_cmp(&b.t))
+        })
+    }
+
+    /// Every hit of a node (after CSG and clipping), appended.
+    pub fn node_all_hits(
+        &self,
+        node: &Node,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        out: &mut Vec<Hit>,
+    ) {
+        let start = out.len();
+        let clip = match node {
+            Node::Leaf(i) => {
+                let leaf = &self.leaves[*i as usize];
+                let mut sink = LeafSink { out, leaf: *i };
+                match &leaf.transform {
+                    None => leaf.geometry.all_hits(ray, t_min, t_max, &mut sink),
+                    Some(tf) => {
+                        let r = Ray::new(
+                            tf.inverse_point(ray.origin),
+                            tf.inverse_vector(ray.direction),
+                        );
+                        leaf.geometry.all_hits(&r, t_min, t_max, &mut sink);
+                    }
+                }
+                &leaf.clip
+            }
+            Node::Csg {
+                operation,
+                children,
+                clip,
+                ..
+            } => {
+                for (ci, c) in children.iter().enumerate() {
+                    let from = out.len();
+                    self.node_all_hits(c, ray, t_min, t_max, out);
+                    if matches!(operation, CsgOperation::Union) {
+                        continue;
+                    }
+                    // Keep hits by the insides of the other children.
+                    let mut k = from;
+                    for j in from..out.len() {
+                        let p = ray.at(out[j].t);
+                        let keep = match operation {
+                            CsgOperation::Intersection => children
+                                .iter()
+                                .enumerate()
+                                .all(|(oi, o)| oi == ci || self.node_inside(o, p)),
+                            _ => children
+                                .iter()
+                                .enumerate()
+                                .all(|(oi, o)| oi == ci || !self.node_inside(o, p)),
+                        };
+                        if keep {
+                            out[k] = out[j];
+                            k += 1;
+                        }
+                    }
+                    out.truncate(k);
+                }
+                clip
+            }
+        };
+        if !clip.is_empty() {
+            let mut k = start;
+            for j in start..out.len() {
+                let p = ray.at(out[j].t);
+                if clip.iter().all(|c| self.node_inside(c, p)) {
+                    out[k] = out[j];
+                    k += 1;
+                }
+            }
+            out.truncate(k);
+        }
+    }
+
+    /// True when the world-space point is inside the node.
+    pub fn node_inside(&self, node: &Node, p: Vec3) -> bool {
+        match node {
+            Node::Leaf(i) => {
+                let leaf = &self.leaves[*i as usize];
+                let q = leaf.transform.as_ref().map_or(p, |t| t.inverse_point(p));
+                let inside = leaf.geometry.inside(q) != leaf.inverse;
+                inside && leaf.clip.iter().all(|c| self.node_inside(c, p))
+            }
+            Node::Csg {
+                operation,
+                children,
+                inverse,
+                clip,
+            } => {
+                let inside = match operation {
+                    CsgOperation::Intersection => children.iter().all(|c| self.node_inside(c, p)),
+                    _ => children.iter().any(|c| self.node_inside(c, p)),
+                };
+                (inside != *inverse) && clip.iter().all(|c| self.node_inside(c, p))
+            }
+        }
+    }
+
+    /// World-space unit normal at a hit (outward, flipped for `inverse`).
+    pub fn normal(&self, hit: &Hit, point: Vec3) -> Vec3 {
+        let leaf = &self.leaves[hit.leaf as usize];
+        let n = match &leaf.transform {
+            None => leaf.geometry.normal(point, &hit.shape_hit),
+            Some(tf) => tf.normal(
+                leaf.geometry
+                    .normal(tf.inverse_point(point), &hit.shape_hit),
+            ),
+        };
+        let n = n.normalize();
+        if leaf.inverse {
+            -n
+        } else {
+            n
+        }
+    }
+
+    /// The material at a hit.
+    pub fn material(&self, hit: &Hit) -> &Material {
+        let leaf = &self.leaves[hit.leaf as usize];
+        let m = leaf
+            .triangle_materials
+            .get(hit.shape_hit.index as usize)
+            .copied()
+            .filter(|&m| m != u32::MAX)
+            .unwrap_or(leaf.material);
+        &self.materials[m as usize]
+    }
+}
+
+/// Collects a leaf's shape hits as scene hits, without a temporary list.
+struct LeafSink<'a> {
+    out: &'a mut Vec<Hit>,
+    leaf: u32,
+}
+
+impl HitSink for LeafSink<'_> {
+    #[inline]
+    fn push(&mut self, hit: ShapeHit) {
+        self.out.push(Hit {
+            t: hit.t,
+            leaf: self.leaf,
+            shape_hit: hit,
+        });
+    }
+}
+
+fn node_bounds(leaves: &[Leaf], node: &Node) -> Bounds3 {
+    let (b, clip) = match node {
+        Node::Leaf(i) => {
+            let l = &leaves[*i as usize];
+            if l.inverse {
+                return Bounds3::INFINITE;
+            }
+            let ob = l.geometry.bounds();
+            let b = match &l.transform {
+                None => ob,
+                Some(t) => ob.transformed(t),
+            };
+            (b, &l.clip)
+        }
+        Node::Csg {
+            operation,
+            children,
+            inverse,
+            clip,
+        } => {
+            if *inverse {
+                return Bounds3::INFINITE;
+            }
+            let b = match operation {
+                CsgOperation::Intersection => children
+                    .iter()
+                    .map(|c| node_bounds(leaves, c))
+                    .fold(Bounds3::INFINITE, |a, c| a.intersect(&c)),
+                _ => children
+                    .iter()
+                    .map(|c| node_bounds(leaves, c))
+                    .fold(Bounds3::EMPTY, |a, c| a.union(&c)),
+            };
+            (b, clip)
+        }
+    };
+    let mut b = b;
+    for c in clip {
+        let cb = node_bounds(leaves, c);
+        b = b.intersect(&cb);
+    }
+    if b.is_empty() && !b.min.is_finite() {
+        return Bounds3::EMPTY;
+    }
+    b
+}
+
+impl Builder {
+    fn flatten_top(
+        &mut self,
+        o: &Object,
+        parent: &Transform,
+        inh: &Inherited,
+        flags: Flags,
+        out: &mut Vec<TopLevel>,
+    ) {
+        // A plain union at the top level is just its children.
+        if let Shape::Csg {
+            operation: CsgOperation::Union,
+            children,
+        } = &o.shape
+        {
+            if !o.inverse && o.clipped_by.is_empty() {
+                let tf = o.transform.then(parent);
+                let inh = self.inherit(o, &tf, inh);
+                for c in children {
+                    self.flatten_top(c, &tf, &inh, flags, out);
+                }
+                return;
+            }
+        }
+        if let Some(node) = self.flatten(o, parent, inh, false) {
+            out.push(TopLevel { node, flags });
+        }
+    }
+
+    fn inherit(&mut self, o: &Object, tf: &Transform, inh: &Inherited) -> Inherited {
+        let texture = match &o.texture {
+            Some(t) => Some((t.clone(), tf.inverted())),
+            None => inh.texture.clone(),
+        };
+        let interior = match &o.interior {
+            Some(i) => {
+                self.next_interior += 1;
+                Some((*i, self.next_interior))
+            }
+            None => inh.interior,
+        };
+        Inherited { texture, interior }
+    }
+
+    fn flatten(
+        &mut self,
+        o: &Object,
+        parent: &Transform,
+        inh: &Inherited,
+        invert: bool,
+    ) -> Option<Node> {
+        let tf = o.transform.then(parent);
+        let mut inh = self.inherit(o, &tf, inh);
+        let inverse = o.inverse != invert;
+        if inh.interior.is_none() {
+            // Every object has an interior; children of one CSG share it.
+            self.next_interior += 1;
+            inh.interior = Some((Interior::default(), self.next_interior));
+        }
+        let clip: Vec<Node> = o
+            .clipped_by
+            .iter()
+            .filter_map(|c| self.flatten(c, &tf, &inh, false))
+            .collect();
+        match &o.shape {
+            Shape::Csg {
+                operation,
+                children,
+            } => {
+                let (op, mut nodes) = match operation {
+                    CsgOperation::Difference => {
+                        let mut v = Vec::new();
+                        for (i, c) in children.iter().enumerate() {
+                            v.extend(self.flatten(c, &tf, &inh, i > 0));
+                        }
+                        (CsgOperation::Intersection, v)
+                    }
+                    op => (
+                        *op,
+                        children
+                            .iter()
+                            .filter_map(|c| self.flatten(c, &tf, &inh, false))
+                            .collect(),
+                    ),
+                };
+                if nodes.is_empty() {
+                    return None;
+                }
+                if nodes.len() == 1 && clip.is_empty() && !inverse {
+                    return nodes.pop();
+                }
+                Some(Node::Csg {
+                    operation: op,
+                    children: nodes,
+                    inverse,
+                    clip,
+                })
+            }
+            Shape::Empty => None,
+            shape => {
+                let (geometry, tri_textures) = build_geometry(shape)?;
+                let material = self.material(&inh);
+                let triangle_materials = match tri_textures {
+                    Some((per_tri, textures)) => {
+                        let ids: Vec<u32> = textures
+                            .iter()
+                            .map(|t| {
+                                let m = Material {
+                                    texture: Arc::new(t.clone()),
+                                    texture_transform: tf.inverted(),
+                                    interior: inh.interior.map_or(Interior::default(), |i| i.0),
+                                    interior_id: inh.interior.map_or(0, |i| i.1),
+                                };
+                                self.materials.push(m);
+                                (self.materials.len() - 1) as u32
+                            })
+                            .collect();
+                        per_tri
+                            .iter()
+                            .map(|t| {
+                                t.map_or(u32::MAX, |i| {
+                                    ids.get(i as usize).copied().unwrap_or(u32::MAX)
+                                })
+                            })
+                            .collect()
+                    }
+                    None => Vec::new(),
+                };
+                let transform = (!tf.is_identity()).then_some(tf);
+                self.leaves.push(Leaf {
+                    geometry,
+                    transform,
+                    material,
+                    triangle_materials,
+                    inverse,
+                    clip,
+                });
+                Some(Node::Leaf((self.leaves.len() - 1) as u32))
+            }
+        }
+    }
+
+    fn material(&mut self, inh: &Inherited) -> u32 {
+        let (texture, texture_transform) = inh
+            .texture
+            .clone()
+            .unwrap_or_else(|| (self.default_texture.clone(), Transform::IDENTITY));
+        let (interior, interior_id) = inh.interior.unwrap_or((Interior::default(), 0));
+        self.materials.push(Material {
+            texture,
+            texture_transform,
+            interior,
+            interior_id,
+        });
+        (self.materials.len() - 1) as u32
+    }
+}
+
+type TriangleTextures = (Vec<Option<u32>>, Vec<Texture>);
+
+fn build_geometry(shape: &Shape) -> Option<(Geometry, Option<TriangleTextures>)> {
+    let g = match shape {
+        Shape::Sphere { center, radius } => Geometry::Sphere {
+            center: *center,
+            radius: *radius,
+        },
+        Shape::Plane { normal, distance } => Geometry::Plane {
+            normal: *normal,
+            d: *distance,
+        },
+        Shape::Box { min, max } => Geometry::Box {
+            min: *min,
+            max: *max,
+        },
+        Shape::Cone {
+            base,
+            base_radius,
+            cap,
+            cap_radius,
+            open,
+        } => {
+            let axis = *cap - *base;
+            let length = axis.length();
+            if length == 0.0 {
+                return None;
+            }
+            Geometry::Cone {
+                base: *base,
+                axis: axis / length,
+                length,
+                base_radius: *base_radius,
+                cap_radius: *cap_radius,
+                open: *open,
+            }
+        }
+        Shape::Disc {
+            center,
+            normal,
+            radius,
+            hole_radius,
+        } => Geometry::Disc {
+            center: *center,
+            normal: normal.normalize(),
+            radius2: radius * radius,
+            hole2: hole_radius * hole_radius,
+        },
+        Shape::Torus { major, minor } => Geometry::Torus {
+            major: *major,
+            minor: *minor,
+        },
+        Shape::Polygon { loops } => Geometry::Polygon(Box::new(PolygonGeometry::new(loops)?)),
+        Shape::Mesh(m) => {
+            if m.triangles.is_empty() {
+                return None;
+            }
+            let boxes: Vec<Bounds3> = m
+                .triangles
+                .iter()
+                .map(|t| {
+                    let b = Bounds3::new(m.vertices[t[0] as usize], m.vertices[t[1] as usize]);
+                    b.include(m.vertices[t[2] as usize])
+                })
+                .collect();
+            let bvh = Bvh::build(&boxes);
+            let has_tex = m.triangle_textures.iter().any(|t| t.is_some());
+            let geom = Geometry::Mesh(Box::new(MeshGeometry {
+                vertices: m.vertices.clone(),
+                normals: m.normals.clone(),
+                triangles: m.triangles.clone(),
+                normal_indices: m.normal_indices.clone(),
+                triangle_material: Vec::new(),
+                bvh,
+                inside_vector: m.inside_vector,
+            }));
+            return Some((
+                geom,
+                has_tex.then(|| (m.triangle_textures.clone(), m.textures.clone())),
+            ));
+        }
+        Shape::Csg { .. } | Shape::Empty => return None,
+    };
+    Some((g, None))
+}

@@ -1,0 +1,301 @@
+//! The scene description: plain data, no behaviour beyond small helpers.
+//!
+//! This crate is the only contract between a scene language (the POV-Ray
+//! front end in `luz-pov`) and the renderer (`luz-render`). It knows nothing
+//! of syntax and nothing of accelerators or integrators. Every transform is
+//! `world_from_object`: it takes object-space points to world space.
+#![deny(missing_docs)]
+
+mod texture;
+
+pub use luz_math::{Bounds3, Matrix4, Transform, Vec3};
+pub use texture::*;
+
+use std::sync::Arc;
+
+/// A whole scene, ready to render.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The camera.
+    pub camera: Camera,
+    /// Light sources, world space.
+    pub lights: Vec<Light>,
+    /// Top-level objects.
+    pub objects: Vec<Object>,
+    /// Colour of rays that hit nothing (filter/transmit ignored except for alpha).
+    pub background: Color,
+    /// `global_settings`.
+    pub settings: GlobalSettings,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            camera: Camera::default(),
+            lights: Vec::new(),
+            objects: Vec::new(),
+            background: Color::BLACK,
+            settings: GlobalSettings::default(),
+        }
+    }
+}
+
+/// `global_settings { ... }` and the language version that affects rendering.
+#[derive(Clone, Debug)]
+pub struct GlobalSettings {
+    /// `assumed_gamma`; `None` when the scene gave none.
+    pub assumed_gamma: Option<f64>,
+    /// `max_trace_level` (default 5).
+    pub max_trace_level: u32,
+    /// `adc_bailout` (default 1/255).
+    pub adc_bailout: f64,
+    /// `ambient_light` (default white).
+    pub ambient_light: Vec3,
+    /// `#version` in force at the end of parsing (3.7 when none was given).
+    pub language_version: f64,
+    /// True when the scene never used `#version`.
+    pub version_given: bool,
+}
+
+impl Default for GlobalSettings {
+    fn default() -> Self {
+        GlobalSettings {
+            assumed_gamma: None,
+            max_trace_level: 5,
+            adc_bailout: 1.0 / 255.0,
+            ambient_light: Vec3::ONE,
+            language_version: 3.7,
+            version_given: false,
+        }
+    }
+}
+
+/// Camera projection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Pinhole perspective.
+    Perspective,
+    /// Parallel projection; `right` and `up` give the film's size in world units.
+    Orthographic,
+}
+
+/// A camera, already resolved to world-space vectors: the ray through the normalised
+/// film position `(u, v)` (u right, v up, both in [-0.5, 0.5]) is
+/// `location + direction + u * right + v * up` for perspective.
+#[derive(Clone, Copy, Debug)]
+pub struct Camera {
+    /// Projection type.
+    pub projection: Projection,
+    /// Eye point.
+    pub location: Vec3,
+    /// From the eye to the film centre.
+    pub direction: Vec3,
+    /// Full film width vector.
+    pub right: Vec3,
+    /// Full film height vector.
+    pub up: Vec3,
+}
+
+impl Default for Camera {
+    /// POV-Ray's default camera: at the origin looking along +z, `right 1.33*x`, `up y`.
+    fn default() -> Self {
+        Camera {
+            projection: Projection::Perspective,
+            location: Vec3::ZERO,
+            direction: Vec3::Z,
+            right: Vec3::new(1.33, 0.0, 0.0),
+            up: Vec3::Y,
+        }
+    }
+}
+
+/// The kind of a light source.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// Radiates equally in all directions.
+    Point,
+    /// A cone of light towards `point_at`. Angles in degrees, as in the scene.
+    Spot {
+        /// Target point, world space.
+        point_at: Vec3,
+        /// Full-intensity half angle (degrees).
+        radius: f64,
+        /// Zero-intensity half angle (degrees).
+        falloff: f64,
+        /// Exponent of the fall-off inside the cone.
+        tightness: f64,
+    },
+    /// Parallel rays along `point_at - location`.
+    Parallel {
+        /// Target point, world space.
+        point_at: Vec3,
+    },
+}
+
+/// A light source.
+#[derive(Clone, Debug)]
+pub struct Light {
+    /// Position, world space.
+    pub position: Vec3,
+    /// Colour (linear, times intensity).
+    pub color: Vec3,
+    /// Kind and its parameters.
+    pub kind: LightKind,
+    /// Casts no shadows.
+    pub shadowless: bool,
+    /// `fade_distance` (0: no fading).
+    pub fade_distance: f64,
+    /// `fade_power` (0: no fading).
+    pub fade_power: f64,
+}
+
+/// Boolean operations of constructive solid geometry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CsgOperation {
+    /// All surfaces of all children.
+    Union,
+    /// Union without the inner surfaces.
+    Merge,
+    /// The common volume.
+    Intersection,
+    /// The first child minus the others.
+    Difference,
+}
+
+/// Triangle mesh data shared between instances.
+#[derive(Clone, Debug, Default)]
+pub struct MeshData {
+    /// Vertex positions, object space.
+    pub vertices: Vec<Vec3>,
+    /// Per-vertex normals (may be empty).
+    pub normals: Vec<Vec3>,
+    /// Triangles as vertex indices.
+    pub triangles: Vec<[u32; 3]>,
+    /// Per-triangle normal indices (into `normals`) for smooth triangles.
+    pub normal_indices: Vec<Option<[u32; 3]>>,
+    /// Per-triangle texture indices into `textures` (`None`: the object's texture).
+    pub triangle_textures: Vec<Option<u32>>,
+    /// Textures referenced by triangles.
+    pub textures: Vec<Texture>,
+    /// `inside_vector` given: the mesh is closed and has an inside.
+    pub inside_vector: Option<Vec3>,
+}
+
+/// Geometric shapes in object space.
+#[derive(Clone, Debug)]
+pub enum Shape {
+    /// `sphere { center, radius }`.
+    Sphere {
+        /// Centre.
+        center: Vec3,
+        /// Radius.
+        radius: f64,
+    },
+    /// `plane { normal, distance }`: points with `p . n = distance` (n normalised).
+    Plane {
+        /// Unit normal.
+        normal: Vec3,
+        /// Offset along the normal.
+        distance: f64,
+    },
+    /// `box { corner1, corner2 }`.
+    Box {
+        /// Lower corner.
+        min: Vec3,
+        /// Upper corner.
+        max: Vec3,
+    },
+    /// `cone { base, base_radius, cap, cap_radius [open] }`; a cylinder has equal radii.
+    Cone {
+        /// Centre of the base disc.
+        base: Vec3,
+        /// Radius at the base.
+        base_radius: f64,
+        /// Centre of the cap disc.
+        cap: Vec3,
+        /// Radius at the cap.
+        cap_radius: f64,
+        /// No end caps.
+        open: bool,
+    },
+    /// `disc { center, normal, radius [, hole_radius] }`.
+    Disc {
+        /// Centre.
+        center: Vec3,
+        /// Unit normal.
+        normal: Vec3,
+        /// Outer radius.
+        radius: f64,
+        /// Inner radius.
+        hole_radius: f64,
+    },
+    /// `torus { major, minor }`, around the y axis.
+    Torus {
+        /// Radius of the centre circle.
+        major: f64,
+        /// Radius of the tube.
+        minor: f64,
+    },
+    /// `polygon { n, points }`: already split into closed loops, all in one plane.
+    Polygon {
+        /// Closed loops (first point not repeated); holes by the even-odd rule.
+        loops: Vec<Vec<Vec3>>,
+    },
+    /// A triangle mesh (also one `triangle` or `smooth_triangle`).
+    Mesh(Arc<MeshData>),
+    /// CSG of child objects.
+    Csg {
+        /// The operation.
+        operation: CsgOperation,
+        /// The operands.
+        children: Vec<Object>,
+    },
+    /// A light source placed in CSG (it has no surface; kept so lights keep their transform).
+    Empty,
+}
+
+/// An object: a shape with its transform, texture and flags.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// The geometry.
+    pub shape: Shape,
+    /// world_from_object.
+    pub transform: Transform,
+    /// Texture; `None` inherits the parent's or the default.
+    pub texture: Option<Arc<Texture>>,
+    /// Interior; `None` inherits.
+    pub interior: Option<Interior>,
+    /// `inverse`: inside and outside swapped.
+    pub inverse: bool,
+    /// `hollow`.
+    pub hollow: bool,
+    /// `no_shadow`.
+    pub no_shadow: bool,
+    /// `no_image`.
+    pub no_image: bool,
+    /// `no_reflection`.
+    pub no_reflection: bool,
+    /// `clipped_by { ... }`: only the parts inside all of these remain.
+    pub clipped_by: Vec<Object>,
+    /// `bounded_by { ... }` (a hint; `None` when absent).
+    pub bounded_by: Option<Box<Object>>,
+}
+
+impl Object {
+    /// An object with default attributes.
+    pub fn new(shape: Shape) -> Object {
+        Object {
+            shape,
+            transform: Transform::IDENTITY,
+            texture: None,
+            interior: None,
+            inverse: false,
+            hollow: false,
+            no_shadow: false,
+            no_image: false,
+            no_reflection: false,
+            clipped_by: Vec::new(),
+            bounded_by: None,
+        }
+    }
+}

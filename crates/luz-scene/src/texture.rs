@@ -1,0 +1,263 @@
+//! Textures as POV-Ray describes them: pigment (patterned colours), finish
+//! (the lighting coefficients), and the interior (ior, fading).
+
+use std::sync::Arc;
+
+use luz_math::{Transform, Vec3};
+
+/// A colour with POV-Ray's filter and transmit channels; `rgb` is linear
+/// (already converted from `srgb` or by `assumed_gamma` where it applies).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Color {
+    /// Red, green, blue.
+    pub rgb: Vec3,
+    /// Filtered transparency: light through it is tinted by `rgb`.
+    pub filter: f64,
+    /// Unfiltered transparency.
+    pub transmit: f64,
+}
+
+impl Color {
+    /// Opaque black.
+    pub const BLACK: Color = Color {
+        rgb: Vec3::ZERO,
+        filter: 0.0,
+        transmit: 0.0,
+    };
+    /// Opaque colour.
+    pub fn rgb(rgb: Vec3) -> Color {
+        Color {
+            rgb,
+            filter: 0.0,
+            transmit: 0.0,
+        }
+    }
+    /// Linear interpolation of all five channels.
+    pub fn lerp(&self, o: &Color, t: f64) -> Color {
+        Color {
+            rgb: self.rgb.lerp(o.rgb, t),
+            filter: self.filter + (o.filter - self.filter) * t,
+            transmit: self.transmit + (o.transmit - self.transmit) * t,
+        }
+    }
+}
+
+/// The patterns that pigments and normals are built from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pattern {
+    /// Alternating unit cubes; a list pattern of 2 entries.
+    Checker,
+    /// Hexagonal tiling in the x-z plane; a list pattern of 3 entries.
+    Hexagon,
+    /// Bricks: a list pattern of 2 entries (mortar, brick).
+    Brick {
+        /// Brick size.
+        size: Vec3,
+        /// Mortar width.
+        mortar: f64,
+    },
+    /// A ramp along the vector.
+    Gradient(Vec3),
+    /// A pattern that luz does not evaluate yet; it evaluates to 0.
+    Unsupported(String),
+}
+
+impl Pattern {
+    /// True for patterns whose value selects one of a list of entries.
+    pub fn is_list(&self) -> bool {
+        matches!(
+            self,
+            Pattern::Checker | Pattern::Hexagon | Pattern::Brick { .. }
+        )
+    }
+}
+
+/// Wave forms applied to a pattern value before the map lookup.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum WaveForm {
+    /// Sawtooth (default): value as is, wrapped.
+    #[default]
+    Ramp,
+    /// Up and down.
+    Triangle,
+    /// `sine_wave`.
+    Sine,
+    /// `scallop_wave`.
+    Scallop,
+    /// `cubic_wave`.
+    Cubic,
+    /// `poly_wave` exponent.
+    Poly(f64),
+}
+
+/// What a pattern's value selects.
+#[derive(Clone, Debug)]
+pub enum Blend {
+    /// Colour map entries `(value, colour)` in increasing order.
+    ColorMap(Vec<(f64, Color)>),
+    /// Pigment map entries.
+    PigmentMap(Vec<(f64, Pigment)>),
+    /// List-pattern entries, by index.
+    List(Vec<Pigment>),
+}
+
+/// A pigment: a colour at each point.
+#[derive(Clone, Debug)]
+pub enum Pigment {
+    /// One colour everywhere.
+    Solid(Color),
+    /// A pattern mapped through a blend.
+    Pattern(Arc<PatternPigment>),
+}
+
+impl Default for Pigment {
+    /// POV-Ray's default pigment: black.
+    fn default() -> Self {
+        Pigment::Solid(Color::BLACK)
+    }
+}
+
+/// A patterned pigment.
+#[derive(Clone, Debug)]
+pub struct PatternPigment {
+    /// The pattern.
+    pub pattern: Pattern,
+    /// What the value selects.
+    pub blend: Blend,
+    /// world_from_pattern (points are taken to pattern space by its inverse).
+    pub transform: Transform,
+    /// `frequency`.
+    pub frequency: f64,
+    /// `phase`.
+    pub phase: f64,
+    /// Wave form.
+    pub wave: WaveForm,
+    /// `turbulence` (not evaluated yet).
+    pub turbulence: Vec3,
+}
+
+/// `reflection { ... }` and the plain `reflection` value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reflection {
+    /// Reflection at normal incidence (or the only value).
+    pub min: Vec3,
+    /// Reflection at grazing incidence.
+    pub max: Vec3,
+    /// Use Fresnel's formula between min and max.
+    pub fresnel: bool,
+    /// Falloff exponent of the angular variation.
+    pub falloff: f64,
+    /// Brightness exponent.
+    pub exponent: f64,
+    /// Tint reflection by the pigment (`metallic` amount).
+    pub metallic: f64,
+}
+
+impl Default for Reflection {
+    fn default() -> Self {
+        Reflection {
+            min: Vec3::ZERO,
+            max: Vec3::ZERO,
+            fresnel: false,
+            falloff: 1.0,
+            exponent: 1.0,
+            metallic: 0.0,
+        }
+    }
+}
+
+impl Reflection {
+    /// True when this finish reflects at all.
+    pub fn is_zero(&self) -> bool {
+        self.min == Vec3::ZERO && self.max == Vec3::ZERO
+    }
+}
+
+/// `finish { ... }`, with POV-Ray 3.7's defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Finish {
+    /// Ambient colour (0.1).
+    pub ambient: Vec3,
+    /// Emission colour (0).
+    pub emission: Vec3,
+    /// Diffuse coefficient (0.6).
+    pub diffuse: f64,
+    /// Brilliance exponent (1).
+    pub brilliance: f64,
+    /// Phong highlight amount (0).
+    pub phong: f64,
+    /// Phong exponent (40).
+    pub phong_size: f64,
+    /// Blinn specular amount (0).
+    pub specular: f64,
+    /// Specular roughness (0.05): exponent 1/roughness.
+    pub roughness: f64,
+    /// Metallic highlight tint (0..1).
+    pub metallic: f64,
+    /// Reflection.
+    pub reflection: Reflection,
+    /// `conserve_energy`.
+    pub conserve_energy: bool,
+    /// `crand` (accepted, not used).
+    pub crand: f64,
+}
+
+impl Default for Finish {
+    fn default() -> Self {
+        Finish {
+            ambient: Vec3::splat(0.1),
+            emission: Vec3::ZERO,
+            diffuse: 0.6,
+            brilliance: 1.0,
+            phong: 0.0,
+            phong_size: 40.0,
+            specular: 0.0,
+            roughness: 0.05,
+            metallic: 0.0,
+            reflection: Reflection::default(),
+            conserve_energy: false,
+            crand: 0.0,
+        }
+    }
+}
+
+/// A texture: pigment and finish, possibly layered (`layers[0]` is the bottom).
+#[derive(Clone, Debug, Default)]
+pub struct Texture {
+    /// The pigment.
+    pub pigment: Pigment,
+    /// The finish.
+    pub finish: Finish,
+    /// Further layers on top of this one (POV-Ray's layered textures).
+    pub layers: Vec<Texture>,
+}
+
+/// `interior { ... }`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interior {
+    /// Index of refraction (1).
+    pub ior: f64,
+    /// Distance at which light is attenuated to half (0: none).
+    pub fade_distance: f64,
+    /// Exponent of the fading (0: none).
+    pub fade_power: f64,
+    /// Colour light fades to.
+    pub fade_color: Vec3,
+    /// `dispersion` (accepted).
+    pub dispersion: f64,
+    /// `caustics` (accepted).
+    pub caustics: f64,
+}
+
+impl Default for Interior {
+    fn default() -> Self {
+        Interior {
+            ior: 1.0,
+            fade_distance: 0.0,
+            fade_power: 0.0,
+            fade_color: Vec3::ZERO,
+            dispersion: 1.0,
+            caustics: 0.0,
+        }
+    }
+}

@@ -1,0 +1,242 @@
+//! `luz`, the command line: `luz render SCENE ...` (see `luz help`).
+
+mod args;
+mod output;
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use args::{parse_render_args, RenderArgs};
+use luz_render::{render, Antialias, RenderSettings, TracerOptions, View, World};
+
+const HELP: &str = "luz: realistic image synthesis from POV-Ray scenes
+
+USAGE:
+    luz render SCENE [OPTIONS]          render a scene (.pov) to an image
+    luz help                            this text
+
+RENDER OPTIONS:
+    --output FILE        output image: .png (8-bit, POV-Ray's gamma rules), .exr (linear float),
+                         .ppm; default: the scene's name with .png
+    --width W            image width (default 800)
+    --height H           image height (default 600)
+    --antialias T        adaptive antialiasing with threshold T (default: none)
+    --aa-method M        1 (supersample pixels unlike their neighbours, default) or 2 (recursive)
+    --aa-depth R         antialiasing depth (default 3)
+    --jitter J           jitter amount for antialiasing samples (default 1, 0 for none)
+    --threads N          worker threads (default: all cores)
+    --include-path DIR   where #include looks (repeatable)
+    --method M           whitted (the classic recursive ray tracer; the only one so far)
+    --view V             beauty, normal, depth, albedo or ray-depth (how deep recursion went)
+    --no-refraction      transmitted rays go straight on (T = I)
+    --clock C            value of `clock`
+    --quiet              no progress bar, warnings or statistics
+  POV-Ray's switches and .ini files work too:
+    luz render +Iscene.pov +Oout.png +W320 +H240 +A0.3 +AM2 +R3 +J +WT2 +Ldir -D render.ini
+";
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let code = match args.first().map(String::as_str) {
+        Some("render") => run_render(&args[1..]),
+        Some("help") | Some("--help") | Some("-h") | None => {
+            print!("{HELP}");
+            0
+        }
+        Some("--version") | Some("version") => {
+            println!("luz {}", env!("CARGO_PKG_VERSION"));
+            0
+        }
+        Some(other) if other.ends_with(".pov") || other.starts_with('+') => run_render(&args),
+        Some(other) => {
+            eprintln!("luz: unknown command `{other}` (try `luz help`)");
+            2
+        }
+    };
+    std::process::exit(code);
+}
+
+fn run_render(raw: &[String]) -> i32 {
+    let args = match parse_render_args(raw) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("luz: {e}");
+            return 2;
+        }
+    };
+    match render_scene(&args) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("luz: {e}");
+            1
+        }
+    }
+}
+
+fn render_scene(args: &RenderArgs) -> Result<i32, String> {
+    let Some(scene_path) = &args.scene else {
+        return Err("no scene given (luz render SCENE.pov)".into());
+    };
+    if args.width == 0 || args.height == 0 || args.width > 65536 || args.height > 65536 {
+        return Err(format!(
+            "image size {}x{} is out of range (1 to 65536)",
+            args.width, args.height
+        ));
+    }
+    if args.method != "whitted" && args.method != "classic" && args.method != "raytrace" {
+        return Err(format!(
+            "unknown method `{}`: luz has `whitted` (the classic ray tracer) so far",
+            args.method
+        ));
+    }
+    let view = match args.view.as_str() {
+        "beauty" | "image" => View::Beauty,
+        "normal" | "normals" => View::Normal,
+        "depth" => View::Depth,
+        "albedo" => View::Albedo,
+        "ray-depth" | "raydepth" => View::RayDepth,
+        v => {
+            return Err(format!(
+                "unknown view `{v}`: beauty, normal, depth, albedo or ray-depth"
+            ))
+        }
+    };
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| scene_path.with_extension("png"));
+    let format = output::Format::from_path(&output)?;
+
+    let t0 = Instant::now();
+    let options = luz_pov::ParseOptions {
+        include_paths: args.include_paths.clone(),
+        clock: args.clock,
+        image_width: args.width,
+        image_height: args.height,
+    };
+    let parsed = luz_pov::parse_file(scene_path, &options);
+    for d in &parsed.diagnostics {
+        let show = match d.severity {
+            luz_pov::Severity::Error => true,
+            _ => !args.quiet,
+        };
+        if show {
+            eprint!("{}", d.render(&parsed.sources));
+        }
+    }
+    let Some(scene) = parsed.scene else {
+        eprintln!(
+            "luz: {}: parsing failed; no image written",
+            scene_path.display()
+        );
+        return Ok(1);
+    };
+    let parse_time = t0.elapsed();
+
+    let t1 = Instant::now();
+    let world = World::build(&scene);
+    let build_time = t1.elapsed();
+
+    let gamma = output::GammaRule::for_scene(&scene.settings);
+    let settings = RenderSettings {
+        width: args.width,
+        height: args.height,
+        antialias: args.antialias.map(|threshold| Antialias {
+            threshold,
+            method: args.aa_method,
+            depth: args.aa_depth.clamp(1, 9),
+            jitter: args.jitter,
+        }),
+        tracer: TracerOptions {
+            refraction: args.refraction,
+            legacy_filter: matches!(gamma, output::GammaRule::Off),
+        },
+        view,
+    };
+
+    let cancel = Arc::new(AtomicBool::new(false));
+    let _ = signal_hook::flag::register(signal_hook::consts::SIGINT, cancel.clone());
+    let _ = signal_hook::flag::register(signal_hook::consts::SIGTERM, cancel.clone());
+
+    let total = (args.width as u64) * (args.height as u64);
+    let bar = if args.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::with_draw_target(
+            Some(total),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} rendering [{bar:40}] {percent:>3}% {elapsed_precise} ETA {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        b
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads)
+        .build()
+        .map_err(|e| format!("cannot start {} threads: {e}", args.threads))?;
+    let t2 = Instant::now();
+    let progress = |done: usize, _total: usize| {
+        if done.is_multiple_of(256) {
+            bar.set_position(done as u64);
+        }
+    };
+    let film = pool.install(|| render(&scene, &world, &settings, &cancel, &progress));
+    let render_time = t2.elapsed();
+    bar.finish_and_clear();
+
+    let raw_view = view != View::Beauty;
+    output::write(
+        &output,
+        format,
+        &film,
+        if raw_view {
+            output::GammaRule::Srgb
+        } else {
+            gamma
+        },
+    )?;
+    if !args.quiet {
+        let s = &film.stats;
+        eprintln!(
+            "luz: wrote {} ({}x{}{})",
+            output.display(),
+            film.width,
+            film.height,
+            if film.complete {
+                ""
+            } else {
+                ", interrupted: unfinished tiles are black"
+            }
+        );
+        eprintln!(
+            "  parse {:.3}s, build {:.3}s ({} objects), render {:.3}s on {} threads",
+            parse_time.as_secs_f64(),
+            build_time.as_secs_f64(),
+            world.object_count(),
+            render_time.as_secs_f64(),
+            pool.current_num_threads()
+        );
+        eprintln!(
+            "  rays: {} camera, {} reflected, {} transmitted, {} shadow; {:.2} Mrays/s",
+            s.camera,
+            s.reflected,
+            s.transmitted,
+            s.shadow,
+            s.total() as f64 / render_time.as_secs_f64().max(1e-9) / 1e6
+        );
+        eprintln!(
+            "  recursion stopped by: miss {}, matte surface {}, max_trace_level {}, adc_bailout {}",
+            s.stops[0], s.stops[1], s.stops[2], s.stops[3]
+        );
+    }
+    if !film.complete || cancel.load(Ordering::Relaxed) {
+        return Ok(130);
+    }
+    Ok(0)
+}
