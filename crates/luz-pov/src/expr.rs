@@ -396,7 +396,10 @@ impl Parser {
                     if self.eat(">")? {
                         break;
                     }
-                    self.expect(",", "between vector components (or `>` to close)")?;
+                    // Commas between components may be left out, as POV-Ray allows (`< -1 0 0 >`).
+                    if !self.eat(",")? && !self.starts_expression()? {
+                        self.expect(",", "between vector components (or `>` to close)")?;
+                    }
                 }
                 if comps.len() < 2 || comps.len() > 5 {
                     return Err(self.error_at(
@@ -1032,6 +1035,16 @@ impl Parser {
 
     /// `#declare Name = value;` and `#local`, including array elements.
     pub(crate) fn parse_declare(&mut self, local: bool, span: Span) -> PResult<()> {
+        // `#declare deprecated [once] ["message"] Name = ...` (POV-Ray 3.7).
+        if matches!(&self.peek()?.kind, TokenKind::Ident(n) if &**n == "deprecated") {
+            self.peeked = None;
+            if matches!(&self.peek()?.kind, TokenKind::Ident(n) if &**n == "once") {
+                self.peeked = None;
+            }
+            if matches!(&self.peek()?.kind, TokenKind::Str(_)) {
+                self.peeked = None;
+            }
+        }
         let (name, nspan) = self.expect_identifier_name("after #declare")?;
         if crate::keywords::is_reserved(&name) {
             return Err(self.error_at(

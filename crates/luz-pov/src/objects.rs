@@ -215,14 +215,14 @@ impl Parser {
         let mut obj = match &*k {
             "sphere" => {
                 let center = self.parse_vector()?;
-                self.expect(",", "after the sphere's centre")?;
+                self.comma()?;
                 let radius = self.parse_float()?;
                 new_obj(Shape::Sphere { center, radius })
             }
             "plane" => {
                 let sp = self.peek_token()?.span;
                 let n = self.parse_vector()?;
-                self.expect(",", "after the plane's normal")?;
+                self.comma()?;
                 let d = self.parse_float()?;
                 let len = n.length();
                 if len == 0.0 {
@@ -235,7 +235,7 @@ impl Parser {
             }
             "box" => {
                 let a = self.parse_vector()?;
-                self.expect(",", "after the box's first corner")?;
+                self.comma()?;
                 let b = self.parse_vector()?;
                 new_obj(Shape::Box {
                     min: a.min(b),
@@ -244,17 +244,17 @@ impl Parser {
             }
             "cylinder" | "cone" => {
                 let base = self.parse_vector()?;
-                self.expect(",", "after the base point")?;
+                self.comma()?;
                 let (base_radius, cap, cap_radius) = if &*k == "cylinder" {
                     let cap = self.parse_vector()?;
-                    self.expect(",", "after the cap point")?;
+                    self.comma()?;
                     let r = self.parse_float()?;
                     (r, cap, r)
                 } else {
                     let br = self.parse_float()?;
-                    self.expect(",", "after the base radius")?;
+                    self.comma()?;
                     let cap = self.parse_vector()?;
-                    self.expect(",", "after the cap point")?;
+                    self.comma()?;
                     let cr = self.parse_float()?;
                     (br, cap, cr)
                 };
@@ -273,9 +273,9 @@ impl Parser {
             }
             "disc" => {
                 let center = self.parse_vector()?;
-                self.expect(",", "after the disc's centre")?;
+                self.comma()?;
                 let normal = self.parse_vector()?.normalize();
-                self.expect(",", "after the disc's normal")?;
+                self.comma()?;
                 let radius = self.parse_float()?;
                 let hole_radius = if self.eat(",")? {
                     self.parse_float()?
@@ -291,7 +291,7 @@ impl Parser {
             }
             "torus" => {
                 let major = self.parse_float()?;
-                self.expect(",", "after the torus's major radius")?;
+                self.comma()?;
                 let minor = self.parse_float()?;
                 new_obj(Shape::Torus { major, minor })
             }
@@ -545,7 +545,7 @@ impl Parser {
                     if self.eat(">")? {
                         break;
                     }
-                    self.expect(",", "between matrix values")?;
+                    self.comma()?;
                 }
                 if vals.len() != 12 {
                     return Err(
@@ -667,11 +667,11 @@ impl Parser {
         let mut n = [Vec3::ZERO; 3];
         for i in 0..3 {
             if i > 0 {
-                self.expect(",", "between triangle points")?;
+                self.comma()?;
             }
             v[i] = self.parse_vector()?;
             if smooth {
-                self.expect(",", "after a smooth triangle's vertex")?;
+                self.comma()?;
                 n[i] = self.parse_vector()?;
             }
         }
@@ -717,7 +717,7 @@ impl Parser {
                             TokenKind::Ident(k2) if &**k2 == "uv_vectors" => {
                                 for i in 0..3 {
                                     if i > 0 {
-                                        self.expect(",", "between uv vectors")?;
+                                        self.comma()?;
                                     }
                                     self.parse_uv()?;
                                 }
@@ -894,7 +894,7 @@ impl Parser {
             | TokenKind::Punct("-")
             | TokenKind::Punct("+") => true,
             TokenKind::Ident(n) => {
-                matches!(self.lookup(n), Some(Value::Num(_)))
+                matches!(self.lookup(n), Some(Value::Num(v)) if v.dim == 1 && !v.color)
                     || (crate::expr::is_builtin_value(n)
                         && !matches!(&**n, "x" | "y" | "z" | "t" | "u" | "v"))
             }
@@ -1130,11 +1130,11 @@ impl Parser {
                 }
                 "area_light" => {
                     self.parse_vector()?;
-                    self.expect(",", "in area_light")?;
+                    self.comma()?;
                     self.parse_vector()?;
-                    self.expect(",", "in area_light")?;
+                    self.comma()?;
                     self.parse_float()?;
-                    self.expect(",", "in area_light")?;
+                    self.comma()?;
                     self.parse_float()?;
                     self.warn_once(t.span, "area lights are rendered as point lights until luz has distribution ray tracing");
                 }

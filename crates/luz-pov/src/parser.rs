@@ -94,7 +94,7 @@ pub struct Parser {
     pub(crate) sources: SourceMap,
     file_tokens: HashMap<PathBuf, (FileId, Rc<Vec<Token>>)>,
     frames: Vec<Frame>,
-    peeked: Option<Token>,
+    pub(crate) peeked: Option<Token>,
     conds: Vec<Cond>,
     pub(crate) scopes: Vec<HashMap<Rc<str>, Binding>>,
     pub(crate) diagnostics: Vec<Diagnostic>,
@@ -347,6 +347,12 @@ impl Parser {
         } else {
             Ok(false)
         }
+    }
+
+    /// An optional comma (POV-Ray's `Parse_Comma` accepts its absence).
+    pub(crate) fn comma(&mut self) -> PResult<()> {
+        self.eat(",")?;
+        Ok(())
     }
 
     /// Require the punctuation `p`.
@@ -918,7 +924,14 @@ impl Parser {
                 if self.eat(")")? {
                     break;
                 }
-                self.expect(",", "between macro parameters")?;
+                // POV-Ray accepts a missing comma here (shapes3.inc has one).
+                if !matches!(&self.peek()?.kind, TokenKind::Ident(_)) {
+                    self.expect(",", "between macro parameters")?;
+                }
+                // A trailing comma is accepted, as POV-Ray does.
+                if self.eat(")")? {
+                    break;
+                }
             }
         }
         let frame = self.frames.last().expect("frame");

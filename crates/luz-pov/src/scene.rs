@@ -111,19 +111,20 @@ impl Parser {
         let mut camera: Option<CameraBuilder> = None;
         loop {
             let t = self.next()?;
-            let k =
-                match &t.kind {
-                    TokenKind::Eof => break,
-                    TokenKind::Ident(k) => k.clone(),
-                    TokenKind::Punct(";") => continue,
-                    _ => return Err(self.error_at(
+            let k = match &t.kind {
+                TokenKind::Eof => break,
+                TokenKind::Ident(k) => k.clone(),
+                TokenKind::Punct(";") => continue,
+                _ => {
+                    return Err(self.error_at(
                         t.span,
                         format!(
                             "expected a scene item (object, camera, light_source, ...), found {}",
                             describe(&t.kind)
                         ),
-                    )),
-                };
+                    ))
+                }
+            };
             match &*k {
                 "camera" => camera = Some(self.parse_camera(t.span)?),
                 "background" => {
@@ -321,7 +322,14 @@ impl Parser {
         let v = match k {
             "texture" => {
                 self.next()?;
-                Value::Texture(Rc::new(self.parse_texture_block(span)?))
+                let mut tex = self.parse_texture_block(span)?;
+                // `texture {..} texture {..}`: layers, the last on top.
+                while matches!(&self.peek()?.kind, TokenKind::Ident(n) if &**n == "texture") {
+                    let t = self.next()?;
+                    let layer = self.parse_texture_block(t.span)?;
+                    tex.layers.push(layer);
+                }
+                Value::Texture(Rc::new(tex))
             }
             "pigment" => {
                 self.next()?;

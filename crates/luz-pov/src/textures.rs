@@ -531,7 +531,8 @@ impl Parser {
                 TokenKind::Punct("}") => break,
                 TokenKind::Punct("[") => {
                     let a = self.parse_float()?;
-                    self.eat(",")?;
+                    let comma = self.eat(",")?;
+                    let _ = comma;
                     if self.starts_float()? {
                         // Old form: [a, b color c1 color c2].
                         let b = self.parse_float()?;

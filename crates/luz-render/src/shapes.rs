@@ -427,7 +427,11 @@ impl Geometry {
             Geometry::Box { .. } => {
                 let a = (hit.index / 2) as usize;
                 let mut n = Vec3::ZERO;
-                n[a] = if hit.index.is_multiple_of(2) { -1.0 } else { 1.0 };
+                n[a] = if hit.index.is_multiple_of(2) {
+                    -1.0
+                } else {
+                    1.0
+                };
                 n
             }
             Geometry::Cone {

@@ -1,0 +1,264 @@
+//! Malformed scenes: each must give a located error (file:line:column, the source
+//! line and a caret), exit code 1, no output file, and no panic.
+
+use crate::common::{run, scratch, stderr};
+
+/// (name, scene text, expected message part, line, column of the error).
+const CASES: &[(&str, &str, &str, usize, usize)] = &[
+    (
+        "truncated",
+        "sphere { <0, 0, 0>, 1\n  pigment { color rgb <1, 0",
+        "expected `,` between vector components",
+        2,
+        28,
+    ),
+    (
+        "unknown_keyword",
+        "camera { location -5*z look_at 0 }\nspheer { 0, 1 }\n",
+        "undeclared identifier `spheer`",
+        2,
+        1,
+    ),
+    (
+        "misspelt_keyword",
+        "sphere { 0, 1\n  pigmnet { color rgb 1 }\n}\n",
+        "did you mean `pigment`",
+        2,
+        3,
+    ),
+    (
+        "wrong_type",
+        "#declare S = \"text\";\nsphere { S, 1 }\n",
+        "expected a number or vector, found a string",
+        2,
+        10,
+    ),
+    (
+        "missing_brace",
+        "sphere { 0, 1\n  pigment { color rgb 1 }\n",
+        "end of the file",
+        3,
+        1,
+    ),
+    (
+        "missing_include",
+        "#include \"no_such_file.inc\"\nsphere { 0, 1 }\n",
+        "cannot find include file \"no_such_file.inc\"",
+        1,
+        1,
+    ),
+    (
+        "endless_while",
+        "#declare I = 0;\n#while (I < 1)\n  #declare J = I;\n#end\n",
+        "endless",
+        2,
+        1,
+    ),
+    (
+        "unbounded_recursion",
+        "#macro Down(N) Down(N + 1) #end\n#declare X = Down(0);\n",
+        "unbounded recursion",
+        1,
+        16,
+    ),
+    (
+        "division_by_zero",
+        "#declare A = 1;\n#declare B = A / (A - 1);\n",
+        "division by zero",
+        2,
+        16,
+    ),
+    (
+        "huge_allocation",
+        "#declare Big = array[1000000][1000000];\n",
+        "too large",
+        1,
+        16,
+    ),
+    (
+        "unterminated_string",
+        "#declare S = \"never closed;\n",
+        "unterminated string",
+        1,
+        14,
+    ),
+    (
+        "unterminated_comment",
+        "sphere { 0, 1 }\n/* no end\n",
+        "unterminated comment",
+        2,
+        1,
+    ),
+    ("if_without_end", "#if (1)\nsphere { 0, 1 }\n", "#end", 3, 1),
+    (
+        "end_without_if",
+        "sphere { 0, 1 }\n#end\n",
+        "#end without a matching",
+        2,
+        1,
+    ),
+    (
+        "vector_too_long",
+        "#declare V = <1, 2, 3, 4, 5, 6>;\n",
+        "2 to 5 components",
+        1,
+        14,
+    ),
+    (
+        "undeclared_in_expression",
+        "#declare A = B + 1;\n",
+        "undeclared identifier `B`",
+        1,
+        14,
+    ),
+    (
+        "error_directive",
+        "#error \"stop here\"\n",
+        "#error: stop here",
+        1,
+        1,
+    ),
+    (
+        "camera_angle",
+        "camera { location -5*z angle 200 look_at 0 }\n",
+        "between 0 and 180",
+        1,
+        30,
+    ),
+    (
+        "roughness_zero",
+        "sphere { 0, 1 finish { roughness 0 } }\n",
+        "roughness must be greater than 0",
+        1,
+        34,
+    ),
+    (
+        "zero_plane_normal",
+        "plane { <0, 0, 0>, 1 }\n",
+        "normal cannot be zero",
+        1,
+        9,
+    ),
+    (
+        "macro_arguments",
+        "#macro M(A, B) A + B #end\n#declare X = M(1);\n",
+        "argument",
+        2,
+        14,
+    ),
+    (
+        "stray_character",
+        "sphere { 0, 1 } @\n",
+        "unexpected character `@`",
+        1,
+        17,
+    ),
+    (
+        "mesh2_bad_index",
+        "mesh2 { vertex_vectors { 3, <0,0,0>, <1,0,0>, <0,1,0> } face_indices { 1, <0, 1, 7> } }\n",
+        "refers past the 3 vertices",
+        1,
+        1,
+    ),
+    (
+        "polygon_too_few",
+        "polygon { 2, <0, 0>, <1, 0> }\n",
+        "at least 3 points",
+        1,
+        1,
+    ),
+    (
+        "reserved_declare",
+        "#declare sphere = 1;\n",
+        "reserved word",
+        1,
+        10,
+    ),
+    (
+        "array_out_of_range",
+        "#declare A = array[2] { 1, 2 };\n#declare B = A[5];\n",
+        "out of range",
+        2,
+        14,
+    ),
+];
+
+#[test]
+fn malformed_scenes_give_located_errors() {
+    assert!(CASES.len() >= 20);
+    let dir = scratch("bad-input");
+    let mut failures = Vec::new();
+    for (name, text, expected, line, col) in CASES {
+        let scene = dir.join(format!("{name}.pov"));
+        std::fs::write(&scene, text).unwrap();
+        let out = dir.join(format!("{name}.png"));
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "--quiet",
+        ]);
+        let err = stderr(&o);
+        let location = format!("{name}.pov:{line}:{col}: error");
+        let problems: Vec<&str> = [
+            (o.status.code() != Some(1), "exit code is not 1"),
+            (err.contains("panicked"), "panicked"),
+            (out.exists(), "an output file was written"),
+            (!err.contains(&location), "wrong or missing location"),
+            (
+                !err.contains(expected),
+                "message does not say what is wrong",
+            ),
+            (
+                !err.lines().any(|l| {
+                    l.trim_start().starts_with("| ") && l.contains('^')
+                        || l.trim_end().ends_with('^')
+                }),
+                "no caret",
+            ),
+        ]
+        .iter()
+        .filter(|(bad, _)| *bad)
+        .map(|(_, what)| *what)
+        .collect();
+        if !problems.is_empty() {
+            failures.push(format!(
+                "{name}: {} (expected `{location}` and \"{expected}\"), got exit {:?}:\n{err}",
+                problems.join(", "),
+                o.status.code()
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn errors_inside_includes_and_macros_name_the_chain() {
+    let dir = scratch("bad-chain");
+    std::fs::write(
+        dir.join("inner.inc"),
+        "#macro Broken(X)\n  sphere { X, }\n#end\n",
+    )
+    .unwrap();
+    let scene = dir.join("outer.pov");
+    std::fs::write(&scene, "#include \"inner.inc\"\nBroken(<0, 0, 0>)\n").unwrap();
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--output",
+        dir.join("o.png").to_str().unwrap(),
+        "--quiet",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("inner.inc:2:"), "{err}");
+    assert!(
+        err.contains("in macro Broken called at") && err.contains("outer.pov:2:1"),
+        "{err}"
+    );
+}

@@ -1,0 +1,166 @@
+//! The command line: luz's flags, POV-Ray's switches and .ini files, output formats.
+
+use crate::common::{repo, run, scratch, stderr};
+
+#[test]
+fn povray_switches_and_ini_match_luz_flags() {
+    let dir = scratch("cli-switches");
+    let scene = repo().join("examples/classic.pov");
+    let a = dir.join("a.png");
+    let b = dir.join("b.png");
+    let c = dir.join("c.png");
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--antialias",
+        "0.3",
+        "--aa-method",
+        "2",
+        "--threads",
+        "2",
+        "--output",
+        a.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&[
+        "render",
+        &format!("+I{}", scene.display()),
+        &format!("+O{}", b.display()),
+        "+W64",
+        "+H48",
+        "+A0.3",
+        "+AM2",
+        "+R3",
+        "+J",
+        "+WT2",
+        "-D",
+        "+Q9",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let ini = dir.join("render.ini");
+    std::fs::write(&ini, format!("; a POV-Ray ini file\nInput_File_Name={}\nOutput_File_Name={}\nWidth=64\nHeight=48\nAntialias=on\nAntialias_Threshold=0.3\nSampling_Method=2\n", scene.display(), c.display())).unwrap();
+    let o = run(&["render", ini.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fa = std::fs::read(&a).unwrap();
+    assert_eq!(
+        fa,
+        std::fs::read(&b).unwrap(),
+        "+switches differ from --flags"
+    );
+    assert_eq!(fa, std::fs::read(&c).unwrap(), ".ini differs from --flags");
+}
+
+#[test]
+fn output_formats_follow_the_extension() {
+    let dir = scratch("cli-formats");
+    let scene = repo().join("examples/classic.pov");
+    for ext in ["png", "exr", "ppm"] {
+        let out = dir.join(format!("o.{ext}"));
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let bytes = std::fs::read(&out).unwrap();
+        match ext {
+            "png" => assert_eq!(&bytes[1..4], b"PNG"),
+            "exr" => assert_eq!(&bytes[..4], &[0x76, 0x2f, 0x31, 0x01]),
+            _ => assert_eq!(&bytes[..2], b"P6"),
+        }
+    }
+    let exr = luz_image::read_exr_rgb32(dir.join("o.exr")).unwrap();
+    let png = luz_image::read_png(dir.join("o.png")).unwrap();
+    // The PNG is the sRGB encoding of the linear EXR (the scene has assumed_gamma 1).
+    for (e, p) in exr.pixels.iter().zip(&png.pixels) {
+        for k in 0..3 {
+            let want = luz_image::linear_to_srgb8(e[k].clamp(0.0, 1.0));
+            assert!((want as i32 - p[k] as i32).abs() <= 1);
+        }
+    }
+}
+
+#[test]
+fn default_output_is_the_scene_name_with_png() {
+    let dir = scratch("cli-default-output");
+    let scene = dir.join("tiny.pov");
+    std::fs::write(&scene, "sphere { 0, 1 pigment { rgb 1 } }\nlight_source { <0, 5, -5> rgb 1 }\ncamera { location -4*z look_at 0 }\n").unwrap();
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "6",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("tiny.png").is_file());
+}
+
+#[test]
+fn views_render() {
+    let dir = scratch("cli-views");
+    let scene = repo().join("examples/classic.pov");
+    for v in ["normal", "depth", "albedo", "ray-depth"] {
+        let out = dir.join(format!("{v}.png"));
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "40",
+            "--height",
+            "30",
+            "--view",
+            v,
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{v}: {}", stderr(&o));
+        let img = luz_image::read_png(&out).unwrap();
+        // Each view shows more than one colour.
+        assert!(
+            img.pixels.iter().any(|p| *p != img.pixels[0]),
+            "{v} is flat"
+        );
+    }
+}
+
+#[test]
+fn statistics_are_printed() {
+    let dir = scratch("cli-stats");
+    let scene = repo().join("examples/classic.pov");
+    let out = dir.join("s.png");
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("parse")
+            && err.contains("camera")
+            && err.contains("shadow")
+            && err.contains("Mrays/s"),
+        "{err}"
+    );
+}

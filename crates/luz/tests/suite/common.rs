@@ -1,0 +1,66 @@
+//! Helpers: run the binary, find shared files, decide about optional peers.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The `luz` binary under test.
+pub fn luz() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_luz"))
+}
+
+/// Run `luz` with arguments; returns the output.
+pub fn run(args: &[&str]) -> Output {
+    luz().args(args).output().expect("luz runs")
+}
+
+/// The repository root.
+pub fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// `../shared` beside the repository.
+pub fn shared() -> PathBuf {
+    repo().join("../shared")
+}
+
+/// A fresh scratch folder for one test.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+/// POV-Ray's include files, when installed (Debian `povray-includes`).
+/// Outside CI a missing installation skips the test with a note; under CI it fails.
+pub fn povray_includes() -> Option<PathBuf> {
+    let p = PathBuf::from("/usr/share/povray-3.7/include");
+    if p.join("colors.inc").is_file() {
+        return Some(p);
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!("POV-Ray's include files are missing: .ci/run must install povray-includes");
+    }
+    eprintln!(
+        "skipped: POV-Ray's include files are not installed (apt-get install povray-includes)"
+    );
+    None
+}
+
+/// The shared reference folder, required.
+pub fn shared_or_skip() -> Option<PathBuf> {
+    let s = shared();
+    if s.join("reference").is_dir() {
+        return Some(s);
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!("../shared/reference is missing");
+    }
+    eprintln!("skipped: ../shared is not beside the repository");
+    None
+}
+
+/// Stderr as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}

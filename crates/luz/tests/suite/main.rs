@@ -1,0 +1,7 @@
+//! luz's integration tests: the `luz` binary run as its users run it.
+
+mod bad_input;
+mod cli;
+mod common;
+mod includes;
+mod reference;
