@@ -193,7 +193,7 @@ impl Parser {
     fn parse_ternary(&mut self, no_gt: bool) -> PResult<Value> {
         let span = self.peek_token()?.span;
         let c = self.parse_binary(0, no_gt)?;
-        if self.peek_raw_is("?")? {
+        if matches!(c, Value::Num(_)) && self.peek_raw_is("?")? {
             self.next()?;
             let cond = self.value_truth(&c, span)?;
             let a = self.parse_ternary(no_gt)?;
@@ -234,7 +234,24 @@ impl Parser {
             return self.parse_unary();
         }
         let mut lhs = self.parse_binary(level + 1, no_gt)?;
-        while let Some(op) = self.binary_op(level, no_gt)? {
+        loop {
+            // Strings take no operators but `=` and `!=`: do not look further (the next
+            // token may be a statement of its own). A vector followed by `<` is the start
+            // of the next vector (`box { <a> <b> }`), not a comparison.
+            let vector = matches!(&lhs, Value::Num(n) if n.dim > 1);
+            let Some(op) = (match &lhs {
+                Value::Num(_) => self.binary_op(level, no_gt || vector)?,
+                Value::Str(_) if level == 2 => match self.next_raw_punct() {
+                    Some(p @ ("=" | "!=")) => Some(p),
+                    _ => None,
+                },
+                _ => None,
+            }) else {
+                break;
+            };
+            if vector && level == 2 && matches!(op, "<" | "<=") {
+                break;
+            }
             let op_span = self.next()?.span;
             let rhs = self.parse_binary(level + 1, no_gt)?;
             lhs = self.apply_binary(op, lhs, rhs, op_span)?;
@@ -245,6 +262,14 @@ impl Parser {
     fn apply_binary(&mut self, op: &str, a: Value, b: Value, span: Span) -> PResult<Value> {
         let (a, b) = match (a, b) {
             (Value::Num(a), Value::Num(b)) => (a, b),
+            (Value::Str(x), Value::Str(y)) if matches!(op, "=" | "!=") => {
+                let eq = x == y;
+                return Ok(Value::Num(Num::float(if eq == (op == "=") {
+                    1.0
+                } else {
+                    0.0
+                })));
+            }
             (Value::Str(_), Value::Str(_)) => {
                 return Err(self.error_at(
                     span,
@@ -326,7 +351,7 @@ impl Parser {
 
     /// `.x .y .z .t .u .v .red .green .blue .filter .transmit .gray .hf`.
     fn parse_members(&mut self, mut v: Value) -> PResult<Value> {
-        while self.peek_raw_is(".")? {
+        while matches!(v, Value::Num(_)) && self.peek_raw_is(".")? {
             let dot = self.next()?.span;
             let t = self.next()?;
             let TokenKind::Ident(m) = &t.kind else {
@@ -395,6 +420,13 @@ impl Parser {
                     }
                     if self.eat(">")? {
                         break;
+                    }
+                    // A trailing comma before `>` is accepted, as POV-Ray does.
+                    if self.eat(",")? {
+                        if self.eat(">")? {
+                            break;
+                        }
+                        continue;
                     }
                     // Commas between components may be left out, as POV-Ray allows (`< -1 0 0 >`).
                     if !self.eat(",")? && !self.starts_expression()? {
@@ -1093,7 +1125,7 @@ impl Parser {
     /// `array[N][M]... [{ initialisers }]`.
     pub(crate) fn parse_array(&mut self, span: Span) -> PResult<Value> {
         let mut dims = Vec::new();
-        while self.eat("[")? {
+        while self.eat_raw("[")? {
             let at = self.peek_token()?.span;
             let n = self.parse_float()?;
             if !(1.0..=MAX_ARRAY_ELEMENTS as f64).contains(&n) {
@@ -1116,7 +1148,7 @@ impl Parser {
             ));
         };
         let mut items = vec![None; total];
-        if self.peek_is("{")? {
+        if self.peek_raw_is("{")? {
             let mut flat = Vec::new();
             self.parse_array_init(&dims, &mut flat)?;
             if flat.len() > total {

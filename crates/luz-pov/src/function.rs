@@ -253,7 +253,11 @@ impl Parser {
     }
 
     fn parse_function_contents(&mut self, span: Span) -> PResult<FunctionExpr> {
-        if self.peek_keyword("pattern")? || self.peek_keyword("pigment")? {
+        if self.peek_keyword("pattern")?
+            || self.peek_keyword("pigment")?
+            || self.peek_keyword("transform")?
+            || self.peek_keyword("spline")?
+        {
             let t = self.next()?;
             if let TokenKind::Ident(k) = &t.kind {
                 let k = k.clone();
@@ -358,6 +362,15 @@ impl Parser {
                     "u" => return Ok(FunctionExpr::Parameter(0)),
                     "v" => return Ok(FunctionExpr::Parameter(1)),
                     "pi" => return Ok(FunctionExpr::Constant(std::f64::consts::PI)),
+                    "tau" => return Ok(FunctionExpr::Constant(std::f64::consts::TAU)),
+                    "clock" => return Ok(FunctionExpr::Constant(self.options.clock)),
+                    "image_width" => {
+                        return Ok(FunctionExpr::Constant(self.options.image_width as f64))
+                    }
+                    "image_height" => {
+                        return Ok(FunctionExpr::Constant(self.options.image_height as f64))
+                    }
+                    "version" => return Ok(FunctionExpr::Constant(self.version)),
                     "true" | "yes" | "on" => return Ok(FunctionExpr::Constant(1.0)),
                     "false" | "no" | "off" => return Ok(FunctionExpr::Constant(0.0)),
                     _ => {}

@@ -150,6 +150,7 @@ fn shape_keyword(k: &str) -> bool {
             | "difference"
             | "object"
             | "light_source"
+            | "light_group"
     )
 }
 
@@ -196,7 +197,7 @@ impl Parser {
         };
         let k = k.clone();
         let span = t.span;
-        if let Some(Value::Object(o)) = self.lookup(&k) {
+        if let Some(Value::Object(o)) = self.lookup_at(&k)? {
             // A bare object identifier (as in CSG children).
             return Ok((*o).clone());
         }
@@ -303,9 +304,9 @@ impl Parser {
             }
             "mesh" => self.parse_mesh()?,
             "mesh2" => self.parse_mesh2(span)?,
-            "union" | "merge" | "intersection" | "difference" => {
+            "union" | "merge" | "intersection" | "difference" | "light_group" => {
                 let operation = match &*k {
-                    "union" => CsgOperation::Union,
+                    "union" | "light_group" => CsgOperation::Union,
                     "merge" => CsgOperation::Merge,
                     "intersection" => CsgOperation::Intersection,
                     _ => CsgOperation::Difference,
@@ -315,8 +316,8 @@ impl Parser {
                 loop {
                     let t = self.peek_token()?.clone();
                     let TokenKind::Ident(n) = &t.kind else { break };
-                    let is_child =
-                        is_object_keyword(n) || matches!(self.lookup(n), Some(Value::Object(_)));
+                    let is_child = is_object_keyword(n)
+                        || matches!(self.lookup_through(n), Some(Value::Object(_)));
                     if !is_child {
                         break;
                     }
@@ -337,7 +338,7 @@ impl Parser {
             "object" => {
                 let t = self.next()?;
                 match &t.kind {
-                    TokenKind::Ident(n) => match self.lookup(n) {
+                    TokenKind::Ident(n) => match self.lookup_at(n)? {
                         Some(Value::Object(o)) => (*o).clone(),
                         Some(other) => {
                             return Err(self.error_at(
@@ -414,7 +415,7 @@ impl Parser {
                 "no_image" => obj.object.no_image = self.parse_optional_bool()?,
                 "no_reflection" => obj.object.no_reflection = self.parse_optional_bool()?,
                 "no_radiosity" | "double_illuminate" | "sturm" | "smooth" | "hierarchy"
-                | "split_union" | "cutaway_textures" | "uv_mapping" => {
+                | "global_lights" | "split_union" | "cutaway_textures" | "uv_mapping" => {
                     self.parse_optional_bool()?;
                 }
                 "texture" | "pigment" | "finish" | "normal" | "material" | "interior_texture" => {
@@ -997,7 +998,7 @@ impl Parser {
         if !self.peek_is("{")? {
             let t = self.next()?;
             if let TokenKind::Ident(n) = &t.kind {
-                if let Some(Value::Material(m)) = self.lookup(n) {
+                if let Some(Value::Material(m)) = self.lookup_at(n)? {
                     return Ok((*m).clone());
                 }
             }
@@ -1011,7 +1012,7 @@ impl Parser {
             match &t.kind {
                 TokenKind::Punct("}") => break,
                 TokenKind::Ident(k) => {
-                    if let Some(Value::Material(m)) = self.lookup(k) {
+                    if let Some(Value::Material(m)) = self.lookup_at(k)? {
                         tex = m.0.clone();
                         interior = m.1;
                         continue;
@@ -1057,6 +1058,18 @@ impl Parser {
 
     /// A light source body after `light_source {`.
     fn parse_light_body(&mut self) -> PResult<Light> {
+        // `light_source { DeclaredLight ... }`.
+        if let TokenKind::Ident(n) = self.peek_token()?.kind.clone() {
+            if let Some(Value::Object(o)) = self.lookup_through(&n) {
+                if let Some(l) = o.lights.first() {
+                    let l = l.clone();
+                    let n = n.clone();
+                    self.next()?;
+                    self.lookup_at(&n)?;
+                    return Ok(l);
+                }
+            }
+        }
         let position = self.parse_vector()?;
         self.eat(",")?;
         let color = self.parse_color()?;

@@ -20,8 +20,8 @@ use crate::value::{MacroDef, Num, Value};
 const MAX_INCLUDE_DEPTH: usize = 64;
 /// Most nested macro calls (unbounded recursion stops here).
 const MAX_MACRO_DEPTH: usize = 200;
-/// Most loop iterations in one parse (an endless `#while` stops here).
-pub(crate) const MAX_LOOP_ITERATIONS: u64 = 20_000_000;
+/// Most loop iterations in one parse by default (an endless `#while` stops here).
+pub const DEFAULT_MAX_LOOP_ITERATIONS: u64 = 20_000_000;
 /// Largest array a scene may allocate.
 pub(crate) const MAX_ARRAY_ELEMENTS: usize = 64 << 20;
 
@@ -86,6 +86,8 @@ pub struct ParseOptions {
     pub image_width: u32,
     /// Image height.
     pub image_height: u32,
+    /// Most `#while`/`#for` iterations in the whole parse (0: the default, 20 million).
+    pub max_loop_iterations: u64,
 }
 
 /// The parser's state. Builders for scene items live in other modules as
@@ -272,6 +274,17 @@ impl Parser {
                     continue;
                 }
             }
+            // The `#end` of a macro body: the caller's tokens follow seamlessly, so
+            // that `F(1) * 2` and `#local X = F(1);` read as one expression.
+            if matches!(&tok.kind, TokenKind::Directive(d) if &**d == "end") {
+                if let Some(f) = self.frames.last() {
+                    if matches!(f.kind, FrameKind::Macro { .. }) && self.conds.len() <= f.cond_base
+                    {
+                        self.pop_frame();
+                        continue;
+                    }
+                }
+            }
             return Ok(tok);
         }
     }
@@ -326,7 +339,24 @@ impl Parser {
     /// True when the very next token is the punctuation `p`, without carrying out
     /// a directive that may stand there (an expression or statement ends before it).
     pub(crate) fn peek_raw_is(&mut self, p: &str) -> PResult<bool> {
-        Ok(matches!(&self.peek()?.kind, TokenKind::Punct(q) if *q == p))
+        Ok(self.next_raw_punct() == Some(p))
+    }
+
+    /// The punctuation that comes next, looked at without fetching (no macro call is
+    /// expanded, no directive carried out); `None` for anything else.
+    pub(crate) fn next_raw_punct(&self) -> Option<&'static str> {
+        match self.next_raw_kind()? {
+            TokenKind::Punct(p) => Some(p),
+            _ => None,
+        }
+    }
+
+    /// The next token's kind, looked at without fetching (no macro expansion).
+    pub(crate) fn next_raw_kind(&self) -> Option<&TokenKind> {
+        match &self.peeked {
+            Some(t) => Some(&t.kind),
+            None => Some(&self.frames.last()?.tokens[self.frames.last()?.pos].kind),
+        }
     }
 
     /// Take the punctuation `p` if it is the very next token (no directive processing).
@@ -437,6 +467,50 @@ impl Parser {
             }
         }
         None
+    }
+
+    /// The value of an identifier whose token was just taken, with the array
+    /// indices `[i][j]` that may follow it.
+    pub(crate) fn lookup_at(&mut self, name: &str) -> PResult<Option<Value>> {
+        let Some(v) = self.lookup(name) else {
+            return Ok(None);
+        };
+        let Value::Array(a) = &v else {
+            return Ok(Some(v));
+        };
+        if !self.peek_raw_is("[")? {
+            return Ok(Some(v));
+        }
+        let span = self.last_span;
+        let mut idx = Vec::new();
+        while idx.len() < a.dims.len() && self.eat_raw("[")? {
+            idx.push(self.parse_float()?);
+            self.expect("]", "after an array index")?;
+        }
+        let Some(off) = crate::expr::array_offset(a, &idx) else {
+            return Err(self.error_at(
+                span,
+                format!(
+                    "array index {idx:?} out of range for {name} of size {:?}",
+                    a.dims
+                ),
+            ));
+        };
+        match &a.items[off] {
+            Some(e) => Ok(Some(e.clone())),
+            None => {
+                Err(self.error_at(span, format!("element {name}{idx:?} was never initialised")))
+            }
+        }
+    }
+
+    /// The value an identifier stands for, looking into arrays at their first element
+    /// (to decide what kind of item follows; no token is taken).
+    pub(crate) fn lookup_through(&self, name: &str) -> Option<Value> {
+        match self.lookup(name)? {
+            Value::Array(a) => a.items.iter().flatten().next().cloned(),
+            v => Some(v),
+        }
     }
 
     /// `#declare`: update the innermost existing binding, else create a global one.
@@ -683,10 +757,14 @@ impl Parser {
 
     fn count_iteration(&mut self, span: Span) -> PResult<()> {
         self.loop_iterations += 1;
-        if self.loop_iterations > MAX_LOOP_ITERATIONS {
+        let max = match self.options.max_loop_iterations {
+            0 => DEFAULT_MAX_LOOP_ITERATIONS,
+            n => n,
+        };
+        if self.loop_iterations > max {
             return Err(self.error_at(
                 span,
-                format!("more than {MAX_LOOP_ITERATIONS} loop iterations: is this loop endless?"),
+                format!("more than {max} loop iterations: is this loop endless?"),
             ));
         }
         Ok(())
@@ -911,25 +989,34 @@ impl Parser {
         }
         self.expect("(", "after the macro name")?;
         let mut params = Vec::new();
-        if !self.eat(")")? {
+        // Parameter names are read raw: a name may also be a macro's (`Str` in strings.inc).
+        if !self.eat_raw(")")? {
             loop {
                 let optional =
-                    matches!(&self.peek()?.kind, TokenKind::Ident(n) if &**n == "optional");
+                    matches!(self.next_raw_kind(), Some(TokenKind::Ident(n)) if &**n == "optional");
                 if optional {
                     self.raw()?;
-                    self.peeked = None;
                 }
                 let (p, _) = self.expect_identifier_name("as a macro parameter")?;
                 params.push((p, optional));
-                if self.eat(")")? {
+                if self.eat_raw(")")? {
                     break;
                 }
                 // POV-Ray accepts a missing comma here (shapes3.inc has one).
-                if !matches!(&self.peek()?.kind, TokenKind::Ident(_)) {
-                    self.expect(",", "between macro parameters")?;
+                if !matches!(self.next_raw_kind(), Some(TokenKind::Ident(_))) {
+                    if !self.eat_raw(",")? {
+                        let t = self.raw()?;
+                        return Err(self.error_at(
+                            t.span,
+                            format!(
+                                "expected `,` between macro parameters, found {}",
+                                describe(&t.kind)
+                            ),
+                        ));
+                    }
                 }
                 // A trailing comma is accepted, as POV-Ray does.
-                if self.eat(")")? {
+                if self.eat_raw(")")? {
                     break;
                 }
             }

@@ -64,12 +64,12 @@ impl CameraBuilder {
             return Err("look_at is the camera's location");
         }
         let r = self.sky.cross(d);
-        if r.length() < 1e-12 {
-            return Err(
-                "look_at is straight along the sky vector: the camera's orientation is undefined",
-            );
-        }
-        let r = r.normalize();
+        // Straight along the sky vector: POV-Ray keeps the old right vector.
+        let r = if r.length() < 1e-12 {
+            self.right.normalize()
+        } else {
+            r.normalize()
+        };
         let u = d.cross(r);
         self.direction = d * dl;
         self.right = r * if handed > 0.0 { rl } else { -rl };
@@ -133,13 +133,15 @@ impl Parser {
                     self.expect("}", "to close background")?;
                 }
                 "global_settings" => self.parse_global_settings(&mut scene)?,
+                // `default { }` without the `#`: old POV-Ray syntax.
+                "default" => self.parse_default()?,
                 "fog" | "rainbow" | "sky_sphere" | "media" | "atmosphere" => {
                     self.skip_braced(&k)?;
                     self.warn_once(t.span, format!("`{k}` is parsed but not rendered yet"));
                 }
                 _ => {
-                    let is_obj =
-                        is_object_keyword(&k) || matches!(self.lookup(&k), Some(Value::Object(_)));
+                    let is_obj = is_object_keyword(&k)
+                        || matches!(self.lookup_through(&k), Some(Value::Object(_)));
                     if !is_obj {
                         if let Some(v) = self.lookup(&k) {
                             if let Value::Camera(c) = v {
@@ -207,15 +209,20 @@ impl Parser {
                 }
                 "adc_bailout" => scene.settings.adc_bailout = self.parse_float()?,
                 "ambient_light" => scene.settings.ambient_light = self.parse_color()?.rgb,
-                "charset" | "noise_generator" | "number_of_waves" | "max_intersections"
-                | "hf_gray_16" | "irid_wavelength" | "mm_per_unit" | "subsurface" => {
+                "hf_gray_16" => {
                     let _ = s;
-                    if self.peek_is("{")? {
-                        self.skip_braced(k)?;
-                    } else {
-                        self.next()?;
-                    }
+                    self.parse_optional_bool()?;
                 }
+                "charset" => {
+                    self.next()?;
+                }
+                "noise_generator" | "number_of_waves" | "max_intersections" | "mm_per_unit" => {
+                    self.parse_float()?;
+                }
+                "irid_wavelength" => {
+                    self.parse_color()?;
+                }
+                "subsurface" => self.skip_braced(k)?,
                 "radiosity" | "photons" => {
                     self.skip_braced(k)?;
                     self.warn_once(
@@ -232,6 +239,8 @@ impl Parser {
         self.expect("{", "after camera")?;
         let mut c = CameraBuilder::default();
         let mut first = true;
+        // Fisheye, panoramic and the like: their angle may reach 360 degrees.
+        let mut exotic = false;
         loop {
             let t = self.next()?;
             let TokenKind::Ident(k) = &t.kind else {
@@ -248,7 +257,7 @@ impl Parser {
             };
             if first {
                 first = false;
-                if let Some(Value::Camera(x)) = self.lookup(k) {
+                if let Some(Value::Camera(x)) = self.lookup_at(k)? {
                     c = (*x).clone();
                     continue;
                 }
@@ -265,6 +274,7 @@ impl Parser {
                     if &**k == "cylinder" {
                         self.parse_float()?;
                     }
+                    exotic = true;
                     self.warn_once(t.span, format!("the {k} camera is rendered as perspective"));
                 }
                 "location" => c.location = self.parse_vector()?,
@@ -278,6 +288,7 @@ impl Parser {
                     if self.eat(",")? {
                         self.parse_float()?;
                     }
+                    let a = if exotic { a.min(179.0) } else { a };
                     if c.projection == Projection::Perspective {
                         if !(0.0..180.0).contains(&a) || a == 0.0 {
                             return Err(self.error_at(
@@ -306,6 +317,11 @@ impl Parser {
                     self.warn_once(t.span, "focal blur is parsed but not rendered yet");
                 }
                 "normal" => self.skip_braced(k)?,
+                "mesh_camera" => {
+                    self.skip_braced(k)?;
+                    exotic = true;
+                    self.warn_once(t.span, "mesh_camera is rendered as a perspective camera");
+                }
                 _ => return Err(self.unknown_in(t.span, k, "camera")),
             }
         }

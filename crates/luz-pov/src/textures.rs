@@ -43,7 +43,8 @@ fn pattern_args(k: &str) -> Option<usize> {
         "agate" | "aoi" | "boxed" | "bozo" | "bumps" | "cells" | "cylindrical" | "dents"
         | "granite" | "leopard" | "marble" | "onion" | "planar" | "radial" | "ripples"
         | "spherical" | "spotted" | "waves" | "wood" | "wrinkles" | "crackle" | "facets"
-        | "quilted" | "average" | "pavement" | "tiling" | "noise_generator" => 0,
+        | "quilted" | "average" | "pavement" | "noise_generator" => 0,
+        "tiling" => 1,
         "spiral1" | "spiral2" => 1,
         "gradient" => 1,
         "mandel" | "julia" | "magnet" => 1,
@@ -137,7 +138,7 @@ impl Parser {
                 ));
             };
             if first {
-                if let Some(Value::Texture(x)) = self.lookup(k) {
+                if let Some(Value::Texture(x)) = self.lookup_at(k)? {
                     tex = (*x).clone();
                     first = false;
                     continue;
@@ -185,7 +186,7 @@ impl Parser {
                     taken = true;
                 }
                 TokenKind::Ident(k) if !taken && depth == 1 => {
-                    if let Some(Value::Texture(x)) = self.lookup(k) {
+                    if let Some(Value::Texture(x)) = self.lookup_at(k)? {
                         *tex = (*x).clone();
                         taken = true;
                     }
@@ -217,17 +218,18 @@ impl Parser {
     /// `pigment { ... }` (keyword taken).
     pub(crate) fn parse_pigment_block(&mut self, span: Span) -> PResult<Pigment> {
         self.expect("{", "after pigment")?;
-        let p = self.parse_pigment_body(span)?;
+        let p = self.parse_pigment_body(span, "}")?;
         Ok(p)
     }
 
-    fn parse_pigment_body(&mut self, span: Span) -> PResult<Pigment> {
+    /// A pigment's items up to and including `close` (`}` of a block, `]` of a map entry).
+    fn parse_pigment_body(&mut self, span: Span, close: &str) -> PResult<Pigment> {
         let mut pig = Pigment::default();
         let mut first = true;
         loop {
             let t = self.peek_token()?.clone();
             match &t.kind {
-                TokenKind::Punct("}") => {
+                TokenKind::Punct(p) if *p == close => {
                     self.next()?;
                     break;
                 }
@@ -235,10 +237,12 @@ impl Parser {
                     let k = k.clone();
                     if first {
                         first = false;
-                        match self.lookup(&k) {
-                            Some(Value::Pigment(p)) => {
+                        match self.lookup_through(&k) {
+                            Some(Value::Pigment(_)) => {
                                 self.next()?;
-                                pig = (*p).clone();
+                                if let Some(Value::Pigment(p)) = self.lookup_at(&k)? {
+                                    pig = (*p).clone();
+                                }
                                 continue;
                             }
                             Some(Value::Num(_)) => {
@@ -267,6 +271,19 @@ impl Parser {
                         continue;
                     }
                     if self.pattern_modifier(&mut pig, &k, t.span)? {
+                        continue;
+                    }
+                    if is_pattern_keyword(&k) {
+                        // A pattern after other items (`uv_mapping spiral2 8`).
+                        let old = std::mem::take(&mut pig);
+                        pig = self.parse_pattern_pigment(&k, t.span)?;
+                        if let (Pigment::Pattern(o), Pigment::Pattern(n)) = (&old, &mut pig) {
+                            let n = Arc::make_mut(n);
+                            n.transform = o.transform;
+                            if let (Blend::ColorMap(m), false) = (&o.blend, n.pattern.is_list()) {
+                                n.blend = Blend::ColorMap(m.clone());
+                            }
+                        }
                         continue;
                     }
                     if crate::expr::is_color_keyword(&k) {
@@ -380,9 +397,32 @@ impl Parser {
                     self.expect("{", "after function")?;
                     let f = self.parse_function_body()?;
                     let _ = f;
+                } else if k == "density_file" {
+                    self.eat_keyword("df3")?;
+                    self.parse_string()?;
+                    if self.eat_keyword("interpolate")? {
+                        self.parse_float()?;
+                    }
                 } else {
                     self.skip_braced(k)?;
                 }
+                self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
+            }
+            "magnet" | "mandel" | "julia" => {
+                let mut kind = k.to_string();
+                if k == "magnet" {
+                    self.parse_float()?;
+                    if self.eat_keyword("mandel")? {
+                        kind = "mandel".into();
+                    } else if self.eat_keyword("julia")? {
+                        kind = "julia".into();
+                    }
+                }
+                if kind == "julia" {
+                    self.parse_uv()?;
+                    self.comma()?;
+                }
+                self.parse_float()?;
                 self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
             }
             _ => {
@@ -501,10 +541,16 @@ impl Parser {
                     self.parse_expression()?;
                 }
             }
+            "uv_mapping" => {}
+            "exterior" | "interior" => {
+                // Fractal patterns: `interior TYPE, FACTOR`.
+                self.parse_float()?;
+                if self.eat(",")? {
+                    self.parse_float()?;
+                }
+            }
             "solid" | "once" | "use_color" | "use_colour" | "use_index" | "use_alpha"
-            | "repeat" | "mirror" | "exterior" | "interior" | "color" | "colour"
-                if k != "color" && k != "colour" =>
-            {
+            | "repeat" | "mirror" => {
                 if self.starts_float()? {
                     self.parse_float()?;
                 }
@@ -577,30 +623,15 @@ impl Parser {
                 TokenKind::Punct("[") => {
                     let a = self.parse_float()?;
                     self.eat(",")?;
-                    let t2 = self.next()?;
-                    let p = match &t2.kind {
-                        TokenKind::Ident(k) if &**k == "pigment" => {
-                            self.parse_pigment_block(t2.span)?
-                        }
-                        TokenKind::Ident(k) => match self.lookup(k) {
-                            Some(Value::Pigment(p)) => (*p).clone(),
-                            Some(Value::Num(_)) => {
-                                self.unget(t2.clone());
-                                Pigment::Solid(self.parse_color()?)
-                            }
-                            _ if crate::expr::is_color_keyword(k) => {
-                                self.unget(t2.clone());
-                                Pigment::Solid(self.parse_color()?)
-                            }
-                            _ => return Err(self.unknown_in(t2.span, k, "pigment_map")),
-                        },
-                        _ => {
-                            return Err(
-                                self.error_at(t2.span, "expected a pigment in a pigment map entry")
-                            )
-                        }
+                    // An entry holds a `pigment { }` or a pigment's body (POV-Ray's
+                    // `[value PIGMENT_BODY]`).
+                    let p = if self.eat_keyword("pigment")? {
+                        let p = self.parse_pigment_block(t.span)?;
+                        self.expect("]", "to close a pigment map entry")?;
+                        p
+                    } else {
+                        self.parse_pigment_body(t.span, "]")?
                     };
-                    self.expect("]", "to close a pigment map entry")?;
                     out.push((a, p));
                 }
                 TokenKind::Ident(k) => match self.lookup(k) {
@@ -635,7 +666,7 @@ impl Parser {
             };
             if first {
                 first = false;
-                if let Some(Value::Finish(x)) = self.lookup(k) {
+                if let Some(Value::Finish(x)) = self.lookup_at(k)? {
                     f = *x;
                     continue;
                 }
@@ -770,7 +801,7 @@ impl Parser {
             };
             if first {
                 first = false;
-                if let Some(Value::Interior(x)) = self.lookup(k) {
+                if let Some(Value::Interior(x)) = self.lookup_at(k)? {
                     i = *x;
                     continue;
                 }

@@ -27,6 +27,25 @@ pub struct Material {
     pub interior: Interior,
     /// Identity of the interior (objects that share an interior share the id).
     pub interior_id: u32,
+    /// No layer of the texture lets light through anywhere (shadow rays stop here).
+    pub opaque: bool,
+}
+
+/// True when no pigment of the texture has filter or transmit anywhere.
+fn texture_is_opaque(t: &Texture) -> bool {
+    fn pigment_opaque(p: &luz_scene::Pigment) -> bool {
+        use luz_scene::{Blend, Pigment};
+        let c_opaque = |c: &luz_scene::Color| c.filter == 0.0 && c.transmit == 0.0;
+        match p {
+            Pigment::Solid(c) => c_opaque(c),
+            Pigment::Pattern(pp) => match &pp.blend {
+                Blend::ColorMap(m) => m.iter().all(|(_, c)| c_opaque(c)),
+                Blend::PigmentMap(m) => m.iter().all(|(_, p)| pigment_opaque(p)),
+                Blend::List(l) => l.iter().all(pigment_opaque),
+            },
+        }
+    }
+    pigment_opaque(&t.pigment) && t.layers.iter().all(texture_is_opaque)
 }
 
 /// Visibility flags, inherited from the top-level object.
@@ -261,6 +280,53 @@ impl World {
             tm
         });
         best
+    }
+
+    /// Shadow query: `Some(true)` when an opaque surface lies in `(t_min, t_max)`,
+    /// `Some(false)` when nothing does, `None` when only surfaces that may let light
+    /// through were found (the caller then walks them in order).
+    pub fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<bool> {
+        let mut transparent = false;
+        let mut blocked = false;
+        let mut check = |node: &Node, blocked: &mut bool| {
+            if let Some(h) = self.node_first_hit(node, ray, t_min, t_max) {
+                if self.material(&h).opaque {
+                    *blocked = true;
+                } else {
+                    transparent = true;
+                }
+            }
+        };
+        for t in &self.unbounded {
+            if !t.flags.no_shadow {
+                check(&t.node, &mut blocked);
+                if blocked {
+                    return Some(true);
+                }
+            }
+        }
+        let inv = Vec3::ONE.div_elem(ray.direction);
+        self.bvh.for_each_candidate(ray, inv, t_min, t_max, |i| {
+            if blocked {
+                return f64::NEG_INFINITY;
+            }
+            let t = &self.bounded[i as usize];
+            if !t.flags.no_shadow {
+                check(&t.node, &mut blocked);
+            }
+            if blocked {
+                f64::NEG_INFINITY
+            } else {
+                t_max
+            }
+        });
+        if blocked {
+            Some(true)
+        } else if transparent {
+            None
+        } else {
+            Some(false)
+        }
     }
 
     fn node_first_hit(&self, node: &Node, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
@@ -599,6 +665,7 @@ impl Builder {
                             .iter()
                             .map(|t| {
                                 let m = Material {
+                                    opaque: texture_is_opaque(t),
                                     texture: Arc::new(t.clone()),
                                     texture_transform: tf.inverted(),
                                     interior: inh.interior.map_or(Interior::default(), |i| i.0),
@@ -640,6 +707,7 @@ impl Builder {
             .unwrap_or_else(|| (self.default_texture.clone(), Transform::IDENTITY));
         let (interior, interior_id) = inh.interior.unwrap_or((Interior::default(), 0));
         self.materials.push(Material {
+            opaque: texture_is_opaque(&texture),
             texture,
             texture_transform,
             interior,
@@ -733,4 +801,155 @@ fn build_geometry(shape: &Shape) -> Option<(Geometry, Option<TriangleTextures>)>
         Shape::Csg { .. } | Shape::Empty => return None,
     };
     Some((g, None))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use luz_scene::{Object, Scene, Shape};
+
+    fn sphere(c: Vec3, r: f64) -> Object {
+        Object::new(Shape::Sphere {
+            center: c,
+            radius: r,
+        })
+    }
+
+    fn world_of(objects: Vec<Object>) -> World {
+        let scene = Scene {
+            objects,
+            ..Scene::default()
+        };
+        World::build(&scene)
+    }
+
+    fn first_t(w: &World, o: Vec3, d: Vec3) -> Option<f64> {
+        w.intersect(&Ray::new(o, d), 1e-9, f64::INFINITY, RayKind::Camera)
+            .map(|h| h.t)
+    }
+
+    fn csg(op: CsgOperation, children: Vec<Object>) -> Object {
+        Object::new(Shape::Csg {
+            operation: op,
+            children,
+        })
+    }
+
+    #[test]
+    fn csg_difference_intersection_merge() {
+        // Two unit spheres at x = -0.5 and x = 0.5.
+        let a = sphere(Vec3::new(-0.5, 0.0, 0.0), 1.0);
+        let b = sphere(Vec3::new(0.5, 0.0, 0.0), 1.0);
+        let from_left = Vec3::new(-5.0, 0.0, 0.0);
+        // Intersection: the lens from x = -0.5 to 0.5.
+        let w = world_of(vec![csg(
+            CsgOperation::Intersection,
+            vec![a.clone(), b.clone()],
+        )]);
+        assert!((first_t(&w, from_left, Vec3::X).unwrap() - 4.5).abs() < 1e-9);
+        let Node::Csg { .. } = &w.bounded[0].node else {
+            panic!("not csg")
+        };
+        assert!(w.node_inside(&w.bounded[0].node, Vec3::ZERO));
+        assert!(!w.node_inside(&w.bounded[0].node, Vec3::new(-1.0, 0.0, 0.0)));
+        // Difference a - b: from the left we hit a at -1.5; from the right, the cavity wall at -0.5.
+        let w = world_of(vec![csg(
+            CsgOperation::Difference,
+            vec![a.clone(), b.clone()],
+        )]);
+        assert!((first_t(&w, from_left, Vec3::X).unwrap() - 3.5).abs() < 1e-9);
+        assert!((first_t(&w, Vec3::new(5.0, 0.0, 0.0), -Vec3::X).unwrap() - 5.5).abs() < 1e-9);
+        assert!(w.node_inside(&w.bounded[0].node, Vec3::new(-1.0, 0.0, 0.0)));
+        assert!(!w.node_inside(&w.bounded[0].node, Vec3::ZERO));
+        // Merge: no inner surfaces; a ray from the centre exits at x = 1.5 only.
+        let w = world_of(vec![csg(CsgOperation::Merge, vec![a.clone(), b.clone()])]);
+        assert!((first_t(&w, Vec3::ZERO, Vec3::X).unwrap() - 1.5).abs() < 1e-9);
+        // Union keeps the inner surface at x = 0.5 (the left sphere's wall).
+        let w = world_of(vec![csg(CsgOperation::Union, vec![a, b])]);
+        assert!((first_t(&w, Vec3::ZERO, Vec3::X).unwrap() - 0.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn inverse_and_clipping() {
+        let mut s = sphere(Vec3::ZERO, 1.0);
+        s.inverse = true;
+        let w = world_of(vec![s]);
+        assert!(w.node_inside(&w.unbounded[0].node, Vec3::new(2.0, 0.0, 0.0)));
+        // A sphere clipped by the plane y < 0 keeps only its lower half.
+        let mut s = sphere(Vec3::ZERO, 1.0);
+        s.clipped_by.push(Object::new(Shape::Plane {
+            normal: Vec3::Y,
+            distance: 0.0,
+        }));
+        let w = world_of(vec![s]);
+        assert!(
+            first_t(&w, Vec3::new(0.0, 0.5, -5.0), Vec3::Z).is_none(),
+            "upper half is clipped"
+        );
+        assert!(first_t(&w, Vec3::new(0.0, -0.5, -5.0), Vec3::Z).is_some());
+    }
+
+    #[test]
+    fn transformed_objects_and_normals() {
+        let mut s = sphere(Vec3::ZERO, 1.0);
+        s.transform = Transform::scale(Vec3::new(2.0, 1.0, 1.0))
+            .unwrap()
+            .then(&Transform::translate(Vec3::new(0.0, 0.0, 3.0)));
+        let w = world_of(vec![s]);
+        let ray = Ray::new(Vec3::new(-5.0, 0.0, 3.0), Vec3::X);
+        let h = w
+            .intersect(&ray, 1e-9, f64::INFINITY, RayKind::Camera)
+            .unwrap();
+        assert!((h.t - 3.0).abs() < 1e-9);
+        let n = w.normal(&h, ray.at(h.t));
+        assert!((n - (-Vec3::X)).length() < 1e-9);
+    }
+
+    #[test]
+    fn every_accelerated_hit_equals_brute_force() {
+        // Random spheres and boxes; the BVH's nearest hit equals a linear scan.
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut objects = Vec::new();
+        for i in 0..200 {
+            let c = Vec3::new(
+                rnd() * 20.0 - 10.0,
+                rnd() * 20.0 - 10.0,
+                rnd() * 20.0 - 10.0,
+            );
+            objects.push(if i % 2 == 0 {
+                sphere(c, 0.2 + rnd())
+            } else {
+                Object::new(Shape::Box {
+                    min: c,
+                    max: c + Vec3::new(rnd(), rnd(), rnd()) + Vec3::splat(0.1),
+                })
+            });
+        }
+        let w = world_of(objects);
+        for _ in 0..2000 {
+            let o = Vec3::new(
+                rnd() * 30.0 - 15.0,
+                rnd() * 30.0 - 15.0,
+                rnd() * 30.0 - 15.0,
+            );
+            let d = Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize();
+            let ray = Ray::new(o, d);
+            let fast = w
+                .intersect(&ray, 1e-9, f64::INFINITY, RayKind::Camera)
+                .map(|h| h.t);
+            let slow = w
+                .bounded
+                .iter()
+                .filter_map(|t| w.node_first_hit(&t.node, &ray, 1e-9, f64::INFINITY))
+                .map(|h| h.t)
+                .min_by(f64::total_cmp);
+            assert_eq!(fast, slow);
+        }
+    }
 }

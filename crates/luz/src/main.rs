@@ -114,6 +114,11 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         clock: args.clock,
         image_width: args.width,
         image_height: args.height,
+        // LUZ_MAX_LOOP_ITERATIONS lowers the guard against endless loops (used by the tests).
+        max_loop_iterations: std::env::var("LUZ_MAX_LOOP_ITERATIONS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0),
     };
     let parsed = luz_pov::parse_file(scene_path, &options);
     for d in &parsed.diagnostics {

@@ -143,6 +143,7 @@ pub struct Whitted<'a> {
     world: &'a World,
     scene: &'a Scene,
     options: TracerOptions,
+    camera_interiors: Interiors,
 }
 
 /// Per-layer data kept for the reflection rays.
@@ -156,28 +157,24 @@ struct PendingReflection {
 impl<'a> Whitted<'a> {
     /// A tracer.
     pub fn new(world: &'a World, scene: &'a Scene, options: TracerOptions) -> Whitted<'a> {
+        let mut camera_interiors = Interiors::default();
+        for &id in &world.camera_interiors {
+            if let Some(m) = world.materials.iter().find(|m| m.interior_id == id) {
+                camera_interiors.push(id, m.interior.ior);
+            }
+        }
         Whitted {
             world,
             scene,
             options,
+            camera_interiors,
         }
-    }
-
-    /// Initial interiors of camera rays.
-    pub fn camera_interiors(&self) -> Interiors {
-        let mut i = Interiors::default();
-        for &id in &self.world.camera_interiors {
-            if let Some(m) = self.world.materials.iter().find(|m| m.interior_id == id) {
-                i.push(id, m.interior.ior);
-            }
-        }
-        i
     }
 
     /// Radiance along a camera ray (direction normalised).
     pub fn trace_camera(&self, ray: &Ray, stats: &mut RayStats, info: &mut PathInfo) -> Vec3 {
         stats.camera += 1;
-        let interiors = self.camera_interiors();
+        let interiors = self.camera_interiors;
         self.trace(ray, 1, 1.0, &interiors, RayKind::Camera, stats, info)
     }
 
@@ -489,7 +486,12 @@ impl<'a> Whitted<'a> {
                 }
             }
             if f.diffuse != 0.0 {
-                let k = cos_l.powf(f.brilliance) * f.diffuse * att;
+                let shaped = if f.brilliance == 1.0 {
+                    cos_l
+                } else {
+                    cos_l.powf(f.brilliance)
+                };
+                let k = shaped * f.diffuse * att;
                 out += c.rgb.mul_elem(lc) * k;
             }
             if light.shadowless {
@@ -524,6 +526,16 @@ impl<'a> Whitted<'a> {
 
     /// Light arriving at `p` from a light `ldist` away along `ldir`, through filtering surfaces.
     fn shadow(&self, p: Vec3, ldir: Vec3, ldist: f64, mut lc: Vec3, stats: &mut RayStats) -> Vec3 {
+        stats.shadow += 1;
+        match self.world.occluded(
+            &Ray::new(p, ldir),
+            SHADOW_TOLERANCE,
+            ldist - SHADOW_TOLERANCE,
+        ) {
+            Some(true) => return Vec3::ZERO,
+            Some(false) => return lc,
+            None => {}
+        }
         let mut origin = p;
         let mut remaining = ldist;
         for _ in 0..64 {

@@ -192,17 +192,21 @@ fn malformed_scenes_give_located_errors() {
         let scene = dir.join(format!("{name}.pov"));
         std::fs::write(&scene, text).unwrap();
         let out = dir.join(format!("{name}.png"));
-        let o = run(&[
-            "render",
-            scene.to_str().unwrap(),
-            "--output",
-            out.to_str().unwrap(),
-            "--width",
-            "16",
-            "--height",
-            "12",
-            "--quiet",
-        ]);
+        let o = crate::common::luz()
+            .args([
+                "render",
+                scene.to_str().unwrap(),
+                "--output",
+                out.to_str().unwrap(),
+                "--width",
+                "16",
+                "--height",
+                "12",
+                "--quiet",
+            ])
+            .env("LUZ_MAX_LOOP_ITERATIONS", "200000")
+            .output()
+            .unwrap();
         let err = stderr(&o);
         let location = format!("{name}.pov:{line}:{col}: error");
         let problems: Vec<&str> = [

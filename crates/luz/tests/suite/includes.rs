@@ -46,10 +46,15 @@ fn a_scene_including_every_standard_include_renders() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(out.is_file());
-    // Each file also parses on its own.
+    // Each file also parses on its own, after colors.inc and shapes.inc (which some,
+    // like shapes2.inc, use without including them, as in POV-Ray).
     for n in &names {
         let one = dir.join(format!("one_{n}.pov"));
-        std::fs::write(&one, format!("#include \"{n}\"\n")).unwrap();
+        std::fs::write(
+            &one,
+            format!("#include \"colors.inc\"\n#include \"shapes.inc\"\n#include \"{n}\"\n"),
+        )
+        .unwrap();
         let out = dir.join("one.png");
         let o = run(&[
             "render",
