@@ -1003,17 +1003,17 @@ impl Parser {
                     break;
                 }
                 // POV-Ray accepts a missing comma here (shapes3.inc has one).
-                if !matches!(self.next_raw_kind(), Some(TokenKind::Ident(_))) {
-                    if !self.eat_raw(",")? {
-                        let t = self.raw()?;
-                        return Err(self.error_at(
-                            t.span,
-                            format!(
-                                "expected `,` between macro parameters, found {}",
-                                describe(&t.kind)
-                            ),
-                        ));
-                    }
+                if !matches!(self.next_raw_kind(), Some(TokenKind::Ident(_)))
+                    && !self.eat_raw(",")?
+                {
+                    let t = self.raw()?;
+                    return Err(self.error_at(
+                        t.span,
+                        format!(
+                            "expected `,` between macro parameters, found {}",
+                            describe(&t.kind)
+                        ),
+                    ));
                 }
                 // A trailing comma is accepted, as POV-Ray does.
                 if self.eat_raw(")")? {
