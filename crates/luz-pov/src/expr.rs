@@ -191,6 +191,10 @@ impl Parser {
     }
 
     fn parse_ternary(&mut self, no_gt: bool) -> PResult<Value> {
+        self.nested(|p| p.parse_ternary_inner(no_gt))
+    }
+
+    fn parse_ternary_inner(&mut self, no_gt: bool) -> PResult<Value> {
         let span = self.peek_token()?.span;
         let c = self.parse_binary(0, no_gt)?;
         if matches!(c, Value::Num(_)) && self.peek_raw_is("?")? {
@@ -845,7 +849,17 @@ impl Parser {
                 let Value::Object(o) = o else {
                     return Err(self.error_at(at, "inside() takes an object"));
                 };
-                f(if o.inside(p) { 1.0 } else { 0.0 })
+                let inside = match &self.options.geometry {
+                    Some(g) => g.inside(&o.object, p),
+                    None => {
+                        self.warn_once(
+                            span,
+                            "inside() needs the renderer's geometry; it gives 0 here",
+                        );
+                        false
+                    }
+                };
+                f(if inside { 1.0 } else { 0.0 })
             }
             "min_extent" | "max_extent" => {
                 self.expect("(", &format!("after {name}"))?;
@@ -875,7 +889,18 @@ impl Parser {
                 let Value::Object(o) = o else {
                     return Err(self.error_at(at, "trace() takes an object"));
                 };
-                let (hit, n) = o.trace(p, d).unwrap_or((Vec3::ZERO, Vec3::ZERO));
+                let found = match &self.options.geometry {
+                    Some(g) => g.trace(&o.object, p, d),
+                    None => {
+                        self.warn_once(
+                            span,
+                            "trace() needs the renderer's geometry; it gives <0,0,0> here",
+                        );
+                        None
+                    }
+                };
+                // A miss gives <0,0,0> and a zero normal, as in POV-Ray.
+                let (hit, n) = found.unwrap_or((Vec3::ZERO, Vec3::ZERO));
                 if let Some(nv) = normal_var {
                     self.declare(nv, Value::Num(Num::vec3(n)));
                 }

@@ -47,6 +47,29 @@ pub fn parse_file(path: &Path, options: &ParseOptions) -> ParsedScene {
 
 /// Parse scene text as if it were the file `path`.
 pub fn parse_str(path: &Path, text: String, options: &ParseOptions) -> ParsedScene {
+    // The parser recurses on nested blocks and expressions (to a bounded depth): give it
+    // a thread with a large stack so that the bound, not the stack, is what stops it.
+    let (path2, options2) = (path.to_path_buf(), options.clone());
+    let spawned = std::thread::Builder::new()
+        .name("luz-parse".into())
+        .stack_size(256 << 20)
+        .spawn(move || parse_on_this_thread(&path2, text, &options2));
+    match spawned.map(|h| h.join()) {
+        Ok(Ok(parsed)) => parsed,
+        _ => ParsedScene {
+            scene: None,
+            diagnostics: vec![Diagnostic {
+                severity: Severity::Error,
+                message: "internal error in the parser (please report this scene)".into(),
+                span: None,
+                chain: Vec::new(),
+            }],
+            sources: SourceMap::default(),
+        },
+    }
+}
+
+fn parse_on_this_thread(path: &Path, text: String, options: &ParseOptions) -> ParsedScene {
     let mut parser = match Parser::new(path, text.clone(), options.clone()) {
         Ok(p) => p,
         Err(e) => {
@@ -59,14 +82,15 @@ pub fn parse_str(path: &Path, text: String, options: &ParseOptions) -> ParsedSce
             };
         }
     };
-    // The parser recurses on nested blocks and macros: run it on a thread with a large stack.
     let result = parser.parse_scene();
-    let (scene, error) = match result {
-        Ok(s) => (Some(s), None),
-        Err(e) => (None, Some(*e.0)),
-    };
     let (sources, mut diagnostics) = parser.finish();
-    diagnostics.extend(error);
+    let scene = match result {
+        Ok(s) => Some(s),
+        Err(e) => {
+            diagnostics.push(*e.0);
+            None
+        }
+    };
     ParsedScene {
         scene,
         diagnostics,

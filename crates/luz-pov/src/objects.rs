@@ -40,14 +40,6 @@ impl PovObject {
     pub fn bounds(&self) -> Bounds3 {
         object_bounds(&self.object)
     }
-    /// `inside()` at parse time (approximate: inside the bounds).
-    pub fn inside(&self, p: Vec3) -> bool {
-        self.bounds().contains(p)
-    }
-    /// `trace()` at parse time: not available yet.
-    pub fn trace(&self, _origin: Vec3, _direction: Vec3) -> Option<(Vec3, Vec3)> {
-        None
-    }
 }
 
 /// Transform a light's position and targets.
@@ -188,6 +180,10 @@ pub(crate) fn is_object_keyword(k: &str) -> bool {
 impl Parser {
     /// An object starting with keyword `k` (already peeked, not taken).
     pub(crate) fn parse_object(&mut self) -> PResult<PovObject> {
+        self.nested(|p| p.parse_object_inner())
+    }
+
+    fn parse_object_inner(&mut self) -> PResult<PovObject> {
         let t = self.next()?;
         let TokenKind::Ident(k) = &t.kind else {
             return Err(self.error_at(

@@ -22,6 +22,8 @@ const MAX_INCLUDE_DEPTH: usize = 64;
 const MAX_MACRO_DEPTH: usize = 200;
 /// Most loop iterations in one parse by default (an endless `#while` stops here).
 pub const DEFAULT_MAX_LOOP_ITERATIONS: u64 = 20_000_000;
+/// Deepest nesting of parentheses, vectors and blocks.
+const MAX_NESTING: u32 = 400;
 /// Largest array a scene may allocate.
 pub(crate) const MAX_ARRAY_ELEMENTS: usize = 64 << 20;
 
@@ -76,8 +78,10 @@ pub(crate) enum Binding {
 }
 
 /// Options for a parse.
-#[derive(Debug, Clone, Default)]
+#[derive(Clone, Default)]
 pub struct ParseOptions {
+    /// Answers `trace()` and `inside()`; without it they warn and give 0.
+    pub geometry: Option<std::sync::Arc<dyn luz_scene::GeometryQueries>>,
     /// Folders searched for `#include` after the scene's own folder.
     pub include_paths: Vec<PathBuf>,
     /// `clock` value.
@@ -88,6 +92,19 @@ pub struct ParseOptions {
     pub image_height: u32,
     /// Most `#while`/`#for` iterations in the whole parse (0: the default, 20 million).
     pub max_loop_iterations: u64,
+}
+
+impl std::fmt::Debug for ParseOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ParseOptions")
+            .field("include_paths", &self.include_paths)
+            .field("clock", &self.clock)
+            .field("image_width", &self.image_width)
+            .field("image_height", &self.image_height)
+            .field("max_loop_iterations", &self.max_loop_iterations)
+            .field("geometry", &self.geometry.is_some())
+            .finish()
+    }
 }
 
 /// The parser's state. Builders for scene items live in other modules as
@@ -108,6 +125,8 @@ pub struct Parser {
     pub(crate) version_given: bool,
     pub(crate) rand_streams: Vec<u32>,
     pub(crate) function_params: Vec<Rc<str>>,
+    /// How deeply expressions and blocks are nested now.
+    nesting: u32,
 }
 
 impl Parser {
@@ -152,6 +171,7 @@ impl Parser {
             version_given: false,
             rand_streams: Vec::new(),
             function_params: Vec::new(),
+            nesting: 0,
         }
     }
 
@@ -178,6 +198,21 @@ impl Parser {
             }
         }
         out
+    }
+
+    /// Run `f` one nesting level deeper; too deep a nesting is an error, not a stack overflow.
+    pub(crate) fn nested<T>(&mut self, f: impl FnOnce(&mut Parser) -> PResult<T>) -> PResult<T> {
+        if self.nesting >= MAX_NESTING {
+            let span = self.last_span;
+            return Err(self.error_at(
+                span,
+                format!("expressions or blocks nested more than {MAX_NESTING} deep"),
+            ));
+        }
+        self.nesting += 1;
+        let r = f(self);
+        self.nesting -= 1;
+        r
     }
 
     /// An error at `span`.

@@ -120,6 +120,10 @@ impl Parser {
 
     /// `texture { ... }` or `texture { Identifier ... }` (keyword taken).
     pub(crate) fn parse_texture_block(&mut self, span: Span) -> PResult<Texture> {
+        self.nested(|p| p.parse_texture_block_inner(span))
+    }
+
+    fn parse_texture_block_inner(&mut self, span: Span) -> PResult<Texture> {
         self.expect("{", "after texture")?;
         let mut tex = self.default_texture();
         let mut first = true;
@@ -224,6 +228,10 @@ impl Parser {
 
     /// A pigment's items up to and including `close` (`}` of a block, `]` of a map entry).
     fn parse_pigment_body(&mut self, span: Span, close: &str) -> PResult<Pigment> {
+        self.nested(|p| p.parse_pigment_body_inner(span, close))
+    }
+
+    fn parse_pigment_body_inner(&mut self, span: Span, close: &str) -> PResult<Pigment> {
         let mut pig = Pigment::default();
         let mut first = true;
         loop {

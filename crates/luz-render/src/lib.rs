@@ -14,3 +14,30 @@ pub mod world;
 pub use integrator::whitted::{RayStats, TracerOptions};
 pub use render::{render, Antialias, Film, RenderSettings, View};
 pub use world::World;
+
+/// The renderer's answers to `trace()` and `inside()` for the scene language.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Geometry;
+
+impl luz_scene::GeometryQueries for Geometry {
+    fn trace(
+        &self,
+        object: &luz_scene::Object,
+        origin: luz_math::Vec3,
+        direction: luz_math::Vec3,
+    ) -> Option<(luz_math::Vec3, luz_math::Vec3)> {
+        if direction.length() == 0.0 || !direction.is_finite() || !origin.is_finite() {
+            return None;
+        }
+        let world = World::single(object);
+        let ray = luz_math::Ray::new(origin, direction.normalize());
+        let hit = world.intersect(&ray, 1e-9, f64::INFINITY, world::RayKind::Transmitted)?;
+        let p = ray.at(hit.t);
+        Some((p, world.normal(&hit, p)))
+    }
+
+    fn inside(&self, object: &luz_scene::Object, point: luz_math::Vec3) -> bool {
+        let world = World::single(object);
+        world.inside(point)
+    }
+}

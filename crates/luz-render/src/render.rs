@@ -192,7 +192,15 @@ pub fn render(
                     r
                 })
             } else {
-                (vec![Vec3::ZERO; total], RayStats::default(), false)
+                // Interrupted while tracing corners: keep what was traced (corner means).
+                let mut v = Vec::with_capacity(total);
+                for y in 0..h {
+                    for x in 0..w {
+                        let g = |dx: u32, dy: u32| corners[((y + dy) * cw + x + dx) as usize];
+                        v.push((g(0, 0) + g(1, 0) + g(0, 1) + g(1, 1)) / 4.0);
+                    }
+                }
+                (v, RayStats::default(), false)
             };
             stats.add(&s2);
             complete &= ok2;

@@ -243,6 +243,23 @@ impl World {
         }
     }
 
+    /// A world of one object (for parse-time queries).
+    pub fn single(object: &Object) -> World {
+        let scene = Scene {
+            objects: vec![object.clone()],
+            ..Scene::default()
+        };
+        World::build(&scene)
+    }
+
+    /// True when `p` is inside any top-level object.
+    pub fn inside(&self, p: Vec3) -> bool {
+        self.bounded
+            .iter()
+            .chain(&self.unbounded)
+            .any(|t| self.node_inside(&t.node, p))
+    }
+
     /// Number of top-level objects.
     pub fn object_count(&self) -> usize {
         self.bounded.len() + self.unbounded.len()

@@ -162,6 +162,18 @@ pub enum CsgOperation {
     Difference,
 }
 
+/// Geometric questions a scene language asks while it is read (POV-Ray's
+/// `trace()` and `inside()`), answered by whoever can intersect shapes: the
+/// renderer supplies an implementation, so the language front end needs no
+/// geometry of its own.
+pub trait GeometryQueries: Send + Sync {
+    /// The first intersection of the ray `origin + t direction` (t > 0) with the object,
+    /// as (point, unit outward normal), world space.
+    fn trace(&self, object: &Object, origin: Vec3, direction: Vec3) -> Option<(Vec3, Vec3)>;
+    /// True when `point` is inside the object.
+    fn inside(&self, object: &Object, point: Vec3) -> bool;
+}
+
 /// Triangle mesh data shared between instances.
 #[derive(Clone, Debug, Default)]
 pub struct MeshData {

@@ -242,6 +242,45 @@ fn malformed_scenes_give_located_errors() {
 }
 
 #[test]
+fn deep_nesting_is_an_error_not_a_crash() {
+    let dir = scratch("bad-nesting");
+    for (name, text) in [
+        (
+            "parens",
+            format!(
+                "#declare A = {}1{};\n",
+                "(".repeat(100_000),
+                ")".repeat(100_000)
+            ),
+        ),
+        (
+            "unions",
+            format!(
+                "{}sphere {{ 0, 1 }}{}\n",
+                "union { ".repeat(50_000),
+                "}".repeat(50_000)
+            ),
+        ),
+    ] {
+        let scene = dir.join(format!("{name}.pov"));
+        std::fs::write(&scene, text).unwrap();
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--output",
+            dir.join("o.png").to_str().unwrap(),
+            "--quiet",
+        ]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(
+            err.contains("nested more than") && err.contains(&format!("{name}.pov:1:")),
+            "{name}: {err}"
+        );
+    }
+}
+
+#[test]
 fn errors_inside_includes_and_macros_name_the_chain() {
     let dir = scratch("bad-chain");
     std::fs::write(

@@ -164,3 +164,80 @@ fn statistics_are_printed() {
         "{err}"
     );
 }
+
+#[test]
+fn trace_and_inside_at_parse_time() {
+    let dir = scratch("cli-trace");
+    let scene = dir.join("trace.pov");
+    std::fs::write(
+        &scene,
+        r#"#declare S = sphere { <0, 0, 0>, 1 scale 2 translate x };
+#declare N = <0, 0, 0>;
+#declare P = trace(S, <1, 0, -10>, z, N);
+#if (vlength(P - <1, 0, -2>) > 1e-6) #error concat("trace gave ", vstr(3, P, ",", 0, 6)) #end
+#if (vlength(N - <0, 0, -1>) > 1e-6) #error "trace normal is wrong" #end
+#declare Miss = trace(S, <10, 10, -10>, z);
+#if (vlength(Miss) != 0) #error "a miss must give <0,0,0>" #end
+#if (!inside(S, <1, 1.5, 0>) | inside(S, <1, 2.5, 0>)) #error "inside is wrong" #end
+#declare D = difference { box { -1, 1 } sphere { 0, 0.5 } };
+#if (inside(D, 0) | !inside(D, <0.9, 0, 0>)) #error "inside of a difference is wrong" #end
+"#,
+    )
+    .unwrap();
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "4",
+        "--height",
+        "3",
+        "--output",
+        dir.join("t.png").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[cfg(unix)]
+#[test]
+fn interrupting_a_render_still_writes_what_was_finished() {
+    let dir = scratch("cli-interrupt");
+    let scene = repo().join("examples/classic.pov");
+    let out = dir.join("partial.png");
+    let mut child = crate::common::luz()
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "3000",
+            "--height",
+            "2250",
+            "--antialias",
+            "0.1",
+            "--aa-method",
+            "2",
+            "--aa-depth",
+            "5",
+            "--threads",
+            "1",
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(
+        status.code(),
+        Some(130),
+        "an interrupted render exits with 130"
+    );
+    let img = luz_image::read_png(&out).expect("the partial image is written");
+    assert_eq!((img.width, img.height), (3000, 2250));
+}
