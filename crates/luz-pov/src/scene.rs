@@ -241,6 +241,12 @@ impl Parser {
         let mut first = true;
         // Fisheye, panoramic and the like: their angle may reach 360 degrees.
         let mut exotic = false;
+        // POV-Ray applies these in a fixed order whatever the text order: up and right,
+        // then angle, then look_at, then the orthographic sizing, then the transforms.
+        let mut angle: Option<(f64, Span)> = None;
+        let mut look_at: Option<(Vec3, Span)> = None;
+        let mut transforms: Vec<Transform> = Vec::new();
+        let mut up_or_right_given = false;
         loop {
             let t = self.next()?;
             let TokenKind::Ident(k) = &t.kind else {
@@ -263,7 +269,7 @@ impl Parser {
                 }
             }
             if let Some(tr) = self.try_parse_transform(k, t.span)? {
-                c.transform(&tr);
+                transforms.push(tr);
                 continue;
             }
             match &**k {
@@ -279,8 +285,14 @@ impl Parser {
                 }
                 "location" => c.location = self.parse_vector()?,
                 "direction" => c.direction = self.parse_vector()?,
-                "up" => c.up = self.parse_vector()?,
-                "right" => c.right = self.parse_vector()?,
+                "up" => {
+                    c.up = self.parse_vector()?;
+                    up_or_right_given = true;
+                }
+                "right" => {
+                    c.right = self.parse_vector()?;
+                    up_or_right_given = true;
+                }
                 "sky" => c.sky = self.parse_vector()?,
                 "angle" => {
                     let sp = self.peek_token()?.span;
@@ -288,26 +300,11 @@ impl Parser {
                     if self.eat(",")? {
                         self.parse_float()?;
                     }
-                    let a = if exotic { a.min(179.0) } else { a };
-                    if c.projection == Projection::Perspective {
-                        if !(0.0..180.0).contains(&a) || a == 0.0 {
-                            return Err(self.error_at(
-                                sp,
-                                "a perspective camera's angle must be between 0 and 180 degrees",
-                            ));
-                        }
-                        let len = 0.5 * c.right.length() / (a.to_radians() / 2.0).tan();
-                        c.direction = c.direction.normalize() * len;
-                    } else {
-                        // Orthographic with angle: film size from the distance to look_at (set later).
-                    }
+                    angle = Some((a, sp));
                 }
                 "look_at" => {
                     let sp = self.peek_token()?.span;
-                    let at = self.parse_vector()?;
-                    if let Err(m) = c.look_at(at) {
-                        return Err(self.error_at(sp, m));
-                    }
+                    look_at = Some((self.parse_vector()?, sp));
                 }
                 "aperture" | "blur_samples" | "focal_point" | "confidence" | "variance" => {
                     self.parse_expression()?;
@@ -324,6 +321,28 @@ impl Parser {
                 }
                 _ => return Err(self.unknown_in(t.span, k, "camera")),
             }
+        }
+        if let Some((a, sp)) = angle {
+            let a = if exotic { a.min(179.0) } else { a };
+            if !(0.0..180.0).contains(&a) || a == 0.0 {
+                return Err(self.error_at(sp, "a perspective camera's angle must be between 0 and 180 degrees"));
+            }
+            let len = 0.5 * c.right.length() / (a.to_radians() / 2.0).tan();
+            c.direction = c.direction.normalize() * len;
+        }
+        if let Some((at, sp)) = look_at {
+            if let Err(m) = c.look_at(at) {
+                return Err(self.error_at(sp, m));
+            }
+            if c.projection == Projection::Orthographic && (!up_or_right_given || angle.is_some()) {
+                // The orthographic view as wide as the perspective one at the look_at distance.
+                let s = (at - c.location).length() / c.direction.length().max(1e-300);
+                c.right = c.right * s;
+                c.up = c.up * s;
+            }
+        }
+        for tr in &transforms {
+            c.transform(tr);
         }
         let _ = span;
         Ok(c)

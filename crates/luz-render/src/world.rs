@@ -970,3 +970,79 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod mesh_tests {
+    use super::*;
+    use luz_scene::{MeshData, Object, Scene, Shape};
+
+    fn mesh_world(m: MeshData) -> World {
+        World::build(&Scene {
+            objects: vec![Object::new(Shape::Mesh(Arc::new(m)))],
+            ..Scene::default()
+        })
+    }
+
+    fn hit(w: &World, o: Vec3, d: Vec3) -> Option<Hit> {
+        w.intersect(&Ray::new(o, d), 1e-9, f64::INFINITY, RayKind::Camera)
+    }
+
+    #[test]
+    fn no_ray_leaks_through_a_shared_edge() {
+        // A unit square of two triangles sharing the diagonal from (0,0) to (1,1).
+        let m = MeshData {
+            vertices: vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(1.0, 1.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            normal_indices: vec![None, None],
+            triangle_textures: vec![None, None],
+            ..MeshData::default()
+        };
+        let w = mesh_world(m);
+        for i in 0..=1000 {
+            let s = i as f64 / 1000.0;
+            // Exactly on the diagonal, and on the outer edges and vertices.
+            for p in [Vec3::new(s, s, -1.0), Vec3::new(s, 0.0, -1.0), Vec3::new(1.0, s, -1.0)] {
+                let h = hit(&w, p, Vec3::Z).unwrap_or_else(|| panic!("leak at {p:?}"));
+                assert!((h.t - 1.0).abs() < 1e-12);
+            }
+        }
+        assert!(hit(&w, Vec3::new(1.0 + 1e-9, 0.5, -1.0), Vec3::Z).is_none());
+    }
+
+    #[test]
+    fn smooth_normals_interpolate_and_closed_meshes_have_an_inside() {
+        // A tetrahedron with per-vertex normals pointing away from its centre.
+        let v = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 0.0, 1.0),
+        ];
+        let c = Vec3::splat(0.25);
+        let normals: Vec<Vec3> = v.iter().map(|p| (*p - c).normalize()).collect();
+        let tris = vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        let m = MeshData {
+            vertices: v,
+            normals,
+            normal_indices: tris.iter().map(|t| Some(*t)).collect(),
+            triangle_textures: vec![None; 4],
+            triangles: tris,
+            inside_vector: Some(Vec3::new(0.3, 0.7, 0.2)),
+            ..MeshData::default()
+        };
+        let w = mesh_world(m);
+        assert!(w.inside(Vec3::splat(0.2)));
+        assert!(!w.inside(Vec3::splat(0.5)));
+        // At a vertex the smooth normal is that vertex's normal.
+        let ray = Ray::new(Vec3::new(1.0, 0.0, -1.0) + Vec3::new(-1e-7, 1e-7, 0.0), Vec3::Z);
+        let h = w.intersect(&ray, 1e-9, f64::INFINITY, RayKind::Camera).unwrap();
+        let n = w.normal(&h, ray.at(h.t));
+        let want = (Vec3::new(1.0, 0.0, 0.0) - c).normalize();
+        assert!((n - want).length() < 1e-5, "{n:?} vs {want:?}");
+    }
+}
