@@ -924,7 +924,9 @@ impl Parser {
                 }
             }
             "interior_texture" => {
-                self.parse_texture_block(t.span)?;
+                let mut tex = self.parse_texture_block(t.span)?;
+                transform_texture(&mut tex, &to_object);
+                obj.object.interior_texture = Some(Arc::new(tex));
                 return Ok(());
             }
             "material" => {

@@ -173,7 +173,13 @@ impl Parser {
     fn add_object(&mut self, scene: &mut Scene, o: PovObject) {
         scene.lights.extend(o.lights);
         if !matches!(o.object.shape, luz_scene::Shape::Empty) {
-            scene.objects.push(o.object);
+            let mut object = o.object;
+            // Parts without a texture of their own get the `#default` texture in force now.
+            if object.texture.is_none() {
+                let t = self.default_texture();
+                object.texture = Some(std::sync::Arc::new(t));
+            }
+            scene.objects.push(object);
         }
     }
 
@@ -313,7 +319,13 @@ impl Parser {
                     }
                     self.warn_once(t.span, "focal blur is parsed but not rendered yet");
                 }
-                "normal" => self.skip_braced(k)?,
+                "normal" => {
+                    self.skip_braced(k)?;
+                    self.warn_once(
+                        t.span,
+                        "camera normal perturbation is parsed but not rendered yet",
+                    );
+                }
                 "mesh_camera" => {
                     self.skip_braced(k)?;
                     exotic = true;
@@ -325,7 +337,10 @@ impl Parser {
         if let Some((a, sp)) = angle {
             let a = if exotic { a.min(179.0) } else { a };
             if !(0.0..180.0).contains(&a) || a == 0.0 {
-                return Err(self.error_at(sp, "a perspective camera's angle must be between 0 and 180 degrees"));
+                return Err(self.error_at(
+                    sp,
+                    "a perspective camera's angle must be between 0 and 180 degrees",
+                ));
             }
             let len = 0.5 * c.right.length() / (a.to_radians() / 2.0).tan();
             c.direction = c.direction.normalize() * len;

@@ -173,6 +173,7 @@ impl Parser {
 
     /// The rest of a patterned texture up to its closing brace.
     fn skip_texture_pattern(&mut self, tex: &mut Texture) -> PResult<()> {
+        // The first texture anywhere inside (a list entry, or a `texture_map` entry).
         let mut depth = 1;
         let mut taken = false;
         while depth > 0 {
@@ -185,11 +186,11 @@ impl Parser {
                         self.error_at(t.span, "end of file inside a texture: a `}` is missing")
                     )
                 }
-                TokenKind::Ident(k) if &**k == "texture" && !taken && depth == 1 => {
+                TokenKind::Ident(k) if &**k == "texture" && !taken => {
                     *tex = self.parse_texture_block(t.span)?;
                     taken = true;
                 }
-                TokenKind::Ident(k) if !taken && depth == 1 => {
+                TokenKind::Ident(k) if !taken => {
                     if let Some(Value::Texture(x)) = self.lookup_at(k)? {
                         *tex = (*x).clone();
                         taken = true;

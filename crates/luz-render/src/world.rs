@@ -29,6 +29,8 @@ pub struct Material {
     pub interior_id: u32,
     /// No layer of the texture lets light through anywhere (shadow rays stop here).
     pub opaque: bool,
+    /// The texture seen from inside (`interior_texture`) and its texture_from_world.
+    pub interior_texture: Option<(Arc<Texture>, Transform)>,
 }
 
 /// True when no pigment of the texture has filter or transmit anywhere.
@@ -166,6 +168,7 @@ struct Builder {
 #[derive(Clone)]
 struct Inherited {
     texture: Option<(Arc<Texture>, Transform)>,
+    interior_texture: Option<(Arc<Texture>, Transform)>,
     interior: Option<(Interior, u32)>,
 }
 
@@ -190,6 +193,7 @@ impl World {
                 &Transform::IDENTITY,
                 &Inherited {
                     texture: None,
+                    interior_texture: None,
                     interior: None,
                 },
                 flags,
@@ -608,6 +612,10 @@ impl Builder {
             Some(t) => Some((t.clone(), tf.inverted())),
             None => inh.texture.clone(),
         };
+        let interior_texture = match &o.interior_texture {
+            Some(t) => Some((t.clone(), tf.inverted())),
+            None => inh.interior_texture.clone(),
+        };
         let interior = match &o.interior {
             Some(i) => {
                 self.next_interior += 1;
@@ -615,7 +623,11 @@ impl Builder {
             }
             None => inh.interior,
         };
-        Inherited { texture, interior }
+        Inherited {
+            texture,
+            interior_texture,
+            interior,
+        }
     }
 
     fn flatten(
@@ -682,6 +694,7 @@ impl Builder {
                             .iter()
                             .map(|t| {
                                 let m = Material {
+                                    interior_texture: inh.interior_texture.clone(),
                                     opaque: texture_is_opaque(t),
                                     texture: Arc::new(t.clone()),
                                     texture_transform: tf.inverted(),
@@ -724,6 +737,7 @@ impl Builder {
             .unwrap_or_else(|| (self.default_texture.clone(), Transform::IDENTITY));
         let (interior, interior_id) = inh.interior.unwrap_or((Interior::default(), 0));
         self.materials.push(Material {
+            interior_texture: inh.interior_texture.clone(),
             opaque: texture_is_opaque(&texture),
             texture,
             texture_transform,
@@ -1006,7 +1020,11 @@ mod mesh_tests {
         for i in 0..=1000 {
             let s = i as f64 / 1000.0;
             // Exactly on the diagonal, and on the outer edges and vertices.
-            for p in [Vec3::new(s, s, -1.0), Vec3::new(s, 0.0, -1.0), Vec3::new(1.0, s, -1.0)] {
+            for p in [
+                Vec3::new(s, s, -1.0),
+                Vec3::new(s, 0.0, -1.0),
+                Vec3::new(1.0, s, -1.0),
+            ] {
                 let h = hit(&w, p, Vec3::Z).unwrap_or_else(|| panic!("leak at {p:?}"));
                 assert!((h.t - 1.0).abs() < 1e-12);
             }
@@ -1039,8 +1057,13 @@ mod mesh_tests {
         assert!(w.inside(Vec3::splat(0.2)));
         assert!(!w.inside(Vec3::splat(0.5)));
         // At a vertex the smooth normal is that vertex's normal.
-        let ray = Ray::new(Vec3::new(1.0, 0.0, -1.0) + Vec3::new(-1e-7, 1e-7, 0.0), Vec3::Z);
-        let h = w.intersect(&ray, 1e-9, f64::INFINITY, RayKind::Camera).unwrap();
+        let ray = Ray::new(
+            Vec3::new(1.0, 0.0, -1.0) + Vec3::new(-1e-7, 1e-7, 0.0),
+            Vec3::Z,
+        );
+        let h = w
+            .intersect(&ray, 1e-9, f64::INFINITY, RayKind::Camera)
+            .unwrap();
         let n = w.normal(&h, ray.at(h.t));
         let want = (Vec3::new(1.0, 0.0, 0.0) - c).normalize();
         assert!((n - want).length() < 1e-5, "{n:?} vs {want:?}");

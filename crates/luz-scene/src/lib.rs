@@ -277,6 +277,8 @@ pub struct Object {
     pub texture: Option<Arc<Texture>>,
     /// Interior; `None` inherits.
     pub interior: Option<Interior>,
+    /// `interior_texture`: the texture seen from inside; `None` inherits.
+    pub interior_texture: Option<Arc<Texture>>,
     /// `inverse`: inside and outside swapped.
     pub inverse: bool,
     /// `hollow`.
@@ -301,6 +303,7 @@ impl Object {
             transform: Transform::IDENTITY,
             texture: None,
             interior: None,
+            interior_texture: None,
             inverse: false,
             hollow: false,
             no_shadow: false,

@@ -230,12 +230,17 @@ impl<'a> Whitted<'a> {
         let d = ray.direction;
         let p = ray.at(hit.t);
         let mut n = self.world.normal(hit, p);
-        if n.dot(d) > 0.0 {
+        let from_inside = n.dot(d) > 0.0;
+        if from_inside {
             n = -n;
         }
         let material = self.world.material(hit);
-        let tp = material.texture_transform.point(p);
-        let layers = texture_layers(&material.texture);
+        let (texture, texture_transform) = match &material.interior_texture {
+            Some((t, tf)) if from_inside => (t, tf),
+            _ => (&material.texture, &material.texture_transform),
+        };
+        let tp = texture_transform.point(p);
+        let layers = texture_layers(texture);
 
         let mut result = Vec3::ZERO;
         let mut fil_col = Vec3::ONE;
