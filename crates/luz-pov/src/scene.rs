@@ -352,8 +352,8 @@ impl Parser {
             if c.projection == Projection::Orthographic && (!up_or_right_given || angle.is_some()) {
                 // The orthographic view as wide as the perspective one at the look_at distance.
                 let s = (at - c.location).length() / c.direction.length().max(1e-300);
-                c.right = c.right * s;
-                c.up = c.up * s;
+                c.right *= s;
+                c.up *= s;
             }
         }
         for tr in &transforms {
