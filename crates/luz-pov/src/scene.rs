@@ -135,7 +135,8 @@ impl Parser {
                 "global_settings" => self.parse_global_settings(&mut scene)?,
                 // `default { }` without the `#`: old POV-Ray syntax.
                 "default" => self.parse_default()?,
-                "fog" | "rainbow" | "sky_sphere" | "media" | "atmosphere" => {
+                "sky_sphere" => scene.sky = Some(self.parse_sky_sphere(t.span)?),
+                "fog" | "rainbow" | "media" | "atmosphere" => {
                     self.skip_braced(&k)?;
                     self.warn_once(t.span, format!("`{k}` is parsed but not rendered yet"));
                 }
@@ -181,6 +182,48 @@ impl Parser {
             }
             scene.objects.push(object);
         }
+    }
+
+    /// `sky_sphere { [SKY_IDENTIFIER] pigment {..}... transforms }` (keyword taken).
+    fn parse_sky_sphere(&mut self, span: Span) -> PResult<luz_scene::SkySphere> {
+        self.expect("{", "after sky_sphere")?;
+        let mut sky = luz_scene::SkySphere::default();
+        loop {
+            let t = self.next()?;
+            let TokenKind::Ident(k) = &t.kind else {
+                if matches!(t.kind, TokenKind::Punct("}")) {
+                    break;
+                }
+                return Err(self.error_at(
+                    t.span,
+                    format!(
+                        "expected pigment, a transform or `}}` in sky_sphere, found {}",
+                        describe(&t.kind)
+                    ),
+                ));
+            };
+            if let Some(tr) = self.try_parse_transform(k, t.span)? {
+                sky.transform = sky.transform.then(&tr);
+                continue;
+            }
+            match &**k {
+                "pigment" => {
+                    let mut p = self.parse_pigment_block(t.span)?;
+                    // Pigments given after transforms are not moved by them.
+                    crate::textures::transform_pigment(&mut p, &sky.transform.inverted());
+                    sky.pigments.push(p);
+                }
+                "emission" => {
+                    self.parse_color()?;
+                }
+                _ => match self.lookup_at(k)? {
+                    Some(Value::SkySphere(s)) => sky = (*s).clone(),
+                    _ => return Err(self.unknown_in(t.span, k, "sky_sphere")),
+                },
+            }
+        }
+        let _ = span;
+        Ok(sky)
     }
 
     fn parse_global_settings(&mut self, scene: &mut Scene) -> PResult<()> {
@@ -429,9 +472,13 @@ impl Parser {
                 self.next()?;
                 self.parse_array(span)?
             }
-            "normal" | "media" | "density" | "fog" | "rainbow" | "sky_sphere" | "normal_map"
-            | "slope_map" | "density_map" | "texture_map" | "material_map" | "photons"
-            | "radiosity" | "interior_texture" | "atmosphere" => {
+            "sky_sphere" => {
+                self.next()?;
+                Value::SkySphere(Rc::new(self.parse_sky_sphere(span)?))
+            }
+            "normal" | "media" | "density" | "fog" | "rainbow" | "normal_map" | "slope_map"
+            | "density_map" | "texture_map" | "material_map" | "photons" | "radiosity"
+            | "interior_texture" | "atmosphere" => {
                 self.next()?;
                 self.skip_braced(k)?;
                 Value::Opaque(k.into())

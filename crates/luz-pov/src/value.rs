@@ -138,6 +138,8 @@ pub enum Value {
     Spline(Rc<crate::function::Spline>),
     /// A macro.
     Macro(Rc<MacroDef>),
+    /// A sky sphere.
+    SkySphere(Rc<luz_scene::SkySphere>),
     /// Items luz parses but does not render yet (normal, media, fog, ...): the kind's keyword.
     Opaque(Rc<str>),
 }
@@ -164,6 +166,7 @@ impl Value {
             Value::Function(_) => "function",
             Value::Spline(_) => "spline",
             Value::Macro(_) => "macro",
+            Value::SkySphere(_) => "sky_sphere",
             Value::Opaque(_) => "item",
         }
     }

@@ -24,6 +24,9 @@ pub struct Scene {
     pub objects: Vec<Object>,
     /// Colour of rays that hit nothing (filter/transmit ignored except for alpha).
     pub background: Color,
+    /// `sky_sphere`: pigments seen in the direction of rays that hit nothing, bottom first,
+    /// over the background.
+    pub sky: Option<SkySphere>,
     /// `global_settings`.
     pub settings: GlobalSettings,
 }
@@ -35,9 +38,19 @@ impl Default for Scene {
             lights: Vec::new(),
             objects: Vec::new(),
             background: Color::BLACK,
+            sky: None,
             settings: GlobalSettings::default(),
         }
     }
+}
+
+/// `sky_sphere { pigment {..} ... }`.
+#[derive(Clone, Debug, Default)]
+pub struct SkySphere {
+    /// Pigment layers, bottom first, evaluated at the unit ray direction.
+    pub pigments: Vec<Pigment>,
+    /// world_from_sky: the directions are taken to sky space by its inverse.
+    pub transform: Transform,
 }
 
 /// `global_settings { ... }` and the language version that affects rendering.

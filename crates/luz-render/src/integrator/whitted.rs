@@ -208,8 +208,7 @@ impl<'a> Whitted<'a> {
         };
         let Some(hit) = self.world.intersect(ray, t_min, f64::INFINITY, kind) else {
             stats.stops[0] += 1;
-            let bg = &self.scene.background;
-            return bg.rgb * (1.0 - bg.transmit);
+            return self.sky(ray.direction);
         };
         info.max_level = info.max_level.max(level);
         self.shade(ray, &hit, level, weight, interiors, stats, info)
@@ -356,6 +355,28 @@ impl<'a> Whitted<'a> {
             stats.stops[1] += 1;
         }
         result
+    }
+
+    /// What a ray that hits nothing sees: the sky sphere's layers (top first, each
+    /// letting through `rgb·filter + transmit` of what lies below) over the background.
+    fn sky(&self, d: Vec3) -> Vec3 {
+        let bg = &self.scene.background;
+        let background = bg.rgb * (1.0 - bg.transmit);
+        let Some(sky) = &self.scene.sky else {
+            return background;
+        };
+        let p = sky.transform.inverse_vector(d).normalize();
+        let mut out = Vec3::ZERO;
+        let mut through = Vec3::ONE;
+        for pigment in sky.pigments.iter().rev() {
+            let c = eval_pigment(pigment, p);
+            out += c.rgb.mul_elem(through) * (1.0 - c.filter - c.transmit).max(0.0);
+            through = through.mul_elem(c.rgb * c.filter + Vec3::splat(c.transmit));
+            if through.max_component() <= 0.0 {
+                return out;
+            }
+        }
+        out + background.mul_elem(through)
     }
 
     /// Refraction or straight continuation through the surface; returns the colour and

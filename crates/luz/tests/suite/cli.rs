@@ -241,3 +241,34 @@ fn interrupting_a_render_still_writes_what_was_finished() {
     let img = luz_image::read_png(&out).expect("the partial image is written");
     assert_eq!((img.width, img.height), (3000, 2250));
 }
+
+#[test]
+fn sky_sphere_layers_over_the_background() {
+    let dir = scratch("cli-sky");
+    let scene = dir.join("sky.pov");
+    // A half-transparent top layer over an opaque bottom layer: 0.5 * top + 0.5 * bottom.
+    std::fs::write(
+        &scene,
+        "#version 3.7;\nglobal_settings { assumed_gamma 1 }\ncamera { location 0 look_at z }\nbackground { rgb 1 }\nsky_sphere { pigment { rgb <0.2, 0.4, 0.6> } pigment { rgbt <1, 0, 0, 0.5> } }\n",
+    )
+    .unwrap();
+    let out = dir.join("sky.exr");
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "4",
+        "--height",
+        "3",
+        "--output",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = luz_image::read_exr_rgb32(&out).unwrap();
+    for p in &img.pixels {
+        for (got, want) in p.iter().zip([0.6f32, 0.2, 0.3]) {
+            assert!((got - want).abs() < 1e-6, "{p:?}");
+        }
+    }
+}
