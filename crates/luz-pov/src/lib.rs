@@ -12,6 +12,7 @@ mod function;
 mod includes;
 pub mod keywords;
 pub mod lexer;
+pub mod mesh_files;
 mod objects;
 mod parser;
 mod scene;

@@ -4,6 +4,7 @@
 //! ([`integrator::whitted`]) through the driver in [`render`].
 #![deny(missing_docs)]
 
+pub mod accel;
 pub mod bvh;
 pub mod integrator;
 pub mod render;

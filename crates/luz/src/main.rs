@@ -1,6 +1,7 @@
 //! `luz`, the command line: `luz render SCENE ...` (see `luz help`).
 
 mod args;
+mod bench;
 mod output;
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,6 +15,8 @@ const HELP: &str = "luz: realistic image synthesis from POV-Ray scenes
 
 USAGE:
     luz render SCENE [OPTIONS]          render a scene (.pov) to an image
+    luz bench accel --mesh FILE.obj --rays FILE.rays [--accel bvh|grid|kdtree] [--threads N] [--reps R]
+                                        time an accelerator on shared mesh and ray files (JSON)
     luz help                            this text
 
 RENDER OPTIONS:
@@ -40,6 +43,13 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let code = match args.first().map(String::as_str) {
         Some("render") => run_render(&args[1..]),
+        Some("bench") => match bench::run(&args[1..]) {
+            Ok(()) => 0,
+            Err(e) => {
+                eprintln!("luz bench: {e}");
+                2
+            }
+        },
         Some("help") | Some("--help") | Some("-h") | None => {
             print!("{HELP}");
             0
