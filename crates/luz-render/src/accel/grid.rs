@@ -43,6 +43,9 @@ pub struct UniformGrid {
     /// without triangles.
     offsets: Vec<u32>,
     items: Vec<u32>,
+    /// One bit per voxel, set where its list is not empty: a walk through
+    /// empty space reads this (small) array instead of `offsets`.
+    occupied: Vec<u64>,
 }
 
 impl UniformGrid {
@@ -64,6 +67,7 @@ impl UniformGrid {
                 inv_cell: [1.0; 3],
                 offsets: Vec::new(),
                 items: Vec::new(),
+                occupied: Vec::new(),
             };
         };
         let eps = robust_margin(mlo, mhi);
@@ -81,6 +85,7 @@ impl UniformGrid {
             inv_cell,
             offsets: Vec::new(),
             items: Vec::new(),
+            occupied: Vec::new(),
         };
 
         // (voxel << 32 | triangle) for every overlap, sorted: the CSR lists
@@ -105,14 +110,18 @@ impl UniformGrid {
 
         let cells = res.iter().map(|&r| r as usize).product::<usize>();
         let mut offsets = vec![0u32; cells + 1];
+        let mut occupied = vec![0u64; cells.div_ceil(64)];
         for p in &pairs {
-            offsets[(p >> 32) as usize + 1] += 1;
+            let v = (p >> 32) as usize;
+            offsets[v + 1] += 1;
+            occupied[v / 64] |= 1 << (v % 64);
         }
         for v in 0..cells {
             offsets[v + 1] += offsets[v];
         }
         grid.items = pairs.par_iter().map(|&p| p as u32).collect();
         grid.offsets = offsets;
+        grid.occupied = occupied;
         grid
     }
 
@@ -214,8 +223,12 @@ impl UniformGrid {
         let mut best: Option<TriHit> = None;
         loop {
             stats.nodes += 1;
-            let start = self.offsets[voxel as usize] as usize;
-            let end = self.offsets[voxel as usize + 1] as usize;
+            let v = voxel as usize;
+            let (start, end) = if self.occupied[v / 64] & (1 << (v % 64)) != 0 {
+                (self.offsets[v] as usize, self.offsets[v + 1] as usize)
+            } else {
+                (0, 0)
+            };
             for &tri in &self.items[start..end] {
                 if mailbox.seen(tri) {
                     continue;
@@ -288,7 +301,9 @@ impl Accelerator for UniformGrid {
     }
 
     fn memory_bytes(&self) -> usize {
-        std::mem::size_of::<Self>() + 4 * (self.offsets.len() + self.items.len())
+        std::mem::size_of::<Self>()
+            + 4 * (self.offsets.len() + self.items.len())
+            + 8 * self.occupied.len()
     }
 
     fn name(&self) -> &'static str {

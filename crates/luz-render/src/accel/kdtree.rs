@@ -338,6 +338,11 @@ fn find_split(ctx: &Ctx, refs: &[Ref], lo: [f32; 3], hi: [f32; 3]) -> Option<(us
     }
     let inv_area = 1.0 / area;
     let mut best: Option<(usize, f32, f32)> = None;
+    let (mut starts, mut stops) = if n <= EXACT_MAX {
+        (Vec::with_capacity(n), Vec::with_capacity(n))
+    } else {
+        (Vec::new(), Vec::new())
+    };
     for a in 0..3 {
         if ext[a] <= 0.0 {
             continue;
@@ -363,30 +368,32 @@ fn find_split(ctx: &Ctx, refs: &[Ref], lo: [f32; 3], hi: [f32; 3]) -> Option<(us
             }
         };
         if n <= EXACT_MAX {
-            // Sweep the sorted ends: ends before starts at one position.
-            let mut events: Vec<u64> = Vec::with_capacity(2 * n);
+            // Sweep the sorted low and high ends together; at one position,
+            // the refs ending there are not above it, those starting there
+            // are not below.
+            starts.clear();
+            stops.clear();
             for r in refs {
                 let (l, h) = ends(r, a, ctx.eps);
-                events.push((sort_key(l) as u64) << 1 | 1);
-                events.push((sort_key(h) as u64) << 1);
+                starts.push(sort_key(l));
+                stops.push(sort_key(h));
             }
-            events.sort_unstable();
-            let (mut starts_before, mut ends_upto) = (0usize, 0usize);
-            let mut i = 0;
-            while i < events.len() {
-                let key = events[i] >> 1;
-                let (mut e, mut st) = (0, 0);
-                while i < events.len() && events[i] >> 1 == key {
-                    if events[i] & 1 == 1 {
-                        st += 1;
-                    } else {
-                        e += 1;
-                    }
+            starts.sort_unstable();
+            stops.sort_unstable();
+            let (mut i, mut j) = (0, 0);
+            while i < n || j < n {
+                let key = starts
+                    .get(i)
+                    .copied()
+                    .unwrap_or(u32::MAX)
+                    .min(stops.get(j).copied().unwrap_or(u32::MAX));
+                while j < n && stops[j] == key {
+                    j += 1;
+                }
+                consider(from_sort_key(key), i, n - j);
+                while i < n && starts[i] == key {
                     i += 1;
                 }
-                ends_upto += e;
-                consider(from_sort_key(key as u32), starts_before, n - ends_upto);
-                starts_before += st;
             }
         } else {
             let mut starts = [0usize; BINS];
@@ -494,13 +501,16 @@ fn clip_split(
         poly.clip(a, lo[a], false);
         poly.clip(a, hi[a], true);
     }
+    let (mut hi_below, mut lo_above) = (hi, lo);
+    hi_below[axis] = s as f64 + eps;
+    lo_above[axis] = s as f64 - eps;
     let below = {
         let mut p = poly.clone();
-        p.clip(axis, s as f64 + eps, true);
-        p.bounds(lo, hi)
+        p.clip(axis, hi_below[axis], true);
+        p.bounds(lo, hi_below)
     };
-    poly.clip(axis, s as f64 - eps, false);
-    (below, poly.bounds(lo, hi))
+    poly.clip(axis, lo_above[axis], false);
+    (below, poly.bounds(lo_above, hi))
 }
 
 /// Bounds of the part of a triangle inside a box, as [`clip_split`].
@@ -514,16 +524,21 @@ fn clip_bounds(tri: [[f32; 3]; 3], lo: [f64; 3], hi: [f64; 3]) -> Option<Bounds>
     poly.bounds(lo, hi)
 }
 
-/// A convex polygon of up to 9 corners: a triangle clipped by up to 6 planes.
+/// A convex polygon: a triangle clipped by planes. Each plane adds at most
+/// one corner (10 after 7 planes); should rounding make more, a clip is
+/// skipped, which leaves a larger polygon and, clamped to the box, larger
+/// bounds: safe.
 #[derive(Clone)]
 struct Poly {
-    p: [[f64; 3]; 10],
+    p: [[f64; 3]; POLY_MAX],
     len: usize,
 }
 
+const POLY_MAX: usize = 24;
+
 impl Poly {
     fn new(tri: [[f32; 3]; 3]) -> Poly {
-        let mut p = [[0.0; 3]; 10];
+        let mut p = [[0.0; 3]; POLY_MAX];
         for (q, t) in p.iter_mut().zip(tri) {
             *q = t.map(f64::from);
         }
@@ -534,6 +549,9 @@ impl Poly {
     #[inline]
     fn clip(&mut self, a: usize, plane: f64, keep_below: bool) {
         let len = self.len;
+        if 2 * len > POLY_MAX {
+            return;
+        }
         let inside = |p: &[f64; 3]| {
             if keep_below {
                 p[a] <= plane
@@ -549,7 +567,7 @@ impl Poly {
             self.len = 0;
             return;
         }
-        let mut out = [[0.0f64; 3]; 10];
+        let mut out = [[0.0f64; 3]; POLY_MAX];
         let mut m = 0;
         for i in 0..len {
             let p = self.p[i];
