@@ -32,7 +32,12 @@ use std::path::Path;
 /// Parse the scene at `path`.
 pub fn parse_file(path: &Path, options: &ParseOptions) -> ParsedScene {
     match std::fs::read(path) {
-        Ok(bytes) => parse_str(path, String::from_utf8_lossy(&bytes).into_owned(), options),
+        Ok(bytes) => parse_str(
+            path,
+            String::from_utf8(bytes)
+                .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned()),
+            options,
+        ),
         Err(e) => ParsedScene {
             scene: None,
             diagnostics: vec![Diagnostic {

@@ -775,11 +775,21 @@ impl Parser {
             match &**k {
                 "vertex_vectors" => {
                     self.next()?;
-                    m.vertices = self.parse_count_list("vertex_vectors", |p| p.parse_vector())?;
+                    m.vertices = self.parse_count_list("vertex_vectors", |p| {
+                        match p.try_literal_vector3() {
+                            Some(v) => Ok(Vec3::new(v[0], v[1], v[2])),
+                            None => p.parse_vector(),
+                        }
+                    })?;
                 }
                 "normal_vectors" => {
                     self.next()?;
-                    m.normals = self.parse_count_list("normal_vectors", |p| p.parse_vector())?;
+                    m.normals = self.parse_count_list("normal_vectors", |p| {
+                        match p.try_literal_vector3() {
+                            Some(v) => Ok(Vec3::new(v[0], v[1], v[2])),
+                            None => p.parse_vector(),
+                        }
+                    })?;
                     normals_given = true;
                 }
                 "uv_vectors" => {
@@ -802,6 +812,40 @@ impl Parser {
                     self.next()?;
                     let ntex = m.textures.len();
                     let faces = self.parse_count_list("face_indices", |p| {
+                        if let Some(v) = p.try_literal_vector3() {
+                            // A plain `<a, b, c>` without texture indices.
+                            if !matches!(p.next_raw_kind(), Some(TokenKind::Punct(",")))
+                                || !matches!(p.raw_kind_after_comma(), Some(TokenKind::Number(_)))
+                            {
+                                if v.iter().any(|&x| x < 0.0 || x.fract() != 0.0) {
+                                    let sp = p.last_span;
+                                    return Err(p.error_at(
+                                        sp,
+                                        "face indices must be non-negative whole numbers",
+                                    ));
+                                }
+                                return Ok(([v[0] as u32, v[1] as u32, v[2] as u32], None));
+                            }
+                            let sp = p.last_span;
+                            let tex = {
+                                p.next()?;
+                                let a = p.parse_float()?;
+                                if p.peek_is(",")?
+                                    && p.raw_kind_after_comma()
+                                        .is_some_and(|k| matches!(k, TokenKind::Number(_)))
+                                {
+                                    p.next()?;
+                                    p.parse_float()?;
+                                    p.eat(",")?;
+                                    p.parse_float()?;
+                                }
+                                Some(a as u32)
+                            };
+                            if v.iter().any(|&x| x < 0.0) {
+                                return Err(p.error_at(sp, "negative face index"));
+                            }
+                            return Ok(([v[0] as u32, v[1] as u32, v[2] as u32], tex));
+                        }
                         let sp = p.peek_token()?.span;
                         let v = p.parse_vector()?;
                         let mut tex = None;

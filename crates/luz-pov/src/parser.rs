@@ -386,6 +386,15 @@ impl Parser {
         }
     }
 
+    /// The kind of the raw token after the next one (used to tell `<a,b,c>, 5` from `<a,b,c>, <d,e,f>`).
+    pub(crate) fn raw_kind_after_comma(&self) -> Option<&TokenKind> {
+        if self.peeked.is_some() {
+            return None;
+        }
+        let f = self.frames.last()?;
+        Some(&f.tokens.get(f.pos + 1)?.kind)
+    }
+
     /// The next token's kind, looked at without fetching (no macro expansion).
     pub(crate) fn next_raw_kind(&self) -> Option<&TokenKind> {
         match &self.peeked {
@@ -445,6 +454,62 @@ impl Parser {
         } else {
             Ok(false)
         }
+    }
+
+    /// Fast path for the long literal lists of meshes: if the very next raw tokens are
+    /// `[,] < n , n , n >` with plain numbers (optionally signed), take them and return
+    /// the vector; otherwise take nothing. Directives, macros and expressions fall back
+    /// to the general parser.
+    pub(crate) fn try_literal_vector3(&mut self) -> Option<[f64; 3]> {
+        if self.peeked.is_some() {
+            return None;
+        }
+        let f = self.frames.last_mut()?;
+        let toks = &f.tokens;
+        let mut i = f.pos;
+        if matches!(toks.get(i)?.kind, TokenKind::Punct(",")) {
+            i += 1;
+        }
+        if !matches!(toks.get(i)?.kind, TokenKind::Punct("<")) {
+            return None;
+        }
+        i += 1;
+        let mut v = [0.0f64; 3];
+        for (k, slot) in v.iter_mut().enumerate() {
+            let sign = match toks.get(i)?.kind {
+                TokenKind::Punct("-") => {
+                    i += 1;
+                    -1.0
+                }
+                TokenKind::Punct("+") => {
+                    i += 1;
+                    1.0
+                }
+                _ => 1.0,
+            };
+            let TokenKind::Number(x) = toks.get(i)?.kind else {
+                return None;
+            };
+            *slot = sign * x;
+            i += 1;
+            let want = if k < 2 { "," } else { ">" };
+            if !matches!(toks.get(i)?.kind, TokenKind::Punct(p) if p == want) {
+                return None;
+            }
+            i += 1;
+        }
+        // A following operator would make this the start of an expression.
+        if matches!(
+            toks.get(i)?.kind,
+            TokenKind::Punct(
+                "*" | "/" | "+" | "-" | "." | "?" | "<" | "=" | "!=" | "<=" | ">=" | "&" | "|"
+            )
+        ) {
+            return None;
+        }
+        f.pos = i;
+        self.last_span = toks[i - 1].span;
+        Some(v)
     }
 
     /// Give a peeked token back to its frame, so that a new frame can start before it.
@@ -1208,7 +1273,8 @@ impl Parser {
                         .to_string()
                 }
                 p => match std::fs::read(p) {
-                    Ok(b) => String::from_utf8_lossy(&b).into_owned(),
+                    Ok(b) => String::from_utf8(b)
+                        .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned()),
                     Err(e) => {
                         return Err(self.error_at(
                             span,
