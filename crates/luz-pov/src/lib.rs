@@ -103,3 +103,42 @@ fn parse_on_this_thread(path: &Path, text: String, options: &ParseOptions) -> Pa
         sources,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mesh_of(text: &str) -> luz_scene::MeshData {
+        let p = parse_str(
+            Path::new("t.pov"),
+            text.to_string(),
+            &ParseOptions::default(),
+        );
+        assert!(
+            !p.has_error(),
+            "{:?}",
+            p.diagnostics
+                .iter()
+                .map(|d| d.message.clone())
+                .collect::<Vec<_>>()
+        );
+        let scene = p.scene.unwrap();
+        match &scene.objects[0].shape {
+            luz_scene::Shape::Mesh(m) => (**m).clone(),
+            other => panic!("not a mesh: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn mesh2_literal_fast_path_agrees_with_expressions() {
+        let literal = mesh_of("mesh2 { vertex_vectors { 4, <0,0,0>, <1,-2.5,0>, <0,1,+3>, <1e-3,1,1> } texture_list { 1, texture { pigment { rgb 1 } } } face_indices { 2, <0,1,2>, <1,2,3>, 0 } }");
+        let general = mesh_of("#declare A = 0;\nmesh2 { vertex_vectors { 4, <A,0,0>, <1,-2.5,0>*1, <0,1,3>, <0.001,1,1> } texture_list { 1, texture { pigment { rgb 1 } } } face_indices { 2, <0,1,2>, <1,2,3>, 0 } }");
+        assert_eq!(literal.vertices, general.vertices);
+        assert_eq!(literal.triangles, general.triangles);
+        assert_eq!(literal.triangle_textures, vec![None, Some(0)]);
+        assert_eq!(literal.triangle_textures, general.triangle_textures);
+        // `<1,2,3>*2` is an expression, not a literal.
+        let scaled = mesh_of("mesh2 { vertex_vectors { 3, <1,0,0>*2, <0,1,0>, <0,0,1> } face_indices { 1, <0,1,2> } }");
+        assert_eq!(scaled.vertices[0].x, 2.0);
+    }
+}
