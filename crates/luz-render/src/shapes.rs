@@ -5,7 +5,7 @@
 
 use luz_math::{solve_quadratic, solve_quartic, Bounds3, Ray, Vec3};
 
-use crate::bvh::Bvh;
+use crate::accel::{Accelerator, TraversalStats, TriRay, TriangleMesh};
 
 /// Relative tolerance for self-intersection on leaving a surface.
 pub const EPSILON: f64 = 1e-6;
@@ -21,8 +21,7 @@ pub struct ShapeHit {
     pub uv: (f64, f64),
 }
 
-/// A triangle mesh prepared for tracing, with its own BVH.
-#[derive(Debug)]
+/// A triangle mesh prepared for tracing, with its own accelerator (f32).
 pub struct MeshGeometry {
     /// Positions.
     pub vertices: Vec<Vec3>,
@@ -34,10 +33,23 @@ pub struct MeshGeometry {
     pub normal_indices: Vec<Option<[u32; 3]>>,
     /// Material index per triangle, relative to the mesh's material list (`u32::MAX`: the object's).
     pub triangle_material: Vec<u32>,
-    /// The BVH over triangles.
-    pub bvh: Bvh,
+    /// The triangles in `f32` for the accelerator.
+    pub tri_mesh: TriangleMesh,
+    /// The accelerator over them (`--accel`).
+    pub accel: Box<dyn Accelerator>,
+    /// Object-space bounds.
+    pub bounds: Bounds3,
     /// Direction used to decide inside by counting crossings.
     pub inside_vector: Option<Vec3>,
+}
+
+impl std::fmt::Debug for MeshGeometry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MeshGeometry")
+            .field("triangles", &self.triangles.len())
+            .field("accel", &self.accel.name())
+            .finish()
+    }
 }
 
 /// Polygon data in its plane's 2D frame.
@@ -203,7 +215,7 @@ impl Geometry {
                 }
                 b
             }
-            Geometry::Mesh(m) => m.bvh.bounds(),
+            Geometry::Mesh(m) => m.bounds,
         }
     }
 
@@ -329,17 +341,15 @@ impl Geometry {
                 }
             }
             Geometry::Mesh(m) => {
-                let inv = Vec3::ONE.div_elem(ray.direction);
-                m.bvh.for_each_candidate(ray, inv, t_min, t_max, |i| {
-                    if let Some((t, u, v)) = m.triangle_hit(i as usize, ray, t_min, t_max) {
-                        hits.push(ShapeHit {
-                            t,
-                            index: i,
-                            uv: (u, v),
-                        });
-                    }
-                    t_max
-                });
+                // Every hit: the nearest, then the nearest beyond it, and so on.
+                let mut from = t_min;
+                for _ in 0..4096 {
+                    let Some(h) = m.nearest(ray, from, t_max) else {
+                        break;
+                    };
+                    from = h.t;
+                    hits.push(h);
+                }
             }
         }
     }
@@ -347,23 +357,7 @@ impl Geometry {
     /// The nearest intersection in `(t_min, t_max)`.
     pub fn first_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
         match self {
-            Geometry::Mesh(m) => {
-                let inv = Vec3::ONE.div_elem(ray.direction);
-                let mut best: Option<ShapeHit> = None;
-                m.bvh.for_each_candidate(ray, inv, t_min, t_max, |i| {
-                    let tm = best.map_or(t_max, |b| b.t);
-                    if let Some((t, u, v)) = m.triangle_hit(i as usize, ray, t_min, tm) {
-                        best = Some(ShapeHit {
-                            t,
-                            index: i,
-                            uv: (u, v),
-                        });
-                        return t;
-                    }
-                    tm
-                });
-                best
-            }
+            Geometry::Mesh(m) => m.nearest(ray, t_min, t_max),
             _ => {
                 let mut n = Nearest::default();
                 self.all_hits(ray, t_min, t_max, &mut n);
@@ -568,37 +562,30 @@ impl PolygonGeometry {
 }
 
 impl MeshGeometry {
-    /// Ray-triangle test (Möller and Trumbore 1997); returns `(t, u, v)`.
+    /// The nearest triangle in `(t_min, t_max)`, found by the accelerator in `f32`.
     #[inline]
-    pub fn triangle_hit(
-        &self,
-        i: usize,
-        ray: &Ray,
-        t_min: f64,
-        t_max: f64,
-    ) -> Option<(f64, f64, f64)> {
-        let [a, b, c] = self.triangles[i];
-        let p0 = self.vertices[a as usize];
-        let e1 = self.vertices[b as usize] - p0;
-        let e2 = self.vertices[c as usize] - p0;
-        let pv = ray.direction.cross(e2);
-        let det = e1.dot(pv);
-        if det == 0.0 || !det.is_finite() {
-            return None;
-        }
-        let inv = 1.0 / det;
-        let tv = ray.origin - p0;
-        let u = tv.dot(pv) * inv;
-        if !(0.0..=1.0).contains(&u) {
-            return None;
-        }
-        let qv = tv.cross(e1);
-        let v = ray.direction.dot(qv) * inv;
-        if v < 0.0 || u + v > 1.0 {
-            return None;
-        }
-        let t = e2.dot(qv) * inv;
-        (t > t_min && t < t_max).then_some((t, u, v))
+    pub fn nearest(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        let r = TriRay {
+            origin: [
+                ray.origin.x as f32,
+                ray.origin.y as f32,
+                ray.origin.z as f32,
+            ],
+            direction: [
+                ray.direction.x as f32,
+                ray.direction.y as f32,
+                ray.direction.z as f32,
+            ],
+            t_min: t_min as f32,
+            t_max: t_max as f32,
+        };
+        let mut st = TraversalStats::default();
+        let h = self.accel.intersect(&self.tri_mesh, &r, &mut st)?;
+        Some(ShapeHit {
+            t: h.t as f64,
+            index: h.triangle,
+            uv: (h.u as f64, h.v as f64),
+        })
     }
 
     /// Normal at a hit: interpolated for smooth triangles, else the face normal.

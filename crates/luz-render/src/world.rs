@@ -159,6 +159,7 @@ fn with_hits<R>(f: impl FnOnce(&mut Vec<Hit>) -> R) -> R {
 }
 
 struct Builder {
+    accel: String,
     leaves: Vec<Leaf>,
     materials: Vec<Material>,
     next_interior: u32,
@@ -173,9 +174,16 @@ struct Inherited {
 }
 
 impl World {
-    /// Prepare `scene` for tracing.
+    /// Prepare `scene` for tracing, with BVHs inside meshes.
     pub fn build(scene: &Scene) -> World {
+        World::build_with(scene, "bvh")
+    }
+
+    /// Prepare `scene` for tracing; meshes use the accelerator named `accel`
+    /// (`bvh`, `grid`, `kdtree` or `none`; unknown names give the BVH).
+    pub fn build_with(scene: &Scene, accel: &str) -> World {
         let mut b = Builder {
+            accel: accel.to_string(),
             leaves: Vec::new(),
             materials: Vec::new(),
             next_interior: 0,
@@ -686,7 +694,7 @@ impl Builder {
             }
             Shape::Empty => None,
             shape => {
-                let (geometry, tri_textures) = build_geometry(shape)?;
+                let (geometry, tri_textures) = build_geometry(shape, &self.accel)?;
                 let material = self.material(&inh);
                 let triangle_materials = match tri_textures {
                     Some((per_tri, textures)) => {
@@ -750,7 +758,7 @@ impl Builder {
 
 type TriangleTextures = (Vec<Option<u32>>, Vec<Texture>);
 
-fn build_geometry(shape: &Shape) -> Option<(Geometry, Option<TriangleTextures>)> {
+fn build_geometry(shape: &Shape, accel: &str) -> Option<(Geometry, Option<TriangleTextures>)> {
     let g = match shape {
         Shape::Sphere { center, radius } => Geometry::Sphere {
             center: *center,
@@ -805,15 +813,21 @@ fn build_geometry(shape: &Shape) -> Option<(Geometry, Option<TriangleTextures>)>
             if m.triangles.is_empty() {
                 return None;
             }
-            let boxes: Vec<Bounds3> = m
+            let tri_mesh = crate::accel::TriangleMesh {
+                positions: m
+                    .vertices
+                    .iter()
+                    .map(|v| [v.x as f32, v.y as f32, v.z as f32])
+                    .collect(),
+                indices: m.triangles.clone(),
+            };
+            let accel = crate::accel::build(accel, &tri_mesh)
+                .unwrap_or_else(|| Box::new(crate::accel::bvh::TriangleBvh::build(&tri_mesh)));
+            let bounds = m
                 .triangles
                 .iter()
-                .map(|t| {
-                    let b = Bounds3::new(m.vertices[t[0] as usize], m.vertices[t[1] as usize]);
-                    b.include(m.vertices[t[2] as usize])
-                })
-                .collect();
-            let bvh = Bvh::build(&boxes);
+                .flatten()
+                .fold(Bounds3::EMPTY, |b, &i| b.include(m.vertices[i as usize]));
             let has_tex = m.triangle_textures.iter().any(|t| t.is_some());
             let geom = Geometry::Mesh(Box::new(MeshGeometry {
                 vertices: m.vertices.clone(),
@@ -821,7 +835,9 @@ fn build_geometry(shape: &Shape) -> Option<(Geometry, Option<TriangleTextures>)>
                 triangles: m.triangles.clone(),
                 normal_indices: m.normal_indices.clone(),
                 triangle_material: Vec::new(),
-                bvh,
+                tri_mesh,
+                accel,
+                bounds,
                 inside_vector: m.inside_vector,
             }));
             return Some((

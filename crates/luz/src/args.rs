@@ -39,6 +39,8 @@ pub struct RenderArgs {
     pub refraction: bool,
     /// `clock` value.
     pub clock: f64,
+    /// Accelerator inside meshes: bvh, grid, kdtree or none.
+    pub accel: String,
 }
 
 impl Default for RenderArgs {
@@ -60,6 +62,7 @@ impl Default for RenderArgs {
             spp: None,
             refraction: true,
             clock: 0.0,
+            accel: "bvh".into(),
         }
     }
 }
@@ -102,6 +105,7 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--spp" => r.spp = Some(num(flag, &value(&mut i)?)?),
             "--clock" => r.clock = num(flag, &value(&mut i)?)?,
             "--no-refraction" => r.refraction = false,
+            "--accel" => r.accel = value(&mut i)?,
             _ if a.starts_with("--") => return Err(format!("unknown option {a} (see `luz help`)")),
             _ if a.starts_with('+') || (a.starts_with('-') && a.len() > 1) => {
                 pov_switch(&mut r, a)?

@@ -31,6 +31,7 @@ RENDER OPTIONS:
     --threads N          worker threads (default: all cores)
     --include-path DIR   where #include looks (repeatable)
     --method M           whitted (the classic recursive ray tracer; the only one so far)
+    --accel A            accelerator inside meshes: bvh (default), grid, kdtree or none
     --view V             beauty, normal, depth, albedo or ray-depth (how deep recursion went)
     --no-refraction      transmitted rays go straight on (T = I)
     --clock C            value of `clock`
@@ -100,6 +101,12 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             args.method
         ));
     }
+    if !matches!(args.accel.as_str(), "bvh" | "grid" | "kdtree" | "none") {
+        return Err(format!(
+            "unknown accelerator `{}`: bvh, grid, kdtree or none",
+            args.accel
+        ));
+    }
     let view = match args.view.as_str() {
         "beauty" | "image" => View::Beauty,
         "normal" | "normals" => View::Normal,
@@ -151,7 +158,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let parse_time = t0.elapsed();
 
     let t1 = Instant::now();
-    let world = World::build(&scene);
+    let world = World::build_with(&scene, &args.accel);
     let build_time = t1.elapsed();
 
     let gamma = output::GammaRule::for_scene(&scene.settings);

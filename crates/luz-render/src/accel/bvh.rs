@@ -132,6 +132,35 @@ impl TriangleBvh {
 
     fn flatten(&mut self, node: &BuildNode, refs: &[Ref], mesh: &TriangleMesh) -> usize {
         let index = self.nodes.len();
+        // Boxes grow by a few ulps, so that a triangle whose hit distance rounds below
+        // another's is never culled by its box (the watertight test's t has rounding too).
+        let pad = |b: &Aabb| {
+            let grow =
+                |x: f32, dir: f32| x + dir * (x.abs() * 4.0 * f32::EPSILON + f32::MIN_POSITIVE);
+            Aabb {
+                lo: b.lo.map(|x| grow(x, -1.0)),
+                hi: b.hi.map(|x| grow(x, 1.0)),
+            }
+        };
+        let node = &match node {
+            BuildNode::Leaf {
+                bounds,
+                start,
+                count,
+            } => BuildNode::Leaf {
+                bounds: pad(bounds),
+                start: *start,
+                count: *count,
+            },
+            BuildNode::Inner {
+                bounds,
+                axis,
+                children,
+            } => {
+                let b = pad(bounds);
+                return self.flatten_inner(b, *axis, children, refs, mesh, index);
+            }
+        };
         match node {
             BuildNode::Leaf {
                 bounds,
@@ -150,23 +179,30 @@ impl TriangleBvh {
                     self.ids.push(r.id);
                 }
             }
-            BuildNode::Inner {
-                bounds,
-                axis,
-                children,
-            } => {
-                self.nodes.push(Node {
-                    min: bounds.lo,
-                    offset: 0,
-                    max: bounds.hi,
-                    count: 0,
-                    axis: *axis as u16,
-                });
-                self.flatten(&children.0, refs, mesh);
-                let right = self.flatten(&children.1, refs, mesh);
-                self.nodes[index].offset = right as u32;
-            }
+            BuildNode::Inner { .. } => unreachable!("handled above"),
         }
+        index
+    }
+
+    fn flatten_inner(
+        &mut self,
+        bounds: Aabb,
+        axis: usize,
+        children: &(BuildNode, BuildNode),
+        refs: &[Ref],
+        mesh: &TriangleMesh,
+        index: usize,
+    ) -> usize {
+        self.nodes.push(Node {
+            min: bounds.lo,
+            offset: 0,
+            max: bounds.hi,
+            count: 0,
+            axis: axis as u16,
+        });
+        self.flatten(&children.0, refs, mesh);
+        let right = self.flatten(&children.1, refs, mesh);
+        self.nodes[index].offset = right as u32;
         index
     }
 
@@ -183,8 +219,7 @@ impl TriangleBvh {
         let d = ray.direction;
         let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
         let o = ray.origin;
-        // Origin times inverse direction, so that a slab is one multiply-subtract.
-        let oi = [o[0] * inv[0], o[1] * inv[1], o[2] * inv[2]];
+        let oi = o;
         let w = WatertightRay::new(o, d);
         let mut t_max = ray.t_max;
         let mut best: Option<TriHit> = None;
@@ -281,16 +316,17 @@ fn fmax(a: f32, b: f32) -> f32 {
 
 /// The entry distance of the ray into the node's box, if it enters within `(t_min, t_max)`.
 #[inline(always)]
-fn slab(n: &Node, inv: [f32; 3], oi: [f32; 3], t_min: f32, t_max: f32) -> Option<f32> {
-    let x0 = n.min[0] * inv[0] - oi[0];
-    let x1 = n.max[0] * inv[0] - oi[0];
-    let y0 = n.min[1] * inv[1] - oi[1];
-    let y1 = n.max[1] * inv[1] - oi[1];
-    let z0 = n.min[2] * inv[2] - oi[2];
-    let z1 = n.max[2] * inv[2] - oi[2];
-    // A NaN (0 * inf for a ray in a slab plane) loses every comparison: the interval stays.
-    let t0 = fmax(fmax(fmax(fmin(x0, x1), fmin(y0, y1)), fmin(z0, z1)), t_min);
-    let t1 = fmin(fmin(fmin(fmax(x0, x1), fmax(y0, y1)), fmax(z0, z1)), t_max);
+fn slab(n: &Node, inv: [f32; 3], o: [f32; 3], t_min: f32, t_max: f32) -> Option<f32> {
+    let mut t0 = t_min;
+    let mut t1 = t_max;
+    for k in 0..3 {
+        let a = (n.min[k] - o[k]) * inv[k];
+        let b = (n.max[k] - o[k]) * inv[k];
+        // A NaN (0 * inf: a ray in the slab's plane) loses both comparisons, so the
+        // accumulated interval, the second argument, stays.
+        t0 = fmax(fmin(a, b), t0);
+        t1 = fmin(fmax(a, b), t1);
+    }
     // Robust against rounding (Ize 2013, "Robust BVH Ray Traversal").
     (t0 <= t1 * (1.0 + 2.0 * 3.0 * f32::EPSILON)).then_some(t0)
 }
@@ -442,7 +478,8 @@ impl Accelerator for TriangleBvh {
         self.traverse(ray, true, stats).is_some()
     }
     fn memory_bytes(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<Node>()
+        std::mem::size_of::<Self>()
+            + self.nodes.len() * std::mem::size_of::<Node>()
             + self.triangles.len() * std::mem::size_of::<[[f32; 3]; 3]>()
             + self.ids.len() * 4
     }
@@ -455,6 +492,23 @@ impl Accelerator for TriangleBvh {
 mod tests {
     use super::super::test_support::{check_against_brute_force, rays, soup};
     use super::*;
+
+    fn build(mesh: &TriangleMesh) -> Box<dyn Accelerator> {
+        Box::new(TriangleBvh::build(mesh))
+    }
+
+    /// The scenarios the grid and the kd-tree are held to (see grid.rs).
+    #[test]
+    fn shared_scenarios() {
+        use super::super::grid::test_scenes::*;
+        soup_random(&build);
+        soup_axial(&build);
+        soup_edges(&build);
+        closed_from_inside(&build);
+        grazing(&build);
+        empty_and_tiny(&build);
+        flat_and_degenerate(&build);
+    }
 
     #[test]
     fn nearest_hit_equals_brute_force() {

@@ -16,8 +16,31 @@ pub fn build(name: &str, mesh: &TriangleMesh) -> Option<Box<dyn Accelerator>> {
         "bvh" => Box::new(bvh::TriangleBvh::build(mesh)),
         "grid" => Box::new(grid::UniformGrid::build(mesh)),
         "kdtree" => Box::new(kdtree::KdTree::build(mesh)),
+        "none" => Box::new(BruteForce),
         _ => return None,
     })
+}
+
+/// No acceleration: every triangle is tested (`--accel none`).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct BruteForce;
+
+impl Accelerator for BruteForce {
+    fn intersect(
+        &self,
+        mesh: &TriangleMesh,
+        ray: &TriRay,
+        stats: &mut TraversalStats,
+    ) -> Option<TriHit> {
+        stats.triangles += mesh.indices.len() as u64;
+        brute_force(mesh, ray)
+    }
+    fn memory_bytes(&self) -> usize {
+        0
+    }
+    fn name(&self) -> &'static str {
+        "none"
+    }
 }
 
 /// Triangle geometry: positions and vertex indices.
