@@ -15,9 +15,9 @@ printf '%-10s %6s %10s %10s %10s %10s %8s %8s\n' scene threads luz_total luz_par
 for s in "${SCENES[@]}"; do
   for t in 2; do
     scene="$SHARED/scenes/$s.pov"
-    # best of 3 for each
+    # best of REPS (default 3) for each, luz and POV-Ray interleaved
     best_l=999; best_lp=0; best_p=999; best_pp=0
-    for rep in 1 2 3; do
+    for rep in $(seq 1 "${REPS:-3}"); do
       st=$(date +%s.%N)
       lerr=$("$LUZ" render "$scene" --width "$W" --height "$H" --antialias 0.3 --threads "$t" --output "$OUT/$s.luz.png" 2>&1 >/dev/null)
       en=$(date +%s.%N)

@@ -124,7 +124,7 @@ pub fn render(
             stats.add(&s1);
             complete &= ok1;
             let mut flag = vec![false; total];
-            let enc: Vec<Vec3> = centres.iter().map(|c| aa_encode(*c)).collect();
+            let enc: Vec<Vec3> = centres.par_iter().map(|c| aa_encode(*c)).collect();
             for y in 0..h as usize {
                 for x in 0..w as usize {
                     let i = y * w as usize + x;

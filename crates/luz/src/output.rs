@@ -61,6 +61,30 @@ impl GammaRule {
         }
     }
 
+    /// The 255 linear values at which the 8-bit code steps up: code = how many lie below.
+    fn thresholds(&self) -> Option<Vec<f32>> {
+        let decode = |e: f64| -> f64 {
+            let lin = if e <= 0.04045 {
+                e / 12.92
+            } else {
+                ((e + 0.055) / 1.055).powf(2.4)
+            };
+            match self {
+                GammaRule::Assumed(g) => lin.powf(1.0 / g),
+                GammaRule::Srgb => lin,
+                GammaRule::Off => e,
+            }
+        };
+        if matches!(self, GammaRule::Off) {
+            return None;
+        }
+        Some(
+            (0..255)
+                .map(|k| decode((k as f64 + 0.5) / 255.0) as f32)
+                .collect(),
+        )
+    }
+
     fn encode(&self, v: f32) -> u8 {
         let v = v.clamp(0.0, 1.0);
         let e = match self {
@@ -83,9 +107,14 @@ pub fn write(path: &Path, format: Format, film: &Film, gamma: GammaRule) -> Resu
         }
         Format::Png | Format::Ppm => {
             let mut bytes = Vec::with_capacity(w * h * 3);
+            // Rounding to the nearest code by a table of the steps instead of a power per value.
+            let steps = gamma.thresholds();
             for p in &film.pixels {
                 for &c in p {
-                    bytes.push(gamma.encode(c));
+                    bytes.push(match &steps {
+                        Some(t) if c.is_finite() => t.partition_point(|&s| s <= c) as u8,
+                        _ => gamma.encode(c),
+                    });
                 }
             }
             if format == Format::Png {
@@ -93,6 +122,32 @@ pub fn write(path: &Path, format: Format, film: &Film, gamma: GammaRule) -> Resu
             } else {
                 luz_image::write_ppm(path, w, h, &bytes).map_err(err)
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_table_rounds_like_the_formula() {
+        for rule in [
+            GammaRule::Srgb,
+            GammaRule::Assumed(2.2),
+            GammaRule::Assumed(1.0),
+        ] {
+            let steps = rule.thresholds().unwrap();
+            let mut differ = 0;
+            for i in 0..=200_000 {
+                let v = i as f32 / 200_000.0;
+                let a = steps.partition_point(|&s| s <= v) as i32;
+                let b = rule.encode(v) as i32;
+                assert!((a - b).abs() <= 1, "{rule:?} at {v}: {a} vs {b}");
+                differ += i32::from(a != b);
+            }
+            // Only values within rounding of a step may land on the other side.
+            assert!(differ <= 20, "{rule:?}: {differ} differ");
         }
     }
 }

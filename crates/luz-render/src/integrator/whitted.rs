@@ -532,7 +532,11 @@ impl<'a> Whitted<'a> {
             if f.phong > 0.0 {
                 let r = reflect_direction(d, n);
                 let cr = r.dot(ldir);
-                if cr > 0.0 && (f.phong_size < 60.0 || cr > 0.0008) {
+                // cr^n <= exp(n (cr - 1)): skip the power where it is below e^-24.
+                if cr > 0.0
+                    && (f.phong_size < 60.0 || cr > 0.0008)
+                    && f.phong_size * (1.0 - cr) < 24.0
+                {
                     out += lc_hl * (f.phong * cr.powf(f.phong_size));
                 }
             }
@@ -541,8 +545,10 @@ impl<'a> Whitted<'a> {
                 let hl = h.length();
                 if hl > 0.0 {
                     let ch = h.dot(n) / hl;
-                    if ch > 0.0 {
-                        out += lc_hl * (f.specular * ch.powf(1.0 / f.roughness));
+                    let e = 1.0 / f.roughness;
+                    // ch^e <= exp(e (ch - 1)): skip the power where it is below e^-24.
+                    if ch > 0.0 && e * (1.0 - ch) < 24.0 {
+                        out += lc_hl * (f.specular * ch.powf(e));
                     }
                 }
             }
