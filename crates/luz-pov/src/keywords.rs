@@ -503,6 +503,8 @@ pub const RESERVED: &[&str] = &[
     "sys",
     "breakup",
     "premultiplied",
+    // luz's own extension
+    "obj_file",
     "gamma",
 ];
 

@@ -692,6 +692,25 @@ impl Parser {
             let t = self.peek_token()?.clone();
             let TokenKind::Ident(k) = &t.kind else { break };
             match &**k {
+                // luz's extension: `mesh { obj_file "model.obj" }` adds the triangles of a
+                // Wavefront OBJ file (found like an include file).
+                "obj_file" => {
+                    self.next()?;
+                    let sp = self.peek_token()?.span;
+                    let name = self.parse_string()?;
+                    let Some(path) = self.find_file(&name) else {
+                        return Err(self.error_at(sp, format!("cannot find OBJ file \"{name}\"")));
+                    };
+                    let data =
+                        crate::mesh_files::read_obj(&path).map_err(|e| self.error_at(sp, e))?;
+                    let base = m.vertices.len() as u32;
+                    m.vertices.extend(data.vertices);
+                    for t in data.triangles {
+                        m.triangles.push(t.map(|i| i + base));
+                        m.normal_indices.push(None);
+                        m.triangle_textures.push(None);
+                    }
+                }
                 "triangle" | "smooth_triangle" => {
                     self.next()?;
                     self.expect("{", "after triangle")?;

@@ -1311,6 +1311,12 @@ impl Parser {
         Ok(())
     }
 
+    /// A data file (an OBJ mesh) searched like an include file.
+    pub(crate) fn find_file(&self, name: &str) -> Option<PathBuf> {
+        self.find_include(name)
+            .filter(|p| !p.starts_with(BUNDLED_PREFIX))
+    }
+
     fn find_include(&self, name: &str) -> Option<PathBuf> {
         let p = Path::new(name);
         if p.is_absolute() {

@@ -85,6 +85,49 @@ fn run_render(raw: &[String]) -> i32 {
     }
 }
 
+/// A scene around an OBJ file: the mesh in light grey, seen from the front-left-above at a
+/// distance that frames its bounds, a light at the eye and one above, a dark background.
+fn quick_look_obj(path: &std::path::Path, options: &luz_pov::ParseOptions) -> luz_pov::ParsedScene {
+    let data = match luz_pov::mesh_files::read_obj(path) {
+        Ok(d) => d,
+        Err(e) => {
+            let text = format!("#error \"{}\"\n", e.replace('"', "'"));
+            return luz_pov::parse_str(path, text, options);
+        }
+    };
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for v in &data.vertices {
+        for (k, c) in [v.x, v.y, v.z].into_iter().enumerate() {
+            lo[k] = lo[k].min(c);
+            hi[k] = hi[k].max(c);
+        }
+    }
+    if data.vertices.is_empty() {
+        (lo, hi) = ([-1.0; 3], [1.0; 3]);
+    }
+    let c = [
+        (lo[0] + hi[0]) / 2.0,
+        (lo[1] + hi[1]) / 2.0,
+        (lo[2] + hi[2]) / 2.0,
+    ];
+    let d = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+    let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt().max(1e-6) / 2.0;
+    let eye = [c[0] - 1.2 * r, c[1] + 1.0 * r, c[2] - 2.4 * r];
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let text = format!(
+        "#version 3.7;\nglobal_settings {{ assumed_gamma 1 }}\nbackground {{ rgb 0.08 }}\n\
+         camera {{ location <{},{},{}> look_at <{},{},{}> angle 40 }}\n\
+         light_source {{ <{},{},{}> rgb 0.8 }}\nlight_source {{ <{},{},{}> rgb 0.5 }}\n\
+         mesh {{ obj_file \"{}\" pigment {{ rgb 0.8 }} finish {{ ambient 0.15 diffuse 0.7 specular 0.3 roughness 0.05 }} }}\n",
+        eye[0], eye[1], eye[2], c[0], c[1], c[2], eye[0], eye[1], eye[2],
+        c[0] + r, c[1] + 4.0 * r, c[2] - r, name
+    );
+    luz_pov::parse_str(path, text, options)
+}
+
 fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let Some(scene_path) = &args.scene else {
         return Err("no scene given (luz render SCENE.pov)".into());
@@ -138,7 +181,16 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             .and_then(|v| v.parse().ok())
             .unwrap_or(0),
     };
-    let parsed = luz_pov::parse_file(scene_path, &options);
+    // `luz render model.obj`: a quick look with a default camera and light.
+    let is_obj = scene_path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    let parsed = if is_obj {
+        quick_look_obj(scene_path, &options)
+    } else {
+        luz_pov::parse_file(scene_path, &options)
+    };
     for d in &parsed.diagnostics {
         let show = match d.severity {
             luz_pov::Severity::Error => true,

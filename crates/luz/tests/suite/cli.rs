@@ -272,3 +272,56 @@ fn sky_sphere_layers_over_the_background() {
         }
     }
 }
+
+#[test]
+fn obj_files_render_alone_and_from_scenes() {
+    let dir = scratch("cli-obj");
+    // A unit cube as an OBJ with quads (fanned into triangles).
+    std::fs::write(
+        dir.join("cube.obj"),
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\nf 1 2 3 4\nf 5 8 7 6\nf 1 5 6 2\nf 2 6 7 3\nf 3 7 8 4\nf 5 1 4 8\n",
+    )
+    .unwrap();
+    let out = dir.join("quick.png");
+    let o = run(&[
+        "render",
+        dir.join("cube.obj").to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--output",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = luz_image::read_png(&out).unwrap();
+    assert!(img.pixels.iter().any(|p| p[0] > 100), "the cube is visible");
+    // In a scene: the mesh is closed (inside_vector), so inside() works on it.
+    let scene = dir.join("scene.pov");
+    std::fs::write(
+        &scene,
+        "#declare M = mesh { obj_file \"cube.obj\" inside_vector x };\n#if (!inside(M, <0.5, 0.5, 0.5>) | inside(M, <1.5, 0.5, 0.5>)) #error \"inside is wrong\" #end\ncamera { location <0.5, 0.5, -3> look_at <0.5, 0.5, 0> }\nlight_source { <0, 2, -3> rgb 1 }\nobject { M pigment { rgb 1 } }\n",
+    )
+    .unwrap();
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--output",
+        dir.join("scene.png").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&[
+        "render",
+        dir.join("missing.obj").to_str().unwrap(),
+        "--output",
+        dir.join("m.png").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+}
