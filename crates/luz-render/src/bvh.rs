@@ -164,8 +164,10 @@ impl Bvh {
         let mut stack = [0u32; 64];
         let mut sp = 0usize;
         let mut node = 0usize;
+        let mut visited = 0u64;
         loop {
             let n = &self.nodes[node];
+            visited += 1;
             if slab(n, ray, inv_dir, t_min, t_max) {
                 if n.count > 0 {
                     let s = n.offset as usize;
@@ -191,6 +193,7 @@ impl Bvh {
             sp -= 1;
             node = stack[sp] as usize;
         }
+        crate::accel::count_work(visited, 0);
     }
 }
 

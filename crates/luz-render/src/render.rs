@@ -52,6 +52,8 @@ pub enum View {
     Albedo,
     /// How deep the recursion went (the stop rules made visible).
     RayDepth,
+    /// Traversal cost of the camera ray (nodes visited plus primitives tested) as a heat map.
+    Cost,
 }
 
 /// Settings of one render.
@@ -220,7 +222,13 @@ pub fn render(
             });
             stats.add(&s);
             complete &= ok;
-            if settings.view == View::Depth {
+            if settings.view == View::Cost {
+                // Normalise to the most expensive pixel; black (cheap) to yellow-white (costly).
+                let most = out.iter().map(|c| c.x).fold(0.0f64, f64::max).max(1.0);
+                for (p, c) in pixels.iter_mut().zip(out) {
+                    *p = to_f32(heat(c.x / most));
+                }
+            } else if settings.view == View::Depth {
                 // Normalise distances to the farthest hit.
                 let far = out
                     .iter()
@@ -285,11 +293,15 @@ fn run_tiles(
             let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
             let mut st = RayStats::default();
             let mut v = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
+            crate::accel::take_work();
             for y in y0..y1 {
                 for x in x0..x1 {
                     v.push(f(x, y, &mut st));
                 }
             }
+            let (nodes, primitives) = crate::accel::take_work();
+            st.nodes += nodes;
+            st.primitives += primitives;
             Some((v, st))
         })
         .collect();
@@ -438,6 +450,15 @@ impl Context<'_> {
     fn debug_view(&self, view: View, fx: f64, fy: f64, st: &mut RayStats) -> Vec3 {
         let ray = self.camera_ray(fx, fy);
         match view {
+            View::Cost => {
+                crate::accel::take_work();
+                st.camera += 1;
+                let _ = self
+                    .world
+                    .intersect(&ray, 1e-6, f64::INFINITY, RayKind::Camera);
+                let (n, p) = crate::accel::take_work();
+                Vec3::splat((n + p) as f64)
+            }
             View::RayDepth => {
                 let mut info = PathInfo::default();
                 self.tracer.trace_camera(&ray, st, &mut info);
@@ -496,6 +517,16 @@ fn ray_depth_color(level: u32, stop: StopReason, max: u32) -> Vec3 {
         Vec3::new(0.85, 0.1, 0.1),
     ];
     RAMP[(level as usize - 1).min(RAMP.len() - 1)]
+}
+
+/// A heat colour for `t` in [0, 1]: black, red, orange, yellow, white (linear RGB).
+fn heat(t: f64) -> Vec3 {
+    let t = t.clamp(0.0, 1.0);
+    Vec3::new(
+        (3.0 * t).min(1.0),
+        (3.0 * t - 1.0).clamp(0.0, 1.0),
+        (3.0 * t - 2.0).clamp(0.0, 1.0),
+    )
 }
 
 /// A deterministic jitter in [-0.5, 0.5)² for a film position.

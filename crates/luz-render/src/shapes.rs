@@ -580,7 +580,9 @@ impl MeshGeometry {
             t_max: t_max as f32,
         };
         let mut st = TraversalStats::default();
-        let h = self.accel.intersect(&self.tri_mesh, &r, &mut st)?;
+        let h = self.accel.intersect(&self.tri_mesh, &r, &mut st);
+        crate::accel::count_work(st.nodes, st.triangles);
+        let h = h?;
         Some(ShapeHit {
             t: h.t as f64,
             index: h.triangle,

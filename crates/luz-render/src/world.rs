@@ -133,6 +133,23 @@ pub struct World {
     pub camera_interiors: Vec<u32>,
 }
 
+/// Sizes of a world's acceleration structures (`--stats`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct AccelStats {
+    /// Nodes of the BVH over scene objects.
+    pub scene_nodes: usize,
+    /// Objects in it.
+    pub bounded: usize,
+    /// Objects outside it (planes, inverses).
+    pub unbounded: usize,
+    /// Meshes.
+    pub meshes: usize,
+    /// Triangles in them.
+    pub triangles: usize,
+    /// Bytes of their accelerators.
+    pub mesh_bytes: usize,
+}
+
 /// Which rays a query is for (the visibility flags differ).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RayKind {
@@ -272,6 +289,24 @@ impl World {
             .any(|t| self.node_inside(&t.node, p))
     }
 
+    /// Sizes of the acceleration structures.
+    pub fn accel_stats(&self) -> AccelStats {
+        let mut s = AccelStats {
+            scene_nodes: self.bvh.node_count(),
+            bounded: self.bounded.len(),
+            unbounded: self.unbounded.len(),
+            ..AccelStats::default()
+        };
+        for l in &self.leaves {
+            if let Geometry::Mesh(m) = &l.geometry {
+                s.meshes += 1;
+                s.triangles += m.triangles.len();
+                s.mesh_bytes += m.accel.memory_bytes();
+            }
+        }
+        s
+    }
+
     /// Number of top-level objects.
     pub fn object_count(&self) -> usize {
         self.bounded.len() + self.unbounded.len()
@@ -298,6 +333,7 @@ impl World {
         let inv = Vec3::ONE.div_elem(ray.direction);
         let start = best.map_or(t_max, |b| b.t);
         self.bvh.for_each_candidate(ray, inv, t_min, start, |i| {
+            crate::accel::count_work(0, 1);
             let t = &self.bounded[i as usize];
             let tm = best.map_or(t_max, |b| b.t);
             if visible(&t.flags) {

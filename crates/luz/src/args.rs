@@ -41,6 +41,8 @@ pub struct RenderArgs {
     pub clock: f64,
     /// Accelerator inside meshes: bvh, grid, kdtree or none.
     pub accel: String,
+    /// Print accelerator statistics.
+    pub stats: bool,
 }
 
 impl Default for RenderArgs {
@@ -63,6 +65,7 @@ impl Default for RenderArgs {
             refraction: true,
             clock: 0.0,
             accel: "bvh".into(),
+            stats: false,
         }
     }
 }
@@ -106,6 +109,7 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--clock" => r.clock = num(flag, &value(&mut i)?)?,
             "--no-refraction" => r.refraction = false,
             "--accel" => r.accel = value(&mut i)?,
+            "--stats" => r.stats = true,
             _ if a.starts_with("--") => return Err(format!("unknown option {a} (see `luz help`)")),
             _ if a.starts_with('+') || (a.starts_with('-') && a.len() > 1) => {
                 pov_switch(&mut r, a)?

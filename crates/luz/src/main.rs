@@ -32,7 +32,9 @@ RENDER OPTIONS:
     --include-path DIR   where #include looks (repeatable)
     --method M           whitted (the classic recursive ray tracer; the only one so far)
     --accel A            accelerator inside meshes: bvh (default), grid, kdtree or none
-    --view V             beauty, normal, depth, albedo or ray-depth (how deep recursion went)
+    --view V             beauty, normal, depth, albedo, ray-depth (how deep recursion went) or
+                         cost (traversal work of each camera ray, as a heat map)
+    --stats              accelerator statistics: build time, memory, nodes and tests per ray
     --no-refraction      transmitted rays go straight on (T = I)
     --clock C            value of `clock`
     --quiet              no progress bar, warnings or statistics
@@ -156,9 +158,10 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         "depth" => View::Depth,
         "albedo" => View::Albedo,
         "ray-depth" | "raydepth" => View::RayDepth,
+        "cost" => View::Cost,
         v => {
             return Err(format!(
-                "unknown view `{v}`: beauty, normal, depth, albedo or ray-depth"
+                "unknown view `{v}`: beauty, normal, depth, albedo, ray-depth or cost"
             ))
         }
     };
@@ -309,6 +312,26 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             "  recursion stopped by: miss {}, matte surface {}, max_trace_level {}, adc_bailout {}",
             s.stops[0], s.stops[1], s.stops[2], s.stops[3]
         );
+        if args.stats {
+            let st = world.accel_stats();
+            let rays = s.total().max(1) as f64;
+            eprintln!(
+                "  accelerators: scene BVH {} nodes over {} bounded objects ({} unbounded); {} meshes, {} triangles, {} ({:.1} MB); built in {:.3}s",
+                st.scene_nodes,
+                st.bounded,
+                st.unbounded,
+                st.meshes,
+                st.triangles,
+                args.accel,
+                st.mesh_bytes as f64 / 1e6,
+                build_time.as_secs_f64()
+            );
+            eprintln!(
+                "  per ray: {:.2} nodes visited, {:.2} objects and triangles tested",
+                s.nodes as f64 / rays,
+                s.primitives as f64 / rays
+            );
+        }
     }
     if !film.complete || cancel.load(Ordering::Relaxed) {
         return Ok(130);

@@ -10,6 +10,25 @@ pub mod bvh;
 pub mod grid;
 pub mod kdtree;
 
+thread_local! {
+    static COUNTERS: std::cell::Cell<(u64, u64)> = const { std::cell::Cell::new((0, 0)) };
+}
+
+/// Add traversal work (nodes, primitive tests) done by this thread, for `--stats` and
+/// the cost view.
+#[inline]
+pub fn count_work(nodes: u64, primitives: u64) {
+    COUNTERS.with(|c| {
+        let (a, b) = c.get();
+        c.set((a + nodes, b + primitives));
+    });
+}
+
+/// The work counted on this thread since the last call, and reset.
+pub fn take_work() -> (u64, u64) {
+    COUNTERS.with(|c| c.replace((0, 0)))
+}
+
 /// The accelerators by name (`bvh`, `grid`, `kdtree`), built over `mesh`.
 pub fn build(name: &str, mesh: &TriangleMesh) -> Option<Box<dyn Accelerator>> {
     Some(match name {

@@ -71,6 +71,10 @@ pub struct RayStats {
     pub shadow: u64,
     /// Paths stopped by each rule: miss, matte, depth limit, negligible.
     pub stops: [u64; 4],
+    /// Acceleration-structure nodes visited (scene BVH and mesh accelerators).
+    pub nodes: u64,
+    /// Objects and triangles tested.
+    pub primitives: u64,
 }
 
 impl RayStats {
@@ -83,6 +87,8 @@ impl RayStats {
         for i in 0..4 {
             self.stops[i] += o.stops[i];
         }
+        self.nodes += o.nodes;
+        self.primitives += o.primitives;
     }
     /// All rays.
     pub fn total(&self) -> u64 {

@@ -114,7 +114,7 @@ fn default_output_is_the_scene_name_with_png() {
 fn views_render() {
     let dir = scratch("cli-views");
     let scene = repo().join("examples/classic.pov");
-    for v in ["normal", "depth", "albedo", "ray-depth"] {
+    for v in ["normal", "depth", "albedo", "ray-depth", "cost"] {
         let out = dir.join(format!("{v}.png"));
         let o = run(&[
             "render",
@@ -153,6 +153,7 @@ fn statistics_are_printed() {
         "24",
         "--output",
         out.to_str().unwrap(),
+        "--stats",
     ]);
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
@@ -161,6 +162,10 @@ fn statistics_are_printed() {
             && err.contains("camera")
             && err.contains("shadow")
             && err.contains("Mrays/s"),
+        "{err}"
+    );
+    assert!(
+        err.contains("accelerators: scene BVH") && err.contains("nodes visited"),
         "{err}"
     );
 }
