@@ -136,7 +136,12 @@ impl Parser {
                 // `default { }` without the `#`: old POV-Ray syntax.
                 "default" => self.parse_default()?,
                 "sky_sphere" => scene.sky = Some(self.parse_sky_sphere(t.span)?),
-                "fog" | "rainbow" | "media" | "atmosphere" => {
+                "fog" => {
+                    if let Some(f) = self.parse_fog(t.span)? {
+                        scene.fogs.push(f);
+                    }
+                }
+                "rainbow" | "media" | "atmosphere" => {
                     self.skip_braced(&k)?;
                     self.warn_once(t.span, format!("`{k}` is parsed but not rendered yet"));
                 }
@@ -182,6 +187,60 @@ impl Parser {
             }
             scene.objects.push(object);
         }
+    }
+
+    /// `fog { ... }` (keyword taken); `None` for the fog types luz does not render yet.
+    fn parse_fog(&mut self, span: Span) -> PResult<Option<luz_scene::Fog>> {
+        self.expect("{", "after fog")?;
+        let mut fog = luz_scene::Fog {
+            distance: 0.0,
+            color: luz_scene::Color::BLACK,
+        };
+        let mut fog_type = 1.0;
+        loop {
+            let t = self.next()?;
+            let TokenKind::Ident(k) = &t.kind else {
+                if matches!(t.kind, TokenKind::Punct("}")) {
+                    break;
+                }
+                return Err(self.error_at(
+                    t.span,
+                    format!("expected a fog item or `}}`, found {}", describe(&t.kind)),
+                ));
+            };
+            if self.try_parse_transform(k, t.span)?.is_some() {
+                continue;
+            }
+            match &**k {
+                "distance" => fog.distance = self.parse_float()?,
+                "fog_type" => fog_type = self.parse_float()?,
+                "color" | "colour" | "rgb" | "rgbf" | "rgbt" | "rgbft" | "srgb" => {
+                    self.unget(t.clone());
+                    fog.color = self.parse_color()?;
+                }
+                "fog_offset" | "fog_alt" | "omega" | "lambda" | "octaves" => {
+                    self.parse_float()?;
+                }
+                "turbulence" | "up" => {
+                    self.parse_vector()?;
+                }
+                "turb_depth" => {
+                    self.parse_float()?;
+                }
+                _ => return Err(self.unknown_in(t.span, k, "fog")),
+            }
+        }
+        if fog_type != 1.0 {
+            self.warn_once(
+                span,
+                "ground fog (fog_type 2) is parsed but not rendered yet",
+            );
+            return Ok(None);
+        }
+        if fog.distance <= 0.0 {
+            return Err(self.error_at(span, "a fog needs a distance greater than 0"));
+        }
+        Ok(Some(fog))
     }
 
     /// `sky_sphere { [SKY_IDENTIFIER] pigment {..}... transforms }` (keyword taken).

@@ -27,6 +27,8 @@ pub struct Scene {
     /// `sky_sphere`: pigments seen in the direction of rays that hit nothing, bottom first,
     /// over the background.
     pub sky: Option<SkySphere>,
+    /// Constant fogs (`fog { distance D color C }`), applied to every ray.
+    pub fogs: Vec<Fog>,
     /// `global_settings`.
     pub settings: GlobalSettings,
 }
@@ -39,9 +41,20 @@ impl Default for Scene {
             objects: Vec::new(),
             background: Color::BLACK,
             sky: None,
+            fogs: Vec::new(),
             settings: GlobalSettings::default(),
         }
     }
+}
+
+/// `fog { fog_type 1 distance D color C }`: light along a ray of length `t` keeps
+/// `exp(-t / D)`, the rest becomes the fog's colour; its `transmit` lets that part through.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fog {
+    /// Distance at which `1/e` of the light remains.
+    pub distance: f64,
+    /// Fog colour (filter ignored, as POV-Ray does for constant fog).
+    pub color: Color,
 }
 
 /// `sky_sphere { pigment {..} ... }`.

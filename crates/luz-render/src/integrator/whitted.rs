@@ -214,10 +214,22 @@ impl<'a> Whitted<'a> {
         };
         let Some(hit) = self.world.intersect(ray, t_min, f64::INFINITY, kind) else {
             stats.stops[0] += 1;
-            return self.sky(ray.direction);
+            return self.fog(self.sky(ray.direction), f64::INFINITY);
         };
         info.max_level = info.max_level.max(level);
-        self.shade(ray, &hit, level, weight, interiors, stats, info)
+        let c = self.shade(ray, &hit, level, weight, interiors, stats, info);
+        self.fog(c, hit.t)
+    }
+
+    /// Constant fog over a ray of length `t` (POV-Ray's fog_type 1): the light keeps
+    /// `k = exp(-t / distance)` plus the fog's transmitted share of the rest.
+    fn fog(&self, mut c: Vec3, t: f64) -> Vec3 {
+        for f in &self.scene.fogs {
+            let k = (-t / f.distance).exp();
+            let tr = f.color.transmit;
+            c = c * (k + (1.0 - k) * tr) + f.color.rgb * ((1.0 - k) * (1.0 - tr));
+        }
+        c
     }
 
     #[allow(clippy::too_many_arguments)]

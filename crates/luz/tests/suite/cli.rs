@@ -330,3 +330,35 @@ fn obj_files_render_alone_and_from_scenes() {
     ]);
     assert_eq!(o.status.code(), Some(1));
 }
+
+#[test]
+fn constant_fog_as_povray_computes_it() {
+    let dir = scratch("cli-fog");
+    let scene = dir.join("fog.pov");
+    // A ray to infinity sees the fog colour, and through its transmit the background;
+    // POV-Ray 3.7 gives (0.52, 0.62, 0.80) for this scene (read from its 16-bit output).
+    std::fs::write(
+        &scene,
+        "#version 3.7;\nglobal_settings { assumed_gamma 1 }\ncamera { location <0, 1, -5> look_at <0, 1, 0> }\nbackground { rgb <0.2, 0.3, 0.8> }\nfog { distance 8 color rgbft <0.6, 0.7, 0.8, 0.3, 0.2> }\n",
+    )
+    .unwrap();
+    let out = dir.join("fog.exr");
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "4",
+        "--height",
+        "3",
+        "--output",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = luz_image::read_exr_rgb32(&out).unwrap();
+    for p in &img.pixels {
+        for (got, want) in p.iter().zip([0.52f32, 0.62, 0.80]) {
+            assert!((got - want).abs() < 1e-5, "{p:?}");
+        }
+    }
+}
