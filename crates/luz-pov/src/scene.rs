@@ -227,6 +227,11 @@ impl Parser {
                 "turb_depth" => {
                     self.parse_float()?;
                 }
+                // A bare colour identifier: `fog { distance 10 Wheat }`.
+                _ if matches!(self.lookup(k), Some(Value::Num(_))) => {
+                    self.unget(t.clone());
+                    fog.color = self.parse_color()?;
+                }
                 _ => return Err(self.unknown_in(t.span, k, "fog")),
             }
         }
