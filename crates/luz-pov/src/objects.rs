@@ -6,7 +6,6 @@
 //! came before it in the object, a texture given after a transform is not moved
 //! by it.
 
-use std::rc::Rc;
 use std::sync::Arc;
 
 use luz_math::{Bounds3, Matrix4, Transform, Vec3};
@@ -876,16 +875,14 @@ impl Parser {
                                 tex = Some(a as u32);
                                 if p.peek_is(",")? {
                                     p.next()?;
+                                    // A comma not followed by a float ended this entry; the
+                                    // list reader takes optional commas, so nothing is lost.
                                     if p.starts_float()? {
                                         p.parse_float()?;
                                         p.eat(",")?;
                                         p.parse_float()?;
-                                    } else {
-                                        p.unget_comma();
                                     }
                                 }
-                            } else {
-                                p.unget_comma();
                             }
                         }
                         if v.x < 0.0 || v.y < 0.0 || v.z < 0.0 {
@@ -960,10 +957,6 @@ impl Parser {
             }
             _ => false,
         })
-    }
-
-    fn unget_comma(&mut self) {
-        // A comma was taken that belongs to the list: the list reader eats an optional comma anyway.
     }
 
     /// Texture, pigment, finish, normal or material on an object.
@@ -1237,10 +1230,4 @@ fn new_obj(shape: Shape) -> PovObject {
         object: Object::new(shape),
         lights: Vec::new(),
     }
-}
-
-/// Keep `Rc` imported for value constructors elsewhere.
-#[allow(dead_code)]
-fn object_value(o: PovObject) -> Value {
-    Value::Object(Rc::new(o))
 }

@@ -1164,7 +1164,6 @@ impl Parser {
             ));
         }
         let mut scope: HashMap<Rc<str>, Binding> = HashMap::new();
-        let caller_scope = self.scopes.len() - 1;
         let mut i = 0;
         let closed_empty = self.eat(")")?;
         if !closed_empty {
@@ -1205,7 +1204,6 @@ impl Parser {
                 return Err(self.error_at(span, format!("macro {} needs argument {p}", m.name)));
             }
         }
-        let _ = caller_scope;
         self.scopes.push(scope);
         let cond_base = self.conds.len();
         self.frames.push(Frame {

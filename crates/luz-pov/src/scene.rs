@@ -8,7 +8,7 @@ use luz_math::{Transform, Vec3};
 use luz_scene::{Camera, Projection, Scene};
 
 use crate::lexer::TokenKind;
-use crate::objects::{is_object_keyword, transform_light, PovObject};
+use crate::objects::{is_object_keyword, PovObject};
 use crate::parser::{describe, PResult, Parser};
 use crate::source::Span;
 use crate::value::Value;
@@ -551,10 +551,4 @@ impl Parser {
         };
         Ok(Some(v))
     }
-}
-
-/// Lights are transformed with their CSG parents; re-exported for the builders.
-#[allow(dead_code)]
-pub(crate) fn move_light(l: &mut luz_scene::Light, t: &Transform) {
-    transform_light(l, t);
 }
