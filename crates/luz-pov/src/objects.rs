@@ -381,19 +381,12 @@ impl Parser {
     /// Modifiers until the closing brace.
     fn parse_object_modifiers(&mut self, obj: &mut PovObject, kind: &str) -> PResult<()> {
         loop {
-            let t = self.next()?;
-            let TokenKind::Ident(k) = &t.kind else {
-                if matches!(t.kind, TokenKind::Punct("}")) {
-                    return Ok(());
-                }
-                return Err(self.error_at(
-                    t.span,
-                    format!(
-                        "expected an object modifier or `}}` in {kind}, found {}",
-                        describe(&t.kind)
-                    ),
-                ));
+            let Some((t, k)) =
+                self.next_block_word("expected an object modifier or `}` in {kind}")?
+            else {
+                return Ok(());
             };
+            let k = &k;
             if let Some(tr) = self.try_parse_transform(k, t.span)? {
                 obj.transform(&tr);
                 continue;
@@ -1144,20 +1137,8 @@ impl Parser {
         let mut tightness = 0.0;
         let mut kind = 0; // 0 point, 1 spot, 2 parallel
         let mut post = Transform::IDENTITY;
-        loop {
-            let t = self.next()?;
-            let TokenKind::Ident(k) = &t.kind else {
-                if matches!(t.kind, TokenKind::Punct("}")) {
-                    break;
-                }
-                return Err(self.error_at(
-                    t.span,
-                    format!(
-                        "expected a light modifier or `}}`, found {}",
-                        describe(&t.kind)
-                    ),
-                ));
-            };
+        while let Some((t, k)) = self.next_block_word("expected a light modifier or `}`")? {
+            let k = &k;
             if let Some(tr) = self.try_parse_transform(k, t.span)? {
                 post = post.then(&tr);
                 // Transforms apply to what came before; keep point_at in step.

@@ -429,6 +429,20 @@ impl Parser {
         Ok(())
     }
 
+    /// The next keyword of a `{ }` block with its token; `None` at the block's closing
+    /// `}`; anything else is an error saying "`expected`, found ...".
+    pub(crate) fn next_block_word(&mut self, expected: &str) -> PResult<Option<(Token, Rc<str>)>> {
+        let t = self.next()?;
+        match &t.kind {
+            TokenKind::Ident(k) => {
+                let k = k.clone();
+                Ok(Some((t, k)))
+            }
+            TokenKind::Punct("}") => Ok(None),
+            other => Err(self.error_at(t.span, format!("{expected}, found {}", describe(other)))),
+        }
+    }
+
     /// Require the punctuation `p`.
     pub(crate) fn expect(&mut self, p: &str, context: &str) -> PResult<Span> {
         let t = self.next()?;

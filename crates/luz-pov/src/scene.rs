@@ -197,17 +197,8 @@ impl Parser {
             color: luz_scene::Color::BLACK,
         };
         let mut fog_type = 1.0;
-        loop {
-            let t = self.next()?;
-            let TokenKind::Ident(k) = &t.kind else {
-                if matches!(t.kind, TokenKind::Punct("}")) {
-                    break;
-                }
-                return Err(self.error_at(
-                    t.span,
-                    format!("expected a fog item or `}}`, found {}", describe(&t.kind)),
-                ));
-            };
+        while let Some((t, k)) = self.next_block_word("expected a fog item or `}`")? {
+            let k = &k;
             if self.try_parse_transform(k, t.span)?.is_some() {
                 continue;
             }
@@ -252,20 +243,10 @@ impl Parser {
     fn parse_sky_sphere(&mut self, span: Span) -> PResult<luz_scene::SkySphere> {
         self.expect("{", "after sky_sphere")?;
         let mut sky = luz_scene::SkySphere::default();
-        loop {
-            let t = self.next()?;
-            let TokenKind::Ident(k) = &t.kind else {
-                if matches!(t.kind, TokenKind::Punct("}")) {
-                    break;
-                }
-                return Err(self.error_at(
-                    t.span,
-                    format!(
-                        "expected pigment, a transform or `}}` in sky_sphere, found {}",
-                        describe(&t.kind)
-                    ),
-                ));
-            };
+        while let Some((t, k)) =
+            self.next_block_word("expected pigment, a transform or `}` in sky_sphere")?
+        {
+            let k = &k;
             if let Some(tr) = self.try_parse_transform(k, t.span)? {
                 sky.transform = sky.transform.then(&tr);
                 continue;
@@ -293,19 +274,10 @@ impl Parser {
     fn parse_global_settings(&mut self, scene: &mut Scene) -> PResult<()> {
         self.expect("{", "after global_settings")?;
         loop {
-            let t = self.next()?;
-            let TokenKind::Ident(k) = &t.kind else {
-                if matches!(t.kind, TokenKind::Punct("}")) {
-                    return Ok(());
-                }
-                return Err(self.error_at(
-                    t.span,
-                    format!(
-                        "expected a global setting or `}}`, found {}",
-                        describe(&t.kind)
-                    ),
-                ));
+            let Some((t, k)) = self.next_block_word("expected a global setting or `}`")? else {
+                return Ok(());
             };
+            let k = &k;
             let s = &mut scene.settings;
             match &**k {
                 "assumed_gamma" => {
@@ -360,20 +332,8 @@ impl Parser {
         let mut look_at: Option<(Vec3, Span)> = None;
         let mut transforms: Vec<Transform> = Vec::new();
         let mut up_or_right_given = false;
-        loop {
-            let t = self.next()?;
-            let TokenKind::Ident(k) = &t.kind else {
-                if matches!(t.kind, TokenKind::Punct("}")) {
-                    break;
-                }
-                return Err(self.error_at(
-                    t.span,
-                    format!(
-                        "expected a camera item or `}}`, found {}",
-                        describe(&t.kind)
-                    ),
-                ));
-            };
+        while let Some((t, k)) = self.next_block_word("expected a camera item or `}`")? {
+            let k = &k;
             if first {
                 first = false;
                 if let Some(Value::Camera(x)) = self.lookup_at(k)? {

@@ -127,20 +127,10 @@ impl Parser {
         self.expect("{", "after texture")?;
         let mut tex = self.default_texture();
         let mut first = true;
-        loop {
-            let t = self.next()?;
-            let TokenKind::Ident(k) = &t.kind else {
-                if matches!(t.kind, TokenKind::Punct("}")) {
-                    break;
-                }
-                return Err(self.error_at(
-                    t.span,
-                    format!(
-                        "expected pigment, finish, normal or `}}` in texture, found {}",
-                        describe(&t.kind)
-                    ),
-                ));
-            };
+        while let Some((t, k)) =
+            self.next_block_word("expected pigment, finish, normal or `}` in texture")?
+        {
+            let k = &k;
             if first {
                 if let Some(Value::Texture(x)) = self.lookup_at(k)? {
                     tex = (*x).clone();
@@ -659,20 +649,8 @@ impl Parser {
         let mut f = base;
         let _ = span;
         let mut first = true;
-        loop {
-            let t = self.next()?;
-            let TokenKind::Ident(k) = &t.kind else {
-                if matches!(t.kind, TokenKind::Punct("}")) {
-                    break;
-                }
-                return Err(self.error_at(
-                    t.span,
-                    format!(
-                        "expected a finish item or `}}`, found {}",
-                        describe(&t.kind)
-                    ),
-                ));
-            };
+        while let Some((t, k)) = self.next_block_word("expected a finish item or `}`")? {
+            let k = &k;
             if first {
                 first = false;
                 if let Some(Value::Finish(x)) = self.lookup_at(k)? {
@@ -794,20 +772,8 @@ impl Parser {
         self.expect("{", "after interior")?;
         let mut i = Interior::default();
         let mut first = true;
-        loop {
-            let t = self.next()?;
-            let TokenKind::Ident(k) = &t.kind else {
-                if matches!(t.kind, TokenKind::Punct("}")) {
-                    break;
-                }
-                return Err(self.error_at(
-                    t.span,
-                    format!(
-                        "expected an interior item or `}}`, found {}",
-                        describe(&t.kind)
-                    ),
-                ));
-            };
+        while let Some((t, k)) = self.next_block_word("expected an interior item or `}`")? {
+            let k = &k;
             if first {
                 first = false;
                 if let Some(Value::Interior(x)) = self.lookup_at(k)? {
