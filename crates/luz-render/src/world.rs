@@ -332,8 +332,9 @@ impl World {
         }
         let inv = Vec3::ONE.div_elem(ray.direction);
         let start = best.map_or(t_max, |b| b.t);
+        let mut tested = self.unbounded.len() as u64;
         self.bvh.for_each_candidate(ray, inv, t_min, start, |i| {
-            crate::accel::count_work(0, 1);
+            tested += 1;
             let t = &self.bounded[i as usize];
             let tm = best.map_or(t_max, |b| b.t);
             if visible(&t.flags) {
@@ -344,6 +345,7 @@ impl World {
             }
             tm
         });
+        crate::accel::count_work(0, tested);
         best
     }
 
