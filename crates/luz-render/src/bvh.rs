@@ -58,6 +58,13 @@ impl Bvh {
         self.nodes.len()
     }
 
+    /// Bytes used by the nodes and the item list.
+    pub fn memory_bytes(&self) -> usize {
+        std::mem::size_of::<Self>()
+            + std::mem::size_of::<Node>() * self.nodes.len()
+            + std::mem::size_of::<u32>() * self.items.len()
+    }
+
     fn build_recursive(&mut self, refs: &mut [(u32, Bounds3, Vec3)]) -> usize {
         let bounds = refs.iter().fold(Bounds3::EMPTY, |b, r| b.union(&r.1));
         let index = self.nodes.len();
@@ -204,12 +211,12 @@ fn slab(n: &Node, ray: &Ray, inv: Vec3, t_min: f64, t_max: f64) -> bool {
     for a in 0..3 {
         let o = ray.origin[a];
         let i = inv[a];
-        let mut ta = (n.min[a] - o) * i;
-        let mut tb = (n.max[a] - o) * i;
-        if ta > tb {
-            std::mem::swap(&mut ta, &mut tb);
-        }
-        // NaN from 0 * inf (ray in a slab plane) fails both tests: keep the interval.
+        let ta = (n.min[a] - o) * i;
+        let tb = (n.max[a] - o) * i;
+        // Ordered by the sign of the inverse: NaN from 0 * inf (ray in a slab
+        // plane) then fails both tests and keeps the interval, for a -0
+        // component too (comparing `ta > tb` would make an infinite `ta` the near end).
+        let (ta, tb) = if i >= 0.0 { (ta, tb) } else { (tb, ta) };
         if ta > t0 {
             t0 = ta;
         }
@@ -263,5 +270,28 @@ mod tests {
             },
         );
         assert_eq!(n, 0);
+    }
+
+    #[test]
+    fn rays_in_a_face_plane_with_negative_zero_components() {
+        // Along the face x = 1 of a unit box, direction (-0, -0, -1): 1 / -0 is
+        // -inf, (1 - 1) * -inf is NaN, and the box must still be found.
+        let b = [Bounds3::new(Vec3::ZERO, Vec3::ONE)];
+        let bvh = Bvh::build(&b);
+        for o in [Vec3::new(1.0, 0.5, 5.0), Vec3::new(0.0, 1.0, 5.0)] {
+            let ray = Ray::new(o, -Vec3::Z);
+            let mut n = 0;
+            bvh.for_each_candidate(
+                &ray,
+                Vec3::ONE.div_elem(ray.direction),
+                0.0,
+                f64::INFINITY,
+                |_| {
+                    n += 1;
+                    f64::INFINITY
+                },
+            );
+            assert_eq!(n, 1, "{o:?}");
+        }
     }
 }

@@ -1,12 +1,13 @@
 //! The renderer of luz. It knows nothing of POV-Ray's syntax: it takes a
 //! [`luz_scene::Scene`], prepares it for tracing ([`world::World`]: flattened
-//! objects, CSG, a BVH), and renders it with an integrator
+//! objects, CSG, an accelerator over the objects), and renders it with an integrator
 //! ([`integrator::whitted`]) through the driver in [`render`].
 #![deny(missing_docs)]
 
 pub mod accel;
 pub mod bvh;
 pub mod integrator;
+pub mod object_accel;
 pub mod render;
 pub mod shapes;
 pub mod texture;

@@ -1,7 +1,8 @@
 //! The runtime scene: the description's object tree flattened into leaves
 //! (one shape, one world_from_object transform, one material) and CSG nodes,
-//! with a BVH over the bounded top-level nodes and a list of unbounded ones
-//! (planes, inverted objects).
+//! with an accelerator ([`SceneAccel`]: BVH, grid, kd-tree or none) over the
+//! bounded top-level nodes and a list of unbounded ones (planes, inverted
+//! objects).
 //!
 //! Invariants: every leaf's transform takes object space to world space; a
 //! hit's normal points out of the surface as the shape defines it, flipped for
@@ -13,7 +14,7 @@ use std::sync::Arc;
 use luz_math::{Bounds3, Ray, Transform, Vec3};
 use luz_scene::{CsgOperation, Interior, Object, Scene, Shape, Texture};
 
-use crate::bvh::Bvh;
+use crate::object_accel::SceneAccel;
 use crate::shapes::{Geometry, HitSink, MeshGeometry, PolygonGeometry, ShapeHit};
 
 /// What a surface is made of, and the space its texture lives in.
@@ -123,12 +124,12 @@ pub struct World {
     pub leaves: Vec<Leaf>,
     /// All materials.
     pub materials: Vec<Material>,
-    /// Bounded top-level nodes (in the BVH).
+    /// Bounded top-level nodes (in `accel`).
     pub bounded: Vec<TopLevel>,
     /// Unbounded top-level nodes.
     pub unbounded: Vec<TopLevel>,
-    /// BVH over `bounded`.
-    pub bvh: Bvh,
+    /// Accelerator over `bounded` (item `i` is `bounded[i]`).
+    pub accel: SceneAccel,
     /// Interior ids of objects that contain the camera.
     pub camera_interiors: Vec<u32>,
 }
@@ -136,8 +137,12 @@ pub struct World {
 /// Sizes of a world's acceleration structures (`--stats`).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct AccelStats {
-    /// Nodes of the BVH over scene objects.
+    /// The accelerator over scene objects (`bvh`, `grid`, `kdtree`, `none`).
+    pub scene_accel: &'static str,
+    /// Its nodes (cells for the grid).
     pub scene_nodes: usize,
+    /// Its bytes.
+    pub scene_bytes: usize,
     /// Objects in it.
     pub bounded: usize,
     /// Objects outside it (planes, inverses).
@@ -191,13 +196,14 @@ struct Inherited {
 }
 
 impl World {
-    /// Prepare `scene` for tracing, with BVHs inside meshes.
+    /// Prepare `scene` for tracing, with BVHs over its objects and inside meshes.
     pub fn build(scene: &Scene) -> World {
         World::build_with(scene, "bvh")
     }
 
-    /// Prepare `scene` for tracing; meshes use the accelerator named `accel`
-    /// (`bvh`, `grid`, `kdtree` or `none`; unknown names give the BVH).
+    /// Prepare `scene` for tracing; the scene's objects and the triangles of
+    /// meshes use the accelerator named `accel` (`bvh`, `grid`, `kdtree` or
+    /// `none`; unknown names give the BVH).
     pub fn build_with(scene: &Scene, accel: &str) -> World {
         let mut b = Builder {
             accel: accel.to_string(),
@@ -237,13 +243,12 @@ impl World {
                 unbounded.push(t);
             }
         }
-        let bvh = Bvh::build(&boxes);
         let mut w = World {
             leaves: b.leaves,
             materials: b.materials,
             bounded,
             unbounded,
-            bvh,
+            accel: SceneAccel::build(accel, &boxes),
             camera_interiors: Vec::new(),
         };
         let eye = scene.camera.location;
@@ -292,7 +297,9 @@ impl World {
     /// Sizes of the acceleration structures.
     pub fn accel_stats(&self) -> AccelStats {
         let mut s = AccelStats {
-            scene_nodes: self.bvh.node_count(),
+            scene_accel: self.accel.name(),
+            scene_nodes: self.accel.node_count(),
+            scene_bytes: self.accel.memory_bytes(),
             bounded: self.bounded.len(),
             unbounded: self.unbounded.len(),
             ..AccelStats::default()
@@ -333,7 +340,7 @@ impl World {
         let inv = Vec3::ONE.div_elem(ray.direction);
         let start = best.map_or(t_max, |b| b.t);
         let mut tested = self.unbounded.len() as u64;
-        self.bvh.for_each_candidate(ray, inv, t_min, start, |i| {
+        self.accel.for_each_candidate(ray, inv, t_min, start, |i| {
             tested += 1;
             let t = &self.bounded[i as usize];
             let tm = best.map_or(t_max, |b| b.t);
@@ -373,7 +380,7 @@ impl World {
             }
         }
         let inv = Vec3::ONE.div_elem(ray.direction);
-        self.bvh.for_each_candidate(ray, inv, t_min, t_max, |i| {
+        self.accel.for_each_candidate(ray, inv, t_min, t_max, |i| {
             if blocked {
                 return f64::NEG_INFINITY;
             }
@@ -1121,5 +1128,330 @@ mod mesh_tests {
         let n = w.normal(&h, ray.at(h.t));
         let want = (Vec3::new(1.0, 0.0, 0.0) - c).normalize();
         assert!((n - want).length() < 1e-5, "{n:?} vs {want:?}");
+    }
+}
+
+#[cfg(test)]
+mod scene_accel_tests {
+    use super::*;
+    use crate::object_accel::SplitMix;
+    use luz_scene::{Color, MeshData, Object, Pigment, Scene, Shape};
+
+    fn v(rng: &mut SplitMix, r: f64) -> Vec3 {
+        Vec3::new(rng.range(-r, r), rng.range(-r, r), rng.range(-r, r))
+    }
+
+    fn csg(op: CsgOperation, children: Vec<Object>) -> Object {
+        Object::new(Shape::Csg {
+            operation: op,
+            children,
+        })
+    }
+
+    fn sphere(c: Vec3, r: f64) -> Object {
+        Object::new(Shape::Sphere {
+            center: c,
+            radius: r,
+        })
+    }
+
+    fn cube(c: Vec3, h: Vec3) -> Object {
+        Object::new(Shape::Box {
+            min: c - h,
+            max: c + h,
+        })
+    }
+
+    /// A shape of kind `kind % 13` around the origin, about 1 across.
+    fn random_shape(rng: &mut SplitMix, kind: usize) -> Object {
+        let size = |rng: &mut SplitMix| rng.range(0.2, 1.2);
+        match kind % 13 {
+            0 => sphere(v(rng, 0.3), size(rng)),
+            1 => cube(v(rng, 0.3), Vec3::new(size(rng), size(rng), size(rng))),
+            2 | 3 => {
+                let base = v(rng, 1.0);
+                let r = size(rng) * 0.5;
+                Object::new(Shape::Cone {
+                    base,
+                    base_radius: r,
+                    cap: base + v(rng, 1.5),
+                    cap_radius: if kind % 13 == 2 { r } else { size(rng) * 0.3 },
+                    open: rng.below(2) == 0,
+                })
+            }
+            4 => {
+                let radius = size(rng);
+                Object::new(Shape::Disc {
+                    center: v(rng, 0.3),
+                    normal: rng.direction(),
+                    radius,
+                    hole_radius: if rng.below(2) == 0 { 0.0 } else { radius * 0.4 },
+                })
+            }
+            5 => {
+                let major = size(rng);
+                Object::new(Shape::Torus {
+                    major,
+                    minor: major * rng.range(0.1, 0.5),
+                })
+            }
+            6 => {
+                // A square with a square hole, in the plane z = 0.
+                let (a, b) = (size(rng), size(rng) * 0.4);
+                let square = |s: f64| {
+                    vec![
+                        Vec3::new(-s, -s, 0.0),
+                        Vec3::new(s, -s, 0.0),
+                        Vec3::new(s, s, 0.0),
+                        Vec3::new(-s, s, 0.0),
+                    ]
+                };
+                Object::new(Shape::Polygon {
+                    loops: vec![square(a), square(b)],
+                })
+            }
+            7 => {
+                // A closed tetrahedron, or an open soup of triangles.
+                let vertices: Vec<Vec3> = (0..6).map(|_| v(rng, 1.0)).collect();
+                let closed = rng.below(2) == 0;
+                let triangles: Vec<[u32; 3]> = if closed {
+                    vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+                } else {
+                    vec![[0, 1, 2], [3, 4, 5], [1, 3, 5], [0, 4, 2]]
+                };
+                let n = triangles.len();
+                Object::new(Shape::Mesh(Arc::new(MeshData {
+                    vertices,
+                    triangles,
+                    normal_indices: vec![None; n],
+                    triangle_textures: vec![None; n],
+                    inside_vector: closed.then_some(Vec3::new(0.3, 0.7, 0.2)),
+                    ..MeshData::default()
+                })))
+            }
+            8 => {
+                // A union kept as a node (clipped), or flattened (plain).
+                let mut u = csg(
+                    CsgOperation::Union,
+                    vec![
+                        sphere(v(rng, 0.5), size(rng)),
+                        cube(v(rng, 0.5), Vec3::splat(0.5)),
+                    ],
+                );
+                if rng.below(2) == 0 {
+                    u.clipped_by.push(sphere(Vec3::ZERO, 1.2));
+                }
+                u
+            }
+            9 => csg(
+                CsgOperation::Intersection,
+                vec![cube(Vec3::ZERO, Vec3::splat(0.8)), sphere(v(rng, 0.3), 1.0)],
+            ),
+            10 => csg(
+                CsgOperation::Difference,
+                vec![cube(Vec3::ZERO, Vec3::splat(0.8)), sphere(v(rng, 0.6), 0.7)],
+            ),
+            11 => csg(
+                CsgOperation::Merge,
+                vec![sphere(v(rng, 0.4), 0.7), sphere(v(rng, 0.4), 0.7)],
+            ),
+            _ => {
+                let mut s = sphere(Vec3::ZERO, 1.0);
+                s.clipped_by.push(if rng.below(2) == 0 {
+                    cube(v(rng, 0.5), Vec3::splat(0.7))
+                } else {
+                    Object::new(Shape::Plane {
+                        normal: rng.direction(),
+                        distance: rng.range(-0.5, 0.5),
+                    })
+                });
+                s
+            }
+        }
+    }
+
+    /// A few hundred objects of every kind in a 20-unit cube, half of them
+    /// rotated and scaled, with random flags and some see-through textures;
+    /// also a plane and an inverted sphere. Returns the scene and the world
+    /// boxes of the untransformed `box` objects.
+    fn random_scene(rng: &mut SplitMix, n: usize) -> (Scene, Vec<Bounds3>) {
+        let mut objects = Vec::new();
+        let mut boxes = Vec::new();
+        for i in 0..n {
+            let mut o = random_shape(rng, i);
+            let at = Transform::translate(v(rng, 10.0));
+            o.transform = if i % 2 == 0 {
+                at
+            } else {
+                Transform::rotate_degrees(v(rng, 180.0))
+                    .then(
+                        &Transform::scale(Vec3::new(
+                            rng.range(0.3, 2.0),
+                            rng.range(0.3, 2.0),
+                            rng.range(0.3, 2.0),
+                        ))
+                        .unwrap(),
+                    )
+                    .then(&at)
+            };
+            if let (Shape::Box { min, max }, 0) = (&o.shape, i % 2) {
+                boxes.push(Bounds3::new(
+                    o.transform.point(*min),
+                    o.transform.point(*max),
+                ));
+            }
+            o.no_shadow = rng.below(6) == 0;
+            o.no_image = rng.below(6) == 0;
+            o.no_reflection = rng.below(6) == 0;
+            if rng.below(4) == 0 {
+                o.texture = Some(Arc::new(Texture {
+                    pigment: Pigment::Solid(Color {
+                        rgb: Vec3::ONE,
+                        filter: 0.6,
+                        transmit: 0.0,
+                    }),
+                    ..Texture::default()
+                }));
+            }
+            objects.push(o);
+        }
+        objects.push(Object::new(Shape::Plane {
+            normal: Vec3::Y,
+            distance: -11.0,
+        }));
+        let mut inv = sphere(Vec3::new(3.0, 2.0, 1.0), 0.5);
+        inv.inverse = true;
+        objects.push(inv);
+        let scene = Scene {
+            objects,
+            ..Scene::default()
+        };
+        (scene, boxes)
+    }
+
+    /// Rays from anywhere, from inside object bounds, along the axes, in the
+    /// planes of box faces and of bounds' faces, along their edges.
+    fn random_rays(rng: &mut SplitMix, w: &World, boxes: &[Bounds3], n: usize) -> Vec<Ray> {
+        let bounds: Vec<Bounds3> = w
+            .bounded
+            .iter()
+            .map(|t| node_bounds(&w.leaves, &t.node))
+            .collect();
+        (0..n)
+            .map(|i| {
+                let b = if i % 2 == 0 {
+                    boxes[rng.below(boxes.len())]
+                } else {
+                    bounds[rng.below(bounds.len())]
+                };
+                match i % 7 {
+                    0 => Ray::new(v(rng, 14.0), rng.direction()),
+                    1 => Ray::new(rng.point_in(&b), rng.direction()),
+                    2 => Ray::new(rng.point_in(&b), rng.axis_direction()),
+                    3 | 4 => {
+                        // In a face plane, moving within it.
+                        let a = rng.below(3);
+                        let mut o = rng.point_in(&b);
+                        o[a] = if rng.below(2) == 0 {
+                            b.min[a]
+                        } else {
+                            b.max[a]
+                        };
+                        o[(a + 1) % 3] -= 20.0;
+                        let mut d = rng.direction();
+                        d[a] = 0.0;
+                        d[(a + 1) % 3] = d[(a + 1) % 3].abs() + 0.1;
+                        let mut d = d.normalize();
+                        d[a] = rng.zero();
+                        Ray::new(o, d)
+                    }
+                    5 => {
+                        // Along an edge.
+                        let a = rng.below(3);
+                        let mut o = if rng.below(2) == 0 { b.min } else { b.max };
+                        o[(a + 1) % 3] = b.max[(a + 1) % 3];
+                        o[a] -= 30.0;
+                        let mut d = Vec3::new(rng.zero(), rng.zero(), rng.zero());
+                        d[a] = 1.0;
+                        Ray::new(o, d)
+                    }
+                    _ => Ray::new(v(rng, 14.0), rng.axis_direction()),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn every_scene_accelerator_equals_none_on_every_shape() {
+        let mut rng = SplitMix(2024);
+        let kinds = [
+            RayKind::Camera,
+            RayKind::Reflected,
+            RayKind::Transmitted,
+            RayKind::Shadow,
+        ];
+        for n in [40, 300] {
+            let (scene, boxes) = random_scene(&mut rng, n);
+            let reference = World::build_with(&scene, "none");
+            assert_eq!(reference.accel_stats().scene_accel, "none");
+            assert!(
+                reference.bounded.len() > n * 9 / 10,
+                "{}",
+                reference.bounded.len()
+            );
+            assert_eq!(reference.unbounded.len(), 2);
+            let worlds: Vec<World> = ["bvh", "grid", "kdtree"]
+                .iter()
+                .map(|a| World::build_with(&scene, a))
+                .collect();
+            let rays = random_rays(&mut rng, &reference, &boxes, 6000);
+            let mut hits = 0;
+            for (i, ray) in rays.iter().enumerate() {
+                let kind = kinds[i % 4];
+                let (t_min, t_max) = match i % 5 {
+                    0 => (1e-9, rng.range(0.5, 25.0)),
+                    1 => (rng.range(0.0, 10.0), f64::INFINITY),
+                    _ => (1e-9, f64::INFINITY),
+                };
+                let key = |h: Option<Hit>| h.map(|h| (h.t, h.leaf));
+                let want = key(reference.intersect(ray, t_min, t_max, kind));
+                hits += usize::from(want.is_some());
+                let occ = reference.occluded(ray, t_min, t_max);
+                for w in &worlds {
+                    let name = w.accel.name();
+                    assert_eq!(
+                        key(w.intersect(ray, t_min, t_max, kind)),
+                        want,
+                        "{name}: ray {i} {ray:?} ({t_min}, {t_max}) {kind:?}"
+                    );
+                    assert_eq!(
+                        w.occluded(ray, t_min, t_max),
+                        occ,
+                        "{name}: shadow ray {i} {ray:?} ({t_min}, {t_max})"
+                    );
+                }
+            }
+            // The rays see the scene (the test is not vacuous).
+            assert!(hits > rays.len() / 4, "{hits}");
+        }
+    }
+
+    #[test]
+    fn stats_name_the_scene_accelerator() {
+        let mut rng = SplitMix(5);
+        let (scene, _) = random_scene(&mut rng, 30);
+        for name in ["bvh", "grid", "kdtree", "none"] {
+            let s = World::build_with(&scene, name).accel_stats();
+            assert_eq!(s.scene_accel, name);
+            assert_eq!(s.unbounded, 2);
+            assert_eq!(s.scene_nodes == 0, name == "none");
+            assert_eq!(s.scene_bytes == 0, name == "none");
+        }
+        assert_eq!(
+            World::build_with(&scene, "octree")
+                .accel_stats()
+                .scene_accel,
+            "bvh"
+        );
     }
 }

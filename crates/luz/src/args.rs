@@ -39,7 +39,7 @@ pub struct RenderArgs {
     pub refraction: bool,
     /// `clock` value.
     pub clock: f64,
-    /// Accelerator inside meshes: bvh, grid, kdtree or none.
+    /// Accelerator over the scene's objects and inside meshes: bvh, grid, kdtree or none.
     pub accel: String,
     /// Print accelerator statistics.
     pub stats: bool,

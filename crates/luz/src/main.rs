@@ -31,7 +31,7 @@ RENDER OPTIONS:
     --threads N          worker threads (default: all cores)
     --include-path DIR   where #include looks (repeatable)
     --method M           whitted (the classic recursive ray tracer; the only one so far)
-    --accel A            accelerator inside meshes: bvh (default), grid, kdtree or none
+    --accel A            accelerator over objects and in meshes: bvh (default), grid, kdtree, none
     --view V             beauty, normal, depth, albedo, ray-depth (how deep recursion went) or
                          cost (traversal work of each camera ray, as a heat map)
     --stats              accelerator statistics: build time, memory, nodes and tests per ray
@@ -316,8 +316,11 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             let st = world.accel_stats();
             let rays = s.total().max(1) as f64;
             eprintln!(
-                "  accelerators: scene BVH {} nodes over {} bounded objects ({} unbounded); {} meshes, {} triangles, {} ({:.1} MB); built in {:.3}s",
+                "  accelerators: scene {} {} {} ({:.1} kB) over {} bounded objects ({} unbounded); {} meshes, {} triangles, {} ({:.1} MB); built in {:.3}s",
+                st.scene_accel,
                 st.scene_nodes,
+                if st.scene_accel == "grid" { "cells" } else { "nodes" },
+                st.scene_bytes as f64 / 1e3,
                 st.bounded,
                 st.unbounded,
                 st.meshes,

@@ -165,7 +165,7 @@ fn statistics_are_printed() {
         "{err}"
     );
     assert!(
-        err.contains("accelerators: scene BVH") && err.contains("nodes visited"),
+        err.contains("accelerators: scene bvh") && err.contains("nodes visited"),
         "{err}"
     );
 }
