@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # luz's accelerators against Embree 3 on ../shared/bench's mesh and ray files, in one run.
 # Usage: bench/accel_compare.sh [REPS]   (needs python3, g++, libembree-dev; cargo build --release)
-# Prints one JSON line per run and a summary table with luz/Embree ratios.
+# ACCELS="bvh" limits the luz accelerators run. Prints one JSON line per run and a summary table with luz/Embree ratios.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPS=${1:-3}
@@ -17,7 +17,7 @@ for mesh in sphere soup; do
   for rays in primary random; do
     for t in 1 2; do
       "$EMB" --quality medium --threads $t --reps "$REPS" "$DATA/$mesh.obj" "$DATA/${mesh}_$rays.rays" | sed 's/^{/{"accel":"embree",/' >> "$OUT"
-      for a in bvh grid kdtree; do
+      for a in ${ACCELS:-bvh grid kdtree}; do
         "$LUZ" bench accel --mesh "$DATA/$mesh.obj" --rays "$DATA/${mesh}_$rays.rays" --accel $a --threads $t --reps "$REPS" >> "$OUT"
       done
     done

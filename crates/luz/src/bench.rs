@@ -96,42 +96,45 @@ pub fn run(args: &[String]) -> Result<(), String> {
     })?;
     // Blocks of 4096 rays; per-block sums in ray order, then summed in block order.
     const BLOCK: usize = 4096;
+    let exact = std::env::var_os("LUZ_BENCH_EXACT_T").is_some();
     let trace = || {
         pool.install(|| {
             rays.par_chunks(BLOCK)
                 .map(|block| {
+                    let c0 = thread_cpu_seconds();
                     let mut st = TraversalStats::default();
                     let mut hits = 0u64;
                     let mut sum = 0.0f64;
                     for r in block {
                         if let Some(h) = accel.intersect(&mesh, r, &mut st) {
                             hits += 1;
-                            sum += if std::env::var_os("LUZ_BENCH_EXACT_T").is_some() {
+                            sum += if exact {
                                 exact_t(&mesh, r, h.triangle)
                             } else {
                                 h.t as f64
                             };
                         }
                     }
-                    (hits, sum, st)
+                    (hits, sum, st, thread_cpu_seconds() - c0)
                 })
                 .collect::<Vec<_>>()
         })
     };
     let _ = trace(); // warm-up
     let mut best = f64::INFINITY;
+    let mut best_cpu = f64::INFINITY;
     let mut result = Vec::new();
     let mut consistent = true;
     for _ in 0..a.reps {
         let t = Instant::now();
         let r = trace();
         best = best.min(t.elapsed().as_secs_f64());
+        best_cpu = best_cpu.min(r.iter().map(|b| b.3).sum::<f64>());
         if !result.is_empty() {
-            let same = r.iter().zip(&result).all(
-                |(x, y): (&(u64, f64, TraversalStats), &(u64, f64, TraversalStats))| {
-                    x.0 == y.0 && x.1 == y.1
-                },
-            );
+            let same = r
+                .iter()
+                .zip(&result)
+                .all(|(x, y): (&Block, &Block)| x.0 == y.0 && x.1 == y.1);
             consistent &= same;
         }
         result = r;
@@ -153,7 +156,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let tris: u64 = result.iter().map(|r| r.2.triangles).sum();
     let n = rays.len() as f64;
     println!(
-        "{{\"mesh\":\"{}\",\"rays_file\":\"{}\",\"accel\":\"{}\",\"triangles\":{},\"vertices\":{},\"rays\":{},\"threads\":{},\"build_seconds\":{:.6},\"trace_seconds\":{:.6},\"mrays_per_s\":{:.4},\"hits\":{},\"sum_t\":{:.10},\"memory_bytes\":{},\"nodes_per_ray\":{:.2},\"triangles_per_ray\":{:.2},\"reps\":{},\"reps_consistent\":{},\"load_mesh_seconds\":{:.3},\"load_rays_seconds\":{:.3}}}",
+        "{{\"mesh\":\"{}\",\"rays_file\":\"{}\",\"accel\":\"{}\",\"triangles\":{},\"vertices\":{},\"rays\":{},\"threads\":{},\"build_seconds\":{:.6},\"trace_seconds\":{:.6},\"mrays_per_s\":{:.4},\"mrays_per_cpu_s\":{:.4},\"hits\":{},\"sum_t\":{:.10},\"memory_bytes\":{},\"nodes_per_ray\":{:.2},\"triangles_per_ray\":{:.2},\"reps\":{},\"reps_consistent\":{},\"load_mesh_seconds\":{:.3},\"load_rays_seconds\":{:.3}}}",
         a.mesh.display(),
         a.rays.display(),
         accel.name(),
@@ -164,6 +167,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         build_seconds,
         best,
         n / best / 1e6,
+        n / best_cpu / 1e6,
         hits,
         sum_t,
         accel.memory_bytes(),
@@ -175,6 +179,24 @@ pub fn run(args: &[String]) -> Result<(), String> {
         load_rays_seconds
     );
     Ok(())
+}
+
+/// Per block of rays: hits, sum of t, traversal counters, CPU seconds.
+type Block = (u64, f64, TraversalStats, f64);
+
+/// CPU time of the calling thread, as embree_files_bench measures it (robust to
+/// time slicing on a shared machine).
+fn thread_cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec through a valid pointer.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return 0.0;
+    }
+    ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64
 }
 
 fn read_rays(path: &std::path::Path) -> Result<Vec<TriRay>, String> {

@@ -1,468 +1,909 @@
-//! A BVH over triangles: binned SAH build over all three axes (Wald 2007,
-//! "On fast construction of SAH-based bounding volume hierarchies"), subtrees
-//! built in parallel with rayon, flattened depth-first into 32-byte nodes (the
-//! first child follows its parent), triangles copied into leaf order for the
-//! cache, and ordered traversal with a fixed stack.
+//! A 4-wide BVH over triangles (a "QBVH": Dammertz et al. 2008, "Shallow
+//! bounding volume hierarchies for fast SIMD ray tracing of incoherent rays";
+//! the layout Embree and pbrt's successors use).
+//!
+//! Build: binned SAH over all three axes (Wald 2007, "On fast construction of
+//! SAH-based bounding volume hierarchies"), with leaf costs counted in packets of
+//! four triangles. A 4-wide node is made by splitting a range up to three times,
+//! each time splitting the child of largest surface area (the collapse of a
+//! binary SAH tree, done during the build); the four children are then built in
+//! parallel with rayon. Deep trees fall back to median splits, so the depth,
+//! and so the traversal stack, is bounded.
+//!
+//! Layout: 128-byte nodes (two cache lines) with the four boxes in SoA form, and
+//! leaves of one or two packets of four triangles stored SoA too, copied in leaf
+//! order. Traversal tests the four boxes at once, visits hit children nearest
+//! first and keeps the others on a stack with their entry distance; leaves are
+//! tested four triangles at a time with the watertight test of
+//! [`WatertightRay::hit`], lane for lane the same arithmetic, so the answer is
+//! bit for bit the one of [`super::brute_force`].
 
-use rayon::join;
+use rayon::prelude::*;
 
+#[cfg(target_arch = "x86_64")]
+use super::simd::avx;
+use super::simd::{F8x2, F4};
 use super::{Accelerator, TraversalStats, TriHit, TriRay, TriangleMesh, WatertightRay};
 
-/// A flattened node: inner nodes keep the second child's index in `offset` and
-/// `count == 0` (the split axis in `axis`); leaves keep their first triangle and count.
+/// A node: up to [`WIDTH`] child boxes (`bounds[2 * axis]` low and
+/// `bounds[2 * axis + 1]` high sides, one lane per child) and child links.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(32))]
+#[repr(C, align(64))]
 struct Node {
-    min: [f32; 3],
-    offset: u32,
-    max: [f32; 3],
-    count: u16,
-    axis: u16,
+    bounds: [[f32; WIDTH]; 6],
+    /// Per child: [`EMPTY`], an inner node index, or `LEAF | (count - 1) << 27 | packet`.
+    child: [u32; WIDTH],
+}
+
+/// Children per node.
+const WIDTH: usize = 8;
+
+/// An unused child slot (its box is empty, so it is never entered).
+const EMPTY: u32 = u32::MAX;
+/// Flag of a leaf link.
+const LEAF: u32 = 1 << 31;
+/// Bits of a leaf link that hold the first packet.
+const PACKET_MASK: u32 = (1 << 27) - 1;
+
+/// Four triangles, SoA: `p[corner][axis]` holds the lanes. Unused lanes are NaN,
+/// which no ray hits.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+struct Packet {
+    p: [[[f32; 4]; 3]; 3],
+    ids: [u32; 4],
 }
 
 /// The hierarchy with its triangles in leaf order.
 #[derive(Debug, Default)]
 pub struct TriangleBvh {
     nodes: Vec<Node>,
-    /// Corners of each triangle, in leaf order.
-    triangles: Vec<[[f32; 3]; 3]>,
-    /// Original index of each triangle in leaf order.
-    ids: Vec<u32>,
+    /// Trace with AVX (8 lanes in one register) rather than two SSE halves.
+    avx: bool,
+    packets: Vec<Packet>,
+    /// The root link (a node, a leaf, or [`EMPTY`]) and the root box.
+    root: u32,
+    root_lo: [f32; 3],
+    root_hi: [f32; 3],
 }
 
-const BINS: usize = 16;
+const BINS: usize = 32;
+/// Largest leaf: two packets.
 const MAX_LEAF: usize = 8;
-/// Cost of a triangle test relative to a traversal step.
-const INTERSECTION_COST: f32 = 1.5;
-/// Subtrees larger than this are built in parallel.
-const PARALLEL_THRESHOLD: usize = 4096;
-/// Cost of a traversal step relative to a triangle test.
+/// SAH cost of a traversal step, relative to testing one packet.
 const TRAVERSAL_COST: f32 = 1.0;
+/// SAH cost of testing one packet of four triangles.
+const PACKET_COST: f32 = 2.0;
+/// Ranges larger than this build their children in parallel.
+const PARALLEL_THRESHOLD: usize = 4096;
+/// Ranges larger than this are binned in parallel.
+const PARALLEL_BINNING: usize = 1 << 16;
+/// Below this many binary levels SAH decides; deeper, median splits bound the depth.
+const SAH_DEPTH: u32 = 48;
+/// Entries of the traversal stack: `WIDTH - 1` per level, with room to spare.
+const STACK: usize = (WIDTH - 1) * (SAH_DEPTH as usize + 34);
 
-#[derive(Clone, Copy)]
+/// A box during the build, in lanes x, y, z (the fourth lane is ignored).
+#[derive(Clone, Copy, Debug)]
 struct Aabb {
-    lo: [f32; 3],
-    hi: [f32; 3],
+    lo: F4,
+    hi: F4,
 }
 
 impl Aabb {
-    const EMPTY: Aabb = Aabb {
-        lo: [f32::INFINITY; 3],
-        hi: [f32::NEG_INFINITY; 3],
-    };
-    #[inline]
-    fn grow(&mut self, o: &Aabb) {
-        for k in 0..3 {
-            self.lo[k] = self.lo[k].min(o.lo[k]);
-            self.hi[k] = self.hi[k].max(o.hi[k]);
+    #[inline(always)]
+    fn empty() -> Aabb {
+        Aabb {
+            lo: F4::splat(f32::INFINITY),
+            hi: F4::splat(f32::NEG_INFINITY),
         }
     }
+    #[inline(always)]
+    fn grow(&mut self, o: &Aabb) {
+        self.lo = self.lo.min(o.lo);
+        self.hi = self.hi.max(o.hi);
+    }
+    #[inline(always)]
+    fn grow_point(&mut self, p: F4) {
+        self.lo = self.lo.min(p);
+        self.hi = self.hi.max(p);
+    }
     #[inline]
-    fn grow_point(&mut self, p: [f32; 3]) {
-        for (k, &c) in p.iter().enumerate() {
-            self.lo[k] = self.lo[k].min(c);
-            self.hi[k] = self.hi[k].max(c);
-        }
+    fn lo(&self) -> [f32; 3] {
+        let a = self.lo.to_array();
+        [a[0], a[1], a[2]]
+    }
+    #[inline]
+    fn hi(&self) -> [f32; 3] {
+        let a = self.hi.to_array();
+        [a[0], a[1], a[2]]
     }
     #[inline]
     fn area(&self) -> f32 {
-        let d = [
-            self.hi[0] - self.lo[0],
-            self.hi[1] - self.lo[1],
-            self.hi[2] - self.lo[2],
-        ];
+        let d = self.hi.sub(self.lo).to_array();
         if d[0] < 0.0 {
             return 0.0;
         }
         2.0 * (d[0] * d[1] + d[1] * d[2] + d[2] * d[0])
     }
+    /// Grown by a few ulps, so that a triangle whose computed hit distance rounds
+    /// below the box's computed entry is never culled by it: (lo, hi).
+    fn padded(&self) -> ([f32; 3], [f32; 3]) {
+        let grow = |x: f32, dir: f32| x + dir * (x.abs() * 4.0 * f32::EPSILON + f32::MIN_POSITIVE);
+        (
+            self.lo().map(|x| grow(x, -1.0)),
+            self.hi().map(|x| grow(x, 1.0)),
+        )
+    }
 }
 
-/// A triangle reference during the build.
+/// A triangle reference during the build: its bounds, with the triangle's index
+/// in the spare lane of `lo`.
 #[derive(Clone, Copy)]
 struct Ref {
     bounds: Aabb,
-    centroid: [f32; 3],
-    id: u32,
 }
 
-enum BuildNode {
-    Leaf {
-        bounds: Aabb,
-        start: usize,
-        count: usize,
-    },
-    Inner {
-        bounds: Aabb,
-        axis: usize,
-        children: Box<(BuildNode, BuildNode)>,
-    },
+impl Ref {
+    fn new(lo: [f32; 3], hi: [f32; 3], id: u32) -> Ref {
+        Ref {
+            bounds: Aabb {
+                lo: F4::load(&[lo[0], lo[1], lo[2], f32::from_bits(id)]),
+                hi: F4::load(&[hi[0], hi[1], hi[2], 0.0]),
+            },
+        }
+    }
+    #[inline(always)]
+    fn id(&self) -> u32 {
+        self.bounds.lo.to_array()[3].to_bits()
+    }
+    /// Twice the centroid (the sum of the bounds; only compared and binned).
+    #[inline(always)]
+    fn center2(&self) -> F4 {
+        self.bounds.lo.add(self.bounds.hi)
+    }
+    #[inline(always)]
+    fn center2_axis(&self, k: usize) -> f32 {
+        self.center2().to_array()[k]
+    }
+}
+
+/// A range of references with its bounds, the bounds of its doubled centroids
+/// and its depth in the binary tree.
+#[derive(Clone, Copy)]
+struct Range {
+    start: usize,
+    len: usize,
+    bounds: Aabb,
+    centers: Aabb,
+    depth: u32,
+}
+
+/// A subtree during the build.
+enum Built {
+    Leaf(Range),
+    Inner(Box<[(Aabb, Built)]>),
+}
+
+/// Packets needed for `n` triangles.
+#[inline]
+fn packets(n: usize) -> usize {
+    n.div_ceil(4)
 }
 
 impl TriangleBvh {
     /// Build over every triangle of `mesh` (degenerate ones included: they are never hit).
     pub fn build(mesh: &TriangleMesh) -> TriangleBvh {
-        let mut refs: Vec<Ref> = (0..mesh.indices.len())
+        let n = mesh.indices.len();
+        if n == 0 {
+            return TriangleBvh {
+                root: EMPTY,
+                ..TriangleBvh::default()
+            };
+        }
+        let mut refs: Vec<Ref> = (0..n)
+            .into_par_iter()
             .map(|i| {
                 let (lo, hi) = mesh.triangle_bounds(i);
-                Ref {
-                    bounds: Aabb { lo, hi },
-                    centroid: [
-                        (lo[0] + hi[0]) * 0.5,
-                        (lo[1] + hi[1]) * 0.5,
-                        (lo[2] + hi[2]) * 0.5,
-                    ],
-                    id: i as u32,
-                }
+                Ref::new(lo, hi, i as u32)
             })
             .collect();
-        if refs.is_empty() {
-            return TriangleBvh::default();
-        }
-        let (bounds, cb) = bounds_of(&refs);
-        let root = build_node(&mut refs, 0, bounds, cb);
-        let mut bvh = TriangleBvh {
-            nodes: Vec::with_capacity(2 * refs.len() / 2 + 1),
-            triangles: Vec::with_capacity(refs.len()),
-            ids: Vec::with_capacity(refs.len()),
+        let (bounds, centers) = bounds_of(&refs);
+        let range = Range {
+            start: 0,
+            len: n,
+            bounds,
+            centers,
+            depth: 0,
         };
-        bvh.flatten(&root, &refs, mesh);
+        let root = build_range(&mut refs, range, None);
+        let mut bvh = TriangleBvh {
+            nodes: Vec::new(),
+            avx: avx_available(),
+            packets: Vec::new(),
+            root: EMPTY,
+            root_lo: bounds.padded().0,
+            root_hi: bounds.padded().1,
+        };
+        let (nodes, packets) = count(&root);
+        bvh.nodes.reserve_exact(nodes);
+        bvh.packets.reserve_exact(packets);
+        bvh.root = bvh.flatten(&root, &refs, mesh);
         bvh
     }
 
-    fn flatten(&mut self, node: &BuildNode, refs: &[Ref], mesh: &TriangleMesh) -> usize {
-        let index = self.nodes.len();
-        // Boxes grow by a few ulps, so that a triangle whose hit distance rounds below
-        // another's is never culled by its box (the watertight test's t has rounding too).
-        let pad = |b: &Aabb| {
-            let grow =
-                |x: f32, dir: f32| x + dir * (x.abs() * 4.0 * f32::EPSILON + f32::MIN_POSITIVE);
-            Aabb {
-                lo: b.lo.map(|x| grow(x, -1.0)),
-                hi: b.hi.map(|x| grow(x, 1.0)),
-            }
-        };
-        let node = &match node {
-            BuildNode::Leaf {
-                bounds,
-                start,
-                count,
-            } => BuildNode::Leaf {
-                bounds: pad(bounds),
-                start: *start,
-                count: *count,
-            },
-            BuildNode::Inner {
-                bounds,
-                axis,
-                children,
-            } => {
-                let b = pad(bounds);
-                return self.flatten_inner(b, *axis, children, refs, mesh, index);
-            }
-        };
-        match node {
-            BuildNode::Leaf {
-                bounds,
-                start,
-                count,
-            } => {
-                self.nodes.push(Node {
-                    min: bounds.lo,
-                    offset: self.triangles.len() as u32,
-                    max: bounds.hi,
-                    count: *count as u16,
-                    axis: 0,
-                });
-                for r in &refs[*start..*start + *count] {
-                    self.triangles.push(mesh.corners(r.id as usize));
-                    self.ids.push(r.id);
+    /// Append `b` and return its link.
+    fn flatten(&mut self, b: &Built, refs: &[Ref], mesh: &TriangleMesh) -> u32 {
+        match b {
+            Built::Leaf(r) => {
+                let first = self.packets.len() as u32;
+                for chunk in refs[r.start..r.start + r.len].chunks(4) {
+                    let mut p = Packet {
+                        p: [[[f32::NAN; 4]; 3]; 3],
+                        ids: [u32::MAX; 4],
+                    };
+                    for (lane, rf) in chunk.iter().enumerate() {
+                        let c = mesh.corners(rf.id() as usize);
+                        for (v, corner) in c.iter().enumerate() {
+                            for (k, &x) in corner.iter().enumerate() {
+                                p.p[v][k][lane] = x;
+                            }
+                        }
+                        p.ids[lane] = rf.id();
+                    }
+                    self.packets.push(p);
                 }
+                LEAF | ((r.len as u32 - 1) << 27) | first
             }
-            BuildNode::Inner { .. } => unreachable!("handled above"),
+            Built::Inner(children) => {
+                let index = self.nodes.len();
+                self.nodes.push(Node {
+                    bounds: [
+                        [f32::INFINITY; WIDTH],
+                        [f32::NEG_INFINITY; WIDTH],
+                        [f32::INFINITY; WIDTH],
+                        [f32::NEG_INFINITY; WIDTH],
+                        [f32::INFINITY; WIDTH],
+                        [f32::NEG_INFINITY; WIDTH],
+                    ],
+                    child: [EMPTY; WIDTH],
+                });
+                for (lane, (bounds, c)) in children.iter().enumerate() {
+                    let link = self.flatten(c, refs, mesh);
+                    let (lo, hi) = bounds.padded();
+                    let node = &mut self.nodes[index];
+                    for k in 0..3 {
+                        node.bounds[2 * k][lane] = lo[k];
+                        node.bounds[2 * k + 1][lane] = hi[k];
+                    }
+                    node.child[lane] = link;
+                }
+                index as u32
+            }
         }
-        index
     }
 
-    fn flatten_inner(
-        &mut self,
-        bounds: Aabb,
-        axis: usize,
-        children: &(BuildNode, BuildNode),
-        refs: &[Ref],
-        mesh: &TriangleMesh,
-        index: usize,
-    ) -> usize {
-        self.nodes.push(Node {
-            min: bounds.lo,
-            offset: 0,
-            max: bounds.hi,
-            count: 0,
-            axis: axis as u16,
-        });
-        self.flatten(&children.0, refs, mesh);
-        let right = self.flatten(&children.1, refs, mesh);
-        self.nodes[index].offset = right as u32;
-        index
+    /// Ask the cache for the node or the packets behind `link`.
+    #[inline(always)]
+    fn prefetch(&self, link: u32) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let (p, bytes) = if link & LEAF == 0 {
+                (
+                    self.nodes.as_ptr().wrapping_add(link as usize) as *const i8,
+                    128,
+                )
+            } else {
+                let count = ((link >> 27) & 0xF) as usize + 1;
+                (
+                    self.packets
+                        .as_ptr()
+                        .wrapping_add((link & PACKET_MASK) as usize)
+                        as *const i8,
+                    packets(count) * std::mem::size_of::<Packet>(),
+                )
+            };
+            let mut off = 0;
+            while off < bytes {
+                // SAFETY: prefetching is a hint and never faults, whatever the address.
+                unsafe { _mm_prefetch(p.wrapping_add(off), _MM_HINT_T0) };
+                off += 64;
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = link;
     }
 
     /// Number of nodes.
     pub fn node_count(&self) -> usize {
         self.nodes.len()
     }
+}
 
-    #[inline]
-    fn traverse(&self, ray: &TriRay, any: bool, stats: &mut TraversalStats) -> Option<TriHit> {
-        if self.nodes.is_empty() {
+/// The traversal, instantiated for a lane type `$V` of [`WIDTH`] lanes.
+macro_rules! traversal {
+    ($name:ident, $V:ty $(, #[$attr:meta])*) => {
+    $(#[$attr])*
+    fn $name<const ANY: bool>(
+        this: &TriangleBvh,
+        ray: &TriRay,
+        stats: &mut TraversalStats,
+    ) -> Option<TriHit> {
+        if this.root == EMPTY {
             return None;
         }
+        let o = ray.origin;
         let d = ray.direction;
         let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
-        let o = ray.origin;
-        let oi = o;
+        // Root box, scalar.
+        {
+            let mut t0 = ray.t_min;
+            let mut t1 = ray.t_max;
+            for k in 0..3 {
+                let (near, far) = if inv[k].is_sign_negative() {
+                    (this.root_hi[k], this.root_lo[k])
+                } else {
+                    (this.root_lo[k], this.root_hi[k])
+                };
+                let a = (near - o[k]) * inv[k];
+                let b = (far - o[k]) * inv[k];
+                t0 = if a > t0 { a } else { t0 };
+                t1 = if b < t1 { b } else { t1 };
+            }
+            // Written so that a NaN misses.
+            if t0.partial_cmp(&(t1 * ROBUST)).is_none_or(|o| o.is_gt()) {
+                return None;
+            }
+        }
         let w = WatertightRay::new(o, d);
+        let tri = PacketRay::new(&w);
+        // Per axis, which bounds row is the near side.
+        let near: [usize; 3] =
+            std::array::from_fn(|k| 2 * k + usize::from(inv[k].is_sign_negative()));
+        let far: [usize; 3] = std::array::from_fn(|k| near[k] ^ 1);
+        let org = [<$V>::splat(o[0]), <$V>::splat(o[1]), <$V>::splat(o[2])];
+        let rinv = [<$V>::splat(inv[0]), <$V>::splat(inv[1]), <$V>::splat(inv[2])];
+        let t_lo = <$V>::splat(ray.t_min);
         let mut t_max = ray.t_max;
         let mut best: Option<TriHit> = None;
-        let mut stack = [0u32; 64];
+        // Not zeroed: written before read (the stack pointer says how far).
+        let mut stack = [std::mem::MaybeUninit::<(u32, f32)>::uninit(); STACK];
         let mut sp = 0usize;
         let (mut n_nodes, mut n_tris) = (0u64, 0u64);
-        let nodes = &self.nodes[..];
-        slab(&nodes[0], inv, oi, ray.t_min, t_max)?;
-        let mut node = 0usize;
-        loop {
-            let n = &nodes[node];
-            n_nodes += 1;
-            if n.count > 0 {
-                let s = n.offset as usize;
-                let e = s + n.count as usize;
-                n_tris += (e - s) as u64;
-                for (k, tri) in self.triangles[s..e].iter().enumerate() {
-                    if let Some((t, u, v)) = w.hit(*tri, ray.t_min, t_max) {
-                        t_max = t;
-                        best = Some(TriHit {
-                            t,
-                            triangle: self.ids[s + k],
-                            u,
-                            v,
-                        });
-                        if any {
-                            stats.nodes += n_nodes;
-                            stats.triangles += n_tris;
-                            return best;
-                        }
+        let mut link = this.root;
+        'walk: loop {
+            // Descend through inner nodes until a leaf.
+            while link & LEAF == 0 {
+                let n = &this.nodes[link as usize];
+                n_nodes += 1;
+                let b = &n.bounds;
+                let tn0 = <$V>::load(&b[near[0]]).sub(org[0]).mul(rinv[0]);
+                let tn1 = <$V>::load(&b[near[1]]).sub(org[1]).mul(rinv[1]);
+                let tn2 = <$V>::load(&b[near[2]]).sub(org[2]).mul(rinv[2]);
+                let tf0 = <$V>::load(&b[far[0]]).sub(org[0]).mul(rinv[0]);
+                let tf1 = <$V>::load(&b[far[1]]).sub(org[1]).mul(rinv[1]);
+                let tf2 = <$V>::load(&b[far[2]]).sub(org[2]).mul(rinv[2]);
+                // A NaN (0 * inf: the ray in a slab's plane) keeps the accumulated bound.
+                let t0 = tn2.max(tn1.max(tn0.max(t_lo)));
+                let t1 = tf2.min(tf1.min(tf0.min(<$V>::splat(t_max))));
+                let mut mask = t0.le(t1.mul(<$V>::splat(ROBUST))).bits();
+                if mask == 0 {
+                    break;
+                }
+                let tn = t0.to_array();
+                // Fetch every child that will be visited now, so that their cache misses
+                // overlap instead of following one another.
+                let mut m = mask;
+                while m != 0 {
+                    let i = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    this.prefetch(n.child[i]);
+                }
+                let first = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if mask == 0 {
+                    link = n.child[first];
+                    continue;
+                }
+                // Two or more children: push all but the nearest, farthest deepest.
+                let mut hits = [(0u32, 0.0f32); WIDTH];
+                hits[0] = (n.child[first], tn[first]);
+                let mut k = 1;
+                while mask != 0 {
+                    let i = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    hits[k] = (n.child[i], tn[i]);
+                    k += 1;
+                }
+                let hits = &mut hits[..k];
+                // Insertion sort, descending by entry distance.
+                for i in 1..hits.len() {
+                    let mut j = i;
+                    while j > 0 && hits[j - 1].1 < hits[j].1 {
+                        hits.swap(j - 1, j);
+                        j -= 1;
                     }
                 }
-            } else {
-                // Test both children; go to the nearer, keep the farther for later.
-                let (a, b) = (node + 1, n.offset as usize);
-                let ta = slab(&nodes[a], inv, oi, ray.t_min, t_max);
-                let tb = slab(&nodes[b], inv, oi, ray.t_min, t_max);
-                match (ta, tb) {
-                    (Some(x), Some(y)) => {
-                        let (near, far) = if x <= y { (a, b) } else { (b, a) };
-                        if sp < stack.len() {
-                            stack[sp] = far as u32;
-                            sp += 1;
+                let (last, rest) = hits.split_last().expect("two or more hits");
+                for &h in rest {
+                    stack[sp].write(h);
+                    sp += 1;
+                }
+                link = last.0;
+            }
+            if link & LEAF != 0 && link != EMPTY {
+                let count = ((link >> 27) & 0xF) as usize + 1;
+                let first = (link & PACKET_MASK) as usize;
+                n_tris += count as u64;
+                for p in &this.packets[first..first + packets(count)] {
+                    if let Some(h) = tri.hit(&w, p, ray.t_min, t_max, ANY) {
+                        t_max = h.t;
+                        best = Some(h);
+                        if ANY {
+                            break 'walk;
                         }
-                        node = near;
-                        continue;
                     }
-                    (Some(_), None) => {
-                        node = a;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        node = b;
-                        continue;
-                    }
-                    (None, None) => {}
                 }
             }
-            // Pop the next node that may still hold a nearer hit.
+            // Pop the next subtree that may still hold a nearer hit.
             loop {
                 if sp == 0 {
-                    stats.nodes += n_nodes;
-                    stats.triangles += n_tris;
-                    return best;
+                    break 'walk;
                 }
                 sp -= 1;
-                let c = stack[sp] as usize;
-                if best.is_none() || slab(&nodes[c], inv, oi, ray.t_min, t_max).is_some() {
-                    node = c;
+                // SAFETY: entries below `sp` were written by the push above.
+                let (l, t) = unsafe { stack[sp].assume_init() };
+                if t <= t_max * ROBUST {
+                    link = l;
                     break;
                 }
             }
         }
+        stats.nodes += n_nodes;
+        stats.triangles += n_tris;
+        best
+    }
+    };
+}
+
+traversal!(traverse_sse, F8x2, #[inline]);
+#[cfg(target_arch = "x86_64")]
+traversal!(traverse_avx, avx::F8, #[target_feature(enable = "avx")]);
+
+/// True when this CPU runs AVX.
+fn avx_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 
-#[inline(always)]
-fn fmin(a: f32, b: f32) -> f32 {
-    if a < b {
-        a
-    } else {
-        b
+impl TriangleBvh {
+    #[inline]
+    fn traverse<const ANY: bool>(
+        &self,
+        ray: &TriRay,
+        stats: &mut TraversalStats,
+    ) -> Option<TriHit> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is only set where the CPU has AVX.
+            return unsafe { traverse_avx::<ANY>(self, ray, stats) };
+        }
+        traverse_sse::<ANY>(self, ray, stats)
     }
 }
 
-#[inline(always)]
-fn fmax(a: f32, b: f32) -> f32 {
-    if a > b {
-        a
-    } else {
-        b
+/// Ize's factor (2013, "Robust BVH Ray Traversal") for the far distance.
+const ROBUST: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON;
+
+/// The watertight test's per-ray values, four lanes wide.
+struct PacketRay {
+    kx: usize,
+    ky: usize,
+    kz: usize,
+    sx: F4,
+    sy: F4,
+    sz: F4,
+    o: [F4; 3],
+}
+
+impl PacketRay {
+    #[inline(always)]
+    fn new(w: &WatertightRay) -> PacketRay {
+        PacketRay {
+            kx: w.kx,
+            ky: w.ky,
+            kz: w.kz,
+            sx: F4::splat(w.sx),
+            sy: F4::splat(w.sy),
+            sz: F4::splat(w.sz),
+            o: [
+                F4::splat(w.origin[0]),
+                F4::splat(w.origin[1]),
+                F4::splat(w.origin[2]),
+            ],
+        }
+    }
+
+    /// The nearest hit among a packet's triangles in `(t_min, t_max)` (with `any`,
+    /// the first lane found), computed as [`WatertightRay::hit`] computes it.
+    #[inline(always)]
+    fn hit(
+        &self,
+        w: &WatertightRay,
+        p: &Packet,
+        t_min: f32,
+        t_max: f32,
+        any: bool,
+    ) -> Option<TriHit> {
+        let (kx, ky, kz) = (self.kx, self.ky, self.kz);
+        let rel = |v: usize, k: usize| F4::load(&p.p[v][k]).sub(self.o[k]);
+        let (a_x, a_y, a_z) = (rel(0, kx), rel(0, ky), rel(0, kz));
+        let (b_x, b_y, b_z) = (rel(1, kx), rel(1, ky), rel(1, kz));
+        let (c_x, c_y, c_z) = (rel(2, kx), rel(2, ky), rel(2, kz));
+        let ax = a_x.sub(self.sx.mul(a_z));
+        let ay = a_y.sub(self.sy.mul(a_z));
+        let bx = b_x.sub(self.sx.mul(b_z));
+        let by = b_y.sub(self.sy.mul(b_z));
+        let cx = c_x.sub(self.sx.mul(c_z));
+        let cy = c_y.sub(self.sy.mul(c_z));
+        let u = cx.mul(by).sub(cy.mul(bx));
+        let v = ax.mul(cy).sub(ay.mul(cx));
+        let wv = bx.mul(ay).sub(by.mul(ax));
+        let zero = F4::splat(0.0);
+        if u.eq(zero).or(v.eq(zero)).or(wv.eq(zero)).bits() != 0 {
+            // An edge or a vertex: the scalar test with its double-precision fallback.
+            return scalar_packet(w, p, t_min, t_max, any);
+        }
+        let neg = u.lt(zero).or(v.lt(zero)).or(wv.lt(zero));
+        let pos = u.gt(zero).or(v.gt(zero)).or(wv.gt(zero));
+        let det = u.add(v).add(wv);
+        let az = self.sz.mul(a_z);
+        let bz = self.sz.mul(b_z);
+        let cz = self.sz.mul(c_z);
+        let t_scaled = u.mul(az).add(v.mul(bz)).add(wv.mul(cz));
+        let inv = F4::splat(1.0).div(det);
+        let t = t_scaled.mul(inv);
+        let ok = t
+            .gt(F4::splat(t_min))
+            .and(t.lt(F4::splat(t_max)))
+            .and_not(neg.and(pos))
+            .and_not(det.eq(zero));
+        let mut mask = ok.bits();
+        if mask == 0 {
+            return None;
+        }
+        let ts = t.to_array();
+        let mut lane = mask.trailing_zeros() as usize;
+        if !any {
+            mask &= mask - 1;
+            while mask != 0 {
+                let i = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if ts[i] < ts[lane] {
+                    lane = i;
+                }
+            }
+        }
+        let inv = inv.to_array();
+        Some(TriHit {
+            t: ts[lane],
+            triangle: p.ids[lane],
+            u: v.to_array()[lane] * inv[lane],
+            v: wv.to_array()[lane] * inv[lane],
+        })
     }
 }
 
-/// The entry distance of the ray into the node's box, if it enters within `(t_min, t_max)`.
-#[inline(always)]
-fn slab(n: &Node, inv: [f32; 3], o: [f32; 3], t_min: f32, t_max: f32) -> Option<f32> {
-    let mut t0 = t_min;
-    let mut t1 = t_max;
-    for k in 0..3 {
-        let a = (n.min[k] - o[k]) * inv[k];
-        let b = (n.max[k] - o[k]) * inv[k];
-        // A NaN (0 * inf: a ray in the slab's plane) loses both comparisons, so the
-        // accumulated interval, the second argument, stays.
-        t0 = fmax(fmin(a, b), t0);
-        t1 = fmin(fmax(a, b), t1);
+/// A packet tested lane by lane with the scalar watertight test.
+#[cold]
+fn scalar_packet(
+    w: &WatertightRay,
+    p: &Packet,
+    t_min: f32,
+    mut t_max: f32,
+    any: bool,
+) -> Option<TriHit> {
+    let mut best = None;
+    for lane in 0..4 {
+        if p.ids[lane] == u32::MAX {
+            continue;
+        }
+        let c: [[f32; 3]; 3] = std::array::from_fn(|v| std::array::from_fn(|k| p.p[v][k][lane]));
+        if let Some((t, u, v)) = w.hit(c, t_min, t_max) {
+            t_max = t;
+            best = Some(TriHit {
+                t,
+                triangle: p.ids[lane],
+                u,
+                v,
+            });
+            if any {
+                break;
+            }
+        }
     }
-    // Robust against rounding (Ize 2013, "Robust BVH Ray Traversal").
-    (t0 <= t1 * (1.0 + 2.0 * 3.0 * f32::EPSILON)).then_some(t0)
+    best
+}
+
+/// Nodes and packets of a built tree.
+fn count(b: &Built) -> (usize, usize) {
+    match b {
+        Built::Leaf(r) => (0, packets(r.len)),
+        Built::Inner(c) => c.iter().fold((1, 0), |(n, p), (_, c)| {
+            let (a, b) = count(c);
+            (n + a, p + b)
+        }),
+    }
 }
 
 fn bounds_of(refs: &[Ref]) -> (Aabb, Aabb) {
-    let mut b = Aabb::EMPTY;
-    let mut c = Aabb::EMPTY;
-    for r in refs {
-        b.grow(&r.bounds);
-        c.grow_point(r.centroid);
+    let one = |refs: &[Ref]| {
+        let mut b = Aabb::empty();
+        let mut c = Aabb::empty();
+        for r in refs {
+            b.grow(&r.bounds);
+            c.grow_point(r.center2());
+        }
+        (b, c)
+    };
+    if refs.len() < PARALLEL_BINNING {
+        return one(refs);
     }
-    (b, c)
+    refs.par_chunks(PARALLEL_BINNING / 4).map(one).reduce(
+        || (Aabb::empty(), Aabb::empty()),
+        |(mut b, mut c), (b2, c2)| {
+            b.grow(&b2);
+            c.grow(&c2);
+            (b, c)
+        },
+    )
 }
 
-/// Build the subtree over `refs` (which start at `start` in the final order), given
-/// their bounds `bounds` and the bounds `cb` of their centroids.
-fn build_node(refs: &mut [Ref], start: usize, bounds: Aabb, cb: Aabb) -> BuildNode {
-    let n = refs.len();
-    let leaf = || BuildNode::Leaf {
-        bounds,
-        start,
-        count: n,
+/// How a range is split: two child ranges, or `None` for a leaf.
+type Split = Option<(Range, Range)>;
+
+/// Build the subtree of `range` (whose references are `refs`, positioned at
+/// `range.start` in the final order); `first` is its split when already made.
+fn build_range(refs: &mut [Ref], range: Range, first: Split) -> Built {
+    let Some(first) = first.or_else(|| split(refs, range)) else {
+        return Built::Leaf(range);
     };
-    if n <= 2 {
-        return leaf();
+    // Up to WIDTH children: keep splitting the largest child that splits. Each child
+    // carries its split once decided (`Some(None)`: it stays a leaf).
+    let mut kids: Vec<(Range, Option<Split>)> = Vec::with_capacity(WIDTH);
+    kids.push((first.0, None));
+    kids.push((first.1, None));
+    while kids.len() < WIDTH {
+        let mut pick = None;
+        let mut area = -1.0f32;
+        for (i, (r, decided)) in kids.iter_mut().enumerate() {
+            let s = decided.get_or_insert_with(|| {
+                let at = r.start - range.start;
+                split(&mut refs[at..at + r.len], *r)
+            });
+            if s.is_some() && r.bounds.area() > area {
+                area = r.bounds.area();
+                pick = Some(i);
+            }
+        }
+        let Some(i) = pick else { break };
+        let (l, r) = kids[i].1.take().flatten().expect("picked a split");
+        kids[i] = (l, None);
+        kids.insert(i + 1, (r, None));
     }
-    // Binned SAH over all three axes in one pass.
+    // Children ranges are contiguous and in order: cut the slice along them.
+    let mut slices = Vec::with_capacity(WIDTH);
+    let mut rest = refs;
+    for (r, decided) in kids {
+        let (head, tail) = rest.split_at_mut(r.len);
+        slices.push((head, r, decided));
+        rest = tail;
+    }
+    let child = |(slice, r, decided): (&mut [Ref], Range, Option<Split>)| {
+        let built = match decided {
+            Some(None) => Built::Leaf(r),
+            Some(s) => build_range(slice, r, s),
+            None => build_range(slice, r, None),
+        };
+        (r.bounds, built)
+    };
+    let children: Vec<(Aabb, Built)> = if range.len > PARALLEL_THRESHOLD {
+        slices.into_par_iter().map(child).collect()
+    } else {
+        slices.into_iter().map(child).collect()
+    };
+    Built::Inner(children.into_boxed_slice())
+}
+
+/// Decide whether `range` splits, and partition `refs` if it does.
+fn split(refs: &mut [Ref], range: Range) -> Split {
+    let n = refs.len();
+    debug_assert_eq!(n, range.len);
+    if n <= 1 {
+        return None;
+    }
+    let child = |start: usize, len: usize, bounds: Aabb, centers: Aabb| Range {
+        start,
+        len,
+        bounds,
+        centers,
+        depth: range.depth + 1,
+    };
+    if range.depth < SAH_DEPTH {
+        if let Some(s) = sah(refs, range) {
+            // One pass: move the left side first, gathering each side's centroid bounds.
+            let lo = range.centers.lo.to_array()[s.axis];
+            let mut centers = [Aabb::empty(), Aabb::empty()];
+            let mut mid = 0;
+            for j in 0..n {
+                let c = refs[j].center2();
+                let left = bin_of(c.to_array()[s.axis], lo, s.scale) <= s.bin;
+                centers[usize::from(!left)].grow_point(c);
+                if left {
+                    refs.swap(mid, j);
+                    mid += 1;
+                }
+            }
+            debug_assert!(mid > 0 && mid < n);
+            return Some((
+                child(range.start, mid, s.left, centers[0]),
+                child(range.start + mid, n - mid, s.right, centers[1]),
+            ));
+        }
+        if n <= MAX_LEAF {
+            return None;
+        }
+    } else if n <= MAX_LEAF {
+        return None;
+    }
+    // Median along the widest centroid axis (coincident centroids: any order).
+    let axis = widest(&range.centers);
+    let mid = n / 2;
+    refs.select_nth_unstable_by(mid, |a, b| {
+        a.center2_axis(axis).total_cmp(&b.center2_axis(axis))
+    });
+    let (l, r) = refs.split_at(mid);
+    let (lb, lc) = bounds_of(l);
+    let (rb, rc) = bounds_of(r);
+    Some((
+        child(range.start, mid, lb, lc),
+        child(range.start + mid, n - mid, rb, rc),
+    ))
+}
+
+fn widest(b: &Aabb) -> usize {
+    let d = b.hi.sub(b.lo).to_array();
+    if d[0] >= d[1] && d[0] >= d[2] {
+        0
+    } else if d[1] >= d[2] {
+        1
+    } else {
+        2
+    }
+}
+
+#[inline(always)]
+fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
+    (((c - lo) * scale) as usize).min(BINS - 1)
+}
+
+/// Per axis and bin: the bounds of the references binned there, and their number.
+type Bins = [[(Aabb, u32); BINS]; 3];
+
+/// An SAH split: the axis, the last bin on the left, the bin scale, and the bounds
+/// of each side.
+struct SahSplit {
+    axis: usize,
+    bin: usize,
+    scale: f32,
+    left: Aabb,
+    right: Aabb,
+}
+
+/// The best SAH split of `range`, or `None` when keeping a leaf is cheaper (or no
+/// split separates the centroids).
+fn sah(refs: &[Ref], range: Range) -> Option<SahSplit> {
+    let cb = range.centers;
+    let extent = cb.hi.sub(cb.lo).to_array();
     let scale: [f32; 3] = std::array::from_fn(|k| {
-        let extent = cb.hi[k] - cb.lo[k];
-        if extent > 0.0 {
-            BINS as f32 / extent
+        if extent[k] > 0.0 {
+            BINS as f32 / extent[k]
         } else {
             0.0
         }
     });
-
-    let mut bins = [[(Aabb::EMPTY, 0u32); BINS]; 3];
-    for r in refs.iter() {
-        for k in 0..3 {
-            let b = (((r.centroid[k] - cb.lo[k]) * scale[k]) as usize).min(BINS - 1);
-            let bin = &mut bins[k][b];
-            bin.0.grow(&r.bounds);
-            bin.1 += 1;
+    let clo = cb.lo.to_array();
+    let fill = |refs: &[Ref]| {
+        let mut bins: Bins = [[(Aabb::empty(), 0u32); BINS]; 3];
+        for r in refs {
+            let c = r.center2().to_array();
+            for k in 0..3 {
+                let bin = &mut bins[k][bin_of(c[k], clo[k], scale[k])];
+                bin.0.grow(&r.bounds);
+                bin.1 += 1;
+            }
         }
-    }
+        bins
+    };
+    let bins = if refs.len() < PARALLEL_BINNING {
+        fill(refs)
+    } else {
+        refs.par_chunks(PARALLEL_BINNING / 4).map(fill).reduce(
+            || [[(Aabb::empty(), 0u32); BINS]; 3],
+            |mut a, b| {
+                for k in 0..3 {
+                    for i in 0..BINS {
+                        a[k][i].0.grow(&b[k][i].0);
+                        a[k][i].1 += b[k][i].1;
+                    }
+                }
+                a
+            },
+        )
+    };
     let mut best = (f32::INFINITY, 0usize, 0usize);
     for (k, axis_bins) in bins.iter().enumerate() {
         if scale[k] == 0.0 {
             continue;
         }
-        let mut right_area = [0.0f32; BINS];
-        let mut right_count = [0u32; BINS];
-        let mut acc = (Aabb::EMPTY, 0u32);
+        let mut right_cost = [0.0f32; BINS];
+        let mut acc = (Aabb::empty(), 0u32);
         for i in (1..BINS).rev() {
             acc.0.grow(&axis_bins[i].0);
             acc.1 += axis_bins[i].1;
-            right_area[i] = acc.0.area();
-            right_count[i] = acc.1;
+            right_cost[i] = if acc.1 == 0 {
+                f32::INFINITY
+            } else {
+                acc.0.area() * packets(acc.1 as usize) as f32
+            };
         }
-        let mut left = (Aabb::EMPTY, 0u32);
+        let mut left = (Aabb::empty(), 0u32);
         for i in 0..BINS - 1 {
             left.0.grow(&axis_bins[i].0);
             left.1 += axis_bins[i].1;
-            if left.1 == 0 || right_count[i + 1] == 0 {
+            if left.1 == 0 {
                 continue;
             }
-            let cost =
-                left.0.area() * left.1 as f32 + right_area[i + 1] * right_count[i + 1] as f32;
+            let cost = left.0.area() * packets(left.1 as usize) as f32 + right_cost[i + 1];
             if cost < best.0 {
                 best = (cost, k, i);
             }
         }
     }
-    let area = bounds.area().max(f32::MIN_POSITIVE);
-    let leaf_cost = INTERSECTION_COST * n as f32;
-    let split_cost = TRAVERSAL_COST + INTERSECTION_COST * best.0 / area;
     if best.0.is_infinite() {
-        // All centroids coincide: split the list in half if it is too long for a leaf.
-        if n <= MAX_LEAF {
-            return leaf();
-        }
-        let mid = n / 2;
-        let (l, r) = refs.split_at(mid);
-        let (lb, lc) = bounds_of(l);
-        let (rb, rc) = bounds_of(r);
-        return split_at(refs, start, mid, bounds, 0, [(lb, lc), (rb, rc)]);
+        return None;
     }
+    let n = refs.len();
+    let area = range.bounds.area().max(f32::MIN_POSITIVE);
+    let leaf_cost = PACKET_COST * packets(n) as f32;
+    let split_cost = TRAVERSAL_COST + PACKET_COST * best.0 / area;
     if n <= MAX_LEAF && leaf_cost <= split_cost {
-        return leaf();
+        return None;
     }
     let (_, axis, bin) = best;
-    let (s, lo) = (scale[axis], cb.lo[axis]);
-    // Partition, gathering each side's bounds and centroid bounds on the way.
-    let mut side = [(Aabb::EMPTY, Aabb::EMPTY); 2];
-    let mut i = 0;
-    for j in 0..n {
-        let b = (((refs[j].centroid[axis] - lo) * s) as usize).min(BINS - 1);
-        let left = b <= bin;
-        let e = &mut side[usize::from(!left)];
-        e.0.grow(&refs[j].bounds);
-        e.1.grow_point(refs[j].centroid);
-        if left {
-            refs.swap(i, j);
-            i += 1;
+    let mut left = Aabb::empty();
+    let mut right = Aabb::empty();
+    for (i, b) in bins[axis].iter().enumerate() {
+        if i <= bin {
+            left.grow(&b.0);
+        } else {
+            right.grow(&b.0);
         }
     }
-    split_at(refs, start, i, bounds, axis, side)
-}
-
-fn split_at(
-    refs: &mut [Ref],
-    start: usize,
-    mid: usize,
-    bounds: Aabb,
-    axis: usize,
-    side: [(Aabb, Aabb); 2],
-) -> BuildNode {
-    let n = refs.len();
-    let (l, r) = refs.split_at_mut(mid);
-    let ([lb, lc], [rb, rc]) = ([side[0].0, side[0].1], [side[1].0, side[1].1]);
-    let (left, right) = if n > PARALLEL_THRESHOLD {
-        join(
-            || build_node(l, start, lb, lc),
-            || build_node(r, start + mid, rb, rc),
-        )
-    } else {
-        (
-            build_node(l, start, lb, lc),
-            build_node(r, start + mid, rb, rc),
-        )
-    };
-    BuildNode::Inner {
-        bounds,
+    Some(SahSplit {
         axis,
-        children: Box::new((left, right)),
-    }
+        bin,
+        scale: scale[axis],
+        left,
+        right,
+    })
 }
 
 impl Accelerator for TriangleBvh {
@@ -472,16 +913,15 @@ impl Accelerator for TriangleBvh {
         ray: &TriRay,
         stats: &mut TraversalStats,
     ) -> Option<TriHit> {
-        self.traverse(ray, false, stats)
+        self.traverse::<false>(ray, stats)
     }
     fn occluded(&self, _mesh: &TriangleMesh, ray: &TriRay, stats: &mut TraversalStats) -> bool {
-        self.traverse(ray, true, stats).is_some()
+        self.traverse::<true>(ray, stats).is_some()
     }
     fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Self>()
-            + self.nodes.len() * std::mem::size_of::<Node>()
-            + self.triangles.len() * std::mem::size_of::<[[f32; 3]; 3]>()
-            + self.ids.len() * 4
+            + self.nodes.capacity() * std::mem::size_of::<Node>()
+            + self.packets.capacity() * std::mem::size_of::<Packet>()
     }
     fn name(&self) -> &'static str {
         "bvh"
@@ -495,6 +935,12 @@ mod tests {
 
     fn build(mesh: &TriangleMesh) -> Box<dyn Accelerator> {
         Box::new(TriangleBvh::build(mesh))
+    }
+
+    #[test]
+    fn layout() {
+        assert_eq!(std::mem::size_of::<Node>(), 256);
+        assert_eq!(std::mem::size_of::<Packet>(), 160);
     }
 
     /// The scenarios the grid and the kd-tree are held to (see grid.rs).
@@ -512,10 +958,39 @@ mod tests {
 
     #[test]
     fn nearest_hit_equals_brute_force() {
-        for (n, seed) in [(0usize, 1u64), (1, 2), (7, 3), (3000, 4)] {
+        for (n, seed) in [(0usize, 1u64), (1, 2), (7, 3), (3000, 4), (100_000, 5)] {
             let mesh = soup(n, seed);
             let bvh = TriangleBvh::build(&mesh);
-            check_against_brute_force(&bvh, &mesh, &rays(2000, seed + 100));
+            check_against_brute_force(
+                &bvh,
+                &mesh,
+                &rays(if n > 10_000 { 300 } else { 2000 }, seed + 100),
+            );
+        }
+    }
+
+    #[test]
+    fn sse_and_avx_traversals_equal_brute_force() {
+        use super::super::brute_force;
+        let mesh = soup(5000, 77);
+        let bvh = TriangleBvh::build(&mesh);
+        let mut st = TraversalStats::default();
+        for ray in rays(3000, 78) {
+            let want = brute_force(&mesh, &ray).map(|h| (h.t, h.triangle));
+            let sse = traverse_sse::<false>(&bvh, &ray, &mut st).map(|h| (h.t, h.triangle));
+            assert_eq!(sse.map(|h| h.0), want.map(|h| h.0), "{ray:?}");
+            assert_eq!(
+                traverse_sse::<true>(&bvh, &ray, &mut st).is_some(),
+                want.is_some()
+            );
+            #[cfg(target_arch = "x86_64")]
+            if avx_available() {
+                // SAFETY: AVX is present.
+                let avx = unsafe { traverse_avx::<false>(&bvh, &ray, &mut st) };
+                assert_eq!(avx.map(|h| (h.t, h.triangle)), sse, "{ray:?}");
+                let any = unsafe { traverse_avx::<true>(&bvh, &ray, &mut st) };
+                assert_eq!(any.is_some(), want.is_some());
+            }
         }
     }
 
@@ -523,11 +998,10 @@ mod tests {
     fn axis_aligned_rays_and_coincident_centroids() {
         // Many identical triangles (all centroids equal) and rays along the axes.
         let mut mesh = TriangleMesh::default();
-        for i in 0..100 {
-            let z = i as f32 * 0.0;
+        for _ in 0..100 {
             let b = mesh.positions.len() as u32;
             mesh.positions
-                .extend([[0.0, 0.0, z], [1.0, 0.0, z], [0.0, 1.0, z]]);
+                .extend([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
             mesh.indices.push([b, b + 1, b + 2]);
         }
         let bvh = TriangleBvh::build(&mesh);
@@ -545,5 +1019,21 @@ mod tests {
             ..ray
         };
         assert!(bvh.intersect(&mesh, &miss, &mut st).is_none());
+    }
+
+    #[test]
+    fn degenerate_splits_keep_the_depth_bounded() {
+        // Triangles at exponentially spaced positions make SAH split one off at a
+        // time; the median fallback must keep the stack within bounds.
+        let mut mesh = TriangleMesh::default();
+        for i in 0..3000 {
+            let x = 1.5f32.powi(i % 60) * if i % 2 == 0 { 1.0 } else { -1.0 };
+            let b = mesh.positions.len() as u32;
+            mesh.positions
+                .extend([[x, 0.0, 0.0], [x, 1.0, 0.0], [x, 0.0, 1.0]]);
+            mesh.indices.push([b, b + 1, b + 2]);
+        }
+        let bvh = TriangleBvh::build(&mesh);
+        check_against_brute_force(&bvh, &mesh, &rays(500, 9));
     }
 }

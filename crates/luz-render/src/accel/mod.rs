@@ -9,6 +9,7 @@
 pub mod bvh;
 pub mod grid;
 pub mod kdtree;
+mod simd;
 
 thread_local! {
     static COUNTERS: std::cell::Cell<(u64, u64)> = const { std::cell::Cell::new((0, 0)) };
@@ -154,13 +155,13 @@ pub trait Accelerator: Send + Sync {
 /// Precomputed per-ray data of the watertight triangle test.
 #[derive(Clone, Copy, Debug)]
 pub struct WatertightRay {
-    kx: usize,
-    ky: usize,
-    kz: usize,
-    sx: f32,
-    sy: f32,
-    sz: f32,
-    origin: [f32; 3],
+    pub(super) kx: usize,
+    pub(super) ky: usize,
+    pub(super) kz: usize,
+    pub(super) sx: f32,
+    pub(super) sy: f32,
+    pub(super) sz: f32,
+    pub(super) origin: [f32; 3],
 }
 
 impl WatertightRay {
