@@ -3,6 +3,8 @@
 //!
 //! Rays are not normalised, so `t` is the same in object and world space.
 
+use std::sync::Arc;
+
 use luz_math::{solve_quadratic, solve_quartic, Bounds3, Ray, Vec3};
 
 use crate::accel::{Accelerator, TraversalStats, TriRay, TriangleMesh};
@@ -31,8 +33,6 @@ pub struct MeshGeometry {
     pub triangles: Vec<[u32; 3]>,
     /// Normal indices per triangle (smooth triangles).
     pub normal_indices: Vec<Option<[u32; 3]>>,
-    /// Material index per triangle, relative to the mesh's material list (`u32::MAX`: the object's).
-    pub triangle_material: Vec<u32>,
     /// The triangles in `f32` for the accelerator.
     pub tri_mesh: TriangleMesh,
     /// The accelerator over them (`--accel`).
@@ -126,8 +126,8 @@ pub enum Geometry {
     },
     /// Polygon.
     Polygon(Box<PolygonGeometry>),
-    /// Mesh.
-    Mesh(Box<MeshGeometry>),
+    /// Mesh, shared by every instance of the same declared mesh.
+    Mesh(Arc<MeshGeometry>),
 }
 
 /// Where intersections go: a list (for CSG) or a nearest-hit keeper.

@@ -12,7 +12,7 @@ use std::cell::RefCell;
 use std::sync::Arc;
 
 use luz_math::{Bounds3, Ray, Transform, Vec3};
-use luz_scene::{CsgOperation, Interior, Object, Scene, Shape, Texture};
+use luz_scene::{CsgOperation, Interior, MeshData, Object, Scene, Shape, Texture};
 
 use crate::object_accel::SceneAccel;
 use crate::shapes::{Geometry, HitSink, MeshGeometry, PolygonGeometry, ShapeHit};
@@ -147,8 +147,10 @@ pub struct AccelStats {
     pub bounded: usize,
     /// Objects outside it (planes, inverses).
     pub unbounded: usize,
-    /// Meshes.
+    /// Distinct meshes (each stored and accelerated once).
     pub meshes: usize,
+    /// Objects that use them (instances with their own transform and texture).
+    pub mesh_instances: usize,
     /// Triangles in them.
     pub triangles: usize,
     /// Bytes of their accelerators.
@@ -186,6 +188,7 @@ struct Builder {
     materials: Vec<Material>,
     next_interior: u32,
     default_texture: Arc<Texture>,
+    meshes: MeshCache,
 }
 
 #[derive(Clone)]
@@ -211,6 +214,7 @@ impl World {
             materials: Vec::new(),
             next_interior: 0,
             default_texture: Arc::new(Texture::default()),
+            meshes: Vec::new(),
         };
         let mut tops = Vec::new();
         for o in &scene.objects {
@@ -304,11 +308,16 @@ impl World {
             unbounded: self.unbounded.len(),
             ..AccelStats::default()
         };
+        let mut seen: Vec<*const MeshGeometry> = Vec::new();
         for l in &self.leaves {
             if let Geometry::Mesh(m) = &l.geometry {
-                s.meshes += 1;
-                s.triangles += m.triangles.len();
-                s.mesh_bytes += m.accel.memory_bytes();
+                s.mesh_instances += 1;
+                if !seen.contains(&Arc::as_ptr(m)) {
+                    seen.push(Arc::as_ptr(m));
+                    s.meshes += 1;
+                    s.triangles += m.triangles.len();
+                    s.mesh_bytes += m.accel.memory_bytes();
+                }
             }
         }
         s
@@ -739,7 +748,8 @@ impl Builder {
             }
             Shape::Empty => None,
             shape => {
-                let (geometry, tri_textures) = build_geometry(shape, &self.accel)?;
+                let (geometry, tri_textures) =
+                    build_geometry(shape, &self.accel, &mut self.meshes)?;
                 let material = self.material(&inh);
                 let triangle_materials = match tri_textures {
                     Some((per_tri, textures)) => {
@@ -803,7 +813,16 @@ impl Builder {
 
 type TriangleTextures = (Vec<Option<u32>>, Vec<Texture>);
 
-fn build_geometry(shape: &Shape, accel: &str) -> Option<(Geometry, Option<TriangleTextures>)> {
+/// Meshes built so far, by the scene data they came from: a declared mesh used
+/// many times is stored and accelerated once, each use an instance (POV-Ray does
+/// the same).
+type MeshCache = Vec<(Arc<MeshData>, Arc<MeshGeometry>)>;
+
+fn build_geometry(
+    shape: &Shape,
+    accel: &str,
+    cache: &mut MeshCache,
+) -> Option<(Geometry, Option<TriangleTextures>)> {
     let g = match shape {
         Shape::Sphere { center, radius } => Geometry::Sphere {
             center: *center,
@@ -858,6 +877,11 @@ fn build_geometry(shape: &Shape, accel: &str) -> Option<(Geometry, Option<Triang
             if m.triangles.is_empty() {
                 return None;
             }
+            let has_tex = m.triangle_textures.iter().any(|t| t.is_some());
+            let textures = has_tex.then(|| (m.triangle_textures.clone(), m.textures.clone()));
+            if let Some((_, g)) = cache.iter().find(|(d, _)| Arc::ptr_eq(d, m)) {
+                return Some((Geometry::Mesh(g.clone()), textures));
+            }
             let tri_mesh = crate::accel::TriangleMesh {
                 positions: m
                     .vertices
@@ -873,22 +897,18 @@ fn build_geometry(shape: &Shape, accel: &str) -> Option<(Geometry, Option<Triang
                 .iter()
                 .flatten()
                 .fold(Bounds3::EMPTY, |b, &i| b.include(m.vertices[i as usize]));
-            let has_tex = m.triangle_textures.iter().any(|t| t.is_some());
-            let geom = Geometry::Mesh(Box::new(MeshGeometry {
+            let geom = Arc::new(MeshGeometry {
                 vertices: m.vertices.clone(),
                 normals: m.normals.clone(),
                 triangles: m.triangles.clone(),
                 normal_indices: m.normal_indices.clone(),
-                triangle_material: Vec::new(),
                 tri_mesh,
                 accel,
                 bounds,
                 inside_vector: m.inside_vector,
-            }));
-            return Some((
-                geom,
-                has_tex.then(|| (m.triangle_textures.clone(), m.textures.clone())),
-            ));
+            });
+            cache.push((m.clone(), geom.clone()));
+            return Some((Geometry::Mesh(geom), textures));
         }
         Shape::Csg { .. } | Shape::Empty => return None,
     };
@@ -995,6 +1015,55 @@ mod tests {
         assert!((h.t - 3.0).abs() < 1e-9);
         let n = w.normal(&h, ray.at(h.t));
         assert!((n - (-Vec3::X)).length() < 1e-9);
+    }
+
+    #[test]
+    fn a_declared_mesh_is_stored_once_and_instanced() {
+        // A closed tetrahedron used 60 times with different transforms.
+        let data = Arc::new(MeshData {
+            vertices: vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+                Vec3::new(0.0, 0.0, 1.0),
+            ],
+            triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+            ..MeshData::default()
+        });
+        let place = |i: usize, m: Arc<MeshData>| {
+            let mut o = Object::new(Shape::Mesh(m));
+            o.transform =
+                Transform::rotate_degrees(Vec3::new(i as f64 * 7.0, i as f64 * 13.0, 0.0)).then(
+                    &Transform::translate(Vec3::new(
+                        (i % 8) as f64 * 2.0 - 8.0,
+                        (i / 8) as f64 * 2.0 - 8.0,
+                        0.0,
+                    )),
+                );
+            o
+        };
+        let shared = world_of((0..60).map(|i| place(i, data.clone())).collect());
+        let copies = world_of(
+            (0..60)
+                .map(|i| place(i, Arc::new((*data).clone())))
+                .collect(),
+        );
+        let s = shared.accel_stats();
+        assert_eq!((s.meshes, s.mesh_instances, s.triangles), (1, 60, 4));
+        let c = copies.accel_stats();
+        assert_eq!((c.meshes, c.mesh_instances, c.triangles), (60, 60, 240));
+        // Instances are hit where separate copies are.
+        let mut hits = 0;
+        for i in 0..4000 {
+            let x = (i % 80) as f64 * 0.2 - 8.0;
+            let y = (i / 80) as f64 * 0.2 - 8.0;
+            let o = Vec3::new(x + 0.013, y + 0.007, -5.0);
+            let d = Vec3::new(0.01, -0.02, 1.0).normalize();
+            let a = first_t(&shared, o, d);
+            assert_eq!(a, first_t(&copies, o, d));
+            hits += usize::from(a.is_some());
+        }
+        assert!(hits > 100, "{hits}");
     }
 
     #[test]

@@ -316,7 +316,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             let st = world.accel_stats();
             let rays = s.total().max(1) as f64;
             eprintln!(
-                "  accelerators: scene {} {} {} ({:.1} kB) over {} bounded objects ({} unbounded); {} meshes, {} triangles, {} ({:.1} MB); built in {:.3}s",
+                "  accelerators: scene {} {} {} ({:.1} kB) over {} bounded objects ({} unbounded); {} meshes ({} instances), {} triangles, {} ({:.1} MB); built in {:.3}s",
                 st.scene_accel,
                 st.scene_nodes,
                 if st.scene_accel == "grid" { "cells" } else { "nodes" },
@@ -324,6 +324,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 st.bounded,
                 st.unbounded,
                 st.meshes,
+                st.mesh_instances,
                 st.triangles,
                 args.accel,
                 st.mesh_bytes as f64 / 1e6,
