@@ -505,6 +505,7 @@ pub const RESERVED: &[&str] = &[
     "premultiplied",
     // luz's own extension
     "obj_file",
+    "ply_file",
     "gamma",
 ];
 

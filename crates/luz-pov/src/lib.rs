@@ -141,4 +141,94 @@ mod tests {
         let scaled = mesh_of("mesh2 { vertex_vectors { 3, <1,0,0>*2, <0,1,0>, <0,0,1> } face_indices { 1, <0,1,2> } }");
         assert_eq!(scaled.vertices[0].x, 2.0);
     }
+
+    #[test]
+    fn mesh2_and_mesh_keep_uvs() {
+        let verts = "vertex_vectors { 3, <0,0,0>, <1,0,0>, <0,1,0> }";
+        let m = mesh_of(&format!("mesh2 {{ {verts} uv_vectors {{ 2, <0,0>, <1,0.5> }} face_indices {{ 2, <0,1,2>, <2,1,0> }} uv_indices {{ 1, <1,0,1> }} }}"));
+        assert_eq!(m.uvs, vec![[0.0, 0.0], [1.0, 0.5]]);
+        assert_eq!(m.uv_indices, vec![Some([1, 0, 1]), None]);
+        // Without uv_indices the face indices index the uvs too.
+        let m = mesh_of(&format!("mesh2 {{ {verts} uv_vectors {{ 3, <0,0>, <1,0>, <0,1> }} face_indices {{ 2, <0,1,2>, <2,1,0> }} }}"));
+        assert_eq!(m.uv_indices, vec![Some([0, 1, 2]), Some([2, 1, 0])]);
+        let m = mesh_of(&format!(
+            "mesh2 {{ {verts} face_indices {{ 1, <0,1,2> }} }}"
+        ));
+        assert!(m.uvs.is_empty() && m.uv_indices.is_empty());
+        let p = parse_str(
+            Path::new("t.pov"),
+            format!("mesh2 {{ {verts} uv_vectors {{ 1, <0,0> }} face_indices {{ 1, <0,1,2> }} uv_indices {{ 1, <0,1,0> }} }}"),
+            &ParseOptions::default(),
+        );
+        assert!(p.has_error());
+        // mesh: uv_vectors inside triangles.
+        let m = mesh_of("mesh { triangle { <0,0,0>, <1,0,0>, <0,1,0> } triangle { <0,0,1>, <1,0,1>, <0,1,1> uv_vectors <0,0>, <1,0>, <0,1> } smooth_triangle { <0,0,2>, y, <1,0,2>, y, <0,1,2>, y } }");
+        assert_eq!(m.uvs, vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+        assert_eq!(m.uv_indices, vec![None, Some([0, 1, 2]), None]);
+        let m = mesh_of("mesh { triangle { <0,0,0>, <1,0,0>, <0,1,0> } }");
+        assert!(m.uv_indices.is_empty());
+    }
+
+    #[test]
+    fn obj_file_and_ply_file_in_mesh() {
+        let dir = std::env::temp_dir().join(format!("luz-pov-mesh-files-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("tri.obj"),
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 1\nvn 0 0 1\nf 1/1/1 2/2/1 3/1/1\n",
+        )
+        .unwrap();
+        std::fs::write(
+            dir.join("tri.ply"),
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 5 0 0 -1\n1 0 5 0 0 -1\n0 1 5 0 0 -1\n3 2 1 0\n",
+        )
+        .unwrap();
+        let p = parse_str(
+            &dir.join("t.pov"),
+            "mesh { triangle { <0,0,9>, <1,0,9>, <0,1,9> uv_vectors <0,0>, <0,0>, <0,0> } obj_file \"tri.obj\" ply_file \"tri.ply\" inside_vector z }".into(),
+            &ParseOptions::default(),
+        );
+        assert!(
+            !p.has_error(),
+            "{:?}",
+            p.diagnostics.iter().map(|d| &d.message).collect::<Vec<_>>()
+        );
+        let luz_scene::Shape::Mesh(m) = &p.scene.unwrap().objects[0].shape else {
+            panic!("not a mesh")
+        };
+        assert_eq!(m.vertices.len(), 9);
+        assert_eq!(m.triangles, vec![[0, 1, 2], [3, 4, 5], [8, 7, 6]]);
+        assert_eq!(m.normals.len(), 4);
+        assert_eq!(
+            m.normal_indices,
+            vec![None, Some([0, 0, 0]), Some([3, 2, 1])]
+        );
+        assert_eq!(m.uvs.len(), 5);
+        assert_eq!(m.uv_indices, vec![Some([0, 1, 2]), Some([3, 4, 3]), None]);
+        assert!(m.inside_vector.is_some());
+        // Missing and broken files are errors at the file name.
+        std::fs::write(
+            dir.join("bad.ply"),
+            "ply\nformat ascii 1.0\nelement vertex 1\n",
+        )
+        .unwrap();
+        for (text, want) in [
+            (
+                "mesh { ply_file \"none.ply\" }",
+                "cannot find PLY file \"none.ply\"",
+            ),
+            (
+                "mesh { obj_file \"none.obj\" }",
+                "cannot find OBJ file \"none.obj\"",
+            ),
+            ("mesh { ply_file \"bad.ply\" }", "no end_header"),
+        ] {
+            let p = parse_str(&dir.join("t.pov"), text.into(), &ParseOptions::default());
+            assert!(
+                p.diagnostics.iter().any(|d| d.message.contains(want)),
+                "{text}"
+            );
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

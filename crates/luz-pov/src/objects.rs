@@ -684,24 +684,27 @@ impl Parser {
             let t = self.peek_token()?.clone();
             let TokenKind::Ident(k) = &t.kind else { break };
             match &**k {
-                // luz's extension: `mesh { obj_file "model.obj" }` adds the triangles of a
-                // Wavefront OBJ file (found like an include file).
-                "obj_file" => {
+                // luz's extensions: `mesh { obj_file "model.obj" }` and
+                // `mesh { ply_file "model.ply" }` add the triangles of a Wavefront OBJ or a
+                // PLY file (found like an include file), with their normals and uvs.
+                "obj_file" | "ply_file" => {
+                    let ply = &**k == "ply_file";
                     self.next()?;
                     let sp = self.peek_token()?.span;
                     let name = self.parse_string()?;
+                    let what = if ply { "PLY" } else { "OBJ" };
                     let Some(path) = self.find_file(&name) else {
-                        return Err(self.error_at(sp, format!("cannot find OBJ file \"{name}\"")));
+                        return Err(
+                            self.error_at(sp, format!("cannot find {what} file \"{name}\""))
+                        );
                     };
-                    let data =
-                        crate::mesh_files::read_obj(&path).map_err(|e| self.error_at(sp, e))?;
-                    let base = m.vertices.len() as u32;
-                    m.vertices.extend(data.vertices);
-                    for t in data.triangles {
-                        m.triangles.push(t.map(|i| i + base));
-                        m.normal_indices.push(None);
-                        m.triangle_textures.push(None);
+                    let data = if ply {
+                        crate::mesh_files::read_ply(&path)
+                    } else {
+                        crate::mesh_files::read_obj(&path)
                     }
+                    .map_err(|e| self.error_at(sp, e))?;
+                    crate::mesh_files::append_mesh(&mut m, data);
                 }
                 "triangle" | "smooth_triangle" => {
                     self.next()?;
@@ -723,12 +726,20 @@ impl Parser {
                                 }
                             }
                             TokenKind::Ident(k2) if &**k2 == "uv_vectors" => {
-                                for i in 0..3 {
+                                let mut uv = [[0.0; 2]; 3];
+                                for (i, c) in uv.iter_mut().enumerate() {
                                     if i > 0 {
                                         self.comma()?;
                                     }
-                                    self.parse_uv()?;
+                                    let (u, v) = self.parse_uv()?;
+                                    *c = [u, v];
                                 }
+                                // This triangle's uvs (a second `uv_vectors` replaces them).
+                                let b = m.uvs.len() as u32;
+                                m.uvs.extend_from_slice(&uv);
+                                m.uv_indices
+                                    .resize(m.triangles.len().saturating_sub(1), None);
+                                m.uv_indices.push(Some([b, b + 1, b + 2]));
                             }
                             _ => {
                                 return Err(self.error_at(
@@ -748,6 +759,9 @@ impl Parser {
                 }
                 _ => break,
             }
+        }
+        if !m.uv_indices.is_empty() {
+            m.uv_indices.resize(m.triangles.len(), None);
         }
         Ok(new_obj(Shape::Mesh(Arc::new(m))))
     }
@@ -780,6 +794,7 @@ impl Parser {
         let mut m = MeshData::default();
         let mut normals_given = false;
         let mut normal_idx: Vec<[u32; 3]> = Vec::new();
+        let mut uv_idx: Vec<[u32; 3]> = Vec::new();
         loop {
             let t = self.peek_token()?.clone();
             let TokenKind::Ident(k) = &t.kind else { break };
@@ -805,7 +820,10 @@ impl Parser {
                 }
                 "uv_vectors" => {
                     self.next()?;
-                    self.parse_count_list("uv_vectors", |p| p.parse_uv())?;
+                    m.uvs = self.parse_count_list("uv_vectors", |p| {
+                        let (u, v) = p.parse_uv()?;
+                        Ok([u, v])
+                    })?;
                 }
                 "texture_list" => {
                     self.next()?;
@@ -898,7 +916,10 @@ impl Parser {
                 }
                 "uv_indices" => {
                     self.next()?;
-                    self.parse_count_list("uv_indices", |p| p.parse_vector())?;
+                    uv_idx = self.parse_count_list("uv_indices", |p| {
+                        let v = p.parse_vector()?;
+                        Ok([v.x as u32, v.y as u32, v.z as u32])
+                    })?;
                 }
                 "inside_vector" => {
                     self.next()?;
@@ -931,6 +952,28 @@ impl Parser {
             m.normal_indices.resize(m.triangles.len(), None);
         } else {
             m.normal_indices = vec![None; m.triangles.len()];
+        }
+        if !m.uvs.is_empty() {
+            let nuv = m.uvs.len() as u32;
+            if uv_idx.is_empty() {
+                // Without uv_indices POV-Ray takes the face indices for the uvs too.
+                if m.triangles.iter().all(|f| f.iter().all(|&i| i < nuv)) {
+                    m.uv_indices = m.triangles.iter().map(|f| Some(*f)).collect();
+                } else {
+                    self.warn_at(
+                        span,
+                        format!(
+                            "mesh2 has no uv_indices and its face indices refer past the {nuv} uv_vectors: uvs ignored"
+                        ),
+                    );
+                }
+            } else {
+                if uv_idx.iter().any(|f| f.iter().any(|&i| i >= nuv)) {
+                    return Err(self.error_at(span, "mesh2 uv index past the uv_vectors"));
+                }
+                m.uv_indices = uv_idx.into_iter().map(Some).collect();
+                m.uv_indices.resize(m.triangles.len(), None);
+            }
         }
         Ok(new_obj(Shape::Mesh(Arc::new(m))))
     }

@@ -211,6 +211,11 @@ pub struct MeshData {
     pub triangles: Vec<[u32; 3]>,
     /// Per-triangle normal indices (into `normals`) for smooth triangles.
     pub normal_indices: Vec<Option<[u32; 3]>>,
+    /// Texture coordinates (`uv_vectors`, OBJ `vt`, PLY per-vertex uvs); empty when absent.
+    pub uvs: Vec<[f64; 2]>,
+    /// Per-triangle uv indices (into `uvs`), `None` for a triangle without uvs. Empty when the
+    /// mesh has no uvs; otherwise one entry per triangle.
+    pub uv_indices: Vec<Option<[u32; 3]>>,
     /// Per-triangle texture indices into `textures` (`None`: the object's texture).
     pub triangle_textures: Vec<Option<u32>>,
     /// Textures referenced by triangles.

@@ -66,7 +66,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     };
     let a = parse(rest)?;
     let t0 = Instant::now();
-    let data = luz_pov::mesh_files::read_obj(&a.mesh)?;
+    let data = luz_pov::mesh_files::read_mesh_file(&a.mesh)?;
     let mesh = TriangleMesh {
         positions: data
             .vertices

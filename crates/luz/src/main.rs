@@ -87,10 +87,15 @@ fn run_render(raw: &[String]) -> i32 {
     }
 }
 
-/// A scene around an OBJ file: the mesh in light grey, seen from the front-left-above at a
-/// distance that frames its bounds, a light at the eye and one above, a dark background.
-fn quick_look_obj(path: &std::path::Path, options: &luz_pov::ParseOptions) -> luz_pov::ParsedScene {
-    let data = match luz_pov::mesh_files::read_obj(path) {
+/// A scene around a mesh file (OBJ or PLY, `ply` picked by the extension): the mesh in light
+/// grey, seen from the front-left-above at a distance that frames its bounds, a light at the eye
+/// and one above, a dark background.
+fn quick_look_mesh(
+    path: &std::path::Path,
+    ply: bool,
+    options: &luz_pov::ParseOptions,
+) -> luz_pov::ParsedScene {
+    let data = match luz_pov::mesh_files::read_mesh_file(path) {
         Ok(d) => d,
         Err(e) => {
             let text = format!("#error \"{}\"\n", e.replace('"', "'"));
@@ -123,9 +128,11 @@ fn quick_look_obj(path: &std::path::Path, options: &luz_pov::ParseOptions) -> lu
         "#version 3.7;\nglobal_settings {{ assumed_gamma 1 }}\nbackground {{ rgb 0.08 }}\n\
          camera {{ location <{},{},{}> look_at <{},{},{}> angle 40 }}\n\
          light_source {{ <{},{},{}> rgb 0.8 }}\nlight_source {{ <{},{},{}> rgb 0.5 }}\n\
-         mesh {{ obj_file \"{}\" pigment {{ rgb 0.8 }} finish {{ ambient 0.15 diffuse 0.7 specular 0.3 roughness 0.05 }} }}\n",
+         mesh {{ {} \"{}\" pigment {{ rgb 0.8 }} finish {{ ambient 0.15 diffuse 0.7 specular 0.3 roughness 0.05 }} }}\n",
         eye[0], eye[1], eye[2], c[0], c[1], c[2], eye[0], eye[1], eye[2],
-        c[0] + r, c[1] + 4.0 * r, c[2] - r, name
+        c[0] + r, c[1] + 4.0 * r, c[2] - r,
+        if ply { "ply_file" } else { "obj_file" },
+        name
     );
     luz_pov::parse_str(path, text, options)
 }
@@ -184,13 +191,13 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             .and_then(|v| v.parse().ok())
             .unwrap_or(0),
     };
-    // `luz render model.obj`: a quick look with a default camera and light.
-    let is_obj = scene_path
+    // `luz render model.obj` (or `.ply`): a quick look with a default camera and light.
+    let ext = scene_path
         .extension()
         .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
-    let parsed = if is_obj {
-        quick_look_obj(scene_path, &options)
+        .map(|e| e.to_ascii_lowercase());
+    let parsed = if let Some(e @ ("obj" | "ply")) = ext.as_deref() {
+        quick_look_mesh(scene_path, e == "ply", &options)
     } else {
         luz_pov::parse_file(scene_path, &options)
     };

@@ -331,6 +331,148 @@ fn obj_files_render_alone_and_from_scenes() {
     assert_eq!(o.status.code(), Some(1));
 }
 
+/// A unit cube: corners by bits (x 1, y 2, z 4), six quads, outward corner normals.
+const CUBE_QUADS: [[u32; 4]; 6] = [
+    [0, 2, 3, 1],
+    [4, 5, 7, 6],
+    [0, 1, 5, 4],
+    [2, 6, 7, 3],
+    [0, 4, 6, 2],
+    [1, 3, 7, 5],
+];
+
+fn cube_corner(i: u32) -> [f32; 3] {
+    [(i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32]
+}
+
+/// The cube as a binary little endian PLY with per-vertex normals and uvs.
+fn cube_ply() -> Vec<u8> {
+    let mut b = b"ply\nformat binary_little_endian 1.0\ncomment luz test cube\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\nproperty float s\nproperty float t\nelement face 6\nproperty list uchar int vertex_indices\nend_header\n".to_vec();
+    for i in 0..8 {
+        let p = cube_corner(i);
+        let n = p.map(|c| 2.0 * c - 1.0);
+        for v in p.iter().chain(&n).chain(&[p[0], p[1]]) {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    for q in CUBE_QUADS {
+        b.push(4);
+        for i in q {
+            b.extend_from_slice(&(i as i32).to_le_bytes());
+        }
+    }
+    b
+}
+
+/// The same cube as POV-Ray's mesh2, triangles fanned as the readers fan them.
+fn cube_mesh2(normals: &str, uvs: &str, normal_indices: &str) -> String {
+    let verts: Vec<String> = (0..8)
+        .map(|i| {
+            let [x, y, z] = cube_corner(i);
+            format!("<{x},{y},{z}>")
+        })
+        .collect();
+    let faces: Vec<String> = CUBE_QUADS
+        .iter()
+        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+        .map(|[a, b, c]| format!("<{a},{b},{c}>"))
+        .collect();
+    format!(
+        "mesh2 {{ vertex_vectors {{ 8, {} }} {normals} {uvs} face_indices {{ 12, {} }} {normal_indices}",
+        verts.join(", "),
+        faces.join(", ")
+    )
+}
+
+#[test]
+fn ply_and_obj_files_render_as_the_same_mesh2() {
+    let dir = scratch("cli-mesh-files");
+    std::fs::write(dir.join("cube.ply"), cube_ply()).unwrap();
+    // The cube as OBJ: one normal per face (`v/t/n`), uvs by corner, negative indices for one quad.
+    let mut obj = String::new();
+    for i in 0..8 {
+        let [x, y, z] = cube_corner(i);
+        obj += &format!("v {x} {y} {z}\nvt {x} {y}\n");
+    }
+    for n in ["0 0 -1", "0 0 1", "0 -1 0", "0 1 0", "-1 0 0", "1 0 0"] {
+        obj += &format!("vn {n}\n");
+    }
+    for (k, q) in CUBE_QUADS.iter().enumerate() {
+        obj += "f";
+        for &i in q {
+            if k == 5 {
+                obj += &format!(" {}/{}/-1", i as i64 - 8, i as i64 - 8);
+            } else {
+                obj += &format!(" {}/{}/{}", i + 1, i + 1, k + 1);
+            }
+        }
+        obj += "\n";
+    }
+    std::fs::write(dir.join("cube.obj"), obj).unwrap();
+
+    let render = |name: &str, w: &str, h: &str| {
+        let out = dir.join(format!("{name}.png"));
+        let o = run(&[
+            "render",
+            dir.join(name).to_str().unwrap(),
+            "--width",
+            w,
+            "--height",
+            h,
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        std::fs::read(out).unwrap()
+    };
+    // The quick look.
+    render("cube.ply", "32", "24");
+    let img = luz_image::read_png(dir.join("cube.ply.png")).unwrap();
+    assert!(img.pixels.iter().any(|p| p[0] > 100), "the cube is visible");
+
+    let scene = |name: &str, mesh: &str| {
+        std::fs::write(
+            dir.join(name),
+            format!("#version 3.7;\nglobal_settings {{ assumed_gamma 1 }}\ncamera {{ location <-1.5, 2.2, -2.5> look_at <0.5, 0.5, 0.5> angle 40 }}\nlight_source {{ <-3, 4, -5> rgb 1 }}\n{mesh} pigment {{ rgb <1, 0.8, 0.6> }} finish {{ specular 0.5 roughness 0.02 }} rotate 10*y }}\n"),
+        )
+        .unwrap();
+        render(name, "48", "36")
+    };
+    // Per-vertex normals and uvs from the PLY file: normal and uv indices are the faces'.
+    let corners: Vec<String> = (0..8)
+        .map(|i| {
+            let [x, y, z] = cube_corner(i);
+            format!("<{},{},{}>", 2.0 * x - 1.0, 2.0 * y - 1.0, 2.0 * z - 1.0)
+        })
+        .collect();
+    let uvs: Vec<String> = (0..8)
+        .map(|i| {
+            let [x, y, _] = cube_corner(i);
+            format!("<{x},{y}>")
+        })
+        .collect();
+    let ply_mesh2 = cube_mesh2(
+        &format!("normal_vectors {{ 8, {} }}", corners.join(", ")),
+        &format!("uv_vectors {{ 8, {} }}", uvs.join(", ")),
+        "",
+    );
+    let a = scene("ply.pov", "mesh { ply_file \"cube.ply\"");
+    let b = scene("ply_mesh2.pov", &ply_mesh2);
+    assert_eq!(a, b, "ply_file and its mesh2 render differently");
+    // Face normals from the OBJ file.
+    let normal_indices: Vec<String> = (0..12).map(|t| format!("<{0},{0},{0}>", t / 2)).collect();
+    let obj_mesh2 = cube_mesh2(
+        "normal_vectors { 6, <0,0,-1>, <0,0,1>, <0,-1,0>, <0,1,0>, <-1,0,0>, <1,0,0> }",
+        &format!("uv_vectors {{ 8, {} }}", uvs.join(", ")),
+        &format!("normal_indices {{ 12, {} }}", normal_indices.join(", ")),
+    );
+    let c = scene("obj.pov", "mesh { obj_file \"cube.obj\"");
+    let d = scene("obj_mesh2.pov", &obj_mesh2);
+    assert_eq!(c, d, "obj_file and its mesh2 render differently");
+    assert_ne!(a, c, "corner normals and face normals shade alike");
+}
+
 #[test]
 fn constant_fog_as_povray_computes_it() {
     let dir = scratch("cli-fog");
