@@ -140,31 +140,39 @@ impl Aabb {
 /// A triangle reference during the build: its bounds, with the triangle's index
 /// in the spare lane of `lo`.
 #[derive(Clone, Copy)]
+#[repr(C, align(16))]
 struct Ref {
-    bounds: Aabb,
+    lo: [f32; 4],
+    hi: [f32; 4],
 }
 
 impl Ref {
     fn new(lo: [f32; 3], hi: [f32; 3], id: u32) -> Ref {
         Ref {
-            bounds: Aabb {
-                lo: F4::load(&[lo[0], lo[1], lo[2], f32::from_bits(id)]),
-                hi: F4::load(&[hi[0], hi[1], hi[2], 0.0]),
-            },
+            lo: [lo[0], lo[1], lo[2], f32::from_bits(id)],
+            hi: [hi[0], hi[1], hi[2], 0.0],
         }
     }
     #[inline(always)]
     fn id(&self) -> u32 {
-        self.bounds.lo.to_array()[3].to_bits()
+        self.lo[3].to_bits()
+    }
+    #[inline(always)]
+    fn bounds(&self) -> Aabb {
+        Aabb {
+            lo: F4::load(&self.lo),
+            hi: F4::load(&self.hi),
+        }
     }
     /// Twice the centroid (the sum of the bounds; only compared and binned).
     #[inline(always)]
     fn center2(&self) -> F4 {
-        self.bounds.lo.add(self.bounds.hi)
+        F4::load(&self.lo).add(F4::load(&self.hi))
     }
+    /// One axis of [`Ref::center2`] (the same sum, in scalar).
     #[inline(always)]
     fn center2_axis(&self, k: usize) -> f32 {
-        self.center2().to_array()[k]
+        self.lo[k] + self.hi[k]
     }
 }
 
@@ -182,7 +190,18 @@ struct Range {
 /// A subtree during the build.
 enum Built {
     Leaf(Range),
-    Inner(Box<[(Aabb, Built)]>),
+    /// Children, with the nodes and packets of the whole subtree.
+    Inner(Box<[(Aabb, Built)]>, usize, usize),
+}
+
+impl Built {
+    /// Nodes and packets of the subtree.
+    fn size(&self) -> (usize, usize) {
+        match self {
+            Built::Leaf(r) => (0, packets(r.len)),
+            Built::Inner(_, n, p) => (*n, *p),
+        }
+    }
 }
 
 /// Packets needed for `n` triangles.
@@ -217,69 +236,36 @@ impl TriangleBvh {
             depth: 0,
         };
         let root = build_range(&mut refs, range, None);
-        let mut bvh = TriangleBvh {
-            nodes: Vec::new(),
-            avx: avx_available(),
-            packets: Vec::new(),
-            root: EMPTY,
-            root_lo: bounds.padded().0,
-            root_hi: bounds.padded().1,
+        let (n_nodes, n_packets) = root.size();
+        let empty_node = Node {
+            bounds: [
+                [f32::INFINITY; WIDTH],
+                [f32::NEG_INFINITY; WIDTH],
+                [f32::INFINITY; WIDTH],
+                [f32::NEG_INFINITY; WIDTH],
+                [f32::INFINITY; WIDTH],
+                [f32::NEG_INFINITY; WIDTH],
+            ],
+            child: [EMPTY; WIDTH],
         };
-        let (nodes, packets) = count(&root);
-        bvh.nodes.reserve_exact(nodes);
-        bvh.packets.reserve_exact(packets);
-        bvh.root = bvh.flatten(&root, &refs, mesh);
-        bvh
-    }
-
-    /// Append `b` and return its link.
-    fn flatten(&mut self, b: &Built, refs: &[Ref], mesh: &TriangleMesh) -> u32 {
-        match b {
-            Built::Leaf(r) => {
-                let first = self.packets.len() as u32;
-                for chunk in refs[r.start..r.start + r.len].chunks(4) {
-                    let mut p = Packet {
-                        p: [[[f32::NAN; 4]; 3]; 3],
-                        ids: [u32::MAX; 4],
-                    };
-                    for (lane, rf) in chunk.iter().enumerate() {
-                        let c = mesh.corners(rf.id() as usize);
-                        for (v, corner) in c.iter().enumerate() {
-                            for (k, &x) in corner.iter().enumerate() {
-                                p.p[v][k][lane] = x;
-                            }
-                        }
-                        p.ids[lane] = rf.id();
-                    }
-                    self.packets.push(p);
-                }
-                LEAF | ((r.len as u32 - 1) << 27) | first
-            }
-            Built::Inner(children) => {
-                let index = self.nodes.len();
-                self.nodes.push(Node {
-                    bounds: [
-                        [f32::INFINITY; WIDTH],
-                        [f32::NEG_INFINITY; WIDTH],
-                        [f32::INFINITY; WIDTH],
-                        [f32::NEG_INFINITY; WIDTH],
-                        [f32::INFINITY; WIDTH],
-                        [f32::NEG_INFINITY; WIDTH],
-                    ],
-                    child: [EMPTY; WIDTH],
-                });
-                for (lane, (bounds, c)) in children.iter().enumerate() {
-                    let link = self.flatten(c, refs, mesh);
-                    let (lo, hi) = bounds.padded();
-                    let node = &mut self.nodes[index];
-                    for k in 0..3 {
-                        node.bounds[2 * k][lane] = lo[k];
-                        node.bounds[2 * k + 1][lane] = hi[k];
-                    }
-                    node.child[lane] = link;
-                }
-                index as u32
-            }
+        let empty_packet = Packet {
+            p: [[[f32::NAN; 4]; 3]; 3],
+            ids: [u32::MAX; 4],
+        };
+        let mut nodes = Vec::with_capacity(n_nodes);
+        nodes.par_extend((0..n_nodes).into_par_iter().map(|_| empty_node));
+        let mut packets = Vec::with_capacity(n_packets);
+        packets.par_extend((0..n_packets).into_par_iter().map(|_| empty_packet));
+        let out = Out { refs: &refs, mesh };
+        let root_link = out.fill(root, &mut nodes, 0, &mut packets, 0);
+        let (root_lo, root_hi) = bounds.padded();
+        TriangleBvh {
+            nodes,
+            avx: avx_available(),
+            packets,
+            root: root_link,
+            root_lo,
+            root_hi,
         }
     }
 
@@ -632,14 +618,79 @@ fn scalar_packet(
     best
 }
 
-/// Nodes and packets of a built tree.
-fn count(b: &Built) -> (usize, usize) {
-    match b {
-        Built::Leaf(r) => (0, packets(r.len)),
-        Built::Inner(c) => c.iter().fold((1, 0), |(n, p), (_, c)| {
-            let (a, b) = count(c);
-            (n + a, p + b)
-        }),
+/// What the flattening reads: the references in final order and the mesh.
+struct Out<'a> {
+    refs: &'a [Ref],
+    mesh: &'a TriangleMesh,
+}
+
+impl Out<'_> {
+    /// Write subtree `b` into `nodes` (whose first entry is index `node_base`) and
+    /// `packets` (from `packet_base`), depth first, freeing the build tree on the way;
+    /// return its link. Large subtrees are written in parallel.
+    fn fill(
+        &self,
+        b: Built,
+        nodes: &mut [Node],
+        node_base: usize,
+        packets: &mut [Packet],
+        packet_base: usize,
+    ) -> u32 {
+        match b {
+            Built::Leaf(r) => {
+                let refs = &self.refs[r.start..r.start + r.len];
+                for (p, chunk) in packets.iter_mut().zip(refs.chunks(4)) {
+                    for (lane, rf) in chunk.iter().enumerate() {
+                        let c = self.mesh.corners(rf.id() as usize);
+                        for (v, corner) in c.iter().enumerate() {
+                            for (k, &x) in corner.iter().enumerate() {
+                                p.p[v][k][lane] = x;
+                            }
+                        }
+                        p.ids[lane] = rf.id();
+                    }
+                }
+                LEAF | ((r.len as u32 - 1) << 27) | packet_base as u32
+            }
+            Built::Inner(children, _, subtree_packets) => {
+                let (node, mut rest_nodes) = nodes.split_first_mut().expect("a slot per node");
+                let mut rest_packets = packets;
+                let mut jobs = Vec::with_capacity(children.len());
+                let (mut nb, mut pb) = (node_base + 1, packet_base);
+                for (lane, (bounds, c)) in children.into_vec().into_iter().enumerate() {
+                    let (cn, cp) = c.size();
+                    let (n_here, n_rest) = std::mem::take(&mut rest_nodes).split_at_mut(cn);
+                    let (p_here, p_rest) = std::mem::take(&mut rest_packets).split_at_mut(cp);
+                    rest_nodes = n_rest;
+                    rest_packets = p_rest;
+                    let (lo, hi) = bounds.padded();
+                    for k in 0..3 {
+                        node.bounds[2 * k][lane] = lo[k];
+                        node.bounds[2 * k + 1][lane] = hi[k];
+                    }
+                    jobs.push((lane, c, n_here, nb, p_here, pb));
+                    nb += cn;
+                    pb += cp;
+                }
+                let run = |(lane, c, n, nb, p, pb): (
+                    usize,
+                    Built,
+                    &mut [Node],
+                    usize,
+                    &mut [Packet],
+                    usize,
+                )| { (lane, self.fill(c, n, nb, p, pb)) };
+                let links: Vec<(usize, u32)> = if subtree_packets > PARALLEL_THRESHOLD / 4 {
+                    jobs.into_par_iter().map(run).collect()
+                } else {
+                    jobs.into_iter().map(run).collect()
+                };
+                for (lane, link) in links {
+                    node.child[lane] = link;
+                }
+                node_base as u32
+            }
+        }
     }
 }
 
@@ -648,7 +699,7 @@ fn bounds_of(refs: &[Ref]) -> (Aabb, Aabb) {
         let mut b = Aabb::empty();
         let mut c = Aabb::empty();
         for r in refs {
-            b.grow(&r.bounds);
+            b.grow(&r.bounds());
             c.grow_point(r.center2());
         }
         (b, c)
@@ -719,7 +770,11 @@ fn build_range(refs: &mut [Ref], range: Range, first: Split) -> Built {
     } else {
         slices.into_iter().map(child).collect()
     };
-    Built::Inner(children.into_boxed_slice())
+    let (nodes, packets) = children.iter().fold((1, 0), |(n, p), (_, c)| {
+        let (a, b) = c.size();
+        (n + a, p + b)
+    });
+    Built::Inner(children.into_boxed_slice(), nodes, packets)
 }
 
 /// Decide whether `range` splits, and partition `refs` if it does.
@@ -743,9 +798,8 @@ fn split(refs: &mut [Ref], range: Range) -> Split {
             let mut centers = [Aabb::empty(), Aabb::empty()];
             let mut mid = 0;
             for j in 0..n {
-                let c = refs[j].center2();
-                let left = bin_of(c.to_array()[s.axis], lo, s.scale) <= s.bin;
-                centers[usize::from(!left)].grow_point(c);
+                let left = bin_of(refs[j].center2_axis(s.axis), lo, s.scale, s.bins) <= s.bin;
+                centers[usize::from(!left)].grow_point(refs[j].center2());
                 if left {
                     refs.swap(mid, j);
                     mid += 1;
@@ -790,8 +844,20 @@ fn widest(b: &Aabb) -> usize {
 }
 
 #[inline(always)]
-fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
-    (((c - lo) * scale) as usize).min(BINS - 1)
+fn bin_of(c: f32, lo: f32, scale: f32, bins: usize) -> usize {
+    (((c - lo) * scale) as usize).min(bins - 1)
+}
+
+/// Bins for a range of `n` references: fewer for small ranges, where the sweep
+/// over the bins would cost more than the binning.
+fn bin_count(n: usize) -> usize {
+    if n >= 4096 {
+        BINS
+    } else if n >= 256 {
+        16
+    } else {
+        8
+    }
 }
 
 /// Per axis and bin: the bounds of the references binned there, and their number.
@@ -802,6 +868,7 @@ type Bins = [[(Aabb, u32); BINS]; 3];
 struct SahSplit {
     axis: usize,
     bin: usize,
+    bins: usize,
     scale: f32,
     left: Aabb,
     right: Aabb,
@@ -811,22 +878,34 @@ struct SahSplit {
 /// split separates the centroids).
 fn sah(refs: &[Ref], range: Range) -> Option<SahSplit> {
     let cb = range.centers;
+    let nb = bin_count(refs.len());
     let extent = cb.hi.sub(cb.lo).to_array();
     let scale: [f32; 3] = std::array::from_fn(|k| {
         if extent[k] > 0.0 {
-            BINS as f32 / extent[k]
+            nb as f32 / extent[k]
         } else {
             0.0
         }
     });
-    let clo = cb.lo.to_array();
+    // Bin indices of all three axes at once, as `bin_of` computes them per axis:
+    // (c - lo) * scale, truncated, at most nb - 1 (and 0 for a NaN).
+    let scale4 = F4::load(&[scale[0], scale[1], scale[2], 0.0]);
+    let top = F4::splat((nb - 1) as f32);
+    let zero = F4::splat(0.0);
     let fill = |refs: &[Ref]| {
         let mut bins: Bins = [[(Aabb::empty(), 0u32); BINS]; 3];
         for r in refs {
-            let c = r.center2().to_array();
+            let b = r.bounds();
+            let i = r
+                .center2()
+                .sub(cb.lo)
+                .mul(scale4)
+                .max(zero)
+                .min(top)
+                .to_i32();
             for k in 0..3 {
-                let bin = &mut bins[k][bin_of(c[k], clo[k], scale[k])];
-                bin.0.grow(&r.bounds);
+                let bin = &mut bins[k][i[k] as usize];
+                bin.0.grow(&b);
                 bin.1 += 1;
             }
         }
@@ -855,7 +934,7 @@ fn sah(refs: &[Ref], range: Range) -> Option<SahSplit> {
         }
         let mut right_cost = [0.0f32; BINS];
         let mut acc = (Aabb::empty(), 0u32);
-        for i in (1..BINS).rev() {
+        for i in (1..nb).rev() {
             acc.0.grow(&axis_bins[i].0);
             acc.1 += axis_bins[i].1;
             right_cost[i] = if acc.1 == 0 {
@@ -865,7 +944,7 @@ fn sah(refs: &[Ref], range: Range) -> Option<SahSplit> {
             };
         }
         let mut left = (Aabb::empty(), 0u32);
-        for i in 0..BINS - 1 {
+        for i in 0..nb - 1 {
             left.0.grow(&axis_bins[i].0);
             left.1 += axis_bins[i].1;
             if left.1 == 0 {
@@ -890,7 +969,7 @@ fn sah(refs: &[Ref], range: Range) -> Option<SahSplit> {
     let (_, axis, bin) = best;
     let mut left = Aabb::empty();
     let mut right = Aabb::empty();
-    for (i, b) in bins[axis].iter().enumerate() {
+    for (i, b) in bins[axis][..nb].iter().enumerate() {
         if i <= bin {
             left.grow(&b.0);
         } else {
@@ -900,6 +979,7 @@ fn sah(refs: &[Ref], range: Range) -> Option<SahSplit> {
     Some(SahSplit {
         axis,
         bin,
+        bins: nb,
         scale: scale[axis],
         left,
         right,

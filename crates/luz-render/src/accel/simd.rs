@@ -85,6 +85,13 @@ mod imp {
         pub fn eq(self, o: F4) -> M4 {
             unsafe { M4(_mm_cmpeq_ps(self.0, o.0)) }
         }
+        /// Lanes truncated towards zero (for lanes in i32's range).
+        #[inline(always)]
+        pub fn to_i32(self) -> [i32; 4] {
+            let mut out = [0i32; 4];
+            unsafe { _mm_storeu_si128(out.as_mut_ptr().cast(), _mm_cvttps_epi32(self.0)) };
+            out
+        }
     }
 
     impl M4 {
@@ -173,6 +180,10 @@ mod imp {
         #[inline(always)]
         pub fn eq(self, o: F4) -> M4 {
             M4(cmp(self.0, o.0, |a, b| a == b))
+        }
+        #[inline(always)]
+        pub fn to_i32(self) -> [i32; 4] {
+            self.0.map(|x| x as i32)
         }
     }
 
