@@ -29,13 +29,14 @@ import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 key = lambda r: (r['mesh'].split('/')[-1], r['rays_file'].split('/')[-1].split('_')[-1].split('.')[0], r['threads'])
 emb = {key(r): r for r in rows if r['accel'] == 'embree'}
-print(f"{'mesh':8} {'rays':8} {'T':>2} {'accel':7} {'build s':>8} {'x emb':>6} {'Mrays/s':>8} {'x emb':>6} {'hits':>8} {'d hits':>6} {'sum_t rel':>10} {'MB':>6}")
+print(f"{'mesh':8} {'rays':8} {'T':>2} {'accel':7} {'build s':>8} {'x emb':>6} {'Mrays/s':>8} {'x emb':>6} {'/cpu-s':>7} {'x emb':>6} {'hits':>8} {'d hits':>6} {'sum_t rel':>10} {'MB':>6}")
 for r in rows:
     if r['accel'] == 'embree':
         continue
     e = emb[key(r)]
     print(f"{key(r)[0]:8} {key(r)[1]:8} {r['threads']:>2} {r['accel']:7} {r['build_seconds']:8.3f} {r['build_seconds']/e['build_seconds']:6.2f} "
-          f"{r['mrays_per_s']:8.2f} {r['mrays_per_s']/e['mrays_per_s']:6.2f} {r['hits']:8} {r['hits']-e['hits']:6} "
+          f"{r['mrays_per_s']:8.2f} {r['mrays_per_s']/e['mrays_per_s']:6.2f} "
+          f"{r['mrays_per_cpu_s']:7.2f} {r['mrays_per_cpu_s']/e['mrays_per_cpu_s']:6.2f} {r['hits']:8} {r['hits']-e['hits']:6} "
           f"{abs(r['sum_t']-e['sum_t'])/e['sum_t']:10.2e} {r['memory_bytes']/1e6:6.1f}")
 for k, e in sorted(emb.items()):
     print(f"embree {k}: build {e['build_seconds']:.3f} s, {e['mrays_per_s']:.2f} Mrays/s")

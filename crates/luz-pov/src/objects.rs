@@ -9,7 +9,9 @@
 use std::sync::Arc;
 
 use luz_math::{Bounds3, Matrix4, Transform, Vec3};
-use luz_scene::{CsgOperation, Interior, Light, LightKind, MeshData, Object, Shape, Texture};
+use luz_scene::{
+    AreaLight, CsgOperation, Interior, Light, LightKind, MeshData, Object, Shape, Texture,
+};
 
 use crate::lexer::TokenKind;
 use crate::parser::{describe, PResult, Parser};
@@ -49,6 +51,10 @@ pub fn transform_light(l: &mut Light, t: &Transform) {
             *point_at = t.point(*point_at)
         }
         LightKind::Point => {}
+    }
+    if let Some(a) = &mut l.area {
+        a.axis1 = t.vector(a.axis1);
+        a.axis2 = t.vector(a.axis2);
     }
 }
 
@@ -1170,6 +1176,8 @@ impl Parser {
             shadowless: false,
             fade_distance: 0.0,
             fade_power: 0.0,
+            area: None,
+            area_illumination: false,
         })
     }
 
@@ -1188,7 +1196,12 @@ impl Parser {
                 point_at = tr.point(point_at);
                 if let Some(l) = obj.lights.first_mut() {
                     l.position = tr.point(l.position);
+                    if let Some(a) = &mut l.area {
+                        a.axis1 = tr.vector(a.axis1);
+                        a.axis2 = tr.vector(a.axis2);
+                    }
                 }
+                obj.object.transform = obj.object.transform.then(&tr);
                 continue;
             }
             let l = obj.lights.first_mut().expect("one light");
@@ -1211,25 +1224,67 @@ impl Parser {
                     let c = self.parse_color()?;
                     obj.lights[0].color = c.rgb;
                 }
-                "media_interaction" | "media_attenuation" | "circular" | "orient" | "adaptive"
-                | "jitter" | "area_illumination" | "projected_through" => {
+                "area_light" => {
+                    let axis1 = self.parse_vector()?;
+                    self.comma()?;
+                    let axis2 = self.parse_vector()?;
+                    self.comma()?;
+                    let n1 = self.parse_float()?;
+                    self.comma()?;
+                    let n2 = self.parse_float()?;
+                    let count = |n: f64| n.round().clamp(1.0, 4096.0) as u32;
+                    let a = l.area.get_or_insert(AreaLight {
+                        axis1,
+                        axis2,
+                        size1: 1,
+                        size2: 1,
+                        adaptive: None,
+                        jitter: false,
+                        circular: false,
+                        orient: false,
+                    });
+                    (a.axis1, a.axis2, a.size1, a.size2) = (axis1, axis2, count(n1), count(n2));
+                }
+                "adaptive" => {
+                    let n = self.parse_float()?;
+                    area_of(obj).adaptive = Some(n.round().clamp(0.0, 30.0) as u32);
+                }
+                "jitter" => {
+                    let on = self.parse_optional_bool()?;
+                    area_of(obj).jitter = on;
+                }
+                "circular" => {
+                    let on = self.parse_optional_bool()?;
+                    area_of(obj).circular = on;
+                }
+                "orient" => {
+                    let on = self.parse_optional_bool()?;
+                    area_of(obj).orient = on;
+                }
+                "area_illumination" => {
+                    let on = self.parse_optional_bool()?;
+                    obj.lights[0].area_illumination = on;
+                }
+                "media_interaction" | "media_attenuation" | "projected_through" => {
                     if &**k == "projected_through" {
                         self.skip_braced(k)?;
                     } else {
                         self.parse_optional_bool()?;
                     }
                 }
-                "area_light" => {
-                    self.parse_vector()?;
-                    self.comma()?;
-                    self.parse_vector()?;
-                    self.comma()?;
-                    self.parse_float()?;
-                    self.comma()?;
-                    self.parse_float()?;
-                    self.warn_once(t.span, "area lights are rendered as point lights until luz has distribution ray tracing");
+                "looks_like" => {
+                    // The object stands for the light: placed at the light's position,
+                    // moved with it, and casting no shadow (POV-Ray keeps it out of its
+                    // own light's shadow tests; luz out of every light's).
+                    self.expect("{", "after looks_like")?;
+                    let mut o = self.parse_object()?.object;
+                    self.expect("}", "to close looks_like")?;
+                    o.no_shadow = true;
+                    let at = Transform::translate(l.position);
+                    o.transform = o.transform.then(&at);
+                    obj.object = o;
                 }
-                "looks_like" | "photons" => self.skip_braced(k)?,
+                "photons" => self.skip_braced(k)?,
                 _ => return Err(self.unknown_in(t.span, k, "light_source")),
             }
         }
@@ -1247,6 +1302,21 @@ impl Parser {
         };
         Ok(())
     }
+}
+
+/// The area part of a light being parsed (a modifier may come before `area_light`;
+/// without it the light stays a point: one sample).
+fn area_of(obj: &mut PovObject) -> &mut AreaLight {
+    obj.lights[0].area.get_or_insert(AreaLight {
+        axis1: Vec3::ZERO,
+        axis2: Vec3::ZERO,
+        size1: 1,
+        size2: 1,
+        adaptive: None,
+        jitter: false,
+        circular: false,
+        orient: false,
+    })
 }
 
 fn new_obj(shape: Shape) -> PovObject {

@@ -9,6 +9,7 @@ pub mod bvh;
 pub mod integrator;
 pub mod object_accel;
 pub mod render;
+pub mod sampling;
 pub mod shapes;
 pub mod texture;
 pub mod world;

@@ -11,6 +11,7 @@ use luz_scene::{Projection, Scene};
 use rayon::prelude::*;
 
 use crate::integrator::whitted::{PathInfo, RayStats, StopReason, TracerOptions, Whitted};
+use crate::sampling::SampleRng;
 use crate::texture::eval_pigment;
 use crate::world::{RayKind, World};
 
@@ -356,7 +357,10 @@ impl Context<'_> {
 
     fn sample(&self, fx: f64, fy: f64, st: &mut RayStats) -> Vec3 {
         let ray = self.camera_ray(fx, fy);
-        let mut info = PathInfo::default();
+        let mut info = PathInfo {
+            rng: SampleRng::for_film(fx, fy, 0),
+            ..PathInfo::default()
+        };
         self.tracer.trace_camera(&ray, st, &mut info)
     }
 

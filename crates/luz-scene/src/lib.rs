@@ -158,6 +158,29 @@ pub enum LightKind {
     },
 }
 
+/// The rectangle (or disc) of an area light: POV-Ray's `area_light <axis1>,
+/// <axis2>, size1, size2` with its modifiers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AreaLight {
+    /// Full extent along the first axis, world space (centred on the light's position).
+    pub axis1: Vec3,
+    /// Full extent along the second axis.
+    pub axis2: Vec3,
+    /// Sample points along `axis1` (at least 1).
+    pub size1: u32,
+    /// Sample points along `axis2` (at least 1).
+    pub size2: u32,
+    /// `adaptive N`: test the corners first and subdivide where they differ, at least
+    /// `N` levels deep; `None` tests every point.
+    pub adaptive: Option<u32>,
+    /// `jitter`: each point moves at random within its cell.
+    pub jitter: bool,
+    /// `circular`: the grid is mapped onto the disc inscribed in the rectangle.
+    pub circular: bool,
+    /// `orient`: the axes turn to face each shaded point (lengths kept).
+    pub orient: bool,
+}
+
 /// A light source.
 #[derive(Clone, Debug)]
 pub struct Light {
@@ -173,6 +196,11 @@ pub struct Light {
     pub fade_distance: f64,
     /// `fade_power` (0: no fading).
     pub fade_power: f64,
+    /// `area_light`: soft shadows from a grid of points.
+    pub area: Option<AreaLight>,
+    /// `area_illumination`: diffuse and highlights computed from every point of the
+    /// area light, not from its centre only.
+    pub area_illumination: bool,
 }
 
 /// Boolean operations of constructive solid geometry.

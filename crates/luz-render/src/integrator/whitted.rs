@@ -14,8 +14,9 @@
 //!   reflection, no transmission: no secondary rays).
 
 use luz_math::{Ray, Vec3};
-use luz_scene::{Color, Finish, LightKind, Scene, Texture};
+use luz_scene::{AreaLight, Color, Finish, Light, LightKind, Scene, Texture};
 
+use crate::sampling::SampleRng;
 use crate::texture::eval_pigment;
 use crate::world::{Hit, RayKind, World};
 
@@ -142,6 +143,10 @@ pub struct PathInfo {
     pub max_level: u32,
     /// How the primary ray's own recursion ended.
     pub stop: StopReason,
+    /// Random numbers for this camera sample (area-light jitter).
+    pub rng: SampleRng,
+    /// Shadow rays traced towards area-light points (for `--view samples`).
+    pub light_samples: u32,
 }
 
 /// The classic tracer over a prepared world.
@@ -301,7 +306,7 @@ impl<'a> Whitted<'a> {
             };
             let mut local = c.rgb.mul_elem(f.ambient.mul_elem(settings.ambient_light)) * att;
             local += c.rgb.mul_elem(f.emission) * att;
-            local += self.direct_light(p, d, n, &c, f, att, stats);
+            local += self.direct_light(p, d, n, &c, f, att, stats, info);
             result += local.mul_elem(fil_col);
             fil_col = fil_col.mul_elem(c.rgb * c.filter + Vec3::splat(c.transmit));
             if f.conserve_energy {
@@ -494,84 +499,102 @@ impl<'a> Whitted<'a> {
         f: &Finish,
         att: f64,
         stats: &mut RayStats,
+        info: &mut PathInfo,
     ) -> Vec3 {
         let mut out = Vec3::ZERO;
         if f.diffuse == 0.0 && f.phong == 0.0 && f.specular == 0.0 {
             return out;
         }
         for light in &self.scene.lights {
-            let (ldir, ldist) = match light.kind {
-                LightKind::Parallel { point_at } => {
-                    let axis = (point_at - light.position).normalize();
-                    let ldir = -axis;
-                    (ldir, (light.position - p).dot(ldir).max(0.0))
-                }
-                _ => {
-                    let v = light.position - p;
-                    let l = v.length();
-                    if l == 0.0 {
-                        continue;
-                    }
-                    (v / l, l)
-                }
+            let Some((ldir, ldist)) = light_ray(light, light.position, p) else {
+                continue;
             };
-            let mut lc = light.color * attenuate(light, ldir, ldist);
+            let lc = light.color * attenuate(light, ldir, ldist);
             if lc == Vec3::ZERO {
                 continue;
             }
-            let cos_l = n.dot(ldir);
-            if cos_l < 1e-10 {
+            if n.dot(ldir) < 1e-10 {
                 continue;
             }
-            if !light.shadowless {
-                lc = self.shadow(p, ldir, ldist, lc, stats);
-                if lc == Vec3::ZERO {
+            let area = light
+                .area
+                .filter(|a| !light.shadowless && a.size1 * a.size2 > 1);
+            if let Some(a) = area {
+                if light.area_illumination {
+                    // Every point of the light shades the surface on its own.
+                    out += self.area_light(p, light, &a, ldir, lc, stats, info, |dir, col| {
+                        light_terms(dir, col, d, n, c, f, att, false)
+                    });
                     continue;
                 }
-            }
-            if f.diffuse != 0.0 {
-                let shaped = if f.brilliance == 1.0 {
-                    cos_l
-                } else {
-                    cos_l.powf(f.brilliance)
-                };
-                let k = shaped * f.diffuse * att;
-                out += c.rgb.mul_elem(lc) * k;
-            }
-            if light.shadowless {
+                let shadowed = self.area_light(p, light, &a, ldir, lc, stats, info, |_, col| col);
+                if shadowed != Vec3::ZERO {
+                    out += light_terms(ldir, shadowed, d, n, c, f, att, false);
+                }
                 continue;
             }
-            let lc_hl = if f.metallic > 0.0 {
-                let fr = metallic_fresnel(cos_l);
-                lc.mul_elem(Vec3::ONE + (c.rgb - Vec3::ONE) * (f.metallic * (1.0 - fr)))
-            } else {
+            let lc = if light.shadowless {
                 lc
+            } else {
+                self.shadow(p, ldir, ldist, lc, stats)
             };
-            if f.phong > 0.0 {
-                let r = reflect_direction(d, n);
-                let cr = r.dot(ldir);
-                // cr^n <= exp(n (cr - 1)): skip the power where it is below e^-24.
-                if cr > 0.0
-                    && (f.phong_size < 60.0 || cr > 0.0008)
-                    && f.phong_size * (1.0 - cr) < 24.0
-                {
-                    out += lc_hl * (f.phong * cr.powf(f.phong_size));
-                }
-            }
-            if f.specular > 0.0 {
-                let h = (ldir - d) * 0.5;
-                let hl = h.length();
-                if hl > 0.0 {
-                    let ch = h.dot(n) / hl;
-                    let e = 1.0 / f.roughness;
-                    // ch^e <= exp(e (ch - 1)): skip the power where it is below e^-24.
-                    if ch > 0.0 && e * (1.0 - ch) < 24.0 {
-                        out += lc_hl * (f.specular * ch.powf(e));
-                    }
-                }
+            if lc != Vec3::ZERO {
+                out += light_terms(ldir, lc, d, n, c, f, att, light.shadowless);
             }
         }
         out
+    }
+
+    /// POV-Ray's adaptive area light: the light colour `lc` as it arrives at `p`
+    /// from the grid of points, each point's value being `value(direction, light
+    /// through the shadow ray)`. The grid's corners are tested first; a block is
+    /// split in four while it is larger than one cell and either the depth is below
+    /// `adaptive` or two adjacent corners differ by more than 0.1 (sum of channel
+    /// differences); a block's value is the mean of its four quarters (or corners).
+    /// Points are cached, so a point shared by blocks is traced once.
+    #[allow(clippy::too_many_arguments)]
+    fn area_light(
+        &self,
+        p: Vec3,
+        light: &Light,
+        a: &AreaLight,
+        to_center: Vec3,
+        lc: Vec3,
+        stats: &mut RayStats,
+        info: &mut PathInfo,
+        value: impl Fn(Vec3, Vec3) -> Vec3,
+    ) -> Vec3 {
+        let (axis1, axis2) = if a.orient {
+            orient_axes(a, to_center)
+        } else {
+            (a.axis1, a.axis2)
+        };
+        let (n1, n2) = (a.size1 as usize, a.size2 as usize);
+        AREA_GRID.with(|grid| {
+            let mut grid = grid.borrow_mut();
+            grid.clear();
+            grid.resize(n1 * n2, None);
+            let mut sample = |u: usize, v: usize, info: &mut PathInfo| -> Vec3 {
+                if let Some(c) = grid[u * n2 + v] {
+                    return c;
+                }
+                let (mut ju, mut jv) = (u as f64, v as f64);
+                if a.jitter {
+                    ju += info.rng.next_f64() - 0.5;
+                    jv += info.rng.next_f64() - 0.5;
+                }
+                let offset = area_offset(a, axis1, axis2, ju, jv);
+                info.light_samples += 1;
+                let c = match light_ray(light, light.position + offset, p) {
+                    Some((dir, dist)) => value(dir, self.shadow(p, dir, dist, lc, stats)),
+                    None => Vec3::ZERO,
+                };
+                grid[u * n2 + v] = Some(c);
+                c
+            };
+            let level_limit = a.adaptive.unwrap_or(100);
+            block(&mut sample, info, 0, 0, n1 - 1, n2 - 1, 0, level_limit)
+        })
     }
 
     /// Light arriving at `p` from a light `ldist` away along `ldir`, through filtering surfaces.
@@ -616,6 +639,157 @@ impl<'a> Whitted<'a> {
         }
         lc
     }
+}
+
+thread_local! {
+    /// Per-thread cache of an area light's point values at one shading point.
+    static AREA_GRID: std::cell::RefCell<Vec<Option<Vec3>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The direction (unit) and distance from `p` to a light whose (sample) position is
+/// `at`; parallel lights shine along `point_at - at` from wherever `at` is.
+fn light_ray(light: &Light, at: Vec3, p: Vec3) -> Option<(Vec3, f64)> {
+    match light.kind {
+        LightKind::Parallel { point_at } => {
+            let ldir = (at - point_at).normalize();
+            Some((ldir, (at - p).dot(ldir).max(0.0)))
+        }
+        _ => {
+            let v = at - p;
+            let l = v.length();
+            (l > 0.0).then(|| (v / l, l))
+        }
+    }
+}
+
+/// The area light's axes turned to face a point seen along `to_light` (POV-Ray's
+/// `orient`): perpendicular to it and to each other, lengths kept.
+fn orient_axes(a: &AreaLight, to_light: Vec3) -> (Vec3, Vec3) {
+    let helper = if (to_light.z.abs() - 1.0).abs() < 0.01 {
+        Vec3::Y
+    } else {
+        Vec3::Z
+    };
+    let u = to_light.cross(helper).normalize();
+    let v = to_light.cross(u).normalize();
+    (u * a.axis1.length(), v * a.axis2.length())
+}
+
+/// Offset from the light's centre of grid point `(ju, jv)` (jittered grid
+/// coordinates, `0..size-1` along each axis), on the rectangle or, with
+/// `circular`, on the inscribed disc.
+fn area_offset(a: &AreaLight, axis1: Vec3, axis2: Vec3, ju: f64, jv: f64) -> Vec3 {
+    let span = |j: f64, n: u32| if n > 1 { j / (n - 1) as f64 - 0.5 } else { 0.0 };
+    let (mut x, mut y) = (span(ju, a.size1), span(jv, a.size2));
+    if a.circular {
+        // Squares of the grid become rings of the disc (POV-Ray's mapping; the
+        // small offset keeps the centre off the singularity).
+        let (cx, cy) = (x + 0.001, y + 0.001);
+        let len = (cx * cx + cy * cy).sqrt();
+        let k = cx.abs().max(cy.abs()) / len;
+        x = cx * k;
+        y = cy * k;
+    }
+    axis1 * x + axis2 * y
+}
+
+/// One block `[u1, u2] x [v1, v2]` of the adaptive area-light recursion.
+#[allow(clippy::too_many_arguments)]
+fn block(
+    sample: &mut impl FnMut(usize, usize, &mut PathInfo) -> Vec3,
+    info: &mut PathInfo,
+    u1: usize,
+    v1: usize,
+    u2: usize,
+    v2: usize,
+    level: u32,
+    level_limit: u32,
+) -> Vec3 {
+    let mut c = [
+        sample(u1, v1, info),
+        sample(u2, v1, info),
+        sample(u1, v2, info),
+        sample(u2, v2, info),
+    ];
+    if u2 - u1 > 1 || v2 - v1 > 1 {
+        let far = |a: Vec3, b: Vec3| {
+            let d = (a - b).abs();
+            d.x + d.y + d.z > 0.1
+        };
+        if level < level_limit
+            || far(c[0], c[1])
+            || far(c[1], c[3])
+            || far(c[3], c[2])
+            || far(c[2], c[0])
+        {
+            let (ul, uh) = ((u1 + u2) / 2, (u1 + u2).div_ceil(2));
+            let (vl, vh) = ((v1 + v2) / 2, (v1 + v2).div_ceil(2));
+            c[0] = block(sample, info, u1, v1, ul, vl, level + 1, level_limit);
+            c[1] = block(sample, info, uh, v1, u2, vl, level + 1, level_limit);
+            c[2] = block(sample, info, u1, vh, ul, v2, level + 1, level_limit);
+            c[3] = block(sample, info, uh, vh, u2, v2, level + 1, level_limit);
+        }
+    }
+    (c[0] + c[1] + c[2] + c[3]) * 0.25
+}
+
+/// Diffuse, phong and specular of one light arriving along `ldir` with colour `lc`
+/// (highlights left out for shadowless lights, as POV-Ray does).
+#[allow(clippy::too_many_arguments)]
+fn light_terms(
+    ldir: Vec3,
+    lc: Vec3,
+    d: Vec3,
+    n: Vec3,
+    c: &Color,
+    f: &Finish,
+    att: f64,
+    shadowless: bool,
+) -> Vec3 {
+    let mut out = Vec3::ZERO;
+    let cos_l = n.dot(ldir);
+    if cos_l < 1e-10 {
+        return out;
+    }
+    if f.diffuse != 0.0 {
+        let shaped = if f.brilliance == 1.0 {
+            cos_l
+        } else {
+            cos_l.powf(f.brilliance)
+        };
+        let k = shaped * f.diffuse * att;
+        out += c.rgb.mul_elem(lc) * k;
+    }
+    if shadowless {
+        return out;
+    }
+    let lc_hl = if f.metallic > 0.0 {
+        let fr = metallic_fresnel(cos_l);
+        lc.mul_elem(Vec3::ONE + (c.rgb - Vec3::ONE) * (f.metallic * (1.0 - fr)))
+    } else {
+        lc
+    };
+    if f.phong > 0.0 {
+        let r = reflect_direction(d, n);
+        let cr = r.dot(ldir);
+        // cr^n <= exp(n (cr - 1)): skip the power where it is below e^-24.
+        if cr > 0.0 && (f.phong_size < 60.0 || cr > 0.0008) && f.phong_size * (1.0 - cr) < 24.0 {
+            out += lc_hl * (f.phong * cr.powf(f.phong_size));
+        }
+    }
+    if f.specular > 0.0 {
+        let h = (ldir - d) * 0.5;
+        let hl = h.length();
+        if hl > 0.0 {
+            let ch = h.dot(n) / hl;
+            let e = 1.0 / f.roughness;
+            // ch^e <= exp(e (ch - 1)): skip the power where it is below e^-24.
+            if ch > 0.0 && e * (1.0 - ch) < 24.0 {
+                out += lc_hl * (f.specular * ch.powf(e));
+            }
+        }
+    }
+    out
 }
 
 /// The layers of a texture, bottom first.
@@ -730,6 +904,145 @@ fn reflectivity(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampling::chi_square;
+
+    fn area(size: u32, jitter: bool, circular: bool) -> AreaLight {
+        AreaLight {
+            axis1: Vec3::new(2.0, 0.0, 0.0),
+            axis2: Vec3::new(0.0, 0.0, 2.0),
+            size1: size,
+            size2: size,
+            adaptive: None,
+            jitter,
+            circular,
+            orient: false,
+        }
+    }
+
+    /// Jittered points of every grid cell, mapped to the light: (x, z) in axis units.
+    fn jittered_points(a: &AreaLight, rounds: usize) -> Vec<(f64, f64)> {
+        let mut rng = SampleRng::from_seed(3);
+        let mut out = Vec::new();
+        for _ in 0..rounds {
+            for u in 0..a.size1 {
+                for v in 0..a.size2 {
+                    let ju = u as f64 + rng.next_f64() - 0.5;
+                    let jv = v as f64 + rng.next_f64() - 0.5;
+                    let o = area_offset(a, a.axis1, a.axis2, ju, jv);
+                    out.push((o.x / 2.0, o.z / 2.0));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn jittered_area_points_are_uniform_by_chi_square() {
+        // POV-Ray's jitter moves each point within its cell, the cells centred on
+        // the grid points: together they cover the rectangle grown by half a cell.
+        let a = area(5, true, false);
+        let half = 0.5 + 0.5 / 4.0;
+        let pts = jittered_points(&a, 4000);
+        let nb = 20;
+        let mut bins = vec![0u64; nb * nb];
+        for (x, z) in pts {
+            assert!(x.abs() <= half && z.abs() <= half);
+            let i = (((x + half) / (2.0 * half)) * nb as f64).min(nb as f64 - 1.0) as usize;
+            let j = (((z + half) / (2.0 * half)) * nb as f64).min(nb as f64 - 1.0) as usize;
+            bins[i * nb + j] += 1;
+        }
+        let s = chi_square::statistic(&bins);
+        assert!(s < chi_square::critical(nb * nb - 1), "chi2 {s}");
+    }
+
+    #[test]
+    fn circular_area_points_follow_povrays_disc_mapping() {
+        // The square's concentric rings become circles: a point at max-norm r and
+        // angle t lands at radius r, so the density in angle is 1/max(|cos|,|sin|)^2.
+        // Expected share of a polar bin (r1..r2, t1..t2): the area of its preimage.
+        let a = area(6, true, true);
+        let pts = jittered_points(&a, 3000);
+        let half = 0.5 + 0.5 / 5.0 + 0.001 * 2.0;
+        let (nr, nt) = (6usize, 16usize);
+        let mut bins = vec![0u64; nr * nt];
+        let n = pts.len() as f64;
+        for (x, z) in &pts {
+            let r = (x * x + z * z).sqrt();
+            assert!(r <= half + 1e-9, "outside the disc: {r}");
+            let t = z.atan2(*x).rem_euclid(std::f64::consts::TAU);
+            let i = ((r / half) * nr as f64).min(nr as f64 - 1.0) as usize;
+            let j = ((t / std::f64::consts::TAU) * nt as f64).min(nt as f64 - 1.0) as usize;
+            bins[i * nt + j] += 1;
+        }
+        // Square side before mapping: the jittered grid covers [-g, g]^2 shifted by 0.001.
+        let g = 0.5 + 0.5 / 5.0;
+        let total_area = (2.0 * g) * (2.0 * g);
+        let mut stat = 0.0;
+        let mut used = 0;
+        for i in 0..nr {
+            for j in 0..nt {
+                let (r1, r2) = (
+                    half * i as f64 / nr as f64,
+                    half * (i + 1) as f64 / nr as f64,
+                );
+                let (t1, t2) = (
+                    std::f64::consts::TAU * j as f64 / nt as f64,
+                    std::f64::consts::TAU * (j + 1) as f64 / nt as f64,
+                );
+                // Preimage area, ignoring the 0.001 shift (tiny against the bins):
+                // integral of s(t)^2 (r2^2 - r1^2) / 2 dt, s = 1 / max(|cos|, |sin|),
+                // clipped to the square's max-norm radius g.
+                let (a1, a2) = (r1.min(g), r2.min(g));
+                let steps = 200;
+                let mut area_part = 0.0;
+                for k in 0..steps {
+                    let t = t1 + (t2 - t1) * (k as f64 + 0.5) / steps as f64;
+                    let sn = 1.0 / t.cos().abs().max(t.sin().abs());
+                    area_part += sn * sn * (a2 * a2 - a1 * a1) / 2.0 * (t2 - t1) / steps as f64;
+                }
+                let e = n * area_part / total_area;
+                if e >= 5.0 {
+                    stat += (bins[i * nt + j] as f64 - e).powi(2) / e;
+                    used += 1;
+                }
+            }
+        }
+        assert!(used > 40);
+        assert!(
+            stat < chi_square::critical(used - 1),
+            "chi2 {stat} over {used} bins"
+        );
+    }
+
+    #[test]
+    fn adaptive_blocks_test_corners_first_and_subdivide_where_they_differ() {
+        let run = |n: usize, limit: u32, f: &dyn Fn(usize, usize) -> Vec3| {
+            let mut seen = vec![false; n * n];
+            let mut calls = 0;
+            let mut info = PathInfo::default();
+            let mut sample = |u: usize, v: usize, _: &mut PathInfo| {
+                if !seen[u * n + v] {
+                    seen[u * n + v] = true;
+                    calls += 1;
+                }
+                f(u, v)
+            };
+            let c = block(&mut sample, &mut info, 0, 0, n - 1, n - 1, 0, limit);
+            (c, calls)
+        };
+        let lit = |_: usize, _: usize| Vec3::ONE;
+        assert_eq!(run(8, 0, &lit), (Vec3::ONE, 4));
+        // `adaptive 1` splits once regardless: the 3 x 3 corners of the quarters... as
+        // POV-Ray's 8 x 8 grid has them (0, 3, 4, 7 on each axis).
+        assert_eq!(run(8, 1, &lit).1, 16);
+        // Without `adaptive` (level limit 100) every point is tested.
+        assert_eq!(run(8, 100, &lit).1, 64);
+        // A shadow edge at u = 5: blocks that straddle it subdivide.
+        let edge = |u: usize, _: usize| if u < 5 { Vec3::ZERO } else { Vec3::ONE };
+        let (c, calls) = run(8, 0, &edge);
+        assert!(calls > 4 && calls < 64, "{calls}");
+        assert!((c.x - 3.0 / 8.0).abs() < 0.2, "{c:?}");
+    }
 
     #[test]
     fn snell_and_critical_angle() {

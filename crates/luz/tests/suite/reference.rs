@@ -62,6 +62,21 @@ fn whitted_matches_povray() {
 }
 
 #[test]
+fn soft_shadows_match_povray() {
+    check("soft_shadows", "soft_shadows.povray", &[], 0.05);
+}
+
+#[test]
+fn soft_shadows_antialiased_match_povray() {
+    check(
+        "soft_shadows",
+        "soft_shadows.povray.aa",
+        &["--antialias", "0.3", "--aa-method", "2", "--aa-depth", "3"],
+        0.05,
+    );
+}
+
+#[test]
 fn letters_antialiased_matches_povray() {
     check(
         "letters",
@@ -87,11 +102,18 @@ fn same_image_on_one_and_two_threads() {
         return;
     };
     let dir = scratch("threads");
-    let scene = shared.join("scenes/whitted.pov");
-    for aa in [None, Some("1"), Some("2")] {
+    // whitted.pov, and soft_shadows.pov for the jittered area light's random numbers.
+    for (name, aa) in [
+        ("whitted", None),
+        ("whitted", Some("1")),
+        ("whitted", Some("2")),
+        ("soft_shadows", None),
+        ("soft_shadows", Some("2")),
+    ] {
+        let scene = shared.join(format!("scenes/{name}.pov"));
         let mut files = Vec::new();
         for threads in ["1", "2", "3"] {
-            let out = dir.join(format!("t{threads}-{}.png", aa.unwrap_or("none")));
+            let out = dir.join(format!("{name}-t{threads}-{}.png", aa.unwrap_or("none")));
             let mut args = vec![
                 "render",
                 scene.to_str().unwrap(),
@@ -112,7 +134,13 @@ fn same_image_on_one_and_two_threads() {
             assert!(o.status.success(), "{}", stderr(&o));
             files.push(std::fs::read(&out).unwrap());
         }
-        assert_eq!(files[0], files[1], "1 and 2 threads differ (aa {aa:?})");
-        assert_eq!(files[0], files[2], "1 and 3 threads differ (aa {aa:?})");
+        assert_eq!(
+            files[0], files[1],
+            "{name}: 1 and 2 threads differ (aa {aa:?})"
+        );
+        assert_eq!(
+            files[0], files[2],
+            "{name}: 1 and 3 threads differ (aa {aa:?})"
+        );
     }
 }
