@@ -28,6 +28,16 @@ pub struct CameraBuilder {
     pub right: Vec3,
     /// `sky`.
     pub sky: Vec3,
+    /// `aperture` (0: no focal blur).
+    pub aperture: f64,
+    /// `blur_samples [MIN,] MAX`.
+    pub blur_samples: (u32, u32),
+    /// `focal_point`.
+    pub focal_point: Vec3,
+    /// `confidence`.
+    pub confidence: f64,
+    /// `variance`.
+    pub variance: f64,
 }
 
 impl Default for CameraBuilder {
@@ -39,6 +49,11 @@ impl Default for CameraBuilder {
             up: Vec3::Y,
             right: Vec3::new(1.33, 0.0, 0.0),
             sky: Vec3::Y,
+            aperture: 0.0,
+            blur_samples: (0, 0),
+            focal_point: Vec3::ZERO,
+            confidence: 0.9,
+            variance: 1.0 / 128.0,
         }
     }
 }
@@ -52,6 +67,16 @@ impl CameraBuilder {
             direction: self.direction,
             right: self.right,
             up: self.up,
+            focal_blur: (self.aperture != 0.0 && self.blur_samples.1 > 0).then(|| {
+                luz_scene::FocalBlur {
+                    aperture: self.aperture,
+                    min_samples: self.blur_samples.0.min(self.blur_samples.1),
+                    max_samples: self.blur_samples.1,
+                    focal_distance: (self.focal_point - self.location).length(),
+                    confidence: self.confidence,
+                    variance: self.variance,
+                }
+            }),
         }
     }
     fn look_at(&mut self, at: Vec3) -> Result<(), &'static str> {
@@ -379,13 +404,19 @@ impl Parser {
                     let sp = self.peek_token()?.span;
                     look_at = Some((self.parse_vector()?, sp));
                 }
-                "aperture" | "blur_samples" | "focal_point" | "confidence" | "variance" => {
-                    self.parse_expression()?;
-                    if self.eat(",")? {
-                        self.parse_expression()?;
-                    }
-                    self.warn_once(t.span, "focal blur is parsed but not rendered yet");
+                "aperture" => c.aperture = self.parse_float()?,
+                "blur_samples" => {
+                    let count = |x: f64| x.round().clamp(0.0, 100_000.0) as u32;
+                    let a = count(self.parse_float()?);
+                    c.blur_samples = if self.eat(",")? {
+                        (a, count(self.parse_float()?))
+                    } else {
+                        (0, a)
+                    };
                 }
+                "focal_point" => c.focal_point = self.parse_vector()?,
+                "confidence" => c.confidence = self.parse_float()?.clamp(0.0, 0.999_999),
+                "variance" => c.variance = self.parse_float()?.max(0.0),
                 "normal" => {
                     self.skip_braced(k)?;
                     self.warn_once(

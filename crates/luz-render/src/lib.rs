@@ -6,6 +6,7 @@
 
 pub mod accel;
 pub mod bvh;
+pub mod focal;
 pub mod integrator;
 pub mod object_accel;
 pub mod render;

@@ -10,6 +10,7 @@ use luz_math::{Ray, Vec3};
 use luz_scene::{Projection, Scene};
 use rayon::prelude::*;
 
+use crate::focal::Lens;
 use crate::integrator::whitted::{PathInfo, RayStats, StopReason, TracerOptions, Whitted};
 use crate::sampling::SampleRng;
 use crate::texture::eval_pigment;
@@ -55,6 +56,9 @@ pub enum View {
     RayDepth,
     /// Traversal cost of the camera ray (nodes visited plus primitives tested) as a heat map.
     Cost,
+    /// Rays each pixel took (camera rays of antialiasing and focal blur, and shadow
+    /// rays, which adaptive area lights multiply) as a heat map.
+    Samples,
 }
 
 /// Settings of one render.
@@ -105,6 +109,7 @@ pub fn render(
         world,
         tracer: &tracer,
         settings,
+        lens: Lens::new(&scene.camera),
     };
     let total = (w as usize) * (h as usize);
     let done = AtomicUsize::new(0);
@@ -114,12 +119,24 @@ pub fn render(
     let mut stats = RayStats::default();
     let mut complete = true;
 
+    // The samples view renders the image and keeps, per pixel, the rays it took.
+    let beauty = matches!(settings.view, View::Beauty | View::Samples);
+    let counting = settings.view == View::Samples;
+    let counted = |st: &mut RayStats, f: &dyn Fn(&mut RayStats) -> Vec3| -> Vec3 {
+        if counting {
+            let before = st.camera + st.shadow;
+            f(st);
+            Vec3::splat((st.camera + st.shadow - before) as f64)
+        } else {
+            f(st)
+        }
+    };
     match settings.antialias {
-        Some(aa) if aa.method == 1 && settings.view == View::Beauty => {
+        Some(aa) if aa.method == 1 && beauty => {
             // Pass 1: every pixel centre. Pass 2: which pixels differ from a neighbour.
             // Pass 3: supersample those.
             let (centres, s1, ok1) = run_tiles(tiles_x, tiles_y, w, h, cancel, &|x, y, st| {
-                let c = ctx.sample(x as f64 + 0.5, y as f64 + 0.5, st);
+                let c = counted(st, &|st| ctx.sample(x as f64 + 0.5, y as f64 + 0.5, st));
                 done.fetch_add(1, Ordering::Relaxed);
                 progress(done.load(Ordering::Relaxed) / 2, total);
                 c
@@ -127,7 +144,15 @@ pub fn render(
             stats.add(&s1);
             complete &= ok1;
             let mut flag = vec![false; total];
-            let enc: Vec<Vec3> = centres.par_iter().map(|c| aa_encode(*c)).collect();
+            let enc: Vec<Vec3> = if counting {
+                // Flag the pixels the image would flag: trace the centres' colours again.
+                let (colours, _, _) = run_tiles(tiles_x, tiles_y, w, h, cancel, &|x, y, st| {
+                    ctx.sample(x as f64 + 0.5, y as f64 + 0.5, st)
+                });
+                colours.par_iter().map(|c| aa_encode(*c)).collect()
+            } else {
+                centres.par_iter().map(|c| aa_encode(*c)).collect()
+            };
             for y in 0..h as usize {
                 for x in 0..w as usize {
                     let i = y * w as usize + x;
@@ -146,7 +171,12 @@ pub fn render(
                     let i = (y * w + x) as usize;
                     let c = centres[i];
                     let r = if flag[i] {
-                        ctx.supersample(x, y, c, &aa, st)
+                        let r = counted(st, &|st| ctx.supersample(x, y, c, &aa, st));
+                        if counting {
+                            c + r
+                        } else {
+                            r
+                        }
                     } else {
                         c
                     };
@@ -163,7 +193,7 @@ pub fn render(
                 *p = to_f32(c);
             }
         }
-        Some(aa) if aa.method == 2 && settings.view == View::Beauty => {
+        Some(aa) if aa.method == 2 && beauty => {
             // Corners of all pixels, then adaptive subdivision per pixel.
             let cw = w + 1;
             let ch = h + 1;
@@ -173,7 +203,7 @@ pub fn render(
                 cw,
                 ch,
                 cancel,
-                &|x, y, st| ctx.sample(x as f64, y as f64, st),
+                &|x, y, st| counted(st, &|st| ctx.sample(x as f64, y as f64, st)),
             );
             stats.add(&s1);
             complete &= ok1;
@@ -181,15 +211,42 @@ pub fn render(
                 run_tiles(tiles_x, tiles_y, w, h, cancel, &|x, y, st| {
                     let g = |dx: u32, dy: u32| corners[((y + dy) * cw + x + dx) as usize];
                     let cell = [g(0, 0), g(1, 0), g(0, 1), g(1, 1)];
-                    let r = ctx.subdivide(
-                        x as f64 + 0.5,
-                        y as f64 + 0.5,
-                        0.5,
-                        cell,
-                        aa.depth.saturating_sub(1),
-                        &aa,
-                        st,
-                    );
+                    let r = if counting {
+                        // Each corner is shared by four pixels; the subdivision needs the
+                        // corners' colours, so they are traced again (not counted).
+                        let colour = |dx: u32, dy: u32, st: &mut RayStats| {
+                            ctx.sample((x + dx) as f64, (y + dy) as f64, st)
+                        };
+                        let mut scratch = RayStats::default();
+                        let cell_c = [
+                            colour(0, 0, &mut scratch),
+                            colour(1, 0, &mut scratch),
+                            colour(0, 1, &mut scratch),
+                            colour(1, 1, &mut scratch),
+                        ];
+                        let inner = counted(st, &|st| {
+                            ctx.subdivide(
+                                x as f64 + 0.5,
+                                y as f64 + 0.5,
+                                0.5,
+                                cell_c,
+                                aa.depth.saturating_sub(1),
+                                &aa,
+                                st,
+                            )
+                        });
+                        inner + (cell[0] + cell[1] + cell[2] + cell[3]) * 0.25
+                    } else {
+                        ctx.subdivide(
+                            x as f64 + 0.5,
+                            y as f64 + 0.5,
+                            0.5,
+                            cell,
+                            aa.depth.saturating_sub(1),
+                            &aa,
+                            st,
+                        )
+                    };
                     let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                     progress(n, total);
                     r
@@ -214,7 +271,9 @@ pub fn render(
         _ => {
             let (out, s, ok) = run_tiles(tiles_x, tiles_y, w, h, cancel, &|x, y, st| {
                 let c = match settings.view {
-                    View::Beauty => ctx.sample(x as f64 + 0.5, y as f64 + 0.5, st),
+                    View::Beauty | View::Samples => {
+                        counted(st, &|st| ctx.sample(x as f64 + 0.5, y as f64 + 0.5, st))
+                    }
                     v => ctx.debug_view(v, x as f64 + 0.5, y as f64 + 0.5, st),
                 };
                 let n = done.fetch_add(1, Ordering::Relaxed) + 1;
@@ -249,6 +308,13 @@ pub fn render(
                     *p = to_f32(c);
                 }
             }
+        }
+    }
+    if counting {
+        // Normalise to the pixel that took most rays; black (few) to yellow-white (many).
+        let most = pixels.iter().map(|c| c[0]).fold(0.0f32, f32::max).max(1.0);
+        for p in &mut pixels {
+            *p = to_f32(heat(f64::from(p[0] / most)));
         }
     }
     Film {
@@ -335,6 +401,7 @@ struct Context<'a> {
     world: &'a World,
     tracer: &'a Whitted<'a>,
     settings: &'a RenderSettings,
+    lens: Option<Lens>,
 }
 
 impl Context<'_> {
@@ -355,13 +422,69 @@ impl Context<'_> {
         }
     }
 
+    /// The unnormalised direction through film position `(fx, fy)` and the ray's
+    /// origin (the eye, or the film point for an orthographic camera).
+    fn camera_direction(&self, fx: f64, fy: f64) -> (Vec3, Vec3) {
+        let c = &self.scene.camera;
+        let x0 = fx / self.settings.width as f64 - 0.5;
+        let y0 = 0.5 - fy / self.settings.height as f64;
+        match c.projection {
+            Projection::Perspective => (c.location, c.direction + c.right * x0 + c.up * y0),
+            Projection::Orthographic => (c.location + c.right * x0 + c.up * y0, c.direction),
+        }
+    }
+
     fn sample(&self, fx: f64, fy: f64, st: &mut RayStats) -> Vec3 {
+        if let Some(lens) = &self.lens {
+            return self.focal_sample(lens, fx, fy, st);
+        }
         let ray = self.camera_ray(fx, fy);
         let mut info = PathInfo {
             rng: SampleRng::for_film(fx, fy, 0),
             ..PathInfo::default()
         };
         self.tracer.trace_camera(&ray, st, &mut info)
+    }
+
+    /// A pixel sample with focal blur (see [`crate::focal`]): camera rays from points
+    /// of the aperture, each at a random place in the pixel, in batches until the
+    /// variance of their mean passes the confidence test.
+    fn focal_sample(&self, lens: &Lens, fx: f64, fy: f64, st: &mut RayStats) -> Vec3 {
+        let mut rng = SampleRng::for_film(fx, fy, 0xF0CA1);
+        let (mut s1, mut s2) = (Vec3::ZERO, Vec3::ZERO);
+        let mut n = 0usize;
+        let mut level = 0usize;
+        let most = lens.grid.len();
+        loop {
+            let batch = lens.batch(level);
+            level += 1;
+            for _ in 0..batch {
+                if n >= most {
+                    break;
+                }
+                let (sx, sy) = (fx + rng.next_f64() - 0.5, fy + rng.next_f64() - 0.5);
+                let jitter = (rng.next_f64() - 0.5, rng.next_f64() - 0.5);
+                let (origin, d) = self.camera_direction(sx, sy);
+                let (offset, dir) = lens.deflect(d, n, jitter);
+                let ray = Ray::new(origin + offset, dir);
+                let mut info = PathInfo {
+                    rng: SampleRng::for_film(fx, fy, n as u32 + 1),
+                    ..PathInfo::default()
+                };
+                let c = self.tracer.trace_camera(&ray, st, &mut info);
+                s1 += c;
+                s2 += c.mul_elem(c);
+                n += 1;
+            }
+            let k = n as f64;
+            let mean = s1 / k;
+            let var = (s2 / k - mean.mul_elem(mean)) / k;
+            if n >= most
+                || (n >= lens.min_samples && var.abs().max_component() < lens.thresholds[n - 1])
+            {
+                return mean;
+            }
+        }
     }
 
     /// Method 1: a jittered `depth × depth` grid plus the centre sample.

@@ -120,6 +120,25 @@ pub struct Camera {
     pub right: Vec3,
     /// Full film height vector.
     pub up: Vec3,
+    /// Focal blur (`aperture` and `blur_samples` given).
+    pub focal_blur: Option<FocalBlur>,
+}
+
+/// POV-Ray's focal blur settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FocalBlur {
+    /// Lens diameter.
+    pub aperture: f64,
+    /// Fewest camera rays per pixel (`blur_samples MIN, MAX`).
+    pub min_samples: u32,
+    /// Most camera rays per pixel.
+    pub max_samples: u32,
+    /// Distance from the eye to `focal_point`.
+    pub focal_distance: f64,
+    /// `confidence` of the stopping rule (0..1, default 0.9).
+    pub confidence: f64,
+    /// `variance` of the stopping rule (default 1/128).
+    pub variance: f64,
 }
 
 impl Default for Camera {
@@ -131,6 +150,7 @@ impl Default for Camera {
             direction: Vec3::Z,
             right: Vec3::new(1.33, 0.0, 0.0),
             up: Vec3::Y,
+            focal_blur: None,
         }
     }
 }

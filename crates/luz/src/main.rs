@@ -33,7 +33,8 @@ RENDER OPTIONS:
     --method M           whitted (the classic recursive ray tracer; the only one so far)
     --accel A            accelerator over objects and in meshes: bvh (default), grid, kdtree, none
     --view V             beauty, normal, depth, albedo, ray-depth (how deep recursion went) or
-                         cost (traversal work of each camera ray, as a heat map)
+                         cost (traversal work of each camera ray, as a heat map) or
+                         samples (rays each pixel took: antialiasing, focal blur, area lights)
     --stats              accelerator statistics: build time, memory, nodes and tests per ray
     --no-refraction      transmitted rays go straight on (T = I)
     --clock C            value of `clock`
@@ -166,9 +167,10 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         "albedo" => View::Albedo,
         "ray-depth" | "raydepth" => View::RayDepth,
         "cost" => View::Cost,
+        "samples" => View::Samples,
         v => {
             return Err(format!(
-                "unknown view `{v}`: beauty, normal, depth, albedo, ray-depth or cost"
+                "unknown view `{v}`: beauty, normal, depth, albedo, ray-depth, cost or samples"
             ))
         }
     };

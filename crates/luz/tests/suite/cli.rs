@@ -140,6 +140,55 @@ fn views_render() {
 }
 
 #[test]
+fn samples_view_shows_where_area_lights_and_antialiasing_work() {
+    // An area light over a sphere on a plane: penumbra pixels take more shadow rays
+    // than fully lit ones, so the heat map is brightest around the shadow's edge.
+    let dir = scratch("cli-samples");
+    let scene = dir.join("penumbra.pov");
+    std::fs::write(
+        &scene,
+        "camera { location <0, 4, -6> look_at <0, 0, 0> }\n\
+         light_source { <0, 6, 0> color rgb 1 area_light <3, 0, 0>, <0, 0, 3>, 6, 6 adaptive 1 jitter }\n\
+         plane { y, 0 pigment { color rgb 1 } }\n\
+         sphere { <0, 1, 0>, 1 pigment { color rgb 1 } }\n",
+    )
+    .unwrap();
+    let mut maxima = Vec::new();
+    for aa in [None, Some("2")] {
+        let out = dir.join(format!("samples-{}.png", aa.unwrap_or("none")));
+        let mut args = vec![
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--view",
+            "samples",
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        if let Some(m) = aa {
+            args.extend_from_slice(&["--antialias", "0.1", "--aa-method", m]);
+        }
+        let o = run(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let img = luz_image::read_png(&out).unwrap();
+        let lum: Vec<u32> = img
+            .pixels
+            .iter()
+            .map(|p| p[0] as u32 + p[1] as u32 + p[2] as u32)
+            .collect();
+        let (lo, hi) = (*lum.iter().min().unwrap(), *lum.iter().max().unwrap());
+        assert!(hi > lo + 100, "the heat map is flat: {lo}..{hi}");
+        maxima.push(lum.iter().filter(|&&l| l + 50 >= hi).count());
+    }
+    // The costliest pixels are a minority (the penumbra and the edges), not the image.
+    assert!(maxima.iter().all(|&n| n < 64 * 48 / 4), "{maxima:?}");
+}
+
+#[test]
 fn statistics_are_printed() {
     let dir = scratch("cli-stats");
     let scene = repo().join("examples/classic.pov");
