@@ -157,6 +157,11 @@ pub struct AccelStats {
     pub mesh_bytes: usize,
 }
 
+/// No shadow-cache entry (see [`World::occluded_by`]).
+pub const NO_HINT: u32 = u32::MAX;
+/// Marks a shadow-cache entry as an index into `World::unbounded`.
+const UNBOUNDED_BIT: u32 = 1 << 31;
+
 /// Which rays a query is for (the visibility flags differ).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RayKind {
@@ -369,41 +374,63 @@ impl World {
     /// `Some(false)` when nothing does, `None` when only surfaces that may let light
     /// through were found (the caller then walks them in order).
     pub fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<bool> {
-        let mut transparent = false;
-        let mut blocked = false;
-        let mut check = |node: &Node, blocked: &mut bool| {
-            if let Some(h) = self.node_first_hit(node, ray, t_min, t_max) {
-                if self.material(&h).opaque {
-                    *blocked = true;
-                } else {
-                    transparent = true;
-                }
+        self.occluded_by(ray, t_min, t_max, &mut NO_HINT.clone())
+    }
+
+    /// [`World::occluded`] with a shadow cache (POV-Ray's): `hint` names the object
+    /// that blocked the last shadow ray of a series (or is [`NO_HINT`]); it is tested
+    /// first, and updated to this ray's blocker.
+    pub fn occluded_by(&self, ray: &Ray, t_min: f64, t_max: f64, hint: &mut u32) -> Option<bool> {
+        let top = |id: u32| {
+            if id & UNBOUNDED_BIT != 0 {
+                self.unbounded.get((id & !UNBOUNDED_BIT) as usize)
+            } else {
+                self.bounded.get(id as usize)
             }
         };
-        for t in &self.unbounded {
+        let opaque_hit = |node: &Node| {
+            self.node_first_hit(node, ray, t_min, t_max)
+                .map(|h| self.material(&h).opaque)
+        };
+        if let Some(t) = top(*hint) {
+            if !t.flags.no_shadow && opaque_hit(&t.node) == Some(true) {
+                return Some(true);
+            }
+        }
+        let mut transparent = false;
+        let mut blocker = NO_HINT;
+        for (i, t) in self.unbounded.iter().enumerate() {
             if !t.flags.no_shadow {
-                check(&t.node, &mut blocked);
-                if blocked {
-                    return Some(true);
+                match opaque_hit(&t.node) {
+                    Some(true) => {
+                        *hint = i as u32 | UNBOUNDED_BIT;
+                        return Some(true);
+                    }
+                    Some(false) => transparent = true,
+                    None => {}
                 }
             }
         }
         let inv = Vec3::ONE.div_elem(ray.direction);
         self.accel.for_each_candidate(ray, inv, t_min, t_max, |i| {
-            if blocked {
+            if blocker != NO_HINT {
                 return f64::NEG_INFINITY;
             }
             let t = &self.bounded[i as usize];
             if !t.flags.no_shadow {
-                check(&t.node, &mut blocked);
+                match opaque_hit(&t.node) {
+                    Some(true) => {
+                        blocker = i;
+                        return f64::NEG_INFINITY;
+                    }
+                    Some(false) => transparent = true,
+                    None => {}
+                }
             }
-            if blocked {
-                f64::NEG_INFINITY
-            } else {
-                t_max
-            }
+            t_max
         });
-        if blocked {
+        if blocker != NO_HINT {
+            *hint = blocker;
             Some(true)
         } else if transparent {
             None

@@ -574,6 +574,7 @@ impl<'a> Whitted<'a> {
             let mut grid = grid.borrow_mut();
             grid.clear();
             grid.resize(n1 * n2, None);
+            let mut hint = crate::world::NO_HINT;
             let mut sample = |u: usize, v: usize, info: &mut PathInfo| -> Vec3 {
                 if let Some(c) = grid[u * n2 + v] {
                     return c;
@@ -586,7 +587,9 @@ impl<'a> Whitted<'a> {
                 let offset = area_offset(a, axis1, axis2, ju, jv);
                 info.light_samples += 1;
                 let c = match light_ray(light, light.position + offset, p) {
-                    Some((dir, dist)) => value(dir, self.shadow(p, dir, dist, lc, stats)),
+                    Some((dir, dist)) => {
+                        value(dir, self.shadow_cached(p, dir, dist, lc, stats, &mut hint))
+                    }
                     None => Vec3::ZERO,
                 };
                 grid[u * n2 + v] = Some(c);
@@ -598,12 +601,34 @@ impl<'a> Whitted<'a> {
     }
 
     /// Light arriving at `p` from a light `ldist` away along `ldir`, through filtering surfaces.
-    fn shadow(&self, p: Vec3, ldir: Vec3, ldist: f64, mut lc: Vec3, stats: &mut RayStats) -> Vec3 {
+    fn shadow(&self, p: Vec3, ldir: Vec3, ldist: f64, lc: Vec3, stats: &mut RayStats) -> Vec3 {
+        self.shadow_cached(
+            p,
+            ldir,
+            ldist,
+            lc,
+            stats,
+            &mut crate::world::NO_HINT.clone(),
+        )
+    }
+
+    /// [`Whitted::shadow`] with a shadow cache: `hint` is the object that blocked the
+    /// previous ray of a series (an area light's points), tested first.
+    fn shadow_cached(
+        &self,
+        p: Vec3,
+        ldir: Vec3,
+        ldist: f64,
+        mut lc: Vec3,
+        stats: &mut RayStats,
+        hint: &mut u32,
+    ) -> Vec3 {
         stats.shadow += 1;
-        match self.world.occluded(
+        match self.world.occluded_by(
             &Ray::new(p, ldir),
             SHADOW_TOLERANCE,
             ldist - SHADOW_TOLERANCE,
+            hint,
         ) {
             Some(true) => return Vec3::ZERO,
             Some(false) => return lc,
