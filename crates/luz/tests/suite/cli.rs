@@ -189,6 +189,71 @@ fn samples_view_shows_where_area_lights_and_antialiasing_work() {
 }
 
 #[test]
+fn focal_blur_blurs_off_the_focal_plane_and_is_deterministic() {
+    let dir = scratch("cli-focal");
+    let write = |name: &str, aperture: f64| {
+        let p = dir.join(name);
+        std::fs::write(
+            &p,
+            format!(
+                "camera {{ location <0, 1, -6> look_at <0, 1, 0> aperture {aperture} \
+                 blur_samples 4, 37 focal_point <0, 1, 0> }}\n\
+                 light_source {{ <5, 10, -10> color rgb 1 }}\n\
+                 plane {{ y, 0 pigment {{ checker color rgb 1, color rgb 0 }} }}\n\
+                 sphere {{ <0, 1, 0>, 1 pigment {{ checker color rgb <1, 0, 0>, color rgb 1 scale 0.25 }} }}\n"
+            ),
+        )
+        .unwrap();
+        p
+    };
+    let render = |scene: &std::path::Path, threads: &str, out: &str| {
+        let out = dir.join(out);
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--threads",
+            threads,
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        luz_image::read_png(&out).unwrap()
+    };
+    let sharp = render(&write("sharp.pov", 0.0), "2", "sharp.png");
+    let blur_scene = write("blur.pov", 1.5);
+    let a = render(&blur_scene, "1", "blur1.png");
+    let b = render(&blur_scene, "3", "blur3.png");
+    assert_eq!(
+        a.pixels, b.pixels,
+        "focal blur differs between 1 and 3 threads"
+    );
+    // The sphere (on the focal plane) stays close to the pinhole image; the far
+    // checkerboard gets smoothed: fewer pure black or white pixels near the horizon.
+    let at = |img: &luz_image::Rgb8Image, x: usize, y: usize| img.pixels[y * 64 + x];
+    let diff = |p: [u8; 3], q: [u8; 3]| {
+        (0..3)
+            .map(|i| (p[i] as i32 - q[i] as i32).abs())
+            .sum::<i32>()
+    };
+    let centre: i32 = (20..28)
+        .map(|y| diff(at(&sharp, 32, y), at(&a, 32, y)))
+        .sum();
+    let horizon: i32 = (0..64)
+        .map(|x| diff(at(&sharp, x, 26), at(&a, x, 26)))
+        .sum::<i32>()
+        + (0..64)
+            .map(|x| diff(at(&sharp, x, 22), at(&a, x, 22)))
+            .sum::<i32>();
+    assert!(centre < 8 * 3 * 40, "the focal plane blurred: {centre}");
+    assert!(horizon > 0, "nothing blurred");
+}
+
+#[test]
 fn statistics_are_printed() {
     let dir = scratch("cli-stats");
     let scene = repo().join("examples/classic.pov");
