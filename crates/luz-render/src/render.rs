@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use crate::focal::Lens;
 use crate::integrator::whitted::{PathInfo, RayStats, StopReason, TracerOptions, Whitted};
-use crate::sampling::SampleRng;
+use crate::sampling::{latin_hypercube, PixelFilter, SampleRng};
 use crate::texture::eval_pigment;
 use crate::world::{RayKind, World};
 
@@ -74,6 +74,11 @@ pub struct RenderSettings {
     pub tracer: TracerOptions,
     /// What to render.
     pub view: View,
+    /// Camera samples per pixel without POV-Ray's antialiasing (`--spp`), placed in
+    /// a Latin hypercube over the filter's support.
+    pub spp: u32,
+    /// Reconstruction filter for those samples.
+    pub filter: PixelFilter,
 }
 
 /// A finished (or interrupted) render.
@@ -271,9 +276,13 @@ pub fn render(
         _ => {
             let (out, s, ok) = run_tiles(tiles_x, tiles_y, w, h, cancel, &|x, y, st| {
                 let c = match settings.view {
-                    View::Beauty | View::Samples => {
-                        counted(st, &|st| ctx.sample(x as f64 + 0.5, y as f64 + 0.5, st))
-                    }
+                    View::Beauty | View::Samples => counted(st, &|st| {
+                        if settings.spp > 1 || settings.filter != PixelFilter::Box {
+                            ctx.filtered_pixel(x, y, st)
+                        } else {
+                            ctx.sample(x as f64 + 0.5, y as f64 + 0.5, st)
+                        }
+                    }),
                     v => ctx.debug_view(v, x as f64 + 0.5, y as f64 + 0.5, st),
                 };
                 let n = done.fetch_add(1, Ordering::Relaxed) + 1;
@@ -444,6 +453,41 @@ impl Context<'_> {
             ..PathInfo::default()
         };
         self.tracer.trace_camera(&ray, st, &mut info)
+    }
+
+    /// `spp` camera samples over the filter's support around pixel `(x, y)`, in a
+    /// Latin hypercube, weighted by the filter: `Σ w L / Σ w` (each pixel samples its
+    /// own support, so tiles stay independent and the image deterministic).
+    fn filtered_pixel(&self, x: u32, y: u32, st: &mut RayStats) -> Vec3 {
+        thread_local! {
+            static POINTS: std::cell::RefCell<Vec<[f64; 2]>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        let f = self.settings.filter;
+        let r = f.radius();
+        let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+        let mut rng = SampleRng::for_film(cx, cy, 0xF117E5);
+        let n = self.settings.spp.max(1) as usize;
+        let pts = POINTS.with(|p| {
+            let mut v = std::mem::take(&mut *p.borrow_mut());
+            latin_hypercube(n, &mut rng, &mut v);
+            v
+        });
+        let (mut sum, mut wsum) = (Vec3::ZERO, 0.0);
+        for q in &pts {
+            let (dx, dy) = ((q[0] * 2.0 - 1.0) * r, (q[1] * 2.0 - 1.0) * r);
+            let w = f.eval(dx) * f.eval(dy);
+            if w == 0.0 {
+                continue;
+            }
+            sum += self.sample(cx + dx, cy + dy, st) * w;
+            wsum += w;
+        }
+        POINTS.with(|p| *p.borrow_mut() = pts);
+        if wsum.abs() > 1e-12 {
+            sum / wsum
+        } else {
+            self.sample(cx, cy, st)
+        }
     }
 
     /// A pixel sample with focal blur (see [`crate::focal`]): camera rays from points

@@ -51,6 +51,93 @@ impl SampleRng {
     }
 }
 
+/// A reconstruction filter over a pixel's neighbourhood (separable).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PixelFilter {
+    /// 1 over the pixel (radius 0.5).
+    #[default]
+    Box,
+    /// `1 - |x|` (radius 1).
+    Tent,
+    /// `exp(-x²/(2σ²)) - exp(-r²/(2σ²))` with σ = 0.5, radius 1.5.
+    Gaussian,
+    /// Mitchell–Netravali with B = C = 1/3 (radius 2; small negative lobes).
+    Mitchell,
+}
+
+impl PixelFilter {
+    /// By name (`box`, `tent`, `gaussian`, `mitchell`).
+    pub fn from_name(name: &str) -> Option<PixelFilter> {
+        Some(match name {
+            "box" => PixelFilter::Box,
+            "tent" | "triangle" => PixelFilter::Tent,
+            "gaussian" => PixelFilter::Gaussian,
+            "mitchell" => PixelFilter::Mitchell,
+            _ => return None,
+        })
+    }
+
+    /// Half-width of the support, in pixels.
+    pub fn radius(self) -> f64 {
+        match self {
+            PixelFilter::Box => 0.5,
+            PixelFilter::Tent => 1.0,
+            PixelFilter::Gaussian => 1.5,
+            PixelFilter::Mitchell => 2.0,
+        }
+    }
+
+    /// The 1D filter at offset `x` (pixels) from the pixel centre.
+    pub fn eval(self, x: f64) -> f64 {
+        let a = x.abs();
+        match self {
+            PixelFilter::Box => f64::from(u8::from(a <= 0.5)),
+            PixelFilter::Tent => (1.0 - a).max(0.0),
+            PixelFilter::Gaussian => {
+                let g = |v: f64| (-v * v / (2.0 * 0.25)).exp();
+                (g(a) - g(1.5)).max(0.0)
+            }
+            PixelFilter::Mitchell => {
+                // Mitchell and Netravali (1988) on [-2, 2], B = C = 1/3.
+                let (b, c) = (1.0 / 3.0, 1.0 / 3.0);
+                if a < 1.0 {
+                    ((12.0 - 9.0 * b - 6.0 * c) * a * a * a
+                        + (-18.0 + 12.0 * b + 6.0 * c) * a * a
+                        + (6.0 - 2.0 * b))
+                        / 6.0
+                } else if a < 2.0 {
+                    ((-b - 6.0 * c) * a * a * a
+                        + (6.0 * b + 30.0 * c) * a * a
+                        + (-12.0 * b - 48.0 * c) * a
+                        + (8.0 * b + 24.0 * c))
+                        / 6.0
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+/// `n` points in [0, 1)² stratified in each dimension (a Latin hypercube: exactly
+/// one point in each of the `n` columns and each of the `n` rows), jittered.
+pub fn latin_hypercube(n: usize, rng: &mut SampleRng, out: &mut Vec<[f64; 2]>) {
+    out.clear();
+    for i in 0..n {
+        out.push([
+            (i as f64 + rng.next_f64()) / n as f64,
+            (i as f64 + rng.next_f64()) / n as f64,
+        ]);
+    }
+    // Shuffle the second coordinates (Fisher–Yates) to pair columns with rows.
+    for i in (1..n).rev() {
+        let j = ((rng.next_f64() * (i + 1) as f64) as usize).min(i);
+        let t = out[i][1];
+        out[i][1] = out[j][1];
+        out[j][1] = t;
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod chi_square {
     /// Pearson's statistic of `counts` against equal expected counts.
@@ -104,6 +191,53 @@ mod tests {
             bins[(x * x * 64.0) as usize] += 1;
         }
         assert!(chi_square::statistic(&bins) > chi_square::critical(63));
+    }
+
+    #[test]
+    fn latin_hypercube_is_stratified_and_uniform() {
+        let mut rng = SampleRng::from_seed(21);
+        let mut pts = Vec::new();
+        let mut grid = [0u64; 64];
+        for _ in 0..4000 {
+            latin_hypercube(16, &mut rng, &mut pts);
+            // Exactly one point per column and per row.
+            let mut cols = [0; 16];
+            let mut rows = [0; 16];
+            for p in &pts {
+                cols[(p[0] * 16.0) as usize] += 1;
+                rows[(p[1] * 16.0) as usize] += 1;
+                grid[(p[0] * 8.0) as usize * 8 + (p[1] * 8.0) as usize] += 1;
+            }
+            assert!(cols.iter().chain(&rows).all(|&c| c == 1));
+        }
+        let s = chi_square::statistic(&grid);
+        assert!(s < chi_square::critical(63), "chi2 {s}");
+    }
+
+    #[test]
+    fn filters_are_normalisable_and_vanish_at_their_radius() {
+        for f in [
+            PixelFilter::Box,
+            PixelFilter::Tent,
+            PixelFilter::Gaussian,
+            PixelFilter::Mitchell,
+        ] {
+            let r = f.radius();
+            assert!(f.eval(r + 1e-9).abs() < 1e-12, "{f:?}");
+            let n = 20_000;
+            let area: f64 = (0..n)
+                .map(|i| f.eval(-r + 2.0 * r * (i as f64 + 0.5) / n as f64) * 2.0 * r / n as f64)
+                .sum();
+            assert!(area > 0.1, "{f:?} integrates to {area}");
+            assert!((f.eval(0.0) - f.eval(-0.0)).abs() < 1e-15);
+        }
+        // Mitchell with B = C = 1/3 integrates to 1 and has negative lobes.
+        let m = PixelFilter::Mitchell;
+        let area: f64 = (0..40_000)
+            .map(|i| m.eval(-2.0 + 4.0 * (i as f64 + 0.5) / 40_000.0) * 1e-4)
+            .sum();
+        assert!((area - 1.0).abs() < 1e-6, "{area}");
+        assert!(m.eval(1.5) < 0.0);
     }
 
     #[test]

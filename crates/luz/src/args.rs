@@ -35,6 +35,8 @@ pub struct RenderArgs {
     pub method: String,
     /// Samples per pixel (for methods that take them).
     pub spp: Option<u32>,
+    /// `--filter`: reconstruction filter of the `--spp` samples.
+    pub filter: String,
     /// Refraction on (off: `T = I`).
     pub refraction: bool,
     /// `clock` value.
@@ -62,6 +64,7 @@ impl Default for RenderArgs {
             view: "beauty".into(),
             method: "whitted".into(),
             spp: None,
+            filter: "box".to_string(),
             refraction: true,
             clock: 0.0,
             accel: "bvh".into(),
@@ -106,6 +109,7 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--view" => r.view = value(&mut i)?,
             "--method" => r.method = value(&mut i)?,
             "--spp" => r.spp = Some(num(flag, &value(&mut i)?)?),
+            "--filter" => r.filter = value(&mut i)?,
             "--clock" => r.clock = num(flag, &value(&mut i)?)?,
             "--no-refraction" => r.refraction = false,
             "--accel" => r.accel = value(&mut i)?,

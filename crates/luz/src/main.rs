@@ -27,6 +27,8 @@ RENDER OPTIONS:
     --antialias T        adaptive antialiasing with threshold T (default: none)
     --aa-method M        1 (supersample pixels unlike their neighbours, default) or 2 (recursive)
     --aa-depth R         antialiasing depth (default 3)
+    --spp N              N camera samples per pixel instead (a Latin hypercube over the filter)
+    --filter F           their reconstruction filter: box (default), tent, gaussian, mitchell
     --jitter J           jitter amount for antialiasing samples (default 1, 0 for none)
     --threads N          worker threads (default: all cores)
     --include-path DIR   where #include looks (repeatable)
@@ -240,7 +242,19 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             legacy_filter: matches!(gamma, output::GammaRule::Off),
         },
         view,
+        spp: args.spp.unwrap_or(1).max(1),
+        filter: luz_render::sampling::PixelFilter::from_name(&args.filter).ok_or_else(|| {
+            format!(
+                "unknown filter `{}`: box, tent, gaussian or mitchell",
+                args.filter
+            )
+        })?,
     };
+    if args.antialias.is_some()
+        && (settings.spp > 1 || settings.filter != luz_render::sampling::PixelFilter::Box)
+    {
+        return Err("--antialias (POV-Ray's adaptive antialiasing) and --spp/--filter are alternatives: pick one".into());
+    }
 
     let cancel = Arc::new(AtomicBool::new(false));
     let _ = signal_hook::flag::register(signal_hook::consts::SIGINT, cancel.clone());

@@ -254,6 +254,68 @@ fn focal_blur_blurs_off_the_focal_plane_and_is_deterministic() {
 }
 
 #[test]
+fn spp_and_filters_render_deterministically() {
+    let dir = scratch("cli-spp");
+    // A flat, evenly lit scene: every filter must give the same flat image.
+    let flat = dir.join("flat.pov");
+    std::fs::write(
+        &flat,
+        "camera { location <0, 0, -5> look_at <0, 0, 0> }\n\
+         plane { z, 0 pigment { color rgb <0.2, 0.5, 0.8> } finish { ambient 1 diffuse 0 } }\n",
+    )
+    .unwrap();
+    let classic = repo().join("examples/classic.pov");
+    let render = |scene: &std::path::Path, filter: &str, threads: &str, out: &str| {
+        let out = dir.join(out);
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "48",
+            "--height",
+            "36",
+            "--spp",
+            "9",
+            "--filter",
+            filter,
+            "--threads",
+            threads,
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{filter}: {}", stderr(&o));
+        luz_image::read_png(&out).unwrap()
+    };
+    for f in ["box", "tent", "gaussian", "mitchell"] {
+        let img = render(&flat, f, "2", &format!("flat-{f}.png"));
+        assert!(
+            img.pixels.iter().all(|p| *p == img.pixels[0]),
+            "{f} is not flat"
+        );
+        let a = render(&classic, f, "1", &format!("classic-{f}-1.png"));
+        let b = render(&classic, f, "3", &format!("classic-{f}-3.png"));
+        assert_eq!(a.pixels, b.pixels, "{f}: 1 and 3 threads differ");
+    }
+    let o = run(&[
+        "render",
+        classic.to_str().unwrap(),
+        "--spp",
+        "4",
+        "--antialias",
+        "0.3",
+        "--output",
+        dir.join("x.png").to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success(),
+        "--spp with --antialias must be refused"
+    );
+    let o = run(&["render", classic.to_str().unwrap(), "--filter", "sinc"]);
+    assert!(!o.status.success() && stderr(&o).contains("unknown filter"));
+}
+
+#[test]
 fn statistics_are_printed() {
     let dir = scratch("cli-stats");
     let scene = repo().join("examples/classic.pov");
