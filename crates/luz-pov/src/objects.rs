@@ -1233,16 +1233,7 @@ impl Parser {
                     self.comma()?;
                     let n2 = self.parse_float()?;
                     let count = |n: f64| n.round().clamp(1.0, 4096.0) as u32;
-                    let a = l.area.get_or_insert(AreaLight {
-                        axis1,
-                        axis2,
-                        size1: 1,
-                        size2: 1,
-                        adaptive: None,
-                        jitter: false,
-                        circular: false,
-                        orient: false,
-                    });
+                    let a = area_of(obj);
                     (a.axis1, a.axis2, a.size1, a.size2) = (axis1, axis2, count(n1), count(n2));
                 }
                 "adaptive" => {
