@@ -1,4 +1,4 @@
-//! `luz bench accel --mesh FILE.obj --rays FILE.rays [--accel A] [--threads N] [--reps R]`:
+//! `luz bench accel --mesh FILE.obj|ply --rays FILE.rays [--accel A] [--threads N] [--reps R]`:
 //! build an accelerator over a mesh and trace a file of rays (raw little-endian
 //! float32 `ox oy oz dx dy dz`), as ../shared/bench/embree_files_bench.cpp does
 //! for Embree, and print one JSON line with the same fields.
@@ -51,7 +51,7 @@ fn parse(args: &[String]) -> Result<BenchArgs, String> {
         i += 1;
     }
     Ok(BenchArgs {
-        mesh: mesh.ok_or("--mesh FILE.obj is required")?,
+        mesh: mesh.ok_or("--mesh FILE.obj|ply is required")?,
         rays: rays.ok_or("--rays FILE.rays is required")?,
         accel,
         threads,
@@ -62,7 +62,7 @@ fn parse(args: &[String]) -> Result<BenchArgs, String> {
 /// Run `luz bench accel ...`.
 pub fn run(args: &[String]) -> Result<(), String> {
     let Some(("accel", rest)) = args.split_first().map(|(a, r)| (a.as_str(), r)) else {
-        return Err("usage: luz bench accel --mesh FILE.obj --rays FILE.rays [--accel bvh|grid|kdtree] [--threads N] [--reps R]".into());
+        return Err("usage: luz bench accel --mesh FILE.obj|ply --rays FILE.rays [--accel bvh|grid|kdtree|none] [--threads N] [--reps R]".into());
     };
     let a = parse(rest)?;
     let t0 = Instant::now();

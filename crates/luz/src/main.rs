@@ -15,7 +15,7 @@ const HELP: &str = "luz: realistic image synthesis from POV-Ray scenes
 
 USAGE:
     luz render SCENE [OPTIONS]          render a scene (.pov) to an image
-    luz bench accel --mesh FILE.obj --rays FILE.rays [--accel bvh|grid|kdtree] [--threads N] [--reps R]
+    luz bench accel --mesh FILE.obj|ply --rays FILE.rays [--accel bvh|grid|kdtree|none] [--threads N] [--reps R]
                                         time an accelerator on shared mesh and ray files (JSON)
     luz help                            this text
 
