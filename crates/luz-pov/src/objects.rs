@@ -1193,13 +1193,10 @@ impl Parser {
             if let Some(tr) = self.try_parse_transform(k, t.span)? {
                 post = post.then(&tr);
                 // Transforms apply to what came before; keep point_at in step.
+                // The light's kind is set at the end, so point_at is kept here.
                 point_at = tr.point(point_at);
                 if let Some(l) = obj.lights.first_mut() {
-                    l.position = tr.point(l.position);
-                    if let Some(a) = &mut l.area {
-                        a.axis1 = tr.vector(a.axis1);
-                        a.axis2 = tr.vector(a.axis2);
-                    }
+                    transform_light(l, &tr);
                 }
                 obj.object.transform = obj.object.transform.then(&tr);
                 continue;

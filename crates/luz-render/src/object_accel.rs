@@ -23,6 +23,7 @@ use std::cell::Cell;
 
 use luz_math::{Bounds3, Ray, Vec3};
 
+use crate::accel::grid::cells_per_axis;
 use crate::bvh::Bvh;
 
 /// Cells per object of [`ObjectGrid::build`]. Objects are larger than
@@ -375,7 +376,7 @@ impl ObjectGrid {
         let hi = [all.max.x + eps, all.max.y + eps, all.max.z + eps];
         let ext = [0, 1, 2].map(|a| hi[a] - lo[a]);
         let n = bounds.iter().filter(|b| !b.is_empty()).count();
-        let res = grid_resolution(ext, n, lambda);
+        let res = cells_per_axis(ext, n, lambda, GRID_MAX_RES);
         grid.lo = lo;
         grid.hi = hi;
         grid.res = res;
@@ -555,40 +556,6 @@ impl ObjectGrid {
         }
         crate::accel::count_work(work, 0);
     }
-}
-
-/// Cells per axis for `n` items in bounds of extent `ext`: about `lambda * n`
-/// cells, cube-like, each axis in `[1, GRID_MAX_RES]`. Axes too thin for one
-/// cube-like cell get one cell and the density goes to the others.
-fn grid_resolution(ext: [f64; 3], n: usize, lambda: f64) -> [usize; 3] {
-    let target = (lambda.max(0.0) * n as f64).max(1.0);
-    let mut active = [true; 3];
-    let mut per_unit = 0.0;
-    loop {
-        let k = active.iter().filter(|&&x| x).count();
-        if k == 0 {
-            break;
-        }
-        let volume: f64 = (0..3).filter(|&a| active[a]).map(|a| ext[a]).product();
-        per_unit = (target / volume).powf(1.0 / k as f64);
-        let mut changed = false;
-        for a in 0..3 {
-            if active[a] && ext[a] * per_unit < 1.0 {
-                active[a] = false;
-                changed = true;
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    [0, 1, 2].map(|a| {
-        if active[a] {
-            ((ext[a] * per_unit).round() as usize).clamp(1, GRID_MAX_RES)
-        } else {
-            1
-        }
-    })
 }
 
 /// A node of the kd-tree (16 bytes). Inner: `bits = axis`, the child below the
@@ -930,11 +897,9 @@ pub(crate) struct SplitMix(pub u64);
 impl SplitMix {
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
+        let z = crate::sampling::mix64(self.0);
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        z
     }
     /// Uniform in `[0, 1)`.
     pub fn f(&mut self) -> f64 {

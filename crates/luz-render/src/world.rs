@@ -374,7 +374,8 @@ impl World {
     /// `Some(false)` when nothing does, `None` when only surfaces that may let light
     /// through were found (the caller then walks them in order).
     pub fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<bool> {
-        self.occluded_by(ray, t_min, t_max, &mut NO_HINT.clone())
+        let mut hint = NO_HINT;
+        self.occluded_by(ray, t_min, t_max, &mut hint)
     }
 
     /// [`World::occluded`] with a shadow cache (POV-Ray's): `hint` names the object

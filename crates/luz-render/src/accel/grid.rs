@@ -311,12 +311,18 @@ impl Accelerator for UniformGrid {
     }
 }
 
-/// Cells per axis for `n` triangles in bounds of extent `ext`: about
-/// `lambda * n` cells, cube-like, each axis in `[1, MAX_RES]`. Axes too thin for
-/// one cube-like cell get one cell and the density goes to the others.
+/// Cells per axis for `n` triangles in bounds of extent `ext`: the shared
+/// heuristic [`cells_per_axis`] with at most `MAX_RES` cells per axis.
 fn resolution(ext: [f32; 3], n: usize, lambda: f32) -> [u32; 3] {
-    let target = (lambda.max(0.0) as f64 * n as f64).max(1.0);
-    let ext = ext.map(|e| e as f64);
+    cells_per_axis(ext.map(f64::from), n, f64::from(lambda), MAX_RES as usize).map(|c| c as u32)
+}
+
+/// Cells per axis for `n` items in bounds of extent `ext`: about `lambda * n`
+/// cells, cube-like, each axis in `[1, max_res]`. Axes too thin for one
+/// cube-like cell get one cell and the density goes to the others. (Used by the
+/// triangle grid here and the object grid of `object_accel`.)
+pub(crate) fn cells_per_axis(ext: [f64; 3], n: usize, lambda: f64, max_res: usize) -> [usize; 3] {
+    let target = (lambda.max(0.0) * n as f64).max(1.0);
     let mut active = [true; 3];
     let mut per_unit = 0.0;
     loop {
@@ -339,7 +345,7 @@ fn resolution(ext: [f32; 3], n: usize, lambda: f32) -> [u32; 3] {
     }
     [0, 1, 2].map(|a| {
         if active[a] {
-            ((ext[a] * per_unit).round() as u32).clamp(1, MAX_RES)
+            ((ext[a] * per_unit).round() as usize).clamp(1, max_res)
         } else {
             1
         }

@@ -602,14 +602,8 @@ impl<'a> Whitted<'a> {
 
     /// Light arriving at `p` from a light `ldist` away along `ldir`, through filtering surfaces.
     fn shadow(&self, p: Vec3, ldir: Vec3, ldist: f64, lc: Vec3, stats: &mut RayStats) -> Vec3 {
-        self.shadow_cached(
-            p,
-            ldir,
-            ldist,
-            lc,
-            stats,
-            &mut crate::world::NO_HINT.clone(),
-        )
+        let mut hint = crate::world::NO_HINT;
+        self.shadow_cached(p, ldir, ldist, lc, stats, &mut hint)
     }
 
     /// [`Whitted::shadow`] with a shadow cache: `hint` is the object that blocked the
