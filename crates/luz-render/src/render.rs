@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use crate::focal::Lens;
 use crate::integrator::whitted::{PathInfo, RayStats, StopReason, TracerOptions, Whitted};
-use crate::sampling::{latin_hypercube, PixelFilter, SampleRng};
+use crate::sampling::{latin_hypercube, mix64, PixelFilter, SampleRng};
 use crate::texture::eval_pigment;
 use crate::world::{RayKind, World};
 
@@ -202,46 +202,31 @@ pub fn render(
             // Corners of all pixels, then adaptive subdivision per pixel.
             let cw = w + 1;
             let ch = h + 1;
-            let (corners, s1, ok1) = run_tiles(
-                cw.div_ceil(TILE),
-                ch.div_ceil(TILE),
-                cw,
-                ch,
-                cancel,
-                &|x, y, st| counted(st, &|st| ctx.sample(x as f64, y as f64, st)),
-            );
+            let corner_pass = |f: &(dyn Fn(u32, u32, &mut RayStats) -> Vec3 + Sync)| {
+                run_tiles(cw.div_ceil(TILE), ch.div_ceil(TILE), cw, ch, cancel, f)
+            };
+            let (corners, s1, ok1) = corner_pass(&|x, y, st| ctx.sample(x as f64, y as f64, st));
             stats.add(&s1);
             complete &= ok1;
+            // The samples view also needs the rays each corner took (a second pass: the
+            // subdivision below needs the corners' colours).
+            let corner_rays = if counting {
+                corner_pass(&|x, y, st| counted(st, &|st| ctx.sample(x as f64, y as f64, st))).0
+            } else {
+                Vec::new()
+            };
+            // What the image shows of the four corners of pixel (x, y): colours, or in
+            // the samples view their rays, each corner shared by four pixels.
+            let corner_mean = |x: u32, y: u32| {
+                let from = if counting { &corner_rays } else { &corners };
+                let g = |dx: u32, dy: u32| from[((y + dy) * cw + x + dx) as usize];
+                (g(0, 0) + g(1, 0) + g(0, 1) + g(1, 1)) / 4.0
+            };
             let (out, s2, ok2) = if complete {
                 run_tiles(tiles_x, tiles_y, w, h, cancel, &|x, y, st| {
                     let g = |dx: u32, dy: u32| corners[((y + dy) * cw + x + dx) as usize];
                     let cell = [g(0, 0), g(1, 0), g(0, 1), g(1, 1)];
-                    let r = if counting {
-                        // Each corner is shared by four pixels; the subdivision needs the
-                        // corners' colours, so they are traced again (not counted).
-                        let colour = |dx: u32, dy: u32, st: &mut RayStats| {
-                            ctx.sample((x + dx) as f64, (y + dy) as f64, st)
-                        };
-                        let mut scratch = RayStats::default();
-                        let cell_c = [
-                            colour(0, 0, &mut scratch),
-                            colour(1, 0, &mut scratch),
-                            colour(0, 1, &mut scratch),
-                            colour(1, 1, &mut scratch),
-                        ];
-                        let inner = counted(st, &|st| {
-                            ctx.subdivide(
-                                x as f64 + 0.5,
-                                y as f64 + 0.5,
-                                0.5,
-                                cell_c,
-                                aa.depth.saturating_sub(1),
-                                &aa,
-                                st,
-                            )
-                        });
-                        inner + (cell[0] + cell[1] + cell[2] + cell[3]) * 0.25
-                    } else {
+                    let inner = counted(st, &|st| {
                         ctx.subdivide(
                             x as f64 + 0.5,
                             y as f64 + 0.5,
@@ -251,6 +236,11 @@ pub fn render(
                             &aa,
                             st,
                         )
+                    });
+                    let r = if counting {
+                        inner + corner_mean(x, y)
+                    } else {
+                        inner
                     };
                     let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                     progress(n, total);
@@ -261,8 +251,7 @@ pub fn render(
                 let mut v = Vec::with_capacity(total);
                 for y in 0..h {
                     for x in 0..w {
-                        let g = |dx: u32, dy: u32| corners[((y + dy) * cw + x + dx) as usize];
-                        v.push((g(0, 0) + g(1, 0) + g(0, 1) + g(1, 1)) / 4.0);
+                        v.push(corner_mean(x, y));
                     }
                 }
                 (v, RayStats::default(), false)
@@ -704,15 +693,8 @@ fn heat(t: f64) -> Vec3 {
 fn jitter2(x: f64, y: f64) -> (f64, f64) {
     let xi = (x * 4096.0).round() as i64 as u64;
     let yi = (y * 4096.0).round() as i64 as u64;
-    let h = splitmix(xi.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ splitmix(yi));
+    let h = mix64(xi.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ mix64(yi));
     let a = (h >> 40) as f64 / (1u64 << 24) as f64 - 0.5;
     let b = ((h >> 16) & 0xFF_FFFF) as f64 / (1u64 << 24) as f64 - 0.5;
     (a, b)
-}
-
-fn splitmix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
