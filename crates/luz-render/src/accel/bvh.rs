@@ -1,22 +1,23 @@
-//! A 4-wide BVH over triangles (a "QBVH": Dammertz et al. 2008, "Shallow
-//! bounding volume hierarchies for fast SIMD ray tracing of incoherent rays";
-//! the layout Embree and pbrt's successors use).
+//! An 8-wide BVH over triangles (a multi-branching BVH: Dammertz et al. 2008,
+//! "Shallow bounding volume hierarchies for fast SIMD ray tracing of incoherent
+//! rays"; Embree uses the same shape on AVX machines).
 //!
 //! Build: binned SAH over all three axes (Wald 2007, "On fast construction of
 //! SAH-based bounding volume hierarchies"), with leaf costs counted in packets of
-//! four triangles. A 4-wide node is made by splitting a range up to three times,
-//! each time splitting the child of largest surface area (the collapse of a
-//! binary SAH tree, done during the build); the four children are then built in
-//! parallel with rayon. Deep trees fall back to median splits, so the depth,
-//! and so the traversal stack, is bounded.
+//! four triangles. A node is made by splitting a range up to seven times, each
+//! time splitting the child of largest surface area (the collapse of a binary
+//! SAH tree, done during the build); the children are then built in parallel
+//! with rayon, and the tree is flattened in parallel. Deep trees fall back to
+//! median splits, so the depth, and so the traversal stack, is bounded.
 //!
-//! Layout: 128-byte nodes (two cache lines) with the four boxes in SoA form, and
-//! leaves of one or two packets of four triangles stored SoA too, copied in leaf
-//! order. Traversal tests the four boxes at once, visits hit children nearest
-//! first and keeps the others on a stack with their entry distance; leaves are
-//! tested four triangles at a time with the watertight test of
-//! [`WatertightRay::hit`], lane for lane the same arithmetic, so the answer is
-//! bit for bit the one of [`super::brute_force`].
+//! Layout: 256-byte nodes (four cache lines) with the eight boxes in SoA form,
+//! and leaves of one or two packets of four triangles stored SoA too, copied in
+//! leaf order. Traversal tests the eight boxes at once (one AVX register per
+//! row where the CPU has AVX, two SSE halves otherwise), prefetches the children
+//! it will visit, goes to the nearest and keeps the others on a stack with their
+//! entry distance; leaves are tested four triangles at a time with the
+//! watertight test of [`WatertightRay::hit`], lane for lane the same arithmetic,
+//! so the answer is bit for bit the one of [`super::brute_force`].
 
 use rayon::prelude::*;
 
