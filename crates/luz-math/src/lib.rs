@@ -7,10 +7,12 @@
 #![deny(missing_docs)]
 
 mod bounds;
+mod motion;
 mod transform;
 mod vector;
 
 pub use bounds::Bounds3;
+pub use motion::{Motion, Step, TimedTransform};
 pub use transform::{Matrix4, Transform};
 pub use vector::Vec3;
 
@@ -21,12 +23,26 @@ pub struct Ray {
     pub origin: Vec3,
     /// Direction; its length sets the unit of `t`.
     pub direction: Vec3,
+    /// The moment the ray samples (motion blur); 0 for still images.
+    pub time: f64,
 }
 
 impl Ray {
     /// A ray from `origin` along `direction`.
     pub fn new(origin: Vec3, direction: Vec3) -> Ray {
-        Ray { origin, direction }
+        Ray {
+            origin,
+            direction,
+            time: 0.0,
+        }
+    }
+    /// A ray from `origin` along `direction` at `time`.
+    pub fn at_time(origin: Vec3, direction: Vec3, time: f64) -> Ray {
+        Ray {
+            origin,
+            direction,
+            time,
+        }
     }
     /// The point at parameter `t`.
     #[inline]

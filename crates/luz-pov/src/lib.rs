@@ -129,6 +129,81 @@ mod tests {
         }
     }
 
+    fn scene_of(text: &str) -> luz_scene::Scene {
+        let p = parse_str(
+            Path::new("t.pov"),
+            text.to_string(),
+            &ParseOptions::default(),
+        );
+        let msgs: Vec<String> = p.diagnostics.iter().map(|d| d.message.clone()).collect();
+        assert!(!p.has_error(), "{msgs:?}");
+        p.scene.unwrap()
+    }
+
+    /// Where the object's origin is at `time` (through any wrapping unions).
+    fn origin_at(o: &luz_scene::Object, time: f64) -> luz_math::Vec3 {
+        let mut tf = luz_math::TimedTransform::Fixed(luz_math::Transform::IDENTITY);
+        let mut chain = vec![o];
+        let mut cur = o;
+        while let luz_scene::Shape::Csg { children, .. } = &cur.shape {
+            cur = &children[0];
+            chain.push(cur);
+        }
+        for o in chain.iter().rev() {
+            tf = tf.then(&o.transform);
+            if let Some(m) = &o.motion {
+                tf = tf.then_motion(m);
+            }
+        }
+        tf.at(time).point(luz_math::Vec3::ZERO)
+    }
+
+    #[test]
+    fn motion_keys_and_the_transforms_around_them() {
+        use luz_math::Vec3;
+        let close = |a: Vec3, b: Vec3| (a - b).length() < 1e-12;
+        let s = scene_of(
+            "camera { shutter 0, 2 shutter_samples 5 }\n\
+             sphere { 0, 1 translate y motion { 0 { translate x } 2 { translate 3*x } } }\n\
+             sphere { 0, 1 motion { 0 { translate x } 2 { translate 3*x } } rotate y*90 }\n\
+             #declare B = sphere { 0, 1 motion { 0 { } 1 { translate z } } }\n\
+             object { B translate 5*x }\n",
+        );
+        assert_eq!(s.camera.shutter, Some((0.0, 2.0)));
+        assert_eq!(s.camera.shutter_samples, 5);
+        // Before the motion: translate y, then the keys.
+        assert!(close(
+            origin_at(&s.objects[0], 1.0),
+            Vec3::new(2.0, 1.0, 0.0)
+        ));
+        // After it: the keys, then rotate (+x goes to -z).
+        assert!(close(
+            origin_at(&s.objects[1], 0.0),
+            Vec3::new(0.0, 0.0, -1.0)
+        ));
+        assert!(close(
+            origin_at(&s.objects[1], 2.0),
+            Vec3::new(0.0, 0.0, -3.0)
+        ));
+        // A declared moving object placed by `object`.
+        assert!(close(
+            origin_at(&s.objects[2], 0.5),
+            Vec3::new(5.0, 0.0, 0.5)
+        ));
+        // The keys between stops of a #for loop keyed by a computed clock.
+        let s = scene_of(
+            "sphere { 0, 1 motion {\n\
+               #for (i, 0, 4) #local c = i / 4; c { translate <c, sin(c * pi), 0> } #end\n\
+             } }\n",
+        );
+        let m = s.objects[0].motion.as_ref().unwrap();
+        assert_eq!(m.key_count(), 5);
+        assert!(close(
+            origin_at(&s.objects[0], 0.5),
+            Vec3::new(0.5, 1.0, 0.0)
+        ));
+    }
+
     #[test]
     fn mesh2_literal_fast_path_agrees_with_expressions() {
         let literal = mesh_of("mesh2 { vertex_vectors { 4, <0,0,0>, <1,-2.5,0>, <0,1,+3>, <1e-3,1,1> } texture_list { 1, texture { pigment { rgb 1 } } } face_indices { 2, <0,1,2>, <1,2,3>, 0 } }");

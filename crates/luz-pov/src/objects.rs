@@ -30,12 +30,56 @@ pub struct PovObject {
 }
 
 impl PovObject {
-    /// Apply a transform after everything so far.
+    /// Apply a transform after everything so far. After a `motion`, the moving
+    /// object becomes the only child of a union that carries the transform, so that
+    /// the transform applies after the motion.
     pub fn transform(&mut self, t: &Transform) {
+        if self.object.motion.is_some() {
+            self.wrap();
+        }
         self.object.transform = self.object.transform.then(t);
         for l in &mut self.lights {
             transform_light(l, t);
         }
+    }
+    /// Make the object the only child of a plain union (which takes later modifiers).
+    fn wrap(&mut self) {
+        let inner = std::mem::replace(&mut self.object, Object::new(Shape::Empty));
+        self.object = Object::new(Shape::Csg {
+            operation: CsgOperation::Union,
+            children: vec![inner],
+        });
+    }
+    /// The object under any unions that [`PovObject::wrap`] put around it.
+    fn innermost(&mut self) -> &mut Object {
+        fn wrapped(o: &Object) -> Option<&Object> {
+            match &o.shape {
+                Shape::Csg {
+                    operation: CsgOperation::Union,
+                    children,
+                } if children.len() == 1
+                    && (o.motion.is_some() || children[0].motion.is_some()) =>
+                {
+                    Some(&children[0])
+                }
+                _ => None,
+            }
+        }
+        let mut depth = 0;
+        let mut probe = &self.object;
+        while let Some(c) = wrapped(probe) {
+            probe = c;
+            depth += 1;
+        }
+        let mut o = &mut self.object;
+        for _ in 0..depth {
+            let cur = o;
+            o = match &mut cur.shape {
+                Shape::Csg { children, .. } => &mut children[0],
+                _ => unreachable!("a wrapped object was counted above"),
+            };
+        }
+        o
     }
     /// Bounds in parent space (a conservative box; infinite for planes).
     pub fn bounds(&self) -> Bounds3 {
@@ -123,7 +167,11 @@ pub fn object_bounds(o: &Object) -> Bounds3 {
             b = b.intersect(&object_bounds(c).transformed(&o.transform.inverted()));
         }
     }
-    b.transformed(&o.transform)
+    let b = b.transformed(&o.transform);
+    match &o.motion {
+        Some(m) => m.bound(&b),
+        None => b,
+    }
 }
 
 fn shape_keyword(k: &str) -> bool {
@@ -399,9 +447,16 @@ impl Parser {
             }
             match &**k {
                 "open" => {
-                    if let Shape::Cone { open, .. } = &mut obj.object.shape {
+                    if let Shape::Cone { open, .. } = &mut obj.innermost().shape {
                         *open = true;
                     }
+                }
+                "motion" => {
+                    let m = self.parse_motion(t.span)?;
+                    if obj.object.motion.is_some() {
+                        obj.wrap();
+                    }
+                    obj.object.motion = Some(Arc::new(m));
                 }
                 "inverse" => obj.object.inverse = !obj.object.inverse,
                 "hollow" => obj.object.hollow = self.parse_optional_bool()?,
@@ -562,6 +617,63 @@ impl Parser {
             "transform" => self.parse_transform_value(span)?,
             _ => return Ok(None),
         }))
+    }
+
+    /// `motion { TIME { TRANSFORMATIONS } ... }`: keyframes at increasing times,
+    /// each a transformation applied where `motion` stands in the object.
+    fn parse_motion(&mut self, span: Span) -> PResult<luz_math::Motion> {
+        self.expect("{", "after motion")?;
+        let mut keys: Vec<(f64, Transform)> = Vec::new();
+        loop {
+            if self.eat("}")? {
+                break;
+            }
+            let sp = self.peek_token()?.span;
+            let time = self.parse_float()?;
+            if let Some(&(prev, _)) = keys.last() {
+                if time <= prev {
+                    return Err(self.error_at(
+                        sp,
+                        format!("motion key times must increase: {time} after {prev}"),
+                    ));
+                }
+            }
+            self.expect("{", "after the time of a motion key")?;
+            let mut tr = Transform::IDENTITY;
+            loop {
+                let t = self.next()?;
+                match &t.kind {
+                    TokenKind::Punct("}") => break,
+                    TokenKind::Ident(k) => match self.try_parse_transform(k, t.span)? {
+                        Some(x) => tr = tr.then(&x),
+                        None => {
+                            if let Some(Value::Transform(x)) = self.lookup(k) {
+                                tr = tr.then(&x);
+                            } else {
+                                return Err(self.unknown_in(t.span, k, "a motion key"));
+                            }
+                        }
+                    },
+                    _ => {
+                        return Err(self.error_at(
+                            t.span,
+                            format!(
+                                "expected a transformation or `}}` in a motion key, found {}",
+                                describe(&t.kind)
+                            ),
+                        ))
+                    }
+                }
+            }
+            keys.push((time, tr));
+        }
+        if keys.is_empty() {
+            return Err(self.error_at(
+                span,
+                "motion needs at least one key: `TIME { transformations }`",
+            ));
+        }
+        luz_math::Motion::new(&keys).map_err(|e| self.error_at(span, e))
     }
 
     /// `transform { ... }` or `transform Identifier`.

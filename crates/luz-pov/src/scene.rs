@@ -38,6 +38,10 @@ pub struct CameraBuilder {
     pub confidence: f64,
     /// `variance`.
     pub variance: f64,
+    /// `shutter OPEN, CLOSE`.
+    pub shutter: Option<(f64, f64)>,
+    /// `shutter_samples N`.
+    pub shutter_samples: u32,
 }
 
 impl Default for CameraBuilder {
@@ -54,6 +58,8 @@ impl Default for CameraBuilder {
             focal_point: Vec3::ZERO,
             confidence: 0.9,
             variance: 1.0 / 128.0,
+            shutter: None,
+            shutter_samples: 16,
         }
     }
 }
@@ -77,6 +83,8 @@ impl CameraBuilder {
                     variance: self.variance,
                 }
             }),
+            shutter: self.shutter,
+            shutter_samples: self.shutter_samples,
         }
     }
     fn look_at(&mut self, at: Vec3) -> Result<(), &'static str> {
@@ -417,6 +425,27 @@ impl Parser {
                 "focal_point" => c.focal_point = self.parse_vector()?,
                 "confidence" => c.confidence = self.parse_float()?.clamp(0.0, 0.999_999),
                 "variance" => c.variance = self.parse_float()?.max(0.0),
+                "shutter" => {
+                    let sp = self.peek_token()?.span;
+                    let open = self.parse_float()?;
+                    self.expect(",", "between the shutter's opening and closing times")?;
+                    let close = self.parse_float()?;
+                    if !(open.is_finite() && close.is_finite() && close >= open) {
+                        return Err(self.error_at(
+                            sp,
+                            format!("shutter {open}, {close}: the closing time must not come before the opening time"),
+                        ));
+                    }
+                    c.shutter = Some((open, close));
+                }
+                "shutter_samples" => {
+                    let sp = self.peek_token()?.span;
+                    let n = self.parse_float()?;
+                    if !(1.0..=4096.0).contains(&n) {
+                        return Err(self.error_at(sp, "shutter_samples must be between 1 and 4096"));
+                    }
+                    c.shutter_samples = n.round() as u32;
+                }
                 "normal" => {
                     self.skip_braced(k)?;
                     self.warn_once(

@@ -12,6 +12,7 @@ pub mod object_accel;
 pub mod render;
 pub mod sampling;
 pub mod shapes;
+pub mod sobol;
 pub mod texture;
 pub mod world;
 

@@ -12,7 +12,8 @@ use rayon::prelude::*;
 
 use crate::focal::Lens;
 use crate::integrator::whitted::{PathInfo, RayStats, StopReason, TracerOptions, Whitted};
-use crate::sampling::{latin_hypercube, mix64, PixelFilter, SampleRng};
+use crate::sampling::{film_seed, mix64, PixelFilter, SampleRng};
+use crate::sobol::SobolSampler;
 use crate::texture::eval_pigment;
 use crate::world::{RayKind, World};
 
@@ -115,6 +116,12 @@ pub fn render(
         tracer: &tracer,
         settings,
         lens: Lens::new(&scene.camera),
+        still_time: scene.camera.shutter.map_or(0.0, |s| s.0),
+        shutter: scene
+            .camera
+            .shutter
+            .filter(|s| s.1 > s.0)
+            .map(|s| (s.0, s.1, scene.camera.shutter_samples.max(1))),
     };
     let total = (w as usize) * (h as usize);
     let done = AtomicUsize::new(0);
@@ -400,23 +407,29 @@ struct Context<'a> {
     tracer: &'a Whitted<'a>,
     settings: &'a RenderSettings,
     lens: Option<Lens>,
+    /// The moment of every ray when the shutter is not open for a while.
+    still_time: f64,
+    /// Shutter opening and closing times and moments per camera sample.
+    shutter: Option<(f64, f64, u32)>,
 }
 
 impl Context<'_> {
     /// The camera ray through film position `(fx, fy)` in pixels (0,0 = top left corner).
-    fn camera_ray(&self, fx: f64, fy: f64) -> Ray {
-        let c = &self.scene.camera;
-        let x0 = fx / self.settings.width as f64 - 0.5;
-        let y0 = 0.5 - fy / self.settings.height as f64;
-        match c.projection {
-            Projection::Perspective => Ray::new(
-                c.location,
-                (c.direction + c.right * x0 + c.up * y0).normalize(),
-            ),
-            Projection::Orthographic => Ray::new(
-                c.location + c.right * x0 + c.up * y0,
-                c.direction.normalize(),
-            ),
+    fn camera_ray(&self, fx: f64, fy: f64, time: f64) -> Ray {
+        let (origin, d) = self.camera_direction(fx, fy);
+        Ray::at_time(origin, d.normalize(), time)
+    }
+
+    /// The moment of sample `k` of a camera sample at `(fx, fy)` while the shutter
+    /// is open (Owen-scrambled van der Corput: the first 2^j moments of any
+    /// camera sample are stratified over the shutter).
+    fn moment(&self, fx: f64, fy: f64, k: u32) -> f64 {
+        match self.shutter {
+            Some((open, close, _)) => {
+                let u = SobolSampler::new(film_seed(fx, fy, 0x71AE), 1).progressive_1d(k, 0);
+                open + (close - open) * u
+            }
+            None => self.still_time,
         }
     }
 
@@ -432,46 +445,68 @@ impl Context<'_> {
         }
     }
 
+    /// A camera sample at film position `(fx, fy)`: one ray, or with focal blur
+    /// many; while the shutter is open, the mean over `shutter_samples` moments
+    /// stratified over it (focal blur gives each of its rays a moment instead).
     fn sample(&self, fx: f64, fy: f64, st: &mut RayStats) -> Vec3 {
         if let Some(lens) = &self.lens {
-            return self.focal_sample(lens, fx, fy, st);
+            return self.focal_sample(lens, fx, fy, None, st);
         }
-        let ray = self.camera_ray(fx, fy);
+        match self.shutter {
+            None => self.ray_sample(fx, fy, self.still_time, 0, st),
+            Some((_, _, n)) => {
+                let mut sum = Vec3::ZERO;
+                for k in 0..n {
+                    sum += self.ray_sample(fx, fy, self.moment(fx, fy, k), k, st);
+                }
+                sum / n as f64
+            }
+        }
+    }
+
+    /// One camera ray at `time`; `k` picks the random stream of its area lights.
+    fn ray_sample(&self, fx: f64, fy: f64, time: f64, k: u32, st: &mut RayStats) -> Vec3 {
+        let ray = self.camera_ray(fx, fy, time);
         let mut info = PathInfo {
-            rng: SampleRng::for_film(fx, fy, 0),
+            rng: SampleRng::for_film(fx, fy, k),
             ..PathInfo::default()
         };
         self.tracer.trace_camera(&ray, st, &mut info)
     }
 
-    /// `spp` camera samples over the filter's support around pixel `(x, y)`, in a
-    /// Latin hypercube, weighted by the filter: `Σ w L / Σ w` (each pixel samples its
-    /// own support, so tiles stay independent and the image deterministic).
+    /// `spp` camera samples over the filter's support around pixel `(x, y)`, placed
+    /// by Owen-scrambled Sobol points (film position as one 2D dimension, the moment
+    /// in the shutter as a 1D one), weighted by the filter: `Σ w L / Σ w` (each
+    /// pixel samples its own support, so tiles stay independent and the image
+    /// deterministic).
     fn filtered_pixel(&self, x: u32, y: u32, st: &mut RayStats) -> Vec3 {
-        thread_local! {
-            static POINTS: std::cell::RefCell<Vec<[f64; 2]>> = const { std::cell::RefCell::new(Vec::new()) };
-        }
         let f = self.settings.filter;
         let r = f.radius();
         let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
-        let mut rng = SampleRng::for_film(cx, cy, 0xF117E5);
-        let n = self.settings.spp.max(1) as usize;
-        let pts = POINTS.with(|p| {
-            let mut v = std::mem::take(&mut *p.borrow_mut());
-            latin_hypercube(n, &mut rng, &mut v);
-            v
-        });
+        let n = self.settings.spp.max(1);
+        let sampler = SobolSampler::for_pixel(x, y, 0xF117E5, n);
         let (mut sum, mut wsum) = (Vec3::ZERO, 0.0);
-        for q in &pts {
+        for k in 0..n {
+            let q = sampler.get_2d(k, 0);
             let (dx, dy) = ((q[0] * 2.0 - 1.0) * r, (q[1] * 2.0 - 1.0) * r);
             let w = f.eval(dx) * f.eval(dy);
             if w == 0.0 {
                 continue;
             }
-            sum += self.sample(cx + dx, cy + dy, st) * w;
+            let (sx, sy) = (cx + dx, cy + dy);
+            let c = match (self.shutter, &self.lens) {
+                (None, _) => self.sample(sx, sy, st),
+                (Some((open, close, _)), lens) => {
+                    let time = open + (close - open) * sampler.get_1d(k, 1);
+                    match lens {
+                        Some(lens) => self.focal_sample(lens, sx, sy, Some(time), st),
+                        None => self.ray_sample(sx, sy, time, 0, st),
+                    }
+                }
+            };
+            sum += c * w;
             wsum += w;
         }
-        POINTS.with(|p| *p.borrow_mut() = pts);
         if wsum.abs() > 1e-12 {
             sum / wsum
         } else {
@@ -481,8 +516,16 @@ impl Context<'_> {
 
     /// A pixel sample with focal blur (see [`crate::focal`]): camera rays from points
     /// of the aperture, each at a random place in the pixel, in batches until the
-    /// variance of their mean passes the confidence test.
-    fn focal_sample(&self, lens: &Lens, fx: f64, fy: f64, st: &mut RayStats) -> Vec3 {
+    /// variance of their mean passes the confidence test. While the shutter is open
+    /// each ray has its own moment, unless `time` fixes one.
+    fn focal_sample(
+        &self,
+        lens: &Lens,
+        fx: f64,
+        fy: f64,
+        time: Option<f64>,
+        st: &mut RayStats,
+    ) -> Vec3 {
         let mut rng = SampleRng::for_film(fx, fy, 0xF0CA1);
         let (mut s1, mut s2) = (Vec3::ZERO, Vec3::ZERO);
         let mut n = 0usize;
@@ -499,7 +542,8 @@ impl Context<'_> {
                 let jitter = (rng.next_f64() - 0.5, rng.next_f64() - 0.5);
                 let (origin, d) = self.camera_direction(sx, sy);
                 let (offset, dir) = lens.deflect(d, n, jitter);
-                let ray = Ray::new(origin + offset, dir);
+                let at = time.unwrap_or_else(|| self.moment(fx, fy, n as u32));
+                let ray = Ray::at_time(origin + offset, dir, at);
                 let mut info = PathInfo {
                     rng: SampleRng::for_film(fx, fy, n as u32 + 1),
                     ..PathInfo::default()
@@ -608,7 +652,7 @@ impl Context<'_> {
     }
 
     fn debug_view(&self, view: View, fx: f64, fy: f64, st: &mut RayStats) -> Vec3 {
-        let ray = self.camera_ray(fx, fy);
+        let ray = self.camera_ray(fx, fy, self.still_time);
         match view {
             View::Cost => {
                 crate::accel::take_work();
@@ -651,7 +695,8 @@ impl Context<'_> {
                     _ => {
                         let m = self.world.material(&hit);
                         let tex = m.texture.layers.last().unwrap_or(&m.texture);
-                        eval_pigment(&tex.pigment, m.texture_transform.point(p)).rgb
+                        let tp = m.texture_space.at(ray.time).inverse_point(p);
+                        eval_pigment(&tex.pigment, tp).rgb
                     }
                 }
             }

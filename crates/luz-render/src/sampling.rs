@@ -13,6 +13,14 @@ pub fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// A seed for a film position (pixels, to 1/4096) and a stream number.
+#[inline]
+pub fn film_seed(fx: f64, fy: f64, stream: u32) -> u64 {
+    let xi = (fx * 4096.0).round() as i64 as u64;
+    let yi = (fy * 4096.0).round() as i64 as u64;
+    mix64(xi ^ mix64(yi ^ mix64(u64::from(stream) ^ 0x5EED)))
+}
+
 /// A stream of uniform numbers in [0, 1) for one camera sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct SampleRng {
@@ -23,10 +31,8 @@ pub struct SampleRng {
 impl SampleRng {
     /// The stream for a film position (pixels) and a sample index.
     pub fn for_film(fx: f64, fy: f64, sample: u32) -> SampleRng {
-        let xi = (fx * 4096.0).round() as i64 as u64;
-        let yi = (fy * 4096.0).round() as i64 as u64;
         SampleRng {
-            seed: mix64(xi ^ mix64(yi ^ mix64(u64::from(sample) ^ 0x5EED))),
+            seed: film_seed(fx, fy, sample),
             drawn: 0,
         }
     }
@@ -119,25 +125,6 @@ impl PixelFilter {
     }
 }
 
-/// `n` points in [0, 1)² stratified in each dimension (a Latin hypercube: exactly
-/// one point in each of the `n` columns and each of the `n` rows), jittered.
-pub fn latin_hypercube(n: usize, rng: &mut SampleRng, out: &mut Vec<[f64; 2]>) {
-    out.clear();
-    for i in 0..n {
-        out.push([
-            (i as f64 + rng.next_f64()) / n as f64,
-            (i as f64 + rng.next_f64()) / n as f64,
-        ]);
-    }
-    // Shuffle the second coordinates (Fisher–Yates) to pair columns with rows.
-    for i in (1..n).rev() {
-        let j = ((rng.next_f64() * (i + 1) as f64) as usize).min(i);
-        let t = out[i][1];
-        out[i][1] = out[j][1];
-        out[j][1] = t;
-    }
-}
-
 #[cfg(test)]
 pub(crate) mod chi_square {
     /// Pearson's statistic of `counts` against equal expected counts.
@@ -191,27 +178,6 @@ mod tests {
             bins[(x * x * 64.0) as usize] += 1;
         }
         assert!(chi_square::statistic(&bins) > chi_square::critical(63));
-    }
-
-    #[test]
-    fn latin_hypercube_is_stratified_and_uniform() {
-        let mut rng = SampleRng::from_seed(21);
-        let mut pts = Vec::new();
-        let mut grid = [0u64; 64];
-        for _ in 0..4000 {
-            latin_hypercube(16, &mut rng, &mut pts);
-            // Exactly one point per column and per row.
-            let mut cols = [0; 16];
-            let mut rows = [0; 16];
-            for p in &pts {
-                cols[(p[0] * 16.0) as usize] += 1;
-                rows[(p[1] * 16.0) as usize] += 1;
-                grid[(p[0] * 8.0) as usize * 8 + (p[1] * 8.0) as usize] += 1;
-            }
-            assert!(cols.iter().chain(&rows).all(|&c| c == 1));
-        }
-        let s = chi_square::statistic(&grid);
-        assert!(s < chi_square::critical(63), "chi2 {s}");
     }
 
     #[test]

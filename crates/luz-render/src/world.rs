@@ -11,7 +11,7 @@
 use std::cell::RefCell;
 use std::sync::Arc;
 
-use luz_math::{Bounds3, Ray, Transform, Vec3};
+use luz_math::{Bounds3, Ray, TimedTransform, Vec3};
 use luz_scene::{CsgOperation, Interior, MeshData, Object, Scene, Shape, Texture};
 
 use crate::object_accel::SceneAccel;
@@ -22,16 +22,28 @@ use crate::shapes::{Geometry, HitSink, MeshGeometry, PolygonGeometry, ShapeHit};
 pub struct Material {
     /// The texture.
     pub texture: Arc<Texture>,
-    /// texture_from_world.
-    pub texture_transform: Transform,
+    /// world_from_texture (it moves with the object it was given to).
+    pub texture_space: TimedTransform,
     /// The interior.
     pub interior: Interior,
     /// Identity of the interior (objects that share an interior share the id).
     pub interior_id: u32,
     /// No layer of the texture lets light through anywhere (shadow rays stop here).
     pub opaque: bool,
-    /// The texture seen from inside (`interior_texture`) and its texture_from_world.
-    pub interior_texture: Option<(Arc<Texture>, Transform)>,
+    /// The texture seen from inside (`interior_texture`) and its world_from_texture.
+    pub interior_texture: Option<(Arc<Texture>, TimedTransform)>,
+}
+
+impl Material {
+    /// The texture seen from outside (or from inside, where `interior_texture` is
+    /// given) and the texture-space point of world point `p` at `time`.
+    pub fn texture_at(&self, p: Vec3, time: f64, from_inside: bool) -> (&Arc<Texture>, Vec3) {
+        let (texture, space) = match &self.interior_texture {
+            Some((t, s)) if from_inside => (t, s),
+            _ => (&self.texture, &self.texture_space),
+        };
+        (texture, space.at(time).inverse_point(p))
+    }
 }
 
 /// True when no pigment of the texture has filter or transmit anywhere.
@@ -67,8 +79,8 @@ pub struct Flags {
 pub struct Leaf {
     /// The geometry, object space.
     pub geometry: Geometry,
-    /// world_from_object; `None` for identity.
-    pub transform: Option<Transform>,
+    /// world_from_object (changing over time for moving objects); `None` for identity.
+    pub transform: Option<TimedTransform>,
     /// Material index.
     pub material: u32,
     /// Per-triangle materials of a mesh (index into the scene's materials).
@@ -106,6 +118,8 @@ pub struct Hit {
     pub leaf: u32,
     /// The shape's hit record.
     pub shape_hit: ShapeHit,
+    /// The ray's time (where a moving object was when it was hit).
+    pub time: f64,
 }
 
 /// A top-level entry: a node with its flags and world bounds.
@@ -198,8 +212,8 @@ struct Builder {
 
 #[derive(Clone)]
 struct Inherited {
-    texture: Option<(Arc<Texture>, Transform)>,
-    interior_texture: Option<(Arc<Texture>, Transform)>,
+    texture: Option<(Arc<Texture>, TimedTransform)>,
+    interior_texture: Option<(Arc<Texture>, TimedTransform)>,
     interior: Option<(Interior, u32)>,
 }
 
@@ -230,7 +244,7 @@ impl World {
             };
             b.flatten_top(
                 o,
-                &Transform::IDENTITY,
+                &TimedTransform::default(),
                 &Inherited {
                     texture: None,
                     interior_texture: None,
@@ -274,11 +288,14 @@ impl World {
         if let Node::Leaf(i) = node {
             let leaf = &self.leaves[*i as usize];
             let m = &self.materials[leaf.material as usize];
-            if m.interior.ior != 1.0 && self.node_inside(node, p) && !ids.contains(&m.interior_id) {
+            if m.interior.ior != 1.0
+                && self.node_inside(node, p, 0.0)
+                && !ids.contains(&m.interior_id)
+            {
                 ids.push(m.interior_id);
             }
         } else if let Node::Csg { children, .. } = node {
-            if self.node_inside(node, p) {
+            if self.node_inside(node, p, 0.0) {
                 for c in children {
                     self.collect_containing(c, p, ids);
                 }
@@ -295,12 +312,12 @@ impl World {
         World::build(&scene)
     }
 
-    /// True when `p` is inside any top-level object.
+    /// True when `p` is inside any top-level object (at time 0).
     pub fn inside(&self, p: Vec3) -> bool {
         self.bounded
             .iter()
             .chain(&self.unbounded)
-            .any(|t| self.node_inside(&t.node, p))
+            .any(|t| self.node_inside(&t.node, p, 0.0))
     }
 
     /// Sizes of the acceleration structures.
@@ -448,6 +465,7 @@ impl World {
                     let sh = match &leaf.transform {
                         None => leaf.geometry.first_hit(ray, t_min, t_max),
                         Some(tf) => {
+                            let tf = tf.at(ray.time);
                             let r = Ray::new(
                                 tf.inverse_point(ray.origin),
                                 tf.inverse_vector(ray.direction),
@@ -459,6 +477,7 @@ impl World {
                         t: sh.t,
                         leaf: *i,
                         shape_hit: sh,
+                        time: ray.time,
                     });
                 }
                 self.nearest_of_all(node, ray, t_min, t_max)
@@ -487,10 +506,15 @@ impl World {
         let clip = match node {
             Node::Leaf(i) => {
                 let leaf = &self.leaves[*i as usize];
-                let mut sink = LeafSink { out, leaf: *i };
+                let mut sink = LeafSink {
+                    out,
+                    leaf: *i,
+                    time: ray.time,
+                };
                 match &leaf.transform {
                     None => leaf.geometry.all_hits(ray, t_min, t_max, &mut sink),
                     Some(tf) => {
+                        let tf = tf.at(ray.time);
                         let r = Ray::new(
                             tf.inverse_point(ray.origin),
                             tf.inverse_vector(ray.direction),
@@ -520,11 +544,11 @@ impl World {
                             CsgOperation::Intersection => children
                                 .iter()
                                 .enumerate()
-                                .all(|(oi, o)| oi == ci || self.node_inside(o, p)),
+                                .all(|(oi, o)| oi == ci || self.node_inside(o, p, ray.time)),
                             _ => children
                                 .iter()
                                 .enumerate()
-                                .all(|(oi, o)| oi == ci || !self.node_inside(o, p)),
+                                .all(|(oi, o)| oi == ci || !self.node_inside(o, p, ray.time)),
                         };
                         if keep {
                             out[k] = out[j];
@@ -540,7 +564,7 @@ impl World {
             let mut k = start;
             for j in start..out.len() {
                 let p = ray.at(out[j].t);
-                if clip.iter().all(|c| self.node_inside(c, p)) {
+                if clip.iter().all(|c| self.node_inside(c, p, ray.time)) {
                     out[k] = out[j];
                     k += 1;
                 }
@@ -549,14 +573,17 @@ impl World {
         }
     }
 
-    /// True when the world-space point is inside the node.
-    pub fn node_inside(&self, node: &Node, p: Vec3) -> bool {
+    /// True when the world-space point is inside the node at `time`.
+    pub fn node_inside(&self, node: &Node, p: Vec3, time: f64) -> bool {
         match node {
             Node::Leaf(i) => {
                 let leaf = &self.leaves[*i as usize];
-                let q = leaf.transform.as_ref().map_or(p, |t| t.inverse_point(p));
+                let q = leaf
+                    .transform
+                    .as_ref()
+                    .map_or(p, |t| t.at(time).inverse_point(p));
                 let inside = leaf.geometry.inside(q) != leaf.inverse;
-                inside && leaf.clip.iter().all(|c| self.node_inside(c, p))
+                inside && leaf.clip.iter().all(|c| self.node_inside(c, p, time))
             }
             Node::Csg {
                 operation,
@@ -565,10 +592,12 @@ impl World {
                 clip,
             } => {
                 let inside = match operation {
-                    CsgOperation::Intersection => children.iter().all(|c| self.node_inside(c, p)),
-                    _ => children.iter().any(|c| self.node_inside(c, p)),
+                    CsgOperation::Intersection => {
+                        children.iter().all(|c| self.node_inside(c, p, time))
+                    }
+                    _ => children.iter().any(|c| self.node_inside(c, p, time)),
                 };
-                (inside != *inverse) && clip.iter().all(|c| self.node_inside(c, p))
+                (inside != *inverse) && clip.iter().all(|c| self.node_inside(c, p, time))
             }
         }
     }
@@ -578,10 +607,13 @@ impl World {
         let leaf = &self.leaves[hit.leaf as usize];
         let n = match &leaf.transform {
             None => leaf.geometry.normal(point, &hit.shape_hit),
-            Some(tf) => tf.normal(
-                leaf.geometry
-                    .normal(tf.inverse_point(point), &hit.shape_hit),
-            ),
+            Some(tf) => {
+                let tf = tf.at(hit.time);
+                tf.normal(
+                    leaf.geometry
+                        .normal(tf.inverse_point(point), &hit.shape_hit),
+                )
+            }
         };
         let n = n.normalize();
         if leaf.inverse {
@@ -608,6 +640,7 @@ impl World {
 struct LeafSink<'a> {
     out: &'a mut Vec<Hit>,
     leaf: u32,
+    time: f64,
 }
 
 impl HitSink for LeafSink<'_> {
@@ -617,6 +650,7 @@ impl HitSink for LeafSink<'_> {
             t: hit.t,
             leaf: self.leaf,
             shape_hit: hit,
+            time: self.time,
         });
     }
 }
@@ -631,7 +665,7 @@ fn node_bounds(leaves: &[Leaf], node: &Node) -> Bounds3 {
             let ob = l.geometry.bounds();
             let b = match &l.transform {
                 None => ob,
-                Some(t) => ob.transformed(t),
+                Some(t) => t.bound(&ob),
             };
             (b, &l.clip)
         }
@@ -672,7 +706,7 @@ impl Builder {
     fn flatten_top(
         &mut self,
         o: &Object,
-        parent: &Transform,
+        parent: &TimedTransform,
         inh: &Inherited,
         flags: Flags,
         out: &mut Vec<TopLevel>,
@@ -684,7 +718,7 @@ impl Builder {
         } = &o.shape
         {
             if !o.inverse && o.clipped_by.is_empty() {
-                let tf = o.transform.then(parent);
+                let tf = placement(o, parent);
                 let inh = self.inherit(o, &tf, inh);
                 for c in children {
                     self.flatten_top(c, &tf, &inh, flags, out);
@@ -697,13 +731,13 @@ impl Builder {
         }
     }
 
-    fn inherit(&mut self, o: &Object, tf: &Transform, inh: &Inherited) -> Inherited {
+    fn inherit(&mut self, o: &Object, tf: &TimedTransform, inh: &Inherited) -> Inherited {
         let texture = match &o.texture {
-            Some(t) => Some((t.clone(), tf.inverted())),
+            Some(t) => Some((t.clone(), tf.clone())),
             None => inh.texture.clone(),
         };
         let interior_texture = match &o.interior_texture {
-            Some(t) => Some((t.clone(), tf.inverted())),
+            Some(t) => Some((t.clone(), tf.clone())),
             None => inh.interior_texture.clone(),
         };
         let interior = match &o.interior {
@@ -723,11 +757,11 @@ impl Builder {
     fn flatten(
         &mut self,
         o: &Object,
-        parent: &Transform,
+        parent: &TimedTransform,
         inh: &Inherited,
         invert: bool,
     ) -> Option<Node> {
-        let tf = o.transform.then(parent);
+        let tf = placement(o, parent);
         let mut inh = self.inherit(o, &tf, inh);
         let inverse = o.inverse != invert;
         if inh.interior.is_none() {
@@ -788,7 +822,7 @@ impl Builder {
                                     interior_texture: inh.interior_texture.clone(),
                                     opaque: texture_is_opaque(t),
                                     texture: Arc::new(t.clone()),
-                                    texture_transform: tf.inverted(),
+                                    texture_space: tf.clone(),
                                     interior: inh.interior.map_or(Interior::default(), |i| i.0),
                                     interior_id: inh.interior.map_or(0, |i| i.1),
                                 };
@@ -822,21 +856,32 @@ impl Builder {
     }
 
     fn material(&mut self, inh: &Inherited) -> u32 {
-        let (texture, texture_transform) = inh
+        let (texture, texture_space) = inh
             .texture
             .clone()
-            .unwrap_or_else(|| (self.default_texture.clone(), Transform::IDENTITY));
+            .unwrap_or_else(|| (self.default_texture.clone(), TimedTransform::default()));
         let (interior, interior_id) = inh.interior.unwrap_or((Interior::default(), 0));
         self.materials.push(Material {
             interior_texture: inh.interior_texture.clone(),
             opaque: texture_is_opaque(&texture),
             texture,
-            texture_transform,
+            texture_space,
             interior,
             interior_id,
         });
         (self.materials.len() - 1) as u32
     }
+}
+
+/// world_from_object of `o` inside a parent placed by `parent`: the object's
+/// transform, its motion, then the parent's.
+fn placement(o: &Object, parent: &TimedTransform) -> TimedTransform {
+    let own = TimedTransform::Fixed(o.transform);
+    let own = match &o.motion {
+        Some(m) => own.then_motion(m),
+        None => own,
+    };
+    own.then_timed(parent)
 }
 
 type TriangleTextures = (Vec<Option<u32>>, Vec<Texture>);
@@ -946,6 +991,7 @@ fn build_geometry(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use luz_math::Transform;
     use luz_scene::{Object, Scene, Shape};
 
     fn sphere(c: Vec3, r: f64) -> Object {
@@ -990,8 +1036,8 @@ mod tests {
         let Node::Csg { .. } = &w.bounded[0].node else {
             panic!("not csg")
         };
-        assert!(w.node_inside(&w.bounded[0].node, Vec3::ZERO));
-        assert!(!w.node_inside(&w.bounded[0].node, Vec3::new(-1.0, 0.0, 0.0)));
+        assert!(w.node_inside(&w.bounded[0].node, Vec3::ZERO, 0.0));
+        assert!(!w.node_inside(&w.bounded[0].node, Vec3::new(-1.0, 0.0, 0.0), 0.0));
         // Difference a - b: from the left we hit a at -1.5; from the right, the cavity wall at -0.5.
         let w = world_of(vec![csg(
             CsgOperation::Difference,
@@ -999,8 +1045,8 @@ mod tests {
         )]);
         assert!((first_t(&w, from_left, Vec3::X).unwrap() - 3.5).abs() < 1e-9);
         assert!((first_t(&w, Vec3::new(5.0, 0.0, 0.0), -Vec3::X).unwrap() - 5.5).abs() < 1e-9);
-        assert!(w.node_inside(&w.bounded[0].node, Vec3::new(-1.0, 0.0, 0.0)));
-        assert!(!w.node_inside(&w.bounded[0].node, Vec3::ZERO));
+        assert!(w.node_inside(&w.bounded[0].node, Vec3::new(-1.0, 0.0, 0.0), 0.0));
+        assert!(!w.node_inside(&w.bounded[0].node, Vec3::ZERO, 0.0));
         // Merge: no inner surfaces; a ray from the centre exits at x = 1.5 only.
         let w = world_of(vec![csg(CsgOperation::Merge, vec![a.clone(), b.clone()])]);
         assert!((first_t(&w, Vec3::ZERO, Vec3::X).unwrap() - 1.5).abs() < 1e-9);
@@ -1014,7 +1060,7 @@ mod tests {
         let mut s = sphere(Vec3::ZERO, 1.0);
         s.inverse = true;
         let w = world_of(vec![s]);
-        assert!(w.node_inside(&w.unbounded[0].node, Vec3::new(2.0, 0.0, 0.0)));
+        assert!(w.node_inside(&w.unbounded[0].node, Vec3::new(2.0, 0.0, 0.0), 0.0));
         // A sphere clipped by the plane y < 0 keeps only its lower half.
         let mut s = sphere(Vec3::ZERO, 1.0);
         s.clipped_by.push(Object::new(Shape::Plane {
@@ -1232,6 +1278,7 @@ mod mesh_tests {
 mod scene_accel_tests {
     use super::*;
     use crate::object_accel::SplitMix;
+    use luz_math::Transform;
     use luz_scene::{Color, MeshData, Object, Pigment, Scene, Shape};
 
     fn v(rng: &mut SplitMix, r: f64) -> Vec3 {
@@ -1531,6 +1578,128 @@ mod scene_accel_tests {
             // The rays see the scene (the test is not vacuous).
             assert!(hits > rays.len() / 4, "{hits}");
         }
+    }
+
+    fn random_motion(rng: &mut SplitMix) -> Arc<luz_math::Motion> {
+        let keys: Vec<(f64, Transform)> = (0..2 + rng.below(2))
+            .map(|k| {
+                let tf = Transform::scale(Vec3::new(
+                    rng.range(0.7, 1.4),
+                    rng.range(0.7, 1.4),
+                    rng.range(0.7, 1.4),
+                ))
+                .unwrap()
+                .then(&Transform::rotate_degrees(v(rng, 60.0)))
+                .then(&Transform::translate(v(rng, 2.0)));
+                (k as f64 * 0.5, tf)
+            })
+            .collect();
+        Arc::new(luz_math::Motion::new(&keys).unwrap())
+    }
+
+    /// `scene` with every motion replaced by its transform at `time`.
+    fn still_at(objects: &[Object], time: f64) -> Vec<Object> {
+        objects
+            .iter()
+            .map(|o| {
+                let mut s = o.clone();
+                if let Some(m) = s.motion.take() {
+                    s.transform = s.transform.then(&m.at(time));
+                }
+                if let Shape::Csg { children, .. } = &mut s.shape {
+                    *children = still_at(children, time);
+                }
+                s.clipped_by = still_at(&s.clipped_by, time);
+                s
+            })
+            .collect()
+    }
+
+    #[test]
+    fn moving_objects_at_a_moment_are_the_still_objects_at_that_moment() {
+        // Every shape kind, CSG (with moving children too), clipped and meshes,
+        // under keyframed motion: at any time, every query on the moving world
+        // answers exactly as on a still world built at that time.
+        let mut rng = SplitMix(77);
+        let (mut scene, _) = random_scene(&mut rng, 120);
+        for (i, o) in scene.objects.iter_mut().enumerate() {
+            if i % 4 != 3 {
+                o.motion = Some(random_motion(&mut rng));
+            }
+            if let Shape::Csg { children, .. } = &mut o.shape {
+                if i % 3 == 0 {
+                    children[0].motion = Some(random_motion(&mut rng));
+                }
+            }
+        }
+        let moving: Vec<World> = ["bvh", "grid", "none"]
+            .iter()
+            .map(|a| World::build_with(&scene, a))
+            .collect();
+        let boxes: Vec<Bounds3> = moving[2]
+            .bounded
+            .iter()
+            .map(|t| node_bounds(&moving[2].leaves, &t.node))
+            .collect();
+        let (mut hits, mut inside) = (0, 0);
+        for step in 0..8 {
+            let time = -0.2 + 1.4 * step as f64 / 7.0 + rng.range(0.0, 0.05);
+            let still = World::build_with(
+                &Scene {
+                    objects: still_at(&scene.objects, time),
+                    ..Scene::default()
+                },
+                "none",
+            );
+            for ray in random_rays(&mut rng, &still, &boxes, 800) {
+                let ray = Ray::at_time(ray.origin, ray.direction, time);
+                let want = still.intersect(&ray, 1e-9, f64::INFINITY, RayKind::Camera);
+                let occ = still.occluded(&ray, 1e-9, 30.0);
+                for w in &moving {
+                    let got = w.intersect(&ray, 1e-9, f64::INFINITY, RayKind::Camera);
+                    // The same up to rounding: the still world multiplies a CSG
+                    // child's matrices in another order.
+                    let same = match (got, want) {
+                        (Some(g), Some(h)) => {
+                            g.leaf == h.leaf && (g.t - h.t).abs() <= 1e-9 * (1.0 + h.t)
+                        }
+                        (None, None) => true,
+                        _ => false,
+                    };
+                    assert!(
+                        same,
+                        "{} at {time}: {ray:?}: {:?} vs {:?}",
+                        w.accel.name(),
+                        got.map(|h| (h.t, h.leaf)),
+                        want.map(|h| (h.t, h.leaf))
+                    );
+                    assert_eq!(w.occluded(&ray, 1e-9, 30.0), occ);
+                    if let (Some(g), Some(h)) = (got, want) {
+                        let p = ray.at(h.t);
+                        assert!((w.normal(&g, p) - still.normal(&h, p)).length() < 1e-9);
+                        let (_, tg) = w.material(&g).texture_at(p, time, false);
+                        let (_, th) = still.material(&h).texture_at(p, time, false);
+                        assert!((tg - th).length() < 1e-9 * (1.0 + th.length()));
+                    }
+                }
+                hits += usize::from(want.is_some());
+                // Inside tests (CSG and clipping use them): how many objects hold q.
+                // (Objects whose still bounds are empty are left out of the still
+                // world; they hold no point.)
+                let q = ray.at(rng.range(0.0, 5.0));
+                let holding = |w: &World, time: f64| {
+                    w.bounded
+                        .iter()
+                        .chain(&w.unbounded)
+                        .filter(|t| w.node_inside(&t.node, q, time))
+                        .count()
+                };
+                let n = holding(&still, 0.0);
+                inside += n;
+                assert_eq!(holding(&moving[0], time), n, "{q:?} at {time}");
+            }
+        }
+        assert!(hits > 8 * 800 / 4 && inside > 100, "{hits} {inside}");
     }
 
     #[test]

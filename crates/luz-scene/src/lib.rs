@@ -8,7 +8,7 @@
 
 mod texture;
 
-pub use luz_math::{Bounds3, Matrix4, Transform, Vec3};
+pub use luz_math::{Bounds3, Matrix4, Motion, TimedTransform, Transform, Vec3};
 pub use texture::*;
 
 use std::sync::Arc;
@@ -122,6 +122,12 @@ pub struct Camera {
     pub up: Vec3,
     /// Focal blur (`aperture` and `blur_samples` given).
     pub focal_blur: Option<FocalBlur>,
+    /// `shutter OPEN, CLOSE`: the interval of time the image integrates over
+    /// (motion blur); `None`: every ray at time 0.
+    pub shutter: Option<(f64, f64)>,
+    /// `shutter_samples N`: moments each camera sample averages over while the
+    /// shutter is open (with `--spp`, each of those samples has a moment of its own).
+    pub shutter_samples: u32,
 }
 
 /// POV-Ray's focal blur settings.
@@ -151,6 +157,8 @@ impl Default for Camera {
             right: Vec3::new(1.33, 0.0, 0.0),
             up: Vec3::Y,
             focal_blur: None,
+            shutter: None,
+            shutter_samples: 16,
         }
     }
 }
@@ -372,6 +380,9 @@ pub struct Object {
     pub clipped_by: Vec<Object>,
     /// `bounded_by { ... }` (a hint; `None` when absent).
     pub bounded_by: Option<Box<Object>>,
+    /// `motion { ... }`: keyframed movement over the shutter, applied after
+    /// `transform` (world_from_object at time t is `motion(t) · transform`).
+    pub motion: Option<Arc<Motion>>,
 }
 
 impl Object {
@@ -390,6 +401,7 @@ impl Object {
             no_reflection: false,
             clipped_by: Vec::new(),
             bounded_by: None,
+            motion: None,
         }
     }
 }

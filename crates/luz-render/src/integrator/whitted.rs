@@ -147,6 +147,8 @@ pub struct PathInfo {
     pub rng: SampleRng,
     /// Shadow rays traced towards area-light points (for `--view samples`).
     pub light_samples: u32,
+    /// The moment this camera sample sees (motion blur): every ray of its tree has it.
+    pub time: f64,
 }
 
 /// The classic tracer over a prepared world.
@@ -185,6 +187,7 @@ impl<'a> Whitted<'a> {
     /// Radiance along a camera ray (direction normalised).
     pub fn trace_camera(&self, ray: &Ray, stats: &mut RayStats, info: &mut PathInfo) -> Vec3 {
         stats.camera += 1;
+        info.time = ray.time;
         let interiors = self.camera_interiors;
         self.trace(ray, 1, 1.0, &interiors, RayKind::Camera, stats, info)
     }
@@ -257,11 +260,7 @@ impl<'a> Whitted<'a> {
             n = -n;
         }
         let material = self.world.material(hit);
-        let (texture, texture_transform) = match &material.interior_texture {
-            Some((t, tf)) if from_inside => (t, tf),
-            _ => (&material.texture, &material.texture_transform),
-        };
-        let tp = texture_transform.point(p);
+        let (texture, tp) = material.texture_at(p, hit.time, from_inside);
         let layers = texture_layers(texture);
 
         let mut result = Vec3::ZERO;
@@ -354,7 +353,7 @@ impl<'a> Whitted<'a> {
             secondary = true;
             let rdir = reflect_direction(d, n).normalize();
             stats.reflected += 1;
-            let rr = Ray::new(p, rdir);
+            let rr = Ray::at_time(p, rdir, ray.time);
             let col = self.trace(
                 &rr,
                 level + 1,
@@ -440,7 +439,7 @@ impl<'a> Whitted<'a> {
         stats.transmitted += 1;
         if (eta - 1.0).abs() < 1e-10 || !self.options.refraction {
             // Straight through; same trace level (POV-Ray's continued ray).
-            let r = Ray::new(p, d);
+            let r = Ray::at_time(p, d, ray.time);
             let lvl = if (eta - 1.0).abs() < 1e-10 {
                 level
             } else {
@@ -457,7 +456,7 @@ impl<'a> Whitted<'a> {
         if k < 0.0 {
             // Total internal reflection: the transmitted weight goes to a reflected ray.
             let rdir = reflect_direction(d, n).normalize();
-            let r = Ray::new(p, rdir);
+            let r = Ray::at_time(p, rdir, ray.time);
             stats.reflected += 1;
             return (
                 self.trace(
@@ -473,7 +472,7 @@ impl<'a> Whitted<'a> {
             );
         }
         let t = (d * eta + n * (eta * c - k.sqrt())).normalize();
-        let r = Ray::new(p, t);
+        let r = Ray::at_time(p, t, ray.time);
         (
             self.trace(
                 &r,
@@ -536,7 +535,7 @@ impl<'a> Whitted<'a> {
             let lc = if light.shadowless {
                 lc
             } else {
-                self.shadow(p, ldir, ldist, lc, stats)
+                self.shadow(p, ldir, ldist, lc, stats, info.time)
             };
             if lc != Vec3::ZERO {
                 out += light_terms(ldir, lc, d, n, c, f, att, light.shadowless);
@@ -588,7 +587,11 @@ impl<'a> Whitted<'a> {
                 info.light_samples += 1;
                 let c = match light_ray(light, light.position + offset, p) {
                     Some((dir, dist)) => {
-                        value(dir, self.shadow_cached(p, dir, dist, lc, stats, &mut hint))
+                        let time = info.time;
+                        value(
+                            dir,
+                            self.shadow_cached(p, dir, dist, lc, stats, &mut hint, time),
+                        )
                     }
                     None => Vec3::ZERO,
                 };
@@ -601,13 +604,22 @@ impl<'a> Whitted<'a> {
     }
 
     /// Light arriving at `p` from a light `ldist` away along `ldir`, through filtering surfaces.
-    fn shadow(&self, p: Vec3, ldir: Vec3, ldist: f64, lc: Vec3, stats: &mut RayStats) -> Vec3 {
+    fn shadow(
+        &self,
+        p: Vec3,
+        ldir: Vec3,
+        ldist: f64,
+        lc: Vec3,
+        stats: &mut RayStats,
+        time: f64,
+    ) -> Vec3 {
         let mut hint = crate::world::NO_HINT;
-        self.shadow_cached(p, ldir, ldist, lc, stats, &mut hint)
+        self.shadow_cached(p, ldir, ldist, lc, stats, &mut hint, time)
     }
 
     /// [`Whitted::shadow`] with a shadow cache: `hint` is the object that blocked the
     /// previous ray of a series (an area light's points), tested first.
+    #[allow(clippy::too_many_arguments)]
     fn shadow_cached(
         &self,
         p: Vec3,
@@ -616,10 +628,11 @@ impl<'a> Whitted<'a> {
         mut lc: Vec3,
         stats: &mut RayStats,
         hint: &mut u32,
+        time: f64,
     ) -> Vec3 {
         stats.shadow += 1;
         match self.world.occluded_by(
-            &Ray::new(p, ldir),
+            &Ray::at_time(p, ldir, time),
             SHADOW_TOLERANCE,
             ldist - SHADOW_TOLERANCE,
             hint,
@@ -632,7 +645,7 @@ impl<'a> Whitted<'a> {
         let mut remaining = ldist;
         for _ in 0..64 {
             stats.shadow += 1;
-            let ray = Ray::new(origin, ldir);
+            let ray = Ray::at_time(origin, ldir, time);
             let Some(hit) = self.world.intersect(
                 &ray,
                 SHADOW_TOLERANCE,
@@ -643,7 +656,7 @@ impl<'a> Whitted<'a> {
             };
             let q = ray.at(hit.t);
             let material = self.world.material(&hit);
-            let tp = material.texture_transform.point(q);
+            let (_, tp) = material.texture_at(q, time, false);
             let mut f = Vec3::ONE;
             for layer in texture_layers(&material.texture) {
                 let c = eval_pigment(&layer.pigment, tp);

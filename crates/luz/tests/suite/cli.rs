@@ -680,3 +680,136 @@ fn constant_fog_as_povray_computes_it() {
         }
     }
 }
+
+/// A scene whose objects move over the shutter; `shutter` is the camera's.
+fn moving_scene(shutter: &str) -> String {
+    format!(
+        "camera {{ location <0, 1.5, -6> look_at <0, 0.8, 0> {shutter} }}\n\
+         light_source {{ <-4, 8, -6> color rgb 1 }}\n\
+         plane {{ y, 0 pigment {{ checker color rgb 0.9, color rgb 0.2 }} }}\n\
+         sphere {{ 0, 0.6 pigment {{ color rgb <1, 0.2, 0.1> }}\n\
+           motion {{ 0 {{ translate <-1.8, 0.6, 0> }} 1 {{ translate <0.6, 1.4, 0> }} }} }}\n\
+         difference {{ box {{ -0.5, 0.5 }} cylinder {{ -z, z, 0.3 }}\n\
+           pigment {{ gradient x color_map {{ [0.5 color rgb <0.1, 0.3, 1>] [0.5 color rgb 1] }} scale 0.4 }}\n\
+           motion {{ 0 {{ rotate y*0 }} 0.5 {{ rotate y*40 }} 1 {{ rotate <20, 80, 0> }} }}\n\
+           translate <1.6, 0.7, 0.5> }}\n"
+    )
+}
+
+#[test]
+fn motion_blur_is_the_mean_of_still_moments() {
+    let dir = scratch("cli-motion");
+    let render = |name: &str, scene: &str, threads: &str| {
+        let p = dir.join(format!("{name}.pov"));
+        std::fs::write(&p, scene).unwrap();
+        let out = dir.join(format!("{name}.exr"));
+        let o = run(&[
+            "render",
+            p.to_str().unwrap(),
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--threads",
+            threads,
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        luz_image::read_exr_rgb32(&out).unwrap().pixels
+    };
+    let blurred = render(
+        "blur",
+        &moving_scene("shutter 0, 1 shutter_samples 32"),
+        "2",
+    );
+    let again = render(
+        "blur3",
+        &moving_scene("shutter 0, 1 shutter_samples 32"),
+        "3",
+    );
+    assert_eq!(
+        blurred, again,
+        "motion blur differs between 2 and 3 threads"
+    );
+    // Stills at 32 evenly spaced moments (a shutter that opens and closes at once).
+    let n = 32;
+    let mut mean = vec![[0.0f64; 3]; blurred.len()];
+    let mut middle = Vec::new();
+    for k in 0..n {
+        let t = (k as f64 + 0.5) / n as f64;
+        let still = render(
+            &format!("still{k}"),
+            &moving_scene(&format!("shutter {t}, {t}")),
+            "2",
+        );
+        for (m, p) in mean.iter_mut().zip(&still) {
+            for c in 0..3 {
+                m[c] += f64::from(p[c]) / n as f64;
+            }
+        }
+        if k == n / 2 {
+            middle = still;
+        }
+    }
+    let mad = |a: &[[f32; 3]]| {
+        a.iter()
+            .zip(&mean)
+            .map(|(p, m)| (0..3).map(|c| (f64::from(p[c]) - m[c]).abs()).sum::<f64>() / 3.0)
+            .sum::<f64>()
+            / a.len() as f64
+    };
+    let err = mad(&blurred);
+    let still_err = mad(&middle);
+    eprintln!("motion blur: blurred vs mean {err:.5}, middle still vs mean {still_err:.5}");
+    // Within the noise of where in each thirty-second of the shutter a blurred
+    // sample's moment falls (0.0005 measured); a still image is far from the mean
+    // (0.011), so the test can fail.
+    assert!(err < 0.0015, "blurred vs mean of stills: {err}");
+    assert!(
+        still_err > 10.0 * err,
+        "a still is as close as the blur: {still_err} vs {err}"
+    );
+    // Without motion keys or shutter, nothing changes: time 0 is the first key.
+    let first = render("first", &moving_scene(""), "2");
+    let at0 = render("at0", &moving_scene("shutter 0, 0"), "2");
+    assert_eq!(first, at0);
+}
+
+#[test]
+fn motion_syntax_errors_are_located() {
+    let dir = scratch("cli-motion-errors");
+    for (body, want) in [
+        (
+            "sphere { 0, 1 motion { 1 { translate x } 0 { translate y } } }",
+            "must increase",
+        ),
+        ("sphere { 0, 1 motion { } }", "at least one key"),
+        (
+            "sphere { 0, 1 motion { 0 { pigment { color rgb 1 } } } }",
+            "motion key",
+        ),
+        ("sphere { 0, 1 motion { 0 translate x } }", "expected"),
+        ("camera { shutter 1, 0 } sphere { 0, 1 }", "closing time"),
+        (
+            "camera { shutter 0, 1 shutter_samples 0 } sphere { 0, 1 }",
+            "shutter_samples",
+        ),
+    ] {
+        let p = dir.join("bad.pov");
+        std::fs::write(&p, body).unwrap();
+        let o = run(&[
+            "render",
+            p.to_str().unwrap(),
+            "--output",
+            dir.join("x.png").to_str().unwrap(),
+        ]);
+        let e = stderr(&o);
+        assert!(!o.status.success(), "{body}");
+        assert!(
+            e.contains(want) && e.contains("bad.pov:1:") && e.contains('^'),
+            "{body}: {e}"
+        );
+    }
+}
