@@ -639,32 +639,7 @@ impl Parser {
                 }
             }
             self.expect("{", "after the time of a motion key")?;
-            let mut tr = Transform::IDENTITY;
-            loop {
-                let t = self.next()?;
-                match &t.kind {
-                    TokenKind::Punct("}") => break,
-                    TokenKind::Ident(k) => match self.try_parse_transform(k, t.span)? {
-                        Some(x) => tr = tr.then(&x),
-                        None => {
-                            if let Some(Value::Transform(x)) = self.lookup(k) {
-                                tr = tr.then(&x);
-                            } else {
-                                return Err(self.unknown_in(t.span, k, "a motion key"));
-                            }
-                        }
-                    },
-                    _ => {
-                        return Err(self.error_at(
-                            t.span,
-                            format!(
-                                "expected a transformation or `}}` in a motion key, found {}",
-                                describe(&t.kind)
-                            ),
-                        ))
-                    }
-                }
-            }
+            let tr = self.parse_transform_body("a motion key")?;
             keys.push((time, tr));
         }
         if keys.is_empty() {
@@ -691,11 +666,19 @@ impl Parser {
             ));
         }
         self.next()?;
+        let tr = self.parse_transform_body("transform {}")?;
+        let _ = span;
+        Ok(tr)
+    }
+
+    /// Transformations up to the closing `}` (the `{` already taken): `inverse`,
+    /// transform identifiers and `translate rotate scale matrix transform`.
+    fn parse_transform_body(&mut self, context: &str) -> PResult<Transform> {
         let mut tr = Transform::IDENTITY;
         loop {
             let t = self.next()?;
             match &t.kind {
-                TokenKind::Punct("}") => break,
+                TokenKind::Punct("}") => return Ok(tr),
                 TokenKind::Ident(k) if &**k == "inverse" => tr = tr.inverted(),
                 TokenKind::Ident(k) => {
                     if let Some(Value::Transform(x)) = self.lookup(k) {
@@ -703,22 +686,20 @@ impl Parser {
                     } else if let Some(x) = self.try_parse_transform(k, t.span)? {
                         tr = tr.then(&x);
                     } else {
-                        return Err(self.unknown_in(t.span, k, "transform"));
+                        return Err(self.unknown_in(t.span, k, context));
                     }
                 }
                 _ => {
                     return Err(self.error_at(
                         t.span,
                         format!(
-                            "expected a transformation in transform {{}}, found {}",
+                            "expected a transformation or `}}` in {context}, found {}",
                             describe(&t.kind)
                         ),
                     ))
                 }
             }
         }
-        let _ = span;
-        Ok(tr)
     }
 
     fn parse_float_no_gt(&mut self) -> PResult<f64> {
