@@ -75,6 +75,49 @@ pub fn parse_str(path: &Path, text: String, options: &ParseOptions) -> ParsedSce
     }
 }
 
+/// A failed parse of a file that is not POV-Ray text (an OBJ file read for a quick
+/// look): the error at 1-based `line` of `text`, the caret under the first
+/// back-quoted word of `message` found on that line, else under the whole line.
+pub fn error_in_text(path: &Path, text: String, line: usize, message: String) -> ParsedScene {
+    let mut start = 0usize;
+    for (i, l) in text.split('\n').enumerate() {
+        if i + 1 == line {
+            break;
+        }
+        start += l.len() + 1;
+    }
+    let start = start.min(text.len());
+    let line_text = text[start..].split('\n').next().unwrap_or("");
+    let word = message.split('`').nth(1).filter(|w| !w.is_empty());
+    let (from, len) = match word.and_then(|w| line_text.find(w).map(|i| (i, w.len()))) {
+        Some(x) => x,
+        None => {
+            let trimmed = line_text.trim_start();
+            (
+                line_text.len() - trimmed.len(),
+                trimmed.trim_end().len().max(1),
+            )
+        }
+    };
+    let mut sources = SourceMap::default();
+    let file = sources.add(path.to_path_buf(), text.clone());
+    let span = Span {
+        file,
+        start: (start + from).min(text.len()) as u32,
+        end: (start + from + len).min(text.len()) as u32,
+    };
+    ParsedScene {
+        scene: None,
+        diagnostics: vec![Diagnostic {
+            severity: Severity::Error,
+            message,
+            span: Some(span),
+            chain: Vec::new(),
+        }],
+        sources,
+    }
+}
+
 fn parse_on_this_thread(path: &Path, text: String, options: &ParseOptions) -> ParsedScene {
     let mut parser = match Parser::new(path, text.clone(), options.clone()) {
         Ok(p) => p,

@@ -185,7 +185,12 @@ fn face_corner(f: &[u8], counts: [usize; 3]) -> Result<[u32; 3], String> {
 }
 
 fn bad_number(f: &[u8]) -> String {
-    format!("bad number `{}`", String::from_utf8_lossy(f))
+    let text = String::from_utf8_lossy(f);
+    if text.parse::<f64>().is_ok_and(|v| !v.is_finite()) {
+        format!("`{text}` is not a finite number")
+    } else {
+        format!("bad number `{text}`")
+    }
 }
 
 fn trim(mut s: &[u8]) -> &[u8] {
@@ -203,8 +208,10 @@ fn fields(s: &[u8]) -> impl Iterator<Item = &[u8]> {
         .filter(|f| !f.is_empty())
 }
 
+/// A finite number (`nan`, `inf` and overflowing values are refused).
 fn parse_f64(f: &[u8]) -> Option<f64> {
-    std::str::from_utf8(f).ok()?.parse().ok()
+    let v: f64 = std::str::from_utf8(f).ok()?.parse().ok()?;
+    v.is_finite().then_some(v)
 }
 
 fn parse_i64(f: &[u8]) -> Option<i64> {
@@ -397,6 +404,14 @@ pub fn parse_ply(bytes: &[u8]) -> Result<MeshData, String> {
                         }
                         _ => r.skip(p.ty).map_err(|x| fail(i, x, &r))?,
                     }
+                }
+                if v.iter().any(|c| !c.is_finite()) {
+                    return Err(format!(
+                        "element `{}` {} of {} has a coordinate that is not a finite number",
+                        e.name,
+                        i + 1,
+                        e.count
+                    ));
                 }
                 m.vertices.push(Vec3::new(v[0], v[1], v[2]));
                 if has_normals {
@@ -807,6 +822,42 @@ mod tests {
         let m = parse_obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nvt 0 0\nf 1/1 2/1 3/1\nf 1 2 3\n")
             .unwrap();
         assert_eq!(m.uv_indices, vec![None, Some([0, 0, 0]), None]);
+    }
+
+    #[test]
+    fn non_finite_coordinates_are_errors() {
+        for (text, line) in [
+            ("v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n", 2),
+            ("v 0 0 0\nv 1 0 0\nv inf 1 0\nf 1 2 3\n", 3),
+            ("v 0 0 1e400\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", 1),
+            ("v 0 0 0\nvn 0 0 -inf\n", 2),
+        ] {
+            let (l, msg) = parse_obj(text.as_bytes()).unwrap_err();
+            assert_eq!(l, line, "{text}");
+            assert!(msg.contains("not a finite number"), "{msg}");
+        }
+        let ply = |x: &str| {
+            format!("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 {x}\n0 1 0\n3 0 1 2\n")
+        };
+        assert!(parse_ply(ply("0").as_bytes()).is_ok());
+        for x in ["nan", "inf", "1e999"] {
+            let e = parse_ply(ply(x).as_bytes()).unwrap_err();
+            assert!(e.contains("finite") || e.contains("bad"), "{x}: {e}");
+        }
+        // Binary NaN too.
+        let mut b = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n".to_vec();
+        for c in [0.0f32, 0.0, 0.0, 1.0, 0.0, f32::NAN, 0.0, 1.0, 0.0] {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+        b.push(3);
+        for i in [0i32, 1, 2] {
+            b.extend_from_slice(&i.to_le_bytes());
+        }
+        let e = parse_ply(&b).unwrap_err();
+        assert!(
+            e.contains("element `vertex` 2 of 3") && e.contains("finite"),
+            "{e}"
+        );
     }
 
     #[test]

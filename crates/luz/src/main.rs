@@ -98,11 +98,36 @@ fn quick_look_mesh(
     ply: bool,
     options: &luz_pov::ParseOptions,
 ) -> luz_pov::ParsedScene {
-    let data = match luz_pov::mesh_files::read_mesh_file(path) {
+    let result = if ply {
+        luz_pov::mesh_files::read_mesh_file(path)
+    } else {
+        // OBJ errors point into the file: line, column and a caret.
+        match std::fs::read(path) {
+            Ok(bytes) => match luz_pov::mesh_files::parse_obj(&bytes) {
+                Ok(d) => Ok(d),
+                Err((line, message)) => {
+                    let text = String::from_utf8_lossy(&bytes).into_owned();
+                    return luz_pov::error_in_text(path, text, line, message);
+                }
+            },
+            Err(e) => Err(format!("cannot read {}: {e}", path.display())),
+        }
+    };
+    let data = match result {
         Ok(d) => d,
         Err(e) => {
-            let text = format!("#error \"{}\"\n", e.replace('"', "'"));
-            return luz_pov::parse_str(path, text, options);
+            // A PLY file has no lines to point at (binary) or the file is unreadable:
+            // the message names the file and the element.
+            return luz_pov::ParsedScene {
+                scene: None,
+                diagnostics: vec![luz_pov::Diagnostic {
+                    severity: luz_pov::Severity::Error,
+                    message: e,
+                    span: None,
+                    chain: Vec::new(),
+                }],
+                sources: luz_pov::SourceMap::default(),
+            };
         }
     };
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);

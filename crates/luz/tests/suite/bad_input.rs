@@ -305,3 +305,27 @@ fn errors_inside_includes_and_macros_name_the_chain() {
         "{err}"
     );
 }
+
+#[test]
+fn bad_mesh_files_give_located_errors() {
+    let dir = scratch("bad-mesh-files");
+    for (name, text, want) in [
+        ("nan.obj", "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n", "nan.obj:3:3: error: `nan` is not a finite number"),
+        ("index.obj", "v 0 0 0\nv 1 0 0\n  f 1 2 7\n", "index.obj:3:3: error: face index 7"),
+        ("inf.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n", "inf.ply"),
+    ] {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        let o = run(&["render", p.to_str().unwrap(), "--output", dir.join("o.png").to_str().unwrap(), "--quiet"]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(err.contains(want), "{name}: {err}");
+        // OBJ errors point into the file with a caret; PLY ones name the element.
+        if name.ends_with(".obj") {
+            assert!(err.contains('^'), "{name}: {err}");
+        } else {
+            assert!(err.contains("element `vertex` 2 of 3"), "{name}: {err}");
+        }
+        assert!(!dir.join("o.png").exists(), "{name}: an image was written");
+    }
+}
