@@ -1,6 +1,6 @@
 //! Axis-aligned bounding boxes.
 
-use crate::{Ray, Transform, Vec3};
+use crate::{Transform, Vec3};
 
 /// An axis-aligned box; empty when `min > max` on any axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,36 +101,5 @@ impl Bounds3 {
             out = out.include(transform.point(p));
         }
         out
-    }
-    /// Slab test: the parameter interval `(t0, t1)` where the ray is inside, clipped to
-    /// `[t_min, t_max]`, or `None`.
-    #[inline]
-    pub fn hit_interval(
-        &self,
-        ray: &Ray,
-        inv_dir: Vec3,
-        t_min: f64,
-        t_max: f64,
-    ) -> Option<(f64, f64)> {
-        let mut t0 = t_min;
-        let mut t1 = t_max;
-        for a in 0..3 {
-            let mut tn = (self.min[a] - ray.origin[a]) * inv_dir[a];
-            let mut tf = (self.max[a] - ray.origin[a]) * inv_dir[a];
-            if tn > tf {
-                std::mem::swap(&mut tn, &mut tf);
-            }
-            // NaN (0 * inf) leaves the interval unchanged, as it should for a ray in the slab plane.
-            if tn > t0 {
-                t0 = tn;
-            }
-            if tf < t1 {
-                t1 = tf;
-            }
-            if t0 > t1 {
-                return None;
-            }
-        }
-        Some((t0, t1))
     }
 }
