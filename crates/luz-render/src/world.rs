@@ -144,6 +144,8 @@ pub struct World {
     pub unbounded: Vec<TopLevel>,
     /// Accelerator over `bounded` (item `i` is `bounded[i]`).
     pub accel: SceneAccel,
+    /// World bounds of `bounded[i]` (covering all of a moving object's movement).
+    pub bounds: Vec<Bounds3>,
     /// Interior ids of objects that contain the camera.
     pub camera_interiors: Vec<u32>,
 }
@@ -272,6 +274,7 @@ impl World {
             bounded,
             unbounded,
             accel: SceneAccel::build(accel, &boxes),
+            bounds: boxes,
             camera_interiors: Vec::new(),
         };
         let eye = scene.camera.location;
@@ -451,6 +454,167 @@ impl World {
             *hint = blocker;
             Some(true)
         } else if transparent {
+            None
+        } else {
+            Some(false)
+        }
+    }
+
+    /// The top-level objects that may block a segment from `apex` to a point of the
+    /// convex quadrilateral `base` (corners in order), ignoring hits closer than
+    /// `tolerance` to the apex: every other object misses all such segments. Ids as
+    /// [`World::occluded_among`] takes them. `false` (and no list) when the volume
+    /// is degenerate, the scene has too many objects for a scan to pay, or the list
+    /// would be long; then trace against the whole world.
+    pub fn shadow_candidates(
+        &self,
+        apex: Vec3,
+        base: [Vec3; 4],
+        tolerance: f64,
+        out: &mut Vec<u32>,
+    ) -> bool {
+        const MOST_OBJECTS: usize = 64;
+        const MOST_CANDIDATES: usize = 16;
+        out.clear();
+        if self.bounded.len() > MOST_OBJECTS {
+            return false;
+        }
+        let scale = base
+            .iter()
+            .chain(std::iter::once(&apex))
+            .map(|q| q.abs().max_component())
+            .fold(1.0f64, f64::max);
+        let eps = 1e-9 * scale;
+        // The pyramid's faces as (unit normal, point), normals pointing out.
+        let centre = (base[0] + base[1] + base[2] + base[3]) * 0.25;
+        let inner = (apex + centre) * 0.5;
+        let mut planes = [(Vec3::ZERO, Vec3::ZERO); 5];
+        for (i, plane) in planes.iter_mut().enumerate() {
+            let (q, n) = if i < 4 {
+                let (a, b) = (base[i], base[(i + 1) % 4]);
+                (apex, (a - apex).cross(b - apex))
+            } else {
+                (base[0], (base[1] - base[0]).cross(base[2] - base[0]))
+            };
+            let len = n.length();
+            if len.is_nan() || len <= 1e-12 * scale * scale || !len.is_finite() {
+                return false;
+            }
+            let mut n = n / len;
+            let side = n.dot(inner - q);
+            if side.abs() <= eps {
+                return false;
+            }
+            if side > 0.0 {
+                n = -n;
+            }
+            *plane = (n, q);
+        }
+        for (i, b) in self.bounds.iter().enumerate() {
+            let (c, h) = (b.centroid(), b.diagonal() * 0.5);
+            let outside = planes.iter().any(|(n, q)| {
+                n.dot(c - *q) - (n.x.abs() * h.x + n.y.abs() * h.y + n.z.abs() * h.z) > eps
+            });
+            if !outside && !self.bounded[i].flags.no_shadow {
+                out.push(i as u32);
+            }
+        }
+        for (i, t) in self.unbounded.iter().enumerate() {
+            if t.flags.no_shadow || self.plane_misses(&t.node, apex, &base, tolerance, eps) {
+                continue;
+            }
+            out.push(i as u32 | UNBOUNDED_BIT);
+        }
+        out.len() <= MOST_CANDIDATES
+    }
+
+    /// True when `node` is a still plane that no segment from `apex` to the convex
+    /// hull of `base` crosses farther than `tolerance / 2` from the apex.
+    fn plane_misses(
+        &self,
+        node: &Node,
+        apex: Vec3,
+        base: &[Vec3; 4],
+        tolerance: f64,
+        eps: f64,
+    ) -> bool {
+        let Node::Leaf(i) = node else { return false };
+        let leaf = &self.leaves[*i as usize];
+        let Geometry::Plane { normal, d } = &leaf.geometry else {
+            return false;
+        };
+        let (n, q) = match &leaf.transform {
+            None => (*normal, *normal * *d),
+            Some(TimedTransform::Fixed(tf)) => (tf.normal(*normal), tf.point(*normal * *d)),
+            Some(_) => return false,
+        };
+        let len = n.length();
+        if len.is_nan() || len <= 0.0 || !len.is_finite() {
+            return false;
+        }
+        let n = n / len;
+        let sa = n.dot(apex - q);
+        let sb = base.map(|b| n.dot(b - q));
+        // The base wholly on one side...
+        let sign = if sb.iter().all(|&v| v > eps) {
+            1.0
+        } else if sb.iter().all(|&v| v < -eps) {
+            -1.0
+        } else {
+            return false;
+        };
+        if sa * sign > eps {
+            // ...and the apex too: no segment crosses.
+            return true;
+        }
+        // The apex on the plane or beyond: every segment crosses, at a point of the
+        // polygon cut from the pyramid, whose farthest point from the apex lies on an
+        // edge to a corner. Near enough, the shadow ray's tolerance skips it.
+        base.iter()
+            .zip(sb)
+            .all(|(b, v)| sa.abs() / (sa.abs() + v.abs()) * (*b - apex).length() < 0.5 * tolerance)
+    }
+
+    /// [`World::occluded_by`] testing only the objects `candidates` (from
+    /// [`World::shadow_candidates`]): the same answer for any ray inside the volume
+    /// they were chosen for.
+    pub fn occluded_among(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        candidates: &[u32],
+        hint: &mut u32,
+    ) -> Option<bool> {
+        let mut transparent = false;
+        let mut test = |id: u32| {
+            let t = if id & UNBOUNDED_BIT != 0 {
+                &self.unbounded[(id & !UNBOUNDED_BIT) as usize]
+            } else {
+                &self.bounded[id as usize]
+            };
+            match self
+                .node_first_hit(&t.node, ray, t_min, t_max)
+                .map(|h| self.material(&h).opaque)
+            {
+                Some(true) => true,
+                Some(false) => {
+                    transparent = true;
+                    false
+                }
+                None => false,
+            }
+        };
+        if *hint != NO_HINT && candidates.contains(hint) && test(*hint) {
+            return Some(true);
+        }
+        for &id in candidates {
+            if id != *hint && test(id) {
+                *hint = id;
+                return Some(true);
+            }
+        }
+        if transparent {
             None
         } else {
             Some(false)
@@ -1700,6 +1864,81 @@ mod scene_accel_tests {
             }
         }
         assert!(hits > 8 * 800 / 4 && inside > 100, "{hits} {inside}");
+    }
+
+    #[test]
+    fn shadow_candidates_lose_no_blocker() {
+        // Pyramids from random points (some on the floor plane y = -11) to random
+        // light rectangles: rays from the apex to any point of the base are blocked
+        // (or not) exactly as when tracing against the whole world.
+        let mut rng = SplitMix(31);
+        let (mut scene, _) = random_scene(&mut rng, 40);
+        for o in scene.objects[..40].iter_mut().step_by(5) {
+            o.motion = Some(random_motion(&mut rng));
+        }
+        let w = World::build(&scene);
+        let tol = 1e-3;
+        let mut cands = Vec::new();
+        let (mut lists, mut culled, mut blocked, mut rays) = (0, 0, 0, 0);
+        let (mut floor_cut, mut on_floor) = (0, 0);
+        let floor = w
+            .unbounded
+            .iter()
+            .position(|t| {
+                matches!(&t.node, Node::Leaf(i)
+                    if matches!(w.leaves[*i as usize].geometry, Geometry::Plane { d, .. } if d == -11.0))
+            })
+            .unwrap() as u32;
+        for case in 0..400 {
+            let mut apex = v(&mut rng, 12.0);
+            if case % 4 == 0 {
+                apex.y = -11.0;
+            }
+            let c = v(&mut rng, 14.0) + Vec3::new(0.0, 6.0, 0.0);
+            let a1 = rng.direction() * rng.range(0.1, 4.0);
+            let a2 = a1.cross(rng.direction()).normalize() * rng.range(0.1, 4.0);
+            let base = [c - a1 - a2, c + a1 - a2, c + a1 + a2, c - a1 + a2];
+            if !w.shadow_candidates(apex, base, tol, &mut cands) {
+                continue;
+            }
+            lists += 1;
+            culled += w.bounded.len() + w.unbounded.len() - cands.len();
+            // The floor plane is left out when the apex lies on it, under the light.
+            if case % 4 == 0 && base.iter().all(|b| b.y > -10.0) {
+                floor_cut += usize::from(!cands.contains(&(floor | UNBOUNDED_BIT)));
+                on_floor += 1;
+            }
+            for _ in 0..40 {
+                let (s, t) = (rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+                let target = c + a1 * s + a2 * t;
+                let d = target - apex;
+                let dist = d.length();
+                let ray = Ray::at_time(apex, d / dist, rng.range(0.0, 1.0));
+                let (mut h1, mut h2) = (NO_HINT, NO_HINT);
+                let want = w.occluded_by(&ray, tol, dist - tol, &mut h1);
+                let got = w.occluded_among(&ray, tol, dist - tol, &cands, &mut h2);
+                assert_eq!(got, want, "case {case}: {ray:?} to {dist}");
+                blocked += usize::from(want != Some(false));
+                rays += 1;
+            }
+        }
+        // The test sees lists, culling and blockers (it is not vacuous).
+        assert!(
+            lists > 100 && culled > lists && blocked > rays / 20,
+            "{lists} {culled} {blocked} {rays}"
+        );
+        assert!(
+            on_floor > 10 && floor_cut == on_floor,
+            "{floor_cut} of {on_floor}"
+        );
+        // Degenerate pyramids give no list.
+        let p = Vec3::ZERO;
+        assert!(!w.shadow_candidates(
+            p,
+            [Vec3::X, Vec3::X * 2.0, Vec3::X * 3.0, Vec3::X * 4.0],
+            tol,
+            &mut cands
+        ));
     }
 
     #[test]

@@ -574,6 +574,18 @@ impl<'a> Whitted<'a> {
             grid.clear();
             grid.resize(n1 * n2, None);
             let mut hint = crate::world::NO_HINT;
+            // The objects that can block any ray from `p` to the light's points: those
+            // that meet the pyramid from `p` to the (jitter-widened) light rectangle.
+            let mut cands = SHADOW_CANDIDATES.with(|c| std::mem::take(&mut *c.borrow_mut()));
+            let culled = !matches!(light.kind, LightKind::Parallel { .. }) && {
+                let reach = |n: usize| if n > 1 { 0.5 + 0.5 / (n - 1) as f64 } else { 0.0 } + 0.002;
+                let (e1, e2) = (axis1 * reach(n1), axis2 * reach(n2));
+                let c = light.position;
+                let base = [c - e1 - e2, c + e1 - e2, c + e1 + e2, c - e1 + e2];
+                self.world
+                    .shadow_candidates(p, base, SHADOW_TOLERANCE, &mut cands)
+            };
+            let among = culled.then_some(&cands[..]);
             let mut sample = |u: usize, v: usize, info: &mut PathInfo| -> Vec3 {
                 if let Some(c) = grid[u * n2 + v] {
                     return c;
@@ -590,7 +602,7 @@ impl<'a> Whitted<'a> {
                         let time = info.time;
                         value(
                             dir,
-                            self.shadow_cached(p, dir, dist, lc, stats, &mut hint, time),
+                            self.shadow_cached(p, dir, dist, lc, stats, &mut hint, time, among),
                         )
                     }
                     None => Vec3::ZERO,
@@ -599,7 +611,9 @@ impl<'a> Whitted<'a> {
                 c
             };
             let level_limit = a.adaptive.unwrap_or(100);
-            block(&mut sample, info, 0, 0, n1 - 1, n2 - 1, 0, level_limit)
+            let out = block(&mut sample, info, 0, 0, n1 - 1, n2 - 1, 0, level_limit);
+            SHADOW_CANDIDATES.with(|c| *c.borrow_mut() = cands);
+            out
         })
     }
 
@@ -614,11 +628,12 @@ impl<'a> Whitted<'a> {
         time: f64,
     ) -> Vec3 {
         let mut hint = crate::world::NO_HINT;
-        self.shadow_cached(p, ldir, ldist, lc, stats, &mut hint, time)
+        self.shadow_cached(p, ldir, ldist, lc, stats, &mut hint, time, None)
     }
 
     /// [`Whitted::shadow`] with a shadow cache: `hint` is the object that blocked the
-    /// previous ray of a series (an area light's points), tested first.
+    /// previous ray of a series (an area light's points), tested first; `among`, when
+    /// given, lists the only objects that can block the ray ([`World::shadow_candidates`]).
     #[allow(clippy::too_many_arguments)]
     fn shadow_cached(
         &self,
@@ -629,14 +644,16 @@ impl<'a> Whitted<'a> {
         stats: &mut RayStats,
         hint: &mut u32,
         time: f64,
+        among: Option<&[u32]>,
     ) -> Vec3 {
         stats.shadow += 1;
-        match self.world.occluded_by(
-            &Ray::at_time(p, ldir, time),
-            SHADOW_TOLERANCE,
-            ldist - SHADOW_TOLERANCE,
-            hint,
-        ) {
+        let ray = Ray::at_time(p, ldir, time);
+        let (t0, t1) = (SHADOW_TOLERANCE, ldist - SHADOW_TOLERANCE);
+        let occluded = match among {
+            Some(c) => self.world.occluded_among(&ray, t0, t1, c, hint),
+            None => self.world.occluded_by(&ray, t0, t1, hint),
+        };
+        match occluded {
             Some(true) => return Vec3::ZERO,
             Some(false) => return lc,
             None => {}
@@ -674,6 +691,8 @@ impl<'a> Whitted<'a> {
 }
 
 thread_local! {
+    /// Per-thread list of the objects that can shadow one shading point from an area light.
+    static SHADOW_CANDIDATES: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
     /// Per-thread cache of an area light's point values at one shading point.
     static AREA_GRID: std::cell::RefCell<Vec<Option<Vec3>>> = const { std::cell::RefCell::new(Vec::new()) };
 }
