@@ -586,6 +586,10 @@ impl<'a> Whitted<'a> {
                     .shadow_candidates(p, base, SHADOW_TOLERANCE, &mut cands)
             };
             let among = culled.then_some(&cands[..]);
+            // Nothing can block: every point gives `lc` (unless the direction to each
+            // point shades on its own). The jitter is still drawn and the rays counted,
+            // so the image and the statistics stay the same.
+            let open = culled && cands.is_empty() && !light.area_illumination;
             let mut sample = |u: usize, v: usize, info: &mut PathInfo| -> Vec3 {
                 if let Some(c) = grid[u * n2 + v] {
                     return c;
@@ -595,8 +599,13 @@ impl<'a> Whitted<'a> {
                     ju += info.rng.next_f64() - 0.5;
                     jv += info.rng.next_f64() - 0.5;
                 }
-                let offset = area_offset(a, axis1, axis2, ju, jv);
                 info.light_samples += 1;
+                if open {
+                    stats.shadow += 1;
+                    grid[u * n2 + v] = Some(lc);
+                    return lc;
+                }
+                let offset = area_offset(a, axis1, axis2, ju, jv);
                 let c = match light_ray(light, light.position + offset, p) {
                     Some((dir, dist)) => {
                         let time = info.time;
