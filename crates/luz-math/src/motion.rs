@@ -288,6 +288,11 @@ impl Motion {
         (self.keys[0].time, self.keys[self.keys.len() - 1].time)
     }
 
+    /// The transform at the first key.
+    pub fn rest(&self) -> Transform {
+        self.keys[0].transform
+    }
+
     /// Number of keys.
     pub fn key_count(&self) -> usize {
         self.keys.len()

@@ -183,22 +183,9 @@ mod tests {
         p.scene.unwrap()
     }
 
-    /// Where the object's origin is at `time` (through any wrapping unions).
+    /// Where the object's origin is at `time`.
     fn origin_at(o: &luz_scene::Object, time: f64) -> luz_math::Vec3 {
-        let mut tf = luz_math::TimedTransform::Fixed(luz_math::Transform::IDENTITY);
-        let mut chain = vec![o];
-        let mut cur = o;
-        while let luz_scene::Shape::Csg { children, .. } = &cur.shape {
-            cur = &children[0];
-            chain.push(cur);
-        }
-        for o in chain.iter().rev() {
-            tf = tf.then(&o.transform);
-            if let Some(m) = &o.motion {
-                tf = tf.then_motion(m);
-            }
-        }
-        tf.at(time).point(luz_math::Vec3::ZERO)
+        o.timed_transform().at(time).point(luz_math::Vec3::ZERO)
     }
 
     #[test]
@@ -233,13 +220,36 @@ mod tests {
             origin_at(&s.objects[2], 0.5),
             Vec3::new(5.0, 0.0, 0.5)
         ));
+        // Modifiers after a motion and a transform land on the object itself: flags,
+        // `inverse`, `open`, a texture that replaces the earlier one; two motions chain.
+        let s = scene_of(
+            "sphere { 0, 1 pigment { rgb <1, 0, 0> } motion { 0 { } 1 { translate x } } translate y\n\
+               no_shadow inverse pigment { rgb <0, 0, 1> } }\n\
+             cylinder { 0, y, 1 motion { 0 { } 1 { translate x } } scale 2 open\n\
+               motion { 0 { } 1 { translate z } } translate y }\n",
+        );
+        let (a, b) = (&s.objects[0], &s.objects[1]);
+        assert!(matches!(a.shape, luz_scene::Shape::Sphere { .. }) && a.no_shadow && a.inverse);
+        let blue = match &a.texture.as_ref().unwrap().pigment {
+            luz_scene::Pigment::Solid(c) => c.rgb == Vec3::new(0.0, 0.0, 1.0),
+            _ => false,
+        };
+        assert!(blue, "{:?}", a.texture);
+        assert!(matches!(b.shape, luz_scene::Shape::Cone { open: true, .. }));
+        assert_eq!(b.motions.len(), 2);
+        // (0,0,0) -> +x*t -> scale 2 -> +z*t -> +y
+        assert!(close(origin_at(b, 0.5), Vec3::new(1.0, 1.0, 0.5)));
+        assert!(close(
+            b.rest_transform().point(Vec3::ZERO),
+            Vec3::new(0.0, 1.0, 0.0)
+        ));
         // The keys between stops of a #for loop keyed by a computed clock.
         let s = scene_of(
             "sphere { 0, 1 motion {\n\
                #for (i, 0, 4) #local c = i / 4; c { translate <c, sin(c * pi), 0> } #end\n\
              } }\n",
         );
-        let m = s.objects[0].motion.as_ref().unwrap();
+        let m = &s.objects[0].motions[0].0;
         assert_eq!(m.key_count(), 5);
         assert!(close(
             origin_at(&s.objects[0], 0.5),

@@ -30,56 +30,12 @@ pub struct PovObject {
 }
 
 impl PovObject {
-    /// Apply a transform after everything so far. After a `motion`, the moving
-    /// object becomes the only child of a union that carries the transform, so that
-    /// the transform applies after the motion.
+    /// Apply a transform after everything so far (after a `motion`, after the motion).
     pub fn transform(&mut self, t: &Transform) {
-        if self.object.motion.is_some() {
-            self.wrap();
-        }
-        self.object.transform = self.object.transform.then(t);
+        self.object.apply(t);
         for l in &mut self.lights {
             transform_light(l, t);
         }
-    }
-    /// Make the object the only child of a plain union (which takes later modifiers).
-    fn wrap(&mut self) {
-        let inner = std::mem::replace(&mut self.object, Object::new(Shape::Empty));
-        self.object = Object::new(Shape::Csg {
-            operation: CsgOperation::Union,
-            children: vec![inner],
-        });
-    }
-    /// The object under any unions that [`PovObject::wrap`] put around it.
-    fn innermost(&mut self) -> &mut Object {
-        fn wrapped(o: &Object) -> Option<&Object> {
-            match &o.shape {
-                Shape::Csg {
-                    operation: CsgOperation::Union,
-                    children,
-                } if children.len() == 1
-                    && (o.motion.is_some() || children[0].motion.is_some()) =>
-                {
-                    Some(&children[0])
-                }
-                _ => None,
-            }
-        }
-        let mut depth = 0;
-        let mut probe = &self.object;
-        while let Some(c) = wrapped(probe) {
-            probe = c;
-            depth += 1;
-        }
-        let mut o = &mut self.object;
-        for _ in 0..depth {
-            let cur = o;
-            o = match &mut cur.shape {
-                Shape::Csg { children, .. } => &mut children[0],
-                _ => unreachable!("a wrapped object was counted above"),
-            };
-        }
-        o
     }
     /// Bounds in parent space (a conservative box; infinite for planes).
     pub fn bounds(&self) -> Bounds3 {
@@ -164,14 +120,11 @@ pub fn object_bounds(o: &Object) -> Bounds3 {
     let mut b = shape_bounds(&o.shape);
     for c in &o.clipped_by {
         if !c.inverse {
-            b = b.intersect(&object_bounds(c).transformed(&o.transform.inverted()));
+            // Clipping objects are kept in the object's space.
+            b = b.intersect(&object_bounds(c));
         }
     }
-    let b = b.transformed(&o.transform);
-    match &o.motion {
-        Some(m) => m.bound(&b),
-        None => b,
-    }
+    o.timed_transform().bound(&b)
 }
 
 fn shape_keyword(k: &str) -> bool {
@@ -447,16 +400,13 @@ impl Parser {
             }
             match &**k {
                 "open" => {
-                    if let Shape::Cone { open, .. } = &mut obj.innermost().shape {
+                    if let Shape::Cone { open, .. } = &mut obj.object.shape {
                         *open = true;
                     }
                 }
                 "motion" => {
                     let m = self.parse_motion(t.span)?;
-                    if obj.object.motion.is_some() {
-                        obj.wrap();
-                    }
-                    obj.object.motion = Some(Arc::new(m));
+                    obj.object.motions.push((Arc::new(m), Transform::IDENTITY));
                 }
                 "inverse" => obj.object.inverse = !obj.object.inverse,
                 "hollow" => obj.object.hollow = self.parse_optional_bool()?,
@@ -487,7 +437,7 @@ impl Parser {
                         while !self.peek_is("}")? {
                             let mut c = self.parse_object()?;
                             // Express in object space.
-                            c.transform(&obj.object.transform.inverted());
+                            c.transform(&obj.object.rest_transform().inverted());
                             parts.push(c.object);
                         }
                     }
@@ -1100,7 +1050,8 @@ impl Parser {
         let TokenKind::Ident(k) = &t.kind else {
             unreachable!()
         };
-        let to_object = obj.object.transform.inverted();
+        // Into object space (a moving object as it stands at its first key).
+        let to_object = obj.object.rest_transform().inverted();
         let cur = obj.object.texture.as_deref().cloned();
         let tex = match &**k {
             "texture" => {
@@ -1291,7 +1242,7 @@ impl Parser {
                 if let Some(l) = obj.lights.first_mut() {
                     transform_light(l, &tr);
                 }
-                obj.object.transform = obj.object.transform.then(&tr);
+                obj.object.apply(&tr);
                 continue;
             }
             let l = obj.lights.first_mut().expect("one light");

@@ -420,9 +420,9 @@ impl Context<'_> {
         Ray::at_time(origin, d.normalize(), time)
     }
 
-    /// The moment of sample `k` of a camera sample at `(fx, fy)` while the shutter
-    /// is open (Owen-scrambled van der Corput: the first 2^j moments of any
-    /// camera sample are stratified over the shutter).
+    /// The moment of focal-blur ray `k` of a camera sample at `(fx, fy)` while the
+    /// shutter is open (Owen-scrambled van der Corput: however many rays the
+    /// variance test lets through, the first 2^j are stratified over the shutter).
     fn moment(&self, fx: f64, fy: f64, k: u32) -> f64 {
         match self.shutter {
             Some((open, close, _)) => {
@@ -454,10 +454,13 @@ impl Context<'_> {
         }
         match self.shutter {
             None => self.ray_sample(fx, fy, self.still_time, 0, st),
-            Some((_, _, n)) => {
+            Some((open, close, n)) => {
+                // One moment in each n-th of the shutter.
+                let moments = SobolSampler::new(film_seed(fx, fy, 0x71AF), n);
                 let mut sum = Vec3::ZERO;
                 for k in 0..n {
-                    sum += self.ray_sample(fx, fy, self.moment(fx, fy, k), k, st);
+                    let time = open + (close - open) * moments.stratified_1d(k, 0);
+                    sum += self.ray_sample(fx, fy, time, k, st);
                 }
                 sum / n as f64
             }
@@ -475,8 +478,8 @@ impl Context<'_> {
     }
 
     /// `spp` camera samples over the filter's support around pixel `(x, y)`, placed
-    /// by Owen-scrambled Sobol points (film position as one 2D dimension, the moment
-    /// in the shutter as a 1D one), weighted by the filter: `Σ w L / Σ w` (each
+    /// by Owen-scrambled Sobol points (film position as one 2D dimension), each with
+    /// a moment of its own in the shutter (one per n-th of it), weighted by the filter: `Σ w L / Σ w` (each
     /// pixel samples its own support, so tiles stay independent and the image
     /// deterministic).
     fn filtered_pixel(&self, x: u32, y: u32, st: &mut RayStats) -> Vec3 {
@@ -497,7 +500,7 @@ impl Context<'_> {
             let c = match (self.shutter, &self.lens) {
                 (None, _) => self.sample(sx, sy, st),
                 (Some((open, close, _)), lens) => {
-                    let time = open + (close - open) * sampler.get_1d(k, 1);
+                    let time = open + (close - open) * sampler.stratified_1d(k, 1);
                     match lens {
                         Some(lens) => self.focal_sample(lens, sx, sy, Some(time), st),
                         None => self.ray_sample(sx, sy, time, 0, st),

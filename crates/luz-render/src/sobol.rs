@@ -129,6 +129,17 @@ impl SobolSampler {
         f64::from(owen_scramble(j.reverse_bits(), h ^ 0x1D)) * TO_UNIT
     }
 
+    /// Sample `i` (< n) of 1D dimension `dim`, stratified for any `n`: exactly one
+    /// of the `n` samples in each `[k/n, (k+1)/n)`, in a shuffled order, jittered.
+    #[inline]
+    pub fn stratified_1d(&self, i: u32, dim: u32) -> f64 {
+        let h = self.dim_seed(dim ^ 0x4000_0000);
+        let i = i % self.n;
+        let k = permute_index(i, self.n, h);
+        let u = (mix64(h ^ mix64(u64::from(i))) >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+        (f64::from(k) + u) / f64::from(self.n)
+    }
+
     /// Sample `i` of 1D dimension `dim` without shuffling the index: the first
     /// `2^k` samples are stratified for every `k` (for sample counts decided on
     /// the way, as focal blur's are).
@@ -259,6 +270,26 @@ mod tests {
         assert!(s < chi_square::critical(63), "pairs chi2 {s}");
         let s = chi_square::statistic(&plane);
         assert!(s < chi_square::critical(255), "plane chi2 {s}");
+    }
+
+    #[test]
+    fn stratified_moments_for_any_count() {
+        for n in [1u32, 2, 3, 5, 7, 12, 16, 31] {
+            let mut bins = [0u64; 10];
+            for px in 0..3000u32 {
+                let s = SobolSampler::for_pixel(px % 60, px / 60, 3, n);
+                let mut strata = vec![0u32; n as usize];
+                for i in 0..n {
+                    let t = s.stratified_1d(i, 0);
+                    assert!((0.0..1.0).contains(&t));
+                    strata[(t * f64::from(n)) as usize] += 1;
+                    bins[(t * 10.0) as usize] += 1;
+                }
+                assert!(strata.iter().all(|&c| c == 1), "n={n}: {strata:?}");
+            }
+            let s = chi_square::statistic(&bins);
+            assert!(s < chi_square::critical(9), "n={n}: chi2 {s}");
+        }
     }
 
     #[test]

@@ -277,30 +277,32 @@ impl World {
             bounds: boxes,
             camera_interiors: Vec::new(),
         };
+        // Where the camera stands when the shutter opens.
         let eye = scene.camera.location;
+        let time = scene.camera.shutter.map_or(0.0, |s| s.0);
         let mut ids = Vec::new();
         for t in w.bounded.iter().chain(&w.unbounded) {
-            w.collect_containing(&t.node, eye, &mut ids);
+            w.collect_containing(&t.node, eye, time, &mut ids);
         }
         ids.dedup();
         w.camera_interiors = ids;
         w
     }
 
-    fn collect_containing(&self, node: &Node, p: Vec3, ids: &mut Vec<u32>) {
+    fn collect_containing(&self, node: &Node, p: Vec3, time: f64, ids: &mut Vec<u32>) {
         if let Node::Leaf(i) = node {
             let leaf = &self.leaves[*i as usize];
             let m = &self.materials[leaf.material as usize];
             if m.interior.ior != 1.0
-                && self.node_inside(node, p, 0.0)
+                && self.node_inside(node, p, time)
                 && !ids.contains(&m.interior_id)
             {
                 ids.push(m.interior_id);
             }
         } else if let Node::Csg { children, .. } = node {
-            if self.node_inside(node, p, 0.0) {
+            if self.node_inside(node, p, time) {
                 for c in children {
-                    self.collect_containing(c, p, ids);
+                    self.collect_containing(c, p, time, ids);
                 }
             }
         }
@@ -1038,14 +1040,9 @@ impl Builder {
 }
 
 /// world_from_object of `o` inside a parent placed by `parent`: the object's
-/// transform, its motion, then the parent's.
+/// transform, its motions, then the parent's.
 fn placement(o: &Object, parent: &TimedTransform) -> TimedTransform {
-    let own = TimedTransform::Fixed(o.transform);
-    let own = match &o.motion {
-        Some(m) => own.then_motion(m),
-        None => own,
-    };
-    own.then_timed(parent)
+    o.timed_transform().then_timed(parent)
 }
 
 type TriangleTextures = (Vec<Option<u32>>, Vec<Texture>);
@@ -1767,9 +1764,9 @@ mod scene_accel_tests {
             .iter()
             .map(|o| {
                 let mut s = o.clone();
-                if let Some(m) = s.motion.take() {
-                    s.transform = s.transform.then(&m.at(time));
-                }
+                let moved = s.timed_transform().at(time).into_owned();
+                s.motions.clear();
+                s.transform = moved;
                 if let Shape::Csg { children, .. } = &mut s.shape {
                     *children = still_at(children, time);
                 }
@@ -1788,11 +1785,20 @@ mod scene_accel_tests {
         let (mut scene, _) = random_scene(&mut rng, 120);
         for (i, o) in scene.objects.iter_mut().enumerate() {
             if i % 4 != 3 {
-                o.motion = Some(random_motion(&mut rng));
+                o.motions
+                    .push((random_motion(&mut rng), Transform::IDENTITY));
+            }
+            if i % 7 == 0 && !o.motions.is_empty() {
+                // Two motions, with transformations after each.
+                o.motions[0].1 = Transform::rotate_degrees(v(&mut rng, 90.0));
+                let m = random_motion(&mut rng);
+                o.motions.push((m, Transform::translate(v(&mut rng, 1.0))));
             }
             if let Shape::Csg { children, .. } = &mut o.shape {
                 if i % 3 == 0 {
-                    children[0].motion = Some(random_motion(&mut rng));
+                    children[0]
+                        .motions
+                        .push((random_motion(&mut rng), Transform::IDENTITY));
                 }
             }
         }
@@ -1867,6 +1873,39 @@ mod scene_accel_tests {
     }
 
     #[test]
+    fn camera_interiors_are_taken_when_the_shutter_opens() {
+        // A glass ball that reaches the camera (at the origin) at time 1.
+        let mut ball = sphere(Vec3::ZERO, 1.0);
+        ball.interior = Some(Interior {
+            ior: 1.5,
+            ..Interior::default()
+        });
+        ball.motions.push((
+            Arc::new(
+                luz_math::Motion::new(&[
+                    (0.0, Transform::translate(Vec3::new(10.0, 0.0, 0.0))),
+                    (1.0, Transform::IDENTITY),
+                ])
+                .unwrap(),
+            ),
+            Transform::IDENTITY,
+        ));
+        let mut scene = Scene {
+            objects: vec![ball],
+            ..Scene::default()
+        };
+        for (shutter, inside) in [
+            (None, false),
+            (Some((0.0, 0.0)), false),
+            (Some((1.0, 1.0)), true),
+        ] {
+            scene.camera.shutter = shutter;
+            let w = World::build(&scene);
+            assert_eq!(!w.camera_interiors.is_empty(), inside, "{shutter:?}");
+        }
+    }
+
+    #[test]
     fn shadow_candidates_lose_no_blocker() {
         // Pyramids from random points (some on the floor plane y = -11) to random
         // light rectangles: rays from the apex to any point of the base are blocked
@@ -1874,7 +1913,8 @@ mod scene_accel_tests {
         let mut rng = SplitMix(31);
         let (mut scene, _) = random_scene(&mut rng, 40);
         for o in scene.objects[..40].iter_mut().step_by(5) {
-            o.motion = Some(random_motion(&mut rng));
+            o.motions
+                .push((random_motion(&mut rng), Transform::IDENTITY));
         }
         let w = World::build(&scene);
         let tol = 1e-3;

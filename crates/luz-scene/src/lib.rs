@@ -380,9 +380,10 @@ pub struct Object {
     pub clipped_by: Vec<Object>,
     /// `bounded_by { ... }` (a hint; `None` when absent).
     pub bounded_by: Option<Box<Object>>,
-    /// `motion { ... }`: keyframed movement over the shutter, applied after
-    /// `transform` (world_from_object at time t is `motion(t) · transform`).
-    pub motion: Option<Arc<Motion>>,
+    /// `motion { ... }` blocks in the order given, each with the transformations
+    /// written after it: world_from_object at time t is
+    /// `after_k · motion_k(t) · … · after_1 · motion_1(t) · transform`.
+    pub motions: Vec<(Arc<Motion>, Transform)>,
 }
 
 impl Object {
@@ -401,7 +402,33 @@ impl Object {
             no_reflection: false,
             clipped_by: Vec::new(),
             bounded_by: None,
-            motion: None,
+            motions: Vec::new(),
+        }
+    }
+
+    /// world_from_object over time: `transform`, then each motion and the
+    /// transformations after it.
+    pub fn timed_transform(&self) -> TimedTransform {
+        self.motions
+            .iter()
+            .fold(TimedTransform::Fixed(self.transform), |tf, (m, after)| {
+                tf.then_motion(m).then(after)
+            })
+    }
+
+    /// world_from_object with every motion at its first key (where textures and
+    /// clipping objects given after a `motion` are placed on the object).
+    pub fn rest_transform(&self) -> Transform {
+        self.motions.iter().fold(self.transform, |tf, (m, after)| {
+            tf.then(&m.rest()).then(after)
+        })
+    }
+
+    /// Apply a transformation after everything so far (after the last motion, if any).
+    pub fn apply(&mut self, t: &Transform) {
+        match self.motions.last_mut() {
+            Some((_, after)) => *after = after.then(t),
+            None => self.transform = self.transform.then(t),
         }
     }
 }
