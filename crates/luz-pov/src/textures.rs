@@ -321,6 +321,10 @@ impl Parser {
             phase: 0.0,
             wave: WaveForm::Ramp,
             turbulence: Vec3::ZERO,
+            octaves: 6,
+            omega: 0.5,
+            lambda: 2.0,
+            noise_generator: 2,
         };
         match k {
             "checker" | "hexagon" | "brick" => {
@@ -385,6 +389,26 @@ impl Parser {
                 let v = self.parse_vector()?;
                 pp.pattern = Pattern::Gradient(v);
             }
+            "bozo" | "spotted" | "bumps" => pp.pattern = Pattern::Bozo,
+            "dents" => pp.pattern = Pattern::Dents,
+            "granite" => pp.pattern = Pattern::Granite,
+            "marble" => {
+                pp.pattern = Pattern::Marble;
+                pp.wave = WaveForm::Triangle;
+            }
+            "wood" => {
+                pp.pattern = Pattern::Wood;
+                pp.wave = WaveForm::Triangle;
+            }
+            "agate" => pp.pattern = Pattern::Agate(1.0),
+            "wrinkles" => pp.pattern = Pattern::Wrinkles,
+            "leopard" => pp.pattern = Pattern::Leopard,
+            "onion" => pp.pattern = Pattern::Onion,
+            "radial" => pp.pattern = Pattern::Radial,
+            "spherical" => pp.pattern = Pattern::Spherical,
+            "cylindrical" => pp.pattern = Pattern::Cylindrical,
+            "planar" => pp.pattern = Pattern::Planar,
+            "boxed" => pp.pattern = Pattern::Boxed,
             "color_map" | "colour_map" | "pigment_map" => {
                 // A map with no pattern: POV-Ray's default pattern is... none; keep as unsupported.
                 self.unget_keyword(k, span);
@@ -529,11 +553,25 @@ impl Parser {
                 if let Some(pp) = pp {
                     pp.turbulence = v;
                 }
-                self.warn_once(span, "turbulence is parsed but not applied yet");
             }
-            "octaves" | "omega" | "lambda" | "noise_generator" | "agate_turb" | "control0"
-            | "control1" | "metric" | "offset" | "form" | "orientation" | "dist_exp" | "coords"
-            | "exponent" | "interpolate" | "max_iteration" | "number_of_sides"
+            "octaves" | "omega" | "lambda" | "noise_generator" | "agate_turb" => {
+                let v = self.parse_float()?;
+                if let Some(pp) = pp {
+                    match k {
+                        "octaves" => pp.octaves = v.round().clamp(1.0, 10.0) as u32,
+                        "omega" => pp.omega = v,
+                        "lambda" => pp.lambda = v,
+                        "noise_generator" => pp.noise_generator = v.round().clamp(1.0, 3.0) as u8,
+                        _ => {
+                            if let Pattern::Agate(t) = &mut pp.pattern {
+                                *t = v;
+                            }
+                        }
+                    }
+                }
+            }
+            "control0" | "control1" | "metric" | "offset" | "form" | "orientation" | "dist_exp"
+            | "coords" | "exponent" | "interpolate" | "max_iteration" | "number_of_sides"
             | "number_of_tiles" | "pattern" | "falloff" | "strength" | "threshold"
             | "fractal_exponent" => {
                 if self.starts_expression()? {

@@ -8,6 +8,7 @@ pub mod accel;
 pub mod bvh;
 pub mod focal;
 pub mod integrator;
+pub mod noise;
 pub mod object_accel;
 pub mod render;
 pub mod sampling;

@@ -1,9 +1,13 @@
-//! Pigment evaluation: POV-Ray's pattern pipeline (pattern value, frequency,
-//! phase, wave form, then a colour map, pigment map or list entry), with the
-//! checker, hexagon, brick and gradient patterns (POV-Ray 3.7 `pattern.cpp`
-//! definitions).
+//! Pigment evaluation: POV-Ray's pattern pipeline (turbulence warp, pattern value,
+//! frequency, phase, wave form, then a colour map, pigment map or list entry),
+//! with POV-Ray 3.7's definitions of checker, hexagon, brick, gradient and the
+//! noise and distance patterns (bozo/spotted/bumps, dents, granite, marble, wood,
+//! agate, wrinkles, leopard, onion, radial, spherical, cylindrical, planar, boxed;
+//! noise in [`crate::noise`]).
 
 use luz_math::Vec3;
+
+use crate::noise::{cycloidal, dturbulence, noise, turbulence, Turb};
 use luz_scene::{Blend, Color, Pattern, PatternPigment, Pigment, WaveForm};
 
 /// The pigment's colour at `p` (texture space).
@@ -15,7 +19,22 @@ pub fn eval_pigment(pigment: &Pigment, p: Vec3) -> Color {
 }
 
 fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
-    let q = pp.transform.inverse_point(p);
+    let mut q = pp.transform.inverse_point(p);
+    let turb = Turb {
+        octaves: pp.octaves,
+        omega: pp.omega,
+        lambda: pp.lambda,
+    };
+    let turbulent = pp.turbulence != Vec3::ZERO;
+    // The turbulence warp; marble, wood and agate use turbulence their own way.
+    if turbulent
+        && !matches!(
+            pp.pattern,
+            Pattern::Marble | Pattern::Wood | Pattern::Agate(_)
+        )
+    {
+        q += dturbulence(q, &turb).mul_elem(pp.turbulence);
+    }
     if pp.pattern.is_list() {
         let i = list_index(&pp.pattern, q);
         return match &pp.blend {
@@ -33,7 +52,7 @@ fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
                 g
             }
         }
-        _ => 0.0,
+        pattern => noise_pattern(pattern, q, pp, &turb, turbulent),
     };
     let v = apply_wave(raw, pp.frequency, pp.phase, pp.wave);
     match &pp.blend {
@@ -54,6 +73,100 @@ fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
     }
 }
 
+/// The value of a noise-based (or distance) pattern at pattern-space point `q`.
+fn noise_pattern(
+    pattern: &Pattern,
+    q: Vec3,
+    pp: &PatternPigment,
+    turb: &Turb,
+    turbulent: bool,
+) -> f64 {
+    let g = pp.noise_generator;
+    match pattern {
+        Pattern::Bozo => noise(q, g),
+        Pattern::Dents => noise(q, g).powi(3),
+        Pattern::Granite => {
+            let mut sum = 0.0;
+            let mut f = 1.0;
+            for _ in 0..6 {
+                let n = noise(q * (4.0 * f), g);
+                let t = if g == 1 {
+                    (0.5 - n).abs()
+                } else {
+                    (1.0 - 2.0 * n).abs().min(0.5)
+                };
+                sum += t / f;
+                f *= 2.0;
+            }
+            sum
+        }
+        Pattern::Marble => {
+            if turbulent {
+                q.x + pp.turbulence.x * turbulence(q, turb, g)
+            } else {
+                q.x
+            }
+        }
+        Pattern::Wood => {
+            let (x, y) = if turbulent {
+                let d = dturbulence(q, turb);
+                (
+                    q.x + cycloidal((q.x + d.x) * pp.turbulence.x),
+                    q.y + cycloidal((q.y + d.y) * pp.turbulence.y),
+                )
+            } else {
+                (q.x, q.y)
+            };
+            (x * x + y * y).sqrt()
+        }
+        Pattern::Agate(scale) => {
+            let t = scale * turbulence(q, turb, g);
+            let n = 0.5 * (cycloidal(1.3 * t + 1.1 * q.z) + 1.0);
+            if n < 0.0 {
+                0.0
+            } else {
+                n.min(1.0).powf(0.77)
+            }
+        }
+        Pattern::Wrinkles => {
+            let term = |p: Vec3| {
+                let n = noise(p, g);
+                if g == 1 {
+                    n
+                } else {
+                    (2.0 * n - 0.5).clamp(0.0, 1.0)
+                }
+            };
+            let mut v = term(q);
+            let (mut scale, mut amp) = (2.0, 0.5);
+            for _ in 1..10 {
+                v += amp * term(q * scale);
+                scale *= 2.0;
+                amp *= 0.5;
+            }
+            v / 2.0
+        }
+        Pattern::Leopard => {
+            let v = (q.x.sin() + q.y.sin() + q.z.sin()) / 3.0;
+            v * v
+        }
+        Pattern::Onion => q.length() % 1.0,
+        Pattern::Radial => {
+            let v = (q.x.atan2(q.z) + std::f64::consts::PI) / std::f64::consts::TAU + 0.25;
+            if v > 1.0 {
+                v - 1.0
+            } else {
+                v
+            }
+        }
+        Pattern::Spherical => 1.0 - q.length().min(1.0),
+        Pattern::Cylindrical => 1.0 - (q.x * q.x + q.z * q.z).sqrt().min(1.0),
+        Pattern::Planar => 1.0 - q.y.abs().min(1.0),
+        Pattern::Boxed => 1.0 - q.x.abs().max(q.y.abs()).max(q.z.abs()).min(1.0),
+        _ => 0.0,
+    }
+}
+
 /// POV-Ray's frequency/phase/wave step (`Evaluate_TPat`).
 pub fn apply_wave(v: f64, frequency: f64, phase: f64, wave: WaveForm) -> f64 {
     let mut v = v;
@@ -66,15 +179,16 @@ pub fn apply_wave(v: f64, frequency: f64, phase: f64, wave: WaveForm) -> f64 {
     match wave {
         WaveForm::Ramp => v,
         WaveForm::Triangle => {
+            // Up over the first half of each unit, down over the second.
             let f = v - v.floor();
-            if (v.floor() as i64) & 1 == 1 {
-                1.0 - f
+            if f >= 0.5 {
+                2.0 * (1.0 - f)
             } else {
-                f
+                2.0 * f
             }
         }
-        WaveForm::Sine => (1.0 + (std::f64::consts::TAU * v).cos()) / 2.0,
-        WaveForm::Scallop => (std::f64::consts::PI * v).sin().abs(),
+        WaveForm::Sine => (1.0 + cycloidal(v)) * 0.5,
+        WaveForm::Scallop => cycloidal(v * 0.5).abs(),
         WaveForm::Cubic => v * v * (3.0 - 2.0 * v),
         WaveForm::Poly(e) => v.max(0.0).powf(e),
     }
@@ -228,6 +342,10 @@ mod tests {
             phase: 0.0,
             wave: WaveForm::Ramp,
             turbulence: Vec3::ZERO,
+            octaves: 6,
+            omega: 0.5,
+            lambda: 2.0,
+            noise_generator: 2,
         }))
     }
 
@@ -257,6 +375,19 @@ mod tests {
     }
 
     #[test]
+    fn wave_forms_are_povrays() {
+        // Triangle: up over the first half of a unit, down over the second.
+        let tri = |v: f64| apply_wave(v, 0.0, 0.0, WaveForm::Triangle);
+        assert!(tri(0.0) == 0.0 && tri(0.25) == 0.5 && tri(0.5) == 1.0 && tri(0.75) == 0.5);
+        // Sine: (1 + sin 2πv) / 2; scallop: |sin πv|.
+        assert!((apply_wave(0.25, 0.0, 0.0, WaveForm::Sine) - 1.0).abs() < 1e-9);
+        assert!((apply_wave(0.0, 0.0, 0.0, WaveForm::Sine) - 0.5).abs() < 1e-9);
+        assert!((apply_wave(0.5, 0.0, 0.0, WaveForm::Scallop) - 1.0).abs() < 1e-9);
+        // Frequency and phase wrap into [0, 1.00001).
+        assert!((apply_wave(0.7, 2.0, 0.1, WaveForm::Ramp) - 0.5).abs() < 1e-4);
+    }
+
+    #[test]
     fn gradient_map() {
         let g = Pigment::Pattern(Arc::new(PatternPigment {
             pattern: Pattern::Gradient(Vec3::X),
@@ -269,6 +400,10 @@ mod tests {
             phase: 0.0,
             wave: WaveForm::Ramp,
             turbulence: Vec3::ZERO,
+            octaves: 6,
+            omega: 0.5,
+            lambda: 2.0,
+            noise_generator: 2,
         }));
         assert!((eval_pigment(&g, Vec3::new(0.25, 0.0, 0.0)).rgb.x - 0.25).abs() < 1e-4);
         assert!((eval_pigment(&g, Vec3::new(-0.3, 0.0, 0.0)).rgb.x - 0.7).abs() < 1e-4);

@@ -58,6 +58,34 @@ pub enum Pattern {
     },
     /// A ramp along the vector.
     Gradient(Vec3),
+    /// `bozo`, `spotted` and `bumps`: solid noise.
+    Bozo,
+    /// `dents`: noise cubed.
+    Dents,
+    /// `granite`: six octaves of folded noise.
+    Granite,
+    /// `marble`: x plus turbulence (triangle wave by default).
+    Marble,
+    /// `wood`: distance from the z axis, turbulence bending it (triangle wave).
+    Wood,
+    /// `agate` with its `agate_turb`.
+    Agate(f64),
+    /// `wrinkles`: ten octaves of noise.
+    Wrinkles,
+    /// `leopard`: squared sum of sines.
+    Leopard,
+    /// `onion`: concentric spheres.
+    Onion,
+    /// `radial`: the angle around the y axis.
+    Radial,
+    /// `spherical`: 1 at the origin to 0 at distance 1.
+    Spherical,
+    /// `cylindrical`: 1 on the y axis to 0 at distance 1.
+    Cylindrical,
+    /// `planar`: 1 on the x-z plane to 0 at distance 1.
+    Planar,
+    /// `boxed`: 1 at the origin to 0 on the unit cube.
+    Boxed,
     /// A pattern that luz does not evaluate yet; it evaluates to 0.
     Unsupported(String),
 }
@@ -132,8 +160,17 @@ pub struct PatternPigment {
     pub phase: f64,
     /// Wave form.
     pub wave: WaveForm,
-    /// `turbulence` (not evaluated yet).
+    /// `turbulence`: how far the noise displaces points (marble, wood and agate
+    /// use it in their own way).
     pub turbulence: Vec3,
+    /// `octaves` of the turbulence (6).
+    pub octaves: u32,
+    /// `omega` (0.5).
+    pub omega: f64,
+    /// `lambda` (2).
+    pub lambda: f64,
+    /// `noise_generator` (1 original, 2 range corrected (default), 3 Perlin).
+    pub noise_generator: u8,
 }
 
 /// `reflection { ... }` and the plain `reflection` value.

@@ -47,6 +47,21 @@ pub fn povray_includes() -> Option<PathBuf> {
     None
 }
 
+/// The `povray` program, when installed (Debian `povray`); as for the include files,
+/// a missing one skips the test outside CI and fails it under CI.
+pub fn povray_binary() -> Option<PathBuf> {
+    for p in ["/usr/bin/povray", "/usr/local/bin/povray"] {
+        if Path::new(p).is_file() {
+            return Some(PathBuf::from(p));
+        }
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!("povray is missing: .ci/run must install it");
+    }
+    eprintln!("skipped: povray is not installed (apt-get install povray)");
+    None
+}
+
 /// The shared reference folder, required.
 pub fn shared_or_skip() -> Option<PathBuf> {
     let s = shared();

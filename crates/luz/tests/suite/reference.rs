@@ -3,7 +3,7 @@
 //! bound the issue sets (POV-Ray against itself with AA on and off: 0.005 to
 //! 0.077). A heat map of the difference is written next to the render on failure.
 
-use crate::common::{povray_includes, run, scratch, shared_or_skip, stderr};
+use crate::common::{povray_binary, povray_includes, run, scratch, shared_or_skip, stderr};
 
 fn check(scene: &str, reference: &str, extra: &[&str], bound: f32) {
     let Some(shared) = shared_or_skip() else {
@@ -141,6 +141,101 @@ fn same_image_on_one_and_two_threads() {
         assert_eq!(
             files[0], files[2],
             "{name}: 1 and 3 threads differ (aa {aa:?})"
+        );
+    }
+}
+
+/// POV-Ray's noise patterns, turbulence and wave forms, rendered by POV-Ray 3.7 in the
+/// same run (flat, unlit planes: the pattern and colour map alone). luz generates
+/// POV-Ray's noise tables, so most are identical (FLIP 0.0000); wood with turbulence
+/// and agate differ in a few pixels (0.003 and 0.001 measured), a turbulent checker
+/// at a few cell edges (0.03).
+#[test]
+fn noise_patterns_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-patterns");
+    let map = "color_map { [0 rgb <0,0,0>] [0.5 rgb <1,0.5,0>] [1 rgb <1,1,1>] }";
+    let cases: &[(&str, f32)] = &[
+        ("bozo", 0.01),
+        ("spotted turbulence 0.5", 0.01),
+        ("dents", 0.01),
+        ("granite", 0.01),
+        ("granite noise_generator 1", 0.01),
+        ("marble turbulence 0.8", 0.01),
+        (
+            "wood turbulence <0.2, 0.05, 0> octaves 3 lambda 2.5 omega 0.7",
+            0.01,
+        ),
+        ("agate agate_turb 0.3", 0.01),
+        ("wrinkles", 0.01),
+        ("leopard", 0.01),
+        ("onion poly_wave 2", 0.01),
+        ("radial frequency 3", 0.01),
+        ("spherical", 0.01),
+        ("cylindrical sine_wave", 0.01),
+        ("planar scallop_wave", 0.01),
+        ("boxed cubic_wave", 0.01),
+        ("gradient x triangle_wave frequency 3", 0.01),
+    ];
+    for (i, (pattern, bound)) in cases.iter().enumerate() {
+        let scene = dir.join(format!("p{i}.pov"));
+        std::fs::write(
+            &scene,
+            format!(
+                "#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 }}\n\
+                 camera {{ orthographic location <0,0,-5> look_at 0 right 4*x up 3*y }}\n\
+                 plane {{ z, 0 pigment {{ {pattern} {map} scale 0.7 rotate <10, 20, 5> translate <0.3, 0.2, 0> }} \
+                 finish {{ ambient 1 diffuse 0 }} }}\n"
+            ),
+        )
+        .unwrap();
+        let pov_out = dir.join(format!("p{i}.pov.png"));
+        let o = std::process::Command::new(&povray)
+            .current_dir(&dir)
+            .args([
+                &format!("+Ip{i}.pov"),
+                &format!("+O{}", pov_out.display()),
+                "+W96",
+                "+H72",
+                "-A",
+                "-D",
+                "-V",
+                "+WT1",
+            ])
+            .output()
+            .expect("povray runs");
+        assert!(
+            pov_out.is_file(),
+            "povray failed on {pattern}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let luz_out = dir.join(format!("p{i}.luz.png"));
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "96",
+            "--height",
+            "72",
+            "--output",
+            luz_out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(
+            o.status.success(),
+            "luz failed on {pattern}: {}",
+            stderr(&o)
+        );
+        let a = luz_image::read_png(&pov_out).unwrap();
+        let b = luz_image::read_png(&luz_out).unwrap();
+        let flip = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+        eprintln!("{pattern}: mean FLIP {:.4}", flip.mean);
+        assert!(
+            flip.mean <= *bound,
+            "{pattern}: mean FLIP {:.4} > {bound}",
+            flip.mean
         );
     }
 }

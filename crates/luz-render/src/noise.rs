@@ -1,0 +1,283 @@
+//! POV-Ray 3.7's solid noise, turbulence and the patterns built on them.
+//!
+//! The tables are generated as POV-Ray generates them, not copied:
+//! - the 4096-entry hash permutation by POV-Ray's linear congruential shuffle
+//!   (`r = r·1812433253 + 12345`, `j = ((r >> 16) & 0x7FFF) mod 4096`, swap from the
+//!   top), duplicated to 8192 entries so that `index + 1` needs no wrap;
+//! - the 267 gradient values by the DKB-Trace method POV-Ray's table was made with:
+//!   CRC-16 (ARC) of the big-endian bytes of `(i·0.12345, i·0.12345, i·0.12345)`,
+//!   scaled to [-1, 1] and rounded to six significant digits. They are stored
+//!   interleaved with their halves, as POV-Ray keeps them.
+//!
+//! `noise` is POV-Ray's "original" (generator 1) or "range corrected" (generator 2,
+//! 3.7's default) lattice noise: at each of the 8 corners of the unit cell, a
+//! linear function picked by hashing the corner, weighted by the s-curve
+//! `3f² - 2f³`. `dnoise` is the vector version used by turbulence. Generator 3
+//! (Perlin's) is evaluated as generator 2.
+
+use std::sync::OnceLock;
+
+use luz_math::Vec3;
+
+struct Tables {
+    hash: Vec<u16>,
+    /// 267 values, each followed by its half (534 slots).
+    r: Vec<f64>,
+}
+
+fn tables() -> &'static Tables {
+    static T: OnceLock<Tables> = OnceLock::new();
+    T.get_or_init(|| {
+        let mut hash: Vec<u16> = (0..4096).collect();
+        let mut state: i32 = 0;
+        for i in (0..4096usize).rev() {
+            state = state.wrapping_mul(1_812_433_253).wrapping_add(12345);
+            let j = (((state >> 16) & 0x7FFF) % 4096) as usize;
+            hash.swap(i, j);
+        }
+        let copy = hash.clone();
+        hash.extend_from_slice(&copy);
+        let mut r = Vec::with_capacity(534);
+        for i in 0..267 {
+            let v = i as f64 * 0.12345;
+            let mut crc: u16 = 0;
+            for _ in 0..3 {
+                for byte in v.to_be_bytes() {
+                    crc ^= u16::from(byte);
+                    for _ in 0..8 {
+                        crc = if crc & 1 != 0 {
+                            (crc >> 1) ^ 0xA001
+                        } else {
+                            crc >> 1
+                        };
+                    }
+                }
+            }
+            let x = f64::from(crc) * (2.0 / 65535.0) - 1.0;
+            // Six significant digits, as the table was printed.
+            let x: f64 = format!("{x:.5e}").parse().unwrap_or(x);
+            r.push(x);
+            r.push(x * 0.5);
+        }
+        Tables { hash, r }
+    })
+}
+
+/// POV-Ray's `EPSILON` for the lattice floor of negative coordinates.
+const EPSILON: f64 = 1e-10;
+
+#[inline]
+fn lattice(x: f64) -> (usize, f64) {
+    let t = if x >= 0.0 {
+        x as i64
+    } else {
+        (x - (1.0 - EPSILON)) as i64
+    };
+    (((t + 10000) & 0xFFF) as usize, x - t as f64)
+}
+
+#[inline]
+fn scurve(f: f64) -> f64 {
+    f * f * (3.0 - 2.0 * f)
+}
+
+/// The 8 corners of a lattice cell: offsets from each, weights, table indices.
+type Corners = ([(f64, f64, f64); 8], [f64; 8], [usize; 8]);
+
+/// The cell around `p` and its 8 corners.
+#[inline]
+fn corners(p: Vec3) -> Corners {
+    let t = tables();
+    let h = &t.hash;
+    let (ix, fx) = lattice(p.x);
+    let (iy, fy) = lattice(p.y);
+    let (iz, fz) = lattice(p.z);
+    let (sx, sy, sz) = (scurve(fx), scurve(fy), scurve(fz));
+    let (cx, cy, cz) = (1.0 - sx, 1.0 - sy, 1.0 - sz);
+    let mut d = [(0.0, 0.0, 0.0); 8];
+    let mut w = [0.0; 8];
+    let mut m = [0usize; 8];
+    for (k, ((dk, wk), mk)) in d.iter_mut().zip(&mut w).zip(&mut m).enumerate() {
+        let (i, j, l) = (k & 1, (k >> 1) & 1, (k >> 2) & 1);
+        let hxy = h[usize::from(h[ix + i]) ^ (iy + j)];
+        *mk = (usize::from(h[usize::from(hxy) ^ (iz + l)]) & 0xFF) * 2;
+        *dk = (fx - i as f64, fy - j as f64, fz - l as f64);
+        *wk = if i == 1 { sx } else { cx }
+            * if j == 1 { sy } else { cy }
+            * if l == 1 { sz } else { cz };
+    }
+    (d, w, m)
+}
+
+/// Solid noise in [0, 1] (`generator` 1: original; otherwise range corrected).
+pub fn noise(p: Vec3, generator: u8) -> f64 {
+    let r = &tables().r;
+    let (d, w, m) = corners(p);
+    let mut sum = 0.0;
+    for k in 0..8 {
+        let (dx, dy, dz) = d[k];
+        let t = &r[m[k]..];
+        sum += w[k] * (t[1] + t[2] * dx + t[4] * dy + t[6] * dz);
+    }
+    if generator == 1 {
+        (sum + 0.5).clamp(0.0, 1.0)
+    } else {
+        ((sum + 1.05242) * 0.489_855_82).clamp(0.0, 1.0)
+    }
+}
+
+/// Vector noise (each component a lattice noise of its own), about [-1, 1].
+pub fn dnoise(p: Vec3) -> Vec3 {
+    let r = &tables().r;
+    let (d, w, m) = corners(p);
+    let mut out = Vec3::ZERO;
+    for k in 0..8 {
+        let (dx, dy, dz) = d[k];
+        let at = |o: usize| {
+            let t = &r[m[k] + o..];
+            t[1] + t[2] * dx + t[4] * dy + t[6] * dz
+        };
+        out += Vec3::new(at(0), at(8), at(16)) * w[k];
+    }
+    out
+}
+
+/// Turbulence settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Turb {
+    /// Octaves (6).
+    pub octaves: u32,
+    /// Amplitude factor per octave (0.5).
+    pub omega: f64,
+    /// Frequency factor per octave (2).
+    pub lambda: f64,
+}
+
+impl Default for Turb {
+    fn default() -> Self {
+        Turb {
+            octaves: 6,
+            omega: 0.5,
+            lambda: 2.0,
+        }
+    }
+}
+
+/// Scalar turbulence: summed octaves of noise.
+pub fn turbulence(p: Vec3, t: &Turb, generator: u8) -> f64 {
+    let n = |q: Vec3| {
+        let v = noise(q, generator);
+        if generator == 1 {
+            v
+        } else {
+            2.0 * v - 0.5
+        }
+    };
+    let mut v = n(p);
+    if generator != 1 {
+        v = v.clamp(0.0, 1.0);
+    }
+    let (mut l, mut o) = (t.lambda, t.omega);
+    for i in 2..=t.octaves.max(1) {
+        v += o * n(p * l);
+        if i < t.octaves {
+            l *= t.lambda;
+            o *= t.omega;
+        }
+    }
+    v
+}
+
+/// Vector turbulence: summed octaves of vector noise.
+pub fn dturbulence(p: Vec3, t: &Turb) -> Vec3 {
+    let mut v = dnoise(p);
+    let (mut l, mut o) = (t.lambda, t.omega);
+    for i in 2..=t.octaves.max(1) {
+        v += dnoise(p * l) * o;
+        if i < t.octaves {
+            l *= t.lambda;
+            o *= t.omega;
+        }
+    }
+    v
+}
+
+/// POV-Ray's `cycloidal`: `sin(2π v)` with the fraction quantised to 1/50000.
+pub fn cycloidal(v: f64) -> f64 {
+    let q = |x: f64| {
+        let f = x - x.floor();
+        let i = (f * 50000.0) as i64 as f64;
+        (i / 50000.0 * std::f64::consts::TAU).sin()
+    };
+    if v >= 0.0 {
+        q(v)
+    } else {
+        -q(-v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_are_povray_shaped() {
+        let t = tables();
+        // The shuffle is a permutation, duplicated.
+        let mut seen = vec![false; 4096];
+        for &h in &t.hash[..4096] {
+            assert!(!std::mem::replace(&mut seen[h as usize], true));
+        }
+        assert_eq!(&t.hash[..4096], &t.hash[4096..]);
+        // POV-Ray's first entries of the permutation.
+        assert_eq!(
+            &t.hash[..8],
+            &[2291, 2574, 3654, 1557, 1196, 3388, 2637, 1820]
+        );
+        // Values in [-1, 1] to six digits, each followed by its half; the first is -1.
+        assert_eq!(t.r.len(), 534);
+        assert_eq!(t.r[0], -1.0);
+        for c in t.r.chunks(2) {
+            assert!((-1.0..=1.0).contains(&c[0]) && c[1] == c[0] * 0.5);
+        }
+    }
+
+    #[test]
+    fn noise_is_continuous_bounded_and_varied() {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        let mut sum = 0.0;
+        let n = 20_000;
+        for i in 0..n {
+            let p = Vec3::new(
+                i as f64 * 0.0137 - 50.0,
+                (i % 97) as f64 * 0.31,
+                -(i as f64) * 0.0071,
+            );
+            let v = noise(p, 2);
+            assert!((0.0..=1.0).contains(&v));
+            lo = lo.min(v);
+            hi = hi.max(v);
+            sum += v;
+            // Continuous: a tiny step changes little.
+            let e = noise(p + Vec3::splat(1e-7), 2);
+            assert!((e - v).abs() < 1e-4, "{p:?}");
+        }
+        assert!(lo < 0.15 && hi > 0.85, "{lo} {hi}");
+        let mean = sum / n as f64;
+        assert!((mean - 0.5).abs() < 0.08, "{mean}");
+        // Across lattice cells and in negative coordinates too.
+        assert!(
+            (noise(Vec3::new(-1e-12, 0.5, 0.5), 2) - noise(Vec3::new(1e-12, 0.5, 0.5), 2)).abs()
+                < 1e-6
+        );
+        let d = dnoise(Vec3::new(0.3, 0.7, 0.1));
+        assert!(d.length() > 0.0 && d.length() < 3.0);
+    }
+
+    #[test]
+    fn cycloidal_is_a_sine() {
+        assert!(cycloidal(0.25) > 0.9999 && cycloidal(-0.25) < -0.9999);
+        assert!(cycloidal(0.0).abs() < 1e-12 && cycloidal(3.5).abs() < 1e-4);
+    }
+}
