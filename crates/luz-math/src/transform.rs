@@ -231,6 +231,17 @@ impl Transform {
     pub fn inverse_vector(&self, v: Vec3) -> Vec3 {
         apply_vector(&self.inverse, v)
     }
+    /// Apply the transpose of the linear part (takes a world normal to object space,
+    /// up to length: the inverse of [`Transform::normal`]).
+    #[inline]
+    pub fn transpose_vector(&self, v: Vec3) -> Vec3 {
+        let m = &self.matrix.m;
+        Vec3::new(
+            m[0][0] * v.x + m[1][0] * v.y + m[2][0] * v.z,
+            m[0][1] * v.x + m[1][1] * v.y + m[2][1] * v.z,
+            m[0][2] * v.x + m[1][2] * v.y + m[2][2] * v.z,
+        )
+    }
     /// Transform a surface normal (by the inverse transpose); not normalised.
     #[inline]
     pub fn normal(&self, n: Vec3) -> Vec3 {

@@ -189,6 +189,28 @@ mod tests {
     }
 
     #[test]
+    fn normals_parse_into_perturbations_or_are_left_out() {
+        let s = scene_of(
+            "sphere { 0, 1 normal { bumps 0.4 scale 0.2 turbulence 0.3 octaves 3 } }\n\
+             sphere { 0, 1 texture { pigment { rgb 1 } normal { gradient x, 5.6 scale 0.24 } } }\n\
+             sphere { 0, 1 normal { granite } }\n\
+             sphere { 0, 1 normal { ripples 0.5 } }\n\
+             sphere { 0, 1 normal { bumps 0.3 slope_map { [0 <0, 1>] [1 <1, 0>] } } }\n",
+        );
+        let normal = |i: usize| s.objects[i].texture.as_ref().and_then(|t| t.normal.clone());
+        let a = normal(0).unwrap();
+        assert_eq!(a.kind, luz_scene::NormalKind::Bumps);
+        assert_eq!((a.amount, a.pattern.octaves), (0.4, 3));
+        assert_eq!(a.pattern.turbulence, luz_math::Vec3::splat(0.3));
+        let b = normal(1).unwrap();
+        assert_eq!((b.kind, b.amount), (luz_scene::NormalKind::Slope, 5.6));
+        let c = normal(2).unwrap();
+        assert_eq!((c.amount, c.accuracy), (0.5, 0.02));
+        // Not rendered yet: no perturbation rather than a wrong one.
+        assert!(normal(3).is_none() && normal(4).is_none());
+    }
+
+    #[test]
     fn motion_keys_and_the_transforms_around_them() {
         use luz_math::Vec3;
         let close = |a: Vec3, b: Vec3| (a - b).length() < 1e-12;

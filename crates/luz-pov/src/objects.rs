@@ -1085,14 +1085,16 @@ impl Parser {
                 let mut tex = cur.unwrap_or_else(|| self.default_texture());
                 let mut piece = Texture {
                     pigment: tex.pigment.clone(),
+                    normal: tex.normal.clone(),
                     finish: tex.finish,
                     layers: Vec::new(),
                 };
                 self.parse_texture_item(&mut piece, k, t.span)?;
                 match &**k {
-                    "pigment" => {
+                    "pigment" | "normal" => {
                         transform_texture(&mut piece, &to_object);
                         tex.pigment = piece.pigment;
+                        tex.normal = piece.normal;
                     }
                     "finish" => tex.finish = piece.finish,
                     _ => {}

@@ -7,7 +7,8 @@ use std::sync::Arc;
 
 use luz_math::{Transform, Vec3};
 use luz_scene::{
-    Blend, Color, Finish, Interior, Pattern, PatternPigment, Pigment, Reflection, Texture, WaveForm,
+    Blend, Color, Finish, Interior, Normal, NormalKind, Pattern, PatternPigment, Pigment,
+    Reflection, Texture, WaveForm,
 };
 
 use crate::lexer::TokenKind;
@@ -18,6 +19,10 @@ use crate::value::Value;
 /// Apply `t` after a texture's own transforms (its pattern moves with `t`).
 pub fn transform_texture(tex: &mut Texture, t: &Transform) {
     transform_pigment(&mut tex.pigment, t);
+    if let Some(n) = &mut tex.normal {
+        let n = Arc::make_mut(n);
+        n.pattern.transform = n.pattern.transform.then(t);
+    }
     for l in &mut tex.layers {
         transform_texture(l, t);
     }
@@ -203,8 +208,132 @@ impl Parser {
             "pigment" => tex.pigment = self.parse_pigment_block(span)?,
             "finish" => tex.finish = self.parse_finish_block(tex.finish, span)?,
             _ => {
-                self.skip_braced("normal")?;
-                self.warn_once(span, "normal perturbations are parsed but not rendered yet");
+                if let Some(n) = self.parse_normal_block(span)? {
+                    tex.normal = Some(Arc::new(n));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// `normal { PATTERN [amount] modifiers }` (keyword taken). Patterns and
+    /// modifiers luz does not render yet leave the normal unperturbed, with a warning.
+    fn parse_normal_block(&mut self, span: Span) -> PResult<Option<Normal>> {
+        self.expect("{", "after normal")?;
+        let t = self.peek_token()?.clone();
+        let kind_of = |k: &str| match k {
+            "bumps" => Some(NormalKind::Bumps),
+            "dents" => Some(NormalKind::Dents),
+            "wrinkles" => Some(NormalKind::Wrinkles),
+            "bozo" | "spotted" | "granite" | "marble" | "wood" | "agate" | "leopard" | "onion"
+            | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient" => {
+                Some(NormalKind::Slope)
+            }
+            _ => None,
+        };
+        let (k, kind) = match &t.kind {
+            TokenKind::Ident(k) if kind_of(k).is_some() => {
+                (k.clone(), kind_of(k).unwrap_or(NormalKind::Slope))
+            }
+            TokenKind::Punct("}") => {
+                self.next()?;
+                return Ok(None);
+            }
+            _ => {
+                let what = match &t.kind {
+                    TokenKind::Ident(k) => format!("`{k}`"),
+                    other => describe(other),
+                };
+                self.warn_once(
+                    t.span,
+                    format!("normal {{ {what} ... }} is not rendered yet: the normal is left unperturbed"),
+                );
+                self.skip_rest_of_block("normal")?;
+                return Ok(None);
+            }
+        };
+        self.next()?;
+        let mut pig = self.parse_pattern_pigment(&k, t.span)?;
+        let mut amount = 0.5;
+        // `bumps 0.5`, `gradient x, 0.5`.
+        let comma = self.eat(",")?;
+        if comma || self.starts_float()? {
+            amount = self.parse_float()?;
+        }
+        let mut accuracy = 0.02;
+        loop {
+            let t = self.next()?;
+            let k = match &t.kind {
+                TokenKind::Punct("}") => break,
+                TokenKind::Ident(k) => k.clone(),
+                TokenKind::Eof => {
+                    return Err(
+                        self.error_at(t.span, "end of file inside normal { }: a `}` is missing")
+                    )
+                }
+                other => {
+                    self.warn_once(
+                        t.span,
+                        format!(
+                            "{} in a normal is not understood yet: the normal is left unperturbed",
+                            describe(other)
+                        ),
+                    );
+                    self.skip_rest_of_block("normal")?;
+                    return Ok(None);
+                }
+            };
+            if let Some(tr) = self.try_parse_transform(&k, t.span)? {
+                transform_pigment(&mut pig, &tr);
+                continue;
+            }
+            match &*k {
+                "bump_size" => amount = self.parse_float()?,
+                "accuracy" => accuracy = self.parse_float()?,
+                "turbulence" | "octaves" | "omega" | "lambda" | "noise_generator" | "frequency"
+                | "phase" | "ramp_wave" | "triangle_wave" | "sine_wave" | "scallop_wave"
+                | "cubic_wave" | "poly_wave" | "agate_turb" => {
+                    self.pattern_modifier(&mut pig, &k, t.span)?;
+                }
+                _ => {
+                    self.warn_once(
+                        t.span,
+                        format!(
+                            "`{k}` in a normal is not rendered yet: the normal is left unperturbed"
+                        ),
+                    );
+                    self.skip_rest_of_block("normal")?;
+                    return Ok(None);
+                }
+            }
+        }
+        let _ = span;
+        let Pigment::Pattern(pp) = pig else {
+            return Ok(None);
+        };
+        Ok(Some(Normal {
+            kind,
+            pattern: (*pp).clone(),
+            amount,
+            accuracy,
+        }))
+    }
+
+    /// Skip to the `}` that closes the block being read (its `{` already taken).
+    fn skip_rest_of_block(&mut self, k: &str) -> PResult<()> {
+        let mut depth = 1;
+        while depth > 0 {
+            let t = self.next()?;
+            match t.kind {
+                TokenKind::Punct("{") => depth += 1,
+                TokenKind::Punct("}") => depth -= 1,
+                TokenKind::Eof => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!("end of file inside {k} {{ }}: a `}}` is missing"),
+                    ))
+                }
+                _ => {}
             }
         }
         Ok(())

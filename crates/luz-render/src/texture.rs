@@ -5,10 +5,10 @@
 //! agate, wrinkles, leopard, onion, radial, spherical, cylindrical, planar, boxed;
 //! noise in [`crate::noise`]).
 
-use luz_math::Vec3;
+use luz_math::{Transform, Vec3};
 
-use crate::noise::{cycloidal, dturbulence, noise, turbulence, Turb};
-use luz_scene::{Blend, Color, Pattern, PatternPigment, Pigment, WaveForm};
+use crate::noise::{cycloidal, dnoise, dturbulence, noise, turbulence, Turb};
+use luz_scene::{Blend, Color, Normal, NormalKind, Pattern, PatternPigment, Pigment, WaveForm};
 
 /// The pigment's colour at `p` (texture space).
 pub fn eval_pigment(pigment: &Pigment, p: Vec3) -> Color {
@@ -18,16 +18,33 @@ pub fn eval_pigment(pigment: &Pigment, p: Vec3) -> Color {
     }
 }
 
-fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
+/// The unit world normal `n` turned by `normal` at texture-space point `p`, where
+/// `world_from_texture` places the texture: as POV-Ray does it, `n` is taken to the
+/// pattern's space as a normal, the perturbation is added there, and the sum is
+/// taken back and normalised (so the pattern's rotation turns the bumps, its scale
+/// does not change their strength).
+pub fn perturb_normal(normal: &Normal, p: Vec3, n: Vec3, world_from_texture: &Transform) -> Vec3 {
+    let m = normal.pattern.transform.then(world_from_texture);
+    let np = m.transpose_vector(n).normalize();
+    let v = normal_perturbation(normal, p);
+    let w = m.normal(np + v).normalize();
+    if w.is_finite() {
+        w
+    } else {
+        n
+    }
+}
+
+/// Pattern space of `pp` at texture-space point `p`, after the turbulence warp (marble,
+/// wood and agate use turbulence their own way).
+fn pattern_point(pp: &PatternPigment, p: Vec3) -> (Vec3, Turb) {
     let mut q = pp.transform.inverse_point(p);
     let turb = Turb {
         octaves: pp.octaves,
         omega: pp.omega,
         lambda: pp.lambda,
     };
-    let turbulent = pp.turbulence != Vec3::ZERO;
-    // The turbulence warp; marble, wood and agate use turbulence their own way.
-    if turbulent
+    if pp.turbulence != Vec3::ZERO
         && !matches!(
             pp.pattern,
             Pattern::Marble | Pattern::Wood | Pattern::Agate(_)
@@ -35,6 +52,67 @@ fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
     {
         q += dturbulence(q, &turb).mul_elem(pp.turbulence);
     }
+    (q, turb)
+}
+
+/// A value pattern at pattern-space point `q`, before frequency, phase and wave.
+fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb) -> f64 {
+    match &pp.pattern {
+        Pattern::Gradient(v) => {
+            let g = q.dot(*v);
+            if g > 1.0 {
+                g % 1.0
+            } else {
+                g
+            }
+        }
+        pattern => noise_pattern(pattern, q, pp, turb, pp.turbulence != Vec3::ZERO),
+    }
+}
+
+/// How `normal` turns the surface normal at texture-space point `p`: a vector in the
+/// pattern's space, added there to the unit normal (see [`perturb_normal`]).
+pub fn normal_perturbation(normal: &Normal, p: Vec3) -> Vec3 {
+    let pp = &normal.pattern;
+    let (q, turb) = pattern_point(pp, p);
+    let g = pp.noise_generator;
+    match normal.kind {
+        NormalKind::Bumps => dnoise(q) * normal.amount,
+        NormalKind::Dents => dnoise(q) * (noise(q, g).powi(3) * normal.amount),
+        NormalKind::Wrinkles => {
+            let mut v = Vec3::ZERO;
+            let mut s = 1.0;
+            for _ in 0..10 {
+                v += dnoise(q * s).abs() / s;
+                s *= 2.0;
+            }
+            v * normal.amount
+        }
+        NormalKind::Slope => {
+            // The pattern's slope from four samples at the corners of a regular
+            // tetrahedron around the (warped) point.
+            const K: f64 = 0.471_404_520_791_031_7; // sqrt(2) / 3
+            const Z: f64 = 0.816_496_580_927_726; // sqrt(6) / 3
+            let dirs = [
+                Vec3::new(2.0 * K, -1.0 / 3.0, 0.0),
+                Vec3::new(-K, -1.0 / 3.0, Z),
+                Vec3::new(-K, -1.0 / 3.0, -Z),
+                Vec3::new(0.0, 1.0, 0.0),
+            ];
+            let mut v = Vec3::ZERO;
+            for d in dirs {
+                let s = raw_value(pp, q + d * normal.accuracy, &turb);
+                v += d * apply_wave(s, pp.frequency, pp.phase, pp.wave);
+            }
+            // POV-Ray's scale: -0.1 / accuracy (matched against its renders).
+            v * (-0.1 * normal.amount / normal.accuracy)
+        }
+    }
+}
+
+fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
+    let (q, turb) = pattern_point(pp, p);
+    let turbulent = pp.turbulence != Vec3::ZERO;
     if pp.pattern.is_list() {
         let i = list_index(&pp.pattern, q);
         return match &pp.blend {

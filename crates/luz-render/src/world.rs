@@ -44,6 +44,14 @@ impl Material {
         };
         (texture, space.at(time).inverse_point(p))
     }
+
+    /// world_from_texture of the texture [`Material::texture_at`] picks.
+    pub fn texture_space(&self, from_inside: bool) -> &TimedTransform {
+        match &self.interior_texture {
+            Some((_, s)) if from_inside => s,
+            _ => &self.texture_space,
+        }
+    }
 }
 
 /// True when no pigment of the texture has filter or transmit anywhere.

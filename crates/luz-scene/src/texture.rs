@@ -258,11 +258,39 @@ impl Default for Finish {
     }
 }
 
-/// A texture: pigment and finish, possibly layered (`layers[0]` is the bottom).
+/// How a `normal { }` turns the surface normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NormalKind {
+    /// `bumps`: by vector noise.
+    Bumps,
+    /// `dents`: by vector noise, weighted by noise cubed.
+    Dents,
+    /// `wrinkles`: by ten octaves of folded vector noise.
+    Wrinkles,
+    /// Any value pattern: by its slope (sampled around the point).
+    Slope,
+}
+
+/// `normal { PATTERN [amount] ... }`.
+#[derive(Clone, Debug)]
+pub struct Normal {
+    /// How it perturbs.
+    pub kind: NormalKind,
+    /// The pattern, its transform, turbulence and wave (its blend is unused).
+    pub pattern: PatternPigment,
+    /// Strength (`bumps 0.5`, `bump_size`; 0.5 by default).
+    pub amount: f64,
+    /// Sampling distance of the slope (`accuracy`, 0.02).
+    pub accuracy: f64,
+}
+
+/// A texture: pigment, normal and finish, possibly layered (`layers[0]` is the bottom).
 #[derive(Clone, Debug, Default)]
 pub struct Texture {
     /// The pigment.
     pub pigment: Pigment,
+    /// The normal perturbation, if any.
+    pub normal: Option<Arc<Normal>>,
     /// The finish.
     pub finish: Finish,
     /// Further layers on top of this one (POV-Ray's layered textures).

@@ -17,7 +17,7 @@ use luz_math::{Ray, Vec3};
 use luz_scene::{AreaLight, Color, Finish, Light, LightKind, Scene, Texture};
 
 use crate::sampling::SampleRng;
-use crate::texture::eval_pigment;
+use crate::texture::{eval_pigment, perturb_normal};
 use crate::world::{Hit, RayKind, World};
 
 /// Smallest distance for secondary-ray hits (POV-Ray's `MIN_ISECT_DEPTH`).
@@ -262,6 +262,19 @@ impl<'a> Whitted<'a> {
         let material = self.world.material(hit);
         let (texture, tp) = material.texture_at(p, hit.time, from_inside);
         let layers = texture_layers(texture);
+        // `normal { }` perturbations (each layer lights with its own; reflection and
+        // refraction use the top layer's).
+        let perturbed = |nm: &luz_scene::Normal| {
+            let space = material.texture_space(from_inside).at(hit.time);
+            let outward = if from_inside { -n } else { n };
+            let m = perturb_normal(nm, tp, outward, &space);
+            if from_inside {
+                -m
+            } else {
+                m
+            }
+        };
+        let mut top_n = None;
 
         let mut result = Vec3::ZERO;
         let mut fil_col = Vec3::ONE;
@@ -277,8 +290,10 @@ impl<'a> Whitted<'a> {
             }
             let c = eval_pigment(&layer.pigment, tp);
             let f = &layer.finish;
+            let ln = layer.normal.as_deref().map_or(n, perturbed);
             if top_finish.is_none() {
                 top_finish = Some(f);
+                top_n = Some(ln);
             }
             let w_layer = weight * trans;
             let refl = reflectivity(f, cos_i, entering, interiors.last_ior(), interior.ior);
@@ -305,7 +320,7 @@ impl<'a> Whitted<'a> {
             };
             let mut local = c.rgb.mul_elem(f.ambient.mul_elem(settings.ambient_light)) * att;
             local += c.rgb.mul_elem(f.emission) * att;
-            local += self.direct_light(p, d, n, &c, f, att, stats, info);
+            local += self.direct_light(p, d, ln, &c, f, att, stats, info);
             result += local.mul_elem(fil_col);
             fil_col = fil_col.mul_elem(c.rgb * c.filter + Vec3::splat(c.transmit));
             if f.conserve_energy {
@@ -318,6 +333,7 @@ impl<'a> Whitted<'a> {
                 .min(1.0);
         }
 
+        let n = top_n.unwrap_or(n);
         let mut total_internal = false;
         let mut secondary = false;
         if trans > settings.adc_bailout {

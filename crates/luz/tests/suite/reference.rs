@@ -145,13 +145,14 @@ fn same_image_on_one_and_two_threads() {
     }
 }
 
-/// POV-Ray's noise patterns, turbulence and wave forms, rendered by POV-Ray 3.7 in the
-/// same run (flat, unlit planes: the pattern and colour map alone). luz generates
+/// POV-Ray's noise patterns, turbulence and wave forms (flat, unlit planes: the
+/// pattern and colour map alone) and normal perturbations (on a lit, transformed
+/// sphere), rendered by POV-Ray 3.7 in the same run. luz generates
 /// POV-Ray's noise tables, so most are identical (FLIP 0.0000); wood with turbulence
 /// and agate differ in a few pixels (0.003 and 0.001 measured), a turbulent checker
 /// at a few cell edges (0.03).
 #[test]
-fn noise_patterns_match_povray() {
+fn noise_patterns_and_normals_match_povray() {
     let Some(povray) = povray_binary() else {
         return;
     };
@@ -179,16 +180,46 @@ fn noise_patterns_match_povray() {
         ("boxed cubic_wave", 0.01),
         ("gradient x triangle_wave frequency 3", 0.01),
     ];
-    for (i, (pattern, bound)) in cases.iter().enumerate() {
-        let scene = dir.join(format!("p{i}.pov"));
-        std::fs::write(
-            &scene,
+    let pigments = cases.iter().map(|(pattern, bound)| {
+        (
             format!(
-                "#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 }}\n\
-                 camera {{ orthographic location <0,0,-5> look_at 0 right 4*x up 3*y }}\n\
+                "camera {{ orthographic location <0,0,-5> look_at 0 right 4*x up 3*y }}\n\
                  plane {{ z, 0 pigment {{ {pattern} {map} scale 0.7 rotate <10, 20, 5> translate <0.3, 0.2, 0> }} \
                  finish {{ ambient 1 diffuse 0 }} }}\n"
             ),
+            pattern.to_string(),
+            *bound,
+        )
+    });
+    // Normals on a lit, transformed sphere.
+    let normals = [
+        "bumps 0.5 scale 0.3",
+        "bumps 1.0 scale 0.2 turbulence 0.3 rotate <30, 40, 10>",
+        "dents 0.8 scale 0.3",
+        "wrinkles 0.7 scale 0.4",
+        "granite 0.4 scale 0.8 accuracy 0.05",
+        "marble 0.6 turbulence 0.5 scale 0.5",
+        "gradient x 0.5 scale 0.3",
+        "leopard 0.5 scale 0.1",
+    ]
+    .map(|n| {
+        (
+            format!(
+                "camera {{ location <0,0,-4> look_at 0 angle 40 }}\n\
+                 light_source {{ <-5, 6, -8> color rgb 1 }}\n\
+                 sphere {{ 0, 1 pigment {{ rgb <0.8, 0.7, 0.5> }} normal {{ {n} }} \
+                 finish {{ ambient 0.1 diffuse 0.8 phong 0.5 }} scale <1.2, 0.8, 1> rotate 30*y }}\n"
+            ),
+            format!("normal {{ {n} }}"),
+            0.01f32,
+        )
+    });
+    for (i, (body, pattern, bound)) in pigments.chain(normals).enumerate() {
+        let (pattern, bound) = (&pattern, &bound);
+        let scene = dir.join(format!("p{i}.pov"));
+        std::fs::write(
+            &scene,
+            format!("#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 }}\n{body}"),
         )
         .unwrap();
         let pov_out = dir.join(format!("p{i}.pov.png"));
