@@ -1109,6 +1109,11 @@ impl Parser {
     /// Skip `{ ... }` after keyword `k` (already taken), carrying out directives.
     pub(crate) fn skip_braced(&mut self, k: &str) -> PResult<()> {
         self.expect("{", &format!("after {k}"))?;
+        self.skip_rest_of_block(k)
+    }
+
+    /// Skip to the `}` that closes the block being read (its `{` already taken).
+    pub(crate) fn skip_rest_of_block(&mut self, k: &str) -> PResult<()> {
         let mut depth = 1;
         while depth > 0 {
             let t = self.next()?;

@@ -319,26 +319,6 @@ impl Parser {
         }))
     }
 
-    /// Skip to the `}` that closes the block being read (its `{` already taken).
-    fn skip_rest_of_block(&mut self, k: &str) -> PResult<()> {
-        let mut depth = 1;
-        while depth > 0 {
-            let t = self.next()?;
-            match t.kind {
-                TokenKind::Punct("{") => depth += 1,
-                TokenKind::Punct("}") => depth -= 1,
-                TokenKind::Eof => {
-                    return Err(self.error_at(
-                        t.span,
-                        format!("end of file inside {k} {{ }}: a `}}` is missing"),
-                    ))
-                }
-                _ => {}
-            }
-        }
-        Ok(())
-    }
-
     /// `pigment { ... }` (keyword taken).
     pub(crate) fn parse_pigment_block(&mut self, span: Span) -> PResult<Pigment> {
         self.expect("{", "after pigment")?;
