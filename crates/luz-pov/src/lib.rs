@@ -194,7 +194,7 @@ mod tests {
             "sphere { 0, 1 normal { bumps 0.4 scale 0.2 turbulence 0.3 octaves 3 } }\n\
              sphere { 0, 1 texture { pigment { rgb 1 } normal { gradient x, 5.6 scale 0.24 } } }\n\
              sphere { 0, 1 normal { granite } }\n\
-             sphere { 0, 1 normal { ripples 0.5 } }\n\
+             sphere { 0, 1 normal { facets 0.5 } }\n\
              sphere { 0, 1 normal { bumps 0.3 slope_map { [0 <0, 1>] [1 <1, 0>] } } }\n",
         );
         let normal = |i: usize| s.objects[i].texture.as_ref().and_then(|t| t.normal.clone());

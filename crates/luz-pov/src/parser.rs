@@ -123,6 +123,8 @@ pub struct Parser {
     pub(crate) last_span: Span,
     pub(crate) version: f64,
     pub(crate) version_given: bool,
+    /// `global_settings { noise_generator N }`, once read.
+    pub(crate) noise_generator: Option<u8>,
     pub(crate) rand_streams: Vec<u32>,
     pub(crate) function_params: Vec<Rc<str>>,
     /// How deeply expressions and blocks are nested now.
@@ -169,6 +171,7 @@ impl Parser {
             last_span: Span::default(),
             version: 3.7,
             version_given: false,
+            noise_generator: None,
             rand_streams: Vec::new(),
             function_params: Vec::new(),
             nesting: 0,

@@ -334,7 +334,11 @@ impl Parser {
                 "charset" => {
                     self.next()?;
                 }
-                "noise_generator" | "number_of_waves" | "max_intersections" | "mm_per_unit" => {
+                "noise_generator" => {
+                    let v = self.parse_float()?;
+                    self.noise_generator = Some(v.round().clamp(1.0, 3.0) as u8);
+                }
+                "number_of_waves" | "max_intersections" | "mm_per_unit" => {
                     self.parse_float()?;
                 }
                 "irid_wavelength" => {

@@ -223,12 +223,13 @@ impl Parser {
         let t = self.peek_token()?.clone();
         let kind_of = |k: &str| match k {
             "bumps" => Some(NormalKind::Bumps),
+            "ripples" => Some(NormalKind::Ripples),
+            "waves" => Some(NormalKind::Waves),
             "dents" => Some(NormalKind::Dents),
             "wrinkles" => Some(NormalKind::Wrinkles),
             "bozo" | "spotted" | "granite" | "marble" | "wood" | "agate" | "leopard" | "onion"
-            | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient" => {
-                Some(NormalKind::Slope)
-            }
+            | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient"
+            | "spiral1" | "spiral2" => Some(NormalKind::Slope),
             _ => None,
         };
         let (k, kind) = match &t.kind {
@@ -433,7 +434,10 @@ impl Parser {
             octaves: 6,
             omega: 0.5,
             lambda: 2.0,
-            noise_generator: 2,
+            // The scene's (3.7: range corrected; before 3.5: original).
+            noise_generator: self
+                .noise_generator
+                .unwrap_or(if self.version < 3.5 { 1 } else { 2 }),
         };
         match k {
             "checker" | "hexagon" | "brick" => {
@@ -518,6 +522,17 @@ impl Parser {
             "cylindrical" => pp.pattern = Pattern::Cylindrical,
             "planar" => pp.pattern = Pattern::Planar,
             "boxed" => pp.pattern = Pattern::Boxed,
+            "ripples" => pp.pattern = Pattern::Ripples,
+            "waves" => pp.pattern = Pattern::Waves,
+            "spiral1" | "spiral2" => {
+                let arms = self.parse_float()?;
+                pp.pattern = if k == "spiral1" {
+                    Pattern::Spiral1(arms.trunc())
+                } else {
+                    Pattern::Spiral2(arms.trunc())
+                };
+                pp.wave = WaveForm::Triangle;
+            }
             "color_map" | "colour_map" | "pigment_map" => {
                 // A map with no pattern: POV-Ray's default pattern is... none; keep as unsupported.
                 self.unget_keyword(k, span);
@@ -627,13 +642,14 @@ impl Parser {
             "frequency" => {
                 let v = self.parse_float()?;
                 if let Some(pp) = pp {
-                    pp.frequency = v;
+                    // POV-Ray keeps frequency and phase in single precision.
+                    pp.frequency = f64::from(v as f32);
                 }
             }
             "phase" => {
                 let v = self.parse_float()?;
                 if let Some(pp) = pp {
-                    pp.phase = v;
+                    pp.phase = f64::from(v as f32);
                 }
             }
             "ramp_wave" | "triangle_wave" | "sine_wave" | "scallop_wave" | "cubic_wave" => {

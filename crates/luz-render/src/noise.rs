@@ -202,6 +202,25 @@ pub fn dturbulence(p: Vec3, t: &Turb) -> Vec3 {
     v
 }
 
+/// POV-Ray's ten wave sources of `ripples` and `waves`: unit directions from vector
+/// noise at `(i, 0, 0)` and frequencies from its LCG (seed -560851967).
+pub fn wave_sources() -> &'static [(Vec3, f64)] {
+    static W: OnceLock<Vec<(Vec3, f64)>> = OnceLock::new();
+    W.get_or_init(|| {
+        let mut state: i32 = -560_851_967;
+        (0..10)
+            .map(|i| {
+                let d = dnoise(Vec3::new(i as f64, 0.0, 0.0));
+                let len = (d.x * d.x + d.y * d.y + d.z * d.z).sqrt();
+                let src = Vec3::new(d.x / len, d.y / len, d.z / len);
+                state = state.wrapping_mul(1_812_433_253).wrapping_add(12345);
+                let f = f64::from((state >> 16) & 0x7FFF) * 0.000_030_518_509_476 + 0.01;
+                (src, f)
+            })
+            .collect()
+    })
+}
+
 /// POV-Ray's `cycloidal`: `sin(2π v)` with the fraction quantised to 1/50000.
 pub fn cycloidal(v: f64) -> f64 {
     let q = |x: f64| {

@@ -7,7 +7,7 @@
 
 use luz_math::{Transform, Vec3};
 
-use crate::noise::{cycloidal, dnoise, dturbulence, noise, turbulence, Turb};
+use crate::noise::{cycloidal, dnoise, dturbulence, noise, turbulence, wave_sources, Turb};
 use luz_scene::{Blend, Color, Normal, NormalKind, Pattern, PatternPigment, Pigment, WaveForm};
 
 /// The pigment's colour at `p` (texture space).
@@ -35,8 +35,8 @@ pub fn perturb_normal(normal: &Normal, p: Vec3, n: Vec3, world_from_texture: &Tr
     }
 }
 
-/// Pattern space of `pp` at texture-space point `p`, after the turbulence warp (marble,
-/// wood and agate use turbulence their own way).
+/// Pattern space of `pp` at texture-space point `p`, after the turbulence warp (marble
+/// and wood use turbulence their own way).
 fn pattern_point(pp: &PatternPigment, p: Vec3) -> (Vec3, Turb) {
     let mut q = pp.transform.inverse_point(p);
     let turb = Turb {
@@ -44,12 +44,7 @@ fn pattern_point(pp: &PatternPigment, p: Vec3) -> (Vec3, Turb) {
         omega: pp.omega,
         lambda: pp.lambda,
     };
-    if pp.turbulence != Vec3::ZERO
-        && !matches!(
-            pp.pattern,
-            Pattern::Marble | Pattern::Wood | Pattern::Agate(_)
-        )
-    {
+    if pp.turbulence != Vec3::ZERO && !matches!(pp.pattern, Pattern::Marble | Pattern::Wood) {
         q += dturbulence(q, &turb).mul_elem(pp.turbulence);
     }
     (q, turb)
@@ -87,6 +82,27 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3) -> Vec3 {
                 s *= 2.0;
             }
             v * normal.amount
+        }
+        NormalKind::Ripples | NormalKind::Waves => {
+            let waves = normal.kind == NormalKind::Waves;
+            let (f, ph) = (pp.frequency, pp.phase);
+            let sources = wave_sources();
+            let n = sources.len() as f64;
+            let mut v = Vec3::ZERO;
+            for &(src, fi) in sources {
+                let d = q - src;
+                let mut l = (d.x * d.x + d.y * d.y + d.z * d.z).sqrt();
+                if l == 0.0 {
+                    l = 1.0;
+                }
+                let sc = if waves {
+                    cycloidal(l * f * fi + ph) * normal.amount / fi
+                } else {
+                    cycloidal(l * f + ph) * normal.amount
+                };
+                v += d * (sc / (l * n));
+            }
+            v
         }
         NormalKind::Slope => {
             // The pattern's slope from four samples at the corners of a regular
@@ -241,7 +257,62 @@ fn noise_pattern(
         Pattern::Cylindrical => 1.0 - (q.x * q.x + q.z * q.z).sqrt().min(1.0),
         Pattern::Planar => 1.0 - q.y.abs().min(1.0),
         Pattern::Boxed => 1.0 - q.x.abs().max(q.y.abs()).max(q.z.abs()).min(1.0),
+        Pattern::Ripples | Pattern::Waves => {
+            let waves = matches!(pattern, Pattern::Waves);
+            let (f, ph) = (pp.frequency, pp.phase);
+            let sources = wave_sources();
+            let mut sum = 0.0;
+            for &(src, fi) in sources {
+                let d = q - src;
+                let mut l = (d.x * d.x + d.y * d.y + d.z * d.z).sqrt();
+                if l == 0.0 {
+                    l = 1.0;
+                }
+                sum += if waves {
+                    cycloidal(l * f * fi + ph) / fi
+                } else {
+                    cycloidal(l * f + ph)
+                };
+            }
+            let n = sources.len() as f64;
+            if waves {
+                0.2 * (2.5 + sum / n)
+            } else {
+                0.5 * (1.0 + sum / n)
+            }
+        }
+        Pattern::Spiral1(arms) | Pattern::Spiral2(arms) => {
+            let t = if turbulent {
+                pp.turbulence.x * turbulence(q, turb, g)
+            } else {
+                0.0
+            };
+            let rad = (q.x * q.x + q.y * q.y).sqrt();
+            let phi = if rad == 0.0 {
+                0.0
+            } else if q.x < 0.0 {
+                3.0 * std::f64::consts::FRAC_PI_2 - (q.y / rad).asin()
+            } else {
+                std::f64::consts::FRAC_PI_2 + (q.y / rad).asin()
+            };
+            let along = q.z + rad + arms * phi / std::f64::consts::TAU + t;
+            if matches!(pattern, Pattern::Spiral1(_)) {
+                along
+            } else {
+                triangle(rad) + triangle(along)
+            }
+        }
         _ => 0.0,
+    }
+}
+
+/// POV-Ray's triangle wave: up over the first half of each unit, down over the second.
+fn triangle(v: f64) -> f64 {
+    let f = v - v.floor();
+    if f >= 0.5 {
+        2.0 * (1.0 - f)
+    } else {
+        2.0 * f
     }
 }
 
@@ -256,15 +327,7 @@ pub fn apply_wave(v: f64, frequency: f64, phase: f64, wave: WaveForm) -> f64 {
     }
     match wave {
         WaveForm::Ramp => v,
-        WaveForm::Triangle => {
-            // Up over the first half of each unit, down over the second.
-            let f = v - v.floor();
-            if f >= 0.5 {
-                2.0 * (1.0 - f)
-            } else {
-                2.0 * f
-            }
-        }
+        WaveForm::Triangle => triangle(v),
         WaveForm::Sine => (1.0 + cycloidal(v)) * 0.5,
         WaveForm::Scallop => cycloidal(v * 0.5).abs(),
         WaveForm::Cubic => v * v * (3.0 - 2.0 * v),

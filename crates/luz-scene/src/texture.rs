@@ -86,6 +86,14 @@ pub enum Pattern {
     Planar,
     /// `boxed`: 1 at the origin to 0 on the unit cube.
     Boxed,
+    /// `ripples`: rings around POV-Ray's ten wave sources.
+    Ripples,
+    /// `waves`: the same with a frequency per source.
+    Waves,
+    /// `spiral1 ARMS` (triangle wave by default).
+    Spiral1(f64),
+    /// `spiral2 ARMS` (triangle wave by default).
+    Spiral2(f64),
     /// A pattern that luz does not evaluate yet; it evaluates to 0.
     Unsupported(String),
 }
@@ -267,6 +275,10 @@ pub enum NormalKind {
     Dents,
     /// `wrinkles`: by ten octaves of folded vector noise.
     Wrinkles,
+    /// `ripples`: rings around the wave sources.
+    Ripples,
+    /// `waves`: rings with a frequency per source.
+    Waves,
     /// Any value pattern: by its slope (sampled around the point).
     Slope,
 }

@@ -179,6 +179,11 @@ fn noise_patterns_and_normals_match_povray() {
         ("planar scallop_wave", 0.01),
         ("boxed cubic_wave", 0.01),
         ("gradient x triangle_wave frequency 3", 0.01),
+        ("ripples frequency 3 phase 0.2", 0.01),
+        ("waves frequency 2", 0.01),
+        ("spiral1 4 turbulence 0.2", 0.01),
+        ("spiral2 5", 0.01),
+        ("bozo frequency 1.3 phase 0.1", 0.01),
     ];
     let pigments = cases.iter().map(|(pattern, bound)| {
         (
@@ -201,6 +206,9 @@ fn noise_patterns_and_normals_match_povray() {
         "marble 0.6 turbulence 0.5 scale 0.5",
         "gradient x 0.5 scale 0.3",
         "leopard 0.5 scale 0.1",
+        "ripples 0.5 scale 0.3",
+        "waves 0.6 frequency 2 scale 0.4",
+        "spiral1 3 0.5",
     ]
     .map(|n| {
         (
