@@ -189,6 +189,25 @@ mod tests {
     }
 
     #[test]
+    fn the_scene_noise_generator_reaches_earlier_patterns() {
+        let gen = |text: &str| {
+            let s = scene_of(text);
+            match &s.objects[0].texture.as_ref().unwrap().pigment {
+                luz_scene::Pigment::Pattern(pp) => pp.noise_generator,
+                _ => panic!("no pattern"),
+            }
+        };
+        assert_eq!(
+            gen("sphere { 0, 1 pigment { bozo } }\nglobal_settings { noise_generator 1 }\n"),
+            1
+        );
+        assert_eq!(gen("sphere { 0, 1 pigment { bozo noise_generator 3 } }\nglobal_settings { noise_generator 1 }\n"), 3);
+        assert_eq!(gen("#version 3.1;\nsphere { 0, 1 pigment { bozo } }\n"), 1);
+        // 3.7's default stays 0 ("the scene's"), which evaluation reads as 2.
+        assert_eq!(gen("sphere { 0, 1 pigment { bozo } }\n"), 0);
+    }
+
+    #[test]
     fn normals_parse_into_perturbations_or_are_left_out() {
         let s = scene_of(
             "sphere { 0, 1 normal { bumps 0.4 scale 0.2 turbulence 0.3 octaves 3 } }\n\

@@ -1085,16 +1085,25 @@ impl Parser {
                 let mut tex = cur.unwrap_or_else(|| self.default_texture());
                 let mut piece = Texture {
                     pigment: tex.pigment.clone(),
-                    normal: tex.normal.clone(),
+                    normal: None,
                     finish: tex.finish,
                     layers: Vec::new(),
                 };
                 self.parse_texture_item(&mut piece, k, t.span)?;
+                // Only the part just read goes into the object's space (the rest is
+                // there already).
                 match &**k {
-                    "pigment" | "normal" => {
-                        transform_texture(&mut piece, &to_object);
+                    "pigment" => {
+                        crate::textures::transform_pigment(&mut piece.pigment, &to_object);
                         tex.pigment = piece.pigment;
-                        tex.normal = piece.normal;
+                    }
+                    "normal" => {
+                        let mut only = Texture {
+                            normal: piece.normal,
+                            ..Texture::default()
+                        };
+                        transform_texture(&mut only, &to_object);
+                        tex.normal = only.normal;
                     }
                     "finish" => tex.finish = piece.finish,
                     _ => {}

@@ -206,6 +206,12 @@ impl Parser {
         scene.camera = camera.unwrap_or_default().build();
         scene.settings.language_version = self.version;
         scene.settings.version_given = self.version_given;
+        // Patterns that name no noise generator take the scene's, wherever
+        // `global_settings` stands (POV-Ray resolves it at render time).
+        let generator = self
+            .noise_generator
+            .unwrap_or(if self.version < 3.5 { 1 } else { 2 });
+        crate::textures::resolve_noise_generator(&mut scene, generator);
         Ok(scene)
     }
 

@@ -28,6 +28,70 @@ pub fn transform_texture(tex: &mut Texture, t: &Transform) {
     }
 }
 
+/// Give every pattern of the scene that names no noise generator (0) the scene's.
+/// A walk over all textures, done only when the scene's is not the default that
+/// evaluation assumes (2), so that shared meshes are not copied for nothing.
+pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
+    fn pigment(p: &mut Pigment, g: u8) {
+        if let Pigment::Pattern(pp) = p {
+            let needs = pp.noise_generator == 0
+                || match &pp.blend {
+                    Blend::PigmentMap(_) | Blend::List(_) => true,
+                    Blend::ColorMap(_) => false,
+                };
+            if !needs {
+                return;
+            }
+            let pp = Arc::make_mut(pp);
+            if pp.noise_generator == 0 {
+                pp.noise_generator = g;
+            }
+            match &mut pp.blend {
+                Blend::PigmentMap(m) => m.iter_mut().for_each(|(_, p)| pigment(p, g)),
+                Blend::List(l) => l.iter_mut().for_each(|p| pigment(p, g)),
+                Blend::ColorMap(_) => {}
+            }
+        }
+    }
+    fn texture(t: &mut Texture, g: u8) {
+        pigment(&mut t.pigment, g);
+        if let Some(n) = &mut t.normal {
+            if n.pattern.noise_generator == 0 {
+                Arc::make_mut(n).pattern.noise_generator = g;
+            }
+        }
+        t.layers.iter_mut().for_each(|l| texture(l, g));
+    }
+    fn object(o: &mut luz_scene::Object, g: u8) {
+        for t in [&mut o.texture, &mut o.interior_texture]
+            .into_iter()
+            .flatten()
+        {
+            texture(Arc::make_mut(t), g);
+        }
+        match &mut o.shape {
+            luz_scene::Shape::Csg { children, .. } => {
+                children.iter_mut().for_each(|c| object(c, g))
+            }
+            luz_scene::Shape::Mesh(m) if !m.textures.is_empty() => {
+                Arc::make_mut(m)
+                    .textures
+                    .iter_mut()
+                    .for_each(|t| texture(t, g));
+            }
+            _ => {}
+        }
+        o.clipped_by.iter_mut().for_each(|c| object(c, g));
+    }
+    if generator == 2 {
+        return;
+    }
+    scene.objects.iter_mut().for_each(|o| object(o, generator));
+    if let Some(sky) = &mut scene.sky {
+        sky.pigments.iter_mut().for_each(|p| pigment(p, generator));
+    }
+}
+
 /// Apply `t` to a pigment's patterns.
 pub fn transform_pigment(p: &mut Pigment, t: &Transform) {
     if let Pigment::Pattern(pp) = p {
@@ -208,9 +272,8 @@ impl Parser {
             "pigment" => tex.pigment = self.parse_pigment_block(span)?,
             "finish" => tex.finish = self.parse_finish_block(tex.finish, span)?,
             _ => {
-                if let Some(n) = self.parse_normal_block(span)? {
-                    tex.normal = Some(Arc::new(n));
-                }
+                // A normal replaces the one before (one luz cannot render leaves none).
+                tex.normal = self.parse_normal_block(span)?.map(Arc::new);
             }
         }
         Ok(())
@@ -434,10 +497,8 @@ impl Parser {
             octaves: 6,
             omega: 0.5,
             lambda: 2.0,
-            // The scene's (3.7: range corrected; before 3.5: original).
-            noise_generator: self
-                .noise_generator
-                .unwrap_or(if self.version < 3.5 { 1 } else { 2 }),
+            // 0: the scene's, filled in when the whole file has been read.
+            noise_generator: 0,
         };
         match k {
             "checker" | "hexagon" | "brick" => {
@@ -683,10 +744,10 @@ impl Parser {
                 let v = self.parse_float()?;
                 if let Some(pp) = pp {
                     match k {
-                        "octaves" => pp.octaves = v.round().clamp(1.0, 10.0) as u32,
+                        "octaves" => pp.octaves = v.trunc().clamp(1.0, 10.0) as u32,
                         "omega" => pp.omega = v,
                         "lambda" => pp.lambda = v,
-                        "noise_generator" => pp.noise_generator = v.round().clamp(1.0, 3.0) as u8,
+                        "noise_generator" => pp.noise_generator = v.trunc().clamp(1.0, 3.0) as u8,
                         _ => {
                             if let Pattern::Agate(t) = &mut pp.pattern {
                                 *t = v;

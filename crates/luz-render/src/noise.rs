@@ -73,7 +73,7 @@ fn lattice(x: f64) -> (usize, f64) {
     } else {
         (x - (1.0 - EPSILON)) as i64
     };
-    (((t + 10000) & 0xFFF) as usize, x - t as f64)
+    ((t.wrapping_add(10000) & 0xFFF) as usize, x - t as f64)
 }
 
 #[inline]
@@ -221,12 +221,12 @@ pub fn wave_sources() -> &'static [(Vec3, f64)] {
     })
 }
 
-/// POV-Ray's `cycloidal`: `sin(2π v)` with the fraction quantised to 1/50000.
+/// POV-Ray's `cycloidal`: `sin(2π frac(v))`, odd in `v` (its arithmetic kept, for the
+/// same last bits).
 pub fn cycloidal(v: f64) -> f64 {
     let q = |x: f64| {
         let f = x - x.floor();
-        let i = (f * 50000.0) as i64 as f64;
-        (i / 50000.0 * std::f64::consts::TAU).sin()
+        (f * 50000.0 / 50000.0 * std::f64::consts::TAU).sin()
     };
     if v >= 0.0 {
         q(v)

@@ -38,7 +38,8 @@ pub fn perturb_normal(normal: &Normal, p: Vec3, n: Vec3, world_from_texture: &Tr
 /// Pattern space of `pp` at texture-space point `p`, after the turbulence warp (marble
 /// and wood use turbulence their own way).
 fn pattern_point(pp: &PatternPigment, p: Vec3) -> (Vec3, Turb) {
-    let mut q = pp.transform.inverse_point(p);
+    // POV-Ray's coordinate limit keeps the noise lattice arithmetic finite.
+    let mut q = pp.transform.inverse_point(p).map(|c| c.clamp(-1e17, 1e17));
     let turb = Turb {
         octaves: pp.octaves,
         omega: pp.omega,
@@ -70,7 +71,7 @@ fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb) -> f64 {
 pub fn normal_perturbation(normal: &Normal, p: Vec3) -> Vec3 {
     let pp = &normal.pattern;
     let (q, turb) = pattern_point(pp, p);
-    let g = pp.noise_generator;
+    let g = generator(pp);
     match normal.kind {
         NormalKind::Bumps => dnoise(q) * normal.amount,
         NormalKind::Dents => dnoise(q) * (noise(q, g).powi(3) * normal.amount),
@@ -175,7 +176,7 @@ fn noise_pattern(
     turb: &Turb,
     turbulent: bool,
 ) -> f64 {
-    let g = pp.noise_generator;
+    let g = generator(pp);
     match pattern {
         Pattern::Bozo => noise(q, g),
         Pattern::Dents => noise(q, g).powi(3),
@@ -245,6 +246,7 @@ fn noise_pattern(
             v * v
         }
         Pattern::Onion => q.length() % 1.0,
+        Pattern::Radial if q.x.abs() < 0.001 && q.z.abs() < 0.001 => 0.25,
         Pattern::Radial => {
             let v = (q.x.atan2(q.z) + std::f64::consts::PI) / std::f64::consts::TAU + 0.25;
             if v > 1.0 {
@@ -303,6 +305,15 @@ fn noise_pattern(
             }
         }
         _ => 0.0,
+    }
+}
+
+/// The pattern's noise generator (0, "the scene's", is 3.7's default when the
+/// parser left it unresolved).
+fn generator(pp: &PatternPigment) -> u8 {
+    match pp.noise_generator {
+        0 => 2,
+        g => g,
     }
 }
 

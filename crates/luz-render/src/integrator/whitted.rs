@@ -264,16 +264,12 @@ impl<'a> Whitted<'a> {
         let layers = texture_layers(texture);
         // `normal { }` perturbations (each layer lights with its own; reflection and
         // refraction use the top layer's).
+        // POV-Ray perturbs the normal that faces the ray.
         let perturbed = |nm: &luz_scene::Normal| {
             let space = material.texture_space(from_inside).at(hit.time);
-            let outward = if from_inside { -n } else { n };
-            let m = perturb_normal(nm, tp, outward, &space);
-            if from_inside {
-                -m
-            } else {
-                m
-            }
+            perturb_normal(nm, tp, n, &space)
         };
+        let facing = n;
         let mut top_n = None;
 
         let mut result = Vec3::ZERO;
@@ -367,7 +363,12 @@ impl<'a> Whitted<'a> {
                 continue;
             }
             secondary = true;
-            let rdir = reflect_direction(d, n).normalize();
+            let mut rdir = reflect_direction(d, n).normalize();
+            if rdir.dot(facing) < 0.0 {
+                // A bumped normal sent the ray into the surface: reflect about the
+                // surface's own normal instead (as POV-Ray does).
+                rdir = reflect_direction(d, facing).normalize();
+            }
             stats.reflected += 1;
             let rr = Ray::at_time(p, rdir, ray.time);
             let col = self.trace(
@@ -466,7 +467,9 @@ impl<'a> Whitted<'a> {
                 false,
             );
         }
-        // Heckbert's formulation of Snell's law; n faces the incoming ray.
+        // Heckbert's formulation of Snell's law; n faces the incoming ray (a bumped
+        // normal may not: turn it round, as POV-Ray does).
+        let n = if d.dot(n) > 0.0 { -n } else { n };
         let c = -d.dot(n);
         let k = 1.0 + eta * eta * (c * c - 1.0);
         if k < 0.0 {
