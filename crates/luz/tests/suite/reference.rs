@@ -222,7 +222,37 @@ fn noise_patterns_and_normals_match_povray() {
             0.01f32,
         )
     });
-    for (i, (body, pattern, bound)) in pigments.chain(normals).enumerate() {
+    // Whole little scenes: a transformed box with a pigment and a normal given on the
+    // object, a bumpy plane seen from below, a rippled mirror (measured 0.004, 0.0000
+    // and 0.045: the mirror's ripples alias near the horizon).
+    let scenes = [
+        (
+            "camera { location <0,2,-5> look_at <0,0.5,0> angle 45 }\n\
+             light_source { <-5, 8, -6> color rgb 1 }\n\
+             box { -1,1 rotate y*30 translate y pigment { checker rgb 1 rgb <1,0,0> scale 0.5 } \
+             normal { bumps 0.6 scale .2 } finish { phong 0.5 } }\n",
+            "transformed box, pigment and normal on the object",
+            0.01f32,
+        ),
+        (
+            "camera { location <0,-2,-5> look_at <0,0,0> angle 50 }\n\
+             light_source { <-3, -6, -4> color rgb 1 }\n\
+             plane { y,0 pigment { rgb 0.8 } normal { gradient x, 2 scale 0.5 } finish { phong 0.6 } }\n",
+            "bumpy plane seen from below",
+            0.01,
+        ),
+        (
+            "camera { location <0,0.5,-5> look_at <0,0.3,0> angle 50 }\n\
+             light_source { <-3, 6, -4> color rgb 1 }\n\
+             sky_sphere { pigment { gradient y color_map { [0 rgb <0.2,0.3,0.8>] [1 rgb 1] } } }\n\
+             plane { y,0 pigment { rgb 0.1 } finish { reflection 1 } normal { ripples 1 scale .3 } }\n\
+             sphere { <0,1,3>, 1 pigment { rgb <1,0.3,0.2> } }\n",
+            "rippled mirror",
+            0.07,
+        ),
+    ]
+    .map(|(body, name, bound)| (body.to_string(), name.to_string(), bound));
+    for (i, (body, pattern, bound)) in pigments.chain(normals).chain(scenes).enumerate() {
         let (pattern, bound) = (&pattern, &bound);
         let scene = dir.join(format!("p{i}.pov"));
         std::fs::write(
