@@ -211,7 +211,7 @@ pub fn wave_sources() -> &'static [(Vec3, f64)] {
         (0..10)
             .map(|i| {
                 let d = dnoise(Vec3::new(i as f64, 0.0, 0.0));
-                let len = (d.x * d.x + d.y * d.y + d.z * d.z).sqrt();
+                let len = d.length();
                 let src = Vec3::new(d.x / len, d.y / len, d.z / len);
                 state = state.wrapping_mul(1_812_433_253).wrapping_add(12345);
                 let f = f64::from((state >> 16) & 0x7FFF) * 0.000_030_518_509_476 + 0.01;

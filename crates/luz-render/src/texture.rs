@@ -86,23 +86,16 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3) -> Vec3 {
         }
         NormalKind::Ripples | NormalKind::Waves => {
             let waves = normal.kind == NormalKind::Waves;
-            let (f, ph) = (pp.frequency, pp.phase);
-            let sources = wave_sources();
-            let n = sources.len() as f64;
+            let n = wave_sources().len() as f64;
             let mut v = Vec3::ZERO;
-            for &(src, fi) in sources {
-                let d = q - src;
-                let mut l = (d.x * d.x + d.y * d.y + d.z * d.z).sqrt();
-                if l == 0.0 {
-                    l = 1.0;
-                }
+            wave_rings(q, pp, waves, |d, l, c, fi| {
                 let sc = if waves {
-                    cycloidal(l * f * fi + ph) * normal.amount / fi
+                    c * normal.amount / fi
                 } else {
-                    cycloidal(l * f + ph) * normal.amount
+                    c * normal.amount
                 };
                 v += d * (sc / (l * n));
-            }
+            });
             v
         }
         NormalKind::Slope => {
@@ -129,7 +122,6 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3) -> Vec3 {
 
 fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
     let (q, turb) = pattern_point(pp, p);
-    let turbulent = pp.turbulence != Vec3::ZERO;
     if pp.pattern.is_list() {
         let i = list_index(&pp.pattern, q);
         return match &pp.blend {
@@ -138,18 +130,7 @@ fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
             Blend::PigmentMap(m) => m.get(i).map_or(Color::BLACK, |e| eval_pigment(&e.1, p)),
         };
     }
-    let raw = match &pp.pattern {
-        Pattern::Gradient(v) => {
-            let g = q.dot(*v);
-            if g > 1.0 {
-                g % 1.0
-            } else {
-                g
-            }
-        }
-        pattern => noise_pattern(pattern, q, pp, &turb, turbulent),
-    };
-    let v = apply_wave(raw, pp.frequency, pp.phase, pp.wave);
+    let v = apply_wave(raw_value(pp, q, &turb), pp.frequency, pp.phase, pp.wave);
     match &pp.blend {
         Blend::ColorMap(m) => lookup_map(m, v, |c| *c),
         Blend::PigmentMap(m) => {
@@ -261,22 +242,11 @@ fn noise_pattern(
         Pattern::Boxed => 1.0 - q.x.abs().max(q.y.abs()).max(q.z.abs()).min(1.0),
         Pattern::Ripples | Pattern::Waves => {
             let waves = matches!(pattern, Pattern::Waves);
-            let (f, ph) = (pp.frequency, pp.phase);
-            let sources = wave_sources();
+            let n = wave_sources().len() as f64;
             let mut sum = 0.0;
-            for &(src, fi) in sources {
-                let d = q - src;
-                let mut l = (d.x * d.x + d.y * d.y + d.z * d.z).sqrt();
-                if l == 0.0 {
-                    l = 1.0;
-                }
-                sum += if waves {
-                    cycloidal(l * f * fi + ph) / fi
-                } else {
-                    cycloidal(l * f + ph)
-                };
-            }
-            let n = sources.len() as f64;
+            wave_rings(q, pp, waves, |_, _, c, fi| {
+                sum += if waves { c / fi } else { c };
+            });
             if waves {
                 0.2 * (2.5 + sum / n)
             } else {
@@ -314,6 +284,31 @@ fn generator(pp: &PatternPigment) -> u8 {
     match pp.noise_generator {
         0 => 2,
         g => g,
+    }
+}
+
+/// The rings of `ripples` (or `waves`) at pattern-space point `q`: for each of
+/// POV-Ray's wave sources, `ring(offset from the source, its distance (1 when 0),
+/// cycloidal(distance · frequency [· source frequency] + phase), source frequency)`.
+fn wave_rings(
+    q: Vec3,
+    pp: &PatternPigment,
+    waves: bool,
+    mut ring: impl FnMut(Vec3, f64, f64, f64),
+) {
+    let (f, ph) = (pp.frequency, pp.phase);
+    for &(src, fi) in wave_sources() {
+        let d = q - src;
+        let mut l = d.length();
+        if l == 0.0 {
+            l = 1.0;
+        }
+        let c = if waves {
+            cycloidal(l * f * fi + ph)
+        } else {
+            cycloidal(l * f + ph)
+        };
+        ring(d, l, c, fi);
     }
 }
 
