@@ -1098,12 +1098,8 @@ impl Parser {
                         tex.pigment = piece.pigment;
                     }
                     "normal" => {
-                        let mut only = Texture {
-                            normal: piece.normal,
-                            ..Texture::default()
-                        };
-                        transform_texture(&mut only, &to_object);
-                        tex.normal = only.normal;
+                        crate::textures::transform_normal(&mut piece.normal, &to_object);
+                        tex.normal = piece.normal;
                     }
                     "finish" => tex.finish = piece.finish,
                     _ => {}

@@ -19,10 +19,7 @@ use crate::value::Value;
 /// Apply `t` after a texture's own transforms (its pattern moves with `t`).
 pub fn transform_texture(tex: &mut Texture, t: &Transform) {
     transform_pigment(&mut tex.pigment, t);
-    if let Some(n) = &mut tex.normal {
-        let n = Arc::make_mut(n);
-        n.pattern.transform = n.pattern.transform.then(t);
-    }
+    transform_normal(&mut tex.normal, t);
     for l in &mut tex.layers {
         transform_texture(l, t);
     }
@@ -89,6 +86,14 @@ pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
     scene.objects.iter_mut().for_each(|o| object(o, generator));
     if let Some(sky) = &mut scene.sky {
         sky.pigments.iter_mut().for_each(|p| pigment(p, generator));
+    }
+}
+
+/// Apply `t` to a normal's pattern.
+pub fn transform_normal(normal: &mut Option<Arc<Normal>>, t: &Transform) {
+    if let Some(n) = normal {
+        let n = Arc::make_mut(n);
+        n.pattern.transform = n.pattern.transform.then(t);
     }
 }
 
