@@ -121,14 +121,6 @@ impl SobolSampler {
         mix64(self.seed ^ mix64(u64::from(dim) ^ 0xD1A5))
     }
 
-    /// Sample `i` (< n) of 1D dimension `dim`, in [0, 1).
-    #[inline]
-    pub fn get_1d(&self, i: u32, dim: u32) -> f64 {
-        let h = self.dim_seed(dim);
-        let j = permute_index(i % self.n, self.n, h);
-        f64::from(owen_scramble(j.reverse_bits(), h ^ 0x1D)) * TO_UNIT
-    }
-
     /// Sample `i` (< n) of 1D dimension `dim`, stratified for any `n`: exactly one
     /// of the `n` samples in each `[k/n, (k+1)/n)`, in a shuffled order, jittered.
     #[inline]
@@ -252,8 +244,8 @@ mod tests {
             let mut strata = [0u32; 16];
             let mut cells = [0u32; 16];
             for i in 0..n {
-                let t = s.get_1d(i, 1);
-                let u = s.get_1d(i, 2);
+                let t = s.stratified_1d(i, 1);
+                let u = s.stratified_1d(i, 2);
                 let p = s.get_2d(i, 0);
                 assert!((0.0..1.0).contains(&t) && (0.0..1.0).contains(&p[0]));
                 strata[(t * 16.0) as usize] += 1;
