@@ -412,18 +412,8 @@ impl World {
     /// that blocked the last shadow ray of a series (or is [`NO_HINT`]); it is tested
     /// first, and updated to this ray's blocker.
     pub fn occluded_by(&self, ray: &Ray, t_min: f64, t_max: f64, hint: &mut u32) -> Option<bool> {
-        let top = |id: u32| {
-            if id & UNBOUNDED_BIT != 0 {
-                self.unbounded.get((id & !UNBOUNDED_BIT) as usize)
-            } else {
-                self.bounded.get(id as usize)
-            }
-        };
-        let opaque_hit = |node: &Node| {
-            self.node_first_hit(node, ray, t_min, t_max)
-                .map(|h| self.material(&h).opaque)
-        };
-        if let Some(t) = top(*hint) {
+        let opaque_hit = |node: &Node| self.shadow_hit(node, ray, t_min, t_max);
+        if let Some(t) = self.top(*hint) {
             if !t.flags.no_shadow && opaque_hit(&t.node) == Some(true) {
                 return Some(true);
             }
@@ -598,15 +588,8 @@ impl World {
     ) -> Option<bool> {
         let mut transparent = false;
         let mut test = |id: u32| {
-            let t = if id & UNBOUNDED_BIT != 0 {
-                &self.unbounded[(id & !UNBOUNDED_BIT) as usize]
-            } else {
-                &self.bounded[id as usize]
-            };
-            match self
-                .node_first_hit(&t.node, ray, t_min, t_max)
-                .map(|h| self.material(&h).opaque)
-            {
+            let Some(t) = self.top(id) else { return false };
+            match self.shadow_hit(&t.node, ray, t_min, t_max) {
                 Some(true) => true,
                 Some(false) => {
                     transparent = true;
@@ -629,6 +612,23 @@ impl World {
         } else {
             Some(false)
         }
+    }
+
+    /// The top-level entry with shadow-cache id `id` (bounded index, or unbounded
+    /// index with `UNBOUNDED_BIT`).
+    fn top(&self, id: u32) -> Option<&TopLevel> {
+        if id & UNBOUNDED_BIT != 0 {
+            self.unbounded.get((id & !UNBOUNDED_BIT) as usize)
+        } else {
+            self.bounded.get(id as usize)
+        }
+    }
+
+    /// What a shadow ray meets in `node`: `None` nothing, else whether the first
+    /// surface is opaque.
+    fn shadow_hit(&self, node: &Node, ray: &Ray, t_min: f64, t_max: f64) -> Option<bool> {
+        self.node_first_hit(node, ray, t_min, t_max)
+            .map(|h| self.material(&h).opaque)
     }
 
     fn node_first_hit(&self, node: &Node, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
