@@ -944,6 +944,25 @@ impl SplitMix {
         }
     }
     /// One of the six axis directions, its zero components of either sign.
+    /// A ray (origin, direction) in the plane of one of `b`'s faces, 20 units
+    /// before the box and moving within that plane (the direction's component
+    /// across it is ±0).
+    pub fn in_face_plane(&mut self, b: &Bounds3) -> (Vec3, Vec3) {
+        let a = self.below(3);
+        let mut o = self.point_in(b);
+        o[a] = if self.below(2) == 0 {
+            b.min[a]
+        } else {
+            b.max[a]
+        };
+        o[(a + 1) % 3] -= 20.0;
+        let mut d = self.direction();
+        d[a] = 0.0;
+        d[(a + 1) % 3] = d[(a + 1) % 3].abs() + 0.1;
+        let mut d = d.normalize();
+        d[a] = self.zero();
+        (o, d)
+    }
     pub fn axis_direction(&mut self) -> Vec3 {
         let mut d = Vec3::new(self.zero(), self.zero(), self.zero());
         d[self.below(3)] = if self.below(2) == 0 { 1.0 } else { -1.0 };
@@ -1005,23 +1024,8 @@ mod tests {
                     ),
                     1 => (rng.point_in(&b), rng.direction()),
                     2 => (rng.point_in(&b), rng.axis_direction()),
-                    3 => {
-                        // In the plane of a face, moving within it.
-                        let a = rng.below(3);
-                        let mut o = rng.point_in(&b);
-                        o[a] = if rng.below(2) == 0 {
-                            b.min[a]
-                        } else {
-                            b.max[a]
-                        };
-                        o[(a + 1) % 3] -= 20.0;
-                        let mut d = rng.direction();
-                        d[a] = 0.0;
-                        d[(a + 1) % 3] = d[(a + 1) % 3].abs() + 0.1;
-                        let mut d = d.normalize();
-                        d[a] = rng.zero();
-                        (o, d)
-                    }
+                    // In the plane of a face, moving within it.
+                    3 => rng.in_face_plane(&b),
                     4 => {
                         // Along an edge.
                         let a = rng.below(3);

@@ -1663,19 +1663,7 @@ mod scene_accel_tests {
                     2 => Ray::new(rng.point_in(&b), rng.axis_direction()),
                     3 | 4 => {
                         // In a face plane, moving within it.
-                        let a = rng.below(3);
-                        let mut o = rng.point_in(&b);
-                        o[a] = if rng.below(2) == 0 {
-                            b.min[a]
-                        } else {
-                            b.max[a]
-                        };
-                        o[(a + 1) % 3] -= 20.0;
-                        let mut d = rng.direction();
-                        d[a] = 0.0;
-                        d[(a + 1) % 3] = d[(a + 1) % 3].abs() + 0.1;
-                        let mut d = d.normalize();
-                        d[a] = rng.zero();
+                        let (o, d) = rng.in_face_plane(&b);
                         Ray::new(o, d)
                     }
                     5 => {
