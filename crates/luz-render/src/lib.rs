@@ -5,19 +5,27 @@
 #![deny(missing_docs)]
 
 pub mod accel;
+pub mod bsdf;
 pub mod bvh;
+pub mod color;
 pub mod focal;
 pub mod integrator;
+pub mod lights;
+pub mod material;
 pub mod noise;
 pub mod object_accel;
+pub mod progressive;
 pub mod render;
 pub mod sampling;
 pub mod shapes;
 pub mod sobol;
 pub mod texture;
+pub mod warp;
 pub mod world;
 
-pub use integrator::whitted::{RayStats, TracerOptions};
+pub use integrator::{
+    find_method, Integrator, MethodOptions, RayStats, Sampling, TracerOptions, METHODS,
+};
 pub use render::{render, Antialias, Film, RenderSettings, View};
 pub use world::World;
 

@@ -11,7 +11,7 @@ use luz_scene::{Projection, Scene};
 use rayon::prelude::*;
 
 use crate::focal::Lens;
-use crate::integrator::whitted::{PathInfo, RayStats, StopReason, TracerOptions, Whitted};
+use crate::integrator::{Integrator, PathInfo, RayStats, StopReason, TracerOptions};
 use crate::sampling::{film_seed, mix64, PixelFilter, SampleRng};
 use crate::sobol::SobolSampler;
 use crate::texture::eval_pigment;
@@ -104,16 +104,16 @@ const TILE: u32 = 32;
 pub fn render(
     scene: &Scene,
     world: &World,
+    integrator: &dyn Integrator,
     settings: &RenderSettings,
     cancel: &AtomicBool,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Film {
     let (w, h) = (settings.width, settings.height);
-    let tracer = Whitted::new(world, scene, settings.tracer);
     let ctx = Context {
         scene,
         world,
-        tracer: &tracer,
+        tracer: integrator,
         settings,
         lens: Lens::new(&scene.camera),
         still_time: scene.camera.shutter.map_or(0.0, |s| s.0),
@@ -404,7 +404,7 @@ fn run_tiles(
 struct Context<'a> {
     scene: &'a Scene,
     world: &'a World,
-    tracer: &'a Whitted<'a>,
+    tracer: &'a dyn Integrator,
     settings: &'a RenderSettings,
     lens: Option<Lens>,
     /// The moment of every ray when the shutter is not open for a while.
@@ -436,13 +436,13 @@ impl Context<'_> {
     /// The unnormalised direction through film position `(fx, fy)` and the ray's
     /// origin (the eye, or the film point for an orthographic camera).
     fn camera_direction(&self, fx: f64, fy: f64) -> (Vec3, Vec3) {
-        let c = &self.scene.camera;
-        let x0 = fx / self.settings.width as f64 - 0.5;
-        let y0 = 0.5 - fy / self.settings.height as f64;
-        match c.projection {
-            Projection::Perspective => (c.location, c.direction + c.right * x0 + c.up * y0),
-            Projection::Orthographic => (c.location + c.right * x0 + c.up * y0, c.direction),
-        }
+        camera_direction(
+            self.scene,
+            self.settings.width,
+            self.settings.height,
+            fx,
+            fy,
+        )
     }
 
     /// A camera sample at film position `(fx, fy)`: one ray, or with focal blur
@@ -474,7 +474,7 @@ impl Context<'_> {
             rng: SampleRng::for_film(fx, fy, k),
             ..PathInfo::default()
         };
-        self.tracer.trace_camera(&ray, st, &mut info)
+        Vec3::from(self.tracer.li(&ray, st, &mut info))
     }
 
     /// `spp` camera samples over the filter's support around pixel `(x, y)`, placed
@@ -551,7 +551,7 @@ impl Context<'_> {
                     rng: SampleRng::for_film(fx, fy, n as u32 + 1),
                     ..PathInfo::default()
                 };
-                let c = self.tracer.trace_camera(&ray, st, &mut info);
+                let c = Vec3::from(self.tracer.li(&ray, st, &mut info));
                 s1 += c;
                 s2 += c.mul_elem(c);
                 n += 1;
@@ -668,7 +668,7 @@ impl Context<'_> {
             }
             View::RayDepth => {
                 let mut info = PathInfo::default();
-                self.tracer.trace_camera(&ray, st, &mut info);
+                let _ = self.tracer.li(&ray, st, &mut info);
                 ray_depth_color(
                     info.max_level,
                     info.stop,
@@ -705,6 +705,26 @@ impl Context<'_> {
             }
         }
     }
+}
+
+/// The unnormalised direction through film position `(fx, fy)` of a `w`×`h`
+/// film and the ray's origin (the eye, or the film point for an orthographic
+/// camera).
+fn camera_direction(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) -> (Vec3, Vec3) {
+    let c = &scene.camera;
+    let x0 = fx / w as f64 - 0.5;
+    let y0 = 0.5 - fy / h as f64;
+    match c.projection {
+        Projection::Perspective => (c.location, c.direction + c.right * x0 + c.up * y0),
+        Projection::Orthographic => (c.location + c.right * x0 + c.up * y0, c.direction),
+    }
+}
+
+/// The pinhole camera ray (unit direction) through film position `(fx, fy)`
+/// (pixels, (0, 0) the top left corner) of a `w`×`h` film at `time`.
+pub fn camera_ray(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64, time: f64) -> Ray {
+    let (origin, d) = camera_direction(scene, w, h, fx, fy);
+    Ray::at_time(origin, d.normalize(), time)
 }
 
 /// A colour per recursion depth: black for misses, then blue (1) through green,

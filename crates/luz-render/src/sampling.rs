@@ -88,7 +88,7 @@ impl PixelFilter {
         match self {
             PixelFilter::Box => 0.5,
             PixelFilter::Tent => 1.0,
-            PixelFilter::Gaussian => 1.5,
+            PixelFilter::Gaussian => 2.0,
             PixelFilter::Mitchell => 2.0,
         }
     }
@@ -100,8 +100,9 @@ impl PixelFilter {
             PixelFilter::Box => f64::from(u8::from(a <= 0.5)),
             PixelFilter::Tent => (1.0 - a).max(0.0),
             PixelFilter::Gaussian => {
+                // Mitsuba 3's default: standard deviation 0.5 px, cut at 4σ.
                 let g = |v: f64| (-v * v / (2.0 * 0.25)).exp();
-                (g(a) - g(1.5)).max(0.0)
+                (g(a) - g(2.0)).max(0.0)
             }
             PixelFilter::Mitchell => {
                 // Mitchell and Netravali (1988) on [-2, 2], B = C = 1/3.
@@ -136,6 +137,24 @@ pub(crate) mod chi_square {
 
     /// An upper critical value of chi-square with `dof` degrees of freedom at
     /// significance about 1e-4 (Wilson–Hilferty approximation, z = 3.72).
+    /// Pearson's statistic of `counts` against expected counts (bins expecting
+    /// less than 5 are pooled into one, as the test requires).
+    pub fn statistic_against(counts: &[u64], expected: &[f64]) -> f64 {
+        let (mut s, mut pool_c, mut pool_e) = (0.0, 0.0, 0.0);
+        for (&c, &e) in counts.iter().zip(expected) {
+            if e < 5.0 {
+                pool_c += c as f64;
+                pool_e += e;
+            } else {
+                s += (c as f64 - e).powi(2) / e;
+            }
+        }
+        if pool_e > 0.0 {
+            s += (pool_c - pool_e).powi(2) / pool_e.max(1e-9);
+        }
+        s
+    }
+
     pub fn critical(dof: usize) -> f64 {
         let k = dof as f64;
         let z = 3.72;

@@ -610,6 +610,153 @@ impl MeshGeometry {
     }
 }
 
+/// Surface measures of the shapes: area, sampling a point by area, and flat
+/// tessellation (the part of the shape contract that emitters, and later
+/// radiosity patches, need). Object space.
+impl Geometry {
+    /// Surface area in object units²; `None` for unbounded planes.
+    pub fn area(&self) -> Option<f64> {
+        use std::f64::consts::PI;
+        Some(match self {
+            Geometry::Sphere { radius, .. } => 4.0 * PI * radius * radius,
+            Geometry::Plane { .. } => return None,
+            Geometry::Box { min, max } => {
+                let d = *max - *min;
+                2.0 * (d.x * d.y + d.y * d.z + d.z * d.x)
+            }
+            Geometry::Cone {
+                length,
+                base_radius,
+                cap_radius,
+                open,
+                ..
+            } => {
+                let (r1, r2) = (base_radius.abs(), cap_radius.abs());
+                let slant = (length * length + (r1 - r2) * (r1 - r2)).sqrt();
+                let caps = if *open { 0.0 } else { PI * (r1 * r1 + r2 * r2) };
+                PI * (r1 + r2) * slant + caps
+            }
+            Geometry::Disc { radius2, hole2, .. } => PI * (radius2 - hole2),
+            Geometry::Torus { major, minor } => 4.0 * PI * PI * major * minor,
+            Geometry::Polygon(_) | Geometry::Mesh(_) => {
+                self.flat_triangles()?.iter().map(triangle_area).sum()
+            }
+        })
+    }
+
+    /// The shape as triangles when it is made of flat faces (polygons, boxes,
+    /// meshes), exactly; `None` for curved shapes. The triangles keep the
+    /// shape's orientation: for boxes their normal `(b - a) × (c - a)` points
+    /// outwards, for polygons and meshes it follows the vertex order as given.
+    pub fn flat_triangles(&self) -> Option<Vec<[Vec3; 3]>> {
+        match self {
+            Geometry::Polygon(p) => Some(polygon_triangles(p)),
+            Geometry::Mesh(m) => Some(
+                m.triangles
+                    .iter()
+                    .map(|t| t.map(|i| m.vertices[i as usize]))
+                    .collect(),
+            ),
+            Geometry::Box { min, max } => {
+                let c = |i: usize| {
+                    Vec3::new(
+                        if i & 1 == 0 { min.x } else { max.x },
+                        if i & 2 == 0 { min.y } else { max.y },
+                        if i & 4 == 0 { min.z } else { max.z },
+                    )
+                };
+                // Faces as corner indices, counter-clockwise seen from outside
+                // (right-handed arithmetic), so the cross product points out.
+                const FACES: [[usize; 4]; 6] = [
+                    [0, 2, 6, 4], // -x
+                    [1, 5, 7, 3], // +x
+                    [0, 4, 5, 1], // -y
+                    [2, 3, 7, 6], // +y
+                    [0, 1, 3, 2], // -z
+                    [4, 6, 7, 5], // +z
+                ];
+                let mut out = Vec::with_capacity(12);
+                for f in FACES {
+                    out.push([c(f[0]), c(f[1]), c(f[2])]);
+                    out.push([c(f[0]), c(f[2]), c(f[3])]);
+                }
+                Some(out)
+            }
+            _ => None,
+        }
+    }
+
+    /// A point uniformly distributed by area on a curved shape, with its unit
+    /// outward normal, from `u` in [0,1)²; `None` for the flat shapes (sample
+    /// their [`Geometry::flat_triangles`]) and for shapes without a sampler yet
+    /// (cones, tori).
+    pub fn sample_curved(&self, u: [f64; 2]) -> Option<(Vec3, Vec3)> {
+        match self {
+            Geometry::Sphere { center, radius } => {
+                let n = crate::warp::uniform_sphere(u);
+                Some((*center + n * *radius, n))
+            }
+            Geometry::Disc {
+                center,
+                normal,
+                radius2,
+                hole2,
+            } => {
+                // Uniform in the annulus: r² uniform between hole² and radius².
+                let r = (hole2 + u[0] * (radius2 - hole2)).sqrt();
+                let phi = 2.0 * std::f64::consts::PI * u[1];
+                let (a, b) = crate::warp::orthonormal_basis(*normal);
+                Some((*center + (a * phi.cos() + b * phi.sin()) * r, *normal))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// Area of a triangle.
+pub fn triangle_area(t: &[Vec3; 3]) -> f64 {
+    0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length()
+}
+
+/// A polygon's region (even-odd rule over all its loops, so holes are left
+/// out) as triangles: a trapezoidal decomposition between the distinct heights
+/// of its vertices, in the polygon's plane frame. Each triangle is wound so
+/// that its normal agrees with the polygon's (Newell's) normal.
+pub fn polygon_triangles(p: &PolygonGeometry) -> Vec<[Vec3; 3]> {
+    let mut ys: Vec<f64> = p.edges.iter().flat_map(|e| [e[0].1, e[1].1]).collect();
+    ys.sort_by(|a, b| a.total_cmp(b));
+    ys.dedup();
+    let to3 = |x: f64, y: f64| p.u * x + p.v * y + p.normal * p.d;
+    // The frame (u, v, normal) is right-handed: v = normal × u.
+    let mut out = Vec::new();
+    let mut xs: Vec<(f64, f64, f64)> = Vec::new();
+    for w in ys.windows(2) {
+        let (y0, y1) = (w[0], w[1]);
+        let ym = 0.5 * (y0 + y1);
+        xs.clear();
+        for e in &p.edges {
+            let ((ax, ay), (bx, by)) = (e[0], e[1]);
+            if (ay > ym) == (by > ym) {
+                continue;
+            }
+            let at = |y: f64| ax + (y - ay) * (bx - ax) / (by - ay);
+            xs.push((at(ym), at(y0), at(y1)));
+        }
+        xs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for pair in xs.chunks_exact(2) {
+            let (l, r) = (pair[0], pair[1]);
+            let (a, b, c, d) = (to3(l.1, y0), to3(r.1, y0), to3(r.2, y1), to3(l.2, y1));
+            // Counter-clockwise in the (u, v) plane: the normal is `normal`.
+            for t in [[a, b, c], [a, c, d]] {
+                if triangle_area(&t) > 1e-300 {
+                    out.push(t);
+                }
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

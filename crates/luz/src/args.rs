@@ -35,8 +35,20 @@ pub struct RenderArgs {
     pub method: String,
     /// Samples per pixel (for methods that take them).
     pub spp: Option<u32>,
-    /// `--filter`: reconstruction filter of the `--spp` samples.
-    pub filter: String,
+    /// `--filter`: reconstruction filter of the `--spp` samples (`None`: the method's default).
+    pub filter: Option<String>,
+    /// `--max-depth`: longest path of the physically based methods (Mitsuba's convention).
+    pub max_depth: u32,
+    /// `--rr-depth`: bounces before Russian roulette starts.
+    pub rr_depth: u32,
+    /// `--clamp`: largest luminance of one sample (off by default).
+    pub clamp: Option<f64>,
+    /// `--noise`: adaptive sampling's relative error.
+    pub noise: Option<f64>,
+    /// `--resume`: continue from the output's checkpoint.
+    pub resume: bool,
+    /// `--aux`: also write albedo, normal and depth images.
+    pub aux: bool,
     /// Refraction on (off: `T = I`).
     pub refraction: bool,
     /// `clock` value.
@@ -64,7 +76,13 @@ impl Default for RenderArgs {
             view: "beauty".into(),
             method: "whitted".into(),
             spp: None,
-            filter: "box".to_string(),
+            filter: None,
+            max_depth: 8,
+            rr_depth: 5,
+            clamp: None,
+            noise: None,
+            resume: false,
+            aux: false,
             refraction: true,
             clock: 0.0,
             accel: "bvh".into(),
@@ -109,7 +127,13 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--view" => r.view = value(&mut i)?,
             "--method" => r.method = value(&mut i)?,
             "--spp" => r.spp = Some(num(flag, &value(&mut i)?)?),
-            "--filter" => r.filter = value(&mut i)?,
+            "--filter" => r.filter = Some(value(&mut i)?),
+            "--max-depth" => r.max_depth = num(flag, &value(&mut i)?)?,
+            "--rr-depth" => r.rr_depth = num(flag, &value(&mut i)?)?,
+            "--clamp" => r.clamp = Some(num(flag, &value(&mut i)?)?),
+            "--noise" => r.noise = Some(num(flag, &value(&mut i)?)?),
+            "--resume" => r.resume = true,
+            "--aux" => r.aux = true,
             "--clock" => r.clock = num(flag, &value(&mut i)?)?,
             "--no-refraction" => r.refraction = false,
             "--accel" => r.accel = value(&mut i)?,

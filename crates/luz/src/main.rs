@@ -27,12 +27,21 @@ RENDER OPTIONS:
     --antialias T        adaptive antialiasing with threshold T (default: none)
     --aa-method M        1 (supersample pixels unlike their neighbours, default) or 2 (recursive)
     --aa-depth R         antialiasing depth (default 3)
-    --spp N              N camera samples per pixel instead (a Latin hypercube over the filter)
-    --filter F           their reconstruction filter: box (default), tent, gaussian, mitchell
+    --spp N              N camera samples per pixel instead (Owen-scrambled Sobol over the filter;
+                         default 64 for path and the debug methods)
+    --filter F           their reconstruction filter: box (default), tent, gaussian (Mitsuba's:
+                         σ 0.5 px, radius 2; the default of path), mitchell
     --jitter J           jitter amount for antialiasing samples (default 1, 0 for none)
     --threads N          worker threads (default: all cores)
     --include-path DIR   where #include looks (repeatable)
-    --method M           whitted (the classic recursive ray tracer; the only one so far)
+    --method M           whitted (default: the classic recursive ray tracer), path (Monte Carlo
+                         path tracing), normals, albedo, furnace (debug methods)
+    --max-depth D        path length of path/furnace (default 8: at most 7 bounces)
+    --rr-depth R         bounces before Russian roulette (default 5)
+    --clamp L            clamp each sample's luminance to L (default: off)
+    --noise T            path: stop each pixel when its relative error is below T
+    --aux                path: also write FILE.albedo.exr, FILE.normal.exr, FILE.depth.exr
+    --resume             continue an interrupted path render from its checkpoint (FILE.luzckpt)
     --accel A            accelerator over objects and in meshes: bvh (default), grid, kdtree, none
     --view V             beauty, normal, depth, albedo, ray-depth (how deep recursion went) or
                          cost (traversal work of each camera ray, as a heat map) or
@@ -175,11 +184,29 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             args.width, args.height
         ));
     }
-    if args.method != "whitted" && args.method != "classic" && args.method != "raytrace" {
+    let method = luz_render::find_method(&args.method)?;
+    let progressive = method.sampling == luz_render::Sampling::Progressive;
+    if progressive && args.view != "beauty" && args.view != "image" {
         return Err(format!(
-            "unknown method `{}`: luz has `whitted` (the classic ray tracer) so far",
-            args.method
+            "--view {} belongs to the classic method; `--method {}` shows one picture (try `--method normals`, `--method albedo`, or `--aux`)",
+            args.view, method.name
         ));
+    }
+    if progressive && args.antialias.is_some() {
+        return Err(format!(
+            "--antialias is POV-Ray's adaptive antialiasing of the classic method; `--method {}` takes --spp N (and --noise T)",
+            method.name
+        ));
+    }
+    if args.max_depth == 0 {
+        return Err("--max-depth must be at least 1".into());
+    }
+    if let Some(t) = args.noise {
+        if !(t > 0.0 && t.is_finite()) {
+            return Err(format!(
+                "--noise {t}: give a relative error above 0, such as 0.02"
+            ));
+        }
     }
     if !matches!(args.accel.as_str(), "bvh" | "grid" | "kdtree" | "none") {
         return Err(format!(
@@ -253,6 +280,11 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let build_time = t1.elapsed();
 
     let gamma = output::GammaRule::for_scene(&scene.settings);
+    let default_filter = if progressive { "gaussian" } else { "box" };
+    let filter_name = args.filter.as_deref().unwrap_or(default_filter);
+    let filter = luz_render::sampling::PixelFilter::from_name(filter_name).ok_or_else(|| {
+        format!("unknown filter `{filter_name}`: box, tent, gaussian or mitchell")
+    })?;
     let settings = RenderSettings {
         width: args.width,
         height: args.height,
@@ -268,16 +300,9 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         },
         view,
         spp: args.spp.unwrap_or(1).max(1),
-        filter: luz_render::sampling::PixelFilter::from_name(&args.filter).ok_or_else(|| {
-            format!(
-                "unknown filter `{}`: box, tent, gaussian or mitchell",
-                args.filter
-            )
-        })?,
+        filter,
     };
-    if args.antialias.is_some()
-        && (settings.spp > 1 || settings.filter != luz_render::sampling::PixelFilter::Box)
-    {
+    if args.antialias.is_some() && (settings.spp > 1 || args.filter.is_some()) {
         return Err("--antialias (POV-Ray's adaptive antialiasing) and --spp/--filter are alternatives: pick one".into());
     }
 
@@ -285,7 +310,21 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let _ = signal_hook::flag::register(signal_hook::consts::SIGINT, cancel.clone());
     let _ = signal_hook::flag::register(signal_hook::consts::SIGTERM, cancel.clone());
 
-    let total = (args.width as u64) * (args.height as u64);
+    let options = luz_render::MethodOptions {
+        tracer: settings.tracer,
+        max_depth: args.max_depth,
+        rr_depth: args.rr_depth,
+        clamp: args.clamp,
+    };
+    let mut integrator = (method.build)(&world, &scene, &options);
+    integrator.prepare(&cancel)?;
+
+    let spp = args.spp.unwrap_or(if progressive { 64 } else { 1 }).max(1);
+    let total = if progressive {
+        (args.width as u64) * (args.height as u64) * u64::from(spp)
+    } else {
+        (args.width as u64) * (args.height as u64)
+    };
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -293,12 +332,15 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             Some(total),
             indicatif::ProgressDrawTarget::stderr(),
         );
+        let template = if progressive {
+            "{spinner} rendering [{bar:40}] {percent:>3}% {msg} {elapsed_precise} ETA {eta}"
+        } else {
+            "{spinner} rendering [{bar:40}] {percent:>3}% {elapsed_precise} ETA {eta}"
+        };
         b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} rendering [{bar:40}] {percent:>3}% {elapsed_precise} ETA {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
+            indicatif::ProgressStyle::with_template(template)
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
         );
         b
     };
@@ -307,14 +349,98 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         .build()
         .map_err(|e| format!("cannot start {} threads: {e}", args.threads))?;
     let t2 = Instant::now();
-    let progress = |done: usize, _total: usize| {
-        if done.is_multiple_of(256) {
-            bar.set_position(done as u64);
+    let mut aux_images = None;
+    let checkpoint = checkpoint_path(&output);
+    let film = if progressive {
+        let prog = luz_render::progressive::ProgressiveSettings {
+            width: args.width,
+            height: args.height,
+            spp,
+            filter,
+            noise: args.noise,
+            aux: args.aux,
+            fingerprint: fingerprint(scene_path, args, method.name, spp, filter_name),
+        };
+        let state = if args.resume {
+            let bytes = std::fs::read(&checkpoint).map_err(|e| {
+                format!(
+                    "--resume: cannot read the checkpoint {}: {e}",
+                    checkpoint.display()
+                )
+            })?;
+            let st = luz_render::progressive::Accumulation::from_bytes(&bytes)
+                .map_err(|e| format!("--resume: {}: {e}", checkpoint.display()))?;
+            if st.fingerprint != prog.fingerprint
+                || st.width != prog.width
+                || st.height != prog.height
+            {
+                return Err(format!(
+                    "--resume: {} belongs to another render (the scene file or the settings differ)",
+                    checkpoint.display()
+                ));
+            }
+            st
+        } else {
+            luz_render::progressive::Accumulation::new(&prog)
+        };
+        let pixels = u64::from(args.width) * u64::from(args.height);
+        let progress = |done: u64, _total: u64| {
+            bar.set_position(done);
+            bar.set_message(format!("{} spp", done / pixels.max(1)));
+        };
+        let (film, state) = pool.install(|| {
+            luz_render::progressive::render_progressive(
+                &scene,
+                integrator.as_ref(),
+                &prog,
+                state,
+                &cancel,
+                &progress,
+            )
+        });
+        if film.complete {
+            let _ = std::fs::remove_file(&checkpoint);
+        } else {
+            write_atomically(&checkpoint, &state.to_bytes())?;
         }
+        aux_images = state.aux_images();
+        film
+    } else {
+        let progress = |done: usize, _total: usize| {
+            if done.is_multiple_of(256) {
+                bar.set_position(done as u64);
+            }
+        };
+        pool.install(|| {
+            render(
+                &scene,
+                &world,
+                integrator.as_ref(),
+                &settings,
+                &cancel,
+                &progress,
+            )
+        })
     };
-    let film = pool.install(|| render(&scene, &world, &settings, &cancel, &progress));
     let render_time = t2.elapsed();
     bar.finish_and_clear();
+    if let Some(aux) = aux_images {
+        for (name, pixels) in [
+            ("albedo", aux.albedo),
+            ("normal", aux.normal),
+            ("depth", aux.depth),
+        ] {
+            let path = aux_path(&output, name);
+            let f = luz_render::Film {
+                width: film.width,
+                height: film.height,
+                pixels,
+                complete: film.complete,
+                stats: Default::default(),
+            };
+            output::write(&path, output::Format::Exr, &f, output::GammaRule::Srgb)?;
+        }
+    }
 
     let raw_view = view != View::Beauty;
     output::write(
@@ -334,10 +460,13 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             output.display(),
             film.width,
             film.height,
-            if film.complete {
-                ""
-            } else {
-                ", interrupted: unfinished tiles are black"
+            match (film.complete, progressive) {
+                (true, _) => String::new(),
+                (false, false) => ", interrupted: unfinished tiles are black".into(),
+                (false, true) => format!(
+                    ", interrupted: the passes done so far; `--resume` continues from {}",
+                    checkpoint.display()
+                ),
             }
         );
         eprintln!(
@@ -389,4 +518,56 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         return Ok(130);
     }
     Ok(0)
+}
+
+/// Where a progressive render keeps its checkpoint: beside the output.
+fn checkpoint_path(output: &std::path::Path) -> std::path::PathBuf {
+    let mut s = output.as_os_str().to_owned();
+    s.push(".luzckpt");
+    s.into()
+}
+
+/// `out.exr` → `out.albedo.exr`.
+fn aux_path(output: &std::path::Path, name: &str) -> std::path::PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    output.with_file_name(format!("{stem}.{name}.exr"))
+}
+
+/// Write a file through a temporary beside it, so that a failed write leaves the
+/// previous file whole.
+fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), String> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = std::path::PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// A hash of everything that decides a progressive render's pixels: the scene
+/// file's bytes and the settings (FNV-1a, 64 bits).
+fn fingerprint(
+    scene: &std::path::Path,
+    a: &RenderArgs,
+    method: &str,
+    spp: u32,
+    filter: &str,
+) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    eat(&std::fs::read(scene).unwrap_or_default());
+    let settings = format!(
+        "{method}|{}x{}|{spp}|{filter}|{}|{}|{:?}|{:?}|{}|{}|{}",
+        a.width, a.height, a.max_depth, a.rr_depth, a.clamp, a.noise, a.aux, a.clock, a.refraction
+    );
+    eat(settings.as_bytes());
+    h
 }

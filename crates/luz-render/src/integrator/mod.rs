@@ -1,5 +1,225 @@
-//! Integrators: what colour a camera ray brings back. Today the classic
-//! recursive tracer; path tracing, radiosity and photon mapping come later,
-//! each as a file of its own behind the same driver.
+//! Integrators: what a camera ray brings back, one file per method behind one
+//! trait, and the registry that `--method NAME` looks names up in.
+//!
+//! Adding a method is a file in this folder and one line in [`METHODS`]. The
+//! driver ([`crate::render`]) owns the film, the samples, statistics and
+//! progress; an integrator only answers [`Integrator::li`] for one camera ray,
+//! after [`Integrator::prepare`] has run once between building the world and
+//! rendering (where photon maps and radiosity solutions will be computed).
 
+use std::sync::atomic::AtomicBool;
+
+use luz_math::Ray;
+use luz_scene::Scene;
+
+use crate::color::Rgb;
+use crate::sampling::SampleRng;
+use crate::world::World;
+
+pub mod debug;
+pub mod path;
 pub mod whitted;
+
+pub use whitted::TracerOptions;
+
+/// How the driver samples the film for a method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sampling {
+    /// POV-Ray's way: one ray through each pixel centre, its adaptive
+    /// antialiasing (`--antialias`), or `--spp` samples weighted by `--filter`.
+    Classic,
+    /// Progressive passes of `--spp` samples per pixel splatted through the
+    /// reconstruction filter, with adaptive stopping (`--noise`), checkpoints
+    /// and `--resume`.
+    Progressive,
+}
+
+/// Settings every method may read (each reads the ones it needs).
+#[derive(Clone, Copy, Debug)]
+pub struct MethodOptions {
+    /// The classic tracer's options.
+    pub tracer: TracerOptions,
+    /// Longest path (Mitsuba's convention: depth 1 sees emitters only, depth 8 is
+    /// at most 7 bounces between the camera and a light).
+    pub max_depth: u32,
+    /// Russian roulette starts after this many bounces.
+    pub rr_depth: u32,
+    /// Clamp each sample's radiance to this luminance (`None`: no clamping).
+    pub clamp: Option<f64>,
+}
+
+impl Default for MethodOptions {
+    fn default() -> Self {
+        MethodOptions {
+            tracer: TracerOptions::default(),
+            max_depth: 8,
+            rr_depth: 5,
+            clamp: None,
+        }
+    }
+}
+
+/// One rendering method.
+pub trait Integrator: Send + Sync {
+    /// Work done once between building the world and rendering. `cancel` asks
+    /// it to stop early (then it returns an error).
+    fn prepare(&mut self, _cancel: &AtomicBool) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Radiance (W·m⁻²·sr⁻¹ per channel, or for the classic tracer POV-Ray's
+    /// colour units) arriving along the camera ray `ray` (unit direction, world
+    /// space). `info` carries the sample's random numbers and time in, and what
+    /// the path did out; `stats` counts rays.
+    fn li(&self, ray: &Ray, stats: &mut RayStats, info: &mut PathInfo) -> Rgb;
+
+    /// Auxiliary values at the first surface the camera ray meets (for a
+    /// denoiser): albedo, shading normal (world space) and distance. `None` on a
+    /// miss.
+    fn first_surface(&self, _ray: &Ray, _stats: &mut RayStats) -> Option<SurfaceAux> {
+        None
+    }
+}
+
+/// What [`Integrator::first_surface`] reports.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SurfaceAux {
+    /// Reflectance of the surface's lobes (dimensionless).
+    pub albedo: Rgb,
+    /// Unit shading normal, facing the ray, world space.
+    pub normal: luz_math::Vec3,
+    /// Distance along the ray (world units).
+    pub depth: f64,
+}
+
+/// An entry of the registry.
+pub struct Method {
+    /// The name `--method` takes.
+    pub name: &'static str,
+    /// Other names accepted.
+    pub aliases: &'static [&'static str],
+    /// One line for `luz help` and error messages.
+    pub summary: &'static str,
+    /// How the driver samples the film.
+    pub sampling: Sampling,
+    /// Build the integrator for a prepared world.
+    pub build: for<'a> fn(&'a World, &'a Scene, &MethodOptions) -> Box<dyn Integrator + 'a>,
+}
+
+/// Every method luz has, in the order `luz help` lists them.
+pub const METHODS: &[Method] = &[
+    Method {
+        name: "whitted",
+        aliases: &["classic", "raytrace"],
+        summary: "the classic recursive ray tracer, with POV-Ray 3.7's shading",
+        sampling: Sampling::Classic,
+        build: whitted::build,
+    },
+    Method {
+        name: "path",
+        aliases: &["pt", "pathtrace"],
+        summary: "Monte Carlo path tracing of the rendering equation (MIS, Russian roulette)",
+        sampling: Sampling::Progressive,
+        build: path::build,
+    },
+    Method {
+        name: "normals",
+        aliases: &["normal"],
+        summary: "debug: the shading normal at the first hit, (n + 1) / 2",
+        sampling: Sampling::Progressive,
+        build: debug::build_normals,
+    },
+    Method {
+        name: "albedo",
+        aliases: &[],
+        summary: "debug: the reflectance of the first surface's material, unlit",
+        sampling: Sampling::Progressive,
+        build: debug::build_albedo,
+    },
+    Method {
+        name: "furnace",
+        aliases: &[],
+        summary: "debug: every material white and non-emitting under a uniform white sky (renders 1 where energy is conserved)",
+        sampling: Sampling::Progressive,
+        build: path::build_furnace,
+    },
+];
+
+/// The method called `name` (or one of its aliases); an unknown name gives an
+/// error that lists the methods there are.
+pub fn find_method(name: &str) -> Result<&'static Method, String> {
+    METHODS
+        .iter()
+        .find(|m| m.name == name || m.aliases.contains(&name))
+        .ok_or_else(|| {
+            let names: Vec<&str> = METHODS.iter().map(|m| m.name).collect();
+            format!("unknown method `{name}`: luz has {}", names.join(", "))
+        })
+}
+
+/// Why a ray path stopped, for the ray-depth view and statistics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum StopReason {
+    /// Nothing was hit: the background.
+    #[default]
+    Miss,
+    /// A matte surface: no secondary rays.
+    Matte,
+    /// `max_trace_level` reached.
+    DepthLimit,
+    /// The ray's contribution fell below `adc_bailout`.
+    Negligible,
+}
+
+/// Counters per thread, summed at the end.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RayStats {
+    /// Camera rays.
+    pub camera: u64,
+    /// Reflected rays.
+    pub reflected: u64,
+    /// Refracted or continued rays.
+    pub transmitted: u64,
+    /// Shadow rays.
+    pub shadow: u64,
+    /// Paths stopped by each rule: miss, matte, depth limit, negligible.
+    pub stops: [u64; 4],
+    /// Acceleration-structure nodes visited (scene BVH and mesh accelerators).
+    pub nodes: u64,
+    /// Objects and triangles tested.
+    pub primitives: u64,
+}
+
+impl RayStats {
+    /// Add another thread's counts.
+    pub fn add(&mut self, o: &RayStats) {
+        self.camera += o.camera;
+        self.reflected += o.reflected;
+        self.transmitted += o.transmitted;
+        self.shadow += o.shadow;
+        for i in 0..4 {
+            self.stops[i] += o.stops[i];
+        }
+        self.nodes += o.nodes;
+        self.primitives += o.primitives;
+    }
+    /// All rays.
+    pub fn total(&self) -> u64 {
+        self.camera + self.reflected + self.transmitted + self.shadow
+    }
+}
+
+/// What one traced path reports besides its colour.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PathInfo {
+    /// Deepest trace level reached (1 for a primary ray that hit something).
+    pub max_level: u32,
+    /// How the primary ray's own recursion ended.
+    pub stop: StopReason,
+    /// Random numbers for this camera sample (area-light jitter).
+    pub rng: SampleRng,
+    /// Shadow rays traced towards area-light points (for `--view samples`).
+    pub light_samples: u32,
+    /// The moment this camera sample sees (motion blur): every ray of its tree has it.
+    pub time: f64,
+}

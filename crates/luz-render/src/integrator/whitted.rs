@@ -16,7 +16,11 @@
 use luz_math::{Ray, Vec3};
 use luz_scene::{AreaLight, Color, Finish, Light, LightKind, Scene, Texture};
 
-use crate::sampling::SampleRng;
+use crate::color::Rgb;
+use crate::integrator::{Integrator, MethodOptions};
+pub use crate::integrator::{PathInfo, RayStats, StopReason};
+use crate::lights::pov::{area_offset, attenuate, light_ray, orient_axes};
+use crate::lights::sky_color;
 use crate::texture::{eval_pigment, perturb_normal};
 use crate::world::{Hit, RayKind, World};
 
@@ -42,58 +46,6 @@ impl Default for TracerOptions {
             refraction: true,
             legacy_filter: false,
         }
-    }
-}
-
-/// Why a ray path stopped, for the ray-depth view and statistics.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum StopReason {
-    /// Nothing was hit: the background.
-    #[default]
-    Miss,
-    /// A matte surface: no secondary rays.
-    Matte,
-    /// `max_trace_level` reached.
-    DepthLimit,
-    /// The ray's contribution fell below `adc_bailout`.
-    Negligible,
-}
-
-/// Counters per thread, summed at the end.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct RayStats {
-    /// Camera rays.
-    pub camera: u64,
-    /// Reflected rays.
-    pub reflected: u64,
-    /// Refracted or continued rays.
-    pub transmitted: u64,
-    /// Shadow rays.
-    pub shadow: u64,
-    /// Paths stopped by each rule: miss, matte, depth limit, negligible.
-    pub stops: [u64; 4],
-    /// Acceleration-structure nodes visited (scene BVH and mesh accelerators).
-    pub nodes: u64,
-    /// Objects and triangles tested.
-    pub primitives: u64,
-}
-
-impl RayStats {
-    /// Add another thread's counts.
-    pub fn add(&mut self, o: &RayStats) {
-        self.camera += o.camera;
-        self.reflected += o.reflected;
-        self.transmitted += o.transmitted;
-        self.shadow += o.shadow;
-        for i in 0..4 {
-            self.stops[i] += o.stops[i];
-        }
-        self.nodes += o.nodes;
-        self.primitives += o.primitives;
-    }
-    /// All rays.
-    pub fn total(&self) -> u64 {
-        self.camera + self.reflected + self.transmitted + self.shadow
     }
 }
 
@@ -136,19 +88,19 @@ impl Interiors {
     }
 }
 
-/// What one traced path reports besides its colour.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct PathInfo {
-    /// Deepest trace level reached (1 for a primary ray that hit something).
-    pub max_level: u32,
-    /// How the primary ray's own recursion ended.
-    pub stop: StopReason,
-    /// Random numbers for this camera sample (area-light jitter).
-    pub rng: SampleRng,
-    /// Shadow rays traced towards area-light points (for `--view samples`).
-    pub light_samples: u32,
-    /// The moment this camera sample sees (motion blur): every ray of its tree has it.
-    pub time: f64,
+/// The registry's constructor (see [`crate::integrator::METHODS`]).
+pub fn build<'a>(
+    world: &'a World,
+    scene: &'a Scene,
+    options: &MethodOptions,
+) -> Box<dyn Integrator + 'a> {
+    Box::new(Whitted::new(world, scene, options.tracer))
+}
+
+impl Integrator for Whitted<'_> {
+    fn li(&self, ray: &Ray, stats: &mut RayStats, info: &mut PathInfo) -> Rgb {
+        self.trace_camera(ray, stats, info).into()
+    }
 }
 
 /// The classic tracer over a prepared world.
@@ -222,7 +174,7 @@ impl<'a> Whitted<'a> {
         };
         let Some(hit) = self.world.intersect(ray, t_min, f64::INFINITY, kind) else {
             stats.stops[0] += 1;
-            return self.fog(self.sky(ray.direction), f64::INFINITY);
+            return self.fog(sky_color(self.scene, ray.direction), f64::INFINITY);
         };
         info.max_level = info.max_level.max(level);
         let c = self.shade(ray, &hit, level, weight, interiors, stats, info);
@@ -394,28 +346,6 @@ impl<'a> Whitted<'a> {
             stats.stops[1] += 1;
         }
         result
-    }
-
-    /// What a ray that hits nothing sees: the sky sphere's layers (top first, each
-    /// letting through `rgb·filter + transmit` of what lies below) over the background.
-    fn sky(&self, d: Vec3) -> Vec3 {
-        let bg = &self.scene.background;
-        let background = bg.rgb * (1.0 - bg.transmit);
-        let Some(sky) = &self.scene.sky else {
-            return background;
-        };
-        let p = sky.transform.inverse_vector(d).normalize();
-        let mut out = Vec3::ZERO;
-        let mut through = Vec3::ONE;
-        for pigment in sky.pigments.iter().rev() {
-            let c = eval_pigment(pigment, p);
-            out += c.rgb.mul_elem(through) * (1.0 - c.filter - c.transmit).max(0.0);
-            through = through.mul_elem(c.rgb * c.filter + Vec3::splat(c.transmit));
-            if through.max_component() <= 0.0 {
-                return out;
-            }
-        }
-        out + background.mul_elem(through)
     }
 
     /// Refraction or straight continuation through the surface; returns the colour and
@@ -725,53 +655,6 @@ thread_local! {
     static AREA_GRID: std::cell::RefCell<Vec<Option<Vec3>>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// The direction (unit) and distance from `p` to a light whose (sample) position is
-/// `at`; parallel lights shine along `point_at - at` from wherever `at` is.
-fn light_ray(light: &Light, at: Vec3, p: Vec3) -> Option<(Vec3, f64)> {
-    match light.kind {
-        LightKind::Parallel { point_at } => {
-            let ldir = (at - point_at).normalize();
-            Some((ldir, (at - p).dot(ldir).max(0.0)))
-        }
-        _ => {
-            let v = at - p;
-            let l = v.length();
-            (l > 0.0).then(|| (v / l, l))
-        }
-    }
-}
-
-/// The area light's axes turned to face a point seen along `to_light` (POV-Ray's
-/// `orient`): perpendicular to it and to each other, lengths kept.
-fn orient_axes(a: &AreaLight, to_light: Vec3) -> (Vec3, Vec3) {
-    let helper = if (to_light.z.abs() - 1.0).abs() < 0.01 {
-        Vec3::Y
-    } else {
-        Vec3::Z
-    };
-    let u = to_light.cross(helper).normalize();
-    let v = to_light.cross(u).normalize();
-    (u * a.axis1.length(), v * a.axis2.length())
-}
-
-/// Offset from the light's centre of grid point `(ju, jv)` (jittered grid
-/// coordinates, `0..size-1` along each axis), on the rectangle or, with
-/// `circular`, on the inscribed disc.
-fn area_offset(a: &AreaLight, axis1: Vec3, axis2: Vec3, ju: f64, jv: f64) -> Vec3 {
-    let span = |j: f64, n: u32| if n > 1 { j / (n - 1) as f64 - 0.5 } else { 0.0 };
-    let (mut x, mut y) = (span(ju, a.size1), span(jv, a.size2));
-    if a.circular {
-        // Squares of the grid become rings of the disc (POV-Ray's mapping; the
-        // small offset keeps the centre off the singularity).
-        let (cx, cy) = (x + 0.001, y + 0.001);
-        let len = (cx * cx + cy * cy).sqrt();
-        let k = cx.abs().max(cy.abs()) / len;
-        x = cx * k;
-        y = cy * k;
-    }
-    axis1 * x + axis2 * y
-}
-
 /// One block `[u1, u2] x [v1, v2]` of the adaptive area-light recursion.
 #[allow(clippy::too_many_arguments)]
 fn block(
@@ -880,48 +763,6 @@ fn texture_layers(t: &Texture) -> impl DoubleEndedIterator<Item = &Texture> {
 #[inline]
 fn reflect_direction(d: Vec3, n: Vec3) -> Vec3 {
     d.reflect(n)
-}
-
-/// POV-Ray's light attenuation: spotlight cone and `fade_distance`/`fade_power`.
-fn attenuate(light: &luz_scene::Light, ldir: Vec3, dist: f64) -> f64 {
-    let mut a = 1.0;
-    if let LightKind::Spot {
-        point_at,
-        radius,
-        falloff,
-        tightness,
-    } = light.kind
-    {
-        let axis = (point_at - light.position).normalize();
-        let c = (-ldir).dot(axis);
-        if c <= 0.0 {
-            return 0.0;
-        }
-        a = if tightness != 0.0 {
-            c.powf(tightness)
-        } else {
-            1.0
-        };
-        let (cr, cf) = (radius.to_radians().cos(), falloff.to_radians().cos());
-        if c < cr {
-            a *= smoothstep(cf, cr, c);
-        }
-    }
-    if a > 0.0 && light.fade_power > 0.0 && light.fade_distance.abs() > 1e-10 {
-        a *= 2.0 / (1.0 + (dist / light.fade_distance).powf(light.fade_power));
-    }
-    a
-}
-
-fn smoothstep(lo: f64, hi: f64, x: f64) -> f64 {
-    if x < lo {
-        0.0
-    } else if x >= hi {
-        1.0
-    } else {
-        let t = (x - lo) / (hi - lo);
-        t * t * (3.0 - 2.0 * t)
-    }
 }
 
 /// Interior fading over a distance.

@@ -1,0 +1,671 @@
+//! Scattering functions for the physically based methods: a [`Bsdf`] is a
+//! small per-hit value (a closure of at most four lobes) that
+//! [`crate::material::closure`] builds from a hit's POV-Ray texture. Every
+//! lobe is energy conserving: its directional albedo is at most its colour.
+//!
+//! Lobes: Lambertian diffuse; a glossy GGX (Trowbridge–Reitz) microfacet
+//! reflection with visible-normal sampling (Heitz 2018, "Sampling the GGX
+//! distribution of visible normals") and the height-correlated Smith masking
+//! term (Heitz 2014); a perfect mirror whose reflectance varies with the angle as
+//! POV-Ray's `reflection` does (Fresnel or `falloff`); a smooth dielectric
+//! (Fresnel reflection and Snell refraction, total internal reflection); and a
+//! pass-through for filtering surfaces of index 1.
+//!
+//! Conventions: `wo` and `wi` point away from the surface; `eval` returns the
+//! BSDF value f (sr⁻¹) without the cosine; densities are per steradian.
+
+use std::f64::consts::{FRAC_1_PI, PI};
+
+use luz_math::Vec3;
+
+use crate::color::Rgb;
+use crate::warp::{cosine_hemisphere, cosine_hemisphere_pdf, Frame};
+
+/// Most lobes a closure holds.
+pub const MAX_LOBES: usize = 4;
+
+/// One scattering lobe, in the local frame of its [`Bsdf`].
+#[derive(Clone, Copy, Debug)]
+pub enum Lobe {
+    /// Lambertian reflection: f = albedo / π.
+    Diffuse {
+        /// Reflectance (≤ 1).
+        albedo: Rgb,
+    },
+    /// GGX microfacet reflection with a constant Fresnel colour.
+    Glossy {
+        /// Reflectance of the microfacets (≤ 1).
+        color: Rgb,
+        /// GGX roughness α (the slope's standard deviation / √2).
+        alpha: f64,
+    },
+    /// A perfect mirror: reflectance `min + (max − min)·w(cos θ)`, `w` by the
+    /// Fresnel equations of index `fresnel_eta` when given, else
+    /// `(1 − cos θ)^falloff`; times `tint`.
+    Mirror {
+        /// Reflectance at normal incidence.
+        min: Rgb,
+        /// Reflectance at grazing incidence.
+        max: Rgb,
+        /// Angular falloff exponent (without Fresnel).
+        falloff: f64,
+        /// Relative index for the Fresnel weight.
+        fresnel_eta: Option<f64>,
+        /// Colour the reflection is multiplied by (metallic tint, layer weight).
+        tint: Rgb,
+    },
+    /// A smooth dielectric interface.
+    Dielectric {
+        /// Relative index of refraction: index beyond the surface over the index on
+        /// `wo`'s side.
+        eta: f64,
+        /// Transmittance colour (POV-Ray's `rgb·filter + transmit`).
+        tint: Rgb,
+    },
+    /// Light passes straight through, multiplied by `tint` (a filtering surface
+    /// of index 1: it bends nothing).
+    Passthrough {
+        /// Transmittance colour.
+        tint: Rgb,
+    },
+}
+
+impl Lobe {
+    /// True for lobes that scatter into single directions.
+    pub fn is_delta(&self) -> bool {
+        !matches!(self, Lobe::Diffuse { .. } | Lobe::Glossy { .. })
+    }
+
+    /// Roughly how much the lobe reflects or transmits (its selection weight and
+    /// its share of the albedo view).
+    pub fn albedo(&self) -> Rgb {
+        match *self {
+            Lobe::Diffuse { albedo } => albedo,
+            Lobe::Glossy { color, .. } => color,
+            Lobe::Mirror { min, max, tint, .. } => {
+                Rgb::new(min.r.max(max.r), min.g.max(max.g), min.b.max(max.b)) * tint
+            }
+            Lobe::Dielectric { tint, .. } => (tint + Rgb::WHITE) * 0.5,
+            Lobe::Passthrough { tint } => tint,
+        }
+    }
+
+    /// The same lobe with its colour replaced by the grey `g` (the furnace).
+    pub fn whitened(&self, g: f64) -> Lobe {
+        let w = Rgb::splat(g);
+        match *self {
+            Lobe::Diffuse { .. } => Lobe::Diffuse { albedo: w },
+            Lobe::Glossy { alpha, .. } => Lobe::Glossy { color: w, alpha },
+            Lobe::Mirror { .. } => Lobe::Mirror {
+                min: w,
+                max: w,
+                falloff: 1.0,
+                fresnel_eta: None,
+                tint: Rgb::WHITE,
+            },
+            Lobe::Dielectric { eta, .. } => Lobe::Dielectric { eta, tint: w },
+            Lobe::Passthrough { .. } => Lobe::Passthrough { tint: w },
+        }
+    }
+}
+
+/// A sampled direction.
+#[derive(Clone, Copy, Debug)]
+pub struct BsdfSample {
+    /// The incident direction (world space, unit).
+    pub wi: Vec3,
+    /// `f · |cos θi| / pdf`: what the path throughput is multiplied by.
+    pub weight: Rgb,
+    /// Density of `wi` per steradian over all non-delta lobes (`∞` for a delta lobe).
+    pub pdf: f64,
+    /// It came from a delta lobe (no light sampling could have found it).
+    pub delta: bool,
+    /// It passes through the surface without bending (pass-through lobe).
+    pub passthrough: bool,
+}
+
+/// A hit's scattering: lobes in a shading frame.
+#[derive(Clone, Copy, Debug)]
+pub struct Bsdf {
+    /// Shading frame; its normal faces the outgoing direction.
+    pub frame: Frame,
+    /// Geometric normal facing the outgoing direction (world space).
+    pub ng: Vec3,
+    lobes: [Lobe; MAX_LOBES],
+    /// Probability of picking each lobe when sampling.
+    select: [f64; MAX_LOBES],
+    count: usize,
+}
+
+impl Bsdf {
+    /// A closure without lobes (a black surface) around shading normal `ns` and
+    /// geometric normal `ng`, both already turned to face the outgoing direction.
+    pub fn new(ns: Vec3, ng: Vec3) -> Bsdf {
+        Bsdf {
+            frame: Frame::new(ns),
+            ng,
+            lobes: [Lobe::Passthrough { tint: Rgb::BLACK }; MAX_LOBES],
+            select: [0.0; MAX_LOBES],
+            count: 0,
+        }
+    }
+
+    /// Add a lobe (ignored once [`MAX_LOBES`] are there, or when it is black).
+    pub fn add(&mut self, lobe: Lobe) {
+        if self.count < MAX_LOBES && lobe.albedo().max_channel() > 0.0 {
+            self.lobes[self.count] = lobe;
+            self.count += 1;
+            self.update_selection();
+        }
+    }
+
+    fn update_selection(&mut self) {
+        let total: f64 = self.lobes().iter().map(|l| l.albedo().average()).sum();
+        for i in 0..self.count {
+            self.select[i] = if total > 0.0 {
+                self.lobes[i].albedo().average() / total
+            } else {
+                1.0 / self.count as f64
+            };
+        }
+    }
+
+    /// The lobes.
+    pub fn lobes(&self) -> &[Lobe] {
+        &self.lobes[..self.count]
+    }
+
+    /// Replace every lobe's colour by a grey equal to its share of the
+    /// selection weights (they sum to 1): the furnace's white material.
+    pub fn whiten(&mut self) {
+        for i in 0..self.count {
+            self.lobes[i] = self.lobes[i].whitened(self.select[i]);
+        }
+        self.update_selection();
+    }
+
+    /// Scale every lobe (layer weights, energy normalisation).
+    pub fn scale(&mut self, k: f64) {
+        for l in &mut self.lobes[..self.count] {
+            *l = match *l {
+                Lobe::Diffuse { albedo } => Lobe::Diffuse { albedo: albedo * k },
+                Lobe::Glossy { color, alpha } => Lobe::Glossy {
+                    color: color * k,
+                    alpha,
+                },
+                Lobe::Mirror {
+                    min,
+                    max,
+                    falloff,
+                    fresnel_eta,
+                    tint,
+                } => Lobe::Mirror {
+                    min,
+                    max,
+                    falloff,
+                    fresnel_eta,
+                    tint: tint * k,
+                },
+                Lobe::Dielectric { eta, tint } => Lobe::Dielectric {
+                    eta,
+                    tint: tint * k,
+                },
+                Lobe::Passthrough { tint } => Lobe::Passthrough { tint: tint * k },
+            };
+        }
+    }
+
+    /// True when some lobe can be evaluated for a given pair of directions (light
+    /// sampling is worth it).
+    pub fn has_smooth(&self) -> bool {
+        self.lobes().iter().any(|l| !l.is_delta())
+    }
+
+    /// The albedo view: the lobes' reflectances summed.
+    pub fn albedo(&self) -> Rgb {
+        self.lobes().iter().fold(Rgb::BLACK, |a, l| a + l.albedo())
+    }
+
+    /// f(wo, wi) of the non-delta lobes (sr⁻¹), world-space directions.
+    pub fn eval(&self, wo_world: Vec3, wi_world: Vec3) -> Rgb {
+        let (wo, wi) = (self.frame.to_local(wo_world), self.frame.to_local(wi_world));
+        if wi_world.dot(self.ng) <= 0.0 || wi.z <= 0.0 || wo.z <= 0.0 {
+            return Rgb::BLACK;
+        }
+        let mut f = Rgb::BLACK;
+        for l in self.lobes() {
+            f += eval_lobe(l, wo, wi);
+        }
+        f
+    }
+
+    /// Density per steradian with which [`Bsdf::sample`] picks `wi` through its
+    /// non-delta lobes.
+    pub fn pdf(&self, wo_world: Vec3, wi_world: Vec3) -> f64 {
+        let (wo, wi) = (self.frame.to_local(wo_world), self.frame.to_local(wi_world));
+        if wi_world.dot(self.ng) <= 0.0 || wi.z <= 0.0 || wo.z <= 0.0 {
+            return 0.0;
+        }
+        self.lobes()
+            .iter()
+            .zip(&self.select)
+            .map(|(l, p)| p * pdf_lobe(l, wo, wi))
+            .sum()
+    }
+
+    /// Sample an incident direction for `wo` from `u_lobe` (which lobe) and `u`.
+    pub fn sample(&self, wo_world: Vec3, u_lobe: f64, u: [f64; 2]) -> Option<BsdfSample> {
+        if self.count == 0 {
+            return None;
+        }
+        let wo = self.frame.to_local(wo_world);
+        if wo.z <= 0.0 {
+            return None;
+        }
+        let mut pick = self.count - 1;
+        let mut acc = 0.0;
+        for i in 0..self.count {
+            acc += self.select[i];
+            if u_lobe < acc {
+                pick = i;
+                break;
+            }
+        }
+        let lobe = &self.lobes[pick];
+        let p_pick = self.select[pick];
+        if lobe.is_delta() {
+            let (wi, value, passthrough) = sample_delta(lobe, wo, u[0])?;
+            let wi_world = self.frame.to_world(wi);
+            // Reflections stay on wo's side of the geometric surface, the rest cross it.
+            let crosses = wi.z < 0.0;
+            if (wi_world.dot(self.ng) < 0.0) != crosses {
+                return None;
+            }
+            return Some(BsdfSample {
+                wi: wi_world,
+                weight: value / p_pick,
+                pdf: f64::INFINITY,
+                delta: true,
+                passthrough,
+            });
+        }
+        let wi = match *lobe {
+            Lobe::Diffuse { .. } => cosine_hemisphere(u),
+            Lobe::Glossy { alpha, .. } => {
+                let h = sample_visible_normal(wo, alpha, u);
+                (h * (2.0 * wo.dot(h)) - wo).normalize()
+            }
+            _ => unreachable!("delta lobes handled above"),
+        };
+        let wi_world = self.frame.to_world(wi);
+        let pdf = self.pdf(wo_world, wi_world);
+        if pdf <= 0.0 {
+            return None;
+        }
+        let f = self.eval(wo_world, wi_world);
+        Some(BsdfSample {
+            wi: wi_world,
+            weight: f * (wi.z.abs() / pdf),
+            pdf,
+            delta: false,
+            passthrough: false,
+        })
+    }
+}
+
+fn eval_lobe(l: &Lobe, wo: Vec3, wi: Vec3) -> Rgb {
+    match *l {
+        Lobe::Diffuse { albedo } => albedo * FRAC_1_PI,
+        Lobe::Glossy { color, alpha } => {
+            let h = (wo + wi).normalize();
+            let d = ggx_d(h, alpha);
+            let g = 1.0 / (1.0 + ggx_lambda(wo, alpha) + ggx_lambda(wi, alpha));
+            color * (d * g / (4.0 * wo.z * wi.z))
+        }
+        _ => Rgb::BLACK,
+    }
+}
+
+fn pdf_lobe(l: &Lobe, wo: Vec3, wi: Vec3) -> f64 {
+    match *l {
+        Lobe::Diffuse { .. } => cosine_hemisphere_pdf(wi),
+        Lobe::Glossy { alpha, .. } => {
+            let h = (wo + wi).normalize();
+            let dh = h.dot(wo);
+            if dh <= 0.0 {
+                return 0.0;
+            }
+            // Visible normals: D_wo(h) = G1(wo) (wo·h) D(h) / wo.z, and dwi/dh = 1 / (4 wo·h).
+            let g1 = 1.0 / (1.0 + ggx_lambda(wo, alpha));
+            g1 * ggx_d(h, alpha) / (4.0 * wo.z)
+        }
+        _ => 0.0,
+    }
+}
+
+/// A delta lobe's direction, `f·|cos|/pdf` within the lobe, and whether it passes
+/// straight through.
+fn sample_delta(l: &Lobe, wo: Vec3, u: f64) -> Option<(Vec3, Rgb, bool)> {
+    let mirror = Vec3::new(-wo.x, -wo.y, wo.z);
+    match *l {
+        Lobe::Mirror {
+            min,
+            max,
+            falloff,
+            fresnel_eta,
+            tint,
+        } => {
+            let c = wo.z;
+            let w = match fresnel_eta {
+                Some(eta) => fresnel_dielectric(c, eta),
+                None => (1.0 - c).max(0.0).powf(falloff),
+            };
+            Some((mirror, (min + (max - min) * w) * tint, false))
+        }
+        Lobe::Dielectric { eta, tint } => {
+            let f = fresnel_dielectric(wo.z, eta);
+            if u < f {
+                return Some((mirror, Rgb::WHITE, false));
+            }
+            let wt = refract(wo, eta)?;
+            // Radiance is compressed by η² as it enters a denser medium.
+            Some((wt, tint / (eta * eta), false))
+        }
+        Lobe::Passthrough { tint } => Some((-wo, tint, true)),
+        _ => None,
+    }
+}
+
+/// Unpolarised Fresnel reflectance of a dielectric interface for light arriving
+/// at `cos_i` (> 0) on the side of index 1 towards index `eta`; 1 under total
+/// internal reflection.
+pub fn fresnel_dielectric(cos_i: f64, eta: f64) -> f64 {
+    let ci = cos_i.clamp(0.0, 1.0);
+    let sin2_t = (1.0 - ci * ci) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return 1.0;
+    }
+    let ct = (1.0 - sin2_t).sqrt();
+    let rs = (ci - eta * ct) / (ci + eta * ct);
+    let rp = (eta * ci - ct) / (eta * ci + ct);
+    0.5 * (rs * rs + rp * rp)
+}
+
+/// Snell's law in the local frame: `wo` (z > 0) refracted into the other side of
+/// relative index `eta`; `None` under total internal reflection.
+pub fn refract(wo: Vec3, eta: f64) -> Option<Vec3> {
+    let sin2_t = (1.0 - wo.z * wo.z).max(0.0) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return None;
+    }
+    let ct = (1.0 - sin2_t).sqrt();
+    Some(Vec3::new(-wo.x / eta, -wo.y / eta, -ct))
+}
+
+/// GGX normal distribution D(h) (per steradian of h, projected: ∫ D cos θh = 1).
+fn ggx_d(h: Vec3, alpha: f64) -> f64 {
+    if h.z <= 0.0 {
+        return 0.0;
+    }
+    let a2 = alpha * alpha;
+    let c2 = h.z * h.z;
+    let k = c2 * (a2 - 1.0) + 1.0;
+    a2 / (PI * k * k)
+}
+
+/// Smith's Λ for GGX.
+fn ggx_lambda(w: Vec3, alpha: f64) -> f64 {
+    let c2 = w.z * w.z;
+    if c2 <= 0.0 {
+        return f64::INFINITY;
+    }
+    let tan2 = (1.0 - c2).max(0.0) / c2;
+    0.5 * ((1.0 + alpha * alpha * tan2).sqrt() - 1.0)
+}
+
+/// A microfacet normal from the distribution of normals visible from `wo`.
+fn sample_visible_normal(wo: Vec3, alpha: f64, u: [f64; 2]) -> Vec3 {
+    let vh = Vec3::new(alpha * wo.x, alpha * wo.y, wo.z).normalize();
+    let len2 = vh.x * vh.x + vh.y * vh.y;
+    let t1 = if len2 > 0.0 {
+        Vec3::new(-vh.y, vh.x, 0.0) / len2.sqrt()
+    } else {
+        Vec3::X
+    };
+    let t2 = vh.cross(t1);
+    let r = u[0].sqrt();
+    let phi = 2.0 * PI * u[1];
+    let p1 = r * phi.cos();
+    let mut p2 = r * phi.sin();
+    let s = 0.5 * (1.0 + vh.z);
+    p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * p2;
+    let nh = t1 * p1 + t2 * p2 + vh * (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
+    Vec3::new(alpha * nh.x, alpha * nh.y, nh.z.max(1e-9)).normalize()
+}
+
+/// GGX α for POV-Ray's Blinn highlight exponent `e` (`specular` with
+/// `roughness r`: e = 1/r; `phong_size p`: e ≈ 4p), by matching the lobes'
+/// widths: α = √(2 / (e + 2)).
+pub fn alpha_from_exponent(e: f64) -> f64 {
+    (2.0 / (e.max(0.0) + 2.0)).sqrt().clamp(1e-3, 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::{chi_square, SampleRng};
+    use crate::warp::uniform_sphere;
+
+    fn lobes() -> Vec<(&'static str, Lobe)> {
+        vec![
+            (
+                "diffuse",
+                Lobe::Diffuse {
+                    albedo: Rgb::new(0.8, 0.5, 0.2),
+                },
+            ),
+            (
+                "glossy 0.1",
+                Lobe::Glossy {
+                    color: Rgb::splat(0.9),
+                    alpha: 0.1,
+                },
+            ),
+            (
+                "glossy 0.5",
+                Lobe::Glossy {
+                    color: Rgb::splat(0.9),
+                    alpha: 0.5,
+                },
+            ),
+        ]
+    }
+
+    fn closure(l: Lobe) -> Bsdf {
+        let mut b = Bsdf::new(Vec3::Z, Vec3::Z);
+        b.add(l);
+        b
+    }
+
+    /// Sample directions binned in (cos θ, φ) against the pdf integrated over each bin.
+    fn chi_square_lobe(b: &Bsdf, wo: Vec3, seed: u64) -> (f64, f64) {
+        let (nz, nphi) = (20, 20);
+        let n = 200_000;
+        let mut rng = SampleRng::from_seed(seed);
+        let mut counts = vec![0u64; nz * nphi];
+        let bin = |w: Vec3| {
+            let zi = (((w.z + 1.0) / 2.0 * nz as f64) as usize).min(nz - 1);
+            let phi = w.y.atan2(w.x).rem_euclid(2.0 * PI);
+            zi * nphi + ((phi / (2.0 * PI) * nphi as f64) as usize).min(nphi - 1)
+        };
+        let mut failed = 0usize;
+        for _ in 0..n {
+            match b.sample(wo, rng.next_f64(), [rng.next_f64(), rng.next_f64()]) {
+                Some(s) => counts[bin(s.wi)] += 1,
+                None => failed += 1,
+            }
+        }
+        // Expected: integrate the pdf over each bin with a fine midpoint rule.
+        let mut expected = vec![0.0; nz * nphi];
+        let (sz, sp) = (8, 8);
+        for zi in 0..nz {
+            for pi in 0..nphi {
+                let mut acc = 0.0;
+                for a in 0..sz {
+                    for c in 0..sp {
+                        let z = -1.0 + 2.0 * (zi as f64 + (a as f64 + 0.5) / sz as f64) / nz as f64;
+                        let phi =
+                            2.0 * PI * (pi as f64 + (c as f64 + 0.5) / sp as f64) / nphi as f64;
+                        let r = (1.0 - z * z).max(0.0).sqrt();
+                        let w = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+                        acc += b.pdf(wo, w);
+                    }
+                }
+                let d_omega = (2.0 / nz as f64) * (2.0 * PI / nphi as f64);
+                expected[zi * nphi + pi] = acc / (sz * sp) as f64 * d_omega * n as f64;
+            }
+        }
+        let total: f64 = expected.iter().sum();
+        (
+            chi_square::statistic_against(&counts, &expected),
+            (n - failed) as f64 / total,
+        )
+    }
+
+    #[test]
+    fn every_smooth_lobe_samples_its_pdf_by_chi_square() {
+        for (name, l) in lobes() {
+            let b = closure(l);
+            for (k, wo) in [
+                Vec3::new(0.0, 0.0, 1.0),
+                Vec3::new(0.6, 0.0, 0.8).normalize(),
+                Vec3::new(-0.9, 0.3, 0.3).normalize(),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let (s, ratio) = chi_square_lobe(&b, wo, 100 + k as u64);
+                assert!(s < chi_square::critical(399), "{name} wo {wo:?}: chi2 {s}");
+                // Samples that fall below the horizon are lost: the pdf must lose them too.
+                assert!((ratio - 1.0).abs() < 0.02, "{name}: pdf mass {ratio}");
+            }
+        }
+    }
+
+    #[test]
+    fn sample_weight_agrees_with_eval_and_pdf() {
+        let mut rng = SampleRng::from_seed(5);
+        for (name, l) in lobes() {
+            let b = closure(l);
+            for _ in 0..2000 {
+                let mut wo = uniform_sphere([rng.next_f64(), rng.next_f64()]);
+                wo.z = wo.z.abs().max(0.05);
+                let wo = wo.normalize();
+                let Some(s) = b.sample(wo, rng.next_f64(), [rng.next_f64(), rng.next_f64()]) else {
+                    continue;
+                };
+                let f = b.eval(wo, s.wi);
+                let pdf = b.pdf(wo, s.wi);
+                assert!((pdf - s.pdf).abs() <= 1e-9 * pdf.max(1.0), "{name}");
+                let expect = f * (s.wi.z.abs() / pdf);
+                assert!((expect - s.weight).max_channel().abs() < 1e-9, "{name}");
+                assert!(s.weight.is_finite() && s.weight.r >= 0.0, "{name}");
+            }
+        }
+    }
+
+    #[test]
+    fn lobes_are_reciprocal_finite_and_conserve_energy() {
+        let mut rng = SampleRng::from_seed(6);
+        for (name, l) in lobes() {
+            let b = closure(l);
+            for _ in 0..2000 {
+                let mut a = uniform_sphere([rng.next_f64(), rng.next_f64()]);
+                let mut c = uniform_sphere([rng.next_f64(), rng.next_f64()]);
+                a.z = a.z.abs();
+                c.z = c.z.abs();
+                let (f1, f2) = (b.eval(a, c), b.eval(c, a));
+                assert!(f1.is_finite() && f1.r >= 0.0 && f1.g >= 0.0 && f1.b >= 0.0);
+                assert!(
+                    (f1 - f2).max_channel().abs() <= 1e-9 * f1.max_channel().max(1.0),
+                    "{name}: not reciprocal"
+                );
+            }
+            // Directional albedo ∫ f cos dωi ≤ colour, estimated by importance sampling.
+            for cz in [1.0, 0.7, 0.3, 0.1] {
+                let wo = Vec3::new((1.0f64 - cz * cz).sqrt(), 0.0, cz);
+                let n = 100_000;
+                let mut sum = Rgb::BLACK;
+                for _ in 0..n {
+                    if let Some(s) = b.sample(wo, rng.next_f64(), [rng.next_f64(), rng.next_f64()])
+                    {
+                        sum += s.weight;
+                    }
+                }
+                let albedo = sum / n as f64;
+                let bound = l.albedo();
+                assert!(
+                    albedo.r <= bound.r * 1.01 + 1e-3,
+                    "{name} cos {cz}: albedo {albedo:?} above {bound:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn lambertian_directional_albedo_is_its_colour() {
+        let b = closure(Lobe::Diffuse {
+            albedo: Rgb::splat(1.0),
+        });
+        let mut rng = SampleRng::from_seed(7);
+        let wo = Vec3::new(0.3, 0.1, 0.9).normalize();
+        let n = 50_000;
+        let mut sum = 0.0;
+        for _ in 0..n {
+            let s = b
+                .sample(wo, rng.next_f64(), [rng.next_f64(), rng.next_f64()])
+                .unwrap();
+            sum += s.weight.r;
+        }
+        assert!((sum / n as f64 - 1.0).abs() < 1e-9, "exactly 1 per sample");
+    }
+
+    #[test]
+    fn dielectric_conserves_energy_and_bends_by_snell() {
+        let b = closure(Lobe::Dielectric {
+            eta: 1.5,
+            tint: Rgb::WHITE,
+        });
+        let mut rng = SampleRng::from_seed(8);
+        let theta: f64 = 0.6;
+        let wo = Vec3::new(theta.sin(), 0.0, theta.cos());
+        let (mut refl, mut trans) = (0.0, 0.0);
+        let n = 100_000;
+        for _ in 0..n {
+            let s = b
+                .sample(wo, rng.next_f64(), [rng.next_f64(), rng.next_f64()])
+                .unwrap();
+            if s.wi.z > 0.0 {
+                refl += s.weight.r;
+            } else {
+                // Snell: sin θt = sin θi / η.
+                let sin_t = (1.0 - s.wi.z * s.wi.z).sqrt();
+                assert!((sin_t - theta.sin() / 1.5).abs() < 1e-12);
+                // Radiance is divided by η²; energy (weight·η²) is what adds to 1.
+                trans += s.weight.r * 2.25;
+            }
+        }
+        let f = fresnel_dielectric(theta.cos(), 1.5);
+        assert!(
+            (refl / n as f64 - f).abs() < 0.01,
+            "reflected {} vs Fresnel {f}",
+            refl / n as f64
+        );
+        assert!(((refl + trans) / n as f64 - 1.0).abs() < 1e-9);
+        // Total internal reflection past the critical angle from inside.
+        assert_eq!(fresnel_dielectric(0.5, 1.0 / 1.5), 1.0);
+        assert!(refract(Vec3::new(0.9, 0.0, (1.0f64 - 0.81).sqrt()), 1.0 / 1.5).is_none());
+        // Normal incidence: ((η − 1)/(η + 1))² = 0.04.
+        assert!((fresnel_dielectric(1.0, 1.5) - 0.04).abs() < 1e-12);
+    }
+}

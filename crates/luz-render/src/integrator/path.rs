@@ -1,0 +1,312 @@
+//! Monte Carlo path tracing of the rendering equation
+//! `L(x, ωo) = Le(x, ωo) + ∫ f(x, ωo, ωi) L(x', −ωi) |cos θi| dωi`
+//! (Kajiya 1986), as in pbrt-v4's `PathIntegrator` and Mitsuba 3's `path`:
+//! at every vertex, next-event estimation towards one light picked by power and
+//! a BSDF-sampled continuation, the two combined by multiple importance
+//! sampling with the power heuristic (Veach 1997, §9.2); Russian roulette once
+//! `rr_depth` bounces are done; radiance clamping only when asked.
+//!
+//! Depth follows Mitsuba's convention: `max_depth` 1 sees emitters only, 2 adds
+//! direct light, 8 allows at most 7 bounces between camera and light. Pass-through
+//! surfaces (filtering surfaces of index 1) do not count as bounces.
+//!
+//! `furnace` is the same integrator with every material white and
+//! non-emitting under a uniform white environment of radiance 1: a closed
+//! scene of energy-conserving materials renders 1 everywhere.
+
+use luz_math::{Ray, Vec3};
+use luz_scene::Scene;
+
+use crate::color::Rgb;
+use crate::integrator::{Integrator, MethodOptions, PathInfo, RayStats, SurfaceAux};
+use crate::lights::{emission_sign, Light, Lights};
+use crate::material::{closure, Closure};
+use crate::warp::power_heuristic;
+use crate::world::{Hit, RayKind, World};
+
+/// Smallest distance of a hit after leaving a surface (POV-Ray's `MIN_ISECT_DEPTH`).
+const MIN_DEPTH: f64 = 1e-4;
+/// Most surface crossings a shadow ray may pass through.
+const MAX_CROSSINGS: usize = 64;
+/// Most vertices of one path, pass-through crossings included.
+const MAX_VERTICES: u32 = 1024;
+
+/// The path tracer.
+pub struct PathTracer<'a> {
+    world: &'a World,
+    scene: &'a Scene,
+    lights: Lights,
+    options: MethodOptions,
+    furnace: bool,
+}
+
+/// The registry's constructor for `path`.
+pub fn build<'a>(
+    world: &'a World,
+    scene: &'a Scene,
+    options: &MethodOptions,
+) -> Box<dyn Integrator + 'a> {
+    Box::new(PathTracer::new(world, scene, *options, false))
+}
+
+/// The registry's constructor for `furnace`.
+pub fn build_furnace<'a>(
+    world: &'a World,
+    scene: &'a Scene,
+    options: &MethodOptions,
+) -> Box<dyn Integrator + 'a> {
+    Box::new(PathTracer::new(world, scene, *options, true))
+}
+
+impl<'a> PathTracer<'a> {
+    /// A path tracer; `furnace` makes every material white and every light a
+    /// uniform white environment.
+    pub fn new(
+        world: &'a World,
+        scene: &'a Scene,
+        options: MethodOptions,
+        furnace: bool,
+    ) -> PathTracer<'a> {
+        PathTracer {
+            world,
+            scene,
+            lights: Lights::build(world, scene, furnace),
+            options,
+            furnace,
+        }
+    }
+
+    /// The lights it samples.
+    pub fn lights(&self) -> &Lights {
+        &self.lights
+    }
+
+    fn closure_at(&self, hit: &Hit, p: Vec3, wo: Vec3) -> Closure {
+        let n_out = self.world.normal(hit, p);
+        let emits = !self.furnace && n_out.dot(wo) * emission_sign(self.world, hit.leaf) > 0.0;
+        let mut c = closure(self.world, hit, p, wo, emits);
+        if self.furnace {
+            c.bsdf.whiten();
+        }
+        c
+    }
+
+    /// How much of the light leaving `p` along `wi` arrives `distance` away:
+    /// 0 behind an opaque surface, the product of pass-through tints otherwise.
+    fn transmittance(
+        &self,
+        p: Vec3,
+        wi: Vec3,
+        distance: f64,
+        time: f64,
+        stats: &mut RayStats,
+    ) -> Rgb {
+        stats.shadow += 1;
+        let far = if distance.is_finite() {
+            distance * (1.0 - 1e-7) - MIN_DEPTH
+        } else {
+            f64::INFINITY
+        };
+        let ray = Ray::at_time(p, wi, time);
+        let mut hint = crate::world::NO_HINT;
+        match self.world.occluded_by(&ray, MIN_DEPTH, far, &mut hint) {
+            Some(true) => return Rgb::BLACK,
+            Some(false) => return Rgb::WHITE,
+            None => {}
+        }
+        let mut tint = Rgb::WHITE;
+        let mut origin = p;
+        let mut remaining = far;
+        for _ in 0..MAX_CROSSINGS {
+            let ray = Ray::at_time(origin, wi, time);
+            let Some(hit) = self
+                .world
+                .intersect(&ray, MIN_DEPTH, remaining, RayKind::Shadow)
+            else {
+                return tint;
+            };
+            let q = ray.at(hit.t);
+            let c = self.closure_at(&hit, q, -wi);
+            let mut through = Rgb::BLACK;
+            for l in c.bsdf.lobes() {
+                match l {
+                    crate::bsdf::Lobe::Passthrough { tint } => through += *tint,
+                    _ => return Rgb::BLACK,
+                }
+            }
+            tint *= through;
+            if tint.is_black() {
+                return tint;
+            }
+            origin = q;
+            remaining -= hit.t;
+        }
+        Rgb::BLACK
+    }
+
+    /// MIS weight of emission found by a BSDF-sampled ray from `from` (density
+    /// `bsdf_pdf`) at point `y` of light `light`.
+    fn emission_weight(
+        &self,
+        light: Option<usize>,
+        from: Vec3,
+        y: Vec3,
+        n_front: Vec3,
+        wi: Vec3,
+        bsdf_pdf: f64,
+        delta: bool,
+    ) -> f64 {
+        let Some(i) = light else { return 1.0 };
+        if delta {
+            return 1.0;
+        }
+        let pdf_light = self.lights.pick_pdf(i)
+            * self.lights.lights[i].pdf_li(self.world, from, y, n_front, wi);
+        power_heuristic(bsdf_pdf, pdf_light)
+    }
+}
+
+impl Integrator for PathTracer<'_> {
+    fn li(&self, camera_ray: &Ray, stats: &mut RayStats, info: &mut PathInfo) -> Rgb {
+        stats.camera += 1;
+        let time = camera_ray.time;
+        info.time = time;
+        let (world, scene, lights) = (self.world, self.scene, &self.lights);
+        let mut radiance = Rgb::BLACK;
+        let mut beta = Rgb::WHITE;
+        let mut ray = *camera_ray;
+        let mut kind = RayKind::Camera;
+        let mut t_min = 1e-6;
+        let mut depth = 0u32;
+        let mut prev = (camera_ray.origin, f64::INFINITY, true); // (point, bsdf pdf, delta)
+        for _ in 0..MAX_VERTICES {
+            let Some(hit) = world.intersect(&ray, t_min, f64::INFINITY, kind) else {
+                stats.stops[0] += 1;
+                if let Some(e) = lights.environment {
+                    let Light::Environment(env) = &lights.lights[e as usize] else {
+                        break;
+                    };
+                    let le = env.le(scene, ray.direction);
+                    let w = if prev.2 {
+                        1.0
+                    } else {
+                        let pdf_light =
+                            lights.pick_pdf(e as usize) * crate::warp::UNIFORM_SPHERE_PDF;
+                        power_heuristic(prev.1, pdf_light)
+                    };
+                    radiance += beta * le * w;
+                }
+                break;
+            };
+            info.max_level = info.max_level.max(depth + 1);
+            let p = ray.at(hit.t);
+            let wo = -ray.direction;
+            let c = self.closure_at(&hit, p, wo);
+            if !c.emission.is_black() {
+                let n_front = world.normal(&hit, p) * emission_sign(world, hit.leaf);
+                let w = self.emission_weight(
+                    lights.light_of_leaf(hit.leaf),
+                    prev.0,
+                    p,
+                    n_front,
+                    ray.direction,
+                    prev.1,
+                    prev.2,
+                );
+                radiance += beta * c.emission * w;
+            }
+            if depth + 1 >= self.options.max_depth {
+                stats.stops[2] += 1;
+                break;
+            }
+            let bsdf = &c.bsdf;
+            // Next-event estimation: one light, picked by power.
+            if bsdf.has_smooth() {
+                if let Some((i, pick)) = lights.pick(info.rng.next_f64()) {
+                    let u = [info.rng.next_f64(), info.rng.next_f64()];
+                    if let Some(s) = lights.lights[i].sample_li(world, scene, p, u) {
+                        let f = bsdf.eval(wo, s.wi) * s.wi.dot(bsdf.frame.n).abs();
+                        if !f.is_black() && !s.li.is_black() && s.pdf > 0.0 {
+                            let shadowless =
+                                matches!(&lights.lights[i], Light::Pov(l) if l.shadowless);
+                            let vis = if shadowless {
+                                Rgb::WHITE
+                            } else {
+                                self.transmittance(p, s.wi, s.distance, time, stats)
+                            };
+                            if !vis.is_black() {
+                                let w = if s.delta {
+                                    1.0
+                                } else {
+                                    power_heuristic(pick * s.pdf, bsdf.pdf(wo, s.wi))
+                                };
+                                radiance += beta * f * s.li * vis * (w / (pick * s.pdf));
+                            }
+                        }
+                    }
+                }
+            }
+            // Continue the path.
+            let u_lobe = info.rng.next_f64();
+            let u = [info.rng.next_f64(), info.rng.next_f64()];
+            let Some(bs) = bsdf.sample(wo, u_lobe, u) else {
+                stats.stops[1] += 1;
+                break;
+            };
+            beta *= bs.weight;
+            if beta.is_black() || !beta.is_finite() {
+                stats.stops[1] += 1;
+                break;
+            }
+            prev = (p, bs.pdf, bs.delta);
+            kind = if bs.wi.dot(bsdf.ng) < 0.0 {
+                RayKind::Transmitted
+            } else {
+                RayKind::Reflected
+            };
+            if kind == RayKind::Transmitted {
+                stats.transmitted += 1;
+            } else {
+                stats.reflected += 1;
+            }
+            ray = Ray::at_time(p, bs.wi, time);
+            t_min = MIN_DEPTH;
+            if bs.passthrough {
+                continue;
+            }
+            depth += 1;
+            if depth >= self.options.rr_depth {
+                let q = beta.max_channel().min(0.95);
+                if info.rng.next_f64() >= q {
+                    stats.stops[3] += 1;
+                    break;
+                }
+                beta = beta / q;
+            }
+        }
+        if !radiance.is_finite() {
+            return Rgb::BLACK;
+        }
+        match self.options.clamp {
+            Some(c) if radiance.luminance() > c => radiance * (c / radiance.luminance()),
+            _ => radiance,
+        }
+    }
+
+    fn first_surface(&self, ray: &Ray, stats: &mut RayStats) -> Option<SurfaceAux> {
+        first_surface(self.world, ray, stats)
+    }
+}
+
+/// Albedo, shading normal and distance of the first surface along `ray`.
+pub(crate) fn first_surface(world: &World, ray: &Ray, stats: &mut RayStats) -> Option<SurfaceAux> {
+    stats.camera += 1;
+    let hit = world.intersect(ray, 1e-6, f64::INFINITY, RayKind::Camera)?;
+    let p = ray.at(hit.t);
+    let c = closure(world, &hit, p, -ray.direction, false);
+    Some(SurfaceAux {
+        albedo: c.bsdf.albedo(),
+        normal: c.bsdf.frame.n,
+        depth: hit.t,
+    })
+}

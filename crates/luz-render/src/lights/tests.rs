@@ -1,0 +1,271 @@
+//! Statistical tests of the lights' sampling routines.
+
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use luz_math::{Transform, Vec3};
+use luz_scene::{Color, Finish, Object, Pigment, Scene, Shape, Texture};
+
+use super::*;
+use crate::sampling::{chi_square, SampleRng};
+
+fn emissive(shape: Shape, transform: Transform) -> Object {
+    let mut o = Object::new(shape);
+    o.transform = transform;
+    o.texture = Some(Arc::new(Texture {
+        pigment: Pigment::Solid(Color::rgb(Vec3::ONE)),
+        finish: Finish {
+            emission: Vec3::splat(2.0),
+            ..Finish::default()
+        },
+        ..Texture::default()
+    }));
+    o
+}
+
+fn scene_of(objects: Vec<Object>) -> Scene {
+    Scene {
+        objects,
+        ..Scene::default()
+    }
+}
+
+/// Directions from `p` binned in (cos θ, φ) about the z axis, against the light's
+/// `pdf_li` integrated over each bin (found by tracing the bin's directions to
+/// the light). Returns (chi², mass of the pdf the samples should cover).
+fn chi_square_light(world: &World, scene: &Scene, light: &Light, p: Vec3, seed: u64) -> f64 {
+    let (nz, nphi) = (24, 24);
+    let n = 200_000;
+    let mut rng = SampleRng::from_seed(seed);
+    let bin = |w: Vec3| {
+        let zi = (((w.z + 1.0) / 2.0 * nz as f64) as usize).min(nz - 1);
+        let phi = w.y.atan2(w.x).rem_euclid(2.0 * PI);
+        zi * nphi + ((phi / (2.0 * PI) * nphi as f64) as usize).min(nphi - 1)
+    };
+    let mut counts = vec![0u64; nz * nphi];
+    let mut got = 0;
+    for _ in 0..n {
+        if let Some(s) = light.sample_li(world, scene, p, [rng.next_f64(), rng.next_f64()]) {
+            counts[bin(s.wi)] += 1;
+            got += 1;
+            // The density returned is the one pdf_li gives for the same point.
+            let hit = world
+                .intersect(
+                    &Ray::new(p, s.wi),
+                    1e-9,
+                    f64::INFINITY,
+                    crate::world::RayKind::Camera,
+                )
+                .expect("the sampled point is on the light");
+            let y = p + s.wi * hit.t;
+            let nn = world.normal(&hit, y) * emission_sign(world, hit.leaf);
+            let pdf = light.pdf_li(world, p, y, nn, s.wi);
+            assert!(
+                (pdf - s.pdf).abs() <= 1e-6 * pdf,
+                "pdf_li {pdf} vs sample {}",
+                s.pdf
+            );
+        }
+    }
+    let (sz, sp) = (6, 6);
+    let mut expected = vec![0.0; nz * nphi];
+    for zi in 0..nz {
+        for pi in 0..nphi {
+            let mut acc = 0.0;
+            for a in 0..sz {
+                for c in 0..sp {
+                    let z = -1.0 + 2.0 * (zi as f64 + (a as f64 + 0.5) / sz as f64) / nz as f64;
+                    let phi = 2.0 * PI * (pi as f64 + (c as f64 + 0.5) / sp as f64) / nphi as f64;
+                    let r = (1.0 - z * z).max(0.0).sqrt();
+                    let w = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+                    if let Some(hit) = world.intersect(
+                        &Ray::new(p, w),
+                        1e-9,
+                        f64::INFINITY,
+                        crate::world::RayKind::Camera,
+                    ) {
+                        let y = p + w * hit.t;
+                        let nn = world.normal(&hit, y) * emission_sign(world, hit.leaf);
+                        acc += light.pdf_li(world, p, y, nn, w);
+                    }
+                }
+            }
+            expected[zi * nphi + pi] =
+                acc / (sz * sp) as f64 * (2.0 / nz as f64) * (2.0 * PI / nphi as f64) * got as f64;
+        }
+    }
+    chi_square::statistic_against(&counts, &expected)
+}
+
+#[test]
+fn emitters_sample_their_solid_angle_density_by_chi_square() {
+    let quad = Shape::Polygon {
+        loops: vec![vec![
+            Vec3::new(-1.0, 1.0, -0.5),
+            Vec3::new(-1.0, 1.0, 1.0),
+            Vec3::new(1.0, 1.0, 1.0),
+            Vec3::new(1.0, 1.0, -0.5),
+        ]],
+    };
+    let sheared = Transform::from_matrix(luz_math::Matrix4 {
+        m: [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.3, 1.0, 0.0, 0.0],
+            [0.0, 0.2, 0.5, 0.0],
+            [0.2, 0.5, 1.0, 1.0],
+        ],
+    })
+    .unwrap();
+    let cases = vec![
+        ("polygon", emissive(quad, Transform::IDENTITY)),
+        (
+            "sphere",
+            emissive(
+                Shape::Sphere {
+                    center: Vec3::new(0.0, 1.5, 0.5),
+                    radius: 0.7,
+                },
+                Transform::IDENTITY,
+            ),
+        ),
+        (
+            "sheared sphere",
+            emissive(
+                Shape::Sphere {
+                    center: Vec3::new(0.0, 1.5, 0.5),
+                    radius: 0.7,
+                },
+                sheared,
+            ),
+        ),
+        (
+            "box",
+            emissive(
+                Shape::Box {
+                    min: Vec3::new(-0.5, 0.8, -0.5),
+                    max: Vec3::new(0.5, 1.6, 0.3),
+                },
+                sheared,
+            ),
+        ),
+    ];
+    for (k, (name, o)) in cases.into_iter().enumerate() {
+        let scene = scene_of(vec![o]);
+        let world = World::build(&scene);
+        let lights = Lights::build(&world, &scene, false);
+        assert_eq!(lights.lights.len(), 1, "{name}: one emitter");
+        let s = chi_square_light(
+            &world,
+            &scene,
+            &lights.lights[0],
+            Vec3::new(0.1, -0.3, 0.2),
+            40 + k as u64,
+        );
+        assert!(s < chi_square::critical(24 * 24 - 1), "{name}: chi2 {s}");
+    }
+}
+
+#[test]
+fn emitter_area_and_power_are_exact_for_flat_faces() {
+    let o = emissive(
+        Shape::Box {
+            min: Vec3::ZERO,
+            max: Vec3::new(1.0, 2.0, 3.0),
+        },
+        Transform::IDENTITY,
+    );
+    let scene = scene_of(vec![o]);
+    let world = World::build(&scene);
+    let lights = Lights::build(&world, &scene, false);
+    let Light::Emitter(e) = &lights.lights[0] else {
+        panic!("an emitter")
+    };
+    assert!((e.area - 22.0).abs() < 1e-12);
+    let p = lights.lights[0].power(&scene, 1.0);
+    assert!((p.r - PI * 22.0 * 2.0).abs() < 1e-9, "power {p:?}");
+}
+
+#[test]
+fn point_and_spot_emission_directions_are_uniform_by_chi_square() {
+    let scene = Scene::default();
+    let world = World::build(&scene);
+    let mut light = luz_scene::Light {
+        position: Vec3::ZERO,
+        color: Vec3::ONE,
+        kind: luz_scene::LightKind::Point,
+        shadowless: false,
+        fade_distance: 0.0,
+        fade_power: 0.0,
+        area: None,
+        area_illumination: false,
+    };
+    let mut rng = SampleRng::from_seed(77);
+    let mut counts = vec![0u64; 256];
+    for _ in 0..200_000 {
+        let s = Light::Pov(light.clone())
+            .sample_le(
+                &world,
+                &scene,
+                (Vec3::ZERO, 1.0),
+                [rng.next_f64(), rng.next_f64()],
+                [rng.next_f64(), rng.next_f64()],
+            )
+            .unwrap();
+        let w = s.ray.direction;
+        let zi = (((w.z + 1.0) / 2.0 * 16.0) as usize).min(15);
+        let phi = w.y.atan2(w.x).rem_euclid(2.0 * PI);
+        counts[zi * 16 + ((phi / (2.0 * PI) * 16.0) as usize).min(15)] += 1;
+        assert!((s.pdf_direction - 1.0 / (4.0 * PI)).abs() < 1e-12);
+    }
+    assert!(chi_square::statistic(&counts) < chi_square::critical(255));
+    // A spotlight emits uniformly within its falloff cone, and nowhere else.
+    light.kind = luz_scene::LightKind::Spot {
+        point_at: Vec3::Z,
+        radius: 20.0,
+        falloff: 30.0,
+        tightness: 0.0,
+    };
+    let cos_max = 30f64.to_radians().cos();
+    let mut counts = vec![0u64; 128];
+    for _ in 0..200_000 {
+        let s = Light::Pov(light.clone())
+            .sample_le(
+                &world,
+                &scene,
+                (Vec3::ZERO, 1.0),
+                [rng.next_f64(), rng.next_f64()],
+                [rng.next_f64(), rng.next_f64()],
+            )
+            .unwrap();
+        let w = s.ray.direction;
+        assert!(w.z >= cos_max - 1e-12);
+        let zi = (((w.z - cos_max) / (1.0 - cos_max) * 8.0) as usize).min(7);
+        let phi = w.y.atan2(w.x).rem_euclid(2.0 * PI);
+        counts[zi * 16 + ((phi / (2.0 * PI) * 16.0) as usize).min(15)] += 1;
+    }
+    assert!(chi_square::statistic(&counts) < chi_square::critical(127));
+}
+
+#[test]
+fn a_pov_light_gives_the_classic_tracers_direct_light() {
+    // POV-Ray: a white diffuse 1 surface facing a light of colour C shows C at any
+    // distance. Here: f·Li·cos = (1/π)·(π·C)·1 = C.
+    let light = luz_scene::Light {
+        position: Vec3::new(0.0, 100.0, 0.0),
+        color: Vec3::new(0.5, 1.0, 2.0),
+        kind: luz_scene::LightKind::Point,
+        shadowless: false,
+        fade_distance: 0.0,
+        fade_power: 0.0,
+        area: None,
+        area_illumination: false,
+    };
+    let scene = Scene::default();
+    let world = World::build(&scene);
+    let s = Light::Pov(light)
+        .sample_li(&world, &scene, Vec3::ZERO, [0.5, 0.5])
+        .unwrap();
+    let lo = s.li * (1.0 / PI) * s.wi.dot(Vec3::Y);
+    assert!((lo - Rgb::new(0.5, 1.0, 2.0)).max_channel().abs() < 1e-12);
+    assert!(s.delta && (s.distance - 100.0).abs() < 1e-12);
+}

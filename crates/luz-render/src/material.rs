@@ -1,0 +1,155 @@
+//! POV-Ray's textures read as physical materials: evaluating a hit's
+//! pigment, normal and finish yields a [`Closure`] (emitted radiance and a
+//! [`Bsdf`]) that the physically based methods consume. The mapping, also in
+//! the user guide:
+//!
+//! | POV-Ray | physical |
+//! |---|---|
+//! | `pigment × diffuse × (1 − filter − transmit)` | Lambertian albedo |
+//! | `specular` with `roughness r` (or `phong` with `phong_size p`) | GGX glossy reflection of colour `specular` (tinted by `metallic`), α = √(2/(e+2)), e = 1/r (or 4p) |
+//! | `reflection { min max fresnel falloff metallic }` | perfect mirror with POV-Ray's angular variation (Fresnel of the interior's `ior`), tinted by the pigment as `metallic` says |
+//! | `filter`/`transmit` with `interior { ior η }`, η ≠ 1 | smooth dielectric, transmittance `rgb·filter + transmit`, Fresnel and total internal reflection (replaces `reflection`) |
+//! | `filter`/`transmit` with index 1 | pass-through with that transmittance |
+//! | `emission × pigment × (1 − filter − transmit)` | emitted radiance (W·m⁻²·sr⁻¹) |
+//! | `ambient`, `brilliance`, `crand` | not used (ambient is the classic method's stand-in for indirect light) |
+//!
+//! Layered textures are read top first, each layer weighted by what the layers
+//! above let through, as the classic tracer composites them. When the lobes
+//! would reflect more than all the light (say `diffuse 1` with `specular 0.5`),
+//! they are scaled down together until they reflect at most all of it.
+
+use luz_math::Vec3;
+use luz_scene::Texture;
+
+use crate::bsdf::{alpha_from_exponent, Bsdf, Lobe};
+use crate::color::Rgb;
+use crate::texture::{eval_pigment, perturb_normal};
+use crate::world::{Hit, World};
+
+/// What a hit's material does: emits and scatters.
+#[derive(Clone, Copy, Debug)]
+pub struct Closure {
+    /// Emitted radiance (W·m⁻²·sr⁻¹) towards the outgoing direction.
+    pub emission: Rgb,
+    /// Scattering.
+    pub bsdf: Bsdf,
+}
+
+/// The layers of a texture, top first.
+fn layers_top_first(t: &Texture) -> impl Iterator<Item = &Texture> {
+    std::iter::once(t).chain(t.layers.iter()).rev()
+}
+
+/// The closure at `hit` (world point `p`) for light leaving towards `wo` (unit,
+/// pointing away from the surface). `emits` says whether this side of the surface
+/// emits (emission leaves emissive surfaces on one side only, see
+/// [`crate::lights`]).
+pub fn closure(world: &World, hit: &Hit, p: Vec3, wo: Vec3, emits: bool) -> Closure {
+    let n_out = world.normal(hit, p);
+    let from_inside = n_out.dot(wo) < 0.0;
+    let ng = if from_inside { -n_out } else { n_out };
+    let material = world.material(hit);
+    let (texture, tp) = material.texture_at(p, hit.time, from_inside);
+    let space = material.texture_space(from_inside).at(hit.time);
+    let mut emission = Rgb::BLACK;
+    let mut through = Rgb::WHITE;
+    let mut diffuse = Rgb::BLACK;
+    let mut glossy: Option<Lobe> = None;
+    let mut mirror: Option<Lobe> = None;
+    let mut ns = ng;
+    for (i, layer) in layers_top_first(texture).enumerate() {
+        if through.max_channel() <= 0.0 {
+            break;
+        }
+        let c = eval_pigment(&layer.pigment, tp);
+        let rgb = Rgb::from(c.rgb);
+        let f = &layer.finish;
+        let opaque = (1.0 - c.filter - c.transmit).max(0.0);
+        diffuse += through * rgb * (f.diffuse.max(0.0) * opaque);
+        emission += through * rgb * Rgb::from(f.emission) * opaque;
+        if i == 0 {
+            if let Some(nm) = layer.normal.as_deref() {
+                let p = perturb_normal(nm, tp, ng, &space);
+                if p.dot(wo) > 0.0 {
+                    ns = p;
+                }
+            }
+            let tint = Rgb::WHITE * (1.0 - f.metallic) + rgb * f.metallic;
+            let (amount, exponent) = if f.specular > 0.0 {
+                (f.specular, 1.0 / f.roughness.max(1e-6))
+            } else {
+                (f.phong, 4.0 * f.phong_size)
+            };
+            if amount > 0.0 {
+                glossy = Some(Lobe::Glossy {
+                    color: through * tint * amount.min(1.0),
+                    alpha: alpha_from_exponent(exponent),
+                });
+            }
+            let r = &f.reflection;
+            if !r.is_zero() {
+                let ior = material.interior.ior;
+                let eta = if from_inside { 1.0 / ior } else { ior };
+                let metal = Rgb::WHITE * (1.0 - r.metallic) + rgb * r.metallic;
+                mirror = Some(Lobe::Mirror {
+                    min: Rgb::from(r.min),
+                    max: Rgb::from(r.max),
+                    falloff: r.falloff,
+                    fresnel_eta: (r.fresnel && ior != 1.0).then_some(eta),
+                    tint: through * metal,
+                });
+            }
+        }
+        through = through * (rgb * c.filter + Rgb::splat(c.transmit));
+    }
+    let mut bsdf = Bsdf::new(ns, ng);
+    bsdf.add(Lobe::Diffuse { albedo: diffuse });
+    if let Some(g) = glossy {
+        bsdf.add(g);
+    }
+    let ior = material.interior.ior;
+    let transmits = through.max_channel() > 0.0;
+    if transmits && ior != 1.0 {
+        // The glass's own Fresnel reflection replaces `reflection`.
+        let eta = if from_inside { 1.0 / ior } else { ior };
+        bsdf.add(Lobe::Dielectric { eta, tint: through });
+    } else {
+        if let Some(m) = mirror {
+            bsdf.add(m);
+        }
+        if transmits {
+            bsdf.add(Lobe::Passthrough { tint: through });
+        }
+    }
+    // Reflect at most all the light.
+    let total = bsdf.albedo().max_channel();
+    if total > 1.0 {
+        bsdf.scale(1.0 / total);
+    }
+    Closure {
+        emission: if emits { emission } else { Rgb::BLACK },
+        bsdf,
+    }
+}
+
+/// Emitted radiance (W·m⁻²·sr⁻¹) of the material at `hit` (world point `p`),
+/// before the one-sidedness test: `emission × pigment` summed over the layers.
+pub fn emission_at(world: &World, hit: &Hit, p: Vec3) -> Rgb {
+    let material = world.material(hit);
+    let (texture, tp) = material.texture_at(p, hit.time, false);
+    let mut emission = Rgb::BLACK;
+    let mut through = Rgb::WHITE;
+    for layer in layers_top_first(texture) {
+        let c = eval_pigment(&layer.pigment, tp);
+        let rgb = Rgb::from(c.rgb);
+        let opaque = (1.0 - c.filter - c.transmit).max(0.0);
+        emission += through * rgb * Rgb::from(layer.finish.emission) * opaque;
+        through = through * (rgb * c.filter + Rgb::splat(c.transmit));
+    }
+    emission
+}
+
+/// True when some layer of the texture has `emission`.
+pub fn texture_emits(t: &Texture) -> bool {
+    layers_top_first(t).any(|l| l.finish.emission.max_component() > 0.0)
+}

@@ -1,0 +1,421 @@
+//! The progressive driver of the physically based methods: passes of samples
+//! over the whole film (1, 1, 2, 4, … up to 32 per pixel at a time), each
+//! sample splatted into the pixels around it through the reconstruction filter
+//! (Mitsuba's film: `Σ w·L / Σ w`). Tiles splat into buffers of their own,
+//! merged in tile order after each pass, so the image is the same bytes on any
+//! number of threads; an [`Accumulation`] after a whole pass is a checkpoint, and
+//! rendering on from it gives the same bytes as never stopping.
+//!
+//! `--noise T` stops sampling a pixel once the estimated relative standard error
+//! of its mean luminance, `√(s²/n) / max(mean, 10⁻³)`, falls below T (after at
+//! least 16 samples); other pixels go on to `--spp`.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use luz_math::Ray;
+use luz_scene::Scene;
+use rayon::prelude::*;
+
+use crate::integrator::{Integrator, PathInfo, RayStats};
+use crate::render::{camera_ray, Film};
+use crate::sampling::{mix64, PixelFilter, SampleRng};
+use crate::sobol::SobolSampler;
+
+const TILE: u32 = 32;
+/// Largest pass, in samples per pixel.
+const MAX_PASS: u32 = 32;
+/// Samples a pixel takes before `--noise` may stop it.
+const MIN_ADAPTIVE: u32 = 16;
+const MAGIC: &[u8; 8] = b"LUZCKPT1";
+
+/// Settings of a progressive render.
+#[derive(Clone, Copy, Debug)]
+pub struct ProgressiveSettings {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Reconstruction filter.
+    pub filter: PixelFilter,
+    /// `--noise`: relative error at which a pixel stops.
+    pub noise: Option<f64>,
+    /// Keep auxiliary channels (albedo, normal, depth).
+    pub aux: bool,
+    /// Identifies scene and settings: a checkpoint only resumes the render it came from.
+    pub fingerprint: u64,
+}
+
+/// The state of a progressive render after whole passes: sums per pixel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Accumulation {
+    /// Width.
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+    /// Samples per pixel asked for.
+    pub spp: u32,
+    /// Samples of every still active pixel done so far.
+    pub samples_done: u32,
+    /// The render it belongs to.
+    pub fingerprint: u64,
+    /// Splatted `Σ w·L` (rgb) and `Σ w`, per pixel.
+    sum: Vec<[f64; 4]>,
+    /// The pixel's own samples: count, `Σ Y`, `Σ Y²` (luminance).
+    moments: Vec<[f64; 3]>,
+    /// Σ albedo (rgb), Σ normal (xyz), Σ depth, and hits, per pixel (when asked for).
+    aux: Vec<[f64; 8]>,
+    /// Pixels still sampled.
+    active: Vec<bool>,
+}
+
+/// Auxiliary channels of a progressive render, for a denoiser (box-filtered
+/// means of each pixel's own samples).
+#[derive(Clone, Debug, Default)]
+pub struct AuxImages {
+    /// Reflectance at the first hit.
+    pub albedo: Vec<[f32; 3]>,
+    /// Shading normal at the first hit (world space, components in [−1, 1]).
+    pub normal: Vec<[f32; 3]>,
+    /// Distance to the first hit (world units; 0 where nothing was hit).
+    pub depth: Vec<[f32; 3]>,
+}
+
+impl Accumulation {
+    /// Nothing rendered yet.
+    pub fn new(s: &ProgressiveSettings) -> Accumulation {
+        let n = (s.width as usize) * (s.height as usize);
+        Accumulation {
+            width: s.width,
+            height: s.height,
+            spp: s.spp,
+            samples_done: 0,
+            fingerprint: s.fingerprint,
+            sum: vec![[0.0; 4]; n],
+            moments: vec![[0.0; 3]; n],
+            aux: if s.aux { vec![[0.0; 8]; n] } else { Vec::new() },
+            active: vec![true; n],
+        }
+    }
+
+    /// True when every pixel has all its samples (or met `--noise`).
+    pub fn finished(&self) -> bool {
+        self.samples_done >= self.spp || !self.active.iter().any(|&a| a)
+    }
+
+    /// The image so far: linear RGB, top row first.
+    pub fn image(&self) -> Vec<[f32; 3]> {
+        self.sum
+            .iter()
+            .map(|s| {
+                if s[3].abs() > 1e-300 {
+                    [
+                        (s[0] / s[3]) as f32,
+                        (s[1] / s[3]) as f32,
+                        (s[2] / s[3]) as f32,
+                    ]
+                } else {
+                    [0.0; 3]
+                }
+            })
+            .collect()
+    }
+
+    /// Samples each pixel took.
+    pub fn sample_counts(&self) -> Vec<u32> {
+        self.moments.iter().map(|m| m[0] as u32).collect()
+    }
+
+    /// The auxiliary channels, when they were kept.
+    pub fn aux_images(&self) -> Option<AuxImages> {
+        if self.aux.is_empty() {
+            return None;
+        }
+        let mut out = AuxImages::default();
+        for (a, m) in self.aux.iter().zip(&self.moments) {
+            let n = m[0].max(1.0);
+            let h = a[7].max(1.0);
+            out.albedo
+                .push([(a[0] / n) as f32, (a[1] / n) as f32, (a[2] / n) as f32]);
+            out.normal
+                .push([(a[3] / h) as f32, (a[4] / h) as f32, (a[5] / h) as f32]);
+            out.depth.push([(a[6] / h) as f32; 3]);
+        }
+        Some(out)
+    }
+
+    /// The checkpoint file's bytes (little-endian, every sum kept bit for bit).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let n = self.sum.len();
+        let mut b = Vec::with_capacity(48 + n * (32 + 24 + 1) + self.aux.len() * 64);
+        b.extend_from_slice(MAGIC);
+        for v in [self.width, self.height, self.spp, self.samples_done] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        b.extend_from_slice(&self.fingerprint.to_le_bytes());
+        b.push(u8::from(!self.aux.is_empty()));
+        for s in &self.sum {
+            for v in s {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        for m in &self.moments {
+            for v in m {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        for a in &self.aux {
+            for v in a {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        b.extend(self.active.iter().map(|&a| u8::from(a)));
+        b
+    }
+
+    /// Read a checkpoint written by [`Accumulation::to_bytes`].
+    pub fn from_bytes(b: &[u8]) -> Result<Accumulation, String> {
+        let bad = || "not a luz checkpoint, or a damaged one".to_string();
+        if b.len() < 33 || &b[..8] != MAGIC {
+            return Err(bad());
+        }
+        let u32_at = |i: usize| u32::from_le_bytes(b[i..i + 4].try_into().unwrap());
+        let (width, height, spp, samples_done) = (u32_at(8), u32_at(12), u32_at(16), u32_at(20));
+        let fingerprint = u64::from_le_bytes(b[24..32].try_into().unwrap());
+        let has_aux = b[32] == 1;
+        let n = (width as usize)
+            .checked_mul(height as usize)
+            .ok_or_else(bad)?;
+        let need = 33 + n * (32 + 24 + if has_aux { 64 } else { 0 } + 1);
+        if b.len() != need {
+            return Err(bad());
+        }
+        let mut at = 33;
+        let mut f = || {
+            let v = f64::from_le_bytes(b[at..at + 8].try_into().unwrap());
+            at += 8;
+            v
+        };
+        let sum = (0..n).map(|_| [f(), f(), f(), f()]).collect();
+        let moments = (0..n).map(|_| [f(), f(), f()]).collect();
+        let aux = if has_aux {
+            (0..n)
+                .map(|_| [f(), f(), f(), f(), f(), f(), f(), f()])
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let start = need - n;
+        let active = b[start..].iter().map(|&v| v == 1).collect();
+        Ok(Accumulation {
+            width,
+            height,
+            spp,
+            samples_done,
+            fingerprint,
+            sum,
+            moments,
+            aux,
+            active,
+        })
+    }
+}
+
+/// One tile's splats during a pass.
+struct TileResult {
+    /// Region covered (with the filter's apron), clipped to the film.
+    x0: u32,
+    y0: u32,
+    w: u32,
+    sum: Vec<[f64; 4]>,
+    /// Per own pixel (tile order): samples, Σ Y, Σ Y², aux sums.
+    own: Vec<(u32, [f64; 3], [f64; 8])>,
+    stats: RayStats,
+}
+
+/// Render passes until `spp` samples per pixel (or `--noise`), starting from
+/// `state` (a checkpoint, or [`Accumulation::new`]). `progress(done, total)`
+/// counts samples; `cancel` stops after the pass in flight is abandoned (the
+/// state returned is the last whole pass). Returns the film and the state.
+pub fn render_progressive(
+    scene: &Scene,
+    integrator: &dyn Integrator,
+    s: &ProgressiveSettings,
+    mut state: Accumulation,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> (Film, Accumulation) {
+    let (w, h) = (s.width, s.height);
+    let tiles_x = w.div_ceil(TILE);
+    let tiles_y = h.div_ceil(TILE);
+    let radius = s.filter.radius();
+    let apron = radius.ceil() as u32;
+    let total = u64::from(w) * u64::from(h) * u64::from(s.spp);
+    let done = AtomicU64::new(state.moments.iter().map(|m| m[0] as u64).sum());
+    let shutter = scene.camera.shutter.filter(|t| t.1 > t.0);
+    let still = scene.camera.shutter.map_or(0.0, |t| t.0);
+    let mut stats = RayStats::default();
+    let mut complete = true;
+    while !state.finished() {
+        let start = state.samples_done;
+        let end = (start + start.clamp(1, MAX_PASS)).min(s.spp);
+        let st = &state;
+        let results: Vec<Option<TileResult>> = (0..tiles_x * tiles_y)
+            .into_par_iter()
+            .map(|t| {
+                if cancel.load(Ordering::Relaxed) {
+                    return None;
+                }
+                let (tx, ty) = (t % tiles_x, t / tiles_x);
+                let (px0, py0) = (tx * TILE, ty * TILE);
+                let (px1, py1) = ((px0 + TILE).min(w), (py0 + TILE).min(h));
+                let x0 = px0.saturating_sub(apron);
+                let y0 = py0.saturating_sub(apron);
+                let x1 = (px1 + apron).min(w);
+                let y1 = (py1 + apron).min(h);
+                let bw = x1 - x0;
+                let mut r = TileResult {
+                    x0,
+                    y0,
+                    w: bw,
+                    sum: vec![[0.0; 4]; (bw * (y1 - y0)) as usize],
+                    own: Vec::with_capacity(((px1 - px0) * (py1 - py0)) as usize),
+                    stats: RayStats::default(),
+                };
+                for y in py0..py1 {
+                    for x in px0..px1 {
+                        let i = (y * w + x) as usize;
+                        let mut own = (0u32, [0.0; 3], [0.0; 8]);
+                        if st.active[i] {
+                            let sampler = SobolSampler::for_pixel(x, y, 0xF117E5, s.spp);
+                            for k in start..end {
+                                let q = sampler.get_2d(k, 0);
+                                let (fx, fy) = (x as f64 + q[0], y as f64 + q[1]);
+                                let time = match shutter {
+                                    Some((open, close)) => {
+                                        open + (close - open) * sampler.stratified_1d(k, 1)
+                                    }
+                                    None => still,
+                                };
+                                let ray: Ray = camera_ray(scene, w, h, fx, fy, time);
+                                let mut info = PathInfo {
+                                    rng: SampleRng::from_seed(mix64(
+                                        (u64::from(y) << 32 | u64::from(x))
+                                            ^ mix64(u64::from(k) ^ 0x9A7B),
+                                    )),
+                                    ..PathInfo::default()
+                                };
+                                let l = integrator.li(&ray, &mut r.stats, &mut info);
+                                let yl = l.luminance();
+                                own.0 += 1;
+                                own.1[0] += 1.0;
+                                own.1[1] += yl;
+                                own.1[2] += yl * yl;
+                                if s.aux {
+                                    let mut aux_stats = RayStats::default();
+                                    if let Some(a) = integrator.first_surface(&ray, &mut aux_stats)
+                                    {
+                                        own.2[0] += a.albedo.r;
+                                        own.2[1] += a.albedo.g;
+                                        own.2[2] += a.albedo.b;
+                                        own.2[3] += a.normal.x;
+                                        own.2[4] += a.normal.y;
+                                        own.2[5] += a.normal.z;
+                                        own.2[6] += a.depth;
+                                        own.2[7] += 1.0;
+                                    }
+                                }
+                                // Splat into every pixel whose centre is within the filter's radius.
+                                let lo_x = ((fx - 0.5 - radius).ceil().max(x0 as f64)) as u32;
+                                let hi_x =
+                                    ((fx - 0.5 + radius).floor().min((x1 - 1) as f64)) as u32;
+                                let lo_y = ((fy - 0.5 - radius).ceil().max(y0 as f64)) as u32;
+                                let hi_y =
+                                    ((fy - 0.5 + radius).floor().min((y1 - 1) as f64)) as u32;
+                                for py in lo_y..=hi_y {
+                                    let wy = s.filter.eval(py as f64 + 0.5 - fy);
+                                    if wy == 0.0 {
+                                        continue;
+                                    }
+                                    for px in lo_x..=hi_x {
+                                        let wgt = wy * s.filter.eval(px as f64 + 0.5 - fx);
+                                        if wgt == 0.0 {
+                                            continue;
+                                        }
+                                        let c = &mut r.sum[((py - y0) * bw + (px - x0)) as usize];
+                                        c[0] += wgt * l.r;
+                                        c[1] += wgt * l.g;
+                                        c[2] += wgt * l.b;
+                                        c[3] += wgt;
+                                    }
+                                }
+                            }
+                            let n = done.fetch_add(u64::from(end - start), Ordering::Relaxed);
+                            if x == px1 - 1 {
+                                progress(n + u64::from(end - start), total);
+                            }
+                        }
+                        r.own.push((own.0, own.1, own.2));
+                    }
+                }
+                Some(r)
+            })
+            .collect();
+        if results.iter().any(Option::is_none) {
+            complete = false;
+            break;
+        }
+        // Merge in tile order: the same sums in the same order on any thread count.
+        for (t, r) in results.into_iter().enumerate() {
+            let r = r.expect("checked above");
+            stats.add(&r.stats);
+            let rows = r.sum.len() as u32 / r.w.max(1);
+            for row in 0..rows {
+                for col in 0..r.w {
+                    let src = r.sum[(row * r.w + col) as usize];
+                    let dst = &mut state.sum[((r.y0 + row) * w + r.x0 + col) as usize];
+                    for c in 0..4 {
+                        dst[c] += src[c];
+                    }
+                }
+            }
+            let t = t as u32;
+            let (px0, py0) = ((t % tiles_x) * TILE, (t / tiles_x) * TILE);
+            let pw = (px0 + TILE).min(w) - px0;
+            for (k, (_, m, a)) in r.own.iter().enumerate() {
+                let (x, y) = (px0 + k as u32 % pw, py0 + k as u32 / pw);
+                let i = (y * w + x) as usize;
+                for c in 0..3 {
+                    state.moments[i][c] += m[c];
+                }
+                if s.aux {
+                    for c in 0..8 {
+                        state.aux[i][c] += a[c];
+                    }
+                }
+            }
+        }
+        state.samples_done = end;
+        if let Some(t) = s.noise {
+            for (a, m) in state.active.iter_mut().zip(&state.moments) {
+                let n = m[0];
+                if *a && n >= f64::from(MIN_ADAPTIVE) {
+                    let mean = m[1] / n;
+                    let var = ((m[2] - n * mean * mean) / (n - 1.0)).max(0.0);
+                    if (var / n).sqrt() / mean.max(1e-3) < t {
+                        *a = false;
+                    }
+                }
+            }
+        }
+    }
+    let film = Film {
+        width: w,
+        height: h,
+        pixels: state.image(),
+        complete: complete && state.finished(),
+        stats,
+    };
+    (film, state)
+}
