@@ -41,7 +41,8 @@ pub enum Lobe {
     },
     /// A perfect mirror: reflectance `min + (max − min)·w(cos θ)`, `w` by the
     /// Fresnel equations of index `fresnel_eta` when given, else
-    /// `(1 − cos θ)^falloff`; times `tint`.
+    /// `(1 − cos θ)^falloff` (POV-Ray's `reflection`, its metallic tint and layer
+    /// weight already multiplied into `min` and `max`).
     Mirror {
         /// Reflectance at normal incidence.
         min: Rgb,
@@ -49,10 +50,8 @@ pub enum Lobe {
         max: Rgb,
         /// Angular falloff exponent (without Fresnel).
         falloff: f64,
-        /// Relative index for the Fresnel weight.
-        fresnel_eta: Option<f64>,
-        /// Colour the reflection is multiplied by (metallic tint, layer weight).
-        tint: Rgb,
+        /// Relative index for the Fresnel weight (0: no Fresnel).
+        fresnel_eta: f64,
     },
     /// A smooth dielectric interface.
     Dielectric {
@@ -82,8 +81,8 @@ impl Lobe {
         match *self {
             Lobe::Diffuse { albedo } => albedo,
             Lobe::Glossy { color, .. } => color,
-            Lobe::Mirror { min, max, tint, .. } => {
-                Rgb::new(min.r.max(max.r), min.g.max(max.g), min.b.max(max.b)) * tint
+            Lobe::Mirror { min, max, .. } => {
+                Rgb::new(min.r.max(max.r), min.g.max(max.g), min.b.max(max.b))
             }
             Lobe::Dielectric { tint, .. } => (tint + Rgb::WHITE) * 0.5,
             Lobe::Passthrough { tint } => tint,
@@ -100,8 +99,7 @@ impl Lobe {
                 min: w,
                 max: w,
                 falloff: 1.0,
-                fresnel_eta: None,
-                tint: Rgb::WHITE,
+                fresnel_eta: 0.0,
             },
             Lobe::Dielectric { eta, .. } => Lobe::Dielectric { eta, tint: w },
             Lobe::Passthrough { .. } => Lobe::Passthrough { tint: w },
@@ -151,15 +149,16 @@ impl Bsdf {
     }
 
     /// Add a lobe (ignored once [`MAX_LOBES`] are there, or when it is black).
+    /// Call [`Bsdf::finish`] after the last.
     pub fn add(&mut self, lobe: Lobe) {
         if self.count < MAX_LOBES && lobe.albedo().max_channel() > 0.0 {
             self.lobes[self.count] = lobe;
             self.count += 1;
-            self.update_selection();
         }
     }
 
-    fn update_selection(&mut self) {
+    /// Settle the lobes' selection probabilities (in proportion to their albedo).
+    pub fn finish(&mut self) {
         let total: f64 = self.lobes().iter().map(|l| l.albedo().average()).sum();
         for i in 0..self.count {
             self.select[i] = if total > 0.0 {
@@ -181,7 +180,7 @@ impl Bsdf {
         for i in 0..self.count {
             self.lobes[i] = self.lobes[i].whitened(self.select[i]);
         }
-        self.update_selection();
+        self.finish();
     }
 
     /// Scale every lobe (layer weights, energy normalisation).
@@ -198,13 +197,11 @@ impl Bsdf {
                     max,
                     falloff,
                     fresnel_eta,
-                    tint,
                 } => Lobe::Mirror {
-                    min,
-                    max,
+                    min: min * k,
+                    max: max * k,
                     falloff,
                     fresnel_eta,
-                    tint: tint * k,
                 },
                 Lobe::Dielectric { eta, tint } => Lobe::Dielectric {
                     eta,
@@ -224,6 +221,36 @@ impl Bsdf {
     /// The albedo view: the lobes' reflectances summed.
     pub fn albedo(&self) -> Rgb {
         self.lobes().iter().fold(Rgb::BLACK, |a, l| a + l.albedo())
+    }
+
+    /// f(wo, wi) of the non-delta lobes (sr⁻¹) and the density of
+    /// [`Bsdf::sample`] for `wi`, world-space directions, in one go.
+    pub fn eval_pdf(&self, wo_world: Vec3, wi_world: Vec3) -> (Rgb, f64) {
+        let (wo, wi) = (self.frame.to_local(wo_world), self.frame.to_local(wi_world));
+        if wi_world.dot(self.ng) <= 0.0 || wi.z <= 0.0 || wo.z <= 0.0 {
+            return (Rgb::BLACK, 0.0);
+        }
+        self.eval_pdf_local(wo, wi)
+    }
+
+    #[inline]
+    fn eval_pdf_local(&self, wo: Vec3, wi: Vec3) -> (Rgb, f64) {
+        let mut f = Rgb::BLACK;
+        let mut pdf = 0.0;
+        for (l, p) in self.lobes().iter().zip(&self.select) {
+            match *l {
+                Lobe::Diffuse { albedo } => {
+                    f += albedo * FRAC_1_PI;
+                    pdf += p * wi.z * FRAC_1_PI;
+                }
+                Lobe::Glossy { .. } => {
+                    f += eval_lobe(l, wo, wi);
+                    pdf += p * pdf_lobe(l, wo, wi);
+                }
+                _ => {}
+            }
+        }
+        (f, pdf)
     }
 
     /// f(wo, wi) of the non-delta lobes (sr⁻¹), world-space directions.
@@ -298,11 +325,13 @@ impl Bsdf {
             _ => unreachable!("delta lobes handled above"),
         };
         let wi_world = self.frame.to_world(wi);
-        let pdf = self.pdf(wo_world, wi_world);
+        if wi_world.dot(self.ng) <= 0.0 || wi.z <= 0.0 {
+            return None;
+        }
+        let (f, pdf) = self.eval_pdf_local(wo, wi);
         if pdf <= 0.0 {
             return None;
         }
-        let f = self.eval(wo_world, wi_world);
         Some(BsdfSample {
             wi: wi_world,
             weight: f * (wi.z.abs() / pdf),
@@ -353,14 +382,14 @@ fn sample_delta(l: &Lobe, wo: Vec3, u: f64) -> Option<(Vec3, Rgb, bool)> {
             max,
             falloff,
             fresnel_eta,
-            tint,
         } => {
             let c = wo.z;
-            let w = match fresnel_eta {
-                Some(eta) => fresnel_dielectric(c, eta),
-                None => (1.0 - c).max(0.0).powf(falloff),
+            let w = if fresnel_eta > 0.0 {
+                fresnel_dielectric(c, fresnel_eta)
+            } else {
+                (1.0 - c).max(0.0).powf(falloff)
             };
-            Some((mirror, (min + (max - min) * w) * tint, false))
+            Some((mirror, min + (max - min) * w, false))
         }
         Lobe::Dielectric { eta, tint } => {
             let f = fresnel_dielectric(wo.z, eta);

@@ -8,6 +8,7 @@ pub mod accel;
 pub mod bsdf;
 pub mod bvh;
 pub mod color;
+pub mod flat;
 pub mod focal;
 pub mod integrator;
 pub mod lights;

@@ -40,12 +40,11 @@ fn layers_top_first(t: &Texture) -> impl Iterator<Item = &Texture> {
     std::iter::once(t).chain(t.layers.iter()).rev()
 }
 
-/// The closure at `hit` (world point `p`) for light leaving towards `wo` (unit,
-/// pointing away from the surface). `emits` says whether this side of the surface
-/// emits (emission leaves emissive surfaces on one side only, see
-/// [`crate::lights`]).
-pub fn closure(world: &World, hit: &Hit, p: Vec3, wo: Vec3, emits: bool) -> Closure {
-    let n_out = world.normal(hit, p);
+/// The closure at `hit` (world point `p`, outward unit normal `n_out` as
+/// [`World::normal`] gives it) for light leaving towards `wo` (unit, pointing
+/// away from the surface). `emits` says whether this side of the surface emits
+/// (emission leaves emissive surfaces on one side only, see [`crate::lights`]).
+pub fn closure(world: &World, hit: &Hit, p: Vec3, n_out: Vec3, wo: Vec3, emits: bool) -> Closure {
     let from_inside = n_out.dot(wo) < 0.0;
     let ng = if from_inside { -n_out } else { n_out };
     let material = world.material(hit);
@@ -90,13 +89,12 @@ pub fn closure(world: &World, hit: &Hit, p: Vec3, wo: Vec3, emits: bool) -> Clos
             if !r.is_zero() {
                 let ior = material.interior.ior;
                 let eta = if from_inside { 1.0 / ior } else { ior };
-                let metal = Rgb::WHITE * (1.0 - r.metallic) + rgb * r.metallic;
+                let tint = through * (Rgb::WHITE * (1.0 - r.metallic) + rgb * r.metallic);
                 mirror = Some(Lobe::Mirror {
-                    min: Rgb::from(r.min),
-                    max: Rgb::from(r.max),
+                    min: Rgb::from(r.min) * tint,
+                    max: Rgb::from(r.max) * tint,
                     falloff: r.falloff,
-                    fresnel_eta: (r.fresnel && ior != 1.0).then_some(eta),
-                    tint: through * metal,
+                    fresnel_eta: if r.fresnel && ior != 1.0 { eta } else { 0.0 },
                 });
             }
         }
@@ -126,6 +124,7 @@ pub fn closure(world: &World, hit: &Hit, p: Vec3, wo: Vec3, emits: bool) -> Clos
     if total > 1.0 {
         bsdf.scale(1.0 / total);
     }
+    bsdf.finish();
     Closure {
         emission: if emits { emission } else { Rgb::BLACK },
         bsdf,

@@ -333,17 +333,23 @@ pub fn render_progressive(
                                 let lo_y = ((fy - 0.5 - radius).ceil().max(y0 as f64)) as u32;
                                 let hi_y =
                                     ((fy - 0.5 + radius).floor().min((y1 - 1) as f64)) as u32;
+                                // The filter is separable: its weights along each axis, once.
+                                let mut wx = [0.0f64; 8];
+                                for (j, px) in (lo_x..=hi_x).enumerate().take(8) {
+                                    wx[j] = s.filter.eval(px as f64 + 0.5 - fx);
+                                }
                                 for py in lo_y..=hi_y {
                                     let wy = s.filter.eval(py as f64 + 0.5 - fy);
                                     if wy == 0.0 {
                                         continue;
                                     }
-                                    for px in lo_x..=hi_x {
-                                        let wgt = wy * s.filter.eval(px as f64 + 0.5 - fx);
+                                    let row = ((py - y0) * bw) as usize;
+                                    for (j, px) in (lo_x..=hi_x).enumerate().take(8) {
+                                        let wgt = wy * wx[j];
                                         if wgt == 0.0 {
                                             continue;
                                         }
-                                        let c = &mut r.sum[((py - y0) * bw + (px - x0)) as usize];
+                                        let c = &mut r.sum[row + (px - x0) as usize];
                                         c[0] += wgt * l.r;
                                         c[1] += wgt * l.g;
                                         c[2] += wgt * l.b;

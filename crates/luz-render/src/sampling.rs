@@ -100,9 +100,10 @@ impl PixelFilter {
             PixelFilter::Box => f64::from(u8::from(a <= 0.5)),
             PixelFilter::Tent => (1.0 - a).max(0.0),
             PixelFilter::Gaussian => {
-                // Mitsuba 3's default: standard deviation 0.5 px, cut at 4σ.
-                let g = |v: f64| (-v * v / (2.0 * 0.25)).exp();
-                (g(a) - g(2.0)).max(0.0)
+                // Mitsuba 3's default: standard deviation 0.5 px, cut at 4σ
+                // (exp(−2²/(2·0.5²)) = e⁻⁸ at the cut).
+                const AT_RADIUS: f64 = 3.354_626_279_025_119e-4;
+                ((-a * a * 2.0).exp() - AT_RADIUS).max(0.0)
             }
             PixelFilter::Mitchell => {
                 // Mitchell and Netravali (1988) on [-2, 2], B = C = 1/3.

@@ -365,6 +365,34 @@ impl World {
 
     /// The nearest hit in `(t_min, t_max)` visible to rays of `kind`.
     pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64, kind: RayKind) -> Option<Hit> {
+        self.intersect_in(ray, t_min, t_max, kind, &self.accel, |i| i)
+    }
+
+    /// [`World::intersect`] over a subset of the bounded top-level entries: those
+    /// `accel` was built over, its item `k` being entry `subset[k]` (the others are
+    /// answered by another structure, such as [`crate::flat::FlatSet`]).
+    pub fn intersect_subset(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        kind: RayKind,
+        accel: &SceneAccel,
+        subset: &[u32],
+    ) -> Option<Hit> {
+        self.intersect_in(ray, t_min, t_max, kind, accel, |k| subset[k as usize])
+    }
+
+    #[inline(always)]
+    fn intersect_in(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        kind: RayKind,
+        accel: &SceneAccel,
+        entry: impl Fn(u32) -> u32,
+    ) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         let visible = |f: &Flags| match kind {
             RayKind::Camera => !f.no_image,
@@ -384,9 +412,9 @@ impl World {
         let inv = Vec3::ONE.div_elem(ray.direction);
         let start = best.map_or(t_max, |b| b.t);
         let mut tested = self.unbounded.len() as u64;
-        self.accel.for_each_candidate(ray, inv, t_min, start, |i| {
+        accel.for_each_candidate(ray, inv, t_min, start, |k| {
             tested += 1;
-            let t = &self.bounded[i as usize];
+            let t = &self.bounded[entry(k) as usize];
             let tm = best.map_or(t_max, |b| b.t);
             if visible(&t.flags) {
                 if let Some(h) = self.node_first_hit(&t.node, ray, t_min, tm) {
@@ -452,6 +480,53 @@ impl World {
         });
         if blocker != NO_HINT {
             *hint = blocker;
+            Some(true)
+        } else if transparent {
+            None
+        } else {
+            Some(false)
+        }
+    }
+
+    /// Like [`World::occluded_by`] (without the cache hint) over the unbounded
+    /// entries and the subset of bounded ones of [`World::intersect_subset`]:
+    /// `Some(true)` when an opaque surface blocks the ray, `Some(false)` when
+    /// nothing does, `None` when only surfaces that let light through were met.
+    pub fn occluded_subset(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        accel: &SceneAccel,
+        subset: &[u32],
+    ) -> Option<bool> {
+        let mut transparent = false;
+        for t in &self.unbounded {
+            if !t.flags.no_shadow {
+                match self.shadow_hit(&t.node, ray, t_min, t_max) {
+                    Some(true) => return Some(true),
+                    Some(false) => transparent = true,
+                    None => {}
+                }
+            }
+        }
+        let mut blocked = false;
+        let inv = Vec3::ONE.div_elem(ray.direction);
+        accel.for_each_candidate(ray, inv, t_min, t_max, |k| {
+            let t = &self.bounded[subset[k as usize] as usize];
+            if !t.flags.no_shadow {
+                match self.shadow_hit(&t.node, ray, t_min, t_max) {
+                    Some(true) => {
+                        blocked = true;
+                        return f64::NEG_INFINITY;
+                    }
+                    Some(false) => transparent = true,
+                    None => {}
+                }
+            }
+            t_max
+        });
+        if blocked {
             Some(true)
         } else if transparent {
             None

@@ -18,6 +18,7 @@ use luz_math::{Ray, Vec3};
 use luz_scene::Scene;
 
 use crate::color::Rgb;
+use crate::flat::Surfaces;
 use crate::integrator::{Integrator, MethodOptions, PathInfo, RayStats, SurfaceAux};
 use crate::lights::{emission_sign, Light, Lights};
 use crate::material::{closure, Closure};
@@ -34,6 +35,7 @@ const MAX_VERTICES: u32 = 1024;
 /// The path tracer.
 pub struct PathTracer<'a> {
     world: &'a World,
+    surfaces: Surfaces<'a>,
     scene: &'a Scene,
     lights: Lights,
     options: MethodOptions,
@@ -69,6 +71,7 @@ impl<'a> PathTracer<'a> {
     ) -> PathTracer<'a> {
         PathTracer {
             world,
+            surfaces: Surfaces::new(world),
             scene,
             lights: Lights::build(world, scene, furnace),
             options,
@@ -81,14 +84,16 @@ impl<'a> PathTracer<'a> {
         &self.lights
     }
 
-    fn closure_at(&self, hit: &Hit, p: Vec3, wo: Vec3) -> Closure {
+    /// The closure at a hit, and the emitting side's normal.
+    fn closure_at(&self, hit: &Hit, p: Vec3, wo: Vec3) -> (Closure, Vec3) {
         let n_out = self.world.normal(hit, p);
-        let emits = !self.furnace && n_out.dot(wo) * emission_sign(self.world, hit.leaf) > 0.0;
-        let mut c = closure(self.world, hit, p, wo, emits);
+        let n_front = n_out * emission_sign(self.world, hit.leaf);
+        let emits = !self.furnace && n_front.dot(wo) > 0.0;
+        let mut c = closure(self.world, hit, p, n_out, wo, emits);
         if self.furnace {
             c.bsdf.whiten();
         }
-        c
+        (c, n_front)
     }
 
     /// How much of the light leaving `p` along `wi` arrives `distance` away:
@@ -108,8 +113,7 @@ impl<'a> PathTracer<'a> {
             f64::INFINITY
         };
         let ray = Ray::at_time(p, wi, time);
-        let mut hint = crate::world::NO_HINT;
-        match self.world.occluded_by(&ray, MIN_DEPTH, far, &mut hint) {
+        match self.surfaces.occluded(&ray, MIN_DEPTH, far) {
             Some(true) => return Rgb::BLACK,
             Some(false) => return Rgb::WHITE,
             None => {}
@@ -126,7 +130,7 @@ impl<'a> PathTracer<'a> {
                 return tint;
             };
             let q = ray.at(hit.t);
-            let c = self.closure_at(&hit, q, -wi);
+            let (c, _) = self.closure_at(&hit, q, -wi);
             let mut through = Rgb::BLACK;
             for l in c.bsdf.lobes() {
                 match l {
@@ -180,7 +184,7 @@ impl Integrator for PathTracer<'_> {
         let mut depth = 0u32;
         let mut prev = (camera_ray.origin, f64::INFINITY, true); // (point, bsdf pdf, delta)
         for _ in 0..MAX_VERTICES {
-            let Some(hit) = world.intersect(&ray, t_min, f64::INFINITY, kind) else {
+            let Some(hit) = self.surfaces.intersect(&ray, t_min, f64::INFINITY, kind) else {
                 stats.stops[0] += 1;
                 if let Some(e) = lights.environment {
                     let Light::Environment(env) = &lights.lights[e as usize] else {
@@ -201,9 +205,8 @@ impl Integrator for PathTracer<'_> {
             info.max_level = info.max_level.max(depth + 1);
             let p = ray.at(hit.t);
             let wo = -ray.direction;
-            let c = self.closure_at(&hit, p, wo);
+            let (c, n_front) = self.closure_at(&hit, p, wo);
             if !c.emission.is_black() {
-                let n_front = world.normal(&hit, p) * emission_sign(world, hit.leaf);
                 let w = self.emission_weight(
                     lights.light_of_leaf(hit.leaf),
                     prev.0,
@@ -225,7 +228,8 @@ impl Integrator for PathTracer<'_> {
                 if let Some((i, pick)) = lights.pick(info.rng.next_f64()) {
                     let u = [info.rng.next_f64(), info.rng.next_f64()];
                     if let Some(s) = lights.lights[i].sample_li(world, scene, p, u) {
-                        let f = bsdf.eval(wo, s.wi) * s.wi.dot(bsdf.frame.n).abs();
+                        let (f, bsdf_pdf) = bsdf.eval_pdf(wo, s.wi);
+                        let f = f * s.wi.dot(bsdf.frame.n).abs();
                         if !f.is_black() && !s.li.is_black() && s.pdf > 0.0 {
                             let shadowless =
                                 matches!(&lights.lights[i], Light::Pov(l) if l.shadowless);
@@ -238,7 +242,7 @@ impl Integrator for PathTracer<'_> {
                                 let w = if s.delta {
                                     1.0
                                 } else {
-                                    power_heuristic(pick * s.pdf, bsdf.pdf(wo, s.wi))
+                                    power_heuristic(pick * s.pdf, bsdf_pdf)
                                 };
                                 radiance += beta * f * s.li * vis * (w / (pick * s.pdf));
                             }
@@ -303,7 +307,7 @@ pub(crate) fn first_surface(world: &World, ray: &Ray, stats: &mut RayStats) -> O
     stats.camera += 1;
     let hit = world.intersect(ray, 1e-6, f64::INFINITY, RayKind::Camera)?;
     let p = ray.at(hit.t);
-    let c = closure(world, &hit, p, -ray.direction, false);
+    let c = closure(world, &hit, p, world.normal(&hit, p), -ray.direction, false);
     Some(SurfaceAux {
         albedo: c.bsdf.albedo(),
         normal: c.bsdf.frame.n,

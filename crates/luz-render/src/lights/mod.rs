@@ -136,6 +136,8 @@ pub struct Emitter {
     pub area: f64,
     /// Emitted radiance at a typical point (for the power estimate).
     typical: Rgb,
+    /// The radiance everywhere, when the texture is one solid layer.
+    constant: Option<Rgb>,
 }
 
 /// The environment: radiance from every direction at infinity.
@@ -234,9 +236,15 @@ impl Emitter {
             shape,
             area,
             typical: Rgb::BLACK,
+            constant: None,
         };
         let (p, _, idx, _) = e.sample_point(world, [0.5, 0.5])?;
         e.typical = crate::material::emission_at(world, &e.hit_at(idx), p);
+        let m = &world.materials[l.material as usize];
+        let solid = |t: &luz_scene::Texture| matches!(t.pigment, luz_scene::Pigment::Solid(_));
+        if l.triangle_materials.is_empty() && m.texture.layers.is_empty() && solid(&m.texture) {
+            e.constant = Some(e.typical);
+        }
         Some(e)
     }
 
@@ -368,7 +376,10 @@ impl Light {
                 if cos_l <= 0.0 {
                     return None;
                 }
-                let li = crate::material::emission_at(world, &e.hit_at(idx), y);
+                let li = match e.constant {
+                    Some(c) => c,
+                    None => crate::material::emission_at(world, &e.hit_at(idx), y),
+                };
                 Some(LightSample {
                     wi,
                     li,
