@@ -381,6 +381,44 @@ fn half_to_f32(bits: u16) -> f32 {
 /// what is supported). The data window becomes the image; its origin is
 /// dropped.
 pub fn decode_exr_rgb32(data: &[u8]) -> Result<Rgb32Image, ImageError> {
+    match decode_own(data) {
+        Err(ImageError::Unsupported { .. }) => decode_with_exr_crate(data),
+        other => other,
+    }
+}
+
+/// Files luz's decoder does not read (other compressions, tiled files) go
+/// through the `exr` crate: the first RGB(A) layer, its largest level.
+fn decode_with_exr_crate(data: &[u8]) -> Result<Rgb32Image, ImageError> {
+    use exr::prelude::{read, ReadChannels, ReadLayers};
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgba_channels(
+            |size, _| {
+                (
+                    size.width(),
+                    vec![[0.0f32; 3]; size.width() * size.height()],
+                )
+            },
+            |(w, px): &mut (usize, Vec<[f32; 3]>), at, (r, g, b, _a): (f32, f32, f32, f32)| {
+                px[at.y() * *w + at.x()] = [r, g, b];
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(data))
+        .map_err(|e| ImageError::malformed(FORMAT, e.to_string()))?;
+    let size = image.layer_data.size;
+    Rgb32Image::from_pixels(
+        size.width(),
+        size.height(),
+        image.layer_data.channel_data.pixels.1,
+    )
+}
+
+/// luz's own decoder: scanline files, uncompressed, RLE, ZIPS or ZIP.
+fn decode_own(data: &[u8]) -> Result<Rgb32Image, ImageError> {
     let mut cursor = Cursor::new(data, 0);
     if cursor.array::<4>("magic number")? != MAGIC {
         return Err(ImageError::malformed(
@@ -731,10 +769,12 @@ mod tests {
             true,
             true,
         );
+        // PIZ is not luz's own: the `exr` crate reads it, with the same values.
         assert!(matches!(
-            decode_exr_rgb32(include_bytes!("../tests/data/piz_float.exr")),
+            decode_own(include_bytes!("../tests/data/piz_float.exr")),
             Err(ImageError::Unsupported { .. })
         ));
+        check_fixture(include_bytes!("../tests/data/piz_float.exr"), true, false);
     }
 
     #[test]

@@ -5,8 +5,10 @@
 //!
 //! Lobes: Lambertian diffuse; a glossy GGX (Trowbridge–Reitz) microfacet
 //! reflection with visible-normal sampling (Heitz 2018, "Sampling the GGX
-//! distribution of visible normals") and the height-correlated Smith masking
-//! term (Heitz 2014); a perfect mirror whose reflectance varies with the angle as
+//! distribution of visible normals"), the height-correlated Smith masking
+//! term (Heitz 2014), and the energy lost by single scattering given back as
+//! Kulla and Conty's multiple-scattering term (2017, "Revisiting Physically
+//! Based Shading at Imageworks"), so that its directional albedo is its colour; a perfect mirror whose reflectance varies with the angle as
 //! POV-Ray's `reflection` does (Fresnel or `falloff`); a smooth dielectric
 //! (Fresnel reflection and Snell refraction, total internal reflection); and a
 //! pass-through for filtering surfaces of index 1.
@@ -58,6 +60,8 @@ pub enum Lobe {
         /// Relative index of refraction: index beyond the surface over the index on
         /// `wo`'s side.
         eta: f64,
+        /// Weight of the Fresnel reflection (the share of the surface that is glass).
+        reflect: Rgb,
         /// Transmittance colour (POV-Ray's `rgb·filter + transmit`).
         tint: Rgb,
     },
@@ -84,7 +88,11 @@ impl Lobe {
             Lobe::Mirror { min, max, .. } => {
                 Rgb::new(min.r.max(max.r), min.g.max(max.g), min.b.max(max.b))
             }
-            Lobe::Dielectric { tint, .. } => (tint + Rgb::WHITE) * 0.5,
+            Lobe::Dielectric { reflect, tint, .. } => Rgb::new(
+                reflect.r.max(tint.r),
+                reflect.g.max(tint.g),
+                reflect.b.max(tint.b),
+            ),
             Lobe::Passthrough { tint } => tint,
         }
     }
@@ -101,7 +109,11 @@ impl Lobe {
                 falloff: 1.0,
                 fresnel_eta: 0.0,
             },
-            Lobe::Dielectric { eta, .. } => Lobe::Dielectric { eta, tint: w },
+            Lobe::Dielectric { eta, .. } => Lobe::Dielectric {
+                eta,
+                reflect: w,
+                tint: w,
+            },
             Lobe::Passthrough { .. } => Lobe::Passthrough { tint: w },
         }
     }
@@ -203,8 +215,9 @@ impl Bsdf {
                     falloff,
                     fresnel_eta,
                 },
-                Lobe::Dielectric { eta, tint } => Lobe::Dielectric {
+                Lobe::Dielectric { eta, reflect, tint } => Lobe::Dielectric {
                     eta,
+                    reflect: reflect * k,
                     tint: tint * k,
                 },
                 Lobe::Passthrough { tint } => Lobe::Passthrough { tint: tint * k },
@@ -319,8 +332,16 @@ impl Bsdf {
         let wi = match *lobe {
             Lobe::Diffuse { .. } => cosine_hemisphere(u),
             Lobe::Glossy { alpha, .. } => {
-                let h = sample_visible_normal(wo, alpha, u);
-                (h * (2.0 * wo.dot(h)) - wo).normalize()
+                // Reuse the lobe choice's leftover randomness to pick the part.
+                let share = glossy_single_share(wo, alpha);
+                let lo: f64 = self.select[..pick].iter().sum();
+                let r = ((u_lobe - lo) / p_pick).clamp(0.0, 1.0);
+                if r < share {
+                    let h = sample_visible_normal(wo, alpha, u);
+                    (h * (2.0 * wo.dot(h)) - wo).normalize()
+                } else {
+                    cosine_hemisphere(u)
+                }
             }
             _ => unreachable!("delta lobes handled above"),
         };
@@ -349,10 +370,110 @@ fn eval_lobe(l: &Lobe, wo: Vec3, wi: Vec3) -> Rgb {
             let h = (wo + wi).normalize();
             let d = ggx_d(h, alpha);
             let g = 1.0 / (1.0 + ggx_lambda(wo, alpha) + ggx_lambda(wi, alpha));
-            color * (d * g / (4.0 * wo.z * wi.z))
+            let table = ggx_albedo();
+            let single = d * g / (4.0 * wo.z * wi.z);
+            let multiple = (1.0 - table.e(wo.z, alpha)) * (1.0 - table.e(wi.z, alpha))
+                / (PI * (1.0 - table.average(alpha)).max(1e-6));
+            color * (single + multiple)
         }
         _ => Rgb::BLACK,
     }
+}
+
+/// The directional albedo `E(μ, α) = ∫ f cos θi dωi` of the single-scattering
+/// GGX lobe with a Fresnel of 1, and its cosine-weighted average
+/// `E_avg(α) = 2 ∫ E(μ) μ dμ`, tabulated once (32 × 32, stratified
+/// visible-normal samples) for the multiple-scattering term.
+struct GgxAlbedo {
+    e: Vec<f64>,
+    avg: Vec<f64>,
+}
+
+const ALBEDO_N: usize = 48;
+
+impl GgxAlbedo {
+    fn compute() -> GgxAlbedo {
+        let n = ALBEDO_N;
+        let m = 32; // strata per dimension
+        let mut e = vec![0.0; n * n];
+        for ai in 0..n {
+            let alpha = Self::alpha_at(ai);
+            for mi in 0..n {
+                let mu = Self::mu_at(mi);
+                let wo = Vec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
+                let mut sum = 0.0;
+                for a in 0..m {
+                    for b in 0..m {
+                        let u = [(a as f64 + 0.5) / m as f64, (b as f64 + 0.5) / m as f64];
+                        let h = sample_visible_normal(wo, alpha, u);
+                        let wi = h * (2.0 * wo.dot(h)) - wo;
+                        if wi.z > 0.0 {
+                            // f cos / pdf = G2 / G1(wo) for visible-normal sampling.
+                            let l = ggx_lambda(wo, alpha);
+                            sum += (1.0 + l) / (1.0 + l + ggx_lambda(wi, alpha));
+                        }
+                    }
+                }
+                e[ai * n + mi] = (sum / (m * m) as f64).min(1.0);
+            }
+        }
+        let avg = (0..n)
+            .map(|ai| {
+                // 2 ∫ E μ dμ by the trapezoidal rule over the table's μ.
+                let mut acc = 0.0;
+                for mi in 0..n - 1 {
+                    let (m0, m1) = (Self::mu_at(mi), Self::mu_at(mi + 1));
+                    acc += 0.5 * (e[ai * n + mi] * m0 + e[ai * n + mi + 1] * m1) * (m1 - m0);
+                }
+                (2.0 * acc).min(1.0)
+            })
+            .collect();
+        GgxAlbedo { e, avg }
+    }
+
+    fn alpha_at(i: usize) -> f64 {
+        (i as f64 / (ALBEDO_N - 1) as f64).max(1e-3)
+    }
+
+    /// μ at row `i`: denser at grazing angles, where E changes fastest (μ = x²).
+    fn mu_at(i: usize) -> f64 {
+        let x = i as f64 / (ALBEDO_N - 1) as f64;
+        (x * x).max(1e-4)
+    }
+
+    /// Position of `x` in [0, 1] on the table's axis: (cell, weight of the next).
+    fn locate(x: f64) -> (usize, f64) {
+        let f = x.clamp(0.0, 1.0) * (ALBEDO_N - 1) as f64;
+        let i = (f as usize).min(ALBEDO_N - 2);
+        (i, f - i as f64)
+    }
+
+    /// E(μ, α), bilinearly interpolated (in √μ and α).
+    fn e(&self, mu: f64, alpha: f64) -> f64 {
+        let (ai, at) = Self::locate(alpha);
+        let (mi, mt) = Self::locate(mu.max(0.0).sqrt());
+        let g = |a: usize, m: usize| self.e[a * ALBEDO_N + m];
+        let lo = g(ai, mi) * (1.0 - mt) + g(ai, mi + 1) * mt;
+        let hi = g(ai + 1, mi) * (1.0 - mt) + g(ai + 1, mi + 1) * mt;
+        lo * (1.0 - at) + hi * at
+    }
+
+    /// E_avg(α).
+    fn average(&self, alpha: f64) -> f64 {
+        let (ai, at) = Self::locate(alpha);
+        self.avg[ai] * (1.0 - at) + self.avg[ai + 1] * at
+    }
+}
+
+fn ggx_albedo() -> &'static GgxAlbedo {
+    static TABLE: std::sync::OnceLock<GgxAlbedo> = std::sync::OnceLock::new();
+    TABLE.get_or_init(GgxAlbedo::compute)
+}
+
+/// Probability that the glossy lobe samples its single-scattering part (the
+/// rest of the time it samples the multiple-scattering part by the cosine).
+fn glossy_single_share(wo: Vec3, alpha: f64) -> f64 {
+    ggx_albedo().e(wo.z, alpha).clamp(0.05, 1.0)
 }
 
 fn pdf_lobe(l: &Lobe, wo: Vec3, wi: Vec3) -> f64 {
@@ -360,13 +481,14 @@ fn pdf_lobe(l: &Lobe, wo: Vec3, wi: Vec3) -> f64 {
         Lobe::Diffuse { .. } => cosine_hemisphere_pdf(wi),
         Lobe::Glossy { alpha, .. } => {
             let h = (wo + wi).normalize();
-            let dh = h.dot(wo);
-            if dh <= 0.0 {
+            if h.dot(wo) <= 0.0 {
                 return 0.0;
             }
-            // Visible normals: D_wo(h) = G1(wo) (wo·h) D(h) / wo.z, and dwi/dh = 1 / (4 wo·h).
+            // Visible normals: D_wo(h) = G1(wo) (wo·h) D(h) / wo.z, and dwi/dh = 1 / (4 wo·h);
+            // the multiple-scattering part by the cosine.
             let g1 = 1.0 / (1.0 + ggx_lambda(wo, alpha));
-            g1 * ggx_d(h, alpha) / (4.0 * wo.z)
+            let share = glossy_single_share(wo, alpha);
+            share * g1 * ggx_d(h, alpha) / (4.0 * wo.z) + (1.0 - share) * cosine_hemisphere_pdf(wi)
         }
         _ => 0.0,
     }
@@ -391,10 +513,10 @@ fn sample_delta(l: &Lobe, wo: Vec3, u: f64) -> Option<(Vec3, Rgb, bool)> {
             };
             Some((mirror, min + (max - min) * w, false))
         }
-        Lobe::Dielectric { eta, tint } => {
+        Lobe::Dielectric { eta, reflect, tint } => {
             let f = fresnel_dielectric(wo.z, eta);
             if u < f {
-                return Some((mirror, Rgb::WHITE, false));
+                return Some((mirror, reflect, false));
             }
             let wt = refract(wo, eta)?;
             // Radiance is compressed by η² as it enters a denser medium.
@@ -513,6 +635,7 @@ mod tests {
     fn closure(l: Lobe) -> Bsdf {
         let mut b = Bsdf::new(Vec3::Z, Vec3::Z);
         b.add(l);
+        b.finish();
         b
     }
 
@@ -536,7 +659,8 @@ mod tests {
         }
         // Expected: integrate the pdf over each bin with a fine midpoint rule.
         let mut expected = vec![0.0; nz * nphi];
-        let (sz, sp) = (8, 8);
+        // Fine sub-bins along θ: the lobe at α = 0.1 is a few degrees wide.
+        let (sz, sp) = (32, 8);
         for zi in 0..nz {
             for pi in 0..nphi {
                 let mut acc = 0.0;
@@ -642,6 +766,35 @@ mod tests {
     }
 
     #[test]
+    fn glossy_directional_albedo_is_its_colour() {
+        // Single scattering alone loses up to a third at α = 1; with the
+        // multiple-scattering term the lobe reflects its colour at every angle.
+        let mut rng = SampleRng::from_seed(9);
+        for alpha in [0.05, 0.2, 0.5, 0.8, 1.0] {
+            let b = closure(Lobe::Glossy {
+                color: Rgb::splat(0.9),
+                alpha,
+            });
+            for cz in [1.0, 0.6, 0.25, 0.08] {
+                let wo = Vec3::new((1.0f64 - cz * cz).sqrt(), 0.0, cz);
+                let n = 200_000;
+                let mut sum = 0.0;
+                for _ in 0..n {
+                    if let Some(s) = b.sample(wo, rng.next_f64(), [rng.next_f64(), rng.next_f64()])
+                    {
+                        sum += s.weight.r;
+                    }
+                }
+                let albedo = sum / n as f64;
+                assert!(
+                    (albedo - 0.9).abs() < 0.009,
+                    "α {alpha} cos {cz}: albedo {albedo}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn lambertian_directional_albedo_is_its_colour() {
         let b = closure(Lobe::Diffuse {
             albedo: Rgb::splat(1.0),
@@ -663,6 +816,7 @@ mod tests {
     fn dielectric_conserves_energy_and_bends_by_snell() {
         let b = closure(Lobe::Dielectric {
             eta: 1.5,
+            reflect: Rgb::WHITE,
             tint: Rgb::WHITE,
         });
         let mut rng = SampleRng::from_seed(8);

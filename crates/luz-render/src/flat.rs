@@ -11,6 +11,7 @@
 use luz_math::Ray;
 
 use crate::accel::bvh::TriangleBvh;
+use crate::accel::simd::F4;
 use crate::accel::{Accelerator, TraversalStats, TriRay, TriangleMesh};
 use crate::object_accel::SceneAccel;
 use crate::shapes::{Geometry, ShapeHit};
@@ -18,11 +19,122 @@ use crate::world::{Hit, Node, RayKind, World};
 
 /// Fewest triangles for which the fast path is worth building.
 const MIN_TRIANGLES: usize = 2;
+/// Up to this many triangles are tested all at once, four lanes at a time,
+/// instead of through the BVH (whose per-ray setup costs more for so few).
+const SMALL_SET: usize = 64;
+
+/// A few triangles in lanes of four for Möller and Trumbore's test (1997),
+/// each lane its own triangle: corner 0 and the two edges from it.
+struct SmallSet {
+    /// Per group of four: v0 (x, y, z), e1 (x, y, z), e2 (x, y, z).
+    groups: Vec<[[f32; 4]; 9]>,
+    count: usize,
+}
+
+impl SmallSet {
+    fn new(mesh: &TriangleMesh) -> SmallSet {
+        let count = mesh.indices.len();
+        let mut groups = vec![[[0.0f32; 4]; 9]; count.div_ceil(4)];
+        for i in 0..count {
+            let [a, b, c] = mesh.corners(i);
+            let g = &mut groups[i / 4];
+            for k in 0..3 {
+                g[k][i % 4] = a[k];
+                g[3 + k][i % 4] = b[k] - a[k];
+                g[6 + k][i % 4] = c[k] - a[k];
+            }
+        }
+        // Padding lanes keep zero edges: their determinant is 0 and they never hit.
+        SmallSet { groups, count }
+    }
+
+    /// The nearest triangle in `(t_min, t_max)` (or with `any`, the first found):
+    /// (t, triangle, u, v).
+    fn intersect(&self, ray: &TriRay, any: bool) -> Option<(f32, u32, f32, f32)> {
+        let o = [
+            F4::splat(ray.origin[0]),
+            F4::splat(ray.origin[1]),
+            F4::splat(ray.origin[2]),
+        ];
+        let d = [
+            F4::splat(ray.direction[0]),
+            F4::splat(ray.direction[1]),
+            F4::splat(ray.direction[2]),
+        ];
+        let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
+        let tiny = F4::splat(1e-24);
+        let mut best: Option<(f32, u32, f32, f32)> = None;
+        let mut t_max = ray.t_max;
+        for (gi, g) in self.groups.iter().enumerate() {
+            let l = |k: usize| F4::load(&g[k]);
+            let (e1, e2) = ([l(3), l(4), l(5)], [l(6), l(7), l(8)]);
+            // p = d × e2, det = e1 · p.
+            let p = [
+                d[1].mul(e2[2]).sub(d[2].mul(e2[1])),
+                d[2].mul(e2[0]).sub(d[0].mul(e2[2])),
+                d[0].mul(e2[1]).sub(d[1].mul(e2[0])),
+            ];
+            let det = e1[0].mul(p[0]).add(e1[1].mul(p[1])).add(e1[2].mul(p[2]));
+            let inv = one.div(det);
+            let s = [o[0].sub(l(0)), o[1].sub(l(1)), o[2].sub(l(2))];
+            let u = s[0]
+                .mul(p[0])
+                .add(s[1].mul(p[1]))
+                .add(s[2].mul(p[2]))
+                .mul(inv);
+            // q = s × e1.
+            let q = [
+                s[1].mul(e1[2]).sub(s[2].mul(e1[1])),
+                s[2].mul(e1[0]).sub(s[0].mul(e1[2])),
+                s[0].mul(e1[1]).sub(s[1].mul(e1[0])),
+            ];
+            let v = d[0]
+                .mul(q[0])
+                .add(d[1].mul(q[1]))
+                .add(d[2].mul(q[2]))
+                .mul(inv);
+            let t = e2[0]
+                .mul(q[0])
+                .add(e2[1].mul(q[1]))
+                .add(e2[2].mul(q[2]))
+                .mul(inv);
+            let ok = det
+                .mul(det)
+                .gt(tiny)
+                .and_not(u.lt(zero).or(v.lt(zero)).or(u.add(v).gt(one)))
+                .and(t.gt(F4::splat(ray.t_min)))
+                .and(t.lt(F4::splat(t_max)));
+            let mut bits = ok.bits();
+            if bits == 0 {
+                continue;
+            }
+            let (ta, ua, va) = (t.to_array(), u.to_array(), v.to_array());
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let tri = gi * 4 + lane;
+                if tri < self.count && ta[lane] < t_max {
+                    t_max = ta[lane];
+                    best = Some((ta[lane], tri as u32, ua[lane], va[lane]));
+                    if any {
+                        return best;
+                    }
+                }
+            }
+        }
+        best
+    }
+}
 
 /// Flat top-level objects as one triangle BVH.
 pub struct FlatSet {
     mesh: TriangleMesh,
-    bvh: TriangleBvh,
+    /// The BVH, or `None` when the set is small enough to test whole.
+    bvh: Option<TriangleBvh>,
+    small: Option<SmallSet>,
+    /// World-space unit normal of each triangle's surface as [`World::normal`]
+    /// gives it (outward, flipped for `inverse`).
+    normals: Vec<luz_math::Vec3>,
     /// Leaf and shape index (box face) of each triangle.
     owners: Vec<(u32, u32)>,
     /// Bounded top-level entries the set answers for.
@@ -34,6 +146,7 @@ impl FlatSet {
     pub fn build(world: &World) -> Option<FlatSet> {
         let mut mesh = TriangleMesh::default();
         let mut owners = Vec::new();
+        let mut normals = Vec::new();
         let mut skip = vec![false; world.bounded.len()];
         for (k, top) in world.bounded.iter().enumerate() {
             let Node::Leaf(i) = top.node else { continue };
@@ -65,6 +178,17 @@ impl FlatSet {
                     mesh.positions.push([w.x as f32, w.y as f32, w.z as f32]);
                 }
                 mesh.indices.push([base, base + 1, base + 2]);
+                let probe = Hit {
+                    t: 0.0,
+                    leaf: i,
+                    shape_hit: ShapeHit {
+                        t: 0.0,
+                        index: if boxed { (j / 2) as u32 } else { 0 },
+                        uv: (0.0, 0.0),
+                    },
+                    time: 0.0,
+                };
+                normals.push(world.normal(&probe, tf.point((t[0] + t[1] + t[2]) / 3.0)));
                 // Boxes: two triangles per face, faces in the box's face order.
                 owners.push((i, if boxed { (j / 2) as u32 } else { 0 }));
             }
@@ -73,10 +197,16 @@ impl FlatSet {
         if owners.len() < MIN_TRIANGLES {
             return None;
         }
-        let bvh = TriangleBvh::build(&mesh);
+        let (bvh, small) = if owners.len() <= SMALL_SET {
+            (None, Some(SmallSet::new(&mesh)))
+        } else {
+            (Some(TriangleBvh::build(&mesh)), None)
+        };
         Some(FlatSet {
             mesh,
             bvh,
+            small,
+            normals,
             owners,
             skip,
         })
@@ -103,31 +233,45 @@ impl FlatSet {
         }
     }
 
-    /// The nearest flat face in `(t_min, t_max)`.
-    pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
-        let mut st = TraversalStats::default();
-        let h = self
-            .bvh
-            .intersect(&self.mesh, &Self::tri_ray(ray, t_min, t_max), &mut st)?;
-        let (leaf, index) = self.owners[h.triangle as usize];
-        let t = f64::from(h.t);
-        Some(Hit {
+    /// The nearest flat face in `(t_min, t_max)`, and the surface's world-space
+    /// unit normal there (as [`World::normal`] gives it).
+    pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(Hit, luz_math::Vec3)> {
+        let r = Self::tri_ray(ray, t_min, t_max);
+        let (t, tri, u, v) = match (&self.small, &self.bvh) {
+            (Some(small), _) => small.intersect(&r, false)?,
+            (None, Some(bvh)) => {
+                let mut st = TraversalStats::default();
+                let h = bvh.intersect(&self.mesh, &r, &mut st)?;
+                (h.t, h.triangle, h.u, h.v)
+            }
+            (None, None) => return None,
+        };
+        let (leaf, index) = self.owners[tri as usize];
+        let t = f64::from(t);
+        let hit = Hit {
             t,
             leaf,
             shape_hit: ShapeHit {
                 t,
                 index,
-                uv: (f64::from(h.u), f64::from(h.v)),
+                uv: (f64::from(u), f64::from(v)),
             },
             time: ray.time,
-        })
+        };
+        Some((hit, self.normals[tri as usize]))
     }
 
     /// True when a flat face lies in `(t_min, t_max)`.
     pub fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
-        let mut st = TraversalStats::default();
-        self.bvh
-            .occluded(&self.mesh, &Self::tri_ray(ray, t_min, t_max), &mut st)
+        let r = Self::tri_ray(ray, t_min, t_max);
+        match (&self.small, &self.bvh) {
+            (Some(small), _) => small.intersect(&r, true).is_some(),
+            (None, Some(bvh)) => {
+                let mut st = TraversalStats::default();
+                bvh.occluded(&self.mesh, &r, &mut st)
+            }
+            (None, None) => false,
+        }
     }
 
     /// Triangles in the set.
@@ -164,16 +308,41 @@ impl<'a> Surfaces<'a> {
         }
     }
 
-    /// The nearest hit in `(t_min, t_max)` (see [`World::intersect`]).
-    pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64, kind: RayKind) -> Option<Hit> {
+    /// The nearest hit in `(t_min, t_max)` (see [`World::intersect`]) and the
+    /// surface's unit normal there (as [`World::normal`] gives it).
+    pub fn intersect(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        kind: RayKind,
+    ) -> Option<(Hit, luz_math::Vec3)> {
+        let with_normal = |h: Hit| {
+            let n = self.world.normal(&h, ray.at(h.t));
+            (h, n)
+        };
         match &self.flat {
-            None => self.world.intersect(ray, t_min, t_max, kind),
+            None => self
+                .world
+                .intersect(ray, t_min, t_max, kind)
+                .map(with_normal),
             Some(f) => {
                 let near = f.intersect(ray, t_min, t_max);
-                let limit = near.map_or(t_max, |h| h.t);
-                self.world
-                    .intersect_subset(ray, t_min, limit, kind, &self.rest_accel, &self.rest)
-                    .or(near)
+                let limit = near.map_or(t_max, |h| h.0.t);
+                if self.rest.is_empty() && self.world.unbounded.is_empty() {
+                    return near;
+                }
+                match self.world.intersect_subset(
+                    ray,
+                    t_min,
+                    limit,
+                    kind,
+                    &self.rest_accel,
+                    &self.rest,
+                ) {
+                    Some(h) => Some(with_normal(h)),
+                    None => near,
+                }
             }
         }
     }
@@ -189,6 +358,9 @@ impl<'a> Surfaces<'a> {
             Some(f) => {
                 if f.occluded(ray, t_min, t_max) {
                     return Some(true);
+                }
+                if self.rest.is_empty() && self.world.unbounded.is_empty() {
+                    return Some(false);
                 }
                 self.world
                     .occluded_subset(ray, t_min, t_max, &self.rest_accel, &self.rest)

@@ -52,6 +52,8 @@ pub fn closure(world: &World, hit: &Hit, p: Vec3, n_out: Vec3, wo: Vec3, emits: 
     let space = material.texture_space(from_inside).at(hit.time);
     let mut emission = Rgb::BLACK;
     let mut through = Rgb::WHITE;
+    // The share of light going through, whatever its colour.
+    let mut glass = 1.0;
     let mut diffuse = Rgb::BLACK;
     let mut glossy: Option<Lobe> = None;
     let mut mirror: Option<Lobe> = None;
@@ -98,7 +100,8 @@ pub fn closure(world: &World, hit: &Hit, p: Vec3, n_out: Vec3, wo: Vec3, emits: 
                 });
             }
         }
-        through = through * (rgb * c.filter + Rgb::splat(c.transmit));
+        through *= rgb * c.filter + Rgb::splat(c.transmit);
+        glass *= (c.filter + c.transmit).clamp(0.0, 1.0);
     }
     let mut bsdf = Bsdf::new(ns, ng);
     bsdf.add(Lobe::Diffuse { albedo: diffuse });
@@ -110,7 +113,11 @@ pub fn closure(world: &World, hit: &Hit, p: Vec3, n_out: Vec3, wo: Vec3, emits: 
     if transmits && ior != 1.0 {
         // The glass's own Fresnel reflection replaces `reflection`.
         let eta = if from_inside { 1.0 / ior } else { ior };
-        bsdf.add(Lobe::Dielectric { eta, tint: through });
+        bsdf.add(Lobe::Dielectric {
+            eta,
+            reflect: Rgb::splat(glass),
+            tint: through,
+        });
     } else {
         if let Some(m) = mirror {
             bsdf.add(m);
@@ -143,7 +150,7 @@ pub fn emission_at(world: &World, hit: &Hit, p: Vec3) -> Rgb {
         let rgb = Rgb::from(c.rgb);
         let opaque = (1.0 - c.filter - c.transmit).max(0.0);
         emission += through * rgb * Rgb::from(layer.finish.emission) * opaque;
-        through = through * (rgb * c.filter + Rgb::splat(c.transmit));
+        through *= rgb * c.filter + Rgb::splat(c.transmit);
     }
     emission
 }

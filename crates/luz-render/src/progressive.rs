@@ -45,6 +45,9 @@ pub struct ProgressiveSettings {
     pub aux: bool,
     /// Identifies scene and settings: a checkpoint only resumes the render it came from.
     pub fingerprint: u64,
+    /// Stop, as an interrupt would, once this many passes are done in this run
+    /// (`--stop-after-passes`: batch queues that give a render a budget, and tests).
+    pub stop_after_passes: Option<u32>,
 }
 
 /// The state of a progressive render after whole passes: sums per pixel.
@@ -222,6 +225,46 @@ impl Accumulation {
     }
 }
 
+/// A reconstruction filter tabulated over its radius (Mitsuba precomputes its
+/// filters the same way): linear interpolation between 1024 values, within
+/// 10⁻⁶ of the filter for the smooth ones.
+struct FilterTable {
+    values: Vec<f64>,
+    scale: f64,
+    boxed: bool,
+}
+
+impl FilterTable {
+    const SIZE: usize = 1024;
+
+    fn new(f: PixelFilter) -> FilterTable {
+        let r = f.radius();
+        let values = (0..=Self::SIZE + 1)
+            .map(|i| f.eval((i as f64 / Self::SIZE as f64 * r).min(r)))
+            .collect();
+        FilterTable {
+            values,
+            scale: Self::SIZE as f64 / r,
+            boxed: f == PixelFilter::Box,
+        }
+    }
+
+    #[inline]
+    fn eval(&self, x: f64) -> f64 {
+        let a = x.abs() * self.scale;
+        if self.boxed {
+            // The box's step stays a step.
+            return f64::from(u8::from(a <= Self::SIZE as f64));
+        }
+        let i = a as usize;
+        if i >= Self::SIZE {
+            return 0.0;
+        }
+        let t = a - i as f64;
+        self.values[i] * (1.0 - t) + self.values[i + 1] * t
+    }
+}
+
 /// One tile's splats during a pass.
 struct TileResult {
     /// Region covered (with the filter's apron), clipped to the film.
@@ -250,6 +293,7 @@ pub fn render_progressive(
     let tiles_x = w.div_ceil(TILE);
     let tiles_y = h.div_ceil(TILE);
     let radius = s.filter.radius();
+    let filter = FilterTable::new(s.filter);
     let apron = radius.ceil() as u32;
     let total = u64::from(w) * u64::from(h) * u64::from(s.spp);
     let done = AtomicU64::new(state.moments.iter().map(|m| m[0] as u64).sum());
@@ -257,7 +301,13 @@ pub fn render_progressive(
     let still = scene.camera.shutter.map_or(0.0, |t| t.0);
     let mut stats = RayStats::default();
     let mut complete = true;
+    let mut passes = 0u32;
     while !state.finished() {
+        if s.stop_after_passes.is_some_and(|n| passes >= n) {
+            complete = false;
+            break;
+        }
+        passes += 1;
         let start = state.samples_done;
         let end = (start + start.clamp(1, MAX_PASS)).min(s.spp);
         let st = &state;
@@ -336,10 +386,10 @@ pub fn render_progressive(
                                 // The filter is separable: its weights along each axis, once.
                                 let mut wx = [0.0f64; 8];
                                 for (j, px) in (lo_x..=hi_x).enumerate().take(8) {
-                                    wx[j] = s.filter.eval(px as f64 + 0.5 - fx);
+                                    wx[j] = filter.eval(px as f64 + 0.5 - fx);
                                 }
                                 for py in lo_y..=hi_y {
-                                    let wy = s.filter.eval(py as f64 + 0.5 - fy);
+                                    let wy = filter.eval(py as f64 + 0.5 - fy);
                                     if wy == 0.0 {
                                         continue;
                                     }
@@ -392,12 +442,12 @@ pub fn render_progressive(
             for (k, (_, m, a)) in r.own.iter().enumerate() {
                 let (x, y) = (px0 + k as u32 % pw, py0 + k as u32 / pw);
                 let i = (y * w + x) as usize;
-                for c in 0..3 {
-                    state.moments[i][c] += m[c];
+                for (dst, src) in state.moments[i].iter_mut().zip(m) {
+                    *dst += src;
                 }
                 if s.aux {
-                    for c in 0..8 {
-                        state.aux[i][c] += a[c];
+                    for (dst, src) in state.aux[i].iter_mut().zip(a) {
+                        *dst += src;
                     }
                 }
             }

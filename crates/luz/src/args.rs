@@ -49,6 +49,8 @@ pub struct RenderArgs {
     pub resume: bool,
     /// `--aux`: also write albedo, normal and depth images.
     pub aux: bool,
+    /// `--stop-after-passes N`: stop as Ctrl-C would after N passes.
+    pub stop_after_passes: Option<u32>,
     /// Refraction on (off: `T = I`).
     pub refraction: bool,
     /// `clock` value.
@@ -83,6 +85,7 @@ impl Default for RenderArgs {
             noise: None,
             resume: false,
             aux: false,
+            stop_after_passes: None,
             refraction: true,
             clock: 0.0,
             accel: "bvh".into(),
@@ -134,6 +137,7 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--noise" => r.noise = Some(num(flag, &value(&mut i)?)?),
             "--resume" => r.resume = true,
             "--aux" => r.aux = true,
+            "--stop-after-passes" => r.stop_after_passes = Some(num(flag, &value(&mut i)?)?),
             "--clock" => r.clock = num(flag, &value(&mut i)?)?,
             "--no-refraction" => r.refraction = false,
             "--accel" => r.accel = value(&mut i)?,

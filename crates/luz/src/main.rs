@@ -42,6 +42,7 @@ RENDER OPTIONS:
     --noise T            path: stop each pixel when its relative error is below T
     --aux                path: also write FILE.albedo.exr, FILE.normal.exr, FILE.depth.exr
     --resume             continue an interrupted path render from its checkpoint (FILE.luzckpt)
+    --stop-after-passes N  stop as Ctrl-C would after N passes (image and checkpoint written)
     --accel A            accelerator over objects and in meshes: bvh (default), grid, kdtree, none
     --view V             beauty, normal, depth, albedo, ray-depth (how deep recursion went) or
                          cost (traversal work of each camera ray, as a heat map) or
@@ -360,6 +361,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             noise: args.noise,
             aux: args.aux,
             fingerprint: fingerprint(scene_path, args, method.name, spp, filter_name),
+            stop_after_passes: args.stop_after_passes,
         };
         let state = if args.resume {
             let bytes = std::fs::read(&checkpoint).map_err(|e| {

@@ -9,7 +9,7 @@
 pub mod bvh;
 pub mod grid;
 pub mod kdtree;
-mod simd;
+pub(crate) mod simd;
 
 thread_local! {
     static COUNTERS: std::cell::Cell<(u64, u64)> = const { std::cell::Cell::new((0, 0)) };

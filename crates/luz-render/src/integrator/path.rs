@@ -32,6 +32,15 @@ const MAX_CROSSINGS: usize = 64;
 /// Most vertices of one path, pass-through crossings included.
 const MAX_VERTICES: u32 = 1024;
 
+/// The vertex a path segment left from.
+struct Vertex {
+    point: Vec3,
+    /// Density per steradian of the direction it left in (∞ for a delta lobe).
+    pdf: f64,
+    /// It scattered by a delta lobe (or it is the camera).
+    delta: bool,
+}
+
 /// The path tracer.
 pub struct PathTracer<'a> {
     world: &'a World,
@@ -84,16 +93,14 @@ impl<'a> PathTracer<'a> {
         &self.lights
     }
 
-    /// The closure at a hit, and the emitting side's normal.
-    fn closure_at(&self, hit: &Hit, p: Vec3, wo: Vec3) -> (Closure, Vec3) {
-        let n_out = self.world.normal(hit, p);
-        let n_front = n_out * emission_sign(self.world, hit.leaf);
+    /// The closure at a hit; `n_front` is the emitting side's normal.
+    fn closure_at(&self, hit: &Hit, p: Vec3, n_front: Vec3, wo: Vec3, n_out: Vec3) -> Closure {
         let emits = !self.furnace && n_front.dot(wo) > 0.0;
         let mut c = closure(self.world, hit, p, n_out, wo, emits);
         if self.furnace {
             c.bsdf.whiten();
         }
-        (c, n_front)
+        c
     }
 
     /// How much of the light leaving `p` along `wi` arrives `distance` away:
@@ -123,14 +130,15 @@ impl<'a> PathTracer<'a> {
         let mut remaining = far;
         for _ in 0..MAX_CROSSINGS {
             let ray = Ray::at_time(origin, wi, time);
-            let Some(hit) = self
-                .world
-                .intersect(&ray, MIN_DEPTH, remaining, RayKind::Shadow)
+            let Some((hit, n_out)) =
+                self.surfaces
+                    .intersect(&ray, MIN_DEPTH, remaining, RayKind::Shadow)
             else {
                 return tint;
             };
             let q = ray.at(hit.t);
-            let (c, _) = self.closure_at(&hit, q, -wi);
+            let n_front = n_out * emission_sign(self.world, hit.leaf);
+            let c = self.closure_at(&hit, q, n_front, -wi, n_out);
             let mut through = Rgb::BLACK;
             for l in c.bsdf.lobes() {
                 match l {
@@ -148,25 +156,23 @@ impl<'a> PathTracer<'a> {
         Rgb::BLACK
     }
 
-    /// MIS weight of emission found by a BSDF-sampled ray from `from` (density
-    /// `bsdf_pdf`) at point `y` of light `light`.
+    /// MIS weight of emission found at point `y` (front normal `n_front`) of
+    /// light `light` by the BSDF-sampled ray `wi` leaving vertex `prev`.
     fn emission_weight(
         &self,
         light: Option<usize>,
-        from: Vec3,
+        prev: &Vertex,
         y: Vec3,
         n_front: Vec3,
         wi: Vec3,
-        bsdf_pdf: f64,
-        delta: bool,
     ) -> f64 {
         let Some(i) = light else { return 1.0 };
-        if delta {
+        if prev.delta {
             return 1.0;
         }
         let pdf_light = self.lights.pick_pdf(i)
-            * self.lights.lights[i].pdf_li(self.world, from, y, n_front, wi);
-        power_heuristic(bsdf_pdf, pdf_light)
+            * self.lights.lights[i].pdf_li(self.world, prev.point, y, n_front, wi);
+        power_heuristic(prev.pdf, pdf_light)
     }
 }
 
@@ -182,21 +188,26 @@ impl Integrator for PathTracer<'_> {
         let mut kind = RayKind::Camera;
         let mut t_min = 1e-6;
         let mut depth = 0u32;
-        let mut prev = (camera_ray.origin, f64::INFINITY, true); // (point, bsdf pdf, delta)
+        let mut prev = Vertex {
+            point: camera_ray.origin,
+            pdf: f64::INFINITY,
+            delta: true,
+        };
         for _ in 0..MAX_VERTICES {
-            let Some(hit) = self.surfaces.intersect(&ray, t_min, f64::INFINITY, kind) else {
+            let Some((hit, n_out)) = self.surfaces.intersect(&ray, t_min, f64::INFINITY, kind)
+            else {
                 stats.stops[0] += 1;
                 if let Some(e) = lights.environment {
                     let Light::Environment(env) = &lights.lights[e as usize] else {
                         break;
                     };
                     let le = env.le(scene, ray.direction);
-                    let w = if prev.2 {
+                    let w = if prev.delta {
                         1.0
                     } else {
                         let pdf_light =
                             lights.pick_pdf(e as usize) * crate::warp::UNIFORM_SPHERE_PDF;
-                        power_heuristic(prev.1, pdf_light)
+                        power_heuristic(prev.pdf, pdf_light)
                     };
                     radiance += beta * le * w;
                 }
@@ -205,16 +216,15 @@ impl Integrator for PathTracer<'_> {
             info.max_level = info.max_level.max(depth + 1);
             let p = ray.at(hit.t);
             let wo = -ray.direction;
-            let (c, n_front) = self.closure_at(&hit, p, wo);
+            let n_front = n_out * emission_sign(world, hit.leaf);
+            let c = self.closure_at(&hit, p, n_front, wo, n_out);
             if !c.emission.is_black() {
                 let w = self.emission_weight(
                     lights.light_of_leaf(hit.leaf),
-                    prev.0,
+                    &prev,
                     p,
                     n_front,
                     ray.direction,
-                    prev.1,
-                    prev.2,
                 );
                 radiance += beta * c.emission * w;
             }
@@ -262,7 +272,11 @@ impl Integrator for PathTracer<'_> {
                 stats.stops[1] += 1;
                 break;
             }
-            prev = (p, bs.pdf, bs.delta);
+            prev = Vertex {
+                point: p,
+                pdf: bs.pdf,
+                delta: bs.delta,
+            };
             kind = if bs.wi.dot(bsdf.ng) < 0.0 {
                 RayKind::Transmitted
             } else {

@@ -115,6 +115,10 @@ enum EmitterShape {
         index: Vec<u32>,
         cdf: Vec<f64>,
     },
+    /// A sphere under a similarity transform: from outside, directions uniform in
+    /// the cone it subtends (pbrt's way, far less noisy than points by area);
+    /// from inside, points by area.
+    Ball { center: Vec3, radius: f64 },
     /// A sphere or disc: points uniform by object area, carried to world space.
     Curved {
         world_from_object: Transform,
@@ -206,6 +210,17 @@ impl Emitter {
                 },
                 total,
             )
+        } else if let (Geometry::Sphere { center, radius }, Some(scale), false) =
+            (&l.geometry, similarity_scale(&tf), l.inverse)
+        {
+            let r = radius * scale;
+            (
+                EmitterShape::Ball {
+                    center: tf.point(*center),
+                    radius: r,
+                },
+                4.0 * PI * r * r,
+            )
         } else {
             l.geometry.sample_curved([0.5, 0.5])?;
             let object_area = l.geometry.area()?;
@@ -280,6 +295,15 @@ impl Emitter {
                 let p = t[0] * (1.0 - b1 - b2) + t[1] * b1 + t[2] * b2;
                 Some((p, fronts[i], index[i], 1.0 / total))
             }
+            EmitterShape::Ball { center, radius } => {
+                let n = uniform_sphere(u);
+                Some((
+                    *center + n * *radius,
+                    n,
+                    0,
+                    1.0 / (4.0 * PI * radius * radius),
+                ))
+            }
             EmitterShape::Curved {
                 world_from_object,
                 det,
@@ -300,10 +324,67 @@ impl Emitter {
         }
     }
 
+    /// For a ball seen from outside: a direction uniform in the cone it subtends
+    /// from `p`, the point it meets on the near side, and the density per steradian.
+    fn sample_cone(&self, p: Vec3, u: [f64; 2]) -> Option<(Vec3, Vec3, f64)> {
+        let EmitterShape::Ball { center, radius } = self.shape else {
+            return None;
+        };
+        let to = center - p;
+        let d2 = to.length_squared();
+        let r2 = radius * radius;
+        if d2 <= r2 * (1.0 + 1e-9) {
+            return None;
+        }
+        let d = d2.sqrt();
+        let sin2_max = r2 / d2;
+        let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
+        let mut one_minus_cos_max = 1.0 - cos_max;
+        let (cos_t, sin2_t) = if sin2_max < 0.000_685_23 {
+            // Far away: 1 − cos θ by its series, for precision.
+            one_minus_cos_max = sin2_max / 2.0;
+            let s2 = sin2_max * u[0];
+            ((1.0 - s2).sqrt(), s2)
+        } else {
+            let c = (1.0 - u[0]) + u[0] * cos_max;
+            (c, (1.0 - c * c).max(0.0))
+        };
+        // Where the direction meets the sphere, as the angle at the centre.
+        let ds = d * cos_t - (r2 - d2 * sin2_t).max(0.0).sqrt();
+        let cos_a = ((d2 + r2 - ds * ds) / (2.0 * d * radius)).clamp(-1.0, 1.0);
+        let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+        let phi = 2.0 * PI * u[1];
+        let f = Frame::new(to / d);
+        let n = -(f.s * (sin_a * phi.cos()) + f.t * (sin_a * phi.sin()) + f.n * cos_a);
+        let y = center + n * radius;
+        let wi = (y - p).normalize();
+        Some((wi, y, 1.0 / (2.0 * PI * one_minus_cos_max)))
+    }
+
+    /// The density per steradian of [`Emitter::sample_cone`] from `p`, when it applies.
+    fn cone_pdf(&self, p: Vec3) -> Option<f64> {
+        let EmitterShape::Ball { center, radius } = self.shape else {
+            return None;
+        };
+        let d2 = (center - p).length_squared();
+        let r2 = radius * radius;
+        if d2 <= r2 * (1.0 + 1e-9) {
+            return None;
+        }
+        let sin2_max = r2 / d2;
+        let one_minus_cos_max = if sin2_max < 0.000_685_23 {
+            sin2_max / 2.0
+        } else {
+            1.0 - (1.0 - sin2_max).max(0.0).sqrt()
+        };
+        Some(1.0 / (2.0 * PI * one_minus_cos_max))
+    }
+
     /// Density per m² of a point `p` of this emitter found by a ray.
     fn pdf_area(&self, world: &World, p: Vec3) -> f64 {
         match &self.shape {
             EmitterShape::Triangles { cdf, .. } => 1.0 / cdf.last().copied().unwrap_or(1.0),
+            EmitterShape::Ball { radius, .. } => 1.0 / (4.0 * PI * radius * radius),
             EmitterShape::Curved {
                 world_from_object,
                 det,
@@ -364,6 +445,19 @@ impl Light {
                 })
             }
             Light::Emitter(e) => {
+                if let Some((wi, y, pdf)) = e.sample_cone(p, u) {
+                    let li = match e.constant {
+                        Some(c) => c,
+                        None => crate::material::emission_at(world, &e.hit_at(0), y),
+                    };
+                    return Some(LightSample {
+                        wi,
+                        li,
+                        pdf,
+                        distance: (y - p).length(),
+                        delta: false,
+                    });
+                }
                 let (y, front, idx, pdf_a) = e.sample_point(world, u)?;
                 let d = y - p;
                 let dist2 = d.length_squared();
@@ -407,6 +501,9 @@ impl Light {
         match self {
             Light::Pov(_) => 0.0,
             Light::Emitter(e) => {
+                if let Some(pdf) = e.cone_pdf(p) {
+                    return pdf;
+                }
                 let d = y - p;
                 let cos_l = -wi.dot(n);
                 if cos_l <= 0.0 {
@@ -661,6 +758,20 @@ impl Lights {
             _ => None,
         }
     }
+}
+
+/// The scale factor of a transform that only rotates, translates and scales
+/// evenly (a similarity); `None` otherwise.
+fn similarity_scale(tf: &Transform) -> Option<f64> {
+    let (a, b, c) = (tf.vector(Vec3::X), tf.vector(Vec3::Y), tf.vector(Vec3::Z));
+    let s = a.length();
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * s.max(1e-300);
+    (close(b.length(), s)
+        && close(c.length(), s)
+        && a.dot(b).abs() <= 1e-9 * s * s
+        && a.dot(c).abs() <= 1e-9 * s * s
+        && b.dot(c).abs() <= 1e-9 * s * s)
+        .then_some(s)
 }
 
 /// True when the background or sky sphere sends any light.

@@ -32,7 +32,8 @@ fn scene_of(objects: Vec<Object>) -> Scene {
 
 /// Directions from `p` binned in (cos θ, φ) about the z axis, against the light's
 /// `pdf_li` integrated over each bin (found by tracing the bin's directions to
-/// the light). Returns (chi², mass of the pdf the samples should cover).
+/// the light): the density is per attempt, so samples that find the light's far
+/// side (and return nothing) are missing from both. Returns chi².
 fn chi_square_light(world: &World, scene: &Scene, light: &Light, p: Vec3, seed: u64) -> f64 {
     let (nz, nphi) = (24, 24);
     let n = 200_000;
@@ -43,11 +44,9 @@ fn chi_square_light(world: &World, scene: &Scene, light: &Light, p: Vec3, seed: 
         zi * nphi + ((phi / (2.0 * PI) * nphi as f64) as usize).min(nphi - 1)
     };
     let mut counts = vec![0u64; nz * nphi];
-    let mut got = 0;
     for _ in 0..n {
         if let Some(s) = light.sample_li(world, scene, p, [rng.next_f64(), rng.next_f64()]) {
             counts[bin(s.wi)] += 1;
-            got += 1;
             // The density returned is the one pdf_li gives for the same point.
             let hit = world
                 .intersect(
@@ -60,14 +59,19 @@ fn chi_square_light(world: &World, scene: &Scene, light: &Light, p: Vec3, seed: 
             let y = p + s.wi * hit.t;
             let nn = world.normal(&hit, y) * emission_sign(world, hit.leaf);
             let pdf = light.pdf_li(world, p, y, nn, s.wi);
+            // Near a silhouette d²/cos magnifies the re-found point's rounding.
             assert!(
-                (pdf - s.pdf).abs() <= 1e-6 * pdf,
-                "pdf_li {pdf} vs sample {}",
-                s.pdf
+                (pdf - s.pdf).abs() <= 1e-4 * pdf,
+                "pdf_li {pdf} vs sample {} at {y:?} (sampled {:?}, t {})",
+                s.pdf,
+                p + s.wi * s.distance,
+                hit.t
             );
         }
     }
-    let (sz, sp) = (6, 6);
+    // Fine sub-bins: the density of points by area grows without bound at a
+    // curved light's silhouette (integrably).
+    let (sz, sp) = (32, 32);
     let mut expected = vec![0.0; nz * nphi];
     for zi in 0..nz {
         for pi in 0..nphi {
@@ -91,7 +95,7 @@ fn chi_square_light(world: &World, scene: &Scene, light: &Light, p: Vec3, seed: 
                 }
             }
             expected[zi * nphi + pi] =
-                acc / (sz * sp) as f64 * (2.0 / nz as f64) * (2.0 * PI / nphi as f64) * got as f64;
+                acc / (sz * sp) as f64 * (2.0 / nz as f64) * (2.0 * PI / nphi as f64) * n as f64;
         }
     }
     chi_square::statistic_against(&counts, &expected)
@@ -107,12 +111,13 @@ fn emitters_sample_their_solid_angle_density_by_chi_square() {
             Vec3::new(1.0, 1.0, -0.5),
         ]],
     };
+    // An affine shear and uneven scale (column vectors, translation in the last column).
     let sheared = Transform::from_matrix(luz_math::Matrix4 {
         m: [
-            [1.0, 0.0, 0.0, 0.0],
-            [0.3, 1.0, 0.0, 0.0],
-            [0.0, 0.2, 0.5, 0.0],
-            [0.2, 0.5, 1.0, 1.0],
+            [1.0, 0.3, 0.0, 0.2],
+            [0.0, 1.0, 0.2, 0.5],
+            [0.0, 0.0, 0.5, 1.0],
+            [0.0, 0.0, 0.0, 1.0],
         ],
     })
     .unwrap();
