@@ -47,6 +47,9 @@
 //! Image borders are handled by clamping coordinates (edge replication), as
 //! NVIDIA's C++ implementation does. Computation is in `f32`.
 //!
+//! For linear-light HDR images, HDR-FLIP ([`crate::compute_hdr_flip`])
+//! runs this pipeline at a range of tone-mapped exposures.
+//!
 //! Agreement with NVIDIA's reference tool (`flip-evaluator` 1.7, `flip -r
 //! reference.png -t test.png`): on 8 synthetic pairs (gradients with noise,
 //! shifted checkerboards, colour changes, noise against noise, a 3x2 image),
@@ -219,7 +222,7 @@ pub fn compute_flip_linear(
 }
 
 /// Validates sizes, buffer lengths and the viewing parameter.
-fn check_inputs(
+pub(crate) fn check_inputs(
     reference: (usize, usize, usize),
     test: (usize, usize, usize),
     pixels_per_degree: f32,
@@ -536,7 +539,7 @@ fn feature_kernel(pixels_per_degree: f32) -> Vec<[f32; 3]> {
 
 /// Runs the whole pipeline on validated, same-sized linear RGB images with
 /// components in `[0, 1]`.
-fn run_flip(
+pub(crate) fn run_flip(
     width: usize,
     height: usize,
     reference: &[[f32; 3]],

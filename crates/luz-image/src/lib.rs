@@ -15,6 +15,10 @@
 //! * FLIP: [`compute_flip`] and [`compute_flip_linear`] evaluate NVIDIA's
 //!   LDR-FLIP perceptual difference (Andersson et al., HPG 2020), and
 //!   [`flip_to_heatmap`] renders its error map with the magma colour map.
+//!   [`compute_hdr_flip`] and [`mean_hdr_flip`] evaluate HDR-FLIP
+//!   (Andersson et al., Eurographics 2021) on linear-light HDR images: the
+//!   largest LDR-FLIP error over a range of ACES tone-mapped exposures
+//!   ([`HdrExposures`]) chosen from the reference image.
 //!
 //! Nothing in this crate panics on bad input: every fallible function
 //! returns [`ImageError`], which names the file and the problem.
@@ -36,6 +40,7 @@ mod buffer;
 mod error;
 mod exr;
 mod flip;
+mod hdr_flip;
 mod png_io;
 mod ppm;
 #[cfg(test)]
@@ -50,6 +55,9 @@ pub use exr::{decode_exr_rgb32, encode_exr_rgb32, read_exr_rgb32, write_exr_rgb3
 pub use flip::{
     compute_flip, compute_flip_linear, flip_to_heatmap, magma_color, pixels_per_degree,
     FlipErrorMap, FlipResult, DEFAULT_PIXELS_PER_DEGREE, MAXIMUM_PIXELS_PER_DEGREE,
+};
+pub use hdr_flip::{
+    compute_hdr_flip, compute_hdr_flip_with_exposures, mean_hdr_flip, HdrExposures, HdrFlipResult,
 };
 pub use png_io::{read_png, read_png_rgba8, write_png_rgb8, write_png_rgba8};
 pub use ppm::{decode_ppm, read_ppm, write_ppm};
