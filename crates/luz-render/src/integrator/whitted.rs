@@ -824,7 +824,7 @@ fn reflectivity(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::chi_square;
+    use crate::sampling::{chi_square, SampleRng};
 
     fn area(size: u32, jitter: bool, circular: bool) -> AreaLight {
         AreaLight {
