@@ -1,0 +1,109 @@
+//! The axis-aligned box, POV-Ray's `box { <corner1>, <corner2> }` (object
+//! space; the world orders the corners into `min` and `max`). Its faces are
+//! numbered `2a` (the `min` side) and `2a + 1` (the `max` side) for axis `a`.
+
+use luz_math::{Bounds3, Ray, Vec3};
+
+use super::{push_if, HitSink, ShapeHit, Surface};
+
+/// A box's fields, borrowed from [`super::Geometry::Box`].
+#[derive(Clone, Copy)]
+pub(super) struct Cuboid<'a> {
+    /// Lower corner (object space).
+    pub(super) min: &'a Vec3,
+    /// Upper corner (object space).
+    pub(super) max: &'a Vec3,
+}
+
+impl Surface for Cuboid<'_> {
+    fn bounds(&self) -> Bounds3 {
+        let Cuboid { min, max } = *self;
+        Bounds3::new(*min, *max)
+    }
+
+    fn all_hits(&self, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink) {
+        let Cuboid { min, max } = *self;
+        let inv = Vec3::ONE.div_elem(ray.direction);
+        let mut t0 = f64::NEG_INFINITY;
+        let mut t1 = f64::INFINITY;
+        let mut f0 = 0u32;
+        let mut f1 = 0u32;
+        for a in 0..3 {
+            if ray.direction[a] == 0.0 {
+                if ray.origin[a] < min[a] || ray.origin[a] > max[a] {
+                    return;
+                }
+                continue;
+            }
+            let mut ta = (min[a] - ray.origin[a]) * inv[a];
+            let mut tb = (max[a] - ray.origin[a]) * inv[a];
+            let (mut fa, mut fb) = (a as u32 * 2, a as u32 * 2 + 1);
+            if ta > tb {
+                std::mem::swap(&mut ta, &mut tb);
+                std::mem::swap(&mut fa, &mut fb);
+            }
+            if ta > t0 {
+                t0 = ta;
+                f0 = fa;
+            }
+            if tb < t1 {
+                t1 = tb;
+                f1 = fb;
+            }
+        }
+        if t0 > t1 {
+            return;
+        }
+        push_if(hits, t0, t_min, t_max, f0);
+        push_if(hits, t1, t_min, t_max, f1);
+    }
+
+    fn inside(&self, p: Vec3) -> bool {
+        let Cuboid { min, max } = *self;
+        p.x > min.x && p.x < max.x && p.y > min.y && p.y < max.y && p.z > min.z && p.z < max.z
+    }
+
+    fn normal(&self, _p: Vec3, hit: &ShapeHit) -> Vec3 {
+        let a = (hit.index / 2) as usize;
+        let mut n = Vec3::ZERO;
+        n[a] = if hit.index.is_multiple_of(2) {
+            -1.0
+        } else {
+            1.0
+        };
+        n
+    }
+
+    fn area(&self) -> Option<f64> {
+        let Cuboid { min, max } = *self;
+        let d = *max - *min;
+        Some(2.0 * (d.x * d.y + d.y * d.z + d.z * d.x))
+    }
+
+    fn flat_triangles(&self) -> Option<Vec<[Vec3; 3]>> {
+        let Cuboid { min, max } = *self;
+        let c = |i: usize| {
+            Vec3::new(
+                if i & 1 == 0 { min.x } else { max.x },
+                if i & 2 == 0 { min.y } else { max.y },
+                if i & 4 == 0 { min.z } else { max.z },
+            )
+        };
+        // Faces as corner indices, counter-clockwise seen from outside
+        // (right-handed arithmetic), so the cross product points out.
+        const FACES: [[usize; 4]; 6] = [
+            [0, 2, 6, 4], // -x
+            [1, 5, 7, 3], // +x
+            [0, 4, 5, 1], // -y
+            [2, 3, 7, 6], // +y
+            [0, 1, 3, 2], // -z
+            [4, 6, 7, 5], // +z
+        ];
+        let mut out = Vec::with_capacity(12);
+        for f in FACES {
+            out.push([c(f[0]), c(f[1]), c(f[2])]);
+            out.push([c(f[0]), c(f[2]), c(f[3])]);
+        }
+        Some(out)
+    }
+}

@@ -1,0 +1,146 @@
+//! The cone and the cylinder, POV-Ray's `cone { <base>, base_radius, <cap>,
+//! cap_radius [open] }` and `cylinder { <base>, <cap>, radius [open] }` (a cone
+//! with equal radii): the lateral surface between the two end circles, closed
+//! by flat caps unless `open`. Object space, with a unit `axis` from the base
+//! centre and the axis `length`. Faces: 0 the lateral surface, 1 the base cap,
+//! 2 the top cap.
+
+use luz_math::{solve_quadratic, Bounds3, Ray, Vec3};
+
+use super::{push_if, HitSink, ShapeHit, Surface};
+
+/// A cone's fields, borrowed from [`super::Geometry::Cone`].
+#[derive(Clone, Copy)]
+pub(super) struct Cone<'a> {
+    /// Base centre (object space).
+    pub(super) base: &'a Vec3,
+    /// Unit axis, base to cap.
+    pub(super) axis: &'a Vec3,
+    /// Axis length (object units).
+    pub(super) length: &'a f64,
+    /// Radius at the base (object units).
+    pub(super) base_radius: &'a f64,
+    /// Radius at the cap (object units).
+    pub(super) cap_radius: &'a f64,
+    /// No caps.
+    pub(super) open: &'a bool,
+}
+
+impl Surface for Cone<'_> {
+    fn bounds(&self) -> Bounds3 {
+        let Cone {
+            base,
+            axis,
+            length,
+            base_radius,
+            cap_radius,
+            ..
+        } = *self;
+        let cap = *base + *axis * *length;
+        let ext = |r: f64| {
+            // Extent of a disc of radius r with normal `axis`.
+            Vec3::new(
+                r * (1.0 - axis.x * axis.x).max(0.0).sqrt(),
+                r * (1.0 - axis.y * axis.y).max(0.0).sqrt(),
+                r * (1.0 - axis.z * axis.z).max(0.0).sqrt(),
+            )
+        };
+        let (eb, ec) = (ext(base_radius.abs()), ext(cap_radius.abs()));
+        Bounds3::new(*base - eb, *base + eb).union(&Bounds3::new(cap - ec, cap + ec))
+    }
+
+    fn all_hits(&self, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink) {
+        let Cone {
+            base,
+            axis,
+            length,
+            base_radius,
+            cap_radius,
+            open,
+        } = *self;
+        let o = ray.origin - *base;
+        let d = ray.direction;
+        let k = (cap_radius - base_radius) / length;
+        let oh = o.dot(*axis);
+        let dh = d.dot(*axis);
+        let op = o - *axis * oh;
+        let dp = d - *axis * dh;
+        let r0 = base_radius + k * oh;
+        let a = dp.length_squared() - k * k * dh * dh;
+        let b = 2.0 * (op.dot(dp) - k * r0 * dh);
+        let c = op.length_squared() - r0 * r0;
+        if let Some((t0, t1)) = solve_quadratic(a, b, c) {
+            for t in [t0, t1] {
+                let h = oh + t * dh;
+                if h >= 0.0 && h <= *length && base_radius + k * h >= 0.0 {
+                    push_if(hits, t, t_min, t_max, 0);
+                }
+            }
+        }
+        if !open && dh != 0.0 {
+            for (face, h, r) in [(1u32, 0.0, *base_radius), (2u32, *length, *cap_radius)] {
+                let t = (h - oh) / dh;
+                let p = op + dp * t;
+                if p.length_squared() <= r * r {
+                    push_if(hits, t, t_min, t_max, face);
+                }
+            }
+        }
+    }
+
+    fn inside(&self, p: Vec3) -> bool {
+        let Cone {
+            base,
+            axis,
+            length,
+            base_radius,
+            cap_radius,
+            ..
+        } = *self;
+        let o = p - *base;
+        let h = o.dot(*axis);
+        if h <= 0.0 || h >= *length {
+            return false;
+        }
+        let r = base_radius + (cap_radius - base_radius) * h / length;
+        (o - *axis * h).length_squared() < r * r
+    }
+
+    fn normal(&self, p: Vec3, hit: &ShapeHit) -> Vec3 {
+        let Cone {
+            base,
+            axis,
+            length,
+            base_radius,
+            cap_radius,
+            ..
+        } = *self;
+        match hit.index {
+            1 => -*axis,
+            2 => *axis,
+            _ => {
+                let o = p - *base;
+                let h = o.dot(*axis);
+                let k = (cap_radius - base_radius) / length;
+                let radial = o - *axis * h;
+                let r = base_radius + k * h;
+                radial - *axis * (r * k)
+            }
+        }
+    }
+
+    fn area(&self) -> Option<f64> {
+        use std::f64::consts::PI;
+        let Cone {
+            length,
+            base_radius,
+            cap_radius,
+            open,
+            ..
+        } = *self;
+        let (r1, r2) = (base_radius.abs(), cap_radius.abs());
+        let slant = (length * length + (r1 - r2) * (r1 - r2)).sqrt();
+        let caps = if *open { 0.0 } else { PI * (r1 * r1 + r2 * r2) };
+        Some(PI * (r1 + r2) * slant + caps)
+    }
+}

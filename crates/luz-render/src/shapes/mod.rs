@@ -1,0 +1,351 @@
+//! Ray-shape intersection in object space, following POV-Ray's contract: every
+//! intersection along a ray (for CSG), an `inside` test, and the surface normal.
+//!
+//! Rays are not normalised, so `t` is the same in object and world space.
+//!
+//! Each shape lives in its own file and implements the private [`Surface`]
+//! contract; [`Geometry`] is the enum the world stores, and its methods only
+//! dispatch to the shape's implementation ([`sphere`], [`plane`],
+//! [`box_shape`], [`cone`], [`disc`], [`torus`], [`polygon`], [`mesh`]).
+
+use std::sync::Arc;
+
+use luz_math::{Bounds3, Ray, Vec3};
+
+mod box_shape;
+mod cone;
+mod disc;
+mod mesh;
+mod plane;
+mod polygon;
+mod sphere;
+mod torus;
+
+pub use mesh::MeshGeometry;
+pub use polygon::{polygon_contains, polygon_triangles, PolygonGeometry};
+
+use box_shape::Cuboid;
+use cone::Cone;
+use disc::Disc;
+use plane::Plane;
+use sphere::Sphere;
+use torus::Torus;
+
+/// Relative tolerance for self-intersection on leaving a surface.
+pub const EPSILON: f64 = 1e-6;
+
+/// An intersection with a shape, in object space.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ShapeHit {
+    /// Ray parameter.
+    pub t: f64,
+    /// Shape-specific data: a face number for boxes and cones, a triangle index for meshes.
+    pub index: u32,
+    /// Barycentric coordinates for triangles.
+    pub uv: (f64, f64),
+}
+
+/// The shapes, in object space.
+#[derive(Debug)]
+pub enum Geometry {
+    /// Sphere.
+    Sphere {
+        /// Centre.
+        center: Vec3,
+        /// Radius.
+        radius: f64,
+    },
+    /// Plane `n . p = d`.
+    Plane {
+        /// Unit normal.
+        normal: Vec3,
+        /// Offset.
+        d: f64,
+    },
+    /// Axis-aligned box.
+    Box {
+        /// Lower corner.
+        min: Vec3,
+        /// Upper corner.
+        max: Vec3,
+    },
+    /// Cone or cylinder.
+    Cone {
+        /// Base centre.
+        base: Vec3,
+        /// Unit axis.
+        axis: Vec3,
+        /// Axis length.
+        length: f64,
+        /// Radius at the base.
+        base_radius: f64,
+        /// Radius at the cap.
+        cap_radius: f64,
+        /// No caps.
+        open: bool,
+    },
+    /// Disc.
+    Disc {
+        /// Centre.
+        center: Vec3,
+        /// Unit normal.
+        normal: Vec3,
+        /// Outer radius squared.
+        radius2: f64,
+        /// Hole radius squared.
+        hole2: f64,
+    },
+    /// Torus about y.
+    Torus {
+        /// Major radius.
+        major: f64,
+        /// Minor radius.
+        minor: f64,
+    },
+    /// Polygon.
+    Polygon(Box<PolygonGeometry>),
+    /// Mesh, shared by every instance of the same declared mesh.
+    Mesh(Arc<MeshGeometry>),
+}
+
+/// Where intersections go: a list (for CSG) or a nearest-hit keeper.
+pub trait HitSink {
+    /// Record a hit.
+    fn push(&mut self, hit: ShapeHit);
+}
+
+impl HitSink for Vec<ShapeHit> {
+    #[inline]
+    fn push(&mut self, hit: ShapeHit) {
+        Vec::push(self, hit);
+    }
+}
+
+/// Keeps only the nearest hit.
+#[derive(Default)]
+pub struct Nearest(pub Option<ShapeHit>);
+
+impl HitSink for Nearest {
+    #[inline]
+    fn push(&mut self, hit: ShapeHit) {
+        if self.0.is_none_or(|b| hit.t < b.t) {
+            self.0 = Some(hit);
+        }
+    }
+}
+
+#[inline]
+fn push_if(hits: &mut impl HitSink, t: f64, t_min: f64, t_max: f64, index: u32) {
+    if t > t_min && t < t_max {
+        hits.push(ShapeHit {
+            t,
+            index,
+            uv: (0.0, 0.0),
+        });
+    }
+}
+
+/// What every shape provides, in object space. [`Geometry`]'s methods of the
+/// same names dispatch here; their documentation is the contract.
+trait Surface {
+    /// See [`Geometry::bounds`].
+    fn bounds(&self) -> Bounds3;
+    /// See [`Geometry::all_hits`].
+    fn all_hits(&self, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink);
+    /// See [`Geometry::inside`].
+    fn inside(&self, p: Vec3) -> bool;
+    /// See [`Geometry::normal`].
+    fn normal(&self, p: Vec3, hit: &ShapeHit) -> Vec3;
+    /// See [`Geometry::area`].
+    fn area(&self) -> Option<f64>;
+    /// See [`Geometry::flat_triangles`].
+    fn flat_triangles(&self) -> Option<Vec<[Vec3; 3]>> {
+        None
+    }
+    /// See [`Geometry::sample_curved`].
+    fn sample_curved(&self, _u: [f64; 2]) -> Option<(Vec3, Vec3)> {
+        None
+    }
+}
+
+/// A [`Geometry`] seen as its shape's own type, borrowing the variant's fields.
+enum View<'a> {
+    Sphere(Sphere<'a>),
+    Plane(Plane<'a>),
+    Box(Cuboid<'a>),
+    Cone(Cone<'a>),
+    Disc(Disc<'a>),
+    Torus(Torus<'a>),
+    Polygon(&'a PolygonGeometry),
+    Mesh(&'a MeshGeometry),
+}
+
+impl Geometry {
+    /// The variant as its shape's type, for dispatch.
+    #[inline(always)]
+    fn view(&self) -> View<'_> {
+        match self {
+            Geometry::Sphere { center, radius } => View::Sphere(Sphere { center, radius }),
+            Geometry::Plane { normal, d } => View::Plane(Plane { normal, d }),
+            Geometry::Box { min, max } => View::Box(Cuboid { min, max }),
+            Geometry::Cone {
+                base,
+                axis,
+                length,
+                base_radius,
+                cap_radius,
+                open,
+            } => View::Cone(Cone {
+                base,
+                axis,
+                length,
+                base_radius,
+                cap_radius,
+                open,
+            }),
+            Geometry::Disc {
+                center,
+                normal,
+                radius2,
+                hole2,
+            } => View::Disc(Disc {
+                center,
+                normal,
+                radius2,
+                hole2,
+            }),
+            Geometry::Torus { major, minor } => View::Torus(Torus { major, minor }),
+            Geometry::Polygon(p) => View::Polygon(p),
+            Geometry::Mesh(m) => View::Mesh(m),
+        }
+    }
+
+    /// Object-space bounds (infinite for planes).
+    pub fn bounds(&self) -> Bounds3 {
+        match self.view() {
+            View::Sphere(s) => s.bounds(),
+            View::Plane(s) => s.bounds(),
+            View::Box(s) => s.bounds(),
+            View::Cone(s) => s.bounds(),
+            View::Disc(s) => s.bounds(),
+            View::Torus(s) => s.bounds(),
+            View::Polygon(s) => s.bounds(),
+            View::Mesh(s) => s.bounds(),
+        }
+    }
+
+    /// Every intersection in `(t_min, t_max)`, appended to `hits` (unsorted).
+    pub fn all_hits(&self, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink) {
+        match self.view() {
+            View::Sphere(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Plane(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Box(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Cone(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Disc(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Torus(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Polygon(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Mesh(s) => s.all_hits(ray, t_min, t_max, hits),
+        }
+    }
+
+    /// The nearest intersection in `(t_min, t_max)`.
+    pub fn first_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        match self {
+            Geometry::Mesh(m) => m.nearest(ray, t_min, t_max),
+            _ => {
+                let mut n = Nearest::default();
+                self.all_hits(ray, t_min, t_max, &mut n);
+                n.0
+            }
+        }
+    }
+
+    /// True when `p` (object space) is inside the shape.
+    pub fn inside(&self, p: Vec3) -> bool {
+        match self.view() {
+            View::Sphere(s) => s.inside(p),
+            View::Plane(s) => s.inside(p),
+            View::Box(s) => s.inside(p),
+            View::Cone(s) => s.inside(p),
+            View::Disc(s) => s.inside(p),
+            View::Torus(s) => s.inside(p),
+            View::Polygon(s) => s.inside(p),
+            View::Mesh(s) => s.inside(p),
+        }
+    }
+
+    /// Object-space normal (not normalised, pointing out) at `p` for `hit`.
+    pub fn normal(&self, p: Vec3, hit: &ShapeHit) -> Vec3 {
+        match self.view() {
+            View::Sphere(s) => s.normal(p, hit),
+            View::Plane(s) => s.normal(p, hit),
+            View::Box(s) => s.normal(p, hit),
+            View::Cone(s) => s.normal(p, hit),
+            View::Disc(s) => s.normal(p, hit),
+            View::Torus(s) => s.normal(p, hit),
+            View::Polygon(s) => Surface::normal(s, p, hit),
+            View::Mesh(s) => Surface::normal(s, p, hit),
+        }
+    }
+}
+
+/// Surface measures of the shapes: area, sampling a point by area, and flat
+/// tessellation (the part of the shape contract that emitters, and later
+/// radiosity patches, need). Object space.
+impl Geometry {
+    /// Surface area in object units²; `None` for unbounded planes.
+    pub fn area(&self) -> Option<f64> {
+        match self.view() {
+            View::Sphere(s) => s.area(),
+            View::Plane(s) => s.area(),
+            View::Box(s) => s.area(),
+            View::Cone(s) => s.area(),
+            View::Disc(s) => s.area(),
+            View::Torus(s) => s.area(),
+            View::Polygon(s) => s.area(),
+            View::Mesh(s) => s.area(),
+        }
+    }
+
+    /// The shape as triangles when it is made of flat faces (polygons, boxes,
+    /// meshes), exactly; `None` for curved shapes. The triangles keep the
+    /// shape's orientation: for boxes their normal `(b - a) × (c - a)` points
+    /// outwards, for polygons and meshes it follows the vertex order as given.
+    pub fn flat_triangles(&self) -> Option<Vec<[Vec3; 3]>> {
+        match self.view() {
+            View::Sphere(s) => s.flat_triangles(),
+            View::Plane(s) => s.flat_triangles(),
+            View::Box(s) => s.flat_triangles(),
+            View::Cone(s) => s.flat_triangles(),
+            View::Disc(s) => s.flat_triangles(),
+            View::Torus(s) => s.flat_triangles(),
+            View::Polygon(s) => s.flat_triangles(),
+            View::Mesh(s) => s.flat_triangles(),
+        }
+    }
+
+    /// A point uniformly distributed by area on a curved shape, with its unit
+    /// outward normal, from `u` in [0,1)²; `None` for the flat shapes (sample
+    /// their [`Geometry::flat_triangles`]) and for shapes without a sampler yet
+    /// (cones, tori).
+    pub fn sample_curved(&self, u: [f64; 2]) -> Option<(Vec3, Vec3)> {
+        match self.view() {
+            View::Sphere(s) => s.sample_curved(u),
+            View::Plane(s) => s.sample_curved(u),
+            View::Box(s) => s.sample_curved(u),
+            View::Cone(s) => s.sample_curved(u),
+            View::Disc(s) => s.sample_curved(u),
+            View::Torus(s) => s.sample_curved(u),
+            View::Polygon(s) => s.sample_curved(u),
+            View::Mesh(s) => s.sample_curved(u),
+        }
+    }
+}
+
+/// Area of a triangle.
+pub fn triangle_area(t: &[Vec3; 3]) -> f64 {
+    0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length()
+}
+
+#[cfg(test)]
+mod tests;

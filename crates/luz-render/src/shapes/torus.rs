@@ -1,0 +1,90 @@
+//! The torus, POV-Ray's `torus { major, minor }`: the points at distance
+//! `minor` from the circle of radius `major` about the y axis in the xz plane
+//! (object space). Intersections solve the quartic.
+
+use luz_math::{solve_quartic, Bounds3, Ray, Vec3};
+
+use super::{push_if, HitSink, ShapeHit, Surface};
+
+/// A torus's fields, borrowed from [`super::Geometry::Torus`].
+#[derive(Clone, Copy)]
+pub(super) struct Torus<'a> {
+    /// Major radius: of the centre circle (object units).
+    pub(super) major: &'a f64,
+    /// Minor radius: of the tube (object units).
+    pub(super) minor: &'a f64,
+}
+
+impl Surface for Torus<'_> {
+    fn bounds(&self) -> Bounds3 {
+        let Torus { major, minor } = *self;
+        let r = major + minor;
+        Bounds3::new(Vec3::new(-r, -minor, -r), Vec3::new(r, *minor, r))
+    }
+
+    fn all_hits(&self, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink) {
+        let Torus { major, minor } = *self;
+        torus_hits(*major, *minor, ray, t_min, t_max, hits)
+    }
+
+    fn inside(&self, p: Vec3) -> bool {
+        let Torus { major, minor } = *self;
+        let q = (p.x * p.x + p.z * p.z).sqrt() - major;
+        q * q + p.y * p.y < minor * minor
+    }
+
+    fn normal(&self, p: Vec3, _hit: &ShapeHit) -> Vec3 {
+        let Torus { major, .. } = *self;
+        let rxz = (p.x * p.x + p.z * p.z).sqrt();
+        if rxz == 0.0 {
+            return Vec3::Y;
+        }
+        let c = Vec3::new(p.x / rxz * major, 0.0, p.z / rxz * major);
+        p - c
+    }
+
+    fn area(&self) -> Option<f64> {
+        use std::f64::consts::PI;
+        let Torus { major, minor } = *self;
+        Some(4.0 * PI * PI * major * minor)
+    }
+}
+
+fn torus_hits(major: f64, minor: f64, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink) {
+    // Normalise the direction and start near the torus for accuracy.
+    let len = ray.direction.length();
+    if len == 0.0 {
+        return;
+    }
+    let d = ray.direction / len;
+    let bound = major + minor;
+    // Distance along d to the bounding sphere.
+    let b = ray.origin.dot(d);
+    let c = ray.origin.length_squared() - bound * bound;
+    let disc = b * b - c;
+    if disc < 0.0 {
+        return;
+    }
+    let shift = (-b - disc.sqrt()).max(0.0);
+    let o = ray.origin + d * shift;
+    let (r2, a2) = (major * major, minor * minor);
+    let od = o.dot(d);
+    let oo = o.length_squared();
+    let k = oo - a2 - r2;
+    // (t^2 + 2 od t + oo - a2 - r2)^2 = -4 r2 (... ) form:
+    let c3 = 4.0 * od;
+    let c2 = 2.0 * k + 4.0 * od * od + 4.0 * r2 * d.y * d.y;
+    let c1 = 4.0 * k * od + 8.0 * r2 * o.y * d.y;
+    let c0 = k * k - 4.0 * r2 * (a2 - o.y * o.y);
+    let mut roots = [0.0; 4];
+    let n = solve_quartic(c3, c2, c1, c0, &mut roots);
+    for &s in roots.iter().take(n) {
+        let t = (s + shift) / len;
+        // Reject spurious roots.
+        let p = ray.at(t);
+        let q = (p.x * p.x + p.z * p.z).sqrt() - major;
+        if (q * q + p.y * p.y - a2).abs() <= 1e-4 * (a2 + 1.0) {
+            push_if(hits, t, t_min, t_max, 0);
+        }
+    }
+}
