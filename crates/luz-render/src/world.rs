@@ -1219,6 +1219,8 @@ fn build_geometry(
                 normals: m.normals.clone(),
                 triangles: m.triangles.clone(),
                 normal_indices: m.normal_indices.clone(),
+                uvs: m.uvs.clone(),
+                uv_indices: m.uv_indices.clone(),
                 tri_mesh,
                 accel,
                 bounds,

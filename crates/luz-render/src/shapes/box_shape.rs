@@ -1,10 +1,14 @@
 //! The axis-aligned box, POV-Ray's `box { <corner1>, <corner2> }` (object
 //! space; the world orders the corners into `min` and `max`). Its faces are
 //! numbered `2a` (the `min` side) and `2a + 1` (the `max` side) for axis `a`.
+//!
+//! A face's uv is the point's two other coordinates, in axis order after `a`
+//! (`a + 1`, `a + 2`, cyclically), normalised to the box's extent. Its
+//! tessellation is a grid on each face, shared along the edges.
 
 use luz_math::{Bounds3, Ray, Vec3};
 
-use super::{push_if, HitSink, ShapeHit, Surface};
+use super::{fraction, grid, lerp, push_if, segments, HitSink, ShapeHit, Surface};
 
 /// A box's fields, borrowed from [`super::Geometry::Box`].
 #[derive(Clone, Copy)]
@@ -105,5 +109,43 @@ impl Surface for Cuboid<'_> {
             out.push([c(f[0]), c(f[2]), c(f[3])]);
         }
         Some(out)
+    }
+
+    fn uv(&self, p: Vec3, hit: &ShapeHit) -> (f64, f64) {
+        let Cuboid { min, max } = *self;
+        let a = (hit.index / 2) as usize % 3;
+        let unit = |k: usize| {
+            let e = max[k] - min[k];
+            if e > 0.0 {
+                ((p[k] - min[k]) / e).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        (unit((a + 1) % 3), unit((a + 2) % 3))
+    }
+
+    fn tessellate(&self, size: f64) -> Vec<[Vec3; 3]> {
+        let Cuboid { min, max } = *self;
+        // One count per axis, so the faces meeting at an edge share its points.
+        let n: [usize; 3] = std::array::from_fn(|k| segments(max[k] - min[k], size, 1));
+        let coord = |k: usize, i: usize| lerp(min[k], max[k], fraction(i, n[k]));
+        let mut out = Vec::new();
+        for a in 0..3 {
+            let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+            for side in [false, true] {
+                let fixed = if side { max[a] } else { min[a] };
+                let at = |i: usize, j: usize| {
+                    let mut p = Vec3::ZERO;
+                    p[a] = fixed;
+                    p[b] = coord(b, i);
+                    p[c] = coord(c, j);
+                    p
+                };
+                // e_b × e_c = e_a: outwards on the max side.
+                grid(n[b], n[c], !side, at, &mut out);
+            }
+        }
+        out
     }
 }

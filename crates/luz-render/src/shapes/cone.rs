@@ -4,10 +4,18 @@
 //! by flat caps unless `open`. Object space, with a unit `axis` from the base
 //! centre and the axis `length`. Faces: 0 the lateral surface, 1 the base cap,
 //! 2 the top cap.
+//!
+//! Angles about the axis are measured in the frame
+//! [`crate::warp::orthonormal_basis`] gives for `axis`. The lateral surface's
+//! uv is (angle in turns, height along the axis / `length`), a cap's is
+//! (angle in turns, distance from the axis / the cap's radius). It is
+//! tessellated by rings along the axis and, unless open, by rings on the caps
+//! that share the rims' points. The radii are taken as their absolute values
+//! for the area and the tessellation, as POV-Ray's cones have radii ≥ 0.
 
 use luz_math::{solve_quadratic, Bounds3, Ray, Vec3};
 
-use super::{push_if, HitSink, ShapeHit, Surface};
+use super::{fraction, grid, lerp, push_if, segments, turns, HitSink, ShapeHit, Surface};
 
 /// A cone's fields, borrowed from [`super::Geometry::Cone`].
 #[derive(Clone, Copy)]
@@ -142,5 +150,81 @@ impl Surface for Cone<'_> {
         let slant = (length * length + (r1 - r2) * (r1 - r2)).sqrt();
         let caps = if *open { 0.0 } else { PI * (r1 * r1 + r2 * r2) };
         Some(PI * (r1 + r2) * slant + caps)
+    }
+
+    fn uv(&self, p: Vec3, hit: &ShapeHit) -> (f64, f64) {
+        let Cone {
+            base,
+            axis,
+            length,
+            base_radius,
+            cap_radius,
+            ..
+        } = *self;
+        let o = p - *base;
+        let h = o.dot(*axis);
+        let radial = o - *axis * h;
+        let (a, b) = crate::warp::orthonormal_basis(*axis);
+        let u = turns(radial.dot(b), radial.dot(a));
+        let ratio = |x: f64, r: f64| {
+            if r > 0.0 {
+                (x / r).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        match hit.index {
+            1 => (u, ratio(radial.length(), base_radius.abs())),
+            2 => (u, ratio(radial.length(), cap_radius.abs())),
+            _ => (u, ratio(h, *length)),
+        }
+    }
+
+    fn tessellate(&self, size: f64) -> Vec<[Vec3; 3]> {
+        use std::f64::consts::TAU;
+        let Cone {
+            base,
+            axis,
+            length,
+            base_radius,
+            cap_radius,
+            open,
+        } = *self;
+        let (r1, r2) = (base_radius.abs(), cap_radius.abs());
+        let slant = (length * length + (r1 - r2) * (r1 - r2)).sqrt();
+        let (a, b) = crate::warp::orthonormal_basis(*axis);
+        let nu = segments(TAU * r1.max(r2), size, 3);
+        // The same expression for every point, so that rims are shared.
+        let point = |i: usize, h: f64, rho: f64| {
+            let (s, c) = (TAU * fraction(i % nu, nu)).sin_cos();
+            *base + *axis * h + (a * c + b * s) * rho
+        };
+        let mut out = Vec::new();
+        let nv = segments(slant, size, 1);
+        // (angle, height): ∂φ × ∂h points away from the axis.
+        grid(
+            nu,
+            nv,
+            false,
+            |i, j| {
+                let t = fraction(j, nv);
+                point(i, lerp(0.0, *length, t), lerp(r1, r2, t))
+            },
+            &mut out,
+        );
+        if !open {
+            for (h, r, flip) in [(0.0, r1, false), (*length, r2, true)] {
+                let nr = segments(r, size, 1);
+                // (angle, radius): ∂φ × ∂ρ is −axis, out of the base cap.
+                grid(
+                    nu,
+                    nr,
+                    flip,
+                    |i, k| point(i, h, r * fraction(k, nr)),
+                    &mut out,
+                );
+            }
+        }
+        out
     }
 }

@@ -2,10 +2,15 @@
 //! the flat annulus `hole_radius ≤ |p - center| ≤ radius` in the plane through
 //! `center` with unit `normal` (object space). Its inside is the half-space
 //! behind the normal, as POV-Ray's.
+//!
+//! Angles are measured in the frame [`crate::warp::orthonormal_basis`] gives
+//! for `normal` (as the sampler does); the uv is (angle in turns, (distance −
+//! hole radius) / (radius − hole radius)). It is tessellated as an annulus
+//! of rings, a fan at the centre when it has no hole.
 
 use luz_math::{Bounds3, Ray, Vec3};
 
-use super::{push_if, HitSink, ShapeHit, Surface};
+use super::{fraction, grid, lerp, push_if, segments, turns, HitSink, ShapeHit, Surface};
 
 /// A disc's fields, borrowed from [`super::Geometry::Disc`].
 #[derive(Clone, Copy)]
@@ -74,5 +79,47 @@ impl Surface for Disc<'_> {
         let phi = 2.0 * std::f64::consts::PI * u[1];
         let (a, b) = crate::warp::orthonormal_basis(*normal);
         Some((*center + (a * phi.cos() + b * phi.sin()) * r, *normal))
+    }
+
+    fn uv(&self, p: Vec3, _hit: &ShapeHit) -> (f64, f64) {
+        let Disc {
+            center,
+            normal,
+            radius2,
+            hole2,
+        } = *self;
+        let q = p - *center;
+        let q = q - *normal * normal.dot(q);
+        let (a, b) = crate::warp::orthonormal_basis(*normal);
+        let (outer, hole) = (radius2.sqrt(), hole2.sqrt());
+        let width = outer - hole;
+        let v = if width > 0.0 {
+            ((q.length() - hole) / width).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (turns(q.dot(b), q.dot(a)), v)
+    }
+
+    fn tessellate(&self, size: f64) -> Vec<[Vec3; 3]> {
+        use std::f64::consts::TAU;
+        let Disc {
+            center,
+            normal,
+            radius2,
+            hole2,
+        } = *self;
+        let (outer, hole) = (radius2.sqrt(), hole2.sqrt());
+        let (a, b) = crate::warp::orthonormal_basis(*normal);
+        let nu = segments(TAU * outer, size, 3);
+        let nv = segments(outer - hole, size, 1);
+        let at = |i: usize, j: usize| {
+            let (s, c) = (TAU * fraction(i % nu, nu)).sin_cos();
+            *center + (a * c + b * s) * lerp(hole, outer, fraction(j, nv))
+        };
+        let mut out = Vec::new();
+        // (angle, radius): ∂φ × ∂ρ is −normal, so flip.
+        grid(nu, nv, true, at, &mut out);
+        out
     }
 }

@@ -5,10 +5,15 @@
 //! mesh has an inside only when `inside_vector` is given; it is then decided by
 //! counting crossings along that direction. Each hit's `index` is its triangle
 //! and `uv` its barycentric coordinates.
+//!
+//! Its surface uv is the triangle's uv vectors (`uv_vectors`, OBJ `vt`)
+//! interpolated, as the mesh gives them (not necessarily in [0,1]²), or the
+//! barycentric coordinates for a triangle without them. It is tessellated by
+//! splitting each triangle into four until its edges are short enough.
 
 use luz_math::{Bounds3, Ray, Vec3};
 
-use super::{triangle_area, HitSink, ShapeHit, Surface};
+use super::{subdivide, triangle_area, HitSink, ShapeHit, Surface};
 use crate::accel::{Accelerator, TraversalStats, TriRay, TriangleMesh};
 
 /// A triangle mesh prepared for tracing, with its own accelerator (f32).
@@ -21,6 +26,11 @@ pub struct MeshGeometry {
     pub triangles: Vec<[u32; 3]>,
     /// Normal indices per triangle (smooth triangles).
     pub normal_indices: Vec<Option<[u32; 3]>>,
+    /// Texture coordinates; empty when the mesh has none.
+    pub uvs: Vec<[f64; 2]>,
+    /// uv indices per triangle (into `uvs`); empty, or `None` for a triangle
+    /// without them.
+    pub uv_indices: Vec<Option<[u32; 3]>>,
     /// The triangles in `f32` for the accelerator.
     pub tri_mesh: TriangleMesh,
     /// The accelerator over them (`--accel`).
@@ -85,6 +95,29 @@ impl Surface for MeshGeometry {
                 .map(|t| t.map(|i| m.vertices[i as usize]))
                 .collect(),
         )
+    }
+
+    fn uv(&self, _p: Vec3, hit: &ShapeHit) -> (f64, f64) {
+        let (u, v) = hit.uv;
+        match self.uv_indices.get(hit.index as usize) {
+            Some(Some([a, b, c])) => {
+                let [a, b, c] = [a, b, c].map(|&i| self.uvs[i as usize]);
+                let w = 1.0 - u - v;
+                (
+                    a[0] * w + b[0] * u + c[0] * v,
+                    a[1] * w + b[1] * u + c[1] * v,
+                )
+            }
+            _ => (u, v),
+        }
+    }
+
+    fn tessellate(&self, size: f64) -> Vec<[Vec3; 3]> {
+        let mut out = Vec::new();
+        for t in &self.triangles {
+            subdivide(t.map(|i| self.vertices[i as usize]), size, &mut out);
+        }
+        out
     }
 }
 

@@ -166,6 +166,10 @@ trait Surface {
     fn sample_curved(&self, _u: [f64; 2]) -> Option<(Vec3, Vec3)> {
         None
     }
+    /// See [`Geometry::uv`].
+    fn uv(&self, p: Vec3, hit: &ShapeHit) -> (f64, f64);
+    /// See [`Geometry::tessellate`].
+    fn tessellate(&self, size: f64) -> Vec<[Vec3; 3]>;
 }
 
 /// A [`Geometry`] seen as its shape's own type, borrowing the variant's fields.
@@ -340,6 +344,136 @@ impl Geometry {
             View::Mesh(s) => s.sample_curved(u),
         }
     }
+}
+
+/// Surface parameterisation and tessellation, for texture mapping and for
+/// radiosity patches or previews. Object space.
+impl Geometry {
+    /// Coordinates in [0,1]² of the point `p` of the surface (object space)
+    /// found as `hit`: spheres and tori by their angles, boxes, polygons and
+    /// planes by the face's own coordinates, cones and discs by angle and
+    /// height or radius, meshes by their uv vectors (or the barycentric
+    /// coordinates where they have none). Each shape's file says which.
+    pub fn uv(&self, p: Vec3, hit: &ShapeHit) -> (f64, f64) {
+        match self.view() {
+            View::Sphere(s) => s.uv(p, hit),
+            View::Plane(s) => s.uv(p, hit),
+            View::Box(s) => s.uv(p, hit),
+            View::Cone(s) => s.uv(p, hit),
+            View::Disc(s) => s.uv(p, hit),
+            View::Torus(s) => s.uv(p, hit),
+            View::Polygon(s) => s.uv(p, hit),
+            View::Mesh(s) => s.uv(p, hit),
+        }
+    }
+
+    /// Triangles approximating the surface whose edges are no longer than
+    /// about `size` (object units; the diagonals of parametric grids reach
+    /// `√2 size`), with their vertices on the surface: exactly the faces for
+    /// flat shapes, split into smaller triangles; chords of curved ones. The
+    /// triangles' normals `(b - a) × (c - a)` point outwards for closed shapes
+    /// and along the normal for discs, polygons and meshes (as
+    /// [`Geometry::flat_triangles`]). Empty for the unbounded plane. A grid
+    /// has at most [`MAX_SEGMENTS`] segments along each parameter.
+    pub fn tessellate(&self, size: f64) -> Vec<[Vec3; 3]> {
+        match self.view() {
+            View::Sphere(s) => s.tessellate(size),
+            View::Plane(s) => s.tessellate(size),
+            View::Box(s) => s.tessellate(size),
+            View::Cone(s) => s.tessellate(size),
+            View::Disc(s) => s.tessellate(size),
+            View::Torus(s) => s.tessellate(size),
+            View::Polygon(s) => s.tessellate(size),
+            View::Mesh(s) => s.tessellate(size),
+        }
+    }
+}
+
+/// The most segments [`Geometry::tessellate`] puts along one parameter of a
+/// shape (so a tiny or zero `size` cannot exhaust memory).
+pub const MAX_SEGMENTS: usize = 4096;
+
+/// How many segments of at most `size` cover `length`: at least `min`, at
+/// most [`MAX_SEGMENTS`].
+fn segments(length: f64, size: f64, min: usize) -> usize {
+    let n = (length / size).ceil();
+    if n.is_nan() || n < min as f64 {
+        min
+    } else if n > MAX_SEGMENTS as f64 {
+        MAX_SEGMENTS
+    } else {
+        n as usize
+    }
+}
+
+/// `i / n` as a fraction in [0, 1], exactly 1 at `i = n`.
+#[inline]
+fn fraction(i: usize, n: usize) -> f64 {
+    i as f64 / n as f64
+}
+
+/// `a` to `b` by `t` in [0, 1], exactly `a` at 0 and `b` at 1.
+#[inline]
+fn lerp(a: f64, b: f64, t: f64) -> f64 {
+    a * (1.0 - t) + b * t
+}
+
+/// The angle of `(x, y)` from the x axis towards y, in turns: [0, 1).
+#[inline]
+fn turns(y: f64, x: f64) -> f64 {
+    let t = (y.atan2(x) / std::f64::consts::TAU).rem_euclid(1.0);
+    if t < 1.0 {
+        t
+    } else {
+        0.0
+    }
+}
+
+/// Triangles over an `nu × nv` grid of points `at(i, j)` (`0 ≤ i ≤ nu`,
+/// `0 ≤ j ≤ nv`), each cell split along its diagonal, appended to `out`; a
+/// triangle that collapsed (at a pole or an apex) is left out. The triangles'
+/// normals follow `∂u × ∂v`, or the opposite when `flip`.
+fn grid(
+    nu: usize,
+    nv: usize,
+    flip: bool,
+    at: impl Fn(usize, usize) -> Vec3,
+    out: &mut Vec<[Vec3; 3]>,
+) {
+    for j in 0..nv {
+        for i in 0..nu {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            let pair = if flip {
+                [[a, c, b], [a, d, c]]
+            } else {
+                [[a, b, c], [a, c, d]]
+            };
+            for t in pair {
+                if triangle_area(&t) > 0.0 {
+                    out.push(t);
+                }
+            }
+        }
+    }
+}
+
+/// `t` split into four by its edges' midpoints, recursively, until no edge is
+/// longer than `size`, appended to `out` (the orientation is kept; at most
+/// 4^12 pieces per triangle).
+fn subdivide(t: [Vec3; 3], size: f64, out: &mut Vec<[Vec3; 3]>) {
+    fn go(t: [Vec3; 3], size: f64, depth: u32, out: &mut Vec<[Vec3; 3]>) {
+        let [a, b, c] = t;
+        let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+        if longest <= size || depth >= 12 {
+            out.push(t);
+            return;
+        }
+        let (ab, bc, ca) = ((a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5);
+        for s in [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]] {
+            go(s, size, depth + 1, out);
+        }
+    }
+    go(t, size, 0, out);
 }
 
 /// Area of a triangle.

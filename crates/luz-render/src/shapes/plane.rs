@@ -1,6 +1,11 @@
 //! The plane, POV-Ray's `plane { <normal>, distance }`: the points `p` with
 //! `normal · p = distance` (object space, `normal` of unit length), inside on
 //! the side opposite the normal.
+//!
+//! Its uv is the fractional part of the point's coordinates along two unit
+//! axes of the plane (those [`crate::warp::orthonormal_basis`] gives for its
+//! normal), so it tiles the plane with unit squares. Being unbounded, it has
+//! no area and no tessellation.
 
 use luz_math::{Bounds3, Ray, Vec3};
 
@@ -40,5 +45,22 @@ impl Surface for Plane<'_> {
 
     fn area(&self) -> Option<f64> {
         None
+    }
+
+    fn uv(&self, p: Vec3, _hit: &ShapeHit) -> (f64, f64) {
+        let (a, b) = crate::warp::orthonormal_basis(*self.normal);
+        let unit = |x: f64| {
+            let f = x.rem_euclid(1.0);
+            if f < 1.0 {
+                f
+            } else {
+                0.0
+            }
+        };
+        (unit(p.dot(a)), unit(p.dot(b)))
+    }
+
+    fn tessellate(&self, _size: f64) -> Vec<[Vec3; 3]> {
+        Vec::new()
     }
 }

@@ -2,10 +2,13 @@
 //! loops of points in one plane (a loop closes where a point repeats its first),
 //! filled by the even-odd rule, so inner loops are holes. It is flat and has no
 //! inside. Stored in its plane's 2D frame (object space).
+//!
+//! Its uv is the point's position in that frame, normalised to the bounds of
+//! the loops there. It is tessellated by splitting [`polygon_triangles`].
 
 use luz_math::{Bounds3, Ray, Vec3};
 
-use super::{push_if, triangle_area, HitSink, ShapeHit, Surface};
+use super::{push_if, subdivide, triangle_area, HitSink, ShapeHit, Surface};
 
 /// Polygon data in its plane's 2D frame.
 #[derive(Debug, Clone)]
@@ -61,6 +64,36 @@ impl Surface for PolygonGeometry {
 
     fn flat_triangles(&self) -> Option<Vec<[Vec3; 3]>> {
         Some(polygon_triangles(self))
+    }
+
+    fn uv(&self, p: Vec3, _hit: &ShapeHit) -> (f64, f64) {
+        let (mut lo, mut hi) = (
+            (f64::INFINITY, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        );
+        for &(x, y) in self.edges.iter().flatten() {
+            lo = (lo.0.min(x), lo.1.min(y));
+            hi = (hi.0.max(x), hi.1.max(y));
+        }
+        let unit = |x: f64, lo: f64, hi: f64| {
+            if hi > lo {
+                ((x - lo) / (hi - lo)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        (
+            unit(p.dot(self.u), lo.0, hi.0),
+            unit(p.dot(self.v), lo.1, hi.1),
+        )
+    }
+
+    fn tessellate(&self, size: f64) -> Vec<[Vec3; 3]> {
+        let mut out = Vec::new();
+        for t in polygon_triangles(self) {
+            subdivide(t, size, &mut out);
+        }
+        out
     }
 }
 

@@ -1,9 +1,13 @@
 //! The sphere, POV-Ray's `sphere { <center>, radius }`: the points at distance
 //! `radius` from `center` (object space), inside where nearer.
+//!
+//! Its uv is POV-Ray's spherical map: `u` the longitude about the y axis in
+//! turns from +x towards +z, `v` the latitude from the south pole (−y, v = 0)
+//! to the north pole (+y, v = 1). It is tessellated by latitude and longitude.
 
 use luz_math::{solve_quadratic, Bounds3, Ray, Vec3};
 
-use super::{push_if, HitSink, ShapeHit, Surface};
+use super::{fraction, grid, push_if, segments, turns, HitSink, ShapeHit, Surface};
 
 /// A sphere's fields, borrowed from [`super::Geometry::Sphere`].
 #[derive(Clone, Copy)]
@@ -54,5 +58,39 @@ impl Surface for Sphere<'_> {
         let Sphere { center, radius } = *self;
         let n = crate::warp::uniform_sphere(u);
         Some((*center + n * *radius, n))
+    }
+
+    fn uv(&self, p: Vec3, _hit: &ShapeHit) -> (f64, f64) {
+        let q = p - *self.center;
+        let len = q.length();
+        if len == 0.0 {
+            return (0.0, 0.5);
+        }
+        let v = 0.5 + (q.y / len).clamp(-1.0, 1.0).asin() / std::f64::consts::PI;
+        (turns(q.z, q.x), v)
+    }
+
+    fn tessellate(&self, size: f64) -> Vec<[Vec3; 3]> {
+        use std::f64::consts::{PI, TAU};
+        let Sphere { center, radius } = *self;
+        let r = radius.abs();
+        let (nu, nv) = (segments(TAU * r, size, 3), segments(PI * r, size, 2));
+        // Rows from the north pole (j = 0) to the south pole (j = nv), the
+        // poles exact so that their fans close.
+        let at = |i: usize, j: usize| {
+            if j == 0 {
+                return *center + Vec3::new(0.0, r, 0.0);
+            }
+            if j == nv {
+                return *center + Vec3::new(0.0, -r, 0.0);
+            }
+            let (st, ct) = (PI * fraction(j, nv)).sin_cos();
+            let (sp, cp) = (TAU * fraction(i % nu, nu)).sin_cos();
+            *center + Vec3::new(st * cp, ct, st * sp) * r
+        };
+        let mut out = Vec::with_capacity(2 * nu * nv);
+        // ∂φ × ∂θ points out for this parameterisation.
+        grid(nu, nv, false, at, &mut out);
+        out
     }
 }

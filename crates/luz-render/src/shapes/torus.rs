@@ -1,10 +1,14 @@
 //! The torus, POV-Ray's `torus { major, minor }`: the points at distance
 //! `minor` from the circle of radius `major` about the y axis in the xz plane
 //! (object space). Intersections solve the quartic.
+//!
+//! Its uv is its two angles in turns: `u` about the y axis from +x towards +z,
+//! `v` about the tube from the outer equator towards +y. It is tessellated
+//! by both angles. Area and sampling assume a ring torus (`major > minor`).
 
 use luz_math::{solve_quartic, Bounds3, Ray, Vec3};
 
-use super::{push_if, HitSink, ShapeHit, Surface};
+use super::{fraction, grid, push_if, segments, turns, HitSink, ShapeHit, Surface};
 
 /// A torus's fields, borrowed from [`super::Geometry::Torus`].
 #[derive(Clone, Copy)]
@@ -47,6 +51,28 @@ impl Surface for Torus<'_> {
         use std::f64::consts::PI;
         let Torus { major, minor } = *self;
         Some(4.0 * PI * PI * major * minor)
+    }
+
+    fn uv(&self, p: Vec3, _hit: &ShapeHit) -> (f64, f64) {
+        let rxz = (p.x * p.x + p.z * p.z).sqrt();
+        (turns(p.z, p.x), turns(p.y, rxz - self.major))
+    }
+
+    fn tessellate(&self, size: f64) -> Vec<[Vec3; 3]> {
+        use std::f64::consts::TAU;
+        let Torus { major, minor } = *self;
+        let nu = segments(TAU * (major + minor), size, 3);
+        let nv = segments(TAU * minor, size, 3);
+        let at = |i: usize, j: usize| {
+            let (st, ct) = (TAU * fraction(i % nu, nu)).sin_cos();
+            let (sp, cp) = (TAU * fraction(j % nv, nv)).sin_cos();
+            let ring = major + minor * cp;
+            Vec3::new(ring * ct, minor * sp, ring * st)
+        };
+        let mut out = Vec::with_capacity(2 * nu * nv);
+        // ∂θ × ∂φ points into the tube: flip.
+        grid(nu, nv, true, at, &mut out);
+        out
     }
 }
 
