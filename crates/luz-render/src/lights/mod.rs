@@ -314,7 +314,10 @@ impl Emitter {
                 let n = match &leaf.geometry {
                     Geometry::Sphere { center, .. } => (x - *center).normalize(),
                     Geometry::Disc { normal, .. } => *normal,
-                    _ => return 0.0,
+                    g => match g.sampled_normal(x) {
+                        Some(n) => n,
+                        None => return 0.0,
+                    },
                 };
                 1.0 / (object_area * det * world_from_object.normal(n).length())
             }

@@ -186,6 +186,97 @@ fn emitter_area_and_power_are_exact_for_flat_faces() {
 }
 
 #[test]
+fn cone_and_torus_emitters_sample_by_area_and_find_their_density() {
+    // Emitters whose shapes sample_curved learnt: their area is the shape's,
+    // and the density a sample reports is the one pdf_li finds for the point a
+    // ray along it reaches (where that point is the sampled one: a torus
+    // hides parts of itself).
+    let shapes = [
+        (
+            "frustum",
+            Shape::Cone {
+                base: Vec3::new(0.0, 1.0, 0.0),
+                base_radius: 0.6,
+                cap: Vec3::new(0.3, 2.2, 0.4),
+                cap_radius: 0.25,
+                open: false,
+            },
+            PI * 0.85 * (1.3f64 * 1.3 + 0.35 * 0.35).sqrt() + PI * (0.36 + 0.0625),
+        ),
+        (
+            "open cylinder",
+            Shape::Cone {
+                base: Vec3::new(0.0, 1.0, 0.0),
+                base_radius: 0.5,
+                cap: Vec3::new(0.0, 2.0, 0.0),
+                cap_radius: 0.5,
+                open: true,
+            },
+            2.0 * PI * 0.5,
+        ),
+        (
+            "torus",
+            Shape::Torus {
+                major: 1.0,
+                minor: 0.3,
+            },
+            4.0 * PI * PI * 0.3,
+        ),
+    ];
+    for (name, shape, area) in shapes {
+        let t = if name == "torus" {
+            Transform::translate(Vec3::new(0.0, 1.5, 0.0))
+        } else {
+            Transform::IDENTITY
+        };
+        let scene = scene_of(vec![emissive(shape, t)]);
+        let world = World::build(&scene);
+        let lights = Lights::build(&world, &scene, false);
+        assert_eq!(lights.lights.len(), 1, "{name}: one emitter");
+        let Light::Emitter(e) = &lights.lights[0] else {
+            panic!("{name}: an emitter")
+        };
+        assert!(
+            (e.area - area).abs() < 1e-9 * area,
+            "{name}: area {} vs {area}",
+            e.area
+        );
+        // Beside the open cylinder: from below it only its inside shows.
+        let p = if name == "open cylinder" {
+            Vec3::new(1.8, 1.3, 0.4)
+        } else {
+            Vec3::new(0.1, -0.3, 0.2)
+        };
+        let mut rng = SampleRng::from_seed(77);
+        let mut checked = 0;
+        for _ in 0..4000 {
+            let Some(s) =
+                lights.lights[0].sample_li(&world, &scene, p, [rng.next_f64(), rng.next_f64()])
+            else {
+                continue;
+            };
+            let ray = Ray::new(p, s.wi);
+            let hit = world
+                .intersect(&ray, 1e-9, f64::INFINITY, crate::world::RayKind::Camera)
+                .expect("a sampled direction reaches the emitter");
+            if (hit.t - s.distance).abs() > 1e-7 * s.distance {
+                continue;
+            }
+            let y = ray.at(hit.t);
+            let nn = world.normal(&hit, y) * emission_sign(&world, hit.leaf);
+            let pdf = lights.lights[0].pdf_li(&world, p, y, nn, s.wi);
+            assert!(
+                (pdf - s.pdf).abs() <= 1e-6 * pdf,
+                "{name}: pdf_li {pdf} vs sample {}",
+                s.pdf
+            );
+            checked += 1;
+        }
+        assert!(checked > 500, "{name}: {checked} checked");
+    }
+}
+
+#[test]
 fn point_and_spot_emission_directions_are_uniform_by_chi_square() {
     let scene = Scene::default();
     let world = World::build(&scene);

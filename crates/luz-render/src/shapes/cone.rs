@@ -11,7 +11,15 @@
 //! (angle in turns, distance from the axis / the cap's radius). It is
 //! tessellated by rings along the axis and, unless open, by rings on the caps
 //! that share the rims' points. The radii are taken as their absolute values
-//! for the area and the tessellation, as POV-Ray's cones have radii ≥ 0.
+//! for the area, the sampler and the tessellation, as POV-Ray's cones have
+//! radii ≥ 0.
+//!
+//! The sampler picks the lateral surface or a cap by area. On the lateral
+//! surface of a frustum the density along the axis grows with the radius
+//! `r(t) = r₁ + (r₂ − r₁) t`, so its distribution is `(r(t)² − r₁²) / (r₂² −
+//! r₁²)`: a uniform `s` gives `r = √(r₁² + s (r₂² − r₁²))` and `t = s (r₁ +
+//! r₂) / (r + r₁)` (the same `t` without the cancellation, and `t = s` for a
+//! cylinder). A cap's radius is `r √s`.
 
 use luz_math::{solve_quadratic, Bounds3, Ray, Vec3};
 
@@ -150,6 +158,85 @@ impl Surface for Cone<'_> {
         let slant = (length * length + (r1 - r2) * (r1 - r2)).sqrt();
         let caps = if *open { 0.0 } else { PI * (r1 * r1 + r2 * r2) };
         Some(PI * (r1 + r2) * slant + caps)
+    }
+
+    fn sample_curved(&self, u: [f64; 2]) -> Option<(Vec3, Vec3)> {
+        use std::f64::consts::{PI, TAU};
+        let Cone {
+            base,
+            axis,
+            length,
+            base_radius,
+            cap_radius,
+            open,
+        } = *self;
+        let (r1, r2) = (base_radius.abs(), cap_radius.abs());
+        let slant = (length * length + (r1 - r2) * (r1 - r2)).sqrt();
+        let lateral = PI * (r1 + r2) * slant;
+        let (bottom, top) = if *open {
+            (0.0, 0.0)
+        } else {
+            (PI * r1 * r1, PI * r2 * r2)
+        };
+        let total = lateral + bottom + top;
+        if !(total > 0.0 && total.is_finite()) {
+            return None;
+        }
+        let (a, b) = crate::warp::orthonormal_basis(*axis);
+        let (s, c) = (TAU * u[1]).sin_cos();
+        let dir = a * c + b * s;
+        let x = u[0] * total;
+        if x < lateral {
+            let s = (x / lateral).min(1.0);
+            let r = (r1 * r1 + s * (r2 * r2 - r1 * r1)).max(0.0).sqrt();
+            let t = if r + r1 > 0.0 {
+                s * (r1 + r2) / (r + r1)
+            } else {
+                s
+            };
+            let k = (r2 - r1) / length;
+            let n = (dir - *axis * k).normalize();
+            Some((*base + *axis * (length * t) + dir * r, n))
+        } else if x < lateral + bottom || top <= 0.0 {
+            let s = ((x - lateral) / bottom).clamp(0.0, 1.0);
+            Some((*base + dir * (r1 * s.sqrt()), -*axis))
+        } else {
+            let s = ((x - lateral - bottom) / top).clamp(0.0, 1.0);
+            Some((*base + *axis * *length + dir * (r2 * s.sqrt()), *axis))
+        }
+    }
+
+    fn sampled_normal(&self, p: Vec3) -> Option<Vec3> {
+        let Cone {
+            base,
+            axis,
+            length,
+            base_radius,
+            cap_radius,
+            open,
+        } = *self;
+        let (r1, r2) = (base_radius.abs(), cap_radius.abs());
+        let o = p - *base;
+        let h = o.dot(*axis);
+        let rho = (o - *axis * h).length();
+        let k = (r2 - r1) / length;
+        // The nearest of the lateral surface and the caps.
+        let lateral = (rho - (r1 + k * h)).abs() / (1.0 + k * k).sqrt();
+        let mut face = (lateral, 0u32);
+        if !open {
+            for (d, f) in [(h.abs(), 1u32), ((h - length).abs(), 2u32)] {
+                if d < face.0 {
+                    face = (d, f);
+                }
+            }
+        }
+        let hit = ShapeHit {
+            t: 0.0,
+            index: face.1,
+            uv: (0.0, 0.0),
+        };
+        let n = self.normal(p, &hit);
+        (n.length_squared() > 0.0).then(|| n.normalize())
     }
 
     fn uv(&self, p: Vec3, hit: &ShapeHit) -> (f64, f64) {

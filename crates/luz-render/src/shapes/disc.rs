@@ -81,6 +81,10 @@ impl Surface for Disc<'_> {
         Some((*center + (a * phi.cos() + b * phi.sin()) * r, *normal))
     }
 
+    fn sampled_normal(&self, _p: Vec3) -> Option<Vec3> {
+        Some(*self.normal)
+    }
+
     fn uv(&self, p: Vec3, _hit: &ShapeHit) -> (f64, f64) {
         let Disc {
             center,

@@ -166,6 +166,10 @@ trait Surface {
     fn sample_curved(&self, _u: [f64; 2]) -> Option<(Vec3, Vec3)> {
         None
     }
+    /// See [`Geometry::sampled_normal`].
+    fn sampled_normal(&self, _p: Vec3) -> Option<Vec3> {
+        None
+    }
     /// See [`Geometry::uv`].
     fn uv(&self, p: Vec3, hit: &ShapeHit) -> (f64, f64);
     /// See [`Geometry::tessellate`].
@@ -329,9 +333,11 @@ impl Geometry {
     }
 
     /// A point uniformly distributed by area on a curved shape, with its unit
-    /// outward normal, from `u` in [0,1)²; `None` for the flat shapes (sample
-    /// their [`Geometry::flat_triangles`]) and for shapes without a sampler yet
-    /// (cones, tori).
+    /// outward normal, from `u` in [0,1)²: spheres, discs, cones and cylinders
+    /// (their caps too unless open), ring tori (`major > minor`). Its density
+    /// is `1 / area()` per unit area (object space). `None` for the flat shapes
+    /// (sample their [`Geometry::flat_triangles`]), the plane, and degenerate
+    /// shapes of no area.
     pub fn sample_curved(&self, u: [f64; 2]) -> Option<(Vec3, Vec3)> {
         match self.view() {
             View::Sphere(s) => s.sample_curved(u),
@@ -342,6 +348,22 @@ impl Geometry {
             View::Torus(s) => s.sample_curved(u),
             View::Polygon(s) => s.sample_curved(u),
             View::Mesh(s) => s.sample_curved(u),
+        }
+    }
+
+    /// The unit outward normal that [`Geometry::sample_curved`] gives at the
+    /// point `p` of the surface (object space), from the point alone (for the
+    /// density of a point a ray found); `None` where there is no sampler.
+    pub fn sampled_normal(&self, p: Vec3) -> Option<Vec3> {
+        match self.view() {
+            View::Sphere(s) => s.sampled_normal(p),
+            View::Plane(s) => s.sampled_normal(p),
+            View::Box(s) => s.sampled_normal(p),
+            View::Cone(s) => s.sampled_normal(p),
+            View::Disc(s) => s.sampled_normal(p),
+            View::Torus(s) => s.sampled_normal(p),
+            View::Polygon(s) => s.sampled_normal(p),
+            View::Mesh(s) => s.sampled_normal(p),
         }
     }
 }

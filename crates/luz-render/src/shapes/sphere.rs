@@ -60,6 +60,10 @@ impl Surface for Sphere<'_> {
         Some((*center + n * *radius, n))
     }
 
+    fn sampled_normal(&self, p: Vec3) -> Option<Vec3> {
+        Some((p - *self.center).normalize())
+    }
+
     fn uv(&self, p: Vec3, _hit: &ShapeHit) -> (f64, f64) {
         let q = p - *self.center;
         let len = q.length();

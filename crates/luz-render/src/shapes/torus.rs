@@ -5,6 +5,10 @@
 //! Its uv is its two angles in turns: `u` about the y axis from +x towards +z,
 //! `v` about the tube from the outer equator towards +y. It is tessellated
 //! by both angles. Area and sampling assume a ring torus (`major > minor`).
+//!
+//! The sampler inverts the area element `r (R + r cos φ) dθ dφ` exactly: `θ`
+//! is uniform, and `φ` solves `φ + (r / R) sin φ = 2π s` (monotone for a ring
+//! torus), by Newton's method kept inside a bracket.
 
 use luz_math::{solve_quartic, Bounds3, Ray, Vec3};
 
@@ -53,6 +57,25 @@ impl Surface for Torus<'_> {
         Some(4.0 * PI * PI * major * minor)
     }
 
+    fn sample_curved(&self, u: [f64; 2]) -> Option<(Vec3, Vec3)> {
+        use std::f64::consts::TAU;
+        let Torus { major, minor } = *self;
+        if !(*minor > 0.0 && major > minor && major.is_finite()) {
+            return None;
+        }
+        let phi = tube_angle(minor / major, TAU * u[0]);
+        let (sp, cp) = phi.sin_cos();
+        let (st, ct) = (TAU * u[1]).sin_cos();
+        let n = Vec3::new(cp * ct, sp, cp * st);
+        let ring = major + minor * cp;
+        Some((Vec3::new(ring * ct, minor * sp, ring * st), n))
+    }
+
+    fn sampled_normal(&self, p: Vec3) -> Option<Vec3> {
+        let n = self.normal(p, &ShapeHit::default());
+        (n.length_squared() > 0.0).then(|| n.normalize())
+    }
+
     fn uv(&self, p: Vec3, _hit: &ShapeHit) -> (f64, f64) {
         let rxz = (p.x * p.x + p.z * p.z).sqrt();
         (turns(p.z, p.x), turns(p.y, rxz - self.major))
@@ -74,6 +97,35 @@ impl Surface for Torus<'_> {
         grid(nu, nv, true, at, &mut out);
         out
     }
+}
+
+/// The `φ` in [0, 2π] with `φ + k sin φ = target` (`0 ≤ k < 1`, `target` in
+/// [0, 2π]): Newton's steps, bisection where one would leave the bracket.
+fn tube_angle(k: f64, target: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, std::f64::consts::TAU);
+    let mut phi = target;
+    for _ in 0..100 {
+        let (s, c) = phi.sin_cos();
+        let f = phi + k * s - target;
+        if f == 0.0 {
+            return phi;
+        }
+        if f > 0.0 {
+            hi = phi;
+        } else {
+            lo = phi;
+        }
+        let d = 1.0 + k * c;
+        let mut next = phi - f / d;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - phi).abs() <= 1e-15 * (1.0 + phi) {
+            return next;
+        }
+        phi = next;
+    }
+    phi
 }
 
 fn torus_hits(major: f64, minor: f64, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink) {
