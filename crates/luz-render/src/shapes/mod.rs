@@ -481,11 +481,16 @@ fn grid(
 
 /// `t` split into four by its edges' midpoints, recursively, until no edge is
 /// longer than `size`, appended to `out` (the orientation is kept; at most
-/// 4^12 pieces per triangle).
+/// 4^12 pieces per triangle; slivers no thicker than rounding are left out).
 fn subdivide(t: [Vec3; 3], size: f64, out: &mut Vec<[Vec3; 3]>) {
     fn go(t: [Vec3; 3], size: f64, depth: u32, out: &mut Vec<[Vec3; 3]>) {
         let [a, b, c] = t;
         let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+        // A sliver as thin as rounding (polygon_triangles leaves some at
+        // sharp corners) has no direction of its own.
+        if triangle_area(&t) <= f64::EPSILON * longest * longest {
+            return;
+        }
         if longest <= size || depth >= 12 {
             out.push(t);
             return;

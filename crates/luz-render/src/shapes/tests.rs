@@ -152,3 +152,1011 @@ fn plane_and_disc() {
     );
     assert!(first(&d, Vec3::new(1.2, 1.0, 0.0), -Vec3::Y).is_none());
 }
+
+// ---------------------------------------------------------------------------
+// Property tests of the whole contract, over every shape kind. Fixed seeds:
+// each run draws the same numbers.
+
+use std::f64::consts::{PI, TAU};
+
+use luz_math::Bounds3;
+
+use crate::sampling::{chi_square, SampleRng};
+
+/// Uniform numbers, points and directions from a fixed seed.
+struct Draw(SampleRng);
+
+impl Draw {
+    fn new(seed: u64) -> Draw {
+        Draw(SampleRng::from_seed(seed))
+    }
+    fn f(&mut self) -> f64 {
+        self.0.next_f64()
+    }
+    fn u2(&mut self) -> [f64; 2] {
+        [self.f(), self.f()]
+    }
+    fn direction(&mut self) -> Vec3 {
+        crate::warp::uniform_sphere(self.u2())
+    }
+    fn in_box(&mut self, b: &Bounds3) -> Vec3 {
+        let d = b.max - b.min;
+        b.min + Vec3::new(self.f() * d.x, self.f() * d.y, self.f() * d.z)
+    }
+}
+
+/// A mesh traced through a BVH, as the world builds one.
+fn mesh_geometry(
+    vertices: Vec<Vec3>,
+    triangles: Vec<[u32; 3]>,
+    uvs: Vec<[f64; 2]>,
+    uv_indices: Vec<Option<[u32; 3]>>,
+    inside_vector: Option<Vec3>,
+) -> Geometry {
+    let tri_mesh = crate::accel::TriangleMesh {
+        positions: vertices
+            .iter()
+            .map(|v| [v.x as f32, v.y as f32, v.z as f32])
+            .collect(),
+        indices: triangles.clone(),
+    };
+    let accel = Box::new(crate::accel::bvh::TriangleBvh::build(&tri_mesh));
+    let bounds = triangles
+        .iter()
+        .flatten()
+        .fold(Bounds3::EMPTY, |b, &i| b.include(vertices[i as usize]));
+    Geometry::Mesh(Arc::new(MeshGeometry {
+        vertices,
+        normals: Vec::new(),
+        normal_indices: vec![None; triangles.len()],
+        triangles,
+        uvs,
+        uv_indices,
+        tri_mesh,
+        accel,
+        bounds,
+        inside_vector,
+    }))
+}
+
+/// A closed mesh: a coarse sphere's tessellation with its vertices shared.
+fn closed_mesh() -> Geometry {
+    let s = Geometry::Sphere {
+        center: Vec3::new(0.2, 0.1, -0.3),
+        radius: 1.1,
+    };
+    let mut vertices: Vec<Vec3> = Vec::new();
+    let mut index = |v: Vec3| match vertices.iter().position(|w| *w == v) {
+        Some(i) => i as u32,
+        None => {
+            vertices.push(v);
+            (vertices.len() - 1) as u32
+        }
+    };
+    let triangles: Vec<[u32; 3]> = s
+        .tessellate(0.45)
+        .into_iter()
+        .map(|t| t.map(&mut index))
+        .collect();
+    mesh_geometry(
+        vertices,
+        triangles,
+        Vec::new(),
+        Vec::new(),
+        Some(Vec3::new(0.31, 0.83, 0.47)),
+    )
+}
+
+/// An open mesh: a tilted 1.5 × 1 rectangle with uv vectors at its corners.
+fn uv_square() -> Geometry {
+    let (o, a, b) = (
+        Vec3::new(0.1, 0.2, 0.3),
+        Vec3::new(1.2, 0.0, 0.9),
+        Vec3::new(-0.36, 0.8, 0.48),
+    );
+    mesh_geometry(
+        vec![o, o + a, o + a + b, o + b],
+        vec![[0, 1, 2], [0, 2, 3]],
+        vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+        vec![Some([0, 1, 2]), Some([0, 2, 3])],
+        None,
+    )
+}
+
+/// The letter O: a 4 × 6 square with a 2 × 4 hole, in the plane z = 0.
+fn letter_o() -> Geometry {
+    let v = |x: f64, y: f64| Vec3::new(x, y, 0.0);
+    let outer = vec![v(0.0, 0.0), v(0.0, 6.0), v(4.0, 6.0), v(4.0, 0.0)];
+    let hole = vec![v(1.0, 1.0), v(1.0, 5.0), v(3.0, 5.0), v(3.0, 1.0)];
+    Geometry::Polygon(Box::new(PolygonGeometry::new(&[outer, hole]).unwrap()))
+}
+
+/// A concave star in a tilted plane.
+fn star() -> Geometry {
+    let (a, b) = crate::warp::orthonormal_basis(Vec3::new(0.3, 0.8, 0.52).normalize());
+    let pts: Vec<Vec3> = (0..10)
+        .map(|i| {
+            let t = i as f64 * PI / 5.0;
+            let r = if i % 2 == 0 { 1.3 } else { 0.5 };
+            Vec3::new(0.2, -0.1, 0.4) + a * (r * t.cos()) + b * (r * t.sin())
+        })
+        .collect();
+    Geometry::Polygon(Box::new(PolygonGeometry::new(&[pts]).unwrap()))
+}
+
+fn cone(base_radius: f64, cap_radius: f64, open: bool) -> Geometry {
+    Geometry::Cone {
+        base: Vec3::new(0.1, -0.4, 0.2),
+        axis: Vec3::new(0.3, 1.0, -0.2).normalize(),
+        length: 1.5,
+        base_radius,
+        cap_radius,
+        open,
+    }
+}
+
+fn disc(radius: f64, hole: f64) -> Geometry {
+    Geometry::Disc {
+        center: Vec3::new(-0.2, 0.3, 0.1),
+        normal: Vec3::new(0.4, 0.2, -0.9).normalize(),
+        radius2: radius * radius,
+        hole2: hole * hole,
+    }
+}
+
+fn torus() -> Geometry {
+    Geometry::Torus {
+        major: 1.5,
+        minor: 0.4,
+    }
+}
+
+/// Every shape kind, by name, and whether it is closed (has an inside that
+/// crossings count).
+fn cases() -> Vec<(&'static str, Geometry, bool)> {
+    vec![
+        (
+            "sphere",
+            Geometry::Sphere {
+                center: Vec3::new(0.3, -0.2, 0.1),
+                radius: 1.2,
+            },
+            true,
+        ),
+        (
+            "plane",
+            Geometry::Plane {
+                normal: Vec3::new(0.3, 1.0, 0.2).normalize(),
+                d: 0.5,
+            },
+            false,
+        ),
+        (
+            "box",
+            Geometry::Box {
+                min: Vec3::new(-1.0, -0.5, -0.25),
+                max: Vec3::new(0.75, 1.0, 1.5),
+            },
+            true,
+        ),
+        ("cylinder", cone(0.7, 0.7, false), true),
+        ("open cylinder", cone(0.7, 0.7, true), false),
+        ("frustum", cone(1.0, 0.3, false), true),
+        ("cone", cone(0.8, 0.0, false), true),
+        ("open frustum", cone(0.4, 1.1, true), false),
+        ("disc", disc(1.1, 0.0), false),
+        ("annulus", disc(1.1, 0.4), false),
+        ("torus", torus(), true),
+        ("letter O", letter_o(), false),
+        ("star", star(), false),
+        ("closed mesh", closed_mesh(), true),
+        ("uv square", uv_square(), false),
+    ]
+}
+
+/// A length that sets each shape's tolerances: its bounds' diagonal (1 for
+/// the plane).
+fn scale(g: &Geometry) -> f64 {
+    let b = g.bounds();
+    if b.is_finite() {
+        b.diagonal().length()
+    } else {
+        1.0
+    }
+}
+
+/// Relative tolerance on positions: the mesh is traced in `f32`.
+fn position_tolerance(g: &Geometry) -> f64 {
+    if matches!(g, Geometry::Mesh(_)) {
+        1e-5
+    } else {
+        1e-7
+    }
+}
+
+/// Distance from `p` to the segment `a`–`b` in a 2D plane.
+fn segment_distance_2d(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let l2 = dx * dx + dy * dy;
+    let t = if l2 > 0.0 {
+        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ((p.0 - a.0 - t * dx).powi(2) + (p.1 - a.1 - t * dy).powi(2)).sqrt()
+}
+
+/// Distance from `p` to the triangle `t`.
+fn triangle_distance(p: Vec3, t: &[Vec3; 3]) -> f64 {
+    let [a, b, c] = *t;
+    let n = (b - a).cross(c - a);
+    let nn = n.length_squared();
+    // Inside the prism over the triangle: the distance to its plane.
+    let inside = [(a, b), (b, c), (c, a)]
+        .iter()
+        .all(|&(x, y)| (y - x).cross(p - x).dot(n) >= 0.0);
+    if inside && nn > 0.0 {
+        return (p - a).dot(n).abs() / nn.sqrt();
+    }
+    [(a, b), (b, c), (c, a)]
+        .iter()
+        .map(|&(x, y)| {
+            let d = y - x;
+            let s = ((p - x).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+            (p - (x + d * s)).length()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Distance from `p` to the shape's surface, computed here independently of
+/// the shape's code (polygons: to the plane, for points over the region).
+fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
+    match g {
+        Geometry::Sphere { center, radius } => ((p - *center).length() - radius).abs(),
+        Geometry::Plane { normal, d } => (normal.dot(p) - d).abs(),
+        Geometry::Box { min, max } => {
+            let b = Bounds3::new(*min, *max);
+            if b.contains(p) {
+                (0..3)
+                    .map(|a| (p[a] - min[a]).min(max[a] - p[a]))
+                    .fold(f64::INFINITY, f64::min)
+            } else {
+                (*min - p).max(p - *max).max(Vec3::ZERO).length()
+            }
+        }
+        Geometry::Cone {
+            base,
+            axis,
+            length,
+            base_radius,
+            cap_radius,
+            open,
+        } => {
+            let o = p - *base;
+            let h = o.dot(*axis);
+            let q = (h, (o - *axis * h).length());
+            let (r1, r2) = (base_radius.abs(), cap_radius.abs());
+            let mut d = segment_distance_2d(q, (0.0, r1), (*length, r2));
+            if !open {
+                d = d
+                    .min(segment_distance_2d(q, (0.0, 0.0), (0.0, r1)))
+                    .min(segment_distance_2d(q, (*length, 0.0), (*length, r2)));
+            }
+            d
+        }
+        Geometry::Disc {
+            center,
+            normal,
+            radius2,
+            hole2,
+        } => {
+            let o = p - *center;
+            let z = normal.dot(o);
+            let rho = (o - *normal * z).length();
+            segment_distance_2d((rho, z), (hole2.sqrt(), 0.0), (radius2.sqrt(), 0.0))
+        }
+        Geometry::Torus { major, minor } => {
+            let q = (p.x * p.x + p.z * p.z).sqrt() - major;
+            ((q * q + p.y * p.y).sqrt() - minor).abs()
+        }
+        Geometry::Polygon(pg) => (pg.normal.dot(p) - pg.d).abs(),
+        Geometry::Mesh(_) => g
+            .flat_triangles()
+            .unwrap()
+            .iter()
+            .map(|t| triangle_distance(p, t))
+            .fold(f64::INFINITY, f64::min),
+    }
+}
+
+/// Every hit of a ray, nearest first.
+fn hits_along(g: &Geometry, ray: &Ray, t_min: f64) -> Vec<ShapeHit> {
+    let mut hits: Vec<ShapeHit> = Vec::new();
+    g.all_hits(ray, t_min, f64::INFINITY, &mut hits);
+    hits.sort_by(|a, b| a.t.total_cmp(&b.t));
+    hits
+}
+
+/// A point of the surface by area, its unit outward normal and its triangle
+/// (0 for curved shapes): `sample_curved`, or the flat triangles by area.
+fn sample_surface(g: &Geometry, draw: &mut Draw) -> Option<(Vec3, Vec3, u32)> {
+    if let Some(tris) = g.flat_triangles() {
+        let areas: Vec<f64> = tris.iter().map(triangle_area).collect();
+        let total: f64 = areas.iter().sum();
+        let mut x = draw.f() * total;
+        let mut i = 0;
+        while i + 1 < tris.len() && x >= areas[i] {
+            x -= areas[i];
+            i += 1;
+        }
+        let (b1, b2) = crate::warp::uniform_triangle(draw.u2());
+        let t = &tris[i];
+        let p = t[0] * (1.0 - b1 - b2) + t[1] * b1 + t[2] * b2;
+        let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize();
+        return Some((p, n, i as u32));
+    }
+    let (p, n) = g.sample_curved(draw.u2())?;
+    Some((p, n, 0))
+}
+
+#[test]
+fn inside_agrees_with_the_parity_of_crossings() {
+    for (name, g, closed) in cases() {
+        if !closed {
+            continue;
+        }
+        let mut draw = Draw::new(11);
+        let b = g.bounds();
+        let grow = b.diagonal() * 0.2;
+        let region = Bounds3::new(b.min - grow, b.max + grow);
+        let skip = if matches!(g, Geometry::Mesh(_)) {
+            1e-4
+        } else {
+            1e-6
+        } * scale(&g);
+        let (mut tested, mut inside) = (0, 0);
+        for _ in 0..4000 {
+            let p = draw.in_box(&region);
+            let d = draw.direction();
+            if surface_distance(&g, p) < skip {
+                continue;
+            }
+            let crossings = hits_along(&g, &Ray::new(p, d), 0.0).len();
+            assert_eq!(
+                g.inside(p),
+                crossings % 2 == 1,
+                "{name}: at {p:?} towards {d:?}, {crossings} crossings"
+            );
+            tested += 1;
+            inside += usize::from(g.inside(p));
+        }
+        assert!(tested > 3900 && inside > 200, "{name}: {tested} {inside}");
+    }
+}
+
+#[test]
+fn bounds_contain_every_hit() {
+    for (name, g, _) in cases() {
+        let mut draw = Draw::new(12);
+        let b = g.bounds();
+        let region = if b.is_finite() {
+            b
+        } else {
+            Bounds3::new(Vec3::splat(-3.0), Vec3::splat(3.0))
+        };
+        let s = scale(&g);
+        let tol = s * if matches!(g, Geometry::Mesh(_)) {
+            1e-5
+        } else {
+            1e-9
+        };
+        let grown = Bounds3::new(b.min - Vec3::splat(tol), b.max + Vec3::splat(tol));
+        let mut count = 0;
+        for _ in 0..3000 {
+            let through = draw.in_box(&region);
+            let d = draw.direction() * (0.5 + draw.f());
+            let ray = Ray::new(through - d * (4.0 * s), d);
+            for h in hits_along(&g, &ray, 0.0) {
+                let p = ray.at(h.t);
+                assert!(grown.contains(p), "{name}: hit {p:?} outside {b:?}");
+                count += 1;
+            }
+        }
+        assert!(count > 500, "{name}: only {count} hits");
+    }
+}
+
+#[test]
+fn sampled_points_lie_on_the_surface_with_its_normal() {
+    for (name, g, _) in cases() {
+        let mut draw = Draw::new(13);
+        let s = scale(&g);
+        let tol = position_tolerance(&g) * s;
+        let mut n_samples = 0;
+        for _ in 0..3000 {
+            let Some((p, n, _)) = sample_surface(&g, &mut draw) else {
+                break;
+            };
+            n_samples += 1;
+            assert!(
+                (n.length() - 1.0).abs() < 1e-12,
+                "{name}: |n| {}",
+                n.length()
+            );
+            assert!(
+                surface_distance(&g, p) <= tol,
+                "{name}: {p:?} off the surface"
+            );
+            // From outside, back along the normal: one of the hits is the point.
+            let ray = Ray::new(p + n * (0.25 * s), -n);
+            let hits = hits_along(&g, &ray, 0.0);
+            let (err, h) = hits
+                .iter()
+                .map(|h| ((ray.at(h.t) - p).length(), h))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .unwrap_or_else(|| panic!("{name}: no hit back at {p:?}"));
+            assert!(err <= tol, "{name}: re-intersection {err} from {p:?}");
+            let m = g.normal(ray.at(h.t), h).normalize();
+            // The box's flat triangles are wound inwards, against their
+            // documentation: for it the normals are only parallel.
+            let same_side = !matches!(g, Geometry::Box { .. });
+            assert!(
+                m.cross(n).length() < 1e-6 && (m.dot(n) > 0.0 || !same_side),
+                "{name}: normal {m:?} vs sampled {n:?} at {p:?}"
+            );
+            // sampled_normal agrees for the curved samplers.
+            if g.flat_triangles().is_none() {
+                let k = g.sampled_normal(p).unwrap();
+                assert!(
+                    (k - n).length() < 1e-6,
+                    "{name}: sampled_normal {k:?} vs {n:?}"
+                );
+            }
+            let (u, v) = g.uv(ray.at(h.t), h);
+            assert!(
+                (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v),
+                "{name}: uv {u} {v}"
+            );
+        }
+        let samples_expected = !matches!(g, Geometry::Plane { .. });
+        assert_eq!(n_samples > 0, samples_expected, "{name}: sampler");
+    }
+}
+
+/// Bins over a surface with the analytic area of each, and which bin a
+/// sampled point (position, normal, triangle) falls in.
+struct Binning<'a> {
+    areas: Vec<f64>,
+    bin: Box<dyn Fn(Vec3, Vec3, u32) -> usize + 'a>,
+}
+
+/// Bins of a shape: by its uv, or equal-area bins (the sphere's in
+/// (cos θ, φ), the closed mesh's by triangle).
+fn binning(g: &Geometry) -> Binning<'_> {
+    let hit = |index: u32| ShapeHit {
+        t: 0.0,
+        index,
+        uv: (0.0, 0.0),
+    };
+    let cell = |x: f64, n: usize| ((x * n as f64) as usize).min(n - 1);
+    match g {
+        Geometry::Sphere { center, radius } => {
+            let (nz, nu) = (20, 20);
+            Binning {
+                areas: vec![4.0 * PI * radius * radius / (nz * nu) as f64; nz * nu],
+                bin: Box::new(move |p, _, _| {
+                    let z = (p - *center).y / radius;
+                    cell((z + 1.0) / 2.0, nz) * nu + cell(g.uv(p, &hit(0)).0, nu)
+                }),
+            }
+        }
+        Geometry::Cone {
+            axis,
+            length,
+            base_radius,
+            cap_radius,
+            open,
+            ..
+        } => {
+            let (nu, nt, nr) = (16, 16, 4);
+            let (r1, r2) = (*base_radius, *cap_radius);
+            let slant = (length * length + (r1 - r2) * (r1 - r2)).sqrt();
+            let r = |t: f64| r1 + (r2 - r1) * t;
+            let mut areas = Vec::new();
+            for j in 0..nt {
+                let (ta, tb) = (j as f64 / nt as f64, (j + 1) as f64 / nt as f64);
+                let a = PI * (r(ta) + r(tb)) * slant * (tb - ta) / nu as f64;
+                areas.extend(std::iter::repeat_n(a, nu));
+            }
+            for rc in [r1, r2] {
+                for k in 0..nr {
+                    let f = ((k + 1) * (k + 1) - k * k) as f64 / (nr * nr) as f64;
+                    let a = if *open {
+                        0.0
+                    } else {
+                        PI * rc * rc * f / nu as f64
+                    };
+                    areas.extend(std::iter::repeat_n(a, nu));
+                }
+            }
+            let axis = *axis;
+            Binning {
+                areas,
+                bin: Box::new(move |p, n, _| {
+                    let c = n.dot(axis);
+                    let face = if c > 1.0 - 1e-12 {
+                        2
+                    } else if c < -1.0 + 1e-12 {
+                        1
+                    } else {
+                        0
+                    };
+                    let (u, v) = g.uv(p, &hit(face));
+                    match face {
+                        0 => cell(v, nt) * nu + cell(u, nu),
+                        f => nt * nu + ((f - 1) as usize * nr + cell(v, nr)) * nu + cell(u, nu),
+                    }
+                }),
+            }
+        }
+        Geometry::Disc { radius2, hole2, .. } => {
+            let (nu, nv) = (16, 8);
+            let (outer, hole) = (radius2.sqrt(), hole2.sqrt());
+            let rho = |v: f64| hole + (outer - hole) * v;
+            let mut areas = Vec::new();
+            for j in 0..nv {
+                let (a, b) = (rho(j as f64 / nv as f64), rho((j + 1) as f64 / nv as f64));
+                areas.extend(std::iter::repeat_n(PI * (b * b - a * a) / nu as f64, nu));
+            }
+            Binning {
+                areas,
+                bin: Box::new(move |p, _, _| {
+                    let (u, v) = g.uv(p, &hit(0));
+                    cell(v, nv) * nu + cell(u, nu)
+                }),
+            }
+        }
+        Geometry::Torus { major, minor } => {
+            let (nu, nv) = (16, 16);
+            let (big, small) = (*major, *minor);
+            let primitive = |v: f64| big * TAU * v + small * (TAU * v).sin();
+            let mut areas = Vec::new();
+            for j in 0..nv {
+                let (a, b) = (j as f64 / nv as f64, (j + 1) as f64 / nv as f64);
+                let area = small * (TAU / nu as f64) * (primitive(b) - primitive(a));
+                areas.extend(std::iter::repeat_n(area, nu));
+            }
+            Binning {
+                areas,
+                bin: Box::new(move |p, _, _| {
+                    let (u, v) = g.uv(p, &hit(0));
+                    cell(v, nv) * nu + cell(u, nu)
+                }),
+            }
+        }
+        Geometry::Box { min, max } => {
+            let n = 8;
+            let d = *max - *min;
+            let mut areas = Vec::new();
+            for face in 0..6 {
+                let a = face / 2;
+                let area = d[(a + 1) % 3] * d[(a + 2) % 3];
+                areas.extend(std::iter::repeat_n(area / (n * n) as f64, n * n));
+            }
+            Binning {
+                areas,
+                // flat_triangles lists two triangles per face, in face order.
+                bin: Box::new(move |p, _, tri| {
+                    let face = tri / 2;
+                    let (u, v) = g.uv(p, &hit(face));
+                    face as usize * n * n + cell(v, n) * n + cell(u, n)
+                }),
+            }
+        }
+        Geometry::Polygon(pg) if whole_units(pg) => {
+            // The letter O: its frame's bounds are whole units, and each unit
+            // cell is wholly in or out of the region.
+            let (mut lo, mut hi) = (
+                (f64::INFINITY, f64::INFINITY),
+                (f64::NEG_INFINITY, f64::NEG_INFINITY),
+            );
+            for &(x, y) in pg.edges.iter().flatten() {
+                lo = (lo.0.min(x), lo.1.min(y));
+                hi = (hi.0.max(x), hi.1.max(y));
+            }
+            let (w, h) = (hi.0 - lo.0, hi.1 - lo.1);
+            let (nx, ny) = (w.round() as usize, h.round() as usize);
+            let mut areas = Vec::new();
+            for j in 0..ny {
+                for i in 0..nx {
+                    let (x, y) = (lo.0 + i as f64 + 0.5, lo.1 + j as f64 + 0.5);
+                    areas.push(if polygon_contains(pg, x, y) { 1.0 } else { 0.0 });
+                }
+            }
+            Binning {
+                areas,
+                bin: Box::new(move |p, _, _| {
+                    let (u, v) = g.uv(p, &hit(0));
+                    cell(v, ny) * nx + cell(u, nx)
+                }),
+            }
+        }
+        Geometry::Mesh(m) if !m.uvs.is_empty() => {
+            // The uv square: uv is affine over the rectangle.
+            let n = 16;
+            let total = g.area().unwrap();
+            Binning {
+                areas: vec![total / (n * n) as f64; n * n],
+                bin: Box::new(move |p, _, tri| {
+                    let t = g.flat_triangles().unwrap()[tri as usize];
+                    let (b1, b2) = barycentric(p, &t);
+                    let (u, v) = g.uv(
+                        p,
+                        &ShapeHit {
+                            t: 0.0,
+                            index: tri,
+                            uv: (b1, b2),
+                        },
+                    );
+                    cell(v, n) * n + cell(u, n)
+                }),
+            }
+        }
+        // Other polygons and meshes: by their flat triangles.
+        Geometry::Polygon(_) | Geometry::Mesh(_) => Binning {
+            areas: g
+                .flat_triangles()
+                .unwrap()
+                .iter()
+                .map(triangle_area)
+                .collect(),
+            bin: Box::new(|_, _, tri| tri as usize),
+        },
+        Geometry::Plane { .. } => unreachable!("the plane has no sampler"),
+    }
+}
+
+/// True when the polygon's edges run along whole units of its frame.
+fn whole_units(pg: &PolygonGeometry) -> bool {
+    let whole = |x: f64| (x - x.round()).abs() < 1e-9;
+    pg.edges
+        .iter()
+        .flatten()
+        .all(|&(x, y)| whole(x) && whole(y))
+}
+
+/// Barycentric coordinates `(b1, b2)` of `p` in the triangle `t`.
+fn barycentric(p: Vec3, t: &[Vec3; 3]) -> (f64, f64) {
+    let (e1, e2, q) = (t[1] - t[0], t[2] - t[0], p - t[0]);
+    let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+    let (q1, q2) = (q.dot(e1), q.dot(e2));
+    let det = d11 * d22 - d12 * d12;
+    ((q1 * d22 - q2 * d12) / det, (q2 * d11 - q1 * d12) / det)
+}
+
+/// Pearson's chi-square of `points` in `b`'s bins against the counts their
+/// areas give, and its degrees of freedom (bins expecting under 5 pooled).
+fn chi_square_by_area(b: &Binning<'_>, points: &[(Vec3, Vec3, u32)]) -> (f64, usize) {
+    let mut counts = vec![0u64; b.areas.len()];
+    for &(p, n, t) in points {
+        counts[(b.bin)(p, n, t)] += 1;
+    }
+    let total: f64 = b.areas.iter().sum();
+    let expected: Vec<f64> = b
+        .areas
+        .iter()
+        .map(|a| a / total * points.len() as f64)
+        .collect();
+    let big = expected.iter().filter(|&&e| e >= 5.0).count();
+    let pooled = expected.iter().any(|&e| e > 0.0 && e < 5.0);
+    let dof = big + usize::from(pooled) - 1;
+    (chi_square::statistic_against(&counts, &expected), dof)
+}
+
+#[test]
+fn samples_are_uniform_by_area_by_chi_square() {
+    let n = 100_000;
+    for (k, (name, g, _)) in cases().into_iter().enumerate() {
+        if matches!(g, Geometry::Plane { .. }) {
+            continue;
+        }
+        let b = binning(&g);
+        // The bins tile the surface: their areas add up to area().
+        let sum: f64 = b.areas.iter().sum();
+        let area = g.area().unwrap();
+        assert!(
+            (sum - area).abs() <= 1e-9 * area,
+            "{name}: bins {sum} vs area {area}"
+        );
+        let mut draw = Draw::new(100 + k as u64);
+        let points: Vec<_> = (0..n)
+            .map(|_| sample_surface(&g, &mut draw).unwrap())
+            .collect();
+        let (s, dof) = chi_square_by_area(&b, &points);
+        let crit = chi_square::critical(dof);
+        println!("chi-square {name}: {s:.1} (dof {dof}, critical {crit:.1})");
+        assert!(s < crit, "{name}: chi2 {s} >= {crit} (dof {dof})");
+    }
+}
+
+#[test]
+fn the_chi_square_test_rejects_biased_samplers() {
+    let n = 100_000;
+    // A frustum sampled with a uniform height (ignoring that the density grows
+    // with the radius), and a torus with a uniform tube angle (ignoring
+    // R + r cos φ): the same bins must reject both.
+    let frustum = &cone(0.4, 1.1, true);
+    let Geometry::Cone {
+        base,
+        axis,
+        length,
+        base_radius: r1,
+        cap_radius: r2,
+        ..
+    } = frustum
+    else {
+        unreachable!()
+    };
+    let (a, b) = crate::warp::orthonormal_basis(*axis);
+    let k = (r2 - r1) / length;
+    let mut draw = Draw::new(200);
+    let points: Vec<_> = (0..n)
+        .map(|_| {
+            let (t, phi) = (draw.f(), TAU * draw.f());
+            let dir = a * phi.cos() + b * phi.sin();
+            let p = *base + *axis * (length * t) + dir * (r1 + (r2 - r1) * t);
+            (p, (dir - *axis * k).normalize(), 0)
+        })
+        .collect();
+    let (s, dof) = chi_square_by_area(&binning(frustum), &points);
+    let crit = chi_square::critical(dof);
+    println!("biased frustum: chi-square {s:.1} (dof {dof}, critical {crit:.1})");
+    assert!(s > crit, "uniform height passed: {s} < {crit}");
+
+    let ring = &torus();
+    let Geometry::Torus { major, minor } = ring else {
+        unreachable!()
+    };
+    let points: Vec<_> = (0..n)
+        .map(|_| {
+            let (phi, theta) = (TAU * draw.f(), TAU * draw.f());
+            let n = Vec3::new(phi.cos() * theta.cos(), phi.sin(), phi.cos() * theta.sin());
+            let c = Vec3::new(major * theta.cos(), 0.0, major * theta.sin());
+            (c + n * *minor, n, 0)
+        })
+        .collect();
+    let (s, dof) = chi_square_by_area(&binning(ring), &points);
+    let crit = chi_square::critical(dof);
+    println!("biased torus: chi-square {s:.1} (dof {dof}, critical {crit:.1})");
+    assert!(s > crit, "uniform tube angle passed: {s} < {crit}");
+}
+
+/// Analytic volumes of the closed shapes of [`cases`].
+fn volume(g: &Geometry) -> f64 {
+    match g {
+        Geometry::Sphere { radius, .. } => 4.0 / 3.0 * PI * radius.powi(3),
+        Geometry::Box { min, max } => {
+            let d = *max - *min;
+            d.x * d.y * d.z
+        }
+        Geometry::Cone {
+            length,
+            base_radius: a,
+            cap_radius: b,
+            ..
+        } => PI * length * (a * a + a * b + b * b) / 3.0,
+        Geometry::Torus { major, minor } => 2.0 * PI * PI * major * minor * minor,
+        Geometry::Mesh(_) => signed_volume(&g.flat_triangles().unwrap()),
+        _ => unreachable!(),
+    }
+}
+
+/// Volume enclosed by outward triangles (divergence theorem).
+fn signed_volume(tris: &[[Vec3; 3]]) -> f64 {
+    tris.iter().map(|t| t[0].dot(t[1].cross(t[2])) / 6.0).sum()
+}
+
+#[test]
+fn tessellations_lie_on_the_surface_and_cover_its_area() {
+    for (name, g, closed) in cases() {
+        let s = scale(&g);
+        let tris = g.tessellate(s / 20.0);
+        if matches!(g, Geometry::Plane { .. }) {
+            assert!(tris.is_empty());
+            continue;
+        }
+        let area = g.area().unwrap();
+        for size in [s / 40.0, s / 20.0, s / 3.0] {
+            let tris = g.tessellate(size);
+            let mut total = 0.0;
+            for t in &tris {
+                for v in t {
+                    let d = surface_distance(&g, *v);
+                    assert!(d <= 1e-12 * s, "{name}: vertex {v:?} at {d}");
+                }
+                for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                    let e = (b - a).length();
+                    assert!(e <= 1.5 * size, "{name}: edge {e} for size {size}");
+                }
+                total += triangle_area(t);
+                // Orientation: outwards (closed shapes), along the normal (the rest).
+                let c = (t[0] + t[1] + t[2]) * (1.0 / 3.0);
+                let n = (t[1] - t[0]).cross(t[2] - t[0]);
+                let want = match &g {
+                    Geometry::Polygon(pg) => pg.normal,
+                    Geometry::Mesh(_) => {
+                        let f = g.flat_triangles().unwrap();
+                        let parent = f
+                            .iter()
+                            .min_by(|a, b| {
+                                triangle_distance(c, a).total_cmp(&triangle_distance(c, b))
+                            })
+                            .unwrap();
+                        (parent[1] - parent[0]).cross(parent[2] - parent[0])
+                    }
+                    Geometry::Box { min, max } => {
+                        let (mut best, mut axis) = (f64::INFINITY, Vec3::ZERO);
+                        for a in 0..3 {
+                            for (d, sign) in [(c[a] - min[a], -1.0), (max[a] - c[a], 1.0)] {
+                                if d < best {
+                                    best = d;
+                                    axis = Vec3::ZERO;
+                                    axis[a] = sign;
+                                }
+                            }
+                        }
+                        axis
+                    }
+                    _ => g.sampled_normal(c).unwrap(),
+                };
+                assert!(n.dot(want) > 0.0, "{name}: triangle {t:?} faces in");
+            }
+            let fine = size < s / 30.0;
+            if fine {
+                assert!(
+                    (total - area).abs() <= 0.02 * area,
+                    "{name}: tessellated area {total} vs {area}"
+                );
+                println!(
+                    "tessellation {name}: {} triangles, area {total:.5} vs {area:.5}",
+                    tris.len()
+                );
+            }
+            if closed && fine {
+                let (v, want) = (signed_volume(&tris), volume(&g));
+                assert!(
+                    (v - want).abs() <= 0.02 * want,
+                    "{name}: volume {v} vs {want}"
+                );
+            }
+            // The parametric and grid tessellations are watertight: every
+            // edge is met by one going the other way, on the same points.
+            if closed && !matches!(g, Geometry::Mesh(_)) {
+                let key = |v: Vec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+                let mut edges = std::collections::HashMap::new();
+                for t in &tris {
+                    for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                        *edges.entry((key(a), key(b))).or_insert(0i32) += 1;
+                    }
+                }
+                for (&(a, b), &c) in &edges {
+                    let back = edges.get(&(b, a)).copied().unwrap_or(0);
+                    assert_eq!(c, back, "{name}: an open edge at size {size}");
+                }
+            }
+        }
+        // Polygons: every small triangle lies in the region.
+        if let Geometry::Polygon(pg) = &g {
+            for t in &tris {
+                let c = (t[0] + t[1] + t[2]) * (1.0 / 3.0);
+                assert!(
+                    polygon_contains(pg, c.dot(pg.u), c.dot(pg.v)),
+                    "{name}: {t:?} area {}",
+                    triangle_area(t)
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn areas_are_the_analytic_ones() {
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+    let by_name: std::collections::HashMap<_, _> =
+        cases().into_iter().map(|(n, g, _)| (n, g)).collect();
+    let area = |n: &str| by_name[n].area();
+    let slant = |a: f64, b: f64| (1.5f64 * 1.5 + (a - b) * (a - b)).sqrt();
+    assert!(close(area("sphere").unwrap(), 4.0 * PI * 1.44));
+    assert_eq!(area("plane"), None);
+    assert!(close(
+        area("box").unwrap(),
+        2.0 * (1.75 * 1.5 + 1.5 * 1.75 + 1.75 * 1.75)
+    ));
+    assert!(close(
+        area("cylinder").unwrap(),
+        TAU * 0.7 * 1.5 + 2.0 * PI * 0.49
+    ));
+    assert!(close(area("open cylinder").unwrap(), TAU * 0.7 * 1.5));
+    assert!(close(
+        area("frustum").unwrap(),
+        PI * 1.3 * slant(1.0, 0.3) + PI * (1.0 + 0.09)
+    ));
+    assert!(close(
+        area("cone").unwrap(),
+        PI * 0.8 * slant(0.8, 0.0) + PI * 0.64
+    ));
+    assert!(close(
+        area("open frustum").unwrap(),
+        PI * 1.5 * slant(0.4, 1.1)
+    ));
+    assert!(close(area("disc").unwrap(), PI * 1.21));
+    assert!(close(area("annulus").unwrap(), PI * (1.21 - 0.16)));
+    assert!(close(area("torus").unwrap(), 4.0 * PI * PI * 1.5 * 0.4));
+    assert!(close(area("letter O").unwrap(), 24.0 - 8.0));
+    // The star: ten triangles from its centre, each ½ r₁ r₂ sin 36°.
+    assert!(close(
+        area("star").unwrap(),
+        10.0 * 0.5 * 1.3 * 0.5 * (PI / 5.0).sin()
+    ));
+    assert!(close(area("uv square").unwrap(), 1.5 * 1.0));
+    // The closed mesh: its triangles' areas.
+    let m = &by_name["closed mesh"];
+    let sum: f64 = m.flat_triangles().unwrap().iter().map(triangle_area).sum();
+    assert!(close(m.area().unwrap(), sum));
+}
+
+#[test]
+fn uv_follows_each_shapes_parameterisation() {
+    let h = |index: u32| ShapeHit {
+        t: 0.0,
+        index,
+        uv: (0.0, 0.0),
+    };
+    let near =
+        |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12;
+    let s = Geometry::Sphere {
+        center: Vec3::new(1.0, 2.0, 3.0),
+        radius: 2.0,
+    };
+    // POV-Ray's spherical map: +x at u = 0, +z at u = 1/4, the poles at v = 0, 1.
+    assert!(near(s.uv(Vec3::new(3.0, 2.0, 3.0), &h(0)), (0.0, 0.5)));
+    assert!(near(s.uv(Vec3::new(1.0, 2.0, 5.0), &h(0)), (0.25, 0.5)));
+    assert!(near(s.uv(Vec3::new(1.0, 4.0, 3.0), &h(0)), (0.0, 1.0)));
+    assert!((s.uv(Vec3::new(1.0, 0.0, 3.0), &h(0)).1).abs() < 1e-12);
+    let b = Geometry::Box {
+        min: Vec3::ZERO,
+        max: Vec3::new(2.0, 4.0, 8.0),
+    };
+    // Face +x (index 1): (y, z) normalised.
+    assert!(near(b.uv(Vec3::new(2.0, 1.0, 6.0), &h(1)), (0.25, 0.75)));
+    // Face -z (index 4): (x, y).
+    assert!(near(b.uv(Vec3::new(1.0, 1.0, 0.0), &h(4)), (0.5, 0.25)));
+    let c = cone(1.0, 0.5, false);
+    let Geometry::Cone { base, axis, .. } = &c else {
+        unreachable!()
+    };
+    let (a, _) = crate::warp::orthonormal_basis(*axis);
+    let p = *base + *axis * 0.75 + a * 0.75;
+    assert!(near(c.uv(p, &h(0)), (0.0, 0.5)));
+    assert!(near(c.uv(*base + a * 0.5, &h(1)), (0.0, 0.5)));
+    let t = torus();
+    assert!(near(t.uv(Vec3::new(1.9, 0.0, 0.0), &h(0)), (0.0, 0.0)));
+    assert!(near(t.uv(Vec3::new(0.0, 0.4, 1.5), &h(0)), (0.25, 0.25)));
+    let pl = Geometry::Plane {
+        normal: Vec3::Y,
+        d: 0.0,
+    };
+    let (u, v) = pl.uv(Vec3::new(2.25, 0.0, -3.5), &h(0));
+    assert!((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v));
+    // Meshes: interpolated uv vectors, else the barycentrics.
+    let m = uv_square();
+    let hit = ShapeHit {
+        t: 0.0,
+        index: 0,
+        uv: (0.25, 0.5),
+    };
+    // Triangle 0 is (0,0), (1,0), (1,1): 0.25 (1,0) + 0.5 (1,1).
+    assert!(near(m.uv(Vec3::ZERO, &hit), (0.75, 0.5)));
+    let bare = closed_mesh();
+    assert!(near(bare.uv(Vec3::ZERO, &hit), (0.25, 0.5)));
+}
