@@ -96,12 +96,12 @@ impl Surface for Cuboid<'_> {
         // Faces as corner indices, counter-clockwise seen from outside
         // (right-handed arithmetic), so the cross product points out.
         const FACES: [[usize; 4]; 6] = [
-            [0, 2, 6, 4], // -x
-            [1, 5, 7, 3], // +x
-            [0, 4, 5, 1], // -y
-            [2, 3, 7, 6], // +y
-            [0, 1, 3, 2], // -z
-            [4, 6, 7, 5], // +z
+            [0, 4, 6, 2], // -x
+            [1, 3, 7, 5], // +x
+            [0, 1, 5, 4], // -y
+            [2, 6, 7, 3], // +y
+            [0, 2, 3, 1], // -z
+            [4, 5, 7, 6], // +z
         ];
         let mut out = Vec::with_capacity(12);
         for f in FACES {

@@ -597,11 +597,8 @@ fn sampled_points_lie_on_the_surface_with_its_normal() {
                 .unwrap_or_else(|| panic!("{name}: no hit back at {p:?}"));
             assert!(err <= tol, "{name}: re-intersection {err} from {p:?}");
             let m = g.normal(ray.at(h.t), h).normalize();
-            // The box's flat triangles are wound inwards, against their
-            // documentation: for it the normals are only parallel.
-            let same_side = !matches!(g, Geometry::Box { .. });
             assert!(
-                m.cross(n).length() < 1e-6 && (m.dot(n) > 0.0 || !same_side),
+                m.cross(n).length() < 1e-6 && m.dot(n) > 0.0,
                 "{name}: normal {m:?} vs sampled {n:?} at {p:?}"
             );
             // sampled_normal agrees for the curved samplers.
