@@ -3,10 +3,10 @@
 //!
 //! Rays are not normalised, so `t` is the same in object and world space.
 //!
-//! Each shape lives in its own file and implements the private [`Surface`]
-//! contract; [`Geometry`] is the enum the world stores, and its methods only
-//! dispatch to the shape's implementation ([`sphere`], [`plane`],
-//! [`box_shape`], [`cone`], [`disc`], [`torus`], [`polygon`], [`mesh`]).
+//! Each shape lives in its own file (`sphere.rs`, `plane.rs`, `box_shape.rs`,
+//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`) and implements
+//! the private `Surface` contract; [`Geometry`] is the enum the world stores,
+//! and its methods only dispatch to the shape's implementation.
 
 use std::sync::Arc;
 
@@ -371,7 +371,7 @@ impl Geometry {
 /// Surface parameterisation and tessellation, for texture mapping and for
 /// radiosity patches or previews. Object space.
 impl Geometry {
-    /// Coordinates in [0,1]² of the point `p` of the surface (object space)
+    /// Coordinates in `[0, 1]²` of the point `p` of the surface (object space)
     /// found as `hit`: spheres and tori by their angles, boxes, polygons and
     /// planes by the face's own coordinates, cones and discs by angle and
     /// height or radius, meshes by their uv vectors (or the barycentric
