@@ -1,0 +1,512 @@
+//! Ray-shape intersection in object space, following POV-Ray's contract: every
+//! intersection along a ray (for CSG), an `inside` test, and the surface normal.
+//!
+//! Rays are not normalised, so `t` is the same in object and world space.
+//!
+//! Each shape lives in its own file (`sphere.rs`, `plane.rs`, `box_shape.rs`,
+//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`) and implements
+//! the private `Surface` contract; [`Geometry`] is the enum the world stores,
+//! and its methods only dispatch to the shape's implementation.
+
+use std::sync::Arc;
+
+use luz_math::{Bounds3, Ray, Vec3};
+
+mod box_shape;
+mod cone;
+mod disc;
+mod mesh;
+mod plane;
+mod polygon;
+mod sphere;
+mod torus;
+
+pub use mesh::MeshGeometry;
+pub use polygon::{polygon_contains, polygon_triangles, PolygonGeometry};
+
+use box_shape::Cuboid;
+use cone::Cone;
+use disc::Disc;
+use plane::Plane;
+use sphere::Sphere;
+use torus::Torus;
+
+/// Relative tolerance for self-intersection on leaving a surface.
+pub const EPSILON: f64 = 1e-6;
+
+/// An intersection with a shape, in object space.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ShapeHit {
+    /// Ray parameter.
+    pub t: f64,
+    /// Shape-specific data: a face number for boxes and cones, a triangle index for meshes.
+    pub index: u32,
+    /// Barycentric coordinates for triangles.
+    pub uv: (f64, f64),
+}
+
+/// The shapes, in object space.
+#[derive(Debug)]
+pub enum Geometry {
+    /// Sphere.
+    Sphere {
+        /// Centre.
+        center: Vec3,
+        /// Radius.
+        radius: f64,
+    },
+    /// Plane `n . p = d`.
+    Plane {
+        /// Unit normal.
+        normal: Vec3,
+        /// Offset.
+        d: f64,
+    },
+    /// Axis-aligned box.
+    Box {
+        /// Lower corner.
+        min: Vec3,
+        /// Upper corner.
+        max: Vec3,
+    },
+    /// Cone or cylinder.
+    Cone {
+        /// Base centre.
+        base: Vec3,
+        /// Unit axis.
+        axis: Vec3,
+        /// Axis length.
+        length: f64,
+        /// Radius at the base.
+        base_radius: f64,
+        /// Radius at the cap.
+        cap_radius: f64,
+        /// No caps.
+        open: bool,
+    },
+    /// Disc.
+    Disc {
+        /// Centre.
+        center: Vec3,
+        /// Unit normal.
+        normal: Vec3,
+        /// Outer radius squared.
+        radius2: f64,
+        /// Hole radius squared.
+        hole2: f64,
+    },
+    /// Torus about y.
+    Torus {
+        /// Major radius.
+        major: f64,
+        /// Minor radius.
+        minor: f64,
+    },
+    /// Polygon.
+    Polygon(Box<PolygonGeometry>),
+    /// Mesh, shared by every instance of the same declared mesh.
+    Mesh(Arc<MeshGeometry>),
+}
+
+/// Where intersections go: a list (for CSG) or a nearest-hit keeper.
+pub trait HitSink {
+    /// Record a hit.
+    fn push(&mut self, hit: ShapeHit);
+}
+
+impl HitSink for Vec<ShapeHit> {
+    #[inline]
+    fn push(&mut self, hit: ShapeHit) {
+        Vec::push(self, hit);
+    }
+}
+
+/// Keeps only the nearest hit.
+#[derive(Default)]
+pub struct Nearest(pub Option<ShapeHit>);
+
+impl HitSink for Nearest {
+    #[inline]
+    fn push(&mut self, hit: ShapeHit) {
+        if self.0.is_none_or(|b| hit.t < b.t) {
+            self.0 = Some(hit);
+        }
+    }
+}
+
+#[inline]
+fn push_if(hits: &mut impl HitSink, t: f64, t_min: f64, t_max: f64, index: u32) {
+    if t > t_min && t < t_max {
+        hits.push(ShapeHit {
+            t,
+            index,
+            uv: (0.0, 0.0),
+        });
+    }
+}
+
+/// What every shape provides, in object space. [`Geometry`]'s methods of the
+/// same names dispatch here; their documentation is the contract.
+trait Surface {
+    /// See [`Geometry::bounds`].
+    fn bounds(&self) -> Bounds3;
+    /// See [`Geometry::all_hits`].
+    fn all_hits(&self, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink);
+    /// See [`Geometry::inside`].
+    fn inside(&self, p: Vec3) -> bool;
+    /// See [`Geometry::normal`].
+    fn normal(&self, p: Vec3, hit: &ShapeHit) -> Vec3;
+    /// See [`Geometry::area`].
+    fn area(&self) -> Option<f64>;
+    /// See [`Geometry::flat_triangles`].
+    fn flat_triangles(&self) -> Option<Vec<[Vec3; 3]>> {
+        None
+    }
+    /// See [`Geometry::sample_curved`].
+    fn sample_curved(&self, _u: [f64; 2]) -> Option<(Vec3, Vec3)> {
+        None
+    }
+    /// See [`Geometry::sampled_normal`].
+    fn sampled_normal(&self, _p: Vec3) -> Option<Vec3> {
+        None
+    }
+    /// See [`Geometry::uv`].
+    fn uv(&self, p: Vec3, hit: &ShapeHit) -> (f64, f64);
+    /// See [`Geometry::tessellate`].
+    fn tessellate(&self, size: f64) -> Vec<[Vec3; 3]>;
+}
+
+/// A [`Geometry`] seen as its shape's own type, borrowing the variant's fields.
+enum View<'a> {
+    Sphere(Sphere<'a>),
+    Plane(Plane<'a>),
+    Box(Cuboid<'a>),
+    Cone(Cone<'a>),
+    Disc(Disc<'a>),
+    Torus(Torus<'a>),
+    Polygon(&'a PolygonGeometry),
+    Mesh(&'a MeshGeometry),
+}
+
+impl Geometry {
+    /// The variant as its shape's type, for dispatch.
+    #[inline(always)]
+    fn view(&self) -> View<'_> {
+        match self {
+            Geometry::Sphere { center, radius } => View::Sphere(Sphere { center, radius }),
+            Geometry::Plane { normal, d } => View::Plane(Plane { normal, d }),
+            Geometry::Box { min, max } => View::Box(Cuboid { min, max }),
+            Geometry::Cone {
+                base,
+                axis,
+                length,
+                base_radius,
+                cap_radius,
+                open,
+            } => View::Cone(Cone {
+                base,
+                axis,
+                length,
+                base_radius,
+                cap_radius,
+                open,
+            }),
+            Geometry::Disc {
+                center,
+                normal,
+                radius2,
+                hole2,
+            } => View::Disc(Disc {
+                center,
+                normal,
+                radius2,
+                hole2,
+            }),
+            Geometry::Torus { major, minor } => View::Torus(Torus { major, minor }),
+            Geometry::Polygon(p) => View::Polygon(p),
+            Geometry::Mesh(m) => View::Mesh(m),
+        }
+    }
+
+    /// Object-space bounds (infinite for planes).
+    pub fn bounds(&self) -> Bounds3 {
+        match self.view() {
+            View::Sphere(s) => s.bounds(),
+            View::Plane(s) => s.bounds(),
+            View::Box(s) => s.bounds(),
+            View::Cone(s) => s.bounds(),
+            View::Disc(s) => s.bounds(),
+            View::Torus(s) => s.bounds(),
+            View::Polygon(s) => s.bounds(),
+            View::Mesh(s) => s.bounds(),
+        }
+    }
+
+    /// Every intersection in `(t_min, t_max)`, appended to `hits` (unsorted).
+    pub fn all_hits(&self, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink) {
+        match self.view() {
+            View::Sphere(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Plane(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Box(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Cone(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Disc(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Torus(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Polygon(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Mesh(s) => s.all_hits(ray, t_min, t_max, hits),
+        }
+    }
+
+    /// The nearest intersection in `(t_min, t_max)`.
+    pub fn first_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
+        match self {
+            Geometry::Mesh(m) => m.nearest(ray, t_min, t_max),
+            _ => {
+                let mut n = Nearest::default();
+                self.all_hits(ray, t_min, t_max, &mut n);
+                n.0
+            }
+        }
+    }
+
+    /// True when `p` (object space) is inside the shape.
+    pub fn inside(&self, p: Vec3) -> bool {
+        match self.view() {
+            View::Sphere(s) => s.inside(p),
+            View::Plane(s) => s.inside(p),
+            View::Box(s) => s.inside(p),
+            View::Cone(s) => s.inside(p),
+            View::Disc(s) => s.inside(p),
+            View::Torus(s) => s.inside(p),
+            View::Polygon(s) => s.inside(p),
+            View::Mesh(s) => s.inside(p),
+        }
+    }
+
+    /// Object-space normal (not normalised, pointing out) at `p` for `hit`.
+    pub fn normal(&self, p: Vec3, hit: &ShapeHit) -> Vec3 {
+        match self.view() {
+            View::Sphere(s) => s.normal(p, hit),
+            View::Plane(s) => s.normal(p, hit),
+            View::Box(s) => s.normal(p, hit),
+            View::Cone(s) => s.normal(p, hit),
+            View::Disc(s) => s.normal(p, hit),
+            View::Torus(s) => s.normal(p, hit),
+            View::Polygon(s) => Surface::normal(s, p, hit),
+            View::Mesh(s) => Surface::normal(s, p, hit),
+        }
+    }
+}
+
+/// Surface measures of the shapes: area, sampling a point by area, and flat
+/// tessellation (the part of the shape contract that emitters, and later
+/// radiosity patches, need). Object space.
+impl Geometry {
+    /// Surface area in object units²; `None` for unbounded planes.
+    pub fn area(&self) -> Option<f64> {
+        match self.view() {
+            View::Sphere(s) => s.area(),
+            View::Plane(s) => s.area(),
+            View::Box(s) => s.area(),
+            View::Cone(s) => s.area(),
+            View::Disc(s) => s.area(),
+            View::Torus(s) => s.area(),
+            View::Polygon(s) => s.area(),
+            View::Mesh(s) => s.area(),
+        }
+    }
+
+    /// The shape as triangles when it is made of flat faces (polygons, boxes,
+    /// meshes), exactly; `None` for curved shapes. The triangles keep the
+    /// shape's orientation: for boxes their normal `(b - a) × (c - a)` points
+    /// outwards, for polygons and meshes it follows the vertex order as given.
+    pub fn flat_triangles(&self) -> Option<Vec<[Vec3; 3]>> {
+        match self.view() {
+            View::Sphere(s) => s.flat_triangles(),
+            View::Plane(s) => s.flat_triangles(),
+            View::Box(s) => s.flat_triangles(),
+            View::Cone(s) => s.flat_triangles(),
+            View::Disc(s) => s.flat_triangles(),
+            View::Torus(s) => s.flat_triangles(),
+            View::Polygon(s) => s.flat_triangles(),
+            View::Mesh(s) => s.flat_triangles(),
+        }
+    }
+
+    /// A point uniformly distributed by area on a curved shape, with its unit
+    /// outward normal, from `u` in [0,1)²: spheres, discs, cones and cylinders
+    /// (their caps too unless open), ring tori (`major > minor`). Its density
+    /// is `1 / area()` per unit area (object space). `None` for the flat shapes
+    /// (sample their [`Geometry::flat_triangles`]), the plane, and degenerate
+    /// shapes of no area.
+    pub fn sample_curved(&self, u: [f64; 2]) -> Option<(Vec3, Vec3)> {
+        match self.view() {
+            View::Sphere(s) => s.sample_curved(u),
+            View::Plane(s) => s.sample_curved(u),
+            View::Box(s) => s.sample_curved(u),
+            View::Cone(s) => s.sample_curved(u),
+            View::Disc(s) => s.sample_curved(u),
+            View::Torus(s) => s.sample_curved(u),
+            View::Polygon(s) => s.sample_curved(u),
+            View::Mesh(s) => s.sample_curved(u),
+        }
+    }
+
+    /// The unit outward normal that [`Geometry::sample_curved`] gives at the
+    /// point `p` of the surface (object space), from the point alone (for the
+    /// density of a point a ray found); `None` where there is no sampler.
+    pub fn sampled_normal(&self, p: Vec3) -> Option<Vec3> {
+        match self.view() {
+            View::Sphere(s) => s.sampled_normal(p),
+            View::Plane(s) => s.sampled_normal(p),
+            View::Box(s) => s.sampled_normal(p),
+            View::Cone(s) => s.sampled_normal(p),
+            View::Disc(s) => s.sampled_normal(p),
+            View::Torus(s) => s.sampled_normal(p),
+            View::Polygon(s) => s.sampled_normal(p),
+            View::Mesh(s) => s.sampled_normal(p),
+        }
+    }
+}
+
+/// Surface parameterisation and tessellation, for texture mapping and for
+/// radiosity patches or previews. Object space.
+impl Geometry {
+    /// Coordinates in `[0, 1]²` of the point `p` of the surface (object space)
+    /// found as `hit`: spheres and tori by their angles, boxes, polygons and
+    /// planes by the face's own coordinates, cones and discs by angle and
+    /// height or radius, meshes by their uv vectors (or the barycentric
+    /// coordinates where they have none). Each shape's file says which.
+    pub fn uv(&self, p: Vec3, hit: &ShapeHit) -> (f64, f64) {
+        match self.view() {
+            View::Sphere(s) => s.uv(p, hit),
+            View::Plane(s) => s.uv(p, hit),
+            View::Box(s) => s.uv(p, hit),
+            View::Cone(s) => s.uv(p, hit),
+            View::Disc(s) => s.uv(p, hit),
+            View::Torus(s) => s.uv(p, hit),
+            View::Polygon(s) => s.uv(p, hit),
+            View::Mesh(s) => s.uv(p, hit),
+        }
+    }
+
+    /// Triangles approximating the surface whose edges are no longer than
+    /// about `size` (object units; the diagonals of parametric grids reach
+    /// `√2 size`), with their vertices on the surface: exactly the faces for
+    /// flat shapes, split into smaller triangles; chords of curved ones. The
+    /// triangles' normals `(b - a) × (c - a)` point outwards for closed shapes
+    /// and along the normal for discs, polygons and meshes (as
+    /// [`Geometry::flat_triangles`]). Empty for the unbounded plane. A grid
+    /// has at most [`MAX_SEGMENTS`] segments along each parameter.
+    pub fn tessellate(&self, size: f64) -> Vec<[Vec3; 3]> {
+        match self.view() {
+            View::Sphere(s) => s.tessellate(size),
+            View::Plane(s) => s.tessellate(size),
+            View::Box(s) => s.tessellate(size),
+            View::Cone(s) => s.tessellate(size),
+            View::Disc(s) => s.tessellate(size),
+            View::Torus(s) => s.tessellate(size),
+            View::Polygon(s) => s.tessellate(size),
+            View::Mesh(s) => s.tessellate(size),
+        }
+    }
+}
+
+/// The most segments [`Geometry::tessellate`] puts along one parameter of a
+/// shape (so a tiny or zero `size` cannot exhaust memory).
+pub const MAX_SEGMENTS: usize = 4096;
+
+/// How many segments of at most `size` cover `length`: at least `min`, at
+/// most [`MAX_SEGMENTS`].
+fn segments(length: f64, size: f64, min: usize) -> usize {
+    let n = (length / size).ceil();
+    if n.is_nan() || n < min as f64 {
+        min
+    } else if n > MAX_SEGMENTS as f64 {
+        MAX_SEGMENTS
+    } else {
+        n as usize
+    }
+}
+
+/// `i / n` as a fraction in [0, 1], exactly 1 at `i = n`.
+#[inline]
+fn fraction(i: usize, n: usize) -> f64 {
+    i as f64 / n as f64
+}
+
+/// `a` to `b` by `t` in [0, 1], exactly `a` at 0 and `b` at 1.
+#[inline]
+fn lerp(a: f64, b: f64, t: f64) -> f64 {
+    a * (1.0 - t) + b * t
+}
+
+/// The angle of `(x, y)` from the x axis towards y, in turns: [0, 1).
+#[inline]
+fn turns(y: f64, x: f64) -> f64 {
+    let t = (y.atan2(x) / std::f64::consts::TAU).rem_euclid(1.0);
+    if t < 1.0 {
+        t
+    } else {
+        0.0
+    }
+}
+
+/// Triangles over an `nu × nv` grid of points `at(i, j)` (`0 ≤ i ≤ nu`,
+/// `0 ≤ j ≤ nv`), each cell split along its diagonal, appended to `out`; a
+/// triangle that collapsed (at a pole or an apex) is left out. The triangles'
+/// normals follow `∂u × ∂v`, or the opposite when `flip`.
+fn grid(
+    nu: usize,
+    nv: usize,
+    flip: bool,
+    at: impl Fn(usize, usize) -> Vec3,
+    out: &mut Vec<[Vec3; 3]>,
+) {
+    for j in 0..nv {
+        for i in 0..nu {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            let pair = if flip {
+                [[a, c, b], [a, d, c]]
+            } else {
+                [[a, b, c], [a, c, d]]
+            };
+            for t in pair {
+                if triangle_area(&t) > 0.0 {
+                    out.push(t);
+                }
+            }
+        }
+    }
+}
+
+/// `t` split into four by its edges' midpoints, recursively, until no edge is
+/// longer than `size`, appended to `out` (the orientation is kept; at most
+/// 4^12 pieces per triangle; slivers no thicker than rounding are left out).
+fn subdivide(t: [Vec3; 3], size: f64, out: &mut Vec<[Vec3; 3]>) {
+    fn go(t: [Vec3; 3], size: f64, depth: u32, out: &mut Vec<[Vec3; 3]>) {
+        let [a, b, c] = t;
+        let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+        // A sliver as thin as rounding (polygon_triangles leaves some at
+        // sharp corners) has no direction of its own.
+        if triangle_area(&t) <= f64::EPSILON * longest * longest {
+            return;
+        }
+        if longest <= size || depth >= 12 {
+            out.push(t);
+            return;
+        }
+        let (ab, bc, ca) = ((a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5);
+        for s in [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]] {
+            go(s, size, depth + 1, out);
+        }
+    }
+    go(t, size, 0, out);
+}
+
+/// Area of a triangle.
+pub fn triangle_area(t: &[Vec3; 3]) -> f64 {
+    0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length()
+}
+
+#[cfg(test)]
+mod tests;
