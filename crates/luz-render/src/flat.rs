@@ -28,6 +28,10 @@ const SMALL_SET: usize = 64;
 struct SmallSet {
     /// Per group of four: v0 (x, y, z), e1 (x, y, z), e2 (x, y, z).
     groups: Vec<[[f32; 4]; 9]>,
+    /// The same in groups of eight, for AVX.
+    wide: Vec<[[f32; 8]; 9]>,
+    /// Test eight at a time (the CPU has AVX).
+    avx: bool,
     count: usize,
 }
 
@@ -44,13 +48,135 @@ impl SmallSet {
                 g[6 + k][i % 4] = c[k] - a[k];
             }
         }
+        let mut wide = vec![[[0.0f32; 8]; 9]; count.div_ceil(8)];
+        for i in 0..count {
+            for k in 0..9 {
+                wide[i / 8][k][i % 8] = groups[i / 4][k][i % 4];
+            }
+        }
         // Padding lanes keep zero edges: their determinant is 0 and they never hit.
-        SmallSet { groups, count }
+        #[cfg(target_arch = "x86_64")]
+        let avx = std::arch::is_x86_feature_detected!("avx");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx = false;
+        SmallSet {
+            groups,
+            wide,
+            avx,
+            count,
+        }
+    }
+
+    /// [`SmallSet::intersect`], eight lanes at a time with AVX.
+    ///
+    /// # Safety
+    /// The CPU must have AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn intersect_avx(&self, ray: &TriRay, any: bool) -> Option<(f32, u32, f32, f32)> {
+        use std::arch::x86_64::*;
+        let load = |a: &[f32; 8]| _mm256_loadu_ps(a.as_ptr());
+        let o = [
+            _mm256_set1_ps(ray.origin[0]),
+            _mm256_set1_ps(ray.origin[1]),
+            _mm256_set1_ps(ray.origin[2]),
+        ];
+        let d = [
+            _mm256_set1_ps(ray.direction[0]),
+            _mm256_set1_ps(ray.direction[1]),
+            _mm256_set1_ps(ray.direction[2]),
+        ];
+        let (zero, one) = (_mm256_setzero_ps(), _mm256_set1_ps(1.0));
+        let tiny = _mm256_set1_ps(1e-24);
+        let t_min = _mm256_set1_ps(ray.t_min);
+        let mut best: Option<(f32, u32, f32, f32)> = None;
+        let mut t_max = ray.t_max;
+        let (mul, sub, add) = (_mm256_mul_ps, _mm256_sub_ps, _mm256_add_ps);
+        for (gi, g) in self.wide.iter().enumerate() {
+            let (e1, e2) = (
+                [load(&g[3]), load(&g[4]), load(&g[5])],
+                [load(&g[6]), load(&g[7]), load(&g[8])],
+            );
+            let p = [
+                sub(mul(d[1], e2[2]), mul(d[2], e2[1])),
+                sub(mul(d[2], e2[0]), mul(d[0], e2[2])),
+                sub(mul(d[0], e2[1]), mul(d[1], e2[0])),
+            ];
+            let det = add(add(mul(e1[0], p[0]), mul(e1[1], p[1])), mul(e1[2], p[2]));
+            let inv = _mm256_div_ps(one, det);
+            let s = [
+                sub(o[0], load(&g[0])),
+                sub(o[1], load(&g[1])),
+                sub(o[2], load(&g[2])),
+            ];
+            let u = mul(
+                add(add(mul(s[0], p[0]), mul(s[1], p[1])), mul(s[2], p[2])),
+                inv,
+            );
+            let q = [
+                sub(mul(s[1], e1[2]), mul(s[2], e1[1])),
+                sub(mul(s[2], e1[0]), mul(s[0], e1[2])),
+                sub(mul(s[0], e1[1]), mul(s[1], e1[0])),
+            ];
+            let v = mul(
+                add(add(mul(d[0], q[0]), mul(d[1], q[1])), mul(d[2], q[2])),
+                inv,
+            );
+            let t = mul(
+                add(add(mul(e2[0], q[0]), mul(e2[1], q[1])), mul(e2[2], q[2])),
+                inv,
+            );
+            let outside = _mm256_or_ps(
+                _mm256_or_ps(
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(u, zero),
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(v, zero),
+                ),
+                _mm256_cmp_ps::<_CMP_GT_OQ>(add(u, v), one),
+            );
+            let ok = _mm256_andnot_ps(
+                outside,
+                _mm256_and_ps(
+                    _mm256_and_ps(
+                        _mm256_cmp_ps::<_CMP_GT_OQ>(mul(det, det), tiny),
+                        _mm256_cmp_ps::<_CMP_GT_OQ>(t, t_min),
+                    ),
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(t, _mm256_set1_ps(t_max)),
+                ),
+            );
+            let mut bits = _mm256_movemask_ps(ok) as u32;
+            if bits == 0 {
+                continue;
+            }
+            let mut ta = [0.0f32; 8];
+            let mut ua = [0.0f32; 8];
+            let mut va = [0.0f32; 8];
+            _mm256_storeu_ps(ta.as_mut_ptr(), t);
+            _mm256_storeu_ps(ua.as_mut_ptr(), u);
+            _mm256_storeu_ps(va.as_mut_ptr(), v);
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let tri = gi * 8 + lane;
+                if tri < self.count && ta[lane] < t_max {
+                    t_max = ta[lane];
+                    best = Some((ta[lane], tri as u32, ua[lane], va[lane]));
+                    if any {
+                        return best;
+                    }
+                }
+            }
+        }
+        best
     }
 
     /// The nearest triangle in `(t_min, t_max)` (or with `any`, the first found):
     /// (t, triangle, u, v).
     fn intersect(&self, ray: &TriRay, any: bool) -> Option<(f32, u32, f32, f32)> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is only set where the CPU has AVX.
+            return unsafe { self.intersect_avx(ray, any) };
+        }
         let o = [
             F4::splat(ray.origin[0]),
             F4::splat(ray.origin[1]),
