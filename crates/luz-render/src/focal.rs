@@ -100,6 +100,15 @@ impl Lens {
         (offset, (d * self.focal_scale - offset).normalize())
     }
 
+    /// A thin-lens ray for the physically based methods: a point uniform on the lens
+    /// disc from `u` (concentric map), for the camera direction `d` through the film.
+    /// Returns the eye's offset and the unit direction, as [`Lens::deflect`] does.
+    pub fn thin_lens(&self, d: Vec3, u: [f64; 2]) -> (Vec3, Vec3) {
+        let (x, y) = crate::warp::concentric_disc(u);
+        let offset = self.x_perp * (self.radius * x) - self.y_perp * (self.radius * y);
+        (offset, (d * self.focal_scale - offset).normalize())
+    }
+
     /// Samples to take in batch `level` (after `level` stopping tests).
     pub fn batch(&self, level: usize) -> usize {
         self.batches.get(level).copied().unwrap_or(4)

@@ -6,6 +6,10 @@
 //! number of threads; an [`Accumulation`] after a whole pass is a checkpoint, and
 //! rendering on from it gives the same bytes as never stopping.
 //!
+//! Film positions are the pixel's Owen-scrambled Sobol points (2D dimension 0),
+//! moments in the shutter 1D dimension 1, points on the lens (focal blur, a thin
+//! lens of the camera's `aperture` and `focal_point`) 2D dimension 2.
+//!
 //! `--noise T` stops sampling a pixel once the estimated relative standard error
 //! of its mean luminance, `√(s²/n) / max(mean, 10⁻³)`, falls below T (after at
 //! least 16 samples); other pixels go on to `--spp`.
@@ -16,8 +20,9 @@ use luz_math::Ray;
 use luz_scene::Scene;
 use rayon::prelude::*;
 
+use crate::focal::Lens;
 use crate::integrator::{Integrator, PathInfo, RayStats};
-use crate::render::{camera_ray, Film};
+use crate::render::{camera_direction, Film};
 use crate::sampling::{mix64, PixelFilter, SampleRng};
 use crate::sobol::SobolSampler;
 
@@ -299,6 +304,8 @@ pub fn render_progressive(
     let done = AtomicU64::new(state.moments.iter().map(|m| m[0] as u64).sum());
     let shutter = scene.camera.shutter.filter(|t| t.1 > t.0);
     let still = scene.camera.shutter.map_or(0.0, |t| t.0);
+    // Focal blur: a thin lens of the camera's aperture and focal distance.
+    let lens = Lens::new(&scene.camera);
     let mut stats = RayStats::default();
     let mut complete = true;
     let mut passes = 0u32;
@@ -348,7 +355,14 @@ pub fn render_progressive(
                                     }
                                     None => still,
                                 };
-                                let ray: Ray = camera_ray(scene, w, h, fx, fy, time);
+                                let (origin, d) = camera_direction(scene, w, h, fx, fy);
+                                let ray = match &lens {
+                                    None => Ray::at_time(origin, d.normalize(), time),
+                                    Some(lens) => {
+                                        let (offset, dir) = lens.thin_lens(d, sampler.get_2d(k, 2));
+                                        Ray::at_time(origin + offset, dir, time)
+                                    }
+                                };
                                 let mut info = PathInfo {
                                     rng: SampleRng::from_seed(mix64(
                                         (u64::from(y) << 32 | u64::from(x))

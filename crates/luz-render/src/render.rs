@@ -710,7 +710,7 @@ impl Context<'_> {
 /// The unnormalised direction through film position `(fx, fy)` of a `w`×`h`
 /// film and the ray's origin (the eye, or the film point for an orthographic
 /// camera).
-fn camera_direction(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) -> (Vec3, Vec3) {
+pub(crate) fn camera_direction(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) -> (Vec3, Vec3) {
     let c = &scene.camera;
     let x0 = fx / w as f64 - 0.5;
     let y0 = 0.5 - fy / h as f64;

@@ -211,6 +211,47 @@ fn cornell_box_agrees_with_mitsuba() {
         .pixels
         .iter()
         .all(|p| p.iter().all(|v| v.is_finite() && *v >= 0.0)));
+    // Mitsuba's own 64-spp render scores 0.0749 against the same reference.
+    let flip = luz_image::mean_hdr_flip(&reference, &img).unwrap();
+    assert!(
+        flip <= 0.08,
+        "HDR-FLIP {flip} against Mitsuba's 8192-spp reference"
+    );
+}
+
+/// The issue's own bar, at 1024 spp (HDR-FLIP ≤ 0.03; Mitsuba's 1024-spp render
+/// scores 0.028): a minute in release mode, so run it on purpose:
+/// `cargo test --release -p luz --test suite -- --ignored cornell_box_at_1024`.
+#[test]
+#[ignore]
+fn cornell_box_at_1024_spp_agrees_with_mitsuba() {
+    let Some(shared) = shared_or_skip() else {
+        return;
+    };
+    let dir = scratch("path-cornell-1024");
+    let out = dir.join("cornell.exr");
+    let s = shared.join("scenes/cornell_box.pov");
+    render(&[
+        s.to_str().unwrap(),
+        "--method",
+        "path",
+        "--spp",
+        "1024",
+        "--width",
+        "256",
+        "--height",
+        "256",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    let img = exr(&out);
+    let reference = exr(&shared.join("reference/cornell_box.mitsuba.8192spp.exr"));
+    let (m, r) = (mean(&img), mean(&reference));
+    for c in 0..3 {
+        assert!((m[c] / r[c] - 1.0).abs() < 0.01, "channel {c}");
+    }
+    let flip = luz_image::mean_hdr_flip(&reference, &img).unwrap();
+    assert!(flip <= 0.03, "HDR-FLIP {flip}");
 }
 
 #[test]

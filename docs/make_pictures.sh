@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Renders the user guide's pictures (docs/images/) with luz, from the repository root:
+#   bash docs/make_pictures.sh [LUZ]
+# Needs ../shared (the test scenes) and POV-Ray's sample scenes and includes (Debian
+# povray-examples, povray-includes). Takes a few minutes on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+luz=${1:-target/release/luz}
+[ -x "$luz" ] || cargo build --release
+out=docs/images
+mkdir -p "$out"
+inc=/usr/share/povray-3.7/include
+samples=/usr/share/povray-3.7/scenes
+W=320; H=240
+
+pair() { # name scene [extra flags for the path tracer]
+  local name=$1 scene=$2; shift 2
+  "$luz" render "$scene" --width $W --height $H --antialias 0.3 --include-path "$inc" \
+    --output "$out/$name.whitted.png" --quiet
+  "$luz" render "$scene" --width $W --height $H --method path --spp 256 --include-path "$inc" \
+    --output "$out/$name.path.png" --quiet "$@"
+  echo "$name"
+}
+
+# Mitsuba's Cornell box: the path tracer and the debug methods.
+cb=../shared/scenes/cornell_box.pov
+"$luz" render $cb --width 256 --height 256 --method path --spp 1024 --output "$out/cornell.path.png" --quiet
+"$luz" render $cb --width 256 --height 256 --method normals --spp 16 --output "$out/cornell.normals.png" --quiet
+"$luz" render $cb --width 256 --height 256 --method albedo --spp 16 --output "$out/cornell.albedo.png" --quiet
+"$luz" render $cb --width 256 --height 256 --method furnace --spp 64 --output "$out/cornell.furnace.png" --quiet
+"$luz" render $cb --width 256 --height 256 --method path --spp 1024 --noise 0.02 --aux --output /tmp/luz-guide-cb.exr --quiet
+echo cornell
+
+pair whitted ../shared/scenes/whitted.pov
+pair radiosity_room ../shared/scenes/radiosity_room.pov
+pair soft_shadows ../shared/scenes/soft_shadows.pov
+pair arealit1 $samples/lights/arealit1.pov
+pair spotlite $samples/lights/spotlite.pov
+pair metallicreflection $samples/textures/finishes/metallicreflection.pov
+pair pawns $samples/advanced/pawns.pov
+pair glassthing $samples/lights/glassthing.pov
