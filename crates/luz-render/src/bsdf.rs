@@ -160,6 +160,13 @@ impl Bsdf {
         }
     }
 
+    /// Empty the closure for reuse around new normals (no copy of the lobes).
+    pub fn reset(&mut self, ns: Vec3, ng: Vec3) {
+        self.frame = Frame::new(ns);
+        self.ng = ng;
+        self.count = 0;
+    }
+
     /// Add a lobe (ignored once [`MAX_LOBES`] are there, or when it is black).
     /// Call [`Bsdf::finish`] after the last.
     pub fn add(&mut self, lobe: Lobe) {

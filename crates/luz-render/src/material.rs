@@ -45,6 +45,26 @@ fn layers_top_first(t: &Texture) -> impl Iterator<Item = &Texture> {
 /// away from the surface). `emits` says whether this side of the surface emits
 /// (emission leaves emissive surfaces on one side only, see [`crate::lights`]).
 pub fn closure(world: &World, hit: &Hit, p: Vec3, n_out: Vec3, wo: Vec3, emits: bool) -> Closure {
+    let mut c = Closure {
+        emission: Rgb::BLACK,
+        bsdf: Bsdf::new(n_out, n_out),
+    };
+    closure_into(&mut c, world, hit, p, n_out, wo, emits);
+    c
+}
+
+/// [`closure`] written into `out` (the integrators keep one per path and
+/// overwrite it at each vertex, instead of moving a closure about).
+#[allow(clippy::too_many_arguments)]
+pub fn closure_into(
+    out: &mut Closure,
+    world: &World,
+    hit: &Hit,
+    p: Vec3,
+    n_out: Vec3,
+    wo: Vec3,
+    emits: bool,
+) {
     let from_inside = n_out.dot(wo) < 0.0;
     let ng = if from_inside { -n_out } else { n_out };
     let material = world.material(hit);
@@ -103,7 +123,8 @@ pub fn closure(world: &World, hit: &Hit, p: Vec3, n_out: Vec3, wo: Vec3, emits: 
         through *= rgb * c.filter + Rgb::splat(c.transmit);
         glass *= (c.filter + c.transmit).clamp(0.0, 1.0);
     }
-    let mut bsdf = Bsdf::new(ns, ng);
+    let bsdf = &mut out.bsdf;
+    bsdf.reset(ns, ng);
     bsdf.add(Lobe::Diffuse { albedo: diffuse });
     if let Some(g) = glossy {
         bsdf.add(g);
@@ -132,10 +153,7 @@ pub fn closure(world: &World, hit: &Hit, p: Vec3, n_out: Vec3, wo: Vec3, emits: 
         bsdf.scale(1.0 / total);
     }
     bsdf.finish();
-    Closure {
-        emission: if emits { emission } else { Rgb::BLACK },
-        bsdf,
-    }
+    out.emission = if emits { emission } else { Rgb::BLACK };
 }
 
 /// Emitted radiance (W·m⁻²·sr⁻¹) of the material at `hit` (world point `p`),

@@ -21,7 +21,7 @@ use luz_scene::Scene;
 use rayon::prelude::*;
 
 use crate::focal::Lens;
-use crate::integrator::{Integrator, PathInfo, RayStats};
+use crate::integrator::{Integrator, PathInfo, RayStats, SOBOL_PATH_DIMENSIONS, SOBOL_PATH_START};
 use crate::render::{camera_direction, Film};
 use crate::sampling::{mix64, PixelFilter, SampleRng};
 use crate::sobol::SobolSampler;
@@ -346,8 +346,14 @@ pub fn render_progressive(
                         let mut own = (0u32, [0.0; 3], [0.0; 8]);
                         if st.active[i] {
                             let sampler = SobolSampler::for_pixel(x, y, 0xF117E5, s.spp);
+                            let film_dim = sampler.dimension_2d(0);
+                            let lens_dim = sampler.dimension_2d(2);
+                            let path_dims: [_; SOBOL_PATH_DIMENSIONS as usize] =
+                                std::array::from_fn(|d| {
+                                    sampler.dimension_2d(SOBOL_PATH_START + d as u32)
+                                });
                             for k in start..end {
-                                let q = sampler.get_2d(k, 0);
+                                let q = film_dim.get(k);
                                 let (fx, fy) = (x as f64 + q[0], y as f64 + q[1]);
                                 let time = match shutter {
                                     Some((open, close)) => {
@@ -359,11 +365,13 @@ pub fn render_progressive(
                                 let ray = match &lens {
                                     None => Ray::at_time(origin, d.normalize(), time),
                                     Some(lens) => {
-                                        let (offset, dir) = lens.thin_lens(d, sampler.get_2d(k, 2));
+                                        let (offset, dir) = lens.thin_lens(d, lens_dim.get(k));
                                         Ray::at_time(origin + offset, dir, time)
                                     }
                                 };
                                 let mut info = PathInfo {
+                                    sobol: Some((path_dims, k)),
+                                    dimension: 0,
                                     rng: SampleRng::from_seed(mix64(
                                         (u64::from(y) << 32 | u64::from(x))
                                             ^ mix64(u64::from(k) ^ 0x9A7B),

@@ -41,22 +41,44 @@ pub fn sobol_2d(index: u32) -> [u32; 2] {
 /// by a choice that depends on the seed and the bits above `k` only.
 #[inline]
 pub fn owen_scramble(v: u32, seed: u64) -> u32 {
-    // Work bit-reversed: every step below changes a bit only as a function of
-    // the bits beneath it.
-    let mut x = v.reverse_bits();
-    let s = mix64(seed);
-    let m = [
-        (s as u32) & !1,
-        ((s >> 32) as u32) & !1,
-        (mix64(s) as u32) & !1,
-    ];
-    x = x.wrapping_add((mix64(s ^ 0xA5A5) >> 32) as u32);
-    x ^= x.wrapping_mul(m[0]);
-    x ^= x.wrapping_mul(m[1]);
-    x = x.wrapping_add((s >> 16) as u32);
-    x ^= x.wrapping_mul(m[2]);
-    x ^= x.wrapping_mul(m[0] ^ m[1] ^ 0x2C9E_3F56);
-    x.reverse_bits()
+    Scramble::new(seed).apply(v)
+}
+
+/// The constants of one Owen scramble, drawn once from its seed.
+#[derive(Clone, Copy, Debug)]
+struct Scramble {
+    m: [u32; 3],
+    add: [u32; 2],
+}
+
+impl Scramble {
+    #[inline]
+    fn new(seed: u64) -> Scramble {
+        let s = mix64(seed);
+        Scramble {
+            m: [
+                (s as u32) & !1,
+                ((s >> 32) as u32) & !1,
+                (mix64(s) as u32) & !1,
+            ],
+            add: [(mix64(s ^ 0xA5A5) >> 32) as u32, (s >> 16) as u32],
+        }
+    }
+
+    #[inline]
+    fn apply(&self, v: u32) -> u32 {
+        // Work bit-reversed: every step below changes a bit only as a function of
+        // the bits beneath it.
+        let m = &self.m;
+        let mut x = v.reverse_bits();
+        x = x.wrapping_add(self.add[0]);
+        x ^= x.wrapping_mul(m[0]);
+        x ^= x.wrapping_mul(m[1]);
+        x = x.wrapping_add(self.add[1]);
+        x ^= x.wrapping_mul(m[2]);
+        x ^= x.wrapping_mul(m[0] ^ m[1] ^ 0x2C9E_3F56);
+        x.reverse_bits()
+    }
 }
 
 /// A random permutation of `0..n` (`n > 0`) chosen by `seed`, applied to `i < n`:
@@ -64,28 +86,84 @@ pub fn owen_scramble(v: u32, seed: u64) -> u32 {
 /// lands below `n`.
 #[inline]
 pub fn permute_index(i: u32, n: u32, seed: u64) -> u32 {
-    if n <= 1 {
-        return 0;
-    }
-    let bits = 32 - (n - 1).leading_zeros();
-    let mask = if bits == 32 {
-        u32::MAX
-    } else {
-        (1u32 << bits) - 1
-    };
-    let s = mix64(seed);
-    let (a, b, c) = ((s as u32) | 1, ((s >> 32) as u32) | 1, mix64(s) as u32);
-    let half = (bits / 2).max(1);
-    let mut x = i;
-    loop {
-        x ^= c & mask;
-        x = x.wrapping_mul(a) & mask;
-        x ^= x >> half;
-        x = x.wrapping_mul(b) & mask;
-        x ^= x >> half.div_ceil(2).max(1);
-        if x < n {
-            return x;
+    Permutation::new(n, seed).apply(i)
+}
+
+/// The constants of one index permutation, drawn once from its seed.
+#[derive(Clone, Copy, Debug)]
+struct Permutation {
+    n: u32,
+    mask: u32,
+    a: u32,
+    b: u32,
+    c: u32,
+    half: u32,
+}
+
+impl Permutation {
+    #[inline]
+    fn new(n: u32, seed: u64) -> Permutation {
+        let bits = if n <= 1 {
+            1
+        } else {
+            32 - (n - 1).leading_zeros()
+        };
+        let mask = if bits == 32 {
+            u32::MAX
+        } else {
+            (1u32 << bits) - 1
+        };
+        let s = mix64(seed);
+        Permutation {
+            n,
+            mask,
+            a: (s as u32) | 1,
+            b: ((s >> 32) as u32) | 1,
+            c: mix64(s) as u32,
+            half: (bits / 2).max(1),
         }
+    }
+
+    #[inline]
+    fn apply(&self, i: u32) -> u32 {
+        if self.n <= 1 {
+            return 0;
+        }
+        let mask = self.mask;
+        let mut x = i;
+        loop {
+            x ^= self.c & mask;
+            x = x.wrapping_mul(self.a) & mask;
+            x ^= x >> self.half;
+            x = x.wrapping_mul(self.b) & mask;
+            x ^= x >> self.half.div_ceil(2).max(1);
+            if x < self.n {
+                return x;
+            }
+        }
+    }
+}
+
+/// One 2D dimension of a [`SobolSampler`] with its shuffle and scrambles drawn
+/// once: [`Dimension2::get`] gives exactly [`SobolSampler::get_2d`]'s points,
+/// cheaply, for the many samples of a pixel.
+#[derive(Clone, Copy, Debug)]
+pub struct Dimension2 {
+    permutation: Permutation,
+    x: Scramble,
+    y: Scramble,
+}
+
+impl Dimension2 {
+    /// Sample `i` (< n), in [0, 1)².
+    #[inline]
+    pub fn get(&self, i: u32) -> [f64; 2] {
+        let j = self.permutation.apply(i % self.permutation.n);
+        let [a, b] = sobol_2d(j);
+        [
+            f64::from(self.x.apply(a)) * TO_UNIT,
+            f64::from(self.y.apply(b)) * TO_UNIT,
+        ]
     }
 }
 
@@ -143,13 +221,18 @@ impl SobolSampler {
     /// Sample `i` (< n) of 2D dimension `dim`, in [0, 1)².
     #[inline]
     pub fn get_2d(&self, i: u32, dim: u32) -> [f64; 2] {
+        self.dimension_2d(dim).get(i)
+    }
+
+    /// 2D dimension `dim`, its constants drawn once (for many samples).
+    #[inline]
+    pub fn dimension_2d(&self, dim: u32) -> Dimension2 {
         let h = self.dim_seed(dim | 0x8000_0000);
-        let j = permute_index(i % self.n, self.n, h);
-        let [a, b] = sobol_2d(j);
-        [
-            f64::from(owen_scramble(a, h ^ 0x2A)) * TO_UNIT,
-            f64::from(owen_scramble(b, h ^ 0x2B)) * TO_UNIT,
-        ]
+        Dimension2 {
+            permutation: Permutation::new(self.n, h),
+            x: Scramble::new(h ^ 0x2A),
+            y: Scramble::new(h ^ 0x2B),
+        }
     }
 }
 

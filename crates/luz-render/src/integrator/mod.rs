@@ -14,6 +14,7 @@ use luz_scene::Scene;
 
 use crate::color::Rgb;
 use crate::sampling::SampleRng;
+use crate::sobol::Dimension2;
 use crate::world::World;
 
 pub mod debug;
@@ -222,4 +223,32 @@ pub struct PathInfo {
     pub light_samples: u32,
     /// The moment this camera sample sees (motion blur): every ray of its tree has it.
     pub time: f64,
+    /// Low-discrepancy points for the path's first dimensions: the pixel's
+    /// sampler's 2D dimensions from [`SOBOL_PATH_START`] on, and this sample's
+    /// index in it (`None`: `rng` only).
+    pub sobol: Option<([Dimension2; SOBOL_PATH_DIMENSIONS as usize], u32)>,
+    /// How many of `sobol`'s dimensions were handed out.
+    pub dimension: u32,
+}
+
+/// 2D dimensions of the pixel's sampler that a path draws from before it falls
+/// back to independent random numbers (the first two bounces' light and BSDF
+/// samples; later bounces gain little from stratification).
+pub const SOBOL_PATH_DIMENSIONS: u32 = 4;
+/// The first 2D dimension a path draws (0 is the film position, 2 the lens).
+pub const SOBOL_PATH_START: u32 = 3;
+
+impl PathInfo {
+    /// A 2D point for the path: the pixel sampler's next dimension while there
+    /// are any, then independent random numbers.
+    #[inline]
+    pub fn next_2d(&mut self) -> [f64; 2] {
+        if let Some((dims, index)) = &self.sobol {
+            if let Some(d) = dims.get(self.dimension as usize) {
+                self.dimension += 1;
+                return d.get(*index);
+            }
+        }
+        [self.rng.next_f64(), self.rng.next_f64()]
+    }
 }

@@ -17,11 +17,12 @@
 use luz_math::{Ray, Vec3};
 use luz_scene::Scene;
 
+use crate::bsdf::Bsdf;
 use crate::color::Rgb;
 use crate::flat::Surfaces;
 use crate::integrator::{Integrator, MethodOptions, PathInfo, RayStats, SurfaceAux};
 use crate::lights::{emission_sign, Light, Lights};
-use crate::material::{closure, Closure};
+use crate::material::{closure, closure_into, Closure};
 use crate::warp::power_heuristic;
 use crate::world::{Hit, RayKind, World};
 
@@ -94,13 +95,21 @@ impl<'a> PathTracer<'a> {
     }
 
     /// The closure at a hit; `n_front` is the emitting side's normal.
-    fn closure_at(&self, hit: &Hit, p: Vec3, n_front: Vec3, wo: Vec3, n_out: Vec3) -> Closure {
+    #[allow(clippy::too_many_arguments)]
+    fn closure_at(
+        &self,
+        c: &mut Closure,
+        hit: &Hit,
+        p: Vec3,
+        n_front: Vec3,
+        wo: Vec3,
+        n_out: Vec3,
+    ) {
         let emits = !self.furnace && n_front.dot(wo) > 0.0;
-        let mut c = closure(self.world, hit, p, n_out, wo, emits);
+        closure_into(c, self.world, hit, p, n_out, wo, emits);
         if self.furnace {
             c.bsdf.whiten();
         }
-        c
     }
 
     /// How much of the light leaving `p` along `wi` arrives `distance` away:
@@ -138,7 +147,11 @@ impl<'a> PathTracer<'a> {
             };
             let q = ray.at(hit.t);
             let n_front = n_out * emission_sign(self.world, hit.leaf);
-            let c = self.closure_at(&hit, q, n_front, -wi, n_out);
+            let mut c = Closure {
+                emission: Rgb::BLACK,
+                bsdf: Bsdf::new(n_out, n_out),
+            };
+            self.closure_at(&mut c, &hit, q, n_front, -wi, n_out);
             let mut through = Rgb::BLACK;
             for l in c.bsdf.lobes() {
                 match l {
@@ -188,6 +201,10 @@ impl Integrator for PathTracer<'_> {
         let mut kind = RayKind::Camera;
         let mut t_min = 1e-6;
         let mut depth = 0u32;
+        let mut c = Closure {
+            emission: Rgb::BLACK,
+            bsdf: Bsdf::new(luz_math::Vec3::Z, luz_math::Vec3::Z),
+        };
         let mut prev = Vertex {
             point: camera_ray.origin,
             pdf: f64::INFINITY,
@@ -217,7 +234,7 @@ impl Integrator for PathTracer<'_> {
             let p = ray.at(hit.t);
             let wo = -ray.direction;
             let n_front = n_out * emission_sign(world, hit.leaf);
-            let c = self.closure_at(&hit, p, n_front, wo, n_out);
+            self.closure_at(&mut c, &hit, p, n_front, wo, n_out);
             if !c.emission.is_black() {
                 let w = self.emission_weight(
                     lights.light_of_leaf(hit.leaf),
@@ -236,7 +253,7 @@ impl Integrator for PathTracer<'_> {
             // Next-event estimation: one light, picked by power.
             if bsdf.has_smooth() {
                 if let Some((i, pick)) = lights.pick(info.rng.next_f64()) {
-                    let u = [info.rng.next_f64(), info.rng.next_f64()];
+                    let u = info.next_2d();
                     if let Some(s) = lights.lights[i].sample_li(world, scene, p, u) {
                         let (f, bsdf_pdf) = bsdf.eval_pdf(wo, s.wi);
                         let f = f * s.wi.dot(bsdf.frame.n).abs();
@@ -262,7 +279,7 @@ impl Integrator for PathTracer<'_> {
             }
             // Continue the path.
             let u_lobe = info.rng.next_f64();
-            let u = [info.rng.next_f64(), info.rng.next_f64()];
+            let u = info.next_2d();
             let Some(bs) = bsdf.sample(wo, u_lobe, u) else {
                 stats.stops[1] += 1;
                 break;
