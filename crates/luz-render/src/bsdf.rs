@@ -65,6 +65,19 @@ pub enum Lobe {
         /// Transmittance colour (POV-Ray's `rgb·filter + transmit`).
         tint: Rgb,
     },
+    /// A rough dielectric interface: GGX microfacets that reflect by Fresnel and
+    /// refract by Snell (Walter et al. 2007, "Microfacet Models for Refraction
+    /// through Rough Surfaces"), sampled through the visible normals.
+    RoughDielectric {
+        /// Relative index of refraction (beyond the surface over `wo`'s side).
+        eta: f64,
+        /// GGX roughness α.
+        alpha: f64,
+        /// Weight of the reflection (the share of the surface that is glass).
+        reflect: Rgb,
+        /// Transmittance colour.
+        tint: Rgb,
+    },
     /// Light passes straight through, multiplied by `tint` (a filtering surface
     /// of index 1: it bends nothing).
     Passthrough {
@@ -76,7 +89,10 @@ pub enum Lobe {
 impl Lobe {
     /// True for lobes that scatter into single directions.
     pub fn is_delta(&self) -> bool {
-        !matches!(self, Lobe::Diffuse { .. } | Lobe::Glossy { .. })
+        !matches!(
+            self,
+            Lobe::Diffuse { .. } | Lobe::Glossy { .. } | Lobe::RoughDielectric { .. }
+        )
     }
 
     /// Roughly how much the lobe reflects or transmits (its selection weight and
@@ -88,7 +104,8 @@ impl Lobe {
             Lobe::Mirror { min, max, .. } => {
                 Rgb::new(min.r.max(max.r), min.g.max(max.g), min.b.max(max.b))
             }
-            Lobe::Dielectric { reflect, tint, .. } => Rgb::new(
+            Lobe::Dielectric { reflect, tint, .. }
+            | Lobe::RoughDielectric { reflect, tint, .. } => Rgb::new(
                 reflect.r.max(tint.r),
                 reflect.g.max(tint.g),
                 reflect.b.max(tint.b),
@@ -111,6 +128,12 @@ impl Lobe {
             },
             Lobe::Dielectric { eta, .. } => Lobe::Dielectric {
                 eta,
+                reflect: w,
+                tint: w,
+            },
+            Lobe::RoughDielectric { eta, alpha, .. } => Lobe::RoughDielectric {
+                eta,
+                alpha,
                 reflect: w,
                 tint: w,
             },
@@ -227,6 +250,17 @@ impl Bsdf {
                     reflect: reflect * k,
                     tint: tint * k,
                 },
+                Lobe::RoughDielectric {
+                    eta,
+                    alpha,
+                    reflect,
+                    tint,
+                } => Lobe::RoughDielectric {
+                    eta,
+                    alpha,
+                    reflect: reflect * k,
+                    tint: tint * k,
+                },
                 Lobe::Passthrough { tint } => Lobe::Passthrough { tint: tint * k },
             };
         }
@@ -247,25 +281,44 @@ impl Bsdf {
     /// [`Bsdf::sample`] for `wi`, world-space directions, in one go.
     pub fn eval_pdf(&self, wo_world: Vec3, wi_world: Vec3) -> (Rgb, f64) {
         let (wo, wi) = (self.frame.to_local(wo_world), self.frame.to_local(wi_world));
-        if wi_world.dot(self.ng) <= 0.0 || wi.z <= 0.0 || wo.z <= 0.0 {
+        if !self.sides_agree(wo, wi, wi_world) {
             return (Rgb::BLACK, 0.0);
         }
         self.eval_pdf_local(wo, wi)
+    }
+
+    /// `wo` is above the shading surface, and `wi` is on the same side of the
+    /// shading and of the geometric surface (no light leaks through either).
+    #[inline]
+    fn sides_agree(&self, wo: Vec3, wi: Vec3, wi_world: Vec3) -> bool {
+        let g = wi_world.dot(self.ng);
+        wo.z > 0.0 && wi.z != 0.0 && g != 0.0 && (g > 0.0) == (wi.z > 0.0)
     }
 
     #[inline]
     fn eval_pdf_local(&self, wo: Vec3, wi: Vec3) -> (Rgb, f64) {
         let mut f = Rgb::BLACK;
         let mut pdf = 0.0;
+        let above = wi.z > 0.0;
         for (l, p) in self.lobes().iter().zip(&self.select) {
             match *l {
-                Lobe::Diffuse { albedo } => {
+                Lobe::Diffuse { albedo } if above => {
                     f += albedo * FRAC_1_PI;
                     pdf += p * wi.z * FRAC_1_PI;
                 }
-                Lobe::Glossy { .. } => {
+                Lobe::Glossy { .. } if above => {
                     f += eval_lobe(l, wo, wi);
                     pdf += p * pdf_lobe(l, wo, wi);
+                }
+                Lobe::RoughDielectric {
+                    eta,
+                    alpha,
+                    reflect,
+                    tint,
+                } => {
+                    let (lf, lp) = rough_dielectric(wo, wi, eta, alpha, reflect, tint);
+                    f += lf;
+                    pdf += p * lp;
                 }
                 _ => {}
             }
@@ -275,29 +328,13 @@ impl Bsdf {
 
     /// f(wo, wi) of the non-delta lobes (sr⁻¹), world-space directions.
     pub fn eval(&self, wo_world: Vec3, wi_world: Vec3) -> Rgb {
-        let (wo, wi) = (self.frame.to_local(wo_world), self.frame.to_local(wi_world));
-        if wi_world.dot(self.ng) <= 0.0 || wi.z <= 0.0 || wo.z <= 0.0 {
-            return Rgb::BLACK;
-        }
-        let mut f = Rgb::BLACK;
-        for l in self.lobes() {
-            f += eval_lobe(l, wo, wi);
-        }
-        f
+        self.eval_pdf(wo_world, wi_world).0
     }
 
     /// Density per steradian with which [`Bsdf::sample`] picks `wi` through its
     /// non-delta lobes.
     pub fn pdf(&self, wo_world: Vec3, wi_world: Vec3) -> f64 {
-        let (wo, wi) = (self.frame.to_local(wo_world), self.frame.to_local(wi_world));
-        if wi_world.dot(self.ng) <= 0.0 || wi.z <= 0.0 || wo.z <= 0.0 {
-            return 0.0;
-        }
-        self.lobes()
-            .iter()
-            .zip(&self.select)
-            .map(|(l, p)| p * pdf_lobe(l, wo, wi))
-            .sum()
+        self.eval_pdf(wo_world, wi_world).1
     }
 
     /// Sample an incident direction for `wo` from `u_lobe` (which lobe) and `u`.
@@ -350,10 +387,35 @@ impl Bsdf {
                     cosine_hemisphere(u)
                 }
             }
+            Lobe::RoughDielectric { eta, alpha, .. } => {
+                let lo: f64 = self.select[..pick].iter().sum();
+                let r = ((u_lobe - lo) / p_pick).clamp(0.0, 1.0);
+                let h = sample_visible_normal(wo, alpha, u);
+                let c = wo.dot(h);
+                if r < fresnel_dielectric(c, eta) {
+                    let wi = h * (2.0 * c) - wo;
+                    // A reflection must stay above the surface.
+                    if wi.z <= 0.0 {
+                        return None;
+                    }
+                    wi
+                } else {
+                    // Snell's law about the microfacet normal; it must cross.
+                    let sin2_t = (1.0 - c * c).max(0.0) / (eta * eta);
+                    if sin2_t >= 1.0 {
+                        return None;
+                    }
+                    let wi = (h * (c / eta - (1.0 - sin2_t).sqrt()) - wo / eta).normalize();
+                    if wi.z >= 0.0 {
+                        return None;
+                    }
+                    wi
+                }
+            }
             _ => unreachable!("delta lobes handled above"),
         };
         let wi_world = self.frame.to_world(wi);
-        if wi_world.dot(self.ng) <= 0.0 || wi.z <= 0.0 {
+        if !self.sides_agree(wo, wi, wi_world) {
             return None;
         }
         let (f, pdf) = self.eval_pdf_local(wo, wi);
@@ -501,6 +563,52 @@ fn pdf_lobe(l: &Lobe, wo: Vec3, wi: Vec3) -> f64 {
     }
 }
 
+/// f and the density per steradian (within the lobe) of a rough dielectric, for
+/// `wi` on either side (pbrt-v4's `DielectricBxDF` in its microfacet case).
+/// Single scattering only, as in pbrt-v4 and Mitsuba 3: light the microfacets
+/// send back below the surface is lost. Measured by the interface's directional
+/// energy (weights of transmitted directions times η²): 0.994–1.000 at α = 0.045
+/// entering glass, 0.98–1.00 leaving it; 0.96–1.00 and 0.89–0.98 at α = 0.14.
+fn rough_dielectric(
+    wo: Vec3,
+    wi: Vec3,
+    eta: f64,
+    alpha: f64,
+    reflect: Rgb,
+    tint: Rgb,
+) -> (Rgb, f64) {
+    let (co, ci) = (wo.z, wi.z);
+    let reflection = ci > 0.0;
+    let etap = if reflection { 1.0 } else { eta };
+    let mut h = wi * etap + wo;
+    if h.length_squared() == 0.0 {
+        return (Rgb::BLACK, 0.0);
+    }
+    h = h.normalize();
+    if h.z < 0.0 {
+        h = -h;
+    }
+    let (dh_i, dh_o) = (wi.dot(h), wo.dot(h));
+    // Microfacets seen from behind contribute nothing.
+    if dh_i * ci < 0.0 || dh_o * co < 0.0 {
+        return (Rgb::BLACK, 0.0);
+    }
+    let f = fresnel_dielectric(dh_o, eta);
+    let d = ggx_d(h, alpha);
+    let g = 1.0 / (1.0 + ggx_lambda(wo, alpha) + ggx_lambda(wi, alpha));
+    // Visible normals from wo: D_wo(h) = G1(wo) |wo·h| D(h) / cos θo.
+    let d_wo = d * dh_o.abs() / ((1.0 + ggx_lambda(wo, alpha)) * co);
+    if reflection {
+        let value = reflect * (d * g * f / (4.0 * ci * co).abs());
+        (value, d_wo / (4.0 * dh_o.abs()) * f)
+    } else {
+        let denom = (dh_i + dh_o / etap).powi(2);
+        let value =
+            tint * (d * g * (1.0 - f) * (dh_i * dh_o / (denom * ci * co)).abs() / (etap * etap));
+        (value, d_wo * dh_i.abs() / denom * (1.0 - f))
+    }
+}
+
 /// A delta lobe's direction, `f·|cos|/pdf` within the lobe, and whether it passes
 /// straight through.
 fn sample_delta(l: &Lobe, wo: Vec3, u: f64) -> Option<(Vec3, Rgb, bool)> {
@@ -636,6 +744,24 @@ mod tests {
                     alpha: 0.5,
                 },
             ),
+            (
+                "rough glass 0.3, entering",
+                Lobe::RoughDielectric {
+                    eta: 1.5,
+                    alpha: 0.3,
+                    reflect: Rgb::WHITE,
+                    tint: Rgb::splat(0.9),
+                },
+            ),
+            (
+                "rough glass 0.15, leaving (total internal reflection)",
+                Lobe::RoughDielectric {
+                    eta: 1.0 / 1.5,
+                    alpha: 0.15,
+                    reflect: Rgb::WHITE,
+                    tint: Rgb::WHITE,
+                },
+            ),
         ]
     }
 
@@ -664,25 +790,32 @@ mod tests {
                 None => failed += 1,
             }
         }
-        // Expected: integrate the pdf over each bin with a fine midpoint rule.
+        // Expected: integrate the pdf over each bin by the midpoint rule in θ (not
+        // in cos θ: lobes peaked at a pole are a few degrees wide there).
         let mut expected = vec![0.0; nz * nphi];
-        // Fine sub-bins along θ: the lobe at α = 0.1 is a few degrees wide.
         let (sz, sp) = (32, 8);
         for zi in 0..nz {
+            let z0 = -1.0 + 2.0 * zi as f64 / nz as f64;
+            let z1 = -1.0 + 2.0 * (zi + 1) as f64 / nz as f64;
+            let (t0, t1) = (z1.clamp(-1.0, 1.0).acos(), z0.clamp(-1.0, 1.0).acos());
+            let dt = (t1 - t0) / sz as f64;
             for pi in 0..nphi {
                 let mut acc = 0.0;
                 for a in 0..sz {
+                    let theta = t0 + (a as f64 + 0.5) * dt;
                     for c in 0..sp {
-                        let z = -1.0 + 2.0 * (zi as f64 + (a as f64 + 0.5) / sz as f64) / nz as f64;
                         let phi =
                             2.0 * PI * (pi as f64 + (c as f64 + 0.5) / sp as f64) / nphi as f64;
-                        let r = (1.0 - z * z).max(0.0).sqrt();
-                        let w = Vec3::new(r * phi.cos(), r * phi.sin(), z);
-                        acc += b.pdf(wo, w);
+                        let w = Vec3::new(
+                            theta.sin() * phi.cos(),
+                            theta.sin() * phi.sin(),
+                            theta.cos(),
+                        );
+                        acc +=
+                            b.pdf(wo, w) * theta.sin() * dt * (2.0 * PI / nphi as f64 / sp as f64);
                     }
                 }
-                let d_omega = (2.0 / nz as f64) * (2.0 * PI / nphi as f64);
-                expected[zi * nphi + pi] = acc / (sz * sp) as f64 * d_omega * n as f64;
+                expected[zi * nphi + pi] = acc * n as f64;
             }
         }
         let total: f64 = expected.iter().sum();
@@ -707,7 +840,10 @@ mod tests {
                 let (s, ratio) = chi_square_lobe(&b, wo, 100 + k as u64);
                 assert!(s < chi_square::critical(399), "{name} wo {wo:?}: chi2 {s}");
                 // Samples that fall below the horizon are lost: the pdf must lose them too.
-                assert!((ratio - 1.0).abs() < 0.02, "{name}: pdf mass {ratio}");
+                assert!(
+                    (ratio - 1.0).abs() < 0.02,
+                    "{name} wo {wo:?}: pdf mass {ratio}"
+                );
             }
         }
     }
@@ -744,6 +880,8 @@ mod tests {
                 let mut c = uniform_sphere([rng.next_f64(), rng.next_f64()]);
                 a.z = a.z.abs();
                 c.z = c.z.abs();
+                // Both above: reflection, which is reciprocal (transmission is not:
+                // radiance scales by η² across the interface).
                 let (f1, f2) = (b.eval(a, c), b.eval(c, a));
                 assert!(f1.is_finite() && f1.r >= 0.0 && f1.g >= 0.0 && f1.b >= 0.0);
                 assert!(
@@ -763,7 +901,13 @@ mod tests {
                     }
                 }
                 let albedo = sum / n as f64;
-                let bound = l.albedo();
+                // Transmitted radiance is divided by η² on entering: energy is that times η².
+                let bound = match l {
+                    Lobe::RoughDielectric { eta, .. } => {
+                        l.albedo() * (1.0f64).max(1.0 / (eta * eta))
+                    }
+                    _ => l.albedo(),
+                };
                 assert!(
                     albedo.r <= bound.r * 1.01 + 1e-3,
                     "{name} cos {cz}: albedo {albedo:?} above {bound:?}"

@@ -8,15 +8,17 @@
 //! | `pigment × diffuse × (1 − filter − transmit)` | Lambertian albedo |
 //! | `specular` with `roughness r` (or `phong` with `phong_size p`) | GGX glossy reflection of colour `specular` (tinted by `metallic`), α = √(2/(e+2)), e = 1/r (or 4p) |
 //! | `reflection { min max fresnel falloff metallic }` | perfect mirror with POV-Ray's angular variation (Fresnel of the interior's `ior`), tinted by the pigment as `metallic` says |
-//! | `filter`/`transmit` with `interior { ior η }`, η ≠ 1 | smooth dielectric, transmittance `rgb·filter + transmit`, Fresnel and total internal reflection (replaces `reflection`) |
+//! | `filter`/`transmit` with `interior { ior η }`, η ≠ 1 | smooth dielectric, transmittance `rgb·filter + transmit`, Fresnel and total internal reflection (replaces `reflection`); with a highlight (`specular`/`phong`) a rough GGX dielectric of the highlight's α instead of the glossy lobe |
 //! | `filter`/`transmit` with index 1 | pass-through with that transmittance |
 //! | `emission × pigment × (1 − filter − transmit)` | emitted radiance (W·m⁻²·sr⁻¹) |
 //! | `ambient`, `brilliance`, `crand` | not used (ambient is the classic method's stand-in for indirect light) |
 //!
 //! Layered textures are read top first, each layer weighted by what the layers
-//! above let through, as the classic tracer composites them. When the lobes
-//! would reflect more than all the light (say `diffuse 1` with `specular 0.5`),
-//! they are scaled down together until they reflect at most all of it.
+//! above let through, as the classic tracer composites them. POV-Ray adds its
+//! highlight on top of everything; here the glossy lobe gets what the diffuse,
+//! mirror and transmitted parts leave of all the light (a `reflection 0.9`
+//! mirror with `specular 0.8` keeps its 0.9). When the rest still reflects more
+//! than all the light, every lobe is scaled down together.
 
 use luz_math::Vec3;
 use luz_scene::Texture;
@@ -126,20 +128,42 @@ pub fn closure_into(
     let bsdf = &mut out.bsdf;
     bsdf.reset(ns, ng);
     bsdf.add(Lobe::Diffuse { albedo: diffuse });
-    if let Some(g) = glossy {
-        bsdf.add(g);
-    }
     let ior = material.interior.ior;
     let transmits = through.max_channel() > 0.0;
     if transmits && ior != 1.0 {
-        // The glass's own Fresnel reflection replaces `reflection`.
+        // The glass's own Fresnel reflection replaces `reflection`; a highlight
+        // (`specular`, `phong`) makes it a rough dielectric of that roughness.
         let eta = if from_inside { 1.0 / ior } else { ior };
-        bsdf.add(Lobe::Dielectric {
-            eta,
-            reflect: Rgb::splat(glass),
-            tint: through,
+        let reflect = Rgb::splat(glass);
+        bsdf.add(match glossy {
+            Some(Lobe::Glossy { alpha, .. }) => Lobe::RoughDielectric {
+                eta,
+                alpha,
+                reflect,
+                tint: through,
+            },
+            _ => Lobe::Dielectric {
+                eta,
+                reflect,
+                tint: through,
+            },
         });
     } else {
+        if let Some(Lobe::Glossy { color, alpha }) = glossy {
+            // POV-Ray adds its highlight on top of everything else; here it gets
+            // what the other lobes leave of all the light, so that a mirror keeps
+            // its `reflection` and a matte surface its `diffuse`.
+            let others = diffuse
+                + mirror.map_or(Rgb::BLACK, |m| m.albedo())
+                + if transmits { through } else { Rgb::BLACK };
+            let room = (1.0 - others.max_channel()).max(0.0);
+            let color = if color.max_channel() > room {
+                color * (room / color.max_channel())
+            } else {
+                color
+            };
+            bsdf.add(Lobe::Glossy { color, alpha });
+        }
         if let Some(m) = mirror {
             bsdf.add(m);
         }

@@ -72,7 +72,7 @@ fn white_furnace_renders_one_for_every_material_model() {
         ),
     ];
     for (name, finish, interior) in models {
-        let pigment = if name == "dielectric" {
+        let pigment = if name.contains("dielectric") {
             "pigment { rgb <0.9, 0.5, 0.2> transmit 0.9 }"
         } else {
             "pigment { rgb <0.9, 0.5, 0.2> }"
@@ -107,6 +107,40 @@ fn white_furnace_renders_one_for_every_material_model() {
         for (c, v) in m.iter().enumerate() {
             assert!((v - 1.0).abs() < 0.01, "{name}: channel {c} mean {v}");
         }
+    }
+}
+
+/// The rough dielectric (glass with a highlight: `specular 1 roughness 0.001`,
+/// α = 0.045) in the furnace: a thin pane of glass that fills the view, so that
+/// light meets its surface about twice (in and out; radiance is compressed by
+/// η² going in and expanded coming out). It is single-scattering, so glass
+/// objects where light meets the surface many times lose more (see `bsdf.rs`).
+#[test]
+fn white_furnace_through_a_rough_glass_pane() {
+    let dir = scratch("path-furnace-rough-glass");
+    let s = scene(
+        &dir,
+        "g.pov",
+        "#version 3.7;\ncamera { location <0, 0, -3> look_at 0 angle 40 }\n\
+         box { <-3, -3, 0>, <3, 3, 0.1>\n\
+           pigment { rgb 1 transmit 1 } finish { diffuse 0 specular 1 roughness 0.001 } interior { ior 1.5 } }\n",
+    );
+    let out = dir.join("g.exr");
+    render(&[
+        &s,
+        "--method",
+        "furnace",
+        "--spp",
+        "64",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    for (c, v) in mean(&exr(&out)).iter().enumerate() {
+        assert!((v - 1.0).abs() < 0.01, "channel {c}: {v}");
     }
 }
 
