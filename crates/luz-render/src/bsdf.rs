@@ -183,6 +183,15 @@ impl Bsdf {
         }
     }
 
+    /// This closure's lobes around new normals `ns` and `ng` (facing `wo`).
+    pub fn set_from(&mut self, template: &Bsdf, ns: Vec3, ng: Vec3) {
+        self.frame = Frame::new(ns);
+        self.ng = ng;
+        self.count = template.count;
+        self.lobes[..template.count].copy_from_slice(&template.lobes[..template.count]);
+        self.select = template.select;
+    }
+
     /// Empty the closure for reuse around new normals (no copy of the lobes).
     pub fn reset(&mut self, ns: Vec3, ng: Vec3) {
         self.frame = Frame::new(ns);
@@ -297,6 +306,14 @@ impl Bsdf {
 
     #[inline]
     fn eval_pdf_local(&self, wo: Vec3, wi: Vec3) -> (Rgb, f64) {
+        // The common case: one Lambertian lobe.
+        if let (1, Lobe::Diffuse { albedo }) = (self.count, &self.lobes[0]) {
+            return if wi.z > 0.0 {
+                (*albedo * FRAC_1_PI, wi.z * FRAC_1_PI)
+            } else {
+                (Rgb::BLACK, 0.0)
+            };
+        }
         let mut f = Rgb::BLACK;
         let mut pdf = 0.0;
         let above = wi.z > 0.0;
@@ -371,6 +388,21 @@ impl Bsdf {
                 pdf: f64::INFINITY,
                 delta: true,
                 passthrough,
+            });
+        }
+        if let (1, Lobe::Diffuse { albedo }) = (self.count, lobe) {
+            // One Lambertian lobe: f·cos/pdf is its albedo.
+            let wi = cosine_hemisphere(u);
+            let wi_world = self.frame.to_world(wi);
+            if wi.z <= 0.0 || wi_world.dot(self.ng) <= 0.0 {
+                return None;
+            }
+            return Some(BsdfSample {
+                wi: wi_world,
+                weight: *albedo,
+                pdf: wi.z * FRAC_1_PI,
+                delta: false,
+                passthrough: false,
             });
         }
         let wi = match *lobe {

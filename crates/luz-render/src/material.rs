@@ -71,7 +71,6 @@ pub fn closure_into(
     let ng = if from_inside { -n_out } else { n_out };
     let material = world.material(hit);
     let (texture, tp) = material.texture_at(p, hit.time, from_inside);
-    let space = material.texture_space(from_inside).at(hit.time);
     let mut emission = Rgb::BLACK;
     let mut through = Rgb::WHITE;
     // The share of light going through, whatever its colour.
@@ -92,6 +91,7 @@ pub fn closure_into(
         emission += through * rgb * Rgb::from(f.emission) * opaque;
         if i == 0 {
             if let Some(nm) = layer.normal.as_deref() {
+                let space = material.texture_space(from_inside).at(hit.time);
                 let p = perturb_normal(nm, tp, ng, &space);
                 if p.dot(wo) > 0.0 {
                     ns = p;
@@ -200,4 +200,41 @@ pub fn emission_at(world: &World, hit: &Hit, p: Vec3) -> Rgb {
 /// True when some layer of the texture has `emission`.
 pub fn texture_emits(t: &Texture) -> bool {
     layers_top_first(t).any(|l| l.finish.emission.max_component() > 0.0)
+}
+
+/// Closures that do not depend on the point: for each leaf whose texture is one
+/// solid layer without a normal perturbation (the common case), the closure seen
+/// from outside and from inside, computed once; `None` for the others. The
+/// integrator copies the lobes and sets the frame at each hit instead of
+/// evaluating the texture again.
+pub fn constant_closures(world: &World) -> Vec<Option<[Closure; 2]>> {
+    use luz_scene::Pigment;
+    (0..world.leaves.len() as u32)
+        .map(|i| {
+            let leaf = &world.leaves[i as usize];
+            let m = &world.materials[leaf.material as usize];
+            let t = &m.texture;
+            let constant = leaf.triangle_materials.is_empty()
+                && m.interior_texture.is_none()
+                && t.layers.is_empty()
+                && t.normal.is_none()
+                && matches!(t.pigment, Pigment::Solid(_));
+            constant.then(|| {
+                let hit = Hit {
+                    t: 0.0,
+                    leaf: i,
+                    shape_hit: crate::shapes::ShapeHit::default(),
+                    time: 0.0,
+                };
+                [Vec3::Z, -Vec3::Z].map(|wo| {
+                    let mut c = Closure {
+                        emission: Rgb::BLACK,
+                        bsdf: Bsdf::new(Vec3::Z, Vec3::Z),
+                    };
+                    closure_into(&mut c, world, &hit, Vec3::ZERO, Vec3::Z, wo, true);
+                    c
+                })
+            })
+        })
+        .collect()
 }

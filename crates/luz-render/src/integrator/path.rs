@@ -50,6 +50,8 @@ pub struct PathTracer<'a> {
     lights: Lights,
     options: MethodOptions,
     furnace: bool,
+    /// Per leaf, its closures when they do not depend on the point.
+    constant: Vec<Option<[Closure; 2]>>,
 }
 
 /// The registry's constructor for `path`.
@@ -86,6 +88,7 @@ impl<'a> PathTracer<'a> {
             lights: Lights::build(world, scene, furnace),
             options,
             furnace,
+            constant: crate::material::constant_closures(world),
         }
     }
 
@@ -106,7 +109,15 @@ impl<'a> PathTracer<'a> {
         n_out: Vec3,
     ) {
         let emits = !self.furnace && n_front.dot(wo) > 0.0;
-        closure_into(c, self.world, hit, p, n_out, wo, emits);
+        if let Some(t) = &self.constant[hit.leaf as usize] {
+            let inside = n_out.dot(wo) < 0.0;
+            let t = &t[usize::from(inside)];
+            let ng = if inside { -n_out } else { n_out };
+            c.bsdf.set_from(&t.bsdf, ng, ng);
+            c.emission = if emits { t.emission } else { Rgb::BLACK };
+        } else {
+            closure_into(c, self.world, hit, p, n_out, wo, emits);
+        }
         if self.furnace {
             c.bsdf.whiten();
         }
