@@ -278,7 +278,7 @@ struct TileResult {
     w: u32,
     sum: Vec<[f64; 4]>,
     /// Per own pixel (tile order): samples, Σ Y, Σ Y², aux sums.
-    own: Vec<(u32, [f64; 3], [f64; 8])>,
+    own: Vec<([f64; 3], [f64; 8])>,
     stats: RayStats,
 }
 
@@ -343,7 +343,7 @@ pub fn render_progressive(
                 for y in py0..py1 {
                     for x in px0..px1 {
                         let i = (y * w + x) as usize;
-                        let mut own = (0u32, [0.0; 3], [0.0; 8]);
+                        let mut own = ([0.0; 3], [0.0; 8]);
                         if st.active[i] {
                             let sampler = SobolSampler::for_pixel(x, y, 0xF117E5, s.spp);
                             let film_dim = sampler.dimension_2d(0);
@@ -380,22 +380,21 @@ pub fn render_progressive(
                                 };
                                 let l = integrator.li(&ray, &mut r.stats, &mut info);
                                 let yl = l.luminance();
-                                own.0 += 1;
-                                own.1[0] += 1.0;
-                                own.1[1] += yl;
-                                own.1[2] += yl * yl;
+                                own.0[0] += 1.0;
+                                own.0[1] += yl;
+                                own.0[2] += yl * yl;
                                 if s.aux {
                                     let mut aux_stats = RayStats::default();
                                     if let Some(a) = integrator.first_surface(&ray, &mut aux_stats)
                                     {
-                                        own.2[0] += a.albedo.r;
-                                        own.2[1] += a.albedo.g;
-                                        own.2[2] += a.albedo.b;
-                                        own.2[3] += a.normal.x;
-                                        own.2[4] += a.normal.y;
-                                        own.2[5] += a.normal.z;
-                                        own.2[6] += a.depth;
-                                        own.2[7] += 1.0;
+                                        own.1[0] += a.albedo.r;
+                                        own.1[1] += a.albedo.g;
+                                        own.1[2] += a.albedo.b;
+                                        own.1[3] += a.normal.x;
+                                        own.1[4] += a.normal.y;
+                                        own.1[5] += a.normal.z;
+                                        own.1[6] += a.depth;
+                                        own.1[7] += 1.0;
                                     }
                                 }
                                 // Splat into every pixel whose centre is within the filter's radius.
@@ -434,7 +433,7 @@ pub fn render_progressive(
                                 progress(n + u64::from(end - start), total);
                             }
                         }
-                        r.own.push((own.0, own.1, own.2));
+                        r.own.push(own);
                     }
                 }
                 Some(r)
@@ -461,7 +460,7 @@ pub fn render_progressive(
             let t = t as u32;
             let (px0, py0) = ((t % tiles_x) * TILE, (t / tiles_x) * TILE);
             let pw = (px0 + TILE).min(w) - px0;
-            for (k, (_, m, a)) in r.own.iter().enumerate() {
+            for (k, (m, a)) in r.own.iter().enumerate() {
                 let (x, y) = (px0 + k as u32 % pw, py0 + k as u32 / pw);
                 let i = (y * w + x) as usize;
                 for (dst, src) in state.moments[i].iter_mut().zip(m) {
