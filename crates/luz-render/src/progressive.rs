@@ -117,7 +117,8 @@ impl Accumulation {
         self.sum
             .iter()
             .map(|s| {
-                if s[3].abs() > 1e-300 {
+                // Filters with negative lobes can leave the weight near zero.
+                if s[3] > 1e-9 {
                     [
                         (s[0] / s[3]) as f32,
                         (s[1] / s[3]) as f32,
@@ -179,23 +180,45 @@ impl Accumulation {
             }
         }
         b.extend(self.active.iter().map(|&a| u8::from(a)));
+        let sum = checksum(&b);
+        b.extend_from_slice(&sum.to_le_bytes());
         b
     }
 
-    /// Read a checkpoint written by [`Accumulation::to_bytes`].
-    pub fn from_bytes(b: &[u8]) -> Result<Accumulation, String> {
+    /// Read a checkpoint written by [`Accumulation::to_bytes`] for the render
+    /// `expected` describes; a damaged file, or one of another render (scene,
+    /// size, samples, auxiliary channels), is an error.
+    pub fn from_bytes(b: &[u8], expected: &ProgressiveSettings) -> Result<Accumulation, String> {
         let bad = || "not a luz checkpoint, or a damaged one".to_string();
-        if b.len() < 33 || &b[..8] != MAGIC {
+        if b.len() < 41 || &b[..8] != MAGIC {
             return Err(bad());
         }
+        let (body, tail) = b.split_at(b.len() - 8);
+        if u64::from_le_bytes(tail.try_into().map_err(|_| bad())?) != checksum(body) {
+            return Err(bad());
+        }
+        let b = body;
         let u32_at = |i: usize| u32::from_le_bytes(b[i..i + 4].try_into().unwrap());
         let (width, height, spp, samples_done) = (u32_at(8), u32_at(12), u32_at(16), u32_at(20));
         let fingerprint = u64::from_le_bytes(b[24..32].try_into().unwrap());
         let has_aux = b[32] == 1;
+        if fingerprint != expected.fingerprint
+            || (width, height, spp) != (expected.width, expected.height, expected.spp)
+            || has_aux != expected.aux
+            || samples_done > spp
+        {
+            return Err(
+                "it belongs to another render (the scene file or the settings differ)".into(),
+            );
+        }
         let n = (width as usize)
             .checked_mul(height as usize)
             .ok_or_else(bad)?;
-        let need = 33 + n * (32 + 24 + if has_aux { 64 } else { 0 } + 1);
+        let per_pixel = 32 + 24 + if has_aux { 64 } else { 0 } + 1;
+        let need = n
+            .checked_mul(per_pixel)
+            .and_then(|v| v.checked_add(33))
+            .ok_or_else(bad)?;
         if b.len() != need {
             return Err(bad());
         }
@@ -268,6 +291,13 @@ impl FilterTable {
         let t = a - i as f64;
         self.values[i] * (1.0 - t) + self.values[i + 1] * t
     }
+}
+
+/// FNV-1a over a checkpoint's bytes: a damaged file is refused, not resumed.
+fn checksum(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &v| {
+        (h ^ u64::from(v)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 /// One tile's splats during a pass.

@@ -720,13 +720,6 @@ pub(crate) fn camera_direction(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) 
     }
 }
 
-/// The pinhole camera ray (unit direction) through film position `(fx, fy)`
-/// (pixels, (0, 0) the top left corner) of a `w`×`h` film at `time`.
-pub fn camera_ray(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64, time: f64) -> Ray {
-    let (origin, d) = camera_direction(scene, w, h, fx, fy);
-    Ray::at_time(origin, d.normalize(), time)
-}
-
 /// A colour per recursion depth: black for misses, then blue (1) through green,
 /// yellow and red; white where `max_trace_level` cut the recursion.
 fn ray_depth_color(level: u32, stop: StopReason, max: u32) -> Vec3 {

@@ -202,6 +202,11 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     if args.max_depth == 0 {
         return Err("--max-depth must be at least 1".into());
     }
+    if let Some(c) = args.clamp {
+        if !(c > 0.0 && c.is_finite()) {
+            return Err(format!("--clamp {c}: give a luminance above 0"));
+        }
+    }
     if let Some(t) = args.noise {
         if !(t > 0.0 && t.is_finite()) {
             return Err(format!(
@@ -370,18 +375,8 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                     checkpoint.display()
                 )
             })?;
-            let st = luz_render::progressive::Accumulation::from_bytes(&bytes)
-                .map_err(|e| format!("--resume: {}: {e}", checkpoint.display()))?;
-            if st.fingerprint != prog.fingerprint
-                || st.width != prog.width
-                || st.height != prog.height
-            {
-                return Err(format!(
-                    "--resume: {} belongs to another render (the scene file or the settings differ)",
-                    checkpoint.display()
-                ));
-            }
-            st
+            luz_render::progressive::Accumulation::from_bytes(&bytes, &prog)
+                .map_err(|e| format!("--resume: {}: {e}", checkpoint.display()))?
         } else {
             luz_render::progressive::Accumulation::new(&prog)
         };

@@ -164,10 +164,11 @@ impl<'a> PathTracer<'a> {
             };
             self.closure_at(&mut c, &hit, q, n_front, -wi, n_out);
             let mut through = Rgb::BLACK;
+            // Only the pass-through part lets light along the straight line; the
+            // other lobes send none of it on.
             for l in c.bsdf.lobes() {
-                match l {
-                    crate::bsdf::Lobe::Passthrough { tint } => through += *tint,
-                    _ => return Rgb::BLACK,
+                if let crate::bsdf::Lobe::Passthrough { tint } = l {
+                    through += *tint;
                 }
             }
             tint *= through;
@@ -256,7 +257,14 @@ impl Integrator for PathTracer<'_> {
                 );
                 radiance += beta * c.emission * w;
             }
-            if depth + 1 >= self.options.max_depth {
+            // A surface that only lets light through (a filtering surface of index
+            // 1) is no bounce: the depth limit waits for the next one.
+            let crossing = c
+                .bsdf
+                .lobes()
+                .iter()
+                .all(|l| matches!(l, crate::bsdf::Lobe::Passthrough { .. }));
+            if depth + 1 >= self.options.max_depth && !crossing {
                 stats.stops[2] += 1;
                 break;
             }
@@ -300,11 +308,15 @@ impl Integrator for PathTracer<'_> {
                 stats.stops[1] += 1;
                 break;
             }
-            prev = Vertex {
-                point: p,
-                pdf: bs.pdf,
-                delta: bs.delta,
-            };
+            // Through a pass-through surface the direction stays the same: the MIS
+            // weights of what lies beyond belong to the last vertex that scattered.
+            if !bs.passthrough {
+                prev = Vertex {
+                    point: p,
+                    pdf: bs.pdf,
+                    delta: bs.delta,
+                };
+            }
             kind = if bs.wi.dot(bsdf.ng) < 0.0 {
                 RayKind::Transmitted
             } else {

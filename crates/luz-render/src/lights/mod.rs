@@ -253,8 +253,18 @@ impl Emitter {
             typical: Rgb::BLACK,
             constant: None,
         };
-        let (p, _, idx, _) = e.sample_point(world, [0.5, 0.5])?;
-        e.typical = crate::material::emission_at(world, &e.hit_at(idx), p);
+        // The mean radiance over 16 stratified points (a textured emitter's centre
+        // may be black).
+        let mut sum = Rgb::BLACK;
+        for k in 0..16 {
+            let u = [
+                (f64::from(k % 4) + 0.5) / 4.0,
+                (f64::from(k / 4) + 0.5) / 4.0,
+            ];
+            let (p, _, idx, _) = e.sample_point(world, u)?;
+            sum += crate::material::emission_at(world, &e.hit_at(idx), p);
+        }
+        e.typical = sum / 16.0;
         let m = &world.materials[l.material as usize];
         let solid = |t: &luz_scene::Texture| matches!(t.pigment, luz_scene::Pigment::Solid(_));
         if l.triangle_materials.is_empty() && m.texture.layers.is_empty() && solid(&m.texture) {
@@ -432,13 +442,10 @@ impl Light {
                     };
                     at += ax1 * x + ax2 * y;
                 }
+                // Parallel lights: the distance to the light's plane, as the classic
+                // tracer takes it, for the shadow ray and for `fade_distance`.
                 let (wi, distance) = pov::light_ray(l, at, p)?;
-                let distance = if matches!(l.kind, LightKind::Parallel { .. }) {
-                    f64::INFINITY
-                } else {
-                    distance
-                };
-                let k = pov::attenuate(l, wi, if distance.is_finite() { distance } else { 0.0 });
+                let k = pov::attenuate(l, wi, distance);
                 (k > 0.0).then(|| LightSample {
                     wi,
                     li: Rgb::from(l.color) * (PI * k),

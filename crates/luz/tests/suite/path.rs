@@ -288,6 +288,99 @@ fn cornell_box_at_1024_spp_agrees_with_mitsuba() {
     assert!(flip <= 0.03, "HDR-FLIP {flip}");
 }
 
+/// Light reaching a diffuse floor through a filtering pane of index 1 is counted
+/// once: light sampling through the pane and BSDF rays that pass through it to
+/// the emitter share one MIS weight. With direct light only, a pane of
+/// `transmit 0.5` under an emitter of radiance 1 gives the floor what an
+/// emitter of radiance 0.5 gives it without the pane.
+#[test]
+fn light_through_a_filtering_pane_is_counted_once() {
+    let dir = scratch("path-pane");
+    let common = "#version 3.7;\ncamera { location <0, 0.45, -1.8> look_at <0, 0, 0.2> angle 60 }\n\
+        polygon { 5, <-1, 0, -1>, <1, 0, -1>, <1, 0, 1>, <-1, 0, 1>, <-1, 0, -1> pigment { rgb 1 } finish { ambient 0 diffuse 0.5 } }\n";
+    let light = |l: f64| {
+        format!(
+            "polygon {{ 5, <-0.3, 1, 0.3>, <0.3, 1, 0.3>, <0.3, 1, -0.3>, <-0.3, 1, -0.3>, <-0.3, 1, 0.3> \
+             pigment {{ rgb 1 }} finish {{ ambient 0 diffuse 0 emission {l} }} }}\n"
+        )
+    };
+    let pane =
+        "polygon { 5, <-2, 0.5, -2>, <2, 0.5, -2>, <2, 0.5, 2>, <-2, 0.5, 2>, <-2, 0.5, -2> \
+        pigment { rgb 1 transmit 0.5 } finish { ambient 0 diffuse 0 } }\n";
+    let a = scene(&dir, "a.pov", &format!("{common}{}{pane}", light(1.0)));
+    let b = scene(&dir, "b.pov", &format!("{common}{}", light(0.5)));
+    let mut means = Vec::new();
+    for (s, name) in [(&a, "a.exr"), (&b, "b.exr")] {
+        let out = dir.join(name);
+        render(&[
+            s,
+            "--method",
+            "path",
+            "--spp",
+            "64",
+            "--width",
+            "48",
+            "--height",
+            "32",
+            "--max-depth",
+            "2",
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        means.push(mean(&exr(&out))[1]);
+    }
+    assert!(means[1] > 0.002, "the floor is lit: {}", means[1]);
+    let rel = means[0] / means[1] - 1.0;
+    assert!(
+        rel.abs() < 0.02,
+        "through the pane {} against {} ({:+.1} %)",
+        means[0],
+        means[1],
+        rel * 100.0
+    );
+}
+
+/// A damaged checkpoint is refused with a message, not resumed.
+#[test]
+fn a_damaged_checkpoint_is_refused() {
+    let dir = scratch("path-damaged");
+    let s = repo().join("examples/classic.pov");
+    let out = dir.join("d.exr");
+    let args = |more: &[&str]| {
+        let mut a = vec![
+            "render",
+            s.to_str().unwrap(),
+            "--method",
+            "path",
+            "--spp",
+            "16",
+            "--width",
+            "24",
+            "--height",
+            "16",
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        a.extend_from_slice(more);
+        run(&a)
+    };
+    assert_eq!(args(&["--stop-after-passes", "2"]).status.code(), Some(130));
+    let ckpt = dir.join("d.exr.luzckpt");
+    let mut bytes = std::fs::read(&ckpt).unwrap();
+    let k = bytes.len() / 2;
+    bytes[k] ^= 0x10;
+    std::fs::write(&ckpt, &bytes).unwrap();
+    let o = args(&["--resume"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("damaged"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::write(&ckpt, &bytes[..40]).unwrap();
+    assert!(!args(&["--resume"]).status.success());
+}
+
 #[test]
 fn path_tracing_is_the_same_on_any_thread_count() {
     let dir = scratch("path-threads");
