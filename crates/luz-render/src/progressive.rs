@@ -314,8 +314,10 @@ struct TileResult {
 
 /// Render passes until `spp` samples per pixel (or `--noise`), starting from
 /// `state` (a checkpoint, or [`Accumulation::new`]). `progress(done, total)`
-/// counts samples; `cancel` stops after the pass in flight is abandoned (the
-/// state returned is the last whole pass). Returns the film and the state.
+/// counts samples; `after_pass` sees the state after each whole pass (where the
+/// CLI saves a checkpoint now and then, so that even a killed render keeps its
+/// work); `cancel` stops after the pass in flight is abandoned (the state
+/// returned is the last whole pass). Returns the film and the state.
 pub fn render_progressive(
     scene: &Scene,
     integrator: &dyn Integrator,
@@ -323,6 +325,7 @@ pub fn render_progressive(
     mut state: Accumulation,
     cancel: &AtomicBool,
     progress: &(dyn Fn(u64, u64) + Sync),
+    after_pass: &mut dyn FnMut(&Accumulation),
 ) -> (Film, Accumulation) {
     let (w, h) = (s.width, s.height);
     let tiles_x = w.div_ceil(TILE);
@@ -516,6 +519,7 @@ pub fn render_progressive(
                 }
             }
         }
+        after_pass(&state);
     }
     let film = Film {
         width: w,

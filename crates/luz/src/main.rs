@@ -385,6 +385,18 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             bar.set_position(done);
             bar.set_message(format!("{} spp", done / pixels.max(1)));
         };
+        // A checkpoint every minute as well, so that a killed render (not only an
+        // interrupted one) keeps its work.
+        let mut last_save = Instant::now();
+        let mut save_failed = None;
+        let mut after_pass = |st: &luz_render::progressive::Accumulation| {
+            if last_save.elapsed().as_secs() >= 60 && !st.finished() {
+                if let Err(e) = write_atomically(&checkpoint, &st.to_bytes()) {
+                    save_failed = Some(e);
+                }
+                last_save = Instant::now();
+            }
+        };
         let (film, state) = pool.install(|| {
             luz_render::progressive::render_progressive(
                 &scene,
@@ -393,8 +405,12 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 state,
                 &cancel,
                 &progress,
+                &mut after_pass,
             )
         });
+        if let Some(e) = save_failed {
+            eprintln!("luz: warning: {e}");
+        }
         if film.complete {
             let _ = std::fs::remove_file(&checkpoint);
         } else {
