@@ -51,24 +51,31 @@ pub fn closure(world: &World, hit: &Hit, p: Vec3, n_out: Vec3, wo: Vec3, emits: 
         emission: Rgb::BLACK,
         bsdf: Bsdf::new(n_out, n_out),
     };
-    closure_into(&mut c, world, hit, p, n_out, wo, emits);
+    let n_geo = world.face_normal(hit).unwrap_or(n_out);
+    closure_into(&mut c, world, hit, p, n_geo, n_out, wo, emits);
     c
 }
 
 /// [`closure`] written into `out` (the integrators keep one per path and
-/// overwrite it at each vertex, instead of moving a closure about).
+/// overwrite it at each vertex, instead of moving a closure about). `n_geo` is
+/// the surface's geometric normal ([`World::face_normal`] for smooth
+/// triangles), `n_out` the one [`World::normal`] gives (interpolated there).
 #[allow(clippy::too_many_arguments)]
 pub fn closure_into(
     out: &mut Closure,
     world: &World,
     hit: &Hit,
     p: Vec3,
+    n_geo: Vec3,
     n_out: Vec3,
     wo: Vec3,
     emits: bool,
 ) {
-    let from_inside = n_out.dot(wo) < 0.0;
-    let ng = if from_inside { -n_out } else { n_out };
+    let from_inside = n_geo.dot(wo) < 0.0;
+    let ng = if from_inside { -n_geo } else { n_geo };
+    // The interpolated normal on the side of wo, unless it faces away from wo.
+    let n_smooth = if from_inside { -n_out } else { n_out };
+    let n_smooth = if n_smooth.dot(wo) > 0.0 { n_smooth } else { ng };
     let material = world.material(hit);
     let (texture, tp) = material.texture_at(p, hit.time, from_inside);
     let mut emission = Rgb::BLACK;
@@ -78,7 +85,7 @@ pub fn closure_into(
     let mut diffuse = Rgb::BLACK;
     let mut glossy: Option<Lobe> = None;
     let mut mirror: Option<Lobe> = None;
-    let mut ns = ng;
+    let mut ns = n_smooth;
     for (i, layer) in layers_top_first(texture).enumerate() {
         if through.max_channel() <= 0.0 {
             break;
@@ -92,7 +99,7 @@ pub fn closure_into(
         if i == 0 {
             if let Some(nm) = layer.normal.as_deref() {
                 let space = material.texture_space(from_inside).at(hit.time);
-                let p = perturb_normal(nm, tp, ng, &space);
+                let p = perturb_normal(nm, tp, n_smooth, &space);
                 if p.dot(wo) > 0.0 {
                     ns = p;
                 }
@@ -231,7 +238,7 @@ pub fn constant_closures(world: &World) -> Vec<Option<[Closure; 2]>> {
                         emission: Rgb::BLACK,
                         bsdf: Bsdf::new(Vec3::Z, Vec3::Z),
                     };
-                    closure_into(&mut c, world, &hit, Vec3::ZERO, Vec3::Z, wo, true);
+                    closure_into(&mut c, world, &hit, Vec3::ZERO, Vec3::Z, Vec3::Z, wo, true);
                     c
                 })
             })

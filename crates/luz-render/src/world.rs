@@ -851,6 +851,35 @@ impl World {
         }
     }
 
+    /// For a hit on a smooth triangle, the face's own (geometric) unit normal,
+    /// world space, on the side of the interpolated one that [`World::normal`]
+    /// gives; `None` elsewhere (there the two are the same).
+    pub fn face_normal(&self, hit: &Hit) -> Option<Vec3> {
+        let leaf = &self.leaves[hit.leaf as usize];
+        let Geometry::Mesh(m) = &leaf.geometry else {
+            return None;
+        };
+        if !matches!(
+            m.normal_indices.get(hit.shape_hit.index as usize),
+            Some(Some(_))
+        ) {
+            return None;
+        }
+        let [a, b, c] = m.triangles[hit.shape_hit.index as usize];
+        let (a, b, c) = (
+            m.vertices[a as usize],
+            m.vertices[b as usize],
+            m.vertices[c as usize],
+        );
+        let face = (b - a).cross(c - a);
+        let n = match &leaf.transform {
+            None => face,
+            Some(tf) => tf.at(hit.time).normal(face),
+        }
+        .normalize();
+        Some(if leaf.inverse { -n } else { n })
+    }
+
     /// World-space unit normal at a hit (outward, flipped for `inverse`).
     pub fn normal(&self, hit: &Hit, point: Vec3) -> Vec3 {
         let leaf = &self.leaves[hit.leaf as usize];

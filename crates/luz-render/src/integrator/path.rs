@@ -97,30 +97,27 @@ impl<'a> PathTracer<'a> {
         &self.lights
     }
 
-    /// The closure at a hit; `n_front` is the emitting side's normal.
-    #[allow(clippy::too_many_arguments)]
-    fn closure_at(
-        &self,
-        c: &mut Closure,
-        hit: &Hit,
-        p: Vec3,
-        n_front: Vec3,
-        wo: Vec3,
-        n_out: Vec3,
-    ) {
+    /// The closure at a hit with outward normal `n_out` (as [`World::normal`]
+    /// gives it); returns the emitting side's geometric normal.
+    fn closure_at(&self, c: &mut Closure, hit: &Hit, p: Vec3, wo: Vec3, n_out: Vec3) -> Vec3 {
+        let n_geo = self.world.face_normal(hit).unwrap_or(n_out);
+        let n_front = n_geo * emission_sign(self.world, hit.leaf);
         let emits = !self.furnace && n_front.dot(wo) > 0.0;
         if let Some(t) = &self.constant[hit.leaf as usize] {
-            let inside = n_out.dot(wo) < 0.0;
+            let inside = n_geo.dot(wo) < 0.0;
             let t = &t[usize::from(inside)];
-            let ng = if inside { -n_out } else { n_out };
-            c.bsdf.set_from(&t.bsdf, ng, ng);
+            let ng = if inside { -n_geo } else { n_geo };
+            let ns = if inside { -n_out } else { n_out };
+            c.bsdf
+                .set_from(&t.bsdf, if ns.dot(wo) > 0.0 { ns } else { ng }, ng);
             c.emission = if emits { t.emission } else { Rgb::BLACK };
         } else {
-            closure_into(c, self.world, hit, p, n_out, wo, emits);
+            closure_into(c, self.world, hit, p, n_geo, n_out, wo, emits);
         }
         if self.furnace {
             c.bsdf.whiten();
         }
+        n_front
     }
 
     /// How much of the light leaving `p` along `wi` arrives `distance` away:
@@ -157,12 +154,11 @@ impl<'a> PathTracer<'a> {
                 return tint;
             };
             let q = ray.at(hit.t);
-            let n_front = n_out * emission_sign(self.world, hit.leaf);
             let mut c = Closure {
                 emission: Rgb::BLACK,
                 bsdf: Bsdf::new(n_out, n_out),
             };
-            self.closure_at(&mut c, &hit, q, n_front, -wi, n_out);
+            self.closure_at(&mut c, &hit, q, -wi, n_out);
             let mut through = Rgb::BLACK;
             // Only the pass-through part lets light along the straight line; the
             // other lobes send none of it on.
@@ -245,8 +241,7 @@ impl Integrator for PathTracer<'_> {
             info.max_level = info.max_level.max(depth + 1);
             let p = ray.at(hit.t);
             let wo = -ray.direction;
-            let n_front = n_out * emission_sign(world, hit.leaf);
-            self.closure_at(&mut c, &hit, p, n_front, wo, n_out);
+            let n_front = self.closure_at(&mut c, &hit, p, wo, n_out);
             if !c.emission.is_black() {
                 let w = self.emission_weight(
                     lights.light_of_leaf(hit.leaf),
