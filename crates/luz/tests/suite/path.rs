@@ -202,6 +202,57 @@ fn inside_an_emitting_diffuse_sphere_radiance_is_one() {
     );
 }
 
+/// Far from the origin (where an `f32` ulp exceeds the distance a ray keeps
+/// from its surface: 0.002 at 30000, 0.008 at 90000, against 1e-4) a floor lit
+/// by a point light looks as it does near the origin. The flat fast path's
+/// distances come from its own `f32` triangles, relative to their corners, so a
+/// shadow ray leaving the floor does not meet it again (no shadow acne). The
+/// offsets are chosen so that `f32` rounds the floor down at one and up at the
+/// other.
+#[test]
+fn far_from_the_origin_there_is_no_shadow_acne() {
+    let dir = scratch("path-far");
+    let at = |o: f64| {
+        format!(
+            "#version 3.7;\ncamera {{ location <{o}, {}, {}> look_at <{o}, {o}, {}> angle 60 }}\n\
+             light_source {{ <{}, {}, {}> rgb 1 }}\n\
+             polygon {{ 5, <{}, {o}, {}>, <{}, {o}, {}>, <{}, {o}, {}>, <{}, {o}, {}>, <{}, {o}, {}> \
+             pigment {{ rgb 1 }} finish {{ ambient 0 diffuse 0.5 }} }}\n",
+            o + 3.0, o - 4.0, o + 1.0,
+            o + 1.0, o + 8.0, o - 2.0,
+            o - 9.0, o - 9.0, o + 9.0, o - 9.0, o + 9.0, o + 9.0, o - 9.0, o + 9.0, o - 9.0, o - 9.0
+        )
+    };
+    let mut means = Vec::new();
+    for (name, o) in [("near", 0.37), ("far", 30000.37), ("farther", 90000.38)] {
+        let s = scene(&dir, &format!("{name}.pov"), &at(o));
+        let out = dir.join(format!("{name}.exr"));
+        render(&[
+            &s,
+            "--method",
+            "path",
+            "--spp",
+            "4",
+            "--width",
+            "40",
+            "--height",
+            "30",
+            "--max-depth",
+            "2",
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        means.push(mean(&exr(&out))[0]);
+    }
+    assert!(means[0] > 0.1, "the floor is lit: {}", means[0]);
+    assert!(
+        (means[1] / means[0] - 1.0).abs() < 0.01,
+        "far {} against near {}",
+        means[1],
+        means[0]
+    );
+}
+
 /// Mitsuba 3's own Cornell box in POV-Ray's language against Mitsuba's
 /// 8192-spp reference: every channel's mean within 1 %, and HDR-FLIP no worse
 /// than Mitsuba's own render at the same sample count.
