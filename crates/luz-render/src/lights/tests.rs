@@ -365,3 +365,125 @@ fn a_pov_light_gives_the_classic_tracers_direct_light() {
     assert!((lo - Rgb::new(0.5, 1.0, 2.0)).max_channel().abs() < 1e-12);
     assert!(s.delta && (s.distance - 100.0).abs() < 1e-12);
 }
+
+/// A POV-Ray `area_light` as the path tracer samples it: points uniform over its
+/// rectangle (or, `circular`, its disc), seen through the direction `sample_li`
+/// returns; and an emitter's `sample_le`: points uniform on its surface,
+/// directions cosine-distributed about its front.
+#[test]
+fn area_light_points_and_emission_rays_are_uniform_by_chi_square() {
+    let scene = Scene::default();
+    let world = World::build(&scene);
+    for circular in [false, true] {
+        let light = luz_scene::Light {
+            position: Vec3::new(0.0, 10.0, 0.0),
+            color: Vec3::ONE,
+            kind: luz_scene::LightKind::Point,
+            shadowless: false,
+            fade_distance: 0.0,
+            fade_power: 0.0,
+            area: Some(luz_scene::AreaLight {
+                axis1: Vec3::new(4.0, 0.0, 0.0),
+                axis2: Vec3::new(0.0, 0.0, 4.0),
+                size1: 5,
+                size2: 5,
+                adaptive: None,
+                jitter: true,
+                circular,
+                orient: false,
+            }),
+            area_illumination: false,
+        };
+        let l = Light::Pov(light);
+        let mut rng = SampleRng::from_seed(90 + u64::from(circular));
+        // Bin the point on the light's plane (y = 10) where the direction meets it.
+        let (nb, n) = (16usize, 200_000);
+        let mut counts = vec![0u64; nb * nb];
+        let mut expected = vec![0.0; nb * nb];
+        for _ in 0..n {
+            let s = l
+                .sample_li(&world, &scene, Vec3::ZERO, [rng.next_f64(), rng.next_f64()])
+                .unwrap();
+            let q = s.wi * (10.0 / s.wi.y);
+            let (x, z) = ((q.x + 2.0) / 4.0, (q.z + 2.0) / 4.0);
+            assert!((-1e-9..=1.0 + 1e-9).contains(&x) && (-1e-9..=1.0 + 1e-9).contains(&z));
+            let bx = ((x * nb as f64) as usize).min(nb - 1);
+            let bz = ((z * nb as f64) as usize).min(nb - 1);
+            counts[bx * nb + bz] += 1;
+        }
+        // Expected: the bin's share of the rectangle, or of the disc (estimated finely).
+        let m = 16;
+        for bx in 0..nb {
+            for bz in 0..nb {
+                let mut inside = 0;
+                for i in 0..m {
+                    for j in 0..m {
+                        let x = (bx as f64 + (i as f64 + 0.5) / m as f64) / nb as f64 - 0.5;
+                        let z = (bz as f64 + (j as f64 + 0.5) / m as f64) / nb as f64 - 0.5;
+                        if !circular || x * x + z * z <= 0.25 {
+                            inside += 1;
+                        }
+                    }
+                }
+                expected[bx * nb + bz] = f64::from(inside) / (m * m) as f64;
+            }
+        }
+        let total: f64 = expected.iter().sum();
+        for e in &mut expected {
+            *e *= n as f64 / total;
+        }
+        let s = chi_square::statistic_against(&counts, &expected);
+        assert!(
+            s < chi_square::critical(nb * nb - 1),
+            "circular {circular}: chi2 {s}"
+        );
+    }
+
+    // An emitting quad's rays: origins uniform on it, directions cos-distributed.
+    let quad = Shape::Polygon {
+        loops: vec![vec![
+            Vec3::new(-1.0, 0.0, 1.0),
+            Vec3::new(1.0, 0.0, 1.0),
+            Vec3::new(1.0, 0.0, -1.0),
+            Vec3::new(-1.0, 0.0, -1.0),
+        ]],
+    };
+    let scene = scene_of(vec![emissive(quad, Transform::IDENTITY)]);
+    let world = World::build(&scene);
+    let lights = Lights::build(&world, &scene, false);
+    let mut rng = SampleRng::from_seed(95);
+    let (nb, n) = (8usize, 200_000);
+    let mut positions = vec![0u64; nb * nb];
+    let mut directions = vec![0u64; nb * nb];
+    for _ in 0..n {
+        let e = lights.lights[0]
+            .sample_le(
+                &world,
+                &scene,
+                lights.bounds,
+                [rng.next_f64(), rng.next_f64()],
+                [rng.next_f64(), rng.next_f64()],
+            )
+            .unwrap();
+        let o = e.ray.origin;
+        let (bx, bz) = (
+            ((o.x + 1.0) / 2.0 * nb as f64) as usize,
+            ((o.z + 1.0) / 2.0 * nb as f64) as usize,
+        );
+        positions[bx.min(nb - 1) * nb + bz.min(nb - 1)] += 1;
+        assert!((e.pdf_position - 0.25).abs() < 1e-12, "1 / area");
+        // Cosine-weighted about the front: bins equal in (cos²θ, φ) are equally likely.
+        let d = e.ray.direction;
+        let c = d.dot(-Vec3::Y).max(0.0);
+        assert!(c > 0.0, "emitted from the front (facing down)");
+        assert!((e.pdf_direction - c / PI).abs() < 1e-9);
+        let phi = d.z.atan2(d.x).rem_euclid(2.0 * PI);
+        let (bi, bj) = (
+            ((c * c) * nb as f64) as usize,
+            (phi / (2.0 * PI) * nb as f64) as usize,
+        );
+        directions[bi.min(nb - 1) * nb + bj.min(nb - 1)] += 1;
+    }
+    assert!(chi_square::statistic(&positions) < chi_square::critical(nb * nb - 1));
+    assert!(chi_square::statistic(&directions) < chi_square::critical(nb * nb - 1));
+}
