@@ -155,6 +155,9 @@ pub struct BsdfSample {
     pub delta: bool,
     /// It passes through the surface without bending (pass-through lobe).
     pub passthrough: bool,
+    /// The relative index crossed (1 for reflections and pass-throughs): the
+    /// weight of a refraction carries 1/η² (radiance compression).
+    pub eta: f64,
 }
 
 /// A hit's scattering: lobes in a shading frame.
@@ -388,6 +391,7 @@ impl Bsdf {
                 pdf: f64::INFINITY,
                 delta: true,
                 passthrough,
+                eta: lobe_eta(lobe, crosses),
             });
         }
         if let (1, Lobe::Diffuse { albedo }) = (self.count, lobe) {
@@ -403,6 +407,7 @@ impl Bsdf {
                 pdf: wi.z * FRAC_1_PI,
                 delta: false,
                 passthrough: false,
+                eta: 1.0,
             });
         }
         let wi = match *lobe {
@@ -460,6 +465,7 @@ impl Bsdf {
             pdf,
             delta: false,
             passthrough: false,
+            eta: lobe_eta(lobe, wi.z < 0.0),
         })
     }
 }
@@ -638,6 +644,14 @@ fn rough_dielectric(
         let value =
             tint * (d * g * (1.0 - f) * (dh_i * dh_o / (denom * ci * co)).abs() / (etap * etap));
         (value, d_wo * dh_i.abs() / denom * (1.0 - f))
+    }
+}
+
+/// The relative index a sample of `lobe` crosses (1 unless it refracts).
+fn lobe_eta(lobe: &Lobe, crosses: bool) -> f64 {
+    match *lobe {
+        Lobe::Dielectric { eta, .. } | Lobe::RoughDielectric { eta, .. } if crosses => eta,
+        _ => 1.0,
     }
 }
 

@@ -209,6 +209,7 @@ impl Integrator for PathTracer<'_> {
         let mut kind = RayKind::Camera;
         let mut t_min = 1e-6;
         let mut depth = 0u32;
+        let mut eta_scale = 1.0f64;
         let mut c = Closure {
             emission: Rgb::BLACK,
             bsdf: Bsdf::new(luz_math::Vec3::Z, luz_math::Vec3::Z),
@@ -328,8 +329,12 @@ impl Integrator for PathTracer<'_> {
                 continue;
             }
             depth += 1;
+            eta_scale *= bs.eta * bs.eta;
             if depth >= self.options.rr_depth {
-                let q = beta.max_channel().min(0.95);
+                // Roulette on the throughput without the radiance compression of
+                // refraction (pbrt's etaScale), so paths inside glass are not culled
+                // for it.
+                let q = (beta.max_channel() * eta_scale).min(0.95);
                 if info.rng.next_f64() >= q {
                     stats.stops[3] += 1;
                     break;
