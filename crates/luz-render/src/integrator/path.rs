@@ -352,7 +352,22 @@ impl Integrator for PathTracer<'_> {
     }
 
     fn first_surface(&self, ray: &Ray, stats: &mut RayStats) -> Option<SurfaceAux> {
-        first_surface(self.world, ray, stats)
+        stats.camera += 1;
+        // Through the fast path, with the closure the path itself would build.
+        let (hit, n_out) = self
+            .surfaces
+            .intersect(ray, 1e-6, f64::INFINITY, RayKind::Camera)?;
+        let p = ray.at(hit.t);
+        let mut c = Closure {
+            emission: Rgb::BLACK,
+            bsdf: Bsdf::new(n_out, n_out),
+        };
+        self.closure_at(&mut c, &hit, p, -ray.direction, n_out);
+        Some(SurfaceAux {
+            albedo: c.bsdf.albedo(),
+            normal: c.bsdf.frame.n,
+            depth: hit.t,
+        })
     }
 }
 
