@@ -391,6 +391,18 @@ pub fn decode_exr_rgb32(data: &[u8]) -> Result<Rgb32Image, ImageError> {
 /// through the `exr` crate: the first RGB(A) layer, its largest level.
 fn decode_with_exr_crate(data: &[u8]) -> Result<Rgb32Image, ImageError> {
     use exr::prelude::{read, ReadChannels, ReadLayers};
+    // Refuse absurd sizes from the header before anything is allocated for them.
+    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(data), false)
+        .map_err(|e| ImageError::malformed(FORMAT, e.to_string()))?;
+    for h in meta.headers.iter() {
+        let (w, hgt) = (h.layer_size.width(), h.layer_size.height());
+        if w.checked_mul(hgt).is_none_or(|n| n > MAX_CRATE_PIXELS) {
+            return Err(ImageError::malformed(
+                FORMAT,
+                format!("a layer of {w} x {hgt} pixels is larger than luz reads"),
+            ));
+        }
+    }
     let image = read()
         .no_deep_data()
         .largest_resolution_level()
@@ -416,6 +428,9 @@ fn decode_with_exr_crate(data: &[u8]) -> Result<Rgb32Image, ImageError> {
         image.layer_data.channel_data.pixels.1,
     )
 }
+
+/// Most pixels of a layer read through the `exr` crate (the size of a 16k × 16k image).
+const MAX_CRATE_PIXELS: usize = 1 << 28;
 
 /// luz's own decoder: scanline files, uncompressed, RLE, ZIPS or ZIP.
 fn decode_own(data: &[u8]) -> Result<Rgb32Image, ImageError> {
@@ -775,6 +790,23 @@ mod tests {
             Err(ImageError::Unsupported { .. })
         ));
         check_fixture(include_bytes!("../tests/data/piz_float.exr"), true, false);
+    }
+
+    #[test]
+    fn a_huge_data_window_is_an_error_not_an_allocation() {
+        // The PIZ fixture (read through the `exr` crate) claiming 2^20 × 2^20 pixels.
+        let mut bytes = include_bytes!("../tests/data/piz_float.exr").to_vec();
+        let key = b"dataWindow\0box2i\0";
+        let at = bytes
+            .windows(key.len())
+            .position(|w| w == key)
+            .expect("a dataWindow attribute")
+            + key.len()
+            + 4;
+        for (k, v) in [0i32, 0, 1 << 20, 1 << 20].iter().enumerate() {
+            bytes[at + 4 * k..at + 4 * k + 4].copy_from_slice(&v.to_le_bytes());
+        }
+        assert!(decode_exr_rgb32(&bytes).is_err());
     }
 
     #[test]
