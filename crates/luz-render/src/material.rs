@@ -37,6 +37,16 @@ pub struct Closure {
     pub bsdf: Bsdf,
 }
 
+impl Closure {
+    /// A closure that neither emits nor scatters, to be filled by [`closure_into`].
+    pub fn black() -> Closure {
+        Closure {
+            emission: Rgb::BLACK,
+            bsdf: Bsdf::new(Vec3::Z, Vec3::Z),
+        }
+    }
+}
+
 /// The layers of a texture, top first.
 fn layers_top_first(t: &Texture) -> impl Iterator<Item = &Texture> {
     std::iter::once(t).chain(t.layers.iter()).rev()
@@ -47,10 +57,7 @@ fn layers_top_first(t: &Texture) -> impl Iterator<Item = &Texture> {
 /// away from the surface). `emits` says whether this side of the surface emits
 /// (emission leaves emissive surfaces on one side only, see [`crate::lights`]).
 pub fn closure(world: &World, hit: &Hit, p: Vec3, n_out: Vec3, wo: Vec3, emits: bool) -> Closure {
-    let mut c = Closure {
-        emission: Rgb::BLACK,
-        bsdf: Bsdf::new(n_out, n_out),
-    };
+    let mut c = Closure::black();
     let n_geo = world.face_normal(hit).unwrap_or(n_out);
     closure_into(&mut c, world, hit, p, n_geo, n_out, wo, emits);
     c
@@ -234,10 +241,7 @@ pub fn constant_closures(world: &World) -> Vec<Option<[Closure; 2]>> {
                     time: 0.0,
                 };
                 [Vec3::Z, -Vec3::Z].map(|wo| {
-                    let mut c = Closure {
-                        emission: Rgb::BLACK,
-                        bsdf: Bsdf::new(Vec3::Z, Vec3::Z),
-                    };
+                    let mut c = Closure::black();
                     closure_into(&mut c, world, &hit, Vec3::ZERO, Vec3::Z, Vec3::Z, wo, true);
                     c
                 })

@@ -17,7 +17,6 @@
 use luz_math::{Ray, Vec3};
 use luz_scene::Scene;
 
-use crate::bsdf::Bsdf;
 use crate::color::Rgb;
 use crate::flat::Surfaces;
 use crate::integrator::{Integrator, MethodOptions, PathInfo, RayStats, SurfaceAux};
@@ -154,10 +153,7 @@ impl<'a> PathTracer<'a> {
                 return tint;
             };
             let q = ray.at(hit.t);
-            let mut c = Closure {
-                emission: Rgb::BLACK,
-                bsdf: Bsdf::new(n_out, n_out),
-            };
+            let mut c = Closure::black();
             self.closure_at(&mut c, &hit, q, -wi, n_out);
             let mut through = Rgb::BLACK;
             // Only the pass-through part lets light along the straight line; the
@@ -210,10 +206,7 @@ impl Integrator for PathTracer<'_> {
         let mut t_min = 1e-6;
         let mut depth = 0u32;
         let mut eta_scale = 1.0f64;
-        let mut c = Closure {
-            emission: Rgb::BLACK,
-            bsdf: Bsdf::new(luz_math::Vec3::Z, luz_math::Vec3::Z),
-        };
+        let mut c = Closure::black();
         let mut prev = Vertex {
             point: camera_ray.origin,
             pdf: f64::INFINITY,
@@ -358,10 +351,7 @@ impl Integrator for PathTracer<'_> {
             .surfaces
             .intersect(ray, 1e-6, f64::INFINITY, RayKind::Camera)?;
         let p = ray.at(hit.t);
-        let mut c = Closure {
-            emission: Rgb::BLACK,
-            bsdf: Bsdf::new(n_out, n_out),
-        };
+        let mut c = Closure::black();
         self.closure_at(&mut c, &hit, p, -ray.direction, n_out);
         Some(SurfaceAux {
             albedo: c.bsdf.albedo(),
