@@ -172,8 +172,13 @@ impl SmallSet {
     /// The nearest triangle in `(t_min, t_max)` (or with `any`, the first found):
     /// (t, triangle, u, v).
     fn intersect(&self, ray: &TriRay, any: bool) -> Option<(f32, u32, f32, f32)> {
+        self.intersect_with(self.avx, ray, any)
+    }
+
+    /// [`SmallSet::intersect`], with AVX when `avx` (only where the CPU has it).
+    fn intersect_with(&self, avx: bool, ray: &TriRay, any: bool) -> Option<(f32, u32, f32, f32)> {
         #[cfg(target_arch = "x86_64")]
-        if self.avx {
+        if avx && self.avx {
             // SAFETY: `avx` is only set where the CPU has AVX.
             return unsafe { self.intersect_avx(ray, any) };
         }
@@ -497,5 +502,93 @@ impl<'a> Surfaces<'a> {
     /// Triangles on the fast path.
     pub fn flat_triangles(&self) -> usize {
         self.flat.as_ref().map_or(0, FlatSet::triangle_count)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::SampleRng;
+
+    /// Möller–Trumbore in `f64`, one triangle at a time: (t, u, v).
+    fn reference(tri: [[f32; 3]; 3], r: &TriRay) -> Option<(f64, f64, f64)> {
+        let f = |a: [f32; 3]| luz_math::Vec3::new(a[0].into(), a[1].into(), a[2].into());
+        let (a, b, c) = (f(tri[0]), f(tri[1]), f(tri[2]));
+        let (o, d) = (f(r.origin), f(r.direction));
+        let (e1, e2) = (b - a, c - a);
+        let p = d.cross(e2);
+        let det = e1.dot(p);
+        if det.abs() < 1e-9 {
+            return None;
+        }
+        let s = o - a;
+        let u = s.dot(p) / det;
+        let q = s.cross(e1);
+        let v = d.dot(q) / det;
+        let t = e2.dot(q) / det;
+        (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > f64::from(r.t_min) && t < f64::from(r.t_max))
+            .then_some((t, u, v))
+    }
+
+    #[test]
+    fn portable_and_avx_tests_find_the_nearest_triangle_as_the_reference_does() {
+        let mut rng = SampleRng::from_seed(7);
+        let mut x = move || rng.next_f64() as f32 * 2.0 - 1.0;
+        for count in [1usize, 3, 8, 9, 17, 36, 64] {
+            let mut mesh = TriangleMesh::default();
+            for i in 0..count {
+                for _ in 0..3 {
+                    mesh.positions.push([x(), x(), x() + 3.0]);
+                }
+                let b = 3 * i as u32;
+                mesh.indices.push([b, b + 1, b + 2]);
+            }
+            let set = SmallSet::new(&mesh);
+            // The portable test, and the AVX one where the CPU has it.
+            let widths: Vec<bool> = [false, true]
+                .into_iter()
+                .filter(|&avx| !avx || set.avx)
+                .collect();
+            let (mut hits, mut agreed) = (0, 0);
+            for _ in 0..4000 {
+                let d = [x() * 0.5, x() * 0.5, 1.0];
+                let r = TriRay {
+                    origin: [x() * 0.2, x() * 0.2, 0.0],
+                    direction: d,
+                    t_min: 1e-4,
+                    t_max: if x() > 0.5 { 3.0 } else { f32::INFINITY },
+                };
+                let want = (0..count)
+                    .filter_map(|i| reference(mesh.corners(i), &r).map(|h| (h, i)))
+                    .min_by(|a, b| a.0 .0.total_cmp(&b.0 .0));
+                for &l in &widths {
+                    let got = set.intersect_with(l, &r, false);
+                    let any = set.intersect_with(l, &r, true);
+                    assert_eq!(got.is_some(), any.is_some(), "{l:?}: any-hit disagrees");
+                    match (want, got) {
+                        (Some(((t, u, v), i)), Some((gt, gi, gu, gv))) => {
+                            hits += 1;
+                            // Near-ties may pick the other triangle; the distance agrees.
+                            assert!((f64::from(gt) - t).abs() < 1e-4 * t.max(1.0), "{l:?}");
+                            if gi as usize == i {
+                                agreed += 1;
+                                assert!((f64::from(gu) - u).abs() < 1e-3, "{l:?} u");
+                                assert!((f64::from(gv) - v).abs() < 1e-3, "{l:?} v");
+                            }
+                        }
+                        (None, None) => {}
+                        // Grazing the edge of a triangle: f32 and f64 may part.
+                        (w, g) => {
+                            let edge = w
+                                .is_some_and(|((_, u, v), _)| u.min(v).min(1.0 - u - v) < 1e-4)
+                                || g.is_some_and(|(_, _, u, v)| u.min(v).min(1.0 - u - v) < 1e-4);
+                            assert!(edge, "{l:?} count {count}: {w:?} vs {g:?}");
+                        }
+                    }
+                }
+            }
+            assert!(hits > 100 * widths.len(), "count {count}: only {hits} hits");
+            assert!(agreed * 100 >= hits * 99, "count {count}");
+        }
     }
 }
