@@ -45,6 +45,7 @@ mod png_io;
 mod ppm;
 #[cfg(test)]
 mod test_support;
+mod texture_io;
 
 pub use buffer::{
     linear_to_srgb, linear_to_srgb8, srgb8_to_linear, srgb_to_linear, Rgb32Image, Rgb8Image,
@@ -61,3 +62,4 @@ pub use hdr_flip::{
 };
 pub use png_io::{read_png, read_png_rgba8, write_png_rgb8, write_png_rgba8};
 pub use ppm::{decode_ppm, read_ppm, write_ppm};
+pub use texture_io::{read_texture_image, TextureFormat, TextureImage, MAX_TEXTURE_PIXELS};

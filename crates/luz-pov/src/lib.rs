@@ -9,6 +9,7 @@
 
 mod expr;
 mod function;
+mod images;
 mod includes;
 pub mod keywords;
 pub mod lexer;

@@ -125,6 +125,12 @@ pub struct Parser {
     pub(crate) version_given: bool,
     /// `global_settings { noise_generator N }`, once read.
     pub(crate) noise_generator: Option<u8>,
+    /// `global_settings { assumed_gamma G }`, once read (image maps read after it
+    /// are converted to its working space).
+    pub(crate) assumed_gamma: Option<f64>,
+    /// Images already read, by file and gamma: a scene that maps one image many
+    /// times reads it once.
+    pub(crate) images: HashMap<(PathBuf, u64), std::sync::Arc<luz_scene::Image>>,
     pub(crate) rand_streams: Vec<u32>,
     pub(crate) function_params: Vec<Rc<str>>,
     /// How deeply expressions and blocks are nested now.
@@ -172,6 +178,8 @@ impl Parser {
             version: 3.7,
             version_given: false,
             noise_generator: None,
+            assumed_gamma: None,
+            images: HashMap::new(),
             rand_streams: Vec::new(),
             function_params: Vec::new(),
             nesting: 0,

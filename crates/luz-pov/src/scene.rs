@@ -322,6 +322,7 @@ impl Parser {
                 "assumed_gamma" => {
                     let g = self.parse_float()?;
                     scene.settings.assumed_gamma = Some(g);
+                    self.assumed_gamma = Some(g);
                 }
                 "max_trace_level" => {
                     let sp = self.peek_token()?.span;

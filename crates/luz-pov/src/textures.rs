@@ -604,8 +604,12 @@ impl Parser {
                 self.unget_keyword(k, span);
                 pp.pattern = Pattern::Unsupported("map without pattern".into());
             }
-            "image_map" | "image_pattern" | "density_file" | "function" | "object"
-            | "pigment_pattern" => {
+            "image_map" => {
+                if let Some(m) = self.parse_image_map()? {
+                    pp.pattern = Pattern::ImageMap(Arc::new(m));
+                }
+            }
+            "image_pattern" | "density_file" | "function" | "object" | "pigment_pattern" => {
                 if k == "function" {
                     self.expect("{", "after function")?;
                     let f = self.parse_function_body()?;

@@ -10,6 +10,7 @@ pub mod bvh;
 pub mod color;
 pub mod flat;
 pub mod focal;
+pub mod image_map;
 pub mod integrator;
 pub mod lights;
 pub mod material;

@@ -136,8 +136,6 @@ pub(crate) mod chi_square {
         counts.iter().map(|&c| (c as f64 - e).powi(2) / e).sum()
     }
 
-    /// An upper critical value of chi-square with `dof` degrees of freedom at
-    /// significance about 1e-4 (Wilson–Hilferty approximation, z = 3.72).
     /// Pearson's statistic of `counts` against expected counts (bins expecting
     /// less than 5 are pooled into one, as the test requires).
     pub fn statistic_against(counts: &[u64], expected: &[f64]) -> f64 {
@@ -156,6 +154,8 @@ pub(crate) mod chi_square {
         s
     }
 
+    /// An upper critical value of chi-square with `dof` degrees of freedom at
+    /// significance about 1e-4 (Wilson–Hilferty approximation, z = 3.72).
     pub fn critical(dof: usize) -> f64 {
         let k = dof as f64;
         let z = 3.72;

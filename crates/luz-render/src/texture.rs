@@ -122,6 +122,9 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3) -> Vec3 {
 
 fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
     let (q, turb) = pattern_point(pp, p);
+    if let Pattern::ImageMap(m) = &pp.pattern {
+        return crate::image_map::image_map_color(m, q);
+    }
     if pp.pattern.is_list() {
         let i = list_index(&pp.pattern, q);
         return match &pp.blend {

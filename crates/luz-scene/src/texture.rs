@@ -94,8 +94,65 @@ pub enum Pattern {
     Spiral1(f64),
     /// `spiral2 ARMS` (triangle wave by default).
     Spiral2(f64),
+    /// `image_map`: the colour comes from an image (the pigment's blend is unused).
+    ImageMap(Arc<ImageMap>),
     /// A pattern that luz does not evaluate yet; it evaluates to 0.
     Unsupported(String),
+}
+
+/// An image read for a scene: pixels in the scene's working colour space.
+#[derive(Clone, PartialEq)]
+pub struct Image {
+    /// The file it was read from (for messages).
+    pub path: String,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Row-major pixels, top row first: red, green, blue (the scene's working
+    /// space, as POV-Ray takes image colours: linear when `assumed_gamma` is 1),
+    /// and POV-Ray's transmit (1 − alpha).
+    pub pixels: Vec<[f32; 4]>,
+    /// The file stores radiance (HDR, OpenEXR): values may exceed 1.
+    pub high_dynamic_range: bool,
+}
+
+impl std::fmt::Debug for Image {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Image({:?}, {}x{})", self.path, self.width, self.height)
+    }
+}
+
+/// How `image_map` wraps its image around space (`map_type`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MapType {
+    /// 0: the unit square of the x-y plane, repeated (or `once`).
+    Planar,
+    /// 1: longitude and latitude about the y axis (sky spheres, HDR maps).
+    Spherical,
+    /// 2: around the y axis, y from 0 to 1.
+    Cylindrical,
+    /// 5: a torus of major radius given.
+    Torus(f64),
+    /// 7: Debevec's light probe (angular) mapping.
+    Angular,
+}
+
+/// `image_map { ... }`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImageMap {
+    /// The image.
+    pub image: Arc<Image>,
+    /// `map_type`.
+    pub map_type: MapType,
+    /// `interpolate`: 0 none, 2 bilinear, 3 bicubic, 4 normalised distance.
+    pub interpolate: u8,
+    /// `once`: no repetition; transparent outside.
+    pub once: bool,
+    /// `filter all F`: added to every pixel's filter.
+    pub filter_all: f64,
+    /// `transmit all T`: added to every pixel's transmit.
+    pub transmit_all: f64,
 }
 
 impl Pattern {

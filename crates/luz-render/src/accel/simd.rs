@@ -265,7 +265,9 @@ mod tests {
             }
             // SAFETY: AVX is present.
             let wide = unsafe { on_avx(&a, &b) };
-            let bits = |v: [f32; 8]| v.map(f32::to_bits);
+            // The same bits, except that any NaN matches any NaN (its payload and
+            // sign depend on the operand order the optimiser picks).
+            let bits = |v: [f32; 8]| v.map(|x| if x.is_nan() { u32::MAX } else { x.to_bits() });
             assert_eq!(bits(wide.0), bits(pair.0));
             assert_eq!(bits(wide.1), bits(pair.1));
             assert_eq!(bits(wide.2), bits(pair.2));

@@ -224,8 +224,7 @@ impl Integrator for PathTracer<'_> {
                     let w = if prev.delta {
                         1.0
                     } else {
-                        let pdf_light =
-                            lights.pick_pdf(e as usize) * crate::warp::UNIFORM_SPHERE_PDF;
+                        let pdf_light = lights.pick_pdf(e as usize) * env.pdf(ray.direction);
                         power_heuristic(prev.pdf, pdf_light)
                     };
                     radiance += beta * le * w;

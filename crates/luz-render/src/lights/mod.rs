@@ -149,6 +149,24 @@ pub struct Emitter {
 pub struct Environment {
     /// Uniform white instead of the scene's sky (the furnace).
     pub furnace: bool,
+    /// The sky's sampling table; `None` for a constant background (sampled
+    /// uniformly, which is exact for it).
+    pub map: Option<std::sync::Arc<EnvMap>>,
+}
+
+impl Environment {
+    /// A direction towards the environment and its density per steradian.
+    pub fn sample_direction(&self, u: [f64; 2]) -> Option<(Vec3, f64)> {
+        match &self.map {
+            Some(m) => m.sample(u),
+            None => Some((uniform_sphere(u), UNIFORM_SPHERE_PDF)),
+        }
+    }
+
+    /// The density per steradian of [`Environment::sample_direction`] for `wi`.
+    pub fn pdf(&self, wi: Vec3) -> f64 {
+        self.map.as_ref().map_or(UNIFORM_SPHERE_PDF, |m| m.pdf(wi))
+    }
 }
 
 /// The side of a leaf's surface that emits, as a sign on [`World::normal`]:
@@ -493,11 +511,11 @@ impl Light {
                 })
             }
             Light::Environment(env) => {
-                let wi = uniform_sphere(u);
+                let (wi, pdf) = env.sample_direction(u)?;
                 Some(LightSample {
                     wi,
                     li: env.le(scene, wi),
-                    pdf: UNIFORM_SPHERE_PDF,
+                    pdf,
                     distance: f64::INFINITY,
                     delta: false,
                 })
@@ -521,7 +539,7 @@ impl Light {
                 }
                 e.pdf_area(world, y) * d.length_squared() / cos_l
             }
-            Light::Environment(_) => UNIFORM_SPHERE_PDF,
+            Light::Environment(env) => env.pdf(wi),
         }
     }
 
@@ -598,7 +616,8 @@ impl Light {
             }
             Light::Environment(env) => {
                 let (center, radius) = bounds;
-                let dir = -uniform_sphere(v);
+                let (towards, pdf_direction) = env.sample_direction(v)?;
+                let dir = -towards;
                 let f = Frame::new(dir);
                 let (x, y) = concentric_disc(u);
                 let origin = center + f.s * (x * radius) + f.t * (y * radius) - dir * radius;
@@ -606,7 +625,7 @@ impl Light {
                     ray: Ray::new(origin, dir),
                     le: env.le(scene, -dir),
                     pdf_position: 1.0 / (PI * radius * radius),
-                    pdf_direction: UNIFORM_SPHERE_PDF,
+                    pdf_direction,
                     cos: 1.0,
                 })
             }
@@ -630,6 +649,7 @@ impl Light {
                 }
             }
             Light::Emitter(e) => e.typical * (PI * e.area),
+            Light::Environment(Environment { map: Some(m), .. }) => m.mean * (PI * sphere),
             Light::Environment(env) => {
                 let mut sum = Rgb::BLACK;
                 let n = 64;
@@ -708,7 +728,12 @@ impl Lights {
                 }
             }
         }
-        let env = Environment { furnace };
+        let map = if furnace {
+            None
+        } else {
+            EnvMap::build(scene, &|d| Rgb::from(sky_color(scene, d))).map(std::sync::Arc::new)
+        };
+        let env = Environment { furnace, map };
         let environment = if furnace || sky_has_light(scene) {
             lights.push(Light::Environment(env));
             Some(lights.len() as u32 - 1)
@@ -789,6 +814,9 @@ fn sky_has_light(scene: &Scene) -> bool {
     let bg = &scene.background;
     scene.sky.is_some() || (bg.rgb * (1.0 - bg.transmit)).max_component() > 0.0
 }
+
+mod envmap;
+pub use envmap::EnvMap;
 
 #[cfg(test)]
 mod tests;

@@ -487,3 +487,184 @@ fn area_light_points_and_emission_rays_are_uniform_by_chi_square() {
     assert!(chi_square::statistic(&positions) < chi_square::critical(nb * nb - 1));
     assert!(chi_square::statistic(&directions) < chi_square::critical(nb * nb - 1));
 }
+
+/// A sky of one `image_map { map_type 1 }`: a dim gradient with a small, very
+/// bright sun, turned by the sky's transform (the table is of world directions).
+fn hdr_sky_scene() -> Scene {
+    let (w, h) = (128u32, 64u32);
+    let mut pixels = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let sun = (x as i32 - 40).abs() < 3 && (y as i32 - 20).abs() < 2;
+            let g = 0.1 + 0.4 * (1.0 - y as f32 / h as f32);
+            pixels.push(if sun {
+                [500.0, 450.0, 400.0, 0.0]
+            } else {
+                [g * 0.6, g * 0.8, g, 0.0]
+            });
+        }
+    }
+    let image = luz_scene::ImageMap {
+        image: Arc::new(luz_scene::Image {
+            path: "sky".into(),
+            width: w,
+            height: h,
+            pixels,
+            high_dynamic_range: true,
+        }),
+        map_type: luz_scene::MapType::Spherical,
+        interpolate: 0,
+        once: false,
+        filter_all: 0.0,
+        transmit_all: 0.0,
+    };
+    let pigment = Pigment::Pattern(Arc::new(luz_scene::PatternPigment {
+        pattern: luz_scene::Pattern::ImageMap(Arc::new(image)),
+        blend: luz_scene::Blend::ColorMap(Vec::new()),
+        transform: Transform::IDENTITY,
+        frequency: 1.0,
+        phase: 0.0,
+        wave: luz_scene::WaveForm::Ramp,
+        turbulence: Vec3::ZERO,
+        octaves: 6,
+        omega: 0.5,
+        lambda: 2.0,
+        noise_generator: 2,
+    }));
+    Scene {
+        sky: Some(luz_scene::SkySphere {
+            pigments: vec![pigment],
+            transform: Transform::rotate_degrees(Vec3::new(20.0, 35.0, 0.0)),
+        }),
+        ..Scene::default()
+    }
+}
+
+#[test]
+fn the_environment_map_samples_its_density_by_chi_square() {
+    let scene = hdr_sky_scene();
+    let world = World::build(&scene);
+    let lights = Lights::build(&world, &scene, false);
+    let e = lights.environment.expect("the sky is a light") as usize;
+    let light = &lights.lights[e];
+    let Light::Environment(env) = light else {
+        panic!("not the environment")
+    };
+    let map = env.map.as_ref().expect("an image sky is tabulated");
+    // Bins of 8 × 8 table cells (the table is 128 × 64 for a 128-wide image).
+    let (bu, bv) = (16usize, 8usize);
+    let n = 400_000;
+    let mut rng = SampleRng::from_seed(11);
+    let mut counts = vec![0u64; bu * bv];
+    let (mut estimate, mut sun_hits) = (Rgb::BLACK, 0u64);
+    for _ in 0..n {
+        let s = light
+            .sample_li(&world, &scene, Vec3::ZERO, [rng.next_f64(), rng.next_f64()])
+            .expect("every sample finds the sky");
+        let (u, v) = envmap::coordinates(s.wi);
+        counts[((v * bv as f64) as usize).min(bv - 1) * bu
+            + ((u * bu as f64) as usize).min(bu - 1)] += 1;
+        // The density is the one pdf_li gives, and never 0 where there is light.
+        let pdf = light.pdf_li(&world, Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, s.wi);
+        assert!(
+            (pdf - s.pdf).abs() <= 1e-9 * pdf,
+            "pdf_li {pdf} vs {}",
+            s.pdf
+        );
+        assert!(s.pdf > 0.0 && s.li.is_finite());
+        estimate += s.li / s.pdf;
+        if s.li.r > 100.0 {
+            sun_hits += 1;
+        }
+    }
+    // Expected counts: the density integrated over each bin on a grid finer than
+    // the table's cells (dΩ = sin θ dθ dφ).
+    let sub = 32;
+    let mut expected = vec![0.0; bu * bv];
+    for (k, e) in expected.iter_mut().enumerate() {
+        let (bj, bi) = (k / bu, k % bu);
+        let mut acc = 0.0;
+        for a in 0..sub {
+            for b in 0..sub {
+                let u = (bi as f64 + (a as f64 + 0.5) / sub as f64) / bu as f64;
+                let v = (bj as f64 + (b as f64 + 0.5) / sub as f64) / bv as f64;
+                let d = envmap::direction(u, v);
+                acc += map.pdf(d) * (PI * v).sin();
+            }
+        }
+        *e = acc / (sub * sub) as f64 * (2.0 * PI / bu as f64) * (PI / bv as f64) * n as f64;
+    }
+    let total: f64 = expected.iter().sum();
+    assert!(
+        (total / n as f64 - 1.0).abs() < 1e-3,
+        "the density integrates to {}",
+        total / n as f64
+    );
+    let chi2 = chi_square::statistic_against(&counts, &expected);
+    assert!(chi2 < chi_square::critical(bu * bv - 1), "chi2 {chi2}");
+    // The sun is about 1 % of the sphere by area but most of its light: importance
+    // sampling sends most samples there, and ∫ L dω comes out right.
+    assert!(
+        sun_hits * 2 > n as u64,
+        "only {sun_hits} of {n} samples found the sun"
+    );
+    let mean = estimate / (n as f64 * 4.0 * PI);
+    for (a, b) in [
+        (mean.r, map.mean.r),
+        (mean.g, map.mean.g),
+        (mean.b, map.mean.b),
+    ] {
+        assert!(
+            (a - b).abs() < 0.01 * b,
+            "estimated mean radiance {a} vs table {b}"
+        );
+    }
+    // The density is not the uniform one: this test can tell them apart.
+    let uniform: Vec<f64> = expected
+        .iter()
+        .map(|_| n as f64 / (bu * bv) as f64)
+        .collect();
+    assert!(
+        chi_square::statistic_against(&counts, &uniform) > 10.0 * chi_square::critical(bu * bv - 1)
+    );
+}
+
+#[test]
+fn environment_emission_rays_follow_the_map_and_a_constant_sky_stays_uniform() {
+    let scene = hdr_sky_scene();
+    let world = World::build(&scene);
+    let lights = Lights::build(&world, &scene, false);
+    let light = &lights.lights[lights.environment.unwrap() as usize];
+    let Light::Environment(env) = light else {
+        panic!()
+    };
+    let mut rng = SampleRng::from_seed(5);
+    for _ in 0..2000 {
+        let s = light
+            .sample_le(
+                &world,
+                &scene,
+                (Vec3::ZERO, 1.0),
+                [rng.next_f64(), rng.next_f64()],
+                [rng.next_f64(), rng.next_f64()],
+            )
+            .unwrap();
+        // Photons travel away from the sky direction they came from.
+        let from = -s.ray.direction;
+        assert!((s.pdf_direction - env.pdf(from)).abs() <= 1e-9 * s.pdf_direction);
+        let le = env.le(&scene, from);
+        assert!((s.le.r - le.r).abs() <= 1e-9 * le.r.max(1.0));
+    }
+    // A plain background: no table, uniform density.
+    let plain = Scene {
+        background: Color::rgb(Vec3::splat(0.5)),
+        ..Scene::default()
+    };
+    let world = World::build(&plain);
+    let lights = Lights::build(&world, &plain, false);
+    let Light::Environment(env) = &lights.lights[lights.environment.unwrap() as usize] else {
+        panic!()
+    };
+    assert!(env.map.is_none());
+    assert_eq!(env.pdf(Vec3::Y), crate::warp::UNIFORM_SPHERE_PDF);
+}

@@ -48,6 +48,27 @@ const CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
     ),
     (
+        "missing_image",
+        "sphere { 0, 1\n  pigment { image_map { png \"no_such_image.png\" map_type 1 } }\n}\n",
+        "cannot find image file \"no_such_image.png\"",
+        2,
+        29,
+    ),
+    (
+        "bad_image_modifier",
+        "sphere { 0, 1 pigment { image_map { png \"x.png\"\n  map_typ 1 } } }\n",
+        "`map_typ` is not an image_map modifier",
+        2,
+        3,
+    ),
+    (
+        "bad_map_type",
+        "sphere { 0, 1 pigment { image_map { png \"x.png\" map_type 9 } } }\n",
+        "map_type 9 is not one of",
+        1,
+        58,
+    ),
+    (
         "endless_while",
         "#declare I = 0;\n#while (I < 1)\n  #declare J = I;\n#end\n",
         "endless",

@@ -674,3 +674,104 @@ fn povray_scenes_render_with_the_path_tracer() {
         ]);
     }
 }
+
+/// A flat Radiance file (uncompressed scanlines) of `w × h` linear pixels.
+fn write_rgbe(path: &Path, w: usize, h: usize, px: impl Fn(usize, usize) -> [f32; 3]) {
+    let mut bytes = format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n").into_bytes();
+    for y in 0..h {
+        for x in 0..w {
+            let c = px(x, y);
+            let m = c[0].max(c[1]).max(c[2]);
+            if m < 1e-30 {
+                bytes.extend_from_slice(&[0, 0, 0, 0]);
+                continue;
+            }
+            // m = f · 2^e with f in [0.5, 1).
+            let e = m.log2().floor() as i32 + 1;
+            let scale = 256.0 / 2f32.powi(e);
+            bytes.extend_from_slice(&[
+                (c[0] * scale) as u8,
+                (c[1] * scale) as u8,
+                (c[2] * scale) as u8,
+                (e + 128) as u8,
+            ]);
+        }
+    }
+    std::fs::write(path, bytes).unwrap();
+}
+
+/// An HDR sky with a small, very bright sun lights a diffuse floor as its
+/// irradiance says: L = ρ/π · ∫ L_sky cos θ dω, summed exactly over the image's
+/// pixels (nearest-pixel mapping, so the sky is constant on each). Only the
+/// environment's importance sampling finds the sun often enough for this to
+/// hold within 2 % at 64 samples per pixel.
+#[test]
+fn an_hdr_sky_lights_a_floor_by_its_irradiance() {
+    let dir = scratch("path-hdr-sky");
+    let (w, h) = (64usize, 32usize);
+    let sky = |x: usize, y: usize| -> [f32; 3] {
+        if (20..22).contains(&x) && (9..11).contains(&y) {
+            [300.0, 280.0, 240.0]
+        } else {
+            let g = 0.2 + 0.6 * (1.0 - y as f32 / h as f32);
+            [0.5 * g, 0.7 * g, g]
+        }
+    };
+    write_rgbe(&dir.join("sky.hdr"), w, h, sky);
+    // What the file holds after RGBE's rounding.
+    let read = luz_image::read_texture_image(&dir.join("sky.hdr"), None).unwrap();
+    let mut e = [0.0f64; 3];
+    for y in 0..h / 2 {
+        let lat =
+            |r: usize| std::f64::consts::FRAC_PI_2 - std::f64::consts::PI * r as f64 / h as f64;
+        let band = (lat(y).sin().powi(2) - lat(y + 1).sin().powi(2)) / 2.0;
+        for x in 0..w {
+            let p = read.pixels[y * w + x];
+            for c in 0..3 {
+                e[c] += f64::from(p[c]) * band * 2.0 * std::f64::consts::PI / w as f64;
+            }
+        }
+    }
+    let s = scene(
+        &dir,
+        "sky.pov",
+        "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
+         camera { location <0, 1, 0> sky <0, 0, 1> look_at <0, 0, 0> angle 40 }\n\
+         sky_sphere { pigment { image_map { hdr \"sky.hdr\" map_type 1 } } }\n\
+         plane { y, 0 pigment { rgb 0.5 } finish { ambient 0 diffuse 1 } }\n",
+    );
+    let out = dir.join("sky.exr");
+    render(&[
+        &s,
+        "--method",
+        "path",
+        "--spp",
+        "64",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    let m = mean(&exr(&out));
+    for c in 0..3 {
+        let want = 0.5 / std::f64::consts::PI * e[c];
+        assert!(
+            (m[c] - want).abs() < 0.02 * want,
+            "channel {c}: floor radiance {} against {want}",
+            m[c]
+        );
+    }
+    // The classic method reads the same sky (for reflections and the background).
+    let png = dir.join("sky.png");
+    render(&[
+        &s,
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "--output",
+        png.to_str().unwrap(),
+    ]);
+}

@@ -1,0 +1,221 @@
+//! `image_map { [TYPE] "file" ... }`: the image read (found like an include
+//! file) and its colours taken to the scene's working space as POV-Ray 3.7 does:
+//! the file's values decoded by its gamma (sRGB for 8-bit formats unless `gamma`
+//! says otherwise; HDR and OpenEXR are linear), then encoded by the scene's
+//! `assumed_gamma`. A scene of POV-Ray 3.6 without `assumed_gamma` takes the
+//! values as stored, as POV-Ray does.
+
+use std::collections::hash_map::Entry;
+use std::sync::Arc;
+
+use luz_image::{read_texture_image, TextureFormat};
+use luz_scene::{Image, ImageMap, MapType};
+
+use crate::expr::srgb_to_linear;
+use crate::lexer::TokenKind;
+use crate::parser::{describe, PResult, Parser};
+
+/// How a file's values become linear.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum FileGamma {
+    /// `gamma srgb`, and the default for 8-bit formats.
+    Srgb,
+    /// `gamma G`: linear = value^G.
+    Power(f64),
+}
+
+impl Parser {
+    /// The body of `image_map { ... }` (after the keyword); `None`, with a
+    /// warning, for an image luz cannot read yet (its pattern evaluates to 0).
+    pub(crate) fn parse_image_map(&mut self) -> PResult<Option<ImageMap>> {
+        self.expect("{", "after image_map")?;
+        let mut format = None;
+        let t = self.peek_token()?.clone();
+        if let TokenKind::Ident(k) = &t.kind {
+            match TextureFormat::from_keyword(k) {
+                Some(f) => {
+                    self.next()?;
+                    format = Some(f);
+                }
+                None if matches!(&**k, "iff" | "tiff" | "bmp" | "sys" | "function") => {
+                    self.warn_once(
+                        t.span,
+                        if &**k == "function" {
+                            "image maps made from a function are not computed by luz yet".to_string()
+                        } else {
+                            format!("`{k}` images are not read by luz yet (png, exr, hdr, jpeg, gif, tga, ppm and pgm are)")
+                        },
+                    );
+                    self.skip_rest_of_block("image_map")?;
+                    return Ok(None);
+                }
+                None => {}
+            }
+        }
+        let name_span = self.peek_token()?.span;
+        let name = self.parse_string()?;
+        let mut m = ImageMap {
+            image: Arc::new(Image {
+                path: String::new(),
+                width: 0,
+                height: 0,
+                pixels: Vec::new(),
+                high_dynamic_range: false,
+            }),
+            map_type: MapType::Planar,
+            interpolate: 0,
+            once: false,
+            filter_all: 0.0,
+            transmit_all: 0.0,
+        };
+        let mut gamma = None;
+        loop {
+            let t = self.next()?;
+            let k = match &t.kind {
+                TokenKind::Punct("}") => break,
+                TokenKind::Ident(k) => k.clone(),
+                other => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!(
+                            "expected an image_map modifier or `}}`, found {}",
+                            describe(other)
+                        ),
+                    ))
+                }
+            };
+            match &*k {
+                "map_type" => {
+                    let sp = self.peek_token()?.span;
+                    let v = self.parse_float()?;
+                    m.map_type = match v as i64 {
+                        0 => MapType::Planar,
+                        1 => MapType::Spherical,
+                        2 => MapType::Cylindrical,
+                        5 => MapType::Torus(1.0),
+                        7 => MapType::Angular,
+                        _ => {
+                            return Err(self.error_at(
+                                sp,
+                                format!("map_type {v} is not one of 0 (planar), 1 (spherical), 2 (cylindrical), 5 (torus) or 7 (angular)"),
+                            ))
+                        }
+                    };
+                }
+                "interpolate" => {
+                    let v = self.parse_float()?;
+                    m.interpolate = v.clamp(0.0, 4.0) as u8;
+                }
+                "once" => m.once = true,
+                "gamma" => {
+                    gamma = Some(if self.eat_keyword("srgb")? {
+                        FileGamma::Srgb
+                    } else {
+                        let sp = self.peek_token()?.span;
+                        let g = self.parse_float()?;
+                        if !(g > 0.0 && g.is_finite()) {
+                            return Err(self.error_at(sp, "an image's gamma must be positive"));
+                        }
+                        FileGamma::Power(g)
+                    });
+                }
+                "premultiplied" => {
+                    // Non-premultiplied alpha is what luz reads; the flag itself is
+                    // accepted (POV-Ray's files are rarely premultiplied).
+                    self.parse_float()?;
+                    self.warn_once(t.span, "`premultiplied` in image_map is ignored");
+                }
+                "filter" | "transmit" => {
+                    if self.eat_keyword("all")? {
+                        let v = self.parse_float()?;
+                        if &*k == "filter" {
+                            m.filter_all = v;
+                        } else {
+                            m.transmit_all = v;
+                        }
+                    } else {
+                        // A palette index: luz expands palettes, so it has no index.
+                        self.parse_float()?;
+                        self.comma()?;
+                        self.parse_float()?;
+                        self.warn_once(
+                            t.span,
+                            format!("`{k} INDEX, AMOUNT` in image_map is ignored (palette entries are not kept)"),
+                        );
+                    }
+                }
+                "use_color" | "use_colour" | "use_index" => {}
+                _ => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!("`{k}` is not an image_map modifier (map_type, interpolate, once, gamma, filter, transmit)"),
+                    ))
+                }
+            }
+        }
+        let Some(path) = self.find_file(&name) else {
+            return Err(self.error_at(name_span, format!("cannot find image file \"{name}\"")));
+        };
+        let format = format.or_else(|| TextureFormat::from_path(&path));
+        let linear = format.is_some_and(TextureFormat::is_linear);
+        let file_gamma = gamma.unwrap_or(if linear {
+            FileGamma::Power(1.0)
+        } else {
+            FileGamma::Srgb
+        });
+        // The working space: `assumed_gamma`, else linear from 3.7 on, else none.
+        let working = match self.assumed_gamma {
+            Some(g) if g > 0.0 => Some(g),
+            Some(_) => Some(1.0),
+            None if self.version_given && self.version >= 3.7 - 1e-9 => Some(1.0),
+            None => None,
+        };
+        let key = (
+            path.clone(),
+            match (file_gamma, working) {
+                (FileGamma::Srgb, w) => w.map_or(1, |w| w.to_bits() ^ 0x5),
+                (FileGamma::Power(g), w) => g.to_bits() ^ w.map_or(3, f64::to_bits).rotate_left(17),
+            },
+        );
+        if let Entry::Occupied(e) = self.images.entry(key.clone()) {
+            m.image = e.get().clone();
+            return Ok(Some(m));
+        }
+        let read = read_texture_image(&path, format)
+            .map_err(|e| self.error_at(name_span, format!("cannot read image \"{name}\": {e}")))?;
+        let to_working = |v: f32| -> f32 {
+            let Some(w) = working else { return v };
+            let lin = match file_gamma {
+                FileGamma::Srgb => srgb_to_linear(f64::from(v.clamp(0.0, 1.0))),
+                FileGamma::Power(g) => f64::from(v.max(0.0)).powf(g),
+            };
+            if w == 1.0 {
+                lin as f32
+            } else {
+                lin.powf(1.0 / w) as f32
+            }
+        };
+        let pixels = read
+            .pixels
+            .iter()
+            .map(|p| {
+                [
+                    to_working(p[0]),
+                    to_working(p[1]),
+                    to_working(p[2]),
+                    1.0 - p[3],
+                ]
+            })
+            .collect();
+        let image = Arc::new(Image {
+            path: path.display().to_string(),
+            width: read.width as u32,
+            height: read.height as u32,
+            pixels,
+            high_dynamic_range: read.linear,
+        });
+        self.images.insert(key, image.clone());
+        m.image = image;
+        Ok(Some(m))
+    }
+}
