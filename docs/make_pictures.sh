@@ -31,6 +31,9 @@ cb=../shared/scenes/cornell_box.pov
 "$luz" render $cb --width 256 --height 256 --method path --spp 1024 --noise 0.02 --aux --output /tmp/luz-guide-cb.exr --quiet
 echo cornell
 
+"$luz" render examples/hdr_sky.pov --width 480 --height 270 --method path --spp 256 --output "$out/hdr_sky.path.png" --quiet
+echo hdr_sky
+
 pair whitted ../shared/scenes/whitted.pov
 pair radiosity_room ../shared/scenes/radiosity_room.pov
 pair soft_shadows ../shared/scenes/soft_shadows.pov
