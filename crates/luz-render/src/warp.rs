@@ -27,12 +27,37 @@ pub fn concentric_disc(u: [f64; 2]) -> (f64, f64) {
     if a == 0.0 && b == 0.0 {
         return (0.0, 0.0);
     }
-    let (r, theta) = if a.abs() > b.abs() {
-        (a, PI / 4.0 * (b / a))
+    // θ = π/4·(b/a), or π/2 − π/4·(a/b): both from sine and cosine of an angle
+    // within ±π/4, where short series are exact to 1e-13.
+    if a.abs() > b.abs() {
+        let (s, c) = sin_cos_quarter(PI / 4.0 * (b / a));
+        (a * c, a * s)
     } else {
-        (b, PI / 2.0 - PI / 4.0 * (a / b))
-    };
-    (r * theta.cos(), r * theta.sin())
+        let (s, c) = sin_cos_quarter(PI / 4.0 * (a / b));
+        (b * s, b * c)
+    }
+}
+
+/// `(sin t, cos t)` for `|t| ≤ π/4` by their Taylor series to t¹³ and t¹⁴
+/// (truncation below 1e-13 there), without a call into the maths library.
+#[inline]
+pub fn sin_cos_quarter(t: f64) -> (f64, f64) {
+    let t2 = t * t;
+    let s = t
+        * (1.0
+            + t2 * (-1.0 / 6.0
+                + t2 * (1.0 / 120.0
+                    + t2 * (-1.0 / 5040.0
+                        + t2 * (1.0 / 362_880.0
+                            + t2 * (-1.0 / 39_916_800.0 + t2 * (1.0 / 6_227_020_800.0)))))));
+    let c = 1.0
+        + t2 * (-0.5
+            + t2 * (1.0 / 24.0
+                + t2 * (-1.0 / 720.0
+                    + t2 * (1.0 / 40320.0
+                        + t2 * (-1.0 / 3_628_800.0
+                            + t2 * (1.0 / 479_001_600.0 + t2 * (-1.0 / 87_178_291_200.0)))))));
+    (s, c)
 }
 
 /// A direction in the local hemisphere z > 0 with density `cos θ / π` per
@@ -123,6 +148,31 @@ mod tests {
         let phi = w.y.atan2(w.x).rem_euclid(2.0 * PI);
         let pi = ((phi / (2.0 * PI) * nphi as f64) as usize).min(nphi - 1);
         zi * nphi + pi
+    }
+
+    #[test]
+    fn the_quarter_turn_series_are_sine_and_cosine() {
+        for i in 0..=10_000 {
+            let t = (i as f64 / 10_000.0 * 2.0 - 1.0) * PI / 4.0;
+            let (s, c) = sin_cos_quarter(t);
+            assert!(
+                (s - t.sin()).abs() < 1e-12 && (c - t.cos()).abs() < 1e-12,
+                "t {t}"
+            );
+        }
+        // The disc map is Shirley and Chiu's, to rounding.
+        let mut r = SampleRng::from_seed(3);
+        for _ in 0..10_000 {
+            let u = [r.next_f64(), r.next_f64()];
+            let (a, b) = (2.0 * u[0] - 1.0, 2.0 * u[1] - 1.0);
+            let (rr, th) = if a.abs() > b.abs() {
+                (a, PI / 4.0 * (b / a))
+            } else {
+                (b, PI / 2.0 - PI / 4.0 * (a / b))
+            };
+            let (x, y) = concentric_disc(u);
+            assert!((x - rr * th.cos()).abs() < 1e-12 && (y - rr * th.sin()).abs() < 1e-12);
+        }
     }
 
     #[test]
