@@ -1126,16 +1126,18 @@ impl Parser {
             }
             return Ok(());
         }
-        let Some(Value::Array(mut arr)) = self.lookup(&name) else {
+        // The array is taken out of its binding while the element is set, so that
+        // the binding's reference is the only one and no copy is made (a copy per
+        // element made filling an array quadratic); a shared array is copied.
+        let Some(Value::Array(mut arr)) = self.take_array(&name) else {
             return Err(self.error_at(nspan, format!("{name} is not an array")));
         };
         let Some(off) = array_offset(&arr, &idx) else {
+            let dims = arr.dims.clone();
+            self.declare(name.clone(), Value::Array(arr));
             return Err(self.error_at(
                 nspan,
-                format!(
-                    "array index {idx:?} out of range for {name} of size {:?}",
-                    arr.dims
-                ),
+                format!("array index {idx:?} out of range for {name} of size {dims:?}"),
             ));
         };
         Rc::make_mut(&mut arr).items[off] = Some(value);

@@ -511,7 +511,11 @@ pub const RESERVED: &[&str] = &[
 
 /// True for reserved words (which cannot be declared).
 pub fn is_reserved(word: &str) -> bool {
-    RESERVED.contains(&word)
+    // A set, not a scan of the list: every `#declare` asks.
+    static SET: std::sync::OnceLock<rustc_hash::FxHashSet<&'static str>> =
+        std::sync::OnceLock::new();
+    SET.get_or_init(|| RESERVED.iter().copied().collect())
+        .contains(word)
 }
 
 /// The reserved word nearest to `word` by edit distance, if close enough.

@@ -190,6 +190,38 @@ mod tests {
     }
 
     #[test]
+    fn array_elements_are_set_in_place_and_shared_arrays_copied_on_write() {
+        // Elements assigned in a loop; a copy shares nothing with the original once
+        // written; an index out of range is an error that leaves the array bound.
+        let s = scene_of(
+            "#declare A = array[5];\n\
+             #for (I, 0, 4) #declare A[I] = I * 10; #end\n\
+             #declare B = A;\n\
+             #declare B[1] = -1;\n\
+             #local C = A;\n\
+             #local C[2] = -2;\n\
+             sphere { <A[1], A[2], B[1]>, C[2] + 3 }\n",
+        );
+        match &s.objects[0].shape {
+            luz_scene::Shape::Sphere { center, radius } => {
+                assert_eq!((center.x, center.y, center.z), (10.0, 20.0, -1.0));
+                assert_eq!(*radius, 1.0);
+            }
+            other => panic!("not a sphere: {other:?}"),
+        }
+        let p = parse_str(
+            Path::new("t.pov"),
+            "#declare A = array[2];\n#declare A[2] = 1;\n".to_string(),
+            &ParseOptions::default(),
+        );
+        assert!(p.has_error());
+        assert!(p
+            .diagnostics
+            .iter()
+            .any(|d| d.message.contains("out of range")));
+    }
+
+    #[test]
     fn the_scene_noise_generator_reaches_earlier_patterns() {
         let gen = |text: &str| {
             let s = scene_of(text);

@@ -9,6 +9,10 @@
 //! into one file's tokens.
 
 use std::collections::HashMap;
+
+/// Identifier tables: FxHash (rustc's), several times faster than SipHash on
+/// short names; the scene's own names need no protection from collisions.
+type Names<V> = rustc_hash::FxHashMap<Rc<str>, V>;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
@@ -115,7 +119,7 @@ pub struct Parser {
     frames: Vec<Frame>,
     pub(crate) peeked: Option<Token>,
     conds: Vec<Cond>,
-    pub(crate) scopes: Vec<HashMap<Rc<str>, Binding>>,
+    pub(crate) scopes: Vec<Names<Binding>>,
     pub(crate) diagnostics: Vec<Diagnostic>,
     pub(crate) options: ParseOptions,
     scene_dir: PathBuf,
@@ -169,7 +173,7 @@ impl Parser {
             frames: Vec::new(),
             peeked: None,
             conds: Vec::new(),
-            scopes: vec![HashMap::new()],
+            scopes: vec![Names::default()],
             diagnostics: Vec::new(),
             options,
             scene_dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
@@ -563,6 +567,19 @@ impl Parser {
         match self.scopes[scope].get(&*key)? {
             Binding::Value(v) => Some(v.clone()),
             Binding::Ref { .. } => None,
+        }
+    }
+
+    /// The array bound to `name`, moved out of its binding (an empty string is
+    /// left there until the caller binds it again); `None`, and the binding left
+    /// as it is, when `name` is not an array.
+    pub(crate) fn take_array(&mut self, name: &str) -> Option<Value> {
+        let (scope, key) = self.find_binding(name)?;
+        match self.scopes[scope].get_mut(&*key)? {
+            Binding::Value(v @ Value::Array(_)) => {
+                Some(std::mem::replace(v, Value::Str(Rc::from(""))))
+            }
+            _ => None,
         }
     }
 
@@ -1188,7 +1205,7 @@ impl Parser {
                 format!("expected `(` after macro name {}", m.name),
             ));
         }
-        let mut scope: HashMap<Rc<str>, Binding> = HashMap::new();
+        let mut scope: Names<Binding> = Names::default();
         let mut i = 0;
         let closed_empty = self.eat(")")?;
         if !closed_empty {
@@ -1320,7 +1337,7 @@ impl Parser {
             self.file_tokens.insert(path.clone(), (id, toks.clone()));
             toks
         };
-        self.scopes.push(HashMap::new());
+        self.scopes.push(Names::default());
         let cond_base = self.conds.len();
         self.frames.push(Frame {
             tokens,
