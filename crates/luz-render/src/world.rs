@@ -999,7 +999,13 @@ impl Builder {
                 let tf = placement(o, parent);
                 let inh = self.inherit(o, &tf, inh);
                 for c in children {
-                    self.flatten_top(c, &tf, &inh, flags, out);
+                    // A child's own visibility flags add to the union's.
+                    let own = Flags {
+                        no_shadow: flags.no_shadow || c.no_shadow,
+                        no_image: flags.no_image || c.no_image,
+                        no_reflection: flags.no_reflection || c.no_reflection,
+                    };
+                    self.flatten_top(c, &tf, &inh, own, out);
                 }
                 return;
             }

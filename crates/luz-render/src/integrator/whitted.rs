@@ -632,10 +632,34 @@ impl<'a> Whitted<'a> {
             let q = ray.at(hit.t);
             let material = self.world.material(&hit);
             let (_, tp) = material.texture_at(q, time, false);
+            let interior = &material.interior;
+            // POV-Ray's `ComputeShadowTexture`: faked caustics brighten light crossing
+            // a surface near its normal, and light leaving an interior is faded by the
+            // distance it travelled inside.
+            let n = if interior.caustics != 0.0 || interior.fade_distance.abs() > 1e-10 {
+                Some(self.world.normal(&hit, q))
+            } else {
+                None
+            };
             let mut f = Vec3::ONE;
             for layer in texture_layers(&material.texture) {
                 let c = eval_pigment(&layer.pigment, tp);
                 f = f.mul_elem(c.rgb * c.filter + Vec3::splat(c.transmit));
+                if let (Some(n), true) = (n, interior.caustics != 0.0) {
+                    // POV-Ray's parser keeps `caustics C` as the exponent 45·C.
+                    f = f * (1.0 + n.dot(ldir).abs().powf(45.0 * interior.caustics));
+                }
+            }
+            if let Some(n) = n {
+                let leaving = n.dot(ldir) > 0.0;
+                if leaving && interior.fade_power > 0.0 && interior.fade_distance.abs() > 1e-10 {
+                    f = f.mul_elem(fade(
+                        interior.fade_distance,
+                        interior.fade_power,
+                        interior.fade_color,
+                        hit.t,
+                    ));
+                }
             }
             lc = lc.mul_elem(f);
             if lc.max_component() <= 0.0 {

@@ -3,6 +3,8 @@
 //! bound the issue sets (POV-Ray against itself with AA on and off: 0.005 to
 //! 0.077). A heat map of the difference is written next to the render on failure.
 
+use std::path::Path;
+
 use crate::common::{povray_binary, povray_includes, run, scratch, shared_or_skip, stderr};
 
 fn check(scene: &str, reference: &str, extra: &[&str], bound: f32) {
@@ -306,5 +308,143 @@ fn noise_patterns_and_normals_match_povray() {
             "{pattern}: mean FLIP {:.4} > {bound}",
             flip.mean
         );
+    }
+}
+
+/// Mean FLIP between POV-Ray's and luz's renders of `body` (a 3.7 scene with
+/// `assumed_gamma 1`) at 96 × 72, both made now in `dir`.
+fn flip_against_povray(povray: &Path, dir: &Path, name: &str, body: &str) -> f32 {
+    let scene = dir.join(format!("{name}.pov"));
+    std::fs::write(
+        &scene,
+        format!("#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 }}\n{body}"),
+    )
+    .unwrap();
+    let pov_out = dir.join(format!("{name}.pov.png"));
+    let o = std::process::Command::new(povray)
+        .current_dir(dir)
+        .args([
+            &format!("+I{name}.pov"),
+            &format!("+O{}", pov_out.display()),
+            "+W96",
+            "+H72",
+            "-A",
+            "-D",
+            "-V",
+            "+WT1",
+        ])
+        .output()
+        .expect("povray runs");
+    assert!(
+        pov_out.is_file(),
+        "povray failed on {name}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let luz_out = dir.join(format!("{name}.luz.png"));
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "96",
+        "--height",
+        "72",
+        "--output",
+        luz_out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "luz failed on {name}: {}", stderr(&o));
+    let a = luz_image::read_png(&pov_out).unwrap();
+    let b = luz_image::read_png(&luz_out).unwrap();
+    let flip = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+    eprintln!("{name}: mean FLIP {:.4}", flip.mean);
+    flip.mean
+}
+
+/// Light through glass and unions as POV-Ray computes it, against POV-Ray 3.7 in
+/// the same run: an interior's `fade_distance`/`fade_power` darkens the shadow by
+/// the chord the light travels inside, `caustics` (kept by POV-Ray's parser as
+/// the exponent 45·C) brightens its centre, and `no_shadow` on an object inside a
+/// union is its own. Measured 0.0000 for each; before, the shadow through the
+/// fading sphere was missing and the union's child cast its shadow.
+#[test]
+fn shadows_through_fading_glass_and_union_children_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-shadows");
+    let glass = |caustics: f64, fade: f64| {
+        format!(
+            "camera {{ location <0, 10, 0> look_at 0 angle 30 }}\n\
+             light_source {{ <0, 50, 0> rgb 1 }}\n\
+             plane {{ y, 0 pigment {{ rgb 1 }} finish {{ ambient 0 diffuse 1 }} }}\n\
+             sphere {{ <1, 2.2, 0>, 2 pigment {{ rgbf <1, 0.9, 0.8, 0.95> }} finish {{ ambient 0 diffuse 0 }}\n\
+               interior {{ ior 1.0 fade_distance {fade} fade_power 2 caustics {caustics} }} no_image }}\n"
+        )
+    };
+    let cases = [
+        ("fade", glass(0.0, 2.0)),
+        ("caustics", glass(2.0, 0.0)),
+        ("fade_and_caustics", glass(1.0, 1.5)),
+        (
+            "union_no_shadow",
+            "camera { location <0, 3, -6> look_at <0, 0.5, 0> angle 45 }\n\
+             light_source { <-4, 8, -3> rgb 1 }\n\
+             union {\n\
+               sphere { <0, 1.2, 0>, 0.8 pigment { rgb <1, 0.2, 0.1> } no_shadow }\n\
+               box { <-2, 0, -2>, <2, 0.2, 2> pigment { rgb 0.8 } }\n\
+             }\n"
+            .to_string(),
+        ),
+    ];
+    for (name, body) in &cases {
+        let f = flip_against_povray(&povray, &dir, name, body);
+        assert!(f <= 0.01, "{name}: mean FLIP {f:.4}");
+    }
+}
+
+/// `image_map` as POV-Ray maps it, against POV-Ray 3.7 in the same run: a PNG
+/// (written here) on a plane (planar, repeated, bilinear) and as a sky sphere
+/// (spherical), sRGB-decoded for the linear working space.
+#[test]
+fn image_maps_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-image-map");
+    let (w, h) = (16usize, 8usize);
+    let mut px = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            px.extend_from_slice(&[
+                (x * 16) as u8,
+                (y * 32) as u8,
+                if (x + y) % 2 == 0 { 200 } else { 40 },
+                255,
+            ]);
+        }
+    }
+    luz_image::write_png_rgba8(dir.join("map.png"), w, h, &px).unwrap();
+    let cases = [
+        (
+            "planar",
+            "camera { location <0, 0, -3> look_at 0 angle 50 }\n\
+             plane { z, 0 pigment { image_map { png \"map.png\" interpolate 2 } scale 0.8 translate <-0.3, -0.2, 0> }\n\
+               finish { ambient 1 diffuse 0 } }\n",
+        ),
+        (
+            "planar_once_nearest",
+            "camera { location <0, 0, -3> look_at 0 angle 50 }\n\
+             plane { z, 0 pigment { image_map { png \"map.png\" once } scale 1.5 translate <-0.7, -0.7, 0> }\n\
+               finish { ambient 1 diffuse 0 } }\n",
+        ),
+        (
+            "spherical_sky",
+            "camera { location 0 look_at <1, 0.3, 0.4> angle 90 }\n\
+             sky_sphere { pigment { image_map { png \"map.png\" map_type 1 } } }\n",
+        ),
+    ];
+    for (name, body) in cases {
+        let f = flip_against_povray(&povray, &dir, name, body);
+        assert!(f <= 0.02, "{name}: mean FLIP {f:.4}");
     }
 }
