@@ -647,7 +647,7 @@ impl<'a> Whitted<'a> {
                 f = f.mul_elem(c.rgb * c.filter + Vec3::splat(c.transmit));
                 if let (Some(n), true) = (n, interior.caustics != 0.0) {
                     // POV-Ray's parser keeps `caustics C` as the exponent 45·C.
-                    f = f * (1.0 + n.dot(ldir).abs().powf(45.0 * interior.caustics));
+                    f *= 1.0 + n.dot(ldir).abs().powf(45.0 * interior.caustics);
                 }
             }
             if let Some(n) = n {
