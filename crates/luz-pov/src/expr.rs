@@ -602,10 +602,26 @@ impl Parser {
             "true" | "yes" | "on" => f(1.0),
             "false" | "no" | "off" => f(0.0),
             "clock" => f(self.options.clock),
-            "clock_delta" => f(0.0),
-            "clock_on" => f(0.0),
-            "initial_clock" | "final_clock" => f(self.options.clock),
-            "initial_frame" | "final_frame" | "frame_number" => f(0.0),
+            "clock_delta" => f(self.options.animation.map_or(0.0, |a| a.clock_delta)),
+            "clock_on" => f(if self.options.animation.is_some() {
+                1.0
+            } else {
+                0.0
+            }),
+            "initial_clock" => f(self
+                .options
+                .animation
+                .map_or(self.options.clock, |a| a.initial_clock)),
+            "final_clock" => f(self
+                .options
+                .animation
+                .map_or(self.options.clock, |a| a.final_clock)),
+            "initial_frame" => f(self
+                .options
+                .animation
+                .map_or(0.0, |a| a.initial_frame as f64)),
+            "final_frame" => f(self.options.animation.map_or(0.0, |a| a.final_frame as f64)),
+            "frame_number" => f(self.options.animation.map_or(0.0, |a| a.frame as f64)),
             "image_width" => f(self.options.image_width as f64),
             "image_height" => f(self.options.image_height as f64),
             "version" => f(self.version),
@@ -1116,7 +1132,14 @@ impl Parser {
         }
         self.expect("=", &format!("after #declare {name}"))?;
         let value = self.parse_rvalue()?;
-        self.eat_raw(";")?;
+        if !self.eat_raw(";")? && self.version >= 3.5 - 1e-9 && matches!(value, Value::Num(_)) {
+            // POV-Ray 3.5 and later stop here too.
+            let at = self.peek_token()?.span;
+            return Err(self.error_at(
+                at,
+                format!("expected `;` after the value of `{name}`: declarations of floats, vectors and colours end with a semicolon (POV-Ray 3.5 and later)"),
+            ));
+        }
         let _ = span;
         if idx.is_empty() {
             if local {

@@ -22,8 +22,9 @@ mod textures;
 mod value;
 
 pub use function::{Function, Spline};
+pub use includes::installed_library_paths;
 pub use objects::PovObject;
-pub use parser::{ParseError, ParseOptions, Parser};
+pub use parser::{Animation, Declared, ParseError, ParseOptions, Parser};
 pub use scene::{CameraBuilder, ParsedScene};
 pub use source::{Diagnostic, Severity, SourceMap, Span};
 pub use value::{Num, Value};

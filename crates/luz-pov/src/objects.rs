@@ -389,7 +389,7 @@ impl Parser {
     fn parse_object_modifiers(&mut self, obj: &mut PovObject, kind: &str) -> PResult<()> {
         loop {
             let Some((t, k)) =
-                self.next_block_word("expected an object modifier or `}` in {kind}")?
+                self.next_block_word(&format!("expected an object modifier or `}}` in `{kind}`"))?
             else {
                 return Ok(());
             };

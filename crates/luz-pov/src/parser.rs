@@ -96,6 +96,38 @@ pub struct ParseOptions {
     pub image_height: u32,
     /// Most `#while`/`#for` iterations in the whole parse (0: the default, 20 million).
     pub max_loop_iterations: u64,
+    /// The frame being rendered, when the scene is rendered as an animation.
+    pub animation: Option<Animation>,
+    /// `Declare=NAME=VALUE` options: identifiers declared before the scene is read.
+    pub declares: Vec<(String, Declared)>,
+    /// `Version=` / `+MV`: the language version the scene starts in (3.7 when `None`).
+    pub version: Option<f64>,
+}
+
+/// One frame of an animation, as POV-Ray's language sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Animation {
+    /// `frame_number`.
+    pub frame: i64,
+    /// `initial_frame`.
+    pub initial_frame: i64,
+    /// `final_frame` (one more than given for a cyclic animation, as POV-Ray has it).
+    pub final_frame: i64,
+    /// `initial_clock`.
+    pub initial_clock: f64,
+    /// `final_clock`.
+    pub final_clock: f64,
+    /// `clock_delta`: the clock's step from one frame to the next.
+    pub clock_delta: f64,
+}
+
+/// The value of a `Declare=` option: a float, or a string when given in quotes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Declared {
+    /// `Declare=N=3.5`.
+    Float(f64),
+    /// `Declare=S="text"`.
+    Str(String),
 }
 
 impl std::fmt::Debug for ParseOptions {
@@ -167,7 +199,9 @@ impl Parser {
     }
 
     fn empty(sources: SourceMap, options: ParseOptions, path: &Path) -> Parser {
-        Parser {
+        let version = options.version;
+        let declares = options.declares.clone();
+        let mut p = Parser {
             sources,
             file_tokens: HashMap::new(),
             frames: Vec::new(),
@@ -187,7 +221,20 @@ impl Parser {
             rand_streams: Vec::new(),
             function_params: Vec::new(),
             nesting: 0,
+        };
+        if let Some(v) = version {
+            p.version = v;
+            p.version_given = true;
         }
+        // `Declare=` options: globals, as if declared before the scene's first line.
+        for (name, value) in declares {
+            let v = match value {
+                Declared::Float(x) => Value::Num(Num::float(x)),
+                Declared::Str(t) => Value::Str(Rc::from(t.as_str())),
+            };
+            p.scopes[0].insert(Rc::from(name.as_str()), Binding::Value(v));
+        }
+        p
     }
 
     /// Take the sources (for rendering diagnostics) and the diagnostics.
@@ -232,12 +279,29 @@ impl Parser {
 
     /// An error at `span`.
     pub(crate) fn error_at(&self, span: Span, message: impl Into<String>) -> ParseError {
+        let message = message.into();
         ParseError(Box::new(Diagnostic {
             severity: Severity::Error,
-            message: message.into(),
+            message,
             span: Some(span),
             chain: self.chain(),
         }))
+    }
+
+    /// The last `{` of `file` that no `}` closes.
+    fn unclosed_brace(&self, file: FileId) -> Option<Span> {
+        let (_, tokens) = self.file_tokens.values().find(|(id, _)| *id == file)?;
+        let mut open = Vec::new();
+        for t in tokens.iter() {
+            match t.kind {
+                TokenKind::Punct("{") => open.push(t.span),
+                TokenKind::Punct("}") => {
+                    open.pop();
+                }
+                _ => {}
+            }
+        }
+        open.last().copied()
     }
 
     /// A warning at `span`; parsing goes on.
@@ -454,6 +518,14 @@ impl Parser {
                 Ok(Some((t, k)))
             }
             TokenKind::Punct("}") => Ok(None),
+            // A block that runs to the end of its file: point at the `{` left open.
+            TokenKind::Eof => match self.unclosed_brace(t.span.file) {
+                Some(open) => Err(self.error_at(
+                    open,
+                    format!("{expected}, found the end of the file: this `{{` is never closed"),
+                )),
+                None => Err(self.error_at(t.span, format!("{expected}, found the end of the file"))),
+            },
             other => Err(self.error_at(t.span, format!("{expected}, found {}", describe(other)))),
         }
     }

@@ -131,6 +131,11 @@ impl Diagnostic {
             Severity::Note => "note",
         };
         let mut out = String::new();
+        if self.severity == Severity::Note && self.span.is_none() {
+            // `#debug` text, as POV-Ray prints it: as it is, newlines only where the
+            // scene writes them.
+            return self.message.clone();
+        }
         let Some(span) = self.span else {
             let _ = writeln!(out, "{kind}: {}", self.message);
             return out;

@@ -4,6 +4,8 @@
 
 use std::path::PathBuf;
 
+use crate::povopts;
+
 /// Settings of `luz render`.
 #[derive(Debug, Clone)]
 pub struct RenderArgs {
@@ -59,6 +61,62 @@ pub struct RenderArgs {
     pub accel: String,
     /// Print accelerator statistics.
     pub stats: bool,
+    /// Warnings about POV-Ray options that luz does not honour (printed before the render).
+    pub warnings: Vec<String>,
+    /// `--strict`: a refused option or a missing feature is an error.
+    pub strict: bool,
+    /// POV-Ray's message streams on the console (`-GD`, `-GW`, `-GS`, `-GR`, `-GA`).
+    pub debug_console: bool,
+    pub warning_console: bool,
+    pub statistic_console: bool,
+    pub render_console: bool,
+    /// Animation options.
+    pub anim: AnimArgs,
+    /// Partial render: start row, end row, start column, end column (fractions below 1,
+    /// else 1-based pixels).
+    pub region: [Option<f64>; 4],
+    /// `Declare=NAME=VALUE`.
+    pub declares: Vec<(String, luz_pov::Declared)>,
+    /// `Version=` / `+MV`.
+    pub version: Option<f64>,
+    /// `-F`: render without writing a file.
+    pub output_to_file: bool,
+    /// `+Fx`: POV-Ray's output type letter.
+    pub file_type: Option<char>,
+    /// `+FN16`, `Bits_Per_Color`.
+    pub bits: Option<u32>,
+    /// `luz render --help`.
+    pub help: bool,
+    /// The animation frame being rendered (set per frame by the driver).
+    pub frame: Option<luz_pov::Animation>,
+}
+
+/// POV-Ray's animation options.
+#[derive(Debug, Clone)]
+pub struct AnimArgs {
+    pub initial_frame: Option<i64>,
+    pub final_frame: Option<i64>,
+    pub initial_clock: f64,
+    pub final_clock: f64,
+    pub subset_start: Option<f64>,
+    pub subset_end: Option<f64>,
+    pub cyclic: bool,
+    pub frame_step: i64,
+}
+
+impl Default for AnimArgs {
+    fn default() -> Self {
+        AnimArgs {
+            initial_frame: None,
+            final_frame: None,
+            initial_clock: 0.0,
+            final_clock: 1.0,
+            subset_start: None,
+            subset_end: None,
+            cyclic: false,
+            frame_step: 1,
+        }
+    }
 }
 
 impl Default for RenderArgs {
@@ -90,6 +148,21 @@ impl Default for RenderArgs {
             clock: 0.0,
             accel: "bvh".into(),
             stats: false,
+            warnings: Vec::new(),
+            strict: false,
+            debug_console: true,
+            warning_console: true,
+            statistic_console: true,
+            render_console: true,
+            anim: AnimArgs::default(),
+            region: [None; 4],
+            declares: Vec::new(),
+            version: None,
+            output_to_file: true,
+            file_type: None,
+            bits: None,
+            help: false,
+            frame: None,
         }
     }
 }
@@ -119,7 +192,9 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
         match flag {
             "--output" | "-o" => r.output = Some(value(&mut i)?.into()),
             "--width" | "-w" => r.width = num(flag, &value(&mut i)?)?,
-            "--height" | "-h" => r.height = num(flag, &value(&mut i)?)?,
+            "--height" => r.height = num(flag, &value(&mut i)?)?,
+            "--help" | "-h" | "-?" => r.help = true,
+            "--strict" => r.strict = true,
             "--antialias" => r.antialias = Some(num(flag, &value(&mut i)?)?),
             "--aa-method" => r.aa_method = num(flag, &value(&mut i)?)?,
             "--aa-depth" => r.aa_depth = num(flag, &value(&mut i)?)?,
@@ -146,7 +221,16 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             _ if a.starts_with('+') || (a.starts_with('-') && a.len() > 1) => {
                 pov_switch(&mut r, a)?
             }
-            _ if a.to_ascii_lowercase().ends_with(".ini") => read_ini(&mut r, a)?,
+            _ if is_ini_spec(a) => read_ini_spec(&mut r, a)?,
+            // POV-Ray takes any .ini option on the command line: `Declare=N=3`, `Antialias=on`.
+            _ if a
+                .split_once('=')
+                .is_some_and(|(k, _)| povopts::by_ini(k).is_some()) =>
+            {
+                let (k, v) = a.split_once('=').expect("checked");
+                let o = povopts::by_ini(k).expect("checked");
+                povopts::apply(&mut r, o, None, v, a)?;
+            }
             _ => {
                 if r.scene.is_some() {
                     return Err(format!("more than one scene given: {a}"));
@@ -159,115 +243,102 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
     Ok(r)
 }
 
-/// One POV-Ray switch such as `+W320`, `-A`, `+A0.3`, `+AM2`, `+Ldir`.
+/// One POV-Ray switch such as `+W320`, `-A`, `+A0.3`, `+AM2`, `+Ldir`, `+KFF10`.
 fn pov_switch(r: &mut RenderArgs, a: &str) -> Result<(), String> {
     let on = a.starts_with('+');
-    let s = &a[1..];
-    let upper = s.to_ascii_uppercase();
-    let rest = |n: usize| &s[n..];
-    if upper.starts_with("AM") {
-        r.aa_method = num(a, rest(2))?;
-    } else if upper.starts_with('A') {
-        r.antialias = if on {
-            Some(if s.len() > 1 {
-                num(a, rest(1))?
-            } else {
-                r.antialias.unwrap_or(0.3)
-            })
-        } else {
-            None
-        };
-    } else if upper.starts_with("WT") {
-        r.threads = num(a, rest(2))?;
-    } else if upper.starts_with('W') {
-        r.width = num(a, rest(1))?;
-    } else if upper.starts_with('H') {
-        r.height = num(a, rest(1))?;
-    } else if upper.starts_with('I') {
-        r.scene = Some(rest(1).into());
-    } else if upper.starts_with('O') {
-        if on {
-            r.output = Some(rest(1).into());
-        }
-    } else if upper.starts_with('L') {
-        r.include_paths.push(rest(1).into());
-    } else if upper.starts_with('R') {
-        r.aa_depth = num(a, rest(1))?;
-    } else if upper.starts_with('J') {
-        r.jitter = if on {
-            if s.len() > 1 {
-                num(a, rest(1))?
-            } else {
-                1.0
-            }
-        } else {
-            0.0
-        };
-    } else if upper.starts_with('K') {
-        r.clock = num(a, rest(1))?;
-    } else if upper == "GA" && !on
-        || upper.starts_with('D')
-        || upper.starts_with('Q')
-        || upper.starts_with('V')
-        || upper.starts_with('F')
-        || upper.starts_with('P')
-        || upper.starts_with('X')
-        || upper.starts_with('G')
-        || upper.starts_with("UA")
-        || upper.starts_with('B')
-        || upper.starts_with('C')
-    {
-        // Display, quality, verbosity, file type, pause, abort, messages, alpha, blocks,
-        // continue: accepted; luz renders at full quality and picks the file type from
-        // the extension.
-    } else {
+    let Some((o, value)) = povopts::by_switch(&a[1..]) else {
         return Err(format!("unknown POV-Ray switch {a}"));
-    }
-    Ok(())
+    };
+    povopts::apply(r, o, Some(on), value, a)
 }
 
-/// A POV-Ray `.ini` file with its keys (`Input_File_Name`, `Width`, `Antialias`, ...).
-fn read_ini(r: &mut RenderArgs, path: &str) -> Result<(), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {path}: {e}"))?;
-    for (n, line) in text.lines().enumerate() {
-        let line = line.split(';').next().unwrap_or("").trim();
-        if line.is_empty() || line.starts_with('[') {
+/// True for `file.ini` and `file.ini[Section]`.
+fn is_ini_spec(a: &str) -> bool {
+    let file = a.split('[').next().unwrap_or(a);
+    file.to_ascii_lowercase().ends_with(".ini")
+}
+
+/// Where an .ini file is: as given, else in the library paths given so far, POV-Ray's
+/// `ini` folder and the installed POV-Ray's `Library_Path`s (as POV-Ray looks).
+fn find_ini(r: &RenderArgs, name: &str) -> Option<PathBuf> {
+    let p = PathBuf::from(name);
+    if p.is_file() || p.is_absolute() {
+        return p.is_file().then_some(p);
+    }
+    let mut dirs: Vec<PathBuf> = r.include_paths.clone();
+    dirs.push(PathBuf::from("/usr/share/povray-3.7/ini"));
+    dirs.extend(luz_pov::installed_library_paths());
+    dirs.into_iter().map(|d| d.join(name)).find(|c| c.is_file())
+}
+
+/// `file.ini` or `file.ini[Section]`: the lines before the first section always, and
+/// those of the named section (case-insensitive), as POV-Ray reads them.
+pub fn read_ini_spec(r: &mut RenderArgs, spec: &str) -> Result<(), String> {
+    let (file, section) = match spec.split_once('[') {
+        Some((f, s)) => (f, Some(s.trim_end_matches(']').trim().to_string())),
+        None => (spec, None),
+    };
+    let Some(path) = find_ini(r, file) else {
+        return Err(format!(
+            "cannot find {file} (looked in the current folder and the library paths)"
+        ));
+    };
+    let path_s = path.display().to_string();
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {path_s}: {e}"))?;
+    let mut current: Option<String> = None;
+    let mut found = section.is_none();
+    for (n, raw) in text.lines().enumerate() {
+        let line = raw.split(';').next().unwrap_or("").trim();
+        if line.is_empty() {
             continue;
         }
+        if let Some(name) = line.strip_prefix('[') {
+            let name = name.trim_end_matches(']').trim().to_string();
+            if section
+                .as_ref()
+                .is_some_and(|s| s.eq_ignore_ascii_case(&name))
+            {
+                found = true;
+            }
+            current = Some(name);
+            continue;
+        }
+        let wanted = match (&current, &section) {
+            (None, _) => true,
+            (Some(c), Some(s)) => c.eq_ignore_ascii_case(s),
+            (Some(_), None) => false,
+        };
+        if !wanted {
+            continue;
+        }
+        let loc = |e: String| format!("{path_s}:{}: {e}", n + 1);
         if line.starts_with('+') || line.starts_with('-') {
             for sw in line.split_whitespace() {
-                pov_switch(r, sw)?;
+                pov_switch(r, sw).map_err(loc)?;
             }
             continue;
         }
         let Some((k, v)) = line.split_once('=') else {
-            return Err(format!("{path}:{}: expected `Key=Value`", n + 1));
-        };
-        let (k, v) = (k.trim().to_ascii_lowercase(), v.trim().trim_matches('"'));
-        let boolv = || matches!(v.to_ascii_lowercase().as_str(), "on" | "true" | "yes" | "1");
-        let loc = |e: String| format!("{path}:{}: {e}", n + 1);
-        match k.as_str() {
-            "input_file_name" => r.scene = Some(v.into()),
-            "output_file_name" => r.output = Some(v.into()),
-            "width" => r.width = num(&k, v).map_err(loc)?,
-            "height" => r.height = num(&k, v).map_err(loc)?,
-            "antialias" => {
-                if boolv() {
-                    r.antialias.get_or_insert(0.3);
-                } else {
-                    r.antialias = None;
-                }
+            // A bare name is an .ini file to read, or the scene.
+            if is_ini_spec(line) {
+                read_ini_spec(r, line).map_err(loc)?;
+                continue;
             }
-            "antialias_threshold" => r.antialias = Some(num(&k, v).map_err(loc)?),
-            "antialias_depth" => r.aa_depth = num(&k, v).map_err(loc)?,
-            "sampling_method" => r.aa_method = num(&k, v).map_err(loc)?,
-            "jitter" => r.jitter = if boolv() { 1.0 } else { 0.0 },
-            "jitter_amount" => r.jitter = num(&k, v).map_err(loc)?,
-            "library_path" => r.include_paths.push(v.into()),
-            "work_threads" => r.threads = num(&k, v).map_err(loc)?,
-            "clock" => r.clock = num(&k, v).map_err(loc)?,
-            _ => {}
-        }
+            return Err(loc("expected `Key=Value`".into()));
+        };
+        let (k, v) = (k.trim(), v.trim().trim_matches('"'));
+        let Some(o) = povopts::by_ini(k) else {
+            return Err(loc(format!(
+                "unknown .ini key `{k}` (POV-Ray 3.7 has no such option)"
+            )));
+        };
+        povopts::apply(r, o, None, v, &format!("{k}= in {path_s}")).map_err(loc)?;
+    }
+    if !found {
+        return Err(format!(
+            "{path_s} has no section [{}]",
+            section.unwrap_or_default()
+        ));
     }
     Ok(())
 }

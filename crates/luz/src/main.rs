@@ -3,6 +3,7 @@
 mod args;
 mod bench;
 mod output;
+mod povopts;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -18,6 +19,7 @@ USAGE:
     luz bench accel --mesh FILE.obj|ply --rays FILE.rays [--accel bvh|grid|kdtree|none] [--threads N] [--reps R]
                                         time an accelerator on shared mesh and ray files (JSON)
     luz help                            this text
+    luz help options                    every POV-Ray 3.7 switch and .ini key, and what luz does with it
 
 RENDER OPTIONS:
     --output FILE        output image: .png (8-bit, POV-Ray's gamma rules), .exr (linear float),
@@ -51,8 +53,11 @@ RENDER OPTIONS:
     --no-refraction      transmitted rays go straight on (T = I)
     --clock C            value of `clock`
     --quiet              no progress bar, warnings or statistics
-  POV-Ray's switches and .ini files work too:
+    --strict             a POV-Ray option luz does not honour is an error, not a warning
+    --help, -h           this text
+  POV-Ray's switches and .ini files work too, with sections and any key on the command line:
     luz render +Iscene.pov +Oout.png +W320 +H240 +A0.3 +AM2 +R3 +J +WT2 +Ldir -D render.ini
+    luz render scene.pov +KFI1 +KFF10 \"quickres.ini[320x240, No AA]\" Declare=SIZE=2
 ";
 
 fn main() {
@@ -66,6 +71,10 @@ fn main() {
                 2
             }
         },
+        Some("help") if args.get(1).map(String::as_str) == Some("options") => {
+            print!("{}", povopts::markdown());
+            0
+        }
         Some("help") | Some("--help") | Some("-h") | None => {
             print!("{HELP}");
             0
@@ -91,13 +100,133 @@ fn run_render(raw: &[String]) -> i32 {
             return 2;
         }
     };
-    match render_scene(&args) {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("luz: {e}");
-            1
+    if args.help {
+        print!("{HELP}");
+        return 0;
+    }
+    if !args.quiet && args.warning_console {
+        for w in &args.warnings {
+            eprintln!("luz: warning: {w}");
         }
     }
+    if args.strict && !args.warnings.is_empty() {
+        eprintln!(
+            "luz: --strict: {} option(s) not done (see the warnings above); no image written",
+            args.warnings.len()
+        );
+        return 2;
+    }
+    let frames = match animation_frames(&args) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("luz: {e}");
+            return 2;
+        }
+    };
+    if frames.is_empty() {
+        return match render_scene(&args) {
+            Ok(code) => code,
+            Err(e) => {
+                eprintln!("luz: {e}");
+                1
+            }
+        };
+    }
+    let count = frames.len();
+    for (k, (frame_args, frame)) in frames.into_iter().enumerate() {
+        if !args.quiet && args.render_console {
+            eprintln!(
+                "luz: frame {} ({} of {count}), clock {:.6}",
+                frame.frame,
+                k + 1,
+                frame_args.clock
+            );
+        }
+        match render_scene(&frame_args) {
+            Ok(0) => {}
+            Ok(code) => return code,
+            Err(e) => {
+                eprintln!("luz: frame {}: {e}", frame.frame);
+                return 1;
+            }
+        }
+    }
+    0
+}
+
+/// The frames of an animation (`+KFI +KFF +KI +KF +KC +SF +EF`, `Frame_Step`), each
+/// with its own arguments (clock, numbered output file) and what the language sees;
+/// empty for a still image. As POV-Ray 3.7 does it: clock = initial + (final −
+/// initial)·(frame − first)/(last − first), a cyclic animation counting one frame
+/// more; files numbered with as many digits as the final frame has.
+fn animation_frames(args: &RenderArgs) -> Result<Vec<(RenderArgs, luz_pov::Animation)>, String> {
+    let a = &args.anim;
+    let Some(last) = a.final_frame else {
+        return Ok(Vec::new());
+    };
+    let first = a.initial_frame.unwrap_or(1);
+    if last < first {
+        return Err(format!(
+            "Final_Frame {last} is before Initial_Frame {first}"
+        ));
+    }
+    if last - first > 1_000_000 {
+        return Err(format!(
+            "{} frames are too many (at most 1000000)",
+            last - first + 1
+        ));
+    }
+    let end = if a.cyclic { last + 1 } else { last };
+    let delta = if end > first {
+        (a.final_clock - a.initial_clock) / (end - first) as f64
+    } else {
+        0.0
+    };
+    // Subsets: frame numbers, or fractions of the animation below 1.
+    let pick = |v: Option<f64>, default: i64| -> i64 {
+        match v {
+            Some(x) if x > 0.0 && x < 1.0 => first + (x * (last - first) as f64).ceil() as i64,
+            Some(x) => x as i64,
+            None => default,
+        }
+    };
+    let (from, to) = (
+        pick(a.subset_start, first).max(first),
+        pick(a.subset_end, last).min(last),
+    );
+    let digits = last.abs().to_string().len();
+    let scene = args.scene.clone().unwrap_or_default();
+    let base = args
+        .output
+        .clone()
+        .unwrap_or_else(|| scene.with_extension("png"));
+    let mut out = Vec::new();
+    let mut f = from;
+    while f <= to {
+        let mut fa = args.clone();
+        fa.clock = a.initial_clock + delta * (f - first) as f64;
+        let stem = base
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let ext = base
+            .extension()
+            .map(|e| format!(".{}", e.to_string_lossy()))
+            .unwrap_or_default();
+        fa.output = Some(base.with_file_name(format!("{stem}{f:0digits$}{ext}")));
+        let frame = luz_pov::Animation {
+            frame: f,
+            initial_frame: first,
+            final_frame: end,
+            initial_clock: a.initial_clock,
+            final_clock: a.final_clock,
+            clock_delta: delta,
+        };
+        fa.frame = Some(frame);
+        out.push((fa, frame));
+        f += a.frame_step;
+    }
+    Ok(out)
 }
 
 /// A scene around a mesh file (OBJ or PLY, `ply` picked by the extension): the mesh in light
@@ -252,6 +381,9 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             .ok()
             .and_then(|v| v.parse().ok())
             .unwrap_or(0),
+        animation: args.frame,
+        declares: args.declares.clone(),
+        version: args.version,
     };
     // `luz render model.obj` (or `.ply`): a quick look with a default camera and light.
     let ext = scene_path
@@ -263,14 +395,30 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     } else {
         luz_pov::parse_file(scene_path, &options)
     };
+    // `#debug` text runs on without newlines of its own; a message after it
+    // starts on a line of its own.
+    let mut mid_line = false;
     for d in &parsed.diagnostics {
+        let debug = d.severity == luz_pov::Severity::Note && d.span.is_none();
         let show = match d.severity {
             luz_pov::Severity::Error => true,
-            _ => !args.quiet,
+            luz_pov::Severity::Warning => !args.quiet && args.warning_console,
+            luz_pov::Severity::Note if debug => !args.quiet && args.debug_console,
+            luz_pov::Severity::Note => !args.quiet,
         };
         if show {
-            eprint!("{}", d.render(&parsed.sources));
+            let text = d.render(&parsed.sources);
+            if mid_line && !debug {
+                eprintln!();
+            }
+            eprint!("{text}");
+            if !text.is_empty() {
+                mid_line = debug && !text.ends_with('\n');
+            }
         }
+    }
+    if mid_line {
+        eprintln!();
     }
     let Some(scene) = parsed.scene else {
         eprintln!(
@@ -331,7 +479,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     } else {
         (args.width as u64) * (args.height as u64)
     };
-    let bar = if args.quiet {
+    let bar = if args.quiet || !args.render_console {
         indicatif::ProgressBar::hidden()
     } else {
         let b = indicatif::ProgressBar::with_draw_target(
@@ -456,17 +604,21 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     }
 
     let raw_view = view != View::Beauty;
-    output::write(
-        &output,
-        format,
-        &film,
-        if raw_view {
-            output::GammaRule::Srgb
-        } else {
-            gamma
-        },
-    )?;
-    if !args.quiet {
+    let mut film = film;
+    mask_region(&mut film, &args.region);
+    if args.output_to_file {
+        output::write(
+            &output,
+            format,
+            &film,
+            if raw_view {
+                output::GammaRule::Srgb
+            } else {
+                gamma
+            },
+        )?;
+    }
+    if !args.quiet && args.statistic_console {
         let s = &film.stats;
         eprintln!(
             "luz: wrote {} ({}x{}{})",
@@ -531,6 +683,40 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         return Ok(130);
     }
     Ok(0)
+}
+
+/// A partial render (`+SR +ER +SC +EC`): the pixels outside the region black, as
+/// POV-Ray 3.7 writes them. Values below 1 are fractions of the image, others
+/// 1-based pixel numbers.
+fn mask_region(film: &mut luz_render::Film, region: &[Option<f64>; 4]) {
+    if region.iter().all(Option::is_none) {
+        return;
+    }
+    let (w, h) = (film.width as f64, film.height as f64);
+    // First and last rendered row or column, 0-based: a fraction's end is exclusive
+    // (rows below ⌊0.6·48⌋ = 28), a pixel number's inclusive, as POV-Ray has them.
+    let at = |v: Option<f64>, size: f64, default: f64, end: bool| -> f64 {
+        match v {
+            Some(x) if x > 0.0 && x < 1.0 => (x * size).floor() - if end { 1.0 } else { 0.0 },
+            Some(x) => (x - 1.0).max(0.0),
+            None => default,
+        }
+    };
+    let (r0, r1) = (
+        at(region[0], h, 0.0, false),
+        at(region[1], h, h - 1.0, true),
+    );
+    let (c0, c1) = (
+        at(region[2], w, 0.0, false),
+        at(region[3], w, w - 1.0, true),
+    );
+    let width = film.width as usize;
+    for (i, p) in film.pixels.iter_mut().enumerate() {
+        let (x, y) = ((i % width) as f64, (i / width) as f64);
+        if y < r0 || y > r1 || x < c0 || x > c1 {
+            *p = [0.0; 3];
+        }
+    }
 }
 
 /// Where a progressive render keeps its checkpoint: beside the output.

@@ -36,7 +36,14 @@ const CASES: &[(&str, &str, &str, usize, usize)] = &[
     (
         "missing_brace",
         "sphere { 0, 1\n  pigment { color rgb 1 }\n",
-        "end of the file",
+        "in `sphere`, found the end of the file: this `{` is never closed",
+        1,
+        8,
+    ),
+    (
+        "declare_without_semicolon",
+        "#version 3.7;\n#declare R = 2\nsphere { 0, R }\n",
+        "expected `;` after the value of `R`",
         3,
         1,
     ),

@@ -813,3 +813,33 @@ fn motion_syntax_errors_are_located() {
         );
     }
 }
+
+/// `#debug` text is printed as it is, as POV-Ray prints it: pieces run on until
+/// the scene writes a newline; a warning after it starts on a line of its own.
+#[test]
+fn debug_text_runs_on_until_a_newline() {
+    let dir = scratch("cli-debug");
+    let s = dir.join("d.pov");
+    std::fs::write(
+        &s,
+        "#debug \"a\"\n#debug \"b\"\n#debug concat(\"c\", \"\\n\")\n#debug \"tail\"\n\
+         #warning \"after\"\nsphere { 0, 1 }\n",
+    )
+    .unwrap();
+    let out = dir.join("d.png");
+    let o = run(&[
+        "render",
+        s.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("abc\ntail\n"), "{e}");
+    assert!(!e.contains("note: a"), "{e}");
+    assert!(e.contains("#warning: after"), "{e}");
+}

@@ -448,3 +448,229 @@ fn image_maps_match_povray() {
         assert!(f <= 0.02, "{name}: mean FLIP {f:.4}");
     }
 }
+
+/// Files POV-Ray writes in `dir` for `args` (run there), sorted.
+fn povray_in(povray: &Path, dir: &Path, args: &[&str]) -> Vec<String> {
+    std::fs::create_dir_all(dir).unwrap();
+    let o = std::process::Command::new(povray)
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("povray runs");
+    assert!(
+        o.status.success(),
+        "povray {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    pngs(dir)
+}
+
+fn pngs(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".png"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// luz run in `dir`: the files it writes there.
+fn luz_in(dir: &Path, args: &[&str]) -> Vec<String> {
+    std::fs::create_dir_all(dir).unwrap();
+    let o = crate::common::luz()
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("luz runs");
+    assert!(o.status.success(), "luz {args:?}: {}", stderr(&o));
+    pngs(dir)
+}
+
+const SPIN: &str = "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
+    camera { location <0, 2, -5> look_at 0 angle 40 }\n\
+    light_source { <-5, 8, -6> rgb 1 }\n\
+    box { -1, 1 rotate <0, clock * 90, 20 * frame_number> translate x * clock_delta\n\
+      pigment { rgb <1, 0.5, 0.2> } }\n\
+    plane { y, -1.5 pigment { checker rgb 1 rgb 0.3 } }\n\
+    #if (clock_on) #if (final_frame < 10) #error \"final_frame\" #end #end\n";
+
+/// An animation as POV-Ray renders it: `+KFI1 +KFF10` on a scene that uses
+/// `clock`, `clock_delta`, `frame_number`, `clock_on` and `final_frame` writes the
+/// same ten numbered files as POV-Ray 3.7 (spin01.png ... spin10.png), each frame
+/// matching POV-Ray's (FLIP ≤ 0.05; measured 0.0000); the same from an .ini file, and
+/// a cyclic subset (`+KC +SF +EF`) gives POV-Ray's frames and clocks.
+#[test]
+fn animations_write_povrays_frames() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-animation");
+    for sub in ["pov", "luz", "ini", "pov-sub", "luz-sub"] {
+        let d = dir.join(sub);
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join("spin.pov"), SPIN).unwrap();
+    }
+    let sw = [
+        "+Ispin.pov",
+        "+W64",
+        "+H48",
+        "+KFI1",
+        "+KFF10",
+        "-A",
+        "-D",
+        "-V",
+        "+WT1",
+    ];
+    let pov = povray_in(&povray, &dir.join("pov"), &sw);
+    let expected: Vec<String> = (1..=10).map(|i| format!("spin{i:02}.png")).collect();
+    assert_eq!(pov, expected, "POV-Ray's own names");
+    let mut luz_args = vec!["render"];
+    luz_args.extend_from_slice(&sw);
+    luz_args.push("--quiet");
+    assert_eq!(luz_in(&dir.join("luz"), &luz_args), pov);
+    std::fs::write(
+        dir.join("ini/anim.ini"),
+        "Input_File_Name=spin.pov\nWidth=64\nHeight=48\nInitial_Frame=1\nFinal_Frame=10\nAntialias=off\n",
+    )
+    .unwrap();
+    assert_eq!(
+        luz_in(&dir.join("ini"), &["render", "anim.ini", "--quiet"]),
+        pov
+    );
+    for name in &pov {
+        for other in ["luz", "ini"] {
+            let a = luz_image::read_png(dir.join("pov").join(name)).unwrap();
+            let b = luz_image::read_png(dir.join(other).join(name)).unwrap();
+            let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+            assert!(f.mean <= 0.05, "{other}/{name}: FLIP {:.4}", f.mean);
+        }
+    }
+    // A cyclic animation's subset, and a frame step.
+    let sub = [
+        "+Ispin.pov",
+        "+Oq.png",
+        "+W64",
+        "+H48",
+        "+KFI1",
+        "+KFF12",
+        "+KC",
+        "+SF5",
+        "+EF9",
+        "-A",
+        "-D",
+        "-V",
+    ];
+    let pov = povray_in(&povray, &dir.join("pov-sub"), &sub);
+    let mut args = vec!["render"];
+    args.extend_from_slice(&sub);
+    args.extend_from_slice(&["+STP1", "--quiet"]);
+    assert_eq!(luz_in(&dir.join("luz-sub"), &args), pov);
+    assert_eq!(pov, ["q05.png", "q06.png", "q07.png", "q08.png", "q09.png"]);
+    for name in &pov {
+        let a = luz_image::read_png(dir.join("pov-sub").join(name)).unwrap();
+        let b = luz_image::read_png(dir.join("luz-sub").join(name)).unwrap();
+        let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+        assert!(f.mean <= 0.05, "{name}: FLIP {:.4}", f.mean);
+    }
+}
+
+/// POV-Ray's quickres.ini, found on the library path, with its sections: each picks
+/// the size POV-Ray picks. (POV-Ray's own command line cannot name a section with
+/// spaces, as all of quickres.ini's have, so POV-Ray reads a copy whose section
+/// names have none; luz reads the installed file by its real names.) A partial
+/// render (`+SR +ER +SC +EC`) blackens what POV-Ray leaves black; `Declare=`
+/// reaches the scene.
+#[test]
+fn ini_sections_partial_renders_and_declares_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-ini");
+    let quickres = std::fs::read_to_string("/usr/share/povray-3.7/ini/quickres.ini")
+        .expect("POV-Ray's quickres.ini (Debian povray)");
+    let plain = |s: &str| s.replace([' ', ','], "_").replace(':', "x");
+    let mut copy = String::new();
+    for line in quickres.lines() {
+        copy.push_str(&if line.starts_with('[') {
+            plain(line)
+        } else {
+            line.to_string()
+        });
+        copy.push('\n');
+    }
+    for (k, section) in ["160x120, No AA", "320x240, AA 0.3", "256x144, 16:9 No AA"]
+        .iter()
+        .enumerate()
+    {
+        let d = dir.join(format!("s{k}"));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(d.join("pov")).unwrap();
+        std::fs::write(d.join("spin.pov"), SPIN).unwrap();
+        std::fs::write(d.join("pov/quick.ini"), &copy).unwrap();
+        let pov_spec = format!("quick.ini[{}]", plain(section));
+        let pov = povray_in(
+            &povray,
+            &d.join("pov"),
+            &["../spin.pov", "+Op.png", &pov_spec, "-D", "-V"],
+        );
+        let spec = format!("quickres.ini[{section}]");
+        let luz = luz_in(
+            &d.join("luz"),
+            &["render", "../spin.pov", "+Ol.png", &spec, "--quiet"],
+        );
+        assert_eq!((pov.len(), luz.len()), (1, 1));
+        let a = luz_image::read_png(d.join("pov/p.png")).unwrap();
+        let b = luz_image::read_png(d.join("luz/l.png")).unwrap();
+        assert_eq!((a.width, a.height), (b.width, b.height), "[{section}]");
+    }
+    assert!(
+        crate::common::run(&["render", "x.pov", "quickres.ini[No Such Section]"])
+            .status
+            .code()
+            .is_some_and(|c| c != 0)
+    );
+    let d = dir.join("part");
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::write(
+        d.join("part.pov"),
+        SPIN.replace(
+            "pigment { rgb <1, 0.5, 0.2> }",
+            "pigment { rgb <1, 0.5, 0.2> * Bright }",
+        ),
+    )
+    .unwrap();
+    let region = ["+SR0.25", "+ER0.6", "+SC10", "+EC40"];
+    let mut pa = vec![
+        "+Ipart.pov",
+        "+Opart.pov.png",
+        "+W64",
+        "+H48",
+        "-D",
+        "-V",
+        "Declare=Bright=0.5",
+    ];
+    pa.extend_from_slice(&region);
+    povray_in(&povray, &d, &pa);
+    let mut la = vec![
+        "render",
+        "part.pov",
+        "--output",
+        "part.luz.png",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--quiet",
+        "Declare=Bright=0.5",
+    ];
+    la.extend_from_slice(&region);
+    luz_in(&d, &la);
+    let a = luz_image::read_png(d.join("part.pov.png")).unwrap();
+    let b = luz_image::read_png(d.join("part.luz.png")).unwrap();
+    let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+    assert!(f.mean <= 0.01, "partial render: FLIP {:.4}", f.mean);
+}

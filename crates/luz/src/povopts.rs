@@ -1,0 +1,622 @@
+//! Every option of POV-Ray 3.7's command line and `.ini` files (the tables of its
+//! `frontend/processrenderoptions.cpp`), each with what luz does with it:
+//! honoured, accepted because luz already behaves as asked (or it only concerns
+//! POV-Ray's display or its internal speed-ups), or refused with a warning that
+//! names it and says what luz does instead. None is ignored silently.
+//!
+//! The same table makes `docs/povray-options.md` (`luz help options`) and is
+//! walked by a test.
+
+use crate::args::RenderArgs;
+
+/// The type of an option's value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// On/off (`+X` / `-X`; `Key=on|off|true|false|yes|no|1|0`).
+    Bool,
+    /// A whole number.
+    Int,
+    /// A number.
+    Float,
+    /// A file name or text.
+    Text,
+}
+
+/// What luz does with an option.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Support {
+    /// Done as POV-Ray does it.
+    Honoured,
+    /// Accepted: luz already behaves as asked, or it concerns only POV-Ray's
+    /// display or internal speed-ups and the image is the same.
+    Accepted,
+    /// Not done: a warning says so (and what luz does instead).
+    Refused,
+}
+
+/// One POV-Ray option.
+#[derive(Clone, Copy, Debug)]
+pub struct PovOption {
+    /// The `.ini` key.
+    pub ini: &'static str,
+    /// Its command-line switches (without `+`/`-`), longest first.
+    pub switches: &'static [&'static str],
+    /// The value's type.
+    pub kind: Kind,
+    /// What luz does.
+    pub support: Support,
+    /// What luz does, in a sentence (the docs table and the warnings say it).
+    pub luz: &'static str,
+}
+
+use Kind::*;
+use Support::*;
+
+const fn o(
+    ini: &'static str,
+    switches: &'static [&'static str],
+    kind: Kind,
+    support: Support,
+    luz: &'static str,
+) -> PovOption {
+    PovOption {
+        ini,
+        switches,
+        kind,
+        support,
+        luz,
+    }
+}
+
+const NO_SHELL: &str =
+    "luz runs no shell commands (POV-Ray's shell-out security would have to allow them)";
+const NO_STREAM_FILE: &str =
+    "luz writes its messages to the terminal (standard error) only; redirect it to keep them";
+const DISPLAY_ONLY: &str = "concerns POV-Ray's preview window, which luz does not have";
+const SPEED_ONLY: &str =
+    "one of POV-Ray's internal speed-ups; luz's own accelerator (--accel) gives the same image";
+
+/// POV-Ray 3.7's options, by `.ini` key.
+pub const OPTIONS: &[PovOption] = &[
+    o("All_Console", &["GA"], Bool, Honoured, "-GA hides warnings, debug text and statistics (errors still show)"),
+    o("All_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("Antialias", &["A"], Bool, Honoured, "POV-Ray's adaptive antialiasing (method 1 or 2)"),
+    o("Antialias_Depth", &["R"], Int, Honoured, "antialiasing depth"),
+    o("Antialias_Gamma", &["AG"], Float, Refused, "luz compares samples with POV-Ray's default gamma, 2.5; other values are not used"),
+    o("Antialias_Threshold", &["A0"], Float, Honoured, "antialiasing threshold (+A0.3)"),
+    o("Append_File", &["GP"], Bool, Accepted, "luz writes no message files, so there is nothing to append to"),
+    o("Bits_Per_Color", &[], Int, Honoured, "8 bits per channel; 16 with +FN16 (PNG)"),
+    o("Bits_Per_Colour", &[], Int, Honoured, "as Bits_Per_Color"),
+    o("Bounding", &["MB", "B"], Bool, Accepted, SPEED_ONLY),
+    o("Bounding_Method", &["BM"], Int, Accepted, SPEED_ONLY),
+    o("Bounding_Threshold", &[], Int, Accepted, SPEED_ONLY),
+    o("BSP_BaseAccessCost", &[], Float, Accepted, SPEED_ONLY),
+    o("BSP_ChildAccessCost", &[], Float, Accepted, SPEED_ONLY),
+    o("BSP_ISectCost", &[], Float, Accepted, SPEED_ONLY),
+    o("BSP_MaxDepth", &[], Int, Accepted, SPEED_ONLY),
+    o("BSP_MissChance", &[], Float, Accepted, SPEED_ONLY),
+    o("Buffer_Output", &[], Bool, Accepted, "obsolete in POV-Ray 3.7 (it ignores it too)"),
+    o("Buffer_Size", &[], Int, Accepted, "obsolete in POV-Ray 3.7 (it ignores it too)"),
+    o("Clock", &["K"], Float, Honoured, "the value of `clock` for a still image"),
+    o("Clockless_Animation", &["KLA"], Bool, Refused, "luz animates through `clock`; frames without a clock are not rendered as an animation"),
+    o("Compression", &[], Int, Refused, "luz writes EXR without compression and PNG at its default level"),
+    o("Continue_Trace", &["C"], Bool, Refused, "luz does not continue a classic render from a partial image; a path render continues with --resume"),
+    o("Create_Continue_Trace_Log", &["CC"], Bool, Refused, "luz keeps no continue-trace log; path renders keep a checkpoint (FILE.luzckpt)"),
+    o("Create_Histogram", &[], Bool, Accepted, "obsolete in POV-Ray 3.7; luz's --view cost shows where render time goes"),
+    o("Create_Ini", &["GI"], Text, Refused, "luz does not write .ini files"),
+    o("Cyclic_Animation", &["KC"], Bool, Honoured, "the last frame stops one step short of the final clock, as POV-Ray does"),
+    o("Debug_Console", &["GD"], Bool, Honoured, "-GD hides #debug text"),
+    o("Debug_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("Declare", &[], Text, Honoured, "Declare=NAME=VALUE declares a float (or a string in quotes) before the scene is read"),
+    o("Display", &["D"], Bool, Refused, "luz has no preview window; the image goes to the output file (-D is what luz does)"),
+    o("Display_Gamma", &[], Text, Accepted, DISPLAY_ONLY),
+    o("Dither", &["TH"], Bool, Refused, "luz writes without dithering"),
+    o("Dither_Method", &[], Text, Refused, "luz writes without dithering"),
+    o("Draw_Vistas", &["UD"], Bool, Accepted, DISPLAY_ONLY),
+    o("End_Column", &["EC"], Float, Honoured, "partial render: last column (a fraction of the width below 1)"),
+    o("End_Row", &["ER"], Float, Honoured, "partial render: last row (a fraction of the height below 1)"),
+    o("Fatal_Console", &["GF"], Bool, Accepted, "luz always prints errors"),
+    o("Fatal_Error_Command", &[], Text, Refused, NO_SHELL),
+    o("Fatal_Error_Return", &[], Text, Refused, NO_SHELL),
+    o("Fatal_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("Field_Render", &["UF"], Bool, Refused, "luz renders whole frames, not interlaced fields"),
+    o("File_Gamma", &[], Text, Refused, "luz encodes 8-bit files by POV-Ray's rules for the scene (sRGB for 3.7 scenes); EXR and HDR are linear"),
+    o("Final_Clock", &["KF"], Float, Honoured, "the clock of the last frame"),
+    o("Final_Frame", &["KFF"], Int, Honoured, "the last frame of an animation; frames are written as NAME01.png ..."),
+    o("Frame_Step", &["STP"], Int, Honoured, "render every n-th frame"),
+    o("Grayscale_Output", &[], Bool, Refused, "luz writes colour images"),
+    o("Height", &["H"], Int, Honoured, "image height"),
+    o("High_Reproducibility", &["HR"], Bool, Accepted, "luz's output is always the same on any thread count"),
+    o("Histogram_Grid_Size", &[], Text, Accepted, "obsolete in POV-Ray 3.7"),
+    o("Histogram_Name", &[], Text, Accepted, "obsolete in POV-Ray 3.7"),
+    o("Histogram_Type", &[], Text, Accepted, "obsolete in POV-Ray 3.7"),
+    o("Include_Header", &["HI"], Text, Refused, "luz does not insert a header file; #include it in the scene"),
+    o("Include_Ini", &[], Text, Honoured, "reads another .ini file (with an optional [section])"),
+    o("Initial_Clock", &["KI"], Float, Honoured, "the clock of the first frame"),
+    o("Initial_Frame", &["KFI"], Int, Honoured, "the first frame of an animation"),
+    o("Input_File_Name", &["I"], Text, Honoured, "the scene"),
+    o("Jitter", &["J"], Bool, Honoured, "jitter of antialiasing samples"),
+    o("Jitter_Amount", &[], Float, Honoured, "jitter amount (+J0.5)"),
+    o("Library_Path", &["L"], Text, Honoured, "a folder searched for #include files, image files and .ini files"),
+    o("Light_Buffer", &["UL"], Bool, Accepted, SPEED_ONLY),
+    o("Max_Image_Buffer_Memory", &["MI"], Int, Accepted, "luz keeps the image in memory"),
+    o("Odd_Field", &["UO"], Bool, Refused, "luz renders whole frames, not interlaced fields"),
+    o("Output_Alpha", &["UA"], Bool, Refused, "luz writes no alpha channel yet; the background is opaque"),
+    o("Output_File_Name", &["O"], Text, Honoured, "the output file (a folder takes the scene's name)"),
+    o("Output_File_Type", &[], Text, Honoured, "N png, E exr, P ppm; T, C tga, H hdr, J jpeg through the image crate; B bmp and S refused (png)"),
+    o("Output_To_File", &["F"], Bool, Honoured, "-F renders without writing a file; +Fx picks the type"),
+    o("Palette", &[], Text, Accepted, DISPLAY_ONLY),
+    o("Pause_When_Done", &["P"], Bool, Refused, "luz returns when the image is written"),
+    o("Post_Frame_Command", &[], Text, Refused, NO_SHELL),
+    o("Post_Frame_Return", &[], Text, Refused, NO_SHELL),
+    o("Post_Scene_Command", &[], Text, Refused, NO_SHELL),
+    o("Post_Scene_Return", &[], Text, Refused, NO_SHELL),
+    o("Pre_Frame_Command", &[], Text, Refused, NO_SHELL),
+    o("Pre_Frame_Return", &[], Text, Refused, NO_SHELL),
+    o("Pre_Scene_Command", &[], Text, Refused, NO_SHELL),
+    o("Pre_Scene_Return", &[], Text, Refused, NO_SHELL),
+    o("Preview_End_Size", &["EP"], Int, Accepted, DISPLAY_ONLY),
+    o("Preview_Start_Size", &["SP"], Int, Accepted, DISPLAY_ONLY),
+    o("Quality", &["Q"], Int, Refused, "luz renders at full quality (+Q9 and above); lower levels are not simplified"),
+    o("Radiosity_File_Name", &["RF"], Text, Refused, "POV-Ray's radiosity is not computed by luz yet"),
+    o("Radiosity_From_File", &["RFI"], Bool, Refused, "POV-Ray's radiosity is not computed by luz yet"),
+    o("Radiosity_To_File", &["RFO"], Bool, Refused, "POV-Ray's radiosity is not computed by luz yet"),
+    o("Radiosity_Vain_Pretrace", &["RVP"], Bool, Accepted, "POV-Ray's radiosity is not computed by luz yet, so there is no pretrace"),
+    o("Real_Time_Raytracing", &["RTR"], Bool, Refused, "luz renders each frame to a file"),
+    o("Remove_Bounds", &["UR"], Bool, Accepted, SPEED_ONLY),
+    o("Render_Block_Size", &["BS"], Int, Accepted, "luz renders in tiles of its own; the image is the same"),
+    o("Render_Block_Step", &["RS"], Int, Accepted, "luz renders in tiles of its own; the image is the same"),
+    o("Render_Console", &["GR"], Bool, Honoured, "-GR hides the progress bar"),
+    o("Render_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("Render_Pattern", &["RP"], Int, Accepted, "luz renders in tiles of its own; the image is the same"),
+    o("Sampling_Method", &["AM"], Int, Honoured, "antialiasing method 1 or 2"),
+    o("Split_Unions", &["SU"], Bool, Accepted, SPEED_ONLY),
+    o("Start_Column", &["SC"], Float, Honoured, "partial render: first column (a fraction of the width below 1)"),
+    o("Start_Row", &["SR"], Float, Honoured, "partial render: first row (a fraction of the height below 1)"),
+    o("Statistic_Console", &["GS"], Bool, Honoured, "-GS hides the statistics"),
+    o("Statistic_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("Subset_End_Frame", &["EF0", "EF"], Float, Honoured, "the last frame to render (a fraction of the animation below 1)"),
+    o("Subset_Start_Frame", &["SF0", "SF"], Float, Honoured, "the first frame to render (a fraction of the animation below 1)"),
+    o("Test_Abort", &["X"], Bool, Accepted, "luz always stops cleanly on Ctrl-C, writing what it has"),
+    o("Test_Abort_Count", &[], Int, Accepted, "luz always stops cleanly on Ctrl-C, writing what it has"),
+    o("User_Abort_Command", &[], Text, Refused, NO_SHELL),
+    o("User_Abort_Return", &[], Text, Refused, NO_SHELL),
+    o("Verbose", &["V"], Bool, Accepted, "luz prints its statistics unless -GS or --quiet"),
+    o("Version", &["MV"], Float, Honoured, "the language version the scene starts in"),
+    o("Video_Mode", &[], Text, Accepted, DISPLAY_ONLY),
+    o("Vista_Buffer", &["UV"], Bool, Accepted, SPEED_ONLY),
+    o("Warning_Console", &["GW"], Bool, Honoured, "-GW hides warnings"),
+    o("Warning_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("Warning_Level", &["WL"], Int, Accepted, "luz prints every warning (each kind once)"),
+    o("Width", &["W"], Int, Honoured, "image width"),
+    o("Work_Threads", &["WT"], Int, Honoured, "worker threads"),
+];
+
+/// The option of an `.ini` key (case-insensitive).
+pub fn by_ini(key: &str) -> Option<&'static PovOption> {
+    OPTIONS.iter().find(|o| o.ini.eq_ignore_ascii_case(key))
+}
+
+/// The option of a switch body such as `KFF10` or `A0.3`, with the value part:
+/// the longest switch that starts it, as POV-Ray's table order gives it.
+pub fn by_switch(body: &str) -> Option<(&'static PovOption, &str)> {
+    let upper = body.to_ascii_uppercase();
+    let mut best: Option<(&'static PovOption, usize)> = None;
+    for o in OPTIONS {
+        for s in o.switches {
+            let matches = upper.starts_with(s);
+            // `A0.3` is the threshold, `A` alone is on/off; `+F` followed by a
+            // letter is the file type.
+            if matches && best.is_none_or(|(_, n)| s.len() > n) {
+                best = Some((o, s.len()));
+            }
+        }
+    }
+    let (o, n) = best?;
+    // `+A0.3`: the switch `A0` keeps its `0` as part of the value.
+    let n = if o.ini == "Antialias_Threshold"
+        || o.ini.starts_with("Subset_") && body[n - 1..].starts_with('0')
+    {
+        n - 1
+    } else {
+        n
+    };
+    Some((o, &body[n..]))
+}
+
+/// True/false of an `.ini` value.
+pub fn truth(v: &str) -> Option<bool> {
+    match v.trim().to_ascii_lowercase().as_str() {
+        "on" | "true" | "yes" | "1" => Some(true),
+        "off" | "false" | "no" | "0" => Some(false),
+        _ => None,
+    }
+}
+
+fn number<T: std::str::FromStr>(o: &PovOption, v: &str) -> Result<T, String> {
+    v.trim()
+        .parse()
+        .map_err(|_| format!("{}: `{v}` is not a valid number", o.ini))
+}
+
+/// The warning for a refused option.
+fn refusal(o: &PovOption, how: &str) -> String {
+    format!("POV-Ray's {} ({how}) is not done: {}", o.ini, o.luz)
+}
+
+/// Apply option `o`: `on` is the switch's sign (`None` from an `.ini` file),
+/// `value` the text after the switch or the `=`. Refused options add a warning.
+pub fn apply(
+    r: &mut RenderArgs,
+    o: &PovOption,
+    on: Option<bool>,
+    value: &str,
+    how: &str,
+) -> Result<(), String> {
+    let value = value.trim();
+    // The switch sign, or the .ini value, as on/off.
+    let flag = || -> Result<bool, String> {
+        match on {
+            Some(b) => Ok(b),
+            None => truth(value).ok_or_else(|| format!("{}: `{value}` is not on or off", o.ini)),
+        }
+    };
+    let has_value = !value.is_empty();
+    let warn = |r: &mut RenderArgs| r.warnings.push(refusal(o, how));
+    if o.ini.ends_with("_Console") && on == Some(true) && has_value {
+        // `+GDfile`: the stream to a file, which luz does not write.
+        let file = o.ini.replace("_Console", "_File");
+        if let Some(f) = by_ini(&file) {
+            r.warnings.push(refusal(f, how));
+        }
+        return Ok(());
+    }
+    match o.ini {
+        "All_Console" => {
+            let b = flag()?;
+            r.debug_console = b;
+            r.warning_console = b;
+            r.statistic_console = b;
+            r.render_console = b;
+        }
+        "Debug_Console" => r.debug_console = flag()?,
+        "Warning_Console" => r.warning_console = flag()?,
+        "Statistic_Console" => r.statistic_console = flag()?,
+        "Render_Console" => r.render_console = flag()?,
+        "Antialias" if on == Some(true) && has_value => r.antialias = Some(number(o, value)?),
+        "Antialias" => {
+            if flag()? {
+                r.antialias.get_or_insert(0.3);
+            } else {
+                r.antialias = None;
+            }
+        }
+        "Antialias_Threshold" => {
+            if on == Some(false) {
+                r.antialias = None;
+            } else {
+                r.antialias = Some(number(o, value)?);
+            }
+        }
+        "Antialias_Depth" => r.aa_depth = number(o, value)?,
+        "Sampling_Method" => r.aa_method = number(o, value)?,
+        "Antialias_Gamma" => {
+            if has_value && (number::<f64>(o, value)? - 2.5).abs() > 1e-9 {
+                warn(r);
+            }
+        }
+        "Jitter" => {
+            r.jitter = if !flag()? {
+                0.0
+            } else if has_value && on.is_some() {
+                number(o, value)?
+            } else {
+                1.0
+            }
+        }
+        "Jitter_Amount" => r.jitter = number(o, value)?,
+        "Width" => r.width = number(o, value)?,
+        "Height" => r.height = number(o, value)?,
+        "Work_Threads" => r.threads = number(o, value)?,
+        "Input_File_Name" => r.scene = Some(value.into()),
+        "Output_File_Name" => {
+            if on != Some(false) && has_value {
+                r.output = Some(value.into());
+            }
+        }
+        "Library_Path" => r.include_paths.push(value.into()),
+        "Clock" => r.clock = number(o, value)?,
+        "Initial_Frame" => r.anim.initial_frame = Some(number(o, value)?),
+        "Final_Frame" => r.anim.final_frame = Some(number(o, value)?),
+        "Initial_Clock" => r.anim.initial_clock = number(o, value)?,
+        "Final_Clock" => r.anim.final_clock = number(o, value)?,
+        "Subset_Start_Frame" => r.anim.subset_start = Some(number(o, value)?),
+        "Subset_End_Frame" => r.anim.subset_end = Some(number(o, value)?),
+        "Cyclic_Animation" => r.anim.cyclic = flag()?,
+        "Frame_Step" => {
+            let n: i64 = number(o, value)?;
+            if n < 1 {
+                return Err(format!("{}: the frame step must be at least 1", o.ini));
+            }
+            r.anim.frame_step = n;
+        }
+        "Start_Row" => r.region[0] = Some(number(o, value)?),
+        "End_Row" => r.region[1] = Some(number(o, value)?),
+        "Start_Column" => r.region[2] = Some(number(o, value)?),
+        "End_Column" => r.region[3] = Some(number(o, value)?),
+        "Declare" => {
+            let Some((name, v)) = value.split_once('=') else {
+                return Err(format!("Declare={value}: give NAME=VALUE"));
+            };
+            let name = name.trim();
+            let starts_well = name.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_');
+            if !starts_well || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+                return Err(format!("Declare={value}: `{name}` is not an identifier"));
+            }
+            let v = v.trim();
+            let d = if let Some(s) = v.strip_prefix('"') {
+                luz_pov::Declared::Str(s.trim_end_matches('"').to_string())
+            } else {
+                luz_pov::Declared::Float(v.parse().map_err(|_| {
+                    format!("Declare={value}: `{v}` is not a number (put a string in quotes)")
+                })?)
+            };
+            r.declares.push((name.to_string(), d));
+        }
+        "Version" => r.version = Some(number(o, value)?),
+        "Output_To_File" => {
+            // `+F` alone or with a type; `-F` writes nothing.
+            let b = match on {
+                Some(b) => b,
+                None => flag()?,
+            };
+            r.output_to_file = b;
+            if b && has_value && on.is_some() {
+                set_file_type(r, o, value, how)?;
+            }
+        }
+        "Output_File_Type" => set_file_type(r, o, value, how)?,
+        "Bits_Per_Color" | "Bits_Per_Colour" => {
+            let b: u32 = number(o, value)?;
+            r.bits = Some(b);
+        }
+        "Include_Ini" => crate::args::read_ini_spec(r, value)?,
+        "Quality" => {
+            if number::<i64>(o, value)? < 9 {
+                warn(r);
+            }
+        }
+        "Debug_File" | "Warning_File" | "Statistic_File" | "Render_File" | "Fatal_File"
+        | "All_File" => warn(r),
+        "Display" => {
+            if flag().unwrap_or(true) {
+                warn(r);
+            }
+        }
+        _ => match o.support {
+            Refused => {
+                // On/off options are refused only when switched on.
+                let asked = match o.kind {
+                    Bool => flag().unwrap_or(true),
+                    _ => true,
+                };
+                if asked {
+                    warn(r);
+                }
+            }
+            Accepted | Honoured => {}
+        },
+    }
+    Ok(())
+}
+
+/// `+FN16`, `+FE`, `Output_File_Type=T`, ...: the output type and its bits.
+fn set_file_type(r: &mut RenderArgs, o: &PovOption, value: &str, how: &str) -> Result<(), String> {
+    let mut chars = value.chars();
+    let Some(t) = chars.next() else {
+        return Ok(());
+    };
+    let rest: String = chars.collect();
+    let t = t.to_ascii_uppercase();
+    match t {
+        'N' | 'E' | 'P' | 'T' | 'C' | 'H' | 'J' => r.file_type = Some(t),
+        'S' => r.file_type = Some('N'),
+        'B' => {
+            r.warnings.push(format!(
+                "POV-Ray's {} ({how}) B (BMP) is not written by luz: PNG instead",
+                o.ini
+            ));
+            r.file_type = Some('N');
+        }
+        other => {
+            return Err(format!(
+                "{how}: unknown output file type `{other}` (N, E, P, T, C, H, J)"
+            ))
+        }
+    }
+    if !rest.is_empty() {
+        if rest.eq_ignore_ascii_case("g") {
+            r.warnings.push(format!(
+                "POV-Ray's Grayscale_Output ({how}) is not done: luz writes colour images"
+            ));
+        } else {
+            r.bits = Some(
+                rest.parse()
+                    .map_err(|_| format!("{how}: `{rest}` is not a number of bits"))?,
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The Markdown table of every option and what luz does (docs/povray-options.md).
+pub fn markdown() -> String {
+    let mut s = String::from(
+        "# POV-Ray 3.7's options in luz\n\n\
+         Every option of POV-Ray 3.7's command line and `.ini` files, with what luz does with it.\n\
+         *honoured*: done as POV-Ray does it. *accepted*: luz already behaves as asked, or the option\n\
+         only concerns POV-Ray's display or internal speed-ups and the image is the same.\n\
+         *refused*: not done; luz prints a warning naming the option and saying what it does instead\n\
+         (`--strict` makes that an error). Made by `luz help options`; a test walks this table.\n\n\
+         | .ini key | switch | luz | what luz does |\n|---|---|---|---|\n",
+    );
+    for o in OPTIONS {
+        let sw = if o.switches.is_empty() {
+            String::new()
+        } else {
+            o.switches
+                .iter()
+                .map(|s| format!("`+{}`", s.trim_end_matches('0')))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let sup = match o.support {
+            Honoured => "honoured",
+            Accepted => "accepted",
+            Refused => "refused",
+        };
+        s.push_str(&format!("| `{}` | {} | {} | {} |\n", o.ini, sw, sup, o.luz));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::args::parse_render_args;
+
+    /// A value of the option's type, for `Key=VALUE` and `+SWITCHVALUE`.
+    fn sample(o: &PovOption) -> &'static str {
+        match o.ini {
+            "Declare" => "N=1",
+            "Output_File_Type" => "N",
+            "Include_Ini" => "",
+            "Dither_Method" => "B2",
+            _ => match o.kind {
+                Bool => "on",
+                Int => "2",
+                Float => "0.5",
+                Text => "x.txt",
+            },
+        }
+    }
+
+    fn parse(words: &[&str]) -> Result<RenderArgs, String> {
+        parse_render_args(&words.iter().map(|w| w.to_string()).collect::<Vec<_>>())
+    }
+
+    /// Every option of the table, as an .ini key on the command line and as each of
+    /// its switches: known to luz, and warned about exactly when it is refused.
+    #[test]
+    fn every_povray_option_is_honoured_accepted_or_refused_with_a_warning() {
+        let mut seen = std::collections::HashSet::new();
+        for o in OPTIONS {
+            assert!(seen.insert(o.ini.to_ascii_lowercase()), "{} twice", o.ini);
+            if o.ini == "Include_Ini" {
+                continue;
+            }
+            let kv = format!("{}={}", o.ini, sample(o));
+            let r = parse(&["s.pov", &kv]).unwrap_or_else(|e| panic!("{kv}: {e}"));
+            let warned = r.warnings.iter().any(|w| w.contains(o.ini));
+            assert_eq!(
+                warned,
+                o.support == Refused,
+                "{kv}: warnings {:?}",
+                r.warnings
+            );
+            if o.support != Refused {
+                assert!(r.warnings.is_empty(), "{kv}: {:?}", r.warnings);
+            }
+            for sw in o.switches {
+                let value = match o.kind {
+                    Bool => "",
+                    _ => sample(o),
+                };
+                // `A0` and `SF0` carry the value's leading zero.
+                let text = format!("+{}{}", sw.trim_end_matches('0'), value);
+                let r = parse(&["s.pov", &text]).unwrap_or_else(|e| panic!("{text}: {e}"));
+                let (found, _) = by_switch(&text[1..]).expect("a switch");
+                assert_eq!(found.ini, o.ini, "{text} is read as {}", found.ini);
+                let warned = !r.warnings.is_empty();
+                assert_eq!(warned, o.support == Refused, "{text}: {:?}", r.warnings);
+                if o.kind == Bool {
+                    // Switched off, nothing is refused.
+                    let off = format!("-{sw}");
+                    let r = parse(&["s.pov", &off]).unwrap_or_else(|e| panic!("{off}: {e}"));
+                    assert!(r.warnings.is_empty(), "{off}: {:?}", r.warnings);
+                }
+            }
+        }
+        // A key POV-Ray does not have is an error, not silence.
+        assert!(parse(&["s.pov", "+ZZ9"]).is_err());
+    }
+
+    #[test]
+    fn switches_set_what_povray_sets() {
+        let r = parse(&[
+            "s.pov", "+KFI2", "+KFF12", "+KI0.5", "+KF2", "+KC", "+SF0.5", "+EF9", "+STP2",
+        ])
+        .unwrap();
+        let a = &r.anim;
+        assert_eq!(
+            (a.initial_frame, a.final_frame, a.cyclic, a.frame_step),
+            (Some(2), Some(12), true, 2)
+        );
+        assert_eq!(
+            (a.initial_clock, a.final_clock, a.subset_start, a.subset_end),
+            (0.5, 2.0, Some(0.5), Some(9.0))
+        );
+        let r = parse(&[
+            "s.pov", "+A0.2", "+AM2", "+R4", "+J0.5", "+W10", "+H20", "+WT3", "-F",
+        ])
+        .unwrap();
+        assert_eq!(
+            (r.antialias, r.aa_method, r.aa_depth, r.jitter),
+            (Some(0.2), 2, 4, 0.5)
+        );
+        assert_eq!(
+            (r.width, r.height, r.threads, r.output_to_file),
+            (10, 20, 3, false)
+        );
+        let r = parse(&[
+            "s.pov",
+            "+FN16",
+            "+SR0.25",
+            "+EC40",
+            "Declare=S=\"a b\"",
+            "Declare=N=2.5",
+            "+MV3.5",
+        ])
+        .unwrap();
+        assert_eq!(
+            (r.file_type, r.bits, r.version),
+            (Some('N'), Some(16), Some(3.5))
+        );
+        assert_eq!(r.region, [Some(0.25), None, None, Some(40.0)]);
+        assert_eq!(r.declares.len(), 2);
+        let r = parse(&["s.pov", "-GA"]).unwrap();
+        assert!(
+            !r.debug_console && !r.warning_console && !r.statistic_console && !r.render_console
+        );
+        let r = parse(&["s.pov", "+GAmessages.txt"]).unwrap();
+        assert!(
+            r.warnings.iter().any(|w| w.contains("All_File")),
+            "{:?}",
+            r.warnings
+        );
+        assert!(parse(&["s.pov", "Declare=1x=2"]).is_err());
+        assert!(parse(&["s.pov", "+Q9"]).unwrap().warnings.is_empty());
+    }
+
+    /// docs/povray-options.md is this table (made by `luz help options`).
+    #[test]
+    fn the_docs_table_is_current() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/povray-options.md");
+        let text = std::fs::read_to_string(&path).expect("docs/povray-options.md");
+        assert!(
+            text == markdown(),
+            "docs/povray-options.md is stale: run `luz help options > docs/povray-options.md`"
+        );
+    }
+}
