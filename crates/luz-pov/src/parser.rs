@@ -524,7 +524,9 @@ impl Parser {
                     open,
                     format!("{expected}, found the end of the file: this `{{` is never closed"),
                 )),
-                None => Err(self.error_at(t.span, format!("{expected}, found the end of the file"))),
+                None => {
+                    Err(self.error_at(t.span, format!("{expected}, found the end of the file")))
+                }
             },
             other => Err(self.error_at(t.span, format!("{expected}, found {}", describe(other)))),
         }

@@ -427,6 +427,23 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         );
         return Ok(1);
     };
+    if args.strict {
+        // Missing features and ignored settings (not the scene's own #warning).
+        let missing = parsed
+            .diagnostics
+            .iter()
+            .filter(|d| {
+                d.severity == luz_pov::Severity::Warning && !d.message.starts_with("#warning")
+            })
+            .count();
+        if missing > 0 {
+            eprintln!(
+                "luz: --strict: the scene uses {missing} thing(s) luz does not do (see the warnings{}); no image written",
+                if args.quiet { "; drop --quiet to see them" } else { " above" }
+            );
+            return Ok(1);
+        }
+    }
     let parse_time = t0.elapsed();
 
     let t1 = Instant::now();

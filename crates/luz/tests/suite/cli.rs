@@ -843,3 +843,50 @@ fn debug_text_runs_on_until_a_newline() {
     assert!(!e.contains("note: a"), "{e}");
     assert!(e.contains("#warning: after"), "{e}");
 }
+
+/// `--strict`: a POV-Ray option luz refuses, or a feature the scene uses that luz
+/// does not do, is an error with no image; without it, a warning naming it.
+#[test]
+fn strict_turns_refusals_and_missing_features_into_errors() {
+    let dir = scratch("cli-strict");
+    let plain = dir.join("plain.pov");
+    std::fs::write(&plain, "#version 3.7;\nsphere { 0, 1 pigment { rgb 1 } }\n").unwrap();
+    let fog = dir.join("fog.pov");
+    std::fs::write(
+        &fog,
+        "#version 3.7;\nfog { fog_type 2 distance 3 color rgb 1 fog_offset 0 fog_alt 1 }\nsphere { 0, 1 }\n",
+    )
+    .unwrap();
+    let out = dir.join("o.png");
+    let args = |scene: &std::path::Path, extra: &[&str]| {
+        let _ = std::fs::remove_file(&out);
+        let mut a = vec![
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--output",
+            out.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        run(&a)
+    };
+    let o = args(&plain, &["+UA"]);
+    assert!(o.status.success() && out.is_file());
+    assert!(
+        stderr(&o).contains("Output_Alpha (+UA) is not done"),
+        "{}",
+        stderr(&o)
+    );
+    let o = args(&plain, &["+UA", "--strict"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!out.is_file());
+    let o = args(&fog, &["--strict"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(!out.is_file());
+    assert!(args(&fog, &[]).status.success());
+    let o = args(&plain, &["--strict", "-D", "+Q9"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
