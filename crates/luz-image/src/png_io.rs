@@ -319,3 +319,64 @@ mod tests {
         ));
     }
 }
+
+/// Writes 16-bit RGB samples (`width * height * 3` values, row-major, top row
+/// first) as a 16-bit PNG.
+pub fn write_png_rgb16(
+    path: impl AsRef<Path>,
+    width: usize,
+    height: usize,
+    samples: &[u16],
+) -> Result<(), ImageError> {
+    let path = path.as_ref();
+    check_buffer_length(width, height, 3, samples.len())?;
+    let (png_width, png_height) = png_dimensions(width, height)?;
+    let file = File::create(path).map_err(|source| ImageError::io(path, source))?;
+    let encoding_error = |source| ImageError::PngEncoding {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut stream = BufWriter::new(file);
+    let mut encoder = png::Encoder::new(&mut stream, png_width, png_height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Sixteen);
+    encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    let mut writer = encoder.write_header().map_err(encoding_error)?;
+    // PNG stores 16-bit samples big-endian.
+    let bytes: Vec<u8> = samples.iter().flat_map(|s| s.to_be_bytes()).collect();
+    writer.write_image_data(&bytes).map_err(encoding_error)?;
+    writer.finish().map_err(encoding_error)?;
+    stream
+        .flush()
+        .map_err(|source| ImageError::io(path, source))
+}
+
+#[cfg(test)]
+mod sixteen_bit_tests {
+    use super::*;
+
+    #[test]
+    fn sixteen_bit_png_keeps_every_sample() {
+        let dir = std::env::temp_dir().join(format!("luz-png16-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("a.png");
+        let samples: Vec<u16> = (0..2 * 3 * 3).map(|i| (i as u16) * 3851).collect();
+        write_png_rgb16(&p, 3, 2, &samples).unwrap();
+        let mut decoder = png::Decoder::new(BufReader::new(File::open(&p).unwrap()));
+        decoder.set_transformations(png::Transformations::IDENTITY);
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(
+            (info.width, info.height, info.bit_depth),
+            (3, 2, png::BitDepth::Sixteen)
+        );
+        let back: Vec<u16> = buf[..info.buffer_size()]
+            .chunks(2)
+            .map(|b| u16::from_be_bytes([b[0], b[1]]))
+            .collect();
+        assert_eq!(back, samples);
+        assert!(write_png_rgb16(&p, 3, 2, &samples[1..]).is_err());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -189,6 +189,69 @@ fn read_with_image_crate(path: &Path, format: TextureFormat) -> Result<TextureIm
     })
 }
 
+/// Writes 8-bit RGB bytes as an uncompressed TGA, or RLE-compressed with `rle`
+/// (POV-Ray's `+FT` and `+FC`), through the `image` crate.
+pub fn write_tga_rgb8(
+    path: &Path,
+    width: usize,
+    height: usize,
+    bytes: &[u8],
+    rle: bool,
+) -> Result<(), ImageError> {
+    crate::buffer::check_buffer_length(width, height, 3, bytes.len())?;
+    let file = std::fs::File::create(path).map_err(|e| ImageError::io(path, e))?;
+    let mut w = std::io::BufWriter::new(file);
+    let mut enc = image::codecs::tga::TgaEncoder::new(&mut w);
+    if !rle {
+        enc = enc.disable_rle();
+    }
+    enc.encode(
+        bytes,
+        width as u32,
+        height as u32,
+        image::ExtendedColorType::Rgb8,
+    )
+    .map_err(|e| ImageError::unsupported("TGA", e.to_string()))?;
+    std::io::Write::flush(&mut w).map_err(|e| ImageError::io(path, e))
+}
+
+/// Writes 8-bit RGB bytes as a JPEG of quality `quality` (1–100).
+pub fn write_jpeg_rgb8(
+    path: &Path,
+    width: usize,
+    height: usize,
+    bytes: &[u8],
+    quality: u8,
+) -> Result<(), ImageError> {
+    crate::buffer::check_buffer_length(width, height, 3, bytes.len())?;
+    let file = std::fs::File::create(path).map_err(|e| ImageError::io(path, e))?;
+    let mut w = std::io::BufWriter::new(file);
+    let mut enc = image::codecs::jpeg::JpegEncoder::new_with_quality(&mut w, quality.clamp(1, 100));
+    enc.encode(
+        bytes,
+        width as u32,
+        height as u32,
+        image::ExtendedColorType::Rgb8,
+    )
+    .map_err(|e| ImageError::unsupported("JPEG", e.to_string()))?;
+    std::io::Write::flush(&mut w).map_err(|e| ImageError::io(path, e))
+}
+
+/// Writes linear RGB as a Radiance HDR (RGBE) file.
+pub fn write_hdr_rgb32(path: &Path, image: &crate::Rgb32Image) -> Result<(), ImageError> {
+    let file = std::fs::File::create(path).map_err(|e| ImageError::io(path, e))?;
+    let mut w = std::io::BufWriter::new(file);
+    let pixels: Vec<image::Rgb<f32>> = image
+        .pixels
+        .iter()
+        .map(|p| image::Rgb(p.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 })))
+        .collect();
+    image::codecs::hdr::HdrEncoder::new(&mut w)
+        .encode(&pixels, image.width, image.height)
+        .map_err(|e| ImageError::unsupported("Radiance HDR", e.to_string()))?;
+    std::io::Write::flush(&mut w).map_err(|e| ImageError::io(path, e))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -603,19 +603,17 @@ impl Parser {
             "false" | "no" | "off" => f(0.0),
             "clock" => f(self.options.clock),
             "clock_delta" => f(self.options.animation.map_or(0.0, |a| a.clock_delta)),
-            "clock_on" => f(if self.options.animation.is_some() {
-                1.0
-            } else {
-                0.0
-            }),
-            "initial_clock" => f(self
-                .options
-                .animation
-                .map_or(self.options.clock, |a| a.initial_clock)),
-            "final_clock" => f(self
-                .options
-                .animation
-                .map_or(self.options.clock, |a| a.final_clock)),
+            // As POV-Ray 3.7 has them: `clock_on` also for a still image given a clock
+            // (+K0.3), whose initial and final clocks stay 0.
+            "clock_on" => f(
+                if self.options.animation.is_some() || self.options.clock != 0.0 {
+                    1.0
+                } else {
+                    0.0
+                },
+            ),
+            "initial_clock" => f(self.options.animation.map_or(0.0, |a| a.initial_clock)),
+            "final_clock" => f(self.options.animation.map_or(0.0, |a| a.final_clock)),
             "initial_frame" => f(self
                 .options
                 .animation

@@ -363,11 +363,43 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             ))
         }
     };
-    let output = args
-        .output
-        .clone()
-        .unwrap_or_else(|| scene_path.with_extension("png"));
-    let format = output::Format::from_path(&output)?;
+    let named = args.output.clone().unwrap_or_else(|| {
+        scene_path.with_extension(
+            args.file_type
+                .and_then(output::Format::from_letter)
+                .map_or("png", |f| f.extension()),
+        )
+    });
+    // A folder takes the scene's name, as POV-Ray's +O does.
+    let named = if named.is_dir() {
+        named
+            .join(scene_path.file_name().unwrap_or_default())
+            .with_extension("")
+    } else {
+        named
+    };
+    let (output, format) = output::resolve(&named, args.file_type)?;
+    let bits = args.bits.unwrap_or(8);
+    if !(1..=16).contains(&bits) {
+        return Err(format!("{bits} bits per colour: POV-Ray takes 5 to 16"));
+    }
+    if bits > 8 && format != output::Format::Png {
+        return Err(format!(
+            "{bits} bits per colour: luz writes 16-bit files as PNG only (+FN16)"
+        ));
+    }
+    // Found before the render, not after: the folder the image goes to.
+    if args.output_to_file {
+        if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if !dir.is_dir() {
+                return Err(format!(
+                    "cannot write {}: the folder {} does not exist",
+                    output.display(),
+                    dir.display()
+                ));
+            }
+        }
+    }
 
     let t0 = Instant::now();
     let options = luz_pov::ParseOptions {
@@ -616,7 +648,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 complete: film.complete,
                 stats: Default::default(),
             };
-            output::write(&path, output::Format::Exr, &f, output::GammaRule::Srgb)?;
+            output::write(&path, output::Format::Exr, &f, output::GammaRule::Srgb, 8)?;
         }
     }
 
@@ -633,6 +665,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             } else {
                 gamma
             },
+            bits,
         )?;
     }
     if !args.quiet && args.statistic_console {

@@ -9,12 +9,18 @@ use luz_scene::GlobalSettings;
 /// Output file formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
-    /// 8-bit PNG.
+    /// PNG, 8 bits per channel (16 with `+FN16`).
     Png,
     /// Linear float OpenEXR.
     Exr,
     /// 8-bit binary PPM.
     Ppm,
+    /// 8-bit TGA; run-length encoded when `true` (POV-Ray's `+FC`).
+    Tga(bool),
+    /// Linear Radiance HDR (RGBE).
+    Hdr,
+    /// JPEG (quality 95).
+    Jpeg,
 }
 
 impl Format {
@@ -29,11 +35,62 @@ impl Format {
             Some("png") => Ok(Format::Png),
             Some("exr") => Ok(Format::Exr),
             Some("ppm") => Ok(Format::Ppm),
+            Some("tga") => Ok(Format::Tga(false)),
+            Some("hdr") => Ok(Format::Hdr),
+            Some("jpg") | Some("jpeg") => Ok(Format::Jpeg),
             _ => Err(format!(
-                "{}: unknown output format (use .png, .exr or .ppm)",
+                "{}: unknown output format (use .png, .exr, .ppm, .tga, .hdr or .jpg, or POV-Ray's +Fx)",
                 p.display()
             )),
         }
+    }
+
+    /// POV-Ray's `+Fx` letter (N, E, P, T, C, H, J).
+    pub fn from_letter(c: char) -> Option<Format> {
+        Some(match c {
+            'N' => Format::Png,
+            'E' => Format::Exr,
+            'P' => Format::Ppm,
+            'T' => Format::Tga(false),
+            'C' => Format::Tga(true),
+            'H' => Format::Hdr,
+            'J' => Format::Jpeg,
+            _ => return None,
+        })
+    }
+
+    /// POV-Ray's default extension for the format.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Png => "png",
+            Format::Exr => "exr",
+            Format::Ppm => "ppm",
+            Format::Tga(_) => "tga",
+            Format::Hdr => "hdr",
+            Format::Jpeg => "jpg",
+        }
+    }
+}
+
+/// The output file and its format: `+Fx` picks the format (and the extension when
+/// the name has none, as POV-Ray adds it), else the name's extension does (PNG
+/// when it has none).
+pub fn resolve(
+    output: &Path,
+    letter: Option<char>,
+) -> Result<(std::path::PathBuf, Format), String> {
+    let has_ext = output.extension().is_some();
+    match letter.and_then(Format::from_letter) {
+        Some(f) => {
+            let p = if has_ext {
+                output.to_path_buf()
+            } else {
+                output.with_extension(f.extension())
+            };
+            Ok((p, f))
+        }
+        None if !has_ext => Ok((output.with_extension("png"), Format::Png)),
+        None => Ok((output.to_path_buf(), Format::from_path(output)?)),
     }
 }
 
@@ -85,6 +142,21 @@ impl GammaRule {
         )
     }
 
+    /// A 16-bit code by the same rule.
+    pub fn encode16(&self, v: f32) -> u16 {
+        let v = if v.is_finite() {
+            v.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let e = match self {
+            GammaRule::Assumed(g) => luz_image::linear_to_srgb(v.powf(*g as f32)),
+            GammaRule::Srgb => luz_image::linear_to_srgb(v),
+            GammaRule::Off => v,
+        };
+        (e.clamp(0.0, 1.0) * 65535.0 + 0.5).floor() as u16
+    }
+
     fn encode(&self, v: f32) -> u8 {
         let v = v.clamp(0.0, 1.0);
         let e = match self {
@@ -96,16 +168,29 @@ impl GammaRule {
     }
 }
 
-/// Write the film.
-pub fn write(path: &Path, format: Format, film: &Film, gamma: GammaRule) -> Result<(), String> {
+/// Write the film; `bits` above 8 writes a 16-bit PNG.
+pub fn write(
+    path: &Path,
+    format: Format,
+    film: &Film,
+    gamma: GammaRule,
+    bits: u32,
+) -> Result<(), String> {
     let (w, h) = (film.width as usize, film.height as usize);
     let err = |e: luz_image::ImageError| format!("cannot write {}: {e}", path.display());
+    let linear = || luz_image::Rgb32Image::from_pixels(w, h, film.pixels.clone());
     match format {
-        Format::Exr => {
-            let img = luz_image::Rgb32Image::from_pixels(w, h, film.pixels.clone()).map_err(err)?;
-            luz_image::write_exr_rgb32(path, &img).map_err(err)
+        Format::Exr => luz_image::write_exr_rgb32(path, &linear().map_err(err)?).map_err(err),
+        Format::Hdr => luz_image::write_hdr_rgb32(path, &linear().map_err(err)?).map_err(err),
+        Format::Png if bits > 8 => {
+            let samples: Vec<u16> = film
+                .pixels
+                .iter()
+                .flat_map(|p| p.map(|c| gamma.encode16(c)))
+                .collect();
+            luz_image::write_png_rgb16(path, w, h, &samples).map_err(err)
         }
-        Format::Png | Format::Ppm => {
+        Format::Png | Format::Ppm | Format::Tga(_) | Format::Jpeg => {
             let mut bytes = Vec::with_capacity(w * h * 3);
             // Rounding to the nearest code by a table of the steps instead of a power per value.
             let steps = gamma.thresholds();
@@ -117,10 +202,11 @@ pub fn write(path: &Path, format: Format, film: &Film, gamma: GammaRule) -> Resu
                     });
                 }
             }
-            if format == Format::Png {
-                luz_image::write_png_rgb8(path, w, h, &bytes).map_err(err)
-            } else {
-                luz_image::write_ppm(path, w, h, &bytes).map_err(err)
+            match format {
+                Format::Png => luz_image::write_png_rgb8(path, w, h, &bytes).map_err(err),
+                Format::Ppm => luz_image::write_ppm(path, w, h, &bytes).map_err(err),
+                Format::Tga(rle) => luz_image::write_tga_rgb8(path, w, h, &bytes, rle).map_err(err),
+                _ => luz_image::write_jpeg_rgb8(path, w, h, &bytes, 95).map_err(err),
             }
         }
     }

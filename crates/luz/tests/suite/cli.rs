@@ -890,3 +890,91 @@ fn strict_turns_refusals_and_missing_features_into_errors() {
     let o = args(&plain, &["--strict", "-D", "+Q9"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// POV-Ray's output types (`+FT +FC +FH +FJ +FN16 +FE +FP`), the extension added
+/// when the name has none: TGA holds the 8-bit PNG's codes exactly, Radiance HDR
+/// the EXR's linear values within RGBE's precision (1/128 relative), JPEG is close.
+#[test]
+fn output_types_read_back_as_the_exr_within_their_precision() {
+    let dir = scratch("cli-formats");
+    let scene = repo().join("examples/classic.pov");
+    let render = |extra: &[&str]| {
+        let mut a = vec!["render", scene.to_str().unwrap(), "+W48", "+H36", "--quiet"];
+        a.extend_from_slice(extra);
+        let o = run(&a);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+    };
+    let base = dir.join("img");
+    let b = base.to_str().unwrap();
+    for (t, ext) in [
+        ("+FT", "tga"),
+        ("+FC", "tga"),
+        ("+FH", "hdr"),
+        ("+FJ", "jpg"),
+        ("+FE", "exr"),
+        ("+FN", "png"),
+    ] {
+        let name = format!("{b}{}", &t[2..]);
+        render(&[&format!("+O{name}"), t]);
+        assert!(
+            std::path::Path::new(&format!("{name}.{ext}")).is_file(),
+            "{t}: no {name}.{ext}"
+        );
+    }
+    render(&[&format!("+O{b}16.png"), "+FN16"]);
+    let exr = luz_image::read_exr_rgb32(format!("{b}E.exr")).unwrap();
+    let png =
+        luz_image::read_texture_image(std::path::Path::new(&format!("{b}N.png")), None).unwrap();
+    for t in ["T", "C"] {
+        let tga = luz_image::read_texture_image(std::path::Path::new(&format!("{b}{t}.tga")), None)
+            .unwrap();
+        assert_eq!(tga.pixels, png.pixels, "+F{t}: TGA codes differ from PNG's");
+    }
+    let hdr =
+        luz_image::read_texture_image(std::path::Path::new(&format!("{b}H.hdr")), None).unwrap();
+    assert!(hdr.linear);
+    for (h, e) in hdr.pixels.iter().zip(&exr.pixels) {
+        for c in 0..3 {
+            let m = e[0].max(e[1]).max(e[2]);
+            assert!(
+                (h[c] - e[c]).abs() <= m / 64.0 + 1e-6,
+                "HDR {h:?} vs EXR {e:?}"
+            );
+        }
+    }
+    let jpg =
+        luz_image::read_texture_image(std::path::Path::new(&format!("{b}J.jpg")), None).unwrap();
+    let mean_err: f32 = jpg
+        .pixels
+        .iter()
+        .zip(&png.pixels)
+        .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).sum::<f32>() / 3.0)
+        .sum::<f32>()
+        / png.pixels.len() as f32;
+    assert!(mean_err < 0.02, "JPEG mean error {mean_err}");
+    // The 16-bit PNG rounds to the 8-bit one.
+    let p16 = luz_image::read_png(format!("{b}16.png")).unwrap();
+    let p8 = luz_image::read_png(format!("{b}N.png")).unwrap();
+    let worst = p16
+        .pixels
+        .iter()
+        .zip(&p8.pixels)
+        .flat_map(|(a, b)| (0..3).map(move |c| (i32::from(a[c]) - i32::from(b[c])).abs()))
+        .max();
+    assert!(
+        worst <= Some(1),
+        "16-bit PNG differs from the 8-bit one by {worst:?} codes"
+    );
+    // An output folder that does not exist is found before the render.
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "+W8",
+        "+H8",
+        "--output",
+        "/no/such/folder/x.png",
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
+}

@@ -494,7 +494,7 @@ const SPIN: &str = "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
     box { -1, 1 rotate <0, clock * 90, 20 * frame_number> translate x * clock_delta\n\
       pigment { rgb <1, 0.5, 0.2> } }\n\
     plane { y, -1.5 pigment { checker rgb 1 rgb 0.3 } }\n\
-    #if (clock_on) #if (final_frame < 10) #error \"final_frame\" #end #end\n";
+    #if (frame_number > 0 & final_frame < 10) #error \"final_frame\" #end\n";
 
 /// An animation as POV-Ray renders it: `+KFI1 +KFF10` on a scene that uses
 /// `clock`, `clock_delta`, `frame_number`, `clock_on` and `final_frame` writes the
@@ -673,4 +673,46 @@ fn ini_sections_partial_renders_and_declares_match_povray() {
     let b = luz_image::read_png(d.join("part.luz.png")).unwrap();
     let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
     assert!(f.mean <= 0.01, "partial render: FLIP {:.4}", f.mean);
+}
+
+/// `+FN16` writes a 16-bit PNG, as POV-Ray does, and the two agree (FLIP ≤ 0.05,
+/// read at 8 bits; measured 0.0000).
+#[test]
+fn sixteen_bit_png_matches_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-png16");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("spin.pov"), SPIN).unwrap();
+    povray_in(
+        &povray,
+        &dir,
+        &[
+            "+Ispin.pov",
+            "+Op.png",
+            "+W64",
+            "+H48",
+            "+FN16",
+            "-D",
+            "-V",
+            "+K0.3",
+        ],
+    );
+    luz_in(
+        &dir,
+        &[
+            "render", "spin.pov", "+Ol.png", "+W64", "+H48", "+FN16", "+K0.3", "--quiet",
+        ],
+    );
+    for f in ["p.png", "l.png"] {
+        let bytes = std::fs::read(dir.join(f)).unwrap();
+        // IHDR's bit depth: byte 24 of the file.
+        assert_eq!(bytes[24], 16, "{f} is not a 16-bit PNG");
+    }
+    let a = luz_image::read_png(dir.join("p.png")).unwrap();
+    let b = luz_image::read_png(dir.join("l.png")).unwrap();
+    let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+    assert!(f.mean <= 0.05, "FLIP {:.4}", f.mean);
 }
