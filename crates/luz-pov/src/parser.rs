@@ -167,6 +167,8 @@ pub struct Parser {
     /// Images already read, by file and gamma: a scene that maps one image many
     /// times reads it once.
     pub(crate) images: HashMap<(PathBuf, u64), std::sync::Arc<luz_scene::Image>>,
+    /// How many more times each warning given once came up.
+    pub(crate) repeats: HashMap<String, u32>,
     pub(crate) rand_streams: Vec<u32>,
     pub(crate) function_params: Vec<Rc<str>>,
     /// How deeply expressions and blocks are nested now.
@@ -218,6 +220,7 @@ impl Parser {
             noise_generator: None,
             assumed_gamma: None,
             images: HashMap::new(),
+            repeats: HashMap::new(),
             rand_streams: Vec::new(),
             function_params: Vec::new(),
             nesting: 0,
@@ -238,7 +241,13 @@ impl Parser {
     }
 
     /// Take the sources (for rendering diagnostics) and the diagnostics.
-    pub fn finish(self) -> (SourceMap, Vec<Diagnostic>) {
+    pub fn finish(mut self) -> (SourceMap, Vec<Diagnostic>) {
+        // A warning given once per kind says how often its kind came up.
+        for d in &mut self.diagnostics {
+            if let Some(&n) = self.repeats.get(&d.message) {
+                d.message = format!("{} ({} times in all)", d.message, n + 1);
+            }
+        }
         (self.sources, self.diagnostics)
     }
 
@@ -318,7 +327,9 @@ impl Parser {
     /// A warning once per message text.
     pub(crate) fn warn_once(&mut self, span: Span, message: impl Into<String>) {
         let m = message.into();
-        if !self.diagnostics.iter().any(|d| d.message == m) {
+        if self.diagnostics.iter().any(|d| d.message == m) {
+            *self.repeats.entry(m).or_insert(0) += 1;
+        } else {
             self.warn_at(span, m);
         }
     }

@@ -2,6 +2,7 @@
 
 mod args;
 mod bench;
+mod manual;
 mod output;
 mod povopts;
 
@@ -12,7 +13,7 @@ use std::time::Instant;
 use args::{parse_render_args, RenderArgs};
 use luz_render::{render, Antialias, RenderSettings, TracerOptions, View, World};
 
-const HELP: &str = "luz: realistic image synthesis from POV-Ray scenes
+pub(crate) const HELP: &str = "luz: realistic image synthesis from POV-Ray scenes
 
 USAGE:
     luz render SCENE [OPTIONS]          render a scene (.pov) to an image
@@ -20,10 +21,12 @@ USAGE:
                                         time an accelerator on shared mesh and ray files (JSON)
     luz help                            this text
     luz help options                    every POV-Ray 3.7 switch and .ini key, and what luz does with it
+    luz help man                        the man page (roff)
 
 RENDER OPTIONS:
-    --output FILE        output image: .png (8-bit, POV-Ray's gamma rules), .exr (linear float),
-                         .ppm; default: the scene's name with .png
+    --output FILE        output image: .png (8-bit, POV-Ray's gamma rules; 16-bit with +FN16),
+                         .exr and .hdr (linear float), .ppm, .tga, .jpg; or POV-Ray's +Fx type;
+                         default: the scene's name with .png
     --width W            image width (default 800)
     --height H           image height (default 600)
     --antialias T        adaptive antialiasing with threshold T (default: none)
@@ -71,6 +74,10 @@ fn main() {
                 2
             }
         },
+        Some("help") if args.get(1).map(String::as_str) == Some("man") => {
+            print!("{}", manual::man_page(HELP));
+            0
+        }
         Some("help") if args.get(1).map(String::as_str) == Some("options") => {
             print!("{}", povopts::markdown());
             0
@@ -728,6 +735,18 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 s.primitives as f64 / rays
             );
         }
+    }
+    // The summary: what the scene asked for that luz did not do.
+    let missing: Vec<&luz_pov::Diagnostic> = parsed
+        .diagnostics
+        .iter()
+        .filter(|d| d.severity == luz_pov::Severity::Warning && !d.message.starts_with("#warning"))
+        .collect();
+    if !missing.is_empty() && !args.quiet && args.warning_console {
+        eprintln!(
+            "luz: {} kind(s) of what this scene uses are not done by luz (warned above), so the image may differ from POV-Ray's; --strict refuses such scenes",
+            missing.len()
+        );
     }
     if !film.complete || cancel.load(Ordering::Relaxed) {
         return Ok(130);

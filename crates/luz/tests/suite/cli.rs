@@ -978,3 +978,40 @@ fn output_types_read_back_as_the_exr_within_their_precision() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
 }
+
+/// A feature luz does not do is warned about once per kind, with how often the
+/// scene uses it, and summed up after the render.
+#[test]
+fn missing_features_are_counted_and_summed_up() {
+    let dir = scratch("cli-counts");
+    let s = dir.join("c.pov");
+    let crackle = "sphere { 0, 1 pigment { crackle color_map { [0 rgb 0] [1 rgb 1] } } }\n";
+    std::fs::write(
+        &s,
+        format!("#version 3.7;\ncamera {{ location -5*z look_at 0 }}\n{crackle}{crackle}{crackle}"),
+    )
+    .unwrap();
+    let out = dir.join("c.png");
+    let o = run(&[
+        "render",
+        s.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert_eq!(
+        e.matches("`crackle` pattern is not evaluated yet").count(),
+        1,
+        "{e}"
+    );
+    assert!(e.contains("(3 times in all)"), "{e}");
+    assert!(
+        e.contains("1 kind(s) of what this scene uses are not done by luz"),
+        "{e}"
+    );
+}
