@@ -328,8 +328,29 @@ pub fn write_png_rgb16(
     height: usize,
     samples: &[u16],
 ) -> Result<(), ImageError> {
-    let path = path.as_ref();
-    check_buffer_length(width, height, 3, samples.len())?;
+    write_png16(path.as_ref(), width, height, png::ColorType::Rgb, samples)
+}
+
+/// Writes 16-bit RGBA samples (`width * height * 4`, alpha not premultiplied) as
+/// a 16-bit PNG.
+pub fn write_png_rgba16(
+    path: impl AsRef<Path>,
+    width: usize,
+    height: usize,
+    samples: &[u16],
+) -> Result<(), ImageError> {
+    write_png16(path.as_ref(), width, height, png::ColorType::Rgba, samples)
+}
+
+fn write_png16(
+    path: &Path,
+    width: usize,
+    height: usize,
+    color: png::ColorType,
+    samples: &[u16],
+) -> Result<(), ImageError> {
+    let channels = if color == png::ColorType::Rgba { 4 } else { 3 };
+    check_buffer_length(width, height, channels, samples.len())?;
     let (png_width, png_height) = png_dimensions(width, height)?;
     let file = File::create(path).map_err(|source| ImageError::io(path, source))?;
     let encoding_error = |source| ImageError::PngEncoding {
@@ -338,7 +359,7 @@ pub fn write_png_rgb16(
     };
     let mut stream = BufWriter::new(file);
     let mut encoder = png::Encoder::new(&mut stream, png_width, png_height);
-    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_color(color);
     encoder.set_depth(png::BitDepth::Sixteen);
     encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
     let mut writer = encoder.write_header().map_err(encoding_error)?;

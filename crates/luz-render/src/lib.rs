@@ -5,6 +5,7 @@
 #![deny(missing_docs)]
 
 pub mod accel;
+pub mod alpha;
 pub mod bsdf;
 pub mod bvh;
 pub mod color;

@@ -39,7 +39,13 @@ impl Default for Scene {
             camera: Camera::default(),
             lights: Vec::new(),
             objects: Vec::new(),
-            background: Color::BLACK,
+            // POV-Ray's default: black and fully transmitting, so that it is
+            // transparent in an image with alpha (+UA) and black otherwise.
+            background: Color {
+                rgb: Vec3::ZERO,
+                filter: 0.0,
+                transmit: 1.0,
+            },
             sky: None,
             fogs: Vec::new(),
             settings: GlobalSettings::default(),

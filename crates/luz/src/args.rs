@@ -87,6 +87,8 @@ pub struct RenderArgs {
     pub bits: Option<u32>,
     /// `luz render --help`.
     pub help: bool,
+    /// `+UA`: write an alpha channel.
+    pub alpha: bool,
     /// The animation frame being rendered (set per frame by the driver).
     pub frame: Option<luz_pov::Animation>,
 }
@@ -162,6 +164,7 @@ impl Default for RenderArgs {
             file_type: None,
             bits: None,
             help: false,
+            alpha: false,
             frame: None,
         }
     }

@@ -655,11 +655,34 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 complete: film.complete,
                 stats: Default::default(),
             };
-            output::write(&path, output::Format::Exr, &f, output::GammaRule::Srgb, 8)?;
+            output::write(
+                &path,
+                output::Format::Exr,
+                &f,
+                output::GammaRule::Srgb,
+                8,
+                None,
+            )?;
         }
     }
 
     let raw_view = view != View::Beauty;
+    // +UA: the classic method's coverage per pixel, written as PNG's alpha.
+    let alpha = if args.alpha && !progressive && format == output::Format::Png {
+        Some(
+            pool.install(|| {
+                luz_render::alpha::alpha_image(&world, &scene, args.width, args.height)
+            }),
+        )
+    } else {
+        if args.alpha && !args.quiet && args.warning_console {
+            eprintln!(
+                "luz: warning: +UA: luz writes alpha for the classic method into PNG files only; {} has none",
+                output.display()
+            );
+        }
+        None
+    };
     let mut film = film;
     mask_region(&mut film, &args.region);
     if args.output_to_file {
@@ -673,6 +696,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 gamma
             },
             bits,
+            alpha.as_deref(),
         )?;
     }
     if !args.quiet && args.statistic_console {

@@ -157,7 +157,7 @@ impl GammaRule {
         (e.clamp(0.0, 1.0) * 65535.0 + 0.5).floor() as u16
     }
 
-    fn encode(&self, v: f32) -> u8 {
+    pub fn encode(&self, v: f32) -> u8 {
         let v = v.clamp(0.0, 1.0);
         let e = match self {
             GammaRule::Assumed(g) => luz_image::linear_to_srgb(v.powf(*g as f32)),
@@ -168,16 +168,45 @@ impl GammaRule {
     }
 }
 
-/// Write the film; `bits` above 8 writes a 16-bit PNG.
+/// Write the film; `bits` above 8 writes a 16-bit PNG; `alpha` (coverage per
+/// pixel) writes RGBA PNG with the colour un-premultiplied, as POV-Ray writes it.
 pub fn write(
     path: &Path,
     format: Format,
     film: &Film,
     gamma: GammaRule,
     bits: u32,
+    alpha: Option<&[f32]>,
 ) -> Result<(), String> {
     let (w, h) = (film.width as usize, film.height as usize);
     let err = |e: luz_image::ImageError| format!("cannot write {}: {e}", path.display());
+    if let (Some(a), Format::Png) = (alpha, format) {
+        // Linear colour over coverage; nothing where nothing covers.
+        let straight = |p: &[f32; 3], a: f32| p.map(|c| if a > 0.0 { c / a } else { 0.0 });
+        return if bits > 8 {
+            let samples: Vec<u16> = film
+                .pixels
+                .iter()
+                .zip(a)
+                .flat_map(|(p, &a)| {
+                    let [r, g, b] = straight(p, a).map(|c| gamma.encode16(c));
+                    [r, g, b, (a.clamp(0.0, 1.0) * 65535.0 + 0.5) as u16]
+                })
+                .collect();
+            luz_image::write_png_rgba16(path, w, h, &samples).map_err(err)
+        } else {
+            let bytes: Vec<u8> = film
+                .pixels
+                .iter()
+                .zip(a)
+                .flat_map(|(p, &a)| {
+                    let [r, g, b] = straight(p, a).map(|c| gamma.encode(c));
+                    [r, g, b, (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8]
+                })
+                .collect();
+            luz_image::write_png_rgba8(path, w, h, &bytes).map_err(err)
+        };
+    }
     let linear = || luz_image::Rgb32Image::from_pixels(w, h, film.pixels.clone());
     match format {
         Format::Exr => luz_image::write_exr_rgb32(path, &linear().map_err(err)?).map_err(err),

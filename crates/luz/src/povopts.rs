@@ -141,7 +141,7 @@ pub const OPTIONS: &[PovOption] = &[
     o("Light_Buffer", &["UL"], Bool, Accepted, SPEED_ONLY),
     o("Max_Image_Buffer_Memory", &["MI"], Int, Accepted, "luz keeps the image in memory"),
     o("Odd_Field", &["UO"], Bool, Refused, "luz renders whole frames, not interlaced fields"),
-    o("Output_Alpha", &["UA"], Bool, Refused, "luz writes no alpha channel yet; the background is opaque"),
+    o("Output_Alpha", &["UA"], Bool, Honoured, "PNG with alpha (8 or 16 bits) for the classic method: transparent where camera rays reach a transparent background, colour not premultiplied"),
     o("Output_File_Name", &["O"], Text, Honoured, "the output file (a folder takes the scene's name)"),
     o("Output_File_Type", &[], Text, Honoured, "N png, E exr, P ppm; T, C tga, H hdr, J jpeg through the image crate; B bmp and S refused (png)"),
     o("Output_To_File", &["F"], Bool, Honoured, "-F renders without writing a file; +Fx picks the type"),
@@ -364,6 +364,7 @@ pub fn apply(
             r.declares.push((name.to_string(), d));
         }
         "Version" => r.version = Some(number(o, value)?),
+        "Output_Alpha" => r.alpha = flag()?,
         "Output_To_File" => {
             // `+F` alone or with a type; `-F` writes nothing.
             let b = match on {

@@ -873,14 +873,14 @@ fn strict_turns_refusals_and_missing_features_into_errors() {
         a.extend_from_slice(extra);
         run(&a)
     };
-    let o = args(&plain, &["+UA"]);
+    let o = args(&plain, &["+UF"]);
     assert!(o.status.success() && out.is_file());
     assert!(
-        stderr(&o).contains("Output_Alpha (+UA) is not done"),
+        stderr(&o).contains("Field_Render (+UF) is not done"),
         "{}",
         stderr(&o)
     );
-    let o = args(&plain, &["+UA", "--strict"]);
+    let o = args(&plain, &["+UF", "--strict"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(!out.is_file());
     let o = args(&fog, &["--strict"]);

@@ -716,3 +716,69 @@ fn sixteen_bit_png_matches_povray() {
     let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
     assert!(f.mean <= 0.05, "FLIP {:.4}", f.mean);
 }
+
+/// `+FN16 +UA`: a 16-bit RGBA PNG as POV-Ray writes it: transparent where camera
+/// rays reach the default (transparent) background, partly so through a
+/// transmitting sphere, the colour not premultiplied. Against POV-Ray in the same
+/// run: FLIP ≤ 0.05 and the alpha equal wherever POV-Ray's is 0 or 1, and within one
+/// 8-bit step elsewhere without antialiasing (measured: equal everywhere).
+#[test]
+fn alpha_png_matches_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-alpha");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("al.pov"),
+        "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
+         camera { location <0, 0, -4> look_at 0 angle 40 }\n\
+         light_source { <-5, 8, -6> rgb 1 }\n\
+         sphere { <-0.7, 0, 0>, 0.6 pigment { rgb <1, 0.5, 0.2> } }\n\
+         sphere { <0.7, 0, 0>, 0.6 pigment { rgbt <0.2, 1, 0.2, 0.6> } }\n\
+         box { <-2, -1.2, 1>, <2, -0.9, 3> pigment { rgbf <1, 0.8, 0.8, 0.5> } }\n",
+    )
+    .unwrap();
+    povray_in(
+        &povray,
+        &dir,
+        &[
+            "+Ial.pov", "+Op.png", "+W64", "+H48", "+FN16", "+UA", "-A", "-D", "-V",
+        ],
+    );
+    luz_in(
+        &dir,
+        &[
+            "render", "al.pov", "+Ol.png", "+W64", "+H48", "+FN16", "+UA", "--quiet",
+        ],
+    );
+    for f in ["p.png", "l.png"] {
+        let bytes = std::fs::read(dir.join(f)).unwrap();
+        // IHDR: bit depth 16, colour type 6 (RGBA).
+        assert_eq!((bytes[24], bytes[25]), (16, 6), "{f} is not 16-bit RGBA");
+    }
+    let a = luz_image::read_png_rgba8(dir.join("p.png")).unwrap();
+    let b = luz_image::read_png_rgba8(dir.join("l.png")).unwrap();
+    let (mut zero_or_one, mut worst) = (0, 0);
+    for (pa, pb) in a.pixels.iter().zip(&b.pixels) {
+        let d = (i32::from(pa[3]) - i32::from(pb[3])).abs();
+        if pa[3] == 0 || pa[3] == 255 {
+            zero_or_one += 1;
+            assert_eq!(pa[3], pb[3], "alpha differs where POV-Ray's is 0 or 1");
+        }
+        worst = worst.max(d);
+    }
+    assert!(zero_or_one > a.pixels.len() / 2);
+    assert!(worst <= 1, "alpha differs by {worst} steps");
+    let rgb = |i: &luz_image::Rgba8Image| {
+        let mut o = luz_image::Rgb8Image::new(i.width, i.height);
+        for (d, s) in o.pixels.iter_mut().zip(&i.pixels) {
+            *d = [s[0], s[1], s[2]];
+        }
+        o
+    };
+    let f =
+        luz_image::compute_flip(&rgb(&a), &rgb(&b), luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+    assert!(f.mean <= 0.05, "FLIP {:.4}", f.mean);
+}
