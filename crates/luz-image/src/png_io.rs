@@ -49,6 +49,18 @@ fn write_png(
         _ => 3,
     };
     check_buffer_length(width, height, channels, bytes.len())?;
+    encode_png(path, width, height, color, png::BitDepth::Eight, bytes)
+}
+
+/// Encode `bytes` (already in PNG's sample order) to `path`.
+fn encode_png(
+    path: &Path,
+    width: usize,
+    height: usize,
+    color: png::ColorType,
+    depth: png::BitDepth,
+    bytes: &[u8],
+) -> Result<(), ImageError> {
     let (png_width, png_height) = png_dimensions(width, height)?;
     let file = File::create(path).map_err(|source| ImageError::io(path, source))?;
     let encoding_error = |source| ImageError::PngEncoding {
@@ -58,7 +70,7 @@ fn write_png(
     let mut stream = BufWriter::new(file);
     let mut encoder = png::Encoder::new(&mut stream, png_width, png_height);
     encoder.set_color(color);
-    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_depth(depth);
     encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
     let mut writer = encoder.write_header().map_err(encoding_error)?;
     writer.write_image_data(bytes).map_err(encoding_error)?;
@@ -351,25 +363,9 @@ fn write_png16(
 ) -> Result<(), ImageError> {
     let channels = if color == png::ColorType::Rgba { 4 } else { 3 };
     check_buffer_length(width, height, channels, samples.len())?;
-    let (png_width, png_height) = png_dimensions(width, height)?;
-    let file = File::create(path).map_err(|source| ImageError::io(path, source))?;
-    let encoding_error = |source| ImageError::PngEncoding {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut stream = BufWriter::new(file);
-    let mut encoder = png::Encoder::new(&mut stream, png_width, png_height);
-    encoder.set_color(color);
-    encoder.set_depth(png::BitDepth::Sixteen);
-    encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-    let mut writer = encoder.write_header().map_err(encoding_error)?;
     // PNG stores 16-bit samples big-endian.
     let bytes: Vec<u8> = samples.iter().flat_map(|s| s.to_be_bytes()).collect();
-    writer.write_image_data(&bytes).map_err(encoding_error)?;
-    writer.finish().map_err(encoding_error)?;
-    stream
-        .flush()
-        .map_err(|source| ImageError::io(path, source))
+    encode_png(path, width, height, color, png::BitDepth::Sixteen, &bytes)
 }
 
 #[cfg(test)]

@@ -255,59 +255,9 @@ fn noise_patterns_and_normals_match_povray() {
     ]
     .map(|(body, name, bound)| (body.to_string(), name.to_string(), bound));
     for (i, (body, pattern, bound)) in pigments.chain(normals).chain(scenes).enumerate() {
-        let (pattern, bound) = (&pattern, &bound);
-        let scene = dir.join(format!("p{i}.pov"));
-        std::fs::write(
-            &scene,
-            format!("#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 }}\n{body}"),
-        )
-        .unwrap();
-        let pov_out = dir.join(format!("p{i}.pov.png"));
-        let o = std::process::Command::new(&povray)
-            .current_dir(&dir)
-            .args([
-                &format!("+Ip{i}.pov"),
-                &format!("+O{}", pov_out.display()),
-                "+W96",
-                "+H72",
-                "-A",
-                "-D",
-                "-V",
-                "+WT1",
-            ])
-            .output()
-            .expect("povray runs");
-        assert!(
-            pov_out.is_file(),
-            "povray failed on {pattern}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let luz_out = dir.join(format!("p{i}.luz.png"));
-        let o = run(&[
-            "render",
-            scene.to_str().unwrap(),
-            "--width",
-            "96",
-            "--height",
-            "72",
-            "--output",
-            luz_out.to_str().unwrap(),
-            "--quiet",
-        ]);
-        assert!(
-            o.status.success(),
-            "luz failed on {pattern}: {}",
-            stderr(&o)
-        );
-        let a = luz_image::read_png(&pov_out).unwrap();
-        let b = luz_image::read_png(&luz_out).unwrap();
-        let flip = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
-        eprintln!("{pattern}: mean FLIP {:.4}", flip.mean);
-        assert!(
-            flip.mean <= *bound,
-            "{pattern}: mean FLIP {:.4} > {bound}",
-            flip.mean
-        );
+        let mean = flip_against_povray(&povray, &dir, &format!("p{i}"), &body);
+        eprintln!("{pattern}: mean FLIP {mean:.4}");
+        assert!(mean <= bound, "{pattern}: mean FLIP {mean:.4} > {bound}");
     }
 }
 
