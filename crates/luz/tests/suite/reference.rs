@@ -732,3 +732,69 @@ fn alpha_png_matches_povray() {
         luz_image::compute_flip(&rgb(&a), &rgb(&b), luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
     assert!(f.mean <= 0.05, "FLIP {:.4}", f.mean);
 }
+
+/// POV-Ray's own sample scenes that luz rendered wrongly without a word, against
+/// POV-Ray 3.7 in the same run at 160 × 120: incdemo/woods/woods1.pov (no_shadow on
+/// a union's children; measured 0.000) and interior/crystal.pov (shadows through
+/// fading glass with faked caustics; measured 0.031). Needs Debian's povray-examples.
+#[test]
+fn woods1_and_crystal_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let Some(inc) = povray_includes() else {
+        return;
+    };
+    let scenes = std::path::PathBuf::from("/usr/share/povray-3.7/scenes");
+    if !scenes.is_dir() {
+        assert!(std::env::var_os("CI").is_none(), "povray-examples is missing: .ci/run must install it");
+        eprintln!("skipped: POV-Ray's sample scenes are not installed (apt-get install povray-examples)");
+        return;
+    }
+    let dir = scratch("reference-samples");
+    for (scene, bound) in [("incdemo/woods/woods1.pov", 0.05f32), ("interior/crystal.pov", 0.05)] {
+        let path = scenes.join(scene);
+        let folder = path.parent().unwrap();
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let pov_out = dir.join(format!("{name}.pov.png"));
+        let o = std::process::Command::new(&povray)
+            .current_dir(folder)
+            .args([
+                &format!("+I{}", path.display()),
+                &format!("+O{}", pov_out.display()),
+                "+W160",
+                "+H120",
+                "-A",
+                "-D",
+                "-V",
+                &format!("+L{}", inc.display()),
+            ])
+            .output()
+            .expect("povray runs");
+        assert!(pov_out.is_file(), "povray on {scene}: {}", String::from_utf8_lossy(&o.stderr));
+        let luz_out = dir.join(format!("{name}.luz.png"));
+        let o = crate::common::luz()
+            .current_dir(folder)
+            .args([
+                "render",
+                path.to_str().unwrap(),
+                "--width",
+                "160",
+                "--height",
+                "120",
+                "--include-path",
+                inc.to_str().unwrap(),
+                "--output",
+                luz_out.to_str().unwrap(),
+                "--quiet",
+            ])
+            .output()
+            .expect("luz runs");
+        assert!(o.status.success(), "luz on {scene}: {}", stderr(&o));
+        let a = luz_image::read_png(&pov_out).unwrap();
+        let b = luz_image::read_png(&luz_out).unwrap();
+        let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+        eprintln!("{scene}: mean FLIP {:.4}", f.mean);
+        assert!(f.mean <= bound, "{scene}: mean FLIP {:.4}", f.mean);
+    }
+}
