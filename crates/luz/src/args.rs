@@ -89,6 +89,11 @@ pub struct RenderArgs {
     pub help: bool,
     /// `+UA`: write an alpha channel.
     pub alpha: bool,
+    /// The files of POV-Ray's message streams (debug, fatal, render, statistic,
+    /// warning), see [`crate::streams`].
+    pub stream_files: [Option<PathBuf>; 5],
+    /// `Append_File`: append to the stream files instead of emptying them.
+    pub append_files: bool,
     /// The animation frame being rendered (set per frame by the driver).
     pub frame: Option<luz_pov::Animation>,
 }
@@ -165,6 +170,8 @@ impl Default for RenderArgs {
             bits: None,
             help: false,
             alpha: false,
+            stream_files: Default::default(),
+            append_files: false,
             frame: None,
         }
     }

@@ -5,6 +5,7 @@ mod bench;
 mod manual;
 mod output;
 mod povopts;
+mod streams;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -111,10 +112,16 @@ fn run_render(raw: &[String]) -> i32 {
         print!("{HELP}");
         return 0;
     }
-    if !args.quiet && args.warning_console {
-        for w in &args.warnings {
-            eprintln!("luz: warning: {w}");
+    if let Err(e) = streams::start(&args) {
+        eprintln!("luz: {e}");
+        return 2;
+    }
+    for w in &args.warnings {
+        let line = format!("luz: warning: {w}\n");
+        if !args.quiet && args.warning_console {
+            eprint!("{line}");
         }
+        streams::to_file(&args, streams::Stream::Warning, &line);
     }
     if args.strict && !args.warnings.is_empty() {
         eprintln!(
@@ -135,6 +142,7 @@ fn run_render(raw: &[String]) -> i32 {
             Ok(code) => code,
             Err(e) => {
                 eprintln!("luz: {e}");
+                streams::to_file(&args, streams::Stream::Fatal, &format!("luz: {e}\n"));
                 1
             }
         };
@@ -154,6 +162,11 @@ fn run_render(raw: &[String]) -> i32 {
             Ok(code) => return code,
             Err(e) => {
                 eprintln!("luz: frame {}: {e}", frame.frame);
+                streams::to_file(
+                    &args,
+                    streams::Stream::Fatal,
+                    &format!("luz: frame {}: {e}\n", frame.frame),
+                );
                 return 1;
             }
         }
@@ -445,6 +458,13 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             luz_pov::Severity::Note if debug => !args.quiet && args.debug_console,
             luz_pov::Severity::Note => !args.quiet,
         };
+        let stream = match d.severity {
+            luz_pov::Severity::Error => streams::Stream::Fatal,
+            luz_pov::Severity::Warning => streams::Stream::Warning,
+            luz_pov::Severity::Note if debug => streams::Stream::Debug,
+            luz_pov::Severity::Note => streams::Stream::Render,
+        };
+        streams::to_file(args, stream, &d.render(&parsed.sources));
         if show {
             let text = d.render(&parsed.sources);
             if mid_line && !debug {
@@ -699,10 +719,18 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             alpha.as_deref(),
         )?;
     }
-    if !args.quiet && args.statistic_console {
+    {
+        use std::fmt::Write as _;
+        let mut out = String::new();
         let s = &film.stats;
-        eprintln!(
-            "luz: wrote {} ({}x{}{})",
+        let _ = writeln!(
+            out,
+            "luz: {} {} ({}x{}{})",
+            if args.output_to_file {
+                "wrote"
+            } else {
+                "rendered, without writing (-F),"
+            },
             output.display(),
             film.width,
             film.height,
@@ -715,7 +743,8 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 ),
             }
         );
-        eprintln!(
+        let _ = writeln!(
+            out,
             "  parse {:.3}s, build {:.3}s ({} objects), render {:.3}s on {} threads",
             parse_time.as_secs_f64(),
             build_time.as_secs_f64(),
@@ -723,7 +752,8 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             render_time.as_secs_f64(),
             pool.current_num_threads()
         );
-        eprintln!(
+        let _ = writeln!(
+            out,
             "  rays: {} camera, {} reflected, {} transmitted, {} shadow; {:.2} Mrays/s",
             s.camera,
             s.reflected,
@@ -731,14 +761,16 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             s.shadow,
             s.total() as f64 / render_time.as_secs_f64().max(1e-9) / 1e6
         );
-        eprintln!(
+        let _ = writeln!(
+            out,
             "  recursion stopped by: miss {}, matte surface {}, max_trace_level {}, adc_bailout {}",
             s.stops[0], s.stops[1], s.stops[2], s.stops[3]
         );
         if args.stats {
             let st = world.accel_stats();
             let rays = s.total().max(1) as f64;
-            eprintln!(
+            let _ = writeln!(
+            out,
                 "  accelerators: scene {} {} {} ({:.1} kB) over {} bounded objects ({} unbounded); {} meshes ({} instances), {} triangles, {} ({:.1} MB); built in {:.3}s",
                 st.scene_accel,
                 st.scene_nodes,
@@ -753,11 +785,25 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 st.mesh_bytes as f64 / 1e6,
                 build_time.as_secs_f64()
             );
-            eprintln!(
+            let _ = writeln!(
+                out,
                 "  per ray: {:.2} nodes visited, {:.2} objects and triangles tested",
                 s.nodes as f64 / rays,
                 s.primitives as f64 / rays
             );
+        }
+
+        // The first line says what was written (the render stream), the rest are
+        // statistics.
+        let (wrote, stats) = out.split_once('\n').unwrap_or((&out, ""));
+        let wrote = format!("{wrote}\n");
+        streams::to_file(args, streams::Stream::Render, &wrote);
+        streams::to_file(args, streams::Stream::Statistic, stats);
+        if !args.quiet && args.render_console {
+            eprint!("{wrote}");
+        }
+        if !args.quiet && args.statistic_console {
+            eprint!("{stats}");
         }
     }
     // The summary: what the scene asked for that luz did not do.
@@ -766,11 +812,15 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         .iter()
         .filter(|d| d.severity == luz_pov::Severity::Warning && !d.message.starts_with("#warning"))
         .collect();
-    if !missing.is_empty() && !args.quiet && args.warning_console {
-        eprintln!(
-            "luz: {} kind(s) of what this scene uses are not done by luz (warned above), so the image may differ from POV-Ray's; --strict refuses such scenes",
+    if !missing.is_empty() {
+        let line = format!(
+            "luz: {} kind(s) of what this scene uses are not done by luz (warned above), so the image may differ from POV-Ray's; --strict refuses such scenes\n",
             missing.len()
         );
+        streams::to_file(args, streams::Stream::Warning, &line);
+        if !args.quiet && args.warning_console {
+            eprint!("{line}");
+        }
     }
     if !film.complete || cancel.load(Ordering::Relaxed) {
         return Ok(130);

@@ -70,8 +70,6 @@ const fn o(
 
 const NO_SHELL: &str =
     "luz runs no shell commands (POV-Ray's shell-out security would have to allow them)";
-const NO_STREAM_FILE: &str =
-    "luz writes its messages to the terminal (standard error) only; redirect it to keep them";
 const DISPLAY_ONLY: &str = "concerns POV-Ray's preview window, which luz does not have";
 const SPEED_ONLY: &str =
     "one of POV-Ray's internal speed-ups; luz's own accelerator (--accel) gives the same image";
@@ -79,12 +77,12 @@ const SPEED_ONLY: &str =
 /// POV-Ray 3.7's options, by `.ini` key.
 pub const OPTIONS: &[PovOption] = &[
     o("All_Console", &["GA"], Bool, Honoured, "-GA hides warnings, debug text and statistics (errors still show)"),
-    o("All_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("All_File", &[], Text, Honoured, "every message stream is also appended to the file (true: alltext.out)"),
     o("Antialias", &["A"], Bool, Honoured, "POV-Ray's adaptive antialiasing (method 1 or 2)"),
     o("Antialias_Depth", &["R"], Int, Honoured, "antialiasing depth"),
     o("Antialias_Gamma", &["AG"], Float, Refused, "luz compares samples with POV-Ray's default gamma, 2.5; other values are not used"),
     o("Antialias_Threshold", &["A0"], Float, Honoured, "antialiasing threshold (+A0.3)"),
-    o("Append_File", &["GP"], Bool, Accepted, "luz writes no message files, so there is nothing to append to"),
+    o("Append_File", &["GP"], Bool, Honoured, "the stream files are appended to instead of emptied"),
     o("Bits_Per_Color", &[], Int, Honoured, "8 bits per channel; 16 with +FN16 (PNG)"),
     o("Bits_Per_Colour", &[], Int, Honoured, "as Bits_Per_Color"),
     o("Bounding", &["MB", "B"], Bool, Accepted, SPEED_ONLY),
@@ -106,7 +104,7 @@ pub const OPTIONS: &[PovOption] = &[
     o("Create_Ini", &["GI"], Text, Refused, "luz does not write .ini files"),
     o("Cyclic_Animation", &["KC"], Bool, Honoured, "the last frame stops one step short of the final clock, as POV-Ray does"),
     o("Debug_Console", &["GD"], Bool, Honoured, "-GD hides #debug text"),
-    o("Debug_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("Debug_File", &[], Text, Honoured, "the stream is also appended to the file (true: debug.out; +GDfile too)"),
     o("Declare", &[], Text, Honoured, "Declare=NAME=VALUE declares a float (or a string in quotes) before the scene is read"),
     o("Display", &["D"], Bool, Refused, "luz has no preview window; the image goes to the output file (-D is what luz does)"),
     o("Display_Gamma", &[], Text, Accepted, DISPLAY_ONLY),
@@ -118,7 +116,7 @@ pub const OPTIONS: &[PovOption] = &[
     o("Fatal_Console", &["GF"], Bool, Accepted, "luz always prints errors"),
     o("Fatal_Error_Command", &[], Text, Refused, NO_SHELL),
     o("Fatal_Error_Return", &[], Text, Refused, NO_SHELL),
-    o("Fatal_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("Fatal_File", &[], Text, Honoured, "the stream is also appended to the file (true: fatal.out; +GFfile too)"),
     o("Field_Render", &["UF"], Bool, Refused, "luz renders whole frames, not interlaced fields"),
     o("File_Gamma", &[], Text, Refused, "luz encodes 8-bit files by POV-Ray's rules for the scene (sRGB for 3.7 scenes); EXR and HDR are linear"),
     o("Final_Clock", &["KF"], Float, Honoured, "the clock of the last frame"),
@@ -167,14 +165,14 @@ pub const OPTIONS: &[PovOption] = &[
     o("Render_Block_Size", &["BS"], Int, Accepted, "luz renders in tiles of its own; the image is the same"),
     o("Render_Block_Step", &["RS"], Int, Accepted, "luz renders in tiles of its own; the image is the same"),
     o("Render_Console", &["GR"], Bool, Honoured, "-GR hides the progress bar"),
-    o("Render_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("Render_File", &[], Text, Honoured, "the stream is also appended to the file (true: render.out; +GRfile too)"),
     o("Render_Pattern", &["RP"], Int, Accepted, "luz renders in tiles of its own; the image is the same"),
     o("Sampling_Method", &["AM"], Int, Honoured, "antialiasing method 1 or 2"),
     o("Split_Unions", &["SU"], Bool, Accepted, SPEED_ONLY),
     o("Start_Column", &["SC"], Float, Honoured, "partial render: first column (a fraction of the width below 1)"),
     o("Start_Row", &["SR"], Float, Honoured, "partial render: first row (a fraction of the height below 1)"),
     o("Statistic_Console", &["GS"], Bool, Honoured, "-GS hides the statistics"),
-    o("Statistic_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("Statistic_File", &[], Text, Honoured, "the stream is also appended to the file (true: stats.out; +GSfile too)"),
     o("Subset_End_Frame", &["EF0", "EF"], Float, Honoured, "the last frame to render (a fraction of the animation below 1)"),
     o("Subset_Start_Frame", &["SF0", "SF"], Float, Honoured, "the first frame to render (a fraction of the animation below 1)"),
     o("Test_Abort", &["X"], Bool, Accepted, "luz always stops cleanly on Ctrl-C, writing what it has"),
@@ -186,7 +184,7 @@ pub const OPTIONS: &[PovOption] = &[
     o("Video_Mode", &[], Text, Accepted, DISPLAY_ONLY),
     o("Vista_Buffer", &["UV"], Bool, Accepted, SPEED_ONLY),
     o("Warning_Console", &["GW"], Bool, Honoured, "-GW hides warnings"),
-    o("Warning_File", &[], Text, Refused, NO_STREAM_FILE),
+    o("Warning_File", &[], Text, Honoured, "the stream is also appended to the file (true: warning.out; +GWfile too)"),
     o("Warning_Level", &["WL"], Int, Accepted, "luz prints every warning (each kind once)"),
     o("Width", &["W"], Int, Honoured, "image width"),
     o("Work_Threads", &["WT"], Int, Honoured, "worker threads"),
@@ -264,11 +262,8 @@ pub fn apply(
     let has_value = !value.is_empty();
     let warn = |r: &mut RenderArgs| r.warnings.push(refusal(o, how));
     if o.ini.ends_with("_Console") && on == Some(true) && has_value {
-        // `+GDfile`: the stream to a file, which luz does not write.
-        let file = o.ini.replace("_Console", "_File");
-        if let Some(f) = by_ini(&file) {
-            r.warnings.push(refusal(f, how));
-        }
+        // `+GDfile`: the stream on the console and in a file.
+        set_stream_file(r, &o.ini.replace("_Console", "_File"), value);
         return Ok(());
     }
     match o.ini {
@@ -388,7 +383,8 @@ pub fn apply(
             }
         }
         "Debug_File" | "Warning_File" | "Statistic_File" | "Render_File" | "Fatal_File"
-        | "All_File" => warn(r),
+        | "All_File" => set_stream_file(r, o.ini, value),
+        "Append_File" => r.append_files = flag()?,
         "Display" => {
             if flag().unwrap_or(true) {
                 warn(r);
@@ -409,6 +405,26 @@ pub fn apply(
         },
     }
     Ok(())
+}
+
+/// `Debug_File=name` (or `true` for POV-Ray's default name, `false` for none), and
+/// `All_File` for every stream.
+fn set_stream_file(r: &mut RenderArgs, ini: &str, value: &str) {
+    use crate::streams::{stream_of, DEFAULT_NAMES};
+    let file = |default: &str| match truth(value) {
+        Some(true) => Some(std::path::PathBuf::from(default)),
+        Some(false) => None,
+        None => Some(std::path::PathBuf::from(value)),
+    };
+    match stream_of(ini) {
+        Some(k) => r.stream_files[k] = file(DEFAULT_NAMES[k]),
+        None => {
+            let f = file("alltext.out");
+            for slot in &mut r.stream_files {
+                *slot = f.clone();
+            }
+        }
+    }
 }
 
 /// `+FN16`, `+FE`, `Output_File_Type=T`, ...: the output type and its bits.
@@ -599,11 +615,15 @@ mod tests {
         assert!(
             !r.debug_console && !r.warning_console && !r.statistic_console && !r.render_console
         );
-        let r = parse(&["s.pov", "+GAmessages.txt"]).unwrap();
-        assert!(
-            r.warnings.iter().any(|w| w.contains("All_File")),
-            "{:?}",
-            r.warnings
+        let r = parse(&["s.pov", "+GAmessages.txt", "+GWwarn.txt"]).unwrap();
+        assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+        assert_eq!(
+            r.stream_files[0].as_deref(),
+            Some(std::path::Path::new("messages.txt"))
+        );
+        assert_eq!(
+            r.stream_files[4].as_deref(),
+            Some(std::path::Path::new("warn.txt"))
         );
         assert!(parse(&["s.pov", "Declare=1x=2"]).is_err());
         assert!(parse(&["s.pov", "+Q9"]).unwrap().warnings.is_empty());

@@ -1015,3 +1015,47 @@ fn missing_features_are_counted_and_summed_up() {
         "{e}"
     );
 }
+
+/// POV-Ray's message streams to files: `+GAfile` takes every stream, `Debug_File=true`
+/// POV-Ray's default name; `-GS` keeps the statistics off the terminal but not out of
+/// the file; a second render empties the files unless `+GP` (Append_File).
+#[test]
+fn message_streams_go_to_their_files() {
+    let dir = scratch("cli-streams");
+    let s = dir.join("m.pov");
+    std::fs::write(
+        &s,
+        "#version 3.7;\n#debug \"hello\\n\"\nsphere { 0, 1 pigment { crackle } }\n",
+    )
+    .unwrap();
+    let out = dir.join("m.png");
+    let render = |extra: &[&str]| {
+        let mut a = vec!["render", "m.pov", "+W8", "+H8"];
+        let o_flag = format!("+O{}", out.display());
+        a.push(&o_flag);
+        a.extend_from_slice(extra);
+        let o = crate::common::luz()
+            .current_dir(&dir)
+            .args(&a)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        o
+    };
+    let _ = std::fs::remove_file(dir.join("debug.out"));
+    let o = render(&["+GAall.txt", "-GS", "Debug_File=true"]);
+    let all = std::fs::read_to_string(dir.join("all.txt")).unwrap();
+    assert!(
+        all.contains("crackle") && all.contains("luz: wrote") && all.contains("rays:"),
+        "{all}"
+    );
+    assert!(!stderr(&o).contains("rays:"), "-GS: {}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("debug.out")).unwrap(),
+        "hello\n"
+    );
+    render(&["+GWwarn.txt"]);
+    render(&["+GWwarn.txt", "+GP"]);
+    let w = std::fs::read_to_string(dir.join("warn.txt")).unwrap();
+    assert_eq!(w.matches("`crackle` pattern").count(), 2, "{w}");
+}

@@ -747,12 +747,20 @@ fn woods1_and_crystal_match_povray() {
     };
     let scenes = std::path::PathBuf::from("/usr/share/povray-3.7/scenes");
     if !scenes.is_dir() {
-        assert!(std::env::var_os("CI").is_none(), "povray-examples is missing: .ci/run must install it");
-        eprintln!("skipped: POV-Ray's sample scenes are not installed (apt-get install povray-examples)");
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "povray-examples is missing: .ci/run must install it"
+        );
+        eprintln!(
+            "skipped: POV-Ray's sample scenes are not installed (apt-get install povray-examples)"
+        );
         return;
     }
     let dir = scratch("reference-samples");
-    for (scene, bound) in [("incdemo/woods/woods1.pov", 0.05f32), ("interior/crystal.pov", 0.05)] {
+    for (scene, bound) in [
+        ("incdemo/woods/woods1.pov", 0.05f32),
+        ("interior/crystal.pov", 0.05),
+    ] {
         let path = scenes.join(scene);
         let folder = path.parent().unwrap();
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
@@ -771,7 +779,11 @@ fn woods1_and_crystal_match_povray() {
             ])
             .output()
             .expect("povray runs");
-        assert!(pov_out.is_file(), "povray on {scene}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            pov_out.is_file(),
+            "povray on {scene}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         let luz_out = dir.join(format!("{name}.luz.png"));
         let o = crate::common::luz()
             .current_dir(folder)
