@@ -89,6 +89,8 @@ pub struct RenderArgs {
     pub help: bool,
     /// `+UA`: write an alpha channel.
     pub alpha: bool,
+    /// `+Q`: POV-Ray's quality level (9: everything).
+    pub quality: u8,
     /// The files of POV-Ray's message streams (debug, fatal, render, statistic,
     /// warning), see [`crate::streams`].
     pub stream_files: [Option<PathBuf>; 5],
@@ -170,6 +172,7 @@ impl Default for RenderArgs {
             bits: None,
             help: false,
             alpha: false,
+            quality: 9,
             stream_files: Default::default(),
             append_files: false,
             frame: None,

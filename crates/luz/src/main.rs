@@ -527,6 +527,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         tracer: TracerOptions {
             refraction: args.refraction,
             legacy_filter: matches!(gamma, output::GammaRule::Off),
+            quality: args.quality,
         },
         view,
         spp: args.spp.unwrap_or(1).max(1),

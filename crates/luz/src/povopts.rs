@@ -155,7 +155,7 @@ pub const OPTIONS: &[PovOption] = &[
     o("Pre_Scene_Return", &[], Text, Refused, NO_SHELL),
     o("Preview_End_Size", &["EP"], Int, Accepted, DISPLAY_ONLY),
     o("Preview_Start_Size", &["SP"], Int, Accepted, DISPLAY_ONLY),
-    o("Quality", &["Q"], Int, Refused, "luz renders at full quality (+Q9 and above); lower levels are not simplified"),
+    o("Quality", &["Q"], Int, Honoured, "the classic method at POV-Ray's levels: 0-1 pigment colours only, 2-3 no shadows, 4 area lights as points, 5 no transmitted rays, 6-7 no reflection or normal perturbation, 8 and above everything (luz has no media or radiosity yet)"),
     o("Radiosity_File_Name", &["RF"], Text, Refused, "POV-Ray's radiosity is not computed by luz yet"),
     o("Radiosity_From_File", &["RFI"], Bool, Refused, "POV-Ray's radiosity is not computed by luz yet"),
     o("Radiosity_To_File", &["RFO"], Bool, Refused, "POV-Ray's radiosity is not computed by luz yet"),
@@ -377,11 +377,7 @@ pub fn apply(
             r.bits = Some(b);
         }
         "Include_Ini" => crate::args::read_ini_spec(r, value)?,
-        "Quality" => {
-            if number::<i64>(o, value)? < 9 {
-                warn(r);
-            }
-        }
+        "Quality" => r.quality = number::<i64>(o, value)?.clamp(0, 11) as u8,
         "Debug_File" | "Warning_File" | "Statistic_File" | "Render_File" | "Fatal_File"
         | "All_File" => set_stream_file(r, o.ini, value),
         "Append_File" => r.append_files = flag()?,

@@ -38,6 +38,10 @@ pub struct TracerOptions {
     pub refraction: bool,
     /// POV-Ray 3.6's filter formula (scenes without a 3.7 `#version`).
     pub legacy_filter: bool,
+    /// POV-Ray's `+Q` (9, all of it, by default): below 2 pigment colours only, below
+    /// 4 no shadows, below 5 area lights as point lights, below 6 no transmitted
+    /// rays, below 8 no reflected rays and no normal perturbation.
+    pub quality: u8,
 }
 
 impl Default for TracerOptions {
@@ -45,6 +49,7 @@ impl Default for TracerOptions {
         TracerOptions {
             refraction: true,
             legacy_filter: false,
+            quality: 9,
         }
     }
 }
@@ -214,6 +219,11 @@ impl<'a> Whitted<'a> {
         let material = self.world.material(hit);
         let (texture, tp) = material.texture_at(p, hit.time, from_inside);
         let layers = texture_layers(texture);
+        let q = self.options.quality;
+        if q < 2 {
+            // POV-Ray's Q_FULL_AMBIENT: the top layer's pigment, opaque, unlit.
+            return eval_pigment(&texture.pigment, tp).rgb;
+        }
         // `normal { }` perturbations (each layer lights with its own; reflection and
         // refraction use the top layer's).
         // POV-Ray perturbs the normal that faces the ray.
@@ -238,7 +248,10 @@ impl<'a> Whitted<'a> {
             }
             let c = eval_pigment(&layer.pigment, tp);
             let f = &layer.finish;
-            let ln = layer.normal.as_deref().map_or(n, perturbed);
+            let ln = match layer.normal.as_deref() {
+                Some(nm) if q >= 8 => perturbed(nm),
+                _ => n,
+            };
             if top_finish.is_none() {
                 top_finish = Some(f);
                 top_n = Some(ln);
@@ -284,7 +297,7 @@ impl<'a> Whitted<'a> {
         let n = top_n.unwrap_or(n);
         let mut total_internal = false;
         let mut secondary = false;
-        if trans > settings.adc_bailout {
+        if trans > settings.adc_bailout && q >= 6 {
             let w = weight * fil_col.abs().max_component();
             if w >= settings.adc_bailout {
                 secondary = true;
@@ -306,7 +319,7 @@ impl<'a> Whitted<'a> {
                 }
             }
         }
-        for (li, r) in reflections.iter().enumerate() {
+        for (li, r) in reflections.iter().enumerate().filter(|_| q >= 8) {
             let Some(r) = r else { continue };
             if li == 0 && total_internal {
                 continue;
@@ -464,9 +477,9 @@ impl<'a> Whitted<'a> {
             if n.dot(ldir) < 1e-10 {
                 continue;
             }
-            let area = light
-                .area
-                .filter(|a| !light.shadowless && a.size1 * a.size2 > 1);
+            let area = light.area.filter(|a| {
+                !light.shadowless && a.size1 * a.size2 > 1 && self.options.quality >= 5
+            });
             if let Some(a) = area {
                 if light.area_illumination {
                     // Every point of the light shades the surface on its own.
@@ -481,7 +494,7 @@ impl<'a> Whitted<'a> {
                 }
                 continue;
             }
-            let lc = if light.shadowless {
+            let lc = if light.shadowless || self.options.quality < 4 {
                 lc
             } else {
                 self.shadow(p, ldir, ldist, lc, stats, info.time)

@@ -810,3 +810,73 @@ fn woods1_and_crystal_match_povray() {
         assert!(f.mean <= bound, "{scene}: mean FLIP {:.4}", f.mean);
     }
 }
+
+/// `+Q` as POV-Ray 3.7 defines its levels, against POV-Ray in the same run on a
+/// scene with an area light, reflection, refraction and a normal: each level
+/// matches (FLIP ≤ 0.02; measured 0.001–0.004), and the levels differ from each
+/// other (so the comparison can tell).
+#[test]
+fn quality_levels_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-quality");
+    let body = "camera { location <0, 2, -6> look_at <0, 0.6, 0> angle 45 }\n\
+        light_source { <-4, 6, -4> rgb 1 area_light <1.5, 0, 0>, <0, 0, 1.5>, 4, 4 }\n\
+        plane { y, 0 pigment { checker rgb 1 rgb 0.3 } normal { bumps 0.5 scale 0.3 } finish { reflection 0.2 } }\n\
+        sphere { <-1.2, 0.8, 0>, 0.8 pigment { rgb <1, 0.4, 0.2> } finish { phong 0.6 reflection 0.3 } }\n\
+        sphere { <1, 0.8, 0.3>, 0.8 pigment { rgbf <0.9, 1, 0.9, 0.9> } interior { ior 1.5 } finish { specular 0.5 } }\n";
+    let scene = dir.join("q.pov");
+    std::fs::write(
+        &scene,
+        format!("#version 3.7;\nglobal_settings {{ assumed_gamma 1 }}\n{body}"),
+    )
+    .unwrap();
+    let mut images = Vec::new();
+    for q in [0, 3, 4, 5, 7, 9] {
+        let qs = format!("+Q{q}");
+        let pov_out = dir.join(format!("q{q}.pov.png"));
+        let luz_out = dir.join(format!("q{q}.luz.png"));
+        let o = std::process::Command::new(&povray)
+            .current_dir(&dir)
+            .args([
+                "+Iq.pov",
+                &format!("+O{}", pov_out.display()),
+                "+W96",
+                "+H72",
+                "-A",
+                "-D",
+                "-V",
+                &qs,
+            ])
+            .output()
+            .expect("povray runs");
+        assert!(
+            pov_out.is_file(),
+            "povray {qs}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "+W96",
+            "+H72",
+            &qs,
+            "--output",
+            luz_out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let a = luz_image::read_png(&pov_out).unwrap();
+        let b = luz_image::read_png(&luz_out).unwrap();
+        let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+        eprintln!("{qs}: mean FLIP {:.4}", f.mean);
+        assert!(f.mean <= 0.02, "{qs}: mean FLIP {:.4}", f.mean);
+        images.push(b);
+    }
+    for w in images.windows(2) {
+        let f =
+            luz_image::compute_flip(&w[0], &w[1], luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+        assert!(f.mean > 0.005, "two quality levels look the same");
+    }
+}
