@@ -102,6 +102,8 @@ pub struct ParseOptions {
     pub declares: Vec<(String, Declared)>,
     /// `Version=` / `+MV`: the language version the scene starts in (3.7 when `None`).
     pub version: Option<f64>,
+    /// `Include_Header=` / `+HI`: a file included before the scene's first line.
+    pub include_header: Option<String>,
 }
 
 /// One frame of an animation, as POV-Ray's language sees it.
@@ -197,6 +199,16 @@ impl Parser {
             entered_at: None,
             cond_base: 0,
         });
+        // `Include_Header` (+HI): read before the scene's first line, as if it began
+        // with `#include "header"`.
+        if let Some(h) = p.options.include_header.clone() {
+            let at = Span {
+                file: id,
+                start: 0,
+                end: 0,
+            };
+            p.include(&h, at)?;
+        }
         Ok(p)
     }
 

@@ -91,6 +91,8 @@ pub struct RenderArgs {
     pub alpha: bool,
     /// `+Q`: POV-Ray's quality level (9: everything).
     pub quality: u8,
+    /// `+HI`: a file included before the scene.
+    pub include_header: Option<String>,
     /// The files of POV-Ray's message streams (debug, fatal, render, statistic,
     /// warning), see [`crate::streams`].
     pub stream_files: [Option<PathBuf>; 5],
@@ -173,6 +175,7 @@ impl Default for RenderArgs {
             help: false,
             alpha: false,
             quality: 9,
+            include_header: None,
             stream_files: Default::default(),
             append_files: false,
             frame: None,

@@ -25,21 +25,21 @@ USAGE:
     luz help man                        the man page (roff)
 
 RENDER OPTIONS:
-    --output FILE        output image: .png (8-bit, POV-Ray's gamma rules; 16-bit with +FN16),
+    --output FILE        (+O) output image: .png (8-bit, POV-Ray's gamma rules; 16-bit with +FN16),
                          .exr and .hdr (linear float), .ppm, .tga, .jpg; or POV-Ray's +Fx type;
                          default: the scene's name with .png
-    --width W            image width (default 800)
-    --height H           image height (default 600)
-    --antialias T        adaptive antialiasing with threshold T (default: none)
-    --aa-method M        1 (supersample pixels unlike their neighbours, default) or 2 (recursive)
-    --aa-depth R         antialiasing depth (default 3)
+    --width W            (+W) image width (default 800)
+    --height H           (+H) image height (default 600)
+    --antialias T        (+A0.3) adaptive antialiasing with threshold T (default: none)
+    --aa-method M        (+AM) 1 (supersample pixels unlike their neighbours, default) or 2 (recursive)
+    --aa-depth R         (+R) antialiasing depth (default 3)
     --spp N              N camera samples per pixel instead (Owen-scrambled Sobol over the filter;
                          default 64 for path and the debug methods)
     --filter F           their reconstruction filter: box (default), tent, gaussian (Mitsuba's:
                          σ 0.5 px, radius 2; the default of path), mitchell
-    --jitter J           jitter amount for antialiasing samples (default 1, 0 for none)
-    --threads N          worker threads (default: all cores)
-    --include-path DIR   where #include looks (repeatable)
+    --jitter J           (+J) jitter amount for antialiasing samples (default 1, 0 for none)
+    --threads N          (+WT) worker threads (default: all cores)
+    --include-path DIR   (+L) where #include looks (repeatable)
     --method M           whitted (default: the classic recursive ray tracer), path (Monte Carlo
                          path tracing), normals, albedo, furnace (debug methods)
     --max-depth D        path length of path/furnace (default 8: at most 7 bounces)
@@ -55,8 +55,8 @@ RENDER OPTIONS:
                          samples (rays each pixel took: antialiasing, focal blur, area lights)
     --stats              accelerator statistics: build time, memory, nodes and tests per ray
     --no-refraction      transmitted rays go straight on (T = I)
-    --clock C            value of `clock`
-    --quiet              no progress bar, warnings or statistics
+    --clock C            (+K) value of `clock`
+    --quiet              (-GA) no progress bar, warnings or statistics
     --strict             a POV-Ray option luz does not honour is an error, not a warning
     --help, -h           this text
   POV-Ray's switches and .ini files work too, with sections and any key on the command line:
@@ -436,17 +436,33 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         animation: args.frame,
         declares: args.declares.clone(),
         version: args.version,
+        include_header: args.include_header.clone(),
     };
     // `luz render model.obj` (or `.ply`): a quick look with a default camera and light.
     let ext = scene_path
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase());
+    // A long parse shows that it is going on (on a terminal only).
+    let spinner = if args.quiet || !args.render_console {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b =
+            indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} parsing {msg} {elapsed}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+        );
+        b.set_message(scene_path.display().to_string());
+        b.enable_steady_tick(std::time::Duration::from_millis(200));
+        b
+    };
     let parsed = if let Some(e @ ("obj" | "ply")) = ext.as_deref() {
         quick_look_mesh(scene_path, e == "ply", &options)
     } else {
         luz_pov::parse_file(scene_path, &options)
     };
+    spinner.finish_and_clear();
     // `#debug` text runs on without newlines of its own; a message after it
     // starts on a line of its own.
     let mut mid_line = false;

@@ -128,7 +128,7 @@ pub const OPTIONS: &[PovOption] = &[
     o("Histogram_Grid_Size", &[], Text, Accepted, "obsolete in POV-Ray 3.7"),
     o("Histogram_Name", &[], Text, Accepted, "obsolete in POV-Ray 3.7"),
     o("Histogram_Type", &[], Text, Accepted, "obsolete in POV-Ray 3.7"),
-    o("Include_Header", &["HI"], Text, Refused, "luz does not insert a header file; #include it in the scene"),
+    o("Include_Header", &["HI"], Text, Honoured, "a file #included before the scene's first line"),
     o("Include_Ini", &[], Text, Honoured, "reads another .ini file (with an optional [section])"),
     o("Initial_Clock", &["KI"], Float, Honoured, "the clock of the first frame"),
     o("Initial_Frame", &["KFI"], Int, Honoured, "the first frame of an animation"),
@@ -360,6 +360,7 @@ pub fn apply(
         }
         "Version" => r.version = Some(number(o, value)?),
         "Output_Alpha" => r.alpha = flag()?,
+        "Include_Header" => r.include_header = Some(value.to_string()),
         "Output_To_File" => {
             // `+F` alone or with a type; `-F` writes nothing.
             let b = match on {

@@ -1059,3 +1059,33 @@ fn message_streams_go_to_their_files() {
     let w = std::fs::read_to_string(dir.join("warn.txt")).unwrap();
     assert_eq!(w.matches("`crackle` pattern").count(), 2, "{w}");
 }
+
+/// `+HI` (Include_Header) reads a file before the scene's first line; errors in
+/// the scene keep their own line numbers.
+#[test]
+fn include_header_comes_before_the_scene() {
+    let dir = scratch("cli-header");
+    std::fs::write(dir.join("head.inc"), "#declare R = 0.75;\n").unwrap();
+    std::fs::write(dir.join("s.pov"), "#version 3.7;\nsphere { 0, R }\n").unwrap();
+    std::fs::write(dir.join("bad.pov"), "#version 3.7;\nsphere { 0, Q }\n").unwrap();
+    let out = dir.join("s.png");
+    let luz = |scene: &str, extra: &[&str]| {
+        let mut a = vec!["render", scene, "+W8", "+H8", "--quiet"];
+        let o = format!("+O{}", out.display());
+        a.push(&o);
+        a.extend_from_slice(extra);
+        crate::common::luz()
+            .current_dir(&dir)
+            .args(&a)
+            .output()
+            .unwrap()
+    };
+    assert!(
+        !luz("s.pov", &[]).status.success(),
+        "R is undeclared without the header"
+    );
+    let o = luz("s.pov", &["+HIhead.inc"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = luz("bad.pov", &["Include_Header=head.inc"]);
+    assert!(stderr(&o).contains("bad.pov:2:"), "{}", stderr(&o));
+}
