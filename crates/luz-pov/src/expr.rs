@@ -1129,7 +1129,14 @@ impl Parser {
             self.expect("]", "after an array index")?;
         }
         self.expect("=", &format!("after #declare {name}"))?;
-        let value = self.parse_rvalue()?;
+        // What an include file declares is warned about when the scene uses it.
+        let outer = self.deferring.clone();
+        if outer.is_none() && self.in_include_file() {
+            self.deferring = Some(name.clone());
+        }
+        let value = self.parse_rvalue();
+        self.deferring = outer;
+        let value = value?;
         if !self.eat_raw(";")? && self.version >= 3.5 - 1e-9 && matches!(value, Value::Num(_)) {
             // POV-Ray 3.5 and later stop here too.
             let at = self.peek_token()?.span;

@@ -171,6 +171,13 @@ pub struct Parser {
     pub(crate) images: HashMap<(PathBuf, u64), std::sync::Arc<luz_scene::Image>>,
     /// How many more times each warning given once came up.
     pub(crate) repeats: HashMap<String, u32>,
+    /// The identifier an include file is declaring now: warnings about what it
+    /// holds wait until the scene uses it.
+    pub(crate) deferring: Option<Rc<str>>,
+    /// Warnings waiting for their identifier's first use.
+    deferred: std::cell::RefCell<HashMap<Rc<str>, Vec<Diagnostic>>>,
+    /// Warnings of identifiers used since the last warning was given.
+    released: std::cell::RefCell<Vec<Diagnostic>>,
     pub(crate) rand_streams: Vec<u32>,
     pub(crate) function_params: Vec<Rc<str>>,
     /// How deeply expressions and blocks are nested now.
@@ -233,6 +240,9 @@ impl Parser {
             assumed_gamma: None,
             images: HashMap::new(),
             repeats: HashMap::new(),
+            deferring: None,
+            deferred: Default::default(),
+            released: Default::default(),
             rand_streams: Vec::new(),
             function_params: Vec::new(),
             nesting: 0,
@@ -254,6 +264,7 @@ impl Parser {
 
     /// Take the sources (for rendering diagnostics) and the diagnostics.
     pub fn finish(mut self) -> (SourceMap, Vec<Diagnostic>) {
+        self.flush_released();
         // A warning given once per kind says how often its kind came up.
         for d in &mut self.diagnostics {
             if let Some(&n) = self.repeats.get(&d.message) {
@@ -333,13 +344,44 @@ impl Parser {
             span: Some(span),
             chain: self.chain(),
         };
+        if let Some(name) = &self.deferring {
+            self.deferred
+                .borrow_mut()
+                .entry(name.clone())
+                .or_default()
+                .push(d);
+            return;
+        }
+        self.flush_released();
         self.diagnostics.push(d);
+    }
+
+    /// Move the warnings of identifiers the scene has used into the diagnostics
+    /// (each message once; repeats counted).
+    fn flush_released(&mut self) {
+        let released = std::mem::take(&mut *self.released.borrow_mut());
+        for d in released {
+            if self.diagnostics.iter().any(|e| e.message == d.message) {
+                *self.repeats.entry(d.message).or_insert(0) += 1;
+            } else {
+                self.diagnostics.push(d);
+            }
+        }
+    }
+
+    /// True while an include file (not the scene, nor a macro the scene calls) is
+    /// being read.
+    pub(crate) fn in_include_file(&self) -> bool {
+        match self.frames.last() {
+            Some(f) if matches!(f.kind, FrameKind::File { .. }) => self.frames.len() > 1,
+            _ => false,
+        }
     }
 
     /// A warning once per message text.
     pub(crate) fn warn_once(&mut self, span: Span, message: impl Into<String>) {
         let m = message.into();
-        if self.diagnostics.iter().any(|d| d.message == m) {
+        if self.deferring.is_none() && self.diagnostics.iter().any(|d| d.message == m) {
             *self.repeats.entry(m).or_insert(0) += 1;
         } else {
             self.warn_at(span, m);
@@ -661,6 +703,22 @@ impl Parser {
     /// The value bound to `name`, following references.
     pub(crate) fn lookup(&self, name: &str) -> Option<Value> {
         let (scope, key) = self.find_binding(name)?;
+        // The first use of an identifier an include file declared: its warnings
+        // are the scene's now (or those of the declaration that uses it).
+        if !self.deferred.borrow().is_empty() {
+            let taken = self.deferred.borrow_mut().remove(name);
+            if let Some(ws) = taken {
+                match &self.deferring {
+                    Some(outer) => self
+                        .deferred
+                        .borrow_mut()
+                        .entry(outer.clone())
+                        .or_default()
+                        .extend(ws),
+                    None => self.released.borrow_mut().extend(ws),
+                }
+            }
+        }
         match self.scopes[scope].get(&*key)? {
             Binding::Value(v) => Some(v.clone()),
             Binding::Ref { .. } => None,

@@ -72,3 +72,48 @@ fn a_scene_including_every_standard_include_renders() {
         assert!(o.status.success(), "{n}: {}", stderr(&o));
     }
 }
+
+/// What an include file merely declares is not warned about; it is when the scene
+/// uses it (the warning points into the include file, where the object is).
+/// POV-Ray's shapes.inc and functions.inc declare quadrics and internal functions
+/// that a scene using neither used to be warned about.
+#[test]
+fn include_declarations_warn_only_when_used() {
+    let dir = crate::common::scratch("includes-deferred");
+    std::fs::write(
+        dir.join("outer.inc"),
+        "#include \"inner.inc\"\n#declare Wrapped = object { Q }\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("inner.inc"),
+        "#declare Q = quadric { <1, 1, 1>, <0, 0, 0>, <0, 0, 0>, -1 }\n#declare Unused = quadric { <1, 0, 1>, <0, 0, 0>, <0, 0, 0>, -1 }\n",
+    )
+    .unwrap();
+    let scene = |name: &str, body: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, format!("#version 3.7;\n#include \"outer.inc\"\ncamera {{ location -5*z look_at 0 }}\n{body}")).unwrap();
+        let out = dir.join(format!("{name}.png"));
+        let o = crate::common::run(&[
+            "render",
+            p.to_str().unwrap(),
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", crate::common::stderr(&o));
+        crate::common::stderr(&o)
+    };
+    let quiet = scene("none.pov", "sphere { 0, 1 }\n");
+    assert!(!quiet.contains("quadric"), "{quiet}");
+    // Used through another declaration of the include file: warned, at the quadric.
+    let used = scene("used.pov", "object { Wrapped }\n");
+    assert!(
+        used.contains("inner.inc:1:") && used.contains("`quadric` objects"),
+        "{used}"
+    );
+    assert_eq!(used.matches("`quadric` objects").count(), 1, "{used}");
+}
