@@ -178,6 +178,8 @@ pub struct Parser {
     deferred: std::cell::RefCell<HashMap<Rc<str>, Vec<Diagnostic>>>,
     /// Warnings of identifiers used since the last warning was given.
     released: std::cell::RefCell<Vec<Diagnostic>>,
+    /// Every name a `#macro` has been given.
+    macro_names: rustc_hash::FxHashSet<Rc<str>>,
     pub(crate) rand_streams: Vec<u32>,
     pub(crate) function_params: Vec<Rc<str>>,
     /// How deeply expressions and blocks are nested now.
@@ -243,6 +245,7 @@ impl Parser {
             deferring: None,
             deferred: Default::default(),
             released: Default::default(),
+            macro_names: Default::default(),
             rand_streams: Vec::new(),
             function_params: Vec::new(),
             nesting: 0,
@@ -448,7 +451,9 @@ impl Parser {
         loop {
             let tok = self.raw()?;
             if let TokenKind::Ident(name) = &tok.kind {
-                if let Some(Value::Macro(m)) = self.lookup(name) {
+                // Only names ever given to a macro can be one (most identifiers are not).
+                let maybe_macro = self.macro_names.contains(&**name);
+                if let Some(Value::Macro(m)) = maybe_macro.then(|| self.lookup(name)).flatten() {
                     self.call_macro(m, tok.span)?;
                     continue;
                 }
@@ -1333,6 +1338,7 @@ impl Parser {
             span: nspan,
         };
         self.skip_to_end(span)?;
+        self.macro_names.insert(name.clone());
         self.declare(name, Value::Macro(Rc::new(m)));
         Ok(())
     }
