@@ -860,3 +860,96 @@ mod tests {
         ));
     }
 }
+
+/// How [`write_exr_with`] stores the samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ExrEncoding {
+    /// 16-bit half floats instead of 32-bit floats.
+    pub half: bool,
+    /// ZIP compression (lossless) instead of none.
+    pub zip: bool,
+}
+
+/// Writes linear RGB as OpenEXR through the `exr` crate, in half or full floats,
+/// compressed with ZIP or not (the uncompressed float file of
+/// [`write_exr_rgb32`] is this crate's own writer).
+pub fn write_exr_with(
+    path: impl AsRef<Path>,
+    image: &Rgb32Image,
+    encoding: ExrEncoding,
+) -> Result<(), ImageError> {
+    use exr::prelude::*;
+    let path = path.as_ref();
+    let (w, h) = (image.width, image.height);
+    if w == 0 || h == 0 {
+        return Err(ImageError::InvalidDimensions {
+            width: w,
+            height: h,
+            reason: "OpenEXR images must be at least 1x1",
+        });
+    }
+    let enc = Encoding {
+        compression: if encoding.zip {
+            exr::compression::Compression::ZIP16
+        } else {
+            exr::compression::Compression::Uncompressed
+        },
+        ..Encoding::FAST_LOSSLESS
+    };
+    let px = |x: usize, y: usize| image.pixels[y * w + x];
+    let err = |e: exr::error::Error| ImageError::unsupported("OpenEXR", e.to_string());
+    if encoding.half {
+        let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
+            let [r, g, b] = px(p.x(), p.y());
+            (f16::from_f32(r), f16::from_f32(g), f16::from_f32(b))
+        });
+        let layer = Layer::new((w, h), LayerAttributes::default(), enc, channels);
+        Image::from_layer(layer).write().to_file(path).map_err(err)
+    } else {
+        let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
+            let [r, g, b] = px(p.x(), p.y());
+            (r, g, b)
+        });
+        let layer = Layer::new((w, h), LayerAttributes::default(), enc, channels);
+        Image::from_layer(layer).write().to_file(path).map_err(err)
+    }
+}
+
+#[cfg(test)]
+mod encoding_tests {
+    use super::*;
+
+    #[test]
+    fn half_and_zip_files_read_back_within_their_precision() {
+        let dir = std::env::temp_dir().join(format!("luz-exr-enc-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut img = Rgb32Image::new(7, 5);
+        for (i, p) in img.pixels.iter_mut().enumerate() {
+            *p = [
+                i as f32 * 0.37,
+                1.0 / (i as f32 + 1.0),
+                (i % 3) as f32 * 100.0,
+            ];
+        }
+        for (half, zip) in [(false, true), (true, false), (true, true)] {
+            let p = dir.join(format!("e{half}{zip}.exr"));
+            write_exr_with(&p, &img, ExrEncoding { half, zip }).unwrap();
+            let back = read_exr_rgb32(&p).unwrap();
+            assert_eq!((back.width, back.height), (7, 5));
+            for (a, b) in img.pixels.iter().zip(&back.pixels) {
+                for c in 0..3 {
+                    let tol = if half {
+                        a[c].abs() / 1024.0 + 1e-4
+                    } else {
+                        0.0
+                    };
+                    assert!(
+                        (a[c] - b[c]).abs() <= tol,
+                        "half {half} zip {zip}: {a:?} vs {b:?}"
+                    );
+                }
+            }
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

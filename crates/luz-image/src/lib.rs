@@ -52,7 +52,10 @@ pub use buffer::{
     Rgba8Image,
 };
 pub use error::ImageError;
-pub use exr::{decode_exr_rgb32, encode_exr_rgb32, read_exr_rgb32, write_exr_rgb32};
+pub use exr::{
+    decode_exr_rgb32, encode_exr_rgb32, read_exr_rgb32, write_exr_rgb32, write_exr_with,
+    ExrEncoding,
+};
 pub use flip::{
     compute_flip, compute_flip_linear, flip_to_heatmap, magma_color, pixels_per_degree,
     FlipErrorMap, FlipResult, DEFAULT_PIXELS_PER_DEGREE, MAXIMUM_PIXELS_PER_DEGREE,

@@ -93,6 +93,8 @@ pub struct RenderArgs {
     pub quality: u8,
     /// `+HI`: a file included before the scene.
     pub include_header: Option<String>,
+    /// POV-Ray's `Compression`: ZIP for EXR from 1 on, JPEG quality above 1.
+    pub compression: u32,
     /// The files of POV-Ray's message streams (debug, fatal, render, statistic,
     /// warning), see [`crate::streams`].
     pub stream_files: [Option<PathBuf>; 5],
@@ -176,6 +178,7 @@ impl Default for RenderArgs {
             alpha: false,
             quality: 9,
             include_header: None,
+            compression: 0,
             stream_files: Default::default(),
             append_files: false,
             frame: None,

@@ -400,12 +400,19 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     };
     let (output, format) = output::resolve(&named, args.file_type)?;
     let bits = args.bits.unwrap_or(8);
-    if !(1..=16).contains(&bits) {
-        return Err(format!("{bits} bits per colour: POV-Ray takes 5 to 16"));
-    }
-    if bits > 8 && format != output::Format::Png {
+    if !(1..=32).contains(&bits) {
         return Err(format!(
-            "{bits} bits per colour: luz writes 16-bit files as PNG only (+FN16)"
+            "{bits} bits per colour: POV-Ray takes 5 to 16 (32 for EXR)"
+        ));
+    }
+    let deep = match format {
+        output::Format::Png => bits <= 16,
+        output::Format::Exr => matches!(bits, 8 | 16 | 32),
+        _ => bits <= 8,
+    };
+    if !deep {
+        return Err(format!(
+            "{bits} bits per colour: luz writes PNG at up to 16 bits (+FN16) and EXR as 16-bit half or 32-bit float (+FE16, +FE32)"
         ));
     }
     // Found before the render, not after: the folder the image goes to.
@@ -699,6 +706,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 output::GammaRule::Srgb,
                 8,
                 None,
+                0,
             )?;
         }
     }
@@ -734,6 +742,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             },
             bits,
             alpha.as_deref(),
+            args.compression,
         )?;
     }
     {

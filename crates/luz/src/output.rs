@@ -168,8 +168,10 @@ impl GammaRule {
     }
 }
 
-/// Write the film; `bits` above 8 writes a 16-bit PNG; `alpha` (coverage per
-/// pixel) writes RGBA PNG with the colour un-premultiplied, as POV-Ray writes it.
+/// Write the film; `bits` above 8 writes a 16-bit PNG (16 a half-float EXR);
+/// `alpha` (coverage per pixel) writes RGBA PNG with the colour un-premultiplied,
+/// as POV-Ray writes it; `compression` (POV-Ray's `Compression`) is ZIP for EXR
+/// from 1 on, and the JPEG quality above 1.
 pub fn write(
     path: &Path,
     format: Format,
@@ -177,6 +179,7 @@ pub fn write(
     gamma: GammaRule,
     bits: u32,
     alpha: Option<&[f32]>,
+    compression: u32,
 ) -> Result<(), String> {
     let (w, h) = (film.width as usize, film.height as usize);
     let err = |e: luz_image::ImageError| format!("cannot write {}: {e}", path.display());
@@ -209,6 +212,15 @@ pub fn write(
     }
     let linear = || luz_image::Rgb32Image::from_pixels(w, h, film.pixels.clone());
     match format {
+        Format::Exr if bits == 16 || compression > 0 => luz_image::write_exr_with(
+            path,
+            &linear().map_err(err)?,
+            luz_image::ExrEncoding {
+                half: bits == 16,
+                zip: compression > 0,
+            },
+        )
+        .map_err(err),
         Format::Exr => luz_image::write_exr_rgb32(path, &linear().map_err(err)?).map_err(err),
         Format::Hdr => luz_image::write_hdr_rgb32(path, &linear().map_err(err)?).map_err(err),
         Format::Png if bits > 8 => {
@@ -235,7 +247,18 @@ pub fn write(
                 Format::Png => luz_image::write_png_rgb8(path, w, h, &bytes).map_err(err),
                 Format::Ppm => luz_image::write_ppm(path, w, h, &bytes).map_err(err),
                 Format::Tga(rle) => luz_image::write_tga_rgb8(path, w, h, &bytes, rle).map_err(err),
-                _ => luz_image::write_jpeg_rgb8(path, w, h, &bytes, 95).map_err(err),
+                _ => luz_image::write_jpeg_rgb8(
+                    path,
+                    w,
+                    h,
+                    &bytes,
+                    if compression > 1 {
+                        compression.min(100) as u8
+                    } else {
+                        95
+                    },
+                )
+                .map_err(err),
             }
         }
     }

@@ -83,7 +83,7 @@ pub const OPTIONS: &[PovOption] = &[
     o("Antialias_Gamma", &["AG"], Float, Refused, "luz compares samples with POV-Ray's default gamma, 2.5; other values are not used"),
     o("Antialias_Threshold", &["A0"], Float, Honoured, "antialiasing threshold (+A0.3)"),
     o("Append_File", &["GP"], Bool, Honoured, "the stream files are appended to instead of emptied"),
-    o("Bits_Per_Color", &[], Int, Honoured, "8 bits per channel; 16 with +FN16 (PNG)"),
+    o("Bits_Per_Color", &[], Int, Honoured, "8 bits per channel; 16 with +FN16 (PNG); EXR as 16-bit half (+FE16) or 32-bit float (default)"),
     o("Bits_Per_Colour", &[], Int, Honoured, "as Bits_Per_Color"),
     o("Bounding", &["MB", "B"], Bool, Accepted, SPEED_ONLY),
     o("Bounding_Method", &["BM"], Int, Accepted, SPEED_ONLY),
@@ -97,7 +97,7 @@ pub const OPTIONS: &[PovOption] = &[
     o("Buffer_Size", &[], Int, Accepted, "obsolete in POV-Ray 3.7 (it ignores it too)"),
     o("Clock", &["K"], Float, Honoured, "the value of `clock` for a still image"),
     o("Clockless_Animation", &["KLA"], Bool, Refused, "luz animates through `clock`; frames without a clock are not rendered as an animation"),
-    o("Compression", &[], Int, Refused, "luz writes EXR without compression and PNG at its default level"),
+    o("Compression", &[], Int, Honoured, "EXR: ZIP from 1 on (none at 0); JPEG: the quality above 1 (95 otherwise); PNG at its default level"),
     o("Continue_Trace", &["C"], Bool, Refused, "luz does not continue a classic render from a partial image; a path render continues with --resume"),
     o("Create_Continue_Trace_Log", &["CC"], Bool, Refused, "luz keeps no continue-trace log; path renders keep a checkpoint (FILE.luzckpt)"),
     o("Create_Histogram", &[], Bool, Accepted, "obsolete in POV-Ray 3.7; luz's --view cost shows where render time goes"),
@@ -361,6 +361,7 @@ pub fn apply(
         "Version" => r.version = Some(number(o, value)?),
         "Output_Alpha" => r.alpha = flag()?,
         "Include_Header" => r.include_header = Some(value.to_string()),
+        "Compression" => r.compression = number::<i64>(o, value)?.clamp(0, 100) as u32,
         "Output_To_File" => {
             // `+F` alone or with a type; `-F` writes nothing.
             let b = match on {

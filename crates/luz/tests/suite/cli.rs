@@ -922,6 +922,7 @@ fn output_types_read_back_as_the_exr_within_their_precision() {
         );
     }
     render(&[&format!("+O{b}16.png"), "+FN16"]);
+    render(&[&format!("+O{b}H16"), "+FE16", "Compression=1"]);
     let exr = luz_image::read_exr_rgb32(format!("{b}E.exr")).unwrap();
     let png =
         luz_image::read_texture_image(std::path::Path::new(&format!("{b}N.png")), None).unwrap();
@@ -939,6 +940,16 @@ fn output_types_read_back_as_the_exr_within_their_precision() {
             assert!(
                 (h[c] - e[c]).abs() <= m / 64.0 + 1e-6,
                 "HDR {h:?} vs EXR {e:?}"
+            );
+        }
+    }
+    // Half floats, ZIP-compressed (+FE16 Compression=1): the EXR within half's precision.
+    let half = luz_image::read_exr_rgb32(format!("{b}H16.exr")).unwrap();
+    for (h, e) in half.pixels.iter().zip(&exr.pixels) {
+        for c in 0..3 {
+            assert!(
+                (h[c] - e[c]).abs() <= e[c].abs() / 1024.0 + 1e-4,
+                "half {h:?} vs {e:?}"
             );
         }
     }
