@@ -936,9 +936,11 @@ impl Parser {
                 else {
                     return Err(self.error_at(span, "vstr(N, V, S, L, P): bad argument types"));
                 };
-                let dims = (d.c[0] as usize).clamp(1, 5);
+                // vstr(N, V, S, L, P): the first N components of V.
+                let dims = (n.c[0] as usize).clamp(1, 5);
+                let v = d.promote(5);
                 let parts: Vec<String> = (0..dims)
-                    .map(|i| format_povray_str(n.promote(5).c[i], l.c[0] as i64, p.c[0] as i64))
+                    .map(|i| format_povray_str(v.c[i], l.c[0] as i64, p.c[0] as i64))
                     .collect();
                 Ok(Value::Str(parts.join(sep).into()))
             }
@@ -1242,10 +1244,23 @@ impl Parser {
     }
 }
 
-/// `str(value, length, precision)` as POV-Ray formats it.
+/// `str(value, length, precision)` as POV-Ray formats it, into its 256-byte
+/// buffer: a width of 255 or more gives `<invalid>`, and a number that would not
+/// fit is written without decimals (as POV-Ray 3.7 does).
 fn format_povray_str(v: f64, len: i64, prec: i64) -> String {
-    let prec = if prec < 0 { 6 } else { prec as usize };
-    let s = format!("{v:.prec$}");
+    const BUFFER: usize = 255;
+    if len.unsigned_abs() >= BUFFER as u64 {
+        return "<invalid>".into();
+    }
+    let prec = if prec < 0 {
+        6
+    } else {
+        (prec as usize).min(BUFFER)
+    };
+    let mut s = format!("{v:.prec$}");
+    if s.len() >= BUFFER {
+        s = format!("{v:.0}");
+    }
     if len > 0 && (s.len() as i64) < len {
         format!("{s:>width$}", width = len as usize)
     } else if len < 0 {

@@ -191,6 +191,21 @@ mod tests {
     }
 
     #[test]
+    fn str_with_huge_widths_and_precisions_gives_what_povray_gives() {
+        // POV-Ray 3.7's answers, measured: a 256-byte buffer.
+        let s = scene_of(
+            "#declare A = str(1, 0, 70000);\n#declare B = str(1, 70000, 0);\n\
+             #declare C = str(1, -70000, 2);\n#declare D = vstr(3, <1, 2, 3>, \", \", 0, 100000);\n\
+             #declare E = str(1, 0, 252);\n#declare F = str(1, 254, 0);\n#declare G = str(-2.5, -8, 1);\n\
+             #if (strcmp(A, \"1\") != 0 | strcmp(B, \"<invalid>\") != 0 | strcmp(C, \"<invalid>\") != 0) #error \"abc\" #end\n\
+             #if (strcmp(D, \"1, 2, 3\") != 0 | strlen(E) != 254 | strlen(F) != 254) #error \"def\" #end\n\
+             #if (strcmp(G, \"-00002.5\") != 0) #error G #end\n\
+             sphere { 0, 1 }\n",
+        );
+        assert_eq!(s.objects.len(), 1);
+    }
+
+    #[test]
     fn array_elements_are_set_in_place_and_shared_arrays_copied_on_write() {
         // Elements assigned in a loop; a copy shares nothing with the original once
         // written; an index out of range is an error that leaves the array bound.
