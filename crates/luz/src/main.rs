@@ -598,10 +598,24 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         );
         b
     };
+    // More threads than a few per core only cost their start (10000 took 30 s).
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let most = (cores * 4).max(4);
+    let threads = if args.threads > most {
+        if !args.quiet && args.warning_console {
+            eprintln!(
+                "luz: warning: {} threads asked for; using {most} ({cores} cores here)",
+                args.threads
+            );
+        }
+        most
+    } else {
+        args.threads
+    };
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads)
+        .num_threads(threads)
         .build()
-        .map_err(|e| format!("cannot start {} threads: {e}", args.threads))?;
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
     let t2 = Instant::now();
     let mut aux_images = None;
     let checkpoint = checkpoint_path(&output);

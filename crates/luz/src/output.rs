@@ -181,6 +181,37 @@ pub fn write(
     alpha: Option<&[f32]>,
     compression: u32,
 ) -> Result<(), String> {
+    // Into a file beside the target, renamed over it once whole: a write that
+    // fails half way leaves the previous image as it was.
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temp = path.with_file_name(format!(".{name}.luz-{}.tmp", std::process::id()));
+    let result = write_to(&temp, format, film, gamma, bits, alpha, compression)
+        .map_err(|e| e.replace(&temp.display().to_string(), &path.display().to_string()));
+    match result {
+        Ok(()) => std::fs::rename(&temp, path).map_err(|e| {
+            let _ = std::fs::remove_file(&temp);
+            format!("cannot write {}: {e}", path.display())
+        }),
+        Err(e) => {
+            let _ = std::fs::remove_file(&temp);
+            Err(e)
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn write_to(
+    path: &Path,
+    format: Format,
+    film: &Film,
+    gamma: GammaRule,
+    bits: u32,
+    alpha: Option<&[f32]>,
+    compression: u32,
+) -> Result<(), String> {
     let (w, h) = (film.width as usize, film.height as usize);
     let err = |e: luz_image::ImageError| format!("cannot write {}: {e}", path.display());
     if let (Some(a), Format::Png) = (alpha, format) {

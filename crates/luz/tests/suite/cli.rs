@@ -1100,3 +1100,41 @@ fn include_header_comes_before_the_scene() {
     let o = luz("bad.pov", &["Include_Header=head.inc"]);
     assert!(stderr(&o).contains("bad.pov:2:"), "{}", stderr(&o));
 }
+
+/// The image is written beside its name and renamed over it once whole (a failed
+/// write keeps the previous image), leaving nothing else behind; an absurd thread
+/// count is lowered with a warning instead of starting ten thousand threads.
+#[test]
+fn outputs_are_replaced_whole_and_thread_counts_bounded() {
+    let dir = scratch("cli-atomic");
+    let scene = repo().join("examples/classic.pov");
+    let out = dir.join("a.png");
+    std::fs::write(&out, b"previous").unwrap();
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "+W16",
+        "+H12",
+        "--threads",
+        "10000",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("10000 threads asked for"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        luz_image::read_png(&out).is_ok(),
+        "the previous file was not replaced by the image"
+    );
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
