@@ -122,6 +122,20 @@ pub struct Diagnostic {
     pub chain: Vec<(String, Span)>,
 }
 
+/// `text` with control characters (escape sequences a scene could send to the
+/// terminal) shown as `\u{1b}` and the like; newlines kept when `newlines`, tabs kept.
+pub fn printable(text: &str, newlines: bool) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        if c.is_control() && c != '\t' && !(newlines && c == '\n') {
+            out.push_str(&c.escape_unicode().to_string());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 impl Diagnostic {
     /// Format with file, line, column, the source line and a caret under the span.
     pub fn render(&self, sources: &SourceMap) -> String {
@@ -133,24 +147,24 @@ impl Diagnostic {
         let mut out = String::new();
         if self.severity == Severity::Note && self.span.is_none() {
             // `#debug` text, as POV-Ray prints it: as it is, newlines only where the
-            // scene writes them.
-            return self.message.clone();
+            // scene writes them (control characters shown, not sent to the terminal).
+            return printable(&self.message, true);
         }
+        let message = printable(&self.message, true);
         let Some(span) = self.span else {
-            let _ = writeln!(out, "{kind}: {}", self.message);
+            let _ = writeln!(out, "{kind}: {message}");
             return out;
         };
         let file = sources.file(span.file);
         let (line, col) = file.line_col(span.start);
         let _ = writeln!(
             out,
-            "{}:{}:{}: {kind}: {}",
-            file.path.display(),
+            "{}:{}:{}: {kind}: {message}",
+            printable(&file.path.display().to_string(), false),
             line,
             col,
-            self.message
         );
-        let text = file.line_text(line);
+        let text = printable(file.line_text(line), false);
         let gutter = format!("{line}");
         let _ = writeln!(out, "{} |", " ".repeat(gutter.len()));
         let _ = writeln!(out, "{gutter} | {}", text.replace('\t', " "));

@@ -1138,3 +1138,33 @@ fn outputs_are_replaced_whole_and_thread_counts_bounded() {
         .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
 }
+
+/// A scene cannot send escape sequences to the terminal through luz's messages:
+/// control characters in `#error`, `#warning` and `#debug` text are shown, not sent.
+#[test]
+fn messages_show_control_characters_instead_of_sending_them() {
+    let dir = scratch("cli-escapes");
+    let s = dir.join("e.pov");
+    std::fs::write(
+        &s,
+        "#debug concat(chr(27), \"[2J cleared\\n\")\n#warning concat(\"w\", chr(27), \"]0;title\", chr(7))\n\
+         #error concat(\"red \", chr(27), \"[31m alert\")\n",
+    )
+    .unwrap();
+    let o = run(&[
+        "render",
+        s.to_str().unwrap(),
+        "--output",
+        dir.join("e.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        !e.contains('\u{1b}') && !e.contains('\u{7}'),
+        "raw control characters: {e:?}"
+    );
+    assert!(
+        e.contains("\\u{1b}[31m alert") && e.contains("\\u{1b}[2J cleared\n"),
+        "{e}"
+    );
+}
