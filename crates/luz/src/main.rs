@@ -64,7 +64,27 @@ RENDER OPTIONS:
     luz render scene.pov +KFI1 +KFF10 \"quickres.ini[320x240, No AA]\" Declare=SIZE=2
 ";
 
+/// Stack of the thread that builds and renders (deeply nested CSG recurses).
+const MAIN_STACK: usize = 512 << 20;
+/// Stack of each render worker.
+pub(crate) const WORKER_STACK: usize = 64 << 20;
+
 fn main() {
+    // The work runs on a thread with a large stack: a `difference` nested 4000
+    // deep overflowed the main thread's 8 MB.
+    let code = std::thread::Builder::new()
+        .name("luz".into())
+        .stack_size(MAIN_STACK)
+        .spawn(run_main)
+        .map(|h| h.join().unwrap_or(101))
+        .unwrap_or_else(|e| {
+            eprintln!("luz: cannot start: {e}");
+            1
+        });
+    std::process::exit(code);
+}
+
+fn run_main() -> i32 {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let code = match args.first().map(String::as_str) {
         Some("render") => run_render(&args[1..]),
@@ -97,7 +117,7 @@ fn main() {
             2
         }
     };
-    std::process::exit(code);
+    code
 }
 
 fn run_render(raw: &[String]) -> i32 {
@@ -614,6 +634,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
+        .stack_size(WORKER_STACK)
         .build()
         .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
     let t2 = Instant::now();

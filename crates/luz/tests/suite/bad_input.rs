@@ -357,3 +357,38 @@ fn bad_mesh_files_give_located_errors() {
         assert!(!dir.join("o.png").exists(), "{name}: an image was written");
     }
 }
+
+/// A `difference` nested 4000 deep (built by a `#declare` loop) renders, as it does
+/// in POV-Ray: building and tracing it recursed past the main thread's stack.
+#[test]
+fn deeply_nested_csg_renders() {
+    let dir = scratch("deep-csg");
+    let s = dir.join("deep.pov");
+    std::fs::write(
+        &s,
+        "#declare D = sphere { 0, 1 }\n#declare I = 0;\n#while (I < 4000)\n\
+         #declare D = difference { object { D } sphere { <2, 0, 0>, 0.5 } }\n\
+         #declare I = I + 1;\n#end\nobject { D pigment { rgb 1 } }\n\
+         camera { location -5*z look_at 0 }\nlight_source { <5, 5, -5> rgb 1 }\n",
+    )
+    .unwrap();
+    let out = dir.join("deep.png");
+    let o = run(&[
+        "render",
+        s.to_str().unwrap(),
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "--output",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        o.status.success(),
+        "exit {:?}: {}",
+        o.status.code(),
+        stderr(&o)
+    );
+    assert!(out.is_file());
+}
