@@ -896,7 +896,7 @@ fn strict_turns_refusals_and_missing_features_into_errors() {
 /// the EXR's linear values within RGBE's precision (1/128 relative), JPEG is close.
 #[test]
 fn output_types_read_back_as_the_exr_within_their_precision() {
-    let dir = scratch("cli-formats");
+    let dir = scratch("cli-output-types");
     let scene = repo().join("examples/classic.pov");
     let render = |extra: &[&str]| {
         let mut a = vec!["render", scene.to_str().unwrap(), "+W48", "+H36", "--quiet"];
