@@ -2,6 +2,7 @@
 
 mod args;
 mod bench;
+mod language;
 mod manual;
 mod output;
 mod povopts;
@@ -22,6 +23,7 @@ USAGE:
                                         time an accelerator on shared mesh and ray files (JSON)
     luz help                            this text
     luz help options                    every POV-Ray 3.7 switch and .ini key, and what luz does with it
+    luz help language                   what luz renders of POV-Ray's scene language
     luz help man                        the man page (roff)
 
 RENDER OPTIONS:
@@ -95,6 +97,10 @@ fn run_main() -> i32 {
                 2
             }
         },
+        Some("help") if args.get(1).map(String::as_str) == Some("language") => {
+            print!("{}", language::markdown());
+            0
+        }
         Some("help") if args.get(1).map(String::as_str) == Some("man") => {
             print!("{}", manual::man_page(HELP));
             0

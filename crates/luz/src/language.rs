@@ -1,0 +1,152 @@
+//! POV-Ray 3.7's scene language in luz: the compatibility table of its objects,
+//! patterns, cameras, lights and global features, each *supported*, *partial* or
+//! *missing*, with a snippet that shows it. `luz help language` prints it
+//! (committed as `docs/language.md`), and a test parses every snippet: supported
+//! ones give no warning, partial and missing ones the warning that says so.
+
+/// How far luz supports a feature.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Rendered as POV-Ray renders it.
+    Supported,
+    /// Rendered, with a difference the warning names.
+    Partial,
+    /// Parsed and skipped (or evaluating to nothing), with a warning.
+    Missing,
+}
+
+use Status::*;
+
+/// (area, feature, status, snippet in a 3.7 scene, note).
+pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
+    ("object", "sphere", Supported, "sphere { 0, 1 }", ""),
+    ("object", "plane", Supported, "plane { y, 0 }", ""),
+    ("object", "box", Supported, "box { -1, 1 }", ""),
+    ("object", "cylinder", Supported, "cylinder { 0, y, 1 }", ""),
+    ("object", "cone", Supported, "cone { 0, 1, y, 0.5 }", ""),
+    ("object", "disc", Supported, "disc { 0, y, 1 }", ""),
+    ("object", "torus", Supported, "torus { 1, 0.2 }", ""),
+    ("object", "polygon", Supported, "polygon { 4, <0,0>, <1,0>, <1,1>, <0,0> }", ""),
+    ("object", "triangle", Supported, "triangle { 0, x, y }", ""),
+    ("object", "smooth_triangle", Supported, "smooth_triangle { 0, z, x, z, y, z }", ""),
+    ("object", "mesh", Supported, "mesh { triangle { 0, x, y } }", "also obj_file and ply_file (luz's own)"),
+    ("object", "mesh2", Supported, "mesh2 { vertex_vectors { 3, 0, x, y } face_indices { 1, <0, 1, 2> } }", ""),
+    ("object", "union, merge, intersection, difference", Supported, "difference { sphere { 0, 1 } box { 0, 2 } }", ""),
+    ("object", "clipped_by, bounded_by, inverse", Supported, "sphere { 0, 1 clipped_by { plane { y, 0 } } }", ""),
+    ("object", "blob", Missing, "blob { threshold 0.5 sphere { 0, 1, 1 } }", ""),
+    ("object", "lathe", Missing, "lathe { linear_spline 3, <0, 0>, <1, 1>, <0, 2> }", ""),
+    ("object", "sor", Missing, "sor { 4, <0, 0>, <1, 0>, <1, 1>, <0, 1> }", ""),
+    ("object", "prism", Missing, "prism { 0, 1, 3, <0, 0>, <1, 0>, <0, 1> }", ""),
+    ("object", "superellipsoid", Missing, "superellipsoid { <1, 1> }", ""),
+    ("object", "height_field", Missing, "height_field { function 8, 8 { x } }", ""),
+    ("object", "text", Missing, "text { ttf \"timrom.ttf\" \"a\" 1, 0 }", ""),
+    ("object", "julia_fractal", Missing, "julia_fractal { <0, 0, 0, 0> }", ""),
+    ("object", "isosurface", Missing, "isosurface { function { x } }", ""),
+    ("object", "parametric", Missing, "parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> }", ""),
+    ("object", "quadric", Missing, "quadric { <1, 1, 1>, <0, 0, 0>, <0, 0, 0>, -1 }", ""),
+    ("object", "quartic, cubic, poly, polynomial", Missing, "poly { 2, <1, 0, 0, 0, 1, 0, 0, 1, 0, -1> }", ""),
+    ("object", "bicubic_patch", Missing, "bicubic_patch { type 0 <0,0,0>, <1,0,0>, <2,0,0>, <3,0,0>, <0,1,0>, <1,1,0>, <2,1,0>, <3,1,0>, <0,2,0>, <1,2,0>, <2,2,0>, <3,2,0>, <0,3,0>, <1,3,0>, <2,3,0>, <3,3,0> }", ""),
+    ("object", "sphere_sweep", Missing, "sphere_sweep { linear_spline 2, 0, 1, x, 1 }", ""),
+    ("object", "ovus, lemon", Missing, "ovus { 1, 0.5 }", ""),
+    ("pattern", "checker, hexagon, brick", Supported, "sphere { 0, 1 pigment { checker } }", ""),
+    ("pattern", "gradient, marble, wood, agate, granite", Supported, "sphere { 0, 1 pigment { agate } }", ""),
+    ("pattern", "bozo, spotted, bumps, dents, wrinkles, leopard, onion", Supported, "sphere { 0, 1 pigment { leopard } }", ""),
+    ("pattern", "radial, spherical, cylindrical, planar, boxed", Supported, "sphere { 0, 1 pigment { radial } }", ""),
+    ("pattern", "ripples, waves, spiral1, spiral2", Supported, "sphere { 0, 1 pigment { spiral1 3 } }", ""),
+    ("pattern", "image_map", Supported, "sphere { 0, 1 pigment { image_map { png \"missing.png\" } } }", "PNG, JPEG, GIF, TGA, PPM/PGM, HDR, EXR; not iff, tiff, bmp, sys or function images"),
+    ("pattern", "crackle, cells, facets", Missing, "sphere { 0, 1 pigment { crackle } }", ""),
+    ("pattern", "tiling, pavement, quilted", Missing, "sphere { 0, 1 pigment { tiling 3 } }", ""),
+    ("pattern", "slope, aoi", Missing, "sphere { 0, 1 pigment { slope y } }", ""),
+    ("pattern", "mandel, julia, magnet", Missing, "sphere { 0, 1 pigment { mandel 10 } }", ""),
+    ("pattern", "function, image_pattern, density_file, object, pigment_pattern", Missing, "sphere { 0, 1 pigment { object { sphere { 0, 1 } } } }", ""),
+    ("normal", "bumps, dents, wrinkles and any value pattern", Supported, "sphere { 0, 1 normal { bumps 0.5 } }", ""),
+    ("finish", "ambient, diffuse, brilliance, phong, specular, roughness, metallic, reflection, conserve_energy, emission", Supported, "sphere { 0, 1 finish { phong 0.5 reflection { 0.2 metallic } } }", ""),
+    ("interior", "ior, fade_distance, fade_power, caustics (faked)", Supported, "sphere { 0, 1 pigment { rgbf 1 } interior { ior 1.5 fade_distance 1 fade_power 2 caustics 1 } }", ""),
+    ("interior", "media", Missing, "sphere { 0, 1 hollow interior { media { absorption 1 } } }", "participating media come with the photon-mapping work"),
+    ("camera", "perspective, orthographic", Supported, "camera { orthographic location -5*z look_at 0 }", "focal blur and motion blur too"),
+    ("camera", "fisheye, ultra_wide_angle, omnimax, panoramic, cylinder, spherical, mesh_camera", Partial, "camera { fisheye location -5*z look_at 0 }", "rendered as perspective, with a warning"),
+    ("light", "point, spotlight, parallel, area_light, shadowless, looks_like, fade", Supported, "light_source { <5, 5, -5> rgb 1 area_light x, y, 3, 3 adaptive 1 jitter }", ""),
+    ("atmosphere", "background, sky_sphere, fog (fog_type 1)", Supported, "fog { distance 5 color rgb 1 }", ""),
+    ("atmosphere", "ground fog (fog_type 2)", Missing, "fog { fog_type 2 distance 5 color rgb 1 }", ""),
+    ("global", "radiosity", Missing, "global_settings { radiosity { count 100 } }", "luz's own --method path is a physically based alternative"),
+    ("global", "photons", Missing, "global_settings { photons { count 100 } }", ""),
+    ("language", "#declare, #local, #macro, #if, #while, #for, #switch, #include, #version, arrays, strings, splines, functions", Supported, "#declare A = array[2] { 1, 2 }\n#for (I, 0, 1) #declare B = A[I]; #end\nsphere { 0, B }", ""),
+    ("language", "#fopen, #read, #write", Missing, "#fopen F \"out.txt\" write\n#write (F, \"x\")\n#fclose F\nsphere { 0, 1 }", ""),
+];
+
+/// The Markdown table (docs/language.md).
+pub fn markdown() -> String {
+    let mut s = String::from(
+        "# POV-Ray 3.7's scene language in luz\n\n\
+         What luz renders of POV-Ray's language. *supported*: as POV-Ray renders it. *partial*:\n\
+         rendered, with a difference a warning names. *missing*: parsed and skipped with a warning\n\
+         (`--strict` refuses such scenes). Made by `luz help language`; a test parses every\n\
+         snippet and checks the warnings. The options of POV-Ray's command line and `.ini` files are\n\
+         in [povray-options.md](povray-options.md).\n\n\
+         | area | feature | luz | note |\n|---|---|---|---|\n",
+    );
+    for (area, feature, status, _, note) in LANGUAGE {
+        let st = match status {
+            Supported => "supported",
+            Partial => "partial",
+            Missing => "missing",
+        };
+        s.push_str(&format!("| {area} | {feature} | {st} | {note} |\n"));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every row's snippet, parsed as a 3.7 scene: warnings exactly where the table
+    /// says luz falls short.
+    #[test]
+    fn every_language_row_is_what_the_parser_does() {
+        for (area, feature, status, snippet, _) in LANGUAGE {
+            let text = format!("#version 3.7;\nglobal_settings {{ assumed_gamma 1 }}\n{snippet}\n");
+            let p = luz_pov::parse_str(
+                std::path::Path::new("row.pov"),
+                text,
+                &luz_pov::ParseOptions::default(),
+            );
+            let warnings: Vec<&str> = p
+                .diagnostics
+                .iter()
+                .filter(|d| d.severity == luz_pov::Severity::Warning)
+                .map(|d| d.message.as_str())
+                .collect();
+            let errors: Vec<&str> = p
+                .diagnostics
+                .iter()
+                .filter(|d| d.severity == luz_pov::Severity::Error)
+                .map(|d| d.message.as_str())
+                .collect();
+            // The image_map row names a file that is not there: an error, as in POV-Ray.
+            if feature.starts_with("image_map") {
+                assert!(
+                    errors.iter().any(|e| e.contains("cannot find image file")),
+                    "{errors:?}"
+                );
+                continue;
+            }
+            assert!(errors.is_empty(), "{area} {feature}: {errors:?}");
+            match status {
+                Supported => assert!(warnings.is_empty(), "{area} {feature}: {warnings:?}"),
+                Partial | Missing => assert!(!warnings.is_empty(), "{area} {feature}: no warning"),
+            }
+        }
+    }
+
+    /// docs/language.md is this table.
+    #[test]
+    fn the_language_table_is_current() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/language.md");
+        let text = std::fs::read_to_string(&path).expect("docs/language.md");
+        assert!(
+            text == markdown(),
+            "docs/language.md is stale: run `luz help language > docs/language.md`"
+        );
+    }
+}
