@@ -261,6 +261,13 @@ fn noise_patterns_and_normals_match_povray() {
     }
 }
 
+/// FLIP between two PNG files.
+fn flip_pngs(a: impl AsRef<Path>, b: impl AsRef<Path>) -> luz_image::FlipResult {
+    let a = luz_image::read_png(a.as_ref()).unwrap();
+    let b = luz_image::read_png(b.as_ref()).unwrap();
+    luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap()
+}
+
 /// Mean FLIP between POV-Ray's and luz's renders of `body` (a 3.7 scene with
 /// `assumed_gamma 1`) at 96 × 72, both made now in `dir`.
 fn flip_against_povray(povray: &Path, dir: &Path, name: &str, body: &str) -> f32 {
@@ -303,9 +310,7 @@ fn flip_against_povray(povray: &Path, dir: &Path, name: &str, body: &str) -> f32
         "--quiet",
     ]);
     assert!(o.status.success(), "luz failed on {name}: {}", stderr(&o));
-    let a = luz_image::read_png(&pov_out).unwrap();
-    let b = luz_image::read_png(&luz_out).unwrap();
-    let flip = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+    let flip = flip_pngs(&pov_out, &luz_out);
     eprintln!("{name}: mean FLIP {:.4}", flip.mean);
     flip.mean
 }
@@ -492,9 +497,7 @@ fn animations_write_povrays_frames() {
     );
     for name in &pov {
         for other in ["luz", "ini"] {
-            let a = luz_image::read_png(dir.join("pov").join(name)).unwrap();
-            let b = luz_image::read_png(dir.join(other).join(name)).unwrap();
-            let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+            let f = flip_pngs(dir.join("pov").join(name), dir.join(other).join(name));
             assert!(f.mean <= 0.05, "{other}/{name}: FLIP {:.4}", f.mean);
         }
     }
@@ -520,9 +523,10 @@ fn animations_write_povrays_frames() {
     assert_eq!(luz_in(&dir.join("luz-sub"), &args), pov);
     assert_eq!(pov, ["q05.png", "q06.png", "q07.png", "q08.png", "q09.png"]);
     for name in &pov {
-        let a = luz_image::read_png(dir.join("pov-sub").join(name)).unwrap();
-        let b = luz_image::read_png(dir.join("luz-sub").join(name)).unwrap();
-        let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+        let f = flip_pngs(
+            dir.join("pov-sub").join(name),
+            dir.join("luz-sub").join(name),
+        );
         assert!(f.mean <= 0.05, "{name}: FLIP {:.4}", f.mean);
     }
 }
@@ -619,9 +623,7 @@ fn ini_sections_partial_renders_and_declares_match_povray() {
     ];
     la.extend_from_slice(&region);
     luz_in(&d, &la);
-    let a = luz_image::read_png(d.join("part.pov.png")).unwrap();
-    let b = luz_image::read_png(d.join("part.luz.png")).unwrap();
-    let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+    let f = flip_pngs(d.join("part.pov.png"), d.join("part.luz.png"));
     assert!(f.mean <= 0.01, "partial render: FLIP {:.4}", f.mean);
 }
 
@@ -661,9 +663,7 @@ fn sixteen_bit_png_matches_povray() {
         // IHDR's bit depth: byte 24 of the file.
         assert_eq!(bytes[24], 16, "{f} is not a 16-bit PNG");
     }
-    let a = luz_image::read_png(dir.join("p.png")).unwrap();
-    let b = luz_image::read_png(dir.join("l.png")).unwrap();
-    let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+    let f = flip_pngs(dir.join("p.png"), dir.join("l.png"));
     assert!(f.mean <= 0.05, "FLIP {:.4}", f.mean);
 }
 
@@ -803,9 +803,7 @@ fn woods1_and_crystal_match_povray() {
             .output()
             .expect("luz runs");
         assert!(o.status.success(), "luz on {scene}: {}", stderr(&o));
-        let a = luz_image::read_png(&pov_out).unwrap();
-        let b = luz_image::read_png(&luz_out).unwrap();
-        let f = luz_image::compute_flip(&a, &b, luz_image::DEFAULT_PIXELS_PER_DEGREE).unwrap();
+        let f = flip_pngs(&pov_out, &luz_out);
         eprintln!("{scene}: mean FLIP {:.4}", f.mean);
         assert!(f.mean <= bound, "{scene}: mean FLIP {:.4}", f.mean);
     }
