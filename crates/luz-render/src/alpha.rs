@@ -55,7 +55,7 @@ fn coverage(world: &World, ray: Ray, behind: f64) -> f64 {
         let material = world.material(&hit);
         let (texture, tp) = material.texture_at(p, ray.time, false);
         let mut t = 1.0;
-        for layer in std::iter::once(&**texture).chain(texture.layers.iter()) {
+        for layer in crate::integrator::whitted::texture_layers(texture) {
             let c = eval_pigment(&layer.pigment, tp);
             let filtered = c.rgb * c.filter + Vec3::splat(c.transmit);
             t *= ((filtered.x + filtered.y + filtered.z) / 3.0).clamp(0.0, 1.0);

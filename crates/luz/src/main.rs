@@ -248,17 +248,17 @@ fn animation_frames(args: &RenderArgs) -> Result<Vec<(RenderArgs, luz_pov::Anima
         .unwrap_or_else(|| scene.with_extension("png"));
     let mut out = Vec::new();
     let mut f = from;
+    let stem = base
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = base
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
     while f <= to {
         let mut fa = args.clone();
         fa.clock = a.initial_clock + delta * (f - first) as f64;
-        let stem = base
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let ext = base
-            .extension()
-            .map(|e| format!(".{}", e.to_string_lossy()))
-            .unwrap_or_default();
         fa.output = Some(base.with_file_name(format!("{stem}{f:0digits$}{ext}")));
         let frame = luz_pov::Animation {
             frame: f,
@@ -513,9 +513,9 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             luz_pov::Severity::Note if debug => streams::Stream::Debug,
             luz_pov::Severity::Note => streams::Stream::Render,
         };
-        streams::to_file(args, stream, &d.render(&parsed.sources));
+        let text = d.render(&parsed.sources);
+        streams::to_file(args, stream, &text);
         if show {
-            let text = d.render(&parsed.sources);
             if mid_line && !debug {
                 eprintln!();
             }
@@ -948,12 +948,9 @@ fn aux_path(output: &std::path::Path, name: &str) -> std::path::PathBuf {
 /// Write a file through a temporary beside it, so that a failed write leaves the
 /// previous file whole.
 fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), String> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    output::replace_whole(path, |tmp| {
+        std::fs::write(tmp, bytes).map_err(|e| format!("cannot write {}: {e}", tmp.display()))
+    })
 }
 
 /// A hash of everything that decides a progressive render's pixels: the scene

@@ -51,16 +51,7 @@ pub fn man_page(help: &str) -> String {
     }
     out.push_str(".SH POV-RAY OPTIONS\nEvery switch and .ini key of POV\\-Ray 3.7, with what luz does: \\fIhonoured\\fR, \\fIaccepted\\fR (luz already behaves so, or it only concerns POV\\-Ray's display or speed\\-ups), or \\fIrefused\\fR with a warning (an error with \\fB\\-\\-strict\\fR).\n");
     for o in crate::povopts::OPTIONS {
-        let sw: Vec<String> = o
-            .switches
-            .iter()
-            .map(|s| format!("+{}", s.trim_end_matches('0')))
-            .collect();
-        let sup = match o.support {
-            crate::povopts::Support::Honoured => "honoured",
-            crate::povopts::Support::Accepted => "accepted",
-            crate::povopts::Support::Refused => "refused",
-        };
+        let (sw, sup) = (o.typed_switches(), o.support.name());
         out.push_str(&format!(
             ".TP\n\\fB{}\\fR{}\n{}: {}\n",
             roff(o.ini),

@@ -142,29 +142,24 @@ impl GammaRule {
         )
     }
 
-    /// A 16-bit code by the same rule.
-    pub fn encode16(&self, v: f32) -> u16 {
-        let v = if v.is_finite() {
-            v.clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
+    /// The encoded value in [0, 1] of linear `v` (NaN as 0, infinities clamped).
+    fn encoded(&self, v: f32) -> f32 {
+        let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
         let e = match self {
             GammaRule::Assumed(g) => luz_image::linear_to_srgb(v.powf(*g as f32)),
             GammaRule::Srgb => luz_image::linear_to_srgb(v),
             GammaRule::Off => v,
         };
-        (e.clamp(0.0, 1.0) * 65535.0 + 0.5).floor() as u16
+        e.clamp(0.0, 1.0)
+    }
+
+    /// A 16-bit code by the same rule.
+    pub fn encode16(&self, v: f32) -> u16 {
+        (self.encoded(v) * 65535.0 + 0.5).floor() as u16
     }
 
     pub fn encode(&self, v: f32) -> u8 {
-        let v = v.clamp(0.0, 1.0);
-        let e = match self {
-            GammaRule::Assumed(g) => luz_image::linear_to_srgb(v.powf(*g as f32)),
-            GammaRule::Srgb => luz_image::linear_to_srgb(v),
-            GammaRule::Off => v,
-        };
-        (e.clamp(0.0, 1.0) * 255.0 + 0.5).floor() as u8
+        (self.encoded(v) * 255.0 + 0.5).floor() as u8
     }
 }
 
@@ -181,25 +176,33 @@ pub fn write(
     alpha: Option<&[f32]>,
     compression: u32,
 ) -> Result<(), String> {
-    // Into a file beside the target, renamed over it once whole: a write that
-    // fails half way leaves the previous image as it was.
+    replace_whole(path, |temp| {
+        write_to(temp, format, film, gamma, bits, alpha, compression)
+    })
+}
+
+/// Write `path` through `write` into a file beside it, renamed over it once
+/// whole: a write that fails half way leaves the previous file as it was, and
+/// the temporary is removed. Errors name `path`, not the temporary.
+pub fn replace_whole(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), String> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let temp = path.with_file_name(format!(".{name}.luz-{}.tmp", std::process::id()));
-    let result = write_to(&temp, format, film, gamma, bits, alpha, compression)
-        .map_err(|e| e.replace(&temp.display().to_string(), &path.display().to_string()));
-    match result {
-        Ok(()) => std::fs::rename(&temp, path).map_err(|e| {
-            let _ = std::fs::remove_file(&temp);
-            format!("cannot write {}: {e}", path.display())
-        }),
-        Err(e) => {
-            let _ = std::fs::remove_file(&temp);
-            Err(e)
-        }
+    let result = write(&temp)
+        .map_err(|e| e.replace(&temp.display().to_string(), &path.display().to_string()))
+        .and_then(|()| {
+            std::fs::rename(&temp, path)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))
+        });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temp);
     }
+    result
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -190,6 +190,27 @@ pub const OPTIONS: &[PovOption] = &[
     o("Work_Threads", &["WT"], Int, Honoured, "worker threads"),
 ];
 
+impl Support {
+    /// The word the docs use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Honoured => "honoured",
+            Accepted => "accepted",
+            Refused => "refused",
+        }
+    }
+}
+
+impl PovOption {
+    /// Its switches as typed (`+KFF`, `+A`: the table's `A0` and `SF0` without their 0).
+    pub fn typed_switches(&self) -> Vec<String> {
+        self.switches
+            .iter()
+            .map(|s| format!("+{}", s.trim_end_matches('0')))
+            .collect()
+    }
+}
+
 /// The option of an `.ini` key (case-insensitive).
 pub fn by_ini(key: &str) -> Option<&'static PovOption> {
     OPTIONS.iter().find(|o| o.ini.eq_ignore_ascii_case(key))
@@ -364,10 +385,7 @@ pub fn apply(
         "Compression" => r.compression = number::<i64>(o, value)?.clamp(0, 100) as u32,
         "Output_To_File" => {
             // `+F` alone or with a type; `-F` writes nothing.
-            let b = match on {
-                Some(b) => b,
-                None => flag()?,
-            };
+            let b = flag()?;
             r.output_to_file = b;
             if b && has_value && on.is_some() {
                 set_file_type(r, o, value, how)?;
@@ -476,20 +494,12 @@ pub fn markdown() -> String {
          | .ini key | switch | luz | what luz does |\n|---|---|---|---|\n",
     );
     for o in OPTIONS {
-        let sw = if o.switches.is_empty() {
-            String::new()
-        } else {
-            o.switches
-                .iter()
-                .map(|s| format!("`+{}`", s.trim_end_matches('0')))
-                .collect::<Vec<_>>()
-                .join(" ")
-        };
-        let sup = match o.support {
-            Honoured => "honoured",
-            Accepted => "accepted",
-            Refused => "refused",
-        };
+        let sw: Vec<String> = o
+            .typed_switches()
+            .iter()
+            .map(|s| format!("`{s}`"))
+            .collect();
+        let (sw, sup) = (sw.join(" "), o.support.name());
         s.push_str(&format!("| `{}` | {} | {} | {} |\n", o.ini, sw, sup, o.luz));
     }
     s

@@ -792,7 +792,7 @@ fn light_terms(
 }
 
 /// The layers of a texture, bottom first.
-fn texture_layers(t: &Texture) -> impl DoubleEndedIterator<Item = &Texture> {
+pub(crate) fn texture_layers(t: &Texture) -> impl DoubleEndedIterator<Item = &Texture> {
     std::iter::once(t).chain(t.layers.iter())
 }
 
