@@ -62,28 +62,38 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--spp", default="64,256,1024")
     ap.add_argument("--variants", default="llvm_ad_rgb,scalar_rgb")
+    ap.add_argument("--extend", type=int, default=0,
+                    help="after the table, render at this many spp each renderer that has not "
+                         "reached llvm_ad_rgb's HDR-FLIP, so its time to it can be interpolated")
     a = ap.parse_args()
     ref = load(reference)
     spps = [int(s) for s in a.spp.split(",")]
     results = {}
     tmp = tempfile.mkdtemp()
+    def run(who, spp):
+        out = os.path.join(tmp, f"{who}_{spp}.exr")
+        secs = luz(spp, a.threads, out) if who == "luz" else mitsuba(who, spp, a.threads, out)
+        img = load(out)
+        _, f, _ = flip.evaluate(ref, img, "HDR")
+        rel = img.reshape(-1, 3).mean(0) / ref.reshape(-1, 3).mean(0) - 1
+        results.setdefault(who, []).append((secs, float(f)))
+        print(f"{who:12s} {spp:5d} spp: {secs:7.2f} s  HDR-FLIP {f:.4f}  means "
+              + " ".join(f"{100 * r:+.2f}%" for r in rel), flush=True)
     for spp in spps:
         for who in ["luz"] + a.variants.split(","):
-            out = os.path.join(tmp, f"{who}_{spp}.exr")
-            secs = luz(spp, a.threads, out) if who == "luz" else mitsuba(who, spp, a.threads, out)
-            img = load(out)
-            _, f, _ = flip.evaluate(ref, img, "HDR")
-            rel = img.reshape(-1, 3).mean(0) / ref.reshape(-1, 3).mean(0) - 1
-            results.setdefault(who, []).append((secs, float(f)))
-            print(f"{who:12s} {spp:5d} spp: {secs:7.2f} s  HDR-FLIP {f:.4f}  means "
-                  + " ".join(f"{100 * r:+.2f}%" for r in rel), flush=True)
+            run(who, spp)
     target = results["llvm_ad_rgb"][-1][1] if "llvm_ad_rgb" in results else None
+    walls = {who: pts[-1][0] for who, pts in results.items()}
+    if target is not None and a.extend:
+        for who in list(results):
+            if min(f for _, f in results[who]) > target:
+                run(who, a.extend)
     print()
     for who, pts in results.items():
-        wall = pts[-1][0]
+        wall = walls[who]
         line = f"{who:12s} wall at {spps[-1]} spp {wall:7.2f} s"
         if "luz" in results and who != "luz":
-            line += f"  (luz takes {results['luz'][-1][0] / wall:.2f}x its time)"
+            line += f"  (luz takes {walls['luz'] / wall:.2f}x its time)"
         if target is not None:
             t = time_to(target, pts)
             line += f"; time to HDR-FLIP {target:.4f}: " + (f"{t:.2f} s" if t else "not reached")

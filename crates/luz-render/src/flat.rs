@@ -23,34 +23,71 @@ const MIN_TRIANGLES: usize = 2;
 /// instead of through the BVH (whose per-ray setup costs more for so few).
 const SMALL_SET: usize = 64;
 
-/// A few triangles in lanes of four for Möller and Trumbore's test (1997),
-/// each lane its own triangle: corner 0 and the two edges from it.
+/// A few triangles and parallelograms in lanes for Möller and Trumbore's test
+/// (1997), each lane its own primitive: corner 0, the two edges from it, and
+/// the limit of `u + v` (1 for a triangle, 2 for a parallelogram, whose `u` and
+/// `v` are each at most 1). Two triangles of one face that make a
+/// parallelogram (every quad of a box, most polygons of four corners) share a
+/// lane, which halves the work for scenes of rectangles.
 struct SmallSet {
-    /// Per group of four: v0 (x, y, z), e1 (x, y, z), e2 (x, y, z).
-    groups: Vec<[[f32; 4]; 9]>,
+    /// Per group of four: v0 (x, y, z), e1 (x, y, z), e2 (x, y, z), limit.
+    groups: Vec<[[f32; 4]; 10]>,
     /// The same in groups of eight, for AVX.
-    wide: Vec<[[f32; 8]; 9]>,
+    wide: Vec<[[f32; 8]; 10]>,
+    /// Per lane, the (first) triangle it stands for.
+    triangle: Vec<u32>,
     /// Test eight at a time (the CPU has AVX).
     avx: bool,
-    count: usize,
+}
+
+/// Lanes for `mesh`: a triangle pair `(a, b, c)`, `(a, c, d)` of one owner
+/// whose `d` is `a + c − b` becomes the parallelogram at `b` with edges
+/// `a − b` and `c − b`; other triangles stay triangles.
+fn lanes(mesh: &TriangleMesh, owners: &[(u32, u32)]) -> Vec<(u32, [[f32; 3]; 3], f32)> {
+    let count = mesh.indices.len();
+    let sub = |p: [f32; 3], q: [f32; 3]| [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+    let mut out = Vec::with_capacity(count);
+    let mut i = 0;
+    while i < count {
+        let [a, b, c] = mesh.corners(i);
+        if i + 1 < count && owners.get(i) == owners.get(i + 1) {
+            let [a2, c2, d] = mesh.corners(i + 1);
+            let scale = [a, b, c, d]
+                .iter()
+                .flatten()
+                .fold(0.0f32, |m, x| m.max(x.abs()))
+                .max(1.0);
+            let fourth = [a[0] + c[0] - b[0], a[1] + c[1] - b[1], a[2] + c[2] - b[2]];
+            let close = (0..3).all(|k| (fourth[k] - d[k]).abs() <= 1e-6 * scale);
+            if a2 == a && c2 == c && close {
+                out.push((i as u32, [b, sub(a, b), sub(c, b)], 2.0));
+                i += 2;
+                continue;
+            }
+        }
+        out.push((i as u32, [a, sub(b, a), sub(c, a)], 1.0));
+        i += 1;
+    }
+    out
 }
 
 impl SmallSet {
-    fn new(mesh: &TriangleMesh) -> SmallSet {
-        let count = mesh.indices.len();
-        let mut groups = vec![[[0.0f32; 4]; 9]; count.div_ceil(4)];
-        for i in 0..count {
-            let [a, b, c] = mesh.corners(i);
+    fn new(mesh: &TriangleMesh, owners: &[(u32, u32)]) -> SmallSet {
+        let lanes = lanes(mesh, owners);
+        let count = lanes.len();
+        let mut groups = vec![[[0.0f32; 4]; 10]; count.div_ceil(4)];
+        for (i, (_, [v0, e1, e2], limit)) in lanes.iter().enumerate() {
             let g = &mut groups[i / 4];
             for k in 0..3 {
-                g[k][i % 4] = a[k];
-                g[3 + k][i % 4] = b[k] - a[k];
-                g[6 + k][i % 4] = c[k] - a[k];
+                g[k][i % 4] = v0[k];
+                g[3 + k][i % 4] = e1[k];
+                g[6 + k][i % 4] = e2[k];
             }
+            g[9][i % 4] = *limit;
         }
-        let mut wide = vec![[[0.0f32; 8]; 9]; count.div_ceil(8)];
+        let mut wide = vec![[[0.0f32; 8]; 10]; count.div_ceil(8)];
         for i in 0..count {
-            for k in 0..9 {
+            for k in 0..10 {
                 wide[i / 8][k][i % 8] = groups[i / 4][k][i % 4];
             }
         }
@@ -62,8 +99,8 @@ impl SmallSet {
         SmallSet {
             groups,
             wide,
+            triangle: lanes.iter().map(|l| l.0).collect(),
             avx,
-            count,
         }
     }
 
@@ -128,10 +165,10 @@ impl SmallSet {
             );
             let outside = _mm256_or_ps(
                 _mm256_or_ps(
-                    _mm256_cmp_ps::<_CMP_LT_OQ>(u, zero),
-                    _mm256_cmp_ps::<_CMP_LT_OQ>(v, zero),
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(_mm256_min_ps(u, v), zero),
+                    _mm256_cmp_ps::<_CMP_GT_OQ>(_mm256_max_ps(u, v), one),
                 ),
-                _mm256_cmp_ps::<_CMP_GT_OQ>(add(u, v), one),
+                _mm256_cmp_ps::<_CMP_GT_OQ>(add(u, v), load(&g[9])),
             );
             let ok = _mm256_andnot_ps(
                 outside,
@@ -156,10 +193,10 @@ impl SmallSet {
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                let tri = gi * 8 + lane;
-                if tri < self.count && ta[lane] < t_max {
+                let k = gi * 8 + lane;
+                if k < self.triangle.len() && ta[lane] < t_max {
                     t_max = ta[lane];
-                    best = Some((ta[lane], tri as u32, ua[lane], va[lane]));
+                    best = Some((ta[lane], self.triangle[k], ua[lane], va[lane]));
                     if any {
                         return best;
                     }
@@ -170,7 +207,8 @@ impl SmallSet {
     }
 
     /// The nearest triangle in `(t_min, t_max)` (or with `any`, the first found):
-    /// (t, triangle, u, v).
+    /// (t, triangle, u, v), where `u` and `v` are the lane's own coordinates
+    /// (a parallelogram's stand for both its triangles).
     fn intersect(&self, ray: &TriRay, any: bool) -> Option<(f32, u32, f32, f32)> {
         self.intersect_with(self.avx, ray, any)
     }
@@ -232,7 +270,13 @@ impl SmallSet {
             let ok = det
                 .mul(det)
                 .gt(tiny)
-                .and_not(u.lt(zero).or(v.lt(zero)).or(u.add(v).gt(one)))
+                .and_not(
+                    u.lt(zero)
+                        .or(v.lt(zero))
+                        .or(u.gt(one))
+                        .or(v.gt(one))
+                        .or(u.add(v).gt(l(9))),
+                )
                 .and(t.gt(F4::splat(ray.t_min)))
                 .and(t.lt(F4::splat(t_max)));
             let mut bits = ok.bits();
@@ -243,10 +287,10 @@ impl SmallSet {
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                let tri = gi * 4 + lane;
-                if tri < self.count && ta[lane] < t_max {
+                let k = gi * 4 + lane;
+                if k < self.triangle.len() && ta[lane] < t_max {
                     t_max = ta[lane];
-                    best = Some((ta[lane], tri as u32, ua[lane], va[lane]));
+                    best = Some((ta[lane], self.triangle[k], ua[lane], va[lane]));
                     if any {
                         return best;
                     }
@@ -329,7 +373,7 @@ impl FlatSet {
             return None;
         }
         let (bvh, small) = if owners.len() <= SMALL_SET {
-            (None, Some(SmallSet::new(&mesh)))
+            (None, Some(SmallSet::new(&mesh, &owners)))
         } else {
             (Some(TriangleBvh::build(&mesh)), None)
         };
@@ -531,6 +575,76 @@ mod tests {
     }
 
     #[test]
+    fn quads_share_a_lane_and_are_hit_as_their_two_triangles() {
+        let mut rng = SampleRng::from_seed(11);
+        let mut x = move || rng.next_f64() as f32 * 2.0 - 1.0;
+        // Random parallelograms (two triangles of one owner each), one quad that
+        // is not a parallelogram, and a lone triangle.
+        let mut mesh = TriangleMesh::default();
+        let mut owners = Vec::new();
+        let mut push = |mesh: &mut TriangleMesh, t: [[f32; 3]; 3], owner: u32| {
+            let b = mesh.positions.len() as u32;
+            mesh.positions.extend(t);
+            mesh.indices.push([b, b + 1, b + 2]);
+            owners.push((owner, 0));
+        };
+        for q in 0..9u32 {
+            let a = [x(), x(), x() + 3.0];
+            let (e1, e2) = ([x(), x(), x() * 0.3], [x(), x(), x() * 0.3]);
+            let b = [a[0] + e1[0], a[1] + e1[1], a[2] + e1[2]];
+            let c = [b[0] + e2[0], b[1] + e2[1], b[2] + e2[2]];
+            let d = [a[0] + e2[0], a[1] + e2[1], a[2] + e2[2]];
+            let d = if q == 8 { [d[0] + 0.3, d[1], d[2]] } else { d };
+            push(&mut mesh, [a, b, c], q);
+            push(&mut mesh, [a, c, d], q);
+        }
+        push(
+            &mut mesh,
+            [[x(), x(), 3.0], [x(), x(), 3.5], [x(), x(), 2.5]],
+            99,
+        );
+        let count = mesh.indices.len();
+        let set = SmallSet::new(&mesh, &owners);
+        assert_eq!(set.triangle.len(), 8 + 2 + 1, "eight quads share lanes");
+        let widths: Vec<bool> = [false, true]
+            .into_iter()
+            .filter(|&avx| !avx || set.avx)
+            .collect();
+        let mut hits = 0;
+        for _ in 0..4000 {
+            let r = TriRay {
+                origin: [x() * 0.2, x() * 0.2, 0.0],
+                direction: [x() * 0.5, x() * 0.5, 1.0],
+                t_min: 1e-4,
+                t_max: f32::INFINITY,
+            };
+            let want = (0..count)
+                .filter_map(|i| reference(mesh.corners(i), &r).map(|h| (h, i)))
+                .min_by(|a, b| a.0 .0.total_cmp(&b.0 .0));
+            for &l in &widths {
+                let got = set.intersect_with(l, &r, false);
+                match (want, got) {
+                    (Some(((t, u, v), i)), Some((gt, gi, _, _))) => {
+                        hits += 1;
+                        assert!((f64::from(gt) - t).abs() < 1e-4 * t.max(1.0), "{l:?}");
+                        // The lane names the pair's first triangle.
+                        let same = gi as usize == i || (gi as usize + 1 == i && i < 16);
+                        let edge = u.min(v).min(1.0 - u - v) < 1e-4;
+                        assert!(same || edge, "{l:?}: triangle {gi} for {i}");
+                    }
+                    (None, None) => {}
+                    (w, g) => {
+                        let edge = w.is_some_and(|((_, u, v), _)| u.min(v).min(1.0 - u - v) < 1e-4);
+                        assert!(edge || g.is_some(), "{l:?}: {w:?} vs {g:?}");
+                        assert!(edge, "{l:?}: {w:?} vs {g:?}");
+                    }
+                }
+            }
+        }
+        assert!(hits > 500 * widths.len(), "only {hits} hits");
+    }
+
+    #[test]
     fn portable_and_avx_tests_find_the_nearest_triangle_as_the_reference_does() {
         let mut rng = SampleRng::from_seed(7);
         let mut x = move || rng.next_f64() as f32 * 2.0 - 1.0;
@@ -543,7 +657,9 @@ mod tests {
                 let b = 3 * i as u32;
                 mesh.indices.push([b, b + 1, b + 2]);
             }
-            let set = SmallSet::new(&mesh);
+            let owners: Vec<(u32, u32)> = (0..count as u32).map(|i| (i, 0)).collect();
+            let set = SmallSet::new(&mesh, &owners);
+            assert_eq!(set.triangle.len(), count, "no pairs of one owner here");
             // The portable test, and the AVX one where the CPU has it.
             let widths: Vec<bool> = [false, true]
                 .into_iter()

@@ -108,8 +108,12 @@ pub enum Light {
 #[derive(Clone, Debug)]
 enum EmitterShape {
     /// Flat faces, in world space, picked by area; with each face's front normal.
+    /// A face is a triangle, or with `quad` the parallelogram `t0 + u·(t1 − t0) +
+    /// v·(t2 − t0)` that two triangles of a polygon or box face make: sampled
+    /// as the unit square, which keeps a low-discrepancy point set's strata.
     Triangles {
         triangles: Vec<[Vec3; 3]>,
+        quad: Vec<bool>,
         fronts: Vec<Vec3>,
         /// Mesh triangle index of each (for per-triangle textures).
         index: Vec<u32>,
@@ -198,13 +202,34 @@ impl Emitter {
             let mut fronts = Vec::with_capacity(tris.len());
             let mut index = Vec::with_capacity(tris.len());
             let mut cdf = Vec::with_capacity(tris.len());
+            let mut quad = Vec::with_capacity(tris.len());
             let mut total = 0.0;
+            let mesh = matches!(l.geometry, Geometry::Mesh(_));
+            let mut skip_next = false;
             for (i, t) in tris.iter().enumerate() {
-                let w = t.map(|v| tf.point(v));
-                let a = triangle_area(&w);
+                if std::mem::take(&mut skip_next) {
+                    continue;
+                }
+                let mut w = t.map(|v| tf.point(v));
+                let mut a = triangle_area(&w);
                 if a <= 0.0 {
                     continue;
                 }
+                // (a, b, c) and (a, c, d) with d = a + c − b: the parallelogram at b.
+                let pair = tris.get(i + 1).filter(|n| {
+                    let scale = t.iter().fold(1.0f64, |m, v| m.max(v.abs().max_component()));
+                    !mesh
+                        && n[0] == t[0]
+                        && n[1] == t[2]
+                        && (t[0] + t[2] - t[1] - n[2]).abs().max_component() <= 1e-12 * scale
+                });
+                let is_quad = pair.is_some();
+                if is_quad {
+                    skip_next = true;
+                    w = [w[1], w[0], w[2]];
+                    a *= 2.0;
+                }
+                quad.push(is_quad);
                 let n_obj = (t[1] - t[0]).cross(t[2] - t[0]);
                 fronts.push((tf.normal(n_obj) * sign).normalize());
                 triangles.push(w);
@@ -222,6 +247,7 @@ impl Emitter {
             (
                 EmitterShape::Triangles {
                     triangles,
+                    quad,
                     fronts,
                     index,
                     cdf,
@@ -309,18 +335,27 @@ impl Emitter {
         match &self.shape {
             EmitterShape::Triangles {
                 triangles,
+                quad,
                 fronts,
                 index,
                 cdf,
             } => {
                 let total = *cdf.last()?;
-                let x = u[0] * total;
-                let i = cdf.partition_point(|&c| c <= x).min(cdf.len() - 1);
-                let lo = if i == 0 { 0.0 } else { cdf[i - 1] };
-                let u0 = ((x - lo) / (cdf[i] - lo)).clamp(0.0, 1.0 - f64::EPSILON);
-                let (b1, b2) = uniform_triangle([u0, u[1]]);
+                let (i, u0) = if cdf.len() == 1 {
+                    (0, u[0])
+                } else {
+                    let x = u[0] * total;
+                    let i = cdf.partition_point(|&c| c <= x).min(cdf.len() - 1);
+                    let lo = if i == 0 { 0.0 } else { cdf[i - 1] };
+                    (i, ((x - lo) / (cdf[i] - lo)).clamp(0.0, 1.0 - f64::EPSILON))
+                };
                 let t = &triangles[i];
-                let p = t[0] * (1.0 - b1 - b2) + t[1] * b1 + t[2] * b2;
+                let p = if quad[i] {
+                    t[0] + (t[1] - t[0]) * u0 + (t[2] - t[0]) * u[1]
+                } else {
+                    let (b1, b2) = uniform_triangle([u0, u[1]]);
+                    t[0] * (1.0 - b1 - b2) + t[1] * b1 + t[2] * b2
+                };
                 Some((p, fronts[i], index[i], 1.0 / total))
             }
             EmitterShape::Ball { center, radius } => {
