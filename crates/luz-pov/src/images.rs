@@ -153,7 +153,7 @@ impl Parser {
                 }
             }
         }
-        let Some(path) = self.find_file(&name) else {
+        let Some(path) = self.find_file(&name, name_span)? else {
             return Err(self.error_at(name_span, format!("cannot find image file \"{name}\"")));
         };
         let format = format.or_else(|| TextureFormat::from_path(&path));

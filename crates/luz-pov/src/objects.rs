@@ -742,7 +742,7 @@ impl Parser {
                     let sp = self.peek_token()?.span;
                     let name = self.parse_string()?;
                     let what = if ply { "PLY" } else { "OBJ" };
-                    let Some(path) = self.find_file(&name) else {
+                    let Some(path) = self.find_file(&name, sp)? else {
                         return Err(
                             self.error_at(sp, format!("cannot find {what} file \"{name}\""))
                         );

@@ -104,6 +104,12 @@ pub struct ParseOptions {
     pub version: Option<f64>,
     /// `Include_Header=` / `+HI`: a file included before the scene's first line.
     pub include_header: Option<String>,
+    /// Folders a scene may read from besides its own folder, the include paths
+    /// and the installed library paths (`--allow-read DIR`).
+    pub allow_read: Vec<PathBuf>,
+    /// Read any file the scene names (POV-Ray's unrestricted mode); by default
+    /// reading is confined to the folders above.
+    pub read_anywhere: bool,
 }
 
 /// One frame of an animation, as POV-Ray's language sees it.
@@ -141,6 +147,8 @@ impl std::fmt::Debug for ParseOptions {
             .field("image_height", &self.image_height)
             .field("max_loop_iterations", &self.max_loop_iterations)
             .field("geometry", &self.geometry.is_some())
+            .field("allow_read", &self.allow_read)
+            .field("read_anywhere", &self.read_anywhere)
             .finish()
     }
 }
@@ -157,6 +165,8 @@ pub struct Parser {
     pub(crate) diagnostics: Vec<Diagnostic>,
     pub(crate) options: ParseOptions,
     scene_dir: PathBuf,
+    /// Canonical folders the scene may read under (see [`ParseOptions::allow_read`]).
+    read_roots: Vec<PathBuf>,
     pub(crate) loop_iterations: u64,
     pub(crate) last_span: Span,
     pub(crate) version: f64,
@@ -234,6 +244,7 @@ impl Parser {
             diagnostics: Vec::new(),
             options,
             scene_dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
+            read_roots: Vec::new(),
             loop_iterations: 0,
             last_span: Span::default(),
             version: 3.7,
@@ -250,6 +261,7 @@ impl Parser {
             function_params: Vec::new(),
             nesting: 0,
         };
+        p.read_roots = p.read_roots();
         if let Some(v) = version {
             p.version = v;
             p.version_given = true;
@@ -450,6 +462,10 @@ impl Parser {
     fn fetch(&mut self) -> PResult<Token> {
         loop {
             let tok = self.raw()?;
+            // A stop signal ends the parse here, at the token it was reading.
+            if luz_scene::interrupt::requested() {
+                return Err(self.error_at(tok.span, "interrupted while parsing".to_string()));
+            }
             if let TokenKind::Ident(name) = &tok.kind {
                 // Only names ever given to a macro can be one (most identifiers are not).
                 let maybe_macro = self.macro_names.contains(&**name);
@@ -1455,7 +1471,7 @@ impl Parser {
                 format!("includes nested more than {MAX_INCLUDE_DEPTH} deep"),
             ));
         }
-        let Some(path) = self.find_include(name) else {
+        let Some(path) = self.find_readable(name, span)? else {
             return Err(self.error_at(
                 span,
                 format!(
@@ -1512,10 +1528,60 @@ impl Parser {
         Ok(())
     }
 
-    /// A data file (an OBJ mesh) searched like an include file.
-    pub(crate) fn find_file(&self, name: &str) -> Option<PathBuf> {
-        self.find_include(name)
-            .filter(|p| !p.starts_with(BUNDLED_PREFIX))
+    /// A data file (a mesh, an image) searched like an include file; an error
+    /// (at `span`) when it lies outside the folders the scene may read.
+    pub(crate) fn find_file(&self, name: &str, span: Span) -> PResult<Option<PathBuf>> {
+        Ok(self
+            .find_readable(name, span)?
+            .filter(|p| !p.starts_with(BUNDLED_PREFIX)))
+    }
+
+    /// [`Parser::find_include`], refusing (with an error at `span` that names the
+    /// rule, and nothing of the file) what lies outside the readable folders.
+    fn find_readable(&self, name: &str, span: Span) -> PResult<Option<PathBuf>> {
+        let Some(path) = self.find_include(name) else {
+            return Ok(None);
+        };
+        if self.options.read_anywhere || path.starts_with(BUNDLED_PREFIX) {
+            return Ok(Some(path));
+        }
+        let inside = std::fs::canonicalize(&path)
+            .is_ok_and(|c| self.read_roots.iter().any(|r| c.starts_with(r)));
+        if !inside {
+            return Err(self.error_at(
+                span,
+                format!(
+                    "refusing to read {}: a scene may read only under its own folder, the include and library paths, and folders given with --allow-read DIR",
+                    crate::source::printable(&path.display().to_string(), false)
+                ),
+            ));
+        }
+        Ok(Some(path))
+    }
+
+    /// The canonical folders the scene may read under.
+    fn read_roots(&self) -> Vec<PathBuf> {
+        let mut roots = vec![self.scene_dir.clone()];
+        roots.extend(self.options.include_paths.iter().cloned());
+        roots.extend(crate::includes::installed_library_paths());
+        roots.extend(self.options.allow_read.iter().cloned());
+        // The header the user named on the command line.
+        if let Some(h) = &self.options.include_header {
+            if let Some(d) = Path::new(h).parent().filter(|_| Path::new(h).is_absolute()) {
+                roots.push(d.to_path_buf());
+            }
+        }
+        roots
+            .iter()
+            .map(|r| {
+                let r = if r.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    r
+                };
+                std::fs::canonicalize(r).unwrap_or_else(|_| r.to_path_buf())
+            })
+            .collect()
     }
 
     fn find_include(&self, name: &str) -> Option<PathBuf> {

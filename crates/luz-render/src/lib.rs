@@ -23,6 +23,7 @@ pub mod sampling;
 pub mod shapes;
 pub mod sobol;
 pub mod texture;
+pub mod tiles;
 pub mod warp;
 pub mod world;
 

@@ -180,7 +180,7 @@ impl Accumulation {
             }
         }
         b.extend(self.active.iter().map(|&a| u8::from(a)));
-        let sum = checksum(&b);
+        let sum = crate::tiles::checksum(&b);
         b.extend_from_slice(&sum.to_le_bytes());
         b
     }
@@ -194,7 +194,7 @@ impl Accumulation {
             return Err(bad());
         }
         let (body, tail) = b.split_at(b.len() - 8);
-        if u64::from_le_bytes(tail.try_into().map_err(|_| bad())?) != checksum(body) {
+        if u64::from_le_bytes(tail.try_into().map_err(|_| bad())?) != crate::tiles::checksum(body) {
             return Err(bad());
         }
         let b = body;
@@ -293,13 +293,6 @@ impl FilterTable {
     }
 }
 
-/// FNV-1a over a checkpoint's bytes: a damaged file is refused, not resumed.
-fn checksum(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &v| {
-        (h ^ u64::from(v)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
 /// One tile's splats during a pass.
 struct TileResult {
     /// Region covered (with the filter's apron), clipped to the film.
@@ -375,6 +368,10 @@ pub fn render_progressive(
                 };
                 for y in py0..py1 {
                     for x in px0..px1 {
+                        // A stop abandons the pass at once (its samples would be uneven).
+                        if cancel.load(Ordering::Relaxed) {
+                            return None;
+                        }
                         let i = (y * w + x) as usize;
                         let mut own = ([0.0; 3], [0.0; 8]);
                         if st.active[i] {

@@ -15,6 +15,7 @@ use crate::integrator::{Integrator, PathInfo, RayStats, StopReason, TracerOption
 use crate::sampling::{film_seed, mix64, PixelFilter, SampleRng};
 use crate::sobol::SobolSampler;
 use crate::texture::eval_pigment;
+pub use crate::tiles::TileStore;
 use crate::world::{RayKind, World};
 
 /// Antialiasing as POV-Ray does it.
@@ -109,6 +110,37 @@ pub fn render(
     cancel: &AtomicBool,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Film {
+    let mut store = TileStore::default();
+    render_resumable(
+        scene, world, integrator, settings, cancel, progress, &mut store,
+    )
+}
+
+/// [`render`], taking the tiles `store` holds as done and leaving in it every
+/// tile finished (the checkpoint of an interrupted render). A tile in flight
+/// when `cancel` is set is dropped: the stop may have cut its rays short.
+pub fn render_resumable(
+    scene: &Scene,
+    world: &World,
+    integrator: &dyn Integrator,
+    settings: &RenderSettings,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    store: &mut TileStore,
+) -> Film {
+    store.next = 0;
+    let store = std::cell::RefCell::new(store);
+    let run_tiles = |tiles_x: u32,
+                     tiles_y: u32,
+                     w: u32,
+                     h: u32,
+                     cancel: &AtomicBool,
+                     f: &(dyn Fn(u32, u32, &mut RayStats) -> Vec3 + Sync)| {
+        let saved = store.borrow_mut().take_next();
+        let (out, stats, all, tiles) = run_tiles(tiles_x, tiles_y, w, h, cancel, saved, f);
+        store.borrow_mut().put_back(tiles);
+        (out, stats, all)
+    };
     let (w, h) = (settings.width, settings.height);
     let ctx = Context {
         scene,
@@ -155,8 +187,11 @@ pub fn render(
             });
             stats.add(&s1);
             complete &= ok1;
-            let mut flag = vec![false; total];
-            let enc: Vec<Vec3> = if counting {
+            let mut flag = vec![false; if complete { total } else { 0 }];
+            let enc: Vec<Vec3> = if !complete {
+                // Interrupted: no supersampling pass follows.
+                Vec::new()
+            } else if counting {
                 // Flag the pixels the image would flag: trace the centres' colours again.
                 let (colours, _, _) = run_tiles(tiles_x, tiles_y, w, h, cancel, &|x, y, st| {
                     ctx.sample(x as f64 + 0.5, y as f64 + 0.5, st)
@@ -165,7 +200,7 @@ pub fn render(
             } else {
                 centres.par_iter().map(|c| aa_encode(*c)).collect()
             };
-            for y in 0..h as usize {
+            for y in 0..if complete { h as usize } else { 0 } {
                 for x in 0..w as usize {
                     let i = y * w as usize + x;
                     if x > 0 && distance(enc[i], enc[i - 1]) >= aa.threshold {
@@ -344,22 +379,34 @@ fn distance(a: Vec3, b: Vec3) -> f64 {
     (a - b).abs().x + (a - b).abs().y + (a - b).abs().z
 }
 
-/// Run `f` on every pixel of a `w`×`h` grid in tiles, in parallel; returns the
-/// values in row-major order, the summed statistics and whether all tiles ran.
+/// Run `f` on every pixel of a `w`×`h` grid in tiles, in parallel, but for the
+/// tiles `saved` already holds; returns the values in row-major order, the
+/// summed statistics of the tiles computed, whether all tiles are there, and
+/// the tiles (to keep for a continuation).
+#[allow(clippy::type_complexity)]
 fn run_tiles(
     tiles_x: u32,
     tiles_y: u32,
     w: u32,
     h: u32,
     cancel: &AtomicBool,
+    saved: Vec<Option<Vec<Vec3>>>,
     f: &(dyn Fn(u32, u32, &mut RayStats) -> Vec3 + Sync),
-) -> (Vec<Vec3>, RayStats, bool) {
-    let results: Vec<Option<(Vec<Vec3>, RayStats)>> = (0..tiles_x * tiles_y)
+) -> (Vec<Vec3>, RayStats, bool, Vec<Option<Vec<Vec3>>>) {
+    let count = (tiles_x * tiles_y) as usize;
+    let mut saved = saved;
+    saved.resize(count, None);
+    let results: Vec<Option<(Vec<Vec3>, RayStats)>> = saved
         .into_par_iter()
-        .map(|t| {
+        .enumerate()
+        .map(|(t, old)| {
+            if let Some(v) = old {
+                return Some((v, RayStats::default()));
+            }
             if cancel.load(Ordering::Relaxed) {
                 return None;
             }
+            let t = t as u32;
             let (tx, ty) = (t % tiles_x, t / tiles_x);
             let (x0, y0) = (tx * TILE, ty * TILE);
             let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
@@ -374,15 +421,21 @@ fn run_tiles(
             let (nodes, primitives) = crate::accel::take_work();
             st.nodes += nodes;
             st.primitives += primitives;
+            // Stopped while it ran: its rays may have been cut short.
+            if cancel.load(Ordering::Relaxed) {
+                return None;
+            }
             Some((v, st))
         })
         .collect();
     let mut out = vec![Vec3::ZERO; (w * h) as usize];
     let mut stats = RayStats::default();
     let mut all = true;
+    let mut tiles = Vec::with_capacity(count);
     for (t, r) in results.into_iter().enumerate() {
         let Some((v, st)) = r else {
             all = false;
+            tiles.push(None);
             continue;
         };
         stats.add(&st);
@@ -397,8 +450,9 @@ fn run_tiles(
                 k += 1;
             }
         }
+        tiles.push(Some(v));
     }
-    (out, stats, all)
+    (out, stats, all, tiles)
 }
 
 struct Context<'a> {

@@ -6,6 +6,7 @@
 //! `world_from_object`: it takes object-space points to world space.
 #![deny(missing_docs)]
 
+pub mod interrupt;
 mod texture;
 
 pub use luz_math::{Bounds3, Matrix4, Motion, TimedTransform, Transform, Vec3};

@@ -49,6 +49,14 @@ pub struct RenderArgs {
     pub noise: Option<f64>,
     /// `--resume`: continue from the output's checkpoint.
     pub resume: bool,
+    /// `+C`/`Continue_Trace`: continue from the checkpoint when there is one.
+    pub continue_trace: bool,
+    /// `--allow-read DIR`: more folders the scene may read from.
+    pub allow_read: Vec<PathBuf>,
+    /// `--allow-write DIR`: more folders message streams may be written to.
+    pub allow_write: Vec<PathBuf>,
+    /// `--read-anywhere`: no confinement of the scene's reads.
+    pub read_anywhere: bool,
     /// `--aux`: also write albedo, normal and depth images.
     pub aux: bool,
     /// `--stop-after-passes N`: stop as Ctrl-C would after N passes.
@@ -155,6 +163,10 @@ impl Default for RenderArgs {
             clamp: None,
             noise: None,
             resume: false,
+            continue_trace: false,
+            allow_read: Vec::new(),
+            allow_write: Vec::new(),
+            read_anywhere: false,
             aux: false,
             stop_after_passes: None,
             refraction: true,
@@ -220,6 +232,9 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--jitter" => r.jitter = num(flag, &value(&mut i)?)?,
             "--threads" | "-j" => r.threads = num(flag, &value(&mut i)?)?,
             "--include-path" | "-I" => r.include_paths.push(value(&mut i)?.into()),
+            "--allow-read" => r.allow_read.push(value(&mut i)?.into()),
+            "--allow-write" => r.allow_write.push(value(&mut i)?.into()),
+            "--read-anywhere" => r.read_anywhere = true,
             "--quiet" | "-q" => r.quiet = true,
             "--view" => r.view = value(&mut i)?,
             "--method" => r.method = value(&mut i)?,

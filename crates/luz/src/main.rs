@@ -8,12 +8,11 @@ mod output;
 mod povopts;
 mod streams;
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use args::{parse_render_args, RenderArgs};
-use luz_render::{render, Antialias, RenderSettings, TracerOptions, View, World};
+use luz_render::{Antialias, RenderSettings, TracerOptions, View, World};
 
 pub(crate) const HELP: &str = "luz: realistic image synthesis from POV-Ray scenes
 
@@ -49,7 +48,12 @@ RENDER OPTIONS:
     --clamp L            clamp each sample's luminance to L (default: off)
     --noise T            path: stop each pixel when its relative error is below T
     --aux                path: also write FILE.albedo.exr, FILE.normal.exr, FILE.depth.exr
-    --resume             continue an interrupted path render from its checkpoint (FILE.luzckpt)
+    --resume             (+C) continue an interrupted render from its checkpoint (FILE.luzckpt);
+                         +C renders from the start when there is none
+    --allow-read DIR     a folder the scene may read from besides its own, the include and
+                         library paths (repeatable); --read-anywhere lifts the confinement
+    --allow-write DIR    a folder message files (+GF, All_File...) may be written to besides
+                         the scene's and the output's (repeatable)
     --stop-after-passes N  stop as Ctrl-C would after N passes (image and checkpoint written)
     --accel A            accelerator over objects and in meshes: bvh (default), grid, kdtree, none
     --view V             beauty, normal, depth, albedo, ray-depth (how deep recursion went) or
@@ -87,6 +91,19 @@ fn main() {
 }
 
 fn run_main() -> i32 {
+    // SIGINT and SIGTERM ask the parse or the render to stop (it then keeps what
+    // it finished); a second signal ends the process at once.
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // SAFETY: the handler does one atomic swap and, the second time, `_exit`:
+        // both are async-signal-safe.
+        let _ = unsafe {
+            signal_hook::low_level::register(signal, || {
+                if luz_scene::interrupt::request() {
+                    signal_hook::low_level::exit(130);
+                }
+            })
+        };
+    }
     let args: Vec<String> = std::env::args().skip(1).collect();
     let code = match args.first().map(String::as_str) {
         Some("render") => run_render(&args[1..]),
@@ -470,6 +487,8 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         declares: args.declares.clone(),
         version: args.version,
         include_header: args.include_header.clone(),
+        allow_read: args.allow_read.clone(),
+        read_anywhere: args.read_anywhere,
     };
     // `luz render model.obj` (or `.ply`): a quick look with a default camera and light.
     let ext = scene_path
@@ -529,6 +548,13 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         eprintln!();
     }
     let Some(scene) = parsed.scene else {
+        if luz_scene::interrupt::requested() {
+            eprintln!(
+                "luz: {}: interrupted while parsing; no image written",
+                scene_path.display()
+            );
+            return Ok(130);
+        }
         eprintln!(
             "luz: {}: parsing failed; no image written",
             scene_path.display()
@@ -586,9 +612,8 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         return Err("--antialias (POV-Ray's adaptive antialiasing) and --spp/--filter are alternatives: pick one".into());
     }
 
-    let cancel = Arc::new(AtomicBool::new(false));
-    let _ = signal_hook::flag::register(signal_hook::consts::SIGINT, cancel.clone());
-    let _ = signal_hook::flag::register(signal_hook::consts::SIGTERM, cancel.clone());
+    // Set by the signal handlers of `run_main`.
+    let cancel = luz_scene::interrupt::flag();
 
     let options = luz_render::MethodOptions {
         tracer: settings.tracer,
@@ -597,7 +622,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         clamp: args.clamp,
     };
     let mut integrator = (method.build)(&world, &scene, &options);
-    integrator.prepare(&cancel)?;
+    integrator.prepare(cancel)?;
 
     let spp = args.spp.unwrap_or(if progressive { 64 } else { 1 }).max(1);
     let total = if progressive {
@@ -646,6 +671,23 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let t2 = Instant::now();
     let mut aux_images = None;
     let checkpoint = checkpoint_path(&output);
+    // `--resume` insists on a checkpoint; `+C` continues one when it is there.
+    let resume = args.resume || (args.continue_trace && checkpoint.exists());
+    if args.continue_trace && !resume && !args.quiet && args.warning_console {
+        eprintln!(
+            "luz: warning: +C: no checkpoint {} to continue; rendering from the start",
+            checkpoint.display()
+        );
+    }
+    let read_checkpoint = || {
+        std::fs::read(&checkpoint).map_err(|e| {
+            format!(
+                "{}: cannot read the checkpoint {}: {e}",
+                if args.resume { "--resume" } else { "+C" },
+                checkpoint.display()
+            )
+        })
+    };
     let film = if progressive {
         let prog = luz_render::progressive::ProgressiveSettings {
             width: args.width,
@@ -657,13 +699,8 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             fingerprint: fingerprint(scene_path, args, method.name, spp, filter_name),
             stop_after_passes: args.stop_after_passes,
         };
-        let state = if args.resume {
-            let bytes = std::fs::read(&checkpoint).map_err(|e| {
-                format!(
-                    "--resume: cannot read the checkpoint {}: {e}",
-                    checkpoint.display()
-                )
-            })?;
+        let state = if resume {
+            let bytes = read_checkpoint()?;
             luz_render::progressive::Accumulation::from_bytes(&bytes, &prog)
                 .map_err(|e| format!("--resume: {}: {e}", checkpoint.display()))?
         } else {
@@ -692,7 +729,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 integrator.as_ref(),
                 &prog,
                 state,
-                &cancel,
+                cancel,
                 &progress,
                 &mut after_pass,
             )
@@ -713,26 +750,54 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 bar.set_position(done as u64);
             }
         };
-        pool.install(|| {
-            render(
+        let print = fingerprint(
+            scene_path,
+            args,
+            method.name,
+            spp,
+            &format!("{filter_name}|{settings:?}"),
+        );
+        let mut store = if resume {
+            luz_render::render::TileStore::from_bytes(&read_checkpoint()?, print)
+                .map_err(|e| format!("{}: {e}", checkpoint.display()))?
+        } else {
+            luz_render::render::TileStore::new(print)
+        };
+        let film = pool.install(|| {
+            luz_render::render::render_resumable(
                 &scene,
                 &world,
                 integrator.as_ref(),
                 &settings,
-                &cancel,
+                cancel,
                 &progress,
+                &mut store,
             )
-        })
+        });
+        if film.complete {
+            let _ = std::fs::remove_file(&checkpoint);
+        } else {
+            write_atomically(&checkpoint, &store.to_bytes())?;
+        }
+        film
     };
     let render_time = t2.elapsed();
     bar.finish_and_clear();
+    // An interrupted render leaves the output as it was: what it finished goes
+    // beside it, as NAME.partial.EXT.
+    let written = if film.complete {
+        let _ = std::fs::remove_file(partial_path(&output));
+        output.clone()
+    } else {
+        partial_path(&output)
+    };
     if let Some(aux) = aux_images {
         for (name, pixels) in [
             ("albedo", aux.albedo),
             ("normal", aux.normal),
             ("depth", aux.depth),
         ] {
-            let path = aux_path(&output, name);
+            let path = aux_path(&written, name);
             let f = luz_render::Film {
                 width: film.width,
                 height: film.height,
@@ -752,9 +817,20 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         }
     }
 
+    if film.stats.trees_cut > 0 && !args.quiet && args.warning_console {
+        let line = format!(
+            "luz: warning: the ray trees of {} camera sample(s) grew past {} rays and were cut there (max_trace_level {}, adc_bailout {})\n",
+            film.stats.trees_cut,
+            luz_render::integrator::RAY_TREE_LIMIT,
+            scene.settings.max_trace_level,
+            scene.settings.adc_bailout
+        );
+        streams::to_file(args, streams::Stream::Warning, &line);
+        eprint!("{line}");
+    }
     let raw_view = view != View::Beauty;
     // +UA: the classic method's coverage per pixel, written as PNG's alpha.
-    let alpha = if args.alpha && !progressive && format == output::Format::Png {
+    let alpha = if args.alpha && !progressive && format == output::Format::Png && film.complete {
         Some(
             pool.install(|| {
                 luz_render::alpha::alpha_image(&world, &scene, args.width, args.height)
@@ -773,7 +849,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     mask_region(&mut film, &args.region);
     if args.output_to_file {
         output::write(
-            &output,
+            &written,
             format,
             &film,
             if raw_view {
@@ -798,14 +874,19 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             } else {
                 "rendered, without writing (-F),"
             },
-            output.display(),
+            written.display(),
             film.width,
             film.height,
             match (film.complete, progressive) {
                 (true, _) => String::new(),
-                (false, false) => ", interrupted: unfinished tiles are black".into(),
+                (false, false) => format!(
+                    ", interrupted: unfinished tiles are black; {} is as it was; `+C` or `--resume` continues from {}",
+                    output.display(),
+                    checkpoint.display()
+                ),
                 (false, true) => format!(
-                    ", interrupted: the passes done so far; `--resume` continues from {}",
+                    ", interrupted: the passes done so far; {} is as it was; `+C` or `--resume` continues from {}",
+                    output.display(),
                     checkpoint.display()
                 ),
             }
@@ -934,6 +1015,18 @@ fn checkpoint_path(output: &std::path::Path) -> std::path::PathBuf {
     let mut s = output.as_os_str().to_owned();
     s.push(".luzckpt");
     s.into()
+}
+
+/// `out.png` → `out.partial.png`: where an interrupted render puts what it finished.
+fn partial_path(output: &std::path::Path) -> std::path::PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    match output.extension() {
+        Some(ext) => output.with_file_name(format!("{stem}.partial.{}", ext.to_string_lossy())),
+        None => output.with_file_name(format!("{stem}.partial")),
+    }
 }
 
 /// `out.exr` → `out.albedo.exr`.

@@ -98,7 +98,7 @@ pub const OPTIONS: &[PovOption] = &[
     o("Clock", &["K"], Float, Honoured, "the value of `clock` for a still image"),
     o("Clockless_Animation", &["KLA"], Bool, Refused, "luz animates through `clock`; frames without a clock are not rendered as an animation"),
     o("Compression", &[], Int, Honoured, "EXR: ZIP from 1 on (none at 0); JPEG: the quality above 1 (95 otherwise); PNG at its default level"),
-    o("Continue_Trace", &["C"], Bool, Refused, "luz does not continue a classic render from a partial image; a path render continues with --resume"),
+    o("Continue_Trace", &["C"], Bool, Honoured, "continues an interrupted render from the checkpoint beside its output (FILE.luzckpt), as --resume does, for every method; the result has the same bytes as an uninterrupted render. Without a checkpoint the render starts from the beginning, as POV-Ray's does without a partial image"),
     o("Create_Continue_Trace_Log", &["CC"], Bool, Refused, "luz keeps no continue-trace log; path renders keep a checkpoint (FILE.luzckpt)"),
     o("Create_Histogram", &[], Bool, Accepted, "obsolete in POV-Ray 3.7; luz's --view cost shows where render time goes"),
     o("Create_Ini", &["GI"], Text, Refused, "luz does not write .ini files"),
@@ -381,6 +381,7 @@ pub fn apply(
         }
         "Version" => r.version = Some(number(o, value)?),
         "Output_Alpha" => r.alpha = flag()?,
+        "Continue_Trace" => r.continue_trace = flag()?,
         "Include_Header" => r.include_header = Some(value.to_string()),
         "Compression" => r.compression = number::<i64>(o, value)?.clamp(0, 100) as u32,
         "Output_To_File" => {

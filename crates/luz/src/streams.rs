@@ -5,7 +5,7 @@
 //! unless `Append_File` (`+GP`).
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::args::RenderArgs;
 
@@ -45,8 +45,40 @@ pub fn stream_of(ini: &str) -> Option<usize> {
     })
 }
 
-/// Empty the stream files for a new render (unless they are appended to).
+/// Refuse a message file outside the folders a render may write to: the
+/// scene's, the output image's (the current folder when none is named) and
+/// those given with `--allow-write`.
+fn check_writable(args: &RenderArgs, p: &Path) -> Result<(), String> {
+    let folder = |p: &Path| {
+        let d = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        std::fs::canonicalize(d).ok()
+    };
+    let mut roots: Vec<PathBuf> = Vec::new();
+    roots.extend(args.scene.as_deref().and_then(folder));
+    roots.extend(folder(args.output.as_deref().unwrap_or(Path::new("x"))));
+    roots.extend(
+        args.allow_write
+            .iter()
+            .filter_map(|d| std::fs::canonicalize(d).ok()),
+    );
+    match folder(p) {
+        Some(d) if roots.iter().any(|r| d.starts_with(r)) => Ok(()),
+        _ => Err(format!(
+            "refusing to write {}: message files go only under the scene's folder, the output's folder and folders given with --allow-write DIR",
+            p.display()
+        )),
+    }
+}
+
+/// Empty the stream files for a new render (unless they are appended to),
+/// after checking that each may be written.
 pub fn start(args: &RenderArgs) -> Result<(), String> {
+    for p in args.stream_files.iter().flatten() {
+        check_writable(args, p)?;
+    }
     if args.append_files {
         return Ok(());
     }

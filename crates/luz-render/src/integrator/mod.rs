@@ -189,7 +189,14 @@ pub struct RayStats {
     pub nodes: u64,
     /// Objects and triangles tested.
     pub primitives: u64,
+    /// Camera samples whose ray tree grew past [`RAY_TREE_LIMIT`] rays and was cut there.
+    pub trees_cut: u64,
 }
+
+/// Most rays (of every kind but shadow rays) one camera sample's ray tree may
+/// take in the classic method: `max_trace_level 256` with `adc_bailout 0` in a
+/// scene of glass would otherwise branch for ever.
+pub const RAY_TREE_LIMIT: u32 = 1 << 16;
 
 impl RayStats {
     /// Add another thread's counts.
@@ -203,6 +210,7 @@ impl RayStats {
         }
         self.nodes += o.nodes;
         self.primitives += o.primitives;
+        self.trees_cut += o.trees_cut;
     }
     /// All rays.
     pub fn total(&self) -> u64 {
@@ -229,6 +237,10 @@ pub struct PathInfo {
     pub sobol: Option<([Dimension2; SOBOL_PATH_DIMENSIONS as usize], u32)>,
     /// How many of `sobol`'s dimensions were handed out.
     pub dimension: u32,
+    /// Rays this camera sample's tree has taken (see [`RAY_TREE_LIMIT`]).
+    pub tree_rays: u32,
+    /// The tree was cut at [`RAY_TREE_LIMIT`], or by a stop request.
+    pub cut: bool,
 }
 
 /// 2D dimensions of the pixel's sampler that a path draws from before it falls

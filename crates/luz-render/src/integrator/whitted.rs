@@ -18,7 +18,7 @@ use luz_scene::{AreaLight, Color, Finish, Light, LightKind, Scene, Texture};
 
 use crate::color::Rgb;
 use crate::integrator::{Integrator, MethodOptions};
-pub use crate::integrator::{PathInfo, RayStats, StopReason};
+pub use crate::integrator::{PathInfo, RayStats, StopReason, RAY_TREE_LIMIT};
 use crate::lights::pov::{area_offset, attenuate, light_ray, orient_axes};
 use crate::lights::sky_color;
 use crate::texture::{eval_pigment, perturb_normal};
@@ -161,6 +161,16 @@ impl<'a> Whitted<'a> {
         info: &mut PathInfo,
     ) -> Vec3 {
         let settings = &self.scene.settings;
+        // A tree too large to finish, or a stop request: cut here (the driver
+        // drops an interrupted tile and counts cut trees).
+        info.tree_rays += 1;
+        if info.tree_rays > RAY_TREE_LIMIT || luz_scene::interrupt::requested() {
+            if !info.cut {
+                info.cut = true;
+                stats.trees_cut += u64::from(!luz_scene::interrupt::requested());
+            }
+            return Vec3::ZERO;
+        }
         if level > settings.max_trace_level {
             stats.stops[2] += 1;
             if info.stop != StopReason::Miss || level == 1 {

@@ -379,48 +379,123 @@ fn trace_and_inside_at_parse_time() {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
+/// Send SIGINT to `child` after `ms` milliseconds and wait for it.
 #[cfg(unix)]
-#[test]
-fn interrupting_a_render_still_writes_what_was_finished() {
-    let dir = scratch("cli-interrupt");
-    let scene = repo().join("examples/classic.pov");
-    let out = dir.join("partial.png");
-    let mut child = crate::common::luz()
-        .args([
-            "render",
-            scene.to_str().unwrap(),
-            "--width",
-            "3000",
-            "--height",
-            "2250",
-            "--antialias",
-            "0.1",
-            "--aa-method",
-            "2",
-            "--aa-depth",
-            "5",
-            "--threads",
-            "1",
-            "--output",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+fn interrupt_after(mut child: std::process::Child, ms: u64) -> std::process::Output {
+    std::thread::sleep(std::time::Duration::from_millis(ms));
     let killed = std::process::Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
         .unwrap();
     assert!(killed.success());
-    let status = child.wait().unwrap();
-    assert_eq!(
-        status.code(),
-        Some(130),
-        "an interrupted render exits with 130"
+    let _ = child.wait();
+    child.wait_with_output().unwrap()
+}
+
+/// Interrupted, a classic render leaves the output as it was, writes what it
+/// finished to NAME.partial.EXT and a checkpoint; `+C` continues it to the
+/// same bytes as a render that never stopped.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_classic_render_continues_with_plus_c_to_the_same_bytes() {
+    let dir = scratch("cli-interrupt");
+    let scene = repo().join("examples/classic.pov");
+    let scene = scene.to_str().unwrap();
+    let (whole, out) = (dir.join("whole.png"), dir.join("parts.png"));
+    let args = |out: &std::path::Path, threads: &str| {
+        vec![
+            "render".to_string(),
+            scene.to_string(),
+            "--width".into(),
+            "1200".into(),
+            "--height".into(),
+            "900".into(),
+            "--antialias".into(),
+            "0.1".into(),
+            "--aa-method".into(),
+            "2".into(),
+            "--aa-depth".into(),
+            "3".into(),
+            "--threads".into(),
+            threads.into(),
+            "--output".into(),
+            out.to_str().unwrap().to_string(),
+        ]
+    };
+    let a = args(&whole, "2");
+    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    // An earlier image at the output, which the interrupted render must keep.
+    let earlier = b"an earlier image".to_vec();
+    std::fs::write(&out, &earlier).unwrap();
+    let child = crate::common::luz()
+        .args(args(&out, "1"))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let o = interrupt_after(child, 700);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "interrupted: {err}");
+    assert!(
+        err.contains("parts.partial.png") && err.contains("+C"),
+        "{err}"
     );
-    let img = luz_image::read_png(&out).expect("the partial image is written");
-    assert_eq!((img.width, img.height), (3000, 2250));
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        earlier,
+        "the output is as it was"
+    );
+    let partial = luz_image::read_png(dir.join("parts.partial.png")).expect("the finished part");
+    assert_eq!((partial.width, partial.height), (1200, 900));
+    let ckpt = dir.join("parts.png.luzckpt");
+    assert!(ckpt.is_file(), "a checkpoint beside the output");
+    let mut c = args(&out, "2");
+    c.push("+C".into());
+    let o = run(&c.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(&whole).unwrap(),
+        std::fs::read(&out).unwrap(),
+        "continued with +C: the same bytes as one uninterrupted render"
+    );
+    assert!(
+        !ckpt.exists() && !dir.join("parts.partial.png").exists(),
+        "cleaned up"
+    );
+    // +C with nothing to continue renders from the start, with a warning.
+    let o = run(&c.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no checkpoint"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&whole).unwrap(), std::fs::read(&out).unwrap());
+}
+
+/// SIGINT while a scene is parsed: a located message and exit code 130.
+#[cfg(unix)]
+#[test]
+fn an_interrupt_while_parsing_stops_with_a_located_message() {
+    let dir = scratch("cli-interrupt-parse");
+    let scene = dir.join("endless.pov");
+    std::fs::write(
+        &scene,
+        "#declare I = 0;\n#while (1)\n  #declare I = I + 1;\n#end\n",
+    )
+    .unwrap();
+    let child = crate::common::luz()
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "--output",
+            dir.join("e.png").to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let o = interrupt_after(child, 300);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted while parsing"), "{err}");
+    assert!(err.contains("endless.pov:"), "located: {err}");
+    assert!(!dir.join("e.png").exists());
 }
 
 #[test]

@@ -6,3 +6,4 @@ mod common;
 mod includes;
 mod path;
 mod reference;
+mod reliability;

@@ -469,6 +469,7 @@ fn interrupt_and_resume_give_the_same_bytes() {
     for extra in [&[][..], &["--noise", "0.05", "--aux"][..]] {
         let whole = dir.join("whole.exr");
         let parts = dir.join("parts.exr");
+        let _ = std::fs::remove_file(&parts);
         let mut base = vec![
             s,
             "--method",
@@ -500,19 +501,21 @@ fn interrupt_and_resume_give_the_same_bytes() {
         assert_eq!(o.status.code(), Some(130), "stopped early: {}", stderr(&o));
         let ckpt = dir.join("parts.exr.luzckpt");
         assert!(ckpt.is_file(), "a checkpoint beside the image");
+        let partial = dir.join("parts.partial.exr");
+        assert!(!parts.exists(), "the output waits for the whole render");
         assert_ne!(
             std::fs::read(&whole).unwrap(),
-            std::fs::read(&parts).unwrap(),
+            std::fs::read(&partial).unwrap(),
             "only part of the samples"
         );
-        // Resume twice: one more pass, then the rest.
+        // Resume twice: one more pass (with --resume), then the rest (with +C).
         let o = with(&["--resume", "--stop-after-passes", "1"], &parts);
         assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
-        let o = with(&["--resume"], &parts);
+        let o = with(&["+C"], &parts);
         assert!(o.status.success(), "{}", stderr(&o));
         assert!(
-            !ckpt.exists(),
-            "the checkpoint goes once the render is complete"
+            !ckpt.exists() && !partial.exists(),
+            "the checkpoint and the partial image go once the render is complete"
         );
         assert_eq!(
             std::fs::read(&whole).unwrap(),
@@ -569,11 +572,14 @@ fn interrupt_and_resume_give_the_same_bytes() {
     );
 }
 
+/// Ctrl-C: the passes done go to NAME.partial.EXT with a checkpoint; the
+/// output (an earlier image) is left as it was.
 #[test]
-fn ctrl_c_writes_the_image_and_a_checkpoint() {
+fn ctrl_c_writes_the_image_so_far_and_a_checkpoint() {
     let dir = scratch("path-sigint");
     let s = repo().join("examples/classic.pov");
     let out = dir.join("long.exr");
+    std::fs::write(&out, b"earlier").unwrap();
     let mut child = crate::common::luz()
         .args([
             "render",
@@ -601,7 +607,8 @@ fn ctrl_c_writes_the_image_and_a_checkpoint() {
         .unwrap();
     assert!(killed.success());
     assert_eq!(child.wait().unwrap().code(), Some(130));
-    let img = exr(&out);
+    assert_eq!(std::fs::read(&out).unwrap(), b"earlier");
+    let img = exr(&dir.join("long.partial.exr"));
     assert_eq!((img.width, img.height), (64, 48));
     assert!(mean(&img)[0] > 0.0, "the passes done are in the image");
     assert!(dir.join("long.exr.luzckpt").is_file());
