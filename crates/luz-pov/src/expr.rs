@@ -398,7 +398,16 @@ impl Parser {
     fn parse_primary(&mut self) -> PResult<Value> {
         let t = self.next()?;
         match &t.kind {
-            TokenKind::Number(v) => Ok(Value::Num(Num::float(*v))),
+            TokenKind::Number(v) => {
+                if v.is_infinite() {
+                    // POV-Ray takes it silently; the image then goes black or white.
+                    self.warn_scene(
+                        t.span,
+                        "this number is beyond the range of a double (about 1.8e308): it is taken as infinity",
+                    );
+                }
+                Ok(Value::Num(Num::float(*v)))
+            }
             TokenKind::Str(s) => Ok(Value::Str(s.clone())),
             TokenKind::Punct("(") => {
                 let v = self.parse_ternary(false)?;

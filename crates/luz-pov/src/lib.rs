@@ -47,6 +47,7 @@ pub fn parse_file(path: &Path, options: &ParseOptions) -> ParsedScene {
                 message: format!("cannot read {}: {e}", path.display()),
                 span: None,
                 chain: Vec::new(),
+                about_scene: false,
             }],
             sources: SourceMap::default(),
         },
@@ -71,6 +72,7 @@ pub fn parse_str(path: &Path, text: String, options: &ParseOptions) -> ParsedSce
                 message: "internal error in the parser (please report this scene)".into(),
                 span: None,
                 chain: Vec::new(),
+                about_scene: false,
             }],
             sources: SourceMap::default(),
         },
@@ -115,6 +117,7 @@ pub fn error_in_text(path: &Path, text: String, line: usize, message: String) ->
             message,
             span: Some(span),
             chain: Vec::new(),
+            about_scene: false,
         }],
         sources,
     }

@@ -106,7 +106,9 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
                 .iter()
                 .filter(|c| !c.inverse)
                 .fold(Bounds3::INFINITE, |b, c| b.intersect(&object_bounds(c))),
-            CsgOperation::Difference => children.first().map_or(Bounds3::EMPTY, object_bounds),
+            CsgOperation::Difference => children
+                .first()
+                .map_or(Bounds3::EMPTY, |c| object_bounds(c)),
         },
         Shape::Empty => Bounds3::EMPTY,
     }
@@ -326,7 +328,7 @@ impl Parser {
                     let c = self.parse_object()?;
                     lights.extend(c.lights);
                     if !matches!(c.object.shape, Shape::Empty) {
-                        children.push(c.object);
+                        children.push(std::sync::Arc::new(c.object));
                     }
                 }
                 PovObject {
@@ -450,7 +452,7 @@ impl Parser {
                         } else {
                             Object::new(Shape::Csg {
                                 operation: CsgOperation::Union,
-                                children: parts,
+                                children: parts.into_iter().map(std::sync::Arc::new).collect(),
                             })
                         };
                         obj.object.bounded_by = Some(Box::new(b));
@@ -1282,10 +1284,23 @@ impl Parser {
                     self.comma()?;
                     let axis2 = self.parse_vector()?;
                     self.comma()?;
+                    let sp = self.peek_token()?.span;
                     let n1 = self.parse_float()?;
                     self.comma()?;
                     let n2 = self.parse_float()?;
-                    let count = |n: f64| n.round().clamp(1.0, 4096.0) as u32;
+                    if n1.is_nan() || n2.is_nan() || n1.max(n2) > f64::from(MAX_AREA_SIDE) {
+                        self.warn_scene(
+                            sp,
+                            format!("area_light sizes {n1} × {n2}: more than {MAX_AREA_SIDE} lights along a side would run for ever; taken as at most {MAX_AREA_SIDE}"),
+                        );
+                    }
+                    let count = |n: f64| {
+                        if n.is_nan() {
+                            1
+                        } else {
+                            n.round().clamp(1.0, f64::from(MAX_AREA_SIDE)) as u32
+                        }
+                    };
                     let a = area_of(obj);
                     (a.axis1, a.axis2, a.size1, a.size2) = (axis1, axis2, count(n1), count(n2));
                 }
@@ -1347,6 +1362,10 @@ impl Parser {
         Ok(())
     }
 }
+
+/// Most lights along one side of an `area_light` (POV-Ray's sample scenes use
+/// at most 9; 256 × 256 shadow rays per point is already a very long render).
+const MAX_AREA_SIDE: u32 = 256;
 
 /// The area part of a light being parsed (a modifier may come before `area_light`;
 /// without it the light stays a point: one sample).

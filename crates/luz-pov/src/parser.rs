@@ -332,6 +332,7 @@ impl Parser {
             message,
             span: Some(span),
             chain: self.chain(),
+            about_scene: false,
         }))
     }
 
@@ -358,6 +359,7 @@ impl Parser {
             message: message.into(),
             span: Some(span),
             chain: self.chain(),
+            about_scene: false,
         };
         if let Some(name) = &self.deferring {
             self.deferred
@@ -369,6 +371,27 @@ impl Parser {
         }
         self.flush_released();
         self.diagnostics.push(d);
+    }
+
+    /// A warning about the scene itself (see [`Diagnostic::about_scene`]).
+    pub(crate) fn warn_scene(&mut self, span: Span, message: impl Into<String>) {
+        self.warn_at(span, message);
+        if let Some(d) = self
+            .diagnostics
+            .last_mut()
+            .filter(|_| self.deferring.is_none())
+        {
+            d.about_scene = true;
+        } else if let Some(name) = &self.deferring {
+            if let Some(d) = self
+                .deferred
+                .borrow_mut()
+                .get_mut(name)
+                .and_then(|v| v.last_mut())
+            {
+                d.about_scene = true;
+            }
+        }
     }
 
     /// Move the warnings of identifiers the scene has used into the diagnostics
@@ -977,6 +1000,7 @@ impl Parser {
                             message: s.to_string(),
                             span: None,
                             chain: Vec::new(),
+                            about_scene: false,
                         });
                         Ok(())
                     }

@@ -87,7 +87,9 @@ impl CameraBuilder {
             shutter_samples: self.shutter_samples,
         }
     }
-    fn look_at(&mut self, at: Vec3) -> Result<(), &'static str> {
+    /// Aim at `at`; `Ok(false)` when the view runs along the sky vector (the old
+    /// right vector is kept, as POV-Ray keeps it).
+    fn look_at(&mut self, at: Vec3) -> Result<bool, &'static str> {
         let dl = self.direction.length();
         let ul = self.up.length();
         let rl = self.right.length();
@@ -98,7 +100,8 @@ impl CameraBuilder {
         }
         let r = self.sky.cross(d);
         // Straight along the sky vector: POV-Ray keeps the old right vector.
-        let r = if r.length() < 1e-12 {
+        let along_sky = r.length() < 1e-12;
+        let r = if along_sky {
             self.right.normalize()
         } else {
             r.normalize()
@@ -107,7 +110,7 @@ impl CameraBuilder {
         self.direction = d * dl;
         self.right = r * if handed > 0.0 { rl } else { -rl };
         self.up = u * ul;
-        Ok(())
+        Ok(!along_sky)
     }
     fn transform(&mut self, t: &Transform) {
         self.location = t.point(self.location);
@@ -202,6 +205,15 @@ impl Parser {
                     self.add_object(&mut scene, o);
                 }
             }
+        }
+        if scene.objects.is_empty() && scene.lights.is_empty() {
+            self.diagnostics.push(crate::source::Diagnostic {
+                severity: crate::source::Severity::Warning,
+                message: "No objects in scene.".into(),
+                span: None,
+                chain: Vec::new(),
+                about_scene: true,
+            });
         }
         scene.camera = camera.unwrap_or_default().build();
         scene.settings.language_version = self.version;
@@ -425,13 +437,29 @@ impl Parser {
                 }
                 "aperture" => c.aperture = self.parse_float()?,
                 "blur_samples" => {
-                    let count = |x: f64| x.round().clamp(0.0, 100_000.0) as u32;
+                    let sp = self.peek_token()?.span;
+                    let most = 4096.0;
+                    let mut large = false;
+                    let mut count = |x: f64| {
+                        large |= x.is_nan() || x > most;
+                        if x.is_nan() {
+                            0
+                        } else {
+                            x.round().clamp(0.0, most) as u32
+                        }
+                    };
                     let a = count(self.parse_float()?);
                     c.blur_samples = if self.eat(",")? {
                         (a, count(self.parse_float()?))
                     } else {
                         (0, a)
                     };
+                    if large {
+                        self.warn_scene(
+                            sp,
+                            format!("blur_samples: more than {most} per pixel would run for ever; taken as at most {most}"),
+                        );
+                    }
                 }
                 "focal_point" => c.focal_point = self.parse_vector()?,
                 "confidence" => c.confidence = self.parse_float()?.clamp(0.0, 0.999_999),
@@ -484,8 +512,13 @@ impl Parser {
             c.direction = c.direction.normalize() * len;
         }
         if let Some((at, sp)) = look_at {
-            if let Err(m) = c.look_at(at) {
-                return Err(self.error_at(sp, m));
+            match c.look_at(at) {
+                Err(m) => return Err(self.error_at(sp, m)),
+                Ok(false) => self.warn_scene(
+                    sp,
+                    "Camera location to look_at direction and sky direction should be different. Using default/supplied right vector instead.",
+                ),
+                Ok(true) => {}
             }
             if c.projection == Projection::Orthographic && (!up_or_right_given || angle.is_some()) {
                 // The orthographic view as wide as the perspective one at the look_at distance.
@@ -497,7 +530,21 @@ impl Parser {
         for tr in &transforms {
             c.transform(tr);
         }
-        let _ = span;
+        // POV-Ray's checks of the finished camera (its EPSILON is 1e-10).
+        if c.direction.length() == 0.0 {
+            self.warn_scene(
+                span,
+                "the camera's direction vector is zero: no ray can leave it, and the image is black",
+            );
+        } else {
+            let (r, u, d) = (c.right, c.up, c.direction);
+            if r.dot(u).abs() > 1e-10 || r.dot(d).abs() > 1e-10 || u.dot(d).abs() > 1e-10 {
+                self.warn_scene(
+                    span,
+                    "Camera vectors are not perpendicular. Making look_at the last statement may help.",
+                );
+            }
+        }
         Ok(c)
     }
 

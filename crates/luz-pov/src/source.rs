@@ -120,6 +120,9 @@ pub struct Diagnostic {
     pub span: Option<Span>,
     /// The include files and macro calls that led there, outermost first.
     pub chain: Vec<(String, Span)>,
+    /// A warning about the scene itself (as POV-Ray gives it), not about
+    /// something luz does not do: not counted in the summary nor by `--strict`.
+    pub about_scene: bool,
 }
 
 /// `text` with control characters (escape sequences a scene could send to the

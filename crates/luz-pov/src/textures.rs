@@ -67,9 +67,9 @@ pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
             texture(Arc::make_mut(t), g);
         }
         match &mut o.shape {
-            luz_scene::Shape::Csg { children, .. } => {
-                children.iter_mut().for_each(|c| object(c, g))
-            }
+            luz_scene::Shape::Csg { children, .. } => children
+                .iter_mut()
+                .for_each(|c| object(Arc::make_mut(c), g)),
             luz_scene::Shape::Mesh(m) if !m.textures.is_empty() => {
                 Arc::make_mut(m)
                     .textures

@@ -20,6 +20,7 @@ use luz_math::Ray;
 use luz_scene::Scene;
 use rayon::prelude::*;
 
+use crate::color::Rgb;
 use crate::focal::Lens;
 use crate::integrator::{Integrator, PathInfo, RayStats, SOBOL_PATH_DIMENSIONS, SOBOL_PATH_START};
 use crate::render::{camera_direction, Film};
@@ -119,11 +120,11 @@ impl Accumulation {
             .map(|s| {
                 // Filters with negative lobes can leave the weight near zero.
                 if s[3] > 1e-9 {
-                    [
-                        (s[0] / s[3]) as f32,
-                        (s[1] / s[3]) as f32,
-                        (s[2] / s[3]) as f32,
-                    ]
+                    crate::render::to_f32(luz_math::Vec3::new(
+                        s[0] / s[3],
+                        s[1] / s[3],
+                        s[2] / s[3],
+                    ))
                 } else {
                     [0.0; 3]
                 }
@@ -408,7 +409,11 @@ pub fn render_progressive(
                                     )),
                                     ..PathInfo::default()
                                 };
-                                let l = integrator.li(&ray, &mut r.stats, &mut info);
+                                let mut l = integrator.li(&ray, &mut r.stats, &mut info);
+                                if !l.is_finite() {
+                                    r.stats.dropped += 1;
+                                    l = Rgb::BLACK;
+                                }
                                 let yl = l.luminance();
                                 own.0[0] += 1.0;
                                 own.0[1] += yl;

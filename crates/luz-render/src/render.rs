@@ -366,8 +366,28 @@ pub fn render_resumable(
     }
 }
 
-fn to_f32(c: Vec3) -> [f32; 3] {
-    [c.x as f32, c.y as f32, c.z as f32]
+/// A camera sample's radiance, or black (and counted) when it is not a finite
+/// number: one NaN would spoil its pixel's average, and no output can hold it.
+fn finite_or_dropped(c: Vec3, st: &mut RayStats) -> Vec3 {
+    if c.x.is_finite() && c.y.is_finite() && c.z.is_finite() {
+        c
+    } else {
+        st.dropped += 1;
+        Vec3::ZERO
+    }
+}
+
+/// A pixel in `f32`: values beyond its range clamp to its largest finite value
+/// (a light of 1e300 makes them), so outputs hold only finite numbers.
+pub(crate) fn to_f32(c: Vec3) -> [f32; 3] {
+    let f = |v: f64| {
+        if v.is_nan() {
+            0.0
+        } else {
+            v.clamp(-f64::from(f32::MAX), f64::from(f32::MAX)) as f32
+        }
+    };
+    [f(c.x), f(c.y), f(c.z)]
 }
 
 /// POV-Ray compares colours after encoding with its antialiasing gamma 2.5.
@@ -528,7 +548,7 @@ impl Context<'_> {
             rng: SampleRng::for_film(fx, fy, k),
             ..PathInfo::default()
         };
-        Vec3::from(self.tracer.li(&ray, st, &mut info))
+        finite_or_dropped(Vec3::from(self.tracer.li(&ray, st, &mut info)), st)
     }
 
     /// `spp` camera samples over the filter's support around pixel `(x, y)`, placed
@@ -605,7 +625,7 @@ impl Context<'_> {
                     rng: SampleRng::for_film(fx, fy, n as u32 + 1),
                     ..PathInfo::default()
                 };
-                let c = Vec3::from(self.tracer.li(&ray, st, &mut info));
+                let c = finite_or_dropped(Vec3::from(self.tracer.li(&ray, st, &mut info)), st);
                 s1 += c;
                 s2 += c.mul_elem(c);
                 n += 1;

@@ -1298,7 +1298,7 @@ mod tests {
     fn csg(op: CsgOperation, children: Vec<Object>) -> Object {
         Object::new(Shape::Csg {
             operation: op,
-            children,
+            children: children.into_iter().map(Arc::new).collect(),
         })
     }
 
@@ -1569,7 +1569,7 @@ mod scene_accel_tests {
     fn csg(op: CsgOperation, children: Vec<Object>) -> Object {
         Object::new(Shape::Csg {
             operation: op,
-            children,
+            children: children.into_iter().map(Arc::new).collect(),
         })
     }
 
@@ -1876,7 +1876,8 @@ mod scene_accel_tests {
                 s.motions.clear();
                 s.transform = moved;
                 if let Shape::Csg { children, .. } = &mut s.shape {
-                    *children = still_at(children, time);
+                    let plain: Vec<Object> = children.iter().map(|c| (**c).clone()).collect();
+                    *children = still_at(&plain, time).into_iter().map(Arc::new).collect();
                 }
                 s.clipped_by = still_at(&s.clipped_by, time);
                 s
@@ -1904,7 +1905,7 @@ mod scene_accel_tests {
             }
             if let Shape::Csg { children, .. } = &mut o.shape {
                 if i % 3 == 0 {
-                    children[0]
+                    Arc::make_mut(&mut children[0])
                         .motions
                         .push((random_motion(&mut rng), Transform::IDENTITY));
                 }

@@ -353,8 +353,10 @@ pub enum Shape {
     Csg {
         /// The operation.
         operation: CsgOperation,
-        /// The operands.
-        children: Vec<Object>,
+        /// The operands, shared: `#declare U = union { object { U } ... }` in a
+        /// loop copies a reference to `U`, not all of it (linear parse time).
+        /// Change one through `Arc::make_mut`, which copies it when shared.
+        children: Vec<Arc<Object>>,
     },
     /// A light source placed in CSG (it has no surface; kept so lights keep their transform).
     Empty,

@@ -114,7 +114,8 @@ mod tests {
             let warnings: Vec<&str> = p
                 .diagnostics
                 .iter()
-                .filter(|d| d.severity == luz_pov::Severity::Warning)
+                // What luz lacks; the scene's own faults (a snippet with no object) aside.
+                .filter(|d| d.severity == luz_pov::Severity::Warning && !d.about_scene)
                 .map(|d| d.message.as_str())
                 .collect();
             let errors: Vec<&str> = p

@@ -104,6 +104,12 @@ fn run_main() -> i32 {
             })
         };
     }
+    // Past a file-size limit (`ulimit -f`) a write fails with an error that luz
+    // reports and cleans up after, instead of the signal ending the process.
+    // SAFETY: setting a signal's disposition to "ignore" touches no memory of ours.
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
     let args: Vec<String> = std::env::args().skip(1).collect();
     let code = match args.first().map(String::as_str) {
         Some("render") => run_render(&args[1..]),
@@ -327,6 +333,7 @@ fn quick_look_mesh(
                     message: e,
                     span: None,
                     chain: Vec::new(),
+                    about_scene: false,
                 }],
                 sources: luz_pov::SourceMap::default(),
             };
@@ -567,7 +574,9 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             .diagnostics
             .iter()
             .filter(|d| {
-                d.severity == luz_pov::Severity::Warning && !d.message.starts_with("#warning")
+                d.severity == luz_pov::Severity::Warning
+                    && !d.message.starts_with("#warning")
+                    && !d.about_scene
             })
             .count();
         if missing > 0 {
@@ -817,6 +826,34 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         }
     }
 
+    if film.stats.dropped > 0 && !args.quiet && args.warning_console {
+        let line = format!(
+            "luz: warning: {} camera sample(s) had no finite radiance (NaN or infinity, from values like 1e400 or inf - inf in the scene) and were dropped to black\n",
+            film.stats.dropped
+        );
+        streams::to_file(args, streams::Stream::Warning, &line);
+        eprint!("{line}");
+    }
+    // Floating-point outputs hold what the film holds: say where it was clamped.
+    let float_out = matches!(format, output::Format::Exr | output::Format::Hdr);
+    let most = if bits == 16 { 65504.0 } else { f32::MAX };
+    let clamped = if float_out {
+        film.pixels
+            .iter()
+            .flatten()
+            .filter(|c| c.abs() >= most)
+            .count()
+    } else {
+        0
+    };
+    if clamped > 0 && !args.quiet && args.warning_console {
+        let line = format!(
+            "luz: warning: {clamped} pixel value(s) lie beyond the largest number {} holds ({most:e}) and were written as that number\n",
+            output.display()
+        );
+        streams::to_file(args, streams::Stream::Warning, &line);
+        eprint!("{line}");
+    }
     if film.stats.trees_cut > 0 && !args.quiet && args.warning_console {
         let line = format!(
             "luz: warning: the ray trees of {} camera sample(s) grew past {} rays and were cut there (max_trace_level {}, adc_bailout {})\n",
@@ -914,6 +951,15 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             "  recursion stopped by: miss {}, matte surface {}, max_trace_level {}, adc_bailout {}",
             s.stops[0], s.stops[1], s.stops[2], s.stops[3]
         );
+        if s.dropped > 0 || s.trees_cut > 0 {
+            let _ = writeln!(
+                out,
+                "  samples dropped (not finite): {}; ray trees cut at {} rays: {}",
+                s.dropped,
+                luz_render::integrator::RAY_TREE_LIMIT,
+                s.trees_cut
+            );
+        }
         if args.stats {
             let st = world.accel_stats();
             let rays = s.total().max(1) as f64;
@@ -958,7 +1004,11 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let missing: Vec<&luz_pov::Diagnostic> = parsed
         .diagnostics
         .iter()
-        .filter(|d| d.severity == luz_pov::Severity::Warning && !d.message.starts_with("#warning"))
+        .filter(|d| {
+            d.severity == luz_pov::Severity::Warning
+                && !d.message.starts_with("#warning")
+                && !d.about_scene
+        })
         .collect();
     if !missing.is_empty() {
         let line = format!(

@@ -202,7 +202,13 @@ pub fn replace_whole(
     if result.is_err() {
         let _ = std::fs::remove_file(&temp);
     }
-    result
+    result.map_err(|e| {
+        if path.exists() {
+            format!("{e} ({} is as it was)", path.display())
+        } else {
+            e
+        }
+    })
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -244,7 +250,24 @@ fn write_to(
             luz_image::write_png_rgba8(path, w, h, &bytes).map_err(err)
         };
     }
-    let linear = || luz_image::Rgb32Image::from_pixels(w, h, film.pixels.clone());
+    // Half floats end at 65504: beyond it they would be infinite.
+    let most = if bits == 16 { 65504.0 } else { f32::MAX };
+    let linear = || {
+        let pixels = film
+            .pixels
+            .iter()
+            .map(|p| {
+                p.map(|c| {
+                    if c.is_nan() {
+                        0.0
+                    } else {
+                        c.clamp(-most, most)
+                    }
+                })
+            })
+            .collect();
+        luz_image::Rgb32Image::from_pixels(w, h, pixels)
+    };
     match format {
         Format::Exr if bits == 16 || compression > 0 => luz_image::write_exr_with(
             path,

@@ -191,6 +191,9 @@ pub struct RayStats {
     pub primitives: u64,
     /// Camera samples whose ray tree grew past [`RAY_TREE_LIMIT`] rays and was cut there.
     pub trees_cut: u64,
+    /// Camera samples whose radiance was not finite (NaN or infinite), dropped
+    /// to black (as pbrt does) so that no output holds them.
+    pub dropped: u64,
 }
 
 /// Most rays (of every kind but shadow rays) one camera sample's ray tree may
@@ -211,6 +214,7 @@ impl RayStats {
         self.nodes += o.nodes;
         self.primitives += o.primitives;
         self.trees_cut += o.trees_cut;
+        self.dropped += o.dropped;
     }
     /// All rays.
     pub fn total(&self) -> u64 {

@@ -335,6 +335,7 @@ impl Integrator for PathTracer<'_> {
             }
         }
         if !radiance.is_finite() {
+            stats.dropped += 1;
             return Rgb::BLACK;
         }
         match self.options.clamp {

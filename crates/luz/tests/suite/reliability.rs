@@ -132,3 +132,174 @@ fn message_files_outside_the_allowed_folders_are_refused() {
     let inside = format!("+GA{}", dir.join("all.log").display());
     assert!(args(&[&inside]).status.success());
 }
+
+/// A write cut short by a file-size limit (`ulimit -f`) is an error, leaves the
+/// earlier image byte-identical and no temporary behind.
+#[cfg(unix)]
+#[test]
+fn a_write_that_fails_half_way_keeps_the_earlier_image() {
+    let dir = scratch("rel-fsize");
+    let scene = crate::common::repo().join("examples/classic.pov");
+    let out = dir.join("prev.png");
+    let o = tiny(&scene, &out, &["--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before = std::fs::read(&out).unwrap();
+    let luz = env!("CARGO_BIN_EXE_luz");
+    let o = std::process::Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f 16; exec '{luz}' render '{}' --width 800 --height 600 --output '{}' --quiet",
+            scene.display(),
+            out.display()
+        ))
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "an error, not a signal: {err}");
+    assert!(
+        err.contains("File too large") && err.contains("is as it was"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(&out).unwrap(), before, "the earlier image");
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(left.len(), 1, "no temporary left: {left:?}");
+}
+
+/// Extreme values reach no output as NaN or infinity: samples that are not
+/// finite are dropped and counted, values beyond a format's range clamp with
+/// a warning; literals beyond a double's range are located warnings.
+#[test]
+fn extreme_values_write_only_finite_pixels_and_say_so() {
+    let dir = scratch("rel-numbers");
+    let base = "camera { location <0,0,-5> look_at 0 }\n";
+    let cases = [
+        (
+            "light_source { <5,5,-5> rgb 1 }\nsphere { 0, 1 pigment { rgb 1e400 } }\n",
+            &["beyond the range of a double", "dropped to black"][..],
+        ),
+        (
+            "#declare A = 1e400;\nlight_source { <5,5,-5> rgb 1 }\nsphere { 0, 1 pigment { rgb A - A } }\n",
+            &["dropped to black", "samples dropped (not finite):"][..],
+        ),
+        (
+            "light_source { <5,5,-5> rgb 1e300 }\nsphere { 0, 1 pigment { rgb 1 } }\n",
+            &["were written as that number"][..],
+        ),
+        (
+            "light_source { <5,5,-5> rgb 1 }\nfog { distance 2 color rgb 1e300 }\nsphere { 0, 1 pigment { rgb 1e300 } }\n",
+            &["were written as that number"][..],
+        ),
+    ];
+    for (i, (text, expect)) in cases.iter().enumerate() {
+        let s = dir.join(format!("n{i}.pov"));
+        std::fs::write(&s, format!("{base}{text}")).unwrap();
+        for (name, more) in [("f32", &[][..]), ("half", &["+FE16"][..])] {
+            let out = dir.join(format!("n{i}{name}.exr"));
+            let o = tiny(&s, &out, more);
+            let err = stderr(&o);
+            assert!(o.status.success(), "{text}: {err}");
+            for e in *expect {
+                assert!(err.contains(e), "{text} ({name}): wants `{e}`: {err}");
+            }
+            let img = luz_image::read_exr_rgb32(&out).expect("an EXR");
+            assert!(
+                img.pixels.iter().flatten().all(|c| c.is_finite()),
+                "{text} ({name}): only finite pixels"
+            );
+        }
+    }
+}
+
+/// POV-Ray's warnings for degenerate cameras and an empty scene (and luz's for a
+/// zero direction, where POV-Ray says nothing); none counts as a missing feature.
+#[test]
+fn degenerate_cameras_and_empty_scenes_are_warned_about() {
+    let dir = scratch("rel-camera");
+    let light = "light_source { <5,5,-5> rgb 1 }\nsphere { 0, 1 pigment { rgb 1 } }\n";
+    let cases = [
+        (
+            format!("camera {{ location <0,0,-5> direction z up z }}\n{light}"),
+            "Camera vectors are not perpendicular",
+        ),
+        (
+            format!("camera {{ location <0,5,0> look_at 0 }}\n{light}"),
+            "sky direction should be different",
+        ),
+        (
+            format!("camera {{ location <0,0,-5> direction <0,0,0> }}\n{light}"),
+            "direction vector is zero",
+        ),
+        (String::new(), "No objects in scene."),
+    ];
+    for (i, (text, want)) in cases.iter().enumerate() {
+        let s = dir.join(format!("c{i}.pov"));
+        std::fs::write(&s, text).unwrap();
+        let o = tiny(&s, &dir.join("c.png"), &["--strict"]);
+        let err = stderr(&o);
+        assert!(o.status.success(), "--strict accepts it: {err}");
+        assert!(err.contains(want), "{text}: {err}");
+        assert!(!err.contains("not done by luz"), "{err}");
+    }
+    // A well-formed camera says nothing.
+    let s = dir.join("ok.pov");
+    std::fs::write(
+        &s,
+        format!("camera {{ location <1,2,-5> look_at 0 angle 40 }}\n{light}"),
+    )
+    .unwrap();
+    let o = tiny(&s, &dir.join("c.png"), &[]);
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+}
+
+/// A `union` nested 10000 deep by a `#declare` loop: each level shares the one
+/// below instead of copying it, so it parses in linear time and renders as
+/// POV-Ray renders it.
+#[test]
+fn a_union_nested_ten_thousand_deep_renders() {
+    let dir = scratch("rel-deep-union");
+    let s = dir.join("u.pov");
+    std::fs::write(
+        &s,
+        "#declare U = sphere { 0, 1 }\n#declare I = 0;\n#while (I < 10000)\n\
+         #declare U = union { object { U } sphere { <I*0.001, 0, 0>, 0.5 } }\n\
+         #declare I = I + 1;\n#end\n\
+         camera { location <0,0,-5> look_at 0 }\nlight_source { <5,5,-5> rgb 1 }\n\
+         object { U pigment { rgb 1 } }\n",
+    )
+    .unwrap();
+    let out = dir.join("u.png");
+    let o = tiny(&s, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("(10001 objects)"), "{}", stderr(&o));
+    let img = luz_image::read_png(&out).unwrap();
+    assert!(img.pixels.iter().any(|p| p[0] > 25), "the spheres are lit");
+}
+
+/// Sample counts that would run for ever are clamped with located warnings.
+#[test]
+fn endless_sample_counts_are_clamped_with_warnings() {
+    let dir = scratch("rel-samples");
+    let s = dir.join("a.pov");
+    std::fs::write(
+        &s,
+        "light_source { <5,5,-5>, 1 area_light x, y, 1e400, 100000 }\n\
+         sphere { 0, 1 pigment { rgb 1 } }\nplane { y, -1 pigment { rgb 1 } }\n\
+         camera { location -5*z look_at 0 aperture 0.1 blur_samples 1e9 }\n",
+    )
+    .unwrap();
+    let o = tiny(&s, &dir.join("a.png"), &[]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("a.pov:1:") && err.contains("taken as at most 256"),
+        "{err}"
+    );
+    assert!(
+        err.contains("a.pov:4:") && err.contains("taken as at most 4096"),
+        "{err}"
+    );
+}
