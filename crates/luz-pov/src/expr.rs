@@ -11,6 +11,9 @@ use luz_scene::Color;
 
 use crate::lexer::TokenKind;
 use crate::parser::{describe, PResult, Parser, MAX_ARRAY_ELEMENTS};
+
+/// Longest string `concat` makes (a string doubled in a loop stops here).
+const MAX_STRING_BYTES: usize = 16 << 20;
 use crate::source::Span;
 use crate::value::{ArrayValue, Num, Value};
 
@@ -958,7 +961,15 @@ impl Parser {
                 let mut s = String::new();
                 for v in a {
                     match v {
-                        Value::Str(x) => s.push_str(&x),
+                        Value::Str(x) => {
+                            if s.len() + x.len() > MAX_STRING_BYTES {
+                                return Err(self.error_at(
+                                    span,
+                                    format!("concat: a string of more than {} MB is refused (POV-Ray's strings are for names and messages)", MAX_STRING_BYTES >> 20),
+                                ));
+                            }
+                            s.push_str(&x)
+                        }
                         other => {
                             return Err(self.error_at(
                                 span,
@@ -1213,6 +1224,13 @@ impl Parser {
                 format!("array of {dims:?} elements is too large (at most {MAX_ARRAY_ELEMENTS})"),
             ));
         };
+        let bytes = total.saturating_mul(std::mem::size_of::<Option<Value>>());
+        if luz_scene::budget::would_exceed(bytes) {
+            return Err(self.error_at(
+                span,
+                luz_scene::budget::refusal(&format!("an array of {dims:?} elements"), bytes),
+            ));
+        }
         let mut items = vec![None; total];
         if self.peek_raw_is("{")? {
             let mut flat = Vec::new();

@@ -31,9 +31,27 @@ pub use value::{Num, Value};
 
 use std::path::Path;
 
+/// Read `path` whole, unless it (times `factor`, for what is made of it) would
+/// pass the memory budget.
+pub(crate) fn read_within_budget(path: &Path, factor: usize) -> Result<Vec<u8>, String> {
+    let len = std::fs::metadata(path).map_or(0, |m| m.len());
+    let need = (len as usize).saturating_mul(factor);
+    if len > u64::from(u32::MAX) || luz_scene::budget::would_exceed(need) {
+        return Err(luz_scene::budget::refusal(
+            &format!(
+                "{} ({})",
+                path.display(),
+                luz_scene::budget::describe(len as usize)
+            ),
+            need,
+        ));
+    }
+    std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+}
+
 /// Parse the scene at `path`.
 pub fn parse_file(path: &Path, options: &ParseOptions) -> ParsedScene {
-    match std::fs::read(path) {
+    match read_within_budget(path, 12) {
         Ok(bytes) => parse_str(
             path,
             String::from_utf8(bytes)
@@ -44,7 +62,7 @@ pub fn parse_file(path: &Path, options: &ParseOptions) -> ParsedScene {
             scene: None,
             diagnostics: vec![Diagnostic {
                 severity: Severity::Error,
-                message: format!("cannot read {}: {e}", path.display()),
+                message: e,
                 span: None,
                 chain: Vec::new(),
                 about_scene: false,

@@ -63,7 +63,7 @@ pub fn append_mesh(into: &mut MeshData, from: MeshData) {
 
 /// An OBJ file's triangles, or an error with the line number.
 pub fn read_obj(path: &Path) -> Result<MeshData, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let bytes = crate::read_within_budget(path, 8)?;
     parse_obj(&bytes).map_err(|(line, m)| format!("{}:{line}: {m}", path.display()))
 }
 
@@ -237,7 +237,7 @@ fn parse_i64(f: &[u8]) -> Option<i64> {
 
 /// A PLY file's triangles, or an error.
 pub fn read_ply(path: &Path) -> Result<MeshData, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let bytes = crate::read_within_budget(path, 8)?;
     parse_ply(&bytes).map_err(|m| format!("{}: {m}", path.display()))
 }
 

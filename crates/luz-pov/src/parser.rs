@@ -24,8 +24,9 @@ use crate::value::{MacroDef, Num, Value};
 const MAX_INCLUDE_DEPTH: usize = 64;
 /// Most nested macro calls (unbounded recursion stops here).
 const MAX_MACRO_DEPTH: usize = 200;
-/// Most loop iterations in one parse by default (an endless `#while` stops here).
-pub const DEFAULT_MAX_LOOP_ITERATIONS: u64 = 20_000_000;
+/// Most loop iterations in one parse by default: an endless `#while` stops here
+/// within a few seconds (POV-Ray's sample scenes take at most 2 million).
+pub const DEFAULT_MAX_LOOP_ITERATIONS: u64 = 5_000_000;
 /// Deepest nesting of parentheses, vectors and blocks.
 const MAX_NESTING: u32 = 400;
 /// Largest array a scene may allocate.
@@ -94,7 +95,8 @@ pub struct ParseOptions {
     pub image_width: u32,
     /// Image height.
     pub image_height: u32,
-    /// Most `#while`/`#for` iterations in the whole parse (0: the default, 20 million).
+    /// Most `#while`/`#for` iterations and macro calls in the whole parse (0: the
+    /// default, 5 million).
     pub max_loop_iterations: u64,
     /// The frame being rendered, when the scene is rendered as an animation.
     pub animation: Option<Animation>,
@@ -485,9 +487,23 @@ impl Parser {
     fn fetch(&mut self) -> PResult<Token> {
         loop {
             let tok = self.raw()?;
-            // A stop signal ends the parse here, at the token it was reading.
+            // A stop signal, or a scene past the memory budget, ends the parse
+            // here, at the token it was reading.
             if luz_scene::interrupt::requested() {
-                return Err(self.error_at(tok.span, "interrupted while parsing".to_string()));
+                return Err(self.error_at(
+                    tok.span,
+                    format!("{} while parsing", luz_scene::interrupt::what_stopped()),
+                ));
+            }
+            if luz_scene::budget::exceeded() {
+                return Err(self.error_at(
+                    tok.span,
+                    format!(
+                        "the scene has grown to {} here, past the memory budget of {} (what grows is made at or before this point: objects in a loop, arrays, strings; --max-memory SIZE sets the budget)",
+                        luz_scene::budget::describe(luz_scene::budget::in_use()),
+                        luz_scene::budget::describe(luz_scene::budget::limit())
+                    ),
+                ));
             }
             if let TokenKind::Ident(name) = &tok.kind {
                 // Only names ever given to a macro can be one (most identifiers are not).
@@ -1106,7 +1122,7 @@ impl Parser {
         if self.loop_iterations > max {
             return Err(self.error_at(
                 span,
-                format!("more than {max} loop iterations: is this loop endless?"),
+                format!("more than {max} loop iterations and macro calls: is a loop endless? (--max-loop-iterations N allows more)"),
             ));
         }
         Ok(())
@@ -1398,6 +1414,9 @@ impl Parser {
                 ),
             ));
         }
+        // A macro call is work like a loop iteration (a loop of macro calls that
+        // never ends must stop as soon as an empty one).
+        self.count_iteration(span)?;
         // Arguments.
         let open = self.raw()?;
         if !matches!(open.kind, TokenKind::Punct("(")) {
@@ -1512,6 +1531,24 @@ impl Parser {
                     crate::includes::bundled(&p.to_string_lossy()[BUNDLED_PREFIX.len()..])
                         .unwrap_or_default()
                         .to_string()
+                }
+                p if std::fs::metadata(p).is_ok_and(|m| {
+                    m.len() > u64::from(u32::MAX)
+                        || luz_scene::budget::would_exceed(m.len() as usize * 12)
+                }) =>
+                {
+                    let len = std::fs::metadata(p).map_or(0, |m| m.len()) as usize;
+                    return Err(self.error_at(
+                        span,
+                        luz_scene::budget::refusal(
+                            &format!(
+                                "include file {} ({}, as tokens)",
+                                p.display(),
+                                luz_scene::budget::describe(len)
+                            ),
+                            len.saturating_mul(12),
+                        ),
+                    ));
                 }
                 p => match std::fs::read(p) {
                     Ok(b) => String::from_utf8(b)

@@ -9,6 +9,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 static REQUESTED: AtomicBool = AtomicBool::new(false);
+static BY_TIME_LIMIT: AtomicBool = AtomicBool::new(false);
 
 /// Ask every parse and render in the process to stop. Async-signal-safe: one
 /// atomic store. Returns whether a stop had been asked for already.
@@ -26,4 +27,24 @@ pub fn requested() -> bool {
 /// The flag itself, for code that takes a cancel flag.
 pub fn flag() -> &'static AtomicBool {
     &REQUESTED
+}
+
+/// Ask for a stop because the run's time limit (`--max-time`) is reached.
+pub fn request_for_time_limit() {
+    BY_TIME_LIMIT.store(true, Ordering::SeqCst);
+    REQUESTED.store(true, Ordering::SeqCst);
+}
+
+/// Whether the stop asked for is the time limit's (not a signal's).
+pub fn by_time_limit() -> bool {
+    BY_TIME_LIMIT.load(Ordering::Relaxed)
+}
+
+/// How a stop is described in messages: "interrupted", or the time limit.
+pub fn what_stopped() -> &'static str {
+    if by_time_limit() {
+        "stopped at the --max-time limit"
+    } else {
+        "interrupted"
+    }
 }

@@ -6,6 +6,7 @@
 //! `world_from_object`: it takes object-space points to world space.
 #![deny(missing_docs)]
 
+pub mod budget;
 pub mod interrupt;
 mod texture;
 

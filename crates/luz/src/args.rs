@@ -57,6 +57,12 @@ pub struct RenderArgs {
     pub allow_write: Vec<PathBuf>,
     /// `--read-anywhere`: no confinement of the scene's reads.
     pub read_anywhere: bool,
+    /// `--max-loop-iterations N`.
+    pub max_loop_iterations: Option<u64>,
+    /// `--max-memory SIZE`, in bytes.
+    pub max_memory: Option<usize>,
+    /// `--max-time SECS`.
+    pub max_time: Option<f64>,
     /// `--aux`: also write albedo, normal and depth images.
     pub aux: bool,
     /// `--stop-after-passes N`: stop as Ctrl-C would after N passes.
@@ -167,6 +173,9 @@ impl Default for RenderArgs {
             allow_read: Vec::new(),
             allow_write: Vec::new(),
             read_anywhere: false,
+            max_loop_iterations: None,
+            max_memory: None,
+            max_time: None,
             aux: false,
             stop_after_passes: None,
             refraction: true,
@@ -235,6 +244,21 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--allow-read" => r.allow_read.push(value(&mut i)?.into()),
             "--allow-write" => r.allow_write.push(value(&mut i)?.into()),
             "--read-anywhere" => r.read_anywhere = true,
+            "--max-memory" => {
+                let v = value(&mut i)?;
+                r.max_memory =
+                    Some(luz_scene::budget::parse_size(&v).ok_or_else(|| {
+                        format!("--max-memory {v}: give a size such as 512M or 4G")
+                    })?)
+            }
+            "--max-time" => {
+                let t: f64 = num(flag, &value(&mut i)?)?;
+                if !(t > 0.0 && t.is_finite()) {
+                    return Err(format!("--max-time {t}: give a number of seconds above 0"));
+                }
+                r.max_time = Some(t);
+            }
+            "--max-loop-iterations" => r.max_loop_iterations = Some(num(flag, &value(&mut i)?)?),
             "--quiet" | "-q" => r.quiet = true,
             "--view" => r.view = value(&mut i)?,
             "--method" => r.method = value(&mut i)?,

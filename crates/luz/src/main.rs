@@ -2,6 +2,7 @@
 
 mod args;
 mod bench;
+mod fuzz;
 mod language;
 mod manual;
 mod output;
@@ -12,6 +13,73 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use args::{parse_render_args, RenderArgs};
+
+/// The system allocator, counting the bytes in use for the memory budget
+/// (`luz_scene::budget`).
+struct Counting;
+
+// SAFETY: every call goes to the system allocator unchanged; only counts are kept.
+unsafe impl std::alloc::GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let p = std::alloc::System.alloc(layout);
+        if !p.is_null() {
+            luz_scene::budget::allocated(layout.size());
+        }
+        p
+    }
+    unsafe fn alloc_zeroed(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let p = std::alloc::System.alloc_zeroed(layout);
+        if !p.is_null() {
+            luz_scene::budget::allocated(layout.size());
+        }
+        p
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        std::alloc::System.dealloc(ptr, layout);
+        luz_scene::budget::freed(layout.size());
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new: usize) -> *mut u8 {
+        let p = std::alloc::System.realloc(ptr, layout, new);
+        if !p.is_null() {
+            if new >= layout.size() {
+                luz_scene::budget::allocated(new - layout.size());
+            } else {
+                luz_scene::budget::freed(layout.size() - new);
+            }
+        }
+        p
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// The default memory budget: half the machine's memory, and half the
+/// address space a limit (`ulimit -v`) leaves the process.
+fn default_memory_budget() -> usize {
+    // SAFETY: sysconf and getrlimit only read values into locals.
+    let (ram, space) = unsafe {
+        let pages = libc::sysconf(libc::_SC_PHYS_PAGES);
+        let size = libc::sysconf(libc::_SC_PAGESIZE);
+        let ram = if pages > 0 && size > 0 {
+            (pages as u128 * size as u128).min(usize::MAX as u128) as usize
+        } else {
+            usize::MAX
+        };
+        let mut r = libc::rlimit {
+            rlim_cur: 0,
+            rlim_max: 0,
+        };
+        let space =
+            if libc::getrlimit(libc::RLIMIT_AS, &mut r) == 0 && r.rlim_cur != libc::RLIM_INFINITY {
+                (r.rlim_cur as u128).min(usize::MAX as u128) as usize
+            } else {
+                usize::MAX
+            };
+        (ram, space)
+    };
+    (ram / 2).min(space / 2)
+}
 use luz_render::{Antialias, RenderSettings, TracerOptions, View, World};
 
 pub(crate) const HELP: &str = "luz: realistic image synthesis from POV-Ray scenes
@@ -50,6 +118,11 @@ RENDER OPTIONS:
     --aux                path: also write FILE.albedo.exr, FILE.normal.exr, FILE.depth.exr
     --resume             (+C) continue an interrupted render from its checkpoint (FILE.luzckpt);
                          +C renders from the start when there is none
+    --max-memory SIZE    memory budget for the scene and its render, e.g. 512M, 4G (default:
+                         half the machine's memory, or of an address-space limit)
+    --max-time SECS      stop the parse or the render after SECS seconds, as Ctrl-C would (what
+                         was finished is kept; exit code 124); default: no limit
+    --max-loop-iterations N  stop a parse after N #while/#for iterations in all (default 5 million)
     --allow-read DIR     a folder the scene may read from besides its own, the include and
                          library paths (repeatable); --read-anywhere lifts the confinement
     --allow-write DIR    a folder message files (+GF, All_File...) may be written to besides
@@ -113,6 +186,14 @@ fn run_main() -> i32 {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let code = match args.first().map(String::as_str) {
         Some("render") => run_render(&args[1..]),
+        Some("fuzz") => match fuzz::run(&args[1..]) {
+            Ok(true) => 0,
+            Ok(false) => 1,
+            Err(e) => {
+                eprintln!("luz fuzz: {e}");
+                2
+            }
+        },
         Some("bench") => match bench::run(&args[1..]) {
             Ok(()) => 0,
             Err(e) => {
@@ -384,6 +465,23 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             args.width, args.height
         ));
     }
+    luz_scene::budget::set_limit(args.max_memory.unwrap_or_else(default_memory_budget));
+    if let Some(secs) = args.max_time {
+        // The limit stops the parse or the render as an interrupt does.
+        std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_secs_f64(secs));
+            luz_scene::interrupt::request_for_time_limit();
+        });
+    }
+    // The film and the driver's per-pixel buffers (passes, checkpoints): about
+    // 128 bytes a pixel.
+    let film_bytes = (args.width as usize) * (args.height as usize) * 128;
+    if luz_scene::budget::would_exceed(film_bytes) {
+        return Err(luz_scene::budget::refusal(
+            &format!("a {}x{} image", args.width, args.height),
+            film_bytes,
+        ));
+    }
     let method = luz_render::find_method(&args.method)?;
     let progressive = method.sampling == luz_render::Sampling::Progressive;
     if progressive && args.view != "beauty" && args.view != "image" {
@@ -486,10 +584,12 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         image_width: args.width,
         image_height: args.height,
         // LUZ_MAX_LOOP_ITERATIONS lowers the guard against endless loops (used by the tests).
-        max_loop_iterations: std::env::var("LUZ_MAX_LOOP_ITERATIONS")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(0),
+        max_loop_iterations: args.max_loop_iterations.unwrap_or_else(|| {
+            std::env::var("LUZ_MAX_LOOP_ITERATIONS")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(0)
+        }),
         animation: args.frame,
         declares: args.declares.clone(),
         version: args.version,
@@ -557,10 +657,11 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let Some(scene) = parsed.scene else {
         if luz_scene::interrupt::requested() {
             eprintln!(
-                "luz: {}: interrupted while parsing; no image written",
-                scene_path.display()
+                "luz: {}: {} while parsing; no image written",
+                scene_path.display(),
+                luz_scene::interrupt::what_stopped()
             );
-            return Ok(130);
+            return Ok(stop_code());
         }
         eprintln!(
             "luz: {}: parsing failed; no image written",
@@ -856,9 +957,10 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     }
     if film.stats.trees_cut > 0 && !args.quiet && args.warning_console {
         let line = format!(
-            "luz: warning: the ray trees of {} camera sample(s) grew past {} rays and were cut there (max_trace_level {}, adc_bailout {})\n",
+            "luz: warning: the ray trees of {} camera sample(s) grew past {} rays (or {} area-light shadow rays) and were cut there (max_trace_level {}, adc_bailout {})\n",
             film.stats.trees_cut,
             luz_render::integrator::RAY_TREE_LIMIT,
+            luz_render::integrator::AREA_RAY_LIMIT,
             scene.settings.max_trace_level,
             scene.settings.adc_bailout
         );
@@ -917,12 +1019,14 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             match (film.complete, progressive) {
                 (true, _) => String::new(),
                 (false, false) => format!(
-                    ", interrupted: unfinished tiles are black; {} is as it was; `+C` or `--resume` continues from {}",
+                    ", {}: unfinished tiles are black; {} is as it was; `+C` or `--resume` continues from {}",
+                    luz_scene::interrupt::what_stopped(),
                     output.display(),
                     checkpoint.display()
                 ),
                 (false, true) => format!(
-                    ", interrupted: the passes done so far; {} is as it was; `+C` or `--resume` continues from {}",
+                    ", {}: the passes done so far; {} is as it was; `+C` or `--resume` continues from {}",
+                    luz_scene::interrupt::what_stopped(),
                     output.display(),
                     checkpoint.display()
                 ),
@@ -1021,7 +1125,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         }
     }
     if !film.complete || cancel.load(Ordering::Relaxed) {
-        return Ok(130);
+        return Ok(stop_code());
     }
     Ok(0)
 }
@@ -1065,6 +1169,16 @@ fn checkpoint_path(output: &std::path::Path) -> std::path::PathBuf {
     let mut s = output.as_os_str().to_owned();
     s.push(".luzckpt");
     s.into()
+}
+
+/// The exit code of a stopped run: 124 at the `--max-time` limit (as
+/// `timeout` has it), 130 for a signal.
+fn stop_code() -> i32 {
+    if luz_scene::interrupt::by_time_limit() {
+        124
+    } else {
+        130
+    }
 }
 
 /// `out.png` → `out.partial.png`: where an interrupted render puts what it finished.

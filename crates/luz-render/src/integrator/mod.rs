@@ -201,6 +201,11 @@ pub struct RayStats {
 /// scene of glass would otherwise branch for ever.
 pub const RAY_TREE_LIMIT: u32 = 1 << 16;
 
+/// Most shadow rays towards area-light points one camera sample's tree may
+/// take; past it the tree's area lights count as points (many 256 × 256 area
+/// lights would otherwise take hours for one pixel).
+pub const AREA_RAY_LIMIT: u32 = 1 << 18;
+
 impl RayStats {
     /// Add another thread's counts.
     pub fn add(&mut self, o: &RayStats) {

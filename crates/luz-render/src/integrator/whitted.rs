@@ -18,7 +18,7 @@ use luz_scene::{AreaLight, Color, Finish, Light, LightKind, Scene, Texture};
 
 use crate::color::Rgb;
 use crate::integrator::{Integrator, MethodOptions};
-pub use crate::integrator::{PathInfo, RayStats, StopReason, RAY_TREE_LIMIT};
+pub use crate::integrator::{PathInfo, RayStats, StopReason, AREA_RAY_LIMIT, RAY_TREE_LIMIT};
 use crate::lights::pov::{area_offset, attenuate, light_ray, orient_axes};
 use crate::lights::sky_color;
 use crate::texture::{eval_pigment, perturb_normal};
@@ -490,6 +490,17 @@ impl<'a> Whitted<'a> {
             let area = light.area.filter(|a| {
                 !light.shadowless && a.size1 * a.size2 > 1 && self.options.quality >= 5
             });
+            // Past its budget of area-light rays a tree treats area lights as points.
+            let area = match area {
+                Some(_) if info.light_samples >= AREA_RAY_LIMIT => {
+                    if !info.cut {
+                        info.cut = true;
+                        stats.trees_cut += 1;
+                    }
+                    None
+                }
+                a => a,
+            };
             if let Some(a) = area {
                 if light.area_illumination {
                     // Every point of the light shades the surface on its own.

@@ -31,20 +31,33 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// `p` when `present`; otherwise, outside CI, a note that the test is skipped
+/// (`what` is missing: install Debian's `package`), and under CI a failure.
+fn installed(p: PathBuf, present: bool, what: &str, package: &str) -> Option<PathBuf> {
+    if present {
+        return Some(p);
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!("{what} are missing: .ci/run must install {package}");
+    }
+    eprintln!("skipped: {what} are not installed (apt-get install {package})");
+    None
+}
+
 /// POV-Ray's include files, when installed (Debian `povray-includes`).
 /// Outside CI a missing installation skips the test with a note; under CI it fails.
 pub fn povray_includes() -> Option<PathBuf> {
     let p = PathBuf::from("/usr/share/povray-3.7/include");
-    if p.join("colors.inc").is_file() {
-        return Some(p);
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!("POV-Ray's include files are missing: .ci/run must install povray-includes");
-    }
-    eprintln!(
-        "skipped: POV-Ray's include files are not installed (apt-get install povray-includes)"
-    );
-    None
+    let present = p.join("colors.inc").is_file();
+    installed(p, present, "POV-Ray's include files", "povray-includes")
+}
+
+/// POV-Ray's sample scenes, when installed (Debian `povray-examples`); as for
+/// the include files, a missing installation skips outside CI and fails under it.
+pub fn povray_scenes() -> Option<PathBuf> {
+    let p = PathBuf::from("/usr/share/povray-3.7/scenes");
+    let present = p.is_dir();
+    installed(p, present, "POV-Ray's sample scenes", "povray-examples")
 }
 
 /// The `povray` program, when installed (Debian `povray`); as for the include files,

@@ -46,7 +46,7 @@ fn an_exploding_ray_tree_is_cut_with_a_warning() {
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
     assert!(
-        err.contains("camera sample(s) grew past 65536 rays and were cut"),
+        err.contains("camera sample(s) grew past 65536 rays") && err.contains("were cut there"),
         "{err}"
     );
     assert!(out.is_file());
@@ -302,4 +302,192 @@ fn endless_sample_counts_are_clamped_with_warnings() {
         err.contains("a.pov:4:") && err.contains("taken as at most 4096"),
         "{err}"
     );
+}
+
+/// Every mutated scene the harness once found failing (kept in
+/// `tests/fuzz-cases`) now ends by itself: an image, a located error, or a
+/// located stop at `--max-time`.
+#[test]
+fn the_mutated_scenes_that_once_failed_now_end_by_themselves() {
+    let (Some(scenes), Some(inc)) = (
+        crate::common::povray_scenes(),
+        crate::common::povray_includes(),
+    ) else {
+        return;
+    };
+    let cases = crate::common::repo().join("crates/luz/tests/fuzz-cases");
+    let dir = scratch("rel-fuzz-cases");
+    let mut files: Vec<_> = std::fs::read_dir(&cases)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "pov"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 3);
+    for f in files {
+        // FOLDER--SUB--SCENE--seedS-caseK.pov: the original's folder.
+        let name = f.file_name().unwrap().to_string_lossy().into_owned();
+        let parts: Vec<&str> = name.split("--").collect();
+        let folder = scenes.join(parts[..parts.len() - 2].join("/"));
+        assert!(folder.is_dir(), "{}", folder.display());
+        let o = run(&[
+            "render",
+            f.to_str().unwrap(),
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "--threads",
+            "1",
+            "--include-path",
+            folder.to_str().unwrap(),
+            "--include-path",
+            inc.to_str().unwrap(),
+            "--max-time",
+            "5",
+            "--output",
+            dir.join("out.png").to_str().unwrap(),
+        ]);
+        assert!(
+            matches!(o.status.code(), Some(0 | 1 | 124)),
+            "{name}: {:?} {}",
+            o.status,
+            stderr(&o)
+        );
+    }
+}
+
+/// A short run of the mutation harness over POV-Ray's sample scenes: no panic,
+/// no signal, no run past the limits (`luz fuzz`, as CI runs it).
+#[test]
+fn a_short_mutation_run_finds_no_failure() {
+    let Some(scenes) = crate::common::povray_scenes() else {
+        return;
+    };
+    let keep = scratch("rel-fuzz-run");
+    let o = run(&[
+        "fuzz",
+        "--corpus",
+        scenes.to_str().unwrap(),
+        "--count",
+        "40",
+        "--seed",
+        "11",
+        "--timeout",
+        "60",
+        "--max-time",
+        "20",
+        "--jobs",
+        "2",
+        "--keep",
+        keep.to_str().unwrap(),
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", stderr(&o));
+    assert!(out.contains("40 mutated scenes"), "{out}");
+}
+
+/// `--max-time` stops a parse that would take minutes where it is, with a
+/// located message and exit code 124.
+#[test]
+fn max_time_stops_a_long_parse_with_a_located_message() {
+    let dir = scratch("rel-max-time");
+    let s = dir.join("slow.pov");
+    std::fs::write(
+        &s,
+        "#macro Slow(N) #local S = 0; #local K = 0; #while (K < N) #local S = S + sin(K); #local K = K + 1; #end S #end\n\
+         #declare I = 0;\n#while (I < 1000000)\n  #declare X = Slow(1000);\n  #declare I = I + 1;\n#end\n",
+    )
+    .unwrap();
+    let o = tiny(&s, &dir.join("s.png"), &["--max-time", "1"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(124), "{err}");
+    assert!(
+        err.contains("stopped at the --max-time limit while parsing"),
+        "{err}"
+    );
+    assert!(err.contains("slow.pov:"), "located: {err}");
+}
+
+/// Macro calls count with loop iterations towards the guard against endless
+/// loops: a loop of three macro calls per turn stops after a quarter of the turns.
+#[test]
+fn macro_calls_count_towards_the_loop_guard() {
+    let dir = scratch("rel-macro-guard");
+    let s = dir.join("m.pov");
+    std::fs::write(
+        &s,
+        "#macro M() 1 #end\n#declare I = 0;\n#while (I < 15)\n  #declare A = M() + M() + M();\n  #declare I = I - 1;\n#end\n",
+    )
+    .unwrap();
+    let o = tiny(&s, &dir.join("m.png"), &["--max-loop-iterations", "4000"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("more than 4000 loop iterations and macro calls"),
+        "{err}"
+    );
+}
+
+/// One memory budget: what grows past it is a located error, never an abort.
+#[test]
+fn the_memory_budget_stops_what_grows_with_located_errors() {
+    let dir = scratch("rel-budget");
+    let cases = [
+        (
+            "#declare I = 0;\n#while (1)\n  sphere { <I, 0, 0>, 1 }\n  #declare I = I + 1;\n#end\n",
+            "past the memory budget",
+        ),
+        (
+            "#declare A = array[67108864];\n",
+            "an array of [67108864] elements needs about",
+        ),
+        (
+            "#declare S = \"x\";\n#while (1)\n  #declare S = concat(S, S);\n#end\n",
+            "a string of more than 16 MB is refused",
+        ),
+    ];
+    for (i, (text, want)) in cases.iter().enumerate() {
+        let s = dir.join(format!("b{i}.pov"));
+        std::fs::write(&s, text).unwrap();
+        let o = tiny(&s, &dir.join("b.png"), &["--max-memory", "64M"]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{text}: {err}");
+        assert!(
+            err.contains(want) && err.contains(&format!("b{i}.pov:")),
+            "{text}: {err}"
+        );
+    }
+    // An include file too large for the budget is refused before it is read.
+    let big = dir.join("big.inc");
+    let f = std::fs::File::create(&big).unwrap();
+    f.set_len(1 << 30).unwrap();
+    let s = dir.join("inc.pov");
+    std::fs::write(&s, "#include \"big.inc\"\n").unwrap();
+    let o = tiny(&s, &dir.join("b.png"), &["--max-memory", "64M"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("include file") && err.contains("memory budget"),
+        "{err}"
+    );
+    let _ = std::fs::remove_file(&big);
+    // An image too large for the budget, before anything is rendered.
+    let o = run(&[
+        "render",
+        s.to_str().unwrap(),
+        "--width",
+        "65536",
+        "--height",
+        "65536",
+        "--output",
+        dir.join("b.png").to_str().unwrap(),
+    ]);
+    assert!(
+        stderr(&o).contains("a 65536x65536 image needs about"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!o.status.success());
 }
