@@ -154,7 +154,15 @@ fn parse_on_this_thread(path: &Path, text: String, options: &ParseOptions) -> Pa
             };
         }
     };
-    let result = parser.parse_scene();
+    // A panic (a bug in luz) still reports where the parse was.
+    let result =
+        match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parser.parse_scene())) {
+            Ok(r) => r,
+            Err(_) => Err(parser.error_at(
+                parser.last_span,
+                "internal error in the parser while reading here (please report this scene)",
+            )),
+        };
     let (sources, mut diagnostics) = parser.finish();
     let scene = match result {
         Ok(s) => Some(s),

@@ -255,6 +255,8 @@ enum Outcome {
     Exit(i32),
     Signal(i32),
     Timeout,
+    /// The binary could not be started (it was replaced while the run went on?).
+    NotStarted,
 }
 
 impl Outcome {
@@ -266,8 +268,13 @@ impl Outcome {
 /// Render `scene` (written in its own folder) with this binary under the
 /// limits, its original's folder and the library folder `include` on the
 /// include path.
-fn run_case(scene: &Path, source: &Path, a: &FuzzArgs, include: &Path) -> (Outcome, Duration) {
-    let exe = std::env::current_exe().unwrap_or_else(|_| PathBuf::from("luz"));
+fn run_case(
+    exe: &Path,
+    scene: &Path,
+    source: &Path,
+    a: &FuzzArgs,
+    include: &Path,
+) -> (Outcome, Duration) {
     let dir = scene.parent().unwrap_or(Path::new("."));
     let mut cmd = Command::new(exe);
     cmd.args(["render"])
@@ -322,7 +329,7 @@ fn run_case(scene: &Path, source: &Path, a: &FuzzArgs, include: &Path) -> (Outco
     }
     let start = Instant::now();
     let Ok(mut child) = cmd.spawn() else {
-        return (Outcome::Exit(-1), Duration::ZERO);
+        return (Outcome::NotStarted, Duration::ZERO);
     };
     loop {
         match child.try_wait() {
@@ -351,6 +358,8 @@ fn run_case(scene: &Path, source: &Path, a: &FuzzArgs, include: &Path) -> (Outco
 /// Run `luz fuzz`; prints a summary and returns whether every case passed.
 pub fn run(args: &[String]) -> Result<bool, String> {
     let a = parse(args)?;
+    // Once: a binary rebuilt during the run would otherwise be a deleted path.
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find luz itself: {e}"))?;
     let mut corpus = Vec::new();
     scenes(&a.corpus, &mut corpus);
     if corpus.is_empty() {
@@ -366,6 +375,7 @@ pub fn run(args: &[String]) -> Result<bool, String> {
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<(usize, Outcome, Duration)>> = Mutex::new(Vec::new());
     let failures: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    let stopped: Mutex<Vec<String>> = Mutex::new(Vec::new());
     std::thread::scope(|scope| {
         for _ in 0..a.jobs {
             scope.spawn(|| loop {
@@ -390,7 +400,13 @@ pub fn run(args: &[String]) -> Result<bool, String> {
                     continue;
                 }
                 let parent = source.parent().unwrap_or(Path::new("."));
-                let (outcome, took) = run_case(&scene, parent, &a, &include);
+                let (outcome, took) = run_case(&exe, &scene, parent, &a, &include);
+                if outcome == Outcome::Exit(124) {
+                    stopped
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .push(format!("case {k} (from {})", source.display()));
+                }
                 if !outcome.passed() {
                     let _ = std::fs::create_dir_all(&a.keep);
                     let name = format!("seed{}-case{k}.pov", a.seed);
@@ -444,12 +460,21 @@ pub fn run(args: &[String]) -> Result<bool, String> {
             Outcome::Exit(c) => format!("exit {c}"),
             Outcome::Signal(s) => format!("SIGNAL {s}"),
             Outcome::Timeout => "TIME LIMIT".to_string(),
+            Outcome::NotStarted => "NOT STARTED (the binary could not be run)".to_string(),
         };
         println!("  {n:6} {what}");
     }
     println!("  slowest case: {:.1} s", slowest.as_secs_f64());
-    for f in &failures {
+    let mut stopped = stopped.into_inner().unwrap_or_else(|e| e.into_inner());
+    stopped.sort();
+    for c in &stopped {
+        println!("  stopped at --max-time: {c}");
+    }
+    for f in failures.iter().take(20) {
         println!("  failed: {f}");
+    }
+    if failures.len() > 20 {
+        println!("  … and {} more failures", failures.len() - 20);
     }
     Ok(failures.is_empty())
 }

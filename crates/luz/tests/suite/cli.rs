@@ -1,5 +1,7 @@
 //! The command line: luz's flags, POV-Ray's switches and .ini files, output formats.
 
+use std::path::Path;
+
 use crate::common::{repo, run, scratch, stderr};
 
 #[test]
@@ -392,35 +394,25 @@ fn interrupt_after(mut child: std::process::Child, ms: u64) -> std::process::Out
     child.wait_with_output().unwrap()
 }
 
-/// Interrupted, a classic render leaves the output as it was, writes what it
-/// finished to NAME.partial.EXT and a checkpoint; `+C` continues it to the
-/// same bytes as a render that never stopped.
+/// Render `scene` at `w`×`h` with `aa` whole, then again interrupted after
+/// `ms` milliseconds and continued with `+C`: the interrupted render leaves the
+/// output as it was and writes what it finished to NAME.partial.EXT with a
+/// checkpoint; the continued one has the same bytes as the whole one.
 #[cfg(unix)]
-#[test]
-fn an_interrupted_classic_render_continues_with_plus_c_to_the_same_bytes() {
-    let dir = scratch("cli-interrupt");
-    let scene = repo().join("examples/classic.pov");
+fn interrupt_and_continue(name: &str, scene: &Path, w: u32, h: u32, aa: &[&str], ms: u64) {
+    let dir = scratch(name);
     let scene = scene.to_str().unwrap();
     let (whole, out) = (dir.join("whole.png"), dir.join("parts.png"));
-    let args = |out: &std::path::Path, threads: &str| {
-        vec![
-            "render".to_string(),
-            scene.to_string(),
-            "--width".into(),
-            "1200".into(),
-            "--height".into(),
-            "900".into(),
-            "--antialias".into(),
-            "0.1".into(),
-            "--aa-method".into(),
-            "2".into(),
-            "--aa-depth".into(),
-            "3".into(),
-            "--threads".into(),
-            threads.into(),
-            "--output".into(),
-            out.to_str().unwrap().to_string(),
-        ]
+    let args = |out: &Path, threads: &str| {
+        let mut a: Vec<String> = ["render", scene, "--width", &w.to_string(), "--height"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        a.push(h.to_string());
+        a.extend(aa.iter().map(|s| s.to_string()));
+        a.extend(["--threads".into(), threads.into(), "--output".into()]);
+        a.push(out.to_str().unwrap().to_string());
+        a
     };
     let a = args(&whole, "2");
     let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
@@ -433,7 +425,7 @@ fn an_interrupted_classic_render_continues_with_plus_c_to_the_same_bytes() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let o = interrupt_after(child, 700);
+    let o = interrupt_after(child, ms);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(130), "interrupted: {err}");
     assert!(
@@ -446,7 +438,7 @@ fn an_interrupted_classic_render_continues_with_plus_c_to_the_same_bytes() {
         "the output is as it was"
     );
     let partial = luz_image::read_png(dir.join("parts.partial.png")).expect("the finished part");
-    assert_eq!((partial.width, partial.height), (1200, 900));
+    assert_eq!((partial.width, partial.height), (w as usize, h as usize));
     let ckpt = dir.join("parts.png.luzckpt");
     assert!(ckpt.is_file(), "a checkpoint beside the output");
     let mut c = args(&out, "2");
@@ -467,6 +459,35 @@ fn an_interrupted_classic_render_continues_with_plus_c_to_the_same_bytes() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("no checkpoint"), "{}", stderr(&o));
     assert_eq!(std::fs::read(&whole).unwrap(), std::fs::read(&out).unwrap());
+}
+
+/// The classic method with adaptive antialiasing (method 2), interrupted and
+/// continued with `+C`.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_classic_render_continues_with_plus_c_to_the_same_bytes() {
+    let scene = repo().join("examples/classic.pov");
+    let aa = ["--antialias", "0.1", "--aa-method", "2", "--aa-depth", "3"];
+    interrupt_and_continue("cli-interrupt", &scene, 1200, 900, &aa, 700);
+}
+
+/// The case: `whitted.pov` at 2560 × 1920 with antialiasing (method 1),
+/// interrupted and continued with `+C`.
+#[cfg(unix)]
+#[test]
+fn the_whitted_scene_interrupted_at_2560_by_1920_continues_to_the_same_bytes() {
+    let Some(shared) = crate::common::shared_or_skip() else {
+        return;
+    };
+    let scene = shared.join("scenes/whitted.pov");
+    interrupt_and_continue(
+        "cli-interrupt-whitted",
+        &scene,
+        2560,
+        1920,
+        &["--antialias", "0.3"],
+        1000,
+    );
 }
 
 /// SIGINT while a scene is parsed: a located message and exit code 130.

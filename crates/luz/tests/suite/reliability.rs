@@ -7,7 +7,33 @@ use std::process::Output;
 
 use crate::common::{run, scratch, stderr};
 
-/// `luz render SCENE` at 8 × 6 into `out`, with `more` flags.
+/// The address space the issue's cases run in (`ulimit -v`): 6 GB.
+const ADDRESS_SPACE: u64 = 6 << 30;
+
+/// `luz args` in an address space of [`ADDRESS_SPACE`].
+fn limited(args: &[&str]) -> Output {
+    let mut cmd = crate::common::luz();
+    cmd.args(args);
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::CommandExt;
+        // SAFETY: between fork and exec only setrlimit runs, on a local value.
+        unsafe {
+            cmd.pre_exec(|| {
+                let r = libc::rlimit {
+                    rlim_cur: ADDRESS_SPACE as libc::rlim_t,
+                    rlim_max: ADDRESS_SPACE as libc::rlim_t,
+                };
+                libc::setrlimit(libc::RLIMIT_AS, &r);
+                Ok(())
+            });
+        }
+    }
+    cmd.output().expect("luz runs")
+}
+
+/// `luz render SCENE` at 8 × 6 into `out`, with `more` flags, in 6 GB of
+/// address space.
 fn tiny(scene: &Path, out: &Path, more: &[&str]) -> Output {
     let mut a = vec![
         "render",
@@ -20,7 +46,7 @@ fn tiny(scene: &Path, out: &Path, more: &[&str]) -> Output {
         out.to_str().unwrap(),
     ];
     a.extend_from_slice(more);
-    run(&a)
+    limited(&a)
 }
 
 /// `max_trace_level 256` with `adc_bailout 0` among glass and mirrors branches
@@ -459,6 +485,20 @@ fn the_memory_budget_stops_what_grows_with_located_errors() {
             "{text}: {err}"
         );
     }
+    // Six arrays of the largest size, under the default budget of a 6 GB
+    // address space: the first that does not fit is the error.
+    let s = dir.join("six.pov");
+    let six: String = (1..=6)
+        .map(|i| format!("#declare A{i} = array[67108864];\n"))
+        .collect();
+    std::fs::write(&s, six).unwrap();
+    let o = tiny(&s, &dir.join("b.png"), &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("six.pov:") && err.contains("memory budget"),
+        "{err}"
+    );
     // An include file too large for the budget is refused before it is read.
     let big = dir.join("big.inc");
     let f = std::fs::File::create(&big).unwrap();
@@ -474,7 +514,7 @@ fn the_memory_budget_stops_what_grows_with_located_errors() {
     );
     let _ = std::fs::remove_file(&big);
     // An image too large for the budget, before anything is rendered.
-    let o = run(&[
+    let o = limited(&[
         "render",
         s.to_str().unwrap(),
         "--width",
@@ -490,4 +530,55 @@ fn the_memory_budget_stops_what_grows_with_located_errors() {
         stderr(&o)
     );
     assert!(!o.status.success());
+}
+
+/// SIGTERM while a tile never finishes (an exploding ray tree): the render
+/// stops within moments, keeps what it finished and says so.
+#[cfg(unix)]
+#[test]
+fn sigterm_stops_a_render_whose_tiles_never_finish() {
+    let dir = scratch("rel-sigterm");
+    let s = dir.join("explode.pov");
+    std::fs::write(
+        &s,
+        "global_settings { max_trace_level 256 adc_bailout 0 }\n\
+         camera { location <0,0,-5> look_at 0 }\n\
+         light_source { <5,5,-5> rgb 1 }\n\
+         #declare Glass = material { texture { pigment { rgbf <1,1,1,0.9> } finish { reflection 0.5 } } interior { ior 1.5 } }\n\
+         sphere { <-0.6,0,0>, 0.8 material { Glass } }\n\
+         sphere { <0.6,0,0>, 0.8 material { Glass } }\n\
+         box { -6, 6 inverse texture { pigment { rgb 1 } finish { reflection 0.9 } } }\n",
+    )
+    .unwrap();
+    let mut child = crate::common::luz()
+        .args([
+            "render",
+            s.to_str().unwrap(),
+            "--width",
+            "640",
+            "--height",
+            "480",
+            "--threads",
+            "2",
+            "--output",
+            dir.join("e.png").to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let asked = std::time::Instant::now();
+    let killed = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let _ = child.wait();
+    let waited = asked.elapsed();
+    let o = child.wait_with_output().unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("e.partial.png"), "{err}");
+    // Generous for a loaded test machine; before, it ran on for minutes.
+    assert!(waited.as_secs_f64() < 10.0, "stopped after {waited:?}");
 }
