@@ -63,6 +63,8 @@ pub struct RenderArgs {
     pub max_memory: Option<usize>,
     /// `--max-time SECS`.
     pub max_time: Option<f64>,
+    /// `--patch-size`, `--ff-rays`, `--solver`, `--residual`.
+    pub radiosity: luz_render::integrator::radiosity::RadiosityOptions,
     /// `--aux`: also write albedo, normal and depth images.
     pub aux: bool,
     /// `--stop-after-passes N`: stop as Ctrl-C would after N passes.
@@ -176,6 +178,7 @@ impl Default for RenderArgs {
             max_loop_iterations: None,
             max_memory: None,
             max_time: None,
+            radiosity: Default::default(),
             aux: false,
             stop_after_passes: None,
             refraction: true,
@@ -244,6 +247,22 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--allow-read" => r.allow_read.push(value(&mut i)?.into()),
             "--allow-write" => r.allow_write.push(value(&mut i)?.into()),
             "--read-anywhere" => r.read_anywhere = true,
+            "--patch-size" => r.radiosity.patch_size = num(flag, &value(&mut i)?)?,
+            "--ff-rays" => r.radiosity.rays = num(flag, &value(&mut i)?)?,
+            "--residual" => r.radiosity.tolerance = num(flag, &value(&mut i)?)?,
+            "--solver" => {
+                let v = value(&mut i)?;
+                r.radiosity.solver = luz_render::integrator::radiosity::Solver::from_name(&v)
+                    .ok_or_else(|| format!("--solver {v}: gauss-seidel or southwell"))?;
+            }
+            "--form-factors" => {
+                let v = value(&mut i)?;
+                if v != "raycast" {
+                    return Err(format!(
+                        "--form-factors {v}: luz computes form factors by ray casting (raycast); the hemicube is not built yet"
+                    ));
+                }
+            }
             "--max-memory" => {
                 let v = value(&mut i)?;
                 r.max_memory =

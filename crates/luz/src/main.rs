@@ -110,7 +110,8 @@ RENDER OPTIONS:
     --threads N          (+WT) worker threads (default: all cores)
     --include-path DIR   (+L) where #include looks (repeatable)
     --method M           whitted (default: the classic recursive ray tracer), path (Monte Carlo
-                         path tracing), normals, albedo, furnace (debug methods)
+                         path tracing), radiosity (patches and form factors; --output X.ply
+                         writes the solved mesh), normals, albedo, furnace (debug methods)
     --max-depth D        path length of path/furnace (default 8: at most 7 bounces)
     --rr-depth R         bounces before Russian roulette (default 5)
     --clamp L            clamp each sample's luminance to L (default: off)
@@ -118,6 +119,10 @@ RENDER OPTIONS:
     --aux                path: also write FILE.albedo.exr, FILE.normal.exr, FILE.depth.exr
     --resume             (+C) continue an interrupted render from its checkpoint (FILE.luzckpt);
                          +C renders from the start when there is none
+    --patch-size S       radiosity: longest patch edge (default: a fiftieth of the scene)
+    --ff-rays N          radiosity: form-factor rays a patch (default 1024)
+    --solver S           radiosity: gauss-seidel (default) or southwell
+    --residual R         radiosity: stop the solver at this relative residual (default 1e-3)
     --max-memory SIZE    memory budget for the scene and its render, e.g. 512M, 4G (default:
                          half the machine's memory, or of an address-space limit)
     --max-time SECS      stop the parse or the render after SECS seconds, as Ctrl-C would (what
@@ -546,7 +551,21 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     } else {
         named
     };
-    let (output, format) = output::resolve(&named, args.file_type)?;
+    // A `.ply` output is the radiosity solution's patch mesh, not an image.
+    let ply = named
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
+    if ply && method.name != "radiosity" {
+        return Err(format!(
+            "{}: a .ply output is the solved patch mesh of --method radiosity",
+            named.display()
+        ));
+    }
+    let (output, format) = if ply {
+        (named.clone(), output::Format::Exr)
+    } else {
+        output::resolve(&named, args.file_type)?
+    };
     let bits = args.bits.unwrap_or(8);
     if !(1..=32).contains(&bits) {
         return Err(format!(
@@ -695,7 +714,14 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let build_time = t1.elapsed();
 
     let gamma = output::GammaRule::for_scene(&scene.settings);
-    let default_filter = if progressive { "gaussian" } else { "box" };
+    // Radiosity is compared with path-traced references: Mitsuba's film (16
+    // samples a pixel through its Gaussian) unless asked otherwise.
+    let radiosity = method.name == "radiosity";
+    let default_filter = if progressive || radiosity {
+        "gaussian"
+    } else {
+        "box"
+    };
     let filter_name = args.filter.as_deref().unwrap_or(default_filter);
     let filter = luz_render::sampling::PixelFilter::from_name(filter_name).ok_or_else(|| {
         format!("unknown filter `{filter_name}`: box, tent, gaussian or mitchell")
@@ -715,7 +741,14 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             quality: args.quality,
         },
         view,
-        spp: args.spp.unwrap_or(1).max(1),
+        spp: args
+            .spp
+            .unwrap_or(if radiosity && args.antialias.is_none() {
+                16
+            } else {
+                1
+            })
+            .max(1),
         filter,
     };
     if args.antialias.is_some() && (settings.spp > 1 || args.filter.is_some()) {
@@ -730,9 +763,40 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         max_depth: args.max_depth,
         rr_depth: args.rr_depth,
         clamp: args.clamp,
+        radiosity: args.radiosity,
     };
     let mut integrator = (method.build)(&world, &scene, &options);
+    let t_prepare = Instant::now();
     integrator.prepare(cancel)?;
+    if let Some(sol) = integrator.radiosity_solution() {
+        if !args.quiet && args.statistic_console {
+            let links: usize = sol.form_factors.iter().map(Vec::len).sum();
+            eprintln!(
+                "luz: radiosity: {} patches, {} form factors ({} rays a patch; objects' reciprocity within {:.3} %), {} {} to residual {:.2e}, in {:.3}s",
+                sol.patches.len(),
+                links,
+                args.radiosity.rays,
+                100.0 * sol.reciprocity_error(),
+                sol.residuals.len(),
+                match args.radiosity.solver {
+                    luz_render::integrator::radiosity::Solver::GaussSeidel => "Gauss-Seidel sweeps",
+                    luz_render::integrator::radiosity::Solver::Southwell => "Southwell shots",
+                },
+                sol.residuals.last().copied().unwrap_or(0.0),
+                t_prepare.elapsed().as_secs_f64()
+            );
+        }
+        if ply {
+            output::replace_whole(&output, |tmp| {
+                std::fs::write(tmp, sol.to_ply())
+                    .map_err(|e| format!("cannot write {}: {e}", tmp.display()))
+            })?;
+            if !args.quiet {
+                eprintln!("luz: wrote {} (the solved patch mesh)", output.display());
+            }
+            return Ok(0);
+        }
+    }
 
     let spp = args.spp.unwrap_or(if progressive { 64 } else { 1 }).max(1);
     let total = if progressive {

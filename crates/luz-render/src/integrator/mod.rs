@@ -19,6 +19,7 @@ use crate::world::World;
 
 pub mod debug;
 pub mod path;
+pub mod radiosity;
 pub mod whitted;
 
 pub use whitted::TracerOptions;
@@ -47,6 +48,8 @@ pub struct MethodOptions {
     pub rr_depth: u32,
     /// Clamp each sample's radiance to this luminance (`None`: no clamping).
     pub clamp: Option<f64>,
+    /// The radiosity method's settings.
+    pub radiosity: radiosity::RadiosityOptions,
 }
 
 impl Default for MethodOptions {
@@ -56,6 +59,7 @@ impl Default for MethodOptions {
             max_depth: 8,
             rr_depth: 5,
             clamp: None,
+            radiosity: radiosity::RadiosityOptions::default(),
         }
     }
 }
@@ -78,6 +82,11 @@ pub trait Integrator: Send + Sync {
     /// denoiser): albedo, shading normal (world space) and distance. `None` on a
     /// miss.
     fn first_surface(&self, _ray: &Ray, _stats: &mut RayStats) -> Option<SurfaceAux> {
+        None
+    }
+
+    /// The solved patch mesh, for methods that make one (radiosity).
+    fn radiosity_solution(&self) -> Option<&radiosity::Solution> {
         None
     }
 }
@@ -122,6 +131,13 @@ pub const METHODS: &[Method] = &[
         summary: "Monte Carlo path tracing of the rendering equation (MIS, Russian roulette)",
         sampling: Sampling::Progressive,
         build: path::build,
+    },
+    Method {
+        name: "radiosity",
+        aliases: &["rad"],
+        summary: "classic radiosity: patches, ray-cast form factors, Gauss-Seidel or Southwell, Gouraud display of B/π",
+        sampling: Sampling::Classic,
+        build: radiosity::build,
     },
     Method {
         name: "normals",

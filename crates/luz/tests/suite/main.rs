@@ -5,5 +5,6 @@ mod cli;
 mod common;
 mod includes;
 mod path;
+mod radiosity;
 mod reference;
 mod reliability;

@@ -1,0 +1,734 @@
+//! Radiosity as the course notes teach it (Goral et al. 1984; Cohen & Wallace,
+//! *Radiosity and Realistic Image Synthesis*, 1993): every surface is cut into
+//! patches, the form factors between them are estimated, and the system
+//!
+//! `B_i = E_i + ρ_i Σ_j F_ij B_j`
+//!
+//! is solved by gathering (Gauss-Seidel) or by progressive shooting
+//! (Southwell). The image shows the solution interpolated from the vertices
+//! (Gouraud), as radiance `B/π`.
+//!
+//! Units: `B` and `E` are radiant exitance (W·m⁻²) per channel, `ρ` the
+//! Lambertian albedo (dimensionless), `F_ij` the fraction of the energy leaving
+//! patch `i` that arrives at patch `j` (dimensionless), areas in m².
+//!
+//! - **Patches.** Every leaf of the world is tessellated
+//!   ([`crate::shapes::Geometry::tessellate`]) into triangles no larger than
+//!   the patch size; a triangle is kept where the world's own intersection
+//!   (CSG, clipping) finds that leaf's surface at its centre. Closed shapes get
+//!   patches on their outer side, open ones (polygons, discs, open meshes) on
+//!   both sides. A patch's albedo is the diffuse part of the path tracer's
+//!   material at its centre, its emission `π · Le`.
+//! - **Form factors by ray casting.** From each patch, `rays` rays leave from
+//!   points uniform over it in cosine-distributed directions (Owen-scrambled
+//!   Sobol points); the fraction that first meets patch `j` estimates `F_ij`
+//!   (Malley's method: it is an unbiased estimate, reciprocity holding in
+//!   expectation). Rays are traced against the patches themselves, through a
+//!   triangle BVH.
+//! - **Solvers.** Gauss-Seidel sweeps until the largest change of a sweep is
+//!   below `tolerance` × the largest radiosity; Southwell shoots the patch with
+//!   the most unshot power until the unshot power is below `tolerance` × the
+//!   emitted power, then adds the ambient term (Cohen et al. 1988) for the
+//!   energy still unshot. Southwell relaxes the same system (each patch's
+//!   share of a shot is its own estimated `F_ji`), so the two solvers agree to
+//!   their residuals. Each reports its residual per iteration.
+
+use std::sync::atomic::AtomicBool;
+
+use luz_math::{Ray, Vec3};
+use luz_scene::Scene;
+use rayon::prelude::*;
+
+use crate::accel::bvh::TriangleBvh;
+use crate::accel::{Accelerator, TraversalStats, TriRay, TriangleMesh};
+use crate::bsdf::Lobe;
+use crate::color::Rgb;
+use crate::integrator::{Integrator, MethodOptions, PathInfo, RayStats, SurfaceAux};
+use crate::lights::{emission_sign, Light, Lights};
+use crate::material::closure;
+use crate::shapes::Geometry;
+use crate::sobol::SobolSampler;
+use crate::warp::{cosine_hemisphere, uniform_triangle, Frame};
+use crate::world::{RayKind, World};
+
+/// How the radiosity system is solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Solver {
+    /// Gathering, sweep after sweep.
+    GaussSeidel,
+    /// Progressive refinement: shooting the most unshot power first.
+    Southwell,
+}
+
+impl Solver {
+    /// The solver `--solver NAME` names.
+    pub fn from_name(name: &str) -> Option<Solver> {
+        match name {
+            "gauss-seidel" | "gs" => Some(Solver::GaussSeidel),
+            "southwell" | "shooting" | "progressive" => Some(Solver::Southwell),
+            _ => None,
+        }
+    }
+}
+
+/// Settings of the radiosity method.
+#[derive(Clone, Copy, Debug)]
+pub struct RadiosityOptions {
+    /// Longest patch edge (world units); 0: a fiftieth of the scene's diagonal.
+    pub patch_size: f64,
+    /// Form-factor rays per patch.
+    pub rays: u32,
+    /// The solver.
+    pub solver: Solver,
+    /// Relative residual at which the solver stops.
+    pub tolerance: f64,
+}
+
+impl Default for RadiosityOptions {
+    fn default() -> Self {
+        RadiosityOptions {
+            patch_size: 0.0,
+            rays: 1024,
+            solver: Solver::GaussSeidel,
+            tolerance: 1e-3,
+        }
+    }
+}
+
+/// One patch: a triangle of the patch mesh seen from one side.
+#[derive(Clone, Debug)]
+pub struct Patch {
+    /// Its corners, indices into [`Solution::positions`] (counter-clockwise
+    /// seen from the side the patch faces).
+    pub corners: [u32; 3],
+    /// The triangle of the geometry it lies on (two patches share one when a
+    /// surface is seen from both sides).
+    pub triangle: u32,
+    /// Area, m².
+    pub area: f64,
+    /// Unit normal of the side it faces.
+    pub normal: Vec3,
+    /// Lambertian albedo.
+    pub albedo: Rgb,
+    /// Emitted exitance, W·m⁻², with the direct light of POV-Ray's light
+    /// sources that the patch reflects (the solution's first shot).
+    pub emission: Rgb,
+    /// The world leaf it belongs to.
+    pub leaf: u32,
+}
+
+/// A solved radiosity system.
+pub struct Solution {
+    /// Vertex positions (welded per leaf and side).
+    pub positions: Vec<Vec3>,
+    /// The patches.
+    pub patches: Vec<Patch>,
+    /// Radiosity of each patch, W·m⁻².
+    pub radiosity: Vec<Rgb>,
+    /// Radiosity at each vertex: the area-weighted mean of its patches'.
+    pub vertex_radiosity: Vec<Rgb>,
+    /// Form factors, row by row: `(j, F_ij)` for the patches `i`'s rays met.
+    pub form_factors: Vec<Vec<(u32, f32)>>,
+    /// The solver's residual after each iteration (sweep or shot).
+    pub residuals: Vec<f64>,
+    /// Per geometric triangle: its front patch and its back patch, if any.
+    sides: Vec<[Option<u32>; 2]>,
+    /// The geometric triangles (for rays).
+    mesh: TriangleMesh,
+    bvh: TriangleBvh,
+}
+
+/// The radiosity method.
+pub struct RadiosityMethod<'a> {
+    world: &'a World,
+    scene: &'a Scene,
+    options: RadiosityOptions,
+    solution: Option<Solution>,
+}
+
+/// The registry's constructor for `radiosity`.
+pub fn build<'a>(
+    world: &'a World,
+    scene: &'a Scene,
+    options: &MethodOptions,
+) -> Box<dyn Integrator + 'a> {
+    Box::new(RadiosityMethod {
+        world,
+        scene,
+        options: options.radiosity,
+        solution: None,
+    })
+}
+
+impl<'a> RadiosityMethod<'a> {
+    /// A method over `world` with `options` (solved by [`Integrator::prepare`]).
+    pub fn new(world: &'a World, scene: &'a Scene, options: RadiosityOptions) -> Self {
+        RadiosityMethod {
+            world,
+            scene,
+            options,
+            solution: None,
+        }
+    }
+
+    /// The solution, once prepared.
+    pub fn solution(&self) -> Option<&Solution> {
+        self.solution.as_ref()
+    }
+}
+
+/// Whether a leaf's surface is closed (seen from outside only).
+fn closed(g: &Geometry) -> bool {
+    match g {
+        Geometry::Sphere { .. } | Geometry::Box { .. } | Geometry::Torus { .. } => true,
+        Geometry::Cone { open, .. } => !open,
+        Geometry::Mesh(m) => m.inside_vector.is_some(),
+        _ => false,
+    }
+}
+
+/// Cut `world` into patches no larger than `size`.
+fn mesh_world(world: &World, size: f64) -> (Vec<Vec3>, Vec<Patch>, Vec<[Option<u32>; 2]>) {
+    let mut positions: Vec<Vec3> = Vec::new();
+    let mut patches = Vec::new();
+    let mut sides = Vec::new();
+    let diag = world_diagonal(world);
+    let probe = 1e-6 * diag.max(1e-9);
+    for (li, leaf) in world.leaves.iter().enumerate() {
+        let tf = match &leaf.transform {
+            None => luz_math::Transform::IDENTITY,
+            Some(t) => *t.at(0.0),
+        };
+        // Object-space size: the transform's largest stretch.
+        let stretch = [Vec3::X, Vec3::Y, Vec3::Z]
+            .iter()
+            .map(|a| tf.vector(*a).length())
+            .fold(0.0f64, f64::max)
+            .max(1e-12);
+        let tris = leaf.geometry.tessellate(size / stretch);
+        let two_sided = !closed(&leaf.geometry);
+        let curved = !matches!(
+            leaf.geometry,
+            Geometry::Polygon(_) | Geometry::Box { .. } | Geometry::Disc { .. } | Geometry::Mesh(_)
+        );
+        // Vertices welded per leaf and side, by position.
+        let mut weld: [std::collections::HashMap<[i64; 4], u32>; 2] = Default::default();
+        let quantum = 1e-9 * diag.max(1e-9);
+        for t in tris {
+            let w = t.map(|v| tf.point(v));
+            let cross = (w[1] - w[0]).cross(w[2] - w[0]);
+            let area = 0.5 * cross.length();
+            if area <= 1e-18 * diag * diag || !area.is_finite() {
+                continue;
+            }
+            // The outward (cross-product) normal, flipped for `inverse`.
+            let mut n = cross.normalize();
+            if leaf.inverse {
+                n = -n;
+            }
+            let c = (w[0] + w[1] + w[2]) / 3.0;
+            // A chord of a curved surface lies inside it: look for the surface
+            // from as far out as the triangle is wide.
+            let reach = if curved {
+                probe + (w[1] - w[0]).length().max((w[2] - w[0]).length())
+            } else {
+                probe
+            };
+            let mut pair = [None, None];
+            for (side, sign) in [(0usize, 1.0f64), (1, -1.0)] {
+                if side == 1 && !two_sided {
+                    break;
+                }
+                let ns = n * sign;
+                // The world's own surface at the centre, as seen from this side.
+                let ray = Ray::new(c + ns * reach, -ns);
+                let Some(hit) = world.intersect(&ray, 0.0, 2.0 * reach, RayKind::Camera) else {
+                    continue;
+                };
+                if hit.leaf as usize != li {
+                    continue;
+                }
+                let p = ray.at(hit.t);
+                let n_out = world.normal(&hit, p);
+                let front =
+                    world.face_normal(&hit).unwrap_or(n_out) * emission_sign(world, hit.leaf);
+                let c_at = closure(world, &hit, p, n_out, ns, front.dot(ns) > 0.0);
+                let mut albedo = Rgb::BLACK;
+                for l in c_at.bsdf.lobes() {
+                    if let Lobe::Diffuse { albedo: a } = l {
+                        albedo += *a;
+                    }
+                }
+                // Faces of a box or a cone's caps meet at creases: their vertices
+                // are not shared, so that one face's light does not bleed into
+                // the next by the interpolation.
+                let group = match leaf.geometry {
+                    Geometry::Box { .. } | Geometry::Cone { .. } => i64::from(hit.shape_hit.index),
+                    _ => 0,
+                };
+                let mut corners = [0u32; 3];
+                let order: [usize; 3] = if side == 0 { [0, 1, 2] } else { [0, 2, 1] };
+                for (k, &o) in order.iter().enumerate() {
+                    let v = w[o];
+                    let key = [
+                        (v.x / quantum).round() as i64,
+                        (v.y / quantum).round() as i64,
+                        (v.z / quantum).round() as i64,
+                        group,
+                    ];
+                    let next = positions.len() as u32;
+                    let idx = *weld[side].entry(key).or_insert(next);
+                    if idx == next {
+                        positions.push(v);
+                    }
+                    corners[k] = idx;
+                }
+                pair[side] = Some(patches.len() as u32);
+                patches.push(Patch {
+                    corners,
+                    triangle: sides.len() as u32,
+                    area,
+                    normal: ns,
+                    albedo: Rgb::new(
+                        albedo.r.clamp(0.0, 1.0),
+                        albedo.g.clamp(0.0, 1.0),
+                        albedo.b.clamp(0.0, 1.0),
+                    ),
+                    emission: c_at.emission * std::f64::consts::PI,
+                    leaf: li as u32,
+                });
+            }
+            if pair[0].is_some() || pair[1].is_some() {
+                sides.push(pair);
+            }
+        }
+    }
+    (positions, patches, sides)
+}
+
+/// The diagonal of the world's bounded objects (1 when there are none).
+fn world_diagonal(world: &World) -> f64 {
+    let mut b = luz_math::Bounds3::EMPTY;
+    for bb in &world.bounds {
+        b = b.union(bb);
+    }
+    let d = (b.max - b.min).length();
+    if d.is_finite() && d > 0.0 {
+        d
+    } else {
+        1.0
+    }
+}
+
+fn tri_ray(o: Vec3, d: Vec3) -> TriRay {
+    TriRay {
+        origin: [o.x as f32, o.y as f32, o.z as f32],
+        direction: [d.x as f32, d.y as f32, d.z as f32],
+        t_min: 0.0,
+        t_max: f32::INFINITY,
+    }
+}
+
+impl Solution {
+    /// The patch a ray from outside meets first, with the barycentrics of its
+    /// corners 1 and 2 and the distance.
+    fn first_patch(&self, ray: &TriRay) -> Option<(u32, f64, f64, f64)> {
+        let mut st = TraversalStats::default();
+        let h = self.bvh.intersect(&self.mesh, ray, &mut st)?;
+        let pair = self.sides[h.triangle as usize];
+        let d = Vec3::new(
+            f64::from(ray.direction[0]),
+            f64::from(ray.direction[1]),
+            f64::from(ray.direction[2]),
+        );
+        // The patch that faces the ray: its normal points back along it.
+        let faces = |i: u32| self.patches[i as usize].normal.dot(d) < 0.0;
+        let (p, swapped) = match pair {
+            [Some(f), _] if faces(f) => (f, false),
+            // The back patch lists corners 1 and 2 the other way round from the
+            // front one, whose order the triangle has.
+            [front, Some(b)] if faces(b) => (b, front.is_some()),
+            _ => return None,
+        };
+        let (u, v) = (f64::from(h.u), f64::from(h.v));
+        let (u, v) = if swapped { (v, u) } else { (u, v) };
+        Some((p, u, v, f64::from(h.t)))
+    }
+
+    /// The solution as an ASCII PLY mesh: vertices `x y z red green blue` (the
+    /// colours the linear radiosity at the vertex, W·m⁻²), faces as vertex
+    /// index lists counter-clockwise seen from the side the patch faces.
+    pub fn to_ply(&self) -> Vec<u8> {
+        use std::fmt::Write as _;
+        let mut out = String::new();
+        let _ = write!(
+            out,
+            "ply\nformat ascii 1.0\ncomment luz radiosity solution: colours are radiant exitance (W/m^2), linear\n\
+             element vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
+             property float red\nproperty float green\nproperty float blue\n\
+             element face {}\nproperty list uchar int vertex_indices\nend_header\n",
+            self.positions.len(),
+            self.patches.len()
+        );
+        for (p, b) in self.positions.iter().zip(&self.vertex_radiosity) {
+            let _ = writeln!(
+                out,
+                "{} {} {} {} {} {}",
+                p.x as f32, p.y as f32, p.z as f32, b.r as f32, b.g as f32, b.b as f32
+            );
+        }
+        for p in &self.patches {
+            let _ = writeln!(out, "3 {} {} {}", p.corners[0], p.corners[1], p.corners[2]);
+        }
+        out.into_bytes()
+    }
+
+    /// How far the estimated form factors are from reciprocity, object by
+    /// object: with `G_ab = Σ_{i∈a, j∈b} F_ij A_i` (the energy exchange between
+    /// objects `a` and `b`), `Σ |G_ab − G_ba| / Σ (G_ab + G_ba)`. One pair of
+    /// patches gets too few rays to say; whole objects converge as rays grow.
+    pub fn reciprocity_error(&self) -> f64 {
+        let mut g: std::collections::BTreeMap<(u32, u32), f64> = Default::default();
+        for (i, row) in self.form_factors.iter().enumerate() {
+            let a = self.patches[i].leaf;
+            for &(j, f) in row {
+                let b = self.patches[j as usize].leaf;
+                *g.entry((a, b)).or_insert(0.0) += f64::from(f) * self.patches[i].area;
+            }
+        }
+        let (mut diff, mut sum) = (0.0, 0.0);
+        for (&(a, b), &x) in &g {
+            let y = g.get(&(b, a)).copied().unwrap_or(0.0);
+            diff += (x - y).abs();
+            sum += x + y;
+        }
+        if sum > 0.0 {
+            diff / sum
+        } else {
+            0.0
+        }
+    }
+
+    /// The radiosity interpolated over patch `p` at barycentrics `(u, v)`.
+    fn radiosity_at(&self, p: u32, u: f64, v: f64) -> Rgb {
+        let c = self.patches[p as usize].corners;
+        let b = |k: usize| self.vertex_radiosity[c[k] as usize];
+        b(0) * (1.0 - u - v) + b(1) * u + b(2) * v
+    }
+}
+
+impl RadiosityMethod<'_> {
+    fn solve(&self, cancel: &AtomicBool) -> Result<Solution, String> {
+        let size = if self.options.patch_size > 0.0 {
+            self.options.patch_size
+        } else {
+            world_diagonal(self.world) / 50.0
+        };
+        let (positions, mut patches, sides) = mesh_world(self.world, size);
+        if patches.is_empty() {
+            return Err("radiosity: the scene has no surface to cut into patches".into());
+        }
+        self.add_direct_light(&positions, &mut patches);
+        // The geometric triangles, for rays.
+        let mut mesh = TriangleMesh::default();
+        for pair in &sides {
+            let p = &patches[pair[0].or(pair[1]).expect("one side") as usize];
+            let base = mesh.positions.len() as u32;
+            for &k in &p.corners {
+                let v = positions[k as usize];
+                mesh.positions.push([v.x as f32, v.y as f32, v.z as f32]);
+            }
+            mesh.indices.push([base, base + 1, base + 2]);
+        }
+        let bvh = TriangleBvh::build(&mesh);
+        let mut s = Solution {
+            positions,
+            patches,
+            radiosity: Vec::new(),
+            vertex_radiosity: Vec::new(),
+            form_factors: Vec::new(),
+            residuals: Vec::new(),
+            sides,
+            mesh,
+            bvh,
+        };
+        s.form_factors = self.form_factors(&s, cancel)?;
+        let (b, residuals) = match self.options.solver {
+            Solver::GaussSeidel => gauss_seidel(&s, self.options.tolerance),
+            Solver::Southwell => southwell(&s, self.options.tolerance),
+        };
+        s.radiosity = b;
+        s.residuals = residuals;
+        s.vertex_radiosity = vertex_radiosity(&s);
+        Ok(s)
+    }
+
+    /// POV-Ray's light sources (point, spot, parallel and area lights) are not
+    /// patches: the light they bring each patch directly (shadow rays through
+    /// the world, 16 points of an area light) becomes reflected exitance
+    /// `ρ · H` added to its emission, the first shot of the solution.
+    fn add_direct_light(&self, positions: &[Vec3], patches: &mut [Patch]) {
+        let lights = Lights::build(self.world, self.scene, false);
+        if !lights.lights.iter().any(|l| matches!(l, Light::Pov(_))) {
+            return;
+        }
+        let (world, scene) = (self.world, self.scene);
+        let direct: Vec<Rgb> = patches
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let [a, b, c] = p.corners.map(|k| positions[k as usize]);
+                let centre = (a + b + c) / 3.0;
+                let origin = centre
+                    + p.normal * (1e-4 * p.area.sqrt() + 1e-6 * centre.abs().max_component());
+                let mut h = Rgb::BLACK;
+                let mut rng = crate::sampling::SampleRng::from_seed(0x5EED ^ i as u64);
+                for l in &lights.lights {
+                    let Light::Pov(pl) = l else { continue };
+                    let n = if pl.area.is_some_and(|a| a.size1 * a.size2 > 1) {
+                        16
+                    } else {
+                        1
+                    };
+                    let mut sum = Rgb::BLACK;
+                    for _ in 0..n {
+                        let u = [rng.next_f64(), rng.next_f64()];
+                        let Some(s) = l.sample_li(world, scene, origin, u) else {
+                            continue;
+                        };
+                        let cos = s.wi.dot(p.normal);
+                        if cos <= 0.0 || s.pdf <= 0.0 {
+                            continue;
+                        }
+                        let far = if s.distance.is_finite() {
+                            s.distance * (1.0 - 1e-7)
+                        } else {
+                            f64::INFINITY
+                        };
+                        let blocked = !pl.shadowless
+                            && world
+                                .intersect(&Ray::new(origin, s.wi), 1e-6, far, RayKind::Shadow)
+                                .is_some();
+                        if !blocked {
+                            sum += s.li * (cos / s.pdf);
+                        }
+                    }
+                    h += sum / f64::from(n);
+                }
+                p.albedo * h
+            })
+            .collect();
+        for (p, d) in patches.iter_mut().zip(direct) {
+            p.emission += d;
+        }
+    }
+
+    /// Form factors of every patch by ray casting.
+    fn form_factors(
+        &self,
+        s: &Solution,
+        cancel: &AtomicBool,
+    ) -> Result<Vec<Vec<(u32, f32)>>, String> {
+        let n = self.options.rays.max(1);
+        let positions = &s.positions;
+        let rows: Vec<Option<Vec<(u32, f32)>>> = (0..s.patches.len())
+            .into_par_iter()
+            .map(|i| {
+                if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                    return None;
+                }
+                let p = &s.patches[i];
+                let [a, b, c] = p.corners.map(|k| positions[k as usize]);
+                let frame = Frame::new(p.normal);
+                let sampler = SobolSampler::for_pixel(i as u32, 0, 0xF0F0, n);
+                let (pos, dir) = (sampler.dimension_2d(0), sampler.dimension_2d(1));
+                let mut hits: Vec<u32> = Vec::with_capacity(n as usize);
+                // Off the surface by more than f32 rounding, so that no ray meets
+                // its own triangle (from behind, as the patch on its other side).
+                let eps = 1e-4 * p.area.sqrt() + 1e-6 * a.abs().max_component();
+                for k in 0..n {
+                    let (b1, b2) = uniform_triangle(pos.get(k));
+                    let o = a * (1.0 - b1 - b2) + b * b1 + c * b2 + p.normal * eps;
+                    let d = frame.to_world(cosine_hemisphere(dir.get(k)));
+                    let mut ray = tri_ray(o, d);
+                    ray.t_min = 0.0;
+                    if let Some((j, _, _, _)) = s.first_patch(&ray) {
+                        if s.patches[j as usize].triangle != p.triangle {
+                            hits.push(j);
+                        }
+                    }
+                }
+                hits.sort_unstable();
+                let mut row: Vec<(u32, f32)> = Vec::new();
+                for j in hits {
+                    match row.last_mut() {
+                        Some((last, c)) if *last == j => *c += 1.0,
+                        _ => row.push((j, 1.0)),
+                    }
+                }
+                for e in &mut row {
+                    e.1 /= n as f32;
+                }
+                Some(row)
+            })
+            .collect();
+        rows.into_iter()
+            .map(|r| r.ok_or_else(|| "interrupted while computing form factors".to_string()))
+            .collect()
+    }
+}
+
+/// Gauss-Seidel: sweeps of `B_i = E_i + ρ_i Σ_j F_ij B_j` until the largest
+/// change in a sweep is below `tol` × the largest radiosity.
+fn gauss_seidel(s: &Solution, tol: f64) -> (Vec<Rgb>, Vec<f64>) {
+    let mut b: Vec<Rgb> = s.patches.iter().map(|p| p.emission).collect();
+    let mut residuals = Vec::new();
+    for _ in 0..1000 {
+        let mut change = 0.0f64;
+        for i in 0..b.len() {
+            let p = &s.patches[i];
+            let mut gathered = Rgb::BLACK;
+            for &(j, f) in &s.form_factors[i] {
+                gathered += b[j as usize] * f64::from(f);
+            }
+            let new = p.emission + p.albedo * gathered;
+            change = change.max((new - b[i]).map(f64::abs).max_channel());
+            b[i] = new;
+        }
+        let top = b.iter().map(|c| c.max_channel()).fold(0.0f64, f64::max);
+        let r = if top > 0.0 { change / top } else { 0.0 };
+        residuals.push(r);
+        if r < tol {
+            break;
+        }
+    }
+    (b, residuals)
+}
+
+/// Southwell's progressive refinement: shoot the patch with the most unshot
+/// power (`ΔB_i A_i`) until the unshot power is below `tol` × the emitted
+/// power; then the ambient term for what is left.
+fn southwell(s: &Solution, tol: f64) -> (Vec<Rgb>, Vec<f64>) {
+    let n = s.patches.len();
+    let mut b: Vec<Rgb> = s.patches.iter().map(|p| p.emission).collect();
+    let mut unshot = b.clone();
+    let power = |c: Rgb, a: f64| c.luminance().abs() * a;
+    let emitted: f64 = s.patches.iter().map(|p| power(p.emission, p.area)).sum();
+    let mut residuals = Vec::new();
+    if emitted <= 0.0 {
+        return (b, vec![0.0]);
+    }
+    // The form factors by column: who gathers from patch i, and how much.
+    let mut columns: Vec<Vec<(u32, f32)>> = vec![Vec::new(); n];
+    for (j, row) in s.form_factors.iter().enumerate() {
+        for &(i, f) in row {
+            columns[i as usize].push((j as u32, f));
+        }
+    }
+    let mut left: f64 = emitted;
+    for _ in 0..(200 * n).max(1000) {
+        // The shooter: most unshot power (lowest index on ties).
+        let mut best = 0;
+        let mut most = -1.0;
+        for (i, u) in unshot.iter().enumerate() {
+            let w = power(*u, s.patches[i].area);
+            if w > most {
+                most = w;
+                best = i;
+            }
+        }
+        let shot = unshot[best];
+        unshot[best] = Rgb::BLACK;
+        // Every patch j that gathers from the shooter receives ρ_j F_ji ΔB_i:
+        // Southwell's relaxation of the same system Gauss-Seidel solves (the
+        // estimated F_ji, not F_ij A_i / A_j, which holds only in expectation).
+        for &(j, f) in &columns[best] {
+            let pj = &s.patches[j as usize];
+            let add = pj.albedo * shot * f64::from(f);
+            b[j as usize] += add;
+            unshot[j as usize] += add;
+        }
+        left = unshot
+            .iter()
+            .zip(&s.patches)
+            .map(|(u, p)| power(*u, p.area))
+            .sum();
+        residuals.push(left / emitted);
+        if left / emitted < tol {
+            break;
+        }
+    }
+    let _ = left;
+    // The ambient term: the unshot energy spread as if it went on reflecting
+    // uniformly (Cohen, Chen, Wallace & Greenberg 1988).
+    let total_area: f64 = s.patches.iter().map(|p| p.area).sum();
+    let mut mean_unshot = Rgb::BLACK;
+    let mut mean_albedo = Rgb::BLACK;
+    for (u, p) in unshot.iter().zip(&s.patches) {
+        mean_unshot += *u * p.area;
+        mean_albedo += p.albedo * p.area;
+    }
+    let mean_unshot = mean_unshot / total_area;
+    let mean_albedo = mean_albedo / total_area;
+    let reflect = Rgb::new(
+        1.0 / (1.0 - mean_albedo.r.min(0.999)),
+        1.0 / (1.0 - mean_albedo.g.min(0.999)),
+        1.0 / (1.0 - mean_albedo.b.min(0.999)),
+    );
+    let ambient = mean_unshot * reflect;
+    for (bi, p) in b.iter_mut().zip(&s.patches) {
+        *bi += p.albedo * ambient;
+    }
+    (b, residuals)
+}
+
+/// Each vertex's radiosity: the area-weighted mean of its patches'.
+fn vertex_radiosity(s: &Solution) -> Vec<Rgb> {
+    let mut sum = vec![Rgb::BLACK; s.positions.len()];
+    let mut weight = vec![0.0f64; s.positions.len()];
+    for (p, b) in s.patches.iter().zip(&s.radiosity) {
+        for &k in &p.corners {
+            sum[k as usize] += *b * p.area;
+            weight[k as usize] += p.area;
+        }
+    }
+    sum.iter()
+        .zip(&weight)
+        .map(|(s, &w)| if w > 0.0 { *s / w } else { Rgb::BLACK })
+        .collect()
+}
+
+impl Integrator for RadiosityMethod<'_> {
+    fn prepare(&mut self, cancel: &AtomicBool) -> Result<(), String> {
+        let _ = self.scene;
+        self.solution = Some(self.solve(cancel)?);
+        Ok(())
+    }
+
+    fn li(&self, ray: &Ray, stats: &mut RayStats, _info: &mut PathInfo) -> Rgb {
+        stats.camera += 1;
+        let Some(s) = &self.solution else {
+            return Rgb::BLACK;
+        };
+        match s.first_patch(&tri_ray(ray.origin, ray.direction)) {
+            Some((p, u, v, _)) => s.radiosity_at(p, u, v) * std::f64::consts::FRAC_1_PI,
+            None => Rgb::BLACK,
+        }
+    }
+
+    fn first_surface(&self, ray: &Ray, stats: &mut RayStats) -> Option<SurfaceAux> {
+        stats.camera += 1;
+        let s = self.solution.as_ref()?;
+        let (p, _, _, t) = s.first_patch(&tri_ray(ray.origin, ray.direction))?;
+        let patch = &s.patches[p as usize];
+        Some(SurfaceAux {
+            albedo: patch.albedo,
+            normal: patch.normal,
+            depth: t,
+        })
+    }
+
+    fn radiosity_solution(&self) -> Option<&Solution> {
+        self.solution.as_ref()
+    }
+}
