@@ -626,19 +626,26 @@ fn southwell(s: &Solution, tol: f64) -> (Vec<Rgb>, Vec<f64>) {
         }
     }
     let mut left: f64 = emitted;
-    for _ in 0..(200 * n).max(1000) {
+    let mut unshot_power: Vec<f64> = unshot
+        .iter()
+        .zip(&s.patches)
+        .map(|(u, p)| power(*u, p.area))
+        .collect();
+    for shots in 0..(200 * n).max(1000) {
         // The shooter: most unshot power (lowest index on ties).
         let mut best = 0;
         let mut most = -1.0;
-        for (i, u) in unshot.iter().enumerate() {
-            let w = power(*u, s.patches[i].area);
+        for (i, &w) in unshot_power.iter().enumerate() {
             if w > most {
                 most = w;
                 best = i;
             }
         }
+        let w = most;
+        unshot_power[best] = 0.0;
         let shot = unshot[best];
         unshot[best] = Rgb::BLACK;
+        left -= w;
         // Every patch j that gathers from the shooter receives ρ_j F_ji ΔB_i:
         // Southwell's relaxation of the same system Gauss-Seidel solves (the
         // estimated F_ji, not F_ij A_i / A_j, which holds only in expectation).
@@ -646,19 +653,25 @@ fn southwell(s: &Solution, tol: f64) -> (Vec<Rgb>, Vec<f64>) {
             let pj = &s.patches[j as usize];
             let add = pj.albedo * shot * f64::from(f);
             b[j as usize] += add;
+            let before = unshot_power[j as usize];
             unshot[j as usize] += add;
+            let after = power(unshot[j as usize], pj.area);
+            unshot_power[j as usize] = after;
+            left += after - before;
         }
-        left = unshot
-            .iter()
-            .zip(&s.patches)
-            .map(|(u, p)| power(*u, p.area))
-            .sum();
-        residuals.push(left / emitted);
+        // Against drift, the sum anew now and then.
+        if shots % 4096 == 4095 {
+            left = unshot
+                .iter()
+                .zip(&s.patches)
+                .map(|(u, p)| power(*u, p.area))
+                .sum();
+        }
+        residuals.push(left.max(0.0) / emitted);
         if left / emitted < tol {
             break;
         }
     }
-    let _ = left;
     // The ambient term: the unshot energy spread as if it went on reflecting
     // uniformly (Cohen, Chen, Wallace & Greenberg 1988).
     let total_area: f64 = s.patches.iter().map(|p| p.area).sum();
