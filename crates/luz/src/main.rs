@@ -134,7 +134,8 @@ RENDER OPTIONS:
                          the scene's and the output's (repeatable)
     --stop-after-passes N  stop as Ctrl-C would after N passes (image and checkpoint written)
     --accel A            accelerator over objects and in meshes: bvh (default), grid, kdtree, none
-    --view V             beauty, normal, depth, albedo, ray-depth (how deep recursion went) or
+    --view V             beauty, normal, depth, albedo, patches (radiosity's mesh, false colour),
+                         ray-depth (how deep recursion went) or
                          cost (traversal work of each camera ray, as a heat map) or
                          samples (rays each pixel took: antialiasing, focal blur, area lights)
     --stats              accelerator statistics: build time, memory, nodes and tests per ray
@@ -522,8 +523,13 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             args.accel
         ));
     }
+    // `--view patches` is the radiosity method's: its mesh in false colour.
+    let patches_view = args.view == "patches";
+    if patches_view && args.method != "radiosity" && args.method != "rad" {
+        return Err("--view patches shows the patches of --method radiosity".into());
+    }
     let view = match args.view.as_str() {
-        "beauty" | "image" => View::Beauty,
+        "beauty" | "image" | "patches" => View::Beauty,
         "normal" | "normals" => View::Normal,
         "depth" => View::Depth,
         "albedo" => View::Albedo,
@@ -532,7 +538,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         "samples" => View::Samples,
         v => {
             return Err(format!(
-                "unknown view `{v}`: beauty, normal, depth, albedo, ray-depth, cost or samples"
+                "unknown view `{v}`: beauty, normal, depth, albedo, ray-depth, cost, samples, or patches (radiosity)"
             ))
         }
     };
@@ -763,7 +769,10 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         max_depth: args.max_depth,
         rr_depth: args.rr_depth,
         clamp: args.clamp,
-        radiosity: args.radiosity,
+        radiosity: luz_render::integrator::radiosity::RadiosityOptions {
+            show_patches: patches_view,
+            ..args.radiosity
+        },
     };
     let mut integrator = (method.build)(&world, &scene, &options);
     let t_prepare = Instant::now();

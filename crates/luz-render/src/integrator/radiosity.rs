@@ -82,6 +82,8 @@ pub struct RadiosityOptions {
     pub solver: Solver,
     /// Relative residual at which the solver stops.
     pub tolerance: f64,
+    /// Show the patches in false colour (`--view patches`) instead of `B/π`.
+    pub show_patches: bool,
 }
 
 impl Default for RadiosityOptions {
@@ -91,6 +93,7 @@ impl Default for RadiosityOptions {
             rays: 1024,
             solver: Solver::GaussSeidel,
             tolerance: 1e-3,
+            show_patches: false,
         }
     }
 }
@@ -131,6 +134,8 @@ pub struct Solution {
     pub form_factors: Vec<Vec<(u32, f32)>>,
     /// The solver's residual after each iteration (sweep or shot).
     pub residuals: Vec<f64>,
+    /// The largest luminance of a patch's radiosity (for the patches view).
+    pub brightest: f64,
     /// Per geometric triangle: its front patch and its back patch, if any.
     sides: Vec<[Option<u32>; 2]>,
     /// The geometric triangles (for rays).
@@ -448,6 +453,7 @@ impl RadiosityMethod<'_> {
             vertex_radiosity: Vec::new(),
             form_factors: Vec::new(),
             residuals: Vec::new(),
+            brightest: 0.0,
             sides,
             mesh,
             bvh,
@@ -457,6 +463,7 @@ impl RadiosityMethod<'_> {
             Solver::GaussSeidel => gauss_seidel(&s, self.options.tolerance),
             Solver::Southwell => southwell(&s, self.options.tolerance),
         };
+        s.brightest = b.iter().map(|r| r.luminance()).fold(0.0, f64::max);
         s.radiosity = b;
         s.residuals = residuals;
         s.vertex_radiosity = vertex_radiosity(&s);
@@ -724,6 +731,15 @@ impl Integrator for RadiosityMethod<'_> {
             return Rgb::BLACK;
         };
         match s.first_patch(&tri_ray(ray.origin, ray.direction)) {
+            Some((p, _, _, _)) if self.options.show_patches => {
+                // A colour per patch from its index, dimmed with its radiosity so
+                // that the shapes stay readable.
+                let h = crate::sampling::mix64(u64::from(p) ^ 0x9E37_79B9);
+                let c = |k: u32| 0.25 + 0.75 * ((h >> k) & 0xFF) as f64 / 255.0;
+                let b = s.radiosity[p as usize].luminance();
+                let shade = 0.35 + 0.65 * (b / s.brightest.max(1e-12)).sqrt().min(1.0);
+                Rgb::new(c(0), c(8), c(16)) * shade
+            }
             Some((p, u, v, _)) => s.radiosity_at(p, u, v) * std::f64::consts::FRAC_1_PI,
             None => Rgb::BLACK,
         }

@@ -271,3 +271,48 @@ fn the_cornell_box_by_radiosity_agrees_with_mitsubas_reference() {
     let flip = luz_image::mean_hdr_flip(&reference, &img).unwrap();
     assert!(flip < 0.10, "HDR-FLIP {flip}");
 }
+
+/// `--view patches` shows the mesh: a colour per patch.
+#[test]
+fn the_patches_view_gives_each_patch_its_colour() {
+    let dir = scratch("rad-patches");
+    let s = dir.join("p.pov");
+    std::fs::write(
+        &s,
+        format!(
+            "camera {{ location <0.5, 0.5, -1.5> look_at <0.5, 0.5, 0> }}\n\
+             polygon {{ 5, <0,0,0>, <1,0,0>, <1,1,0>, <0,1,0>, <0,0,0> {WHITE} }}\n\
+             light_source {{ <0.5, 0.5, -2> rgb 1 }}\n"
+        ),
+    )
+    .unwrap();
+    let out = dir.join("p.png");
+    let o = run(&[
+        "render",
+        s.to_str().unwrap(),
+        "--method",
+        "radiosity",
+        "--view",
+        "patches",
+        "--patch-size",
+        "0.2",
+        "--spp",
+        "1",
+        "--width",
+        "64",
+        "--height",
+        "64",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = luz_image::read_png(&out).unwrap();
+    let mut colours: Vec<[u8; 3]> = img.pixels.clone();
+    colours.sort();
+    colours.dedup();
+    // 2 × 8 × 8 triangles at most on the square: many colours, not a handful.
+    assert!(colours.len() > 20, "{} colours", colours.len());
+    // Elsewhere the view belongs to radiosity alone.
+    let o = run(&["render", s.to_str().unwrap(), "--view", "patches"]);
+    assert!(!o.status.success());
+}
