@@ -33,7 +33,7 @@ echo cornell
 
 # Radiosity: the Cornell box and the room (whose POV-Ray lights give the first shot).
 "$luz" render $cb --width 256 --height 256 --method radiosity --patch-size 0.1 --ff-rays 2048 --output "$out/cornell.radiosity.png" --quiet
-"$luz" render ../shared/scenes/radiosity_room.pov --width $W --height $H --method radiosity --output "$out/radiosity_room.radiosity.png" --quiet
+"$luz" render ../shared/scenes/radiosity_room.pov --width $W --height $H --method radiosity --patch-size 0.14 --output "$out/radiosity_room.radiosity.png" --quiet
 "$luz" render $cb --width 256 --height 256 --method radiosity --view patches --patch-size 0.25 --output "$out/cornell.patches.png" --quiet
 echo radiosity
 

@@ -119,7 +119,7 @@ RENDER OPTIONS:
     --aux                path: also write FILE.albedo.exr, FILE.normal.exr, FILE.depth.exr
     --resume             (+C) continue an interrupted render from its checkpoint (FILE.luzckpt);
                          +C renders from the start when there is none
-    --patch-size S       radiosity: longest patch edge (default: a fiftieth of the scene)
+    --patch-size S       radiosity: longest patch edge (default: about 20000 patches)
     --ff-rays N          radiosity: form-factor rays a patch (default 1024)
     --solver S           radiosity: gauss-seidel (default) or southwell
     --residual R         radiosity: stop the solver at this relative residual (default 1e-3)

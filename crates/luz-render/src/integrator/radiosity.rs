@@ -193,13 +193,37 @@ fn closed(g: &Geometry) -> bool {
 }
 
 /// Cut `world` into patches no larger than `size`.
-fn mesh_world(world: &World, size: f64) -> (Vec<Vec3>, Vec<Patch>, Vec<[Option<u32>; 2]>) {
+/// Most patches a solution may have (form factors and memory grow with them).
+const MAX_PATCHES: usize = 2_000_000;
+
+/// The error of a stop while `doing`.
+fn stopped(doing: &str) -> String {
+    format!("{} while {doing}", luz_scene::interrupt::what_stopped())
+}
+
+/// The error of a mesh past [`MAX_PATCHES`] at patch size `size`.
+fn too_many(size: f64) -> String {
+    format!(
+        "radiosity: more than {MAX_PATCHES} patches at a patch size of {size:.4}: give a larger --patch-size"
+    )
+}
+
+/// The patch mesh: positions, patches and each geometric triangle's sides.
+type PatchMesh = (Vec<Vec3>, Vec<Patch>, Vec<[Option<u32>; 2]>);
+
+fn mesh_world(world: &World, size: f64, cancel: &AtomicBool) -> Result<PatchMesh, String> {
     let mut positions: Vec<Vec3> = Vec::new();
     let mut patches = Vec::new();
     let mut sides = Vec::new();
     let diag = world_diagonal(world);
     let probe = 1e-6 * diag.max(1e-9);
     for (li, leaf) in world.leaves.iter().enumerate() {
+        if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(stopped("cutting the scene into patches"));
+        }
+        if patches.len() > MAX_PATCHES {
+            return Err(too_many(size));
+        }
         let tf = match &leaf.transform {
             None => luz_math::Transform::IDENTITY,
             Some(t) => *t.at(0.0),
@@ -219,7 +243,15 @@ fn mesh_world(world: &World, size: f64) -> (Vec<Vec3>, Vec<Patch>, Vec<[Option<u
         // Vertices welded per leaf and side, by position.
         let mut weld: [std::collections::HashMap<[i64; 4], u32>; 2] = Default::default();
         let quantum = 1e-9 * diag.max(1e-9);
-        for t in tris {
+        for (k, t) in tris.into_iter().enumerate() {
+            if k % 4096 == 4095 {
+                if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                    return Err(stopped("cutting the scene into patches"));
+                }
+                if patches.len() > MAX_PATCHES {
+                    return Err(too_many(size));
+                }
+            }
             let w = t.map(|v| tf.point(v));
             let cross = (w[1] - w[0]).cross(w[2] - w[0]);
             let area = 0.5 * cross.length();
@@ -308,8 +340,40 @@ fn mesh_world(world: &World, size: f64) -> (Vec<Vec3>, Vec<Patch>, Vec<[Option<u
             }
         }
     }
-    (positions, patches, sides)
+    Ok((positions, patches, sides))
 }
+
+/// Patches about as many as [`DEFAULT_PATCHES`] over the world's surfaces
+/// (areas scaled by their transforms' largest stretch; a fiftieth of the
+/// scene's diagonal when they have none).
+fn default_patch_size(world: &World) -> f64 {
+    let mut area = 0.0;
+    for leaf in &world.leaves {
+        let stretch = match &leaf.transform {
+            None => 1.0,
+            Some(t) => {
+                let tf = t.at(0.0);
+                [Vec3::X, Vec3::Y, Vec3::Z]
+                    .iter()
+                    .map(|a| tf.vector(*a).length())
+                    .fold(0.0f64, f64::max)
+            }
+        };
+        area += leaf.geometry.area().unwrap_or(0.0) * stretch * stretch;
+    }
+    // Cutting by halves until every edge (diagonals too) is at most the size
+    // makes triangles of about size²/8, and open surfaces have two sides: about
+    // size²/16 of area a patch.
+    let by_count = (16.0 * area / DEFAULT_PATCHES as f64).sqrt();
+    if by_count.is_finite() && by_count > 0.0 {
+        by_count
+    } else {
+        world_diagonal(world) / 50.0
+    }
+}
+
+/// Patches the default patch size aims at.
+const DEFAULT_PATCHES: usize = 20_000;
 
 /// The diagonal of the world's bounded objects (1 when there are none).
 fn world_diagonal(world: &World) -> f64 {
@@ -427,13 +491,13 @@ impl RadiosityMethod<'_> {
         let size = if self.options.patch_size > 0.0 {
             self.options.patch_size
         } else {
-            world_diagonal(self.world) / 50.0
+            default_patch_size(self.world)
         };
-        let (positions, mut patches, sides) = mesh_world(self.world, size);
+        let (positions, mut patches, sides) = mesh_world(self.world, size, cancel)?;
         if patches.is_empty() {
             return Err("radiosity: the scene has no surface to cut into patches".into());
         }
-        self.add_direct_light(&positions, &mut patches);
+        self.add_direct_light(&positions, &mut patches, cancel)?;
         // The geometric triangles, for rays.
         let mut mesh = TriangleMesh::default();
         for pair in &sides {
@@ -460,10 +524,13 @@ impl RadiosityMethod<'_> {
         };
         s.form_factors = self.form_factors(&s, cancel)?;
         let (b, residuals) = match self.options.solver {
-            Solver::GaussSeidel => gauss_seidel(&s, self.options.tolerance),
-            Solver::Southwell => southwell(&s, self.options.tolerance),
+            Solver::GaussSeidel => gauss_seidel(&s, self.options.tolerance, cancel),
+            Solver::Southwell => southwell(&s, self.options.tolerance, cancel),
         };
         s.brightest = b.iter().map(|r| r.luminance()).fold(0.0, f64::max);
+        if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(stopped("solving the radiosity system"));
+        }
         s.radiosity = b;
         s.residuals = residuals;
         s.vertex_radiosity = vertex_radiosity(&s);
@@ -474,16 +541,24 @@ impl RadiosityMethod<'_> {
     /// patches: the light they bring each patch directly (shadow rays through
     /// the world, 16 points of an area light) becomes reflected exitance
     /// `ρ · H` added to its emission, the first shot of the solution.
-    fn add_direct_light(&self, positions: &[Vec3], patches: &mut [Patch]) {
+    fn add_direct_light(
+        &self,
+        positions: &[Vec3],
+        patches: &mut [Patch],
+        cancel: &AtomicBool,
+    ) -> Result<(), String> {
         let lights = Lights::build(self.world, self.scene, false);
         if !lights.lights.iter().any(|l| matches!(l, Light::Pov(_))) {
-            return;
+            return Ok(());
         }
         let (world, scene) = (self.world, self.scene);
         let direct: Vec<Rgb> = patches
             .par_iter()
             .enumerate()
             .map(|(i, p)| {
+                if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                    return Rgb::BLACK;
+                }
                 let [a, b, c] = p.corners.map(|k| positions[k as usize]);
                 let centre = (a + b + c) / 3.0;
                 let origin = centre
@@ -525,9 +600,13 @@ impl RadiosityMethod<'_> {
                 p.albedo * h
             })
             .collect();
+        if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(stopped("lighting the patches"));
+        }
         for (p, d) in patches.iter_mut().zip(direct) {
             p.emission += d;
         }
+        Ok(())
     }
 
     /// Form factors of every patch by ray casting.
@@ -580,17 +659,20 @@ impl RadiosityMethod<'_> {
             })
             .collect();
         rows.into_iter()
-            .map(|r| r.ok_or_else(|| "interrupted while computing form factors".to_string()))
+            .map(|r| r.ok_or_else(|| stopped("computing form factors")))
             .collect()
     }
 }
 
 /// Gauss-Seidel: sweeps of `B_i = E_i + ρ_i Σ_j F_ij B_j` until the largest
 /// change in a sweep is below `tol` × the largest radiosity.
-fn gauss_seidel(s: &Solution, tol: f64) -> (Vec<Rgb>, Vec<f64>) {
+fn gauss_seidel(s: &Solution, tol: f64, cancel: &AtomicBool) -> (Vec<Rgb>, Vec<f64>) {
     let mut b: Vec<Rgb> = s.patches.iter().map(|p| p.emission).collect();
     let mut residuals = Vec::new();
     for _ in 0..1000 {
+        if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+            break;
+        }
         let mut change = 0.0f64;
         for i in 0..b.len() {
             let p = &s.patches[i];
@@ -615,7 +697,7 @@ fn gauss_seidel(s: &Solution, tol: f64) -> (Vec<Rgb>, Vec<f64>) {
 /// Southwell's progressive refinement: shoot the patch with the most unshot
 /// power (`ΔB_i A_i`) until the unshot power is below `tol` × the emitted
 /// power; then the ambient term for what is left.
-fn southwell(s: &Solution, tol: f64) -> (Vec<Rgb>, Vec<f64>) {
+fn southwell(s: &Solution, tol: f64, cancel: &AtomicBool) -> (Vec<Rgb>, Vec<f64>) {
     let n = s.patches.len();
     let mut b: Vec<Rgb> = s.patches.iter().map(|p| p.emission).collect();
     let mut unshot = b.clone();
@@ -639,6 +721,9 @@ fn southwell(s: &Solution, tol: f64) -> (Vec<Rgb>, Vec<f64>) {
         .map(|(u, p)| power(*u, p.area))
         .collect();
     for shots in 0..(200 * n).max(1000) {
+        if shots % 256 == 0 && cancel.load(std::sync::atomic::Ordering::Relaxed) {
+            break;
+        }
         // The shooter: most unshot power (lowest index on ties).
         let mut best = 0;
         let mut most = -1.0;
