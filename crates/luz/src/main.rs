@@ -776,7 +776,15 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     };
     let mut integrator = (method.build)(&world, &scene, &options);
     let t_prepare = Instant::now();
-    integrator.prepare(cancel)?;
+    if let Err(e) = integrator.prepare(cancel) {
+        // A stop during the method's preparation (a radiosity solution) is a
+        // stop, not a failure: its exit code says which.
+        if luz_scene::interrupt::requested() {
+            eprintln!("luz: {e}; no image written");
+            return Ok(stop_code());
+        }
+        return Err(e);
+    }
     if let Some(sol) = integrator.radiosity_solution() {
         if !args.quiet && args.statistic_console {
             let links: usize = sol.form_factors.iter().map(Vec::len).sum();
