@@ -356,12 +356,21 @@ impl Parser {
 
     /// A warning at `span`; parsing goes on.
     pub(crate) fn warn_at(&mut self, span: Span, message: impl Into<String>) {
+        self.push_warning(span, message.into(), false);
+    }
+
+    /// A warning about the scene itself (see [`Diagnostic::about_scene`]).
+    pub(crate) fn warn_scene(&mut self, span: Span, message: impl Into<String>) {
+        self.push_warning(span, message.into(), true);
+    }
+
+    fn push_warning(&mut self, span: Span, message: String, about_scene: bool) {
         let d = Diagnostic {
             severity: Severity::Warning,
-            message: message.into(),
+            message,
             span: Some(span),
             chain: self.chain(),
-            about_scene: false,
+            about_scene,
         };
         if let Some(name) = &self.deferring {
             self.deferred
@@ -373,27 +382,6 @@ impl Parser {
         }
         self.flush_released();
         self.diagnostics.push(d);
-    }
-
-    /// A warning about the scene itself (see [`Diagnostic::about_scene`]).
-    pub(crate) fn warn_scene(&mut self, span: Span, message: impl Into<String>) {
-        self.warn_at(span, message);
-        if let Some(d) = self
-            .diagnostics
-            .last_mut()
-            .filter(|_| self.deferring.is_none())
-        {
-            d.about_scene = true;
-        } else if let Some(name) = &self.deferring {
-            if let Some(d) = self
-                .deferred
-                .borrow_mut()
-                .get_mut(name)
-                .and_then(|v| v.last_mut())
-            {
-                d.about_scene = true;
-            }
-        }
     }
 
     /// Move the warnings of identifiers the scene has used into the diagnostics

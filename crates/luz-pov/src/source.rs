@@ -140,6 +140,15 @@ pub fn printable(text: &str, newlines: bool) -> String {
 }
 
 impl Diagnostic {
+    /// A warning about something luz does not do (what the summary counts and
+    /// `--strict` refuses): not the scene's own `#warning`, nor a fault of the
+    /// scene itself ([`Diagnostic::about_scene`]).
+    pub fn is_missing_feature(&self) -> bool {
+        self.severity == Severity::Warning
+            && !self.message.starts_with("#warning")
+            && !self.about_scene
+    }
+
     /// Format with file, line, column, the source line and a caret under the span.
     pub fn render(&self, sources: &SourceMap) -> String {
         let kind = match self.severity {

@@ -115,7 +115,7 @@ mod tests {
                 .diagnostics
                 .iter()
                 // What luz lacks; the scene's own faults (a snippet with no object) aside.
-                .filter(|d| d.severity == luz_pov::Severity::Warning && !d.about_scene)
+                .filter(|d| d.is_missing_feature())
                 .map(|d| d.message.as_str())
                 .collect();
             let errors: Vec<&str> = p

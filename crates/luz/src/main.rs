@@ -699,11 +699,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         let missing = parsed
             .diagnostics
             .iter()
-            .filter(|d| {
-                d.severity == luz_pov::Severity::Warning
-                    && !d.message.starts_with("#warning")
-                    && !d.about_scene
-            })
+            .filter(|d| d.is_missing_feature())
             .count();
         if missing > 0 {
             eprintln!(
@@ -1189,11 +1185,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let missing: Vec<&luz_pov::Diagnostic> = parsed
         .diagnostics
         .iter()
-        .filter(|d| {
-            d.severity == luz_pov::Severity::Warning
-                && !d.message.starts_with("#warning")
-                && !d.about_scene
-        })
+        .filter(|d| d.is_missing_feature())
         .collect();
     if !missing.is_empty() {
         let line = format!(

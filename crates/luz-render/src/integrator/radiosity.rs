@@ -165,21 +165,11 @@ pub fn build<'a>(
     })
 }
 
-impl<'a> RadiosityMethod<'a> {
-    /// A method over `world` with `options` (solved by [`Integrator::prepare`]).
-    pub fn new(world: &'a World, scene: &'a Scene, options: RadiosityOptions) -> Self {
-        RadiosityMethod {
-            world,
-            scene,
-            options,
-            solution: None,
-        }
-    }
-
-    /// The solution, once prepared.
-    pub fn solution(&self) -> Option<&Solution> {
-        self.solution.as_ref()
-    }
+/// How far off patch `p` rays leave it near the point `at`: more than f32
+/// rounding there, so that no ray meets its own triangle (from behind, as the
+/// patch on its other side).
+fn lift(p: &Patch, at: Vec3) -> f64 {
+    1e-4 * p.area.sqrt() + 1e-6 * at.abs().max_component()
 }
 
 /// Whether a leaf's surface is closed (seen from outside only).
@@ -561,8 +551,7 @@ impl RadiosityMethod<'_> {
                 }
                 let [a, b, c] = p.corners.map(|k| positions[k as usize]);
                 let centre = (a + b + c) / 3.0;
-                let origin = centre
-                    + p.normal * (1e-4 * p.area.sqrt() + 1e-6 * centre.abs().max_component());
+                let origin = centre + p.normal * lift(p, centre);
                 let mut h = Rgb::BLACK;
                 let mut rng = crate::sampling::SampleRng::from_seed(0x5EED ^ i as u64);
                 for l in &lights.lights {
@@ -629,9 +618,7 @@ impl RadiosityMethod<'_> {
                 let sampler = SobolSampler::for_pixel(i as u32, 0, 0xF0F0, n);
                 let (pos, dir) = (sampler.dimension_2d(0), sampler.dimension_2d(1));
                 let mut hits: Vec<u32> = Vec::with_capacity(n as usize);
-                // Off the surface by more than f32 rounding, so that no ray meets
-                // its own triangle (from behind, as the patch on its other side).
-                let eps = 1e-4 * p.area.sqrt() + 1e-6 * a.abs().max_component();
+                let eps = lift(p, a);
                 for k in 0..n {
                     let (b1, b2) = uniform_triangle(pos.get(k));
                     let o = a * (1.0 - b1 - b2) + b * b1 + c * b2 + p.normal * eps;
@@ -753,11 +740,7 @@ fn southwell(s: &Solution, tol: f64, cancel: &AtomicBool) -> (Vec<Rgb>, Vec<f64>
         }
         // Against drift, the sum anew now and then.
         if shots % 4096 == 4095 {
-            left = unshot
-                .iter()
-                .zip(&s.patches)
-                .map(|(u, p)| power(*u, p.area))
-                .sum();
+            left = unshot_power.iter().sum();
         }
         residuals.push(left.max(0.0) / emitted);
         if left / emitted < tol {
@@ -805,7 +788,6 @@ fn vertex_radiosity(s: &Solution) -> Vec<Rgb> {
 
 impl Integrator for RadiosityMethod<'_> {
     fn prepare(&mut self, cancel: &AtomicBool) -> Result<(), String> {
-        let _ = self.scene;
         self.solution = Some(self.solve(cancel)?);
         Ok(())
     }
