@@ -49,6 +49,16 @@ fn tiny(scene: &Path, out: &Path, more: &[&str]) -> Output {
     limited(&a)
 }
 
+/// Glass between mirrors with `max_trace_level 256` and `adc_bailout 0`: a ray
+/// tree that branches without end.
+const EXPLODING: &str = "global_settings { max_trace_level 256 adc_bailout 0 }\n\
+     camera { location <0,0,-5> look_at 0 }\n\
+     light_source { <5,5,-5> rgb 1 }\n\
+     #declare Glass = material { texture { pigment { rgbf <1,1,1,0.9> } finish { reflection 0.5 } } interior { ior 1.5 } }\n\
+     sphere { <-0.6,0,0>, 0.8 material { Glass } }\n\
+     sphere { <0.6,0,0>, 0.8 material { Glass } }\n\
+     box { -6, 6 inverse texture { pigment { rgb 1 } finish { reflection 0.9 } } }\n";
+
 /// `max_trace_level 256` with `adc_bailout 0` among glass and mirrors branches
 /// without end; the classic method cuts each camera sample's tree at its limit
 /// and says how many it cut.
@@ -56,17 +66,7 @@ fn tiny(scene: &Path, out: &Path, more: &[&str]) -> Output {
 fn an_exploding_ray_tree_is_cut_with_a_warning() {
     let dir = scratch("rel-explode");
     let s = dir.join("explode.pov");
-    std::fs::write(
-        &s,
-        "global_settings { max_trace_level 256 adc_bailout 0 }\n\
-         camera { location <0,0,-5> look_at 0 }\n\
-         light_source { <5,5,-5> rgb 1 }\n\
-         #declare Glass = material { texture { pigment { rgbf <1,1,1,0.9> } finish { reflection 0.5 } } interior { ior 1.5 } }\n\
-         sphere { <-0.6,0,0>, 0.8 material { Glass } }\n\
-         sphere { <0.6,0,0>, 0.8 material { Glass } }\n\
-         box { -6, 6 inverse texture { pigment { rgb 1 } finish { reflection 0.9 } } }\n",
-    )
-    .unwrap();
+    std::fs::write(&s, EXPLODING).unwrap();
     let out = dir.join("e.png");
     let o = tiny(&s, &out, &[]);
     let err = stderr(&o);
@@ -539,17 +539,7 @@ fn the_memory_budget_stops_what_grows_with_located_errors() {
 fn sigterm_stops_a_render_whose_tiles_never_finish() {
     let dir = scratch("rel-sigterm");
     let s = dir.join("explode.pov");
-    std::fs::write(
-        &s,
-        "global_settings { max_trace_level 256 adc_bailout 0 }\n\
-         camera { location <0,0,-5> look_at 0 }\n\
-         light_source { <5,5,-5> rgb 1 }\n\
-         #declare Glass = material { texture { pigment { rgbf <1,1,1,0.9> } finish { reflection 0.5 } } interior { ior 1.5 } }\n\
-         sphere { <-0.6,0,0>, 0.8 material { Glass } }\n\
-         sphere { <0.6,0,0>, 0.8 material { Glass } }\n\
-         box { -6, 6 inverse texture { pigment { rgb 1 } finish { reflection 0.9 } } }\n",
-    )
-    .unwrap();
+    std::fs::write(&s, EXPLODING).unwrap();
     let mut child = crate::common::luz()
         .args([
             "render",
