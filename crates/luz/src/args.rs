@@ -118,6 +118,10 @@ pub struct RenderArgs {
     pub append_files: bool,
     /// The animation frame being rendered (set per frame by the driver).
     pub frame: Option<luz_pov::Animation>,
+    /// POV-Ray's shell-out hooks (`Pre_Frame_Command`, ...).
+    pub hooks: crate::shellout::Hooks,
+    /// `--allow-shell`: run them.
+    pub allow_shell: bool,
 }
 
 /// POV-Ray's animation options.
@@ -206,6 +210,8 @@ impl Default for RenderArgs {
             stream_files: Default::default(),
             append_files: false,
             frame: None,
+            hooks: Default::default(),
+            allow_shell: false,
         }
     }
 }
@@ -247,6 +253,7 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--allow-read" => r.allow_read.push(value(&mut i)?.into()),
             "--allow-write" => r.allow_write.push(value(&mut i)?.into()),
             "--read-anywhere" => r.read_anywhere = true,
+            "--allow-shell" => r.allow_shell = true,
             "--patch-size" => r.radiosity.patch_size = num(flag, &value(&mut i)?)?,
             "--ff-rays" => r.radiosity.rays = num(flag, &value(&mut i)?)?,
             "--residual" => r.radiosity.tolerance = num(flag, &value(&mut i)?)?,

@@ -7,6 +7,7 @@ mod language;
 mod manual;
 mod output;
 mod povopts;
+mod shellout;
 mod streams;
 
 use std::sync::atomic::Ordering;
@@ -132,6 +133,8 @@ RENDER OPTIONS:
                          library paths (repeatable); --read-anywhere lifts the confinement
     --allow-write DIR    a folder message files (+GF, All_File...) may be written to besides
                          the scene's and the output's (repeatable)
+    --allow-shell        run the .ini file's shell commands (Pre_Frame_Command...); without it
+                         a render that asks for one is refused before anything runs
     --stop-after-passes N  stop as Ctrl-C would after N passes (image and checkpoint written)
     --accel A            accelerator over objects and in meshes: bvh (default), grid, kdtree, none
     --view V             beauty, normal, depth, albedo, patches (radiosity's mesh, false colour),
@@ -266,6 +269,12 @@ fn run_render(raw: &[String]) -> i32 {
         );
         return 2;
     }
+    if !args.allow_shell {
+        if let Some(refusal) = args.hooks.refusal() {
+            eprintln!("luz: {refusal}");
+            return 2;
+        }
+    }
     let frames = match animation_frames(&args) {
         Ok(f) => f,
         Err(e) => {
@@ -273,41 +282,107 @@ fn run_render(raw: &[String]) -> i32 {
             return 2;
         }
     };
-    if frames.is_empty() {
-        return match render_scene(&args) {
-            Ok(code) => code,
-            Err(e) => {
-                eprintln!("luz: {e}");
-                streams::to_file(&args, streams::Stream::Fatal, &format!("luz: {e}\n"));
-                1
-            }
+    let animated = !frames.is_empty();
+    let frames: Vec<(RenderArgs, Option<luz_pov::Animation>)> = if animated {
+        frames.into_iter().map(|(a, f)| (a, Some(f))).collect()
+    } else {
+        vec![(args.clone(), None)]
+    };
+    // POV-Ray's shell-out hooks around the scene and each frame (none unless asked for).
+    use shellout::{Event, Outcome};
+    let hook = |e: Event, a: &RenderArgs| -> Outcome {
+        let scene = a.scene.clone().unwrap_or_default();
+        let output = a
+            .output
+            .clone()
+            .unwrap_or_else(|| scene.with_extension("png"));
+        let sub = shellout::Subst {
+            scene: &scene,
+            output: &output,
+            frame: a.frame.map_or(0, |f| f.frame),
+            clock: a.clock,
+            width: a.width,
+            height: a.height,
         };
+        args.hooks.run(e, &sub, a.quiet)
+    };
+    // What a hook's outcome ends with: `None` goes on.
+    let stop = |o: Outcome, a: &RenderArgs| -> Option<i32> {
+        match o {
+            Outcome::Quit => Some(0),
+            Outcome::Abort => {
+                hook(Event::UserAbort, a);
+                Some(130)
+            }
+            Outcome::Fatal => {
+                hook(Event::FatalError, a);
+                Some(1)
+            }
+            Outcome::Continue | Outcome::Skip | Outcome::SkipAll => None,
+        }
+    };
+    match hook(Event::PreScene, &frames[0].0) {
+        Outcome::Skip => return stop(hook(Event::PostScene, &args), &args).unwrap_or(0),
+        Outcome::SkipAll => return 0,
+        o => {
+            if let Some(code) = stop(o, &args) {
+                return code;
+            }
+        }
     }
     let count = frames.len();
+    let mut last = args.clone();
     for (k, (frame_args, frame)) in frames.into_iter().enumerate() {
-        if !args.quiet && args.render_console {
-            eprintln!(
-                "luz: frame {} ({} of {count}), clock {:.6}",
-                frame.frame,
-                k + 1,
-                frame_args.clock
-            );
+        match hook(Event::PreFrame, &frame_args) {
+            Outcome::Skip => continue,
+            Outcome::SkipAll => break,
+            o => {
+                if let Some(code) = stop(o, &frame_args) {
+                    return code;
+                }
+            }
+        }
+        if let Some(frame) = frame {
+            if !args.quiet && args.render_console {
+                eprintln!(
+                    "luz: frame {} ({} of {count}), clock {:.6}",
+                    frame.frame,
+                    k + 1,
+                    frame_args.clock
+                );
+            }
         }
         match render_scene(&frame_args) {
             Ok(0) => {}
-            Ok(code) => return code,
+            Ok(code) => {
+                // Stopped (interrupt, --max-time) or refused before rendering.
+                if code == 130 || code == 124 {
+                    hook(Event::UserAbort, &frame_args);
+                }
+                return code;
+            }
             Err(e) => {
-                eprintln!("luz: frame {}: {e}", frame.frame);
-                streams::to_file(
-                    &args,
-                    streams::Stream::Fatal,
-                    &format!("luz: frame {}: {e}\n", frame.frame),
-                );
+                let e = match frame {
+                    Some(f) => format!("frame {}: {e}", f.frame),
+                    None => e,
+                };
+                eprintln!("luz: {e}");
+                streams::to_file(&args, streams::Stream::Fatal, &format!("luz: {e}\n"));
+                hook(Event::FatalError, &frame_args);
                 return 1;
             }
         }
+        match hook(Event::PostFrame, &frame_args) {
+            Outcome::SkipAll => break,
+            o => {
+                if let Some(code) = stop(o, &frame_args) {
+                    return code;
+                }
+            }
+        }
+        last = frame_args;
     }
-    0
+    stop(hook(Event::PostScene, &last), &last).unwrap_or(0)
 }
 
 /// The frames of an animation (`+KFI +KFF +KI +KF +KC +SF +EF`, `Frame_Step`), each
@@ -714,6 +789,14 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let t1 = Instant::now();
     let world = World::build_with(&scene, &args.accel);
     let build_time = t1.elapsed();
+    if luz_scene::budget::exceeded() {
+        return Err(format!(
+            "the scene and its accelerator ({}) take {}, over the memory budget of {} (--max-memory SIZE sets it)",
+            args.accel,
+            luz_scene::budget::describe(luz_scene::budget::in_use()),
+            luz_scene::budget::describe(luz_scene::budget::limit())
+        ));
+    }
 
     let gamma = output::GammaRule::for_scene(&scene.settings);
     // Radiosity is compared with path-traced references: Mitsuba's film (16

@@ -68,8 +68,10 @@ const fn o(
     }
 }
 
-const NO_SHELL: &str =
-    "luz runs no shell commands (POV-Ray's shell-out security would have to allow them)";
+const SHELL: &str =
+    "run by `sh -c` with POV-Ray's `%o %s %n %k %w %h` substitutions when --allow-shell is given; without it a render that asks for a command is refused before anything runs (POV-Ray's [Shellout Security])";
+const SHELL_RETURN: &str =
+    "POV-Ray's actions: i ignore, s skip, a skip all, q quit, u user abort, f fatal error, on failure (after - or !: on success)";
 const DISPLAY_ONLY: &str = "concerns POV-Ray's preview window, which luz does not have";
 const SPEED_ONLY: &str =
     "one of POV-Ray's internal speed-ups; luz's own accelerator (--accel) gives the same image";
@@ -114,8 +116,8 @@ pub const OPTIONS: &[PovOption] = &[
     o("End_Column", &["EC"], Float, Honoured, "partial render: last column (a fraction of the width below 1)"),
     o("End_Row", &["ER"], Float, Honoured, "partial render: last row (a fraction of the height below 1)"),
     o("Fatal_Console", &["GF"], Bool, Accepted, "luz always prints errors"),
-    o("Fatal_Error_Command", &[], Text, Refused, NO_SHELL),
-    o("Fatal_Error_Return", &[], Text, Refused, NO_SHELL),
+    o("Fatal_Error_Command", &[], Text, Honoured, SHELL),
+    o("Fatal_Error_Return", &[], Text, Honoured, SHELL_RETURN),
     o("Fatal_File", &[], Text, Honoured, "the stream is also appended to the file (true: fatal.out; +GFfile too)"),
     o("Field_Render", &["UF"], Bool, Refused, "luz renders whole frames, not interlaced fields"),
     o("File_Gamma", &[], Text, Refused, "luz encodes 8-bit files by POV-Ray's rules for the scene (sRGB for 3.7 scenes); EXR and HDR are linear"),
@@ -145,14 +147,14 @@ pub const OPTIONS: &[PovOption] = &[
     o("Output_To_File", &["F"], Bool, Honoured, "-F renders without writing a file; +Fx picks the type"),
     o("Palette", &[], Text, Accepted, DISPLAY_ONLY),
     o("Pause_When_Done", &["P"], Bool, Refused, "luz returns when the image is written"),
-    o("Post_Frame_Command", &[], Text, Refused, NO_SHELL),
-    o("Post_Frame_Return", &[], Text, Refused, NO_SHELL),
-    o("Post_Scene_Command", &[], Text, Refused, NO_SHELL),
-    o("Post_Scene_Return", &[], Text, Refused, NO_SHELL),
-    o("Pre_Frame_Command", &[], Text, Refused, NO_SHELL),
-    o("Pre_Frame_Return", &[], Text, Refused, NO_SHELL),
-    o("Pre_Scene_Command", &[], Text, Refused, NO_SHELL),
-    o("Pre_Scene_Return", &[], Text, Refused, NO_SHELL),
+    o("Post_Frame_Command", &[], Text, Honoured, SHELL),
+    o("Post_Frame_Return", &[], Text, Honoured, SHELL_RETURN),
+    o("Post_Scene_Command", &[], Text, Honoured, SHELL),
+    o("Post_Scene_Return", &[], Text, Honoured, SHELL_RETURN),
+    o("Pre_Frame_Command", &[], Text, Honoured, SHELL),
+    o("Pre_Frame_Return", &[], Text, Honoured, SHELL_RETURN),
+    o("Pre_Scene_Command", &[], Text, Honoured, SHELL),
+    o("Pre_Scene_Return", &[], Text, Honoured, SHELL_RETURN),
     o("Preview_End_Size", &["EP"], Int, Accepted, DISPLAY_ONLY),
     o("Preview_Start_Size", &["SP"], Int, Accepted, DISPLAY_ONLY),
     o("Quality", &["Q"], Int, Honoured, "the classic method at POV-Ray's levels: 0-1 pigment colours only, 2-3 no shadows, 4 area lights as points, 5 no transmitted rays, 6-7 no reflection or normal perturbation, 8 and above everything (luz has no media or radiosity yet)"),
@@ -177,8 +179,8 @@ pub const OPTIONS: &[PovOption] = &[
     o("Subset_Start_Frame", &["SF0", "SF"], Float, Honoured, "the first frame to render (a fraction of the animation below 1)"),
     o("Test_Abort", &["X"], Bool, Accepted, "luz always stops cleanly on Ctrl-C, writing what it has"),
     o("Test_Abort_Count", &[], Int, Accepted, "luz always stops cleanly on Ctrl-C, writing what it has"),
-    o("User_Abort_Command", &[], Text, Refused, NO_SHELL),
-    o("User_Abort_Return", &[], Text, Refused, NO_SHELL),
+    o("User_Abort_Command", &[], Text, Honoured, SHELL),
+    o("User_Abort_Return", &[], Text, Honoured, SHELL_RETURN),
     o("Verbose", &["V"], Bool, Accepted, "luz prints its statistics unless -GS or --quiet"),
     o("Version", &["MV"], Float, Honoured, "the language version the scene starts in"),
     o("Video_Mode", &[], Text, Accepted, DISPLAY_ONLY),
@@ -402,6 +404,14 @@ pub fn apply(
         "Debug_File" | "Warning_File" | "Statistic_File" | "Render_File" | "Fatal_File"
         | "All_File" => set_stream_file(r, o.ini, value),
         "Append_File" => r.append_files = flag()?,
+        k if crate::shellout::Event::of_key(k).is_some() => {
+            let (e, is_command) = crate::shellout::Event::of_key(k).expect("checked");
+            if is_command {
+                r.hooks.set_command(e, value, how);
+            } else {
+                r.hooks.set_return(e, value)?;
+            }
+        }
         "Display" => {
             if flag().unwrap_or(true) {
                 warn(r);
@@ -518,6 +528,7 @@ mod tests {
             "Output_File_Type" => "N",
             "Include_Ini" => "",
             "Dither_Method" => "B2",
+            k if k.ends_with("_Return") => "-q",
             _ => match o.kind {
                 Bool => "on",
                 Int => "2",

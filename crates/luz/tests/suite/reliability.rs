@@ -572,3 +572,147 @@ fn sigterm_stops_a_render_whose_tiles_never_finish() {
     // Generous for a loaded test machine; before, it ran on for minutes.
     assert!(waited.as_secs_f64() < 10.0, "stopped after {waited:?}");
 }
+
+/// POV-Ray's shell-out hooks run only with `--allow-shell`: without it a render whose
+/// .ini file asks for a command is refused before anything runs; with it the hooks
+/// run around the scene and each frame with POV-Ray's substitutions, and a return
+/// action skips frames.
+#[test]
+fn shell_commands_run_only_when_allowed() {
+    let dir = scratch("rel-shell");
+    let s = dir.join("anim.pov");
+    std::fs::write(
+        &s,
+        "camera { location <0,0,-3> look_at 0 }\nlight_source { <2,2,-2> rgb 1 }\n\
+         sphere { <clock,0,0>, 1 pigment { rgb 1 } }\n",
+    )
+    .unwrap();
+    let log = dir.join("log.txt");
+    let ini = dir.join("hooks.ini");
+    let l = log.to_str().unwrap();
+    std::fs::write(
+        &ini,
+        format!(
+            "Initial_Frame=1\nFinal_Frame=3\n\
+             Pre_Scene_Command=echo pre-scene %s >> {l}\n\
+             Pre_Frame_Command=test %n -ne 2\nPre_Frame_Return=s\n\
+             Post_Frame_Command=echo post-frame %n %k %wx%h %o 100%% >> {l}\n\
+             Post_Scene_Command=echo post-scene >> {l}\n"
+        ),
+    )
+    .unwrap();
+    let out = dir.join("a.png");
+    let args = |allow: bool| {
+        let mut a = vec![
+            "render",
+            s.to_str().unwrap(),
+            ini.to_str().unwrap(),
+            "--width",
+            "8",
+            "--height",
+            "6",
+            "--output",
+            out.to_str().unwrap(),
+        ];
+        if allow {
+            a.push("--allow-shell");
+        }
+        a
+    };
+    let refused = run(&args(false));
+    let err = stderr(&refused);
+    assert_eq!(refused.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("Pre_Scene_Command") && err.contains("--allow-shell"),
+        "{err}"
+    );
+    assert!(!log.exists() && !dir.join("a1.png").exists());
+
+    let allowed = run(&args(true));
+    assert!(allowed.status.success(), "{}", stderr(&allowed));
+    let text = std::fs::read_to_string(&log).unwrap();
+    let a1 = dir.join("a1.png");
+    let a3 = dir.join("a3.png");
+    assert_eq!(
+        text,
+        format!(
+            "pre-scene anim\npost-frame 1 0.000000 8x6 {} 100%\npost-frame 3 1.000000 8x6 {} 100%\npost-scene\n",
+            a1.display(),
+            a3.display()
+        )
+    );
+    // Frame 2 was skipped by its pre-frame hook's return action.
+    assert!(a1.is_file() && a3.is_file() && !dir.join("a2.png").exists());
+}
+
+/// Memory made while rendering counts against the budget too: a radiosity solution
+/// whose form-factor table would pass `--max-memory` stops with an error naming it
+/// (and what to change), not an allocation abort.
+#[test]
+fn a_radiosity_solution_over_the_memory_budget_is_an_error() {
+    let dir = scratch("rel-rad-budget");
+    let s = dir.join("room.pov");
+    std::fs::write(
+        &s,
+        "camera { location <0,0,-2.5> look_at 0 }\n\
+         box { -1, 1 inverse pigment { rgb 0.7 } }\n\
+         box { <-0.3,0.98,-0.3>, <0.3,0.99,0.3> pigment { rgb 1 } finish { emission 5 } }\n\
+         sphere { <0,-0.6,0>, 0.4 pigment { rgb <0.8,0.3,0.2> } }\n",
+    )
+    .unwrap();
+    let out = dir.join("r.png");
+    let o = tiny(
+        &s,
+        &out,
+        &[
+            "--method",
+            "radiosity",
+            "--patch-size",
+            "0.02",
+            "--max-memory",
+            "40M",
+        ],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("form-factor table") && err.contains("--max-memory"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
+/// An image map whose header promises more pixels than the memory budget can
+/// decode is refused at its name, from the header, before the pixels are
+/// allocated (a small file that inflates to gigabytes is no abort).
+#[test]
+fn an_image_map_larger_than_the_budget_is_refused_from_its_header() {
+    let dir = scratch("rel-image-budget");
+    let side = 4096;
+    luz_image::write_png_rgb8(
+        dir.join("big.png"),
+        side,
+        side,
+        &vec![128u8; side * side * 3],
+    )
+    .unwrap();
+    let s = dir.join("map.pov");
+    std::fs::write(
+        &s,
+        "camera { location <0,0,-3> look_at 0 }\nlight_source { <2,2,-2> rgb 1 }\n\
+         plane { z, 1 pigment { image_map { png \"big.png\" } } }\n",
+    )
+    .unwrap();
+    let out = dir.join("m.png");
+    let o = tiny(&s, &out, &["--max-memory", "100M"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("map.pov:3:") && err.contains("big.png") && err.contains("memory budget"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    // With room for it, the same scene renders.
+    let o = tiny(&s, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
