@@ -396,6 +396,7 @@ fn decode_with_exr_crate(data: &[u8]) -> Result<Rgb32Image, ImageError> {
         .map_err(|e| ImageError::malformed(FORMAT, e.to_string()))?;
     for h in meta.headers.iter() {
         let (w, hgt) = (h.layer_size.width(), h.layer_size.height());
+        crate::texture_io::check_decode_size(w as u64, hgt as u64)?;
         if w.checked_mul(hgt).is_none_or(|n| n > MAX_CRATE_PIXELS) {
             return Err(ImageError::malformed(
                 FORMAT,
@@ -510,6 +511,7 @@ fn decode_own(data: &[u8]) -> Result<Rgb32Image, ImageError> {
         .map_err(|_| ImageError::unsupported(FORMAT, "data window too wide for this platform"))?;
     let height = usize::try_from(height)
         .map_err(|_| ImageError::unsupported(FORMAT, "data window too tall for this platform"))?;
+    crate::texture_io::check_decode_size(width as u64, height as u64)?;
 
     let find = |wanted: &str| channels.iter().position(|channel| channel.name == wanted);
     let sources: [usize; 3] = match (find("R"), find("G"), find("B"), find("Y")) {

@@ -68,6 +68,6 @@ pub use png_io::{
 };
 pub use ppm::{decode_ppm, read_ppm, write_ppm};
 pub use texture_io::{
-    read_texture_image, write_hdr_rgb32, write_jpeg_rgb8, write_tga_rgb8, TextureFormat,
-    TextureImage, MAX_TEXTURE_PIXELS,
+    read_texture_image, read_texture_image_within, write_hdr_rgb32, write_jpeg_rgb8,
+    write_tga_rgb8, TextureFormat, TextureImage, MAX_TEXTURE_PIXELS,
 };

@@ -131,6 +131,8 @@ pub fn read_png_rgba8(path: impl AsRef<Path>) -> Result<Rgba8Image, ImageError> 
     );
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info().map_err(decoding_error)?;
+    let (w, h) = reader.info().size();
+    crate::texture_io::check_decode_size(u64::from(w), u64::from(h))?;
     let mut buffer = vec![0; reader.output_buffer_size()];
     let frame = reader.next_frame(&mut buffer).map_err(decoding_error)?;
     let width = frame.width as usize;

@@ -85,6 +85,43 @@ pub struct TextureImage {
     pub has_alpha: bool,
 }
 
+thread_local! {
+    /// The most pixels the reader on this thread may decode now (see
+    /// [`read_texture_image_within`]).
+    static PIXEL_LIMIT: std::cell::Cell<u64> = const { std::cell::Cell::new(MAX_TEXTURE_PIXELS) };
+}
+
+/// Refuse, from a file's header and before anything is allocated for it, an image of
+/// more pixels than the current limit.
+pub(crate) fn check_decode_size(width: u64, height: u64) -> Result<(), ImageError> {
+    let limit = PIXEL_LIMIT.with(|l| l.get());
+    if width.saturating_mul(height) > limit {
+        return Err(ImageError::InvalidDimensions {
+            width: width as usize,
+            height: height as usize,
+            reason: if limit < MAX_TEXTURE_PIXELS {
+                "decoding it would pass the memory budget (--max-memory)"
+            } else {
+                "a texture image must have at most 2^28 pixels"
+            },
+        });
+    }
+    Ok(())
+}
+
+/// [`read_texture_image`] with at most `max_pixels` pixels decoded (a memory budget's
+/// share), checked from the file's header before the pixels are allocated.
+pub fn read_texture_image_within(
+    path: &Path,
+    format: Option<TextureFormat>,
+    max_pixels: u64,
+) -> Result<TextureImage, ImageError> {
+    let before = PIXEL_LIMIT.with(|l| l.replace(max_pixels.min(MAX_TEXTURE_PIXELS)));
+    let read = read_texture_image(path, format);
+    PIXEL_LIMIT.with(|l| l.set(before));
+    read
+}
+
 /// Read `path` as `format` (or by its extension when `None`).
 pub fn read_texture_image(
     path: &Path,
@@ -169,7 +206,7 @@ fn read_with_image_crate(path: &Path, format: TextureFormat) -> Result<TextureIm
     let file = std::fs::File::open(path).map_err(|e| ImageError::io(path, e))?;
     let mut reader = image::ImageReader::with_format(std::io::BufReader::new(file), f);
     let mut limits = image::Limits::default();
-    limits.max_alloc = Some(MAX_TEXTURE_PIXELS * 16);
+    limits.max_alloc = Some(PIXEL_LIMIT.with(|l| l.get()) * 16);
     reader.limits(limits);
     let decoded = reader.decode().map_err(|e| match e {
         image::ImageError::IoError(source) => ImageError::io(path, source),

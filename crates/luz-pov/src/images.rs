@@ -8,7 +8,7 @@
 use std::collections::hash_map::Entry;
 use std::sync::Arc;
 
-use luz_image::{read_texture_image, TextureFormat};
+use luz_image::{read_texture_image_within, TextureFormat};
 use luz_scene::{Image, ImageMap, MapType};
 
 use crate::expr::srgb_to_linear;
@@ -181,7 +181,10 @@ impl Parser {
             m.image = e.get().clone();
             return Ok(Some(m));
         }
-        let read = read_texture_image(&path, format)
+        // What the budget leaves, at 20 bytes a pixel while decoding (the file's 8-bit
+        // samples and their floats).
+        let left = luz_scene::budget::limit().saturating_sub(luz_scene::budget::in_use());
+        let read = read_texture_image_within(&path, format, (left / 20) as u64)
             .map_err(|e| self.error_at(name_span, format!("cannot read image \"{name}\": {e}")))?;
         let to_working = |v: f32| -> f32 {
             let Some(w) = working else { return v };

@@ -28,7 +28,7 @@ const MAX_MACRO_DEPTH: usize = 200;
 /// within a few seconds (POV-Ray's sample scenes take at most 2 million).
 pub const DEFAULT_MAX_LOOP_ITERATIONS: u64 = 5_000_000;
 /// Deepest nesting of parentheses, vectors and blocks.
-const MAX_NESTING: u32 = 400;
+const MAX_NESTING: u32 = 10_000;
 /// Largest array a scene may allocate.
 pub(crate) const MAX_ARRAY_ELEMENTS: usize = 64 << 20;
 

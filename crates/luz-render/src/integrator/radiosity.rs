@@ -606,10 +606,18 @@ impl RadiosityMethod<'_> {
     ) -> Result<Vec<Vec<(u32, f32)>>, String> {
         let n = self.options.rays.max(1);
         let positions = &s.positions;
+        let over_budget = std::sync::atomic::AtomicBool::new(false);
         let rows: Vec<Option<Vec<(u32, f32)>>> = (0..s.patches.len())
             .into_par_iter()
             .map(|i| {
                 if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                    return None;
+                }
+                // The rows are the solution's bulk: they count against the budget.
+                if over_budget.load(std::sync::atomic::Ordering::Relaxed)
+                    || luz_scene::budget::exceeded()
+                {
+                    over_budget.store(true, std::sync::atomic::Ordering::Relaxed);
                     return None;
                 }
                 let p = &s.patches[i];
@@ -645,6 +653,18 @@ impl RadiosityMethod<'_> {
                 Some(row)
             })
             .collect();
+        if over_budget.into_inner() {
+            let done: usize = rows.iter().flatten().map(|r| r.len() * 8 + 24).sum();
+            let rows_done = rows.iter().flatten().count().max(1);
+            let estimate = done / rows_done * s.patches.len();
+            return Err(format!(
+                "radiosity: {} (fewer rays with --ff-rays, or larger patches with --patch-size)",
+                luz_scene::budget::refusal(
+                    &format!("the form-factor table of {} patches", s.patches.len()),
+                    estimate
+                )
+            ));
+        }
         rows.into_iter()
             .map(|r| r.ok_or_else(|| stopped("computing form factors")))
             .collect()

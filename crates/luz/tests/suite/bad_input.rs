@@ -272,6 +272,44 @@ fn malformed_scenes_give_located_errors() {
 #[test]
 fn deep_nesting_is_an_error_not_a_crash() {
     let dir = scratch("bad-nesting");
+    // Nesting up to the limit (10000) parses: parentheses, function calls, unions.
+    for (name, text) in [
+        (
+            "deep-parens",
+            format!("#declare A = {}1{};\n", "(".repeat(9000), ")".repeat(9000)),
+        ),
+        (
+            "deep-calls",
+            format!(
+                "#declare A = {}1{};\n",
+                "cos(".repeat(9000),
+                ")".repeat(9000)
+            ),
+        ),
+        (
+            "deep-unions",
+            format!(
+                "camera {{ location -5 look_at 0 }}\n{}sphere {{ 0, 1 }}{}\n",
+                "union { ".repeat(9000),
+                "}".repeat(9000)
+            ),
+        ),
+    ] {
+        let scene = dir.join(format!("{name}.pov"));
+        std::fs::write(&scene, text).unwrap();
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "8",
+            "--height",
+            "6",
+            "--output",
+            dir.join("o.png").to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+    }
     for (name, text) in [
         (
             "parens",
