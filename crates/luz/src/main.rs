@@ -843,6 +843,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     // Set by the signal handlers of `run_main`.
     let cancel = luz_scene::interrupt::flag();
 
+    let ff_rays = clamped_ff_rays(args);
     let options = luz_render::MethodOptions {
         tracer: settings.tracer,
         max_depth: args.max_depth,
@@ -850,6 +851,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         clamp: args.clamp,
         radiosity: luz_render::integrator::radiosity::RadiosityOptions {
             show_patches: patches_view,
+            rays: ff_rays,
             ..args.radiosity
         },
     };
@@ -871,7 +873,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 "luz: radiosity: {} patches, {} form factors ({} rays a patch; objects' reciprocity within {:.3} %), {} {} to residual {:.2e}, in {:.3}s",
                 sol.patches.len(),
                 links,
-                args.radiosity.rays,
+                ff_rays,
                 100.0 * sol.reciprocity_error(),
                 sol.residuals.len(),
                 match args.radiosity.solver {
@@ -1321,6 +1323,18 @@ fn mask_region(film: &mut luz_render::Film, region: &[Option<f64>; 4]) {
 }
 
 /// Where a progressive render keeps its checkpoint: beside the output.
+/// `--ff-rays`, clamped (with a warning) to a count that ends: 2^20 rays a patch.
+fn clamped_ff_rays(args: &RenderArgs) -> u32 {
+    const MOST: u32 = 1 << 20;
+    let asked = args.radiosity.rays;
+    if asked > MOST && args.method == "radiosity" {
+        eprintln!(
+            "luz: warning: --ff-rays {asked} is more than luz casts; using {MOST} rays a patch"
+        );
+    }
+    asked.min(MOST)
+}
+
 fn checkpoint_path(output: &std::path::Path) -> std::path::PathBuf {
     let mut s = output.as_os_str().to_owned();
     s.push(".luzckpt");
