@@ -64,10 +64,11 @@ pub use hdr_flip::{
     compute_hdr_flip, compute_hdr_flip_with_exposures, mean_hdr_flip, HdrExposures, HdrFlipResult,
 };
 pub use png_io::{
-    read_png, read_png_rgba8, write_png_rgb16, write_png_rgb8, write_png_rgba16, write_png_rgba8,
+    read_png, read_png_rgba8, write_png_gray16, write_png_gray_alpha16, write_png_rgb16,
+    write_png_rgb8, write_png_rgba16, write_png_rgba8,
 };
-pub use ppm::{decode_ppm, read_ppm, write_ppm};
+pub use ppm::{decode_ppm, read_ppm, write_pgm, write_ppm};
 pub use texture_io::{
-    read_texture_image, read_texture_image_within, write_hdr_rgb32, write_jpeg_rgb8,
+    read_texture_image, read_texture_image_within, write_bmp8, write_hdr_rgb32, write_jpeg_rgb8,
     write_tga_rgb8, TextureFormat, TextureImage, MAX_TEXTURE_PIXELS,
 };

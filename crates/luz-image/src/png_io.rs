@@ -356,6 +356,39 @@ pub fn write_png_rgba16(
     write_png16(path.as_ref(), width, height, png::ColorType::Rgba, samples)
 }
 
+/// Writes 16-bit grey samples (`width * height`) as a 16-bit greyscale PNG.
+pub fn write_png_gray16(
+    path: impl AsRef<Path>,
+    width: usize,
+    height: usize,
+    samples: &[u16],
+) -> Result<(), ImageError> {
+    write_png16(
+        path.as_ref(),
+        width,
+        height,
+        png::ColorType::Grayscale,
+        samples,
+    )
+}
+
+/// Writes 16-bit grey and alpha samples (`width * height * 2`) as a 16-bit
+/// grey-alpha PNG.
+pub fn write_png_gray_alpha16(
+    path: impl AsRef<Path>,
+    width: usize,
+    height: usize,
+    samples: &[u16],
+) -> Result<(), ImageError> {
+    write_png16(
+        path.as_ref(),
+        width,
+        height,
+        png::ColorType::GrayscaleAlpha,
+        samples,
+    )
+}
+
 fn write_png16(
     path: &Path,
     width: usize,
@@ -363,7 +396,12 @@ fn write_png16(
     color: png::ColorType,
     samples: &[u16],
 ) -> Result<(), ImageError> {
-    let channels = if color == png::ColorType::Rgba { 4 } else { 3 };
+    let channels = match color {
+        png::ColorType::Rgba => 4,
+        png::ColorType::Grayscale => 1,
+        png::ColorType::GrayscaleAlpha => 2,
+        _ => 3,
+    };
     check_buffer_length(width, height, channels, samples.len())?;
     // PNG stores 16-bit samples big-endian.
     let bytes: Vec<u8> = samples.iter().flat_map(|s| s.to_be_bytes()).collect();

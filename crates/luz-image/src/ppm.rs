@@ -11,6 +11,32 @@ use std::path::Path;
 use crate::buffer::{check_buffer_length, checked_pixel_count, Rgb8Image};
 use crate::error::ImageError;
 
+/// Writes 8-bit grey samples (`width * height`, top row first) as a binary PGM (P5).
+pub fn write_pgm(
+    path: impl AsRef<Path>,
+    width: usize,
+    height: usize,
+    bytes: &[u8],
+) -> Result<(), ImageError> {
+    let path = path.as_ref();
+    check_buffer_length(width, height, 1, bytes.len())?;
+    if width == 0 || height == 0 {
+        return Err(ImageError::InvalidDimensions {
+            width,
+            height,
+            reason: "PGM images must be at least 1x1",
+        });
+    }
+    let file = File::create(path).map_err(|source| ImageError::io(path, source))?;
+    let mut stream = BufWriter::new(file);
+    let write = |stream: &mut BufWriter<File>| -> std::io::Result<()> {
+        write!(stream, "P5\n{width} {height}\n255\n")?;
+        stream.write_all(bytes)?;
+        stream.flush()
+    };
+    write(&mut stream).map_err(|source| ImageError::io(path, source))
+}
+
 /// Writes a binary (`P6`) PPM with `maxval` 255 from an interleaved
 /// `R, G, B, ...` buffer of exactly `width * height * 3` bytes.
 pub fn write_ppm(
@@ -80,15 +106,20 @@ fn header_number(
     Ok((value, position))
 }
 
-/// Decodes a binary (`P6`) PPM held in memory. Samples with `maxval` other
-/// than 255 are rescaled to 8 bits with rounding.
+/// Decodes a binary PPM (`P6`) or PGM (`P5`, grey given as equal red, green and
+/// blue) held in memory. Samples with `maxval` other than 255 are rescaled to 8
+/// bits with rounding.
 pub fn decode_ppm(data: &[u8]) -> Result<Rgb8Image, ImageError> {
-    if !data.starts_with(b"P6") {
+    let channels = if data.starts_with(b"P6") {
+        3
+    } else if data.starts_with(b"P5") {
+        1
+    } else {
         return Err(ImageError::unsupported(
             "PPM",
-            "only binary RGB (P6) files are supported",
+            "only binary RGB (P6) and grey (P5) files are supported",
         ));
-    }
+    };
     let (width, position) = header_number(data, 2, "width")?;
     let (height, position) = header_number(data, position, "height")?;
     let (maximum, position) = header_number(data, position, "maximum value")?;
@@ -107,13 +138,13 @@ pub fn decode_ppm(data: &[u8]) -> Result<Rgb8Image, ImageError> {
     }
     let samples = &data[position + 1..];
     let bytes_per_sample = if maximum < 256 { 1 } else { 2 };
-    let sample_count = checked_pixel_count(width, height)?.checked_mul(3).ok_or(
-        ImageError::InvalidDimensions {
+    let sample_count = checked_pixel_count(width, height)?
+        .checked_mul(channels)
+        .ok_or(ImageError::InvalidDimensions {
             width,
             height,
             reason: "the sample count overflows usize",
-        },
-    )?;
+        })?;
     let needed =
         sample_count
             .checked_mul(bytes_per_sample)
@@ -150,6 +181,10 @@ pub fn decode_ppm(data: &[u8]) -> Result<Rgb8Image, ImageError> {
             .map(|pair| rescale(usize::from(u16::from_be_bytes([pair[0], pair[1]]))))
             .collect()
     };
+    if channels == 1 {
+        let rgb: Vec<u8> = bytes.iter().flat_map(|&g| [g, g, g]).collect();
+        return Rgb8Image::from_bytes(width, height, &rgb);
+    }
     Rgb8Image::from_bytes(width, height, &bytes)
 }
 
@@ -184,6 +219,11 @@ mod tests {
         let mut data = b"P6 # comment\n1 1\n# another\n15\n".to_vec();
         data.extend_from_slice(&[15, 0, 8]);
         assert_eq!(decode_ppm(&data).unwrap().pixels, vec![[255, 0, 136]]);
+        let grey = [b"P5\n2 1\n255\n".as_slice(), &[7, 200]].concat();
+        assert_eq!(
+            decode_ppm(&grey).unwrap().pixels,
+            vec![[7, 7, 7], [200, 200, 200]]
+        );
         let mut data = b"P6 1 1 65535\n".to_vec();
         data.extend_from_slice(&[0xFF, 0xFF, 0x00, 0x00, 0x80, 0x00]);
         assert_eq!(decode_ppm(&data).unwrap().pixels, vec![[255, 0, 128]]);

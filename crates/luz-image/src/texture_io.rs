@@ -3,7 +3,7 @@
 //! exists for, as floats per channel.
 //!
 //! PNG, PPM/PGM and OpenEXR go through this crate's own readers; Radiance HDR,
-//! JPEG, GIF and TGA through the `image` crate.
+//! JPEG, GIF, TGA and BMP through the `image` crate.
 
 use std::path::Path;
 
@@ -29,6 +29,8 @@ pub enum TextureFormat {
     Tga,
     /// `ppm` and `pgm`.
     Pnm,
+    /// `bmp`.
+    Bmp,
 }
 
 impl TextureFormat {
@@ -42,6 +44,7 @@ impl TextureFormat {
             "gif" => TextureFormat::Gif,
             "tga" => TextureFormat::Tga,
             "ppm" | "pgm" => TextureFormat::Pnm,
+            "bmp" => TextureFormat::Bmp,
             _ => return None,
         })
     }
@@ -57,6 +60,7 @@ impl TextureFormat {
             "gif" => TextureFormat::Gif,
             "tga" => TextureFormat::Tga,
             "ppm" | "pgm" | "pnm" => TextureFormat::Pnm,
+            "bmp" => TextureFormat::Bmp,
             _ => return None,
         })
     }
@@ -133,7 +137,7 @@ pub fn read_texture_image(
             ImageError::unsupported(
                 "image",
                 format!(
-                    "cannot tell the format of {} from its name (give png, exr, hdr, jpeg, gif, tga or ppm)",
+                    "cannot tell the format of {} from its name (give png, exr, hdr, jpeg, gif, tga, bmp or ppm)",
                     path.display()
                 ),
             )
@@ -179,9 +183,11 @@ pub fn read_texture_image(
                 has_alpha: false,
             }
         }
-        TextureFormat::Hdr | TextureFormat::Jpeg | TextureFormat::Gif | TextureFormat::Tga => {
-            read_with_image_crate(path, format)?
-        }
+        TextureFormat::Hdr
+        | TextureFormat::Jpeg
+        | TextureFormat::Gif
+        | TextureFormat::Tga
+        | TextureFormat::Bmp => read_with_image_crate(path, format)?,
     };
     if image.width == 0
         || image.height == 0
@@ -201,6 +207,7 @@ fn read_with_image_crate(path: &Path, format: TextureFormat) -> Result<TextureIm
         TextureFormat::Hdr => (image::ImageFormat::Hdr, "Radiance HDR"),
         TextureFormat::Jpeg => (image::ImageFormat::Jpeg, "JPEG"),
         TextureFormat::Gif => (image::ImageFormat::Gif, "GIF"),
+        TextureFormat::Bmp => (image::ImageFormat::Bmp, "BMP"),
         _ => (image::ImageFormat::Tga, "TGA"),
     };
     let file = std::fs::File::open(path).map_err(|e| ImageError::io(path, e))?;
@@ -249,6 +256,34 @@ pub fn write_tga_rgb8(
         image::ExtendedColorType::Rgb8,
     )
     .map_err(|e| ImageError::unsupported("TGA", e.to_string()))?;
+    std::io::Write::flush(&mut w).map_err(|e| ImageError::io(path, e))
+}
+
+/// Writes 8-bit RGB bytes (or RGBA with `alpha`) as an uncompressed BMP, 24 bits a
+/// pixel (32 with alpha), as POV-Ray's `+FB` writes it.
+pub fn write_bmp8(
+    path: &Path,
+    width: usize,
+    height: usize,
+    bytes: &[u8],
+    alpha: bool,
+) -> Result<(), ImageError> {
+    let channels = if alpha { 4 } else { 3 };
+    crate::buffer::check_buffer_length(width, height, channels, bytes.len())?;
+    let file = std::fs::File::create(path).map_err(|e| ImageError::io(path, e))?;
+    let mut w = std::io::BufWriter::new(file);
+    image::codecs::bmp::BmpEncoder::new(&mut w)
+        .encode(
+            bytes,
+            width as u32,
+            height as u32,
+            if alpha {
+                image::ExtendedColorType::Rgba8
+            } else {
+                image::ExtendedColorType::Rgb8
+            },
+        )
+        .map_err(|e| ImageError::unsupported("BMP", e.to_string()))?;
     std::io::Write::flush(&mut w).map_err(|e| ImageError::io(path, e))
 }
 

@@ -43,7 +43,7 @@ impl Parser {
                         if &**k == "function" {
                             "image maps made from a function are not computed by luz yet".to_string()
                         } else {
-                            format!("`{k}` images are not read by luz yet (png, exr, hdr, jpeg, gif, tga, ppm and pgm are)")
+                            format!("`{k}` images are not read by luz yet (png, exr, hdr, jpeg, gif, tga, bmp, ppm and pgm are)")
                         },
                     );
                     self.skip_rest_of_block("image_map")?;

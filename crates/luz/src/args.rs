@@ -105,6 +105,8 @@ pub struct RenderArgs {
     pub help: bool,
     /// `+UA`: write an alpha channel.
     pub alpha: bool,
+    /// `Grayscale_Output`, `+FNg`: write grey.
+    pub grayscale: bool,
     /// `+Q`: POV-Ray's quality level (9: everything).
     pub quality: u8,
     /// `+HI`: a file included before the scene.
@@ -204,6 +206,7 @@ impl Default for RenderArgs {
             bits: None,
             help: false,
             alpha: false,
+            grayscale: false,
             quality: 9,
             include_header: None,
             compression: 0,

@@ -53,7 +53,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("pattern", "bozo, spotted, bumps, dents, wrinkles, leopard, onion", Supported, "sphere { 0, 1 pigment { leopard } }", ""),
     ("pattern", "radial, spherical, cylindrical, planar, boxed", Supported, "sphere { 0, 1 pigment { radial } }", ""),
     ("pattern", "ripples, waves, spiral1, spiral2", Supported, "sphere { 0, 1 pigment { spiral1 3 } }", ""),
-    ("pattern", "image_map", Supported, "sphere { 0, 1 pigment { image_map { png \"missing.png\" } } }", "PNG, JPEG, GIF, TGA, PPM/PGM, HDR, EXR; not iff, tiff, bmp, sys or function images"),
+    ("pattern", "image_map", Supported, "sphere { 0, 1 pigment { image_map { png \"missing.png\" } } }", "PNG, JPEG, GIF, TGA, BMP, PPM/PGM, HDR, EXR; not iff, tiff, sys or function images"),
     ("pattern", "crackle, cells, facets", Missing, "sphere { 0, 1 pigment { crackle } }", ""),
     ("pattern", "tiling, pavement, quilted", Missing, "sphere { 0, 1 pigment { tiling 3 } }", ""),
     ("pattern", "slope, aoi", Missing, "sphere { 0, 1 pigment { slope y } }", ""),

@@ -96,7 +96,8 @@ USAGE:
 
 RENDER OPTIONS:
     --output FILE        (+O) output image: .png (8-bit, POV-Ray's gamma rules; 16-bit with +FN16),
-                         .exr and .hdr (linear float), .ppm, .tga, .jpg; or POV-Ray's +Fx type;
+                         .exr and .hdr (linear float), .ppm, .tga, .jpg, .bmp; or POV-Ray's +Fx
+                         type (+FNg, +FPg, Grayscale_Output: grey PNG or PGM);
                          default: the scene's name with .png
     --width W            (+W) image width (default 800)
     --height H           (+H) image height (default 600)
@@ -658,6 +659,12 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         output::Format::Exr => matches!(bits, 8 | 16 | 32),
         _ => bits <= 8,
     };
+    if args.grayscale && !matches!(format, output::Format::Png | output::Format::Ppm) {
+        return Err(format!(
+            "{}: Grayscale_Output is for PNG and PPM (PGM) files, as in POV-Ray",
+            output.display()
+        ));
+    }
     if !deep {
         return Err(format!(
             "{bits} bits per colour: luz writes PNG at up to 16 bits (+FN16) and EXR as 16-bit half or 32-bit float (+FE16, +FE32)"
@@ -1081,10 +1088,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 &path,
                 output::Format::Exr,
                 &f,
-                output::GammaRule::Srgb,
-                8,
-                None,
-                0,
+                &output::Encoding::plain(output::GammaRule::Srgb),
             )?;
         }
     }
@@ -1131,7 +1135,11 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     }
     let raw_view = view != View::Beauty;
     // +UA: the classic method's coverage per pixel, written as PNG's alpha.
-    let alpha = if args.alpha && !progressive && format == output::Format::Png && film.complete {
+    let alpha = if args.alpha
+        && !progressive
+        && matches!(format, output::Format::Png | output::Format::Bmp)
+        && film.complete
+    {
         Some(
             pool.install(|| {
                 luz_render::alpha::alpha_image(&world, &scene, args.width, args.height)
@@ -1140,7 +1148,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     } else {
         if args.alpha && !args.quiet && args.warning_console {
             eprintln!(
-                "luz: warning: +UA: luz writes alpha for the classic method into PNG files only; {} has none",
+                "luz: warning: +UA: luz writes alpha for the classic method into PNG and BMP files only; {} has none",
                 output.display()
             );
         }
@@ -1153,14 +1161,17 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             &written,
             format,
             &film,
-            if raw_view {
-                output::GammaRule::Srgb
-            } else {
-                gamma
+            &output::Encoding {
+                gamma: if raw_view {
+                    output::GammaRule::Srgb
+                } else {
+                    gamma
+                },
+                bits,
+                alpha: alpha.as_deref(),
+                compression: args.compression,
+                grayscale: args.grayscale,
             },
-            bits,
-            alpha.as_deref(),
-            args.compression,
         )?;
     }
     {

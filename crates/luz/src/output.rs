@@ -21,6 +21,8 @@ pub enum Format {
     Hdr,
     /// JPEG (quality 95).
     Jpeg,
+    /// 24-bit BMP (32-bit with alpha).
+    Bmp,
 }
 
 impl Format {
@@ -38,14 +40,17 @@ impl Format {
             Some("tga") => Ok(Format::Tga(false)),
             Some("hdr") => Ok(Format::Hdr),
             Some("jpg") | Some("jpeg") => Ok(Format::Jpeg),
+            Some("bmp") => Ok(Format::Bmp),
+            // A grey image (+FPg) is a PGM.
+            Some("pgm") => Ok(Format::Ppm),
             _ => Err(format!(
-                "{}: unknown output format (use .png, .exr, .ppm, .tga, .hdr or .jpg, or POV-Ray's +Fx)",
+                "{}: unknown output format (use .png, .exr, .ppm, .pgm, .tga, .hdr, .jpg or .bmp, or POV-Ray's +Fx)",
                 p.display()
             )),
         }
     }
 
-    /// POV-Ray's `+Fx` letter (N, E, P, T, C, H, J).
+    /// POV-Ray's `+Fx` letter (N, E, P, T, C, H, J, B).
     pub fn from_letter(c: char) -> Option<Format> {
         Some(match c {
             'N' => Format::Png,
@@ -55,6 +60,7 @@ impl Format {
             'C' => Format::Tga(true),
             'H' => Format::Hdr,
             'J' => Format::Jpeg,
+            'B' => Format::Bmp,
             _ => return None,
         })
     }
@@ -68,6 +74,7 @@ impl Format {
             Format::Tga(_) => "tga",
             Format::Hdr => "hdr",
             Format::Jpeg => "jpg",
+            Format::Bmp => "bmp",
         }
     }
 }
@@ -163,22 +170,44 @@ impl GammaRule {
     }
 }
 
-/// Write the film; `bits` above 8 writes a 16-bit PNG (16 a half-float EXR);
-/// `alpha` (coverage per pixel) writes RGBA PNG with the colour un-premultiplied,
-/// as POV-Ray writes it; `compression` (POV-Ray's `Compression`) is ZIP for EXR
-/// from 1 on, and the JPEG quality above 1.
-pub fn write(
-    path: &Path,
-    format: Format,
-    film: &Film,
-    gamma: GammaRule,
-    bits: u32,
-    alpha: Option<&[f32]>,
-    compression: u32,
-) -> Result<(), String> {
-    replace_whole(path, |temp| {
-        write_to(temp, format, film, gamma, bits, alpha, compression)
-    })
+/// How the film becomes a file's values.
+#[derive(Clone, Copy, Debug)]
+pub struct Encoding<'a> {
+    /// The gamma rule of 8- and 16-bit codes.
+    pub gamma: GammaRule,
+    /// Bits per channel: above 8 a 16-bit PNG, 16 a half-float EXR.
+    pub bits: u32,
+    /// Coverage per pixel (POV-Ray's `+UA`), for PNG and BMP: the colour is written
+    /// un-premultiplied, as POV-Ray writes it.
+    pub alpha: Option<&'a [f32]>,
+    /// POV-Ray's `Compression`: ZIP for EXR from 1 on, the JPEG quality above 1.
+    pub compression: u32,
+    /// POV-Ray's `Grayscale_Output`: PNG as 16-bit grey (and alpha), PPM as PGM;
+    /// grey is `0.297 R + 0.589 G + 0.114 B` of the linear colour, as POV-Ray's.
+    pub grayscale: bool,
+}
+
+impl Encoding<'_> {
+    /// Linear colour, 8 bits, no alpha or grey.
+    pub fn plain(gamma: GammaRule) -> Encoding<'static> {
+        Encoding {
+            gamma,
+            bits: 8,
+            alpha: None,
+            compression: 0,
+            grayscale: false,
+        }
+    }
+}
+
+/// POV-Ray's weights of grey (`RGB2Gray`), on linear values.
+pub fn grey(p: [f32; 3]) -> f32 {
+    0.297 * p[0] + 0.589 * p[1] + 0.114 * p[2]
+}
+
+/// Write the film in `format` as `enc` says.
+pub fn write(path: &Path, format: Format, film: &Film, enc: &Encoding) -> Result<(), String> {
+    replace_whole(path, |temp| write_to(temp, format, film, enc))
 }
 
 /// Write `path` through `write` into a file beside it, renamed over it once
@@ -211,22 +240,49 @@ pub fn replace_whole(
     })
 }
 
-#[allow(clippy::too_many_arguments)]
-fn write_to(
-    path: &Path,
-    format: Format,
-    film: &Film,
-    gamma: GammaRule,
-    bits: u32,
-    alpha: Option<&[f32]>,
-    compression: u32,
-) -> Result<(), String> {
+fn write_to(path: &Path, format: Format, film: &Film, enc: &Encoding) -> Result<(), String> {
     let (w, h) = (film.width as usize, film.height as usize);
+    let (gamma, bits, compression) = (enc.gamma, enc.bits, enc.compression);
     let err = |e: luz_image::ImageError| format!("cannot write {}: {e}", path.display());
-    if let (Some(a), Format::Png) = (alpha, format) {
-        // Linear colour over coverage; nothing where nothing covers.
-        let straight = |p: &[f32; 3], a: f32| p.map(|c| if a > 0.0 { c / a } else { 0.0 });
-        return if bits > 8 {
+    // Linear colour over coverage; nothing where nothing covers.
+    let straight = |p: &[f32; 3], a: f32| p.map(|c| if a > 0.0 { c / a } else { 0.0 });
+    let coverage = |k: usize| enc.alpha.map_or(1.0, |a| a[k]);
+    if enc.grayscale {
+        let greys = film
+            .pixels
+            .iter()
+            .enumerate()
+            .map(|(k, p)| grey(straight(p, coverage(k))));
+        return match format {
+            Format::Png => {
+                let samples: Vec<u16> = if let Some(a) = enc.alpha {
+                    greys
+                        .zip(a)
+                        .flat_map(|(g, &a)| {
+                            [gamma.encode16(g), (a.clamp(0.0, 1.0) * 65535.0 + 0.5) as u16]
+                        })
+                        .collect()
+                } else {
+                    greys.map(|g| gamma.encode16(g)).collect()
+                };
+                if enc.alpha.is_some() {
+                    luz_image::write_png_gray_alpha16(path, w, h, &samples).map_err(err)
+                } else {
+                    luz_image::write_png_gray16(path, w, h, &samples).map_err(err)
+                }
+            }
+            Format::Ppm => {
+                let bytes: Vec<u8> = greys.map(|g| gamma.encode(g)).collect();
+                luz_image::write_pgm(path, w, h, &bytes).map_err(err)
+            }
+            _ => Err(format!(
+                "cannot write {} in grey: Grayscale_Output is for PNG and PPM (PGM) files, as in POV-Ray",
+                path.display()
+            )),
+        };
+    }
+    if let (Some(a), Format::Png | Format::Bmp) = (enc.alpha, format) {
+        return if bits > 8 && format == Format::Png {
             let samples: Vec<u16> = film
                 .pixels
                 .iter()
@@ -247,7 +303,11 @@ fn write_to(
                     [r, g, b, (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8]
                 })
                 .collect();
-            luz_image::write_png_rgba8(path, w, h, &bytes).map_err(err)
+            if format == Format::Bmp {
+                luz_image::write_bmp8(path, w, h, &bytes, true).map_err(err)
+            } else {
+                luz_image::write_png_rgba8(path, w, h, &bytes).map_err(err)
+            }
         };
     }
     // Half floats end at 65504: beyond it they would be infinite.
@@ -288,7 +348,7 @@ fn write_to(
                 .collect();
             luz_image::write_png_rgb16(path, w, h, &samples).map_err(err)
         }
-        Format::Png | Format::Ppm | Format::Tga(_) | Format::Jpeg => {
+        Format::Png | Format::Ppm | Format::Tga(_) | Format::Jpeg | Format::Bmp => {
             let mut bytes = Vec::with_capacity(w * h * 3);
             // Rounding to the nearest code by a table of the steps instead of a power per value.
             let steps = gamma.thresholds();
@@ -304,6 +364,7 @@ fn write_to(
                 Format::Png => luz_image::write_png_rgb8(path, w, h, &bytes).map_err(err),
                 Format::Ppm => luz_image::write_ppm(path, w, h, &bytes).map_err(err),
                 Format::Tga(rle) => luz_image::write_tga_rgb8(path, w, h, &bytes, rle).map_err(err),
+                Format::Bmp => luz_image::write_bmp8(path, w, h, &bytes, false).map_err(err),
                 _ => luz_image::write_jpeg_rgb8(
                     path,
                     w,

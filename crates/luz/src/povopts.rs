@@ -124,7 +124,7 @@ pub const OPTIONS: &[PovOption] = &[
     o("Final_Clock", &["KF"], Float, Honoured, "the clock of the last frame"),
     o("Final_Frame", &["KFF"], Int, Honoured, "the last frame of an animation; frames are written as NAME01.png ..."),
     o("Frame_Step", &["STP"], Int, Honoured, "render every n-th frame"),
-    o("Grayscale_Output", &[], Bool, Refused, "luz writes colour images"),
+    o("Grayscale_Output", &[], Bool, Honoured, "grey as POV-Ray weighs it (0.297 R + 0.589 G + 0.114 B): PNG as 16-bit grey (grey and alpha with +UA), PPM as 8-bit PGM; other types refused, as POV-Ray refuses them"),
     o("Height", &["H"], Int, Honoured, "image height"),
     o("High_Reproducibility", &["HR"], Bool, Accepted, "luz's output is always the same on any thread count"),
     o("Histogram_Grid_Size", &[], Text, Accepted, "obsolete in POV-Ray 3.7"),
@@ -143,7 +143,7 @@ pub const OPTIONS: &[PovOption] = &[
     o("Odd_Field", &["UO"], Bool, Refused, "luz renders whole frames, not interlaced fields"),
     o("Output_Alpha", &["UA"], Bool, Honoured, "PNG with alpha (8 or 16 bits) for the classic method: transparent where camera rays reach a transparent background, colour not premultiplied"),
     o("Output_File_Name", &["O"], Text, Honoured, "the output file (a folder takes the scene's name)"),
-    o("Output_File_Type", &[], Text, Honoured, "N png, E exr, P ppm; T, C tga, H hdr, J jpeg through the image crate; B bmp and S refused (png)"),
+    o("Output_File_Type", &[], Text, Honoured, "N png, E exr, P ppm (pgm with g, as +FPg); T, C tga, H hdr, J jpeg, B bmp through the image crate; S (the system's own type) png"),
     o("Output_To_File", &["F"], Bool, Honoured, "-F renders without writing a file; +Fx picks the type"),
     o("Palette", &[], Text, Accepted, DISPLAY_ONLY),
     o("Pause_When_Done", &["P"], Bool, Refused, "luz returns when the image is written"),
@@ -383,6 +383,7 @@ pub fn apply(
         }
         "Version" => r.version = Some(number(o, value)?),
         "Output_Alpha" => r.alpha = flag()?,
+        "Grayscale_Output" => r.grayscale = flag()?,
         "Continue_Trace" => r.continue_trace = flag()?,
         "Include_Header" => r.include_header = Some(value.to_string()),
         "Compression" => r.compression = number::<i64>(o, value)?.clamp(0, 100) as u32,
@@ -391,10 +392,10 @@ pub fn apply(
             let b = flag()?;
             r.output_to_file = b;
             if b && has_value && on.is_some() {
-                set_file_type(r, o, value, how)?;
+                set_file_type(r, value, how)?;
             }
         }
-        "Output_File_Type" => set_file_type(r, o, value, how)?,
+        "Output_File_Type" => set_file_type(r, value, how)?,
         "Bits_Per_Color" | "Bits_Per_Colour" => {
             let b: u32 = number(o, value)?;
             r.bits = Some(b);
@@ -455,7 +456,7 @@ fn set_stream_file(r: &mut RenderArgs, ini: &str, value: &str) {
 }
 
 /// `+FN16`, `+FE`, `Output_File_Type=T`, ...: the output type and its bits.
-fn set_file_type(r: &mut RenderArgs, o: &PovOption, value: &str, how: &str) -> Result<(), String> {
+fn set_file_type(r: &mut RenderArgs, value: &str, how: &str) -> Result<(), String> {
     let mut chars = value.chars();
     let Some(t) = chars.next() else {
         return Ok(());
@@ -465,24 +466,16 @@ fn set_file_type(r: &mut RenderArgs, o: &PovOption, value: &str, how: &str) -> R
     match t {
         'N' | 'E' | 'P' | 'T' | 'C' | 'H' | 'J' => r.file_type = Some(t),
         'S' => r.file_type = Some('N'),
-        'B' => {
-            r.warnings.push(format!(
-                "POV-Ray's {} ({how}) B (BMP) is not written by luz: PNG instead",
-                o.ini
-            ));
-            r.file_type = Some('N');
-        }
+        'B' => r.file_type = Some('B'),
         other => {
             return Err(format!(
-                "{how}: unknown output file type `{other}` (N, E, P, T, C, H, J)"
+                "{how}: unknown output file type `{other}` (N, E, P, T, C, H, J, B)"
             ))
         }
     }
     if !rest.is_empty() {
         if rest.eq_ignore_ascii_case("g") {
-            r.warnings.push(format!(
-                "POV-Ray's Grayscale_Output ({how}) is not done: luz writes colour images"
-            ));
+            r.grayscale = true;
         } else {
             r.bits = Some(
                 rest.parse()

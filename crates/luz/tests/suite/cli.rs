@@ -987,8 +987,8 @@ fn strict_turns_refusals_and_missing_features_into_errors() {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
-/// POV-Ray's output types (`+FT +FC +FH +FJ +FN16 +FE +FP`), the extension added
-/// when the name has none: TGA holds the 8-bit PNG's codes exactly, Radiance HDR
+/// POV-Ray's output types (`+FT +FC +FH +FJ +FB +FN16 +FE +FP`), the extension added
+/// when the name has none: TGA and BMP hold the 8-bit PNG's codes exactly, Radiance HDR
 /// the EXR's linear values within RGBE's precision (1/128 relative), JPEG is close.
 #[test]
 fn output_types_read_back_as_the_exr_within_their_precision() {
@@ -1009,6 +1009,7 @@ fn output_types_read_back_as_the_exr_within_their_precision() {
         ("+FJ", "jpg"),
         ("+FE", "exr"),
         ("+FN", "png"),
+        ("+FB", "bmp"),
     ] {
         let name = format!("{b}{}", &t[2..]);
         render(&[&format!("+O{name}"), t]);
@@ -1027,6 +1028,9 @@ fn output_types_read_back_as_the_exr_within_their_precision() {
             .unwrap();
         assert_eq!(tga.pixels, png.pixels, "+F{t}: TGA codes differ from PNG's");
     }
+    let bmp =
+        luz_image::read_texture_image(std::path::Path::new(&format!("{b}B.bmp")), None).unwrap();
+    assert_eq!(bmp.pixels, png.pixels, "+FB: BMP codes differ from PNG's");
     let hdr =
         luz_image::read_texture_image(std::path::Path::new(&format!("{b}H.hdr")), None).unwrap();
     assert!(hdr.linear);
@@ -1263,4 +1267,78 @@ fn messages_show_control_characters_instead_of_sending_them() {
         e.contains("\\u{1b}[31m alert") && e.contains("\\u{1b}[2J cleared\n"),
         "{e}"
     );
+}
+
+/// The 16-bit samples of a PNG file and its colour type.
+fn png16(path: &Path) -> (Vec<u16>, png::ColorType) {
+    let mut reader = png::Decoder::new(std::fs::File::open(path).unwrap())
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.bit_depth, png::BitDepth::Sixteen);
+    let samples = buf[..info.buffer_size()]
+        .chunks_exact(2)
+        .map(|p| u16::from_be_bytes([p[0], p[1]]))
+        .collect();
+    (samples, info.color_type)
+}
+
+/// `Grayscale_Output` (`+FNg`): a 16-bit grey PNG (grey and alpha with `+UA`) and a
+/// PGM, grey weighed as POV-Ray weighs it. The codes of red, green and blue are
+/// those POV-Ray 3.7 writes for the same scene (`povray +W30 +H10 -A
+/// Grayscale_Output=on`); other output types are refused, as POV-Ray refuses them.
+#[test]
+fn grayscale_output_writes_povrays_grey() {
+    let dir = scratch("cli-grey");
+    let scene = dir.join("rgb.pov");
+    std::fs::write(
+        &scene,
+        "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
+         camera { orthographic location <0,0,-5> look_at 0 right x*3 up y*1 }\n\
+         box { <-1.5,-0.5,0>, <-0.5,0.5,1> pigment { rgb <1,0,0> } finish { ambient 1 diffuse 0 } }\n\
+         box { <-0.5,-0.5,0>, <0.5,0.5,1> pigment { rgb <0,1,0> } finish { ambient 1 diffuse 0 } }\n\
+         box { <0.5,-0.5,0>, <1.5,0.5,1> pigment { rgb <0,0,1> } finish { ambient 1 diffuse 0 } }\n",
+    )
+    .unwrap();
+    let render = |out: &Path, extra: &[&str]| {
+        let mut a = vec![
+            "render",
+            scene.to_str().unwrap(),
+            "+W30",
+            "+H10",
+            "-A",
+            "--quiet",
+        ];
+        let o = format!("+O{}", out.display());
+        a.push(&o);
+        a.extend_from_slice(extra);
+        run(&a)
+    };
+    let povray = [38086u16, 51851, 24371];
+    let grey = dir.join("g.png");
+    let o = render(&grey, &["Grayscale_Output=on"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (g, t) = png16(&grey);
+    assert_eq!(t, png::ColorType::Grayscale);
+    assert_eq!([g[5 * 30 + 5], g[5 * 30 + 15], g[5 * 30 + 25]], povray);
+    let ga = dir.join("ga.png");
+    let o = render(&ga, &["+FNg", "+UA"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (g, t) = png16(&ga);
+    assert_eq!(t, png::ColorType::GrayscaleAlpha);
+    assert_eq!([g[2 * 155], g[2 * 165], g[2 * 175]], povray);
+    assert_eq!(g[2 * 155 + 1], 65535);
+    // PGM: 8-bit codes of the same grey.
+    let pgm = dir.join("g.ppm");
+    let o = render(&pgm, &["+FPg"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bytes = std::fs::read(&pgm).unwrap();
+    assert!(bytes.starts_with(b"P5\n30 10\n255\n"));
+    let px = &bytes[13..];
+    let eight = povray.map(|c| ((f64::from(c) / 65535.0 * 255.0).round()) as u8);
+    assert_eq!([px[155], px[165], px[175]], eight);
+    let o = render(&dir.join("g.tga"), &["+FTg"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("Grayscale_Output is for PNG and PPM"));
 }
