@@ -1151,13 +1151,16 @@ impl Parser {
             self.expect("]", "after an array index")?;
         }
         self.expect("=", &format!("after #declare {name}"))?;
-        // What an include file declares is warned about when the scene uses it.
-        let outer = self.deferring.clone();
-        if outer.is_none() && self.in_include_file() {
+        // What a declaration holds is warned about when the scene uses it: every
+        // warning of an include file's declarations, the missing features of the
+        // scene's own (an object declared and never placed is not rendered).
+        let outer = (self.deferring.clone(), self.deferring_all);
+        if outer.0.is_none() {
             self.deferring = Some(name.clone());
+            self.deferring_all = self.in_include_file();
         }
         let value = self.parse_rvalue();
-        self.deferring = outer;
+        (self.deferring, self.deferring_all) = outer;
         let value = value?;
         if !self.eat_raw(";")? && self.version >= 3.5 - 1e-9 && matches!(value, Value::Num(_)) {
             // POV-Ray 3.5 and later stop here too.

@@ -186,6 +186,9 @@ pub struct Parser {
     /// The identifier an include file is declaring now: warnings about what it
     /// holds wait until the scene uses it.
     pub(crate) deferring: Option<Rc<str>>,
+    /// Every warning of the declaration waits (an include file's), not only those
+    /// about missing features (the scene's own).
+    pub(crate) deferring_all: bool,
     /// Warnings waiting for their identifier's first use.
     deferred: std::cell::RefCell<HashMap<Rc<str>, Vec<Diagnostic>>>,
     /// Warnings of identifiers used since the last warning was given.
@@ -256,6 +259,7 @@ impl Parser {
             images: HashMap::new(),
             repeats: HashMap::new(),
             deferring: None,
+            deferring_all: false,
             deferred: Default::default(),
             released: Default::default(),
             macro_names: Default::default(),
@@ -372,7 +376,11 @@ impl Parser {
             chain: self.chain(),
             about_scene,
         };
-        if let Some(name) = &self.deferring {
+        if let Some(name) = self
+            .deferring
+            .as_ref()
+            .filter(|_| self.deferring_all || d.is_missing_feature())
+        {
             self.deferred
                 .borrow_mut()
                 .entry(name.clone())
@@ -409,7 +417,9 @@ impl Parser {
     /// A warning once per message text.
     pub(crate) fn warn_once(&mut self, span: Span, message: impl Into<String>) {
         let m = message.into();
-        if self.deferring.is_none() && self.diagnostics.iter().any(|d| d.message == m) {
+        let deferred =
+            self.deferring.is_some() && (self.deferring_all || !m.starts_with("#warning"));
+        if !deferred && self.diagnostics.iter().any(|d| d.message == m) {
             *self.repeats.entry(m).or_insert(0) += 1;
         } else {
             self.warn_at(span, m);

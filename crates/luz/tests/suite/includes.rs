@@ -117,3 +117,53 @@ fn include_declarations_warn_only_when_used() {
     );
     assert_eq!(used.matches("`quadric` objects").count(), 1, "{used}");
 }
+
+/// The scene's own declarations too: a missing feature in something declared and
+/// never used (an object not placed, a function no pattern calls) is not warned
+/// about, and does not count for `--strict`; used, it is, once. Warnings that are
+/// not about missing features (`#warning`) come out where they are.
+#[test]
+fn scene_declarations_warn_of_missing_features_only_when_used() {
+    let dir = crate::common::scratch("scene-deferred");
+    let render = |name: &str, body: &str, strict: bool| {
+        let p = dir.join(name);
+        std::fs::write(
+            &p,
+            format!("#version 3.7;\ncamera {{ location -5*z look_at 0 }}\n#declare Q = quadric {{ <1, 1, 1>, <0, 0, 0>, <0, 0, 0>, -1 }}\n#declare W = pigment {{ #warning \"kept\" rgb 1 }}\n{body}"),
+        )
+        .unwrap();
+        let out = dir.join(format!("{name}.png"));
+        let mut a = vec![
+            "render",
+            p.to_str().unwrap(),
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--output",
+            out.to_str().unwrap(),
+        ];
+        if strict {
+            a.push("--strict");
+        }
+        crate::common::run(&a)
+    };
+    let o = render("unused.pov", "sphere { 0, 1 }\n", true);
+    let err = crate::common::stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(!err.contains("quadric") && err.contains("kept"), "{err}");
+    let o = render(
+        "used.pov",
+        "object { Q }\nobject { Q translate x }\n",
+        false,
+    );
+    let err = crate::common::stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("used.pov:3:14") && err.contains("`quadric` objects"),
+        "{err}"
+    );
+    assert_eq!(err.matches("`quadric` objects").count(), 1, "{err}");
+    let o = render("strict.pov", "object { Q }\n", true);
+    assert_eq!(o.status.code(), Some(1), "{}", crate::common::stderr(&o));
+}
