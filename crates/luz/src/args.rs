@@ -267,11 +267,9 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             }
             "--form-factors" => {
                 let v = value(&mut i)?;
-                if v != "raycast" {
-                    return Err(format!(
-                        "--form-factors {v}: luz computes form factors by ray casting (raycast); the hemicube is not built yet"
-                    ));
-                }
+                r.radiosity.form_factors =
+                    luz_render::integrator::radiosity::FormFactors::from_name(&v)
+                        .ok_or_else(|| format!("--form-factors {v}: raycast or hemicube"))?;
             }
             "--max-memory" => {
                 let v = value(&mut i)?;

@@ -122,7 +122,9 @@ RENDER OPTIONS:
     --resume             (+C) continue an interrupted render from its checkpoint (FILE.luzckpt);
                          +C renders from the start when there is none
     --patch-size S       radiosity: longest patch edge (default: about 20000 patches)
-    --ff-rays N          radiosity: form-factor rays a patch (default 1024)
+    --ff-rays N          radiosity: form-factor rays a patch (default 1024; the hemicube's cells)
+    --form-factors F     radiosity: raycast (default; rays from the whole patch) or hemicube
+                         (cells of a hemicube at the patch's centre, about --ff-rays of them)
     --solver S           radiosity: gauss-seidel (default) or southwell
     --residual R         radiosity: stop the solver at this relative residual (default 1e-3)
     --max-memory SIZE    memory budget for the scene and its render, e.g. 512M, 4G (default:
@@ -877,10 +879,17 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         if !args.quiet && args.statistic_console {
             let links: usize = sol.form_factors.iter().map(Vec::len).sum();
             eprintln!(
-                "luz: radiosity: {} patches, {} form factors ({} rays a patch; objects' reciprocity within {:.3} %), {} {} to residual {:.2e}, in {:.3}s",
+                "luz: radiosity: {} patches, {} form factors ({}; objects' reciprocity within {:.3} %), {} {} to residual {:.2e}, in {:.3}s",
                 sol.patches.len(),
                 links,
-                ff_rays,
+                match args.radiosity.form_factors {
+                    luz_render::integrator::radiosity::FormFactors::RayCast =>
+                        format!("{ff_rays} rays a patch"),
+                    luz_render::integrator::radiosity::FormFactors::Hemicube => {
+                        let r = luz_render::integrator::radiosity::hemicube_resolution(ff_rays);
+                        format!("hemicube of {r} x {r}, {} cells", 3 * r * r)
+                    }
+                },
                 100.0 * sol.reciprocity_error(),
                 sol.residuals.len(),
                 match args.radiosity.solver {

@@ -25,6 +25,12 @@
 //!   (Malley's method: it is an unbiased estimate, reciprocity holding in
 //!   expectation). Rays are traced against the patches themselves, through a
 //!   triangle BVH.
+//! - **Form factors by hemicube** (`--form-factors hemicube`): the hemisphere
+//!   above each patch's centre through the cells of a hemicube ([`Hemicube`]),
+//!   about `rays` cells a patch; each cell's delta form factor goes to the patch
+//!   its centre sees. It estimates the point-to-patch factor at the centre, so
+//!   it needs patches small against their distances (the classic hemicube
+//!   error), and it aliases where a cell is large against a far patch.
 //! - **Solvers.** Gauss-Seidel sweeps until the largest change of a sweep is
 //!   below `tolerance` × the largest radiosity; Southwell shoots the patch with
 //!   the most unshot power until the unshot power is below `tolerance` × the
@@ -71,13 +77,35 @@ impl Solver {
     }
 }
 
+/// How form factors are estimated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FormFactors {
+    /// Rays from points uniform over the patch, cosine-distributed (Malley).
+    RayCast,
+    /// A hemicube at the patch's centre (Cohen & Greenberg 1985).
+    Hemicube,
+}
+
+impl FormFactors {
+    /// The method `--form-factors NAME` names.
+    pub fn from_name(name: &str) -> Option<FormFactors> {
+        match name {
+            "raycast" | "ray-cast" | "rays" => Some(FormFactors::RayCast),
+            "hemicube" => Some(FormFactors::Hemicube),
+            _ => None,
+        }
+    }
+}
+
 /// Settings of the radiosity method.
 #[derive(Clone, Copy, Debug)]
 pub struct RadiosityOptions {
     /// Longest patch edge (world units); 0: a fiftieth of the scene's diagonal.
     pub patch_size: f64,
-    /// Form-factor rays per patch.
+    /// Form-factor rays per patch (for the hemicube: about its number of cells).
     pub rays: u32,
+    /// Ray casting or the hemicube.
+    pub form_factors: FormFactors,
     /// The solver.
     pub solver: Solver,
     /// Relative residual at which the solver stops.
@@ -91,6 +119,7 @@ impl Default for RadiosityOptions {
         RadiosityOptions {
             patch_size: 0.0,
             rays: 1024,
+            form_factors: FormFactors::RayCast,
             solver: Solver::GaussSeidel,
             tolerance: 1e-3,
             show_patches: false,
@@ -605,6 +634,8 @@ impl RadiosityMethod<'_> {
         cancel: &AtomicBool,
     ) -> Result<Vec<Vec<(u32, f32)>>, String> {
         let n = self.options.rays.max(1);
+        let hemicube = (self.options.form_factors == FormFactors::Hemicube)
+            .then(|| Hemicube::new(hemicube_resolution(n)));
         let positions = &s.positions;
         let over_budget = std::sync::atomic::AtomicBool::new(false);
         let rows: Vec<Option<Vec<(u32, f32)>>> = (0..s.patches.len())
@@ -622,6 +653,9 @@ impl RadiosityMethod<'_> {
                 }
                 let p = &s.patches[i];
                 let [a, b, c] = p.corners.map(|k| positions[k as usize]);
+                if let Some(h) = &hemicube {
+                    return Some(h.row(s, i, [a, b, c]));
+                }
                 let frame = Frame::new(p.normal);
                 let sampler = SobolSampler::for_pixel(i as u32, 0, 0xF0F0, n);
                 let (pos, dir) = (sampler.dimension_2d(0), sampler.dimension_2d(1));
@@ -668,6 +702,103 @@ impl RadiosityMethod<'_> {
         rows.into_iter()
             .map(|r| r.ok_or_else(|| stopped("computing form factors")))
             .collect()
+    }
+}
+
+/// The hemicube's side for about `cells` cells: a top face of `r × r` and four
+/// half faces of `r × r/2` make `3 r²`; `r` even, at least 8.
+pub fn hemicube_resolution(cells: u32) -> u32 {
+    let r = ((f64::from(cells) / 3.0).sqrt().round() as u32).max(8);
+    r + r % 2
+}
+
+/// A hemicube (Cohen & Greenberg 1985): the hemisphere above a patch's centre
+/// seen through the five faces of half a cube, cut into cells, each with its
+/// delta form factor — on the top face (z = 1) `ΔA / (π (x² + y² + 1)²)`, on a
+/// side (x = 1) `z ΔA / (π (y² + z² + 1)²)` — normalised to sum to 1. What a cell
+/// sees is found by one ray through its centre into the patches' BVH: the item
+/// buffer of a z-buffered hemicube, one sample a cell. Each patch turns its
+/// hemicube about its normal by an angle of its own, so that the cells' aliasing
+/// does not line up from patch to patch.
+pub struct Hemicube {
+    /// Cell directions in the patch's frame (z along the normal) and their
+    /// delta form factors.
+    pub cells: Vec<(Vec3, f64)>,
+}
+
+impl Hemicube {
+    /// The cells of a hemicube of side `r` (even).
+    pub fn new(r: u32) -> Hemicube {
+        let r = r.max(2) + r % 2;
+        let d = 2.0 / f64::from(r);
+        let da = d * d;
+        let mut cells = Vec::with_capacity(3 * (r * r) as usize);
+        let pi = std::f64::consts::PI;
+        for i in 0..r {
+            for j in 0..r {
+                let (x, y) = (
+                    -1.0 + (f64::from(i) + 0.5) * d,
+                    -1.0 + (f64::from(j) + 0.5) * d,
+                );
+                let q = x * x + y * y + 1.0;
+                cells.push((Vec3::new(x, y, 1.0), da / (pi * q * q)));
+            }
+        }
+        for i in 0..r {
+            for k in 0..r / 2 {
+                let (u, z) = (-1.0 + (f64::from(i) + 0.5) * d, (f64::from(k) + 0.5) * d);
+                let q = u * u + z * z + 1.0;
+                let w = z * da / (pi * q * q);
+                for dir in [
+                    Vec3::new(1.0, u, z),
+                    Vec3::new(-1.0, -u, z),
+                    Vec3::new(-u, 1.0, z),
+                    Vec3::new(u, -1.0, z),
+                ] {
+                    cells.push((dir, w));
+                }
+            }
+        }
+        let sum: f64 = cells.iter().map(|c| c.1).sum();
+        for c in &mut cells {
+            c.0 = c.0.normalize();
+            c.1 /= sum;
+        }
+        Hemicube { cells }
+    }
+
+    /// Patch `i`'s row of form factors, from its centre.
+    fn row(&self, s: &Solution, i: usize, [a, b, c]: [Vec3; 3]) -> Vec<(u32, f32)> {
+        let p = &s.patches[i];
+        let centre = (a + b + c) / 3.0;
+        let origin = centre + p.normal * lift(p, centre);
+        let frame = Frame::new(p.normal);
+        let turn = std::f64::consts::TAU
+            * (crate::sampling::mix64(i as u64 ^ 0x4E_4D1C) >> 11) as f64
+            / (1u64 << 53) as f64;
+        let (sin, cos) = turn.sin_cos();
+        let mut hits: Vec<(u32, f64)> = Vec::new();
+        for &(dir, w) in &self.cells {
+            let local = Vec3::new(dir.x * cos - dir.y * sin, dir.x * sin + dir.y * cos, dir.z);
+            let mut ray = tri_ray(origin, frame.to_world(local));
+            ray.t_min = 0.0;
+            if let Some((j, _, _, _)) = s.first_patch(&ray) {
+                if s.patches[j as usize].triangle != p.triangle {
+                    hits.push((j, w));
+                }
+            }
+        }
+        hits.sort_unstable_by_key(|h| h.0);
+        let mut row: Vec<(u32, f32)> = Vec::new();
+        let mut acc = 0.0;
+        for (k, &(j, w)) in hits.iter().enumerate() {
+            acc += w;
+            if hits.get(k + 1).is_none_or(|n| n.0 != j) {
+                row.push((j, acc as f32));
+                acc = 0.0;
+            }
+        }
+        row
     }
 }
 
@@ -846,5 +977,38 @@ impl Integrator for RadiosityMethod<'_> {
 
     fn radiosity_solution(&self) -> Option<&Solution> {
         self.solution.as_ref()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hemicube's delta form factors sum to 1 and weigh directions by
+    /// cos θ / π: the cells within θ < α of the normal carry sin² α, the form
+    /// factor from a point to a cap of the hemisphere.
+    #[test]
+    fn hemicube_cells_weigh_the_hemisphere_by_the_cosine() {
+        assert_eq!(hemicube_resolution(1024), 18);
+        assert_eq!(hemicube_resolution(3), 8);
+        let h = Hemicube::new(64);
+        assert_eq!(h.cells.len(), 3 * 64 * 64);
+        let sum: f64 = h.cells.iter().map(|c| c.1).sum();
+        assert!((sum - 1.0).abs() < 1e-12);
+        for deg in [20.0f64, 45.0, 60.0, 80.0] {
+            let a = deg.to_radians();
+            let cap: f64 = h
+                .cells
+                .iter()
+                .filter(|c| c.0.z > a.cos())
+                .map(|c| c.1)
+                .sum();
+            let want = a.sin().powi(2);
+            assert!(
+                (cap - want).abs() < 0.01 * want + 2e-3,
+                "cap of {deg}°: {cap} against {want}"
+            );
+        }
+        assert!(h.cells.iter().all(|c| c.0.z > 0.0 && c.1 > 0.0));
     }
 }

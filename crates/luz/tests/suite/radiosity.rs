@@ -110,7 +110,7 @@ const WHITE: &str = "pigment { rgb 1 } finish { ambient 0 diffuse 1 }";
 
 /// Howell's catalogue through the exported solution: a white receiver facing
 /// an emitter of exitance π has radiosity π·F, F its form factor to the
-/// emitter.
+/// emitter; by ray casting and by hemicube.
 #[test]
 fn form_factors_of_howells_catalogue_come_out_of_the_solution() {
     let dir = scratch("rad-howell");
@@ -162,21 +162,34 @@ fn form_factors_of_howells_catalogue_come_out_of_the_solution() {
             &|p, n| p.iter().all(|v| v[1].abs() < 1e-9) && n[1] > 0.0,
         ),
     ];
-    for (i, (what, scene, want, keep)) in cases.iter().enumerate() {
-        let ply = solve(
-            &dir,
-            &format!("h{i}"),
-            scene,
-            &["--patch-size", "0.1", "--ff-rays", "4096"],
-        );
-        let f = ply.mean_red(keep) / std::f64::consts::PI;
-        let err = (f - want).abs() / want;
-        eprintln!("{what}: F = {f:.5} (Howell {want}, {:.3} %)", 100.0 * err);
-        assert!(
-            err < 0.005,
-            "{what}: F = {f:.5}, Howell {want} ({:.2} %)",
-            100.0 * err
-        );
+    // Ray casting within 0.5 %, the hemicube within 1 %.
+    for (method, tolerance) in [("raycast", 0.005), ("hemicube", 0.01)] {
+        for (i, (what, scene, want, keep)) in cases.iter().enumerate() {
+            let ply = solve(
+                &dir,
+                &format!("h{i}-{method}"),
+                scene,
+                &[
+                    "--patch-size",
+                    "0.1",
+                    "--ff-rays",
+                    "4096",
+                    "--form-factors",
+                    method,
+                ],
+            );
+            let f = ply.mean_red(keep) / std::f64::consts::PI;
+            let err = (f - want).abs() / want;
+            eprintln!(
+                "{method}: {what}: F = {f:.5} (Howell {want}, {:.3} %)",
+                100.0 * err
+            );
+            assert!(
+                err < tolerance,
+                "{method}: {what}: F = {f:.5}, Howell {want} ({:.2} %)",
+                100.0 * err
+            );
+        }
     }
 }
 
