@@ -516,6 +516,11 @@ impl RadiosityMethod<'_> {
         if patches.is_empty() {
             return Err("radiosity: the scene has no surface to cut into patches".into());
         }
+        // The patches that emit themselves (not those POV-Ray's lights light).
+        let emitting: Vec<bool> = patches
+            .iter()
+            .map(|p| p.emission.luminance() > 0.0)
+            .collect();
         self.add_direct_light(&positions, &mut patches, cancel)?;
         // The geometric triangles, for rays.
         let mut mesh = TriangleMesh::default();
@@ -541,7 +546,7 @@ impl RadiosityMethod<'_> {
             mesh,
             bvh,
         };
-        s.form_factors = self.form_factors(&s, cancel)?;
+        s.form_factors = self.form_factors(&s, &emitting, cancel)?;
         let (b, residuals) = match self.options.solver {
             Solver::GaussSeidel => gauss_seidel(&s, self.options.tolerance, cancel),
             Solver::Southwell => southwell(&s, self.options.tolerance, cancel),
@@ -631,11 +636,13 @@ impl RadiosityMethod<'_> {
     fn form_factors(
         &self,
         s: &Solution,
+        emitting: &[bool],
         cancel: &AtomicBool,
     ) -> Result<Vec<Vec<(u32, f32)>>, String> {
         let n = self.options.rays.max(1);
         let hemicube = (self.options.form_factors == FormFactors::Hemicube)
             .then(|| Hemicube::new(hemicube_resolution(n)));
+        let emitters = Emitters::new(s, emitting, n / 4);
         let positions = &s.positions;
         let over_budget = std::sync::atomic::AtomicBool::new(false);
         let rows: Vec<Option<Vec<(u32, f32)>>> = (0..s.patches.len())
@@ -659,30 +666,74 @@ impl RadiosityMethod<'_> {
                 let frame = Frame::new(p.normal);
                 let sampler = SobolSampler::for_pixel(i as u32, 0, 0xF0F0, n);
                 let (pos, dir) = (sampler.dimension_2d(0), sampler.dimension_2d(1));
-                let mut hits: Vec<u32> = Vec::with_capacity(n as usize);
+                let mut hits: Vec<(u32, f64)> = Vec::with_capacity(n as usize);
                 let eps = lift(p, a);
+                let (n1, n2) = (f64::from(n), f64::from(emitters.samples));
                 for k in 0..n {
                     let (b1, b2) = uniform_triangle(pos.get(k));
                     let o = a * (1.0 - b1 - b2) + b * b1 + c * b2 + p.normal * eps;
                     let d = frame.to_world(cosine_hemisphere(dir.get(k)));
                     let mut ray = tri_ray(o, d);
                     ray.t_min = 0.0;
-                    if let Some((j, _, _, _)) = s.first_patch(&ray) {
-                        if s.patches[j as usize].triangle != p.triangle {
-                            hits.push(j);
+                    if let Some((j, _, _, t)) = s.first_patch(&ray) {
+                        let q = &s.patches[j as usize];
+                        if q.triangle == p.triangle {
+                            continue;
+                        }
+                        let w = if emitters.contains(j) {
+                            // Also reached by sampling the emitters: the balance
+                            // heuristic's share of this ray.
+                            let p1 = p.normal.dot(d).max(0.0) * std::f64::consts::FRAC_1_PI;
+                            let p2 = t * t / (q.normal.dot(d).abs() * emitters.area).max(1e-300);
+                            p1 / (n1 * p1 + n2 * p2)
+                        } else {
+                            1.0 / n1
+                        };
+                        hits.push((j, w));
+                    }
+                }
+                // Points on the emitters, chosen by area, seen from points on the
+                // patch: the other technique, which small lights need.
+                if emitters.samples > 0 {
+                    let es = SobolSampler::for_pixel(i as u32, 1, 0xE417, emitters.samples);
+                    let (from, pick, on) =
+                        (es.dimension_2d(0), es.dimension_2d(1), es.dimension_2d(2));
+                    for k in 0..emitters.samples {
+                        let (b1, b2) = uniform_triangle(from.get(k));
+                        let x = a * (1.0 - b1 - b2) + b * b1 + c * b2 + p.normal * eps;
+                        let (j, y) = emitters.sample(s, pick.get(k)[0], on.get(k));
+                        let q = &s.patches[j as usize];
+                        if q.triangle == p.triangle {
+                            continue;
+                        }
+                        let to = y - x;
+                        let r2 = to.dot(to);
+                        if r2 <= 0.0 {
+                            continue;
+                        }
+                        let d = to / r2.sqrt();
+                        let (cx, cy) = (p.normal.dot(d), -q.normal.dot(d));
+                        if cx <= 0.0 || cy <= 0.0 {
+                            continue;
+                        }
+                        let mut ray = tri_ray(x, d);
+                        ray.t_min = 0.0;
+                        if s.first_patch(&ray).is_some_and(|h| h.0 == j) {
+                            let p1 = cx * std::f64::consts::FRAC_1_PI;
+                            let p2 = r2 / (cy * emitters.area);
+                            hits.push((j, p1 / (n1 * p1 + n2 * p2)));
                         }
                     }
                 }
-                hits.sort_unstable();
+                hits.sort_unstable_by_key(|h| h.0);
                 let mut row: Vec<(u32, f32)> = Vec::new();
-                for j in hits {
-                    match row.last_mut() {
-                        Some((last, c)) if *last == j => *c += 1.0,
-                        _ => row.push((j, 1.0)),
+                let mut acc = 0.0;
+                for (k, &(j, w)) in hits.iter().enumerate() {
+                    acc += w;
+                    if hits.get(k + 1).is_none_or(|h| h.0 != j) {
+                        row.push((j, acc as f32));
+                        acc = 0.0;
                     }
-                }
-                for e in &mut row {
-                    e.1 /= n as f32;
                 }
                 Some(row)
             })
@@ -702,6 +753,68 @@ impl RadiosityMethod<'_> {
         rows.into_iter()
             .map(|r| r.ok_or_else(|| stopped("computing form factors")))
             .collect()
+    }
+}
+
+/// The emitting patches, to be sampled by area: ray-cast form factors to them
+/// combine cosine rays with points on the emitters (multiple importance
+/// sampling, balance heuristic), since a small light is met by few cosine rays.
+/// Used when the emitters cover less than a quarter of the surfaces.
+struct Emitters {
+    /// Emitting patches and the running sum of their areas.
+    patches: Vec<(u32, f64)>,
+    /// Their total area, m².
+    area: f64,
+    /// Points on them a patch (0: none emits).
+    samples: u32,
+    /// Which patches emit.
+    is: Vec<bool>,
+}
+
+impl Emitters {
+    fn new(s: &Solution, emitting: &[bool], samples: u32) -> Emitters {
+        let mut patches = Vec::new();
+        let mut area = 0.0;
+        for (i, p) in s.patches.iter().enumerate() {
+            if emitting[i] {
+                area += p.area;
+                patches.push((i as u32, area));
+            }
+        }
+        // Sampling by area pays where lights are small; where emitters are a
+        // large share of the surfaces (an enclosure that glows), cosine rays
+        // meet them well and stay alone.
+        let total: f64 = s.patches.iter().map(|p| p.area).sum();
+        let small = area < 0.25 * total;
+        Emitters {
+            samples: if patches.is_empty() || !small {
+                0
+            } else {
+                samples.max(16)
+            },
+            patches,
+            area,
+            is: emitting.to_vec(),
+        }
+    }
+
+    fn contains(&self, j: u32) -> bool {
+        self.samples > 0 && self.is[j as usize]
+    }
+
+    /// An emitting patch chosen by area with `u`, and a uniform point on it.
+    fn sample(&self, s: &Solution, u: f64, uv: [f64; 2]) -> (u32, Vec3) {
+        let target = u * self.area;
+        let k = self
+            .patches
+            .partition_point(|&(_, cum)| cum <= target)
+            .min(self.patches.len() - 1);
+        let j = self.patches[k].0;
+        let [a, b, c] = s.patches[j as usize]
+            .corners
+            .map(|v| s.positions[v as usize]);
+        let (b1, b2) = uniform_triangle(uv);
+        (j, a * (1.0 - b1 - b2) + b * b1 + c * b2)
     }
 }
 

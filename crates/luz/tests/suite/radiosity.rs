@@ -115,7 +115,7 @@ const WHITE: &str = "pigment { rgb 1 } finish { ambient 0 diffuse 1 }";
 fn form_factors_of_howells_catalogue_come_out_of_the_solution() {
     let dir = scratch("rad-howell");
     type Keep<'a> = &'a dyn Fn([[f64; 3]; 3], [f64; 3]) -> bool;
-    let cases: [(&str, String, f64, Keep); 5] = [
+    let cases: [(&str, String, f64, Keep); 6] = [
         (
             "parallel unit squares one unit apart",
             format!(
@@ -151,6 +151,20 @@ fn form_factors_of_howells_catalogue_come_out_of_the_solution() {
             ),
             0.19224,
             &|p, n| p.iter().all(|v| v[1] > 1.0) && n[1] < 0.0,
+        ),
+        (
+            // Parallel rectangles in general position (Howell C-12): F from the
+            // 0.5 × 0.5 emitter to the receiver 0.73084, so from the 3 × 3 receiver
+            // to the emitter 0.73084 · 0.25 / 9 (the emitter's vertices run so that
+            // its emitting side faces down). A light this small against the scene
+            // is where luz adds points on the emitter to the cosine rays.
+            "a 3 x 3 square under a coaxial 0.5 x 0.5 emitter one unit above",
+            format!(
+                "polygon {{ 5, <-0.25,1,-0.25>, <-0.25,1,0.25>, <0.25,1,0.25>, <0.25,1,-0.25>, <-0.25,1,-0.25> {EMITTER} }}\n\
+                 polygon {{ 5, <-1.5,0,-1.5>, <1.5,0,-1.5>, <1.5,0,1.5>, <-1.5,0,1.5>, <-1.5,0,-1.5> {WHITE} }}\n"
+            ),
+            0.730_843_2 * 0.25 / 9.0,
+            &|p, n| p.iter().all(|v| v[1].abs() < 1e-9) && n[1] > 0.0,
         ),
         (
             "a small area on the axis of a disc of radius R at height R",
@@ -245,7 +259,7 @@ fn a_closed_enclosure_has_radiosity_e_over_one_minus_rho_by_both_solvers() {
 
 /// Mitsuba's Cornell box by radiosity against Mitsuba's 8192-spp path-traced
 /// reference: every channel's mean within 2 %, and HDR-FLIP (the issue asks
-/// for 0.08; this checks what luz reaches today, 0.09 at these settings).
+/// for 0.08), with the issue's command: luz's default patches and rays.
 #[test]
 fn the_cornell_box_by_radiosity_agrees_with_mitsubas_reference() {
     let Some(shared) = shared_or_skip() else {
@@ -262,10 +276,6 @@ fn the_cornell_box_by_radiosity_agrees_with_mitsubas_reference() {
         "256",
         "--height",
         "256",
-        "--patch-size",
-        "0.1",
-        "--ff-rays",
-        "2048",
         "--output",
         out.to_str().unwrap(),
     ]);
@@ -279,10 +289,15 @@ fn the_cornell_box_by_radiosity_agrees_with_mitsubas_reference() {
     };
     for c in 0..3 {
         let (a, b) = (mean(&img, c), mean(&reference, c));
+        eprintln!(
+            "channel {c}: {a:.5} against {b:.5} ({:+.2} %)",
+            100.0 * (a / b - 1.0)
+        );
         assert!((a - b).abs() / b < 0.02, "channel {c}: {a} against {b}");
     }
     let flip = luz_image::mean_hdr_flip(&reference, &img).unwrap();
-    assert!(flip < 0.10, "HDR-FLIP {flip}");
+    eprintln!("HDR-FLIP {flip:.4}");
+    assert!(flip <= 0.08, "HDR-FLIP {flip}");
 }
 
 /// `--view patches` shows the mesh: a colour per patch.
