@@ -1255,18 +1255,19 @@ impl Parser {
             if self.eat("}")? {
                 break;
             }
+            // The first initialiser too many is where the error is.
+            let at = self.peek_token()?.span;
+            n += 1;
+            if n > dims[0] {
+                return Err(self.error_at(
+                    at,
+                    format!("more than {} initialisers in an array dimension", dims[0]),
+                ));
+            }
             if dims.len() > 1 {
                 self.parse_array_init(&dims[1..], out)?;
             } else {
                 out.push(self.parse_rvalue()?);
-            }
-            n += 1;
-            if n > dims[0] {
-                let sp = self.peek_token()?.span;
-                return Err(self.error_at(
-                    sp,
-                    format!("more than {} initialisers in an array dimension", dims[0]),
-                ));
             }
             self.eat(",")?;
         }

@@ -897,8 +897,10 @@ impl Parser {
                             if !matches!(p.next_raw_kind(), Some(TokenKind::Punct(",")))
                                 || !matches!(p.raw_kind_after_comma(), Some(TokenKind::Number(_)))
                             {
-                                if v.iter().any(|&x| x < 0.0 || x.fract() != 0.0) {
-                                    let sp = p.last_span;
+                                if let Some(k) = v.iter().position(|&x| x < 0.0 || x.fract() != 0.0)
+                                {
+                                    let sp =
+                                        p.literal_vector3_spans().map_or(p.last_span, |s| s[k]);
                                     return Err(p.error_at(
                                         sp,
                                         "face indices must be non-negative whole numbers",
@@ -906,6 +908,7 @@ impl Parser {
                                 }
                                 return Ok(([v[0] as u32, v[1] as u32, v[2] as u32], None));
                             }
+                            let spans = p.literal_vector3_spans();
                             let sp = p.last_span;
                             let tex = {
                                 p.next()?;
@@ -921,7 +924,8 @@ impl Parser {
                                 }
                                 Some(a as u32)
                             };
-                            if v.iter().any(|&x| x < 0.0) {
+                            if let Some(k) = v.iter().position(|&x| x < 0.0) {
+                                let sp = spans.map_or(sp, |s| s[k]);
                                 return Err(p.error_at(sp, "negative face index"));
                             }
                             return Ok(([v[0] as u32, v[1] as u32, v[2] as u32], tex));

@@ -642,7 +642,14 @@ impl Parser {
             }
             TokenKind::Punct("}") => Ok(None),
             // A block that runs to the end of its file: point at the `{` left open.
-            TokenKind::Eof => match self.unclosed_brace(t.span.file) {
+            // The `{` may be in an include file whose tokens ran on into this one.
+            TokenKind::Eof => match self.unclosed_brace(t.span.file).or_else(|| {
+                self.file_tokens
+                    .values()
+                    .filter(|(id, _)| *id != t.span.file)
+                    .filter_map(|(id, _)| self.unclosed_brace(*id))
+                    .max_by_key(|s| (s.file, s.start))
+            }) {
                 Some(open) => Err(self.error_at(
                     open,
                     format!("{expected}, found the end of the file: this `{{` is never closed"),
@@ -686,6 +693,39 @@ impl Parser {
     /// `[,] < n , n , n >` with plain numbers (optionally signed), take them and return
     /// the vector; otherwise take nothing. Directives, macros and expressions fall back
     /// to the general parser.
+    /// The spans of the three components (sign and number) of the literal vector
+    /// [`Parser::try_literal_vector3`] has just taken, for errors about one of them.
+    pub(crate) fn literal_vector3_spans(&self) -> Option<[Span; 3]> {
+        let f = self.frames.last()?;
+        let toks = &f.tokens[..f.pos];
+        let mut i = toks.len().checked_sub(1)?;
+        if !matches!(toks[i].kind, TokenKind::Punct(">")) {
+            return None;
+        }
+        let mut spans = [toks[i].span; 3];
+        for k in (0..3).rev() {
+            i = i.checked_sub(1)?;
+            let number = toks[i].span;
+            let mut start = number;
+            if i > 0
+                && matches!(
+                    toks[i - 1].kind,
+                    TokenKind::Punct("-") | TokenKind::Punct("+")
+                )
+            {
+                i -= 1;
+                start = toks[i].span;
+            }
+            spans[k] = Span {
+                file: number.file,
+                start: start.start,
+                end: number.end,
+            };
+            i = i.checked_sub(1)?;
+        }
+        Some(spans)
+    }
+
     pub(crate) fn try_literal_vector3(&mut self) -> Option<[f64; 3]> {
         if self.peeked.is_some() {
             return None;
@@ -928,7 +968,9 @@ impl Parser {
                 self.enter_if(defined, span)
             }
             "else" | "elseif" => {
-                match self.conds.last() {
+                // A macro's body or an include file sees only its own conditions.
+                let base = self.frames.last().map_or(0, |f| f.cond_base);
+                match self.conds.last().filter(|_| self.conds.len() > base) {
                     Some(Cond::If) => {
                         self.conds.pop();
                         self.skip_to_end(span)
@@ -960,7 +1002,11 @@ impl Parser {
                 self.expect(")", "to close #switch")?;
                 self.switch_find_clause(v, span)
             }
-            "case" | "range" => match self.conds.last() {
+            "case" | "range" => match self
+                .conds
+                .last()
+                .filter(|_| self.conds.len() > self.frames.last().map_or(0, |f| f.cond_base))
+            {
                 Some(Cond::Switch) => {
                     // Fall through from the clause above: skip the label.
                     self.expect("(", "after #case")?;
@@ -975,7 +1021,25 @@ impl Parser {
                 _ => Err(self.error_at(span, format!("#{name} outside a #switch"))),
             },
             "break" => {
-                let Some(pos) = self.conds.iter().rposition(|c| !matches!(c, Cond::If)) else {
+                let base = self.frames.last().map_or(0, |f| f.cond_base);
+                let Some(pos) = self.conds[base..]
+                    .iter()
+                    .rposition(|c| !matches!(c, Cond::If))
+                    .map(|p| p + base)
+                else {
+                    // In a macro's body, outside its own loops: the macro ends here,
+                    // as in POV-Ray 3.7.
+                    if matches!(
+                        self.frames.last(),
+                        Some(Frame {
+                            kind: FrameKind::Macro { .. },
+                            ..
+                        })
+                    ) {
+                        self.conds.truncate(base);
+                        self.pop_frame();
+                        return Ok(());
+                    }
                     return Err(self.error_at(span, "#break outside #switch, #while or #for"));
                 };
                 let n_if = self.conds.len() - 1 - pos;

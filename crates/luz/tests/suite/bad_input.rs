@@ -211,62 +211,171 @@ const CASES: &[(&str, &str, &str, usize, usize)] = &[
     ),
 ];
 
+#[allow(clippy::too_many_arguments)]
+/// Render `NAME.pov` (with `text`, and `files` beside it) and say what is wrong, if
+/// anything, with its error: it must exit with 1, write no image, not panic, and say
+/// `LOCATED:LINE:COL: error` (LOCATED the scene's or an include file's name) with
+/// `expected`, the source line and a caret.
+pub fn located_error_problem(
+    dir: &std::path::Path,
+    name: &str,
+    files: &[(&str, &str)],
+    text: &str,
+    expected: &str,
+    located: &str,
+    line: usize,
+    col: usize,
+) -> Option<String> {
+    for (f, t) in files {
+        std::fs::write(dir.join(f), t).unwrap();
+    }
+    let scene = dir.join(format!("{name}.pov"));
+    std::fs::write(&scene, text).unwrap();
+    let out = dir.join(format!("{name}.png"));
+    let o = crate::common::luz()
+        .current_dir(dir)
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "--quiet",
+        ])
+        .env("LUZ_MAX_LOOP_ITERATIONS", "200000")
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    let location = format!("{located}:{line}:{col}: error");
+    let problems: Vec<&str> = [
+        (o.status.code() != Some(1), "exit code is not 1"),
+        (err.contains("panicked"), "panicked"),
+        (out.exists(), "an output file was written"),
+        (!err.contains(&location), "wrong or missing location"),
+        (
+            !err.contains(expected),
+            "message does not say what is wrong",
+        ),
+        (
+            !err.lines().any(|l| {
+                l.trim_start().starts_with("| ") && l.contains('^') || l.trim_end().ends_with('^')
+            }),
+            "no caret",
+        ),
+    ]
+    .iter()
+    .filter(|(bad, _)| *bad)
+    .map(|(_, what)| *what)
+    .collect();
+    (!problems.is_empty()).then(|| {
+        format!(
+            "{name}: {} (expected `{location}` and \"{expected}\"), got exit {:?}:\n{err}",
+            problems.join(", "),
+            o.status.code()
+        )
+    })
+}
+
 #[test]
 fn malformed_scenes_give_located_errors() {
     assert!(CASES.len() >= 20);
     let dir = scratch("bad-input");
-    let mut failures = Vec::new();
-    for (name, text, expected, line, col) in CASES {
-        let scene = dir.join(format!("{name}.pov"));
-        std::fs::write(&scene, text).unwrap();
-        let out = dir.join(format!("{name}.png"));
-        let o = crate::common::luz()
-            .args([
-                "render",
-                scene.to_str().unwrap(),
-                "--output",
-                out.to_str().unwrap(),
-                "--width",
-                "16",
-                "--height",
-                "12",
-                "--quiet",
-            ])
-            .env("LUZ_MAX_LOOP_ITERATIONS", "200000")
-            .output()
-            .unwrap();
-        let err = stderr(&o);
-        let location = format!("{name}.pov:{line}:{col}: error");
-        let problems: Vec<&str> = [
-            (o.status.code() != Some(1), "exit code is not 1"),
-            (err.contains("panicked"), "panicked"),
-            (out.exists(), "an output file was written"),
-            (!err.contains(&location), "wrong or missing location"),
-            (
-                !err.contains(expected),
-                "message does not say what is wrong",
-            ),
-            (
-                !err.lines().any(|l| {
-                    l.trim_start().starts_with("| ") && l.contains('^')
-                        || l.trim_end().ends_with('^')
-                }),
-                "no caret",
-            ),
-        ]
+    let failures: Vec<String> = CASES
         .iter()
-        .filter(|(bad, _)| *bad)
-        .map(|(_, what)| *what)
+        .filter_map(|(name, text, expected, line, col)| {
+            located_error_problem(
+                &dir,
+                name,
+                &[],
+                text,
+                expected,
+                &format!("{name}.pov"),
+                *line,
+                *col,
+            )
+        })
         .collect();
-        if !problems.is_empty() {
-            failures.push(format!(
-                "{name}: {} (expected `{location}` and \"{expected}\"), got exit {:?}:\n{err}",
-                problems.join(", "),
-                o.status.code()
-            ));
-        }
-    }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Every other located error message of the parser (`error_spans.rs`), each with
+/// its exact place.
+#[test]
+fn every_parse_error_message_is_located_where_it_is() {
+    use crate::error_spans::{MORE_CASES, MORE_CASES_WITH_FILES};
+    let dir = scratch("error-spans");
+    let mut names = std::collections::HashSet::new();
+    let mut failures = Vec::new();
+    for (name, text, expected, line, col) in MORE_CASES {
+        assert!(names.insert(*name), "{name} twice");
+        failures.extend(located_error_problem(
+            &dir,
+            name,
+            &[],
+            text,
+            expected,
+            &format!("{name}.pov"),
+            *line,
+            *col,
+        ));
+    }
+    for (name, files, text, expected, located, line, col) in MORE_CASES_WITH_FILES {
+        assert!(names.insert(*name), "{name} twice");
+        failures.extend(located_error_problem(
+            &dir, name, files, text, expected, located, *line, *col,
+        ));
+    }
+    assert!(
+        CASES.iter().all(|c| !names.contains(c.0)),
+        "a name of error_spans.rs is also in CASES"
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A `#break` in a macro's body, outside the macro's own loops, ends the macro
+/// (as in POV-Ray 3.7), not the caller's `#while`.
+#[test]
+fn a_break_in_a_macro_ends_the_macro() {
+    let dir = scratch("break-macro");
+    let scene = dir.join("b.pov");
+    std::fs::write(
+        &scene,
+        "#macro M(N)\n  #debug concat(\"in M \", str(N,0,0), \"\\n\")\n  #if (1) #break #end\n  #debug \"after break\\n\"\n#end\n\
+         #declare I = 0;\n#while (I < 3)\n  #declare I = I + 1;\n  M(I)\n  #debug concat(\"after M \", str(I,0,0), \"\\n\")\n#end\n\
+         #debug \"done\\n\"\nsphere { 0, 1 }\n",
+    )
+    .unwrap();
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "-F",
+    ]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("in M") || l.starts_with("after") || *l == "done")
+        .collect();
+    assert_eq!(
+        lines,
+        [
+            "in M 1",
+            "after M 1",
+            "in M 2",
+            "after M 2",
+            "in M 3",
+            "after M 3",
+            "done"
+        ],
+        "{err}"
+    );
 }
 
 #[test]

@@ -3,6 +3,7 @@
 mod bad_input;
 mod cli;
 mod common;
+mod error_spans;
 mod includes;
 mod path;
 mod radiosity;

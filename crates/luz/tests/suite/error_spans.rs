@@ -1,0 +1,1106 @@
+//! Every located error message of the scene parser (`crates/luz-pov/src`), each triggered by a
+//! tiny scene, with the exact place it is reported at. These complement `bad_input.rs`'s
+//! `CASES` (which already cover 29 of the messages): each case here is a message, or a source
+//! site of a message, that those do not reach.
+//!
+//! [`MORE_CASES`] has `CASES`'s shape: (name, scene text, expected message part, line, column),
+//! the scene written as `NAME.pov` in a scratch folder and rendered with
+//! `luz render NAME.pov --output NAME.png --width 16 --height 12 --quiet` and
+//! `LUZ_MAX_LOOP_ITERATIONS=200000`: exit code 1, no output file, `NAME.pov:LINE:COL: error`
+//! and the message part in stderr. A few scenes read themselves, so they rely on being named
+//! `NAME.pov` (said in their group's comment).
+//!
+//! [`MORE_CASES_WITH_FILES`] also writes the listed files next to the scene first; its location
+//! is `FILE:LINE:COL: error`, FILE being the file named in the case (an include file or the scene).
+
+/// (name, scene text, expected message part, line, column of the error).
+pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
+    // lexer.rs `tokenize`: a `#` with no directive name (reported by parser.rs `Parser::new`).
+    (
+        "hash_alone",
+        "#\n",
+        "`#` must be followed by a directive name",
+        1,
+        1,
+    ),
+    // expr.rs `parse_float`: a vector, or another kind, where a float is wanted;
+    // objects.rs `parse_float_no_gt`: the same message inside `matrix < >`.
+    (
+        "float_got_vector",
+        "sphere { 0, <1, 2, 3> }\n",
+        "expected a float, found a vector",
+        1,
+        13,
+    ),
+    (
+        "float_got_string",
+        "sphere { 0, \"r\" }\n",
+        "expected a float, found a string",
+        1,
+        13,
+    ),
+    (
+        "matrix_string",
+        "sphere { 0, 1 matrix <1, \"a\", 3> }\n",
+        "expected a float, found a string",
+        1,
+        26,
+    ),
+    // expr.rs `parse_string`: not a string.
+    (
+        "string_got_float",
+        "#include 5\n",
+        "expected a string, found a float",
+        1,
+        10,
+    ),
+    // expr.rs `parse_color`: a word that cannot start a colour.
+    (
+        "colour_got_keyword",
+        "sphere { 0, 1 pigment { color sphere } }\n",
+        "expected a colour, found `sphere`",
+        1,
+        31,
+    ),
+    // expr.rs `value_truth` (from `parse_unary`'s `!`; its `? :` caller only ever passes a number).
+    (
+        "not_of_string",
+        "#declare X = !\"a\";\n",
+        "expected a float condition, found a string",
+        1,
+        14,
+    ),
+    // expr.rs `apply_binary`: a number and a string combined; vectors compared.
+    (
+        "float_plus_string",
+        "#declare S = 1 + \"b\";\n",
+        "operator `+` cannot combine a float and a string",
+        1,
+        16,
+    ),
+    (
+        "compare_vectors",
+        "#declare B = (<1, 2, 3> = <1, 2, 3>);\n",
+        "`=` compares floats, not vectors",
+        1,
+        25,
+    ),
+    // expr.rs `parse_unary`: `-` before a string.
+    (
+        "negate_string",
+        "#declare S = -\"a\";\n",
+        "cannot negate a string",
+        1,
+        14,
+    ),
+    // expr.rs `parse_members`: no member name, an unknown member, a member past the vector's size.
+    (
+        "member_name_missing",
+        "#declare V = <1, 2, 3>;\n#declare X = V.<1>;\n",
+        "expected a member name after `.`",
+        2,
+        16,
+    ),
+    (
+        "unknown_member",
+        "#declare V = <1, 2, 3>;\n#declare X = V.w;\n",
+        "unknown member `.w`",
+        2,
+        16,
+    ),
+    (
+        "member_beyond_vector",
+        "#declare V = <1, 2>;\n#declare X = V.z;\n",
+        "`.z` is beyond the vector's 2 components",
+        2,
+        16,
+    ),
+    // expr.rs `parse_primary`: a vector as a vector component; a token that starts no expression.
+    (
+        "vector_component_vector",
+        "#declare V = <1, <2, 3>, 4>;\n",
+        "a vector component must be a float, found a vector",
+        1,
+        18,
+    ),
+    (
+        "expected_expression",
+        "#declare A = );\n",
+        "expected an expression, found `)`",
+        1,
+        14,
+    ),
+    // expr.rs `parse_identifier_primary`: an array element never set.
+    (
+        "array_element_unset",
+        "#declare A = array[3];\n#declare B = A[1];\n",
+        "element A[1.0] was never initialised",
+        2,
+        14,
+    ),
+    // expr.rs `float_args` and `vec_args`: argument counts and types of built-in functions.
+    (
+        "float_fn_arg_count",
+        "#declare X = sin(1, 2);\n",
+        "sin takes 1 argument(s), got 2",
+        1,
+        14,
+    ),
+    (
+        "float_fn_arg_type",
+        "#declare X = sin(\"a\");\n",
+        "sin takes floats, got a string",
+        1,
+        14,
+    ),
+    (
+        "vector_fn_arg_count",
+        "#declare X = vlength(<1, 2, 3>, 1);\n",
+        "vlength takes 1 argument(s), got 2",
+        1,
+        14,
+    ),
+    (
+        "vector_fn_arg_type",
+        "#declare X = vlength(\"a\");\n",
+        "vlength takes numbers, got a string",
+        1,
+        14,
+    ),
+    // expr.rs `parse_builtin` (the built-in functions, one case a message).
+    (
+        "sqrt_negative",
+        "#declare X = sqrt(-1);\n",
+        "sqrt(-1) is not a finite number",
+        1,
+        14,
+    ),
+    (
+        "mod_zero",
+        "#declare X = mod(5, 0);\n",
+        "mod(5, 0): division by zero",
+        1,
+        14,
+    ),
+    (
+        "pow_overflow",
+        "#declare X = pow(10, 400);\n",
+        "pow(10, 400) is not a finite number",
+        1,
+        14,
+    ),
+    (
+        "min_of_string",
+        "#declare X = min(1, \"a\");\n",
+        "min takes floats",
+        1,
+        14,
+    ),
+    (
+        "select_two_args",
+        "#declare X = select(1, 2);\n",
+        "select takes 3 or 4 arguments",
+        1,
+        14,
+    ),
+    (
+        "select_string_condition",
+        "#declare X = select(\"a\", 1, 2);\n",
+        "select's first argument is a float",
+        1,
+        14,
+    ),
+    (
+        "vnormalize_zero",
+        "#declare V = vnormalize(<0, 0, 0>);\n",
+        "vnormalize of a zero-length vector",
+        1,
+        14,
+    ),
+    (
+        "vaxis_rotate_two_args",
+        "#declare V = vaxis_rotate(<1, 0, 0>, <0, 1, 0>);\n",
+        "vaxis_rotate takes a vector, an axis and an angle",
+        1,
+        14,
+    ),
+    (
+        "vaxis_rotate_zero_axis",
+        "#declare V = vaxis_rotate(<1, 0, 0>, <0, 0, 0>, 90);\n",
+        "vaxis_rotate about a zero-length axis",
+        1,
+        14,
+    ),
+    (
+        "rand_without_seed",
+        "#declare X = rand(0);\n",
+        "rand() of a stream that seed() never made",
+        1,
+        14,
+    ),
+    (
+        "strcmp_number",
+        "#declare X = strcmp(\"a\", 1);\n",
+        "strcmp takes two strings",
+        1,
+        14,
+    ),
+    (
+        "dimensions_of_float",
+        "#declare X = dimensions(1);\n",
+        "dimensions takes an array",
+        1,
+        25,
+    ),
+    (
+        "inside_of_float",
+        "#declare X = inside(1, <0, 0, 0>);\n",
+        "inside() takes an object",
+        1,
+        21,
+    ),
+    (
+        "min_extent_of_float",
+        "#declare X = min_extent(1);\n",
+        "min_extent takes an object",
+        1,
+        25,
+    ),
+    (
+        "trace_of_float",
+        "#declare X = trace(1, <0, 0, 0>, <1, 0, 0>);\n",
+        "trace() takes an object",
+        1,
+        20,
+    ),
+    (
+        "vstr_three_args",
+        "#declare S = vstr(3, <1, 2, 3>, \",\");\n",
+        "vstr takes 5 arguments",
+        1,
+        14,
+    ),
+    (
+        "vstr_bad_types",
+        "#declare S = vstr(3, <1, 2, 3>, 1, 0, 1);\n",
+        "vstr(N, V, S, L, P): bad argument types",
+        1,
+        14,
+    ),
+    (
+        "concat_too_long",
+        "#declare S = \"0123456789abcdef\";\n#while (1)\n  #declare S = concat(S, S);\n#end\n",
+        "concat: a string of more than 16 MB is refused",
+        3,
+        16,
+    ),
+    (
+        "concat_number",
+        "#declare S = concat(\"a\", 1);\n",
+        "concat takes strings, got a float",
+        1,
+        14,
+    ),
+    (
+        "substr_bad_args",
+        "#declare S = substr(\"abc\", \"x\", 1);\n",
+        "substr(S, P, L): bad arguments",
+        1,
+        14,
+    ),
+    (
+        "substr_past_end",
+        "#declare S = substr(\"abc\", 2, 5);\n",
+        "substr: range beyond the end of the string",
+        1,
+        14,
+    ),
+    (
+        "rgbf_three_components",
+        "#declare C = rgbf <1, 0, 0>;\n",
+        "rgbf needs 4 components, got 3",
+        1,
+        19,
+    ),
+    (
+        "keyword_in_expression",
+        "#declare A = 1 + sphere;\n",
+        "expected an expression, found the keyword `sphere`",
+        1,
+        18,
+    ),
+    // expr.rs `parse_unary_for_color`: `rgb` before a string.
+    (
+        "rgb_of_string",
+        "sphere { 0, 1\n  pigment { color rgb \"x\" }\n}\n",
+        "expected a colour vector, found a string",
+        2,
+        23,
+    ),
+    // expr.rs `parse_declare`: `#declare A[i]` of a non-array, or past the array's size.
+    (
+        "declare_element_of_float",
+        "#declare A = 1;\n#declare A[0] = 2;\n",
+        "A is not an array",
+        2,
+        10,
+    ),
+    (
+        "declare_element_out_of_range",
+        "#declare A = array[2];\n#declare A[5] = 1;\n",
+        "array index [5.0] out of range for A of size [2]",
+        2,
+        10,
+    ),
+    // expr.rs `parse_array`: a size out of range, no size; `parse_array_init`: too many
+    // initialisers (the caret under the first one too many).
+    (
+        "array_size_zero",
+        "#declare A = array[0];\n",
+        "array size 0 is out of range (1 to 67108864)",
+        1,
+        20,
+    ),
+    (
+        "array_without_size",
+        "#declare A = array { 1, 2 };\n",
+        "an array needs a size: array[N]",
+        1,
+        14,
+    ),
+    (
+        "array_too_many_initialisers",
+        "#declare A = array[2] { 1, 2, 3 };\n",
+        "more than 2 initialisers in an array dimension",
+        1,
+        31,
+    ),
+    // parser.rs `nested`: nesting past 10000 levels, reached here through 60 parentheses a macro
+    // level (the macro depth limit, 200, is not reached first).
+    (
+        "nesting_through_macros",
+        "#macro D(N) ((((((((((((((((((((((((((((((((((((((((((((((((((((((((((((D(N + 1))))))))))))))))))))))))))))))))))))))))))))))))))))))))))))) #end\n#declare X = D(0);\n",
+        "expressions or blocks nested more than 10000 deep",
+        1,
+        52,
+    ),
+    // parser.rs `directive`: `#else` and `#break` in a macro's body see only the macro's own
+    // conditions (as POV-Ray's: "Mis-matched '#else'"; a `#break` outside the macro's loops ends
+    // the macro, see `a_break_in_a_macro_ends_the_macro`).
+    (
+        "else_in_macro_without_if",
+        "#macro M() #else #end\n#if (1)\n  M()\n#end\n",
+        "#else without a matching #if",
+        1,
+        12,
+    ),
+    // parser.rs `raw`: an included file that ends inside a directive. The scene includes itself
+    // (the scene file must be named `included_if_without_end.pov`); the caret is at the included
+    // file's end.
+    (
+        "included_if_without_end",
+        "#ifndef (Inner)\n  #declare Inner = 1;\n  #include \"included_if_without_end.pov\"\n#else\n  #if (1)\n#end\n",
+        "end of included file inside a directive: a `#end` is missing",
+        7,
+        1,
+    ),
+    // parser.rs `next_block_word`: the end of the file where no `{` is textually left open (the
+    // closing `}` was skipped by `#if (0)`); a token that is no keyword, in each block that uses it
+    // (objects.rs `parse_object_modifiers` and `parse_light_modifiers`, scene.rs `parse_camera`,
+    // `parse_fog`, `parse_sky_sphere` and `parse_global_settings`, textures.rs
+    // `parse_texture_block_inner`, `parse_finish_block` and `parse_interior`).
+    (
+        "block_end_skipped",
+        "sphere { 0, 1\n#if (0) } #end\n",
+        "expected an object modifier or `}` in `sphere`, found the end of the file",
+        3,
+        1,
+    ),
+    (
+        "block_wrong_token",
+        "sphere { 0, 1 pigment { rgb 1 } 5 }\n",
+        "expected an object modifier or `}` in `sphere`, found the number 5",
+        1,
+        33,
+    ),
+    (
+        "camera_wrong_token",
+        "camera { location -5*z 5 }\n",
+        "expected a camera item or `}`, found the number 5",
+        1,
+        24,
+    ),
+    (
+        "light_wrong_token",
+        "light_source { 0, rgb 1 5 }\n",
+        "expected a light modifier or `}`, found the number 5",
+        1,
+        25,
+    ),
+    (
+        "global_settings_wrong_token",
+        "global_settings { 5 }\n",
+        "expected a global setting or `}`, found the number 5",
+        1,
+        19,
+    ),
+    (
+        "finish_wrong_token",
+        "sphere { 0, 1 finish { 5 } }\n",
+        "expected a finish item or `}`, found the number 5",
+        1,
+        24,
+    ),
+    (
+        "interior_wrong_token",
+        "sphere { 0, 1 interior { 5 } }\n",
+        "expected an interior item or `}`, found the number 5",
+        1,
+        26,
+    ),
+    (
+        "texture_wrong_token",
+        "sphere { 0, 1 texture { 5 } }\n",
+        "expected pigment, finish, normal or `}` in texture, found the number 5",
+        1,
+        25,
+    ),
+    (
+        "fog_wrong_token",
+        "fog { 5 }\n",
+        "expected a fog item or `}`, found the number 5",
+        1,
+        7,
+    ),
+    (
+        "sky_sphere_wrong_token",
+        "sky_sphere { 5 }\n",
+        "expected pigment, a transform or `}` in sky_sphere, found the number 5",
+        1,
+        14,
+    ),
+    // parser.rs `lookup_at`: an element of an array of objects out of range, or never set.
+    (
+        "object_array_out_of_range",
+        "#declare A = array[1] { sphere { 0, 1 } };\nA[3]\n",
+        "array index [3.0] out of range for A of size [1]",
+        2,
+        1,
+    ),
+    (
+        "object_array_unset",
+        "#declare A = array[2];\n#declare A[0] = sphere { 0, 1 };\nA[1]\n",
+        "element A[1.0] was never initialised",
+        3,
+        1,
+    ),
+    // parser.rs `directive`: `#else`/`#elseif` without `#if`, `#case`/`#range` outside `#switch`,
+    // `#break` outside a loop, an unterminated `#read` (the caret is at the end of the file),
+    // an unknown directive.
+    (
+        "else_without_if",
+        "#else\n",
+        "#else without a matching #if",
+        1,
+        1,
+    ),
+    (
+        "elseif_without_if",
+        "sphere { 0, 1 }\n#elseif (1)\n",
+        "#elseif without a matching #if",
+        2,
+        1,
+    ),
+    (
+        "case_outside_switch",
+        "#case (1)\n",
+        "#case outside a #switch",
+        1,
+        1,
+    ),
+    (
+        "range_outside_switch",
+        "#range (1, 2)\n",
+        "#range outside a #switch",
+        1,
+        1,
+    ),
+    (
+        "break_outside_loop",
+        "#break\n",
+        "#break outside #switch, #while or #for",
+        1,
+        1,
+    ),
+    (
+        "unterminated_read",
+        "#read (F, X\n",
+        "unterminated #read/#write",
+        2,
+        1,
+    ),
+    (
+        "unknown_directive",
+        "#declre A = 1;\n",
+        "unknown directive #declre",
+        1,
+        1,
+    ),
+    // parser.rs `raw_ident` (from `#ifdef`) and `expect_identifier_name` (its callers' contexts).
+    (
+        "ifdef_of_number",
+        "#ifdef (1)\n#end\n",
+        "expected an identifier, found the number 1",
+        1,
+        9,
+    ),
+    (
+        "ifdef_of_string",
+        "#ifdef (\"A\")\n#end\n",
+        "expected an identifier, found the string \"A\"",
+        1,
+        9,
+    ),
+    (
+        "undef_of_number",
+        "#undef 5\n",
+        "expected an identifier after #undef",
+        1,
+        8,
+    ),
+    (
+        "declare_of_number",
+        "#declare 5 = 1;\n",
+        "expected an identifier after #declare",
+        1,
+        10,
+    ),
+    (
+        "fopen_of_number",
+        "#fopen 5 \"x.txt\" read\n",
+        "expected an identifier after #fopen",
+        1,
+        8,
+    ),
+    (
+        "macro_name_number",
+        "#macro 5() 1 #end\n",
+        "expected an identifier as the macro name",
+        1,
+        8,
+    ),
+    (
+        "macro_parameter_number",
+        "#macro M(A, 1) A #end\n",
+        "expected an identifier as a macro parameter",
+        1,
+        13,
+    ),
+    // parser.rs `end_directive` (the loop variable removed; caret at the `#end`) and `parse_for`
+    // (a step of 0).
+    (
+        "for_variable_undefined",
+        "#for (I, 1, 3)\n  #undef I\n#end\n",
+        "#for variable I was undefined in the loop",
+        3,
+        1,
+    ),
+    (
+        "for_step_zero",
+        "#for (I, 1, 3, 0)\n#end\n",
+        "#for with a step of 0 never ends",
+        1,
+        1,
+    ),
+    // parser.rs `skip`: the end of the file while skipping a false `#if` or a macro definition.
+    (
+        "skipped_if_without_end",
+        "#if (0)\nsphere { 0, 1 }\n",
+        "end of file while skipping: the `#end` of this directive is missing",
+        1,
+        1,
+    ),
+    (
+        "macro_without_end",
+        "#macro M()\nsphere { 0, 1 }\n",
+        "end of file while skipping: the `#end` of this directive is missing",
+        1,
+        1,
+    ),
+    // parser.rs `define_macro`: a reserved word as the name; no comma between parameters.
+    (
+        "reserved_macro_name",
+        "#macro box() 1 #end\n",
+        "`box` is a reserved word and cannot name a macro",
+        1,
+        8,
+    ),
+    (
+        "macro_parameter_semicolon",
+        "#macro M(A; B) A #end\n",
+        "expected `,` between macro parameters, found `;`",
+        1,
+        11,
+    ),
+    // parser.rs `call_macro`: no `(`, too many arguments, an empty argument that is not optional.
+    (
+        "macro_call_without_parens",
+        "#macro M() 1 #end\n#declare X = M;\n",
+        "expected `(` after macro name M",
+        2,
+        15,
+    ),
+    (
+        "macro_too_many_args",
+        "#macro M(A) A #end\n#declare X = M(1, 2);\n",
+        "too many arguments to macro M (it takes 1)",
+        2,
+        19,
+    ),
+    (
+        "macro_empty_argument",
+        "#macro M(A, B) A #end\n#declare X = M(, 2);\n",
+        "missing argument A of macro M",
+        2,
+        16,
+    ),
+    // parser.rs `include`: includes nested too deep (the scene, which must be named
+    // `include_self.pov`, includes itself); parser.rs `find_readable`: a file outside the folders a
+    // scene may read (an absolute path that exists on Unix systems).
+    (
+        "include_self",
+        "#include \"include_self.pov\"\n",
+        "includes nested more than 64 deep",
+        1,
+        1,
+    ),
+    (
+        "include_outside_folder",
+        "#include \"/etc/passwd\"\n",
+        "refusing to read /etc/passwd: a scene may read only under its own folder",
+        1,
+        1,
+    ),
+    // objects.rs `parse_object_inner`: not an object (in `clipped_by`), a cone/cylinder of zero
+    // length, `object { }` of a non-object, of an undeclared name, of a non-identifier.
+    (
+        "clipped_by_number",
+        "sphere { 0, 1 clipped_by { 5 } }\n",
+        "expected an object, found the number 5",
+        1,
+        28,
+    ),
+    (
+        "cone_same_points",
+        "cone { 0, 1, 0, 0.5 }\n",
+        "a cone's base and cap are the same point",
+        1,
+        1,
+    ),
+    (
+        "cylinder_same_points",
+        "cylinder { <1, 2, 3>, <1, 2, 3>, 1 }\n",
+        "a cylinder's base and cap are the same point",
+        1,
+        1,
+    ),
+    (
+        "object_of_float",
+        "#declare A = 1;\nobject { A }\n",
+        "object { } needs an object identifier, `A` is a float",
+        2,
+        10,
+    ),
+    (
+        "object_undeclared",
+        "object { Thing }\n",
+        "undeclared object identifier `Thing`",
+        1,
+        10,
+    ),
+    (
+        "object_of_number",
+        "object { 5 }\n",
+        "expected an object identifier, found the number 5",
+        1,
+        10,
+    ),
+    // objects.rs `parse_object_modifiers`: an object identifier inside a primitive; `unknown_in`:
+    // a keyword, or a declared identifier, that the block does not take.
+    (
+        "object_inside_primitive",
+        "#declare S = sphere { 0, 1 }\nsphere { 0, 1 S }\n",
+        "an object identifier `S` inside sphere: only CSG objects have children",
+        2,
+        15,
+    ),
+    (
+        "keyword_not_allowed",
+        "sphere { 0, 1 location 0 }\n",
+        "`location` is not allowed in sphere",
+        1,
+        15,
+    ),
+    (
+        "float_identifier_in_object",
+        "#declare F = 1;\nsphere { 0, 1 F }\n",
+        "a float identifier `F` is not allowed here in sphere",
+        2,
+        15,
+    ),
+    (
+        "transform_body_keyword",
+        "sphere { 0, 1 transform { pigment } }\n",
+        "`pigment` is not allowed in transform {}",
+        1,
+        27,
+    ),
+    // objects.rs `try_parse_transform`: a matrix of 3 values, a singular matrix.
+    (
+        "matrix_three_values",
+        "sphere { 0, 1 matrix <1, 2, 3> }\n",
+        "matrix needs 12 values, got 3",
+        1,
+        15,
+    ),
+    (
+        "matrix_singular",
+        "sphere { 0, 1 matrix <0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0> }\n",
+        "singular matrix",
+        1,
+        15,
+    ),
+    // objects.rs `parse_motion`: key times that decrease, no key, an infinite time (the message of
+    // luz_math `Motion::new`).
+    (
+        "motion_times_decrease",
+        "sphere { 0, 1 motion { 1 { translate x } 0 { translate y } } }\n",
+        "motion key times must increase: 0 after 1",
+        1,
+        42,
+    ),
+    (
+        "motion_no_keys",
+        "sphere { 0, 1 motion { } }\n",
+        "motion needs at least one key: `TIME { transformations }`",
+        1,
+        15,
+    ),
+    (
+        "motion_infinite_time",
+        "sphere { 0, 1 motion { 1e400 { translate x } } }\n",
+        "the time of a motion key must be finite",
+        1,
+        15,
+    ),
+    // objects.rs `parse_transform_value` and `parse_transform_body`.
+    (
+        "transform_of_number",
+        "sphere { 0, 1 transform 5 }\n",
+        "expected `{` or a transform identifier after `transform`",
+        1,
+        25,
+    ),
+    (
+        "transform_body_number",
+        "sphere { 0, 1 transform { 5 } }\n",
+        "expected a transformation or `}` in transform {}, found the number 5",
+        1,
+        27,
+    ),
+    // objects.rs `parse_polygon`: no closed sub-polygon of 3 points.
+    (
+        "polygon_no_sub_polygon",
+        "polygon { 4, <0, 0>, <1, 0>, <0, 0>, <1, 1> }\n",
+        "polygon has no sub-polygon of 3 or more points",
+        1,
+        1,
+    ),
+    // objects.rs `parse_mesh`: a missing OBJ or PLY file; a file that is not a good OBJ or PLY
+    // (the scene reads itself, so it must be named `CASE.pov`: as OBJ, its commented-out `f` line
+    // names vertices that do not exist; as PLY, it lacks the `ply` line); a mesh triangle's bad
+    // item.
+    (
+        "obj_file_missing",
+        "mesh { obj_file \"no_such_mesh.obj\" }\n",
+        "cannot find OBJ file \"no_such_mesh.obj\"",
+        1,
+        17,
+    ),
+    (
+        "ply_file_missing",
+        "mesh { ply_file \"no_such_mesh.ply\" }\n",
+        "cannot find PLY file \"no_such_mesh.ply\"",
+        1,
+        17,
+    ),
+    (
+        "obj_file_bad_face",
+        "mesh { obj_file \"obj_file_bad_face.pov\" }\n/*\nf 1 2 3\n*/\n",
+        "face index 1 is outside the 0 vertices so far",
+        1,
+        17,
+    ),
+    (
+        "ply_file_not_ply",
+        "mesh { ply_file \"ply_file_not_ply.pov\" }\n",
+        "not a PLY file (it does not start with a `ply` line)",
+        1,
+        17,
+    ),
+    (
+        "mesh_triangle_number",
+        "mesh { triangle { <0, 0, 0>, <1, 0, 0>, <0, 1, 0> 5 } }\n",
+        "expected `texture` or `}` in a mesh triangle, found the number 5",
+        1,
+        51,
+    ),
+    // objects.rs `parse_count_list` (a negative count) and `parse_mesh2`: a texture_list entry
+    // that is not a texture, bad face indices, normal and uv indices past their lists.
+    // The carets are under the bad index.
+    (
+        "mesh2_negative_count",
+        "mesh2 { vertex_vectors { -1 } }\n",
+        "vertex_vectors: bad count -1",
+        1,
+        26,
+    ),
+    (
+        "texture_list_pigment",
+        "mesh2 { texture_list { 1, pigment { rgb 1 } } }\n",
+        "expected `texture` in texture_list",
+        1,
+        27,
+    ),
+    (
+        "face_index_fraction",
+        "mesh2 { vertex_vectors { 3, <0, 0, 0>, <1, 0, 0>, <0, 1, 0> }\n  face_indices { 1, <0, 1, 1.5> } }\n",
+        "face indices must be non-negative whole numbers",
+        2,
+        28,
+    ),
+    (
+        "face_index_negative_with_texture",
+        "mesh2 { vertex_vectors { 3, <0, 0, 0>, <1, 0, 0>, <0, 1, 0> }\n  face_indices { 1, <0, -1, 2>, 0 } }\n",
+        "negative face index",
+        2,
+        25,
+    ),
+    (
+        "face_index_negative_expression",
+        "mesh2 { vertex_vectors { 3, <0, 0, 0>, <1, 0, 0>, <0, 1, 0> }\n  face_indices { 1, <0, 1, 2> - 3 } }\n",
+        "negative face index",
+        2,
+        21,
+    ),
+    (
+        "mesh2_normal_index_past",
+        "mesh2 { vertex_vectors { 3, <0, 0, 0>, <1, 0, 0>, <0, 1, 0> }\n  normal_vectors { 1, <0, 0, 1> }\n  face_indices { 1, <0, 1, 2> }\n  normal_indices { 1, <0, 0, 5> } }\n",
+        "mesh2 normal index past the normals",
+        1,
+        1,
+    ),
+    (
+        "mesh2_uv_index_past",
+        "mesh2 { vertex_vectors { 3, <0, 0, 0>, <1, 0, 0>, <0, 1, 0> }\n  uv_vectors { 1, <0, 0> }\n  face_indices { 1, <0, 1, 2> }\n  uv_indices { 1, <0, 0, 5> } }\n",
+        "mesh2 uv index past the uv_vectors",
+        1,
+        1,
+    ),
+    // objects.rs `skip_rest_of_block` (the caret is at the end of the file).
+    (
+        "photons_never_closed",
+        "sphere { 0, 1 photons {\n",
+        "end of file inside photons { }: a `}` is missing",
+        2,
+        1,
+    ),
+    // objects.rs `parse_material`: no `{`, a bad item.
+    (
+        "material_of_number",
+        "sphere { 0, 1 material 5 }\n",
+        "expected `{` after material",
+        1,
+        24,
+    ),
+    (
+        "material_body_number",
+        "sphere { 0, 1 material { 5 } }\n",
+        "expected texture, interior or `}` in material, found the number 5",
+        1,
+        26,
+    ),
+    // textures.rs `parse_default`, `skip_texture_pattern` and `parse_normal_block` (the end of the
+    // file: the caret is there), `parse_pigment_body_inner`, `parse_color_map` and
+    // `parse_pigment_map`.
+    (
+        "default_number",
+        "#default { 5 }\n",
+        "expected texture, pigment, finish or normal in #default, found the number 5",
+        1,
+        12,
+    ),
+    (
+        "patterned_texture_never_closed",
+        "sphere { 0, 1 texture { checker texture { pigment { rgb 1 } }\n",
+        "end of file inside a texture: a `}` is missing",
+        2,
+        1,
+    ),
+    (
+        "normal_never_closed",
+        "sphere { 0, 1 normal { bumps 0.5\n",
+        "end of file inside normal { }: a `}` is missing",
+        2,
+        1,
+    ),
+    (
+        "pigment_string",
+        "sphere { 0, 1 pigment { rgb 1 \"x\" } }\n",
+        "expected a pigment modifier or `}`, found the string \"x\"",
+        1,
+        31,
+    ),
+    (
+        "color_map_number",
+        "sphere { 0, 1 pigment { gradient x color_map { 5 } } }\n",
+        "expected `[` or `}` in a colour map, found the number 5",
+        1,
+        48,
+    ),
+    (
+        "pigment_map_number",
+        "sphere { 0, 1 pigment { gradient x pigment_map { 5 } } }\n",
+        "expected `[` or `}` in a pigment map",
+        1,
+        50,
+    ),
+    // scene.rs `parse_scene`: a token that starts no scene item; an identifier that is no scene
+    // item.
+    (
+        "scene_item_number",
+        "sphere { 0, 1 }\n5\n",
+        "expected a scene item (object, camera, light_source, ...), found the number 5",
+        2,
+        1,
+    ),
+    (
+        "pigment_standing_alone",
+        "#declare P = pigment { rgb 1 }\nP\n",
+        "a pigment identifier `P` cannot stand alone in a scene",
+        2,
+        1,
+    ),
+    // scene.rs `parse_fog`, `parse_global_settings` and `parse_camera` (shutter times and samples,
+    // `look_at` at the location: the message of `CameraBuilder::look_at`).
+    (
+        "fog_distance_zero",
+        "fog { distance 0 rgb 1 }\n",
+        "a fog needs a distance greater than 0",
+        1,
+        1,
+    ),
+    (
+        "max_trace_level_zero",
+        "global_settings { max_trace_level 0 }\n",
+        "max_trace_level must be between 1 and 256",
+        1,
+        35,
+    ),
+    (
+        "shutter_backwards",
+        "camera { shutter 1, 0.5 }\n",
+        "shutter 1, 0.5: the closing time must not come before the opening time",
+        1,
+        18,
+    ),
+    (
+        "shutter_samples_zero",
+        "camera { shutter_samples 0 }\n",
+        "shutter_samples must be between 1 and 4096",
+        1,
+        26,
+    ),
+    (
+        "look_at_location",
+        "camera { location <1, 2, 3> look_at <1, 2, 3> }\n",
+        "look_at is the camera's location",
+        1,
+        37,
+    ),
+    // images.rs `parse_image_map`: a bad token, a gamma of 0 (both before the file is looked for),
+    // a file that is no image (the scene reads itself: it must be named `image_not_png.pov`).
+    (
+        "image_map_number",
+        "sphere { 0, 1 pigment { image_map { png \"x.png\" 5 } } }\n",
+        "expected an image_map modifier or `}`, found the number 5",
+        1,
+        49,
+    ),
+    (
+        "image_gamma_zero",
+        "sphere { 0, 1 pigment { image_map { png \"x.png\" gamma 0 } } }\n",
+        "an image's gamma must be positive",
+        1,
+        55,
+    ),
+    (
+        "image_not_png",
+        "sphere { 0, 1 pigment { image_map { png \"image_not_png.pov\" } } }\n",
+        "cannot read image \"image_not_png.pov\": cannot decode PNG",
+        1,
+        41,
+    ),
+    // function.rs `fexpr_primary`: a string in a function, an undeclared name, a bad token.
+    (
+        "function_of_string",
+        "#declare S = \"a\";\n#declare F = function { x + S }\n",
+        "a string cannot be used in a function",
+        2,
+        29,
+    ),
+    (
+        "function_undeclared",
+        "#declare F = function { x + Thing }\n",
+        "undeclared identifier `Thing` in a function",
+        1,
+        29,
+    ),
+    (
+        "function_bad_token",
+        "#declare F = function { x + ) }\n",
+        "expected a function expression, found `)`",
+        1,
+        29,
+    ),
+];
+
+/// (name, files written next to the scene first as (file name, text), scene text, expected
+/// message part, file the error is located in, line, column of the error).
+#[allow(clippy::type_complexity)]
+pub const MORE_CASES_WITH_FILES: &[(&str, &[(&str, &str)], &str, &str, &str, usize, usize)] = &[
+    // parser.rs `include`: a lexical error in an included file (located in that file).
+    (
+        "included_lex_error",
+        &[(
+            "included_lex_error.inc",
+            "#declare S = 1;\n#declare T = \"open;\n",
+        )],
+        "#include \"included_lex_error.inc\"\n",
+        "unterminated string",
+        "included_lex_error.inc",
+        2,
+        14,
+    ),
+    // parser.rs `next_block_word`: a block opened in an included file and never closed: the
+    // caret under its `{` in the include file.
+    (
+        "included_block_never_closed",
+        &[("included_block_never_closed.inc", "sphere { 0, 1\n")],
+        "#include \"included_block_never_closed.inc\"\n",
+        "this `{` is never closed",
+        "included_block_never_closed.inc",
+        1,
+        8,
+    ),
+];
