@@ -124,6 +124,8 @@ pub struct RenderArgs {
     pub hooks: crate::shellout::Hooks,
     /// `--allow-shell`: run them.
     pub allow_shell: bool,
+    /// `--ply binary`: the radiosity solution as a binary PLY.
+    pub ply_binary: bool,
 }
 
 /// POV-Ray's animation options.
@@ -215,6 +217,7 @@ impl Default for RenderArgs {
             frame: None,
             hooks: Default::default(),
             allow_shell: false,
+            ply_binary: false,
         }
     }
 }
@@ -264,6 +267,13 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
                 let v = value(&mut i)?;
                 r.radiosity.solver = luz_render::integrator::radiosity::Solver::from_name(&v)
                     .ok_or_else(|| format!("--solver {v}: gauss-seidel or southwell"))?;
+            }
+            "--ply" => {
+                r.ply_binary = match value(&mut i)?.as_str() {
+                    "binary" => true,
+                    "ascii" => false,
+                    v => return Err(format!("--ply {v}: ascii or binary")),
+                }
             }
             "--form-factors" => {
                 let v = value(&mut i)?;

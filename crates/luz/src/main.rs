@@ -123,6 +123,7 @@ RENDER OPTIONS:
                          +C renders from the start when there is none
     --patch-size S       radiosity: longest patch edge (default: about 20000 patches)
     --ff-rays N          radiosity: form-factor rays a patch (default 1024; the hemicube's cells)
+    --ply FORMAT         radiosity's .ply output: ascii (default) or binary (little-endian)
     --form-factors F     radiosity: raycast (default; rays from the whole patch) or hemicube
                          (cells of a hemicube at the patch's centre, about --ff-rays of them)
     --solver S           radiosity: gauss-seidel (default) or southwell
@@ -902,7 +903,12 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         }
         if ply {
             output::replace_whole(&output, |tmp| {
-                std::fs::write(tmp, sol.to_ply())
+                let bytes = if args.ply_binary {
+                    sol.to_binary_ply()
+                } else {
+                    sol.to_ply()
+                };
+                std::fs::write(tmp, bytes)
                     .map_err(|e| format!("cannot write {}: {e}", tmp.display()))
             })?;
             if !args.quiet {

@@ -447,17 +447,43 @@ impl Solution {
     /// colours the linear radiosity at the vertex, W·m⁻²), faces as vertex
     /// index lists counter-clockwise seen from the side the patch faces.
     pub fn to_ply(&self) -> Vec<u8> {
+        self.ply(false)
+    }
+
+    /// The same mesh as a binary little-endian PLY: 4-byte floats and ints, a
+    /// one-byte count before each face's indices.
+    pub fn to_binary_ply(&self) -> Vec<u8> {
+        self.ply(true)
+    }
+
+    fn ply(&self, binary: bool) -> Vec<u8> {
         use std::fmt::Write as _;
         let mut out = String::new();
         let _ = write!(
             out,
-            "ply\nformat ascii 1.0\ncomment luz radiosity solution: colours are radiant exitance (W/m^2), linear\n\
+            "ply\nformat {} 1.0\ncomment luz radiosity solution: colours are radiant exitance (W/m^2), linear\n\
              element vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
              property float red\nproperty float green\nproperty float blue\n\
              element face {}\nproperty list uchar int vertex_indices\nend_header\n",
+            if binary { "binary_little_endian" } else { "ascii" },
             self.positions.len(),
             self.patches.len()
         );
+        if binary {
+            let mut bytes = out.into_bytes();
+            for (p, b) in self.positions.iter().zip(&self.vertex_radiosity) {
+                for x in [p.x, p.y, p.z, b.r, b.g, b.b] {
+                    bytes.extend_from_slice(&(x as f32).to_le_bytes());
+                }
+            }
+            for p in &self.patches {
+                bytes.push(3);
+                for k in p.corners {
+                    bytes.extend_from_slice(&(k as i32).to_le_bytes());
+                }
+            }
+            return bytes;
+        }
         for (p, b) in self.positions.iter().zip(&self.vertex_radiosity) {
             let _ = writeln!(
                 out,

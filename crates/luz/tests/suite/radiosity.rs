@@ -344,3 +344,70 @@ fn the_patches_view_gives_each_patch_its_colour() {
     let o = run(&["render", s.to_str().unwrap(), "--view", "patches"]);
     assert!(!o.status.success());
 }
+
+/// `--ply binary` writes the same solution as the ASCII file, little-endian.
+#[test]
+fn the_binary_ply_holds_the_ascii_ply() {
+    let dir = scratch("rad-binary-ply");
+    let s = dir.join("two.pov");
+    std::fs::write(
+        &s,
+        format!(
+            "polygon {{ 5, <0,0,0>, <1,0,0>, <1,0,1>, <0,0,1>, <0,0,0> {EMITTER} }}\n\
+             polygon {{ 5, <0,1,0>, <1,1,0>, <1,1,1>, <0,1,1>, <0,1,0> {WHITE} }}\n"
+        ),
+    )
+    .unwrap();
+    let write = |name: &str, format: &str| {
+        let out = dir.join(name);
+        let o = run(&[
+            "render",
+            s.to_str().unwrap(),
+            "--method",
+            "radiosity",
+            "--patch-size",
+            "0.25",
+            "--ply",
+            format,
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        out
+    };
+    let ascii = read_ply(&write("a.ply", "ascii"));
+    let bytes = std::fs::read(write("b.ply", "binary")).unwrap();
+    let end = b"end_header\n";
+    let at = bytes
+        .windows(end.len())
+        .position(|w| w == end)
+        .expect("a header")
+        + end.len();
+    let header = std::str::from_utf8(&bytes[..at]).unwrap();
+    assert!(
+        header.contains("format binary_little_endian 1.0"),
+        "{header}"
+    );
+    let mut body = &bytes[at..];
+    let mut f32_ = || {
+        let v = f32::from_le_bytes(body[..4].try_into().unwrap());
+        body = &body[4..];
+        v
+    };
+    for v in &ascii.vertices {
+        for &x in v {
+            let b = f64::from(f32_());
+            assert!((b - x).abs() <= 1e-6 * x.abs().max(1.0), "{b} against {x}");
+        }
+    }
+    for f in &ascii.faces {
+        assert_eq!(body[0], 3);
+        body = &body[1..];
+        for &k in f {
+            let i = i32::from_le_bytes(body[..4].try_into().unwrap());
+            body = &body[4..];
+            assert_eq!(i as usize, k);
+        }
+    }
+    assert!(body.is_empty());
+}
