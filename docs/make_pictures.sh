@@ -32,9 +32,13 @@ cb=../shared/scenes/cornell_box.pov
 echo cornell
 
 # Radiosity: the Cornell box and the room (whose POV-Ray lights give the first shot).
-"$luz" render $cb --width 256 --height 256 --method radiosity --patch-size 0.1 --ff-rays 2048 --output "$out/cornell.radiosity.png" --quiet
+"$luz" render $cb --width 256 --height 256 --method radiosity --output "$out/cornell.radiosity.png" --quiet
+"$luz" render $cb --width 256 --height 256 --method radiosity --form-factors hemicube --output "$out/cornell.hemicube.png" --quiet
 "$luz" render ../shared/scenes/radiosity_room.pov --width $W --height $H --method radiosity --patch-size 0.14 --output "$out/radiosity_room.radiosity.png" --quiet
 "$luz" render $cb --width 256 --height 256 --method radiosity --view patches --patch-size 0.25 --output "$out/cornell.patches.png" --quiet
+# The hybrid: the radiosity solution for the diffuse terms, rays for the rest.
+"$luz" render ../shared/scenes/radiosity_room.pov --width $W --height $H --method hybrid --patch-size 0.14 --output "$out/radiosity_room.hybrid.png" --quiet
+"$luz" render ../shared/scenes/whitted.pov --width $W --height $H --method hybrid --antialias 0.3 --output "$out/whitted.hybrid.png" --quiet
 echo radiosity
 
 "$luz" render examples/hdr_sky.pov --width 480 --height 270 --method path --spp 256 --output "$out/hdr_sky.path.png" --quiet

@@ -640,9 +640,9 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let ply = named
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
-    if ply && method.name != "radiosity" {
+    if ply && method.name != "radiosity" && method.name != "hybrid" {
         return Err(format!(
-            "{}: a .ply output is the solved patch mesh of --method radiosity",
+            "{}: a .ply output is the solved patch mesh of --method radiosity or hybrid",
             named.display()
         ));
     }
@@ -1353,7 +1353,7 @@ fn mask_region(film: &mut luz_render::Film, region: &[Option<f64>; 4]) {
 fn clamped_ff_rays(args: &RenderArgs) -> u32 {
     const MOST: u32 = 1 << 20;
     let asked = args.radiosity.rays;
-    if asked > MOST && args.method == "radiosity" {
+    if asked > MOST && matches!(args.method.as_str(), "radiosity" | "hybrid") {
         eprintln!(
             "luz: warning: --ff-rays {asked} is more than luz casts; using {MOST} rays a patch"
         );

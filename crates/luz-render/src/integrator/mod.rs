@@ -18,6 +18,7 @@ use crate::sobol::Dimension2;
 use crate::world::World;
 
 pub mod debug;
+pub mod hybrid;
 pub mod path;
 pub mod radiosity;
 pub mod whitted;
@@ -138,6 +139,13 @@ pub const METHODS: &[Method] = &[
         summary: "classic radiosity: patches, ray-cast form factors, Gauss-Seidel or Southwell, Gouraud display of B/π",
         sampling: Sampling::Classic,
         build: radiosity::build,
+    },
+    Method {
+        name: "hybrid",
+        aliases: &["radiosity+whitted", "two-pass"],
+        summary: "the two-pass method: a radiosity solution for the diffuse terms, ray tracing for highlights, reflection and refraction",
+        sampling: Sampling::Classic,
+        build: hybrid::build,
     },
     Method {
         name: "normals",

@@ -165,6 +165,8 @@ pub struct Solution {
     pub residuals: Vec<f64>,
     /// The largest luminance of a patch's radiosity (for the patches view).
     pub brightest: f64,
+    /// The patch size the surfaces were cut at (world units).
+    pub patch_size: f64,
     /// Per geometric triangle: its front patch and its back patch, if any.
     sides: Vec<[Option<u32>; 2]>,
     /// The geometric triangles (for rays).
@@ -523,12 +525,48 @@ impl Solution {
         }
     }
 
+    /// The diffuse radiance `B/π` (W·m⁻²·sr⁻¹) of the solution where a ray
+    /// tracer's hit `p` with unit normal `n` (facing the viewer) lies: the patch
+    /// found by a short probe back along `-n` from just off the surface (the
+    /// patches are chords of curved surfaces, so they lie a little below it),
+    /// interpolated from its vertices. `None` where no patch of that side is near.
+    pub fn diffuse_radiance(&self, p: Vec3, n: Vec3) -> Option<Rgb> {
+        let size = self.patch_size.max(1e-9);
+        for lift in [1e-4 * size, 1e-2 * size, 0.25 * size] {
+            let mut ray = tri_ray(p + n * lift, -n);
+            ray.t_max = (2.0 * lift + 0.5 * size) as f32;
+            if let Some((j, u, v, _)) = self.first_patch(&ray) {
+                if self.patches[j as usize].normal.dot(n) > 0.5 {
+                    return Some(self.radiosity_at(j, u, v) * std::f64::consts::FRAC_1_PI);
+                }
+            }
+        }
+        None
+    }
+
     /// The radiosity interpolated over patch `p` at barycentrics `(u, v)`.
     fn radiosity_at(&self, p: u32, u: f64, v: f64) -> Rgb {
         let c = self.patches[p as usize].corners;
         let b = |k: usize| self.vertex_radiosity[c[k] as usize];
         b(0) * (1.0 - u - v) + b(1) * u + b(2) * v
     }
+}
+
+/// Solve the radiosity system of a world (what `--method radiosity` and
+/// `--method hybrid` prepare).
+pub fn solve(
+    world: &World,
+    scene: &Scene,
+    options: RadiosityOptions,
+    cancel: &AtomicBool,
+) -> Result<Solution, String> {
+    RadiosityMethod {
+        world,
+        scene,
+        options,
+        solution: None,
+    }
+    .solve(cancel)
 }
 
 impl RadiosityMethod<'_> {
@@ -568,6 +606,7 @@ impl RadiosityMethod<'_> {
             form_factors: Vec::new(),
             residuals: Vec::new(),
             brightest: 0.0,
+            patch_size: size,
             sides,
             mesh,
             bvh,

@@ -114,6 +114,10 @@ pub struct Whitted<'a> {
     scene: &'a Scene,
     options: TracerOptions,
     camera_interiors: Interiors,
+    /// The hybrid method's radiosity solution: where it covers a hit, its
+    /// diffuse radiance replaces the top layer's ambient, emission and diffuse
+    /// terms (the specular terms and the recursive rays stay).
+    radiosity: Option<std::sync::Arc<crate::integrator::radiosity::Solution>>,
 }
 
 /// Per-layer data kept for the reflection rays.
@@ -138,7 +142,18 @@ impl<'a> Whitted<'a> {
             scene,
             options,
             camera_interiors,
+            radiosity: None,
         }
+    }
+
+    /// The same tracer taking its diffuse terms from a radiosity solution (the
+    /// course notes' two-pass hybrid).
+    pub fn with_radiosity(
+        mut self,
+        solution: std::sync::Arc<crate::integrator::radiosity::Solution>,
+    ) -> Self {
+        self.radiosity = Some(solution);
+        self
     }
 
     /// Radiance along a camera ray (direction normalised).
@@ -289,9 +304,25 @@ impl<'a> Whitted<'a> {
             } else {
                 1.0 - c.filter - c.transmit
             };
-            let mut local = c.rgb.mul_elem(f.ambient.mul_elem(settings.ambient_light)) * att;
-            local += c.rgb.mul_elem(f.emission) * att;
-            local += self.direct_light(p, d, ln, &c, f, att, stats, info);
+            // The hybrid: the solution's diffuse radiance for the top layer's
+            // ambient, emission and diffuse; highlights from the lights as before.
+            let from_solution = self.radiosity.as_ref().map(|s| {
+                if li == 0 {
+                    s.diffuse_radiance(p, n)
+                } else {
+                    Some(Rgb::BLACK)
+                }
+            });
+            let mut local;
+            if let Some(Some(b)) = from_solution {
+                local = Vec3::from(b);
+                let highlights = Finish { diffuse: 0.0, ..*f };
+                local += self.direct_light(p, d, ln, &c, &highlights, att, stats, info);
+            } else {
+                local = c.rgb.mul_elem(f.ambient.mul_elem(settings.ambient_light)) * att;
+                local += c.rgb.mul_elem(f.emission) * att;
+                local += self.direct_light(p, d, ln, &c, f, att, stats, info);
+            }
             result += local.mul_elem(fil_col);
             fil_col = fil_col.mul_elem(c.rgb * c.filter + Vec3::splat(c.transmit));
             if f.conserve_energy {

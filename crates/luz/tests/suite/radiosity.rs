@@ -411,3 +411,98 @@ fn the_binary_ply_holds_the_ascii_ply() {
     }
     assert!(body.is_empty());
 }
+
+/// `--method hybrid`: the radiosity solution gives the diffuse terms and ray
+/// tracing the rest. In a room of diffuse boxes it shows what the radiosity
+/// method shows (the same solution, looked up at the ray tracer's hits); a mirror
+/// ball, black by radiosity (its albedo is 0), reflects the lit room by the
+/// hybrid; and POV-Ray's `phong` highlight comes back.
+#[test]
+fn the_hybrid_takes_diffuse_light_from_the_solution_and_the_rest_from_rays() {
+    let dir = scratch("rad-hybrid");
+    let room = "camera { location <0, 0, -2.9> look_at 0 angle 70 }\n\
+         box { -3, 3 inverse pigment { rgb <0.7, 0.6, 0.5> } finish { ambient 0 diffuse 1 } }\n\
+         box { <-0.5, 2.9, -0.5>, <0.5, 2.95, 0.5> pigment { rgb 1 } finish { ambient 0 diffuse 0 emission 6 } }\n\
+         box { <-2.2, -3, 0>, <-1.2, -1, 1> pigment { rgb <0.2, 0.7, 0.2> } finish { ambient 0 diffuse 1 } }\n";
+    let render = |name: &str, method: &str, extra: &str| {
+        let s = dir.join(format!("{name}.pov"));
+        std::fs::write(&s, format!("{room}{extra}")).unwrap();
+        let out = dir.join(format!("{name}-{method}.exr"));
+        let o = run(&[
+            "render",
+            s.to_str().unwrap(),
+            "--method",
+            method,
+            "--width",
+            "48",
+            "--height",
+            "36",
+            "--spp",
+            "16",
+            "--filter",
+            "gaussian",
+            "--patch-size",
+            "0.4",
+            "--ff-rays",
+            "512",
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{name} {method}: {}", stderr(&o));
+        luz_image::read_exr_rgb32(&out).unwrap()
+    };
+    let mean = |i: &luz_image::Rgb32Image, c: usize| {
+        i.pixels.iter().map(|p| f64::from(p[c])).sum::<f64>() / i.pixels.len() as f64
+    };
+    // Diffuse only: the two methods agree.
+    let (r, h) = (
+        render("plain", "radiosity", ""),
+        render("plain", "hybrid", ""),
+    );
+    for c in 0..3 {
+        let (a, b) = (mean(&r, c), mean(&h, c));
+        assert!(
+            (a - b).abs() / a < 0.01,
+            "channel {c}: hybrid {b} against radiosity {a}"
+        );
+    }
+    // A mirror ball in the middle of the picture.
+    let ball =
+        "sphere { <0, 0, 0>, 0.6 pigment { rgb 1 } finish { ambient 0 diffuse 0 reflection 1 } }\n";
+    let (r, h) = (
+        render("mirror", "radiosity", ball),
+        render("mirror", "hybrid", ball),
+    );
+    let centre = |i: &luz_image::Rgb32Image| {
+        let p = i.pixels[(i.height / 2) * i.width + i.width / 2];
+        f64::from(p[0] + p[1] + p[2]) / 3.0
+    };
+    let room_mean = (mean(&h, 0) + mean(&h, 1) + mean(&h, 2)) / 3.0;
+    assert!(
+        centre(&r) < 0.02 * room_mean,
+        "radiosity's mirror: {}",
+        centre(&r)
+    );
+    assert!(
+        centre(&h) > 0.3 * room_mean,
+        "hybrid's mirror: {} (room {room_mean})",
+        centre(&h)
+    );
+    // A phong highlight from a point light: the hybrid's brightest pixel on the
+    // ball is far above the radiosity method's.
+    let shiny = "light_source { <0, 2, -2.5> rgb 1 }\n\
+         sphere { <0, 0, 0>, 0.6 pigment { rgb 0.5 } finish { ambient 0 diffuse 0.6 phong 1 phong_size 40 } }\n";
+    let (r, h) = (
+        render("shiny", "radiosity", shiny),
+        render("shiny", "hybrid", shiny),
+    );
+    // The hybrid adds a highlight where the radiosity method has none: the
+    // largest difference between the two pictures.
+    let most = h
+        .pixels
+        .iter()
+        .zip(&r.pixels)
+        .map(|(a, b)| f64::from(a[0] + a[1] + a[2] - b[0] - b[1] - b[2]) / 3.0)
+        .fold(0.0, f64::max);
+    assert!(most > 0.2, "the highlight adds at most {most}");
+}
