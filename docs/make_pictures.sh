@@ -36,6 +36,8 @@ echo cornell
 "$luz" render $cb --width 256 --height 256 --method radiosity --form-factors hemicube --output "$out/cornell.hemicube.png" --quiet
 "$luz" render ../shared/scenes/radiosity_room.pov --width $W --height $H --method radiosity --patch-size 0.14 --output "$out/radiosity_room.radiosity.png" --quiet
 "$luz" render $cb --width 256 --height 256 --method radiosity --view patches --patch-size 0.25 --output "$out/cornell.patches.png" --quiet
+"$luz" render $cb --width 128 --height 128 --method radiosity --view progressive --steps 4 --output "$out/cornell.progressive.png" --quiet
+"$luz" render $cb --width 256 --height 256 --method radiosity --form-factors hemicube --ff-rays 4096 --view form-factors --pixel 80,200 --output "$out/cornell.form-factors.png" --quiet
 # The hybrid: the radiosity solution for the diffuse terms, rays for the rest.
 "$luz" render ../shared/scenes/radiosity_room.pov --width $W --height $H --method hybrid --patch-size 0.14 --output "$out/radiosity_room.hybrid.png" --quiet
 "$luz" render ../shared/scenes/whitted.pov --width $W --height $H --method hybrid --antialias 0.3 --output "$out/whitted.hybrid.png" --quiet

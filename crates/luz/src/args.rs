@@ -126,6 +126,10 @@ pub struct RenderArgs {
     pub allow_shell: bool,
     /// `--ply binary`: the radiosity solution as a binary PLY.
     pub ply_binary: bool,
+    /// `--steps N`: frames of `--view progressive`.
+    pub steps: u32,
+    /// `--pixel X,Y`: the patch `--view form-factors` shows.
+    pub pixel: Option<(u32, u32)>,
 }
 
 /// POV-Ray's animation options.
@@ -218,6 +222,8 @@ impl Default for RenderArgs {
             hooks: Default::default(),
             allow_shell: false,
             ply_binary: false,
+            steps: 8,
+            pixel: None,
         }
     }
 }
@@ -267,6 +273,14 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
                 let v = value(&mut i)?;
                 r.radiosity.solver = luz_render::integrator::radiosity::Solver::from_name(&v)
                     .ok_or_else(|| format!("--solver {v}: gauss-seidel or southwell"))?;
+            }
+            "--steps" => r.steps = num(flag, &value(&mut i)?)?,
+            "--pixel" => {
+                let v = value(&mut i)?;
+                let (x, y) = v
+                    .split_once(',')
+                    .ok_or_else(|| format!("--pixel {v}: give X,Y"))?;
+                r.pixel = Some((num(flag, x)?, num(flag, y)?));
             }
             "--ply" => {
                 r.ply_binary = match value(&mut i)?.as_str() {

@@ -142,6 +142,9 @@ RENDER OPTIONS:
     --stop-after-passes N  stop as Ctrl-C would after N passes (image and checkpoint written)
     --accel A            accelerator over objects and in meshes: bvh (default), grid, kdtree, none
     --view V             beauty, normal, depth, albedo, patches (radiosity's mesh, false colour),
+                         progressive (radiosity: NAME-stepK.EXT after each of --steps N
+                         shooting steps, default 8), form-factors (radiosity: the form factors
+                         of the patch seen at --pixel X,Y as a heat map),
                          ray-depth (how deep recursion went) or
                          cost (traversal work of each camera ray, as a heat map) or
                          samples (rays each pixel took: antialiasing, focal blur, area lights)
@@ -607,8 +610,31 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     if patches_view && args.method != "radiosity" && args.method != "rad" {
         return Err("--view patches shows the patches of --method radiosity".into());
     }
+    // The radiosity solution's own pictures: after each shooting step, or one
+    // patch's form factors.
+    let solution_view = matches!(args.view.as_str(), "progressive" | "form-factors");
+    if solution_view && !matches!(args.method.as_str(), "radiosity" | "rad" | "hybrid") {
+        return Err(format!(
+            "--view {} shows the solution of --method radiosity",
+            args.view
+        ));
+    }
+    if args.view == "form-factors" {
+        match args.pixel {
+            None => {
+                return Err("--view form-factors needs --pixel X,Y (the patch seen there)".into())
+            }
+            Some((x, y)) if x >= args.width || y >= args.height => {
+                return Err(format!(
+                    "--pixel {x},{y} lies outside the {}x{} image",
+                    args.width, args.height
+                ))
+            }
+            Some(_) => {}
+        }
+    }
     let view = match args.view.as_str() {
-        "beauty" | "image" | "patches" => View::Beauty,
+        "beauty" | "image" | "patches" | "progressive" | "form-factors" => View::Beauty,
         "normal" | "normals" => View::Normal,
         "depth" => View::Depth,
         "albedo" => View::Albedo,
@@ -617,7 +643,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         "samples" => View::Samples,
         v => {
             return Err(format!(
-                "unknown view `{v}`: beauty, normal, depth, albedo, ray-depth, cost, samples, or patches (radiosity)"
+                "unknown view `{v}`: beauty, normal, depth, albedo, ray-depth, cost, samples, or patches, progressive, form-factors (radiosity)"
             ))
         }
     };
@@ -862,6 +888,11 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         radiosity: luz_render::integrator::radiosity::RadiosityOptions {
             show_patches: patches_view,
             rays: ff_rays,
+            steps: if args.view == "progressive" {
+                args.steps.clamp(1, 1000)
+            } else {
+                0
+            },
             ..args.radiosity
         },
     };
@@ -900,6 +931,48 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 sol.residuals.last().copied().unwrap_or(0.0),
                 t_prepare.elapsed().as_secs_f64()
             );
+        }
+        if solution_view {
+            let film = |pixels: Vec<[f32; 3]>| luz_render::Film {
+                width: args.width,
+                height: args.height,
+                pixels,
+                complete: true,
+                stats: Default::default(),
+            };
+            let enc = output::Encoding::plain(output::GammaRule::for_scene(&scene.settings));
+            if args.view == "form-factors" {
+                let at = args.pixel.expect("checked");
+                let (pixels, note) =
+                    sol.form_factor_picture(&scene, args.width, args.height, at)?;
+                output::write(&output, format, &film(pixels), &enc)?;
+                if !args.quiet {
+                    eprintln!("luz: --pixel {},{}: {note}", at.0, at.1);
+                    eprintln!("luz: wrote {}", output.display());
+                }
+                return Ok(0);
+            }
+            let frames = sol.step_pictures(&scene, args.width, args.height);
+            let digits = frames.len().to_string().len();
+            let stem = output
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let ext = output
+                .extension()
+                .map(|e| e.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            for (k, (shots, pixels)) in frames.into_iter().enumerate() {
+                let path = output.with_file_name(format!("{stem}-step{:0digits$}.{ext}", k + 1));
+                output::write(&path, format, &film(pixels), &enc)?;
+                if !args.quiet {
+                    eprintln!(
+                        "luz: wrote {} (the solution after {shots} Southwell shot(s), with the ambient term)",
+                        path.display()
+                    );
+                }
+            }
+            return Ok(0);
         }
         if ply {
             output::replace_whole(&output, |tmp| {

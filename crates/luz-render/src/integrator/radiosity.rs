@@ -112,6 +112,9 @@ pub struct RadiosityOptions {
     pub tolerance: f64,
     /// Show the patches in false colour (`--view patches`) instead of `B/π`.
     pub show_patches: bool,
+    /// `--view progressive --steps N`: keep the solution after N Southwell
+    /// steps (0: none).
+    pub steps: u32,
 }
 
 impl Default for RadiosityOptions {
@@ -123,6 +126,7 @@ impl Default for RadiosityOptions {
             solver: Solver::GaussSeidel,
             tolerance: 1e-3,
             show_patches: false,
+            steps: 0,
         }
     }
 }
@@ -167,6 +171,9 @@ pub struct Solution {
     pub brightest: f64,
     /// The patch size the surfaces were cut at (world units).
     pub patch_size: f64,
+    /// `--view progressive`: after how many Southwell shots, and the vertex
+    /// radiosities then (the ambient term included).
+    pub steps: Vec<(usize, Vec<Rgb>)>,
     /// Per geometric triangle: its front patch and its back patch, if any.
     sides: Vec<[Option<u32>; 2]>,
     /// The geometric triangles (for rays).
@@ -544,6 +551,101 @@ impl Solution {
         None
     }
 
+    /// Pictures of the solution as it was after each kept Southwell step
+    /// (`--view progressive`): `B/π` interpolated from that step's vertex
+    /// radiosities, 2 × 2 camera rays a pixel (box filter), rows top first.
+    pub fn step_pictures(&self, scene: &Scene, w: u32, h: u32) -> Vec<(usize, Vec<[f32; 3]>)> {
+        self.steps
+            .iter()
+            .map(|(k, vb)| {
+                let pixels = self.picture(scene, w, h, |p, u, v| {
+                    let c = self.patches[p as usize].corners;
+                    let b = |i: usize| vb[c[i] as usize];
+                    (b(0) * (1.0 - u - v) + b(1) * u + b(2) * v) * std::f64::consts::FRAC_1_PI
+                });
+                (*k, pixels)
+            })
+            .collect()
+    }
+
+    /// `--view form-factors`: the patch seen through the centre of pixel
+    /// `(x, y)` in white, every patch it sends energy to coloured by its form
+    /// factor `F_ij` (a heat scale over log10 F from −6 to the row's largest),
+    /// the others dark grey; and a line about the row.
+    pub fn form_factor_picture(
+        &self,
+        scene: &Scene,
+        w: u32,
+        h: u32,
+        (x, y): (u32, u32),
+    ) -> Result<(Vec<[f32; 3]>, String), String> {
+        let (o, d) =
+            crate::render::camera_direction(scene, w, h, f64::from(x) + 0.5, f64::from(y) + 0.5);
+        let Some((i, _, _, _)) = self.first_patch(&tri_ray(o, d.normalize())) else {
+            return Err(format!("--pixel {x},{y}: no patch is seen there"));
+        };
+        let row = &self.form_factors[i as usize];
+        let most = row.iter().map(|e| f64::from(e.1)).fold(1e-6, f64::max);
+        let sum: f64 = row.iter().map(|e| f64::from(e.1)).sum();
+        let p = &self.patches[i as usize];
+        let note = format!(
+            "patch {i} (area {:.4}, normal <{:.3}, {:.3}, {:.3}>): {} form factors summing to {sum:.4} (the rest of its hemisphere sees nothing), largest {most:.4}",
+            p.area,
+            p.normal.x,
+            p.normal.y,
+            p.normal.z,
+            row.len()
+        );
+        let pixels = self.picture(scene, w, h, |j, _, _| {
+            if j == i {
+                return Rgb::new(1.0, 1.0, 1.0);
+            }
+            match row.binary_search_by_key(&j, |e| e.0) {
+                Ok(k) => {
+                    let f = f64::from(row[k].1).max(1e-6);
+                    let t = ((f.log10() + 6.0) / (most.log10() + 6.0)).clamp(0.0, 1.0);
+                    heat(t)
+                }
+                Err(_) => Rgb::new(0.05, 0.05, 0.05),
+            }
+        });
+        Ok((pixels, note))
+    }
+
+    /// A picture of the patches: `colour(patch, u, v)` where a camera ray meets
+    /// one, black elsewhere; 2 × 2 rays a pixel.
+    fn picture(
+        &self,
+        scene: &Scene,
+        w: u32,
+        h: u32,
+        colour: impl Fn(u32, f64, f64) -> Rgb + Sync,
+    ) -> Vec<[f32; 3]> {
+        (0..h)
+            .into_par_iter()
+            .flat_map_iter(|y| {
+                let colour = &colour;
+                (0..w).map(move |x| {
+                    let mut sum = Rgb::BLACK;
+                    for (dx, dy) in [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)] {
+                        let (o, d) = crate::render::camera_direction(
+                            scene,
+                            w,
+                            h,
+                            f64::from(x) + dx,
+                            f64::from(y) + dy,
+                        );
+                        if let Some((p, u, v, _)) = self.first_patch(&tri_ray(o, d.normalize())) {
+                            sum += colour(p, u, v);
+                        }
+                    }
+                    let c = sum * 0.25;
+                    [c.r as f32, c.g as f32, c.b as f32]
+                })
+            })
+            .collect()
+    }
+
     /// The radiosity interpolated over patch `p` at barycentrics `(u, v)`.
     fn radiosity_at(&self, p: u32, u: f64, v: f64) -> Rgb {
         let c = self.patches[p as usize].corners;
@@ -607,15 +709,34 @@ impl RadiosityMethod<'_> {
             residuals: Vec::new(),
             brightest: 0.0,
             patch_size: size,
+            steps: Vec::new(),
             sides,
             mesh,
             bvh,
         };
         s.form_factors = self.form_factors(&s, &emitting, cancel)?;
         let (b, residuals) = match self.options.solver {
-            Solver::GaussSeidel => gauss_seidel(&s, self.options.tolerance, cancel),
-            Solver::Southwell => southwell(&s, self.options.tolerance, cancel),
+            Solver::GaussSeidel if self.options.steps == 0 => {
+                gauss_seidel(&s, self.options.tolerance, cancel)
+            }
+            _ => southwell(&s, self.options.tolerance, cancel, &[]).0,
         };
+        if self.options.steps > 0 {
+            // Shots spaced geometrically up to the last (the first shots change
+            // the picture most), then the same shooting again, kept at each.
+            let total = residuals.len().max(1);
+            let n = self.options.steps;
+            let mut at: Vec<usize> = (1..=n)
+                .map(|i| (total as f64).powf(f64::from(i) / f64::from(n)).ceil() as usize)
+                .collect();
+            at.dedup();
+            let (_, kept) = southwell(&s, self.options.tolerance, cancel, &at);
+            let steps = kept
+                .into_iter()
+                .map(|(k, b)| (k, vertex_radiosity_of(&s, &b)))
+                .collect();
+            s.steps = steps;
+        }
         s.brightest = b.iter().map(|r| r.luminance()).fold(0.0, f64::max);
         if cancel.load(std::sync::atomic::Ordering::Relaxed) {
             return Err(stopped("solving the radiosity system"));
@@ -980,6 +1101,25 @@ impl Hemicube {
     }
 }
 
+/// A heat scale: dark blue (0) through red and yellow to white (1).
+fn heat(t: f64) -> Rgb {
+    let stops = [
+        (0.0, Rgb::new(0.05, 0.05, 0.3)),
+        (0.35, Rgb::new(0.7, 0.05, 0.1)),
+        (0.7, Rgb::new(1.0, 0.8, 0.1)),
+        (1.0, Rgb::new(1.0, 1.0, 0.9)),
+    ];
+    for k in 1..stops.len() {
+        let (t1, c1) = stops[k];
+        let (t0, c0) = stops[k - 1];
+        if t <= t1 {
+            let f = (t - t0) / (t1 - t0);
+            return c0 * (1.0 - f) + c1 * f;
+        }
+    }
+    stops[stops.len() - 1].1
+}
+
 /// Gauss-Seidel: sweeps of `B_i = E_i + ρ_i Σ_j F_ij B_j` until the largest
 /// change in a sweep is below `tol` × the largest radiosity.
 fn gauss_seidel(s: &Solution, tol: f64, cancel: &AtomicBool) -> (Vec<Rgb>, Vec<f64>) {
@@ -1013,7 +1153,16 @@ fn gauss_seidel(s: &Solution, tol: f64, cancel: &AtomicBool) -> (Vec<Rgb>, Vec<f
 /// Southwell's progressive refinement: shoot the patch with the most unshot
 /// power (`ΔB_i A_i`) until the unshot power is below `tol` × the emitted
 /// power; then the ambient term for what is left.
-fn southwell(s: &Solution, tol: f64, cancel: &AtomicBool) -> (Vec<Rgb>, Vec<f64>) {
+/// Southwell's shooting; also the radiosities (with the ambient term) after
+/// each number of shots in `keep` (ascending).
+#[allow(clippy::type_complexity)]
+fn southwell(
+    s: &Solution,
+    tol: f64,
+    cancel: &AtomicBool,
+    keep: &[usize],
+) -> ((Vec<Rgb>, Vec<f64>), Vec<(usize, Vec<Rgb>)>) {
+    let mut kept = Vec::new();
     let n = s.patches.len();
     let mut b: Vec<Rgb> = s.patches.iter().map(|p| p.emission).collect();
     let mut unshot = b.clone();
@@ -1021,7 +1170,8 @@ fn southwell(s: &Solution, tol: f64, cancel: &AtomicBool) -> (Vec<Rgb>, Vec<f64>
     let emitted: f64 = s.patches.iter().map(|p| power(p.emission, p.area)).sum();
     let mut residuals = Vec::new();
     if emitted <= 0.0 {
-        return (b, vec![0.0]);
+        let kept = keep.iter().map(|&k| (k, b.clone())).collect();
+        return ((b, vec![0.0]), kept);
     }
     // The form factors by column: who gathers from patch i, and how much.
     let mut columns: Vec<Vec<(u32, f32)>> = vec![Vec::new(); n];
@@ -1072,12 +1222,20 @@ fn southwell(s: &Solution, tol: f64, cancel: &AtomicBool) -> (Vec<Rgb>, Vec<f64>
             left = unshot_power.iter().sum();
         }
         residuals.push(left.max(0.0) / emitted);
+        if keep.contains(&(shots + 1)) {
+            kept.push((shots + 1, with_ambient(s, &b, &unshot)));
+        }
         if left / emitted < tol {
             break;
         }
     }
-    // The ambient term: the unshot energy spread as if it went on reflecting
-    // uniformly (Cohen, Chen, Wallace & Greenberg 1988).
+    ((with_ambient(s, &b, &unshot), residuals), kept)
+}
+
+/// The radiosities `b` with the ambient term for the `unshot` energy: spread as
+/// if it went on reflecting uniformly (Cohen, Chen, Wallace & Greenberg 1988).
+fn with_ambient(s: &Solution, b: &[Rgb], unshot: &[Rgb]) -> Vec<Rgb> {
+    let mut b = b.to_vec();
     let total_area: f64 = s.patches.iter().map(|p| p.area).sum();
     let mut mean_unshot = Rgb::BLACK;
     let mut mean_albedo = Rgb::BLACK;
@@ -1096,14 +1254,19 @@ fn southwell(s: &Solution, tol: f64, cancel: &AtomicBool) -> (Vec<Rgb>, Vec<f64>
     for (bi, p) in b.iter_mut().zip(&s.patches) {
         *bi += p.albedo * ambient;
     }
-    (b, residuals)
+    b
 }
 
 /// Each vertex's radiosity: the area-weighted mean of its patches'.
 fn vertex_radiosity(s: &Solution) -> Vec<Rgb> {
+    vertex_radiosity_of(s, &s.radiosity)
+}
+
+/// Each vertex's radiosity from patch radiosities `b`.
+fn vertex_radiosity_of(s: &Solution, b: &[Rgb]) -> Vec<Rgb> {
     let mut sum = vec![Rgb::BLACK; s.positions.len()];
     let mut weight = vec![0.0f64; s.positions.len()];
-    for (p, b) in s.patches.iter().zip(&s.radiosity) {
+    for (p, b) in s.patches.iter().zip(b) {
         for &k in &p.corners {
             sum[k as usize] += *b * p.area;
             weight[k as usize] += p.area;

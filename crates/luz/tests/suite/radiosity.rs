@@ -506,3 +506,92 @@ fn the_hybrid_takes_diffuse_light_from_the_solution_and_the_rest_from_rays() {
         .fold(0.0, f64::max);
     assert!(most > 0.2, "the highlight adds at most {most}");
 }
+
+/// `--view progressive --steps N`: a picture of the solution after each of N
+/// shooting steps (with the ambient term), the last the converged solution; and
+/// `--view form-factors --pixel X,Y`: the form factors of the patch seen there,
+/// which sum to at most 1.
+#[test]
+fn the_progressive_and_form_factor_views_show_the_solution() {
+    let dir = scratch("rad-views");
+    let s = dir.join("room.pov");
+    std::fs::write(
+        &s,
+        "camera { location <0, 0, -2.9> look_at 0 angle 70 }\n\
+         box { -3, 3 inverse pigment { rgb <0.7, 0.6, 0.5> } finish { ambient 0 diffuse 1 } }\n\
+         box { <-0.5, 2.9, -0.5>, <0.5, 2.95, 0.5> pigment { rgb 1 } finish { ambient 0 diffuse 0 emission 6 } }\n",
+    )
+    .unwrap();
+    let out = dir.join("p.exr");
+    let common = [
+        "render",
+        s.to_str().unwrap(),
+        "--method",
+        "radiosity",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--patch-size",
+        "0.5",
+        "--ff-rays",
+        "256",
+    ];
+    let mut a = common.to_vec();
+    a.extend([
+        "--view",
+        "progressive",
+        "--steps",
+        "4",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    let o = run(&a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mean = |p: &Path| {
+        let i = luz_image::read_exr_rgb32(p).unwrap();
+        i.pixels
+            .iter()
+            .map(|p| f64::from(p[0] + p[1] + p[2]))
+            .sum::<f64>()
+            / i.pixels.len() as f64
+    };
+    let means: Vec<f64> = (1..=4)
+        .map(|k| mean(&dir.join(format!("p-step{k}.exr"))))
+        .collect();
+    assert!(!dir.join("p-step5.exr").exists());
+    // The last steps agree; the first one, mostly ambient term, differs.
+    assert!((means[3] - means[2]).abs() / means[3] < 0.01, "{means:?}");
+    assert!((means[0] - means[3]).abs() / means[3] > 0.01, "{means:?}");
+    let mut a = common.to_vec();
+    let ff = dir.join("ff.exr");
+    a.extend([
+        "--view",
+        "form-factors",
+        "--pixel",
+        "16,20",
+        "--output",
+        ff.to_str().unwrap(),
+    ]);
+    let o = run(&a);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let sum: f64 = err
+        .split("summing to ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{err}"));
+    // A closed room: the patch's hemisphere sees only patches.
+    assert!((sum - 1.0).abs() < 0.01, "{err}");
+    let img = luz_image::read_exr_rgb32(&ff).unwrap();
+    assert_eq!(
+        img.pixels[20 * 32 + 16],
+        [1.0, 1.0, 1.0],
+        "the picked patch is white"
+    );
+    // Without --pixel it is an error.
+    let mut a = common.to_vec();
+    a.extend(["--view", "form-factors", "--output", ff.to_str().unwrap()]);
+    assert_eq!(run(&a).status.code(), Some(1));
+}
