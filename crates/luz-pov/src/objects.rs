@@ -1244,11 +1244,19 @@ impl Parser {
     }
 
     fn parse_light_modifiers(&mut self, obj: &mut PovObject) -> PResult<()> {
-        let mut point_at = Vec3::Z;
-        let mut radius = 30.0;
-        let mut falloff = 45.0;
-        let mut tightness = 0.0;
-        let mut kind = 0; // 0 point, 1 spot, 2 parallel
+        // A declared light (`light_source { L translate x }`) keeps its kind and
+        // cone unless the modifiers change them.
+        let (mut point_at, mut radius, mut falloff, mut tightness, mut kind) =
+            match obj.lights.first().map(|l| l.kind) {
+                Some(LightKind::Spot {
+                    point_at,
+                    radius,
+                    falloff,
+                    tightness,
+                }) => (point_at, radius, falloff, tightness, 1),
+                Some(LightKind::Parallel { point_at }) => (point_at, 30.0, 45.0, 0.0, 2),
+                _ => (Vec3::Z, 30.0, 45.0, 0.0, 0), // 0 point, 1 spot, 2 parallel
+            };
         let mut post = Transform::IDENTITY;
         while let Some((t, k)) = self.next_block_word("expected a light modifier or `}`")? {
             let k = &k;

@@ -322,6 +322,109 @@ impl Parser {
         Ok(sky)
     }
 
+    /// `radiosity { ... }` in `global_settings`, as POV-Ray 3.7 reads it.
+    fn parse_radiosity_settings(&mut self) -> PResult<luz_scene::PovRadiosity> {
+        self.expect("{", "after radiosity")?;
+        let mut r = luz_scene::PovRadiosity::default();
+        while let Some((t, k)) = self.next_block_word("expected a radiosity setting or `}`")? {
+            let sp = t.span;
+            match &*k {
+                "pretrace_start" => r.pretrace_start = self.parse_float()?,
+                "pretrace_end" => r.pretrace_end = self.parse_float()?,
+                "count" => {
+                    let n = self.parse_float()?;
+                    if n < 1.0 {
+                        return Err(self.error_at(sp, "radiosity count must be at least 1"));
+                    }
+                    r.count = n.min(1e6) as u32;
+                    r.pool = r.pool.max(r.count);
+                    if self.eat(",")? {
+                        let m = self.parse_float()?;
+                        if m < n {
+                            return Err(self.error_at(
+                                sp,
+                                "radiosity count: the second value (the direction pool) must be at least the first",
+                            ));
+                        }
+                        r.pool = m.min(1e6) as u32;
+                    }
+                }
+                "nearest_count" => {
+                    let n = self.parse_float()?;
+                    if !(1.0..=20.0).contains(&n) {
+                        return Err(self.error_at(sp, "radiosity nearest_count must be 1 to 20"));
+                    }
+                    r.nearest_count = n as u32;
+                    if self.eat(",")? {
+                        let m = self.parse_float()?;
+                        if m >= n || m < 0.0 {
+                            return Err(self.error_at(
+                                sp,
+                                "radiosity nearest_count: the second value must be below the first",
+                            ));
+                        }
+                        r.nearest_count_pretrace = m as u32;
+                    }
+                }
+                "error_bound" => r.error_bound = self.parse_float()?,
+                "low_error_factor" => r.low_error_factor = self.parse_float()?,
+                "recursion_limit" => {
+                    let n = self.parse_float()?;
+                    if !(1.0..=20.0).contains(&n) {
+                        return Err(self.error_at(sp, "radiosity recursion_limit must be 1 to 20"));
+                    }
+                    r.recursion_limit = n as u32;
+                }
+                "minimum_reuse" => r.minimum_reuse = Some(self.parse_float()?),
+                "maximum_reuse" => r.maximum_reuse = Some(self.parse_float()?),
+                "gray_threshold" => r.gray_threshold = self.parse_float()?.clamp(0.0, 1.0),
+                "brightness" => r.brightness = self.parse_float()?,
+                "adc_bailout" => r.adc_bailout = self.parse_float()?,
+                "always_sample" => r.always_sample = self.parse_optional_bool()?,
+                "normal" => r.normal = self.parse_optional_bool()?,
+                "media" => r.media = self.parse_optional_bool()?,
+                "subsurface" => r.subsurface = self.parse_optional_bool()?,
+                "max_sample" => {
+                    let m = self.parse_float()?;
+                    r.max_sample = (m > 0.0).then_some(m);
+                }
+                // POV-Ray 3.6's cache files (3.7 takes them on the command line).
+                "save_file" | "load_file" => {
+                    self.parse_string()?;
+                    self.warn_once(
+                        sp,
+                        format!("radiosity {k} is not done by luz: the cache is computed for each render"),
+                    );
+                }
+                // POV-Ray 3.5/3.6 settings that 3.7 still reads and ignores.
+                "distance_maximum" | "max_sample_count" => {
+                    self.parse_float()?;
+                }
+                _ => return Err(self.unknown_in(sp, &k, "radiosity")),
+            }
+        }
+        if !(r.pretrace_start > 0.0
+            && r.pretrace_start <= 1.0
+            && r.pretrace_end > 0.0
+            && r.pretrace_end <= r.pretrace_start)
+        {
+            let sp = self.last_span;
+            return Err(self.error_at(
+                sp,
+                "radiosity: pretrace_start and pretrace_end must lie in (0, 1] with pretrace_end at most pretrace_start",
+            ));
+        }
+        if let (Some(a), Some(b)) = (r.minimum_reuse, r.maximum_reuse) {
+            if a >= b {
+                let sp = self.last_span;
+                return Err(
+                    self.error_at(sp, "radiosity: minimum_reuse must be below maximum_reuse")
+                );
+            }
+        }
+        Ok(r)
+    }
+
     fn parse_global_settings(&mut self, scene: &mut Scene) -> PResult<()> {
         self.expect("{", "after global_settings")?;
         loop {
@@ -364,7 +467,11 @@ impl Parser {
                     self.parse_color()?;
                 }
                 "subsurface" => self.skip_braced(k)?,
-                "radiosity" | "photons" => {
+                "radiosity" => {
+                    let r = self.parse_radiosity_settings()?;
+                    scene.settings.radiosity = Some(r);
+                }
+                "photons" => {
                     self.skip_braced(k)?;
                     self.warn_once(
                         t.span,

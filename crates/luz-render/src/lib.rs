@@ -13,6 +13,7 @@ pub mod flat;
 pub mod focal;
 pub mod image_map;
 pub mod integrator;
+pub mod irradiance;
 pub mod lights;
 pub mod material;
 pub mod noise;

@@ -89,6 +89,91 @@ pub struct GlobalSettings {
     pub language_version: f64,
     /// True when the scene never used `#version`.
     pub version_given: bool,
+    /// `radiosity { }`: POV-Ray's irradiance cache in the classic method.
+    pub radiosity: Option<PovRadiosity>,
+}
+
+/// POV-Ray 3.7's `global_settings { radiosity { ... } }`, with its defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PovRadiosity {
+    /// First pretrace pass's cell size, a fraction of the image's larger side.
+    pub pretrace_start: f64,
+    /// Last pretrace pass's cell size.
+    pub pretrace_end: f64,
+    /// Rays a new sample takes at the first bounce (`count N`).
+    pub count: u32,
+    /// The direction pool (`count N, M`; at least 1600).
+    pub pool: u32,
+    /// Weight of cached samples needed to reuse them (`nearest_count n`).
+    pub nearest_count: u32,
+    /// The adaptive pretrace's threshold (`nearest_count`'s second value; 0: off).
+    pub nearest_count_pretrace: u32,
+    /// Largest error of a reused sample.
+    pub error_bound: f64,
+    /// `error_bound`'s factor during the pretrace.
+    pub low_error_factor: f64,
+    /// Bounces of radiosity.
+    pub recursion_limit: u32,
+    /// Smallest reuse radius, a fraction of the distance to the camera (`None`: not given).
+    pub minimum_reuse: Option<f64>,
+    /// Largest reuse radius (`None`: not given).
+    pub maximum_reuse: Option<f64>,
+    /// How far gathered light is turned grey (0: not at all).
+    pub gray_threshold: f64,
+    /// Factor of the gathered light.
+    pub brightness: f64,
+    /// Sample rays' `adc_bailout`.
+    pub adc_bailout: f64,
+    /// Take new samples in the final render wherever the cache is thin.
+    pub always_sample: bool,
+    /// Directions and lookups about the perturbed normal.
+    pub normal: bool,
+    /// Media in sample rays.
+    pub media: bool,
+    /// Subsurface light in sample rays.
+    pub subsurface: bool,
+    /// Largest channel a sample ray may bring (`None`: no clamp).
+    pub max_sample: Option<f64>,
+}
+
+impl Default for PovRadiosity {
+    fn default() -> Self {
+        PovRadiosity {
+            pretrace_start: 0.08,
+            pretrace_end: 0.04,
+            count: 35,
+            pool: 1600,
+            nearest_count: 5,
+            nearest_count_pretrace: 0,
+            error_bound: 1.8,
+            low_error_factor: 0.5,
+            recursion_limit: 2,
+            minimum_reuse: None,
+            maximum_reuse: None,
+            gray_threshold: 0.0,
+            brightness: 1.0,
+            adc_bailout: 0.01,
+            always_sample: false,
+            normal: false,
+            media: false,
+            subsurface: false,
+            max_sample: None,
+        }
+    }
+}
+
+impl PovRadiosity {
+    /// The reuse radii as POV-Ray settles them (`Parse_Frame`): an unset minimum
+    /// becomes half the maximum where the default would exceed it, and so on.
+    pub fn reuse(&self) -> (f64, f64) {
+        let (dmin, dmax) = (0.015, 0.2);
+        match (self.minimum_reuse, self.maximum_reuse) {
+            (Some(a), Some(b)) => (a, b),
+            (Some(a), None) => (a, if a > dmax / 2.0 { 2.0 * a } else { dmax }),
+            (None, Some(b)) => (if dmin > b / 2.0 { b / 2.0 } else { dmin }, b),
+            (None, None) => (dmin, dmax),
+        }
+    }
 }
 
 impl Default for GlobalSettings {
@@ -100,6 +185,7 @@ impl Default for GlobalSettings {
             ambient_light: Vec3::ONE,
             language_version: 3.7,
             version_given: false,
+            radiosity: None,
         }
     }
 }

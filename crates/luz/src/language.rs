@@ -68,7 +68,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("light", "point, spotlight, parallel, area_light, shadowless, looks_like, fade", Supported, "light_source { <5, 5, -5> rgb 1 area_light x, y, 3, 3 adaptive 1 jitter }", ""),
     ("atmosphere", "background, sky_sphere, fog (fog_type 1)", Supported, "fog { distance 5 color rgb 1 }", ""),
     ("atmosphere", "ground fog (fog_type 2)", Missing, "fog { fog_type 2 distance 5 color rgb 1 }", ""),
-    ("global", "radiosity", Missing, "global_settings { radiosity { count 100 } }", "luz's own --method path is a physically based alternative"),
+    ("global", "radiosity (POV-Ray's irradiance cache: pretrace_start/end, count, nearest_count, error_bound, low_error_factor, recursion_limit, minimum/maximum_reuse, gray_threshold, brightness, adc_bailout, always_sample, normal, max_sample)", Supported, "global_settings { radiosity { count 100 } }", "deterministic on any thread count; save_file/load_file and object importance are not done; media are not seen by sample rays (POV-Ray's default)"),
     ("global", "photons", Missing, "global_settings { photons { count 100 } }", ""),
     ("language", "#declare, #local, #macro, #if, #while, #for, #switch, #include, #version, arrays, strings, splines, functions", Supported, "#declare A = array[2] { 1, 2 }\n#for (I, 0, 1) #declare B = A[I]; #end\nsphere { 0, B }", ""),
     ("language", "#fopen, #read, #write", Missing, "#fopen F \"out.txt\" write\n#write (F, \"x\")\n#fclose F\nsphere { 0, 1 }", ""),

@@ -860,6 +860,8 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             refraction: args.refraction,
             legacy_filter: matches!(gamma, output::GammaRule::Off),
             quality: args.quality,
+            width: args.width,
+            height: args.height,
         },
         view,
         spp: args
@@ -906,6 +908,11 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             return Ok(stop_code());
         }
         return Err(e);
+    }
+    if let Some(line) = integrator.prepare_summary() {
+        if !args.quiet && args.statistic_console {
+            eprintln!("luz: {line}, in {:.3}s", t_prepare.elapsed().as_secs_f64());
+        }
     }
     if let Some(sol) = integrator.radiosity_solution() {
         if !args.quiet && args.statistic_console {

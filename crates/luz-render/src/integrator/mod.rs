@@ -90,6 +90,11 @@ pub trait Integrator: Send + Sync {
     fn radiosity_solution(&self) -> Option<&radiosity::Solution> {
         None
     }
+
+    /// A line about what `prepare` made (the driver prints it), if it made anything.
+    fn prepare_summary(&self) -> Option<String> {
+        None
+    }
 }
 
 /// What [`Integrator::first_surface`] reports.
@@ -274,6 +279,10 @@ pub struct PathInfo {
     pub tree_rays: u32,
     /// The tree was cut at [`RAY_TREE_LIMIT`], or by a stop request.
     pub cut: bool,
+    /// POV-Ray's radiosity: the bounce this ray's tree is at (0: a camera ray's).
+    pub rad_depth: u32,
+    /// A radiosity sample ray's tree (no highlights, area lights as points, no fog).
+    pub rad_ray: bool,
 }
 
 /// 2D dimensions of the pixel's sampler that a path draws from before it falls

@@ -42,6 +42,10 @@ pub struct TracerOptions {
     /// 4 no shadows, below 5 area lights as point lights, below 6 no transmitted
     /// rays, below 8 no reflected rays and no normal perturbation.
     pub quality: u8,
+    /// The image's width in pixels (the radiosity pretrace's grid).
+    pub width: u32,
+    /// The image's height in pixels.
+    pub height: u32,
 }
 
 impl Default for TracerOptions {
@@ -50,9 +54,15 @@ impl Default for TracerOptions {
             refraction: true,
             legacy_filter: false,
             quality: 9,
+            width: 320,
+            height: 240,
         }
     }
 }
+
+/// The radiosity pretrace's blocks across and down the image (fixed, so that
+/// the cache does not depend on the number of threads).
+const BLOCKS: (u32, u32) = (4, 2);
 
 /// The interiors a ray is inside, innermost last.
 #[derive(Clone, Copy, Debug, Default)]
@@ -103,8 +113,26 @@ pub fn build<'a>(
 }
 
 impl Integrator for Whitted<'_> {
+    fn prepare(&mut self, cancel: &std::sync::atomic::AtomicBool) -> Result<(), String> {
+        self.radiosity_pretrace(cancel)
+    }
+
     fn li(&self, ray: &Ray, stats: &mut RayStats, info: &mut PathInfo) -> Rgb {
         self.trace_camera(ray, stats, info).into()
+    }
+
+    fn prepare_summary(&self) -> Option<String> {
+        self.irradiance.as_ref().map(|c| {
+            format!(
+                "radiosity: {} samples cached by the pretrace ({:?} by depth; {} passes, count {}, error_bound {}, recursion_limit {})",
+                c.len(),
+                c.per_depth(),
+                c.pretrace_cells(self.options.width, self.options.height).len() + 1,
+                c.settings.count,
+                c.settings.error_bound,
+                c.settings.recursion_limit
+            )
+        })
     }
 }
 
@@ -118,6 +146,8 @@ pub struct Whitted<'a> {
     /// diffuse radiance replaces the top layer's ambient, emission and diffuse
     /// terms (the specular terms and the recursive rays stay).
     radiosity: Option<std::sync::Arc<crate::integrator::radiosity::Solution>>,
+    /// POV-Ray's `radiosity { }`: the irradiance cache, filled by the pretrace.
+    irradiance: Option<crate::irradiance::Cache>,
 }
 
 /// Per-layer data kept for the reflection rays.
@@ -143,7 +173,214 @@ impl<'a> Whitted<'a> {
             options,
             camera_interiors,
             radiosity: None,
+            irradiance: None,
         }
+    }
+
+    /// POV-Ray's radiosity pretrace (at `+Q9`, when the scene has `radiosity { }`):
+    /// passes of camera rays over the image, coarse to fine, each in a fixed grid
+    /// of blocks rendered in parallel against the cache of the passes before; a
+    /// block's new samples join the cache in block order after the pass.
+    fn radiosity_pretrace(&mut self, cancel: &std::sync::atomic::AtomicBool) -> Result<(), String> {
+        use rayon::prelude::*;
+        let Some(settings) = self.scene.settings.radiosity else {
+            return Ok(());
+        };
+        if self.options.quality < 9 {
+            return Ok(());
+        }
+        let (w, h) = (self.options.width.max(1), self.options.height.max(1));
+        let mut cache = crate::irradiance::Cache::new(settings, self.scene.camera.location);
+        cache.pretrace = true;
+        self.irradiance = Some(cache);
+        let mut cells = self.irradiance.as_ref().expect("set").pretrace_cells(w, h);
+        // Last, the pixel centres with the final error bound (cell 1, no jitter).
+        cells.push(1.0);
+        let last = cells.len() - 1;
+        for (pass, &cell) in cells.iter().enumerate() {
+            if pass == last {
+                self.irradiance.as_mut().expect("set").pretrace = false;
+            }
+            // The cell centres with up to a pixel of jitter, grouped by block.
+            let jitter = if pass == last {
+                0.0
+            } else {
+                cell.min(2.0) * 0.5
+            };
+            let (nx, ny) = (
+                (f64::from(w) / cell).ceil() as u32,
+                (f64::from(h) / cell).ceil() as u32,
+            );
+            let mut blocks: std::collections::BTreeMap<(u32, u32), Vec<(f64, f64)>> =
+                Default::default();
+            for ky in 0..ny {
+                for kx in 0..nx {
+                    let hsh = crate::sampling::mix64(
+                        (u64::from(ky) << 40) ^ (u64::from(kx) << 16) ^ pass as u64 ^ 0xAD10,
+                    );
+                    let j = |k: u32| ((hsh >> k) & 0xFFFF) as f64 / 65535.0 * 2.0 - 1.0;
+                    let fx = ((f64::from(kx) + 0.5) * cell + j(0) * jitter)
+                        .clamp(0.0, f64::from(w) - 1e-6);
+                    let fy = ((f64::from(ky) + 0.5) * cell + j(16) * jitter)
+                        .clamp(0.0, f64::from(h) - 1e-6);
+                    // A fixed grid of blocks, whatever the threads: a block shares
+                    // its new samples at once (the deeper bounces' large ones
+                    // above all), blocks only after the pass.
+                    // The first pass, where the deeper bounces' samples are all
+                    // new, is one block.
+                    let (bx, by) = if pass == 0 { (1, 1) } else { BLOCKS };
+                    blocks
+                        .entry((
+                            (fy * f64::from(by) / f64::from(h)) as u32,
+                            (fx * f64::from(bx) / f64::from(w)) as u32,
+                        ))
+                        .or_default()
+                        .push((fx, fy));
+                }
+            }
+            let this = &*self;
+            let cache = this.irradiance.as_ref().expect("set");
+            let found: Vec<Vec<Vec<crate::irradiance::Sample>>> = blocks
+                .into_par_iter()
+                .map(|(_, points)| {
+                    cache.block(|| {
+                        let mut stats = RayStats::default();
+                        for (k, (fx, fy)) in points.into_iter().enumerate() {
+                            if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                                return;
+                            }
+                            let (o, d) = crate::render::camera_direction(this.scene, w, h, fx, fy);
+                            let ray = Ray::at_time(o, d.normalize(), 0.0);
+                            let mut info = PathInfo {
+                                rng: crate::sampling::SampleRng::for_film(fx, fy, k as u32),
+                                ..PathInfo::default()
+                            };
+                            this.trace_camera(&ray, &mut stats, &mut info);
+                        }
+                    })
+                })
+                .collect();
+            if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                return Err("stopped during the radiosity pretrace".into());
+            }
+            self.irradiance.as_mut().expect("set").merge(found);
+        }
+        self.irradiance.as_mut().expect("set").pretrace = false;
+        Ok(())
+    }
+
+    /// The light gathered at `p` (normal `n`) for a ray of weight `w`: the
+    /// cache's, or a new sample of `rays` directions traced from there.
+    #[allow(clippy::too_many_arguments)]
+    fn radiosity_at(
+        &self,
+        cache: &crate::irradiance::Cache,
+        p: Vec3,
+        n: Vec3,
+        w: f64,
+        interiors: &Interiors,
+        stats: &mut RayStats,
+        info: &PathInfo,
+    ) -> Rgb {
+        use crate::irradiance::{Lookup, Sample};
+        let d = info.rad_depth;
+        let (partial, weight) = match cache.lookup(p, n, d, w) {
+            Lookup::Reuse(l) => return l,
+            Lookup::Gather { partial, weight } => (partial, weight),
+        };
+        let rays = cache.rays(d);
+        let pool = cache.directions.len();
+        let seed = crate::sampling::mix64(
+            p.x.to_bits()
+                ^ p.y.to_bits().rotate_left(21)
+                ^ p.z.to_bits().rotate_left(42)
+                ^ u64::from(d),
+        );
+        let start = (seed % pool as u64) as usize;
+        let s = &cache.settings;
+        let ray_weight = (0.5 * s.brightness)
+            .powi(d as i32 + 1)
+            .max(s.adc_bailout + 1e-10);
+        let level = ((1.5 * f64::from(d + 1)) as u32 + 1).min(self.scene.settings.max_trace_level);
+        let mut sum = Rgb::BLACK;
+        let (mut inverse, mut nearest, mut nearest_dir) = (0.0, f64::INFINITY, n);
+        let mut sub = PathInfo {
+            rng: crate::sampling::SampleRng::from_seed(seed),
+            time: info.time,
+            rad_depth: d + 1,
+            rad_ray: true,
+            ..PathInfo::default()
+        };
+        for i in 0..rays {
+            let dir = crate::irradiance::to_normal(n, cache.directions[(start + i) % pool]);
+            let ray = Ray::at_time(p, dir, info.time);
+            sub.tree_rays = 0;
+            let (mut c, t) = self.trace_sample(&ray, level, ray_weight, interiors, stats, &mut sub);
+            if let Some(m) = s.max_sample {
+                let most = c.max_component();
+                if most > m {
+                    c *= m / most;
+                }
+            }
+            sum += Rgb::from(c);
+            if t.is_finite() && t > 0.0 {
+                inverse += 1.0 / t;
+                if t < nearest {
+                    nearest = t;
+                    nearest_dir = dir;
+                }
+            }
+        }
+        let value = sum / rays as f64;
+        let harmonic = if inverse > 0.0 {
+            rays as f64 / inverse
+        } else {
+            f64::INFINITY
+        };
+        cache.keep(
+            d,
+            Sample {
+                p,
+                n,
+                radius: cache.radius(p, d, harmonic),
+                nearest: if nearest.is_finite() {
+                    nearest
+                } else {
+                    cache.radius(p, d, harmonic)
+                },
+                nearest_dir,
+                value,
+            },
+        );
+        if weight > 0.0 {
+            (partial * weight + value) / (weight + 1.0)
+        } else {
+            value
+        }
+    }
+
+    /// A radiosity sample ray: its colour and the distance to what it met.
+    fn trace_sample(
+        &self,
+        ray: &Ray,
+        level: u32,
+        weight: f64,
+        interiors: &Interiors,
+        stats: &mut RayStats,
+        info: &mut PathInfo,
+    ) -> (Vec3, f64) {
+        info.tree_rays += 1;
+        if luz_scene::interrupt::requested() {
+            return (Vec3::ZERO, f64::INFINITY);
+        }
+        let Some(hit) = self
+            .world
+            .intersect(ray, MIN_DEPTH, f64::INFINITY, RayKind::Reflected)
+        else {
+            return (sky_color(self.scene, ray.direction), f64::INFINITY);
+        };
+        let c = self.shade(ray, &hit, level, weight, interiors, stats, info);
+        (c, hit.t)
     }
 
     /// The same tracer taking its diffuse terms from a radiosity solution (the
@@ -193,7 +430,11 @@ impl<'a> Whitted<'a> {
             }
             return Vec3::ZERO;
         }
-        if weight < settings.adc_bailout {
+        let adc = match &self.irradiance {
+            Some(c) if info.rad_ray => c.settings.adc_bailout,
+            _ => settings.adc_bailout,
+        };
+        if weight < adc {
             stats.stops[3] += 1;
             return Vec3::ZERO;
         }
@@ -204,10 +445,16 @@ impl<'a> Whitted<'a> {
         };
         let Some(hit) = self.world.intersect(ray, t_min, f64::INFINITY, kind) else {
             stats.stops[0] += 1;
+            if info.rad_ray {
+                return sky_color(self.scene, ray.direction);
+            }
             return self.fog(sky_color(self.scene, ray.direction), f64::INFINITY);
         };
         info.max_level = info.max_level.max(level);
         let c = self.shade(ray, &hit, level, weight, interiors, stats, info);
+        if info.rad_ray && !self.irradiance.as_ref().is_some_and(|c| c.settings.media) {
+            return c;
+        }
         self.fog(c, hit.t)
     }
 
@@ -267,6 +514,20 @@ impl<'a> Whitted<'a> {
         let cos_i = -d.dot(n);
         let interior = &material.interior;
         let entering = !interiors.contains(material.interior_id);
+        // POV-Ray's radiosity: the light gathered here, once per hit (at the first
+        // layer that would show it), while below the recursion limit.
+        let cache = self
+            .irradiance
+            .as_ref()
+            .filter(|c| info.rad_depth < c.settings.recursion_limit);
+        let mut gathered: Option<Rgb> = None;
+        // POV-Ray 3.7 leaves `ambient` out with radiosity on (older versions add it).
+        let keep_ambient = self.irradiance.is_none()
+            || !(settings.version_given && settings.language_version >= 3.7 - 1e-9);
+        let adc = match &self.irradiance {
+            Some(c) if info.rad_ray => c.settings.adc_bailout,
+            _ => settings.adc_bailout,
+        };
         for (li, layer) in layers.rev().enumerate() {
             if trans <= settings.adc_bailout {
                 break;
@@ -319,7 +580,23 @@ impl<'a> Whitted<'a> {
                 let highlights = Finish { diffuse: 0.0, ..*f };
                 local += self.direct_light(p, d, ln, &c, &highlights, att, stats, info);
             } else {
-                local = c.rgb.mul_elem(f.ambient.mul_elem(settings.ambient_light)) * att;
+                local = if keep_ambient {
+                    c.rgb.mul_elem(f.ambient.mul_elem(settings.ambient_light)) * att
+                } else {
+                    Vec3::ZERO
+                };
+                if let Some(cache) = cache {
+                    let seen = fil_col.mul_elem(c.rgb);
+                    let k = (seen.x * 0.297 + seen.y * 0.589 + seen.z * 0.114) * att * f.diffuse;
+                    if gathered.is_none() && k > adc {
+                        let rn = if cache.settings.normal { ln } else { n };
+                        let l = self.radiosity_at(cache, p, rn, weight * k, interiors, stats, info);
+                        gathered = Some(cache.ambient(l));
+                    }
+                    if let Some(a) = gathered {
+                        local += c.rgb.mul_elem(Vec3::from(a)) * (att * f.diffuse);
+                    }
+                }
                 local += c.rgb.mul_elem(f.emission) * att;
                 local += self.direct_light(p, d, ln, &c, f, att, stats, info);
             }
@@ -504,6 +781,18 @@ impl<'a> Whitted<'a> {
         info: &mut PathInfo,
     ) -> Vec3 {
         let mut out = Vec3::ZERO;
+        // A radiosity sample ray sees no highlights (POV-Ray's `IsRadiosityRay`).
+        let plain;
+        let f = if info.rad_ray {
+            plain = Finish {
+                phong: 0.0,
+                specular: 0.0,
+                ..*f
+            };
+            &plain
+        } else {
+            f
+        };
         if f.diffuse == 0.0 && f.phong == 0.0 && f.specular == 0.0 {
             return out;
         }
@@ -519,7 +808,10 @@ impl<'a> Whitted<'a> {
                 continue;
             }
             let area = light.area.filter(|a| {
-                !light.shadowless && a.size1 * a.size2 > 1 && self.options.quality >= 5
+                !light.shadowless
+                    && a.size1 * a.size2 > 1
+                    && self.options.quality >= 5
+                    && !info.rad_ray
             });
             // Past its budget of area-light rays a tree treats area lights as points.
             let area = match area {

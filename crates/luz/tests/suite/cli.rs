@@ -1342,3 +1342,43 @@ fn grayscale_output_writes_povrays_grey() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("Grayscale_Output is for PNG and PPM"));
 }
+
+/// A declared spotlight used as `light_source { L translate ... }` keeps its cone,
+/// moved with it (it used to become a point light): the same image as the
+/// light written out where it ends up.
+#[test]
+fn a_declared_spotlight_keeps_its_cone_when_moved() {
+    let dir = scratch("cli-declared-spot");
+    let head = "#version 3.7;\ncamera { location <0,10,-20> look_at 0 }\n\
+                plane { y, 0 pigment { rgb 1 } finish { diffuse 0.75 ambient 0 } }\n";
+    let declared = format!(
+        "{head}#declare L = light_source {{ <0,10,0> color 1 spotlight radius 10 falloff 20 tightness 1 point_at <0,0,0> }}\n\
+         light_source {{ L translate <3,0,0> }}\n"
+    );
+    let written = format!(
+        "{head}light_source {{ <3,10,0> color 1 spotlight radius 10 falloff 20 tightness 1 point_at <3,0,0> }}\n"
+    );
+    let mut images = Vec::new();
+    for (name, text) in [("declared", declared), ("written", written)] {
+        let s = dir.join(format!("{name}.pov"));
+        std::fs::write(&s, text).unwrap();
+        let out = dir.join(format!("{name}.png"));
+        let o = run(&[
+            "render",
+            s.to_str().unwrap(),
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        images.push(std::fs::read(&out).unwrap());
+    }
+    assert!(
+        images[0] == images[1],
+        "the moved declared spotlight differs"
+    );
+}

@@ -98,6 +98,24 @@ fn whitted_antialiased_matches_povray() {
     );
 }
 
+/// POV-Ray's `radiosity { }` (the irradiance cache) in the classic method: the
+/// room whose ceiling is lit only by interreflection, as POV-Ray renders it
+/// (measured 0.017; POV-Ray's own renders differ by its random jitter).
+#[test]
+fn radiosity_room_matches_povray() {
+    check("radiosity_room", "radiosity_room.povray", &[], 0.05);
+}
+
+#[test]
+fn radiosity_room_antialiased_matches_povray() {
+    check(
+        "radiosity_room",
+        "radiosity_room.povray.aa",
+        &["--antialias", "0.3", "--aa-method", "2", "--aa-depth", "3"],
+        0.05,
+    );
+}
+
 #[test]
 fn same_image_on_one_and_two_threads() {
     let Some(shared) = shared_or_skip() else {
@@ -111,6 +129,8 @@ fn same_image_on_one_and_two_threads() {
         ("whitted", Some("2")),
         ("soft_shadows", None),
         ("soft_shadows", Some("2")),
+        // The radiosity cache: its pretrace blocks do not follow the threads.
+        ("radiosity_room", None),
     ] {
         let scene = shared.join(format!("scenes/{name}.pov"));
         let mut files = Vec::new();

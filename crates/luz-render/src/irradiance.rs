@@ -1,0 +1,495 @@
+//! POV-Ray 3.7's radiosity (`global_settings { radiosity { } }`) for the classic
+//! method: Ward's irradiance cache as POV-Ray computes it (its
+//! `backend/lighting/radiosity.cpp`, read for this).
+//!
+//! - **A sample** at a point P with normal N averages the light `L` that
+//!   `count · 0.5^d` rays bring back (at bounce depth `d`), their directions
+//!   taken from a pool of cosine-weighted directions (a Halton sequence in bases
+//!   2 and 3, Y along N) — so `L` is the cosine-weighted mean radiance over the
+//!   hemisphere, in POV-Ray's colour units. A sample ray is shaded as POV-Ray
+//!   shades one: emission, diffuse light from the light sources (area lights
+//!   as points), radiosity again one bounce deeper while below
+//!   `recursion_limit`, reflection and refraction; no highlights, no fog. The
+//!   sample keeps the harmonic mean distance of what its rays met (clamped to
+//!   `minimum_reuse`..`maximum_reuse` × the distance to the camera × 2^d), and
+//!   the nearest distance and its direction.
+//! - **Reuse.** A cached sample `i` serves a point P, N of the same depth when
+//!   `D < r E` and `e = D / r + 2 √|1 − N·Nᵢ| < E` (D the distance, r its radius
+//!   shortened towards the nearest hit when P lies that way, E the error bound:
+//!   `(error_bound + max(0, 0.25 − w)) · 2^d`, w the weight of the ray that asks)
+//!   and P is not behind it; its weight is `1 − e/E` (in the final render at
+//!   depth 0, POV-Ray's smoother `1 − 2t²` / `2(1 − t)²`). The cached value is
+//!   reused when `4 ΣW ≥ nearest_count` (2 and then 1 at deeper bounces); in the
+//!   final render with `always_sample off`, whenever any sample is near.
+//!   Otherwise a new sample is taken.
+//! - **Pretrace.** Passes over the image at cell sizes from `pretrace_start` to
+//!   `pretrace_end` of its larger side, halving, one camera ray per cell, with
+//!   the error bound × `low_error_factor`, fill the cache. Then one pass over
+//!   every pixel's centre with the final error bound takes the samples the final
+//!   render would (POV-Ray's final render keeps those it takes); the final render
+//!   reads the cache, and a sample it must still take (between pixel centres,
+//!   with antialiasing) is used there and not kept.
+//! - **Shading.** At a hit, the gathered `A = brightness · ((1 − g) L + g grey(L))`
+//!   (g = `gray_threshold`) adds `pigment · A · (1 − filter − transmit) · diffuse`
+//!   per texture layer; `ambient` is left out in scenes of `#version 3.7` (POV-Ray
+//!   3.7 drops it with radiosity on), kept in older ones.
+//!
+//! Deterministic on any thread count (POV-Ray's own cache is not): a pretrace pass
+//! renders 32 × 32 blocks in parallel against the cache of the passes before,
+//! each block seeing the samples it takes itself at once; after the pass they join
+//! the cache in block order. Directions start at a place in the pool picked from
+//! the sample's position.
+
+use std::cell::RefCell;
+
+use luz_math::Vec3;
+use luz_scene::PovRadiosity;
+
+use crate::color::Rgb;
+
+/// One cached sample.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// Where it was taken.
+    pub p: Vec3,
+    /// The normal there.
+    pub n: Vec3,
+    /// Its reuse radius (the clamped harmonic mean distance).
+    pub radius: f64,
+    /// The nearest hit's distance.
+    pub nearest: f64,
+    /// The nearest hit's direction.
+    pub nearest_dir: Vec3,
+    /// The mean light its rays brought (POV-Ray's colour units).
+    pub value: Rgb,
+}
+
+/// The samples of one bounce depth, found through a loose grid per size: a
+/// sample whose box (`radius × reach` about it) has half-size in
+/// (2^(k−1), 2^k] is listed in every cell of side 2^k its box touches (at most
+/// 2 × 2 × 2), so a query looks in one cell per size class present.
+#[derive(Default)]
+struct Level {
+    samples: Vec<Sample>,
+    /// A sample is found within `radius × reach` of it (the box POV-Ray's octree
+    /// files it in).
+    reach: f64,
+    cells: rustc_hash::FxHashMap<(i32, i64, i64, i64), Vec<u32>>,
+    /// The size classes that hold samples.
+    classes: Vec<i32>,
+}
+
+impl Level {
+    fn with_reach(reach: f64) -> Level {
+        Level {
+            reach,
+            ..Level::default()
+        }
+    }
+
+    fn class_of(r: f64) -> i32 {
+        r.max(1e-12).log2().ceil() as i32
+    }
+
+    fn cell(v: f64, size: f64) -> i64 {
+        (v / size).floor() as i64
+    }
+
+    fn push(&mut self, s: Sample) {
+        let i = self.samples.len() as u32;
+        let r = s.radius * self.reach;
+        let k = Self::class_of(r);
+        let size = 2f64.powi(k);
+        let lo = s.p - Vec3::splat(r);
+        let hi = s.p + Vec3::splat(r);
+        for x in Self::cell(lo.x, size)..=Self::cell(hi.x, size) {
+            for y in Self::cell(lo.y, size)..=Self::cell(hi.y, size) {
+                for z in Self::cell(lo.z, size)..=Self::cell(hi.z, size) {
+                    self.cells.entry((k, x, y, z)).or_default().push(i);
+                }
+            }
+        }
+        if let Err(at) = self.classes.binary_search(&k) {
+            self.classes.insert(at, k);
+        }
+        self.samples.push(s);
+    }
+
+    /// Every sample whose box holds `p` (the box no larger than `limit` × its
+    /// radius: the lookup's error bound, beyond which nothing is accepted).
+    fn near(&self, p: Vec3, limit: f64, mut visit: impl FnMut(&Sample)) {
+        let reach = self.reach.min(limit);
+        for &k in &self.classes {
+            let size = 2f64.powi(k);
+            let key = (
+                k,
+                Self::cell(p.x, size),
+                Self::cell(p.y, size),
+                Self::cell(p.z, size),
+            );
+            if let Some(list) = self.cells.get(&key) {
+                for &i in list {
+                    let c = &self.samples[i as usize];
+                    let r = c.radius * reach;
+                    let q = p - c.p;
+                    if q.x.abs() <= r && q.y.abs() <= r && q.z.abs() <= r {
+                        visit(c);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A pretrace block's own samples of one depth.
+type Local = Level;
+
+thread_local! {
+    /// During a pretrace block: the samples it has taken so far, per depth.
+    static LOCAL: RefCell<Option<Vec<Local>>> = const { RefCell::new(None) };
+}
+
+/// The irradiance cache of a render.
+pub struct Cache {
+    /// The scene's settings.
+    pub settings: PovRadiosity,
+    /// The camera's location (reuse radii scale with the distance to it).
+    pub eye: Vec3,
+    /// The pool of cosine-weighted directions, Y up.
+    pub directions: Vec<Vec3>,
+    levels: Vec<Level>,
+    /// True while the pretrace runs (lower error bound, samples kept).
+    pub pretrace: bool,
+    reuse: (f64, f64),
+}
+
+/// What a lookup found, or the new sample it needs.
+pub enum Lookup {
+    /// Reuse this light.
+    Reuse(Rgb),
+    /// Take a new sample; blend it with what was found.
+    Gather {
+        /// The weighted mean of the samples found.
+        partial: Rgb,
+        /// Their summed weight.
+        weight: f64,
+    },
+}
+
+impl Cache {
+    /// An empty cache for `settings`, seen from `eye`.
+    pub fn new(settings: PovRadiosity, eye: Vec3) -> Cache {
+        let pool = settings.pool.max(settings.count).max(1) as usize;
+        let directions = (1..=pool as u64)
+            .map(|n| {
+                let r = radical_inverse(n, 2).sqrt();
+                let phi = std::f64::consts::TAU * radical_inverse(n, 3);
+                Vec3::new(r * phi.cos(), (1.0 - r * r).max(0.0).sqrt(), r * phi.sin())
+            })
+            .collect();
+        let mut c = Cache {
+            reuse: settings.reuse(),
+            settings,
+            eye,
+            directions,
+            levels: Vec::new(),
+            pretrace: false,
+        };
+        c.levels = (0..settings.recursion_limit as usize)
+            .map(|d| Level::with_reach(c.reach(d)))
+            .collect();
+        c
+    }
+
+    /// Samples cached, over every depth.
+    pub fn len(&self) -> usize {
+        self.levels.iter().map(|l| l.samples.len()).sum()
+    }
+
+    /// How far from a depth-`d` sample, in units of its radius, lookups find it:
+    /// the box POV-Ray's octree files it in, `error_bound · 2^d / k` (k = 1 at
+    /// the first bounce, 8 deeper), and half as much again for the octree node
+    /// being up to twice the box.
+    fn reach(&self, d: usize) -> f64 {
+        let k = if d == 0 { 1.0 } else { 8.0 };
+        2.0 * self.settings.error_bound * 2f64.powi(d as i32) / k
+    }
+
+    /// Samples cached at each depth.
+    pub fn per_depth(&self) -> Vec<usize> {
+        self.levels.iter().map(|l| l.samples.len()).collect()
+    }
+
+    /// True when nothing is cached.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Rays a new sample at depth `d` takes.
+    pub fn rays(&self, d: u32) -> usize {
+        let n = (f64::from(self.settings.count) * 0.5f64.powi(d as i32)) as usize;
+        n.max(5).min(self.directions.len())
+    }
+
+    /// The cached light at `p` (normal `n`, depth `d`) asked by a ray of weight `w`.
+    pub fn lookup(&self, p: Vec3, n: Vec3, d: u32, w: f64) -> Lookup {
+        let s = &self.settings;
+        let scale = 2f64.powi(d as i32);
+        let eb = if self.pretrace {
+            s.error_bound * s.low_error_factor
+        } else {
+            s.error_bound
+        };
+        let e_max = (eb + (0.25 - w).max(0.0)) * scale;
+        let smooth = !self.pretrace && d == 0;
+        let (mut sum, mut total) = (Rgb::BLACK, 0.0);
+        let mut visit = |c: &Sample| {
+            let delta = p - c.p;
+            let d2 = delta.dot(delta);
+            let reach = c.radius * e_max;
+            if d2 >= reach * reach {
+                return;
+            }
+            let dist = d2.sqrt();
+            let mut r = c.radius;
+            let mut front = 1.0;
+            if dist > 1e-6 {
+                let u = delta / dist;
+                let cos = c.nearest_dir.dot(u);
+                if cos > 0.0 {
+                    r = cos * c.nearest + (1.0 - cos) * c.radius;
+                }
+                let m = n + c.n;
+                let ml = m.length();
+                front = if ml > 0.0 { u.dot(m) / ml } else { 0.0 };
+            }
+            if dist >= r * e_max {
+                return;
+            }
+            let err = dist / r + 2.0 * (1.0 - n.dot(c.n)).abs().sqrt();
+            if err >= e_max || front <= -0.05 {
+                return;
+            }
+            let t = err / e_max;
+            let mut wt = if smooth {
+                if t < 0.5 {
+                    1.0 - 2.0 * t * t
+                } else {
+                    2.0 * (1.0 - t) * (1.0 - t)
+                }
+            } else {
+                1.0 - t
+            };
+            if front <= 0.0 {
+                wt *= 1.0 + 20.0 * front;
+            }
+            if wt > 0.001 {
+                sum += c.value * wt;
+                total += wt;
+            }
+        };
+        if let Some(level) = self.levels.get(d as usize) {
+            level.near(p, e_max, &mut visit);
+        }
+        LOCAL.with(|l| {
+            if let Some(layers) = l.borrow().as_ref() {
+                if let Some(layer) = layers.get(d as usize) {
+                    layer.near(p, e_max, &mut visit);
+                }
+            }
+        });
+        let partial = if total > 0.0 { sum / total } else { Rgb::BLACK };
+        let need = match d {
+            0 => f64::from(s.nearest_count),
+            1 => f64::from(s.nearest_count.min(2)),
+            _ => 1.0,
+        };
+        if 4.0 * total >= need || (!self.pretrace && !s.always_sample && total > 0.0) {
+            Lookup::Reuse(partial)
+        } else {
+            Lookup::Gather {
+                partial,
+                weight: total,
+            }
+        }
+    }
+
+    /// The sample's reuse radius from its rays' harmonic mean distance.
+    pub fn radius(&self, p: Vec3, d: u32, harmonic: f64) -> f64 {
+        let scale = 2f64.powi(d as i32) * (p - self.eye).length();
+        harmonic.clamp(self.reuse.0 * scale, self.reuse.1 * scale)
+    }
+
+    /// Keep a new sample in the block's own samples (inside [`Cache::block`];
+    /// elsewhere it is not kept).
+    pub fn keep(&self, d: u32, sample: Sample) {
+        LOCAL.with(|l| {
+            if let Some(layers) = l.borrow_mut().as_mut() {
+                if let Some(layer) = layers.get_mut(d as usize) {
+                    layer.push(sample);
+                }
+            }
+        });
+    }
+
+    /// Run `f` as one pretrace block: the samples it keeps are returned, per depth.
+    pub fn block(&self, f: impl FnOnce()) -> Vec<Vec<Sample>> {
+        let layers = (0..self.levels.len())
+            .map(|d| Local::with_reach(self.reach(d)))
+            .collect();
+        LOCAL.with(|l| *l.borrow_mut() = Some(layers));
+        f();
+        LOCAL
+            .with(|l| l.borrow_mut().take())
+            .unwrap_or_default()
+            .into_iter()
+            .map(|l| l.samples)
+            .collect()
+    }
+
+    /// Add blocks' samples (in block order) to the cache.
+    pub fn merge(&mut self, blocks: Vec<Vec<Vec<Sample>>>) {
+        for b in blocks {
+            for (level, samples) in self.levels.iter_mut().zip(b) {
+                for s in samples {
+                    level.push(s);
+                }
+            }
+        }
+    }
+
+    /// POV-Ray's grey (`0.297 R + 0.589 G + 0.114 B`) of `c`.
+    pub fn grey(c: Rgb) -> f64 {
+        0.297 * c.r + 0.589 * c.g + 0.114 * c.b
+    }
+
+    /// The light a hit adds per unit of `pigment × diffuse`: brightness and
+    /// `gray_threshold` applied to the gathered `l`.
+    pub fn ambient(&self, l: Rgb) -> Rgb {
+        let g = self.settings.gray_threshold;
+        let grey = Self::grey(l);
+        (l * (1.0 - g) + Rgb::new(grey, grey, grey) * g) * self.settings.brightness
+    }
+
+    /// The pretrace's passes: cell sizes in pixels, from the first to the last.
+    pub fn pretrace_cells(&self, width: u32, height: u32) -> Vec<f64> {
+        let m = f64::from(width.max(height));
+        let start = m * self.settings.pretrace_start;
+        let end = (m * self.settings.pretrace_end).max(1.0);
+        let steps = if start > end {
+            ((start / end).log2() + 1.0 - 1e-10).floor() as usize + 1
+        } else {
+            1
+        };
+        (0..steps.min(251))
+            .map(|p| (start * 0.5f64.powi(p as i32)).max(end))
+            .collect()
+    }
+}
+
+/// The radical inverse of `n` in base `b` (Halton's sequence).
+fn radical_inverse(mut n: u64, b: u64) -> f64 {
+    let (mut inv, mut f) = (0.0, 1.0 / b as f64);
+    while n > 0 {
+        inv += (n % b) as f64 * f;
+        n /= b;
+        f /= b as f64;
+    }
+    inv
+}
+
+/// POV-Ray's frame about a normal: sample direction `v` (Y up) turned so that Y
+/// lies along `n`.
+pub fn to_normal(n: Vec3, v: Vec3) -> Vec3 {
+    if n.y > 0.999 {
+        return v;
+    }
+    if n.y < -0.999 {
+        return -v;
+    }
+    let off = if n.z.abs() > 0.9 {
+        Vec3::new(0.0, 1.0, 0.0)
+    } else {
+        Vec3::new(0.0, 0.0, 1.0)
+    };
+    let x = n.cross(off).normalize();
+    let z = x.cross(n).normalize();
+    x * v.x + n * v.y + z * v.z
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The direction pool is cosine-distributed: the mean of cos θ over it is
+    /// 2/3, and the share within θ < α is sin² α.
+    #[test]
+    fn the_direction_pool_is_cosine_weighted() {
+        let c = Cache::new(PovRadiosity::default(), Vec3::ZERO);
+        assert_eq!(c.directions.len(), 1600);
+        let mean: f64 = c.directions.iter().map(|d| d.y).sum::<f64>() / 1600.0;
+        assert!((mean - 2.0 / 3.0).abs() < 0.005, "{mean}");
+        for deg in [30.0f64, 60.0] {
+            let a = deg.to_radians();
+            let share = c.directions.iter().filter(|d| d.y > a.cos()).count() as f64 / 1600.0;
+            assert!((share - a.sin().powi(2)).abs() < 0.01, "{deg}: {share}");
+        }
+        for n in [
+            Vec3::new(0.0, 0.0, 1.0),
+            Vec3::new(0.6, -0.8, 0.0),
+            Vec3::new(0.0, -1.0, 0.0),
+        ] {
+            for v in c.directions.iter().take(50) {
+                let d = to_normal(n, *v);
+                assert!((d.length() - 1.0).abs() < 1e-9);
+                assert!((d.dot(n) - v.y).abs() < 1e-9);
+            }
+        }
+    }
+
+    /// POV-Ray's pretrace passes: 0.08 to 0.04 of 320 gives cells of 25.6 and
+    /// 12.8 pixels; down to 0.005, five passes.
+    #[test]
+    fn pretrace_passes_halve_from_start_to_end() {
+        let c = Cache::new(PovRadiosity::default(), Vec3::ZERO);
+        assert_eq!(c.pretrace_cells(320, 240), vec![25.6, 12.8]);
+        let fine = Cache::new(
+            PovRadiosity {
+                pretrace_end: 0.005,
+                ..PovRadiosity::default()
+            },
+            Vec3::ZERO,
+        );
+        assert_eq!(fine.pretrace_cells(320, 240).len(), 5);
+    }
+
+    /// A sample is reused near it, not behind it or far away, and its weight falls
+    /// with distance and with the normal's turn.
+    #[test]
+    fn lookups_follow_the_error_bound() {
+        let mut c = Cache::new(PovRadiosity::default(), Vec3::new(0.0, 0.0, -10.0));
+        let s = Sample {
+            p: Vec3::ZERO,
+            n: Vec3::new(0.0, 1.0, 0.0),
+            radius: 1.0,
+            nearest: 1.0,
+            nearest_dir: Vec3::new(0.0, 1.0, 0.0),
+            value: Rgb::new(0.5, 0.5, 0.5),
+        };
+        c.merge(vec![vec![vec![s; 5]]]);
+        let up = Vec3::new(0.0, 1.0, 0.0);
+        assert!(
+            matches!(c.lookup(Vec3::new(0.2, 0.0, 0.0), up, 0, 1.0), Lookup::Reuse(v) if (v.r - 0.5).abs() < 1e-12)
+        );
+        // Farther than radius × error bound: nothing near, a new sample.
+        assert!(matches!(
+            c.lookup(Vec3::new(2.0, 0.0, 0.0), up, 0, 1.0),
+            Lookup::Gather { weight, .. } if weight == 0.0
+        ));
+        // A surface turned by 90 degrees: 2 √1 = 2 > 1.8.
+        assert!(matches!(
+            c.lookup(Vec3::new(0.2, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), 0, 1.0),
+            Lookup::Gather { weight, .. } if weight == 0.0
+        ));
+    }
+}
