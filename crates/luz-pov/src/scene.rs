@@ -140,6 +140,9 @@ impl ParsedScene {
     }
 }
 
+/// Most rays a radiosity sample takes (POV-Ray's sample scenes use at most 1000).
+const MAX_RADIOSITY_COUNT: u32 = 10_000;
+
 impl Parser {
     /// Parse the whole file into a scene.
     pub(crate) fn parse_scene(&mut self) -> PResult<Scene> {
@@ -322,7 +325,8 @@ impl Parser {
         Ok(sky)
     }
 
-    /// `radiosity { ... }` in `global_settings`, as POV-Ray 3.7 reads it.
+    /// `radiosity { ... }` in `global_settings`, as POV-Ray 3.7 reads it (a
+    /// count above [`MAX_RADIOSITY_COUNT`] is clamped with a warning).
     fn parse_radiosity_settings(&mut self) -> PResult<luz_scene::PovRadiosity> {
         self.expect("{", "after radiosity")?;
         let mut r = luz_scene::PovRadiosity::default();
@@ -336,7 +340,13 @@ impl Parser {
                     if n < 1.0 {
                         return Err(self.error_at(sp, "radiosity count must be at least 1"));
                     }
-                    r.count = n.min(1e6) as u32;
+                    if n > f64::from(MAX_RADIOSITY_COUNT) {
+                        self.warn_scene(
+                            sp,
+                            format!("radiosity count {n}: more than {MAX_RADIOSITY_COUNT} rays a sample would run for ever; taken as {MAX_RADIOSITY_COUNT}"),
+                        );
+                    }
+                    r.count = n.min(f64::from(MAX_RADIOSITY_COUNT)) as u32;
                     r.pool = r.pool.max(r.count);
                     if self.eat(",")? {
                         let m = self.parse_float()?;

@@ -716,3 +716,26 @@ fn an_image_map_larger_than_the_budget_is_refused_from_its_header() {
     let o = tiny(&s, &out, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// A radiosity `count` that would run for ever is clamped with a located warning,
+/// as the other sample counts are, and the scene renders.
+#[test]
+fn a_huge_radiosity_count_is_clamped_with_a_warning() {
+    let dir = scratch("rel-rad-count");
+    let s = dir.join("count.pov");
+    std::fs::write(
+        &s,
+        "global_settings { radiosity { count 1e9 } }\ncamera { location -3*z look_at 0 }\n\
+         sphere { 0, 1 pigment { rgb 1 } }\n",
+    )
+    .unwrap();
+    let out = dir.join("c.png");
+    let o = tiny(&s, &out, &[]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("count.pov:1:31: warning: radiosity count") && err.contains("taken as 10000"),
+        "{err}"
+    );
+    assert!(out.is_file());
+}
