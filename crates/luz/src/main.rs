@@ -899,8 +899,29 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         },
     };
     let mut integrator = (method.build)(&world, &scene, &options);
+    // More threads than a few per core only cost their start (10000 took 30 s).
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let most = (cores * 4).max(4);
+    let threads = if args.threads > most {
+        if !args.quiet && args.warning_console {
+            eprintln!(
+                "luz: warning: {} threads asked for; using {most} ({cores} cores here)",
+                args.threads
+            );
+        }
+        most
+    } else {
+        args.threads
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .stack_size(WORKER_STACK)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
     let t_prepare = Instant::now();
-    if let Err(e) = integrator.prepare(cancel) {
+    // The method's preparation (a radiosity solution, the irradiance cache's
+    // pretrace) runs on the same threads as the render (`--threads`).
+    if let Err(e) = pool.install(|| integrator.prepare(cancel)) {
         // A stop during the method's preparation (a radiosity solution) is a
         // stop, not a failure: its exit code says which.
         if luz_scene::interrupt::requested() {
@@ -1023,25 +1044,6 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         );
         b
     };
-    // More threads than a few per core only cost their start (10000 took 30 s).
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let most = (cores * 4).max(4);
-    let threads = if args.threads > most {
-        if !args.quiet && args.warning_console {
-            eprintln!(
-                "luz: warning: {} threads asked for; using {most} ({cores} cores here)",
-                args.threads
-            );
-        }
-        most
-    } else {
-        args.threads
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .stack_size(WORKER_STACK)
-        .build()
-        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
     let t2 = Instant::now();
     let mut aux_images = None;
     let checkpoint = checkpoint_path(&output);
