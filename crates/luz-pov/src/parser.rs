@@ -332,7 +332,19 @@ impl Parser {
 
     /// An error at `span`.
     pub(crate) fn error_at(&self, span: Span, message: impl Into<String>) -> ParseError {
-        let message = message.into();
+        let mut message = message.into();
+        let mut span = span;
+        // A block that runs to the end of its file (skipped or read as a whole):
+        // the `{` left open is the place to look at.
+        if message.starts_with("end of file inside")
+            && !message.contains("never closed")
+            && self.is_end_of_file(span)
+        {
+            if let Some(open) = self.unclosed_brace(span.file) {
+                span = open;
+                message.push_str(": this `{` is never closed");
+            }
+        }
         ParseError(Box::new(Diagnostic {
             severity: Severity::Error,
             message,
@@ -340,6 +352,15 @@ impl Parser {
             chain: self.chain(),
             about_scene: false,
         }))
+    }
+
+    /// True when `span` is the end-of-file token of its file.
+    fn is_end_of_file(&self, span: Span) -> bool {
+        self.file_tokens
+            .values()
+            .find(|(id, _)| *id == span.file)
+            .and_then(|(_, tokens)| tokens.last())
+            .is_some_and(|t| matches!(t.kind, TokenKind::Eof) && t.span == span)
     }
 
     /// The last `{` of `file` that no `}` closes.

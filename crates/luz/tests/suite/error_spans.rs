@@ -907,13 +907,13 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         1,
     ),
-    // objects.rs `skip_rest_of_block` (the caret is at the end of the file).
+    // objects.rs `skip_rest_of_block` (the caret under the `{` left open).
     (
         "photons_never_closed",
         "sphere { 0, 1 photons {\n",
-        "end of file inside photons { }: a `}` is missing",
-        2,
+        "end of file inside photons { }: a `}` is missing: this `{` is never closed",
         1,
+        23,
     ),
     // objects.rs `parse_material`: no `{`, a bad item.
     (
@@ -943,16 +943,16 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
     (
         "patterned_texture_never_closed",
         "sphere { 0, 1 texture { checker texture { pigment { rgb 1 } }\n",
-        "end of file inside a texture: a `}` is missing",
-        2,
+        "end of file inside a texture: a `}` is missing: this `{` is never closed",
         1,
+        23,
     ),
     (
         "normal_never_closed",
         "sphere { 0, 1 normal { bumps 0.5\n",
-        "end of file inside normal { }: a `}` is missing",
-        2,
+        "end of file inside normal { }: a `}` is missing: this `{` is never closed",
         1,
+        22,
     ),
     (
         "pigment_string",
