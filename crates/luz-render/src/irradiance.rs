@@ -215,6 +215,92 @@ impl Cache {
         2.0 * self.settings.error_bound * 2f64.powi(d as i32) / k
     }
 
+    /// The cache as bytes (luz's own format, not POV-Ray's `.rca`): a header
+    /// with the settings it was made with, then each depth's samples.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut b = b"LUZRCA1\n".to_vec();
+        b.extend_from_slice(&settings_key(&self.settings).to_le_bytes());
+        b.extend_from_slice(&(self.levels.len() as u32).to_le_bytes());
+        for level in &self.levels {
+            b.extend_from_slice(&(level.samples.len() as u64).to_le_bytes());
+            for s in &level.samples {
+                for v in [
+                    s.p.x,
+                    s.p.y,
+                    s.p.z,
+                    s.n.x,
+                    s.n.y,
+                    s.n.z,
+                    s.radius,
+                    s.nearest,
+                    s.nearest_dir.x,
+                    s.nearest_dir.y,
+                    s.nearest_dir.z,
+                    s.value.r,
+                    s.value.g,
+                    s.value.b,
+                ] {
+                    b.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+        }
+        b
+    }
+
+    /// Add the samples of a cache file made by [`Cache::to_bytes`] with the same
+    /// radiosity settings; an error says why a file does not fit.
+    pub fn load(&mut self, bytes: &[u8]) -> Result<usize, String> {
+        let mut at = 0usize;
+        let mut take = |n: usize| -> Result<&[u8], String> {
+            let s = bytes
+                .get(at..at + n)
+                .ok_or_else(|| "the file ends early".to_string())?;
+            at += n;
+            Ok(s)
+        };
+        if take(8)? != b"LUZRCA1\n" {
+            return Err("not a luz radiosity cache".into());
+        }
+        let key = u64::from_le_bytes(take(8)?.try_into().expect("8"));
+        if key != settings_key(&self.settings) {
+            return Err("it was made with other radiosity settings".into());
+        }
+        let depths = u32::from_le_bytes(take(4)?.try_into().expect("4")) as usize;
+        if depths != self.levels.len() {
+            return Err("it was made with another recursion_limit".into());
+        }
+        let mut loaded = Vec::new();
+        for _ in 0..depths {
+            let n = u64::from_le_bytes(take(8)?.try_into().expect("8")) as usize;
+            if n > bytes.len() / 112 {
+                return Err("its sample count is larger than the file".into());
+            }
+            let mut samples = Vec::with_capacity(n);
+            for _ in 0..n {
+                let raw = take(14 * 8)?;
+                let v: Vec<f64> = raw
+                    .chunks_exact(8)
+                    .map(|c| f64::from_le_bytes(c.try_into().expect("8")))
+                    .collect();
+                if !v.iter().all(|x| x.is_finite()) || v[6] <= 0.0 {
+                    return Err("it holds a sample that is not finite".into());
+                }
+                samples.push(Sample {
+                    p: Vec3::new(v[0], v[1], v[2]),
+                    n: Vec3::new(v[3], v[4], v[5]),
+                    radius: v[6],
+                    nearest: v[7],
+                    nearest_dir: Vec3::new(v[8], v[9], v[10]),
+                    value: Rgb::new(v[11], v[12], v[13]),
+                });
+            }
+            loaded.push(samples);
+        }
+        let total = loaded.iter().map(Vec::len).sum();
+        self.merge(vec![loaded]);
+        Ok(total)
+    }
+
     /// Samples cached at each depth.
     pub fn per_depth(&self) -> Vec<usize> {
         self.levels.iter().map(|l| l.samples.len()).collect()
@@ -387,6 +473,26 @@ impl Cache {
     }
 }
 
+/// A fingerprint of the settings a cache depends on.
+fn settings_key(s: &PovRadiosity) -> u64 {
+    let mut h = 0x5EED_u64;
+    for v in [
+        f64::from(s.count),
+        f64::from(s.pool),
+        s.error_bound,
+        f64::from(s.recursion_limit),
+        s.minimum_reuse.unwrap_or(-1.0),
+        s.maximum_reuse.unwrap_or(-1.0),
+        s.adc_bailout,
+        s.brightness,
+        s.max_sample.unwrap_or(-1.0),
+        f64::from(u8::from(s.normal)),
+    ] {
+        h = crate::sampling::mix64(h ^ v.to_bits());
+    }
+    h
+}
+
 /// The radical inverse of `n` in base `b` (Halton's sequence).
 fn radical_inverse(mut n: u64, b: u64) -> f64 {
     let (mut inv, mut f) = (0.0, 1.0 / b as f64);
@@ -461,6 +567,36 @@ mod tests {
             Vec3::ZERO,
         );
         assert_eq!(fine.pretrace_cells(320, 240).len(), 5);
+    }
+
+    /// A cache written to bytes loads back into a cache of the same settings, and
+    /// is refused by one of other settings.
+    #[test]
+    fn a_cache_file_loads_back() {
+        let mut c = Cache::new(PovRadiosity::default(), Vec3::ZERO);
+        let s = Sample {
+            p: Vec3::new(1.0, 2.0, 3.0),
+            n: Vec3::new(0.0, 1.0, 0.0),
+            radius: 0.5,
+            nearest: 0.25,
+            nearest_dir: Vec3::new(0.0, 1.0, 0.0),
+            value: Rgb::new(0.1, 0.2, 0.3),
+        };
+        c.merge(vec![vec![vec![s], vec![s, s]]]);
+        let bytes = c.to_bytes();
+        let mut d = Cache::new(PovRadiosity::default(), Vec3::ZERO);
+        assert_eq!(d.load(&bytes), Ok(3));
+        assert_eq!(d.per_depth(), vec![1, 2]);
+        assert_eq!(d.to_bytes(), bytes);
+        let mut other = Cache::new(
+            PovRadiosity {
+                count: 99,
+                ..PovRadiosity::default()
+            },
+            Vec3::ZERO,
+        );
+        assert!(other.load(&bytes).is_err());
+        assert!(d.load(&bytes[..bytes.len() - 3]).is_err());
     }
 
     /// A sample is reused near it, not behind it or far away, and its weight falls

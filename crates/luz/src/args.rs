@@ -130,6 +130,12 @@ pub struct RenderArgs {
     pub steps: u32,
     /// `--pixel X,Y`: the patch `--view form-factors` shows.
     pub pixel: Option<(u32, u32)>,
+    /// `Radiosity_File_Name` (`+RF`).
+    pub radiosity_file: Option<PathBuf>,
+    /// `+RFI`: start from the radiosity cache file.
+    pub radiosity_from_file: bool,
+    /// `+RFO`: write the radiosity cache file.
+    pub radiosity_to_file: bool,
 }
 
 /// POV-Ray's animation options.
@@ -224,6 +230,9 @@ impl Default for RenderArgs {
             ply_binary: false,
             steps: 8,
             pixel: None,
+            radiosity_file: None,
+            radiosity_from_file: false,
+            radiosity_to_file: false,
         }
     }
 }

@@ -918,6 +918,27 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         .stack_size(WORKER_STACK)
         .build()
         .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
+    // POV-Ray's radiosity cache file: `+RFI` starts from it, `+RFO` writes it.
+    let cache_file = args
+        .radiosity_file
+        .clone()
+        .unwrap_or_else(|| scene_path.with_extension("rca"));
+    if args.radiosity_to_file {
+        streams::check_writable(args, &cache_file)?;
+    }
+    if args.radiosity_from_file {
+        let loaded = std::fs::read(&cache_file)
+            .map_err(|e| e.to_string())
+            .and_then(|b| integrator.load_state(&b));
+        if let Err(why) = loaded {
+            if !args.quiet && args.warning_console {
+                eprintln!(
+                    "luz: warning: +RFI: the radiosity cache {} is not used ({why}); computing it",
+                    cache_file.display()
+                );
+            }
+        }
+    }
     let t_prepare = Instant::now();
     // The method's preparation (a radiosity solution, the irradiance cache's
     // pretrace) runs on the same threads as the render (`--threads`).
@@ -929,6 +950,17 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             return Ok(stop_code());
         }
         return Err(e);
+    }
+    if args.radiosity_to_file {
+        if let Some(bytes) = integrator.saved_state() {
+            output::replace_whole(&cache_file, |tmp| {
+                std::fs::write(tmp, &bytes)
+                    .map_err(|e| format!("cannot write {}: {e}", tmp.display()))
+            })?;
+            if !args.quiet {
+                eprintln!("luz: wrote the radiosity cache {}", cache_file.display());
+            }
+        }
     }
     if let Some(line) = integrator.prepare_summary() {
         if !args.quiet && args.statistic_console {

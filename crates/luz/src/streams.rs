@@ -48,7 +48,7 @@ pub fn stream_of(ini: &str) -> Option<usize> {
 /// Refuse a message file outside the folders a render may write to: the
 /// scene's, the output image's (the current folder when none is named) and
 /// those given with `--allow-write`.
-fn check_writable(args: &RenderArgs, p: &Path) -> Result<(), String> {
+pub fn check_writable(args: &RenderArgs, p: &Path) -> Result<(), String> {
     let folder = |p: &Path| {
         let d = p
             .parent()
@@ -67,7 +67,7 @@ fn check_writable(args: &RenderArgs, p: &Path) -> Result<(), String> {
     match folder(p) {
         Some(d) if roots.iter().any(|r| d.starts_with(r)) => Ok(()),
         _ => Err(format!(
-            "refusing to write {}: message files go only under the scene's folder, the output's folder and folders given with --allow-write DIR",
+            "refusing to write {}: message and cache files go only under the scene's folder, the output's folder and folders given with --allow-write DIR",
             p.display()
         )),
     }

@@ -95,6 +95,17 @@ pub trait Integrator: Send + Sync {
     fn prepare_summary(&self) -> Option<String> {
         None
     }
+
+    /// What `prepare` made, as bytes to save (POV-Ray's radiosity cache), if anything.
+    fn saved_state(&self) -> Option<Vec<u8>> {
+        None
+    }
+
+    /// Start `prepare` from saved bytes (a radiosity cache file); `Err` says why
+    /// they do not fit.
+    fn load_state(&mut self, _bytes: &[u8]) -> Result<(), String> {
+        Err("this method keeps no cache".into())
+    }
 }
 
 /// What [`Integrator::first_surface`] reports.

@@ -121,6 +121,20 @@ impl Integrator for Whitted<'_> {
         self.trace_camera(ray, stats, info).into()
     }
 
+    fn saved_state(&self) -> Option<Vec<u8>> {
+        self.irradiance.as_ref().map(|c| c.to_bytes())
+    }
+
+    fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let Some(settings) = self.scene.settings.radiosity else {
+            return Err("the scene has no radiosity { }".into());
+        };
+        let mut cache = crate::irradiance::Cache::new(settings, self.scene.camera.location);
+        cache.load(bytes)?;
+        self.preloaded = Some(cache);
+        Ok(())
+    }
+
     fn prepare_summary(&self) -> Option<String> {
         self.irradiance.as_ref().map(|c| {
             format!(
@@ -148,6 +162,8 @@ pub struct Whitted<'a> {
     radiosity: Option<std::sync::Arc<crate::integrator::radiosity::Solution>>,
     /// POV-Ray's `radiosity { }`: the irradiance cache, filled by the pretrace.
     irradiance: Option<crate::irradiance::Cache>,
+    /// A cache read from a file (`+RFI`), which the pretrace goes on from.
+    preloaded: Option<crate::irradiance::Cache>,
 }
 
 /// Per-layer data kept for the reflection rays.
@@ -174,6 +190,7 @@ impl<'a> Whitted<'a> {
             camera_interiors,
             radiosity: None,
             irradiance: None,
+            preloaded: None,
         }
     }
 
@@ -190,7 +207,10 @@ impl<'a> Whitted<'a> {
             return Ok(());
         }
         let (w, h) = (self.options.width.max(1), self.options.height.max(1));
-        let mut cache = crate::irradiance::Cache::new(settings, self.scene.camera.location);
+        let mut cache = self
+            .preloaded
+            .take()
+            .unwrap_or_else(|| crate::irradiance::Cache::new(settings, self.scene.camera.location));
         cache.pretrace = true;
         self.irradiance = Some(cache);
         let mut cells = self.irradiance.as_ref().expect("set").pretrace_cells(w, h);

@@ -595,3 +595,59 @@ fn the_progressive_and_form_factor_views_show_the_solution() {
     a.extend(["--view", "form-factors", "--output", ff.to_str().unwrap()]);
     assert_eq!(run(&a).status.code(), Some(1));
 }
+
+/// POV-Ray's `+RFO` writes the radiosity cache after the pretrace and `+RFI` starts
+/// from it (the same picture, found with the cache); a cache of other settings is
+/// refused with a warning, and the render goes on.
+#[test]
+fn the_radiosity_cache_file_is_written_and_read_back() {
+    let dir = scratch("rad-cache-file");
+    let scene = |count: u32| {
+        format!(
+            "#version 3.7;\nglobal_settings {{ radiosity {{ count {count} recursion_limit 2 }} }}\n\
+             camera {{ location <0, 0, -2.9> look_at 0 angle 70 }}\n\
+             light_source {{ <0, 2.5, -1> rgb 1 }}\n\
+             box {{ -3, 3 inverse pigment {{ rgb <0.7, 0.6, 0.5> }} finish {{ diffuse 0.8 }} }}\n\
+             sphere {{ <0, -2, 0>, 1 pigment {{ rgb <0.2, 0.7, 0.2> }} }}\n"
+        )
+    };
+    let s = dir.join("room.pov");
+    std::fs::write(&s, scene(60)).unwrap();
+    let render = |out: &str, flag: &str| {
+        let o = run(&[
+            "render",
+            s.to_str().unwrap(),
+            "--width",
+            "48",
+            "--height",
+            "36",
+            flag,
+            "--output",
+            dir.join(out).to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let err = render("a.exr", "+RFO");
+    assert!(err.contains("wrote the radiosity cache"), "{err}");
+    assert!(dir.join("room.rca").is_file());
+    let err = render("b.exr", "+RFI");
+    assert!(!err.contains("is not used"), "{err}");
+    let mean = |name: &str| {
+        let i = luz_image::read_exr_rgb32(dir.join(name)).unwrap();
+        i.pixels
+            .iter()
+            .map(|p| f64::from(p[0] + p[1] + p[2]))
+            .sum::<f64>()
+            / i.pixels.len() as f64
+    };
+    let (a, b) = (mean("a.exr"), mean("b.exr"));
+    assert!((a - b).abs() / a < 0.02, "{a} against {b}");
+    // Other settings: the file is not used.
+    std::fs::write(&s, scene(70)).unwrap();
+    let err = render("c.exr", "+RFI");
+    assert!(
+        err.contains("is not used") && err.contains("other radiosity settings"),
+        "{err}"
+    );
+}
