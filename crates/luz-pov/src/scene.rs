@@ -403,7 +403,7 @@ impl Parser {
                     self.parse_string()?;
                     self.warn_once(
                         sp,
-                        format!("radiosity {k} is not done by luz: the cache is computed for each render"),
+                        format!("radiosity {k} (POV-Ray 3.6) is not done by luz: POV-Ray 3.7's +RFO and +RFI write and read the cache"),
                     );
                 }
                 // POV-Ray 3.5/3.6 settings that 3.7 still reads and ignores.
