@@ -119,14 +119,20 @@ impl Level {
     /// radius: the lookup's error bound, beyond which nothing is accepted).
     fn near(&self, p: Vec3, limit: f64, mut visit: impl FnMut(&Sample)) {
         let reach = self.reach.min(limit);
+        let Some(&k0) = self.classes.first() else {
+            return;
+        };
+        // The cells of the finest class; a coarser class's are these halved
+        // (scaling by a power of two is exact, so this is the same floor).
+        let size0 = 2f64.powi(k0);
+        let base = [
+            Self::cell(p.x, size0),
+            Self::cell(p.y, size0),
+            Self::cell(p.z, size0),
+        ];
         for &k in &self.classes {
-            let size = 2f64.powi(k);
-            let key = (
-                k,
-                Self::cell(p.x, size),
-                Self::cell(p.y, size),
-                Self::cell(p.z, size),
-            );
+            let shift = (k - k0) as u32;
+            let key = (k, base[0] >> shift, base[1] >> shift, base[2] >> shift);
             if let Some(list) = self.cells.get(&key) {
                 for &i in list {
                     let c = &self.samples[i as usize];
