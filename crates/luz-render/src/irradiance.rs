@@ -74,7 +74,7 @@ struct Level {
     /// A sample is found within `radius × reach` of it (the box POV-Ray's octree
     /// files it in).
     reach: f64,
-    cells: rustc_hash::FxHashMap<(i32, i64, i64, i64), Vec<u32>>,
+    cells: rustc_hash::FxHashMap<(i32, i64, i64, i64), Vec<Entry>>,
     /// The size classes that hold samples.
     classes: Vec<i32>,
 }
@@ -105,7 +105,11 @@ impl Level {
         for x in Self::cell(lo.x, size)..=Self::cell(hi.x, size) {
             for y in Self::cell(lo.y, size)..=Self::cell(hi.y, size) {
                 for z in Self::cell(lo.z, size)..=Self::cell(hi.z, size) {
-                    self.cells.entry((k, x, y, z)).or_default().push(i);
+                    self.cells.entry((k, x, y, z)).or_default().push(Entry {
+                        i,
+                        c: [s.p.x as f32, s.p.y as f32, s.p.z as f32],
+                        r: s.radius as f32,
+                    });
                 }
             }
         }
@@ -130,12 +134,24 @@ impl Level {
             Self::cell(p.y, size0),
             Self::cell(p.z, size0),
         ];
+        let p32 = [p.x as f32, p.y as f32, p.z as f32];
+        let reach32 = reach as f32;
+        let slack = 1e-4 * (p.x.abs().max(p.y.abs()).max(p.z.abs()) as f32) + 1e-6;
         for &k in &self.classes {
             let shift = (k - k0) as u32;
             let key = (k, base[0] >> shift, base[1] >> shift, base[2] >> shift);
             if let Some(list) = self.cells.get(&key) {
-                for &i in list {
-                    let c = &self.samples[i as usize];
+                for e in list {
+                    // In single precision with a margin well above its rounding:
+                    // only a first test, the exact one follows.
+                    let r = e.r * reach32 * (1.0 + 1e-4) + slack;
+                    if (p32[0] - e.c[0]).abs() > r
+                        || (p32[1] - e.c[1]).abs() > r
+                        || (p32[2] - e.c[2]).abs() > r
+                    {
+                        continue;
+                    }
+                    let c = &self.samples[e.i as usize];
                     let r = c.radius * reach;
                     let q = p - c.p;
                     if q.x.abs() <= r && q.y.abs() <= r && q.z.abs() <= r {
@@ -145,6 +161,15 @@ impl Level {
             }
         }
     }
+}
+
+/// A sample as a cell lists it: its index, and its centre and radius in single
+/// precision, for a first test that does not touch the sample itself.
+#[derive(Clone, Copy)]
+struct Entry {
+    i: u32,
+    c: [f32; 3],
+    r: f32,
 }
 
 /// A pretrace block's own samples of one depth.
