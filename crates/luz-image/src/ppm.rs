@@ -18,23 +18,7 @@ pub fn write_pgm(
     height: usize,
     bytes: &[u8],
 ) -> Result<(), ImageError> {
-    let path = path.as_ref();
-    check_buffer_length(width, height, 1, bytes.len())?;
-    if width == 0 || height == 0 {
-        return Err(ImageError::InvalidDimensions {
-            width,
-            height,
-            reason: "PGM images must be at least 1x1",
-        });
-    }
-    let file = File::create(path).map_err(|source| ImageError::io(path, source))?;
-    let mut stream = BufWriter::new(file);
-    let write = |stream: &mut BufWriter<File>| -> std::io::Result<()> {
-        write!(stream, "P5\n{width} {height}\n255\n")?;
-        stream.write_all(bytes)?;
-        stream.flush()
-    };
-    write(&mut stream).map_err(|source| ImageError::io(path, source))
+    write_pnm(path.as_ref(), width, height, bytes, 1)
 }
 
 /// Writes a binary (`P6`) PPM with `maxval` 255 from an interleaved
@@ -45,19 +29,34 @@ pub fn write_ppm(
     height: usize,
     bytes: &[u8],
 ) -> Result<(), ImageError> {
-    let path = path.as_ref();
-    check_buffer_length(width, height, 3, bytes.len())?;
+    write_pnm(path.as_ref(), width, height, bytes, 3)
+}
+
+/// A binary PGM (`channels` 1, `P5`) or PPM (3, `P6`) with `maxval` 255.
+fn write_pnm(
+    path: &Path,
+    width: usize,
+    height: usize,
+    bytes: &[u8],
+    channels: usize,
+) -> Result<(), ImageError> {
+    let (magic, reason) = if channels == 1 {
+        ("P5", "PGM images must be at least 1x1")
+    } else {
+        ("P6", "PPM images must be at least 1x1")
+    };
+    check_buffer_length(width, height, channels, bytes.len())?;
     if width == 0 || height == 0 {
         return Err(ImageError::InvalidDimensions {
             width,
             height,
-            reason: "PPM images must be at least 1x1",
+            reason,
         });
     }
     let file = File::create(path).map_err(|source| ImageError::io(path, source))?;
     let mut stream = BufWriter::new(file);
     let write = |stream: &mut BufWriter<File>| -> std::io::Result<()> {
-        write!(stream, "P6\n{width} {height}\n255\n")?;
+        write!(stream, "{magic}\n{width} {height}\n255\n")?;
         stream.write_all(bytes)?;
         stream.flush()
     };

@@ -144,7 +144,7 @@ impl Hooks {
         Some(format!(
             "{} `{}` ({how}) is not run: shell commands are refused unless --allow-shell is given (POV-Ray's [Shellout Security] rule); no image written",
             e.key(),
-            crate::shellout::printable(c)
+            printable(c)
         ))
     }
 
@@ -241,9 +241,10 @@ pub fn expand(cmd: &str, s: &Subst) -> String {
     out
 }
 
-/// A command line as it may be printed: control characters escaped.
-pub fn printable(s: &str) -> String {
-    s.chars().flat_map(char::escape_default).collect::<String>()
+/// A command line as it may be printed: control characters escaped, as the
+/// parser's messages escape them.
+fn printable(s: &str) -> String {
+    luz_pov::source::printable(s, false)
 }
 
 #[cfg(test)]

@@ -911,17 +911,7 @@ impl RadiosityMethod<'_> {
                         }
                     }
                 }
-                hits.sort_unstable_by_key(|h| h.0);
-                let mut row: Vec<(u32, f32)> = Vec::new();
-                let mut acc = 0.0;
-                for (k, &(j, w)) in hits.iter().enumerate() {
-                    acc += w;
-                    if hits.get(k + 1).is_none_or(|h| h.0 != j) {
-                        row.push((j, acc as f32));
-                        acc = 0.0;
-                    }
-                }
-                Some(row)
+                Some(row_of(hits))
             })
             .collect();
         if over_budget.into_inner() {
@@ -1087,18 +1077,24 @@ impl Hemicube {
                 }
             }
         }
-        hits.sort_unstable_by_key(|h| h.0);
-        let mut row: Vec<(u32, f32)> = Vec::new();
-        let mut acc = 0.0;
-        for (k, &(j, w)) in hits.iter().enumerate() {
-            acc += w;
-            if hits.get(k + 1).is_none_or(|n| n.0 != j) {
-                row.push((j, acc as f32));
-                acc = 0.0;
-            }
-        }
-        row
+        row_of(hits)
     }
+}
+
+/// A row of form factors from the `(patch, share)` pairs a patch's rays or cells
+/// found: sorted by patch, each patch's shares summed.
+fn row_of(mut hits: Vec<(u32, f64)>) -> Vec<(u32, f32)> {
+    hits.sort_unstable_by_key(|h| h.0);
+    let mut row: Vec<(u32, f32)> = Vec::new();
+    let mut acc = 0.0;
+    for (k, &(j, w)) in hits.iter().enumerate() {
+        acc += w;
+        if hits.get(k + 1).is_none_or(|n| n.0 != j) {
+            row.push((j, acc as f32));
+            acc = 0.0;
+        }
+    }
+    row
 }
 
 /// A heat scale: dark blue (0) through red and yellow to white (1).
@@ -1222,7 +1218,7 @@ fn southwell(
             left = unshot_power.iter().sum();
         }
         residuals.push(left.max(0.0) / emitted);
-        if keep.contains(&(shots + 1)) {
+        if keep.get(kept.len()) == Some(&(shots + 1)) {
             kept.push((shots + 1, with_ambient(s, &b, &unshot)));
         }
         if left / emitted < tol {

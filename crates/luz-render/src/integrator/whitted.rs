@@ -357,17 +357,14 @@ impl<'a> Whitted<'a> {
         } else {
             f64::INFINITY
         };
+        let radius = cache.radius(p, d, harmonic);
         cache.keep(
             d,
             Sample {
                 p,
                 n,
-                radius: cache.radius(p, d, harmonic),
-                nearest: if nearest.is_finite() {
-                    nearest
-                } else {
-                    cache.radius(p, d, harmonic)
-                },
+                radius,
+                nearest: if nearest.is_finite() { nearest } else { radius },
                 nearest_dir,
                 value,
             },
@@ -376,6 +373,15 @@ impl<'a> Whitted<'a> {
             (partial * weight + value) / (weight + 1.0)
         } else {
             value
+        }
+    }
+
+    /// The ray weight below which a tree stops: radiosity's `adc_bailout` in
+    /// its sample rays, the scene's elsewhere.
+    fn adc_bailout(&self, info: &PathInfo) -> f64 {
+        match &self.irradiance {
+            Some(c) if info.rad_ray => c.settings.adc_bailout,
+            _ => self.scene.settings.adc_bailout,
         }
     }
 
@@ -450,11 +456,7 @@ impl<'a> Whitted<'a> {
             }
             return Vec3::ZERO;
         }
-        let adc = match &self.irradiance {
-            Some(c) if info.rad_ray => c.settings.adc_bailout,
-            _ => settings.adc_bailout,
-        };
-        if weight < adc {
+        if weight < self.adc_bailout(info) {
             stats.stops[3] += 1;
             return Vec3::ZERO;
         }
@@ -544,10 +546,7 @@ impl<'a> Whitted<'a> {
         // POV-Ray 3.7 leaves `ambient` out with radiosity on (older versions add it).
         let keep_ambient = self.irradiance.is_none()
             || !(settings.version_given && settings.language_version >= 3.7 - 1e-9);
-        let adc = match &self.irradiance {
-            Some(c) if info.rad_ray => c.settings.adc_bailout,
-            _ => settings.adc_bailout,
-        };
+        let adc = self.adc_bailout(info);
         for (li, layer) in layers.rev().enumerate() {
             if trans <= settings.adc_bailout {
                 break;

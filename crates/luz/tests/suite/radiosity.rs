@@ -84,6 +84,11 @@ impl Ply {
     }
 }
 
+/// The mean of channel `c` over an image.
+fn channel_mean(i: &luz_image::Rgb32Image, c: usize) -> f64 {
+    i.pixels.iter().map(|p| f64::from(p[c])).sum::<f64>() / i.pixels.len() as f64
+}
+
 /// Solve `scene` with luz's radiosity and read the exported mesh.
 fn solve(dir: &Path, name: &str, scene: &str, more: &[&str]) -> Ply {
     let s = dir.join(format!("{name}.pov"));
@@ -284,11 +289,8 @@ fn the_cornell_box_by_radiosity_agrees_with_mitsubas_reference() {
     let reference =
         luz_image::read_exr_rgb32(shared.join("reference/cornell_box.mitsuba.8192spp.exr"))
             .unwrap();
-    let mean = |i: &luz_image::Rgb32Image, c: usize| {
-        i.pixels.iter().map(|p| f64::from(p[c])).sum::<f64>() / i.pixels.len() as f64
-    };
     for c in 0..3 {
-        let (a, b) = (mean(&img, c), mean(&reference, c));
+        let (a, b) = (channel_mean(&img, c), channel_mean(&reference, c));
         eprintln!(
             "channel {c}: {a:.5} against {b:.5} ({:+.2} %)",
             100.0 * (a / b - 1.0)
@@ -451,16 +453,13 @@ fn the_hybrid_takes_diffuse_light_from_the_solution_and_the_rest_from_rays() {
         assert!(o.status.success(), "{name} {method}: {}", stderr(&o));
         luz_image::read_exr_rgb32(&out).unwrap()
     };
-    let mean = |i: &luz_image::Rgb32Image, c: usize| {
-        i.pixels.iter().map(|p| f64::from(p[c])).sum::<f64>() / i.pixels.len() as f64
-    };
     // Diffuse only: the two methods agree.
     let (r, h) = (
         render("plain", "radiosity", ""),
         render("plain", "hybrid", ""),
     );
     for c in 0..3 {
-        let (a, b) = (mean(&r, c), mean(&h, c));
+        let (a, b) = (channel_mean(&r, c), channel_mean(&h, c));
         assert!(
             (a - b).abs() / a < 0.01,
             "channel {c}: hybrid {b} against radiosity {a}"
@@ -477,7 +476,7 @@ fn the_hybrid_takes_diffuse_light_from_the_solution_and_the_rest_from_rays() {
         let p = i.pixels[(i.height / 2) * i.width + i.width / 2];
         f64::from(p[0] + p[1] + p[2]) / 3.0
     };
-    let room_mean = (mean(&h, 0) + mean(&h, 1) + mean(&h, 2)) / 3.0;
+    let room_mean = (channel_mean(&h, 0) + channel_mean(&h, 1) + channel_mean(&h, 2)) / 3.0;
     assert!(
         centre(&r) < 0.02 * room_mean,
         "radiosity's mirror: {}",
