@@ -249,11 +249,16 @@ impl Parser {
         let mut fog = luz_scene::Fog {
             distance: 0.0,
             color: luz_scene::Color::BLACK,
+            ground: None,
         };
         let mut fog_type = 1.0;
+        let (mut offset, mut alt, mut up) = (0.0, 0.0, luz_math::Vec3::Y);
+        let mut turbulent = false;
         while let Some((t, k)) = self.next_block_word("expected a fog item or `}`")? {
             let k = &k;
-            if self.try_parse_transform(k, t.span)?.is_some() {
+            if let Some(tf) = self.try_parse_transform(k, t.span)? {
+                // POV-Ray turns the fog's up vector with the fog.
+                up = tf.vector(up);
                 continue;
             }
             match &**k {
@@ -263,15 +268,16 @@ impl Parser {
                     self.unget(t.clone());
                     fog.color = self.parse_color()?;
                 }
-                "fog_offset" | "fog_alt" | "omega" | "lambda" | "octaves" => {
+                "fog_offset" => offset = self.parse_float()?,
+                "fog_alt" => alt = self.parse_float()?,
+                "omega" | "lambda" | "octaves" | "turb_depth" => {
                     self.parse_float()?;
                 }
-                "turbulence" | "up" => {
+                "turbulence" => {
                     self.parse_vector()?;
+                    turbulent = true;
                 }
-                "turb_depth" => {
-                    self.parse_float()?;
-                }
+                "up" => up = self.parse_vector()?,
                 // A bare colour identifier: `fog { distance 10 Wheat }`.
                 _ if matches!(self.lookup(k), Some(Value::Num(_))) => {
                     self.unget(t.clone());
@@ -280,12 +286,28 @@ impl Parser {
                 _ => return Err(self.unknown_in(t.span, k, "fog")),
             }
         }
-        if fog_type != 1.0 {
+        if turbulent {
             self.warn_once(
                 span,
-                "ground fog (fog_type 2) is parsed but not rendered yet",
+                "a fog's turbulence is not rendered yet (the fog is even)",
             );
-            return Ok(None);
+        }
+        // POV-Ray: type 2 is ground fog, any other a constant fog.
+        if fog_type == 2.0 {
+            if alt.is_nan() || alt <= 0.0 {
+                return Err(self.error_at(
+                    span,
+                    "a ground fog (fog_type 2) needs a fog_alt greater than 0",
+                ));
+            }
+            if !up.is_finite() || up.length() <= 0.0 {
+                return Err(self.error_at(span, "a fog's up vector must not be zero"));
+            }
+            fog.ground = Some(luz_scene::GroundFog {
+                offset,
+                alt,
+                up: up.normalize(),
+            });
         }
         if fog.distance <= 0.0 {
             return Err(self.error_at(span, "a fog needs a distance greater than 0"));
@@ -399,13 +421,8 @@ impl Parser {
                     r.max_sample = (m > 0.0).then_some(m);
                 }
                 // POV-Ray 3.6's cache files (3.7 takes them on the command line).
-                "save_file" | "load_file" => {
-                    self.parse_string()?;
-                    self.warn_once(
-                        sp,
-                        format!("radiosity {k} (POV-Ray 3.6) is not done by luz: POV-Ray 3.7's +RFO and +RFI write and read the cache"),
-                    );
-                }
+                "save_file" => r.save_file = Some(self.parse_string()?.to_string()),
+                "load_file" => r.load_file = Some(self.parse_string()?.to_string()),
                 // POV-Ray 3.5/3.6 settings that 3.7 still reads and ignores.
                 "distance_maximum" | "max_sample_count" => {
                     self.parse_float()?;

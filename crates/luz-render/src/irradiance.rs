@@ -226,7 +226,7 @@ impl Cache {
             levels: Vec::new(),
             pretrace: false,
         };
-        c.levels = (0..settings.recursion_limit as usize)
+        c.levels = (0..c.settings.recursion_limit as usize)
             .map(|d| Level::with_reach(c.reach(d)))
             .collect();
         c

@@ -80,6 +80,9 @@ pub struct Flags {
     pub no_image: bool,
     /// Invisible to reflected rays.
     pub no_reflection: bool,
+    /// `hollow`: fog is seen inside it (POV-Ray shows no fog to a camera
+    /// inside a solid that is not hollow).
+    pub hollow: bool,
 }
 
 /// One shape with its transform and material.
@@ -156,6 +159,9 @@ pub struct World {
     pub bounds: Vec<Bounds3>,
     /// Interior ids of objects that contain the camera.
     pub camera_interiors: Vec<u32>,
+    /// Whether the camera stands inside a top-level object that is not
+    /// `hollow` (POV-Ray then shows no fog).
+    pub camera_in_solid: bool,
 }
 
 /// Sizes of a world's acceleration structures (`--stats`).
@@ -251,6 +257,7 @@ impl World {
                 no_shadow: o.no_shadow,
                 no_image: o.no_image,
                 no_reflection: o.no_reflection,
+                hollow: o.hollow,
             };
             b.flatten_top(
                 o,
@@ -284,6 +291,7 @@ impl World {
             accel: SceneAccel::build(accel, &boxes),
             bounds: boxes,
             camera_interiors: Vec::new(),
+            camera_in_solid: false,
         };
         // Where the camera stands when the shutter opens.
         let eye = scene.camera.location;
@@ -294,6 +302,11 @@ impl World {
         }
         ids.dedup();
         w.camera_interiors = ids;
+        w.camera_in_solid = w
+            .bounded
+            .iter()
+            .chain(&w.unbounded)
+            .any(|t| !t.flags.hollow && w.node_inside(&t.node, eye, time));
         w
     }
 
@@ -1004,6 +1017,7 @@ impl Builder {
                         no_shadow: flags.no_shadow || c.no_shadow,
                         no_image: flags.no_image || c.no_image,
                         no_reflection: flags.no_reflection || c.no_reflection,
+                        hollow: flags.hollow || c.hollow,
                     };
                     self.flatten_top(c, &tf, &inh, own, out);
                 }

@@ -61,8 +61,22 @@ impl Default for Scene {
 pub struct Fog {
     /// Distance at which `1/e` of the light remains.
     pub distance: f64,
-    /// Fog colour (filter ignored, as POV-Ray does for constant fog).
+    /// Fog colour: its filter and transmit let the light behind through.
     pub color: Color,
+    /// `fog_type 2`: ground fog, thinning with height (`None`: constant fog).
+    pub ground: Option<GroundFog>,
+}
+
+/// POV-Ray's ground fog: at height `y = (p·up − offset) / alt` the density is
+/// 1 below `y = 0` and `1 / (1 + y²)` above.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GroundFog {
+    /// `fog_offset`: the height up to which the fog is dense.
+    pub offset: f64,
+    /// `fog_alt`: how fast it thins above (world units).
+    pub alt: f64,
+    /// `up`: the direction of height (unit).
+    pub up: luz_math::Vec3,
 }
 
 /// `sky_sphere { pigment {..} ... }`.
@@ -94,7 +108,7 @@ pub struct GlobalSettings {
 }
 
 /// POV-Ray 3.7's `global_settings { radiosity { ... } }`, with its defaults.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PovRadiosity {
     /// First pretrace pass's cell size, a fraction of the image's larger side.
     pub pretrace_start: f64,
@@ -134,6 +148,11 @@ pub struct PovRadiosity {
     pub subsurface: bool,
     /// Largest channel a sample ray may bring (`None`: no clamp).
     pub max_sample: Option<f64>,
+    /// POV-Ray 3.6's `save_file "NAME"`: write the cache there after the
+    /// pretrace (as 3.7's `+RFO` does).
+    pub save_file: Option<String>,
+    /// POV-Ray 3.6's `load_file "NAME"`: start from the cache there (`+RFI`).
+    pub load_file: Option<String>,
 }
 
 impl Default for PovRadiosity {
@@ -158,6 +177,8 @@ impl Default for PovRadiosity {
             media: false,
             subsurface: false,
             max_sample: None,
+            save_file: None,
+            load_file: None,
         }
     }
 }

@@ -278,10 +278,13 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--patch-size" => r.radiosity.patch_size = num(flag, &value(&mut i)?)?,
             "--ff-rays" => r.radiosity.rays = num(flag, &value(&mut i)?)?,
             "--residual" => r.radiosity.tolerance = num(flag, &value(&mut i)?)?,
+            "--link-error" => r.radiosity.link_error = num(flag, &value(&mut i)?)?,
             "--solver" => {
                 let v = value(&mut i)?;
                 r.radiosity.solver = luz_render::integrator::radiosity::Solver::from_name(&v)
-                    .ok_or_else(|| format!("--solver {v}: gauss-seidel or southwell"))?;
+                    .ok_or_else(|| {
+                        format!("--solver {v}: gauss-seidel, southwell or hierarchical")
+                    })?;
             }
             "--steps" => r.steps = num(flag, &value(&mut i)?)?,
             "--pixel" => {

@@ -126,7 +126,8 @@ RENDER OPTIONS:
     --ply FORMAT         radiosity's .ply output: ascii (default) or binary (little-endian)
     --form-factors F     radiosity: raycast (default; rays from the whole patch) or hemicube
                          (cells of a hemicube at the patch's centre, about --ff-rays of them)
-    --solver S           radiosity: gauss-seidel (default) or southwell
+    --solver S           radiosity: gauss-seidel (default), southwell or hierarchical
+    --link-error E       hierarchical radiosity: link where the error is below E x the mean radiosity (default 0.005)
     --residual R         radiosity: stop the solver at this relative residual (default 1e-3)
     --max-memory SIZE    memory budget for the scene and its render, e.g. 512M, 4G (default:
                          half the machine's memory, or of an address-space limit)
@@ -918,23 +919,42 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         .stack_size(WORKER_STACK)
         .build()
         .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
-    // POV-Ray's radiosity cache file: `+RFI` starts from it, `+RFO` writes it.
+    // POV-Ray's radiosity cache file: `+RFI` starts from it, `+RFO` writes it;
+    // 3.6's `load_file`/`save_file` in the scene's `radiosity {}` do the same
+    // (their names taken from the scene's folder).
     let cache_file = args
         .radiosity_file
         .clone()
         .unwrap_or_else(|| scene_path.with_extension("rca"));
-    if args.radiosity_to_file {
-        streams::check_writable(args, &cache_file)?;
+    let scene_folder = scene_path.parent().unwrap_or(std::path::Path::new("."));
+    let in_scene = |name: &Option<String>| {
+        name.as_ref()
+            .filter(|n| !n.is_empty())
+            .map(|n| scene_folder.join(n))
+    };
+    let pov_rad = scene.settings.radiosity.as_ref();
+    let save_to = if args.radiosity_to_file {
+        Some(cache_file.clone())
+    } else {
+        pov_rad.and_then(|r| in_scene(&r.save_file))
+    };
+    let load_from = if args.radiosity_from_file {
+        Some(cache_file.clone())
+    } else {
+        pov_rad.and_then(|r| in_scene(&r.load_file))
+    };
+    if let Some(f) = &save_to {
+        streams::check_writable(args, f)?;
     }
-    if args.radiosity_from_file {
-        let loaded = std::fs::read(&cache_file)
+    if let Some(f) = &load_from {
+        let loaded = std::fs::read(f)
             .map_err(|e| e.to_string())
             .and_then(|b| integrator.load_state(&b));
         if let Err(why) = loaded {
             if !args.quiet && args.warning_console {
                 eprintln!(
-                    "luz: warning: +RFI: the radiosity cache {} is not used ({why}); computing it",
-                    cache_file.display()
+                    "luz: warning: the radiosity cache {} is not used ({why}); computing it",
+                    f.display()
                 );
             }
         }
@@ -951,14 +971,14 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         }
         return Err(e);
     }
-    if args.radiosity_to_file {
+    if let Some(f) = &save_to {
         if let Some(bytes) = integrator.saved_state() {
-            output::replace_whole(&cache_file, |tmp| {
+            output::replace_whole(f, |tmp| {
                 std::fs::write(tmp, &bytes)
                     .map_err(|e| format!("cannot write {}: {e}", tmp.display()))
             })?;
             if !args.quiet {
-                eprintln!("luz: wrote the radiosity cache {}", cache_file.display());
+                eprintln!("luz: wrote the radiosity cache {}", f.display());
             }
         }
     }
@@ -968,7 +988,20 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         }
     }
     if let Some(sol) = integrator.radiosity_solution() {
-        if !args.quiet && args.statistic_console {
+        if !args.quiet && args.statistic_console && sol.links > 0 {
+            let n = sol.patches.len() as f64;
+            eprintln!(
+                "luz: radiosity: {} patches, hierarchical: {} nodes, {} links ({:.0}x fewer than the {:.3e} pairs of patches), {} Gauss-Seidel sweeps to residual {:.2e}, in {:.3}s",
+                sol.patches.len(),
+                sol.hierarchy_nodes,
+                sol.links,
+                n * n / sol.links as f64,
+                n * n,
+                sol.residuals.len(),
+                sol.residuals.last().copied().unwrap_or(0.0),
+                t_prepare.elapsed().as_secs_f64()
+            );
+        } else if !args.quiet && args.statistic_console {
             let links: usize = sol.form_factors.iter().map(Vec::len).sum();
             eprintln!(
                 "luz: radiosity: {} patches, {} form factors ({}; objects' reciprocity within {:.3} %), {} {} to residual {:.2e}, in {:.3}s",
@@ -987,6 +1020,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 match args.radiosity.solver {
                     luz_render::integrator::radiosity::Solver::GaussSeidel => "Gauss-Seidel sweeps",
                     luz_render::integrator::radiosity::Solver::Southwell => "Southwell shots",
+                    luz_render::integrator::radiosity::Solver::Hierarchical => "sweeps",
                 },
                 sol.residuals.last().copied().unwrap_or(0.0),
                 t_prepare.elapsed().as_secs_f64()

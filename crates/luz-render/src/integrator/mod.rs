@@ -18,6 +18,7 @@ use crate::sobol::Dimension2;
 use crate::world::World;
 
 pub mod debug;
+pub mod hierarchical;
 pub mod hybrid;
 pub mod path;
 pub mod radiosity;

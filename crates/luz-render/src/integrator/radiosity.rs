@@ -64,6 +64,9 @@ pub enum Solver {
     GaussSeidel,
     /// Progressive refinement: shooting the most unshot power first.
     Southwell,
+    /// Hierarchical radiosity: links between clusters of patches instead of
+    /// every pair ([`super::hierarchical`]).
+    Hierarchical,
 }
 
 impl Solver {
@@ -72,6 +75,7 @@ impl Solver {
         match name {
             "gauss-seidel" | "gs" => Some(Solver::GaussSeidel),
             "southwell" | "shooting" | "progressive" => Some(Solver::Southwell),
+            "hierarchical" | "hr" => Some(Solver::Hierarchical),
             _ => None,
         }
     }
@@ -115,6 +119,9 @@ pub struct RadiosityOptions {
     /// `--view progressive --steps N`: keep the solution after N Southwell
     /// steps (0: none).
     pub steps: u32,
+    /// `--link-error E`: hierarchical radiosity's refinement threshold, a
+    /// fraction of the scene's mean radiosity.
+    pub link_error: f64,
 }
 
 impl Default for RadiosityOptions {
@@ -127,6 +134,7 @@ impl Default for RadiosityOptions {
             tolerance: 1e-3,
             show_patches: false,
             steps: 0,
+            link_error: 0.005,
         }
     }
 }
@@ -174,6 +182,10 @@ pub struct Solution {
     /// `--view progressive`: after how many Southwell shots, and the vertex
     /// radiosities then (the ambient term included).
     pub steps: Vec<(usize, Vec<Rgb>)>,
+    /// Hierarchical radiosity's links (0 for the other solvers).
+    pub links: usize,
+    /// The nodes of hierarchical radiosity's cluster tree.
+    pub hierarchy_nodes: usize,
     /// Per geometric triangle: its front patch and its back patch, if any.
     sides: Vec<[Option<u32>; 2]>,
     /// The geometric triangles (for rays).
@@ -206,7 +218,7 @@ pub fn build<'a>(
 /// How far off patch `p` rays leave it near the point `at`: more than f32
 /// rounding there, so that no ray meets its own triangle (from behind, as the
 /// patch on its other side).
-fn lift(p: &Patch, at: Vec3) -> f64 {
+pub(crate) fn lift(p: &Patch, at: Vec3) -> f64 {
     1e-4 * p.area.sqrt() + 1e-6 * at.abs().max_component()
 }
 
@@ -225,7 +237,7 @@ fn closed(g: &Geometry) -> bool {
 const MAX_PATCHES: usize = 2_000_000;
 
 /// The error of a stop while `doing`.
-fn stopped(doing: &str) -> String {
+pub(crate) fn stopped(doing: &str) -> String {
     format!("{} while {doing}", luz_scene::interrupt::what_stopped())
 }
 
@@ -417,7 +429,7 @@ fn world_diagonal(world: &World) -> f64 {
     }
 }
 
-fn tri_ray(o: Vec3, d: Vec3) -> TriRay {
+pub(crate) fn tri_ray(o: Vec3, d: Vec3) -> TriRay {
     TriRay {
         origin: [o.x as f32, o.y as f32, o.z as f32],
         direction: [d.x as f32, d.y as f32, d.z as f32],
@@ -427,6 +439,11 @@ fn tri_ray(o: Vec3, d: Vec3) -> TriRay {
 }
 
 impl Solution {
+    /// Whether anything of the patch mesh lies on `ray` (within its interval).
+    pub(crate) fn occluded(&self, ray: &TriRay, stats: &mut TraversalStats) -> bool {
+        self.bvh.occluded(&self.mesh, ray, stats)
+    }
+
     /// The patch a ray from outside meets first, with the barycentrics of its
     /// corners 1 and 2 and the distance.
     fn first_patch(&self, ray: &TriRay) -> Option<(u32, f64, f64, f64)> {
@@ -581,6 +598,9 @@ impl Solution {
     ) -> Result<(Vec<[f32; 3]>, String), String> {
         let (o, d) =
             crate::render::camera_direction(scene, w, h, f64::from(x) + 0.5, f64::from(y) + 0.5);
+        if self.links > 0 {
+            return Err("--view form-factors shows a patch's row of form factors: give --solver gauss-seidel or southwell (hierarchical radiosity links clusters instead)".into());
+        }
         let Some((i, _, _, _)) = self.first_patch(&tri_ray(o, d.normalize())) else {
             return Err(format!("--pixel {x},{y}: no patch is seen there"));
         };
@@ -710,16 +730,33 @@ impl RadiosityMethod<'_> {
             brightest: 0.0,
             patch_size: size,
             steps: Vec::new(),
+            links: 0,
+            hierarchy_nodes: 0,
             sides,
             mesh,
             bvh,
         };
-        s.form_factors = self.form_factors(&s, &emitting, cancel)?;
-        let (b, residuals) = match self.options.solver {
-            Solver::GaussSeidel if self.options.steps == 0 => {
-                gauss_seidel(&s, self.options.tolerance, cancel)
+        let (b, residuals) = if self.options.solver == Solver::Hierarchical {
+            if self.options.steps > 0 {
+                return Err("--view progressive shows Southwell's shots: give --solver southwell or gauss-seidel, not hierarchical".into());
             }
-            _ => southwell(&s, self.options.tolerance, cancel, &[]).0,
+            let out = super::hierarchical::solve(
+                &s,
+                self.options.link_error,
+                self.options.tolerance,
+                cancel,
+            )?;
+            s.links = out.links;
+            s.hierarchy_nodes = out.nodes;
+            (out.radiosity, out.residuals)
+        } else {
+            s.form_factors = self.form_factors(&s, &emitting, cancel)?;
+            match self.options.solver {
+                Solver::GaussSeidel if self.options.steps == 0 => {
+                    gauss_seidel(&s, self.options.tolerance, cancel)
+                }
+                _ => southwell(&s, self.options.tolerance, cancel, &[]).0,
+            }
         };
         if self.options.steps > 0 {
             // Shots spaced geometrically up to the last (the first shots change

@@ -126,7 +126,7 @@ impl Integrator for Whitted<'_> {
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let Some(settings) = self.scene.settings.radiosity else {
+        let Some(settings) = self.scene.settings.radiosity.clone() else {
             return Err("the scene has no radiosity { }".into());
         };
         let mut cache = crate::irradiance::Cache::new(settings, self.scene.camera.location);
@@ -200,7 +200,7 @@ impl<'a> Whitted<'a> {
     /// block's new samples join the cache in block order after the pass.
     fn radiosity_pretrace(&mut self, cancel: &std::sync::atomic::AtomicBool) -> Result<(), String> {
         use rayon::prelude::*;
-        let Some(settings) = self.scene.settings.radiosity else {
+        let Some(settings) = self.scene.settings.radiosity.clone() else {
             return Ok(());
         };
         if self.options.quality < 9 {
@@ -470,25 +470,43 @@ impl<'a> Whitted<'a> {
             if info.rad_ray {
                 return sky_color(self.scene, ray.direction);
             }
-            return self.fog(sky_color(self.scene, ray.direction), f64::INFINITY);
+            return self.fog(sky_color(self.scene, ray.direction), ray, f64::INFINITY);
         };
         info.max_level = info.max_level.max(level);
         let c = self.shade(ray, &hit, level, weight, interiors, stats, info);
         if info.rad_ray && !self.irradiance.as_ref().is_some_and(|c| c.settings.media) {
             return c;
         }
-        self.fog(c, hit.t)
+        self.fog(c, ray, hit.t)
     }
 
-    /// Constant fog over a ray of length `t` (POV-Ray's fog_type 1): the light keeps
-    /// `k = exp(-t / distance)` plus the fog's transmitted share of the rest.
-    fn fog(&self, mut c: Vec3, t: f64) -> Vec3 {
-        for f in &self.scene.fogs {
-            let k = (-t / f.distance).exp();
-            let tr = f.color.transmit;
-            c = c * (k + (1.0 - k) * tr) + f.color.rgb * ((1.0 - k) * (1.0 - tr));
+    /// The fogs over a ray's first `t`, as POV-Ray 3.7 computes them: each
+    /// fog lets through `att = max(exp(-t · density / distance), transmit)`,
+    /// filtered by its colour by `filter`, and adds `(1 − att)` of its colour;
+    /// the attenuations of several fogs multiply and their colours add.
+    /// Constant fog (`fog_type 1`) has density 1; ground fog (`fog_type 2`) the
+    /// mean over the ray of POV-Ray's `1 / (1 + y²)` above the fog's offset (1
+    /// below it), its integral along the height being `atan`. A ray that meets
+    /// nothing goes POV-Ray's 10⁷ units. A camera inside a solid that is not
+    /// `hollow` sees no fog, as in POV-Ray.
+    fn fog(&self, c: Vec3, ray: &Ray, t: f64) -> Vec3 {
+        if self.scene.fogs.is_empty() || self.world.camera_in_solid {
+            return c;
         }
-        c
+        let t = if t.is_finite() { t } else { 1e7 };
+        let (mut through, mut added) = (Vec3::ONE, Vec3::ZERO);
+        for f in &self.scene.fogs {
+            let density = f.ground.map_or(1.0, |g| {
+                let y0 = (ray.origin.dot(g.up) - g.offset) / g.alt;
+                let y1 = (ray.at(t).dot(g.up) - g.offset) / g.alt;
+                ground_fog_density(y0, y1)
+            });
+            let att = (-t * density / f.distance).exp().max(f.color.transmit);
+            let filter = f.color.filter;
+            through *= (Vec3::ONE * (1.0 - filter) + f.color.rgb * filter) * att;
+            added += f.color.rgb * (1.0 - att);
+        }
+        added + through * c
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -1417,5 +1435,45 @@ mod tests {
         };
         let r = reflectivity(&f, 1.0, true, 1.0, 1.5).unwrap();
         assert!((r.x - 0.04).abs() < 1e-9, "{r:?}");
+    }
+}
+
+/// The mean density of POV-Ray's ground fog between heights `a` and `b` (in
+/// units of `fog_alt` above `fog_offset`): 1 below 0, `1 / (1 + y²)` above, whose
+/// integral is `atan(y)`; the part below 0 counts as its length.
+fn ground_fog_density(a: f64, b: f64) -> f64 {
+    let integral = |y: f64| if y <= 0.0 { y } else { y.atan() };
+    if (a - b).abs() > 1e-10 {
+        (integral(b) - integral(a)) / (b - a)
+    } else if a <= 0.0 {
+        1.0
+    } else {
+        1.0 / (1.0 + a * a)
+    }
+}
+
+#[cfg(test)]
+mod fog_tests {
+    use super::ground_fog_density;
+
+    /// The mean density over a height span, against a midpoint sum.
+    #[test]
+    fn ground_fog_density_is_the_mean_of_povrays_profile() {
+        let profile = |y: f64| if y <= 0.0 { 1.0 } else { 1.0 / (1.0 + y * y) };
+        for (a, b) in [
+            (-2.0, -1.0),
+            (-1.0, 3.0),
+            (0.5, 4.0),
+            (5.0, 0.2),
+            (2.0, 2.0),
+        ] {
+            let n = 100_000;
+            let sum: f64 = (0..n)
+                .map(|i| profile(a + (b - a) * (i as f64 + 0.5) / n as f64))
+                .sum();
+            let mean = if a == b { profile(a) } else { sum / n as f64 };
+            let got = ground_fog_density(a, b);
+            assert!((got - mean).abs() < 1e-6, "{a}..{b}: {got} against {mean}");
+        }
     }
 }

@@ -749,8 +749,9 @@ fn ply_and_obj_files_render_as_the_same_mesh2() {
 fn constant_fog_as_povray_computes_it() {
     let dir = scratch("cli-fog");
     let scene = dir.join("fog.pov");
-    // A ray to infinity sees the fog colour, and through its transmit the background;
-    // POV-Ray 3.7 gives (0.52, 0.62, 0.80) for this scene (read from its 16-bit output).
+    // A ray to infinity sees the fog colour, and through its transmit the background,
+    // filtered by the fog's colour; POV-Ray 3.7 gives (0.5152, 0.6146, 0.7904) for this
+    // scene (read from its 16-bit PPM with File_Gamma=1).
     std::fs::write(
         &scene,
         "#version 3.7;\nglobal_settings { assumed_gamma 1 }\ncamera { location <0, 1, -5> look_at <0, 1, 0> }\nbackground { rgb <0.2, 0.3, 0.8> }\nfog { distance 8 color rgbft <0.6, 0.7, 0.8, 0.3, 0.2> }\n",
@@ -771,7 +772,7 @@ fn constant_fog_as_povray_computes_it() {
     assert!(o.status.success(), "{}", stderr(&o));
     let img = luz_image::read_exr_rgb32(&out).unwrap();
     for p in &img.pixels {
-        for (got, want) in p.iter().zip([0.52f32, 0.62, 0.80]) {
+        for (got, want) in p.iter().zip([0.5152f32, 0.6146, 0.7904]) {
             assert!((got - want).abs() < 1e-5, "{p:?}");
         }
     }
@@ -950,7 +951,7 @@ fn strict_turns_refusals_and_missing_features_into_errors() {
     let fog = dir.join("fog.pov");
     std::fs::write(
         &fog,
-        "#version 3.7;\nfog { fog_type 2 distance 3 color rgb 1 fog_offset 0 fog_alt 1 }\nsphere { 0, 1 }\n",
+        "#version 3.7;\nfog { distance 3 color rgb 1 turbulence 0.5 }\nsphere { 0, 1 }\n",
     )
     .unwrap();
     let out = dir.join("o.png");

@@ -213,10 +213,10 @@ fn form_factors_of_howells_catalogue_come_out_of_the_solution() {
 }
 
 /// A closed enclosure of uniform albedo ρ and emission E: B = E / (1 − ρ)
-/// everywhere, in a sphere (curved, cut into chords) and in a box; Gauss-Seidel
-/// and Southwell agree.
+/// everywhere, in a sphere (curved, cut into chords) and in a box; Gauss-Seidel,
+/// Southwell and hierarchical radiosity agree.
 #[test]
-fn a_closed_enclosure_has_radiosity_e_over_one_minus_rho_by_both_solvers() {
+fn a_closed_enclosure_has_radiosity_e_over_one_minus_rho_by_every_solver() {
     let dir = scratch("rad-enclosure");
     // Radiance 0.25 (exitance π/4), albedo 0.6: B = (π/4) / 0.4.
     let stuff = "pigment { rgb 1 } finish { ambient 0 diffuse 0.6 emission 0.25 }";
@@ -229,7 +229,7 @@ fn a_closed_enclosure_has_radiosity_e_over_one_minus_rho_by_both_solvers() {
         ),
     ] {
         let mut means = Vec::new();
-        for solver in ["gauss-seidel", "southwell"] {
+        for solver in ["gauss-seidel", "southwell", "hierarchical"] {
             let ply = solve(
                 &dir,
                 &format!("{name}-{solver}"),
@@ -245,10 +245,18 @@ fn a_closed_enclosure_has_radiosity_e_over_one_minus_rho_by_both_solvers() {
                     "1e-4",
                 ],
             );
+            // Hierarchical radiosity gives a patch the light its cluster
+            // gathered from far away: a patch at the edge of its cluster (the
+            // box's corners) is off by up to 12 % at the default --link-error.
+            let bound = if solver == "hierarchical" {
+                0.25
+            } else {
+                0.005
+            };
             for v in &ply.vertices {
                 let err = (v[3] - want).abs() / want;
                 assert!(
-                    err < 0.005,
+                    err < bound,
                     "{name}, {solver}: vertex B {} against {want}",
                     v[3]
                 );
@@ -256,7 +264,7 @@ fn a_closed_enclosure_has_radiosity_e_over_one_minus_rho_by_both_solvers() {
             means.push(ply.mean_red(|_, _| true));
         }
         assert!(
-            (means[0] - means[1]).abs() / want < 1e-3,
+            (means[0] - means[1]).abs() / want < 1e-3 && (means[0] - means[2]).abs() / want < 0.01,
             "{name}: {means:?}"
         );
     }
@@ -300,6 +308,67 @@ fn the_cornell_box_by_radiosity_agrees_with_mitsubas_reference() {
     let flip = luz_image::mean_hdr_flip(&reference, &img).unwrap();
     eprintln!("HDR-FLIP {flip:.4}");
     assert!(flip <= 0.08, "HDR-FLIP {flip}");
+}
+
+/// Hierarchical radiosity on Mitsuba's Cornell box (luz's default patches):
+/// far fewer links than pairs of patches, every channel's mean within 2 % of
+/// Mitsuba's reference and HDR-FLIP at most 0.11 (measured 0.096; 0.0755 by
+/// Gauss-Seidel over all the form factors), and the same solution on 1 and 2
+/// threads.
+#[test]
+fn hierarchical_radiosity_links_clusters_and_agrees_with_the_reference() {
+    let Some(shared) = shared_or_skip() else {
+        return;
+    };
+    let dir = scratch("rad-hierarchical");
+    let scene = shared.join("scenes/cornell_box.pov");
+    let render = |out: &str, threads: &str| {
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--method",
+            "radiosity",
+            "--solver",
+            "hierarchical",
+            "--width",
+            "256",
+            "--height",
+            "256",
+            "--threads",
+            threads,
+            "--output",
+            dir.join(out).to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let err = render("hr.exr", "2");
+    // "21406 patches, hierarchical: N nodes, L links (Kx fewer than ...)"
+    let fewer: f64 = err
+        .split(" links (")
+        .nth(1)
+        .and_then(|t| t.split('x').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no link count in {err}"));
+    assert!(fewer >= 100.0, "{err}");
+    let img = luz_image::read_exr_rgb32(dir.join("hr.exr")).unwrap();
+    let reference =
+        luz_image::read_exr_rgb32(shared.join("reference/cornell_box.mitsuba.8192spp.exr"))
+            .unwrap();
+    for c in 0..3 {
+        let (a, b) = (channel_mean(&img, c), channel_mean(&reference, c));
+        assert!((a - b).abs() / b < 0.02, "channel {c}: {a} against {b}");
+    }
+    let flip = luz_image::mean_hdr_flip(&reference, &img).unwrap();
+    eprintln!("hierarchical: HDR-FLIP {flip:.4}, {fewer}x fewer links than pairs");
+    assert!(flip <= 0.11, "HDR-FLIP {flip}");
+    render("hr1.ply", "1");
+    render("hr2.ply", "2");
+    assert_eq!(
+        std::fs::read(dir.join("hr1.ply")).unwrap(),
+        std::fs::read(dir.join("hr2.ply")).unwrap(),
+        "the solution differs on 1 and 2 threads"
+    );
 }
 
 /// `--view patches` shows the mesh: a colour per patch.
@@ -647,6 +716,30 @@ fn the_radiosity_cache_file_is_written_and_read_back() {
     let err = render("c.exr", "+RFI");
     assert!(
         err.contains("is not used") && err.contains("other radiosity settings"),
+        "{err}"
+    );
+    // POV-Ray 3.6's `save_file` and `load_file` in the scene do the same,
+    // their names taken from the scene's folder.
+    let with_file = |word: &str| {
+        scene(60).replace(
+            "recursion_limit 2",
+            &format!("recursion_limit 2 {word} \"saved.rca\""),
+        )
+    };
+    std::fs::write(&s, with_file("save_file")).unwrap();
+    let err = render("d.exr", "--quiet");
+    assert!(dir.join("saved.rca").is_file(), "{err}");
+    std::fs::write(&s, with_file("load_file")).unwrap();
+    let err = render("e.exr", "+V");
+    assert!(!err.contains("is not used"), "{err}");
+    let (d, e) = (mean("d.exr"), mean("e.exr"));
+    assert!((d - e).abs() / d < 0.02, "{d} against {e}");
+    assert!((d - a).abs() / a < 0.02, "{d} against {a}");
+    // A cache that is not there is a warning, and the render goes on.
+    std::fs::remove_file(dir.join("saved.rca")).unwrap();
+    let err = render("f.exr", "+V");
+    assert!(
+        err.contains("saved.rca") && err.contains("is not used"),
         "{err}"
     );
 }

@@ -5,7 +5,9 @@
 
 use std::path::Path;
 
-use crate::common::{povray_binary, povray_includes, run, scratch, shared_or_skip, stderr};
+use crate::common::{
+    povray_binary, povray_includes, povray_scenes, run, scratch, shared_or_skip, stderr,
+};
 
 fn check(scene: &str, reference: &str, extra: &[&str], bound: f32) {
     let Some(shared) = shared_or_skip() else {
@@ -422,6 +424,121 @@ fn image_maps_match_povray() {
         let f = flip_against_povray(&povray, &dir, name, body);
         assert!(f <= 0.02, "{name}: mean FLIP {f:.4}");
     }
+}
+
+/// Ground fog (`fog_type 2`: dense below `fog_offset`, thinning as
+/// `1 / (1 + y²)` above it, `y` in units of `fog_alt`), with transmit, with a
+/// constant filtering fog, and seen from inside a solid and a hollow one,
+/// against POV-Ray 3.7 in the same run (measured 0.0000 each; before, ground
+/// fog was left out, a fog's transmit and filter were mixed by another rule
+/// and a camera inside a solid saw fog: 0.23 on the second case).
+#[test]
+fn ground_fog_matches_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("ground-fog-povray");
+    let scene = "camera { location <0, 1.5, -8> look_at <0, 1, 0> }\n\
+        light_source { <3, 8, -4> rgb 1 }\n\
+        background { rgb <0.2, 0.3, 0.8> }\n\
+        plane { y, 0 pigment { checker rgb 0.9, rgb 0.2 } }\n\
+        sphere { <0, 1, 2>, 1 pigment { rgb <1, 0.3, 0.2> } }\n";
+    let cases = [
+        (
+            "ground",
+            "fog { fog_type 2 distance 6 fog_offset 0.5 fog_alt 0.4 color rgb <0.8, 0.8, 0.9> }",
+        ),
+        (
+            "ground_up",
+            "fog { fog_type 2 distance 3 fog_offset 0.2 fog_alt 1 up <0.3, 1, 0> color rgbt <0.9, 0.7, 0.6, 0.3> }",
+        ),
+        (
+            "ground_and_constant",
+            "fog { distance 30 rgbf <0.5, 0.6, 0.7, 0.5> } fog { fog_type 2 distance 4 fog_alt 0.5 color rgb 1 }",
+        ),
+        // A camera inside a solid (the half-space below a plane) sees no fog
+        // unless the solid is hollow.
+        (
+            "in_a_solid",
+            "plane { z, 10 pigment { rgb 0.5 } } fog { distance 6 rgb 0.8 }",
+        ),
+        (
+            "in_a_hollow_solid",
+            "plane { z, 10 pigment { rgb 0.5 } hollow } fog { distance 6 rgb 0.8 }",
+        ),
+    ];
+    for (name, fog) in cases {
+        let f = flip_against_povray(&povray, &dir, name, &format!("{scene}{fog}\n"));
+        assert!(f <= 0.01, "{name}: mean FLIP {f:.4}");
+    }
+}
+
+/// POV-Ray's own radiosity sample scenes (its `radiosity/` folder), rendered by
+/// the classic method with their `radiosity {}` blocks at 320 × 240, against
+/// POV-Ray 3.7 rendering them in the same run: mean FLIP at most 0.10 each, the
+/// issue's bound (POV-Ray's own renders of these differ from each other by up
+/// to 0.06). Measured 0.024 (cornell, rad_def_test) to 0.094 (radiosity3).
+#[test]
+fn povrays_radiosity_scenes_match_povray() {
+    let (Some(povray), Some(scenes), Some(includes)) =
+        (povray_binary(), povray_scenes(), povray_includes())
+    else {
+        return;
+    };
+    let dir = scratch("povray-radiosity-scenes");
+    let mut names: Vec<String> = std::fs::read_dir(scenes.join("radiosity"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".pov"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 9, "{names:?}");
+    let mut worst = Vec::new();
+    for file in &names {
+        let name = file.trim_end_matches(".pov");
+        std::fs::copy(scenes.join("radiosity").join(file), dir.join(file)).unwrap();
+        let pov_out = dir.join(format!("{name}.pov.png"));
+        let o = std::process::Command::new(&povray)
+            .current_dir(&dir)
+            .args([
+                &format!("+I{file}"),
+                &format!("+O{}", pov_out.display()),
+                &format!("+L{}", includes.display()),
+                "+W320",
+                "+H240",
+                "-D",
+                "-V",
+            ])
+            .output()
+            .expect("povray runs");
+        assert!(
+            pov_out.is_file(),
+            "povray failed on {file}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let luz_out = dir.join(format!("{name}.luz.png"));
+        let o = run(&[
+            "render",
+            dir.join(file).to_str().unwrap(),
+            "--width",
+            "320",
+            "--height",
+            "240",
+            "--include-path",
+            includes.to_str().unwrap(),
+            "--output",
+            luz_out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "luz failed on {file}: {}", stderr(&o));
+        let flip = flip_pngs(&pov_out, &luz_out);
+        eprintln!("{name}: mean FLIP {:.4}", flip.mean);
+        if flip.mean > 0.10 {
+            worst.push(format!("{name}: {:.4}", flip.mean));
+        }
+    }
+    assert!(worst.is_empty(), "mean FLIP over 0.10: {worst:?}");
 }
 
 /// Files POV-Ray writes in `dir` for `args` (run there), sorted.
