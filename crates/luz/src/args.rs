@@ -279,6 +279,8 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--ff-rays" => r.radiosity.rays = num(flag, &value(&mut i)?)?,
             "--residual" => r.radiosity.tolerance = num(flag, &value(&mut i)?)?,
             "--link-error" => r.radiosity.link_error = num(flag, &value(&mut i)?)?,
+            "--refine" => r.radiosity.refine = num(flag, &value(&mut i)?)?,
+            "--refine-contrast" => r.radiosity.refine_contrast = num(flag, &value(&mut i)?)?,
             "--solver" => {
                 let v = value(&mut i)?;
                 r.radiosity.solver = luz_render::integrator::radiosity::Solver::from_name(&v)

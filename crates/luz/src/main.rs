@@ -128,6 +128,8 @@ RENDER OPTIONS:
                          (cells of a hemicube at the patch's centre, about --ff-rays of them)
     --solver S           radiosity: gauss-seidel (default), southwell or hierarchical
     --link-error E       hierarchical radiosity: link where the error is below E x the mean radiosity (default 0.005)
+    --refine N           radiosity: N rounds of cutting patches in four where the solution changes fast, solving again (default 0)
+    --refine-contrast C  radiosity: cut where a patch and a corner differ by more than C of the larger (default 0.2)
     --residual R         radiosity: stop the solver at this relative residual (default 1e-3)
     --max-memory SIZE    memory budget for the scene and its render, e.g. 512M, 4G (default:
                          half the machine's memory, or of an address-space limit)

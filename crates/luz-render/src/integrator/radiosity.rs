@@ -122,6 +122,12 @@ pub struct RadiosityOptions {
     /// `--link-error E`: hierarchical radiosity's refinement threshold, a
     /// fraction of the scene's mean radiosity.
     pub link_error: f64,
+    /// `--refine N`: rounds of adaptive subdivision of the patches where the
+    /// solution changes fast (0: none).
+    pub refine: u32,
+    /// `--refine-contrast C`: a patch is cut in four where its radiosity and a
+    /// corner's differ by more than C of the larger.
+    pub refine_contrast: f64,
 }
 
 impl Default for RadiosityOptions {
@@ -135,6 +141,8 @@ impl Default for RadiosityOptions {
             show_patches: false,
             steps: 0,
             link_error: 0.005,
+            refine: 0,
+            refine_contrast: 0.2,
         }
     }
 }
@@ -157,6 +165,8 @@ pub struct Patch {
     /// Emitted exitance, W·m⁻², with the direct light of POV-Ray's light
     /// sources that the patch reflects (the solution's first shot).
     pub emission: Rgb,
+    /// Its own emitted exitance, W·m⁻² (without POV-Ray's lights).
+    pub own_emission: Rgb,
     /// The world leaf it belongs to.
     pub leaf: u32,
 }
@@ -188,6 +198,10 @@ pub struct Solution {
     pub hierarchy_nodes: usize,
     /// Per geometric triangle: its front patch and its back patch, if any.
     sides: Vec<[Option<u32>; 2]>,
+    /// The vertex at the middle of each edge that adaptive refinement cut,
+    /// keyed by the edge's ends (lower index first): where a neighbour was not
+    /// cut, a T-vertex.
+    midpoints: std::collections::HashMap<(u32, u32), u32>,
     /// The geometric triangles (for rays).
     mesh: TriangleMesh,
     bvh: TriangleBvh,
@@ -372,6 +386,7 @@ fn mesh_world(world: &World, size: f64, cancel: &AtomicBool) -> Result<PatchMesh
                         albedo.b.clamp(0.0, 1.0),
                     ),
                     emission: c_at.emission * std::f64::consts::PI,
+                    own_emission: c_at.emission * std::f64::consts::PI,
                     leaf: li as u32,
                 });
             }
@@ -439,6 +454,172 @@ pub(crate) fn tri_ray(o: Vec3, d: Vec3) -> TriRay {
 }
 
 impl Solution {
+    /// A solution yet to be solved: the patches, their geometric triangles and
+    /// the BVH over them.
+    fn new(
+        positions: Vec<Vec3>,
+        patches: Vec<Patch>,
+        sides: Vec<[Option<u32>; 2]>,
+        patch_size: f64,
+        midpoints: std::collections::HashMap<(u32, u32), u32>,
+    ) -> Solution {
+        let mut mesh = TriangleMesh::default();
+        for pair in &sides {
+            let p = &patches[pair[0].or(pair[1]).expect("one side") as usize];
+            let base = mesh.positions.len() as u32;
+            for &k in &p.corners {
+                let v = positions[k as usize];
+                mesh.positions.push([v.x as f32, v.y as f32, v.z as f32]);
+            }
+            mesh.indices.push([base, base + 1, base + 2]);
+        }
+        let bvh = TriangleBvh::build(&mesh);
+        Solution {
+            positions,
+            patches,
+            radiosity: Vec::new(),
+            vertex_radiosity: Vec::new(),
+            form_factors: Vec::new(),
+            residuals: Vec::new(),
+            brightest: 0.0,
+            patch_size,
+            steps: Vec::new(),
+            links: 0,
+            hierarchy_nodes: 0,
+            sides,
+            midpoints,
+            mesh,
+            bvh,
+        }
+    }
+
+    /// Adaptive refinement: the patch mesh with every geometric triangle cut
+    /// in four where one of its patches' radiosity `b` and the radiosity at one
+    /// of its corners differ by more than `contrast` of the larger (a shadow's
+    /// edge, a bright spot), down to an eighth of `size`. Both sides of a
+    /// triangle are cut together; edges' midpoints are shared by the cut
+    /// neighbours on either side. `None` where nothing is to be cut.
+    #[allow(clippy::type_complexity)]
+    fn refined(
+        &self,
+        b: &[Rgb],
+        contrast: f64,
+        size: f64,
+        midpoints: &mut std::collections::HashMap<(u32, u32), u32>,
+    ) -> Option<(
+        Vec<Vec3>,
+        Vec<Patch>,
+        (
+            Vec<[Option<u32>; 2]>,
+            std::collections::HashMap<(u32, u32), u32>,
+        ),
+    )> {
+        let vb = vertex_radiosity_of(self, b);
+        let total: f64 = self.patches.iter().map(|p| p.area).sum();
+        let mean: f64 = self
+            .patches
+            .iter()
+            .zip(b)
+            .map(|(p, c)| c.luminance().max(0.0) * p.area)
+            .sum::<f64>()
+            / total.max(1e-300);
+        let smallest = (size / 8.0) * (size / 8.0) / 8.0;
+        let cut: Vec<bool> = self
+            .sides
+            .iter()
+            .map(|pair| {
+                pair.iter().flatten().any(|&i| {
+                    let p = &self.patches[i as usize];
+                    let bi = b[i as usize].luminance().max(0.0);
+                    p.area > smallest
+                        && p.corners.iter().any(|&k| {
+                            let bv = vb[k as usize].luminance().max(0.0);
+                            (bv - bi).abs() > contrast * bv.max(bi).max(0.05 * mean)
+                        })
+                })
+            })
+            .collect();
+        let cuts = cut.iter().filter(|&&c| c).count();
+        if cuts == 0 || self.patches.len() + 6 * cuts > MAX_PATCHES {
+            return None;
+        }
+        let mut positions = self.positions.clone();
+        let mut patches = Vec::with_capacity(self.patches.len() * 2);
+        let mut sides = Vec::with_capacity(self.sides.len() * 2);
+        let mut mid = |a: u32, b: u32, positions: &mut Vec<Vec3>| -> u32 {
+            let key = (a.min(b), a.max(b));
+            *midpoints.entry(key).or_insert_with(|| {
+                positions.push((positions[a as usize] + positions[b as usize]) * 0.5);
+                (positions.len() - 1) as u32
+            })
+        };
+        for (g, pair) in self.sides.iter().enumerate() {
+            if !cut[g] {
+                let mut new_pair = [None, None];
+                for (side, p) in pair.iter().enumerate() {
+                    if let Some(i) = p {
+                        let mut q = self.patches[*i as usize].clone();
+                        q.triangle = sides.len() as u32;
+                        new_pair[side] = Some(patches.len() as u32);
+                        patches.push(q);
+                    }
+                }
+                sides.push(new_pair);
+                continue;
+            }
+            // Each side's four children; the back side lists its corners 1 and
+            // 2 the other way round, so its children 1 and 2 are the front's 2
+            // and 1.
+            let mut children: [[Option<Patch>; 2]; 4] = Default::default();
+            for (side, p) in pair.iter().enumerate() {
+                let Some(i) = p else { continue };
+                let parent = &self.patches[*i as usize];
+                let [c0, c1, c2] = parent.corners;
+                let (m01, m12, m20) = (
+                    mid(c0, c1, &mut positions),
+                    mid(c1, c2, &mut positions),
+                    mid(c2, c0, &mut positions),
+                );
+                // The back side's centre child starts where the front's does,
+                // so that it stays the front's with corners 1 and 2 swapped.
+                let centre = if side == 0 {
+                    [m01, m12, m20]
+                } else {
+                    [m20, m01, m12]
+                };
+                let quads = [[c0, m01, m20], [m01, c1, m12], [m20, m12, c2], centre];
+                let order = if side == 0 {
+                    [0, 1, 2, 3]
+                } else {
+                    [0, 2, 1, 3]
+                };
+                for (k, corners) in quads.into_iter().enumerate() {
+                    let mut q = parent.clone();
+                    q.corners = corners;
+                    q.area = parent.area / 4.0;
+                    q.emission = parent.own_emission;
+                    children[order[k]][side] = Some(q);
+                }
+            }
+            for child in children {
+                let mut new_pair = [None, None];
+                for (side, q) in child.into_iter().enumerate() {
+                    if let Some(mut q) = q {
+                        q.triangle = sides.len() as u32;
+                        new_pair[side] = Some(patches.len() as u32);
+                        patches.push(q);
+                    }
+                }
+                sides.push(new_pair);
+            }
+        }
+        // What stays reflects POV-Ray's lights anew too.
+        for p in &mut patches {
+            p.emission = p.own_emission;
+        }
+        Some((positions, patches, (sides, std::mem::take(midpoints))))
+    }
+
     /// Whether anything of the patch mesh lies on `ray` (within its interval).
     pub(crate) fn occluded(&self, ray: &TriRay, stats: &mut TraversalStats) -> bool {
         self.bvh.occluded(&self.mesh, ray, stats)
@@ -698,50 +879,49 @@ impl RadiosityMethod<'_> {
         } else {
             default_patch_size(self.world)
         };
-        let (positions, mut patches, sides) = mesh_world(self.world, size, cancel)?;
+        let (mut positions, mut patches, mut sides) = mesh_world(self.world, size, cancel)?;
         if patches.is_empty() {
             return Err("radiosity: the scene has no surface to cut into patches".into());
         }
-        // The patches that emit themselves (not those POV-Ray's lights light).
-        let emitting: Vec<bool> = patches
-            .iter()
-            .map(|p| p.emission.luminance() > 0.0)
-            .collect();
-        self.add_direct_light(&positions, &mut patches, cancel)?;
-        // The geometric triangles, for rays.
-        let mut mesh = TriangleMesh::default();
-        for pair in &sides {
-            let p = &patches[pair[0].or(pair[1]).expect("one side") as usize];
-            let base = mesh.positions.len() as u32;
-            for &k in &p.corners {
-                let v = positions[k as usize];
-                mesh.positions.push([v.x as f32, v.y as f32, v.z as f32]);
+        let mut midpoints = std::collections::HashMap::new();
+        let mut round = 0;
+        loop {
+            self.add_direct_light(&positions, &mut patches, cancel)?;
+            let mut s = Solution::new(positions, patches, sides, size, midpoints);
+            let (b, residuals) = self.solve_system(&mut s, cancel)?;
+            if round < self.options.refine {
+                let mut mids = s.midpoints.clone();
+                if let Some((p, q, (sd, m))) =
+                    s.refined(&b, self.options.refine_contrast, size, &mut mids)
+                {
+                    round += 1;
+                    (positions, patches, sides, midpoints) = (p, q, sd, m);
+                    continue;
+                }
             }
-            mesh.indices.push([base, base + 1, base + 2]);
+            return self.finish(s, b, residuals, cancel);
         }
-        let bvh = TriangleBvh::build(&mesh);
-        let mut s = Solution {
-            positions,
-            patches,
-            radiosity: Vec::new(),
-            vertex_radiosity: Vec::new(),
-            form_factors: Vec::new(),
-            residuals: Vec::new(),
-            brightest: 0.0,
-            patch_size: size,
-            steps: Vec::new(),
-            links: 0,
-            hierarchy_nodes: 0,
-            sides,
-            mesh,
-            bvh,
-        };
-        let (b, residuals) = if self.options.solver == Solver::Hierarchical {
+    }
+
+    /// Form factors and the solver's solution of `s`: patch radiosities and
+    /// the residual of each iteration.
+    fn solve_system(
+        &self,
+        s: &mut Solution,
+        cancel: &AtomicBool,
+    ) -> Result<(Vec<Rgb>, Vec<f64>), String> {
+        // The patches that emit themselves (not those POV-Ray's lights light).
+        let emitting: Vec<bool> = s
+            .patches
+            .iter()
+            .map(|p| p.own_emission.luminance() > 0.0)
+            .collect();
+        Ok(if self.options.solver == Solver::Hierarchical {
             if self.options.steps > 0 {
                 return Err("--view progressive shows Southwell's shots: give --solver southwell or gauss-seidel, not hierarchical".into());
             }
             let out = super::hierarchical::solve(
-                &s,
+                s,
                 self.options.link_error,
                 self.options.tolerance,
                 cancel,
@@ -750,14 +930,25 @@ impl RadiosityMethod<'_> {
             s.hierarchy_nodes = out.nodes;
             (out.radiosity, out.residuals)
         } else {
-            s.form_factors = self.form_factors(&s, &emitting, cancel)?;
+            s.form_factors = self.form_factors(s, &emitting, cancel)?;
             match self.options.solver {
                 Solver::GaussSeidel if self.options.steps == 0 => {
-                    gauss_seidel(&s, self.options.tolerance, cancel)
+                    gauss_seidel(s, self.options.tolerance, cancel)
                 }
-                _ => southwell(&s, self.options.tolerance, cancel, &[]).0,
+                _ => southwell(s, self.options.tolerance, cancel, &[]).0,
             }
-        };
+        })
+    }
+
+    /// The solution's last steps: the progressive view's pictures, the vertex
+    /// radiosities.
+    fn finish(
+        &self,
+        mut s: Solution,
+        b: Vec<Rgb>,
+        residuals: Vec<f64>,
+        cancel: &AtomicBool,
+    ) -> Result<Solution, String> {
         if self.options.steps > 0 {
             // Shots spaced geometrically up to the last (the first shots change
             // the picture most), then the same shooting again, kept at each.
@@ -1295,8 +1486,44 @@ fn vertex_radiosity(s: &Solution) -> Vec<Rgb> {
     vertex_radiosity_of(s, &s.radiosity)
 }
 
-/// Each vertex's radiosity from patch radiosities `b`.
+/// Each vertex's radiosity from patch radiosities `b`: the area-weighted mean
+/// of its patches'; a T-vertex (the middle of an edge that adaptive refinement
+/// cut on one side only) takes the value the uncut side interpolates there,
+/// so that the shading has no seam.
 fn vertex_radiosity_of(s: &Solution, b: &[Rgb]) -> Vec<Rgb> {
+    let mut v = vertex_means(s, b);
+    if s.midpoints.is_empty() {
+        return v;
+    }
+    // The uncut patches' edges that have a middle, longest first (a cut
+    // neighbour's own T-vertices then follow from corrected ends).
+    let mut edges: Vec<(u32, u32)> = Vec::new();
+    for p in &s.patches {
+        for k in 0..3 {
+            let (a, c) = (p.corners[k], p.corners[(k + 1) % 3]);
+            if s.midpoints.contains_key(&(a.min(c), a.max(c))) {
+                edges.push((a, c));
+            }
+        }
+    }
+    let len = |&(a, c): &(u32, u32)| (s.positions[a as usize] - s.positions[c as usize]).length();
+    edges.sort_by(|x, y| len(y).total_cmp(&len(x)).then(x.cmp(y)));
+    let mut stack = Vec::new();
+    for e in edges {
+        stack.push(e);
+        while let Some((a, c)) = stack.pop() {
+            if let Some(&m) = s.midpoints.get(&(a.min(c), a.max(c))) {
+                v[m as usize] = (v[a as usize] + v[c as usize]) * 0.5;
+                stack.push((a, m));
+                stack.push((m, c));
+            }
+        }
+    }
+    v
+}
+
+/// Each vertex's area-weighted mean of its patches' radiosities `b`.
+fn vertex_means(s: &Solution, b: &[Rgb]) -> Vec<Rgb> {
     let mut sum = vec![Rgb::BLACK; s.positions.len()];
     let mut weight = vec![0.0f64; s.positions.len()];
     for (p, b) in s.patches.iter().zip(b) {

@@ -371,6 +371,97 @@ fn hierarchical_radiosity_links_clusters_and_agrees_with_the_reference() {
     );
 }
 
+/// Adaptive refinement (`--refine N`): a point light over a floor, a square
+/// between them; the floor's patches are cut where the solution changes fast,
+/// so they are small along the shadow's edge and stay large far from it, and
+/// a T-vertex (the middle of an edge cut on one side only) takes the value the
+/// uncut side interpolates there, so the shading has no seam.
+#[test]
+fn adaptive_refinement_cuts_patches_along_the_shadow_edge_without_seams() {
+    let dir = scratch("rad-refine");
+    // The light at height 4 and the square (−0.5..0.5) at height 2 cast the
+    // shadow −1..1 on the floor (−2..2).
+    let scene = format!(
+        "light_source {{ <0, 4, 0> rgb 10 }}\n\
+         polygon {{ 4, <-2, 0, -2>, <2, 0, -2>, <2, 0, 2>, <-2, 0, 2> {WHITE} }}\n\
+         polygon {{ 4, <-0.5, 2, -0.5>, <0.5, 2, -0.5>, <0.5, 2, 0.5>, <-0.5, 2, 0.5> {WHITE} }}\n"
+    );
+    let floor = |ply: &Ply| -> Vec<([f64; 3], f64, [usize; 3])> {
+        ply.faces
+            .iter()
+            .filter_map(|f| {
+                let p = f.map(|i| [ply.vertices[i][0], ply.vertices[i][1], ply.vertices[i][2]]);
+                let up = (p[1][2] - p[0][2]) * (p[2][0] - p[0][0])
+                    - (p[1][0] - p[0][0]) * (p[2][2] - p[0][2]);
+                let on = p.iter().all(|v| v[1].abs() < 1e-6);
+                (on && up > 0.0).then(|| {
+                    let c = [
+                        (p[0][0] + p[1][0] + p[2][0]) / 3.0,
+                        0.0,
+                        (p[0][2] + p[1][2] + p[2][2]) / 3.0,
+                    ];
+                    (c, 0.5 * up, *f)
+                })
+            })
+            .collect()
+    };
+    let args = ["--patch-size", "0.5", "--ff-rays", "64"];
+    let plain = solve(&dir, "plain", &scene, &args);
+    let mut more = args.to_vec();
+    more.extend(["--refine", "3"]);
+    let refined = solve(&dir, "refined", &scene, &more);
+    let (before, after) = (floor(&plain), floor(&refined));
+    assert!(
+        after.len() > before.len(),
+        "{} against {}",
+        after.len(),
+        before.len()
+    );
+    // Mean patch area by distance from the shadow's edge (max(|x|, |z|) = 1).
+    let mean_area = |keep: &dyn Fn(f64) -> bool| {
+        let v: Vec<f64> = after
+            .iter()
+            .filter(|(c, _, _)| keep((c[0].abs().max(c[2].abs()) - 1.0).abs()))
+            .map(|f| f.1)
+            .collect();
+        assert!(!v.is_empty());
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let (near, far) = (mean_area(&|d| d < 0.2), mean_area(&|d| d > 0.7));
+    eprintln!(
+        "{} floor patches, then {}: mean area {near:.5} near the shadow's edge, {far:.5} far from it",
+        before.len(),
+        after.len()
+    );
+    assert!(near * 8.0 < far, "{near} near, {far} far");
+    // Every T-vertex is the mean of the edge it splits.
+    let key = |v: &[f64; 6]| ((v[0] * 1e6).round() as i64, (v[2] * 1e6).round() as i64);
+    let mut at: std::collections::HashMap<(i64, i64), usize> = Default::default();
+    for (_, _, f) in &after {
+        for &i in f {
+            at.insert(key(&refined.vertices[i]), i);
+        }
+    }
+    let mut t_vertices = 0;
+    for (_, _, f) in &after {
+        for k in 0..3 {
+            let (a, b) = (&refined.vertices[f[k]], &refined.vertices[f[(k + 1) % 3]]);
+            let m = [0.5 * (a[0] + b[0]), 0.0, 0.5 * (a[2] + b[2]), 0.0, 0.0, 0.0];
+            if let Some(&i) = at.get(&key(&m)) {
+                let want = 0.5 * (a[3] + b[3]);
+                let got = refined.vertices[i][3];
+                assert!(
+                    (got - want).abs() <= 1e-4 * want.abs().max(1e-3),
+                    "T-vertex at {:?}: {got} against {want}",
+                    &refined.vertices[i][..3]
+                );
+                t_vertices += 1;
+            }
+        }
+    }
+    assert!(t_vertices > 0, "no T-vertex to check");
+}
+
 /// `--view patches` shows the mesh: a colour per patch.
 #[test]
 fn the_patches_view_gives_each_patch_its_colour() {
