@@ -107,8 +107,7 @@ impl Level {
                 for z in Self::cell(lo.z, size)..=Self::cell(hi.z, size) {
                     self.cells.entry((k, x, y, z)).or_default().push(Entry {
                         i,
-                        c: [s.p.x as f32, s.p.y as f32, s.p.z as f32],
-                        r: s.radius as f32,
+                        v: [s.p.x as f32, s.p.y as f32, s.p.z as f32, s.radius as f32],
                     });
                 }
             }
@@ -136,6 +135,7 @@ impl Level {
         ];
         let p32 = [p.x as f32, p.y as f32, p.z as f32];
         let reach32 = reach as f32;
+        let limit32 = limit as f32;
         let slack = 1e-4 * (p.x.abs().max(p.y.abs()).max(p.z.abs()) as f32) + 1e-6;
         for &k in &self.classes {
             let shift = (k - k0) as u32;
@@ -144,11 +144,10 @@ impl Level {
                 for e in list {
                     // In single precision with a margin well above its rounding:
                     // only a first test, the exact one follows.
-                    let r = e.r * reach32 * (1.0 + 1e-4) + slack;
-                    if (p32[0] - e.c[0]).abs() > r
-                        || (p32[1] - e.c[1]).abs() > r
-                        || (p32[2] - e.c[2]).abs() > r
-                    {
+                    let r = e.v[3] * reach32 * (1.0 + 1e-4) + slack;
+                    // The lookup takes nothing past `radius × limit` either.
+                    let round = e.v[3] * limit32 * (1.0 + 1e-4) + slack;
+                    if !within(p32, &e.v, r, round) {
                         continue;
                     }
                     let c = &self.samples[e.i as usize];
@@ -163,13 +162,51 @@ impl Level {
     }
 }
 
-/// A sample as a cell lists it: its index, and its centre and radius in single
-/// precision, for a first test that does not touch the sample itself.
+/// A sample as a cell lists it: its centre and radius in single precision
+/// (`[x, y, z, r]`), for a first test that does not touch the sample itself,
+/// and its index.
 #[derive(Clone, Copy)]
+#[repr(C)]
 struct Entry {
+    v: [f32; 4],
     i: u32,
-    c: [f32; 3],
-    r: f32,
+}
+
+/// Whether `p` lies within `r` of the centre `v[..3]` on every axis and within
+/// `round` of it: the lookups' first test, four lanes at once where SSE is
+/// there (always, on x86-64).
+#[inline(always)]
+fn within(p: [f32; 3], v: &[f32; 4], r: f32, round: f32) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            _mm_add_ps, _mm_add_ss, _mm_and_ps, _mm_castsi128_ps, _mm_cmpgt_ps, _mm_cvtss_f32,
+            _mm_loadu_ps, _mm_movehl_ps, _mm_movemask_ps, _mm_mul_ps, _mm_set1_epi32, _mm_set1_ps,
+            _mm_setr_ps, _mm_shuffle_ps, _mm_sub_ps,
+        };
+        // SAFETY: SSE and SSE2 are part of every x86-64 target; `v` is four
+        // f32s, read unaligned.
+        unsafe {
+            let c = _mm_loadu_ps(v.as_ptr());
+            let q = _mm_setr_ps(p[0], p[1], p[2], v[3]);
+            let d = _mm_sub_ps(q, c);
+            let abs = _mm_and_ps(d, _mm_castsi128_ps(_mm_set1_epi32(0x7fff_ffff)));
+            // The fourth lane is |r − r| = 0: never past.
+            if _mm_movemask_ps(_mm_cmpgt_ps(abs, _mm_set1_ps(r))) != 0 {
+                return false;
+            }
+            // The squared distance: the lanes' sum (the fourth is 0).
+            let sq = _mm_mul_ps(d, d);
+            let pair = _mm_add_ps(sq, _mm_movehl_ps(sq, sq));
+            let sum = _mm_add_ss(pair, _mm_shuffle_ps::<0b01>(pair, pair));
+            _mm_cvtss_f32(sum) <= round * round
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let d = [p[0] - v[0], p[1] - v[1], p[2] - v[2]];
+        d.iter().all(|x| x.abs() <= r) && d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= round * round
+    }
 }
 
 /// A pretrace block's own samples of one depth.
