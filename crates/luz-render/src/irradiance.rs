@@ -35,9 +35,9 @@
 //!   3.7 drops it with radiosity on), kept in older ones.
 //!
 //! Deterministic on any thread count (POV-Ray's own cache is not): a pretrace pass
-//! renders 32 × 32 blocks in parallel against the cache of the passes before,
-//! each block seeing the samples it takes itself at once; after the pass they join
-//! the cache in block order. Directions start at a place in the pool picked from
+//! renders a fixed grid of image blocks (4 × 2; the first pass one block) in
+//! parallel against the cache of the passes before, each block seeing the samples
+//! it takes itself at once; after the pass they join the cache in block order. Directions start at a place in the pool picked from
 //! the sample's position.
 
 use std::cell::RefCell;
