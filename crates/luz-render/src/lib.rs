@@ -19,6 +19,7 @@ pub mod material;
 pub mod noise;
 pub mod object_accel;
 pub mod photon_map;
+pub mod photons;
 pub mod progressive;
 pub mod render;
 pub mod sampling;

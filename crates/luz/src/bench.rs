@@ -61,6 +61,9 @@ fn parse(args: &[String]) -> Result<BenchArgs, String> {
 
 /// Run `luz bench accel ...`.
 pub fn run(args: &[String]) -> Result<(), String> {
+    if let Some(("photons", rest)) = args.split_first().map(|(a, r)| (a.as_str(), r)) {
+        return photons(rest);
+    }
     let Some(("accel", rest)) = args.split_first().map(|(a, r)| (a.as_str(), r)) else {
         return Err("usage: luz bench accel --mesh FILE.obj|ply --rays FILE.rays [--accel bvh|grid|kdtree|none] [--threads N] [--reps R]".into());
     };
@@ -238,4 +241,116 @@ fn exact_t(mesh: &TriangleMesh, r: &TriRay, tri: u32) -> f64 {
     let num = n[0] * (p[0][0] - o[0]) + n[1] * (p[0][1] - o[1]) + n[2] * (p[0][2] - o[2]);
     let den = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
     num / den
+}
+
+/// `luz bench photons SCENE [--photons N] [--threads T] [--max-depth D]`: trace
+/// photons from the scene's lights (issue 13's photon pass), build the caustic
+/// and global maps, and print one JSON line: the time, photons per second, how
+/// many each map holds, the flux emitted and stored, where the caustic photons
+/// lie (their mean and spread), and a hash of both maps (the same on any
+/// thread count).
+fn photons(args: &[String]) -> Result<(), String> {
+    let mut scene_path = None;
+    let mut count = 1_000_000usize;
+    let mut threads = 0usize;
+    let mut max_depth = 8u32;
+    let mut i = 0;
+    while i < args.len() {
+        let a = args[i].as_str();
+        let mut val = || {
+            i += 1;
+            args.get(i)
+                .cloned()
+                .ok_or_else(|| format!("{a} needs a value"))
+        };
+        match a {
+            "--photons" => count = val()?.parse().map_err(|_| "--photons takes a number")?,
+            "--threads" => threads = val()?.parse().map_err(|_| "--threads takes a number")?,
+            "--max-depth" => {
+                max_depth = val()?.parse().map_err(|_| "--max-depth takes a number")?
+            }
+            _ if scene_path.is_none() && !a.starts_with("--") => {
+                scene_path = Some(PathBuf::from(a))
+            }
+            _ => return Err(format!("unknown option {a}")),
+        }
+        i += 1;
+    }
+    let scene_path = scene_path
+        .ok_or("usage: luz bench photons SCENE.pov [--photons N] [--threads T] [--max-depth D]")?;
+    let parsed = luz_pov::parse_file(&scene_path, &luz_pov::ParseOptions::default());
+    let Some(scene) = parsed.scene else {
+        return Err(format!("{} does not parse", scene_path.display()));
+    };
+    let world = luz_render::world::World::build(&scene);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    let threads = pool.current_num_threads();
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let t = Instant::now();
+    let maps = pool.install(|| {
+        luz_render::photons::trace(
+            &world,
+            &scene,
+            luz_render::photons::PhotonOptions { count, max_depth },
+            &cancel,
+        )
+    })?;
+    let seconds = t.elapsed().as_secs_f64();
+    let flux = |m: &luz_render::photon_map::PhotonMap| {
+        let mut f = [0.0f64; 3];
+        for p in m.photons() {
+            let c = p.power();
+            for k in 0..3 {
+                f[k] += f64::from(c[k]);
+            }
+        }
+        f
+    };
+    let spread = |m: &luz_render::photon_map::PhotonMap| {
+        let n = m.len().max(1) as f64;
+        let mut mean = [0.0f64; 3];
+        for p in m.photons() {
+            for (acc, x) in mean.iter_mut().zip(p.position) {
+                *acc += f64::from(x) / n;
+            }
+        }
+        let mut sd = [0.0f64; 3];
+        for p in m.photons() {
+            for k in 0..3 {
+                sd[k] += (f64::from(p.position[k]) - mean[k]).powi(2) / n;
+            }
+        }
+        (mean, sd.map(f64::sqrt))
+    };
+    let mut hash = 0xcbf2_9ce4_8422_2325u64;
+    for m in [&maps.caustic, &maps.global] {
+        for p in m.photons() {
+            for b in p
+                .position
+                .iter()
+                .flat_map(|x| x.to_le_bytes())
+                .chain(p.power)
+                .chain([p.theta, p.phi, p.axis])
+            {
+                hash = (hash ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+    let (c_mean, c_sd) = spread(&maps.caustic);
+    let e = maps.emitted_flux;
+    println!(
+        "{{\"photons\": {count}, \"threads\": {threads}, \"seconds\": {seconds:.4}, \"photons_per_second\": {:.0}, \"caustic\": {}, \"global\": {}, \"emitted_flux\": [{:.6}, {:.6}, {:.6}], \"caustic_flux\": {:?}, \"global_flux\": {:?}, \"caustic_mean\": {c_mean:?}, \"caustic_spread\": {c_sd:?}, \"hash\": \"{hash:016x}\"}}",
+        count as f64 / seconds,
+        maps.caustic.len(),
+        maps.global.len(),
+        e.r,
+        e.g,
+        e.b,
+        flux(&maps.caustic),
+        flux(&maps.global),
+    );
+    Ok(())
 }

@@ -89,6 +89,9 @@ USAGE:
     luz render SCENE [OPTIONS]          render a scene (.pov) to an image
     luz bench accel --mesh FILE.obj|ply --rays FILE.rays [--accel bvh|grid|kdtree|none] [--threads N] [--reps R]
                                         time an accelerator on shared mesh and ray files (JSON)
+    luz bench photons SCENE [--photons N] [--threads N] [--max-depth D]
+                                        trace photons from a scene's lights into the caustic and
+                                        global photon maps (JSON: time, counts, flux, a hash)
     luz help                            this text
     luz help options                    every POV-Ray 3.7 switch and .ini key, and what luz does with it
     luz help language                   what luz renders of POV-Ray's scene language

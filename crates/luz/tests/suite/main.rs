@@ -6,6 +6,7 @@ mod common;
 mod error_spans;
 mod includes;
 mod path;
+mod photons;
 mod radiosity;
 mod reference;
 mod reliability;

@@ -1,0 +1,200 @@
+//! Photon tracing (Jensen 2001; issue 13's first steps): photons leave the
+//! scene's lights by their power, bounce by the surfaces' BSDFs with Russian
+//! roulette, and are stored where they meet a diffuse (non-delta) surface after
+//! at least one bounce, in two maps: the **caustic map** (every bounce before
+//! the store was specular: light through glass or off a mirror) and the
+//! **global map** (all of them). Direct light (a photon's first hit) is not
+//! stored: it is computed by rays where the maps are used.
+//!
+//! Units: a photon carries flux, W per channel; the light's emitted power is
+//! shared among the photons emitted, `Φ = Le cos / (p_light p_position
+//! p_direction N)`. A refraction's radiance compression (1/η², which the BSDF's
+//! weight carries for radiance) does not apply to flux and is taken back out.
+//!
+//! **Russian roulette**: after each bounce a photon survives with probability
+//! `q = min(1, max(Φ') / max(Φ))` (Φ' its flux after the BSDF's weight) and goes
+//! on with `Φ' / q`, so a surviving photon keeps about its flux, as Jensen's
+//! roulette over Kd, Ks and Kt does, and the estimate stays unbiased.
+//!
+//! Deterministic on any thread count: photons are traced in chunks, each with
+//! its own random numbers, and the chunks' photons joined in order.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use luz_math::Ray;
+use luz_scene::Scene;
+use rayon::prelude::*;
+
+use crate::color::Rgb;
+use crate::lights::Lights;
+use crate::material::closure;
+use crate::photon_map::{Photon, PhotonMap};
+use crate::sampling::{mix64, SampleRng};
+use crate::world::{RayKind, World};
+
+/// Settings of a photon pass.
+#[derive(Clone, Copy, Debug)]
+pub struct PhotonOptions {
+    /// Photons emitted.
+    pub count: usize,
+    /// Most bounces a photon makes.
+    pub max_depth: u32,
+}
+
+impl Default for PhotonOptions {
+    fn default() -> Self {
+        PhotonOptions {
+            count: 200_000,
+            max_depth: 8,
+        }
+    }
+}
+
+/// The photon maps of a scene.
+#[derive(Clone, Debug, Default)]
+pub struct PhotonMaps {
+    /// Photons whose every bounce was specular (caustics).
+    pub caustic: PhotonMap,
+    /// Every stored photon.
+    pub global: PhotonMap,
+    /// Photons emitted.
+    pub emitted: usize,
+    /// The flux the photons carried out of the lights, W per channel (an
+    /// estimate of the lights' power).
+    pub emitted_flux: Rgb,
+}
+
+/// Photons a chunk traces (its own random sequence).
+const CHUNK: usize = 4096;
+
+/// What one chunk traced: (caustic photons, global photons, emitted flux).
+type Stored = (Vec<Photon>, Vec<Photon>, Rgb);
+
+/// Trace `options.count` photons from the lights of `scene` and build the maps.
+pub fn trace(
+    world: &World,
+    scene: &Scene,
+    options: PhotonOptions,
+    cancel: &AtomicBool,
+) -> Result<PhotonMaps, String> {
+    let lights = Lights::build(world, scene, false);
+    let n = options.count;
+    if lights.lights.is_empty() || n == 0 {
+        return Ok(PhotonMaps {
+            emitted: n,
+            ..PhotonMaps::default()
+        });
+    }
+    let chunks = n.div_ceil(CHUNK);
+    let parts: Vec<Stored> = (0..chunks)
+        .into_par_iter()
+        .map(|c| {
+            let mut out = (Vec::new(), Vec::new(), Rgb::BLACK);
+            if cancel.load(Ordering::Relaxed) {
+                return out;
+            }
+            let mut rng = SampleRng::from_seed(mix64(c as u64 ^ 0x9807_0105));
+            let count = CHUNK.min(n - c * CHUNK);
+            for _ in 0..count {
+                trace_one(
+                    world,
+                    scene,
+                    &lights,
+                    n,
+                    options.max_depth,
+                    &mut rng,
+                    &mut out,
+                );
+            }
+            out
+        })
+        .collect();
+    if cancel.load(Ordering::Relaxed) {
+        return Err(format!(
+            "{} while tracing photons",
+            luz_scene::interrupt::what_stopped()
+        ));
+    }
+    let (mut caustic, mut global, mut emitted_flux) = (Vec::new(), Vec::new(), Rgb::BLACK);
+    for (c, g, f) in parts {
+        caustic.extend(c);
+        global.extend(g);
+        emitted_flux += f;
+    }
+    Ok(PhotonMaps {
+        caustic: PhotonMap::build(caustic),
+        global: PhotonMap::build(global),
+        emitted: n,
+        emitted_flux,
+    })
+}
+
+/// Trace one photon of `n`, storing it where it lands into `out`.
+fn trace_one(
+    world: &World,
+    scene: &Scene,
+    lights: &Lights,
+    n: usize,
+    max_depth: u32,
+    rng: &mut SampleRng,
+    out: &mut Stored,
+) {
+    let Some((i, pick)) = lights.pick(rng.next_f64()) else {
+        return;
+    };
+    let u = [rng.next_f64(), rng.next_f64()];
+    let v = [rng.next_f64(), rng.next_f64()];
+    let Some(e) = lights.lights[i].sample_le(world, scene, lights.bounds, u, v) else {
+        return;
+    };
+    let pdf = pick * e.pdf_position * e.pdf_direction;
+    if pdf.is_nan() || pdf <= 0.0 || !pdf.is_finite() {
+        return;
+    }
+    let mut flux = e.le * (e.cos.abs() / (pdf * n as f64));
+    out.2 += flux;
+    let mut ray = e.ray;
+    let mut kind = RayKind::Camera;
+    let mut t_min = 1e-6;
+    let mut specular = true;
+    for depth in 0..max_depth {
+        let Some(hit) = world.intersect(&ray, t_min, f64::INFINITY, kind) else {
+            return;
+        };
+        let p = ray.at(hit.t);
+        let wo = -ray.direction;
+        let c = closure(world, &hit, p, world.normal(&hit, p), wo, false);
+        let bsdf = &c.bsdf;
+        if bsdf.has_smooth() && depth > 0 {
+            let ph = Photon::new(
+                [p.x as f32, p.y as f32, p.z as f32],
+                [flux.r as f32, flux.g as f32, flux.b as f32],
+                [wo.x as f32, wo.y as f32, wo.z as f32],
+            );
+            if specular {
+                out.0.push(ph);
+            }
+            out.1.push(ph);
+        }
+        let Some(s) = bsdf.sample(wo, rng.next_f64(), [rng.next_f64(), rng.next_f64()]) else {
+            return;
+        };
+        // Flux is not compressed by refraction as radiance is.
+        let next = flux * s.weight * (s.eta * s.eta);
+        let q = (next.max_channel() / flux.max_channel().max(1e-300)).min(1.0);
+        if q.is_nan() || q <= 0.0 || rng.next_f64() >= q {
+            return;
+        }
+        flux = next / q;
+        if !s.passthrough && !s.delta {
+            specular = false;
+        }
+        kind = if s.wi.dot(bsdf.ng) < 0.0 {
+            RayKind::Transmitted
+        } else {
+            RayKind::Reflected
+        };
+        ray = Ray::at_time(p, s.wi, ray.time);
+        t_min = 1e-6 * (1.0 + p.abs().max_component());
+    }
+}

@@ -1,0 +1,87 @@
+//! Photon tracing (issue 13's first steps) through `luz bench photons`: the
+//! flux a closed room stores against its closed form, caustic photons only where
+//! light went through glass, and the same maps on any thread count.
+
+use crate::common::{run, scratch, stderr};
+
+/// `luz bench photons SCENE ARGS`: the one JSON line, as text.
+fn bench(scene: &std::path::Path, args: &[&str]) -> String {
+    let mut a = vec!["bench", "photons", scene.to_str().unwrap()];
+    a.extend_from_slice(args);
+    let o = run(&a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// The numbers of field `name` (a number or a list of them).
+fn field(json: &str, name: &str) -> Vec<f64> {
+    let rest = json
+        .split(&format!("\"{name}\": "))
+        .nth(1)
+        .unwrap_or_else(|| panic!("no {name} in {json}"));
+    let list = match rest.strip_prefix('[') {
+        Some(r) => &r[..r.find(']').unwrap()],
+        None => &rest[..rest.find([',', '}']).unwrap()],
+    };
+    list.split(',').map(|x| x.trim().parse().unwrap()).collect()
+}
+
+/// The maps' hash.
+fn hash(json: &str) -> &str {
+    let rest = json.split("\"hash\": \"").nth(1).expect("a hash");
+    &rest[..rest.find('"').unwrap()]
+}
+
+/// Inside a closed diffuse sphere of albedo ρ = 0.5 around a point light,
+/// photons are stored after each bounce but the first: the flux stored is the
+/// emitted flux times ρ + ρ² + … = ρ / (1 − ρ) = 1, within 2 % (Russian
+/// roulette keeps it unbiased; measured −0.6 % with 200,000 photons). No photon
+/// went through glass, so the caustic map is empty.
+#[test]
+fn a_closed_room_stores_the_flux_of_every_bounce() {
+    let dir = scratch("photons-enclosure");
+    let scene = dir.join("room.pov");
+    std::fs::write(
+        &scene,
+        "#version 3.7;\nlight_source { <0, 0, 0> rgb <1, 0.5, 0.25> }\n\
+         sphere { 0, 2 inverse pigment { rgb 1 } finish { ambient 0 diffuse 0.5 } }\n",
+    )
+    .unwrap();
+    let j = bench(&scene, &["--photons", "200000"]);
+    let (emitted, stored) = (field(&j, "emitted_flux"), field(&j, "global_flux"));
+    for c in 0..3 {
+        let err = (stored[c] - emitted[c]).abs() / emitted[c];
+        assert!(
+            err < 0.02,
+            "channel {c}: stored {} against {}: {j}",
+            stored[c],
+            emitted[c]
+        );
+    }
+    assert_eq!(field(&j, "caustic"), vec![0.0], "{j}");
+}
+
+/// A glass sphere over a floor under a point light: photons that went through
+/// it (or off it) and then met the floor are caustic photons, centred under the
+/// sphere; the maps are the same on 1 and 2 threads.
+#[test]
+fn glass_makes_caustic_photons_the_same_on_any_thread_count() {
+    let dir = scratch("photons-glass");
+    let scene = dir.join("glass.pov");
+    std::fs::write(
+        &scene,
+        "#version 3.7;\nlight_source { <0, 10, 0> rgb 1 }\n\
+         plane { y, 0 pigment { rgb 1 } finish { diffuse 0.8 } }\n\
+         sphere { <0, 2, 0>, 1 pigment { rgbf 1 } finish { ambient 0 diffuse 0 } interior { ior 1.5 } }\n",
+    )
+    .unwrap();
+    let one = bench(&scene, &["--photons", "200000", "--threads", "1"]);
+    let two = bench(&scene, &["--photons", "200000", "--threads", "2"]);
+    assert_eq!(hash(&one), hash(&two), "{one}\n{two}");
+    assert!(field(&one, "caustic")[0] > 100.0, "{one}");
+    let mean = field(&one, "caustic_mean");
+    assert!(
+        mean[0].abs() < 0.5 && mean[2].abs() < 0.5 && mean[1].abs() < 1e-6,
+        "{one}"
+    );
+}
