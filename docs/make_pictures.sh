@@ -42,6 +42,8 @@ for r in 0 3; do
 done
 "$luz" render ../shared/scenes/radiosity_room.pov --width 320 --height 240 --method radiosity --patch-size 0.25 --refine 3 --view patches --output "$out/radiosity_room.refined-patches.png" --quiet
 "$luz" render $cb --width 256 --height 256 --method radiosity --solver hierarchical --output "$out/cornell.hierarchical.png" --quiet
+"$luz" render ../shared/scenes/caustics.pov --width 320 --height 240 --view photons --photons 300000 --output "$out/caustics.photons.png" --quiet
+"$luz" render ../shared/scenes/caustics.pov --width 320 --height 240 --view photon-density --photons 300000 --output "$out/caustics.photon-density.png" --quiet
 "$luz" render $cb --width 128 --height 128 --method radiosity --view progressive --steps 4 --output "$out/cornell.progressive.png" --quiet
 "$luz" render $cb --width 256 --height 256 --method radiosity --form-factors hemicube --ff-rays 4096 --view form-factors --pixel 80,200 --output "$out/cornell.form-factors.png" --quiet
 # The hybrid: the radiosity solution for the diffuse terms, rays for the rest.

@@ -198,3 +198,112 @@ fn trace_one(
         t_min = 1e-6 * (1.0 + p.abs().max_component());
     }
 }
+
+/// Where a world point lands on a `w` × `h` film, and how far it lies along
+/// the camera ray through there: the inverse of the camera's rays (`None`
+/// behind the camera).
+fn project(scene: &Scene, w: u32, h: u32, p: luz_math::Vec3) -> Option<(f64, f64)> {
+    let c = &scene.camera;
+    let (r, u, d) = (c.right, c.up, c.direction);
+    // Solve x0 r + y0 u + t d = q (perspective: q = p − eye, and x0, y0 are
+    // divided by t; orthographic: q = p − eye and t is the depth).
+    let q = p - c.location;
+    let det = r.dot(u.cross(d));
+    if det.abs() < 1e-300 {
+        return None;
+    }
+    let a = q.dot(u.cross(d)) / det;
+    let b = r.dot(q.cross(d)) / det;
+    let t = r.dot(u.cross(q)) / det;
+    if t <= 0.0 {
+        return None;
+    }
+    let (x0, y0) = match c.projection {
+        luz_scene::Projection::Perspective => (a / t, b / t),
+        luz_scene::Projection::Orthographic => (a, b),
+    };
+    Some(((x0 + 0.5) * f64::from(w), (0.5 - y0) * f64::from(h)))
+}
+
+/// `--view photons` (`density` false): the scene's first surfaces in dim grey
+/// (their albedo's luminance), with every stored photon the camera sees as a
+/// dot, the global map's in blue and the caustic map's over them in orange.
+/// `--view photon-density`: a heat map of how many photons each pixel sees
+/// (black none, through red and yellow to white at the most), over the same
+/// grey. Rows top first, linear RGB.
+pub fn picture(
+    world: &World,
+    scene: &Scene,
+    maps: &PhotonMaps,
+    w: u32,
+    h: u32,
+    density: bool,
+) -> Vec<[f32; 3]> {
+    let ray_at = |fx: f64, fy: f64| {
+        let (o, d) = crate::render::camera_direction(scene, w, h, fx, fy);
+        Ray::new(o, d.normalize())
+    };
+    let grey: Vec<f32> = (0..h)
+        .into_par_iter()
+        .flat_map_iter(|y| {
+            (0..w).map(move |x| {
+                let ray = ray_at(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                world
+                    .intersect(&ray, 1e-6, f64::INFINITY, RayKind::Camera)
+                    .map_or(0.0, |hit| {
+                        let p = ray.at(hit.t);
+                        let c =
+                            closure(world, &hit, p, world.normal(&hit, p), -ray.direction, false);
+                        (0.25 * c.bsdf.albedo().luminance()) as f32
+                    })
+            })
+        })
+        .collect();
+    // Which photons the camera sees, and at which pixel: the camera ray through
+    // the photon's spot meets a surface at the photon's distance.
+    let seen = |ph: &Photon| -> Option<usize> {
+        let p = luz_math::Vec3::new(
+            f64::from(ph.position[0]),
+            f64::from(ph.position[1]),
+            f64::from(ph.position[2]),
+        );
+        let (fx, fy) = project(scene, w, h, p)?;
+        if !(fx >= 0.0 && fy >= 0.0 && fx < f64::from(w) && fy < f64::from(h)) {
+            return None;
+        }
+        let ray = ray_at(fx, fy);
+        let hit = world.intersect(&ray, 1e-6, f64::INFINITY, RayKind::Camera)?;
+        let far = (p - ray.origin).dot(ray.direction);
+        let close = 1e-3 * far.abs() + 1e-5 * (1.0 + p.abs().max_component());
+        ((hit.t - far).abs() <= close).then(|| fy as usize * w as usize + fx as usize)
+    };
+    let pixels_of =
+        |m: &PhotonMap| -> Vec<usize> { m.photons().par_iter().filter_map(seen).collect() };
+    let (global, caustic) = (pixels_of(&maps.global), pixels_of(&maps.caustic));
+    let mut out: Vec<[f32; 3]> = grey.iter().map(|&g| [g, g, g]).collect();
+    if density {
+        let mut count = vec![0u32; out.len()];
+        for &i in global.iter() {
+            count[i] += 1;
+        }
+        let most = count.iter().copied().max().unwrap_or(0).max(1);
+        for (o, &n) in out.iter_mut().zip(&count) {
+            if n > 0 {
+                let t = (f64::from(n).ln_1p() / f64::from(most).ln_1p()) as f32;
+                *o = [
+                    (3.0 * t).min(1.0),
+                    (3.0 * t - 1.0).clamp(0.0, 1.0),
+                    (3.0 * t - 2.0).clamp(0.0, 1.0),
+                ];
+            }
+        }
+    } else {
+        for &i in &global {
+            out[i] = [0.15, 0.45, 1.0];
+        }
+        for &i in &caustic {
+            out[i] = [1.0, 0.55, 0.1];
+        }
+    }
+    out
+}

@@ -130,6 +130,8 @@ pub struct RenderArgs {
     pub steps: u32,
     /// `--pixel X,Y`: the patch `--view form-factors` shows.
     pub pixel: Option<(u32, u32)>,
+    /// `--photons N`: photons the photon views trace.
+    pub photons: usize,
     /// `Radiosity_File_Name` (`+RF`).
     pub radiosity_file: Option<PathBuf>,
     /// `+RFI`: start from the radiosity cache file.
@@ -230,6 +232,7 @@ impl Default for RenderArgs {
             ply_binary: false,
             steps: 8,
             pixel: None,
+            photons: 200_000,
             radiosity_file: None,
             radiosity_from_file: false,
             radiosity_to_file: false,
@@ -289,6 +292,7 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
                     })?;
             }
             "--steps" => r.steps = num(flag, &value(&mut i)?)?,
+            "--photons" => r.photons = num(flag, &value(&mut i)?)?,
             "--pixel" => {
                 let v = value(&mut i)?;
                 let (x, y) = v

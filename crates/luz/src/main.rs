@@ -130,6 +130,7 @@ RENDER OPTIONS:
     --form-factors F     radiosity: raycast (default; rays from the whole patch) or hemicube
                          (cells of a hemicube at the patch's centre, about --ff-rays of them)
     --solver S           radiosity: gauss-seidel (default), southwell or hierarchical
+    --photons N          the photon views: photons to trace (default 200000)
     --link-error E       hierarchical radiosity: link where the error is below E x the mean radiosity (default 0.005)
     --refine N           radiosity: N rounds of cutting patches in four where the solution changes fast, solving again (default 0)
     --refine-contrast C  radiosity: cut where a patch and a corner differ by more than C of the larger (default 0.2)
@@ -150,7 +151,9 @@ RENDER OPTIONS:
     --view V             beauty, normal, depth, albedo, patches (radiosity's mesh, false colour),
                          progressive (radiosity: NAME-stepK.EXT after each of --steps N
                          shooting steps, default 8), form-factors (radiosity: the form factors
-                         of the patch seen at --pixel X,Y as a heat map),
+                         of the patch seen at --pixel X,Y as a heat map), photons (the
+                         stored photons as dots: global blue, caustic orange; --photons N),
+                         photon-density (photons seen per pixel as a heat map),
                          ray-depth (how deep recursion went) or
                          cost (traversal work of each camera ray, as a heat map) or
                          samples (rays each pixel took: antialiasing, focal blur, area lights)
@@ -640,7 +643,8 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         }
     }
     let view = match args.view.as_str() {
-        "beauty" | "image" | "patches" | "progressive" | "form-factors" => View::Beauty,
+        "beauty" | "image" | "patches" | "progressive" | "form-factors" | "photons"
+        | "photon-density" => View::Beauty,
         "normal" | "normals" => View::Normal,
         "depth" => View::Depth,
         "albedo" => View::Albedo,
@@ -649,7 +653,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         "samples" => View::Samples,
         v => {
             return Err(format!(
-                "unknown view `{v}`: beauty, normal, depth, albedo, ray-depth, cost, samples, or patches, progressive, form-factors (radiosity)"
+                "unknown view `{v}`: beauty, normal, depth, albedo, ray-depth, cost, samples, photons, photon-density, or patches, progressive, form-factors (radiosity)"
             ))
         }
     };
@@ -924,6 +928,39 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         .stack_size(WORKER_STACK)
         .build()
         .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
+    // The photon views: the photons traced from the lights, over the scene.
+    if matches!(args.view.as_str(), "photons" | "photon-density") {
+        let t = Instant::now();
+        let opts = luz_render::photons::PhotonOptions {
+            count: args.photons.clamp(1, 100_000_000),
+            max_depth: args.max_depth,
+        };
+        let maps = pool.install(|| luz_render::photons::trace(&world, &scene, opts, cancel))?;
+        let density = args.view == "photon-density";
+        let pixels = pool.install(|| {
+            luz_render::photons::picture(&world, &scene, &maps, args.width, args.height, density)
+        });
+        let film = luz_render::Film {
+            width: args.width,
+            height: args.height,
+            pixels,
+            complete: true,
+            stats: Default::default(),
+        };
+        let enc = output::Encoding::plain(output::GammaRule::for_scene(&scene.settings));
+        output::write(&output, format, &film, &enc)?;
+        if !args.quiet {
+            eprintln!(
+                "luz: {} photons traced: {} in the caustic map, {} in the global map, in {:.3}s",
+                maps.emitted,
+                maps.caustic.len(),
+                maps.global.len(),
+                t.elapsed().as_secs_f64()
+            );
+            eprintln!("luz: wrote {}", output.display());
+        }
+        return Ok(0);
+    }
     // POV-Ray's radiosity cache file: `+RFI` starts from it, `+RFO` writes it;
     // 3.6's `load_file`/`save_file` in the scene's `radiosity {}` do the same
     // (their names taken from the scene's folder).

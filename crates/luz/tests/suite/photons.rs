@@ -85,3 +85,60 @@ fn glass_makes_caustic_photons_the_same_on_any_thread_count() {
         "{one}"
     );
 }
+
+/// `--view photons` draws the photons the camera sees as dots (the caustic
+/// map's orange, the global map's blue) over the scene in grey, and
+/// `--view photon-density` a heat map; both the same bytes on 1 and 2 threads.
+#[test]
+fn the_photon_views_show_the_caustic_under_the_glass() {
+    let dir = scratch("photons-views");
+    let scene = dir.join("glass.pov");
+    std::fs::write(
+        &scene,
+        "#version 3.7;\ncamera { location <0, 6, -6> look_at <0, 0.5, 0> }\n\
+         light_source { <0, 10, 0> rgb 1 }\n\
+         plane { y, 0 pigment { rgb 1 } finish { diffuse 0.8 } }\n\
+         sphere { <0, 2, 0>, 1 pigment { rgbf 1 } finish { ambient 0 diffuse 0 } interior { ior 1.5 } }\n",
+    )
+    .unwrap();
+    let render = |view: &str, threads: &str| {
+        let out = dir.join(format!("{view}-{threads}.png"));
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--view",
+            view,
+            "--photons",
+            "100000",
+            "--threads",
+            threads,
+            "--width",
+            "80",
+            "--height",
+            "60",
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains("in the caustic map"), "{}", stderr(&o));
+        std::fs::read(&out).unwrap()
+    };
+    for view in ["photons", "photon-density"] {
+        assert_eq!(render(view, "1"), render(view, "2"), "{view}");
+    }
+    let img = luz_image::read_png(dir.join("photons-1.png")).unwrap();
+    // Orange dots (the caustic map) gather under the sphere, in the middle.
+    let w = img.width;
+    let orange: Vec<usize> = (0..img.pixels.len())
+        .filter(|&i| {
+            let p = img.pixels[i];
+            p[0] > 200 && p[1] > 100 && p[1] < 220 && p[2] < 120
+        })
+        .collect();
+    assert!(orange.len() > 20, "{} orange pixels", orange.len());
+    let mean_x = orange.iter().map(|&i| (i % w) as f64).sum::<f64>() / orange.len() as f64;
+    assert!(
+        (mean_x - 40.0).abs() < 8.0,
+        "caustic centred at x = {mean_x}"
+    );
+}
