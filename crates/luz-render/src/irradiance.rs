@@ -26,9 +26,11 @@
 //!   `pretrace_end` of its larger side, halving, one camera ray per cell, with
 //!   the error bound × `low_error_factor`, fill the cache. Then one pass over
 //!   every pixel's centre with the final error bound takes the samples the final
-//!   render would (POV-Ray's final render keeps those it takes); the final render
-//!   reads the cache, and a sample it must still take (between pixel centres,
-//!   with antialiasing) is used there and not kept.
+//!   render would (POV-Ray's final render keeps those it takes); its colours are
+//!   the picture where the render's own rays are those pixel-centre rays (the
+//!   beauty view, up to 2 million pixels: `Whitted` keeps them by ray). The final
+//!   render reads the cache, and a sample it must still take (between pixel
+//!   centres, with antialiasing) is used there and not kept.
 //! - **Shading.** At a hit, the gathered `A = brightness · ((1 − g) L + g grey(L))`
 //!   (g = `gray_threshold`) adds `pigment · A · (1 − filter − transmit) · diffuse`
 //!   per texture layer; `ambient` is left out in scenes of `#version 3.7` (POV-Ray

@@ -872,6 +872,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             quality: args.quality,
             width: args.width,
             height: args.height,
+            reuse_centres: matches!(view, View::Beauty),
         },
         view,
         spp: args

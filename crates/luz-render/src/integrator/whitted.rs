@@ -46,6 +46,10 @@ pub struct TracerOptions {
     pub width: u32,
     /// The image's height in pixels.
     pub height: u32,
+    /// The picture is the beauty pass: the radiosity pretrace's last pass over
+    /// the pixel centres may hand its colours to the render (off for the
+    /// views that show how each ray went).
+    pub reuse_centres: bool,
 }
 
 impl Default for TracerOptions {
@@ -56,6 +60,7 @@ impl Default for TracerOptions {
             quality: 9,
             width: 320,
             height: 240,
+            reuse_centres: false,
         }
     }
 }
@@ -118,6 +123,12 @@ impl Integrator for Whitted<'_> {
     }
 
     fn li(&self, ray: &Ray, stats: &mut RayStats, info: &mut PathInfo) -> Rgb {
+        if !self.centres.is_empty() {
+            if let Some(c) = self.centres.get(&ray_key(ray)) {
+                stats.camera += 1;
+                return (*c).into();
+            }
+        }
         self.trace_camera(ray, stats, info).into()
     }
 
@@ -164,6 +175,10 @@ pub struct Whitted<'a> {
     irradiance: Option<crate::irradiance::Cache>,
     /// A cache read from a file (`+RFI`), which the pretrace goes on from.
     preloaded: Option<crate::irradiance::Cache>,
+    /// The colours the radiosity pretrace's last pass found at the pixel
+    /// centres, by camera ray (origin and direction bits): the render's own
+    /// rays there take them instead of tracing again.
+    centres: rustc_hash::FxHashMap<[u64; 7], Vec3>,
 }
 
 /// Per-layer data kept for the reflection rays.
@@ -191,6 +206,7 @@ impl<'a> Whitted<'a> {
             radiosity: None,
             irradiance: None,
             preloaded: None,
+            centres: Default::default(),
         }
     }
 
@@ -260,10 +276,19 @@ impl<'a> Whitted<'a> {
             }
             let this = &*self;
             let cache = this.irradiance.as_ref().expect("set");
-            let found: Vec<Vec<Vec<crate::irradiance::Sample>>> = blocks
+            // (Up to 2 million pixels: about 80 bytes each.)
+            let keep = pass == last
+                && this.options.reuse_centres
+                && u64::from(w) * u64::from(h) <= 2_000_000;
+            #[allow(clippy::type_complexity)]
+            let found: Vec<(
+                Vec<Vec<crate::irradiance::Sample>>,
+                Vec<([u64; 7], Vec3)>,
+            )> = blocks
                 .into_par_iter()
                 .map(|(_, points)| {
-                    cache.block(|| {
+                    let mut colours = Vec::new();
+                    let samples = cache.block(|| {
                         let mut stats = RayStats::default();
                         for (k, (fx, fy)) in points.into_iter().enumerate() {
                             if cancel.load(std::sync::atomic::Ordering::Relaxed) {
@@ -275,13 +300,22 @@ impl<'a> Whitted<'a> {
                                 rng: crate::sampling::SampleRng::for_film(fx, fy, k as u32),
                                 ..PathInfo::default()
                             };
-                            this.trace_camera(&ray, &mut stats, &mut info);
+                            let c = this.trace_camera(&ray, &mut stats, &mut info);
+                            // A tree cut short is traced again by the render.
+                            if keep && !info.cut {
+                                colours.push((ray_key(&ray), c));
+                            }
                         }
-                    })
+                    });
+                    (samples, colours)
                 })
                 .collect();
             if cancel.load(std::sync::atomic::Ordering::Relaxed) {
                 return Err("stopped during the radiosity pretrace".into());
+            }
+            let (found, colours): (Vec<_>, Vec<_>) = found.into_iter().unzip();
+            for c in colours {
+                self.centres.extend(c);
             }
             self.irradiance.as_mut().expect("set").merge(found);
         }
@@ -1476,4 +1510,10 @@ mod fog_tests {
             assert!((got - mean).abs() < 1e-6, "{a}..{b}: {got} against {mean}");
         }
     }
+}
+
+/// A camera ray's key: its origin's, direction's and moment's bits.
+fn ray_key(ray: &Ray) -> [u64; 7] {
+    let (o, d) = (ray.origin, ray.direction);
+    [o.x, o.y, o.z, d.x, d.y, d.z, ray.time].map(f64::to_bits)
 }
