@@ -29,14 +29,22 @@ s=$(date +%s.%N)
 "$LUZ" render "$SHARED/scenes/cornell_box.pov" --method radiosity --solver hierarchical --patch-size 0.04 \
   --threads 2 --width 256 --height 256 --output "$OUT/h.png" 2>&1 | line
 echo "whole render: $(echo "$(date +%s.%N) - $s" | bc) s"
-echo "# 4. irradiance cache, radiosity_room.pov 640 x 480"
+echo "# 4. irradiance cache, radiosity_room.pov 640 x 480 (PAIRS pairs, default 5: luz then POV-Ray)"
 cp "$SHARED/scenes/radiosity_room.pov" "$OUT/"
 for t in 1 2; do
-  l=$(cd "$OUT" && secs "$OLDPWD/$LUZ" render radiosity_room.pov --width 640 --height 480 --threads $t --output luz.png --quiet)
-  if command -v povray >/dev/null; then
-    p=$(cd "$OUT" && secs povray +Iradiosity_room.pov +W640 +H480 +WT$t -D -V +Opov.png)
-    echo "threads $t: luz $l s, POV-Ray $p s, ratio $(echo "scale=3; $l / $p" | bc)"
-  else
-    echo "threads $t: luz $l s (povray not installed)"
+  ratios=()
+  for i in $(seq "${PAIRS:-5}"); do
+    l=$(cd "$OUT" && secs "$OLDPWD/$LUZ" render radiosity_room.pov --width 640 --height 480 --threads $t --output luz.png --quiet)
+    if command -v povray >/dev/null; then
+      p=$(cd "$OUT" && secs povray +Iradiosity_room.pov +W640 +H480 +WT$t -D -V +Opov.png)
+      r=$(echo "scale=3; $l / $p" | bc)
+      ratios+=("$r")
+      echo "threads $t: luz $l s, POV-Ray $p s, ratio $r"
+    else
+      echo "threads $t: luz $l s (povray not installed)"
+    fi
+  done
+  if [ ${#ratios[@]} -gt 0 ]; then
+    echo "threads $t: median ratio $(printf '%s\n' "${ratios[@]}" | sort -n | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')"
   fi
 done
