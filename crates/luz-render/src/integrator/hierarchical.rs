@@ -563,7 +563,7 @@ impl Refiner<'_> {
 }
 
 /// Node radiosities (area-weighted means of their patches') from patch ones.
-fn pull(h: &Hierarchy, s: &Solution, patch_b: &[Rgb]) -> Vec<Rgb> {
+fn pull(h: &Hierarchy, patch_b: &[Rgb]) -> Vec<Rgb> {
     let mut b = vec![Rgb::BLACK; h.nodes.len()];
     // Children come after their parents: fill from the end.
     for i in (0..h.nodes.len()).rev() {
@@ -580,7 +580,6 @@ fn pull(h: &Hierarchy, s: &Solution, patch_b: &[Rgb]) -> Vec<Rgb> {
             }
         };
     }
-    let _ = s;
     b
 }
 
@@ -593,7 +592,6 @@ pub(crate) fn solve(
     cancel: &AtomicBool,
 ) -> Result<Outcome, String> {
     let h = Hierarchy::build(s);
-    let n = s.patches.len();
     let total_area: f64 = s.patches.iter().map(|p| p.area).sum();
     // The first guess: emission plus the ambient term of all that is emitted.
     let mut emitted = Rgb::BLACK;
@@ -620,7 +618,7 @@ pub(crate) fn solve(
     let mut residuals = Vec::new();
     let mut links = Vec::new();
     for _round in 0..2 {
-        let node_b: Vec<f64> = pull(&h, s, &patch_b)
+        let node_b: Vec<f64> = pull(&h, &patch_b)
             .iter()
             .map(|c| c.luminance().max(0.0))
             .collect();
@@ -649,7 +647,6 @@ pub(crate) fn solve(
             return Err(super::radiosity::stopped("solving hierarchical radiosity"));
         }
     }
-    let _ = n;
     Ok(Outcome {
         radiosity: patch_b,
         residuals,
@@ -750,7 +747,7 @@ fn gather(
         if cancel.load(Ordering::Relaxed) {
             break;
         }
-        let node_b = pull(h, s, &patch_b);
+        let node_b = pull(h, &patch_b);
         // What each node gathers over its links.
         let gathered: Vec<Rgb> = (0..h.nodes.len())
             .into_par_iter()

@@ -498,21 +498,19 @@ impl Solution {
     /// of its corners differ by more than `contrast` of the larger (a shadow's
     /// edge, a bright spot), down to an eighth of `size`. Both sides of a
     /// triangle are cut together; edges' midpoints are shared by the cut
-    /// neighbours on either side. `None` where nothing is to be cut.
+    /// neighbours on either side. `None` where nothing is to be cut; else
+    /// the positions, patches, sides and midpoints of the new mesh.
     #[allow(clippy::type_complexity)]
     fn refined(
         &self,
         b: &[Rgb],
         contrast: f64,
         size: f64,
-        midpoints: &mut std::collections::HashMap<(u32, u32), u32>,
     ) -> Option<(
         Vec<Vec3>,
         Vec<Patch>,
-        (
-            Vec<[Option<u32>; 2]>,
-            std::collections::HashMap<(u32, u32), u32>,
-        ),
+        Vec<[Option<u32>; 2]>,
+        std::collections::HashMap<(u32, u32), u32>,
     )> {
         let vb = vertex_radiosity_of(self, b);
         let total: f64 = self.patches.iter().map(|p| p.area).sum();
@@ -543,6 +541,7 @@ impl Solution {
         if cuts == 0 || self.patches.len() + 6 * cuts > MAX_PATCHES {
             return None;
         }
+        let mut midpoints = self.midpoints.clone();
         let mut positions = self.positions.clone();
         let mut patches = Vec::with_capacity(self.patches.len() * 2);
         let mut sides = Vec::with_capacity(self.sides.len() * 2);
@@ -617,7 +616,7 @@ impl Solution {
         for p in &mut patches {
             p.emission = p.own_emission;
         }
-        Some((positions, patches, (sides, std::mem::take(midpoints))))
+        Some((positions, patches, sides, midpoints))
     }
 
     /// Whether anything of the patch mesh lies on `ray` (within its interval).
@@ -890,10 +889,7 @@ impl RadiosityMethod<'_> {
             let mut s = Solution::new(positions, patches, sides, size, midpoints);
             let (b, residuals) = self.solve_system(&mut s, cancel)?;
             if round < self.options.refine {
-                let mut mids = s.midpoints.clone();
-                if let Some((p, q, (sd, m))) =
-                    s.refined(&b, self.options.refine_contrast, size, &mut mids)
-                {
+                if let Some((p, q, sd, m)) = s.refined(&b, self.options.refine_contrast, size) {
                     round += 1;
                     (positions, patches, sides, midpoints) = (p, q, sd, m);
                     continue;
