@@ -17,6 +17,15 @@ struct BenchArgs {
     reps: usize,
 }
 
+/// The value after the flag at `args[*i]`, moving `i` onto it.
+fn value(args: &[String], i: &mut usize) -> Result<String, String> {
+    let flag = &args[*i];
+    *i += 1;
+    args.get(*i)
+        .cloned()
+        .ok_or_else(|| format!("{flag} needs a value"))
+}
+
 fn parse(args: &[String]) -> Result<BenchArgs, String> {
     let mut mesh = None;
     let mut rays = None;
@@ -26,23 +35,17 @@ fn parse(args: &[String]) -> Result<BenchArgs, String> {
     let mut i = 0;
     while i < args.len() {
         let a = args[i].as_str();
-        let mut val = || {
-            i += 1;
-            args.get(i)
-                .cloned()
-                .ok_or_else(|| format!("{a} needs a value"))
-        };
         match a {
-            "--mesh" => mesh = Some(PathBuf::from(val()?)),
-            "--rays" => rays = Some(PathBuf::from(val()?)),
-            "--accel" => accel = val()?,
+            "--mesh" => mesh = Some(PathBuf::from(value(args, &mut i)?)),
+            "--rays" => rays = Some(PathBuf::from(value(args, &mut i)?)),
+            "--accel" => accel = value(args, &mut i)?,
             "--threads" => {
-                threads = val()?
+                threads = value(args, &mut i)?
                     .parse()
                     .map_err(|_| "--threads takes a number".to_string())?
             }
             "--reps" => {
-                reps = val()?
+                reps = value(args, &mut i)?
                     .parse()
                     .map_err(|_| "--reps takes a number".to_string())?
             }
@@ -257,17 +260,21 @@ fn photons(args: &[String]) -> Result<(), String> {
     let mut i = 0;
     while i < args.len() {
         let a = args[i].as_str();
-        let mut val = || {
-            i += 1;
-            args.get(i)
-                .cloned()
-                .ok_or_else(|| format!("{a} needs a value"))
-        };
         match a {
-            "--photons" => count = val()?.parse().map_err(|_| "--photons takes a number")?,
-            "--threads" => threads = val()?.parse().map_err(|_| "--threads takes a number")?,
+            "--photons" => {
+                count = value(args, &mut i)?
+                    .parse()
+                    .map_err(|_| "--photons takes a number")?
+            }
+            "--threads" => {
+                threads = value(args, &mut i)?
+                    .parse()
+                    .map_err(|_| "--threads takes a number")?
+            }
             "--max-depth" => {
-                max_depth = val()?.parse().map_err(|_| "--max-depth takes a number")?
+                max_depth = value(args, &mut i)?
+                    .parse()
+                    .map_err(|_| "--max-depth takes a number")?
             }
             _ if scene_path.is_none() && !a.starts_with("--") => {
                 scene_path = Some(PathBuf::from(a))

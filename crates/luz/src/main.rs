@@ -941,15 +941,8 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         let pixels = pool.install(|| {
             luz_render::photons::picture(&world, &scene, &maps, args.width, args.height, density)
         });
-        let film = luz_render::Film {
-            width: args.width,
-            height: args.height,
-            pixels,
-            complete: true,
-            stats: Default::default(),
-        };
         let enc = output::Encoding::plain(output::GammaRule::for_scene(&scene.settings));
-        output::write(&output, format, &film, &enc)?;
+        output::write(&output, format, &view_film(args, pixels), &enc)?;
         if !args.quiet {
             eprintln!(
                 "luz: {} photons traced: {} in the caustic map, {} in the global map, in {:.3}s",
@@ -1070,13 +1063,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             );
         }
         if solution_view {
-            let film = |pixels: Vec<[f32; 3]>| luz_render::Film {
-                width: args.width,
-                height: args.height,
-                pixels,
-                complete: true,
-                stats: Default::default(),
-            };
+            let film = |pixels| view_film(args, pixels);
             let enc = output::Encoding::plain(output::GammaRule::for_scene(&scene.settings));
             if args.view == "form-factors" {
                 let at = args.pixel.expect("checked");
@@ -1620,4 +1607,16 @@ fn fingerprint(
     );
     eat(settings.as_bytes());
     h
+}
+
+/// A finished picture of a view computed outside the render driver (the
+/// photon views, the radiosity solution's own pictures).
+fn view_film(args: &RenderArgs, pixels: Vec<[f32; 3]>) -> luz_render::Film {
+    luz_render::Film {
+        width: args.width,
+        height: args.height,
+        pixels,
+        complete: true,
+        stats: Default::default(),
+    }
 }
