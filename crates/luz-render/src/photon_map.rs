@@ -5,7 +5,7 @@
 //! - **A photon** is 20 bytes: its position (three `f32`), its power in Ward's
 //!   shared-exponent RGBE (four bytes; W per photon, relative error below
 //!   1/128 of the largest channel), the direction it came from quantised to
-//!   256 × 256 (θ, φ) steps, and the axis its node splits.
+//!   256 × 256 (θ, φ) steps, the axis its node splits and the bounces it made.
 //! - **The tree** is left-balanced (a complete binary tree: every level full
 //!   but the last, which fills from the left), so it needs no pointers: node
 //!   `i` has children `2i + 1` and `2i + 2`. Each node's photon is the median
@@ -29,6 +29,8 @@ pub struct Photon {
     pub phi: u8,
     /// The axis its node splits (0, 1, 2), set by the tree.
     pub axis: u8,
+    /// Bounces it made between the light and here (255 or more: 255).
+    pub bounces: u8,
 }
 
 impl Photon {
@@ -42,6 +44,15 @@ impl Photon {
             theta,
             phi,
             axis: 0,
+            bounces: 0,
+        }
+    }
+
+    /// The same photon, after `bounces` bounces.
+    pub fn with_bounces(self, bounces: u32) -> Photon {
+        Photon {
+            bounces: bounces.min(255) as u8,
+            ..self
         }
     }
 
@@ -206,6 +217,7 @@ impl PhotonMap {
                 theta: 0,
                 phi: 0,
                 axis: 0,
+                bounces: 0,
             };
             n
         ];

@@ -170,7 +170,8 @@ fn trace_one(
                 [p.x as f32, p.y as f32, p.z as f32],
                 [flux.r as f32, flux.g as f32, flux.b as f32],
                 [wo.x as f32, wo.y as f32, wo.z as f32],
-            );
+            )
+            .with_bounces(depth);
             if specular {
                 out.0.push(ph);
             }

@@ -130,8 +130,11 @@ pub struct RenderArgs {
     pub steps: u32,
     /// `--pixel X,Y`: the patch `--view form-factors` shows.
     pub pixel: Option<(u32, u32)>,
-    /// `--photons N`: photons the photon views trace.
+    /// `--photons N`: photons the photon method and the photon views trace.
     pub photons: usize,
+    /// The photon method's settings but for the photon count (`--gather K`,
+    /// `--photon-radius R`, `--final-gather on|off`, `--photon-filter F`).
+    pub photon: luz_render::integrator::photon::PhotonSettings,
     /// `Radiosity_File_Name` (`+RF`).
     pub radiosity_file: Option<PathBuf>,
     /// `+RFI`: start from the radiosity cache file.
@@ -233,6 +236,7 @@ impl Default for RenderArgs {
             steps: 8,
             pixel: None,
             photons: 200_000,
+            photon: Default::default(),
             radiosity_file: None,
             radiosity_from_file: false,
             radiosity_to_file: false,
@@ -293,6 +297,19 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             }
             "--steps" => r.steps = num(flag, &value(&mut i)?)?,
             "--photons" => r.photons = num(flag, &value(&mut i)?)?,
+            "--gather" => r.photon.gather = num(flag, &value(&mut i)?)?,
+            "--photon-radius" => r.photon.radius = Some(num(flag, &value(&mut i)?)?),
+            "--final-gather" => {
+                r.photon.final_gather = match value(&mut i)?.as_str() {
+                    "on" | "true" | "1" => true,
+                    "off" | "false" | "0" => false,
+                    v => return Err(format!("--final-gather {v}: on or off")),
+                }
+            }
+            "--photon-filter" => {
+                r.photon.filter =
+                    luz_render::integrator::photon::PhotonFilter::parse(&value(&mut i)?)?
+            }
             "--pixel" => {
                 let v = value(&mut i)?;
                 let (x, y) = v

@@ -108,7 +108,7 @@ RENDER OPTIONS:
     --aa-method M        (+AM) 1 (supersample pixels unlike their neighbours, default) or 2 (recursive)
     --aa-depth R         (+R) antialiasing depth (default 3)
     --spp N              N camera samples per pixel instead (Owen-scrambled Sobol over the filter;
-                         default 64 for path and the debug methods)
+                         default 64 for path, photon and the debug methods)
     --filter F           their reconstruction filter: box (default), tent, gaussian (Mitsuba's:
                          σ 0.5 px, radius 2; the default of path), mitchell
     --jitter J           (+J) jitter amount for antialiasing samples (default 1, 0 for none)
@@ -130,7 +130,12 @@ RENDER OPTIONS:
     --form-factors F     radiosity: raycast (default; rays from the whole patch) or hemicube
                          (cells of a hemicube at the patch's centre, about --ff-rays of them)
     --solver S           radiosity: gauss-seidel (default), southwell or hierarchical
-    --photons N          the photon views: photons to trace (default 200000)
+    --photons N          photon method and photon views: photons to trace (default 200000)
+    --gather K           photon method: photons in each radiance estimate (default 64)
+    --photon-radius R    photon method: largest radius of an estimate (default: the scene's
+                         bounding sphere's diameter / 50)
+    --final-gather on|off  photon method: final gathering for the global map (default on)
+    --photon-filter F    photon method: box, cone (default) or gaussian
     --link-error E       hierarchical radiosity: link where the error is below E x the mean radiosity (default 0.005)
     --refine N           radiosity: N rounds of cutting patches in four where the solution changes fast, solving again (default 0)
     --refine-contrast C  radiosity: cut where a patch and a corner differ by more than C of the larger (default 0.2)
@@ -907,6 +912,10 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
                 0
             },
             ..args.radiosity
+        },
+        photon: luz_render::integrator::photon::PhotonSettings {
+            photons: args.photons.clamp(1, 100_000_000),
+            ..args.photon
         },
     };
     let mut integrator = (method.build)(&world, &scene, &options);

@@ -21,6 +21,7 @@ pub mod debug;
 pub mod hierarchical;
 pub mod hybrid;
 pub mod path;
+pub mod photon;
 pub mod radiosity;
 pub mod whitted;
 
@@ -52,6 +53,8 @@ pub struct MethodOptions {
     pub clamp: Option<f64>,
     /// The radiosity method's settings.
     pub radiosity: radiosity::RadiosityOptions,
+    /// The photon method's settings.
+    pub photon: photon::PhotonSettings,
 }
 
 impl Default for MethodOptions {
@@ -62,6 +65,7 @@ impl Default for MethodOptions {
             rr_depth: 5,
             clamp: None,
             radiosity: radiosity::RadiosityOptions::default(),
+            photon: photon::PhotonSettings::default(),
         }
     }
 }
@@ -163,6 +167,13 @@ pub const METHODS: &[Method] = &[
         summary: "the two-pass method: a radiosity solution for the diffuse terms, ray tracing for highlights, reflection and refraction",
         sampling: Sampling::Classic,
         build: hybrid::build,
+    },
+    Method {
+        name: "photon",
+        aliases: &["photons", "photon-map"],
+        summary: "Jensen's photon mapping: caustic and global maps, direct light by rays, final gathering",
+        sampling: Sampling::Progressive,
+        build: photon::build,
     },
     Method {
         name: "normals",

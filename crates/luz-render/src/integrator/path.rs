@@ -44,7 +44,7 @@ struct Vertex {
 /// The path tracer.
 pub struct PathTracer<'a> {
     world: &'a World,
-    surfaces: Surfaces<'a>,
+    pub(crate) surfaces: Surfaces<'a>,
     scene: &'a Scene,
     lights: Lights,
     options: MethodOptions,
@@ -98,7 +98,14 @@ impl<'a> PathTracer<'a> {
 
     /// The closure at a hit with outward normal `n_out` (as [`World::normal`]
     /// gives it); returns the emitting side's geometric normal.
-    fn closure_at(&self, c: &mut Closure, hit: &Hit, p: Vec3, wo: Vec3, n_out: Vec3) -> Vec3 {
+    pub(crate) fn closure_at(
+        &self,
+        c: &mut Closure,
+        hit: &Hit,
+        p: Vec3,
+        wo: Vec3,
+        n_out: Vec3,
+    ) -> Vec3 {
         let n_geo = self.world.face_normal(hit).unwrap_or(n_out);
         let n_front = n_geo * emission_sign(self.world, hit.leaf);
         let emits = !self.furnace && n_front.dot(wo) > 0.0;
@@ -121,7 +128,7 @@ impl<'a> PathTracer<'a> {
 
     /// How much of the light leaving `p` along `wi` arrives `distance` away:
     /// 0 behind an opaque surface, the product of pass-through tints otherwise.
-    fn transmittance(
+    pub(crate) fn transmittance(
         &self,
         p: Vec3,
         wi: Vec3,

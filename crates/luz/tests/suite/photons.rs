@@ -142,3 +142,113 @@ fn the_photon_views_show_the_caustic_under_the_glass() {
         "caustic centred at x = {mean_x}"
     );
 }
+
+/// `examples/cornell_glass.pov` at 48 × 48: the photon method's error against
+/// the path tracer (2048 spp), measured on 8 × 8-pixel block means relative to
+/// the image mean, falls as the photons grow (measured 3.5 %, 1.4 % and 1.1 %
+/// for 2,000, 32,000 and 512,000 photons, the radius left to the 64 nearest;
+/// the last is near the floor of the reference's own noise), and the image's
+/// mean stays within 2 % of the path tracer's (the estimate's bias is a blur,
+/// not a loss).
+#[test]
+fn photon_method_converges_to_the_path_tracer_as_photons_grow() {
+    let dir = scratch("photon-converge");
+    let scene = crate::common::repo().join("examples/cornell_glass.pov");
+    let scene = scene.to_str().unwrap();
+    let render = |name: &str, args: &[&str]| -> luz_image::Rgb32Image {
+        let out = dir.join(format!("{name}.exr"));
+        let mut a = vec![
+            "render",
+            scene,
+            "--width",
+            "48",
+            "--height",
+            "48",
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        a.extend_from_slice(args);
+        let o = run(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        luz_image::read_exr_rgb32(&out).expect("an EXR")
+    };
+    let blocks = |img: &luz_image::Rgb32Image| -> (Vec<f64>, f64) {
+        let mut b = vec![0.0; 6 * 6];
+        for (i, p) in img.pixels.iter().enumerate() {
+            let (x, y) = (i % 48, i / 48);
+            b[(y / 8) * 6 + x / 8] += p.iter().map(|&v| f64::from(v)).sum::<f64>() / 192.0;
+        }
+        let mean = b.iter().sum::<f64>() / b.len() as f64;
+        (b, mean)
+    };
+    let (reference, ref_mean) = blocks(&render("path", &["--method", "path", "--spp", "2048"]));
+    let mut errors = Vec::new();
+    for n in ["2000", "32000", "512000"] {
+        let (b, mean) = blocks(&render(
+            &format!("photon{n}"),
+            &[
+                "--method",
+                "photon",
+                "--photons",
+                n,
+                "--photon-radius",
+                "0.5",
+                "--spp",
+                "128",
+            ],
+        ));
+        let rmse = (b
+            .iter()
+            .zip(&reference)
+            .map(|(a, r)| (a - r) * (a - r))
+            .sum::<f64>()
+            / b.len() as f64)
+            .sqrt()
+            / ref_mean;
+        assert!(
+            ((mean - ref_mean) / ref_mean).abs() < 0.02,
+            "{n} photons: mean {mean} against the path tracer's {ref_mean}"
+        );
+        errors.push(rmse);
+    }
+    assert!(
+        errors[1] < 0.6 * errors[0] && errors[2] < 0.95 * errors[1],
+        "the error should fall as photons grow: {errors:?}"
+    );
+}
+
+/// `--method photon` gives the same bytes on 1, 2 and 3 threads (photons are
+/// traced in fixed chunks, each with its own random numbers).
+#[test]
+fn photon_method_gives_the_same_bytes_on_any_thread_count() {
+    let dir = scratch("photon-threads");
+    let scene = crate::common::repo().join("examples/cornell_glass.pov");
+    let mut files = Vec::new();
+    for threads in ["1", "2", "3"] {
+        let out = dir.join(format!("t{threads}.exr"));
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--method",
+            "photon",
+            "--photons",
+            "30000",
+            "--spp",
+            "4",
+            "--width",
+            "40",
+            "--height",
+            "30",
+            "--threads",
+            threads,
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        files.push(std::fs::read(&out).unwrap());
+    }
+    assert_eq!(files[0], files[1], "1 and 2 threads differ");
+    assert_eq!(files[0], files[2], "1 and 3 threads differ");
+}

@@ -1,0 +1,482 @@
+//! Photon mapping (Jensen 1996, 2001): `--method photon`.
+//!
+//! `prepare` traces photons from the lights into a caustic map and a global
+//! map ([`crate::photons`]). The render splits the radiance leaving a surface
+//! as Jensen does:
+//! - **emission**, seen from the camera or through mirrors and glass only;
+//! - **direct light**, by ray tracing at every diffuse or glossy point: one
+//!   light picked by power, its sample and a shadow ray (no photons);
+//! - **specular reflection and refraction**, by tracing on through delta lobes;
+//! - **caustics** (light that reached the point through mirrors and glass), by
+//!   the caustic map's radiance estimate where the camera's path first meets a
+//!   diffuse or glossy surface;
+//! - **the rest of the indirect light**, by *final gathering*: the BSDF picks
+//!   a direction, and the radiance coming back from the surface found there is
+//!   its direct light plus the global map's estimate. Without final gathering
+//!   (`--final-gather off`) the global map's estimate at the first surface is
+//!   used instead (fast, blotchy).
+//!
+//! The radiance estimate (W·m⁻²·sr⁻¹) at `x` towards `ωo` from the `k` photons
+//! nearest to `x` (`--gather K`), within the largest radius `r_max`:
+//! `L ≈ Σ f(x, ωo, ωp) Φp w(dp) / (c π r²)`, `r` the distance of the farthest
+//! photon used (or `r_max` when fewer than `k` lie within it), `Φp` a photon's
+//! flux (W), and the filter `w` with its normalisation `c`: box (`w = 1`),
+//! cone (`w = 1 − d/r`, `c = 1/3`) or Gaussian (Jensen's `α`, `β`, with `c`
+//! the 0.531 its weights integrate to over the disc). Photons
+//! farther from the tangent plane than a quarter of `r` are left out (they lie
+//! on another surface, in a corner).
+//!
+//! The method is consistent in the limit of many photons and a shrinking
+//! radius; at a fixed count it is biased (blurred), and the bias falls as the
+//! photons grow (a test holds it against the path tracer).
+
+use std::cell::RefCell;
+use std::sync::atomic::AtomicBool;
+
+use luz_math::{Ray, Vec3};
+use luz_scene::Scene;
+
+use crate::bsdf::Bsdf;
+use crate::color::Rgb;
+use crate::integrator::path::PathTracer;
+use crate::integrator::{Integrator, MethodOptions, PathInfo, RayStats, SurfaceAux};
+use crate::lights::Light;
+use crate::material::Closure;
+use crate::photon_map::{Nearest, PhotonMap};
+use crate::photons::{PhotonMaps, PhotonOptions};
+use crate::world::{RayKind, World};
+
+/// Smallest distance of a hit after leaving a surface (as the path tracer).
+const MIN_DEPTH: f64 = 1e-4;
+/// Most vertices of one camera path.
+const MAX_VERTICES: u32 = 1024;
+
+/// The radiance estimate's filter (Jensen 2001, §7.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PhotonFilter {
+    /// Every photon within the radius counts the same.
+    Box,
+    /// Weight `1 − d/r`.
+    #[default]
+    Cone,
+    /// Jensen's Gaussian, normalised over the disc.
+    Gaussian,
+}
+
+impl PhotonFilter {
+    /// The filter called `name`.
+    pub fn parse(name: &str) -> Result<PhotonFilter, String> {
+        match name {
+            "box" => Ok(PhotonFilter::Box),
+            "cone" => Ok(PhotonFilter::Cone),
+            "gaussian" | "gauss" => Ok(PhotonFilter::Gaussian),
+            _ => Err(format!(
+                "unknown photon filter `{name}`: box, cone or gaussian"
+            )),
+        }
+    }
+
+    /// Weight of a photon at squared distance `d2` in a radius² `r2`, and the
+    /// normalisation it is divided by.
+    #[inline]
+    fn weight(self, d2: f64, r2: f64) -> f64 {
+        match self {
+            PhotonFilter::Box => 1.0,
+            PhotonFilter::Cone => 3.0 * (1.0 - (d2 / r2).sqrt()).max(0.0),
+            PhotonFilter::Gaussian => {
+                const ALPHA: f64 = 0.918;
+                const BETA: f64 = 1.953;
+                // Over the disc Jensen's α and β integrate to
+                // α (1 − (1 − 2/β (1 − e^(−β/2))) / (1 − e^(−β))) = 0.531155, not 1.
+                const AREA: f64 = 0.531_154_927;
+                ALPHA * (1.0 - (1.0 - (-BETA * d2 / (2.0 * r2)).exp()) / (1.0 - (-BETA).exp()))
+                    / AREA
+            }
+        }
+    }
+}
+
+/// The photon method's settings.
+#[derive(Clone, Copy, Debug)]
+pub struct PhotonSettings {
+    /// Photons emitted from the lights (`--photons N`).
+    pub photons: usize,
+    /// Photons in each radiance estimate (`--gather K`).
+    pub gather: usize,
+    /// Largest search radius (world units; `None`: a fiftieth of the scene's
+    /// bounding sphere's diameter).
+    pub radius: Option<f64>,
+    /// Final gathering for the global map (`--final-gather on|off`).
+    pub final_gather: bool,
+    /// The estimate's filter (`--photon-filter`).
+    pub filter: PhotonFilter,
+}
+
+impl Default for PhotonSettings {
+    fn default() -> Self {
+        PhotonSettings {
+            photons: 200_000,
+            gather: 64,
+            radius: None,
+            final_gather: true,
+            filter: PhotonFilter::Cone,
+        }
+    }
+}
+
+thread_local! {
+    /// Each thread's search result, reused (no allocation per estimate).
+    static NEAREST: RefCell<Nearest> = RefCell::new(Nearest::with_capacity(256));
+}
+
+/// The photon mapper.
+pub struct PhotonMapper<'a> {
+    path: PathTracer<'a>,
+    world: &'a World,
+    scene: &'a Scene,
+    options: MethodOptions,
+    maps: PhotonMaps,
+    /// Largest search radius, squared.
+    max_r2: f64,
+    summary: Option<String>,
+}
+
+/// The registry's constructor for `photon`.
+pub fn build<'a>(
+    world: &'a World,
+    scene: &'a Scene,
+    options: &MethodOptions,
+) -> Box<dyn Integrator + 'a> {
+    Box::new(PhotonMapper::new(world, scene, *options))
+}
+
+impl<'a> PhotonMapper<'a> {
+    /// A photon mapper; its maps are traced by `prepare`.
+    pub fn new(world: &'a World, scene: &'a Scene, options: MethodOptions) -> PhotonMapper<'a> {
+        let path = PathTracer::new(world, scene, options, false);
+        let r = options
+            .photon
+            .radius
+            .unwrap_or(path.lights().bounds.1 / 25.0)
+            .max(1e-9);
+        PhotonMapper {
+            path,
+            world,
+            scene,
+            options,
+            maps: PhotonMaps::default(),
+            max_r2: r * r,
+            summary: None,
+        }
+    }
+
+    /// The traced maps.
+    pub fn maps(&self) -> &PhotonMaps {
+        &self.maps
+    }
+
+    /// The radiance estimate of `map` with this method's settings.
+    fn estimate(&self, map: &PhotonMap, p: Vec3, wo: Vec3, bsdf: &Bsdf, bounces: u32) -> Rgb {
+        let o = &self.options.photon;
+        radiance_estimate(map, p, wo, bsdf, o.gather, self.max_r2, o.filter, bounces)
+    }
+
+    /// Direct light at `p` (towards `wo`, through `bsdf`) from one light picked
+    /// by power: W·m⁻²·sr⁻¹.
+    fn direct(
+        &self,
+        bsdf: &Bsdf,
+        p: Vec3,
+        wo: Vec3,
+        time: f64,
+        stats: &mut RayStats,
+        info: &mut PathInfo,
+    ) -> Rgb {
+        let lights = self.path.lights();
+        let Some((i, pick)) = lights.pick(info.rng.next_f64()) else {
+            return Rgb::BLACK;
+        };
+        let u = info.next_2d();
+        let Some(s) = lights.lights[i].sample_li(self.world, self.scene, p, u) else {
+            return Rgb::BLACK;
+        };
+        if s.pdf <= 0.0 || s.li.is_black() {
+            return Rgb::BLACK;
+        }
+        let f = bsdf.eval(wo, s.wi) * s.wi.dot(bsdf.frame.n).abs();
+        if f.is_black() {
+            return Rgb::BLACK;
+        }
+        let shadowless = matches!(&lights.lights[i], Light::Pov(l) if l.shadowless);
+        let vis = if shadowless {
+            Rgb::WHITE
+        } else {
+            self.path.transmittance(p, s.wi, s.distance, time, stats)
+        };
+        f * s.li * vis / (pick * s.pdf)
+    }
+}
+
+impl Integrator for PhotonMapper<'_> {
+    fn prepare(&mut self, cancel: &AtomicBool) -> Result<(), String> {
+        let opts = PhotonOptions {
+            count: self.options.photon.photons,
+            max_depth: self.options.max_depth,
+        };
+        self.maps = crate::photons::trace(self.world, self.scene, opts, cancel)?;
+        self.summary = Some(format!(
+            "photons: {} traced, {} in the caustic map, {} in the global map; estimates of {} photons within {:.4}",
+            self.maps.emitted,
+            self.maps.caustic.len(),
+            self.maps.global.len(),
+            self.options.photon.gather,
+            self.max_r2.sqrt()
+        ));
+        Ok(())
+    }
+
+    fn prepare_summary(&self) -> Option<String> {
+        self.summary.clone()
+    }
+
+    fn li(&self, camera_ray: &Ray, stats: &mut RayStats, info: &mut PathInfo) -> Rgb {
+        stats.camera += 1;
+        let time = camera_ray.time;
+        info.time = time;
+        let lights = self.path.lights();
+        let final_gather = self.options.photon.final_gather;
+        let mut radiance = Rgb::BLACK;
+        let mut beta = Rgb::WHITE;
+        let mut ray = *camera_ray;
+        let mut kind = RayKind::Camera;
+        let mut t_min = 1e-6;
+        let mut depth = 0u32;
+        let mut eta_scale = 1.0f64;
+        // Non-delta bounces taken: 0 on the camera's specular chain, 1 on a
+        // final-gather ray's.
+        let mut diffuse = 0u32;
+        // The last scattering was by a delta lobe (or the camera).
+        let mut delta = true;
+        let mut c = Closure::black();
+        for _ in 0..MAX_VERTICES {
+            let Some((hit, n_out)) = self
+                .path
+                .surfaces
+                .intersect(&ray, t_min, f64::INFINITY, kind)
+            else {
+                stats.stops[0] += 1;
+                // The environment seen directly or through mirrors and glass; found
+                // otherwise it is direct light (or, after a gather, a caustic).
+                if delta && diffuse == 0 {
+                    if let Some(e) = lights.environment {
+                        if let Light::Environment(env) = &lights.lights[e as usize] {
+                            radiance += beta * env.le(self.scene, ray.direction);
+                        }
+                    }
+                }
+                break;
+            };
+            info.max_level = info.max_level.max(depth + 1);
+            let p = ray.at(hit.t);
+            let wo = -ray.direction;
+            self.path.closure_at(&mut c, &hit, p, wo, n_out);
+            if delta && diffuse == 0 && !c.emission.is_black() {
+                radiance += beta * c.emission;
+            }
+            let crossing = c
+                .bsdf
+                .lobes()
+                .iter()
+                .all(|l| matches!(l, crate::bsdf::Lobe::Passthrough { .. }));
+            if depth + 1 >= self.options.max_depth && !crossing {
+                stats.stops[2] += 1;
+                break;
+            }
+            let bsdf = &c.bsdf;
+            if bsdf.has_smooth() {
+                // Segments so far: depth + 1; a photon of b bounces adds b + 1.
+                let bounces = self.options.max_depth.saturating_sub(depth + 2);
+                radiance += beta * self.direct(bsdf, p, wo, time, stats, info);
+                if diffuse == 0 {
+                    radiance += beta * self.estimate(&self.maps.caustic, p, wo, bsdf, bounces);
+                }
+                if diffuse == 1 || !final_gather {
+                    // What came back along the gather ray: the global map
+                    // (every photon after a bounce, caustics among them).
+                    radiance += beta * self.estimate(&self.maps.global, p, wo, bsdf, bounces);
+                    break;
+                }
+            }
+            let u_lobe = info.rng.next_f64();
+            let u = info.next_2d();
+            let Some(bs) = bsdf.sample(wo, u_lobe, u) else {
+                stats.stops[1] += 1;
+                break;
+            };
+            beta *= bs.weight;
+            if beta.is_black() || !beta.is_finite() {
+                stats.stops[1] += 1;
+                break;
+            }
+            kind = if bs.wi.dot(bsdf.ng) < 0.0 {
+                stats.transmitted += 1;
+                RayKind::Transmitted
+            } else {
+                stats.reflected += 1;
+                RayKind::Reflected
+            };
+            ray = Ray::at_time(p, bs.wi, time);
+            t_min = MIN_DEPTH;
+            if bs.passthrough {
+                continue;
+            }
+            if !bs.delta {
+                diffuse += 1;
+            }
+            delta = bs.delta;
+            depth += 1;
+            eta_scale *= bs.eta * bs.eta;
+            if depth >= self.options.rr_depth {
+                let q = (beta.max_channel() * eta_scale).min(0.95);
+                if info.rng.next_f64() >= q {
+                    stats.stops[3] += 1;
+                    break;
+                }
+                beta = beta / q;
+            }
+        }
+        if radiance.is_finite() {
+            radiance
+        } else {
+            stats.dropped += 1;
+            Rgb::BLACK
+        }
+    }
+
+    fn first_surface(&self, ray: &Ray, stats: &mut RayStats) -> Option<SurfaceAux> {
+        self.path.first_surface(ray, stats)
+    }
+}
+
+/// The radiance estimate of `map` at `p` towards `wo` through `bsdf`
+/// (W·m⁻²·sr⁻¹) from its `gather` nearest photons within `sqrt(max_r2)` through
+/// `filter`, counting photons that made at most `bounces` bounces (so that
+/// no light path is longer than `--max-depth` allows).
+#[allow(clippy::too_many_arguments)]
+pub fn radiance_estimate(
+    map: &PhotonMap,
+    p: Vec3,
+    wo: Vec3,
+    bsdf: &Bsdf,
+    gather: usize,
+    max_r2: f64,
+    filter: PhotonFilter,
+    bounces: u32,
+) -> Rgb {
+    if map.is_empty() || bounces == 0 {
+        return Rgb::BLACK;
+    }
+    let k = gather.max(1);
+    NEAREST.with(|cell| {
+        let mut near = cell.borrow_mut();
+        map.nearest(
+            [p.x as f32, p.y as f32, p.z as f32],
+            k,
+            max_r2 as f32,
+            &mut near,
+        );
+        if near.found.is_empty() {
+            return Rgb::BLACK;
+        }
+        let r2 = if near.found.len() == k {
+            f64::from(near.found[0].0).max(1e-30)
+        } else {
+            max_r2
+        };
+        let n = bsdf.ng;
+        let plane = 0.0625 * r2;
+        let mut sum = Rgb::BLACK;
+        for &(d2, i) in &near.found {
+            let ph = &map.photons()[i as usize];
+            if u32::from(ph.bounces) > bounces {
+                continue;
+            }
+            let q = Vec3::new(
+                f64::from(ph.position[0]),
+                f64::from(ph.position[1]),
+                f64::from(ph.position[2]),
+            );
+            let off = (q - p).dot(n);
+            if off * off > plane {
+                continue;
+            }
+            let wi = ph.incoming();
+            let wi = Vec3::new(f64::from(wi[0]), f64::from(wi[1]), f64::from(wi[2]));
+            let f = bsdf.eval(wo, wi);
+            if f.is_black() {
+                continue;
+            }
+            let power = ph.power();
+            let phi = Rgb::new(
+                f64::from(power[0]),
+                f64::from(power[1]),
+                f64::from(power[2]),
+            );
+            sum += f * phi * filter.weight(f64::from(d2), r2);
+        }
+        sum / (std::f64::consts::PI * r2)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bsdf::Lobe;
+    use crate::photon_map::Photon;
+
+    /// Photons of flux Φ on a square grid of spacing `h` in the plane z = 0,
+    /// all arriving straight down: the irradiance is E = Φ/h², and a white
+    /// Lambertian surface sends L = E/π. Every filter's estimate finds it
+    /// within 3 % away from the edges, and photons of too many bounces or
+    /// under the surface count for nothing.
+    #[test]
+    fn every_filter_estimates_a_uniform_irradiance() {
+        let (h, phi) = (0.01f64, 0.002f64);
+        let mut photons = Vec::new();
+        for i in -100..=100 {
+            for j in -100..=100 {
+                let p = [(f64::from(i) * h) as f32, (f64::from(j) * h) as f32, 0.0];
+                photons.push(Photon::new(p, [phi as f32; 3], [0.0, 0.0, 1.0]).with_bounces(2));
+            }
+        }
+        let map = PhotonMap::build(photons);
+        let n = Vec3::new(0.0, 0.0, 1.0);
+        let mut bsdf = Bsdf::new(n, n);
+        bsdf.add(Lobe::Diffuse { albedo: Rgb::WHITE });
+        bsdf.finish();
+        let expected = phi / (h * h) / std::f64::consts::PI;
+        let wo = Vec3::new(0.3, 0.1, 0.9).normalize();
+        let p = Vec3::new(0.0013, -0.0021, 0.0);
+        for filter in [
+            PhotonFilter::Box,
+            PhotonFilter::Cone,
+            PhotonFilter::Gaussian,
+        ] {
+            for k in [50, 200] {
+                let l = radiance_estimate(&map, p, wo, &bsdf, k, 1.0, filter, 8);
+                let err = (l.r - expected).abs() / expected;
+                assert!(err < 0.03, "{filter:?}, k {k}: {} against {expected}", l.r);
+            }
+            // Photons of more bounces than allowed are left out.
+            let l = radiance_estimate(&map, p, wo, &bsdf, 50, 1.0, filter, 1);
+            assert!(l.is_black(), "{filter:?}: {l:?}");
+        }
+        // Seen from below, the surface's photons (all from above) count nothing.
+        let below = Vec3::new(0.0, 0.0, -1.0);
+        let mut under = Bsdf::new(below, below);
+        under.add(Lobe::Diffuse { albedo: Rgb::WHITE });
+        under.finish();
+        let l = radiance_estimate(&map, p, -wo, &under, 50, 1.0, PhotonFilter::Cone, 8);
+        assert!(l.is_black(), "{l:?}");
+    }
+}
