@@ -458,7 +458,8 @@ impl Parser {
                         obj.object.bounded_by = Some(Box::new(b));
                     }
                 }
-                "photons" | "radiosity" => self.skip_braced(k)?,
+                "photons" => obj.object.photons = self.parse_object_photons(obj.object.photons)?,
+                "radiosity" => self.skip_braced(k)?,
                 "inside_vector" => {
                     self.parse_vector()?;
                 }
@@ -498,6 +499,53 @@ impl Parser {
             span,
             format!("unknown keyword or undeclared identifier `{k}` in {context}{hint}"),
         )
+    }
+
+    /// An object's `photons { target [m] refraction B reflection B collect B
+    /// pass_through [B] split_union B }`, over what it had.
+    fn parse_object_photons(
+        &mut self,
+        mut p: luz_scene::ObjectPhotons,
+    ) -> PResult<luz_scene::ObjectPhotons> {
+        self.expect("{", "after photons")?;
+        while let Some((t, k)) = self.next_block_word("expected a photons setting or `}`")? {
+            match &*k {
+                "target" => {
+                    let m = if self.starts_expression()? {
+                        self.parse_float()?
+                    } else {
+                        1.0
+                    };
+                    p.target = (m > 0.0).then_some(m);
+                }
+                "refraction" => p.refraction = Some(self.parse_float()? != 0.0),
+                "reflection" => p.reflection = Some(self.parse_float()? != 0.0),
+                "collect" => p.no_collect = self.parse_float()? == 0.0,
+                "pass_through" => p.pass_through = self.parse_optional_bool()?,
+                "split_union" => {
+                    self.parse_float()?;
+                }
+                _ => return Err(self.unknown_in(t.span, &k, "photons")),
+            }
+        }
+        Ok(p)
+    }
+
+    /// A light's `photons { refraction B reflection B area_light [B] }`.
+    fn parse_light_photons(
+        &mut self,
+        mut p: luz_scene::LightPhotons,
+    ) -> PResult<luz_scene::LightPhotons> {
+        self.expect("{", "after photons")?;
+        while let Some((t, k)) = self.next_block_word("expected a photons setting or `}`")? {
+            match &*k {
+                "refraction" => p.refraction = Some(self.parse_float()? != 0.0),
+                "reflection" => p.reflection = Some(self.parse_float()? != 0.0),
+                "area_light" => p.area_light = self.parse_optional_bool()?,
+                _ => return Err(self.unknown_in(t.span, &k, "photons")),
+            }
+        }
+        Ok(p)
     }
 
     /// `on`/`off`/a float after a flag keyword, if one follows.
@@ -1240,6 +1288,7 @@ impl Parser {
             fade_power: 0.0,
             area: None,
             area_illumination: false,
+            photons: Default::default(),
         })
     }
 
@@ -1355,7 +1404,12 @@ impl Parser {
                     o.transform = o.transform.then(&at);
                     obj.object = o;
                 }
-                "photons" => self.skip_braced(k)?,
+                "photons" => {
+                    let p = self.parse_light_photons(obj.lights[0].photons)?;
+                    for l in &mut obj.lights {
+                        l.photons = p;
+                    }
+                }
                 _ => return Err(self.unknown_in(t.span, k, "light_source")),
             }
         }

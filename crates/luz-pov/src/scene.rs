@@ -452,6 +452,89 @@ impl Parser {
         Ok(r)
     }
 
+    /// `photons { ... }` in `global_settings`, as POV-Ray 3.7 reads it.
+    fn parse_photon_settings(&mut self) -> PResult<luz_scene::PovPhotons> {
+        self.expect("{", "after photons")?;
+        let mut r = luz_scene::PovPhotons::default();
+        while let Some((t, k)) = self.next_block_word("expected a photons setting or `}`")? {
+            let sp = t.span;
+            match &*k {
+                "spacing" => {
+                    let v = self.parse_float()?;
+                    if v <= 0.0 {
+                        return Err(self.error_at(sp, "photons spacing must be above 0"));
+                    }
+                    r.spacing = v;
+                }
+                "count" => {
+                    let v = self.parse_float()?;
+                    if v < 1.0 {
+                        return Err(self.error_at(sp, "photons count must be at least 1"));
+                    }
+                    r.count = Some(v.min(1e8));
+                }
+                "gather" => {
+                    let a = self.parse_float()?;
+                    self.expect(",", "between gather's two numbers")?;
+                    let b = self.parse_float()?;
+                    if a < 0.0 || b < 0.0 {
+                        return Err(
+                            self.error_at(sp, "photons gather: counts must not be negative")
+                        );
+                    }
+                    r.gather_min = a.min(1e6) as u32;
+                    r.gather_max = b.min(1e6) as u32;
+                }
+                "jitter" => r.jitter = self.parse_float()?,
+                "autostop" => r.autostop = self.parse_float()?,
+                "expand_thresholds" => {
+                    r.expand_tolerance = self.parse_float()?.max(0.0);
+                    self.expect(",", "between expand_thresholds' two numbers")?;
+                    r.expand_min = self.parse_float()?.clamp(0.0, 1e6) as u32;
+                }
+                "max_trace_level" => {
+                    r.max_trace_level = Some(self.parse_float()?.clamp(1.0, 256.0) as u32)
+                }
+                "adc_bailout" => r.adc_bailout = Some(self.parse_float()?),
+                "radius" => {
+                    // radius [surface [, multiplier [, media [, media multiplier]]]];
+                    // an empty place keeps the automatic value.
+                    let mut place = 0;
+                    loop {
+                        if self.starts_expression()? {
+                            let v = self.parse_float()?;
+                            match place {
+                                0 => r.radius = (v > 0.0).then_some(v),
+                                1 => r.radius_multiplier = v.max(1e-6),
+                                _ => {}
+                            }
+                        }
+                        place += 1;
+                        if place >= 4 || !self.eat(",")? {
+                            break;
+                        }
+                    }
+                }
+                "media" => {
+                    r.media_max_steps = self.parse_float()?.clamp(0.0, 1e6) as u32;
+                    if self.eat(",")? {
+                        let f = self.parse_float()?;
+                        if f <= 0.0 {
+                            return Err(
+                                self.error_at(sp, "photons media: the factor must be above 0")
+                            );
+                        }
+                        r.media_factor = f;
+                    }
+                }
+                "save_file" => r.save_file = Some(self.parse_string()?.to_string()),
+                "load_file" => r.load_file = Some(self.parse_string()?.to_string()),
+                _ => return Err(self.unknown_in(sp, &k, "photons")),
+            }
+        }
+        Ok(r)
+    }
+
     fn parse_global_settings(&mut self, scene: &mut Scene) -> PResult<()> {
         self.expect("{", "after global_settings")?;
         loop {
@@ -499,11 +582,8 @@ impl Parser {
                     scene.settings.radiosity = Some(r);
                 }
                 "photons" => {
-                    self.skip_braced(k)?;
-                    self.warn_once(
-                        t.span,
-                        format!("global_settings {{ {k} }} is parsed but not computed yet"),
-                    );
+                    let r = self.parse_photon_settings()?;
+                    scene.settings.photons = Some(r);
                 }
                 _ => return Err(self.unknown_in(t.span, k, "global_settings")),
             }

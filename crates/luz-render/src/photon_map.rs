@@ -112,12 +112,37 @@ pub fn encode_direction(d: [f32; 3]) -> (u8, u8) {
     (theta, phi)
 }
 
-/// The unit vector at the middle of a (θ, φ) step.
+/// The unit vector at the middle of a (θ, φ) step (from tables of the 256
+/// steps' sines and cosines, as Jensen's photon maps do).
+#[inline]
 pub fn decode_direction(theta: u8, phi: u8) -> [f32; 3] {
-    let t = (f32::from(theta) + 0.5) * (std::f32::consts::PI / 256.0);
-    let p = (f32::from(phi) + 0.5) * (std::f32::consts::TAU / 256.0);
-    let s = t.sin();
-    [s * p.cos(), s * p.sin(), t.cos()]
+    let t = direction_tables();
+    let (st, ct) = t.theta[usize::from(theta)];
+    let (sp, cp) = t.phi[usize::from(phi)];
+    [st * cp, st * sp, ct]
+}
+
+/// The sines and cosines of the 256 polar and azimuth steps' middles.
+struct DirectionTables {
+    theta: [(f32, f32); 256],
+    phi: [(f32, f32); 256],
+}
+
+fn direction_tables() -> &'static DirectionTables {
+    static TABLES: std::sync::OnceLock<DirectionTables> = std::sync::OnceLock::new();
+    TABLES.get_or_init(|| {
+        let mut t = DirectionTables {
+            theta: [(0.0, 0.0); 256],
+            phi: [(0.0, 0.0); 256],
+        };
+        for i in 0..256 {
+            let a = (i as f32 + 0.5) * (std::f32::consts::PI / 256.0);
+            let b = (i as f32 + 0.5) * (std::f32::consts::TAU / 256.0);
+            t.theta[i] = a.sin_cos();
+            t.phi[i] = b.sin_cos();
+        }
+        t
+    })
 }
 
 /// The photons of a map in a left-balanced kd-tree, heap order.
@@ -155,41 +180,49 @@ impl Nearest {
         self.found.first().map(|e| e.0)
     }
 
+    /// Add a photon: unordered until `k` are there (then made a heap at once),
+    /// afterwards in place of the farthest when nearer.
+    #[inline]
     fn push(&mut self, k: usize, d2: f32, i: u32) {
         let h = &mut self.found;
         if h.len() < k {
             h.push((d2, i));
-            // Sift up.
-            let mut c = h.len() - 1;
-            while c > 0 {
-                let p = (c - 1) / 2;
-                if h[p].0 >= h[c].0 {
-                    break;
-                }
-                h.swap(p, c);
-                c = p;
+            if h.len() == k {
+                self.heapify();
             }
         } else if d2 < h[0].0 {
             h[0] = (d2, i);
-            // Sift down.
-            let n = h.len();
-            let mut p = 0;
-            loop {
-                let (l, r) = (2 * p + 1, 2 * p + 2);
-                let mut m = p;
-                if l < n && h[l].0 > h[m].0 {
-                    m = l;
-                }
-                if r < n && h[r].0 > h[m].0 {
-                    m = r;
-                }
-                if m == p {
-                    break;
-                }
-                h.swap(p, m);
-                p = m;
-            }
+            sift_down(h, 0);
         }
+    }
+
+    /// Make `found` a max-heap on the distance.
+    fn heapify(&mut self) {
+        let n = self.found.len();
+        for p in (0..n / 2).rev() {
+            sift_down(&mut self.found, p);
+        }
+    }
+}
+
+/// Restore the max-heap below `p`.
+#[inline]
+fn sift_down(h: &mut [(f32, u32)], mut p: usize) {
+    let n = h.len();
+    loop {
+        let (l, r) = (2 * p + 1, 2 * p + 2);
+        let mut m = p;
+        if l < n && h[l].0 > h[m].0 {
+            m = l;
+        }
+        if r < n && h[r].0 > h[m].0 {
+            m = r;
+        }
+        if m == p {
+            break;
+        }
+        h.swap(p, m);
+        p = m;
     }
 }
 
@@ -258,7 +291,33 @@ impl PhotonMap {
 
     /// The `k` photons nearest to `p` within `sqrt(max_d2)`, into `out` (its
     /// previous contents dropped); the farthest first.
+    ///
+    /// For large `k` a pilot search for the 8 nearest first guesses the k-th
+    /// distance (as if the photons lay evenly on a surface, doubled), so that
+    /// the heap is not filled with far photons while the bound is still the
+    /// whole radius; where the guess holds fewer than `k`, the search is done
+    /// again within `max_d2`. The result is the same either way.
     pub fn nearest(&self, p: [f32; 3], k: usize, max_d2: f32, out: &mut Nearest) {
+        const PILOT: usize = 8;
+        if k > 2 * PILOT && self.photons.len() > 4 * k {
+            self.search(p, PILOT, max_d2, out);
+            if out.found.len() < PILOT {
+                // Every photon within the radius is there already.
+                return;
+            }
+            let guess = out.found[0].0 * (k as f32 / PILOT as f32) * 2.0;
+            if guess < max_d2 {
+                self.search(p, k, guess, out);
+                if out.found.len() == k {
+                    return;
+                }
+            }
+        }
+        self.search(p, k, max_d2, out);
+    }
+
+    /// [`PhotonMap::nearest`]'s search proper.
+    fn search(&self, p: [f32; 3], k: usize, max_d2: f32, out: &mut Nearest) {
         out.found.clear();
         let n = self.photons.len();
         if k == 0 || n == 0 {
@@ -298,6 +357,9 @@ impl PhotonMap {
             // The nearest far side whose plane is still within the bound.
             loop {
                 if top == 0 {
+                    if out.found.len() < k {
+                        out.heapify();
+                    }
                     return;
                 }
                 top -= 1;

@@ -32,6 +32,8 @@ pub struct Material {
     pub opaque: bool,
     /// The texture seen from inside (`interior_texture`) and its world_from_texture.
     pub interior_texture: Option<(Arc<Texture>, TimedTransform)>,
+    /// The object's `photons { }` (POV-Ray's photon map).
+    pub photons: luz_scene::ObjectPhotons,
 }
 
 impl Material {
@@ -83,6 +85,8 @@ pub struct Flags {
     /// `hollow`: fog is seen inside it (POV-Ray shows no fog to a camera
     /// inside a solid that is not hollow).
     pub hollow: bool,
+    /// `photons { }` (a target of POV-Ray's photons).
+    pub photons: luz_scene::ObjectPhotons,
 }
 
 /// One shape with its transform and material.
@@ -203,6 +207,8 @@ pub enum RayKind {
     Transmitted,
     /// Towards a light.
     Shadow,
+    /// POV-Ray's photons (which meet neither `no_shadow` nor `no_image` objects).
+    Photon,
 }
 
 thread_local! {
@@ -231,6 +237,7 @@ struct Inherited {
     texture: Option<(Arc<Texture>, TimedTransform)>,
     interior_texture: Option<(Arc<Texture>, TimedTransform)>,
     interior: Option<(Interior, u32)>,
+    photons: luz_scene::ObjectPhotons,
 }
 
 impl World {
@@ -258,6 +265,7 @@ impl World {
                 no_image: o.no_image,
                 no_reflection: o.no_reflection,
                 hollow: o.hollow,
+                photons: o.photons,
             };
             b.flatten_top(
                 o,
@@ -266,6 +274,7 @@ impl World {
                     texture: None,
                     interior_texture: None,
                     interior: None,
+                    photons: o.photons,
                 },
                 flags,
                 &mut tops,
@@ -412,6 +421,7 @@ impl World {
             RayKind::Reflected => !f.no_reflection,
             RayKind::Transmitted => true,
             RayKind::Shadow => !f.no_shadow,
+            RayKind::Photon => !f.no_shadow && !f.no_image,
         };
         for t in &self.unbounded {
             if !visible(&t.flags) {
@@ -1018,6 +1028,13 @@ impl Builder {
                         no_image: flags.no_image || c.no_image,
                         no_reflection: flags.no_reflection || c.no_reflection,
                         hollow: flags.hollow || c.hollow,
+                        // POV-Ray's split_union: the union's photon flags go to
+                        // each child that says none of its own.
+                        photons: if c.photons.is_unset() {
+                            flags.photons
+                        } else {
+                            c.photons
+                        },
                     };
                     self.flatten_top(c, &tf, &inh, own, out);
                 }
@@ -1049,6 +1066,11 @@ impl Builder {
             texture,
             interior_texture,
             interior,
+            photons: if o.photons.is_unset() {
+                inh.photons
+            } else {
+                o.photons
+            },
         }
     }
 
@@ -1123,6 +1145,7 @@ impl Builder {
                                     texture_space: tf.clone(),
                                     interior: inh.interior.map_or(Interior::default(), |i| i.0),
                                     interior_id: inh.interior.map_or(0, |i| i.1),
+                                    photons: inh.photons,
                                 };
                                 self.materials.push(m);
                                 (self.materials.len() - 1) as u32
@@ -1166,6 +1189,7 @@ impl Builder {
             texture_space,
             interior,
             interior_id,
+            photons: inh.photons,
         });
         (self.materials.len() - 1) as u32
     }

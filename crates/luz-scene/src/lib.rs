@@ -105,6 +105,106 @@ pub struct GlobalSettings {
     pub version_given: bool,
     /// `radiosity { }`: POV-Ray's irradiance cache in the classic method.
     pub radiosity: Option<PovRadiosity>,
+    /// `photons { }`: POV-Ray's photon map in the classic method.
+    pub photons: Option<PovPhotons>,
+}
+
+/// POV-Ray 3.7's `global_settings { photons { ... } }`, with the defaults its
+/// parser gives once the block is there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PovPhotons {
+    /// `spacing`: the photons' spacing at the targets (world units).
+    pub spacing: f64,
+    /// `count`: photons wanted; the spacing is worked out from it (`None`: use
+    /// `spacing`).
+    pub count: Option<f64>,
+    /// `gather min, max`: photons an estimate wants at least and uses at most.
+    pub gather_min: u32,
+    /// See `gather_min`.
+    pub gather_max: u32,
+    /// `jitter`: the shooting grid's jitter, a fraction of its step.
+    pub jitter: f64,
+    /// `autostop`: the fraction of a target's cone after which a ring that misses
+    /// the target ends the shooting.
+    pub autostop: f64,
+    /// `expand_thresholds`: the density change accepted when an estimate is
+    /// widened, and the photons that are always enough.
+    pub expand_tolerance: f64,
+    /// See `expand_tolerance`.
+    pub expand_min: u32,
+    /// `max_trace_level` of the photons (`None`: the scene's).
+    pub max_trace_level: Option<u32>,
+    /// `adc_bailout` of the photons (`None`: the scene's).
+    pub adc_bailout: Option<f64>,
+    /// `radius`: the gather radius (`None`: worked out from the photons).
+    pub radius: Option<f64>,
+    /// `radius`'s multiplier of the gather radius.
+    pub radius_multiplier: f64,
+    /// `media max_steps, factor` (0: no media photons).
+    pub media_max_steps: u32,
+    /// See `media_max_steps`.
+    pub media_factor: f64,
+    /// `save_file`: where to write the photon map.
+    pub save_file: Option<String>,
+    /// `load_file`: where to read it from instead of shooting.
+    pub load_file: Option<String>,
+}
+
+impl Default for PovPhotons {
+    fn default() -> Self {
+        PovPhotons {
+            spacing: 1.0,
+            count: None,
+            gather_min: 20,
+            gather_max: 100,
+            jitter: 0.4,
+            autostop: 0.5,
+            expand_tolerance: 0.2,
+            expand_min: 35,
+            max_trace_level: None,
+            adc_bailout: None,
+            radius: None,
+            radius_multiplier: 1.0,
+            media_max_steps: 0,
+            media_factor: 1.0,
+            save_file: None,
+            load_file: None,
+        }
+    }
+}
+
+/// An object's `photons { }`: how POV-Ray's photons treat it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ObjectPhotons {
+    /// `target [multiplier]`: photons are shot at it, at the global spacing
+    /// times the multiplier.
+    pub target: Option<f64>,
+    /// `refraction on|off` (`None`: not said).
+    pub refraction: Option<bool>,
+    /// `reflection on|off` (`None`: not said).
+    pub reflection: Option<bool>,
+    /// `collect off`: it gathers and stores no photons.
+    pub no_collect: bool,
+    /// `pass_through`: photons cross it unbent.
+    pub pass_through: bool,
+}
+
+impl ObjectPhotons {
+    /// Nothing was said.
+    pub fn is_unset(&self) -> bool {
+        *self == ObjectPhotons::default()
+    }
+}
+
+/// A light's `photons { }`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LightPhotons {
+    /// `refraction on|off` (`None`: not said).
+    pub refraction: Option<bool>,
+    /// `reflection on|off` (`None`: not said).
+    pub reflection: Option<bool>,
+    /// `area_light`: photons leave every point of its grid.
+    pub area_light: bool,
 }
 
 /// POV-Ray 3.7's `global_settings { radiosity { ... } }`, with its defaults.
@@ -207,6 +307,7 @@ impl Default for GlobalSettings {
             language_version: 3.7,
             version_given: false,
             radiosity: None,
+            photons: None,
         }
     }
 }
@@ -344,6 +445,8 @@ pub struct Light {
     /// `area_illumination`: diffuse and highlights computed from every point of the
     /// area light, not from its centre only.
     pub area_illumination: bool,
+    /// `photons { }`.
+    pub photons: LightPhotons,
 }
 
 /// Boolean operations of constructive solid geometry.
@@ -493,6 +596,8 @@ pub struct Object {
     pub no_image: bool,
     /// `no_reflection`.
     pub no_reflection: bool,
+    /// `photons { }`.
+    pub photons: ObjectPhotons,
     /// `clipped_by { ... }`: only the parts inside all of these remain.
     pub clipped_by: Vec<Object>,
     /// `bounded_by { ... }` (a hint; `None` when absent).
@@ -517,6 +622,7 @@ impl Object {
             no_shadow: false,
             no_image: false,
             no_reflection: false,
+            photons: ObjectPhotons::default(),
             clipped_by: Vec::new(),
             bounded_by: None,
             motions: Vec::new(),

@@ -991,17 +991,36 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     if let Some(f) = &save_to {
         streams::check_writable(args, f)?;
     }
+    // A file that does not fit is a warning, and the work is done instead.
+    let warn_unused = |f: &std::path::Path, what: &str, why: String, instead: &str| {
+        if !args.quiet && args.warning_console {
+            eprintln!(
+                "luz: warning: {what} {} is not used ({why}); {instead}",
+                f.display()
+            );
+        }
+    };
     if let Some(f) = &load_from {
-        let loaded = std::fs::read(f)
+        if let Err(why) = std::fs::read(f)
             .map_err(|e| e.to_string())
-            .and_then(|b| integrator.load_state(&b));
-        if let Err(why) = loaded {
-            if !args.quiet && args.warning_console {
-                eprintln!(
-                    "luz: warning: the radiosity cache {} is not used ({why}); computing it",
-                    f.display()
-                );
-            }
+            .and_then(|b| integrator.load_state(&b))
+        {
+            warn_unused(f, "the radiosity cache", why, "computing it");
+        }
+    }
+    // POV-Ray's photon map: `load_file` instead of shooting, `save_file` after.
+    let pov_photons = scene.settings.photons.as_ref();
+    let photons_to = pov_photons.and_then(|p| in_scene(&p.save_file));
+    let photons_from = pov_photons.and_then(|p| in_scene(&p.load_file));
+    if let Some(f) = &photons_to {
+        streams::check_writable(args, f)?;
+    }
+    if let Some(f) = &photons_from {
+        if let Err(why) = std::fs::read(f)
+            .map_err(|e| e.to_string())
+            .and_then(|b| integrator.load_photons(&b))
+        {
+            warn_unused(f, "the photon map", why, "shooting photons");
         }
     }
     let t_prepare = Instant::now();
@@ -1016,16 +1035,24 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         }
         return Err(e);
     }
-    if let Some(f) = &save_to {
-        if let Some(bytes) = integrator.saved_state() {
+    // What the preparation made, written whole or not at all.
+    let save = |f: &std::path::Path, bytes: Option<Vec<u8>>, what: &str| -> Result<(), String> {
+        if let Some(bytes) = bytes {
             output::replace_whole(f, |tmp| {
                 std::fs::write(tmp, &bytes)
                     .map_err(|e| format!("cannot write {}: {e}", tmp.display()))
             })?;
             if !args.quiet {
-                eprintln!("luz: wrote the radiosity cache {}", f.display());
+                eprintln!("luz: wrote {what} {}", f.display());
             }
         }
+        Ok(())
+    };
+    if let Some(f) = &save_to {
+        save(f, integrator.saved_state(), "the radiosity cache")?;
+    }
+    if let Some(f) = &photons_to {
+        save(f, integrator.saved_photons(), "the photon map")?;
     }
     if let Some(line) = integrator.prepare_summary() {
         if !args.quiet && args.statistic_console {

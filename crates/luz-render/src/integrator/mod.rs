@@ -22,6 +22,7 @@ pub mod hierarchical;
 pub mod hybrid;
 pub mod path;
 pub mod photon;
+pub mod pov_photons;
 pub mod radiosity;
 pub mod whitted;
 
@@ -110,6 +111,17 @@ pub trait Integrator: Send + Sync {
     /// they do not fit.
     fn load_state(&mut self, _bytes: &[u8]) -> Result<(), String> {
         Err("this method keeps no cache".into())
+    }
+
+    /// POV-Ray's photon map that `prepare` made, as bytes (`save_file`), if any.
+    fn saved_photons(&self) -> Option<Vec<u8>> {
+        None
+    }
+
+    /// Use a photon map read from a file (`load_file`) instead of shooting;
+    /// `Err` says why the bytes do not fit.
+    fn load_photons(&mut self, _bytes: &[u8]) -> Result<(), String> {
+        Err("this method uses no POV-Ray photon map".into())
     }
 }
 
@@ -306,6 +318,9 @@ pub struct PathInfo {
     pub rad_depth: u32,
     /// A radiosity sample ray's tree (no highlights, area lights as points, no fog).
     pub rad_ray: bool,
+    /// The surface being lit collects POV-Ray's photons: photon targets that
+    /// refract a light's photons cast full shadows from it.
+    pub photon_shadows: bool,
 }
 
 /// 2D dimensions of the pixel's sampler that a path draws from before it falls

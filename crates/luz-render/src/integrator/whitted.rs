@@ -78,24 +78,24 @@ pub struct Interiors {
 }
 
 impl Interiors {
-    fn last_ior(&self) -> f64 {
+    pub(crate) fn last_ior(&self) -> f64 {
         if self.n == 0 {
             1.0
         } else {
             self.iors[self.n - 1]
         }
     }
-    fn position(&self, id: u32) -> Option<usize> {
+    pub(crate) fn position(&self, id: u32) -> Option<usize> {
         self.ids[..self.n].iter().position(|&i| i == id)
     }
-    fn remove(&mut self, at: usize) {
+    pub(crate) fn remove(&mut self, at: usize) {
         for i in at..self.n - 1 {
             self.ids[i] = self.ids[i + 1];
             self.iors[i] = self.iors[i + 1];
         }
         self.n -= 1;
     }
-    fn push(&mut self, id: u32, ior: f64) {
+    pub(crate) fn push(&mut self, id: u32, ior: f64) {
         if self.n < MAX_INTERIORS {
             self.ids[self.n] = id;
             self.iors[self.n] = ior;
@@ -119,6 +119,26 @@ pub fn build<'a>(
 
 impl Integrator for Whitted<'_> {
     fn prepare(&mut self, cancel: &std::sync::atomic::AtomicBool) -> Result<(), String> {
+        // POV-Ray shoots its photons before the radiosity pretrace (which sees them).
+        self.photons = match self.photons.take() {
+            // Read from `load_file`.
+            Some(m) => Some(m),
+            None => super::pov_photons::shoot(
+                self.world,
+                self.scene,
+                u32::from(self.options.quality),
+                cancel,
+            )?,
+        };
+        self.photon_summary = self.photons.as_ref().map(|m| {
+            format!(
+                "photons: {} shot, {} stored (spacing {:.4}), gather radius {:.4}",
+                m.shot,
+                m.map.len(),
+                m.spacing,
+                m.radius
+            )
+        });
         self.radiosity_pretrace(cancel)
     }
 
@@ -136,6 +156,20 @@ impl Integrator for Whitted<'_> {
         self.irradiance.as_ref().map(|c| c.to_bytes())
     }
 
+    fn saved_photons(&self) -> Option<Vec<u8>> {
+        self.photons.as_ref().map(|m| m.to_bytes())
+    }
+
+    fn load_photons(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let Some(settings) = self.scene.settings.photons.as_ref() else {
+            return Err("the scene has no photons { }".into());
+        };
+        self.photons = Some(super::pov_photons::PovPhotonMap::from_bytes(
+            bytes, settings,
+        )?);
+        Ok(())
+    }
+
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
         let Some(settings) = self.scene.settings.radiosity.clone() else {
             return Err("the scene has no radiosity { }".into());
@@ -147,7 +181,7 @@ impl Integrator for Whitted<'_> {
     }
 
     fn prepare_summary(&self) -> Option<String> {
-        self.irradiance.as_ref().map(|c| {
+        let radiosity = self.irradiance.as_ref().map(|c| {
             format!(
                 "radiosity: {} samples cached by the pretrace ({:?} by depth; {} passes, count {}, error_bound {}, recursion_limit {})",
                 c.len(),
@@ -157,7 +191,11 @@ impl Integrator for Whitted<'_> {
                 c.settings.error_bound,
                 c.settings.recursion_limit
             )
-        })
+        });
+        match (self.photon_summary.clone(), radiosity) {
+            (Some(a), Some(b)) => Some(format!("{a}; {b}")),
+            (a, b) => a.or(b),
+        }
     }
 }
 
@@ -179,6 +217,10 @@ pub struct Whitted<'a> {
     /// centres, by camera ray (origin and direction bits): the render's own
     /// rays there take them instead of tracing again.
     centres: rustc_hash::FxHashMap<[u64; 7], Vec3>,
+    /// POV-Ray's `photons { }`: the photon map, shot by `prepare`.
+    photons: Option<super::pov_photons::PovPhotonMap>,
+    /// What the photon pass did, for the summary line.
+    photon_summary: Option<String>,
 }
 
 /// Per-layer data kept for the reflection rays.
@@ -207,6 +249,8 @@ impl<'a> Whitted<'a> {
             irradiance: None,
             preloaded: None,
             centres: Default::default(),
+            photons: None,
+            photon_summary: None,
         }
     }
 
@@ -599,6 +643,12 @@ impl<'a> Whitted<'a> {
         let keep_ambient = self.irradiance.is_none()
             || !(settings.version_given && settings.language_version >= 3.7 - 1e-9);
         let adc = self.adc_bailout(info);
+        // POV-Ray's photons: gathered once per hit (at the raw normal), used
+        // by every layer that shows diffuse light or highlights.
+        let collects = self.photons.is_some() && !material.photons.no_collect;
+        let photon_shadows = std::mem::replace(&mut info.photon_shadows, collects);
+        let mut photon_gather: Option<Option<f64>> = None;
+        let mut near = PHOTON_NEAR.with(|c| std::mem::take(&mut *c.borrow_mut()));
         for (li, layer) in layers.rev().enumerate() {
             if trans <= settings.adc_bailout {
                 break;
@@ -670,6 +720,15 @@ impl<'a> Whitted<'a> {
                 }
                 local += c.rgb.mul_elem(f.emission) * att;
                 local += self.direct_light(p, d, ln, &c, f, att, stats, info);
+                if let (true, Some(pm)) = (collects, &self.photons) {
+                    if f.diffuse != 0.0 || f.specular != 0.0 || f.phong != 0.0 {
+                        let r2 = *photon_gather.get_or_insert_with(|| pm.gather(p, n, &mut near));
+                        if let Some(r2) = r2 {
+                            local +=
+                                photon_light(pm, &near, r2, d, n, ln, &c, f, att, info.rad_ray);
+                        }
+                    }
+                }
             }
             result += local.mul_elem(fil_col);
             fil_col = fil_col.mul_elem(c.rgb * c.filter + Vec3::splat(c.transmit));
@@ -683,6 +742,8 @@ impl<'a> Whitted<'a> {
                 .min(1.0);
         }
 
+        info.photon_shadows = photon_shadows;
+        PHOTON_NEAR.with(|c| *c.borrow_mut() = near);
         let n = top_n.unwrap_or(n);
         let mut total_internal = false;
         let mut secondary = false;
@@ -855,11 +916,7 @@ impl<'a> Whitted<'a> {
         // A radiosity sample ray sees no highlights (POV-Ray's `IsRadiosityRay`).
         let plain;
         let f = if info.rad_ray {
-            plain = Finish {
-                phong: 0.0,
-                specular: 0.0,
-                ..*f
-            };
+            plain = without_highlights(f);
             &plain
         } else {
             f
@@ -871,6 +928,8 @@ impl<'a> Whitted<'a> {
             let Some((ldir, ldist)) = light_ray(light, light.position, p) else {
                 continue;
             };
+            // Photon targets that refract this light's photons block it outright.
+            let block = info.photon_shadows.then_some(light.photons.refraction);
             let lc = light.color * attenuate(light, ldir, ldist);
             if lc == Vec3::ZERO {
                 continue;
@@ -898,12 +957,14 @@ impl<'a> Whitted<'a> {
             if let Some(a) = area {
                 if light.area_illumination {
                     // Every point of the light shades the surface on its own.
-                    out += self.area_light(p, light, &a, ldir, lc, stats, info, |dir, col| {
-                        light_terms(dir, col, d, n, c, f, att, false)
-                    });
+                    out +=
+                        self.area_light(p, light, &a, ldir, lc, block, stats, info, |dir, col| {
+                            light_terms(dir, col, d, n, c, f, att, false)
+                        });
                     continue;
                 }
-                let shadowed = self.area_light(p, light, &a, ldir, lc, stats, info, |_, col| col);
+                let shadowed =
+                    self.area_light(p, light, &a, ldir, lc, block, stats, info, |_, col| col);
                 if shadowed != Vec3::ZERO {
                     out += light_terms(ldir, shadowed, d, n, c, f, att, false);
                 }
@@ -912,7 +973,7 @@ impl<'a> Whitted<'a> {
             let lc = if light.shadowless || self.options.quality < 4 {
                 lc
             } else {
-                self.shadow(p, ldir, ldist, lc, stats, info.time)
+                self.shadow(p, ldir, ldist, lc, block, stats, info.time)
             };
             if lc != Vec3::ZERO {
                 out += light_terms(ldir, lc, d, n, c, f, att, light.shadowless);
@@ -936,6 +997,7 @@ impl<'a> Whitted<'a> {
         a: &AreaLight,
         to_center: Vec3,
         lc: Vec3,
+        photon_block: Option<Option<bool>>,
         stats: &mut RayStats,
         info: &mut PathInfo,
         value: impl Fn(Vec3, Vec3) -> Vec3,
@@ -988,7 +1050,17 @@ impl<'a> Whitted<'a> {
                         let time = info.time;
                         value(
                             dir,
-                            self.shadow_cached(p, dir, dist, lc, stats, &mut hint, time, among),
+                            self.shadow_cached(
+                                p,
+                                dir,
+                                dist,
+                                lc,
+                                photon_block,
+                                stats,
+                                &mut hint,
+                                time,
+                                among,
+                            ),
                         )
                     }
                     None => Vec3::ZERO,
@@ -1004,17 +1076,19 @@ impl<'a> Whitted<'a> {
     }
 
     /// Light arriving at `p` from a light `ldist` away along `ldir`, through filtering surfaces.
+    #[allow(clippy::too_many_arguments)]
     fn shadow(
         &self,
         p: Vec3,
         ldir: Vec3,
         ldist: f64,
         lc: Vec3,
+        block: Option<Option<bool>>,
         stats: &mut RayStats,
         time: f64,
     ) -> Vec3 {
         let mut hint = crate::world::NO_HINT;
-        self.shadow_cached(p, ldir, ldist, lc, stats, &mut hint, time, None)
+        self.shadow_cached(p, ldir, ldist, lc, block, stats, &mut hint, time, None)
     }
 
     /// [`Whitted::shadow`] with a shadow cache: `hint` is the object that blocked the
@@ -1027,6 +1101,7 @@ impl<'a> Whitted<'a> {
         ldir: Vec3,
         ldist: f64,
         mut lc: Vec3,
+        block: Option<Option<bool>>,
         stats: &mut RayStats,
         hint: &mut u32,
         time: f64,
@@ -1059,6 +1134,14 @@ impl<'a> Whitted<'a> {
             };
             let q = ray.at(hit.t);
             let material = self.world.material(&hit);
+            if let Some(light_refraction) = block {
+                let op = material.photons;
+                if op.target.is_some()
+                    && super::pov_photons::allowed(light_refraction, op.refraction)
+                {
+                    return Vec3::ZERO;
+                }
+            }
             let (_, tp) = material.texture_at(q, time, false);
             let interior = &material.interior;
             // POV-Ray's `ComputeShadowTexture`: faked caustics brighten light crossing
@@ -1101,6 +1184,8 @@ impl<'a> Whitted<'a> {
 }
 
 thread_local! {
+    /// Per-thread buffer of the photons gathered at one hit.
+    static PHOTON_NEAR: std::cell::RefCell<crate::photon_map::Nearest> = std::cell::RefCell::new(crate::photon_map::Nearest::default());
     /// Per-thread list of the objects that can shadow one shading point from an area light.
     static SHADOW_CANDIDATES: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
     /// Per-thread cache of an area light's point values at one shading point.
@@ -1150,7 +1235,7 @@ fn block(
 /// Diffuse, phong and specular of one light arriving along `ldir` with colour `lc`
 /// (highlights left out for shadowless lights, as POV-Ray does).
 #[allow(clippy::too_many_arguments)]
-fn light_terms(
+pub(crate) fn light_terms(
     ldir: Vec3,
     lc: Vec3,
     d: Vec3,
@@ -1206,6 +1291,53 @@ fn light_terms(
     out
 }
 
+/// POV-Ray's photons at a hit: each gathered photon a light of its power
+/// (divided by `max(N·L, 0.1)` at the raw normal `n`) from its direction,
+/// through the layer's diffuse and highlights at normal `ln`; the sum over
+/// the gather disc's area `π r²`.
+#[allow(clippy::too_many_arguments)]
+fn photon_light(
+    pm: &super::pov_photons::PovPhotonMap,
+    near: &crate::photon_map::Nearest,
+    r2: f64,
+    d: Vec3,
+    n: Vec3,
+    ln: Vec3,
+    c: &Color,
+    f: &Finish,
+    att: f64,
+    rad_ray: bool,
+) -> Vec3 {
+    let plain;
+    let f = if rad_ray {
+        plain = without_highlights(f);
+        &plain
+    } else {
+        f
+    };
+    let photons = pm.map.photons();
+    let mut sum = Vec3::ZERO;
+    for &(_, i) in &near.found {
+        let ph = &photons[i as usize];
+        let l = ph.incoming();
+        let l = Vec3::new(f64::from(l[0]), f64::from(l[1]), f64::from(l[2]));
+        let pw = ph.power();
+        let pw = Vec3::new(f64::from(pw[0]), f64::from(pw[1]), f64::from(pw[2]));
+        let k = n.dot(l).clamp(0.1, 1.0);
+        sum += light_terms(l, pw / k, d, ln, c, f, att, false);
+    }
+    sum / (std::f64::consts::PI * r2)
+}
+
+/// The finish without phong and specular (what a radiosity sample ray sees).
+fn without_highlights(f: &Finish) -> Finish {
+    Finish {
+        phong: 0.0,
+        specular: 0.0,
+        ..*f
+    }
+}
+
 /// The layers of a texture, bottom first.
 pub(crate) fn texture_layers(t: &Texture) -> impl DoubleEndedIterator<Item = &Texture> {
     std::iter::once(t).chain(t.layers.iter())
@@ -1218,7 +1350,7 @@ fn reflect_direction(d: Vec3, n: Vec3) -> Vec3 {
 }
 
 /// Interior fading over a distance.
-fn fade(distance: f64, power: f64, color: Vec3, dist: f64) -> Vec3 {
+pub(crate) fn fade(distance: f64, power: f64, color: Vec3, dist: f64) -> Vec3 {
     if power >= 1000.0 {
         (Vec3::ONE - color).map(|c| (-c * dist / distance).exp())
     } else {
@@ -1227,13 +1359,13 @@ fn fade(distance: f64, power: f64, color: Vec3, dist: f64) -> Vec3 {
 }
 
 /// The approximate Fresnel term POV-Ray uses to tint metallic highlights.
-fn metallic_fresnel(cos: f64) -> f64 {
+pub(crate) fn metallic_fresnel(cos: f64) -> f64 {
     let x = cos.clamp(-1.0, 1.0).acos() / std::f64::consts::FRAC_PI_2;
     (0.014567225 / ((x - 1.12) * (x - 1.12)) - 0.011612903).clamp(0.0, 1.0)
 }
 
 /// The reflection colour of a finish at incidence `cos_i`, or `None` when it does not reflect.
-fn reflectivity(
+pub(crate) fn reflectivity(
     f: &Finish,
     cos_i: f64,
     entering: bool,

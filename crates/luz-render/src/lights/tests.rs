@@ -294,6 +294,7 @@ fn point_and_spot_emission_directions_are_uniform_by_chi_square() {
         fade_power: 0.0,
         area: None,
         area_illumination: false,
+        photons: Default::default(),
     };
     let mut rng = SampleRng::from_seed(77);
     let mut counts = vec![0u64; 256];
@@ -355,6 +356,7 @@ fn a_pov_light_gives_the_classic_tracers_direct_light() {
         fade_power: 0.0,
         area: None,
         area_illumination: false,
+        photons: Default::default(),
     };
     let scene = Scene::default();
     let world = World::build(&scene);
@@ -393,6 +395,7 @@ fn area_light_points_and_emission_rays_are_uniform_by_chi_square() {
                 orient: false,
             }),
             area_illumination: false,
+            photons: Default::default(),
         };
         let l = Light::Pov(light);
         let mut rng = SampleRng::from_seed(90 + u64::from(circular));

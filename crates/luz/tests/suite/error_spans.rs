@@ -909,9 +909,17 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
     ),
     // objects.rs `skip_rest_of_block` (the caret under the `{` left open).
     (
+        "object_radiosity_never_closed",
+        "sphere { 0, 1 radiosity {\n",
+        "end of file inside radiosity { }: a `}` is missing: this `{` is never closed",
+        1,
+        25,
+    ),
+    // objects.rs `parse_object_photons`: the block left open.
+    (
         "photons_never_closed",
         "sphere { 0, 1 photons {\n",
-        "end of file inside photons { }: a `}` is missing: this `{` is never closed",
+        "expected a photons setting or `}`, found the end of the file: this `{` is never closed",
         1,
         23,
     ),

@@ -252,3 +252,47 @@ fn photon_method_gives_the_same_bytes_on_any_thread_count() {
     assert_eq!(files[0], files[1], "1 and 2 threads differ");
     assert_eq!(files[0], files[2], "1 and 3 threads differ");
 }
+
+/// POV-Ray's `photons { save_file }` writes the photon map and `load_file`
+/// renders from it instead of shooting: the same bytes as shooting again; a
+/// damaged file is a warning, and the photons are shot.
+#[test]
+fn povray_photon_map_saved_and_loaded_gives_the_same_image() {
+    let dir = scratch("photon-files");
+    let base = "#version 3.7;\nglobal_settings { assumed_gamma 1 photons { count 20000 FILE } }\n\
+        camera { location <0, 3, -5> look_at 0 }\n\
+        light_source { <2, 5, -1> rgb 1 photons { refraction on } }\n\
+        sphere { <0, 1, 0>, 0.8 pigment { rgbf 1 } interior { ior 1.5 } photons { target collect off } }\n\
+        plane { y, 0 pigment { rgb 0.8 } }\n";
+    let render = |name: &str, file: &str| -> (Vec<u8>, String) {
+        let scene = dir.join(format!("{name}.pov"));
+        std::fs::write(&scene, base.replace("FILE", file)).unwrap();
+        let out = dir.join(format!("{name}.png"));
+        let o = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "80",
+            "--height",
+            "60",
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (std::fs::read(&out).unwrap(), stderr(&o))
+    };
+    let (shot, _) = render("shot", "");
+    let (saved, msg) = render("save", "save_file \"map.ph\"");
+    assert!(msg.contains("wrote the photon map"), "{msg}");
+    assert!(dir.join("map.ph").is_file());
+    let (loaded, _) = render("load", "load_file \"map.ph\"");
+    assert_eq!(shot, saved, "saving changed the image");
+    assert_eq!(shot, loaded, "the loaded map renders differently");
+    std::fs::write(dir.join("bad.ph"), b"LUZPHOT1 but not much more").unwrap();
+    let (bad, msg) = render("bad", "load_file \"bad.ph\"");
+    assert!(msg.contains("is not used"), "{msg}");
+    assert_eq!(
+        shot, bad,
+        "a damaged file should leave the shooting as it was"
+    );
+}

@@ -100,6 +100,116 @@ fn whitted_antialiased_matches_povray() {
     );
 }
 
+/// Render `scene` (run in `folder`) by POV-Ray and by luz at 320 × 240 into
+/// `dir` as NAME.pov.png and NAME.luz.png; the mean FLIP between them.
+fn flip_povray_and_luz_320(
+    povray: &Path,
+    includes: &Path,
+    folder: &Path,
+    scene: &Path,
+    dir: &Path,
+    name: &str,
+    povray_extra: &[&str],
+) -> f32 {
+    let pov_out = dir.join(format!("{name}.pov.png"));
+    let mut args = vec![
+        format!("+I{}", scene.display()),
+        format!("+O{}", pov_out.display()),
+        format!("+L{}", includes.display()),
+        "+W320".into(),
+        "+H240".into(),
+        "-D".into(),
+        "-V".into(),
+    ];
+    args.extend(povray_extra.iter().map(|a| a.to_string()));
+    let o = std::process::Command::new(povray)
+        .current_dir(folder)
+        .args(&args)
+        .output()
+        .expect("povray runs");
+    assert!(
+        pov_out.is_file(),
+        "povray failed on {}: {}",
+        scene.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let luz_out = dir.join(format!("{name}.luz.png"));
+    let o = crate::common::luz()
+        .current_dir(folder)
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "320",
+            "--height",
+            "240",
+            "--include-path",
+            includes.to_str().unwrap(),
+            "--output",
+            luz_out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "luz failed on {}: {}",
+        scene.display(),
+        stderr(&o)
+    );
+    flip_pngs(&pov_out, &luz_out).mean
+}
+
+/// POV-Ray's `photons { }` in the classic method: a glass sphere's refracted
+/// caustic and a gold ring's reflected one, with the full shadow POV-Ray gives
+/// a photon target (measured 0.031; 0.105 without photons).
+#[test]
+fn caustics_match_povray() {
+    check("caustics", "caustics.povray", &[], 0.05);
+}
+
+#[test]
+fn caustics_antialiased_match_povray() {
+    check(
+        "caustics",
+        "caustics.povray.aa",
+        &["--antialias", "0.3", "--aa-method", "2", "--aa-depth", "3"],
+        0.05,
+    );
+}
+
+/// POV-Ray's photon sample scenes whose objects luz has, rendered by POV-Ray
+/// in the same run (320 × 240, no antialiasing): mean FLIP ≤ 0.06 (measured
+/// phot_met_glass 0.008, glasses/glass 0.040).
+#[test]
+fn povrays_photon_scenes_match_povray() {
+    let (Some(povray), Some(scenes), Some(includes)) =
+        (povray_binary(), povray_scenes(), povray_includes())
+    else {
+        return;
+    };
+    let dir = scratch("povray-photon-scenes");
+    let mut worst = Vec::new();
+    for rel in ["lights/phot_met_glass.pov", "incdemo/glasses/glass.pov"] {
+        let file = scenes.join(rel);
+        let name = file.file_stem().unwrap().to_str().unwrap();
+        let flip = flip_povray_and_luz_320(
+            &povray,
+            &includes,
+            file.parent().unwrap(),
+            &file,
+            &dir,
+            name,
+            &["-A"],
+        );
+        eprintln!("{name}: mean FLIP {flip:.4}");
+        if flip > 0.06 {
+            worst.push(format!("{name}: {flip:.4}"));
+        }
+    }
+    assert!(worst.is_empty(), "mean FLIP over 0.06: {worst:?}");
+}
+
 /// POV-Ray's `radiosity { }` (the irradiance cache) in the classic method: the
 /// room whose ceiling is lit only by interreflection, as POV-Ray renders it
 /// (measured 0.017; POV-Ray's own renders differ by its random jitter).
@@ -133,6 +243,8 @@ fn same_image_on_one_and_two_threads() {
         ("soft_shadows", Some("2")),
         // The radiosity cache: its pretrace blocks do not follow the threads.
         ("radiosity_room", None),
+        // POV-Ray's photons: shot in fixed chunks, joined in order.
+        ("caustics", None),
     ] {
         let scene = shared.join(format!("scenes/{name}.pov"));
         let mut files = Vec::new();
@@ -498,44 +610,11 @@ fn povrays_radiosity_scenes_match_povray() {
     for file in &names {
         let name = file.trim_end_matches(".pov");
         std::fs::copy(scenes.join("radiosity").join(file), dir.join(file)).unwrap();
-        let pov_out = dir.join(format!("{name}.pov.png"));
-        let o = std::process::Command::new(&povray)
-            .current_dir(&dir)
-            .args([
-                &format!("+I{file}"),
-                &format!("+O{}", pov_out.display()),
-                &format!("+L{}", includes.display()),
-                "+W320",
-                "+H240",
-                "-D",
-                "-V",
-            ])
-            .output()
-            .expect("povray runs");
-        assert!(
-            pov_out.is_file(),
-            "povray failed on {file}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let luz_out = dir.join(format!("{name}.luz.png"));
-        let o = run(&[
-            "render",
-            dir.join(file).to_str().unwrap(),
-            "--width",
-            "320",
-            "--height",
-            "240",
-            "--include-path",
-            includes.to_str().unwrap(),
-            "--output",
-            luz_out.to_str().unwrap(),
-            "--quiet",
-        ]);
-        assert!(o.status.success(), "luz failed on {file}: {}", stderr(&o));
-        let flip = flip_pngs(&pov_out, &luz_out);
-        eprintln!("{name}: mean FLIP {:.4}", flip.mean);
-        if flip.mean > 0.10 {
-            worst.push(format!("{name}: {:.4}", flip.mean));
+        let flip =
+            flip_povray_and_luz_320(&povray, &includes, &dir, &dir.join(file), &dir, name, &[]);
+        eprintln!("{name}: mean FLIP {flip:.4}");
+        if flip > 0.10 {
+            worst.push(format!("{name}: {flip:.4}"));
         }
     }
     assert!(worst.is_empty(), "mean FLIP over 0.10: {worst:?}");
