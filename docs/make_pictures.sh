@@ -43,6 +43,18 @@ done
 "$luz" render ../shared/scenes/radiosity_room.pov --width 320 --height 240 --method radiosity --patch-size 0.25 --refine 3 --view patches --output "$out/radiosity_room.refined-patches.png" --quiet
 "$luz" render $cb --width 256 --height 256 --method radiosity --solver hierarchical --output "$out/cornell.hierarchical.png" --quiet
 "$luz" render ../shared/scenes/caustics.pov --width 320 --height 240 --view photons --photons 300000 --output "$out/caustics.photons.png" --quiet
+# Photon mapping: the Cornell box with a glass sphere by the path tracer and by
+# photons (final gathering, and the global map seen directly); POV-Ray's photons
+# in the classic method, and the same scene without them.
+cg=examples/cornell_glass.pov
+"$luz" render $cg --width 256 --height 256 --method path --spp 1024 --output "$out/cornell_glass.path.png" --quiet
+"$luz" render $cg --width 256 --height 256 --method photon --photons 1000000 --spp 64 --output "$out/cornell_glass.photon.png" --quiet
+"$luz" render $cg --width 256 --height 256 --method photon --photons 1000000 --spp 16 --final-gather off --output "$out/cornell_glass.global.png" --quiet
+"$luz" render ../shared/scenes/caustics.pov --width 320 --height 240 --antialias 0.3 --output "$out/caustics.whitted.png" --quiet
+(cd ../shared/scenes && povray +Icaustics.pov "+O$OLDPWD/$out/caustics.povray.png" +W320 +H240 +A0.3 +AM2 +R3 +WT2 -D -V >/dev/null 2>&1)
+grep -v photons ../shared/scenes/caustics.pov > /tmp/luz-guide-nophotons.pov
+"$luz" render /tmp/luz-guide-nophotons.pov --width 320 --height 240 --antialias 0.3 --output "$out/caustics.nophotons.png" --quiet
+echo photons
 "$luz" render ../shared/scenes/caustics.pov --width 320 --height 240 --view photon-density --photons 300000 --output "$out/caustics.photon-density.png" --quiet
 "$luz" render $cb --width 128 --height 128 --method radiosity --view progressive --steps 4 --output "$out/cornell.progressive.png" --quiet
 "$luz" render $cb --width 256 --height 256 --method radiosity --form-factors hemicube --ff-rays 4096 --view form-factors --pixel 80,200 --output "$out/cornell.form-factors.png" --quiet
