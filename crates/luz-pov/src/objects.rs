@@ -1220,7 +1220,7 @@ impl Parser {
                 TokenKind::Ident(k) => {
                     if let Some(Value::Material(m)) = self.lookup_at(k)? {
                         tex = m.0.clone();
-                        interior = m.1;
+                        interior = m.1.clone();
                         continue;
                     }
                     if let Some(tr) = self.try_parse_transform(k, t.span)? {
@@ -1385,13 +1385,19 @@ impl Parser {
                     let on = self.parse_optional_bool()?;
                     obj.lights[0].area_illumination = on;
                 }
-                "media_interaction" | "media_attenuation" | "projected_through" => {
-                    if &**k == "projected_through" {
-                        self.skip_braced(k)?;
-                    } else {
-                        self.parse_optional_bool()?;
+                "media_interaction" => {
+                    let on = self.parse_optional_bool()?;
+                    for l in &mut obj.lights {
+                        l.photons.media_interaction_off = !on;
                     }
                 }
+                "media_attenuation" => {
+                    let on = self.parse_optional_bool()?;
+                    for l in &mut obj.lights {
+                        l.photons.media_attenuation = on;
+                    }
+                }
+                "projected_through" => self.skip_braced(k)?,
                 "looks_like" => {
                     // The object stands for the light: placed at the light's position,
                     // moved with it, and casting no shadow (POV-Ray keeps it out of its

@@ -180,7 +180,11 @@ impl Parser {
                         scene.fogs.push(f);
                     }
                 }
-                "rainbow" | "media" | "atmosphere" => {
+                "media" => {
+                    let m = self.parse_media()?;
+                    scene.media.push(m);
+                }
+                "rainbow" | "atmosphere" => {
                     self.skip_braced(&k)?;
                     self.warn_once(t.span, format!("`{k}` is parsed but not rendered yet"));
                 }
@@ -832,9 +836,17 @@ impl Parser {
                 self.next()?;
                 Value::SkySphere(Rc::new(self.parse_sky_sphere(span)?))
             }
-            "normal" | "media" | "density" | "fog" | "rainbow" | "normal_map" | "slope_map"
-            | "density_map" | "texture_map" | "material_map" | "photons" | "radiosity"
-            | "interior_texture" | "atmosphere" => {
+            "media" => {
+                self.next()?;
+                Value::Media(Rc::new(self.parse_media()?))
+            }
+            "density" => {
+                self.next()?;
+                Value::Pigment(Rc::new(self.parse_pigment_block(span)?))
+            }
+            "normal" | "fog" | "rainbow" | "normal_map" | "slope_map" | "density_map"
+            | "texture_map" | "material_map" | "photons" | "radiosity" | "interior_texture"
+            | "atmosphere" => {
                 self.next()?;
                 self.skip_braced(k)?;
                 Value::Opaque(k.into())

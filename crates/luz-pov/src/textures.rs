@@ -435,7 +435,10 @@ impl Parser {
                             continue;
                         }
                         if is_pattern_keyword(&k)
-                            || matches!(&*k, "color_map" | "colour_map" | "pigment_map")
+                            || matches!(
+                                &*k,
+                                "color_map" | "colour_map" | "pigment_map" | "density_map"
+                            )
                         {
                             self.next()?;
                             pig = self.parse_pattern_pigment(&k, t.span)?;
@@ -599,7 +602,7 @@ impl Parser {
                 };
                 pp.wave = WaveForm::Triangle;
             }
-            "color_map" | "colour_map" | "pigment_map" => {
+            "color_map" | "colour_map" | "pigment_map" | "density_map" => {
                 // A map with no pattern: POV-Ray's default pattern is... none; keep as unsupported.
                 self.unget_keyword(k, span);
                 pp.pattern = Pattern::Unsupported("map without pattern".into());
@@ -684,7 +687,9 @@ impl Parser {
                     }
                 }
             }
-            "pigment_map" => {
+            // A density_map's entries are densities (a colour, or a density's
+            // body or identifier), as a pigment_map's are pigments.
+            "pigment_map" | "density_map" => {
                 let m = self.parse_pigment_map(span)?;
                 if let Some(pp) = pp {
                     if !pp.pattern.is_list() {
@@ -1000,6 +1005,88 @@ impl Parser {
         Ok(())
     }
 
+    /// `media { ... }` (keyword taken), as POV-Ray 3.7 reads it.
+    pub(crate) fn parse_media(&mut self) -> PResult<luz_scene::Media> {
+        self.expect("{", "after media")?;
+        let mut m = luz_scene::Media::default();
+        let mut first = true;
+        while let Some((t, k)) = self.next_block_word("expected a media item or `}`")? {
+            let sp = t.span;
+            if first {
+                first = false;
+                if let Some(Value::Media(x)) = self.lookup_at(&k)? {
+                    m = (*x).clone();
+                    continue;
+                }
+            }
+            if let Some(tf) = self.try_parse_transform(&k, sp)? {
+                m.transform = m.transform.then(&tf);
+                continue;
+            }
+            match &*k {
+                "absorption" => m.absorption = self.parse_color()?.rgb,
+                "emission" => m.emission = self.parse_color()?.rgb,
+                "scattering" => {
+                    self.expect("{", "after scattering")?;
+                    let ty = self.parse_float()?;
+                    if !(1.0..=5.0).contains(&ty.round()) {
+                        return Err(self.error_at(sp, "scattering type must be 1 to 5"));
+                    }
+                    m.scattering_type = ty.round() as u32;
+                    self.eat(",")?;
+                    m.scattering = self.parse_color()?.rgb;
+                    while let Some((t2, k2)) =
+                        self.next_block_word("expected eccentricity, extinction or `}`")?
+                    {
+                        match &*k2 {
+                            "eccentricity" => m.eccentricity = self.parse_float()?,
+                            "extinction" => m.extinction = self.parse_float()?,
+                            _ => return Err(self.unknown_in(t2.span, &k2, "scattering")),
+                        }
+                    }
+                }
+                "density" => {
+                    let d = self.parse_pigment_block(sp)?;
+                    m.density.push(d);
+                }
+                "method" => {
+                    let v = self.parse_float()?.round();
+                    if !(1.0..=3.0).contains(&v) {
+                        return Err(self.error_at(sp, "media method must be 1, 2 or 3"));
+                    }
+                    m.method = v as u32;
+                }
+                "intervals" => {
+                    let v = self.parse_float()?;
+                    if v < 1.0 {
+                        return Err(self.error_at(sp, "media intervals must be at least 1"));
+                    }
+                    m.intervals = v.min(1e4) as u32;
+                }
+                "samples" => {
+                    let a = self.parse_float()?;
+                    if a < 1.0 {
+                        return Err(self.error_at(sp, "media samples must be at least 1"));
+                    }
+                    m.samples_min = a.min(1e5) as u32;
+                    m.samples_max = m.samples_min;
+                    if self.eat(",")? {
+                        let b = self.parse_float()?;
+                        m.samples_max = b.clamp(a, 1e5) as u32;
+                    }
+                }
+                "confidence" => m.confidence = self.parse_float()?,
+                "variance" => m.variance = self.parse_float()?,
+                "ratio" => m.ratio = self.parse_float()?,
+                "jitter" => m.jitter = self.parse_float()?,
+                "aa_level" => m.aa_level = self.parse_float()?.clamp(0.0, 16.0) as u32,
+                "aa_threshold" => m.aa_threshold = self.parse_float()?,
+                _ => return Err(self.unknown_in(sp, &k, "media")),
+            }
+        }
+        Ok(m)
+    }
+
     /// `interior { ... }` (keyword taken).
     pub(crate) fn parse_interior(&mut self, span: Span) -> PResult<Interior> {
         self.expect("{", "after interior")?;
@@ -1010,7 +1097,7 @@ impl Parser {
             if first {
                 first = false;
                 if let Some(Value::Interior(x)) = self.lookup_at(k)? {
-                    i = *x;
+                    i = (*x).clone();
                     continue;
                 }
             }
@@ -1025,8 +1112,8 @@ impl Parser {
                 }
                 "caustics" => i.caustics = self.parse_float()?,
                 "media" => {
-                    self.skip_braced(k)?;
-                    self.warn_once(t.span, "media are parsed but not rendered yet");
+                    let m = self.parse_media()?;
+                    std::sync::Arc::make_mut(&mut i.media).push(m);
                 }
                 _ => return Err(self.unknown_in(t.span, k, "interior")),
             }

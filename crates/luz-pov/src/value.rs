@@ -122,6 +122,8 @@ pub enum Value {
     Finish(Rc<Finish>),
     /// An interior.
     Interior(Rc<Interior>),
+    /// A participating medium.
+    Media(Rc<luz_scene::Media>),
     /// A material: texture and interior.
     Material(Rc<(Option<Texture>, Option<Interior>)>),
     /// A colour map.
@@ -158,6 +160,7 @@ impl Value {
             Value::Pigment(_) => "pigment",
             Value::Finish(_) => "finish",
             Value::Interior(_) => "interior",
+            Value::Media(_) => "media",
             Value::Material(_) => "material",
             Value::ColorMap(_) => "colour map",
             Value::PigmentMap(_) => "pigment map",

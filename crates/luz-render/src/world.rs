@@ -32,6 +32,12 @@ pub struct Material {
     pub opaque: bool,
     /// The texture seen from inside (`interior_texture`) and its world_from_texture.
     pub interior_texture: Option<(Arc<Texture>, TimedTransform)>,
+    /// world_from_media: the transform of the object the interior was given
+    /// to (media densities move with it).
+    pub media_space: TimedTransform,
+    /// `hollow`: media inside it are rendered (POV-Ray renders none in solid
+    /// objects).
+    pub hollow: bool,
     /// The object's `photons { }` (POV-Ray's photon map).
     pub photons: luz_scene::ObjectPhotons,
 }
@@ -237,6 +243,10 @@ struct Inherited {
     texture: Option<(Arc<Texture>, TimedTransform)>,
     interior_texture: Option<(Arc<Texture>, TimedTransform)>,
     interior: Option<(Interior, u32)>,
+    /// world_from_interior: where the interior was given (its media move with it).
+    interior_space: TimedTransform,
+    /// `hollow` (an object's or an enclosing CSG's).
+    hollow: bool,
     photons: luz_scene::ObjectPhotons,
 }
 
@@ -274,6 +284,8 @@ impl World {
                     texture: None,
                     interior_texture: None,
                     interior: None,
+                    interior_space: TimedTransform::default(),
+                    hollow: false,
                     photons: o.photons,
                 },
                 flags,
@@ -323,7 +335,9 @@ impl World {
         if let Node::Leaf(i) = node {
             let leaf = &self.leaves[*i as usize];
             let m = &self.materials[leaf.material as usize];
-            if m.interior.ior != 1.0
+            // Interiors that bend light or hold media (a camera inside a
+            // medium sees it from its first step).
+            if (m.interior.ior != 1.0 || !m.interior.media.is_empty())
                 && self.node_inside(node, p, time)
                 && !ids.contains(&m.interior_id)
             {
@@ -1058,14 +1072,21 @@ impl Builder {
         let interior = match &o.interior {
             Some(i) => {
                 self.next_interior += 1;
-                Some((*i, self.next_interior))
+                Some((i.clone(), self.next_interior))
             }
-            None => inh.interior,
+            None => inh.interior.clone(),
+        };
+        let interior_space = if o.interior.is_some() {
+            tf.clone()
+        } else {
+            inh.interior_space.clone()
         };
         Inherited {
             texture,
             interior_texture,
             interior,
+            interior_space,
+            hollow: inh.hollow || o.hollow,
             photons: if o.photons.is_unset() {
                 inh.photons
             } else {
@@ -1143,8 +1164,13 @@ impl Builder {
                                     opaque: texture_is_opaque(t),
                                     texture: Arc::new(t.clone()),
                                     texture_space: tf.clone(),
-                                    interior: inh.interior.map_or(Interior::default(), |i| i.0),
-                                    interior_id: inh.interior.map_or(0, |i| i.1),
+                                    interior: inh
+                                        .interior
+                                        .as_ref()
+                                        .map_or(Interior::default(), |i| i.0.clone()),
+                                    interior_id: inh.interior.as_ref().map_or(0, |i| i.1),
+                                    media_space: inh.interior_space.clone(),
+                                    hollow: inh.hollow,
                                     photons: inh.photons,
                                 };
                                 self.materials.push(m);
@@ -1181,7 +1207,7 @@ impl Builder {
             .texture
             .clone()
             .unwrap_or_else(|| (self.default_texture.clone(), TimedTransform::default()));
-        let (interior, interior_id) = inh.interior.unwrap_or((Interior::default(), 0));
+        let (interior, interior_id) = inh.interior.clone().unwrap_or((Interior::default(), 0));
         self.materials.push(Material {
             interior_texture: inh.interior_texture.clone(),
             opaque: texture_is_opaque(&texture),
@@ -1189,6 +1215,8 @@ impl Builder {
             texture_space,
             interior,
             interior_id,
+            media_space: inh.interior_space.clone(),
+            hollow: inh.hollow,
             photons: inh.photons,
         });
         (self.materials.len() - 1) as u32

@@ -31,6 +31,8 @@ pub struct Scene {
     pub sky: Option<SkySphere>,
     /// Constant fogs (`fog { distance D color C }`), applied to every ray.
     pub fogs: Vec<Fog>,
+    /// The atmosphere's `media { }` (outside every object).
+    pub media: Vec<Media>,
     /// `global_settings`.
     pub settings: GlobalSettings,
 }
@@ -50,6 +52,7 @@ impl Default for Scene {
             },
             sky: None,
             fogs: Vec::new(),
+            media: Vec::new(),
             settings: GlobalSettings::default(),
         }
     }
@@ -196,9 +199,13 @@ impl ObjectPhotons {
     }
 }
 
-/// A light's `photons { }`.
+/// A light's `photons { }`, and how it meets media.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct LightPhotons {
+    /// `media_interaction off`: media do not scatter this light.
+    pub media_interaction_off: bool,
+    /// `media_attenuation on`: light through media is dimmed by them.
+    pub media_attenuation: bool,
     /// `refraction on|off` (`None`: not said).
     pub refraction: Option<bool>,
     /// `reflection on|off` (`None`: not said).

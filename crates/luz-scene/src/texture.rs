@@ -366,8 +366,78 @@ pub struct Texture {
     pub layers: Vec<Texture>,
 }
 
+/// POV-Ray's `media { ... }`: a participating medium. Coefficients are per
+/// unit length (world units⁻¹), per colour channel, scaled by the density.
+#[derive(Clone, Debug)]
+pub struct Media {
+    /// `absorption`: light absorbed.
+    pub absorption: Vec3,
+    /// `emission`: light emitted (radiance per unit length).
+    pub emission: Vec3,
+    /// `scattering { type, colour }`: light scattered.
+    pub scattering: Vec3,
+    /// Scattering type: 1 isotropic, 2 Mie hazy, 3 Mie murky, 4 Rayleigh, 5
+    /// Henyey-Greenstein.
+    pub scattering_type: u32,
+    /// `eccentricity` of Henyey-Greenstein (0).
+    pub eccentricity: f64,
+    /// `extinction`: how much scattering takes from the light passing (1).
+    pub extinction: f64,
+    /// `method` (3: adaptive).
+    pub method: u32,
+    /// `intervals` (1).
+    pub intervals: u32,
+    /// `samples min, max` (method 3 uses the first).
+    pub samples_min: u32,
+    /// See `samples_min`.
+    pub samples_max: u32,
+    /// `confidence` (0.9), `variance` (1/128), `ratio` (0.9): methods 1 and 2.
+    pub confidence: f64,
+    /// See `confidence`.
+    pub variance: f64,
+    /// See `confidence`.
+    pub ratio: f64,
+    /// `jitter` (0).
+    pub jitter: f64,
+    /// `aa_level` (3) and `aa_threshold` (0.1) of method 3.
+    pub aa_level: u32,
+    /// See `aa_level`.
+    pub aa_threshold: f64,
+    /// `density { }` blocks, multiplied (each a pigment whose colour scales
+    /// the coefficients per channel; none: 1 everywhere).
+    pub density: Vec<Pigment>,
+    /// world_from_media of the media's own transformations (the object's are
+    /// applied on top).
+    pub transform: Transform,
+}
+
+impl Default for Media {
+    fn default() -> Self {
+        Media {
+            absorption: Vec3::ZERO,
+            emission: Vec3::ZERO,
+            scattering: Vec3::ZERO,
+            scattering_type: 1,
+            eccentricity: 0.0,
+            extinction: 1.0,
+            method: 3,
+            intervals: 1,
+            samples_min: 10,
+            samples_max: 10,
+            confidence: 0.9,
+            variance: 1.0 / 128.0,
+            ratio: 0.9,
+            jitter: 0.0,
+            aa_level: 3,
+            aa_threshold: 0.1,
+            density: Vec::new(),
+            transform: Transform::IDENTITY,
+        }
+    }
+}
+
 /// `interior { ... }`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Interior {
     /// Index of refraction (1).
     pub ior: f64,
@@ -381,6 +451,21 @@ pub struct Interior {
     pub dispersion: f64,
     /// `caustics` (accepted).
     pub caustics: f64,
+    /// `media { }` blocks (shared; empty: none).
+    pub media: Arc<Vec<Media>>,
+}
+
+impl PartialEq for Interior {
+    /// The same values and the same media (shared, compared by address).
+    fn eq(&self, o: &Interior) -> bool {
+        self.ior == o.ior
+            && self.fade_distance == o.fade_distance
+            && self.fade_power == o.fade_power
+            && self.fade_color == o.fade_color
+            && self.dispersion == o.dispersion
+            && self.caustics == o.caustics
+            && Arc::ptr_eq(&self.media, &o.media)
+    }
 }
 
 impl Default for Interior {
@@ -392,6 +477,7 @@ impl Default for Interior {
             fade_color: Vec3::ZERO,
             dispersion: 1.0,
             caustics: 0.0,
+            media: Arc::new(Vec::new()),
         }
     }
 }

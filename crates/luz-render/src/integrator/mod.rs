@@ -20,6 +20,7 @@ use crate::world::World;
 pub mod debug;
 pub mod hierarchical;
 pub mod hybrid;
+pub(crate) mod media;
 pub mod path;
 pub mod photon;
 pub mod pov_photons;

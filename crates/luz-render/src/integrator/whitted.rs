@@ -102,6 +102,19 @@ impl Interiors {
             self.n += 1;
         }
     }
+    /// Enter interior `id` (of index `ior`), or leave it if inside.
+    pub(crate) fn toggle(&mut self, id: u32, ior: f64) {
+        match self.position(id) {
+            Some(i) => self.remove(i),
+            None => self.push(id, ior),
+        }
+    }
+
+    /// The interiors, outermost first.
+    pub(crate) fn ids(&self) -> &[u32] {
+        &self.ids[..self.n]
+    }
+
     /// True when the ray is inside interior `id`.
     pub fn contains(&self, id: u32) -> bool {
         self.position(id).is_some()
@@ -221,6 +234,23 @@ pub struct Whitted<'a> {
     photons: Option<super::pov_photons::PovPhotonMap>,
     /// What the photon pass did, for the summary line.
     photon_summary: Option<String>,
+    /// Some interior holds media, or the atmosphere does.
+    has_media: bool,
+    /// A material of each interior (by interior id): its media and hollowness.
+    interior_material: rustc_hash::FxHashMap<u32, u32>,
+    /// world_from_atmosphere (the identity).
+    identity: luz_scene::TimedTransform,
+}
+
+/// What a shadow ray needs besides its geometry.
+#[derive(Clone, Copy, Default)]
+struct ShadowContext<'i> {
+    /// POV-Ray's photons: `Some(light's refraction flag)` where photon targets
+    /// that refract the light's photons block it outright.
+    photon_block: Option<Option<bool>>,
+    /// The interiors the ray starts in, where media are about: each stretch
+    /// that ends at a surface is dimmed by their media.
+    interiors: Option<&'i Interiors>,
 }
 
 /// Per-layer data kept for the reflection rays.
@@ -234,6 +264,10 @@ struct PendingReflection {
 impl<'a> Whitted<'a> {
     /// A tracer.
     pub fn new(world: &'a World, scene: &'a Scene, options: TracerOptions) -> Whitted<'a> {
+        let mut interior_material = rustc_hash::FxHashMap::default();
+        for (i, m) in world.materials.iter().enumerate() {
+            interior_material.entry(m.interior_id).or_insert(i as u32);
+        }
         let mut camera_interiors = Interiors::default();
         for &id in &world.camera_interiors {
             if let Some(m) = world.materials.iter().find(|m| m.interior_id == id) {
@@ -251,6 +285,10 @@ impl<'a> Whitted<'a> {
             centres: Default::default(),
             photons: None,
             photon_summary: None,
+            has_media: !scene.media.is_empty()
+                || world.materials.iter().any(|m| !m.interior.media.is_empty()),
+            interior_material,
+            identity: luz_scene::TimedTransform::default(),
         }
     }
 
@@ -545,17 +583,158 @@ impl<'a> Whitted<'a> {
         };
         let Some(hit) = self.world.intersect(ray, t_min, f64::INFINITY, kind) else {
             stats.stops[0] += 1;
+            let sky = sky_color(self.scene, ray.direction);
+            let sky = self.apply_media(sky, ray, f64::INFINITY, interiors, stats, info);
             if info.rad_ray {
-                return sky_color(self.scene, ray.direction);
+                return sky;
             }
-            return self.fog(sky_color(self.scene, ray.direction), ray, f64::INFINITY);
+            return self.fog(sky, ray, f64::INFINITY);
         };
         info.max_level = info.max_level.max(level);
         let c = self.shade(ray, &hit, level, weight, interiors, stats, info);
+        let c = self.apply_media(c, ray, hit.t, interiors, stats, info);
         if info.rad_ray && !self.irradiance.as_ref().is_some_and(|c| c.settings.media) {
             return c;
         }
         self.fog(c, ray, hit.t)
+    }
+
+    /// The media of the interiors a ray is in, and whether the ray is *hollow*
+    /// (every interior it is in is `hollow`: POV-Ray renders no media, not even
+    /// the atmosphere's, inside a solid object).
+    fn media_of<'s>(&'s self, interiors: &Interiors) -> (bool, Vec<super::media::MediaRef<'s>>) {
+        let mut list = Vec::new();
+        for id in interiors.ids() {
+            let Some(&mi) = self.interior_material.get(id) else {
+                continue;
+            };
+            let m = &self.world.materials[mi as usize];
+            if !m.hollow {
+                return (false, Vec::new());
+            }
+            for md in m.interior.media.iter() {
+                list.push(super::media::MediaRef {
+                    media: md,
+                    space: &m.media_space,
+                });
+            }
+        }
+        (true, list)
+    }
+
+    /// The interior media over a ray's first `t` (not for a ray that meets
+    /// nothing), then the atmosphere's (to POV-Ray's 2·10¹⁰ for such a ray):
+    /// `c · transmittance + light gathered`, each in turn.
+    fn apply_media(
+        &self,
+        c: Vec3,
+        ray: &Ray,
+        t: f64,
+        interiors: &Interiors,
+        stats: &mut RayStats,
+        info: &mut PathInfo,
+    ) -> Vec3 {
+        if !self.has_media
+            || (info.rad_ray && !self.irradiance.as_ref().is_some_and(|c| c.settings.media))
+        {
+            return c;
+        }
+        let (hollow, list) = self.media_of(interiors);
+        if !hollow {
+            return c;
+        }
+        let mut c = c;
+        if t.is_finite() && !list.is_empty() {
+            c = self.through_media(c, &list, ray, t, interiors, stats, info);
+        }
+        if !self.scene.media.is_empty() {
+            let atmosphere: Vec<_> = self
+                .scene
+                .media
+                .iter()
+                .map(|m| super::media::MediaRef {
+                    media: m,
+                    space: &self.identity,
+                })
+                .collect();
+            let t = if t.is_finite() { t } else { 2e10 };
+            c = self.through_media(c, &atmosphere, ray, t, interiors, stats, info);
+        }
+        c
+    }
+
+    /// A light's colour `lc` after the atmosphere's media between `p` and the
+    /// light, for lights with `media_attenuation on` (POV-Ray dims no other).
+    fn atmosphere_dims(
+        &self,
+        lc: Vec3,
+        light: &Light,
+        p: Vec3,
+        ldir: Vec3,
+        ldist: f64,
+        time: f64,
+    ) -> Vec3 {
+        if !light.photons.media_attenuation || self.scene.media.is_empty() {
+            return lc;
+        }
+        let atmosphere: Vec<_> = self
+            .scene
+            .media
+            .iter()
+            .map(|m| super::media::MediaRef {
+                media: m,
+                space: &self.identity,
+            })
+            .collect();
+        lc.mul_elem(super::media::transmittance(
+            &atmosphere,
+            p,
+            ldir,
+            ldist,
+            time,
+        ))
+    }
+
+    /// `c` seen through `list` over `[0, t]` of `ray`, lit by the lights that
+    /// interact with media, through their shadow rays.
+    #[allow(clippy::too_many_arguments)]
+    fn through_media(
+        &self,
+        c: Vec3,
+        list: &[super::media::MediaRef],
+        ray: &Ray,
+        t: f64,
+        interiors: &Interiors,
+        stats: &mut RayStats,
+        info: &mut PathInfo,
+    ) -> Vec3 {
+        let spans = super::media::lit_spans(self.scene, ray, t);
+        let time = ray.time;
+        let mut light_at = |i: usize, p: Vec3, info: &mut PathInfo| -> Option<(Vec3, Vec3)> {
+            let light = &self.scene.lights[i];
+            let (ldir, ldist) = light_ray(light, light.position, p)?;
+            let lc = light.color * attenuate(light, ldir, ldist);
+            let lc = self.atmosphere_dims(lc, light, p, ldir, ldist, time);
+            if lc == Vec3::ZERO {
+                return None;
+            }
+            let ctx = ShadowContext {
+                photon_block: None,
+                interiors: Some(interiors),
+            };
+            let area = light
+                .area
+                .filter(|a| a.size1 * a.size2 > 1 && self.options.quality >= 5 && !info.rad_ray);
+            let col = match area {
+                Some(a) if info.light_samples < AREA_RAY_LIMIT => {
+                    self.area_light(p, light, &a, ldir, lc, ctx, stats, info, |_, col| col)
+                }
+                _ => self.shadow(p, ldir, ldist, lc, ctx, stats, time),
+            };
+            (col != Vec3::ZERO).then_some((ldir, col))
+        };
+        let (light, through) = super::media::integrate(list, ray, t, &spans, info, &mut light_at);
+        c.mul_elem(through) + light
     }
 
     /// The fogs over a ray's first `t`, as POV-Ray 3.7 computes them: each
@@ -699,7 +878,7 @@ impl<'a> Whitted<'a> {
             if let Some(Some(b)) = from_solution {
                 local = Vec3::from(b);
                 let highlights = Finish { diffuse: 0.0, ..*f };
-                local += self.direct_light(p, d, ln, &c, &highlights, att, stats, info);
+                local += self.direct_light(p, d, ln, &c, &highlights, att, interiors, stats, info);
             } else {
                 local = if keep_ambient {
                     c.rgb.mul_elem(f.ambient.mul_elem(settings.ambient_light)) * att
@@ -719,7 +898,7 @@ impl<'a> Whitted<'a> {
                     }
                 }
                 local += c.rgb.mul_elem(f.emission) * att;
-                local += self.direct_light(p, d, ln, &c, f, att, stats, info);
+                local += self.direct_light(p, d, ln, &c, f, att, interiors, stats, info);
                 if let (true, Some(pm)) = (collects, &self.photons) {
                     if f.diffuse != 0.0 || f.specular != 0.0 || f.phong != 0.0 {
                         let r2 = *photon_gather.get_or_insert_with(|| pm.gather(p, n, &mut near));
@@ -909,10 +1088,13 @@ impl<'a> Whitted<'a> {
         c: &Color,
         f: &Finish,
         att: f64,
+        interiors: &Interiors,
         stats: &mut RayStats,
         info: &mut PathInfo,
     ) -> Vec3 {
         let mut out = Vec3::ZERO;
+        let media_interiors = self.has_media.then_some(interiors);
+        let time = info.time;
         // A radiosity sample ray sees no highlights (POV-Ray's `IsRadiosityRay`).
         let plain;
         let f = if info.rad_ray {
@@ -929,8 +1111,12 @@ impl<'a> Whitted<'a> {
                 continue;
             };
             // Photon targets that refract this light's photons block it outright.
-            let block = info.photon_shadows.then_some(light.photons.refraction);
+            let ctx = ShadowContext {
+                photon_block: info.photon_shadows.then_some(light.photons.refraction),
+                interiors: media_interiors,
+            };
             let lc = light.color * attenuate(light, ldir, ldist);
+            let lc = self.atmosphere_dims(lc, light, p, ldir, ldist, time);
             if lc == Vec3::ZERO {
                 continue;
             }
@@ -957,14 +1143,13 @@ impl<'a> Whitted<'a> {
             if let Some(a) = area {
                 if light.area_illumination {
                     // Every point of the light shades the surface on its own.
-                    out +=
-                        self.area_light(p, light, &a, ldir, lc, block, stats, info, |dir, col| {
-                            light_terms(dir, col, d, n, c, f, att, false)
-                        });
+                    out += self.area_light(p, light, &a, ldir, lc, ctx, stats, info, |dir, col| {
+                        light_terms(dir, col, d, n, c, f, att, false)
+                    });
                     continue;
                 }
                 let shadowed =
-                    self.area_light(p, light, &a, ldir, lc, block, stats, info, |_, col| col);
+                    self.area_light(p, light, &a, ldir, lc, ctx, stats, info, |_, col| col);
                 if shadowed != Vec3::ZERO {
                     out += light_terms(ldir, shadowed, d, n, c, f, att, false);
                 }
@@ -973,7 +1158,7 @@ impl<'a> Whitted<'a> {
             let lc = if light.shadowless || self.options.quality < 4 {
                 lc
             } else {
-                self.shadow(p, ldir, ldist, lc, block, stats, info.time)
+                self.shadow(p, ldir, ldist, lc, ctx, stats, info.time)
             };
             if lc != Vec3::ZERO {
                 out += light_terms(ldir, lc, d, n, c, f, att, light.shadowless);
@@ -997,7 +1182,7 @@ impl<'a> Whitted<'a> {
         a: &AreaLight,
         to_center: Vec3,
         lc: Vec3,
-        photon_block: Option<Option<bool>>,
+        ctx: ShadowContext,
         stats: &mut RayStats,
         info: &mut PathInfo,
         value: impl Fn(Vec3, Vec3) -> Vec3,
@@ -1051,15 +1236,7 @@ impl<'a> Whitted<'a> {
                         value(
                             dir,
                             self.shadow_cached(
-                                p,
-                                dir,
-                                dist,
-                                lc,
-                                photon_block,
-                                stats,
-                                &mut hint,
-                                time,
-                                among,
+                                p, dir, dist, lc, ctx, stats, &mut hint, time, among,
                             ),
                         )
                     }
@@ -1083,12 +1260,12 @@ impl<'a> Whitted<'a> {
         ldir: Vec3,
         ldist: f64,
         lc: Vec3,
-        block: Option<Option<bool>>,
+        ctx: ShadowContext,
         stats: &mut RayStats,
         time: f64,
     ) -> Vec3 {
         let mut hint = crate::world::NO_HINT;
-        self.shadow_cached(p, ldir, ldist, lc, block, stats, &mut hint, time, None)
+        self.shadow_cached(p, ldir, ldist, lc, ctx, stats, &mut hint, time, None)
     }
 
     /// [`Whitted::shadow`] with a shadow cache: `hint` is the object that blocked the
@@ -1101,7 +1278,7 @@ impl<'a> Whitted<'a> {
         ldir: Vec3,
         ldist: f64,
         mut lc: Vec3,
-        block: Option<Option<bool>>,
+        ctx: ShadowContext,
         stats: &mut RayStats,
         hint: &mut u32,
         time: f64,
@@ -1121,6 +1298,7 @@ impl<'a> Whitted<'a> {
         }
         let mut origin = p;
         let mut remaining = ldist;
+        let mut inside = ctx.interiors.copied();
         for _ in 0..64 {
             stats.shadow += 1;
             let ray = Ray::at_time(origin, ldir, time);
@@ -1134,7 +1312,18 @@ impl<'a> Whitted<'a> {
             };
             let q = ray.at(hit.t);
             let material = self.world.material(&hit);
-            if let Some(light_refraction) = block {
+            // The media of the interiors it crosses, up to this surface (POV-Ray
+            // leaves the last stretch, to the light, out).
+            if let Some(int) = inside.as_mut() {
+                let (hollow, list) = self.media_of(int);
+                if hollow && !list.is_empty() {
+                    lc = lc.mul_elem(super::media::transmittance(
+                        &list, origin, ldir, hit.t, time,
+                    ));
+                }
+                int.toggle(material.interior_id, material.interior.ior);
+            }
+            if let Some(light_refraction) = ctx.photon_block {
                 let op = material.photons;
                 if op.target.is_some()
                     && super::pov_photons::allowed(light_refraction, op.refraction)

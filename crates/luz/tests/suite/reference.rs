@@ -178,6 +178,50 @@ fn caustics_antialiased_match_povray() {
     );
 }
 
+/// POV-Ray's `media { }`: a spotlight's shafts through a slatted window in a
+/// hollow box of scattering medium (measured 0.002; 0.147 without media).
+#[test]
+fn godrays_match_povray() {
+    check("godrays", "godrays.povray", &[], 0.05);
+}
+
+#[test]
+fn godrays_antialiased_match_povray() {
+    check(
+        "godrays",
+        "godrays.povray.aa",
+        &["--antialias", "0.3", "--aa-method", "2", "--aa-depth", "3"],
+        0.05,
+    );
+}
+
+/// POV-Ray's media sample scenes whose other features luz has, rendered by
+/// POV-Ray in the same run (320 × 240, no antialiasing): mean FLIP ≤ 0.06
+/// (measured hollow2 0.046, hollow3 0.053, media1 0.054, media4 0.046, media5
+/// 0.040). The others of interior/media wait for other features: hollow1's
+/// fog, media2's prism, media3's palette transmit, galaxy's df3 density file,
+/// micro's crackle.
+#[test]
+fn povrays_media_scenes_match_povray() {
+    let (Some(povray), Some(scenes), Some(includes)) =
+        (povray_binary(), povray_scenes(), povray_includes())
+    else {
+        return;
+    };
+    let dir = scratch("povray-media-scenes");
+    let mut worst = Vec::new();
+    for name in ["hollow2", "hollow3", "media1", "media4", "media5"] {
+        let folder = scenes.join("interior/media");
+        let file = folder.join(format!("{name}.pov"));
+        let flip = flip_povray_and_luz_320(&povray, &includes, &folder, &file, &dir, name, &["-A"]);
+        eprintln!("{name}: mean FLIP {flip:.4}");
+        if flip > 0.06 {
+            worst.push(format!("{name}: {flip:.4}"));
+        }
+    }
+    assert!(worst.is_empty(), "mean FLIP over 0.06: {worst:?}");
+}
+
 /// POV-Ray's photon sample scenes whose objects luz has, rendered by POV-Ray
 /// in the same run (320 × 240, no antialiasing): mean FLIP ≤ 0.06 (measured
 /// phot_met_glass 0.008, glasses/glass 0.040).
@@ -245,6 +289,8 @@ fn same_image_on_one_and_two_threads() {
         ("radiosity_room", None),
         // POV-Ray's photons: shot in fixed chunks, joined in order.
         ("caustics", None),
+        // Media: method 3 without jitter; jittered samples follow the pixel's stream.
+        ("godrays", None),
     ] {
         let scene = shared.join(format!("scenes/{name}.pov"));
         let mut files = Vec::new();

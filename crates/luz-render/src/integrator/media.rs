@@ -1,0 +1,542 @@
+//! POV-Ray 3.7's participating media (`media { }` in interiors and in the
+//! atmosphere) for the classic method, as POV-Ray's `media.cpp` computes them:
+//!
+//! - **Coefficients** per unit length, per colour channel, times the density:
+//!   extinction `σt = absorption + extinction · scattering`, emission, and
+//!   scattering `σs`; several `density { }` blocks multiply, several media add.
+//! - **Intervals.** A ray's segment is cut where each light's cone of
+//!   influence starts and ends (a spotlight's falloff cone; a point light
+//!   lights all of it), and each piece into intervals (`intervals`, shared by
+//!   the pieces by `ratio`); light is scattered only in lit intervals.
+//! - **Method 3** (the default): `N = ⌈samples/2⌉` sub-intervals between
+//!   `N + 1` points across an interval, each pair refined by adaptive
+//!   midpoints where the two differ by more than `aa_threshold`, down to
+//!   `aa_level`; each sample is `(emission + Σ k · σs · light) · ds` and its
+//!   optical depth `σt · ds`; a sub-interval's light is its samples' mean,
+//!   attenuated by the optical depth before it and averaged over its own. This
+//!   is POV-Ray 3.8's form: 3.7's stops each interval `1/(N+1)` short and
+//!   weights it as whole, about 5 % dark at 40 samples; luz keeps the closed
+//!   form exact. Methods 1 and 2 take `samples` random or stratified points,
+//!   each attenuated to its own place.
+//! - **Scattering** `k` is the phase function times 4π (1 for type 1),
+//!   averaged over the media: isotropic, Mie hazy, Mie murky, Rayleigh
+//!   (POV-Ray's constants) and Henyey-Greenstein (`eccentricity`). The light
+//!   arriving at a sample is what the light's shadow rays bring (filtering
+//!   surfaces, area lights, the media they cross before their last surface).
+//! - **The result**: the colour behind, times `exp(−optical depth)`, plus the
+//!   light gathered.
+//!
+//! The random numbers (only with `jitter`) come from the sample's stream, so
+//! images are the same on any thread count.
+
+use luz_math::{Ray, Vec3};
+use luz_scene::{LightKind, Media, Scene, TimedTransform};
+
+use crate::integrator::PathInfo;
+use crate::texture::eval_pigment;
+
+/// One medium the ray is in, with where its densities sit.
+#[derive(Clone, Copy)]
+pub(crate) struct MediaRef<'a> {
+    pub media: &'a Media,
+    /// world_from_object of the object whose interior holds it (identity for
+    /// the atmosphere).
+    pub space: &'a TimedTransform,
+}
+
+/// The media's coefficients at a point (per unit length).
+#[derive(Clone, Copy, Default)]
+struct Coefficients {
+    extinction: Vec3,
+    emission: Vec3,
+    scattering: Vec3,
+}
+
+/// The density of `m` at world point `p`: the product of its density blocks'
+/// colours (1 without any).
+fn density(m: &MediaRef, p: Vec3, time: f64) -> Vec3 {
+    if m.media.density.is_empty() {
+        return Vec3::ONE;
+    }
+    let local = m
+        .media
+        .transform
+        .inverse_point(m.space.at(time).inverse_point(p));
+    let mut d = Vec3::ONE;
+    for pig in &m.media.density {
+        d = d.mul_elem(eval_pigment(pig, local).rgb);
+    }
+    d
+}
+
+fn coefficients(list: &[MediaRef], p: Vec3, time: f64) -> Coefficients {
+    let mut c = Coefficients::default();
+    for m in list {
+        let d = density(m, p, time);
+        let md = m.media;
+        c.extinction += d.mul_elem(md.absorption + md.scattering * md.extinction);
+        c.emission += d.mul_elem(md.emission);
+        c.scattering += d.mul_elem(md.scattering);
+    }
+    c
+}
+
+/// POV-Ray's scattering factor for the cosine `alpha` between the direction
+/// to the light and the ray's direction, averaged over every medium.
+fn phase(list: &[MediaRef], alpha: f64) -> f64 {
+    let mut k = 0.0;
+    for m in list {
+        let md = m.media;
+        k += match md.scattering_type {
+            2 => 0.576_655_375 * (1.0 + 9.0 * ((1.0 + alpha) * 0.5).powi(8)),
+            3 => 0.495_714_547 * (1.0 + 50.0 * ((1.0 + alpha) * 0.5).powi(32)),
+            4 => 0.799_372_013 * (1.0 + alpha * alpha),
+            5 => {
+                let g = md.eccentricity;
+                (1.0 - g * g) / (1.0 + g * g - 2.0 * g * alpha).max(1e-12).powf(1.5)
+            }
+            _ => 1.0,
+        };
+    }
+    k / list.len().max(1) as f64
+}
+
+/// A light as media see it: its index, and the part of the ray it lights.
+pub(crate) struct LitSpan {
+    pub light: usize,
+    pub s0: f64,
+    pub s1: f64,
+}
+
+/// Where along `ray` (up to `depth`) each light that interacts with media
+/// shines: a point (or parallel) light the whole segment, a spotlight the
+/// part inside its falloff cone.
+pub(crate) fn lit_spans(scene: &Scene, ray: &Ray, depth: f64) -> Vec<LitSpan> {
+    let mut out = Vec::new();
+    for (i, l) in scene.lights.iter().enumerate() {
+        if l.shadowless || l.photons.media_interaction_off {
+            continue;
+        }
+        let span = match l.kind {
+            LightKind::Spot {
+                point_at, falloff, ..
+            } => cone_span(
+                ray,
+                l.position,
+                (point_at - l.position).normalize(),
+                falloff,
+                depth,
+            ),
+            _ => Some((0.0, depth)),
+        };
+        if let Some((s0, s1)) = span {
+            if s1 > s0 {
+                out.push(LitSpan { light: i, s0, s1 });
+            }
+        }
+    }
+    out
+}
+
+/// The part of `ray` within `[0, depth]` inside the cone from `apex` along the
+/// unit `axis` with half-angle `angle` degrees (the forward nappe only).
+fn cone_span(ray: &Ray, apex: Vec3, axis: Vec3, angle: f64, depth: f64) -> Option<(f64, f64)> {
+    let depth = depth.min(1e7);
+    let cos2 = angle.to_radians().cos().powi(2);
+    let d = ray.direction;
+    let co = ray.origin - apex;
+    let (dv, cv) = (d.dot(axis), co.dot(axis));
+    // (d·v t + co·v)² − cos² |d t + co|² = 0, on the side where (p − apex)·v > 0.
+    let a = dv * dv - cos2 * d.dot(d);
+    let b = 2.0 * (dv * cv - cos2 * d.dot(co));
+    let c = cv * cv - cos2 * co.dot(co);
+    let inside = |t: f64| {
+        let q = co + d * t;
+        let along = q.dot(axis);
+        along > 0.0 && along * along >= cos2 * q.dot(q)
+    };
+    let mut roots = Vec::with_capacity(4);
+    roots.push(0.0);
+    if a.abs() < 1e-12 {
+        if b.abs() > 1e-12 {
+            roots.push(-c / b);
+        }
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc >= 0.0 {
+            let s = disc.sqrt();
+            roots.push((-b - s) / (2.0 * a));
+            roots.push((-b + s) / (2.0 * a));
+        }
+    }
+    roots.push(depth);
+    roots.retain(|t| (0.0..=depth).contains(t));
+    roots.sort_by(f64::total_cmp);
+    // The lit stretch: from the first piece inside to the last.
+    let (mut s0, mut s1) = (f64::INFINITY, f64::NEG_INFINITY);
+    for w in roots.windows(2) {
+        if w[1] - w[0] > 0.0 && inside(0.5 * (w[0] + w[1])) {
+            s0 = s0.min(w[0]);
+            s1 = s1.max(w[1]);
+        }
+    }
+    (s1 > s0).then_some((s0, s1))
+}
+
+/// The light `i` brings to a point (after its shadow rays), and the unit
+/// direction towards it.
+pub(crate) type LightAt<'l> = dyn FnMut(usize, Vec3, &mut PathInfo) -> Option<(Vec3, Vec3)> + 'l;
+
+/// What the media along `ray` over `[0, depth]` do: (light gathered,
+/// transmittance). `light_at(i, p)` is the light `i` brings to point `p`
+/// (after its shadow rays) and the unit direction towards it.
+pub(crate) fn integrate(
+    list: &[MediaRef],
+    ray: &Ray,
+    depth: f64,
+    spans: &[LitSpan],
+    info: &mut PathInfo,
+    light_at: &mut LightAt,
+) -> (Vec3, Vec3) {
+    if list.is_empty() || depth.is_nan() || depth <= 0.0 {
+        return (Vec3::ZERO, Vec3::ONE);
+    }
+    let time = ray.time;
+    // The sampling settings of the medium with the most intervals.
+    let lead = list.iter().fold(list[0].media, |a, m| {
+        if m.media.intervals > a.intervals {
+            m.media
+        } else {
+            a
+        }
+    });
+    let threshold = list
+        .iter()
+        .map(|m| m.media.aa_threshold)
+        .fold(f64::INFINITY, f64::min)
+        .max(1e-12);
+    let constant = list.iter().all(|m| m.media.density.is_empty());
+    let scatters = list
+        .iter()
+        .any(|m| m.media.scattering.max_component() > 0.0);
+    // Pieces along the ray: alternately unlit and lit.
+    let mut starts: Vec<f64> = spans.iter().map(|s| s.s0.max(0.0)).collect();
+    let mut ends: Vec<f64> = spans.iter().map(|s| s.s1.min(depth)).collect();
+    starts.sort_by(f64::total_cmp);
+    ends.sort_by(f64::total_cmp);
+    let mut pieces: Vec<(f64, f64, bool)> = Vec::new();
+    let mut at = 0.0;
+    if scatters {
+        for (s0, s1) in starts.iter().zip(&ends) {
+            let s0 = s0.max(at);
+            let s1 = s1.max(s0);
+            if s0 > at {
+                pieces.push((at, s0, false));
+            }
+            if s1 > s0 {
+                pieces.push((s0, s1, true));
+            }
+            at = s1;
+        }
+    }
+    if at < depth {
+        pieces.push((at, depth, false));
+    }
+    let n = (lead.intervals as usize).max(pieces.iter().filter(|p| p.2).count());
+    let ratio = lead.ratio.clamp(0.0, 1.0);
+    let weights: f64 = pieces
+        .iter()
+        .map(|p| if p.2 { ratio } else { 1.0 - ratio })
+        .sum();
+    let mut intervals: Vec<(f64, f64, bool)> = Vec::new();
+    for &(a, b, lit) in &pieces {
+        let count = if pieces.len() == 1 {
+            if !lit && constant {
+                1
+            } else {
+                n
+            }
+        } else {
+            let w = if lit { ratio } else { 1.0 - ratio };
+            ((w / weights.max(1e-12)) * n as f64).floor() as usize + 1
+        };
+        let count = count.clamp(1, 10_000);
+        for i in 0..count {
+            let (u0, u1) = (i as f64 / count as f64, (i + 1) as f64 / count as f64);
+            intervals.push((a + (b - a) * u0, a + (b - a) * u1, lit));
+        }
+    }
+    let mut gathered = Vec3::ZERO;
+    let mut od_total = Vec3::ZERO;
+    for &(a, b, lit) in &intervals {
+        let ds = b - a;
+        if ds <= 0.0 {
+            continue;
+        }
+        let mut sample = |f: f64, info: &mut PathInfo| -> (Vec3, Vec3) {
+            let t = a + f.clamp(0.0, 1.0) * ds;
+            let p = ray.at(t);
+            let c = coefficients(list, p, time);
+            let mut e = c.emission;
+            if lit && c.scattering.max_component() > 0.0 {
+                for s in spans {
+                    if t < s.s0 || t > s.s1 {
+                        continue;
+                    }
+                    if let Some((dir, col)) = light_at(s.light, p, info) {
+                        let k = phase(list, dir.dot(ray.direction));
+                        e += c.scattering.mul_elem(col) * k;
+                    }
+                }
+            }
+            (e * ds, c.extinction * ds)
+        };
+        let (te, od, count) = match lead.method {
+            1 | 2 => {
+                let count = lead.samples_min.max(1) as usize;
+                let (mut te, mut od) = (Vec3::ZERO, Vec3::ZERO);
+                for j in 0..count {
+                    let f = if lead.method == 1 {
+                        info.rng.next_f64()
+                    } else {
+                        (j as f64 + 0.5) / count as f64
+                            + (info.rng.next_f64() - 0.5) * lead.jitter / count as f64
+                    };
+                    let (c, o) = sample(f, info);
+                    let att = (o * (-f)).map(f64::exp);
+                    te += c.mul_elem(att);
+                    od += o;
+                }
+                (te, od, count)
+            }
+            _ => {
+                // POV-Ray 3.8's form of method 3 (3.7's leaves out the last
+                // 1/(N+1) of each interval): N sub-intervals between N + 1
+                // points across the whole interval, each pair refined, each
+                // sub-interval's light attenuated by the depth before it and
+                // averaged over its own depth.
+                let count = (lead.samples_min as usize).div_ceil(2).max(1);
+                let dd = 1.0 / count as f64;
+                let jitter = lead.jitter;
+                let jit = |info: &mut PathInfo| {
+                    if jitter > 0.0 {
+                        dd * jitter * (info.rng.next_f64() - 0.5)
+                    } else {
+                        0.0
+                    }
+                };
+                let j0 = jit(info);
+                let (mut c0, mut o0) = sample(j0, info);
+                let (mut te, mut od) = (Vec3::ZERO, Vec3::ZERO);
+                for j in 1..=count {
+                    let f = j as f64 * dd;
+                    let jj = if j == count { 0.0 } else { jit(info) };
+                    let (c1, o1) = sample(f + jj, info);
+                    let (r, odr) = refine(
+                        &mut sample,
+                        info,
+                        f - dd,
+                        f,
+                        (c0, o0),
+                        (c1, o1),
+                        lead.aa_level.max(1) - 1,
+                        threshold,
+                        jitter,
+                    );
+                    let x = odr * dd;
+                    let within = x.map(|v| {
+                        if v > 1e-9 {
+                            (1.0 - (-v).exp()) / v
+                        } else {
+                            1.0 - 0.5 * v
+                        }
+                    });
+                    te += (r * dd).mul_elem(od.map(|v| (-v).exp())).mul_elem(within);
+                    od += x;
+                    c0 = c1;
+                    o0 = o1;
+                }
+                (te, od, 1)
+            }
+        };
+        let s = count as f64;
+        gathered += (te / s).mul_elem(od_total.map(|v| (-v).exp()));
+        od_total += od / s;
+    }
+    (gathered, od_total.map(|v| (-v).exp()))
+}
+
+/// Method 3's adaptive midpoint between samples `a` and `b` (fractions of the
+/// interval) of values `ca` and `cb`: (light, optical depth) over the pair.
+#[allow(clippy::too_many_arguments)]
+fn refine(
+    sample: &mut dyn FnMut(f64, &mut PathInfo) -> (Vec3, Vec3),
+    info: &mut PathInfo,
+    a: f64,
+    b: f64,
+    ca: (Vec3, Vec3),
+    cb: (Vec3, Vec3),
+    depth: u32,
+    threshold: f64,
+    jitter: f64,
+) -> (Vec3, Vec3) {
+    let mut m = 0.5 * (a + b);
+    if jitter > 0.0 {
+        m += jitter * (b - a) * (info.rng.next_f64() - 0.5);
+    }
+    let cm = sample(m, info);
+    if depth == 0 {
+        return ((ca.0 + cm.0 + cb.0) / 3.0, (ca.1 + cm.1 + cb.1) / 3.0);
+    }
+    let differ = |x: Vec3, y: Vec3| {
+        let d = x - y;
+        d.x.abs() + d.y.abs() + d.z.abs() > threshold
+    };
+    let left = if differ(ca.0, cm.0) {
+        let (r, o) = refine(sample, info, a, m, ca, cm, depth - 1, threshold, jitter);
+        (r * 0.5, o * 0.5)
+    } else {
+        (ca.0 / 3.0 + cm.0 / 6.0, ca.1 / 3.0 + cm.1 / 6.0)
+    };
+    let right = if differ(cm.0, cb.0) {
+        let (r, o) = refine(sample, info, m, b, cm, cb, depth - 1, threshold, jitter);
+        (r * 0.5, o * 0.5)
+    } else {
+        (cm.0 / 6.0 + cb.0 / 3.0, cm.1 / 6.0 + cb.1 / 3.0)
+    };
+    (left.0 + right.0, left.1 + right.1)
+}
+
+/// The transmittance of the media over `[0, length]` of a shadow ray from
+/// `origin` along `dir`: `exp(−σt · length)` for constant media, the optical
+/// depth sampled at method 3's points for patterned ones.
+pub(crate) fn transmittance(
+    list: &[MediaRef],
+    origin: Vec3,
+    dir: Vec3,
+    length: f64,
+    time: f64,
+) -> Vec3 {
+    if list.is_empty() || length.is_nan() || length <= 0.0 {
+        return Vec3::ONE;
+    }
+    let constant = list.iter().all(|m| m.media.density.is_empty());
+    let od = if constant {
+        coefficients(list, origin, time).extinction * length
+    } else {
+        let lead = list.iter().fold(list[0].media, |a, m| {
+            if m.media.intervals > a.intervals {
+                m.media
+            } else {
+                a
+            }
+        });
+        let count = (lead.samples_min as usize).div_ceil(2).max(1) * lead.intervals.max(1) as usize;
+        let mut sum = Vec3::ZERO;
+        for j in 0..count {
+            let t = (j as f64 + 0.5) / count as f64 * length;
+            sum += coefficients(list, origin + dir * t, time).extinction;
+        }
+        sum * (length / count as f64)
+    };
+    od.map(|v| (-v).exp())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn media(absorption: f64, scattering: f64) -> Media {
+        Media {
+            absorption: Vec3::splat(absorption),
+            scattering: Vec3::splat(scattering),
+            ..Media::default()
+        }
+    }
+
+    /// A constant absorbing slab lets `exp(−σt d)` through, to 0.5 %, by the
+    /// render's integration and by the shadow rays'.
+    #[test]
+    fn a_homogeneous_slab_transmits_exp_of_minus_sigma_d() {
+        let m = media(0.7, 0.0);
+        let space = TimedTransform::default();
+        let list = [MediaRef {
+            media: &m,
+            space: &space,
+        }];
+        let ray = Ray::new(Vec3::ZERO, Vec3::X);
+        let mut info = PathInfo::default();
+        for d in [0.1, 1.0, 3.0] {
+            let (light, t) = integrate(&list, &ray, d, &[], &mut info, &mut |_, _, _| None);
+            let want = (-0.7f64 * d).exp();
+            assert!(
+                (t.x - want).abs() / want < 0.005,
+                "d {d}: {} against {want}",
+                t.x
+            );
+            assert_eq!(light, Vec3::ZERO);
+            let s = transmittance(&list, Vec3::ZERO, Vec3::X, d, 0.0);
+            assert!((s.x - want).abs() / want < 0.005, "shadow, d {d}: {}", s.x);
+        }
+    }
+
+    /// Single scattering of an isotropic medium lit evenly (a light of colour
+    /// L everywhere, no shadows): the light gathered over a depth d is
+    /// `σs L (1 − exp(−σt d)) / σt`, the closed form of `∫ σs L exp(−σt t) dt`,
+    /// within 2 % (method 3's POV-Ray weighting is not exact), and its
+    /// transmittance `exp(−σt d)`.
+    #[test]
+    fn isotropic_single_scattering_matches_its_closed_form() {
+        for (absorption, scattering, d) in [(0.0, 0.05, 10.0), (0.2, 0.3, 4.0), (0.0, 1.0, 2.0)] {
+            let mut m = media(absorption, scattering);
+            m.samples_min = 40;
+            let space = TimedTransform::default();
+            let list = [MediaRef {
+                media: &m,
+                space: &space,
+            }];
+            let mut scene = Scene::default();
+            scene.lights.push(luz_scene::Light {
+                position: Vec3::new(0.0, 100.0, 0.0),
+                color: Vec3::ONE,
+                kind: LightKind::Point,
+                shadowless: false,
+                fade_distance: 0.0,
+                fade_power: 0.0,
+                area: None,
+                area_illumination: false,
+                photons: Default::default(),
+            });
+            let ray = Ray::new(Vec3::ZERO, Vec3::X);
+            let spans = lit_spans(&scene, &ray, d);
+            let mut info = PathInfo::default();
+            let (light, t) = integrate(&list, &ray, d, &spans, &mut info, &mut |_, _, _| {
+                Some((Vec3::Y, Vec3::ONE))
+            });
+            let st = absorption + scattering;
+            let want = scattering * (1.0 - (-st * d).exp()) / st;
+            assert!(
+                (light.x - want).abs() / want < 0.02,
+                "σa {absorption} σs {scattering} d {d}: {} against {want}",
+                light.x
+            );
+            assert!(((t.x - (-st * d).exp()) / (-st * d).exp()).abs() < 0.005);
+        }
+    }
+
+    /// The spotlight's lit stretch of a ray across its cone.
+    #[test]
+    fn a_ray_across_a_spotlights_cone_is_lit_where_it_is_inside() {
+        // Cone from (0, 10, 0) pointing down, half-angle 45°: at y = 0 it is
+        // the disc of radius 10.
+        let ray = Ray::new(Vec3::new(-20.0, 0.0, 0.0), Vec3::X);
+        let (s0, s1) = cone_span(&ray, Vec3::new(0.0, 10.0, 0.0), -Vec3::Y, 45.0, 100.0).unwrap();
+        assert!(
+            (s0 - 10.0).abs() < 1e-9 && (s1 - 30.0).abs() < 1e-9,
+            "{s0} {s1}"
+        );
+        // Above the apex it sees nothing.
+        let up = Ray::new(Vec3::new(-20.0, 20.0, 0.0), Vec3::X);
+        assert!(cone_span(&up, Vec3::new(0.0, 10.0, 0.0), -Vec3::Y, 45.0, 100.0).is_none());
+    }
+}
