@@ -648,15 +648,7 @@ impl<'a> Whitted<'a> {
             c = self.through_media(c, &list, ray, t, interiors, stats, info);
         }
         if !self.scene.media.is_empty() {
-            let atmosphere: Vec<_> = self
-                .scene
-                .media
-                .iter()
-                .map(|m| super::media::MediaRef {
-                    media: m,
-                    space: &self.identity,
-                })
-                .collect();
+            let atmosphere = self.atmosphere();
             let t = if t.is_finite() { t } else { 2e10 };
             c = self.through_media(c, &atmosphere, ray, t, interiors, stats, info);
         }
@@ -677,15 +669,7 @@ impl<'a> Whitted<'a> {
         if !light.photons.media_attenuation || self.scene.media.is_empty() {
             return lc;
         }
-        let atmosphere: Vec<_> = self
-            .scene
-            .media
-            .iter()
-            .map(|m| super::media::MediaRef {
-                media: m,
-                space: &self.identity,
-            })
-            .collect();
+        let atmosphere = self.atmosphere();
         lc.mul_elem(super::media::transmittance(
             &atmosphere,
             p,
@@ -693,6 +677,18 @@ impl<'a> Whitted<'a> {
             ldist,
             time,
         ))
+    }
+
+    /// The atmosphere's media.
+    fn atmosphere(&self) -> Vec<super::media::MediaRef<'_>> {
+        self.scene
+            .media
+            .iter()
+            .map(|m| super::media::MediaRef {
+                media: m,
+                space: &self.identity,
+            })
+            .collect()
     }
 
     /// `c` seen through `list` over `[0, t]` of `ray`, lit by the lights that
