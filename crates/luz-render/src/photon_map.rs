@@ -499,6 +499,8 @@ mod tests {
                             got, all,
                             "query {q}, k {k}, radius² {max_d2}, plane {plane}"
                         );
+                        // The result is a max-heap, full or not: the farthest first.
+                        assert_eq!(out.farthest(), got.last().copied());
                         // The indices point at photons at those distances.
                         for &(d2, i) in &out.found {
                             let ph = &map.photons()[i as usize];
@@ -507,6 +509,40 @@ mod tests {
                         }
                     }
                 }
+            }
+        }
+    }
+
+    /// Where the pilot search's guess of the k-th distance holds too few
+    /// photons (a query beside a dense cluster with a sparse halo), the search
+    /// is done again within the whole radius: still the brute-force answer.
+    #[test]
+    fn k_nearest_is_exact_where_the_pilot_guess_is_short() {
+        let mut ps = Vec::new();
+        let mut rng = SampleRng::from_seed(11);
+        // 400 photons within 0.01 of the origin, 2000 spread over a unit cube.
+        for i in 0..2400 {
+            let s = if i < 400 { 0.01 } else { 1.0 };
+            let p = [0, 1, 2].map(|_| ((rng.next_f64() * 2.0 - 1.0) * s) as f32);
+            ps.push(Photon::new(p, [1.0; 3], [0.0, 0.0, 1.0]));
+        }
+        let map = PhotonMap::build(ps.clone());
+        let mut out = Nearest::default();
+        for p in [[0.0f32, 0.0, 0.0], [0.02, 0.0, 0.0], [0.05, 0.05, 0.0]] {
+            for k in [50usize, 450] {
+                map.nearest(p, k, f32::INFINITY, &mut out);
+                let mut got: Vec<f32> = out.found.iter().map(|e| e.0).collect();
+                got.sort_by(f32::total_cmp);
+                let mut all: Vec<f32> = ps
+                    .iter()
+                    .map(|ph| {
+                        let d = [0, 1, 2].map(|a| p[a] - ph.position[a]);
+                        d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+                    })
+                    .collect();
+                all.sort_by(f32::total_cmp);
+                all.truncate(k);
+                assert_eq!(got, all, "query {p:?}, k {k}");
             }
         }
     }
