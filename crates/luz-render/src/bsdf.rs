@@ -284,6 +284,14 @@ impl Bsdf {
         self.lobes().iter().any(|l| !l.is_delta())
     }
 
+    /// The probability that [`Bsdf::sample`] picks a non-delta lobe.
+    pub fn smooth_share(&self) -> f64 {
+        (0..self.count)
+            .filter(|&i| !self.lobes[i].is_delta())
+            .map(|i| self.select[i])
+            .sum()
+    }
+
     /// The albedo view: the lobes' reflectances summed.
     pub fn albedo(&self) -> Rgb {
         self.lobes().iter().fold(Rgb::BLACK, |a, l| a + l.albedo())

@@ -316,6 +316,45 @@ impl PhotonMap {
         self.search(p, k, max_d2, out);
     }
 
+    /// Every photon within `sqrt(r2)` of `p`, with its squared distance, in
+    /// the tree's order (progressive photon mapping's range query).
+    pub fn within(&self, p: [f32; 3], r2: f32, mut visit: impl FnMut(&Photon, f32)) {
+        let n = self.photons.len();
+        if n == 0 {
+            return;
+        }
+        let mut stack = [0u32; 64];
+        let mut top = 0;
+        let mut i = 0usize;
+        loop {
+            while i < n {
+                let node = &self.nodes[i].0;
+                let a = node[3].to_bits() as usize;
+                let delta = p[a] - node[a];
+                let d = [p[0] - node[0], p[1] - node[1], p[2] - node[2]];
+                let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                if d2 < r2 {
+                    visit(&self.photons[i], d2);
+                }
+                let (near, far) = if delta < 0.0 {
+                    (2 * i + 1, 2 * i + 2)
+                } else {
+                    (2 * i + 2, 2 * i + 1)
+                };
+                if far < n && delta * delta < r2 {
+                    stack[top] = far as u32;
+                    top += 1;
+                }
+                i = near;
+            }
+            if top == 0 {
+                return;
+            }
+            top -= 1;
+            i = stack[top] as usize;
+        }
+    }
+
     /// [`PhotonMap::nearest`]'s search proper.
     fn search(&self, p: [f32; 3], k: usize, max_d2: f32, out: &mut Nearest) {
         out.found.clear();
@@ -544,6 +583,31 @@ mod tests {
                 all.truncate(k);
                 assert_eq!(got, all, "query {p:?}, k {k}");
             }
+        }
+    }
+
+    /// The range query finds exactly the photons within the radius.
+    #[test]
+    fn range_query_equals_brute_force() {
+        let ps = points(3000, false, 5);
+        let map = PhotonMap::build(ps.clone());
+        let mut rng = SampleRng::from_seed(9);
+        for _ in 0..100 {
+            let p = [0, 1, 2].map(|_| rng.next_f64() as f32 * 12.0 - 6.0);
+            let r2 = 2.0f32;
+            let mut got = Vec::new();
+            map.within(p, r2, |_, d2| got.push(d2));
+            got.sort_by(f32::total_cmp);
+            let mut all: Vec<f32> = ps
+                .iter()
+                .map(|ph| {
+                    let d = [0, 1, 2].map(|a| p[a] - ph.position[a]);
+                    d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+                })
+                .filter(|&d2| d2 < r2)
+                .collect();
+            all.sort_by(f32::total_cmp);
+            assert_eq!(got, all);
         }
     }
 

@@ -39,6 +39,8 @@ pub struct PhotonOptions {
     pub count: usize,
     /// Most bounces a photon makes.
     pub max_depth: u32,
+    /// Which photons: each seed traces another set (0: the default set).
+    pub seed: u64,
 }
 
 impl Default for PhotonOptions {
@@ -46,6 +48,7 @@ impl Default for PhotonOptions {
         PhotonOptions {
             count: 200_000,
             max_depth: 8,
+            seed: 0,
         }
     }
 }
@@ -93,7 +96,13 @@ pub fn trace(
             if cancel.load(Ordering::Relaxed) {
                 return out;
             }
-            let mut rng = SampleRng::from_seed(mix64(c as u64 ^ 0x9807_0105));
+            let base = mix64(c as u64 ^ 0x9807_0105);
+            let seed = if options.seed == 0 {
+                base
+            } else {
+                base ^ mix64(options.seed)
+            };
+            let mut rng = SampleRng::from_seed(seed);
             let count = CHUNK.min(n - c * CHUNK);
             for _ in 0..count {
                 trace_one(
@@ -203,7 +212,7 @@ fn trace_one(
 /// Where a world point lands on a `w` × `h` film, and how far it lies along
 /// the camera ray through there: the inverse of the camera's rays (`None`
 /// behind the camera).
-fn project(scene: &Scene, w: u32, h: u32, p: luz_math::Vec3) -> Option<(f64, f64)> {
+pub(crate) fn project(scene: &Scene, w: u32, h: u32, p: luz_math::Vec3) -> Option<(f64, f64)> {
     let c = &scene.camera;
     let (r, u, d) = (c.right, c.up, c.direction);
     // Solve x0 r + y0 u + t d = q (perspective: q = p − eye, and x0, y0 are

@@ -298,6 +298,7 @@ pub fn parse_render_args(args: &[String]) -> Result<RenderArgs, String> {
             "--steps" => r.steps = num(flag, &value(&mut i)?)?,
             "--photons" => r.photons = num(flag, &value(&mut i)?)?,
             "--gather" => r.photon.gather = num(flag, &value(&mut i)?)?,
+            "--passes" => r.photon.passes = num::<u32>(flag, &value(&mut i)?)?.clamp(1, 100_000),
             "--photon-radius" => r.photon.radius = Some(num(flag, &value(&mut i)?)?),
             "--final-gather" => {
                 r.photon.final_gather = match value(&mut i)?.as_str() {

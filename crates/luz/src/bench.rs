@@ -301,7 +301,11 @@ fn photons(args: &[String]) -> Result<(), String> {
         luz_render::photons::trace(
             &world,
             &scene,
-            luz_render::photons::PhotonOptions { count, max_depth },
+            luz_render::photons::PhotonOptions {
+                count,
+                max_depth,
+                seed: 0,
+            },
             &cancel,
         )
     })?;

@@ -136,6 +136,7 @@ RENDER OPTIONS:
                          bounding sphere's diameter / 50)
     --final-gather on|off  photon method: final gathering for the global map (default on)
     --photon-filter F    photon method: box, cone (default) or gaussian
+    --passes P           sppm: passes of camera paths and photons (default 16)
     --link-error E       hierarchical radiosity: link where the error is below E x the mean radiosity (default 0.005)
     --refine N           radiosity: N rounds of cutting patches in four where the solution changes fast, solving again (default 0)
     --refine-contrast C  radiosity: cut where a patch and a corner differ by more than C of the larger (default 0.2)
@@ -944,6 +945,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
         let opts = luz_render::photons::PhotonOptions {
             count: args.photons.clamp(1, 100_000_000),
             max_depth: args.max_depth,
+            seed: 0,
         };
         let maps = pool.install(|| luz_render::photons::trace(&world, &scene, opts, cancel))?;
         let density = args.view == "photon-density";

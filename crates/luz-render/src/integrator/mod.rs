@@ -25,6 +25,7 @@ pub mod path;
 pub mod photon;
 pub mod pov_photons;
 pub mod radiosity;
+pub mod sppm;
 pub mod whitted;
 
 pub use whitted::TracerOptions;
@@ -187,6 +188,13 @@ pub const METHODS: &[Method] = &[
         summary: "Jensen's photon mapping: caustic and global maps, direct light by rays, final gathering",
         sampling: Sampling::Progressive,
         build: photon::build,
+    },
+    Method {
+        name: "sppm",
+        aliases: &["progressive-photon"],
+        summary: "stochastic progressive photon mapping: per-pixel radii that shrink over --passes P passes of --photons N (consistent)",
+        sampling: Sampling::Classic,
+        build: sppm::build,
     },
     Method {
         name: "normals",

@@ -110,6 +110,8 @@ pub struct PhotonSettings {
     pub final_gather: bool,
     /// The estimate's filter (`--photon-filter`).
     pub filter: PhotonFilter,
+    /// `--method sppm`'s passes (`--passes P`).
+    pub passes: u32,
 }
 
 impl Default for PhotonSettings {
@@ -120,6 +122,7 @@ impl Default for PhotonSettings {
             radius: None,
             final_gather: true,
             filter: PhotonFilter::Cone,
+            passes: 16,
         }
     }
 }
@@ -181,8 +184,6 @@ impl<'a> PhotonMapper<'a> {
         radiance_estimate(map, p, wo, bsdf, o.gather, self.max_r2, o.filter, bounces)
     }
 
-    /// Direct light at `p` (towards `wo`, through `bsdf`) from one light picked
-    /// by power: W·m⁻²·sr⁻¹.
     fn direct(
         &self,
         bsdf: &Bsdf,
@@ -192,28 +193,9 @@ impl<'a> PhotonMapper<'a> {
         stats: &mut RayStats,
         info: &mut PathInfo,
     ) -> Rgb {
-        let lights = self.path.lights();
-        let Some((i, pick)) = lights.pick(info.rng.next_f64()) else {
-            return Rgb::BLACK;
-        };
-        let u = info.next_2d();
-        let Some(s) = lights.lights[i].sample_li(self.world, self.scene, p, u) else {
-            return Rgb::BLACK;
-        };
-        if s.pdf <= 0.0 || s.li.is_black() {
-            return Rgb::BLACK;
-        }
-        let f = bsdf.eval(wo, s.wi) * s.wi.dot(bsdf.frame.n).abs();
-        if f.is_black() {
-            return Rgb::BLACK;
-        }
-        let shadowless = matches!(&lights.lights[i], Light::Pov(l) if l.shadowless);
-        let vis = if shadowless {
-            Rgb::WHITE
-        } else {
-            self.path.transmittance(p, s.wi, s.distance, time, stats)
-        };
-        f * s.li * vis / (pick * s.pdf)
+        direct_light(
+            &self.path, self.world, self.scene, bsdf, p, wo, time, stats, info,
+        )
     }
 }
 
@@ -222,6 +204,7 @@ impl Integrator for PhotonMapper<'_> {
         let opts = PhotonOptions {
             count: self.options.photon.photons,
             max_depth: self.options.max_depth,
+            seed: 0,
         };
         self.maps = crate::photons::trace(self.world, self.scene, opts, cancel)?;
         self.summary = Some(format!(
@@ -426,6 +409,44 @@ pub fn radiance_estimate(
         }
         sum / (std::f64::consts::PI * r2)
     })
+}
+
+/// Direct light at `p` (towards `wo`, through `bsdf`) from one light picked
+/// by power: W·m⁻²·sr⁻¹.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn direct_light(
+    path: &PathTracer,
+    world: &World,
+    scene: &Scene,
+    bsdf: &Bsdf,
+    p: Vec3,
+    wo: Vec3,
+    time: f64,
+    stats: &mut RayStats,
+    info: &mut PathInfo,
+) -> Rgb {
+    let lights = path.lights();
+    let Some((i, pick)) = lights.pick(info.rng.next_f64()) else {
+        return Rgb::BLACK;
+    };
+    let u = info.next_2d();
+    let Some(s) = lights.lights[i].sample_li(world, scene, p, u) else {
+        return Rgb::BLACK;
+    };
+    if s.pdf <= 0.0 || s.li.is_black() {
+        return Rgb::BLACK;
+    }
+    let f = bsdf.eval(wo, s.wi) * s.wi.dot(bsdf.frame.n).abs();
+    if f.is_black() {
+        return Rgb::BLACK;
+    }
+    let shadowless = matches!(&lights.lights[i], Light::Pov(l) if l.shadowless);
+    let vis = if shadowless {
+        Rgb::WHITE
+    } else {
+        path.transmittance(p, s.wi, s.distance, time, stats)
+    };
+    f * s.li * vis / (pick * s.pdf)
 }
 
 #[cfg(test)]

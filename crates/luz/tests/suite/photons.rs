@@ -218,39 +218,44 @@ fn photon_method_converges_to_the_path_tracer_as_photons_grow() {
     );
 }
 
-/// `--method photon` gives the same bytes on 1, 2 and 3 threads (photons are
-/// traced in fixed chunks, each with its own random numbers).
+/// `--method photon` and `--method sppm` give the same bytes on 1, 2 and 3
+/// threads (photons are traced in fixed chunks, each with its own random
+/// numbers; SPPM's pixels keep their own statistics).
 #[test]
 fn photon_method_gives_the_same_bytes_on_any_thread_count() {
     let dir = scratch("photon-threads");
     let scene = crate::common::repo().join("examples/cornell_glass.pov");
-    let mut files = Vec::new();
-    for threads in ["1", "2", "3"] {
-        let out = dir.join(format!("t{threads}.exr"));
-        let o = run(&[
-            "render",
-            scene.to_str().unwrap(),
-            "--method",
-            "photon",
-            "--photons",
-            "30000",
-            "--spp",
-            "4",
-            "--width",
-            "40",
-            "--height",
-            "30",
-            "--threads",
-            threads,
-            "--output",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
-        files.push(std::fs::read(&out).unwrap());
+    for method in ["photon", "sppm"] {
+        let mut files = Vec::new();
+        for threads in ["1", "2", "3"] {
+            let out = dir.join(format!("{method}-t{threads}.exr"));
+            let o = run(&[
+                "render",
+                scene.to_str().unwrap(),
+                "--method",
+                method,
+                "--photons",
+                "30000",
+                "--spp",
+                "4",
+                "--passes",
+                "3",
+                "--width",
+                "40",
+                "--height",
+                "30",
+                "--threads",
+                threads,
+                "--output",
+                out.to_str().unwrap(),
+                "--quiet",
+            ]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            files.push(std::fs::read(&out).unwrap());
+        }
+        assert_eq!(files[0], files[1], "{method}: 1 and 2 threads differ");
+        assert_eq!(files[0], files[2], "{method}: 1 and 3 threads differ");
     }
-    assert_eq!(files[0], files[1], "1 and 2 threads differ");
-    assert_eq!(files[0], files[2], "1 and 3 threads differ");
 }
 
 /// POV-Ray's `photons { save_file }` writes the photon map and `load_file`
@@ -294,5 +299,74 @@ fn povray_photon_map_saved_and_loaded_gives_the_same_image() {
     assert_eq!(
         shot, bad,
         "a damaged file should leave the shooting as it was"
+    );
+}
+
+/// `--method sppm` on `examples/cornell_glass.pov` at 48 × 48: its error
+/// against the path tracer (2048 spp, box filter, as SPPM's pixels are),
+/// measured as the mean absolute difference of 8 × 8-pixel block means
+/// relative to the image mean, keeps falling with the passes (measured 5.0 %,
+/// 4.1 % and 2.3 % after 2, 8 and 32 passes; the radii shrink
+/// as photons come: the method is consistent), and the mean ends within 3 %
+/// (measured −2.0 % after 32 passes of 20,000 photons; 5 % allowed after
+/// fewer passes).
+#[test]
+fn sppm_error_keeps_falling_with_passes() {
+    let dir = scratch("sppm-converge");
+    let scene = crate::common::repo().join("examples/cornell_glass.pov");
+    let scene = scene.to_str().unwrap();
+    let render = |name: &str, args: &[&str]| -> Vec<f64> {
+        let out = dir.join(format!("{name}.exr"));
+        let mut a = vec![
+            "render",
+            scene,
+            "--width",
+            "48",
+            "--height",
+            "48",
+            "--output",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        a.extend_from_slice(args);
+        let o = run(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let img = luz_image::read_exr_rgb32(&out).expect("an EXR");
+        let mut b = vec![0.0; 36];
+        for (i, p) in img.pixels.iter().enumerate() {
+            let (x, y) = (i % 48, i / 48);
+            b[(y / 8) * 6 + x / 8] += p.iter().map(|&v| f64::from(v)).sum::<f64>() / 192.0;
+        }
+        b
+    };
+    let reference = render(
+        "path",
+        &["--method", "path", "--spp", "2048", "--filter", "box"],
+    );
+    let ref_mean = reference.iter().sum::<f64>() / 36.0;
+    let mut errors = Vec::new();
+    for passes in ["2", "8", "32"] {
+        let b = render(
+            &format!("sppm{passes}"),
+            &["--method", "sppm", "--photons", "20000", "--passes", passes],
+        );
+        let mean = b.iter().sum::<f64>() / 36.0;
+        let bound = if passes == "32" { 0.03 } else { 0.05 };
+        assert!(
+            ((mean - ref_mean) / ref_mean).abs() < bound,
+            "{passes} passes: mean {mean} against {ref_mean}"
+        );
+        let err = b
+            .iter()
+            .zip(&reference)
+            .map(|(a, r)| (a - r).abs())
+            .sum::<f64>()
+            / 36.0
+            / ref_mean;
+        errors.push(err);
+    }
+    assert!(
+        errors[1] < errors[0] && errors[2] < errors[1] && errors[2] < 0.5 * errors[0],
+        "the error should keep falling with the passes: {errors:?}"
     );
 }

@@ -1,0 +1,336 @@
+//! Stochastic progressive photon mapping (Hachisuka and Jensen 2009):
+//! `--method sppm`, the consistent form of photon mapping. Each pass traces a
+//! jittered camera path per pixel to its first diffuse or glossy point (the
+//! *visible point*; emission and direct light are gathered on the way, mirrors
+//! and glass followed), then a fresh set of photons (`--photons N`, other
+//! random numbers each pass), and each pixel takes the photons within its
+//! radius at its visible point. Each pixel keeps its own photon count `N`,
+//! radius `R` and flux `τ`; after a pass that found `M` photons of flux `Φ`:
+//!
+//! `N' = N + γ M`, `R'² = R² N' / (N + M)`, `τ' = (τ + Φ) R'² / R²` (γ = 2/3),
+//!
+//! so the radius shrinks as photons come, and the estimate `τ / (π R² ·
+//! passes)` (W·m⁻²·sr⁻¹, the photons' flux being per pass) converges to the
+//! rendering equation's answer as the passes grow (`--passes P`). The start
+//! radius is `--photon-radius` (default as `--method photon`'s).
+//!
+//! All of it is done in `prepare` at the film's own resolution; the render
+//! then looks each camera ray's pixel up. Deterministic on any thread count.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use luz_math::{Ray, Vec3};
+use luz_scene::Scene;
+use rayon::prelude::*;
+
+use crate::bsdf::Bsdf;
+use crate::color::Rgb;
+use crate::integrator::path::PathTracer;
+use crate::integrator::photon::direct_light;
+use crate::integrator::{Integrator, MethodOptions, PathInfo, RayStats, SurfaceAux};
+use crate::lights::Light;
+use crate::material::Closure;
+use crate::photons::PhotonOptions;
+use crate::sampling::{mix64, SampleRng};
+use crate::world::{RayKind, World};
+
+/// γ of the radius reduction: the fraction of new photons kept.
+const ALPHA: f64 = 2.0 / 3.0;
+/// Most vertices of one camera path.
+const MAX_VERTICES: u32 = 1024;
+
+/// One pixel's progressive statistics.
+#[derive(Clone, Copy, Debug)]
+struct PixelState {
+    /// Emission and direct light gathered by the camera paths (summed over passes).
+    direct: Rgb,
+    /// Photons counted so far (`N`).
+    n: f64,
+    /// Radius² (`R²`).
+    r2: f64,
+    /// Flux within the radius so far (`τ`).
+    tau: Rgb,
+}
+
+/// Where a pass's camera path met its first diffuse or glossy surface.
+struct VisiblePoint {
+    p: Vec3,
+    wo: Vec3,
+    bsdf: Bsdf,
+    /// Path throughput to it (over the choice of its smooth lobes).
+    beta: Rgb,
+    /// Most bounces a photon may have made to keep the path within
+    /// `--max-depth`.
+    bounces: u32,
+}
+
+/// The SPPM integrator.
+pub struct Sppm<'a> {
+    path: PathTracer<'a>,
+    world: &'a World,
+    scene: &'a Scene,
+    options: MethodOptions,
+    width: u32,
+    height: u32,
+    image: Vec<Rgb>,
+    summary: Option<String>,
+}
+
+/// The registry's constructor for `sppm`.
+pub fn build<'a>(
+    world: &'a World,
+    scene: &'a Scene,
+    options: &MethodOptions,
+) -> Box<dyn Integrator + 'a> {
+    Box::new(Sppm {
+        path: PathTracer::new(world, scene, *options, false),
+        world,
+        scene,
+        options: *options,
+        width: options.tracer.width.max(1),
+        height: options.tracer.height.max(1),
+        image: Vec::new(),
+        summary: None,
+    })
+}
+
+impl Sppm<'_> {
+    /// The camera path of pass `pass` through pixel `i`: the light it gathered
+    /// on the way (emission, direct light) and its visible point.
+    fn camera_path(
+        &self,
+        i: usize,
+        pass: u32,
+        stats: &mut RayStats,
+    ) -> (Rgb, Option<VisiblePoint>) {
+        let (w, h) = (self.width, self.height);
+        let (x, y) = ((i % w as usize) as u32, (i / w as usize) as u32);
+        let mut info = PathInfo {
+            rng: SampleRng::from_seed(mix64(
+                (u64::from(y) << 32 | u64::from(x)) ^ mix64(u64::from(pass) ^ 0x5350_504d),
+            )),
+            ..PathInfo::default()
+        };
+        let (fx, fy) = (
+            f64::from(x) + info.rng.next_f64(),
+            f64::from(y) + info.rng.next_f64(),
+        );
+        let (origin, d) = crate::render::camera_direction(self.scene, w, h, fx, fy);
+        let time = self.scene.camera.shutter.map_or(0.0, |s| s.0);
+        let mut ray = Ray::at_time(origin, d.normalize(), time);
+        let lights = self.path.lights();
+        let mut radiance = Rgb::BLACK;
+        let mut beta = Rgb::WHITE;
+        let mut kind = RayKind::Camera;
+        let mut t_min = 1e-6;
+        let mut depth = 0u32;
+        let mut c = Closure::black();
+        for _ in 0..MAX_VERTICES {
+            stats.camera += u64::from(depth == 0);
+            let Some((hit, n_out)) = self
+                .path
+                .surfaces
+                .intersect(&ray, t_min, f64::INFINITY, kind)
+            else {
+                if let Some(e) = lights.environment {
+                    if let Light::Environment(env) = &lights.lights[e as usize] {
+                        radiance += beta * env.le(self.scene, ray.direction);
+                    }
+                }
+                return (radiance, None);
+            };
+            let p = ray.at(hit.t);
+            let wo = -ray.direction;
+            self.path.closure_at(&mut c, &hit, p, wo, n_out);
+            radiance += beta * c.emission;
+            if depth + 1 >= self.options.max_depth {
+                return (radiance, None);
+            }
+            let bsdf = &c.bsdf;
+            let smooth = bsdf.smooth_share();
+            if smooth > 0.0 {
+                radiance += beta
+                    * direct_light(
+                        &self.path, self.world, self.scene, bsdf, p, wo, time, stats, &mut info,
+                    );
+            }
+            // The smooth lobes end the path at a visible point, the delta ones go
+            // on; which, chosen as the BSDF's sampling would.
+            let u = info.rng.next_f64();
+            if u < smooth {
+                let vp = VisiblePoint {
+                    p,
+                    wo,
+                    bsdf: *bsdf,
+                    beta: beta / smooth,
+                    bounces: self.options.max_depth.saturating_sub(depth + 2),
+                };
+                return (radiance, Some(vp));
+            }
+            // A delta lobe: sample among the lobes until one is.
+            let mut next = None;
+            for _ in 0..16 {
+                let ul = info.rng.next_f64();
+                let uv = [info.rng.next_f64(), info.rng.next_f64()];
+                match bsdf.sample(wo, ul, uv) {
+                    Some(s) if s.delta => {
+                        next = Some(s);
+                        break;
+                    }
+                    Some(_) => continue,
+                    None => break,
+                }
+            }
+            let Some(bs) = next else {
+                return (radiance, None);
+            };
+            // The delta branch was taken with 1 − smooth and its lobe, among the
+            // delta ones, with share / (1 − smooth): jointly its share, which
+            // `bs.weight` already divides by.
+            beta *= bs.weight;
+            if beta.is_black() || !beta.is_finite() {
+                return (radiance, None);
+            }
+            kind = if bs.wi.dot(bsdf.ng) < 0.0 {
+                RayKind::Transmitted
+            } else {
+                RayKind::Reflected
+            };
+            ray = Ray::at_time(p, bs.wi, time);
+            t_min = 1e-4;
+            if !bs.passthrough {
+                depth += 1;
+            }
+        }
+        (radiance, None)
+    }
+}
+
+impl Integrator for Sppm<'_> {
+    fn prepare(&mut self, cancel: &AtomicBool) -> Result<(), String> {
+        let (w, h) = (self.width, self.height);
+        let n_pixels = (w as usize) * (h as usize);
+        let passes = self.options.photon.passes.max(1);
+        let r0 = self
+            .options
+            .photon
+            .radius
+            .unwrap_or(self.path.lights().bounds.1 / 25.0)
+            .max(1e-9);
+        let mut pixels = vec![
+            PixelState {
+                direct: Rgb::BLACK,
+                n: 0.0,
+                r2: r0 * r0,
+                tau: Rgb::BLACK,
+            };
+            n_pixels
+        ];
+        let mut photons_stored = 0usize;
+        for pass in 0..passes {
+            if cancel.load(Ordering::Relaxed) {
+                return Err(format!(
+                    "{} during SPPM pass {pass}",
+                    luz_scene::interrupt::what_stopped()
+                ));
+            }
+            let points: Vec<(Rgb, Option<VisiblePoint>)> = (0..n_pixels)
+                .into_par_iter()
+                .map(|i| {
+                    let mut stats = RayStats::default();
+                    self.camera_path(i, pass, &mut stats)
+                })
+                .collect();
+            let maps = crate::photons::trace(
+                self.world,
+                self.scene,
+                PhotonOptions {
+                    count: self.options.photon.photons,
+                    max_depth: self.options.max_depth,
+                    seed: u64::from(pass) + 1,
+                },
+                cancel,
+            )?;
+            photons_stored += maps.global.len();
+            let map = &maps.global;
+            pixels
+                .par_iter_mut()
+                .zip(points.into_par_iter())
+                .for_each(|(px, (direct, vp))| {
+                    px.direct += direct;
+                    let Some(vp) = vp else { return };
+                    let (mut phi, mut m) = (Rgb::BLACK, 0u64);
+                    let q = [vp.p.x as f32, vp.p.y as f32, vp.p.z as f32];
+                    let plane = 0.0625 * px.r2;
+                    map.within(q, px.r2 as f32, |ph, _| {
+                        if u32::from(ph.bounces) > vp.bounces {
+                            return;
+                        }
+                        let at = Vec3::new(
+                            f64::from(ph.position[0]),
+                            f64::from(ph.position[1]),
+                            f64::from(ph.position[2]),
+                        );
+                        let off = (at - vp.p).dot(vp.bsdf.ng);
+                        if off * off > plane {
+                            return;
+                        }
+                        let wi = ph.incoming();
+                        let wi = Vec3::new(f64::from(wi[0]), f64::from(wi[1]), f64::from(wi[2]));
+                        let f = vp.bsdf.eval(vp.wo, wi);
+                        if f.is_black() {
+                            return;
+                        }
+                        let pw = ph.power();
+                        phi += f * Rgb::new(f64::from(pw[0]), f64::from(pw[1]), f64::from(pw[2]));
+                        m += 1;
+                    });
+                    if m > 0 {
+                        let m = m as f64;
+                        let n_new = px.n + ALPHA * m;
+                        let r2_new = px.r2 * n_new / (px.n + m);
+                        px.tau = (px.tau + vp.beta * phi) * (r2_new / px.r2);
+                        px.n = n_new;
+                        px.r2 = r2_new;
+                    }
+                });
+        }
+        let k = f64::from(passes);
+        self.image = pixels
+            .iter()
+            .map(|px| px.direct / k + px.tau / (k * std::f64::consts::PI * px.r2))
+            .collect();
+        let mean_r = pixels.iter().map(|p| p.r2.sqrt()).sum::<f64>() / n_pixels.max(1) as f64;
+        self.summary = Some(format!(
+            "SPPM: {passes} passes of {} photons ({photons_stored} stored in all), radius {r0:.4} -> {mean_r:.4} on average",
+            self.options.photon.photons
+        ));
+        Ok(())
+    }
+
+    fn prepare_summary(&self) -> Option<String> {
+        self.summary.clone()
+    }
+
+    fn li(&self, ray: &Ray, stats: &mut RayStats, _info: &mut PathInfo) -> Rgb {
+        stats.camera += 1;
+        // The pixel this camera ray goes through.
+        let far = ray.origin + ray.direction;
+        let Some((fx, fy)) = crate::photons::project(self.scene, self.width, self.height, far)
+        else {
+            return Rgb::BLACK;
+        };
+        let (x, y) = (fx.floor(), fy.floor());
+        if x < 0.0 || y < 0.0 || x >= f64::from(self.width) || y >= f64::from(self.height) {
+            return Rgb::BLACK;
+        }
+        self.image
+            .get(y as usize * self.width as usize + x as usize)
+            .copied()
+            .unwrap_or(Rgb::BLACK)
+    }
+
+    fn first_surface(&self, ray: &Ray, stats: &mut RayStats) -> Option<SurfaceAux> {
+        self.path.first_surface(ray, stats)
+    }
+}
