@@ -292,6 +292,49 @@ impl Bsdf {
             .sum()
     }
 
+    /// A sample of the delta lobes alone, one picked among them by its share
+    /// with `u_lobe`: its weight is `f·|cos| / pdf` given that a delta lobe is
+    /// taken, i.e. what [`Bsdf::sample`]'s weight is times `1 − smooth_share`.
+    /// `None` without delta lobes (or where the sample leaves no direction).
+    pub fn sample_delta_lobe(&self, wo_world: Vec3, u_lobe: f64, u: f64) -> Option<BsdfSample> {
+        let total: f64 = (0..self.count)
+            .filter(|&i| self.lobes[i].is_delta())
+            .map(|i| self.select[i])
+            .sum();
+        if total <= 0.0 {
+            return None;
+        }
+        let wo = self.frame.to_local(wo_world);
+        if wo.z <= 0.0 {
+            return None;
+        }
+        let mut acc = 0.0;
+        let mut pick = None;
+        for i in (0..self.count).filter(|&i| self.lobes[i].is_delta()) {
+            pick = Some(i);
+            acc += self.select[i] / total;
+            if u_lobe < acc {
+                break;
+            }
+        }
+        let i = pick?;
+        let lobe = &self.lobes[i];
+        let (wi, value, passthrough) = sample_delta(lobe, wo, u)?;
+        let wi_world = self.frame.to_world(wi);
+        let crosses = wi.z < 0.0;
+        if (wi_world.dot(self.ng) < 0.0) != crosses {
+            return None;
+        }
+        Some(BsdfSample {
+            wi: wi_world,
+            weight: value * (total / self.select[i]),
+            pdf: f64::INFINITY,
+            delta: true,
+            passthrough,
+            eta: lobe_eta(lobe, crosses),
+        })
+    }
+
     /// The albedo view: the lobes' reflectances summed.
     pub fn albedo(&self) -> Rgb {
         self.lobes().iter().fold(Rgb::BLACK, |a, l| a + l.albedo())
@@ -772,6 +815,39 @@ pub fn alpha_from_exponent(e: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    /// The delta lobes' own sample of a diffuse + mirror closure: the mirror
+    /// direction with the mirror's reflectance as its weight, and the smooth
+    /// share the diffuse lobe's selection probability.
+    #[test]
+    fn delta_lobe_sample_of_a_coated_surface() {
+        let n = Vec3::new(0.0, 0.0, 1.0);
+        let mut b = Bsdf::new(n, n);
+        b.add(Lobe::Diffuse {
+            albedo: Rgb::new(0.5, 0.5, 0.5),
+        });
+        b.add(Lobe::Mirror {
+            min: Rgb::new(0.3, 0.3, 0.3),
+            max: Rgb::new(0.3, 0.3, 0.3),
+            falloff: 1.0,
+            fresnel_eta: 0.0,
+        });
+        b.finish();
+        assert!((b.smooth_share() - 0.625).abs() < 1e-12);
+        let wo = Vec3::new(0.6, 0.0, 0.8);
+        let s = b.sample_delta_lobe(wo, 0.37, 0.5).expect("a mirror sample");
+        assert!(s.delta && !s.passthrough);
+        assert!((s.wi - Vec3::new(-0.6, 0.0, 0.8)).length() < 1e-12);
+        assert!((s.weight.r - 0.3).abs() < 1e-12, "{:?}", s.weight);
+        // Without delta lobes there is none.
+        let mut d = Bsdf::new(n, n);
+        d.add(Lobe::Diffuse {
+            albedo: Rgb::new(0.5, 0.5, 0.5),
+        });
+        d.finish();
+        assert!(d.sample_delta_lobe(wo, 0.5, 0.5).is_none());
+        assert_eq!(d.smooth_share(), 1.0);
+    }
+
     use super::*;
     use crate::sampling::{chi_square, SampleRng};
     use crate::warp::uniform_sphere;

@@ -166,7 +166,10 @@ fn trace_one(
     let mut kind = RayKind::Camera;
     let mut t_min = 1e-6;
     let mut specular = true;
-    for depth in 0..max_depth {
+    // Scatterings so far (pass-through crossings are none: light behind a
+    // see-through surface is still direct light).
+    let mut bounces = 0u32;
+    for _ in 0..max_depth {
         let Some(hit) = world.intersect(&ray, t_min, f64::INFINITY, kind) else {
             return;
         };
@@ -174,13 +177,13 @@ fn trace_one(
         let wo = -ray.direction;
         let c = closure(world, &hit, p, world.normal(&hit, p), wo, false);
         let bsdf = &c.bsdf;
-        if bsdf.has_smooth() && depth > 0 {
+        if bsdf.has_smooth() && bounces > 0 {
             let ph = Photon::new(
                 [p.x as f32, p.y as f32, p.z as f32],
                 [flux.r as f32, flux.g as f32, flux.b as f32],
                 [wo.x as f32, wo.y as f32, wo.z as f32],
             )
-            .with_bounces(depth);
+            .with_bounces(bounces);
             if specular {
                 out.0.push(ph);
             }
@@ -196,8 +199,11 @@ fn trace_one(
             return;
         }
         flux = next / q;
-        if !s.passthrough && !s.delta {
-            specular = false;
+        if !s.passthrough {
+            bounces += 1;
+            if !s.delta {
+                specular = false;
+            }
         }
         kind = if s.wi.dot(bsdf.ng) < 0.0 {
             RayKind::Transmitted

@@ -280,14 +280,39 @@ impl Integrator for PhotonMapper<'_> {
                 // Segments so far: depth + 1; a photon of b bounces adds b + 1.
                 let bounces = self.options.max_depth.saturating_sub(depth + 2);
                 radiance += beta * self.direct(bsdf, p, wo, time, stats, info);
-                if diffuse == 0 {
+                if diffuse == 0 && final_gather {
                     radiance += beta * self.estimate(&self.maps.caustic, p, wo, bsdf, bounces);
                 }
                 if diffuse == 1 || !final_gather {
-                    // What came back along the gather ray: the global map
-                    // (every photon after a bounce, caustics among them).
+                    // What came back along the gather ray (or, without final
+                    // gathering, from the first surface): the global map, every
+                    // photon after a bounce, caustics among them. That is all of
+                    // the smooth lobes' light; the delta lobes' (a mirror coat)
+                    // is followed on, chosen with their share.
                     radiance += beta * self.estimate(&self.maps.global, p, wo, bsdf, bounces);
-                    break;
+                    let smooth = bsdf.smooth_share();
+                    if info.rng.next_f64() < smooth {
+                        break;
+                    }
+                    let (ul, u) = (info.rng.next_f64(), info.rng.next_f64());
+                    let Some(bs) = bsdf.sample_delta_lobe(wo, ul, u) else {
+                        break;
+                    };
+                    beta *= bs.weight / (1.0 - smooth);
+                    if beta.is_black() || !beta.is_finite() {
+                        break;
+                    }
+                    kind = if bs.wi.dot(bsdf.ng) < 0.0 {
+                        RayKind::Transmitted
+                    } else {
+                        RayKind::Reflected
+                    };
+                    ray = Ray::at_time(p, bs.wi, time);
+                    t_min = MIN_DEPTH;
+                    if !bs.passthrough {
+                        depth += 1;
+                    }
+                    continue;
                 }
             }
             let u_lobe = info.rng.next_f64();

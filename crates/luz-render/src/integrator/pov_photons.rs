@@ -64,7 +64,7 @@ const MIN_DEPTH: f64 = 1e-4;
 /// Photons a parallel chunk traces.
 const CHUNK: usize = 2048;
 /// Most photons one render shoots, whatever the spacing asks.
-const MAX_SHOT: usize = 50_000_000;
+const MAX_SHOT: usize = 10_000_000;
 
 /// The photon map of a scene, ready for gathering.
 #[derive(Clone, Debug)]
@@ -253,7 +253,7 @@ pub fn shoot(
             spacing,
             settings,
             ui as u64,
-            MAX_SHOT - shot_total,
+            MAX_SHOT.saturating_sub(shot_total),
         );
         shot_total += shots.len();
         let spread = if aim.parallel {
@@ -451,30 +451,26 @@ fn directions(
                 let d = aim.left * (-th.sin()) + aim.to_centre * th.cos();
                 (light.position, rotate(d, aim.to_centre, ph).normalize())
             };
-            let points: Vec<Vec3> = match area {
-                Some(a) => {
-                    let mut v = Vec::new();
-                    for i in 0..a.size1 {
-                        for j in 0..a.size2 {
-                            let fu = if a.size1 > 1 {
-                                f64::from(i) / f64::from(a.size1 - 1) - 0.5
-                            } else {
-                                0.0
-                            };
-                            let fv = if a.size2 > 1 {
-                                f64::from(j) / f64::from(a.size2 - 1) - 0.5
-                            } else {
-                                0.0
-                            };
-                            v.push(origin + a.axis1 * fu + a.axis2 * fv);
-                        }
-                    }
-                    v
-                }
-                None => vec![origin],
+            // The light's points: its centre, or with `photons { area_light }`
+            // its grid.
+            let (n1, n2) = area.map_or((1, 1), |a| (a.size1, a.size2));
+            let grid = |k: u32| -> Vec3 {
+                let Some(a) = area else { return origin };
+                let (i, j) = (k / n2, k % n2);
+                let fu = if n1 > 1 {
+                    f64::from(i) / f64::from(n1 - 1) - 0.5
+                } else {
+                    0.0
+                };
+                let fv = if n2 > 1 {
+                    f64::from(j) / f64::from(n2 - 1) - 0.5
+                } else {
+                    0.0
+                };
+                origin + a.axis1 * fu + a.axis2 * fv
             };
-            let n_points = points.len() as f64;
-            for o in points {
+            let n_points = f64::from(n1 * n2);
+            for o in (0..n1 * n2).map(grid) {
                 // A point of an area light aims its own direction at the target.
                 let dir = if area.is_some() {
                     let v = aim.centre - o;
@@ -502,14 +498,14 @@ fn directions(
                 if a < 1e-5 {
                     continue;
                 }
+                if out.len() >= budget {
+                    return out;
+                }
                 out.push(Shot {
                     ray: Ray::new(o, dir),
                     color: light.color * (a / n_points),
                     ring,
                 });
-                if out.len() >= budget {
-                    return out;
-                }
             }
         }
         ring += 1;
@@ -556,7 +552,8 @@ impl PhotonTracer<'_> {
     ) -> bool {
         let world = self.world;
         let mut met = false;
-        let mut stack: Vec<Flight> = Vec::with_capacity(8);
+        let mut stack = FLIGHTS.with(|c| std::mem::take(&mut *c.borrow_mut()));
+        stack.clear();
         stack.push(Flight {
             ray: shot.ray,
             color: shot.color,
@@ -708,6 +705,7 @@ impl PhotonTracer<'_> {
                 first: still_first,
             });
         }
+        FLIGHTS.with(|c| *c.borrow_mut() = stack);
         met
     }
 }
@@ -800,17 +798,20 @@ impl PovPhotonMap {
             return (found > 0).then_some(r2);
         }
         // Too few: try three times as wide, and keep it if the density holds.
-        let mut wide = Nearest::with_capacity(self.gather_max);
+        let mut wide = WIDE.with(|c| std::mem::take(&mut *c.borrow_mut()));
         let (found2, r2b) = self.gather_within(p, n, 9.0 * r * r, &mut wide);
         let old = found as f64 / r2;
         let new = found2 as f64 / r2b;
         let accept = (old > 0.0 && (new - old) / old < self.expand_tolerance)
             || (found2 > 0 && found2 < self.expand_min);
-        if accept && found2 > 0 {
-            *out = wide;
-            return Some(r2b);
-        }
-        (found > 0).then_some(r2)
+        let result = if accept && found2 > 0 {
+            std::mem::swap(out, &mut wide);
+            Some(r2b)
+        } else {
+            (found > 0).then_some(r2)
+        };
+        WIDE.with(|c| *c.borrow_mut() = wide);
+        result
     }
 
     /// The `gather max` nearest within `sqrt(r2)`, photons off the tangent
@@ -841,6 +842,13 @@ impl PovPhotonMap {
         };
         (out.found.len(), used)
     }
+}
+
+thread_local! {
+    /// Each thread's stack of photons in flight (no allocation per photon).
+    static FLIGHTS: std::cell::RefCell<Vec<Flight>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// Each thread's buffer for a widened gather (no allocation per hit).
+    static WIDE: std::cell::RefCell<Nearest> = std::cell::RefCell::new(Nearest::default());
 }
 
 /// The first bytes of a photon map file (`save_file` / `load_file`).

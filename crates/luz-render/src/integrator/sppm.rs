@@ -167,27 +167,13 @@ impl Sppm<'_> {
                 };
                 return (radiance, Some(vp));
             }
-            // A delta lobe: sample among the lobes until one is.
-            let mut next = None;
-            for _ in 0..16 {
-                let ul = info.rng.next_f64();
-                let uv = [info.rng.next_f64(), info.rng.next_f64()];
-                match bsdf.sample(wo, ul, uv) {
-                    Some(s) if s.delta => {
-                        next = Some(s);
-                        break;
-                    }
-                    Some(_) => continue,
-                    None => break,
-                }
-            }
-            let Some(bs) = next else {
+            // A delta lobe, picked among them by its share: taken with 1 − smooth
+            // in all.
+            let (ul, uv) = (info.rng.next_f64(), info.rng.next_f64());
+            let Some(bs) = bsdf.sample_delta_lobe(wo, ul, uv) else {
                 return (radiance, None);
             };
-            // The delta branch was taken with 1 − smooth and its lobe, among the
-            // delta ones, with share / (1 − smooth): jointly its share, which
-            // `bs.weight` already divides by.
-            beta *= bs.weight;
+            beta *= bs.weight / (1.0 - smooth);
             if beta.is_black() || !beta.is_finite() {
                 return (radiance, None);
             }

@@ -823,7 +823,11 @@ impl<'a> Whitted<'a> {
         let collects = self.photons.is_some() && !material.photons.no_collect;
         let photon_shadows = std::mem::replace(&mut info.photon_shadows, collects);
         let mut photon_gather: Option<Option<f64>> = None;
-        let mut near = PHOTON_NEAR.with(|c| std::mem::take(&mut *c.borrow_mut()));
+        let mut near = if collects {
+            PHOTON_NEAR.with(|c| std::mem::take(&mut *c.borrow_mut()))
+        } else {
+            crate::photon_map::Nearest::default()
+        };
         for (li, layer) in layers.rev().enumerate() {
             if trans <= settings.adc_bailout {
                 break;
@@ -918,7 +922,9 @@ impl<'a> Whitted<'a> {
         }
 
         info.photon_shadows = photon_shadows;
-        PHOTON_NEAR.with(|c| *c.borrow_mut() = near);
+        if collects {
+            PHOTON_NEAR.with(|c| *c.borrow_mut() = near);
+        }
         let n = top_n.unwrap_or(n);
         let mut total_internal = false;
         let mut secondary = false;
@@ -1294,6 +1300,8 @@ impl<'a> Whitted<'a> {
         }
         let mut origin = p;
         let mut remaining = ldist;
+        // The interiors of the ray that found the point, whichever side the
+        // shadow ray leaves by (POV-Ray's light ray is a copy of that ray).
         let mut inside = ctx.interiors.copied();
         for _ in 0..64 {
             stats.shadow += 1;
