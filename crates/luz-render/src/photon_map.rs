@@ -328,6 +328,7 @@ impl PhotonMap {
         let mut i = 0usize;
         loop {
             while i < n {
+                self.prefetch_grandchildren(i);
                 let node = &self.nodes[i].0;
                 let a = node[3].to_bits() as usize;
                 let delta = p[a] - node[a];
@@ -355,6 +356,25 @@ impl PhotonMap {
         }
     }
 
+    /// Ask for the cache lines of node `i`'s four grandchildren (contiguous in
+    /// heap order), which the descent reaches two steps on.
+    #[inline(always)]
+    fn prefetch_grandchildren(&self, i: usize) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let g = 4 * i + 3;
+            if g + 3 < self.nodes.len() {
+                // SAFETY: both addresses lie inside `nodes`; a prefetch reads nothing.
+                unsafe {
+                    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+                    let base = self.nodes.as_ptr();
+                    _mm_prefetch::<_MM_HINT_T0>(base.add(g) as *const i8);
+                    _mm_prefetch::<_MM_HINT_T0>(base.add(g + 3) as *const i8);
+                }
+            }
+        }
+    }
+
     /// [`PhotonMap::nearest`]'s search proper.
     fn search(&self, p: [f32; 3], k: usize, max_d2: f32, out: &mut Nearest) {
         out.found.clear();
@@ -371,6 +391,7 @@ impl PhotonMap {
         loop {
             // Down the near sides, leaving the far ones on the stack.
             while i < n {
+                self.prefetch_grandchildren(i);
                 let node = &self.nodes[i].0;
                 let a = node[3].to_bits() as usize;
                 let delta = p[a] - node[a];
