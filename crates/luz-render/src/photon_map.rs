@@ -163,7 +163,8 @@ struct Node([f32; 4]);
 /// [`PhotonMap::photons`]), a max-heap on the distance while searching.
 #[derive(Clone, Debug, Default)]
 pub struct Nearest {
-    /// The photons found, in heap order (the farthest first).
+    /// The photons found: a max-heap on the distance (the farthest first)
+    /// when `k` were found, otherwise in no particular order.
     pub found: Vec<(f32, u32)>,
 }
 
@@ -177,7 +178,7 @@ impl Nearest {
 
     /// The squared distance of the farthest photon found.
     pub fn farthest(&self) -> Option<f32> {
-        self.found.first().map(|e| e.0)
+        self.found.iter().map(|e| e.0).reduce(f32::max)
     }
 
     /// Add a photon: unordered until `k` are there (then made a heap at once),
@@ -417,9 +418,6 @@ impl PhotonMap {
             // The nearest far side whose plane is still within the bound.
             loop {
                 if top == 0 {
-                    if out.found.len() < k {
-                        out.heapify();
-                    }
                     return;
                 }
                 top -= 1;
@@ -559,8 +557,12 @@ mod tests {
                             got, all,
                             "query {q}, k {k}, radius² {max_d2}, plane {plane}"
                         );
-                        // The result is a max-heap, full or not: the farthest first.
+                        // The farthest is known, full or not; a full result is a
+                        // max-heap, the farthest first.
                         assert_eq!(out.farthest(), got.last().copied());
+                        if out.found.len() == k {
+                            assert_eq!(out.found[0].0, got[k - 1]);
+                        }
                         // The indices point at photons at those distances.
                         for &(d2, i) in &out.found {
                             let ph = &map.photons()[i as usize];
