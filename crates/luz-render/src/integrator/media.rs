@@ -39,9 +39,9 @@ use crate::texture::eval_pigment;
 #[derive(Clone, Copy)]
 pub(crate) struct MediaRef<'a> {
     pub media: &'a Media,
-    /// world_from_object of the object whose interior holds it (identity for
-    /// the atmosphere).
-    pub space: &'a TimedTransform,
+    /// world_from_object of the object whose interior holds it (`None`: the
+    /// identity, for the atmosphere).
+    pub space: Option<&'a TimedTransform>,
 }
 
 /// The media's coefficients at a point (per unit length).
@@ -58,10 +58,11 @@ fn density(m: &MediaRef, p: Vec3, time: f64) -> Vec3 {
     if m.media.density.is_empty() {
         return Vec3::ONE;
     }
-    let local = m
-        .media
-        .transform
-        .inverse_point(m.space.at(time).inverse_point(p));
+    let world = match m.space {
+        Some(s) => s.at(time).inverse_point(p),
+        None => p,
+    };
+    let local = m.media.transform.inverse_point(world);
     let mut d = Vec3::ONE;
     for pig in &m.media.density {
         d = d.mul_elem(eval_pigment(pig, local).rgb);
@@ -462,7 +463,7 @@ mod tests {
         let space = TimedTransform::default();
         let list = [MediaRef {
             media: &m,
-            space: &space,
+            space: Some(&space),
         }];
         let ray = Ray::new(Vec3::ZERO, Vec3::X);
         let mut info = PathInfo::default();
@@ -493,7 +494,7 @@ mod tests {
             let space = TimedTransform::default();
             let list = [MediaRef {
                 media: &m,
-                space: &space,
+                space: Some(&space),
             }];
             let mut scene = Scene::default();
             scene.lights.push(luz_scene::Light {

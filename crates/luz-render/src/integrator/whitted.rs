@@ -236,10 +236,10 @@ pub struct Whitted<'a> {
     photon_summary: Option<String>,
     /// Some interior holds media, or the atmosphere does.
     has_media: bool,
-    /// A material of each interior (by interior id): its media and hollowness.
-    interior_material: rustc_hash::FxHashMap<u32, u32>,
-    /// world_from_atmosphere (the identity).
-    identity: luz_scene::TimedTransform,
+    /// Each interior (by interior id): whether it is hollow, and its media.
+    interior_media: rustc_hash::FxHashMap<u32, (bool, Vec<super::media::MediaRef<'a>>)>,
+    /// The atmosphere's media.
+    atmosphere: Vec<super::media::MediaRef<'a>>,
 }
 
 /// What a shadow ray needs besides its geometry.
@@ -264,9 +264,20 @@ struct PendingReflection {
 impl<'a> Whitted<'a> {
     /// A tracer.
     pub fn new(world: &'a World, scene: &'a Scene, options: TracerOptions) -> Whitted<'a> {
-        let mut interior_material = rustc_hash::FxHashMap::default();
-        for (i, m) in world.materials.iter().enumerate() {
-            interior_material.entry(m.interior_id).or_insert(i as u32);
+        let mut interior_media = rustc_hash::FxHashMap::default();
+        for m in &world.materials {
+            interior_media.entry(m.interior_id).or_insert_with(|| {
+                let media = m
+                    .interior
+                    .media
+                    .iter()
+                    .map(|md| super::media::MediaRef {
+                        media: md,
+                        space: Some(&m.media_space),
+                    })
+                    .collect();
+                (m.hollow, media)
+            });
         }
         let mut camera_interiors = Interiors::default();
         for &id in &world.camera_interiors {
@@ -287,8 +298,15 @@ impl<'a> Whitted<'a> {
             photon_summary: None,
             has_media: !scene.media.is_empty()
                 || world.materials.iter().any(|m| !m.interior.media.is_empty()),
-            interior_material,
-            identity: luz_scene::TimedTransform::default(),
+            interior_media,
+            atmosphere: scene
+                .media
+                .iter()
+                .map(|m| super::media::MediaRef {
+                    media: m,
+                    space: None,
+                })
+                .collect(),
         }
     }
 
@@ -602,22 +620,30 @@ impl<'a> Whitted<'a> {
     /// The media of the interiors a ray is in, and whether the ray is *hollow*
     /// (every interior it is in is `hollow`: POV-Ray renders no media, not even
     /// the atmosphere's, inside a solid object).
-    fn media_of<'s>(&'s self, interiors: &Interiors) -> (bool, Vec<super::media::MediaRef<'s>>) {
-        let mut list = Vec::new();
+    fn media_of(
+        &self,
+        interiors: &Interiors,
+    ) -> (bool, std::borrow::Cow<'_, [super::media::MediaRef<'a>]>) {
+        use std::borrow::Cow;
+        let mut list: Cow<[super::media::MediaRef<'a>]> = Cow::Borrowed(&[]);
         for id in interiors.ids() {
-            let Some(&mi) = self.interior_material.get(id) else {
+            let Some((hollow, media)) = self.interior_media.get(id) else {
                 continue;
             };
-            let m = &self.world.materials[mi as usize];
-            if !m.hollow {
-                return (false, Vec::new());
+            if !hollow {
+                return (false, Cow::Borrowed(&[]));
             }
-            for md in m.interior.media.iter() {
-                list.push(super::media::MediaRef {
-                    media: md,
-                    space: &m.media_space,
-                });
+            if media.is_empty() {
+                continue;
             }
+            // One interior's media are borrowed; several are joined.
+            list = if list.is_empty() {
+                Cow::Borrowed(&media[..])
+            } else {
+                let mut v = list.into_owned();
+                v.extend_from_slice(media);
+                Cow::Owned(v)
+            };
         }
         (true, list)
     }
@@ -648,9 +674,8 @@ impl<'a> Whitted<'a> {
             c = self.through_media(c, &list, ray, t, interiors, stats, info);
         }
         if !self.scene.media.is_empty() {
-            let atmosphere = self.atmosphere();
             let t = if t.is_finite() { t } else { 2e10 };
-            c = self.through_media(c, &atmosphere, ray, t, interiors, stats, info);
+            c = self.through_media(c, &self.atmosphere, ray, t, interiors, stats, info);
         }
         c
     }
@@ -669,26 +694,13 @@ impl<'a> Whitted<'a> {
         if !light.photons.media_attenuation || self.scene.media.is_empty() {
             return lc;
         }
-        let atmosphere = self.atmosphere();
         lc.mul_elem(super::media::transmittance(
-            &atmosphere,
+            &self.atmosphere,
             p,
             ldir,
             ldist,
             time,
         ))
-    }
-
-    /// The atmosphere's media.
-    fn atmosphere(&self) -> Vec<super::media::MediaRef<'_>> {
-        self.scene
-            .media
-            .iter()
-            .map(|m| super::media::MediaRef {
-                media: m,
-                space: &self.identity,
-            })
-            .collect()
     }
 
     /// `c` seen through `list` over `[0, t]` of `ray`, lit by the lights that
