@@ -680,8 +680,9 @@ impl<'a> Whitted<'a> {
         c
     }
 
-    /// A light's colour `lc` after the atmosphere's media between `p` and the
-    /// light, for lights with `media_attenuation on` (POV-Ray dims no other).
+    /// A light's colour `lc` after the atmosphere's media and the fog between
+    /// `p` and the light, for lights with `media_attenuation on` (POV-Ray dims
+    /// no other).
     fn atmosphere_dims(
         &self,
         lc: Vec3,
@@ -691,16 +692,26 @@ impl<'a> Whitted<'a> {
         ldist: f64,
         time: f64,
     ) -> Vec3 {
-        if !light.photons.media_attenuation || self.scene.media.is_empty() {
+        let lp = light.photons;
+        if !lp.media_attenuation || lp.media_interaction_off {
             return lc;
         }
-        lc.mul_elem(super::media::transmittance(
-            &self.atmosphere,
-            p,
-            ldir,
-            ldist,
-            time,
-        ))
+        let mut lc = lc;
+        if !self.scene.media.is_empty() {
+            lc = lc.mul_elem(super::media::transmittance(
+                &self.atmosphere,
+                p,
+                ldir,
+                ldist,
+                time,
+            ));
+        }
+        // POV-Ray puts such a light's rays through the fog too, as it does the
+        // camera's: dimmed, and the fog's colour added.
+        if !self.scene.fogs.is_empty() {
+            lc = self.fog(lc, &Ray::at_time(p, ldir, time), ldist);
+        }
+        lc
     }
 
     /// `c` seen through `list` over `[0, t]` of `ray`, lit by the lights that
