@@ -1279,17 +1279,7 @@ impl Parser {
         let position = self.parse_vector()?;
         self.eat(",")?;
         let color = self.parse_color()?;
-        Ok(Light {
-            position,
-            color: color.rgb,
-            kind: LightKind::Point,
-            shadowless: false,
-            fade_distance: 0.0,
-            fade_power: 0.0,
-            area: None,
-            area_illumination: false,
-            photons: Default::default(),
-        })
+        Ok(Light::point(position, color.rgb))
     }
 
     fn parse_light_modifiers(&mut self, obj: &mut PovObject) -> PResult<()> {

@@ -284,6 +284,14 @@ impl Bsdf {
         self.lobes().iter().any(|l| !l.is_delta())
     }
 
+    /// Every lobe only lets light through unbent (a filtering surface of
+    /// index 1): crossing it is no bounce.
+    pub fn only_passthrough(&self) -> bool {
+        self.lobes()
+            .iter()
+            .all(|l| matches!(l, Lobe::Passthrough { .. }))
+    }
+
     /// The probability that [`Bsdf::sample`] picks a non-delta lobe.
     pub fn smooth_share(&self) -> f64 {
         (0..self.count)

@@ -65,6 +65,24 @@ impl Photon {
     pub fn incoming(&self) -> [f32; 3] {
         decode_direction(self.theta, self.phi)
     }
+
+    /// Where it landed, as the renderer's vector.
+    pub fn point(&self) -> luz_math::Vec3 {
+        let [x, y, z] = self.position;
+        luz_math::Vec3::new(f64::from(x), f64::from(y), f64::from(z))
+    }
+
+    /// [`Photon::incoming`] as the renderer's vector.
+    pub fn incoming_dir(&self) -> luz_math::Vec3 {
+        let [x, y, z] = self.incoming();
+        luz_math::Vec3::new(f64::from(x), f64::from(y), f64::from(z))
+    }
+
+    /// [`Photon::power`] as a colour (W per channel).
+    pub fn flux(&self) -> crate::color::Rgb {
+        let [r, g, b] = self.power();
+        crate::color::Rgb::new(f64::from(r), f64::from(g), f64::from(b))
+    }
 }
 
 /// Ward's RGBE: the largest channel's binary exponent shared by three 8-bit
@@ -320,72 +338,21 @@ impl PhotonMap {
     /// Every photon within `sqrt(r2)` of `p`, with its squared distance, in
     /// the tree's order (progressive photon mapping's range query).
     pub fn within(&self, p: [f32; 3], r2: f32, mut visit: impl FnMut(&Photon, f32)) {
-        let n = self.photons.len();
-        if n == 0 {
-            return;
-        }
-        let mut stack = [0u32; 64];
-        let mut top = 0;
-        let mut i = 0usize;
-        loop {
-            while i < n {
-                self.prefetch_grandchildren(i);
-                let node = &self.nodes[i].0;
-                let a = node[3].to_bits() as usize;
-                let delta = p[a] - node[a];
-                let d = [p[0] - node[0], p[1] - node[1], p[2] - node[2]];
-                let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                if d2 < r2 {
-                    visit(&self.photons[i], d2);
-                }
-                let (near, far) = if delta < 0.0 {
-                    (2 * i + 1, 2 * i + 2)
-                } else {
-                    (2 * i + 2, 2 * i + 1)
-                };
-                if far < n && delta * delta < r2 {
-                    stack[top] = far as u32;
-                    top += 1;
-                }
-                i = near;
-            }
-            if top == 0 {
-                return;
-            }
-            top -= 1;
-            i = stack[top] as usize;
-        }
+        self.walk(p, r2, |i, d2| {
+            visit(&self.photons[i as usize], d2);
+            r2
+        });
     }
 
-    /// Ask for the cache lines of node `i`'s four grandchildren (contiguous in
-    /// heap order), which the descent reaches two steps on.
+    /// The traversal both searches share: down the near side of each split
+    /// first, far sides kept on a stack with the squared distance to their
+    /// plane and visited only while that is below the bound. `visit(node, d2)`
+    /// sees every node nearer than the bound and returns the bound from then
+    /// on (a k-nearest search shrinks it).
     #[inline(always)]
-    fn prefetch_grandchildren(&self, i: usize) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            let g = 4 * i + 3;
-            if g + 3 < self.nodes.len() {
-                // SAFETY: both addresses lie inside `nodes`; a prefetch reads nothing.
-                unsafe {
-                    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-                    let base = self.nodes.as_ptr();
-                    _mm_prefetch::<_MM_HINT_T0>(base.add(g) as *const i8);
-                    _mm_prefetch::<_MM_HINT_T0>(base.add(g + 3) as *const i8);
-                }
-            }
-        }
-    }
-
-    /// [`PhotonMap::nearest`]'s search proper.
-    fn search(&self, p: [f32; 3], k: usize, max_d2: f32, out: &mut Nearest) {
-        out.found.clear();
+    fn walk(&self, p: [f32; 3], mut bound: f32, mut visit: impl FnMut(u32, f32) -> f32) {
         let n = self.photons.len();
-        if k == 0 || n == 0 {
-            return;
-        }
-        let mut bound = max_d2;
-        // Far sides still to visit, with the squared distance to their plane
-        // (a left-balanced tree of 2^32 photons is 32 deep: one per level).
+        // A left-balanced tree of 2^32 photons is 32 deep: one far side per level.
         let mut stack = [(0u32, 0f32); 64];
         let mut top = 0;
         let mut i = 0usize;
@@ -399,10 +366,7 @@ impl PhotonMap {
                 let d = [p[0] - node[0], p[1] - node[1], p[2] - node[2]];
                 let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                 if d2 < bound {
-                    out.push(k, d2, i as u32);
-                    if out.found.len() == k {
-                        bound = out.found[0].0;
-                    }
+                    bound = visit(i as u32, d2);
                 }
                 let (near, far) = if delta < 0.0 {
                     (2 * i + 1, 2 * i + 2)
@@ -428,6 +392,41 @@ impl PhotonMap {
                 }
             }
         }
+    }
+
+    /// Ask for the cache lines of node `i`'s four grandchildren (contiguous in
+    /// heap order), which the descent reaches two steps on.
+    #[inline(always)]
+    fn prefetch_grandchildren(&self, i: usize) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let g = 4 * i + 3;
+            if g + 3 < self.nodes.len() {
+                // SAFETY: both addresses lie inside `nodes`; a prefetch reads nothing.
+                unsafe {
+                    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+                    let base = self.nodes.as_ptr();
+                    _mm_prefetch::<_MM_HINT_T0>(base.add(g) as *const i8);
+                    _mm_prefetch::<_MM_HINT_T0>(base.add(g + 3) as *const i8);
+                }
+            }
+        }
+    }
+
+    /// [`PhotonMap::nearest`]'s search proper.
+    fn search(&self, p: [f32; 3], k: usize, max_d2: f32, out: &mut Nearest) {
+        out.found.clear();
+        if k == 0 || self.photons.is_empty() {
+            return;
+        }
+        self.walk(p, max_d2, |i, d2| {
+            out.push(k, d2, i);
+            if out.found.len() == k {
+                out.found[0].0
+            } else {
+                max_d2
+            }
+        });
     }
 }
 

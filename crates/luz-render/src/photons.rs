@@ -278,11 +278,7 @@ pub fn picture(
     // Which photons the camera sees, and at which pixel: the camera ray through
     // the photon's spot meets a surface at the photon's distance.
     let seen = |ph: &Photon| -> Option<usize> {
-        let p = luz_math::Vec3::new(
-            f64::from(ph.position[0]),
-            f64::from(ph.position[1]),
-            f64::from(ph.position[2]),
-        );
+        let p = ph.point();
         let (fx, fy) = project(scene, w, h, p)?;
         if !(fx >= 0.0 && fy >= 0.0 && fx < f64::from(w) && fy < f64::from(h)) {
             return None;

@@ -456,6 +456,24 @@ pub struct Light {
     pub photons: LightPhotons,
 }
 
+impl Light {
+    /// A plain point light at `position` of colour `color` (POV-Ray's
+    /// `light_source { position, color }` before any modifier).
+    pub fn point(position: Vec3, color: Vec3) -> Light {
+        Light {
+            position,
+            color,
+            kind: LightKind::Point,
+            shadowless: false,
+            fade_distance: 0.0,
+            fade_power: 0.0,
+            area: None,
+            area_illumination: false,
+            photons: LightPhotons::default(),
+        }
+    }
+}
+
 /// Boolean operations of constructive solid geometry.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CsgOperation {

@@ -497,17 +497,10 @@ mod tests {
                 space: Some(&space),
             }];
             let mut scene = Scene::default();
-            scene.lights.push(luz_scene::Light {
-                position: Vec3::new(0.0, 100.0, 0.0),
-                color: Vec3::ONE,
-                kind: LightKind::Point,
-                shadowless: false,
-                fade_distance: 0.0,
-                fade_power: 0.0,
-                area: None,
-                area_illumination: false,
-                photons: Default::default(),
-            });
+            scene.lights.push(luz_scene::Light::point(
+                Vec3::new(0.0, 100.0, 0.0),
+                Vec3::ONE,
+            ));
             let ray = Ray::new(Vec3::ZERO, Vec3::X);
             let spans = lit_spans(&scene, &ray, d);
             let mut info = PathInfo::default();

@@ -254,11 +254,7 @@ impl Integrator for PathTracer<'_> {
             }
             // A surface that only lets light through (a filtering surface of index
             // 1) is no bounce: the depth limit waits for the next one.
-            let crossing = c
-                .bsdf
-                .lobes()
-                .iter()
-                .all(|l| matches!(l, crate::bsdf::Lobe::Passthrough { .. }));
+            let crossing = c.bsdf.only_passthrough();
             if depth + 1 >= self.options.max_depth && !crossing {
                 stats.stops[2] += 1;
                 break;

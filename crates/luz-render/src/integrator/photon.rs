@@ -183,20 +183,6 @@ impl<'a> PhotonMapper<'a> {
         let o = &self.options.photon;
         radiance_estimate(map, p, wo, bsdf, o.gather, self.max_r2, o.filter, bounces)
     }
-
-    fn direct(
-        &self,
-        bsdf: &Bsdf,
-        p: Vec3,
-        wo: Vec3,
-        time: f64,
-        stats: &mut RayStats,
-        info: &mut PathInfo,
-    ) -> Rgb {
-        direct_light(
-            &self.path, self.world, self.scene, bsdf, p, wo, time, stats, info,
-        )
-    }
 }
 
 impl Integrator for PhotonMapper<'_> {
@@ -266,11 +252,7 @@ impl Integrator for PhotonMapper<'_> {
             if delta && diffuse == 0 && !c.emission.is_black() {
                 radiance += beta * c.emission;
             }
-            let crossing = c
-                .bsdf
-                .lobes()
-                .iter()
-                .all(|l| matches!(l, crate::bsdf::Lobe::Passthrough { .. }));
+            let crossing = c.bsdf.only_passthrough();
             if depth + 1 >= self.options.max_depth && !crossing {
                 stats.stops[2] += 1;
                 break;
@@ -279,7 +261,10 @@ impl Integrator for PhotonMapper<'_> {
             if bsdf.has_smooth() {
                 // Segments so far: depth + 1; a photon of b bounces adds b + 1.
                 let bounces = self.options.max_depth.saturating_sub(depth + 2);
-                radiance += beta * self.direct(bsdf, p, wo, time, stats, info);
+                radiance += beta
+                    * direct_light(
+                        &self.path, self.world, self.scene, bsdf, p, wo, time, stats, info,
+                    );
                 if diffuse == 0 && final_gather {
                     radiance += beta * self.estimate(&self.maps.caustic, p, wo, bsdf, bounces);
                 }
@@ -409,28 +394,15 @@ pub fn radiance_estimate(
             if u32::from(ph.bounces) > bounces {
                 continue;
             }
-            let q = Vec3::new(
-                f64::from(ph.position[0]),
-                f64::from(ph.position[1]),
-                f64::from(ph.position[2]),
-            );
-            let off = (q - p).dot(n);
+            let off = (ph.point() - p).dot(n);
             if off * off > plane {
                 continue;
             }
-            let wi = ph.incoming();
-            let wi = Vec3::new(f64::from(wi[0]), f64::from(wi[1]), f64::from(wi[2]));
-            let f = bsdf.eval(wo, wi);
+            let f = bsdf.eval(wo, ph.incoming_dir());
             if f.is_black() {
                 continue;
             }
-            let power = ph.power();
-            let phi = Rgb::new(
-                f64::from(power[0]),
-                f64::from(power[1]),
-                f64::from(power[2]),
-            );
-            sum += f * phi * filter.weight(f64::from(d2), r2);
+            sum += f * ph.flux() * filter.weight(f64::from(d2), r2);
         }
         sum / (std::f64::consts::PI * r2)
     })

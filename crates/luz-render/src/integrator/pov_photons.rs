@@ -823,12 +823,7 @@ impl PovPhotonMap {
         let full = out.found.len() == k;
         let photons = self.map.photons();
         out.found.retain(|&(d2, i)| {
-            let q = photons[i as usize].position;
-            let v = Vec3::new(
-                f64::from(q[0]) - p.x,
-                f64::from(q[1]) - p.y,
-                f64::from(q[2]) - p.z,
-            );
+            let v = photons[i as usize].point() - p;
             f64::from(d2) * (1.0 + 16.0 * n.dot(v).abs()) <= r2
         });
         let used = if full {

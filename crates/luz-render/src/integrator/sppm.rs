@@ -252,23 +252,15 @@ impl Integrator for Sppm<'_> {
                         if u32::from(ph.bounces) > vp.bounces {
                             return;
                         }
-                        let at = Vec3::new(
-                            f64::from(ph.position[0]),
-                            f64::from(ph.position[1]),
-                            f64::from(ph.position[2]),
-                        );
-                        let off = (at - vp.p).dot(vp.bsdf.ng);
+                        let off = (ph.point() - vp.p).dot(vp.bsdf.ng);
                         if off * off > plane {
                             return;
                         }
-                        let wi = ph.incoming();
-                        let wi = Vec3::new(f64::from(wi[0]), f64::from(wi[1]), f64::from(wi[2]));
-                        let f = vp.bsdf.eval(vp.wo, wi);
+                        let f = vp.bsdf.eval(vp.wo, ph.incoming_dir());
                         if f.is_black() {
                             return;
                         }
-                        let pw = ph.power();
-                        phi += f * Rgb::new(f64::from(pw[0]), f64::from(pw[1]), f64::from(pw[2]));
+                        phi += f * ph.flux();
                         m += 1;
                     });
                     if m > 0 {

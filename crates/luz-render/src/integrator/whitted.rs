@@ -1535,10 +1535,8 @@ fn photon_light(
     let mut sum = Vec3::ZERO;
     for &(_, i) in &near.found {
         let ph = &photons[i as usize];
-        let l = ph.incoming();
-        let l = Vec3::new(f64::from(l[0]), f64::from(l[1]), f64::from(l[2]));
-        let pw = ph.power();
-        let pw = Vec3::new(f64::from(pw[0]), f64::from(pw[1]), f64::from(pw[2]));
+        let l = ph.incoming_dir();
+        let pw = Vec3::from(ph.flux());
         let k = n.dot(l).clamp(0.1, 1.0);
         sum += light_terms(l, pw / k, d, ln, c, f, att, false);
     }

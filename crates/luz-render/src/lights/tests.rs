@@ -285,17 +285,7 @@ fn cone_and_torus_emitters_sample_by_area_and_find_their_density() {
 fn point_and_spot_emission_directions_are_uniform_by_chi_square() {
     let scene = Scene::default();
     let world = World::build(&scene);
-    let mut light = luz_scene::Light {
-        position: Vec3::ZERO,
-        color: Vec3::ONE,
-        kind: luz_scene::LightKind::Point,
-        shadowless: false,
-        fade_distance: 0.0,
-        fade_power: 0.0,
-        area: None,
-        area_illumination: false,
-        photons: Default::default(),
-    };
+    let mut light = luz_scene::Light::point(Vec3::ZERO, Vec3::ONE);
     let mut rng = SampleRng::from_seed(77);
     let mut counts = vec![0u64; 256];
     for _ in 0..200_000 {
@@ -347,17 +337,7 @@ fn point_and_spot_emission_directions_are_uniform_by_chi_square() {
 fn a_pov_light_gives_the_classic_tracers_direct_light() {
     // POV-Ray: a white diffuse 1 surface facing a light of colour C shows C at any
     // distance. Here: f·Li·cos = (1/π)·(π·C)·1 = C.
-    let light = luz_scene::Light {
-        position: Vec3::new(0.0, 100.0, 0.0),
-        color: Vec3::new(0.5, 1.0, 2.0),
-        kind: luz_scene::LightKind::Point,
-        shadowless: false,
-        fade_distance: 0.0,
-        fade_power: 0.0,
-        area: None,
-        area_illumination: false,
-        photons: Default::default(),
-    };
+    let light = luz_scene::Light::point(Vec3::new(0.0, 100.0, 0.0), Vec3::new(0.5, 1.0, 2.0));
     let scene = Scene::default();
     let world = World::build(&scene);
     let s = Light::Pov(light)
@@ -378,12 +358,6 @@ fn area_light_points_and_emission_rays_are_uniform_by_chi_square() {
     let world = World::build(&scene);
     for circular in [false, true] {
         let light = luz_scene::Light {
-            position: Vec3::new(0.0, 10.0, 0.0),
-            color: Vec3::ONE,
-            kind: luz_scene::LightKind::Point,
-            shadowless: false,
-            fade_distance: 0.0,
-            fade_power: 0.0,
             area: Some(luz_scene::AreaLight {
                 axis1: Vec3::new(4.0, 0.0, 0.0),
                 axis2: Vec3::new(0.0, 0.0, 4.0),
@@ -394,8 +368,7 @@ fn area_light_points_and_emission_rays_are_uniform_by_chi_square() {
                 circular,
                 orient: false,
             }),
-            area_illumination: false,
-            photons: Default::default(),
+            ..luz_scene::Light::point(Vec3::new(0.0, 10.0, 0.0), Vec3::ONE)
         };
         let l = Light::Pov(light);
         let mut rng = SampleRng::from_seed(90 + u64::from(circular));

@@ -143,6 +143,34 @@ fn the_photon_views_show_the_caustic_under_the_glass() {
     );
 }
 
+/// `examples/cornell_glass.pov` rendered at 48 × 48 into `dir` as NAME.exr with
+/// `args`: the means of its 6 × 6 blocks of 8 × 8 pixels (summed channels).
+fn cornell_glass_blocks(dir: &std::path::Path, name: &str, args: &[&str]) -> Vec<f64> {
+    let scene = crate::common::repo().join("examples/cornell_glass.pov");
+    let out = dir.join(format!("{name}.exr"));
+    let mut a = vec![
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "48",
+        "--height",
+        "48",
+        "--output",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    a.extend_from_slice(args);
+    let o = run(&a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = luz_image::read_exr_rgb32(&out).expect("an EXR");
+    let mut b = vec![0.0; 36];
+    for (i, p) in img.pixels.iter().enumerate() {
+        let (x, y) = (i % 48, i / 48);
+        b[(y / 8) * 6 + x / 8] += p.iter().map(|&v| f64::from(v)).sum::<f64>() / 192.0;
+    }
+    b
+}
+
 /// `examples/cornell_glass.pov` at 48 × 48: the photon method's error against
 /// the path tracer (2048 spp), measured on 8 × 8-pixel block means relative to
 /// the image mean, falls as the photons grow (measured 3.5 %, 1.4 % and 1.1 %
@@ -153,39 +181,13 @@ fn the_photon_views_show_the_caustic_under_the_glass() {
 #[test]
 fn photon_method_converges_to_the_path_tracer_as_photons_grow() {
     let dir = scratch("photon-converge");
-    let scene = crate::common::repo().join("examples/cornell_glass.pov");
-    let scene = scene.to_str().unwrap();
-    let render = |name: &str, args: &[&str]| -> luz_image::Rgb32Image {
-        let out = dir.join(format!("{name}.exr"));
-        let mut a = vec![
-            "render",
-            scene,
-            "--width",
-            "48",
-            "--height",
-            "48",
-            "--output",
-            out.to_str().unwrap(),
-            "--quiet",
-        ];
-        a.extend_from_slice(args);
-        let o = run(&a);
-        assert!(o.status.success(), "{}", stderr(&o));
-        luz_image::read_exr_rgb32(&out).expect("an EXR")
-    };
-    let blocks = |img: &luz_image::Rgb32Image| -> (Vec<f64>, f64) {
-        let mut b = vec![0.0; 6 * 6];
-        for (i, p) in img.pixels.iter().enumerate() {
-            let (x, y) = (i % 48, i / 48);
-            b[(y / 8) * 6 + x / 8] += p.iter().map(|&v| f64::from(v)).sum::<f64>() / 192.0;
-        }
-        let mean = b.iter().sum::<f64>() / b.len() as f64;
-        (b, mean)
-    };
-    let (reference, ref_mean) = blocks(&render("path", &["--method", "path", "--spp", "2048"]));
+    let block_mean = |b: &[f64]| b.iter().sum::<f64>() / b.len() as f64;
+    let reference = cornell_glass_blocks(&dir, "path", &["--method", "path", "--spp", "2048"]);
+    let ref_mean = block_mean(&reference);
     let mut errors = Vec::new();
     for n in ["2000", "32000", "512000"] {
-        let (b, mean) = blocks(&render(
+        let b = cornell_glass_blocks(
+            &dir,
             &format!("photon{n}"),
             &[
                 "--method",
@@ -197,7 +199,8 @@ fn photon_method_converges_to_the_path_tracer_as_photons_grow() {
                 "--spp",
                 "128",
             ],
-        ));
+        );
+        let mean = block_mean(&b);
         let rmse = (b
             .iter()
             .zip(&reference)
@@ -313,40 +316,16 @@ fn povray_photon_map_saved_and_loaded_gives_the_same_image() {
 #[test]
 fn sppm_error_keeps_falling_with_passes() {
     let dir = scratch("sppm-converge");
-    let scene = crate::common::repo().join("examples/cornell_glass.pov");
-    let scene = scene.to_str().unwrap();
-    let render = |name: &str, args: &[&str]| -> Vec<f64> {
-        let out = dir.join(format!("{name}.exr"));
-        let mut a = vec![
-            "render",
-            scene,
-            "--width",
-            "48",
-            "--height",
-            "48",
-            "--output",
-            out.to_str().unwrap(),
-            "--quiet",
-        ];
-        a.extend_from_slice(args);
-        let o = run(&a);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let img = luz_image::read_exr_rgb32(&out).expect("an EXR");
-        let mut b = vec![0.0; 36];
-        for (i, p) in img.pixels.iter().enumerate() {
-            let (x, y) = (i % 48, i / 48);
-            b[(y / 8) * 6 + x / 8] += p.iter().map(|&v| f64::from(v)).sum::<f64>() / 192.0;
-        }
-        b
-    };
-    let reference = render(
+    let reference = cornell_glass_blocks(
+        &dir,
         "path",
         &["--method", "path", "--spp", "2048", "--filter", "box"],
     );
     let ref_mean = reference.iter().sum::<f64>() / 36.0;
     let mut errors = Vec::new();
     for passes in ["2", "8", "32"] {
-        let b = render(
+        let b = cornell_glass_blocks(
+            &dir,
             &format!("sppm{passes}"),
             &["--method", "sppm", "--photons", "20000", "--passes", passes],
         );

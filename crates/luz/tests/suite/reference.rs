@@ -160,6 +160,39 @@ fn flip_povray_and_luz_320(
     flip_pngs(&pov_out, &luz_out).mean
 }
 
+/// POV-Ray's sample scenes `rels` (under its scenes folder, each rendered in
+/// its own folder) by POV-Ray and by luz in the same run, 320 × 240 without
+/// antialiasing: every mean FLIP at most `bound`.
+fn povray_samples_match(
+    povray: &Path,
+    scenes: &Path,
+    includes: &Path,
+    scratch_name: &str,
+    rels: &[&str],
+    bound: f32,
+) {
+    let dir = scratch(scratch_name);
+    let mut worst = Vec::new();
+    for rel in rels {
+        let file = scenes.join(rel);
+        let name = file.file_stem().unwrap().to_str().unwrap();
+        let flip = flip_povray_and_luz_320(
+            povray,
+            includes,
+            file.parent().unwrap(),
+            &file,
+            &dir,
+            name,
+            &["-A"],
+        );
+        eprintln!("{name}: mean FLIP {flip:.4}");
+        if flip > bound {
+            worst.push(format!("{name}: {flip:.4}"));
+        }
+    }
+    assert!(worst.is_empty(), "mean FLIP over {bound}: {worst:?}");
+}
+
 /// POV-Ray's `photons { }` in the classic method: a glass sphere's refracted
 /// caustic and a gold ring's reflected one, with the full shadow POV-Ray gives
 /// a photon target (measured 0.031; 0.105 without photons).
@@ -208,18 +241,20 @@ fn povrays_media_scenes_match_povray() {
     else {
         return;
     };
-    let dir = scratch("povray-media-scenes");
-    let mut worst = Vec::new();
-    for name in ["hollow2", "hollow3", "media1", "media4", "media5"] {
-        let folder = scenes.join("interior/media");
-        let file = folder.join(format!("{name}.pov"));
-        let flip = flip_povray_and_luz_320(&povray, &includes, &folder, &file, &dir, name, &["-A"]);
-        eprintln!("{name}: mean FLIP {flip:.4}");
-        if flip > 0.06 {
-            worst.push(format!("{name}: {flip:.4}"));
-        }
-    }
-    assert!(worst.is_empty(), "mean FLIP over 0.06: {worst:?}");
+    povray_samples_match(
+        &povray,
+        &scenes,
+        &includes,
+        "povray-media-scenes",
+        &[
+            "interior/media/hollow2.pov",
+            "interior/media/hollow3.pov",
+            "interior/media/media1.pov",
+            "interior/media/media4.pov",
+            "interior/media/media5.pov",
+        ],
+        0.06,
+    );
 }
 
 /// POV-Ray's photon sample scenes whose objects luz has, rendered by POV-Ray
@@ -232,26 +267,14 @@ fn povrays_photon_scenes_match_povray() {
     else {
         return;
     };
-    let dir = scratch("povray-photon-scenes");
-    let mut worst = Vec::new();
-    for rel in ["lights/phot_met_glass.pov", "incdemo/glasses/glass.pov"] {
-        let file = scenes.join(rel);
-        let name = file.file_stem().unwrap().to_str().unwrap();
-        let flip = flip_povray_and_luz_320(
-            &povray,
-            &includes,
-            file.parent().unwrap(),
-            &file,
-            &dir,
-            name,
-            &["-A"],
-        );
-        eprintln!("{name}: mean FLIP {flip:.4}");
-        if flip > 0.06 {
-            worst.push(format!("{name}: {flip:.4}"));
-        }
-    }
-    assert!(worst.is_empty(), "mean FLIP over 0.06: {worst:?}");
+    povray_samples_match(
+        &povray,
+        &scenes,
+        &includes,
+        "povray-photon-scenes",
+        &["lights/phot_met_glass.pov", "incdemo/glasses/glass.pov"],
+        0.06,
+    );
 }
 
 /// POV-Ray's `radiosity { }` (the irradiance cache) in the classic method: the
