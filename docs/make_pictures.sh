@@ -59,6 +59,9 @@ echo photons
 # Participating media in the classic method, beside POV-Ray's own renders.
 "$luz" render ../shared/scenes/godrays.pov --width 320 --height 240 --antialias 0.3 --output "$out/godrays.whitted.png" --quiet
 (cd ../shared/scenes && povray +Igodrays.pov "+O$OLDPWD/$out/godrays.povray.png" +W320 +H240 +A0.3 +AM2 +R3 +WT2 -D -V >/dev/null 2>&1)
+# The same room and medium by the path tracer and the photon method (volume map, final gathering).
+"$luz" render ../shared/scenes/godrays.pov --width 320 --height 240 --method path --spp 1024 --output "$out/godrays.path.png" --quiet
+"$luz" render ../shared/scenes/godrays.pov --width 320 --height 240 --method photon --photons 1000000 --spp 256 --output "$out/godrays.photon.png" --quiet
 luz_abs=$(cd "$(dirname "$luz")" && pwd)/$(basename "$luz")
 (cd $samples/interior/media && "$luz_abs" render media1.pov --width 320 --height 240 --antialias 0.3 --include-path "$inc" --output "$OLDPWD/$out/media1.whitted.png" --quiet)
 (cd $samples/interior/media && povray +Imedia1.pov "+O$OLDPWD/$out/media1.povray.png" +W320 +H240 +A0.3 +WT2 "+L$inc" -D -V >/dev/null 2>&1)

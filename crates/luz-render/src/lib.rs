@@ -18,6 +18,7 @@ pub mod lights;
 pub mod material;
 pub mod noise;
 pub mod object_accel;
+pub mod phase;
 pub mod photon_map;
 pub mod photons;
 pub mod progressive;

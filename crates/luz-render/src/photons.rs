@@ -16,6 +16,19 @@
 //! on with `Φ' / q`, so a surviving photon keeps about its flux, as Jensen's
 //! roulette over Kd, Ks and Kt does, and the estimate stays unbiased.
 //!
+//! **Media** (POV-Ray's `media`, see [`crate::integrator::volume`]): photons
+//! fly through them by delta tracking; where one scatters after at least one
+//! bounce it is stored in the **volume map** (and, when every bounce before
+//! was specular, in the **volume caustic map**) with its flux (times the
+//! tracking's weight, so the stored flux per volume estimates `σs` times the
+//! flux passing) and goes on in a direction drawn from the phase functions. A
+//! photon scattered straight from a POV-Ray `light_source` takes that light's
+//! factor for media (`k(μ)/π` against the phase function's density), as the
+//! path tracer's next-event estimation does. Before its first scattering, a
+//! photon of a `shadowless` light passes media by, and one of a light with
+//! `media_interaction off` ends where a medium would scatter it, as the path
+//! tracer's shadow rays and medium points see those lights.
+//!
 //! Deterministic on any thread count: photons are traced in chunks, each with
 //! its own random numbers, and the chunks' photons joined in order.
 
@@ -26,7 +39,10 @@ use luz_scene::Scene;
 use rayon::prelude::*;
 
 use crate::color::Rgb;
-use crate::lights::Lights;
+use crate::integrator::media::{MediaList, MediaTable};
+use crate::integrator::volume::{self, Flight, PhaseMix};
+use crate::integrator::whitted::Interiors;
+use crate::lights::{Light, Lights};
 use crate::material::closure;
 use crate::photon_map::{Photon, PhotonMap};
 use crate::sampling::{mix64, SampleRng};
@@ -60,6 +76,11 @@ pub struct PhotonMaps {
     pub caustic: PhotonMap,
     /// Every stored photon.
     pub global: PhotonMap,
+    /// Photons scattered by media after a bounce.
+    pub volume: PhotonMap,
+    /// Those of them whose every bounce before was specular (light focused
+    /// into a medium by glass or mirrors).
+    pub volume_caustic: PhotonMap,
     /// Photons emitted.
     pub emitted: usize,
     /// The flux the photons carried out of the lights, W per channel (an
@@ -70,8 +91,16 @@ pub struct PhotonMaps {
 /// Photons a chunk traces (its own random sequence).
 const CHUNK: usize = 4096;
 
-/// What one chunk traced: (caustic photons, global photons, emitted flux).
-type Stored = (Vec<Photon>, Vec<Photon>, Rgb);
+/// What one chunk traced.
+#[derive(Default)]
+struct Stored {
+    caustic: Vec<Photon>,
+    global: Vec<Photon>,
+    volume: Vec<Photon>,
+    volume_caustic: Vec<Photon>,
+    /// The flux emitted.
+    flux: Rgb,
+}
 
 /// Trace `options.count` photons from the lights of `scene` and build the maps.
 pub fn trace(
@@ -88,11 +117,13 @@ pub fn trace(
             ..PhotonMaps::default()
         });
     }
+    let table = MediaTable::new(world, scene);
+    let media = table.any.then_some(&table);
     let chunks = n.div_ceil(CHUNK);
     let parts: Vec<Stored> = (0..chunks)
         .into_par_iter()
         .map(|c| {
-            let mut out = (Vec::new(), Vec::new(), Rgb::BLACK);
+            let mut out = Stored::default();
             if cancel.load(Ordering::Relaxed) {
                 return out;
             }
@@ -109,6 +140,7 @@ pub fn trace(
                     world,
                     scene,
                     &lights,
+                    media,
                     n,
                     options.max_depth,
                     &mut rng,
@@ -124,25 +156,31 @@ pub fn trace(
             luz_scene::interrupt::what_stopped()
         ));
     }
-    let (mut caustic, mut global, mut emitted_flux) = (Vec::new(), Vec::new(), Rgb::BLACK);
-    for (c, g, f) in parts {
-        caustic.extend(c);
-        global.extend(g);
-        emitted_flux += f;
+    let mut all = Stored::default();
+    for part in parts {
+        all.caustic.extend(part.caustic);
+        all.global.extend(part.global);
+        all.volume.extend(part.volume);
+        all.volume_caustic.extend(part.volume_caustic);
+        all.flux += part.flux;
     }
     Ok(PhotonMaps {
-        caustic: PhotonMap::build(caustic),
-        global: PhotonMap::build(global),
+        caustic: PhotonMap::build(all.caustic),
+        global: PhotonMap::build(all.global),
+        volume: PhotonMap::build(all.volume),
+        volume_caustic: PhotonMap::build(all.volume_caustic),
         emitted: n,
-        emitted_flux,
+        emitted_flux: all.flux,
     })
 }
 
 /// Trace one photon of `n`, storing it where it lands into `out`.
+#[allow(clippy::too_many_arguments)]
 fn trace_one(
     world: &World,
     scene: &Scene,
     lights: &Lights,
+    media: Option<&MediaTable>,
     n: usize,
     max_depth: u32,
     rng: &mut SampleRng,
@@ -161,8 +199,51 @@ fn trace_one(
         return;
     }
     let mut flux = e.le * (e.cos.abs() / (pdf * n as f64));
-    out.2 += flux;
     let mut ray = e.ray;
+    // POV-Ray's point, spot and area lights do not fall off with distance: a
+    // photon's flux takes `d²·fade(d)` where it first lands, d from the light
+    // (updated while it only passes through clear surfaces).
+    let mut unscaled = match &lights.lights[i] {
+        Light::Pov(l) if !matches!(l.kind, luz_scene::LightKind::Parallel { .. }) => {
+            Some((l, ray.origin, 1.0))
+        }
+        _ => None,
+    };
+    // The flux the light gave this photon is counted once, where it lands.
+    let mut counted = unscaled.is_none();
+    if counted {
+        out.flux += flux;
+    }
+    // The flux at `p` of a photon still on its way from a POV-Ray light.
+    let land = |unscaled: &mut Option<(&luz_scene::Light, luz_math::Vec3, f64)>,
+                flux: &mut Rgb,
+                p: luz_math::Vec3| {
+        if let Some((l, from, done)) = unscaled.as_mut() {
+            let d = (p - *from).length();
+            let k = d * d * crate::lights::pov::fade(l, d);
+            *flux *= k / *done;
+            *done = k;
+        }
+    };
+    // How media meet the photon before its first scattering, as the path
+    // tracer's next-event estimation sees its light: a shadowless light's light
+    // passes them by, a light without `media_interaction` is not scattered by
+    // them (the photon ends there), and any other light's is.
+    let (pov_light, shadowless, unscattered) = match &lights.lights[i] {
+        Light::Pov(l) => (true, l.shadowless, l.photons.media_interaction_off),
+        _ => (false, false, false),
+    };
+    let mut med = media.map(|table| {
+        let mut inside = Interiors::default();
+        for id in world.interiors_at(ray.origin, ray.time) {
+            if let Some(m) = world.materials.iter().find(|m| m.interior_id == id) {
+                inside.push(id, m.interior.ior);
+            }
+        }
+        let mut list = MediaList::new();
+        table.all_of(&inside, &mut list);
+        (table, inside, list)
+    });
     let mut kind = RayKind::Camera;
     let mut t_min = 1e-6;
     let mut specular = true;
@@ -170,13 +251,73 @@ fn trace_one(
     // see-through surface is still direct light).
     let mut bounces = 0u32;
     for _ in 0..max_depth {
-        let Some(hit) = world.intersect(&ray, t_min, f64::INFINITY, kind) else {
+        let found = world.intersect(&ray, t_min, f64::INFINITY, kind);
+        let passes = shadowless && bounces == 0;
+        if let Some((_, _, list)) = med.as_ref().filter(|m| !m.2.is_empty() && !passes) {
+            let t_end = found.as_ref().map_or(f64::INFINITY, |h| h.t);
+            let (mut beta, mut emitted) = (Rgb::WHITE, Rgb::BLACK);
+            match volume::fly(list, &ray, t_end, rng, &mut beta, &mut emitted) {
+                Flight::Through => flux *= beta,
+                Flight::Absorbed => return,
+                Flight::Scatter { .. } if unscattered && bounces == 0 => return,
+                Flight::Scatter { t } => {
+                    let x = ray.at(t);
+                    land(&mut unscaled, &mut flux, x);
+                    unscaled = None;
+                    if !counted {
+                        out.flux += flux;
+                        counted = true;
+                    }
+                    let before = flux;
+                    flux *= beta;
+                    if bounces > 0 {
+                        let wo = -ray.direction;
+                        let ph = Photon::new(
+                            [x.x as f32, x.y as f32, x.z as f32],
+                            [flux.r as f32, flux.g as f32, flux.b as f32],
+                            [wo.x as f32, wo.y as f32, wo.z as f32],
+                        )
+                        .with_bounces(bounces);
+                        if specular {
+                            out.volume_caustic.push(ph);
+                        }
+                        out.volume.push(ph);
+                    }
+                    let mix = PhaseMix::at(list, x, ray.time);
+                    let (wi, pdf) = mix.sample(
+                        ray.direction,
+                        rng.next_f64(),
+                        [rng.next_f64(), rng.next_f64()],
+                    );
+                    if bounces == 0 && pov_light {
+                        flux *= mix.pov_light(wi.dot(ray.direction)) / pdf;
+                    }
+                    let q = (flux.max_channel() / before.max_channel().max(1e-300)).min(1.0);
+                    if q.is_nan() || q <= 0.0 || rng.next_f64() >= q {
+                        return;
+                    }
+                    flux = flux / q;
+                    bounces += 1;
+                    specular = false;
+                    ray = Ray::at_time(x, wi, ray.time);
+                    kind = RayKind::Reflected;
+                    t_min = 1e-9;
+                    continue;
+                }
+            }
+        }
+        let Some(hit) = found else {
             return;
         };
         let p = ray.at(hit.t);
         let wo = -ray.direction;
         let c = closure(world, &hit, p, world.normal(&hit, p), wo, false);
         let bsdf = &c.bsdf;
+        land(&mut unscaled, &mut flux, p);
+        if !counted && !bsdf.only_passthrough() {
+            out.flux += flux;
+            counted = true;
+        }
         if bsdf.has_smooth() && bounces > 0 {
             let ph = Photon::new(
                 [p.x as f32, p.y as f32, p.z as f32],
@@ -185,9 +326,9 @@ fn trace_one(
             )
             .with_bounces(bounces);
             if specular {
-                out.0.push(ph);
+                out.caustic.push(ph);
             }
-            out.1.push(ph);
+            out.global.push(ph);
         }
         let Some(s) = bsdf.sample(wo, rng.next_f64(), [rng.next_f64(), rng.next_f64()]) else {
             return;
@@ -200,12 +341,19 @@ fn trace_one(
         }
         flux = next / q;
         if !s.passthrough {
+            unscaled = None;
             bounces += 1;
             if !s.delta {
                 specular = false;
             }
         }
         kind = if s.wi.dot(bsdf.ng) < 0.0 {
+            // Into the surface's interior, or out of it.
+            if let Some((table, inside, list)) = med.as_mut() {
+                let m = world.material(&hit);
+                inside.toggle(m.interior_id, m.interior.ior);
+                table.all_of(inside, list);
+            }
             RayKind::Transmitted
         } else {
             RayKind::Reflected

@@ -317,18 +317,24 @@ impl World {
         // Where the camera stands when the shutter opens.
         let eye = scene.camera.location;
         let time = scene.camera.shutter.map_or(0.0, |s| s.0);
-        let mut ids = Vec::new();
-        for t in w.bounded.iter().chain(&w.unbounded) {
-            w.collect_containing(&t.node, eye, time, &mut ids);
-        }
-        ids.dedup();
-        w.camera_interiors = ids;
+        w.camera_interiors = w.interiors_at(eye, time);
         w.camera_in_solid = w
             .bounded
             .iter()
             .chain(&w.unbounded)
             .any(|t| !t.flags.hollow && w.node_inside(&t.node, eye, time));
         w
+    }
+
+    /// The interiors that contain point `p` at `time` (the ids of the objects
+    /// around it), outermost first as far as the scene's order tells.
+    pub fn interiors_at(&self, p: Vec3, time: f64) -> Vec<u32> {
+        let mut ids = Vec::new();
+        for t in self.bounded.iter().chain(&self.unbounded) {
+            self.collect_containing(&t.node, p, time, &mut ids);
+        }
+        ids.dedup();
+        ids
     }
 
     fn collect_containing(&self, node: &Node, p: Vec3, time: f64, ids: &mut Vec<u32>) {

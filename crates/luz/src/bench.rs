@@ -337,7 +337,7 @@ fn photons(args: &[String]) -> Result<(), String> {
         (mean, sd.map(f64::sqrt))
     };
     let mut hash = 0xcbf2_9ce4_8422_2325u64;
-    for m in [&maps.caustic, &maps.global] {
+    for m in [&maps.caustic, &maps.global, &maps.volume] {
         for p in m.photons() {
             for b in p
                 .position
@@ -353,10 +353,11 @@ fn photons(args: &[String]) -> Result<(), String> {
     let (c_mean, c_sd) = spread(&maps.caustic);
     let e = maps.emitted_flux;
     println!(
-        "{{\"photons\": {count}, \"threads\": {threads}, \"seconds\": {seconds:.4}, \"photons_per_second\": {:.0}, \"caustic\": {}, \"global\": {}, \"emitted_flux\": [{:.6}, {:.6}, {:.6}], \"caustic_flux\": {:?}, \"global_flux\": {:?}, \"caustic_mean\": {c_mean:?}, \"caustic_spread\": {c_sd:?}, \"hash\": \"{hash:016x}\"}}",
+        "{{\"photons\": {count}, \"threads\": {threads}, \"seconds\": {seconds:.4}, \"photons_per_second\": {:.0}, \"caustic\": {}, \"global\": {}, \"volume\": {}, \"emitted_flux\": [{:.6}, {:.6}, {:.6}], \"caustic_flux\": {:?}, \"global_flux\": {:?}, \"caustic_mean\": {c_mean:?}, \"caustic_spread\": {c_sd:?}, \"hash\": \"{hash:016x}\"}}",
         count as f64 / seconds,
         maps.caustic.len(),
         maps.global.len(),
+        maps.volume.len(),
         e.r,
         e.g,
         e.b,

@@ -30,10 +30,12 @@
 //! images are the same on any thread count.
 
 use luz_math::{Ray, Vec3};
-use luz_scene::{LightKind, Media, Scene, TimedTransform};
+use luz_scene::{Blend, LightKind, Media, Pigment, Scene, TimedTransform};
 
+use crate::integrator::whitted::Interiors;
 use crate::integrator::PathInfo;
 use crate::texture::eval_pigment;
+use crate::world::World;
 
 /// One medium the ray is in, with where its densities sit.
 #[derive(Clone, Copy)]
@@ -42,14 +44,128 @@ pub(crate) struct MediaRef<'a> {
     /// world_from_object of the object whose interior holds it (`None`: the
     /// identity, for the atmosphere).
     pub space: Option<&'a TimedTransform>,
+    /// The most its density reaches, per channel (1 without `density`).
+    pub bound: Vec3,
+}
+
+impl<'a> MediaRef<'a> {
+    pub fn new(media: &'a Media, space: Option<&'a TimedTransform>) -> MediaRef<'a> {
+        let bound = media
+            .density
+            .iter()
+            .fold(Vec3::ONE, |b, d| b.mul_elem(pigment_bound(d)));
+        MediaRef {
+            media,
+            space,
+            bound,
+        }
+    }
+}
+
+/// The most each channel of `pigment` reaches anywhere: a colour map's
+/// largest entry (the pattern's value selects between entries), an image's
+/// brightest pixel (taken as 1 for the images luz stores as 8-bit).
+fn pigment_bound(pigment: &Pigment) -> Vec3 {
+    let max = |a: Vec3, b: Vec3| Vec3::new(a.x.max(b.x), a.y.max(b.y), a.z.max(b.z));
+    match pigment {
+        Pigment::Solid(c) => c.rgb.map(|v| v.max(0.0)),
+        Pigment::Pattern(pp) => match &pp.blend {
+            Blend::ColorMap(entries) if !entries.is_empty() => entries
+                .iter()
+                .fold(Vec3::ZERO, |m, (_, c)| max(m, c.rgb.map(|v| v.max(0.0)))),
+            Blend::PigmentMap(entries) if !entries.is_empty() => entries
+                .iter()
+                .fold(Vec3::ZERO, |m, (_, p)| max(m, pigment_bound(p))),
+            Blend::List(list) if !list.is_empty() => list
+                .iter()
+                .fold(Vec3::ZERO, |m, p| max(m, pigment_bound(p))),
+            _ => Vec3::ONE,
+        },
+    }
+}
+
+/// The media at a place, kept inline for up to four.
+pub(crate) type MediaList<'a> = smallvec::SmallVec<[MediaRef<'a>; 4]>;
+
+/// Every interior's media and the atmosphere's, built once per render.
+pub(crate) struct MediaTable<'a> {
+    /// Each interior (by interior id): whether it is hollow, and its media.
+    interior: rustc_hash::FxHashMap<u32, (bool, Vec<MediaRef<'a>>)>,
+    /// The atmosphere's media.
+    pub atmosphere: Vec<MediaRef<'a>>,
+    /// Some interior holds media, or the atmosphere does.
+    pub any: bool,
+}
+
+impl<'a> MediaTable<'a> {
+    /// The table of `world`'s interiors and `scene`'s atmosphere.
+    pub fn new(world: &'a World, scene: &'a Scene) -> MediaTable<'a> {
+        let mut interior = rustc_hash::FxHashMap::default();
+        for m in &world.materials {
+            interior.entry(m.interior_id).or_insert_with(|| {
+                let media = m
+                    .interior
+                    .media
+                    .iter()
+                    .map(|md| MediaRef::new(md, Some(&m.media_space)))
+                    .collect();
+                (m.hollow, media)
+            });
+        }
+        MediaTable {
+            interior,
+            atmosphere: scene.media.iter().map(|m| MediaRef::new(m, None)).collect(),
+            any: !scene.media.is_empty()
+                || world.materials.iter().any(|m| !m.interior.media.is_empty()),
+        }
+    }
+
+    /// The media of the interiors a ray is in, and whether the ray is *hollow*
+    /// (every interior it is in is `hollow`: POV-Ray renders no media, not even
+    /// the atmosphere's, inside a solid object).
+    pub fn media_of(&self, interiors: &Interiors) -> (bool, std::borrow::Cow<'_, [MediaRef<'a>]>) {
+        use std::borrow::Cow;
+        let mut list: Cow<[MediaRef<'a>]> = Cow::Borrowed(&[]);
+        for id in interiors.ids() {
+            let Some((hollow, media)) = self.interior.get(id) else {
+                continue;
+            };
+            if !hollow {
+                return (false, Cow::Borrowed(&[]));
+            }
+            if media.is_empty() {
+                continue;
+            }
+            // One interior's media are borrowed; several are joined.
+            list = if list.is_empty() {
+                Cow::Borrowed(&media[..])
+            } else {
+                let mut v = list.into_owned();
+                v.extend_from_slice(media);
+                Cow::Owned(v)
+            };
+        }
+        (true, list)
+    }
+
+    /// Every medium a ray in `interiors` passes through, the atmosphere's
+    /// included, into `out` (emptied first; none inside a solid object).
+    pub fn all_of(&self, interiors: &Interiors, out: &mut MediaList<'a>) {
+        out.clear();
+        let (hollow, list) = self.media_of(interiors);
+        if hollow {
+            out.extend_from_slice(&list);
+            out.extend_from_slice(&self.atmosphere);
+        }
+    }
 }
 
 /// The media's coefficients at a point (per unit length).
 #[derive(Clone, Copy, Default)]
-struct Coefficients {
-    extinction: Vec3,
-    emission: Vec3,
-    scattering: Vec3,
+pub(crate) struct Coefficients {
+    pub extinction: Vec3,
+    pub emission: Vec3,
+    pub scattering: Vec3,
 }
 
 /// The density of `m` at world point `p`: the product of its density blocks'
@@ -70,7 +186,7 @@ fn density(m: &MediaRef, p: Vec3, time: f64) -> Vec3 {
     d
 }
 
-fn coefficients(list: &[MediaRef], p: Vec3, time: f64) -> Coefficients {
+pub(crate) fn coefficients(list: &[MediaRef], p: Vec3, time: f64) -> Coefficients {
     let mut c = Coefficients::default();
     for m in list {
         let d = density(m, p, time);
@@ -84,20 +200,11 @@ fn coefficients(list: &[MediaRef], p: Vec3, time: f64) -> Coefficients {
 
 /// POV-Ray's scattering factor for the cosine `alpha` between the direction
 /// to the light and the ray's direction, averaged over every medium.
-fn phase(list: &[MediaRef], alpha: f64) -> f64 {
+pub(crate) fn phase(list: &[MediaRef], alpha: f64) -> f64 {
     let mut k = 0.0;
     for m in list {
-        let md = m.media;
-        k += match md.scattering_type {
-            2 => 0.576_655_375 * (1.0 + 9.0 * ((1.0 + alpha) * 0.5).powi(8)),
-            3 => 0.495_714_547 * (1.0 + 50.0 * ((1.0 + alpha) * 0.5).powi(32)),
-            4 => 0.799_372_013 * (1.0 + alpha * alpha),
-            5 => {
-                let g = md.eccentricity;
-                (1.0 - g * g) / (1.0 + g * g - 2.0 * g * alpha).max(1e-12).powf(1.5)
-            }
-            _ => 1.0,
-        };
+        k += crate::phase::Phase::new(m.media.scattering_type, m.media.eccentricity)
+            .pov_factor(alpha);
     }
     k / list.len().max(1) as f64
 }
@@ -461,10 +568,7 @@ mod tests {
     fn a_homogeneous_slab_transmits_exp_of_minus_sigma_d() {
         let m = media(0.7, 0.0);
         let space = TimedTransform::default();
-        let list = [MediaRef {
-            media: &m,
-            space: Some(&space),
-        }];
+        let list = [MediaRef::new(&m, Some(&space))];
         let ray = Ray::new(Vec3::ZERO, Vec3::X);
         let mut info = PathInfo::default();
         for d in [0.1, 1.0, 3.0] {
@@ -492,10 +596,7 @@ mod tests {
             let mut m = media(absorption, scattering);
             m.samples_min = 40;
             let space = TimedTransform::default();
-            let list = [MediaRef {
-                media: &m,
-                space: Some(&space),
-            }];
+            let list = [MediaRef::new(&m, Some(&space))];
             let mut scene = Scene::default();
             scene.lights.push(luz_scene::Light::point(
                 Vec3::new(0.0, 100.0, 0.0),

@@ -26,6 +26,7 @@ pub mod photon;
 pub mod pov_photons;
 pub mod radiosity;
 pub mod sppm;
+pub(crate) mod volume;
 pub mod whitted;
 
 pub use whitted::TracerOptions;
@@ -298,6 +299,21 @@ impl RayStats {
     pub fn total(&self) -> u64 {
         self.camera + self.reflected + self.transmitted + self.shadow
     }
+}
+
+/// Russian roulette on a path's throughput `beta`: it goes on with probability
+/// `min(0.95, max(beta)·eta_scale)` and, if it does, `beta` grows by its
+/// inverse. The throughput is taken without the radiance compression of
+/// refraction (pbrt's `etaScale`), so paths inside glass are not culled for it.
+/// False: the path ends.
+#[inline]
+pub(crate) fn roulette(beta: &mut crate::color::Rgb, eta_scale: f64, info: &mut PathInfo) -> bool {
+    let q = (beta.max_channel() * eta_scale).min(0.95);
+    if info.rng.next_f64() >= q {
+        return false;
+    }
+    *beta = *beta / q;
+    true
 }
 
 /// What one traced path reports besides its colour.

@@ -19,9 +19,13 @@ use luz_scene::Scene;
 
 use crate::color::Rgb;
 use crate::flat::Surfaces;
+use crate::integrator::media::{MediaList, MediaTable};
+use crate::integrator::volume::{self, Flight, PhaseMix};
+use crate::integrator::whitted::Interiors;
 use crate::integrator::{Integrator, MethodOptions, PathInfo, RayStats, SurfaceAux};
 use crate::lights::{emission_sign, Light, Lights};
 use crate::material::{closure, closure_into, Closure};
+use crate::sampling::SampleRng;
 use crate::warp::power_heuristic;
 use crate::world::{Hit, RayKind, World};
 
@@ -41,6 +45,16 @@ struct Vertex {
     delta: bool,
 }
 
+/// What a path did in the media before the next surface.
+enum MediumStep {
+    /// It reached the surface.
+    Through,
+    /// It ended there (absorbed, or at the depth limit).
+    Stop,
+    /// It scattered at `x` into `wi` (density `pdf` per steradian).
+    Scattered { x: Vec3, wi: Vec3, pdf: f64 },
+}
+
 /// The path tracer.
 pub struct PathTracer<'a> {
     world: &'a World,
@@ -51,6 +65,9 @@ pub struct PathTracer<'a> {
     furnace: bool,
     /// Per leaf, its closures when they do not depend on the point.
     constant: Vec<Option<[Closure; 2]>>,
+    /// The scene's media and the interiors the camera is in, when it has any
+    /// (see [`crate::integrator::volume`]).
+    pub(crate) media: Option<(MediaTable<'a>, Interiors)>,
 }
 
 /// The registry's constructor for `path`.
@@ -88,6 +105,18 @@ impl<'a> PathTracer<'a> {
             options,
             furnace,
             constant: crate::material::constant_closures(world),
+            media: {
+                let table = MediaTable::new(world, scene);
+                table.any.then(|| {
+                    let mut inside = Interiors::default();
+                    for &id in &world.camera_interiors {
+                        if let Some(m) = world.materials.iter().find(|m| m.interior_id == id) {
+                            inside.push(id, m.interior.ior);
+                        }
+                    }
+                    (table, inside)
+                })
+            },
         }
     }
 
@@ -127,7 +156,10 @@ impl<'a> PathTracer<'a> {
     }
 
     /// How much of the light leaving `p` along `wi` arrives `distance` away:
-    /// 0 behind an opaque surface, the product of pass-through tints otherwise.
+    /// 0 behind an opaque surface, the product of pass-through tints otherwise,
+    /// and with media, their transmittance over each stretch between surfaces
+    /// (`inside`: the interiors `p` is in).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn transmittance(
         &self,
         p: Vec3,
@@ -135,6 +167,8 @@ impl<'a> PathTracer<'a> {
         distance: f64,
         time: f64,
         stats: &mut RayStats,
+        inside: Option<&Interiors>,
+        rng: &mut SampleRng,
     ) -> Rgb {
         stats.shadow += 1;
         let far = if distance.is_finite() {
@@ -143,20 +177,50 @@ impl<'a> PathTracer<'a> {
             f64::INFINITY
         };
         let ray = Ray::at_time(p, wi, time);
-        match self.surfaces.occluded(&ray, MIN_DEPTH, far) {
-            Some(true) => return Rgb::BLACK,
-            Some(false) => return Rgb::WHITE,
-            None => {}
+        let media = self.media.as_ref().zip(inside);
+        if media.is_none() {
+            match self.surfaces.occluded(&ray, MIN_DEPTH, far) {
+                Some(true) => return Rgb::BLACK,
+                Some(false) => return Rgb::WHITE,
+                None => {}
+            }
         }
+        self.transmittance_crossing(p, wi, far, time, media.map(|m| (&m.0 .0, *m.1)), rng)
+    }
+
+    /// [`PathTracer::transmittance`] surface by surface, up to `far`, through
+    /// the media of `media`'s table from the interiors given.
+    #[inline(never)]
+    fn transmittance_crossing(
+        &self,
+        p: Vec3,
+        wi: Vec3,
+        far: f64,
+        time: f64,
+        media: Option<(&MediaTable, Interiors)>,
+        rng: &mut SampleRng,
+    ) -> Rgb {
+        let mut interiors = media.map(|m| m.1).unwrap_or_default();
+        let mut list = MediaList::new();
         let mut tint = Rgb::WHITE;
         let mut origin = p;
         let mut remaining = far;
         for _ in 0..MAX_CROSSINGS {
             let ray = Ray::at_time(origin, wi, time);
-            let Some((hit, n_out)) =
-                self.surfaces
-                    .intersect(&ray, MIN_DEPTH, remaining, RayKind::Shadow)
-            else {
+            let found = self
+                .surfaces
+                .intersect(&ray, MIN_DEPTH, remaining, RayKind::Shadow);
+            if let Some((table, _)) = media {
+                table.all_of(&interiors, &mut list);
+                if !list.is_empty() {
+                    let length = found.as_ref().map_or(remaining, |(h, _)| h.t);
+                    tint *= volume::transmittance(&list, &ray, length, rng);
+                    if tint.is_black() {
+                        return tint;
+                    }
+                }
+            }
+            let Some((hit, n_out)) = found else {
                 return tint;
             };
             let q = ray.at(hit.t);
@@ -174,10 +238,112 @@ impl<'a> PathTracer<'a> {
             if tint.is_black() {
                 return tint;
             }
+            if media.is_some() {
+                let m = self.world.material(&hit);
+                interiors.toggle(m.interior_id, m.interior.ior);
+            }
             origin = q;
             remaining -= hit.t;
         }
         Rgb::BLACK
+    }
+
+    /// The media along `ray` up to the next surface at `t_end`: what they emit
+    /// (added to `radiance`), their weight on `beta`, and at a scattering, the
+    /// light from there and the direction the path goes on in.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn medium_step(
+        &self,
+        list: &[crate::integrator::media::MediaRef],
+        inside: &Interiors,
+        ray: &Ray,
+        t_end: f64,
+        depth: u32,
+        beta: &mut Rgb,
+        radiance: &mut Rgb,
+        stats: &mut RayStats,
+        info: &mut PathInfo,
+    ) -> MediumStep {
+        let mut emitted = Rgb::BLACK;
+        let flight = volume::fly(list, ray, t_end, &mut info.rng, beta, &mut emitted);
+        *radiance += emitted;
+        match flight {
+            Flight::Through => MediumStep::Through,
+            Flight::Absorbed => {
+                stats.stops[1] += 1;
+                MediumStep::Stop
+            }
+            Flight::Scatter { t } => {
+                info.max_level = info.max_level.max(depth + 1);
+                if depth + 1 >= self.options.max_depth {
+                    stats.stops[2] += 1;
+                    return MediumStep::Stop;
+                }
+                let x = ray.at(t);
+                let d = ray.direction;
+                let mix = PhaseMix::at(list, x, ray.time);
+                *radiance += *beta * self.medium_light(&mix, x, d, inside, stats, info);
+                let u_pick = info.rng.next_f64();
+                let u = info.next_2d();
+                let (wi, pdf) = mix.sample(d, u_pick, u);
+                stats.reflected += 1;
+                MediumStep::Scattered { x, wi, pdf }
+            }
+        }
+    }
+
+    /// Next-event estimation at a medium point `x` reached along `d`: one
+    /// light picked by power, its light scattered by the phase functions
+    /// there (a POV-Ray light's by POV-Ray's own factor, see
+    /// [`crate::integrator::volume`]), weighted against phase sampling.
+    pub(crate) fn medium_light(
+        &self,
+        mix: &PhaseMix,
+        x: Vec3,
+        d: Vec3,
+        interiors: &Interiors,
+        stats: &mut RayStats,
+        info: &mut PathInfo,
+    ) -> Rgb {
+        let lights = &self.lights;
+        let Some((i, pick)) = lights.pick(info.rng.next_f64()) else {
+            return Rgb::BLACK;
+        };
+        let u = info.next_2d();
+        let light = &lights.lights[i];
+        let pov = match light {
+            Light::Pov(l) if l.shadowless || l.photons.media_interaction_off => return Rgb::BLACK,
+            Light::Pov(_) => true,
+            _ => false,
+        };
+        let Some(s) = light.sample_li(self.world, self.scene, x, u) else {
+            return Rgb::BLACK;
+        };
+        if s.li.is_black() || s.pdf <= 0.0 {
+            return Rgb::BLACK;
+        }
+        let mu = s.wi.dot(d);
+        let pdf_phase = mix.pdf(mu);
+        let f = if pov { mix.pov_light(mu) } else { pdf_phase };
+        let vis = self.transmittance(
+            x,
+            s.wi,
+            s.distance,
+            info.time,
+            stats,
+            Some(interiors),
+            &mut info.rng,
+        );
+        if vis.is_black() {
+            return Rgb::BLACK;
+        }
+        let w = if s.delta {
+            1.0
+        } else {
+            power_heuristic(pick * s.pdf, pdf_phase)
+        };
+        s.li * vis * (f * w / (pick * s.pdf))
     }
 
     /// MIS weight of emission found at point `y` (front normal `n_front`) of
@@ -219,9 +385,51 @@ impl Integrator for PathTracer<'_> {
             pdf: f64::INFINITY,
             delta: true,
         };
+        // The interiors the path is in and their media (only for scenes with media).
+        let mut med = self.media.as_ref().map(|(table, camera)| {
+            let mut list = MediaList::new();
+            table.all_of(camera, &mut list);
+            (*camera, list)
+        });
         for _ in 0..MAX_VERTICES {
-            let Some((hit, n_out)) = self.surfaces.intersect(&ray, t_min, f64::INFINITY, kind)
-            else {
+            let found = self.surfaces.intersect(&ray, t_min, f64::INFINITY, kind);
+            if let Some((inside, list)) = med.as_ref().filter(|m| !m.1.is_empty()) {
+                let t_end = found.as_ref().map_or(f64::INFINITY, |(h, _)| h.t);
+                let step = self.medium_step(
+                    list,
+                    inside,
+                    &ray,
+                    t_end,
+                    depth,
+                    &mut beta,
+                    &mut radiance,
+                    stats,
+                    info,
+                );
+                match step {
+                    MediumStep::Through => {}
+                    MediumStep::Stop => break,
+                    MediumStep::Scattered { x, wi, pdf } => {
+                        prev = Vertex {
+                            point: x,
+                            pdf,
+                            delta: false,
+                        };
+                        ray = Ray::at_time(x, wi, time);
+                        kind = RayKind::Reflected;
+                        t_min = 1e-9;
+                        depth += 1;
+                        if depth >= self.options.rr_depth
+                            && !super::roulette(&mut beta, eta_scale, info)
+                        {
+                            stats.stops[3] += 1;
+                            break;
+                        }
+                        continue;
+                    }
+                }
+            }
+            let Some((hit, n_out)) = found else {
                 stats.stops[0] += 1;
                 if let Some(e) = lights.environment {
                     let Light::Environment(env) = &lights.lights[e as usize] else {
@@ -273,7 +481,26 @@ impl Integrator for PathTracer<'_> {
                             let vis = if shadowless {
                                 Rgb::WHITE
                             } else {
-                                self.transmittance(p, s.wi, s.distance, time, stats)
+                                // The shadow ray's interiors: the path's, or
+                                // those beyond the surface when it leaves by
+                                // the other side.
+                                let side = med.as_ref().map(|m| {
+                                    let mut side = m.0;
+                                    if s.wi.dot(bsdf.ng) < 0.0 {
+                                        let m = world.material(&hit);
+                                        side.toggle(m.interior_id, m.interior.ior);
+                                    }
+                                    side
+                                });
+                                self.transmittance(
+                                    p,
+                                    s.wi,
+                                    s.distance,
+                                    time,
+                                    stats,
+                                    side.as_ref(),
+                                    &mut info.rng,
+                                )
                             };
                             if !vis.is_black() {
                                 let w = if s.delta {
@@ -315,6 +542,12 @@ impl Integrator for PathTracer<'_> {
             };
             if kind == RayKind::Transmitted {
                 stats.transmitted += 1;
+                // Crossing the surface: into its interior, or out of it.
+                if let (Some((table, _)), Some((inside, list))) = (&self.media, med.as_mut()) {
+                    let m = world.material(&hit);
+                    inside.toggle(m.interior_id, m.interior.ior);
+                    table.all_of(inside, list);
+                }
             } else {
                 stats.reflected += 1;
             }
@@ -325,16 +558,9 @@ impl Integrator for PathTracer<'_> {
             }
             depth += 1;
             eta_scale *= bs.eta * bs.eta;
-            if depth >= self.options.rr_depth {
-                // Roulette on the throughput without the radiance compression of
-                // refraction (pbrt's etaScale), so paths inside glass are not culled
-                // for it.
-                let q = (beta.max_channel() * eta_scale).min(0.95);
-                if info.rng.next_f64() >= q {
-                    stats.stops[3] += 1;
-                    break;
-                }
-                beta = beta / q;
+            if depth >= self.options.rr_depth && !super::roulette(&mut beta, eta_scale, info) {
+                stats.stops[3] += 1;
+                break;
             }
         }
         if !radiance.is_finite() {

@@ -26,6 +26,19 @@
 //! farther from the tangent plane than a quarter of `r` are left out (they lie
 //! on another surface, in a corner).
 //!
+//! **Media**: the camera's path (and a gather ray) flies through them by delta
+//! tracking ([`crate::integrator::volume`]); where it scatters, the light
+//! there is split as on surfaces: the lights' by next-event estimation
+//! (single scattering), the volume caustic map's estimate, and a gather ray
+//! drawn from the phase functions for the rest, which where it scatters again
+//! takes that point's direct light and the volume map's estimate (or, where it
+//! meets a surface, its direct light and the global map's). A volume
+//! estimate is `Σ p(μp) Φp / (4/3 π r³ σs)` over the nearest photons scattered
+//! there after a bounce (Jensen and Christensen 1998), `σs` the medium's
+//! scattering coefficient at the point, by which the tracking's weight has
+//! already multiplied. Without final gathering the volume map's estimate is
+//! taken at the first scattering.
+//!
 //! The method is consistent in the limit of many photons and a shrinking
 //! radius; at a fixed count it is biased (blurred), and the bias falls as the
 //! photons grow (a test holds it against the path tracer).
@@ -38,7 +51,10 @@ use luz_scene::Scene;
 
 use crate::bsdf::Bsdf;
 use crate::color::Rgb;
+use crate::integrator::media::MediaList;
 use crate::integrator::path::PathTracer;
+use crate::integrator::volume::{self, Flight, PhaseMix};
+use crate::integrator::whitted::Interiors;
 use crate::integrator::{Integrator, MethodOptions, PathInfo, RayStats, SurfaceAux};
 use crate::lights::Light;
 use crate::material::Closure;
@@ -178,6 +194,40 @@ impl<'a> PhotonMapper<'a> {
         &self.maps
     }
 
+    /// A volume map's estimate of the light scattered at medium point `x`
+    /// towards `−d` per unit of scattering coefficient (W·m⁻²·sr⁻¹), from
+    /// photons of at most `bounces` bounces.
+    #[allow(clippy::too_many_arguments)]
+    fn volume_estimate(
+        &self,
+        map: &PhotonMap,
+        list: &[crate::integrator::media::MediaRef],
+        mix: &PhaseMix,
+        x: Vec3,
+        d: Vec3,
+        time: f64,
+        bounces: u32,
+    ) -> Rgb {
+        if map.is_empty() || bounces == 0 {
+            return Rgb::BLACK;
+        }
+        let o = &self.options.photon;
+        let sum = with_nearest(map, x, o.gather, self.max_r2, |found, r2| {
+            let mut sum = Rgb::BLACK;
+            for &(_, i) in found {
+                let ph = &map.photons()[i as usize];
+                if u32::from(ph.bounces) > bounces {
+                    continue;
+                }
+                sum += ph.flux() * mix.pdf(ph.incoming_dir().dot(d));
+            }
+            sum / (4.0 / 3.0 * std::f64::consts::PI * r2 * r2.sqrt())
+        });
+        let ss = crate::integrator::media::coefficients(list, x, time).scattering;
+        let per = |v: f64, s: f64| if s > 0.0 { v / s } else { 0.0 };
+        Rgb::new(per(sum.r, ss.x), per(sum.g, ss.y), per(sum.b, ss.z))
+    }
+
     /// The radiance estimate of `map` with this method's settings.
     fn estimate(&self, map: &PhotonMap, p: Vec3, wo: Vec3, bsdf: &Bsdf, bounces: u32) -> Rgb {
         let o = &self.options.photon;
@@ -194,10 +244,12 @@ impl Integrator for PhotonMapper<'_> {
         };
         self.maps = crate::photons::trace(self.world, self.scene, opts, cancel)?;
         self.summary = Some(format!(
-            "photons: {} traced, {} in the caustic map, {} in the global map; estimates of {} photons within {:.4}",
+            "photons: {} traced, {} in the caustic map, {} in the global map, {} in the volume map ({} caustic); estimates of {} photons within {:.4}",
             self.maps.emitted,
             self.maps.caustic.len(),
             self.maps.global.len(),
+            self.maps.volume.len(),
+            self.maps.volume_caustic.len(),
             self.options.photon.gather,
             self.max_r2.sqrt()
         ));
@@ -227,12 +279,64 @@ impl Integrator for PhotonMapper<'_> {
         // The last scattering was by a delta lobe (or the camera).
         let mut delta = true;
         let mut c = Closure::black();
+        // The interiors the path is in and their media (only for scenes with media).
+        let mut med = self.path.media.as_ref().map(|(table, camera)| {
+            let mut list = MediaList::new();
+            table.all_of(camera, &mut list);
+            (*camera, list)
+        });
         for _ in 0..MAX_VERTICES {
-            let Some((hit, n_out)) = self
+            let found = self
                 .path
                 .surfaces
-                .intersect(&ray, t_min, f64::INFINITY, kind)
-            else {
+                .intersect(&ray, t_min, f64::INFINITY, kind);
+            if let Some((inside, list)) = med.as_ref().filter(|m| !m.1.is_empty()) {
+                let t_end = found.as_ref().map_or(f64::INFINITY, |(h, _)| h.t);
+                let mut emitted = Rgb::BLACK;
+                let flight = volume::fly(list, &ray, t_end, &mut info.rng, &mut beta, &mut emitted);
+                if delta && diffuse == 0 {
+                    radiance += emitted;
+                }
+                match flight {
+                    Flight::Through => {}
+                    Flight::Absorbed => break,
+                    Flight::Scatter { t } => {
+                        info.max_level = info.max_level.max(depth + 1);
+                        if depth + 1 >= self.options.max_depth {
+                            stats.stops[2] += 1;
+                            break;
+                        }
+                        let x = ray.at(t);
+                        let d = ray.direction;
+                        let mix = PhaseMix::at(list, x, time);
+                        radiance += beta * self.path.medium_light(&mix, x, d, inside, stats, info);
+                        let bounces = self.options.max_depth.saturating_sub(depth + 2);
+                        if diffuse == 0 && final_gather {
+                            // Light focused into the medium by mirrors and glass,
+                            // then a gather ray for the rest, as on surfaces.
+                            let vc = &self.maps.volume_caustic;
+                            radiance +=
+                                beta * self.volume_estimate(vc, list, &mix, x, d, time, bounces);
+                            let u_pick = info.rng.next_f64();
+                            let u = info.next_2d();
+                            let (wi, _) = mix.sample(d, u_pick, u);
+                            stats.reflected += 1;
+                            ray = Ray::at_time(x, wi, time);
+                            kind = RayKind::Reflected;
+                            t_min = 1e-9;
+                            diffuse = 1;
+                            delta = false;
+                            depth += 1;
+                            continue;
+                        }
+                        let vm = &self.maps.volume;
+                        radiance +=
+                            beta * self.volume_estimate(vm, list, &mix, x, d, time, bounces);
+                        break;
+                    }
+                }
+            }
+            let Some((hit, n_out)) = found else {
                 stats.stops[0] += 1;
                 // The environment seen directly or through mirrors and glass; found
                 // otherwise it is direct light (or, after a gather, a caustic).
@@ -261,9 +365,10 @@ impl Integrator for PhotonMapper<'_> {
             if bsdf.has_smooth() {
                 // Segments so far: depth + 1; a photon of b bounces adds b + 1.
                 let bounces = self.options.max_depth.saturating_sub(depth + 2);
+                let side = med.as_ref().map(|m| (m.0, self.world.material(&hit)));
                 radiance += beta
                     * direct_light(
-                        &self.path, self.world, self.scene, bsdf, p, wo, time, stats, info,
+                        &self.path, self.world, self.scene, bsdf, p, wo, time, stats, info, side,
                     );
                 if diffuse == 0 && final_gather {
                     radiance += beta * self.estimate(&self.maps.caustic, p, wo, bsdf, bounces);
@@ -288,6 +393,13 @@ impl Integrator for PhotonMapper<'_> {
                         break;
                     }
                     kind = if bs.wi.dot(bsdf.ng) < 0.0 {
+                        if let (Some((table, _)), Some((inside, list))) =
+                            (&self.path.media, med.as_mut())
+                        {
+                            let m = self.world.material(&hit);
+                            inside.toggle(m.interior_id, m.interior.ior);
+                            table.all_of(inside, list);
+                        }
                         RayKind::Transmitted
                     } else {
                         RayKind::Reflected
@@ -313,6 +425,11 @@ impl Integrator for PhotonMapper<'_> {
             }
             kind = if bs.wi.dot(bsdf.ng) < 0.0 {
                 stats.transmitted += 1;
+                if let (Some((table, _)), Some((inside, list))) = (&self.path.media, med.as_mut()) {
+                    let m = self.world.material(&hit);
+                    inside.toggle(m.interior_id, m.interior.ior);
+                    table.all_of(inside, list);
+                }
                 RayKind::Transmitted
             } else {
                 stats.reflected += 1;
@@ -329,13 +446,9 @@ impl Integrator for PhotonMapper<'_> {
             delta = bs.delta;
             depth += 1;
             eta_scale *= bs.eta * bs.eta;
-            if depth >= self.options.rr_depth {
-                let q = (beta.max_channel() * eta_scale).min(0.95);
-                if info.rng.next_f64() >= q {
-                    stats.stops[3] += 1;
-                    break;
-                }
-                beta = beta / q;
+            if depth >= self.options.rr_depth && !super::roulette(&mut beta, eta_scale, info) {
+                stats.stops[3] += 1;
+                break;
             }
         }
         if radiance.is_finite() {
@@ -349,6 +462,38 @@ impl Integrator for PhotonMapper<'_> {
     fn first_surface(&self, ray: &Ray, stats: &mut RayStats) -> Option<SurfaceAux> {
         self.path.first_surface(ray, stats)
     }
+}
+
+/// `f(photons, r²)` over the `gather` photons of `map` nearest to `p` within
+/// `sqrt(max_r2)` (as (squared distance, index), farthest first), `r²` the
+/// farthest one's squared distance, or `max_r2` when fewer were found; black
+/// when none were.
+fn with_nearest(
+    map: &PhotonMap,
+    p: Vec3,
+    gather: usize,
+    max_r2: f64,
+    f: impl FnOnce(&[(f32, u32)], f64) -> Rgb,
+) -> Rgb {
+    let k = gather.max(1);
+    NEAREST.with(|cell| {
+        let mut near = cell.borrow_mut();
+        map.nearest(
+            [p.x as f32, p.y as f32, p.z as f32],
+            k,
+            max_r2 as f32,
+            &mut near,
+        );
+        if near.found.is_empty() {
+            return Rgb::BLACK;
+        }
+        let r2 = if near.found.len() == k {
+            f64::from(near.found[0].0).max(1e-30)
+        } else {
+            max_r2
+        };
+        f(&near.found, r2)
+    })
 }
 
 /// The radiance estimate of `map` at `p` towards `wo` through `bsdf`
@@ -369,27 +514,11 @@ pub fn radiance_estimate(
     if map.is_empty() || bounces == 0 {
         return Rgb::BLACK;
     }
-    let k = gather.max(1);
-    NEAREST.with(|cell| {
-        let mut near = cell.borrow_mut();
-        map.nearest(
-            [p.x as f32, p.y as f32, p.z as f32],
-            k,
-            max_r2 as f32,
-            &mut near,
-        );
-        if near.found.is_empty() {
-            return Rgb::BLACK;
-        }
-        let r2 = if near.found.len() == k {
-            f64::from(near.found[0].0).max(1e-30)
-        } else {
-            max_r2
-        };
+    with_nearest(map, p, gather, max_r2, |found, r2| {
         let n = bsdf.ng;
         let plane = 0.0625 * r2;
         let mut sum = Rgb::BLACK;
-        for &(d2, i) in &near.found {
+        for &(d2, i) in found {
             let ph = &map.photons()[i as usize];
             if u32::from(ph.bounces) > bounces {
                 continue;
@@ -409,7 +538,8 @@ pub fn radiance_estimate(
 }
 
 /// Direct light at `p` (towards `wo`, through `bsdf`) from one light picked
-/// by power: W·m⁻²·sr⁻¹.
+/// by power: W·m⁻²·sr⁻¹. With media, `side` is the interiors the path is in
+/// and the surface's material.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn direct_light(
     path: &PathTracer,
@@ -421,6 +551,7 @@ pub(crate) fn direct_light(
     time: f64,
     stats: &mut RayStats,
     info: &mut PathInfo,
+    side: Option<(Interiors, &crate::world::Material)>,
 ) -> Rgb {
     let lights = path.lights();
     let Some((i, pick)) = lights.pick(info.rng.next_f64()) else {
@@ -441,7 +572,23 @@ pub(crate) fn direct_light(
     let vis = if shadowless {
         Rgb::WHITE
     } else {
-        path.transmittance(p, s.wi, s.distance, time, stats)
+        // The shadow ray's interiors: the path's, or those beyond the surface
+        // (of material `m`) when it leaves by the other side.
+        let inside = side.map(|(mut inside, m)| {
+            if s.wi.dot(bsdf.ng) < 0.0 {
+                inside.toggle(m.interior_id, m.interior.ior);
+            }
+            inside
+        });
+        path.transmittance(
+            p,
+            s.wi,
+            s.distance,
+            time,
+            stats,
+            inside.as_ref(),
+            &mut info.rng,
+        )
     };
     f * s.li * vis / (pick * s.pdf)
 }

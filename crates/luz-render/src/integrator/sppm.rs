@@ -152,6 +152,7 @@ impl Sppm<'_> {
                 radiance += beta
                     * direct_light(
                         &self.path, self.world, self.scene, bsdf, p, wo, time, stats, &mut info,
+                        None,
                     );
             }
             // The smooth lobes end the path at a visible point, the delta ones go

@@ -234,12 +234,8 @@ pub struct Whitted<'a> {
     photons: Option<super::pov_photons::PovPhotonMap>,
     /// What the photon pass did, for the summary line.
     photon_summary: Option<String>,
-    /// Some interior holds media, or the atmosphere does.
-    has_media: bool,
-    /// Each interior (by interior id): whether it is hollow, and its media.
-    interior_media: rustc_hash::FxHashMap<u32, (bool, Vec<super::media::MediaRef<'a>>)>,
-    /// The atmosphere's media.
-    atmosphere: Vec<super::media::MediaRef<'a>>,
+    /// The interiors' and the atmosphere's media.
+    media: super::media::MediaTable<'a>,
 }
 
 /// What a shadow ray needs besides its geometry.
@@ -264,21 +260,6 @@ struct PendingReflection {
 impl<'a> Whitted<'a> {
     /// A tracer.
     pub fn new(world: &'a World, scene: &'a Scene, options: TracerOptions) -> Whitted<'a> {
-        let mut interior_media = rustc_hash::FxHashMap::default();
-        for m in &world.materials {
-            interior_media.entry(m.interior_id).or_insert_with(|| {
-                let media = m
-                    .interior
-                    .media
-                    .iter()
-                    .map(|md| super::media::MediaRef {
-                        media: md,
-                        space: Some(&m.media_space),
-                    })
-                    .collect();
-                (m.hollow, media)
-            });
-        }
         let mut camera_interiors = Interiors::default();
         for &id in &world.camera_interiors {
             if let Some(m) = world.materials.iter().find(|m| m.interior_id == id) {
@@ -296,17 +277,7 @@ impl<'a> Whitted<'a> {
             centres: Default::default(),
             photons: None,
             photon_summary: None,
-            has_media: !scene.media.is_empty()
-                || world.materials.iter().any(|m| !m.interior.media.is_empty()),
-            interior_media,
-            atmosphere: scene
-                .media
-                .iter()
-                .map(|m| super::media::MediaRef {
-                    media: m,
-                    space: None,
-                })
-                .collect(),
+            media: super::media::MediaTable::new(world, scene),
         }
     }
 
@@ -617,37 +588,6 @@ impl<'a> Whitted<'a> {
         self.fog(c, ray, hit.t)
     }
 
-    /// The media of the interiors a ray is in, and whether the ray is *hollow*
-    /// (every interior it is in is `hollow`: POV-Ray renders no media, not even
-    /// the atmosphere's, inside a solid object).
-    fn media_of(
-        &self,
-        interiors: &Interiors,
-    ) -> (bool, std::borrow::Cow<'_, [super::media::MediaRef<'a>]>) {
-        use std::borrow::Cow;
-        let mut list: Cow<[super::media::MediaRef<'a>]> = Cow::Borrowed(&[]);
-        for id in interiors.ids() {
-            let Some((hollow, media)) = self.interior_media.get(id) else {
-                continue;
-            };
-            if !hollow {
-                return (false, Cow::Borrowed(&[]));
-            }
-            if media.is_empty() {
-                continue;
-            }
-            // One interior's media are borrowed; several are joined.
-            list = if list.is_empty() {
-                Cow::Borrowed(&media[..])
-            } else {
-                let mut v = list.into_owned();
-                v.extend_from_slice(media);
-                Cow::Owned(v)
-            };
-        }
-        (true, list)
-    }
-
     /// The interior media over a ray's first `t` (not for a ray that meets
     /// nothing), then the atmosphere's (to POV-Ray's 2·10¹⁰ for such a ray):
     /// `c · transmittance + light gathered`, each in turn.
@@ -660,12 +600,12 @@ impl<'a> Whitted<'a> {
         stats: &mut RayStats,
         info: &mut PathInfo,
     ) -> Vec3 {
-        if !self.has_media
+        if !self.media.any
             || (info.rad_ray && !self.irradiance.as_ref().is_some_and(|c| c.settings.media))
         {
             return c;
         }
-        let (hollow, list) = self.media_of(interiors);
+        let (hollow, list) = self.media.media_of(interiors);
         if !hollow {
             return c;
         }
@@ -675,7 +615,7 @@ impl<'a> Whitted<'a> {
         }
         if !self.scene.media.is_empty() {
             let t = if t.is_finite() { t } else { 2e10 };
-            c = self.through_media(c, &self.atmosphere, ray, t, interiors, stats, info);
+            c = self.through_media(c, &self.media.atmosphere, ray, t, interiors, stats, info);
         }
         c
     }
@@ -699,7 +639,7 @@ impl<'a> Whitted<'a> {
         let mut lc = lc;
         if !self.scene.media.is_empty() {
             lc = lc.mul_elem(super::media::transmittance(
-                &self.atmosphere,
+                &self.media.atmosphere,
                 p,
                 ldir,
                 ldist,
@@ -1118,7 +1058,7 @@ impl<'a> Whitted<'a> {
         info: &mut PathInfo,
     ) -> Vec3 {
         let mut out = Vec3::ZERO;
-        let media_interiors = self.has_media.then_some(interiors);
+        let media_interiors = self.media.any.then_some(interiors);
         let time = info.time;
         // A radiosity sample ray sees no highlights (POV-Ray's `IsRadiosityRay`).
         let plain;
@@ -1342,7 +1282,7 @@ impl<'a> Whitted<'a> {
             // The media of the interiors it crosses, up to this surface (POV-Ray
             // leaves the last stretch, to the light, out).
             if let Some(int) = inside.as_mut() {
-                let (hollow, list) = self.media_of(int);
+                let (hollow, list) = self.media.media_of(int);
                 if hollow && !list.is_empty() {
                     lc = lc.mul_elem(super::media::transmittance(
                         &list, origin, ldir, hit.t, time,

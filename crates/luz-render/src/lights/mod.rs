@@ -13,6 +13,10 @@
 //! So that the path tracer's direct light equals the classic tracer's, a POV-Ray
 //! light delivers irradiance `π·C·fade(d)·cos θ` at distance d: `sample_li`
 //! returns `π·C·fade(d)` as its "radiance" with a delta density of 1.
+//! `sample_le` gives such a light's photons `π·C` per steradian (in the
+//! spotlight's cone); photon tracing multiplies a photon's flux by `d²·fade(d)`
+//! where it first lands, d away, so that photons light surfaces as
+//! `sample_li` does.
 //! `area_light` becomes a true extended source: a point uniform on its
 //! rectangle (or disc, with `circular`), each point such a light of the same
 //! colour. POV-Ray's area lights are invisible (as in POV-Ray), so only light
@@ -628,7 +632,10 @@ impl Light {
                     }
                     _ => (uniform_sphere(v), UNIFORM_SPHERE_PDF),
                 };
-                let k = pov::attenuate(l, -dir, 0.0);
+                // The spotlight's cone; the fading with distance, and the
+                // distance's square that POV-Ray's lights make up for, come
+                // where the photon first lands (see [`crate::photons`]).
+                let k = pov::attenuate(l, -dir, 0.0) / pov::fade(l, 0.0);
                 Some(EmissionSample {
                     ray: Ray::new(origin, dir),
                     le: Rgb::from(l.color) * (PI * k),

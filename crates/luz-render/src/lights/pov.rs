@@ -80,10 +80,20 @@ pub(crate) fn attenuate(light: &luz_scene::Light, ldir: Vec3, dist: f64) -> f64 
             a *= smoothstep(cf, cr, c);
         }
     }
-    if a > 0.0 && light.fade_power > 0.0 && light.fade_distance.abs() > 1e-10 {
-        a *= 2.0 / (1.0 + (dist / light.fade_distance).powf(light.fade_power));
+    if a > 0.0 {
+        a *= fade(light, dist);
     }
     a
+}
+
+/// POV-Ray's `fade_distance`/`fade_power` at distance `dist`: 2 / (1 + (d /
+/// fade_distance)^fade_power), or 1 without fading.
+pub(crate) fn fade(light: &luz_scene::Light, dist: f64) -> f64 {
+    if light.fade_power > 0.0 && light.fade_distance.abs() > 1e-10 {
+        2.0 / (1.0 + (dist / light.fade_distance).powf(light.fade_power))
+    } else {
+        1.0
+    }
 }
 
 pub(crate) fn smoothstep(lo: f64, hi: f64, x: f64) -> f64 {

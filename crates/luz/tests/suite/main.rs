@@ -5,6 +5,7 @@ mod cli;
 mod common;
 mod error_spans;
 mod includes;
+mod media;
 mod path;
 mod photons;
 mod radiosity;

@@ -349,3 +349,24 @@ fn sppm_error_keeps_falling_with_passes() {
         "the error should keep falling with the passes: {errors:?}"
     );
 }
+
+/// A scattering medium around a point light, inside a grey room: photons
+/// scattered by the medium after a bounce fill the volume map, the same on 1
+/// and 2 threads.
+#[test]
+fn media_fill_the_volume_map_the_same_on_any_thread_count() {
+    let dir = scratch("photons-volume");
+    let scene = dir.join("fog.pov");
+    std::fs::write(
+        &scene,
+        "#version 3.7;\nlight_source { <0, 0, 0> rgb 1 }\n\
+         sphere { 0, 3 inverse pigment { rgb 1 } finish { ambient 0 diffuse 0.5 } }\n\
+         sphere { 0, 2.9 pigment { rgbt 1 } hollow interior { media { scattering { 1, 0.2 } } } }\n",
+    )
+    .unwrap();
+    let one = bench(&scene, &["--photons", "100000", "--threads", "1"]);
+    let two = bench(&scene, &["--photons", "100000", "--threads", "2"]);
+    assert_eq!(hash(&one), hash(&two), "{one}\n{two}");
+    let volume = field(&one, "volume")[0];
+    assert!(volume > 10_000.0, "{one}");
+}

@@ -1,0 +1,236 @@
+//! Participating media in the physically based methods, through the command
+//! line: a slab's transmittance, single scattering against its closed form,
+//! the classic and path methods agreeing on godrays.pov's medium, and the
+//! photon and path methods on the whole scene.
+
+use std::path::Path;
+
+use crate::common::{run, scratch, shared_or_skip, stderr};
+
+fn render(args: &[&str]) {
+    let mut all = vec!["render"];
+    all.extend_from_slice(args);
+    all.push("--quiet");
+    let o = run(&all);
+    assert!(o.status.success(), "luz {}: {}", all.join(" "), stderr(&o));
+}
+
+fn exr(path: &Path) -> luz_image::Rgb32Image {
+    luz_image::read_exr_rgb32(path).expect("an EXR file")
+}
+
+/// Mean of each channel over the pixels `x0..x1` × `y0..y1`.
+fn mean_of(img: &luz_image::Rgb32Image, x0: usize, x1: usize, y0: usize, y1: usize) -> [f64; 3] {
+    let mut m = [0.0; 3];
+    for y in y0..y1 {
+        for x in x0..x1 {
+            for (mc, v) in m.iter_mut().zip(img.pixels[y * img.width + x]) {
+                *mc += f64::from(v);
+            }
+        }
+    }
+    m.map(|v| v / ((x1 - x0) * (y1 - y0)) as f64)
+}
+
+fn mean(img: &luz_image::Rgb32Image) -> [f64; 3] {
+    mean_of(img, 0, img.width, 0, img.height)
+}
+
+/// An emitter of radiance 1 seen through a slab of absorbing medium 2 deep
+/// renders `exp(−σa · 2)` per channel, to 0.5 % (the path tracer's delta
+/// tracking; depth 1 sees emitters only, and the slab's clear faces are no
+/// bounce). The camera's angle is 2° so that every ray crosses the slab
+/// within 0.02 % of its depth.
+#[test]
+fn the_path_tracer_sees_exp_of_minus_sigma_d_through_a_slab() {
+    let dir = scratch("media-slab");
+    let scene = dir.join("slab.pov");
+    std::fs::write(
+        &scene,
+        "#version 3.7;\ncamera { location <0, 0, -5> look_at <0, 0, 0> angle 2 }\n\
+         box { <-10, -10, -1>, <10, 10, 1> pigment { rgbt 1 } hollow\n\
+           interior { media { absorption <0.5, 1, 0.25> } } }\n\
+         plane { -z, -3 pigment { rgb 1 } finish { ambient 0 diffuse 0 emission 1 } }\n",
+    )
+    .unwrap();
+    let out = dir.join("slab.exr");
+    let (s, o) = (scene.to_str().unwrap(), out.to_str().unwrap());
+    render(&[
+        s,
+        "--method",
+        "path",
+        "--spp",
+        "1024",
+        "--max-depth",
+        "1",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--output",
+        o,
+    ]);
+    // 3.1·10⁶ paths: the green channel (σ = the majorant) passes only paths
+    // with no collision at all, a standard error of 0.14 %.
+    let m = mean(&exr(&out));
+    for (c, sigma) in [0.5f64, 1.0, 0.25].iter().enumerate() {
+        let want = (-sigma * 2.0).exp();
+        let err = (m[c] - want).abs() / want;
+        eprintln!("slab, channel {c}: {} against {want}", m[c]);
+        assert!(err < 0.005, "channel {c}: {} against {want}", m[c]);
+    }
+}
+
+/// Single scattering of an isotropic medium (a cube of side 4, σs = 0.3)
+/// lit by a point light above it: the centre pixel's radiance is
+/// `∫ σs · C · exp(−σt·(s_in + s_light)) dz` along the camera ray, to 1.5 %
+/// (the path tracer at depth 2: camera, one scattering, the light; POV-Ray's
+/// light colour C scatters as C, see `volume.rs`).
+#[test]
+fn the_path_tracer_scatters_once_as_the_closed_form_says() {
+    let dir = scratch("media-single");
+    let scene = dir.join("single.pov");
+    std::fs::write(
+        &scene,
+        "#version 3.7;\ncamera { location <0, 0, -3> look_at <0, 0, 0> angle 60 }\n\
+         light_source { <0, 3, 0> color rgb 1 }\n\
+         box { <-2, -2, -2>, <2, 2, 2> pigment { rgbt 1 } hollow\n\
+           interior { media { scattering { 1, rgb 0.3 } } } }\n",
+    )
+    .unwrap();
+    let out = dir.join("single.exr");
+    let (s, o) = (scene.to_str().unwrap(), out.to_str().unwrap());
+    render(&[
+        s,
+        "--method",
+        "path",
+        "--spp",
+        "1024",
+        "--max-depth",
+        "2",
+        "--width",
+        "80",
+        "--height",
+        "60",
+        "--output",
+        o,
+    ]);
+    let got = mean_of(&exr(&out), 38, 42, 28, 32)[0];
+    // Along z from −2 to 2 (x = y = 0): in the cube for z + 2 before, and for
+    // 2/3 of the way to the light (it leaves the cube's top at y = 2).
+    let n = 100_000;
+    let want: f64 = (0..n)
+        .map(|i| {
+            let z = -2.0 + 4.0 * (i as f64 + 0.5) / n as f64;
+            let to_light = (2.0 / 3.0) * (9.0 + z * z).sqrt();
+            0.3 * (-0.3 * ((z + 2.0) + to_light)).exp() * 4.0 / n as f64
+        })
+        .sum();
+    eprintln!("single scattering: {got} against {want}");
+    assert!((got - want).abs() / want < 0.015, "{got} against {want}");
+}
+
+/// godrays.pov's medium alone (every surface black, so only the medium's light
+/// is seen): the classic method (POV-Ray's method 3, its samples raised from
+/// 40 to 200 so that the thin shafts between the slats are resolved) and the
+/// path tracer at depth 2 (single scattering, as the classic method computes
+/// it) agree within 3 % in the image's mean.
+#[test]
+fn classic_and_path_agree_on_the_godrays_medium() {
+    let Some(shared) = shared_or_skip() else {
+        return;
+    };
+    let text = std::fs::read_to_string(shared.join("scenes/godrays.pov")).unwrap();
+    let black = "finish { ambient 0 diffuse 0 }";
+    let text = text
+        .replace("finish { ambient 0.02 diffuse 0.7 }", black)
+        .replace("finish { ambient 0.02 diffuse 0.8 }", black)
+        .replace(
+            "pigment { color rgb 0.3 }",
+            &format!("pigment {{ color rgb 0.3 }} {black}"),
+        )
+        .replace("samples 40", "samples 200");
+    assert_eq!(text.matches(black).count(), 3, "godrays.pov has changed");
+    let dir = scratch("media-godrays");
+    let scene = dir.join("medium.pov");
+    std::fs::write(&scene, text).unwrap();
+    let s = scene.to_str().unwrap();
+    let (classic, path) = (dir.join("classic.exr"), dir.join("path.exr"));
+    let size = ["--width", "160", "--height", "120"];
+    let mut a = vec![s, "--antialias", "0", "--output", classic.to_str().unwrap()];
+    a.extend_from_slice(&size);
+    render(&a);
+    let mut b = vec![
+        s,
+        "--method",
+        "path",
+        "--spp",
+        "512",
+        "--max-depth",
+        "2",
+        "--output",
+        path.to_str().unwrap(),
+    ];
+    b.extend_from_slice(&size);
+    render(&b);
+    let (c, p) = (mean(&exr(&classic))[0], mean(&exr(&path))[0]);
+    eprintln!(
+        "godrays medium: classic {c}, path {p} ({:+.2} %)",
+        (c / p - 1.0) * 100.0
+    );
+    assert!(c > 1e-4, "the shafts are lit: {c}");
+    assert!((c - p).abs() / p < 0.03, "classic {c} against path {p}");
+}
+
+/// godrays.pov whole (its medium, the room's light bounced around, the
+/// spotlight through the slats): the photon method (a million photons, the
+/// volume map and final gathering) and the path tracer agree within 3 % in the
+/// image's mean (measured −0.8 %).
+#[test]
+fn photon_and_path_agree_on_godrays() {
+    let Some(shared) = shared_or_skip() else {
+        return;
+    };
+    let scene = shared.join("scenes/godrays.pov");
+    let s = scene.to_str().unwrap();
+    let dir = scratch("media-godrays-photon");
+    let (photon, path) = (dir.join("photon.exr"), dir.join("path.exr"));
+    let size = ["--width", "80", "--height", "60"];
+    let mut a = vec![
+        s,
+        "--method",
+        "photon",
+        "--photons",
+        "1000000",
+        "--spp",
+        "128",
+        "--output",
+        photon.to_str().unwrap(),
+    ];
+    a.extend_from_slice(&size);
+    render(&a);
+    let mut b = vec![
+        s,
+        "--method",
+        "path",
+        "--spp",
+        "512",
+        "--output",
+        path.to_str().unwrap(),
+    ];
+    b.extend_from_slice(&size);
+    render(&b);
+    let (f, p) = (mean(&exr(&photon)), mean(&exr(&path)));
+    for c in 0..3 {
+        eprintln!(
+            "godrays, channel {c}: photon {} against path {}",
+            f[c], p[c]
+        );
+        assert!(
+            (f[c] - p[c]).abs() / p[c] < 0.03,
+            "channel {c}: photon {} against path {}",
+            f[c],
+            p[c]
+        );
+    }
+}
