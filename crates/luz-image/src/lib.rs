@@ -64,8 +64,8 @@ pub use hdr_flip::{
     compute_hdr_flip, compute_hdr_flip_with_exposures, mean_hdr_flip, HdrExposures, HdrFlipResult,
 };
 pub use png_io::{
-    read_png, read_png_rgba8, write_png_gray16, write_png_gray_alpha16, write_png_rgb16,
-    write_png_rgb8, write_png_rgba16, write_png_rgba8,
+    read_png, read_png_palette_indices, read_png_rgba8, write_png_gray16, write_png_gray_alpha16,
+    write_png_rgb16, write_png_rgb8, write_png_rgba16, write_png_rgba8,
 };
 pub use ppm::{decode_ppm, read_ppm, write_pgm, write_ppm};
 pub use texture_io::{

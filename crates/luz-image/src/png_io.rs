@@ -191,6 +191,45 @@ pub fn read_png_rgba8(path: impl AsRef<Path>) -> Result<Rgba8Image, ImageError> 
     Rgba8Image::from_pixels(width, height, pixels)
 }
 
+/// The palette index of every pixel of an indexed (palette) PNG file, row
+/// by row from the top; `None` for other PNG files.
+pub fn read_png_palette_indices(path: impl AsRef<Path>) -> Result<Option<Vec<u8>>, ImageError> {
+    let path = path.as_ref();
+    let file = File::open(path).map_err(|source| ImageError::io(path, source))?;
+    let decoding_error = |source| ImageError::PngDecoding {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut decoder = png::Decoder::new_with_limits(
+        BufReader::new(file),
+        png::Limits {
+            bytes: DECODER_MEMORY_LIMIT,
+        },
+    );
+    decoder.set_transformations(png::Transformations::IDENTITY);
+    let mut reader = decoder.read_info().map_err(decoding_error)?;
+    if reader.info().color_type != png::ColorType::Indexed {
+        return Ok(None);
+    }
+    let (w, h) = reader.info().size();
+    crate::texture_io::check_decode_size(u64::from(w), u64::from(h))?;
+    let mut buffer = vec![0; reader.output_buffer_size()];
+    let frame = reader.next_frame(&mut buffer).map_err(decoding_error)?;
+    let bits = frame.bit_depth as usize;
+    let (width, height) = (frame.width as usize, frame.height as usize);
+    let per_byte = 8 / bits.clamp(1, 8);
+    let mask = ((1u16 << bits.min(8)) - 1) as u8;
+    let mut out = Vec::with_capacity(width * height);
+    for row in buffer.chunks(frame.line_size).take(height) {
+        for x in 0..width {
+            let byte = row[x / per_byte];
+            let shift = 8 - bits * (x % per_byte + 1);
+            out.push((byte >> shift) & mask);
+        }
+    }
+    Ok(Some(out))
+}
+
 /// Reads any PNG and returns its colour as 8-bit RGB, discarding alpha (the
 /// stored colour is kept; nothing is composited).
 ///

@@ -69,6 +69,7 @@ impl Parser {
             transmit_all: 0.0,
         };
         let mut gamma = None;
+        let mut palette_transmit: Vec<(f64, f64, crate::source::Span)> = Vec::new();
         loop {
             let t = self.next()?;
             let k = match &t.kind {
@@ -134,14 +135,19 @@ impl Parser {
                             m.transmit_all = v;
                         }
                     } else {
-                        // A palette index: luz expands palettes, so it has no index.
-                        self.parse_float()?;
+                        // A palette entry's transmit (PNG palettes; other files
+                        // and `filter` by entry are not done).
+                        let index = self.parse_float()?;
                         self.comma()?;
-                        self.parse_float()?;
-                        self.warn_once(
-                            t.span,
-                            format!("`{k} INDEX, AMOUNT` in image_map is ignored (palette entries are not kept)"),
-                        );
+                        let amount = self.parse_float()?;
+                        if &*k == "transmit" {
+                            palette_transmit.push((index, amount, t.span));
+                        } else {
+                            self.warn_once(
+                                t.span,
+                                "`filter INDEX, AMOUNT` in image_map is ignored (only `transmit` by palette entry is done)",
+                            );
+                        }
                     }
                 }
                 "use_color" | "use_colour" | "use_index" => {}
@@ -158,10 +164,14 @@ impl Parser {
         };
         let format = format.or_else(|| TextureFormat::from_path(&path));
         let linear = format.is_some_and(TextureFormat::is_linear);
-        let file_gamma = gamma.unwrap_or(if linear {
-            FileGamma::Power(1.0)
-        } else {
-            FileGamma::Srgb
+        // POV-Ray's gamma modes: a scene before 3.7 that sets `assumed_gamma`
+        // decodes files by that gamma (so their values stay as stored); from
+        // 3.7 on, by the file's own (sRGB for 8-bit formats).
+        let before_37 = self.version_given && self.version < 3.7 - 1e-9;
+        let file_gamma = gamma.unwrap_or(match self.assumed_gamma {
+            _ if linear => FileGamma::Power(1.0),
+            Some(g) if before_37 && g > 0.0 => FileGamma::Power(g),
+            _ => FileGamma::Srgb,
         });
         // The working space: `assumed_gamma`, else linear from 3.7 on, else none.
         let working = match self.assumed_gamma {
@@ -179,6 +189,7 @@ impl Parser {
         );
         if let Entry::Occupied(e) = self.images.entry(key.clone()) {
             m.image = e.get().clone();
+            self.palette_transmit(&mut m, &path, &palette_transmit)?;
             return Ok(Some(m));
         }
         // What the budget leaves, at 20 bytes a pixel while decoding (the file's 8-bit
@@ -219,6 +230,44 @@ impl Parser {
         });
         self.images.insert(key, image.clone());
         m.image = image;
+        self.palette_transmit(&mut m, &path, &palette_transmit)?;
         Ok(Some(m))
+    }
+
+    /// `transmit INDEX, AMOUNT` entries of `m`'s image (read from `path`): the
+    /// pixels of that palette entry take that transmit, in a copy of the
+    /// image (others may share it). Files without a palette warn.
+    fn palette_transmit(
+        &mut self,
+        m: &mut ImageMap,
+        path: &std::path::Path,
+        entries: &[(f64, f64, crate::source::Span)],
+    ) -> PResult<()> {
+        let Some(&(_, _, span)) = entries.first() else {
+            return Ok(());
+        };
+        let indices = if TextureFormat::from_path(path) == Some(TextureFormat::Png) {
+            luz_image::read_png_palette_indices(path)
+                .map_err(|e| self.error_at(span, format!("cannot read the image's palette: {e}")))?
+        } else {
+            None
+        };
+        let Some(indices) = indices.filter(|i| i.len() == m.image.pixels.len()) else {
+            self.warn_once(
+                span,
+                "`transmit INDEX, AMOUNT` in image_map is ignored: luz keeps palette entries of PNG files only",
+            );
+            return Ok(());
+        };
+        let mut image = (*m.image).clone();
+        for (px, &i) in image.pixels.iter_mut().zip(&indices) {
+            for &(index, amount, _) in entries {
+                if f64::from(i) == index.trunc() {
+                    px[3] = amount as f32;
+                }
+            }
+        }
+        m.image = Arc::new(image);
+        Ok(())
     }
 }

@@ -571,6 +571,7 @@ impl Parser {
                 let v = self.parse_vector()?;
                 pp.pattern = Pattern::Gradient(v);
             }
+            "crackle" => pp.pattern = Pattern::Crackle(luz_scene::Crackle::default()),
             "bozo" | "spotted" | "bumps" => pp.pattern = Pattern::Bozo,
             "dents" => pp.pattern = Pattern::Dents,
             "granite" => pp.pattern = Pattern::Granite,
@@ -612,17 +613,47 @@ impl Parser {
                     pp.pattern = Pattern::ImageMap(Arc::new(m));
                 }
             }
-            "image_pattern" | "density_file" | "function" | "object" | "pigment_pattern" => {
+            "density_file" => {
+                let df3 = self.peek_token()?.span;
+                if !self.eat_keyword("df3")? {
+                    return Err(self.error_at(df3, "density_file takes `df3 \"FILE\"`"));
+                }
+                let name_span = self.peek_token()?.span;
+                let name = self.parse_string()?;
+                let mut interpolate = 0u8;
+                if self.eat_keyword("interpolate")? {
+                    interpolate = self.parse_float()?.clamp(0.0, 255.0) as u8;
+                }
+                let Some(path) = self.find_file(&name, name_span)? else {
+                    return Err(
+                        self.error_at(name_span, format!("cannot find density file \"{name}\""))
+                    );
+                };
+                let left = luz_scene::budget::limit().saturating_sub(luz_scene::budget::in_use());
+                let len = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+                // Each byte of the file becomes at most one 4-byte value.
+                if len.saturating_mul(4) > left as u64 {
+                    return Err(self.error_at(
+                        name_span,
+                        format!("density file \"{name}\" is too large for the memory left ({len} bytes)"),
+                    ));
+                }
+                let bytes = std::fs::read(&path).map_err(|e| {
+                    self.error_at(
+                        name_span,
+                        format!("cannot read density file \"{name}\": {e}"),
+                    )
+                })?;
+                let df =
+                    luz_scene::DensityFile::parse(&path.display().to_string(), &bytes, interpolate)
+                        .map_err(|e| self.error_at(name_span, format!("\"{name}\": {e}")))?;
+                pp.pattern = Pattern::DensityFile(Arc::new(df));
+            }
+            "image_pattern" | "function" | "object" | "pigment_pattern" => {
                 if k == "function" {
                     self.expect("{", "after function")?;
                     let f = self.parse_function_body()?;
                     let _ = f;
-                } else if k == "density_file" {
-                    self.eat_keyword("df3")?;
-                    self.parse_string()?;
-                    if self.eat_keyword("interpolate")? {
-                        self.parse_float()?;
-                    }
                 } else {
                     self.skip_braced(k)?;
                 }
@@ -767,6 +798,20 @@ impl Parser {
                                 *t = v;
                             }
                         }
+                    }
+                }
+            }
+            "metric" | "offset" | "form" | "solid"
+                if pp
+                    .as_ref()
+                    .is_some_and(|pp| matches!(pp.pattern, Pattern::Crackle(_))) =>
+            {
+                if let Some(Pattern::Crackle(c)) = pp.map(|pp| &mut pp.pattern) {
+                    match k {
+                        "form" => c.form = self.parse_vector()?,
+                        "metric" => c.metric = self.parse_float()?,
+                        "offset" => c.offset = self.parse_float()?,
+                        _ => c.solid = true,
                     }
                 }
             }

@@ -63,6 +63,150 @@ fn tables() -> &'static Tables {
     })
 }
 
+/// POV-Ray's table of 32768 pattern random numbers in [0, 1) (its
+/// `gPatternRands`): the first outputs of the Mersenne Twister MT19937 with
+/// its default seed 5489, each divided by 2³², as Boost's `uniform_real` makes
+/// them.
+fn pattern_rands() -> &'static [f64] {
+    static T: OnceLock<Vec<f64>> = OnceLock::new();
+    T.get_or_init(|| {
+        let mut mt = [0u32; 624];
+        mt[0] = 5489;
+        for i in 1..624 {
+            mt[i] = 1_812_433_253u32
+                .wrapping_mul(mt[i - 1] ^ (mt[i - 1] >> 30))
+                .wrapping_add(i as u32);
+        }
+        let mut index = 624;
+        let mut next = move || {
+            if index >= 624 {
+                for i in 0..624 {
+                    let y = (mt[i] & 0x8000_0000) | (mt[(i + 1) % 624] & 0x7fff_ffff);
+                    let mut v = mt[(i + 397) % 624] ^ (y >> 1);
+                    if y & 1 != 0 {
+                        v ^= 0x9908_b0df;
+                    }
+                    mt[i] = v;
+                }
+                index = 0;
+            }
+            let mut y = mt[index];
+            index += 1;
+            y ^= y >> 11;
+            y ^= (y << 7) & 0x9d2c_5680;
+            y ^= (y << 15) & 0xefc6_0000;
+            y ^ (y >> 18)
+        };
+        (0..32768)
+            .map(|_| f64::from(next()) / 4_294_967_296.0)
+            .collect()
+    })
+}
+
+/// POV-Ray's `Hash3d` of a lattice cell.
+fn hash3d(x: i64, y: i64, z: i64) -> usize {
+    let h = &tables().hash;
+    let a = h[(x & 0xfff) as usize] as usize;
+    let b = h[a ^ (y & 0xfff) as usize] as usize;
+    h[b ^ (z & 0xfff) as usize] as usize
+}
+
+/// The offsets of the cells `crackle` looks in: every cell within a "3D
+/// knight's move" (at most one axis 2 away), in POV-Ray's order.
+fn crackle_cells() -> &'static [[i64; 3]] {
+    static T: OnceLock<Vec<[i64; 3]>> = OnceLock::new();
+    T.get_or_init(|| {
+        let mut v = Vec::with_capacity(81);
+        for x in -2i64..=2 {
+            for y in -2i64..=2 {
+                for z in -2i64..=2 {
+                    if [x, y, z].iter().filter(|c| c.abs() == 2).count() <= 1 {
+                        v.push([x, y, z]);
+                    }
+                }
+            }
+        }
+        v
+    })
+}
+
+/// POV-Ray's `crackle` at `p`: one random point per unit cell, and the
+/// `form`-weighted sum of the `metric` distances to the three nearest (or,
+/// `solid`, the noise at the nearest one), clamped to [0, 1].
+pub fn crackle(p: Vec3, c: &luz_scene::Crackle, generator: u8) -> f64 {
+    let rands = pattern_rands();
+    let flo = [
+        (p.x - EPSILON).floor() as i64,
+        (p.y - EPSILON).floor() as i64,
+        (p.z - EPSILON).floor() as i64,
+    ];
+    let metric = c.metric;
+    let dist = |d: Vec3| {
+        if metric == 2.0 {
+            d.length_squared()
+        } else if metric == 1.0 {
+            d.x.abs() + d.y.abs() + d.z.abs()
+        } else {
+            d.x.abs().powf(metric) + d.y.abs().powf(metric) + d.z.abs().powf(metric)
+        }
+    };
+    let mut best = [f64::INFINITY; 3];
+    let mut nearest = Vec3::ZERO;
+    for (i, off) in crackle_cells().iter().enumerate() {
+        let (x, y, z) = (flo[0] + off[0], flo[1] + off[1], flo[2] + off[2]);
+        let seed = hash3d(x, y, z);
+        let at = |k: usize| rands[(seed + k) % rands.len()];
+        let q = Vec3::new(x as f64 + at(0), y as f64 + at(1), z as f64 + at(2));
+        let s = dist(q - p);
+        // POV-Ray seeds its three nearest with the first three cells, sorted.
+        if i < 3 {
+            best[i] = s;
+            if i == 0 || s < best[..i].iter().copied().fold(f64::INFINITY, f64::min) {
+                nearest = q;
+            }
+            if i == 2 {
+                best.sort_by(f64::total_cmp);
+            }
+            continue;
+        }
+        if s < best[0] {
+            best = [s, best[0], best[1]];
+            nearest = q;
+        } else if s < best[1] {
+            best = [best[0], s, best[1]];
+        } else if s < best[2] {
+            best[2] = s;
+        }
+    }
+    if c.offset != 0.0 {
+        let o = if metric == 2.0 {
+            c.offset * c.offset
+        } else if metric == 1.0 {
+            c.offset
+        } else {
+            c.offset.powf(metric)
+        };
+        for b in &mut best {
+            *b += o;
+        }
+    }
+    let root = |v: f64| {
+        if metric == 2.0 {
+            v.sqrt()
+        } else if metric == 1.0 {
+            v
+        } else {
+            v.powf(1.0 / metric)
+        }
+    };
+    let tf = if c.solid {
+        noise(nearest, generator)
+    } else {
+        c.form.x * root(best[0]) + c.form.y * root(best[1]) + c.form.z * root(best[2])
+    };
+    tf.clamp(0.0, 1.0)
+}
+
 /// POV-Ray's `EPSILON` for the lattice floor of negative coordinates.
 const EPSILON: f64 = 1e-10;
 
@@ -238,6 +382,59 @@ pub fn cycloidal(v: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The pattern random numbers are MT19937's (seed 5489) over 2³²: its
+    /// first output is 3499211612 and its 10000th 4123659995.
+    #[test]
+    fn pattern_rands_are_the_mersenne_twisters() {
+        let r = pattern_rands();
+        assert_eq!(r.len(), 32768);
+        assert_eq!(r[0], 3_499_211_612.0 / 4_294_967_296.0);
+        assert_eq!(r[9999], 4_123_659_995.0 / 4_294_967_296.0);
+    }
+
+    /// `crackle` with `form <1, 0, 0>` is the distance to the nearest cell
+    /// point, and the 81 cells it looks in always hold it: checked against
+    /// every cell within 3 of the point's.
+    #[test]
+    fn crackle_finds_the_nearest_cell_point() {
+        let rands = pattern_rands();
+        let c = luz_scene::Crackle {
+            form: Vec3::new(1.0, 0.0, 0.0),
+            ..luz_scene::Crackle::default()
+        };
+        let mut state = 7u64;
+        let mut x = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 40.0 - 20.0
+        };
+        for _ in 0..2000 {
+            let p = Vec3::new(x(), x(), x());
+            let f = [p.x.floor() as i64, p.y.floor() as i64, p.z.floor() as i64];
+            let mut best = f64::INFINITY;
+            for dx in -3..=3 {
+                for dy in -3..=3 {
+                    for dz in -3..=3 {
+                        let (cx, cy, cz) = (f[0] + dx, f[1] + dy, f[2] + dz);
+                        let s = hash3d(cx, cy, cz);
+                        let q = Vec3::new(
+                            cx as f64 + rands[s % 32768],
+                            cy as f64 + rands[(s + 1) % 32768],
+                            cz as f64 + rands[(s + 2) % 32768],
+                        );
+                        best = best.min((q - p).length());
+                    }
+                }
+            }
+            let got = crackle(p, &c, 2);
+            assert!(
+                (got - best.min(1.0)).abs() < 1e-12,
+                "{p:?}: {got} against {best}"
+            );
+        }
+    }
 
     #[test]
     fn tables_are_povray_shaped() {

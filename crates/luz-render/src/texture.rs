@@ -62,6 +62,7 @@ fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb) -> f64 {
                 g
             }
         }
+        Pattern::DensityFile(df) => df.value(q),
         pattern => noise_pattern(pattern, q, pp, turb, pp.turbulence != Vec3::ZERO),
     }
 }
@@ -163,6 +164,7 @@ fn noise_pattern(
     let g = generator(pp);
     match pattern {
         Pattern::Bozo => noise(q, g),
+        Pattern::Crackle(c) => crate::noise::crackle(q, c, g),
         Pattern::Dents => noise(q, g).powi(3),
         Pattern::Granite => {
             let mut sum = 0.0;

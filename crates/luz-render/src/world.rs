@@ -69,10 +69,20 @@ fn texture_is_opaque(t: &Texture) -> bool {
         let c_opaque = |c: &luz_scene::Color| c.filter == 0.0 && c.transmit == 0.0;
         match p {
             Pigment::Solid(c) => c_opaque(c),
-            Pigment::Pattern(pp) => match &pp.blend {
-                Blend::ColorMap(m) => m.iter().all(|(_, c)| c_opaque(c)),
-                Blend::PigmentMap(m) => m.iter().all(|(_, p)| pigment_opaque(p)),
-                Blend::List(l) => l.iter().all(pigment_opaque),
+            Pigment::Pattern(pp) => match (&pp.pattern, &pp.blend) {
+                // An image lets light through where its pixels do, everywhere
+                // with `filter all`/`transmit all`, and outside itself with `once`.
+                (luz_scene::Pattern::ImageMap(m), _) => {
+                    m.filter_all == 0.0
+                        && m.transmit_all == 0.0
+                        && !m.once
+                        && m.image.pixels.iter().all(|px| px[3] == 0.0)
+                }
+                (_, blend) => match blend {
+                    Blend::ColorMap(m) => m.iter().all(|(_, c)| c_opaque(c)),
+                    Blend::PigmentMap(m) => m.iter().all(|(_, p)| pigment_opaque(p)),
+                    Blend::List(l) => l.iter().all(pigment_opaque),
+                },
             },
         }
     }

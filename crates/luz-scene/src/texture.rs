@@ -96,6 +96,10 @@ pub enum Pattern {
     Spiral2(f64),
     /// `image_map`: the colour comes from an image (the pigment's blend is unused).
     ImageMap(Arc<ImageMap>),
+    /// `density_file df3 "file"`: a 3D grid of values over the unit cube.
+    DensityFile(Arc<DensityFile>),
+    /// `crackle`: distances to the nearest random points of POV-Ray's cell grid.
+    Crackle(Crackle),
     /// A pattern that luz does not evaluate yet; it evaluates to 0.
     Unsupported(String),
 }
@@ -153,6 +157,169 @@ pub struct ImageMap {
     pub filter_all: f64,
     /// `transmit all T`: added to every pixel's transmit.
     pub transmit_all: f64,
+}
+
+/// `crackle`'s settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Crackle {
+    /// `form`: the weights of the nearest, second and third distance.
+    pub form: Vec3,
+    /// `metric`: the exponent of the distance (2 Euclidean, 1 Manhattan).
+    pub metric: f64,
+    /// `offset`: added to every distance.
+    pub offset: f64,
+    /// `solid`: each cell one value (the noise at its point).
+    pub solid: bool,
+}
+
+impl Default for Crackle {
+    fn default() -> Self {
+        Crackle {
+            form: Vec3::new(-1.0, 1.0, 0.0),
+            metric: 2.0,
+            offset: 0.0,
+            solid: false,
+        }
+    }
+}
+
+/// A `df3` density file: POV-Ray's 3D grid of 8-, 16- or 32-bit values over
+/// the unit cube `[0, 1)³`, x fastest.
+#[derive(Clone, PartialEq)]
+pub struct DensityFile {
+    /// Where it was read from.
+    pub path: String,
+    /// Cells along x, y and z.
+    pub size: [usize; 3],
+    /// Each cell's value scaled to [0, 1].
+    pub values: Vec<f32>,
+    /// `interpolate`: 0 none (the cell's value), 1 trilinear, 2 tricubic.
+    pub interpolate: u8,
+}
+
+impl std::fmt::Debug for DensityFile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "DensityFile({:?}, {:?}, interpolate {})",
+            self.path, self.size, self.interpolate
+        )
+    }
+}
+
+impl DensityFile {
+    /// Reads a `df3` file's bytes: three big-endian 16-bit sizes, then the
+    /// values, whose width (1, 2 or 4 bytes, big-endian) the file's length
+    /// tells.
+    pub fn parse(path: &str, bytes: &[u8], interpolate: u8) -> Result<DensityFile, String> {
+        if bytes.len() < 6 {
+            return Err("a df3 file starts with three 16-bit sizes; this one is shorter".into());
+        }
+        let dim = |i: usize| usize::from(u16::from_be_bytes([bytes[2 * i], bytes[2 * i + 1]]));
+        let size = [dim(0), dim(1), dim(2)];
+        let cells = size[0] * size[1] * size[2];
+        let data = &bytes[6..];
+        let width = match data.len() {
+            n if cells > 0 && n == cells => 1,
+            n if cells > 0 && n == 2 * cells => 2,
+            n if cells > 0 && n == 4 * cells => 4,
+            n => {
+                return Err(format!(
+                    "invalid density file size: {} × {} × {} cells need {}, {} or {} bytes of values, the file has {n}",
+                    size[0],
+                    size[1],
+                    size[2],
+                    cells,
+                    2 * cells,
+                    4 * cells
+                ))
+            }
+        };
+        let values = data
+            .chunks_exact(width)
+            .map(|c| match width {
+                1 => f32::from(c[0]) / 255.0,
+                2 => f32::from(u16::from_be_bytes([c[0], c[1]])) / 65535.0,
+                _ => {
+                    (f64::from(u32::from_be_bytes([c[0], c[1], c[2], c[3]])) / f64::from(u32::MAX))
+                        as f32
+                }
+            })
+            .collect();
+        Ok(DensityFile {
+            path: path.to_string(),
+            size,
+            values,
+            interpolate,
+        })
+    }
+
+    fn at(&self, x: usize, y: usize, z: usize) -> f64 {
+        let [sx, sy, _] = self.size;
+        f64::from(self.values[(z * sy + y) * sx + x])
+    }
+
+    /// The value at point `p` as POV-Ray computes it: 0 outside `[0, 1)³`;
+    /// inside, the cell's value, or interpolated between cells (wrapping
+    /// around at the far sides, as POV-Ray does).
+    pub fn value(&self, p: Vec3) -> f64 {
+        let [sx, sy, sz] = self.size;
+        if sx == 0 || sy == 0 || sz == 0 {
+            return 0.0;
+        }
+        if !(0.0..1.0).contains(&p.x) || !(0.0..1.0).contains(&p.y) || !(0.0..1.0).contains(&p.z) {
+            return 0.0;
+        }
+        let (xx, yy, zz) = (p.x * sx as f64, p.y * sy as f64, p.z * sz as f64);
+        let (x1, y1, z1) = (
+            (xx as usize).min(sx - 1),
+            (yy as usize).min(sy - 1),
+            (zz as usize).min(sz - 1),
+        );
+        let d = match self.interpolate % 10 {
+            0 => self.at(x1, y1, z1),
+            1 => {
+                let (x2, y2, z2) = ((x1 + 1) % sx, (y1 + 1) % sy, (z1 + 1) % sz);
+                let (fx, fy, fz) = (xx.fract(), yy.fract(), zz.fract());
+                let lerp = |a: f64, b: f64, t: f64| a * (1.0 - t) + b * t;
+                let plane = |z| {
+                    lerp(
+                        lerp(self.at(x1, y1, z), self.at(x2, y1, z), fx),
+                        lerp(self.at(x1, y2, z), self.at(x2, y2, z), fx),
+                        fy,
+                    )
+                };
+                lerp(plane(z1), plane(z2), fz)
+            }
+            _ => {
+                // Catmull-Rom through four cells per axis, z first, then y, then x.
+                let wrap = |i: isize, n: usize| if i < 0 { n - 1 } else { i as usize % n };
+                let cubic = |t: f64, a: f64, b: f64, c: f64, d: f64| {
+                    let (m0, m1) = ((c - a) * 0.5, (d - b) * 0.5);
+                    let e = 2.0 * (b - c) + m0 + m1;
+                    let f = -3.0 * (b - c) - 2.0 * m0 - m1;
+                    ((e * t + f) * t + m0) * t + b
+                };
+                let (fx, fy, fz) = (xx.fract(), yy.fract(), zz.fract());
+                let zs: [usize; 4] =
+                    std::array::from_fn(|k| wrap(z1 as isize + k as isize - 1, sz));
+                let mut rows = [[0.0f64; 4]; 4];
+                for (i, row) in rows.iter_mut().enumerate() {
+                    let ii = wrap(x1 as isize + i as isize - 1, sx);
+                    for (j, v) in row.iter_mut().enumerate() {
+                        let jj = wrap(y1 as isize + j as isize - 1, sy);
+                        let c = |k: usize| self.at(ii, jj, zs[k]);
+                        *v = cubic(fz, c(0), c(1), c(2), c(3));
+                    }
+                }
+                let cols: [f64; 4] = std::array::from_fn(|i| {
+                    cubic(fy, rows[i][0], rows[i][1], rows[i][2], rows[i][3])
+                });
+                cubic(fx, cols[0], cols[1], cols[2], cols[3])
+            }
+        };
+        d.max(0.0)
+    }
 }
 
 impl Pattern {
@@ -479,5 +646,32 @@ impl Default for Interior {
             caustics: 0.0,
             media: Arc::new(Vec::new()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 2 × 1 × 1 file of 8-bit values: each cell's value, trilinear
+    /// interpolation between them (wrapping at the far side, as POV-Ray
+    /// does), 0 outside the unit cube; 16-bit values by the file's length;
+    /// a file of the wrong length is refused.
+    #[test]
+    fn a_density_file_gives_its_cells_values() {
+        let df = DensityFile::parse("t.df3", &[0, 2, 0, 1, 0, 1, 0, 255], 0).unwrap();
+        assert_eq!(df.size, [2, 1, 1]);
+        assert_eq!(df.value(Vec3::new(0.25, 0.5, 0.5)), 0.0);
+        assert_eq!(df.value(Vec3::new(0.75, 0.5, 0.5)), 1.0);
+        assert_eq!(df.value(Vec3::new(1.25, 0.5, 0.5)), 0.0);
+        let lin = DensityFile::parse("t.df3", &[0, 2, 0, 1, 0, 1, 0, 255], 1).unwrap();
+        // A quarter of the way from cell 0 to cell 1.
+        assert!((lin.value(Vec3::new(0.125, 0.0, 0.0)) - 0.25).abs() < 1e-6);
+        // From cell 1 on towards cell 0 again (wrapped).
+        assert!((lin.value(Vec3::new(0.625, 0.0, 0.0)) - 0.75).abs() < 1e-6);
+        let wide = DensityFile::parse("t.df3", &[0, 1, 0, 1, 0, 1, 0x80, 0x00], 0).unwrap();
+        assert!((wide.value(Vec3::new(0.5, 0.5, 0.5)) - 32768.0 / 65535.0).abs() < 1e-6);
+        assert!(DensityFile::parse("t.df3", &[0, 2, 0, 2, 0, 2, 1, 2, 3], 0).is_err());
+        assert!(DensityFile::parse("t.df3", &[0, 2], 0).is_err());
     }
 }

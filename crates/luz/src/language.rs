@@ -53,12 +53,14 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("pattern", "bozo, spotted, bumps, dents, wrinkles, leopard, onion", Supported, "sphere { 0, 1 pigment { leopard } }", ""),
     ("pattern", "radial, spherical, cylindrical, planar, boxed", Supported, "sphere { 0, 1 pigment { radial } }", ""),
     ("pattern", "ripples, waves, spiral1, spiral2", Supported, "sphere { 0, 1 pigment { spiral1 3 } }", ""),
-    ("pattern", "image_map", Supported, "sphere { 0, 1 pigment { image_map { png \"missing.png\" } } }", "PNG, JPEG, GIF, TGA, BMP, PPM/PGM, HDR, EXR; not iff, tiff, sys or function images"),
-    ("pattern", "crackle, cells, facets", Missing, "sphere { 0, 1 pigment { crackle } }", ""),
+    ("pattern", "image_map", Supported, "sphere { 0, 1 pigment { image_map { png \"missing.png\" } } }", "PNG, JPEG, GIF, TGA, BMP, PPM/PGM, HDR, EXR; `transmit INDEX, AMOUNT` for PNG palettes; not iff, tiff, sys or function images, nor `filter INDEX`"),
+    ("pattern", "crackle (form, metric, offset, solid)", Supported, "sphere { 0, 1 pigment { crackle form <1, 0, 0> metric 1 } }", "POV-Ray's cell points and order; not 3.8's `repeat`"),
+    ("pattern", "cells, facets", Missing, "sphere { 0, 1 pigment { cells } }", ""),
     ("pattern", "tiling, pavement, quilted", Missing, "sphere { 0, 1 pigment { tiling 3 } }", ""),
     ("pattern", "slope, aoi", Missing, "sphere { 0, 1 pigment { slope y } }", ""),
     ("pattern", "mandel, julia, magnet", Missing, "sphere { 0, 1 pigment { mandel 10 } }", ""),
-    ("pattern", "function, image_pattern, density_file, object, pigment_pattern", Missing, "sphere { 0, 1 pigment { object { sphere { 0, 1 } } } }", ""),
+    ("pattern", "density_file df3 (interpolate 0, 1, 2)", Supported, "sphere { 0, 1 pigment { density_file df3 \"missing.df3\" } }", "8-, 16- and 32-bit files"),
+    ("pattern", "function, image_pattern, object, pigment_pattern", Missing, "sphere { 0, 1 pigment { object { sphere { 0, 1 } } } }", ""),
     ("normal", "bumps, dents, wrinkles and any value pattern", Supported, "sphere { 0, 1 normal { bumps 0.5 } }", ""),
     ("finish", "ambient, diffuse, brilliance, phong, specular, roughness, metallic, reflection, conserve_energy, emission", Supported, "sphere { 0, 1 finish { phong 0.5 reflection { 0.2 metallic } } }", ""),
     ("interior", "ior, fade_distance, fade_power, caustics (faked)", Supported, "sphere { 0, 1 pigment { rgbf 1 } interior { ior 1.5 fade_distance 1 fade_power 2 caustics 1 } }", ""),
@@ -125,10 +127,12 @@ mod tests {
                 .filter(|d| d.severity == luz_pov::Severity::Error)
                 .map(|d| d.message.as_str())
                 .collect();
-            // The image_map row names a file that is not there: an error, as in POV-Ray.
-            if feature.starts_with("image_map") {
+            // The image_map and density_file rows name files that are not
+            // there: an error, as in POV-Ray.
+            if feature.starts_with("image_map") || feature.starts_with("density_file") {
                 assert!(
-                    errors.iter().any(|e| e.contains("cannot find image file")),
+                    errors.iter().any(|e| e.contains("cannot find image file")
+                        || e.contains("cannot find density file")),
                     "{errors:?}"
                 );
                 continue;

@@ -230,10 +230,9 @@ fn godrays_antialiased_match_povray() {
 
 /// POV-Ray's media sample scenes whose other features luz has, rendered by
 /// POV-Ray in the same run (320 × 240, no antialiasing): mean FLIP ≤ 0.06
-/// (measured hollow2 0.046, hollow3 0.053, media1 0.054, media4 0.046, media5
-/// 0.040). The others of interior/media wait for other features: hollow1's
-/// fog, media2's prism, media3's palette transmit, galaxy's df3 density file,
-/// micro's crackle.
+/// (measured galaxy 0.039, hollow2 0.046, hollow3 0.053, media1 0.054, media3
+/// 0.025, media4 0.046, media5 0.040). The others of interior/media wait for
+/// other features: hollow1's fog, media2's prism, micro's crackle (FLIP 0.074: method 3's samples fall differently at its cells' sharp edges).
 #[test]
 fn povrays_media_scenes_match_povray() {
     let (Some(povray), Some(scenes), Some(includes)) =
@@ -247,9 +246,11 @@ fn povrays_media_scenes_match_povray() {
         &includes,
         "povray-media-scenes",
         &[
+            "interior/media/galaxy.pov",
             "interior/media/hollow2.pov",
             "interior/media/hollow3.pov",
             "interior/media/media1.pov",
+            "interior/media/media3.pov",
             "interior/media/media4.pov",
             "interior/media/media5.pov",
         ],
