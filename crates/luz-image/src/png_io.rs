@@ -109,15 +109,13 @@ fn sixteen_to_eight(high: u8, low: u8) -> u8 {
     ((value * 255 + 32_767) / 65_535) as u8
 }
 
-/// Reads any PNG and returns it as 8-bit RGBA (opaque where the file has no
-/// alpha or transparency chunk).
-///
-/// Palettes are expanded, grey is replicated to R, G and B, low bit depths
-/// are scaled up and 16-bit samples are rounded to 8 bits. Colour-space
-/// chunks (gAMA, iCCP, ...) are ignored: the code values are returned as
-/// stored. For animated PNGs only the first frame is read.
-pub fn read_png_rgba8(path: impl AsRef<Path>) -> Result<Rgba8Image, ImageError> {
-    let path = path.as_ref();
+/// The first frame of the PNG file at `path` decoded with `transformations`,
+/// and its bytes; `None` when `wanted` refuses the file's header.
+fn decode_first_frame(
+    path: &Path,
+    transformations: png::Transformations,
+    wanted: impl Fn(&png::Info) -> bool,
+) -> Result<Option<(png::OutputInfo, Vec<u8>)>, ImageError> {
     let file = File::open(path).map_err(|source| ImageError::io(path, source))?;
     let decoding_error = |source| ImageError::PngDecoding {
         path: path.to_path_buf(),
@@ -129,12 +127,29 @@ pub fn read_png_rgba8(path: impl AsRef<Path>) -> Result<Rgba8Image, ImageError> 
             bytes: DECODER_MEMORY_LIMIT,
         },
     );
-    decoder.set_transformations(png::Transformations::EXPAND);
+    decoder.set_transformations(transformations);
     let mut reader = decoder.read_info().map_err(decoding_error)?;
+    if !wanted(reader.info()) {
+        return Ok(None);
+    }
     let (w, h) = reader.info().size();
     crate::texture_io::check_decode_size(u64::from(w), u64::from(h))?;
     let mut buffer = vec![0; reader.output_buffer_size()];
     let frame = reader.next_frame(&mut buffer).map_err(decoding_error)?;
+    Ok(Some((frame, buffer)))
+}
+
+/// Reads any PNG and returns it as 8-bit RGBA (opaque where the file has no
+/// alpha or transparency chunk).
+///
+/// Palettes are expanded, grey is replicated to R, G and B, low bit depths
+/// are scaled up and 16-bit samples are rounded to 8 bits. Colour-space
+/// chunks (gAMA, iCCP, ...) are ignored: the code values are returned as
+/// stored. For animated PNGs only the first frame is read.
+pub fn read_png_rgba8(path: impl AsRef<Path>) -> Result<Rgba8Image, ImageError> {
+    let path = path.as_ref();
+    let (frame, buffer) = decode_first_frame(path, png::Transformations::EXPAND, |_| true)?
+        .ok_or_else(|| ImageError::malformed("PNG", "no frame"))?;
     let width = frame.width as usize;
     let height = frame.height as usize;
     let channels = match frame.color_type {
@@ -194,27 +209,13 @@ pub fn read_png_rgba8(path: impl AsRef<Path>) -> Result<Rgba8Image, ImageError> 
 /// The palette index of every pixel of an indexed (palette) PNG file, row
 /// by row from the top; `None` for other PNG files.
 pub fn read_png_palette_indices(path: impl AsRef<Path>) -> Result<Option<Vec<u8>>, ImageError> {
-    let path = path.as_ref();
-    let file = File::open(path).map_err(|source| ImageError::io(path, source))?;
-    let decoding_error = |source| ImageError::PngDecoding {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut decoder = png::Decoder::new_with_limits(
-        BufReader::new(file),
-        png::Limits {
-            bytes: DECODER_MEMORY_LIMIT,
-        },
-    );
-    decoder.set_transformations(png::Transformations::IDENTITY);
-    let mut reader = decoder.read_info().map_err(decoding_error)?;
-    if reader.info().color_type != png::ColorType::Indexed {
+    let Some((frame, buffer)) =
+        decode_first_frame(path.as_ref(), png::Transformations::IDENTITY, |info| {
+            info.color_type == png::ColorType::Indexed
+        })?
+    else {
         return Ok(None);
-    }
-    let (w, h) = reader.info().size();
-    crate::texture_io::check_decode_size(u64::from(w), u64::from(h))?;
-    let mut buffer = vec![0; reader.output_buffer_size()];
-    let frame = reader.next_frame(&mut buffer).map_err(decoding_error)?;
+    };
     let bits = frame.bit_depth as usize;
     let (width, height) = (frame.width as usize, frame.height as usize);
     let per_byte = 8 / bits.clamp(1, 8);
