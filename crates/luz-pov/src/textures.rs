@@ -572,6 +572,7 @@ impl Parser {
                 pp.pattern = Pattern::Gradient(v);
             }
             "crackle" => pp.pattern = Pattern::Crackle(luz_scene::Crackle::default()),
+            "cells" => pp.pattern = Pattern::Cells,
             "bozo" | "spotted" | "bumps" => pp.pattern = Pattern::Bozo,
             "dents" => pp.pattern = Pattern::Dents,
             "granite" => pp.pattern = Pattern::Granite,

@@ -130,6 +130,15 @@ fn crackle_cells() -> &'static [[i64; 3]] {
     })
 }
 
+/// POV-Ray's `cells` at `p`: the pattern random number of the unit cube
+/// around it.
+pub fn cells(p: Vec3) -> f64 {
+    let f = |v: f64| (v + EPSILON).floor() as i64;
+    let seed = hash3d(f(p.x), f(p.y), f(p.z));
+    let rands = pattern_rands();
+    rands[seed % rands.len()].min(1.0)
+}
+
 /// POV-Ray's `crackle` at `p`: one random point per unit cell, and the
 /// `form`-weighted sum of the `metric` distances to the three nearest (or,
 /// `solid`, the noise at the nearest one), clamped to [0, 1].

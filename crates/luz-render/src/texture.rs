@@ -165,6 +165,7 @@ fn noise_pattern(
     match pattern {
         Pattern::Bozo => noise(q, g),
         Pattern::Crackle(c) => crate::noise::crackle(q, c, g),
+        Pattern::Cells => crate::noise::cells(q),
         Pattern::Dents => noise(q, g).powi(3),
         Pattern::Granite => {
             let mut sum = 0.0;

@@ -100,6 +100,8 @@ pub enum Pattern {
     DensityFile(Arc<DensityFile>),
     /// `crackle`: distances to the nearest random points of POV-Ray's cell grid.
     Crackle(Crackle),
+    /// `cells`: one random value per unit cube.
+    Cells,
     /// A pattern that luz does not evaluate yet; it evaluates to 0.
     Unsupported(String),
 }

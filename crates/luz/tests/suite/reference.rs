@@ -356,7 +356,8 @@ fn same_image_on_one_and_two_threads() {
 /// sphere), rendered by POV-Ray 3.7 in the same run. luz generates
 /// POV-Ray's noise tables, so most are identical (FLIP 0.0000); wood with turbulence
 /// and agate differ in a few pixels (0.003 and 0.001 measured), a turbulent checker
-/// at a few cell edges (0.03).
+/// at a few cell edges (0.03). `cells` and `crackle` use POV-Ray's table of
+/// pattern random numbers (MT19937's) placed by its hash.
 #[test]
 fn noise_patterns_and_normals_match_povray() {
     let Some(povray) = povray_binary() else {
@@ -390,6 +391,10 @@ fn noise_patterns_and_normals_match_povray() {
         ("spiral1 4 turbulence 0.2", 0.01),
         ("spiral2 5", 0.01),
         ("bozo frequency 1.3 phase 0.1", 0.01),
+        ("cells", 0.01),
+        ("crackle", 0.01),
+        ("crackle form <1, 0, 0> metric 1 offset 0.1", 0.01),
+        ("crackle solid turbulence 0.3", 0.01),
     ];
     let pigments = cases.iter().map(|(pattern, bound)| {
         (
