@@ -14,10 +14,14 @@
 //!   `aa_level`; each sample is `(emission + Σ k · σs · light) · ds` and its
 //!   optical depth `σt · ds`; a sub-interval's light is its samples' mean,
 //!   attenuated by the optical depth before it and averaged over its own. This
-//!   is POV-Ray 3.8's form: 3.7's stops each interval `1/(N+1)` short and
-//!   weights it as whole, about 5 % dark at 40 samples; luz keeps the closed
-//!   form exact. Methods 1 and 2 take `samples` random or stratified points,
-//!   each attenuated to its own place.
+//!   is POV-Ray 3.8's form, exact for homogeneous media, used for scenes of
+//!   `#version 3.8` on. Scenes before it get POV-Ray 3.7's form
+//!   ([`Method3::Pov37`]): `⌊samples/2⌋ + 1` sub-intervals of `1/(N+1)` from
+//!   the interval's start (stopping `1/(N+1)` short of its end), each weighted
+//!   `1/N` and attenuated by the depth before it, which gives POV-Ray 3.7's
+//!   images exactly (FLIP 0.0000 on godrays.pov and interior/media's media3,
+//!   media4, media5, micro). Methods 1 and 2 take `samples` random or
+//!   stratified points, each attenuated to its own place.
 //! - **Scattering** `k` is the phase function times 4π (1 for type 1),
 //!   averaged over the media: isotropic, Mie hazy, Mie murky, Rayleigh
 //!   (POV-Ray's constants) and Henyey-Greenstein (`eccentricity`). The light
@@ -36,6 +40,26 @@ use crate::integrator::whitted::Interiors;
 use crate::integrator::PathInfo;
 use crate::texture::eval_pigment;
 use crate::world::World;
+
+/// How method 3 weights its samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Method3 {
+    /// POV-Ray 3.7's (scenes before `#version 3.8`): its images, exactly.
+    Pov37,
+    /// POV-Ray 3.8's, exact for homogeneous media (`#version 3.8` on).
+    Exact,
+}
+
+impl Method3 {
+    /// The form for a scene of language version `version`.
+    pub fn for_version(version: f64) -> Method3 {
+        if version < 3.8 - 1e-9 {
+            Method3::Pov37
+        } else {
+            Method3::Exact
+        }
+    }
+}
 
 /// One medium the ray is in, with where its densities sit.
 #[derive(Clone, Copy)]
@@ -299,6 +323,7 @@ pub(crate) type LightAt<'l> = dyn FnMut(usize, Vec3, &mut PathInfo) -> Option<(V
 /// transmittance). `light_at(i, p)` is the light `i` brings to point `p`
 /// (after its shadow rays) and the unit direction towards it.
 pub(crate) fn integrate(
+    form: Method3,
     list: &[MediaRef],
     ray: &Ray,
     depth: f64,
@@ -416,6 +441,47 @@ pub(crate) fn integrate(
                     od += o;
                 }
                 (te, od, count)
+            }
+            _ if form == Method3::Pov37 => {
+                // POV-Ray 3.7's form: ⌊samples/2⌋ + 1 sub-intervals of
+                // 1/(N+1) each, from the interval's start (so they stop
+                // 1/(N+1) short of its end), each weighted 1/N, its light
+                // attenuated by the depth of the sub-intervals before it.
+                let count = ((lead.samples_min as usize) / 2 + 1).max(2);
+                let dd = 1.0 / (count as f64 + 1.0);
+                let n = 1.0 / count as f64;
+                let jitter = lead.jitter;
+                let jit = |info: &mut PathInfo| {
+                    if jitter > 0.0 {
+                        dd * jitter * (info.rng.next_f64() - 0.5)
+                    } else {
+                        0.0
+                    }
+                };
+                let j0 = jit(info);
+                let (mut c0, mut o0) = sample(j0, info);
+                let (mut te, mut od) = (Vec3::ZERO, Vec3::ZERO);
+                for j in 1..=count {
+                    let f = j as f64 * dd;
+                    let jj = jit(info);
+                    let (c1, o1) = sample(f + jj, info);
+                    let (r, odr) = refine(
+                        &mut sample,
+                        info,
+                        f - dd,
+                        f,
+                        (c0, o0),
+                        (c1, o1),
+                        lead.aa_level.max(1) - 1,
+                        threshold,
+                        jitter,
+                    );
+                    te += r.mul_elem((od * n).map(|v| (-v).exp()));
+                    od += odr;
+                    c0 = c1;
+                    o0 = o1;
+                }
+                (te * n, od * n, 1)
             }
             _ => {
                 // POV-Ray 3.8's form of method 3 (3.7's leaves out the last
@@ -572,7 +638,15 @@ mod tests {
         let ray = Ray::new(Vec3::ZERO, Vec3::X);
         let mut info = PathInfo::default();
         for d in [0.1, 1.0, 3.0] {
-            let (light, t) = integrate(&list, &ray, d, &[], &mut info, &mut |_, _, _| None);
+            let (light, t) = integrate(
+                Method3::Exact,
+                &list,
+                &ray,
+                d,
+                &[],
+                &mut info,
+                &mut |_, _, _| None,
+            );
             let want = (-0.7f64 * d).exp();
             assert!(
                 (t.x - want).abs() / want < 0.005,
@@ -583,6 +657,41 @@ mod tests {
             let s = transmittance(&list, Vec3::ZERO, Vec3::X, d, 0.0);
             assert!((s.x - want).abs() / want < 0.005, "shadow, d {d}: {}", s.x);
         }
+    }
+
+    /// POV-Ray 3.7's method 3 on a constant medium is its left Riemann sum:
+    /// `Σ_{j<N} (c/N) exp(−j·σt·d/N)` with `N = ⌊samples/2⌋ + 1` and `c` the
+    /// light scattered over the whole depth, and its transmittance is exact.
+    #[test]
+    fn povray_37s_method_3_is_its_riemann_sum() {
+        let mut m = media(0.2, 0.3);
+        m.samples_min = 40;
+        let space = TimedTransform::default();
+        let list = [MediaRef::new(&m, Some(&space))];
+        let ray = Ray::new(Vec3::ZERO, Vec3::X);
+        let mut info = PathInfo::default();
+        let d = 4.0;
+        let spans = [LitSpan {
+            light: 0,
+            s0: 0.0,
+            s1: d,
+        }];
+        let (light, t) = integrate(
+            Method3::Pov37,
+            &list,
+            &ray,
+            d,
+            &spans,
+            &mut info,
+            &mut |_, _, _| Some((Vec3::Y, Vec3::ONE)),
+        );
+        let n = 21;
+        let x = 0.5 * d / n as f64;
+        let want: f64 = (0..n)
+            .map(|j| 0.3 * d / n as f64 * (-(j as f64) * x).exp())
+            .sum();
+        assert!((light.x - want).abs() < 1e-12, "{} against {want}", light.x);
+        assert!((t.x - (-0.5f64 * d).exp()).abs() < 1e-12);
     }
 
     /// Single scattering of an isotropic medium lit evenly (a light of colour
@@ -605,9 +714,15 @@ mod tests {
             let ray = Ray::new(Vec3::ZERO, Vec3::X);
             let spans = lit_spans(&scene, &ray, d);
             let mut info = PathInfo::default();
-            let (light, t) = integrate(&list, &ray, d, &spans, &mut info, &mut |_, _, _| {
-                Some((Vec3::Y, Vec3::ONE))
-            });
+            let (light, t) = integrate(
+                Method3::Exact,
+                &list,
+                &ray,
+                d,
+                &spans,
+                &mut info,
+                &mut |_, _, _| Some((Vec3::Y, Vec3::ONE)),
+            );
             let st = absorption + scattering;
             let want = scattering * (1.0 - (-st * d).exp()) / st;
             assert!(

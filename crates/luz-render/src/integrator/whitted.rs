@@ -692,7 +692,9 @@ impl<'a> Whitted<'a> {
             };
             (col != Vec3::ZERO).then_some((ldir, col))
         };
-        let (light, through) = super::media::integrate(list, ray, t, &spans, info, &mut light_at);
+        let form = super::media::Method3::for_version(self.scene.settings.language_version);
+        let (light, through) =
+            super::media::integrate(form, list, ray, t, &spans, info, &mut light_at);
         c.mul_elem(through) + light
     }
 

@@ -131,8 +131,9 @@ fn the_path_tracer_scatters_once_as_the_closed_form_says() {
 }
 
 /// godrays.pov's medium alone (every surface black, so only the medium's light
-/// is seen): the classic method (POV-Ray's method 3, its samples raised from
-/// 40 to 200 so that the thin shafts between the slats are resolved) and the
+/// is seen): the classic method (POV-Ray's method 3 in 3.8's exact form, by
+/// `#version 3.8`, its samples raised from 40 to 200 so that the thin shafts
+/// between the slats are resolved; measured −1.4 %, −2.4 % in 3.7's form) and the
 /// path tracer at depth 2 (single scattering, as the classic method computes
 /// it) agree within 3 % in the image's mean.
 #[test]
@@ -149,8 +150,10 @@ fn classic_and_path_agree_on_the_godrays_medium() {
             "pigment { color rgb 0.3 }",
             &format!("pigment {{ color rgb 0.3 }} {black}"),
         )
-        .replace("samples 40", "samples 200");
+        .replace("samples 40", "samples 200")
+        .replace("#version 3.7;", "#version 3.8;");
     assert_eq!(text.matches(black).count(), 3, "godrays.pov has changed");
+    assert!(text.contains("#version 3.8;"), "godrays.pov has changed");
     let dir = scratch("media-godrays");
     let scene = dir.join("medium.pov");
     std::fs::write(&scene, text).unwrap();

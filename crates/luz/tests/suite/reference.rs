@@ -212,7 +212,8 @@ fn caustics_antialiased_match_povray() {
 }
 
 /// POV-Ray's `media { }`: a spotlight's shafts through a slatted window in a
-/// hollow box of scattering medium (measured 0.002; 0.147 without media).
+/// hollow box of scattering medium (measured 0.000 with POV-Ray 3.7's method-3
+/// weighting, 0.002 with 3.8's; 0.147 without media).
 #[test]
 fn godrays_match_povray() {
     check("godrays", "godrays.povray", &[], 0.05);
@@ -230,9 +231,10 @@ fn godrays_antialiased_match_povray() {
 
 /// POV-Ray's media sample scenes whose other features luz has, rendered by
 /// POV-Ray in the same run (320 × 240, no antialiasing): mean FLIP ≤ 0.06
-/// (measured galaxy 0.039, hollow2 0.046, hollow3 0.053, media1 0.054, media3
-/// 0.025, media4 0.046, media5 0.040). The others of interior/media wait for
-/// other features: hollow1's fog, media2's prism, micro's crackle (FLIP 0.074: method 3's samples fall differently at its cells' sharp edges).
+/// (measured with POV-Ray 3.7's method-3 weighting: galaxy, media3, media4,
+/// media5 and micro 0.000, hollow2 and hollow3 0.004, media1 0.029). The
+/// others of interior/media wait for other features: hollow1's fog on a
+/// 40,000-bright light, media2's prism.
 #[test]
 fn povrays_media_scenes_match_povray() {
     let (Some(povray), Some(scenes), Some(includes)) =
@@ -253,6 +255,7 @@ fn povrays_media_scenes_match_povray() {
             "interior/media/media3.pov",
             "interior/media/media4.pov",
             "interior/media/media5.pov",
+            "interior/media/micro.pov",
         ],
         0.06,
     );
