@@ -577,7 +577,7 @@ impl<'a> Whitted<'a> {
             if info.rad_ray {
                 return sky;
             }
-            return self.fog(sky, ray, f64::INFINITY);
+            return self.fog(sky, ray, f64::INFINITY, false);
         };
         info.max_level = info.max_level.max(level);
         let c = self.shade(ray, &hit, level, weight, interiors, stats, info);
@@ -585,7 +585,7 @@ impl<'a> Whitted<'a> {
         if info.rad_ray && !self.irradiance.as_ref().is_some_and(|c| c.settings.media) {
             return c;
         }
-        self.fog(c, ray, hit.t)
+        self.fog(c, ray, hit.t, false)
     }
 
     /// The interior media over a ray's first `t` (not for a ray that meets
@@ -646,10 +646,10 @@ impl<'a> Whitted<'a> {
                 time,
             ));
         }
-        // POV-Ray puts such a light's rays through the fog too, as it does the
-        // camera's: dimmed, and the fog's colour added.
+        // POV-Ray puts such a light's rays through the fog too: dimmed (a
+        // shadow ray gathers none of the fog's colour).
         if !self.scene.fogs.is_empty() {
-            lc = self.fog(lc, &Ray::at_time(p, ldir, time), ldist);
+            lc = self.fog(lc, &Ray::at_time(p, ldir, time), ldist, true);
         }
         lc
     }
@@ -706,8 +706,10 @@ impl<'a> Whitted<'a> {
     /// mean over the ray of POV-Ray's `1 / (1 + y²)` above the fog's offset (1
     /// below it), its integral along the height being `atan`. A ray that meets
     /// nothing goes POV-Ray's 10⁷ units. A camera inside a solid that is not
-    /// `hollow` sees no fog, as in POV-Ray.
-    fn fog(&self, c: Vec3, ray: &Ray, t: f64) -> Vec3 {
+    /// `hollow` sees no fog, as in POV-Ray. A `shadow` ray (a light's, with
+    /// `media_attenuation`) is only dimmed: POV-Ray adds no fog colour to
+    /// shadow rays.
+    fn fog(&self, c: Vec3, ray: &Ray, t: f64, shadow: bool) -> Vec3 {
         if self.scene.fogs.is_empty() || self.world.camera_in_solid {
             return c;
         }
@@ -722,7 +724,9 @@ impl<'a> Whitted<'a> {
             let att = (-t * density / f.distance).exp().max(f.color.transmit);
             let filter = f.color.filter;
             through *= (Vec3::ONE * (1.0 - filter) + f.color.rgb * filter) * att;
-            added += f.color.rgb * (1.0 - att);
+            if !shadow {
+                added += f.color.rgb * (1.0 - att);
+            }
         }
         added + through * c
     }

@@ -232,9 +232,8 @@ fn godrays_antialiased_match_povray() {
 /// POV-Ray's media sample scenes whose other features luz has, rendered by
 /// POV-Ray in the same run (320 × 240, no antialiasing): mean FLIP ≤ 0.06
 /// (measured with POV-Ray 3.7's method-3 weighting: galaxy, media3, media4,
-/// media5 and micro 0.000, hollow2 and hollow3 0.004, media1 0.029). The
-/// others of interior/media wait for other features: hollow1's fog on a
-/// 40,000-bright light, media2's prism.
+/// media5 and micro 0.000, hollow2 and hollow3 0.004, media1 0.029; hollow1,
+/// fog on a 40,000-bright light's rays, 0.034). media2 waits for `prism`.
 #[test]
 fn povrays_media_scenes_match_povray() {
     let (Some(povray), Some(scenes), Some(includes)) =
@@ -249,6 +248,7 @@ fn povrays_media_scenes_match_povray() {
         "povray-media-scenes",
         &[
             "interior/media/galaxy.pov",
+            "interior/media/hollow1.pov",
             "interior/media/hollow2.pov",
             "interior/media/hollow3.pov",
             "interior/media/media1.pov",
