@@ -530,6 +530,12 @@ impl Parser {
                         }
                         r.media_factor = f;
                     }
+                    if r.media_max_steps > 0 {
+                        self.warn_once(
+                            sp,
+                            "media photons (`photons { media … }`) are not traced by luz yet: light reaching media through mirrors and glass is missing",
+                        );
+                    }
                 }
                 "save_file" => r.save_file = Some(self.parse_string()?.to_string()),
                 "load_file" => r.load_file = Some(self.parse_string()?.to_string()),
