@@ -57,6 +57,9 @@ pub struct PhotonOptions {
     pub max_depth: u32,
     /// Which photons: each seed traces another set (0: the default set).
     pub seed: u64,
+    /// Photons meet the scene's media (`--method sppm`, which renders no
+    /// media yet, traces them as if there were none).
+    pub media: bool,
 }
 
 impl Default for PhotonOptions {
@@ -65,6 +68,7 @@ impl Default for PhotonOptions {
             count: 200_000,
             max_depth: 8,
             seed: 0,
+            media: true,
         }
     }
 }
@@ -118,7 +122,7 @@ pub fn trace(
         });
     }
     let table = MediaTable::new(world, scene);
-    let media = table.any.then_some(&table);
+    let media = (table.any && options.media).then_some(&table);
     let chunks = n.div_ceil(CHUNK);
     let parts: Vec<Stored> = (0..chunks)
         .into_par_iter()

@@ -305,6 +305,7 @@ fn photons(args: &[String]) -> Result<(), String> {
                 count,
                 max_depth,
                 seed: 0,
+                media: true,
             },
             &cancel,
         )

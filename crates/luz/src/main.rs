@@ -946,6 +946,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
             count: args.photons.clamp(1, 100_000_000),
             max_depth: args.max_depth,
             seed: 0,
+            media: true,
         };
         let maps = pool.install(|| luz_render::photons::trace(&world, &scene, opts, cancel))?;
         let density = args.view == "photon-density";

@@ -241,6 +241,7 @@ impl Integrator for PhotonMapper<'_> {
             count: self.options.photon.photons,
             max_depth: self.options.max_depth,
             seed: 0,
+            media: true,
         };
         self.maps = crate::photons::trace(self.world, self.scene, opts, cancel)?;
         self.summary = Some(format!(

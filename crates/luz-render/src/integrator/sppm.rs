@@ -235,6 +235,8 @@ impl Integrator for Sppm<'_> {
                     count: self.options.photon.photons,
                     max_depth: self.options.max_depth,
                     seed: u64::from(pass) + 1,
+                    // The visible points see no media yet: nor do the photons.
+                    media: false,
                 },
                 cancel,
             )?;
