@@ -283,7 +283,7 @@ impl<'a> PathTracer<'a> {
                 let x = ray.at(t);
                 let d = ray.direction;
                 let mix = PhaseMix::at(list, x, ray.time);
-                *radiance += *beta * self.medium_light(&mix, x, d, inside, stats, info);
+                *radiance += *beta * self.medium_light(&mix, x, d, inside, true, stats, info);
                 let u_pick = info.rng.next_f64();
                 let u = info.next_2d();
                 let (wi, pdf) = mix.sample(d, u_pick, u);
@@ -296,13 +296,17 @@ impl<'a> PathTracer<'a> {
     /// Next-event estimation at a medium point `x` reached along `d`: one
     /// light picked by power, its light scattered by the phase functions
     /// there (a POV-Ray light's by POV-Ray's own factor, see
-    /// [`crate::integrator::volume`]), weighted against phase sampling.
+    /// [`crate::integrator::volume`]), weighted against phase sampling when
+    /// `mis` (the path tracer; the photon method counts no emission that
+    /// phase sampling finds, so it takes the whole sample).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn medium_light(
         &self,
         mix: &PhaseMix,
         x: Vec3,
         d: Vec3,
         interiors: &Interiors,
+        mis: bool,
         stats: &mut RayStats,
         info: &mut PathInfo,
     ) -> Rgb {
@@ -338,7 +342,7 @@ impl<'a> PathTracer<'a> {
         if vis.is_black() {
             return Rgb::BLACK;
         }
-        let w = if s.delta {
+        let w = if s.delta || !mis {
             1.0
         } else {
             power_heuristic(pick * s.pdf, pdf_phase)

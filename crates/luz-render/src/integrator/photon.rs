@@ -295,9 +295,9 @@ impl Integrator for PhotonMapper<'_> {
                 let t_end = found.as_ref().map_or(f64::INFINITY, |(h, _)| h.t);
                 let mut emitted = Rgb::BLACK;
                 let flight = volume::fly(list, &ray, t_end, &mut info.rng, &mut beta, &mut emitted);
-                if delta && diffuse == 0 {
-                    radiance += emitted;
-                }
+                // The media's own light is no photon: it counts wherever a
+                // camera or gather ray sees it.
+                radiance += emitted;
                 match flight {
                     Flight::Through => {}
                     Flight::Absorbed => break,
@@ -310,7 +310,10 @@ impl Integrator for PhotonMapper<'_> {
                         let x = ray.at(t);
                         let d = ray.direction;
                         let mix = PhaseMix::at(list, x, time);
-                        radiance += beta * self.path.medium_light(&mix, x, d, inside, stats, info);
+                        radiance += beta
+                            * self
+                                .path
+                                .medium_light(&mix, x, d, inside, false, stats, info);
                         let bounces = self.options.max_depth.saturating_sub(depth + 2);
                         if diffuse == 0 && final_gather {
                             // Light focused into the medium by mirrors and glass,

@@ -34,23 +34,31 @@ use crate::sampling::SampleRng;
 /// Where POV-Ray stops an atmosphere's ray that meets nothing.
 pub(crate) const ATMOSPHERE_END: f64 = 2e10;
 /// Most tentative collisions along one segment (a guard against a majorant
-/// far above the media's extinction).
+/// far above the media's extinction, such as a patterned atmosphere along a
+/// ray that leaves the scene): past it the path goes on as it is.
 const MAX_COLLISIONS: u32 = 1 << 20;
 
 fn rgb(v: Vec3) -> Rgb {
     Rgb::new(v.x, v.y, v.z)
 }
 
-/// The majorant of `list`'s extinction: the largest channel of each medium's
-/// extinction times its density's bound, summed over the media.
+/// The majorant of `list`: the largest channel of each medium's extinction
+/// (or of its scattering, where POV-Ray's `extinction` below 1 makes that the
+/// larger) times its density's bound, summed over the media. The tracking is
+/// unbiased for any majorant at least the extinction; one at least the
+/// scattering keeps the scattering weight at most 1 (and lets media of
+/// `extinction 0` scatter at all).
 pub(crate) fn majorant(list: &[MediaRef]) -> f64 {
     list.iter()
         .map(|m| {
             let md = m.media;
-            (md.absorption + md.scattering * md.extinction)
-                .mul_elem(m.bound)
-                .max_component()
-                .max(0.0)
+            let st = md.absorption + md.scattering * md.extinction;
+            let top = Vec3::new(
+                st.x.max(md.scattering.x),
+                st.y.max(md.scattering.y),
+                st.z.max(md.scattering.z),
+            );
+            top.mul_elem(m.bound).max_component().max(0.0)
         })
         .sum()
 }
@@ -133,7 +141,7 @@ pub(crate) fn fly(
             return Flight::Absorbed;
         }
     }
-    Flight::Absorbed
+    Flight::Through
 }
 
 /// The transmittance of `list` over `(0, length)` of `ray`: `exp(−σt·length)`
@@ -170,7 +178,7 @@ pub(crate) fn transmittance(list: &[MediaRef], ray: &Ray, length: f64, rng: &mut
             tr *= 0.1 / q;
         }
     }
-    Rgb::BLACK
+    tr
 }
 
 /// The phase functions at a medium point: each medium's scattering
@@ -336,6 +344,36 @@ mod tests {
                     "ratio, d {d}: {r} against {want}"
                 );
             }
+        }
+    }
+
+    /// The expected weight of the first scattering over a depth d is
+    /// `∫ T(t) σs dt`: `(σs/σt)(1 − e^(−σt d))` for an ordinary medium, and
+    /// `σs·d` for one of `extinction 0` (which takes nothing from the beam).
+    #[test]
+    fn scattering_is_found_with_its_weight_even_without_extinction() {
+        let space = TimedTransform::default();
+        let plain = medium(0.1, 0.3);
+        let mut clear = medium(0.0, 0.3);
+        clear.extinction = 0.0;
+        let d = 2.0f64;
+        for (m, want) in [
+            (&plain, 0.3 / 0.4 * (1.0 - (-0.4 * d).exp())),
+            (&clear, 0.3 * d),
+        ] {
+            let list = [MediaRef::new(m, Some(&space))];
+            let ray = Ray::new(Vec3::ZERO, Vec3::X);
+            let mut rng = SampleRng::from_seed(5);
+            let n = 400_000;
+            let mut sum = 0.0;
+            for _ in 0..n {
+                let (mut beta, mut e) = (Rgb::WHITE, Rgb::BLACK);
+                if let Flight::Scatter { .. } = fly(&list, &ray, d, &mut rng, &mut beta, &mut e) {
+                    sum += beta.r;
+                }
+            }
+            let got = sum / n as f64;
+            assert!((got - want).abs() / want < 0.01, "{got} against {want}");
         }
     }
 
