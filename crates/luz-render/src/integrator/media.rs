@@ -442,55 +442,23 @@ pub(crate) fn integrate(
                 }
                 (te, od, count)
             }
-            _ if form == Method3::Pov37 => {
-                // POV-Ray 3.7's form: ⌊samples/2⌋ + 1 sub-intervals of
-                // 1/(N+1) each, from the interval's start (so they stop
-                // 1/(N+1) short of its end), each weighted 1/N, its light
-                // attenuated by the depth of the sub-intervals before it.
-                let count = ((lead.samples_min as usize) / 2 + 1).max(2);
-                let dd = 1.0 / (count as f64 + 1.0);
-                let n = 1.0 / count as f64;
-                let jitter = lead.jitter;
-                let jit = |info: &mut PathInfo| {
-                    if jitter > 0.0 {
-                        dd * jitter * (info.rng.next_f64() - 0.5)
-                    } else {
-                        0.0
-                    }
-                };
-                let j0 = jit(info);
-                let (mut c0, mut o0) = sample(j0, info);
-                let (mut te, mut od) = (Vec3::ZERO, Vec3::ZERO);
-                for j in 1..=count {
-                    let f = j as f64 * dd;
-                    let jj = jit(info);
-                    let (c1, o1) = sample(f + jj, info);
-                    let (r, odr) = refine(
-                        &mut sample,
-                        info,
-                        f - dd,
-                        f,
-                        (c0, o0),
-                        (c1, o1),
-                        lead.aa_level.max(1) - 1,
-                        threshold,
-                        jitter,
-                    );
-                    te += r.mul_elem((od * n).map(|v| (-v).exp()));
-                    od += odr;
-                    c0 = c1;
-                    o0 = o1;
-                }
-                (te * n, od * n, 1)
-            }
             _ => {
-                // POV-Ray 3.8's form of method 3 (3.7's leaves out the last
-                // 1/(N+1) of each interval): N sub-intervals between N + 1
-                // points across the whole interval, each pair refined, each
-                // sub-interval's light attenuated by the depth before it and
-                // averaged over its own depth.
-                let count = (lead.samples_min as usize).div_ceil(2).max(1);
-                let dd = 1.0 / count as f64;
+                // N sub-intervals between N + 1 points, each pair refined, each
+                // sub-interval's light attenuated by the depth before it.
+                // POV-Ray 3.7's form: N = ⌊samples/2⌋ + 1 sub-intervals of
+                // 1/(N+1) from the interval's start (so they stop 1/(N+1)
+                // short of its end), each weighted 1/N. POV-Ray 3.8's: N =
+                // ⌈samples/2⌉ sub-intervals across the whole interval, each
+                // weighted by its width and averaged over its own depth.
+                let pov37 = form == Method3::Pov37;
+                let (count, dd) = if pov37 {
+                    let n = ((lead.samples_min as usize) / 2 + 1).max(2);
+                    (n, 1.0 / (n as f64 + 1.0))
+                } else {
+                    let n = (lead.samples_min as usize).div_ceil(2).max(1);
+                    (n, 1.0 / n as f64)
+                };
+                let weight = 1.0 / count as f64;
                 let jitter = lead.jitter;
                 let jit = |info: &mut PathInfo| {
                     if jitter > 0.0 {
@@ -504,7 +472,8 @@ pub(crate) fn integrate(
                 let (mut te, mut od) = (Vec3::ZERO, Vec3::ZERO);
                 for j in 1..=count {
                     let f = j as f64 * dd;
-                    let jj = if j == count { 0.0 } else { jit(info) };
+                    // 3.8 ends exactly on the interval's end.
+                    let jj = if j == count && !pov37 { 0.0 } else { jit(info) };
                     let (c1, o1) = sample(f + jj, info);
                     let (r, odr) = refine(
                         &mut sample,
@@ -517,15 +486,18 @@ pub(crate) fn integrate(
                         threshold,
                         jitter,
                     );
-                    let x = odr * dd;
-                    let within = x.map(|v| {
-                        if v > 1e-9 {
-                            (1.0 - (-v).exp()) / v
-                        } else {
-                            1.0 - 0.5 * v
-                        }
-                    });
-                    te += (r * dd).mul_elem(od.map(|v| (-v).exp())).mul_elem(within);
+                    let x = odr * weight;
+                    let mut light = (r * weight).mul_elem(od.map(|v| (-v).exp()));
+                    if !pov37 {
+                        light = light.mul_elem(x.map(|v| {
+                            if v > 1e-9 {
+                                (1.0 - (-v).exp()) / v
+                            } else {
+                                1.0 - 0.5 * v
+                            }
+                        }));
+                    }
+                    te += light;
                     od += x;
                     c0 = c1;
                     o0 = o1;
