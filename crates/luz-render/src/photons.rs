@@ -178,6 +178,48 @@ pub fn trace(
     })
 }
 
+impl Stored {
+    /// A photon of `flux` arriving from `wo` at `p` after `bounces` bounces,
+    /// into the volume maps (`volume`) or the surface maps; into the caustic
+    /// one of the two too when every bounce before was `specular`.
+    fn store(
+        &mut self,
+        volume: bool,
+        p: luz_math::Vec3,
+        flux: Rgb,
+        wo: luz_math::Vec3,
+        bounces: u32,
+        specular: bool,
+    ) {
+        let ph = Photon::new(
+            [p.x as f32, p.y as f32, p.z as f32],
+            [flux.r as f32, flux.g as f32, flux.b as f32],
+            [wo.x as f32, wo.y as f32, wo.z as f32],
+        )
+        .with_bounces(bounces);
+        let (all, caustic) = if volume {
+            (&mut self.volume, &mut self.volume_caustic)
+        } else {
+            (&mut self.global, &mut self.caustic)
+        };
+        if specular {
+            caustic.push(ph);
+        }
+        all.push(ph);
+    }
+}
+
+/// Russian roulette on a photon whose flux went from `before` to `after`: it
+/// survives with probability `min(1, max(after) / max(before))` and goes on
+/// with `after` over that (`None`: it ends).
+fn roulette(before: Rgb, after: Rgb, rng: &mut SampleRng) -> Option<Rgb> {
+    let q = (after.max_channel() / before.max_channel().max(1e-300)).min(1.0);
+    if q.is_nan() || q <= 0.0 || rng.next_f64() >= q {
+        return None;
+    }
+    Some(after / q)
+}
+
 /// Trace one photon of `n`, storing it where it lands into `out`.
 #[allow(clippy::too_many_arguments)]
 fn trace_one(
@@ -275,17 +317,7 @@ fn trace_one(
                     let before = flux;
                     flux *= beta;
                     if bounces > 0 {
-                        let wo = -ray.direction;
-                        let ph = Photon::new(
-                            [x.x as f32, x.y as f32, x.z as f32],
-                            [flux.r as f32, flux.g as f32, flux.b as f32],
-                            [wo.x as f32, wo.y as f32, wo.z as f32],
-                        )
-                        .with_bounces(bounces);
-                        if specular {
-                            out.volume_caustic.push(ph);
-                        }
-                        out.volume.push(ph);
+                        out.store(true, x, flux, -ray.direction, bounces, specular);
                     }
                     let mix = PhaseMix::at(list, x, ray.time);
                     let (wi, pdf) = mix.sample(
@@ -296,11 +328,10 @@ fn trace_one(
                     if bounces == 0 && pov_light {
                         flux *= mix.pov_light(wi.dot(ray.direction)) / pdf;
                     }
-                    let q = (flux.max_channel() / before.max_channel().max(1e-300)).min(1.0);
-                    if q.is_nan() || q <= 0.0 || rng.next_f64() >= q {
+                    let Some(kept) = roulette(before, flux, rng) else {
                         return;
-                    }
-                    flux = flux / q;
+                    };
+                    flux = kept;
                     bounces += 1;
                     specular = false;
                     ray = Ray::at_time(x, wi, ray.time);
@@ -323,27 +354,17 @@ fn trace_one(
             counted = true;
         }
         if bsdf.has_smooth() && bounces > 0 {
-            let ph = Photon::new(
-                [p.x as f32, p.y as f32, p.z as f32],
-                [flux.r as f32, flux.g as f32, flux.b as f32],
-                [wo.x as f32, wo.y as f32, wo.z as f32],
-            )
-            .with_bounces(bounces);
-            if specular {
-                out.caustic.push(ph);
-            }
-            out.global.push(ph);
+            out.store(false, p, flux, wo, bounces, specular);
         }
         let Some(s) = bsdf.sample(wo, rng.next_f64(), [rng.next_f64(), rng.next_f64()]) else {
             return;
         };
         // Flux is not compressed by refraction as radiance is.
         let next = flux * s.weight * (s.eta * s.eta);
-        let q = (next.max_channel() / flux.max_channel().max(1e-300)).min(1.0);
-        if q.is_nan() || q <= 0.0 || rng.next_f64() >= q {
+        let Some(kept) = roulette(flux, next, rng) else {
             return;
-        }
-        flux = next / q;
+        };
+        flux = kept;
         if !s.passthrough {
             unscaled = None;
             bounces += 1;
