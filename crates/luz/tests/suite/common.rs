@@ -92,3 +92,41 @@ pub fn shared_or_skip() -> Option<PathBuf> {
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// `luz render ARGS --quiet`; panics with its messages on failure.
+pub fn render(args: &[&str]) {
+    let mut all = vec!["render"];
+    all.extend_from_slice(args);
+    all.push("--quiet");
+    let o = run(&all);
+    assert!(o.status.success(), "luz {}: {}", all.join(" "), stderr(&o));
+}
+
+/// The EXR image at `path`.
+pub fn exr(path: &Path) -> luz_image::Rgb32Image {
+    luz_image::read_exr_rgb32(path).expect("an EXR file")
+}
+
+/// Mean of each channel over the pixels `x0..x1` × `y0..y1`.
+pub fn mean_of(
+    img: &luz_image::Rgb32Image,
+    x0: usize,
+    x1: usize,
+    y0: usize,
+    y1: usize,
+) -> [f64; 3] {
+    let mut m = [0.0; 3];
+    for y in y0..y1 {
+        for x in x0..x1 {
+            for (mc, v) in m.iter_mut().zip(img.pixels[y * img.width + x]) {
+                *mc += f64::from(v);
+            }
+        }
+    }
+    m.map(|v| v / ((x1 - x0) * (y1 - y0)) as f64)
+}
+
+/// Mean of each channel over the whole image.
+pub fn mean(img: &luz_image::Rgb32Image) -> [f64; 3] {
+    mean_of(img, 0, img.width, 0, img.height)
+}

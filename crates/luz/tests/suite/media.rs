@@ -3,37 +3,17 @@
 //! the classic and path methods agreeing on godrays.pov's medium, and the
 //! photon and path methods on the whole scene.
 
-use std::path::Path;
+use crate::common::{exr, mean, mean_of, render, scratch, shared_or_skip};
 
-use crate::common::{run, scratch, shared_or_skip, stderr};
-
-fn render(args: &[&str]) {
-    let mut all = vec!["render"];
-    all.extend_from_slice(args);
-    all.push("--quiet");
-    let o = run(&all);
-    assert!(o.status.success(), "luz {}: {}", all.join(" "), stderr(&o));
-}
-
-fn exr(path: &Path) -> luz_image::Rgb32Image {
-    luz_image::read_exr_rgb32(path).expect("an EXR file")
-}
-
-/// Mean of each channel over the pixels `x0..x1` × `y0..y1`.
-fn mean_of(img: &luz_image::Rgb32Image, x0: usize, x1: usize, y0: usize, y1: usize) -> [f64; 3] {
-    let mut m = [0.0; 3];
-    for y in y0..y1 {
-        for x in x0..x1 {
-            for (mc, v) in m.iter_mut().zip(img.pixels[y * img.width + x]) {
-                *mc += f64::from(v);
-            }
-        }
+/// Renders `scene` into the EXR file `out` with the groups of flags
+/// `args`; the image's mean.
+fn rendered_mean(scene: &str, out: &std::path::Path, args: &[&[&str]]) -> [f64; 3] {
+    let mut all = vec![scene, "--output", out.to_str().unwrap()];
+    for a in args {
+        all.extend_from_slice(a);
     }
-    m.map(|v| v / ((x1 - x0) * (y1 - y0)) as f64)
-}
-
-fn mean(img: &luz_image::Rgb32Image) -> [f64; 3] {
-    mean_of(img, 0, img.width, 0, img.height)
+    render(&all);
+    mean(&exr(out))
 }
 
 /// An emitter of radiance 1 seen through a slab of absorbing medium 2 deep
@@ -158,25 +138,14 @@ fn classic_and_path_agree_on_the_godrays_medium() {
     let scene = dir.join("medium.pov");
     std::fs::write(&scene, text).unwrap();
     let s = scene.to_str().unwrap();
-    let (classic, path) = (dir.join("classic.exr"), dir.join("path.exr"));
     let size = ["--width", "160", "--height", "120"];
-    let mut a = vec![s, "--antialias", "0", "--output", classic.to_str().unwrap()];
-    a.extend_from_slice(&size);
-    render(&a);
-    let mut b = vec![
+    let c = rendered_mean(
         s,
-        "--method",
-        "path",
-        "--spp",
-        "512",
-        "--max-depth",
-        "2",
-        "--output",
-        path.to_str().unwrap(),
-    ];
-    b.extend_from_slice(&size);
-    render(&b);
-    let (c, p) = (mean(&exr(&classic))[0], mean(&exr(&path))[0]);
+        &dir.join("classic.exr"),
+        &[&size[..], &["--antialias", "0"]],
+    )[0];
+    let path = ["--method", "path", "--spp", "512", "--max-depth", "2"];
+    let p = rendered_mean(s, &dir.join("path.exr"), &[&size[..], &path])[0];
     eprintln!(
         "godrays medium: classic {c}, path {p} ({:+.2} %)",
         (c / p - 1.0) * 100.0
@@ -197,33 +166,11 @@ fn photon_and_path_agree_on_godrays() {
     let scene = shared.join("scenes/godrays.pov");
     let s = scene.to_str().unwrap();
     let dir = scratch("media-godrays-photon");
-    let (photon, path) = (dir.join("photon.exr"), dir.join("path.exr"));
     let size = ["--width", "80", "--height", "60"];
-    let mut a = vec![
-        s,
-        "--method",
-        "photon",
-        "--photons",
-        "1000000",
-        "--spp",
-        "128",
-        "--output",
-        photon.to_str().unwrap(),
-    ];
-    a.extend_from_slice(&size);
-    render(&a);
-    let mut b = vec![
-        s,
-        "--method",
-        "path",
-        "--spp",
-        "512",
-        "--output",
-        path.to_str().unwrap(),
-    ];
-    b.extend_from_slice(&size);
-    render(&b);
-    let (f, p) = (mean(&exr(&photon)), mean(&exr(&path)));
+    let photon = ["--method", "photon", "--photons", "1000000", "--spp", "128"];
+    let f = rendered_mean(s, &dir.join("photon.exr"), &[&size[..], &photon]);
+    let path = ["--method", "path", "--spp", "512"];
+    let p = rendered_mean(s, &dir.join("path.exr"), &[&size[..], &path]);
     for c in 0..3 {
         eprintln!(
             "godrays, channel {c}: photon {} against path {}",

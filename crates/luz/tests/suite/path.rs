@@ -4,36 +4,13 @@
 
 use std::path::Path;
 
-use crate::common::{repo, run, scratch, shared_or_skip, stderr};
+use crate::common::{exr, mean, render, repo, run, scratch, shared_or_skip, stderr};
 
 /// Write `text` as a scene file in `dir`.
 fn scene(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p.to_str().unwrap().to_string()
-}
-
-/// Render with luz; panics with its messages on failure.
-fn render(args: &[&str]) {
-    let mut all = vec!["render"];
-    all.extend_from_slice(args);
-    all.push("--quiet");
-    let o = run(&all);
-    assert!(o.status.success(), "luz {}: {}", all.join(" "), stderr(&o));
-}
-
-fn exr(path: &Path) -> luz_image::Rgb32Image {
-    luz_image::read_exr_rgb32(path).expect("an EXR file")
-}
-
-fn mean(img: &luz_image::Rgb32Image) -> [f64; 3] {
-    let mut m = [0.0; 3];
-    for p in &img.pixels {
-        for c in 0..3 {
-            m[c] += f64::from(p[c]);
-        }
-    }
-    m.map(|v| v / img.pixels.len() as f64)
 }
 
 /// A white furnace per material model: every material white and non-emitting
