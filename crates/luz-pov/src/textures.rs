@@ -495,18 +495,12 @@ impl Parser {
 
     fn parse_pattern_pigment(&mut self, k: &str, span: Span) -> PResult<Pigment> {
         let mut pp = PatternPigment {
-            pattern: Pattern::Unsupported(k.to_string()),
-            blend: Blend::ColorMap(Vec::new()),
-            transform: Transform::IDENTITY,
-            frequency: 1.0,
-            phase: 0.0,
-            wave: WaveForm::Ramp,
-            turbulence: Vec3::ZERO,
-            octaves: 6,
-            omega: 0.5,
-            lambda: 2.0,
             // 0: the scene's, filled in when the whole file has been read.
             noise_generator: 0,
+            ..PatternPigment::new(
+                Pattern::Unsupported(k.to_string()),
+                Blend::ColorMap(Vec::new()),
+            )
         };
         match k {
             "checker" | "hexagon" | "brick" => {

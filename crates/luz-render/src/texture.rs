@@ -542,22 +542,13 @@ mod tests {
 
     #[test]
     fn gradient_map() {
-        let g = Pigment::Pattern(Arc::new(PatternPigment {
-            pattern: Pattern::Gradient(Vec3::X),
-            blend: Blend::ColorMap(vec![
+        let g = Pigment::Pattern(Arc::new(PatternPigment::new(
+            Pattern::Gradient(Vec3::X),
+            Blend::ColorMap(vec![
                 (0.0, Color::rgb(Vec3::ZERO)),
                 (1.0, Color::rgb(Vec3::ONE)),
             ]),
-            transform: Transform::IDENTITY,
-            frequency: 1.0,
-            phase: 0.0,
-            wave: WaveForm::Ramp,
-            turbulence: Vec3::ZERO,
-            octaves: 6,
-            omega: 0.5,
-            lambda: 2.0,
-            noise_generator: 2,
-        }));
+        )));
         assert!((eval_pigment(&g, Vec3::new(0.25, 0.0, 0.0)).rgb.x - 0.25).abs() < 1e-4);
         assert!((eval_pigment(&g, Vec3::new(-0.3, 0.0, 0.0)).rgb.x - 0.7).abs() < 1e-4);
     }

@@ -407,6 +407,27 @@ pub struct PatternPigment {
     pub noise_generator: u8,
 }
 
+impl PatternPigment {
+    /// `pattern` through `blend` with POV-Ray's defaults: no transformation,
+    /// frequency 1, phase 0, a ramp wave, no turbulence (octaves 6, omega
+    /// 0.5, lambda 2), the range-corrected noise generator.
+    pub fn new(pattern: Pattern, blend: Blend) -> PatternPigment {
+        PatternPigment {
+            pattern,
+            blend,
+            transform: Transform::IDENTITY,
+            frequency: 1.0,
+            phase: 0.0,
+            wave: WaveForm::Ramp,
+            turbulence: Vec3::ZERO,
+            octaves: 6,
+            omega: 0.5,
+            lambda: 2.0,
+            noise_generator: 2,
+        }
+    }
+}
+
 /// `reflection { ... }` and the plain `reflection` value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reflection {

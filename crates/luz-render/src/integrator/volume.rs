@@ -291,29 +291,16 @@ mod tests {
         let mut patterned = medium(0.3, 0.4);
         // A density of 0.5 along the ray (a gradient along y, at y = 0.25),
         // from a map whose largest entry is 1.
-        let gray = |v: f64| luz_scene::Color {
-            rgb: Vec3::splat(v),
-            filter: 0.0,
-            transmit: 0.0,
-        };
+        let gray = |v: f64| luz_scene::Color::rgb(Vec3::splat(v));
         patterned.density = vec![luz_scene::Pigment::Pattern(std::sync::Arc::new(
-            luz_scene::PatternPigment {
-                pattern: luz_scene::Pattern::Gradient(Vec3::Y),
-                blend: luz_scene::Blend::ColorMap(vec![
+            luz_scene::PatternPigment::new(
+                luz_scene::Pattern::Gradient(Vec3::Y),
+                luz_scene::Blend::ColorMap(vec![
                     (0.0, gray(0.5)),
                     (0.5, gray(0.5)),
                     (1.0, gray(1.0)),
                 ]),
-                transform: luz_math::Transform::IDENTITY,
-                frequency: 1.0,
-                phase: 0.0,
-                wave: luz_scene::WaveForm::Ramp,
-                turbulence: Vec3::ZERO,
-                octaves: 6,
-                omega: 0.5,
-                lambda: 2.0,
-                noise_generator: 2,
-            },
+            ),
         ))];
         for (m, scale) in [(&plain, 1.0), (&patterned, 0.5)] {
             let list = [MediaRef::new(m, Some(&space))];

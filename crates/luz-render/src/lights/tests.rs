@@ -494,19 +494,10 @@ fn hdr_sky_scene() -> Scene {
         filter_all: 0.0,
         transmit_all: 0.0,
     };
-    let pigment = Pigment::Pattern(Arc::new(luz_scene::PatternPigment {
-        pattern: luz_scene::Pattern::ImageMap(Arc::new(image)),
-        blend: luz_scene::Blend::ColorMap(Vec::new()),
-        transform: Transform::IDENTITY,
-        frequency: 1.0,
-        phase: 0.0,
-        wave: luz_scene::WaveForm::Ramp,
-        turbulence: Vec3::ZERO,
-        octaves: 6,
-        omega: 0.5,
-        lambda: 2.0,
-        noise_generator: 2,
-    }));
+    let pigment = Pigment::Pattern(Arc::new(luz_scene::PatternPigment::new(
+        luz_scene::Pattern::ImageMap(Arc::new(image)),
+        luz_scene::Blend::ColorMap(Vec::new()),
+    )));
     Scene {
         sky: Some(luz_scene::SkySphere {
             pigments: vec![pigment],
