@@ -280,12 +280,7 @@ fn trace_one(
         _ => (false, false, false),
     };
     let mut med = media.map(|table| {
-        let mut inside = Interiors::default();
-        for id in world.interiors_at(ray.origin, ray.time) {
-            if let Some(m) = world.materials.iter().find(|m| m.interior_id == id) {
-                inside.push(id, m.interior.ior);
-            }
-        }
+        let inside = Interiors::of(world, &world.interiors_at(ray.origin, ray.time));
         let mut list = MediaList::new();
         table.all_of(&inside, &mut list);
         (table, inside, list)

@@ -107,15 +107,9 @@ impl<'a> PathTracer<'a> {
             constant: crate::material::constant_closures(world),
             media: {
                 let table = MediaTable::new(world, scene);
-                table.any.then(|| {
-                    let mut inside = Interiors::default();
-                    for &id in &world.camera_interiors {
-                        if let Some(m) = world.materials.iter().find(|m| m.interior_id == id) {
-                            inside.push(id, m.interior.ior);
-                        }
-                    }
-                    (table, inside)
-                })
+                table
+                    .any
+                    .then(|| (table, Interiors::of(world, &world.camera_interiors)))
             },
         }
     }

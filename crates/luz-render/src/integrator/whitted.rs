@@ -102,6 +102,17 @@ impl Interiors {
             self.n += 1;
         }
     }
+    /// The interiors of the ids `ids` (outermost first), with their indices.
+    pub(crate) fn of(world: &World, ids: &[u32]) -> Interiors {
+        let mut inside = Interiors::default();
+        for &id in ids {
+            if let Some(m) = world.materials.iter().find(|m| m.interior_id == id) {
+                inside.push(id, m.interior.ior);
+            }
+        }
+        inside
+    }
+
     /// Enter interior `id` (of index `ior`), or leave it if inside.
     pub(crate) fn toggle(&mut self, id: u32, ior: f64) {
         match self.position(id) {
@@ -260,12 +271,7 @@ struct PendingReflection {
 impl<'a> Whitted<'a> {
     /// A tracer.
     pub fn new(world: &'a World, scene: &'a Scene, options: TracerOptions) -> Whitted<'a> {
-        let mut camera_interiors = Interiors::default();
-        for &id in &world.camera_interiors {
-            if let Some(m) = world.materials.iter().find(|m| m.interior_id == id) {
-                camera_interiors.push(id, m.interior.ior);
-            }
-        }
+        let camera_interiors = Interiors::of(world, &world.camera_interiors);
         Whitted {
             world,
             scene,
