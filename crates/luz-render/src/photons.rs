@@ -370,9 +370,7 @@ fn trace_one(
         kind = if s.wi.dot(bsdf.ng) < 0.0 {
             // Into the surface's interior, or out of it.
             if let Some((table, inside, list)) = med.as_mut() {
-                let m = world.material(&hit);
-                inside.toggle(m.interior_id, m.interior.ior);
-                table.all_of(inside, list);
+                table.cross(world.material(&hit), inside, list);
             }
             RayKind::Transmitted
         } else {

@@ -172,6 +172,18 @@ impl<'a> MediaTable<'a> {
         (true, list)
     }
 
+    /// A path in `inside` with the media `list` crosses a surface of
+    /// material `m`: both updated.
+    pub fn cross(
+        &self,
+        m: &crate::world::Material,
+        inside: &mut Interiors,
+        list: &mut MediaList<'a>,
+    ) {
+        inside.cross(m);
+        self.all_of(inside, list);
+    }
+
     /// Every medium a ray in `interiors` passes through, the atmosphere's
     /// included, into `out` (emptied first; none inside a solid object).
     pub fn all_of(&self, interiors: &Interiors, out: &mut MediaList<'a>) {

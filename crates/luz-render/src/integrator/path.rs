@@ -233,8 +233,7 @@ impl<'a> PathTracer<'a> {
                 return tint;
             }
             if media.is_some() {
-                let m = self.world.material(&hit);
-                interiors.toggle(m.interior_id, m.interior.ior);
+                interiors.cross(self.world.material(&hit));
             }
             origin = q;
             remaining -= hit.t;
@@ -486,7 +485,7 @@ impl Integrator for PathTracer<'_> {
                                     let mut side = m.0;
                                     if s.wi.dot(bsdf.ng) < 0.0 {
                                         let m = world.material(&hit);
-                                        side.toggle(m.interior_id, m.interior.ior);
+                                        side.cross(m);
                                     }
                                     side
                                 });
@@ -542,9 +541,7 @@ impl Integrator for PathTracer<'_> {
                 stats.transmitted += 1;
                 // Crossing the surface: into its interior, or out of it.
                 if let (Some((table, _)), Some((inside, list))) = (&self.media, med.as_mut()) {
-                    let m = world.material(&hit);
-                    inside.toggle(m.interior_id, m.interior.ior);
-                    table.all_of(inside, list);
+                    table.cross(world.material(&hit), inside, list);
                 }
             } else {
                 stats.reflected += 1;

@@ -400,9 +400,7 @@ impl Integrator for PhotonMapper<'_> {
                         if let (Some((table, _)), Some((inside, list))) =
                             (&self.path.media, med.as_mut())
                         {
-                            let m = self.world.material(&hit);
-                            inside.toggle(m.interior_id, m.interior.ior);
-                            table.all_of(inside, list);
+                            table.cross(self.world.material(&hit), inside, list);
                         }
                         RayKind::Transmitted
                     } else {
@@ -430,9 +428,7 @@ impl Integrator for PhotonMapper<'_> {
             kind = if bs.wi.dot(bsdf.ng) < 0.0 {
                 stats.transmitted += 1;
                 if let (Some((table, _)), Some((inside, list))) = (&self.path.media, med.as_mut()) {
-                    let m = self.world.material(&hit);
-                    inside.toggle(m.interior_id, m.interior.ior);
-                    table.all_of(inside, list);
+                    table.cross(self.world.material(&hit), inside, list);
                 }
                 RayKind::Transmitted
             } else {
@@ -580,7 +576,7 @@ pub(crate) fn direct_light(
         // (of material `m`) when it leaves by the other side.
         let inside = side.map(|(mut inside, m)| {
             if s.wi.dot(bsdf.ng) < 0.0 {
-                inside.toggle(m.interior_id, m.interior.ior);
+                inside.cross(m);
             }
             inside
         });

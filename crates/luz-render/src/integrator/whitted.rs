@@ -113,6 +113,11 @@ impl Interiors {
         inside
     }
 
+    /// Cross a surface of material `m`: into its interior, or out of it.
+    pub(crate) fn cross(&mut self, m: &crate::world::Material) {
+        self.toggle(m.interior_id, m.interior.ior);
+    }
+
     /// Enter interior `id` (of index `ior`), or leave it if inside.
     pub(crate) fn toggle(&mut self, id: u32, ior: f64) {
         match self.position(id) {
@@ -1300,7 +1305,7 @@ impl<'a> Whitted<'a> {
                         &list, origin, ldir, hit.t, time,
                     ));
                 }
-                int.toggle(material.interior_id, material.interior.ior);
+                int.cross(material);
             }
             if let Some(light_refraction) = ctx.photon_block {
                 let op = material.photons;
