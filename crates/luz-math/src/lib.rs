@@ -8,6 +8,7 @@
 
 mod bounds;
 mod motion;
+pub mod poly;
 mod transform;
 mod vector;
 

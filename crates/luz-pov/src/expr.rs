@@ -83,6 +83,43 @@ impl Parser {
         }
     }
 
+    /// The components of a `<...>` vector whose `<` was just taken, through
+    /// its `>`: floats, with commas (or none, as POV-Ray allows).
+    pub(crate) fn vector_components(&mut self) -> PResult<Vec<f64>> {
+        let mut comps = Vec::new();
+        loop {
+            let sp = self.peek_token()?.span;
+            let c = self.parse_ternary(true)?;
+            match c {
+                Value::Num(n) if n.dim == 1 => comps.push(n.c[0]),
+                other => {
+                    return Err(self.error_at(
+                        sp,
+                        format!(
+                            "a vector component must be a float, found a {}",
+                            other.kind()
+                        ),
+                    ))
+                }
+            }
+            if self.eat(">")? {
+                break;
+            }
+            // A trailing comma before `>` is accepted, as POV-Ray does.
+            if self.eat(",")? {
+                if self.eat(">")? {
+                    break;
+                }
+                continue;
+            }
+            // Commas between components may be left out, as POV-Ray allows (`< -1 0 0 >`).
+            if !self.eat(",")? && !self.starts_expression()? {
+                self.expect(",", "between vector components (or `>` to close)")?;
+            }
+        }
+        Ok(comps)
+    }
+
     /// A vector expression promoted to 3 components.
     pub(crate) fn parse_vector(&mut self) -> PResult<Vec3> {
         Ok(self.parse_num()?.to_vec3())
@@ -418,37 +455,7 @@ impl Parser {
                 Ok(v)
             }
             TokenKind::Punct("<") => {
-                let mut comps = Vec::new();
-                loop {
-                    let sp = self.peek_token()?.span;
-                    let c = self.parse_ternary(true)?;
-                    match c {
-                        Value::Num(n) if n.dim == 1 => comps.push(n.c[0]),
-                        other => {
-                            return Err(self.error_at(
-                                sp,
-                                format!(
-                                    "a vector component must be a float, found a {}",
-                                    other.kind()
-                                ),
-                            ))
-                        }
-                    }
-                    if self.eat(">")? {
-                        break;
-                    }
-                    // A trailing comma before `>` is accepted, as POV-Ray does.
-                    if self.eat(",")? {
-                        if self.eat(">")? {
-                            break;
-                        }
-                        continue;
-                    }
-                    // Commas between components may be left out, as POV-Ray allows (`< -1 0 0 >`).
-                    if !self.eat(",")? && !self.starts_expression()? {
-                        self.expect(",", "between vector components (or `>` to close)")?;
-                    }
-                }
+                let comps = self.vector_components()?;
                 if comps.len() < 2 || comps.len() > 5 {
                     return Err(self.error_at(
                         t.span,

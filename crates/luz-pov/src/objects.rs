@@ -10,7 +10,8 @@ use std::sync::Arc;
 
 use luz_math::{Bounds3, Matrix4, Transform, Vec3};
 use luz_scene::{
-    AreaLight, CsgOperation, Interior, Light, LightKind, MeshData, Object, Shape, Texture,
+    AreaLight, CsgOperation, Interior, Light, LightKind, MeshData, Object, PolyData, PolyTerm,
+    Shape, Texture,
 };
 
 use crate::lexer::TokenKind;
@@ -95,6 +96,7 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
             .flatten()
             .fold(Bounds3::EMPTY, |b, p| b.include(*p)),
         Shape::Mesh(m) => m.vertices.iter().fold(Bounds3::EMPTY, |b, p| b.include(*p)),
+        Shape::Poly(p) => p.bounds(),
         Shape::Csg {
             operation,
             children,
@@ -133,6 +135,11 @@ fn shape_keyword(k: &str) -> bool {
     matches!(
         k,
         "sphere"
+            | "quadric"
+            | "cubic"
+            | "quartic"
+            | "poly"
+            | "polynomial"
             | "plane"
             | "box"
             | "cylinder"
@@ -168,21 +175,27 @@ pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
             | "julia_fractal"
             | "isosurface"
             | "parametric"
-            | "quadric"
-            | "quartic"
-            | "poly"
-            | "cubic"
             | "bicubic_patch"
             | "sphere_sweep"
             | "ovus"
             | "lemon"
-            | "polynomial"
     )
 }
 
 /// True for keywords that start an object.
 pub(crate) fn is_object_keyword(k: &str) -> bool {
     shape_keyword(k) || unsupported_shape_keyword(k)
+}
+
+/// A poly's order, 2 to 35 as POV-Ray allows.
+fn poly_order(p: &Parser, n: f64, span: Span) -> PResult<u32> {
+    if !(2.0..=35.0).contains(&n) || n.fract() != 0.0 {
+        return Err(p.error_at(
+            span,
+            format!("a poly's order is a whole number from 2 to 35, found {n}"),
+        ));
+    }
+    Ok(n as u32)
 }
 
 impl Parser {
@@ -301,6 +314,7 @@ impl Parser {
                 new_obj(Shape::Torus { major, minor })
             }
             "polygon" => self.parse_polygon(span)?,
+            "quadric" | "poly" | "cubic" | "quartic" | "polynomial" => self.parse_poly(&k, span)?,
             "triangle" | "smooth_triangle" => {
                 let mut m = MeshData::default();
                 self.parse_triangle_into(&*k == "smooth_triangle", &mut m)?;
@@ -415,8 +429,14 @@ impl Parser {
                 "no_shadow" => obj.object.no_shadow = true,
                 "no_image" => obj.object.no_image = self.parse_optional_bool()?,
                 "no_reflection" => obj.object.no_reflection = self.parse_optional_bool()?,
-                "no_radiosity" | "double_illuminate" | "sturm" | "smooth" | "hierarchy"
-                | "global_lights" | "split_union" | "cutaway_textures" | "uv_mapping" => {
+                "sturm" => {
+                    let on = self.parse_optional_bool()?;
+                    if let Shape::Poly(p) = &mut obj.object.shape {
+                        Arc::make_mut(p).sturm = on;
+                    }
+                }
+                "no_radiosity" | "double_illuminate" | "smooth" | "hierarchy" | "global_lights"
+                | "split_union" | "cutaway_textures" | "uv_mapping" => {
                     self.parse_optional_bool()?;
                 }
                 "texture" | "pigment" | "finish" | "normal" | "material" | "interior_texture" => {
@@ -709,6 +729,124 @@ impl Parser {
             Value::Num(n) if n.dim == 1 => Ok(n.c[0]),
             other => Err(self.error_at(sp, format!("expected a float, found a {}", other.kind()))),
         }
+    }
+
+    /// The body of `quadric`, `cubic`, `quartic`, `poly` or `polynomial`.
+    fn parse_poly(&mut self, k: &str, span: Span) -> PResult<PovObject> {
+        let mut terms = Vec::new();
+        let order = match k {
+            "quadric" => {
+                let sq = self.parse_vector()?;
+                self.comma()?;
+                let mixed = self.parse_vector()?;
+                self.comma()?;
+                let lin = self.parse_vector()?;
+                self.comma()?;
+                let c = self.parse_float()?;
+                let powers: [[u8; 3]; 10] = [
+                    [2, 0, 0],
+                    [0, 2, 0],
+                    [0, 0, 2],
+                    [1, 1, 0],
+                    [1, 0, 1],
+                    [0, 1, 1],
+                    [1, 0, 0],
+                    [0, 1, 0],
+                    [0, 0, 1],
+                    [0, 0, 0],
+                ];
+                let cs = [
+                    sq.x, sq.y, sq.z, mixed.x, mixed.y, mixed.z, lin.x, lin.y, lin.z, c,
+                ];
+                for (p, c) in powers.into_iter().zip(cs) {
+                    terms.push(PolyTerm { powers: p, c });
+                }
+                2
+            }
+            "polynomial" => {
+                let sp = self.peek_token()?.span;
+                let n = self.parse_float()?;
+                let order = poly_order(self, n, sp)?;
+                self.comma()?;
+                loop {
+                    let t = self.peek_token()?.clone();
+                    if !matches!(&t.kind, TokenKind::Ident(w) if &**w == "xyz") {
+                        break;
+                    }
+                    self.next()?;
+                    self.expect("(", "after `xyz`")?;
+                    let mut powers = [0u8; 3];
+                    for (i, p) in powers.iter_mut().enumerate() {
+                        if i > 0 {
+                            self.comma()?;
+                        }
+                        let sp = self.peek_token()?.span;
+                        let v = self.parse_float()?;
+                        if !(0.0..=order as f64).contains(&v) || v.fract() != 0.0 {
+                            return Err(self.error_at(
+                                sp,
+                                format!("a power of a polynomial of order {order} is a whole number from 0 to {order}, found {v}"),
+                            ));
+                        }
+                        *p = v as u8;
+                    }
+                    self.expect(")", "to close `xyz(`")?;
+                    if powers.iter().map(|&p| p as u32).sum::<u32>() > order {
+                        return Err(self.error_at(
+                            t.span,
+                            format!("a term of degree above the polynomial's order {order}"),
+                        ));
+                    }
+                    self.expect(":", "after `xyz(...)`")?;
+                    let c = self.parse_float()?;
+                    terms.retain(|t: &PolyTerm| t.powers != powers);
+                    terms.push(PolyTerm { powers, c });
+                    if !self.eat(",")? {
+                        break;
+                    }
+                }
+                order
+            }
+            _ => {
+                let order = match k {
+                    "cubic" => 3,
+                    "quartic" => 4,
+                    _ => {
+                        let sp = self.peek_token()?.span;
+                        let n = self.parse_float()?;
+                        self.comma()?;
+                        poly_order(self, n, sp)?
+                    }
+                };
+                let sp = self.peek_token()?.span;
+                self.expect("<", &format!("to open the coefficients of `{k}`"))?;
+                let cs = self.vector_components()?;
+                let powers = PolyData::pov_order(order);
+                if cs.len() != powers.len() {
+                    return Err(self.error_at(
+                        sp,
+                        format!(
+                            "a {k} of order {order} has {} coefficients, found {}",
+                            powers.len(),
+                            cs.len()
+                        ),
+                    ));
+                }
+                for (p, c) in powers.into_iter().zip(cs) {
+                    terms.push(PolyTerm { powers: p, c });
+                }
+                order
+            }
+        };
+        terms.retain(|t| t.c != 0.0);
+        if terms.iter().any(|t| !t.c.is_finite()) {
+            return Err(self.error_at(span, format!("a {k} with a coefficient that is not finite")));
+        }
+        Ok(new_obj(Shape::Poly(Arc::new(PolyData {
+            order,
+            terms,
+            sturm: false,
+        }))))
     }
 
     fn parse_polygon(&mut self, span: Span) -> PResult<PovObject> {

@@ -1307,6 +1307,7 @@ fn build_geometry(
             minor: *minor,
         },
         Shape::Polygon { loops } => Geometry::Polygon(Box::new(PolygonGeometry::new(loops)?)),
+        Shape::Poly(p) => Geometry::Poly(Box::new(crate::shapes::PolyGeometry::new(p)?)),
         Shape::Mesh(m) => {
             if m.triangles.is_empty() {
                 return None;

@@ -499,6 +499,122 @@ pub trait GeometryQueries: Send + Sync {
     fn inside(&self, object: &Object, point: Vec3) -> bool;
 }
 
+/// One term `c x^i y^j z^k` of an algebraic surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PolyTerm {
+    /// Powers of x, y and z.
+    pub powers: [u8; 3],
+    /// Coefficient.
+    pub c: f64,
+}
+
+/// An algebraic surface `Σ c x^i y^j z^k = 0` of degree `order`: POV-Ray's
+/// `quadric`, `cubic`, `quartic`, `poly` and `polynomial`. Its inside is where
+/// the sum is negative.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PolyData {
+    /// The highest total degree allowed (2 for quadrics, up to 35).
+    pub order: u32,
+    /// The non-zero terms.
+    pub terms: Vec<PolyTerm>,
+    /// `sturm`: POV-Ray's flag for its slower, surer root solver (luz always
+    /// isolates roots by Sturm sequences; kept for the record).
+    pub sturm: bool,
+}
+
+impl PolyData {
+    /// The terms of POV-Ray's coefficient order for `order`: `x^n`, `x^(n-1) y`,
+    /// … down to the constant (the powers of x descending, then of y, then of z).
+    pub fn pov_order(order: u32) -> Vec<[u8; 3]> {
+        let n = order as i32;
+        let mut v = Vec::new();
+        for i in (0..=n).rev() {
+            for j in (0..=n - i).rev() {
+                for k in (0..=n - i - j).rev() {
+                    v.push([i as u8, j as u8, k as u8]);
+                }
+            }
+        }
+        v
+    }
+
+    /// The sum at `p`.
+    pub fn eval(&self, p: Vec3) -> f64 {
+        self.terms
+            .iter()
+            .map(|t| {
+                t.c * p.x.powi(t.powers[0] as i32)
+                    * p.y.powi(t.powers[1] as i32)
+                    * p.z.powi(t.powers[2] as i32)
+            })
+            .sum()
+    }
+
+    /// Bounds of the inside when it is an ellipsoid (a quadric whose square
+    /// part is positive definite around a negative inside); infinite otherwise.
+    pub fn bounds(&self) -> Bounds3 {
+        if self.terms.iter().any(|t| t.powers.iter().sum::<u8>() > 2) {
+            return Bounds3::INFINITE;
+        }
+        // P(p) = pᵀ A p + b·p + c with A symmetric.
+        let mut a = [[0.0f64; 3]; 3];
+        let mut b = [0.0f64; 3];
+        let mut c = 0.0;
+        for t in &self.terms {
+            let p = t.powers;
+            let nz: Vec<usize> = (0..3).filter(|&i| p[i] > 0).collect();
+            match (p.iter().sum::<u8>(), nz.as_slice()) {
+                (0, _) => c += t.c,
+                (1, [i]) => b[*i] += t.c,
+                (2, [i]) => a[*i][*i] += t.c,
+                (2, [i, j]) => {
+                    a[*i][*j] += 0.5 * t.c;
+                    a[*j][*i] += 0.5 * t.c;
+                }
+                _ => return Bounds3::INFINITE,
+            }
+        }
+        let m = Matrix4 {
+            m: [
+                [a[0][0], a[0][1], a[0][2], 0.0],
+                [a[1][0], a[1][1], a[1][2], 0.0],
+                [a[2][0], a[2][1], a[2][2], 0.0],
+                [0.0, 0.0, 0.0, 1.0],
+            ],
+        };
+        // Positive definite: all leading minors positive.
+        let m1 = a[0][0];
+        let m2 = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+        if !(m1 > 0.0 && m2 > 0.0 && det > 0.0) {
+            return Bounds3::INFINITE;
+        }
+        let Some(inv) = m.inverse() else {
+            return Bounds3::INFINITE;
+        };
+        let inv = inv.m;
+        // Centre -A⁻¹b/2; there P = c - bᵀA⁻¹b/4 = -k.
+        let center = Vec3::new(
+            -0.5 * (inv[0][0] * b[0] + inv[0][1] * b[1] + inv[0][2] * b[2]),
+            -0.5 * (inv[1][0] * b[0] + inv[1][1] * b[1] + inv[1][2] * b[2]),
+            -0.5 * (inv[2][0] * b[0] + inv[2][1] * b[1] + inv[2][2] * b[2]),
+        );
+        let k = -(c + 0.5 * (b[0] * center.x + b[1] * center.y + b[2] * center.z));
+        if k.is_nan() || k <= 0.0 {
+            return Bounds3::EMPTY;
+        }
+        // Half-extent along axis i: sqrt(k (A⁻¹)ᵢᵢ), with a little slack for rounding.
+        let h = Vec3::new(
+            (k * inv[0][0]).sqrt(),
+            (k * inv[1][1]).sqrt(),
+            (k * inv[2][2]).sqrt(),
+        ) * (1.0 + 1e-9);
+        Bounds3::new(center - h, center + h)
+    }
+}
+
 /// Triangle mesh data shared between instances.
 #[derive(Clone, Debug, Default)]
 pub struct MeshData {
@@ -585,6 +701,8 @@ pub enum Shape {
     },
     /// A triangle mesh (also one `triangle` or `smooth_triangle`).
     Mesh(Arc<MeshData>),
+    /// An algebraic surface: `quadric`, `cubic`, `quartic`, `poly`, `polynomial`.
+    Poly(Arc<PolyData>),
     /// CSG of child objects.
     Csg {
         /// The operation.

@@ -4,7 +4,7 @@
 //! Rays are not normalised, so `t` is the same in object and world space.
 //!
 //! Each shape lives in its own file (`sphere.rs`, `plane.rs`, `box_shape.rs`,
-//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`) and implements
+//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`) and implements
 //! the private `Surface` contract; [`Geometry`] is the enum the world stores,
 //! and its methods only dispatch to the shape's implementation.
 
@@ -17,11 +17,13 @@ mod cone;
 mod disc;
 mod mesh;
 mod plane;
+mod poly;
 mod polygon;
 mod sphere;
 mod torus;
 
 pub use mesh::MeshGeometry;
+pub use poly::PolyGeometry;
 pub use polygon::{polygon_contains, polygon_triangles, PolygonGeometry};
 
 use box_shape::Cuboid;
@@ -106,6 +108,8 @@ pub enum Geometry {
     Polygon(Box<PolygonGeometry>),
     /// Mesh, shared by every instance of the same declared mesh.
     Mesh(Arc<MeshGeometry>),
+    /// Algebraic surface (quadric, cubic, quartic, poly).
+    Poly(Box<PolyGeometry>),
 }
 
 /// Where intersections go: a list (for CSG) or a nearest-hit keeper.
@@ -186,6 +190,7 @@ enum View<'a> {
     Torus(Torus<'a>),
     Polygon(&'a PolygonGeometry),
     Mesh(&'a MeshGeometry),
+    Poly(&'a PolyGeometry),
 }
 
 impl Geometry {
@@ -225,6 +230,7 @@ impl Geometry {
             Geometry::Torus { major, minor } => View::Torus(Torus { major, minor }),
             Geometry::Polygon(p) => View::Polygon(p),
             Geometry::Mesh(m) => View::Mesh(m),
+            Geometry::Poly(p) => View::Poly(p),
         }
     }
 
@@ -239,6 +245,7 @@ impl Geometry {
             View::Torus(s) => s.bounds(),
             View::Polygon(s) => s.bounds(),
             View::Mesh(s) => s.bounds(),
+            View::Poly(s) => s.bounds(),
         }
     }
 
@@ -253,6 +260,7 @@ impl Geometry {
             View::Torus(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Polygon(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Mesh(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Poly(s) => s.all_hits(ray, t_min, t_max, hits),
         }
     }
 
@@ -279,6 +287,7 @@ impl Geometry {
             View::Torus(s) => s.inside(p),
             View::Polygon(s) => s.inside(p),
             View::Mesh(s) => s.inside(p),
+            View::Poly(s) => s.inside(p),
         }
     }
 
@@ -293,6 +302,7 @@ impl Geometry {
             View::Torus(s) => s.normal(p, hit),
             View::Polygon(s) => Surface::normal(s, p, hit),
             View::Mesh(s) => Surface::normal(s, p, hit),
+            View::Poly(s) => Surface::normal(s, p, hit),
         }
     }
 }
@@ -312,6 +322,7 @@ impl Geometry {
             View::Torus(s) => s.area(),
             View::Polygon(s) => s.area(),
             View::Mesh(s) => s.area(),
+            View::Poly(s) => s.area(),
         }
     }
 
@@ -329,6 +340,7 @@ impl Geometry {
             View::Torus(s) => s.flat_triangles(),
             View::Polygon(s) => s.flat_triangles(),
             View::Mesh(s) => s.flat_triangles(),
+            View::Poly(s) => s.flat_triangles(),
         }
     }
 
@@ -348,6 +360,7 @@ impl Geometry {
             View::Torus(s) => s.sample_curved(u),
             View::Polygon(s) => s.sample_curved(u),
             View::Mesh(s) => s.sample_curved(u),
+            View::Poly(s) => s.sample_curved(u),
         }
     }
 
@@ -364,6 +377,7 @@ impl Geometry {
             View::Torus(s) => s.sampled_normal(p),
             View::Polygon(s) => s.sampled_normal(p),
             View::Mesh(s) => s.sampled_normal(p),
+            View::Poly(s) => s.sampled_normal(p),
         }
     }
 }
@@ -386,6 +400,7 @@ impl Geometry {
             View::Torus(s) => s.uv(p, hit),
             View::Polygon(s) => s.uv(p, hit),
             View::Mesh(s) => s.uv(p, hit),
+            View::Poly(s) => s.uv(p, hit),
         }
     }
 
@@ -407,6 +422,7 @@ impl Geometry {
             View::Torus(s) => s.tessellate(size),
             View::Polygon(s) => s.tessellate(size),
             View::Mesh(s) => s.tessellate(size),
+            View::Poly(s) => s.tessellate(size),
         }
     }
 }

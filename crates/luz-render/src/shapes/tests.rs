@@ -466,6 +466,7 @@ fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
             .iter()
             .map(|t| triangle_distance(p, t))
             .fold(f64::INFINITY, f64::min),
+        Geometry::Poly(_) => unreachable!("algebraic surfaces have their own tests"),
     }
 }
 
@@ -809,7 +810,7 @@ fn binning(g: &Geometry) -> Binning<'_> {
                 .collect(),
             bin: Box::new(|_, _, tri| tri as usize),
         },
-        Geometry::Plane { .. } => unreachable!("the plane has no sampler"),
+        Geometry::Plane { .. } | Geometry::Poly(_) => unreachable!("no sampler"),
     }
 }
 
@@ -1156,4 +1157,271 @@ fn uv_follows_each_shapes_parameterisation() {
     assert!(near(m.uv(Vec3::ZERO, &hit), (0.75, 0.5)));
     let bare = closed_mesh();
     assert!(near(bare.uv(Vec3::ZERO, &hit), (0.25, 0.5)));
+}
+
+/// Algebraic surfaces (`quadric`, `quartic`, `poly`): their own data, the
+/// surface `PolyData::eval`, computed apart from the shape's intersection code.
+mod algebraic {
+    use super::*;
+    use luz_scene::{PolyData, PolyTerm};
+
+    fn data(order: u32, terms: &[([u8; 3], f64)]) -> PolyData {
+        PolyData {
+            order,
+            terms: terms
+                .iter()
+                .map(|&(powers, c)| PolyTerm { powers, c })
+                .collect(),
+            sturm: false,
+        }
+    }
+
+    /// An ellipsoid `(x-0.2)²/1.5² + y²/0.8² + (z+0.1)² = 1`, expanded.
+    fn ellipsoid() -> PolyData {
+        let (a, b) = (1.0 / 2.25, 1.0 / 0.64);
+        data(
+            2,
+            &[
+                ([2, 0, 0], a),
+                ([0, 2, 0], b),
+                ([0, 0, 2], 1.0),
+                ([1, 0, 0], -0.4 * a),
+                ([0, 0, 1], 0.2),
+                ([0, 0, 0], 0.04 * a + 0.01 - 1.0),
+            ],
+        )
+    }
+
+    /// The torus R = 1.5, r = 0.4 about y as a quartic:
+    /// `(x²+y²+z²+R²-r²)² - 4R²(x²+z²)`.
+    fn torus_quartic() -> PolyData {
+        let (r2, a2) = (2.25, 0.16);
+        let k = r2 - a2;
+        // (s + k)² - 4 R² (x² + z²), s = x² + y² + z².
+        let mut t: Vec<([u8; 3], f64)> = Vec::new();
+        for (p, c) in [
+            ([4, 0, 0], 1.0),
+            ([0, 4, 0], 1.0),
+            ([0, 0, 4], 1.0),
+            ([2, 2, 0], 2.0),
+            ([2, 0, 2], 2.0),
+            ([0, 2, 2], 2.0),
+            ([2, 0, 0], 2.0 * k - 4.0 * r2),
+            ([0, 2, 0], 2.0 * k),
+            ([0, 0, 2], 2.0 * k - 4.0 * r2),
+            ([0, 0, 0], k * k),
+        ] {
+            t.push((p, c));
+        }
+        data(4, &t)
+    }
+
+    /// A sextic: the union-like blob `(x²+y²+z²-1)(x²+y²+z²-4)((x-3)²+y²+z²-0.25)`
+    /// has spheres of radius 1 and 2 about the origin and 0.5 about (3,0,0).
+    fn shells() -> PolyData {
+        // Expand numerically through a small polynomial algebra on terms.
+        type P = Vec<([u8; 3], f64)>;
+        fn mul(a: &P, b: &P) -> P {
+            let mut out: P = Vec::new();
+            for (pa, ca) in a {
+                for (pb, cb) in b {
+                    let p = [pa[0] + pb[0], pa[1] + pb[1], pa[2] + pb[2]];
+                    match out.iter_mut().find(|(q, _)| *q == p) {
+                        Some((_, c)) => *c += ca * cb,
+                        None => out.push((p, ca * cb)),
+                    }
+                }
+            }
+            out
+        }
+        let s = |cx: f64, r: f64| -> P {
+            vec![
+                ([2, 0, 0], 1.0),
+                ([0, 2, 0], 1.0),
+                ([0, 0, 2], 1.0),
+                ([1, 0, 0], -2.0 * cx),
+                ([0, 0, 0], cx * cx - r * r),
+            ]
+        };
+        // The sign of the product: inside where an odd number of factors is negative.
+        let p = mul(&mul(&s(0.0, 1.0), &s(0.0, 2.0)), &s(3.0, 0.5));
+        data(6, &p)
+    }
+
+    fn geometry(d: &PolyData) -> Geometry {
+        Geometry::Poly(Box::new(PolyGeometry::new(d).unwrap()))
+    }
+
+    /// Distance to the surface to first order, `|P| / |∇P|`, by central differences.
+    fn distance(d: &PolyData, p: Vec3) -> f64 {
+        let h = 1e-6;
+        let g = Vec3::new(
+            d.eval(p + Vec3::X * h) - d.eval(p - Vec3::X * h),
+            d.eval(p + Vec3::Y * h) - d.eval(p - Vec3::Y * h),
+            d.eval(p + Vec3::Z * h) - d.eval(p - Vec3::Z * h),
+        ) / (2.0 * h);
+        d.eval(p).abs() / g.length().max(1e-300)
+    }
+
+    #[test]
+    fn a_quadric_sphere_has_the_spheres_hits() {
+        let q = geometry(&data(
+            2,
+            &[
+                ([2, 0, 0], 1.0),
+                ([0, 2, 0], 1.0),
+                ([0, 0, 2], 1.0),
+                ([0, 0, 0], -4.0),
+            ],
+        ));
+        let s = Geometry::Sphere {
+            center: Vec3::ZERO,
+            radius: 2.0,
+        };
+        let mut draw = Draw::new(31);
+        for _ in 0..500 {
+            let o = draw.direction() * 5.0;
+            let d = (draw.direction() * 1.5 - o) * (0.3 + draw.f());
+            let (a, b) = (
+                hits_along(&q, &Ray::new(o, d), 0.0),
+                hits_along(&s, &Ray::new(o, d), 0.0),
+            );
+            assert_eq!(a.len(), b.len());
+            for (x, y) in a.iter().zip(&b) {
+                assert!(
+                    (x.t - y.t).abs() < 1e-9 * y.t.max(1.0),
+                    "{} vs {}",
+                    x.t,
+                    y.t
+                );
+            }
+        }
+        assert_eq!(
+            q.bounds(),
+            Bounds3::new(Vec3::splat(-2.0), Vec3::splat(2.0)).union(&q.bounds())
+        );
+    }
+
+    #[test]
+    fn a_quartic_torus_has_the_torus_hits() {
+        let q = geometry(&torus_quartic());
+        let t = torus();
+        let mut draw = Draw::new(32);
+        let mut n = 0;
+        for _ in 0..2000 {
+            let o = draw.direction() * 4.0;
+            let d = draw.in_box(&Bounds3::new(Vec3::splat(-1.9), Vec3::splat(1.9))) - o;
+            let (a, b) = (
+                hits_along(&q, &Ray::new(o, d), 0.0),
+                hits_along(&t, &Ray::new(o, d), 0.0),
+            );
+            // Grazing rays may differ by a double root; count only clear cases.
+            if a.len() != b.len() {
+                let graze = b.iter().chain(&a).any(|h| {
+                    let p = o + d * h.t;
+                    t.normal(p, h).normalize().dot(d.normalize()).abs() < 1e-3
+                });
+                assert!(
+                    graze,
+                    "{} vs {} hits from {o:?} along {d:?}",
+                    a.len(),
+                    b.len()
+                );
+                continue;
+            }
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x.t - y.t).abs() < 1e-7, "{} vs {}", x.t, y.t);
+                let p = o + d * x.t;
+                let (m, k) = (q.normal(p, x).normalize(), t.normal(p, y).normalize());
+                assert!((m - k).length() < 1e-6, "normal {m:?} vs {k:?}");
+            }
+            n += a.len();
+        }
+        assert!(n > 1000, "{n} hits");
+    }
+
+    #[test]
+    fn hits_lie_on_the_surface_and_inside_is_the_parity_of_crossings() {
+        for (name, d) in [
+            ("ellipsoid", ellipsoid()),
+            ("torus", torus_quartic()),
+            ("shells", shells()),
+        ] {
+            let g = geometry(&d);
+            let region = Bounds3::new(Vec3::splat(-3.0), Vec3::new(4.0, 3.0, 3.0));
+            let mut draw = Draw::new(33);
+            let (mut tested, mut inside, mut hits) = (0, 0, 0);
+            for _ in 0..3000 {
+                let p = draw.in_box(&region);
+                let dir = draw.direction();
+                let along = hits_along(&g, &Ray::new(p, dir), 0.0);
+                for h in &along {
+                    let q = p + dir * h.t;
+                    assert!(distance(&d, q) < 1e-7, "{name}: hit {q:?} off the surface");
+                    assert!(g.bounds().contains(q), "{name}: hit outside the bounds");
+                }
+                hits += along.len();
+                if distance(&d, p) < 1e-6 {
+                    continue;
+                }
+                assert_eq!(
+                    g.inside(p),
+                    along.len() % 2 == 1,
+                    "{name}: at {p:?} towards {dir:?}, {} crossings",
+                    along.len()
+                );
+                assert_eq!(g.inside(p), d.eval(p) < 0.0, "{name}");
+                tested += 1;
+                inside += usize::from(g.inside(p));
+            }
+            assert!(
+                tested > 2900 && inside > 30 && hits > 200,
+                "{name}: {tested} {inside} {hits}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_normal_is_the_gradient_and_points_out() {
+        let d = shells();
+        let g = geometry(&d);
+        let mut draw = Draw::new(34);
+        for _ in 0..500 {
+            let o = Vec3::new(1.0, 0.0, 0.0) + draw.direction() * 6.0;
+            let dir = draw.in_box(&Bounds3::new(Vec3::splat(-1.0), Vec3::splat(1.0))) - o;
+            for h in hits_along(&g, &Ray::new(o, dir), 0.0) {
+                let p = o + dir * h.t;
+                let n = g.normal(p, &h).normalize();
+                assert!(
+                    !g.inside(p + n * 1e-5) && g.inside(p - n * 1e-5),
+                    "at {p:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bounds_are_finite_only_for_ellipsoids() {
+        let e = ellipsoid().bounds();
+        let want = Bounds3::new(Vec3::new(-1.3, -0.8, -1.1), Vec3::new(1.7, 0.8, 0.9));
+        assert!(
+            (e.min - want.min).length() < 1e-6 && (e.max - want.max).length() < 1e-6,
+            "{e:?}"
+        );
+        assert!(!torus_quartic().bounds().is_finite());
+        // A hyperboloid and an ellipsoid's outside have no finite bounds.
+        let h = data(
+            2,
+            &[
+                ([2, 0, 0], 1.0),
+                ([0, 2, 0], -1.0),
+                ([0, 0, 2], 1.0),
+                ([0, 0, 0], -1.0),
+            ],
+        );
+        assert!(!h.bounds().is_finite());
+        let mut outside = ellipsoid();
+        outside.terms.iter_mut().for_each(|t| t.c = -t.c);
+        assert!(!outside.bounds().is_finite());
+    }
 }

@@ -46,6 +46,42 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         26,
     ),
+    // objects.rs `parse_poly`: the coefficient count, the order, a polynomial's powers.
+    (
+        "poly_coefficient_count",
+        "poly { 2, <1, 0, 0, 0, 1, 0, 0, 1, 0> }\n",
+        "a poly of order 2 has 10 coefficients, found 9",
+        1,
+        11,
+    ),
+    (
+        "cubic_coefficient_count",
+        "cubic { <1, 2, 3> }\n",
+        "a cubic of order 3 has 20 coefficients, found 3",
+        1,
+        9,
+    ),
+    (
+        "poly_order",
+        "poly { 40, <1, 2, 3> }\n",
+        "a poly's order is a whole number from 2 to 35, found 40",
+        1,
+        8,
+    ),
+    (
+        "polynomial_power",
+        "polynomial { 2, xyz(3, 0, 0): 1 }\n",
+        "a power of a polynomial of order 2 is a whole number from 0 to 2, found 3",
+        1,
+        21,
+    ),
+    (
+        "polynomial_degree",
+        "polynomial { 2, xyz(2, 1, 0): 1 }\n",
+        "a term of degree above the polynomial's order 2",
+        1,
+        17,
+    ),
     // expr.rs `parse_string`: not a string.
     (
         "string_got_float",

@@ -6,6 +6,7 @@ mod common;
 mod error_spans;
 mod includes;
 mod media;
+mod objects;
 mod path;
 mod photons;
 mod radiosity;

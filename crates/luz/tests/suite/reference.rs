@@ -482,7 +482,7 @@ fn flip_pngs(a: impl AsRef<Path>, b: impl AsRef<Path>) -> luz_image::FlipResult 
 
 /// Mean FLIP between POV-Ray's and luz's renders of `body` (a 3.7 scene with
 /// `assumed_gamma 1`) at 96 × 72, both made now in `dir`.
-fn flip_against_povray(povray: &Path, dir: &Path, name: &str, body: &str) -> f32 {
+pub(crate) fn flip_against_povray(povray: &Path, dir: &Path, name: &str, body: &str) -> f32 {
     let scene = dir.join(format!("{name}.pov"));
     std::fs::write(
         &scene,

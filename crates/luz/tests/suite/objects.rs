@@ -1,0 +1,61 @@
+//! POV-Ray's objects beyond the first few, each against POV-Ray 3.7's image of a
+//! small scene that shows it, rendered in the same run (96 × 72, no antialiasing,
+//! mean LDR FLIP). The shapes' own hits, normals, insides and bounds are tested
+//! in `luz-render`'s shape tests.
+
+use crate::common::{povray_binary, scratch};
+use crate::reference::flip_against_povray;
+
+/// Camera, light and floor shared by the object scenes.
+const STAGE: &str = "camera { location <0, 3, -7> look_at <0, 0.3, 0> angle 50 }\n\
+    light_source { <-5, 10, -8> rgb 1 }\n\
+    light_source { <6, 4, -3> rgb 0.4 }\n\
+    plane { y, -1.5 pigment { checker rgb 0.9 rgb 0.4 } }\n";
+
+fn check(name: &str, cases: &[(&str, &str)], bound: f32) {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch(name);
+    let mut worst = Vec::new();
+    for (case, body) in cases {
+        let f = flip_against_povray(&povray, &dir, case, &format!("{STAGE}{body}"));
+        if f > bound {
+            worst.push(format!("{case}: {f:.4}"));
+        }
+    }
+    assert!(worst.is_empty(), "mean FLIP over {bound}: {worst:?}");
+}
+
+/// `quadric`, `cubic`, `quartic`, `poly` and `polynomial`, alone, clipped and in
+/// CSG: an ellipsoid, a clipped paraboloid and hyperboloid, a quartic torus (the
+/// `torus` object's surface), a sextic of three nested shells cut open, a cubic
+/// saddle and a `polynomial` sphere.
+#[test]
+fn algebraic_surfaces_match_povray() {
+    check(
+        "objects-poly",
+        &[
+            (
+                "quadrics",
+                "quadric { <1, 2, 1.5>, <0.4, 0, 0>, <0, 0, 0>, -1 pigment { rgb <1, 0.3, 0.2> } translate <-2.2, 0, 0> }\n\
+                 quadric { <1, 0, 1>, <0, 0, 0>, <0, -1, 0>, 0 clipped_by { box { -1.2, 1.2 } } pigment { rgb <0.2, 0.5, 1> } }\n\
+                 intersection { quadric { <1, -1, 1>, <0, 0, 0>, <0, 0, 0>, -0.1 } box { -1, 1 } pigment { rgb <0.3, 1, 0.3> } translate <2.2, 0, 0> }\n",
+            ),
+            (
+                "quartic_torus",
+                "quartic { <1, 0, 0, 0, 2, 0, 0, 2, 0, -2.72, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 2, 0, 1.28, 0, 0, 0, 0, 1, 0, -2.72, 0, 0.4096>\n\
+                   sturm pigment { rgb <1, 0.8, 0.2> } rotate <-60, 20, 0> }\n",
+            ),
+            (
+                "shells_and_cubic",
+                "difference { polynomial { 4, xyz(4,0,0): 1, xyz(0,4,0): 1, xyz(0,0,4): 1, xyz(2,2,0): 2, xyz(2,0,2): 2, xyz(0,2,2): 2,\n\
+                   xyz(2,0,0): -5, xyz(0,2,0): -5, xyz(0,0,2): -5, xyz(0,0,0): 4 }\n\
+                   box { <-3, 0, -3>, <0, 3, 0> } pigment { rgb <0.9, 0.4, 0.9> } translate <-1.5, 0, 0> }\n\
+                 cubic { <0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, -1, 0, 0> clipped_by { sphere { 0, 1.3 } }\n\
+                   pigment { rgb <0.2, 0.9, 0.9> } translate <1.8, 0, 0> }\n",
+            ),
+        ],
+        0.02,
+    );
+}
