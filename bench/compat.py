@@ -65,13 +65,13 @@ def last_error(log):
 
 def luz(scene, out, args):
     cmd = [str(args.luz), "render", scene.name, "--width", "320", "--height", "240",
-           "--output", str(out), "--threads", "1", "--quiet", "--include-path", args.include]
+           "--output", str(out), "--threads", "1", "--include-path", args.include]
     rc, log, secs = run(cmd, scene.parent, args.timeout)
     warnings = []
     for l in log.splitlines():
         m = re.search(r"warning: (.*)", l)
         if m:
-            w = re.sub(r"^[^:]*:\d+:\d+: ", "", m.group(1)).strip()
+            w = re.sub(r" \(\d+ times in all\)", "", m.group(1)).strip()
             if w not in warnings:
                 warnings.append(w)
     if rc == 0 and out.exists():

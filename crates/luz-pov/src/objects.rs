@@ -97,6 +97,7 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
             .fold(Bounds3::EMPTY, |b, p| b.include(*p)),
         Shape::Mesh(m) => m.vertices.iter().fold(Bounds3::EMPTY, |b, p| b.include(*p)),
         Shape::Poly(p) => p.bounds(),
+        Shape::Superellipsoid { .. } => Bounds3::new(Vec3::splat(-1.0), Vec3::splat(1.0)),
         Shape::Csg {
             operation,
             children,
@@ -135,6 +136,7 @@ fn shape_keyword(k: &str) -> bool {
     matches!(
         k,
         "sphere"
+            | "superellipsoid"
             | "quadric"
             | "cubic"
             | "quartic"
@@ -169,7 +171,6 @@ pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
             | "lathe"
             | "sor"
             | "prism"
-            | "superellipsoid"
             | "height_field"
             | "text"
             | "julia_fractal"
@@ -315,6 +316,17 @@ impl Parser {
             }
             "polygon" => self.parse_polygon(span)?,
             "quadric" | "poly" | "cubic" | "quartic" | "polynomial" => self.parse_poly(&k, span)?,
+            "superellipsoid" => {
+                let sp = self.peek_token()?.span;
+                let (e, n) = self.parse_uv()?;
+                if !(e > 0.0 && n > 0.0 && e.is_finite() && n.is_finite()) {
+                    return Err(self.error_at(
+                        sp,
+                        format!("a superellipsoid's exponents must be positive, found <{e}, {n}>"),
+                    ));
+                }
+                new_obj(Shape::Superellipsoid { e, n })
+            }
             "triangle" | "smooth_triangle" => {
                 let mut m = MeshData::default();
                 self.parse_triangle_into(&*k == "smooth_triangle", &mut m)?;

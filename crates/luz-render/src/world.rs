@@ -1308,6 +1308,7 @@ fn build_geometry(
         },
         Shape::Polygon { loops } => Geometry::Polygon(Box::new(PolygonGeometry::new(loops)?)),
         Shape::Poly(p) => Geometry::Poly(Box::new(crate::shapes::PolyGeometry::new(p)?)),
+        Shape::Superellipsoid { e, n } => Geometry::Superellipsoid { e: *e, n: *n },
         Shape::Mesh(m) => {
             if m.triangles.is_empty() {
                 return None;

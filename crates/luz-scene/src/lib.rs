@@ -703,6 +703,13 @@ pub enum Shape {
     Mesh(Arc<MeshData>),
     /// An algebraic surface: `quadric`, `cubic`, `quartic`, `poly`, `polynomial`.
     Poly(Arc<PolyData>),
+    /// `superellipsoid { <e, n> }`: `(|x|^(2/e) + |y|^(2/e))^(e/n) + |z|^(2/n) = 1`.
+    Superellipsoid {
+        /// East-west exponent (the xy cross-section).
+        e: f64,
+        /// North-south exponent.
+        n: f64,
+    },
     /// CSG of child objects.
     Csg {
         /// The operation.

@@ -37,7 +37,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("object", "lathe", Missing, "lathe { linear_spline 3, <0, 0>, <1, 1>, <0, 2> }", ""),
     ("object", "sor", Missing, "sor { 4, <0, 0>, <1, 0>, <1, 1>, <0, 1> }", ""),
     ("object", "prism", Missing, "prism { 0, 1, 3, <0, 0>, <1, 0>, <0, 1> }", ""),
-    ("object", "superellipsoid", Missing, "superellipsoid { <1, 1> }", ""),
+    ("object", "superellipsoid", Supported, "superellipsoid { <1, 1> }", "POV-Ray's method: the ray cut at the nine planes of symmetry, sign changes bisected, dips searched"),
     ("object", "height_field", Missing, "height_field { function 8, 8 { x } }", ""),
     ("object", "text", Missing, "text { ttf \"timrom.ttf\" \"a\" 1, 0 }", ""),
     ("object", "julia_fractal", Missing, "julia_fractal { <0, 0, 0, 0> }", ""),

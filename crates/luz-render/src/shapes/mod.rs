@@ -4,7 +4,7 @@
 //! Rays are not normalised, so `t` is the same in object and world space.
 //!
 //! Each shape lives in its own file (`sphere.rs`, `plane.rs`, `box_shape.rs`,
-//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`) and implements
+//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`) and implements
 //! the private `Surface` contract; [`Geometry`] is the enum the world stores,
 //! and its methods only dispatch to the shape's implementation.
 
@@ -20,6 +20,7 @@ mod plane;
 mod poly;
 mod polygon;
 mod sphere;
+mod superellipsoid;
 mod torus;
 
 pub use mesh::MeshGeometry;
@@ -31,6 +32,7 @@ use cone::Cone;
 use disc::Disc;
 use plane::Plane;
 use sphere::Sphere;
+use superellipsoid::Superellipsoid;
 use torus::Torus;
 
 /// Relative tolerance for self-intersection on leaving a surface.
@@ -110,6 +112,13 @@ pub enum Geometry {
     Mesh(Arc<MeshGeometry>),
     /// Algebraic surface (quadric, cubic, quartic, poly).
     Poly(Box<PolyGeometry>),
+    /// Superellipsoid in the box [-1, 1]³.
+    Superellipsoid {
+        /// East-west exponent.
+        e: f64,
+        /// North-south exponent.
+        n: f64,
+    },
 }
 
 /// Where intersections go: a list (for CSG) or a nearest-hit keeper.
@@ -191,6 +200,7 @@ enum View<'a> {
     Polygon(&'a PolygonGeometry),
     Mesh(&'a MeshGeometry),
     Poly(&'a PolyGeometry),
+    Superellipsoid(Superellipsoid<'a>),
 }
 
 impl Geometry {
@@ -231,6 +241,7 @@ impl Geometry {
             Geometry::Polygon(p) => View::Polygon(p),
             Geometry::Mesh(m) => View::Mesh(m),
             Geometry::Poly(p) => View::Poly(p),
+            Geometry::Superellipsoid { e, n } => View::Superellipsoid(Superellipsoid { e, n }),
         }
     }
 
@@ -246,6 +257,7 @@ impl Geometry {
             View::Polygon(s) => s.bounds(),
             View::Mesh(s) => s.bounds(),
             View::Poly(s) => s.bounds(),
+            View::Superellipsoid(s) => s.bounds(),
         }
     }
 
@@ -261,6 +273,7 @@ impl Geometry {
             View::Polygon(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Mesh(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Poly(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Superellipsoid(s) => s.all_hits(ray, t_min, t_max, hits),
         }
     }
 
@@ -288,6 +301,7 @@ impl Geometry {
             View::Polygon(s) => s.inside(p),
             View::Mesh(s) => s.inside(p),
             View::Poly(s) => s.inside(p),
+            View::Superellipsoid(s) => s.inside(p),
         }
     }
 
@@ -303,6 +317,7 @@ impl Geometry {
             View::Polygon(s) => Surface::normal(s, p, hit),
             View::Mesh(s) => Surface::normal(s, p, hit),
             View::Poly(s) => Surface::normal(s, p, hit),
+            View::Superellipsoid(s) => s.normal(p, hit),
         }
     }
 }
@@ -323,6 +338,7 @@ impl Geometry {
             View::Polygon(s) => s.area(),
             View::Mesh(s) => s.area(),
             View::Poly(s) => s.area(),
+            View::Superellipsoid(s) => s.area(),
         }
     }
 
@@ -341,6 +357,7 @@ impl Geometry {
             View::Polygon(s) => s.flat_triangles(),
             View::Mesh(s) => s.flat_triangles(),
             View::Poly(s) => s.flat_triangles(),
+            View::Superellipsoid(s) => s.flat_triangles(),
         }
     }
 
@@ -361,6 +378,7 @@ impl Geometry {
             View::Polygon(s) => s.sample_curved(u),
             View::Mesh(s) => s.sample_curved(u),
             View::Poly(s) => s.sample_curved(u),
+            View::Superellipsoid(s) => s.sample_curved(u),
         }
     }
 
@@ -378,6 +396,7 @@ impl Geometry {
             View::Polygon(s) => s.sampled_normal(p),
             View::Mesh(s) => s.sampled_normal(p),
             View::Poly(s) => s.sampled_normal(p),
+            View::Superellipsoid(s) => s.sampled_normal(p),
         }
     }
 }
@@ -401,6 +420,7 @@ impl Geometry {
             View::Polygon(s) => s.uv(p, hit),
             View::Mesh(s) => s.uv(p, hit),
             View::Poly(s) => s.uv(p, hit),
+            View::Superellipsoid(s) => s.uv(p, hit),
         }
     }
 
@@ -423,6 +443,7 @@ impl Geometry {
             View::Polygon(s) => s.tessellate(size),
             View::Mesh(s) => s.tessellate(size),
             View::Poly(s) => s.tessellate(size),
+            View::Superellipsoid(s) => s.tessellate(size),
         }
     }
 }

@@ -466,7 +466,9 @@ fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
             .iter()
             .map(|t| triangle_distance(p, t))
             .fold(f64::INFINITY, f64::min),
-        Geometry::Poly(_) => unreachable!("algebraic surfaces have their own tests"),
+        Geometry::Poly(_) | Geometry::Superellipsoid { .. } => {
+            unreachable!("implicit surfaces have their own tests")
+        }
     }
 }
 
@@ -810,7 +812,9 @@ fn binning(g: &Geometry) -> Binning<'_> {
                 .collect(),
             bin: Box::new(|_, _, tri| tri as usize),
         },
-        Geometry::Plane { .. } | Geometry::Poly(_) => unreachable!("no sampler"),
+        Geometry::Plane { .. } | Geometry::Poly(_) | Geometry::Superellipsoid { .. } => {
+            unreachable!("no sampler")
+        }
     }
 }
 
@@ -1423,5 +1427,111 @@ mod algebraic {
         let mut outside = ellipsoid();
         outside.terms.iter_mut().for_each(|t| t.c = -t.c);
         assert!(!outside.bounds().is_finite());
+    }
+}
+
+/// Superellipsoids: rounded boxes, cylinders, octahedra and stars.
+mod superellipsoids {
+    use super::*;
+
+    const SHAPES: [(f64, f64); 5] = [(0.25, 0.25), (1.0, 0.2), (2.5, 2.5), (0.5, 1.0), (1.0, 1.0)];
+
+    /// The classic implicit form, computed here apart from the shape's code.
+    fn classic(e: f64, n: f64, p: Vec3) -> f64 {
+        (p.x.abs().powf(2.0 / e) + p.y.abs().powf(2.0 / e)).powf(e / n) + p.z.abs().powf(2.0 / n)
+            - 1.0
+    }
+
+    #[test]
+    fn the_unit_sphere_case_has_the_spheres_hits() {
+        let g = Geometry::Superellipsoid { e: 1.0, n: 1.0 };
+        let s = Geometry::Sphere {
+            center: Vec3::ZERO,
+            radius: 1.0,
+        };
+        let mut draw = Draw::new(41);
+        for _ in 0..500 {
+            let o = draw.direction() * 3.0;
+            let d = draw.in_box(&Bounds3::new(Vec3::splat(-0.9), Vec3::splat(0.9))) - o;
+            let (a, b) = (
+                hits_along(&g, &Ray::new(o, d), 0.0),
+                hits_along(&s, &Ray::new(o, d), 0.0),
+            );
+            assert_eq!(a.len(), b.len());
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x.t - y.t).abs() < 1e-9, "{} vs {}", x.t, y.t);
+                let p = o + d * x.t;
+                assert!((g.normal(p, x).normalize() - p.normalize()).length() < 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn hits_normals_and_inside_agree_with_the_implicit_form() {
+        for (e, n) in SHAPES {
+            let g = Geometry::Superellipsoid { e, n };
+            let mut draw = Draw::new(42);
+            let region = Bounds3::new(Vec3::splat(-1.3), Vec3::splat(1.3));
+            let (mut tested, mut inside, mut hits) = (0, 0, 0);
+            for _ in 0..3000 {
+                let p = draw.in_box(&region);
+                let dir = draw.direction();
+                let along = hits_along(&g, &Ray::new(p, dir), 0.0);
+                for h in &along {
+                    let q = p + dir * h.t;
+                    // On the surface: the function changes sign across it.
+                    let m = g.normal(q, h).normalize();
+                    assert!(
+                        classic(e, n, q - m * 1e-6) < 0.0 && classic(e, n, q + m * 1e-6) > 0.0,
+                        "<{e}, {n}>: hit {q:?} with normal {m:?} is not on the surface, or the normal points in"
+                    );
+                    assert!(g.bounds().contains(q * (1.0 - 1e-12)));
+                }
+                hits += along.len();
+                if classic(e, n, p).abs() < 1e-6 {
+                    continue;
+                }
+                assert_eq!(g.inside(p), classic(e, n, p) < 0.0, "<{e}, {n}> at {p:?}");
+                // A ray can graze an edge and miss a crossing pair; parity holds elsewhere.
+                if g.inside(p) != (along.len() % 2 == 1) {
+                    continue;
+                }
+                tested += 1;
+                inside += usize::from(g.inside(p));
+            }
+            assert!(
+                tested > 2950 && inside > 100 && hits > 500,
+                "<{e}, {n}>: {tested} {inside} {hits}"
+            );
+        }
+    }
+
+    #[test]
+    fn tessellations_and_uv_lie_on_the_surface() {
+        for (e, n) in SHAPES {
+            let g = Geometry::Superellipsoid { e, n };
+            let tris = g.tessellate(0.1);
+            assert!(tris.len() > 500, "<{e}, {n}>: {} triangles", tris.len());
+            for t in &tris {
+                for p in t {
+                    assert!(classic(e, n, *p).abs() < 1e-9, "<{e}, {n}>: vertex {p:?}");
+                }
+            }
+            // Closed and outward: the signed volume is positive and near the shape's.
+            let v = signed_volume(&tris);
+            assert!(v > 0.0 && v <= 8.0, "<{e}, {n}>: volume {v}");
+            let mut draw = Draw::new(43);
+            for _ in 0..200 {
+                let o = draw.direction() * 3.0;
+                let d = -o + draw.direction() * 0.3;
+                for h in hits_along(&g, &Ray::new(o, d), 0.0) {
+                    let (u, v) = g.uv(o + d * h.t, &h);
+                    assert!(
+                        (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v),
+                        "uv {u} {v}"
+                    );
+                }
+            }
+        }
     }
 }

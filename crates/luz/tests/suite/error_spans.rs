@@ -82,6 +82,14 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         17,
     ),
+    // objects.rs: a superellipsoid's exponents.
+    (
+        "superellipsoid_exponent",
+        "superellipsoid { <0, 1> }\n",
+        "a superellipsoid's exponents must be positive, found <0, 1>",
+        1,
+        18,
+    ),
     // expr.rs `parse_string`: not a string.
     (
         "string_got_float",

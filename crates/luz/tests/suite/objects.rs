@@ -59,3 +59,20 @@ fn algebraic_surfaces_match_povray() {
         0.02,
     );
 }
+
+/// `superellipsoid`: a rounded box, a cylinder, a star and one cut by CSG
+/// (measured 0.0012 at 320 × 240).
+#[test]
+fn superellipsoids_match_povray() {
+    check(
+        "objects-superellipsoid",
+        &[(
+            "superellipsoids",
+            "superellipsoid { <0.25, 0.25> pigment { rgb <1, 0.3, 0.2> } scale 0.8 rotate <20, 30, 0> translate <-2.2, 0, 0> }\n\
+             superellipsoid { <1, 0.2> pigment { rgb <0.2, 0.5, 1> } scale 0.8 rotate <-70, 0, 0> }\n\
+             superellipsoid { <2.5, 2.5> pigment { rgb <0.3, 1, 0.3> } rotate <10, 40, 0> translate <2.2, 0, 0> }\n\
+             difference { superellipsoid { <0.5, 1> } sphere { <0, 0, -1>, 0.7 } pigment { rgb <1, 0.9, 0.3> } scale 0.7 translate <0, -0.7, -2.5> }\n",
+        )],
+        0.02,
+    );
+}
