@@ -18,6 +18,7 @@ mod objects;
 mod parser;
 mod scene;
 pub mod source;
+mod text;
 mod textures;
 mod value;
 

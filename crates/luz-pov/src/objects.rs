@@ -98,6 +98,7 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
         Shape::Mesh(m) => m.vertices.iter().fold(Bounds3::EMPTY, |b, p| b.include(*p)),
         Shape::Poly(p) => p.bounds(),
         Shape::Superellipsoid { .. } => Bounds3::new(Vec3::splat(-1.0), Vec3::splat(1.0)),
+        Shape::Sweep(d) => d.bounds(),
         Shape::Csg {
             operation,
             children,
@@ -136,6 +137,7 @@ fn shape_keyword(k: &str) -> bool {
     matches!(
         k,
         "sphere"
+            | "text"
             | "superellipsoid"
             | "quadric"
             | "cubic"
@@ -172,7 +174,6 @@ pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
             | "sor"
             | "prism"
             | "height_field"
-            | "text"
             | "julia_fractal"
             | "isosurface"
             | "parametric"
@@ -278,9 +279,14 @@ impl Parser {
                     (br, cap, cr)
                 };
                 if (cap - base).length() == 0.0 {
-                    return Err(
-                        self.error_at(span, format!("a {k}'s base and cap are the same point"))
+                    // POV-Ray warns of a degenerate object and leaves it out.
+                    self.warn_once(
+                        span,
+                        format!("a degenerate {k} (its base and cap are the same point) is left out, as POV-Ray does"),
                     );
+                    let mut obj = new_obj(Shape::Empty);
+                    self.parse_object_modifiers(&mut obj, &k)?;
+                    return Ok(obj);
                 }
                 new_obj(Shape::Cone {
                     base,
@@ -316,6 +322,7 @@ impl Parser {
             }
             "polygon" => self.parse_polygon(span)?,
             "quadric" | "poly" | "cubic" | "quartic" | "polynomial" => self.parse_poly(&k, span)?,
+            "text" => new_obj(self.parse_text(span)?),
             "superellipsoid" => {
                 let sp = self.peek_token()?.span;
                 let (e, n) = self.parse_uv()?;

@@ -181,6 +181,8 @@ pub struct Parser {
     /// Images already read, by file and gamma: a scene that maps one image many
     /// times reads it once.
     pub(crate) images: HashMap<(PathBuf, u64), std::sync::Arc<luz_scene::Image>>,
+    /// Font files read for `text`, by path.
+    pub(crate) fonts: HashMap<PathBuf, std::sync::Arc<Vec<u8>>>,
     /// How many more times each warning given once came up.
     pub(crate) repeats: HashMap<String, u32>,
     /// The identifier an include file is declaring now: warnings about what it
@@ -257,6 +259,7 @@ impl Parser {
             noise_generator: None,
             assumed_gamma: None,
             images: HashMap::new(),
+            fonts: HashMap::new(),
             repeats: HashMap::new(),
             deferring: None,
             deferring_all: false,
@@ -1689,8 +1692,15 @@ impl Parser {
         if self.options.read_anywhere || path.starts_with(BUNDLED_PREFIX) {
             return Ok(Some(path));
         }
-        let inside = std::fs::canonicalize(&path)
-            .is_ok_and(|c| self.read_roots.iter().any(|r| c.starts_with(r)));
+        let under = |c: &Path| self.read_roots.iter().any(|r| c.starts_with(r));
+        // The file itself, or a link to it that sits in an allowed folder (as
+        // Debian links POV-Ray's fonts into its include folder).
+        let inside = std::fs::canonicalize(&path).is_ok_and(|c| under(&c))
+            || (path.is_symlink()
+                && path
+                    .parent()
+                    .and_then(|d| std::fs::canonicalize(d).ok())
+                    .is_some_and(|d| under(&d)));
         if !inside {
             return Err(self.error_at(
                 span,

@@ -1309,6 +1309,7 @@ fn build_geometry(
         Shape::Polygon { loops } => Geometry::Polygon(Box::new(PolygonGeometry::new(loops)?)),
         Shape::Poly(p) => Geometry::Poly(Box::new(crate::shapes::PolyGeometry::new(p)?)),
         Shape::Superellipsoid { e, n } => Geometry::Superellipsoid { e: *e, n: *n },
+        Shape::Sweep(d) => Geometry::Sweep(Box::new(crate::shapes::SweepGeometry::new(d)?)),
         Shape::Mesh(m) => {
             if m.triangles.is_empty() {
                 return None;

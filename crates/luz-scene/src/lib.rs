@@ -615,6 +615,119 @@ impl PolyData {
     }
 }
 
+/// A plane curve `(x(s), y(s))`, `s` in [0, 1], each coordinate a polynomial
+/// of degree at most 3 with its coefficients lowest power first.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Curve2 {
+    /// x(s) = x[0] + x[1] s + x[2] s² + x[3] s³.
+    pub x: [f64; 4],
+    /// y(s), likewise.
+    pub y: [f64; 4],
+}
+
+impl Curve2 {
+    /// The segment from `a` to `b`.
+    pub fn line(a: (f64, f64), b: (f64, f64)) -> Curve2 {
+        Curve2 {
+            x: [a.0, b.0 - a.0, 0.0, 0.0],
+            y: [a.1, b.1 - a.1, 0.0, 0.0],
+        }
+    }
+    /// The quadratic Bézier curve with control points `a`, `c`, `b`.
+    pub fn quad(a: (f64, f64), c: (f64, f64), b: (f64, f64)) -> Curve2 {
+        let q = |a: f64, c: f64, b: f64| [a, 2.0 * (c - a), a - 2.0 * c + b, 0.0];
+        Curve2 {
+            x: q(a.0, c.0, b.0),
+            y: q(a.1, c.1, b.1),
+        }
+    }
+    /// The cubic Bézier curve with control points `a`, `c1`, `c2`, `b`.
+    pub fn cubic(a: (f64, f64), c1: (f64, f64), c2: (f64, f64), b: (f64, f64)) -> Curve2 {
+        let q = |a: f64, c: f64, d: f64, b: f64| {
+            [
+                a,
+                3.0 * (c - a),
+                3.0 * (a - 2.0 * c + d),
+                b - a + 3.0 * (c - d),
+            ]
+        };
+        Curve2 {
+            x: q(a.0, c1.0, c2.0, b.0),
+            y: q(a.1, c1.1, c2.1, b.1),
+        }
+    }
+    /// The point at `s`.
+    pub fn at(&self, s: f64) -> (f64, f64) {
+        let e = |c: &[f64; 4]| ((c[3] * s + c[2]) * s + c[1]) * s + c[0];
+        (e(&self.x), e(&self.y))
+    }
+}
+
+/// The least and greatest of `c(s)` over [0, 1] (a cubic, lowest power first):
+/// at the ends and where the derivative vanishes.
+pub fn extent(c: &[f64; 4]) -> (f64, f64) {
+    let e = |s: f64| ((c[3] * s + c[2]) * s + c[1]) * s + c[0];
+    let (mut lo, mut hi) = (e(0.0).min(e(1.0)), e(0.0).max(e(1.0)));
+    if let Some((a, b)) = luz_math::solve_quadratic(3.0 * c[3], 2.0 * c[2], c[1]) {
+        for s in [a, b] {
+            if s > 0.0 && s < 1.0 {
+                lo = lo.min(e(s));
+                hi = hi.max(e(s));
+            }
+        }
+    }
+    (lo, hi)
+}
+
+/// A region of the plane bounded by closed contours, filled by the even-odd
+/// rule (one glyph of a `text`, or a `prism`'s outline).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Region2 {
+    /// Closed contours, each a chain of curves end to start.
+    pub contours: Vec<Vec<Curve2>>,
+}
+
+/// Plane regions swept straight along an axis between two heights: `text`
+/// (glyphs in the xy plane, swept along z) and linear `prism`s (outlines in
+/// the xz plane, swept along y).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepData {
+    /// The regions (their union is the shape).
+    pub regions: Vec<Region2>,
+    /// Sweep axis: 2 for z (plane coordinates x, y), 1 for y (plane x, z).
+    pub axis: u8,
+    /// Lower and upper heights along the axis.
+    pub heights: (f64, f64),
+}
+
+impl SweepData {
+    /// Object-space bounds: the curves' control hulls over the heights.
+    pub fn bounds(&self) -> Bounds3 {
+        let (mut lo, mut hi) = (
+            (f64::INFINITY, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        );
+        for c in self
+            .regions
+            .iter()
+            .flat_map(|r| r.contours.iter().flatten())
+        {
+            let ((x0, x1), (y0, y1)) = (extent(&c.x), extent(&c.y));
+            lo = (lo.0.min(x0), lo.1.min(y0));
+            hi = (hi.0.max(x1), hi.1.max(y1));
+        }
+        if lo.0 > hi.0 {
+            return Bounds3::EMPTY;
+        }
+        let (h0, h1) = self.heights;
+        if self.axis == 1 {
+            Bounds3::new(Vec3::new(lo.0, h0, lo.1), Vec3::new(hi.0, h1, hi.1))
+        } else {
+            Bounds3::new(Vec3::new(lo.0, lo.1, h0), Vec3::new(hi.0, hi.1, h1))
+        }
+    }
+}
+
 /// Triangle mesh data shared between instances.
 #[derive(Clone, Debug, Default)]
 pub struct MeshData {
@@ -703,6 +816,8 @@ pub enum Shape {
     Mesh(Arc<MeshData>),
     /// An algebraic surface: `quadric`, `cubic`, `quartic`, `poly`, `polynomial`.
     Poly(Arc<PolyData>),
+    /// Plane regions swept along an axis: `text`, linear `prism`.
+    Sweep(Arc<SweepData>),
     /// `superellipsoid { <e, n> }`: `(|x|^(2/e) + |y|^(2/e))^(e/n) + |z|^(2/n) = 1`.
     Superellipsoid {
         /// East-west exponent (the xy cross-section).

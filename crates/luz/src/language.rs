@@ -39,7 +39,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("object", "prism", Missing, "prism { 0, 1, 3, <0, 0>, <1, 0>, <0, 1> }", ""),
     ("object", "superellipsoid", Supported, "superellipsoid { <1, 1> }", "POV-Ray's method: the ray cut at the nine planes of symmetry, sign changes bisected, dips searched"),
     ("object", "height_field", Missing, "height_field { function 8, 8 { x } }", ""),
-    ("object", "text", Missing, "text { ttf \"timrom.ttf\" \"a\" 1, 0 }", ""),
+    ("object", "text", Supported, "text { ttf \"timrom.ttf\" \"a\" 1, 0 }", "TrueType glyphs (quadratic and cubic outlines) laid out by POV-Ray's rules: advances, side bearings, `kern` pairs, the offset; `internal` fonts are not bundled"),
     ("object", "julia_fractal", Missing, "julia_fractal { <0, 0, 0, 0> }", ""),
     ("object", "isosurface", Missing, "isosurface { function { x } }", ""),
     ("object", "parametric", Missing, "parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> }", ""),

@@ -4,7 +4,7 @@
 //! Rays are not normalised, so `t` is the same in object and world space.
 //!
 //! Each shape lives in its own file (`sphere.rs`, `plane.rs`, `box_shape.rs`,
-//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`) and implements
+//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`, `sweep.rs`) and implements
 //! the private `Surface` contract; [`Geometry`] is the enum the world stores,
 //! and its methods only dispatch to the shape's implementation.
 
@@ -21,11 +21,13 @@ mod poly;
 mod polygon;
 mod sphere;
 mod superellipsoid;
+mod sweep;
 mod torus;
 
 pub use mesh::MeshGeometry;
 pub use poly::PolyGeometry;
 pub use polygon::{polygon_contains, polygon_triangles, PolygonGeometry};
+pub use sweep::SweepGeometry;
 
 use box_shape::Cuboid;
 use cone::Cone;
@@ -112,6 +114,8 @@ pub enum Geometry {
     Mesh(Arc<MeshGeometry>),
     /// Algebraic surface (quadric, cubic, quartic, poly).
     Poly(Box<PolyGeometry>),
+    /// Plane regions swept along an axis (text, linear prisms).
+    Sweep(Box<SweepGeometry>),
     /// Superellipsoid in the box [-1, 1]³.
     Superellipsoid {
         /// East-west exponent.
@@ -201,6 +205,7 @@ enum View<'a> {
     Mesh(&'a MeshGeometry),
     Poly(&'a PolyGeometry),
     Superellipsoid(Superellipsoid<'a>),
+    Sweep(&'a SweepGeometry),
 }
 
 impl Geometry {
@@ -241,6 +246,7 @@ impl Geometry {
             Geometry::Polygon(p) => View::Polygon(p),
             Geometry::Mesh(m) => View::Mesh(m),
             Geometry::Poly(p) => View::Poly(p),
+            Geometry::Sweep(p) => View::Sweep(p),
             Geometry::Superellipsoid { e, n } => View::Superellipsoid(Superellipsoid { e, n }),
         }
     }
@@ -257,6 +263,7 @@ impl Geometry {
             View::Polygon(s) => s.bounds(),
             View::Mesh(s) => s.bounds(),
             View::Poly(s) => s.bounds(),
+            View::Sweep(s) => s.bounds(),
             View::Superellipsoid(s) => s.bounds(),
         }
     }
@@ -273,6 +280,7 @@ impl Geometry {
             View::Polygon(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Mesh(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Poly(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Sweep(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Superellipsoid(s) => s.all_hits(ray, t_min, t_max, hits),
         }
     }
@@ -301,6 +309,7 @@ impl Geometry {
             View::Polygon(s) => s.inside(p),
             View::Mesh(s) => s.inside(p),
             View::Poly(s) => s.inside(p),
+            View::Sweep(s) => s.inside(p),
             View::Superellipsoid(s) => s.inside(p),
         }
     }
@@ -317,6 +326,7 @@ impl Geometry {
             View::Polygon(s) => Surface::normal(s, p, hit),
             View::Mesh(s) => Surface::normal(s, p, hit),
             View::Poly(s) => Surface::normal(s, p, hit),
+            View::Sweep(s) => Surface::normal(s, p, hit),
             View::Superellipsoid(s) => s.normal(p, hit),
         }
     }
@@ -338,6 +348,7 @@ impl Geometry {
             View::Polygon(s) => s.area(),
             View::Mesh(s) => s.area(),
             View::Poly(s) => s.area(),
+            View::Sweep(s) => s.area(),
             View::Superellipsoid(s) => s.area(),
         }
     }
@@ -357,6 +368,7 @@ impl Geometry {
             View::Polygon(s) => s.flat_triangles(),
             View::Mesh(s) => s.flat_triangles(),
             View::Poly(s) => s.flat_triangles(),
+            View::Sweep(s) => s.flat_triangles(),
             View::Superellipsoid(s) => s.flat_triangles(),
         }
     }
@@ -378,6 +390,7 @@ impl Geometry {
             View::Polygon(s) => s.sample_curved(u),
             View::Mesh(s) => s.sample_curved(u),
             View::Poly(s) => s.sample_curved(u),
+            View::Sweep(s) => s.sample_curved(u),
             View::Superellipsoid(s) => s.sample_curved(u),
         }
     }
@@ -396,6 +409,7 @@ impl Geometry {
             View::Polygon(s) => s.sampled_normal(p),
             View::Mesh(s) => s.sampled_normal(p),
             View::Poly(s) => s.sampled_normal(p),
+            View::Sweep(s) => s.sampled_normal(p),
             View::Superellipsoid(s) => s.sampled_normal(p),
         }
     }
@@ -420,6 +434,7 @@ impl Geometry {
             View::Polygon(s) => s.uv(p, hit),
             View::Mesh(s) => s.uv(p, hit),
             View::Poly(s) => s.uv(p, hit),
+            View::Sweep(s) => s.uv(p, hit),
             View::Superellipsoid(s) => s.uv(p, hit),
         }
     }
@@ -443,6 +458,7 @@ impl Geometry {
             View::Polygon(s) => s.tessellate(size),
             View::Mesh(s) => s.tessellate(size),
             View::Poly(s) => s.tessellate(size),
+            View::Sweep(s) => s.tessellate(size),
             View::Superellipsoid(s) => s.tessellate(size),
         }
     }

@@ -466,8 +466,8 @@ fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
             .iter()
             .map(|t| triangle_distance(p, t))
             .fold(f64::INFINITY, f64::min),
-        Geometry::Poly(_) | Geometry::Superellipsoid { .. } => {
-            unreachable!("implicit surfaces have their own tests")
+        Geometry::Poly(_) | Geometry::Superellipsoid { .. } | Geometry::Sweep(_) => {
+            unreachable!("these surfaces have their own tests")
         }
     }
 }
@@ -812,7 +812,10 @@ fn binning(g: &Geometry) -> Binning<'_> {
                 .collect(),
             bin: Box::new(|_, _, tri| tri as usize),
         },
-        Geometry::Plane { .. } | Geometry::Poly(_) | Geometry::Superellipsoid { .. } => {
+        Geometry::Plane { .. }
+        | Geometry::Poly(_)
+        | Geometry::Superellipsoid { .. }
+        | Geometry::Sweep(_) => {
             unreachable!("no sampler")
         }
     }
@@ -1533,5 +1536,192 @@ mod superellipsoids {
                 }
             }
         }
+    }
+}
+
+/// Sweeps (`text`, linear `prism`): a square with a square hole, and a disc
+/// of quadratic and cubic Bézier arcs, swept along z and along y.
+mod sweeps {
+    use super::*;
+    use luz_scene::{Curve2, Region2, SweepData};
+
+    fn square(c: (f64, f64), h: f64, ccw: bool) -> Vec<Curve2> {
+        let mut p = [
+            (c.0 - h, c.1 - h),
+            (c.0 + h, c.1 - h),
+            (c.0 + h, c.1 + h),
+            (c.0 - h, c.1 + h),
+        ];
+        if !ccw {
+            p.reverse();
+        }
+        (0..4).map(|i| Curve2::line(p[i], p[(i + 1) % 4])).collect()
+    }
+
+    /// A circle about `c` from four cubic arcs (clockwise when `cw`).
+    fn circle(c: (f64, f64), r: f64, cw: bool) -> Vec<Curve2> {
+        let k = 0.552_284_749_8 * r;
+        let turn = if cw { -1.0 } else { 1.0 };
+        let at = |i: usize| {
+            let a = turn * std::f64::consts::FRAC_PI_2 * i as f64;
+            let (s, co) = a.sin_cos();
+            ((r * co, r * s), (-s * k * turn, co * k * turn))
+        };
+        (0..4)
+            .map(|i| {
+                let ((ax, ay), (tax, tay)) = at(i);
+                let ((bx, by), (tbx, tby)) = at(i + 1);
+                Curve2::cubic(
+                    (c.0 + ax, c.1 + ay),
+                    (c.0 + ax + tax, c.1 + ay + tay),
+                    (c.0 + bx - tbx, c.1 + by - tby),
+                    (c.0 + bx, c.1 + by),
+                )
+            })
+            .collect()
+    }
+
+    fn cases() -> Vec<(&'static str, Geometry)> {
+        let frame = Region2 {
+            contours: vec![square((0.0, 0.0), 1.0, true), square((0.2, 0.1), 0.4, true)],
+        };
+        let rings = Region2 {
+            contours: vec![
+                circle((3.0, 0.0), 1.0, true),
+                circle((3.0, 0.0), 0.5, false),
+            ],
+        };
+        let g = |axis, regions: Vec<Region2>| {
+            Geometry::Sweep(Box::new(
+                SweepGeometry::new(&SweepData {
+                    regions,
+                    axis,
+                    heights: (-0.3, 0.4),
+                })
+                .unwrap(),
+            ))
+        };
+        vec![
+            ("frame along z", g(2, vec![frame.clone()])),
+            ("rings along z", g(2, vec![rings.clone()])),
+            ("both along y", g(1, vec![frame, rings])),
+        ]
+    }
+
+    /// Inside by a test of its own: even-odd over polylines of the curves.
+    fn inside_ref(name: &str, p: Vec3) -> bool {
+        let (x, y, w) = if name.ends_with('y') {
+            (p.x, p.z, p.y)
+        } else {
+            (p.x, p.y, p.z)
+        };
+        if !(-0.3..=0.4).contains(&w) {
+            return false;
+        }
+        let in_sq = |c: (f64, f64), h: f64| (x - c.0).abs() < h && (y - c.1).abs() < h;
+        let r = ((x - 3.0).powi(2) + y * y).sqrt();
+        let frame = in_sq((0.0, 0.0), 1.0) != in_sq((0.2, 0.1), 0.4);
+        let rings = r < 1.0 && r > 0.5;
+        match name {
+            "frame along z" => frame,
+            "rings along z" => rings,
+            _ => frame || rings,
+        }
+    }
+
+    #[test]
+    fn inside_hits_and_normals_agree_with_the_outline() {
+        for (name, g) in cases() {
+            let b = g.bounds();
+            assert!(b.is_finite());
+            let mut draw = Draw::new(51);
+            let region = Bounds3::new(b.min - Vec3::splat(0.3), b.max + Vec3::splat(0.3));
+            let (mut tested, mut inside, mut hits) = (0, 0, 0);
+            for _ in 0..4000 {
+                let p = draw.in_box(&region);
+                let d = draw.direction();
+                let along = hits_along(&g, &Ray::new(p, d), 0.0);
+                for h in &along {
+                    let q = p + d * h.t;
+                    let n = g.normal(q, h).normalize();
+                    let (a, c) = (q - n * 1e-5, q + n * 1e-5);
+                    // Off edges and corners, the point just behind is inside, just ahead outside.
+                    let (x, y) = if name.ends_with('y') {
+                        (q.x, q.z)
+                    } else {
+                        (q.x, q.y)
+                    };
+                    let near_edge = [(-1.0f64, 1.0f64), (-0.2, 0.6)].iter().any(|&(lo, hi)| {
+                        ((x - lo).abs() < 1e-3 || (x - hi).abs() < 1e-3)
+                            && ((y - lo).abs() < 1e-3 || (y - hi).abs() < 1e-3)
+                    });
+                    let (w, lo, hi) = if name.ends_with('y') {
+                        (q.y, -0.3, 0.4)
+                    } else {
+                        (q.z, -0.3, 0.4)
+                    };
+                    let on_cap_edge = (w - lo).abs() < 1e-4 || (w - hi).abs() < 1e-4;
+                    if !near_edge && !on_cap_edge {
+                        assert!(
+                            g.inside(a) && !g.inside(c),
+                            "{name}: at {q:?} the normal {n:?} does not point out"
+                        );
+                    }
+                    assert!(b.contains(q) || (q - q.max(b.min).min(b.max)).length() < 1e-9);
+                }
+                hits += along.len();
+                // The reference circle is exact; the cubic arcs are within 3e-4 of it.
+                let (x, y) = if name.ends_with('y') {
+                    (p.x, p.z)
+                } else {
+                    (p.x, p.y)
+                };
+                let r = ((x - 3.0).powi(2) + y * y).sqrt();
+                if (r - 1.0).abs() < 1e-3 || (r - 0.5).abs() < 1e-3 {
+                    continue;
+                }
+                assert_eq!(g.inside(p), inside_ref(name, p), "{name}: inside at {p:?}");
+                assert_eq!(g.inside(p), along.len() % 2 == 1, "{name}: parity at {p:?}");
+                tested += 1;
+                inside += usize::from(g.inside(p));
+            }
+            assert!(
+                tested > 3900 && inside > 100 && hits > 2000,
+                "{name}: {tested} {inside} {hits}"
+            );
+        }
+    }
+
+    #[test]
+    fn caps_and_sides_are_where_they_should_be() {
+        let (_, g) = cases().remove(0);
+        // Down through the frame's solid part: caps at z = 0.4 and -0.3.
+        let h = hits_along(
+            &g,
+            &Ray::new(Vec3::new(-0.8, 0.0, 2.0), Vec3::new(0.0, 0.0, -1.0)),
+            0.0,
+        );
+        assert_eq!(h.len(), 2);
+        assert!((h[0].t - 1.6).abs() < 1e-12 && (h[1].t - 2.3).abs() < 1e-12);
+        // Through the hole: nothing.
+        assert!(hits_along(
+            &g,
+            &Ray::new(Vec3::new(0.2, 0.1, 2.0), Vec3::new(0.0, 0.0, -1.0)),
+            0.0
+        )
+        .is_empty());
+        // Sideways along x at y = 0.1: the outer sides and the hole's.
+        let h = hits_along(&g, &Ray::new(Vec3::new(-3.0, 0.1, 0.0), Vec3::X), 0.0);
+        let ts: Vec<f64> = h.iter().map(|h| h.t).collect();
+        let want = [2.0, 2.8, 3.6, 4.0];
+        assert_eq!(ts.len(), 4, "{ts:?}");
+        for (a, b) in ts.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{ts:?}");
+        }
+        let n: Vec<Vec3> = h
+            .iter()
+            .map(|x| g.normal(Vec3::ZERO, x).normalize())
+            .collect();
+        assert_eq!(n, vec![-Vec3::X, Vec3::X, -Vec3::X, Vec3::X]);
     }
 }

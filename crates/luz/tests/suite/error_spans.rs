@@ -90,6 +90,28 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         18,
     ),
+    // text.rs `parse_text`: a missing font, a file that is not a font, no `ttf`.
+    (
+        "text_missing_font",
+        "text { ttf \"no-such-font.ttf\" \"a\" 1, 0 }\n",
+        "cannot find font file \"no-such-font.ttf\"",
+        1,
+        12,
+    ),
+    (
+        "text_not_a_font",
+        "text { ttf \"text_not_a_font.pov\" \"a\" 1, 0 }\n",
+        "\"text_not_a_font.pov\" is not a TrueType font",
+        1,
+        12,
+    ),
+    (
+        "text_without_ttf",
+        "text { \"a.ttf\" \"a\" 1, 0 }\n",
+        "a text object starts with `ttf \"FONT.ttf\"`",
+        1,
+        8,
+    ),
     // expr.rs `parse_string`: not a string.
     (
         "string_got_float",
@@ -725,28 +747,14 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         1,
     ),
-    // objects.rs `parse_object_inner`: not an object (in `clipped_by`), a cone/cylinder of zero
-    // length, `object { }` of a non-object, of an undeclared name, of a non-identifier.
+    // objects.rs `parse_object_inner`: not an object (in `clipped_by`), `object { }` of a
+    // non-object, of an undeclared name, of a non-identifier.
     (
         "clipped_by_number",
         "sphere { 0, 1 clipped_by { 5 } }\n",
         "expected an object, found the number 5",
         1,
         28,
-    ),
-    (
-        "cone_same_points",
-        "cone { 0, 1, 0, 0.5 }\n",
-        "a cone's base and cap are the same point",
-        1,
-        1,
-    ),
-    (
-        "cylinder_same_points",
-        "cylinder { <1, 2, 3>, <1, 2, 3>, 1 }\n",
-        "a cylinder's base and cap are the same point",
-        1,
-        1,
     ),
     (
         "object_of_float",

@@ -13,13 +13,19 @@ const STAGE: &str = "camera { location <0, 3, -7> look_at <0, 0.3, 0> angle 50 }
     plane { y, -1.5 pigment { checker rgb 0.9 rgb 0.4 } }\n";
 
 fn check(name: &str, cases: &[(&str, &str)], bound: f32) {
+    if povray_binary().is_some() {
+        check_in(&scratch(name), cases, bound);
+    }
+}
+
+/// [`check`] in a folder made already (with the files the scenes read).
+fn check_in(dir: &std::path::Path, cases: &[(&str, &str)], bound: f32) {
     let Some(povray) = povray_binary() else {
         return;
     };
-    let dir = scratch(name);
     let mut worst = Vec::new();
     for (case, body) in cases {
-        let f = flip_against_povray(&povray, &dir, case, &format!("{STAGE}{body}"));
+        let f = flip_against_povray(&povray, dir, case, &format!("{STAGE}{body}"));
         if f > bound {
             worst.push(format!("{case}: {f:.4}"));
         }
@@ -72,6 +78,32 @@ fn superellipsoids_match_povray() {
              superellipsoid { <1, 0.2> pigment { rgb <0.2, 0.5, 1> } scale 0.8 rotate <-70, 0, 0> }\n\
              superellipsoid { <2.5, 2.5> pigment { rgb <0.3, 1, 0.3> } rotate <10, 40, 0> translate <2.2, 0, 0> }\n\
              difference { superellipsoid { <0.5, 1> } sphere { <0, 0, -1>, 0.7 } pigment { rgb <1, 0.9, 0.3> } scale 0.7 translate <0, -0.7, -2.5> }\n",
+        )],
+        0.02,
+    );
+}
+
+/// `text`: POV-Ray's own fonts (Times, Cyrvetica, Crystal) laid out with their
+/// advances, side bearings, kerning and an offset, alone, rotated and cut
+/// out of a box (measured 0.0012 at 320 × 240).
+#[test]
+fn text_matches_povray() {
+    let fonts = std::path::Path::new("/usr/share/povray-3.7/include");
+    if povray_binary().is_none() {
+        return;
+    }
+    let dir = scratch("objects-text");
+    for f in ["timrom.ttf", "cyrvetic.ttf", "crystal.ttf"] {
+        std::fs::copy(fonts.join(f), dir.join(f)).expect("povray-includes has POV-Ray's fonts");
+    }
+    check_in(
+        &dir,
+        &[(
+            "text",
+            "text { ttf \"timrom.ttf\" \"AVe 08&\" 0.3, 0 pigment { rgb <1, 0.3, 0.2> } translate <-2, 0.6, 0> }\n\
+             text { ttf \"cyrvetic.ttf\" \"Quo@%\" 0.5, <0.1, 0, 0> pigment { rgb <0.2, 0.5, 1> } rotate <0, 30, 0> translate <-1.8, -0.6, 0> }\n\
+             difference { box { <-0.2, -0.2, 0.1>, <1.6, 1, 0.5> } text { ttf \"crystal.ttf\" \"ok\" 1, 0 translate <0, 0, -0.2> }\n\
+               pigment { rgb <0.3, 1, 0.3> } translate <1.0, -0.9, -1> }\n",
         )],
         0.02,
     );
