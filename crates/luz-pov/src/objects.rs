@@ -10,8 +10,8 @@ use std::sync::Arc;
 
 use luz_math::{Bounds3, Matrix4, Transform, Vec3};
 use luz_scene::{
-    AreaLight, CsgOperation, Interior, Light, LightKind, MeshData, Object, PolyData, PolyTerm,
-    Shape, Texture,
+    AreaLight, CsgOperation, Curve2, Interior, Light, LightKind, MeshData, Object, PolyData,
+    PolyTerm, Region2, Shape, SweepData, Texture,
 };
 
 use crate::lexer::TokenKind;
@@ -137,6 +137,7 @@ fn shape_keyword(k: &str) -> bool {
     matches!(
         k,
         "sphere"
+            | "prism"
             | "text"
             | "superellipsoid"
             | "quadric"
@@ -172,7 +173,6 @@ pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
         "blob"
             | "lathe"
             | "sor"
-            | "prism"
             | "height_field"
             | "julia_fractal"
             | "isosurface"
@@ -323,6 +323,7 @@ impl Parser {
             "polygon" => self.parse_polygon(span)?,
             "quadric" | "poly" | "cubic" | "quartic" | "polynomial" => self.parse_poly(&k, span)?,
             "text" => new_obj(self.parse_text(span)?),
+            "prism" => new_obj(self.parse_prism(span)?),
             "superellipsoid" => {
                 let sp = self.peek_token()?.span;
                 let (e, n) = self.parse_uv()?;
@@ -434,11 +435,11 @@ impl Parser {
                 continue;
             }
             match &**k {
-                "open" => {
-                    if let Shape::Cone { open, .. } = &mut obj.object.shape {
-                        *open = true;
-                    }
-                }
+                "open" => match &mut obj.object.shape {
+                    Shape::Cone { open, .. } => *open = true,
+                    Shape::Sweep(d) => Arc::make_mut(d).open = true,
+                    _ => {}
+                },
                 "motion" => {
                     let m = self.parse_motion(t.span)?;
                     obj.object.motions.push((Arc::new(m), Transform::IDENTITY));
@@ -748,6 +749,153 @@ impl Parser {
             Value::Num(n) if n.dim == 1 => Ok(n.c[0]),
             other => Err(self.error_at(sp, format!("expected a float, found a {}", other.kind()))),
         }
+    }
+
+    /// The body of `prism` after `{`: sweep and spline kinds, the heights, the
+    /// points, as POV-Ray 3.7 reads them, into closed outlines.
+    fn parse_prism(&mut self, span: Span) -> PResult<Shape> {
+        let (mut conic, mut spline) = (false, "linear_spline");
+        loop {
+            let t = self.peek_token()?.clone();
+            let TokenKind::Ident(k) = &t.kind else { break };
+            match &**k {
+                "linear_sweep" => conic = false,
+                "conic_sweep" => conic = true,
+                "linear_spline" | "quadratic_spline" | "cubic_spline" | "bezier_spline" => {
+                    spline = match &**k {
+                        "linear_spline" => "linear_spline",
+                        "quadratic_spline" => "quadratic_spline",
+                        "cubic_spline" => "cubic_spline",
+                        _ => "bezier_spline",
+                    }
+                }
+                _ => break,
+            }
+            self.next()?;
+        }
+        let h0 = self.parse_float()?;
+        self.comma()?;
+        let h1 = self.parse_float()?;
+        self.comma()?;
+        let nsp = self.peek_token()?.span;
+        let n = self.parse_float()?;
+        let min = match spline {
+            "linear_spline" => 3.0,
+            "quadratic_spline" => 5.0,
+            _ => 4.0,
+        };
+        if !(min..=1e7).contains(&n) || n.fract() != 0.0 {
+            return Err(self.error_at(
+                nsp,
+                format!("a prism with a {spline} needs a whole number of at least {min} points, found {n}"),
+            ));
+        }
+        let mut p = Vec::with_capacity(n as usize);
+        for _ in 0..n as usize {
+            self.comma()?;
+            p.push(self.parse_uv()?);
+        }
+        let close =
+            |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-10 && (a.1 - b.1).abs() < 1e-10;
+        let too_few = |p: &Self| {
+            p.error_at(
+                nsp,
+                format!("too few points in the prism's {spline} (is each outline closed, with its control points?)"),
+            )
+        };
+        let mut curves = Vec::new();
+        let count = p.len();
+        let mut first = if spline == "linear_spline" {
+            p[0]
+        } else {
+            p[1]
+        };
+        let mut i = 0;
+        while i + 1 < count {
+            let (i1, i2, i3) = (i + 1, i + 2, i + 3);
+            match spline {
+                "linear_spline" => {
+                    curves.push(Curve2::line(p[i], p[i1]));
+                    if close(p[i1], first) {
+                        i += 1;
+                        if i + 1 < count {
+                            first = p[i + 1];
+                        }
+                    }
+                }
+                "quadratic_spline" => {
+                    if i2 >= count {
+                        return Err(too_few(self));
+                    }
+                    let q = |a: f64, b: f64, c: f64| [b, 0.5 * (c - a), 0.5 * a - b + 0.5 * c, 0.0];
+                    curves.push(Curve2 {
+                        x: q(p[i].0, p[i1].0, p[i2].0),
+                        y: q(p[i].1, p[i1].1, p[i2].1),
+                    });
+                    if close(p[i2], first) {
+                        i += 2;
+                        if i + 2 < count {
+                            first = p[i + 2];
+                        }
+                    }
+                }
+                "cubic_spline" => {
+                    if i3 >= count {
+                        return Err(too_few(self));
+                    }
+                    let q = |a: f64, b: f64, c: f64, d: f64| {
+                        [
+                            b,
+                            0.5 * (c - a),
+                            a - 2.5 * b + 2.0 * c - 0.5 * d,
+                            -0.5 * a + 1.5 * b - 1.5 * c + 0.5 * d,
+                        ]
+                    };
+                    curves.push(Curve2 {
+                        x: q(p[i].0, p[i1].0, p[i2].0, p[i3].0),
+                        y: q(p[i].1, p[i1].1, p[i2].1, p[i3].1),
+                    });
+                    if close(p[i2], first) {
+                        i += 3;
+                        if i + 2 < count {
+                            first = p[i + 2];
+                        }
+                    }
+                }
+                _ => {
+                    if i3 >= count {
+                        return Err(too_few(self));
+                    }
+                    curves.push(Curve2::cubic(p[i], p[i1], p[i2], p[i3]));
+                    i += 3;
+                }
+            }
+            i += 1;
+        }
+        // Chain the curves into contours where one ends at the next one's start.
+        let mut contours: Vec<Vec<Curve2>> = Vec::new();
+        for c in curves {
+            let starts_new = contours
+                .last()
+                .and_then(|k| k.last())
+                .is_none_or(|prev| !close(prev.at(1.0), c.at(0.0)));
+            if starts_new {
+                contours.push(Vec::new());
+            }
+            contours.last_mut().expect("pushed").push(c);
+        }
+        let _ = span;
+        let heights = (h0.min(h1), h0.max(h1));
+        if heights.0 == heights.1 {
+            return Ok(Shape::Empty);
+        }
+        Ok(Shape::Sweep(Arc::new(SweepData {
+            regions: vec![Region2 { contours }],
+            axis: 1,
+            heights,
+            conic,
+            open: false,
+        })))
     }
 
     /// The body of `quadric`, `cubic`, `quartic`, `poly` or `polynomial`.

@@ -201,6 +201,8 @@ impl Parser {
             regions,
             axis: 2,
             heights,
+            conic: false,
+            open: false,
         })))
     }
 }

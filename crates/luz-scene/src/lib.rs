@@ -698,6 +698,11 @@ pub struct SweepData {
     pub axis: u8,
     /// Lower and upper heights along the axis.
     pub heights: (f64, f64),
+    /// `conic_sweep`: the outline is at height 1 and scales with the height
+    /// (from the apex at the origin); otherwise it is the same at every height.
+    pub conic: bool,
+    /// `open`: no caps at the end heights.
+    pub open: bool,
 }
 
 impl SweepData {
@@ -720,6 +725,18 @@ impl SweepData {
             return Bounds3::EMPTY;
         }
         let (h0, h1) = self.heights;
+        if self.conic {
+            // The outline scaled by every height between (from the apex).
+            let m = h0.abs().max(h1.abs());
+            let ru = lo.0.abs().max(hi.0.abs()) * m;
+            let rv = lo.1.abs().max(hi.1.abs()) * m;
+            let (a, b, c, d) = (-ru, ru, -rv, rv);
+            return if self.axis == 1 {
+                Bounds3::new(Vec3::new(a, h0, c), Vec3::new(b, h1, d))
+            } else {
+                Bounds3::new(Vec3::new(a, c, h0), Vec3::new(b, d, h1))
+            };
+        }
         if self.axis == 1 {
             Bounds3::new(Vec3::new(lo.0, h0, lo.1), Vec3::new(hi.0, h1, hi.1))
         } else {

@@ -36,7 +36,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("object", "blob", Missing, "blob { threshold 0.5 sphere { 0, 1, 1 } }", ""),
     ("object", "lathe", Missing, "lathe { linear_spline 3, <0, 0>, <1, 1>, <0, 2> }", ""),
     ("object", "sor", Missing, "sor { 4, <0, 0>, <1, 0>, <1, 1>, <0, 1> }", ""),
-    ("object", "prism", Missing, "prism { 0, 1, 3, <0, 0>, <1, 0>, <0, 1> }", ""),
+    ("object", "prism", Supported, "prism { 0, 1, 4, <0, 0>, <1, 0>, <0, 1>, <0, 0> }", "linear, quadratic, cubic and Bézier splines; linear and conic sweeps; open"),
     ("object", "superellipsoid", Supported, "superellipsoid { <1, 1> }", "POV-Ray's method: the ray cut at the nine planes of symmetry, sign changes bisected, dips searched"),
     ("object", "height_field", Missing, "height_field { function 8, 8 { x } }", ""),
     ("object", "text", Supported, "text { ttf \"timrom.ttf\" \"a\" 1, 0 }", "TrueType glyphs (quadratic and cubic outlines) laid out by POV-Ray's rules: advances, side bearings, `kern` pairs, the offset; `internal` fonts are not bundled"),

@@ -55,6 +55,8 @@ pub struct SweepGeometry {
     regions: Vec<Region>,
     axis: u8,
     heights: (f64, f64),
+    conic: bool,
+    open: bool,
     bounds: Bounds3,
 }
 
@@ -127,6 +129,8 @@ impl SweepGeometry {
             regions: Vec::new(),
             axis: data.axis,
             heights: data.heights,
+            conic: data.conic,
+            open: data.open,
             bounds: data.bounds(),
         };
         for r in &data.regions {
@@ -286,8 +290,10 @@ impl Surface for SweepGeometry {
                 return;
             }
             // The caps.
-            for (t, index) in [(u, 0u32), (v, 1u32)] {
-                if t > t_min && t < t_max && self.inside_plane(ox + t * dx, oy + t * dy) {
+            for (t, index, h) in [(u, 0u32, h0), (v, 1u32, h1)] {
+                let (x, y) = (ox + t * dx, oy + t * dy);
+                let (x, y) = if self.conic { (x / h, y / h) } else { (x, y) };
+                if !self.open && t > t_min && t < t_max && self.inside_plane(x, y) {
                     hits.push(ShapeHit {
                         t,
                         index,
@@ -296,13 +302,38 @@ impl Surface for SweepGeometry {
                 }
             }
         }
-        // The sides: the shadow line a x + b y + c = 0.
-        if dx == 0.0 && dy == 0.0 {
+        // The sides: the ray's shadow on the outline's plane is the line
+        // a x + b y + c = 0 (for a conic sweep, the shadow from the apex on
+        // the plane at height 1: the plane through the apex and the ray).
+        let (a, b, c) = if self.conic {
+            let n = Vec3::new(ox, oy, ow).cross(Vec3::new(dx, dy, dw));
+            (n.x, n.y, n.z)
+        } else {
+            if dx == 0.0 && dy == 0.0 {
+                return;
+            }
+            (dy, -dx, -(dy * ox - dx * oy))
+        };
+        if a == 0.0 && b == 0.0 {
             return;
         }
-        let (a, b) = (dy, -dx);
-        let c = -(a * ox + b * oy);
         let along_x = dx.abs() >= dy.abs();
+        // The ray's t where it meets the side through the outline point (x, y).
+        let t_of = |x: f64, y: f64| -> f64 {
+            if self.conic {
+                // o + t d = (x w, y w, w): (x ow - ox) / (dx - x dw), or by y.
+                let (nx, ny) = (dx - x * dw, dy - y * dw);
+                if nx.abs() >= ny.abs() {
+                    (x * ow - ox) / nx
+                } else {
+                    (y * ow - oy) / ny
+                }
+            } else if along_x {
+                (x - ox) / dx
+            } else {
+                (y - oy) / dy
+            }
+        };
         for r in &self.regions {
             // The region's bounds on one side of the line: no crossing.
             let corners = [
@@ -323,11 +354,7 @@ impl Surface for SweepGeometry {
                     a * cv.x[3] + b * cv.y[3],
                 ];
                 for &s in roots_in(&[k[3], k[2], k[1], k[0]], -1e-12, 1.0 - 1e-12).iter() {
-                    let t = if along_x {
-                        (eval(&cv.x, s) - ox) / dx
-                    } else {
-                        (eval(&cv.y, s) - oy) / dy
-                    };
+                    let t = t_of(eval(&cv.x, s), eval(&cv.y, s));
                     // Keep the curve parameter for the normal.
                     if t >= ta && t <= tb && t > t_min && t < t_max {
                         hits.push(ShapeHit {
@@ -343,7 +370,14 @@ impl Surface for SweepGeometry {
 
     fn inside(&self, p: Vec3) -> bool {
         let (x, y, w) = self.local(p);
-        w >= self.heights.0 && w <= self.heights.1 && self.inside_plane(x, y)
+        if !(w >= self.heights.0 && w <= self.heights.1) {
+            return false;
+        }
+        if self.conic {
+            w != 0.0 && self.inside_plane(x / w, y / w)
+        } else {
+            self.inside_plane(x, y)
+        }
     }
 
     fn normal(&self, p: Vec3, hit: &ShapeHit) -> Vec3 {
@@ -355,12 +389,19 @@ impl Surface for SweepGeometry {
                 let Some(cv) = self.curves.get(i) else {
                     return self.world(0.0, 0.0, 1.0);
                 };
-                let _ = p;
                 let s = hit.uv.0.clamp(0.0, 1.0);
                 let (tx, ty) = (deriv(&cv.x, s), deriv(&cv.y, s));
                 let o = self.outward[i];
-                // The tangent's right normal is (ty, -tx); outward says which side.
-                let n = self.world(-ty * o, tx * o, 0.0);
+                // The tangent's left normal is (-ty, tx); outward says which side.
+                let n = if self.conic {
+                    // The side (x(s) w, y(s) w, w): ∂s × ∂w, as w times the left normal
+                    // lifted by the outline's turn about the apex.
+                    let w = self.local(p).2;
+                    let (x, y) = cv.at(s);
+                    self.world(-ty * o * w, tx * o * w, (ty * x - tx * y) * o * w)
+                } else {
+                    self.world(-ty * o, tx * o, 0.0)
+                };
                 if n.length_squared() > 0.0 {
                     n
                 } else {

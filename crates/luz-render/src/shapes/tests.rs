@@ -1597,6 +1597,8 @@ mod sweeps {
                     regions,
                     axis,
                     heights: (-0.3, 0.4),
+                    conic: false,
+                    open: false,
                 })
                 .unwrap(),
             ))
@@ -1723,5 +1725,56 @@ mod sweeps {
             .map(|x| g.normal(Vec3::ZERO, x).normalize())
             .collect();
         assert_eq!(n, vec![-Vec3::X, Vec3::X, -Vec3::X, Vec3::X]);
+    }
+
+    #[test]
+    fn a_conic_sweep_is_a_pyramid() {
+        // The unit square at height 1, swept from height 0.2 to 1 towards the apex.
+        let g = Geometry::Sweep(Box::new(
+            SweepGeometry::new(&SweepData {
+                regions: vec![Region2 {
+                    contours: vec![square((0.0, 0.0), 1.0, false)],
+                }],
+                axis: 1,
+                heights: (0.2, 1.0),
+                conic: true,
+                open: false,
+            })
+            .unwrap(),
+        ));
+        let pyramid = |p: Vec3| (0.2..=1.0).contains(&p.y) && p.x.abs() < p.y && p.z.abs() < p.y;
+        let mut draw = Draw::new(52);
+        let region = Bounds3::new(Vec3::new(-1.3, -0.1, -1.3), Vec3::new(1.3, 1.3, 1.3));
+        let (mut tested, mut hits) = (0, 0);
+        for _ in 0..4000 {
+            let p = draw.in_box(&region);
+            let d = draw.direction();
+            let along = hits_along(&g, &Ray::new(p, d), 0.0);
+            for h in &along {
+                let q = p + d * h.t;
+                let n = g.normal(q, h).normalize();
+                let edge = (q.x.abs() - q.z.abs()).abs() < 1e-3
+                    || (q.y - 0.2).abs() < 1e-4
+                    || (q.y - 1.0).abs() < 1e-4;
+                if !edge {
+                    assert!(
+                        pyramid(q - n * 1e-6) && !pyramid(q + n * 1e-6),
+                        "at {q:?}: normal {n:?}"
+                    );
+                }
+            }
+            hits += along.len();
+            if (p.x.abs() - p.y).abs() < 1e-6 || (p.z.abs() - p.y).abs() < 1e-6 {
+                continue;
+            }
+            assert_eq!(g.inside(p), pyramid(p), "inside at {p:?}");
+            assert_eq!(g.inside(p), along.len() % 2 == 1, "parity at {p:?}");
+            tested += 1;
+        }
+        assert!(tested > 3900 && hits > 1000, "{tested} {hits}");
+        let b = g.bounds();
+        assert!(
+            b.contains(Vec3::new(0.99, 0.99, -0.99)) && b.contains(Vec3::new(-0.99, 0.21, 0.99))
+        );
     }
 }

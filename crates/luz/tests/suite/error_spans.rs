@@ -112,6 +112,21 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         8,
     ),
+    // objects.rs `parse_prism`: too few points, an outline cut short.
+    (
+        "prism_points",
+        "prism { 0, 1, 2, <0, 0>, <1, 0> }\n",
+        "a prism with a linear_spline needs a whole number of at least 3 points, found 2",
+        1,
+        15,
+    ),
+    (
+        "prism_bezier_short",
+        "prism { bezier_spline 0, 1, 6, <0, 0>, <1, 0>, <1, 1>, <0, 0>, <2, 2>, <3, 3> }\n",
+        "too few points in the prism's bezier_spline",
+        1,
+        29,
+    ),
     // expr.rs `parse_string`: not a string.
     (
         "string_got_float",

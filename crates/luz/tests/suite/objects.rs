@@ -108,3 +108,22 @@ fn text_matches_povray() {
         0.02,
     );
 }
+
+/// `prism`: linear, quadratic, cubic and Bézier outlines, a hole, and a conic
+/// sweep (measured 0.0012 at 320 × 240).
+#[test]
+fn prisms_match_povray() {
+    check(
+        "objects-prism",
+        &[(
+            "prisms",
+            "prism { linear_sweep linear_spline -1, 0.5, 10, <-1,-1>, <1,-1>, <1,1>, <-1,1>, <-1,-1>, <-0.5,-0.5>, <0.5,-0.5>, <0.5,0.5>, <-0.5,0.5>, <-0.5,-0.5>\n\
+               pigment { rgb <1, 0.3, 0.2> } rotate <0, 20, 0> translate <-2.4, 0, 0> }\n\
+             prism { cubic_spline 0, 1, 8, <0.5,-0.6>, <1,0>, <0,1>, <-1,0>, <0,-1>, <1,0>, <0,1>, <-0.5, 0.6> pigment { rgb <0.2, 0.5, 1> } translate <0, -1.2, 0> }\n\
+             prism { conic_sweep linear_spline 0, 1, 5, <1,1>, <-1,1>, <-1,-1>, <1,-1>, <1,1> rotate <180, 0, 0> translate <0, 1.2, 0> pigment { rgb <0.3, 1, 0.3> } scale 0.9 translate <0, -0.5, 0> }\n\
+             prism { bezier_spline 0, 0.8, 8, <0,0>, <1,0>, <1,1>, <0,1>, <0,1>, <-1,1>, <-1,0>, <0,0> pigment { rgb <1,0.9,0.3> } translate <2.2, -1, 0> }\n\
+             prism { quadratic_spline -0.3, 0.3, 6, <0,-1>, <1,0>, <0,1>, <-1,0>, <0,-1>, <1,0> pigment { rgb <0.9,0.4,0.9> } rotate <-90, 0, 0> scale 0.6 translate <2, 0.6, -1.5> }\n",
+        )],
+        0.02,
+    );
+}
