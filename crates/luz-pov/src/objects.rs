@@ -99,6 +99,16 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
         Shape::Poly(p) => p.bounds(),
         Shape::Superellipsoid { .. } => Bounds3::new(Vec3::splat(-1.0), Vec3::splat(1.0)),
         Shape::Sweep(d) => d.bounds(),
+        Shape::Lathe(pieces) => {
+            let (mut r, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
+            for c in pieces.iter() {
+                let ((r0, r1), (y0, y1)) = (luz_scene::extent(&c.x), luz_scene::extent(&c.y));
+                r = r.max(r0.abs()).max(r1.abs());
+                lo = lo.min(y0);
+                hi = hi.max(y1);
+            }
+            Bounds3::new(Vec3::new(-r, lo, -r), Vec3::new(r, hi, r))
+        }
         Shape::Csg {
             operation,
             children,
@@ -137,6 +147,7 @@ fn shape_keyword(k: &str) -> bool {
     matches!(
         k,
         "sphere"
+            | "lathe"
             | "prism"
             | "text"
             | "superellipsoid"
@@ -171,7 +182,6 @@ pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
     matches!(
         k,
         "blob"
-            | "lathe"
             | "sor"
             | "height_field"
             | "julia_fractal"
@@ -187,6 +197,38 @@ pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
 /// True for keywords that start an object.
 pub(crate) fn is_object_keyword(k: &str) -> bool {
     shape_keyword(k) || unsupported_shape_keyword(k)
+}
+
+/// The piece of a POV-Ray spline starting at point `i` (its polynomial form,
+/// as POV-Ray's prism and lathe compute it): linear from `p[i]` to `p[i+1]`;
+/// quadratic from `p[i+1]` to `p[i+2]` with `p[i]` shaping it; cubic
+/// (Catmull-Rom) from `p[i+1]` to `p[i+2]`; Bézier over `p[i..i+4]`.
+fn spline_piece(spline: &str, p: &[(f64, f64)], i: usize) -> Curve2 {
+    match spline {
+        "linear_spline" => Curve2::line(p[i], p[i + 1]),
+        "quadratic_spline" => {
+            let q = |a: f64, b: f64, c: f64| [b, 0.5 * (c - a), 0.5 * a - b + 0.5 * c, 0.0];
+            Curve2 {
+                x: q(p[i].0, p[i + 1].0, p[i + 2].0),
+                y: q(p[i].1, p[i + 1].1, p[i + 2].1),
+            }
+        }
+        "cubic_spline" => {
+            let q = |a: f64, b: f64, c: f64, d: f64| {
+                [
+                    b,
+                    0.5 * (c - a),
+                    a - 2.5 * b + 2.0 * c - 0.5 * d,
+                    -0.5 * a + 1.5 * b - 1.5 * c + 0.5 * d,
+                ]
+            };
+            Curve2 {
+                x: q(p[i].0, p[i + 1].0, p[i + 2].0, p[i + 3].0),
+                y: q(p[i].1, p[i + 1].1, p[i + 2].1, p[i + 3].1),
+            }
+        }
+        _ => Curve2::cubic(p[i], p[i + 1], p[i + 2], p[i + 3]),
+    }
 }
 
 /// A poly's order, 2 to 35 as POV-Ray allows.
@@ -324,6 +366,7 @@ impl Parser {
             "quadric" | "poly" | "cubic" | "quartic" | "polynomial" => self.parse_poly(&k, span)?,
             "text" => new_obj(self.parse_text(span)?),
             "prism" => new_obj(self.parse_prism(span)?),
+            "lathe" => new_obj(self.parse_lathe()?),
             "superellipsoid" => {
                 let sp = self.peek_token()?.span;
                 let (e, n) = self.parse_uv()?;
@@ -815,7 +858,7 @@ impl Parser {
             let (i1, i2, i3) = (i + 1, i + 2, i + 3);
             match spline {
                 "linear_spline" => {
-                    curves.push(Curve2::line(p[i], p[i1]));
+                    curves.push(spline_piece(spline, &p, i));
                     if close(p[i1], first) {
                         i += 1;
                         if i + 1 < count {
@@ -827,11 +870,7 @@ impl Parser {
                     if i2 >= count {
                         return Err(too_few(self));
                     }
-                    let q = |a: f64, b: f64, c: f64| [b, 0.5 * (c - a), 0.5 * a - b + 0.5 * c, 0.0];
-                    curves.push(Curve2 {
-                        x: q(p[i].0, p[i1].0, p[i2].0),
-                        y: q(p[i].1, p[i1].1, p[i2].1),
-                    });
+                    curves.push(spline_piece(spline, &p, i));
                     if close(p[i2], first) {
                         i += 2;
                         if i + 2 < count {
@@ -843,18 +882,7 @@ impl Parser {
                     if i3 >= count {
                         return Err(too_few(self));
                     }
-                    let q = |a: f64, b: f64, c: f64, d: f64| {
-                        [
-                            b,
-                            0.5 * (c - a),
-                            a - 2.5 * b + 2.0 * c - 0.5 * d,
-                            -0.5 * a + 1.5 * b - 1.5 * c + 0.5 * d,
-                        ]
-                    };
-                    curves.push(Curve2 {
-                        x: q(p[i].0, p[i1].0, p[i2].0, p[i3].0),
-                        y: q(p[i].1, p[i1].1, p[i2].1, p[i3].1),
-                    });
+                    curves.push(spline_piece(spline, &p, i));
                     if close(p[i2], first) {
                         i += 3;
                         if i + 2 < count {
@@ -866,7 +894,7 @@ impl Parser {
                     if i3 >= count {
                         return Err(too_few(self));
                     }
-                    curves.push(Curve2::cubic(p[i], p[i1], p[i2], p[i3]));
+                    curves.push(spline_piece(spline, &p, i));
                     i += 3;
                 }
             }
@@ -896,6 +924,69 @@ impl Parser {
             conic,
             open: false,
         })))
+    }
+
+    /// The spline kind keyword, if one comes next.
+    fn spline_kind(&mut self) -> PResult<Option<&'static str>> {
+        for k in [
+            "linear_spline",
+            "quadratic_spline",
+            "cubic_spline",
+            "bezier_spline",
+        ] {
+            if self.eat_keyword(k)? {
+                return Ok(Some(k));
+            }
+        }
+        Ok(None)
+    }
+
+    /// The body of `lathe` after `{`: the spline kind and its points, into
+    /// POV-Ray's pieces (every consecutive run of points; Bézier by fours).
+    fn parse_lathe(&mut self) -> PResult<Shape> {
+        let spline = self.spline_kind()?.unwrap_or("linear_spline");
+        let nsp = self.peek_token()?.span;
+        let n = self.parse_float()?;
+        let min = match spline {
+            "linear_spline" => 2.0,
+            "quadratic_spline" => 3.0,
+            _ => 4.0,
+        };
+        if !(min..=1e7).contains(&n) || n.fract() != 0.0 {
+            return Err(self.error_at(
+                nsp,
+                format!("a lathe with a {spline} needs a whole number of at least {min} points, found {n}"),
+            ));
+        }
+        let mut p = Vec::with_capacity(n as usize);
+        for _ in 0..n as usize {
+            self.comma()?;
+            p.push(self.parse_uv()?);
+        }
+        let count = p.len();
+        let pieces: Vec<Curve2> = match spline {
+            "linear_spline" => (0..count - 1)
+                .map(|i| spline_piece(spline, &p, i))
+                .collect(),
+            "quadratic_spline" => (0..count - 2)
+                .map(|i| spline_piece(spline, &p, i))
+                .collect(),
+            "cubic_spline" => (0..count - 3)
+                .map(|i| spline_piece(spline, &p, i))
+                .collect(),
+            _ => {
+                if count % 4 != 0 {
+                    return Err(self.error_at(
+                        nsp,
+                        format!("a lathe's bezier_spline takes points in fours, found {count}"),
+                    ));
+                }
+                (0..count / 4)
+                    .map(|k| spline_piece(spline, &p, 4 * k))
+                    .collect()
+            }
+        };
+        Ok(Shape::Lathe(Arc::new(pieces)))
     }
 
     /// The body of `quadric`, `cubic`, `quartic`, `poly` or `polynomial`.

@@ -1310,6 +1310,7 @@ fn build_geometry(
         Shape::Poly(p) => Geometry::Poly(Box::new(crate::shapes::PolyGeometry::new(p)?)),
         Shape::Superellipsoid { e, n } => Geometry::Superellipsoid { e: *e, n: *n },
         Shape::Sweep(d) => Geometry::Sweep(Box::new(crate::shapes::SweepGeometry::new(d)?)),
+        Shape::Lathe(p) => Geometry::Lathe(Box::new(crate::shapes::LatheGeometry::new(p)?)),
         Shape::Mesh(m) => {
             if m.triangles.is_empty() {
                 return None;

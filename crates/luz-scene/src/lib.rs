@@ -833,6 +833,8 @@ pub enum Shape {
     Mesh(Arc<MeshData>),
     /// An algebraic surface: `quadric`, `cubic`, `quartic`, `poly`, `polynomial`.
     Poly(Arc<PolyData>),
+    /// `lathe`: a plane curve (x the radius, y the height) turned about y.
+    Lathe(Arc<Vec<Curve2>>),
     /// Plane regions swept along an axis: `text`, linear `prism`.
     Sweep(Arc<SweepData>),
     /// `superellipsoid { <e, n> }`: `(|x|^(2/e) + |y|^(2/e))^(e/n) + |z|^(2/n) = 1`.

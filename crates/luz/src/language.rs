@@ -34,7 +34,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("object", "union, merge, intersection, difference", Supported, "difference { sphere { 0, 1 } box { 0, 2 } }", ""),
     ("object", "clipped_by, bounded_by, inverse", Supported, "sphere { 0, 1 clipped_by { plane { y, 0 } } }", ""),
     ("object", "blob", Missing, "blob { threshold 0.5 sphere { 0, 1, 1 } }", ""),
-    ("object", "lathe", Missing, "lathe { linear_spline 3, <0, 0>, <1, 1>, <0, 2> }", ""),
+    ("object", "lathe", Supported, "lathe { linear_spline 3, <0, 0>, <1, 1>, <0, 2> }", "linear, quadratic, cubic and Bézier profiles; the degree-6 ray polynomial by Sturm sequences"),
     ("object", "sor", Missing, "sor { 4, <0, 0>, <1, 0>, <1, 1>, <0, 1> }", ""),
     ("object", "prism", Supported, "prism { 0, 1, 4, <0, 0>, <1, 0>, <0, 1>, <0, 0> }", "linear, quadratic, cubic and Bézier splines; linear and conic sweeps; open"),
     ("object", "superellipsoid", Supported, "superellipsoid { <1, 1> }", "POV-Ray's method: the ray cut at the nine planes of symmetry, sign changes bisected, dips searched"),

@@ -4,7 +4,7 @@
 //! Rays are not normalised, so `t` is the same in object and world space.
 //!
 //! Each shape lives in its own file (`sphere.rs`, `plane.rs`, `box_shape.rs`,
-//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`, `sweep.rs`) and implements
+//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`, `sweep.rs`, `lathe.rs`) and implements
 //! the private `Surface` contract; [`Geometry`] is the enum the world stores,
 //! and its methods only dispatch to the shape's implementation.
 
@@ -15,6 +15,7 @@ use luz_math::{Bounds3, Ray, Vec3};
 mod box_shape;
 mod cone;
 mod disc;
+mod lathe;
 mod mesh;
 mod plane;
 mod poly;
@@ -24,6 +25,7 @@ mod superellipsoid;
 mod sweep;
 mod torus;
 
+pub use lathe::LatheGeometry;
 pub use mesh::MeshGeometry;
 pub use poly::PolyGeometry;
 pub use polygon::{polygon_contains, polygon_triangles, PolygonGeometry};
@@ -114,6 +116,8 @@ pub enum Geometry {
     Mesh(Arc<MeshGeometry>),
     /// Algebraic surface (quadric, cubic, quartic, poly).
     Poly(Box<PolyGeometry>),
+    /// A plane curve turned about y.
+    Lathe(Box<LatheGeometry>),
     /// Plane regions swept along an axis (text, linear prisms).
     Sweep(Box<SweepGeometry>),
     /// Superellipsoid in the box [-1, 1]³.
@@ -206,6 +210,7 @@ enum View<'a> {
     Poly(&'a PolyGeometry),
     Superellipsoid(Superellipsoid<'a>),
     Sweep(&'a SweepGeometry),
+    Lathe(&'a LatheGeometry),
 }
 
 impl Geometry {
@@ -247,6 +252,7 @@ impl Geometry {
             Geometry::Mesh(m) => View::Mesh(m),
             Geometry::Poly(p) => View::Poly(p),
             Geometry::Sweep(p) => View::Sweep(p),
+            Geometry::Lathe(p) => View::Lathe(p),
             Geometry::Superellipsoid { e, n } => View::Superellipsoid(Superellipsoid { e, n }),
         }
     }
@@ -263,6 +269,7 @@ impl Geometry {
             View::Polygon(s) => s.bounds(),
             View::Mesh(s) => s.bounds(),
             View::Poly(s) => s.bounds(),
+            View::Lathe(s) => s.bounds(),
             View::Sweep(s) => s.bounds(),
             View::Superellipsoid(s) => s.bounds(),
         }
@@ -280,6 +287,7 @@ impl Geometry {
             View::Polygon(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Mesh(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Poly(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Lathe(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Sweep(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Superellipsoid(s) => s.all_hits(ray, t_min, t_max, hits),
         }
@@ -309,6 +317,7 @@ impl Geometry {
             View::Polygon(s) => s.inside(p),
             View::Mesh(s) => s.inside(p),
             View::Poly(s) => s.inside(p),
+            View::Lathe(s) => s.inside(p),
             View::Sweep(s) => s.inside(p),
             View::Superellipsoid(s) => s.inside(p),
         }
@@ -326,6 +335,7 @@ impl Geometry {
             View::Polygon(s) => Surface::normal(s, p, hit),
             View::Mesh(s) => Surface::normal(s, p, hit),
             View::Poly(s) => Surface::normal(s, p, hit),
+            View::Lathe(s) => Surface::normal(s, p, hit),
             View::Sweep(s) => Surface::normal(s, p, hit),
             View::Superellipsoid(s) => s.normal(p, hit),
         }
@@ -348,6 +358,7 @@ impl Geometry {
             View::Polygon(s) => s.area(),
             View::Mesh(s) => s.area(),
             View::Poly(s) => s.area(),
+            View::Lathe(s) => s.area(),
             View::Sweep(s) => s.area(),
             View::Superellipsoid(s) => s.area(),
         }
@@ -368,6 +379,7 @@ impl Geometry {
             View::Polygon(s) => s.flat_triangles(),
             View::Mesh(s) => s.flat_triangles(),
             View::Poly(s) => s.flat_triangles(),
+            View::Lathe(s) => s.flat_triangles(),
             View::Sweep(s) => s.flat_triangles(),
             View::Superellipsoid(s) => s.flat_triangles(),
         }
@@ -390,6 +402,7 @@ impl Geometry {
             View::Polygon(s) => s.sample_curved(u),
             View::Mesh(s) => s.sample_curved(u),
             View::Poly(s) => s.sample_curved(u),
+            View::Lathe(s) => s.sample_curved(u),
             View::Sweep(s) => s.sample_curved(u),
             View::Superellipsoid(s) => s.sample_curved(u),
         }
@@ -409,6 +422,7 @@ impl Geometry {
             View::Polygon(s) => s.sampled_normal(p),
             View::Mesh(s) => s.sampled_normal(p),
             View::Poly(s) => s.sampled_normal(p),
+            View::Lathe(s) => s.sampled_normal(p),
             View::Sweep(s) => s.sampled_normal(p),
             View::Superellipsoid(s) => s.sampled_normal(p),
         }
@@ -434,6 +448,7 @@ impl Geometry {
             View::Polygon(s) => s.uv(p, hit),
             View::Mesh(s) => s.uv(p, hit),
             View::Poly(s) => s.uv(p, hit),
+            View::Lathe(s) => s.uv(p, hit),
             View::Sweep(s) => s.uv(p, hit),
             View::Superellipsoid(s) => s.uv(p, hit),
         }
@@ -458,6 +473,7 @@ impl Geometry {
             View::Polygon(s) => s.tessellate(size),
             View::Mesh(s) => s.tessellate(size),
             View::Poly(s) => s.tessellate(size),
+            View::Lathe(s) => s.tessellate(size),
             View::Sweep(s) => s.tessellate(size),
             View::Superellipsoid(s) => s.tessellate(size),
         }

@@ -466,7 +466,10 @@ fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
             .iter()
             .map(|t| triangle_distance(p, t))
             .fold(f64::INFINITY, f64::min),
-        Geometry::Poly(_) | Geometry::Superellipsoid { .. } | Geometry::Sweep(_) => {
+        Geometry::Poly(_)
+        | Geometry::Superellipsoid { .. }
+        | Geometry::Sweep(_)
+        | Geometry::Lathe(_) => {
             unreachable!("these surfaces have their own tests")
         }
     }
@@ -815,7 +818,8 @@ fn binning(g: &Geometry) -> Binning<'_> {
         Geometry::Plane { .. }
         | Geometry::Poly(_)
         | Geometry::Superellipsoid { .. }
-        | Geometry::Sweep(_) => {
+        | Geometry::Sweep(_)
+        | Geometry::Lathe(_) => {
             unreachable!("no sampler")
         }
     }
@@ -1776,5 +1780,112 @@ mod sweeps {
         assert!(
             b.contains(Vec3::new(0.99, 0.99, -0.99)) && b.contains(Vec3::new(-0.99, 0.21, 0.99))
         );
+    }
+}
+
+/// Lathes: a thick tube from a closed square profile, and a Bézier vase.
+mod lathes {
+    use super::*;
+    use luz_scene::Curve2;
+
+    fn tube() -> Geometry {
+        let p = [
+            (0.5, -1.0),
+            (1.0, -1.0),
+            (1.0, 1.0),
+            (0.5, 1.0),
+            (0.5, -1.0),
+        ];
+        let pieces: Vec<Curve2> = p.windows(2).map(|w| Curve2::line(w[0], w[1])).collect();
+        Geometry::Lathe(Box::new(LatheGeometry::new(&pieces).unwrap()))
+    }
+
+    #[test]
+    fn a_square_profile_is_a_thick_tube() {
+        let g = tube();
+        let solid = |p: Vec3| {
+            let r = (p.x * p.x + p.z * p.z).sqrt();
+            r > 0.5 && r < 1.0 && p.y.abs() < 1.0
+        };
+        let mut draw = Draw::new(61);
+        let region = Bounds3::new(Vec3::splat(-1.3), Vec3::splat(1.3));
+        let (mut tested, mut hits) = (0, 0);
+        for _ in 0..4000 {
+            let p = draw.in_box(&region);
+            let d = draw.direction();
+            let along = hits_along(&g, &Ray::new(p, d), 0.0);
+            for h in &along {
+                let q = p + d * h.t;
+                let r = (q.x * q.x + q.z * q.z).sqrt();
+                let on = (r - 0.5).abs() < 1e-9
+                    || (r - 1.0).abs() < 1e-9
+                    || (q.y.abs() - 1.0).abs() < 1e-9;
+                assert!(on, "hit {q:?} off the tube");
+                let n = g.normal(q, h).normalize();
+                let edge = ((r - 0.5).abs() < 1e-4 || (r - 1.0).abs() < 1e-4)
+                    && (q.y.abs() - 1.0).abs() < 1e-4;
+                if !edge {
+                    assert!(
+                        solid(q - n * 1e-6) && !solid(q + n * 1e-6),
+                        "normal {n:?} at {q:?}"
+                    );
+                }
+            }
+            hits += along.len();
+            let r = (p.x * p.x + p.z * p.z).sqrt();
+            if (r - 0.5).abs() < 1e-7 || (r - 1.0).abs() < 1e-7 {
+                continue;
+            }
+            assert_eq!(g.inside(p), solid(p), "inside at {p:?}");
+            assert_eq!(g.inside(p), along.len() % 2 == 1, "parity at {p:?}");
+            tested += 1;
+        }
+        assert!(tested > 3900 && hits > 3000, "{tested} {hits}");
+        let b = g.bounds();
+        assert_eq!(
+            (b.min, b.max),
+            (Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, 1.0, 1.0))
+        );
+    }
+
+    #[test]
+    fn level_and_steep_rays_find_a_bezier_vase() {
+        let pieces = [
+            Curve2::cubic((0.0, -1.0), (1.2, -1.0), (0.2, 0.0), (0.6, 0.0)),
+            Curve2::cubic((0.6, 0.0), (1.0, 0.3), (0.5, 1.0), (0.0, 1.0)),
+        ];
+        let g = Geometry::Lathe(Box::new(LatheGeometry::new(&pieces).unwrap()));
+        // A level ray at the height where the lower piece has radius r: hits at ±r.
+        let s: f64 = 0.37;
+        let (r, y) = pieces[0].at(s);
+        let h = hits_along(&g, &Ray::new(Vec3::new(-3.0, y, 0.0), Vec3::X), 0.0);
+        let near: Vec<f64> = h
+            .iter()
+            .map(|h| h.t - 3.0)
+            .filter(|x| (x.abs() - r).abs() < 1e-9)
+            .collect();
+        assert_eq!(
+            near.len(),
+            2,
+            "{:?} for r {r}",
+            h.iter().map(|h| h.t - 3.0).collect::<Vec<_>>()
+        );
+        // Steep rays: every hit lies on the turned curve, and parity holds.
+        let mut draw = Draw::new(62);
+        let mut n = 0;
+        for _ in 0..2000 {
+            let p = draw.in_box(&Bounds3::new(Vec3::splat(-1.5), Vec3::splat(1.5)));
+            let d = draw.direction();
+            let along = hits_along(&g, &Ray::new(p, d), 0.0);
+            for h in &along {
+                let q = p + d * h.t;
+                let (pr, py) = pieces[h.index as usize].at(h.uv.0);
+                let rho = (q.x * q.x + q.z * q.z).sqrt();
+                assert!((rho - pr).abs() < 1e-7 && (q.y - py).abs() < 1e-7, "{q:?}");
+            }
+            n += along.len();
+            assert_eq!(g.inside(p), along.len() % 2 == 1, "parity at {p:?}");
+        }
+        assert!(n > 300, "{n}");
     }
 }

@@ -127,6 +127,21 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         29,
     ),
+    // objects.rs `parse_lathe`: too few points, Bézier points not in fours.
+    (
+        "lathe_points",
+        "lathe { cubic_spline 3, <0, 0>, <1, 0>, <1, 1> }\n",
+        "a lathe with a cubic_spline needs a whole number of at least 4 points, found 3",
+        1,
+        22,
+    ),
+    (
+        "lathe_bezier_fours",
+        "lathe { bezier_spline 5, <0, 0>, <1, 0>, <1, 1>, <0, 1>, <0, 2> }\n",
+        "a lathe's bezier_spline takes points in fours, found 5",
+        1,
+        23,
+    ),
     // expr.rs `parse_string`: not a string.
     (
         "string_got_float",

@@ -127,3 +127,22 @@ fn prisms_match_povray() {
         0.02,
     );
 }
+
+/// `lathe`: linear, cubic, Bézier and quadratic profiles, one cut by CSG
+/// (which shows POV-Ray's rule that nearer the axis than the curve's least
+/// radius is outside; measured 0.0011 at 320 × 240).
+#[test]
+fn lathes_match_povray() {
+    check(
+        "objects-lathe",
+        &[(
+            "lathes",
+            "lathe { linear_spline 5, <0, -1>, <1, -1>, <0.6, 0>, <1, 1>, <0, 1> pigment { rgb <1, 0.3, 0.2> } translate <-2.4, -0.3, 0> }\n\
+             lathe { cubic_spline 7, <0.3, -1.5>, <0, -1>, <0.8, -0.6>, <0.3, 0.2>, <0.8, 0.9>, <0, 1.2>, <0.3, 1.5> pigment { rgb <0.2, 0.5, 1> } rotate <-30, 0, 0> }\n\
+             lathe { bezier_spline 8, <0, -1>, <1.2, -1>, <0.2, 0>, <0.6, 0>, <0.6, 0>, <1, 0.3>, <0.5, 1>, <0, 1> sturm pigment { rgb <0.3, 1, 0.3> } translate <2.3, -0.3, 0> }\n\
+             difference { lathe { quadratic_spline 5, <0, -1>, <0.8, -0.8>, <0.6, 0>, <0.9, 0.6>, <0.3, 1> } box { <0, -2, -2>, <2, 2, 0> }\n\
+               pigment { rgb <1, 0.9, 0.3> } scale 0.8 translate <0.3, -0.7, -2.2> }\n",
+        )],
+        0.02,
+    );
+}
