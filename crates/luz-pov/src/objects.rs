@@ -10,8 +10,8 @@ use std::sync::Arc;
 
 use luz_math::{Bounds3, Matrix4, Transform, Vec3};
 use luz_scene::{
-    AreaLight, CsgOperation, Curve2, Interior, Light, LightKind, MeshData, Object, PolyData,
-    PolyTerm, Region2, Shape, SweepData, Texture,
+    AreaLight, BlobData, BlobElement, CsgOperation, Curve2, Interior, Light, LightKind, MeshData,
+    Object, PolyData, PolyTerm, Region2, Shape, SweepData, Texture,
 };
 
 use crate::lexer::TokenKind;
@@ -99,6 +99,7 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
         Shape::Poly(p) => p.bounds(),
         Shape::Superellipsoid { .. } => Bounds3::new(Vec3::splat(-1.0), Vec3::splat(1.0)),
         Shape::Sweep(d) => d.bounds(),
+        Shape::Blob(b) => b.bounds(),
         Shape::Lathe(pieces) => {
             let (mut r, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
             for c in pieces.iter() {
@@ -147,6 +148,7 @@ fn shape_keyword(k: &str) -> bool {
     matches!(
         k,
         "sphere"
+            | "blob"
             | "lathe"
             | "prism"
             | "text"
@@ -181,8 +183,7 @@ fn shape_keyword(k: &str) -> bool {
 pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
     matches!(
         k,
-        "blob"
-            | "sor"
+        "sor"
             | "height_field"
             | "julia_fractal"
             | "isosurface"
@@ -367,6 +368,7 @@ impl Parser {
             "text" => new_obj(self.parse_text(span)?),
             "prism" => new_obj(self.parse_prism(span)?),
             "lathe" => new_obj(self.parse_lathe()?),
+            "blob" => new_obj(self.parse_blob()?),
             "superellipsoid" => {
                 let sp = self.peek_token()?.span;
                 let (e, n) = self.parse_uv()?;
@@ -923,6 +925,114 @@ impl Parser {
             heights,
             conic,
             open: false,
+        })))
+    }
+
+    /// The body of `blob` after `{`: the threshold and the components (old
+    /// `component S, R, <C>` and new `sphere { }` / `cylinder { }` with their
+    /// transforms), up to the blob's own modifiers.
+    fn parse_blob(&mut self) -> PResult<Shape> {
+        let mut threshold = 1.0;
+        let mut elements = Vec::new();
+        loop {
+            let t = self.peek_token()?.clone();
+            let TokenKind::Ident(k) = &t.kind else { break };
+            match &**k {
+                "threshold" => {
+                    self.next()?;
+                    threshold = self.parse_float()?;
+                }
+                "component" => {
+                    self.next()?;
+                    let strength = self.parse_float()?;
+                    self.comma()?;
+                    let radius = self.parse_float()?;
+                    self.comma()?;
+                    let c = self.parse_vector()?;
+                    elements.push(BlobElement {
+                        cylinder: None,
+                        radius,
+                        strength,
+                        transform: Transform::translate(c),
+                    });
+                }
+                "sphere" | "cylinder" => {
+                    let k = k.clone();
+                    self.next()?;
+                    self.expect("{", &format!("after `{k}` in a blob"))?;
+                    let a = self.parse_vector()?;
+                    self.comma()?;
+                    let (cylinder, frame) = if &*k == "cylinder" {
+                        let b = self.parse_vector()?;
+                        self.comma()?;
+                        let axis = b - a;
+                        let len = axis.length();
+                        if len < 1e-10 {
+                            return Err(self.error_at(
+                                t.span,
+                                "a blob's cylinder has its two ends at the same point",
+                            ));
+                        }
+                        let w = axis / len;
+                        let u = if w.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+                        let u = (u - w * u.dot(w)).normalize();
+                        let v = w.cross(u);
+                        let m = Matrix4 {
+                            m: [
+                                [u.x, v.x, w.x, a.x],
+                                [u.y, v.y, w.y, a.y],
+                                [u.z, v.z, w.z, a.z],
+                                [0.0, 0.0, 0.0, 1.0],
+                            ],
+                        };
+                        (
+                            Some(len),
+                            Transform::from_matrix(m).unwrap_or(Transform::translate(a)),
+                        )
+                    } else {
+                        (None, Transform::translate(a))
+                    };
+                    let radius = self.parse_float()?;
+                    self.comma()?;
+                    let _ = self.eat_keyword("strength")?;
+                    let strength = self.parse_float()?;
+                    let mut transform = frame;
+                    loop {
+                        let Some((t2, w)) = self.next_block_word(&format!(
+                            "expected a transform, a texture or `}}` in a blob's {k}"
+                        ))?
+                        else {
+                            break;
+                        };
+                        if let Some(tr) = self.try_parse_transform(&w, t2.span)? {
+                            transform = transform.then(&tr);
+                            continue;
+                        }
+                        match &*w {
+                            "texture" | "pigment" | "normal" | "finish" => {
+                                self.unget(t2.clone());
+                                let mut scratch = new_obj(Shape::Empty);
+                                self.parse_object_texture(&mut scratch)?;
+                                self.warn_once(t2.span, "a blob component's own texture is not blended yet: the blob's texture is used");
+                            }
+                            _ => {
+                                return Err(self.unknown_in(t2.span, &w, &format!("a blob's {k}")))
+                            }
+                        }
+                    }
+                    elements.push(BlobElement {
+                        cylinder,
+                        radius,
+                        strength,
+                        transform,
+                    });
+                }
+                _ => break,
+            }
+        }
+        Ok(Shape::Blob(Arc::new(BlobData {
+            threshold,
+            elements,
         })))
     }
 

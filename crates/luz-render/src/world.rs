@@ -1311,6 +1311,7 @@ fn build_geometry(
         Shape::Superellipsoid { e, n } => Geometry::Superellipsoid { e: *e, n: *n },
         Shape::Sweep(d) => Geometry::Sweep(Box::new(crate::shapes::SweepGeometry::new(d)?)),
         Shape::Lathe(p) => Geometry::Lathe(Box::new(crate::shapes::LatheGeometry::new(p)?)),
+        Shape::Blob(b) => Geometry::Blob(Box::new(crate::shapes::BlobGeometry::new(b)?)),
         Shape::Mesh(m) => {
             if m.triangles.is_empty() {
                 return None;

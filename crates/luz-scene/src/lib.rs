@@ -745,6 +745,50 @@ impl SweepData {
     }
 }
 
+/// One component of a blob: a field `strength (1 - q)²` where `q < 1`, `q`
+/// the squared distance over the squared radius in the component's own
+/// space (after its transform).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlobElement {
+    /// `None` for a sphere about the origin; `Some(length)` for a cylinder
+    /// from the origin along +z with hemispherical ends.
+    pub cylinder: Option<f64>,
+    /// Radius.
+    pub radius: f64,
+    /// Strength (negative ones take away).
+    pub strength: f64,
+    /// The blob's space from the component's.
+    pub transform: Transform,
+}
+
+/// `blob { threshold T sphere { } cylinder { } ... }`: where the components'
+/// summed field exceeds the threshold.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlobData {
+    /// Threshold (POV-Ray's default 1).
+    pub threshold: f64,
+    /// Components.
+    pub elements: Vec<BlobElement>,
+}
+
+impl BlobData {
+    /// Bounds of the positive components (infinite for a threshold ≤ 0).
+    pub fn bounds(&self) -> Bounds3 {
+        if self.threshold <= 0.0 {
+            return Bounds3::INFINITE;
+        }
+        self.elements
+            .iter()
+            .filter(|e| e.strength > 0.0)
+            .fold(Bounds3::EMPTY, |b, e| {
+                let r = e.radius;
+                let l = e.cylinder.unwrap_or(0.0);
+                let local = Bounds3::new(Vec3::new(-r, -r, -r), Vec3::new(r, r, l + r));
+                b.union(&local.transformed(&e.transform))
+            })
+    }
+}
+
 /// Triangle mesh data shared between instances.
 #[derive(Clone, Debug, Default)]
 pub struct MeshData {
@@ -833,6 +877,8 @@ pub enum Shape {
     Mesh(Arc<MeshData>),
     /// An algebraic surface: `quadric`, `cubic`, `quartic`, `poly`, `polynomial`.
     Poly(Arc<PolyData>),
+    /// `blob`: summed component fields over a threshold.
+    Blob(Arc<BlobData>),
     /// `lathe`: a plane curve (x the radius, y the height) turned about y.
     Lathe(Arc<Vec<Curve2>>),
     /// Plane regions swept along an axis: `text`, linear `prism`.

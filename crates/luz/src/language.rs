@@ -33,7 +33,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("object", "mesh2", Supported, "mesh2 { vertex_vectors { 3, 0, x, y } face_indices { 1, <0, 1, 2> } }", ""),
     ("object", "union, merge, intersection, difference", Supported, "difference { sphere { 0, 1 } box { 0, 2 } }", ""),
     ("object", "clipped_by, bounded_by, inverse", Supported, "sphere { 0, 1 clipped_by { plane { y, 0 } } }", ""),
-    ("object", "blob", Missing, "blob { threshold 0.5 sphere { 0, 1, 1 } }", ""),
+    ("object", "blob", Partial, "blob { threshold 0.5 sphere { 0, 1, 1 texture { pigment { rgb 1 } } } }", "spheres, cylinders, `component`, strengths and transforms by POV-Ray's quartics; a component's own texture is not blended (the blob's is used)"),
     ("object", "lathe", Supported, "lathe { linear_spline 3, <0, 0>, <1, 1>, <0, 2> }", "linear, quadratic, cubic and Bézier profiles; the degree-6 ray polynomial by Sturm sequences"),
     ("object", "sor", Missing, "sor { 4, <0, 0>, <1, 0>, <1, 1>, <0, 1> }", ""),
     ("object", "prism", Supported, "prism { 0, 1, 4, <0, 0>, <1, 0>, <0, 1>, <0, 0> }", "linear, quadratic, cubic and Bézier splines; linear and conic sweeps; open"),

@@ -4,7 +4,7 @@
 //! Rays are not normalised, so `t` is the same in object and world space.
 //!
 //! Each shape lives in its own file (`sphere.rs`, `plane.rs`, `box_shape.rs`,
-//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`, `sweep.rs`, `lathe.rs`) and implements
+//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`, `sweep.rs`, `lathe.rs`, `blob.rs`) and implements
 //! the private `Surface` contract; [`Geometry`] is the enum the world stores,
 //! and its methods only dispatch to the shape's implementation.
 
@@ -12,6 +12,7 @@ use std::sync::Arc;
 
 use luz_math::{Bounds3, Ray, Vec3};
 
+mod blob;
 mod box_shape;
 mod cone;
 mod disc;
@@ -25,6 +26,7 @@ mod superellipsoid;
 mod sweep;
 mod torus;
 
+pub use blob::BlobGeometry;
 pub use lathe::LatheGeometry;
 pub use mesh::MeshGeometry;
 pub use poly::PolyGeometry;
@@ -116,6 +118,8 @@ pub enum Geometry {
     Mesh(Arc<MeshGeometry>),
     /// Algebraic surface (quadric, cubic, quartic, poly).
     Poly(Box<PolyGeometry>),
+    /// Summed component fields over a threshold.
+    Blob(Box<BlobGeometry>),
     /// A plane curve turned about y.
     Lathe(Box<LatheGeometry>),
     /// Plane regions swept along an axis (text, linear prisms).
@@ -211,6 +215,7 @@ enum View<'a> {
     Superellipsoid(Superellipsoid<'a>),
     Sweep(&'a SweepGeometry),
     Lathe(&'a LatheGeometry),
+    Blob(&'a BlobGeometry),
 }
 
 impl Geometry {
@@ -253,6 +258,7 @@ impl Geometry {
             Geometry::Poly(p) => View::Poly(p),
             Geometry::Sweep(p) => View::Sweep(p),
             Geometry::Lathe(p) => View::Lathe(p),
+            Geometry::Blob(p) => View::Blob(p),
             Geometry::Superellipsoid { e, n } => View::Superellipsoid(Superellipsoid { e, n }),
         }
     }
@@ -269,6 +275,7 @@ impl Geometry {
             View::Polygon(s) => s.bounds(),
             View::Mesh(s) => s.bounds(),
             View::Poly(s) => s.bounds(),
+            View::Blob(s) => s.bounds(),
             View::Lathe(s) => s.bounds(),
             View::Sweep(s) => s.bounds(),
             View::Superellipsoid(s) => s.bounds(),
@@ -287,6 +294,7 @@ impl Geometry {
             View::Polygon(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Mesh(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Poly(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Blob(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Lathe(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Sweep(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Superellipsoid(s) => s.all_hits(ray, t_min, t_max, hits),
@@ -317,6 +325,7 @@ impl Geometry {
             View::Polygon(s) => s.inside(p),
             View::Mesh(s) => s.inside(p),
             View::Poly(s) => s.inside(p),
+            View::Blob(s) => s.inside(p),
             View::Lathe(s) => s.inside(p),
             View::Sweep(s) => s.inside(p),
             View::Superellipsoid(s) => s.inside(p),
@@ -335,6 +344,7 @@ impl Geometry {
             View::Polygon(s) => Surface::normal(s, p, hit),
             View::Mesh(s) => Surface::normal(s, p, hit),
             View::Poly(s) => Surface::normal(s, p, hit),
+            View::Blob(s) => Surface::normal(s, p, hit),
             View::Lathe(s) => Surface::normal(s, p, hit),
             View::Sweep(s) => Surface::normal(s, p, hit),
             View::Superellipsoid(s) => s.normal(p, hit),
@@ -358,6 +368,7 @@ impl Geometry {
             View::Polygon(s) => s.area(),
             View::Mesh(s) => s.area(),
             View::Poly(s) => s.area(),
+            View::Blob(s) => s.area(),
             View::Lathe(s) => s.area(),
             View::Sweep(s) => s.area(),
             View::Superellipsoid(s) => s.area(),
@@ -379,6 +390,7 @@ impl Geometry {
             View::Polygon(s) => s.flat_triangles(),
             View::Mesh(s) => s.flat_triangles(),
             View::Poly(s) => s.flat_triangles(),
+            View::Blob(s) => s.flat_triangles(),
             View::Lathe(s) => s.flat_triangles(),
             View::Sweep(s) => s.flat_triangles(),
             View::Superellipsoid(s) => s.flat_triangles(),
@@ -402,6 +414,7 @@ impl Geometry {
             View::Polygon(s) => s.sample_curved(u),
             View::Mesh(s) => s.sample_curved(u),
             View::Poly(s) => s.sample_curved(u),
+            View::Blob(s) => s.sample_curved(u),
             View::Lathe(s) => s.sample_curved(u),
             View::Sweep(s) => s.sample_curved(u),
             View::Superellipsoid(s) => s.sample_curved(u),
@@ -422,6 +435,7 @@ impl Geometry {
             View::Polygon(s) => s.sampled_normal(p),
             View::Mesh(s) => s.sampled_normal(p),
             View::Poly(s) => s.sampled_normal(p),
+            View::Blob(s) => s.sampled_normal(p),
             View::Lathe(s) => s.sampled_normal(p),
             View::Sweep(s) => s.sampled_normal(p),
             View::Superellipsoid(s) => s.sampled_normal(p),
@@ -448,6 +462,7 @@ impl Geometry {
             View::Polygon(s) => s.uv(p, hit),
             View::Mesh(s) => s.uv(p, hit),
             View::Poly(s) => s.uv(p, hit),
+            View::Blob(s) => s.uv(p, hit),
             View::Lathe(s) => s.uv(p, hit),
             View::Sweep(s) => s.uv(p, hit),
             View::Superellipsoid(s) => s.uv(p, hit),
@@ -473,6 +488,7 @@ impl Geometry {
             View::Polygon(s) => s.tessellate(size),
             View::Mesh(s) => s.tessellate(size),
             View::Poly(s) => s.tessellate(size),
+            View::Blob(s) => s.tessellate(size),
             View::Lathe(s) => s.tessellate(size),
             View::Sweep(s) => s.tessellate(size),
             View::Superellipsoid(s) => s.tessellate(size),

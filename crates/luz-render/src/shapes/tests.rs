@@ -469,7 +469,8 @@ fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
         Geometry::Poly(_)
         | Geometry::Superellipsoid { .. }
         | Geometry::Sweep(_)
-        | Geometry::Lathe(_) => {
+        | Geometry::Lathe(_)
+        | Geometry::Blob(_) => {
             unreachable!("these surfaces have their own tests")
         }
     }
@@ -819,7 +820,8 @@ fn binning(g: &Geometry) -> Binning<'_> {
         | Geometry::Poly(_)
         | Geometry::Superellipsoid { .. }
         | Geometry::Sweep(_)
-        | Geometry::Lathe(_) => {
+        | Geometry::Lathe(_)
+        | Geometry::Blob(_) => {
             unreachable!("no sampler")
         }
     }
@@ -1887,5 +1889,151 @@ mod lathes {
             assert_eq!(g.inside(p), along.len() % 2 == 1, "parity at {p:?}");
         }
         assert!(n > 300, "{n}");
+    }
+}
+
+/// Blobs: one sphere component is a sphere; several, with cylinders,
+/// negative strength and transforms, keep the field at the threshold.
+mod blobs {
+    use super::*;
+    use luz_math::Transform;
+    use luz_scene::{BlobData, BlobElement};
+
+    fn blob(threshold: f64, elements: Vec<BlobElement>) -> (BlobData, Geometry) {
+        let d = BlobData {
+            threshold,
+            elements,
+        };
+        let g = Geometry::Blob(Box::new(BlobGeometry::new(&d).unwrap()));
+        (d, g)
+    }
+
+    fn sphere(c: Vec3, radius: f64, strength: f64) -> BlobElement {
+        BlobElement {
+            cylinder: None,
+            radius,
+            strength,
+            transform: Transform::translate(c),
+        }
+    }
+
+    #[test]
+    fn one_component_is_a_sphere() {
+        // S (1 - d²/r²)² = T at d = r sqrt(1 - sqrt(T / S)).
+        let (_, g) = blob(0.5, vec![sphere(Vec3::new(0.2, 0.1, 0.0), 1.5, 2.0)]);
+        let radius = 1.5 * (1.0 - (0.25f64).sqrt()).sqrt();
+        let s = Geometry::Sphere {
+            center: Vec3::new(0.2, 0.1, 0.0),
+            radius,
+        };
+        let mut draw = Draw::new(71);
+        for _ in 0..500 {
+            let o = draw.direction() * 4.0;
+            let d = draw.in_box(&Bounds3::new(Vec3::splat(-1.0), Vec3::splat(1.0))) - o;
+            let (a, b) = (
+                hits_along(&g, &Ray::new(o, d), 0.0),
+                hits_along(&s, &Ray::new(o, d), 0.0),
+            );
+            assert_eq!(a.len(), b.len());
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x.t - y.t).abs() < 1e-9, "{} vs {}", x.t, y.t);
+                let p = o + d * x.t;
+                let (m, n) = (g.normal(p, x).normalize(), s.normal(p, y).normalize());
+                assert!((m - n).length() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn hits_keep_the_field_at_the_threshold_and_parity_holds() {
+        let cyl = |a: Vec3, b: Vec3, r: f64, s: f64| {
+            let w = (b - a).normalize();
+            let u = (Vec3::X - w * w.x).normalize();
+            let v = w.cross(u);
+            let m = luz_math::Matrix4 {
+                m: [
+                    [u.x, v.x, w.x, a.x],
+                    [u.y, v.y, w.y, a.y],
+                    [u.z, v.z, w.z, a.z],
+                    [0.0, 0.0, 0.0, 1.0],
+                ],
+            };
+            BlobElement {
+                cylinder: Some((b - a).length()),
+                radius: r,
+                strength: s,
+                transform: Transform::from_matrix(m).unwrap(),
+            }
+        };
+        let mut squashed = sphere(Vec3::ZERO, 0.7, 1.0);
+        squashed.transform = Transform::scale(Vec3::new(1.0, 2.0, 1.0)).unwrap();
+        let (d, g) = blob(
+            0.5,
+            vec![
+                cyl(
+                    Vec3::new(-0.8, -0.8, 0.0),
+                    Vec3::new(0.8, 0.8, 0.1),
+                    0.5,
+                    1.0,
+                ),
+                cyl(
+                    Vec3::new(0.8, -0.8, 0.0),
+                    Vec3::new(-0.8, 0.8, 0.0),
+                    0.5,
+                    1.0,
+                ),
+                squashed,
+                sphere(Vec3::new(0.0, 0.9, -0.3), 0.5, -1.0),
+            ],
+        );
+        let field = |p: Vec3| {
+            d.elements
+                .iter()
+                .map(|e| {
+                    let l = e.transform.inverse_point(p);
+                    let z = match e.cylinder {
+                        None => l.z,
+                        Some(len) => l.z - l.z.clamp(0.0, len),
+                    };
+                    let q = (l.x * l.x + l.y * l.y + z * z) / (e.radius * e.radius);
+                    if q < 1.0 {
+                        e.strength * (1.0 - q).powi(2)
+                    } else {
+                        0.0
+                    }
+                })
+                .sum::<f64>()
+        };
+        let b = g.bounds();
+        assert!(b.is_finite());
+        let mut draw = Draw::new(72);
+        let (mut tested, mut inside, mut hits) = (0, 0, 0);
+        for _ in 0..3000 {
+            let p = draw.in_box(&b);
+            let dir = draw.direction();
+            let along = hits_along(&g, &Ray::new(p, dir), 0.0);
+            for h in &along {
+                let q = p + dir * h.t;
+                assert!((field(q) - 0.5).abs() < 1e-7, "field {} at {q:?}", field(q));
+                let n = g.normal(q, h).normalize();
+                assert!(
+                    field(q - n * 1e-5) > 0.5 && field(q + n * 1e-5) < 0.5,
+                    "normal at {q:?}"
+                );
+                assert!(b.contains(q));
+            }
+            hits += along.len();
+            if (field(p) - 0.5).abs() < 1e-6 {
+                continue;
+            }
+            assert_eq!(g.inside(p), field(p) > 0.5);
+            assert_eq!(g.inside(p), along.len() % 2 == 1, "parity at {p:?}");
+            tested += 1;
+            inside += usize::from(g.inside(p));
+        }
+        assert!(
+            tested > 2900 && inside > 100 && hits > 1000,
+            "{tested} {inside} {hits}"
+        );
     }
 }

@@ -146,3 +146,25 @@ fn lathes_match_povray() {
         0.02,
     );
 }
+
+/// `blob`: spheres with a negative component, crossed cylinders with a
+/// squashed sphere, the old `component` syntax, and a blob cut by CSG
+/// (measured 0.0012 at 320 × 240).
+#[test]
+fn blobs_match_povray() {
+    check(
+        "objects-blob",
+        &[(
+            "blobs",
+            "blob { threshold 0.6 sphere { <-0.5, 0, 0>, 1, 1 } sphere { <0.5, 0.2, 0>, 0.9, strength 1 } sphere { <0, 0.8, -0.3>, 0.5, -1 }\n\
+               pigment { rgb <1, 0.3, 0.2> } translate <-2.2, 0, 0> }\n\
+             blob { threshold 0.5 cylinder { <-0.8, -0.8, 0>, <0.8, 0.8, 0>, 0.5, 1 } cylinder { <0.8, -0.8, 0>, <-0.8, 0.8, 0>, 0.5, 1 }\n\
+               sphere { 0, 0.7, 1 scale <1, 2, 1> } pigment { rgb <0.2, 0.5, 1> } rotate <0, 30, 0> }\n\
+             blob { threshold 0.3 component 1, 1, <0,0,0> component 1, 1, <0.9, 0, 0> component 0.6, 0.8, <0.45, 0.7, 0> sturm\n\
+               pigment { rgb <0.3, 1, 0.3> } translate <1.9, -0.5, 0> }\n\
+             difference { blob { threshold 0.4 sphere { <0,0,0>, 1, 1 } sphere { <0.7,0,0>, 1, 1 } } box { <0, 0, -2>, <2, 2, 0> }\n\
+               pigment { rgb <1, 0.9, 0.3> } scale 0.7 translate <0, -1, -2> }\n",
+        )],
+        0.02,
+    );
+}

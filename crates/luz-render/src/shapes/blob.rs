@@ -1,0 +1,309 @@
+//! POV-Ray's `blob`: the points where the components' summed field exceeds
+//! the threshold. A sphere component about `c` of radius `r` and strength
+//! `S` adds `S (1 - d²/r²)²` within `r` of `c`; a cylinder adds the same of
+//! the distance from its axis between its ends, and of the distance from
+//! each end beyond it (hemispherical caps). Each component may be
+//! transformed (an ellipsoidal sphere, a slanted cylinder).
+//!
+//! Along a ray each part's `d²/r²` is a quadratic in `t` (affine transforms
+//! keep `t`), so the summed field is a quartic in `t` between the places
+//! where parts begin and end: the ray is cut there, and each piece's quartic
+//! is solved by Sturm sequences (POV-Ray's method). The normal is the field's
+//! gradient, turned outward. The uv is the direction from the bounds' centre
+//! by its angles; area, sampling and tessellation are not provided.
+
+use std::cell::RefCell;
+
+use luz_math::{poly::roots_in, solve_quadratic, Bounds3, Ray, Transform, Vec3};
+use luz_scene::BlobData;
+
+use super::{turns, HitSink, ShapeHit, Surface};
+
+/// A blob prepared for intersection.
+#[derive(Debug)]
+pub struct BlobGeometry {
+    threshold: f64,
+    elements: Vec<Element>,
+    bounds: Bounds3,
+}
+
+#[derive(Debug)]
+struct Element {
+    cylinder: Option<f64>,
+    inv_r2: f64,
+    strength: f64,
+    transform: Transform,
+}
+
+/// A part's span along the ray and its `q(t) = a t² + b t + c`.
+#[derive(Clone, Copy, Debug)]
+struct Part {
+    t0: f64,
+    t1: f64,
+    q: [f64; 3],
+    strength: f64,
+}
+
+thread_local! {
+    /// Per-thread scratch for the parts and cuts of one ray (no allocation per ray).
+    static SCRATCH: RefCell<(Vec<Part>, Vec<f64>)> = const { RefCell::new((Vec::new(), Vec::new())) };
+}
+
+impl BlobGeometry {
+    /// The blob of `data`; `None` without components.
+    pub fn new(data: &BlobData) -> Option<BlobGeometry> {
+        let elements: Vec<Element> = data
+            .elements
+            .iter()
+            .filter(|e| e.radius > 0.0 && e.strength != 0.0)
+            .map(|e| Element {
+                cylinder: e.cylinder,
+                inv_r2: 1.0 / (e.radius * e.radius),
+                strength: e.strength,
+                transform: e.transform.clone(),
+            })
+            .collect();
+        if elements.is_empty() {
+            return None;
+        }
+        Some(BlobGeometry {
+            threshold: data.threshold,
+            elements,
+            bounds: data.bounds(),
+        })
+    }
+
+    /// The summed field at `p` (blob space).
+    pub fn field(&self, p: Vec3) -> f64 {
+        self.elements
+            .iter()
+            .map(|e| {
+                let q = e.q_at(e.transform.inverse_point(p));
+                if q < 1.0 {
+                    e.strength * (1.0 - q) * (1.0 - q)
+                } else {
+                    0.0
+                }
+            })
+            .sum()
+    }
+
+    fn parts(&self, ray: &Ray, parts: &mut Vec<Part>) {
+        for e in &self.elements {
+            let o = e.transform.inverse_point(ray.origin);
+            let d = e.transform.inverse_vector(ray.direction);
+            let k = e.inv_r2;
+            // |o + t d - c|²/r² as a quadratic in t.
+            let sphere = |c: Vec3| {
+                let oc = o - c;
+                [d.dot(d) * k, 2.0 * oc.dot(d) * k, oc.dot(oc) * k]
+            };
+            let chord = |q: [f64; 3]| solve_quadratic(q[0], q[1], q[2] - 1.0);
+            match e.cylinder {
+                None => {
+                    let q = sphere(Vec3::ZERO);
+                    if let Some((t0, t1)) = chord(q) {
+                        parts.push(Part {
+                            t0,
+                            t1,
+                            q,
+                            strength: e.strength,
+                        });
+                    }
+                }
+                Some(len) => {
+                    // The body: x² + y² within the slab 0 ≤ z ≤ len.
+                    let q = [
+                        (d.x * d.x + d.y * d.y) * k,
+                        2.0 * (o.x * d.x + o.y * d.y) * k,
+                        (o.x * o.x + o.y * o.y) * k,
+                    ];
+                    let slab = if d.z == 0.0 {
+                        (0.0..=len)
+                            .contains(&o.z)
+                            .then_some((f64::NEG_INFINITY, f64::INFINITY))
+                    } else {
+                        let (a, b) = (-o.z / d.z, (len - o.z) / d.z);
+                        Some((a.min(b), a.max(b)))
+                    };
+                    let body = if q[0] == 0.0 {
+                        // Parallel to the axis: inside the tube all along, or not at all.
+                        (q[2] < 1.0).then_some((f64::NEG_INFINITY, f64::INFINITY))
+                    } else {
+                        chord(q)
+                    };
+                    if let (Some((a, b)), Some((s0, s1))) = (body, slab) {
+                        let (t0, t1) = (a.max(s0), b.min(s1));
+                        if t0 < t1 {
+                            parts.push(Part {
+                                t0,
+                                t1,
+                                q,
+                                strength: e.strength,
+                            });
+                        }
+                    }
+                    // The caps: spheres at the ends, beyond them.
+                    for (c, beyond) in [(0.0, -1.0), (len, 1.0)] {
+                        let q = sphere(Vec3::new(0.0, 0.0, c));
+                        let Some((a, b)) = chord(q) else { continue };
+                        // Beyond the end plane: (z - c) · beyond ≥ 0.
+                        let (lo, hi) = if d.z == 0.0 {
+                            if (o.z - c) * beyond >= 0.0 {
+                                (f64::NEG_INFINITY, f64::INFINITY)
+                            } else {
+                                continue;
+                            }
+                        } else {
+                            let tc = (c - o.z) / d.z;
+                            if d.z * beyond > 0.0 {
+                                (tc, f64::INFINITY)
+                            } else {
+                                (f64::NEG_INFINITY, tc)
+                            }
+                        };
+                        let (t0, t1) = (a.max(lo), b.min(hi));
+                        if t0 < t1 {
+                            parts.push(Part {
+                                t0,
+                                t1,
+                                q,
+                                strength: e.strength,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl Element {
+    /// `d²/r²` of the part that holds the component-space point `p`.
+    fn q_at(&self, p: Vec3) -> f64 {
+        match self.cylinder {
+            None => p.dot(p) * self.inv_r2,
+            Some(len) => {
+                let z = if p.z < 0.0 {
+                    p.z
+                } else if p.z > len {
+                    p.z - len
+                } else {
+                    0.0
+                };
+                (p.x * p.x + p.y * p.y + z * z) * self.inv_r2
+            }
+        }
+    }
+
+    /// The gradient of `q` at the component-space point `p`.
+    fn q_gradient(&self, p: Vec3) -> Vec3 {
+        let z = match self.cylinder {
+            None => p.z,
+            Some(_) if p.z < 0.0 => p.z,
+            Some(len) if p.z > len => p.z - len,
+            Some(_) => 0.0,
+        };
+        Vec3::new(p.x, p.y, z) * (2.0 * self.inv_r2)
+    }
+}
+
+impl Surface for BlobGeometry {
+    fn bounds(&self) -> Bounds3 {
+        self.bounds
+    }
+
+    fn all_hits(&self, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink) {
+        SCRATCH.with(|s| {
+            let Ok(mut s) = s.try_borrow_mut() else {
+                return;
+            };
+            let (parts, cuts) = &mut *s;
+            parts.clear();
+            cuts.clear();
+            self.parts(ray, parts);
+            if parts.is_empty() {
+                return;
+            }
+            for p in parts.iter() {
+                cuts.push(p.t0);
+                cuts.push(p.t1);
+            }
+            cuts.sort_unstable_by(f64::total_cmp);
+            for w in cuts.windows(2) {
+                let (a, b) = (w[0].max(t_min), w[1].min(t_max));
+                if a >= b {
+                    continue;
+                }
+                let mid = 0.5 * (w[0] + w[1]);
+                // The quartic of the parts active here, less the threshold.
+                let mut c = [0.0f64; 5];
+                c[4] = -self.threshold;
+                for p in parts.iter().filter(|p| p.t0 <= mid && mid <= p.t1) {
+                    let [qa, qb, qc] = p.q;
+                    let s = p.strength;
+                    // s (1 - 2q + q²), highest power first.
+                    c[0] += s * qa * qa;
+                    c[1] += s * 2.0 * qa * qb;
+                    c[2] += s * (qb * qb + 2.0 * qa * qc - 2.0 * qa);
+                    c[3] += s * (2.0 * qb * qc - 2.0 * qb);
+                    c[4] += s * (qc * qc - 2.0 * qc + 1.0);
+                }
+                for &t in roots_in(&c, a, b).iter() {
+                    hits.push(ShapeHit {
+                        t,
+                        index: 0,
+                        uv: (0.0, 0.0),
+                    });
+                }
+            }
+        });
+    }
+
+    fn inside(&self, p: Vec3) -> bool {
+        self.field(p) > self.threshold
+    }
+
+    fn normal(&self, p: Vec3, _hit: &ShapeHit) -> Vec3 {
+        // Outward: minus the field's gradient, Σ 2 S (1 - q) ∇q.
+        let mut n = Vec3::ZERO;
+        for e in &self.elements {
+            let l = e.transform.inverse_point(p);
+            let q = e.q_at(l);
+            if q < 1.0 {
+                let g = e.transform.normal(e.q_gradient(l));
+                n = n + g * (2.0 * e.strength * (1.0 - q));
+            }
+        }
+        if n.length_squared() > 0.0 {
+            n
+        } else {
+            Vec3::Y
+        }
+    }
+
+    fn area(&self) -> Option<f64> {
+        None
+    }
+
+    fn uv(&self, p: Vec3, _hit: &ShapeHit) -> (f64, f64) {
+        let c = if self.bounds.is_finite() {
+            self.bounds.centroid()
+        } else {
+            Vec3::ZERO
+        };
+        let v = p - c;
+        let r = v.length();
+        if r == 0.0 {
+            return (0.0, 0.5);
+        }
+        (
+            turns(v.z, v.x),
+            (v.y / r).clamp(-1.0, 1.0).acos() / std::f64::consts::PI,
+        )
+    }
+
+    fn tessellate(&self, _size: f64) -> Vec<[Vec3; 3]> {
+        Vec::new()
+    }
+}
