@@ -997,13 +997,9 @@ impl Parser {
                     let _ = self.eat_keyword("strength")?;
                     let strength = self.parse_float()?;
                     let mut transform = frame;
-                    loop {
-                        let Some((t2, w)) = self.next_block_word(&format!(
-                            "expected a transform, a texture or `}}` in a blob's {k}"
-                        ))?
-                        else {
-                            break;
-                        };
+                    while let Some((t2, w)) = self.next_block_word(&format!(
+                        "expected a transform, a texture or `}}` in a blob's {k}"
+                    ))? {
                         if let Some(tr) = self.try_parse_transform(&w, t2.span)? {
                             transform = transform.then(&tr);
                             continue;

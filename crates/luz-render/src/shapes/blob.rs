@@ -60,7 +60,7 @@ impl BlobGeometry {
                 cylinder: e.cylinder,
                 inv_r2: 1.0 / (e.radius * e.radius),
                 strength: e.strength,
-                transform: e.transform.clone(),
+                transform: e.transform,
             })
             .collect();
         if elements.is_empty() {
@@ -272,7 +272,7 @@ impl Surface for BlobGeometry {
             let q = e.q_at(l);
             if q < 1.0 {
                 let g = e.transform.normal(e.q_gradient(l));
-                n = n + g * (2.0 * e.strength * (1.0 - q));
+                n += g * (2.0 * e.strength * (1.0 - q));
             }
         }
         if n.length_squared() > 0.0 {
