@@ -66,10 +66,27 @@ fn bin(a: Num, b: Num, f: impl Fn(f64, f64) -> f64) -> Num {
 }
 
 impl Parser {
+    /// A float expression with the whole grammar (comparisons, logic, `?:`),
+    /// where a directive's parentheses or brackets enclose it (`#if (a < b)`,
+    /// `#switch`, `#for`, array indices), as POV-Ray's Parse_Express.
+    pub(crate) fn parse_float_full(&mut self) -> PResult<f64> {
+        let span = self.peek_token()?.span;
+        match self.parse_expression()? {
+            Value::Num(n) if n.dim == 1 => Ok(n.c[0]),
+            Value::Num(_) => Err(self.error_at(span, "expected a float, found a vector")),
+            other => {
+                Err(self.error_at(span, format!("expected a float, found a {}", other.kind())))
+            }
+        }
+    }
+
     /// A float expression.
     pub(crate) fn parse_float(&mut self) -> PResult<f64> {
         let span = self.peek_token()?.span;
-        let v = self.parse_expression()?;
+        // As POV-Ray's Parse_Float: sums and products, no comparison, logic
+        // or `?:` outside parentheses, so that `4 <-1, 0>` is a float and a
+        // vector (a prism's count and its first point).
+        let v = self.nested(|p| p.parse_binary(3, false))?;
         match v {
             Value::Num(n) if n.dim == 1 => Ok(n.c[0]),
             Value::Num(n) => {

@@ -520,6 +520,9 @@ impl Parser {
                         if let Some(b) = &obj.object.bounded_by {
                             parts.push((**b).clone());
                         }
+                    } else if self.eat_keyword("clipped_by")? {
+                        // bounded_by { clipped_by }: the clipping objects bound.
+                        parts.extend(obj.object.clipped_by.iter().cloned());
                     } else {
                         while !self.peek_is("}")? {
                             let mut c = self.parse_object()?;
@@ -540,6 +543,14 @@ impl Parser {
                                 children: parts.into_iter().map(std::sync::Arc::new).collect(),
                             })
                         };
+                        // An unbounded surface (a poly, a quadric) shows only
+                        // where rays meet its bounds in POV-Ray: clip it by them.
+                        if !shape_bounds(&obj.object.shape).is_finite()
+                            && !matches!(obj.object.shape, Shape::Plane { .. } | Shape::Csg { .. })
+                            && obj.object.clipped_by.is_empty()
+                        {
+                            obj.object.clipped_by.push(b.clone());
+                        }
                         obj.object.bounded_by = Some(Box::new(b));
                     }
                 }

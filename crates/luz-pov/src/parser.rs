@@ -903,7 +903,7 @@ impl Parser {
         let span = self.last_span;
         let mut idx = Vec::new();
         while idx.len() < a.dims.len() && self.eat_raw("[")? {
-            idx.push(self.parse_float()?);
+            idx.push(self.parse_float_full()?);
             self.expect("]", "after an array index")?;
         }
         let Some(off) = crate::expr::array_offset(a, &idx) else {
@@ -1022,7 +1022,7 @@ impl Parser {
             "for" => self.parse_for(span),
             "switch" => {
                 self.expect("(", "after #switch")?;
-                let v = self.parse_float()?;
+                let v = self.parse_float_full()?;
                 self.expect(")", "to close #switch")?;
                 self.switch_find_clause(v, span)
             }
@@ -1034,10 +1034,10 @@ impl Parser {
                 Some(Cond::Switch) => {
                     // Fall through from the clause above: skip the label.
                     self.expect("(", "after #case")?;
-                    self.parse_float()?;
+                    self.parse_float_full()?;
                     if name == "range" {
                         self.expect(",", "in #range")?;
-                        self.parse_float()?;
+                        self.parse_float_full()?;
                     }
                     self.expect(")", "to close #case")?;
                     Ok(())
@@ -1081,7 +1081,7 @@ impl Parser {
                 self.include(&s, span)
             }
             "version" => {
-                let v = self.parse_float()?;
+                let v = self.parse_float_full()?;
                 self.eat_raw(";")?;
                 self.version = v;
                 self.version_given = true;
@@ -1158,7 +1158,7 @@ impl Parser {
             let arr = self.lookup(n);
             let mut idx = Vec::new();
             while self.eat("[")? {
-                idx.push(self.parse_float()?);
+                idx.push(self.parse_float_full()?);
                 self.expect("]", "after an array index")?;
             }
             defined = match arr {
@@ -1216,7 +1216,7 @@ impl Parser {
 
     fn parse_condition(&mut self, what: &str) -> PResult<bool> {
         self.expect("(", &format!("after {what}"))?;
-        let v = self.parse_float()?;
+        let v = self.parse_float_full()?;
         self.expect(")", &format!("to close the condition of {what}"))?;
         Ok(v != 0.0)
     }
@@ -1319,11 +1319,11 @@ impl Parser {
         self.expect("(", "after #for")?;
         let (var, _) = self.expect_identifier_name("as the #for variable")?;
         self.expect(",", "after the #for variable")?;
-        let start = self.parse_float()?;
+        let start = self.parse_float_full()?;
         self.expect(",", "after the start of #for")?;
-        let end = self.parse_float()?;
+        let end = self.parse_float_full()?;
         let step = if self.eat(",")? {
-            self.parse_float()?
+            self.parse_float_full()?
         } else {
             1.0
         };
@@ -1356,7 +1356,7 @@ impl Parser {
             match &*d {
                 "case" => {
                     self.expect("(", "after #case")?;
-                    let v = self.parse_float()?;
+                    let v = self.parse_float_full()?;
                     self.expect(")", "to close #case")?;
                     if (v - value).abs() < 1e-12 {
                         self.conds.push(Cond::Switch);
@@ -1365,9 +1365,9 @@ impl Parser {
                 }
                 "range" => {
                     self.expect("(", "after #range")?;
-                    let a = self.parse_float()?;
+                    let a = self.parse_float_full()?;
                     self.expect(",", "in #range")?;
-                    let b = self.parse_float()?;
+                    let b = self.parse_float_full()?;
                     self.expect(")", "to close #range")?;
                     if value >= a && value <= b {
                         self.conds.push(Cond::Switch);

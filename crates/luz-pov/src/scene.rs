@@ -238,9 +238,15 @@ impl Parser {
         scene.lights.extend(o.lights);
         if !matches!(o.object.shape, luz_scene::Shape::Empty) {
             let mut object = o.object;
-            // Parts without a texture of their own get the `#default` texture in force now.
+            // Parts without a texture of their own get the `#default` texture in
+            // force now, as POV-Ray adds it once the object is whole: in world
+            // space, not moved by the object's transforms.
             if object.texture.is_none() {
-                let t = self.default_texture();
+                let mut t = self.default_texture();
+                let rest = object.rest_transform();
+                if !rest.is_identity() {
+                    crate::textures::transform_texture(&mut t, &rest.inverted());
+                }
                 object.texture = Some(std::sync::Arc::new(t));
             }
             scene.objects.push(object);

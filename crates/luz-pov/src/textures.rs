@@ -274,7 +274,13 @@ impl Parser {
         span: Span,
     ) -> PResult<()> {
         match k {
-            "pigment" => tex.pigment = self.parse_pigment_block(span)?,
+            // POV-Ray reads a texture's pigment block into the pigment it has:
+            // modifiers alone (`texture { T pigment { scale 2 } }`) change it.
+            "pigment" => {
+                self.expect("{", "after pigment")?;
+                let base = std::mem::take(&mut tex.pigment);
+                tex.pigment = self.nested(|p| p.parse_pigment_body_from(span, "}", base))?;
+            }
             "finish" => tex.finish = self.parse_finish_block(tex.finish, span)?,
             _ => {
                 // A normal replaces the one before (one luz cannot render leaves none).
@@ -401,7 +407,18 @@ impl Parser {
     }
 
     fn parse_pigment_body_inner(&mut self, span: Span, close: &str) -> PResult<Pigment> {
-        let mut pig = Pigment::default();
+        self.parse_pigment_body_from(span, close, Pigment::default())
+    }
+
+    /// [`Parser::parse_pigment_body`] starting from `base` (which a pattern,
+    /// colour or pigment identifier first in the block replaces).
+    fn parse_pigment_body_from(
+        &mut self,
+        span: Span,
+        close: &str,
+        base: Pigment,
+    ) -> PResult<Pigment> {
+        let mut pig = base;
         let mut first = true;
         loop {
             let t = self.peek_token()?.clone();
@@ -686,7 +703,7 @@ impl Parser {
             }
         }
         if !pp.pattern.is_list() {
-            pp.blend = Blend::ColorMap(default_color_map());
+            pp.blend = Blend::ColorMap(default_color_map(k, &pp.pattern));
         }
         Ok(Pigment::Pattern(Arc::new(pp)))
     }
@@ -1163,7 +1180,41 @@ impl Parser {
     }
 }
 
-/// POV-Ray's default colour map: a grey ramp... in fact its rainbow-like default.
-pub(crate) fn default_color_map() -> Vec<(f64, Color)> {
-    vec![(0.0, Color::rgb(Vec3::ZERO)), (1.0, Color::rgb(Vec3::ONE))]
+/// POV-Ray 3.7's colour map for a pattern (keyword `k`) given none: its own
+/// for bozo, wood, radial, agate and marble, a black-to-white ramp for the
+/// others (spotted and bumps too, though they share bozo's noise).
+pub(crate) fn default_color_map(k: &str, p: &luz_scene::Pattern) -> Vec<(f64, Color)> {
+    use luz_scene::Pattern as P;
+    let c = |v: f64, r: f64, g: f64, b: f64| (v, Color::rgb(Vec3::new(r, g, b)));
+    match p {
+        P::Bozo if k == "bozo" => vec![
+            c(0.4, 1.0, 1.0, 1.0),
+            c(0.4, 0.0, 1.0, 0.0),
+            c(0.6, 0.0, 1.0, 0.0),
+            c(0.6, 0.0, 0.0, 1.0),
+            c(0.8, 0.0, 0.0, 1.0),
+            c(0.8, 1.0, 0.0, 0.0),
+        ],
+        P::Wood => vec![c(0.6, 0.666, 0.312, 0.2), c(0.6, 0.4, 0.1333, 0.066)],
+        P::Radial => vec![
+            c(0.0, 0.0, 1.0, 1.0),
+            c(0.333, 1.0, 1.0, 0.0),
+            c(0.666, 1.0, 0.0, 1.0),
+            c(1.0, 0.0, 1.0, 1.0),
+        ],
+        P::Agate(_) => vec![
+            c(0.0, 1.0, 1.0, 1.0),
+            c(0.5, 0.95, 0.75, 0.5),
+            c(0.5, 0.9, 0.7, 0.5),
+            c(0.6, 0.9, 0.7, 0.4),
+            c(0.6, 1.0, 0.7, 0.4),
+            c(1.0, 0.6, 0.3, 0.0),
+        ],
+        P::Marble => vec![
+            c(0.0, 0.9, 0.8, 0.8),
+            c(0.9, 0.9, 0.08, 0.08),
+            c(0.9, 0.0, 0.0, 0.0),
+        ],
+        _ => vec![c(0.0, 0.0, 0.0, 0.0), c(1.0, 1.0, 1.0, 1.0)],
+    }
 }

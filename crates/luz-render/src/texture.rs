@@ -388,9 +388,9 @@ pub fn lookup_map<T>(m: &[(f64, T)], v: f64, color: impl Fn(&T) -> Color) -> Col
 fn list_index(p: &Pattern, q: Vec3) -> usize {
     match p {
         Pattern::Checker => {
-            let s = (q.x + 0.001).floor() as i64
-                + (q.y + 0.001).floor() as i64
-                + (q.z + 0.001).floor() as i64;
+            let s = (q.x + 1e-10).floor() as i64
+                + (q.y + 1e-10).floor() as i64
+                + (q.z + 1e-10).floor() as i64;
             (s & 1) as usize
         }
         Pattern::Hexagon => hexagon(q),
@@ -452,7 +452,7 @@ fn hexagon(q: Vec3) -> usize {
 
 /// Bricks: 0 in the mortar, 1 in a brick.
 fn brick(q: Vec3, size: Vec3, mortar: f64) -> usize {
-    let f = 0.001 + mortar;
+    let f = 1e-10 + mortar;
     let (x, y, z) = (q.x + f, q.y + f, q.z + f);
     let frac = |a: f64| {
         let r = a - a.trunc();

@@ -44,7 +44,8 @@ use crate::warp::{
 use crate::world::{Hit, Node, World};
 
 /// What a ray that hits nothing sees: the sky sphere's layers (top first, each
-/// letting through `rgb·filter + transmit` of what lies below) over the background.
+/// letting through `rgb·filter + transmit` of what lies below) over the background;
+/// for scenes before `#version 3.7`, POV-Ray's older mixing of the layers.
 pub fn sky_color(scene: &Scene, d: Vec3) -> Vec3 {
     let bg = &scene.background;
     let background = bg.rgb * (1.0 - bg.transmit);
@@ -52,6 +53,22 @@ pub fn sky_color(scene: &Scene, d: Vec3) -> Vec3 {
         return background;
     };
     let p = sky.transform.inverse_vector(d).normalize();
+    if scene.settings.language_version < 3.7 - 1e-9 {
+        // POV-Ray before 3.7: each layer is let through by the product of the
+        // filters above plus the product of their transmits (a grey, not a
+        // tint), and the background by the products' colour.
+        let (mut out, mut rgb, mut filter, mut transmit) = (Vec3::ZERO, Vec3::ONE, 1.0, 1.0);
+        let mut trans = 1.0f64;
+        for pigment in sky.pigments.iter().rev() {
+            let c = eval_pigment(pigment, p);
+            out += c.rgb * (trans * (1.0 - c.filter - c.transmit));
+            rgb = rgb.mul_elem(c.rgb);
+            filter *= c.filter;
+            transmit *= c.transmit;
+            trans = filter.abs() + transmit.abs();
+        }
+        return out + bg.rgb.mul_elem(rgb * filter + Vec3::splat(transmit));
+    }
     let mut out = Vec3::ZERO;
     let mut through = Vec3::ONE;
     for pigment in sky.pigments.iter().rev() {

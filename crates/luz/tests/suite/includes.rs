@@ -75,7 +75,7 @@ fn a_scene_including_every_standard_include_renders() {
 
 /// What an include file merely declares is not warned about; it is when the scene
 /// uses it (the warning points into the include file, where the object is).
-/// POV-Ray's shapes.inc and functions.inc declare quadrics and internal functions
+/// POV-Ray's shapes.inc and functions.inc declare objects and internal functions
 /// that a scene using neither used to be warned about.
 #[test]
 fn include_declarations_warn_only_when_used() {
@@ -87,7 +87,7 @@ fn include_declarations_warn_only_when_used() {
     .unwrap();
     std::fs::write(
         dir.join("inner.inc"),
-        "#declare Q = quadric { <1, 1, 1>, <0, 0, 0>, <0, 0, 0>, -1 }\n#declare Unused = quadric { <1, 0, 1>, <0, 0, 0>, <0, 0, 0>, -1 }\n",
+        "#declare Q = ovus { 1, 0.5 }\n#declare Unused = ovus { 1, 0.6 }\n",
     )
     .unwrap();
     let scene = |name: &str, body: &str| {
@@ -108,14 +108,14 @@ fn include_declarations_warn_only_when_used() {
         crate::common::stderr(&o)
     };
     let quiet = scene("none.pov", "sphere { 0, 1 }\n");
-    assert!(!quiet.contains("quadric"), "{quiet}");
+    assert!(!quiet.contains("ovus"), "{quiet}");
     // Used through another declaration of the include file: warned, at the quadric.
     let used = scene("used.pov", "object { Wrapped }\n");
     assert!(
-        used.contains("inner.inc:1:") && used.contains("`quadric` objects"),
+        used.contains("inner.inc:1:") && used.contains("`ovus` objects"),
         "{used}"
     );
-    assert_eq!(used.matches("`quadric` objects").count(), 1, "{used}");
+    assert_eq!(used.matches("`ovus` objects").count(), 1, "{used}");
 }
 
 /// The scene's own declarations too: a missing feature in something declared and
@@ -129,7 +129,7 @@ fn scene_declarations_warn_of_missing_features_only_when_used() {
         let p = dir.join(name);
         std::fs::write(
             &p,
-            format!("#version 3.7;\ncamera {{ location -5*z look_at 0 }}\n#declare Q = quadric {{ <1, 1, 1>, <0, 0, 0>, <0, 0, 0>, -1 }}\n#declare W = pigment {{ #warning \"kept\" rgb 1 }}\n{body}"),
+            format!("#version 3.7;\ncamera {{ location -5*z look_at 0 }}\n#declare Q = ovus {{ 1, 0.5 }}\n#declare W = pigment {{ #warning \"kept\" rgb 1 }}\n{body}"),
         )
         .unwrap();
         let out = dir.join(format!("{name}.png"));
@@ -151,7 +151,7 @@ fn scene_declarations_warn_of_missing_features_only_when_used() {
     let o = render("unused.pov", "sphere { 0, 1 }\n", true);
     let err = crate::common::stderr(&o);
     assert!(o.status.success(), "{err}");
-    assert!(!err.contains("quadric") && err.contains("kept"), "{err}");
+    assert!(!err.contains("ovus") && err.contains("kept"), "{err}");
     let o = render(
         "used.pov",
         "object { Q }\nobject { Q translate x }\n",
@@ -160,10 +160,10 @@ fn scene_declarations_warn_of_missing_features_only_when_used() {
     let err = crate::common::stderr(&o);
     assert!(o.status.success(), "{err}");
     assert!(
-        err.contains("used.pov:3:14") && err.contains("`quadric` objects"),
+        err.contains("used.pov:3:14") && err.contains("`ovus` objects"),
         "{err}"
     );
-    assert_eq!(err.matches("`quadric` objects").count(), 1, "{err}");
+    assert_eq!(err.matches("`ovus` objects").count(), 1, "{err}");
     let o = render("strict.pov", "object { Q }\n", true);
     assert_eq!(o.status.code(), Some(1), "{}", crate::common::stderr(&o));
 }
