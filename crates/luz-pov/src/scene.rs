@@ -231,6 +231,11 @@ impl Parser {
             .noise_generator
             .unwrap_or(if self.version < 3.5 { 1 } else { 2 });
         crate::textures::resolve_noise_generator(&mut scene, generator);
+        for f in &mut scene.fogs {
+            if let Some(t) = &mut f.turbulence {
+                t.generator = generator;
+            }
+        }
         Ok(scene)
     }
 
@@ -260,6 +265,15 @@ impl Parser {
             distance: 0.0,
             color: luz_scene::Color::BLACK,
             ground: None,
+            turbulence: None,
+        };
+        let mut turb = luz_scene::FogTurbulence {
+            vector: luz_math::Vec3::ZERO,
+            octaves: 6,
+            omega: 0.5,
+            lambda: 2.0,
+            depth: 0.5,
+            generator: 2,
         };
         let mut fog_type = 1.0;
         let (mut offset, mut alt, mut up) = (0.0, 0.0, luz_math::Vec3::Y);
@@ -280,11 +294,12 @@ impl Parser {
                 }
                 "fog_offset" => offset = self.parse_float()?,
                 "fog_alt" => alt = self.parse_float()?,
-                "omega" | "lambda" | "octaves" | "turb_depth" => {
-                    self.parse_float()?;
-                }
+                "omega" => turb.omega = self.parse_float()?,
+                "lambda" => turb.lambda = self.parse_float()?,
+                "octaves" => turb.octaves = self.parse_float()?.clamp(1.0, 10.0) as u32,
+                "turb_depth" => turb.depth = self.parse_float()?,
                 "turbulence" => {
-                    self.parse_vector()?;
+                    turb.vector = self.parse_vector()?;
                     turbulent = true;
                 }
                 "up" => up = self.parse_vector()?,
@@ -297,10 +312,7 @@ impl Parser {
             }
         }
         if turbulent {
-            self.warn_once(
-                span,
-                "a fog's turbulence is not rendered yet (the fog is even)",
-            );
+            fog.turbulence = Some(turb);
         }
         // POV-Ray: type 2 is ground fog, any other a constant fog.
         if fog_type == 2.0 {

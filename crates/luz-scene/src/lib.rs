@@ -68,6 +68,26 @@ pub struct Fog {
     pub color: Color,
     /// `fog_type 2`: ground fog, thinning with height (`None`: constant fog).
     pub ground: Option<GroundFog>,
+    /// `turbulence`: the fog thinned by noise along each ray (POV-Ray's way).
+    pub turbulence: Option<FogTurbulence>,
+}
+
+/// A fog's turbulence: at the middle of the ray's span, scaled by `vector`,
+/// the turbulence `T` thins the span's width by `1 - e^(-w/distance) min(1, T depth)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FogTurbulence {
+    /// `turbulence <v>`: scales the point where the noise is taken.
+    pub vector: Vec3,
+    /// `octaves` (6).
+    pub octaves: u32,
+    /// `omega` (0.5).
+    pub omega: f64,
+    /// `lambda` (2).
+    pub lambda: f64,
+    /// `turb_depth` (0.5).
+    pub depth: f64,
+    /// The noise generator (the scene's).
+    pub generator: u8,
 }
 
 /// POV-Ray's ground fog: at height `y = (p·up − offset) / alt` the density is

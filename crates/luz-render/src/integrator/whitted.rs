@@ -726,13 +726,30 @@ impl<'a> Whitted<'a> {
         }
         let t = if t.is_finite() { t } else { 1e7 };
         let (mut through, mut added) = (Vec3::ONE, Vec3::ZERO);
+        let width = t * ray.direction.length();
         for f in &self.scene.fogs {
             let density = f.ground.map_or(1.0, |g| {
                 let y0 = (ray.origin.dot(g.up) - g.offset) / g.alt;
                 let y1 = (ray.at(t).dot(g.up) - g.offset) / g.alt;
                 ground_fog_density(y0, y1)
             });
-            let att = (-t * density / f.distance).exp().max(f.color.transmit);
+            // POV-Ray's turbulent fog: the noise at the span's middle thins it,
+            // less so the longer the span.
+            let width = match &f.turbulence {
+                None => width,
+                Some(tb) => {
+                    let p = ray.at(0.5 * t).mul_elem(tb.vector);
+                    let k = (-width / f.distance).exp();
+                    let turb = crate::noise::Turb {
+                        octaves: tb.octaves,
+                        omega: tb.omega,
+                        lambda: tb.lambda,
+                    };
+                    let v = crate::noise::turbulence(p, &turb, tb.generator);
+                    width * (1.0 - k * (v * tb.depth).min(1.0))
+                }
+            };
+            let att = (-width * density / f.distance).exp().max(f.color.transmit);
             let filter = f.color.filter;
             through *= (Vec3::ONE * (1.0 - filter) + f.color.rgb * filter) * att;
             if !shadow {
