@@ -303,7 +303,7 @@ impl Parser {
             "wrinkles" => Some(NormalKind::Wrinkles),
             "bozo" | "spotted" | "granite" | "marble" | "wood" | "agate" | "leopard" | "onion"
             | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient"
-            | "spiral1" | "spiral2" => Some(NormalKind::Slope),
+            | "spiral1" | "spiral2" | "crackle" | "cells" => Some(NormalKind::Slope),
             _ => None,
         };
         let (k, kind) = match &t.kind {
@@ -367,7 +367,8 @@ impl Parser {
                 "accuracy" => accuracy = self.parse_float()?,
                 "turbulence" | "octaves" | "omega" | "lambda" | "noise_generator" | "frequency"
                 | "phase" | "ramp_wave" | "triangle_wave" | "sine_wave" | "scallop_wave"
-                | "cubic_wave" | "poly_wave" | "agate_turb" => {
+                | "cubic_wave" | "poly_wave" | "agate_turb" | "metric" | "offset" | "form"
+                | "solid" => {
                     self.pattern_modifier(&mut pig, &k, t.span)?;
                 }
                 _ => {

@@ -423,6 +423,9 @@ fn noise_patterns_and_normals_match_povray() {
         "ripples 0.5 scale 0.3",
         "waves 0.6 frequency 2 scale 0.4",
         "spiral1 3 0.5",
+        "crackle 0.7 scale 0.3",
+        "crackle 0.6 form <1, -1, 0> metric 1 scale 0.4",
+        "cells 0.5 scale 0.2",
     ]
     .map(|n| {
         (
