@@ -304,6 +304,7 @@ impl Parser {
             "bozo" | "spotted" | "granite" | "marble" | "wood" | "agate" | "leopard" | "onion"
             | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient"
             | "spiral1" | "spiral2" | "crackle" | "cells" => Some(NormalKind::Slope),
+            "quilted" => Some(NormalKind::Quilted),
             _ => None,
         };
         let (k, kind) = match &t.kind {
@@ -368,7 +369,7 @@ impl Parser {
                 "turbulence" | "octaves" | "omega" | "lambda" | "noise_generator" | "frequency"
                 | "phase" | "ramp_wave" | "triangle_wave" | "sine_wave" | "scallop_wave"
                 | "cubic_wave" | "poly_wave" | "agate_turb" | "metric" | "offset" | "form"
-                | "solid" => {
+                | "solid" | "control0" | "control1" => {
                     self.pattern_modifier(&mut pig, &k, t.span)?;
                 }
                 _ => {
@@ -585,6 +586,7 @@ impl Parser {
             }
             "crackle" => pp.pattern = Pattern::Crackle(luz_scene::Crackle::default()),
             "cells" => pp.pattern = Pattern::Cells,
+            "quilted" => pp.pattern = Pattern::Quilted(1.0, 1.0),
             "bozo" | "spotted" | "bumps" => pp.pattern = Pattern::Bozo,
             "dents" => pp.pattern = Pattern::Dents,
             "granite" => pp.pattern = Pattern::Granite,
@@ -825,6 +827,19 @@ impl Parser {
                         "metric" => c.metric = self.parse_float()?,
                         "offset" => c.offset = self.parse_float()?,
                         _ => c.solid = true,
+                    }
+                }
+            }
+            "control0" | "control1" if matches!(pig, Pigment::Pattern(p) if matches!(p.pattern, Pattern::Quilted(..))) =>
+            {
+                let v = self.parse_float()?;
+                if let Pigment::Pattern(p) = pig {
+                    if let Pattern::Quilted(c0, c1) = &mut Arc::make_mut(p).pattern {
+                        if k == "control0" {
+                            *c0 = v;
+                        } else {
+                            *c1 = v;
+                        }
                     }
                 }
             }

@@ -67,6 +67,20 @@ fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb) -> f64 {
     }
 }
 
+/// POV-Ray's quilted offset: from the unit cube's centre, scaled by the cubic
+/// `(t³ + 3 t (1-t)² c0 + 3 t² (1-t) c1) / sqrt(3/4)` of its length `t`.
+fn quilted(q: Vec3, c0: f64, c1: f64) -> Vec3 {
+    let v = Vec3::new(
+        q.x - q.x.floor() - 0.5,
+        q.y - q.y.floor() - 0.5,
+        q.z - q.z.floor() - 0.5,
+    );
+    let t = v.length();
+    let it = 1.0 - t;
+    let k = (t * t * t + 3.0 * t * it * it * c0 + 3.0 * t * t * it * c1) * 1.154_700_538;
+    v * k
+}
+
 /// How `normal` turns the surface normal at texture-space point `p`: a vector in the
 /// pattern's space, added there to the unit normal (see [`perturb_normal`]).
 pub fn normal_perturbation(normal: &Normal, p: Vec3) -> Vec3 {
@@ -75,6 +89,10 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3) -> Vec3 {
     let g = generator(pp);
     match normal.kind {
         NormalKind::Bumps => dnoise(q) * normal.amount,
+        NormalKind::Quilted => match pp.pattern {
+            Pattern::Quilted(c0, c1) => quilted(q, c0, c1) * normal.amount,
+            _ => Vec3::ZERO,
+        },
         NormalKind::Dents => dnoise(q) * (noise(q, g).powi(3) * normal.amount),
         NormalKind::Wrinkles => {
             let mut v = Vec3::ZERO;
@@ -166,6 +184,10 @@ fn noise_pattern(
         Pattern::Bozo => noise(q, g),
         Pattern::Crackle(c) => crate::noise::crackle(q, c, g),
         Pattern::Cells => crate::noise::cells(q),
+        Pattern::Quilted(c0, c1) => {
+            let v = quilted(q, *c0, *c1);
+            (v.x.abs() + v.y.abs() + v.z.abs()) / 3.0
+        }
         Pattern::Dents => noise(q, g).powi(3),
         Pattern::Granite => {
             let mut sum = 0.0;

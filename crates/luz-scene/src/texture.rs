@@ -102,6 +102,9 @@ pub enum Pattern {
     Crackle(Crackle),
     /// `cells`: one random value per unit cube.
     Cells,
+    /// `quilted { control0, control1 }`: POV-Ray's cubic of the distance from
+    /// each unit cube's centre.
+    Quilted(f64, f64),
     /// A pattern that luz does not evaluate yet; it evaluates to 0.
     Unsupported(String),
 }
@@ -528,6 +531,8 @@ pub enum NormalKind {
     Waves,
     /// Any value pattern: by its slope (sampled around the point).
     Slope,
+    /// `quilted`: the offset from each unit cube's centre, scaled by its cubic.
+    Quilted,
 }
 
 /// `normal { PATTERN [amount] ... }`.

@@ -398,6 +398,7 @@ fn noise_patterns_and_normals_match_povray() {
         ("crackle", 0.01),
         ("crackle form <1, 0, 0> metric 1 offset 0.1", 0.01),
         ("crackle solid turbulence 0.3", 0.01),
+        ("quilted control0 0.2 control1 0.7", 0.01),
     ];
     let pigments = cases.iter().map(|(pattern, bound)| {
         (
@@ -426,6 +427,7 @@ fn noise_patterns_and_normals_match_povray() {
         "crackle 0.7 scale 0.3",
         "crackle 0.6 form <1, -1, 0> metric 1 scale 0.4",
         "cells 0.5 scale 0.2",
+        "quilted 0.8 control0 0.3 control1 0.9 scale 0.25",
     ]
     .map(|n| {
         (
