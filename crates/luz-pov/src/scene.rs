@@ -624,6 +624,9 @@ impl Parser {
         let mut first = true;
         // Fisheye, panoramic and the like: their angle may reach 360 degrees.
         let mut exotic = false;
+        // POV-Ray's other projections: their kind, and the second angle of `spherical`.
+        let mut kind: Option<Projection> = None;
+        let mut v_angle: Option<f64> = None;
         // POV-Ray applies these in a fixed order whatever the text order: up and right,
         // then angle, then look_at, then the orthographic sizing, then the transforms.
         let mut angle: Option<(f64, Span)> = None;
@@ -648,11 +651,24 @@ impl Parser {
                 "orthographic" => c.projection = Projection::Orthographic,
                 "fisheye" | "ultra_wide_angle" | "omnimax" | "panoramic" | "cylinder"
                 | "spherical" => {
-                    if &**k == "cylinder" {
-                        self.parse_float()?;
-                    }
-                    exotic = true;
-                    self.warn_once(t.span, format!("the {k} camera is rendered as perspective"));
+                    kind = Some(match &**k {
+                        "cylinder" => {
+                            let sp = self.peek_token()?.span;
+                            let n = self.parse_float()?;
+                            if ![1.0, 2.0, 3.0, 4.0].contains(&n) {
+                                return Err(self.error_at(
+                                    sp,
+                                    format!("a cylinder camera is of type 1, 2, 3 or 4, found {n}"),
+                                ));
+                            }
+                            Projection::Cylinder(n as u8, 90.0)
+                        }
+                        "fisheye" => Projection::Fisheye(90.0),
+                        "ultra_wide_angle" => Projection::UltraWideAngle(90.0),
+                        "omnimax" => Projection::Omnimax,
+                        "panoramic" => Projection::Panoramic,
+                        _ => Projection::Spherical(360.0, 180.0),
+                    });
                 }
                 "location" => c.location = self.parse_vector()?,
                 "direction" => c.direction = self.parse_vector()?,
@@ -669,7 +685,7 @@ impl Parser {
                     let sp = self.peek_token()?.span;
                     let a = self.parse_float()?;
                     if self.eat(",")? {
-                        self.parse_float()?;
+                        v_angle = Some(self.parse_float()?);
                     }
                     angle = Some((a, sp));
                 }
@@ -741,6 +757,30 @@ impl Parser {
                 }
                 _ => return Err(self.unknown_in(t.span, k, "camera")),
             }
+        }
+        if let Some(kind) = kind {
+            // The angle sets the field of view of these projections (not the
+            // direction's length, as for perspective); POV-Ray's default is 90°.
+            let a = angle.map(|(a, _)| a);
+            c.projection = match kind {
+                Projection::Fisheye(d) => Projection::Fisheye(a.unwrap_or(d)),
+                Projection::UltraWideAngle(d) => Projection::UltraWideAngle(a.unwrap_or(d)),
+                Projection::Cylinder(n, d) => Projection::Cylinder(n, a.unwrap_or(d)),
+                Projection::Spherical(h, v) => {
+                    let h = a.unwrap_or(h);
+                    Projection::Spherical(
+                        h,
+                        v_angle.unwrap_or(if a.is_some() { 0.5 * h } else { v }),
+                    )
+                }
+                other => other,
+            };
+            if let Some((a, sp)) = angle {
+                if a < 0.0 || !a.is_finite() {
+                    return Err(self.error_at(sp, "a camera's angle must not be negative"));
+                }
+            }
+            angle = None;
         }
         if let Some((a, sp)) = angle {
             let a = if exotic { a.min(179.0) } else { a };

@@ -403,6 +403,8 @@ pub(crate) fn project(scene: &Scene, w: u32, h: u32, p: luz_math::Vec3) -> Optio
     let (x0, y0) = match c.projection {
         luz_scene::Projection::Perspective => (a / t, b / t),
         luz_scene::Projection::Orthographic => (a, b),
+        // The other projections: placed as perspective would (a diagnostic view).
+        _ => (a / t, b / t),
     };
     Some(((x0 + 0.5) * f64::from(w), (0.5 - y0) * f64::from(h)))
 }

@@ -4,6 +4,7 @@
 //! scene, the settings and its film position, so the image is the same on any
 //! number of threads.
 
+use std::f64::consts::{FRAC_PI_2, PI};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use luz_math::{Ray, Vec3};
@@ -543,6 +544,15 @@ impl Context<'_> {
 
     /// One camera ray at `time`; `k` picks the random stream of its area lights.
     fn ray_sample(&self, fx: f64, fy: f64, time: f64, k: u32, st: &mut RayStats) -> Vec3 {
+        if !camera_ray_exists(
+            self.scene,
+            self.settings.width,
+            self.settings.height,
+            fx,
+            fy,
+        ) {
+            return Vec3::ZERO;
+        }
         let ray = self.camera_ray(fx, fy, time);
         let mut info = PathInfo {
             rng: SampleRng::for_film(fx, fy, k),
@@ -788,9 +798,143 @@ pub(crate) fn camera_direction(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) 
     let c = &scene.camera;
     let x0 = fx / w as f64 - 0.5;
     let y0 = 0.5 - fy / h as f64;
+    let unit = |v: Vec3| {
+        if v.length_squared() > 0.0 {
+            v.normalize()
+        } else {
+            v
+        }
+    };
+    let (r, u, d) = (unit(c.right), unit(c.up), unit(c.direction));
+    let (lr, lu) = (c.right.length(), c.up.length());
+    let dome = |x: f64, y: f64, theta_of: &dyn Fn(f64) -> f64| {
+        // POV-Ray's fisheye and omnimax: the angle around the centre and one
+        // from the axis that grows with the radius.
+        let rad = (x * x + y * y).sqrt().min(1.0);
+        let phi = if rad == 0.0 {
+            0.0
+        } else if x < 0.0 {
+            PI - (y / rad).clamp(-1.0, 1.0).asin()
+        } else {
+            (y / rad).clamp(-1.0, 1.0).asin()
+        };
+        let theta = theta_of(rad);
+        let (sp, cp) = phi.sin_cos();
+        let (st, ct) = theta.sin_cos();
+        r * (cp * st) + u * (sp * st) + d * ct
+    };
     match c.projection {
         Projection::Perspective => (c.location, c.direction + c.right * x0 + c.up * y0),
         Projection::Orthographic => (c.location + c.right * x0 + c.up * y0, c.direction),
+        Projection::Fisheye(angle) => (
+            c.location,
+            dome(2.0 * x0 * lr, 2.0 * y0 * lu, &|rad| {
+                rad * angle.to_radians() * 0.5
+            }),
+        ),
+        Projection::Omnimax => {
+            let (x, y) = omnimax_xy(x0, y0, lr / lu);
+            (
+                c.location,
+                dome(x, y, &|rad| {
+                    1.411269 * rad - 0.09439 * rad.powi(3) + 0.25674 * rad.powi(5)
+                }),
+            )
+        }
+        Projection::UltraWideAngle(angle) => {
+            let (sx, cx) = (x0 * angle.to_radians()).sin_cos();
+            let (sy, cy) = (y0 * angle.to_radians() * (lu / lr)).sin_cos();
+            (c.location, r * sx + u * sy + d * (cx * cy))
+        }
+        Projection::Panoramic => {
+            let x = (1.0 - (x0 + 0.5)) * PI;
+            let y = PI * y0;
+            let (sx, cx) = x.sin_cos();
+            let ty = if (FRAC_PI_2 - y.abs()).abs() < 1e-10 {
+                1e10_f64.copysign(y)
+            } else {
+                y.tan()
+            };
+            (c.location, c.right * cx + c.up * ty + c.direction * sx)
+        }
+        Projection::Cylinder(kind, angle) => {
+            let a = angle.to_radians();
+            match kind {
+                1 => {
+                    let (s, co) = (x0 * a).sin_cos();
+                    (c.location, r * s + u * (y0 * lu) + d * co)
+                }
+                2 => {
+                    let (s, co) = (y0 * a).sin_cos();
+                    (c.location, r * (x0 * lr) + u * s + d * co)
+                }
+                3 => {
+                    let (s, co) = (x0 * a).sin_cos();
+                    (c.location + u * (y0 * lu), r * s + d * co)
+                }
+                _ => {
+                    let (s, co) = (y0 * a).sin_cos();
+                    (c.location + r * (x0 * lr), u * s + d * co)
+                }
+            }
+        }
+        Projection::Spherical(h, v) => {
+            // Turn the direction about right by the latitude, then about up by the longitude.
+            let lat = -y0 * v.to_radians();
+            let lon = x0 * h.to_radians();
+            let v1 = luz_math::Transform::rotate_axis(r, lat).vector(c.direction);
+            (
+                c.location,
+                luz_math::Transform::rotate_axis(u, lon).vector(v1),
+            )
+        }
+    }
+}
+
+/// Omnimax's film point scaled as POV-Ray scales it for the film's aspect.
+fn omnimax_xy(x0: f64, y0: f64, aspect: f64) -> (f64, f64) {
+    let (mut x, mut y) = (2.0 * x0, 2.0 * y0);
+    if aspect > 1.0 {
+        if aspect > 1.283458 {
+            x *= aspect / 1.283458;
+            y = (y - 1.0) / 1.283458 + 1.0;
+        } else {
+            y = (y - 1.0) / aspect + 1.0;
+        }
+    } else {
+        y /= aspect;
+    }
+    (x, y)
+}
+
+/// False where POV-Ray's camera casts no ray (outside a fisheye's disc, and
+/// outside omnimax's dome): those pixels are black.
+pub(crate) fn camera_ray_exists(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) -> bool {
+    let c = &scene.camera;
+    let x0 = fx / w as f64 - 0.5;
+    let y0 = 0.5 - fy / h as f64;
+    match c.projection {
+        Projection::Fisheye(_) => {
+            let (x, y) = (2.0 * x0 * c.right.length(), 2.0 * y0 * c.up.length());
+            x * x + y * y <= 1.0
+        }
+        Projection::Omnimax => {
+            let (x, y) = omnimax_xy(x0, y0, c.right.length() / c.up.length());
+            let rad = (x * x + y * y).sqrt();
+            if rad > 1.0 {
+                return false;
+            }
+            let phi = if rad == 0.0 {
+                0.0
+            } else if x < 0.0 {
+                PI - (y / rad).asin()
+            } else {
+                (y / rad).asin()
+            };
+            let theta = 1.411269 * rad - 0.09439 * rad.powi(3) + 0.25674 * rad.powi(5);
+            phi.sin() * theta.sin() >= (135f64).to_radians().tan() * theta.cos()
+        }
+        _ => true,
     }
 }
 

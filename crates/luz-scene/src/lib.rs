@@ -346,6 +346,19 @@ pub enum Projection {
     Perspective,
     /// Parallel projection; `right` and `up` give the film's size in world units.
     Orthographic,
+    /// `fisheye`: a disc of `angle` degrees across (pixels outside it are black).
+    Fisheye(f64),
+    /// `ultra_wide_angle`: `angle` degrees across, by angles in x and y.
+    UltraWideAngle(f64),
+    /// `omnimax`: POV-Ray's 180° dome projection.
+    Omnimax,
+    /// `panoramic`: 180° across, tangent up the sides.
+    Panoramic,
+    /// `cylinder 1..4`: kind and `angle` degrees around the cylinder's axis
+    /// (1: vertical axis, viewpoint fixed; 2: horizontal; 3, 4: moving viewpoint).
+    Cylinder(u8, f64),
+    /// `spherical`: `angle H, V` degrees of longitude and latitude.
+    Spherical(f64, f64),
 }
 
 /// A camera, already resolved to world-space vectors: the ray through the normalised

@@ -142,6 +142,14 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         23,
     ),
+    // scene.rs `parse_camera`: a cylinder camera's type.
+    (
+        "cylinder_camera_type",
+        "camera { cylinder 5 location -5*z }\n",
+        "a cylinder camera is of type 1, 2, 3 or 4, found 5",
+        1,
+        19,
+    ),
     // expr.rs `parse_string`: not a string.
     (
         "string_got_float",

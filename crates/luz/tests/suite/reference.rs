@@ -1207,3 +1207,43 @@ fn turbulent_fog_matches_povray() {
         assert!(f <= 0.01, "{name}: mean FLIP {f:.4}");
     }
 }
+
+/// POV-Ray's other cameras, each against POV-Ray 3.7 in the same run: fisheye
+/// (black outside its disc), ultra_wide_angle, omnimax, panoramic, cylinder 1
+/// to 4 and spherical, with and without `angle`. Measured 0.0000 each (and
+/// 0.0000 on POV-Ray's camera sample scenes); before, all were perspective.
+#[test]
+fn camera_projections_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-cameras");
+    let world = "light_source { <-5, 8, -6> rgb 1 }\n\
+                 plane { y, -1 pigment { checker rgb 0.9 rgb 0.3 } }\n\
+                 sphere { <0, 0, 3>, 1 pigment { rgb <1, 0.4, 0.2> } }\n\
+                 box { <-4, -1, -1>, <-2, 1, 1> pigment { rgb <0.2, 0.5, 1> } }\n\
+                 cylinder { <3, -1, 0>, <3, 2, 0>, 0.5 pigment { rgb <0.3, 1, 0.3> } }\n\
+                 sky_sphere { pigment { gradient y color_map { [0 rgb 1] [1 rgb <0.3, 0.5, 1>] } } }\n";
+    let cameras = [
+        ("fisheye", "fisheye angle 160"),
+        ("fisheye_default", "fisheye"),
+        ("ultra_wide_angle", "ultra_wide_angle angle 150"),
+        ("omnimax", "omnimax"),
+        ("panoramic", "panoramic"),
+        ("cylinder1", "cylinder 1 angle 120"),
+        ("cylinder2", "cylinder 2 angle 100"),
+        ("cylinder3", "cylinder 3 angle 140"),
+        ("cylinder4", "cylinder 4"),
+        ("spherical", "spherical angle 300, 150"),
+        ("spherical_default", "spherical"),
+    ];
+    let mut worst = Vec::new();
+    for (name, cam) in cameras {
+        let body = format!("camera {{ {cam} location <0, 1, -4> look_at <0, 0, 1> }}\n{world}");
+        let f = flip_against_povray(&povray, &dir, name, &body);
+        if f > 0.01 {
+            worst.push(format!("{name}: {f:.4}"));
+        }
+    }
+    assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
+}
