@@ -215,12 +215,21 @@ fn eval_derivative(p: &[f64], x: f64) -> f64 {
 /// Newton's steps kept inside a shrinking sign bracket.
 fn polish(p: &[f64], lo: f64, hi: f64) -> Option<f64> {
     let (mut a, mut b) = (lo, hi);
-    let (mut fa, fb) = (eval(p, a), eval(p, b));
-    if fa == 0.0 {
-        return Some(a);
-    }
+    let fb = eval(p, b);
     if fb == 0.0 {
         return Some(b);
+    }
+    // The Sturm count holds (lo, hi]: a root at `lo` itself belongs to the
+    // piece on the left; step off it to find this piece's own.
+    let mut fa = eval(p, a);
+    let mut step = (hi - lo) * 1e-9;
+    while fa == 0.0 && a < b {
+        a = (lo + step).min(b);
+        fa = eval(p, a);
+        step *= 16.0;
+    }
+    if fa == 0.0 {
+        return None;
     }
     if (fa < 0.0) == (fb < 0.0) {
         // An even-multiplicity root (a touch): no sign change to bracket.
@@ -325,6 +334,20 @@ mod tests {
         let out = roots_in(&p, 0.0, 5.0);
         assert_eq!(out.len(), 3, "{out:?}");
         assert!((out[1] - out[0] - 1e-4).abs() < 1e-9);
+    }
+
+    #[test]
+    fn roots_at_the_ends_of_pieces_are_found_once() {
+        // x³ - x: bisection of (-10, 10) meets the root 0 exactly.
+        let out = roots_in(&[1.0, 0.0, -1.0, 0.0], -10.0, 10.0);
+        assert_eq!(out.len(), 3, "{out:?}");
+        for (a, b) in out.iter().zip([-1.0, 0.0, 1.0]) {
+            assert!((a - b).abs() < 1e-12, "{out:?}");
+        }
+        // x² - x on (0, 2): the root at the open end 0 is not in it, 1 is.
+        let out = roots_in(&[1.0, -1.0, 0.0], 0.0, 2.0);
+        assert_eq!(out.len(), 1, "{out:?}");
+        assert!((out[0] - 1.0).abs() < 1e-12, "{out:?}");
     }
 
     #[test]

@@ -913,6 +913,19 @@ impl Parser {
             }
             i += 1;
         }
+        // POV-Ray closes a linear outline left open, with a warning.
+        if spline == "linear_spline" {
+            let last = p[count - 1];
+            if let Some(end) = curves.last().map(|c| c.at(1.0)) {
+                if close(end, last) && !close(last, first) {
+                    curves.push(Curve2::line(last, first));
+                    self.warn_once(
+                        nsp,
+                        "a linear prism's outline was not closed: closed, as POV-Ray does",
+                    );
+                }
+            }
+        }
         // Chain the curves into contours where one ends at the next one's start.
         let mut contours: Vec<Vec<Curve2>> = Vec::new();
         for c in curves {

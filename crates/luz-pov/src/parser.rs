@@ -1686,6 +1686,25 @@ impl Parser {
     /// [`Parser::find_include`], refusing (with an error at `span` that names the
     /// rule, and nothing of the file) what lies outside the readable folders.
     fn find_readable(&self, name: &str, span: Span) -> PResult<Option<PathBuf>> {
+        self.find_readable_with(name, span, false)
+    }
+
+    /// A font file for `text`, found as an include is: a link to it that sits in
+    /// an allowed folder may lead elsewhere (Debian links POV-Ray's fonts into its
+    /// include folder from the system's font folder). Only fonts: a link shipped
+    /// with a scene cannot make `#include` or an image read outside the rule.
+    pub(crate) fn find_font(&self, name: &str, span: Span) -> PResult<Option<PathBuf>> {
+        Ok(self
+            .find_readable_with(name, span, true)?
+            .filter(|p| !p.starts_with(BUNDLED_PREFIX)))
+    }
+
+    fn find_readable_with(
+        &self,
+        name: &str,
+        span: Span,
+        follow_links: bool,
+    ) -> PResult<Option<PathBuf>> {
         let Some(path) = self.find_include(name) else {
             return Ok(None);
         };
@@ -1693,10 +1712,9 @@ impl Parser {
             return Ok(Some(path));
         }
         let under = |c: &Path| self.read_roots.iter().any(|r| c.starts_with(r));
-        // The file itself, or a link to it that sits in an allowed folder (as
-        // Debian links POV-Ray's fonts into its include folder).
         let inside = std::fs::canonicalize(&path).is_ok_and(|c| under(&c))
-            || (path.is_symlink()
+            || (follow_links
+                && path.is_symlink()
                 && path
                     .parent()
                     .and_then(|d| std::fs::canonicalize(d).ok())

@@ -113,8 +113,8 @@ impl Parser {
         self.comma()?;
         let offset = self.parse_vector()?;
         // POV-Ray adds `.ttf` to a name without one that it cannot find.
-        let found = match self.find_file(&name, name_span)? {
-            None if !name.contains('.') => self.find_file(&format!("{name}.ttf"), name_span)?,
+        let found = match self.find_font(&name, name_span)? {
+            None if !name.contains('.') => self.find_font(&format!("{name}.ttf"), name_span)?,
             f => f,
         };
         let Some(path) = found else {

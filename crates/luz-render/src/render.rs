@@ -635,7 +635,18 @@ impl Context<'_> {
                     rng: SampleRng::for_film(fx, fy, n as u32 + 1),
                     ..PathInfo::default()
                 };
-                let c = finite_or_dropped(Vec3::from(self.tracer.li(&ray, st, &mut info)), st);
+                let exists = camera_ray_exists(
+                    self.scene,
+                    self.settings.width,
+                    self.settings.height,
+                    sx,
+                    sy,
+                );
+                let c = if exists {
+                    finite_or_dropped(Vec3::from(self.tracer.li(&ray, st, &mut info)), st)
+                } else {
+                    Vec3::ZERO
+                };
                 s1 += c;
                 s2 += c.mul_elem(c);
                 n += 1;

@@ -236,11 +236,14 @@ impl Surface for BlobGeometry {
                     continue;
                 }
                 let mid = 0.5 * (w[0] + w[1]);
-                // The quartic of the parts active here, less the threshold.
+                // The quartic of the parts active here, less the threshold, in
+                // τ = t - mid (well scaled however far the ray comes from).
                 let mut c = [0.0f64; 5];
                 c[4] = -self.threshold;
                 for p in parts.iter().filter(|p| p.t0 <= mid && mid <= p.t1) {
                     let [qa, qb, qc] = p.q;
+                    // q(mid + τ) = qa τ² + (2 qa mid + qb) τ + q(mid).
+                    let (qb, qc) = (2.0 * qa * mid + qb, (qa * mid + qb) * mid + qc);
                     let s = p.strength;
                     // s (1 - 2q + q²), highest power first.
                     c[0] += s * qa * qa;
@@ -249,9 +252,9 @@ impl Surface for BlobGeometry {
                     c[3] += s * (2.0 * qb * qc - 2.0 * qb);
                     c[4] += s * (qc * qc - 2.0 * qc + 1.0);
                 }
-                for &t in roots_in(&c, a, b).iter() {
+                for &tau in roots_in(&c, a - mid, b - mid).iter() {
                     hits.push(ShapeHit {
-                        t,
+                        t: mid + tau,
                         index: 0,
                         uv: (0.0, 0.0),
                     });

@@ -1945,6 +1945,20 @@ mod blobs {
     }
 
     #[test]
+    fn a_small_blob_far_away_is_still_met() {
+        // Radius 0.1 seen from 1000 and 10000 units: the quartic is built about
+        // each window's middle, so its coefficients stay well scaled.
+        let (_, g) = blob(0.5, vec![sphere(Vec3::ZERO, 0.1, 1.0)]);
+        let radius = 0.1 * (1.0 - 0.5f64.sqrt()).sqrt();
+        for far in [1e3, 1e4] {
+            let h = hits_along(&g, &Ray::new(Vec3::new(0.0, 0.0, -far), Vec3::Z), 0.0);
+            assert_eq!(h.len(), 2, "from {far}");
+            assert!((h[0].t - (far - radius)).abs() < 1e-6 * far, "{}", h[0].t);
+            assert!((h[1].t - (far + radius)).abs() < 1e-6 * far, "{}", h[1].t);
+        }
+    }
+
+    #[test]
     fn hits_keep_the_field_at_the_threshold_and_parity_holds() {
         let cyl = |a: Vec3, b: Vec3, r: f64, s: f64| {
             let w = (b - a).normalize();

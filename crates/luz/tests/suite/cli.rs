@@ -951,7 +951,7 @@ fn strict_turns_refusals_and_missing_features_into_errors() {
     let fog = dir.join("fog.pov");
     std::fs::write(
         &fog,
-        "#version 3.7;\nfog { distance 3 color rgb 1 turbulence 0.5 }\nsphere { 0, 1 }\n",
+        "#version 3.7;\nsphere { 0, 1 pigment { pavement } }\n",
     )
     .unwrap();
     let out = dir.join("o.png");
@@ -1097,10 +1097,12 @@ fn output_types_read_back_as_the_exr_within_their_precision() {
 fn missing_features_are_counted_and_summed_up() {
     let dir = scratch("cli-counts");
     let s = dir.join("c.pov");
-    let quilted = "sphere { 0, 1 pigment { quilted color_map { [0 rgb 0] [1 rgb 1] } } }\n";
+    let pavement = "sphere { 0, 1 pigment { pavement color_map { [0 rgb 0] [1 rgb 1] } } }\n";
     std::fs::write(
         &s,
-        format!("#version 3.7;\ncamera {{ location -5*z look_at 0 }}\n{quilted}{quilted}{quilted}"),
+        format!(
+            "#version 3.7;\ncamera {{ location -5*z look_at 0 }}\n{pavement}{pavement}{pavement}"
+        ),
     )
     .unwrap();
     let out = dir.join("c.png");
@@ -1117,7 +1119,7 @@ fn missing_features_are_counted_and_summed_up() {
     assert!(o.status.success(), "{}", stderr(&o));
     let e = stderr(&o);
     assert_eq!(
-        e.matches("`quilted` pattern is not evaluated yet").count(),
+        e.matches("`pavement` pattern is not evaluated yet").count(),
         1,
         "{e}"
     );
@@ -1137,7 +1139,7 @@ fn message_streams_go_to_their_files() {
     let s = dir.join("m.pov");
     std::fs::write(
         &s,
-        "#version 3.7;\n#debug \"hello\\n\"\nsphere { 0, 1 pigment { quilted } }\n",
+        "#version 3.7;\n#debug \"hello\\n\"\nsphere { 0, 1 pigment { pavement } }\n",
     )
     .unwrap();
     let out = dir.join("m.png");
@@ -1158,7 +1160,7 @@ fn message_streams_go_to_their_files() {
     let o = render(&["+GAall.txt", "-GS", "Debug_File=true"]);
     let all = std::fs::read_to_string(dir.join("all.txt")).unwrap();
     assert!(
-        all.contains("quilted") && all.contains("luz: wrote") && all.contains("rays:"),
+        all.contains("pavement") && all.contains("luz: wrote") && all.contains("rays:"),
         "{all}"
     );
     assert!(!stderr(&o).contains("rays:"), "-GS: {}", stderr(&o));
@@ -1169,7 +1171,7 @@ fn message_streams_go_to_their_files() {
     render(&["+GWwarn.txt"]);
     render(&["+GWwarn.txt", "+GP"]);
     let w = std::fs::read_to_string(dir.join("warn.txt")).unwrap();
-    assert_eq!(w.matches("`quilted` pattern").count(), 2, "{w}");
+    assert_eq!(w.matches("`pavement` pattern").count(), 2, "{w}");
 }
 
 /// `+HI` (Include_Header) reads a file before the scene's first line; errors in

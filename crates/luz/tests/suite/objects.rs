@@ -123,6 +123,10 @@ fn prisms_match_povray() {
              prism { conic_sweep linear_spline 0, 1, 5, <1,1>, <-1,1>, <-1,-1>, <1,-1>, <1,1> rotate <180, 0, 0> translate <0, 1.2, 0> pigment { rgb <0.3, 1, 0.3> } scale 0.9 translate <0, -0.5, 0> }\n\
              prism { bezier_spline 0, 0.8, 8, <0,0>, <1,0>, <1,1>, <0,1>, <0,1>, <-1,1>, <-1,0>, <0,0> pigment { rgb <1,0.9,0.3> } translate <2.2, -1, 0> }\n\
              prism { quadratic_spline -0.3, 0.3, 6, <0,-1>, <1,0>, <0,1>, <-1,0>, <0,-1>, <1,0> pigment { rgb <0.9,0.4,0.9> } rotate <-90, 0, 0> scale 0.6 translate <2, 0.6, -1.5> }\n",
+        ), (
+            // A linear outline left open: POV-Ray closes it (with a warning), and so does luz.
+            "open_outline",
+            "prism { 0, 1, 4, <0,0>, <1,0>, <1,1>, <0,1> pigment { rgb <1, 0.3, 0.2> } rotate <0, -60, 0> translate <-0.5, -1, -1> }\n",
         )],
         0.02,
     );

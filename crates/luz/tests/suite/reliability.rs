@@ -739,3 +739,69 @@ fn a_huge_radiosity_count_is_clamped_with_a_warning() {
     );
     assert!(out.is_file());
 }
+
+/// A link in the scene's folder to a file elsewhere reads nothing through
+/// `#include` (the rule follows the link), while a font linked into an allowed
+/// folder, as Debian links POV-Ray's fonts into its include folder, is read.
+#[test]
+fn links_out_of_the_allowed_folders_are_refused_except_for_fonts() {
+    let dir = scratch("rel-links");
+    let scene_dir = dir.join("scene");
+    let elsewhere = dir.join("elsewhere");
+    std::fs::create_dir_all(&scene_dir).unwrap();
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    std::fs::write(
+        elsewhere.join("secret.inc"),
+        "#declare SECRET_TOKEN_42 = 1;\n",
+    )
+    .unwrap();
+    std::os::unix::fs::symlink(elsewhere.join("secret.inc"), scene_dir.join("x.inc")).unwrap();
+    let scene = scene_dir.join("s.pov");
+    std::fs::write(&scene, "#include \"x.inc\"\nsphere { 0, 1 }\n").unwrap();
+    let out = scene_dir.join("s.png");
+    let o = crate::common::run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    let e = crate::common::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("refusing to read") && !e.contains("SECRET"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    // A font linked into the scene's folder from elsewhere is read.
+    let font = std::path::Path::new("/usr/share/povray-3.7/include/timrom.ttf");
+    if !font.exists() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "povray-includes is missing"
+        );
+        eprintln!("skipped the font half: povray-includes is not installed");
+        return;
+    }
+    std::fs::copy(font, elsewhere.join("f.ttf")).unwrap();
+    std::os::unix::fs::symlink(elsewhere.join("f.ttf"), scene_dir.join("f.ttf")).unwrap();
+    std::fs::write(
+        &scene,
+        "camera { location -3*z look_at 0 }\ntext { ttf \"f.ttf\" \"A\" 0.2, 0 }\n",
+    )
+    .unwrap();
+    let o = crate::common::run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", crate::common::stderr(&o));
+}
