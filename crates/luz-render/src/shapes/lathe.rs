@@ -18,7 +18,7 @@
 use luz_math::{poly::roots_in, solve_quadratic, Bounds3, Ray, Vec3};
 use luz_scene::Curve2;
 
-use super::{turns, HitSink, ShapeHit, Surface};
+use super::{cubic as eval, cubic_slope as deriv, turns, HitSink, ShapeHit, Surface};
 
 /// A lathe prepared for intersection.
 #[derive(Debug)]
@@ -30,16 +30,6 @@ pub struct LatheGeometry {
     /// The least radius of the curve: POV-Ray counts nearer the axis as outside.
     rmin: f64,
     bounds: Bounds3,
-}
-
-#[inline]
-fn eval(c: &[f64; 4], s: f64) -> f64 {
-    ((c[3] * s + c[2]) * s + c[1]) * s + c[0]
-}
-
-#[inline]
-fn deriv(c: &[f64; 4], s: f64) -> f64 {
-    (3.0 * c[3] * s + 2.0 * c[2]) * s + c[1]
 }
 
 /// Product of two polynomials (lowest power first) into `out`.

@@ -588,6 +588,19 @@ fn subdivide(t: [Vec3; 3], size: f64, out: &mut Vec<[Vec3; 3]>) {
     go(t, size, 0, out);
 }
 
+/// `c(s)` for a cubic (coefficients lowest power first): the curves of
+/// lathes, prisms and glyphs.
+#[inline]
+fn cubic(c: &[f64; 4], s: f64) -> f64 {
+    ((c[3] * s + c[2]) * s + c[1]) * s + c[0]
+}
+
+/// `c'(s)` for a cubic (coefficients lowest power first).
+#[inline]
+fn cubic_slope(c: &[f64; 4], s: f64) -> f64 {
+    (3.0 * c[3] * s + 2.0 * c[2]) * s + c[1]
+}
+
 /// Area of a triangle.
 pub fn triangle_area(t: &[Vec3; 3]) -> f64 {
     0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length()

@@ -20,7 +20,7 @@
 use luz_math::{poly::roots_in, Bounds3, Ray, Vec3};
 use luz_scene::{Curve2, SweepData};
 
-use super::{HitSink, ShapeHit, Surface};
+use super::{cubic as eval, cubic_slope as deriv, HitSink, ShapeHit, Surface};
 
 /// A piece of a curve on which y is monotone.
 #[derive(Clone, Copy, Debug)]
@@ -58,16 +58,6 @@ pub struct SweepGeometry {
     conic: bool,
     open: bool,
     bounds: Bounds3,
-}
-
-#[inline]
-fn eval(c: &[f64; 4], s: f64) -> f64 {
-    ((c[3] * s + c[2]) * s + c[1]) * s + c[0]
-}
-
-#[inline]
-fn deriv(c: &[f64; 4], s: f64) -> f64 {
-    (3.0 * c[3] * s + 2.0 * c[2]) * s + c[1]
 }
 
 /// The parameters in (0, 1) where the cubic `c` turns, ascending.
