@@ -365,8 +365,8 @@ impl Parser {
             }
             "polygon" => self.parse_polygon(span)?,
             "quadric" | "poly" | "cubic" | "quartic" | "polynomial" => self.parse_poly(&k, span)?,
-            "text" => new_obj(self.parse_text(span)?),
-            "prism" => new_obj(self.parse_prism(span)?),
+            "text" => new_obj(self.parse_text()?),
+            "prism" => new_obj(self.parse_prism()?),
             "lathe" => new_obj(self.parse_lathe()?),
             "blob" => new_obj(self.parse_blob()?),
             "superellipsoid" => {
@@ -809,7 +809,7 @@ impl Parser {
 
     /// The body of `prism` after `{`: sweep and spline kinds, the heights, the
     /// points, as POV-Ray 3.7 reads them, into closed outlines.
-    fn parse_prism(&mut self, span: Span) -> PResult<Shape> {
+    fn parse_prism(&mut self) -> PResult<Shape> {
         let (mut conic, mut spline) = (false, "linear_spline");
         loop {
             let t = self.peek_token()?.clone();
@@ -938,7 +938,6 @@ impl Parser {
             }
             contours.last_mut().expect("pushed").push(c);
         }
-        let _ = span;
         let heights = (h0.min(h1), h0.max(h1));
         if heights.0 == heights.1 {
             return Ok(Shape::Empty);

@@ -14,7 +14,6 @@ use std::sync::Arc;
 use luz_scene::{Curve2, Region2, Shape, SweepData};
 
 use crate::parser::{PResult, Parser};
-use crate::source::Span;
 
 /// Collects a glyph's outline as curves in font units.
 struct Outline {
@@ -92,7 +91,7 @@ fn kerning(
 
 impl Parser {
     /// The body of `text` after `{`, up to its modifiers.
-    pub(crate) fn parse_text(&mut self, span: Span) -> PResult<Shape> {
+    pub(crate) fn parse_text(&mut self) -> PResult<Shape> {
         let t = self.peek_token()?.clone();
         if self.eat_keyword("internal")? {
             let _ = self.parse_float()?;
@@ -188,7 +187,6 @@ impl Parser {
                     .collect(),
             });
         }
-        let _ = span;
         if regions.is_empty() || !(thickness != 0.0 && thickness.is_finite()) {
             return Ok(Shape::Empty);
         }

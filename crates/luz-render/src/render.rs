@@ -822,13 +822,7 @@ pub(crate) fn camera_direction(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) 
         // POV-Ray's fisheye and omnimax: the angle around the centre and one
         // from the axis that grows with the radius.
         let rad = (x * x + y * y).sqrt().min(1.0);
-        let phi = if rad == 0.0 {
-            0.0
-        } else if x < 0.0 {
-            PI - (y / rad).clamp(-1.0, 1.0).asin()
-        } else {
-            (y / rad).clamp(-1.0, 1.0).asin()
-        };
+        let phi = dome_phi(x, y, rad);
         let theta = theta_of(rad);
         let (sp, cp) = phi.sin_cos();
         let (st, ct) = theta.sin_cos();
@@ -845,12 +839,7 @@ pub(crate) fn camera_direction(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) 
         ),
         Projection::Omnimax => {
             let (x, y) = omnimax_xy(x0, y0, lr / lu);
-            (
-                c.location,
-                dome(x, y, &|rad| {
-                    1.411269 * rad - 0.09439 * rad.powi(3) + 0.25674 * rad.powi(5)
-                }),
-            )
+            (c.location, dome(x, y, &omnimax_theta))
         }
         Projection::UltraWideAngle(angle) => {
             let (sx, cx) = (x0 * angle.to_radians()).sin_cos();
@@ -902,6 +891,23 @@ pub(crate) fn camera_direction(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) 
     }
 }
 
+/// The angle about a fisheye's or omnimax's centre of the film point `(x, y)` at
+/// radius `rad`, as POV-Ray takes it (from the arcsine, mirrored for x < 0).
+fn dome_phi(x: f64, y: f64, rad: f64) -> f64 {
+    if rad == 0.0 {
+        0.0
+    } else if x < 0.0 {
+        PI - (y / rad).clamp(-1.0, 1.0).asin()
+    } else {
+        (y / rad).clamp(-1.0, 1.0).asin()
+    }
+}
+
+/// Omnimax's angle from the axis at film radius `rad` (POV-Ray's polynomial).
+fn omnimax_theta(rad: f64) -> f64 {
+    1.411269 * rad - 0.09439 * rad.powi(3) + 0.25674 * rad.powi(5)
+}
+
 /// Omnimax's film point scaled as POV-Ray scales it for the film's aspect.
 fn omnimax_xy(x0: f64, y0: f64, aspect: f64) -> (f64, f64) {
     let (mut x, mut y) = (2.0 * x0, 2.0 * y0);
@@ -935,14 +941,7 @@ pub(crate) fn camera_ray_exists(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64)
             if rad > 1.0 {
                 return false;
             }
-            let phi = if rad == 0.0 {
-                0.0
-            } else if x < 0.0 {
-                PI - (y / rad).asin()
-            } else {
-                (y / rad).asin()
-            };
-            let theta = 1.411269 * rad - 0.09439 * rad.powi(3) + 0.25674 * rad.powi(5);
+            let (phi, theta) = (dome_phi(x, y, rad), omnimax_theta(rad));
             phi.sin() * theta.sin() >= (135f64).to_radians().tan() * theta.cos()
         }
         _ => true,

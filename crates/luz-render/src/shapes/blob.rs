@@ -102,13 +102,8 @@ impl BlobGeometry {
             match e.cylinder {
                 None => {
                     let q = sphere(Vec3::ZERO);
-                    if let Some((t0, t1)) = chord(q) {
-                        parts.push(Part {
-                            t0,
-                            t1,
-                            q,
-                            strength: e.strength,
-                        });
+                    if let Some(span) = chord(q) {
+                        add(parts, span, ALL, q, e.strength);
                     }
                 }
                 Some(len) => {
@@ -119,38 +114,28 @@ impl BlobGeometry {
                         (o.x * o.x + o.y * o.y) * k,
                     ];
                     let slab = if d.z == 0.0 {
-                        (0.0..=len)
-                            .contains(&o.z)
-                            .then_some((f64::NEG_INFINITY, f64::INFINITY))
+                        (0.0..=len).contains(&o.z).then_some(ALL)
                     } else {
                         let (a, b) = (-o.z / d.z, (len - o.z) / d.z);
                         Some((a.min(b), a.max(b)))
                     };
                     let body = if q[0] == 0.0 {
                         // Parallel to the axis: inside the tube all along, or not at all.
-                        (q[2] < 1.0).then_some((f64::NEG_INFINITY, f64::INFINITY))
+                        (q[2] < 1.0).then_some(ALL)
                     } else {
                         chord(q)
                     };
-                    if let (Some((a, b)), Some((s0, s1))) = (body, slab) {
-                        let (t0, t1) = (a.max(s0), b.min(s1));
-                        if t0 < t1 {
-                            parts.push(Part {
-                                t0,
-                                t1,
-                                q,
-                                strength: e.strength,
-                            });
-                        }
+                    if let (Some(span), Some(slab)) = (body, slab) {
+                        add(parts, span, slab, q, e.strength);
                     }
                     // The caps: spheres at the ends, beyond them.
                     for (c, beyond) in [(0.0, -1.0), (len, 1.0)] {
                         let q = sphere(Vec3::new(0.0, 0.0, c));
-                        let Some((a, b)) = chord(q) else { continue };
+                        let Some(span) = chord(q) else { continue };
                         // Beyond the end plane: (z - c) · beyond ≥ 0.
                         let (lo, hi) = if d.z == 0.0 {
                             if (o.z - c) * beyond >= 0.0 {
-                                (f64::NEG_INFINITY, f64::INFINITY)
+                                ALL
                             } else {
                                 continue;
                             }
@@ -162,19 +147,27 @@ impl BlobGeometry {
                                 (f64::NEG_INFINITY, tc)
                             }
                         };
-                        let (t0, t1) = (a.max(lo), b.min(hi));
-                        if t0 < t1 {
-                            parts.push(Part {
-                                t0,
-                                t1,
-                                q,
-                                strength: e.strength,
-                            });
-                        }
+                        add(parts, span, (lo, hi), q, e.strength);
                     }
                 }
             }
         }
+    }
+}
+
+/// The whole ray.
+const ALL: (f64, f64) = (f64::NEG_INFINITY, f64::INFINITY);
+
+/// A part over the chord `span` where it lies within `clip`, if any of it does.
+fn add(parts: &mut Vec<Part>, span: (f64, f64), clip: (f64, f64), q: [f64; 3], strength: f64) {
+    let (t0, t1) = (span.0.max(clip.0), span.1.min(clip.1));
+    if t0 < t1 {
+        parts.push(Part {
+            t0,
+            t1,
+            q,
+            strength,
+        });
     }
 }
 
