@@ -502,7 +502,6 @@ fn brick(q: Vec3, size: Vec3, mortar: f64) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use luz_math::Transform;
     use std::sync::Arc;
 
     fn list(p: Pattern, n: usize) -> Pigment {
@@ -510,17 +509,8 @@ mod tests {
             .map(|i| Pigment::Solid(Color::rgb(Vec3::splat(i as f64))))
             .collect();
         Pigment::Pattern(Arc::new(PatternPigment {
-            pattern: p,
-            blend: Blend::List(colors),
-            transform: Transform::IDENTITY,
             frequency: 0.0,
-            phase: 0.0,
-            wave: WaveForm::Ramp,
-            turbulence: Vec3::ZERO,
-            octaves: 6,
-            omega: 0.5,
-            lambda: 2.0,
-            noise_generator: 2,
+            ..PatternPigment::new(p, Blend::List(colors))
         }))
     }
 

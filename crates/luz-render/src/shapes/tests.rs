@@ -484,6 +484,31 @@ fn hits_along(g: &Geometry, ray: &Ray, t_min: f64) -> Vec<ShapeHit> {
     hits
 }
 
+/// `g` meets `ray` where `reference` does: as many hits, each within
+/// `tol(t)` of the reference's `t`, and (given `normals`) unit normals within
+/// that distance of the reference's.
+fn assert_same_hits(
+    g: &Geometry,
+    reference: &Geometry,
+    ray: &Ray,
+    tol: impl Fn(f64) -> f64,
+    normals: Option<f64>,
+) {
+    let (a, b) = (hits_along(g, ray, 0.0), hits_along(reference, ray, 0.0));
+    assert_eq!(a.len(), b.len(), "along {ray:?}");
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x.t - y.t).abs() < tol(y.t), "{} vs {}", x.t, y.t);
+        if let Some(n) = normals {
+            let p = ray.at(x.t);
+            let (m, k) = (
+                g.normal(p, x).normalize(),
+                reference.normal(p, y).normalize(),
+            );
+            assert!((m - k).length() < n, "normal {m:?} vs {k:?} at {p:?}");
+        }
+    }
+}
+
 /// A point of the surface by area, its unit outward normal and its triangle
 /// (0 for curved shapes): `sample_curved`, or the flat triangles by area.
 fn sample_surface(g: &Geometry, draw: &mut Draw) -> Option<(Vec3, Vec3, u32)> {
@@ -1295,19 +1320,7 @@ mod algebraic {
         for _ in 0..500 {
             let o = draw.direction() * 5.0;
             let d = (draw.direction() * 1.5 - o) * (0.3 + draw.f());
-            let (a, b) = (
-                hits_along(&q, &Ray::new(o, d), 0.0),
-                hits_along(&s, &Ray::new(o, d), 0.0),
-            );
-            assert_eq!(a.len(), b.len());
-            for (x, y) in a.iter().zip(&b) {
-                assert!(
-                    (x.t - y.t).abs() < 1e-9 * y.t.max(1.0),
-                    "{} vs {}",
-                    x.t,
-                    y.t
-                );
-            }
+            assert_same_hits(&q, &s, &Ray::new(o, d), |t| 1e-9 * t.max(1.0), None);
         }
         assert_eq!(
             q.bounds(),
@@ -1462,16 +1475,7 @@ mod superellipsoids {
         for _ in 0..500 {
             let o = draw.direction() * 3.0;
             let d = draw.in_box(&Bounds3::new(Vec3::splat(-0.9), Vec3::splat(0.9))) - o;
-            let (a, b) = (
-                hits_along(&g, &Ray::new(o, d), 0.0),
-                hits_along(&s, &Ray::new(o, d), 0.0),
-            );
-            assert_eq!(a.len(), b.len());
-            for (x, y) in a.iter().zip(&b) {
-                assert!((x.t - y.t).abs() < 1e-9, "{} vs {}", x.t, y.t);
-                let p = o + d * x.t;
-                assert!((g.normal(p, x).normalize() - p.normalize()).length() < 1e-6);
-            }
+            assert_same_hits(&g, &s, &Ray::new(o, d), |_| 1e-9, Some(1e-6));
         }
     }
 
@@ -1930,17 +1934,7 @@ mod blobs {
         for _ in 0..500 {
             let o = draw.direction() * 4.0;
             let d = draw.in_box(&Bounds3::new(Vec3::splat(-1.0), Vec3::splat(1.0))) - o;
-            let (a, b) = (
-                hits_along(&g, &Ray::new(o, d), 0.0),
-                hits_along(&s, &Ray::new(o, d), 0.0),
-            );
-            assert_eq!(a.len(), b.len());
-            for (x, y) in a.iter().zip(&b) {
-                assert!((x.t - y.t).abs() < 1e-9, "{} vs {}", x.t, y.t);
-                let p = o + d * x.t;
-                let (m, n) = (g.normal(p, x).normalize(), s.normal(p, y).normalize());
-                assert!((m - n).length() < 1e-9);
-            }
+            assert_same_hits(&g, &s, &Ray::new(o, d), |_| 1e-9, Some(1e-9));
         }
     }
 

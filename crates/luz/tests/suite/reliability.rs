@@ -759,16 +759,19 @@ fn links_out_of_the_allowed_folders_are_refused_except_for_fonts() {
     let scene = scene_dir.join("s.pov");
     std::fs::write(&scene, "#include \"x.inc\"\nsphere { 0, 1 }\n").unwrap();
     let out = scene_dir.join("s.png");
-    let o = crate::common::run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "--width",
-        "8",
-        "--height",
-        "8",
-        "--output",
-        out.to_str().unwrap(),
-    ]);
+    let render = || {
+        crate::common::run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--output",
+            out.to_str().unwrap(),
+        ])
+    };
+    let o = render();
     let e = crate::common::stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(
@@ -793,15 +796,6 @@ fn links_out_of_the_allowed_folders_are_refused_except_for_fonts() {
         "camera { location -3*z look_at 0 }\ntext { ttf \"f.ttf\" \"A\" 0.2, 0 }\n",
     )
     .unwrap();
-    let o = crate::common::run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "--width",
-        "8",
-        "--height",
-        "8",
-        "--output",
-        out.to_str().unwrap(),
-    ]);
+    let o = render();
     assert!(o.status.success(), "{}", crate::common::stderr(&o));
 }
