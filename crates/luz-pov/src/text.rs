@@ -93,18 +93,29 @@ impl Parser {
     /// The body of `text` after `{`, up to its modifiers.
     pub(crate) fn parse_text(&mut self) -> PResult<Shape> {
         let t = self.peek_token()?.clone();
-        if self.eat_keyword("internal")? {
-            let _ = self.parse_float()?;
-            return Err(self.error_at(
-                t.span,
-                "POV-Ray's internal fonts are not bundled with luz: name a TrueType file with `ttf \"FILE\"`",
-            ));
-        }
-        if !self.eat_keyword("ttf")? {
+        let internal = if self.eat_keyword("internal")? {
+            // POV-Ray 3.7 compiles four fonts in; they are the files of
+            // `fonts-povray` (and of POV-Ray's include folder), read from there.
+            let id = self.parse_float()?;
+            Some(match id as i64 {
+                1 => "timrom.ttf",
+                2 => "cyrvetic.ttf",
+                3 => "crystal.ttf",
+                _ => "povlogo.ttf",
+            })
+        } else if self.eat_keyword("ttf")? {
+            None
+        } else {
             return Err(self.error_at(t.span, "a text object starts with `ttf \"FONT.ttf\"`"));
-        }
-        let name_span = self.peek_token()?.span;
-        let name = self.parse_string()?;
+        };
+        let name_span = match internal {
+            Some(_) => t.span,
+            None => self.peek_token()?.span,
+        };
+        let name = match internal {
+            Some(file) => file.to_string(),
+            None => self.parse_string()?.to_string(),
+        };
         self.comma()?;
         let string = self.parse_string()?;
         self.comma()?;
@@ -117,7 +128,15 @@ impl Parser {
             f => f,
         };
         let Some(path) = found else {
-            return Err(self.error_at(name_span, format!("cannot find font file \"{name}\"")));
+            return Err(self.error_at(
+                name_span,
+                match internal {
+                    Some(file) => format!(
+                        "POV-Ray's internal font is the file {file}, which is not on the include path (Debian's fonts-povray has it; add its folder with --include-path)"
+                    ),
+                    None => format!("cannot find font file \"{name}\""),
+                },
+            ));
         };
         let data = match self.fonts.get(&path) {
             Some(d) => d.clone(),

@@ -83,7 +83,8 @@ fn superellipsoids_match_povray() {
     );
 }
 
-/// `text`: POV-Ray's own fonts (Times, Cyrvetica, Crystal) laid out with their
+/// `text`: POV-Ray's own fonts (Times, Cyrvetica, Crystal, and `internal 0`/`internal 2`
+/// read from the same files) laid out with their
 /// advances, side bearings, kerning and an offset, alone, rotated and cut
 /// out of a box (measured 0.0012 at 320 × 240).
 #[test]
@@ -93,7 +94,7 @@ fn text_matches_povray() {
         return;
     }
     let dir = scratch("objects-text");
-    for f in ["timrom.ttf", "cyrvetic.ttf", "crystal.ttf"] {
+    for f in ["timrom.ttf", "cyrvetic.ttf", "crystal.ttf", "povlogo.ttf"] {
         std::fs::copy(fonts.join(f), dir.join(f)).expect("povray-includes has POV-Ray's fonts");
     }
     check_in(
@@ -101,9 +102,10 @@ fn text_matches_povray() {
         &[(
             "text",
             "text { ttf \"timrom.ttf\" \"AVe 08&\" 0.3, 0 pigment { rgb <1, 0.3, 0.2> } translate <-2, 0.6, 0> }\n\
-             text { ttf \"cyrvetic.ttf\" \"Quo@%\" 0.5, <0.1, 0, 0> pigment { rgb <0.2, 0.5, 1> } rotate <0, 30, 0> translate <-1.8, -0.6, 0> }\n\
+             text { internal 2 \"Quo@%\" 0.5, <0.1, 0, 0> pigment { rgb <0.2, 0.5, 1> } rotate <0, 30, 0> translate <-1.8, -0.6, 0> }\n\
              difference { box { <-0.2, -0.2, 0.1>, <1.6, 1, 0.5> } text { ttf \"crystal.ttf\" \"ok\" 1, 0 translate <0, 0, -0.2> }\n\
-               pigment { rgb <0.3, 1, 0.3> } translate <1.0, -0.9, -1> }\n",
+               pigment { rgb <0.3, 1, 0.3> } translate <1.0, -0.9, -1> }\n\
+             text { internal 0 \"P\" 0.2, 0 pigment { rgb 1 } translate <1.5, 1.2, 0> }\n",
         )],
         0.02,
     );
