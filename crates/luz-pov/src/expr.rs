@@ -542,7 +542,10 @@ impl Parser {
                             self.expect(",", "between function arguments")?;
                         }
                     }
-                    let r = f.call(&args).map_err(|m| self.error_at(span, m))?;
+                    let r = match &self.options.functions {
+                        Some(h) => f.call(&args, &**h),
+                        None => f.call(&args, &luz_scene::func::NoHost),
+                    };
                     Ok(Value::Num(r))
                 }
                 Value::Spline(s) => {

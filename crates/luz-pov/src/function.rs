@@ -1,78 +1,46 @@
-//! `function { }` declarations, compiled to a small expression tree and
-//! evaluated by walking it; and `spline { }`.
+//! `function { }` declarations, read into `luz_scene::func::Expr` and compiled to
+//! the shared stack machine (`luz_scene::func::Program`) that the renderer runs
+//! too; and `spline { }`.
 //!
 //! A function body uses the expression grammar over its parameters (`x y z`
 //! by default), constants, the built-in float functions, other declared
-//! functions, and `internal(N)` (functions.inc's built-ins, which evaluate to
-//! 0 for now with a warning). `function { pattern {..} }` and
-//! `function { pigment {..} }` are parsed and evaluate to 0.
+//! functions (inlined), and `internal(N)` (functions.inc's built-ins, which the
+//! renderer evaluates). `function { pattern {..} }` is a float function of the
+//! pattern's value; `function { pigment {..} }`, `function { transform {..} }`
+//! and `function { spline {..} }` are vector functions read through a member
+//! (`.x`, `.red`, `.gray` ...).
 
 use std::rc::Rc;
+use std::sync::Arc;
 
 use luz_math::Vec3;
+use luz_scene::func::{self, Binary, Def, Expr, Member, Program, Source, Unary, INTERNAL};
+use luz_scene::Pigment;
 
 use crate::lexer::TokenKind;
 use crate::parser::{describe, PResult, Parser};
 use crate::source::Span;
 use crate::value::{Num, Value};
 
-/// A compiled function expression.
-#[derive(Debug, Clone)]
-pub enum FunctionExpr {
-    /// A constant.
-    Constant(f64),
-    /// A parameter by index.
-    Parameter(usize),
-    /// Unary minus.
-    Negate(Box<FunctionExpr>),
-    /// Logical not.
-    Not(Box<FunctionExpr>),
-    /// A binary operator.
-    Binary(&'static str, Box<FunctionExpr>, Box<FunctionExpr>),
-    /// `c ? a : b`.
-    Select(Box<FunctionExpr>, Box<FunctionExpr>, Box<FunctionExpr>),
-    /// A built-in function.
-    Builtin(&'static str, Vec<FunctionExpr>),
-    /// Another user function.
-    Call(Rc<Function>, Vec<FunctionExpr>),
-}
-
-/// A user function: parameter names and body.
+/// A declared function.
 #[derive(Debug)]
-pub struct Function {
-    /// Parameter names.
-    pub params: Vec<Rc<str>>,
-    /// The body.
-    pub body: FunctionExpr,
+pub enum Function {
+    /// A float function: parameter names, body and its program.
+    Float {
+        /// Parameter names.
+        params: Vec<Rc<str>>,
+        /// The body (inlined where another function calls this one).
+        def: Arc<Def>,
+        /// The compiled body.
+        program: Arc<Program>,
+    },
+    /// A vector function (pigment, transform, spline): five values a member reads.
+    Vector(Source),
 }
 
-const BUILTINS: &[(&str, usize)] = &[
-    ("abs", 1),
-    ("acos", 1),
-    ("acosh", 1),
-    ("asin", 1),
-    ("asinh", 1),
-    ("atan", 1),
-    ("atanh", 1),
-    ("ceil", 1),
-    ("cos", 1),
-    ("cosh", 1),
-    ("degrees", 1),
-    ("exp", 1),
-    ("floor", 1),
-    ("int", 1),
-    ("ln", 1),
-    ("log", 1),
-    ("radians", 1),
-    ("sin", 1),
-    ("sinh", 1),
-    ("sqrt", 1),
-    ("tan", 1),
-    ("tanh", 1),
-    ("atan2", 2),
-    ("pow", 2),
-    ("mod", 2),
-    ("div", 2),
+/// Built-ins other than the one- and two-argument operations of `func`, with
+/// their argument counts (0: any).
+const OTHER_BUILTINS: &[(&str, usize)] = &[
     ("min", 0),
     ("max", 0),
     ("select", 0),
@@ -82,98 +50,30 @@ const BUILTINS: &[(&str, usize)] = &[
 ];
 
 impl Function {
-    /// Call with arguments (missing ones are 0).
-    pub fn call(&self, args: &[f64]) -> Result<Num, String> {
-        let mut a = vec![0.0; self.params.len().max(args.len())];
-        a[..args.len()].copy_from_slice(args);
-        Ok(Num::float(eval(&self.body, &a)))
+    /// The float program (for patterns and isosurfaces), if a float function.
+    pub fn program(&self) -> Option<&Arc<Program>> {
+        match self {
+            Function::Float { program, .. } => Some(program),
+            Function::Vector(_) => None,
+        }
     }
-}
 
-fn eval(e: &FunctionExpr, a: &[f64]) -> f64 {
-    match e {
-        FunctionExpr::Constant(c) => *c,
-        FunctionExpr::Parameter(i) => a.get(*i).copied().unwrap_or(0.0),
-        FunctionExpr::Negate(x) => -eval(x, a),
-        FunctionExpr::Not(x) => f64::from(eval(x, a) == 0.0),
-        FunctionExpr::Binary(op, l, r) => {
-            let (l, r) = (eval(l, a), eval(r, a));
-            match *op {
-                "+" => l + r,
-                "-" => l - r,
-                "*" => l * r,
-                "/" => l / r,
-                "&" => f64::from(l != 0.0 && r != 0.0),
-                "|" => f64::from(l != 0.0 || r != 0.0),
-                "=" => f64::from(l == r),
-                "!=" => f64::from(l != r),
-                "<" => f64::from(l < r),
-                "<=" => f64::from(l <= r),
-                ">" => f64::from(l > r),
-                _ => f64::from(l >= r),
-            }
-        }
-        FunctionExpr::Select(c, x, y) => {
-            if eval(c, a) != 0.0 {
-                eval(x, a)
-            } else {
-                eval(y, a)
-            }
-        }
-        FunctionExpr::Builtin(name, args) => {
-            let v: Vec<f64> = args.iter().map(|x| eval(x, a)).collect();
-            let x = v.first().copied().unwrap_or(0.0);
-            let y = v.get(1).copied().unwrap_or(0.0);
-            match *name {
-                "abs" => x.abs(),
-                "acos" => x.acos(),
-                "acosh" => x.acosh(),
-                "asin" => x.asin(),
-                "asinh" => x.asinh(),
-                "atan" => x.atan(),
-                "atanh" => x.atanh(),
-                "ceil" => x.ceil(),
-                "cos" => x.cos(),
-                "cosh" => x.cosh(),
-                "degrees" => x.to_degrees(),
-                "exp" => x.exp(),
-                "floor" => x.floor(),
-                "int" => x.trunc(),
-                "ln" => x.ln(),
-                "log" => x.log10(),
-                "radians" => x.to_radians(),
-                "sin" => x.sin(),
-                "sinh" => x.sinh(),
-                "sqrt" => x.sqrt(),
-                "tan" => x.tan(),
-                "tanh" => x.tanh(),
-                "atan2" => x.atan2(y),
-                "pow" => x.powf(y),
-                "mod" => x % y,
-                "div" => (x / y).trunc(),
-                "min" => v.iter().copied().fold(f64::INFINITY, f64::min),
-                "max" => v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-                "select" => {
-                    if v.len() == 3 {
-                        if x < 0.0 {
-                            v[1]
-                        } else {
-                            v[2]
-                        }
-                    } else if x < 0.0 {
-                        v[1]
-                    } else if x == 0.0 {
-                        v[2]
-                    } else {
-                        v[3]
-                    }
+    /// Call with arguments (missing ones are 0), evaluating what needs the
+    /// renderer through `host`.
+    pub fn call(&self, args: &[f64], host: &dyn func::Host) -> Num {
+        match self {
+            Function::Float { program, .. } => Num::float(program.eval(args, host)),
+            Function::Vector(s) => {
+                let v = func::source_value(s, args, host);
+                match s {
+                    Source::Pigment(_) => Num {
+                        c: v,
+                        dim: 5,
+                        color: true,
+                    },
+                    _ => Num::vec3(Vec3::new(v[0], v[1], v[2])),
                 }
-                _ => 0.0,
             }
-        }
-        FunctionExpr::Call(f, args) => {
-            let v: Vec<f64> = args.iter().map(|x| eval(x, a)).collect();
-            f.call(&v).map(|n| n.c[0]).unwrap_or(0.0)
         }
     }
 }
@@ -212,82 +112,159 @@ impl Spline {
 impl Parser {
     /// `function [(params)] { body }` (keyword taken).
     pub(crate) fn parse_function(&mut self, span: Span) -> PResult<Function> {
-        let mut params: Vec<Rc<str>> = Vec::new();
+        let mut params: Option<Vec<Rc<str>>> = None;
         if self.eat("(")? {
+            let mut names = Vec::new();
             if !self.eat(")")? {
                 loop {
                     let (n, _) = self.expect_identifier_name("as a function parameter")?;
-                    params.push(n);
+                    names.push(n);
                     if self.eat(")")? {
                         break;
                     }
                     self.expect(",", "between function parameters")?;
                 }
             }
-        } else {
-            params = vec!["x".into(), "y".into(), "z".into()];
+            params = Some(names);
         }
         self.expect("{", "to open the function body")?;
-        let saved = std::mem::take(&mut self.function_params);
-        self.function_params = params.clone();
-        let body = self.parse_function_contents(span);
-        self.function_params = saved;
-        Ok(Function {
-            params,
-            body: body?,
-        })
+        self.parse_function_after_brace(span, params)
     }
 
-    /// A function body after `{` with the default parameters, for patterns.
+    /// A function body after `{` with the default parameters, for patterns
+    /// (`pigment { function { x*y } }`).
     pub(crate) fn parse_function_body(&mut self) -> PResult<Function> {
-        let params: Vec<Rc<str>> = vec!["x".into(), "y".into(), "z".into()];
-        let saved = std::mem::take(&mut self.function_params);
-        self.function_params = params.clone();
         let sp = self.peek_token()?.span;
-        let body = self.parse_function_contents(sp);
+        self.parse_function_after_brace(sp, None)
+    }
+
+    fn parse_function_after_brace(
+        &mut self,
+        span: Span,
+        params: Option<Vec<Rc<str>>>,
+    ) -> PResult<Function> {
+        if let Some(f) = self.parse_vector_function()? {
+            return Ok(f);
+        }
+        let explicit = params.is_some();
+        let params = params.unwrap_or_else(|| vec!["x".into(), "y".into(), "z".into()]);
+        let saved = std::mem::replace(&mut self.function_params, params.clone());
+        let body = self.fexpr_ternary().and_then(|e| {
+            self.expect("}", "to close the function body")?;
+            Ok(e)
+        });
         self.function_params = saved;
-        Ok(Function {
+        let mut body = body?;
+        let mut params = params;
+        // `function { internal(N) }` takes the internal function's own
+        // parameters after x, y and z, as functions.inc declares them.
+        if let (false, Expr::Internal(id, _)) = (explicit, &body) {
+            let id = *id;
+            let n = 3 + INTERNAL[id as usize].1;
+            params = (0..n)
+                .map(|i| match i {
+                    0 => "x".into(),
+                    1 => "y".into(),
+                    2 => "z".into(),
+                    _ => format!("P{}", i - 3).into(),
+                })
+                .collect();
+            body = Expr::Internal(id, (0..n).map(Expr::Param).collect());
+        }
+        let def = Arc::new(Def {
+            params: params.len(),
+            body,
+        });
+        let program = func::compile(&def).map_err(|m| self.error_at(span, m))?;
+        Ok(Function::Float {
             params,
-            body: body?,
+            def,
+            program: Arc::new(program),
         })
     }
 
-    fn parse_function_contents(&mut self, span: Span) -> PResult<FunctionExpr> {
-        if self.peek_keyword("pattern")?
-            || self.peek_keyword("pigment")?
-            || self.peek_keyword("transform")?
-            || self.peek_keyword("spline")?
-        {
-            let t = self.next()?;
-            if let TokenKind::Ident(k) = &t.kind {
-                let k = k.clone();
-                self.skip_braced(&k)?;
-                self.warn_once(
-                    t.span,
-                    format!("function {{ {k} {{ }} }} is parsed but evaluates to 0 for now"),
-                );
-            }
-            self.expect("}", "to close the function")?;
-            return Ok(FunctionExpr::Constant(0.0));
+    /// `pattern { }`, `pigment { }`, `transform { }` or `spline { }` as a
+    /// function's whole body, up to and including the function's `}`.
+    fn parse_vector_function(&mut self) -> PResult<Option<Function>> {
+        let t = self.peek_token()?.clone();
+        let TokenKind::Ident(k) = &t.kind else {
+            return Ok(None);
+        };
+        let k = k.clone();
+        if !matches!(&*k, "pattern" | "pigment" | "transform" | "spline") {
+            return Ok(None);
         }
-        let e = self.fexpr_ternary()?;
-        self.expect("}", "to close the function body")?;
-        let _ = span;
-        Ok(e)
+        self.next()?;
+        let f = match &*k {
+            "pattern" => {
+                self.expect("{", "after pattern")?;
+                let pig = self.parse_pattern_block(t.span)?;
+                let pattern = match pig {
+                    Pigment::Pattern(pp) => pp,
+                    Pigment::Solid(_) => Arc::new(luz_scene::PatternPigment::new(
+                        luz_scene::Pattern::Unsupported("pattern".into()),
+                        luz_scene::Blend::ColorMap(Vec::new()),
+                    )),
+                };
+                let def = Arc::new(Def {
+                    params: 3,
+                    body: Expr::Pattern(pattern, (0..3).map(Expr::Param).collect()),
+                });
+                let program = func::compile(&def).map_err(|m| self.error_at(t.span, m))?;
+                Function::Float {
+                    params: vec!["x".into(), "y".into(), "z".into()],
+                    def,
+                    program: Arc::new(program),
+                }
+            }
+            "pigment" => Function::Vector(Source::Pigment(self.parse_pigment_block(t.span)?)),
+            "transform" => Function::Vector(Source::Transform(Box::new(
+                self.parse_transform_value(t.span)?,
+            ))),
+            _ => {
+                let sp = if self.peek_is("{")? {
+                    self.parse_spline(t.span)?
+                } else {
+                    let n = self.next()?;
+                    match &n.kind {
+                        TokenKind::Ident(name) => match self.lookup(name) {
+                            Some(Value::Spline(s)) => (*s).clone(),
+                            _ => {
+                                return Err(self.error_at(
+                                    n.span,
+                                    "expected `{` or a spline identifier after `spline`",
+                                ))
+                            }
+                        },
+                        _ => {
+                            return Err(self.error_at(
+                                n.span,
+                                "expected `{` or a spline identifier after `spline`",
+                            ))
+                        }
+                    }
+                };
+                Function::Vector(Source::Spline(Arc::new(func::Spline {
+                    points: sp.points.iter().map(|(t, v)| (*t, v.c)).collect(),
+                })))
+            }
+        };
+        self.expect("}", "to close the function")?;
+        Ok(Some(f))
     }
 
-    fn fexpr_ternary(&mut self) -> PResult<FunctionExpr> {
+    fn fexpr_ternary(&mut self) -> PResult<Expr> {
         let c = self.fexpr_binary(0)?;
         if self.eat("?")? {
             let a = self.fexpr_ternary()?;
             self.expect(":", "in `? :`")?;
             let b = self.fexpr_ternary()?;
-            return Ok(FunctionExpr::Select(Box::new(c), Box::new(a), Box::new(b)));
+            return Ok(Expr::Select(Box::new(c), Box::new(a), Box::new(b)));
         }
         Ok(c)
     }
 
-    fn fexpr_binary(&mut self, level: u8) -> PResult<FunctionExpr> {
+    fn fexpr_binary(&mut self, level: u8) -> PResult<Expr> {
         if level > 4 {
             return self.fexpr_unary();
         }
@@ -305,31 +282,26 @@ impl Parser {
             }
             self.next()?;
             let r = self.fexpr_binary(level + 1)?;
-            l = FunctionExpr::Binary(p, Box::new(l), Box::new(r));
+            let op = Binary::named(p).expect("the operators above are binary operations");
+            l = Expr::Binary(op, Box::new(l), Box::new(r));
         }
         Ok(l)
     }
 
-    fn fexpr_unary(&mut self) -> PResult<FunctionExpr> {
+    fn fexpr_unary(&mut self) -> PResult<Expr> {
         if self.eat("-")? {
-            return Ok(FunctionExpr::Negate(Box::new(self.fexpr_unary()?)));
+            return Ok(Expr::Unary(Unary::Neg, Box::new(self.fexpr_unary()?)));
         }
         if self.eat("+")? {
             return self.fexpr_unary();
         }
         if self.eat("!")? {
-            return Ok(FunctionExpr::Not(Box::new(self.fexpr_unary()?)));
+            return Ok(Expr::Unary(Unary::Not, Box::new(self.fexpr_unary()?)));
         }
-        let e = self.fexpr_primary()?;
-        // `.x` style members of vector-valued calls: take the value as is.
-        while self.peek_is(".")? {
-            self.next()?;
-            self.next()?;
-        }
-        Ok(e)
+        self.fexpr_primary()
     }
 
-    fn fexpr_args(&mut self) -> PResult<Vec<FunctionExpr>> {
+    fn fexpr_args(&mut self) -> PResult<Vec<Expr>> {
         self.expect("(", "after a function name")?;
         let mut args = Vec::new();
         if self.eat(")")? {
@@ -345,10 +317,115 @@ impl Parser {
         Ok(args)
     }
 
-    fn fexpr_primary(&mut self) -> PResult<FunctionExpr> {
+    /// `.member` after a vector function's call (`.x` when none is given).
+    fn fexpr_member(&mut self) -> PResult<Member> {
+        if !self.peek_is(".")? {
+            return Ok(Member::Component(0));
+        }
+        self.next()?;
+        let t = self.next()?;
+        if let TokenKind::Ident(n) = &t.kind {
+            if let Some(m) = Member::named(n) {
+                return Ok(m);
+            }
+        }
+        Err(self.error_at(
+            t.span,
+            format!(
+                "expected a member (x, y, z, t, u, v, red, green, blue, filter, transmit, gray), found {}",
+                describe(&t.kind)
+            ),
+        ))
+    }
+
+    /// A built-in's call: `name` taken, its arguments next.
+    fn fexpr_builtin(&mut self, name: &str, span: Span) -> PResult<Expr> {
+        let args = self.fexpr_args()?;
+        let count = |p: &mut Parser, lo: usize, hi: usize| -> PResult<()> {
+            if args.len() < lo || args.len() > hi {
+                let want = if lo == hi {
+                    format!("{lo}")
+                } else if hi == usize::MAX {
+                    format!("at least {lo}")
+                } else {
+                    format!("{lo} or {hi}")
+                };
+                return Err(p.error_at(
+                    span,
+                    format!("`{name}` takes {want} arguments, not {}", args.len()),
+                ));
+            }
+            Ok(())
+        };
+        if let Some(u) = Unary::named(name) {
+            count(self, 1, 1)?;
+            return Ok(Expr::Unary(u, Box::new(args.into_iter().next().unwrap())));
+        }
+        let fold = |b: Binary, args: Vec<Expr>| {
+            let mut it = args.into_iter();
+            let first = it.next().unwrap();
+            it.fold(first, |l, r| Expr::Binary(b, Box::new(l), Box::new(r)))
+        };
+        match name {
+            "min" | "max" => {
+                count(self, 1, usize::MAX)?;
+                let b = if name == "min" {
+                    Binary::Min
+                } else {
+                    Binary::Max
+                };
+                Ok(fold(b, args))
+            }
+            "select" => {
+                count(self, 3, 4)?;
+                let mut a = args.into_iter();
+                let c = a.next().unwrap();
+                let neg = Expr::Binary(Binary::Lt, Box::new(c.clone()), Box::new(Expr::Const(0.0)));
+                let b = a.next().unwrap();
+                let z = a.next().unwrap();
+                Ok(match a.next() {
+                    None => Expr::Select(Box::new(neg), Box::new(b), Box::new(z)),
+                    Some(p) => {
+                        let zero =
+                            Expr::Binary(Binary::Eq, Box::new(c), Box::new(Expr::Const(0.0)));
+                        Expr::Select(
+                            Box::new(neg),
+                            Box::new(b),
+                            Box::new(Expr::Select(Box::new(zero), Box::new(z), Box::new(p))),
+                        )
+                    }
+                })
+            }
+            "internal" => {
+                count(self, 1, 1)?;
+                match args[0] {
+                    Expr::Const(n) if n >= 0.0 && (n as usize) < INTERNAL.len() && n.fract() == 0.0 => {
+                        Ok(Expr::Internal(n as u16, Vec::new()))
+                    }
+                    _ => Err(self.error_at(
+                        span,
+                        format!(
+                            "internal() takes the number of one of POV-Ray's internal functions (0 to {})",
+                            INTERNAL.len() - 1
+                        ),
+                    )),
+                }
+            }
+            "prod" | "sum" => {
+                Err(self.error_at(span, format!("`{name}` is not supported in functions yet")))
+            }
+            _ => {
+                let b = Binary::named(name).expect("every other built-in takes two arguments");
+                count(self, 2, 2)?;
+                Ok(fold(b, args))
+            }
+        }
+    }
+
+    fn fexpr_primary(&mut self) -> PResult<Expr> {
         let t = self.next()?;
         match &t.kind {
-            TokenKind::Number(v) => Ok(FunctionExpr::Constant(*v)),
+            TokenKind::Number(v) => Ok(Expr::Const(*v)),
             TokenKind::Punct("(") => {
                 let e = self.fexpr_ternary()?;
                 self.expect(")", "to close `(`")?;
@@ -356,45 +433,45 @@ impl Parser {
             }
             TokenKind::Ident(n) => {
                 if let Some(i) = self.function_params.iter().position(|p| p == n) {
-                    return Ok(FunctionExpr::Parameter(i));
+                    return Ok(Expr::Param(i));
                 }
                 match &**n {
-                    "u" => return Ok(FunctionExpr::Parameter(0)),
-                    "v" => return Ok(FunctionExpr::Parameter(1)),
-                    "pi" => return Ok(FunctionExpr::Constant(std::f64::consts::PI)),
-                    "tau" => return Ok(FunctionExpr::Constant(std::f64::consts::TAU)),
-                    "clock" => return Ok(FunctionExpr::Constant(self.options.clock)),
-                    "image_width" => {
-                        return Ok(FunctionExpr::Constant(self.options.image_width as f64))
-                    }
-                    "image_height" => {
-                        return Ok(FunctionExpr::Constant(self.options.image_height as f64))
-                    }
-                    "version" => return Ok(FunctionExpr::Constant(self.version)),
-                    "true" | "yes" | "on" => return Ok(FunctionExpr::Constant(1.0)),
-                    "false" | "no" | "off" => return Ok(FunctionExpr::Constant(0.0)),
+                    "u" => return Ok(Expr::Param(0)),
+                    "v" => return Ok(Expr::Param(1)),
+                    "pi" => return Ok(Expr::Const(std::f64::consts::PI)),
+                    "tau" => return Ok(Expr::Const(std::f64::consts::TAU)),
+                    "clock" => return Ok(Expr::Const(self.options.clock)),
+                    "image_width" => return Ok(Expr::Const(self.options.image_width as f64)),
+                    "image_height" => return Ok(Expr::Const(self.options.image_height as f64)),
+                    "version" => return Ok(Expr::Const(self.version)),
+                    "true" | "yes" | "on" => return Ok(Expr::Const(1.0)),
+                    "false" | "no" | "off" => return Ok(Expr::Const(0.0)),
                     _ => {}
                 }
-                if let Some(&(name, _)) = BUILTINS.iter().find(|(b, _)| b == &&**n) {
-                    let args = self.fexpr_args()?;
-                    if name == "internal" {
-                        self.warn_once(
-                            t.span,
-                            "functions.inc's internal functions evaluate to 0 for now",
-                        );
-                    }
-                    return Ok(FunctionExpr::Builtin(name, args));
+                let builtin = Unary::named(n).is_some()
+                    || Binary::named(n).is_some()
+                    || OTHER_BUILTINS.iter().any(|(b, _)| b == &&**n);
+                if builtin && self.peek_is("(")? {
+                    return self.fexpr_builtin(n, t.span);
                 }
                 match self.lookup(n) {
                     Some(Value::Function(f)) => {
-                        let args = if self.peek_is("(")? {
-                            self.fexpr_args()?
-                        } else {
-                            Vec::new()
-                        };
-                        Ok(FunctionExpr::Call(f, args))
+                        if !self.peek_is("(")? {
+                            return Err(self.error_at(
+                                t.span,
+                                format!("a function is called with its arguments in parentheses: `{n}(x, y, z)`"),
+                            ));
+                        }
+                        let args = self.fexpr_args()?;
+                        match &*f {
+                            Function::Float { def, .. } => Ok(Expr::Call(def.clone(), args)),
+                            Function::Vector(s) => {
+                                let m = self.fexpr_member()?;
+                                Ok(Expr::Vector(s.clone(), m, args))
+                            }
+                        }
                     }
-                    Some(Value::Num(v)) => Ok(FunctionExpr::Constant(v.c[0])),
+                    Some(Value::Num(v)) => Ok(Expr::Const(v.c[0])),
                     Some(other) => Err(self.error_at(
                         t.span,
                         format!("a {} cannot be used in a function", other.kind()),

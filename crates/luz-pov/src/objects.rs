@@ -100,6 +100,7 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
         Shape::Superellipsoid { .. } => Bounds3::new(Vec3::splat(-1.0), Vec3::splat(1.0)),
         Shape::Sweep(d) => d.bounds(),
         Shape::Blob(b) => b.bounds(),
+        Shape::Isosurface(d) => d.container.bounds(),
         Shape::Lathe(pieces) => {
             let (mut r, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
             for c in pieces.iter() {
@@ -149,6 +150,7 @@ fn shape_keyword(k: &str) -> bool {
         k,
         "sphere"
             | "blob"
+            | "isosurface"
             | "lathe"
             | "prism"
             | "text"
@@ -186,7 +188,6 @@ pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
         "sor"
             | "height_field"
             | "julia_fractal"
-            | "isosurface"
             | "parametric"
             | "bicubic_patch"
             | "sphere_sweep"
@@ -369,6 +370,7 @@ impl Parser {
             "prism" => new_obj(self.parse_prism()?),
             "lathe" => new_obj(self.parse_lathe()?),
             "blob" => new_obj(self.parse_blob()?),
+            "isosurface" => new_obj(self.parse_isosurface(span)?),
             "superellipsoid" => {
                 let sp = self.peek_token()?.span;
                 let (e, n) = self.parse_uv()?;
@@ -954,6 +956,136 @@ impl Parser {
     /// The body of `blob` after `{`: the threshold and the components (old
     /// `component S, R, <C>` and new `sphere { }` / `cylinder { }` with their
     /// transforms), up to the blob's own modifiers.
+    /// The body of `isosurface` after `{`, up to its object modifiers.
+    fn parse_isosurface(&mut self, span: Span) -> PResult<Shape> {
+        let t = self.next()?;
+        if !matches!(&t.kind, TokenKind::Ident(k) if &**k == "function") {
+            return Err(self.error_at(
+                t.span,
+                format!(
+                    "an isosurface starts with `function {{ ... }}`, found {}",
+                    describe(&t.kind)
+                ),
+            ));
+        }
+        self.expect("{", "after function")?;
+        let f = self.parse_function_body()?;
+        let Some(function) = f.program().cloned() else {
+            return Err(self.error_at(
+                t.span,
+                "an isosurface's function must give a number (a pigment, transform or spline function needs a member such as `.x`)",
+            ));
+        };
+        let mut iso = luz_scene::IsosurfaceData {
+            function,
+            container: luz_scene::Container::Box {
+                min: Vec3::splat(-1.0),
+                max: Vec3::splat(1.0),
+            },
+            threshold: 0.0,
+            accuracy: 0.001,
+            max_gradient: 1.1,
+            max_trace: 1,
+            evaluate: None,
+            open: false,
+        };
+        loop {
+            let t = self.peek_token()?.clone();
+            let TokenKind::Ident(k) = &t.kind else { break };
+            match &**k {
+                "contained_by" => {
+                    self.next()?;
+                    self.expect("{", "after contained_by")?;
+                    let c = self.next()?;
+                    match &c.kind {
+                        TokenKind::Ident(k) if &**k == "box" => {
+                            self.expect("{", "after box")?;
+                            let a = self.parse_vector()?;
+                            self.comma()?;
+                            let b = self.parse_vector()?;
+                            self.expect("}", "to close the box")?;
+                            iso.container = luz_scene::Container::Box {
+                                min: a.min(b),
+                                max: a.max(b),
+                            };
+                        }
+                        TokenKind::Ident(k) if &**k == "sphere" => {
+                            self.expect("{", "after sphere")?;
+                            let center = self.parse_vector()?;
+                            self.comma()?;
+                            let radius = self.parse_float()?;
+                            self.expect("}", "to close the sphere")?;
+                            iso.container = luz_scene::Container::Sphere { center, radius };
+                        }
+                        TokenKind::Punct("}") => {
+                            self.unget(c.clone());
+                        }
+                        other => {
+                            return Err(self.error_at(
+                                c.span,
+                                format!(
+                                    "an isosurface is contained by a `box` or a `sphere`, found {}",
+                                    describe(other)
+                                ),
+                            ))
+                        }
+                    }
+                    self.expect("}", "to close contained_by")?;
+                }
+                "threshold" => {
+                    self.next()?;
+                    iso.threshold = self.parse_float()?;
+                }
+                "accuracy" => {
+                    self.next()?;
+                    iso.accuracy = self.parse_float()?;
+                    if iso.accuracy.is_nan() || iso.accuracy <= 0.0 {
+                        self.warn_once(
+                            t.span,
+                            "isosurface `accuracy` is not positive: using 0.001, as POV-Ray does",
+                        );
+                        iso.accuracy = 0.001;
+                    }
+                }
+                "max_gradient" => {
+                    self.next()?;
+                    iso.max_gradient = self.parse_float()?;
+                    if iso.max_gradient.is_nan() || iso.max_gradient <= 0.0 {
+                        self.warn_once(
+                            t.span,
+                            "isosurface `max_gradient` is not positive: using 1.1, as POV-Ray does",
+                        );
+                        iso.max_gradient = 1.1;
+                    }
+                }
+                "max_trace" => {
+                    self.next()?;
+                    iso.max_trace = self.parse_float()?.clamp(1.0, 10.0) as u32;
+                }
+                "all_intersections" => {
+                    self.next()?;
+                    iso.max_trace = 10;
+                }
+                "evaluate" => {
+                    self.next()?;
+                    let a = self.parse_float()?;
+                    self.comma()?;
+                    let b = self.parse_float()?;
+                    self.comma()?;
+                    let c = self.parse_float()?;
+                    iso.evaluate = Some([a, b, c]);
+                }
+                "open" => {
+                    self.next()?;
+                    iso.open = true;
+                }
+                _ => break,
+            }
+        }
+        let _ = span;
+        Ok(Shape::Isosurface(Arc::new(iso)))
+    }
+
     fn parse_blob(&mut self) -> PResult<Shape> {
         let mut threshold = 1.0;
         let mut elements = Vec::new();

@@ -87,6 +87,9 @@ pub(crate) enum Binding {
 pub struct ParseOptions {
     /// Answers `trace()` and `inside()`; without it they warn and give 0.
     pub geometry: Option<std::sync::Arc<dyn luz_scene::GeometryQueries>>,
+    /// Evaluates functions.inc's internal functions, patterns and pigments in
+    /// functions called while parsing; without it they give 0.
+    pub functions: Option<std::sync::Arc<dyn luz_scene::func::Host + Send + Sync>>,
     /// Folders searched for `#include` after the scene's own folder.
     pub include_paths: Vec<PathBuf>,
     /// `clock` value.

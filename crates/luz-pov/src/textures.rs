@@ -303,7 +303,7 @@ impl Parser {
             "wrinkles" => Some(NormalKind::Wrinkles),
             "bozo" | "spotted" | "granite" | "marble" | "wood" | "agate" | "leopard" | "onion"
             | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient"
-            | "spiral1" | "spiral2" | "crackle" | "cells" => Some(NormalKind::Slope),
+            | "spiral1" | "spiral2" | "crackle" | "cells" | "function" => Some(NormalKind::Slope),
             "quilted" => Some(NormalKind::Quilted),
             _ => None,
         };
@@ -394,6 +394,12 @@ impl Parser {
             amount,
             accuracy,
         }))
+    }
+
+    /// `pattern { ... }` of a pattern function, after its `{`: a pigment's
+    /// pattern and modifiers without a colour map.
+    pub(crate) fn parse_pattern_block(&mut self, span: Span) -> PResult<Pigment> {
+        self.parse_pigment_body(span, "}")
     }
 
     /// `pigment { ... }` (keyword taken).
@@ -664,14 +670,21 @@ impl Parser {
                         .map_err(|e| self.error_at(name_span, format!("\"{name}\": {e}")))?;
                 pp.pattern = Pattern::DensityFile(Arc::new(df));
             }
-            "image_pattern" | "function" | "object" | "pigment_pattern" => {
-                if k == "function" {
-                    self.expect("{", "after function")?;
-                    let f = self.parse_function_body()?;
-                    let _ = f;
-                } else {
-                    self.skip_braced(k)?;
+            "function" => {
+                self.expect("{", "after function")?;
+                let f = self.parse_function_body()?;
+                match f.program() {
+                    Some(p) => pp.pattern = Pattern::Function(p.clone()),
+                    None => {
+                        return Err(self.error_at(
+                            span,
+                            "a pattern's function must give a number: a pigment, transform or spline function needs a member (`.red`, `.x` ...) inside a float function",
+                        ))
+                    }
                 }
+            }
+            "image_pattern" | "object" | "pigment_pattern" => {
+                self.skip_braced(k)?;
                 self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
             }
             "magnet" | "mandel" | "julia" => {

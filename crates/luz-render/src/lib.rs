@@ -11,6 +11,8 @@ pub mod bvh;
 pub mod color;
 pub mod flat;
 pub mod focal;
+pub mod func_internal;
+pub mod functions;
 pub mod image_map;
 pub mod integrator;
 pub mod irradiance;
@@ -31,6 +33,7 @@ pub mod tiles;
 pub mod warp;
 pub mod world;
 
+pub use functions::Functions;
 pub use integrator::{
     find_method, Integrator, MethodOptions, RayStats, Sampling, TracerOptions, METHODS,
 };

@@ -51,6 +51,17 @@ fn pattern_point(pp: &PatternPigment, p: Vec3) -> (Vec3, Turb) {
     (q, turb)
 }
 
+/// A pattern's value at texture-space point `p` as POV-Ray's pattern functions
+/// see it (`function { pattern { } }`): its transforms and turbulence applied,
+/// no frequency, phase or wave; a list pattern gives its entry's index.
+pub fn pattern_value(pp: &PatternPigment, p: Vec3) -> f64 {
+    let (q, turb) = pattern_point(pp, p);
+    if pp.pattern.is_list() {
+        return list_index(&pp.pattern, q) as f64;
+    }
+    raw_value(pp, q, &turb)
+}
+
 /// A value pattern at pattern-space point `q`, before frequency, phase and wave.
 fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb) -> f64 {
     match &pp.pattern {
@@ -63,6 +74,14 @@ fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb) -> f64 {
             }
         }
         Pattern::DensityFile(df) => df.value(q),
+        Pattern::Function(f) => {
+            let v = f.eval3(q, &crate::Functions);
+            if v > 1.0 {
+                v % 1.0
+            } else {
+                v
+            }
+        }
         pattern => noise_pattern(pattern, q, pp, turb, pp.turbulence != Vec3::ZERO),
     }
 }

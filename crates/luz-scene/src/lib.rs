@@ -7,6 +7,7 @@
 #![deny(missing_docs)]
 
 pub mod budget;
+pub mod func;
 pub mod interrupt;
 mod texture;
 
@@ -912,6 +913,8 @@ pub enum Shape {
     Poly(Arc<PolyData>),
     /// `blob`: summed component fields over a threshold.
     Blob(Arc<BlobData>),
+    /// `isosurface`: where a function crosses its threshold, inside a container.
+    Isosurface(Arc<IsosurfaceData>),
     /// `lathe`: a plane curve (x the radius, y the height) turned about y.
     Lathe(Arc<Vec<Curve2>>),
     /// Plane regions swept along an axis: `text`, linear `prism`.
@@ -934,6 +937,60 @@ pub enum Shape {
     },
     /// A light source placed in CSG (it has no surface; kept so lights keep their transform).
     Empty,
+}
+
+/// The container of an isosurface (`contained_by`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Container {
+    /// `box { min, max }` (corners ordered).
+    Box {
+        /// Low corner.
+        min: Vec3,
+        /// High corner.
+        max: Vec3,
+    },
+    /// `sphere { centre, radius }`.
+    Sphere {
+        /// Centre.
+        center: Vec3,
+        /// Radius.
+        radius: f64,
+    },
+}
+
+impl Container {
+    /// The container's bounds.
+    pub fn bounds(&self) -> Bounds3 {
+        match *self {
+            Container::Box { min, max } => Bounds3::new(min, max),
+            Container::Sphere { center, radius } => {
+                Bounds3::new(center - Vec3::splat(radius), center + Vec3::splat(radius))
+            }
+        }
+    }
+}
+
+/// POV-Ray's `isosurface`: the surface `f(x, y, z) = threshold` inside a
+/// container, the inside where `f < threshold`.
+#[derive(Clone, Debug)]
+pub struct IsosurfaceData {
+    /// The function of the object-space point.
+    pub function: Arc<func::Program>,
+    /// `contained_by` (a box from -1 to 1 by default).
+    pub container: Container,
+    /// `threshold` (0).
+    pub threshold: f64,
+    /// `accuracy` (0.001): the length the root search stops at.
+    pub accuracy: f64,
+    /// `max_gradient` (1.1): the bound on how fast `f` changes along a ray.
+    pub max_gradient: f64,
+    /// `max_trace` (1; 10 with `all_intersections`): the most surface
+    /// crossings kept per ray.
+    pub max_trace: u32,
+    /// `evaluate P0, P1, P2`: the gradient bound adapted along each ray.
+    pub evaluate: Option<[f64; 3]>,
+    /// `open`: the container's surface is not part of the object.
+    pub open: bool,
 }
 
 /// An object: a shape with its transform, texture and flags.

@@ -105,6 +105,9 @@ pub enum Pattern {
     /// `quilted { control0, control1 }`: POV-Ray's cubic of the distance from
     /// each unit cube's centre.
     Quilted(f64, f64),
+    /// `function { }`: a compiled function of the pattern-space point (values
+    /// above 1 wrap, as POV-Ray's function pattern does).
+    Function(Arc<crate::func::Program>),
     /// A pattern that luz does not evaluate yet; it evaluates to 0.
     Unsupported(String),
 }

@@ -731,6 +731,7 @@ fn render_scene(args: &RenderArgs) -> Result<i32, String> {
     let t0 = Instant::now();
     let options = luz_pov::ParseOptions {
         geometry: Some(std::sync::Arc::new(luz_render::Geometry)),
+        functions: Some(std::sync::Arc::new(luz_render::Functions)),
         include_paths: args.include_paths.clone(),
         clock: args.clock,
         image_width: args.width,

@@ -17,7 +17,7 @@ use std::cell::RefCell;
 use luz_math::{poly::roots_in, solve_quadratic, Bounds3, Ray, Transform, Vec3};
 use luz_scene::BlobData;
 
-use super::{turns, HitSink, ShapeHit, Surface};
+use super::{direction_uv, HitSink, ShapeHit, Surface};
 
 /// A blob prepared for intersection.
 #[derive(Debug)]
@@ -288,15 +288,7 @@ impl Surface for BlobGeometry {
         } else {
             Vec3::ZERO
         };
-        let v = p - c;
-        let r = v.length();
-        if r == 0.0 {
-            return (0.0, 0.5);
-        }
-        (
-            turns(v.z, v.x),
-            (v.y / r).clamp(-1.0, 1.0).acos() / std::f64::consts::PI,
-        )
+        direction_uv(p - c)
     }
 
     fn tessellate(&self, _size: f64) -> Vec<[Vec3; 3]> {

@@ -16,6 +16,7 @@ mod blob;
 mod box_shape;
 mod cone;
 mod disc;
+mod isosurface;
 mod lathe;
 mod mesh;
 mod plane;
@@ -27,6 +28,7 @@ mod sweep;
 mod torus;
 
 pub use blob::BlobGeometry;
+pub use isosurface::IsosurfaceGeometry;
 pub use lathe::LatheGeometry;
 pub use mesh::MeshGeometry;
 pub use poly::PolyGeometry;
@@ -120,6 +122,8 @@ pub enum Geometry {
     Poly(Box<PolyGeometry>),
     /// Summed component fields over a threshold.
     Blob(Box<BlobGeometry>),
+    /// A function's level set inside a container.
+    Isosurface(Box<IsosurfaceGeometry>),
     /// A plane curve turned about y.
     Lathe(Box<LatheGeometry>),
     /// Plane regions swept along an axis (text, linear prisms).
@@ -216,6 +220,7 @@ enum View<'a> {
     Sweep(&'a SweepGeometry),
     Lathe(&'a LatheGeometry),
     Blob(&'a BlobGeometry),
+    Isosurface(&'a IsosurfaceGeometry),
 }
 
 impl Geometry {
@@ -259,6 +264,7 @@ impl Geometry {
             Geometry::Sweep(p) => View::Sweep(p),
             Geometry::Lathe(p) => View::Lathe(p),
             Geometry::Blob(p) => View::Blob(p),
+            Geometry::Isosurface(p) => View::Isosurface(p),
             Geometry::Superellipsoid { e, n } => View::Superellipsoid(Superellipsoid { e, n }),
         }
     }
@@ -276,6 +282,7 @@ impl Geometry {
             View::Mesh(s) => s.bounds(),
             View::Poly(s) => s.bounds(),
             View::Blob(s) => s.bounds(),
+            View::Isosurface(s) => s.bounds(),
             View::Lathe(s) => s.bounds(),
             View::Sweep(s) => s.bounds(),
             View::Superellipsoid(s) => s.bounds(),
@@ -295,6 +302,7 @@ impl Geometry {
             View::Mesh(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Poly(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Blob(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Isosurface(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Lathe(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Sweep(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Superellipsoid(s) => s.all_hits(ray, t_min, t_max, hits),
@@ -326,6 +334,7 @@ impl Geometry {
             View::Mesh(s) => s.inside(p),
             View::Poly(s) => s.inside(p),
             View::Blob(s) => s.inside(p),
+            View::Isosurface(s) => s.inside(p),
             View::Lathe(s) => s.inside(p),
             View::Sweep(s) => s.inside(p),
             View::Superellipsoid(s) => s.inside(p),
@@ -345,6 +354,7 @@ impl Geometry {
             View::Mesh(s) => Surface::normal(s, p, hit),
             View::Poly(s) => Surface::normal(s, p, hit),
             View::Blob(s) => Surface::normal(s, p, hit),
+            View::Isosurface(s) => Surface::normal(s, p, hit),
             View::Lathe(s) => Surface::normal(s, p, hit),
             View::Sweep(s) => Surface::normal(s, p, hit),
             View::Superellipsoid(s) => s.normal(p, hit),
@@ -369,6 +379,7 @@ impl Geometry {
             View::Mesh(s) => s.area(),
             View::Poly(s) => s.area(),
             View::Blob(s) => s.area(),
+            View::Isosurface(s) => s.area(),
             View::Lathe(s) => s.area(),
             View::Sweep(s) => s.area(),
             View::Superellipsoid(s) => s.area(),
@@ -391,6 +402,7 @@ impl Geometry {
             View::Mesh(s) => s.flat_triangles(),
             View::Poly(s) => s.flat_triangles(),
             View::Blob(s) => s.flat_triangles(),
+            View::Isosurface(s) => s.flat_triangles(),
             View::Lathe(s) => s.flat_triangles(),
             View::Sweep(s) => s.flat_triangles(),
             View::Superellipsoid(s) => s.flat_triangles(),
@@ -415,6 +427,7 @@ impl Geometry {
             View::Mesh(s) => s.sample_curved(u),
             View::Poly(s) => s.sample_curved(u),
             View::Blob(s) => s.sample_curved(u),
+            View::Isosurface(s) => s.sample_curved(u),
             View::Lathe(s) => s.sample_curved(u),
             View::Sweep(s) => s.sample_curved(u),
             View::Superellipsoid(s) => s.sample_curved(u),
@@ -436,6 +449,7 @@ impl Geometry {
             View::Mesh(s) => s.sampled_normal(p),
             View::Poly(s) => s.sampled_normal(p),
             View::Blob(s) => s.sampled_normal(p),
+            View::Isosurface(s) => s.sampled_normal(p),
             View::Lathe(s) => s.sampled_normal(p),
             View::Sweep(s) => s.sampled_normal(p),
             View::Superellipsoid(s) => s.sampled_normal(p),
@@ -463,6 +477,7 @@ impl Geometry {
             View::Mesh(s) => s.uv(p, hit),
             View::Poly(s) => s.uv(p, hit),
             View::Blob(s) => s.uv(p, hit),
+            View::Isosurface(s) => s.uv(p, hit),
             View::Lathe(s) => s.uv(p, hit),
             View::Sweep(s) => s.uv(p, hit),
             View::Superellipsoid(s) => s.uv(p, hit),
@@ -489,6 +504,7 @@ impl Geometry {
             View::Mesh(s) => s.tessellate(size),
             View::Poly(s) => s.tessellate(size),
             View::Blob(s) => s.tessellate(size),
+            View::Isosurface(s) => s.tessellate(size),
             View::Lathe(s) => s.tessellate(size),
             View::Sweep(s) => s.tessellate(size),
             View::Superellipsoid(s) => s.tessellate(size),
@@ -527,6 +543,20 @@ fn lerp(a: f64, b: f64, t: f64) -> f64 {
 
 /// The angle of `(x, y)` from the x axis towards y, in turns: [0, 1).
 #[inline]
+/// The uv of a direction `v` from a shape's centre, by its angles: the turn
+/// about y (from +x towards +z) and the angle from +y over π; `(0, 0.5)` at
+/// the centre itself.
+fn direction_uv(v: Vec3) -> (f64, f64) {
+    let r = v.length();
+    if r == 0.0 {
+        return (0.0, 0.5);
+    }
+    (
+        turns(v.z, v.x),
+        (v.y / r).clamp(-1.0, 1.0).acos() / std::f64::consts::PI,
+    )
+}
+
 fn turns(y: f64, x: f64) -> f64 {
     let t = (y.atan2(x) / std::f64::consts::TAU).rem_euclid(1.0);
     if t < 1.0 {

@@ -18,7 +18,7 @@
 use luz_math::{poly::roots_in, solve_quadratic, Bounds3, Ray, Vec3};
 use luz_scene::PolyData;
 
-use super::{push_if, turns, HitSink, ShapeHit, Surface};
+use super::{direction_uv, push_if, HitSink, ShapeHit, Surface};
 
 /// An algebraic surface prepared for intersection.
 #[derive(Debug)]
@@ -188,14 +188,7 @@ impl Surface for PolyGeometry {
     }
 
     fn uv(&self, p: Vec3, _hit: &ShapeHit) -> (f64, f64) {
-        let r = p.length();
-        if r == 0.0 {
-            return (0.0, 0.5);
-        }
-        (
-            turns(p.z, p.x),
-            (p.y / r).clamp(-1.0, 1.0).acos() / std::f64::consts::PI,
-        )
+        direction_uv(p)
     }
 
     fn tessellate(&self, _size: f64) -> Vec<[Vec3; 3]> {

@@ -470,7 +470,8 @@ fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
         | Geometry::Superellipsoid { .. }
         | Geometry::Sweep(_)
         | Geometry::Lathe(_)
-        | Geometry::Blob(_) => {
+        | Geometry::Blob(_)
+        | Geometry::Isosurface(_) => {
             unreachable!("these surfaces have their own tests")
         }
     }
@@ -846,7 +847,8 @@ fn binning(g: &Geometry) -> Binning<'_> {
         | Geometry::Superellipsoid { .. }
         | Geometry::Sweep(_)
         | Geometry::Lathe(_)
-        | Geometry::Blob(_) => {
+        | Geometry::Blob(_)
+        | Geometry::Isosurface(_) => {
             unreachable!("no sampler")
         }
     }
@@ -2043,5 +2045,135 @@ mod blobs {
             tested > 2900 && inside > 100 && hits > 1000,
             "{tested} {inside} {hits}"
         );
+    }
+}
+
+mod isosurfaces {
+    use super::*;
+    use crate::shapes::IsosurfaceGeometry;
+    use luz_scene::func::{compile, Binary, Def, Expr, Unary};
+    use luz_scene::{Container, IsosurfaceData};
+    use std::sync::Arc;
+
+    fn p(i: usize) -> Box<Expr> {
+        Box::new(Expr::Param(i))
+    }
+    fn add(a: Expr, b: Expr) -> Expr {
+        Expr::Binary(Binary::Add, Box::new(a), Box::new(b))
+    }
+    fn sq(i: usize) -> Expr {
+        Expr::Binary(Binary::Mul, p(i), p(i))
+    }
+    /// `sqrt(x² + y² + z²) - r`: a sphere of radius r, gradient 1.
+    fn sphere_function(r: f64) -> Expr {
+        Expr::Binary(
+            Binary::Sub,
+            Box::new(Expr::Unary(
+                Unary::Sqrt,
+                Box::new(add(add(sq(0), sq(1)), sq(2))),
+            )),
+            Box::new(Expr::Const(r)),
+        )
+    }
+    fn iso(
+        body: Expr,
+        container: Container,
+        open: bool,
+        max_trace: u32,
+    ) -> (IsosurfaceData, Geometry) {
+        let d = IsosurfaceData {
+            function: Arc::new(compile(&Def { params: 3, body }).unwrap()),
+            container,
+            threshold: 0.0,
+            accuracy: 1e-6,
+            max_gradient: 1.1,
+            max_trace,
+            evaluate: None,
+            open,
+        };
+        let g = Geometry::Isosurface(Box::new(IsosurfaceGeometry::new(&d).unwrap()));
+        (d, g)
+    }
+    const BOX: Container = Container::Box {
+        min: Vec3 {
+            x: -1.0,
+            y: -1.0,
+            z: -1.0,
+        },
+        max: Vec3 {
+            x: 1.0,
+            y: 1.0,
+            z: 1.0,
+        },
+    };
+
+    #[test]
+    fn a_sphere_function_has_the_spheres_hits() {
+        // All intersections: the way in and the way out, to the accuracy.
+        let (_, g) = iso(sphere_function(0.7), BOX, false, 10);
+        let s = Geometry::Sphere {
+            center: Vec3::ZERO,
+            radius: 0.7,
+        };
+        let mut draw = Draw::new(5);
+        for _ in 0..300 {
+            let o = draw.direction() * 4.0;
+            let d = draw.in_box(&Bounds3::new(Vec3::splat(-0.6), Vec3::splat(0.6))) - o;
+            assert_same_hits(&g, &s, &Ray::new(o, d), |_| 1e-5, Some(1e-4));
+        }
+        // One trace keeps only the first.
+        let (_, one) = iso(sphere_function(0.7), BOX, false, 1);
+        let h = hits_along(&one, &Ray::new(Vec3::new(0.0, 0.0, -3.0), Vec3::Z), 0.0);
+        assert_eq!(h.len(), 1);
+        assert!((h[0].t - 2.3).abs() < 1e-5, "{}", h[0].t);
+    }
+
+    #[test]
+    fn the_container_closes_the_object_unless_open() {
+        // A sphere of radius 1.5 in the unit box: closed, the box's faces are
+        // the surface (with their normals); open, nothing is left to hit.
+        let (d, closed) = iso(sphere_function(1.5), BOX, false, 1);
+        let ray = Ray::new(Vec3::new(0.2, 0.1, -3.0), Vec3::Z);
+        // From outside, POV-Ray reports the face the ray enters by (and, the
+        // function being below its threshold all the way, nothing after it).
+        let h = hits_along(&closed, &ray, 0.0);
+        assert_eq!(h.len(), 1, "{h:?}");
+        assert!((h[0].t - 2.0).abs() < 1e-12);
+        assert_eq!(closed.normal(ray.at(h[0].t), &h[0]), -Vec3::Z);
+        assert!(closed.inside(Vec3::new(0.8, 0.8, 0.8)));
+        assert!(!closed.inside(Vec3::new(0.9, 0.9, 0.9)));
+        assert!(!closed.inside(Vec3::new(1.1, 0.0, 0.0)));
+        assert_eq!(closed.bounds(), d.container.bounds());
+        let (_, open) = iso(sphere_function(1.5), BOX, true, 1);
+        assert!(hits_along(&open, &ray, 0.0).is_empty());
+        // From inside the object, a closed isosurface is left through the box.
+        let from_inside = Ray::new(Vec3::ZERO, Vec3::X);
+        let h = hits_along(&closed, &from_inside, 1e-9);
+        assert_eq!(h.len(), 1);
+        assert!((h[0].t - 1.0).abs() < 1e-12);
+        assert_eq!(closed.normal(from_inside.at(h[0].t), &h[0]), Vec3::X);
+    }
+
+    #[test]
+    fn a_sphere_container_and_a_ray_from_the_surface() {
+        // sqrt(...) - 0.5 in a sphere container of radius 0.9: a secondary ray
+        // leaving the surface inwards finds the far side, not its own start.
+        let (_, g) = iso(
+            sphere_function(0.5),
+            Container::Sphere {
+                center: Vec3::ZERO,
+                radius: 0.9,
+            },
+            false,
+            1,
+        );
+        let start = Vec3::new(-0.5, 0.0, 0.0);
+        let h = hits_along(&g, &Ray::new(start, Vec3::X), 1e-9);
+        assert_eq!(h.len(), 1, "{h:?}");
+        assert!((h[0].t - 1.0).abs() < 1e-5, "{}", h[0].t);
+        let n = g.normal(start + Vec3::X * h[0].t, &h[0]).normalize();
+        assert!((n - Vec3::X).length() < 1e-4, "{n:?}");
+        // A ray missing the container misses.
+        assert!(hits_along(&g, &Ray::new(Vec3::new(0.0, 2.0, -3.0), Vec3::Z), 0.0).is_empty());
     }
 }

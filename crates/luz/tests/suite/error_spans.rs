@@ -1171,6 +1171,58 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         29,
     ),
+    // function.rs: built-ins' argument counts, internal() numbers, calls without
+    // arguments, members of vector functions.
+    (
+        "function_builtin_count",
+        "#declare F = function { sin(x, y) }\n",
+        "`sin` takes 1 arguments, not 2",
+        1,
+        25,
+    ),
+    (
+        "function_internal_number",
+        "#declare F = function { internal(200) }\n",
+        "internal() takes the number of one of POV-Ray's internal functions",
+        1,
+        25,
+    ),
+    (
+        "function_call_without_arguments",
+        "#declare G = function { x }\n#declare F = function { G + 1 }\n",
+        "a function is called with its arguments in parentheses",
+        2,
+        25,
+    ),
+    (
+        "function_bad_member",
+        "#declare P = function { pigment { rgb 1 } }\n#declare F = function { P(x, y, z).q }\n",
+        "expected a member (x, y, z, t, u, v, red, green, blue, filter, transmit, gray)",
+        2,
+        36,
+    ),
+    // objects.rs `parse_isosurface`: the function first, a container's kind.
+    (
+        "isosurface_without_function",
+        "isosurface { sphere { 0, 1 } }\n",
+        "an isosurface starts with `function { ... }`",
+        1,
+        14,
+    ),
+    (
+        "isosurface_bad_function",
+        "isosurface { function { x * } }\n",
+        "expected a function expression, found `}`",
+        1,
+        29,
+    ),
+    (
+        "isosurface_bad_container",
+        "isosurface { function { x } contained_by { cone { 0, 1, y, 0 } } }\n",
+        "an isosurface is contained by a `box` or a `sphere`",
+        1,
+        44,
+    ),
 ];
 
 /// (name, files written next to the scene first as (file name, text), scene text, expected

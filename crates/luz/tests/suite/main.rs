@@ -4,6 +4,7 @@ mod bad_input;
 mod cli;
 mod common;
 mod error_spans;
+mod functions;
 mod includes;
 mod media;
 mod objects;

@@ -174,3 +174,38 @@ fn blobs_match_povray() {
         0.02,
     );
 }
+
+/// `isosurface`: functions.inc's internal functions and a declared one,
+/// box and sphere containers (closed, so the container caps the cut), `open`,
+/// `evaluate`, `all_intersections` through glass and a threshold (measured
+/// 0.0000 at 320 × 240).
+#[test]
+fn isosurfaces_match_povray() {
+    let Some(includes) = crate::common::povray_includes() else {
+        return;
+    };
+    if povray_binary().is_none() {
+        return;
+    }
+    let dir = scratch("objects-isosurfaces");
+    std::fs::copy(includes.join("functions.inc"), dir.join("functions.inc")).unwrap();
+    check_in(
+        &dir,
+        &[(
+            "isosurface",
+            "#include \"functions.inc\"\n\
+             #declare Wavy = function(x, y, z, R) { f_torus(x, y, z, R, 0.3) + 0.05*sin(x*20) }\n\
+             isosurface { function { Wavy(x, y, z, 0.8) } contained_by { box { -1.2, 1.2 } } max_gradient 2\n\
+               pigment { rgb <1, 0.4, 0.2> } translate <-1.8, 0, 0> }\n\
+             isosurface { function { f_sphere(x, y, z, 1) + 0.1*sin(y*15) } contained_by { sphere { 0, 0.9 } } max_gradient 4\n\
+               pigment { rgb <0.2, 0.6, 1> } translate <0.6, 0, 0> }\n\
+             isosurface { function { y + 0.2*sin(x*4)*cos(z*4) } open contained_by { box { <-0.8, -1, -0.8>, <0.8, 1, 0.8> } }\n\
+               evaluate 1, 1.2, 0.95 pigment { rgb <0.3, 1, 0.3> } translate <2.2, 0, 1> }\n\
+             isosurface { function { abs(x) + abs(y) + abs(z) } threshold 0.9 contained_by { box { -1, 1 } } all_intersections max_gradient 1.8\n\
+               pigment { rgbf <1, 1, 1, 0.7> } interior { ior 1.3 } translate <0, 1.5, 1.5> }\n\
+             isosurface { function { f_rounded_box(x, y, z, 0.1, 0.4, 0.3, 0.4) } contained_by { box { -0.5, 0.5 } }\n\
+               pigment { rgb <1, 1, 0.3> } rotate <0, 30, 0> translate <-1.2, -1, -1.5> }\n",
+        )],
+        0.01,
+    );
+}
