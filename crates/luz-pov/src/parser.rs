@@ -555,9 +555,24 @@ impl Parser {
 
     /// Look at the next token without taking it. A directive is shown as it is,
     /// unprocessed, so that an expression ends before it.
+    ///
+    /// The `#else`, `#elseif` and `#end` that close a taken `#if` branch are the
+    /// exception: they only skip or close, so they are carried out, and an
+    /// expression goes on after them (`M(A) * 2` where the macro's value comes
+    /// from inside an `#if`).
     pub(crate) fn peek(&mut self) -> PResult<&Token> {
-        if self.peeked.is_none() {
+        while self.peeked.is_none() {
             let t = self.fetch()?;
+            if let TokenKind::Directive(d) = &t.kind {
+                let closes_if = matches!(&**d, "else" | "elseif" | "end")
+                    && self.conds.len() > self.frames.last().map_or(0, |f| f.cond_base)
+                    && matches!(self.conds.last(), Some(Cond::If));
+                if closes_if {
+                    let d = d.clone();
+                    self.directive(&d, t.span)?;
+                    continue;
+                }
+            }
             self.peeked = Some(t);
         }
         Ok(self.peeked.as_ref().expect("peeked"))
