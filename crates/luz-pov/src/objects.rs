@@ -1040,7 +1040,7 @@ impl Parser {
                     self.next()?;
                     iso.accuracy = self.parse_float()?;
                     if iso.accuracy.is_nan() || iso.accuracy <= 0.0 {
-                        self.warn_once(
+                        self.warn_scene(
                             t.span,
                             "isosurface `accuracy` is not positive: using 0.001, as POV-Ray does",
                         );
@@ -1051,7 +1051,7 @@ impl Parser {
                     self.next()?;
                     iso.max_gradient = self.parse_float()?;
                     if iso.max_gradient.is_nan() || iso.max_gradient <= 0.0 {
-                        self.warn_once(
+                        self.warn_scene(
                             t.span,
                             "isosurface `max_gradient` is not positive: using 1.1, as POV-Ray does",
                         );

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use luz_math::{Transform, Vec3};
 use luz_scene::{
     Blend, Color, Finish, Interior, Normal, NormalKind, Pattern, PatternPigment, Pigment,
-    Reflection, Texture, WaveForm,
+    Reflection, Texture, Warp, WaveForm,
 };
 
 use crate::lexer::TokenKind;
@@ -108,6 +108,18 @@ pub fn transform_pigment(p: &mut Pigment, t: &Transform) {
             Blend::ColorMap(_) => {}
         }
     }
+}
+
+/// `w` added to a pattern's warps as POV-Ray adds it: before everything given
+/// so far, the transforms given so far kept after it.
+fn add_warp(pp: &mut PatternPigment, w: Warp) {
+    let mut list = vec![w];
+    if pp.transform != Transform::IDENTITY {
+        list.push(Warp::Transform(pp.transform));
+    }
+    list.append(&mut pp.warps);
+    pp.warps = list;
+    pp.transform = Transform::IDENTITY;
 }
 
 /// Patterns POV-Ray knows, with how many comma-less arguments follow the keyword
@@ -364,6 +376,12 @@ impl Parser {
                 continue;
             }
             match &*k {
+                "warp" => {
+                    let w = self.parse_warp()?;
+                    if let Pigment::Pattern(pp) = &mut pig {
+                        add_warp(Arc::make_mut(pp), w);
+                    }
+                }
                 "bump_size" => amount = self.parse_float()?,
                 "accuracy" => accuracy = self.parse_float()?,
                 "turbulence" | "octaves" | "omega" | "lambda" | "noise_generator" | "frequency"
@@ -593,6 +611,7 @@ impl Parser {
             "crackle" => pp.pattern = Pattern::Crackle(luz_scene::Crackle::default()),
             "cells" => pp.pattern = Pattern::Cells,
             "quilted" => pp.pattern = Pattern::Quilted(1.0, 1.0),
+            "average" => pp.pattern = Pattern::Average,
             "bozo" | "spotted" | "bumps" => pp.pattern = Pattern::Bozo,
             "dents" => pp.pattern = Pattern::Dents,
             "granite" => pp.pattern = Pattern::Granite,
@@ -733,6 +752,13 @@ impl Parser {
 
     /// Pattern modifiers; returns false when `k` is not one.
     fn pattern_modifier(&mut self, pig: &mut Pigment, k: &str, span: Span) -> PResult<bool> {
+        if k == "warp" {
+            let w = self.parse_warp()?;
+            if let Pigment::Pattern(pp) = pig {
+                add_warp(Arc::make_mut(pp), w);
+            }
+            return Ok(true);
+        }
         let pp = match pig {
             Pigment::Pattern(pp) => Some(Arc::make_mut(pp)),
             Pigment::Solid(_) => None,
@@ -749,7 +775,8 @@ impl Parser {
             // A density_map's entries are densities (a colour, or a density's
             // body or identifier), as a pigment_map's are pigments.
             "pigment_map" | "density_map" => {
-                let m = self.parse_pigment_map(span)?;
+                let average = matches!(&pp, Some(p) if p.pattern == Pattern::Average);
+                let m = self.parse_pigment_map(span, average)?;
                 if let Some(pp) = pp {
                     if !pp.pattern.is_list() {
                         pp.blend = Blend::PigmentMap(m);
@@ -878,16 +905,194 @@ impl Parser {
                     self.parse_float()?;
                 }
             }
-            "warp" => {
-                self.skip_braced(k)?;
-                self.warn_once(span, "warp is parsed but not applied yet");
-            }
             "quick_color" | "quick_colour" => {
                 self.parse_color()?;
             }
             _ => return Ok(false),
         }
         Ok(true)
+    }
+
+    /// `warp { ... }` (keyword taken).
+    fn parse_warp(&mut self) -> PResult<Warp> {
+        self.expect("{", "after warp")?;
+        let t = self.next()?;
+        let TokenKind::Ident(k) = &t.kind else {
+            return Err(self.error_at(
+                t.span,
+                format!("expected a warp type, found {}", describe(&t.kind)),
+            ));
+        };
+        let mut orientation = Vec3::Z;
+        let mut dist_exp = 0.0;
+        let w = match &**k {
+            "turbulence" => {
+                let amount = self.parse_vector()?;
+                let (mut octaves, mut omega, mut lambda) = (6u32, 0.5, 2.0);
+                loop {
+                    if self.eat_keyword("octaves")? {
+                        octaves = self.parse_float()?.clamp(1.0, 10.0) as u32;
+                    } else if self.eat_keyword("omega")? {
+                        omega = self.parse_float()?;
+                    } else if self.eat_keyword("lambda")? {
+                        lambda = self.parse_float()?;
+                    } else {
+                        break;
+                    }
+                }
+                Warp::Turbulence {
+                    amount,
+                    octaves,
+                    omega,
+                    lambda,
+                }
+            }
+            "repeat" => {
+                let sp = self.peek_token()?.span;
+                let v = self.parse_vector()?;
+                let axes: Vec<usize> = (0..3).filter(|&a| v[a] != 0.0).collect();
+                if axes.len() != 1 {
+                    return Err(self.error_at(
+                        sp,
+                        if axes.is_empty() {
+                            "a repeat warp needs an axis: one non-zero component"
+                        } else {
+                            "a repeat warp repeats along one axis only"
+                        },
+                    ));
+                }
+                let (mut offset, mut flip) = (Vec3::ZERO, Vec3::splat(1.0));
+                loop {
+                    if self.eat_keyword("offset")? {
+                        offset = self.parse_vector()?;
+                    } else if self.eat_keyword("flip")? {
+                        let f = self.parse_vector()?;
+                        flip = f.map(|c| if c != 0.0 { -1.0 } else { 1.0 });
+                    } else {
+                        break;
+                    }
+                }
+                Warp::Repeat {
+                    axis: axes[0],
+                    width: v[axes[0]],
+                    offset,
+                    flip,
+                }
+            }
+            "black_hole" => {
+                let mut center = self.parse_vector()?;
+                self.comma()?;
+                let radius = self.parse_float()?;
+                let (mut strength, mut falloff, mut inverse, mut kind) = (1.0, 2.0, false, 0);
+                let (mut repeat, mut uncertainty): (Option<Vec3>, Option<Vec3>) = (None, None);
+                loop {
+                    let sp = self.peek_token()?.span;
+                    if self.eat_keyword("strength")? {
+                        strength = self.parse_float()?;
+                    } else if self.eat_keyword("falloff")? {
+                        falloff = self.parse_float()?;
+                    } else if self.eat_keyword("inverse")? {
+                        inverse = true;
+                    } else if self.eat_keyword("type")? {
+                        kind = self.parse_float()? as i32;
+                    } else if self.eat_keyword("repeat")? {
+                        repeat = Some(self.parse_vector()?);
+                    } else if self.eat_keyword("turbulence")? {
+                        uncertainty = Some(self.parse_vector()?);
+                    } else {
+                        break;
+                    }
+                    // POV-Ray keeps a repeated hole inside its cell: the centre
+                    // at least a radius from the cell's corner, the cell at
+                    // least the centre plus the radius and the uncertainty.
+                    if let Some(r) = &mut repeat {
+                        let u = uncertainty.unwrap_or(Vec3::ZERO);
+                        for a in 0..3 {
+                            if r[a] > 0.0 {
+                                if center[a] < radius {
+                                    center[a] = radius;
+                                }
+                                if r[a] < center[a] + radius + u[a] {
+                                    r[a] = center[a] + radius + u[a];
+                                    self.warn_scene(
+                                        sp,
+                                        format!(
+                                            "black hole repeat vector {} too small; increased to {}",
+                                            ["x", "y", "z"][a],
+                                            r[a]
+                                        ),
+                                    );
+                                }
+                            }
+                        }
+                    }
+                }
+                if uncertainty.is_some() && repeat.is_none() {
+                    // POV-Ray moves the centre at random per repeated cell only.
+                    uncertainty = None;
+                }
+                Warp::BlackHole {
+                    center,
+                    radius,
+                    strength,
+                    falloff,
+                    inverse,
+                    kind,
+                    repeat,
+                    uncertainty,
+                }
+            }
+            "cylindrical" | "spherical" | "toroidal" => {
+                let mut major_radius = 1.0;
+                loop {
+                    if self.eat_keyword("orientation")? {
+                        orientation = self.parse_vector()?.normalize();
+                    } else if self.eat_keyword("dist_exp")? {
+                        dist_exp = self.parse_float()?;
+                    } else if &**k == "toroidal" && self.eat_keyword("major_radius")? {
+                        major_radius = self.parse_float()?;
+                    } else {
+                        break;
+                    }
+                }
+                match &**k {
+                    "cylindrical" => Warp::Cylindrical {
+                        orientation,
+                        dist_exp,
+                    },
+                    "spherical" => Warp::Spherical {
+                        orientation,
+                        dist_exp,
+                    },
+                    _ => Warp::Toroidal {
+                        orientation,
+                        dist_exp,
+                        major_radius,
+                    },
+                }
+            }
+            "planar" => {
+                let mut offset = 0.0;
+                if self.starts_expression()? {
+                    orientation = self.parse_vector()?.normalize();
+                    self.comma()?;
+                    offset = self.parse_float()?;
+                }
+                Warp::Planar {
+                    orientation,
+                    offset,
+                }
+            }
+            "cubic" => Warp::Cubic,
+            _ => {
+                return Err(self.error_at(
+                    t.span,
+                    format!("`{k}` is not a warp: turbulence, repeat, black_hole, cylindrical, spherical, toroidal, planar or cubic"),
+                ))
+            }
+        };
+        self.expect("}", "to close the warp")?;
+        Ok(w)
     }
 
     /// `color_map { ... }` (keyword taken).
@@ -936,7 +1141,9 @@ impl Parser {
         Ok(out)
     }
 
-    fn parse_pigment_map(&mut self, _span: Span) -> PResult<Vec<(f64, Pigment)>> {
+    /// `pigment_map { ... }` (keyword taken); an `average` pattern's entries may
+    /// leave out their weight (1).
+    fn parse_pigment_map(&mut self, _span: Span, average: bool) -> PResult<Vec<(f64, Pigment)>> {
         self.expect("{", "after pigment_map")?;
         let mut out = Vec::new();
         loop {
@@ -944,7 +1151,11 @@ impl Parser {
             match &t.kind {
                 TokenKind::Punct("}") => break,
                 TokenKind::Punct("[") => {
-                    let a = self.parse_float()?;
+                    let a = if average && !self.starts_float()? {
+                        1.0
+                    } else {
+                        self.parse_float()?
+                    };
                     self.eat(",")?;
                     // An entry holds a `pigment { }` or a pigment's body (POV-Ray's
                     // `[value PIGMENT_BODY]`).

@@ -67,7 +67,7 @@ fn tables() -> &'static Tables {
 /// `gPatternRands`): the first outputs of the Mersenne Twister MT19937 with
 /// its default seed 5489, each divided by 2³², as Boost's `uniform_real` makes
 /// them.
-fn pattern_rands() -> &'static [f64] {
+pub(crate) fn pattern_rands() -> &'static [f64] {
     static T: OnceLock<Vec<f64>> = OnceLock::new();
     T.get_or_init(|| {
         let mut mt = [0u32; 624];
@@ -104,7 +104,7 @@ fn pattern_rands() -> &'static [f64] {
 }
 
 /// POV-Ray's `Hash3d` of a lattice cell.
-fn hash3d(x: i64, y: i64, z: i64) -> usize {
+pub(crate) fn hash3d(x: i64, y: i64, z: i64) -> usize {
     let h = &tables().hash;
     let a = h[(x & 0xfff) as usize] as usize;
     let b = h[a ^ (y & 0xfff) as usize] as usize;

@@ -8,7 +8,9 @@
 use luz_math::{Transform, Vec3};
 
 use crate::noise::{cycloidal, dnoise, dturbulence, noise, turbulence, wave_sources, Turb};
-use luz_scene::{Blend, Color, Normal, NormalKind, Pattern, PatternPigment, Pigment, WaveForm};
+use luz_scene::{
+    Blend, Color, Normal, NormalKind, Pattern, PatternPigment, Pigment, Warp, WaveForm,
+};
 
 /// The pigment's colour at `p` (texture space).
 pub fn eval_pigment(pigment: &Pigment, p: Vec3) -> Color {
@@ -24,7 +26,14 @@ pub fn eval_pigment(pigment: &Pigment, p: Vec3) -> Color {
 /// taken back and normalised (so the pattern's rotation turns the bumps, its scale
 /// does not change their strength).
 pub fn perturb_normal(normal: &Normal, p: Vec3, n: Vec3, world_from_texture: &Transform) -> Vec3 {
-    let m = normal.pattern.transform.then(world_from_texture);
+    // The transforms among the warps turn normals too (POV-Ray's Warp_Normal).
+    let mut m = Transform::IDENTITY;
+    for w in normal.pattern.warps.iter().rev() {
+        if let Warp::Transform(t) = w {
+            m = m.then(t);
+        }
+    }
+    let m = m.then(&normal.pattern.transform).then(world_from_texture);
     let np = m.transpose_vector(n).normalize();
     let v = normal_perturbation(normal, p);
     let w = m.normal(np + v).normalize();
@@ -39,7 +48,11 @@ pub fn perturb_normal(normal: &Normal, p: Vec3, n: Vec3, world_from_texture: &Tr
 /// and wood use turbulence their own way).
 fn pattern_point(pp: &PatternPigment, p: Vec3) -> (Vec3, Turb) {
     // POV-Ray's coordinate limit keeps the noise lattice arithmetic finite.
-    let mut q = pp.transform.inverse_point(p).map(|c| c.clamp(-1e17, 1e17));
+    let mut q = pp.transform.inverse_point(p);
+    for w in &pp.warps {
+        q = apply_warp(w, q);
+    }
+    let mut q = q.map(|c| c.clamp(-1e17, 1e17));
     let turb = Turb {
         octaves: pp.octaves,
         omega: pp.omega,
@@ -49,6 +62,231 @@ fn pattern_point(pp: &PatternPigment, p: Vec3) -> (Vec3, Turb) {
         q += dturbulence(q, &turb).mul_elem(pp.turbulence);
     }
     (q, turb)
+}
+
+/// `q` moved by one step of a warp list, as POV-Ray 3.7's warps move it.
+fn apply_warp(w: &Warp, q: Vec3) -> Vec3 {
+    match w {
+        Warp::Transform(t) => t.inverse_point(q),
+        Warp::Turbulence {
+            amount,
+            octaves,
+            omega,
+            lambda,
+        } => {
+            let t = Turb {
+                octaves: *octaves,
+                omega: *omega,
+                lambda: *lambda,
+            };
+            q + dturbulence(q, &t).mul_elem(*amount)
+        }
+        Warp::Repeat {
+            axis,
+            width,
+            offset,
+            flip,
+        } => {
+            // The slab number in single precision, as POV-Ray keeps it.
+            let block = (q[*axis] / width).floor() as f32 as f64;
+            let mut r = q;
+            r[*axis] = q[*axis] - block * width;
+            if (block as i64) & 1 != 0 {
+                r = r.mul_elem(*flip);
+                if flip[*axis] < 0.0 {
+                    r[*axis] += width;
+                }
+            }
+            r + *offset * block
+        }
+        Warp::BlackHole {
+            center,
+            radius,
+            strength,
+            falloff,
+            inverse,
+            kind,
+            repeat,
+            uncertainty,
+        } => {
+            let mut c = *center;
+            if let Some(rv) = repeat {
+                let block = |a: usize| {
+                    if rv[a] >= 1e-10 {
+                        (q[a] / rv[a]).floor() as i64
+                    } else {
+                        0
+                    }
+                };
+                let (bx, by, bz) = (block(0), block(1), block(2));
+                if let Some(u) = uncertainty {
+                    let seed = crate::noise::hash3d(bx, by, bz);
+                    let r = crate::noise::pattern_rands();
+                    c += Vec3::new(
+                        r[seed % r.len()] * u.x,
+                        r[(seed + 1) % r.len()] * u.y,
+                        r[(seed + 2) % r.len()] * u.z,
+                    );
+                }
+                c += Vec3::new(rv.x * bx as f64, rv.y * by as f64, rv.z * bz as f64);
+            }
+            let delta = q - c;
+            let len = delta.length();
+            if len >= *radius || *kind != 0 {
+                return q;
+            }
+            let k = (((radius - len) / radius).powf(*falloff) * strength).min(1.0);
+            q + delta * if *inverse { -k } else { k }
+        }
+        Warp::Cylindrical {
+            orientation,
+            dist_exp,
+        } => {
+            let len = (q.x * q.x + q.z * q.z).sqrt();
+            if len == 0.0 {
+                return q;
+            }
+            let theta = angle_turns(q.x, q.z, len) * dist_scale(len, *dist_exp);
+            orient(Vec3::new(theta, q.y, len), *orientation)
+        }
+        Warp::Spherical {
+            orientation,
+            dist_exp,
+        } => {
+            let dist = q.length();
+            if dist == 0.0 {
+                return q;
+            }
+            let u = q / dist;
+            let phi = 0.5 + u.y.asin() / std::f64::consts::PI;
+            let len = (u.x * u.x + u.z * u.z).sqrt();
+            let theta = if len == 0.0 {
+                0.0
+            } else {
+                angle_turns(u.x, u.z, len)
+            };
+            let k = dist_scale(dist, *dist_exp);
+            orient(Vec3::new(theta * k, phi * k, dist), *orientation)
+        }
+        Warp::Toroidal {
+            orientation,
+            dist_exp,
+            major_radius,
+        } => {
+            let len = (q.x * q.x + q.z * q.z).sqrt();
+            if len == 0.0 {
+                return q;
+            }
+            let theta = angle_turns(q.x, q.z, len);
+            let x = len - major_radius;
+            let len = (x * x + q.y * q.y).sqrt();
+            let mut phi = (-x / len).acos();
+            if q.y > 0.0 {
+                phi = std::f64::consts::TAU - phi;
+            }
+            let phi = phi / std::f64::consts::TAU;
+            let k = dist_scale(len, *dist_exp);
+            orient(Vec3::new(theta * k, phi * k, len), *orientation)
+        }
+        Warp::Planar {
+            orientation,
+            offset,
+        } => orient(Vec3::new(q.x, q.y, *offset), *orientation),
+        Warp::Cubic => cubic_warp(q),
+    }
+}
+
+/// The angle of `(x, z)` about y from +x, in turns (POV-Ray's acos form);
+/// `len` is its length, not 0.
+fn angle_turns(x: f64, z: f64, len: f64) -> f64 {
+    let theta = if z == 0.0 {
+        if x > 0.0 {
+            0.0
+        } else {
+            std::f64::consts::PI
+        }
+    } else {
+        let t = (x / len).acos();
+        if z < 0.0 {
+            std::f64::consts::TAU - t
+        } else {
+            t
+        }
+    };
+    theta / std::f64::consts::TAU
+}
+
+/// The mapping warps' `dist_exp` factor.
+fn dist_scale(len: f64, e: f64) -> f64 {
+    if e == 1.0 {
+        len
+    } else if e != 0.0 {
+        len.powf(e)
+    } else {
+        1.0
+    }
+}
+
+/// A mapping warp's coordinates (u, v, distance) turned to its orientation as
+/// POV-Ray does (z as given; other orientations mix the axes by its components).
+fn orient(m: Vec3, o: Vec3) -> Vec3 {
+    if o == Vec3::Z {
+        return m;
+    }
+    let (x, y, z) = (m.x, m.y, m.z);
+    Vec3::new(
+        o.x * z + o.y * x + o.z * x,
+        o.x * y + o.y * -z + o.z * y,
+        o.x * -x + o.y * y + o.z * z,
+    )
+}
+
+/// POV-Ray's cubic warp: each face of the cube around the origin mapped to its
+/// square of a cross-shaped net in the unit square.
+fn cubic_warp(q: Vec3) -> Vec3 {
+    let (x, y, z) = (q.x, q.y, q.z);
+    let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
+    let third = 1.0 / 3.0;
+    if x >= 0.0 && x >= ay && x >= az {
+        Vec3::new(
+            0.75 - 0.25 * (z / x + 1.0) / 2.0,
+            third + third * (y / x + 1.0) / 2.0,
+            x,
+        )
+    } else if y >= 0.0 && y >= ax && y >= az {
+        Vec3::new(
+            0.25 + 0.25 * (x / y + 1.0) / 2.0,
+            1.0 - third * (z / y + 1.0) / 2.0,
+            y,
+        )
+    } else if z >= 0.0 && z >= ax && z >= ay {
+        Vec3::new(
+            0.25 + 0.25 * (x / z + 1.0) / 2.0,
+            third + third * (y / z + 1.0) / 2.0,
+            z,
+        )
+    } else if x < 0.0 && x <= -ay && x <= -az {
+        let x = -x;
+        Vec3::new(
+            0.25 * (z / x + 1.0) / 2.0,
+            third + third * (y / x + 1.0) / 2.0,
+            x,
+        )
+    } else if y < 0.0 && y <= -ax && y <= -az {
+        let y = -y;
+        Vec3::new(
+            0.25 + 0.25 * (x / y + 1.0) / 2.0,
+            third * (z / y + 1.0) / 2.0,
+            y,
+        )
+    } else {
+        let z = -z;
+        Vec3::new(
+            1.0 - 0.25 * (x / z + 1.0) / 2.0,
+            third + third * (y / z + 1.0) / 2.0,
+            z,
+        )
+    }
 }
 
 /// A pattern's value at texture-space point `p` as POV-Ray's pattern functions
@@ -162,6 +400,31 @@ fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
     let (q, turb) = pattern_point(pp, p);
     if let Pattern::ImageMap(m) = &pp.pattern {
         return crate::image_map::image_map_color(m, q);
+    }
+    if pp.pattern == Pattern::Average {
+        // POV-Ray's weights and their sum in single precision. The average's
+        // transforms reach its pigments once, as in POV-Ray: they carry them
+        // already (the parser passes a pigment's transforms on to its map).
+        let Blend::PigmentMap(m) = &pp.blend else {
+            return Color::BLACK;
+        };
+        let mut sum = Color::BLACK;
+        let mut total = 0.0f32;
+        for (w, pig) in m {
+            let w = *w as f32;
+            let c = eval_pigment(pig, p);
+            let w = w as f64;
+            sum.rgb += c.rgb * w;
+            sum.filter += c.filter * w;
+            sum.transmit += c.transmit * w;
+            total += w as f32;
+        }
+        let t = total as f64;
+        return Color {
+            rgb: sum.rgb / t,
+            filter: sum.filter / t,
+            transmit: sum.transmit / t,
+        };
     }
     if pp.pattern.is_list() {
         let i = list_index(&pp.pattern, q);

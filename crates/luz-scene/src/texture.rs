@@ -105,6 +105,8 @@ pub enum Pattern {
     /// `quilted { control0, control1 }`: POV-Ray's cubic of the distance from
     /// each unit cube's centre.
     Quilted(f64, f64),
+    /// `average`: the pigment map's pigments averaged by their weights.
+    Average,
     /// `function { }`: a compiled function of the pattern-space point (values
     /// above 1 wrap, as POV-Ray's function pattern does).
     Function(Arc<crate::func::Program>),
@@ -411,6 +413,92 @@ pub struct PatternPigment {
     pub lambda: f64,
     /// `noise_generator` (1 original, 2 range corrected (default), 3 Perlin).
     pub noise_generator: u8,
+    /// `warp { }`s and the transforms given before them, in the order a point
+    /// meets them: after `transform` (the transforms given after the last
+    /// warp), before the classic `turbulence`. Empty without warps.
+    pub warps: Vec<Warp>,
+}
+
+/// One step of a pattern's warp list (POV-Ray's `warp { }` kinds, and the
+/// transforms between them).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Warp {
+    /// A transform: points are taken by its inverse.
+    Transform(Transform),
+    /// `warp { turbulence <t> octaves lambda omega }`.
+    Turbulence {
+        /// Displacement per axis.
+        amount: Vec3,
+        /// Octaves (6).
+        octaves: u32,
+        /// Omega (0.5).
+        omega: f64,
+        /// Lambda (2).
+        lambda: f64,
+    },
+    /// `warp { repeat <v> offset flip }`: the space of one slab along an axis,
+    /// repeated.
+    Repeat {
+        /// The axis (0, 1, 2).
+        axis: usize,
+        /// The slab's width.
+        width: f64,
+        /// Moved this much per slab.
+        offset: Vec3,
+        /// -1 on the axes every other slab is mirrored in, 1 elsewhere.
+        flip: Vec3,
+    },
+    /// `warp { black_hole centre, radius ... }`.
+    BlackHole {
+        /// Centre.
+        center: Vec3,
+        /// Radius.
+        radius: f64,
+        /// `strength` (1).
+        strength: f64,
+        /// `falloff` (2).
+        falloff: f64,
+        /// `inverse`: pushes instead of pulls.
+        inverse: bool,
+        /// `type` (0; other types do nothing, as in POV-Ray 3.7).
+        kind: i32,
+        /// `repeat <v>`: a black hole in every cell of this size.
+        repeat: Option<Vec3>,
+        /// `turbulence <v>`: each repeated centre moved at random up to this.
+        uncertainty: Option<Vec3>,
+    },
+    /// `warp { cylindrical orientation dist_exp }`.
+    Cylindrical {
+        /// Orientation (z).
+        orientation: Vec3,
+        /// `dist_exp` (0).
+        dist_exp: f64,
+    },
+    /// `warp { spherical orientation dist_exp }`.
+    Spherical {
+        /// Orientation (z).
+        orientation: Vec3,
+        /// `dist_exp` (0).
+        dist_exp: f64,
+    },
+    /// `warp { toroidal orientation dist_exp major_radius }`.
+    Toroidal {
+        /// Orientation (z).
+        orientation: Vec3,
+        /// `dist_exp` (0).
+        dist_exp: f64,
+        /// `major_radius` (1).
+        major_radius: f64,
+    },
+    /// `warp { planar [orientation, offset] }`.
+    Planar {
+        /// Orientation (z).
+        orientation: Vec3,
+        /// Offset (0).
+        offset: f64,
+    },
+    /// `warp { cubic }`: the six faces of a cube unfolded.
+    Cubic,
 }
 
 impl PatternPigment {
@@ -430,6 +518,7 @@ impl PatternPigment {
             omega: 0.5,
             lambda: 2.0,
             noise_generator: 2,
+            warps: Vec::new(),
         }
     }
 }

@@ -63,6 +63,8 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("pattern", "mandel, julia, magnet", Missing, "sphere { 0, 1 pigment { mandel 10 } }", ""),
     ("pattern", "density_file df3 (interpolate 0, 1, 2)", Supported, "sphere { 0, 1 pigment { density_file df3 \"missing.df3\" } }", "8-, 16- and 32-bit files"),
     ("pattern", "function", Supported, "sphere { 0, 1 pigment { function { abs(x) } } }", "in pigments and normals; values above 1 wrap as in POV-Ray"),
+    ("pattern", "warp (turbulence, repeat, black_hole, cylindrical, spherical, toroidal, planar, cubic)", Supported, "sphere { 0, 1 pigment { checker warp { repeat x offset y flip x } scale 0.5 warp { black_hole 0, 1 } } }", "in pigments, normals and media densities, in POV-Ray's order among the transforms; black holes' repeat cells and random centres as POV-Ray computes them"),
+    ("pattern", "average", Supported, "sphere { 0, 1 pigment { average pigment_map { [1 rgb 1] [2 checker] } } }", "weights optional where POV-Ray allows; pigments only (not an average of normals or textures)"),
     ("pattern", "image_pattern, object, pigment_pattern", Missing, "sphere { 0, 1 pigment { object { sphere { 0, 1 } } } }", ""),
     ("normal", "bumps, dents, wrinkles and any value pattern", Supported, "sphere { 0, 1 normal { bumps 0.5 } }", ""),
     ("finish", "ambient, diffuse, brilliance, phong, specular, roughness, metallic, reflection, conserve_energy, emission", Supported, "sphere { 0, 1 finish { phong 0.5 reflection { 0.2 metallic } } }", ""),

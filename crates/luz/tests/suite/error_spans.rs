@@ -1201,6 +1201,21 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         2,
         36,
     ),
+    // textures.rs `parse_warp`: the warp's kind, a repeat's one axis.
+    (
+        "warp_unknown",
+        "sphere { 0, 1 pigment { checker warp { twist 2 } } }\n",
+        "`twist` is not a warp",
+        1,
+        40,
+    ),
+    (
+        "warp_repeat_two_axes",
+        "sphere { 0, 1 pigment { checker warp { repeat <1, 1, 0> } } }\n",
+        "a repeat warp repeats along one axis only",
+        1,
+        47,
+    ),
     // objects.rs `parse_isosurface`: the function first, a container's kind.
     (
         "isosurface_without_function",

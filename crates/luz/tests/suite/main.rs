@@ -9,6 +9,7 @@ mod includes;
 mod media;
 mod objects;
 mod path;
+mod patterns;
 mod photons;
 mod radiosity;
 mod reference;

@@ -1,0 +1,47 @@
+//! Pattern features against POV-Ray 3.7's images of small scenes that show
+//! them (96 × 72, no antialiasing, mean LDR FLIP): every kind of `warp`, in
+//! pigments and normals, interleaved with transforms, and the `average` pattern.
+
+use crate::common::{povray_binary, scratch};
+use crate::reference::flip_against_povray;
+
+/// Each warp (repeat with offset and flip, turbulence, spherical, cylindrical,
+/// toroidal, planar, cubic, black holes plain, inverted, repeated and moved at
+/// random) and a warp in a normal (measured 0.0000).
+#[test]
+fn warps_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("patterns-warps");
+    let body = "camera { location <0, 3, -7> look_at <0, 0.3, 0> angle 50 }\n\
+        light_source { <-5, 10, -8> rgb 1 }\n\
+        plane { y, -1.5 pigment { checker rgb 0.9 rgb 0.4 warp { repeat x*0.7 offset <0, 0, 0.3> flip x } scale 0.5 warp { turbulence 0.3 octaves 3 } } }\n\
+        sphere { <-2, 0, 0>, 0.9 pigment { gradient x color_map { [0 rgb <1,0,0>] [1 rgb <0,0,1>] } scale 0.3 warp { spherical orientation y dist_exp 1 } } }\n\
+        sphere { <0, 0, 0>, 0.9 pigment { checker rgb 1 rgb 0 scale 0.25 warp { cylindrical } rotate 20 } }\n\
+        sphere { <2, 0, 0>, 0.9 pigment { onion color_map { [0 rgb 1] [1 rgb <0,0.5,0>] } scale 0.2 warp { black_hole <0.3, 0.2, -0.8>, 0.6 strength 1.5 falloff 3 } warp { black_hole <-0.3, 0.3, -0.7>, 0.4 inverse } translate <2, 0, 0> } }\n\
+        box { <-1, -1, -1>, <1, 1, 1> pigment { brick rgb 1 rgb <0.8,0.2,0> scale 0.05 warp { cubic } } scale 0.5 rotate <20, 30, 0> translate <-1, 1.6, 1> }\n\
+        torus { 0.6, 0.25 pigment { hexagon rgb 1 rgb 0.3 rgb <0,0,1> scale 0.1 warp { toroidal major_radius 0.6 dist_exp 0.5 } } translate <1, 1.5, 1> }\n\
+        sphere { <0, 1.8, 2>, 0.5 pigment { bozo scale 0.1 warp { planar } warp { black_hole 0, 0.3 repeat <1.4, 1.4, 1.4> turbulence <0.2, 0.2, 0.2> } } }\n\
+        sphere { <2.8, 1.8, 2>, 0.5 pigment { rgb 0.8 } normal { bumps 1 scale 0.1 warp { turbulence 0.5 } } }\n";
+    let f = flip_against_povray(&povray, &dir, "warps", body);
+    assert!(f <= 0.02, "mean FLIP {f}");
+}
+
+/// `average`: weighted pigments (one given without its weight, as POV-Ray
+/// allows when the entry does not start with a number), a transparent entry,
+/// and the average's own transform reaching its pigments once (measured
+/// 0.0000 at 160 × 120).
+#[test]
+fn average_matches_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("patterns-average");
+    let body = "camera { location <0, 0, -4> look_at 0 }\n\
+        light_source { <-5, 10, -8> rgb 1 }\n\
+        sphere { <-1.1, 0, 0>, 1 pigment { average pigment_map { [1 gradient x color_map { [0 rgb <1,0,0>] [1 rgb 0] }] [2 checker rgb <0,0,1> rgb 1 scale 0.3] [0.5 rgb <0,1,0>] } scale 0.5 } }\n\
+        sphere { <1.1, 0, 0>, 1 pigment { average pigment_map { [function { abs(x) } color_map { [0 rgb 0] [1 rgb <3, 0, 0>] } scale 0.4] [3 rgbt <1, 1, 0, 0.5>] } translate y*0.3 } }\n";
+    let f = flip_against_povray(&povray, &dir, "average", body);
+    assert!(f <= 0.01, "mean FLIP {f}");
+}
