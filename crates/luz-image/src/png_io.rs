@@ -111,7 +111,7 @@ fn sixteen_to_eight(high: u8, low: u8) -> u8 {
 
 /// The first frame of the PNG file at `path` decoded with `transformations`,
 /// and its bytes; `None` when `wanted` refuses the file's header.
-fn decode_first_frame(
+pub(crate) fn decode_first_frame(
     path: &Path,
     transformations: png::Transformations,
     wanted: impl Fn(&png::Info) -> bool,

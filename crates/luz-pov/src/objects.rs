@@ -101,6 +101,7 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
         Shape::Sweep(d) => d.bounds(),
         Shape::Blob(b) => b.bounds(),
         Shape::Isosurface(d) => d.container.bounds(),
+        Shape::HeightField(d) => d.bounds(),
         Shape::Lathe(pieces) => {
             let (mut r, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
             for c in pieces.iter() {
@@ -151,6 +152,7 @@ fn shape_keyword(k: &str) -> bool {
         "sphere"
             | "blob"
             | "isosurface"
+            | "height_field"
             | "lathe"
             | "prism"
             | "text"
@@ -186,7 +188,6 @@ pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
     matches!(
         k,
         "sor"
-            | "height_field"
             | "julia_fractal"
             | "parametric"
             | "bicubic_patch"
@@ -371,6 +372,7 @@ impl Parser {
             "lathe" => new_obj(self.parse_lathe()?),
             "blob" => new_obj(self.parse_blob()?),
             "isosurface" => new_obj(self.parse_isosurface(span)?),
+            "height_field" => new_obj(self.parse_height_field()?),
             "superellipsoid" => {
                 let sp = self.peek_token()?.span;
                 let (e, n) = self.parse_uv()?;
@@ -956,6 +958,112 @@ impl Parser {
     /// The body of `blob` after `{`: the threshold and the components (old
     /// `component S, R, <C>` and new `sphere { }` / `cylinder { }` with their
     /// transforms), up to the blob's own modifiers.
+    /// The body of `height_field` after `{`, up to its object modifiers: the
+    /// heights from an image file or from a function on a grid, then `smooth`,
+    /// `water_level` and `hierarchy`.
+    fn parse_height_field(&mut self) -> PResult<Shape> {
+        let t = self.peek_token()?.clone();
+        let (columns, rows, top_first) = if self.eat_keyword("function")? {
+            let sp = self.peek_token()?.span;
+            let w = (self.parse_float()? + 0.5).floor();
+            self.comma()?;
+            let h = (self.parse_float()? + 0.5).floor();
+            if !(2.0..=65536.0).contains(&w) || !(2.0..=65536.0).contains(&h) || w * h > 1.0e8 {
+                return Err(self.error_at(
+                    sp,
+                    format!("a height field's function grid is 2 to 65536 points a side (and at most 10^8 in all), found {w} × {h}"),
+                ));
+            }
+            let (w, h) = (w as usize, h as usize);
+            self.expect("{", "after the function's grid size")?;
+            let f = self.parse_function_body()?;
+            let host: std::sync::Arc<dyn luz_scene::func::Host + Send + Sync> =
+                match &self.options.functions {
+                    Some(h) => h.clone(),
+                    None => std::sync::Arc::new(luz_scene::func::NoHost),
+                };
+            // POV-Ray samples the function into a 16-bit image (x and y over
+            // [0, 1], z = 0), then reads heights from it as from a file.
+            let q16 = |v: f64| ((v as f32) * 65535.0f32) as i64 as u16;
+            let unit = |n: u16| f32::from(n) / 65535.0;
+            let mut heights = Vec::with_capacity(w * h);
+            for i in 0..h {
+                let y = i as f64 / (h - 1) as f64;
+                for j in 0..w {
+                    let x = j as f64 / (w - 1) as f64;
+                    let height = match &f {
+                        crate::function::Function::Float { program, .. } => {
+                            luz_image::grey_height(unit(q16(program.eval(&[x, y, 0.0], &*host))))
+                        }
+                        crate::function::Function::Vector(src) => {
+                            let v = luz_scene::func::source_value(src, &[x, y, 0.0], &*host);
+                            let [r, g, b] = [v[0], v[1], v[2]].map(|c| f64::from(unit(q16(c))));
+                            ((0.297 * r + 0.589 * g + 0.114 * b) * 65535.0) as i64 as u16
+                        }
+                    };
+                    heights.push(height);
+                }
+            }
+            (w, h, heights)
+        } else {
+            let mut format = None;
+            if let TokenKind::Ident(k) = &t.kind {
+                if let Some(f) = luz_image::TextureFormat::from_keyword(k) {
+                    self.next()?;
+                    format = Some(f);
+                } else if matches!(&**k, "iff" | "tiff" | "sys" | "pot") {
+                    return Err(self.error_at(
+                        t.span,
+                        format!("`{k}` height field images are not read by luz (png, gif, tga, ppm, pgm, jpeg, bmp, hdr and exr are)"),
+                    ));
+                }
+            }
+            let name_span = self.peek_token()?.span;
+            let name = self.parse_string()?;
+            let Some(path) = self.find_file(&name, name_span)? else {
+                return Err(self.error_at(name_span, format!("cannot find image file \"{name}\"")));
+            };
+            let img = luz_image::read_height_image(&path, format).map_err(|e| {
+                self.error_at(
+                    name_span,
+                    format!("cannot read height field image \"{name}\": {e}"),
+                )
+            })?;
+            (img.width, img.height, img.heights)
+        };
+        // Grid row z = 0 is the image's bottom row.
+        let mut heights = Vec::with_capacity(top_first.len());
+        for z in 0..rows {
+            let row = rows - 1 - z;
+            heights.extend_from_slice(&top_first[row * columns..(row + 1) * columns]);
+        }
+        let mut hf = luz_scene::HeightFieldData {
+            columns,
+            rows,
+            heights,
+            water_level: 0.0,
+            smooth: false,
+        };
+        loop {
+            if self.eat_keyword("smooth")? {
+                hf.smooth = true;
+            } else if self.eat_keyword("water_level")? {
+                let mut w = self.parse_float()?;
+                if self.version_given && self.version < 2.0 {
+                    w /= 256.0;
+                }
+                hf.water_level = w;
+            } else if self.eat_keyword("hierarchy")? {
+                if self.starts_float()? {
+                    self.parse_float()?;
+                }
+            } else {
+                break;
+            }
+        }
+        Ok(Shape::HeightField(Arc::new(hf)))
+    }
+
     /// The body of `isosurface` after `{`, up to its object modifiers.
     fn parse_isosurface(&mut self, span: Span) -> PResult<Shape> {
         let t = self.next()?;

@@ -1312,6 +1312,9 @@ fn build_geometry(
         Shape::Sweep(d) => Geometry::Sweep(Box::new(crate::shapes::SweepGeometry::new(d)?)),
         Shape::Lathe(p) => Geometry::Lathe(Box::new(crate::shapes::LatheGeometry::new(p)?)),
         Shape::Blob(b) => Geometry::Blob(Box::new(crate::shapes::BlobGeometry::new(b)?)),
+        Shape::HeightField(d) => {
+            Geometry::HeightField(Box::new(crate::shapes::HeightFieldGeometry::new(d)?))
+        }
         Shape::Isosurface(d) => {
             Geometry::Isosurface(Box::new(crate::shapes::IsosurfaceGeometry::new(d)?))
         }

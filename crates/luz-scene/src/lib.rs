@@ -915,6 +915,8 @@ pub enum Shape {
     Blob(Arc<BlobData>),
     /// `isosurface`: where a function crosses its threshold, inside a container.
     Isosurface(Arc<IsosurfaceData>),
+    /// `height_field`: a grid of heights over the unit square.
+    HeightField(Arc<HeightFieldData>),
     /// `lathe`: a plane curve (x the radius, y the height) turned about y.
     Lathe(Arc<Vec<Curve2>>),
     /// Plane regions swept along an axis: `text`, linear `prism`.
@@ -937,6 +939,44 @@ pub enum Shape {
     },
     /// A light source placed in CSG (it has no surface; kept so lights keep their transform).
     Empty,
+}
+
+/// POV-Ray's `height_field`: heights on a grid of `columns × rows` points over
+/// the unit square of x and z (x along columns, z along rows), y the height /
+/// 65536; two triangles a cell, the surface below `water_level` cut away.
+#[derive(Clone, Debug)]
+pub struct HeightFieldData {
+    /// Grid points along x (the image's width), at least 2.
+    pub columns: usize,
+    /// Grid points along z (the image's height), at least 2.
+    pub rows: usize,
+    /// `columns * rows` heights, row by row from z = 0 (the image's bottom row).
+    pub heights: Vec<u16>,
+    /// `water_level`, a fraction of the full height (0).
+    pub water_level: f64,
+    /// `smooth`: normals interpolated from the grid points'.
+    pub smooth: bool,
+}
+
+impl HeightFieldData {
+    /// The lowest and highest height.
+    pub fn height_range(&self) -> (u16, u16) {
+        let lo = self.heights.iter().copied().min().unwrap_or(0);
+        let hi = self.heights.iter().copied().max().unwrap_or(0);
+        (lo, hi)
+    }
+
+    /// Object-space bounds: the unit square from the water (or the lowest
+    /// point) to the highest, with POV-Ray's margin of 0.001 in height units.
+    pub fn bounds(&self) -> Bounds3 {
+        let (lo, hi) = self.height_range();
+        let bottom = f64::from(lo).max(65536.0 * self.water_level) - 0.001;
+        let top = f64::from(hi) + 0.001;
+        Bounds3::new(
+            Vec3::new(0.0, bottom / 65536.0, 0.0),
+            Vec3::new(1.0, top / 65536.0, 1.0),
+        )
+    }
 }
 
 /// The container of an isosurface (`contained_by`).

@@ -38,7 +38,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("object", "sor", Missing, "sor { 4, <0, 0>, <1, 0>, <1, 1>, <0, 1> }", ""),
     ("object", "prism", Supported, "prism { 0, 1, 4, <0, 0>, <1, 0>, <0, 1>, <0, 0> }", "linear, quadratic, cubic and Bézier splines; linear and conic sweeps; open"),
     ("object", "superellipsoid", Supported, "superellipsoid { <1, 1> }", "POV-Ray's method: the ray cut at the nine planes of symmetry, sign changes bisected, dips searched"),
-    ("object", "height_field", Missing, "height_field { function 8, 8 { x } }", ""),
+    ("object", "height_field", Supported, "height_field { function 8, 8 { x } smooth water_level 0.1 }", "from PNG, GIF, TGA, PGM, PPM, JPEG, BMP, HDR and EXR files (heights as POV-Ray takes them: palette index, grey, or red and green bytes) and from functions; smooth normals stored as POV-Ray stores them; `hierarchy` accepted"),
     ("object", "text", Supported, "text { ttf \"timrom.ttf\" \"a\" 1, 0 }", "TrueType glyphs (quadratic and cubic outlines) laid out by POV-Ray's rules: advances, side bearings, `kern` pairs, the offset; `internal 0-3` are POV-Ray's four built-in fonts, read from fonts-povray's files on the include path"),
     ("object", "julia_fractal", Missing, "julia_fractal { <0, 0, 0, 0> }", ""),
     ("object", "isosurface", Supported, "isosurface { function { x*x + y*y + z*z - 1 } contained_by { sphere { 0, 1.2 } } }", "POV-Ray 3.7's root search (max_gradient, accuracy, evaluate, max_trace, all_intersections, open, threshold; box and sphere containers); not POV-Ray's between-rays shortcut, so a too-low max_gradient misses less than in POV-Ray"),

@@ -16,6 +16,7 @@ mod blob;
 mod box_shape;
 mod cone;
 mod disc;
+mod height_field;
 mod isosurface;
 mod lathe;
 mod mesh;
@@ -28,6 +29,7 @@ mod sweep;
 mod torus;
 
 pub use blob::BlobGeometry;
+pub use height_field::HeightFieldGeometry;
 pub use isosurface::IsosurfaceGeometry;
 pub use lathe::LatheGeometry;
 pub use mesh::MeshGeometry;
@@ -124,6 +126,8 @@ pub enum Geometry {
     Blob(Box<BlobGeometry>),
     /// A function's level set inside a container.
     Isosurface(Box<IsosurfaceGeometry>),
+    /// A grid of heights, two triangles a cell.
+    HeightField(Box<HeightFieldGeometry>),
     /// A plane curve turned about y.
     Lathe(Box<LatheGeometry>),
     /// Plane regions swept along an axis (text, linear prisms).
@@ -221,6 +225,7 @@ enum View<'a> {
     Lathe(&'a LatheGeometry),
     Blob(&'a BlobGeometry),
     Isosurface(&'a IsosurfaceGeometry),
+    HeightField(&'a HeightFieldGeometry),
 }
 
 impl Geometry {
@@ -265,6 +270,7 @@ impl Geometry {
             Geometry::Lathe(p) => View::Lathe(p),
             Geometry::Blob(p) => View::Blob(p),
             Geometry::Isosurface(p) => View::Isosurface(p),
+            Geometry::HeightField(p) => View::HeightField(p),
             Geometry::Superellipsoid { e, n } => View::Superellipsoid(Superellipsoid { e, n }),
         }
     }
@@ -283,6 +289,7 @@ impl Geometry {
             View::Poly(s) => s.bounds(),
             View::Blob(s) => s.bounds(),
             View::Isosurface(s) => s.bounds(),
+            View::HeightField(s) => s.bounds(),
             View::Lathe(s) => s.bounds(),
             View::Sweep(s) => s.bounds(),
             View::Superellipsoid(s) => s.bounds(),
@@ -303,6 +310,7 @@ impl Geometry {
             View::Poly(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Blob(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Isosurface(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::HeightField(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Lathe(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Sweep(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Superellipsoid(s) => s.all_hits(ray, t_min, t_max, hits),
@@ -313,6 +321,7 @@ impl Geometry {
     pub fn first_hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<ShapeHit> {
         match self {
             Geometry::Mesh(m) => m.nearest(ray, t_min, t_max),
+            Geometry::HeightField(h) => h.nearest(ray, t_min, t_max),
             _ => {
                 let mut n = Nearest::default();
                 self.all_hits(ray, t_min, t_max, &mut n);
@@ -335,6 +344,7 @@ impl Geometry {
             View::Poly(s) => s.inside(p),
             View::Blob(s) => s.inside(p),
             View::Isosurface(s) => s.inside(p),
+            View::HeightField(s) => s.inside(p),
             View::Lathe(s) => s.inside(p),
             View::Sweep(s) => s.inside(p),
             View::Superellipsoid(s) => s.inside(p),
@@ -355,6 +365,7 @@ impl Geometry {
             View::Poly(s) => Surface::normal(s, p, hit),
             View::Blob(s) => Surface::normal(s, p, hit),
             View::Isosurface(s) => Surface::normal(s, p, hit),
+            View::HeightField(s) => Surface::normal(s, p, hit),
             View::Lathe(s) => Surface::normal(s, p, hit),
             View::Sweep(s) => Surface::normal(s, p, hit),
             View::Superellipsoid(s) => s.normal(p, hit),
@@ -380,6 +391,7 @@ impl Geometry {
             View::Poly(s) => s.area(),
             View::Blob(s) => s.area(),
             View::Isosurface(s) => s.area(),
+            View::HeightField(s) => s.area(),
             View::Lathe(s) => s.area(),
             View::Sweep(s) => s.area(),
             View::Superellipsoid(s) => s.area(),
@@ -403,6 +415,7 @@ impl Geometry {
             View::Poly(s) => s.flat_triangles(),
             View::Blob(s) => s.flat_triangles(),
             View::Isosurface(s) => s.flat_triangles(),
+            View::HeightField(s) => s.flat_triangles(),
             View::Lathe(s) => s.flat_triangles(),
             View::Sweep(s) => s.flat_triangles(),
             View::Superellipsoid(s) => s.flat_triangles(),
@@ -428,6 +441,7 @@ impl Geometry {
             View::Poly(s) => s.sample_curved(u),
             View::Blob(s) => s.sample_curved(u),
             View::Isosurface(s) => s.sample_curved(u),
+            View::HeightField(s) => s.sample_curved(u),
             View::Lathe(s) => s.sample_curved(u),
             View::Sweep(s) => s.sample_curved(u),
             View::Superellipsoid(s) => s.sample_curved(u),
@@ -450,6 +464,7 @@ impl Geometry {
             View::Poly(s) => s.sampled_normal(p),
             View::Blob(s) => s.sampled_normal(p),
             View::Isosurface(s) => s.sampled_normal(p),
+            View::HeightField(s) => s.sampled_normal(p),
             View::Lathe(s) => s.sampled_normal(p),
             View::Sweep(s) => s.sampled_normal(p),
             View::Superellipsoid(s) => s.sampled_normal(p),
@@ -478,6 +493,7 @@ impl Geometry {
             View::Poly(s) => s.uv(p, hit),
             View::Blob(s) => s.uv(p, hit),
             View::Isosurface(s) => s.uv(p, hit),
+            View::HeightField(s) => s.uv(p, hit),
             View::Lathe(s) => s.uv(p, hit),
             View::Sweep(s) => s.uv(p, hit),
             View::Superellipsoid(s) => s.uv(p, hit),
@@ -505,6 +521,7 @@ impl Geometry {
             View::Poly(s) => s.tessellate(size),
             View::Blob(s) => s.tessellate(size),
             View::Isosurface(s) => s.tessellate(size),
+            View::HeightField(s) => s.tessellate(size),
             View::Lathe(s) => s.tessellate(size),
             View::Sweep(s) => s.tessellate(size),
             View::Superellipsoid(s) => s.tessellate(size),

@@ -471,7 +471,8 @@ fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
         | Geometry::Sweep(_)
         | Geometry::Lathe(_)
         | Geometry::Blob(_)
-        | Geometry::Isosurface(_) => {
+        | Geometry::Isosurface(_)
+        | Geometry::HeightField(_) => {
             unreachable!("these surfaces have their own tests")
         }
     }
@@ -848,7 +849,8 @@ fn binning(g: &Geometry) -> Binning<'_> {
         | Geometry::Sweep(_)
         | Geometry::Lathe(_)
         | Geometry::Blob(_)
-        | Geometry::Isosurface(_) => {
+        | Geometry::Isosurface(_)
+        | Geometry::HeightField(_) => {
             unreachable!("no sampler")
         }
     }
@@ -2175,5 +2177,88 @@ mod isosurfaces {
         assert!((n - Vec3::X).length() < 1e-4, "{n:?}");
         // A ray missing the container misses.
         assert!(hits_along(&g, &Ray::new(Vec3::new(0.0, 2.0, -3.0), Vec3::Z), 0.0).is_empty());
+    }
+}
+
+mod height_fields {
+    use super::*;
+    use crate::shapes::HeightFieldGeometry;
+    use luz_scene::HeightFieldData;
+
+    fn field(
+        columns: usize,
+        rows: usize,
+        f: impl Fn(usize, usize) -> u16,
+        smooth: bool,
+    ) -> Geometry {
+        let heights = (0..rows)
+            .flat_map(|z| (0..columns).map(move |x| (x, z)))
+            .map(|(x, z)| f(x, z))
+            .collect();
+        let d = HeightFieldData {
+            columns,
+            rows,
+            heights,
+            water_level: 0.0,
+            smooth,
+        };
+        Geometry::HeightField(Box::new(HeightFieldGeometry::new(&d).unwrap()))
+    }
+
+    #[test]
+    fn a_sloping_grid_is_its_plane() {
+        // Heights 1000 + 2000 x on 11 × 6 points: the plane y = (1000 + 20000 u) / 65536
+        // over the unit square (u = x / 10), flat or smooth alike.
+        for smooth in [false, true] {
+            let g = field(11, 6, |x, _| (1000 + 2000 * x) as u16, smooth);
+            let plane_y = |u: f64| (1000.0 + 20000.0 * u) / 65536.0;
+            let n = Vec3::new(-20000.0 / 65536.0, 1.0, 0.0).normalize();
+            let mut draw = Draw::new(9);
+            for _ in 0..300 {
+                let (u, w) = (0.05 + 0.9 * draw.f(), 0.05 + 0.9 * draw.f());
+                let target = Vec3::new(u, plane_y(u), w);
+                let o = target + draw.direction().abs().map(|c| c.max(0.2)) * 2.0;
+                let d = target - o;
+                let h = hits_along(&g, &Ray::new(o, d), 0.0);
+                assert_eq!(h.len(), 1, "towards {target:?}");
+                let p = o + d * h[0].t;
+                assert!((p - target).length() < 1e-9, "{p:?} vs {target:?}");
+                let m = g.normal(p, &h[0]).normalize();
+                // Smooth normals are kept as POV-Ray keeps them, in grid units
+                // and 16-bit steps: steep there (2000 height units a cell), so
+                // their small y component loses up to a step (here 0.7 %).
+                let tol = if smooth { 0.01 } else { 1e-9 };
+                assert!((m - n).length() < tol, "{m:?} vs {n:?} (smooth {smooth})");
+            }
+        }
+    }
+
+    #[test]
+    fn inside_is_below_the_surface_and_hits_are_on_it() {
+        let g = field(
+            17,
+            13,
+            |x, z| (30000.0 + 20000.0 * (x as f64 * 0.7).sin() * (z as f64 * 0.5).cos()) as u16,
+            false,
+        );
+        let b = g.bounds();
+        let mut draw = Draw::new(3);
+        for _ in 0..2000 {
+            let p = draw.in_box(&Bounds3::new(
+                Vec3::new(0.01, b.min.y + 1e-6, 0.01),
+                Vec3::new(0.99, b.max.y - 1e-6, 0.99),
+            ));
+            // The surface is a graph over x and z: straight up from a point
+            // below it there is one crossing, from above none.
+            let up = hits_along(&g, &Ray::new(p, Vec3::Y), 0.0);
+            assert_eq!(g.inside(p), up.len() == 1, "at {p:?}: {up:?}");
+            assert!(up.len() <= 1);
+            for h in &up {
+                assert!(b.contains(p + Vec3::Y * h.t));
+            }
+        }
+        // Outside the square nothing is inside.
+        assert!(!g.inside(Vec3::new(1.2, 0.3, 0.5)));
+        assert!(!g.inside(Vec3::new(0.5, 0.3, -0.1)));
     }
 }

@@ -1216,6 +1216,28 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         47,
     ),
+    // objects.rs `parse_height_field`: the image file, the function's grid.
+    (
+        "height_field_missing_image",
+        "height_field { png \"nowhere.png\" }\n",
+        "cannot find image file \"nowhere.png\"",
+        1,
+        20,
+    ),
+    (
+        "height_field_bad_grid",
+        "height_field { function 1, 8 { x } }\n",
+        "a height field's function grid is 2 to 65536 points a side",
+        1,
+        25,
+    ),
+    (
+        "height_field_not_an_image",
+        "height_field { png \"height_field_not_an_image.pov\" }\n",
+        "cannot read height field image",
+        1,
+        20,
+    ),
     // objects.rs `parse_isosurface`: the function first, a container's kind.
     (
         "isosurface_without_function",

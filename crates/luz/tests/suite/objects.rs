@@ -209,3 +209,45 @@ fn isosurfaces_match_povray() {
         0.01,
     );
 }
+
+/// `height_field`: from a grey PGM, from an 8-bit colour PNG (red the high
+/// byte, green the low one), and from a function on a grid; flat and
+/// `smooth`, with a `water_level` cutting the bottom away, scaled and in CSG
+/// (measured 0.0020 at 96 × 72).
+#[test]
+fn height_fields_match_povray() {
+    if povray_binary().is_none() {
+        return;
+    }
+    let dir = scratch("objects-height-fields");
+    let (w, h) = (24usize, 20usize);
+    let grey: Vec<u8> = (0..w * h)
+        .map(|i| {
+            let (x, z) = ((i % w) as f64, (i / w) as f64);
+            (128.0 + 100.0 * (x * 0.5).sin() * (z * 0.4).cos()) as u8
+        })
+        .collect();
+    luz_image::write_pgm(dir.join("hf.pgm"), w, h, &grey).unwrap();
+    let colour: Vec<u8> = (0..w * h)
+        .flat_map(|i| {
+            let (x, z) = ((i % w) as f64, (i / w) as f64);
+            let v = 20000.0 + 15000.0 * ((x - 12.0).powi(2) + (z - 10.0).powi(2)).sqrt().cos();
+            let v = v as u32;
+            [(v >> 8) as u8, (v & 255) as u8, 0]
+        })
+        .collect();
+    luz_image::write_png_rgb8(dir.join("hf.png"), w, h, &colour).unwrap();
+    check_in(
+        &dir,
+        &[(
+            "height_field",
+            "height_field { pgm \"hf.pgm\" pigment { rgb <1, 0.6, 0.3> } translate <-0.5, 0, -0.5> scale <2.5, 1, 2.5> translate <-1.6, -1, 0> }\n\
+             height_field { \"hf.png\" smooth water_level 0.25 pigment { rgb <0.4, 0.7, 1> } translate <-0.5, 0, -0.5> scale <2, 3, 2> translate <1.4, -1.3, 0.3> }\n\
+             difference {\n\
+               height_field { function 40, 30 { 0.5 + 0.3*sin(x*9)*cos(y*7) } smooth translate <-0.5, 0, -0.5> scale <2, 1, 1.5> }\n\
+               sphere { <0.3, 0.6, -0.2>, 0.4 }\n\
+               pigment { rgb <0.5, 1, 0.4> } rotate <-20, 10, 0> translate <0, 0.6, 1.5> }\n",
+        )],
+        0.02,
+    );
+}
