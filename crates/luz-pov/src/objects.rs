@@ -1907,6 +1907,7 @@ impl Parser {
                     normal: None,
                     finish: tex.finish,
                     layers: Vec::new(),
+                    pattern: None,
                 };
                 self.parse_texture_item(&mut piece, k, t.span)?;
                 // Only the part just read goes into the object's space (the rest is

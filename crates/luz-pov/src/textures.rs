@@ -3,6 +3,7 @@
 //! every other POV-Ray pattern is parsed and kept as `Pattern::Unsupported`),
 //! and `#default`.
 
+use std::rc::Rc;
 use std::sync::Arc;
 
 use luz_math::{Transform, Vec3};
@@ -18,6 +19,13 @@ use crate::value::Value;
 
 /// Apply `t` after a texture's own transforms (its pattern moves with `t`).
 pub fn transform_texture(tex: &mut Texture, t: &Transform) {
+    if let Some(tp) = &mut tex.pattern {
+        let tp = Arc::make_mut(tp);
+        tp.pattern.transform = tp.pattern.transform.then(t);
+        for (_, e) in &mut tp.entries {
+            transform_texture(e, t);
+        }
+    }
     transform_pigment(&mut tex.pigment, t);
     transform_normal(&mut tex.normal, t);
     for l in &mut tex.layers {
@@ -232,10 +240,13 @@ impl Parser {
             match &**k {
                 "pigment" | "finish" | "normal" => self.parse_texture_item(&mut tex, k, t.span)?,
                 "uv_mapping" => {}
-                _ if is_pattern_keyword(k)
-                    || matches!(&**k, "material_map" | "tiles" | "texture_map") =>
+                _ if (is_pattern_keyword(k) && &**k != "image_map")
+                    || matches!(&**k, "tiles" | "texture_map") =>
                 {
-                    // Patterned textures: parsed, the first texture stands for all.
+                    return self.parse_patterned_texture(k, t.span);
+                }
+                "material_map" | "image_map" => {
+                    // Image-mapped textures: parsed, the first texture stands for all.
                     self.warn_once(t.span, format!("patterned textures (`texture {{ {k} ... }}`) are not rendered yet: luz uses the first texture"));
                     self.skip_texture_pattern(&mut tex)?;
                     break;
@@ -245,6 +256,189 @@ impl Parser {
         }
         let _ = span;
         Ok(tex)
+    }
+
+    /// A patterned texture after `texture {` and its first word `k` (a pattern,
+    /// `texture_map` or `tiles`), up to and including the texture's `}`: the
+    /// pattern with its modifiers, and a `texture_map` or, for list patterns,
+    /// one `texture { }` per entry.
+    fn parse_patterned_texture(&mut self, k: &str, span: Span) -> PResult<Texture> {
+        let mut pig = Pigment::Pattern(Arc::new(PatternPigment {
+            noise_generator: 0,
+            ..PatternPigment::new(
+                Pattern::Unsupported("texture_map".into()),
+                Blend::ColorMap(Vec::new()),
+            )
+        }));
+        let mut entries: Vec<(f64, Texture)> = Vec::new();
+        let mut word = Some((span, Rc::<str>::from(k)));
+        loop {
+            let (sp, k) = match word.take() {
+                Some(w) => w,
+                None => match self.next_block_word("expected a texture_map, a texture or a pattern modifier in a patterned texture")? {
+                    Some((t, k)) => (t.span, k),
+                    None => break,
+                },
+            };
+            match &*k {
+                "texture_map" => {
+                    self.expect("{", "after texture_map")?;
+                    let average =
+                        matches!(&pig, Pigment::Pattern(p) if p.pattern == Pattern::Average);
+                    entries = self.parse_texture_map_entries(average)?;
+                }
+                "texture" => {
+                    let e = self.parse_texture_block(sp)?;
+                    entries.push((entries.len() as f64, e));
+                }
+                "tiles" => {
+                    // `tiles { texture { } tile2 texture { } }`: a checker of textures.
+                    self.expect("{", "after tiles")?;
+                    pig = self.parse_pattern_pigment("checker", sp)?;
+                    let mut a = Vec::new();
+                    let mut b = Vec::new();
+                    let mut second = false;
+                    while let Some((t, w)) =
+                        self.next_block_word("expected texture or tile2 in tiles")?
+                    {
+                        match &*w {
+                            "tile2" => second = true,
+                            "texture" => {
+                                let e = self.parse_texture_block(t.span)?;
+                                if second {
+                                    b.push(e)
+                                } else {
+                                    a.push(e)
+                                }
+                            }
+                            _ => return Err(self.unknown_in(t.span, &w, "tiles")),
+                        }
+                    }
+                    let layered = |mut v: Vec<Texture>| {
+                        if v.is_empty() {
+                            return self.default_texture();
+                        }
+                        let mut base = v.remove(0);
+                        base.layers.extend(v);
+                        base
+                    };
+                    // POV-Ray keeps the first tile as the checker's second entry.
+                    let (a, b) = (layered(a), layered(b));
+                    entries = vec![(0.0, b), (1.0, a)];
+                }
+                _ => {
+                    if let Some(tr) = self.try_parse_transform(&k, sp)? {
+                        transform_pigment(&mut pig, &tr);
+                        for (_, e) in &mut entries {
+                            transform_texture(e, &tr);
+                        }
+                        continue;
+                    }
+                    if self.pattern_modifier(&mut pig, &k, sp)? {
+                        continue;
+                    }
+                    if is_pattern_keyword(&k) {
+                        let old = std::mem::take(&mut pig);
+                        pig = self.parse_pattern_pigment(&k, sp)?;
+                        if let (Pigment::Pattern(o), Pigment::Pattern(n)) = (&old, &mut pig) {
+                            Arc::make_mut(n).transform = o.transform;
+                        }
+                        continue;
+                    }
+                    return Err(self.unknown_in(sp, &k, "patterned texture"));
+                }
+            }
+        }
+        let Pigment::Pattern(pp) = pig else {
+            return Err(self.error_at(span, "a patterned texture needs a pattern"));
+        };
+        if let Pattern::Unsupported(name) = &pp.pattern {
+            self.warn_once(
+                span,
+                format!("the `{name}` pattern is not evaluated yet: the patterned texture shows its first texture"),
+            );
+        }
+        if entries.is_empty() {
+            return Err(self.error_at(
+                span,
+                "a patterned texture needs its textures: a texture_map, or one texture { } per entry of a list pattern",
+            ));
+        }
+        Ok(Texture {
+            pattern: Some(Arc::new(luz_scene::TexturePattern {
+                pattern: (*pp).clone(),
+                entries,
+            })),
+            ..self.default_texture()
+        })
+    }
+
+    /// The entries of `texture_map { ... }` after its `{`: `[value texture]`, the
+    /// texture a `texture { }`, an identifier or texture items.
+    /// An `average`'s entries may leave out their weight (1).
+    fn parse_texture_map_entries(&mut self, average: bool) -> PResult<Vec<(f64, Texture)>> {
+        let mut out = Vec::new();
+        loop {
+            let t = self.next()?;
+            match &t.kind {
+                TokenKind::Punct("}") => break,
+                TokenKind::Punct("[") => {
+                    let v = if average && !self.starts_float()? {
+                        1.0
+                    } else {
+                        self.parse_float()?
+                    };
+                    self.eat(",")?;
+                    let mut tex = self.default_texture();
+                    let mut first = true;
+                    loop {
+                        let w = self.next()?;
+                        match &w.kind {
+                            TokenKind::Punct("]") => break,
+                            TokenKind::Ident(k) => {
+                                let k = k.clone();
+                                if first {
+                                    if let Some(Value::Texture(x)) = self.lookup_at(&k)? {
+                                        tex = (*x).clone();
+                                        first = false;
+                                        continue;
+                                    }
+                                }
+                                if &*k == "texture" {
+                                    let e = self.parse_texture_block(w.span)?;
+                                    if first {
+                                        tex = e;
+                                    } else {
+                                        tex.layers.push(e);
+                                    }
+                                } else if matches!(&*k, "pigment" | "finish" | "normal") {
+                                    self.parse_texture_item(&mut tex, &k, w.span)?;
+                                } else if let Some(tr) = self.try_parse_transform(&k, w.span)? {
+                                    transform_texture(&mut tex, &tr);
+                                } else if let Some(Value::Texture(x)) = self.lookup_at(&k)? {
+                                    tex.layers.push((*x).clone());
+                                } else {
+                                    return Err(self.unknown_in(w.span, &k, "texture_map entry"));
+                                }
+                                first = false;
+                            }
+                            other => {
+                                return Err(self.error_at(
+                                    w.span,
+                                    format!(
+                                    "expected a texture or `]` in a texture_map entry, found {}",
+                                    describe(other)
+                                ),
+                                ))
+                            }
+                        }
+                    }
+                    out.push((v, tex));
+                }
+                _ => return Err(self.error_at(t.span, "expected `[` or `}` in a texture_map")),
+            }
+        }
+        Ok(out)
     }
 
     /// The rest of a patterned texture up to its closing brace.

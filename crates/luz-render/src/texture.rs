@@ -289,15 +289,77 @@ fn cubic_warp(q: Vec3) -> Vec3 {
     }
 }
 
+/// The plain textures of a blend with their weights (few, so kept inline).
+pub type Blended<'a> = smallvec::SmallVec<[(f64, &'a luz_scene::Texture); 4]>;
+
+/// The plain textures `t` shows at texture-space point `p`, each with its
+/// weight times `w`, pushed to `out`: `t` itself when plain; for a patterned
+/// texture, the entry its pattern picks (list patterns) or the two entries of
+/// its `texture_map` around the pattern's value, weighted as POV-Ray blends
+/// them, and so on down nested patterned textures. The entries are evaluated
+/// at `p` (a texture's transforms reach its entries once, as in POV-Ray).
+pub fn blend_textures<'a>(t: &'a luz_scene::Texture, p: Vec3, w: f64, out: &mut Blended<'a>) {
+    let Some(tp) = &t.pattern else {
+        out.push((w, t));
+        return;
+    };
+    let pp = &tp.pattern;
+    if tp.entries.is_empty() {
+        return;
+    }
+    if pp.pattern.is_list() {
+        let (q, _) = pattern_point(pp, p);
+        let i = list_index(&pp.pattern, q).min(tp.entries.len() - 1);
+        return blend_textures(&tp.entries[i].1, p, w, out);
+    }
+    if pp.pattern == Pattern::Average {
+        // Each texture by its weight over their sum (single precision, as POV-Ray).
+        let total: f32 = tp.entries.iter().map(|e| e.0 as f32).sum();
+        for (v, e) in &tp.entries {
+            blend_textures(e, p, w * f64::from(*v as f32) / f64::from(total), out);
+        }
+        return;
+    }
+    let v = pattern_value(pp, p);
+    let (i0, i1, f) = map_position(tp.entries.iter().map(|e| e.0), v);
+    if i0 == i1 || f == 0.0 {
+        blend_textures(&tp.entries[i0].1, p, w, out);
+    } else if f == 1.0 {
+        blend_textures(&tp.entries[i1].1, p, w, out);
+    } else {
+        blend_textures(&tp.entries[i1].1, p, w * f, out);
+        blend_textures(&tp.entries[i0].1, p, w * (1.0 - f), out);
+    }
+}
+
+/// The plain texture with the largest share of `t` at `p` (`t` itself when plain).
+pub fn main_texture(t: &luz_scene::Texture, p: Vec3) -> &luz_scene::Texture {
+    if t.pattern.is_none() {
+        return t;
+    }
+    let mut b = Blended::new();
+    blend_textures(t, p, 1.0, &mut b);
+    b.iter()
+        .fold(
+            None,
+            |best: Option<(f64, &luz_scene::Texture)>, &(w, x)| match best {
+                Some((bw, _)) if bw >= w => best,
+                _ => Some((w, x)),
+            },
+        )
+        .map_or(t, |(_, x)| x)
+}
+
 /// A pattern's value at texture-space point `p` as POV-Ray's pattern functions
-/// see it (`function { pattern { } }`): its transforms and turbulence applied,
-/// no frequency, phase or wave; a list pattern gives its entry's index.
+/// and texture maps see it (`function { pattern { } }`): its transforms, warps
+/// and turbulence applied, then its frequency, phase and wave; a list pattern
+/// gives its entry's index.
 pub fn pattern_value(pp: &PatternPigment, p: Vec3) -> f64 {
     let (q, turb) = pattern_point(pp, p);
     if pp.pattern.is_list() {
         return list_index(&pp.pattern, q) as f64;
     }
-    raw_value(pp, q, &turb)
+    apply_wave(raw_value(pp, q, &turb), pp.frequency, pp.phase, pp.wave)
 }
 
 /// A value pattern at pattern-space point `q`, before frequency, phase and wave.

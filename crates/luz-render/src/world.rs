@@ -45,12 +45,35 @@ pub struct Material {
 impl Material {
     /// The texture seen from outside (or from inside, where `interior_texture` is
     /// given) and the texture-space point of world point `p` at `time`.
-    pub fn texture_at(&self, p: Vec3, time: f64, from_inside: bool) -> (&Arc<Texture>, Vec3) {
+    ///
+    /// A patterned texture gives the plain texture with the largest share there
+    /// (the classic method blends them all: [`Material::textures_at`]).
+    pub fn texture_at(&self, p: Vec3, time: f64, from_inside: bool) -> (&Texture, Vec3) {
         let (texture, space) = match &self.interior_texture {
             Some((t, s)) if from_inside => (t, s),
             _ => (&self.texture, &self.texture_space),
         };
-        (texture, space.at(time).inverse_point(p))
+        let tp = space.at(time).inverse_point(p);
+        (crate::texture::main_texture(texture, tp), tp)
+    }
+
+    /// The plain textures a hit shows, with their weights (summing to 1), and
+    /// the texture-space point: one for a plain texture, the blend of a
+    /// patterned one as POV-Ray weighs it.
+    pub fn textures_at(
+        &self,
+        p: Vec3,
+        time: f64,
+        from_inside: bool,
+    ) -> (crate::texture::Blended<'_>, Vec3) {
+        let (texture, space) = match &self.interior_texture {
+            Some((t, s)) if from_inside => (t, s),
+            _ => (&self.texture, &self.texture_space),
+        };
+        let tp = space.at(time).inverse_point(p);
+        let mut out = crate::texture::Blended::new();
+        crate::texture::blend_textures(texture, tp, 1.0, &mut out);
+        (out, tp)
     }
 
     /// world_from_texture of the texture [`Material::texture_at`] picks.
@@ -85,6 +108,9 @@ fn texture_is_opaque(t: &Texture) -> bool {
                 },
             },
         }
+    }
+    if let Some(tp) = &t.pattern {
+        return tp.entries.iter().all(|(_, e)| texture_is_opaque(e));
     }
     pigment_opaque(&t.pigment) && t.layers.iter().all(texture_is_opaque)
 }

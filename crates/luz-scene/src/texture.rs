@@ -651,6 +651,19 @@ pub struct Texture {
     pub finish: Finish,
     /// Further layers on top of this one (POV-Ray's layered textures).
     pub layers: Vec<Texture>,
+    /// A patterned texture (`texture_map`, `checker`/`hexagon`/`brick` of
+    /// textures, `tiles`): the textures it blends; the fields above are then unused.
+    pub pattern: Option<Arc<TexturePattern>>,
+}
+
+/// The pattern of a patterned texture and its textures.
+#[derive(Clone, Debug)]
+pub struct TexturePattern {
+    /// The pattern with its transforms, warps and wave (its blend is unused).
+    pub pattern: PatternPigment,
+    /// `(value, texture)` of a `texture_map` in increasing value; for list
+    /// patterns the textures by index (their values unused).
+    pub entries: Vec<(f64, Texture)>,
 }
 
 /// POV-Ray's `media { ... }`: a participating medium. Coefficients are per

@@ -759,6 +759,9 @@ impl<'a> Whitted<'a> {
         added + through * c
     }
 
+    /// The colour a ray brings back from `hit`: its texture's, or for a
+    /// patterned texture the textures it blends there, each shaded in full
+    /// (lights, reflection, refraction) and weighted, as POV-Ray does.
     #[allow(clippy::too_many_arguments)]
     fn shade(
         &self,
@@ -770,6 +773,36 @@ impl<'a> Whitted<'a> {
         stats: &mut RayStats,
         info: &mut PathInfo,
     ) -> Vec3 {
+        let p = ray.at(hit.t);
+        let from_inside = self.world.normal(hit, p).dot(ray.direction) > 0.0;
+        let material = self.world.material(hit);
+        let (textures, tp) = material.textures_at(p, hit.time, from_inside);
+        if let [(_, texture)] = textures[..] {
+            return self
+                .shade_texture(ray, hit, level, weight, interiors, stats, info, texture, tp);
+        }
+        let mut c = Vec3::ZERO;
+        for &(w, texture) in &textures {
+            c += self.shade_texture(ray, hit, level, weight, interiors, stats, info, texture, tp)
+                * w;
+        }
+        c
+    }
+
+    /// [`Whitted::shade`] with one plain (possibly layered) texture.
+    #[allow(clippy::too_many_arguments)]
+    fn shade_texture(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        level: u32,
+        weight: f64,
+        interiors: &Interiors,
+        stats: &mut RayStats,
+        info: &mut PathInfo,
+        texture: &luz_scene::Texture,
+        tp: Vec3,
+    ) -> Vec3 {
         let settings = &self.scene.settings;
         let d = ray.direction;
         let p = ray.at(hit.t);
@@ -779,7 +812,6 @@ impl<'a> Whitted<'a> {
             n = -n;
         }
         let material = self.world.material(hit);
-        let (texture, tp) = material.texture_at(p, hit.time, from_inside);
         let layers = texture_layers(texture);
         let q = self.options.quality;
         if q < 2 {

@@ -1041,9 +1041,23 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
     (
         "patterned_texture_never_closed",
         "sphere { 0, 1 texture { checker texture { pigment { rgb 1 } }\n",
-        "end of file inside a texture: a `}` is missing: this `{` is never closed",
+        "in a patterned texture, found the end of the file: this `{` is never closed",
         1,
         23,
+    ),
+    (
+        "material_map_never_closed",
+        "sphere { 0, 1 texture { material_map { png \"x.png\" texture { pigment { rgb 1 } }\n",
+        "end of file inside a texture: a `}` is missing: this `{` is never closed",
+        1,
+        38,
+    ),
+    (
+        "patterned_texture_without_textures",
+        "sphere { 0, 1 texture { checker scale 2 } }\n",
+        "a patterned texture needs its textures",
+        1,
+        25,
     ),
     (
         "normal_never_closed",

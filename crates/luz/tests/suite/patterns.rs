@@ -45,3 +45,29 @@ fn average_matches_povray() {
     let f = flip_against_povray(&povray, &dir, "average", body);
     assert!(f <= 0.01, "mean FLIP {f}");
 }
+
+/// Patterned textures: a checker of textures, a texture_map over gradient and
+/// over turbulent bozo (one entry with its own normal), `tiles` (POV-Ray keeps
+/// the first tile as the checker's second entry), a hexagon of textures with
+/// a nested texture_map, and an `average` of textures, each blended texture
+/// shaded in full (highlights, reflection) as POV-Ray does (measured 0.0090
+/// at 96 × 72).
+#[test]
+fn patterned_textures_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("patterns-textures");
+    let body = "camera { location <0, 3, -7> look_at <0, 0.3, 0> angle 50 }\n\
+        light_source { <-5, 10, -8> rgb 1 }\n\
+        #declare T1 = texture { pigment { rgb <1, 0.3, 0.2> } finish { phong 0.8 } }\n\
+        #declare T2 = texture { pigment { rgb <0.2, 0.4, 1> } finish { reflection 0.3 } }\n\
+        plane { y, -1 texture { checker texture { T1 } texture { pigment { rgb 0.9 } } scale 0.7 } }\n\
+        sphere { <-2, 0, 0>, 0.9 texture { gradient y texture_map { [0.2 T1] [0.8 T2] } scale 0.5 translate y*0.2 } }\n\
+        sphere { <0, 0, 0>, 0.9 texture { bozo turbulence 0.3 texture_map { [0 T1] [0.5 pigment { rgb <0,1,0> } normal { bumps 0.5 scale 0.1 }] [1 T2] } scale 0.4 } }\n\
+        box { -0.8, 0.8 texture { tiles { texture { T1 } tile2 texture { T2 } } scale 0.4 } rotate <10, 30, 0> translate <2, 0, 0> }\n\
+        sphere { <0, 1.8, 2>, 0.6 texture { hexagon texture { T1 } texture { T2 } texture { gradient x texture_map { [0 T1] [1 pigment { rgb 1 }] } } scale 0.2 rotate x*90 } }\n\
+        sphere { <2.5, 1.8, 2>, 0.6 texture { average texture_map { [T1] [3 pigment { radial frequency 6 } finish { phong 1 } rotate x*90] } } }\n";
+    let f = flip_against_povray(&povray, &dir, "textures", body);
+    assert!(f <= 0.02, "mean FLIP {f}");
+}
