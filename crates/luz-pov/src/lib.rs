@@ -11,6 +11,7 @@ mod expr;
 mod function;
 mod images;
 mod includes;
+mod julia;
 pub mod keywords;
 pub mod lexer;
 pub mod mesh_files;

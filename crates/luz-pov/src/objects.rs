@@ -102,6 +102,7 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
         Shape::Blob(b) => b.bounds(),
         Shape::Isosurface(d) => d.container.bounds(),
         Shape::HeightField(d) => d.bounds(),
+        Shape::Julia(d) => d.bounds(),
         Shape::Lathe(pieces) => {
             let (mut r, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
             for c in pieces.iter() {
@@ -153,6 +154,7 @@ fn shape_keyword(k: &str) -> bool {
             | "blob"
             | "isosurface"
             | "height_field"
+            | "julia_fractal"
             | "lathe"
             | "prism"
             | "text"
@@ -187,13 +189,7 @@ fn shape_keyword(k: &str) -> bool {
 pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
     matches!(
         k,
-        "sor"
-            | "julia_fractal"
-            | "parametric"
-            | "bicubic_patch"
-            | "sphere_sweep"
-            | "ovus"
-            | "lemon"
+        "sor" | "parametric" | "bicubic_patch" | "sphere_sweep" | "ovus" | "lemon"
     )
 }
 
@@ -373,6 +369,7 @@ impl Parser {
             "blob" => new_obj(self.parse_blob()?),
             "isosurface" => new_obj(self.parse_isosurface(span)?),
             "height_field" => new_obj(self.parse_height_field()?),
+            "julia_fractal" => new_obj(self.parse_julia()?),
             "superellipsoid" => {
                 let sp = self.peek_token()?.span;
                 let (e, n) = self.parse_uv()?;
@@ -466,6 +463,9 @@ impl Parser {
             self.parse_light_modifiers(&mut obj)?;
         } else {
             self.parse_object_modifiers(&mut obj, &k)?;
+        }
+        if &*k == "julia_fractal" {
+            self.finish_julia(&mut obj, span);
         }
         Ok(obj)
     }

@@ -1344,6 +1344,7 @@ fn build_geometry(
         Shape::Isosurface(d) => {
             Geometry::Isosurface(Box::new(crate::shapes::IsosurfaceGeometry::new(d)?))
         }
+        Shape::Julia(d) => Geometry::Julia(Box::new(crate::shapes::JuliaGeometry::new(d)?)),
         Shape::Mesh(m) => {
             if m.triangles.is_empty() {
                 return None;

@@ -9,8 +9,10 @@
 pub mod budget;
 pub mod func;
 pub mod interrupt;
+pub mod julia;
 mod texture;
 
+pub use julia::JuliaData;
 pub use luz_math::{Bounds3, Matrix4, Motion, TimedTransform, Transform, Vec3};
 pub use texture::*;
 
@@ -917,6 +919,8 @@ pub enum Shape {
     Isosurface(Arc<IsosurfaceData>),
     /// `height_field`: a grid of heights over the unit square.
     HeightField(Arc<HeightFieldData>),
+    /// julia_fractal: a 3D slice of a 4D quaternion or hypercomplex Julia set.
+    Julia(Arc<JuliaData>),
     /// `lathe`: a plane curve (x the radius, y the height) turned about y.
     Lathe(Arc<Vec<Curve2>>),
     /// Plane regions swept along an axis: `text`, linear `prism`.

@@ -18,6 +18,7 @@ mod cone;
 mod disc;
 mod height_field;
 mod isosurface;
+mod julia;
 mod lathe;
 mod mesh;
 mod plane;
@@ -31,6 +32,7 @@ mod torus;
 pub use blob::BlobGeometry;
 pub use height_field::HeightFieldGeometry;
 pub use isosurface::IsosurfaceGeometry;
+pub use julia::JuliaGeometry;
 pub use lathe::LatheGeometry;
 pub use mesh::MeshGeometry;
 pub use poly::PolyGeometry;
@@ -128,6 +130,8 @@ pub enum Geometry {
     Isosurface(Box<IsosurfaceGeometry>),
     /// A grid of heights, two triangles a cell.
     HeightField(Box<HeightFieldGeometry>),
+    /// A 3D slice of a 4D Julia set (`julia_fractal`).
+    Julia(Box<JuliaGeometry>),
     /// A plane curve turned about y.
     Lathe(Box<LatheGeometry>),
     /// Plane regions swept along an axis (text, linear prisms).
@@ -226,6 +230,7 @@ enum View<'a> {
     Blob(&'a BlobGeometry),
     Isosurface(&'a IsosurfaceGeometry),
     HeightField(&'a HeightFieldGeometry),
+    Julia(&'a JuliaGeometry),
 }
 
 impl Geometry {
@@ -271,6 +276,7 @@ impl Geometry {
             Geometry::Blob(p) => View::Blob(p),
             Geometry::Isosurface(p) => View::Isosurface(p),
             Geometry::HeightField(p) => View::HeightField(p),
+            Geometry::Julia(p) => View::Julia(p),
             Geometry::Superellipsoid { e, n } => View::Superellipsoid(Superellipsoid { e, n }),
         }
     }
@@ -290,6 +296,7 @@ impl Geometry {
             View::Blob(s) => s.bounds(),
             View::Isosurface(s) => s.bounds(),
             View::HeightField(s) => s.bounds(),
+            View::Julia(s) => s.bounds(),
             View::Lathe(s) => s.bounds(),
             View::Sweep(s) => s.bounds(),
             View::Superellipsoid(s) => s.bounds(),
@@ -311,6 +318,7 @@ impl Geometry {
             View::Blob(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Isosurface(s) => s.all_hits(ray, t_min, t_max, hits),
             View::HeightField(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Julia(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Lathe(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Sweep(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Superellipsoid(s) => s.all_hits(ray, t_min, t_max, hits),
@@ -322,6 +330,7 @@ impl Geometry {
         match self {
             Geometry::Mesh(m) => m.nearest(ray, t_min, t_max),
             Geometry::HeightField(h) => h.nearest(ray, t_min, t_max),
+            Geometry::Julia(j) => j.first_hit(ray, t_min, t_max),
             _ => {
                 let mut n = Nearest::default();
                 self.all_hits(ray, t_min, t_max, &mut n);
@@ -345,6 +354,7 @@ impl Geometry {
             View::Blob(s) => s.inside(p),
             View::Isosurface(s) => s.inside(p),
             View::HeightField(s) => s.inside(p),
+            View::Julia(s) => s.inside(p),
             View::Lathe(s) => s.inside(p),
             View::Sweep(s) => s.inside(p),
             View::Superellipsoid(s) => s.inside(p),
@@ -366,6 +376,7 @@ impl Geometry {
             View::Blob(s) => Surface::normal(s, p, hit),
             View::Isosurface(s) => Surface::normal(s, p, hit),
             View::HeightField(s) => Surface::normal(s, p, hit),
+            View::Julia(s) => Surface::normal(s, p, hit),
             View::Lathe(s) => Surface::normal(s, p, hit),
             View::Sweep(s) => Surface::normal(s, p, hit),
             View::Superellipsoid(s) => s.normal(p, hit),
@@ -392,6 +403,7 @@ impl Geometry {
             View::Blob(s) => s.area(),
             View::Isosurface(s) => s.area(),
             View::HeightField(s) => s.area(),
+            View::Julia(s) => s.area(),
             View::Lathe(s) => s.area(),
             View::Sweep(s) => s.area(),
             View::Superellipsoid(s) => s.area(),
@@ -416,6 +428,7 @@ impl Geometry {
             View::Blob(s) => s.flat_triangles(),
             View::Isosurface(s) => s.flat_triangles(),
             View::HeightField(s) => s.flat_triangles(),
+            View::Julia(s) => s.flat_triangles(),
             View::Lathe(s) => s.flat_triangles(),
             View::Sweep(s) => s.flat_triangles(),
             View::Superellipsoid(s) => s.flat_triangles(),
@@ -442,6 +455,7 @@ impl Geometry {
             View::Blob(s) => s.sample_curved(u),
             View::Isosurface(s) => s.sample_curved(u),
             View::HeightField(s) => s.sample_curved(u),
+            View::Julia(s) => s.sample_curved(u),
             View::Lathe(s) => s.sample_curved(u),
             View::Sweep(s) => s.sample_curved(u),
             View::Superellipsoid(s) => s.sample_curved(u),
@@ -465,6 +479,7 @@ impl Geometry {
             View::Blob(s) => s.sampled_normal(p),
             View::Isosurface(s) => s.sampled_normal(p),
             View::HeightField(s) => s.sampled_normal(p),
+            View::Julia(s) => s.sampled_normal(p),
             View::Lathe(s) => s.sampled_normal(p),
             View::Sweep(s) => s.sampled_normal(p),
             View::Superellipsoid(s) => s.sampled_normal(p),
@@ -494,6 +509,7 @@ impl Geometry {
             View::Blob(s) => s.uv(p, hit),
             View::Isosurface(s) => s.uv(p, hit),
             View::HeightField(s) => s.uv(p, hit),
+            View::Julia(s) => s.uv(p, hit),
             View::Lathe(s) => s.uv(p, hit),
             View::Sweep(s) => s.uv(p, hit),
             View::Superellipsoid(s) => s.uv(p, hit),
@@ -522,6 +538,7 @@ impl Geometry {
             View::Blob(s) => s.tessellate(size),
             View::Isosurface(s) => s.tessellate(size),
             View::HeightField(s) => s.tessellate(size),
+            View::Julia(s) => s.tessellate(size),
             View::Lathe(s) => s.tessellate(size),
             View::Sweep(s) => s.tessellate(size),
             View::Superellipsoid(s) => s.tessellate(size),

@@ -472,7 +472,8 @@ fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
         | Geometry::Lathe(_)
         | Geometry::Blob(_)
         | Geometry::Isosurface(_)
-        | Geometry::HeightField(_) => {
+        | Geometry::HeightField(_)
+        | Geometry::Julia(_) => {
             unreachable!("these surfaces have their own tests")
         }
     }
@@ -850,7 +851,8 @@ fn binning(g: &Geometry) -> Binning<'_> {
         | Geometry::Lathe(_)
         | Geometry::Blob(_)
         | Geometry::Isosurface(_)
-        | Geometry::HeightField(_) => {
+        | Geometry::HeightField(_)
+        | Geometry::Julia(_) => {
             unreachable!("no sampler")
         }
     }
@@ -2260,5 +2262,286 @@ mod height_fields {
         // Outside the square nothing is inside.
         assert!(!g.inside(Vec3::new(1.2, 0.3, 0.5)));
         assert!(!g.inside(Vec3::new(0.5, 0.3, -0.1)));
+    }
+}
+
+mod julias {
+    use super::*;
+    use crate::shapes::JuliaGeometry;
+    use luz_scene::julia::{Algebra, JuliaFunction};
+    use luz_scene::JuliaData;
+
+    fn julia(
+        c: [f64; 4],
+        algebra: Algebra,
+        function: JuliaFunction,
+        max_iteration: u32,
+        precision: f64,
+        slice: [f64; 4],
+        slice_distance: f64,
+    ) -> JuliaData {
+        JuliaData {
+            parameter: c,
+            algebra,
+            function,
+            max_iteration,
+            precision,
+            slice,
+            slice_distance,
+        }
+    }
+
+    fn geometry(d: &JuliaData) -> Geometry {
+        Geometry::Julia(Box::new(JuliaGeometry::new(d).expect("a valid julia")))
+    }
+
+    const W: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
+
+    /// Fractals whose march and inside test iterate the same map (all but
+    /// the hypercomplex functions, whose inside test POV-Ray reads with y
+    /// for z).
+    fn consistent() -> Vec<(&'static str, JuliaData)> {
+        use Algebra::*;
+        use JuliaFunction::*;
+        vec![
+            (
+                "quaternion sqr",
+                julia(
+                    [-0.083, 0.0, -0.83, -0.025],
+                    Quaternion,
+                    Sqr,
+                    8,
+                    15.0,
+                    W,
+                    0.0,
+                ),
+            ),
+            (
+                "quaternion cube",
+                julia([-0.03, 0.5, -0.2, -0.5], Quaternion, Cube, 8, 15.0, W, 0.0),
+            ),
+            (
+                "quaternion sliced",
+                julia(
+                    [-0.2, 0.6, 0.2, 0.0],
+                    Quaternion,
+                    Sqr,
+                    12,
+                    50.0,
+                    [0.3, 0.0, 0.2, 1.0],
+                    0.2,
+                ),
+            ),
+            (
+                "hypercomplex sqr",
+                julia([0.2, 0.1, 0.59, -0.2], Hypercomplex, Sqr, 7, 20.0, W, 0.0),
+            ),
+            (
+                "hypercomplex cube",
+                julia(
+                    [-0.745, 0.0, 0.113, 0.05],
+                    Hypercomplex,
+                    Cube,
+                    9,
+                    20.0,
+                    W,
+                    0.0,
+                ),
+            ),
+            (
+                "hypercomplex reciprocal",
+                julia(
+                    [0.3, 0.2, 0.1, 0.0],
+                    Hypercomplex,
+                    Reciprocal,
+                    6,
+                    20.0,
+                    W,
+                    0.0,
+                ),
+            ),
+        ]
+    }
+
+    /// Every fractal kind, the hypercomplex functions too.
+    fn every_kind() -> Vec<(&'static str, JuliaData)> {
+        use Algebra::*;
+        use JuliaFunction::*;
+        let mut v = consistent();
+        for f in [Exp, Sin, Cosh, Atan, Pwr(2.5, 0.2)] {
+            v.push((
+                f.keyword(),
+                julia([0.4, 0.3, 0.1, 0.0], Hypercomplex, f, 6, 30.0, W, 0.0),
+            ));
+        }
+        v
+    }
+
+    /// Random rays from outside the bounds through the middle (where the
+    /// sets are), of all lengths (the direction's length sets t).
+    fn rays(g: &Geometry, n: usize, seed: u64) -> Vec<Ray> {
+        let b = g.bounds();
+        let r = (b.max - b.min).length();
+        let mut draw = Draw::new(seed);
+        let middle = Bounds3::new(Vec3::splat(-1.0), Vec3::splat(1.0));
+        (0..n)
+            .map(|_| {
+                let o = draw.direction() * r * 1.5;
+                let target = draw.in_box(&middle);
+                Ray::new(o, (target - o) * (0.5 + draw.f()))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_zero_parameter_gives_the_unit_ball() {
+        // z ← z² and z ← z³ from a point of the slice w = 0: bounded exactly
+        // within |p| ≤ 1, the normal along p.
+        for f in [JuliaFunction::Sqr, JuliaFunction::Cube] {
+            let d = julia([0.0; 4], Algebra::Quaternion, f, 20, 20.0, W, 0.0);
+            let g = geometry(&d);
+            let ball = Geometry::Sphere {
+                center: Vec3::ZERO,
+                radius: 1.0,
+            };
+            for ray in rays(&g, 300, 3) {
+                let h = hits_along(&g, &ray, 0.0);
+                let s = hits_along(&ball, &ray, 0.0);
+                assert_eq!(h.len(), s.len(), "{f:?}: {h:?} {s:?}");
+                for (a, b) in h.iter().zip(&s) {
+                    let p = ray.at(a.t);
+                    assert!(
+                        (a.t - b.t).abs() * ray.direction.length() < 1e-6,
+                        "{f:?} {p:?}"
+                    );
+                    let n = g.normal(p, a).normalize();
+                    assert!((n - p.normalize()).length() < 1e-6, "{f:?} {n:?} at {p:?}");
+                }
+            }
+            assert!(g.inside(Vec3::new(0.5, 0.5, 0.5)));
+            assert!(!g.inside(Vec3::new(0.6, 0.6, 0.6)));
+        }
+    }
+
+    #[test]
+    fn hits_lie_on_the_boundary_within_the_bisection() {
+        for (name, d) in consistent() {
+            let g = geometry(&d);
+            let (mut hits, mut straddle) = (0, 0);
+            for ray in rays(&g, 400, 11) {
+                let unit = ray.direction.normalize();
+                for h in hits_along(&g, &ray, 0.0) {
+                    let p = ray.at(h.t);
+                    hits += 1;
+                    // The bisection stops within 1e-7 of the change.
+                    let (a, b) = (g.inside(p - unit * 1e-6), g.inside(p + unit * 1e-6));
+                    straddle += usize::from(a != b);
+                }
+            }
+            assert!(hits > 200, "{name}: {hits} hits");
+            assert!(
+                straddle * 1000 >= hits * 995,
+                "{name}: {straddle} of {hits} straddle the boundary"
+            );
+        }
+    }
+
+    #[test]
+    fn inside_agrees_with_the_parity_of_crossings() {
+        // The march steps over features thinner than its step, so a point
+        // inside one of them may disagree; all but a few agree. Not
+        // the reciprocal's: its set fills the bounding sphere, which rays
+        // enter inside it.
+        for (name, d) in consistent()
+            .into_iter()
+            .filter(|(n, _)| !n.ends_with("reciprocal"))
+        {
+            let g = geometry(&d);
+            let mut draw = Draw::new(5);
+            let (mut tested, mut inside, mut agree) = (0, 0, 0);
+            let sphere = Geometry::Sphere {
+                center: Vec3::ZERO,
+                radius: g.bounds().max.x,
+            };
+            for ray in rays(&g, 600, 7) {
+                // Only rays that meet the set well within the bounding
+                // sphere (where the march starts, a set reaching the sphere
+                // may be entered without a crossing).
+                let ends = hits_along(&sphere, &ray, 0.0);
+                let [a, b] = ends[..] else { continue };
+                let dt = 1e-3 / ray.direction.length();
+                if g.inside(ray.at(a.t + dt)) || g.inside(ray.at(b.t - dt)) {
+                    continue;
+                }
+                let h = hits_along(&g, &ray, 0.0);
+                let (Some(first), Some(last)) = (h.first(), h.last()) else {
+                    continue;
+                };
+                for _ in 0..4 {
+                    let t = first.t + (last.t - first.t) * (draw.f() * 1.2 - 0.1);
+                    let crossings = h.iter().filter(|x| x.t < t).count();
+                    let is_in = g.inside(ray.at(t));
+                    tested += 1;
+                    inside += usize::from(is_in);
+                    agree += usize::from(is_in == (crossings % 2 == 1));
+                }
+            }
+            assert!(tested > 600 && inside > 100, "{name}: {tested} {inside}");
+            assert!(
+                agree * 100 >= tested * 99,
+                "{name}: {agree} of {tested} agree"
+            );
+        }
+    }
+
+    #[test]
+    fn bounds_contain_every_hit_and_the_nearest_is_the_first_crossing() {
+        for (name, d) in every_kind() {
+            let g = geometry(&d);
+            let b = g.bounds();
+            assert_eq!(b, d.bounds(), "{name}");
+            let loose = Bounds3::new(b.min - Vec3::splat(1e-9), b.max + Vec3::splat(1e-9));
+            let mut n = 0;
+            for ray in rays(&g, 300, 13) {
+                let h = hits_along(&g, &ray, 0.0);
+                for x in &h {
+                    let p = ray.at(x.t);
+                    assert!(loose.contains(p), "{name}: {p:?} outside {b:?}");
+                }
+                n += h.len();
+                // Outside CSG only the first crossing is reported, and it is
+                // the nearest of all.
+                // (Reported in order along the ray; the hypercomplex
+                // functions may report two crossings a rounding apart.)
+                let f = g.first_hit(&ray, 0.0, f64::INFINITY);
+                let mut listed: Vec<ShapeHit> = Vec::new();
+                g.all_hits(&ray, 0.0, f64::INFINITY, &mut listed);
+                assert_eq!(f.map(|x| x.t), listed.first().map(|x| x.t), "{name}");
+            }
+            assert!(n > 50, "{name}: {n} hits");
+        }
+    }
+
+    #[test]
+    fn the_normal_points_out() {
+        // Not the reciprocal's: POV-Ray starts its chain rule from z rather
+        // than from -1/z², which turns the normal at random.
+        for (name, d) in consistent()
+            .into_iter()
+            .filter(|(n, _)| !n.ends_with("reciprocal"))
+        {
+            let g = geometry(&d);
+            let (mut hits, mut out) = (0, 0);
+            for ray in rays(&g, 400, 17) {
+                for h in hits_along(&g, &ray, 0.0) {
+                    let p = ray.at(h.t);
+                    let n = g.normal(p, &h).normalize();
+                    assert!(n.length_squared() > 0.5, "{name}: {n:?}");
+                    hits += 1;
+                    out += usize::from(!g.inside(p + n * 1e-5) && g.inside(p - n * 1e-5));
+                }
+            }
+            assert!(out * 100 >= hits * 99, "{name}: {out} of {hits} point out");
+        }
     }
 }

@@ -1274,6 +1274,51 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         44,
     ),
+    // julia.rs `parse_julia`: a colour for the 4D parameter, a zero slice normal or
+    // one without t, a quaternion function other than sqr and cube, too many
+    // iterations, `pwr` without its parentheses.
+    (
+        "julia_colour_parameter",
+        "julia_fractal { rgb <1, 0, 0> }\n",
+        "a julia_fractal's parameter is a 4D vector <x, y, z, t>",
+        1,
+        17,
+    ),
+    (
+        "julia_zero_slice",
+        "julia_fractal { <0, 0, 0, 0>\n  slice <0, 0, 0, 0>, 0 }\n",
+        "a julia_fractal's slice normal is zero",
+        2,
+        9,
+    ),
+    (
+        "julia_slice_without_t",
+        "julia_fractal { <0, 0, 0, 0> slice <0, 1, 0, 0>, 0 }\n",
+        "a julia_fractal's slice normal has a zero t component",
+        1,
+        36,
+    ),
+    (
+        "julia_quaternion_function",
+        "julia_fractal { <0, 0, 0, 0> max_iteration 5 sin quaternion }\n",
+        "a quaternion julia_fractal takes only `sqr` or `cube`, found `sin`",
+        1,
+        46,
+    ),
+    (
+        "julia_too_many_iterations",
+        "julia_fractal { <0, 0, 0, 0> max_iteration 1e9 }\n",
+        "a julia_fractal's max_iteration is at most 1000000",
+        1,
+        44,
+    ),
+    (
+        "julia_pwr_without_parentheses",
+        "julia_fractal { <0, 0, 0, 0> hypercomplex pwr 2, 1 }\n",
+        "expected `(` after pwr",
+        1,
+        47,
+    ),
 ];
 
 /// (name, files written next to the scene first as (file name, text), scene text, expected

@@ -175,6 +175,57 @@ fn blobs_match_povray() {
     );
 }
 
+/// `julia_fractal`: quaternion `sqr` and `cube`, a quaternion with its own
+/// `slice`, one cut by CSG (all its crossings); hypercomplex `sqr`, `cube`
+/// (POV-Ray's, which iterates z² again) under a non-uniform scale, `sin`,
+/// `cos` on a slice; `pwr`, `reciprocal` cut by a sphere, `exp`, `cosh`; with
+/// various `max_iteration` and `precision` (measured 0.0117, 0.0016 and
+/// 0.0056 at 96 × 72; 0.0088, 0.0013 and 0.0053 at 320 × 240: the CSG cut
+/// differs along the edges of its face, where POV-Ray orders the crossings
+/// after the first by a depth that lags behind them).
+#[test]
+fn julia_fractals_match_povray() {
+    check(
+        "objects-julia",
+        &[
+            (
+                "julia_quaternions",
+                "julia_fractal { <-0.083, 0.0, -0.83, -0.025> quaternion sqr max_iteration 8 precision 15\n\
+                   pigment { rgb <1, 0.4, 0.2> } scale 1.3 rotate <0, 30, 0> translate <-2.3, 0.2, 0> }\n\
+                 julia_fractal { <-0.03, 0.5, -0.2, -0.5> quaternion cube max_iteration 8 precision 15\n\
+                   pigment { rgb <0.2, 0.6, 1> } scale 1.6 translate <0, 0.4, 0> }\n\
+                 julia_fractal { <-0.2, 0.6, 0.2, 0> slice <0.3, 0, 0.2, 1>, 0.2 max_iteration 12 precision 50\n\
+                   pigment { rgb <0.3, 1, 0.3> } scale 1.2 rotate <0, -20, 30> translate <2.3, 0.2, 0> }\n\
+                 intersection { julia_fractal { <0.33, 0.54, 0.52, 0.32> cube max_iteration 7 } box { <-2, -2, -0.1>, 2 }\n\
+                   pigment { rgb <1, 1, 0.3> } rotate <0, 40, 0> scale 1.2 translate <0, 0.3, -2.4> }\n",
+            ),
+            (
+                "julia_hypercomplex",
+                "julia_fractal { <0.2, 0.1, 0.59, -0.2> hypercomplex sqr max_iteration 7\n\
+                   pigment { rgb <1, 0.4, 0.2> } scale 1.2 rotate <83, 0, -70> translate <-2.3, 0.5, 0.5> }\n\
+                 julia_fractal { <-0.745, 0, 0.113, 0.05> hypercomplex cube max_iteration 9\n\
+                   pigment { rgb <0.2, 0.6, 1> } scale <1, 2, 1> rotate <135, -30, 0> scale 0.8 translate <0, 0.3, 1> }\n\
+                 julia_fractal { <0.4, 0.3, 0.1, 0> hypercomplex sin max_iteration 6 precision 30\n\
+                   pigment { rgb <0.3, 1, 0.3> } scale 0.5 translate <2.2, 0, 0> }\n\
+                 julia_fractal { <0.4, 0.3, 0.1, 0> hypercomplex cos max_iteration 6 precision 30 slice <0, 0, 0.3, 1>, 0.1\n\
+                   pigment { rgb <1, 1, 0.3> } scale 0.4 translate <-0.6, -0.6, -2> }\n",
+            ),
+            (
+                "julia_functions",
+                "julia_fractal { <-0.2, 0.6, 0.1, 0> hypercomplex pwr(2.5, 0.2) max_iteration 8\n\
+                   pigment { rgb <1, 0.4, 0.2> } translate <-2, 0.3, 0> }\n\
+                 intersection { julia_fractal { <0.3, 0.2, 0.1, 0> hypercomplex reciprocal max_iteration 6 } sphere { 0, 2.5 }\n\
+                   pigment { rgb <0.2, 0.6, 1> } scale 0.6 translate <0.5, 0.2, 0.5> }\n\
+                 julia_fractal { <0.4, 0.3, 0.1, 0> hypercomplex exp max_iteration 6 precision 30\n\
+                   pigment { rgb <0.3, 1, 0.3> } scale 0.45 translate <2.3, 0.2, 0> }\n\
+                 julia_fractal { <0.4, 0.3, 0.1, 0> hypercomplex cosh max_iteration 5 precision 25\n\
+                   pigment { rgb <1, 1, 0.3> } scale 0.35 translate <-0.5, -0.6, -2.2> }\n",
+            ),
+        ],
+        0.02,
+    );
+}
+
 /// `isosurface`: functions.inc's internal functions and a declared one,
 /// box and sphere containers (closed, so the container caps the cut), `open`,
 /// `evaluate`, `all_intersections` through glass and a threshold (measured
