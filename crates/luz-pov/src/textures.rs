@@ -275,6 +275,8 @@ impl Parser {
         loop {
             let (sp, k) = match word.take() {
                 Some(w) => w,
+                // List entries may be separated by commas (`texture { A }, texture { B }`).
+                None if self.eat(",")? => continue,
                 None => match self.next_block_word("expected a texture_map, a texture or a pattern modifier in a patterned texture")? {
                     Some((t, k)) => (t.span, k),
                     None => break,
@@ -509,7 +511,9 @@ impl Parser {
             "wrinkles" => Some(NormalKind::Wrinkles),
             "bozo" | "spotted" | "granite" | "marble" | "wood" | "agate" | "leopard" | "onion"
             | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient"
-            | "spiral1" | "spiral2" | "crackle" | "cells" | "function" => Some(NormalKind::Slope),
+            | "spiral1" | "spiral2" | "crackle" | "cells" | "function" | "pigment_pattern" => {
+                Some(NormalKind::Slope)
+            }
             "quilted" => Some(NormalKind::Quilted),
             _ => None,
         };
@@ -896,7 +900,12 @@ impl Parser {
                     }
                 }
             }
-            "image_pattern" | "object" | "pigment_pattern" => {
+            "pigment_pattern" => {
+                self.expect("{", "after pigment_pattern")?;
+                let pig = self.parse_pigment_body(span, "}")?;
+                pp.pattern = Pattern::PigmentPattern(luz_scene::SharedPigment(Arc::new(pig)));
+            }
+            "image_pattern" | "object" => {
                 self.skip_braced(k)?;
                 self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
             }

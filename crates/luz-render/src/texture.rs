@@ -374,6 +374,10 @@ fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb) -> f64 {
             }
         }
         Pattern::DensityFile(df) => df.value(q),
+        Pattern::PigmentPattern(pig) => {
+            let c = eval_pigment(&pig.0, q).rgb;
+            0.297 * c.x + 0.589 * c.y + 0.114 * c.z
+        }
         Pattern::Function(f) => {
             let v = f.eval3(q, &crate::Functions);
             if v > 1.0 {

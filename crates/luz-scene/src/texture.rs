@@ -107,11 +107,23 @@ pub enum Pattern {
     Quilted(f64, f64),
     /// `average`: the pigment map's pigments averaged by their weights.
     Average,
+    /// `pigment_pattern { }`: the grey of a pigment (0.297 r + 0.589 g + 0.114 b).
+    PigmentPattern(SharedPigment),
     /// `function { }`: a compiled function of the pattern-space point (values
     /// above 1 wrap, as POV-Ray's function pattern does).
     Function(Arc<crate::func::Program>),
     /// A pattern that luz does not evaluate yet; it evaluates to 0.
     Unsupported(String),
+}
+
+/// A pigment shared by patterns; two are equal when they are the same one.
+#[derive(Clone, Debug)]
+pub struct SharedPigment(pub Arc<Pigment>);
+
+impl PartialEq for SharedPigment {
+    fn eq(&self, o: &SharedPigment) -> bool {
+        Arc::ptr_eq(&self.0, &o.0)
+    }
 }
 
 /// An image read for a scene: pixels in the scene's working colour space.

@@ -28,7 +28,7 @@ fn warps_match_povray() {
     assert!(f <= 0.02, "mean FLIP {f}");
 }
 
-/// `average`: weighted pigments (one given without its weight, as POV-Ray
+/// `average` and `pigment_pattern` (in a pigment and in a normal): weighted pigments (one given without its weight, as POV-Ray
 /// allows when the entry does not start with a number), a transparent entry,
 /// and the average's own transform reaching its pigments once (measured
 /// 0.0000 at 160 × 120).
@@ -41,7 +41,8 @@ fn average_matches_povray() {
     let body = "camera { location <0, 0, -4> look_at 0 }\n\
         light_source { <-5, 10, -8> rgb 1 }\n\
         sphere { <-1.1, 0, 0>, 1 pigment { average pigment_map { [1 gradient x color_map { [0 rgb <1,0,0>] [1 rgb 0] }] [2 checker rgb <0,0,1> rgb 1 scale 0.3] [0.5 rgb <0,1,0>] } scale 0.5 } }\n\
-        sphere { <1.1, 0, 0>, 1 pigment { average pigment_map { [function { abs(x) } color_map { [0 rgb 0] [1 rgb <3, 0, 0>] } scale 0.4] [3 rgbt <1, 1, 0, 0.5>] } translate y*0.3 } }\n";
+        sphere { <1.1, 0, 0>, 1 pigment { average pigment_map { [function { abs(x) } color_map { [0 rgb 0] [1 rgb <3, 0, 0>] } scale 0.4] [3 rgbt <1, 1, 0, 0.5>] } translate y*0.3 } }\n\
+        sphere { <0, -1.2, -1>, 0.5 pigment { pigment_pattern { gradient x color_map { [0 rgb <1, 0, 0>] [1 rgb <0, 1, 1>] } scale 0.3 } color_map { [0 rgb 0] [0.6 rgb <1, 1, 0>] } } normal { pigment_pattern { bozo scale 0.1 } 0.8 } }\n";
     let f = flip_against_povray(&povray, &dir, "average", body);
     assert!(f <= 0.01, "mean FLIP {f}");
 }
@@ -62,7 +63,7 @@ fn patterned_textures_match_povray() {
         light_source { <-5, 10, -8> rgb 1 }\n\
         #declare T1 = texture { pigment { rgb <1, 0.3, 0.2> } finish { phong 0.8 } }\n\
         #declare T2 = texture { pigment { rgb <0.2, 0.4, 1> } finish { reflection 0.3 } }\n\
-        plane { y, -1 texture { checker texture { T1 } texture { pigment { rgb 0.9 } } scale 0.7 } }\n\
+        plane { y, -1 texture { checker texture { T1 }, texture { pigment { rgb 0.9 } } scale 0.7 } }\n\
         sphere { <-2, 0, 0>, 0.9 texture { gradient y texture_map { [0.2 T1] [0.8 T2] } scale 0.5 translate y*0.2 } }\n\
         sphere { <0, 0, 0>, 0.9 texture { bozo turbulence 0.3 texture_map { [0 T1] [0.5 pigment { rgb <0,1,0> } normal { bumps 0.5 scale 0.1 }] [1 T2] } scale 0.4 } }\n\
         box { -0.8, 0.8 texture { tiles { texture { T1 } tile2 texture { T2 } } scale 0.4 } rotate <10, 30, 0> translate <2, 0, 0> }\n\
