@@ -828,10 +828,11 @@ impl Parser {
                 if i < 0.0 || i as usize >= self.rand_streams.len() {
                     return Err(self.error_at(span, "rand() of a stream that seed() never made"));
                 }
-                // POV-Ray's linear congruential generator (stream state 32 bits).
+                // POV-Ray 3.7's linear congruential generator: a 32-bit state,
+                // the whole state over 2^32 - 1 (not 3.5's 15 bits of it).
                 let s = &mut self.rand_streams[i as usize];
                 *s = s.wrapping_mul(1_812_433_253).wrapping_add(12345);
-                f(((*s >> 16) & 0x7FFF) as f64 / 32767.0)
+                f(f64::from(*s) / 4_294_967_295.0)
             }
             "strlen" => {
                 let s = self.string_arg(name)?;

@@ -159,3 +159,60 @@ fn function_patterns_match_povray() {
     let f = flip_against_povray(&povray, &dir, "function_patterns", &body);
     assert!(f <= 0.01, "mean FLIP {f}");
 }
+
+/// `seed()` and `rand()` give POV-Ray 3.7's numbers (its 32-bit generator
+/// over 2^32 - 1), so scenes that scatter objects at random place them where
+/// POV-Ray does.
+#[test]
+fn rand_matches_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("functions-rand");
+    let mut scene =
+        String::from("#version 3.7;\n#declare A = seed(9821);\n#declare B = seed(-7);\n");
+    for i in 0..8 {
+        scene.push_str(&format!(
+            "#debug concat(\"r{i} \", str(rand(A) + 10*rand(B), 0, 12), \"\\n\")\n"
+        ));
+    }
+    scene.push_str("camera { location -5*z look_at 0 }\nsphere { 0, 1 }\n");
+    std::fs::write(dir.join("rand.pov"), &scene).unwrap();
+    let o = std::process::Command::new(&povray)
+        .current_dir(&dir)
+        .args(["+Irand.pov", "-O/dev/null", "+W8", "+H8", "-D"])
+        .output()
+        .expect("povray runs");
+    let nums = |text: &str| -> Vec<f64> {
+        text.lines()
+            .filter_map(|l| {
+                l.trim()
+                    .strip_prefix('r')?
+                    .split_once(' ')?
+                    .1
+                    .trim()
+                    .parse()
+                    .ok()
+            })
+            .collect()
+    };
+    let pov = nums(&String::from_utf8_lossy(&o.stderr));
+    assert_eq!(pov.len(), 8, "POV-Ray printed {pov:?}");
+    let out = dir.join("rand.png");
+    let o = run(&[
+        "render",
+        dir.join("rand.pov").to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let luz = nums(&stderr(&o));
+    assert_eq!(luz.len(), 8, "luz printed {luz:?}");
+    for (a, b) in pov.iter().zip(&luz) {
+        assert!((a - b).abs() < 1e-11, "POV-Ray {a}, luz {b}");
+    }
+}
