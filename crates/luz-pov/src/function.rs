@@ -254,6 +254,12 @@ impl Parser {
     }
 
     fn fexpr_ternary(&mut self) -> PResult<Expr> {
+        // Nested through the parser's depth limit (a bracket or a unary
+        // operator may nest without end).
+        self.nested(|p| p.fexpr_ternary_inner())
+    }
+
+    fn fexpr_ternary_inner(&mut self) -> PResult<Expr> {
         let c = self.fexpr_binary(0)?;
         if self.eat("?")? {
             let a = self.fexpr_ternary()?;
@@ -289,16 +295,18 @@ impl Parser {
     }
 
     fn fexpr_unary(&mut self) -> PResult<Expr> {
-        if self.eat("-")? {
-            return Ok(Expr::Unary(Unary::Neg, Box::new(self.fexpr_unary()?)));
-        }
-        if self.eat("+")? {
-            return self.fexpr_unary();
-        }
-        if self.eat("!")? {
-            return Ok(Expr::Unary(Unary::Not, Box::new(self.fexpr_unary()?)));
-        }
-        self.fexpr_primary()
+        self.nested(|p| {
+            if p.eat("-")? {
+                return Ok(Expr::Unary(Unary::Neg, Box::new(p.fexpr_unary()?)));
+            }
+            if p.eat("+")? {
+                return p.fexpr_unary();
+            }
+            if p.eat("!")? {
+                return Ok(Expr::Unary(Unary::Not, Box::new(p.fexpr_unary()?)));
+            }
+            p.fexpr_primary()
+        })
     }
 
     fn fexpr_args(&mut self) -> PResult<Vec<Expr>> {
@@ -436,8 +444,12 @@ impl Parser {
                     return Ok(Expr::Param(i));
                 }
                 match &**n {
-                    "u" => return Ok(Expr::Param(0)),
-                    "v" => return Ok(Expr::Param(1)),
+                    // `u` and `v` are the first two of the default x, y, z.
+                    "u" | "v"
+                        if self.function_params.len() >= 2 && &*self.function_params[0] == "x" =>
+                    {
+                        return Ok(Expr::Param(usize::from(&**n == "v")))
+                    }
                     "pi" => return Ok(Expr::Const(std::f64::consts::PI)),
                     "tau" => return Ok(Expr::Const(std::f64::consts::TAU)),
                     "clock" => return Ok(Expr::Const(self.options.clock)),

@@ -668,9 +668,10 @@ fn hetero_mf(x: f64, y: f64, z: f64, p: &[f64]) -> f64 {
     let step = p[1].powf(-p[0]);
     let mut amp = step;
     let mut i = 1;
-    while f64::from(i) < p[2] {
+    // At most 10^4 octaves (POV-Ray's i32 counter would loop for ever past 2^31).
+    while f64::from(i) < p[2].min(1e4) {
         let mut inc = ((noise_any(v, g) * 2.0 - 1.0) + p[3]) * amp;
-        for _ in 0..(p[4] as i32).max(0) {
+        for _ in 0..(p[4] as i32).clamp(0, 1000) {
             inc *= signal;
         }
         signal += inc;
@@ -903,7 +904,7 @@ fn polytubes(x: f64, y: f64, z: f64, p: &[f64]) -> f64 {
     let y2 = y * y;
     let radius = p[1] + p[2] * y + p[3] * y2 + p[4] * y2 * y + p[5] * y2 * y2;
     let mut r = -10000.0;
-    for i in 0..(p[0] as i32).max(0) {
+    for i in 0..(p[0] as i32).clamp(0, 10_000) {
         let a = 2.0 * PI / p[0] * f64::from(i);
         let dx = x - radius * a.sin();
         let dz = z - radius * a.cos();
@@ -956,7 +957,7 @@ fn ridge(x: f64, y: f64, z: f64, p: &[f64]) -> f64 {
     let mut value = at(e) - off;
     let mut tot = 1.0;
     let (mut l, mut o) = (lambda, omega);
-    for _ in 2..=octaves {
+    for _ in 2..=octaves.min(10_000) {
         value += o * (at(e * l) - off);
         tot += o;
         l *= lambda;
@@ -986,7 +987,8 @@ fn ridged_mf(x: f64, y: f64, z: f64, p: &[f64]) -> f64 {
     let mut result = signal;
     let mut freq = 1.0;
     let mut i = 1;
-    while f64::from(i) < p[2] {
+    // At most 10^4 octaves (POV-Ray's i32 counter would loop for ever past 2^31).
+    while f64::from(i) < p[2].min(1e4) {
         freq *= p[1];
         v *= p[1];
         let weight = (signal * p[4]).clamp(0.0, 1.0);

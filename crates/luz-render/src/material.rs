@@ -232,6 +232,7 @@ pub fn constant_closures(world: &World) -> Vec<Option<[Closure; 2]>> {
                 && m.interior_texture.is_none()
                 && t.layers.is_empty()
                 && t.normal.is_none()
+                && t.pattern.is_none()
                 && matches!(t.pigment, Pigment::Solid(_));
             constant.then(|| {
                 let hit = Hit {

@@ -315,6 +315,9 @@ pub fn blend_textures<'a>(t: &'a luz_scene::Texture, p: Vec3, w: f64, out: &mut 
     if pp.pattern == Pattern::Average {
         // Each texture by its weight over their sum (single precision, as POV-Ray).
         let total: f32 = tp.entries.iter().map(|e| e.0 as f32).sum();
+        if total == 0.0 {
+            return;
+        }
         for (v, e) in &tp.entries {
             blend_textures(e, p, w * f64::from(*v as f32) / f64::from(total), out);
         }
@@ -486,6 +489,9 @@ fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
             total += w as f32;
         }
         let t = total as f64;
+        if t == 0.0 {
+            return Color::BLACK;
+        }
         return Color {
             rgb: sum.rgb / t,
             filter: sum.filter / t,

@@ -617,6 +617,8 @@ pub fn compile(def: &Def) -> Result<Program, String> {
             ..Program::default()
         },
         depth: 0,
+        next_local: def.params,
+        work: 0,
     };
     c.emit(&def.body, 0)?;
     Ok(c.p)
@@ -625,11 +627,18 @@ pub fn compile(def: &Def) -> Result<Program, String> {
 struct Compiler {
     p: Program,
     depth: usize,
+    /// The first local free for the next inlined call (a call's locals are
+    /// free again once its body is written).
+    next_local: usize,
+    /// Instructions written in all, folded ones included (bounds the time a
+    /// chain of functions calling each other several times takes).
+    work: usize,
 }
 
 impl Compiler {
     fn push(&mut self, op: Op) -> Result<(), String> {
-        if self.p.ops.len() >= MAX_OPS {
+        self.work += 1;
+        if self.p.ops.len() >= MAX_OPS || self.work >= 4 * MAX_OPS {
             return Err(format!(
                 "the function is too large once its calls are written out (over {MAX_OPS} steps)"
             ));
@@ -670,7 +679,15 @@ impl Compiler {
         let start = self.p.ops.len();
         match e {
             Expr::Const(c) => self.push(Op::Const(*c))?,
-            Expr::Param(i) => self.push(Op::Load(base + *i as u32))?,
+            Expr::Param(i) => {
+                // A parameter past the function's own reads 0 (the parser
+                // never makes one; a hand-built tree might).
+                if base as usize + *i >= self.next_local {
+                    self.push(Op::Const(0.0))?
+                } else {
+                    self.push(Op::Load(base + *i as u32))?
+                }
+            }
             Expr::Unary(u, a) => {
                 self.emit(a, base)?;
                 match self.constant_from(start) {
@@ -734,13 +751,15 @@ impl Compiler {
                 self.push(Op::Vector(i, *m))?;
             }
             Expr::Call(def, args) => {
-                let callee = self.p.locals as u32;
-                self.p.locals += def.params;
+                let callee = self.next_local as u32;
+                self.next_local += def.params;
+                self.p.locals = self.p.locals.max(self.next_local);
                 self.args(args, def.params, base)?;
                 for i in (0..def.params).rev() {
                     self.push(Op::Store(callee + i as u32))?;
                 }
                 self.emit(&def.body, callee)?;
+                self.next_local -= def.params;
             }
         }
         Ok(())
@@ -816,7 +835,8 @@ mod tests {
         // g(2, 1) * g(5, 1) = 0 * 3; g(7, 1) * g(4, 1) = 5 * 2
         assert_eq!(prog.eval(&[1.0, 2.0, 5.0], &NoHost), 0.0);
         assert_eq!(prog.eval(&[1.0, 7.0, 4.0], &NoHost), 10.0);
-        assert_eq!(prog.locals, 7);
+        // The second call reuses the first one's two locals.
+        assert_eq!(prog.locals, 5);
     }
 
     #[test]

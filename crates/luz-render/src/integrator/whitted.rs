@@ -1364,7 +1364,8 @@ impl<'a> Whitted<'a> {
                     return Vec3::ZERO;
                 }
             }
-            let (_, tp) = material.texture_at(q, time, false);
+            // A patterned texture's shadow: the texture with the largest share.
+            let (texture, tp) = material.texture_at(q, time, false);
             let interior = &material.interior;
             // POV-Ray's `ComputeShadowTexture`: faked caustics brighten light crossing
             // a surface near its normal, and light leaving an interior is faded by the
@@ -1375,7 +1376,7 @@ impl<'a> Whitted<'a> {
                 None
             };
             let mut f = Vec3::ONE;
-            for layer in texture_layers(&material.texture) {
+            for layer in texture_layers(texture) {
                 let c = eval_pigment(&layer.pigment, tp);
                 f = f.mul_elem(c.rgb * c.filter + Vec3::splat(c.transmit));
                 if let (Some(n), true) = (n, interior.caustics != 0.0) {

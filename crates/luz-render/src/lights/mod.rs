@@ -331,7 +331,9 @@ impl Emitter {
         }
         e.typical = sum / 16.0;
         let m = &world.materials[l.material as usize];
-        let solid = |t: &luz_scene::Texture| matches!(t.pigment, luz_scene::Pigment::Solid(_));
+        let solid = |t: &luz_scene::Texture| {
+            t.pattern.is_none() && matches!(t.pigment, luz_scene::Pigment::Solid(_))
+        };
         if l.triangle_materials.is_empty() && m.texture.layers.is_empty() && solid(&m.texture) {
             e.constant = Some(e.typical);
         }

@@ -436,6 +436,18 @@ fn deep_nesting_is_an_error_not_a_crash() {
                 "}".repeat(50_000)
             ),
         ),
+        (
+            "function_parens",
+            format!(
+                "#declare F = function {{ {}x{} }}\n",
+                "(".repeat(100_000),
+                ")".repeat(100_000)
+            ),
+        ),
+        (
+            "function_signs",
+            format!("#declare F = function {{ {}x }}\n", "-".repeat(100_000)),
+        ),
     ] {
         let scene = dir.join(format!("{name}.pov"));
         std::fs::write(&scene, text).unwrap();

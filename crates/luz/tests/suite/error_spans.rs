@@ -1188,6 +1188,13 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
     // function.rs: built-ins' argument counts, internal() numbers, calls without
     // arguments, members of vector functions.
     (
+        "function_uv_with_own_parameters",
+        "#declare F = function(a) { a + v }\n",
+        "undeclared identifier `v` in a function",
+        1,
+        32,
+    ),
+    (
         "function_builtin_count",
         "#declare F = function { sin(x, y) }\n",
         "`sin` takes 1 arguments, not 2",
