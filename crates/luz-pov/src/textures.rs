@@ -345,6 +345,17 @@ impl Parser {
                         if let (Pigment::Pattern(o), Pigment::Pattern(n)) = (&old, &mut pig) {
                             Arc::make_mut(n).transform = o.transform;
                         }
+                        if matches!(&pig, Pigment::Pattern(n) if matches!(n.pattern, Pattern::Unsupported(_)))
+                        {
+                            // A pattern luz does not evaluate (its own block may
+                            // follow): the first texture stands for all.
+                            self.warn_once(sp, format!("patterned textures (`texture {{ {k} ... }}`) are not rendered yet: luz uses the first texture"));
+                            let mut tex = entries
+                                .first()
+                                .map_or_else(|| self.default_texture(), |e| e.1.clone());
+                            self.skip_texture_pattern(&mut tex)?;
+                            return Ok(tex);
+                        }
                         continue;
                     }
                     return Err(self.unknown_in(sp, &k, "patterned texture"));
