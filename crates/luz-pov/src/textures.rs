@@ -40,6 +40,7 @@ pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
     fn pigment(p: &mut Pigment, g: u8) {
         if let Pigment::Pattern(pp) = p {
             let needs = pp.noise_generator == 0
+                || matches!(pp.pattern, Pattern::PigmentPattern(_))
                 || match &pp.blend {
                     Blend::PigmentMap(_) | Blend::List(_) => true,
                     Blend::ColorMap(_) => false,
@@ -51,6 +52,9 @@ pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
             if pp.noise_generator == 0 {
                 pp.noise_generator = g;
             }
+            if let Pattern::PigmentPattern(inner) = &mut pp.pattern {
+                pigment(Arc::make_mut(&mut inner.0), g);
+            }
             match &mut pp.blend {
                 Blend::PigmentMap(m) => m.iter_mut().for_each(|(_, p)| pigment(p, g)),
                 Blend::List(l) => l.iter_mut().for_each(|p| pigment(p, g)),
@@ -59,6 +63,13 @@ pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
         }
     }
     fn texture(t: &mut Texture, g: u8) {
+        if let Some(tp) = &mut t.pattern {
+            let tp = Arc::make_mut(tp);
+            if tp.pattern.noise_generator == 0 {
+                tp.pattern.noise_generator = g;
+            }
+            tp.entries.iter_mut().for_each(|(_, e)| texture(e, g));
+        }
         pigment(&mut t.pigment, g);
         if let Some(n) = &mut t.normal {
             if n.pattern.noise_generator == 0 {

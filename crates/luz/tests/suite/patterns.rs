@@ -72,3 +72,20 @@ fn patterned_textures_match_povray() {
     let f = flip_against_povray(&povray, &dir, "textures", body);
     assert!(f <= 0.02, "mean FLIP {f}");
 }
+
+/// `global_settings { noise_generator }` reaches the patterns of patterned
+/// textures and of `pigment_pattern` too (measured 0.0000).
+#[test]
+fn the_scenes_noise_generator_reaches_every_pattern() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("patterns-noise-generator");
+    let body = "global_settings { noise_generator 1 }\n\
+        camera { location <0, 0, -4> look_at 0 }\n\
+        light_source { <-5, 10, -8> rgb 1 }\n\
+        sphere { <-1.1, 0, 0>, 1 texture { bozo texture_map { [0 pigment { rgb <1, 0, 0> }] [1 pigment { granite scale 0.3 }] } scale 0.3 } }\n\
+        sphere { <1.1, 0, 0>, 1 pigment { pigment_pattern { bozo scale 0.2 color_map { [0 rgb 0] [1 rgb 1] } } color_map { [0 rgb <0, 0, 1>] [1 rgb 1] } } }\n";
+    let f = flip_against_povray(&povray, &dir, "noise_generator", body);
+    assert!(f <= 0.01, "mean FLIP {f}");
+}
