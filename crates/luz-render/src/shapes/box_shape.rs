@@ -19,6 +19,41 @@ pub(super) struct Cuboid<'a> {
     pub(super) max: &'a Vec3,
 }
 
+/// Where `ray` enters and leaves the box from `min` to `max` (the whole line,
+/// behind the origin too), with the faces it crosses there (0–5: -x, +x, -y,
+/// +y, -z, +z); `None` when it misses.
+pub(super) fn slab_span(ray: &Ray, min: Vec3, max: Vec3) -> Option<(f64, f64, u32, u32)> {
+    let inv = Vec3::ONE.div_elem(ray.direction);
+    let mut t0 = f64::NEG_INFINITY;
+    let mut t1 = f64::INFINITY;
+    let mut f0 = 0u32;
+    let mut f1 = 0u32;
+    for a in 0..3 {
+        if ray.direction[a] == 0.0 {
+            if ray.origin[a] < min[a] || ray.origin[a] > max[a] {
+                return None;
+            }
+            continue;
+        }
+        let mut ta = (min[a] - ray.origin[a]) * inv[a];
+        let mut tb = (max[a] - ray.origin[a]) * inv[a];
+        let (mut fa, mut fb) = (a as u32 * 2, a as u32 * 2 + 1);
+        if ta > tb {
+            std::mem::swap(&mut ta, &mut tb);
+            std::mem::swap(&mut fa, &mut fb);
+        }
+        if ta > t0 {
+            t0 = ta;
+            f0 = fa;
+        }
+        if tb < t1 {
+            t1 = tb;
+            f1 = fb;
+        }
+    }
+    (t0 <= t1).then_some((t0, t1, f0, f1))
+}
+
 impl Surface for Cuboid<'_> {
     fn bounds(&self) -> Bounds3 {
         let Cuboid { min, max } = *self;
@@ -27,37 +62,9 @@ impl Surface for Cuboid<'_> {
 
     fn all_hits(&self, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink) {
         let Cuboid { min, max } = *self;
-        let inv = Vec3::ONE.div_elem(ray.direction);
-        let mut t0 = f64::NEG_INFINITY;
-        let mut t1 = f64::INFINITY;
-        let mut f0 = 0u32;
-        let mut f1 = 0u32;
-        for a in 0..3 {
-            if ray.direction[a] == 0.0 {
-                if ray.origin[a] < min[a] || ray.origin[a] > max[a] {
-                    return;
-                }
-                continue;
-            }
-            let mut ta = (min[a] - ray.origin[a]) * inv[a];
-            let mut tb = (max[a] - ray.origin[a]) * inv[a];
-            let (mut fa, mut fb) = (a as u32 * 2, a as u32 * 2 + 1);
-            if ta > tb {
-                std::mem::swap(&mut ta, &mut tb);
-                std::mem::swap(&mut fa, &mut fb);
-            }
-            if ta > t0 {
-                t0 = ta;
-                f0 = fa;
-            }
-            if tb < t1 {
-                t1 = tb;
-                f1 = fb;
-            }
-        }
-        if t0 > t1 {
+        let Some((t0, t1, f0, f1)) = slab_span(ray, *min, *max) else {
             return;
-        }
+        };
         push_if(hits, t0, t_min, t_max, f0);
         push_if(hits, t1, t_min, t_max, f1);
     }

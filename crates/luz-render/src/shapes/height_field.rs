@@ -123,24 +123,9 @@ impl HeightFieldGeometry {
 
     /// The box along the grid-space ray `o + t d`.
     fn box_span(&self, o: Vec3, d: Vec3) -> Option<(f64, f64)> {
-        let lo = [0.0, self.bottom, 0.0];
-        let hi = [self.nx as f64, self.top, self.nz as f64];
-        let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
-        for a in 0..3 {
-            if d[a] == 0.0 {
-                if o[a] < lo[a] || o[a] > hi[a] {
-                    return None;
-                }
-                continue;
-            }
-            let (mut n, mut f) = ((lo[a] - o[a]) / d[a], (hi[a] - o[a]) / d[a]);
-            if n > f {
-                std::mem::swap(&mut n, &mut f);
-            }
-            t0 = t0.max(n);
-            t1 = t1.min(f);
-        }
-        (t0 <= t1).then_some((t0, t1))
+        let lo = Vec3::new(0.0, self.bottom, 0.0);
+        let hi = Vec3::new(self.nx as f64, self.top, self.nz as f64);
+        super::box_shape::slab_span(&Ray::new(o, d), lo, hi).map(|s| (s.0, s.1))
     }
 
     /// Each hit in `(t_min, t_max)` (nearest first), to `hits`; only the

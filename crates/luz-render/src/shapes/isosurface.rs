@@ -123,32 +123,7 @@ impl IsosurfaceGeometry {
     fn container_span(&self, ray: &Ray) -> Option<(f64, f64, u32, u32)> {
         match self.data.container {
             Container::Box { min, max } => {
-                let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
-                let (mut s0, mut s1) = (0u32, 0u32);
-                for a in 0..3 {
-                    let (o, d, lo, hi) = (ray.origin[a], ray.direction[a], min[a], max[a]);
-                    if d.abs() < 1e-300 {
-                        if o < lo || o > hi {
-                            return None;
-                        }
-                        continue;
-                    }
-                    let (mut n, mut f) = ((lo - o) / d, (hi - o) / d);
-                    let (mut sn, mut sf) = (2 * a as u32, 2 * a as u32 + 1);
-                    if n > f {
-                        std::mem::swap(&mut n, &mut f);
-                        std::mem::swap(&mut sn, &mut sf);
-                    }
-                    if n > t0 {
-                        t0 = n;
-                        s0 = sn;
-                    }
-                    if f < t1 {
-                        t1 = f;
-                        s1 = sf;
-                    }
-                }
-                (t0 <= t1 && t1 > 0.0).then_some((t0, t1, s0, s1))
+                super::box_shape::slab_span(ray, min, max).filter(|s| s.1 > 0.0)
             }
             Container::Sphere { center, radius } => {
                 let oc = ray.origin - center;
