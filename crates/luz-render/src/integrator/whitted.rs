@@ -773,18 +773,29 @@ impl<'a> Whitted<'a> {
         stats: &mut RayStats,
         info: &mut PathInfo,
     ) -> Vec3 {
+        // The point and the surface's normal, once for all the textures.
         let p = ray.at(hit.t);
-        let from_inside = self.world.normal(hit, p).dot(ray.direction) > 0.0;
+        let n = self.world.normal(hit, p);
+        let from_inside = n.dot(ray.direction) > 0.0;
         let material = self.world.material(hit);
         let (textures, tp) = material.textures_at(p, hit.time, from_inside);
-        if let [(_, texture)] = textures[..] {
-            return self
-                .shade_texture(ray, hit, level, weight, interiors, stats, info, texture, tp);
+        // An average whose weights are all 0 shows nothing (black).
+        let Some(&(_, first)) = textures.first() else {
+            return Vec3::ZERO;
+        };
+        let at = Shading {
+            p,
+            n,
+            texture: first,
+            tp,
+        };
+        if textures.len() == 1 {
+            return self.shade_texture(ray, hit, level, weight, interiors, stats, info, at);
         }
         let mut c = Vec3::ZERO;
         for &(w, texture) in &textures {
-            c += self.shade_texture(ray, hit, level, weight, interiors, stats, info, texture, tp)
-                * w;
+            let at = Shading { texture, ..at };
+            c += self.shade_texture(ray, hit, level, weight, interiors, stats, info, at) * w;
         }
         c
     }
@@ -800,13 +811,16 @@ impl<'a> Whitted<'a> {
         interiors: &Interiors,
         stats: &mut RayStats,
         info: &mut PathInfo,
-        texture: &luz_scene::Texture,
-        tp: Vec3,
+        at: Shading<'_>,
     ) -> Vec3 {
         let settings = &self.scene.settings;
         let d = ray.direction;
-        let p = ray.at(hit.t);
-        let mut n = self.world.normal(hit, p);
+        let Shading {
+            p,
+            mut n,
+            texture,
+            tp,
+        } = at;
         let from_inside = n.dot(d) > 0.0;
         if from_inside {
             n = -n;
@@ -1869,4 +1883,14 @@ mod fog_tests {
 fn ray_key(ray: &Ray) -> [u64; 7] {
     let (o, d) = (ray.origin, ray.direction);
     [o.x, o.y, o.z, d.x, d.y, d.z, ray.time].map(f64::to_bits)
+}
+
+/// What [`Whitted::shade`] hands each texture it shades: the hit point, the
+/// surface's (unflipped) normal there, the plain texture and its texture-space point.
+#[derive(Clone, Copy)]
+struct Shading<'a> {
+    p: Vec3,
+    n: Vec3,
+    texture: &'a luz_scene::Texture,
+    tp: Vec3,
 }
