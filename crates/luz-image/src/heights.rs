@@ -49,17 +49,7 @@ pub fn read_height_image(
     path: &Path,
     format: Option<TextureFormat>,
 ) -> Result<HeightImage, ImageError> {
-    let format = format
-        .or_else(|| TextureFormat::from_path(path))
-        .ok_or_else(|| {
-            ImageError::unsupported(
-                "image",
-                format!(
-                    "cannot tell the format of {} from its name (give png, gif, tga, ppm, pgm, jpeg, hdr or exr)",
-                    path.display()
-                ),
-            )
-        })?;
+    let format = TextureFormat::resolve(format, path)?;
     let image = match format {
         TextureFormat::Png => png_heights(path)?,
         TextureFormat::Gif => gif_heights(path)?,
@@ -205,18 +195,7 @@ fn gif_heights(path: &Path) -> Result<HeightImage, ImageError> {
 }
 
 fn crate_heights(path: &Path, format: TextureFormat) -> Result<HeightImage, ImageError> {
-    let (f, name) = match format {
-        TextureFormat::Hdr => (image::ImageFormat::Hdr, "Radiance HDR"),
-        TextureFormat::Jpeg => (image::ImageFormat::Jpeg, "JPEG"),
-        TextureFormat::Bmp => (image::ImageFormat::Bmp, "BMP"),
-        _ => (image::ImageFormat::Tga, "TGA"),
-    };
-    let file = std::fs::File::open(path).map_err(|e| ImageError::io(path, e))?;
-    let reader = image::ImageReader::with_format(std::io::BufReader::new(file), f);
-    let decoded = reader.decode().map_err(|e| match e {
-        image::ImageError::IoError(source) => ImageError::io(path, source),
-        other => ImageError::malformed(name, format!("{}: {other}", path.display())),
-    })?;
+    let decoded = crate::texture_io::decode_with_image_crate(path, format)?;
     let (w, h) = (decoded.width() as usize, decoded.height() as usize);
     use image::DynamicImage as D;
     let heights: Vec<u16> = match &decoded {

@@ -65,6 +65,22 @@ impl TextureFormat {
         })
     }
 
+    /// `format` when given, else the one `path`'s name says.
+    pub fn resolve(
+        format: Option<TextureFormat>,
+        path: &Path,
+    ) -> Result<TextureFormat, ImageError> {
+        format.or_else(|| TextureFormat::from_path(path)).ok_or_else(|| {
+            ImageError::unsupported(
+                "image",
+                format!(
+                    "cannot tell the format of {} from its name (give png, exr, hdr, jpeg, gif, tga, bmp or ppm)",
+                    path.display()
+                ),
+            )
+        })
+    }
+
     /// True for formats that store linear radiance (no gamma to undo).
     pub fn is_linear(self) -> bool {
         matches!(self, TextureFormat::Exr | TextureFormat::Hdr)
@@ -131,17 +147,7 @@ pub fn read_texture_image(
     path: &Path,
     format: Option<TextureFormat>,
 ) -> Result<TextureImage, ImageError> {
-    let format = format
-        .or_else(|| TextureFormat::from_path(path))
-        .ok_or_else(|| {
-            ImageError::unsupported(
-                "image",
-                format!(
-                    "cannot tell the format of {} from its name (give png, exr, hdr, jpeg, gif, tga, bmp or ppm)",
-                    path.display()
-                ),
-            )
-        })?;
+    let format = TextureFormat::resolve(format, path)?;
     let image = match format {
         TextureFormat::Png => {
             let i = crate::png_io::read_png_rgba8(path)?;
@@ -203,6 +209,26 @@ pub fn read_texture_image(
 }
 
 fn read_with_image_crate(path: &Path, format: TextureFormat) -> Result<TextureImage, ImageError> {
+    let decoded = decode_with_image_crate(path, format)?;
+    let has_alpha = decoded.color().has_alpha();
+    let rgba = decoded.into_rgba32f();
+    let (width, height) = (rgba.width() as usize, rgba.height() as usize);
+    let pixels = rgba.pixels().map(|p| p.0).collect();
+    Ok(TextureImage {
+        width,
+        height,
+        pixels,
+        linear: format.is_linear(),
+        has_alpha,
+    })
+}
+
+/// `path` decoded by the `image` crate as `format` (HDR, JPEG, GIF, BMP, TGA),
+/// within the pixel limit of this thread's reader.
+pub(crate) fn decode_with_image_crate(
+    path: &Path,
+    format: TextureFormat,
+) -> Result<image::DynamicImage, ImageError> {
     let (f, name) = match format {
         TextureFormat::Hdr => (image::ImageFormat::Hdr, "Radiance HDR"),
         TextureFormat::Jpeg => (image::ImageFormat::Jpeg, "JPEG"),
@@ -215,21 +241,10 @@ fn read_with_image_crate(path: &Path, format: TextureFormat) -> Result<TextureIm
     let mut limits = image::Limits::default();
     limits.max_alloc = Some(PIXEL_LIMIT.with(|l| l.get()) * 16);
     reader.limits(limits);
-    let decoded = reader.decode().map_err(|e| match e {
+    reader.decode().map_err(|e| match e {
         image::ImageError::IoError(source) => ImageError::io(path, source),
         image::ImageError::Unsupported(u) => ImageError::unsupported(name, u.to_string()),
         other => ImageError::malformed(name, format!("{}: {other}", path.display())),
-    })?;
-    let has_alpha = decoded.color().has_alpha();
-    let rgba = decoded.into_rgba32f();
-    let (width, height) = (rgba.width() as usize, rgba.height() as usize);
-    let pixels = rgba.pixels().map(|p| p.0).collect();
-    Ok(TextureImage {
-        width,
-        height,
-        pixels,
-        linear: format.is_linear(),
-        has_alpha,
     })
 }
 
