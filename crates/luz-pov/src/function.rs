@@ -38,16 +38,9 @@ pub enum Function {
     Vector(Source),
 }
 
-/// Built-ins other than the one- and two-argument operations of `func`, with
-/// their argument counts (0: any).
-const OTHER_BUILTINS: &[(&str, usize)] = &[
-    ("min", 0),
-    ("max", 0),
-    ("select", 0),
-    ("internal", 1),
-    ("prod", 0),
-    ("sum", 0),
-];
+/// Built-ins that are not one of `func`'s one- and two-argument operations
+/// (`fexpr_builtin` checks each one's arguments).
+const OTHER_BUILTINS: &[&str] = &["select", "internal", "prod", "sum"];
 
 impl Function {
     /// The float program (for patterns and isosurfaces), if a float function.
@@ -462,7 +455,7 @@ impl Parser {
                 }
                 let builtin = Unary::named(n).is_some()
                     || Binary::named(n).is_some()
-                    || OTHER_BUILTINS.iter().any(|(b, _)| b == &&**n);
+                    || OTHER_BUILTINS.contains(&&**n);
                 if builtin && self.peek_is("(")? {
                     return self.fexpr_builtin(n, t.span);
                 }

@@ -407,12 +407,7 @@ impl Parser {
             match &t.kind {
                 TokenKind::Punct("}") => break,
                 TokenKind::Punct("[") => {
-                    let v = if average && !self.starts_float()? {
-                        1.0
-                    } else {
-                        self.parse_float()?
-                    };
-                    self.eat(",")?;
+                    let v = self.map_entry_value(average)?;
                     let mut tex = self.default_texture();
                     let mut first = true;
                     loop {
@@ -1366,6 +1361,19 @@ impl Parser {
         Ok(out)
     }
 
+    /// A map entry's value after its `[` and the comma after it: for an
+    /// `average`, a weight that may be left out (1) where the entry does not
+    /// start with a number, as POV-Ray allows.
+    fn map_entry_value(&mut self, average: bool) -> PResult<f64> {
+        let v = if average && !self.starts_float()? {
+            1.0
+        } else {
+            self.parse_float()?
+        };
+        self.eat(",")?;
+        Ok(v)
+    }
+
     /// `pigment_map { ... }` (keyword taken); an `average` pattern's entries may
     /// leave out their weight (1).
     fn parse_pigment_map(&mut self, _span: Span, average: bool) -> PResult<Vec<(f64, Pigment)>> {
@@ -1376,12 +1384,7 @@ impl Parser {
             match &t.kind {
                 TokenKind::Punct("}") => break,
                 TokenKind::Punct("[") => {
-                    let a = if average && !self.starts_float()? {
-                        1.0
-                    } else {
-                        self.parse_float()?
-                    };
-                    self.eat(",")?;
+                    let a = self.map_entry_value(average)?;
                     // An entry holds a `pigment { }` or a pigment's body (POV-Ray's
                     // `[value PIGMENT_BODY]`).
                     let p = if self.eat_keyword("pigment")? {
