@@ -74,6 +74,50 @@ fn values(text: &str) -> Vec<(String, f64)> {
         .collect()
 }
 
+/// The `#debug` text POV-Ray and luz print for `scene`, written to `dir/name`
+/// and parsed by each at 8 × 8 with the include folder, if any.
+fn debug_texts(
+    povray: &std::path::Path,
+    dir: &std::path::Path,
+    name: &str,
+    scene: &str,
+    includes: Option<&std::path::Path>,
+) -> (String, String) {
+    let path = dir.join(name);
+    std::fs::write(&path, scene).unwrap();
+    let mut args = vec![
+        format!("+I{name}"),
+        "-O/dev/null".into(),
+        "+W8".into(),
+        "+H8".into(),
+        "-D".into(),
+    ];
+    args.extend(includes.map(|i| format!("+L{}", i.display())));
+    let o = std::process::Command::new(povray)
+        .current_dir(dir)
+        .args(&args)
+        .output()
+        .expect("povray runs");
+    let pov = String::from_utf8_lossy(&o.stderr).into_owned();
+    let out = dir.join("debug.png");
+    let mut luz_args = vec![
+        "render",
+        path.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--output",
+        out.to_str().unwrap(),
+    ];
+    if let Some(i) = includes {
+        luz_args.extend(["--include-path", i.to_str().unwrap()]);
+    }
+    let o = run(&luz_args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    (pov, stderr(&o))
+}
+
 #[test]
 fn function_values_match_povray() {
     let (Some(povray), Some(includes)) = (povray_binary(), povray_includes()) else {
@@ -87,37 +131,10 @@ fn function_values_match_povray() {
         ));
     }
     scene.push_str("camera { location -5*z look_at 0 }\nsphere { 0, 1 pigment { rgb 1 } }\n");
-    let path = dir.join("values.pov");
-    std::fs::write(&path, scene).unwrap();
-    let o = std::process::Command::new(&povray)
-        .current_dir(&dir)
-        .args([
-            "+Ivalues.pov",
-            "-O/dev/null",
-            "+W8",
-            "+H8",
-            "-D",
-            &format!("+L{}", includes.display()),
-        ])
-        .output()
-        .expect("povray runs");
-    let pov = values(&String::from_utf8_lossy(&o.stderr));
+    let (pov_text, luz_text) = debug_texts(&povray, &dir, "values.pov", &scene, Some(&includes));
+    let pov = values(&pov_text);
     assert_eq!(pov.len(), VALUES.len(), "POV-Ray printed {pov:?}");
-    let out = dir.join("values.png");
-    let o = run(&[
-        "render",
-        path.to_str().unwrap(),
-        "--width",
-        "8",
-        "--height",
-        "8",
-        "--output",
-        out.to_str().unwrap(),
-        "--include-path",
-        includes.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let luz = values(&stderr(&o));
+    let luz = values(&luz_text);
     assert_eq!(luz.len(), VALUES.len(), "luz printed {luz:?}");
     let wrong: Vec<String> = pov
         .iter()
@@ -177,12 +194,7 @@ fn rand_matches_povray() {
         ));
     }
     scene.push_str("camera { location -5*z look_at 0 }\nsphere { 0, 1 }\n");
-    std::fs::write(dir.join("rand.pov"), &scene).unwrap();
-    let o = std::process::Command::new(&povray)
-        .current_dir(&dir)
-        .args(["+Irand.pov", "-O/dev/null", "+W8", "+H8", "-D"])
-        .output()
-        .expect("povray runs");
+    let (pov_text, luz_text) = debug_texts(&povray, &dir, "rand.pov", &scene, None);
     let nums = |text: &str| -> Vec<f64> {
         text.lines()
             .filter_map(|l| {
@@ -196,21 +208,9 @@ fn rand_matches_povray() {
             })
             .collect()
     };
-    let pov = nums(&String::from_utf8_lossy(&o.stderr));
+    let pov = nums(&pov_text);
     assert_eq!(pov.len(), 8, "POV-Ray printed {pov:?}");
-    let out = dir.join("rand.png");
-    let o = run(&[
-        "render",
-        dir.join("rand.pov").to_str().unwrap(),
-        "--width",
-        "8",
-        "--height",
-        "8",
-        "--output",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let luz = nums(&stderr(&o));
+    let luz = nums(&luz_text);
     assert_eq!(luz.len(), 8, "luz printed {luz:?}");
     for (a, b) in pov.iter().zip(&luz) {
         assert!((a - b).abs() < 1e-11, "POV-Ray {a}, luz {b}");
