@@ -185,6 +185,21 @@ fn shape_keyword(k: &str) -> bool {
     )
 }
 
+/// An interior given to `object` after some of its transforms: its media's
+/// density is not moved by them (as a texture given after a transform is
+/// not), so it is taken into the object's space as it stands.
+fn place_interior(interior: &mut Interior, object: &Object) {
+    let rest = object.rest_transform();
+    if rest.is_identity() || interior.media.is_empty() {
+        return;
+    }
+    let to_object = rest.inverted();
+    let media = Arc::make_mut(&mut interior.media);
+    for m in media {
+        m.transform = m.transform.then(&to_object);
+    }
+}
+
 /// Objects luz parses but does not render yet.
 pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
     matches!(
@@ -513,7 +528,8 @@ impl Parser {
                     self.parse_object_texture(obj)?;
                 }
                 "interior" => {
-                    let i = self.parse_interior(t.span)?;
+                    let mut i = self.parse_interior(t.span)?;
+                    place_interior(&mut i, &obj.object);
                     obj.object.interior = Some(i);
                 }
                 "clipped_by" | "bounded_by" => {
@@ -1892,7 +1908,8 @@ impl Parser {
             }
             "material" => {
                 let (tx, interior) = self.parse_material(t.span)?;
-                if let Some(i) = interior {
+                if let Some(mut i) = interior {
+                    place_interior(&mut i, &obj.object);
                     obj.object.interior = Some(i);
                 }
                 let Some(mut tx) = tx else { return Ok(()) };

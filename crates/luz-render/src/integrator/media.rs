@@ -566,9 +566,16 @@ fn refine(
 }
 
 /// The transmittance of the media over `[0, length]` of a shadow ray from
-/// `origin` along `dir`: `exp(−σt · length)` for constant media, the optical
-/// depth sampled at method 3's points for patterned ones.
+/// `origin` along `dir`: `exp(−σt · length)` for constant media; for
+/// patterned ones, the optical depth sampled as POV-Ray samples a shadow
+/// ray's media. Its `intervals` equal pieces each take, by method 3 in
+/// POV-Ray 3.7's form, `N = ⌊samples/2⌋ + 1` sub-intervals of `1/(N+1)` from
+/// the piece's start, each the mean of its two ends and its midpoint (the
+/// adaptive refinement never splits on a shadow ray: it gathers no light to
+/// compare); by methods 1 and 2, `samples` points; in POV-Ray 3.8's form, the
+/// midpoints of `⌈samples/2⌉` equal sub-intervals.
 pub(crate) fn transmittance(
+    form: Method3,
     list: &[MediaRef],
     origin: Vec3,
     dir: Vec3,
@@ -589,13 +596,46 @@ pub(crate) fn transmittance(
                 a
             }
         });
-        let count = (lead.samples_min as usize).div_ceil(2).max(1) * lead.intervals.max(1) as usize;
+        let pieces = (lead.intervals.max(1) as usize).min(10_000);
+        let samples = lead.samples_min.max(1) as usize;
+        let ds = length / pieces as f64;
+        // σt at fraction `f` of piece `k`.
+        let at = |k: usize, f: f64| {
+            coefficients(list, origin + dir * ((k as f64 + f) * ds), time).extinction
+        };
         let mut sum = Vec3::ZERO;
-        for j in 0..count {
-            let t = (j as f64 + 0.5) / count as f64 * length;
-            sum += coefficients(list, origin + dir * t, time).extinction;
+        for k in 0..pieces {
+            sum += match (lead.method, form) {
+                (1 | 2, _) => {
+                    let mut s = Vec3::ZERO;
+                    for j in 0..samples {
+                        s += at(k, (j as f64 + 0.5) / samples as f64);
+                    }
+                    s / samples as f64
+                }
+                (_, Method3::Pov37) => {
+                    let n = (samples / 2 + 1).max(2);
+                    let dd = 1.0 / (n as f64 + 1.0);
+                    let mut s = Vec3::ZERO;
+                    let mut a = at(k, 0.0);
+                    for j in 1..=n {
+                        let b = at(k, j as f64 * dd);
+                        s += (a + at(k, (j as f64 - 0.5) * dd) + b) / 3.0;
+                        a = b;
+                    }
+                    s / n as f64
+                }
+                (_, Method3::Exact) => {
+                    let n = samples.div_ceil(2).max(1);
+                    let mut s = Vec3::ZERO;
+                    for j in 0..n {
+                        s += at(k, (j as f64 + 0.5) / n as f64);
+                    }
+                    s / n as f64
+                }
+            };
         }
-        sum * (length / count as f64)
+        sum * ds
     };
     od.map(|v| (-v).exp())
 }
@@ -638,7 +678,7 @@ mod tests {
                 t.x
             );
             assert_eq!(light, Vec3::ZERO);
-            let s = transmittance(&list, Vec3::ZERO, Vec3::X, d, 0.0);
+            let s = transmittance(Method3::Exact, &list, Vec3::ZERO, Vec3::X, d, 0.0);
             assert!((s.x - want).abs() / want < 0.005, "shadow, d {d}: {}", s.x);
         }
     }

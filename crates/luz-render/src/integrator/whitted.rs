@@ -631,6 +631,11 @@ impl<'a> Whitted<'a> {
         c
     }
 
+    /// How method 3 weights its samples in this scene (by its `#version`).
+    fn media_form(&self) -> super::media::Method3 {
+        super::media::Method3::for_version(self.scene.settings.language_version)
+    }
+
     /// A light's colour `lc` after the atmosphere's media and the fog between
     /// `p` and the light, for lights with `media_attenuation on` (POV-Ray dims
     /// no other).
@@ -650,6 +655,7 @@ impl<'a> Whitted<'a> {
         let mut lc = lc;
         if !self.scene.media.is_empty() {
             lc = lc.mul_elem(super::media::transmittance(
+                self.media_form(),
                 &self.media.atmosphere,
                 p,
                 ldir,
@@ -703,7 +709,7 @@ impl<'a> Whitted<'a> {
             };
             (col != Vec3::ZERO).then_some((ldir, col))
         };
-        let form = super::media::Method3::for_version(self.scene.settings.language_version);
+        let form = self.media_form();
         let (light, through) =
             super::media::integrate(form, list, ray, t, &spans, info, &mut light_at);
         c.mul_elem(through) + light
@@ -1365,7 +1371,12 @@ impl<'a> Whitted<'a> {
                 let (hollow, list) = self.media.media_of(int);
                 if hollow && !list.is_empty() {
                     lc = lc.mul_elem(super::media::transmittance(
-                        &list, origin, ldir, hit.t, time,
+                        self.media_form(),
+                        &list,
+                        origin,
+                        ldir,
+                        hit.t,
+                        time,
                     ));
                 }
                 int.cross(material);

@@ -261,6 +261,45 @@ fn povrays_media_scenes_match_povray() {
     );
 }
 
+/// Patterned media as POV-Ray 3.7 samples them, against POV-Ray in the same
+/// run: a scattering cloud layer whose light is dimmed by the cloud on its way
+/// in (a shadow ray's media sampled at method 3's points, POV-Ray's
+/// `mediasky.pov` in small; measured 0.0000, 0.273 with the shadow ray's depth
+/// taken at midpoints), and an emitting medium given after its object's
+/// transforms, which do not move its density (0.0000; 0.027 when they did).
+#[test]
+fn patterned_media_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("patterned-media-povray");
+    let cases = [
+        (
+            "cloud_layer",
+            "camera { location <-5, 1, -25> look_at <0, 1000, 0> angle 90 }\n\
+             light_source { vrotate(z, <-12, 8, 0>) * 1000000, rgb 2 }\n\
+             box { <-50000, 1000, -50000>, <50000, 1300, 50000> hollow pigment { rgbf 1 }\n\
+               interior { media { method 3 aa_threshold 0.1 aa_level 3 samples 4 intervals 1\n\
+                 scattering { 2, rgb 0.0075 extinction 1 }\n\
+                 density { wrinkles scale <5, 2, 2> * 200 warp { turbulence 2 }\n\
+                   color_map { [0 rgb 1] [0.5 rgb 0.85] [0.55 rgb 0.035] [1 rgb 0.035] } } } } }\n",
+        ),
+        (
+            "interior_after_transforms",
+            "camera { location <0, 1, -6> look_at <0, 1, 0> }\n\
+             light_source { <4, 12, -3> rgb 2 }\n\
+             plane { y, 0 pigment { rgb 0.6 } }\n\
+             sphere { 0, 1.2 hollow pigment { rgbt 1 } scale <1.5, 1, 1> translate <0.4, 1.1, 0>\n\
+               interior { media { samples 6 emission rgb <1, 0.6, 0.3>\n\
+                 density { granite scale 0.5 color_map { [0 rgb 0] [0.6 rgb 0] [0.7 rgb 1] [1 rgb 1] } } } } }\n",
+        ),
+    ];
+    for (name, body) in cases {
+        let f = flip_against_povray(&povray, &dir, name, body);
+        assert!(f <= 0.01, "{name}: mean FLIP {f:.4}");
+    }
+}
+
 /// POV-Ray's photon sample scenes whose objects luz has, rendered by POV-Ray
 /// in the same run (320 × 240, no antialiasing): mean FLIP ≤ 0.06 (measured
 /// phot_met_glass 0.008, glasses/glass 0.040).
