@@ -20,9 +20,11 @@ use std::sync::OnceLock;
 use luz_math::Vec3;
 
 struct Tables {
-    hash: Vec<u16>,
+    /// The shuffle of 0..4096, twice (fixed sizes, so that masked indices need
+    /// no bounds checks in the hot loops).
+    hash: [u16; 8192],
     /// 267 values, each followed by its half (534 slots).
-    r: Vec<f64>,
+    r: [f64; 534],
 }
 
 fn tables() -> &'static Tables {
@@ -35,9 +37,10 @@ fn tables() -> &'static Tables {
             let j = (((state >> 16) & 0x7FFF) % 4096) as usize;
             hash.swap(i, j);
         }
-        let copy = hash.clone();
-        hash.extend_from_slice(&copy);
-        let mut r = Vec::with_capacity(534);
+        let mut twice = [0u16; 8192];
+        twice[..4096].copy_from_slice(&hash);
+        twice[4096..].copy_from_slice(&hash);
+        let mut r = [0.0; 534];
         for i in 0..267 {
             let v = i as f64 * 0.12345;
             let mut crc: u16 = 0;
@@ -56,10 +59,10 @@ fn tables() -> &'static Tables {
             let x = f64::from(crc) * (2.0 / 65535.0) - 1.0;
             // Six significant digits, as the table was printed.
             let x: f64 = format!("{x:.5e}").parse().unwrap_or(x);
-            r.push(x);
-            r.push(x * 0.5);
+            r[2 * i] = x;
+            r[2 * i + 1] = x * 0.5;
         }
-        Tables { hash, r }
+        Tables { hash: twice, r }
     })
 }
 
@@ -238,7 +241,7 @@ fn scurve(f: f64) -> f64 {
 type Corners = ([(f64, f64, f64); 8], [f64; 8], [usize; 8]);
 
 /// The cell around `p` and its 8 corners.
-#[inline]
+#[inline(always)]
 fn corners(p: Vec3) -> Corners {
     let t = tables();
     let h = &t.hash;
@@ -252,8 +255,9 @@ fn corners(p: Vec3) -> Corners {
     let mut m = [0usize; 8];
     for (k, ((dk, wk), mk)) in d.iter_mut().zip(&mut w).zip(&mut m).enumerate() {
         let (i, j, l) = (k & 1, (k >> 1) & 1, (k >> 2) & 1);
-        let hxy = h[usize::from(h[ix + i]) ^ (iy + j)];
-        *mk = (usize::from(h[usize::from(hxy) ^ (iz + l)]) & 0xFF) * 2;
+        // Every index is below 8192 (the masks only say so to the compiler).
+        let hxy = h[(usize::from(h[(ix + i) & 0x1FFF]) ^ (iy + j)) & 0x1FFF];
+        *mk = (usize::from(h[(usize::from(hxy) ^ (iz + l)) & 0x1FFF]) & 0xFF) * 2;
         *dk = (fx - i as f64, fy - j as f64, fz - l as f64);
         *wk = if i == 1 { sx } else { cx }
             * if j == 1 { sy } else { cy }
@@ -269,8 +273,7 @@ pub fn noise(p: Vec3, generator: u8) -> f64 {
     let mut sum = 0.0;
     for k in 0..8 {
         let (dx, dy, dz) = d[k];
-        let t = &r[m[k]..];
-        sum += w[k] * (t[1] + t[2] * dx + t[4] * dy + t[6] * dz);
+        sum += w[k] * linear(r, m[k], dx, dy, dz);
     }
     if generator == 1 {
         (sum + 0.5).clamp(0.0, 1.0)
@@ -286,13 +289,17 @@ pub fn dnoise(p: Vec3) -> Vec3 {
     let mut out = Vec3::ZERO;
     for k in 0..8 {
         let (dx, dy, dz) = d[k];
-        let at = |o: usize| {
-            let t = &r[m[k] + o..];
-            t[1] + t[2] * dx + t[4] * dy + t[6] * dz
-        };
+        let at = |o: usize| linear(r, m[k] + o, dx, dy, dz);
         out += Vec3::new(at(0), at(8), at(16)) * w[k];
     }
     out
+}
+
+/// The linear function of table slot `m` (below 512 + 17) at offset `(dx, dy, dz)`.
+#[inline(always)]
+fn linear(r: &[f64; 534], m: usize, dx: f64, dy: f64, dz: f64) -> f64 {
+    let m = m.min(534 - 7);
+    r[m + 1] + r[m + 2] * dx + r[m + 4] * dy + r[m + 6] * dz
 }
 
 /// Turbulence settings.
