@@ -528,7 +528,8 @@ impl Parser {
                             match place {
                                 0 => r.radius = (v > 0.0).then_some(v),
                                 1 => r.radius_multiplier = v.max(1e-6),
-                                _ => {}
+                                2 => r.media_radius = (v > 0.0).then_some(v),
+                                _ => r.media_radius_multiplier = v.max(1e-6),
                             }
                         }
                         place += 1;
@@ -547,12 +548,6 @@ impl Parser {
                             );
                         }
                         r.media_factor = f;
-                    }
-                    if r.media_max_steps > 0 {
-                        self.warn_once(
-                            sp,
-                            "media photons (`photons { media … }`) are not traced by luz yet: light reaching media through mirrors and glass is missing",
-                        );
                     }
                 }
                 "save_file" => r.save_file = Some(self.parse_string()?.to_string()),

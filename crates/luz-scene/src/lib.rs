@@ -166,6 +166,11 @@ pub struct PovPhotons {
     pub radius: Option<f64>,
     /// `radius`'s multiplier of the gather radius.
     pub radius_multiplier: f64,
+    /// `radius`'s third value: the media photons' gather radius (`None`:
+    /// worked out from them).
+    pub media_radius: Option<f64>,
+    /// `radius`'s fourth value: its multiplier.
+    pub media_radius_multiplier: f64,
     /// `media max_steps, factor` (0: no media photons).
     pub media_max_steps: u32,
     /// See `media_max_steps`.
@@ -191,6 +196,8 @@ impl Default for PovPhotons {
             adc_bailout: None,
             radius: None,
             radius_multiplier: 1.0,
+            media_radius: None,
+            media_radius_multiplier: 1.0,
             media_max_steps: 0,
             media_factor: 1.0,
             save_file: None,

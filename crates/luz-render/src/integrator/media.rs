@@ -36,6 +36,7 @@
 use luz_math::{Ray, Vec3};
 use luz_scene::{Blend, LightKind, Media, Pigment, Scene, TimedTransform};
 
+use crate::integrator::pov_photons::PovPhotonMap;
 use crate::integrator::whitted::Interiors;
 use crate::integrator::PathInfo;
 use crate::texture::eval_pigment;
@@ -333,13 +334,16 @@ pub(crate) type LightAt<'l> = dyn FnMut(usize, Vec3, &mut PathInfo) -> Option<(V
 
 /// What the media along `ray` over `[0, depth]` do: (light gathered,
 /// transmittance). `light_at(i, p)` is the light `i` brings to point `p`
-/// (after its shadow rays) and the unit direction towards it.
+/// (after its shadow rays) and the unit direction towards it; `photons`, the
+/// media photons that light every sample too.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn integrate(
     form: Method3,
     list: &[MediaRef],
     ray: &Ray,
     depth: f64,
     spans: &[LitSpan],
+    photons: Option<&PovPhotonMap>,
     info: &mut PathInfo,
     light_at: &mut LightAt,
 ) -> (Vec3, Vec3) {
@@ -423,6 +427,13 @@ pub(crate) fn integrate(
             let p = ray.at(t);
             let c = coefficients(list, p, time);
             let mut e = c.emission;
+            if let Some(pm) = photons {
+                if c.scattering.max_component() > 0.0 {
+                    e += c
+                        .scattering
+                        .mul_elem(photon_light(pm, list, p, ray.direction));
+                }
+            }
             if lit && c.scattering.max_component() > 0.0 {
                 for s in spans {
                     if t < s.s0 || t > s.s1 {
@@ -522,6 +533,33 @@ pub(crate) fn integrate(
         od_total += od / s;
     }
     (gathered, od_total.map(|v| (-v).exp()))
+}
+
+/// What the media photons around `p` scatter towards a viewer looking along
+/// `dir`, per unit of scattering coefficient: each photon's power times the
+/// phase factor between its direction and the view, over the gather ball's
+/// volume `4/3 π r³` (POV-Ray's `ComputeMediaPhotons`).
+fn photon_light(pm: &PovPhotonMap, list: &[MediaRef], p: Vec3, dir: Vec3) -> Vec3 {
+    MEDIA_NEAR.with(|cell| {
+        let mut near = cell.borrow_mut();
+        let Some(r2) = pm.gather_media(p, &mut near) else {
+            return Vec3::ZERO;
+        };
+        let photons = pm.media_map.photons();
+        let mut sum = Vec3::ZERO;
+        for &(_, i) in &near.found {
+            let ph = &photons[i as usize];
+            let k = phase(list, ph.incoming_dir().dot(dir));
+            sum += Vec3::from(ph.flux()) * k;
+        }
+        sum * (3.0 / (4.0 * std::f64::consts::PI * r2 * r2.sqrt()))
+    })
+}
+
+thread_local! {
+    /// Each thread's buffer for gathering media photons.
+    static MEDIA_NEAR: std::cell::RefCell<crate::photon_map::Nearest> =
+        std::cell::RefCell::new(crate::photon_map::Nearest::default());
 }
 
 /// Method 3's adaptive midpoint between samples `a` and `b` (fractions of the
@@ -668,6 +706,7 @@ mod tests {
                 &ray,
                 d,
                 &[],
+                None,
                 &mut info,
                 &mut |_, _, _| None,
             );
@@ -706,6 +745,7 @@ mod tests {
             &ray,
             d,
             &spans,
+            None,
             &mut info,
             &mut |_, _, _| Some((Vec3::Y, Vec3::ONE)),
         );
@@ -744,6 +784,7 @@ mod tests {
                 &ray,
                 d,
                 &spans,
+                None,
                 &mut info,
                 &mut |_, _, _| Some((Vec3::Y, Vec3::ONE)),
             );

@@ -52,6 +52,7 @@ use luz_math::{Ray, Vec3};
 use luz_scene::{LightKind, PovPhotons, Scene};
 use rayon::prelude::*;
 
+use super::media::{MediaRef, MediaTable, Method3};
 use super::whitted::{fade, metallic_fresnel, reflectivity, texture_layers, Interiors};
 use crate::lights::pov::attenuate;
 use crate::photon_map::{Nearest, Photon, PhotonMap};
@@ -86,6 +87,11 @@ pub struct PovPhotonMap {
     pub shot: usize,
     /// The spacing used (after `count`).
     pub spacing: f64,
+    /// Photons left in media along their way (`photons { media … }`); each's
+    /// power is its colour times the volume it stands for.
+    pub media_map: PhotonMap,
+    /// The media photons' gather radius (world units).
+    pub media_radius: f64,
 }
 
 /// One light shooting at one target.
@@ -234,8 +240,14 @@ pub fn shoot(
         leaf_top: &leaf_top,
         max_level,
         adc,
+        media: MediaTable::new(world, scene),
+        form: Method3::for_version(scene.settings.language_version),
+        media_steps: settings.media_max_steps,
+        media_factor: settings.media_factor,
+        jitter: settings.jitter,
     };
     let mut stored = Vec::new();
+    let mut in_media = Vec::new();
     let mut shot_total = 0usize;
     for (ui, unit) in units.iter().enumerate() {
         if cancel.load(Ordering::Relaxed) {
@@ -255,7 +267,6 @@ pub fn shoot(
             ui as u64,
             MAX_SHOT.saturating_sub(shot_total),
         );
-        shot_total += shots.len();
         let spread = if aim.parallel {
             unit.multiplier * spacing
         } else {
@@ -266,16 +277,21 @@ pub fn shoot(
             _ => 1.0,
         };
         let spread2 = spread * spread * area_factor;
-        let parts: Vec<(Vec<Photon>, Vec<u32>)> = shots
+        let beam = Beam {
+            spread,
+            spread2,
+            parallel: aim.parallel,
+        };
+        let parts: Vec<(Stored, Vec<u32>)> = shots
             .par_chunks(CHUNK)
             .map(|chunk| {
-                let mut out = Vec::new();
+                let mut out = Stored::default();
                 let mut rings = Vec::new();
                 if cancel.load(Ordering::Relaxed) {
                     return (out, rings);
                 }
                 for s in chunk {
-                    if tracer.trace(unit, light, s, spread2, aim.parallel, &mut out) {
+                    if tracer.trace(unit, light, s, &beam, &mut out) {
                         rings.push(s.ring);
                     }
                 }
@@ -304,19 +320,23 @@ pub fn shoot(
                 seen |= hit;
             }
         }
+        // Shot: the directions before the stop (the budget counts them all).
+        shot_total += shots.iter().filter(|s| s.ring < stop_ring).count();
         for ((photons, _), chunk) in parts.into_iter().zip(shots.chunks(CHUNK)) {
             if chunk.first().is_some_and(|s| s.ring >= stop_ring) {
                 break;
             }
             if chunk.last().is_some_and(|s| s.ring < stop_ring) {
-                stored.extend(photons);
+                stored.extend(photons.surface);
+                in_media.extend(photons.media);
             } else {
                 // The chunk straddles the stop: keep the photons of earlier rings.
-                let mut keep = Vec::new();
+                let mut keep = Stored::default();
                 for s in chunk.iter().filter(|s| s.ring < stop_ring) {
-                    tracer.trace(unit, light, s, spread2, aim.parallel, &mut keep);
+                    tracer.trace(unit, light, s, &beam, &mut keep);
                 }
-                stored.extend(keep);
+                stored.extend(keep.surface);
+                in_media.extend(keep.media);
                 break;
             }
         }
@@ -331,8 +351,10 @@ pub fn shoot(
     let gather_max = settings.gather_max as usize;
     let radius = match settings.radius {
         Some(r) => r,
-        None => auto_radius(&map, gather_max),
+        None => auto_radius(&map, gather_max, false),
     } * settings.radius_multiplier;
+    let media_map = PhotonMap::build(in_media);
+    let media_radius = media_radius(&media_map, settings, None);
     Ok(Some(PovPhotonMap {
         map,
         radius,
@@ -342,7 +364,39 @@ pub fn shoot(
         expand_min: settings.expand_min as usize,
         shot: shot_total,
         spacing,
+        media_map,
+        media_radius,
     }))
+}
+
+/// The media photons' gather radius: the scene's, or worked out from their
+/// density in space (`saved`: the one a photon file holds), times its
+/// multiplier, doubled as POV-Ray doubles it.
+fn media_radius(map: &PhotonMap, settings: &PovPhotons, saved: Option<f64>) -> f64 {
+    let r = match (settings.media_radius, saved) {
+        (Some(r), _) => r * settings.media_radius_multiplier,
+        (None, Some(r)) => return r,
+        (None, None) => {
+            auto_radius(map, settings.gather_max as usize, true) * settings.media_radius_multiplier
+        }
+    };
+    2.0 * r
+}
+
+/// How a unit's photons spread: the angle (or, for a parallel light, the
+/// distance) between neighbours, its square times the area light's size, and
+/// whether the light is parallel.
+struct Beam {
+    spread: f64,
+    spread2: f64,
+    parallel: bool,
+}
+
+/// What a run of photons leaves: on surfaces and in media.
+#[derive(Default)]
+struct Stored {
+    surface: Vec<Photon>,
+    media: Vec<Photon>,
 }
 
 /// The half-angle of the target's sphere seen from the light (for a parallel
@@ -520,6 +574,14 @@ struct PhotonTracer<'a> {
     leaf_top: &'a [u32],
     max_level: u32,
     adc: f64,
+    /// The interiors' media, which dim photons and take media photons.
+    media: MediaTable<'a>,
+    form: Method3,
+    /// `photons { media max_steps, factor }` (0 steps: no media photons).
+    media_steps: u32,
+    media_factor: f64,
+    /// `photons { jitter }`, also of the media photons' steps.
+    jitter: f64,
 }
 
 /// A photon in flight.
@@ -546,11 +608,11 @@ impl PhotonTracer<'_> {
         unit: &Unit,
         light: &luz_scene::Light,
         shot: &Shot,
-        spread2: f64,
-        parallel: bool,
-        out: &mut Vec<Photon>,
+        beam: &Beam,
+        out: &mut Stored,
     ) -> bool {
         let world = self.world;
+        let (spread2, parallel) = (beam.spread2, beam.parallel);
         let mut met = false;
         let mut stack = FLIGHTS.with(|c| std::mem::take(&mut *c.borrow_mut()));
         stack.clear();
@@ -590,6 +652,26 @@ impl PhotonTracer<'_> {
                         color.mul_elem(fade(it.fade_distance, it.fade_power, it.fade_color, hit.t));
                 }
             }
+            // The media of the interiors it crossed: media photons left along
+            // the way (once it has met a surface, as POV-Ray leaves them), and
+            // the photon dimmed by them.
+            if self.media.any && !f.interiors.ids().is_empty() {
+                let (hollow, list) = self.media.media_of(&f.interiors);
+                if hollow && !list.is_empty() {
+                    if f.level > 1 && !f.pass_prev && self.media_steps > 0 {
+                        self.deposit(&list, &f, hit.t, color, light, beam, &mut out.media);
+                    }
+                    let through = super::media::transmittance(
+                        self.form,
+                        &list,
+                        f.ray.origin,
+                        d,
+                        hit.t,
+                        f.ray.time,
+                    );
+                    color = color.mul_elem(through);
+                }
+            }
             // `pass_through` objects let photons by unbent (filtered by their
             // pigment); on its way to the target nothing else may stop it.
             let pass_this = op.pass_through;
@@ -611,7 +693,7 @@ impl PhotonTracer<'_> {
                 if light.fade_power > 0.0 && light.fade_distance.abs() > 1e-10 {
                     power *= 2.0 / (1.0 + (travelled / light.fade_distance).powf(light.fade_power));
                 }
-                out.push(Photon::new(
+                out.surface.push(Photon::new(
                     [p.x as f32, p.y as f32, p.z as f32],
                     [power.x as f32, power.y as f32, power.z as f32],
                     [-d.x as f32, -d.y as f32, -d.z as f32],
@@ -710,6 +792,85 @@ impl PhotonTracer<'_> {
     }
 }
 
+impl PhotonTracer<'_> {
+    /// POV-Ray's media photons along `f`'s segment of length `length` through
+    /// the media `list`: steps of `factor` times the photons' spacing where the
+    /// photon is (`spread · D`, `D` its distance from the light), at most
+    /// `max_steps` (then longer), each a photon of the colour it entered with
+    /// times the volume it stands for: `spread² · D²` across by its step along.
+    #[allow(clippy::too_many_arguments)]
+    fn deposit(
+        &self,
+        list: &[MediaRef],
+        f: &Flight,
+        length: f64,
+        color: Vec3,
+        light: &luz_scene::Light,
+        beam: &Beam,
+        out: &mut Vec<Photon>,
+    ) {
+        if !list
+            .iter()
+            .any(|m| m.media.scattering.max_component() > 0.0)
+        {
+            return;
+        }
+        let lead = list.iter().fold(list[0].media, |a, m| {
+            if m.media.intervals > a.intervals {
+                m.media
+            } else {
+                a
+            }
+        });
+        let pieces = (lead.intervals.max(1) as usize).min(1000);
+        let ds = length / pieces as f64;
+        // The photons' spacing per unit step at the segment's start.
+        let unit = if beam.parallel {
+            beam.spread
+        } else {
+            beam.spread * f.travelled
+        };
+        if unit.is_nan() || ds.is_nan() || unit <= 0.0 || ds <= 0.0 {
+            return;
+        }
+        let d = f.ray.direction;
+        let mut rng = SampleRng::from_seed(mix64(
+            d.x.to_bits()
+                ^ d.y.to_bits().rotate_left(21)
+                ^ d.z.to_bits().rotate_left(42)
+                ^ u64::from(f.level),
+        ));
+        for k in 0..pieces {
+            let s0 = k as f64 * ds;
+            let want = ds / (unit * self.media_factor);
+            let (steps, factor) = if want <= f64::from(self.media_steps) {
+                (want as usize, self.media_factor)
+            } else {
+                let n = self.media_steps as usize;
+                (n, ds / (unit * n as f64))
+            };
+            for j in 0..steps {
+                let d0 = (j as f64 + 0.5 + self.jitter * (rng.next_f64() - 0.5)) / steps as f64;
+                let t = s0 + d0 * ds;
+                let depth = f.travelled + t;
+                let mut power = color * (factor * beam.spread * beam.spread2);
+                if !beam.parallel {
+                    power *= depth * depth * depth;
+                }
+                if light.fade_power > 0.0 && light.fade_distance.abs() > 1e-10 {
+                    power *= 2.0 / (1.0 + (depth / light.fade_distance).powf(light.fade_power));
+                }
+                let p = f.ray.at(t);
+                out.push(Photon::new(
+                    [p.x as f32, p.y as f32, p.z as f32],
+                    [power.x as f32, power.y as f32, power.z as f32],
+                    [-d.x as f32, -d.y as f32, -d.z as f32],
+                ));
+            }
+        }
+    }
+}
+
 /// The refracted direction through a surface of interior `id` (index `ior`)
 /// with normal `n` facing the ray, and the interiors beyond; total internal
 /// reflection reflects it (staying inside).
@@ -746,11 +907,20 @@ fn refract_photon(
 /// POV-Ray's automatic gather radius: the mean density over a sample of the
 /// photons (each's `gather` nearest), the radius that holds `gather` photons
 /// at that density, widened by how many samples are much thinner than it.
-fn auto_radius(map: &PhotonMap, gather: usize) -> f64 {
+/// `volume`: densities per volume (media photons), else per area.
+fn auto_radius(map: &PhotonMap, gather: usize, volume: bool) -> f64 {
+    use std::f64::consts::PI;
     let n = map.len();
     if n == 0 {
         return 1.0;
     }
+    let density_in = |found: usize, r2: f64| {
+        if volume {
+            3.0 * found as f64 / (4.0 * PI * r2 * r2.sqrt())
+        } else {
+            found as f64 / (PI * r2)
+        }
+    };
     let k = (n / 20).clamp(100, 1000).min(n);
     let mut near = Nearest::with_capacity(gather);
     let photons = map.photons();
@@ -763,7 +933,7 @@ fn auto_radius(map: &PhotonMap, gather: usize) -> f64 {
         if let Some(r2) = near.farthest() {
             let r2 = f64::from(r2);
             if r2 > 0.0 {
-                sum += near.found.len() as f64 / (std::f64::consts::PI * r2);
+                sum += density_in(near.found.len(), r2);
                 used += 1;
             }
         }
@@ -772,12 +942,16 @@ fn auto_radius(map: &PhotonMap, gather: usize) -> f64 {
         return 1.0;
     }
     let density = sum / used as f64;
-    let r0 = (gather as f64 / (std::f64::consts::PI * density)).sqrt();
+    let r0 = if volume {
+        (3.0 * gather as f64 / (4.0 * PI * density)).powf(0.3333)
+    } else {
+        (gather as f64 / (PI * density)).sqrt()
+    };
     let mut thin = 0usize;
     for s in 0..k {
         let i = ((2 * s + 1) * n) / (2 * k);
         map.nearest(at(i.min(n - 1)), gather.max(1), (r0 * r0) as f32, &mut near);
-        let rho = near.found.len() as f64 / (std::f64::consts::PI * r0 * r0);
+        let rho = density_in(near.found.len(), r0 * r0);
         if rho > 0.05 * density && rho < 0.7 * density {
             thin += 1;
         }
@@ -789,17 +963,34 @@ impl PovPhotonMap {
     /// The photons lighting `p` (raw normal `n`, facing the viewer), into
     /// `out`, and the squared radius they stand in; `None` when there are none.
     pub fn gather(&self, p: Vec3, n: Vec3, out: &mut Nearest) -> Option<f64> {
-        if self.map.is_empty() {
+        self.gather_adaptive(&self.map, self.radius, p, Some(n), out)
+    }
+
+    /// The media photons around `p` (a ball), into `out`, and the squared
+    /// radius they stand in; `None` when there are none.
+    pub fn gather_media(&self, p: Vec3, out: &mut Nearest) -> Option<f64> {
+        self.gather_adaptive(&self.media_map, self.media_radius, p, None, out)
+    }
+
+    /// POV-Ray's adaptive gather in `map` within radius `r` of `p`.
+    fn gather_adaptive(
+        &self,
+        map: &PhotonMap,
+        r: f64,
+        p: Vec3,
+        n: Option<Vec3>,
+        out: &mut Nearest,
+    ) -> Option<f64> {
+        if map.is_empty() {
             return None;
         }
-        let r = self.radius;
-        let (found, r2) = self.gather_within(p, n, r * r, out);
+        let (found, r2) = self.gather_within(map, p, n, r * r, out);
         if found >= self.gather_min || self.gather_min == 0 {
             return (found > 0).then_some(r2);
         }
         // Too few: try three times as wide, and keep it if the density holds.
         let mut wide = WIDE.with(|c| std::mem::take(&mut *c.borrow_mut()));
-        let (found2, r2b) = self.gather_within(p, n, 9.0 * r * r, &mut wide);
+        let (found2, r2b) = self.gather_within(map, p, n, 9.0 * r * r, &mut wide);
         let old = found as f64 / r2;
         let new = found2 as f64 / r2b;
         let accept = (old > 0.0 && (new - old) / old < self.expand_tolerance)
@@ -815,17 +1006,26 @@ impl PovPhotonMap {
     }
 
     /// The `gather max` nearest within `sqrt(r2)`, photons off the tangent
-    /// plane counted farther; their number and the radius² used.
-    fn gather_within(&self, p: Vec3, n: Vec3, r2: f64, out: &mut Nearest) -> (usize, f64) {
+    /// plane of normal `n` (if any) counted farther; their number and the
+    /// radius² used.
+    fn gather_within(
+        &self,
+        map: &PhotonMap,
+        p: Vec3,
+        n: Option<Vec3>,
+        r2: f64,
+        out: &mut Nearest,
+    ) -> (usize, f64) {
         let k = self.gather_max.max(1);
-        self.map
-            .nearest([p.x as f32, p.y as f32, p.z as f32], k, r2 as f32, out);
+        map.nearest([p.x as f32, p.y as f32, p.z as f32], k, r2 as f32, out);
         let full = out.found.len() == k;
-        let photons = self.map.photons();
-        out.found.retain(|&(d2, i)| {
-            let v = photons[i as usize].point() - p;
-            f64::from(d2) * (1.0 + 16.0 * n.dot(v).abs()) <= r2
-        });
+        if let Some(n) = n {
+            let photons = map.photons();
+            out.found.retain(|&(d2, i)| {
+                let v = photons[i as usize].point() - p;
+                f64::from(d2) * (1.0 + 16.0 * n.dot(v).abs()) <= r2
+            });
+        }
         let used = if full {
             out.found
                 .iter()
@@ -850,30 +1050,42 @@ thread_local! {
 const FILE_MAGIC: &[u8; 8] = b"LUZPHOT1";
 
 impl PovPhotonMap {
-    /// The map as bytes (`save_file`): a header, then each photon's 20 bytes.
+    /// The map as bytes (`save_file`): a header, then each photon's 20 bytes;
+    /// then, where there are media photons, their number, their gather radius
+    /// and theirs.
     pub fn to_bytes(&self) -> Vec<u8> {
         let photons = self.map.photons();
-        let mut b = Vec::with_capacity(40 + 20 * photons.len());
+        let media = self.media_map.photons();
+        let mut b = Vec::with_capacity(56 + 20 * (photons.len() + media.len()));
         b.extend_from_slice(FILE_MAGIC);
         b.extend_from_slice(&(photons.len() as u64).to_le_bytes());
         b.extend_from_slice(&(self.shot as u64).to_le_bytes());
         b.extend_from_slice(&self.spacing.to_le_bytes());
         b.extend_from_slice(&self.radius.to_le_bytes());
-        for p in photons {
-            for c in p.position {
-                b.extend_from_slice(&c.to_le_bytes());
+        let put = |b: &mut Vec<u8>, photons: &[Photon]| {
+            for p in photons {
+                for c in p.position {
+                    b.extend_from_slice(&c.to_le_bytes());
+                }
+                b.extend_from_slice(&p.power);
+                b.extend_from_slice(&[p.theta, p.phi, p.bounces, 0]);
             }
-            b.extend_from_slice(&p.power);
-            b.extend_from_slice(&[p.theta, p.phi, p.bounces, 0]);
+        };
+        put(&mut b, photons);
+        if !media.is_empty() {
+            b.extend_from_slice(&(media.len() as u64).to_le_bytes());
+            b.extend_from_slice(&self.media_radius.to_le_bytes());
+            put(&mut b, media);
         }
         b
     }
 
     /// A map read from [`PovPhotonMap::to_bytes`]'s bytes, gathered with the
-    /// scene's `settings` (its radius is the saved one unless the scene gives
-    /// one).
+    /// scene's `settings` (its radii are the saved ones unless the scene gives
+    /// them).
     pub fn from_bytes(bytes: &[u8], settings: &PovPhotons) -> Result<PovPhotonMap, String> {
         let bad = || "not a luz photon map file".to_string();
+        let damaged = || "the photon map file is cut short or damaged".to_string();
         if bytes.len() < 40 || &bytes[..8] != FILE_MAGIC {
             return Err(bad());
         }
@@ -882,27 +1094,51 @@ impl PovPhotonMap {
         let n = usize::try_from(u64_at(8)).map_err(|_| bad())?;
         let shot = usize::try_from(u64_at(16)).map_err(|_| bad())?;
         let (spacing, saved_radius) = (f64_at(24), f64_at(32));
-        if n.checked_mul(20).and_then(|x| x.checked_add(40)) != Some(bytes.len())
-            || !(saved_radius > 0.0 && saved_radius.is_finite())
-        {
-            return Err("the photon map file is cut short or damaged".into());
+        let end = n
+            .checked_mul(20)
+            .and_then(|x| x.checked_add(40))
+            .filter(|&e| e <= bytes.len())
+            .ok_or_else(damaged)?;
+        if !(saved_radius > 0.0 && saved_radius.is_finite()) {
+            return Err(damaged());
         }
-        let mut photons = Vec::with_capacity(n);
-        for r in bytes[40..].chunks_exact(20) {
-            let f = |i: usize| f32::from_le_bytes(r[i..i + 4].try_into().unwrap());
-            let position = [f(0), f(4), f(8)];
-            if !position.iter().all(|c| c.is_finite()) {
-                return Err("the photon map file holds a photon at no finite place".into());
+        let read = |records: &[u8]| -> Result<Vec<Photon>, String> {
+            let mut photons = Vec::with_capacity(records.len() / 20);
+            for r in records.chunks_exact(20) {
+                let f = |i: usize| f32::from_le_bytes(r[i..i + 4].try_into().unwrap());
+                let position = [f(0), f(4), f(8)];
+                if !position.iter().all(|c| c.is_finite()) {
+                    return Err("the photon map file holds a photon at no finite place".into());
+                }
+                photons.push(Photon {
+                    position,
+                    power: [r[12], r[13], r[14], r[15]],
+                    theta: r[16],
+                    phi: r[17],
+                    axis: 0,
+                    bounces: r[18],
+                });
             }
-            photons.push(Photon {
-                position,
-                power: [r[12], r[13], r[14], r[15]],
-                theta: r[16],
-                phi: r[17],
-                axis: 0,
-                bounces: r[18],
-            });
-        }
+            Ok(photons)
+        };
+        let photons = read(&bytes[40..end])?;
+        let (media, saved_media_radius) = if end == bytes.len() {
+            (Vec::new(), None)
+        } else {
+            if bytes.len() < end + 16 {
+                return Err(damaged());
+            }
+            let m = usize::try_from(u64_at(end)).map_err(|_| damaged())?;
+            let r = f64_at(end + 8);
+            if m.checked_mul(20).and_then(|x| x.checked_add(end + 16)) != Some(bytes.len())
+                || !(r > 0.0 && r.is_finite())
+            {
+                return Err(damaged());
+            }
+            (read(&bytes[end + 16..])?, Some(r))
+        };
+        let media_map = PhotonMap::build(media);
+        let media_radius = media_radius(&media_map, settings, saved_media_radius);
         let radius = match settings.radius {
             Some(r) => r * settings.radius_multiplier,
             None => saved_radius,
@@ -916,6 +1152,8 @@ impl PovPhotonMap {
             expand_min: settings.expand_min as usize,
             shot,
             spacing,
+            media_map,
+            media_radius,
         })
     }
 }

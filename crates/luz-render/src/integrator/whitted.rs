@@ -160,13 +160,21 @@ impl Integrator for Whitted<'_> {
             )?,
         };
         self.photon_summary = self.photons.as_ref().map(|m| {
-            format!(
+            let mut s = format!(
                 "photons: {} shot, {} stored (spacing {:.4}), gather radius {:.4}",
                 m.shot,
                 m.map.len(),
                 m.spacing,
                 m.radius
-            )
+            );
+            if !m.media_map.is_empty() {
+                s += &format!(
+                    "; {} in media, gather radius {:.4}",
+                    m.media_map.len(),
+                    m.media_radius
+                );
+            }
+            s
         });
         self.radiosity_pretrace(cancel)
     }
@@ -686,6 +694,8 @@ impl<'a> Whitted<'a> {
     ) -> Vec3 {
         let spans = super::media::lit_spans(self.scene, ray, t);
         let time = ray.time;
+        let photon_shadows = self.photons.as_ref().is_some_and(|m| !m.map.is_empty());
+        let media_photons = self.photons.as_ref().filter(|m| !m.media_map.is_empty());
         let mut light_at = |i: usize, p: Vec3, info: &mut PathInfo| -> Option<(Vec3, Vec3)> {
             let light = &self.scene.lights[i];
             let (ldir, ldist) = light_ray(light, light.position, p)?;
@@ -694,8 +704,10 @@ impl<'a> Whitted<'a> {
             if lc == Vec3::ZERO {
                 return None;
             }
+            // POV-Ray's full shadow behind a photon target reaches media
+            // samples too (the photons bring the light through it).
             let ctx = ShadowContext {
-                photon_block: None,
+                photon_block: photon_shadows.then_some(light.photons.refraction),
                 interiors: Some(interiors),
             };
             let area = light
@@ -710,8 +722,16 @@ impl<'a> Whitted<'a> {
             (col != Vec3::ZERO).then_some((ldir, col))
         };
         let form = self.media_form();
-        let (light, through) =
-            super::media::integrate(form, list, ray, t, &spans, info, &mut light_at);
+        let (light, through) = super::media::integrate(
+            form,
+            list,
+            ray,
+            t,
+            &spans,
+            media_photons,
+            info,
+            &mut light_at,
+        );
         c.mul_elem(through) + light
     }
 

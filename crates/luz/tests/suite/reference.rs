@@ -300,6 +300,33 @@ fn patterned_media_match_povray() {
     }
 }
 
+/// POV-Ray's media photons (`photons { media 100, 2 }`): a spotlight's beam
+/// enters a scattering box (the photon target, which then shadows the
+/// direct light in it) and is turned by a mirror inside, so that the beam
+/// beyond the mirror is lit by media photons alone; against POV-Ray in the
+/// same run (measured 0.034; 0.183 without media photons). Both store the
+/// same photons: 548 and 14,237 in media by POV-Ray, 544 and 14,185 by luz.
+#[test]
+fn media_photons_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("media-photons-povray");
+    let body = "global_settings { photons { count 20000 media 100, 2 } }\n\
+        camera { location <0, 9, -6> look_at <0, 0, 0> angle 45 }\n\
+        light_source { <0, 12, -8> rgb 0.3 photons { refraction off reflection off } media_interaction off }\n\
+        light_source { <-40, 0.5, 0> rgb <1.5, 1.2, 1> spotlight radius 1 falloff 1.5 point_at <0, 0.5, 0>\n\
+          photons { reflection on refraction on } }\n\
+        plane { y, 0 pigment { checker rgb 0.8 rgb 0.3 } }\n\
+        box { <-4, -0.1, -3>, <4, 1.5, 3> hollow pigment { rgbf 1 }\n\
+          interior { media { scattering { 1, rgb 0.5 extinction 0 } method 3 intervals 1 samples 4 } }\n\
+          photons { target } }\n\
+        box { <-0.1, 0, -1>, <0, 1.2, 1> texture { pigment { rgb 1 } finish { ambient 0 diffuse 0 reflection 1 } }\n\
+          rotate y * 60 translate <2, 0, 0> }\n";
+    let f = flip_against_povray(&povray, &dir, "mirror_in_a_medium", body);
+    assert!(f <= 0.05, "mean FLIP {f:.4}");
+}
+
 /// POV-Ray's photon sample scenes whose objects luz has, rendered by POV-Ray
 /// in the same run (320 × 240, no antialiasing): mean FLIP ≤ 0.06 (measured
 /// phot_met_glass 0.008, glasses/glass 0.040).
