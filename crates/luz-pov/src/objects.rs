@@ -103,6 +103,36 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
         Shape::Isosurface(d) => d.container.bounds(),
         Shape::HeightField(d) => d.bounds(),
         Shape::Julia(d) => d.bounds(),
+        Shape::Sor(d) => d.bounds(),
+        Shape::Ovus {
+            bottom,
+            top,
+            distance,
+            radius,
+        } => {
+            // POV-Ray's box: the widest of the spheres and the joining piece.
+            let joint = luz_scene::ovus_joint(*bottom, *top, *distance, *radius);
+            let r = joint
+                .map_or(0.0, |(h, _)| radius - h)
+                .max(*bottom)
+                .max(*top);
+            Bounds3::new(Vec3::new(-r, -bottom, -r), Vec3::new(r, distance + top, r))
+        }
+        Shape::Lemon {
+            apex,
+            apex_radius,
+            base,
+            base_radius,
+            inner_radius,
+            ..
+        } => {
+            let len = (*apex - *base).length();
+            if len.is_nan() || len <= 0.0 {
+                return Bounds3::EMPTY;
+            }
+            let (a, b, r) = (apex_radius / len, base_radius / len, inner_radius / len);
+            luz_scene::cylinder_bounds(*base, *apex, luz_scene::lemon_widest(a, b, r) * len)
+        }
         Shape::Lathe(pieces) => {
             let (mut r, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
             for c in pieces.iter() {

@@ -1337,6 +1337,30 @@ fn build_geometry(
         Shape::Superellipsoid { e, n } => Geometry::Superellipsoid { e: *e, n: *n },
         Shape::Sweep(d) => Geometry::Sweep(Box::new(crate::shapes::SweepGeometry::new(d)?)),
         Shape::Lathe(p) => Geometry::Lathe(Box::new(crate::shapes::LatheGeometry::new(p)?)),
+        Shape::Sor(d) => Geometry::Sor(Box::new(crate::shapes::SorGeometry::new(d)?)),
+        Shape::Ovus {
+            bottom,
+            top,
+            distance,
+            radius,
+        } => Geometry::Ovus(Box::new(crate::shapes::OvusGeometry::new(
+            *bottom, *top, *distance, *radius,
+        )?)),
+        Shape::Lemon {
+            apex,
+            apex_radius,
+            base,
+            base_radius,
+            inner_radius,
+            open,
+        } => Geometry::Lemon(Box::new(crate::shapes::LemonGeometry::new(
+            *apex,
+            *apex_radius,
+            *base,
+            *base_radius,
+            *inner_radius,
+            *open,
+        )?)),
         Shape::Blob(b) => Geometry::Blob(Box::new(crate::shapes::BlobGeometry::new(b)?)),
         Shape::HeightField(d) => {
             Geometry::HeightField(Box::new(crate::shapes::HeightFieldGeometry::new(d)?))

@@ -925,6 +925,38 @@ pub enum Shape {
     Lathe(Arc<Vec<Curve2>>),
     /// Plane regions swept along an axis: `text`, linear `prism`.
     Sweep(Arc<SweepData>),
+    /// `sor`: a surface of revolution about y whose squared radius is a
+    /// cubic in the height between consecutive points.
+    Sor(Arc<SorData>),
+    /// `ovus`: two spheres on the y axis joined by a piece of a spindle torus
+    /// tangent to both.
+    Ovus {
+        /// Radius of the bottom sphere, centred at the origin.
+        bottom: f64,
+        /// Radius of the top sphere.
+        top: f64,
+        /// Height of the top sphere's centre (POV-Ray 3.8's `distance`;
+        /// the bottom radius by default).
+        distance: f64,
+        /// Radius of the joining circle (POV-Ray 3.8's `radius`; twice the
+        /// larger sphere's radius by default).
+        radius: f64,
+    },
+    /// `lemon`: the inner part of a spindle torus between two discs.
+    Lemon {
+        /// Centre of the top disc.
+        apex: Vec3,
+        /// Radius of the top disc.
+        apex_radius: f64,
+        /// Centre of the bottom disc.
+        base: Vec3,
+        /// Radius of the bottom disc.
+        base_radius: f64,
+        /// Radius of the turned circle joining the discs' rims.
+        inner_radius: f64,
+        /// No end discs.
+        open: bool,
+    },
     /// `superellipsoid { <e, n> }`: `(|x|^(2/e) + |y|^(2/e))^(e/n) + |z|^(2/n) = 1`.
     Superellipsoid {
         /// East-west exponent (the xy cross-section).
@@ -943,6 +975,163 @@ pub enum Shape {
     },
     /// A light source placed in CSG (it has no surface; kept so lights keep their transform).
     Empty,
+}
+
+/// POV-Ray's `sor { n, <r0, y0>, ..., <rn-1, yn-1> [open] }`: `n - 3`
+/// segments; segment `i` joins points `i + 1` and `i + 2`, its squared radius
+/// the cubic in y through theirs, with slopes taken from points `i` and `i + 3`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SorData {
+    /// The points: x the radius (not negative), y the height (increasing
+    /// from the second to the second last).
+    pub points: Vec<(f64, f64)>,
+    /// `open`: no discs at the bottom and top.
+    pub open: bool,
+}
+
+/// One segment of a [`SorData`]: the squared radius
+/// `f(y) = c[0] + c[1] u + c[2] u² + c[3] u³` with `u = y - y0`, for `y` in
+/// `[y0, y1]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SorSegment {
+    /// Coefficients in `u = y - y0`, lowest power first.
+    pub c: [f64; 4],
+    /// Lowest height.
+    pub y0: f64,
+    /// Highest height.
+    pub y1: f64,
+    /// The largest radius over the segment.
+    pub rmax: f64,
+}
+
+impl SorSegment {
+    /// `f` at the height `y`.
+    pub fn f(&self, y: f64) -> f64 {
+        let u = y - self.y0;
+        ((self.c[3] * u + self.c[2]) * u + self.c[1]) * u + self.c[0]
+    }
+
+    /// `f'` at the height `y`.
+    pub fn slope(&self, y: f64) -> f64 {
+        let u = y - self.y0;
+        (3.0 * self.c[3] * u + 2.0 * self.c[2]) * u + self.c[1]
+    }
+}
+
+impl SorData {
+    /// The segments (POV-Ray's cubic through the squared radii of points
+    /// `i + 1` and `i + 2`, with the slopes of the chords from point `i` to
+    /// `i + 2` and from `i + 1` to `i + 3`); `None` with fewer than four
+    /// points, a negative radius, or inner heights that do not increase.
+    pub fn segments(&self) -> Option<Vec<SorSegment>> {
+        let p = &self.points;
+        if p.len() < 4
+            || p.iter()
+                .any(|&(r, y)| !(r >= 0.0 && r.is_finite() && y.is_finite()))
+        {
+            return None;
+        }
+        let mut out = Vec::with_capacity(p.len() - 3);
+        for i in 0..p.len() - 3 {
+            let (a, b, c, d) = (p[i], p[i + 1], p[i + 2], p[i + 3]);
+            let h = c.1 - b.1;
+            if h.is_nan() || h <= 0.0 || c.1 == a.1 || d.1 == b.1 {
+                return None;
+            }
+            // Hermite data of r² at both ends, in u = y - b.y.
+            let (f0, f1) = (b.0 * b.0, c.0 * c.0);
+            let m0 = 2.0 * b.0 * (c.0 - a.0) / (c.1 - a.1);
+            let m1 = 2.0 * c.0 * (d.0 - b.0) / (d.1 - b.1);
+            let q = (f1 - f0) / h;
+            let mut seg = SorSegment {
+                c: [
+                    f0,
+                    m0,
+                    (3.0 * q - 2.0 * m0 - m1) / h,
+                    (m0 + m1 - 2.0 * q) / (h * h),
+                ],
+                y0: b.1,
+                y1: c.1,
+                rmax: 0.0,
+            };
+            // The largest f: at the ends or where f' = 0 between them.
+            let mut fmax = f0.max(f1);
+            let deriv = [3.0 * seg.c[3], 2.0 * seg.c[2], m0];
+            for &u in luz_math::poly::roots_in(&deriv, 0.0, h).iter() {
+                fmax = fmax.max(seg.f(b.1 + u));
+            }
+            seg.rmax = fmax.max(0.0).sqrt();
+            out.push(seg);
+        }
+        Some(out)
+    }
+
+    /// Object-space bounds: the cylinder of the largest radius between the
+    /// lowest and highest heights (empty for bad points).
+    pub fn bounds(&self) -> Bounds3 {
+        let Some(s) = self.segments() else {
+            return Bounds3::EMPTY;
+        };
+        let r = s.iter().map(|s| s.rmax).fold(0.0, f64::max);
+        Bounds3::new(
+            Vec3::new(-r, s[0].y0, -r),
+            Vec3::new(r, s[s.len() - 1].y1, r),
+        )
+    }
+}
+
+/// A lemon's least inner radius for discs of radii `b` (at height 0) and `a`
+/// (at height 1), in units of the distance between them: the circle through
+/// both rims whose centre lies on the axis. POV-Ray raises a smaller one to it.
+pub fn lemon_least_inner_radius(a: f64, b: f64) -> f64 {
+    (((a * a - b * b).powi(2) + 2.0 * (a * a + b * b) + 1.0).sqrt()) / 2.0
+}
+
+/// A lemon's circle in its frame (discs of radii `b` at height 0 and `a` at
+/// height 1, lengths in units of the distance between them): its centre's
+/// signed distance from the axis (not positive), its height and its radius
+/// (`inner`, raised to [`lemon_least_inner_radius`]); the circle passes
+/// through both rims, its centre across the axis from the chord between them.
+pub fn lemon_circle(a: f64, b: f64, inner: f64) -> (f64, f64, f64) {
+    let r = inner.max(lemon_least_inner_radius(a, b));
+    let chord2 = (a - b) * (a - b) + 1.0;
+    let f = ((4.0 * r * r - chord2) / chord2).max(0.0).sqrt();
+    (((a + b - f) / 2.0).min(0.0), ((a - b) * f + 1.0) / 2.0, r)
+}
+
+/// The largest radius of a lemon in its frame (as [`lemon_circle`]).
+pub fn lemon_widest(a: f64, b: f64, inner: f64) -> f64 {
+    let (c, cy, r) = lemon_circle(a, b, inner);
+    let m = if cy < 0.0 {
+        b
+    } else if cy > 1.0 {
+        a
+    } else {
+        r + c
+    };
+    m.max(a).max(b)
+}
+
+/// The bounds of the cylinder of radius `radius` about the segment from `a`
+/// to `b`.
+pub fn cylinder_bounds(a: Vec3, b: Vec3, radius: f64) -> Bounds3 {
+    let w = (b - a).normalize();
+    let across = |x: f64| (1.0 - x * x).max(0.0).sqrt() * radius;
+    let reach = Vec3::new(across(w.x), across(w.y), across(w.z));
+    Bounds3::new(a.min(b) - reach, a.max(b) + reach)
+}
+
+/// An ovus's joining circle (bottom radius `b` at the origin, top radius `t`
+/// at height `v`, joining radius `r`): its centre's distance from the axis
+/// (across it) and its height, where it touches both spheres' circles from
+/// outside; `None` where it cannot.
+pub fn ovus_joint(b: f64, t: f64, v: f64, r: f64) -> Option<(f64, f64)> {
+    if !(b > 0.0 && t >= 0.0 && v > 0.0 && r > b.max(t)) {
+        return None;
+    }
+    let y = ((r - b).powi(2) - (r - t).powi(2) + v * v) / (2.0 * v);
+    let h2 = (r - b).powi(2) - y * y;
+    (h2 > 0.0 && h2.is_finite()).then(|| (h2.sqrt(), y))
 }
 
 /// POV-Ray's `height_field`: heights on a grid of `columns × rows` points over

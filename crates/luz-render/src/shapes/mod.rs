@@ -4,7 +4,8 @@
 //! Rays are not normalised, so `t` is the same in object and world space.
 //!
 //! Each shape lives in its own file (`sphere.rs`, `plane.rs`, `box_shape.rs`,
-//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`, `sweep.rs`, `lathe.rs`, `blob.rs`) and implements
+//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`, `sweep.rs`, `lathe.rs`, `sor.rs`, `ovus.rs`,
+//! `lemon.rs`, `blob.rs`) and implements
 //! the private `Surface` contract; [`Geometry`] is the enum the world stores,
 //! and its methods only dispatch to the shape's implementation.
 
@@ -20,10 +21,13 @@ mod height_field;
 mod isosurface;
 mod julia;
 mod lathe;
+mod lemon;
 mod mesh;
+mod ovus;
 mod plane;
 mod poly;
 mod polygon;
+mod sor;
 mod sphere;
 mod superellipsoid;
 mod sweep;
@@ -34,9 +38,12 @@ pub use height_field::HeightFieldGeometry;
 pub use isosurface::IsosurfaceGeometry;
 pub use julia::JuliaGeometry;
 pub use lathe::LatheGeometry;
+pub use lemon::LemonGeometry;
 pub use mesh::MeshGeometry;
+pub use ovus::OvusGeometry;
 pub use poly::PolyGeometry;
 pub use polygon::{polygon_contains, polygon_triangles, PolygonGeometry};
+pub use sor::SorGeometry;
 pub use sweep::SweepGeometry;
 
 use box_shape::Cuboid;
@@ -134,6 +141,12 @@ pub enum Geometry {
     Julia(Box<JuliaGeometry>),
     /// A plane curve turned about y.
     Lathe(Box<LatheGeometry>),
+    /// POV-Ray's `sor`: a squared radius cubic in the height, turned about y.
+    Sor(Box<SorGeometry>),
+    /// Two spheres joined by a spindle torus's inner part.
+    Ovus(Box<OvusGeometry>),
+    /// A spindle torus's inner part between two discs.
+    Lemon(Box<LemonGeometry>),
     /// Plane regions swept along an axis (text, linear prisms).
     Sweep(Box<SweepGeometry>),
     /// Superellipsoid in the box [-1, 1]³.
@@ -227,6 +240,9 @@ enum View<'a> {
     Superellipsoid(Superellipsoid<'a>),
     Sweep(&'a SweepGeometry),
     Lathe(&'a LatheGeometry),
+    Sor(&'a SorGeometry),
+    Ovus(&'a OvusGeometry),
+    Lemon(&'a LemonGeometry),
     Blob(&'a BlobGeometry),
     Isosurface(&'a IsosurfaceGeometry),
     HeightField(&'a HeightFieldGeometry),
@@ -273,6 +289,9 @@ impl Geometry {
             Geometry::Poly(p) => View::Poly(p),
             Geometry::Sweep(p) => View::Sweep(p),
             Geometry::Lathe(p) => View::Lathe(p),
+            Geometry::Sor(p) => View::Sor(p),
+            Geometry::Ovus(p) => View::Ovus(p),
+            Geometry::Lemon(p) => View::Lemon(p),
             Geometry::Blob(p) => View::Blob(p),
             Geometry::Isosurface(p) => View::Isosurface(p),
             Geometry::HeightField(p) => View::HeightField(p),
@@ -298,6 +317,9 @@ impl Geometry {
             View::HeightField(s) => s.bounds(),
             View::Julia(s) => s.bounds(),
             View::Lathe(s) => s.bounds(),
+            View::Sor(s) => s.bounds(),
+            View::Ovus(s) => s.bounds(),
+            View::Lemon(s) => s.bounds(),
             View::Sweep(s) => s.bounds(),
             View::Superellipsoid(s) => s.bounds(),
         }
@@ -320,6 +342,9 @@ impl Geometry {
             View::HeightField(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Julia(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Lathe(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Sor(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Ovus(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Lemon(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Sweep(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Superellipsoid(s) => s.all_hits(ray, t_min, t_max, hits),
         }
@@ -356,6 +381,9 @@ impl Geometry {
             View::HeightField(s) => s.inside(p),
             View::Julia(s) => s.inside(p),
             View::Lathe(s) => s.inside(p),
+            View::Sor(s) => s.inside(p),
+            View::Ovus(s) => s.inside(p),
+            View::Lemon(s) => s.inside(p),
             View::Sweep(s) => s.inside(p),
             View::Superellipsoid(s) => s.inside(p),
         }
@@ -378,6 +406,9 @@ impl Geometry {
             View::HeightField(s) => Surface::normal(s, p, hit),
             View::Julia(s) => Surface::normal(s, p, hit),
             View::Lathe(s) => Surface::normal(s, p, hit),
+            View::Sor(s) => Surface::normal(s, p, hit),
+            View::Ovus(s) => Surface::normal(s, p, hit),
+            View::Lemon(s) => Surface::normal(s, p, hit),
             View::Sweep(s) => Surface::normal(s, p, hit),
             View::Superellipsoid(s) => s.normal(p, hit),
         }
@@ -405,6 +436,9 @@ impl Geometry {
             View::HeightField(s) => s.area(),
             View::Julia(s) => s.area(),
             View::Lathe(s) => s.area(),
+            View::Sor(s) => s.area(),
+            View::Ovus(s) => s.area(),
+            View::Lemon(s) => s.area(),
             View::Sweep(s) => s.area(),
             View::Superellipsoid(s) => s.area(),
         }
@@ -430,6 +464,9 @@ impl Geometry {
             View::HeightField(s) => s.flat_triangles(),
             View::Julia(s) => s.flat_triangles(),
             View::Lathe(s) => s.flat_triangles(),
+            View::Sor(s) => s.flat_triangles(),
+            View::Ovus(s) => s.flat_triangles(),
+            View::Lemon(s) => s.flat_triangles(),
             View::Sweep(s) => s.flat_triangles(),
             View::Superellipsoid(s) => s.flat_triangles(),
         }
@@ -457,6 +494,9 @@ impl Geometry {
             View::HeightField(s) => s.sample_curved(u),
             View::Julia(s) => s.sample_curved(u),
             View::Lathe(s) => s.sample_curved(u),
+            View::Sor(s) => s.sample_curved(u),
+            View::Ovus(s) => s.sample_curved(u),
+            View::Lemon(s) => s.sample_curved(u),
             View::Sweep(s) => s.sample_curved(u),
             View::Superellipsoid(s) => s.sample_curved(u),
         }
@@ -481,6 +521,9 @@ impl Geometry {
             View::HeightField(s) => s.sampled_normal(p),
             View::Julia(s) => s.sampled_normal(p),
             View::Lathe(s) => s.sampled_normal(p),
+            View::Sor(s) => s.sampled_normal(p),
+            View::Ovus(s) => s.sampled_normal(p),
+            View::Lemon(s) => s.sampled_normal(p),
             View::Sweep(s) => s.sampled_normal(p),
             View::Superellipsoid(s) => s.sampled_normal(p),
         }
@@ -511,6 +554,9 @@ impl Geometry {
             View::HeightField(s) => s.uv(p, hit),
             View::Julia(s) => s.uv(p, hit),
             View::Lathe(s) => s.uv(p, hit),
+            View::Sor(s) => s.uv(p, hit),
+            View::Ovus(s) => s.uv(p, hit),
+            View::Lemon(s) => s.uv(p, hit),
             View::Sweep(s) => s.uv(p, hit),
             View::Superellipsoid(s) => s.uv(p, hit),
         }
@@ -540,6 +586,9 @@ impl Geometry {
             View::HeightField(s) => s.tessellate(size),
             View::Julia(s) => s.tessellate(size),
             View::Lathe(s) => s.tessellate(size),
+            View::Sor(s) => s.tessellate(size),
+            View::Ovus(s) => s.tessellate(size),
+            View::Lemon(s) => s.tessellate(size),
             View::Sweep(s) => s.tessellate(size),
             View::Superellipsoid(s) => s.tessellate(size),
         }

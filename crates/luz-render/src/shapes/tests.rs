@@ -470,6 +470,9 @@ fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
         | Geometry::Superellipsoid { .. }
         | Geometry::Sweep(_)
         | Geometry::Lathe(_)
+        | Geometry::Sor(_)
+        | Geometry::Ovus(_)
+        | Geometry::Lemon(_)
         | Geometry::Blob(_)
         | Geometry::Isosurface(_)
         | Geometry::HeightField(_)
@@ -849,6 +852,9 @@ fn binning(g: &Geometry) -> Binning<'_> {
         | Geometry::Superellipsoid { .. }
         | Geometry::Sweep(_)
         | Geometry::Lathe(_)
+        | Geometry::Sor(_)
+        | Geometry::Ovus(_)
+        | Geometry::Lemon(_)
         | Geometry::Blob(_)
         | Geometry::Isosurface(_)
         | Geometry::HeightField(_)
@@ -2542,6 +2548,479 @@ mod julias {
                 }
             }
             assert!(out * 100 >= hits * 99, "{name}: {out} of {hits} point out");
+        }
+    }
+}
+
+/// POV-Ray's surfaces of revolution `sor`, `ovus` and `lemon`: analytic cases
+/// (a sor of equal radii is a cylinder, a lemon of the least inner radius
+/// between points is a sphere), and the whole contract against surfaces
+/// described here independently of the shapes' code.
+mod revolutions {
+    use super::*;
+    use luz_scene::SorData;
+
+    fn sor(points: &[(f64, f64)], open: bool) -> Geometry {
+        let d = SorData {
+            points: points.to_vec(),
+            open,
+        };
+        Geometry::Sor(Box::new(SorGeometry::new(&d).unwrap()))
+    }
+
+    fn lemon(apex: Vec3, a: f64, base: Vec3, b: f64, inner: f64, open: bool) -> Geometry {
+        Geometry::Lemon(Box::new(
+            LemonGeometry::new(apex, a, base, b, inner, open).unwrap(),
+        ))
+    }
+
+    /// Random rays through the region around `g`'s bounds.
+    fn rays(g: &Geometry, n: usize, seed: u64) -> Vec<Ray> {
+        let b = g.bounds();
+        let grow = b.diagonal() * 0.2;
+        let region = Bounds3::new(b.min - grow, b.max + grow);
+        let mut draw = Draw::new(seed);
+        (0..n)
+            .map(|_| Ray::new(draw.in_box(&region), draw.direction() * (0.5 + draw.f())))
+            .collect()
+    }
+
+    #[test]
+    fn a_sor_of_equal_radii_is_a_cylinder() {
+        let pts = [(1.0, -2.0), (1.0, -1.0), (1.0, 1.0), (1.0, 2.0)];
+        for open in [false, true] {
+            let g = sor(&pts, open);
+            let c = Geometry::Cone {
+                base: Vec3::new(0.0, -1.0, 0.0),
+                axis: Vec3::Y,
+                length: 2.0,
+                base_radius: 1.0,
+                cap_radius: 1.0,
+                open,
+            };
+            for ray in rays(&g, 2000, 71) {
+                assert_same_hits(&g, &c, &ray, |t| 1e-9 * (1.0 + t.abs()), Some(1e-9));
+            }
+            let want = TAU * 2.0 + if open { 0.0 } else { TAU };
+            assert!((g.area().unwrap() - want).abs() < 1e-9 * want, "{open}");
+            let b = g.bounds();
+            assert_eq!(
+                (b.min, b.max),
+                (Vec3::new(-1.0, -1.0, -1.0), Vec3::splat(1.0))
+            );
+        }
+        // POV-Ray's v: the discs below 0 and above 1, the side in between.
+        let g = sor(&pts, false);
+        let down = Ray::new(Vec3::new(0.5, 5.0, 0.0), -Vec3::Y);
+        let h = hits_along(&g, &down, 0.0);
+        let uv: Vec<_> = h.iter().map(|h| g.uv(down.at(h.t), h)).collect();
+        assert_eq!(uv, vec![(0.0, 1.5), (0.0, -0.5)]);
+        let side = Ray::new(Vec3::new(0.0, 0.5, -5.0), Vec3::Z);
+        let h = hits_along(&g, &side, 0.0)[0];
+        let (u, v) = g.uv(side.at(h.t), &h);
+        assert!(
+            (u - 0.75).abs() < 1e-12 && (v - 0.75).abs() < 1e-12,
+            "{u} {v}"
+        );
+    }
+
+    #[test]
+    fn a_lemon_of_the_least_inner_radius_between_points_is_a_sphere() {
+        let (base, apex) = (Vec3::new(0.3, -0.4, 0.2), Vec3::new(1.1, 0.8, -0.5));
+        let len = (apex - base).length();
+        let g = lemon(apex, 0.0, base, 0.0, 0.1, false);
+        let s = Geometry::Sphere {
+            center: (base + apex) * 0.5,
+            radius: 0.5 * len,
+        };
+        for ray in rays(&g, 2000, 72) {
+            assert_same_hits(&g, &s, &ray, |t| 1e-7 * (1.0 + t.abs()), Some(1e-6));
+        }
+        assert!((g.area().unwrap() - PI * len * len).abs() < 1e-9);
+    }
+
+    /// Distances from a point to each smooth piece of a shape (and to its
+    /// edges and cusps, so that tests can keep away from them), computed
+    /// from the shape's definition.
+    type Pieces = Box<dyn Fn(Vec3) -> Vec<f64>>;
+
+    /// The squared radius of a sor at `y` by the Hermite form of POV-Ray's
+    /// rule, and its segment.
+    fn sor_f(p: &[(f64, f64)], y: f64) -> Option<(f64, usize)> {
+        (0..p.len() - 3).find_map(|i| {
+            let (a, b, c, d) = (p[i], p[i + 1], p[i + 2], p[i + 3]);
+            if y < b.1 || y > c.1 {
+                return None;
+            }
+            let h = c.1 - b.1;
+            let s = (y - b.1) / h;
+            let m0 = 2.0 * b.0 * (c.0 - a.0) / (c.1 - a.1);
+            let m1 = 2.0 * c.0 * (d.0 - b.0) / (d.1 - b.1);
+            let (h00, h10) = (
+                2.0 * s.powi(3) - 3.0 * s * s + 1.0,
+                s.powi(3) - 2.0 * s * s + s,
+            );
+            let (h01, h11) = (-2.0 * s.powi(3) + 3.0 * s * s, s.powi(3) - s * s);
+            Some((
+                h00 * b.0 * b.0 + h10 * h * m0 + h01 * c.0 * c.0 + h11 * h * m1,
+                i,
+            ))
+        })
+    }
+
+    fn sor_pieces(p: Vec<(f64, f64)>, open: bool) -> Pieces {
+        Box::new(move |q: Vec3| {
+            let rho = (q.x * q.x + q.z * q.z).sqrt();
+            let (lo, hi) = (p[1].1, p[p.len() - 2].1);
+            let mut out = vec![f64::INFINITY; 4];
+            // The side: the radius's error over the slope of the profile.
+            if let Some((f, _)) = sor_f(&p, q.y) {
+                let e = 1e-6;
+                let slope = |y: f64| sor_f(&p, y).map(|(f, _)| f.max(0.0).sqrt());
+                let r = f.max(0.0).sqrt();
+                let dr = match (slope(q.y - e), slope(q.y + e)) {
+                    (Some(a), Some(b)) => (b - a) / (2.0 * e),
+                    (None, Some(b)) => (b - r) / e,
+                    (Some(a), None) => (r - a) / e,
+                    _ => 0.0,
+                };
+                out[0] = (rho - r).abs() / (1.0 + dr * dr).sqrt();
+            }
+            if !open {
+                let (rb, rt) = (sor_f(&p, lo).unwrap().0, sor_f(&p, hi).unwrap().0);
+                if rho * rho <= rb {
+                    out[1] = (q.y - lo).abs();
+                }
+                if rho * rho <= rt {
+                    out[2] = (q.y - hi).abs();
+                }
+            }
+            // The rims.
+            let rim = |y: f64| {
+                let r = sor_f(&p, y).unwrap().0.max(0.0).sqrt();
+                (rho - r).hypot(q.y - y)
+            };
+            out[3] = rim(lo).min(rim(hi));
+            out
+        })
+    }
+
+    /// POV-Ray 3.7's own closed forms for an ovus: the joining circle's
+    /// radius, centre (across the axis, height) and the heights of contact.
+    fn ovus_pieces(b: f64, t: f64) -> Pieces {
+        let (c, v, h, yb, yt) = if b > t {
+            let (c, v) = (2.0 * b, 2.0 * t - b - t * t / (2.0 * b));
+            (c, v, (b * b - v * v).sqrt(), -v, (b - v) * t / (c - t) + b)
+        } else {
+            let (c, v) = (2.0 * t, -2.0 * t + b + 1.5 * t * t / b);
+            let h = (t * t - (v - b) * (v - b)).sqrt();
+            (c, v, h, -v * b / (c - b), 2.0 * b - v)
+        };
+        Box::new(move |q: Vec3| {
+            let rho = (q.x * q.x + q.z * q.z).sqrt();
+            let top = Vec3::new(0.0, b, 0.0);
+            vec![
+                if q.y <= yb {
+                    (q.length() - b).abs()
+                } else {
+                    f64::INFINITY
+                },
+                if q.y >= yt {
+                    ((q - top).length() - t).abs()
+                } else {
+                    f64::INFINITY
+                },
+                if q.y >= yb && q.y <= yt {
+                    ((rho + h).hypot(q.y - v) - c).abs()
+                } else {
+                    f64::INFINITY
+                },
+            ]
+        })
+    }
+
+    fn lemon_pieces(apex: Vec3, a: f64, base: Vec3, b: f64, r: f64, open: bool) -> Pieces {
+        let len = (apex - base).length();
+        let w = (apex - base) / len;
+        // The circle through the rims (b, 0) and (a, len), its centre on
+        // the far side of the chord from the axis.
+        let (mx, my) = ((a + b) / 2.0, len / 2.0);
+        let (dx, dy) = (a - b, len);
+        let l = dx.hypot(dy);
+        let k = (r * r - l * l / 4.0).max(0.0).sqrt();
+        let (cx, cy) = (mx - dy / l * k, my + dx / l * k);
+        Box::new(move |q: Vec3| {
+            let o = q - base;
+            let y = o.dot(w);
+            let rho = (o - w * y).length();
+            let side = if (0.0..=len).contains(&y) {
+                ((rho - cx).hypot(y - cy) - r).abs()
+            } else {
+                f64::INFINITY
+            };
+            let disc = |h: f64, rr: f64| {
+                if !open && rho <= rr {
+                    (y - h).abs()
+                } else {
+                    f64::INFINITY
+                }
+            };
+            let rims = (rho - b).hypot(y).min((rho - a).hypot(y - len));
+            vec![side, disc(0.0, b), disc(len, a), rims]
+        })
+    }
+
+    fn cases() -> Vec<(&'static str, Geometry, bool, Pieces)> {
+        let vase = vec![
+            (0.0, -1.2),
+            (0.8, -1.0),
+            (0.3, -0.2),
+            (0.9, 0.5),
+            (0.4, 1.0),
+            (0.6, 1.3),
+        ];
+        let cup = vec![(0.2, -1.0), (0.5, -0.8), (0.9, 0.2), (0.4, 0.9), (0.0, 1.5)];
+        let (apex, base) = (Vec3::new(0.2, 1.0, 0.3), Vec3::new(-0.3, -0.8, 0.1));
+        let (ap, bs) = (Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, -1.0, 0.0));
+        vec![
+            (
+                "sor vase",
+                sor(&vase, false),
+                true,
+                sor_pieces(vase.clone(), false),
+            ),
+            (
+                "open sor cup",
+                sor(&cup, true),
+                false,
+                sor_pieces(cup.clone(), true),
+            ),
+            ("sor cup", sor(&cup, false), true, sor_pieces(cup, false)),
+            (
+                "ovus 1, 0.65",
+                Geometry::Ovus(Box::new(OvusGeometry::new(1.0, 0.65, 1.0, 2.0).unwrap())),
+                true,
+                ovus_pieces(1.0, 0.65),
+            ),
+            (
+                "ovus 0.6, 1",
+                Geometry::Ovus(Box::new(OvusGeometry::new(0.6, 1.0, 0.6, 2.0).unwrap())),
+                true,
+                ovus_pieces(0.6, 1.0),
+            ),
+            (
+                "lemon",
+                lemon(apex, 0.3, base, 0.5, 1.6, false),
+                true,
+                lemon_pieces(apex, 0.3, base, 0.5, 1.6, false),
+            ),
+            (
+                "open lemon",
+                lemon(apex, 0.3, base, 0.5, 1.6, true),
+                false,
+                lemon_pieces(apex, 0.3, base, 0.5, 1.6, true),
+            ),
+            (
+                "pointed lemon",
+                lemon(ap, 0.0, bs, 0.0, 1.4, false),
+                true,
+                lemon_pieces(ap, 0.0, bs, 0.0, 1.4, false),
+            ),
+        ]
+    }
+
+    #[test]
+    fn hits_normals_bounds_and_inside_agree_with_the_surfaces() {
+        for (name, g, closed, pieces) in cases() {
+            let s = scale(&g);
+            let dist = |p: Vec3| pieces(p).into_iter().fold(f64::INFINITY, f64::min);
+            // Near an edge or cusp: two pieces (the last, the edges) close by.
+            let near_edge = |p: Vec3| pieces(p).iter().filter(|&&d| d < 1e-4 * s).count() > 1;
+            let b = g.bounds();
+            let grown = Bounds3::new(b.min - Vec3::splat(1e-9 * s), b.max + Vec3::splat(1e-9 * s));
+            let mut draw = Draw::new(73);
+            let (mut n_hits, mut n_inside, mut n_tangent) = (0, 0, 0);
+            for ray in rays(&g, 3000, 74) {
+                let along = hits_along(&g, &ray, 0.0);
+                for h in &along {
+                    let q = ray.at(h.t);
+                    assert!(grown.contains(q), "{name}: hit {q:?} outside {b:?}");
+                    assert!(
+                        dist(q) < 1e-7 * s,
+                        "{name}: hit {q:?} off the surface by {}",
+                        dist(q)
+                    );
+                    let n = g.normal(q, h);
+                    assert!(n.length() > 0.0 && n.is_finite(), "{name}: normal {n:?}");
+                    let n = n.normalize();
+                    assert!((n.length() - 1.0).abs() < 1e-12);
+                    let (u, v) = g.uv(q, h);
+                    let disc = matches!(g, Geometry::Sor(_)) && h.index < 2;
+                    assert!((0.0..1.0).contains(&u), "{name}: u {u}");
+                    assert!(disc || (0.0..=1.0).contains(&v), "{name}: v {v}");
+                    if near_edge(q) {
+                        continue;
+                    }
+                    // Perpendicular: a hit of a ray beside this one lies in the tangent plane.
+                    let beside =
+                        Ray::new(ray.origin + draw.direction() * (1e-5 * s), ray.direction);
+                    let near = hits_along(&g, &beside, 0.0)
+                        .into_iter()
+                        .filter(|k| k.index == h.index)
+                        .map(|k| beside.at(k.t) - q)
+                        .min_by(|a, b| a.length().total_cmp(&b.length()));
+                    if let Some(e) = near.filter(|e| e.length() < 1e-3 * s && e.length() > 0.0) {
+                        // (Allowing for curvature up to 50 / s, as at a lemon's tip.)
+                        assert!(
+                            e.dot(n).abs() <= 1e-4 * e.length() + 25.0 * e.length_squared() / s,
+                            "{name}: normal {n:?} at {q:?} leaves the surface along {e:?}"
+                        );
+                        n_tangent += 1;
+                    }
+                    // Outward, for closed shapes.
+                    if closed {
+                        let eps = 1e-6 * s;
+                        assert!(
+                            g.inside(q - n * eps) && !g.inside(q + n * eps),
+                            "{name}: normal {n:?} at {q:?} not outward"
+                        );
+                    }
+                }
+                n_hits += along.len();
+                let p = ray.origin;
+                if closed && dist(p) > 1e-6 * s {
+                    assert_eq!(
+                        g.inside(p),
+                        along.len() % 2 == 1,
+                        "{name}: parity at {p:?}, {} crossings",
+                        along.len()
+                    );
+                    n_inside += usize::from(g.inside(p));
+                }
+            }
+            assert!(
+                n_hits > 600 && n_tangent > 300,
+                "{name}: {n_hits} {n_tangent}"
+            );
+            assert!(!closed || n_inside > 100, "{name}: {n_inside} inside");
+        }
+    }
+
+    #[test]
+    fn tessellations_lie_on_the_surfaces_and_match_area_and_volume() {
+        for (name, g, closed, pieces) in cases() {
+            let s = scale(&g);
+            let area = g.area().unwrap();
+            let size = s / 60.0;
+            let tris = g.tessellate(size);
+            let mut total = 0.0;
+            for t in &tris {
+                for v in t {
+                    let d = pieces(*v).into_iter().fold(f64::INFINITY, f64::min);
+                    assert!(d <= 1e-6 * s, "{name}: vertex {v:?} at {d}");
+                }
+                for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                    let e = (b - a).length();
+                    assert!(e <= 2.0 * size, "{name}: edge {e} for size {size}");
+                }
+                total += triangle_area(t);
+            }
+            assert!(
+                (total - area).abs() <= 0.01 * area,
+                "{name}: tessellated area {total} vs {area}"
+            );
+            if !closed {
+                continue;
+            }
+            // Watertight: every edge met by one going the other way (-0 is 0).
+            let key = |v: Vec3| {
+                [
+                    (v.x + 0.0).to_bits(),
+                    (v.y + 0.0).to_bits(),
+                    (v.z + 0.0).to_bits(),
+                ]
+            };
+            let mut edges = std::collections::HashMap::new();
+            for t in &tris {
+                for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                    *edges.entry((key(a), key(b))).or_insert(0i32) += 1;
+                }
+            }
+            for (&(a, b), &c) in &edges {
+                let f = |k: [u64; 3]| {
+                    Vec3::new(
+                        f64::from_bits(k[0]),
+                        f64::from_bits(k[1]),
+                        f64::from_bits(k[2]),
+                    )
+                };
+                assert_eq!(
+                    c,
+                    edges.get(&(b, a)).copied().unwrap_or(0),
+                    "{name}: open edge {:?} {:?}",
+                    f(a),
+                    f(b)
+                );
+            }
+            // Outward, enclosing the volume `inside` counts.
+            let b = g.bounds();
+            let d = b.diagonal();
+            let mut draw = Draw::new(75);
+            let n = 40_000;
+            let hits = (0..n).filter(|_| g.inside(draw.in_box(&b))).count();
+            let mc = hits as f64 / n as f64 * d.x * d.y * d.z;
+            let v = signed_volume(&tris);
+            assert!(
+                (v - mc).abs() <= 0.03 * mc,
+                "{name}: volume {v} vs {mc} by sampling"
+            );
+        }
+    }
+
+    #[test]
+    fn areas_are_exact_where_they_are_known() {
+        // The ovus: a bottom zone, a top zone and the joining band, as
+        // POV-Ray 3.7's closed forms place them (b > t).
+        let (b, t) = (1.0f64, 0.65f64);
+        let (c, v) = (2.0 * b, 2.0 * t - b - t * t / (2.0 * b));
+        let h = (b * b - v * v).sqrt();
+        let (yb, yt) = (-v, (b - v) * t / (c - t) + b);
+        let angle = |y: f64| ((y - v) / c).asin();
+        let band = TAU * c * (-h * (angle(yt) - angle(yb)) + (yt - yb));
+        let want = TAU * b * (yb + b) + TAU * t * (b + t - yt) + band;
+        let g = OvusGeometry::new(b, t, b, c).unwrap();
+        assert!((Surface::area(&g).unwrap() - want).abs() < 1e-12 * want);
+        // A sor's numeric area against its fine tessellation's.
+        let g = sor(
+            &[
+                (0.0, -1.2),
+                (0.8, -1.0),
+                (0.3, -0.2),
+                (0.9, 0.5),
+                (0.4, 1.0),
+                (0.6, 1.3),
+            ],
+            true,
+        );
+        let fine: f64 = g.tessellate(0.002).iter().map(triangle_area).sum();
+        let a = g.area().unwrap();
+        assert!((a - fine).abs() < 2e-4 * a, "{a} vs {fine}");
+    }
+
+    #[test]
+    fn bad_points_make_no_sor() {
+        let bad = [
+            vec![(1.0, 0.0), (1.0, 1.0), (1.0, 2.0)],
+            vec![(1.0, 0.0), (-1.0, 1.0), (1.0, 2.0), (1.0, 3.0)],
+            vec![(1.0, 0.0), (1.0, 1.0), (1.0, 1.0), (1.0, 3.0)],
+            vec![(1.0, 1.0), (1.0, 0.0), (1.0, 1.0), (1.0, 3.0)],
+        ];
+        for points in bad {
+            assert!(SorGeometry::new(&SorData {
+                points,
+                open: false
+            })
+            .is_none());
         }
     }
 }
