@@ -11,7 +11,7 @@ use std::sync::Arc;
 use luz_math::{Bounds3, Matrix4, Transform, Vec3};
 use luz_scene::{
     AreaLight, BlobData, BlobElement, CsgOperation, Curve2, Interior, Light, LightKind, MeshData,
-    Object, PolyData, PolyTerm, Region2, Shape, SweepData, Texture,
+    Object, PolyData, PolyTerm, Region2, Shape, SorData, SweepData, Texture,
 };
 
 use crate::lexer::TokenKind;
@@ -186,6 +186,9 @@ fn shape_keyword(k: &str) -> bool {
             | "height_field"
             | "julia_fractal"
             | "lathe"
+            | "sor"
+            | "ovus"
+            | "lemon"
             | "prism"
             | "text"
             | "superellipsoid"
@@ -217,10 +220,7 @@ fn shape_keyword(k: &str) -> bool {
 
 /// Objects luz parses but does not render yet.
 pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
-    matches!(
-        k,
-        "sor" | "parametric" | "bicubic_patch" | "sphere_sweep" | "ovus" | "lemon"
-    )
+    matches!(k, "parametric" | "bicubic_patch" | "sphere_sweep")
 }
 
 /// True for keywords that start an object.
@@ -396,6 +396,9 @@ impl Parser {
             "text" => new_obj(self.parse_text()?),
             "prism" => new_obj(self.parse_prism()?),
             "lathe" => new_obj(self.parse_lathe()?),
+            "sor" => new_obj(self.parse_sor()?),
+            "ovus" => new_obj(self.parse_ovus()?),
+            "lemon" => new_obj(self.parse_lemon()?),
             "blob" => new_obj(self.parse_blob()?),
             "isosurface" => new_obj(self.parse_isosurface(span)?),
             "height_field" => new_obj(self.parse_height_field()?),
@@ -517,6 +520,8 @@ impl Parser {
                 "open" => match &mut obj.object.shape {
                     Shape::Cone { open, .. } => *open = true,
                     Shape::Sweep(d) => Arc::make_mut(d).open = true,
+                    Shape::Sor(d) => Arc::make_mut(d).open = true,
+                    Shape::Lemon { open, .. } => *open = true,
                     _ => {}
                 },
                 "motion" => {
@@ -1386,6 +1391,197 @@ impl Parser {
             }
         };
         Ok(Shape::Lathe(Arc::new(pieces)))
+    }
+
+    /// The body of `sor` after `{`: the number of points and the points
+    /// (POV-Ray's rules: at least four, no negative radius, the heights
+    /// increasing from the second point to the second last, and the first and
+    /// last points not level with the third and third last).
+    fn parse_sor(&mut self) -> PResult<Shape> {
+        let nsp = self.peek_token()?.span;
+        let n = self.parse_float()?;
+        if !(4.0..=1e7).contains(&n) || n.fract() != 0.0 {
+            return Err(self.error_at(
+                nsp,
+                format!("a sor needs a whole number of at least 4 points, found {n}"),
+            ));
+        }
+        let n = n as usize;
+        let mut points: Vec<(f64, f64)> = Vec::with_capacity(n);
+        for i in 0..n {
+            self.comma()?;
+            let sp = self.peek_token()?.span;
+            let (r, y) = self.parse_uv()?;
+            if r < 0.0 {
+                return Err(self.error_at(
+                    sp,
+                    format!("a sor's radii must not be negative, found <{r}, {y}>"),
+                ));
+            }
+            if i > 1 && i < n - 1 && y <= points[i - 1].1 {
+                return Err(self.error_at(
+                    sp,
+                    format!(
+                        "a sor's heights must increase from its second point to its second last, found {y} after {}",
+                        points[i - 1].1
+                    ),
+                ));
+            }
+            if (i == 2 && y == points[0].1) || (i == n - 1 && y == points[n - 3].1) {
+                let which = if i == 2 { "first" } else { "last" };
+                return Err(self.error_at(
+                    sp,
+                    format!("a sor's {which} point is level with the point two along, which leaves its end no slope"),
+                ));
+            }
+            points.push((r, y));
+        }
+        let open = self.eat_keyword("open")?;
+        Ok(Shape::Sor(Arc::new(SorData { points, open })))
+    }
+
+    /// The body of `ovus` after `{`: the bottom and top radii, then POV-Ray
+    /// 3.8's `radius` (of the joining circle), `distance` (of the top
+    /// sphere's centre) and `precision` (accepted; the roots are found by
+    /// Sturm sequences). As POV-Ray 3.7 does, an ovus whose top radius is at
+    /// least twice its bottom one is the top sphere.
+    fn parse_ovus(&mut self) -> PResult<Shape> {
+        let sp = self.peek_token()?.span;
+        let bottom = self.parse_float()?;
+        self.comma()?;
+        let tsp = self.peek_token()?.span;
+        let top = self.parse_float()?;
+        if !(bottom >= 0.0 && top >= 0.0 && bottom.is_finite() && top.is_finite()) {
+            return Err(self.error_at(
+                sp,
+                format!("an ovus's radii must not be negative, found {bottom}, {top}"),
+            ));
+        }
+        let (mut radius, mut distance) = (None, None);
+        loop {
+            let at = self.peek_token()?.span;
+            if self.eat_keyword("radius")? {
+                radius = Some((self.parse_float()?, at));
+            } else if self.eat_keyword("distance")? {
+                distance = Some((self.parse_float()?, at));
+            } else if self.eat_keyword("precision")? {
+                self.parse_float()?;
+            } else {
+                break;
+            }
+        }
+        if radius.is_none() && distance.is_none() {
+            if top >= 2.0 * bottom {
+                self.warn_scene(
+                    tsp,
+                    format!("an ovus whose top radius ({top}) is at least twice its bottom one ({bottom}) is a sphere; made one, as POV-Ray does"),
+                );
+                return Ok(Shape::Sphere {
+                    center: Vec3::new(0.0, bottom, 0.0),
+                    radius: top,
+                });
+            }
+            let radius = 2.0 * bottom.max(top);
+            if luz_scene::ovus_joint(bottom, top, bottom, radius).is_none() {
+                // No top sphere (radius 0): the bottom sphere alone.
+                return Ok(Shape::Sphere {
+                    center: Vec3::ZERO,
+                    radius: bottom,
+                });
+            }
+            return Ok(Shape::Ovus {
+                bottom,
+                top,
+                distance: bottom,
+                radius,
+            });
+        }
+        if bottom.is_nan() || bottom <= 0.0 {
+            return Err(self.error_at(
+                sp,
+                "an ovus with a `radius` or `distance` needs a bottom radius above 0",
+            ));
+        }
+        let (distance, dsp) = distance.unwrap_or((bottom, sp));
+        let (radius, rsp) = radius.unwrap_or((2.0 * bottom.max(top), sp));
+        if distance.is_nan() || distance < bottom {
+            return Err(self.error_at(
+                dsp,
+                format!(
+                    "an ovus's distance ({distance}) must be at least its bottom radius ({bottom})"
+                ),
+            ));
+        }
+        if radius.is_nan() || 2.0 * radius < top + bottom + distance {
+            return Err(self.error_at(
+                rsp,
+                format!(
+                    "an ovus's joining radius ({radius}) must be at least half the sum of its radii and distance ({})",
+                    0.5 * (top + bottom + distance)
+                ),
+            ));
+        }
+        if luz_scene::ovus_joint(bottom, top, distance, radius).is_none() {
+            return Err(self.error_at(
+                rsp,
+                format!("a circle of radius {radius} cannot join this ovus's spheres"),
+            ));
+        }
+        Ok(Shape::Ovus {
+            bottom,
+            top,
+            distance,
+            radius,
+        })
+    }
+
+    /// The body of `lemon` after `{`: apex, its radius, base, its radius and
+    /// the inner radius (raised, with a warning, to the least that reaches
+    /// both rims), then `open`.
+    fn parse_lemon(&mut self) -> PResult<Shape> {
+        let asp = self.peek_token()?.span;
+        let apex = self.parse_vector()?;
+        self.comma()?;
+        let radius = |p: &mut Self| -> PResult<f64> {
+            let sp = p.peek_token()?.span;
+            let r = p.parse_float()?;
+            if !(r >= 0.0 && r.is_finite()) {
+                return Err(p.error_at(
+                    sp,
+                    format!("a lemon's radii must not be negative, found {r}"),
+                ));
+            }
+            Ok(r)
+        };
+        let apex_radius = radius(self)?;
+        self.comma()?;
+        let base = self.parse_vector()?;
+        self.comma()?;
+        let base_radius = radius(self)?;
+        self.comma()?;
+        let isp = self.peek_token()?.span;
+        let mut inner_radius = radius(self)?;
+        let len = (apex - base).length();
+        if !(len > 1e-10 && len.is_finite()) {
+            return Err(self.error_at(asp, "a lemon's apex and base must be apart"));
+        }
+        let least = luz_scene::lemon_least_inner_radius(apex_radius / len, base_radius / len) * len;
+        if inner_radius < least {
+            self.warn_scene(
+                isp,
+                format!("a lemon's inner radius {inner_radius} is too small to reach both rims; raised to {least}, as POV-Ray does"),
+            );
+            inner_radius = least;
+        }
+        let open = self.eat_keyword("open")?;
+        Ok(Shape::Lemon {
+            apex,
+            apex_radius,
+            base,
+            base_radius,
+            inner_radius,
+            open,
+        })
     }
 
     /// The body of `quadric`, `cubic`, `quartic`, `poly` or `polynomial`.

@@ -142,6 +142,73 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         23,
     ),
+    // objects.rs `parse_sor`: too few points, a negative radius, heights not
+    // increasing, an end level with the point two along.
+    (
+        "sor_points",
+        "sor { 3, <0, 0>, <1, 1>, <0, 2> }\n",
+        "a sor needs a whole number of at least 4 points, found 3",
+        1,
+        7,
+    ),
+    (
+        "sor_negative_radius",
+        "sor { 4,\n  <0, 0>, <-1, 1>, <1, 2>, <0, 3> }\n",
+        "a sor's radii must not be negative, found <-1, 1>",
+        2,
+        11,
+    ),
+    (
+        "sor_heights",
+        "sor { 5, <0, 0>, <1, 1>, <1, 2>, <1, 1.5>, <0, 3> }\n",
+        "a sor's heights must increase from its second point to its second last, found 1.5 after 2",
+        1,
+        34,
+    ),
+    (
+        "sor_level_end",
+        "sor { 4, <0, 0>, <1, 1>, <1, 2>, <0, 1> }\n",
+        "a sor's last point is level with the point two along, which leaves its end no slope",
+        1,
+        34,
+    ),
+    // objects.rs `parse_ovus`: negative radii; POV-Ray 3.8's distance and radius.
+    (
+        "ovus_radii",
+        "ovus { -1, 0.5 }\n",
+        "an ovus's radii must not be negative, found -1, 0.5",
+        1,
+        8,
+    ),
+    (
+        "ovus_distance",
+        "ovus { 1, 0.5 distance 0.5 }\n",
+        "an ovus's distance (0.5) must be at least its bottom radius (1)",
+        1,
+        15,
+    ),
+    (
+        "ovus_joining_radius",
+        "ovus { 1, 0.5 radius 1 }\n",
+        "an ovus's joining radius (1) must be at least half the sum of its radii and distance (1.25)",
+        1,
+        15,
+    ),
+    // objects.rs `parse_lemon`: a negative radius, apex and base together.
+    (
+        "lemon_radius",
+        "lemon { <0, 1, 0>, 0.5, <0, 0, 0>, -0.2, 1 }\n",
+        "a lemon's radii must not be negative, found -0.2",
+        1,
+        36,
+    ),
+    (
+        "lemon_degenerate",
+        "lemon { <0, 1, 0>, 0.5, <0, 1, 0>, 0.2, 1 }\n",
+        "a lemon's apex and base must be apart",
+        1,
+        9,
+    ),
     // scene.rs `parse_camera`: a cylinder camera's type.
     (
         "cylinder_camera_type",
