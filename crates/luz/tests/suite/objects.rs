@@ -4,7 +4,7 @@
 //! in `luz-render`'s shape tests.
 
 use crate::common::{povray_binary, scratch};
-use crate::reference::flip_against_povray;
+use crate::reference::{flip_against_povray, flip_against_povray_of};
 
 /// Camera, light and floor shared by the object scenes.
 const STAGE: &str = "camera { location <0, 3, -7> look_at <0, 0.3, 0> angle 50 }\n\
@@ -151,6 +151,136 @@ fn lathes_match_povray() {
         )],
         0.02,
     );
+}
+
+/// `sor`: a closed vase, an open cup (its inside seen through the top), a
+/// waisted sor of four points with `sturm`, a checker and `clipped_by`, and
+/// one cut by CSG. The cup
+/// has no `sturm`: POV-Ray's Sturm solver misses some of its inner wall's
+/// crossings with shadow rays (lit specks where its closed-form cubic, and
+/// luz, find the wall), so only there do the images differ (0.0014 at
+/// 320 × 240 with `sturm` on the cup; measured 0.0000 at 320 × 240 as here).
+#[test]
+fn sors_match_povray() {
+    check(
+        "objects-sor",
+        &[(
+            "sors",
+            "sor { 6, <0, -1.2>, <0.8, -1>, <0.3, -0.2>, <0.9, 0.5>, <0.4, 1>, <0.6, 1.3> pigment { rgb <1, 0.3, 0.2> } translate <-2.4, 0, 0> }\n\
+             sor { 5, <0.2, -1>, <0.5, -0.8>, <0.9, 0.2>, <0.4, 0.9>, <0, 1.5> open pigment { rgb <0.2, 0.5, 1> } rotate <-35, 0, 0> translate <0, 0.2, 0> }\n\
+             sor { 4, <1, -2>, <0.6, -1>, <0.6, 1>, <1, 2> sturm pigment { checker rgb <0.3, 1, 0.3> rgb 1 scale 0.5 }\n\
+               clipped_by { plane { -z, 0.2 } } rotate <0, 0, 20> translate <2.3, -0.3, 0> }\n\
+             difference { sor { 5, <0, -1.1>, <0.9, -1>, <0.5, 0>, <0.8, 0.8>, <0.4, 1.2> } box { <0, -2, -2>, <2, 2, 0> }\n\
+               pigment { rgb <1, 0.9, 0.3> } scale 0.8 translate <0.3, -0.7, -2.2> }\n",
+        )],
+        0.02,
+    );
+}
+
+/// `ovus`: both of POV-Ray 3.7's cases (top radius below and above the
+/// bottom one), one with `sturm`, a checker and `clipped_by` (its inside
+/// seen), and one cut by CSG (measured 0.0001 at 320 × 240).
+#[test]
+fn ovus_matches_povray() {
+    check(
+        "objects-ovus",
+        &[(
+            "ovus",
+            "ovus { 1, 0.65 pigment { rgb <1, 0.3, 0.2> } translate <-2.2, -0.5, 0> }\n\
+             ovus { 0.6, 1.0 pigment { rgb <0.2, 0.5, 1> } rotate <-40, 0, 0> translate <0, -0.6, 0> }\n\
+             ovus { 1, 0.3 sturm pigment { checker rgb <0.3, 1, 0.3> rgb 1 scale 0.4 } clipped_by { plane { -z, 0.3 } }\n\
+               rotate <0, 0, 30> translate <2.2, -0.5, 0> }\n\
+             difference { ovus { 1, 0.7 } box { <0, -2, -2>, <2, 3, 0> } pigment { rgb <1, 0.9, 0.3> } scale 0.7 translate <0.3, -1, -2.5> }\n",
+        )],
+        0.02,
+    );
+}
+
+/// POV-Ray 3.7's `lathe` that draws the lemon with discs of radii `b` (at
+/// height 0) and `a` (at height 1) and inner radius `r` (lengths over the
+/// distance between the discs): its circle in eight Bézier arcs (within
+/// 1e-6 of it), the discs as straight pieces unless `open`; the lathe is left
+/// open for the modifiers.
+fn lemon_lathe(a: f64, b: f64, r: f64, open: bool) -> String {
+    // The circle through both rims, its centre across the chord from the axis.
+    let (dx, dy) = (a - b, 1.0f64);
+    let l = dx.hypot(dy);
+    let k = (r * r - l * l / 4.0).max(0.0).sqrt();
+    let (cx, cy) = ((a + b) / 2.0 - dy / l * k, 0.5 + dx / l * k);
+    let (a0, a1) = ((0.0 - cy).atan2(b - cx), (1.0 - cy).atan2(a - cx));
+    let mut pts: Vec<(f64, f64)> = Vec::new();
+    let line = |p: (f64, f64), q: (f64, f64), pts: &mut Vec<(f64, f64)>| {
+        let at = |t: f64| (p.0 + (q.0 - p.0) * t, p.1 + (q.1 - p.1) * t);
+        pts.extend([p, at(1.0 / 3.0), at(2.0 / 3.0), q]);
+    };
+    if !open && b > 0.0 {
+        line((0.0, 0.0), (b, 0.0), &mut pts);
+    }
+    let n = 8;
+    for i in 0..n {
+        let (t0, t1) = (
+            a0 + (a1 - a0) * i as f64 / n as f64,
+            a0 + (a1 - a0) * (i + 1) as f64 / n as f64,
+        );
+        let kappa = 4.0 / 3.0 * ((t1 - t0) / 4.0).tan() * r;
+        let on = |t: f64| (cx + r * t.cos(), cy + r * t.sin());
+        let (p0, p3) = (on(t0), on(t1));
+        pts.extend([
+            p0,
+            (p0.0 - kappa * t0.sin(), p0.1 + kappa * t0.cos()),
+            (p3.0 + kappa * t1.sin(), p3.1 - kappa * t1.cos()),
+            p3,
+        ]);
+    }
+    if !open && a > 0.0 {
+        line((a, 1.0), (0.0, 1.0), &mut pts);
+    }
+    let list: Vec<String> = pts
+        .iter()
+        .map(|p| format!("<{:.9}, {:.9}>", p.0, p.1))
+        .collect();
+    format!(
+        "lathe {{ bezier_spline {}, {} sturm",
+        pts.len(),
+        list.join(", ")
+    )
+}
+
+/// `lemon` (POV-Ray 3.8's; 3.7 has none): against POV-Ray 3.7's render of
+/// the same lemons as Bézier lathes: with discs and a checker, pointed,
+/// tilted by its apex and base (and by a rotation), open, and cut by CSG
+/// (measured 0.0000 at 320 × 240).
+#[test]
+fn lemons_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("objects-lemon");
+    let luz = "lemon { <0, 1, 0>, 0.2, <0, -1, 0>, 0.4, 1.6 pigment { checker rgb <1, 0.3, 0.2> rgb 1 scale 0.3 } translate <-2.2, 0, 0> }\n\
+        lemon { <0, 0.5, 0>, 0, <0, -0.5, 0>, 0, 0.7 pigment { rgb <0.2, 0.5, 1> } scale 1.5 rotate <0, 0, 30> }\n\
+        lemon { <0, 1.2, 0.6>, 0.6, <0, -0.8, 0.6>, 0.36, 3.0 pigment { rgb <0.3, 1, 0.3> } rotate <-30, 0, 0> translate <2.2, 0, 0> }\n\
+        lemon { <0.5, 1.4, -1>, 0.3, <0.5, 0.4, -1>, 0.5, 0.8 open pigment { rgb <0.9, 0.4, 0.9> } rotate <-60, 0, 0> }\n\
+        difference { lemon { <1.2, -0.2, -2.5>, 0.3, <-0.4, -1.4, -2.5>, 0.5, 2 } box { <0, -2, -4>, <2, 0, -2.5> } pigment { rgb <1, 0.9, 0.3> } }\n";
+    let pov = format!(
+        "{} scale 2 translate <0, -1, 0> pigment {{ checker rgb <1, 0.3, 0.2> rgb 1 scale 0.3 }} translate <-2.2, 0, 0> }}\n\
+         {} pigment {{ rgb <0.2, 0.5, 1> }} translate <0, -0.5, 0> scale 1.5 rotate <0, 0, 30> }}\n\
+         {} pigment {{ rgb <0.3, 1, 0.3> }} scale 2 translate <0, -0.8, 0.6> rotate <-30, 0, 0> translate <2.2, 0, 0> }}\n\
+         {} pigment {{ rgb <0.9, 0.4, 0.9> }} translate <0.5, 0.4, -1> rotate <-60, 0, 0> }}\n\
+         difference {{ {} scale 2 rotate <0, 0, -53.130102354> translate <-0.4, -1.4, -2.5> }} box {{ <0, -2, -4>, <2, 0, -2.5> }} pigment {{ rgb <1, 0.9, 0.3> }} }}\n",
+        lemon_lathe(0.1, 0.2, 0.8, false),
+        lemon_lathe(0.0, 0.0, 0.7, false),
+        lemon_lathe(0.3, 0.18, 1.5, false),
+        lemon_lathe(0.3, 0.5, 0.8, true),
+        lemon_lathe(0.15, 0.25, 1.0, false),
+    );
+    let f = flip_against_povray_of(
+        &povray,
+        &dir,
+        "lemons",
+        &format!("{STAGE}{luz}"),
+        &format!("{STAGE}{pov}"),
+    );
+    assert!(f <= 0.02, "mean FLIP {f:.4}");
 }
 
 /// `blob`: spheres with a negative component, crossed cylinders with a

@@ -488,17 +488,36 @@ fn flip_pngs(a: impl AsRef<Path>, b: impl AsRef<Path>) -> luz_image::FlipResult 
 /// Mean FLIP between POV-Ray's and luz's renders of `body` (a 3.7 scene with
 /// `assumed_gamma 1`) at 96 × 72, both made now in `dir`.
 pub(crate) fn flip_against_povray(povray: &Path, dir: &Path, name: &str, body: &str) -> f32 {
+    flip_against_povray_of(povray, dir, name, body, body)
+}
+
+/// [`flip_against_povray`] where POV-Ray renders `pov_body`, its own way of
+/// making what luz renders from `body` (for objects POV-Ray 3.7 lacks).
+pub(crate) fn flip_against_povray_of(
+    povray: &Path,
+    dir: &Path,
+    name: &str,
+    body: &str,
+    pov_body: &str,
+) -> f32 {
+    let head = "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n";
     let scene = dir.join(format!("{name}.pov"));
-    std::fs::write(
-        &scene,
-        format!("#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 }}\n{body}"),
-    )
-    .unwrap();
+    std::fs::write(&scene, format!("{head}{body}")).unwrap();
+    let pov_scene = if pov_body == body {
+        format!("{name}.pov")
+    } else {
+        std::fs::write(
+            dir.join(format!("{name}.povray.pov")),
+            format!("{head}{pov_body}"),
+        )
+        .unwrap();
+        format!("{name}.povray.pov")
+    };
     let pov_out = dir.join(format!("{name}.pov.png"));
     let o = std::process::Command::new(povray)
         .current_dir(dir)
         .args([
-            &format!("+I{name}.pov"),
+            &format!("+I{pov_scene}"),
             &format!("+O{}", pov_out.display()),
             "+W96",
             "+H72",
