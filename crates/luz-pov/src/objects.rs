@@ -334,9 +334,11 @@ impl Parser {
                 if len == 0.0 {
                     return Err(self.error_at(sp, "a plane's normal cannot be zero"));
                 }
+                // POV-Ray makes the normal unit length and keeps the distance
+                // as given: `plane { 2*y, 1 }` is the plane y = 1.
                 new_obj(Shape::Plane {
                     normal: n / len,
-                    distance: d * len,
+                    distance: d,
                 })
             }
             "box" => {

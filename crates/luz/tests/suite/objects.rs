@@ -432,3 +432,21 @@ fn height_fields_match_povray() {
         0.02,
     );
 }
+
+/// `plane { N, D }` with a normal that is not of unit length: POV-Ray makes
+/// the normal unit and keeps `D`, so the plane is `N̂ · p = D`; a backdrop, a
+/// sphere cut by a slanted plane and a box cut by an inverse one (measured
+/// 0.0000; 0.217 when `D` was scaled by `|N|`).
+#[test]
+fn planes_with_long_normals_match_povray() {
+    check(
+        "objects-plane",
+        &[(
+            "long_normals",
+            "plane { <0, 0, -4>, -3 pigment { rgb <0.5, 0.6, 0.9> } }\n\
+             intersection { sphere { 0, 1.2 } plane { <-1, 0, -1>, 0.3 } pigment { rgb <1, 0.4, 0.2> } translate <-1.5, 0, 0> }\n\
+             difference { box { -1, 1 } plane { <0, 3, 0>, 0.4 inverse } pigment { rgb <0.3, 0.9, 0.4> } translate <1.5, 0, 0> }\n",
+        )],
+        0.01,
+    );
+}
