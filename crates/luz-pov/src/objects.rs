@@ -10,8 +10,9 @@ use std::sync::Arc;
 
 use luz_math::{Bounds3, Matrix4, Transform, Vec3};
 use luz_scene::{
-    AreaLight, BlobData, BlobElement, CsgOperation, Curve2, Interior, Light, LightKind, MeshData,
-    Object, PolyData, PolyTerm, Region2, Shape, SweepData, Texture,
+    AreaLight, BicubicPatchData, BlobData, BlobElement, CsgOperation, Curve2, Interior, Light,
+    LightKind, MeshData, Object, PolyData, PolyTerm, Region2, Shape, SphereSweepData, SweepData,
+    SweepSpline, Texture, MAX_PATCH_STEPS,
 };
 
 use crate::lexer::TokenKind;
@@ -103,6 +104,21 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
         Shape::Isosurface(d) => d.container.bounds(),
         Shape::HeightField(d) => d.bounds(),
         Shape::Julia(d) => d.bounds(),
+        Shape::BicubicPatch(d) => d
+            .points
+            .iter()
+            .flatten()
+            .fold(Bounds3::EMPTY, |b, p| b.include(*p)),
+        Shape::SphereSweep(d) => d.spheres.iter().fold(Bounds3::EMPTY, |b, &(c, r)| {
+            // A Catmull-Rom spline overshoots its spheres: POV-Ray's margin of
+            // twice the radius, which the renderer's exact bounds refine.
+            let r = if d.spline == SweepSpline::CatmullRom {
+                2.0 * r.abs()
+            } else {
+                r.abs()
+            };
+            b.union(&Bounds3::new(c - Vec3::splat(r), c + Vec3::splat(r)))
+        }),
         Shape::Lathe(pieces) => {
             let (mut r, mut lo, mut hi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
             for c in pieces.iter() {
@@ -156,6 +172,8 @@ fn shape_keyword(k: &str) -> bool {
             | "height_field"
             | "julia_fractal"
             | "lathe"
+            | "bicubic_patch"
+            | "sphere_sweep"
             | "prism"
             | "text"
             | "superellipsoid"
@@ -187,10 +205,7 @@ fn shape_keyword(k: &str) -> bool {
 
 /// Objects luz parses but does not render yet.
 pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
-    matches!(
-        k,
-        "sor" | "parametric" | "bicubic_patch" | "sphere_sweep" | "ovus" | "lemon"
-    )
+    matches!(k, "sor" | "parametric" | "ovus" | "lemon")
 }
 
 /// True for keywords that start an object.
@@ -229,6 +244,35 @@ fn spline_piece(spline: &str, p: &[(f64, f64)], i: usize) -> Curve2 {
         _ => Curve2::cubic(p[i], p[i + 1], p[i + 2], p[i + 3]),
     }
 }
+
+/// Words that end a bicubic_patch's points early: the object modifiers.
+const PATCH_POINTS_END: &[&str] = &[
+    "texture",
+    "pigment",
+    "finish",
+    "normal",
+    "material",
+    "interior",
+    "interior_texture",
+    "translate",
+    "rotate",
+    "scale",
+    "matrix",
+    "transform",
+    "clipped_by",
+    "bounded_by",
+    "no_shadow",
+    "no_image",
+    "no_reflection",
+    "no_radiosity",
+    "hollow",
+    "inverse",
+    "double_illuminate",
+    "photons",
+    "radiosity",
+    "uv_mapping",
+    "motion",
+];
 
 /// A poly's order, 2 to 35 as POV-Ray allows.
 fn poly_order(p: &Parser, n: f64, span: Span) -> PResult<u32> {
@@ -366,6 +410,8 @@ impl Parser {
             "text" => new_obj(self.parse_text()?),
             "prism" => new_obj(self.parse_prism()?),
             "lathe" => new_obj(self.parse_lathe()?),
+            "bicubic_patch" => new_obj(self.parse_bicubic_patch(span)?),
+            "sphere_sweep" => new_obj(self.parse_sphere_sweep()?),
             "blob" => new_obj(self.parse_blob()?),
             "isosurface" => new_obj(self.parse_isosurface(span)?),
             "height_field" => new_obj(self.parse_height_field()?),
@@ -1356,6 +1402,203 @@ impl Parser {
             }
         };
         Ok(Shape::Lathe(Arc::new(pieces)))
+    }
+
+    /// The body of `bicubic_patch` after `{`: its keywords (or POV-Ray's old
+    /// leading numbers: type, flatness for types 2 and 3, u and v steps), then
+    /// exactly 16 control points. `span` is the keyword's, where a missing
+    /// type is reported.
+    fn parse_bicubic_patch(&mut self, span: Span) -> PResult<Shape> {
+        let mut patch_type: Option<(f64, Span)> = None;
+        let (mut u_steps, mut v_steps) = (0.0, 0.0);
+        let mut flatness = 0.0;
+        let mut uv_vectors = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+        loop {
+            let t = self.peek_token()?.clone();
+            let word = match &t.kind {
+                TokenKind::Ident(w) => w.clone(),
+                TokenKind::Number(_) if patch_type.is_none() => {
+                    self.warn_once(
+                        t.span,
+                        "a bicubic_patch's parameters should be given by keywords (type, flatness, u_steps, v_steps)",
+                    );
+                    let ty = self.parse_float()?;
+                    patch_type = Some((ty, t.span));
+                    self.comma()?;
+                    flatness = if ty == 2.0 || ty == 3.0 {
+                        let f = self.parse_float()?;
+                        self.comma()?;
+                        f
+                    } else {
+                        0.1
+                    };
+                    u_steps = self.parse_float()?;
+                    self.comma()?;
+                    v_steps = self.parse_float()?;
+                    break;
+                }
+                _ => break,
+            };
+            match &*word {
+                "type" => {
+                    self.next()?;
+                    let sp = self.peek_token()?.span;
+                    patch_type = Some((self.parse_float()?, sp));
+                }
+                "flatness" => {
+                    self.next()?;
+                    flatness = self.parse_float()?;
+                }
+                "u_steps" => {
+                    self.next()?;
+                    u_steps = self.parse_float()?;
+                }
+                "v_steps" => {
+                    self.next()?;
+                    v_steps = self.parse_float()?;
+                }
+                "accuracy" => {
+                    // POV-Ray reads it and uses it nowhere.
+                    self.next()?;
+                    self.parse_float()?;
+                }
+                "uv_vectors" => {
+                    self.next()?;
+                    for (k, uv) in uv_vectors.iter_mut().enumerate() {
+                        if k > 0 {
+                            self.comma()?;
+                        }
+                        *uv = self.parse_uv()?;
+                    }
+                }
+                _ => break,
+            }
+        }
+        let patch_type = match patch_type {
+            None => {
+                return Err(self.error_at(
+                    span,
+                    "a bicubic_patch needs its `type` (0 or 1) before its points",
+                ))
+            }
+            Some((ty, sp)) if ty < 0.0 || ty.is_nan() => {
+                return Err(
+                    self.error_at(sp, format!("a bicubic_patch's type is 0 or 1, found {ty}"))
+                )
+            }
+            Some((ty, sp)) if ty >= 2.0 => {
+                self.warn_once(
+                    sp,
+                    format!("bicubic_patch type {ty} is no longer supported: type 1 is used, as POV-Ray does"),
+                );
+                1
+            }
+            Some((ty, _)) => ty as u8,
+        };
+        // The points' commas are optional, as everywhere in POV-Ray: the list
+        // has ended where the block or a modifier begins.
+        let ends_points = |kind: &TokenKind| match kind {
+            TokenKind::Punct(p) => *p == "}",
+            TokenKind::Ident(w) => PATCH_POINTS_END.contains(&&**w),
+            _ => false,
+        };
+        let mut points = [[Vec3::ZERO; 4]; 4];
+        for k in 0..16 {
+            self.comma()?;
+            let t = self.peek_token()?.clone();
+            if ends_points(&t.kind) {
+                return Err(self.error_at(
+                    t.span,
+                    format!("a bicubic_patch takes 16 control points, found {k}"),
+                ));
+            }
+            points[k / 4][k % 4] = self.parse_vector()?;
+        }
+        self.comma()?;
+        if self.peek_is("<")? {
+            let t = self.peek_token()?.clone();
+            return Err(self.error_at(
+                t.span,
+                "a bicubic_patch takes 16 control points, found more",
+            ));
+        }
+        // POV-Ray takes the steps as whole numbers; luz halves at most
+        // MAX_PATCH_STEPS times (4^steps pieces).
+        let steps = |p: &mut Self, s: f64| -> u32 {
+            let s = if s.is_nan() { 0.0 } else { s.trunc().max(0.0) };
+            if s > MAX_PATCH_STEPS as f64 {
+                p.warn_once(
+                    span,
+                    format!("a bicubic_patch is subdivided at most {MAX_PATCH_STEPS} times along u and v by luz"),
+                );
+                MAX_PATCH_STEPS
+            } else {
+                s as u32
+            }
+        };
+        let u_steps = steps(self, u_steps);
+        let v_steps = steps(self, v_steps);
+        Ok(Shape::BicubicPatch(Arc::new(BicubicPatchData {
+            points,
+            patch_type,
+            u_steps,
+            v_steps,
+            flatness,
+            uv_vectors,
+        })))
+    }
+
+    /// The body of `sphere_sweep` after `{`: the spline, the number of
+    /// spheres, each sphere's centre and radius, and an optional `tolerance`.
+    fn parse_sphere_sweep(&mut self) -> PResult<Shape> {
+        let t = self.peek_token()?.clone();
+        let spline = if self.eat_keyword("linear_spline")? {
+            SweepSpline::Linear
+        } else if self.eat_keyword("cubic_spline")? {
+            SweepSpline::CatmullRom
+        } else if self.eat_keyword("b_spline")? {
+            SweepSpline::BSpline
+        } else {
+            return Err(self.error_at(
+                t.span,
+                format!(
+                    "a sphere_sweep starts with its spline: linear_spline, cubic_spline or b_spline, found {}",
+                    describe(&t.kind)
+                ),
+            ));
+        };
+        self.comma()?;
+        let nsp = self.peek_token()?.span;
+        let n = self.parse_float()?;
+        let (min, name) = match spline {
+            SweepSpline::Linear => (2.0, "linear_spline"),
+            SweepSpline::CatmullRom => (4.0, "cubic_spline"),
+            SweepSpline::BSpline => (4.0, "b_spline"),
+        };
+        if !(min..=1e7).contains(&n) || n.fract() != 0.0 {
+            return Err(self.error_at(
+                nsp,
+                format!("a sphere_sweep with a {name} needs a whole number of at least {min} spheres, found {n}"),
+            ));
+        }
+        let mut spheres = Vec::with_capacity(n as usize);
+        for _ in 0..n as usize {
+            self.comma()?;
+            let c = self.parse_vector()?;
+            self.comma()?;
+            let r = self.parse_float()?;
+            spheres.push((c, r));
+        }
+        let tolerance = if self.eat_keyword("tolerance")? {
+            self.parse_float()?
+        } else {
+            1e-6
+        };
+        Ok(Shape::SphereSweep(Arc::new(SphereSweepData {
+            spline,
+            spheres,
+            tolerance,
+        })))
     }
 
     /// The body of `quadric`, `cubic`, `quartic`, `poly` or `polynomial`.

@@ -1193,8 +1193,10 @@ impl Builder {
             }
             Shape::Empty => None,
             shape => {
+                // A patch is flat enough by its size where it is placed.
+                let placed = (!tf.is_moving()).then(|| tf.at(0.0).into_owned());
                 let (geometry, tri_textures) =
-                    build_geometry(shape, &self.accel, &mut self.meshes)?;
+                    build_geometry(shape, &self.accel, &mut self.meshes, placed.as_ref())?;
                 let material = self.material(&inh);
                 let triangle_materials = match tri_textures {
                     Some((per_tri, textures)) => {
@@ -1282,6 +1284,7 @@ fn build_geometry(
     shape: &Shape,
     accel: &str,
     cache: &mut MeshCache,
+    placed: Option<&luz_math::Transform>,
 ) -> Option<(Geometry, Option<TriangleTextures>)> {
     let g = match shape {
         Shape::Sphere { center, radius } => Geometry::Sphere {
@@ -1337,6 +1340,12 @@ fn build_geometry(
         Shape::Superellipsoid { e, n } => Geometry::Superellipsoid { e: *e, n: *n },
         Shape::Sweep(d) => Geometry::Sweep(Box::new(crate::shapes::SweepGeometry::new(d)?)),
         Shape::Lathe(p) => Geometry::Lathe(Box::new(crate::shapes::LatheGeometry::new(p)?)),
+        Shape::BicubicPatch(d) => {
+            Geometry::BicubicPatch(Box::new(crate::shapes::BicubicGeometry::new(d, placed)?))
+        }
+        Shape::SphereSweep(d) => {
+            Geometry::SphereSweep(Box::new(crate::shapes::SphereSweepGeometry::new(d)?))
+        }
         Shape::Blob(b) => Geometry::Blob(Box::new(crate::shapes::BlobGeometry::new(b)?)),
         Shape::HeightField(d) => {
             Geometry::HeightField(Box::new(crate::shapes::HeightFieldGeometry::new(d)?))
@@ -1474,6 +1483,67 @@ mod tests {
             "upper half is clipped"
         );
         assert!(first_t(&w, Vec3::new(0.0, -0.5, -5.0), Vec3::Z).is_some());
+    }
+
+    #[test]
+    fn patches_and_sweeps_clip_transform_and_combine() {
+        use luz_scene::{BicubicPatchData, SphereSweepData, SweepSpline};
+        // A flat patch over [0, 3]² in z = 0, moved to z = 2 and doubled.
+        let points =
+            std::array::from_fn(|i| std::array::from_fn(|j| Vec3::new(i as f64, j as f64, 0.0)));
+        let mut patch = Object::new(Shape::BicubicPatch(Arc::new(BicubicPatchData {
+            points,
+            patch_type: 1,
+            u_steps: 2,
+            v_steps: 2,
+            flatness: 0.0,
+            uv_vectors: [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)],
+        })));
+        patch.transform = Transform::scale(Vec3::splat(2.0))
+            .unwrap()
+            .then(&Transform::translate(Vec3::new(0.0, 0.0, 2.0)));
+        let w = world_of(vec![patch.clone()]);
+        let t = first_t(&w, Vec3::new(5.0, 5.0, -3.0), Vec3::Z).unwrap();
+        assert!((t - 5.0).abs() < 1e-9, "{t}");
+        assert!(first_t(&w, Vec3::new(6.5, 1.0, -3.0), Vec3::Z).is_none());
+        // Clipped by x < 3 (object space x < 1.5): the part beyond is gone.
+        patch.clipped_by.push(Object::new(Shape::Plane {
+            normal: Vec3::X,
+            distance: 1.5,
+        }));
+        let w = world_of(vec![patch.clone()]);
+        assert!(first_t(&w, Vec3::new(2.0, 1.0, -3.0), Vec3::Z).is_some());
+        assert!(first_t(&w, Vec3::new(4.0, 1.0, -3.0), Vec3::Z).is_none());
+        // A capsule along x, less a box over x > 0: the cut face is at x = 0.
+        let sweep = Object::new(Shape::SphereSweep(Arc::new(SphereSweepData {
+            spline: SweepSpline::Linear,
+            spheres: vec![
+                (Vec3::new(-2.0, 0.0, 0.0), 0.5),
+                (Vec3::new(2.0, 0.0, 0.0), 0.5),
+            ],
+            tolerance: 1e-6,
+        })));
+        let w = world_of(vec![csg(
+            CsgOperation::Difference,
+            vec![
+                sweep.clone(),
+                Object::new(Shape::Box {
+                    min: Vec3::new(0.0, -2.0, -2.0),
+                    max: Vec3::new(4.0, 2.0, 2.0),
+                }),
+            ],
+        )]);
+        let t = first_t(&w, Vec3::new(5.0, 0.1, 0.0), -Vec3::X).unwrap();
+        assert!((t - 5.0).abs() < 1e-9, "{t}");
+        let t = first_t(&w, Vec3::new(-5.0, 0.1, 0.0), Vec3::X).unwrap();
+        assert!((t - (3.0 - (0.25f64 - 0.01).sqrt())).abs() < 1e-9, "{t}");
+        assert!(w.inside(Vec3::new(-1.0, 0.2, 0.0)) && !w.inside(Vec3::new(1.0, 0.2, 0.0)));
+        // Scaled along y: the tube's radius there doubles.
+        let mut tall = sweep;
+        tall.transform = Transform::scale(Vec3::new(1.0, 2.0, 1.0)).unwrap();
+        let w = world_of(vec![tall]);
+        let t = first_t(&w, Vec3::new(0.0, 5.0, 0.0), -Vec3::Y).unwrap();
+        assert!((t - 4.0).abs() < 1e-9, "{t}");
     }
 
     #[test]

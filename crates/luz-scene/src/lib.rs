@@ -723,6 +723,56 @@ pub struct Region2 {
     pub contours: Vec<Vec<Curve2>>,
 }
 
+/// POV-Ray's `bicubic_patch`: a bicubic Bézier surface over (u, v) in [0, 1]²,
+/// drawn as POV-Ray draws it, as the flat triangles of its subdivision.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BicubicPatchData {
+    /// The control points, `points[i][j]` the `4 i + j`-th of the scene's 16:
+    /// `i` runs along u, `j` along v.
+    pub points: [[Vec3; 4]; 4],
+    /// `type`: 0 (subdivided for each ray in POV-Ray) or 1 (subdivided once);
+    /// the same surface either way.
+    pub patch_type: u8,
+    /// `u_steps`: at most this many halvings along u (2^u_steps pieces).
+    pub u_steps: u32,
+    /// `v_steps`, likewise along v.
+    pub v_steps: u32,
+    /// `flatness`: a piece whose control points all lie nearer than this to
+    /// the plane of its corners is not halved further (0: halve to the steps).
+    pub flatness: f64,
+    /// `uv_vectors`: the texture coordinates of the corners (u, v) = (0, 0),
+    /// (1, 0), (1, 1) and (0, 1) of POV-Ray's uv square.
+    pub uv_vectors: [(f64, f64); 4],
+}
+
+/// The most halvings of a `bicubic_patch` along u or along v that luz makes
+/// (4^9 pieces at most).
+pub const MAX_PATCH_STEPS: u32 = 9;
+
+/// The spline of a `sphere_sweep`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SweepSpline {
+    /// `linear_spline`: straight segments between consecutive spheres.
+    Linear,
+    /// `cubic_spline`: Catmull-Rom, through every sphere but the first and last.
+    CatmullRom,
+    /// `b_spline`: a uniform cubic B-spline, through none of them.
+    BSpline,
+}
+
+/// POV-Ray's `sphere_sweep`: the union of the spheres whose centres and radii
+/// follow the spline through the modelling spheres.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SphereSweepData {
+    /// The spline.
+    pub spline: SweepSpline,
+    /// The modelling spheres: centre and radius (at least 2, or 4 for the
+    /// cubic splines).
+    pub spheres: Vec<(Vec3, f64)>,
+    /// `tolerance`: hits nearer than this along the ray are dropped (1e-6).
+    pub tolerance: f64,
+}
+
 /// Plane regions swept straight along an axis between two heights: `text`
 /// (glyphs in the xy plane, swept along z) and linear `prism`s (outlines in
 /// the xz plane, swept along y).
@@ -925,6 +975,10 @@ pub enum Shape {
     Lathe(Arc<Vec<Curve2>>),
     /// Plane regions swept along an axis: `text`, linear `prism`.
     Sweep(Arc<SweepData>),
+    /// `bicubic_patch`: a Bézier patch of 4 × 4 control points.
+    BicubicPatch(Arc<BicubicPatchData>),
+    /// `sphere_sweep`: a sphere moved along a spline, its radius along another.
+    SphereSweep(Arc<SphereSweepData>),
     /// `superellipsoid { <e, n> }`: `(|x|^(2/e) + |y|^(2/e))^(e/n) + |z|^(2/n) = 1`.
     Superellipsoid {
         /// East-west exponent (the xy cross-section).

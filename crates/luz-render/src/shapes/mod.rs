@@ -4,7 +4,7 @@
 //! Rays are not normalised, so `t` is the same in object and world space.
 //!
 //! Each shape lives in its own file (`sphere.rs`, `plane.rs`, `box_shape.rs`,
-//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`, `sweep.rs`, `lathe.rs`, `blob.rs`) and implements
+//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`, `sweep.rs`, `lathe.rs`, `blob.rs`, `bicubic.rs`, `sphere_sweep.rs`) and implements
 //! the private `Surface` contract; [`Geometry`] is the enum the world stores,
 //! and its methods only dispatch to the shape's implementation.
 
@@ -12,6 +12,7 @@ use std::sync::Arc;
 
 use luz_math::{Bounds3, Ray, Vec3};
 
+mod bicubic;
 mod blob;
 mod box_shape;
 mod cone;
@@ -25,10 +26,12 @@ mod plane;
 mod poly;
 mod polygon;
 mod sphere;
+mod sphere_sweep;
 mod superellipsoid;
 mod sweep;
 mod torus;
 
+pub use bicubic::BicubicGeometry;
 pub use blob::BlobGeometry;
 pub use height_field::HeightFieldGeometry;
 pub use isosurface::IsosurfaceGeometry;
@@ -37,6 +40,7 @@ pub use lathe::LatheGeometry;
 pub use mesh::MeshGeometry;
 pub use poly::PolyGeometry;
 pub use polygon::{polygon_contains, polygon_triangles, PolygonGeometry};
+pub use sphere_sweep::SphereSweepGeometry;
 pub use sweep::SweepGeometry;
 
 use box_shape::Cuboid;
@@ -134,6 +138,10 @@ pub enum Geometry {
     Julia(Box<JuliaGeometry>),
     /// A plane curve turned about y.
     Lathe(Box<LatheGeometry>),
+    /// A bicubic Bézier patch, as the triangles of its subdivision.
+    BicubicPatch(Box<BicubicGeometry>),
+    /// A sphere swept along a spline.
+    SphereSweep(Box<SphereSweepGeometry>),
     /// Plane regions swept along an axis (text, linear prisms).
     Sweep(Box<SweepGeometry>),
     /// Superellipsoid in the box [-1, 1]³.
@@ -227,6 +235,8 @@ enum View<'a> {
     Superellipsoid(Superellipsoid<'a>),
     Sweep(&'a SweepGeometry),
     Lathe(&'a LatheGeometry),
+    BicubicPatch(&'a BicubicGeometry),
+    SphereSweep(&'a SphereSweepGeometry),
     Blob(&'a BlobGeometry),
     Isosurface(&'a IsosurfaceGeometry),
     HeightField(&'a HeightFieldGeometry),
@@ -273,6 +283,8 @@ impl Geometry {
             Geometry::Poly(p) => View::Poly(p),
             Geometry::Sweep(p) => View::Sweep(p),
             Geometry::Lathe(p) => View::Lathe(p),
+            Geometry::BicubicPatch(p) => View::BicubicPatch(p),
+            Geometry::SphereSweep(p) => View::SphereSweep(p),
             Geometry::Blob(p) => View::Blob(p),
             Geometry::Isosurface(p) => View::Isosurface(p),
             Geometry::HeightField(p) => View::HeightField(p),
@@ -298,6 +310,8 @@ impl Geometry {
             View::HeightField(s) => s.bounds(),
             View::Julia(s) => s.bounds(),
             View::Lathe(s) => s.bounds(),
+            View::BicubicPatch(s) => s.bounds(),
+            View::SphereSweep(s) => s.bounds(),
             View::Sweep(s) => s.bounds(),
             View::Superellipsoid(s) => s.bounds(),
         }
@@ -320,6 +334,8 @@ impl Geometry {
             View::HeightField(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Julia(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Lathe(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::BicubicPatch(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::SphereSweep(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Sweep(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Superellipsoid(s) => s.all_hits(ray, t_min, t_max, hits),
         }
@@ -356,6 +372,8 @@ impl Geometry {
             View::HeightField(s) => s.inside(p),
             View::Julia(s) => s.inside(p),
             View::Lathe(s) => s.inside(p),
+            View::BicubicPatch(s) => s.inside(p),
+            View::SphereSweep(s) => s.inside(p),
             View::Sweep(s) => s.inside(p),
             View::Superellipsoid(s) => s.inside(p),
         }
@@ -378,6 +396,8 @@ impl Geometry {
             View::HeightField(s) => Surface::normal(s, p, hit),
             View::Julia(s) => Surface::normal(s, p, hit),
             View::Lathe(s) => Surface::normal(s, p, hit),
+            View::BicubicPatch(s) => Surface::normal(s, p, hit),
+            View::SphereSweep(s) => Surface::normal(s, p, hit),
             View::Sweep(s) => Surface::normal(s, p, hit),
             View::Superellipsoid(s) => s.normal(p, hit),
         }
@@ -405,6 +425,8 @@ impl Geometry {
             View::HeightField(s) => s.area(),
             View::Julia(s) => s.area(),
             View::Lathe(s) => s.area(),
+            View::BicubicPatch(s) => s.area(),
+            View::SphereSweep(s) => s.area(),
             View::Sweep(s) => s.area(),
             View::Superellipsoid(s) => s.area(),
         }
@@ -430,6 +452,8 @@ impl Geometry {
             View::HeightField(s) => s.flat_triangles(),
             View::Julia(s) => s.flat_triangles(),
             View::Lathe(s) => s.flat_triangles(),
+            View::BicubicPatch(s) => s.flat_triangles(),
+            View::SphereSweep(s) => s.flat_triangles(),
             View::Sweep(s) => s.flat_triangles(),
             View::Superellipsoid(s) => s.flat_triangles(),
         }
@@ -457,6 +481,8 @@ impl Geometry {
             View::HeightField(s) => s.sample_curved(u),
             View::Julia(s) => s.sample_curved(u),
             View::Lathe(s) => s.sample_curved(u),
+            View::BicubicPatch(s) => s.sample_curved(u),
+            View::SphereSweep(s) => s.sample_curved(u),
             View::Sweep(s) => s.sample_curved(u),
             View::Superellipsoid(s) => s.sample_curved(u),
         }
@@ -481,6 +507,8 @@ impl Geometry {
             View::HeightField(s) => s.sampled_normal(p),
             View::Julia(s) => s.sampled_normal(p),
             View::Lathe(s) => s.sampled_normal(p),
+            View::BicubicPatch(s) => s.sampled_normal(p),
+            View::SphereSweep(s) => s.sampled_normal(p),
             View::Sweep(s) => s.sampled_normal(p),
             View::Superellipsoid(s) => s.sampled_normal(p),
         }
@@ -511,6 +539,8 @@ impl Geometry {
             View::HeightField(s) => s.uv(p, hit),
             View::Julia(s) => s.uv(p, hit),
             View::Lathe(s) => s.uv(p, hit),
+            View::BicubicPatch(s) => s.uv(p, hit),
+            View::SphereSweep(s) => s.uv(p, hit),
             View::Sweep(s) => s.uv(p, hit),
             View::Superellipsoid(s) => s.uv(p, hit),
         }
@@ -540,6 +570,8 @@ impl Geometry {
             View::HeightField(s) => s.tessellate(size),
             View::Julia(s) => s.tessellate(size),
             View::Lathe(s) => s.tessellate(size),
+            View::BicubicPatch(s) => s.tessellate(size),
+            View::SphereSweep(s) => s.tessellate(size),
             View::Sweep(s) => s.tessellate(size),
             View::Superellipsoid(s) => s.tessellate(size),
         }
