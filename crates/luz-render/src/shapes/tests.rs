@@ -473,6 +473,8 @@ fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
         | Geometry::Blob(_)
         | Geometry::Isosurface(_)
         | Geometry::HeightField(_)
+        | Geometry::BicubicPatch(_)
+        | Geometry::SphereSweep(_)
         | Geometry::Julia(_) => {
             unreachable!("these surfaces have their own tests")
         }
@@ -852,6 +854,8 @@ fn binning(g: &Geometry) -> Binning<'_> {
         | Geometry::Blob(_)
         | Geometry::Isosurface(_)
         | Geometry::HeightField(_)
+        | Geometry::BicubicPatch(_)
+        | Geometry::SphereSweep(_)
         | Geometry::Julia(_) => {
             unreachable!("no sampler")
         }
@@ -1899,6 +1903,399 @@ mod lathes {
             assert_eq!(g.inside(p), along.len() % 2 == 1, "parity at {p:?}");
         }
         assert!(n > 300, "{n}");
+    }
+}
+
+/// Bicubic patches: a flat patch is its plane; a curved one is the
+/// triangles of its subdivision, with the patch's normals.
+mod bicubic_patches {
+    use super::*;
+    use luz_scene::BicubicPatchData;
+
+    fn patch(
+        points: [[Vec3; 4]; 4],
+        u_steps: u32,
+        v_steps: u32,
+        flatness: f64,
+    ) -> BicubicPatchData {
+        BicubicPatchData {
+            points,
+            patch_type: 1,
+            u_steps,
+            v_steps,
+            flatness,
+            uv_vectors: [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)],
+        }
+    }
+
+    fn geometry(d: &BicubicPatchData) -> Geometry {
+        Geometry::BicubicPatch(Box::new(BicubicGeometry::new(d, None).unwrap()))
+    }
+
+    /// POV-Ray's bezier.pov patch: a saddle-like sheet over [0, 3]².
+    fn sheet() -> [[Vec3; 4]; 4] {
+        let z = [
+            [2.0, 0.0, 0.0, -2.0],
+            [0.0; 4],
+            [0.0; 4],
+            [2.0, 0.0, 0.0, -2.0],
+        ];
+        std::array::from_fn(|i| std::array::from_fn(|j| Vec3::new(j as f64, i as f64, z[i][j])))
+    }
+
+    #[test]
+    fn a_flat_patch_is_its_plane() {
+        // Evenly spaced points of a tilted parallelogram: the patch is the
+        // parallelogram itself, (u, v) its affine coordinates.
+        let (o, a, b) = (
+            Vec3::new(0.2, -0.3, 0.1),
+            Vec3::new(1.5, 0.3, -0.6),
+            Vec3::new(-0.2, 1.1, 0.7),
+        );
+        let points = std::array::from_fn(|i| {
+            std::array::from_fn(|j| o + a * (i as f64 / 3.0) + b * (j as f64 / 3.0))
+        });
+        let n = a.cross(b).normalize();
+        for steps in [0, 3] {
+            let g = geometry(&patch(points, steps, steps, 0.0));
+            assert!((g.area().unwrap() - a.cross(b).length()).abs() < 1e-12);
+            let mut draw = Draw::new(81);
+            let mut met = 0;
+            for _ in 0..2000 {
+                let from = o
+                    + n * (2.0 + draw.f())
+                    + a * (draw.f() * 1.4 - 0.2)
+                    + b * (draw.f() * 1.4 - 0.2);
+                let to = o + a * (draw.f() * 1.4 - 0.2) + b * (draw.f() * 1.4 - 0.2);
+                let ray = Ray::new(from, to - from);
+                let hits = hits_along(&g, &ray, 0.0);
+                // Where the ray meets the plane, in the parallelogram's coordinates.
+                let t = (o - from).dot(n) / ray.direction.dot(n);
+                let q = ray.at(t) - o;
+                let (d11, d12, d22) = (a.dot(a), a.dot(b), b.dot(b));
+                let det = d11 * d22 - d12 * d12;
+                let u = (q.dot(a) * d22 - q.dot(b) * d12) / det;
+                let v = (q.dot(b) * d11 - q.dot(a) * d12) / det;
+                let within = |x: f64| x > 1e-9 && x < 1.0 - 1e-9;
+                let edge = |x: f64| x.abs() < 1e-9 || (x - 1.0).abs() < 1e-9;
+                if edge(u) || edge(v) {
+                    continue;
+                }
+                if !(within(u) && within(v)) {
+                    assert!(hits.is_empty(), "a hit outside at {u} {v}");
+                    continue;
+                }
+                assert!(!hits.is_empty(), "no hit at {u} {v}");
+                met += 1;
+                for h in &hits {
+                    assert!((h.t - t).abs() < 1e-9 * (1.0 + t), "{} vs {t}", h.t);
+                    let p = ray.at(h.t);
+                    assert!(g.bounds().contains(p) || (g.bounds().centroid() - p).length() < 1e-9);
+                    let m = g.normal(p, h);
+                    assert!((m.length() - 1.0).abs() < 1e-12, "{m:?}");
+                    assert!(m.cross(n).length() < 1e-9, "{m:?} vs {n:?}");
+                    let (tu, tv) = g.uv(p, h);
+                    // The uv square maps v along u_vectors' first edge: (v, u).
+                    assert!(
+                        (tu - v).abs() < 1e-9 && (tv - u).abs() < 1e-9,
+                        "{tu} {tv} vs {v} {u}"
+                    );
+                    assert!(!g.inside(p) && !g.inside(p + n * 0.1) && !g.inside(p - n * 0.1));
+                }
+            }
+            assert!(met > 500, "{met}");
+        }
+    }
+
+    #[test]
+    fn a_curved_patch_is_its_subdivision() {
+        for (steps, flatness) in [((0, 0), 0.0), ((2, 3), 0.0), ((5, 5), 0.0), ((8, 8), 0.1)] {
+            let d = patch(sheet(), steps.0, steps.1, flatness);
+            let g = geometry(&d);
+            let pieces = g.tessellate(f64::INFINITY);
+            if flatness == 0.0 {
+                assert_eq!(pieces.len(), 2 << (steps.0 + steps.1), "{steps:?}");
+            } else {
+                assert!(
+                    pieces.len() < 2 << 16,
+                    "flatness stops early: {}",
+                    pieces.len()
+                );
+            }
+            let area: f64 = pieces.iter().map(triangle_area).sum();
+            assert!((g.area().unwrap() - area).abs() < 1e-9);
+            // Type 0 is the same surface.
+            let mut d0 = d.clone();
+            d0.patch_type = 0;
+            let g0 = geometry(&d0);
+            let b = g.bounds();
+            let mut draw = Draw::new(82);
+            let mut n = 0;
+            for _ in 0..1500 {
+                let p = draw.in_box(&Bounds3::new(
+                    b.min - Vec3::splat(1.0),
+                    b.max + Vec3::splat(1.0),
+                ));
+                let ray = Ray::new(p, draw.in_box(&b) - p);
+                let hits = hits_along(&g, &ray, 0.0);
+                assert_eq!(hits.len(), hits_along(&g0, &ray, 0.0).len());
+                for h in &hits {
+                    let q = ray.at(h.t);
+                    assert!(b.contains(q), "{q:?} outside {b:?}");
+                    let off = pieces
+                        .iter()
+                        .map(|t| triangle_distance(q, t))
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(off < 1e-9, "{q:?} is {off} off the pieces");
+                    let m = g.normal(q, h);
+                    assert!((m.length() - 1.0).abs() < 1e-12, "{m:?}");
+                    // The patch's normal leans the way its piece faces.
+                    let t = &pieces[h.index as usize];
+                    let facing = (t[1] - t[0]).cross(t[2] - t[0]).normalize();
+                    assert!(m.dot(facing) > 0.0, "{m:?} vs {facing:?} ({steps:?})");
+                    let (u, v) = g.uv(q, h);
+                    assert!((0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v));
+                    assert!(!g.inside(q));
+                }
+                n += hits.len();
+            }
+            assert!(n > 300, "{n}");
+        }
+    }
+
+    #[test]
+    fn tessellation_keeps_to_the_size_asked() {
+        let g = geometry(&patch(sheet(), 3, 3, 0.0));
+        let tris = g.tessellate(0.1);
+        let longest = tris
+            .iter()
+            .flat_map(|t| {
+                [
+                    (t[1] - t[0]).length(),
+                    (t[2] - t[1]).length(),
+                    (t[0] - t[2]).length(),
+                ]
+            })
+            .fold(0.0, f64::max);
+        assert!(longest <= 0.1 + 1e-12, "{longest}");
+        let area: f64 = tris.iter().map(triangle_area).sum();
+        assert!((area - g.area().unwrap()).abs() < 1e-9 * area, "{area}");
+    }
+}
+
+/// Sphere sweeps: two equal spheres make a capsule; the splines' sweeps
+/// keep their hits on the spheres' envelope, and parity holds.
+mod sphere_sweeps {
+    use super::*;
+    use luz_scene::{SphereSweepData, SweepSpline};
+
+    fn sweep(spline: SweepSpline, spheres: Vec<(Vec3, f64)>) -> Geometry {
+        Geometry::SphereSweep(Box::new(
+            SphereSweepGeometry::new(&SphereSweepData {
+                spline,
+                spheres,
+                tolerance: 1e-6,
+            })
+            .unwrap(),
+        ))
+    }
+
+    /// The distance from `p` to the segment `a`–`b`, and the nearest point.
+    fn to_segment(p: Vec3, a: Vec3, b: Vec3) -> (f64, Vec3) {
+        let d = b - a;
+        let s = ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+        let q = a + d * s;
+        ((p - q).length(), q)
+    }
+
+    #[test]
+    fn two_equal_spheres_make_a_capsule() {
+        let (a, b, r) = (Vec3::new(-1.0, -0.2, 0.3), Vec3::new(1.2, 0.5, -0.4), 0.6);
+        let g = sweep(SweepSpline::Linear, vec![(a, r), (b, r)]);
+        let bounds = g.bounds();
+        assert!((bounds.min - (a.min(b) - Vec3::splat(r))).length() < 1e-12);
+        assert!((bounds.max - (a.max(b) + Vec3::splat(r))).length() < 1e-12);
+        let mut draw = Draw::new(91);
+        let region = Bounds3::new(bounds.min - Vec3::splat(0.5), bounds.max + Vec3::splat(0.5));
+        let (mut tested, mut hits) = (0, 0);
+        for _ in 0..4000 {
+            let p = draw.in_box(&region);
+            let d = draw.direction();
+            let along = hits_along(&g, &Ray::new(p, d), 0.0);
+            for h in &along {
+                let q = p + d * h.t;
+                let (dist, near) = to_segment(q, a, b);
+                assert!((dist - r).abs() < 1e-7, "{q:?} is {dist} from the axis");
+                assert!(bounds.contains(q));
+                let n = g.normal(q, h).normalize();
+                // (At the seams the sphere's normal and the tube's differ a little.)
+                assert!(
+                    (n - (q - near) / dist).length() < 1e-3,
+                    "normal {n:?} at {q:?}: {h:?}"
+                );
+            }
+            hits += along.len();
+            let (dist, _) = to_segment(p, a, b);
+            if (dist - r).abs() < 1e-6 {
+                continue;
+            }
+            assert_eq!(g.inside(p), dist < r, "inside at {p:?}");
+            assert_eq!(
+                g.inside(p),
+                along.len() % 2 == 1,
+                "parity at {p:?}: {along:?}"
+            );
+            // A capsule is convex: at most two crossings.
+            assert!(along.len() <= 2);
+            tested += 1;
+        }
+        assert!(tested > 3900 && hits > 1000, "{tested} {hits}");
+        // A point deep inside a short, thick capsule (POV-Ray's own test says
+        // outside there: every sphere of the segment holds it).
+        let g = sweep(SweepSpline::Linear, vec![(Vec3::ZERO, 1.0), (Vec3::X, 1.0)]);
+        assert!(g.inside(Vec3::new(0.5, 0.0, 0.0)));
+        assert!(!g.inside(Vec3::new(0.5, 1.1, 0.0)));
+    }
+
+    #[test]
+    fn a_root_the_sturm_sequence_misses_is_found() {
+        // allobjects.pov's cubic sweep: this ray's entry, at POV-Ray's
+        // trace() distance, is a root of a degree-10 polynomial that the
+        // Sturm sequence loses to rounding (the grid of sign changes finds it).
+        let g = sweep(
+            SweepSpline::CatmullRom,
+            vec![
+                (Vec3::new(-5.0, -5.0, 0.0), 0.1),
+                (Vec3::new(-5.0, -5.0, 0.0), 0.1),
+                (Vec3::new(-5.0, 5.0, 0.0), 1.0),
+                (Vec3::new(5.0, -5.0, 0.0), 1.0),
+                (Vec3::new(5.0, 5.0, 0.0), 0.1),
+                (Vec3::new(5.0, 5.0, 0.0), 0.1),
+            ],
+        );
+        let o = Vec3::new(-2.4031572304687234, 14.916943708962005, -20.0);
+        let d = Vec3::new(0.303433735434283, -0.6011703500117709, 0.7392713835034618);
+        let h = hits_along(&g, &Ray::new(o, d), 0.0);
+        assert!((h[0].t * d.length() - 26.285506).abs() < 1e-5, "{h:?}");
+        assert_eq!(h.len() % 2, 0);
+    }
+
+    /// The least of `|p - C(u)| - r(u)` over a fine sampling of every segment:
+    /// a signed distance, near enough to skip points close to the surface.
+    fn sampled_distance(
+        g: &Geometry,
+        spline: SweepSpline,
+        spheres: &[(Vec3, f64)],
+        p: Vec3,
+    ) -> f64 {
+        let _ = g;
+        let mut best = f64::INFINITY;
+        let (basis, span): (fn(f64) -> [f64; 4], usize) = match spline {
+            SweepSpline::Linear => (|u| [1.0 - u, u, 0.0, 0.0], 2),
+            SweepSpline::CatmullRom => (
+                |u| {
+                    let (u2, u3) = (u * u, u * u * u);
+                    [
+                        0.5 * (-u3 + 2.0 * u2 - u),
+                        0.5 * (3.0 * u3 - 5.0 * u2 + 2.0),
+                        0.5 * (-3.0 * u3 + 4.0 * u2 + u),
+                        0.5 * (u3 - u2),
+                    ]
+                },
+                4,
+            ),
+            SweepSpline::BSpline => (
+                |u| {
+                    let r = 1.0 - u;
+                    [
+                        r * r * r / 6.0,
+                        (3.0 * u * u * u - 6.0 * u * u + 4.0) / 6.0,
+                        (-3.0 * u * u * u + 3.0 * u * u + 3.0 * u + 1.0) / 6.0,
+                        u * u * u / 6.0,
+                    ]
+                },
+                4,
+            ),
+        };
+        for w in spheres.windows(span) {
+            for k in 0..=2000 {
+                let b = basis(k as f64 / 2000.0);
+                let (mut c, mut r) = (Vec3::ZERO, 0.0);
+                for (i, s) in w.iter().enumerate() {
+                    c += s.0 * b[i];
+                    r += s.1 * b[i];
+                }
+                best = best.min((p - c).length() - r);
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn every_spline_keeps_to_its_envelope() {
+        let spheres = vec![
+            (Vec3::new(-2.0, -0.5, 0.0), 0.3),
+            (Vec3::new(-1.0, 0.6, 0.2), 0.4),
+            (Vec3::new(0.0, -0.2, -0.3), 0.3),
+            (Vec3::new(1.0, 0.7, 0.1), 0.45),
+            (Vec3::new(2.0, 0.0, 0.4), 0.3),
+        ];
+        for spline in [
+            SweepSpline::Linear,
+            SweepSpline::CatmullRom,
+            SweepSpline::BSpline,
+        ] {
+            let g = sweep(spline, spheres.clone());
+            let b = g.bounds();
+            let region = Bounds3::new(b.min - Vec3::splat(0.3), b.max + Vec3::splat(0.3));
+            let mut draw = Draw::new(92);
+            let (mut tested, mut hits) = (0, 0);
+            for _ in 0..1500 {
+                let p = draw.in_box(&region);
+                let d = draw.direction();
+                let along = hits_along(&g, &Ray::new(p, d), 0.0);
+                for h in &along {
+                    let q = p + d * h.t;
+                    assert!(b.contains(q), "{spline:?}: {q:?} outside {b:?}");
+                    let off = sampled_distance(&g, spline, &spheres, q);
+                    assert!(off.abs() < 1e-3, "{spline:?}: {q:?} is {off} off");
+                    let n = g.normal(q, h);
+                    assert!(n.is_finite() && n.length() > 0.0);
+                    let n = n.normalize();
+                    // Outward: just outside along it, just inside against it
+                    // (near the ends, POV-Ray's count keeps a hit on the last
+                    // sphere a little inside where the envelope meets it).
+                    assert!(
+                        !g.inside(q + n * 2e-3) && g.inside(q - n * 2e-3),
+                        "{spline:?}: normal {n:?} at {q:?} ({h:?})"
+                    );
+                }
+                hits += along.len();
+                if sampled_distance(&g, spline, &spheres, p).abs() < 1e-3 {
+                    continue;
+                }
+                assert_eq!(
+                    g.inside(p),
+                    along.len() % 2 == 1,
+                    "{spline:?}: parity at {p:?}"
+                );
+                tested += 1;
+            }
+            assert!(tested > 1400 && hits > 300, "{spline:?}: {tested} {hits}");
+            // The tessellation: triangles facing out, vertices on the surface.
+            let tris = g.tessellate(0.1);
+            assert!(!tris.is_empty());
+            for t in tris.iter().step_by(7) {
+                for v in t {
+                    assert!(
+                        sampled_distance(&g, spline, &spheres, *v) < 1e-3,
+                        "{spline:?}: {v:?}"
+                    );
+                }
+            }
+            let area = g.area().unwrap();
+            assert!(area > 0.0 && area.is_finite());
+        }
     }
 }
 
