@@ -142,6 +142,50 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         23,
     ),
+    // objects.rs `parse_bicubic_patch`: no type, a bad type, too few and too many points;
+    // `parse_sphere_sweep`: no spline, too few spheres for the spline.
+    (
+        "bicubic_no_type",
+        "bicubic_patch { <0,0,0>, <1,0,0>, <2,0,0>, <3,0,0>, <0,1,0>, <1,1,0>, <2,1,0>, <3,1,0>, <0,2,0>, <1,2,0>, <2,2,0>, <3,2,0>, <0,3,0>, <1,3,0>, <2,3,0>, <3,3,0> }\n",
+        "a bicubic_patch needs its `type` (0 or 1) before its points",
+        1,
+        1,
+    ),
+    (
+        "bicubic_bad_type",
+        "bicubic_patch { type -1 <0,0,0>, <1,0,0>, <2,0,0>, <3,0,0>, <0,1,0>, <1,1,0>, <2,1,0>, <3,1,0>, <0,2,0>, <1,2,0>, <2,2,0>, <3,2,0>, <0,3,0>, <1,3,0>, <2,3,0>, <3,3,0> }\n",
+        "a bicubic_patch's type is 0 or 1, found -1",
+        1,
+        22,
+    ),
+    (
+        "bicubic_too_few",
+        "bicubic_patch { type 1 <0,0,0>, <1,0,0>, <2,0,0>, <3,0,0>, <0,1,0>, <1,1,0>, <2,1,0>, <3,1,0>, <0,2,0>, <1,2,0>, <2,2,0>, <3,2,0>, <0,3,0>, <1,3,0>, <2,3,0> }\n",
+        "a bicubic_patch takes 16 control points, found 15",
+        1,
+        158,
+    ),
+    (
+        "bicubic_too_many",
+        "bicubic_patch { type 1 <0,0,0>, <1,0,0>, <2,0,0>, <3,0,0>, <0,1,0>, <1,1,0>, <2,1,0>, <3,1,0>, <0,2,0>, <1,2,0>, <2,2,0>, <3,2,0>, <0,3,0>, <1,3,0>, <2,3,0>, <3,3,0>, <4,4,0> }\n",
+        "a bicubic_patch takes 16 control points, found more",
+        1,
+        168,
+    ),
+    (
+        "sweep_no_spline",
+        "sphere_sweep { 2, <0,0,0>, 1, <1,0,0>, 1 }\n",
+        "a sphere_sweep starts with its spline: linear_spline, cubic_spline or b_spline, found the number 2",
+        1,
+        16,
+    ),
+    (
+        "sweep_too_few",
+        "sphere_sweep { b_spline 3, <0,0,0>, 1, <1,0,0>, 1, <2,0,0>, 1 }\n",
+        "a sphere_sweep with a b_spline needs a whole number of at least 4 spheres, found 3",
+        1,
+        25,
+    ),
     // scene.rs `parse_camera`: a cylinder camera's type.
     (
         "cylinder_camera_type",

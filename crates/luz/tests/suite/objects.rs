@@ -153,6 +153,75 @@ fn lathes_match_povray() {
     );
 }
 
+/// `bicubic_patch`: types 0 and 1 at one step (the two triangles POV-Ray
+/// draws) and at four; `flatness` on a non-uniformly scaled patch (measured
+/// where it is placed, as POV-Ray measures it), patches in an intersection
+/// and a difference. (POV-Ray 3.7 ignores a patch's `clipped_by`, so none is
+/// shown here.)
+#[test]
+fn bicubic_patches_match_povray() {
+    check(
+        "objects-bicubic",
+        &[
+            (
+                "patch_steps",
+                "#declare P = bicubic_patch { type 0 u_steps 1 v_steps 1\n\
+             <0, 0, 2>, <1, 0, 0>, <2, 0, 0>, <3, 0, -2>, <0, 1, 0>, <1, 1, 0>, <2, 1, 0>, <3, 1, 0>,\n\
+             <0, 2, 0>, <1, 2, 0>, <2, 2, 0>, <3, 2, 0>, <0, 3, 2>, <1, 3, 0>, <2, 3, 0>, <3, 3, -2>\n\
+             translate <-1.5, -1.5, 0> scale 0.7 }\n\
+             object { P pigment { rgb <1, 0.3, 0.2> } finish { phong 0.8 } rotate <20, -40, 0> translate <-1.7, 0.3, 0> }\n\
+             bicubic_patch { type 1 u_steps 4 v_steps 4\n\
+             <0, 0, 2>, <1, 0, 0>, <2, 0, 0>, <3, 0, -2>, <0, 1, 0>, <1, 1, 0>, <2, 1, 0>, <3, 1, 0>,\n\
+             <0, 2, 0>, <1, 2, 0>, <2, 2, 0>, <3, 2, 0>, <0, 3, 2>, <1, 3, 0>, <2, 3, 0>, <3, 3, -2>\n\
+             pigment { rgb <0.2, 0.5, 1> } finish { phong 0.8 } translate <-1.5, -1.5, 0> scale 0.7 rotate <20, -40, 0> translate <1.7, 0.3, 0> }\n",
+            ),
+            (
+                "patch_flatness_csg",
+                "bicubic_patch { type 1 flatness 0.05 u_steps 6 v_steps 2\n\
+             <0, 0, 0>, <1, 1, 0>, <2, -1, 0>, <3, 0, 0>, <0, 0, 1>, <1, 2, 1>, <2, -2, 1>, <3, 0, 1>,\n\
+             <0, 0, 2>, <1, 1, 2>, <2, -1, 2>, <3, 0, 2>, <0, 0, 3>, <1, 0, 3>, <2, 0, 3>, <3, 0, 3>\n\
+             pigment { rgb <0.3, 1, 0.3> } scale <1, 0.6, 0.7> translate <-3.3, 0, -1> rotate <-20, 0, 0> }\n\
+             intersection { bicubic_patch { type 0 u_steps 3 v_steps 3\n\
+             <-1.5, 0, -1.5>, <-0.5, 2, -1.5>, <0.5, 2, -1.5>, <1.5, 0, -1.5>, <-1.5, 2, -0.5>, <-0.5, 3, -0.5>, <0.5, 3, -0.5>, <1.5, 2, -0.5>,\n\
+             <-1.5, 2, 0.5>, <-0.5, 3, 0.5>, <0.5, 3, 0.5>, <1.5, 2, 0.5>, <-1.5, 0, 1.5>, <-0.5, 2, 1.5>, <0.5, 2, 1.5>, <1.5, 0, 1.5> }\n\
+             sphere { <0, 1.5, 0>, 1.3 } pigment { rgb <1, 0.8, 0.2> } translate <1.5, -1, 0> }\n\
+             difference { bicubic_patch { type 1 u_steps 3 v_steps 3\n\
+             <0, 0, 0>, <1, 0, 1>, <2, 0, 1>, <3, 0, 0>, <0, 1, 1>, <1, 1, 2>, <2, 1, 2>, <3, 1, 1>,\n\
+             <0, 2, 1>, <1, 2, 2>, <2, 2, 2>, <3, 2, 1>, <0, 3, 0>, <1, 3, 1>, <2, 3, 1>, <3, 3, 0> }\n\
+             box { <1, 1, -1>, <2, 2, 3> } pigment { rgb <0.9, 0.4, 0.9> } rotate <-30, 0, 0> scale 0.6 translate <-0.9, -1.2, -2.6> }\n",
+            ),
+        ],
+        0.02,
+    );
+}
+
+/// `sphere_sweep`: linear, Catmull-Rom and B-spline sweeps; a B-spline
+/// sweep less a box, a linear one intersected with a sphere, and a clipped,
+/// scaled and turned Catmull-Rom sweep.
+#[test]
+fn sphere_sweeps_match_povray() {
+    check(
+        "objects-sphere-sweep",
+        &[
+            (
+                "sweeps",
+                "sphere_sweep { linear_spline 4, <-3, -1, 0>, 0.3, <-2, 1, 0>, 0.5, <-1, -0.5, 0.5>, 0.2, <-1.5, 0.5, -1>, 0.4 pigment { rgb <1, 0.3, 0.2> } }\n\
+             sphere_sweep { cubic_spline 6, <-0.5, -1, 0>, 0.2, <0, -1, 0>, 0.3, <0.5, 0.5, 0>, 0.4, <0, 1.2, -0.5>, 0.2, <0.5, 1.5, 0>, 0.3, <1, 1, 0>, 0.3 pigment { rgb <0.2, 0.5, 1> } }\n\
+             sphere_sweep { b_spline 6, <1.5, -1, 0>, 0.3, <2, -1, 0>, 0.3, <2.5, 0.5, 0>, 0.5, <2, 1.2, -0.5>, 0.2, <2.5, 1.5, 0>, 0.4, <3, 1, 0>, 0.3 tolerance 1e-4 pigment { rgb <0.3, 1, 0.3> } }\n",
+            ),
+            (
+                "sweeps_csg",
+                "difference { sphere_sweep { b_spline 5, <-3, -1, 0>, 0.5, <-2.5, -1, 0>, 0.5, <-2, 1, 0>, 0.6, <-1, 0, 0.5>, 0.4, <-0.5, 1, 0>, 0.5 }\n\
+             box { <-3, 0, -2>, <0, 2, 0> } pigment { rgb <1, 0.8, 0.2> } }\n\
+             intersection { sphere_sweep { linear_spline 3, <0, -1, 0>, 0.4, <1.5, 1, 0>, 0.6, <3, -1, 0.3>, 0.3 } sphere { <1.5, 0.3, 0>, 1.1 } pigment { rgb <0.9, 0.4, 0.9> } }\n\
+             sphere_sweep { cubic_spline 5, <0, 0, 0>, 0.3, <1, 0, 0>, 0.3, <2, 1, 0>, 0.4, <3, 0, 0>, 0.3, <4, 0, 0>, 0.3\n\
+             clipped_by { plane { y, 0.6 } } pigment { rgb <0.2, 0.9, 0.9> } scale <0.8, 1, 0.6> rotate <0, 20, 0> translate <-0.8, -1.0, -1.6> }\n",
+            ),
+        ],
+        0.02,
+    );
+}
+
 /// `blob`: spheres with a negative component, crossed cylinders with a
 /// squashed sphere, the old `component` syntax, and a blob cut by CSG
 /// (measured 0.0012 at 320 × 240).
