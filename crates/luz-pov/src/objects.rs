@@ -1418,7 +1418,7 @@ impl Parser {
             let word = match &t.kind {
                 TokenKind::Ident(w) => w.clone(),
                 TokenKind::Number(_) if patch_type.is_none() => {
-                    self.warn_once(
+                    self.warn_scene(
                         t.span,
                         "a bicubic_patch's parameters should be given by keywords (type, flatness, u_steps, v_steps)",
                     );
@@ -1487,7 +1487,7 @@ impl Parser {
                 )
             }
             Some((ty, sp)) if ty >= 2.0 => {
-                self.warn_once(
+                self.warn_scene(
                     sp,
                     format!("bicubic_patch type {ty} is no longer supported: type 1 is used, as POV-Ray does"),
                 );
