@@ -6,6 +6,7 @@
 //! Each shape lives in its own file (`sphere.rs`, `plane.rs`, `box_shape.rs`,
 //! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`, `sweep.rs`, `lathe.rs`, `sor.rs`, `ovus.rs`,
 //! `lemon.rs`, `blob.rs`) and implements
+//! `cone.rs`, `disc.rs`, `torus.rs`, `polygon.rs`, `mesh.rs`, `poly.rs`, `superellipsoid.rs`, `sweep.rs`, `lathe.rs`, `blob.rs`, `bicubic.rs`, `sphere_sweep.rs`) and implements
 //! the private `Surface` contract; [`Geometry`] is the enum the world stores,
 //! and its methods only dispatch to the shape's implementation.
 
@@ -13,6 +14,7 @@ use std::sync::Arc;
 
 use luz_math::{Bounds3, Ray, Vec3};
 
+mod bicubic;
 mod blob;
 mod box_shape;
 mod cone;
@@ -29,10 +31,12 @@ mod poly;
 mod polygon;
 mod sor;
 mod sphere;
+mod sphere_sweep;
 mod superellipsoid;
 mod sweep;
 mod torus;
 
+pub use bicubic::BicubicGeometry;
 pub use blob::BlobGeometry;
 pub use height_field::HeightFieldGeometry;
 pub use isosurface::IsosurfaceGeometry;
@@ -44,6 +48,7 @@ pub use ovus::OvusGeometry;
 pub use poly::PolyGeometry;
 pub use polygon::{polygon_contains, polygon_triangles, PolygonGeometry};
 pub use sor::SorGeometry;
+pub use sphere_sweep::SphereSweepGeometry;
 pub use sweep::SweepGeometry;
 
 use box_shape::Cuboid;
@@ -147,6 +152,10 @@ pub enum Geometry {
     Ovus(Box<OvusGeometry>),
     /// A spindle torus's inner part between two discs.
     Lemon(Box<LemonGeometry>),
+    /// A bicubic Bézier patch, as the triangles of its subdivision.
+    BicubicPatch(Box<BicubicGeometry>),
+    /// A sphere swept along a spline.
+    SphereSweep(Box<SphereSweepGeometry>),
     /// Plane regions swept along an axis (text, linear prisms).
     Sweep(Box<SweepGeometry>),
     /// Superellipsoid in the box [-1, 1]³.
@@ -243,6 +252,8 @@ enum View<'a> {
     Sor(&'a SorGeometry),
     Ovus(&'a OvusGeometry),
     Lemon(&'a LemonGeometry),
+    BicubicPatch(&'a BicubicGeometry),
+    SphereSweep(&'a SphereSweepGeometry),
     Blob(&'a BlobGeometry),
     Isosurface(&'a IsosurfaceGeometry),
     HeightField(&'a HeightFieldGeometry),
@@ -292,6 +303,8 @@ impl Geometry {
             Geometry::Sor(p) => View::Sor(p),
             Geometry::Ovus(p) => View::Ovus(p),
             Geometry::Lemon(p) => View::Lemon(p),
+            Geometry::BicubicPatch(p) => View::BicubicPatch(p),
+            Geometry::SphereSweep(p) => View::SphereSweep(p),
             Geometry::Blob(p) => View::Blob(p),
             Geometry::Isosurface(p) => View::Isosurface(p),
             Geometry::HeightField(p) => View::HeightField(p),
@@ -320,6 +333,8 @@ impl Geometry {
             View::Sor(s) => s.bounds(),
             View::Ovus(s) => s.bounds(),
             View::Lemon(s) => s.bounds(),
+            View::BicubicPatch(s) => s.bounds(),
+            View::SphereSweep(s) => s.bounds(),
             View::Sweep(s) => s.bounds(),
             View::Superellipsoid(s) => s.bounds(),
         }
@@ -345,6 +360,8 @@ impl Geometry {
             View::Sor(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Ovus(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Lemon(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::BicubicPatch(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::SphereSweep(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Sweep(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Superellipsoid(s) => s.all_hits(ray, t_min, t_max, hits),
         }
@@ -384,6 +401,8 @@ impl Geometry {
             View::Sor(s) => s.inside(p),
             View::Ovus(s) => s.inside(p),
             View::Lemon(s) => s.inside(p),
+            View::BicubicPatch(s) => s.inside(p),
+            View::SphereSweep(s) => s.inside(p),
             View::Sweep(s) => s.inside(p),
             View::Superellipsoid(s) => s.inside(p),
         }
@@ -409,6 +428,8 @@ impl Geometry {
             View::Sor(s) => Surface::normal(s, p, hit),
             View::Ovus(s) => Surface::normal(s, p, hit),
             View::Lemon(s) => Surface::normal(s, p, hit),
+            View::BicubicPatch(s) => Surface::normal(s, p, hit),
+            View::SphereSweep(s) => Surface::normal(s, p, hit),
             View::Sweep(s) => Surface::normal(s, p, hit),
             View::Superellipsoid(s) => s.normal(p, hit),
         }
@@ -439,6 +460,8 @@ impl Geometry {
             View::Sor(s) => s.area(),
             View::Ovus(s) => s.area(),
             View::Lemon(s) => s.area(),
+            View::BicubicPatch(s) => s.area(),
+            View::SphereSweep(s) => s.area(),
             View::Sweep(s) => s.area(),
             View::Superellipsoid(s) => s.area(),
         }
@@ -467,6 +490,8 @@ impl Geometry {
             View::Sor(s) => s.flat_triangles(),
             View::Ovus(s) => s.flat_triangles(),
             View::Lemon(s) => s.flat_triangles(),
+            View::BicubicPatch(s) => s.flat_triangles(),
+            View::SphereSweep(s) => s.flat_triangles(),
             View::Sweep(s) => s.flat_triangles(),
             View::Superellipsoid(s) => s.flat_triangles(),
         }
@@ -497,6 +522,8 @@ impl Geometry {
             View::Sor(s) => s.sample_curved(u),
             View::Ovus(s) => s.sample_curved(u),
             View::Lemon(s) => s.sample_curved(u),
+            View::BicubicPatch(s) => s.sample_curved(u),
+            View::SphereSweep(s) => s.sample_curved(u),
             View::Sweep(s) => s.sample_curved(u),
             View::Superellipsoid(s) => s.sample_curved(u),
         }
@@ -524,6 +551,8 @@ impl Geometry {
             View::Sor(s) => s.sampled_normal(p),
             View::Ovus(s) => s.sampled_normal(p),
             View::Lemon(s) => s.sampled_normal(p),
+            View::BicubicPatch(s) => s.sampled_normal(p),
+            View::SphereSweep(s) => s.sampled_normal(p),
             View::Sweep(s) => s.sampled_normal(p),
             View::Superellipsoid(s) => s.sampled_normal(p),
         }
@@ -557,6 +586,8 @@ impl Geometry {
             View::Sor(s) => s.uv(p, hit),
             View::Ovus(s) => s.uv(p, hit),
             View::Lemon(s) => s.uv(p, hit),
+            View::BicubicPatch(s) => s.uv(p, hit),
+            View::SphereSweep(s) => s.uv(p, hit),
             View::Sweep(s) => s.uv(p, hit),
             View::Superellipsoid(s) => s.uv(p, hit),
         }
@@ -589,6 +620,8 @@ impl Geometry {
             View::Sor(s) => s.tessellate(size),
             View::Ovus(s) => s.tessellate(size),
             View::Lemon(s) => s.tessellate(size),
+            View::BicubicPatch(s) => s.tessellate(size),
+            View::SphereSweep(s) => s.tessellate(size),
             View::Sweep(s) => s.tessellate(size),
             View::Superellipsoid(s) => s.tessellate(size),
         }
