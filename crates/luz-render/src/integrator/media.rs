@@ -449,21 +449,47 @@ pub(crate) fn integrate(
         };
         let (te, od, count) = match lead.method {
             1 | 2 => {
+                // `samples` points (random, or stratified and shifted by up to
+                // `jitter` of a stratum as POV-Ray shifts them), then, while
+                // the variance of their mean is above the confidence test's
+                // threshold for that many, one random point more, up to the
+                // second `samples` value.
                 let count = lead.samples_min.max(1) as usize;
-                let (mut te, mut od) = (Vec3::ZERO, Vec3::ZERO);
+                // The sums of the samples' light, its square and optical depth.
+                let mut acc = [Vec3::ZERO; 3];
+                let mut take = |f: f64, info: &mut PathInfo, acc: &mut [Vec3; 3]| {
+                    let (c, o) = sample(f, info);
+                    let e = c.mul_elem((o * (-f)).map(f64::exp));
+                    acc[0] += e;
+                    acc[1] += e.mul_elem(e);
+                    acc[2] += o;
+                };
                 for j in 0..count {
                     let f = if lead.method == 1 {
                         info.rng.next_f64()
                     } else {
                         (j as f64 + 0.5) / count as f64
-                            + (info.rng.next_f64() - 0.5) * lead.jitter / count as f64
+                            + info.rng.next_f64() * lead.jitter / count as f64
                     };
-                    let (c, o) = sample(f, info);
-                    let att = (o * (-f)).map(f64::exp);
-                    te += c.mul_elem(att);
-                    od += o;
+                    take(f, info, &mut acc);
                 }
-                (te, od, count)
+                let mut n = count;
+                let max = (lead.samples_max as usize).min(100_000);
+                if max > count {
+                    let limits = variance_thresholds(max, lead.confidence, lead.variance);
+                    while n <= max {
+                        let k = 1.0 / n as f64;
+                        let mean = acc[0] * k;
+                        let va = (acc[1] * k - mean.mul_elem(mean)) * k;
+                        let t = limits[n - 1];
+                        if va.x < t && va.y < t && va.z < t {
+                            break;
+                        }
+                        take(info.rng.next_f64(), info, &mut acc);
+                        n += 1;
+                    }
+                }
+                (acc[0], acc[2], n)
             }
             _ => {
                 // N sub-intervals between N + 1 points, each pair refined, each
@@ -560,6 +586,33 @@ thread_local! {
     /// Each thread's buffer for gathering media photons.
     static MEDIA_NEAR: std::cell::RefCell<crate::photon_map::Nearest> =
         std::cell::RefCell::new(crate::photon_map::Nearest::default());
+}
+
+/// Methods 1 and 2's thresholds on the variance of a mean of `i + 1`
+/// samples, for `max` samples at most (POV-Ray's confidence test: `variance`
+/// scaled by the chi-square quantiles of `confidence`), cached per thread.
+fn variance_thresholds(max: usize, confidence: f64, variance: f64) -> std::rc::Rc<[f64]> {
+    type Key = (usize, u64, u64);
+    thread_local! {
+        static CACHE: std::cell::RefCell<rustc_hash::FxHashMap<Key, std::rc::Rc<[f64]>>> =
+            std::cell::RefCell::new(rustc_hash::FxHashMap::default());
+    }
+    let key = (max, confidence.to_bits(), variance.to_bits());
+    CACHE.with(|c| {
+        c.borrow_mut()
+            .entry(key)
+            .or_insert_with(|| {
+                let q = |dof: f64| crate::focal::chi2_upper_quantile(dof, confidence);
+                let top = q((max - 1) as f64);
+                let t = if top > 0.0 {
+                    variance / top
+                } else {
+                    variance * 1e-10
+                };
+                (0..max).map(|i| t * q((i + 1) as f64)).collect()
+            })
+            .clone()
+    })
 }
 
 /// Method 3's adaptive midpoint between samples `a` and `b` (fractions of the
@@ -813,5 +866,61 @@ mod tests {
         // Above the apex it sees nothing.
         let up = Ray::new(Vec3::new(-20.0, 20.0, 0.0), Vec3::X);
         assert!(cone_span(&up, Vec3::new(0.0, 10.0, 0.0), -Vec3::Y, 45.0, 100.0).is_none());
+    }
+
+    /// Methods 1 and 2 take more samples while the variance of their mean is
+    /// above POV-Ray's threshold (`samples 2, 64`, `variance`): an emitting,
+    /// absorbing medium (each sample's light falls with its depth, so
+    /// samples differ) estimated by method 1 over 4,000 rays has less than
+    /// half the error of two samples per interval; a medium whose samples agree (no
+    /// absorption) takes no more and stays exact. (One first sample has no
+    /// variance, so `samples 1, N` never takes more, in POV-Ray too.)
+    #[test]
+    fn methods_1_and_2_take_samples_until_the_variance_is_small() {
+        let (sigma, d) = (2.0, 1.0);
+        let exact = (1.0 - (-sigma * d as f64).exp()) / sigma;
+        let rms = |method: u32, max: u32, absorption: f64| {
+            let m = Media {
+                absorption: Vec3::splat(absorption),
+                emission: Vec3::ONE,
+                method,
+                samples_min: 2,
+                samples_max: max,
+                variance: 1e-6,
+                ..Media::default()
+            };
+            let space = TimedTransform::default();
+            let list = [MediaRef::new(&m, Some(&space))];
+            let ray = Ray::new(Vec3::ZERO, Vec3::X);
+            let want = if absorption > 0.0 { exact } else { d };
+            let mut info = PathInfo {
+                rng: crate::sampling::SampleRng::from_seed(7),
+                ..PathInfo::default()
+            };
+            let mut sum = 0.0;
+            for _ in 0..4000 {
+                let (light, _) = integrate(
+                    Method3::Exact,
+                    &list,
+                    &ray,
+                    d,
+                    &[],
+                    None,
+                    &mut info,
+                    &mut |_, _, _| None,
+                );
+                sum += (light.x - want).powi(2);
+            }
+            (sum / 4000.0).sqrt()
+        };
+        let (fixed, adaptive) = (rms(1, 2, sigma), rms(1, 64, sigma));
+        assert!(
+            adaptive < 0.5 * fixed,
+            "rms {adaptive} with more samples, {fixed} without"
+        );
+        // Method 2's extra samples are random too, as POV-Ray's are: they
+        // move its (stratified, jitter-free) estimate.
+        assert!(rms(2, 64, sigma) != rms(2, 2, sigma));
+        assert!(rms(1, 64, 0.0) < 1e-12);
     }
 }
