@@ -878,7 +878,7 @@ mod tests {
     #[test]
     fn methods_1_and_2_take_samples_until_the_variance_is_small() {
         let (sigma, d) = (2.0, 1.0);
-        let exact = (1.0 - (-sigma * d as f64).exp()) / sigma;
+        let exact = (1.0 - (-sigma * d).exp()) / sigma;
         let rms = |method: u32, max: u32, absorption: f64| {
             let m = Media {
                 absorption: Vec3::splat(absorption),
