@@ -101,12 +101,24 @@ pub fn encode_rgbe(c: [f32; 3]) -> [u8; 4] {
     [q(c[0]), q(c[1]), q(c[2]), (e + 128) as u8]
 }
 
+/// `2^k` as `powi` gives it: from the bits of an `f64` for the normal range
+/// (a gather decodes a hundred photons: no loop of multiplies), by `powi`
+/// itself below it (where it underflows to 0 through `1 / 2^-k`).
+#[inline]
+fn exp2(k: i32) -> f32 {
+    if (-126..=127).contains(&k) {
+        f64::from_bits(((k + 1023) as u64) << 52) as f32
+    } else {
+        2f32.powi(k)
+    }
+}
+
 /// The colour of an RGBE value (each mantissa at the middle of its step).
 pub fn decode_rgbe(v: [u8; 4]) -> [f32; 3] {
     if v[3] == 0 {
         return [0.0; 3];
     }
-    let f = 2f32.powi(i32::from(v[3]) - 128 - 8);
+    let f = exp2(i32::from(v[3]) - 128 - 8);
     let d = |m: u8| {
         if m == 0 {
             0.0
@@ -469,6 +481,15 @@ fn balance(items: &mut [Photon], heap: &mut [Photon], slot: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The decoder's power of two is `powi`'s, bit for bit, over every
+    /// exponent an RGBE byte gives.
+    #[test]
+    fn exp2_is_powi() {
+        for k in -136..=127 {
+            assert_eq!(exp2(k).to_bits(), 2f32.powi(k).to_bits(), "2^{k}");
+        }
+    }
     use crate::sampling::SampleRng;
 
     fn points(n: usize, plane: bool, seed: u64) -> Vec<Photon> {

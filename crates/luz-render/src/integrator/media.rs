@@ -877,7 +877,7 @@ mod tests {
     /// variance, so `samples 1, N` never takes more, in POV-Ray too.)
     #[test]
     fn methods_1_and_2_take_samples_until_the_variance_is_small() {
-        let (sigma, d) = (2.0, 1.0);
+        let (sigma, d) = (2.0f64, 1.0f64);
         let exact = (1.0 - (-sigma * d).exp()) / sigma;
         let rms = |method: u32, max: u32, absorption: f64| {
             let m = Media {
