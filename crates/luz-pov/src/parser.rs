@@ -16,6 +16,8 @@ type Names<V> = rustc_hash::FxHashMap<Rc<str>, V>;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
+mod fileio;
+
 use crate::lexer::{tokenize, Token, TokenKind};
 use crate::source::{Diagnostic, FileId, Severity, SourceMap, Span};
 use crate::value::{MacroDef, Num, Value};
@@ -204,6 +206,8 @@ pub struct Parser {
     pub(crate) function_params: Vec<Rc<str>>,
     /// How deeply expressions and blocks are nested now.
     nesting: u32,
+    /// Files opened by `#fopen`, by identifier.
+    user_files: HashMap<Rc<str>, fileio::UserFile>,
 }
 
 impl Parser {
@@ -272,6 +276,7 @@ impl Parser {
             rand_streams: Vec::new(),
             function_params: Vec::new(),
             nesting: 0,
+            user_files: HashMap::new(),
         };
         p.read_roots = p.read_roots();
         if let Some(v) = version {
@@ -1130,38 +1135,10 @@ impl Parser {
                 self.parse_string()?;
                 Ok(())
             }
-            "fopen" => {
-                let (n, sp) = self.expect_identifier_name("after #fopen")?;
-                self.parse_string()?;
-                let mode = self.next()?;
-                self.warn_at(
-                    sp,
-                    "#fopen: file input and output are not supported; ignored",
-                );
-                let _ = (n, mode);
-                Ok(())
-            }
-            "fclose" => {
-                self.expect_identifier_name("after #fclose")?;
-                Ok(())
-            }
-            "read" | "write" => {
-                self.expect("(", "after #read/#write")?;
-                let mut depth = 1;
-                while depth > 0 {
-                    let t = self.raw()?;
-                    match t.kind {
-                        TokenKind::Punct("(") => depth += 1,
-                        TokenKind::Punct(")") => depth -= 1,
-                        TokenKind::Eof => {
-                            return Err(self.error_at(t.span, "unterminated #read/#write"))
-                        }
-                        _ => {}
-                    }
-                }
-                self.warn_once(span, format!("#{name} is not supported; ignored"));
-                Ok(())
-            }
+            "fopen" => self.parse_fopen(),
+            "fclose" => self.parse_fclose(),
+            "read" => self.parse_read(),
+            "write" => self.parse_write(),
             _ => Err(self.error_at(span, format!("unknown directive #{name}"))),
         }
     }

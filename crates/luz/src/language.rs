@@ -73,7 +73,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("normal", "bumps, dents, wrinkles and any value pattern", Supported, "sphere { 0, 1 normal { bumps 0.5 } }", ""),
     ("finish", "ambient, diffuse, brilliance, phong, specular, roughness, metallic, reflection, conserve_energy, emission", Supported, "sphere { 0, 1 finish { phong 0.5 reflection { 0.2 metallic } } }", ""),
     ("interior", "ior, fade_distance, fade_power, caustics (faked)", Supported, "sphere { 0, 1 pigment { rgbf 1 } interior { ior 1.5 fade_distance 1 fade_power 2 caustics 1 } }", ""),
-    ("interior", "media (absorption, emission, scattering types 1-5 with eccentricity and extinction, density with patterns and density_map, several media and densities, method 1-3, intervals, samples, aa_level, aa_threshold, jitter) in hollow objects and the atmosphere; light media_interaction, media_attenuation", Supported, "sphere { 0, 1 hollow pigment { rgbt 1 } interior { media { absorption 1 } } }", "POV-Ray's lit intervals per light (a spotlight's falloff cone), method 3's adaptive midpoints weighted as POV-Ray 3.7 does (3.8's exact form for `#version 3.8` scenes); methods 1 and 2 take no extra samples by variance; media photons are not done. `--method path` and `--method photon` render media too"),
+    ("interior", "media (absorption, emission, scattering types 1-5 with eccentricity and extinction, density with patterns and density_map, several media and densities, method 1-3, intervals, samples, aa_level, aa_threshold, jitter) in hollow objects and the atmosphere; light media_interaction, media_attenuation", Supported, "sphere { 0, 1 hollow pigment { rgbt 1 } interior { media { absorption 1 } } }", "POV-Ray's lit intervals per light (a spotlight's falloff cone), method 3's adaptive midpoints weighted as POV-Ray 3.7 does (3.8's exact form for `#version 3.8` scenes); methods 1 and 2 take extra samples by variance (`samples min, max`, `confidence`, `variance`); media photons (`photons { media }`) as POV-Ray leaves and gathers them. `--method path` and `--method photon` render media too"),
     ("camera", "perspective, orthographic", Supported, "camera { orthographic location -5*z look_at 0 }", "focal blur and motion blur too"),
     ("camera", "fisheye, ultra_wide_angle, omnimax, panoramic, cylinder 1-4, spherical", Supported, "camera { fisheye location -5*z look_at 0 }", "POV-Ray 3.7's ray formulas and default angles; the pixels a fisheye or omnimax casts no ray through are black (in the classic method)"),
     ("camera", "mesh_camera", Partial, "camera { mesh_camera { 1 0 mesh { triangle { 0, x, y } } } location -5*z }", "rendered as perspective, with a warning"),
@@ -85,7 +85,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("global", "photons (POV-Ray's photon map: spacing, count, gather, jitter, autostop, expand_thresholds, radius, max_trace_level, adc_bailout; object target, refraction, reflection, collect, pass_through; light refraction, reflection, area_light)", Supported, "global_settings { photons { count 100 } }\nsphere { 0, 1 pigment { rgbf 1 } interior { ior 1.5 } photons { target refraction on } }\nlight_source { <2, 4, -3> rgb 1 }\nplane { y, -1 }", "POV-Ray's grid of directions at each target, caustic photons only, its gather radius and full shadows of targets; deterministic on any thread count; media photons (`media N`) are not traced yet, with a warning"),
     ("language", "functions: expressions, built-ins, calls, functions.inc's 79 internal functions, function { pattern }, function { pigment } with members, transform and spline functions", Supported, "#declare F = function { sin(x) * y }\n#declare P = function { pigment { rgb <1, 0, 0> } }\n#declare V = F(1, 2, 3) + P(0, 0, 0).red;\nsphere { 0, 1 }", "compiled to one stack machine for the parser and the renderer (calls inlined); internal functions agree with POV-Ray's to the last bit; `?:` accepted as well; not `prod`, `sum`"),
     ("language", "#declare, #local, #macro, #if, #while, #for, #switch, #include, #version, arrays, strings, splines, functions", Supported, "#declare A = array[2] { 1, 2 }\n#for (I, 0, 1) #declare B = A[I]; #end\nsphere { 0, B }", ""),
-    ("language", "#fopen, #read, #write", Missing, "#fopen F \"out.txt\" write\n#write (F, \"x\")\n#fclose F\nsphere { 0, 1 }", ""),
+    ("language", "#fopen, #read, #write, #fclose", Supported, "#fopen F \"out.txt\" write\n#write (F, \"x\")\n#fclose F\nsphere { 0, 1 }", "read, write and append; #read takes floats, vectors and strings and closes the file at its end (so `defined(F)` ends a loop); #write writes strings, floats and vectors as POV-Ray's %g does, and uint8 … sint32le binary values; files are read where an #include may be, written only under the scene's folder"),
 ];
 
 /// The Markdown table (docs/language.md).
@@ -118,10 +118,13 @@ mod tests {
     /// says luz falls short.
     #[test]
     fn every_language_row_is_what_the_parser_does() {
+        // A folder of its own: the #fopen row writes a file beside the scene.
+        let dir = std::env::temp_dir().join(format!("luz-language-rows-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("a scratch folder");
         for (area, feature, status, snippet, _) in LANGUAGE {
             let text = format!("#version 3.7;\nglobal_settings {{ assumed_gamma 1 }}\n{snippet}\n");
             let p = luz_pov::parse_str(
-                std::path::Path::new("row.pov"),
+                &dir.join("row.pov"),
                 text,
                 &luz_pov::ParseOptions::default(),
             );
@@ -154,6 +157,7 @@ mod tests {
                 Partial | Missing => assert!(!warnings.is_empty(), "{area} {feature}: no warning"),
             }
         }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     /// docs/language.md is this table.

@@ -253,6 +253,36 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         25,
     ),
+    // parser/fileio.rs: `#fopen` outside the folders a scene may read or write,
+    // a bad mode, `#read` of a file not opened, and bad data in a read file.
+    (
+        "fopen_read_outside",
+        "#fopen F \"/etc/hostname\" read\n",
+        "refusing to read /etc/hostname",
+        1,
+        10,
+    ),
+    (
+        "fopen_write_outside",
+        "#fopen F \"/tmp/luz-fopen-outside.txt\" write\n",
+        "refusing to write /tmp/luz-fopen-outside.txt: a scene may write only under its own folder",
+        1,
+        10,
+    ),
+    (
+        "fopen_mode",
+        "#fopen F \"f.txt\" readwrite\n",
+        "expected `read`, `write` or `append` after #fopen's file name",
+        1,
+        18,
+    ),
+    (
+        "read_not_open",
+        "#read (G, A)\n",
+        "`G` is not a file opened by #fopen",
+        1,
+        8,
+    ),
     // scene.rs `parse_camera`: a cylinder camera's type.
     (
         "cylinder_camera_type",
@@ -748,10 +778,10 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
     ),
     (
-        "unterminated_read",
-        "#read (F, X\n",
-        "unterminated #read/#write",
-        2,
+        "unterminated_write",
+        "#fopen F \"unterminated_write.txt\" write\n#write (F, 1\n",
+        "expected",
+        3,
         1,
     ),
     (

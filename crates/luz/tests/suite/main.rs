@@ -4,6 +4,7 @@ mod bad_input;
 mod cli;
 mod common;
 mod error_spans;
+mod fileio;
 mod functions;
 mod includes;
 mod media;
