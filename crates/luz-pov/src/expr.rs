@@ -809,13 +809,33 @@ impl Parser {
                 vec(Transform::rotate_axis(axis, -ang.c[0].to_radians()).point(p.to_vec3()))
             }
             "vturbulence" => {
+                // vturbulence(lambda, omega, octaves, P): the vector turbulence
+                // that `warp { turbulence }` displaces by (octaves 1 to 10).
                 let a = self.args(4, name)?;
-                let _ = a;
-                self.warn_once(
-                    span,
-                    "vturbulence is not implemented yet: it returns <0,0,0>",
-                );
-                vec(Vec3::ZERO)
+                let (
+                    Some(Value::Num(l)),
+                    Some(Value::Num(o)),
+                    Some(Value::Num(n)),
+                    Some(Value::Num(p)),
+                    None,
+                ) = (a.first(), a.get(1), a.get(2), a.get(3), a.get(4))
+                else {
+                    return Err(
+                        self.error_at(span, "vturbulence takes lambda, omega, octaves and a point")
+                    );
+                };
+                let octaves = (n.c[0] as i64).clamp(1, 10) as u32;
+                let v = match &self.options.functions {
+                    Some(h) => h.vturbulence(l.c[0], o.c[0], octaves, p.to_vec3()),
+                    None => luz_scene::func::Host::vturbulence(
+                        &luz_scene::func::NoHost,
+                        l.c[0],
+                        o.c[0],
+                        octaves,
+                        p.to_vec3(),
+                    ),
+                };
+                vec(v)
             }
             "seed" => {
                 let a = self.float_args(1, name, span)?;

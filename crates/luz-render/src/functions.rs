@@ -24,4 +24,15 @@ impl Host for Functions {
     fn pigment(&self, pigment: &Pigment, p: Vec3) -> Color {
         crate::texture::eval_pigment(pigment, p)
     }
+
+    fn vturbulence(&self, lambda: f64, omega: f64, octaves: u32, p: Vec3) -> Vec3 {
+        crate::noise::dturbulence(
+            p,
+            &crate::noise::Turb {
+                octaves,
+                omega,
+                lambda,
+            },
+        )
+    }
 }

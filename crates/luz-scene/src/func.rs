@@ -447,6 +447,13 @@ pub trait Host {
     fn pattern(&self, pattern: &PatternPigment, p: Vec3) -> f64;
     /// The colour of a pigment at `p`.
     fn pigment(&self, pigment: &Pigment, p: Vec3) -> Color;
+    /// POV-Ray's vector turbulence at `p` (`vturbulence`): `octaves` of
+    /// vector noise, each `lambda` times the frequency and `omega` times the
+    /// amplitude of the one before (0 without a renderer).
+    fn vturbulence(&self, lambda: f64, omega: f64, octaves: u32, p: Vec3) -> Vec3 {
+        let _ = (lambda, omega, octaves, p);
+        Vec3::ZERO
+    }
 }
 
 /// A host with no renderer behind it: internal functions, patterns and
