@@ -165,6 +165,9 @@ pub struct Parser {
     file_tokens: HashMap<PathBuf, (FileId, Rc<Vec<Token>>)>,
     frames: Vec<Frame>,
     pub(crate) peeked: Option<Token>,
+    /// Where the `pavement` being read got its `number_of_sides`,
+    /// `number_of_tiles` and `pattern`, for the checks at its end.
+    pub(crate) pavement_spans: HashMap<String, Span>,
     conds: Vec<Cond>,
     pub(crate) scopes: Vec<Names<Binding>>,
     pub(crate) diagnostics: Vec<Diagnostic>,
@@ -249,6 +252,7 @@ impl Parser {
             file_tokens: HashMap::new(),
             frames: Vec::new(),
             peeked: None,
+            pavement_spans: HashMap::new(),
             conds: Vec::new(),
             scopes: vec![Names::default()],
             diagnostics: Vec::new(),

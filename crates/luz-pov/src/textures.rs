@@ -373,6 +373,7 @@ impl Parser {
                 }
             }
         }
+        self.check_pavement(&mut pig, span)?;
         let Pigment::Pattern(pp) = pig else {
             return Err(self.error_at(span, "a patterned texture needs a pattern"));
         };
@@ -528,9 +529,8 @@ impl Parser {
             "wrinkles" => Some(NormalKind::Wrinkles),
             "bozo" | "spotted" | "granite" | "marble" | "wood" | "agate" | "leopard" | "onion"
             | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient"
-            | "spiral1" | "spiral2" | "crackle" | "cells" | "function" | "pigment_pattern" => {
-                Some(NormalKind::Slope)
-            }
+            | "spiral1" | "spiral2" | "crackle" | "cells" | "function" | "pigment_pattern"
+            | "mandel" | "julia" | "magnet" | "tiling" | "pavement" => Some(NormalKind::Slope),
             "quilted" => Some(NormalKind::Quilted),
             _ => None,
         };
@@ -567,7 +567,10 @@ impl Parser {
         loop {
             let t = self.next()?;
             let k = match &t.kind {
-                TokenKind::Punct("}") => break,
+                TokenKind::Punct("}") => {
+                    self.check_pavement(&mut pig, t.span)?;
+                    break;
+                }
                 TokenKind::Ident(k) => k.clone(),
                 TokenKind::Eof => {
                     return Err(
@@ -602,7 +605,8 @@ impl Parser {
                 "turbulence" | "octaves" | "omega" | "lambda" | "noise_generator" | "frequency"
                 | "phase" | "ramp_wave" | "triangle_wave" | "sine_wave" | "scallop_wave"
                 | "cubic_wave" | "poly_wave" | "agate_turb" | "metric" | "offset" | "form"
-                | "solid" | "control0" | "control1" => {
+                | "solid" | "control0" | "control1" | "exponent" | "interior" | "exterior"
+                | "number_of_sides" | "number_of_tiles" | "pattern" => {
                     self.pattern_modifier(&mut pig, &k, t.span)?;
                 }
                 _ => {
@@ -666,6 +670,7 @@ impl Parser {
             match &t.kind {
                 TokenKind::Punct(p) if *p == close => {
                     self.next()?;
+                    self.check_pavement(&mut pig, t.span)?;
                     break;
                 }
                 TokenKind::Ident(k) => {
@@ -927,20 +932,67 @@ impl Parser {
                 self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
             }
             "magnet" | "mandel" | "julia" => {
-                let mut kind = k.to_string();
-                if k == "magnet" {
-                    self.parse_float()?;
-                    if self.eat_keyword("mandel")? {
-                        kind = "mandel".into();
+                use luz_scene::FractalKind as F;
+                let kind = if k == "magnet" {
+                    let sp = self.peek_token()?.span;
+                    let formula = self.parse_float()? as i64;
+                    let t = self.peek_token()?.clone();
+                    let julia = if self.eat_keyword("mandel")? {
+                        false
                     } else if self.eat_keyword("julia")? {
-                        kind = "julia".into();
+                        true
+                    } else {
+                        return Err(self.error_at(
+                            t.span,
+                            "a magnet pattern is `magnet 1|2 mandel ITERATIONS` or `magnet 1|2 julia <c>, ITERATIONS`",
+                        ));
+                    };
+                    if formula != 1 && formula != 2 {
+                        return Err(self.error_at(
+                            sp,
+                            format!("magnet pattern type {formula}: the types are 1 and 2"),
+                        ));
                     }
-                }
-                if kind == "julia" {
-                    self.parse_uv()?;
+                    if julia {
+                        let c = self.parse_uv()?;
+                        self.comma()?;
+                        if formula == 1 {
+                            F::Magnet1Julia(c.0, c.1)
+                        } else {
+                            F::Magnet2Julia(c.0, c.1)
+                        }
+                    } else if formula == 1 {
+                        F::Magnet1Mandel
+                    } else {
+                        F::Magnet2Mandel
+                    }
+                } else if k == "julia" {
+                    let c = self.parse_uv()?;
                     self.comma()?;
+                    F::Julia(c.0, c.1)
+                } else {
+                    F::Mandel
+                };
+                // POV-Ray keeps the count as an unsigned int cast from an int.
+                let iterations = self.parse_float()? as i32 as u32;
+                pp.pattern = Pattern::Fractal(luz_scene::Fractal::new(kind, iterations));
+            }
+            "tiling" => {
+                let sp = self.peek_token()?.span;
+                let n = self.parse_float()?;
+                // POV-Ray keeps the number in an unsigned char.
+                let n = (n as i64).rem_euclid(256) as u8;
+                if !(1..=27).contains(&n) {
+                    return Err(self.error_at(
+                        sp,
+                        format!("tiling {n}: POV-Ray's tilings are numbered 1 to 27"),
+                    ));
                 }
-                self.parse_float()?;
+                pp.pattern = Pattern::Tiling(n);
+                self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
+            }
+            "pavement" => {
+                pp.pattern = Pattern::Pavement(luz_scene::Pavement::default());
                 self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
             }
             _ => {
@@ -961,6 +1013,118 @@ impl Parser {
             pp.blend = Blend::ColorMap(default_color_map(k, &pp.pattern));
         }
         Ok(Pigment::Pattern(Arc::new(pp)))
+    }
+
+    /// A fractal pattern's `exponent N`, `interior TYPE, FACTOR` or
+    /// `exterior TYPE, FACTOR` (keyword taken), checked as POV-Ray checks them.
+    fn fractal_modifier(&mut self, pp: &mut PatternPigment, k: &str) -> PResult<()> {
+        let sp = self.peek_token()?.span;
+        let Pattern::Fractal(f) = &mut pp.pattern else {
+            return Ok(());
+        };
+        if k == "exponent" {
+            use luz_scene::FractalKind as F;
+            if !matches!(f.kind, F::Mandel | F::Julia(..)) {
+                return Err(
+                    self.error_at(sp, "`exponent` is only for the mandel and julia patterns")
+                );
+            }
+            let n = self.parse_float()? as i64;
+            let exponent = if (2..=33).contains(&n) {
+                n as u32
+            } else {
+                self.warn_scene(
+                    sp,
+                    format!("fractal exponent {n}: the exponents are 2 to 33; 2 is used, as POV-Ray does"),
+                );
+                2
+            };
+            // A default colour map follows the pattern: POV-Ray's `mandel`
+            // map is for exponent 2 only.
+            let before = default_color_map("", &pp.pattern);
+            if let Pattern::Fractal(f) = &mut pp.pattern {
+                f.exponent = exponent;
+            }
+            if let Blend::ColorMap(m) = &mut pp.blend {
+                if *m == before {
+                    *m = default_color_map("", &pp.pattern);
+                }
+            }
+            return Ok(());
+        }
+        let (most, what) = if k == "interior" {
+            (6, "interior")
+        } else {
+            (8, "exterior")
+        };
+        let t = self.parse_float()? as i64;
+        if !(0..=most).contains(&t) {
+            return Err(self.error_at(
+                sp,
+                format!("fractal {what} type {t}: the types are 0 to {most}"),
+            ));
+        }
+        self.comma()?;
+        let factor = self.parse_float()?;
+        if k == "interior" {
+            f.interior = (t as u8, factor);
+        } else {
+            f.exterior = (t as u8, factor);
+        }
+        Ok(())
+    }
+
+    /// POV-Ray's checks of a `pavement` once its modifiers are read: the sides,
+    /// the tiles for those sides and the pattern number for that many tiles;
+    /// the corners and form reduced as POV-Ray reduces them. `end` locates the
+    /// error when the offending value was never given.
+    pub(crate) fn check_pavement(&mut self, pig: &mut Pigment, end: Span) -> PResult<()> {
+        let Pigment::Pattern(pp) = pig else {
+            return Ok(());
+        };
+        let Pattern::Pavement(pv) = pp.pattern else {
+            return Ok(());
+        };
+        let spans = std::mem::take(&mut self.pavement_spans);
+        let at = |k: &str| spans.get(k).copied().unwrap_or(end);
+        let (most_tiles, patterns): (u8, &[u8]) = match pv.sides {
+            3 => (6, &[1, 1, 1, 3, 4, 12]),
+            4 => (6, &[1, 1, 2, 5, 12, 35]),
+            6 => (5, &[1, 1, 3, 7, 22]),
+            n => {
+                return Err(self.error_at(
+                    at("number_of_sides"),
+                    format!("pavement number_of_sides {n}: it must be 3, 4 or 6"),
+                ))
+            }
+        };
+        if !(1..=most_tiles).contains(&pv.tiles) {
+            return Err(self.error_at(
+                at("number_of_tiles"),
+                format!(
+                    "pavement number_of_tiles {}: with {} sides it must be 1 to {most_tiles}",
+                    pv.tiles, pv.sides
+                ),
+            ));
+        }
+        let most = patterns[pv.tiles as usize - 1];
+        if !(1..=most).contains(&pv.pattern) {
+            return Err(self.error_at(
+                at("pattern"),
+                format!(
+                    "pavement pattern {}: {} tiles of {} sides have patterns 1 to {most}",
+                    pv.pattern, pv.tiles, pv.sides
+                ),
+            ));
+        }
+        let pv = luz_scene::Pavement {
+            interior: pv.interior % 3,
+            exterior: pv.exterior % 3,
+            form: pv.form % if pv.sides == 4 { 4 } else { 3 },
+            ..pv
+        };
+        Arc::make_mut(pp).pattern = Pattern::Pavement(pv);
+        Ok(())
     }
 
     fn unget_keyword(&mut self, k: &str, span: Span) {
@@ -1090,17 +1254,48 @@ impl Parser {
                     }
                 }
             }
-            "control0" | "control1" if matches!(pig, Pigment::Pattern(p) if matches!(p.pattern, Pattern::Quilted(..))) =>
+            "control0" | "control1"
+                if pp
+                    .as_ref()
+                    .is_some_and(|pp| matches!(pp.pattern, Pattern::Quilted(..))) =>
             {
                 let v = self.parse_float()?;
-                if let Pigment::Pattern(p) = pig {
-                    if let Pattern::Quilted(c0, c1) = &mut Arc::make_mut(p).pattern {
-                        if k == "control0" {
-                            *c0 = v;
-                        } else {
-                            *c1 = v;
-                        }
+                if let Some(Pattern::Quilted(c0, c1)) = pp.map(|pp| &mut pp.pattern) {
+                    if k == "control0" {
+                        *c0 = v;
+                    } else {
+                        *c1 = v;
                     }
+                }
+            }
+            "exponent" | "interior" | "exterior"
+                if pp
+                    .as_ref()
+                    .is_some_and(|pp| matches!(pp.pattern, Pattern::Fractal(_))) =>
+            {
+                if let Some(pp) = pp {
+                    self.fractal_modifier(pp, k)?;
+                }
+            }
+            "number_of_sides" | "number_of_tiles" | "pattern" | "form" | "interior"
+            | "exterior"
+                if pp
+                    .as_ref()
+                    .is_some_and(|pp| matches!(pp.pattern, Pattern::Pavement(_))) =>
+            {
+                let sp = self.peek_token()?.span;
+                // POV-Ray keeps each in an unsigned char.
+                let v = (self.parse_float()? as i64).rem_euclid(256) as u8;
+                if let Some(Pattern::Pavement(pv)) = pp.map(|pp| &mut pp.pattern) {
+                    match k {
+                        "number_of_sides" => pv.sides = v,
+                        "number_of_tiles" => pv.tiles = v,
+                        "pattern" => pv.pattern = v,
+                        "form" => pv.form = v,
+                        "interior" => pv.interior = v,
+                        _ => pv.exterior = v,
+                    }
+                    self.pavement_spans.insert(k.to_string(), sp);
                 }
             }
             "control0" | "control1" | "metric" | "offset" | "form" | "orientation" | "dist_exp"
@@ -1113,11 +1308,10 @@ impl Parser {
             }
             "uv_mapping" => {}
             "exterior" | "interior" => {
-                // Fractal patterns: `interior TYPE, FACTOR`.
-                self.parse_float()?;
-                if self.eat(",")? {
-                    self.parse_float()?;
-                }
+                return Err(self.error_at(
+                    span,
+                    format!("`{k}` is only for the mandel, julia, magnet and pavement patterns"),
+                ));
             }
             "solid" | "once" | "use_color" | "use_colour" | "use_index" | "use_alpha"
             | "repeat" | "mirror" => {
@@ -1664,6 +1858,13 @@ pub(crate) fn default_color_map(k: &str, p: &luz_scene::Pattern) -> Vec<(f64, Co
             c(0.8, 1.0, 0.0, 0.0),
         ],
         P::Wood => vec![c(0.6, 0.666, 0.312, 0.2), c(0.6, 0.4, 0.1333, 0.066)],
+        P::Fractal(f) if f.kind == luz_scene::FractalKind::Mandel && f.exponent == 2 => vec![
+            c(0.001, 0.0, 0.0, 0.0),
+            c(0.001, 0.0, 1.0, 1.0),
+            c(0.012, 1.0, 1.0, 0.0),
+            c(0.015, 1.0, 0.0, 1.0),
+            c(0.1, 0.0, 1.0, 1.0),
+        ],
         P::Radial => vec![
             c(0.0, 0.0, 1.0, 1.0),
             c(0.333, 1.0, 1.0, 0.0),

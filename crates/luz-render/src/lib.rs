@@ -11,6 +11,7 @@ pub mod bvh;
 pub mod color;
 pub mod flat;
 pub mod focal;
+pub mod fractal;
 pub mod func_internal;
 pub mod functions;
 pub mod image_map;

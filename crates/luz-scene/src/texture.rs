@@ -112,8 +112,96 @@ pub enum Pattern {
     /// `function { }`: a compiled function of the pattern-space point (values
     /// above 1 wrap, as POV-Ray's function pattern does).
     Function(Arc<crate::func::Program>),
+    /// `mandel`, `julia` and `magnet`: POV-Ray's escape-time fractals in the
+    /// x-y plane.
+    Fractal(Fractal),
+    /// `tiling N`: one of POV-Ray's 27 tilings of the x-z plane; the value
+    /// tells the tile kinds apart and falls towards each tile's edges.
+    Tiling(u8),
+    /// `pavement`: POV-Ray's pavings of the x-z plane by polyominoes,
+    /// polyiamonds and polyhexes.
+    Pavement(Pavement),
     /// A pattern that luz does not evaluate yet; it evaluates to 0.
     Unsupported(String),
+}
+
+/// Which iteration a fractal pattern runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FractalKind {
+    /// `mandel`: z ← zⁿ + p from z = p.
+    Mandel,
+    /// `julia <c>`: z ← zⁿ + c from z = p.
+    Julia(f64, f64),
+    /// `magnet 1 mandel`: z ← ((z² + p − 1) / (2z + p − 2))² from z = 0.
+    Magnet1Mandel,
+    /// `magnet 1 julia <c>`: the same with c for p, from z = p.
+    Magnet1Julia(f64, f64),
+    /// `magnet 2 mandel`: POV-Ray's second magnet formula (a ratio of cubics,
+    /// squared) from z = 0.
+    Magnet2Mandel,
+    /// `magnet 2 julia <c>`: the same with c for p, from z = p.
+    Magnet2Julia(f64, f64),
+}
+
+/// A fractal pattern's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fractal {
+    /// The iteration.
+    pub kind: FractalKind,
+    /// `exponent` n of `mandel` and `julia` (2 to 33).
+    pub exponent: u32,
+    /// The most iterations (the number after the keyword).
+    pub iterations: u32,
+    /// `interior TYPE, FACTOR` (types 0 to 6): the value of points that never
+    /// escape.
+    pub interior: (u8, f64),
+    /// `exterior TYPE, FACTOR` (types 0 to 8): the value of points that escape.
+    pub exterior: (u8, f64),
+}
+
+impl Fractal {
+    /// POV-Ray's defaults for `kind` after `iterations`: exponent 2, interior
+    /// 0 with factor 1, exterior 1 (iterations taken over the most) with factor 1.
+    pub fn new(kind: FractalKind, iterations: u32) -> Fractal {
+        Fractal {
+            kind,
+            exponent: 2,
+            iterations,
+            interior: (0, 1.0),
+            exterior: (1, 1.0),
+        }
+    }
+}
+
+/// `pavement`'s settings, as POV-Ray keeps them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pavement {
+    /// `number_of_sides`: 3 (triangles), 4 (squares) or 6 (hexagons).
+    pub sides: u8,
+    /// `number_of_tiles`: cells per paving stone (1 to 6, 5 for squares, 4 for
+    /// hexagons at most).
+    pub tiles: u8,
+    /// `pattern`: which of the pavings of that many cells.
+    pub pattern: u8,
+    /// `exterior`: how outer corners are shaped (0 to 2).
+    pub exterior: u8,
+    /// `interior`: how inner corners are shaped (0 to 2).
+    pub interior: u8,
+    /// `form`: how the value falls to the edges (0 to 3).
+    pub form: u8,
+}
+
+impl Default for Pavement {
+    fn default() -> Self {
+        Pavement {
+            sides: 3,
+            tiles: 1,
+            pattern: 1,
+            exterior: 0,
+            interior: 0,
+            form: 0,
+        }
+    }
 }
 
 /// A pigment shared by patterns; two are equal when they are the same one.

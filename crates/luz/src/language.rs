@@ -61,7 +61,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("pattern", "quilted (control0, control1), as pigment and normal", Supported, "sphere { 0, 1 normal { quilted 0.5 control0 0.2 control1 0.8 } }", "POV-Ray's cubic of the distance from each cell's centre"),
     ("pattern", "tiling, pavement", Missing, "sphere { 0, 1 pigment { tiling 3 } }", ""),
     ("pattern", "slope, aoi", Missing, "sphere { 0, 1 pigment { slope y } }", ""),
-    ("pattern", "mandel, julia, magnet", Missing, "sphere { 0, 1 pigment { mandel 10 } }", ""),
+    ("pattern", "mandel, julia, magnet (exponent, interior, exterior)", Supported, "sphere { 0, 1 pigment { mandel 10 exponent 3 interior 1, 1 } }", "POV-Ray 3.7's iterations for exponents 2 to 33, both magnet formulas of both kinds, every interior and exterior type, `mandel`'s default colour map; in pigments, normals, textures, functions and densities"),
     ("pattern", "density_file df3 (interpolate 0, 1, 2)", Supported, "sphere { 0, 1 pigment { density_file df3 \"missing.df3\" } }", "8-, 16- and 32-bit files"),
     ("pattern", "function", Supported, "sphere { 0, 1 pigment { function { abs(x) } } }", "in pigments and normals; values above 1 wrap as in POV-Ray"),
     ("pattern", "warp (turbulence, repeat, black_hole, cylindrical, spherical, toroidal, planar, cubic)", Supported, "sphere { 0, 1 pigment { checker warp { repeat x offset y flip x } scale 0.5 warp { black_hole 0, 1 } } }", "in pigments, normals and media densities, in POV-Ray's order among the transforms; black holes' repeat cells and random centres as POV-Ray computes them"),

@@ -1393,6 +1393,77 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         47,
     ),
+    // textures.rs fractal, tiling and pavement checks (`fractal_modifier`, `check_pavement`).
+    (
+        "fractal_magnet_type",
+        "sphere { 0, 1 pigment { magnet 3 mandel 10 } }\n",
+        "magnet pattern type 3: the types are 1 and 2",
+        1,
+        32,
+    ),
+    (
+        "fractal_magnet_kind",
+        "sphere { 0, 1 pigment { magnet 1 spotted 10 } }\n",
+        "a magnet pattern is `magnet 1|2 mandel ITERATIONS`",
+        1,
+        34,
+    ),
+    (
+        "fractal_interior_type",
+        "sphere { 0, 1 pigment { mandel 10 interior 7, 1 } }\n",
+        "fractal interior type 7: the types are 0 to 6",
+        1,
+        44,
+    ),
+    (
+        "fractal_exterior_type",
+        "sphere { 0, 1 pigment { julia <0, 1>, 10 exterior -1, 1 } }\n",
+        "fractal exterior type -1: the types are 0 to 8",
+        1,
+        51,
+    ),
+    (
+        "fractal_magnet_exponent",
+        "sphere { 0, 1 pigment { magnet 1 mandel 10 exponent 3 } }\n",
+        "`exponent` is only for the mandel and julia patterns",
+        1,
+        53,
+    ),
+    (
+        "interior_outside_fractal",
+        "sphere { 0, 1 pigment { bozo interior 1, 1 } }\n",
+        "`interior` is only for the mandel, julia, magnet and pavement patterns",
+        1,
+        30,
+    ),
+    (
+        "tiling_number",
+        "sphere { 0, 1 pigment { tiling 28 } }\n",
+        "tiling 28: POV-Ray's tilings are numbered 1 to 27",
+        1,
+        32,
+    ),
+    (
+        "pavement_sides",
+        "sphere { 0, 1 pigment { pavement number_of_sides 5 } }\n",
+        "pavement number_of_sides 5: it must be 3, 4 or 6",
+        1,
+        50,
+    ),
+    (
+        "pavement_tiles",
+        "sphere { 0, 1 normal { pavement 0.5 number_of_sides 6 number_of_tiles 6 } }\n",
+        "pavement number_of_tiles 6: with 6 sides it must be 1 to 5",
+        1,
+        71,
+    ),
+    (
+        "pavement_pattern",
+        "sphere { 0, 1 pigment { pavement pattern 3 number_of_sides 4 number_of_tiles 3 } }\n",
+        "pavement pattern 3: 3 tiles of 4 sides have patterns 1 to 2",
+        1,
+        42,
+    ),
 ];
 
 /// (name, files written next to the scene first as (file name, text), scene text, expected

@@ -89,3 +89,159 @@ fn the_scenes_noise_generator_reaches_every_pattern() {
     let f = flip_against_povray(&povray, &dir, "noise_generator", body);
     assert!(f <= 0.01, "mean FLIP {f}");
 }
+
+/// The fractal patterns (`mandel`, `julia`, `magnet`): each exponent form
+/// (2, 3, 4 and the binomial sums above), every interior and exterior type,
+/// both magnet formulas of both kinds, POV-Ray's default colour maps, and the
+/// patterns as normals, in a patterned texture, through `function { pattern
+/// { } }` and as a media density.
+#[test]
+fn fractal_patterns_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("patterns-fractals");
+    let map = "color_map { [0 rgb <0,0,0.3>] [0.3 rgb <1,0.5,0>] [1 rgb <1,1,1>] }";
+    let cases: &[(&str, &str, f32)] = &[
+        ("mandel 50", "", 0.01),
+        ("mandel 30", map, 0.01),
+        ("mandel 30 exponent 3", map, 0.01),
+        ("mandel 30 exponent 3", "", 0.01),
+        ("mandel 25 exponent 4 interior 1, 1", map, 0.01),
+        (
+            "mandel 20 exponent 7 interior 1, 1 exterior 7, 5",
+            map,
+            0.01,
+        ),
+        ("mandel 15 exponent 33 exterior 8, 3", map, 0.01),
+        ("mandel 30 exponent 40", map, 0.01),
+        (
+            "julia <0.353, 0.288>, 30 interior 2, 0.5 exterior 6, 0.3",
+            map,
+            0.01,
+        ),
+        (
+            "julia <-0.4, 0.6>, 40 exponent 4 interior 6, 0.5",
+            map,
+            0.01,
+        ),
+        ("julia <0.3, 0.5>, 20 exponent 5 exterior 2, 0.2", map, 0.01),
+        ("julia <0.3, 0.5>, 20 exponent 3 exterior 3, 0.3", map, 0.01),
+        ("magnet 1 mandel 40 exterior 4, 0.01", map, 0.01),
+        (
+            "magnet 2 mandel 30 interior 3, 1 exterior 0, 0.7",
+            map,
+            0.01,
+        ),
+        (
+            "magnet 1 julia <0.2, 0.1>, 30 interior 4, 1 exterior 5, 0.002",
+            map,
+            0.01,
+        ),
+        (
+            "magnet 2 julia <1.3, 0.4>, 30 interior 5, 1 exterior 1, 1",
+            map,
+            0.01,
+        ),
+    ];
+    let pigments = cases.iter().map(|(pattern, map, bound)| {
+        (
+            format!(
+                "camera {{ orthographic location <0,0,-5> look_at 0 right 4*x up 3*y }}\n\
+                 plane {{ z, 0 pigment {{ {pattern} {map} scale 1.3 rotate <10, 20, 5> translate <0.3, 0.2, 0> }} \
+                 finish {{ ambient 1 diffuse 0 }} }}\n"
+            ),
+            format!("pigment {{ {pattern} {map} }}"),
+            *bound,
+        )
+    });
+    let normals = [
+        "mandel 60 0.6 scale 0.8",
+        "mandel 30 0.6 exponent 5 scale 0.8 translate 0.3*x",
+        "julia <0.3, 0.5>, 30 0.5 accuracy 0.01 interior 1, 1",
+        "magnet 1 mandel 30 0.4 scale 0.5 translate x",
+        "magnet 2 julia <1.3, 0.4>, 20 0.5 scale 0.5",
+    ]
+    .map(|n| {
+        (
+            format!(
+                "camera {{ location <0,0,-4> look_at 0 angle 40 }}\n\
+                 light_source {{ <-5, 6, -8> color rgb 1 }}\n\
+                 sphere {{ 0, 1 pigment {{ rgb <0.8, 0.7, 0.5> }} normal {{ {n} }} \
+                 finish {{ ambient 0.1 diffuse 0.8 phong 0.5 }} scale <1.2, 0.8, 1> rotate 30*y }}\n"
+            ),
+            format!("normal {{ {n} }}"),
+            0.01f32,
+        )
+    });
+    let scenes = [
+        (
+            "camera { orthographic location <0,0,-5> look_at 0 right 4*x up 3*y }\n\
+             #declare F = finish { ambient 1 diffuse 0 }\n\
+             plane { z, 0 texture { julia <-0.7, 0.3>, 25 texture_map { [0 pigment { rgb <0,0,1> } finish { F }] \
+             [0.2 pigment { rgb <1,1,0> } finish { F }] [1 pigment { checker rgb 1 rgb 0 scale 0.1 } finish { F }] } } }\n",
+            "patterned texture",
+            0.01f32,
+        ),
+        (
+            "#declare F = function { pattern { mandel 40 exponent 3 interior 1, 2 } }\n\
+             camera { orthographic location <0,0,-5> look_at 0 right 4*x up 3*y }\n\
+             plane { z, 0 pigment { function { F(x, y, z) * 0.8 } } finish { ambient 1 diffuse 0 } }\n",
+            "function { pattern { } }",
+            0.01,
+        ),
+        (
+            "camera { location <0,0,-5> look_at 0 angle 40 }\n\
+             background { rgb <0.2, 0.3, 0.5> }\n\
+             box { <-1.5, -1.5, -0.2>, <1.5, 1.5, 0.2> pigment { rgbt 1 } hollow \
+             interior { media { emission 1 density { mandel 30 color_map { [0 rgb 0] [1 rgb <1,0.5,0.2>] } } } } }\n",
+            "media density",
+            0.02,
+        ),
+    ]
+    .map(|(body, name, bound)| (body.to_string(), name.to_string(), bound));
+    for (i, (body, what, bound)) in pigments.chain(normals).chain(scenes).enumerate() {
+        let mean = flip_against_povray(&povray, &dir, &format!("f{i}"), &body);
+        eprintln!("{what}: mean FLIP {mean:.4}");
+        assert!(mean <= bound, "{what}: mean FLIP {mean:.4} > {bound}");
+    }
+}
+
+/// A fractal exponent outside 2 to 33 is warned about at its place and
+/// replaced by 2, as POV-Ray does; the fractal patterns no longer say they are
+/// not evaluated.
+#[test]
+fn fractal_exponent_out_of_range_is_a_located_warning() {
+    let dir = scratch("patterns-fractal-warning");
+    let s = dir.join("w.pov");
+    std::fs::write(
+        &s,
+        "camera { location <0,0,-5> look_at 0 }\n\
+         plane { z, 0 pigment { mandel 20 exponent 40 } normal { julia <0, 1>, 10 exponent 1 } }\n",
+    )
+    .unwrap();
+    let out = dir.join("w.png");
+    let s = s.to_str().unwrap();
+    let o = crate::common::run(&[
+        "render",
+        s,
+        "--output",
+        out.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "6",
+        "--strict",
+    ]);
+    let err = crate::common::stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("w.pov:2:43: warning: fractal exponent 40"),
+        "{err}"
+    );
+    assert!(
+        err.contains("w.pov:2:83: warning: fractal exponent 1"),
+        "{err}"
+    );
+    assert!(!err.contains("not evaluated"), "{err}");
+}
