@@ -989,7 +989,9 @@ impl Parser {
                     ));
                 }
                 pp.pattern = Pattern::Tiling(n);
-                self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
+                if n > 17 {
+                    self.warn_once(sp, format!("tiling {n} is not evaluated yet"));
+                }
             }
             "pavement" => {
                 pp.pattern = Pattern::Pavement(luz_scene::Pavement::default());

@@ -31,6 +31,7 @@ pub mod shapes;
 pub mod sobol;
 pub mod texture;
 pub mod tiles;
+pub mod tiling;
 pub mod warp;
 pub mod world;
 

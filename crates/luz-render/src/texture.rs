@@ -378,6 +378,7 @@ fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb) -> f64 {
         }
         Pattern::DensityFile(df) => df.value(q),
         Pattern::Fractal(f) => crate::fractal::value(f, q),
+        Pattern::Tiling(n) => crate::tiling::value(*n, q),
         Pattern::PigmentPattern(pig) => {
             let c = eval_pigment(&pig.0, q).rgb;
             0.297 * c.x + 0.589 * c.y + 0.114 * c.z

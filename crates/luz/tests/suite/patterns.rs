@@ -245,3 +245,51 @@ fn fractal_exponent_out_of_range_is_a_located_warning() {
     );
     assert!(!err.contains("not evaluated"), "{err}");
 }
+
+/// `tiling N` (the tilings luz evaluates), each with POV-Ray's grey default
+/// map and with a colour map that tells its tile kinds apart, and tilings as
+/// normals (measured 0.0000 each).
+#[test]
+fn tilings_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("patterns-tilings");
+    let map = "color_map { [0 rgb <0,0,0.4>] [0.33 rgb <1,0.6,0>] [0.34 rgb <0,0.5,0>] [0.66 rgb <1,1,0.6>] [0.67 rgb <0.6,0,0>] [1 rgb 1] }";
+    let pigments = (1..=17).flat_map(|n| {
+        [("", 0.01f32), (map, 0.01)].map(|(map, bound)| {
+            (
+                format!(
+                    "camera {{ orthographic location <0,0,-5> look_at 0 right 8*x up 6*y }}\n\
+                     plane {{ z, 0 pigment {{ tiling {n} {map} scale 0.6 rotate <90, 0, 0> rotate 7*z translate <0.3, 0.2, 0> }} \
+                     finish {{ ambient 1 diffuse 0 }} }}\n"
+                ),
+                format!("pigment {{ tiling {n} {} }}", if map.is_empty() { "" } else { "(map)" }),
+                bound,
+            )
+        })
+    });
+    let normals = [
+        "tiling 1 0.5 scale 0.3",
+        "tiling 3 0.8 scale 0.25 rotate 20*x",
+        "tiling 7 0.6 scale 0.2 rotate <90, 20, 0>",
+        "tiling 16 0.5 scale 0.2 rotate 90*x",
+    ]
+    .map(|n| {
+        (
+            format!(
+                "camera {{ location <0,0,-4> look_at 0 angle 40 }}\n\
+                 light_source {{ <-5, 6, -8> color rgb 1 }}\n\
+                 sphere {{ 0, 1 pigment {{ rgb <0.8, 0.7, 0.5> }} normal {{ {n} }} \
+                 finish {{ ambient 0.1 diffuse 0.8 phong 0.5 }} scale <1.2, 0.8, 1> rotate 30*y }}\n"
+            ),
+            format!("normal {{ {n} }}"),
+            0.01f32,
+        )
+    });
+    for (i, (body, what, bound)) in pigments.chain(normals).enumerate() {
+        let mean = flip_against_povray(&povray, &dir, &format!("t{i}"), &body);
+        eprintln!("{what}: mean FLIP {mean:.4}");
+        assert!(mean <= bound, "{what}: mean FLIP {mean:.4} > {bound}");
+    }
+}
