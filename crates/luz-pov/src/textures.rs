@@ -989,9 +989,6 @@ impl Parser {
                     ));
                 }
                 pp.pattern = Pattern::Tiling(n);
-                if n > 17 {
-                    self.warn_once(sp, format!("tiling {n} is not evaluated yet"));
-                }
             }
             "pavement" => {
                 pp.pattern = Pattern::Pavement(luz_scene::Pavement::default());

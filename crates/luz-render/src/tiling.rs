@@ -11,6 +11,35 @@ const SQRT3_2: f64 = 0.866_025_403_784_438_6;
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const SQRT2_2: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
+// The angles of the Penrose tilings, as POV-Ray's constants give them.
+const SIN18: f64 = 0.309_016_994_374_947_4;
+const SIN36: f64 = 0.587_785_252_292_473_1;
+const SIN54: f64 = 0.809_016_994_374_947_4;
+const SIN72: f64 = 0.951_056_516_295_153_6;
+const SIN108: f64 = SIN72;
+const SIN144: f64 = SIN36;
+const COS18: f64 = SIN72;
+const COS36: f64 = SIN54;
+const COS72: f64 = SIN18;
+const COS108: f64 = -COS72;
+const COS144: f64 = -COS36;
+const SIN162: f64 = SIN18;
+const COS162: f64 = -COS18;
+const TAN18: f64 = 0.324_919_696_232_906_3;
+const TAN36: f64 = 0.726_542_528_005_360_9;
+const TAN54: f64 = 1.376_381_920_471_173_5;
+const TAN126: f64 = -TAN54;
+const TAN162: f64 = -TAN18;
+const TAN72: f64 = 3.077_683_537_175_253_4;
+const TAN108: f64 = -TAN72;
+const TAN144: f64 = -TAN36;
+const PHI: f64 = 1.618_033_988_749_895;
+const INVPHI: f64 = 0.618_033_988_749_894_8;
+const SQRPHI: f64 = 2.618_033_988_749_895;
+const INVSQRPHI: f64 = 0.381_966_011_250_105_1;
+/// How far the Penrose values keep off one half, on either side.
+const TILING_EPSILON: f64 = 1e-6;
+
 /// The value of tiling `n` (1 to 27; others are the squares of 1, as in
 /// POV-Ray) at pattern-space point `q`.
 pub fn value(n: u8, q: Vec3) -> f64 {
@@ -32,6 +61,16 @@ pub fn value(n: u8, q: Vec3) -> f64 {
         15 => square_double(x, z),
         16 => hexa_square_triangle(x, z, false),
         17 => hexa_square_triangle(x, z, true),
+        18 => rectangle_pair(x, z),
+        19 => hexa_tri(x, z, true),
+        20 => hexa_tri(x, z, false),
+        21 => square_tri(x, z),
+        22 => dodeca_tri(x, z),
+        23 => dodeca_hex(x, z, false),
+        24 => dodeca_hex(x, z, true),
+        25 => penrose_pentagons(x, z),
+        26 => penrose(x, z, false),
+        27 => penrose(x, z, true),
         _ => square(x, z),
     }
 }
@@ -469,6 +508,550 @@ fn hexa_square_triangle(x: f64, z: f64, six: bool) -> f64 {
             d / 3.0
         }
     }
+}
+
+/// 18: pairs of 2 × 1 rectangles, lying pairs beside standing ones, over a
+/// 4 × 4 block; standing ones in [0, ½], lying ones in [½, 1].
+fn rectangle_pair(x: f64, z: f64) -> f64 {
+    let mut x = wrap(x, 4.0);
+    let mut z = wrap(z, 4.0);
+    let (dx, dz, lying) = match x as i32 + 4 * z as i32 {
+        0 | 4 => (0.0, 1.0, true),
+        1 | 5 => (1.0, 1.0, true),
+        2 | 3 => (3.0, 0.0, false),
+        6 | 7 => (3.0, 1.0, false),
+        8 | 9 => (1.0, 2.0, false),
+        12 | 13 => (1.0, 3.0, false),
+        10 | 14 => (2.0, 3.0, true),
+        11 | 15 => (3.0, 3.0, true),
+        _ => (0.0, 0.0, true),
+    };
+    x -= dx;
+    z -= dz;
+    let (fx, fz) = if lying {
+        (2.0 * (x - 0.5).abs(), 2.0 * (z.abs().max(0.5) - 0.5))
+    } else {
+        (2.0 * (x.abs().max(0.5) - 0.5), 2.0 * (z - 0.5).abs())
+    };
+    let delta = if lying { 1.0 } else { 0.0 };
+    ((fx.max(fz) + delta) / 2.0).abs()
+}
+
+/// A point of the triangle grid of unit side folded into one half triangle:
+/// the larger of its two edge distances, and `delta` flipped for each
+/// mirror that changes the triangle's direction.
+fn triangle_fold(x: f64, z: f64, mut delta: u32) -> (f64, u32) {
+    let mut x = x - x.floor();
+    let mut z = wrap(z, SQRT3);
+    if z > SQRT3_2 {
+        z = SQRT3 - z;
+        delta = 1 - delta;
+    }
+    if x > 0.5 {
+        x = 1.0 - x;
+    }
+    if x != 0.0 {
+        if z / x > SQRT3 {
+            z = SQRT3_2 - z;
+            x = 0.5 - x;
+            delta = 1 - delta;
+        }
+    } else {
+        z = SQRT3_2 - z;
+        x = 0.5;
+        delta = 1 - delta;
+    }
+    let d1 = 1.0 - z * 2.0 * SQRT3;
+    let d2 = 1.0 - (SQRT3 * x - z) * SQRT3;
+    (d1.max(d2), delta)
+}
+
+/// 19 and 20: hexagons each ringed by triangles, the rows sheared to the
+/// right (19) or the left (20); triangles in [0, ⅔], hexagons in [⅔, 1].
+fn hexa_tri(x: f64, z: f64, right: bool) -> f64 {
+    // POV-Ray's integer row counts: truncated, then one less below zero.
+    let mut rows = (z / SQRT3_2) as i32 / 3;
+    if z < 0.0 {
+        rows -= 1;
+    }
+    let shear = f64::from(rows) / 2.0;
+    let mut x = if right { x + shear } else { x - shear };
+    let mut z = wrap(z, 3.0 * SQRT3_2);
+    x = wrap(x + 7.0, 7.0);
+    if right {
+        if x > 4.5 && z > SQRT3 {
+            x -= 4.5;
+            z -= SQRT3_2;
+        }
+        if x > 5.0 && z < SQRT3_2 {
+            x -= 5.0;
+            z += SQRT3;
+        }
+        if x > 2.5 && z < SQRT3 {
+            x -= 2.5;
+            z += SQRT3_2;
+        }
+    } else {
+        if x > 2.0 && z < SQRT3_2 {
+            x -= 2.0;
+            z += SQRT3;
+        }
+        if x > 4.5 && z < SQRT3 {
+            x -= 4.5;
+            z += SQRT3_2;
+        }
+        if x > 2.5 && z > SQRT3 {
+            x -= 2.5;
+            z -= SQRT3_2;
+        }
+    }
+    let mut delta = 0;
+    let mut row = (z / SQRT3_2) as i32;
+    if row == 2 {
+        row = 1;
+        z = 2.0 * SQRT3 - z;
+        delta = 1 - delta;
+    }
+    if row == 0 || x > 2.0 || z + SQRT3 * x < SQRT3 || SQRT3 * x - z > SQRT3 {
+        let (d, delta) = triangle_fold(x, z, delta);
+        return (f64::from(delta) + d) / 3.0;
+    }
+    let z = z - SQRT3_2;
+    let x = if x > 1.0 { 2.0 - x } else { x };
+    let d1 = 2.0 + 2.0 * (z * SQRT3);
+    let d2 = 2.0 + 2.0 * (SQRT3 * x + z - SQRT3_2) * SQRT3_2;
+    (5.0 - d1.min(d2)).max(2.000_001) / 3.0
+}
+
+/// 21: squares and triangles (3.3.4.3.4): each of the four triangle
+/// directions in its sixth from 0, the squares of the two directions in
+/// [⅔, ⅚] and [⅚, 1].
+fn square_tri(x: f64, z: f64) -> f64 {
+    let p = 1.0 + SQRT3;
+    let mut x = wrap(x, p);
+    let mut z = wrap(z, p);
+    let (mut delta, mut beta) = (0, 0);
+    if z > 0.5 + SQRT3_2 {
+        z = p - z;
+        delta = 1 - delta;
+    }
+    if x > 0.5 + SQRT3_2 {
+        x = p - x;
+        delta = 1 - delta;
+        beta = 1;
+    }
+    let x_flop = 2.0 * x + (SQRT3 - 1.0) * 2.0 * z / (SQRT3 + 1.0) > SQRT3;
+    let z_flop = 2.0 * z * SQRT3 + (SQRT3 - 3.0) * 2.0 * x / (SQRT3 + 1.0) > SQRT3;
+    let h = SQRT3_2 + 0.5;
+    let gamma = match (x_flop, z_flop) {
+        (false, false) => 2 * beta,
+        (true, false) => {
+            (x, z) = (z, h - x);
+            if beta == 1 {
+                1 + 2 * delta
+            } else {
+                3 - 2 * delta
+            }
+        }
+        (false, true) => {
+            (x, z) = (h - z, x);
+            if beta == 1 {
+                3 - 2 * delta
+            } else {
+                1 + 2 * delta
+            }
+        }
+        (true, true) => {
+            (x, z) = (h - x, h - z);
+            if beta == 1 {
+                0
+            } else {
+                2
+            }
+        }
+    };
+    if x == 0.0 {
+        x = 0.0;
+        z = 0.0;
+    }
+    let slope = z * 2.0 * SQRT3 - SQRT3 + x * 2.0;
+    if slope < 0.0 {
+        let d1 = -1.5 / SQRT3 * slope;
+        let d2 = 2.0 * x * SQRT3;
+        return (f64::from(gamma) + 1.0 - d1.min(d2)) / 6.0;
+    }
+    let s = (slope * (1.5 / SQRT3)).min(1.0);
+    if delta == 1 {
+        ((6.0 - s) / 6.0).clamp(5.000_001 / 6.0, 1.0)
+    } else {
+        ((5.0 - s) / 6.0).clamp(4.000_001 / 6.0, 5.0 / 6.0)
+    }
+}
+
+/// 22: dodecagons with triangles between them (3.12.12); the triangles of
+/// the two directions in [0, ⅓] and [⅓, ⅔], the dodecagons in [⅔, 1].
+fn dodeca_tri(x: f64, z: f64) -> f64 {
+    let mut x = wrap(x, 2.0 + SQRT3);
+    let mut z = wrap(z, 3.0 + 2.0 * SQRT3);
+    let mut toggle = 0.0;
+    if z > SQRT3 + 1.5 {
+        z -= SQRT3 + 1.5;
+        x += if x < 1.0 + SQRT3_2 { 1.0 } else { -1.0 } * (1.0 + SQRT3_2);
+    }
+    if x > 1.0 + SQRT3_2 {
+        x = 2.0 + SQRT3 - x;
+    }
+    if z > 1.0 + SQRT3_2 {
+        z = 2.0 + SQRT3 - z;
+        toggle = 1.0 - toggle;
+    }
+    let mut d2 = x - SQRT3_2 - 0.5 + z * SQRT3;
+    if d2 < 0.0 {
+        let (tx, tz) = (x, z);
+        x = (1.0 + SQRT3) / 4.0 + 0.5 * tx - SQRT3_2 * tz;
+        z = (3.0 + SQRT3) / 4.0 - SQRT3_2 * tx - 0.5 * tz;
+        d2 = -d2;
+    }
+    let d1 = z * 3.0;
+    let d3 = (z - SQRT3_2 - 0.5 + x * SQRT3) * SQRT3;
+    let d2 = d2 * SQRT3;
+    let d4 = x * 3.0;
+    if d3 < 0.0 {
+        (d3.max(-1.0) + 1.0 + toggle) / 3.0
+    } else {
+        let m = d1.min(d2).min(d3).min(d4).min(1.0);
+        (3.000_000_1 - m) / 3.0
+    }
+}
+
+/// 23 and 24: dodecagons, hexagons and squares (4.6.12); 23 gives hexagons
+/// [0, ⅓], squares [⅓, ⅔] and dodecagons [⅔, 1]; 24 (`five`) tells the
+/// squares of the two slants apart, in fifths.
+fn dodeca_hex(x: f64, z: f64, five: bool) -> f64 {
+    let mut x = wrap(x, 3.0 + SQRT3);
+    let mut z = wrap(z, 3.0 + 3.0 * SQRT3);
+    let (mut mir_x, mut mir_z) = (0u32, 0u32);
+    if z > 1.5 * SQRT3 + 1.5 {
+        z -= 1.5 * SQRT3 + 1.5;
+        x += if x < 1.5 + SQRT3_2 { 1.0 } else { -1.0 } * (1.5 + SQRT3_2);
+    }
+    if x > 1.5 + SQRT3_2 {
+        x = 3.0 + SQRT3 - x;
+        mir_x = 1 - mir_x;
+    }
+    if z > 1.0 + SQRT3 {
+        z = 2.0 + 2.0 * SQRT3 - z;
+        mir_z = 1 - mir_z;
+    }
+    if x - SQRT3_2 - 1.5 + z * SQRT3 < 0.0 {
+        let (tx, tz) = (x, z);
+        x = (3.0 + SQRT3) / 4.0 + 0.5 * tx - SQRT3_2 * tz;
+        z = (3.0 + 3.0 * SQRT3) / 4.0 - SQRT3_2 * tx - 0.5 * tz;
+    }
+    let d2 = x - SQRT3_2 - 2.5 + z * SQRT3;
+    let d1 = z * 2.0 - SQRT3;
+    let d3 = z - 1.5 * SQRT3 - 0.5 + x * SQRT3;
+    let d4 = (x - 0.5) * 2.0;
+    let v = if d2 >= 0.0 && d1 >= 0.0 && d3 >= 0.0 && d4 >= 0.0 {
+        // A dodecagon.
+        let m = d1.min(d2).min(d3).min(d4).min(1.0);
+        if five {
+            5.000_001 - m
+        } else {
+            3.000_001 - m
+        }
+    } else {
+        let d5 = 2.0 * z - 2.0 * SQRT3 - 1.0;
+        if d5 >= 0.0 {
+            2.0 - d5.min(-d4)
+        } else {
+            let d6 = SQRT3 * x - z - SQRT3_2 + 0.5;
+            let d7 = d6 - 2.0;
+            match (d6 >= 0.0, d7 >= 0.0) {
+                // The hexagon on the left.
+                (false, false) => 1.0 - (-d6).min(-d3).min(-d5).min(1.0),
+                // The hexagon below.
+                (true, true) => 1.0 - d7.min(-d1).min(1.0),
+                // A slanted square.
+                _ => {
+                    let m = d6.min(-d2).min(-d7);
+                    if five {
+                        f64::from((mir_z + mir_x) % 2) + 3.0 - m
+                    } else {
+                        2.0 - m
+                    }
+                }
+            }
+        }
+    };
+    v / if five { 5.0 } else { 3.0 }
+}
+
+/// 26 and 27: Penrose's kites and darts (26) or rhombs (27), a sun at the
+/// origin: the point folded into one of the ten half-tiles around it, then
+/// into the half-tile it lies in, level by level of the deflation. Kites
+/// (fat rhombs) in [½, 1], darts (thin rhombs) in [0, ½].
+fn penrose(x: f64, z: f64, rhombs: bool) -> f64 {
+    let r = (x * x + z * z).sqrt();
+    if r <= 1e-10 {
+        return 1.0;
+    }
+    let mut x = x;
+    let mut z = z.abs();
+    if x < r * COS36 {
+        let (sin, cos) = if x < r * COS108 {
+            (SIN144, COS144)
+        } else {
+            (SIN72, COS72)
+        };
+        let rx = x * cos + z * sin;
+        let rz = z * cos - x * sin;
+        x = rx;
+        z = rz.abs();
+    }
+    if rhombs {
+        x *= INVPHI;
+        z *= INVPHI;
+    }
+    let dist = (SIN108 * x - COS108 * z).abs() / COS18;
+    let mut depth = 0.0f64.max((dist.ln() / SQRPHI.ln()).ceil()) as i32;
+    let k = INVSQRPHI.powf(f64::from(depth));
+    x *= k;
+    z *= k;
+    if depth % 2 == 1 {
+        let rx = x * COS36 + z * SIN36;
+        let rz = z * COS36 - x * SIN36;
+        x = rx;
+        z = rz.abs();
+    }
+    depth *= 2;
+    half_kite(x, z, depth, rhombs)
+}
+
+/// The larger of three.
+fn max3(a: f64, b: f64, c: f64) -> f64 {
+    a.max(b).max(c)
+}
+
+/// A point in a half kite (or half fat rhomb) `depth` deflations above the
+/// tiles it is made of.
+fn half_kite(x: f64, z: f64, depth: i32, rhombs: bool) -> f64 {
+    let mut x = x;
+    let mut z = z.abs();
+    if depth > 0 {
+        if z < (x - INVPHI) * TAN144 {
+            return half_dart(x * PHI, z * PHI, depth - 1, rhombs);
+        }
+        x -= COS36;
+        z -= SIN36;
+        let rx = x * COS108 - z * SIN108;
+        let rz = z * COS108 + x * SIN108;
+        return half_kite(rx * PHI, rz * PHI, depth - 1, rhombs);
+    }
+    // POV-Ray's empirical scales of the edge distances.
+    if rhombs {
+        if z < (x - INVPHI) * TAN72 {
+            let d1 = (SIN72 * (x - INVPHI) - COS72 * z).abs() * 5.55;
+            let d2 = (SIN108 * (x - 1.0) - COS108 * z).abs() * 5.55;
+            max3(1.0 - d1 / 2.0, 1.0 - d2 / 2.0, 0.5 + TILING_EPSILON)
+        } else {
+            let d1 = z.abs() * 5.55;
+            let d2 = (SIN72 * (x - INVPHI) - COS72 * z).abs() * 5.55;
+            max3(0.5 - d1 / 2.0, 0.5 - d2 / 2.0, 0.0).min(0.5 - TILING_EPSILON)
+        }
+    } else {
+        let d1 = (SIN36 * x - COS36 * z).abs() * 4.46;
+        let d2 = (SIN108 * (x - 1.0) - COS108 * z).abs() * 4.46;
+        max3(0.5 - d1 / 2.0, 0.5 - d2 / 2.0, 0.0).min(0.5 - TILING_EPSILON)
+    }
+}
+
+/// A point in a half dart (or half thin rhomb); see [`half_kite`].
+fn half_dart(x: f64, z: f64, depth: i32, rhombs: bool) -> f64 {
+    let mut x = x;
+    let z = z.abs();
+    if depth > 0 {
+        if z < (x - INVPHI) * TAN108 {
+            let rx = x * COS36 + z * SIN36;
+            let rz = z * COS36 - x * SIN36;
+            return half_kite(rx * PHI, rz * PHI, depth - 1, rhombs);
+        }
+        x -= 1.0;
+        let rx = x * COS144 + z * SIN144;
+        let rz = z * COS144 - x * SIN144;
+        return half_dart(rx * PHI, rz * PHI, depth - 1, rhombs);
+    }
+    if rhombs {
+        let d1 = (SIN36 * x - COS36 * z).abs() * 5.55;
+        let d2 = (SIN144 * (x - 1.0) - COS144 * z).abs() * 5.55;
+        max3(0.5 - d1 / 2.0, 0.5 - d2 / 2.0, 0.0).min(0.5 - TILING_EPSILON)
+    } else {
+        let d1 = z.abs() * 4.46;
+        let d2 = (SIN144 * (x - 1.0) - COS144 * z).abs() * 4.46;
+        max3(1.0 - d1 / 2.0, 1.0 - d2 / 2.0, 0.5 + TILING_EPSILON)
+    }
+}
+
+/// 25: Penrose's first tiling, of pentagons (three kinds, by how they sit),
+/// pentagrams, boats and diamonds, each kind in its sixth of the values:
+/// the point folded by the five-fold symmetry about the origin, then down
+/// the deflation levels, four per step of √φ⁴.
+fn penrose_pentagons(x: f64, z: f64) -> f64 {
+    let r = (x * x + z * z).sqrt();
+    if r <= 1e-10 {
+        return 1.0;
+    }
+    let (mut x, mut z) = (x, z);
+    pentagon_symmetry(&mut x, &mut z, r);
+    let dist = x * 2.0 * TAN36;
+    let depth = 0.0f64.max((dist.ln() / (SQRPHI * SQRPHI).ln()).ceil()) as i32;
+    let k = (INVSQRPHI * INVSQRPHI).powf(f64::from(depth));
+    pentagon1(x * k, z * k, depth * 4)
+}
+
+/// Folds (x, z), at distance `r` from the origin, into the wedge of ±36°
+/// about +x by the pentagon's mirrors.
+fn pentagon_symmetry(x: &mut f64, z: &mut f64, r: f64) {
+    *z = z.abs();
+    if *x < r * COS36 {
+        let (sin, cos) = if *x < r * COS108 {
+            (SIN144, COS144)
+        } else {
+            (SIN72, COS72)
+        };
+        let rx = *x * cos + *z * sin;
+        let rz = *z * cos - *x * sin;
+        *x = rx;
+        *z = rz.abs();
+    }
+}
+
+/// [`pentagon_symmetry`] about the point's own distance.
+fn pentagon_fold(x: &mut f64, z: &mut f64) {
+    let r = (*x * *x + *z * *z).sqrt();
+    pentagon_symmetry(x, z, r);
+}
+
+/// Distance from a folded pentagon's edge, on POV-Ray's empirical scale.
+fn pentagon_dist(x: f64) -> f64 {
+    (x - 0.5 / TAN36).abs() * 5.55 * INVPHI
+}
+
+/// `v` kept inside band `k` of six, a hair off its ends.
+fn band(v: f64, k: f64) -> f64 {
+    v.max((k - 1.0) / 6.0 + if k > 1.0 { TILING_EPSILON } else { 0.0 })
+        .min(k / 6.0 - TILING_EPSILON)
+}
+
+fn pentagon1(x: f64, z: f64, depth: i32) -> f64 {
+    let (mut x, mut z) = (x, z.abs());
+    pentagon_fold(&mut x, &mut z);
+    if depth > 0 {
+        if z < (x - 0.5 / TAN36) * TAN54 + 0.5 {
+            let rx = x - 0.5 / TAN36 - INVPHI * 0.5 * COS72 / SIN36;
+            return pentagon2(rx * PHI, z * PHI, depth - 1, false);
+        }
+        let rx = x * COS36 + z * SIN36;
+        let rz = z * COS36 - x * SIN36;
+        return star(rx * PHI, rz * PHI, depth - 1);
+    }
+    band(1.0 / 6.0 - pentagon_dist(x) / 6.0, 1.0)
+}
+
+fn pentagon2(x: f64, z: f64, depth: i32, inside_quad: bool) -> f64 {
+    let (mut x, mut z) = (x, z.abs());
+    if depth > 0 {
+        if inside_quad {
+            if z < (x - INVSQRPHI * 0.5 / SIN36) * TAN54 {
+                return pentagon1((x - 0.5 / SIN36) * PHI, z * PHI, depth - 1);
+            }
+            if z < (x - INVSQRPHI * 0.5 / SIN36) * TAN162 {
+                return diamond(-x * PHI, z * PHI, depth - 1, true);
+            }
+            let rx = x * COS108 - z * SIN108 + INVPHI * 0.5 / SIN36;
+            let rz = z * COS108 + x * SIN108;
+            return pentagon2(rx * PHI, rz * PHI, depth - 1, true);
+        }
+        if z < (x + 0.5 / SIN36) * TAN18 {
+            let rx = x + 0.5 / SIN36 - INVSQRPHI * 0.5 / SIN36;
+            return diamond(rx * PHI, z * PHI, depth - 1, false);
+        }
+        let rx = -(x * COS36 + z * SIN36) - COS72 * 0.5 / SIN36;
+        let rz = (z * COS36 - x * SIN36) - SIN72 * 0.5 / SIN36;
+        return pentagon3(rx * PHI, rz * PHI, depth - 1, false);
+    }
+    pentagon_fold(&mut x, &mut z);
+    band(2.0 / 6.0 - pentagon_dist(x) / 6.0, 2.0)
+}
+
+fn pentagon3(x: f64, z: f64, depth: i32, inside_wedge: bool) -> f64 {
+    let (mut x, mut z) = (x, z.abs());
+    if depth > 0 {
+        if inside_wedge && x > INVSQRPHI * 0.5 * COS72 / SIN36 {
+            let rx = -(x - INVSQRPHI * 0.5 * COS72 / SIN36 - INVPHI * 0.5 / TAN36);
+            return pentagon2(rx * PHI, z * PHI, depth - 1, true);
+        }
+        if !inside_wedge && x < 0.5 * COS108 / SIN36 {
+            let rx = x * COS144 + z * SIN144 - 0.5 / SIN36;
+            let rz = z * COS144 - x * SIN144;
+            return pentagon2(rx * PHI, rz * PHI, depth - 1, false);
+        }
+        if !inside_wedge && z > (x - INVSQRPHI * 0.5 / SIN36) * TAN126 {
+            let rx = -(x * COS36 - z * SIN36) - COS72 * 0.5 / SIN36;
+            let rz = (z * COS36 + x * SIN36) - SIN72 * 0.5 / SIN36;
+            return pentagon3(rx * PHI, rz * PHI, depth - 1, false);
+        }
+        return boat(x * PHI, z * PHI, depth - 1, inside_wedge);
+    }
+    pentagon_fold(&mut x, &mut z);
+    band(3.0 / 6.0 - pentagon_dist(x) / 6.0, 3.0)
+}
+
+fn star(x: f64, z: f64, depth: i32) -> f64 {
+    let z = z.abs();
+    if depth > 0 {
+        if x < INVPHI * 0.5 / TAN36 {
+            return pentagon1(x * PHI, z * PHI, depth - 1);
+        }
+        let rx = -(x - INVPHI / TAN36);
+        return pentagon3(rx * PHI, z * PHI, depth - 1, true);
+    }
+    let d = (SIN162 * (x - PHI * 0.5 / SIN36) - COS162 * z).abs() * 5.55 * INVPHI;
+    band(4.0 / 6.0 - d / 6.0, 4.0)
+}
+
+fn boat(x: f64, z: f64, depth: i32, inside_wedge: bool) -> f64 {
+    let z = z.abs();
+    if depth > 0 {
+        if inside_wedge && x > PHI * 0.5 * COS108 / SIN36 {
+            return pentagon1(-x * PHI, z * PHI, depth - 1);
+        }
+        let (mut rx, rz) = if inside_wedge {
+            (x, z)
+        } else {
+            (x * COS72 - z * SIN72, z * COS72 + x * SIN72)
+        };
+        rx += 0.5 / SIN36;
+        return pentagon3(rx * PHI, rz * PHI, depth - 1, true);
+    }
+    let d1 = (x - INVPHI * 0.5 * COS72 / SIN36).abs() * 5.55 * INVPHI;
+    let (mut x, mut z) = (-x, z);
+    pentagon_fold(&mut x, &mut z);
+    let d2 = (SIN162 * (x - PHI * 0.5 / SIN36) - COS162 * z).abs() * 5.55 * INVPHI;
+    band(max3(5.0 / 6.0 - d1 / 6.0, 5.0 / 6.0 - d2 / 6.0, 0.0), 5.0)
+}
+
+fn diamond(x: f64, z: f64, depth: i32, side_a: bool) -> f64 {
+    let z = z.abs();
+    if depth > 0 {
+        return if side_a {
+            pentagon1(x * PHI, z * PHI, depth - 1)
+        } else {
+            pentagon3(x * PHI, z * PHI, depth - 1, true)
+        };
+    }
+    let d = (SIN18 * (x + INVPHI * 0.5 / SIN36) - COS18 * z).abs() * 5.55 * INVPHI;
+    band(1.0 - d / 6.0, 6.0)
 }
 
 #[cfg(test)]

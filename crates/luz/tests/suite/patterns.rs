@@ -246,9 +246,9 @@ fn fractal_exponent_out_of_range_is_a_located_warning() {
     assert!(!err.contains("not evaluated"), "{err}");
 }
 
-/// `tiling N` (the tilings luz evaluates), each with POV-Ray's grey default
-/// map and with a colour map that tells its tile kinds apart, and tilings as
-/// normals (measured 0.0000 each).
+/// `tiling N`, all 27, each with POV-Ray's grey default map and with a
+/// colour map that tells its tile kinds apart, and tilings as normals
+/// (measured 0.0000 each but tiling 20 with the map, 0.0001).
 #[test]
 fn tilings_match_povray() {
     let Some(povray) = povray_binary() else {
@@ -256,7 +256,7 @@ fn tilings_match_povray() {
     };
     let dir = scratch("patterns-tilings");
     let map = "color_map { [0 rgb <0,0,0.4>] [0.33 rgb <1,0.6,0>] [0.34 rgb <0,0.5,0>] [0.66 rgb <1,1,0.6>] [0.67 rgb <0.6,0,0>] [1 rgb 1] }";
-    let pigments = (1..=17).flat_map(|n| {
+    let pigments = (1..=27).flat_map(|n| {
         [("", 0.01f32), (map, 0.01)].map(|(map, bound)| {
             (
                 format!(
