@@ -11,6 +11,7 @@ pub mod bvh;
 pub mod color;
 pub mod flat;
 pub mod focal;
+pub mod fractal;
 pub mod func_internal;
 pub mod functions;
 pub mod image_map;
@@ -30,6 +31,7 @@ pub mod shapes;
 pub mod sobol;
 pub mod texture;
 pub mod tiles;
+pub mod tiling;
 pub mod warp;
 pub mod world;
 
