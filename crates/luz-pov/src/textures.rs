@@ -350,6 +350,31 @@ impl Parser {
                     if self.pattern_modifier(&mut pig, &k, sp)? {
                         continue;
                     }
+                    if &*k == "object" {
+                        // `object { OBJECT texture { } texture { } }`: its
+                        // textures inside its braces.
+                        let mut textures = Vec::new();
+                        let (object, _) = self.parse_object_pattern(sp, Some(&mut textures))?;
+                        let old = std::mem::take(&mut pig);
+                        let mut pp = PatternPigment {
+                            frequency: 0.0,
+                            noise_generator: 0,
+                            ..PatternPigment::new(Pattern::Object(object), Blend::List(Vec::new()))
+                        };
+                        if let Pigment::Pattern(o) = &old {
+                            pp.transform = o.transform;
+                        }
+                        pig = Pigment::Pattern(Arc::new(pp));
+                        while textures.len() < 2 {
+                            textures.push(self.default_texture());
+                        }
+                        entries = textures
+                            .into_iter()
+                            .enumerate()
+                            .map(|(i, t)| (i as f64, t))
+                            .collect();
+                        continue;
+                    }
                     if is_pattern_keyword(&k) {
                         let old = std::mem::take(&mut pig);
                         pig = self.parse_pattern_pigment(&k, sp)?;
@@ -528,9 +553,8 @@ impl Parser {
             "wrinkles" => Some(NormalKind::Wrinkles),
             "bozo" | "spotted" | "granite" | "marble" | "wood" | "agate" | "leopard" | "onion"
             | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient"
-            | "spiral1" | "spiral2" | "crackle" | "cells" | "function" | "pigment_pattern" => {
-                Some(NormalKind::Slope)
-            }
+            | "spiral1" | "spiral2" | "crackle" | "cells" | "function" | "pigment_pattern"
+            | "slope" | "aoi" | "object" => Some(NormalKind::Slope),
             "quilted" => Some(NormalKind::Quilted),
             _ => None,
         };
@@ -922,7 +946,15 @@ impl Parser {
                 let pig = self.parse_pigment_body(span, "}")?;
                 pp.pattern = Pattern::PigmentPattern(luz_scene::SharedPigment(Arc::new(pig)));
             }
-            "image_pattern" | "object" => {
+            "slope" => pp.pattern = Pattern::Slope(self.parse_slope(span)?),
+            "aoi" => pp.pattern = Pattern::Aoi,
+            "object" => {
+                let (object, list) = self.parse_object_pattern(span, None)?;
+                pp.pattern = Pattern::Object(object);
+                pp.frequency = 0.0;
+                pp.blend = Blend::List(list);
+            }
+            "image_pattern" => {
                 self.skip_braced(k)?;
                 self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
             }
@@ -961,6 +993,213 @@ impl Parser {
             pp.blend = Blend::ColorMap(default_color_map(k, &pp.pattern));
         }
         Ok(Pigment::Pattern(Arc::new(pp)))
+    }
+
+    /// `slope VECTOR` or `slope { [point_at] VECTOR [, LOW, HIGH] [altitude
+    /// VECTOR [, LOW, HIGH]] }` (keyword taken at `span`), with POV-Ray 3.7's
+    /// defaults: no ranges, no altitude; the two vectors' lengths share the
+    /// value between slope and altitude.
+    fn parse_slope(&mut self, span: Span) -> PResult<luz_scene::Slope> {
+        let mut point_at = false;
+        let mut slope_range = (0.0, 0.0);
+        let mut altitude = Vec3::ZERO;
+        let mut altitude_range = (0.0, 0.0);
+        let mut direction: Vec3;
+        if self.peek_is("{")? {
+            self.next()?;
+            point_at = self.eat_keyword("point_at")?;
+            if self.peek_is("}")? {
+                let t = self.peek_token()?.span;
+                return Err(self.error_at(
+                    t,
+                    "a slope block needs its direction: `slope { VECTOR [, LOW, HIGH] [altitude VECTOR [, LOW, HIGH]] }`",
+                ));
+            }
+            direction = self.parse_vector()?;
+            slope_range = self.parse_slope_range("slope")?;
+            loop {
+                let t = self.peek_token()?.clone();
+                if !self.eat_keyword("altitude")? {
+                    break;
+                }
+                if point_at {
+                    return Err(self.error_at(
+                        t.span,
+                        "`altitude` cannot be used with `point_at` in a slope pattern",
+                    ));
+                }
+                altitude = self.parse_vector()?;
+                altitude_range = self.parse_slope_range("altitude")?;
+            }
+            self.expect("}", "to close the slope block")?;
+        } else {
+            direction = self.parse_vector()?;
+        }
+        if point_at {
+            return Ok(luz_scene::Slope {
+                direction,
+                slope_share: 1.0,
+                slope_range,
+                altitude: Vec3::ZERO,
+                altitude_share: 0.0,
+                altitude_range: (0.0, 0.0),
+                point_at,
+            });
+        }
+        let (ls, la) = (direction.length(), altitude.length());
+        if ls + la == 0.0 {
+            return Err(self.error_at(
+                span,
+                "the slope pattern needs a slope or altitude vector of non-zero length",
+            ));
+        }
+        if ls != 0.0 {
+            direction = direction / ls;
+        }
+        if la != 0.0 {
+            altitude = altitude / la;
+        }
+        let slope_share = ls / (ls + la);
+        Ok(luz_scene::Slope {
+            direction,
+            slope_share,
+            slope_range,
+            altitude,
+            altitude_share: 1.0 - slope_share,
+            altitude_range,
+            point_at,
+        })
+    }
+
+    /// A slope block's optional `, LOW, HIGH` (0 where left out), kept as
+    /// `(LOW, HIGH - LOW)`; equal non-zero bounds are ignored, with a warning.
+    fn parse_slope_range(&mut self, what: &str) -> PResult<(f64, f64)> {
+        let at = self.peek_token()?.span;
+        self.eat(",")?;
+        let lo = if self.starts_float()? {
+            self.parse_float()?
+        } else {
+            0.0
+        };
+        self.eat(",")?;
+        let hi = if self.starts_float()? {
+            self.parse_float()?
+        } else {
+            0.0
+        };
+        if hi != 0.0 && hi == lo {
+            self.warn_once(at, format!("zero {what} range in a slope pattern: ignored"));
+            return Ok((0.0, 0.0));
+        }
+        Ok((lo, hi - lo))
+    }
+
+    /// `object { OBJECT [ENTRY [,] ENTRY] }` of the object pattern (keyword
+    /// taken at `span`): the object, and its two entries (outside, inside) as
+    /// pigments (colours, `pigment { }`s or pigment identifiers, POV-Ray's
+    /// blue and green where left out), or, where `textures` is given (a
+    /// patterned texture), as `texture { }`s pushed there.
+    fn parse_object_pattern(
+        &mut self,
+        span: Span,
+        mut textures: Option<&mut Vec<Texture>>,
+    ) -> PResult<(luz_scene::ObjectPattern, Vec<Pigment>)> {
+        self.expect("{", "after object")?;
+        if self.peek_is("}")? {
+            let t = self.peek_token()?.span;
+            return Err(self.error_at(
+                t,
+                "the object pattern needs an object: `object { OBJECT [ENTRY, ENTRY] }`",
+            ));
+        }
+        let object = self.parse_object()?.object;
+        let mut list = Vec::new();
+        let mut count = 0;
+        loop {
+            if count > 0 {
+                self.eat(",")?;
+            }
+            let t = self.peek_token()?.clone();
+            let entry = match &t.kind {
+                TokenKind::Punct("}") => {
+                    self.next()?;
+                    break;
+                }
+                _ if count == 2 => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!(
+                            "expected `}}` after the object pattern's two entries, found {}",
+                            describe(&t.kind)
+                        ),
+                    ))
+                }
+                TokenKind::Ident(n) if &**n == "texture" => {
+                    self.next()?;
+                    let tex = self.parse_texture_block(t.span)?;
+                    match textures.as_deref_mut() {
+                        Some(v) => v.push(tex),
+                        None => {
+                            return Err(self.error_at(
+                                t.span,
+                                "texture entries of an object pattern belong in a texture (`texture { object { OBJECT texture { } texture { } } }`)",
+                            ))
+                        }
+                    }
+                    count += 1;
+                    continue;
+                }
+                TokenKind::Ident(n) if &**n == "normal" => {
+                    self.next()?;
+                    self.parse_normal_block(t.span)?;
+                    self.warn_once(
+                        t.span,
+                        "normal entries of an object pattern are not rendered yet: the object's edge perturbs the normal instead",
+                    );
+                    count += 1;
+                    continue;
+                }
+                TokenKind::Ident(n) if &**n == "pigment" => {
+                    self.next()?;
+                    self.parse_pigment_block(t.span)?
+                }
+                TokenKind::Ident(n) if matches!(self.lookup(n), Some(Value::Pigment(_))) => {
+                    self.next()?;
+                    match self.lookup(n) {
+                        Some(Value::Pigment(p)) => (*p).clone(),
+                        _ => unreachable!(),
+                    }
+                }
+                TokenKind::Ident(n) if matches!(self.lookup(n), Some(Value::Texture(_))) => {
+                    self.next()?;
+                    let Some(v) = textures.as_deref_mut() else {
+                        return Err(self.error_at(
+                            t.span,
+                            "texture entries of an object pattern belong in a texture",
+                        ));
+                    };
+                    if let Some(Value::Texture(x)) = self.lookup(n) {
+                        v.push((*x).clone());
+                    }
+                    count += 1;
+                    continue;
+                }
+                _ => Pigment::Solid(self.parse_color()?),
+            };
+            list.push(entry);
+            count += 1;
+        }
+        let _ = span;
+        // POV-Ray's defaults for entries left out: the first two of its
+        // hexagon's (blue, green), as its checker map is.
+        let defaults = [
+            Color::rgb(Vec3::new(0.0, 0.0, 1.0)),
+            Color::rgb(Vec3::new(0.0, 1.0, 0.0)),
+        ];
+        while list.len() < 2 {
+            list.push(Pigment::Solid(defaults[list.len()]));
+        }
+        Ok((luz_scene::ObjectPattern::new(object), list))
     }
 
     fn unget_keyword(&mut self, k: &str, span: Span) {

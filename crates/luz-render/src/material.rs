@@ -25,7 +25,7 @@ use luz_scene::Texture;
 
 use crate::bsdf::{alpha_from_exponent, Bsdf, Lobe};
 use crate::color::Rgb;
-use crate::texture::{eval_pigment, perturb_normal};
+use crate::texture::{eval_pigment, eval_pigment_at, perturb_normal, SurfaceHit};
 use crate::world::{Hit, World};
 
 /// What a hit's material does: emits and scatters.
@@ -84,7 +84,9 @@ pub fn closure_into(
     let n_smooth = if from_inside { -n_out } else { n_out };
     let n_smooth = if n_smooth.dot(wo) > 0.0 { n_smooth } else { ng };
     let material = world.material(hit);
-    let (texture, tp) = material.texture_at(p, hit.time, from_inside);
+    let surface = SurfaceHit::new(p, n_out, -wo);
+    let surface = Some(&surface);
+    let (texture, tp) = material.texture_at_hit(p, hit.time, from_inside, surface);
     let mut emission = Rgb::BLACK;
     let mut through = Rgb::WHITE;
     // The share of light going through, whatever its colour.
@@ -97,7 +99,7 @@ pub fn closure_into(
         if through.max_channel() <= 0.0 {
             break;
         }
-        let c = eval_pigment(&layer.pigment, tp);
+        let c = eval_pigment_at(&layer.pigment, tp, surface);
         let rgb = Rgb::from(c.rgb);
         let f = &layer.finish;
         let opaque = (1.0 - c.filter - c.transmit).max(0.0);
@@ -106,7 +108,7 @@ pub fn closure_into(
         if i == 0 {
             if let Some(nm) = layer.normal.as_deref() {
                 let space = material.texture_space(from_inside).at(hit.time);
-                let p = perturb_normal(nm, tp, n_smooth, &space);
+                let p = perturb_normal(nm, tp, n_smooth, &space, surface);
                 if p.dot(wo) > 0.0 {
                     ns = p;
                 }

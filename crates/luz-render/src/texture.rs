@@ -3,7 +3,10 @@
 //! with POV-Ray 3.7's definitions of checker, hexagon, brick, gradient and the
 //! noise and distance patterns (bozo/spotted/bumps, dents, granite, marble, wood,
 //! agate, wrinkles, leopard, onion, radial, spherical, cylindrical, planar, boxed;
-//! noise in [`crate::noise`]).
+//! noise in [`crate::noise`]), and the patterns that read more than the point:
+//! `slope` and `aoi` (the hit's unperturbed normal and the ray, passed as a
+//! [`SurfaceHit`] where a surface is known; 0 elsewhere) and `object` (an inside
+//! test of the object, prepared as a one-object [`crate::world::World`]).
 
 use luz_math::{Transform, Vec3};
 
@@ -12,11 +15,47 @@ use luz_scene::{
     Blend, Color, Normal, NormalKind, Pattern, PatternPigment, Pigment, Warp, WaveForm,
 };
 
-/// The pigment's colour at `p` (texture space).
+/// What the patterns that read the surface (`slope`, `aoi`) need of a hit
+/// beyond its texture-space point: all in world space, as POV-Ray takes them.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceHit {
+    /// The hit point.
+    pub point: Vec3,
+    /// The unit normal before any `normal { }` perturbation, turned to face
+    /// where the ray came from.
+    pub normal: Vec3,
+    /// The ray's direction.
+    pub direction: Vec3,
+}
+
+impl SurfaceHit {
+    /// The hit at `point` of a ray along `direction` on a surface of unit
+    /// normal `normal` (either side: it is turned to face the ray).
+    pub fn new(point: Vec3, normal: Vec3, direction: Vec3) -> SurfaceHit {
+        let normal = if normal.dot(direction) > 0.0 {
+            -normal
+        } else {
+            normal
+        };
+        SurfaceHit {
+            point,
+            normal,
+            direction,
+        }
+    }
+}
+
+/// The pigment's colour at `p` (texture space), where no surface is known
+/// (`slope` and `aoi` give 0).
 pub fn eval_pigment(pigment: &Pigment, p: Vec3) -> Color {
+    eval_pigment_at(pigment, p, None)
+}
+
+/// The pigment's colour at `p` (texture space) of the surface hit `hit`.
+pub fn eval_pigment_at(pigment: &Pigment, p: Vec3, hit: Option<&SurfaceHit>) -> Color {
     match pigment {
         Pigment::Solid(c) => *c,
-        Pigment::Pattern(pp) => eval_pattern_pigment(pp, p),
+        Pigment::Pattern(pp) => eval_pattern_pigment(pp, p, hit),
     }
 }
 
@@ -25,7 +64,15 @@ pub fn eval_pigment(pigment: &Pigment, p: Vec3) -> Color {
 /// pattern's space as a normal, the perturbation is added there, and the sum is
 /// taken back and normalised (so the pattern's rotation turns the bumps, its scale
 /// does not change their strength).
-pub fn perturb_normal(normal: &Normal, p: Vec3, n: Vec3, world_from_texture: &Transform) -> Vec3 {
+///
+/// `hit` is the surface hit, for the patterns that read it.
+pub fn perturb_normal(
+    normal: &Normal,
+    p: Vec3,
+    n: Vec3,
+    world_from_texture: &Transform,
+    hit: Option<&SurfaceHit>,
+) -> Vec3 {
     // The transforms among the warps turn normals too (POV-Ray's Warp_Normal).
     let mut m = Transform::IDENTITY;
     for w in normal.pattern.warps.iter().rev() {
@@ -35,7 +82,7 @@ pub fn perturb_normal(normal: &Normal, p: Vec3, n: Vec3, world_from_texture: &Tr
     }
     let m = m.then(&normal.pattern.transform).then(world_from_texture);
     let np = m.transpose_vector(n).normalize();
-    let v = normal_perturbation(normal, p);
+    let v = normal_perturbation(normal, p, hit);
     let w = m.normal(np + v).normalize();
     if w.is_finite() {
         w
@@ -298,7 +345,14 @@ pub type Blended<'a> = smallvec::SmallVec<[(f64, &'a luz_scene::Texture); 4]>;
 /// its `texture_map` around the pattern's value, weighted as POV-Ray blends
 /// them, and so on down nested patterned textures. The entries are evaluated
 /// at `p` (a texture's transforms reach its entries once, as in POV-Ray).
-pub fn blend_textures<'a>(t: &'a luz_scene::Texture, p: Vec3, w: f64, out: &mut Blended<'a>) {
+/// `hit` is the surface hit, for the patterns that read it.
+pub fn blend_textures<'a>(
+    t: &'a luz_scene::Texture,
+    p: Vec3,
+    hit: Option<&SurfaceHit>,
+    w: f64,
+    out: &mut Blended<'a>,
+) {
     let Some(tp) = &t.pattern else {
         out.push((w, t));
         return;
@@ -310,7 +364,7 @@ pub fn blend_textures<'a>(t: &'a luz_scene::Texture, p: Vec3, w: f64, out: &mut 
     if pp.pattern.is_list() {
         let (q, _) = pattern_point(pp, p);
         let i = list_index(&pp.pattern, q).min(tp.entries.len() - 1);
-        return blend_textures(&tp.entries[i].1, p, w, out);
+        return blend_textures(&tp.entries[i].1, p, hit, w, out);
     }
     if pp.pattern == Pattern::Average {
         // Each texture by its weight over their sum (single precision, as POV-Ray).
@@ -319,29 +373,34 @@ pub fn blend_textures<'a>(t: &'a luz_scene::Texture, p: Vec3, w: f64, out: &mut 
             return;
         }
         for (v, e) in &tp.entries {
-            blend_textures(e, p, w * f64::from(*v as f32) / f64::from(total), out);
+            blend_textures(e, p, hit, w * f64::from(*v as f32) / f64::from(total), out);
         }
         return;
     }
-    let v = pattern_value(pp, p);
+    let v = pattern_value_at(pp, p, hit);
     let (i0, i1, f) = map_position(tp.entries.iter().map(|e| e.0), v);
     if i0 == i1 || f == 0.0 {
-        blend_textures(&tp.entries[i0].1, p, w, out);
+        blend_textures(&tp.entries[i0].1, p, hit, w, out);
     } else if f == 1.0 {
-        blend_textures(&tp.entries[i1].1, p, w, out);
+        blend_textures(&tp.entries[i1].1, p, hit, w, out);
     } else {
-        blend_textures(&tp.entries[i1].1, p, w * f, out);
-        blend_textures(&tp.entries[i0].1, p, w * (1.0 - f), out);
+        blend_textures(&tp.entries[i1].1, p, hit, w * f, out);
+        blend_textures(&tp.entries[i0].1, p, hit, w * (1.0 - f), out);
     }
 }
 
-/// The plain texture with the largest share of `t` at `p` (`t` itself when plain).
-pub fn main_texture(t: &luz_scene::Texture, p: Vec3) -> &luz_scene::Texture {
+/// The plain texture with the largest share of `t` at `p` (`t` itself when
+/// plain) on the surface hit `hit`.
+pub fn main_texture<'a>(
+    t: &'a luz_scene::Texture,
+    p: Vec3,
+    hit: Option<&SurfaceHit>,
+) -> &'a luz_scene::Texture {
     if t.pattern.is_none() {
         return t;
     }
     let mut b = Blended::new();
-    blend_textures(t, p, 1.0, &mut b);
+    blend_textures(t, p, hit, 1.0, &mut b);
     b.iter()
         .fold(
             None,
@@ -356,18 +415,33 @@ pub fn main_texture(t: &luz_scene::Texture, p: Vec3) -> &luz_scene::Texture {
 /// A pattern's value at texture-space point `p` as POV-Ray's pattern functions
 /// and texture maps see it (`function { pattern { } }`): its transforms, warps
 /// and turbulence applied, then its frequency, phase and wave; a list pattern
-/// gives its entry's index.
+/// gives its entry's index. No surface is known: `slope` and `aoi` give 0.
 pub fn pattern_value(pp: &PatternPigment, p: Vec3) -> f64 {
+    pattern_value_at(pp, p, None)
+}
+
+/// [`pattern_value`] on the surface hit `hit`.
+pub fn pattern_value_at(pp: &PatternPigment, p: Vec3, hit: Option<&SurfaceHit>) -> f64 {
     let (q, turb) = pattern_point(pp, p);
     if pp.pattern.is_list() {
         return list_index(&pp.pattern, q) as f64;
     }
-    apply_wave(raw_value(pp, q, &turb), pp.frequency, pp.phase, pp.wave)
+    apply_wave(
+        raw_value(pp, q, &turb, hit),
+        pp.frequency,
+        pp.phase,
+        pp.wave,
+    )
 }
 
 /// A value pattern at pattern-space point `q`, before frequency, phase and wave.
-fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb) -> f64 {
+fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb, hit: Option<&SurfaceHit>) -> f64 {
     match &pp.pattern {
+        Pattern::Slope(s) => hit.map_or(0.0, |h| slope_value(s, q, h)),
+        Pattern::Aoi => hit.map_or(0.0, |h| {
+            let c = h.normal.dot(h.direction.normalize()).clamp(-1.0, 1.0);
+            c.acos() / std::f64::consts::PI
+        }),
         Pattern::Gradient(v) => {
             let g = q.dot(*v);
             if g > 1.0 {
@@ -378,7 +452,7 @@ fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb) -> f64 {
         }
         Pattern::DensityFile(df) => df.value(q),
         Pattern::PigmentPattern(pig) => {
-            let c = eval_pigment(&pig.0, q).rgb;
+            let c = eval_pigment_at(&pig.0, q, hit).rgb;
             0.297 * c.x + 0.589 * c.y + 0.114 * c.z
         }
         Pattern::Function(f) => {
@@ -391,6 +465,52 @@ fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb) -> f64 {
         }
         pattern => noise_pattern(pattern, q, pp, turb, pp.turbulence != Vec3::ZERO),
     }
+}
+
+/// POV-Ray's `EPSILON`, which keeps a slope value of exactly 1 off the wrap.
+const SLOPE_EPSILON: f64 = 1e-10;
+
+/// `slope` at pattern-space point `q` of hit `h`, as POV-Ray 3.7 computes it:
+/// the angle of the normal to the plane across the direction, taken from
+/// [-90°, 90°] to [0, 1] and through its range, mixed by the shares with the
+/// altitude of `q` through its range, and wrapped into [0, 1) (an exact 1
+/// stays just below 1).
+fn slope_value(s: &luz_scene::Slope, q: Vec3, h: &SurfaceHit) -> f64 {
+    let towards = if s.point_at {
+        (s.direction - h.point).normalize()
+    } else {
+        s.direction
+    };
+    let along = h.normal.dot(towards).clamp(-1.0, 1.0);
+    let mut v = (along.asin() / std::f64::consts::PI * 2.0 + 1.0) * 0.5;
+    if s.slope_range.1 != 0.0 {
+        v = (v - s.slope_range.0) / s.slope_range.1;
+    }
+    let wrap = |v: f64| if v < 0.0 { 1.0 + v % 1.0 } else { v % 1.0 };
+    if s.altitude_share == 0.0 {
+        return if v == 1.0 { v - SLOPE_EPSILON } else { wrap(v) };
+    }
+    let mut a = q.dot(s.altitude);
+    if s.altitude_range.1 != 0.0 {
+        a = (a - s.altitude_range.0) / s.altitude_range.1;
+    }
+    let v = s.slope_share * v + s.altitude_share * a;
+    if v >= 1.0 && v - 1.0 < SLOPE_EPSILON {
+        v - SLOPE_EPSILON
+    } else {
+        wrap(v)
+    }
+}
+
+/// True when pattern-space point `q` is inside the object of an `object`
+/// pattern (the object is prepared for inside tests on first use).
+fn inside_object(o: &luz_scene::ObjectPattern, q: Vec3) -> bool {
+    let prepared = o
+        .prepared
+        .get_or_init(|| std::sync::Arc::new(crate::world::World::single(&o.object)));
+    prepared
+        .downcast_ref::<crate::world::World>()
+        .is_some_and(|w| w.inside(q))
 }
 
 /// POV-Ray's quilted offset: from the unit cube's centre, scaled by the cubic
@@ -409,7 +529,8 @@ fn quilted(q: Vec3, c0: f64, c1: f64) -> Vec3 {
 
 /// How `normal` turns the surface normal at texture-space point `p`: a vector in the
 /// pattern's space, added there to the unit normal (see [`perturb_normal`]).
-pub fn normal_perturbation(normal: &Normal, p: Vec3) -> Vec3 {
+/// `hit` is the surface hit, for the patterns that read it.
+pub fn normal_perturbation(normal: &Normal, p: Vec3, hit: Option<&SurfaceHit>) -> Vec3 {
     let pp = &normal.pattern;
     let (q, turb) = pattern_point(pp, p);
     let g = generator(pp);
@@ -456,7 +577,7 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3) -> Vec3 {
             ];
             let mut v = Vec3::ZERO;
             for d in dirs {
-                let s = raw_value(pp, q + d * normal.accuracy, &turb);
+                let s = raw_value(pp, q + d * normal.accuracy, &turb, hit);
                 v += d * apply_wave(s, pp.frequency, pp.phase, pp.wave);
             }
             // POV-Ray's scale: -0.1 / accuracy (matched against its renders).
@@ -465,7 +586,7 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3) -> Vec3 {
     }
 }
 
-fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
+fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3, hit: Option<&SurfaceHit>) -> Color {
     let (q, turb) = pattern_point(pp, p);
     if let Pattern::ImageMap(m) = &pp.pattern {
         return crate::image_map::image_map_color(m, q);
@@ -481,7 +602,7 @@ fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
         let mut total = 0.0f32;
         for (w, pig) in m {
             let w = *w as f32;
-            let c = eval_pigment(pig, p);
+            let c = eval_pigment_at(pig, p, hit);
             let w = w as f64;
             sum.rgb += c.rgb * w;
             sum.filter += c.filter * w;
@@ -501,12 +622,21 @@ fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
     if pp.pattern.is_list() {
         let i = list_index(&pp.pattern, q);
         return match &pp.blend {
-            Blend::List(l) => l.get(i).map_or(Color::BLACK, |e| eval_pigment(e, p)),
+            Blend::List(l) => l
+                .get(i)
+                .map_or(Color::BLACK, |e| eval_pigment_at(e, p, hit)),
             Blend::ColorMap(m) => m.get(i).map_or(Color::BLACK, |e| e.1),
-            Blend::PigmentMap(m) => m.get(i).map_or(Color::BLACK, |e| eval_pigment(&e.1, p)),
+            Blend::PigmentMap(m) => m
+                .get(i)
+                .map_or(Color::BLACK, |e| eval_pigment_at(&e.1, p, hit)),
         };
     }
-    let v = apply_wave(raw_value(pp, q, &turb), pp.frequency, pp.phase, pp.wave);
+    let v = apply_wave(
+        raw_value(pp, q, &turb, hit),
+        pp.frequency,
+        pp.phase,
+        pp.wave,
+    );
     match &pp.blend {
         Blend::ColorMap(m) => lookup_map(m, v, |c| *c),
         Blend::PigmentMap(m) => {
@@ -515,13 +645,15 @@ fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3) -> Color {
                 return Color::BLACK;
             }
             let (i0, i1, f) = map_position(m.iter().map(|e| e.0), v);
-            let a = eval_pigment(&m[i0].1, p);
+            let a = eval_pigment_at(&m[i0].1, p, hit);
             if i0 == i1 {
                 return a;
             }
-            a.lerp(&eval_pigment(&m[i1].1, p), f)
+            a.lerp(&eval_pigment_at(&m[i1].1, p, hit), f)
         }
-        Blend::List(l) => l.first().map_or(Color::BLACK, |e| eval_pigment(e, p)),
+        Blend::List(l) => l
+            .first()
+            .map_or(Color::BLACK, |e| eval_pigment_at(e, p, hit)),
     }
 }
 
@@ -771,6 +903,7 @@ fn list_index(p: &Pattern, q: Vec3) -> usize {
         }
         Pattern::Hexagon => hexagon(q),
         Pattern::Brick { size, mortar } => brick(q, *size, *mortar),
+        Pattern::Object(o) => usize::from(inside_object(o, q)),
         _ => 0,
     }
 }

@@ -30,6 +30,9 @@ pub struct Material {
     pub interior_id: u32,
     /// No layer of the texture lets light through anywhere (shadow rays stop here).
     pub opaque: bool,
+    /// Some pattern of the textures reads the surface hit (`slope`, `aoi`):
+    /// shadow rays then find the hit's normal for them.
+    pub reads_surface: bool,
     /// The texture seen from inside (`interior_texture`) and its world_from_texture.
     pub interior_texture: Option<(Arc<Texture>, TimedTransform)>,
     /// world_from_media: the transform of the object the interior was given
@@ -49,22 +52,36 @@ impl Material {
     /// A patterned texture gives the plain texture with the largest share there
     /// (the classic method blends them all: [`Material::textures_at`]).
     pub fn texture_at(&self, p: Vec3, time: f64, from_inside: bool) -> (&Texture, Vec3) {
+        self.texture_at_hit(p, time, from_inside, None)
+    }
+
+    /// [`Material::texture_at`] on the surface hit `hit` (for the patterns
+    /// that read the normal or the ray: `slope`, `aoi`).
+    pub fn texture_at_hit(
+        &self,
+        p: Vec3,
+        time: f64,
+        from_inside: bool,
+        hit: Option<&crate::texture::SurfaceHit>,
+    ) -> (&Texture, Vec3) {
         let (texture, space) = match &self.interior_texture {
             Some((t, s)) if from_inside => (t, s),
             _ => (&self.texture, &self.texture_space),
         };
         let tp = space.at(time).inverse_point(p);
-        (crate::texture::main_texture(texture, tp), tp)
+        (crate::texture::main_texture(texture, tp, hit), tp)
     }
 
     /// The plain textures a hit shows, with their weights (summing to 1), and
     /// the texture-space point: one for a plain texture, the blend of a
-    /// patterned one as POV-Ray weighs it.
+    /// patterned one as POV-Ray weighs it (`hit` for the patterns that read
+    /// the surface).
     pub fn textures_at(
         &self,
         p: Vec3,
         time: f64,
         from_inside: bool,
+        hit: Option<&crate::texture::SurfaceHit>,
     ) -> (crate::texture::Blended<'_>, Vec3) {
         let (texture, space) = match &self.interior_texture {
             Some((t, s)) if from_inside => (t, s),
@@ -72,7 +89,7 @@ impl Material {
         };
         let tp = space.at(time).inverse_point(p);
         let mut out = crate::texture::Blended::new();
-        crate::texture::blend_textures(texture, tp, 1.0, &mut out);
+        crate::texture::blend_textures(texture, tp, hit, 1.0, &mut out);
         (out, tp)
     }
 
@@ -113,6 +130,34 @@ fn texture_is_opaque(t: &Texture) -> bool {
         return tp.entries.iter().all(|(_, e)| texture_is_opaque(e));
     }
     pigment_opaque(&t.pigment) && t.layers.iter().all(texture_is_opaque)
+}
+
+/// True when some pattern of `t` (its pigments, normals, layers, patterned
+/// textures and their entries) reads the surface hit: `slope`, `aoi`.
+pub fn texture_reads_surface(t: &Texture) -> bool {
+    fn pattern_reads(pp: &luz_scene::PatternPigment) -> bool {
+        use luz_scene::{Blend, Pattern};
+        pp.pattern.needs_hit()
+            || matches!(&pp.pattern, Pattern::PigmentPattern(p) if pigment_reads(&p.0))
+            || match &pp.blend {
+                Blend::ColorMap(_) => false,
+                Blend::PigmentMap(m) => m.iter().any(|(_, p)| pigment_reads(p)),
+                Blend::List(l) => l.iter().any(pigment_reads),
+            }
+    }
+    fn pigment_reads(p: &luz_scene::Pigment) -> bool {
+        match p {
+            luz_scene::Pigment::Solid(_) => false,
+            luz_scene::Pigment::Pattern(pp) => pattern_reads(pp),
+        }
+    }
+    if let Some(tp) = &t.pattern {
+        return pattern_reads(&tp.pattern)
+            || tp.entries.iter().any(|(_, e)| texture_reads_surface(e));
+    }
+    pigment_reads(&t.pigment)
+        || t.normal.as_ref().is_some_and(|n| pattern_reads(&n.pattern))
+        || t.layers.iter().any(texture_reads_surface)
 }
 
 /// Visibility flags, inherited from the top-level object.
@@ -1204,6 +1249,11 @@ impl Builder {
                                 let m = Material {
                                     interior_texture: inh.interior_texture.clone(),
                                     opaque: texture_is_opaque(t),
+                                    reads_surface: texture_reads_surface(t)
+                                        || inh
+                                            .interior_texture
+                                            .as_ref()
+                                            .is_some_and(|(t, _)| texture_reads_surface(t)),
                                     texture: Arc::new(t.clone()),
                                     texture_space: tf.clone(),
                                     interior: inh
@@ -1253,6 +1303,11 @@ impl Builder {
         self.materials.push(Material {
             interior_texture: inh.interior_texture.clone(),
             opaque: texture_is_opaque(&texture),
+            reads_surface: texture_reads_surface(&texture)
+                || inh
+                    .interior_texture
+                    .as_ref()
+                    .is_some_and(|(t, _)| texture_reads_surface(t)),
             texture,
             texture_space,
             interior,

@@ -112,6 +112,16 @@ pub enum Pattern {
     /// `function { }`: a compiled function of the pattern-space point (values
     /// above 1 wrap, as POV-Ray's function pattern does).
     Function(Arc<crate::func::Program>),
+    /// `slope`: the surface's steepness along a direction (from the hit's
+    /// unperturbed world normal), optionally mixed with an altitude; 0 where
+    /// there is no surface (media, functions).
+    Slope(Slope),
+    /// `aoi`: the angle between the hit's normal and the ray, over π (0 where
+    /// there is no surface).
+    Aoi,
+    /// `object { OBJECT }`: a list pattern of 2 entries, the second inside the
+    /// object (tested in pattern space).
+    Object(ObjectPattern),
     /// A pattern that luz does not evaluate yet; it evaluates to 0.
     Unsupported(String),
 }
@@ -349,8 +359,70 @@ impl Pattern {
     pub fn is_list(&self) -> bool {
         matches!(
             self,
-            Pattern::Checker | Pattern::Hexagon | Pattern::Brick { .. }
+            Pattern::Checker | Pattern::Hexagon | Pattern::Brick { .. } | Pattern::Object(_)
         )
+    }
+
+    /// True for patterns whose value depends on the surface hit (its normal or
+    /// the ray), not only on the point.
+    pub fn needs_hit(&self) -> bool {
+        matches!(self, Pattern::Slope(_) | Pattern::Aoi)
+    }
+}
+
+/// `slope`'s settings as POV-Ray 3.7 keeps them: unit directions, their
+/// shares of the value, and the `low, high` ranges as `(low, high - low)`
+/// (a zero width: no range).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slope {
+    /// The unit slope direction (world space), or the point looked at when
+    /// `point_at`.
+    pub direction: Vec3,
+    /// The slope's share of the value (its vector's length over the sum of
+    /// both lengths; 1 with `point_at`).
+    pub slope_share: f64,
+    /// The slope's `(low, high - low)`.
+    pub slope_range: (f64, f64),
+    /// The unit altitude direction (pattern space), zero when none.
+    pub altitude: Vec3,
+    /// The altitude's share (1 minus the slope's; 0 without `altitude`).
+    pub altitude_share: f64,
+    /// The altitude's `(low, high - low)`.
+    pub altitude_range: (f64, f64),
+    /// `point_at`: the slope towards `direction` taken as a point.
+    pub point_at: bool,
+}
+
+/// The object of an `object { }` pattern. The renderer prepares it for inside
+/// tests once, on first use, and keeps that in `prepared`; two are equal when
+/// they are the same object.
+#[derive(Clone)]
+pub struct ObjectPattern {
+    /// The object, in pattern space.
+    pub object: Arc<crate::Object>,
+    /// The renderer's form of it (filled on first use).
+    pub prepared: Arc<std::sync::OnceLock<Arc<dyn std::any::Any + Send + Sync>>>,
+}
+
+impl ObjectPattern {
+    /// The pattern of `object`, not yet prepared.
+    pub fn new(object: crate::Object) -> ObjectPattern {
+        ObjectPattern {
+            object: Arc::new(object),
+            prepared: Arc::new(std::sync::OnceLock::new()),
+        }
+    }
+}
+
+impl PartialEq for ObjectPattern {
+    fn eq(&self, o: &ObjectPattern) -> bool {
+        Arc::ptr_eq(&self.object, &o.object)
+    }
+}
+
+impl std::fmt::Debug for ObjectPattern {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ObjectPattern")
     }
 }
 

@@ -21,7 +21,7 @@ use crate::integrator::{Integrator, MethodOptions};
 pub use crate::integrator::{PathInfo, RayStats, StopReason, AREA_RAY_LIMIT, RAY_TREE_LIMIT};
 use crate::lights::pov::{area_offset, attenuate, light_ray, orient_axes};
 use crate::lights::sky_color;
-use crate::texture::{eval_pigment, perturb_normal};
+use crate::texture::{eval_pigment, eval_pigment_at, perturb_normal, SurfaceHit};
 use crate::world::{Hit, RayKind, World};
 
 /// Smallest distance for secondary-ray hits (POV-Ray's `MIN_ISECT_DEPTH`).
@@ -804,7 +804,8 @@ impl<'a> Whitted<'a> {
         let n = self.world.normal(hit, p);
         let from_inside = n.dot(ray.direction) > 0.0;
         let material = self.world.material(hit);
-        let (textures, tp) = material.textures_at(p, hit.time, from_inside);
+        let surface = SurfaceHit::new(p, n, ray.direction);
+        let (textures, tp) = material.textures_at(p, hit.time, from_inside, Some(&surface));
         // An average whose weights are all 0 shows nothing (black).
         let Some(&(_, first)) = textures.first() else {
             return Vec3::ZERO;
@@ -814,6 +815,7 @@ impl<'a> Whitted<'a> {
             n,
             texture: first,
             tp,
+            surface,
         };
         if textures.len() == 1 {
             return self.shade_texture(ray, hit, level, weight, interiors, stats, info, at);
@@ -846,7 +848,9 @@ impl<'a> Whitted<'a> {
             mut n,
             texture,
             tp,
+            surface,
         } = at;
+        let surface = Some(&surface);
         let from_inside = n.dot(d) > 0.0;
         if from_inside {
             n = -n;
@@ -856,14 +860,14 @@ impl<'a> Whitted<'a> {
         let q = self.options.quality;
         if q < 2 {
             // POV-Ray's Q_FULL_AMBIENT: the top layer's pigment, opaque, unlit.
-            return eval_pigment(&texture.pigment, tp).rgb;
+            return eval_pigment_at(&texture.pigment, tp, surface).rgb;
         }
         // `normal { }` perturbations (each layer lights with its own; reflection and
         // refraction use the top layer's).
         // POV-Ray perturbs the normal that faces the ray.
         let perturbed = |nm: &luz_scene::Normal| {
             let space = material.texture_space(from_inside).at(hit.time);
-            perturb_normal(nm, tp, n, &space)
+            perturb_normal(nm, tp, n, &space, surface)
         };
         let facing = n;
         let mut top_n = None;
@@ -901,7 +905,7 @@ impl<'a> Whitted<'a> {
             if trans <= settings.adc_bailout {
                 break;
             }
-            let c = eval_pigment(&layer.pigment, tp);
+            let c = eval_pigment_at(&layer.pigment, tp, surface);
             let f = &layer.finish;
             let ln = match layer.normal.as_deref() {
                 Some(nm) if q >= 8 => perturbed(nm),
@@ -1410,7 +1414,11 @@ impl<'a> Whitted<'a> {
                 }
             }
             // A patterned texture's shadow: the texture with the largest share.
-            let (texture, tp) = material.texture_at(q, time, false);
+            // POV-Ray's shadow hits face their normal against the ray too.
+            let surface = material
+                .reads_surface
+                .then(|| SurfaceHit::new(q, self.world.normal(&hit, q), ldir));
+            let (texture, tp) = material.texture_at_hit(q, time, false, surface.as_ref());
             let interior = &material.interior;
             // POV-Ray's `ComputeShadowTexture`: faked caustics brighten light crossing
             // a surface near its normal, and light leaving an interior is faded by the
@@ -1924,4 +1932,6 @@ struct Shading<'a> {
     n: Vec3,
     texture: &'a luz_scene::Texture,
     tp: Vec3,
+    /// The hit as `slope` and `aoi` read it.
+    surface: SurfaceHit,
 }
