@@ -33,6 +33,18 @@ pub fn transform_texture(tex: &mut Texture, t: &Transform) {
     }
 }
 
+/// An entry of a patterned texture read after some of its pattern's
+/// transforms: POV-Ray evaluates the entries at the pattern's transformed
+/// point, so those transforms reach the entry too (the ones read after the
+/// entries reach them through [`transform_texture`]).
+fn pattern_reaches_entry(pattern: &Pigment, entry: &mut Texture) {
+    if let Pigment::Pattern(pp) = pattern {
+        if !pp.transform.is_identity() {
+            transform_texture(entry, &pp.transform);
+        }
+    }
+}
+
 /// Give every pattern of the scene that names no noise generator (0) the scene's.
 /// A walk over all textures, done only when the scene's is not the default that
 /// evaluation assumes (2), so that shared meshes are not copied for nothing.
@@ -299,9 +311,13 @@ impl Parser {
                     let average =
                         matches!(&pig, Pigment::Pattern(p) if p.pattern == Pattern::Average);
                     entries = self.parse_texture_map_entries(average)?;
+                    for (_, e) in &mut entries {
+                        pattern_reaches_entry(&pig, e);
+                    }
                 }
                 "texture" => {
-                    let e = self.parse_texture_block(sp)?;
+                    let mut e = self.parse_texture_block(sp)?;
+                    pattern_reaches_entry(&pig, &mut e);
                     entries.push((entries.len() as f64, e));
                 }
                 "tiles" => {
@@ -367,6 +383,9 @@ impl Parser {
                         pig = Pigment::Pattern(Arc::new(pp));
                         while textures.len() < 2 {
                             textures.push(self.default_texture());
+                        }
+                        for e in &mut textures {
+                            pattern_reaches_entry(&pig, e);
                         }
                         entries = textures
                             .into_iter()
