@@ -1131,6 +1131,23 @@ impl Parser {
                 "the object pattern needs an object: `object { OBJECT [ENTRY, ENTRY] }`",
             ));
         }
+        let t = self.peek_token()?.clone();
+        let is_object = match &t.kind {
+            TokenKind::Ident(n) => {
+                crate::objects::is_object_keyword(n)
+                    || matches!(self.lookup(n), Some(Value::Object(_)))
+            }
+            _ => false,
+        };
+        if !is_object {
+            return Err(self.error_at(
+                t.span,
+                format!(
+                    "the object pattern needs an object first, found {}",
+                    describe(&t.kind)
+                ),
+            ));
+        }
         let object = self.parse_object()?.object;
         let mut list = Vec::new();
         let mut count = 0;

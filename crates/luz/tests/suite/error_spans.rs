@@ -1126,6 +1126,65 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         25,
     ),
+    // textures.rs `parse_object_pattern` and `parse_slope`: the object pattern's object and
+    // entries, a slope block's direction, `altitude` with `point_at`, two zero vectors, the
+    // block's end.
+    (
+        "object_pattern_without_object",
+        "sphere { 0, 1 pigment { object { } } }\n",
+        "the object pattern needs an object: `object { OBJECT [ENTRY, ENTRY] }`",
+        1,
+        34,
+    ),
+    (
+        "object_pattern_colour_first",
+        "sphere { 0, 1 pigment { object { rgb 1 } } }\n",
+        "the object pattern needs an object first, found `rgb`",
+        1,
+        34,
+    ),
+    (
+        "object_pattern_texture_in_pigment",
+        "sphere { 0, 1 pigment { object { sphere { 0, 1 } texture { } } } }\n",
+        "texture entries of an object pattern belong in a texture",
+        1,
+        50,
+    ),
+    (
+        "object_pattern_three_entries",
+        "sphere { 0, 1 pigment { object { sphere { 0, 1 } rgb 1, rgb 0, rgb 1 } } }\n",
+        "expected `}` after the object pattern's two entries, found `rgb`",
+        1,
+        64,
+    ),
+    (
+        "slope_block_without_direction",
+        "sphere { 0, 1 pigment { slope { } } }\n",
+        "a slope block needs its direction",
+        1,
+        33,
+    ),
+    (
+        "slope_altitude_with_point_at",
+        "sphere { 0, 1 pigment { slope { point_at <0, 5, 0> altitude y } } }\n",
+        "`altitude` cannot be used with `point_at` in a slope pattern",
+        1,
+        52,
+    ),
+    (
+        "slope_zero_vectors",
+        "sphere { 0, 1 pigment { slope { 0 } } }\n",
+        "the slope pattern needs a slope or altitude vector of non-zero length",
+        1,
+        25,
+    ),
+    (
+        "slope_block_not_closed",
+        "sphere { 0, 1 pigment { slope { y, 0, 1 x } } }\n",
+        "expected `}` to close the slope block, found `x`",
+        1,
+        41,
+    ),
     (
         "normal_never_closed",
         "sphere { 0, 1 normal { bumps 0.5\n",
