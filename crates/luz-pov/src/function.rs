@@ -192,6 +192,15 @@ impl Parser {
             "pattern" => {
                 self.expect("{", "after pattern")?;
                 let pig = self.parse_pattern_block(t.span)?;
+                if let Pigment::Pattern(pp) = &pig {
+                    if pp.pattern.needs_hit() {
+                        // As in POV-Ray: a function has no surface to read.
+                        return Err(self.error_at(
+                            t.span,
+                            "`slope` and `aoi` need a surface: they cannot be used in a pattern function",
+                        ));
+                    }
+                }
                 let pattern = match pig {
                     Pigment::Pattern(pp) => pp,
                     Pigment::Solid(_) => Arc::new(luz_scene::PatternPigment::new(

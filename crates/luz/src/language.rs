@@ -60,7 +60,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("pattern", "facets", Missing, "sphere { 0, 1 normal { facets } }", ""),
     ("pattern", "quilted (control0, control1), as pigment and normal", Supported, "sphere { 0, 1 normal { quilted 0.5 control0 0.2 control1 0.8 } }", "POV-Ray's cubic of the distance from each cell's centre"),
     ("pattern", "tiling, pavement", Missing, "sphere { 0, 1 pigment { tiling 3 } }", ""),
-    ("pattern", "slope (VECTOR, or { [point_at] VECTOR [, LO, HI] [altitude VECTOR [, LO, HI]] }), aoi", Supported, "sphere { 0, 1 pigment { slope { y, 0, 1 altitude y } } }", "from the hit's normal before `normal { }`, turned to face the ray, as POV-Ray 3.7 takes it; in pigments, normals and patterned textures; 0 in media densities and functions"),
+    ("pattern", "slope (VECTOR, or { [point_at] VECTOR [, LO, HI] [altitude VECTOR [, LO, HI]] }), aoi", Supported, "sphere { 0, 1 pigment { slope { y, 0, 1 altitude y } } }", "from the hit's normal before `normal { }`, turned to face the ray, as POV-Ray 3.7 takes it; in pigments, normals and patterned textures; 0 in media densities; refused in pattern functions, as POV-Ray refuses them"),
     ("pattern", "mandel, julia, magnet", Missing, "sphere { 0, 1 pigment { mandel 10 } }", ""),
     ("pattern", "density_file df3 (interpolate 0, 1, 2)", Supported, "sphere { 0, 1 pigment { density_file df3 \"missing.df3\" } }", "8-, 16- and 32-bit files"),
     ("pattern", "function", Supported, "sphere { 0, 1 pigment { function { abs(x) } } }", "in pigments and normals; values above 1 wrap as in POV-Ray"),

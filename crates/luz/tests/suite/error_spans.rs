@@ -1178,6 +1178,14 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         25,
     ),
+    // function.rs: `slope` (or `aoi`) in a pattern function, which POV-Ray refuses.
+    (
+        "slope_in_a_pattern_function",
+        "#declare F = function { pattern { slope y } }\n",
+        "`slope` and `aoi` need a surface: they cannot be used in a pattern function",
+        1,
+        25,
+    ),
     (
         "slope_block_not_closed",
         "sphere { 0, 1 pigment { slope { y, 0, 1 x } } }\n",
