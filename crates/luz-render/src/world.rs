@@ -448,12 +448,17 @@ impl World {
         World::build(&scene)
     }
 
-    /// True when `p` is inside any top-level object (at time 0).
+    /// True when `p` is inside any top-level object (at time 0); a bounded
+    /// object is tested only where its bounds hold `p`.
     pub fn inside(&self, p: Vec3) -> bool {
         self.bounded
             .iter()
-            .chain(&self.unbounded)
-            .any(|t| self.node_inside(&t.node, p, 0.0))
+            .zip(&self.bounds)
+            .any(|(t, b)| b.contains(p) && self.node_inside(&t.node, p, 0.0))
+            || self
+                .unbounded
+                .iter()
+                .any(|t| self.node_inside(&t.node, p, 0.0))
     }
 
     /// Sizes of the acceleration structures.
