@@ -438,10 +438,7 @@ pub fn pattern_value_at(pp: &PatternPigment, p: Vec3, hit: Option<&SurfaceHit>) 
 fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb, hit: Option<&SurfaceHit>) -> f64 {
     match &pp.pattern {
         Pattern::Slope(s) => hit.map_or(0.0, |h| slope_value(s, q, h)),
-        Pattern::Aoi => hit.map_or(0.0, |h| {
-            let c = h.normal.dot(h.direction.normalize()).clamp(-1.0, 1.0);
-            c.acos() / std::f64::consts::PI
-        }),
+        Pattern::Aoi => hit.map_or(0.0, aoi_value),
         Pattern::Gradient(v) => {
             let g = q.dot(*v);
             if g > 1.0 {
@@ -475,6 +472,8 @@ const SLOPE_EPSILON: f64 = 1e-10;
 /// [-90°, 90°] to [0, 1] and through its range, mixed by the shares with the
 /// altitude of `q` through its range, and wrapped into [0, 1) (an exact 1
 /// stays just below 1).
+#[cold]
+#[inline(never)]
 fn slope_value(s: &luz_scene::Slope, q: Vec3, h: &SurfaceHit) -> f64 {
     let towards = if s.point_at {
         (s.direction - h.point).normalize()
@@ -502,8 +501,17 @@ fn slope_value(s: &luz_scene::Slope, q: Vec3, h: &SurfaceHit) -> f64 {
     }
 }
 
+/// `aoi` of hit `h`: the angle between its normal and the ray, over π.
+#[cold]
+#[inline(never)]
+fn aoi_value(h: &SurfaceHit) -> f64 {
+    let c = h.normal.dot(h.direction.normalize()).clamp(-1.0, 1.0);
+    c.acos() / std::f64::consts::PI
+}
+
 /// True when pattern-space point `q` is inside the object of an `object`
 /// pattern (the object is prepared for inside tests on first use).
+#[inline(never)]
 fn inside_object(o: &luz_scene::ObjectPattern, q: Vec3) -> bool {
     let prepared = o
         .prepared
