@@ -241,27 +241,9 @@ fn sphere_hits(o: Vec3, d: Vec3, c: Vec3, r: f64) -> Option<(f64, f64)> {
     })
 }
 
-/// Whether the whole line `o + t d` meets the box.
+/// Whether the whole line `o + t d` meets the box (the box's slab test).
 fn line_meets(b: &Bounds3, o: Vec3, d: Vec3) -> bool {
-    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
-    for a in 0..3 {
-        if d[a] == 0.0 {
-            if o[a] < b.min[a] || o[a] > b.max[a] {
-                return false;
-            }
-            continue;
-        }
-        let (mut ta, mut tb) = ((b.min[a] - o[a]) / d[a], (b.max[a] - o[a]) / d[a]);
-        if ta > tb {
-            std::mem::swap(&mut ta, &mut tb);
-        }
-        t0 = t0.max(ta);
-        t1 = t1.min(tb);
-        if t0 > t1 {
-            return false;
-        }
-    }
-    true
+    super::box_shape::slab_span(&Ray::new(o, d), b.min, b.max).is_some()
 }
 
 impl SphereSweepGeometry {
