@@ -332,6 +332,18 @@ fn cone_span(ray: &Ray, apex: Vec3, axis: Vec3, angle: f64, depth: f64) -> Optio
 /// direction towards it.
 pub(crate) type LightAt<'l> = dyn FnMut(usize, Vec3, &mut PathInfo) -> Option<(Vec3, Vec3)> + 'l;
 
+/// The medium whose sampling settings a ray through `list` (not empty)
+/// follows: the first with the most `intervals`, as POV-Ray picks it.
+pub(crate) fn lead_media<'a>(list: &[MediaRef<'a>]) -> &'a Media {
+    list.iter().fold(list[0].media, |a, m| {
+        if m.media.intervals > a.intervals {
+            m.media
+        } else {
+            a
+        }
+    })
+}
+
 /// What the media along `ray` over `[0, depth]` do: (light gathered,
 /// transmittance). `light_at(i, p)` is the light `i` brings to point `p`
 /// (after its shadow rays) and the unit direction towards it; `photons`, the
@@ -352,13 +364,7 @@ pub(crate) fn integrate(
     }
     let time = ray.time;
     // The sampling settings of the medium with the most intervals.
-    let lead = list.iter().fold(list[0].media, |a, m| {
-        if m.media.intervals > a.intervals {
-            m.media
-        } else {
-            a
-        }
-    });
+    let lead = lead_media(list);
     let threshold = list
         .iter()
         .map(|m| m.media.aa_threshold)
@@ -680,13 +686,7 @@ pub(crate) fn transmittance(
     let od = if constant {
         coefficients(list, origin, time).extinction * length
     } else {
-        let lead = list.iter().fold(list[0].media, |a, m| {
-            if m.media.intervals > a.intervals {
-                m.media
-            } else {
-                a
-            }
-        });
+        let lead = lead_media(list);
         let pieces = (lead.intervals.max(1) as usize).min(10_000);
         let samples = lead.samples_min.max(1) as usize;
         let ds = length / pieces as f64;

@@ -815,13 +815,7 @@ impl PhotonTracer<'_> {
         {
             return;
         }
-        let lead = list.iter().fold(list[0].media, |a, m| {
-            if m.media.intervals > a.intervals {
-                m.media
-            } else {
-                a
-            }
-        });
+        let lead = super::media::lead_media(list);
         let pieces = (lead.intervals.max(1) as usize).min(1000);
         let ds = length / pieces as f64;
         // The photons' spacing per unit step at the segment's start.
