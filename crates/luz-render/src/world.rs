@@ -208,7 +208,54 @@ pub enum Node {
         inverse: bool,
         /// Clipping volumes.
         clip: Vec<Node>,
+        /// Per child, a box holding its surface and its inside (infinite for
+        /// an inverse or unbounded child), a little padded: rays that miss it
+        /// and points outside it skip the child.
+        bounds: Vec<Bounds3>,
     },
+}
+
+/// `b` grown by a hair (a millionth of its size and place), so that rounding
+/// never puts a surface point outside its own box.
+fn padded(b: Bounds3) -> Bounds3 {
+    if b.is_empty() || !b.is_finite() {
+        return b;
+    }
+    let m = b.min.abs().max(b.max.abs()) + b.diagonal();
+    let e = Vec3::splat(1e-6 * m.x.max(m.y).max(m.z));
+    Bounds3 {
+        min: b.min - e,
+        max: b.max + e,
+    }
+}
+
+/// True unless the segment `(t_min, t_max)` of `ray` certainly misses `b`.
+#[inline]
+fn segment_meets(b: &Bounds3, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+    if !b.is_finite() {
+        return true;
+    }
+    let (mut t0, mut t1) = (t_min, t_max);
+    for a in 0..3 {
+        let (o, d) = (ray.origin[a], ray.direction[a]);
+        if d == 0.0 {
+            if o < b.min[a] || o > b.max[a] {
+                return false;
+            }
+            continue;
+        }
+        let inv = 1.0 / d;
+        let (mut n, mut f) = ((b.min[a] - o) * inv, (b.max[a] - o) * inv);
+        if n > f {
+            std::mem::swap(&mut n, &mut f);
+        }
+        t0 = t0.max(n);
+        t1 = t1.min(f);
+        if t0 > t1 {
+            return false;
+        }
+    }
+    true
 }
 
 /// A hit on the scene.
@@ -860,6 +907,29 @@ impl World {
                 }
                 self.nearest_of_all(node, ray, t_min, t_max)
             }
+            // A union's first hit is its children's nearest first hit: no child
+            // needs all its hits, and the bound shrinks as hits are found.
+            Node::Csg {
+                operation: CsgOperation::Union,
+                children,
+                clip,
+                bounds,
+                ..
+            } if clip.is_empty() => {
+                let (mut best, mut t_max) = (None, t_max);
+                for (c, b) in children.iter().zip(bounds) {
+                    if !segment_meets(b, ray, t_min, t_max) {
+                        continue;
+                    }
+                    if let Some(h) = self.node_first_hit(c, ray, t_min, t_max) {
+                        if h.t < t_max {
+                            t_max = h.t;
+                            best = Some(h);
+                        }
+                    }
+                }
+                best
+            }
             Node::Csg { .. } => self.nearest_of_all(node, ray, t_min, t_max),
         }
     }
@@ -906,9 +976,30 @@ impl World {
                 operation,
                 children,
                 clip,
+                bounds,
                 ..
             } => {
+                let meets: u64 = bounds
+                    .iter()
+                    .take(64)
+                    .enumerate()
+                    .filter(|(_, b)| segment_meets(b, ray, t_min, t_max))
+                    .fold(0, |m, (i, _)| m | 1 << i);
+                let all = if children.len() >= 64 {
+                    u64::MAX
+                } else {
+                    (1u64 << children.len()) - 1
+                };
+                // An intersection's surface lies inside every child: a segment
+                // that misses one child's box meets none of it.
+                if *operation == CsgOperation::Intersection && children.len() <= 64 && meets != all
+                {
+                    return;
+                }
                 for (ci, c) in children.iter().enumerate() {
+                    if ci < 64 && meets & (1 << ci) == 0 {
+                        continue;
+                    }
                     let from = out.len();
                     self.node_all_hits(c, ray, t_min, t_max, out);
                     if matches!(operation, CsgOperation::Union) {
@@ -919,14 +1010,14 @@ impl World {
                     for j in from..out.len() {
                         let p = ray.at(out[j].t);
                         let keep = match operation {
-                            CsgOperation::Intersection => children
-                                .iter()
-                                .enumerate()
-                                .all(|(oi, o)| oi == ci || self.node_inside(o, p, ray.time)),
-                            _ => children
-                                .iter()
-                                .enumerate()
-                                .all(|(oi, o)| oi == ci || !self.node_inside(o, p, ray.time)),
+                            CsgOperation::Intersection => {
+                                children.iter().zip(bounds).enumerate().all(|(oi, (o, b))| {
+                                    oi == ci || (b.contains(p) && self.node_inside(o, p, ray.time))
+                                })
+                            }
+                            _ => children.iter().zip(bounds).enumerate().all(|(oi, (o, b))| {
+                                oi == ci || !b.contains(p) || !self.node_inside(o, p, ray.time)
+                            }),
                         };
                         if keep {
                             out[k] = out[j];
@@ -968,12 +1059,14 @@ impl World {
                 children,
                 inverse,
                 clip,
+                bounds,
             } => {
+                // Outside a child's box is outside the child.
+                let within =
+                    |(c, b): (&Node, &Bounds3)| b.contains(p) && self.node_inside(c, p, time);
                 let inside = match operation {
-                    CsgOperation::Intersection => {
-                        children.iter().all(|c| self.node_inside(c, p, time))
-                    }
-                    _ => children.iter().any(|c| self.node_inside(c, p, time)),
+                    CsgOperation::Intersection => children.iter().zip(bounds).all(within),
+                    _ => children.iter().zip(bounds).any(within),
                 };
                 (inside != *inverse) && clip.iter().all(|c| self.node_inside(c, p, time))
             }
@@ -1081,6 +1174,7 @@ fn node_bounds(leaves: &[Leaf], node: &Node) -> Bounds3 {
             children,
             inverse,
             clip,
+            ..
         } => {
             if *inverse {
                 return Bounds3::INFINITE;
@@ -1234,11 +1328,16 @@ impl Builder {
                 if nodes.len() == 1 && clip.is_empty() && !inverse {
                     return nodes.pop();
                 }
+                let bounds = nodes
+                    .iter()
+                    .map(|c| padded(node_bounds(&self.leaves, c)))
+                    .collect();
                 Some(Node::Csg {
                     operation: op,
                     children: nodes,
                     inverse,
                     clip,
+                    bounds,
                 })
             }
             Shape::Empty => None,
@@ -1513,6 +1612,128 @@ mod tests {
             operation: op,
             children: children.into_iter().map(Arc::new).collect(),
         })
+    }
+
+    /// Every hit of `node` and whether `p` is inside it, by the definitions
+    /// alone: no boxes, no shortcuts (what the culled CSG must agree with).
+    fn naive_hits(w: &World, node: &Node, ray: &Ray, out: &mut Vec<f64>) {
+        match node {
+            Node::Leaf(_) => {
+                let mut hits = Vec::new();
+                w.node_all_hits(node, ray, 1e-9, f64::INFINITY, &mut hits);
+                out.extend(hits.iter().map(|h| h.t));
+            }
+            Node::Csg {
+                operation,
+                children,
+                ..
+            } => {
+                for (ci, c) in children.iter().enumerate() {
+                    let mut mine = Vec::new();
+                    naive_hits(w, c, ray, &mut mine);
+                    mine.retain(|&t| {
+                        let p = ray.at(t);
+                        children.iter().enumerate().all(|(oi, o)| {
+                            oi == ci
+                                || match operation {
+                                    CsgOperation::Union => true,
+                                    CsgOperation::Intersection => naive_inside(w, o, p),
+                                    _ => !naive_inside(w, o, p),
+                                }
+                        })
+                    });
+                    out.extend(mine);
+                }
+            }
+        }
+    }
+
+    fn naive_inside(w: &World, node: &Node, p: Vec3) -> bool {
+        match node {
+            Node::Leaf(_) => w.node_inside(node, p, 0.0),
+            Node::Csg {
+                operation,
+                children,
+                inverse,
+                ..
+            } => {
+                let inside = match operation {
+                    CsgOperation::Intersection => children.iter().all(|c| naive_inside(w, c, p)),
+                    _ => children.iter().any(|c| naive_inside(w, c, p)),
+                };
+                inside != *inverse
+            }
+        }
+    }
+
+    /// CSG with its children's boxes (rays and points outside a child's box
+    /// skip it, an intersection stops at a box missed, a union takes its
+    /// children's first hits) finds exactly the hits, first hits and insides of
+    /// the definitions, on random rays through nested unions, intersections,
+    /// differences and merges of spheres and boxes.
+    #[test]
+    fn csg_box_culling_changes_no_hit() {
+        let mut rng = crate::sampling::SampleRng::from_seed(5);
+        let mut r = move |a: f64, b: f64| a + (b - a) * rng.next_f64();
+        let leaf = |r: &mut dyn FnMut(f64, f64) -> f64, k: usize| -> Object {
+            let c = Vec3::new(r(-2.0, 2.0), r(-2.0, 2.0), r(-2.0, 2.0));
+            if k.is_multiple_of(2) {
+                sphere(c, r(0.3, 1.2))
+            } else {
+                let h = Vec3::new(r(0.2, 1.0), r(0.2, 1.0), r(0.2, 1.0));
+                Object::new(Shape::Box {
+                    min: c - h,
+                    max: c + h,
+                })
+            }
+        };
+        let ops = [
+            CsgOperation::Union,
+            CsgOperation::Intersection,
+            CsgOperation::Difference,
+            CsgOperation::Merge,
+        ];
+        let mut checked = 0;
+        for case in 0..40 {
+            let inner: Vec<Object> = (0..3)
+                .map(|i| {
+                    let kids = (0..3).map(|j| leaf(&mut r, case + i + j)).collect();
+                    csg(ops[(case + i) % 4], kids)
+                })
+                .collect();
+            let mut kids = inner;
+            kids.push(leaf(&mut r, case));
+            // Under an intersection or difference, so that the top is not flattened.
+            let top = csg(ops[1 + case % 3], kids);
+            let w = world_of(vec![top]);
+            // An intersection whose children's boxes do not meet is dropped whole.
+            let Some(t) = w.bounded.first().or(w.unbounded.first()) else {
+                continue;
+            };
+            let node = &t.node;
+            for _ in 0..200 {
+                let o = Vec3::new(r(-6.0, 6.0), r(-6.0, 6.0), -8.0);
+                let d = (Vec3::new(r(-2.5, 2.5), r(-2.5, 2.5), 0.0) - o).normalize();
+                let ray = Ray::new(o, d);
+                let mut want = Vec::new();
+                naive_hits(&w, node, &ray, &mut want);
+                want.sort_by(f64::total_cmp);
+                let mut got: Vec<f64> = Vec::new();
+                let mut hits = Vec::new();
+                w.node_all_hits(node, &ray, 1e-9, f64::INFINITY, &mut hits);
+                got.extend(hits.iter().map(|h| h.t));
+                got.sort_by(f64::total_cmp);
+                assert_eq!(got, want, "case {case}");
+                let first = w
+                    .node_first_hit(node, &ray, 1e-9, f64::INFINITY)
+                    .map(|h| h.t);
+                assert_eq!(first, want.first().copied(), "case {case}");
+                checked += usize::from(!want.is_empty());
+                let p = Vec3::new(r(-3.0, 3.0), r(-3.0, 3.0), r(-3.0, 3.0));
+                assert_eq!(w.node_inside(node, p, 0.0), naive_inside(&w, node, p));
+            }
+        }
+        assert!(checked > 1000, "only {checked} rays hit");
     }
 
     #[test]
