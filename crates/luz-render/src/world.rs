@@ -215,14 +215,21 @@ pub enum Node {
     },
 }
 
-/// `b` grown by a hair (a millionth of its size and place), so that rounding
-/// never puts a surface point outside its own box.
+/// `b` grown by a hair (a millionth of its size and place, on every side that
+/// is finite), so that rounding never puts a surface point outside its own box.
 fn padded(b: Bounds3) -> Bounds3 {
-    if b.is_empty() || !b.is_finite() {
+    if b.is_empty() {
         return b;
     }
-    let m = b.min.abs().max(b.max.abs()) + b.diagonal();
-    let e = Vec3::splat(1e-6 * m.x.max(m.y).max(m.z));
+    let mut m = 0.0f64;
+    for a in 0..3 {
+        for v in [b.min[a], b.max[a], b.max[a] - b.min[a]] {
+            if v.is_finite() {
+                m = m.max(v.abs());
+            }
+        }
+    }
+    let e = Vec3::splat(1e-6 * m + 1e-12);
     Bounds3 {
         min: b.min - e,
         max: b.max + e,
@@ -1155,6 +1162,169 @@ impl HitSink for LeafSink<'_> {
     }
 }
 
+/// The box of an intersection, as POV-Ray bounds one: the children's boxes
+/// met, where an axis-aligned plane bounds its half-space and a quadric
+/// (without mixed terms, after its transform) is bounded within the box of the
+/// others, so that an intersection of planes and infinite quadrics (a capped
+/// cylinder, a piece of a hyperboloid) gets a finite box.
+fn intersection_bounds(leaves: &[Leaf], children: &[Node]) -> Bounds3 {
+    let mut b = Bounds3::INFINITE;
+    let mut quadrics = Vec::new();
+    for c in children {
+        if let Node::Leaf(i) = c {
+            let l = &leaves[*i as usize];
+            let tf = match &l.transform {
+                None => Some(luz_math::Transform::IDENTITY),
+                Some(TimedTransform::Fixed(t)) => Some(*t),
+                Some(_) => None,
+            };
+            if let (false, true, Some(tf)) = (l.inverse, l.clip.is_empty(), tf) {
+                match &l.geometry {
+                    Geometry::Plane { normal, d } => {
+                        b = b.intersect(&half_space_bounds(
+                            tf.normal(*normal),
+                            tf.point(*normal * *d),
+                        ));
+                        continue;
+                    }
+                    Geometry::Poly(p) => {
+                        if let Some(q) = p.quadric_matrix() {
+                            quadrics.push(world_quadric(&q, &tf));
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        b = b.intersect(&node_bounds(leaves, c));
+    }
+    // Each quadric within the box of the rest; twice, as each can tighten the others.
+    for _ in 0..2 {
+        for q in &quadrics {
+            b = b.intersect(&padded(quadric_bounds(q, &b)));
+        }
+    }
+    b
+}
+
+/// The box of the half-space `n·(p − q) < 0` when `n` lies along an axis
+/// (infinite otherwise).
+fn half_space_bounds(n: Vec3, q: Vec3) -> Bounds3 {
+    let mut b = Bounds3::INFINITE;
+    let scale = n.x.abs().max(n.y.abs()).max(n.z.abs());
+    let along: Vec<usize> = (0..3).filter(|&a| n[a].abs() > 1e-12 * scale).collect();
+    if let [a] = along[..] {
+        if n[a] > 0.0 {
+            b.max[a] = q[a];
+        } else {
+            b.min[a] = q[a];
+        }
+    }
+    b
+}
+
+/// The world-space matrix of the quadric `[p 1] q [p 1]ᵀ` of object space
+/// under `tf`: `Tᵀ q T`, with `T` taking world points to object points.
+fn world_quadric(q: &[[f64; 4]; 4], tf: &luz_math::Transform) -> [[f64; 4]; 4] {
+    let mut t = [[0.0f64; 4]; 4];
+    let o = tf.inverse_point(Vec3::ZERO);
+    for j in 0..3 {
+        let mut e = Vec3::ZERO;
+        e[j] = 1.0;
+        let c = tf.inverse_vector(e);
+        for i in 0..3 {
+            t[i][j] = c[i];
+        }
+    }
+    for i in 0..3 {
+        t[i][3] = o[i];
+    }
+    t[3][3] = 1.0;
+    let mut w = [[0.0f64; 4]; 4];
+    for (a, row) in w.iter_mut().enumerate() {
+        for (b, v) in row.iter_mut().enumerate() {
+            let mut sum = 0.0;
+            for i in 0..4 {
+                for j in 0..4 {
+                    sum += t[i][a] * q[i][j] * t[j][b];
+                }
+            }
+            *v = sum;
+        }
+    }
+    w
+}
+
+/// The box of the part of a quadric's inside `[p 1] q [p 1]ᵀ ≤ 0` within
+/// `clip`, when the quadric has no mixed terms: each axis from the extreme of
+/// its own term that the other axes allow (POV-Ray's bounding of quadrics in
+/// intersections, for every form at once); `clip` itself otherwise.
+fn quadric_bounds(q: &[[f64; 4]; 4], clip: &Bounds3) -> Bounds3 {
+    let scale = q.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    if scale == 0.0 || !scale.is_finite() {
+        return *clip;
+    }
+    let small = |v: f64| v.abs() <= 1e-12 * scale;
+    if !(small(q[0][1]) && small(q[0][2]) && small(q[1][2])) {
+        return *clip;
+    }
+    // P = Σ a_k (x_k − c_k)² + Σ l_k x_k + j, with l_k only where a_k = 0.
+    let mut a = [0.0f64; 3];
+    let mut l = [0.0f64; 3];
+    let mut c = [0.0f64; 3];
+    let mut j = q[3][3];
+    for k in 0..3 {
+        let (ak, lk) = (q[k][k], 2.0 * q[k][3]);
+        if small(ak) {
+            l[k] = lk;
+        } else {
+            a[k] = ak;
+            c[k] = -lk / (2.0 * ak);
+            j -= ak * c[k] * c[k];
+        }
+    }
+    // The least of a u² + l u over [lo, hi] (−∞ where it has none).
+    let least = |a: f64, l: f64, lo: f64, hi: f64| -> f64 {
+        if a > 0.0 {
+            let u = 0.0f64.clamp(lo, hi);
+            a * u * u
+        } else if a < 0.0 {
+            if lo.is_finite() && hi.is_finite() {
+                a * lo.abs().max(hi.abs()).powi(2)
+            } else {
+                f64::NEG_INFINITY
+            }
+        } else if l > 0.0 {
+            l * lo
+        } else if l < 0.0 {
+            l * hi
+        } else {
+            0.0
+        }
+    };
+    let mut out = *clip;
+    for k in 0..3 {
+        // The most a_k u_k² + l_k u_k may be: −j − the least of the others.
+        let mut most = -j;
+        for i in (0..3).filter(|&i| i != k) {
+            most -= least(a[i], l[i], clip.min[i] - c[i], clip.max[i] - c[i]);
+        }
+        if most.is_nan() || most == f64::INFINITY {
+            continue;
+        }
+        if a[k] > 0.0 {
+            let r = (most.max(0.0) / a[k]).sqrt();
+            out.min[k] = out.min[k].max(c[k] - r);
+            out.max[k] = out.max[k].min(c[k] + r);
+        } else if a[k] == 0.0 && l[k] > 0.0 {
+            out.max[k] = out.max[k].min(most / l[k]);
+        } else if a[k] == 0.0 && l[k] < 0.0 {
+            out.min[k] = out.min[k].max(most / l[k]);
+        }
+    }
+    out
+}
+
 fn node_bounds(leaves: &[Leaf], node: &Node) -> Bounds3 {
     let (b, clip) = match node {
         Node::Leaf(i) => {
@@ -1180,10 +1350,7 @@ fn node_bounds(leaves: &[Leaf], node: &Node) -> Bounds3 {
                 return Bounds3::INFINITE;
             }
             let b = match operation {
-                CsgOperation::Intersection => children
-                    .iter()
-                    .map(|c| node_bounds(leaves, c))
-                    .fold(Bounds3::INFINITE, |a, c| a.intersect(&c)),
+                CsgOperation::Intersection => intersection_bounds(leaves, children),
                 _ => children
                     .iter()
                     .map(|c| node_bounds(leaves, c))
@@ -1734,6 +1901,113 @@ mod tests {
             }
         }
         assert!(checked > 1000, "only {checked} rays hit");
+    }
+
+    /// POV-Ray's bounding of intersections: axis-aligned planes bound their
+    /// half-space and quadrics without mixed terms (after their transforms) are
+    /// bounded within the others' box; the box holds every hit and inside
+    /// point of the intersection, and is the analytic one.
+    #[test]
+    fn intersections_of_planes_and_quadrics_get_finite_boxes() {
+        use luz_scene::{PolyData, PolyTerm};
+        let quadric = |terms: &[([u8; 3], f64)]| {
+            Object::new(Shape::Poly(Arc::new(PolyData {
+                order: 2,
+                terms: terms
+                    .iter()
+                    .map(|&(powers, c)| PolyTerm { powers, c })
+                    .collect(),
+                sturm: false,
+            })))
+        };
+        let plane = |n: Vec3, d: f64| {
+            Object::new(Shape::Plane {
+                normal: n,
+                distance: d,
+            })
+        };
+        // x² + z² − y² − 1 < 0 (a hyperboloid of one sheet), −1 < y < 2.
+        let hyper = quadric(&[
+            ([2, 0, 0], 1.0),
+            ([0, 0, 2], 1.0),
+            ([0, 2, 0], -1.0),
+            ([0, 0, 0], -1.0),
+        ]);
+        let caps = [plane(Vec3::Y, 2.0), plane(-Vec3::Y, 1.0)];
+        let mut cases = vec![(
+            csg(
+                CsgOperation::Intersection,
+                vec![hyper.clone(), caps[0].clone(), caps[1].clone()],
+            ),
+            Some(Bounds3::new(
+                Vec3::new(-5f64.sqrt(), -1.0, -5f64.sqrt()),
+                Vec3::new(5f64.sqrt(), 2.0, 5f64.sqrt()),
+            )),
+        )];
+        // A cylinder along y, scaled and moved, between two planes moved with it.
+        let mut cyl = quadric(&[([2, 0, 0], 1.0), ([0, 0, 2], 1.0), ([0, 0, 0], -1.0)]);
+        let tf = Transform::scale(Vec3::new(2.0, 1.0, 0.5))
+            .unwrap()
+            .then(&Transform::translate(Vec3::new(3.0, 1.0, -2.0)));
+        cyl.transform = tf;
+        let mut cut = caps.clone();
+        for c in &mut cut {
+            c.transform = tf;
+        }
+        cases.push((
+            csg(
+                CsgOperation::Intersection,
+                vec![cyl, cut[0].clone(), cut[1].clone()],
+            ),
+            Some(Bounds3::new(
+                Vec3::new(1.0, 0.0, -2.5),
+                Vec3::new(5.0, 3.0, -1.5),
+            )),
+        ));
+        // Turned about z: mixed terms, so no finite box in x (POV-Ray's rule).
+        let mut turned = hyper.clone();
+        turned.transform = Transform::rotate_degrees(Vec3::new(0.0, 0.0, 30.0));
+        cases.push((
+            csg(
+                CsgOperation::Intersection,
+                vec![turned, caps[0].clone(), caps[1].clone()],
+            ),
+            None,
+        ));
+        let mut rng = crate::sampling::SampleRng::from_seed(9);
+        for (k, (object, want)) in cases.into_iter().enumerate() {
+            let w = world_of(vec![object]);
+            let t = w.bounded.first().or(w.unbounded.first()).unwrap();
+            let b = node_bounds(&w.leaves, &t.node);
+            match want {
+                Some(want) => {
+                    for a in 0..3 {
+                        assert!((b.min[a] - want.min[a]).abs() < 1e-4, "case {k}: {b:?}");
+                        assert!((b.max[a] - want.max[a]).abs() < 1e-4, "case {k}: {b:?}");
+                    }
+                }
+                None => assert!(
+                    !b.min.x.is_finite() && b.min.y > -1.0 - 1e-4,
+                    "case {k}: {b:?}"
+                ),
+            }
+            let mut r = |lo: f64, hi: f64| lo + (hi - lo) * rng.next_f64();
+            for _ in 0..20_000 {
+                let p = Vec3::new(r(-8.0, 8.0), r(-4.0, 5.0), r(-8.0, 8.0));
+                if w.node_inside(&t.node, p, 0.0) {
+                    assert!(b.contains(p), "case {k}: {p:?} inside, out of {b:?}");
+                }
+                let o = Vec3::new(r(-8.0, 8.0), r(-4.0, 5.0), -20.0);
+                let ray = Ray::new(o, (p - o).normalize());
+                let mut hits = Vec::new();
+                w.node_all_hits(&t.node, &ray, 1e-9, f64::INFINITY, &mut hits);
+                for h in hits {
+                    let q = ray.at(h.t);
+                    // Within rounding (the accelerators grow every box by a margin).
+                    assert!(padded(b).contains(q), "case {k}: hit {q:?} out of {b:?}");
+                }
+            }
+        }
     }
 
     #[test]

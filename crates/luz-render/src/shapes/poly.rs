@@ -51,6 +51,34 @@ impl PolyGeometry {
         })
     }
 
+    /// A surface of order 2 as the symmetric matrix `Q` of
+    /// `P(p) = [p 1] Q [p 1]ᵀ`; `None` for higher orders.
+    pub fn quadric_matrix(&self) -> Option<[[f64; 4]; 4]> {
+        if self.order > 2 {
+            return None;
+        }
+        let mut q = [[0.0f64; 4]; 4];
+        for &(pw, c) in &self.terms {
+            // The axes of the term's powers, 3 standing for the constant 1.
+            let mut axes = [3usize; 2];
+            let mut n = 0;
+            for (a, &k) in pw.iter().enumerate() {
+                for _ in 0..k {
+                    axes[n] = a;
+                    n += 1;
+                }
+            }
+            let (i, j) = (axes[0], axes[1]);
+            if i == j {
+                q[i][i] += c;
+            } else {
+                q[i][j] += 0.5 * c;
+                q[j][i] += 0.5 * c;
+            }
+        }
+        Some(q)
+    }
+
     /// `P(p)`.
     pub fn value(&self, p: Vec3) -> f64 {
         let mut pw = [[1.0f64; 36]; 3];
