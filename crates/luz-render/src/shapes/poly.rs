@@ -81,26 +81,48 @@ impl PolyGeometry {
 
     /// `P(p)`.
     pub fn value(&self, p: Vec3) -> f64 {
-        let mut pw = [[1.0f64; 36]; 3];
-        for (a, v) in [p.x, p.y, p.z].into_iter().enumerate() {
-            for i in 1..=self.order {
-                pw[a][i] = pw[a][i - 1] * v;
-            }
+        // Power tables only as long as the order needs (no large zeroing per call).
+        match self.order {
+            0..=2 => self.value_n::<3>(p),
+            3..=4 => self.value_n::<5>(p),
+            5..=8 => self.value_n::<9>(p),
+            _ => self.value_n::<36>(p),
         }
+    }
+
+    #[inline]
+    fn value_n<const N: usize>(&self, p: Vec3) -> f64 {
+        let pw = self.powers::<N>(p);
         self.terms
             .iter()
             .map(|&(e, c)| c * pw[0][e[0] as usize] * pw[1][e[1] as usize] * pw[2][e[2] as usize])
             .sum()
     }
 
-    /// `∇P(p)`.
-    pub fn gradient(&self, p: Vec3) -> Vec3 {
-        let mut pw = [[1.0f64; 36]; 3];
+    /// `p`'s coordinates to the powers `0..=order`.
+    #[inline]
+    fn powers<const N: usize>(&self, p: Vec3) -> [[f64; N]; 3] {
+        let mut pw = [[1.0f64; N]; 3];
         for (a, v) in [p.x, p.y, p.z].into_iter().enumerate() {
             for i in 1..=self.order {
                 pw[a][i] = pw[a][i - 1] * v;
             }
         }
+        pw
+    }
+
+    /// `∇P(p)`.
+    pub fn gradient(&self, p: Vec3) -> Vec3 {
+        match self.order {
+            0..=2 => self.gradient_n::<3>(p),
+            3..=4 => self.gradient_n::<5>(p),
+            5..=8 => self.gradient_n::<9>(p),
+            _ => self.gradient_n::<36>(p),
+        }
+    }
+
+    fn gradient_n<const N: usize>(&self, p: Vec3) -> Vec3 {
+        let pw = self.powers::<N>(p);
         let mut g = [0.0f64; 3];
         for &(e, c) in &self.terms {
             for a in 0..3 {
@@ -191,10 +213,12 @@ impl Surface for PolyGeometry {
     }
 
     fn all_hits(&self, ray: &Ray, t_min: f64, t_max: f64, hits: &mut impl HitSink) {
-        if self.order <= 8 {
-            self.hits_n::<9>(ray, t_min, t_max, hits)
-        } else {
-            self.hits_n::<36>(ray, t_min, t_max, hits)
+        // Tables as long as the order needs: zeroing them is much of the work.
+        match self.order {
+            0..=2 => self.hits_n::<3>(ray, t_min, t_max, hits),
+            3..=4 => self.hits_n::<5>(ray, t_min, t_max, hits),
+            5..=8 => self.hits_n::<9>(ray, t_min, t_max, hits),
+            _ => self.hits_n::<36>(ray, t_min, t_max, hits),
         }
     }
 
