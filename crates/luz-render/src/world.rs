@@ -1164,47 +1164,146 @@ impl HitSink for LeafSink<'_> {
 
 /// The box of an intersection, as POV-Ray bounds one: the children's boxes
 /// met, where an axis-aligned plane bounds its half-space and a quadric
-/// (without mixed terms, after its transform) is bounded within the box of the
-/// others, so that an intersection of planes and infinite quadrics (a capped
-/// cylinder, a piece of a hyperboloid) gets a finite box.
-fn intersection_bounds(leaves: &[Leaf], children: &[Node]) -> Bounds3 {
-    let mut b = Bounds3::INFINITE;
-    let mut quadrics = Vec::new();
+/// (without mixed terms) is bounded within the box of the others, so that an
+/// intersection of planes and infinite quadrics (a capped cylinder, a piece of
+/// a hyperboloid) gets a finite box. As POV-Ray keeps such a box through later
+/// rotations, the same is done in each quadric's own frame too.
+fn intersection_bounds<'a>(leaves: &[Leaf], children: impl Iterator<Item = &'a Node>) -> Bounds3 {
+    let mut members = Vec::new();
     for c in children {
-        if let Node::Leaf(i) = c {
-            let l = &leaves[*i as usize];
-            let tf = match &l.transform {
-                None => Some(luz_math::Transform::IDENTITY),
-                Some(TimedTransform::Fixed(t)) => Some(*t),
-                Some(_) => None,
-            };
-            if let (false, true, Some(tf)) = (l.inverse, l.clip.is_empty(), tf) {
-                match &l.geometry {
-                    Geometry::Plane { normal, d } => {
-                        b = b.intersect(&half_space_bounds(
-                            tf.normal(*normal),
-                            tf.point(*normal * *d),
-                        ));
-                        continue;
-                    }
-                    Geometry::Poly(p) => {
-                        if let Some(q) = p.quadric_matrix() {
-                            quadrics.push(world_quadric(&q, &tf));
-                        }
-                    }
-                    _ => {}
-                }
+        push_member(leaves, c, &mut members);
+    }
+    meet_bounds(&members)
+}
+
+/// What an intersection or a clipped leaf is the meet of, for its box.
+enum Member {
+    /// A world-space box.
+    Box(Bounds3),
+    /// The half-space `n·(p − q) < 0`.
+    Plane { n: Vec3, q: Vec3 },
+    /// The inside of a quadric (world-space matrix) and the frame it was made in.
+    Quadric {
+        q: [[f64; 4]; 4],
+        frame: luz_math::Transform,
+    },
+}
+
+/// `node` as members: an unclipped still plane as its half-space (the other
+/// one when inverse), an unclipped still quadric as its inside, anything else
+/// as its box.
+fn push_member(leaves: &[Leaf], node: &Node, out: &mut Vec<Member>) {
+    if let Node::Leaf(i) = node {
+        let l = &leaves[*i as usize];
+        if let (true, Some(tf)) = (l.clip.is_empty(), still_transform(l)) {
+            if let Geometry::Plane { normal, d } = &l.geometry {
+                let n = tf.normal(*normal);
+                out.push(Member::Plane {
+                    n: if l.inverse { -n } else { n },
+                    q: tf.point(*normal * *d),
+                });
+                return;
+            }
+            if let Some(q) = leaf_quadric(l) {
+                out.push(Member::Quadric { q, frame: tf });
             }
         }
-        b = b.intersect(&node_bounds(leaves, c));
     }
-    // Each quadric within the box of the rest; twice, as each can tighten the others.
+    out.push(Member::Box(node_bounds(leaves, node)));
+}
+
+/// The box of the meet of `members`: found in world space and in each
+/// quadric's own frame (where its planes may be axis-aligned), the smallest.
+fn meet_bounds(members: &[Member]) -> Bounds3 {
+    let mut b = bounds_in_frame(members, None);
+    for m in members {
+        if let Member::Quadric { frame, .. } = m {
+            if !frame.is_identity() {
+                b = b.intersect(&bounds_in_frame(members, Some(frame)));
+            }
+        }
+    }
+    b
+}
+
+/// [`meet_bounds`] worked out in `frame` (world space when `None`), as a
+/// world-space box.
+fn bounds_in_frame(members: &[Member], frame: Option<&luz_math::Transform>) -> Bounds3 {
+    let mut b = Bounds3::INFINITE;
+    let mut quadrics = Vec::new();
+    for m in members {
+        match (m, frame) {
+            (Member::Box(bx), None) => b = b.intersect(bx),
+            (Member::Box(bx), Some(f)) => {
+                if bx.is_finite() {
+                    b = b.intersect(&bx.transformed(&f.inverted()));
+                }
+            }
+            (Member::Plane { n, q }, None) => b = b.intersect(&half_space_bounds(*n, *q)),
+            (Member::Plane { n, q }, Some(f)) => {
+                b = b.intersect(&half_space_bounds(
+                    f.transpose_vector(*n),
+                    f.inverse_point(*q),
+                ));
+            }
+            (Member::Quadric { q, .. }, None) => quadrics.push(*q),
+            (Member::Quadric { q, .. }, Some(f)) => quadrics.push(pull_quadric(
+                q,
+                [f.vector(Vec3::X), f.vector(Vec3::Y), f.vector(Vec3::Z)],
+                f.point(Vec3::ZERO),
+            )),
+        }
+    }
+    let b = tighten(&quadrics, b);
+    match frame {
+        None => b,
+        Some(f) if b.is_finite() => padded(b.transformed(f)),
+        Some(_) => Bounds3::INFINITE,
+    }
+}
+
+/// `b` met with each quadric's box within it; twice, as each can tighten the
+/// others.
+fn tighten(quadrics: &[[[f64; 4]; 4]], mut b: Bounds3) -> Bounds3 {
     for _ in 0..2 {
-        for q in &quadrics {
+        for q in quadrics {
             b = b.intersect(&padded(quadric_bounds(q, &b)));
         }
     }
     b
+}
+
+/// A leaf's placement when it does not move.
+fn still_transform(l: &Leaf) -> Option<luz_math::Transform> {
+    match &l.transform {
+        None => Some(luz_math::Transform::IDENTITY),
+        Some(TimedTransform::Fixed(t)) => Some(*t),
+        Some(_) => None,
+    }
+}
+
+/// The world-space matrix of a still leaf that is a quadric (not inverse).
+fn leaf_quadric(l: &Leaf) -> Option<[[f64; 4]; 4]> {
+    let Geometry::Poly(p) = &l.geometry else {
+        return None;
+    };
+    if l.inverse {
+        return None;
+    }
+    let tf = still_transform(l)?;
+    let inv = |e: Vec3| tf.inverse_vector(e);
+    Some(pull_quadric(
+        &p.quadric_matrix()?,
+        [inv(Vec3::X), inv(Vec3::Y), inv(Vec3::Z)],
+        tf.inverse_point(Vec3::ZERO),
+    ))
+}
+
+/// The box of a member of a clip list: what lies inside it and on its surface.
+fn member_bounds(leaves: &[Leaf], node: &Node) -> Bounds3 {
+    let mut members = Vec::new();
+    push_member(leaves, node, &mut members);
+    meet_bounds(&members)
 }
 
 /// The box of the half-space `n·(p − q) < 0` when `n` lies along an axis
@@ -1223,15 +1322,11 @@ fn half_space_bounds(n: Vec3, q: Vec3) -> Bounds3 {
     b
 }
 
-/// The world-space matrix of the quadric `[p 1] q [p 1]ᵀ` of object space
-/// under `tf`: `Tᵀ q T`, with `T` taking world points to object points.
-fn world_quadric(q: &[[f64; 4]; 4], tf: &luz_math::Transform) -> [[f64; 4]; 4] {
+/// The quadric `[p 1] q [p 1]ᵀ` seen through the affine map `p ↦ A p + o`
+/// (`A` by its columns): `Tᵀ q T`, `T` the map's 4 × 4 matrix.
+fn pull_quadric(q: &[[f64; 4]; 4], columns: [Vec3; 3], o: Vec3) -> [[f64; 4]; 4] {
     let mut t = [[0.0f64; 4]; 4];
-    let o = tf.inverse_point(Vec3::ZERO);
-    for j in 0..3 {
-        let mut e = Vec3::ZERO;
-        e[j] = 1.0;
-        let c = tf.inverse_vector(e);
+    for (j, c) in columns.iter().enumerate() {
         for i in 0..3 {
             t[i][j] = c[i];
         }
@@ -1333,10 +1428,20 @@ fn node_bounds(leaves: &[Leaf], node: &Node) -> Bounds3 {
                 return Bounds3::INFINITE;
             }
             let ob = l.geometry.bounds();
-            let b = match &l.transform {
+            let mut b = match &l.transform {
                 None => ob,
                 Some(t) => t.bound(&ob),
             };
+            // A clipped quadric is bounded with its clips as an intersection is.
+            if !l.clip.is_empty() {
+                if let (Some(q), Some(frame)) = (leaf_quadric(l), still_transform(l)) {
+                    let mut members = vec![Member::Quadric { q, frame }, Member::Box(b)];
+                    for c in &l.clip {
+                        push_member(leaves, c, &mut members);
+                    }
+                    b = meet_bounds(&members);
+                }
+            }
             (b, &l.clip)
         }
         Node::Csg {
@@ -1350,7 +1455,10 @@ fn node_bounds(leaves: &[Leaf], node: &Node) -> Bounds3 {
                 return Bounds3::INFINITE;
             }
             let b = match operation {
-                CsgOperation::Intersection => intersection_bounds(leaves, children),
+                // Clips are members of the intersection too.
+                CsgOperation::Intersection => {
+                    intersection_bounds(leaves, children.iter().chain(clip))
+                }
                 _ => children
                     .iter()
                     .map(|c| node_bounds(leaves, c))
@@ -1361,8 +1469,7 @@ fn node_bounds(leaves: &[Leaf], node: &Node) -> Bounds3 {
     };
     let mut b = b;
     for c in clip {
-        let cb = node_bounds(leaves, c);
-        b = b.intersect(&cb);
+        b = b.intersect(&member_bounds(leaves, c));
     }
     if b.is_empty() && !b.min.is_finite() {
         return Bounds3::EMPTY;
@@ -1974,6 +2081,21 @@ mod tests {
             ),
             None,
         ));
+        // The capped cylinder turned whole: bounded in its own frame (as POV-Ray
+        // keeps a box through a rotation), the box of the turned box.
+        let turn = Transform::rotate_degrees(Vec3::new(0.0, 0.0, 30.0));
+        let mut whole = cases[1].0.clone();
+        whole.transform = turn;
+        let (lo, hi) = (Vec3::new(1.0, 0.0, -2.5), Vec3::new(5.0, 3.0, -1.5));
+        let corners = (0..8).map(|c| {
+            turn.point(Vec3::new(
+                if c & 1 == 0 { lo.x } else { hi.x },
+                if c & 2 == 0 { lo.y } else { hi.y },
+                if c & 4 == 0 { lo.z } else { hi.z },
+            ))
+        });
+        let turned_box = corners.fold(Bounds3::EMPTY, |b, p| b.include(p));
+        cases.push((whole, Some(turned_box)));
         let mut rng = crate::sampling::SampleRng::from_seed(9);
         for (k, (object, want)) in cases.into_iter().enumerate() {
             let w = world_of(vec![object]);
