@@ -1183,10 +1183,7 @@ enum Member {
     /// The half-space `n·(p − q) < 0`.
     Plane { n: Vec3, q: Vec3 },
     /// The inside of a quadric (world-space matrix) and the frame it was made in.
-    Quadric {
-        q: [[f64; 4]; 4],
-        frame: luz_math::Transform,
-    },
+    Quadric(Box<([[f64; 4]; 4], luz_math::Transform)>),
 }
 
 /// `node` as members: an unclipped still plane as its half-space (the other
@@ -1205,7 +1202,7 @@ fn push_member(leaves: &[Leaf], node: &Node, out: &mut Vec<Member>) {
                 return;
             }
             if let Some(q) = leaf_quadric(l) {
-                out.push(Member::Quadric { q, frame: tf });
+                out.push(Member::Quadric(Box::new((q, tf))));
             }
         }
     }
@@ -1217,9 +1214,9 @@ fn push_member(leaves: &[Leaf], node: &Node, out: &mut Vec<Member>) {
 fn meet_bounds(members: &[Member]) -> Bounds3 {
     let mut b = bounds_in_frame(members, None);
     for m in members {
-        if let Member::Quadric { frame, .. } = m {
-            if !frame.is_identity() {
-                b = b.intersect(&bounds_in_frame(members, Some(frame)));
+        if let Member::Quadric(qf) = m {
+            if !qf.1.is_identity() {
+                b = b.intersect(&bounds_in_frame(members, Some(&qf.1)));
             }
         }
     }
@@ -1246,9 +1243,9 @@ fn bounds_in_frame(members: &[Member], frame: Option<&luz_math::Transform>) -> B
                     f.inverse_point(*q),
                 ));
             }
-            (Member::Quadric { q, .. }, None) => quadrics.push(*q),
-            (Member::Quadric { q, .. }, Some(f)) => quadrics.push(pull_quadric(
-                q,
+            (Member::Quadric(qf), None) => quadrics.push(qf.0),
+            (Member::Quadric(qf), Some(f)) => quadrics.push(pull_quadric(
+                &qf.0,
                 [f.vector(Vec3::X), f.vector(Vec3::Y), f.vector(Vec3::Z)],
                 f.point(Vec3::ZERO),
             )),
@@ -1435,7 +1432,7 @@ fn node_bounds(leaves: &[Leaf], node: &Node) -> Bounds3 {
             // A clipped quadric is bounded with its clips as an intersection is.
             if !l.clip.is_empty() {
                 if let (Some(q), Some(frame)) = (leaf_quadric(l), still_transform(l)) {
-                    let mut members = vec![Member::Quadric { q, frame }, Member::Box(b)];
+                    let mut members = vec![Member::Quadric(Box::new((q, frame))), Member::Box(b)];
                     for c in &l.clip {
                         push_member(leaves, c, &mut members);
                     }
