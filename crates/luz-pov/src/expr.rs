@@ -805,8 +805,10 @@ impl Parser {
                 if axis.length() == 0.0 {
                     return Err(self.error_at(span, "vaxis_rotate about a zero-length axis"));
                 }
-                // POV-Ray's sense of rotation (left-handed): negate the angle of the right-hand formula.
-                vec(Transform::rotate_axis(axis, -ang.c[0].to_radians()).point(p.to_vec3()))
+                // POV-Ray's Compute_Axis_Rotation_Transform: the right-hand formula as
+                // written (in POV-Ray's left-handed space, the sense of `rotate`:
+                // vaxis_rotate(x, y, 90) is vrotate(x, 90*y), -z).
+                vec(Transform::rotate_axis(axis, ang.c[0].to_radians()).point(p.to_vec3()))
             }
             "vturbulence" => {
                 // vturbulence(lambda, omega, octaves, P): the vector turbulence
