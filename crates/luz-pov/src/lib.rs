@@ -309,6 +309,100 @@ mod tests {
         assert!(normal(3).is_none() && normal(4).is_none());
     }
 
+    /// The located error message of a scene that must not parse.
+    fn error_of(text: &str) -> String {
+        let p = parse_str(
+            Path::new("t.pov"),
+            text.to_string(),
+            &ParseOptions::default(),
+        );
+        let e = p
+            .diagnostics
+            .iter()
+            .find(|d| d.severity == source::Severity::Error)
+            .unwrap_or_else(|| panic!("{text}: no error"));
+        format!(
+            "{}: {}",
+            e.span.map(|s| p.sources.location(s)).unwrap_or_default(),
+            e.message
+        )
+    }
+
+    #[test]
+    fn mesh_cameras_and_their_errors() {
+        use luz_scene::{FaceDistribution, Projection};
+        let s = scene_of(
+            "#declare M = mesh { triangle { 0, x, y } triangle { 0, 0, x } triangle { x, x+y, y } }\n\
+             camera { mesh_camera { 2, 0, 7 mesh { M translate z } mesh { M } } location -0.5*z }\n\
+             sphere { 0, 1 }\n",
+        );
+        let m = s.camera.mesh.as_ref().expect("a mesh camera");
+        assert_eq!(s.camera.projection, Projection::Mesh);
+        assert_eq!(
+            (m.rays_per_pixel, m.distribution),
+            (2, FaceDistribution::PerMesh)
+        );
+        assert_eq!((m.max_distance, m.meshes.len(), m.smooth), (7.0, 2, false));
+        // POV-Ray drops the degenerate triangle from the mesh's faces.
+        assert_eq!(m.meshes[0].face_count(), 2);
+        assert_eq!(
+            m.meshes[0].transform.point(luz_math::Vec3::ZERO),
+            luz_math::Vec3::Z
+        );
+        // The mesh is the camera's: not an object of the scene.
+        assert_eq!(s.objects.len(), 1);
+        let s = scene_of(
+            "camera { mesh_camera { 1 3 mesh { triangle { 0, x, y uv_vectors <0,0>, <1,0>, <0,1> } } smooth } }",
+        );
+        let m = s.camera.mesh.as_ref().unwrap();
+        assert_eq!((m.distribution, m.smooth), (FaceDistribution::Uv, true));
+        let t = "mesh { triangle { 0, x, y } }";
+        for (text, want) in [
+            (
+                "camera {\n mesh_camera { 1 0 } }".to_string(),
+                "t.pov:2:20: mesh_camera: expected a mesh or mesh2",
+            ),
+            (
+                "camera { mesh_camera { 1 4 MESH } }".replace("MESH", t),
+                "t.pov:1:26: mesh_camera: the distribution type is 0, 1, 2 or 3, found 4",
+            ),
+            (
+                "camera { mesh_camera { 0 0 MESH } }".replace("MESH", t),
+                "t.pov:1:24: mesh_camera: rays per pixel must be at least 1, found 0",
+            ),
+            (
+                "camera { mesh_camera { 2 0 MESH } }".replace("MESH", t),
+                "t.pov:1:24: mesh_camera: 2 rays per pixel with distribution type 0 need as many meshes, found 1",
+            ),
+            (
+                "camera { mesh_camera { 2 3 MESH } }".replace("MESH", t),
+                "t.pov:1:24: mesh_camera: rays per pixel must be 1 for distribution types 2 and 3",
+            ),
+            (
+                "camera { mesh_camera { 1 1 MESH smooth } }".replace("MESH", t),
+                "t.pov:1:58: mesh_camera: smooth can only be used with distribution type 3",
+            ),
+            (
+                "camera { mesh_camera { 1 1 sphere { 0, 1 } } }".replace("MESH", t),
+                "t.pov:1:28: expected a mesh, mesh2, smooth or `}` in mesh_camera, found `sphere`",
+            ),
+            (
+                "camera { mesh_camera { 1 1 MESH } fisheye }".replace("MESH", t),
+                "t.pov:1:60: a mesh_camera takes no other projection, found `fisheye`",
+            ),
+        ] {
+            assert_eq!(error_of(&text), want, "{text}");
+        }
+    }
+
+    #[test]
+    fn camera_normals_are_kept() {
+        let s = scene_of("camera { location -5*z normal { bumps 0.3 scale 2 } }");
+        let n = s.camera.normal.as_ref().expect("a camera normal");
+        assert_eq!((n.kind, n.amount), (luz_scene::NormalKind::Bumps, 0.3));
+        assert!(scene_of("camera { }").camera.normal.is_none());
+    }
+
     #[test]
     fn motion_keys_and_the_transforms_around_them() {
         use luz_math::Vec3;

@@ -365,6 +365,11 @@ impl Parser {
             });
         }
         self.expect("{", &format!("after `{k}`"))?;
+        let mut declared = if matches!(&*k, "mesh" | "mesh2") {
+            self.declared_mesh()?
+        } else {
+            None
+        };
         let mut obj = match &*k {
             "sphere" => {
                 let center = self.parse_vector()?;
@@ -484,6 +489,11 @@ impl Parser {
                 let mut m = MeshData::default();
                 self.parse_triangle_into(&*k == "smooth_triangle", &mut m)?;
                 new_obj(Shape::Mesh(Arc::new(m)))
+            }
+            // POV-Ray's `mesh { MESH_ID modifiers }`: a copy of a declared mesh.
+            "mesh" | "mesh2" if declared.is_some() => {
+                self.next()?;
+                declared.take().expect("a declared mesh")
             }
             "mesh" => self.parse_mesh()?,
             "mesh2" => self.parse_mesh2(span)?,
@@ -2030,6 +2040,20 @@ impl Parser {
         }
         m.triangle_textures.push(None);
         Ok(())
+    }
+
+    /// The mesh the next token names (peeked, not taken), if it names one.
+    fn declared_mesh(&mut self) -> PResult<Option<PovObject>> {
+        let TokenKind::Ident(n) = &self.peek_token()?.kind else {
+            return Ok(None);
+        };
+        let n = n.clone();
+        Ok(match self.lookup(&n) {
+            Some(Value::Object(o)) if matches!(o.object.shape, Shape::Mesh(_)) => {
+                Some((*o).clone())
+            }
+            _ => None,
+        })
     }
 
     fn parse_mesh(&mut self) -> PResult<PovObject> {

@@ -3,9 +3,10 @@
 //! yet), and the builder that turns them into a [`luz_scene::Scene`].
 
 use std::rc::Rc;
+use std::sync::Arc;
 
 use luz_math::{Transform, Vec3};
-use luz_scene::{Camera, Projection, Scene};
+use luz_scene::{Camera, CameraMesh, FaceDistribution, MeshCamera, Normal, Projection, Scene};
 
 use crate::lexer::TokenKind;
 use crate::objects::{is_object_keyword, PovObject};
@@ -42,6 +43,10 @@ pub struct CameraBuilder {
     pub shutter: Option<(f64, f64)>,
     /// `shutter_samples N`.
     pub shutter_samples: u32,
+    /// `mesh_camera { }`.
+    pub mesh: Option<Arc<MeshCamera>>,
+    /// `normal { }`.
+    pub normal: Option<Arc<Normal>>,
 }
 
 impl Default for CameraBuilder {
@@ -60,6 +65,8 @@ impl Default for CameraBuilder {
             variance: 1.0 / 128.0,
             shutter: None,
             shutter_samples: 16,
+            mesh: None,
+            normal: None,
         }
     }
 }
@@ -85,6 +92,8 @@ impl CameraBuilder {
             }),
             shutter: self.shutter,
             shutter_samples: self.shutter_samples,
+            mesh: self.mesh.clone(),
+            normal: self.normal.clone(),
         }
     }
     /// Aim at `at`; `Ok(false)` when the view runs along the sky vector (the old
@@ -617,8 +626,6 @@ impl Parser {
         self.expect("{", "after camera")?;
         let mut c = CameraBuilder::default();
         let mut first = true;
-        // Fisheye, panoramic and the like: their angle may reach 360 degrees.
-        let mut exotic = false;
         // POV-Ray's other projections: their kind, and the second angle of `spherical`.
         let mut kind: Option<Projection> = None;
         let mut v_angle: Option<f64> = None;
@@ -642,6 +649,15 @@ impl Parser {
                 continue;
             }
             match &**k {
+                "perspective" | "orthographic" | "fisheye" | "ultra_wide_angle" | "omnimax"
+                | "panoramic" | "cylinder" | "spherical"
+                    if c.mesh.is_some() =>
+                {
+                    return Err(self.error_at(
+                        t.span,
+                        format!("a mesh_camera takes no other projection, found `{k}`"),
+                    ));
+                }
                 "perspective" => c.projection = Projection::Perspective,
                 "orthographic" => c.projection = Projection::Orthographic,
                 "fisheye" | "ultra_wide_angle" | "omnimax" | "panoramic" | "cylinder"
@@ -739,19 +755,19 @@ impl Parser {
                     c.shutter_samples = n.round() as u32;
                 }
                 "normal" => {
-                    self.skip_braced(k)?;
-                    self.warn_once(
-                        t.span,
-                        "camera normal perturbation is parsed but not rendered yet",
-                    );
+                    c.normal = self.parse_normal_block(t.span)?.map(Arc::new);
                 }
                 "mesh_camera" => {
-                    self.skip_braced(k)?;
-                    exotic = true;
-                    self.warn_once(t.span, "mesh_camera is rendered as a perspective camera");
+                    c.mesh = Some(Arc::new(self.parse_mesh_camera()?));
+                    c.projection = Projection::Mesh;
+                    kind = None;
                 }
                 _ => return Err(self.unknown_in(t.span, k, "camera")),
             }
+        }
+        if c.mesh.is_some() {
+            // POV-Ray's angle sizes only perspective and orthographic cameras.
+            angle = None;
         }
         if let Some(kind) = kind {
             // The angle sets the field of view of these projections (not the
@@ -778,7 +794,6 @@ impl Parser {
             angle = None;
         }
         if let Some((a, sp)) = angle {
-            let a = if exotic { a.min(179.0) } else { a };
             if !(0.0..180.0).contains(&a) || a == 0.0 {
                 return Err(self.error_at(
                     sp,
@@ -823,6 +838,117 @@ impl Parser {
             }
         }
         Ok(c)
+    }
+
+    /// `mesh_camera { RAYS, DISTRIBUTION [, MAX_DISTANCE] MESH... [smooth] }`
+    /// (keyword taken).
+    fn parse_mesh_camera(&mut self) -> PResult<MeshCamera> {
+        self.expect("{", "after mesh_camera")?;
+        let sp = self.peek_token()?.span;
+        let rays = self.parse_float()?;
+        if rays.is_nan() || rays < 1.0 {
+            return Err(self.error_at(
+                sp,
+                format!("mesh_camera: rays per pixel must be at least 1, found {rays}"),
+            ));
+        }
+        // POV-Ray's limit on rays per pixel is the meshes' count (distribution 0) or 1.
+        let rays = rays.min(1e6) as u32;
+        self.eat(",")?;
+        let dsp = self.peek_token()?.span;
+        let d = self.parse_float()?;
+        let distribution = (d >= 0.0)
+            .then(|| FaceDistribution::from_number(d.min(1e9) as u32))
+            .flatten()
+            .ok_or_else(|| {
+                self.error_at(
+                    dsp,
+                    format!("mesh_camera: the distribution type is 0, 1, 2 or 3, found {d}"),
+                )
+            })?;
+        if matches!(
+            distribution,
+            FaceDistribution::SideBySide | FaceDistribution::Uv
+        ) && rays != 1
+        {
+            return Err(self.error_at(
+                sp,
+                "mesh_camera: rays per pixel must be 1 for distribution types 2 and 3",
+            ));
+        }
+        self.eat(",")?;
+        let max_distance = if self.starts_float()? {
+            self.parse_float()?
+        } else {
+            0.0
+        };
+        let mut meshes = Vec::new();
+        let mut smooth = false;
+        loop {
+            let t = self.peek_token()?.clone();
+            match &t.kind {
+                TokenKind::Ident(k) if &**k == "mesh" || &**k == "mesh2" => {
+                    let o = self.parse_object()?;
+                    let luz_scene::Shape::Mesh(data) = &o.object.shape else {
+                        return Err(
+                            self.error_at(t.span, "mesh_camera: this mesh has no triangles")
+                        );
+                    };
+                    meshes.push(CameraMesh::new(data.clone(), o.object.transform));
+                }
+                TokenKind::Ident(k) if &**k == "smooth" => {
+                    self.next()?;
+                    if distribution != FaceDistribution::Uv {
+                        return Err(self.error_at(
+                            t.span,
+                            "mesh_camera: smooth can only be used with distribution type 3",
+                        ));
+                    }
+                    smooth = true;
+                    self.expect("}", "to close mesh_camera")?;
+                    break;
+                }
+                TokenKind::Punct("}") => {
+                    self.next()?;
+                    break;
+                }
+                other => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!(
+                            "expected a mesh, mesh2, smooth or `}}` in mesh_camera, found {}",
+                            describe(other)
+                        ),
+                    ))
+                }
+            }
+        }
+        let end = self.last_span;
+        if meshes.is_empty() {
+            return Err(self.error_at(end, "mesh_camera: expected a mesh or mesh2"));
+        }
+        if distribution == FaceDistribution::PerMesh && rays as usize > meshes.len() {
+            return Err(self.error_at(
+                sp,
+                format!(
+                    "mesh_camera: {rays} rays per pixel with distribution type 0 need as many meshes, found {}",
+                    meshes.len()
+                ),
+            ));
+        }
+        if distribution == FaceDistribution::Uv && meshes.len() > 1 {
+            self.warn_scene(
+                end,
+                "mesh_camera: meshes after the first are ignored for distribution type 3",
+            );
+        }
+        Ok(MeshCamera::new(
+            rays,
+            distribution,
+            max_distance,
+            meshes,
+            smooth,
+        ))
     }
 
     /// Scene items that can be declared, by their keyword (peeked, not taken).

@@ -115,6 +115,11 @@ pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
         return;
     }
     scene.objects.iter_mut().for_each(|o| object(o, generator));
+    if let Some(n) = &mut scene.camera.normal {
+        if n.pattern.noise_generator == 0 {
+            Arc::make_mut(n).pattern.noise_generator = generator;
+        }
+    }
     if let Some(sky) = &mut scene.sky {
         sky.pigments.iter_mut().for_each(|p| pigment(p, generator));
     }
@@ -562,7 +567,7 @@ impl Parser {
 
     /// `normal { PATTERN [amount] modifiers }` (keyword taken). Patterns and
     /// modifiers luz does not render yet leave the normal unperturbed, with a warning.
-    fn parse_normal_block(&mut self, span: Span) -> PResult<Option<Normal>> {
+    pub(crate) fn parse_normal_block(&mut self, span: Span) -> PResult<Option<Normal>> {
         self.expect("{", "after normal")?;
         let t = self.peek_token()?.clone();
         let kind_of = |k: &str| match k {

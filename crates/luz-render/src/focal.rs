@@ -46,6 +46,10 @@ impl Lens {
     /// The lens of a camera with focal blur (`None` without: aperture 0 or no samples).
     pub fn new(camera: &Camera) -> Option<Lens> {
         let fb: &FocalBlur = camera.focal_blur.as_ref()?;
+        if camera.mesh.is_some() {
+            // A mesh camera's rays leave its faces: no lens moves them.
+            return None;
+        }
         let n = fb.max_samples as usize;
         if fb.aperture == 0.0 || n == 0 {
             return None;

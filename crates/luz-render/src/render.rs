@@ -543,7 +543,11 @@ impl Context<'_> {
     }
 
     /// One camera ray at `time`; `k` picks the random stream of its area lights.
+    /// A mesh camera's pixel is the mean of its rays (those it casts; none: black).
     fn ray_sample(&self, fx: f64, fy: f64, time: f64, k: u32, st: &mut RayStats) -> Vec3 {
+        if self.scene.camera.mesh.is_some() {
+            return self.mesh_sample(fx, fy, time, k, st);
+        }
         if !camera_ray_exists(
             self.scene,
             self.settings.width,
@@ -559,6 +563,36 @@ impl Context<'_> {
             ..PathInfo::default()
         };
         finite_or_dropped(Vec3::from(self.tracer.li(&ray, st, &mut info)), st)
+    }
+
+    /// [`Context::ray_sample`] for a mesh camera: the mean of the rays it casts
+    /// from the pixel's faces (POV-Ray's `rays_per_pixel`), black without any.
+    fn mesh_sample(&self, fx: f64, fy: f64, time: f64, k: u32, st: &mut RayStats) -> Vec3 {
+        let rays = self
+            .scene
+            .camera
+            .mesh
+            .as_ref()
+            .map_or(1, |m| m.traced_rays());
+        let (w, h) = (self.settings.width, self.settings.height);
+        let (mut sum, mut n) = (Vec3::ZERO, 0u32);
+        for r in 0..rays {
+            let Some((origin, d)) = camera_ray_number(self.scene, w, h, fx, fy, r) else {
+                continue;
+            };
+            let ray = Ray::at_time(origin, d.normalize(), time);
+            let mut info = PathInfo {
+                rng: SampleRng::for_film(fx, fy, k.wrapping_add(r.wrapping_mul(0x9E37_79B9))),
+                ..PathInfo::default()
+            };
+            sum += finite_or_dropped(Vec3::from(self.tracer.li(&ray, st, &mut info)), st);
+            n += 1;
+        }
+        if n == 0 {
+            Vec3::ZERO
+        } else {
+            sum / f64::from(n)
+        }
     }
 
     /// `spp` camera samples over the filter's support around pixel `(x, y)`, placed
@@ -806,6 +840,93 @@ impl Context<'_> {
 /// film and the ray's origin (the eye, or the film point for an orthographic
 /// camera).
 pub(crate) fn camera_direction(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) -> (Vec3, Vec3) {
+    camera_ray_number(scene, w, h, fx, fy, 0).unwrap_or_else(|| {
+        // A mesh camera's pixel without a face: a ray along the camera (to keep
+        // the callers that want one ray per film point whole; the image is black there).
+        let c = &scene.camera;
+        (c.location, c.direction)
+    })
+}
+
+/// Camera ray `k` (the origin and the unnormalised direction) through film
+/// position `(fx, fy)` of a `w`×`h` film: `None` where the camera casts no such
+/// ray (a mesh camera's pixel past its faces, or its ray past `rays_per_pixel`;
+/// other cameras cast ray 0 only). The camera's `normal { }` perturbs the
+/// direction (by its pattern at POV-Ray's film coordinates).
+pub(crate) fn camera_ray_number(
+    scene: &Scene,
+    w: u32,
+    h: u32,
+    fx: f64,
+    fy: f64,
+    k: u32,
+) -> Option<(Vec3, Vec3)> {
+    let c = &scene.camera;
+    let (origin, d, film) = match (&c.mesh, c.projection) {
+        (Some(m), Projection::Mesh) => {
+            let (o, d) = m.ray((w, h), (fx, fy), k, c.location.z, c.direction.z < -1e-10)?;
+            (o, d, Vec3::ZERO)
+        }
+        _ => {
+            if k > 0 {
+                return None;
+            }
+            let (o, d) = projection_direction(scene, w, h, fx, fy);
+            let film = match &c.normal {
+                Some(_) => film_point(c, fx / w as f64 - 0.5, 0.5 - fy / h as f64),
+                None => Vec3::ZERO,
+            };
+            (o, d, film)
+        }
+    };
+    match &c.normal {
+        Some(n) if d.length_squared() > 0.0 => {
+            let d = crate::texture::perturb_normal(
+                n,
+                film,
+                d.normalize(),
+                &luz_math::Transform::IDENTITY,
+                None,
+            );
+            Some((origin, d))
+        }
+        _ => Some((origin, d)),
+    }
+}
+
+/// The point at which POV-Ray takes a camera `normal`'s pattern: its film
+/// coordinates for the projection (`x0`, `y0` in [-0.5, 0.5], y up) as the
+/// projection last scales them, and z = 0.
+fn film_point(c: &luz_scene::Camera, x0: f64, y0: f64) -> Vec3 {
+    let (lr, lu) = (c.right.length(), c.up.length());
+    let (x, y) = match c.projection {
+        Projection::Perspective | Projection::Orthographic | Projection::Mesh => (x0, y0),
+        Projection::Fisheye(angle) => {
+            let (x, y) = (2.0 * x0 * lr, 2.0 * y0 * lu);
+            let rad = (x * x + y * y).sqrt();
+            (dome_phi(x, y, rad), rad * angle.to_radians() * 0.5)
+        }
+        Projection::Omnimax => {
+            let (x, y) = omnimax_xy(x0, y0, lr / lu);
+            let rad = (x * x + y * y).sqrt();
+            (dome_phi(x, y, rad), omnimax_theta(rad))
+        }
+        Projection::Panoramic => ((1.0 - (x0 + 0.5)) * PI, PI * y0),
+        Projection::UltraWideAngle(angle) => {
+            (x0 * angle.to_radians(), y0 * angle.to_radians() * (lu / lr))
+        }
+        Projection::Cylinder(kind, angle) => match kind {
+            1 | 3 => (x0 * angle.to_radians(), y0 * lu),
+            _ => (x0 * lr, y0 * angle.to_radians()),
+        },
+        Projection::Spherical(h, v) => (x0 * h.to_radians(), y0 * v.to_radians()),
+    };
+    Vec3::new(x, y, 0.0)
+}
+
+/// The ray of `scene`'s projection through film position `(fx, fy)` (not a mesh
+/// camera's, and before a camera `normal`).
+fn projection_direction(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) -> (Vec3, Vec3) {
     let c = &scene.camera;
     let x0 = fx / w as f64 - 0.5;
     let y0 = 0.5 - fy / h as f64;
@@ -829,7 +950,9 @@ pub(crate) fn camera_direction(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64) 
         r * (cp * st) + u * (sp * st) + d * ct
     };
     match c.projection {
-        Projection::Perspective => (c.location, c.direction + c.right * x0 + c.up * y0),
+        Projection::Perspective | Projection::Mesh => {
+            (c.location, c.direction + c.right * x0 + c.up * y0)
+        }
         Projection::Orthographic => (c.location + c.right * x0 + c.up * y0, c.direction),
         Projection::Fisheye(angle) => (
             c.location,
@@ -944,6 +1067,7 @@ pub(crate) fn camera_ray_exists(scene: &Scene, w: u32, h: u32, fx: f64, fy: f64)
             let (phi, theta) = (dome_phi(x, y, rad), omnimax_theta(rad));
             phi.sin() * theta.sin() >= (135f64).to_radians().tan() * theta.cos()
         }
+        Projection::Mesh => camera_ray_number(scene, w, h, fx, fy, 0).is_some(),
         _ => true,
     }
 }
@@ -986,4 +1110,113 @@ fn jitter2(x: f64, y: f64) -> (f64, f64) {
     let a = (h >> 40) as f64 / (1u64 << 24) as f64 - 0.5;
     let b = ((h >> 16) & 0xFF_FFFF) as f64 / (1u64 << 24) as f64 - 0.5;
     (a, b)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use luz_scene::{
+        Blend, Camera, CameraMesh, FaceDistribution, MeshCamera, MeshData, Normal, NormalKind,
+        Pattern, PatternPigment,
+    };
+
+    use super::*;
+
+    fn scene_with(camera: Camera) -> Scene {
+        Scene {
+            camera,
+            ..Scene::default()
+        }
+    }
+
+    fn normal(kind: NormalKind, pattern: Pattern, amount: f64) -> Arc<Normal> {
+        Arc::new(Normal {
+            kind,
+            pattern: PatternPigment::new(pattern, Blend::ColorMap(Vec::new())),
+            amount,
+            accuracy: 0.02,
+        })
+    }
+
+    #[test]
+    fn a_mesh_camera_shoots_from_face_centroids_along_the_normals() {
+        let data = Arc::new(MeshData {
+            vertices: vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(3.0, 0.0, 0.0),
+                Vec3::new(0.0, 3.0, 0.0),
+                Vec3::new(3.0, 3.0, 0.0),
+            ],
+            triangles: vec![[0, 2, 1], [1, 2, 3]],
+            ..MeshData::default()
+        });
+        let mesh = MeshCamera::new(
+            1,
+            FaceDistribution::PerMesh,
+            0.0,
+            vec![CameraMesh::new(data, luz_math::Transform::IDENTITY)],
+            false,
+        );
+        let scene = scene_with(Camera {
+            projection: Projection::Mesh,
+            // The location's z: the origins 0.25 back along the normals.
+            location: Vec3::new(9.0, 9.0, -0.25),
+            mesh: Some(Arc::new(mesh)),
+            ..Camera::default()
+        });
+        // Two pixels, the two faces: (p3 - p1) × (p2 - p1) is +z for both.
+        let (o, d) = camera_ray_number(&scene, 2, 1, 0.5, 0.5, 0).unwrap();
+        assert!((o - Vec3::new(1.0, 1.0, -0.25)).length() < 1e-12, "{o:?}");
+        assert!((d - Vec3::Z).length() < 1e-12, "{d:?}");
+        let (o, d) = camera_ray_number(&scene, 2, 1, 1.5, 0.5, 0).unwrap();
+        assert!((o - Vec3::new(2.0, 2.0, -0.25)).length() < 1e-12, "{o:?}");
+        assert!((d - Vec3::Z).length() < 1e-12, "{d:?}");
+        // A third pixel has no face: no ray, and the image is black there.
+        assert!(camera_ray_number(&scene, 3, 1, 2.5, 0.5, 0).is_none());
+        assert!(!camera_ray_exists(&scene, 3, 1, 2.5, 0.5));
+        assert!(camera_ray_exists(&scene, 3, 1, 1.5, 0.5));
+    }
+
+    #[test]
+    fn a_camera_normal_bends_the_rays_by_its_pattern_at_the_film_point() {
+        let plain = scene_with(Camera::default());
+        let bent = scene_with(Camera {
+            normal: Some(normal(NormalKind::Slope, Pattern::Gradient(Vec3::X), 0.5)),
+            ..Camera::default()
+        });
+        let bumpy = scene_with(Camera {
+            normal: Some(normal(NormalKind::Bumps, Pattern::Bozo, 1.0)),
+            ..Camera::default()
+        });
+        let (w, h) = (40, 30);
+        let mut moved = 0;
+        for (fx, fy) in [(3.5, 4.5), (20.5, 15.5), (31.5, 22.5), (10.5, 27.5)] {
+            let (o0, d0) = camera_ray_number(&plain, w, h, fx, fy, 0).unwrap();
+            let d0 = d0.normalize();
+            // A gradient along x bends every ray towards x: within the plane of
+            // the ray and x.
+            let (o1, d1) = camera_ray_number(&bent, w, h, fx, fy, 0).unwrap();
+            assert_eq!(o0, o1);
+            assert!((d1.length() - 1.0).abs() < 1e-9);
+            let turn = d0.cross(d1);
+            assert!(turn.length() > 1e-3, "{d0:?} {d1:?}");
+            assert!(turn.x.abs() < 1e-9, "{turn:?}");
+            assert!(d1.dot(d0.cross(Vec3::X)).abs() < 1e-9, "{d0:?} {d1:?}");
+            // Bumps: a different bend at each film point.
+            let (_, d2) = camera_ray_number(&bumpy, w, h, fx, fy, 0).unwrap();
+            moved += usize::from((d2 - d0).length() > 1e-4);
+            // The pattern is taken at POV-Ray's film coordinates (x0, y0, 0).
+            let film = Vec3::new(fx / w as f64 - 0.5, 0.5 - fy / h as f64, 0.0);
+            let want = crate::texture::perturb_normal(
+                bumpy.camera.normal.as_ref().unwrap(),
+                film,
+                d0,
+                &luz_math::Transform::IDENTITY,
+                None,
+            );
+            assert!((d2 - want).length() < 1e-12);
+        }
+        assert!(moved >= 3);
+    }
 }

@@ -10,10 +10,12 @@ pub mod budget;
 pub mod func;
 pub mod interrupt;
 pub mod julia;
+pub mod mesh_camera;
 mod texture;
 
 pub use julia::JuliaData;
 pub use luz_math::{Bounds3, Matrix4, Motion, TimedTransform, Transform, Vec3};
+pub use mesh_camera::{CameraMesh, FaceDistribution, MeshCamera};
 pub use texture::*;
 
 use std::sync::Arc;
@@ -369,12 +371,14 @@ pub enum Projection {
     Cylinder(u8, f64),
     /// `spherical`: `angle H, V` degrees of longitude and latitude.
     Spherical(f64, f64),
+    /// `mesh_camera`: rays leave the faces of meshes ([`Camera::mesh`]).
+    Mesh,
 }
 
 /// A camera, already resolved to world-space vectors: the ray through the normalised
 /// film position `(u, v)` (u right, v up, both in [-0.5, 0.5]) is
 /// `location + direction + u * right + v * up` for perspective.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Camera {
     /// Projection type.
     pub projection: Projection,
@@ -394,6 +398,11 @@ pub struct Camera {
     /// `shutter_samples N`: moments each camera sample averages over while the
     /// shutter is open (with `--spp`, each of those samples has a moment of its own).
     pub shutter_samples: u32,
+    /// `mesh_camera { }` (the projection is then [`Projection::Mesh`]).
+    pub mesh: Option<Arc<MeshCamera>>,
+    /// `normal { }`: the pattern that perturbs every camera ray's direction,
+    /// taken at the ray's film position.
+    pub normal: Option<Arc<Normal>>,
 }
 
 /// POV-Ray's focal blur settings.
@@ -425,6 +434,8 @@ impl Default for Camera {
             focal_blur: None,
             shutter: None,
             shutter_samples: 16,
+            mesh: None,
+            normal: None,
         }
     }
 }

@@ -589,7 +589,14 @@ impl<'a> Whitted<'a> {
         } else {
             MIN_DEPTH
         };
-        let Some(hit) = self.world.intersect(ray, t_min, f64::INFINITY, kind) else {
+        // A mesh camera's `max_distance`: its rays see nothing farther.
+        let reach = match &self.scene.camera.mesh {
+            Some(m) if level == 1 && kind == RayKind::Camera && m.max_distance >= 1e-10 => {
+                m.max_distance
+            }
+            _ => f64::INFINITY,
+        };
+        let Some(hit) = self.world.intersect(ray, t_min, reach, kind) else {
             stats.stops[0] += 1;
             let sky = sky_color(self.scene, ray.direction);
             let sky = self.apply_media(sky, ray, f64::INFINITY, interiors, stats, info);

@@ -462,6 +462,29 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         1,
         14,
     ),
+    // scene.rs `parse_mesh_camera`: no mesh, a distribution type out of range, and
+    // `smooth` with a distribution other than 3.
+    (
+        "mesh_camera_without_mesh",
+        "camera {\n  mesh_camera { 1 0 }\n}\nsphere { 0, 1 }\n",
+        "mesh_camera: expected a mesh or mesh2",
+        2,
+        21,
+    ),
+    (
+        "mesh_camera_distribution_out_of_range",
+        "camera { mesh_camera { 1, 7, mesh { triangle { 0, x, y } } } }\nsphere { 0, 1 }\n",
+        "the distribution type is 0, 1, 2 or 3, found 7",
+        1,
+        27,
+    ),
+    (
+        "mesh_camera_smooth_not_uv",
+        "camera { mesh_camera { 1 0\n  mesh { triangle { 0, x, y } } smooth } }\nsphere { 0, 1 }\n",
+        "smooth can only be used with distribution type 3",
+        2,
+        33,
+    ),
     (
         "vaxis_rotate_two_args",
         "#declare V = vaxis_rotate(<1, 0, 0>, <0, 1, 0>);\n",

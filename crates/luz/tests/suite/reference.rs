@@ -1332,3 +1332,125 @@ fn camera_projections_match_povray() {
     }
     assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
 }
+
+/// POV-Ray 3.7's mesh camera and camera `normal`, against POV-Ray in the same
+/// run: distribution 0 (one face per pixel, and four meshes averaged), 1 (two
+/// meshes' faces in one list), 2 (two meshes side by side), 3 (by uv, flat and
+/// `smooth`), `max_distance`, and the camera normal on perspective,
+/// orthographic and mesh cameras. Before, the mesh cameras were perspective
+/// ones and the camera normal was dropped.
+#[test]
+fn mesh_cameras_and_camera_normals_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-mesh-cameras");
+    let world = "light_source { <-5, 8, -6> rgb 1 }\n\
+                 plane { y, -1 pigment { checker rgb 0.9 rgb 0.3 } }\n\
+                 sphere { <0, 0, 3>, 1 pigment { rgb <1, 0.4, 0.2> } }\n\
+                 box { <-4, -1, -1>, <-2, 1, 1> pigment { rgb <0.2, 0.5, 1> } }\n\
+                 cylinder { <3, -1, 0>, <3, 2, 0>, 0.5 pigment { rgb <0.3, 1, 0.3> } }\n\
+                 sky_sphere { pigment { gradient y color_map { [0 rgb 1] [1 rgb <0.3, 0.5, 1>] } } }\n";
+    // One small triangle per pixel, row by row, facing +z (POV-Ray's winding).
+    let grid = "#macro Grid(X0, Y0, NX, NY, P)\n\
+                mesh {\n\
+                  #local j = 0;\n\
+                  #while (j < NY)\n\
+                    #local i = 0;\n\
+                    #while (i < NX)\n\
+                      #local c = <X0 + (i + 0.5) * P, Y0 - (j + 0.5) * P, 0>;\n\
+                      triangle { c + <0, P/3, 0>, c + <P/3, -P/4, 0>, c + <-P/3, -P/4, 0> }\n\
+                      #local i = i + 1;\n\
+                    #end\n\
+                    #local j = j + 1;\n\
+                  #end\n\
+                }\n\
+                #end\n\
+                #declare W = image_width;\n\
+                #declare H = image_height;\n\
+                #declare P = 4 / W;\n\
+                #declare G = Grid(-2, 1.5, W, H, P)\n";
+    // A uv grid whose vertex normals fan out as a pinhole camera's rays.
+    let fan = "#declare U = mesh {\n\
+                 #local NX = 12; #local NY = 9;\n\
+                 #local j = 0;\n\
+                 #while (j < NY)\n\
+                   #local i = 0;\n\
+                   #while (i < NX)\n\
+                     #local u0 = i / NX; #local u1 = (i + 1) / NX;\n\
+                     #local v0 = j / NY; #local v1 = (j + 1) / NY;\n\
+                     #local A = <u0 - 0.5, (v0 - 0.5) * 0.75, 0>;\n\
+                     #local B = <u1 - 0.5, (v0 - 0.5) * 0.75, 0>;\n\
+                     #local C = <u1 - 0.5, (v1 - 0.5) * 0.75, 0>;\n\
+                     #local D = <u0 - 0.5, (v1 - 0.5) * 0.75, 0>;\n\
+                     smooth_triangle { A, A + 1.1*z, B, B + 1.1*z, C, C + 1.1*z uv_vectors <u0, v0>, <u1, v0>, <u1, v1> }\n\
+                     smooth_triangle { A, A + 1.1*z, C, C + 1.1*z, D, D + 1.1*z uv_vectors <u0, v0>, <u1, v1>, <u0, v1> }\n\
+                     #local i = i + 1;\n\
+                   #end\n\
+                   #local j = j + 1;\n\
+                 #end\n\
+               }\n";
+    let place = "rotate 12*x translate <0.13, 1.2, -4.7>";
+    let cases = [
+        (
+            "mesh0",
+            format!("{grid}camera {{ mesh_camera {{ 1 0 mesh {{ G {place} }} }} location <0, 0, -0.01> }}\n"),
+        ),
+        (
+            "mesh0_four_rays",
+            format!(
+                "{grid}camera {{ mesh_camera {{ 4 0\n\
+                   mesh {{ G translate <-P/4, -P/4, 0> {place} }} mesh {{ G translate <P/4, -P/4, 0> {place} }}\n\
+                   mesh {{ G translate <-P/4, P/4, 0> {place} }} mesh {{ G translate <P/4, P/4, 0> {place} }} }} }}\n"
+            ),
+        ),
+        (
+            "mesh0_max_distance",
+            format!("{grid}camera {{ mesh_camera {{ 1 0 7.2 mesh {{ G {place} }} }} }}\n"),
+        ),
+        (
+            "mesh1_two_meshes",
+            format!(
+                "{grid}#declare T = Grid(-2, 1.5, W, H/2, P)\n\
+                 #declare B = Grid(-2, 1.5 - H/2*P, W, H/2, P)\n\
+                 camera {{ mesh_camera {{ 1 1 mesh {{ T {place} }} mesh {{ B rotate 10*y {place} }} }} }}\n"
+            ),
+        ),
+        (
+            "mesh2_side_by_side",
+            format!(
+                "{grid}#declare S = Grid(-1, 1.5, W/2, H, P)\n\
+                 camera {{ mesh_camera {{ 2 2 mesh {{ S translate -0.4*x {place} }} mesh {{ S translate 0.4*x {place} }} }} }}\n"
+            )
+            .replace("{ 2 2", "{ 1 2"),
+        ),
+        (
+            "mesh3_flat",
+            format!("{fan}camera {{ mesh_camera {{ 1 3 mesh {{ U scale 4 {place} }} }} location <0, 0, 0.01> direction -z }}\n"),
+        ),
+        (
+            "mesh3_smooth",
+            format!("{fan}camera {{ mesh_camera {{ 1 3 mesh {{ U {place} }} smooth }} }}\n"),
+        ),
+        (
+            "normal_perspective",
+            "camera { location <0, 1, -4> look_at <0, 0, 1> normal { bumps 0.3 scale 0.05 } }\n".to_string(),
+        ),
+        (
+            "normal_orthographic",
+            "camera { orthographic location <0, 1, -4> look_at <0, 0, 1> normal { waves 0.4 frequency 3 } }\n".to_string(),
+        ),
+        (
+            "normal_mesh",
+            format!("{grid}camera {{ mesh_camera {{ 1 0 mesh {{ G {place} }} }} normal {{ bumps 0.4 scale 3 }} }}\n"),
+        ),
+    ];
+    let mut worst = Vec::new();
+    for (name, cam) in cases {
+        let f = flip_against_povray(&povray, &dir, name, &format!("{cam}{world}"));
+        if f > 0.01 {
+            worst.push(format!("{name}: {f:.4}"));
+        }
+    }
+    assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
+}
