@@ -28,6 +28,25 @@ pub fn alpha_image(world: &World, scene: &Scene, width: u32, height: u32) -> Vec
         .into_par_iter()
         .flat_map_iter(|y| {
             (0..width).map(move |x| {
+                let (fx, fy) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+                if let Some(m) = &scene.camera.mesh {
+                    // A mesh camera: the mean over the rays it casts; a pixel it
+                    // casts none through is transparent (POV-Ray's transmit 1).
+                    let (mut sum, mut n) = (0.0, 0u32);
+                    for k in 0..m.traced_rays() {
+                        if let Some((o, d)) =
+                            crate::render::camera_ray_number(scene, width, height, fx, fy, k)
+                        {
+                            sum += coverage(world, Ray::at_time(o, d.normalize(), time), behind);
+                            n += 1;
+                        }
+                    }
+                    return if n == 0 {
+                        0.0
+                    } else {
+                        (sum / f64::from(n)) as f32
+                    };
+                }
                 let (origin, d) = crate::render::camera_direction(
                     scene,
                     width,
