@@ -392,7 +392,21 @@ pub fn render_progressive(
                                     }
                                     None => still,
                                 };
-                                let (origin, d) = camera_direction(scene, w, h, fx, fy);
+                                // A mesh camera: sample k takes the pixel's ray k (of
+                                // those it casts, in turn); none, and the sample is black.
+                                let cast = match &scene.camera.mesh {
+                                    Some(m) => crate::render::camera_ray_number(
+                                        scene,
+                                        w,
+                                        h,
+                                        fx,
+                                        fy,
+                                        k % m.traced_rays().max(1),
+                                    ),
+                                    None => Some(camera_direction(scene, w, h, fx, fy)),
+                                };
+                                let (origin, d) =
+                                    cast.unwrap_or((luz_math::Vec3::ZERO, luz_math::Vec3::Z));
                                 let ray = match &lens {
                                     None => Ray::at_time(origin, d.normalize(), time),
                                     Some(lens) => {
@@ -409,7 +423,11 @@ pub fn render_progressive(
                                     )),
                                     ..PathInfo::default()
                                 };
-                                let mut l = integrator.li(&ray, &mut r.stats, &mut info);
+                                let mut l = if cast.is_some() {
+                                    integrator.li(&ray, &mut r.stats, &mut info)
+                                } else {
+                                    Rgb::BLACK
+                                };
                                 if !l.is_finite() {
                                     r.stats.dropped += 1;
                                     l = Rgb::BLACK;
@@ -418,7 +436,7 @@ pub fn render_progressive(
                                 own.0[0] += 1.0;
                                 own.0[1] += yl;
                                 own.0[2] += yl * yl;
-                                if s.aux {
+                                if s.aux && cast.is_some() {
                                     let mut aux_stats = RayStats::default();
                                     if let Some(a) = integrator.first_surface(&ray, &mut aux_stats)
                                     {
