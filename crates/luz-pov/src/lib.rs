@@ -306,7 +306,111 @@ mod tests {
         let c = normal(2).unwrap();
         assert_eq!((c.amount, c.accuracy), (0.5, 0.02));
         // Not rendered yet: no perturbation rather than a wrong one.
-        assert!(normal(3).is_none() && normal(4).is_none());
+        assert_eq!(normal(3).unwrap().kind, luz_scene::NormalKind::None);
+        // POV-Ray keeps a slope_map of a normal-only pattern and ignores it.
+        let e = normal(4).unwrap();
+        assert_eq!((e.kind, e.amount), (luz_scene::NormalKind::Bumps, 0.3));
+        assert!(matches!(&e.map, luz_scene::NormalMap::Slope(m) if m.len() == 2));
+    }
+
+    #[test]
+    fn normal_maps_slope_maps_average_and_declared_normals() {
+        use luz_scene::{NormalKind as K, NormalMap as M};
+        let s = scene_of(
+            "#default { normal { bump_size 1.5 } }\n\
+             #declare N = normal { bozo normal_map { [0.3 waves] [0.7 bumps 0.2 scale 2] } }\n\
+             sphere { 0, 1 normal { gradient x normal_map { [0.3 marble turbulence 0.5] [0.7 N] } } }\n\
+             sphere { 0, 1 normal { N scale 2 bump_size 3 } }\n\
+             sphere { 0, 1 normal { average normal_map { [gradient x, 2] [3 gradient y] } } }\n\
+             sphere { 0, 1 normal { onion slope_map { [0 <0, 1>] [0.5 <1, 0>] } } }\n\
+             sphere { 0, 1 normal { checker normal { bumps } normal { granite 0.4 } } }\n\
+             sphere { 0, 1 normal { } }\n",
+        );
+        let normal = |i: usize| {
+            s.objects[i]
+                .texture
+                .as_ref()
+                .and_then(|t| t.normal.clone())
+                .unwrap()
+        };
+        let a = normal(0);
+        let M::Normals(m) = &a.map else {
+            panic!("no normal_map: {:?}", a.map)
+        };
+        // Entries start from the #default normal: its bump_size.
+        assert_eq!(
+            (m[0].0, m[0].1.kind, m[0].1.amount),
+            (0.3f32 as f64, K::Slope, 1.5)
+        );
+        assert_eq!(m[0].1.pattern.turbulence, luz_math::Vec3::splat(0.5));
+        // A declared normal as an entry, its own map inside.
+        assert!(matches!(&m[1].1.map, M::Normals(n) if n.len() == 2 && n[1].1.amount == 0.2));
+        // A declared normal with modifiers: a copy, changed.
+        let b = normal(1);
+        assert_eq!(b.amount, 3.0);
+        assert!(!b.pattern.transform.is_identity());
+        assert!(matches!(&b.map, M::Normals(n) if n[0].1.kind == K::Waves));
+        // average: a weight left out is 1.
+        let c = normal(2);
+        assert_eq!(c.kind, K::Average);
+        assert!(
+            matches!(&c.map, M::Normals(n) if n[0].0 == 1.0 && n[1].0 == 3.0 && n[0].1.amount == 2.0)
+        );
+        let d = normal(3);
+        assert!(matches!(&d.map, M::Slope(m) if m[1] == (0.5, [1.0, 0.0])));
+        let e = normal(4);
+        assert!(matches!(&e.map, M::Normals(n) if n.len() == 2 && n[1].1.amount == 0.4));
+        // `normal { }` keeps the default normal (here without a pattern).
+        assert_eq!((normal(5).kind, normal(5).amount), (K::None, 1.5));
+    }
+
+    #[test]
+    fn bad_normal_maps_are_errors_with_their_place() {
+        for (src, what) in [
+            (
+                "sphere { 0, 1 normal { bozo normal_map { } } }",
+                "at least one entry",
+            ),
+            (
+                "sphere { 0, 1 normal { bozo normal_map { [0.5 bumps } } }",
+                "normal",
+            ),
+            (
+                "sphere { 0, 1 normal { bozo slope_map { [0.5 <1>] } } }",
+                "",
+            ),
+            (
+                "sphere { 0, 1 normal { bozo slope_map { [0.5 <1, 2> } } }",
+                "slope_map",
+            ),
+            (
+                "sphere { 0, 1 normal { checker normal_map { [0 bumps] } } }",
+                "normal_map",
+            ),
+            (
+                "sphere { 0, 1 normal { average slope_map { [0 <0, 1>] } } }",
+                "slope_map",
+            ),
+            (
+                "#declare M = 3; sphere { 0, 1 normal { bozo normal_map { M } } }",
+                "normal_map",
+            ),
+            (
+                "sphere { 0, 1 normal { bozo normal_map { [0.5 bumps 1 ",
+                "end of file",
+            ),
+        ] {
+            let p = parse_str(
+                Path::new("t.pov"),
+                src.to_string(),
+                &ParseOptions::default(),
+            );
+            assert!(p.has_error(), "{src}: no error");
+            let e = p.diagnostics.iter().find(|d| d.severity == Severity::Error);
+            let msg = e.unwrap().render(&p.sources);
+            assert!(msg.contains(what), "{src}: {msg}");
+            assert!(msg.contains("t.pov:1:"), "{src}: no place in {msg}");
+        }
     }
 
     #[test]

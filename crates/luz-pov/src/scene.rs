@@ -903,9 +903,21 @@ impl Parser {
                 self.next()?;
                 Value::Pigment(Rc::new(self.parse_pigment_block(span)?))
             }
-            "normal" | "fog" | "rainbow" | "normal_map" | "slope_map" | "density_map"
-            | "texture_map" | "material_map" | "photons" | "radiosity" | "interior_texture"
-            | "atmosphere" => {
+            "normal" => {
+                self.next()?;
+                let base = self.default_normal();
+                Value::Normal(Rc::new(self.parse_normal_block(span, Some(base))?))
+            }
+            "normal_map" => {
+                self.next()?;
+                Value::NormalMap(Rc::new(self.parse_normal_map(span, false)?))
+            }
+            "slope_map" => {
+                self.next()?;
+                Value::SlopeMap(Rc::new(self.parse_slope_map(span)?))
+            }
+            "fog" | "rainbow" | "density_map" | "texture_map" | "material_map" | "photons"
+            | "radiosity" | "interior_texture" | "atmosphere" => {
                 self.next()?;
                 self.skip_braced(k)?;
                 Value::Opaque(k.into())

@@ -8,8 +8,8 @@ use std::sync::Arc;
 
 use luz_math::{Transform, Vec3};
 use luz_scene::{
-    Blend, Color, Finish, Interior, Normal, NormalKind, Pattern, PatternPigment, Pigment,
-    Reflection, Texture, Warp, WaveForm,
+    Blend, Color, Finish, Interior, Normal, NormalKind, NormalMap, Pattern, PatternPigment,
+    Pigment, Reflection, Texture, Warp, WaveForm,
 };
 
 use crate::lexer::TokenKind;
@@ -166,6 +166,25 @@ fn pattern_args(k: &str) -> Option<usize> {
         "gradient" => 1,
         "mandel" | "julia" | "magnet" => 1,
         "slope" => 1,
+        _ => return None,
+    })
+}
+
+/// How a normal of pattern `k` perturbs (none: not a normal pattern luz renders).
+fn normal_kind(k: &str) -> Option<NormalKind> {
+    Some(match k {
+        "bumps" => NormalKind::Bumps,
+        "ripples" => NormalKind::Ripples,
+        "waves" => NormalKind::Waves,
+        "dents" => NormalKind::Dents,
+        "wrinkles" => NormalKind::Wrinkles,
+        "quilted" => NormalKind::Quilted,
+        "average" => NormalKind::Average,
+        "bozo" | "spotted" | "granite" | "marble" | "wood" | "agate" | "leopard" | "onion"
+        | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient" | "spiral1"
+        | "spiral2" | "crackle" | "cells" | "function" | "pigment_pattern" | "mandel" | "julia"
+        | "magnet" | "tiling" | "pavement" | "slope" | "aoi" | "object" | "checker" | "hexagon"
+        | "brick" => NormalKind::Slope,
         _ => return None,
     })
 }
@@ -553,85 +572,183 @@ impl Parser {
             }
             "finish" => tex.finish = self.parse_finish_block(tex.finish, span)?,
             _ => {
-                // A normal replaces the one before (one luz cannot render leaves none).
-                tex.normal = self.parse_normal_block(span)?.map(Arc::new);
+                // Read into the normal the texture has, as POV-Ray does.
+                let base = tex.normal.as_deref().cloned();
+                tex.normal = Some(Arc::new(self.parse_normal_block(span, base)?));
             }
         }
         Ok(())
     }
 
-    /// `normal { PATTERN [amount] modifiers }` (keyword taken). Patterns and
-    /// modifiers luz does not render yet leave the normal unperturbed, with a warning.
-    fn parse_normal_block(&mut self, span: Span) -> PResult<Option<Normal>> {
+    /// `normal { [NORMAL_IDENTIFIER] [PATTERN [amount]] modifiers }` (keyword
+    /// taken), read as POV-Ray reads it into the normal the texture has
+    /// (`base`; none: the `#default` one, or POV-Ray's own): an identifier
+    /// replaces it, a pattern changes its pattern and keeps its transforms,
+    /// turbulence, amount and map, modifiers change it. Patterns luz does not
+    /// render yet leave the normal unperturbed, with a warning.
+    pub(crate) fn parse_normal_block(
+        &mut self,
+        span: Span,
+        base: Option<Normal>,
+    ) -> PResult<Normal> {
         self.expect("{", "after normal")?;
+        self.nested(|p| p.parse_normal_body(span, base, "}"))
+    }
+
+    /// The normal new normals start from: the `#default` one, or POV-Ray's own
+    /// (no pattern, amount 0.5, accuracy 0.02).
+    pub(crate) fn default_normal(&self) -> Normal {
+        match self.default_texture().normal {
+            Some(n) => (*n).clone(),
+            None => Normal {
+                kind: NormalKind::None,
+                pattern: PatternPigment {
+                    noise_generator: 0,
+                    ..PatternPigment::new(
+                        Pattern::Unsupported("no pattern".into()),
+                        Blend::ColorMap(Vec::new()),
+                    )
+                },
+                amount: 0.5,
+                accuracy: 0.02,
+                map: NormalMap::None,
+            },
+        }
+    }
+
+    /// A normal's items up to and including `close` (`}` of a block, `]` of a
+    /// `normal_map` entry), into `base` (none: [`Parser::default_normal`]).
+    fn parse_normal_body(
+        &mut self,
+        span: Span,
+        base: Option<Normal>,
+        close: &str,
+    ) -> PResult<Normal> {
         let t = self.peek_token()?.clone();
-        let kind_of = |k: &str| match k {
-            "bumps" => Some(NormalKind::Bumps),
-            "ripples" => Some(NormalKind::Ripples),
-            "waves" => Some(NormalKind::Waves),
-            "dents" => Some(NormalKind::Dents),
-            "wrinkles" => Some(NormalKind::Wrinkles),
-            "bozo" | "spotted" | "granite" | "marble" | "wood" | "agate" | "leopard" | "onion"
-            | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient"
-            | "spiral1" | "spiral2" | "crackle" | "cells" | "function" | "pigment_pattern"
-            | "mandel" | "julia" | "magnet" | "tiling" | "pavement" => Some(NormalKind::Slope),
-            "slope" | "aoi" | "object" => Some(NormalKind::Slope),
-            "quilted" => Some(NormalKind::Quilted),
-            _ => None,
-        };
-        let (k, kind) = match &t.kind {
-            TokenKind::Ident(k) if kind_of(k).is_some() => {
-                (k.clone(), kind_of(k).unwrap_or(NormalKind::Slope))
-            }
-            TokenKind::Punct("}") => {
+        let mut normal = match &t.kind {
+            TokenKind::Ident(k) if matches!(self.lookup_through(k), Some(Value::Normal(_))) => {
                 self.next()?;
-                return Ok(None);
+                match self.lookup_at(k)? {
+                    Some(Value::Normal(n)) => (*n).clone(),
+                    Some(v) => {
+                        return Err(
+                            self.error_at(t.span, format!("`{k}` is a {}, not a normal", v.kind()))
+                        )
+                    }
+                    None => unreachable!("looked up above"),
+                }
             }
-            _ => {
-                let what = match &t.kind {
-                    TokenKind::Ident(k) => format!("`{k}`"),
-                    other => describe(other),
+            _ => base.unwrap_or_else(|| self.default_normal()),
+        };
+        let t = self.peek_token()?.clone();
+        if let TokenKind::Ident(k) = &t.kind {
+            if let Some(kind) = normal_kind(k) {
+                let k = k.clone();
+                self.next()?;
+                let list = match &*k {
+                    "checker" => Some(Pattern::Checker),
+                    "hexagon" => Some(Pattern::Hexagon),
+                    "brick" => Some(Pattern::Brick {
+                        size: Vec3::new(8.0, 3.0, 4.5),
+                        mortar: 0.5,
+                    }),
+                    _ => None,
                 };
+                let mut pp = match list {
+                    // Their entries are normals, read below (and their
+                    // value is the entry's index: no frequency).
+                    Some(pattern) => {
+                        normal.accuracy = 0.02;
+                        PatternPigment {
+                            noise_generator: 0,
+                            frequency: 0.0,
+                            ..PatternPigment::new(pattern, Blend::List(Vec::new()))
+                        }
+                    }
+                    None => {
+                        let Pigment::Pattern(pp) = self.parse_pattern_pigment(&k, t.span)? else {
+                            unreachable!("a pattern keyword gives a pattern")
+                        };
+                        (*pp).clone()
+                    }
+                };
+                // POV-Ray changes the pattern of the normal it has: its
+                // transforms and turbulence stay.
+                let old = &normal.pattern;
+                pp.transform = old.transform;
+                pp.warps = old.warps.clone();
+                if old.turbulence != Vec3::ZERO {
+                    pp.turbulence = old.turbulence;
+                    pp.octaves = old.octaves;
+                    pp.omega = old.omega;
+                    pp.lambda = old.lambda;
+                }
+                if old.noise_generator != 0 {
+                    pp.noise_generator = old.noise_generator;
+                }
+                normal.kind = kind;
+                normal.pattern = pp;
+                if normal.pattern.pattern.is_list() {
+                    // A list pattern's normals (`checker normal { } normal { }`).
+                    normal.map = NormalMap::None;
+                    let count = match &normal.pattern.pattern {
+                        Pattern::Hexagon => 3,
+                        _ => 2,
+                    };
+                    let mut list = Vec::new();
+                    while list.len() < count && self.eat_keyword("normal")? {
+                        let sp = self.last_span;
+                        let base = self.default_normal();
+                        let n = self.parse_normal_block(sp, Some(base))?;
+                        list.push((list.len() as f64, n));
+                        self.eat(",")?;
+                    }
+                    if !list.is_empty() {
+                        normal.map = NormalMap::Normals(list);
+                    }
+                }
+            } else if matches!(&**k, "facets" | "bump_map" | "image_pattern") {
                 self.warn_once(
                     t.span,
-                    format!("normal {{ {what} ... }} is not rendered yet: the normal is left unperturbed"),
+                    format!("normal {{ `{k}` ... }} is not rendered yet: the normal is left unperturbed"),
                 );
-                self.skip_rest_of_block("normal")?;
-                return Ok(None);
+                self.skip_normal_rest(close)?;
+                normal.kind = NormalKind::None;
+                normal.map = NormalMap::None;
+                return Ok(normal);
             }
-        };
-        self.next()?;
-        let mut pig = self.parse_pattern_pigment(&k, t.span)?;
-        let mut amount = 0.5;
+        }
         // `bumps 0.5`, `gradient x, 0.5`.
         let comma = self.eat(",")?;
         if comma || self.starts_float()? {
-            amount = self.parse_float()?;
+            normal.amount = self.parse_float()?;
         }
-        let mut accuracy = 0.02;
+        let mut pig = Pigment::Pattern(Arc::new(std::mem::replace(
+            &mut normal.pattern,
+            PatternPigment::new(Pattern::Average, Blend::ColorMap(Vec::new())),
+        )));
         loop {
             let t = self.next()?;
             let k = match &t.kind {
-                TokenKind::Punct("}") => {
+                TokenKind::Punct(p) if *p == close => {
                     self.check_pavement(&mut pig, t.span)?;
                     break;
                 }
                 TokenKind::Ident(k) => k.clone(),
                 TokenKind::Eof => {
-                    return Err(
-                        self.error_at(t.span, "end of file inside normal { }: a `}` is missing")
-                    )
+                    return Err(self.error_at(
+                        t.span,
+                        format!("end of file inside a normal: a `{close}` is missing"),
+                    ))
                 }
                 other => {
-                    self.warn_once(
+                    return Err(self.error_at(
                         t.span,
                         format!(
-                            "{} in a normal is not understood yet: the normal is left unperturbed",
+                            "expected a normal modifier or `{close}` in a normal, found {}",
                             describe(other)
                         ),
-                    );
-                    self.skip_rest_of_block("normal")?;
-                    return Ok(None);
+                    ))
                 }
             };
             if let Some(tr) = self.try_parse_transform(&k, t.span)? {
@@ -639,19 +756,35 @@ impl Parser {
                 continue;
             }
             match &*k {
-                "warp" => {
-                    let w = self.parse_warp()?;
-                    if let Pigment::Pattern(pp) = &mut pig {
-                        add_warp(Arc::make_mut(pp), w);
+                "bump_size" => normal.amount = self.parse_float()?,
+                "accuracy" => normal.accuracy = self.parse_float()?,
+                "no_bump_scale" | "uv_mapping" => {}
+                "normal_map" => {
+                    if matches!(&pig, Pigment::Pattern(pp) if pp.pattern.is_list()) {
+                        return Err(self.error_at(
+                            t.span,
+                            "a normal_map cannot go with a checker, hexagon, brick or object normal (they take `normal { }` entries)",
+                        ));
                     }
+                    let average = normal.kind == NormalKind::Average;
+                    normal.map = NormalMap::Normals(self.parse_normal_map(t.span, average)?);
                 }
-                "bump_size" => amount = self.parse_float()?,
-                "accuracy" => accuracy = self.parse_float()?,
+                "slope_map" => {
+                    if matches!(normal.kind, NormalKind::Average)
+                        || matches!(&pig, Pigment::Pattern(pp) if pp.pattern.is_list())
+                    {
+                        return Err(
+                            self.error_at(t.span, "a slope_map cannot go with this normal pattern")
+                        );
+                    }
+                    normal.map = NormalMap::Slope(self.parse_slope_map(t.span)?);
+                }
                 "turbulence" | "octaves" | "omega" | "lambda" | "noise_generator" | "frequency"
                 | "phase" | "ramp_wave" | "triangle_wave" | "sine_wave" | "scallop_wave"
                 | "cubic_wave" | "poly_wave" | "agate_turb" | "metric" | "offset" | "form"
                 | "solid" | "control0" | "control1" | "exponent" | "interior" | "exterior"
-                | "number_of_sides" | "number_of_tiles" | "pattern" => {
+                | "number_of_sides" | "number_of_tiles" | "pattern" | "warp" | "brick_size"
+                | "mortar" => {
                     self.pattern_modifier(&mut pig, &k, t.span)?;
                 }
                 _ => {
@@ -661,21 +794,115 @@ impl Parser {
                             "`{k}` in a normal is not rendered yet: the normal is left unperturbed"
                         ),
                     );
-                    self.skip_rest_of_block("normal")?;
-                    return Ok(None);
+                    self.skip_normal_rest(close)?;
+                    normal.kind = NormalKind::None;
+                    normal.map = NormalMap::None;
+                    break;
                 }
             }
         }
         let _ = span;
-        let Pigment::Pattern(pp) = pig else {
-            return Ok(None);
-        };
-        Ok(Some(Normal {
-            kind,
-            pattern: (*pp).clone(),
-            amount,
-            accuracy,
-        }))
+        if let Pigment::Pattern(pp) = pig {
+            normal.pattern = (*pp).clone();
+        }
+        Ok(normal)
+    }
+
+    /// Skip a normal's items up to and including `close`, at this depth.
+    fn skip_normal_rest(&mut self, close: &str) -> PResult<()> {
+        let mut depth = 0usize;
+        loop {
+            let t = self.next()?;
+            match &t.kind {
+                TokenKind::Punct(p) if *p == close && depth == 0 => return Ok(()),
+                TokenKind::Punct("{") | TokenKind::Punct("[") => depth += 1,
+                TokenKind::Punct("}") | TokenKind::Punct("]") => {
+                    if depth == 0 {
+                        return Err(
+                            self.error_at(t.span, format!("expected `{close}` to close a normal"))
+                        );
+                    }
+                    depth -= 1;
+                }
+                TokenKind::Eof => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!("end of file inside a normal: a `{close}` is missing"),
+                    ))
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// `normal_map { [v NORMAL] ... }` or `normal_map { IDENTIFIER }` (keyword
+    /// taken): each entry a normal's body (or `normal { }`) read from the
+    /// `#default` normal; an `average`'s weights may be left out (1). Values
+    /// in single precision, as POV-Ray keeps them.
+    pub(crate) fn parse_normal_map(
+        &mut self,
+        _span: Span,
+        average: bool,
+    ) -> PResult<Vec<(f64, Normal)>> {
+        self.expect("{", "after normal_map")?;
+        let mut out = Vec::new();
+        loop {
+            let t = self.next()?;
+            match &t.kind {
+                TokenKind::Punct("}") => break,
+                TokenKind::Punct("[") => {
+                    let v = f64::from(self.map_entry_value(average)? as f32);
+                    let base = self.default_normal();
+                    let n = if self.eat_keyword("normal")? {
+                        let sp = self.last_span;
+                        let n = self.parse_normal_block(sp, Some(base))?;
+                        self.expect("]", "to close a normal_map entry")?;
+                        n
+                    } else {
+                        self.nested(|p| p.parse_normal_body(t.span, Some(base), "]"))?
+                    };
+                    out.push((v, n));
+                }
+                TokenKind::Ident(k) => match self.lookup(k) {
+                    Some(Value::NormalMap(m)) => out = (*m).clone(),
+                    _ => return Err(self.unknown_in(t.span, k, "normal_map")),
+                },
+                _ => return Err(self.error_at(t.span, "expected `[` or `}` in a normal_map")),
+            }
+        }
+        if out.is_empty() {
+            return Err(self.error_at(self.last_span, "a normal_map needs at least one entry"));
+        }
+        Ok(out)
+    }
+
+    /// `slope_map { [v <height, slope>] ... }` or `slope_map { IDENTIFIER }`
+    /// (keyword taken). Values in single precision, as POV-Ray keeps them.
+    pub(crate) fn parse_slope_map(&mut self, _span: Span) -> PResult<Vec<(f64, [f64; 2])>> {
+        self.expect("{", "after slope_map")?;
+        let mut out = Vec::new();
+        loop {
+            let t = self.next()?;
+            match &t.kind {
+                TokenKind::Punct("}") => break,
+                TokenKind::Punct("[") => {
+                    let v = f64::from(self.parse_float()? as f32);
+                    self.eat(",")?;
+                    let (h, sl) = self.parse_uv()?;
+                    self.expect("]", "to close a slope_map entry")?;
+                    out.push((v, [h, sl]));
+                }
+                TokenKind::Ident(k) => match self.lookup(k) {
+                    Some(Value::SlopeMap(m)) => out = (*m).clone(),
+                    _ => return Err(self.unknown_in(t.span, k, "slope_map")),
+                },
+                _ => return Err(self.error_at(t.span, "expected `[` or `}` in a slope_map")),
+            }
+        }
+        if out.is_empty() {
+            return Err(self.error_at(self.last_span, "a slope_map needs at least one entry"));
+        }
+        Ok(out)
     }
 
     /// `pattern { ... }` of a pattern function, after its `{`: a pigment's
@@ -1352,7 +1579,8 @@ impl Parser {
                 }
                 TokenKind::Ident(n) if &**n == "normal" => {
                     self.next()?;
-                    self.parse_normal_block(t.span)?;
+                    let base = self.default_normal();
+                    self.parse_normal_block(t.span, Some(base))?;
                     self.warn_once(
                         t.span,
                         "normal entries of an object pattern are not rendered yet: the object's edge perturbs the normal instead",

@@ -130,6 +130,12 @@ pub enum Value {
     ColorMap(Rc<Vec<(f64, Color)>>),
     /// A pigment map.
     PigmentMap(Rc<Vec<(f64, Pigment)>>),
+    /// A normal.
+    Normal(Rc<luz_scene::Normal>),
+    /// A normal map.
+    NormalMap(Rc<Vec<(f64, luz_scene::Normal)>>),
+    /// A slope map: `(value, [height, slope])`.
+    SlopeMap(Rc<Vec<(f64, [f64; 2])>>),
     /// A camera.
     Camera(Rc<crate::scene::CameraBuilder>),
     /// A transform.
@@ -164,6 +170,9 @@ impl Value {
             Value::Material(_) => "material",
             Value::ColorMap(_) => "colour map",
             Value::PigmentMap(_) => "pigment map",
+            Value::Normal(_) => "normal",
+            Value::NormalMap(_) => "normal map",
+            Value::SlopeMap(_) => "slope map",
             Value::Camera(_) => "camera",
             Value::Transform(_) => "transform",
             Value::Function(_) => "function",

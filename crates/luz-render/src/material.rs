@@ -233,7 +233,9 @@ pub fn constant_closures(world: &World) -> Vec<Option<[Closure; 2]>> {
             let constant = leaf.triangle_materials.is_empty()
                 && m.interior_texture.is_none()
                 && t.layers.is_empty()
-                && t.normal.is_none()
+                && t.normal
+                    .as_deref()
+                    .is_none_or(|n| n.kind == luz_scene::NormalKind::None)
                 && t.pattern.is_none()
                 && matches!(t.pigment, Pigment::Solid(_));
             constant.then(|| {

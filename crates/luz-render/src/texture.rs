@@ -12,7 +12,7 @@ use luz_math::{Transform, Vec3};
 
 use crate::noise::{cycloidal, dnoise, dturbulence, noise, turbulence, wave_sources, Turb};
 use luz_scene::{
-    Blend, Color, Normal, NormalKind, Pattern, PatternPigment, Pigment, Warp, WaveForm,
+    Blend, Color, Normal, NormalKind, NormalMap, Pattern, PatternPigment, Pigment, Warp, WaveForm,
 };
 
 /// What the patterns that read the surface (`slope`, `aoi`) need of a hit
@@ -73,6 +73,35 @@ pub fn perturb_normal(
     world_from_texture: &Transform,
     hit: Option<&SurfaceHit>,
 ) -> Vec3 {
+    if normal.kind == NormalKind::None {
+        return n;
+    }
+    let w = perturb_in(normal, p, n, world_from_texture, hit);
+    if w.is_finite() {
+        w
+    } else {
+        n
+    }
+}
+
+/// [`perturb_normal`] of a normal whose point `p` and unit normal `n` are
+/// given in the space `outer` places (texture space and world space at the
+/// top; the pattern space of the normal whose map holds it below).
+///
+/// As POV-Ray 3.7's Perturb_Normal: the normal is taken to the pattern's
+/// space; a `normal_map` (or a list pattern's normals) perturbs it there by
+/// the one or two entries around the pattern's value, at the pattern's
+/// (warped) point, and blends the two unit results by the value's position
+/// between them; an `average` takes the weighted mean of all its entries'; a
+/// slope pattern follows the slope of its value (through its `slope_map`
+/// where it has one). The result is taken back and normalised.
+fn perturb_in(
+    normal: &Normal,
+    p: Vec3,
+    n: Vec3,
+    outer: &Transform,
+    hit: Option<&SurfaceHit>,
+) -> Vec3 {
     // The transforms among the warps turn normals too (POV-Ray's Warp_Normal).
     let mut m = Transform::IDENTITY;
     for w in normal.pattern.warps.iter().rev() {
@@ -80,15 +109,93 @@ pub fn perturb_normal(
             m = m.then(t);
         }
     }
-    let m = m.then(&normal.pattern.transform).then(world_from_texture);
+    let m = m.then(&normal.pattern.transform).then(outer);
     let np = m.transpose_vector(n).normalize();
-    let v = normal_perturbation(normal, p, hit);
-    let w = m.normal(np + v).normalize();
-    if w.is_finite() {
-        w
-    } else {
-        n
+    let inner = match (&normal.map, normal.kind) {
+        (_, NormalKind::None) => np,
+        (NormalMap::Normals(entries), NormalKind::Average) => {
+            average_normals(entries, normal, p, np, hit)
+        }
+        (NormalMap::Normals(entries), _) if !entries.is_empty() => {
+            mapped_normal(entries, normal, p, np, hit)
+        }
+        _ => np + normal_perturbation(normal, p, hit),
+    };
+    m.normal(inner).normalize()
+}
+
+/// The entries of a `normal_map` around the pattern's value at `p`, each
+/// perturbing `np` at the pattern's point, blended (pattern space).
+fn mapped_normal(
+    entries: &[(f64, Normal)],
+    normal: &Normal,
+    p: Vec3,
+    np: Vec3,
+    hit: Option<&SurfaceHit>,
+) -> Vec3 {
+    let pp = &normal.pattern;
+    let (q, turb) = pattern_point(pp, p);
+    let id = Transform::IDENTITY;
+    if pp.pattern.is_list() {
+        // A list pattern's normals by index (none past the end: unperturbed).
+        return entries
+            .get(list_index(&pp.pattern, q))
+            .map_or(np, |e| perturb_in(&e.1, q, np, &id, hit));
     }
+    let v = apply_wave(
+        raw_value(pp, q, &turb, hit),
+        pp.frequency,
+        pp.phase,
+        pp.wave,
+    );
+    let (i0, i1, f) = map_position(entries.iter().map(|e| e.0), v);
+    let b = perturb_in(&entries[i1].1, q, np, &id, hit);
+    if i0 == i1 {
+        return b;
+    }
+    let a = perturb_in(&entries[i0].1, q, np, &id, hit);
+    a * (1.0 - f) + b * f
+}
+
+/// `average`: the entries' perturbations of `np` at the pattern's point,
+/// weighted by their weights (single precision, as POV-Ray sums them).
+fn average_normals(
+    entries: &[(f64, Normal)],
+    normal: &Normal,
+    p: Vec3,
+    np: Vec3,
+    hit: Option<&SurfaceHit>,
+) -> Vec3 {
+    let (q, _) = pattern_point(&normal.pattern, p);
+    let id = Transform::IDENTITY;
+    let mut sum = Vec3::ZERO;
+    let mut total = 0.0f32;
+    for (w, e) in entries {
+        let w = *w as f32;
+        sum += perturb_in(e, q, np, &id, hit) * f64::from(w);
+        total += w;
+    }
+    if total == 0.0 {
+        return np;
+    }
+    sum / f64::from(total)
+}
+
+/// A `slope_map`'s height at `v`: the Hermite cubic between the two entries
+/// around it, through their heights with their slopes (per unit of the
+/// interval), as POV-Ray 3.7's Do_Slope_Map.
+pub fn slope_map_height(map: &[(f64, [f64; 2])], v: f64) -> f64 {
+    if map.is_empty() {
+        return v;
+    }
+    let (i0, i1, t) = map_position(map.iter().map(|e| e.0), v);
+    let [h1, s1] = map[i0].1;
+    if i0 == i1 {
+        return map[i1].1[0];
+    }
+    let [h2, s2] = map[i1].1;
+    let (tt, ttt) = (t * t, t * t * t);
+    ttt * (s1 + s2 + 2.0 * (h1 - h2)) - tt * (2.0 * s1 + s2 + 3.0 * (h1 - h2)) + t * s1 + h1
 }
 
 /// Pattern space of `pp` at texture-space point `p`, after the turbulence warp (marble
@@ -545,6 +652,8 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3, hit: Option<&SurfaceHit>) -
     let (q, turb) = pattern_point(pp, p);
     let g = generator(pp);
     match normal.kind {
+        // Their maps perturb (`perturb_in`); alone they leave the normal.
+        NormalKind::Average | NormalKind::None => Vec3::ZERO,
         NormalKind::Bumps => dnoise(q) * normal.amount,
         NormalKind::Quilted => match pp.pattern {
             Pattern::Quilted(c0, c1) => quilted(q, c0, c1) * normal.amount,
@@ -588,7 +697,11 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3, hit: Option<&SurfaceHit>) -
             let mut v = Vec3::ZERO;
             for d in dirs {
                 let s = raw_value(pp, q + d * normal.accuracy, &turb, hit);
-                v += d * apply_wave(s, pp.frequency, pp.phase, pp.wave);
+                let s = apply_wave(s, pp.frequency, pp.phase, pp.wave);
+                v += d * match &normal.map {
+                    NormalMap::Slope(m) => slope_map_height(m, s),
+                    _ => s,
+                };
             }
             // POV-Ray's scale: -0.1 / accuracy (matched against its renders).
             v * (-0.1 * normal.amount / normal.accuracy)
@@ -1073,5 +1186,170 @@ mod tests {
         );
         assert_eq!(eval_pigment(&b, Vec3::new(4.0, 1.5, 1.0)).rgb.x, 1.0);
         assert_eq!(eval_pigment(&b, Vec3::new(4.0, -0.2, 1.0)).rgb.x, 0.0);
+    }
+
+    /// A normal of `pattern` perturbing by `kind` with `amount`.
+    fn normal(pattern: Pattern, kind: NormalKind, amount: f64) -> Normal {
+        Normal {
+            kind,
+            pattern: PatternPigment::new(pattern, Blend::ColorMap(Vec::new())),
+            amount,
+            accuracy: 0.02,
+            map: NormalMap::None,
+        }
+    }
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).length() < 1e-12
+    }
+
+    const POINTS: [Vec3; 4] = [
+        Vec3::new(0.3, 0.2, 0.1),
+        Vec3::new(-1.7, 0.45, 2.2),
+        Vec3::new(3.1, -0.8, 0.6),
+        Vec3::new(0.05, 1.9, -2.4),
+    ];
+
+    #[test]
+    fn a_normal_map_of_one_normal_twice_is_that_normal() {
+        let mut bumps = normal(Pattern::Bozo, NormalKind::Bumps, 0.8);
+        bumps.pattern.transform = Transform::scale(Vec3::splat(0.3)).unwrap();
+        let mut map = normal(Pattern::Gradient(Vec3::X), NormalKind::Slope, 0.5);
+        map.map = NormalMap::Normals(vec![(0.2, bumps.clone()), (0.7, bumps.clone())]);
+        let n = Vec3::new(0.0, 0.6, 0.8);
+        let id = Transform::IDENTITY;
+        for p in POINTS {
+            let want = perturb_normal(&bumps, p, n, &id, None);
+            assert!(!close(want, n), "the bumps perturb at {p:?}");
+            assert!(
+                close(perturb_normal(&map, p, n, &id, None), want),
+                "at {p:?}"
+            );
+        }
+        // The map's transforms reach its entries (they are evaluated at its
+        // point, the normal turned to its space): as the normal scaled alone.
+        let s = Transform::scale(Vec3::new(2.0, 0.5, 1.0)).unwrap();
+        map.pattern.transform = s;
+        bumps.pattern.transform = bumps.pattern.transform.then(&s);
+        for p in POINTS {
+            let want = perturb_normal(&bumps, p, n, &id, None);
+            assert!(
+                close(perturb_normal(&map, p, n, &id, None), want),
+                "at {p:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_normal_map_blends_its_two_entries_by_the_value() {
+        // Two opposite tilts, equal weights where the gradient is half way:
+        // the plane's normal is left as it is; a quarter of the way, a tilt
+        // between.
+        let up = normal(Pattern::Gradient(Vec3::X), NormalKind::Slope, 1.5);
+        let down = normal(Pattern::Gradient(Vec3::X), NormalKind::Slope, -1.5);
+        let mut map = normal(Pattern::Gradient(Vec3::X), NormalKind::Slope, 0.5);
+        map.map = NormalMap::Normals(vec![(0.0, up.clone()), (1.0, down)]);
+        let id = Transform::IDENTITY;
+        let half = perturb_normal(&map, Vec3::new(0.5, 0.0, 0.0), Vec3::Y, &id, None);
+        assert!(close(half, Vec3::Y), "{half:?}");
+        let at = Vec3::new(0.25, 0.0, 0.0);
+        let q = perturb_normal(&map, at, Vec3::Y, &id, None);
+        let a = perturb_normal(&up, at, Vec3::Y, &id, None);
+        assert!(q.x * a.x > 0.0 && q.x.abs() < a.x.abs(), "{q:?} {a:?}");
+    }
+
+    #[test]
+    fn a_slope_map_tilts_a_plane_by_its_slope() {
+        // gradient x: the value rises by 1 a unit; the four samples' slope,
+        // -0.1 × amount × (4/3) / accuracy × accuracy, tilts the normal: with
+        // amount 1.5 by atan 0.2. A linear slope_map of height = value
+        // changes nothing; height = 2 × value doubles the slope.
+        let mut g = normal(Pattern::Gradient(Vec3::X), NormalKind::Slope, 1.5);
+        let id = Transform::IDENTITY;
+        let tilt = |g: &Normal| {
+            let w = perturb_normal(g, Vec3::new(0.3, 0.0, 0.2), Vec3::Y, &id, None);
+            assert!(w.z.abs() < 1e-9, "{w:?}");
+            -w.x / w.y
+        };
+        assert!((tilt(&g) - 0.2).abs() < 1e-9, "{}", tilt(&g));
+        g.map = NormalMap::Slope(vec![(0.0, [0.0, 1.0]), (1.0, [1.0, 1.0])]);
+        assert!((tilt(&g) - 0.2).abs() < 1e-9, "{}", tilt(&g));
+        g.map = NormalMap::Slope(vec![(0.0, [0.0, 2.0]), (1.0, [2.0, 2.0])]);
+        assert!((tilt(&g) - 0.4).abs() < 1e-9, "{}", tilt(&g));
+        // A flat height: no tilt.
+        g.map = NormalMap::Slope(vec![(0.0, [0.5, 0.0]), (1.0, [0.5, 0.0])]);
+        assert!(tilt(&g).abs() < 1e-12, "{}", tilt(&g));
+    }
+
+    #[test]
+    fn slope_map_heights_follow_povrays_hermite_cubic() {
+        let m = [
+            (0.0, [0.0, 1.0]),
+            (0.5, [1.0, 1.0]),
+            (0.5, [1.0, -1.0]),
+            (1.0, [0.0, -1.0]),
+        ];
+        // A triangle wave the hard way: up to 1 at 0.5, down again.
+        assert!((slope_map_height(&m, 0.25) - 0.5).abs() < 1e-12);
+        assert!((slope_map_height(&m, 0.75) - 0.5).abs() < 1e-12);
+        // At an entry's value: that entry's height (the first of two).
+        assert_eq!(slope_map_height(&m, 0.5), 1.0);
+        // Before the first and after the last: their heights.
+        assert_eq!(slope_map_height(&m, -1.0), 0.0);
+        assert_eq!(slope_map_height(&m, 2.0), 0.0);
+        // Heights and slopes of a cubic: h(t) = t², h' = 2t at 1.
+        let q = [(0.0, [0.0, 0.0]), (1.0, [1.0, 2.0])];
+        assert!((slope_map_height(&q, 0.3) - 0.09).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_average_of_a_normal_and_its_mirror_cancels() {
+        let a = normal(
+            Pattern::Gradient(Vec3::new(1.0, 0.0, 1.0)),
+            NormalKind::Slope,
+            2.0,
+        );
+        let b = normal(
+            Pattern::Gradient(Vec3::new(1.0, 0.0, 1.0)),
+            NormalKind::Slope,
+            -2.0,
+        );
+        let mut avg = normal(Pattern::Average, NormalKind::Average, 0.5);
+        avg.map = NormalMap::Normals(vec![(1.0, a.clone()), (1.0, b)]);
+        let id = Transform::IDENTITY;
+        // The two tilts, across the normal, are each other's mirror images.
+        let n = Vec3::new(-1.0, 1.0, 1.0).normalize();
+        for p in POINTS {
+            let p = p * 0.1;
+            assert!(close(perturb_normal(&avg, p, n, &id, None), n), "at {p:?}");
+        }
+        // One entry, whatever its weight: that entry.
+        avg.map = NormalMap::Normals(vec![(3.0, a.clone())]);
+        let p = Vec3::new(0.2, 0.1, 0.3);
+        let want = perturb_normal(&a, p, n, &id, None);
+        assert!(close(perturb_normal(&avg, p, n, &id, None), want));
+    }
+
+    #[test]
+    fn a_checker_of_normals_takes_each_cells_normal() {
+        let a = normal(Pattern::Gradient(Vec3::X), NormalKind::Slope, 2.0);
+        let b = normal(Pattern::Bozo, NormalKind::Bumps, 1.0);
+        let mut c = normal(Pattern::Checker, NormalKind::Slope, 0.5);
+        c.pattern.frequency = 0.0;
+        c.map = NormalMap::Normals(vec![(0.0, a.clone()), (1.0, b.clone())]);
+        let id = Transform::IDENTITY;
+        let (p0, p1) = (Vec3::new(0.3, 0.5, 0.5), Vec3::new(1.3, 0.5, 0.5));
+        let n = Vec3::Y;
+        assert!(close(
+            perturb_normal(&c, p0, n, &id, None),
+            perturb_normal(&a, p0, n, &id, None)
+        ));
+        assert!(close(
+            perturb_normal(&c, p1, n, &id, None),
+            perturb_normal(&b, p1, n, &id, None)
+        ));
+        // No pattern: the normal as it is.
+        let none = normal(Pattern::Bozo, NormalKind::None, 1.0);
+        assert_eq!(perturb_normal(&none, p0, n, &id, None), n);
     }
 }

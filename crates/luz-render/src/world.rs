@@ -145,6 +145,13 @@ pub fn texture_reads_surface(t: &Texture) -> bool {
                 Blend::List(l) => l.iter().any(pigment_reads),
             }
     }
+    fn normal_reads(n: &luz_scene::Normal) -> bool {
+        pattern_reads(&n.pattern)
+            || match &n.map {
+                luz_scene::NormalMap::Normals(m) => m.iter().any(|(_, e)| normal_reads(e)),
+                _ => false,
+            }
+    }
     fn pigment_reads(p: &luz_scene::Pigment) -> bool {
         match p {
             luz_scene::Pigment::Solid(_) => false,
@@ -156,7 +163,7 @@ pub fn texture_reads_surface(t: &Texture) -> bool {
             || tp.entries.iter().any(|(_, e)| texture_reads_surface(e));
     }
     pigment_reads(&t.pigment)
-        || t.normal.as_ref().is_some_and(|n| pattern_reads(&n.pattern))
+        || t.normal.as_deref().is_some_and(normal_reads)
         || t.layers.iter().any(texture_reads_surface)
 }
 

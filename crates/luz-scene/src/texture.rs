@@ -797,6 +797,26 @@ pub enum NormalKind {
     Slope,
     /// `quilted`: the offset from each unit cube's centre, scaled by its cubic.
     Quilted,
+    /// `average`: the weighted mean of its `normal_map`'s perturbed normals.
+    Average,
+    /// No pattern given yet (`#default { normal { bump_size 2 } }`): leaves the
+    /// normal as it is.
+    None,
+}
+
+/// The map of a `normal { }`.
+#[derive(Clone, Debug, Default)]
+pub enum NormalMap {
+    /// None: the pattern perturbs by its own kind.
+    #[default]
+    None,
+    /// `normal_map { [v NORMAL] }` in increasing value (or the weights of an
+    /// `average`, or a list pattern's normals by index): the normals that the
+    /// pattern's value blends.
+    Normals(Vec<(f64, Normal)>),
+    /// `slope_map { [v <height, slope>] }` in increasing value: the height
+    /// whose slope a slope pattern's normal follows.
+    Slope(Vec<(f64, [f64; 2])>),
 }
 
 /// `normal { PATTERN [amount] ... }`.
@@ -810,6 +830,8 @@ pub struct Normal {
     pub amount: f64,
     /// Sampling distance of the slope (`accuracy`, 0.02).
     pub accuracy: f64,
+    /// `normal_map`, `slope_map` or a list pattern's normals.
+    pub map: NormalMap,
 }
 
 /// A texture: pigment, normal and finish, possibly layered (`layers[0]` is the bottom).
