@@ -365,6 +365,32 @@ mod tests {
     }
 
     #[test]
+    fn number_of_waves_reaches_the_ripples_and_waves_read_after_it() {
+        let s = scene_of(
+            "sphere { 0, 1 normal { ripples } }\n\
+             global_settings { number_of_waves 3 }\n\
+             sphere { 0, 1 normal { waves } }\n\
+             sphere { 0, 1 pigment { ripples } }\n",
+        );
+        let normal = |i: usize| {
+            s.objects[i]
+                .texture
+                .as_ref()
+                .unwrap()
+                .normal
+                .clone()
+                .unwrap()
+        };
+        assert_eq!(normal(0).pattern.number_of_waves, 10);
+        assert_eq!(normal(1).pattern.number_of_waves, 3);
+        let luz_scene::Pigment::Pattern(pp) = &s.objects[2].texture.as_ref().unwrap().pigment
+        else {
+            panic!("no pattern")
+        };
+        assert_eq!(pp.number_of_waves, 3);
+    }
+
+    #[test]
     fn bad_normal_maps_are_errors_with_their_place() {
         for (src, what) in [
             (

@@ -183,6 +183,10 @@ pub struct Parser {
     pub(crate) version_given: bool,
     /// `global_settings { noise_generator N }`, once read.
     pub(crate) noise_generator: Option<u8>,
+    /// `global_settings { number_of_waves }` (10), and whether a `ripples` or
+    /// `waves` pattern was read before it was set.
+    pub(crate) number_of_waves: u32,
+    pub(crate) waves_read: bool,
     /// `global_settings { assumed_gamma G }`, once read (image maps read after it
     /// are converted to its working space).
     pub(crate) assumed_gamma: Option<f64>,
@@ -268,6 +272,8 @@ impl Parser {
             version: 3.7,
             version_given: false,
             noise_generator: None,
+            number_of_waves: 10,
+            waves_read: false,
             assumed_gamma: None,
             images: HashMap::new(),
             fonts: HashMap::new(),

@@ -593,7 +593,26 @@ impl Parser {
                     let v = self.parse_float()?;
                     self.noise_generator = Some(v.round().clamp(1.0, 3.0) as u8);
                 }
-                "number_of_waves" | "max_intersections" | "mm_per_unit" => {
+                "number_of_waves" => {
+                    let sp = self.peek_token()?.span;
+                    let mut n = self.parse_float()? as i64;
+                    if n <= 0 {
+                        self.warn_scene(
+                            sp,
+                            "number_of_waves must be greater than 0: changed to 1, as POV-Ray does",
+                        );
+                        n = 1;
+                    }
+                    let n = n.min(i64::from(u32::MAX)) as u32;
+                    if self.waves_read && n != self.number_of_waves {
+                        self.warn_once(
+                            sp,
+                            "number_of_waves after a ripples or waves pattern: luz gives it to the patterns read after it only",
+                        );
+                    }
+                    self.number_of_waves = n;
+                }
+                "max_intersections" | "mm_per_unit" => {
                     self.parse_float()?;
                 }
                 "irid_wavelength" => {

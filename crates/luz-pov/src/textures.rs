@@ -1124,8 +1124,15 @@ impl Parser {
             "cylindrical" => pp.pattern = Pattern::Cylindrical,
             "planar" => pp.pattern = Pattern::Planar,
             "boxed" => pp.pattern = Pattern::Boxed,
-            "ripples" => pp.pattern = Pattern::Ripples,
-            "waves" => pp.pattern = Pattern::Waves,
+            "ripples" | "waves" => {
+                pp.pattern = if k == "ripples" {
+                    Pattern::Ripples
+                } else {
+                    Pattern::Waves
+                };
+                pp.number_of_waves = self.number_of_waves;
+                self.waves_read = true;
+            }
             "spiral1" | "spiral2" => {
                 let arms = self.parse_float()?;
                 pp.pattern = if k == "spiral1" {

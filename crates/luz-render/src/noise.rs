@@ -366,19 +366,33 @@ pub fn dturbulence(p: Vec3, t: &Turb) -> Vec3 {
 /// noise at `(i, 0, 0)` and frequencies from its LCG (seed -560851967).
 pub fn wave_sources() -> &'static [(Vec3, f64)] {
     static W: OnceLock<Vec<(Vec3, f64)>> = OnceLock::new();
-    W.get_or_init(|| {
-        let mut state: i32 = -560_851_967;
-        (0..10)
-            .map(|i| {
-                let d = dnoise(Vec3::new(i as f64, 0.0, 0.0));
-                let len = d.length();
-                let src = Vec3::new(d.x / len, d.y / len, d.z / len);
-                state = state.wrapping_mul(1_812_433_253).wrapping_add(12345);
-                let f = f64::from((state >> 16) & 0x7FFF) * 0.000_030_518_509_476 + 0.01;
-                (src, f)
-            })
-            .collect()
-    })
+    W.get_or_init(|| make_wave_sources(10))
+}
+
+/// The first `n` of POV-Ray's wave sources (`global_settings {
+/// number_of_waves n }`; the same sequence whatever `n`), at most 65536.
+pub fn wave_sources_n(n: u32) -> &'static [(Vec3, f64)] {
+    let n = n as usize;
+    if n <= 10 {
+        return &wave_sources()[..n];
+    }
+    const MAX: usize = 1 << 16;
+    static W: OnceLock<Vec<(Vec3, f64)>> = OnceLock::new();
+    &W.get_or_init(|| make_wave_sources(MAX))[..n.min(MAX)]
+}
+
+fn make_wave_sources(count: usize) -> Vec<(Vec3, f64)> {
+    let mut state: i32 = -560_851_967;
+    (0..count)
+        .map(|i| {
+            let d = dnoise(Vec3::new(i as f64, 0.0, 0.0));
+            let len = d.length();
+            let src = Vec3::new(d.x / len, d.y / len, d.z / len);
+            state = state.wrapping_mul(1_812_433_253).wrapping_add(12345);
+            let f = f64::from((state >> 16) & 0x7FFF) * 0.000_030_518_509_476 + 0.01;
+            (src, f)
+        })
+        .collect()
 }
 
 /// POV-Ray's `cycloidal`: `sin(2π frac(v))`, odd in `v` (its arithmetic kept, for the

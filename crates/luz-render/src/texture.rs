@@ -10,7 +10,7 @@
 
 use luz_math::{Transform, Vec3};
 
-use crate::noise::{cycloidal, dnoise, dturbulence, noise, turbulence, wave_sources, Turb};
+use crate::noise::{cycloidal, dnoise, dturbulence, noise, turbulence, wave_sources_n, Turb};
 use luz_scene::{
     Blend, Color, Normal, NormalKind, NormalMap, Pattern, PatternPigment, Pigment, Warp, WaveForm,
 };
@@ -671,7 +671,7 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3, hit: Option<&SurfaceHit>) -
         }
         NormalKind::Ripples | NormalKind::Waves => {
             let waves = normal.kind == NormalKind::Waves;
-            let n = wave_sources().len() as f64;
+            let n = wave_sources_n(pp.number_of_waves).len() as f64;
             let mut v = Vec3::ZERO;
             wave_rings(q, pp, waves, |d, l, c, fi| {
                 let sc = if waves {
@@ -879,7 +879,7 @@ fn noise_pattern(
         Pattern::Boxed => 1.0 - q.x.abs().max(q.y.abs()).max(q.z.abs()).min(1.0),
         Pattern::Ripples | Pattern::Waves => {
             let waves = matches!(pattern, Pattern::Waves);
-            let n = wave_sources().len() as f64;
+            let n = wave_sources_n(pp.number_of_waves).len() as f64;
             let mut sum = 0.0;
             wave_rings(q, pp, waves, |_, _, c, fi| {
                 sum += if waves { c / fi } else { c };
@@ -934,7 +934,7 @@ fn wave_rings(
     mut ring: impl FnMut(Vec3, f64, f64, f64),
 ) {
     let (f, ph) = (pp.frequency, pp.phase);
-    for &(src, fi) in wave_sources() {
+    for &(src, fi) in wave_sources_n(pp.number_of_waves) {
         let d = q - src;
         let mut l = d.length();
         if l == 0.0 {

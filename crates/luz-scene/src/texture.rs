@@ -585,6 +585,9 @@ pub struct PatternPigment {
     pub lambda: f64,
     /// `noise_generator` (1 original, 2 range corrected (default), 3 Perlin).
     pub noise_generator: u8,
+    /// The scene's `number_of_waves` (10): how many wave sources `ripples`
+    /// and `waves` sum.
+    pub number_of_waves: u32,
     /// `warp { }`s and the transforms given before them, in the order a point
     /// meets them: after `transform` (the transforms given after the last
     /// warp), before the classic `turbulence`. Empty without warps.
@@ -690,6 +693,7 @@ impl PatternPigment {
             omega: 0.5,
             lambda: 2.0,
             noise_generator: 2,
+            number_of_waves: 10,
             warps: Vec::new(),
         }
     }

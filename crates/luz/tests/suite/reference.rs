@@ -261,6 +261,35 @@ fn povrays_media_scenes_match_povray() {
     );
 }
 
+/// POV-Ray's sample scenes of blended and mapped normals: `normal_map`
+/// (normmap 0.007, var_refl's declared water normal 0.012), `slope_map`
+/// (slopemap 0.000; fractals1 0.043 and fractals2 0.030, fractal normals
+/// through slope maps, their differences single pixels of the fractals'
+/// detail), `average` of normals with `number_of_waves 1` (normavg 0.000).
+#[test]
+fn povrays_mapped_normal_scenes_match_povray() {
+    let (Some(povray), Some(scenes), Some(includes)) =
+        (povray_binary(), povray_scenes(), povray_includes())
+    else {
+        return;
+    };
+    povray_samples_match(
+        &povray,
+        &scenes,
+        &includes,
+        "povray-mapped-normal-scenes",
+        &[
+            "textures/normals/normmap.pov",
+            "textures/normals/slopemap.pov",
+            "textures/normals/normavg.pov",
+            "textures/finishes/var_refl.pov",
+            "textures/patterns/fractals1.pov",
+            "textures/patterns/fractals2.pov",
+        ],
+        0.05,
+    );
+}
+
 /// Patterned media as POV-Ray 3.7 samples them, against POV-Ray in the same
 /// run: a scattering cloud layer whose light is dimmed by the cloud on its way
 /// in (a shadow ray's media sampled at method 3's points, POV-Ray's
