@@ -2392,10 +2392,19 @@ impl Parser {
             }
             _ => {
                 // pigment/finish/normal directly on the object modify its texture.
+                let in_object_space = cur.is_some();
                 let mut tex = cur.unwrap_or_else(|| self.default_texture());
+                // A normal block is read into the normal the object's texture
+                // has, its top layer's as in POV-Ray (in object space: taken
+                // back out for the block).
+                let mut normal = None;
+                if &**k == "normal" && in_object_space {
+                    normal = tex.layers.last().unwrap_or(&tex).normal.clone();
+                    crate::textures::transform_normal(&mut normal, &obj.object.rest_transform());
+                }
                 let mut piece = Texture {
                     pigment: tex.pigment.clone(),
-                    normal: None,
+                    normal,
                     finish: tex.finish,
                     layers: Vec::new(),
                     pattern: None,
@@ -2410,7 +2419,10 @@ impl Parser {
                     }
                     "normal" => {
                         crate::textures::transform_normal(&mut piece.normal, &to_object);
-                        tex.normal = piece.normal;
+                        match tex.layers.last_mut() {
+                            Some(top) => top.normal = piece.normal,
+                            None => tex.normal = piece.normal,
+                        }
                     }
                     "finish" => tex.finish = piece.finish,
                     _ => {}

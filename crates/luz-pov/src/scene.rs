@@ -929,7 +929,7 @@ impl Parser {
             }
             "normal_map" => {
                 self.next()?;
-                Value::NormalMap(Rc::new(self.parse_normal_map(span, false)?))
+                Value::NormalMap(self.parse_normal_map(span, false)?)
             }
             "slope_map" => {
                 self.next()?;

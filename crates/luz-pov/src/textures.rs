@@ -74,6 +74,28 @@ pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
             }
         }
     }
+    /// Maps shared by declared normals are resolved once and stay shared
+    /// (`memo`: each map as read, and as resolved).
+    type Memo = Vec<(Arc<Vec<(f64, Normal)>>, Arc<Vec<(f64, Normal)>>)>;
+    fn normal(n: &mut Normal, g: u8, memo: &mut Memo) {
+        if n.pattern.noise_generator == 0 {
+            n.pattern.noise_generator = g;
+        }
+        if let Pattern::PigmentPattern(inner) = &mut n.pattern.pattern {
+            pigment(Arc::make_mut(&mut inner.0), g);
+        }
+        if let NormalMap::Normals(m) = &mut n.map {
+            if let Some((_, done)) = memo.iter().find(|(read, _)| Arc::ptr_eq(read, m)) {
+                *m = done.clone();
+                return;
+            }
+            let mut entries = (**m).clone();
+            entries.iter_mut().for_each(|(_, e)| normal(e, g, memo));
+            let done = Arc::new(entries);
+            memo.push((m.clone(), done.clone()));
+            *m = done;
+        }
+    }
     fn texture(t: &mut Texture, g: u8) {
         if let Some(tp) = &mut t.pattern {
             let tp = Arc::make_mut(tp);
@@ -84,9 +106,7 @@ pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
         }
         pigment(&mut t.pigment, g);
         if let Some(n) = &mut t.normal {
-            if n.pattern.noise_generator == 0 {
-                Arc::make_mut(n).pattern.noise_generator = g;
-            }
+            normal(Arc::make_mut(n), g, &mut Vec::new());
         }
         t.layers.iter_mut().for_each(|l| texture(l, g));
     }
@@ -389,7 +409,8 @@ impl Parser {
                         // `object { OBJECT texture { } texture { } }`: its
                         // textures inside its braces.
                         let mut textures = Vec::new();
-                        let (object, _) = self.parse_object_pattern(sp, Some(&mut textures))?;
+                        let (object, _) =
+                            self.parse_object_pattern(sp, Some(&mut textures), None)?;
                         let old = std::mem::take(&mut pig);
                         let mut pp = PatternPigment {
                             frequency: 0.0,
@@ -645,6 +666,7 @@ impl Parser {
             if let Some(kind) = normal_kind(k) {
                 let k = k.clone();
                 self.next()?;
+                let mut list_normals: Option<Vec<Normal>> = None;
                 let list = match &*k {
                     "checker" => Some(Pattern::Checker),
                     "hexagon" => Some(Pattern::Hexagon),
@@ -659,10 +681,23 @@ impl Parser {
                     // value is the entry's index: no frequency).
                     Some(pattern) => {
                         normal.accuracy = 0.02;
+                        list_normals = Some(Vec::new());
                         PatternPigment {
                             noise_generator: 0,
                             frequency: 0.0,
                             ..PatternPigment::new(pattern, Blend::List(Vec::new()))
+                        }
+                    }
+                    None if &*k == "object" => {
+                        // Its entries are normals too (an inside and an outside one).
+                        let mut entries = Vec::new();
+                        let (object, _) =
+                            self.parse_object_pattern(t.span, None, Some(&mut entries))?;
+                        list_normals = Some(entries);
+                        PatternPigment {
+                            noise_generator: 0,
+                            frequency: 0.0,
+                            ..PatternPigment::new(Pattern::Object(object), Blend::List(Vec::new()))
                         }
                     }
                     None => {
@@ -688,24 +723,29 @@ impl Parser {
                 }
                 normal.kind = kind;
                 normal.pattern = pp;
-                if normal.pattern.pattern.is_list() {
+                if let Some(mut list) = list_normals {
                     // A list pattern's normals (`checker normal { } normal { }`).
-                    normal.map = NormalMap::None;
                     let count = match &normal.pattern.pattern {
                         Pattern::Hexagon => 3,
+                        Pattern::Object(_) => 0,
                         _ => 2,
                     };
-                    let mut list = Vec::new();
                     while list.len() < count && self.eat_keyword("normal")? {
                         let sp = self.last_span;
                         let base = self.default_normal();
-                        let n = self.parse_normal_block(sp, Some(base))?;
-                        list.push((list.len() as f64, n));
+                        list.push(self.parse_normal_block(sp, Some(base))?);
                         self.eat(",")?;
                     }
-                    if !list.is_empty() {
-                        normal.map = NormalMap::Normals(list);
-                    }
+                    normal.map = if list.is_empty() {
+                        NormalMap::None
+                    } else {
+                        NormalMap::Normals(Arc::new(
+                            list.into_iter()
+                                .enumerate()
+                                .map(|(i, n)| (i as f64, n))
+                                .collect(),
+                        ))
+                    };
                 }
             } else if matches!(&**k, "facets" | "bump_map" | "image_pattern") {
                 self.warn_once(
@@ -738,7 +778,11 @@ impl Parser {
                 TokenKind::Eof => {
                     return Err(self.error_at(
                         t.span,
-                        format!("end of file inside a normal: a `{close}` is missing"),
+                        if close == "}" {
+                            "end of file inside normal { }: a `}` is missing".to_string()
+                        } else {
+                            format!("end of file inside a normal_map entry: a `{close}` is missing")
+                        },
                     ))
                 }
                 other => {
@@ -827,7 +871,11 @@ impl Parser {
                 TokenKind::Eof => {
                     return Err(self.error_at(
                         t.span,
-                        format!("end of file inside a normal: a `{close}` is missing"),
+                        if close == "}" {
+                            "end of file inside normal { }: a `}` is missing".to_string()
+                        } else {
+                            format!("end of file inside a normal_map entry: a `{close}` is missing")
+                        },
                     ))
                 }
                 _ => {}
@@ -843,7 +891,7 @@ impl Parser {
         &mut self,
         _span: Span,
         average: bool,
-    ) -> PResult<Vec<(f64, Normal)>> {
+    ) -> PResult<Arc<Vec<(f64, Normal)>>> {
         self.expect("{", "after normal_map")?;
         let mut out = Vec::new();
         loop {
@@ -864,6 +912,11 @@ impl Parser {
                     out.push((v, n));
                 }
                 TokenKind::Ident(k) => match self.lookup(k) {
+                    // A declared map alone is shared, not copied.
+                    Some(Value::NormalMap(m)) if out.is_empty() && self.peek_is("}")? => {
+                        self.next()?;
+                        return Ok(m);
+                    }
                     Some(Value::NormalMap(m)) => out = (*m).clone(),
                     _ => return Err(self.unknown_in(t.span, k, "normal_map")),
                 },
@@ -873,7 +926,7 @@ impl Parser {
         if out.is_empty() {
             return Err(self.error_at(self.last_span, "a normal_map needs at least one entry"));
         }
-        Ok(out)
+        Ok(Arc::new(out))
     }
 
     /// `slope_map { [v <height, slope>] ... }` or `slope_map { IDENTIFIER }`
@@ -1209,7 +1262,7 @@ impl Parser {
             "slope" => pp.pattern = Pattern::Slope(self.parse_slope(span)?),
             "aoi" => pp.pattern = Pattern::Aoi,
             "object" => {
-                let (object, list) = self.parse_object_pattern(span, None)?;
+                let (object, list) = self.parse_object_pattern(span, None, None)?;
                 pp.pattern = Pattern::Object(object);
                 pp.frequency = 0.0;
                 pp.blend = Blend::List(list);
@@ -1521,6 +1574,7 @@ impl Parser {
         &mut self,
         span: Span,
         mut textures: Option<&mut Vec<Texture>>,
+        mut normals: Option<&mut Vec<Normal>>,
     ) -> PResult<(luz_scene::ObjectPattern, Vec<Pigment>)> {
         self.expect("{", "after object")?;
         if self.peek_is("}")? {
@@ -1587,11 +1641,16 @@ impl Parser {
                 TokenKind::Ident(n) if &**n == "normal" => {
                     self.next()?;
                     let base = self.default_normal();
-                    self.parse_normal_block(t.span, Some(base))?;
-                    self.warn_once(
-                        t.span,
-                        "normal entries of an object pattern are not rendered yet: the object's edge perturbs the normal instead",
-                    );
+                    let n = self.parse_normal_block(t.span, Some(base))?;
+                    match normals.as_deref_mut() {
+                        Some(v) => v.push(n),
+                        None => {
+                            return Err(self.error_at(
+                                t.span,
+                                "normal entries of an object pattern belong in a normal (`normal { object { OBJECT normal { } normal { } } }`)",
+                            ))
+                        }
+                    }
                     count += 1;
                     continue;
                 }

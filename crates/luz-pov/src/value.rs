@@ -133,7 +133,7 @@ pub enum Value {
     /// A normal.
     Normal(Rc<luz_scene::Normal>),
     /// A normal map.
-    NormalMap(Rc<Vec<(f64, luz_scene::Normal)>>),
+    NormalMap(std::sync::Arc<Vec<(f64, luz_scene::Normal)>>),
     /// A slope map: `(value, [height, slope])`.
     SlopeMap(Rc<Vec<(f64, [f64; 2])>>),
     /// A camera.

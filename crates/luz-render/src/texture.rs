@@ -1215,7 +1215,7 @@ mod tests {
         let mut bumps = normal(Pattern::Bozo, NormalKind::Bumps, 0.8);
         bumps.pattern.transform = Transform::scale(Vec3::splat(0.3)).unwrap();
         let mut map = normal(Pattern::Gradient(Vec3::X), NormalKind::Slope, 0.5);
-        map.map = NormalMap::Normals(vec![(0.2, bumps.clone()), (0.7, bumps.clone())]);
+        map.map = NormalMap::Normals(Arc::new(vec![(0.2, bumps.clone()), (0.7, bumps.clone())]));
         let n = Vec3::new(0.0, 0.6, 0.8);
         let id = Transform::IDENTITY;
         for p in POINTS {
@@ -1248,7 +1248,7 @@ mod tests {
         let up = normal(Pattern::Gradient(Vec3::X), NormalKind::Slope, 1.5);
         let down = normal(Pattern::Gradient(Vec3::X), NormalKind::Slope, -1.5);
         let mut map = normal(Pattern::Gradient(Vec3::X), NormalKind::Slope, 0.5);
-        map.map = NormalMap::Normals(vec![(0.0, up.clone()), (1.0, down)]);
+        map.map = NormalMap::Normals(Arc::new(vec![(0.0, up.clone()), (1.0, down)]));
         let id = Transform::IDENTITY;
         let half = perturb_normal(&map, Vec3::new(0.5, 0.0, 0.0), Vec3::Y, &id, None);
         assert!(close(half, Vec3::Y), "{half:?}");
@@ -1315,7 +1315,7 @@ mod tests {
             -2.0,
         );
         let mut avg = normal(Pattern::Average, NormalKind::Average, 0.5);
-        avg.map = NormalMap::Normals(vec![(1.0, a.clone()), (1.0, b)]);
+        avg.map = NormalMap::Normals(Arc::new(vec![(1.0, a.clone()), (1.0, b)]));
         let id = Transform::IDENTITY;
         // The two tilts, across the normal, are each other's mirror images.
         let n = Vec3::new(-1.0, 1.0, 1.0).normalize();
@@ -1324,7 +1324,7 @@ mod tests {
             assert!(close(perturb_normal(&avg, p, n, &id, None), n), "at {p:?}");
         }
         // One entry, whatever its weight: that entry.
-        avg.map = NormalMap::Normals(vec![(3.0, a.clone())]);
+        avg.map = NormalMap::Normals(Arc::new(vec![(3.0, a.clone())]));
         let p = Vec3::new(0.2, 0.1, 0.3);
         let want = perturb_normal(&a, p, n, &id, None);
         assert!(close(perturb_normal(&avg, p, n, &id, None), want));
@@ -1336,7 +1336,7 @@ mod tests {
         let b = normal(Pattern::Bozo, NormalKind::Bumps, 1.0);
         let mut c = normal(Pattern::Checker, NormalKind::Slope, 0.5);
         c.pattern.frequency = 0.0;
-        c.map = NormalMap::Normals(vec![(0.0, a.clone()), (1.0, b.clone())]);
+        c.map = NormalMap::Normals(Arc::new(vec![(0.0, a.clone()), (1.0, b.clone())]));
         let id = Transform::IDENTITY;
         let (p0, p1) = (Vec3::new(0.3, 0.5, 0.5), Vec3::new(1.3, 0.5, 0.5));
         let n = Vec3::Y;

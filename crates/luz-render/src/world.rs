@@ -145,10 +145,18 @@ pub fn texture_reads_surface(t: &Texture) -> bool {
                 Blend::List(l) => l.iter().any(pigment_reads),
             }
     }
-    fn normal_reads(n: &luz_scene::Normal) -> bool {
+    /// `seen`: the maps looked at already (declared normals share theirs).
+    fn normal_reads(n: &luz_scene::Normal, seen: &mut Vec<*const ()>) -> bool {
         pattern_reads(&n.pattern)
             || match &n.map {
-                luz_scene::NormalMap::Normals(m) => m.iter().any(|(_, e)| normal_reads(e)),
+                luz_scene::NormalMap::Normals(m) => {
+                    let key = std::sync::Arc::as_ptr(m).cast::<()>();
+                    if seen.contains(&key) {
+                        return false;
+                    }
+                    seen.push(key);
+                    m.iter().any(|(_, e)| normal_reads(e, seen))
+                }
                 _ => false,
             }
     }
@@ -163,7 +171,9 @@ pub fn texture_reads_surface(t: &Texture) -> bool {
             || tp.entries.iter().any(|(_, e)| texture_reads_surface(e));
     }
     pigment_reads(&t.pigment)
-        || t.normal.as_deref().is_some_and(normal_reads)
+        || t.normal
+            .as_deref()
+            .is_some_and(|n| normal_reads(n, &mut Vec::new()))
         || t.layers.iter().any(texture_reads_surface)
 }
 

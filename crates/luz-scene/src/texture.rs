@@ -816,8 +816,9 @@ pub enum NormalMap {
     None,
     /// `normal_map { [v NORMAL] }` in increasing value (or the weights of an
     /// `average`, or a list pattern's normals by index): the normals that the
-    /// pattern's value blends.
-    Normals(Vec<(f64, Normal)>),
+    /// pattern's value blends (shared: copies of a normal share its map, as
+    /// in POV-Ray).
+    Normals(Arc<Vec<(f64, Normal)>>),
     /// `slope_map { [v <height, slope>] }` in increasing value: the height
     /// whose slope a slope pattern's normal follows.
     Slope(Vec<(f64, [f64; 2])>),

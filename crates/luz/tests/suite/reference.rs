@@ -290,6 +290,69 @@ fn povrays_mapped_normal_scenes_match_povray() {
     );
 }
 
+/// Mapped and blended normals against POV-Ray in the same run (each
+/// measured 0.0000 at 320 × 240): a checker, a hexagon and an object pattern
+/// of normals, a declared normal_map of a declared normal, a normal given to
+/// an object after its texture (its top layer's normal changed); an average
+/// of a declared slope-mapped normal, bumps and a nested normal_map, entries'
+/// bump_size, `#default` normal read by `normal { }`, slope_map with a wave
+/// form, turbulence around a normal_map; the scene's noise_generator in a
+/// normal_map's entries and a pigment_pattern normal's pigment (0.076 before).
+#[test]
+fn mapped_normals_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("mapped-normals-povray");
+    let cases = [
+        (
+            "lists_and_maps",
+            "camera { location <0, 6, -9> look_at <0, 0, 0> angle 50 }\n\
+             light_source { <-5, 10, -10> rgb 1 }\n\
+             #declare N1 = normal { bumps 0.8 scale 0.15 }\n\
+             #declare M = normal_map { [0.2 N1] [0.8 gradient x, 3 scale 0.3] }\n\
+             plane { y, 0 pigment { rgb 0.8 } finish { phong 0.6 }\n\
+               normal { checker normal { N1 } normal { ripples 1 scale 0.4 } scale 1.5 } }\n\
+             sphere { <-2.5, 1, 0>, 1 pigment { rgb <1, 0.8, 0.6> } finish { phong 0.8 }\n\
+               normal { object { box { <-1, -0.2, -1>, <1, 0.2, 1> } normal { wrinkles 1 scale 0.2 } normal { granite 0.5 scale 0.5 } } translate <-2.5, 1, 0> } }\n\
+             sphere { <0, 1, 0>, 1 pigment { rgb <0.6, 0.8, 1> } finish { phong 0.8 }\n\
+               texture { pigment { rgb <0.6, 0.8, 1> } normal { bumps 0.8 scale 0.2 } finish { phong 0.8 } } scale <1, 1, 1> normal { bump_size 3 } }\n\
+             sphere { <2.5, 1, 0>, 1 pigment { rgb 1 } finish { phong 0.8 }\n\
+               normal { hexagon normal { bumps 1 scale 0.1 } normal { dents 1 scale 0.2 } normal { gradient y, 2 scale 0.2 } scale 0.3 rotate x*90 } }\n\
+             box { <-3.5, 0, -3>, <3.5, 0.3, -2> pigment { rgb 0.9 } finish { phong 0.5 }\n\
+               normal { spotted normal_map { M } scale 0.5 } }\n",
+        ),
+        (
+            "averages_and_slopes",
+            "camera { location <0, 6, -9> look_at <0, 0.5, 0> angle 50 }\n\
+             light_source { <-5, 10, -10> rgb 1 }\n\
+             #default { normal { granite 0.3 scale 2 } finish { phong 0.5 } }\n\
+             #declare W = normal { wood slope_map { [0 <0, 1>] [0.4 <1, 0>] [0.4 <0.5, 0>] [1 <0, -1>] } turbulence 0.2 scale 0.3 accuracy 0.01 }\n\
+             plane { y, 0 pigment { rgb 0.8 } normal { W bump_size 2 rotate y*30 } }\n\
+             sphere { <-2.5, 1, 0>, 1 pigment { rgb <1, 0.8, 0.6> }\n\
+               normal { average normal_map { [2 W] [1 bumps bump_size 1 scale 0.1] [gradient y sine_wave frequency 4 bump_size 1.5 normal_map { [0 dents 2 scale 0.2] [1 quilted 1 scale 0.2] }] } rotate z*20 scale 1.2 } }\n\
+             sphere { <0, 1, 0>, 1 pigment { rgb <0.6, 0.8, 1> } normal { } scale 1.1 translate y*0.1 }\n\
+             sphere { <2.5, 1, 0>, 1 pigment { rgb 1 }\n\
+               normal { leopard scale 0.2 slope_map { [0 <0, 0>] [0.5 <1, 2>] [1 <0, 0>] } triangle_wave frequency 2 } translate x*0.2 }\n\
+             box { <-3.5, 0, -3>, <3.5, 0.3, -2> pigment { rgb 0.9 }\n\
+               texture { pigment { rgb 0.9 } normal { marble normal_map { [0.3 crackle 1 scale 0.2] [0.9 waves 1 frequency 3 scale 0.5] } turbulence 0.5 scale 0.8 } } rotate y*5 }\n",
+        ),
+        (
+            "scene_noise_generator",
+            "global_settings { noise_generator 1 }\n\
+             camera { location <0, 2, -5> look_at <0, 0.5, 0> angle 50 }\n\
+             light_source { <-5, 10, -10> rgb 1 }\n\
+             sphere { <-1.2, 1, 0>, 1 pigment { rgb 1 } normal { pigment_pattern { bozo scale 0.2 } 1 } }\n\
+             sphere { <1.2, 1, 0>, 1 pigment { rgb 1 } normal { bozo normal_map { [0.3 granite 1 scale 0.5] [0.7 bozo 1 scale 0.1] } scale 0.3 } }\n",
+        ),
+    ];
+    for (name, body) in cases {
+        let f = flip_against_povray(&povray, &dir, name, body);
+        eprintln!("{name}: mean FLIP {f:.4}");
+        assert!(f < 0.02, "{name}: mean FLIP {f}");
+    }
+}
+
 /// Patterned media as POV-Ray 3.7 samples them, against POV-Ray in the same
 /// run: a scattering cloud layer whose light is dimmed by the cloud on its way
 /// in (a shadow ray's media sampled at method 3's points, POV-Ray's
