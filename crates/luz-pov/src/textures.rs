@@ -802,7 +802,12 @@ impl Parser {
             match &*k {
                 "bump_size" => normal.amount = self.parse_float()?,
                 "accuracy" => normal.accuracy = self.parse_float()?,
-                "no_bump_scale" | "uv_mapping" => {}
+                "no_bump_scale" | "uv_mapping" => self.warn_once(
+                    t.span,
+                    format!(
+                        "`{k}` in a normal is not rendered yet: the normal is perturbed without it"
+                    ),
+                ),
                 "normal_map" => {
                     if matches!(&pig, Pigment::Pattern(pp) if pp.pattern.is_list()) {
                         return Err(self.error_at(
