@@ -602,7 +602,26 @@ impl Parser {
                     let v = self.parse_float()?;
                     self.noise_generator = Some(v.round().clamp(1.0, 3.0) as u8);
                 }
-                "number_of_waves" | "max_intersections" | "mm_per_unit" => {
+                "number_of_waves" => {
+                    let sp = self.peek_token()?.span;
+                    let mut n = self.parse_float()? as i64;
+                    if n <= 0 {
+                        self.warn_scene(
+                            sp,
+                            "number_of_waves must be greater than 0: changed to 1, as POV-Ray does",
+                        );
+                        n = 1;
+                    }
+                    let n = n.min(i64::from(u32::MAX)) as u32;
+                    if self.waves_read && n != self.number_of_waves {
+                        self.warn_once(
+                            sp,
+                            "number_of_waves after a ripples or waves pattern: luz gives it to the patterns read after it only",
+                        );
+                    }
+                    self.number_of_waves = n;
+                }
+                "max_intersections" | "mm_per_unit" => {
                     self.parse_float()?;
                 }
                 "irid_wavelength" => {
@@ -755,7 +774,10 @@ impl Parser {
                     c.shutter_samples = n.round() as u32;
                 }
                 "normal" => {
-                    c.normal = self.parse_normal_block(t.span)?.map(Arc::new);
+                    // Read into the camera's normal, as a texture's is.
+                    let base = c.normal.as_deref().cloned();
+                    let n = self.parse_normal_block(t.span, base)?;
+                    c.normal = (n.kind != luz_scene::NormalKind::None).then(|| Arc::new(n));
                 }
                 "mesh_camera" => {
                     c.mesh = Some(Arc::new(self.parse_mesh_camera()?));
@@ -1029,9 +1051,21 @@ impl Parser {
                 self.next()?;
                 Value::Pigment(Rc::new(self.parse_pigment_block(span)?))
             }
-            "normal" | "fog" | "rainbow" | "normal_map" | "slope_map" | "density_map"
-            | "texture_map" | "material_map" | "photons" | "radiosity" | "interior_texture"
-            | "atmosphere" => {
+            "normal" => {
+                self.next()?;
+                let base = self.default_normal();
+                Value::Normal(Rc::new(self.parse_normal_block(span, Some(base))?))
+            }
+            "normal_map" => {
+                self.next()?;
+                Value::NormalMap(self.parse_normal_map(span, false)?)
+            }
+            "slope_map" => {
+                self.next()?;
+                Value::SlopeMap(Rc::new(self.parse_slope_map(span)?))
+            }
+            "fog" | "rainbow" | "density_map" | "texture_map" | "material_map" | "photons"
+            | "radiosity" | "interior_texture" | "atmosphere" => {
                 self.next()?;
                 self.skip_braced(k)?;
                 Value::Opaque(k.into())

@@ -145,6 +145,21 @@ pub fn texture_reads_surface(t: &Texture) -> bool {
                 Blend::List(l) => l.iter().any(pigment_reads),
             }
     }
+    /// `seen`: the maps looked at already (declared normals share theirs).
+    fn normal_reads(n: &luz_scene::Normal, seen: &mut Vec<*const ()>) -> bool {
+        pattern_reads(&n.pattern)
+            || match &n.map {
+                luz_scene::NormalMap::Normals(m) => {
+                    let key = std::sync::Arc::as_ptr(m).cast::<()>();
+                    if seen.contains(&key) {
+                        return false;
+                    }
+                    seen.push(key);
+                    m.iter().any(|(_, e)| normal_reads(e, seen))
+                }
+                _ => false,
+            }
+    }
     fn pigment_reads(p: &luz_scene::Pigment) -> bool {
         match p {
             luz_scene::Pigment::Solid(_) => false,
@@ -156,7 +171,9 @@ pub fn texture_reads_surface(t: &Texture) -> bool {
             || tp.entries.iter().any(|(_, e)| texture_reads_surface(e));
     }
     pigment_reads(&t.pigment)
-        || t.normal.as_ref().is_some_and(|n| pattern_reads(&n.pattern))
+        || t.normal
+            .as_deref()
+            .is_some_and(|n| normal_reads(n, &mut Vec::new()))
         || t.layers.iter().any(texture_reads_surface)
 }
 
