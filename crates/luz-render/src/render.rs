@@ -1136,6 +1136,7 @@ mod tests {
             pattern: PatternPigment::new(pattern, Blend::ColorMap(Vec::new())),
             amount,
             accuracy: 0.02,
+            map: Default::default(),
         })
     }
 
