@@ -958,6 +958,12 @@ impl World {
         }
     }
 
+    /// The nearest hit of leaf `leaf` alone along `ray` in `(t_min, t_max)`,
+    /// its clips applied.
+    pub(crate) fn leaf_hit(&self, leaf: u32, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+        self.node_first_hit(&Node::Leaf(leaf), ray, t_min, t_max)
+    }
+
     fn nearest_of_all(&self, node: &Node, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
         with_hits(|hits| {
             self.node_all_hits(node, ray, t_min, t_max, hits);

@@ -995,7 +995,16 @@ impl RadiosityMethod<'_> {
                 }
                 let [a, b, c] = p.corners.map(|k| positions[k as usize]);
                 let centre = (a + b + c) / 3.0;
-                let origin = centre + p.normal * lift(p, centre);
+                // On a curved surface the flat patch's centroid lies off the
+                // surface (inside a sphere, by the chord's sagitta), where the
+                // surface itself would shadow it: the light is taken at the
+                // surface point beneath it.
+                let reach = 2.0 * p.area.sqrt() + lift(p, centre);
+                let down = Ray::new(centre + p.normal * reach, -p.normal);
+                let at = world
+                    .leaf_hit(p.leaf, &down, 0.0, 2.0 * reach)
+                    .map_or(centre, |hit| down.at(hit.t));
+                let origin = at + p.normal * lift(p, at);
                 let mut h = Rgb::BLACK;
                 let mut rng = crate::sampling::SampleRng::from_seed(0x5EED ^ i as u64);
                 for l in &lights.lights {

@@ -270,6 +270,37 @@ fn a_closed_enclosure_has_radiosity_e_over_one_minus_rho_by_every_solver() {
     }
 }
 
+/// A lone sphere in open space lit by a point light: each patch reflects the
+/// light that reaches the surface beneath it, `B = ρ π cos θ` (a POV-Ray light
+/// of colour 1 gives irradiance π at normal incidence), with no form factors
+/// to add anything. The patches' flat centroids lie inside the sphere, which
+/// once shadowed them all (a black image).
+#[test]
+fn a_lone_sphere_lit_by_a_point_light_follows_the_cosine_law() {
+    let dir = scratch("rad-lone-sphere");
+    let scene = "light_source { <0, 50, 0> color rgb 1 }\n\
+                 sphere { 0, 1 pigment { rgb 1 } finish { ambient 0 diffuse 0.5 } }\n";
+    let ply = solve(&dir, "sphere", scene, &["--patch-size", "0.1"]);
+    let peak = 0.5 * std::f64::consts::PI;
+    let mut lit = 0;
+    for v in &ply.vertices {
+        let r = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let cos = v[1] / r;
+        if cos > 0.2 {
+            lit += 1;
+            assert!(
+                (v[3] - peak * cos).abs() < 0.04 * peak,
+                "vertex at cos {cos:.3}: B {} against {}",
+                v[3],
+                peak * cos
+            );
+        } else if cos < -0.2 {
+            assert!(v[3].abs() < 1e-9, "vertex at cos {cos:.3} lit: B {}", v[3]);
+        }
+    }
+    assert!(lit > 100, "only {lit} lit vertices");
+}
+
 /// Mitsuba's Cornell box by radiosity against Mitsuba's 8192-spp path-traced
 /// reference: every channel's mean within 2 %, and HDR-FLIP (the issue asks
 /// for 0.08), with the issue's command: luz's default patches and rays.
