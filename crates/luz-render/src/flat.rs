@@ -337,10 +337,8 @@ impl FlatSet {
             if !matches!(leaf.geometry, Geometry::Polygon(_) | Geometry::Box { .. }) {
                 continue;
             }
-            let tf = match &leaf.transform {
-                None => luz_math::Transform::IDENTITY,
-                Some(t) if !t.is_moving() => *t.at(0.0),
-                Some(_) => continue,
+            let Some(tf) = leaf.still_transform() else {
+                continue;
             };
             let Some(tris) = leaf.geometry.flat_triangles() else {
                 continue;

@@ -210,6 +210,17 @@ pub struct Leaf {
     pub clip: Vec<Node>,
 }
 
+impl Leaf {
+    /// Its placement when it does not move (the identity when it has none).
+    pub(crate) fn still_transform(&self) -> Option<luz_math::Transform> {
+        match &self.transform {
+            None => Some(luz_math::Transform::IDENTITY),
+            Some(TimedTransform::Fixed(t)) => Some(*t),
+            Some(_) => None,
+        }
+    }
+}
+
 /// A node of the runtime tree.
 #[derive(Debug)]
 pub enum Node {
@@ -1215,7 +1226,7 @@ enum Member {
 fn push_member(leaves: &[Leaf], node: &Node, out: &mut Vec<Member>) {
     if let Node::Leaf(i) = node {
         let l = &leaves[*i as usize];
-        if let (true, Some(tf)) = (l.clip.is_empty(), still_transform(l)) {
+        if let (true, Some(tf)) = (l.clip.is_empty(), l.still_transform()) {
             if let Geometry::Plane { normal, d } = &l.geometry {
                 let n = tf.normal(*normal);
                 out.push(Member::Plane {
@@ -1293,15 +1304,6 @@ fn tighten(quadrics: &[[[f64; 4]; 4]], mut b: Bounds3) -> Bounds3 {
     b
 }
 
-/// A leaf's placement when it does not move.
-fn still_transform(l: &Leaf) -> Option<luz_math::Transform> {
-    match &l.transform {
-        None => Some(luz_math::Transform::IDENTITY),
-        Some(TimedTransform::Fixed(t)) => Some(*t),
-        Some(_) => None,
-    }
-}
-
 /// The world-space matrix of a still leaf that is a quadric (not inverse).
 fn leaf_quadric(l: &Leaf) -> Option<[[f64; 4]; 4]> {
     let Geometry::Poly(p) = &l.geometry else {
@@ -1310,7 +1312,7 @@ fn leaf_quadric(l: &Leaf) -> Option<[[f64; 4]; 4]> {
     if l.inverse {
         return None;
     }
-    let tf = still_transform(l)?;
+    let tf = l.still_transform()?;
     let inv = |e: Vec3| tf.inverse_vector(e);
     Some(pull_quadric(
         &p.quadric_matrix()?,
@@ -1454,7 +1456,7 @@ fn node_bounds(leaves: &[Leaf], node: &Node) -> Bounds3 {
             };
             // A clipped quadric is bounded with its clips as an intersection is.
             if !l.clip.is_empty() {
-                if let (Some(q), Some(frame)) = (leaf_quadric(l), still_transform(l)) {
+                if let (Some(q), Some(frame)) = (leaf_quadric(l), l.still_transform()) {
                     let mut members = vec![Member::Quadric(Box::new((q, frame))), Member::Box(b)];
                     for c in &l.clip {
                         push_member(leaves, c, &mut members);

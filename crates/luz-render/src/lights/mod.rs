@@ -212,11 +212,7 @@ impl Emitter {
         if !l.clip.is_empty() {
             return None;
         }
-        let tf = match &l.transform {
-            None => Transform::IDENTITY,
-            Some(t) if !t.is_moving() => *t.at(0.0),
-            Some(_) => return None,
-        };
+        let tf = l.still_transform()?;
         let sign = emission_sign(world, leaf) * if l.inverse { -1.0 } else { 1.0 };
         let (shape, area) = if let Some(tris) = l.geometry.flat_triangles() {
             let mut triangles = Vec::with_capacity(tris.len());
