@@ -65,7 +65,32 @@ fn bin(a: Num, b: Num, f: impl Fn(f64, f64) -> f64) -> Num {
     r
 }
 
+/// How many objects `trace()` and `inside()` keep ready at once.
+const PREPARED_OBJECTS: usize = 8;
+
 impl Parser {
+    /// `o` made ready for `trace()` and `inside()` by the renderer's geometry
+    /// (none without it), built on the first question about it and kept for
+    /// the next ones (the few objects asked about last).
+    fn prepared_geometry(
+        &mut self,
+        o: &Rc<crate::objects::PovObject>,
+    ) -> Option<Rc<dyn luz_scene::PreparedGeometry>> {
+        let g = self.options.geometry.as_ref()?;
+        if let Some(i) = self.prepared.iter().position(|(k, _)| Rc::ptr_eq(k, o)) {
+            let entry = self.prepared.remove(i);
+            let ready = entry.1.clone();
+            self.prepared.push(entry);
+            return Some(ready);
+        }
+        let ready: Rc<dyn luz_scene::PreparedGeometry> = Rc::from(g.prepare(&o.object));
+        if self.prepared.len() == PREPARED_OBJECTS {
+            self.prepared.remove(0);
+        }
+        self.prepared.push((o.clone(), ready.clone()));
+        Some(ready)
+    }
+
     /// A float expression with the whole grammar (comparisons, logic, `?:`),
     /// where a directive's parentheses or brackets enclose it (`#if (a < b)`,
     /// `#switch`, `#for`, array indices), as POV-Ray's Parse_Express.
@@ -925,8 +950,8 @@ impl Parser {
                 let Value::Object(o) = o else {
                     return Err(self.error_at(at, "inside() takes an object"));
                 };
-                let inside = match &self.options.geometry {
-                    Some(g) => g.inside(&o.object, p),
+                let inside = match self.prepared_geometry(&o) {
+                    Some(g) => g.inside(p),
                     None => {
                         self.warn_once(
                             span,
@@ -965,8 +990,8 @@ impl Parser {
                 let Value::Object(o) = o else {
                     return Err(self.error_at(at, "trace() takes an object"));
                 };
-                let found = match &self.options.geometry {
-                    Some(g) => g.trace(&o.object, p, d),
+                let found = match self.prepared_geometry(&o) {
+                    Some(g) => g.trace(p, d),
                     None => {
                         self.warn_once(
                             span,

@@ -216,6 +216,57 @@ mod tests {
         p.scene.unwrap()
     }
 
+    /// Counts how often the parser asks for an object to be made ready.
+    #[derive(Default)]
+    struct CountingGeometry(std::sync::atomic::AtomicUsize);
+
+    struct Floor;
+
+    impl luz_scene::PreparedGeometry for Floor {
+        fn trace(
+            &self,
+            origin: luz_math::Vec3,
+            direction: luz_math::Vec3,
+        ) -> Option<(luz_math::Vec3, luz_math::Vec3)> {
+            // The plane z = 0, hit from above.
+            (origin.z > 0.0 && direction.z < 0.0).then(|| {
+                let t = -origin.z / direction.z;
+                (origin + direction * t, luz_math::Vec3::new(0.0, 0.0, 1.0))
+            })
+        }
+        fn inside(&self, point: luz_math::Vec3) -> bool {
+            point.z < 0.0
+        }
+    }
+
+    impl luz_scene::GeometryQueries for CountingGeometry {
+        fn prepare(&self, _: &luz_scene::Object) -> Box<dyn luz_scene::PreparedGeometry> {
+            self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            Box::new(Floor)
+        }
+    }
+
+    #[test]
+    fn trace_and_inside_prepare_each_object_once() {
+        // landscape.pov traces one height field 625 times: building it for
+        // every call took 130 s of parsing.
+        let counter = std::sync::Arc::new(CountingGeometry::default());
+        let options = ParseOptions {
+            geometry: Some(counter.clone()),
+            ..ParseOptions::default()
+        };
+        let text = "#declare A = plane { z, 0 }\n#declare B = sphere { 0, 1 }\n\
+                    #declare S = 0;\n#for (I, 1, 100)\n\
+                    #declare P = trace(A, <I, 0, 2>, -z);\n#declare S = S + P.x + inside(B, -z);\n\
+                    #end\n#declare Q = trace(object { A }, <0, 0, 1>, -z);\n\
+                    #if (S != 5150) #error \"wrong answers\" #end\n";
+        let p = parse_str(Path::new("t.pov"), text.to_string(), &options);
+        let msgs: Vec<String> = p.diagnostics.iter().map(|d| d.message.clone()).collect();
+        assert!(!p.has_error(), "{msgs:?}");
+        // A, B, and the new object made by `object { A }`.
+        assert_eq!(counter.0.load(std::sync::atomic::Ordering::Relaxed), 3);
+    }
+
     /// Where the object's origin is at `time`.
     fn origin_at(o: &luz_scene::Object, time: f64) -> luz_math::Vec3 {
         o.timed_transform().at(time).point(luz_math::Vec3::ZERO)

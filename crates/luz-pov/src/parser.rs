@@ -215,6 +215,12 @@ pub struct Parser {
     nesting: u32,
     /// Files opened by `#fopen`, by identifier.
     user_files: HashMap<Rc<str>, fileio::UserFile>,
+    /// The objects `trace()` and `inside()` asked about last, made ready once
+    /// (held, so that the pointer compared is never another object's).
+    pub(crate) prepared: Vec<(
+        Rc<crate::objects::PovObject>,
+        Rc<dyn luz_scene::PreparedGeometry>,
+    )>,
 }
 
 impl Parser {
@@ -287,6 +293,7 @@ impl Parser {
             function_params: Vec::new(),
             nesting: 0,
             user_files: HashMap::new(),
+            prepared: Vec::new(),
         };
         p.read_roots = p.read_roots();
         if let Some(v) = version {

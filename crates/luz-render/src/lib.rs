@@ -47,24 +47,31 @@ pub use world::World;
 pub struct Geometry;
 
 impl luz_scene::GeometryQueries for Geometry {
+    fn prepare(&self, object: &luz_scene::Object) -> Box<dyn luz_scene::PreparedGeometry> {
+        Box::new(Prepared(World::single(object)))
+    }
+}
+
+/// One object's world, built once for many `trace()` and `inside()` calls.
+struct Prepared(World);
+
+impl luz_scene::PreparedGeometry for Prepared {
     fn trace(
         &self,
-        object: &luz_scene::Object,
         origin: luz_math::Vec3,
         direction: luz_math::Vec3,
     ) -> Option<(luz_math::Vec3, luz_math::Vec3)> {
         if direction.length() == 0.0 || !direction.is_finite() || !origin.is_finite() {
             return None;
         }
-        let world = World::single(object);
+        let world = &self.0;
         let ray = luz_math::Ray::new(origin, direction.normalize());
         let hit = world.intersect(&ray, 1e-9, f64::INFINITY, world::RayKind::Transmitted)?;
         let p = ray.at(hit.t);
         Some((p, world.normal(&hit, p)))
     }
 
-    fn inside(&self, object: &luz_scene::Object, point: luz_math::Vec3) -> bool {
-        let world = World::single(object);
-        world.inside(point)
+    fn inside(&self, point: luz_math::Vec3) -> bool {
+        self.0.inside(point)
     }
 }

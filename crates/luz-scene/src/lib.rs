@@ -546,11 +546,27 @@ pub enum CsgOperation {
 /// renderer supplies an implementation, so the language front end needs no
 /// geometry of its own.
 pub trait GeometryQueries: Send + Sync {
+    /// The object made ready for many questions (its acceleration structures and
+    /// any height field or mesh built once): a scene that calls `trace()` on one
+    /// object hundreds of times pays for building it once.
+    fn prepare(&self, object: &Object) -> Box<dyn PreparedGeometry>;
     /// The first intersection of the ray `origin + t direction` (t > 0) with the object,
     /// as (point, unit outward normal), world space.
-    fn trace(&self, object: &Object, origin: Vec3, direction: Vec3) -> Option<(Vec3, Vec3)>;
+    fn trace(&self, object: &Object, origin: Vec3, direction: Vec3) -> Option<(Vec3, Vec3)> {
+        self.prepare(object).trace(origin, direction)
+    }
     /// True when `point` is inside the object.
-    fn inside(&self, object: &Object, point: Vec3) -> bool;
+    fn inside(&self, object: &Object, point: Vec3) -> bool {
+        self.prepare(object).inside(point)
+    }
+}
+
+/// One object, ready for [`GeometryQueries`]' questions.
+pub trait PreparedGeometry {
+    /// As [`GeometryQueries::trace`].
+    fn trace(&self, origin: Vec3, direction: Vec3) -> Option<(Vec3, Vec3)>;
+    /// As [`GeometryQueries::inside`].
+    fn inside(&self, point: Vec3) -> bool;
 }
 
 /// One term `c x^i y^j z^k` of an algebraic surface.
