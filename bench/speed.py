@@ -15,6 +15,10 @@ Sets:
           200 x 150, the others at 400 x 300 (chess2, Tango, woodbox, wineglass,
           glasses/glass, lamppost, teapot4, arealit3, focalblur, ../shared whitted.pov)
   corpus  every POV-Ray sample scene that COMPAT.md lists as a match, at 640 x 480
+  language  the language issue's speed scenes at 640 x 480 without antialiasing: every
+          sample scene with an isosurface (but benchmark.pov and balcony.pov, which take
+          POV-Ray minutes, and optics.pov, whose time is its photons) and the scenes
+          with the most `text` objects
 
 Needs povray (Debian povray, povray-includes, povray-examples), the Python packages
 flip-evaluator, numpy and pillow, and perf (Debian linux-perf) for the profiles.
@@ -54,6 +58,19 @@ ISSUE_SET = [
     ("shared:whitted.pov", 400, 300),
 ]
 
+LANGUAGE_SET = [(n, 640, 480) for n in [
+    # isosurfaces
+    "objects/isosurfaces.pov", "advanced/isocacti.pov", "advanced/landscape.pov",
+    "advanced/abyss.pov", "advanced/biscuit.pov", "advanced/blocks/stackergold.pov",
+    "incdemo/i_internal.pov", "language/trace2.pov", "portfolio/allobjects.pov",
+    "portfolio/allpat1iso.pov", "portfolio/allpat2iso.pov", "textures/patterns/crackle2.pov",
+    "textures/patterns/crackle3.pov", "textures/patterns/crackle_form.pov",
+    # text
+    "objects/ttf1.pov", "incdemo/circletext.pov", "advanced/float5.pov",
+    "language/macros/macro4.pov", "animations/float4/float4.pov", "lights/circular.pov",
+    "lights/orient.pov", "language/arrays/array3.pov",
+]]
+
 
 def scene_path(name):
     if name.startswith("shared:"):
@@ -78,13 +95,14 @@ def timed(cmd, cwd, timeout):
 
 
 def luz_cmd(args, scene, w, h, out):
-    return [str(args.luz), "render", scene.name, "--width", str(w), "--height", str(h),
-            "--antialias", "0.3", "--threads", str(args.threads), "--include-path", INCLUDE,
+    aa = ["--antialias", "0.3"] if args.aa else []
+    return [str(args.luz), "render", scene.name, "--width", str(w), "--height", str(h)] + aa + [
+            "--threads", str(args.threads), "--include-path", INCLUDE,
             "--output", str(out), "--quiet"]
 
 
 def pov_cmd(args, scene, w, h, out):
-    return ["povray", f"+I{scene.name}", f"+O{out}", f"+W{w}", f"+H{h}", "+A0.3", "+FN",
+    return ["povray", f"+I{scene.name}", f"+O{out}", f"+W{w}", f"+H{h}", "+A0.3" if args.aa else "-A", "+FN",
             "-D", "-V", f"+WT{args.threads}", f"+L{INCLUDE}"]
 
 
@@ -128,7 +146,7 @@ def corpus_scenes():
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--set", choices=["issue", "corpus"], default="issue")
+    ap.add_argument("--set", choices=["issue", "corpus", "language"], default="issue")
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--timeout", type=int, default=600)
@@ -137,12 +155,13 @@ def main():
     ap.add_argument("--no-profile", action="store_true")
     ap.add_argument("only", nargs="*")
     args = ap.parse_args()
+    args.aa = args.set != "language"
     args.luz = args.luz.resolve()
     if not args.luz.exists():
         sys.exit(f"{args.luz} is missing: run cargo build --release first")
     if shutil.which("povray") is None:
         sys.exit("povray is not installed (apt-get install povray povray-includes povray-examples)")
-    scenes = ISSUE_SET if args.set == "issue" else corpus_scenes()
+    scenes = {"issue": ISSUE_SET, "language": LANGUAGE_SET}.get(args.set) or corpus_scenes()
     if args.only:
         scenes = [s for s in scenes if any(o in s[0] for o in args.only)]
     tmp = Path(tempfile.mkdtemp())
@@ -193,7 +212,8 @@ def main():
         "",
         f"Written by `{cmd}` on {time.strftime('%Y-%m-%d')}: {cpu}, {os.cpu_count()} cores, "
         f"{platform.system()}. Each scene rendered by luz and by POV-Ray 3.7 in turn, "
-        f"{args.reps} times each, with antialiasing 0.3 on {args.threads} threads, the scene's "
+        f"{args.reps} times each, {'with antialiasing 0.3' if args.aa else 'without antialiasing'} "
+        f"on {args.threads} threads, the scene's "
         "folder as the working directory; the best wall time of each (parse, photons and "
         f"radiosity included). *agrees*: mean LDR FLIP between the two images ≤ {AGREE}. "
         f"*profile*: luz's hottest functions (perf, self time) where luz takes over {SLOW}× "

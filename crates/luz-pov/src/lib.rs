@@ -267,6 +267,49 @@ mod tests {
         assert_eq!(counter.0.load(std::sync::atomic::Ordering::Relaxed), 3);
     }
 
+    #[test]
+    fn uv_mapping_keeps_the_transforms_of_its_block_only() {
+        let pattern = |o: &luz_scene::Object| match &o.texture.as_ref().unwrap().pigment {
+            luz_scene::Pigment::Pattern(pp) => (**pp).clone(),
+            other => panic!("not a pattern: {other:?}"),
+        };
+        let s = scene_of(
+            "sphere { 0, 1 pigment { uv_mapping checker rgb 1 rgb 0 scale 0.5 } scale 3 }\n\
+             sphere { 0, 1 pigment { checker rgb 1 rgb 0 scale 0.5 } scale 3 }\n\
+             sphere { 0, 1 uv_mapping translate x texture { pigment { checker scale 2 } } rotate 9*y }\n\
+             sphere { 0, 1 texture { uv_mapping pigment { checker } normal { bumps 0.5 } scale 2 } }\n",
+        );
+        let (a, b) = (pattern(&s.objects[0]), pattern(&s.objects[1]));
+        let p = luz_math::Vec3::new(1.0, 1.0, 1.0);
+        assert!(a.uv_mapping && !b.uv_mapping);
+        // Only the scale inside the pigment reaches the uv-mapped one (the
+        // object's placement reaches neither: the other moves with the object).
+        assert!((a.transform.inverse_point(p) - p * 2.0).length() < 1e-12);
+        assert!((b.transform.inverse_point(p) - p * 2.0).length() < 1e-12);
+        let c = pattern(&s.objects[2]);
+        assert!(c.uv_mapping && (c.transform.inverse_point(p) - p * 0.5).length() < 1e-12);
+        let d = s.objects[3].texture.as_ref().unwrap();
+        assert!(pattern(&s.objects[3]).uv_mapping);
+        assert!(d.normal.as_ref().unwrap().pattern.uv_mapping);
+        assert!((pattern(&s.objects[3]).transform.inverse_point(p) - p * 0.5).length() < 1e-12);
+    }
+
+    #[test]
+    fn uv_mapping_after_a_texture_is_a_located_error() {
+        let p = parse_str(
+            Path::new("t.pov"),
+            "sphere { 0, 1 pigment { rgb 1 } uv_mapping }\n".to_string(),
+            &ParseOptions::default(),
+        );
+        assert!(p.has_error());
+        let e = p
+            .diagnostics
+            .iter()
+            .find(|d| d.message.contains("uv_mapping"))
+            .unwrap();
+        assert_eq!(e.span.map(|s| s.start), Some(32));
+    }
+
     /// Where the object's origin is at `time`.
     fn origin_at(o: &luz_scene::Object, time: f64) -> luz_math::Vec3 {
         o.timed_transform().at(time).point(luz_math::Vec3::ZERO)

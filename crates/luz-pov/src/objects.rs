@@ -18,7 +18,7 @@ use luz_scene::{
 use crate::lexer::TokenKind;
 use crate::parser::{describe, PResult, Parser};
 use crate::source::Span;
-use crate::textures::transform_texture;
+use crate::textures::{transform_texture, uv_map_texture};
 use crate::value::Value;
 
 /// An object as the parser holds it: the scene object plus the light sources
@@ -616,8 +616,26 @@ impl Parser {
                     }
                 }
                 "no_radiosity" | "double_illuminate" | "smooth" | "hierarchy" | "global_lights"
-                | "split_union" | "cutaway_textures" | "uv_mapping" => {
+                | "split_union" | "cutaway_textures" => {
                     self.parse_optional_bool()?;
+                }
+                "uv_mapping" => {
+                    if obj.object.texture.is_some() {
+                        return Err(self.error_at(
+                            t.span,
+                            "uv_mapping must come before the object's texture (as in POV-Ray)",
+                        ));
+                    }
+                    obj.object.uv_mapping = true;
+                    // A mesh's own textures (`texture_list`, triangles') too.
+                    if let Shape::Mesh(m) = &mut obj.object.shape {
+                        if !m.textures.is_empty() {
+                            Arc::make_mut(m)
+                                .textures
+                                .iter_mut()
+                                .for_each(uv_map_texture);
+                        }
+                    }
                 }
                 "texture" | "pigment" | "finish" | "normal" | "material" | "interior_texture" => {
                     self.unget(t.clone());
@@ -2385,10 +2403,17 @@ impl Parser {
         };
         // Into object space (a moving object as it stands at its first key).
         let to_object = obj.object.rest_transform().inverted();
+        // The object's `uv_mapping`: what is read now is mapped by the
+        // surface's uv, and the object's transforms, before or after, do not
+        // reach it (as POV-Ray renders it).
+        let uv = obj.object.uv_mapping;
         let cur = obj.object.texture.as_deref().cloned();
         let tex = match &**k {
             "texture" => {
                 let mut tex = self.parse_texture_block(t.span)?;
+                if uv {
+                    uv_map_texture(&mut tex);
+                }
                 transform_texture(&mut tex, &to_object);
                 // A second `texture` on the same object layers on top.
                 if let Some(mut base) = cur {
@@ -2400,6 +2425,9 @@ impl Parser {
             }
             "interior_texture" => {
                 let mut tex = self.parse_texture_block(t.span)?;
+                if uv {
+                    uv_map_texture(&mut tex);
+                }
                 transform_texture(&mut tex, &to_object);
                 obj.object.interior_texture = Some(Arc::new(tex));
                 return Ok(());
@@ -2411,6 +2439,9 @@ impl Parser {
                     obj.object.interior = Some(i);
                 }
                 let Some(mut tx) = tx else { return Ok(()) };
+                if uv {
+                    uv_map_texture(&mut tx);
+                }
                 transform_texture(&mut tx, &to_object);
                 tx
             }
@@ -2434,6 +2465,13 @@ impl Parser {
                     pattern: None,
                 };
                 self.parse_texture_item(&mut piece, k, t.span)?;
+                if uv {
+                    match &**k {
+                        "pigment" => crate::textures::uv_map_pigment(&mut piece.pigment),
+                        "normal" => crate::textures::uv_map_normal(&mut piece.normal),
+                        _ => {}
+                    }
+                }
                 // Only the part just read goes into the object's space (the rest is
                 // there already).
                 match &**k {

@@ -21,7 +21,9 @@ use crate::value::Value;
 pub fn transform_texture(tex: &mut Texture, t: &Transform) {
     if let Some(tp) = &mut tex.pattern {
         let tp = Arc::make_mut(tp);
-        tp.pattern.transform = tp.pattern.transform.then(t);
+        if !tp.pattern.uv_mapping {
+            tp.pattern.transform = tp.pattern.transform.then(t);
+        }
         for (_, e) in &mut tp.entries {
             transform_texture(e, t);
         }
@@ -148,14 +150,60 @@ pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
 /// Apply `t` to a normal's pattern.
 pub fn transform_normal(normal: &mut Option<Arc<Normal>>, t: &Transform) {
     if let Some(n) = normal {
+        if n.pattern.uv_mapping {
+            return;
+        }
         let n = Arc::make_mut(n);
         n.pattern.transform = n.pattern.transform.then(t);
     }
 }
 
-/// Apply `t` to a pigment's patterns.
+/// POV-Ray's `uv_mapping` in a pigment: the pigment and every pigment of its
+/// maps are evaluated at the surface's `(u, v, 0)`, through the transforms
+/// they have now only.
+pub(crate) fn uv_map_pigment(p: &mut Pigment) {
+    if let Pigment::Pattern(pp) = p {
+        let pp = Arc::make_mut(pp);
+        pp.uv_mapping = true;
+        match &mut pp.blend {
+            Blend::PigmentMap(m) => m.iter_mut().for_each(|(_, p)| uv_map_pigment(p)),
+            Blend::List(l) => l.iter_mut().for_each(uv_map_pigment),
+            Blend::ColorMap(_) => {}
+        }
+    }
+}
+
+/// POV-Ray's `uv_mapping` in a normal: its pattern is evaluated at the
+/// surface's `(u, v, 0)` (its map's entries at the point that gives them, as
+/// without uv mapping).
+pub(crate) fn uv_map_normal(n: &mut Option<Arc<Normal>>) {
+    if let Some(n) = n {
+        Arc::make_mut(n).pattern.uv_mapping = true;
+    }
+}
+
+/// POV-Ray's `uv_mapping` in a texture: every pigment and normal of it, its
+/// layers and its pattern's textures, mapped by the surface's `(u, v)`.
+pub(crate) fn uv_map_texture(tex: &mut Texture) {
+    if let Some(tp) = &mut tex.pattern {
+        let tp = Arc::make_mut(tp);
+        tp.pattern.uv_mapping = true;
+        for (_, e) in &mut tp.entries {
+            uv_map_texture(e);
+        }
+    }
+    uv_map_pigment(&mut tex.pigment);
+    uv_map_normal(&mut tex.normal);
+    tex.layers.iter_mut().for_each(uv_map_texture);
+}
+
+/// Apply `t` to a pigment's patterns (not to uv-mapped ones, closed to the
+/// transforms given outside the block that mapped them).
 pub fn transform_pigment(p: &mut Pigment, t: &Transform) {
     if let Pigment::Pattern(pp) = p {
+        if pp.uv_mapping {
+            return;
+        }
         let pp = Arc::make_mut(pp);
         pp.transform = pp.transform.then(t);
         match &mut pp.blend {
@@ -288,6 +336,8 @@ impl Parser {
         self.expect("{", "after texture")?;
         let mut tex = self.default_texture();
         let mut first = true;
+        // `uv_mapping`: everything the block gives is mapped by the surface's uv.
+        let mut uv = false;
         while let Some((t, k)) =
             self.next_block_word("expected pigment, finish, normal or `}` in texture")?
         {
@@ -306,11 +356,15 @@ impl Parser {
             }
             match &**k {
                 "pigment" | "finish" | "normal" => self.parse_texture_item(&mut tex, k, t.span)?,
-                "uv_mapping" => {}
+                "uv_mapping" => uv = true,
                 _ if (is_pattern_keyword(k) && &**k != "image_map")
                     || matches!(&**k, "tiles" | "texture_map") =>
                 {
-                    return self.parse_patterned_texture(k, t.span);
+                    let mut tex = self.parse_patterned_texture(k, t.span)?;
+                    if uv {
+                        uv_map_texture(&mut tex);
+                    }
+                    return Ok(tex);
                 }
                 "material_map" | "image_map" => {
                     // Image-mapped textures: parsed, the first texture stands for all.
@@ -320,6 +374,9 @@ impl Parser {
                 }
                 _ => return Err(self.unknown_in(t.span, k, "texture")),
             }
+        }
+        if uv {
+            uv_map_texture(&mut tex);
         }
         let _ = span;
         Ok(tex)
@@ -650,6 +707,13 @@ impl Parser {
         base: Option<Normal>,
         close: &str,
     ) -> PResult<Normal> {
+        // `uv_mapping` first (`normal { uv_mapping bumps 0.5 }`): the normal
+        // is mapped by the surface's uv.
+        let mut uv = false;
+        while matches!(&self.peek_token()?.kind, TokenKind::Ident(k) if &**k == "uv_mapping") {
+            self.next()?;
+            uv = true;
+        }
         let t = self.peek_token()?.clone();
         let mut normal = match &t.kind {
             TokenKind::Ident(k) if matches!(self.lookup_through(k), Some(Value::Normal(_))) => {
@@ -807,7 +871,8 @@ impl Parser {
             match &*k {
                 "bump_size" => normal.amount = self.parse_float()?,
                 "accuracy" => normal.accuracy = self.parse_float()?,
-                "no_bump_scale" | "uv_mapping" => self.warn_once(
+                "uv_mapping" => uv = true,
+                "no_bump_scale" => self.warn_once(
                     t.span,
                     format!(
                         "`{k}` in a normal is not rendered yet: the normal is perturbed without it"
@@ -858,6 +923,9 @@ impl Parser {
         let _ = span;
         if let Pigment::Pattern(pp) = pig {
             normal.pattern = (*pp).clone();
+        }
+        if uv {
+            normal.pattern.uv_mapping = true;
         }
         Ok(normal)
     }
@@ -1000,6 +1068,8 @@ impl Parser {
     ) -> PResult<Pigment> {
         let mut pig = base;
         let mut first = true;
+        // `uv_mapping`: the pigment is mapped by the surface's uv.
+        let mut uv = false;
         loop {
             let t = self.peek_token()?.clone();
             match &t.kind {
@@ -1007,6 +1077,10 @@ impl Parser {
                     self.next()?;
                     self.check_pavement(&mut pig, t.span)?;
                     break;
+                }
+                TokenKind::Ident(k) if &**k == "uv_mapping" => {
+                    self.next()?;
+                    uv = true;
                 }
                 TokenKind::Ident(k) => {
                     let k = k.clone();
@@ -1086,6 +1160,9 @@ impl Parser {
                     ));
                 }
             }
+        }
+        if uv {
+            uv_map_pigment(&mut pig);
         }
         let _ = span;
         Ok(pig)

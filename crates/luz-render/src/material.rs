@@ -84,7 +84,7 @@ pub fn closure_into(
     let n_smooth = if from_inside { -n_out } else { n_out };
     let n_smooth = if n_smooth.dot(wo) > 0.0 { n_smooth } else { ng };
     let material = world.material(hit);
-    let surface = SurfaceHit::new(p, n_out, -wo);
+    let surface = SurfaceHit::new(p, n_out, -wo).with_uv(world.uv_for(material, hit, p));
     let surface = Some(&surface);
     let (texture, tp) = material.texture_at_hit(p, hit.time, from_inside, surface);
     let mut emission = Rgb::BLACK;

@@ -26,6 +26,9 @@ pub struct SurfaceHit {
     pub normal: Vec3,
     /// The ray's direction.
     pub direction: Vec3,
+    /// The surface's `(u, v)` there, for uv-mapped patterns (`None` where the
+    /// material has none: they then take the texture-space point).
+    pub uv: Option<(f64, f64)>,
 }
 
 impl SurfaceHit {
@@ -41,7 +44,13 @@ impl SurfaceHit {
             point,
             normal,
             direction,
+            uv: None,
         }
+    }
+
+    /// The same hit with the surface's `(u, v)`.
+    pub fn with_uv(self, uv: Option<(f64, f64)>) -> SurfaceHit {
+        SurfaceHit { uv, ..self }
     }
 }
 
@@ -76,7 +85,15 @@ pub fn perturb_normal(
     if normal.kind == NormalKind::None {
         return n;
     }
-    let w = perturb_in(normal, p, n, world_from_texture, hit);
+    // A uv-mapped normal perturbs in its own space of (u, v, 0), which the
+    // texture's placement does not reach (as POV-Ray's UV_MAP_PATTERN).
+    let uv_mapped = normal.pattern.uv_mapping && hit.is_some_and(|h| h.uv.is_some());
+    let outer = if uv_mapped {
+        &Transform::IDENTITY
+    } else {
+        world_from_texture
+    };
+    let w = perturb_in(normal, p, n, outer, hit);
     if w.is_finite() {
         w
     } else {
@@ -134,7 +151,7 @@ fn mapped_normal(
     hit: Option<&SurfaceHit>,
 ) -> Vec3 {
     let pp = &normal.pattern;
-    let (q, turb) = pattern_point(pp, p);
+    let (q, turb) = pattern_point(pp, p, hit);
     let id = Transform::IDENTITY;
     if pp.pattern.is_list() {
         // A list pattern's normals by index (none past the end: unperturbed).
@@ -166,7 +183,7 @@ fn average_normals(
     np: Vec3,
     hit: Option<&SurfaceHit>,
 ) -> Vec3 {
-    let (q, _) = pattern_point(&normal.pattern, p);
+    let (q, _) = pattern_point(&normal.pattern, p, hit);
     let id = Transform::IDENTITY;
     let mut sum = Vec3::ZERO;
     let mut total = 0.0f32;
@@ -200,7 +217,14 @@ pub fn slope_map_height(map: &[(f64, [f64; 2])], v: f64) -> f64 {
 
 /// Pattern space of `pp` at texture-space point `p`, after the turbulence warp (marble
 /// and wood use turbulence their own way).
-fn pattern_point(pp: &PatternPigment, p: Vec3) -> (Vec3, Turb) {
+///
+/// A uv-mapped pattern starts from the surface's `(u, v, 0)` instead of `p`
+/// where the hit gives it.
+fn pattern_point(pp: &PatternPigment, p: Vec3, hit: Option<&SurfaceHit>) -> (Vec3, Turb) {
+    let p = match hit.and_then(|h| h.uv) {
+        Some((u, v)) if pp.uv_mapping => Vec3::new(u, v, 0.0),
+        _ => p,
+    };
     // POV-Ray's coordinate limit keeps the noise lattice arithmetic finite.
     let mut q = pp.transform.inverse_point(p);
     for w in &pp.warps {
@@ -469,7 +493,7 @@ pub fn blend_textures<'a>(
         return;
     }
     if pp.pattern.is_list() {
-        let (q, _) = pattern_point(pp, p);
+        let (q, _) = pattern_point(pp, p, hit);
         let i = list_index(&pp.pattern, q).min(tp.entries.len() - 1);
         return blend_textures(&tp.entries[i].1, p, hit, w, out);
     }
@@ -529,7 +553,7 @@ pub fn pattern_value(pp: &PatternPigment, p: Vec3) -> f64 {
 
 /// [`pattern_value`] on the surface hit `hit`.
 pub fn pattern_value_at(pp: &PatternPigment, p: Vec3, hit: Option<&SurfaceHit>) -> f64 {
-    let (q, turb) = pattern_point(pp, p);
+    let (q, turb) = pattern_point(pp, p, hit);
     if pp.pattern.is_list() {
         return list_index(&pp.pattern, q) as f64;
     }
@@ -649,7 +673,7 @@ fn quilted(q: Vec3, c0: f64, c1: f64) -> Vec3 {
 /// `hit` is the surface hit, for the patterns that read it.
 pub fn normal_perturbation(normal: &Normal, p: Vec3, hit: Option<&SurfaceHit>) -> Vec3 {
     let pp = &normal.pattern;
-    let (q, turb) = pattern_point(pp, p);
+    let (q, turb) = pattern_point(pp, p, hit);
     let g = generator(pp);
     match normal.kind {
         // Their maps perturb (`perturb_in`); alone they leave the normal.
@@ -710,7 +734,7 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3, hit: Option<&SurfaceHit>) -
 }
 
 fn eval_pattern_pigment(pp: &PatternPigment, p: Vec3, hit: Option<&SurfaceHit>) -> Color {
-    let (q, turb) = pattern_point(pp, p);
+    let (q, turb) = pattern_point(pp, p, hit);
     if let Pattern::ImageMap(m) = &pp.pattern {
         return crate::image_map::image_map_color(m, q);
     }

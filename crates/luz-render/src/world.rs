@@ -30,9 +30,12 @@ pub struct Material {
     pub interior_id: u32,
     /// No layer of the texture lets light through anywhere (shadow rays stop here).
     pub opaque: bool,
-    /// Some pattern of the textures reads the surface hit (`slope`, `aoi`):
-    /// shadow rays then find the hit's normal for them.
+    /// Some pattern of the textures reads the surface hit (`slope`, `aoi`,
+    /// uv mapping): shadow rays then find the hit's normal for them.
     pub reads_surface: bool,
+    /// Some pattern of the textures is uv-mapped: hits find the surface's
+    /// `(u, v)` for them.
+    pub reads_uv: bool,
     /// The texture seen from inside (`interior_texture`) and its world_from_texture.
     pub interior_texture: Option<(Arc<Texture>, TimedTransform)>,
     /// world_from_media: the transform of the object the interior was given
@@ -133,21 +136,41 @@ fn texture_is_opaque(t: &Texture) -> bool {
 }
 
 /// True when some pattern of `t` (its pigments, normals, layers, patterned
-/// textures and their entries) reads the surface hit: `slope`, `aoi`.
+/// textures and their entries) reads the surface hit: `slope`, `aoi`, and
+/// the uv-mapped ones.
 pub fn texture_reads_surface(t: &Texture) -> bool {
-    fn pattern_reads(pp: &luz_scene::PatternPigment) -> bool {
+    texture_has_pattern(t, &|pp| pp.pattern.needs_hit() || pp.uv_mapping)
+}
+
+/// True when some pattern of `t` is uv-mapped.
+pub fn texture_reads_uv(t: &Texture) -> bool {
+    texture_has_pattern(t, &|pp| pp.uv_mapping)
+}
+
+/// True when `test` holds for some pattern of `t`: its pigments (and their
+/// maps, and `pigment_pattern`s), normals (and their maps), layers,
+/// patterned textures and their entries.
+fn texture_has_pattern(t: &Texture, test: &dyn Fn(&luz_scene::PatternPigment) -> bool) -> bool {
+    fn pattern_has(
+        pp: &luz_scene::PatternPigment,
+        test: &dyn Fn(&luz_scene::PatternPigment) -> bool,
+    ) -> bool {
         use luz_scene::{Blend, Pattern};
-        pp.pattern.needs_hit()
-            || matches!(&pp.pattern, Pattern::PigmentPattern(p) if pigment_reads(&p.0))
+        test(pp)
+            || matches!(&pp.pattern, Pattern::PigmentPattern(p) if pigment_has(&p.0, test))
             || match &pp.blend {
                 Blend::ColorMap(_) => false,
-                Blend::PigmentMap(m) => m.iter().any(|(_, p)| pigment_reads(p)),
-                Blend::List(l) => l.iter().any(pigment_reads),
+                Blend::PigmentMap(m) => m.iter().any(|(_, p)| pigment_has(p, test)),
+                Blend::List(l) => l.iter().any(|p| pigment_has(p, test)),
             }
     }
     /// `seen`: the maps looked at already (declared normals share theirs).
-    fn normal_reads(n: &luz_scene::Normal, seen: &mut Vec<*const ()>) -> bool {
-        pattern_reads(&n.pattern)
+    fn normal_has(
+        n: &luz_scene::Normal,
+        test: &dyn Fn(&luz_scene::PatternPigment) -> bool,
+        seen: &mut Vec<*const ()>,
+    ) -> bool {
+        pattern_has(&n.pattern, test)
             || match &n.map {
                 luz_scene::NormalMap::Normals(m) => {
                     let key = std::sync::Arc::as_ptr(m).cast::<()>();
@@ -155,26 +178,29 @@ pub fn texture_reads_surface(t: &Texture) -> bool {
                         return false;
                     }
                     seen.push(key);
-                    m.iter().any(|(_, e)| normal_reads(e, seen))
+                    m.iter().any(|(_, e)| normal_has(e, test, seen))
                 }
                 _ => false,
             }
     }
-    fn pigment_reads(p: &luz_scene::Pigment) -> bool {
+    fn pigment_has(
+        p: &luz_scene::Pigment,
+        test: &dyn Fn(&luz_scene::PatternPigment) -> bool,
+    ) -> bool {
         match p {
             luz_scene::Pigment::Solid(_) => false,
-            luz_scene::Pigment::Pattern(pp) => pattern_reads(pp),
+            luz_scene::Pigment::Pattern(pp) => pattern_has(pp, test),
         }
     }
     if let Some(tp) = &t.pattern {
-        return pattern_reads(&tp.pattern)
-            || tp.entries.iter().any(|(_, e)| texture_reads_surface(e));
+        return pattern_has(&tp.pattern, test)
+            || tp.entries.iter().any(|(_, e)| texture_has_pattern(e, test));
     }
-    pigment_reads(&t.pigment)
+    pigment_has(&t.pigment, test)
         || t.normal
             .as_deref()
-            .is_some_and(|n| normal_reads(n, &mut Vec::new()))
-        || t.layers.iter().any(texture_reads_surface)
+            .is_some_and(|n| normal_has(n, test, &mut Vec::new()))
+        || t.layers.iter().any(|l| texture_has_pattern(l, test))
 }
 
 /// Visibility flags, inherited from the top-level object.
@@ -1164,6 +1190,22 @@ impl World {
         }
     }
 
+    /// The surface's `(u, v)` at `point` (world space) of `hit` for
+    /// `uv_mapping`, as POV-Ray gives them ([`Geometry::uv_mapping`]).
+    pub fn uv(&self, hit: &Hit, point: Vec3) -> (f64, f64) {
+        let leaf = &self.leaves[hit.leaf as usize];
+        let p = match &leaf.transform {
+            None => point,
+            Some(tf) => tf.at(hit.time).inverse_point(point),
+        };
+        leaf.geometry.uv_mapping(p, point, &hit.shape_hit)
+    }
+
+    /// [`World::uv`] where `material` needs it (uv mapping), `None` elsewhere.
+    pub fn uv_for(&self, material: &Material, hit: &Hit, point: Vec3) -> Option<(f64, f64)> {
+        material.reads_uv.then(|| self.uv(hit, point))
+    }
+
     /// The material at a hit.
     pub fn material(&self, hit: &Hit) -> &Material {
         let leaf = &self.leaves[hit.leaf as usize];
@@ -1648,25 +1690,8 @@ impl Builder {
                         let ids: Vec<u32> = textures
                             .iter()
                             .map(|t| {
-                                let m = Material {
-                                    interior_texture: inh.interior_texture.clone(),
-                                    opaque: texture_is_opaque(t),
-                                    reads_surface: texture_reads_surface(t)
-                                        || inh
-                                            .interior_texture
-                                            .as_ref()
-                                            .is_some_and(|(t, _)| texture_reads_surface(t)),
-                                    texture: Arc::new(t.clone()),
-                                    texture_space: tf.clone(),
-                                    interior: inh
-                                        .interior
-                                        .as_ref()
-                                        .map_or(Interior::default(), |i| i.0.clone()),
-                                    interior_id: inh.interior.as_ref().map_or(0, |i| i.1),
-                                    media_space: inh.interior_space.clone(),
-                                    hollow: inh.hollow,
-                                    photons: inh.photons,
-                                };
+                                let m =
+                                    Builder::new_material(&inh, Arc::new(t.clone()), tf.clone());
                                 self.materials.push(m);
                                 (self.materials.len() - 1) as u32
                             })
@@ -1701,15 +1726,26 @@ impl Builder {
             .texture
             .clone()
             .unwrap_or_else(|| (self.default_texture.clone(), TimedTransform::default()));
+        let m = Builder::new_material(inh, texture, texture_space);
+        self.materials.push(m);
+        (self.materials.len() - 1) as u32
+    }
+
+    /// The material of `texture` placed by `texture_space`, with what else
+    /// the object has or inherits.
+    fn new_material(
+        inh: &Inherited,
+        texture: Arc<Texture>,
+        texture_space: TimedTransform,
+    ) -> Material {
         let (interior, interior_id) = inh.interior.clone().unwrap_or((Interior::default(), 0));
-        self.materials.push(Material {
+        let inner = inh.interior_texture.as_ref().map(|(t, _)| &**t);
+        Material {
             interior_texture: inh.interior_texture.clone(),
             opaque: texture_is_opaque(&texture),
             reads_surface: texture_reads_surface(&texture)
-                || inh
-                    .interior_texture
-                    .as_ref()
-                    .is_some_and(|(t, _)| texture_reads_surface(t)),
+                || inner.is_some_and(texture_reads_surface),
+            reads_uv: texture_reads_uv(&texture) || inner.is_some_and(texture_reads_uv),
             texture,
             texture_space,
             interior,
@@ -1717,8 +1753,7 @@ impl Builder {
             media_space: inh.interior_space.clone(),
             hollow: inh.hollow,
             photons: inh.photons,
-        });
-        (self.materials.len() - 1) as u32
+        }
     }
 }
 

@@ -1337,6 +1337,10 @@ pub struct Object {
     pub no_image: bool,
     /// `no_reflection`.
     pub no_reflection: bool,
+    /// `uv_mapping` on the object: the textures given to it from then on (and
+    /// its mesh's own) are uv-mapped ([`crate::PatternPigment::uv_mapping`]);
+    /// kept so that copies (`object { O texture { } }`) map theirs too.
+    pub uv_mapping: bool,
     /// `photons { }`.
     pub photons: ObjectPhotons,
     /// `clipped_by { ... }`: only the parts inside all of these remain.
@@ -1363,6 +1367,7 @@ impl Object {
             no_shadow: false,
             no_image: false,
             no_reflection: false,
+            uv_mapping: false,
             photons: ObjectPhotons::default(),
             clipped_by: Vec::new(),
             bounded_by: None,

@@ -592,6 +592,10 @@ pub struct PatternPigment {
     /// meets them: after `transform` (the transforms given after the last
     /// warp), before the classic `turbulence`. Empty without warps.
     pub warps: Vec<Warp>,
+    /// `uv_mapping`: the pattern is evaluated at the surface's `(u, v, 0)`
+    /// (through its own transforms, given inside the block that asked for
+    /// uv mapping; later ones no longer reach it), where a surface is known.
+    pub uv_mapping: bool,
 }
 
 /// One step of a pattern's warp list (POV-Ray's `warp { }` kinds, and the
@@ -695,6 +699,7 @@ impl PatternPigment {
             noise_generator: 2,
             number_of_waves: 10,
             warps: Vec::new(),
+            uv_mapping: false,
         }
     }
 }

@@ -21,7 +21,7 @@ use crate::integrator::{Integrator, MethodOptions};
 pub use crate::integrator::{PathInfo, RayStats, StopReason, AREA_RAY_LIMIT, RAY_TREE_LIMIT};
 use crate::lights::pov::{area_offset, attenuate, light_ray, orient_axes};
 use crate::lights::sky_color;
-use crate::texture::{eval_pigment, eval_pigment_at, perturb_normal, SurfaceHit};
+use crate::texture::{eval_pigment_at, perturb_normal, SurfaceHit};
 use crate::world::{Hit, RayKind, World};
 
 /// Smallest distance for secondary-ray hits (POV-Ray's `MIN_ISECT_DEPTH`).
@@ -811,7 +811,8 @@ impl<'a> Whitted<'a> {
         let n = self.world.normal(hit, p);
         let from_inside = n.dot(ray.direction) > 0.0;
         let material = self.world.material(hit);
-        let surface = SurfaceHit::new(p, n, ray.direction);
+        let surface =
+            SurfaceHit::new(p, n, ray.direction).with_uv(self.world.uv_for(material, hit, p));
         let (textures, tp) = material.textures_at(p, hit.time, from_inside, Some(&surface));
         // An average whose weights are all 0 shows nothing (black).
         let Some(&(_, first)) = textures.first() else {
@@ -1422,9 +1423,10 @@ impl<'a> Whitted<'a> {
             }
             // A patterned texture's shadow: the texture with the largest share.
             // POV-Ray's shadow hits face their normal against the ray too.
-            let surface = material
-                .reads_surface
-                .then(|| SurfaceHit::new(q, self.world.normal(&hit, q), ldir));
+            let surface = material.reads_surface.then(|| {
+                SurfaceHit::new(q, self.world.normal(&hit, q), ldir)
+                    .with_uv(self.world.uv_for(material, &hit, q))
+            });
             let (texture, tp) = material.texture_at_hit(q, time, false, surface.as_ref());
             let interior = &material.interior;
             // POV-Ray's `ComputeShadowTexture`: faked caustics brighten light crossing
@@ -1437,7 +1439,7 @@ impl<'a> Whitted<'a> {
             };
             let mut f = Vec3::ONE;
             for layer in texture_layers(texture) {
-                let c = eval_pigment(&layer.pigment, tp);
+                let c = eval_pigment_at(&layer.pigment, tp, surface.as_ref());
                 f = f.mul_elem(c.rgb * c.filter + Vec3::splat(c.transmit));
                 if let (Some(n), true) = (n, interior.caustics != 0.0) {
                     // POV-Ray's parser keeps `caustics C` as the exponent 45·C.

@@ -156,3 +156,22 @@ impl Surface for Cuboid<'_> {
         out
     }
 }
+
+impl Cuboid<'_> {
+    /// POV-Ray's uv of a box for `uv_mapping`: the six faces laid out as the
+    /// cross of a cube map in `[0, 1]²` (a quarter wide, a third high each),
+    /// none mirrored seen from outside.
+    pub fn pov_uv(&self, p: Vec3, hit: &ShapeHit) -> (f64, f64) {
+        let d = *self.max - *self.min;
+        let q = (p - *self.min).div_elem(d);
+        let (third, quarter) = (1.0 / 3.0, 0.25);
+        match hit.index {
+            0 => (q.z * quarter, third + q.y * third),
+            1 => (0.75 - q.z * quarter, third + q.y * third),
+            2 => (quarter + q.x * quarter, q.z * third),
+            3 => (quarter + q.x * quarter, 1.0 - q.z * third),
+            4 => (1.0 - q.x * quarter, third + q.y * third),
+            _ => (quarter + q.x * quarter, third + q.y * third),
+        }
+    }
+}

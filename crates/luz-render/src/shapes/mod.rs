@@ -593,6 +593,31 @@ impl Geometry {
         }
     }
 
+    /// POV-Ray's `uv_mapping` coordinates (its UVCoord) at the point `p` of the
+    /// surface (object space; `world`: the same point in world space) found
+    /// as `hit`: spheres, lathes, sors, ovus, bicubic patches and meshes by
+    /// their own [`Geometry::uv`] (a mesh's triangles without uv vectors at
+    /// `(0, 0)`), boxes by POV-Ray's cross of six faces, tori
+    /// by POV-Ray's angles; every other shape by the world point's x and y,
+    /// as POV-Ray's default.
+    pub fn uv_mapping(&self, p: Vec3, world: Vec3, hit: &ShapeHit) -> (f64, f64) {
+        match self.view() {
+            View::Sphere(_)
+            | View::Lathe(_)
+            | View::Sor(_)
+            | View::Ovus(_)
+            | View::BicubicPatch(_) => self.uv(p, hit),
+            // POV-Ray's triangles without uv vectors all sit at <0, 0>.
+            View::Mesh(m) => match m.uv_indices.get(hit.index as usize) {
+                Some(Some(_)) => self.uv(p, hit),
+                _ => (0.0, 0.0),
+            },
+            View::Box(b) => b.pov_uv(p, hit),
+            View::Torus(t) => t.pov_uv(p),
+            _ => (world.x, world.y),
+        }
+    }
+
     /// Triangles approximating the surface whose edges are no longer than
     /// about `size` (object units; the diagonals of parametric grids reach
     /// `√2 size`), with their vertices on the surface: exactly the faces for

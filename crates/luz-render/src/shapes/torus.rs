@@ -166,3 +166,16 @@ fn torus_hits(major: f64, minor: f64, ray: &Ray, t_min: f64, t_max: f64, hits: &
         }
     }
 }
+
+impl Torus<'_> {
+    /// POV-Ray's uv of a torus for `uv_mapping`: u the angle about y from
+    /// −x, turning clockwise seen from +y; v the angle about the tube from its
+    /// inside.
+    pub fn pov_uv(&self, p: Vec3) -> (f64, f64) {
+        use std::f64::consts::{PI, TAU};
+        let u = 1.0 - (p.z.atan2(p.x) + PI) / TAU;
+        let len = (p.x * p.x + p.z * p.z).sqrt();
+        let v = (p.y.atan2(len - *self.major) + PI) / TAU;
+        (u, v)
+    }
+}

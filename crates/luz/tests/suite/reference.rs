@@ -1546,3 +1546,102 @@ fn mesh_cameras_and_camera_normals_match_povray() {
     }
     assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
 }
+
+/// `uv_mapping` in a pigment, a normal, a texture and on an object, on every
+/// shape with POV-Ray's own uv coordinates (sphere, box, torus, lathe, sor,
+/// ovus, bicubic patch, mesh with uv vectors) and on one with its default
+/// (the world point's x and y: a cylinder): the same pictures as POV-Ray's,
+/// with the object's transforms before and after the texture (which do not
+/// reach a uv-mapped texture).
+#[test]
+fn uv_mapping_matches_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-uv-mapping");
+    let world = "camera { location <0, 2, -6> look_at <0, 0, 0> angle 40 }\n\
+                 light_source { <-5, 8, -6> rgb 1 }\n\
+                 background { rgb <0.2, 0.3, 0.4> }\n";
+    let check = |c: &str, scale: &str| {
+        format!("pigment {{ uv_mapping checker rgb 1 rgb {c} scale {scale} }}")
+    };
+    let quad = "mesh2 { vertex_vectors { 4, <-1,-1,0>, <1,-1,0>, <1,1,0>, <-1,1,0> }\n\
+                uv_vectors { 4, <0,0>, <1,0>, <1,1>, <0,1> }\n\
+                face_indices { 2, <0,1,2>, <0,2,3> } uv_indices { 2, <0,1,2>, <0,2,3> } }";
+    let cases = [
+        (
+            "sphere",
+            format!("sphere {{ 0, 1.5 {} rotate 30*y }}", check("<1,0,0>", "<0.125, 0.25, 1>")),
+        ),
+        (
+            "box",
+            "box { -1, 1 texture { uv_mapping pigment { checker rgb 1 rgb <0,0,1> scale 0.1 } } rotate <20, 30, 0> }"
+                .to_string(),
+        ),
+        (
+            "torus",
+            format!("torus {{ 1.5, 0.5 {} rotate -60*x }}", check("<0,0.6,0>", "<0.05, 0.125, 1>")),
+        ),
+        (
+            "cylinder",
+            format!("cylinder {{ -y, y, 1 {} rotate 20*x }}", check("<1,0,1>", "<0.0625, 0.25, 1>")),
+        ),
+        (
+            "lathe",
+            format!(
+                "lathe {{ linear_spline 4, <0.5,-1>, <1.5,0>, <1,1>, <0.2,1.2> {} }}",
+                check("<0,1,1>", "<0.0625, 0.2, 1>")
+            ),
+        ),
+        (
+            "sor",
+            format!(
+                "sor {{ 4, <0.5,-1.2>, <1.2,-1>, <0.8,0.8>, <0.3,1.2> {} }}",
+                check("<0,0.5,1>", "<0.0625, 0.125, 1>")
+            ),
+        ),
+        ("ovus", format!("ovus {{ 1, 0.6 {} }}", check("<0,0.5,1>", "<0.0625, 0.125, 1>"))),
+        (
+            "bicubic",
+            format!(
+                "bicubic_patch {{ type 1 flatness 0.01 u_steps 4 v_steps 4\n\
+                 <-2,-1,0>,<-1,-1,1>,<1,-1,1>,<2,-1,0>, <-2,0,1>,<-1,0,2>,<1,0,2>,<2,0,1>,\n\
+                 <-2,1,1>,<-1,1,2>,<1,1,2>,<2,1,1>, <-2,2,0>,<-1,2,1>,<1,2,1>,<2,2,0>\n\
+                 {} translate -0.5*y rotate -30*x }}",
+                check("<0,0.5,1>", "<0.0625, 0.125, 1>")
+            ),
+        ),
+        (
+            "mesh_normal",
+            format!("object {{ {quad} texture {{ pigment {{ rgb 1 }} normal {{ uv_mapping bumps 0.5 scale 0.05 }} }} scale 1.5 rotate 20*y }}"),
+        ),
+        (
+            "object_transforms_after",
+            format!("object {{ {quad} uv_mapping texture {{ pigment {{ checker rgb 1 rgb 0 scale 0.1 }} }} rotate 10*x scale <1.5, 1.5, 1> translate 0.2*x }}"),
+        ),
+        (
+            "object_transforms_before",
+            "sphere { 0, 1 uv_mapping scale 1.5 texture { pigment { checker rgb 1 rgb 0 scale 0.1 } } }".to_string(),
+        ),
+        (
+            "mesh_without_uv_vectors",
+            "mesh { triangle { <-1,-1,0>, <1,-1,0>, <1,1,0> }\n\
+             triangle { <-1,-1,0>, <1,1,0>, <-1,1,0> uv_vectors <0,0>, <1,1>, <0,1> }\n\
+             texture { uv_mapping pigment { gradient x color_map { [0 rgb <1,0,0>] [1 rgb <0,0,1>] } } } }"
+                .to_string(),
+        ),
+        (
+            "texture_transforms_after",
+            "sphere { 0, 1 texture { uv_mapping pigment { checker rgb 1 rgb 0 scale 0.1 } } scale 1.5 }"
+                .to_string(),
+        ),
+    ];
+    let mut worst = Vec::new();
+    for (name, object) in cases {
+        let f = flip_against_povray(&povray, &dir, name, &format!("{world}{object}\n"));
+        if f > 0.01 {
+            worst.push(format!("{name}: {f:.4}"));
+        }
+    }
+    assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
+}
