@@ -149,6 +149,43 @@ pub fn roots_in(p: &[f64], lo: f64, hi: f64) -> Roots {
         }
         return out;
     }
+    if p.len() == 3 {
+        // A quadratic in closed form (the stable pair of formulas), each root
+        // given one Newton step: the Sturm sequence would find the same two.
+        let (a, b, c) = (p[0], p[1], p[2]);
+        let disc = b * b - 4.0 * a * c;
+        if disc < 0.0 {
+            return out;
+        }
+        let q = -0.5 * (b + disc.sqrt().copysign(b));
+        let (r1, r2) = if q == 0.0 {
+            (0.0, 0.0)
+        } else {
+            let (u, v) = (q / a, c / q);
+            (u.min(v), u.max(v))
+        };
+        let f = |x: f64| (a * x + b) * x + c;
+        let newton = |x: f64| {
+            let d = 2.0 * a * x + b;
+            let y = x - f(x) / d;
+            // Kept only where it comes closer (not across a near-double root).
+            if d != 0.0 && f(y).abs() <= f(x).abs() {
+                y
+            } else {
+                x
+            }
+        };
+        for (i, r) in [r1, r2].into_iter().enumerate() {
+            if i == 1 && (disc == 0.0 || r2 == r1) {
+                break;
+            }
+            let r = newton(r);
+            if r > lo && r < hi {
+                out.push(r);
+            }
+        }
+        return out;
+    }
     // Clip the interval to Cauchy's bound on the roots' magnitude.
     let bound = 1.0 + p[1..].iter().fold(0.0f64, |m, a| m.max((a / p[0]).abs()));
     let (lo, hi) = (lo.max(-bound), hi.min(bound));
@@ -316,6 +353,43 @@ mod tests {
         assert!((out[0] + 3.0).abs() < 1e-12 && (out[1] - 2.0).abs() < 1e-12);
         assert_eq!(roots_in(&p, 0.0, 10.0).len(), 1);
         assert_eq!(roots_in(&[1.0, 0.0, 1.0], -10.0, 10.0).len(), 0);
+    }
+
+    #[test]
+    fn quadratics_in_closed_form_agree_with_the_sturm_sequence() {
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 4.0 - 2.0
+        };
+        let mut compared = 0;
+        for _ in 0..20000 {
+            let p = [next(), next(), next()];
+            let (lo, hi) = (-1.0, 1.5);
+            let fast = roots_in(&p, lo, hi);
+            let mut slow = Roots {
+                v: [0.0; MAX_DEGREE],
+                n: 0,
+            };
+            solve(&Sturm::<45>::new(&p), &p, lo, hi, &mut slow);
+            // Roots this close to the ends may fall either side of them.
+            let near_end = slow
+                .iter()
+                .chain(fast.iter())
+                .any(|r| (r - lo).abs() < 1e-9 || (r - hi).abs() < 1e-9);
+            let disc = p[1] * p[1] - 4.0 * p[0] * p[2];
+            if near_end || disc.abs() < 1e-9 {
+                continue;
+            }
+            assert_eq!(fast.len(), slow.len(), "{p:?}: {:?} {:?}", &*fast, &*slow);
+            for (a, b) in fast.iter().zip(slow.iter()) {
+                assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{p:?}: {a} {b}");
+            }
+            compared += 1;
+        }
+        assert!(compared > 19000);
     }
 
     #[test]
