@@ -133,6 +133,16 @@ fn crackle_cells() -> &'static [[i64; 3]] {
     })
 }
 
+/// [`crackle_cells`] ordered by their offset's length (ties in POV-Ray's order).
+fn crackle_cells_nearest_first() -> &'static [[i64; 3]] {
+    static T: OnceLock<Vec<[i64; 3]>> = OnceLock::new();
+    T.get_or_init(|| {
+        let mut v = crackle_cells().to_vec();
+        v.sort_by_key(|o| o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
+        v
+    })
+}
+
 /// POV-Ray's `cells` at `p`: the pattern random number of the unit cube
 /// around it.
 pub fn cells(p: Vec3) -> f64 {
@@ -153,34 +163,68 @@ pub fn crackle(p: Vec3, c: &luz_scene::Crackle, generator: u8) -> f64 {
         (p.z - EPSILON).floor() as i64,
     ];
     let metric = c.metric;
+    let term = |d: f64| {
+        if metric == 2.0 {
+            d * d
+        } else if metric == 1.0 {
+            d.abs()
+        } else {
+            d.abs().powf(metric)
+        }
+    };
     let dist = |d: Vec3| {
         if metric == 2.0 {
             d.length_squared()
-        } else if metric == 1.0 {
-            d.x.abs() + d.y.abs() + d.z.abs()
         } else {
-            d.x.abs().powf(metric) + d.y.abs().powf(metric) + d.z.abs().powf(metric)
+            term(d.x) + term(d.y) + term(d.z)
         }
     };
+    // Per axis and cell offset -2..=2, the least term any point of that cell
+    // can give: a cell whose least distance is no nearer than the third
+    // nearest point so far cannot change the answer, and is passed over
+    // (exactly: rounding keeps the bound below the point's own distance).
+    // Computed when first needed (NaN until then); a cell two away on an
+    // axis is nearly 1 away there (the lattice floor's epsilon aside: 0.99
+    // bounds (1 - 1e-10)^metric for any metric to 1e8), which often settles
+    // it first.
+    let pc = [p.x, p.y, p.z];
+    let mut least = [[f64::NAN; 5]; 3];
+    let mut exact = |k: usize, o: usize| {
+        let v = least[k][o];
+        if !v.is_nan() {
+            return v;
+        }
+        let lo = (flo[k] + o as i64 - 2) as f64;
+        let gap = if pc[k] < lo {
+            lo - pc[k]
+        } else if pc[k] > lo + 1.0 {
+            pc[k] - (lo + 1.0)
+        } else {
+            0.0
+        };
+        let v = if gap == 0.0 { 0.0 } else { term(gap) };
+        least[k][o] = v;
+        v
+    };
+    const AT_LEAST: [f64; 5] = [0.99, 0.0, 0.0, 0.0, 0.99];
+    // The three least distances (a multiset, whatever order the cells come
+    // in) and the nearest point: POV-Ray's answer, the cells taken nearest
+    // first so that the bound passes over most of them.
     let mut best = [f64::INFINITY; 3];
     let mut nearest = Vec3::ZERO;
-    for (i, off) in crackle_cells().iter().enumerate() {
+    for off in crackle_cells_nearest_first() {
+        let idx = |k: usize| (off[k] + 2) as usize;
+        let (i, j, l) = (idx(0), idx(1), idx(2));
+        if AT_LEAST[i] + AT_LEAST[j] + AT_LEAST[l] >= best[2]
+            || exact(0, i) + exact(1, j) + exact(2, l) >= best[2]
+        {
+            continue;
+        }
         let (x, y, z) = (flo[0] + off[0], flo[1] + off[1], flo[2] + off[2]);
         let seed = hash3d(x, y, z);
         let at = |k: usize| rands[(seed + k) % rands.len()];
         let q = Vec3::new(x as f64 + at(0), y as f64 + at(1), z as f64 + at(2));
         let s = dist(q - p);
-        // POV-Ray seeds its three nearest with the first three cells, sorted.
-        if i < 3 {
-            best[i] = s;
-            if i == 0 || s < best[..i].iter().copied().fold(f64::INFINITY, f64::min) {
-                nearest = q;
-            }
-            if i == 2 {
-                best.sort_by(f64::total_cmp);
-            }
-            continue;
-        }
         if s < best[0] {
             best = [s, best[0], best[1]];
             nearest = q;
@@ -421,6 +465,109 @@ mod tests {
         assert_eq!(r.len(), 32768);
         assert_eq!(r[0], 3_499_211_612.0 / 4_294_967_296.0);
         assert_eq!(r[9999], 4_123_659_995.0 / 4_294_967_296.0);
+    }
+
+    /// POV-Ray's crackle as it computes it: every one of the 81 cells in its
+    /// order, the first three seeding the three nearest.
+    fn crackle_every_cell(p: Vec3, c: &luz_scene::Crackle, generator: u8) -> f64 {
+        let rands = pattern_rands();
+        let flo = [
+            (p.x - EPSILON).floor() as i64,
+            (p.y - EPSILON).floor() as i64,
+            (p.z - EPSILON).floor() as i64,
+        ];
+        let m = c.metric;
+        let dist = |d: Vec3| match m {
+            2.0 => d.length_squared(),
+            1.0 => d.x.abs() + d.y.abs() + d.z.abs(),
+            _ => d.x.abs().powf(m) + d.y.abs().powf(m) + d.z.abs().powf(m),
+        };
+        let mut best = [f64::INFINITY; 3];
+        let mut nearest = Vec3::ZERO;
+        for (i, off) in crackle_cells().iter().enumerate() {
+            let (x, y, z) = (flo[0] + off[0], flo[1] + off[1], flo[2] + off[2]);
+            let seed = hash3d(x, y, z);
+            let at = |k: usize| rands[(seed + k) % rands.len()];
+            let q = Vec3::new(x as f64 + at(0), y as f64 + at(1), z as f64 + at(2));
+            let s = dist(q - p);
+            if i < 3 {
+                best[i] = s;
+                if i == 0 || s < best[..i].iter().copied().fold(f64::INFINITY, f64::min) {
+                    nearest = q;
+                }
+                if i == 2 {
+                    best.sort_by(f64::total_cmp);
+                }
+            } else if s < best[0] {
+                best = [s, best[0], best[1]];
+                nearest = q;
+            } else if s < best[1] {
+                best = [best[0], s, best[1]];
+            } else if s < best[2] {
+                best[2] = s;
+            }
+        }
+        let o = match m {
+            2.0 => c.offset * c.offset,
+            1.0 => c.offset,
+            _ => c.offset.powf(m),
+        };
+        let root = |v: f64| match m {
+            2.0 => v.sqrt(),
+            1.0 => v,
+            _ => v.powf(1.0 / m),
+        };
+        let best = if c.offset != 0.0 {
+            best.map(|b| b + o)
+        } else {
+            best
+        };
+        let tf = if c.solid {
+            noise(nearest, generator)
+        } else {
+            c.form.x * root(best[0]) + c.form.y * root(best[1]) + c.form.z * root(best[2])
+        };
+        tf.clamp(0.0, 1.0)
+    }
+
+    /// The cells `crackle` passes over by their bounds change nothing: the
+    /// same values as every cell in POV-Ray's order, for several metrics,
+    /// forms, offsets and solid, at random points and at lattice points.
+    #[test]
+    fn crackle_passing_over_far_cells_changes_nothing() {
+        let mut state = 11u64;
+        let mut x = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 40.0 - 20.0
+        };
+        for (metric, form, offset, solid) in [
+            (2.0, Vec3::new(-1.0, 1.0, 0.0), 0.0, false),
+            (1.0, Vec3::new(1.0, 0.0, 0.0), 0.0, false),
+            (2.5, Vec3::new(-1.0, 1.0, 0.0), 0.3, false),
+            (0.7, Vec3::new(0.5, -0.2, 0.9), 0.0, false),
+            (6.0, Vec3::new(1.0, 1.0, 1.0), 0.1, false),
+            (3.0, Vec3::ZERO, 0.0, true),
+        ] {
+            let c = luz_scene::Crackle {
+                form,
+                metric,
+                offset,
+                solid,
+            };
+            for i in 0..3000 {
+                let mut p = Vec3::new(x(), x(), x());
+                if i % 10 == 0 {
+                    p = p.map(f64::round);
+                }
+                assert_eq!(
+                    crackle(p, &c, 2).to_bits(),
+                    crackle_every_cell(p, &c, 2).to_bits(),
+                    "metric {metric} at {p:?}"
+                );
+            }
+        }
     }
 
     /// `crackle` with `form <1, 0, 0>` is the distance to the nearest cell
