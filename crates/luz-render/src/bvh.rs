@@ -204,6 +204,40 @@ impl Bvh {
     }
 }
 
+impl Bvh {
+    /// Visit the items whose leaf boxes hold the point `p` (in leaf order).
+    pub fn for_each_containing(&self, p: Vec3, mut visit: impl FnMut(u32)) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack = [0u32; 64];
+        let mut sp = 0usize;
+        let mut node = 0usize;
+        loop {
+            let n = &self.nodes[node];
+            let holds = (0..3).all(|a| n.min[a] <= p[a] && p[a] <= n.max[a]);
+            if holds {
+                if n.count > 0 {
+                    let s = n.offset as usize;
+                    for &item in &self.items[s..s + n.count as usize] {
+                        visit(item);
+                    }
+                } else if sp < stack.len() {
+                    stack[sp] = n.offset;
+                    sp += 1;
+                    node += 1;
+                    continue;
+                }
+            }
+            if sp == 0 {
+                break;
+            }
+            sp -= 1;
+            node = stack[sp] as usize;
+        }
+    }
+}
+
 #[inline]
 fn slab(n: &Node, ray: &Ray, inv: Vec3, t_min: f64, t_max: f64) -> bool {
     let mut t0 = t_min;

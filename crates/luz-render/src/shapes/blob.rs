@@ -25,6 +25,17 @@ pub struct BlobGeometry {
     threshold: f64,
     elements: Vec<Element>,
     bounds: Bounds3,
+    /// Over the components' boxes, for blobs of many: a ray (a point) then
+    /// meets (lies in) only the few whose boxes it crosses (that hold it).
+    bvh: Option<crate::bvh::Bvh>,
+}
+
+/// Fewest components for which the blob builds its hierarchy.
+const BVH_ELEMENTS: usize = 12;
+
+thread_local! {
+    /// Per-thread list of the components a ray or point may meet.
+    static CANDIDATES: RefCell<Vec<u32>> = const { RefCell::new(Vec::new()) };
 }
 
 #[derive(Debug)]
@@ -66,30 +77,95 @@ impl BlobGeometry {
         if elements.is_empty() {
             return None;
         }
+        let bvh = (elements.len() >= BVH_ELEMENTS).then(|| {
+            let boxes: Vec<Bounds3> = data
+                .elements
+                .iter()
+                .filter(|e| e.radius > 0.0 && e.strength != 0.0)
+                .map(|e| {
+                    // A little wider than the component, so that a ray
+                    // grazing it is never passed over by rounding.
+                    let r = e.radius * (1.0 + 1e-6);
+                    let l = e.cylinder.unwrap_or(0.0);
+                    let local = Bounds3::new(Vec3::new(-r, -r, -r), Vec3::new(r, r, l + r));
+                    let b = local.transformed(&e.transform);
+                    let pad = (b.max - b.min).max_component() * 1e-9;
+                    Bounds3::new(b.min - Vec3::splat(pad), b.max + Vec3::splat(pad))
+                })
+                .collect();
+            crate::bvh::Bvh::build(&boxes)
+        });
+        let bvh = bvh.filter(|b| b.node_count() > 0);
         Some(BlobGeometry {
             threshold: data.threshold,
             elements,
             bounds: data.bounds(),
+            bvh,
         })
+    }
+
+    /// Call `f` with each component that may meet the line of `ray` (all of
+    /// them without a hierarchy), in the components' order: sums over them
+    /// then add in the same order whichever are passed over.
+    fn for_each_on_line(&self, ray: &Ray, mut f: impl FnMut(&Element)) {
+        let Some(bvh) = &self.bvh else {
+            self.elements.iter().for_each(f);
+            return;
+        };
+        CANDIDATES.with(|c| {
+            let Ok(mut c) = c.try_borrow_mut() else {
+                self.elements.iter().for_each(&mut f);
+                return;
+            };
+            c.clear();
+            let inv = Vec3::ONE.div_elem(ray.direction);
+            bvh.for_each_candidate(ray, inv, f64::NEG_INFINITY, f64::INFINITY, |i| {
+                c.push(i);
+                f64::INFINITY
+            });
+            c.sort_unstable();
+            for &i in c.iter() {
+                f(&self.elements[i as usize]);
+            }
+        });
+    }
+
+    /// [`BlobGeometry::for_each_on_line`] for the components that may hold `p`.
+    fn for_each_at(&self, p: Vec3, mut f: impl FnMut(&Element)) {
+        let Some(bvh) = &self.bvh else {
+            self.elements.iter().for_each(f);
+            return;
+        };
+        CANDIDATES.with(|c| {
+            let Ok(mut c) = c.try_borrow_mut() else {
+                self.elements.iter().for_each(&mut f);
+                return;
+            };
+            c.clear();
+            bvh.for_each_containing(p, |i| c.push(i));
+            c.sort_unstable();
+            for &i in c.iter() {
+                f(&self.elements[i as usize]);
+            }
+        });
     }
 
     /// The summed field at `p` (blob space).
     pub fn field(&self, p: Vec3) -> f64 {
-        self.elements
-            .iter()
-            .map(|e| {
-                let q = e.q_at(e.transform.inverse_point(p));
-                if q < 1.0 {
-                    e.strength * (1.0 - q) * (1.0 - q)
-                } else {
-                    0.0
-                }
-            })
-            .sum()
+        // Components that do not hold `p` add nothing (the sum skips them,
+        // as it skips every one beyond its radius).
+        let mut sum = 0.0;
+        self.for_each_at(p, |e| {
+            let q = e.q_at(e.transform.inverse_point(p));
+            if q < 1.0 {
+                sum += e.strength * (1.0 - q) * (1.0 - q);
+            }
+        });
+        sum
     }
 
     fn parts(&self, ray: &Ray, parts: &mut Vec<Part>) {
-        for e in &self.elements {
+        self.for_each_on_line(ray, |e| {
             let o = e.transform.inverse_point(ray.origin);
             let d = e.transform.inverse_vector(ray.direction);
             let k = e.inv_r2;
@@ -151,7 +227,7 @@ impl BlobGeometry {
                     }
                 }
             }
-        }
+        });
     }
 }
 
@@ -263,14 +339,14 @@ impl Surface for BlobGeometry {
     fn normal(&self, p: Vec3, _hit: &ShapeHit) -> Vec3 {
         // Outward: minus the field's gradient, Σ 2 S (1 - q) ∇q.
         let mut n = Vec3::ZERO;
-        for e in &self.elements {
+        self.for_each_at(p, |e| {
             let l = e.transform.inverse_point(p);
             let q = e.q_at(l);
             if q < 1.0 {
                 let g = e.transform.normal(e.q_gradient(l));
                 n += g * (2.0 * e.strength * (1.0 - q));
             }
-        }
+        });
         if n.length_squared() > 0.0 {
             n
         } else {
@@ -293,5 +369,70 @@ impl Surface for BlobGeometry {
 
     fn tessellate(&self, _size: f64) -> Vec<[Vec3; 3]> {
         Vec::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hierarchy over a blob's components changes no hit, field or
+    /// normal: the same bits as the blob without it, on random rays and
+    /// points through a blob of 300 spheres and cylinders (some negative).
+    #[test]
+    fn the_component_hierarchy_changes_nothing() {
+        let mut state = 5u64;
+        let mut r = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let elements: Vec<luz_scene::BlobElement> = (0..300)
+            .map(|i| luz_scene::BlobElement {
+                cylinder: (i % 3 == 0).then(|| 0.5 + r()),
+                radius: 0.3 + 0.5 * r(),
+                strength: if i % 7 == 0 { -0.5 } else { 1.0 + r() },
+                transform: Transform::rotate_degrees(Vec3::new(r() * 90.0, r() * 90.0, 0.0)).then(
+                    &Transform::translate(Vec3::new(
+                        r() * 10.0 - 5.0,
+                        r() * 10.0 - 5.0,
+                        r() * 2.0 - 1.0,
+                    )),
+                ),
+            })
+            .collect();
+        let data = BlobData {
+            threshold: 0.6,
+            elements,
+        };
+        let with = BlobGeometry::new(&data).unwrap();
+        let mut without = BlobGeometry::new(&data).unwrap();
+        assert!(with.bvh.is_some());
+        without.bvh = None;
+        let mut tested = 0;
+        for _ in 0..2000 {
+            let o = Vec3::new(r() * 16.0 - 8.0, r() * 16.0 - 8.0, -6.0);
+            let target = Vec3::new(r() * 12.0 - 6.0, r() * 12.0 - 6.0, r() * 2.0 - 1.0);
+            let ray = Ray::new(o, (target - o).normalize());
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            with.all_hits(&ray, 1e-9, f64::INFINITY, &mut a);
+            without.all_hits(&ray, 1e-9, f64::INFINITY, &mut b);
+            let bits = |h: &[ShapeHit]| h.iter().map(|h| h.t.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b));
+            for h in &a {
+                let p = ray.at(h.t);
+                assert_eq!(
+                    [with.normal(p, h)].map(|n| [n.x, n.y, n.z].map(f64::to_bits)),
+                    [without.normal(p, h)].map(|n| [n.x, n.y, n.z].map(f64::to_bits))
+                );
+                tested += 1;
+            }
+            assert_eq!(
+                with.field(target).to_bits(),
+                without.field(target).to_bits()
+            );
+        }
+        assert!(tested > 500, "{tested} hits");
     }
 }
