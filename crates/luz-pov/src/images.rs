@@ -9,7 +9,7 @@ use std::collections::hash_map::Entry;
 use std::sync::Arc;
 
 use luz_image::{read_texture_image_within, TextureFormat};
-use luz_scene::{Image, ImageMap, MapType};
+use luz_scene::{Image, ImageMap, MapType, Texture};
 
 use crate::expr::srgb_to_linear;
 use crate::lexer::TokenKind;
@@ -28,7 +28,40 @@ impl Parser {
     /// The body of `image_map { ... }` (after the keyword); `None`, with a
     /// warning, for an image luz cannot read yet (its pattern evaluates to 0).
     pub(crate) fn parse_image_map(&mut self) -> PResult<Option<ImageMap>> {
-        self.expect("{", "after image_map")?;
+        self.parse_image_map_of(None)
+    }
+
+    /// `material_map { FILE modifiers texture { } ... }` (keyword taken): the
+    /// map, with its image's palette indices, and its textures; `None` for
+    /// an image luz does not read (warned, the block skipped).
+    pub(crate) fn parse_material_map(&mut self) -> PResult<Option<(ImageMap, Vec<Texture>)>> {
+        let mut textures = Vec::new();
+        let Some(mut m) = self.parse_image_map_of(Some(&mut textures))? else {
+            return Ok(None);
+        };
+        let path = std::path::PathBuf::from(&m.image.path);
+        if TextureFormat::from_path(&path) == Some(TextureFormat::Png) {
+            if let Ok(Some(i)) = luz_image::read_png_palette_indices(&path) {
+                if i.len() == m.image.pixels.len() {
+                    m.indices = Some(Arc::new(i));
+                }
+            }
+        }
+        Ok(Some((m, textures)))
+    }
+
+    /// [`Parser::parse_image_map`], taking `texture { }` entries into
+    /// `textures` where it is given (a `material_map`).
+    fn parse_image_map_of(
+        &mut self,
+        mut textures: Option<&mut Vec<Texture>>,
+    ) -> PResult<Option<ImageMap>> {
+        let what = if textures.is_some() {
+            "material_map"
+        } else {
+            "image_map"
+        };
+        self.expect("{", &format!("after {what}"))?;
         let mut format = None;
         let t = self.peek_token()?.clone();
         if let TokenKind::Ident(k) = &t.kind {
@@ -46,7 +79,7 @@ impl Parser {
                             format!("`{k}` images are not read by luz yet (png, exr, hdr, jpeg, gif, tga, bmp, ppm and pgm are)")
                         },
                     );
-                    self.skip_rest_of_block("image_map")?;
+                    self.skip_rest_of_block(what)?;
                     return Ok(None);
                 }
                 None => {}
@@ -67,6 +100,7 @@ impl Parser {
             once: false,
             filter_all: 0.0,
             transmit_all: 0.0,
+            indices: None,
         };
         let mut gamma = None;
         let mut palette_transmit: Vec<(f64, f64, crate::source::Span)> = Vec::new();
@@ -151,6 +185,12 @@ impl Parser {
                     }
                 }
                 "use_color" | "use_colour" | "use_index" => {}
+                "texture" if textures.is_some() => {
+                    let tx = self.parse_texture_block(t.span)?;
+                    if let Some(list) = textures.as_deref_mut() {
+                        list.push(tx);
+                    }
+                }
                 _ => {
                     return Err(self.error_at(
                         t.span,

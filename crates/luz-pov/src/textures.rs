@@ -366,7 +366,27 @@ impl Parser {
                     }
                     return Ok(tex);
                 }
-                "material_map" | "image_map" => {
+                "material_map" => match self.parse_material_map()? {
+                    Some((m, textures)) if !textures.is_empty() => {
+                        tex = Texture {
+                            pattern: Some(Arc::new(luz_scene::TexturePattern {
+                                pattern: PatternPigment::new(
+                                    Pattern::MaterialMap(Arc::new(m)),
+                                    Blend::List(Vec::new()),
+                                ),
+                                entries: textures.into_iter().map(|t| (0.0, t)).collect(),
+                            })),
+                            ..self.default_texture()
+                        };
+                    }
+                    Some(_) => {
+                        return Err(
+                            self.error_at(t.span, "a material_map needs at least one texture")
+                        )
+                    }
+                    None => {}
+                },
+                "image_map" => {
                     // Image-mapped textures: parsed, the first texture stands for all.
                     self.warn_once(t.span, format!("patterned textures (`texture {{ {k} ... }}`) are not rendered yet: luz uses the first texture"));
                     self.skip_texture_pattern(&mut tex)?;

@@ -128,6 +128,33 @@ fn pixel(image: &Image, once: bool, x: f64, y: f64) -> [f32; 4] {
     image.pixels[iy * image.width as usize + ix]
 }
 
+/// POV-Ray's `material_map` entry at pattern-space point `p`: the palette
+/// index of the pixel there (without interpolation), else the red of the
+/// map's colour there times 255; 0 where the map does not cover `p`.
+pub fn material_index(m: &ImageMap, p: Vec3) -> usize {
+    let image = &m.image;
+    if image.width == 0 || image.height == 0 || image.pixels.is_empty() {
+        return 0;
+    }
+    let Some((x, y)) = map_uv(m, p) else {
+        return 0;
+    };
+    let (w, h) = (f64::from(image.width), f64::from(image.height));
+    let (x, y) = (x + EPSILON, y + EPSILON);
+    if !(x.is_finite() && y.is_finite()) || (m.once && (x >= w || y >= h || x < 0.0 || y < 0.0)) {
+        return 0;
+    }
+    match &m.indices {
+        Some(indices) if m.interpolate == 0 => {
+            let (x, y) = (wrap(x, w), wrap(-y, h));
+            let ix = (x as usize).min(image.width as usize - 1);
+            let iy = (y as usize).min(image.height as usize - 1);
+            usize::from(indices[iy * image.width as usize + ix])
+        }
+        _ => (image_map_color(m, p).rgb.x * 255.0).max(0.0) as usize,
+    }
+}
+
 /// The colour of the image map at pattern-space point `p`: clear (transmit 1)
 /// where the map does not cover it.
 pub fn image_map_color(m: &ImageMap, p: Vec3) -> Color {
@@ -249,6 +276,7 @@ mod tests {
             once,
             filter_all: 0.0,
             transmit_all: 0.0,
+            indices: None,
         }
     }
 

@@ -494,7 +494,16 @@ pub fn blend_textures<'a>(
     }
     if pp.pattern.is_list() {
         let (q, _) = pattern_point(pp, p, hit);
-        let i = list_index(&pp.pattern, q).min(tp.entries.len() - 1);
+        let n = tp.entries.len();
+        let i = match &pp.pattern {
+            // POV-Ray's material_map: past the last entry wraps round (the
+            // count itself gives the last).
+            Pattern::MaterialMap(m) => match crate::image_map::material_index(m, q) {
+                i if i > n => i % n,
+                i => i.min(n - 1),
+            },
+            _ => list_index(&pp.pattern, q).min(n - 1),
+        };
         return blend_textures(&tp.entries[i].1, p, hit, w, out);
     }
     if pp.pattern == Pattern::Average {

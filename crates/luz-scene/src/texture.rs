@@ -96,6 +96,9 @@ pub enum Pattern {
     Spiral2(f64),
     /// `image_map`: the colour comes from an image (the pigment's blend is unused).
     ImageMap(Arc<ImageMap>),
+    /// `material_map`: a list pattern of textures whose entry is the image's
+    /// palette index there (or its red × 255 without a palette).
+    MaterialMap(Arc<ImageMap>),
     /// `density_file df3 "file"`: a 3D grid of values over the unit cube.
     DensityFile(Arc<DensityFile>),
     /// `crackle`: distances to the nearest random points of POV-Ray's cell grid.
@@ -277,6 +280,9 @@ pub struct ImageMap {
     pub filter_all: f64,
     /// `transmit all T`: added to every pixel's transmit.
     pub transmit_all: f64,
+    /// The palette index of every pixel (row-major, top row first), for
+    /// `material_map`; `None` for images without a palette.
+    pub indices: Option<Arc<Vec<u8>>>,
 }
 
 /// `crackle`'s settings.
@@ -447,7 +453,11 @@ impl Pattern {
     pub fn is_list(&self) -> bool {
         matches!(
             self,
-            Pattern::Checker | Pattern::Hexagon | Pattern::Brick { .. } | Pattern::Object(_)
+            Pattern::Checker
+                | Pattern::Hexagon
+                | Pattern::Brick { .. }
+                | Pattern::Object(_)
+                | Pattern::MaterialMap(_)
         )
     }
 

@@ -72,7 +72,8 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("pattern", "image_pattern", Missing, "sphere { 0, 1 pigment { image_pattern { png \"missing.png\" } } }", ""),
     ("texture", "patterned textures: texture_map, checker/hexagon/brick of textures, tiles, average, layered textures", Supported, "sphere { 0, 1 texture { checker texture { pigment { rgb 1 } } texture { pigment { rgb 0 } finish { phong 1 } } } }", "the classic method shades each blended texture in full and weighs them as POV-Ray does; the physical methods and shadows through a patterned texture use the texture with the largest share at the point"),
     ("texture", "uv_mapping (in pigments, normals and textures, and on objects before their texture)", Supported, "sphere { 0, 1 texture { uv_mapping pigment { checker scale <0.125, 0.25, 1> } } }", "POV-Ray's uv coordinates: spheres, boxes (the six faces as a cube cross), tori, lathes, sors, ovus, bicubic patches, meshes by their uv_vectors (<0,0> without); other shapes the world point's x and y, as POV-Ray; transforms outside the uv-mapped block do not reach it, as in POV-Ray's renders"),
-    ("texture", "material_map, image_map of textures", Partial, "sphere { 0, 1 texture { material_map { png \"missing.png\" texture { pigment { rgb 1 } } } } }", "the first texture stands for all, with a warning"),
+    ("texture", "material_map", Supported, "sphere { 0, 1 texture { material_map { png \"missing.png\" texture { pigment { rgb 1 } } } } }", "each pixel's palette index picks the texture (PNG palettes; other images by their red × 255, as POV-Ray), wrapping round past the last; map_type, once and interpolate as image_map"),
+    ("texture", "textures by an image (texture { image_map })", Partial, "sphere { 0, 1 texture { image_map { png \"missing.png\" } } }", "the first texture stands for all, with a warning"),
     ("normal", "bumps, dents, wrinkles and any value pattern", Supported, "sphere { 0, 1 normal { bumps 0.5 } }", ""),
     ("normal", "normal_map, checker/hexagon/brick/object of normals, average of normals, slope_map, bump_size, accuracy, declared normals", Supported, "sphere { 0, 1 normal { bozo normal_map { [0.3 bumps 0.5 scale 0.2] [0.7 gradient x slope_map { [0 <0, 1>] [1 <1, 0>] }] } } }", "as POV-Ray 3.7's Perturb_Normal: entries (nested maps and declared normals too) perturb at the map pattern's point and are blended by its value, `average` weighs all its entries, a slope_map's heights and slopes give the slope pattern's height (a Hermite cubic between entries); a normal block is read into the normal the texture has (an object's: its top layer's), and new normals start from the `#default` one"),
     ("finish", "ambient, diffuse, brilliance, phong, specular, roughness, metallic, reflection, conserve_energy, emission", Supported, "sphere { 0, 1 finish { phong 0.5 reflection { 0.2 metallic } } }", ""),
@@ -149,7 +150,10 @@ mod tests {
                 .collect();
             // The image_map and density_file rows name files that are not
             // there: an error, as in POV-Ray.
-            if feature.starts_with("image_map") || feature.starts_with("density_file") {
+            if feature.starts_with("image_map")
+                || feature.starts_with("material_map")
+                || feature.starts_with("density_file")
+            {
                 assert!(
                     errors.iter().any(|e| e.contains("cannot find image file")
                         || e.contains("cannot find density file")),

@@ -493,6 +493,7 @@ fn hdr_sky_scene() -> Scene {
         once: false,
         filter_all: 0.0,
         transmit_all: 0.0,
+        indices: None,
     };
     let pigment = Pigment::Pattern(Arc::new(luz_scene::PatternPigment::new(
         luz_scene::Pattern::ImageMap(Arc::new(image)),

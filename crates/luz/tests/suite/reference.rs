@@ -1645,3 +1645,45 @@ fn uv_mapping_matches_povray() {
     }
     assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
 }
+
+/// `material_map`: the texture of each pixel's palette index of POV-Ray's
+/// own `povmap.png` (16 colours, 4 textures: past the last it wraps round),
+/// planar and `once`, and on a sphere with `map_type 1`, as POV-Ray renders
+/// them.
+#[test]
+fn material_maps_match_povray() {
+    let (Some(povray), Some(inc)) = (povray_binary(), povray_includes()) else {
+        return;
+    };
+    let dir = scratch("reference-material-map");
+    std::fs::copy(inc.join("povmap.png"), dir.join("povmap.png")).unwrap();
+    let world = "camera { location <0, 0, -4> look_at 0 }\n\
+                 light_source { <-5, 8, -6> rgb 1 }\n\
+                 background { rgb <0.2, 0.3, 0.4> }\n";
+    let textures = "texture { pigment { rgb <1, 0.2, 0.1> } }\n\
+                    texture { pigment { checker rgb 1 rgb 0 scale 0.05 } }\n\
+                    texture { pigment { rgb <0.1, 0.9, 0.2> } finish { phong 1 } }\n\
+                    texture { pigment { gradient y color_map { [0 rgb 0] [1 rgb 1] } } }\n";
+    let cases = [
+        (
+            "planar",
+            format!("plane {{ z, 0 texture {{ material_map {{ png \"povmap.png\" {textures} }} scale 2 translate -1 }} }}"),
+        ),
+        (
+            "planar_once",
+            format!("plane {{ z, 0 texture {{ material_map {{ png \"povmap.png\" once {textures} }} scale <2, 1.5, 1> translate <-1.3, -0.6, 0> }} }}"),
+        ),
+        (
+            "spherical",
+            format!("sphere {{ 0, 1.4 texture {{ material_map {{ png \"povmap.png\" map_type 1 {textures} }} }} rotate 30*y }}"),
+        ),
+    ];
+    let mut worst = Vec::new();
+    for (name, object) in cases {
+        let f = flip_against_povray(&povray, &dir, name, &format!("{world}{object}\n"));
+        if f > 0.01 {
+            worst.push(format!("{name}: {f:.4}"));
+        }
+    }
+    assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
+}
