@@ -109,6 +109,12 @@ impl Parser {
             let k = match &t.kind {
                 TokenKind::Punct("}") => break,
                 TokenKind::Ident(k) => k.clone(),
+                TokenKind::Eof => {
+                    return Err(self.error_at(
+                        t.span,
+                        format!("end of file inside {what} {{ }}: a `}}` is missing"),
+                    ))
+                }
                 other => {
                     return Err(self.error_at(
                         t.span,

@@ -1212,7 +1212,7 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
     (
         "material_map_never_closed",
         "sphere { 0, 1 texture { material_map { png \"x.png\" texture { pigment { rgb 1 } }\n",
-        "end of file inside a texture: a `}` is missing: this `{` is never closed",
+        "end of file inside material_map { }: a `}` is missing: this `{` is never closed",
         1,
         38,
     ),
