@@ -205,12 +205,56 @@ impl Bvh {
 }
 
 impl Bvh {
-    /// Visit the items whose leaf boxes hold the point `p` (in leaf order).
-    pub fn for_each_containing(&self, p: Vec3, mut visit: impl FnMut(u32)) {
+    /// Visit the items of the leaves whose boxes `overlaps` (given a node's
+    /// lower and upper corners) accepts, descending only into accepted nodes;
+    /// `visit` returns false to stop. False when the tree was too deep to
+    /// walk (some items were not visited: the caller must look at all).
+    pub fn for_each_overlapping(
+        &self,
+        overlaps: impl Fn(&[f64; 3], &[f64; 3]) -> bool,
+        mut visit: impl FnMut(u32) -> bool,
+    ) -> bool {
         if self.nodes.is_empty() {
-            return;
+            return true;
         }
-        let mut stack = [0u32; 64];
+        let mut stack = [0u32; 128];
+        let mut sp = 0usize;
+        let mut node = 0usize;
+        loop {
+            let n = &self.nodes[node];
+            if overlaps(&n.min, &n.max) {
+                if n.count > 0 {
+                    let s = n.offset as usize;
+                    for &item in &self.items[s..s + n.count as usize] {
+                        if !visit(item) {
+                            return true;
+                        }
+                    }
+                } else if sp < stack.len() {
+                    stack[sp] = n.offset;
+                    sp += 1;
+                    node += 1;
+                    continue;
+                } else {
+                    return false;
+                }
+            }
+            if sp == 0 {
+                return true;
+            }
+            sp -= 1;
+            node = stack[sp] as usize;
+        }
+    }
+
+    /// Visit the items whose leaf boxes hold the point `p` (in leaf order).
+    /// False when the tree was too deep to walk (as
+    /// [`Bvh::for_each_overlapping`]).
+    pub fn for_each_containing(&self, p: Vec3, mut visit: impl FnMut(u32)) -> bool {
+        if self.nodes.is_empty() {
+            return true;
+        }
+        let mut stack = [0u32; 128];
         let mut sp = 0usize;
         let mut node = 0usize;
         loop {
@@ -227,10 +271,12 @@ impl Bvh {
                     sp += 1;
                     node += 1;
                     continue;
+                } else {
+                    return false;
                 }
             }
             if sp == 0 {
-                break;
+                return true;
             }
             sp -= 1;
             node = stack[sp] as usize;

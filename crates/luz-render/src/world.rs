@@ -785,10 +785,12 @@ impl World {
         tolerance: f64,
         out: &mut Vec<u32>,
     ) -> bool {
+        // Up to this many objects are looked at one by one; more through the
+        // scene's BVH.
         const MOST_OBJECTS: usize = 64;
-        const MOST_CANDIDATES: usize = 16;
+        const MOST_CANDIDATES: usize = 48;
         out.clear();
-        if self.bounded.len() > MOST_OBJECTS {
+        if self.bounded.len() > MOST_OBJECTS && !matches!(self.accel, SceneAccel::Bvh(_)) {
             return false;
         }
         let scale = base
@@ -822,13 +824,51 @@ impl World {
             }
             *plane = (n, q);
         }
-        for (i, b) in self.bounds.iter().enumerate() {
+        // A box wholly outside one face's plane misses the pyramid.
+        let outside = |b: &Bounds3| {
             let (c, h) = (b.centroid(), b.diagonal() * 0.5);
-            let outside = planes.iter().any(|(n, q)| {
+            planes.iter().any(|(n, q)| {
                 n.dot(c - *q) - (n.x.abs() * h.x + n.y.abs() * h.y + n.z.abs() * h.z) > eps
+            })
+        };
+        if self.bounded.len() > MOST_OBJECTS {
+            // The order does not matter: any opaque candidate blocks. Nodes
+            // are first tried against the pyramid's box (most are far off).
+            let hull = base.iter().fold(Bounds3::new(apex, apex), |b, q| {
+                b.union(&Bounds3::new(*q, *q))
             });
-            if !outside && !self.bounded[i].flags.no_shadow {
-                out.push(i as u32);
+            let (hlo, hhi) = (hull.min - Vec3::splat(eps), hull.max + Vec3::splat(eps));
+            let mut over = false;
+            let walked = self.accel.for_each_overlapping(
+                |lo, hi| {
+                    if (0..3).any(|a| lo[a] > hhi[a] || hi[a] < hlo[a]) {
+                        return false;
+                    }
+                    let v = |a: &[f64; 3]| Vec3::new(a[0], a[1], a[2]);
+                    !outside(&Bounds3::new(v(lo), v(hi)))
+                },
+                |i| {
+                    if !outside(&self.bounds[i as usize])
+                        && !self.bounded[i as usize].flags.no_shadow
+                    {
+                        out.push(i);
+                        if out.len() > MOST_CANDIDATES {
+                            over = true;
+                            return false;
+                        }
+                    }
+                    true
+                },
+            );
+            if !walked || over {
+                out.clear();
+                return false;
+            }
+        } else {
+            for (i, b) in self.bounds.iter().enumerate() {
+                if !outside(b) && !self.bounded[i].flags.no_shadow {
+                    out.push(i as u32);
+                }
             }
         }
         for (i, t) in self.unbounded.iter().enumerate() {
@@ -2964,12 +3004,23 @@ mod scene_accel_tests {
 
     #[test]
     fn shadow_candidates_lose_no_blocker() {
+        // 40 objects are looked at one by one.
+        shadow_candidates_lose_no_blocker_among(40, 100);
+    }
+
+    #[test]
+    fn shadow_candidates_through_the_bvh_lose_no_blocker() {
+        // More than 64 are found through the scene's BVH.
+        shadow_candidates_lose_no_blocker_among(120, 30);
+    }
+
+    fn shadow_candidates_lose_no_blocker_among(objects: usize, least_lists: usize) {
         // Pyramids from random points (some on the floor plane y = -11) to random
         // light rectangles: rays from the apex to any point of the base are blocked
         // (or not) exactly as when tracing against the whole world.
         let mut rng = SplitMix(31);
-        let (mut scene, _) = random_scene(&mut rng, 40);
-        for o in scene.objects[..40].iter_mut().step_by(5) {
+        let (mut scene, _) = random_scene(&mut rng, objects);
+        for o in scene.objects[..objects].iter_mut().step_by(5) {
             o.motions
                 .push((random_motion(&mut rng), Transform::IDENTITY));
         }
@@ -3021,11 +3072,11 @@ mod scene_accel_tests {
         }
         // The test sees lists, culling and blockers (it is not vacuous).
         assert!(
-            lists > 100 && culled > lists && blocked > rays / 20,
+            lists > least_lists && culled > lists && blocked > rays / 20,
             "{lists} {culled} {blocked} {rays}"
         );
         assert!(
-            on_floor > 10 && floor_cut == on_floor,
+            on_floor > least_lists / 10 && floor_cut == on_floor,
             "{floor_cut} of {on_floor}"
         );
         // Degenerate pyramids give no list.

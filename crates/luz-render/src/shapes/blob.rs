@@ -142,7 +142,10 @@ impl BlobGeometry {
                 return;
             };
             c.clear();
-            bvh.for_each_containing(p, |i| c.push(i));
+            if !bvh.for_each_containing(p, |i| c.push(i)) {
+                c.clear();
+                c.extend(0..self.elements.len() as u32);
+            }
             c.sort_unstable();
             for &i in c.iter() {
                 f(&self.elements[i as usize]);
