@@ -193,7 +193,11 @@ impl Parser {
                     let m = self.parse_media()?;
                     scene.media.push(m);
                 }
-                "rainbow" | "atmosphere" => {
+                "rainbow" => {
+                    let r = self.parse_rainbow(t.span)?;
+                    scene.rainbows.push(r);
+                }
+                "atmosphere" => {
                     self.skip_braced(&k)?;
                     self.warn_once(t.span, format!("`{k}` is parsed but not rendered yet"));
                 }
@@ -268,6 +272,79 @@ impl Parser {
     }
 
     /// `fog { ... }` (keyword taken); `None` for the fog types luz does not render yet.
+    /// `rainbow { ... }` (keyword taken), as POV-Ray 3.7's Parse_Rainbow
+    /// reads and checks it.
+    fn parse_rainbow(&mut self, span: Span) -> PResult<luz_scene::Rainbow> {
+        use luz_math::Vec3;
+        self.expect("{", "after rainbow")?;
+        let (mut angle, mut width, mut distance, mut jitter) = (0.0, 0.0, 1e7, 0.0);
+        let (mut direction, mut up) = (Vec3::ZERO, Vec3::Y);
+        let (mut arc, mut falloff) = (None, None);
+        let mut color_map = Vec::new();
+        let mut last = span;
+        while let Some((t, k)) = self.next_block_word("expected a rainbow item or `}`")? {
+            last = t.span;
+            let degrees = |p: &mut Self, what: &str| -> PResult<f64> {
+                let at = p.peek_token()?.span;
+                let v = p.parse_float()?;
+                if !(0.0..=360.0).contains(&v) {
+                    return Err(p.error_at(
+                        at,
+                        format!("the rainbow's {what} must be from 0 to 360 degrees"),
+                    ));
+                }
+                Ok(v * std::f64::consts::PI / 360.0)
+            };
+            match &*k {
+                "angle" => angle = self.parse_float()?,
+                "width" => width = self.parse_float()?,
+                "distance" => distance = self.parse_float()?,
+                "jitter" => jitter = self.parse_float()?,
+                "direction" => direction = self.parse_vector()?,
+                "up" => up = self.parse_vector()?,
+                "arc_angle" => arc = Some(degrees(self, "arc_angle")?),
+                "falloff_angle" => falloff = Some(degrees(self, "falloff_angle")?),
+                "color_map" | "colour_map" => color_map = self.parse_color_map(t.span)?,
+                _ => return Err(self.unknown_in(t.span, &k, "rainbow")),
+            }
+        }
+        // POV-Ray's defaults, 180 for both angles, stay unconverted.
+        let arc_angle = arc.unwrap_or(180.0);
+        let falloff_angle = falloff.or(arc).unwrap_or(180.0);
+        if arc_angle < falloff_angle {
+            return Err(self.error_at(
+                last,
+                "the rainbow's arc_angle is smaller than its falloff_angle",
+            ));
+        }
+        if direction.length_squared() < 1e-10 {
+            return Err(self.error_at(span, "the rainbow's direction vector is zero"));
+        }
+        if up.length_squared() < 1e-10 {
+            return Err(self.error_at(span, "the rainbow's up vector is zero"));
+        }
+        let antisolar = direction.normalize();
+        let up = up.normalize();
+        if (1.0 - up.dot(antisolar).abs()).abs() < 1e-10 {
+            return Err(self.error_at(span, "the rainbow's up and direction vectors are colinear"));
+        }
+        let right = up.cross(antisolar).normalize();
+        let up = antisolar.cross(right).normalize();
+        let rad = std::f64::consts::PI / 180.0;
+        Ok(luz_scene::Rainbow {
+            angle: (angle - 0.5 * width) * rad,
+            width: width * rad,
+            distance,
+            jitter,
+            antisolar,
+            up,
+            right,
+            arc_angle,
+            falloff_angle,
+            color_map,
+        })
+    }
+
     fn parse_fog(&mut self, span: Span) -> PResult<Option<luz_scene::Fog>> {
         self.expect("{", "after fog")?;
         let mut fog = luz_scene::Fog {

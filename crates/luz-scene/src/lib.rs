@@ -36,6 +36,8 @@ pub struct Scene {
     pub sky: Option<SkySphere>,
     /// Constant fogs (`fog { distance D color C }`), applied to every ray.
     pub fogs: Vec<Fog>,
+    /// `rainbow { }`s, over every ray that is not a shadow ray.
+    pub rainbows: Vec<Rainbow>,
     /// The atmosphere's `media { }` (outside every object).
     pub media: Vec<Media>,
     /// `global_settings`.
@@ -57,6 +59,7 @@ impl Default for Scene {
             },
             sky: None,
             fogs: Vec::new(),
+            rainbows: Vec::new(),
             media: Vec::new(),
             settings: GlobalSettings::default(),
         }
@@ -75,6 +78,34 @@ pub struct Fog {
     pub ground: Option<GroundFog>,
     /// `turbulence`: the fog thinned by noise along each ray (POV-Ray's way).
     pub turbulence: Option<FogTurbulence>,
+}
+
+/// POV-Ray's `rainbow { }`: a fog seen only in a ring of directions around
+/// `direction` (the antisolar point), coloured across the ring by its
+/// `colour_map`. Angles in radians, as POV-Ray keeps them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rainbow {
+    /// The ring's inner angle from the antisolar vector (`angle - width / 2`).
+    pub angle: f64,
+    /// The ring's width (`width`).
+    pub width: f64,
+    /// `distance`: the fog's distance (at `1/e`).
+    pub distance: f64,
+    /// `jitter`: added to the map index at random, ±.
+    pub jitter: f64,
+    /// Unit antisolar vector (`direction`).
+    pub antisolar: Vec3,
+    /// Unit up and right vectors about it (`up`, made perpendicular).
+    pub up: Vec3,
+    /// See `up`.
+    pub right: Vec3,
+    /// `arc_angle`: half the arc drawn, about `up` (POV-Ray's default of 180
+    /// is kept as it keeps it: unconverted, so the whole ring).
+    pub arc_angle: f64,
+    /// `falloff_angle`: where the arc starts to fade towards its ends.
+    pub falloff_angle: f64,
+    /// `colour_map` across the ring (index 0 inside to 1 outside).
+    pub color_map: Vec<(f64, Color)>,
 }
 
 /// A fog's turbulence: at the middle of the ray's span, scaled by `vector`,

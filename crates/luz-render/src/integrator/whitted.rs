@@ -599,6 +599,8 @@ impl<'a> Whitted<'a> {
         let Some(hit) = self.world.intersect(ray, t_min, reach, kind) else {
             stats.stops[0] += 1;
             let sky = sky_color(self.scene, ray.direction);
+            // POV-Ray's depth of a ray that meets nothing.
+            let sky = self.rainbows(sky, ray, 2e10, info);
             let sky = self.apply_media(sky, ray, f64::INFINITY, interiors, stats, info);
             if info.rad_ray {
                 return sky;
@@ -607,11 +609,72 @@ impl<'a> Whitted<'a> {
         };
         info.max_level = info.max_level.max(level);
         let c = self.shade(ray, &hit, level, weight, interiors, stats, info);
+        let c = self.rainbows(c, ray, hit.t, info);
         let c = self.apply_media(c, ray, hit.t, interiors, stats, info);
         if info.rad_ray && !self.irradiance.as_ref().is_some_and(|c| c.settings.media) {
             return c;
         }
         self.fog(c, ray, hit.t, false)
+    }
+
+    /// The colour `c` seen along `ray` over `depth` through the scene's
+    /// rainbows, as POV-Ray 3.7's ComputeRainbow: each rainbow whose ring (and
+    /// arc) holds the ray's direction mixes in its colour there as a fog of
+    /// its distance would, its transmit the least share of `c` kept; several
+    /// rainbows are averaged. Not in a solid object, as fog.
+    fn rainbows(&self, c: Vec3, ray: &Ray, depth: f64, info: &mut PathInfo) -> Vec3 {
+        let rainbows = &self.scene.rainbows;
+        if rainbows.is_empty() || self.world.camera_in_solid || info.rad_ray {
+            return c;
+        }
+        let d = ray.direction;
+        let mut sum = Vec3::ZERO;
+        let mut n = 0;
+        for r in rainbows {
+            if r.color_map.is_empty() || r.distance == 0.0 || r.width == 0.0 {
+                continue;
+            }
+            let (x, mut y) = (d.dot(r.right), d.dot(r.up));
+            let l = x * x + y * y;
+            if l > 0.0 {
+                y /= l.sqrt();
+            }
+            let angle = y.clamp(-1.0, 1.0).acos().abs();
+            if angle > r.arc_angle {
+                continue;
+            }
+            let dot = d.dot(r.antisolar);
+            if dot < 0.0 {
+                continue;
+            }
+            let mut index = (dot.min(1.0).acos() - r.angle) / r.width;
+            if r.jitter > 0.0 {
+                index += (2.0 * info.rng.next_f64() - 1.0) * r.jitter;
+            }
+            if !(0.0..=1.0 - 1e-10).contains(&index) {
+                continue;
+            }
+            let cr = crate::texture::lookup_map(&r.color_map, index, |c| *c);
+            let falloff_width = r.arc_angle - r.falloff_angle;
+            let fade = if falloff_width > 0.0 && angle > r.falloff_angle {
+                let f = (angle - r.falloff_angle) / falloff_width;
+                (3.0 - 2.0 * f) * f * f
+            } else {
+                0.0
+            };
+            let k = (-depth / r.distance)
+                .exp()
+                .max(fade * (1.0 - cr.transmit) + cr.transmit);
+            let ki = 1.0 - k;
+            let f = cr.filter * ki;
+            sum += c.mul_elem(Vec3::splat(1.0 - f) + cr.rgb * f) * k + cr.rgb * ki;
+            n += 1;
+        }
+        if n == 0 {
+            c
+        } else {
+            sum / n as f64
+        }
     }
 
     /// The interior media over a ray's first `t` (not for a ray that meets

@@ -1210,6 +1210,20 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         23,
     ),
     (
+        "rainbow_arc_smaller_than_falloff",
+        "rainbow { angle 40 width 5 direction z arc_angle 30 falloff_angle 60 }\n",
+        "the rainbow's arc_angle is smaller than its falloff_angle",
+        1,
+        53,
+    ),
+    (
+        "rainbow_falloff_out_of_range",
+        "rainbow { angle 40 width 5 direction z falloff_angle 400 }\n",
+        "the rainbow's falloff_angle must be from 0 to 360 degrees",
+        1,
+        54,
+    ),
+    (
         "material_map_never_closed",
         "sphere { 0, 1 texture { material_map { png \"x.png\" texture { pigment { rgb 1 } }\n",
         "end of file inside material_map { }: a `}` is missing: this `{` is never closed",

@@ -1687,3 +1687,43 @@ fn material_maps_match_povray() {
     }
     assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
 }
+
+/// `rainbow`: two rings over a sky and a plane (the depth fades them where
+/// the plane is near), and an arc with its falloff, as POV-Ray renders them.
+#[test]
+fn rainbows_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-rainbow");
+    let world = "camera { location <0, 20, -100> angle 85 look_at <0, 15, 0> }\n\
+                 background { rgb <0.5, 0.7, 0.9> }\n\
+                 light_source { <100, 200, -100> rgb 1 }\n\
+                 plane { y, -10 pigment { rgb <0.4, 0.6, 0.3> } }\n";
+    let map = "colour_map { [0 rgbf <1, 0.5, 1, 1>] [0.2 rgbf <0.2, 0.2, 1, 0.8>]\n\
+               [0.5 rgbf <0.2, 1, 0.2, 0.8>] [0.8 rgbf <1, 1, 0.2, 0.6>] [0.95 rgbt <1, 0.2, 0.2, 0.3>] }";
+    let cases = [
+        (
+            "two_rings",
+            format!(
+                "rainbow {{ angle 42.5 width 5 distance 300 direction <-0.2, -0.2, 1> {map} }}\n\
+                 rainbow {{ angle 30 width 8 distance 1e7 direction <-0.2, -0.2, 1> {map} }}"
+            ),
+        ),
+        (
+            "arc_and_falloff",
+            format!(
+                "rainbow {{ angle 40 width 10 distance 1e7 direction <0, -0.3, 1> up <0.3, 1, 0>\n\
+                 arc_angle 120 falloff_angle 60 {map} }}"
+            ),
+        ),
+    ];
+    let mut worst = Vec::new();
+    for (name, rainbow) in cases {
+        let f = flip_against_povray(&povray, &dir, name, &format!("{world}{rainbow}\n"));
+        if f > 0.01 {
+            worst.push(format!("{name}: {f:.4}"));
+        }
+    }
+    assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
+}
