@@ -1234,6 +1234,10 @@ impl Parser {
             self.deferring = Some(name.clone());
             self.deferring_all = self.in_include_file();
         }
+        // A `#local`'s scope is the one it is written in: a value that a macro
+        // gives ends before the macro's `#end` is read (`#local M =
+        // Matrix_Trans(...)`), while the macro's own scope is still open.
+        let scope = self.scopes.len() - 1;
         let value = self.parse_rvalue();
         (self.deferring, self.deferring_all) = outer;
         let value = value?;
@@ -1248,7 +1252,7 @@ impl Parser {
         let _ = span;
         if idx.is_empty() {
             if local {
-                self.declare_local(name, value);
+                self.declare_local_in(scope, name, value);
             } else {
                 self.declare(name, value);
             }

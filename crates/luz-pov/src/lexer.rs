@@ -200,10 +200,10 @@ pub fn tokenize(file: FileId, text: &str) -> Result<Vec<Token>, LexError> {
                 j += 1;
             }
             if ns == j {
-                return Err(LexError {
-                    message: "`#` must be followed by a directive name".into(),
-                    span: span(start, start + 1),
-                });
+                // A `#` before no name: POV-Ray reads past it (language/image_size.pov
+                // ends a line with one).
+                i += 1;
+                continue;
             }
             i = j;
             tokens.push(Token {
@@ -253,6 +253,17 @@ pub fn tokenize(file: FileId, text: &str) -> Result<Vec<Token>, LexError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_hash_before_no_name_is_read_past() {
+        // As POV-Ray reads `look_at <0,2,0>#` at a line's end.
+        let t = tokenize(0, "a #\n} # ( #  declare").unwrap();
+        let kinds: Vec<_> = t.iter().map(|t| t.kind.clone()).collect();
+        assert_eq!(kinds[0], TokenKind::Ident("a".into()));
+        assert_eq!(kinds[1], TokenKind::Punct("}"));
+        assert_eq!(kinds[2], TokenKind::Punct("("));
+        assert_eq!(kinds[3], TokenKind::Directive("declare".into()));
+    }
 
     #[test]
     fn tokens_of_a_line() {

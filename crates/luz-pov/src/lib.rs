@@ -295,6 +295,47 @@ mod tests {
     }
 
     #[test]
+    fn a_local_given_by_a_macro_lives_where_it_is_written() {
+        // The macro's value ends before its `#end` is read (transforms.inc's
+        // `#local Matrix = Matrix_Trans(...)`).
+        let s = scene_of(
+            "#macro MT(A) transform { translate A } #end\n\
+             #macro Place(P) #local M = MT(P) sphere { 0, 1 transform { M } } #end\n\
+             Place(<1, 2, 3>)\n",
+        );
+        let o = origin_at(&s.objects[0], 0.0);
+        assert!(
+            (o - luz_math::Vec3::new(1.0, 2.0, 3.0)).length() < 1e-12,
+            "{o:?}"
+        );
+    }
+
+    #[test]
+    fn a_declared_texture_is_bound_before_a_macro_after_it_runs() {
+        // incdemo/screen.pov: `#declare T = texture { }` then `Use(T)`; looking
+        // for a second layer must not call the macro first.
+        let s = scene_of(
+            "#macro Use(T) sphere { 0, 1 texture { T } } #end\n\
+             #declare T = texture { pigment { rgb <1, 0, 0> } }\nUse(T)\n\
+             #declare L = texture { pigment { rgb 1 } } texture { pigment { rgbt <0, 1, 0, 0.5> } }\n\
+             Use(L)\n",
+        );
+        assert_eq!(s.objects.len(), 2);
+        assert_eq!(s.objects[1].texture.as_ref().unwrap().layers.len(), 1);
+    }
+
+    #[test]
+    fn macro_arguments_may_leave_out_their_commas() {
+        // POV-Ray's Parse_Comma (incdemo/shapes.pov passes an object, then `-y`).
+        let s = scene_of(
+            "#macro At(O, V) object { O translate V } #end\n\
+             At(sphere { 0, 1 } -y)\nAt(sphere { 0, 1 }, 2*x)\n",
+        );
+        assert!((origin_at(&s.objects[0], 0.0) + luz_math::Vec3::Y).length() < 1e-12);
+        assert!((origin_at(&s.objects[1], 0.0) - luz_math::Vec3::X * 2.0).length() < 1e-12);
+    }
+
+    #[test]
     fn uv_mapping_after_a_texture_is_a_located_error() {
         let p = parse_str(
             Path::new("t.pov"),

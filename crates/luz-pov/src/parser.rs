@@ -1003,6 +1003,12 @@ impl Parser {
         self.scopes[top].insert(name, Binding::Value(value));
     }
 
+    /// `#local` into scope `scope` (or the innermost, if that one has closed).
+    pub(crate) fn declare_local_in(&mut self, scope: usize, name: Rc<str>, value: Value) {
+        let at = scope.min(self.scopes.len() - 1);
+        self.scopes[at].insert(name, Binding::Value(value));
+    }
+
     // ----- directives --------------------------------------------------
 
     fn directive(&mut self, name: &str, span: Span) -> PResult<()> {
@@ -1556,7 +1562,9 @@ impl Parser {
                 if self.eat(")")? {
                     break;
                 }
-                self.expect(",", "between macro arguments")?;
+                // POV-Ray's Parse_Comma: the comma may be left out (an object
+                // argument then `-y`, as incdemo/shapes.pov writes it).
+                self.eat(",")?;
             }
         }
         for (p, optional) in m.params.iter().skip(i) {

@@ -1060,8 +1060,18 @@ impl Parser {
             "texture" => {
                 self.next()?;
                 let mut tex = self.parse_texture_block(span)?;
-                // `texture {..} texture {..}`: layers, the last on top.
-                while matches!(&self.peek()?.kind, TokenKind::Ident(n) if &**n == "texture") {
+                // `texture {..} texture {..}`: layers, the last on top. Looked
+                // for without expanding what follows: a macro called next
+                // (`Screen_Plane(T, ...)`) must see `T` declared first.
+                while match self.next_raw_kind() {
+                    Some(TokenKind::Ident(n)) => &**n == "texture",
+                    // A directive first (`#if`, an include's end) is carried out
+                    // as before, and what follows it looked at.
+                    Some(TokenKind::Directive(_)) => {
+                        matches!(&self.peek()?.kind, TokenKind::Ident(n) if &**n == "texture")
+                    }
+                    _ => false,
+                } {
                     let t = self.next()?;
                     let layer = self.parse_texture_block(t.span)?;
                     tex.layers.push(layer);

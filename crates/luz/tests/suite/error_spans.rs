@@ -15,14 +15,6 @@
 
 /// (name, scene text, expected message part, line, column of the error).
 pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
-    // lexer.rs `tokenize`: a `#` with no directive name (reported by parser.rs `Parser::new`).
-    (
-        "hash_alone",
-        "#\n",
-        "`#` must be followed by a directive name",
-        1,
-        1,
-    ),
     // expr.rs `parse_float`: a vector, or another kind, where a float is wanted;
     // objects.rs `parse_float_no_gt`: the same message inside `matrix < >`.
     (
