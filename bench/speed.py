@@ -7,7 +7,7 @@ summary (luz's hottest functions) for every scene where luz takes more than 0.5x
 time.
 
 Usage (from the repository root, after `cargo build --release`):
-    bench/speed.py [--set issue|corpus] [--reps 3] [--threads 2] [--out BENCH.md]
+    bench/speed.py [--set issue|corpus|language] [--reps 3] [--threads 2] [--out BENCH.md]
                    [--no-profile] [SCENE_SUBSTRING...]
 
 Sets:
@@ -150,12 +150,15 @@ def main():
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--timeout", type=int, default=600)
-    ap.add_argument("--out", type=Path, default=ROOT / "BENCH.md")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="default: BENCH.md, BENCH-language.md for --set language")
     ap.add_argument("--luz", type=Path, default=ROOT / "target" / "release" / "luz")
     ap.add_argument("--no-profile", action="store_true")
     ap.add_argument("only", nargs="*")
     args = ap.parse_args()
     args.aa = args.set != "language"
+    if args.out is None:
+        args.out = ROOT / ("BENCH-language.md" if args.set == "language" else "BENCH.md")
     args.luz = args.luz.resolve()
     if not args.luz.exists():
         sys.exit(f"{args.luz} is missing: run cargo build --release first")

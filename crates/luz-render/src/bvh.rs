@@ -169,6 +169,9 @@ impl Bvh {
         }
         let neg = [inv_dir.x < 0.0, inv_dir.y < 0.0, inv_dir.z < 0.0];
         let mut stack = [0u32; 64];
+        // Where a tree deeper than the stack puts the rest (more recent than
+        // all of the stack, so taken first): never allocated for the usual trees.
+        let mut spill: Vec<u32> = Vec::new();
         let mut sp = 0usize;
         let mut node = 0usize;
         let mut visited = 0u64;
@@ -181,18 +184,26 @@ impl Bvh {
                     for &item in &self.items[s..s + n.count as usize] {
                         t_max = visit(item).min(t_max);
                     }
-                } else if sp < stack.len() {
+                } else {
                     // Near child first.
-                    if neg[n.axis as usize] {
-                        stack[sp] = node as u32 + 1;
-                        node = n.offset as usize;
+                    let (near, far) = if neg[n.axis as usize] {
+                        (n.offset as usize, node as u32 + 1)
                     } else {
-                        stack[sp] = n.offset;
-                        node += 1;
+                        (node + 1, n.offset)
+                    };
+                    if sp < stack.len() {
+                        stack[sp] = far;
+                        sp += 1;
+                    } else {
+                        spill.push(far);
                     }
-                    sp += 1;
+                    node = near;
                     continue;
                 }
+            }
+            if let Some(far) = spill.pop() {
+                node = far as usize;
+                continue;
             }
             if sp == 0 {
                 break;
@@ -310,6 +321,38 @@ fn slab(n: &Node, ray: &Ray, inv: Vec3, t_min: f64, t_max: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_tree_deeper_than_the_stack_still_finds_every_box() {
+        // Boxes at x = 2^i: the binned split peels off a few at a time, so
+        // the tree is far deeper than the traversal stack.
+        let b: Vec<Bounds3> = (0..300)
+            .map(|i| {
+                let x = 2f64.powi(i);
+                Bounds3::new(Vec3::new(x, -1.0, -1.0), Vec3::new(x * 1.5, 1.0, 1.0))
+            })
+            .collect();
+        let bvh = Bvh::build(&b);
+        let ray = Ray::new(Vec3::new(0.0, 0.0, 0.0), Vec3::X);
+        let inv = Vec3::ONE.div_elem(ray.direction);
+        let mut seen = Vec::new();
+        bvh.for_each_candidate(&ray, inv, 0.0, f64::INFINITY, |i| {
+            seen.push(i);
+            f64::INFINITY
+        });
+        seen.sort_unstable();
+        assert_eq!(seen, (0..300).collect::<Vec<u32>>());
+        let mut all = Vec::new();
+        assert!(
+            !bvh.for_each_overlapping(
+                |_, _| true,
+                |i| {
+                    all.push(i);
+                    true
+                }
+            ) || all.len() == 300
+        );
+    }
 
     #[test]
     fn finds_every_box_a_ray_crosses() {
