@@ -262,36 +262,13 @@ impl Bvh {
     /// False when the tree was too deep to walk (as
     /// [`Bvh::for_each_overlapping`]).
     pub fn for_each_containing(&self, p: Vec3, mut visit: impl FnMut(u32)) -> bool {
-        if self.nodes.is_empty() {
-            return true;
-        }
-        let mut stack = [0u32; 128];
-        let mut sp = 0usize;
-        let mut node = 0usize;
-        loop {
-            let n = &self.nodes[node];
-            let holds = (0..3).all(|a| n.min[a] <= p[a] && p[a] <= n.max[a]);
-            if holds {
-                if n.count > 0 {
-                    let s = n.offset as usize;
-                    for &item in &self.items[s..s + n.count as usize] {
-                        visit(item);
-                    }
-                } else if sp < stack.len() {
-                    stack[sp] = n.offset;
-                    sp += 1;
-                    node += 1;
-                    continue;
-                } else {
-                    return false;
-                }
-            }
-            if sp == 0 {
-                return true;
-            }
-            sp -= 1;
-            node = stack[sp] as usize;
-        }
+        self.for_each_overlapping(
+            |lo, hi| (0..3).all(|a| lo[a] <= p[a] && p[a] <= hi[a]),
+            |i| {
+                visit(i);
+                true
+            },
+        )
     }
 }
 

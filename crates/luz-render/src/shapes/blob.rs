@@ -107,31 +107,29 @@ impl BlobGeometry {
     /// Call `f` with each component that may meet the line of `ray` (all of
     /// them without a hierarchy), in the components' order: sums over them
     /// then add in the same order whichever are passed over.
-    fn for_each_on_line(&self, ray: &Ray, mut f: impl FnMut(&Element)) {
-        let Some(bvh) = &self.bvh else {
-            self.elements.iter().for_each(f);
-            return;
-        };
-        CANDIDATES.with(|c| {
-            let Ok(mut c) = c.try_borrow_mut() else {
-                self.elements.iter().for_each(&mut f);
-                return;
-            };
-            c.clear();
-            let inv = Vec3::ONE.div_elem(ray.direction);
+    fn for_each_on_line(&self, ray: &Ray, f: impl FnMut(&Element)) {
+        let inv = Vec3::ONE.div_elem(ray.direction);
+        self.for_each_candidate(f, |bvh, c| {
             bvh.for_each_candidate(ray, inv, f64::NEG_INFINITY, f64::INFINITY, |i| {
                 c.push(i);
                 f64::INFINITY
             });
-            c.sort_unstable();
-            for &i in c.iter() {
-                f(&self.elements[i as usize]);
-            }
+            true
         });
     }
 
     /// [`BlobGeometry::for_each_on_line`] for the components that may hold `p`.
-    fn for_each_at(&self, p: Vec3, mut f: impl FnMut(&Element)) {
+    fn for_each_at(&self, p: Vec3, f: impl FnMut(&Element)) {
+        self.for_each_candidate(f, |bvh, c| bvh.for_each_containing(p, |i| c.push(i)));
+    }
+
+    /// Call `f` with the components `gather` lists from the hierarchy (all
+    /// of them without one, or where it could not walk it), in their order.
+    fn for_each_candidate(
+        &self,
+        mut f: impl FnMut(&Element),
+        gather: impl FnOnce(&crate::bvh::Bvh, &mut Vec<u32>) -> bool,
+    ) {
         let Some(bvh) = &self.bvh else {
             self.elements.iter().for_each(f);
             return;
@@ -142,7 +140,7 @@ impl BlobGeometry {
                 return;
             };
             c.clear();
-            if !bvh.for_each_containing(p, |i| c.push(i)) {
+            if !gather(bvh, &mut c) {
                 c.clear();
                 c.extend(0..self.elements.len() as u32);
             }

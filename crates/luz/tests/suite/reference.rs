@@ -1537,14 +1537,14 @@ fn mesh_cameras_and_camera_normals_match_povray() {
             format!("{grid}camera {{ mesh_camera {{ 1 0 mesh {{ G {place} }} }} normal {{ bumps 0.4 scale 3 }} }}\n"),
         ),
     ];
-    let mut worst = Vec::new();
-    for (name, cam) in cases {
-        let f = flip_against_povray(&povray, &dir, name, &format!("{cam}{world}"));
-        if f > 0.01 {
-            worst.push(format!("{name}: {f:.4}"));
-        }
-    }
-    assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
+    all_within(
+        &povray,
+        &dir,
+        0.01,
+        cases
+            .iter()
+            .map(|(name, cam)| (*name, format!("{cam}{world}"))),
+    );
 }
 
 /// `uv_mapping` in a pigment, a normal, a texture and on an object, on every
@@ -1636,14 +1636,14 @@ fn uv_mapping_matches_povray() {
                 .to_string(),
         ),
     ];
-    let mut worst = Vec::new();
-    for (name, object) in cases {
-        let f = flip_against_povray(&povray, &dir, name, &format!("{world}{object}\n"));
-        if f > 0.01 {
-            worst.push(format!("{name}: {f:.4}"));
-        }
-    }
-    assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
+    all_within(
+        &povray,
+        &dir,
+        0.01,
+        cases
+            .iter()
+            .map(|(name, object)| (*name, format!("{world}{object}\n"))),
+    );
 }
 
 /// `material_map`: the texture of each pixel's palette index of POV-Ray's
@@ -1678,14 +1678,14 @@ fn material_maps_match_povray() {
             format!("sphere {{ 0, 1.4 texture {{ material_map {{ png \"povmap.png\" map_type 1 {textures} }} }} rotate 30*y }}"),
         ),
     ];
-    let mut worst = Vec::new();
-    for (name, object) in cases {
-        let f = flip_against_povray(&povray, &dir, name, &format!("{world}{object}\n"));
-        if f > 0.01 {
-            worst.push(format!("{name}: {f:.4}"));
-        }
-    }
-    assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
+    all_within(
+        &povray,
+        &dir,
+        0.01,
+        cases
+            .iter()
+            .map(|(name, object)| (*name, format!("{world}{object}\n"))),
+    );
 }
 
 /// `rainbow`: two rings over a sky and a plane (the depth fades them where
@@ -1718,12 +1718,30 @@ fn rainbows_match_povray() {
             ),
         ),
     ];
+    all_within(
+        &povray,
+        &dir,
+        0.01,
+        cases
+            .iter()
+            .map(|(name, rainbow)| (*name, format!("{world}{rainbow}\n"))),
+    );
+}
+
+/// Each `(name, scene)` rendered by luz and by POV-Ray ([`flip_against_povray`])
+/// within mean FLIP `bound`; the ones beyond it are listed in the failure.
+fn all_within<'a>(
+    povray: &Path,
+    dir: &Path,
+    bound: f32,
+    cases: impl Iterator<Item = (&'a str, String)>,
+) {
     let mut worst = Vec::new();
-    for (name, rainbow) in cases {
-        let f = flip_against_povray(&povray, &dir, name, &format!("{world}{rainbow}\n"));
-        if f > 0.01 {
+    for (name, scene) in cases {
+        let f = flip_against_povray(povray, dir, name, &scene);
+        if f > bound {
             worst.push(format!("{name}: {f:.4}"));
         }
     }
-    assert!(worst.is_empty(), "mean FLIP over 0.01: {worst:?}");
+    assert!(worst.is_empty(), "mean FLIP over {bound}: {worst:?}");
 }
