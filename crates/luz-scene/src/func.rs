@@ -479,7 +479,15 @@ impl Program {
     /// The value at `args` (missing ones are 0, extra ones ignored).
     pub fn eval<H: Host + ?Sized>(&self, args: &[f64], host: &H) -> f64 {
         let need = self.locals + self.stack;
-        if need <= FRAME {
+        // The frame zeroed as small as the program allows (zeroing the whole
+        // frame was 5 % of an isosurface's time).
+        if need <= 16 {
+            let mut frame = [0.0; 16];
+            self.run(args, host, &mut frame)
+        } else if need <= 32 {
+            let mut frame = [0.0; 32];
+            self.run(args, host, &mut frame)
+        } else if need <= FRAME {
             let mut frame = [0.0; FRAME];
             self.run(args, host, &mut frame)
         } else {
