@@ -218,17 +218,18 @@ impl Bvh {
 impl Bvh {
     /// Visit the items of the leaves whose boxes `overlaps` (given a node's
     /// lower and upper corners) accepts, descending only into accepted nodes;
-    /// `visit` returns false to stop. False when the tree was too deep to
-    /// walk (some items were not visited: the caller must look at all).
+    /// `visit` returns false to stop.
     pub fn for_each_overlapping(
         &self,
         overlaps: impl Fn(&[f64; 3], &[f64; 3]) -> bool,
         mut visit: impl FnMut(u32) -> bool,
-    ) -> bool {
+    ) {
         if self.nodes.is_empty() {
-            return true;
+            return;
         }
-        let mut stack = [0u32; 128];
+        let mut stack = [0u32; 64];
+        // As in `for_each_candidate`: a deeper tree spills into a list.
+        let mut spill: Vec<u32> = Vec::new();
         let mut sp = 0usize;
         let mut node = 0usize;
         loop {
@@ -238,20 +239,26 @@ impl Bvh {
                     let s = n.offset as usize;
                     for &item in &self.items[s..s + n.count as usize] {
                         if !visit(item) {
-                            return true;
+                            return;
                         }
                     }
-                } else if sp < stack.len() {
-                    stack[sp] = n.offset;
-                    sp += 1;
+                } else {
+                    if sp < stack.len() {
+                        stack[sp] = n.offset;
+                        sp += 1;
+                    } else {
+                        spill.push(n.offset);
+                    }
                     node += 1;
                     continue;
-                } else {
-                    return false;
                 }
             }
+            if let Some(far) = spill.pop() {
+                node = far as usize;
+                continue;
+            }
             if sp == 0 {
-                return true;
+                return;
             }
             sp -= 1;
             node = stack[sp] as usize;
@@ -259,9 +266,7 @@ impl Bvh {
     }
 
     /// Visit the items whose leaf boxes hold the point `p` (in leaf order).
-    /// False when the tree was too deep to walk (as
-    /// [`Bvh::for_each_overlapping`]).
-    pub fn for_each_containing(&self, p: Vec3, mut visit: impl FnMut(u32)) -> bool {
+    pub fn for_each_containing(&self, p: Vec3, mut visit: impl FnMut(u32)) {
         self.for_each_overlapping(
             |lo, hi| (0..3).all(|a| lo[a] <= p[a] && p[a] <= hi[a]),
             |i| {
@@ -320,14 +325,24 @@ mod tests {
         seen.sort_unstable();
         assert_eq!(seen, (0..300).collect::<Vec<u32>>());
         let mut all = Vec::new();
+        bvh.for_each_overlapping(
+            |_, _| true,
+            |i| {
+                all.push(i);
+                true
+            },
+        );
+        all.sort_unstable();
+        assert_eq!(all, (0..300).collect::<Vec<u32>>());
+        let mut holding = Vec::new();
+        bvh.for_each_containing(Vec3::new(2f64.powi(250) * 1.2, 0.0, 0.0), |i| {
+            holding.push(i)
+        });
+        // The items of the leaf whose box holds the point (a leaf holds at
+        // most 16): box 250's among them.
         assert!(
-            !bvh.for_each_overlapping(
-                |_, _| true,
-                |i| {
-                    all.push(i);
-                    true
-                }
-            ) || all.len() == 300
+            holding.contains(&250) && holding.len() <= MAX_LEAF,
+            "{holding:?}"
         );
     }
 

@@ -128,28 +128,40 @@ fn pixel(image: &Image, once: bool, x: f64, y: f64) -> [f32; 4] {
     image.pixels[iy * image.width as usize + ix]
 }
 
+/// Where pattern-space point `p` falls on the map's image: pixel
+/// coordinates wrapped into the image (rows top down), or `None` where the
+/// map does not cover `p` (or the image is empty).
+fn covered(m: &ImageMap, p: Vec3) -> Option<(f64, f64)> {
+    let image = &m.image;
+    if image.width == 0 || image.height == 0 || image.pixels.is_empty() {
+        return None;
+    }
+    let (x, y) = map_uv(m, p)?;
+    let (w, h) = (f64::from(image.width), f64::from(image.height));
+    let (x, y) = (x + EPSILON, y + EPSILON);
+    if !(x.is_finite() && y.is_finite()) {
+        return None;
+    }
+    if m.once && (x >= w || y >= h || x < 0.0 || y < 0.0) {
+        return None;
+    }
+    // Image rows run top down.
+    Some((wrap(x, w), wrap(-y, h)))
+}
+
 /// POV-Ray's `material_map` entry at pattern-space point `p`: the palette
 /// index of the pixel there (without interpolation), else the red of the
 /// map's colour there times 255; 0 where the map does not cover `p`.
 pub fn material_index(m: &ImageMap, p: Vec3) -> usize {
-    let image = &m.image;
-    if image.width == 0 || image.height == 0 || image.pixels.is_empty() {
-        return 0;
-    }
-    let Some((x, y)) = map_uv(m, p) else {
+    let Some((x, y)) = covered(m, p) else {
         return 0;
     };
-    let (w, h) = (f64::from(image.width), f64::from(image.height));
-    let (x, y) = (x + EPSILON, y + EPSILON);
-    if !(x.is_finite() && y.is_finite()) || (m.once && (x >= w || y >= h || x < 0.0 || y < 0.0)) {
-        return 0;
-    }
     match &m.indices {
         Some(indices) if m.interpolate == 0 => {
-            let (x, y) = (wrap(x, w), wrap(-y, h));
-            let ix = (x as usize).min(image.width as usize - 1);
-            let iy = (y as usize).min(image.height as usize - 1);
-            usize::from(indices[iy * image.width as usize + ix])
+            let width = m.image.width as usize;
+            let ix = (x as usize).min(width - 1);
+            let iy = (y as usize).min(m.image.height as usize - 1);
+            usize::from(indices[iy * width + ix])
         }
         _ => (image_map_color(m, p).rgb.x * 255.0).max(0.0) as usize,
     }
@@ -163,23 +175,10 @@ pub fn image_map_color(m: &ImageMap, p: Vec3) -> Color {
         filter: 0.0,
         transmit: 1.0,
     };
-    let image = &m.image;
-    if image.width == 0 || image.height == 0 || image.pixels.is_empty() {
-        return clear;
-    }
-    let Some((x, y)) = map_uv(m, p) else {
+    let Some((x, y)) = covered(m, p) else {
         return clear;
     };
-    let (w, h) = (f64::from(image.width), f64::from(image.height));
-    let (x, y) = (x + EPSILON, y + EPSILON);
-    if !(x.is_finite() && y.is_finite()) {
-        return clear;
-    }
-    if m.once && (x >= w || y >= h || x < 0.0 || y < 0.0) {
-        return clear;
-    }
-    // Image rows run top down.
-    let (x, y) = (wrap(x, w), wrap(-y, h));
+    let image = &m.image;
     let once = m.once;
     let px = |x: f64, y: f64| pixel(image, once, x, y).map(f64::from);
     let c: [f64; 4] = match m.interpolate {

@@ -121,15 +121,18 @@ impl SceneAccel {
 
     /// Visit the items in the nodes whose boxes `overlaps` accepts, as
     /// [`Bvh::for_each_overlapping`]; `visit` returns false to stop. False
-    /// where this accelerator cannot answer (the grid, the kd-tree, `none`, a
-    /// tree too deep): the caller must look at every item itself.
+    /// where this accelerator cannot answer (the grid, the kd-tree, `none`):
+    /// the caller must look at every item itself.
     pub fn for_each_overlapping(
         &self,
         overlaps: impl Fn(&[f64; 3], &[f64; 3]) -> bool,
         visit: impl FnMut(u32) -> bool,
     ) -> bool {
         match self {
-            SceneAccel::Bvh(b) => b.for_each_overlapping(overlaps, visit),
+            SceneAccel::Bvh(b) => {
+                b.for_each_overlapping(overlaps, visit);
+                true
+            }
             _ => false,
         }
     }

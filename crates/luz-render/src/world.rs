@@ -834,9 +834,9 @@ impl World {
         if self.bounded.len() > MOST_OBJECTS {
             // The order does not matter: any opaque candidate blocks. Nodes
             // are first tried against the pyramid's box (most are far off).
-            let hull = base.iter().fold(Bounds3::new(apex, apex), |b, q| {
-                b.union(&Bounds3::new(*q, *q))
-            });
+            let hull = base
+                .iter()
+                .fold(Bounds3::new(apex, apex), |b, q| b.include(*q));
             let (hlo, hhi) = (hull.min - Vec3::splat(eps), hull.max + Vec3::splat(eps));
             let mut over = false;
             let walked = self.accel.for_each_overlapping(

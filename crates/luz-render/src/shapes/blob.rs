@@ -114,7 +114,6 @@ impl BlobGeometry {
                 c.push(i);
                 f64::INFINITY
             });
-            true
         });
     }
 
@@ -124,11 +123,11 @@ impl BlobGeometry {
     }
 
     /// Call `f` with the components `gather` lists from the hierarchy (all
-    /// of them without one, or where it could not walk it), in their order.
+    /// of them without one), in their order.
     fn for_each_candidate(
         &self,
         mut f: impl FnMut(&Element),
-        gather: impl FnOnce(&crate::bvh::Bvh, &mut Vec<u32>) -> bool,
+        gather: impl FnOnce(&crate::bvh::Bvh, &mut Vec<u32>),
     ) {
         let Some(bvh) = &self.bvh else {
             self.elements.iter().for_each(f);
@@ -140,10 +139,7 @@ impl BlobGeometry {
                 return;
             };
             c.clear();
-            if !gather(bvh, &mut c) {
-                c.clear();
-                c.extend(0..self.elements.len() as u32);
-            }
+            gather(bvh, &mut c);
             c.sort_unstable();
             for &i in c.iter() {
                 f(&self.elements[i as usize]);

@@ -49,9 +49,9 @@ struct Region {
 #[derive(Debug)]
 pub struct SweepGeometry {
     curves: Vec<Curve2>,
-    /// Each curve's plane bounds (lower x, lower y, upper x, upper y): a ray
-    /// whose shadow line passes by them misses the curve's side.
-    curve_bounds: Vec<[f64; 4]>,
+    /// Each curve's plane bounds (lower, upper corner): a ray whose shadow
+    /// line passes by them misses the curve's side.
+    curve_bounds: Vec<((f64, f64), (f64, f64))>,
     /// +1 or -1 per curve: the side of the tangent's left normal that is outside.
     outward: Vec<f64>,
     pieces: Vec<Piece>,
@@ -140,7 +140,7 @@ impl SweepGeometry {
                     let i = g.curves.len() as u32;
                     g.curves.push(*c);
                     let ((x0, x1), (y0, y1)) = (luz_scene::extent(&c.x), luz_scene::extent(&c.y));
-                    g.curve_bounds.push([x0, y0, x1, y1]);
+                    g.curve_bounds.push(((x0, y0), (x1, y1)));
                     lo = (lo.0.min(x0), lo.1.min(y0));
                     hi = (hi.0.max(x1), hi.1.max(y1));
                     let (ts, n) = turns_of(&c.y);
@@ -330,22 +330,22 @@ impl Surface for SweepGeometry {
             }
         };
         for r in &self.regions {
-            // The region's bounds on one side of the line: no crossing.
-            let corners = [
-                a * r.lo.0 + b * r.lo.1 + c,
-                a * r.hi.0 + b * r.lo.1 + c,
-                a * r.lo.0 + b * r.hi.1 + c,
-                a * r.hi.0 + b * r.hi.1 + c,
-            ];
-            if corners.iter().all(|&v| v > 0.0) || corners.iter().all(|&v| v < 0.0) {
+            // A box (the region's, then each curve's) wholly on one side of
+            // the line: no crossing there.
+            let passes_by = |(lo, hi): ((f64, f64), (f64, f64))| {
+                let corners = [
+                    a * lo.0 + b * lo.1 + c,
+                    a * hi.0 + b * lo.1 + c,
+                    a * lo.0 + b * hi.1 + c,
+                    a * hi.0 + b * hi.1 + c,
+                ];
+                corners.iter().all(|&v| v > 0.0) || corners.iter().all(|&v| v < 0.0)
+            };
+            if passes_by((r.lo, r.hi)) {
                 continue;
             }
             for i in r.curves.clone() {
-                // The curve's bounds on one side of the line: no crossing.
-                let [x0, y0, x1, y1] = self.curve_bounds[i];
-                let (ax0, ax1, by0, by1) = (a * x0, a * x1, b * y0 + c, b * y1 + c);
-                let corners = [ax0 + by0, ax1 + by0, ax0 + by1, ax1 + by1];
-                if corners.iter().all(|&v| v > 0.0) || corners.iter().all(|&v| v < 0.0) {
+                if passes_by(self.curve_bounds[i]) {
                     continue;
                 }
                 let cv = &self.curves[i];
