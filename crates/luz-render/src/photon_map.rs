@@ -236,25 +236,29 @@ impl Nearest {
     }
 }
 
-/// Restore the max-heap below `p`.
+/// Restore the max-heap below `p`: the element there sinks, each larger
+/// child moving up into the hole it leaves. The larger child is chosen
+/// without a branch (which one it is, is as likely as not); only the test
+/// for where the element stops branches. The heap is the one swapping
+/// down would give (a tie between the children goes to the left one).
 #[inline]
 fn sift_down(h: &mut [(f32, u32)], mut p: usize) {
     let n = h.len();
+    let x = h[p];
     loop {
-        let (l, r) = (2 * p + 1, 2 * p + 2);
-        let mut m = p;
-        if l < n && h[l].0 > h[m].0 {
-            m = l;
-        }
-        if r < n && h[r].0 > h[m].0 {
-            m = r;
-        }
-        if m == p {
+        let l = 2 * p + 1;
+        if l >= n {
             break;
         }
-        h.swap(p, m);
-        p = m;
+        let r = l + 1;
+        let c = l + usize::from(r < n && h[r.min(n - 1)].0 > h[l].0);
+        if h[c].0 <= x.0 {
+            break;
+        }
+        h[p] = h[c];
+        p = c;
     }
+    h[p] = x;
 }
 
 /// The number of nodes in the left subtree of a left-balanced tree of `n`.
@@ -323,14 +327,18 @@ impl PhotonMap {
     /// The `k` photons nearest to `p` within `sqrt(max_d2)`, into `out` (its
     /// previous contents dropped); the farthest first.
     ///
-    /// For large `k` a pilot search for the 8 nearest first guesses the k-th
-    /// distance (as if the photons lay evenly on a surface, doubled), so that
-    /// the heap is not filled with far photons while the bound is still the
-    /// whole radius; where the guess holds fewer than `k`, the search is done
-    /// again within `max_d2`. The result is the same either way.
+    /// Without a radius (`max_d2` infinite) and for large `k`, a pilot search
+    /// for the 8 nearest first guesses the k-th distance (as if the photons
+    /// lay evenly on a surface, doubled), so that the heap is not filled with
+    /// far photons while the bound is still infinite; where the guess holds
+    /// fewer than `k`, the search is done again. The result is the same either
+    /// way. With a radius, even a loose one, the pilot costs more than it
+    /// saves: on caustics.pov's gathers (radius about 80 photon spacings) and
+    /// on `--method photon`'s, searching at once was 5 % faster in all
+    /// (random queries on a box without a radius: 30 % fewer a second).
     pub fn nearest(&self, p: [f32; 3], k: usize, max_d2: f32, out: &mut Nearest) {
         const PILOT: usize = 8;
-        if k > 2 * PILOT && self.photons.len() > 4 * k {
+        if max_d2 == f32::INFINITY && k > 2 * PILOT && self.photons.len() > 4 * k {
             self.search(p, PILOT, max_d2, out);
             if out.found.len() < PILOT {
                 // Every photon within the radius is there already.

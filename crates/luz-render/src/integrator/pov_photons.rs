@@ -923,7 +923,7 @@ fn auto_radius(map: &PhotonMap, gather: usize, volume: bool) -> f64 {
     let mut used = 0usize;
     for s in 0..k {
         let i = (s * n) / k;
-        map.nearest(at(i), gather.max(1), 1e14, &mut near);
+        map.nearest(at(i), gather.max(1), f32::INFINITY, &mut near);
         if let Some(r2) = near.farthest() {
             let r2 = f64::from(r2);
             if r2 > 0.0 {

@@ -1664,6 +1664,31 @@ fn photon_light(
         f
     };
     let photons = pm.map.photons();
+    let area = std::f64::consts::PI * r2;
+    if f.phong <= 0.0 && f.specular <= 0.0 {
+        // Diffuse alone (most photon-collecting surfaces): light_terms' sum
+        // with the pigment and the constant factors taken out of it.
+        if f.diffuse == 0.0 {
+            return Vec3::ZERO;
+        }
+        let mut sum = Vec3::ZERO;
+        for &(_, i) in &near.found {
+            let ph = &photons[i as usize];
+            let l = ph.incoming_dir();
+            let cos_l = ln.dot(l);
+            if cos_l < 1e-10 {
+                continue;
+            }
+            let shaped = if f.brilliance == 1.0 {
+                cos_l
+            } else {
+                cos_l.powf(f.brilliance)
+            };
+            let k = n.dot(l).clamp(0.1, 1.0);
+            sum += Vec3::from(ph.flux()) * (shaped / k);
+        }
+        return c.rgb.mul_elem(sum) * (f.diffuse * att / area);
+    }
     let mut sum = Vec3::ZERO;
     for &(_, i) in &near.found {
         let ph = &photons[i as usize];
@@ -1672,7 +1697,7 @@ fn photon_light(
         let k = n.dot(l).clamp(0.1, 1.0);
         sum += light_terms(l, pw / k, d, ln, c, f, att, false);
     }
-    sum / (std::f64::consts::PI * r2)
+    sum / area
 }
 
 /// The finish without phong and specular (what a radiosity sample ray sees).
