@@ -14,6 +14,18 @@
 //! rendering equation's answer as the passes grow (`--passes P`). The start
 //! radius is `--photon-radius` (default as `--method photon`'s).
 //!
+//! **Media**: the camera path flies through them by delta tracking (as the
+//! path tracer's does, [`crate::integrator::volume`]); where it scatters,
+//! the lights' single scattering is taken by next-event estimation and the
+//! point becomes a *volume visible point*. The photons fly through the media
+//! too, and those scattered there after a bounce are kept; a volume visible
+//! point takes `Σ p(μ) Φ / σs` over them within a ball of its pixel's volume
+//! radius, whose statistics are kept apart from the surface ones and shrink by
+//! the same rule in three dimensions: `R'³ = R³ N' / (N + M)`, `τ' = (τ + Φ)
+//! R'³ / R³`, the estimate `τ / (4/3 π R³ · passes)` (Knaus and Zwicker 2011
+//! give the volume form). The media's own emission counts where the camera
+//! path sees it.
+//!
 //! All of it is done in `prepare` at the film's own resolution; the render
 //! then looks each camera ray's pixel up. Deterministic on any thread count.
 
@@ -25,8 +37,10 @@ use rayon::prelude::*;
 
 use crate::bsdf::Bsdf;
 use crate::color::Rgb;
+use crate::integrator::media::MediaList;
 use crate::integrator::path::PathTracer;
 use crate::integrator::photon::direct_light;
+use crate::integrator::volume::{self, Flight, PhaseMix};
 use crate::integrator::{Integrator, MethodOptions, PathInfo, RayStats, SurfaceAux};
 use crate::lights::Light;
 use crate::material::Closure;
@@ -44,6 +58,15 @@ const MAX_VERTICES: u32 = 1024;
 struct PixelState {
     /// Emission and direct light gathered by the camera paths (summed over passes).
     direct: Rgb,
+    /// Its surface visible points' statistics.
+    surface: Progress,
+    /// Its volume visible points' statistics (the radius is a ball's).
+    volume: Progress,
+}
+
+/// The progressive statistics of one kind of visible point.
+#[derive(Clone, Copy, Debug)]
+struct Progress {
     /// Photons counted so far (`N`).
     n: f64,
     /// Radius² (`R²`).
@@ -52,16 +75,48 @@ struct PixelState {
     tau: Rgb,
 }
 
-/// Where a pass's camera path met its first diffuse or glossy surface.
+impl Progress {
+    /// A pass found `m` photons of flux `phi` within the radius: the radius
+    /// shrinks so as to keep `γ` of them, over an area (`dims` 2) or a volume
+    /// (`dims` 3).
+    fn update(&mut self, m: u64, phi: Rgb, dims: i32) {
+        if m == 0 {
+            return;
+        }
+        let m = m as f64;
+        let n_new = self.n + ALPHA * m;
+        // R'^dims = R^dims N' / (N + M).
+        let shrink = n_new / (self.n + m);
+        let r2_new = self.r2 * shrink.powf(2.0 / f64::from(dims));
+        self.tau = (self.tau + phi) * shrink;
+        self.n = n_new;
+        self.r2 = r2_new;
+    }
+}
+
+/// Where a pass's camera path met its first diffuse or glossy surface, or
+/// scattered in a medium.
 struct VisiblePoint {
     p: Vec3,
     wo: Vec3,
-    bsdf: Bsdf,
+    /// What scatters there.
+    scatter: Scatterer,
     /// Path throughput to it (over the choice of its smooth lobes).
     beta: Rgb,
     /// Most bounces a photon may have made to keep the path within
     /// `--max-depth`.
     bounces: u32,
+}
+
+/// A visible point's surface or medium.
+enum Scatterer {
+    Surface(Bsdf),
+    /// The phase functions there and `1 / σs` per channel (the tracking's
+    /// weight has already taken `σs`).
+    Medium {
+        mix: PhaseMix,
+        inv_sigma_s: Rgb,
+    },
 }
 
 /// The SPPM integrator.
@@ -125,13 +180,54 @@ impl Sppm<'_> {
         let mut t_min = 1e-6;
         let mut depth = 0u32;
         let mut c = Closure::black();
+        // The interiors the path is in and their media (only for scenes with media).
+        let mut med = self.path.media.as_ref().map(|(table, camera)| {
+            let mut list = MediaList::new();
+            table.all_of(camera, &mut list);
+            (*camera, list)
+        });
         for _ in 0..MAX_VERTICES {
             stats.camera += u64::from(depth == 0);
-            let Some((hit, n_out)) = self
+            let found = self
                 .path
                 .surfaces
-                .intersect(&ray, t_min, f64::INFINITY, kind)
-            else {
+                .intersect(&ray, t_min, f64::INFINITY, kind);
+            if let Some((inside, list)) = med.as_ref().filter(|m| !m.1.is_empty()) {
+                let t_end = found.as_ref().map_or(f64::INFINITY, |(h, _)| h.t);
+                let mut emitted = Rgb::BLACK;
+                let flight = volume::fly(list, &ray, t_end, &mut info.rng, &mut beta, &mut emitted);
+                radiance += emitted;
+                match flight {
+                    Flight::Through => {}
+                    Flight::Absorbed => return (radiance, None),
+                    Flight::Scatter { t } => {
+                        if depth + 1 >= self.options.max_depth {
+                            return (radiance, None);
+                        }
+                        let x = ray.at(t);
+                        let d = ray.direction;
+                        let mix = PhaseMix::at(list, x, time);
+                        radiance += beta
+                            * self
+                                .path
+                                .medium_light(&mix, x, d, inside, false, stats, &mut info);
+                        let ss = crate::integrator::media::coefficients(list, x, time).scattering;
+                        let inv = |s: f64| if s > 0.0 { 1.0 / s } else { 0.0 };
+                        let vp = VisiblePoint {
+                            p: x,
+                            wo: -d,
+                            scatter: Scatterer::Medium {
+                                mix,
+                                inv_sigma_s: Rgb::new(inv(ss.x), inv(ss.y), inv(ss.z)),
+                            },
+                            beta,
+                            bounces: self.options.max_depth.saturating_sub(depth + 2),
+                        };
+                        return (radiance, Some(vp));
+                    }
+                }
+            }
+            let Some((hit, n_out)) = found else {
                 if let Some(e) = lights.environment {
                     if let Light::Environment(env) = &lights.lights[e as usize] {
                         radiance += beta * env.le(self.scene, ray.direction);
@@ -149,10 +245,11 @@ impl Sppm<'_> {
             let bsdf = &c.bsdf;
             let smooth = bsdf.smooth_share();
             if smooth > 0.0 {
+                let side = med.as_ref().map(|m| (m.0, self.world.material(&hit)));
                 radiance += beta
                     * direct_light(
                         &self.path, self.world, self.scene, bsdf, p, wo, time, stats, &mut info,
-                        None,
+                        side,
                     );
             }
             // The smooth lobes end the path at a visible point, the delta ones go
@@ -162,7 +259,7 @@ impl Sppm<'_> {
                 let vp = VisiblePoint {
                     p,
                     wo,
-                    bsdf: *bsdf,
+                    scatter: Scatterer::Surface(*bsdf),
                     beta: beta / smooth,
                     bounces: self.options.max_depth.saturating_sub(depth + 2),
                 };
@@ -179,6 +276,9 @@ impl Sppm<'_> {
                 return (radiance, None);
             }
             kind = if bs.wi.dot(bsdf.ng) < 0.0 {
+                if let (Some((table, _)), Some((inside, list))) = (&self.path.media, med.as_mut()) {
+                    table.cross(self.world.material(&hit), inside, list);
+                }
                 RayKind::Transmitted
             } else {
                 RayKind::Reflected
@@ -204,12 +304,16 @@ impl Integrator for Sppm<'_> {
             .radius
             .unwrap_or(self.path.lights().bounds.1 / 25.0)
             .max(1e-9);
+        let start = Progress {
+            n: 0.0,
+            r2: r0 * r0,
+            tau: Rgb::BLACK,
+        };
         let mut pixels = vec![
             PixelState {
                 direct: Rgb::BLACK,
-                n: 0.0,
-                r2: r0 * r0,
-                tau: Rgb::BLACK,
+                surface: start,
+                volume: start,
             };
             n_pixels
         ];
@@ -235,13 +339,12 @@ impl Integrator for Sppm<'_> {
                     count: self.options.photon.photons,
                     max_depth: self.options.max_depth,
                     seed: u64::from(pass) + 1,
-                    // The visible points see no media yet: nor do the photons.
-                    media: false,
+                    media: true,
                 },
                 cancel,
             )?;
-            photons_stored += maps.global.len();
-            let map = &maps.global;
+            photons_stored += maps.global.len() + maps.volume.len();
+            let (map, volume_map) = (&maps.global, &maps.volume);
             pixels
                 .par_iter_mut()
                 .zip(points.into_par_iter())
@@ -250,38 +353,58 @@ impl Integrator for Sppm<'_> {
                     let Some(vp) = vp else { return };
                     let (mut phi, mut m) = (Rgb::BLACK, 0u64);
                     let q = [vp.p.x as f32, vp.p.y as f32, vp.p.z as f32];
-                    let plane = 0.0625 * px.r2;
-                    map.within(q, px.r2 as f32, |ph, _| {
-                        if u32::from(ph.bounces) > vp.bounces {
-                            return;
+                    match &vp.scatter {
+                        Scatterer::Surface(bsdf) => {
+                            let plane = 0.0625 * px.surface.r2;
+                            map.within(q, px.surface.r2 as f32, |ph, _| {
+                                if u32::from(ph.bounces) > vp.bounces {
+                                    return;
+                                }
+                                let off = (ph.point() - vp.p).dot(bsdf.ng);
+                                if off * off > plane {
+                                    return;
+                                }
+                                let f = bsdf.eval(vp.wo, ph.incoming_dir());
+                                if f.is_black() {
+                                    return;
+                                }
+                                phi += f * ph.flux();
+                                m += 1;
+                            });
+                            px.surface.update(m, vp.beta * phi, 2);
                         }
-                        let off = (ph.point() - vp.p).dot(vp.bsdf.ng);
-                        if off * off > plane {
-                            return;
+                        Scatterer::Medium { mix, inv_sigma_s } => {
+                            if vp.bounces == 0 {
+                                return;
+                            }
+                            // The light arriving along ωi scatters towards wo = −d
+                            // by the phase function of the cosine between −ωi and d.
+                            let d = -vp.wo;
+                            volume_map.within(q, px.volume.r2 as f32, |ph, _| {
+                                if u32::from(ph.bounces) > vp.bounces {
+                                    return;
+                                }
+                                phi += ph.flux() * mix.pdf(ph.incoming_dir().dot(d));
+                                m += 1;
+                            });
+                            px.volume.update(m, vp.beta * phi * *inv_sigma_s, 3);
                         }
-                        let f = vp.bsdf.eval(vp.wo, ph.incoming_dir());
-                        if f.is_black() {
-                            return;
-                        }
-                        phi += f * ph.flux();
-                        m += 1;
-                    });
-                    if m > 0 {
-                        let m = m as f64;
-                        let n_new = px.n + ALPHA * m;
-                        let r2_new = px.r2 * n_new / (px.n + m);
-                        px.tau = (px.tau + vp.beta * phi) * (r2_new / px.r2);
-                        px.n = n_new;
-                        px.r2 = r2_new;
                     }
                 });
         }
         let k = f64::from(passes);
+        let pi = std::f64::consts::PI;
         self.image = pixels
             .iter()
-            .map(|px| px.direct / k + px.tau / (k * std::f64::consts::PI * px.r2))
+            .map(|px| {
+                let (s, v) = (&px.surface, &px.volume);
+                px.direct / k
+                    + s.tau / (k * pi * s.r2)
+                    + v.tau / (k * 4.0 / 3.0 * pi * v.r2 * v.r2.sqrt())
+            })
             .collect();
-        let mean_r = pixels.iter().map(|p| p.r2.sqrt()).sum::<f64>() / n_pixels.max(1) as f64;
+        let mean_r =
+            pixels.iter().map(|p| p.surface.r2.sqrt()).sum::<f64>() / n_pixels.max(1) as f64;
         self.summary = Some(format!(
             "SPPM: {passes} passes of {} photons ({photons_stored} stored in all), radius {r0:.4} -> {mean_r:.4} on average",
             self.options.photon.photons

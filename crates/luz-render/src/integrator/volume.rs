@@ -183,6 +183,7 @@ pub(crate) fn transmittance(list: &[MediaRef], ray: &Ray, length: f64, rng: &mut
 
 /// The phase functions at a medium point: each medium's scattering
 /// coefficient (mean over channels) with its phase function.
+#[derive(Clone, Copy)]
 pub(crate) struct PhaseMix {
     parts: [(f64, Phase); 8],
     n: usize,

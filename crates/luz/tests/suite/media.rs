@@ -184,3 +184,40 @@ fn photon_and_path_agree_on_godrays() {
         );
     }
 }
+
+/// A ball of scattering medium over a white floor and a wall, lit by a point
+/// light: `--method sppm` (camera paths and photons flying through the
+/// medium, volume visible points with their own shrinking radius) against the
+/// path tracer, each channel's mean within 3 % (measured −0.4 %, −1.0 %,
+/// −1.0 % against 8192 spp; SPPM without media came out 7–12 % dark).
+#[test]
+fn sppm_and_path_agree_on_a_scattering_ball() {
+    let dir = scratch("media-sppm-ball");
+    let scene = dir.join("ball.pov");
+    std::fs::write(
+        &scene,
+        "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n\
+         camera { location <0, 1.5, -5> look_at <0, 0.9, 0> angle 45 }\n\
+         light_source { <2, 4, -3> color rgb 0.3 }\n\
+         plane { y, 0 pigment { color rgb 0.8 } finish { ambient 0 diffuse 1 } }\n\
+         plane { z, 2 pigment { color rgb 0.8 } finish { ambient 0 diffuse 1 } }\n\
+         sphere { <0, 1, 0>, 1 hollow pigment { color rgbt 1 } finish { ambient 0 diffuse 0 }\n\
+           interior { media { scattering { 1, rgb <0.9, 0.6, 0.3> } } } }\n",
+    )
+    .unwrap();
+    let s = scene.to_str().unwrap();
+    let size = ["--width", "48", "--height", "36"];
+    let path = ["--method", "path", "--spp", "512"];
+    let p = rendered_mean(s, &dir.join("path.exr"), &[&size[..], &path]);
+    let sppm = ["--method", "sppm", "--photons", "50000", "--passes", "128"];
+    let q = rendered_mean(s, &dir.join("sppm.exr"), &[&size[..], &sppm]);
+    for c in 0..3 {
+        eprintln!("ball, channel {c}: sppm {} against path {}", q[c], p[c]);
+        assert!(
+            (q[c] - p[c]).abs() / p[c] < 0.03,
+            "channel {c}: sppm {} against path {}",
+            q[c],
+            p[c]
+        );
+    }
+}
