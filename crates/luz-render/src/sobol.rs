@@ -22,19 +22,64 @@
 use crate::sampling::mix64;
 
 /// Point `index` of Sobol's dimensions 0 and 1, as 32-bit fractions.
+///
+/// Dimension 1 is linear over GF(2) in the index's bits (the XOR of the
+/// generator columns of the bits set), so it is the XOR of four table
+/// entries, one per byte of the index.
 #[inline]
 pub fn sobol_2d(index: u32) -> [u32; 2] {
-    let mut y = 0u32;
+    [index.reverse_bits(), dimension_1(&SOBOL_1_BYTES, index)]
+}
+
+/// [`sobol_2d`]'s point with each coordinate's bits reversed (what an Owen
+/// scramble works on): dimension 0 is then the index itself, and dimension 1
+/// comes from tables of reversed entries (reversal is linear too).
+#[inline]
+fn sobol_2d_reversed(index: u32) -> [u32; 2] {
+    [index, dimension_1(&SOBOL_1_BYTES_REVERSED, index)]
+}
+
+#[inline(always)]
+fn dimension_1(t: &[[u32; 256]; 4], index: u32) -> u32 {
+    let b = index.to_le_bytes();
+    t[0][b[0] as usize] ^ t[1][b[1] as usize] ^ t[2][b[2] as usize] ^ t[3][b[3] as usize]
+}
+
+/// Sobol dimension 1 of the index bits `8 j .. 8 j + 8` alone, for every
+/// byte value: `SOBOL_1_BYTES[j][byte]`.
+static SOBOL_1_BYTES: [[u32; 256]; 4] = sobol_1_bytes(false);
+/// The same with each entry's bits reversed.
+static SOBOL_1_BYTES_REVERSED: [[u32; 256]; 4] = sobol_1_bytes(true);
+
+const fn sobol_1_bytes(reversed: bool) -> [[u32; 256]; 4] {
+    // The generator's columns: v_0 = 2^31, v_(k+1) = v_k ^ (v_k >> 1).
+    let mut columns = [0u32; 32];
     let mut v = 1u32 << 31;
-    let mut i = index;
-    while i != 0 {
-        if i & 1 != 0 {
-            y ^= v;
-        }
-        i >>= 1;
+    let mut k = 0;
+    while k < 32 {
+        columns[k] = v;
         v ^= v >> 1;
+        k += 1;
     }
-    [index.reverse_bits(), y]
+    let mut t = [[0u32; 256]; 4];
+    let mut j = 0;
+    while j < 4 {
+        let mut byte = 0;
+        while byte < 256 {
+            let mut y = 0u32;
+            let mut bit = 0;
+            while bit < 8 {
+                if byte & (1 << bit) != 0 {
+                    y ^= columns[8 * j + bit];
+                }
+                bit += 1;
+            }
+            t[j][byte] = if reversed { y.reverse_bits() } else { y };
+            byte += 1;
+        }
+        j += 1;
+    }
+    t
 }
 
 /// Owen-scramble a 32-bit fraction with `seed`: bit `k` (from the top) is flipped
@@ -67,10 +112,15 @@ impl Scramble {
 
     #[inline]
     fn apply(&self, v: u32) -> u32 {
+        self.apply_reversed(v.reverse_bits())
+    }
+
+    /// [`Scramble::apply`] of the value whose bits reversed are `x`.
+    #[inline]
+    fn apply_reversed(&self, mut x: u32) -> u32 {
         // Work bit-reversed: every step below changes a bit only as a function of
         // the bits beneath it.
         let m = &self.m;
-        let mut x = v.reverse_bits();
         x = x.wrapping_add(self.add[0]);
         x ^= x.wrapping_mul(m[0]);
         x ^= x.wrapping_mul(m[1]);
@@ -158,11 +208,13 @@ impl Dimension2 {
     /// Sample `i` (< n), in [0, 1)².
     #[inline]
     pub fn get(&self, i: u32) -> [f64; 2] {
-        let j = self.permutation.apply(i % self.permutation.n);
-        let [a, b] = sobol_2d(j);
+        let n = self.permutation.n;
+        // The remainder's division only where it is needed (never, for i < n).
+        let j = self.permutation.apply(if i < n { i } else { i % n });
+        let [a, b] = sobol_2d_reversed(j);
         [
-            f64::from(self.x.apply(a)) * TO_UNIT,
-            f64::from(self.y.apply(b)) * TO_UNIT,
+            f64::from(self.x.apply_reversed(a)) * TO_UNIT,
+            f64::from(self.y.apply_reversed(b)) * TO_UNIT,
         ]
     }
 }
@@ -239,6 +291,32 @@ impl SobolSampler {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The tables give the generator matrix's product, bit by bit, on indices
+    /// spread over all 32 bits.
+    #[test]
+    fn the_byte_tables_are_the_generator_matrix() {
+        let by_bits = |index: u32| {
+            let (mut y, mut v, mut i) = (0u32, 1u32 << 31, index);
+            while i != 0 {
+                if i & 1 != 0 {
+                    y ^= v;
+                }
+                i >>= 1;
+                v ^= v >> 1;
+            }
+            y
+        };
+        let mut rng = crate::sampling::SampleRng::from_seed(3);
+        for k in 0..100_000u32 {
+            let i = if k < 70_000 {
+                k
+            } else {
+                (rng.next_f64() * 4_294_967_296.0) as u32
+            };
+            assert_eq!(sobol_2d(i)[1], by_bits(i), "index {i}");
+        }
+    }
     use crate::sampling::{chi_square, SampleRng};
 
     /// True when the `2^m` points form a (0, m, 2)-net.
