@@ -9,7 +9,7 @@ use std::collections::hash_map::Entry;
 use std::sync::Arc;
 
 use luz_image::{read_texture_image_within, TextureFormat};
-use luz_scene::{Image, ImageMap, MapType, Texture};
+use luz_scene::{Image, ImageMap, ImageUse, MapType, Texture};
 
 use crate::expr::srgb_to_linear;
 use crate::lexer::TokenKind;
@@ -28,17 +28,33 @@ impl Parser {
     /// The body of `image_map { ... }` (after the keyword); `None`, with a
     /// warning, for an image luz cannot read yet (its pattern evaluates to 0).
     pub(crate) fn parse_image_map(&mut self) -> PResult<Option<ImageMap>> {
-        self.parse_image_map_of(None)
+        self.parse_image_map_of("image_map", None, None)
     }
 
-    /// `material_map { FILE modifiers texture { } ... }` (keyword taken): the
-    /// map, with its image's palette indices, and its textures; `None` for
-    /// an image luz does not read (warned, the block skipped).
-    pub(crate) fn parse_material_map(&mut self) -> PResult<Option<(ImageMap, Vec<Texture>)>> {
-        let mut textures = Vec::new();
-        let Some(mut m) = self.parse_image_map_of(Some(&mut textures))? else {
+    /// The body of `image_pattern { ... }` or `bump_map { ... }` (`what`,
+    /// keyword taken): an image read as data, as POV-Ray 3.7 reads them,
+    /// without gamma unless the block gives one; a bump map's `bump_size`
+    /// into `bump_size`. `None`, warned, for an image luz does not read.
+    pub(crate) fn parse_image_data(
+        &mut self,
+        what: &str,
+        bump_size: Option<&mut f64>,
+    ) -> PResult<Option<ImageMap>> {
+        let Some(mut m) = self.parse_image_map_of(what, None, bump_size)? else {
             return Ok(None);
         };
+        if m.usage == ImageUse::Index {
+            Self::read_palette_indices(&mut m);
+        }
+        if m.usage == ImageUse::Alpha && m.image.pixels.iter().all(|p| p[3] == 0.0) {
+            // POV-Ray reads the red of an image without transparency.
+            m.usage = ImageUse::Red;
+        }
+        Ok(Some(m))
+    }
+
+    /// The palette indices of `m`'s image, where it is a PNG with a palette.
+    fn read_palette_indices(m: &mut ImageMap) {
         let path = std::path::PathBuf::from(&m.image.path);
         if TextureFormat::from_path(&path) == Some(TextureFormat::Png) {
             if let Ok(Some(i)) = luz_image::read_png_palette_indices(&path) {
@@ -47,20 +63,32 @@ impl Parser {
                 }
             }
         }
+    }
+
+    /// `material_map { FILE modifiers texture { } ... }` (keyword taken): the
+    /// map, with its image's palette indices, and its textures; `None` for
+    /// an image luz does not read (warned, the block skipped).
+    pub(crate) fn parse_material_map(&mut self) -> PResult<Option<(ImageMap, Vec<Texture>)>> {
+        let mut textures = Vec::new();
+        let Some(mut m) = self.parse_image_map_of("material_map", Some(&mut textures), None)?
+        else {
+            return Ok(None);
+        };
+        Self::read_palette_indices(&mut m);
         Ok(Some((m, textures)))
     }
 
     /// [`Parser::parse_image_map`], taking `texture { }` entries into
     /// `textures` where it is given (a `material_map`).
+    /// `what` names the block; `image_pattern` and `bump_map` are data: read
+    /// without gamma unless given one, and with their own modifiers.
     fn parse_image_map_of(
         &mut self,
+        what: &str,
         mut textures: Option<&mut Vec<Texture>>,
+        mut bump_size: Option<&mut f64>,
     ) -> PResult<Option<ImageMap>> {
-        let what = if textures.is_some() {
-            "material_map"
-        } else {
-            "image_map"
-        };
+        let data = matches!(what, "image_pattern" | "bump_map");
         self.expect("{", &format!("after {what}"))?;
         let mut format = None;
         let t = self.peek_token()?.clone();
@@ -101,6 +129,12 @@ impl Parser {
             filter_all: 0.0,
             transmit_all: 0.0,
             indices: None,
+            // POV-Ray 3.7 reads the colour's grey unless told otherwise.
+            usage: if data {
+                ImageUse::Color
+            } else {
+                ImageUse::Index
+            },
         };
         let mut gamma = None;
         let mut palette_transmit: Vec<(f64, f64, crate::source::Span)> = Vec::new();
@@ -166,7 +200,7 @@ impl Parser {
                     self.parse_float()?;
                     self.warn_once(t.span, "`premultiplied` in image_map is ignored");
                 }
-                "filter" | "transmit" => {
+                "filter" | "transmit" if !data => {
                     if self.eat_keyword("all")? {
                         let v = self.parse_float()?;
                         if &*k == "filter" {
@@ -190,7 +224,15 @@ impl Parser {
                         }
                     }
                 }
-                "use_color" | "use_colour" | "use_index" => {}
+                "use_color" | "use_colour" => m.usage = ImageUse::Color,
+                "use_index" => m.usage = ImageUse::Index,
+                "use_alpha" if what == "image_pattern" => m.usage = ImageUse::Alpha,
+                "bump_size" if bump_size.is_some() => {
+                    let v = self.parse_float()?;
+                    if let Some(b) = bump_size.as_deref_mut() {
+                        *b = v;
+                    }
+                }
                 "texture" if textures.is_some() => {
                     let tx = self.parse_texture_block(t.span)?;
                     if let Some(list) = textures.as_deref_mut() {
@@ -200,7 +242,11 @@ impl Parser {
                 _ => {
                     return Err(self.error_at(
                         t.span,
-                        format!("`{k}` is not an image_map modifier (map_type, interpolate, once, gamma, filter, transmit)"),
+                        match what {
+                            "image_pattern" => format!("`{k}` is not an image_pattern modifier (map_type, interpolate, once, gamma, use_color, use_index, use_alpha)"),
+                            "bump_map" => format!("`{k}` is not a bump_map modifier (map_type, interpolate, once, gamma, bump_size, use_color, use_index)"),
+                            _ => format!("`{k}` is not an image_map modifier (map_type, interpolate, once, gamma, filter, transmit)"),
+                        },
                     ))
                 }
             }
@@ -215,12 +261,14 @@ impl Parser {
         // 3.7 on, by the file's own (sRGB for 8-bit formats).
         let before_37 = self.version_given && self.version < 3.7 - 1e-9;
         let file_gamma = gamma.unwrap_or(match self.assumed_gamma {
-            _ if linear => FileGamma::Power(1.0),
+            _ if linear || data => FileGamma::Power(1.0),
             Some(g) if before_37 && g > 0.0 => FileGamma::Power(g),
             _ => FileGamma::Srgb,
         });
         // The working space: `assumed_gamma`, else linear from 3.7 on, else none.
         let working = match self.assumed_gamma {
+            // Data is read as stored, or decoded to linear by a gamma given.
+            _ if data => gamma.map(|_| 1.0),
             Some(g) if g > 0.0 => Some(g),
             Some(_) => Some(1.0),
             None if self.version_given && self.version >= 3.7 - 1e-9 => Some(1.0),

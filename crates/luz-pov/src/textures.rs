@@ -257,7 +257,8 @@ fn normal_kind(k: &str) -> Option<NormalKind> {
         | "radial" | "spherical" | "cylindrical" | "planar" | "boxed" | "gradient" | "spiral1"
         | "spiral2" | "crackle" | "cells" | "function" | "pigment_pattern" | "mandel" | "julia"
         | "magnet" | "tiling" | "pavement" | "slope" | "aoi" | "object" | "checker" | "hexagon"
-        | "brick" => NormalKind::Slope,
+        | "brick" | "image_pattern" => NormalKind::Slope,
+        "bump_map" => NormalKind::BumpMap,
         _ => return None,
     })
 }
@@ -777,6 +778,27 @@ impl Parser {
                             ..PatternPigment::new(pattern, Blend::List(Vec::new()))
                         }
                     }
+                    None if &*k == "bump_map" => {
+                        // The height image's normal, its size in the block or after it.
+                        let mut size = normal.amount;
+                        let image = self.parse_image_data("bump_map", Some(&mut size))?;
+                        normal.amount = size;
+                        match image {
+                            Some(m) => PatternPigment {
+                                frequency: 0.0,
+                                ..PatternPigment::new(
+                                    Pattern::ImagePattern(Arc::new(m)),
+                                    Blend::ColorMap(Vec::new()),
+                                )
+                            },
+                            // Unreadable (warned): the normal is left as it is.
+                            None => {
+                                normal.kind = NormalKind::None;
+                                self.skip_normal_rest(close)?;
+                                return Ok(normal);
+                            }
+                        }
+                    }
                     None if &*k == "object" => {
                         // Its entries are normals too (an inside and an outside one).
                         let mut entries = Vec::new();
@@ -836,7 +858,7 @@ impl Parser {
                         ))
                     };
                 }
-            } else if matches!(&**k, "facets" | "bump_map" | "image_pattern") {
+            } else if &**k == "facets" {
                 self.warn_once(
                     t.span,
                     format!("normal {{ `{k}` ... }} is not rendered yet: the normal is left unperturbed"),
@@ -1375,8 +1397,12 @@ impl Parser {
                 pp.blend = Blend::List(list);
             }
             "image_pattern" => {
-                self.skip_braced(k)?;
-                self.warn_once(span, format!("the `{k}` pattern is not evaluated yet"));
+                // The image's grey (or alpha) as the value; POV-Ray takes no
+                // frequency for it.
+                if let Some(m) = self.parse_image_data("image_pattern", None)? {
+                    pp.pattern = Pattern::ImagePattern(Arc::new(m));
+                }
+                pp.frequency = 0.0;
             }
             "magnet" | "mandel" | "julia" => {
                 use luz_scene::FractalKind as F;

@@ -7,7 +7,7 @@
 use std::f64::consts::PI;
 
 use luz_math::Vec3;
-use luz_scene::{Color, Image, ImageMap, MapType};
+use luz_scene::{Color, Image, ImageMap, ImageUse, MapType};
 
 /// POV-Ray's `EPSILON` added to the pixel coordinates before wrapping.
 const EPSILON: f64 = 1e-10;
@@ -178,6 +178,105 @@ pub fn image_map_color(m: &ImageMap, p: Vec3) -> Color {
     let Some((x, y)) = covered(m, p) else {
         return clear;
     };
+    let c = color_at(m, x, y);
+    Color {
+        rgb: Vec3::new(c[0], c[1], c[2]),
+        filter: m.filter_all,
+        transmit: c[3] + m.transmit_all,
+    }
+}
+
+/// POV-Ray's grey of a colour.
+#[inline]
+fn grey(c: [f64; 4]) -> f64 {
+    0.297 * c[0] + 0.589 * c[1] + 0.114 * c[2]
+}
+
+/// The palette index at wrapped pixel coordinates `(x, y)`, where the image
+/// has one and is not interpolated (POV-Ray's `index`, else −1).
+fn index_at(m: &ImageMap, x: f64, y: f64) -> Option<u8> {
+    let indices = m.indices.as_ref().filter(|_| m.interpolate == 0)?;
+    let width = m.image.width as usize;
+    let ix = (x as usize).min(width - 1);
+    let iy = (y as usize).min(m.image.height as usize - 1);
+    indices.get(iy * width + ix).copied()
+}
+
+/// POV-Ray 3.7's `image_pattern` at pattern-space point `p`: the grey of
+/// the image there (its transparency with `use_alpha`, or its red where it
+/// has none), clamped to [0, 1]; 0 where the map does not cover `p`. (POV-Ray
+/// 3.7 marks every image pattern as using its colours, so a palette index is
+/// never read here.)
+pub fn pattern_value(m: &ImageMap, p: Vec3) -> f64 {
+    let Some((x, y)) = covered(m, p) else {
+        return 0.0;
+    };
+    let c = color_at(m, x, y);
+    let v = match m.usage {
+        ImageUse::Alpha => c[3],
+        ImageUse::Red => c[0],
+        ImageUse::Color | ImageUse::Index => grey(c),
+    };
+    v.clamp(0.0, 1.0)
+}
+
+/// POV-Ray 3.7's `bump_map` at pattern-space point `p` of the unit normal
+/// `n` (pattern space): the normal of the triangle of heights at the pixel
+/// and at its neighbours one pixel left and right on the next row
+/// (`bump_size` × the grey, or × the palette index with `use_index`), turned
+/// from the image's frame (height along y) into the frame of `n`. Where the
+/// map does not cover `p`, `n` itself.
+pub fn bump_normal(m: &ImageMap, p: Vec3, n: Vec3, amount: f64) -> Vec3 {
+    const EPS: f64 = 1e-10;
+    let Some((x, y)) = covered(m, p) else {
+        return n;
+    };
+    let (w, h) = (f64::from(m.image.width), f64::from(m.image.height));
+    let step = |v: f64, d: f64, size: f64| {
+        let v = v + d;
+        if v < 0.0 {
+            v + size
+        } else if v >= size {
+            v - size
+        } else {
+            v
+        }
+    };
+    let (x2, y2) = (step(x, -1.0, w), step(y, 1.0, h));
+    let x3 = step(x2, 2.0, w);
+    let at = [(x, y), (x2, y2), (x3, y2)];
+    let indices = at.map(|(x, y)| index_at(m, x, y));
+    let heights: [f64; 3] = match (m.usage, indices) {
+        (ImageUse::Index, [Some(a), Some(b), Some(c)]) => [a, b, c].map(f64::from),
+        _ => at.map(|(x, y)| grey(color_at(m, x, y))),
+    };
+    let [h1, h2, h3] = heights.map(|v| v * amount);
+    let (p1, p2, p3) = (
+        Vec3::new(0.0, h1, 0.0),
+        Vec3::new(-1.0, h2, 1.0),
+        Vec3::new(1.0, h3, 1.0),
+    );
+    let bump = (p3 - p2).cross(p1 - p2).normalize();
+    let mut yp = n;
+    let mut xp = yp.cross(Vec3::Y);
+    let mut len = xp.length();
+    if len < EPS {
+        yp = if (n.y - 1.0).abs() < EPS {
+            Vec3::Y
+        } else {
+            -Vec3::Y
+        };
+        xp = Vec3::X;
+        len = 1.0;
+    }
+    let xp = xp / len;
+    let zp = xp.cross(yp).normalize();
+    xp * bump.x + yp * bump.y - zp * bump.z
+}
+
+/// The image's colour (`[r, g, b, transmit]`, interpolated as the map says)
+/// at wrapped pixel coordinates `(x, y)`.
+fn color_at(m: &ImageMap, x: f64, y: f64) -> [f64; 4] {
     let image = &m.image;
     let once = m.once;
     let px = |x: f64, y: f64| pixel(image, once, x, y).map(f64::from);
@@ -245,11 +344,7 @@ pub fn image_map_color(m: &ImageMap, p: Vec3) -> Color {
         }
         _ => px(x, y),
     };
-    Color {
-        rgb: Vec3::new(c[0], c[1], c[2]),
-        filter: m.filter_all,
-        transmit: c[3] + m.transmit_all,
-    }
+    c
 }
 
 #[cfg(test)]
@@ -276,6 +371,7 @@ mod tests {
             filter_all: 0.0,
             transmit_all: 0.0,
             indices: None,
+            usage: ImageUse::Index,
         }
     }
 

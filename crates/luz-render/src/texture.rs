@@ -130,6 +130,13 @@ fn perturb_in(
     let np = m.transpose_vector(n).normalize();
     let inner = match (&normal.map, normal.kind) {
         (_, NormalKind::None) => np,
+        (_, NormalKind::BumpMap) => match &normal.pattern.pattern {
+            Pattern::ImagePattern(m) => {
+                let (q, _) = pattern_point(&normal.pattern, p, hit);
+                crate::image_map::bump_normal(m, q, np, normal.amount)
+            }
+            _ => np,
+        },
         (NormalMap::Normals(entries), NormalKind::Average) => {
             average_normals(entries, normal, p, np, hit)
         }
@@ -588,6 +595,7 @@ fn raw_value(pp: &PatternPigment, q: Vec3, turb: &Turb, hit: Option<&SurfaceHit>
             }
         }
         Pattern::DensityFile(df) => df.value(q),
+        Pattern::ImagePattern(m) => crate::image_map::pattern_value(m, q),
         Pattern::Fractal(f) => crate::fractal::value(f, q),
         Pattern::Tiling(n) => crate::tiling::value(*n, q),
         Pattern::PigmentPattern(pig) => {
@@ -686,7 +694,8 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3, hit: Option<&SurfaceHit>) -
     let g = generator(pp);
     match normal.kind {
         // Their maps perturb (`perturb_in`); alone they leave the normal.
-        NormalKind::Average | NormalKind::None => Vec3::ZERO,
+        // A bump map's normal replaces the normal there.
+        NormalKind::Average | NormalKind::None | NormalKind::BumpMap => Vec3::ZERO,
         NormalKind::Bumps => dnoise(q) * normal.amount,
         NormalKind::Quilted => match pp.pattern {
             Pattern::Quilted(c0, c1) => quilted(q, c0, c1) * normal.amount,

@@ -99,6 +99,10 @@ pub enum Pattern {
     /// `material_map`: a list pattern of textures whose entry is the image's
     /// palette index there (or its red × 255 without a palette).
     MaterialMap(Arc<ImageMap>),
+    /// `image_pattern`: the value is the image's grey there (its palette
+    /// index / 255, or its alpha with `use_alpha`); also the height image of
+    /// a `bump_map` normal.
+    ImagePattern(Arc<ImageMap>),
     /// `density_file df3 "file"`: a 3D grid of values over the unit cube.
     DensityFile(Arc<DensityFile>),
     /// `crackle`: distances to the nearest random points of POV-Ray's cell grid.
@@ -281,8 +285,26 @@ pub struct ImageMap {
     /// `transmit all T`: added to every pixel's transmit.
     pub transmit_all: f64,
     /// The palette index of every pixel (row-major, top row first), for
-    /// `material_map`; `None` for images without a palette.
+    /// `material_map`, `image_pattern` and `bump_map`; `None` for images
+    /// without a palette.
     pub indices: Option<Arc<Vec<u8>>>,
+    /// `use_color` / `use_index` / `use_alpha` (image_pattern and bump_map).
+    pub usage: ImageUse,
+}
+
+/// What an `image_pattern` or a `bump_map` reads of its image (POV-Ray's
+/// `Use`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ImageUse {
+    /// The palette index where the image has one, else the grey.
+    #[default]
+    Index,
+    /// `use_color`: the grey of the colour.
+    Color,
+    /// `use_alpha` (image_pattern): the transparency.
+    Alpha,
+    /// `use_alpha` on an image without transparency: its red.
+    Red,
 }
 
 /// `crackle`'s settings.
@@ -818,6 +840,9 @@ pub enum NormalKind {
     Quilted,
     /// `average`: the weighted mean of its `normal_map`'s perturbed normals.
     Average,
+    /// `bump_map`: the normal of the height image (the pattern's
+    /// [`Pattern::ImagePattern`]) at the point, scaled by `bump_size`.
+    BumpMap,
     /// No pattern given yet (`#default { normal { bump_size 2 } }`): leaves the
     /// normal as it is.
     None,

@@ -494,6 +494,7 @@ fn hdr_sky_scene() -> Scene {
         filter_all: 0.0,
         transmit_all: 0.0,
         indices: None,
+        usage: luz_scene::ImageUse::Index,
     };
     let pigment = Pigment::Pattern(Arc::new(luz_scene::PatternPigment::new(
         luz_scene::Pattern::ImageMap(Arc::new(image)),

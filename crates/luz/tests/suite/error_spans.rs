@@ -1223,6 +1223,20 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         38,
     ),
     (
+        "image_pattern_with_an_image_map_modifier",
+        "sphere { 0, 1 pigment { image_pattern { png \"x.png\" filter all 0.5 } } }\n",
+        "`filter` is not an image_pattern modifier (map_type, interpolate, once, gamma, use_color, use_index, use_alpha)",
+        1,
+        53,
+    ),
+    (
+        "bump_map_with_use_alpha",
+        "sphere { 0, 1 normal { bump_map { png \"x.png\" use_alpha } } }\n",
+        "`use_alpha` is not a bump_map modifier (map_type, interpolate, once, gamma, bump_size, use_color, use_index)",
+        1,
+        47,
+    ),
+    (
         "patterned_texture_without_textures",
         "sphere { 0, 1 texture { checker scale 2 } }\n",
         "a patterned texture needs its textures",

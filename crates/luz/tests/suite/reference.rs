@@ -1688,6 +1688,62 @@ fn material_maps_match_povray() {
     );
 }
 
+/// `image_pattern` and `bump_map`: POV-Ray's `plasma3.png` (grey) and
+/// `test.png` (a palette image) as a pattern's value in a pigment's colour
+/// map (planar, interpolated, spherical), as a normal's slope, and as bump
+/// maps by their grey and by their palette index (`use_index`), with
+/// `bump_size` in the block and after it, as POV-Ray renders them (read as
+/// data: no gamma).
+#[test]
+fn image_patterns_and_bump_maps_match_povray() {
+    let (Some(povray), Some(inc)) = (povray_binary(), povray_includes()) else {
+        return;
+    };
+    let dir = scratch("reference-image-pattern");
+    for f in ["plasma3.png", "test.png"] {
+        std::fs::copy(inc.join(f), dir.join(f)).unwrap();
+    }
+    let world = "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n\
+                 camera { location <0, 0, -4> look_at 0 }\n\
+                 light_source { <-5, 8, -6> rgb 1 }\n\
+                 background { rgb <0.2, 0.3, 0.4> }\n";
+    let map = "color_map { [0 rgb <0, 0, 0.4>] [0.5 rgb <1, 0.3, 0>] [1 rgb 1] }";
+    let cases = [
+        (
+            "pigment",
+            format!("plane {{ z, 0 pigment {{ image_pattern {{ png \"plasma3.png\" }} {map} scale 2 translate -1 }} }}"),
+        ),
+        (
+            "interpolated_once",
+            format!("plane {{ z, 0 pigment {{ image_pattern {{ png \"plasma3.png\" interpolate 2 once }} {map} scale 1.5 translate <-1, -0.7, 0> }} }}"),
+        ),
+        (
+            "spherical",
+            format!("sphere {{ 0, 1.4 pigment {{ image_pattern {{ png \"test.png\" map_type 1 }} {map} }} rotate 30*y }}"),
+        ),
+        (
+            "slope_normal",
+            "plane { z, 0 pigment { rgb 0.8 } normal { image_pattern { png \"plasma3.png\" } 2 scale 2 translate -1 } }".to_string(),
+        ),
+        (
+            "bump_map",
+            "plane { z, 0 pigment { rgb 0.8 } normal { bump_map { png \"plasma3.png\" bump_size 3 interpolate 2 } scale 2 translate -1 } }".to_string(),
+        ),
+        (
+            "bump_map_index",
+            "sphere { 0, 1.4 pigment { rgb 0.8 } normal { bump_map { png \"test.png\" use_index map_type 1 } bump_size 0.05 } rotate 20*y }".to_string(),
+        ),
+    ];
+    all_within(
+        &povray,
+        &dir,
+        0.01,
+        cases
+            .iter()
+            .map(|(name, object)| (*name, format!("{world}{object}\n"))),
+    );
+}
+
 /// `rainbow`: two rings over a sky and a plane (the depth fades them where
 /// the plane is near), and an arc with its falloff, as POV-Ray renders them.
 #[test]
