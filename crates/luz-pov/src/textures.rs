@@ -259,6 +259,7 @@ fn normal_kind(k: &str) -> Option<NormalKind> {
         | "magnet" | "tiling" | "pavement" | "slope" | "aoi" | "object" | "checker" | "hexagon"
         | "brick" | "image_pattern" => NormalKind::Slope,
         "bump_map" => NormalKind::BumpMap,
+        "facets" => NormalKind::Facets,
         _ => return None,
     })
 }
@@ -778,6 +779,17 @@ impl Parser {
                             ..PatternPigment::new(pattern, Blend::List(Vec::new()))
                         }
                     }
+                    None if &*k == "facets" => PatternPigment {
+                        frequency: 0.0,
+                        ..PatternPigment::new(
+                            Pattern::Facets {
+                                size: 0.1,
+                                coords: 0.0,
+                                metric: 2.0,
+                            },
+                            Blend::ColorMap(Vec::new()),
+                        )
+                    },
                     None if &*k == "bump_map" => {
                         // The height image's normal, its size in the block or after it.
                         let mut size = normal.amount;
@@ -858,15 +870,6 @@ impl Parser {
                         ))
                     };
                 }
-            } else if &**k == "facets" {
-                self.warn_once(
-                    t.span,
-                    format!("normal {{ `{k}` ... }} is not rendered yet: the normal is left unperturbed"),
-                );
-                self.skip_normal_rest(close)?;
-                normal.kind = NormalKind::None;
-                normal.map = NormalMap::None;
-                return Ok(normal);
             }
         }
         // `bumps 0.5`, `gradient x, 0.5`.
@@ -945,7 +948,7 @@ impl Parser {
                 | "cubic_wave" | "poly_wave" | "agate_turb" | "metric" | "offset" | "form"
                 | "solid" | "control0" | "control1" | "exponent" | "interior" | "exterior"
                 | "number_of_sides" | "number_of_tiles" | "pattern" | "warp" | "brick_size"
-                | "mortar" => {
+                | "mortar" | "coords" | "size" => {
                     self.pattern_modifier(&mut pig, &k, t.span)?;
                 }
                 _ => {
@@ -1395,6 +1398,9 @@ impl Parser {
                 pp.pattern = Pattern::Object(object);
                 pp.frequency = 0.0;
                 pp.blend = Blend::List(list);
+            }
+            "facets" => {
+                return Err(self.error_at(span, "facets is a normal pattern only (as in POV-Ray)"));
             }
             "image_pattern" => {
                 // The image's grey (or alpha) as the value; POV-Ray takes no
@@ -1957,6 +1963,33 @@ impl Parser {
                     }
                 }
             }
+            "metric" | "coords" | "size"
+                if pp
+                    .as_ref()
+                    .is_some_and(|pp| matches!(pp.pattern, Pattern::Facets { .. })) =>
+            {
+                // POV-Ray reads the metric as a vector and keeps its x.
+                let v = if k == "metric" {
+                    self.parse_vector()?.x
+                } else {
+                    self.parse_float()?
+                };
+                if let Some(Pattern::Facets {
+                    size,
+                    coords,
+                    metric,
+                }) = pp.map(|pp| &mut pp.pattern)
+                {
+                    match k {
+                        "metric" => *metric = v,
+                        "coords" => *coords = v,
+                        _ => *size = v,
+                    }
+                }
+            }
+            "coords" | "size" => {
+                return Err(self.error_at(span, format!("`{k}` goes only with facets")));
+            }
             "control0" | "control1"
                 if pp
                     .as_ref()
@@ -2002,7 +2035,7 @@ impl Parser {
                 }
             }
             "control0" | "control1" | "metric" | "offset" | "form" | "orientation" | "dist_exp"
-            | "coords" | "exponent" | "interpolate" | "max_iteration" | "number_of_sides"
+            | "exponent" | "interpolate" | "max_iteration" | "number_of_sides"
             | "number_of_tiles" | "pattern" | "falloff" | "strength" | "threshold"
             | "fractal_exponent" => {
                 if self.starts_expression()? {

@@ -133,6 +133,58 @@ fn crackle_cells() -> &'static [[i64; 3]] {
     })
 }
 
+/// POV-Ray 3.7's `facets` normal at pattern-space point `q` of normal `n`
+/// (pattern space): the random point of each cell within a knight's move
+/// of `t` (the point with `coords`, else the normal, over `size`), and the
+/// nearest by `metric` (2: squared distance; 1: the plain sum of the
+/// differences, as POV-Ray takes it; else the sum of their powers). Without
+/// `coords` that point is the new normal (facets by direction); with it,
+/// the normal is pushed by `coords` times the part of the noise gradient
+/// there across the normal.
+pub fn facets(q: Vec3, n: Vec3, size: f64, coords: f64, metric: f64) -> Vec3 {
+    let n = n.normalize();
+    let scale = if size < 1e-6 { 1e6 } else { 1.0 / size };
+    let t = if coords != 0.0 { q } else { n } * scale;
+    let rands = pattern_rands();
+    let distance = |d: Vec3| {
+        if metric == 2.0 {
+            d.length_squared()
+        } else if metric == 1.0 {
+            d.x + d.y + d.z
+        } else {
+            d.x.abs().powf(metric) + d.y.abs().powf(metric) + d.z.abs().powf(metric)
+        }
+    };
+    let mut best = (f64::INFINITY, Vec3::ZERO);
+    for (k, o) in crackle_cells().iter().enumerate() {
+        // POV-Ray's PickInCube of the cell of t + offset.
+        let s = t + Vec3::new(o[0] as f64, o[1] as f64, o[2] as f64);
+        let f = [
+            (s.x - EPSILON).floor(),
+            (s.y - EPSILON).floor(),
+            (s.z - EPSILON).floor(),
+        ];
+        let seed = hash3d(f[0] as i64, f[1] as i64, f[2] as i64);
+        let point = Vec3::new(
+            f[0] + rands[seed % rands.len()],
+            f[1] + rands[(seed + 1) % rands.len()],
+            f[2] + rands[(seed + 2) % rands.len()],
+        );
+        let d = distance(point - t);
+        if k == 0 || d < best.0 {
+            best = (d, point);
+        }
+    }
+    let nearest = best.1;
+    if coords != 0.0 {
+        let pert = dnoise(nearest);
+        let across = pert - n * pert.dot(n);
+        n + across * coords
+    } else {
+        nearest
+    }
+}
+
 /// [`crackle_cells`] ordered by their offset's length (ties in POV-Ray's order).
 fn crackle_cells_nearest_first() -> &'static [[i64; 3]] {
     static T: OnceLock<Vec<[i64; 3]>> = OnceLock::new();

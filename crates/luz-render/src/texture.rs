@@ -130,6 +130,17 @@ fn perturb_in(
     let np = m.transpose_vector(n).normalize();
     let inner = match (&normal.map, normal.kind) {
         (_, NormalKind::None) => np,
+        (_, NormalKind::Facets) => match normal.pattern.pattern {
+            Pattern::Facets {
+                size,
+                coords,
+                metric,
+            } => {
+                let (q, _) = pattern_point(&normal.pattern, p, hit);
+                crate::noise::facets(q, np, size, coords, metric)
+            }
+            _ => np,
+        },
         (_, NormalKind::BumpMap) => match &normal.pattern.pattern {
             Pattern::ImagePattern(m) => {
                 let (q, _) = pattern_point(&normal.pattern, p, hit);
@@ -695,7 +706,9 @@ pub fn normal_perturbation(normal: &Normal, p: Vec3, hit: Option<&SurfaceHit>) -
     match normal.kind {
         // Their maps perturb (`perturb_in`); alone they leave the normal.
         // A bump map's normal replaces the normal there.
-        NormalKind::Average | NormalKind::None | NormalKind::BumpMap => Vec3::ZERO,
+        NormalKind::Average | NormalKind::None | NormalKind::BumpMap | NormalKind::Facets => {
+            Vec3::ZERO
+        }
         NormalKind::Bumps => dnoise(q) * normal.amount,
         NormalKind::Quilted => match pp.pattern {
             Pattern::Quilted(c0, c1) => quilted(q, c0, c1) * normal.amount,

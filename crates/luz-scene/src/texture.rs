@@ -112,6 +112,17 @@ pub enum Pattern {
     /// `quilted { control0, control1 }`: POV-Ray's cubic of the distance from
     /// each unit cube's centre.
     Quilted(f64, f64),
+    /// `facets [coords C] [size S] [metric M]` (normals only): the normal
+    /// turned to the nearest of POV-Ray's random cell points (see
+    /// [`NormalKind::Facets`]).
+    Facets {
+        /// `size` (0.1).
+        size: f64,
+        /// `coords` (0: facets by the normal's direction).
+        coords: f64,
+        /// `metric` (2).
+        metric: f64,
+    },
     /// `average`: the pigment map's pigments averaged by their weights.
     Average,
     /// `pigment_pattern { }`: the grey of a pigment (0.297 r + 0.589 g + 0.114 b).
@@ -843,6 +854,8 @@ pub enum NormalKind {
     /// `bump_map`: the normal of the height image (the pattern's
     /// [`Pattern::ImagePattern`]) at the point, scaled by `bump_size`.
     BumpMap,
+    /// `facets`: POV-Ray's faceted normal (the pattern's [`Pattern::Facets`]).
+    Facets,
     /// No pattern given yet (`#default { normal { bump_size 2 } }`): leaves the
     /// normal as it is.
     None,

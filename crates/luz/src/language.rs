@@ -57,7 +57,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("pattern", "image_map", Supported, "sphere { 0, 1 pigment { image_map { png \"missing.png\" } } }", "PNG, JPEG, GIF, TGA, BMP, PPM/PGM, HDR, EXR; `transmit INDEX, AMOUNT` for PNG palettes; not iff, tiff, sys or function images, nor `filter INDEX`"),
     ("pattern", "crackle (form, metric, offset, solid)", Supported, "sphere { 0, 1 pigment { crackle form <1, 0, 0> metric 1 } }", "POV-Ray's cell points and order; not 3.8's `repeat`"),
     ("pattern", "cells", Supported, "sphere { 0, 1 pigment { cells } }", "POV-Ray's value per cell"),
-    ("pattern", "facets", Missing, "sphere { 0, 1 normal { facets } }", ""),
+    ("pattern", "facets (coords, size, metric), in normals", Supported, "sphere { 0, 1 normal { facets coords 0.5 size 0.2 } }", "POV-Ray 3.7's nearest random cell point within a knight's move, by direction or (coords) by position with the noise gradient across the normal; every metric as POV-Ray computes it (1 without absolute values)"),
     ("pattern", "quilted (control0, control1), as pigment and normal", Supported, "sphere { 0, 1 normal { quilted 0.5 control0 0.2 control1 0.8 } }", "POV-Ray's cubic of the distance from each cell's centre"),
     ("pattern", "tiling", Supported, "sphere { 0, 1 pigment { tiling 25 } }", "all 27 of POV-Ray 3.7's tilings, Penrose's three included, folded as POV-Ray folds them; in pigments, normals, textures, functions and densities"),
     ("pattern", "pavement", Missing, "sphere { 0, 1 pigment { pavement } }", "read and checked (sides, tiles, pattern) as POV-Ray checks them; evaluates to 0"),

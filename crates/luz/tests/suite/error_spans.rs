@@ -1230,6 +1230,20 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         53,
     ),
     (
+        "facets_in_a_pigment",
+        "sphere { 0, 1 pigment { facets } }\n",
+        "facets is a normal pattern only (as in POV-Ray)",
+        1,
+        25,
+    ),
+    (
+        "size_without_facets",
+        "sphere { 0, 1 normal { bumps size 2 } }\n",
+        "`size` goes only with facets",
+        1,
+        30,
+    ),
+    (
         "bump_map_with_use_alpha",
         "sphere { 0, 1 normal { bump_map { png \"x.png\" use_alpha } } }\n",
         "`use_alpha` is not a bump_map modifier (map_type, interpolate, once, gamma, bump_size, use_color, use_index)",

@@ -1744,6 +1744,38 @@ fn image_patterns_and_bump_maps_match_povray() {
     );
 }
 
+/// `facets`: by the normal's direction (default and `size`), by position
+/// (`coords`), and with metrics 1 and 3, as POV-Ray renders them.
+#[test]
+fn facets_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-facets");
+    let world = "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n\
+                 camera { location <0, 0, -4> look_at 0 }\n\
+                 light_source { <-5, 8, -6> rgb 1 }\n\
+                 background { rgb <0.2, 0.3, 0.4> }\n";
+    let cases = [
+        ("default", "facets"),
+        ("size", "facets size 0.3"),
+        ("coords", "facets coords 0.7 scale 0.3"),
+        ("metric_1", "facets metric 1 size 0.2"),
+        ("metric_3_coords", "facets metric 3 coords 0.4 scale 0.2"),
+    ];
+    all_within(
+        &povray,
+        &dir,
+        0.01,
+        cases.iter().map(|(name, n)| {
+            (
+                *name,
+                format!("{world}sphere {{ 0, 1.4 pigment {{ rgb 0.8 }} finish {{ phong 0.5 }} normal {{ {n} }} rotate 20*y }}\n"),
+            )
+        }),
+    );
+}
+
 /// `rainbow`: two rings over a sky and a plane (the depth fades them where
 /// the plane is near), and an arc with its falloff, as POV-Ray renders them.
 #[test]
