@@ -142,11 +142,13 @@ impl Parser {
         let explicit = params.is_some();
         let params = params.unwrap_or_else(|| vec!["x".into(), "y".into(), "z".into()]);
         let saved = std::mem::replace(&mut self.function_params, params.clone());
+        let saved_loops = std::mem::take(&mut self.function_loop_vars);
         let body = self.fexpr_ternary().and_then(|e| {
             self.expect("}", "to close the function body")?;
             Ok(e)
         });
         self.function_params = saved;
+        self.function_loop_vars = saved_loops;
         let mut body = body?;
         let mut params = params;
         // `function { internal(N) }` takes the internal function's own
@@ -348,8 +350,53 @@ impl Parser {
         ))
     }
 
+    /// `sum(i, from, to, body)` / `prod(...)` (name taken): `i` a new
+    /// variable that `body` sees, as POV-Ray 3.7 reads them.
+    fn fexpr_seq(&mut self, name: &str, span: Span) -> PResult<Expr> {
+        self.expect("(", "after a function name")?;
+        let t = self.next()?;
+        let var = match &t.kind {
+            TokenKind::Ident(v) => v.clone(),
+            other => {
+                return Err(self.error_at(
+                    t.span,
+                    format!(
+                        "`{name}` takes a new variable's name first (`{name}(i, 1, 10, i*x)`), found {}",
+                        describe(other)
+                    ),
+                ))
+            }
+        };
+        self.expect(",", "after the variable of `sum` or `prod`")?;
+        let from = self.fexpr_ternary()?;
+        self.expect(",", "between function arguments")?;
+        let to = self.fexpr_ternary()?;
+        if !self.eat(",")? {
+            return Err(self.error_at(
+                span,
+                format!("`{name}` takes 4 arguments: a variable, its first and last values, and what to {}", if name == "sum" { "add" } else { "multiply" }),
+            ));
+        }
+        self.function_loop_vars.push(var);
+        let body = self.fexpr_ternary();
+        self.function_loop_vars.pop();
+        let body = body?;
+        if !self.eat(")")? {
+            return Err(self.error_at(span, format!("`{name}` takes 4 arguments, not more")));
+        }
+        Ok(Expr::Seq {
+            product: name == "prod",
+            from: Box::new(from),
+            to: Box::new(to),
+            body: Box::new(body),
+        })
+    }
+
     /// A built-in's call: `name` taken, its arguments next.
     fn fexpr_builtin(&mut self, name: &str, span: Span) -> PResult<Expr> {
+        if matches!(name, "sum" | "prod") {
+            return self.fexpr_seq(name, span);
+        }
         let args = self.fexpr_args()?;
         let count = |p: &mut Parser, lo: usize, hi: usize| -> PResult<()> {
             if args.len() < lo || args.len() > hi {
@@ -421,9 +468,6 @@ impl Parser {
                     )),
                 }
             }
-            "prod" | "sum" => {
-                Err(self.error_at(span, format!("`{name}` is not supported in functions yet")))
-            }
             _ => {
                 let b = Binary::named(name).expect("every other built-in takes two arguments");
                 count(self, 2, 2)?;
@@ -442,7 +486,19 @@ impl Parser {
                 Ok(e)
             }
             TokenKind::Ident(n) => {
-                if let Some(i) = self.function_params.iter().position(|p| p == n) {
+                // POV-Ray's order: x, y, z (u, v) are the parameters, then
+                // the innermost sum's or prod's variable of the name, then the
+                // other parameters.
+                let param = self.function_params.iter().position(|p| p == n);
+                if let (Some(i), "x" | "y" | "z") = (param, &**n) {
+                    return Ok(Expr::Param(i));
+                }
+                if let Some(d) = self.function_loop_vars.iter().rposition(|v| v == n) {
+                    if !matches!(&**n, "u" | "v") || self.function_params.len() < 2 {
+                        return Ok(Expr::LoopVar(d));
+                    }
+                }
+                if let Some(i) = param {
                     return Ok(Expr::Param(i));
                 }
                 match &**n {

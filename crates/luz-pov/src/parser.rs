@@ -211,6 +211,9 @@ pub struct Parser {
     macro_names: rustc_hash::FxHashSet<Rc<str>>,
     pub(crate) rand_streams: Vec<u32>,
     pub(crate) function_params: Vec<Rc<str>>,
+    /// The variables of the `sum`s and `prod`s around the function text
+    /// being read, outermost first.
+    pub(crate) function_loop_vars: Vec<Rc<str>>,
     /// How deeply expressions and blocks are nested now.
     nesting: u32,
     /// Files opened by `#fopen`, by identifier.
@@ -291,6 +294,7 @@ impl Parser {
             macro_names: Default::default(),
             rand_streams: Vec::new(),
             function_params: Vec::new(),
+            function_loop_vars: Vec::new(),
             nesting: 0,
             user_files: HashMap::new(),
             prepared: Vec::new(),

@@ -608,6 +608,22 @@ pub enum Expr {
     Vector(Source, Member, Vec<Expr>),
     /// Another function, inlined with its arguments.
     Call(Arc<Def>, Vec<Expr>),
+    /// `sum(i, from, to, body)` or (`product`) `prod(...)`: `body` for `i`
+    /// from `from` while `i <= to` (both evaluated once), in steps of 1,
+    /// added to 0 or multiplied into 1, as POV-Ray 3.7 compiles them.
+    Seq {
+        /// `prod` (else `sum`).
+        product: bool,
+        /// The variable's first value.
+        from: Box<Expr>,
+        /// Its last value.
+        to: Box<Expr>,
+        /// What is added or multiplied, for each value.
+        body: Box<Expr>,
+    },
+    /// The variable of the enclosing `sum` or `prod` this many levels out
+    /// from the function's outermost one (0: the outermost).
+    LoopVar(usize),
 }
 
 /// A declared function: its parameter count and body.
@@ -634,6 +650,7 @@ pub fn compile(def: &Def) -> Result<Program, String> {
         depth: 0,
         next_local: def.params,
         work: 0,
+        loops: Vec::new(),
     };
     c.emit(&def.body, 0)?;
     Ok(c.p)
@@ -648,6 +665,9 @@ struct Compiler {
     /// Instructions written in all, folded ones included (bounds the time a
     /// chain of functions calling each other several times takes).
     work: usize,
+    /// The locals of the `sum`s and `prod`s being written in the body being
+    /// written, outermost first (an inlined call's body has its own).
+    loops: Vec<u32>,
 }
 
 impl Compiler {
@@ -773,9 +793,55 @@ impl Compiler {
                 for i in (0..def.params).rev() {
                     self.push(Op::Store(callee + i as u32))?;
                 }
-                self.emit(&def.body, callee)?;
+                let outer = std::mem::take(&mut self.loops);
+                let body = self.emit(&def.body, callee);
+                self.loops = outer;
+                body?;
                 self.next_local -= def.params;
             }
+            Expr::Seq {
+                product,
+                from,
+                to,
+                body,
+            } => {
+                // Three locals: the variable, the running result, the limit.
+                let var = self.next_local as u32;
+                let (acc, limit) = (var + 1, var + 2);
+                self.next_local += 3;
+                self.p.locals = self.p.locals.max(self.next_local);
+                self.push(Op::Const(if *product { 1.0 } else { 0.0 }))?;
+                self.push(Op::Store(acc))?;
+                self.emit(from, base)?;
+                self.push(Op::Store(var))?;
+                self.emit(to, base)?;
+                self.push(Op::Store(limit))?;
+                let begin = self.p.ops.len() as u32;
+                self.push(Op::Load(var))?;
+                self.push(Op::Load(limit))?;
+                self.push(Op::Binary(Binary::Le))?;
+                let exit = self.p.ops.len();
+                self.push(Op::JumpIfZero(0))?;
+                self.loops.push(var);
+                let written = self.emit(body, base);
+                self.loops.pop();
+                written?;
+                self.push(Op::Load(acc))?;
+                self.push(Op::Binary(if *product { Binary::Mul } else { Binary::Add }))?;
+                self.push(Op::Store(acc))?;
+                self.push(Op::Load(var))?;
+                self.push(Op::Const(1.0))?;
+                self.push(Op::Binary(Binary::Add))?;
+                self.push(Op::Store(var))?;
+                self.push(Op::Jump(begin))?;
+                self.p.ops[exit] = Op::JumpIfZero(self.p.ops.len() as u32);
+                self.push(Op::Load(acc))?;
+                self.next_local -= 3;
+            }
+            Expr::LoopVar(d) => match self.loops.get(*d) {
+                Some(&slot) => self.push(Op::Load(slot))?,
+                None => return Err(format!("a sum or prod variable outside its loop ({d})")),
+            },
         }
         Ok(())
     }
@@ -876,6 +942,61 @@ mod tests {
             4.0
         );
         assert!((Member::Gray.of(&[1.0, 1.0, 1.0, 0.0, 0.0]) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn sums_and_products_loop_over_their_variable() {
+        // sum(i, 1, x, i * y) and prod(i, 1, 4, sum(j, 0, i, j)) + x
+        let s = Expr::Seq {
+            product: false,
+            from: k(1.0),
+            to: p(0),
+            body: Box::new(Expr::Binary(Binary::Mul, Box::new(Expr::LoopVar(0)), p(1))),
+        };
+        let prog = compile(&def(2, s)).unwrap();
+        assert_eq!(prog.eval(&[4.0, 2.0], &NoHost), 20.0);
+        assert_eq!(prog.eval(&[4.5, 2.0], &NoHost), 20.0);
+        // An empty range gives the neutral value.
+        assert_eq!(prog.eval(&[0.0, 2.0], &NoHost), 0.0);
+        let inner = Expr::Seq {
+            product: false,
+            from: k(0.0),
+            to: Box::new(Expr::LoopVar(0)),
+            body: Box::new(Expr::LoopVar(1)),
+        };
+        let outer = Expr::Binary(
+            Binary::Add,
+            Box::new(Expr::Seq {
+                product: true,
+                from: k(1.0),
+                to: k(4.0),
+                body: Box::new(inner),
+            }),
+            p(0),
+        );
+        // (0+1) (0+1+2) (0+1+2+3) (0+...+4) = 1 * 3 * 6 * 10 = 180
+        assert_eq!(
+            compile(&def(1, outer)).unwrap().eval(&[0.5], &NoHost),
+            180.5
+        );
+        // A call's body has its own loop variables.
+        let g = Arc::new(def(
+            1,
+            Expr::Seq {
+                product: false,
+                from: k(1.0),
+                to: p(0),
+                body: Box::new(Expr::LoopVar(0)),
+            },
+        ));
+        let f = Expr::Seq {
+            product: false,
+            from: k(1.0),
+            to: k(3.0),
+            body: Box::new(Expr::Call(g, vec![Expr::LoopVar(0)])),
+        };
+        // g(1) + g(2) + g(3) = 1 + 3 + 6
+        assert_eq!(compile(&def(0, f)).unwrap().eval(&[], &NoHost), 10.0);
     }
 
     #[test]

@@ -1230,6 +1230,20 @@ pub const MORE_CASES: &[(&str, &str, &str, usize, usize)] = &[
         53,
     ),
     (
+        "sum_without_its_variable",
+        "#declare F = function { sum(1, 2, 3, x) }\nsphere { 0, 1 }\n",
+        "`sum` takes a new variable's name first (`sum(i, 1, 10, i*x)`), found the number 1",
+        1,
+        29,
+    ),
+    (
+        "prod_with_three_arguments",
+        "#declare F = function { prod(i, 2, 3) }\nsphere { 0, 1 }\n",
+        "`prod` takes 4 arguments: a variable, its first and last values, and what to multiply",
+        1,
+        25,
+    ),
+    (
         "facets_in_a_pigment",
         "sphere { 0, 1 pigment { facets } }\n",
         "facets is a normal pattern only (as in POV-Ray)",

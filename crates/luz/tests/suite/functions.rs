@@ -21,6 +21,9 @@ const DECLARATIONS: &str = "#include \"functions.inc\"\n\
     #declare Iso = function { f_torus(x, y, z, 0.8, 0.25) - 0.1*f_noise3d(x*4, y*4, z*4) }\n\
     #declare Ternary = function(a) { select(a, -a, sqrt(a)) }\n\
     #declare Logic = function(a, b) { (a < b) + 2*(a >= b | b = 1) + 4*(a & b) }\n\
+    #declare Sum = function { sum(i, 1, x, sin(i*y)/i) + prod(k, 2, 4.5, k*z) }\n\
+    #declare Nest = function(a, b) { prod(i, 1, 3, sum(j, 0, i, j*a + b)) + sum(a, 1, 2, a) }\n\
+    #declare Shadow = function { sum(x, 1, 3, x*y) + sum(y, 5, 4, 1) }\n\
     #declare Modiv = function(a, b) { mod(a, b) + 100*div(a, b) }\n\
     #declare Math = function(a) { exp(a) + ln(a + 2) + log(a + 5) + atan2(a, 2) + pow(a, 3) + cosh(a) + degrees(a) }\n\
     #declare Mixed = function { Pig(x, y, z).green + Tr(x, y, z).y*Bozo(x, y, z) }\n";
@@ -34,6 +37,9 @@ const VALUES: &[(&str, &str)] = &[
     ("minmax", "min(3, -1, 2) + 10*max(0.5, 4, 2)"),
     ("ternary", "Ternary(-5) + Ternary(16)"),
     ("logic", "Logic(0.5, 1) + 10*Logic(2, 0)"),
+    ("sum_prod", "Sum(5.5, 0.7, -1.25)"),
+    ("sum_nested", "Nest(0.5, 2)"),
+    ("sum_shadowed", "Shadow(2, 3, 0)"),
     ("modiv", "Modiv(-7.5, 2)"),
     ("math", "Math(0.3)"),
     ("f_sphere", "f_sphere(0.3, -0.7, 1.1, 0.5)"),
