@@ -440,8 +440,9 @@ mod tests {
         assert_eq!((b.kind, b.amount), (luz_scene::NormalKind::Slope, 5.6));
         let c = normal(2).unwrap();
         assert_eq!((c.amount, c.accuracy), (0.5, 0.02));
-        // Not rendered yet: no perturbation rather than a wrong one.
-        assert_eq!(normal(3).unwrap().kind, luz_scene::NormalKind::None);
+        // facets with its amount (which POV-Ray reads and facets ignores).
+        let d = normal(3).unwrap();
+        assert_eq!((d.kind, d.amount), (luz_scene::NormalKind::Facets, 0.5));
         // POV-Ray keeps a slope_map of a normal-only pattern and ignores it.
         let e = normal(4).unwrap();
         assert_eq!((e.kind, e.amount), (luz_scene::NormalKind::Bumps, 0.3));
