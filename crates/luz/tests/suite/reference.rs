@@ -1688,6 +1688,13 @@ fn material_maps_match_povray() {
     );
 }
 
+/// A 3.7 scene's camera at −4 z, one light and a background (the image
+/// pattern and facets cases).
+const LIT_FRONT: &str = "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n\
+    camera { location <0, 0, -4> look_at 0 }\n\
+    light_source { <-5, 8, -6> rgb 1 }\n\
+    background { rgb <0.2, 0.3, 0.4> }\n";
+
 /// `image_pattern` and `bump_map`: POV-Ray's `plasma3.png` (grey) and
 /// `test.png` (a palette image) as a pattern's value in a pigment's colour
 /// map (planar, interpolated, spherical), as a normal's slope, and as bump
@@ -1703,10 +1710,7 @@ fn image_patterns_and_bump_maps_match_povray() {
     for f in ["plasma3.png", "test.png"] {
         std::fs::copy(inc.join(f), dir.join(f)).unwrap();
     }
-    let world = "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n\
-                 camera { location <0, 0, -4> look_at 0 }\n\
-                 light_source { <-5, 8, -6> rgb 1 }\n\
-                 background { rgb <0.2, 0.3, 0.4> }\n";
+    let world = LIT_FRONT;
     let map = "color_map { [0 rgb <0, 0, 0.4>] [0.5 rgb <1, 0.3, 0>] [1 rgb 1] }";
     let cases = [
         (
@@ -1752,10 +1756,7 @@ fn facets_match_povray() {
         return;
     };
     let dir = scratch("reference-facets");
-    let world = "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n\
-                 camera { location <0, 0, -4> look_at 0 }\n\
-                 light_source { <-5, 8, -6> rgb 1 }\n\
-                 background { rgb <0.2, 0.3, 0.4> }\n";
+    let world = LIT_FRONT;
     let cases = [
         ("default", "facets"),
         ("size", "facets size 0.3"),
