@@ -164,6 +164,17 @@ fn png_heights(path: &Path) -> Result<HeightImage, ImageError> {
 }
 
 fn gif_heights(path: &Path) -> Result<HeightImage, ImageError> {
+    let (width, height, indices) = read_gif_palette_indices(path)?;
+    Ok(HeightImage {
+        width,
+        height,
+        heights: indices.into_iter().map(|i| u16::from(i) * 256).collect(),
+    })
+}
+
+/// A GIF's palette index of every pixel of its canvas (its first frame placed
+/// on it, index 0 around), rows top first: (width, height, indices).
+pub fn read_gif_palette_indices(path: &Path) -> Result<(usize, usize, Vec<u8>), ImageError> {
     let file = std::fs::File::open(path).map_err(|e| ImageError::io(path, e))?;
     let mut options = gif::DecodeOptions::new();
     options.set_color_output(gif::ColorOutput::Indexed);
@@ -176,22 +187,17 @@ fn gif_heights(path: &Path) -> Result<HeightImage, ImageError> {
         .read_next_frame()
         .map_err(|e| ImageError::malformed("GIF", format!("{}: {e}", path.display())))?
         .ok_or_else(|| ImageError::malformed("GIF", "no frame"))?;
-    // The first frame placed on the canvas (index 0 around it).
-    let mut heights = vec![0u16; w * h];
+    let mut indices = vec![0u8; w * h];
     let (fl, ft) = (frame.left as usize, frame.top as usize);
     for y in 0..frame.height as usize {
         for x in 0..frame.width as usize {
             let (cx, cy) = (fl + x, ft + y);
             if cx < w && cy < h {
-                heights[cy * w + cx] = u16::from(frame.buffer[y * frame.width as usize + x]) * 256;
+                indices[cy * w + cx] = frame.buffer[y * frame.width as usize + x];
             }
         }
     }
-    Ok(HeightImage {
-        width: w,
-        height: h,
-        heights,
-    })
+    Ok((w, h, indices))
 }
 
 fn crate_heights(path: &Path, format: TextureFormat) -> Result<HeightImage, ImageError> {

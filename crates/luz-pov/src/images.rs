@@ -53,15 +53,19 @@ impl Parser {
         Ok(Some(m))
     }
 
-    /// The palette indices of `m`'s image, where it is a PNG with a palette.
+    /// The palette indices of `m`'s image, where it is a PNG with a palette
+    /// or a GIF (always one).
     fn read_palette_indices(m: &mut ImageMap) {
         let path = std::path::PathBuf::from(&m.image.path);
-        if TextureFormat::from_path(&path) == Some(TextureFormat::Png) {
-            if let Ok(Some(i)) = luz_image::read_png_palette_indices(&path) {
-                if i.len() == m.image.pixels.len() {
-                    m.indices = Some(Arc::new(i));
-                }
-            }
+        let indices = match TextureFormat::from_path(&path) {
+            Some(TextureFormat::Png) => luz_image::read_png_palette_indices(&path).ok().flatten(),
+            Some(TextureFormat::Gif) => luz_image::read_gif_palette_indices(&path)
+                .ok()
+                .map(|(_, _, i)| i),
+            _ => None,
+        };
+        if let Some(i) = indices.filter(|i| i.len() == m.image.pixels.len()) {
+            m.indices = Some(Arc::new(i));
         }
     }
 

@@ -1648,8 +1648,8 @@ fn uv_mapping_matches_povray() {
 
 /// `material_map`: the texture of each pixel's palette index of POV-Ray's
 /// own `povmap.png` (16 colours, 4 textures: past the last it wraps round),
-/// planar and `once`, and on a sphere with `map_type 1`, as POV-Ray renders
-/// them.
+/// planar and `once`, and on a sphere with `map_type 1`, and of a GIF's
+/// palette index, as POV-Ray renders them.
 #[test]
 fn material_maps_match_povray() {
     let (Some(povray), Some(inc)) = (povray_binary(), povray_includes()) else {
@@ -1677,7 +1677,30 @@ fn material_maps_match_povray() {
             "spherical",
             format!("sphere {{ 0, 1.4 texture {{ material_map {{ png \"povmap.png\" map_type 1 {textures} }} }} rotate 30*y }}"),
         ),
+        (
+            "gif_palette",
+            format!("plane {{ z, 0 texture {{ material_map {{ gif \"stripes.gif\" {textures} }} scale 2 translate -1 }} }}"),
+        ),
     ];
+    // A palette GIF whose colours do not give its indices (so only the
+    // indices can pick the textures POV-Ray picks): 16 × 12, 8 entries.
+    {
+        let file = std::fs::File::create(dir.join("stripes.gif")).unwrap();
+        let palette: Vec<u8> = (0..8u8)
+            .flat_map(|i| [200 - 20 * i, 30 * i, 7 * i])
+            .collect();
+        let mut e = gif::Encoder::new(file, 16, 12, &palette).unwrap();
+        let indices: Vec<u8> = (0..12u8)
+            .flat_map(|y| (0..16u8).map(move |x| (x / 3 + 2 * (y / 4)) % 8))
+            .collect();
+        let frame = gif::Frame {
+            width: 16,
+            height: 12,
+            buffer: std::borrow::Cow::Owned(indices),
+            ..gif::Frame::default()
+        };
+        e.write_frame(&frame).unwrap();
+    }
     all_within(
         &povray,
         &dir,
