@@ -1173,6 +1173,7 @@ impl Parser {
             heights,
             water_level: 0.0,
             smooth: false,
+            prepared: Default::default(),
         };
         loop {
             if self.eat_keyword("smooth")? {

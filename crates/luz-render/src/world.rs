@@ -1902,7 +1902,13 @@ fn build_geometry(
         }
         Shape::Blob(b) => Geometry::Blob(Box::new(crate::shapes::BlobGeometry::new(b)?)),
         Shape::HeightField(d) => {
-            Geometry::HeightField(Box::new(crate::shapes::HeightFieldGeometry::new(d)?))
+            // Built once for the data: trace() on a height field and the scene
+            // holding it share one triangle accelerator.
+            use crate::shapes::HeightFieldGeometry as G;
+            let built = d.prepared.get_or_init(|| {
+                Arc::new(G::new(d).map(Arc::new)) as Arc<dyn std::any::Any + Send + Sync>
+            });
+            Geometry::HeightField(built.downcast_ref::<Option<Arc<G>>>()?.clone()?)
         }
         Shape::Isosurface(d) => {
             Geometry::Isosurface(Box::new(crate::shapes::IsosurfaceGeometry::new(d)?))
@@ -1963,6 +1969,39 @@ mod tests {
             center: c,
             radius: r,
         })
+    }
+
+    /// Worlds made of one height field share its triangle accelerator:
+    /// built once (trace() on a height field, then the scene holding it,
+    /// built it twice before).
+    #[test]
+    fn worlds_of_one_height_field_share_its_geometry() {
+        let data = Arc::new(luz_scene::HeightFieldData {
+            columns: 4,
+            rows: 3,
+            heights: (0..12u16).map(|i| i * 1000).collect(),
+            water_level: 0.0,
+            smooth: false,
+            prepared: Default::default(),
+        });
+        let hf = Object::new(Shape::HeightField(data.clone()));
+        let (a, b) = (World::single(&hf), World::single(&hf));
+        let ray = Ray::new(Vec3::new(0.5, 5.0, 0.5), Vec3::new(0.0, -1.0, 0.0));
+        let t = |w: &World| {
+            w.intersect(&ray, 1e-9, f64::INFINITY, RayKind::Camera)
+                .map(|h| h.t)
+        };
+        assert!(t(&a).is_some());
+        assert_eq!(t(&a), t(&b));
+        let built = data.prepared.get().expect("built on first use");
+        let g = built
+            .downcast_ref::<Option<Arc<crate::shapes::HeightFieldGeometry>>>()
+            .and_then(|g| g.clone())
+            .expect("a height field of 4 x 3 points");
+        // The cache's, each world's, and this one.
+        assert_eq!(Arc::strong_count(&g), 4);
+        // A copy of the data starts without one.
+        assert!((*data).clone().prepared.get().is_none());
     }
 
     fn world_of(objects: Vec<Object>) -> World {

@@ -1256,7 +1256,7 @@ pub fn ovus_joint(b: f64, t: f64, v: f64, r: f64) -> Option<(f64, f64)> {
 /// POV-Ray's `height_field`: heights on a grid of `columns × rows` points over
 /// the unit square of x and z (x along columns, z along rows), y the height /
 /// 65536; two triangles a cell, the surface below `water_level` cut away.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct HeightFieldData {
     /// Grid points along x (the image's width), at least 2.
     pub columns: usize,
@@ -1268,6 +1268,22 @@ pub struct HeightFieldData {
     pub water_level: f64,
     /// `smooth`: normals interpolated from the grid points'.
     pub smooth: bool,
+    /// The renderer's form of it, built once and shared by every world made
+    /// of it (a scene's and `trace()`'s); a copy starts without one.
+    pub prepared: std::sync::OnceLock<Arc<dyn std::any::Any + Send + Sync>>,
+}
+
+impl Clone for HeightFieldData {
+    fn clone(&self) -> Self {
+        HeightFieldData {
+            columns: self.columns,
+            rows: self.rows,
+            heights: self.heights.clone(),
+            water_level: self.water_level,
+            smooth: self.smooth,
+            prepared: std::sync::OnceLock::new(),
+        }
+    }
 }
 
 impl HeightFieldData {

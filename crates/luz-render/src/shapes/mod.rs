@@ -140,8 +140,9 @@ pub enum Geometry {
     Blob(Box<BlobGeometry>),
     /// A function's level set inside a container.
     Isosurface(Box<IsosurfaceGeometry>),
-    /// A grid of heights, two triangles a cell.
-    HeightField(Box<HeightFieldGeometry>),
+    /// A grid of heights, two triangles a cell (shared by the worlds made
+    /// of one height field, see `world.rs`).
+    HeightField(std::sync::Arc<HeightFieldGeometry>),
     /// A 3D slice of a 4D Julia set (`julia_fractal`).
     Julia(Box<JuliaGeometry>),
     /// A plane curve turned about y.

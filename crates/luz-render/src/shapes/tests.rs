@@ -2606,8 +2606,9 @@ mod height_fields {
             heights,
             water_level: 0.0,
             smooth,
+            prepared: Default::default(),
         };
-        Geometry::HeightField(Box::new(HeightFieldGeometry::new(&d).unwrap()))
+        Geometry::HeightField(std::sync::Arc::new(HeightFieldGeometry::new(&d).unwrap()))
     }
 
     #[test]
