@@ -87,7 +87,7 @@ fn include_declarations_warn_only_when_used() {
     .unwrap();
     std::fs::write(
         dir.join("inner.inc"),
-        "#declare Q = sphere { 0, 1 normal { facets 0.5 } }\n#declare Unused = sphere { 0, 1 normal { facets 0.6 } }\n",
+        "#declare Q = sphere { 0, 1 normal { pavement 0.5 } }\n#declare Unused = sphere { 0, 1 normal { pavement 0.6 } }\n",
     )
     .unwrap();
     let scene = |name: &str, body: &str| {
@@ -108,14 +108,14 @@ fn include_declarations_warn_only_when_used() {
         crate::common::stderr(&o)
     };
     let quiet = scene("none.pov", "sphere { 0, 1 }\n");
-    assert!(!quiet.contains("facets"), "{quiet}");
+    assert!(!quiet.contains("pavement"), "{quiet}");
     // Used through another declaration of the include file: warned, at the pattern.
     let used = scene("used.pov", "object { Wrapped }\n");
     assert!(
-        used.contains("inner.inc:1:") && used.contains("`facets`"),
+        used.contains("inner.inc:1:") && used.contains("`pavement`"),
         "{used}"
     );
-    assert_eq!(used.matches("`facets`").count(), 1, "{used}");
+    assert_eq!(used.matches("`pavement`").count(), 1, "{used}");
 }
 
 /// The scene's own declarations too: a missing feature in something declared and
@@ -129,7 +129,7 @@ fn scene_declarations_warn_of_missing_features_only_when_used() {
         let p = dir.join(name);
         std::fs::write(
             &p,
-            format!("#version 3.7;\ncamera {{ location -5*z look_at 0 }}\n#declare Q = sphere {{ 0, 1 normal {{ facets 0.5 }} }}\n#declare W = pigment {{ #warning \"kept\" rgb 1 }}\n{body}"),
+            format!("#version 3.7;\ncamera {{ location -5*z look_at 0 }}\n#declare Q = sphere {{ 0, 1 normal {{ pavement 0.5 }} }}\n#declare W = pigment {{ #warning \"kept\" rgb 1 }}\n{body}"),
         )
         .unwrap();
         let out = dir.join(format!("{name}.png"));
@@ -151,7 +151,7 @@ fn scene_declarations_warn_of_missing_features_only_when_used() {
     let o = render("unused.pov", "sphere { 0, 1 }\n", true);
     let err = crate::common::stderr(&o);
     assert!(o.status.success(), "{err}");
-    assert!(!err.contains("facets") && err.contains("kept"), "{err}");
+    assert!(!err.contains("pavement") && err.contains("kept"), "{err}");
     let o = render(
         "used.pov",
         "object { Q }\nobject { Q translate x }\n",
@@ -160,10 +160,10 @@ fn scene_declarations_warn_of_missing_features_only_when_used() {
     let err = crate::common::stderr(&o);
     assert!(o.status.success(), "{err}");
     assert!(
-        err.contains("used.pov:3:37") && err.contains("`facets`"),
+        err.contains("used.pov:3:37") && err.contains("`pavement`"),
         "{err}"
     );
-    assert_eq!(err.matches("`facets`").count(), 1, "{err}");
+    assert_eq!(err.matches("`pavement`").count(), 1, "{err}");
     let o = render("strict.pov", "object { Q }\n", true);
     assert_eq!(o.status.code(), Some(1), "{}", crate::common::stderr(&o));
 }
