@@ -156,14 +156,9 @@ pub fn material_index(m: &ImageMap, p: Vec3) -> usize {
     let Some((x, y)) = covered(m, p) else {
         return 0;
     };
-    match &m.indices {
-        Some(indices) if m.interpolate == 0 => {
-            let width = m.image.width as usize;
-            let ix = (x as usize).min(width - 1);
-            let iy = (y as usize).min(m.image.height as usize - 1);
-            usize::from(indices[iy * width + ix])
-        }
-        _ => (image_map_color(m, p).rgb.x * 255.0).max(0.0) as usize,
+    match index_at(m, x, y) {
+        Some(i) => usize::from(i),
+        None => (color_at(m, x, y)[0] * 255.0).max(0.0) as usize,
     }
 }
 

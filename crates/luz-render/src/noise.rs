@@ -133,6 +133,16 @@ fn crackle_cells() -> &'static [[i64; 3]] {
     })
 }
 
+/// POV-Ray's random point of the unit cell at lattice point `(x, y, z)`
+/// (PickInCube's, which crackle and facets share).
+#[inline]
+fn cell_point(x: i64, y: i64, z: i64) -> Vec3 {
+    let rands = pattern_rands();
+    let seed = hash3d(x, y, z);
+    let at = |k: usize| rands[(seed + k) % rands.len()];
+    Vec3::new(x as f64 + at(0), y as f64 + at(1), z as f64 + at(2))
+}
+
 /// POV-Ray 3.7's `facets` normal at pattern-space point `q` of normal `n`
 /// (pattern space): the random point of each cell within a knight's move
 /// of `t` (the point with `coords`, else the normal, over `size`), and the
@@ -145,7 +155,6 @@ pub fn facets(q: Vec3, n: Vec3, size: f64, coords: f64, metric: f64) -> Vec3 {
     let n = n.normalize();
     let scale = if size < 1e-6 { 1e6 } else { 1.0 / size };
     let t = if coords != 0.0 { q } else { n } * scale;
-    let rands = pattern_rands();
     let distance = |d: Vec3| {
         if metric == 2.0 {
             d.length_squared()
@@ -159,17 +168,8 @@ pub fn facets(q: Vec3, n: Vec3, size: f64, coords: f64, metric: f64) -> Vec3 {
     for (k, o) in crackle_cells().iter().enumerate() {
         // POV-Ray's PickInCube of the cell of t + offset.
         let s = t + Vec3::new(o[0] as f64, o[1] as f64, o[2] as f64);
-        let f = [
-            (s.x - EPSILON).floor(),
-            (s.y - EPSILON).floor(),
-            (s.z - EPSILON).floor(),
-        ];
-        let seed = hash3d(f[0] as i64, f[1] as i64, f[2] as i64);
-        let point = Vec3::new(
-            f[0] + rands[seed % rands.len()],
-            f[1] + rands[(seed + 1) % rands.len()],
-            f[2] + rands[(seed + 2) % rands.len()],
-        );
+        let f = |v: f64| (v - EPSILON).floor() as i64;
+        let point = cell_point(f(s.x), f(s.y), f(s.z));
         let d = distance(point - t);
         if k == 0 || d < best.0 {
             best = (d, point);
@@ -208,7 +208,6 @@ pub fn cells(p: Vec3) -> f64 {
 /// `form`-weighted sum of the `metric` distances to the three nearest (or,
 /// `solid`, the noise at the nearest one), clamped to [0, 1].
 pub fn crackle(p: Vec3, c: &luz_scene::Crackle, generator: u8) -> f64 {
-    let rands = pattern_rands();
     let flo = [
         (p.x - EPSILON).floor() as i64,
         (p.y - EPSILON).floor() as i64,
@@ -272,10 +271,7 @@ pub fn crackle(p: Vec3, c: &luz_scene::Crackle, generator: u8) -> f64 {
         {
             continue;
         }
-        let (x, y, z) = (flo[0] + off[0], flo[1] + off[1], flo[2] + off[2]);
-        let seed = hash3d(x, y, z);
-        let at = |k: usize| rands[(seed + k) % rands.len()];
-        let q = Vec3::new(x as f64 + at(0), y as f64 + at(1), z as f64 + at(2));
+        let q = cell_point(flo[0] + off[0], flo[1] + off[1], flo[2] + off[2]);
         let s = dist(q - p);
         if s < best[0] {
             best = [s, best[0], best[1]];

@@ -291,6 +291,7 @@ impl SobolSampler {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampling::{chi_square, SampleRng};
 
     /// The tables give the generator matrix's product, bit by bit, on indices
     /// spread over all 32 bits.
@@ -307,7 +308,7 @@ mod tests {
             }
             y
         };
-        let mut rng = crate::sampling::SampleRng::from_seed(3);
+        let mut rng = SampleRng::from_seed(3);
         for k in 0..100_000u32 {
             let i = if k < 70_000 {
                 k
@@ -317,7 +318,6 @@ mod tests {
             assert_eq!(sobol_2d(i)[1], by_bits(i), "index {i}");
         }
     }
-    use crate::sampling::{chi_square, SampleRng};
 
     /// True when the `2^m` points form a (0, m, 2)-net.
     fn is_net(points: &[[u32; 2]], m: u32) -> bool {

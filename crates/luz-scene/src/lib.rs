@@ -1256,7 +1256,7 @@ pub fn ovus_joint(b: f64, t: f64, v: f64, r: f64) -> Option<(f64, f64)> {
 /// POV-Ray's `height_field`: heights on a grid of `columns × rows` points over
 /// the unit square of x and z (x along columns, z along rows), y the height /
 /// 65536; two triangles a cell, the surface below `water_level` cut away.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct HeightFieldData {
     /// Grid points along x (the image's width), at least 2.
     pub columns: usize,
@@ -1269,20 +1269,36 @@ pub struct HeightFieldData {
     /// `smooth`: normals interpolated from the grid points'.
     pub smooth: bool,
     /// The renderer's form of it, built once and shared by every world made
-    /// of it (a scene's and `trace()`'s); a copy starts without one.
-    pub prepared: std::sync::OnceLock<Arc<dyn std::any::Any + Send + Sync>>,
+    /// of it (a scene's and `trace()`'s).
+    pub prepared: Prepared,
 }
 
-impl Clone for HeightFieldData {
+/// The renderer's form of some scene data, built on first use
+/// (`get_or_init`) and kept beside it. A copy of the data starts without one,
+/// since the copy may then be changed.
+#[derive(Default)]
+pub struct Prepared(std::sync::OnceLock<Arc<dyn std::any::Any + Send + Sync>>);
+
+impl Clone for Prepared {
     fn clone(&self) -> Self {
-        HeightFieldData {
-            columns: self.columns,
-            rows: self.rows,
-            heights: self.heights.clone(),
-            water_level: self.water_level,
-            smooth: self.smooth,
-            prepared: std::sync::OnceLock::new(),
-        }
+        Prepared::default()
+    }
+}
+
+impl std::fmt::Debug for Prepared {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.get().is_some() {
+            "Prepared(built)"
+        } else {
+            "Prepared(empty)"
+        })
+    }
+}
+
+impl std::ops::Deref for Prepared {
+    type Target = std::sync::OnceLock<Arc<dyn std::any::Any + Send + Sync>>;
+    fn deref(&self) -> &Self::Target {
+        &self.0
     }
 }
 

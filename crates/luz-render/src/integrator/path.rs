@@ -119,6 +119,24 @@ impl<'a> PathTracer<'a> {
         &self.lights
     }
 
+    /// The interiors a camera path starts in and their media (only for
+    /// scenes with media).
+    pub(crate) fn camera_media(&self) -> Option<(Interiors, MediaList<'a>)> {
+        self.media.as_ref().map(|(table, camera)| {
+            let mut list = MediaList::new();
+            table.all_of(camera, &mut list);
+            (*camera, list)
+        })
+    }
+
+    /// A path's interiors and media after it crosses the surface of `hit`:
+    /// into its interior, or out of it.
+    pub(crate) fn cross_media(&self, hit: &Hit, med: &mut Option<(Interiors, MediaList<'a>)>) {
+        if let (Some((table, _)), Some((inside, list))) = (&self.media, med.as_mut()) {
+            table.cross(self.world.material(hit), inside, list);
+        }
+    }
+
     /// The closure at a hit with outward normal `n_out` (as [`World::normal`]
     /// gives it); returns the emitting side's geometric normal.
     pub(crate) fn closure_at(
@@ -383,11 +401,7 @@ impl Integrator for PathTracer<'_> {
             delta: true,
         };
         // The interiors the path is in and their media (only for scenes with media).
-        let mut med = self.media.as_ref().map(|(table, camera)| {
-            let mut list = MediaList::new();
-            table.all_of(camera, &mut list);
-            (*camera, list)
-        });
+        let mut med = self.camera_media();
         for _ in 0..MAX_VERTICES {
             let found = self.surfaces.intersect(&ray, t_min, f64::INFINITY, kind);
             if let Some((inside, list)) = med.as_ref().filter(|m| !m.1.is_empty()) {
@@ -539,10 +553,7 @@ impl Integrator for PathTracer<'_> {
             };
             if kind == RayKind::Transmitted {
                 stats.transmitted += 1;
-                // Crossing the surface: into its interior, or out of it.
-                if let (Some((table, _)), Some((inside, list))) = (&self.media, med.as_mut()) {
-                    table.cross(world.material(&hit), inside, list);
-                }
+                self.cross_media(&hit, &mut med);
             } else {
                 stats.reflected += 1;
             }

@@ -51,7 +51,6 @@ use luz_scene::Scene;
 
 use crate::bsdf::Bsdf;
 use crate::color::Rgb;
-use crate::integrator::media::MediaList;
 use crate::integrator::path::PathTracer;
 use crate::integrator::volume::{self, Flight, PhaseMix};
 use crate::integrator::whitted::Interiors;
@@ -281,11 +280,7 @@ impl Integrator for PhotonMapper<'_> {
         let mut delta = true;
         let mut c = Closure::black();
         // The interiors the path is in and their media (only for scenes with media).
-        let mut med = self.path.media.as_ref().map(|(table, camera)| {
-            let mut list = MediaList::new();
-            table.all_of(camera, &mut list);
-            (*camera, list)
-        });
+        let mut med = self.path.camera_media();
         for _ in 0..MAX_VERTICES {
             let found = self
                 .path
@@ -397,11 +392,7 @@ impl Integrator for PhotonMapper<'_> {
                         break;
                     }
                     kind = if bs.wi.dot(bsdf.ng) < 0.0 {
-                        if let (Some((table, _)), Some((inside, list))) =
-                            (&self.path.media, med.as_mut())
-                        {
-                            table.cross(self.world.material(&hit), inside, list);
-                        }
+                        self.path.cross_media(&hit, &mut med);
                         RayKind::Transmitted
                     } else {
                         RayKind::Reflected
@@ -427,9 +418,7 @@ impl Integrator for PhotonMapper<'_> {
             }
             kind = if bs.wi.dot(bsdf.ng) < 0.0 {
                 stats.transmitted += 1;
-                if let (Some((table, _)), Some((inside, list))) = (&self.path.media, med.as_mut()) {
-                    table.cross(self.world.material(&hit), inside, list);
-                }
+                self.path.cross_media(&hit, &mut med);
                 RayKind::Transmitted
             } else {
                 stats.reflected += 1;

@@ -37,7 +37,6 @@ use rayon::prelude::*;
 
 use crate::bsdf::Bsdf;
 use crate::color::Rgb;
-use crate::integrator::media::MediaList;
 use crate::integrator::path::PathTracer;
 use crate::integrator::photon::direct_light;
 use crate::integrator::volume::{self, Flight, PhaseMix};
@@ -181,11 +180,7 @@ impl Sppm<'_> {
         let mut depth = 0u32;
         let mut c = Closure::black();
         // The interiors the path is in and their media (only for scenes with media).
-        let mut med = self.path.media.as_ref().map(|(table, camera)| {
-            let mut list = MediaList::new();
-            table.all_of(camera, &mut list);
-            (*camera, list)
-        });
+        let mut med = self.path.camera_media();
         for _ in 0..MAX_VERTICES {
             stats.camera += u64::from(depth == 0);
             let found = self
@@ -276,9 +271,7 @@ impl Sppm<'_> {
                 return (radiance, None);
             }
             kind = if bs.wi.dot(bsdf.ng) < 0.0 {
-                if let (Some((table, _)), Some((inside, list))) = (&self.path.media, med.as_mut()) {
-                    table.cross(self.world.material(&hit), inside, list);
-                }
+                self.path.cross_media(&hit, &mut med);
                 RayKind::Transmitted
             } else {
                 RayKind::Reflected

@@ -1599,12 +1599,7 @@ pub(crate) fn light_terms(
         return out;
     }
     if f.diffuse != 0.0 {
-        let shaped = if f.brilliance == 1.0 {
-            cos_l
-        } else {
-            cos_l.powf(f.brilliance)
-        };
-        let k = shaped * f.diffuse * att;
+        let k = with_brilliance(cos_l, f.brilliance) * f.diffuse * att;
         out += c.rgb.mul_elem(lc) * k;
     }
     if shadowless {
@@ -1637,6 +1632,17 @@ pub(crate) fn light_terms(
         }
     }
     out
+}
+
+/// The diffuse term's cosine of the light, shaped by `brilliance` (the power
+/// taken only where it changes it).
+#[inline]
+fn with_brilliance(cos_l: f64, brilliance: f64) -> f64 {
+    if brilliance == 1.0 {
+        cos_l
+    } else {
+        cos_l.powf(brilliance)
+    }
 }
 
 /// POV-Ray's photons at a hit: each gathered photon a light of its power
@@ -1679,11 +1685,7 @@ fn photon_light(
             if cos_l < 1e-10 {
                 continue;
             }
-            let shaped = if f.brilliance == 1.0 {
-                cos_l
-            } else {
-                cos_l.powf(f.brilliance)
-            };
+            let shaped = with_brilliance(cos_l, f.brilliance);
             let k = n.dot(l).clamp(0.1, 1.0);
             sum += Vec3::from(ph.flux()) * (shaped / k);
         }
