@@ -506,6 +506,12 @@ impl Parser {
                 };
                 let mut children = Vec::new();
                 let mut lights = Vec::new();
+                // A light group's own lights (its light_source children, not
+                // those of its unions) light only the group's objects.
+                let group = (&*k == "light_group").then(|| {
+                    self.light_groups += 1;
+                    self.light_groups - 1
+                });
                 loop {
                     let t = self.peek_token()?.clone();
                     let TokenKind::Ident(n) = &t.kind else { break };
@@ -514,19 +520,31 @@ impl Parser {
                     if !is_child {
                         break;
                     }
-                    let c = self.parse_object()?;
+                    let mut c = self.parse_object()?;
+                    if matches!(c.object.shape, Shape::Empty) {
+                        for l in &mut c.lights {
+                            if l.group.is_none() {
+                                l.group = group;
+                            }
+                        }
+                    }
                     lights.extend(c.lights);
                     if !matches!(c.object.shape, Shape::Empty) {
                         children.push(std::sync::Arc::new(c.object));
                     }
                 }
-                PovObject {
-                    object: Object::new(Shape::Csg {
-                        operation,
-                        children,
-                    }),
-                    lights,
+                let mut object = Object::new(Shape::Csg {
+                    operation,
+                    children,
+                });
+                if let Some(g) = group {
+                    // POV-Ray's default: only the group's lights light its objects.
+                    object.global_lights = Some(false);
+                    if lights.iter().any(|l| l.group == Some(g)) {
+                        object.light_groups.push(g);
+                    }
                 }
+                PovObject { object, lights }
             }
             "object" => {
                 let t = self.next()?;
@@ -615,8 +633,11 @@ impl Parser {
                         Arc::make_mut(p).sturm = on;
                     }
                 }
-                "no_radiosity" | "double_illuminate" | "smooth" | "hierarchy" | "global_lights"
-                | "split_union" | "cutaway_textures" => {
+                "global_lights" => {
+                    obj.object.global_lights = Some(self.parse_optional_bool()?);
+                }
+                "no_radiosity" | "double_illuminate" | "smooth" | "hierarchy" | "split_union"
+                | "cutaway_textures" => {
                     self.parse_optional_bool()?;
                 }
                 "uv_mapping" => {
@@ -627,14 +648,18 @@ impl Parser {
                         ));
                     }
                     obj.object.uv_mapping = true;
-                    // A mesh's own textures (`texture_list`, triangles') too.
-                    if let Shape::Mesh(m) = &mut obj.object.shape {
-                        if !m.textures.is_empty() {
-                            Arc::make_mut(m)
-                                .textures
-                                .iter_mut()
-                                .for_each(uv_map_texture);
-                        }
+                    // A mesh's own textures (`texture_list`, triangles') too,
+                    // and a blob's components'.
+                    match &mut obj.object.shape {
+                        Shape::Mesh(m) if !m.textures.is_empty() => Arc::make_mut(m)
+                            .textures
+                            .iter_mut()
+                            .for_each(uv_map_texture),
+                        Shape::Blob(b) if !b.textures.is_empty() => Arc::make_mut(b)
+                            .textures
+                            .iter_mut()
+                            .for_each(uv_map_texture),
+                        _ => {}
                     }
                 }
                 "texture" | "pigment" | "finish" | "normal" | "material" | "interior_texture" => {
@@ -1328,6 +1353,7 @@ impl Parser {
     fn parse_blob(&mut self) -> PResult<Shape> {
         let mut threshold = 1.0;
         let mut elements = Vec::new();
+        let mut textures = Vec::new();
         loop {
             let t = self.peek_token()?.clone();
             let TokenKind::Ident(k) = &t.kind else { break };
@@ -1348,6 +1374,7 @@ impl Parser {
                         radius,
                         strength,
                         transform: Transform::translate(c),
+                        texture: None,
                     });
                 }
                 "sphere" | "cylinder" => {
@@ -1391,30 +1418,40 @@ impl Parser {
                     let _ = self.eat_keyword("strength")?;
                     let strength = self.parse_float()?;
                     let mut transform = frame;
+                    // The component's own texture, read as an object's (a second
+                    // one layers on top; pigment, normal and finish change it),
+                    // and moved by the transforms that follow it.
+                    let mut own = new_obj(Shape::Empty);
                     while let Some((t2, w)) = self.next_block_word(&format!(
                         "expected a transform, a texture or `}}` in a blob's {k}"
                     ))? {
                         if let Some(tr) = self.try_parse_transform(&w, t2.span)? {
                             transform = transform.then(&tr);
+                            if let Some(tex) = &mut own.object.texture {
+                                transform_texture(Arc::make_mut(tex), &tr);
+                            }
                             continue;
                         }
                         match &*w {
                             "texture" | "pigment" | "normal" | "finish" => {
                                 self.unget(t2.clone());
-                                let mut scratch = new_obj(Shape::Empty);
-                                self.parse_object_texture(&mut scratch)?;
-                                self.warn_once(t2.span, "a blob component's own texture is not blended yet: the blob's texture is used");
+                                self.parse_object_texture(&mut own)?;
                             }
                             _ => {
                                 return Err(self.unknown_in(t2.span, &w, &format!("a blob's {k}")))
                             }
                         }
                     }
+                    let texture = own.object.texture.map(|tex| {
+                        textures.push((*tex).clone());
+                        (textures.len() - 1) as u32
+                    });
                     elements.push(BlobElement {
                         cylinder,
                         radius,
                         strength,
                         transform,
+                        texture,
                     });
                 }
                 _ => break,
@@ -1423,6 +1460,7 @@ impl Parser {
         Ok(Shape::Blob(Arc::new(BlobData {
             threshold,
             elements,
+            textures,
         })))
     }
 

@@ -170,6 +170,8 @@ pub struct Parser {
     /// Where the `pavement` being read got its `number_of_sides`,
     /// `number_of_tiles` and `pattern`, for the checks at its end.
     pub(crate) pavement_spans: HashMap<String, Span>,
+    /// `light_group`s read so far (the next one's number).
+    pub(crate) light_groups: u32,
     conds: Vec<Cond>,
     pub(crate) scopes: Vec<Names<Binding>>,
     pub(crate) diagnostics: Vec<Diagnostic>,
@@ -270,6 +272,7 @@ impl Parser {
             frames: Vec::new(),
             peeked: None,
             pavement_spans: HashMap::new(),
+            light_groups: 0,
             conds: Vec::new(),
             scopes: vec![Names::default()],
             diagnostics: Vec::new(),

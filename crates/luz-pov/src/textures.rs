@@ -12,28 +12,12 @@ use luz_scene::{
     Pigment, Reflection, Texture, Warp, WaveForm,
 };
 
+pub use luz_scene::{transform_normal, transform_pigment, transform_texture};
+
 use crate::lexer::TokenKind;
 use crate::parser::{describe, PResult, Parser};
 use crate::source::Span;
 use crate::value::Value;
-
-/// Apply `t` after a texture's own transforms (its pattern moves with `t`).
-pub fn transform_texture(tex: &mut Texture, t: &Transform) {
-    if let Some(tp) = &mut tex.pattern {
-        let tp = Arc::make_mut(tp);
-        if !tp.pattern.uv_mapping {
-            tp.pattern.transform = tp.pattern.transform.then(t);
-        }
-        for (_, e) in &mut tp.entries {
-            transform_texture(e, t);
-        }
-    }
-    transform_pigment(&mut tex.pigment, t);
-    transform_normal(&mut tex.normal, t);
-    for l in &mut tex.layers {
-        transform_texture(l, t);
-    }
-}
 
 /// An entry of a patterned texture read after some of its pattern's
 /// transforms: POV-Ray evaluates the entries at the pattern's transformed
@@ -129,6 +113,12 @@ pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
                     .iter_mut()
                     .for_each(|t| texture(t, g));
             }
+            luz_scene::Shape::Blob(b) if !b.textures.is_empty() => {
+                Arc::make_mut(b)
+                    .textures
+                    .iter_mut()
+                    .for_each(|t| texture(t, g));
+            }
             _ => {}
         }
         o.clipped_by.iter_mut().for_each(|c| object(c, g));
@@ -144,17 +134,6 @@ pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
     }
     if let Some(sky) = &mut scene.sky {
         sky.pigments.iter_mut().for_each(|p| pigment(p, generator));
-    }
-}
-
-/// Apply `t` to a normal's pattern.
-pub fn transform_normal(normal: &mut Option<Arc<Normal>>, t: &Transform) {
-    if let Some(n) = normal {
-        if n.pattern.uv_mapping {
-            return;
-        }
-        let n = Arc::make_mut(n);
-        n.pattern.transform = n.pattern.transform.then(t);
     }
 }
 
@@ -195,23 +174,6 @@ pub(crate) fn uv_map_texture(tex: &mut Texture) {
     uv_map_pigment(&mut tex.pigment);
     uv_map_normal(&mut tex.normal);
     tex.layers.iter_mut().for_each(uv_map_texture);
-}
-
-/// Apply `t` to a pigment's patterns (not to uv-mapped ones, closed to the
-/// transforms given outside the block that mapped them).
-pub fn transform_pigment(p: &mut Pigment, t: &Transform) {
-    if let Pigment::Pattern(pp) = p {
-        if pp.uv_mapping {
-            return;
-        }
-        let pp = Arc::make_mut(pp);
-        pp.transform = pp.transform.then(t);
-        match &mut pp.blend {
-            Blend::PigmentMap(m) => m.iter_mut().for_each(|(_, p)| transform_pigment(p, t)),
-            Blend::List(l) => l.iter_mut().for_each(|p| transform_pigment(p, t)),
-            Blend::ColorMap(_) => {}
-        }
-    }
 }
 
 /// `w` added to a pattern's warps as POV-Ray adds it: before everything given
@@ -377,6 +339,7 @@ impl Parser {
                                     Blend::List(Vec::new()),
                                 ),
                                 entries: textures.into_iter().map(|t| (0.0, t)).collect(),
+                                blob: None,
                             })),
                             ..self.default_texture()
                         };
@@ -561,6 +524,7 @@ impl Parser {
             pattern: Some(Arc::new(luz_scene::TexturePattern {
                 pattern: (*pp).clone(),
                 entries,
+                blob: None,
             })),
             ..self.default_texture()
         })

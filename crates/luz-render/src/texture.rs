@@ -510,6 +510,31 @@ pub fn blend_textures<'a>(
     if tp.entries.is_empty() {
         return;
     }
+    if let Some(b) = &tp.blob {
+        // Each component's texture by the magnitude of its field here, over
+        // their sum (POV-Ray's Blob::Determine_Textures), summed per texture.
+        let q = pp.transform.inverse_point(p);
+        let mut weights: smallvec::SmallVec<[f64; 8]> = smallvec::smallvec![0.0; tp.entries.len()];
+        for e in &b.elements {
+            let f = e.field(q).abs();
+            if f > 0.0 {
+                let i = e.texture.map_or(0, |i| i as usize + 1);
+                if let Some(w) = weights.get_mut(i) {
+                    *w += f;
+                }
+            }
+        }
+        let total: f64 = weights.iter().sum();
+        if total <= 0.0 {
+            return blend_textures(&tp.entries[0].1, p, hit, w, out);
+        }
+        for (wi, (_, e)) in weights.iter().zip(&tp.entries) {
+            if *wi > 0.0 {
+                blend_textures(e, p, hit, w * wi / total, out);
+            }
+        }
+        return;
+    }
     if pp.pattern.is_list() {
         let (q, _) = pattern_point(pp, p, hit);
         let n = tp.entries.len();

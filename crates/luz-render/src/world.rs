@@ -46,9 +46,22 @@ pub struct Material {
     pub hollow: bool,
     /// The object's `photons { }` (POV-Ray's photon map).
     pub photons: luz_scene::ObjectPhotons,
+    /// The `light_group`s the object is in (theirs light it).
+    pub light_groups: Vec<u32>,
+    /// Whether the global lights (those of no group) light it.
+    pub global_lights: bool,
 }
 
 impl Material {
+    /// Whether the light of `group` (`None`: a global light) lights this
+    /// material, by POV-Ray's light groups.
+    pub fn lit_by(&self, group: Option<u32>) -> bool {
+        match group {
+            None => self.global_lights,
+            Some(g) => self.light_groups.contains(&g),
+        }
+    }
+
     /// The texture seen from outside (or from inside, where `interior_texture` is
     /// given) and the texture-space point of world point `p` at `time`.
     ///
@@ -437,6 +450,10 @@ struct Inherited {
     /// `hollow` (an object's or an enclosing CSG's).
     hollow: bool,
     photons: luz_scene::ObjectPhotons,
+    /// The light groups of the object and of the CSGs around it.
+    light_groups: Vec<u32>,
+    /// `global_lights` of the nearest that says it (true when none does).
+    global_lights: bool,
 }
 
 impl World {
@@ -476,6 +493,8 @@ impl World {
                     interior_space: TimedTransform::default(),
                     hollow: false,
                     photons: o.photons,
+                    light_groups: Vec::new(),
+                    global_lights: true,
                 },
                 flags,
                 &mut tops,
@@ -1656,6 +1675,18 @@ impl Builder {
             } else {
                 o.photons
             },
+            light_groups: if o.light_groups.is_empty() {
+                inh.light_groups.clone()
+            } else {
+                let mut g = inh.light_groups.clone();
+                g.extend(
+                    o.light_groups
+                        .iter()
+                        .filter(|x| !inh.light_groups.contains(x)),
+                );
+                g
+            },
+            global_lights: o.global_lights.unwrap_or(inh.global_lights),
         }
     }
 
@@ -1724,7 +1755,12 @@ impl Builder {
                 let placed = (!tf.is_moving()).then(|| tf.at(0.0).into_owned());
                 let (geometry, tri_textures) =
                     build_geometry(shape, &self.accel, &mut self.meshes, placed.as_ref())?;
-                let material = self.material(&inh);
+                let material = match shape {
+                    Shape::Blob(b) if !b.textures.is_empty() => {
+                        self.blob_material(b, &inh, &tf, o.texture.is_some())
+                    }
+                    _ => self.material(&inh),
+                };
                 let triangle_materials = match tri_textures {
                     Some((per_tri, textures)) => {
                         let ids: Vec<u32> = textures
@@ -1771,6 +1807,47 @@ impl Builder {
         (self.materials.len() - 1) as u32
     }
 
+    /// The material of a blob whose components have textures of their own:
+    /// its texture (`own` when the blob's, else inherited or the default)
+    /// and theirs, blended by the components' fields in the blob's space
+    /// (placed by `tf`; an inherited texture is moved into it as the blob
+    /// stands at its first key).
+    fn blob_material(
+        &mut self,
+        b: &Arc<luz_scene::BlobData>,
+        inh: &Inherited,
+        tf: &TimedTransform,
+        own: bool,
+    ) -> u32 {
+        let (texture, space) = inh
+            .texture
+            .clone()
+            .unwrap_or_else(|| (self.default_texture.clone(), TimedTransform::default()));
+        let mut base = (*texture).clone();
+        if !own {
+            let blob_from_space = space.at(0.0).then(&tf.at(0.0).inverted());
+            luz_scene::transform_texture(&mut base, &blob_from_space);
+        }
+        let entries = std::iter::once(base)
+            .chain(b.textures.iter().cloned())
+            .map(|t| (0.0, t))
+            .collect();
+        let blended = Texture {
+            pattern: Some(Arc::new(luz_scene::TexturePattern {
+                pattern: luz_scene::PatternPigment::new(
+                    luz_scene::Pattern::Average,
+                    luz_scene::Blend::List(Vec::new()),
+                ),
+                entries,
+                blob: Some(b.clone()),
+            })),
+            ..Texture::default()
+        };
+        let m = Builder::new_material(inh, Arc::new(blended), tf.clone());
+        self.materials.push(m);
+        (self.materials.len() - 1) as u32
+    }
+
     /// The material of `texture` placed by `texture_space`, with what else
     /// the object has or inherits.
     fn new_material(
@@ -1793,6 +1870,8 @@ impl Builder {
             media_space: inh.interior_space.clone(),
             hollow: inh.hollow,
             photons: inh.photons,
+            light_groups: inh.light_groups.clone(),
+            global_lights: inh.global_lights,
         }
     }
 }

@@ -539,6 +539,9 @@ pub struct Light {
     pub area_illumination: bool,
     /// `photons { }`.
     pub photons: LightPhotons,
+    /// The `light_group` the light belongs to (`None`: a global light, which
+    /// lights every object but those of groups without `global_lights`).
+    pub group: Option<u32>,
 }
 
 impl Light {
@@ -555,6 +558,7 @@ impl Light {
             area: None,
             area_illumination: false,
             photons: LightPhotons::default(),
+            group: None,
         }
     }
 }
@@ -910,16 +914,42 @@ pub struct BlobElement {
     pub strength: f64,
     /// The blob's space from the component's.
     pub transform: Transform,
+    /// The component's own texture: an index into [`BlobData::textures`]
+    /// (`None`: the blob's texture).
+    pub texture: Option<u32>,
+}
+
+impl BlobElement {
+    /// The component's field `strength (1 - q)²` at the blob-space point
+    /// `p` (0 beyond its radius).
+    pub fn field(&self, p: Vec3) -> f64 {
+        let p = self.transform.inverse_point(p);
+        let z = match self.cylinder {
+            Some(len) if p.z > len => p.z - len,
+            Some(_) if p.z >= 0.0 => 0.0,
+            _ => p.z,
+        };
+        let q = (p.x * p.x + p.y * p.y + z * z) / (self.radius * self.radius);
+        if q < 1.0 {
+            self.strength * (1.0 - q) * (1.0 - q)
+        } else {
+            0.0
+        }
+    }
 }
 
 /// `blob { threshold T sphere { } cylinder { } ... }`: where the components'
 /// summed field exceeds the threshold.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct BlobData {
     /// Threshold (POV-Ray's default 1).
     pub threshold: f64,
     /// Components.
     pub elements: Vec<BlobElement>,
+    /// The components' own textures, in the blob's space (empty when none has
+    /// one). POV-Ray shades a point of such a blob with every texture whose
+    /// component's field reaches it, weighted by that field's magnitude.
+    pub textures: Vec<Texture>,
 }
 
 impl BlobData {
@@ -1406,6 +1436,12 @@ pub struct Object {
     pub uv_mapping: bool,
     /// `photons { }`.
     pub photons: ObjectPhotons,
+    /// The `light_group`s the object is in (its children inherit them): the
+    /// lights of each light it.
+    pub light_groups: Vec<u32>,
+    /// `global_lights`: whether the global lights light the object (`None`:
+    /// as its parent; a light group's default is `Some(false)`).
+    pub global_lights: Option<bool>,
     /// `clipped_by { ... }`: only the parts inside all of these remain.
     pub clipped_by: Vec<Object>,
     /// `bounded_by { ... }` (a hint; `None` when absent).
@@ -1432,6 +1468,8 @@ impl Object {
             no_reflection: false,
             uv_mapping: false,
             photons: ObjectPhotons::default(),
+            light_groups: Vec::new(),
+            global_lights: None,
             clipped_by: Vec::new(),
             bounded_by: None,
             motions: Vec::new(),

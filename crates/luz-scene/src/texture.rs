@@ -916,6 +916,11 @@ pub struct TexturePattern {
     /// `(value, texture)` of a `texture_map` in increasing value; for list
     /// patterns the textures by index (their values unused).
     pub entries: Vec<(f64, Texture)>,
+    /// A blob's component textures (the pattern then unused): entry 0 is the
+    /// blob's own texture, entry `i + 1` its `textures[i]`, each weighted by
+    /// the magnitude of the fields of the components that wear it, over
+    /// their sum (POV-Ray's `Blob::Determine_Textures`).
+    pub blob: Option<Arc<crate::BlobData>>,
 }
 
 /// POV-Ray's `media { ... }`: a participating medium. Coefficients are per
@@ -1031,6 +1036,52 @@ impl Default for Interior {
             caustics: 0.0,
             media: Arc::new(Vec::new()),
         }
+    }
+}
+
+/// Apply `t` after a texture's own transforms (its pattern moves with `t`).
+pub fn transform_texture(tex: &mut Texture, t: &Transform) {
+    if let Some(tp) = &mut tex.pattern {
+        let tp = Arc::make_mut(tp);
+        if !tp.pattern.uv_mapping {
+            tp.pattern.transform = tp.pattern.transform.then(t);
+        }
+        for (_, e) in &mut tp.entries {
+            transform_texture(e, t);
+        }
+    }
+    transform_pigment(&mut tex.pigment, t);
+    transform_normal(&mut tex.normal, t);
+    for l in &mut tex.layers {
+        transform_texture(l, t);
+    }
+}
+
+/// Apply `t` to a pigment's patterns (not to uv-mapped ones, closed to the
+/// transforms given outside the block that mapped them).
+pub fn transform_pigment(p: &mut Pigment, t: &Transform) {
+    if let Pigment::Pattern(pp) = p {
+        if pp.uv_mapping {
+            return;
+        }
+        let pp = Arc::make_mut(pp);
+        pp.transform = pp.transform.then(t);
+        match &mut pp.blend {
+            Blend::PigmentMap(m) => m.iter_mut().for_each(|(_, p)| transform_pigment(p, t)),
+            Blend::List(l) => l.iter_mut().for_each(|p| transform_pigment(p, t)),
+            Blend::ColorMap(_) => {}
+        }
+    }
+}
+
+/// Apply `t` to a normal's pattern.
+pub fn transform_normal(normal: &mut Option<Arc<Normal>>, t: &Transform) {
+    if let Some(n) = normal {
+        if n.pattern.uv_mapping {
+            return;
+        }
+        let n = Arc::make_mut(n);
+        n.pattern.transform = n.pattern.transform.then(t);
     }
 }
 

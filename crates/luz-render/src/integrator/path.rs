@@ -483,7 +483,13 @@ impl Integrator for PathTracer<'_> {
             if bsdf.has_smooth() {
                 if let Some((i, pick)) = lights.pick(info.rng.next_f64()) {
                     let u = info.next_2d();
-                    if let Some(s) = lights.lights[i].sample_li(world, scene, p, u) {
+                    // POV-Ray's light groups: a light lights only the objects it may.
+                    let lit = match &lights.lights[i] {
+                        Light::Pov(l) => world.material(&hit).lit_by(l.group),
+                        _ => true,
+                    };
+                    let sample = lit.then(|| lights.lights[i].sample_li(world, scene, p, u));
+                    if let Some(s) = sample.flatten() {
                         let (f, bsdf_pdf) = bsdf.eval_pdf(wo, s.wi);
                         let f = f * s.wi.dot(bsdf.frame.n).abs();
                         if !f.is_black() && !s.li.is_black() && s.pdf > 0.0 {

@@ -768,6 +768,11 @@ impl<'a> Whitted<'a> {
         let media_photons = self.photons.as_ref().filter(|m| !m.media_map.is_empty());
         let mut light_at = |i: usize, p: Vec3, info: &mut PathInfo| -> Option<(Vec3, Vec3)> {
             let light = &self.scene.lights[i];
+            // Media are lit by the global lights (a light group's light only
+            // its objects' surfaces).
+            if light.group.is_some() {
+                return None;
+            }
             let (ldir, ldist) = light_ray(light, light.position, p)?;
             let lc = light.color * attenuate(light, ldir, ldist);
             let lc = self.atmosphere_dims(lc, light, p, ldir, ldist, time);
@@ -1022,7 +1027,18 @@ impl<'a> Whitted<'a> {
             if let Some(Some(b)) = from_solution {
                 local = Vec3::from(b);
                 let highlights = Finish { diffuse: 0.0, ..*f };
-                local += self.direct_light(p, d, ln, &c, &highlights, att, interiors, stats, info);
+                local += self.direct_light(
+                    p,
+                    d,
+                    ln,
+                    &c,
+                    &highlights,
+                    att,
+                    material,
+                    interiors,
+                    stats,
+                    info,
+                );
             } else {
                 local = if keep_ambient {
                     c.rgb.mul_elem(f.ambient.mul_elem(settings.ambient_light)) * att
@@ -1042,7 +1058,7 @@ impl<'a> Whitted<'a> {
                     }
                 }
                 local += c.rgb.mul_elem(f.emission) * att;
-                local += self.direct_light(p, d, ln, &c, f, att, interiors, stats, info);
+                local += self.direct_light(p, d, ln, &c, f, att, material, interiors, stats, info);
                 if let (true, Some(pm)) = (collects, &self.photons) {
                     if f.diffuse != 0.0 || f.specular != 0.0 || f.phong != 0.0 {
                         let r2 = *photon_gather.get_or_insert_with(|| pm.gather(p, n, &mut near));
@@ -1234,6 +1250,7 @@ impl<'a> Whitted<'a> {
         c: &Color,
         f: &Finish,
         att: f64,
+        material: &crate::world::Material,
         interiors: &Interiors,
         stats: &mut RayStats,
         info: &mut PathInfo,
@@ -1253,6 +1270,9 @@ impl<'a> Whitted<'a> {
             return out;
         }
         for light in &self.scene.lights {
+            if !material.lit_by(light.group) {
+                continue;
+            }
             let Some((ldir, ldist)) = light_ray(light, light.position, p) else {
                 continue;
             };

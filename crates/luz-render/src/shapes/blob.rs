@@ -397,11 +397,13 @@ mod tests {
                         r() * 2.0 - 1.0,
                     )),
                 ),
+                texture: None,
             })
             .collect();
         let data = BlobData {
             threshold: 0.6,
             elements,
+            textures: Vec::new(),
         };
         let with = BlobGeometry::new(&data).unwrap();
         let mut without = BlobGeometry::new(&data).unwrap();

@@ -2316,6 +2316,7 @@ mod blobs {
         let d = BlobData {
             threshold,
             elements,
+            textures: Vec::new(),
         };
         let g = Geometry::Blob(Box::new(BlobGeometry::new(&d).unwrap()));
         (d, g)
@@ -2327,6 +2328,7 @@ mod blobs {
             radius,
             strength,
             transform: Transform::translate(c),
+            texture: None,
         }
     }
 
@@ -2380,6 +2382,7 @@ mod blobs {
                 radius: r,
                 strength: s,
                 transform: Transform::from_matrix(m).unwrap(),
+                texture: None,
             }
         };
         let mut squashed = sphere(Vec3::ZERO, 0.7, 1.0);
@@ -2403,24 +2406,9 @@ mod blobs {
                 sphere(Vec3::new(0.0, 0.9, -0.3), 0.5, -1.0),
             ],
         );
-        let field = |p: Vec3| {
-            d.elements
-                .iter()
-                .map(|e| {
-                    let l = e.transform.inverse_point(p);
-                    let z = match e.cylinder {
-                        None => l.z,
-                        Some(len) => l.z - l.z.clamp(0.0, len),
-                    };
-                    let q = (l.x * l.x + l.y * l.y + z * z) / (e.radius * e.radius);
-                    if q < 1.0 {
-                        e.strength * (1.0 - q).powi(2)
-                    } else {
-                        0.0
-                    }
-                })
-                .sum::<f64>()
-        };
+        // The components' own fields (what blob textures are weighted by)
+        // sum to the threshold on the surface.
+        let field = |p: Vec3| d.elements.iter().map(|e| e.field(p)).sum::<f64>();
         let b = g.bounds();
         assert!(b.is_finite());
         let mut draw = Draw::new(72);

@@ -1857,3 +1857,54 @@ fn all_within<'a>(
     }
     assert!(worst.is_empty(), "mean FLIP over {bound}: {worst:?}");
 }
+
+/// A blob's components with textures of their own (a pigment, a texture with
+/// a pattern and a finish, one moved by the component's transform), the rest
+/// wearing the blob's or its union's, with a negative component; and POV-Ray's
+/// light groups: a group's lights light only its objects (through a union
+/// inside it), which the global lights light only with `global_lights on`; a
+/// negative light in a group; a light in a union is global. As POV-Ray renders
+/// them.
+#[test]
+fn blob_textures_and_light_groups_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-blob-light-group");
+    let world = "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n\
+        camera { location <0, 1.5, -6> look_at <0, 0.3, 0> }\n\
+        light_source { <-5, 10, -8> rgb 1 }\n\
+        plane { y, -1 pigment { checker rgb 0.8 rgb 0.4 } }\n";
+    let blob = "union { blob { threshold 0.5\n\
+          sphere { <-0.7, 0, 0>, 1.2, 1 pigment { rgb <1, 0.1, 0.1> } }\n\
+          sphere { <0.7, 0, 0>, 1.2, 1 }\n\
+          cylinder { <0, 0.3, 0>, <0, 1.4, 0>, 0.5, 1 texture { pigment { gradient y color_map { [0 rgb <0, 1, 0>] [1 rgb <1, 1, 0>] } } finish { phong 0.5 } } scale 1.2 }\n\
+          scale 1.1 rotate y*20 }\n\
+          pigment { rgb <0.1, 0.2, 1> } translate x*-0.3 }\n\
+        blob { threshold 0.6\n\
+          sphere { 0, 0.8, 1 pigment { bozo scale 0.2 } }\n\
+          sphere { <0.5, 0, 0>, 0.6, -0.5 }\n\
+          sphere { <0, 0.5, 0>, 0.6, 1 }\n\
+          pigment { rgb 1 } finish { ambient 0.2 } translate <2.2, -0.2, -1> }\n";
+    let group = |extra: &str| {
+        format!(
+            "light_group {{\n\
+               union {{ sphere {{ <-1.2, 0, 0>, 0.9 }} box {{ <-2.4, -1, -1.5>, <-1.9, 1.5, -1> }} pigment {{ rgb 1 }} }}\n\
+               light_source {{ <-6, 2, -3> rgb <1, 0.3, 0.2> }}\n\
+               light_source {{ <0, 5, -5> rgb -0.4 shadowless }}\n\
+               {extra}\n\
+             }}\n\
+             sphere {{ <1.2, 0, 0>, 0.9 pigment {{ rgb 1 }} }}\n\
+             union {{ light_source {{ <6, 1, -4> rgb <0.2, 0.4, 1> }} sphere {{ <0, 2, 3>, 0.3 pigment {{ rgb 1 }} }} }}\n"
+        )
+    };
+    let cases = [
+        ("blob_component_textures", format!("{world}{blob}")),
+        ("light_group", format!("{world}{}", group(""))),
+        (
+            "light_group_global",
+            format!("{world}{}", group("global_lights on translate y*0.2")),
+        ),
+    ];
+    all_within(&povray, &dir, 0.01, cases.into_iter());
+}
