@@ -102,6 +102,7 @@ pub fn shape_bounds(s: &Shape) -> Bounds3 {
         Shape::Sweep(d) => d.bounds(),
         Shape::Blob(b) => b.bounds(),
         Shape::Isosurface(d) => d.container.bounds(),
+        Shape::Parametric(d) => d.container.bounds(),
         Shape::HeightField(d) => d.bounds(),
         Shape::Julia(d) => d.bounds(),
         Shape::Sor(d) => d.bounds(),
@@ -199,6 +200,7 @@ fn shape_keyword(k: &str) -> bool {
         "sphere"
             | "blob"
             | "isosurface"
+            | "parametric"
             | "height_field"
             | "julia_fractal"
             | "lathe"
@@ -251,14 +253,9 @@ fn place_interior(interior: &mut Interior, object: &Object) {
     }
 }
 
-/// Objects luz parses but does not render yet.
-pub(crate) fn unsupported_shape_keyword(k: &str) -> bool {
-    matches!(k, "parametric")
-}
-
 /// True for keywords that start an object.
 pub(crate) fn is_object_keyword(k: &str) -> bool {
-    shape_keyword(k) || unsupported_shape_keyword(k)
+    shape_keyword(k)
 }
 
 /// The piece of a POV-Ray spline starting at point `i` (its polynomial form,
@@ -352,17 +349,6 @@ impl Parser {
         if let Some(Value::Object(o)) = self.lookup_at(&k)? {
             // A bare object identifier (as in CSG children).
             return Ok((*o).clone());
-        }
-        if unsupported_shape_keyword(&k) {
-            self.skip_block(&k)?;
-            self.warn_once(
-                span,
-                format!("`{k}` objects are not rendered by luz yet; skipped"),
-            );
-            return Ok(PovObject {
-                object: Object::new(Shape::Empty),
-                lights: Vec::new(),
-            });
         }
         self.expect("{", &format!("after `{k}`"))?;
         let mut declared = if matches!(&*k, "mesh" | "mesh2") {
@@ -472,6 +458,7 @@ impl Parser {
             "sphere_sweep" => new_obj(self.parse_sphere_sweep()?),
             "blob" => new_obj(self.parse_blob()?),
             "isosurface" => new_obj(self.parse_isosurface(span)?),
+            "parametric" => new_obj(self.parse_parametric()?),
             "height_field" => new_obj(self.parse_height_field()?),
             "julia_fractal" => new_obj(self.parse_julia()?),
             "superellipsoid" => {
@@ -1259,42 +1246,9 @@ impl Parser {
             match &**k {
                 "contained_by" => {
                     self.next()?;
-                    self.expect("{", "after contained_by")?;
-                    let c = self.next()?;
-                    match &c.kind {
-                        TokenKind::Ident(k) if &**k == "box" => {
-                            self.expect("{", "after box")?;
-                            let a = self.parse_vector()?;
-                            self.comma()?;
-                            let b = self.parse_vector()?;
-                            self.expect("}", "to close the box")?;
-                            iso.container = luz_scene::Container::Box {
-                                min: a.min(b),
-                                max: a.max(b),
-                            };
-                        }
-                        TokenKind::Ident(k) if &**k == "sphere" => {
-                            self.expect("{", "after sphere")?;
-                            let center = self.parse_vector()?;
-                            self.comma()?;
-                            let radius = self.parse_float()?;
-                            self.expect("}", "to close the sphere")?;
-                            iso.container = luz_scene::Container::Sphere { center, radius };
-                        }
-                        TokenKind::Punct("}") => {
-                            self.unget(c.clone());
-                        }
-                        other => {
-                            return Err(self.error_at(
-                                c.span,
-                                format!(
-                                    "an isosurface is contained by a `box` or a `sphere`, found {}",
-                                    describe(other)
-                                ),
-                            ))
-                        }
+                    if let Some(c) = self.parse_contained_by("an isosurface")? {
+                        iso.container = c;
                     }
-                    self.expect("}", "to close contained_by")?;
                 }
                 "threshold" => {
                     self.next()?;
@@ -1348,6 +1302,137 @@ impl Parser {
         }
         let _ = span;
         Ok(Shape::Isosurface(Arc::new(iso)))
+    }
+
+    /// The block of `contained_by` (after the keyword): a box or a sphere,
+    /// or `None` when empty. `what` names the object in errors.
+    fn parse_contained_by(&mut self, what: &str) -> PResult<Option<luz_scene::Container>> {
+        self.expect("{", "after contained_by")?;
+        let c = self.next()?;
+        let container = match &c.kind {
+            TokenKind::Ident(k) if &**k == "box" => {
+                self.expect("{", "after box")?;
+                let a = self.parse_vector()?;
+                self.comma()?;
+                let b = self.parse_vector()?;
+                self.expect("}", "to close the box")?;
+                Some(luz_scene::Container::Box {
+                    min: a.min(b),
+                    max: a.max(b),
+                })
+            }
+            TokenKind::Ident(k) if &**k == "sphere" => {
+                self.expect("{", "after sphere")?;
+                let center = self.parse_vector()?;
+                self.comma()?;
+                let radius = self.parse_float()?;
+                self.expect("}", "to close the sphere")?;
+                Some(luz_scene::Container::Sphere { center, radius })
+            }
+            TokenKind::Punct("}") => {
+                self.unget(c.clone());
+                None
+            }
+            other => {
+                return Err(self.error_at(
+                    c.span,
+                    format!(
+                        "{what} is contained by a `box` or a `sphere`, found {}",
+                        describe(other)
+                    ),
+                ))
+            }
+        };
+        self.expect("}", "to close contained_by")?;
+        Ok(container)
+    }
+
+    /// `parametric { function { x(u, v) }, function { y }, function { z }
+    /// <u1, v1>, <u2, v2> [contained_by { }] [accuracy] [max_gradient]
+    /// [precompute depth, x, y, z] }`, after the opening brace.
+    fn parse_parametric(&mut self) -> PResult<Shape> {
+        let mut functions = Vec::with_capacity(3);
+        for axis in ["x", "y", "z"] {
+            if axis != "x" {
+                self.comma()?;
+            }
+            let t = self.next()?;
+            if !matches!(&t.kind, TokenKind::Ident(k) if &**k == "function") {
+                return Err(self.error_at(
+                    t.span,
+                    format!(
+                        "a parametric's {axis} is `function {{ ... }}` of u and v, found {}",
+                        describe(&t.kind)
+                    ),
+                ));
+            }
+            self.expect("{", "after function")?;
+            let f = self.parse_function_body()?;
+            let Some(p) = f.program().cloned() else {
+                return Err(self.error_at(
+                    t.span,
+                    "a parametric's function must give a number (a pigment, transform or spline function needs a member such as `.x`)",
+                ));
+            };
+            functions.push(p);
+        }
+        let a = self.parse_vector()?;
+        self.comma()?;
+        let b = self.parse_vector()?;
+        let mut data = luz_scene::ParametricData {
+            functions: [
+                functions[0].clone(),
+                functions[1].clone(),
+                functions[2].clone(),
+            ],
+            uv_min: [a.x.min(b.x), a.y.min(b.y)],
+            uv_max: [a.x.max(b.x), a.y.max(b.y)],
+            container: luz_scene::Container::Box {
+                min: Vec3::splat(-1.0),
+                max: Vec3::splat(1.0),
+            },
+            accuracy: 0.001,
+            max_gradient: 1.0,
+        };
+        loop {
+            let t = self.peek_token()?.clone();
+            let TokenKind::Ident(k) = &t.kind else { break };
+            match &**k {
+                "contained_by" => {
+                    self.next()?;
+                    if let Some(c) = self.parse_contained_by("a parametric")? {
+                        data.container = c;
+                    }
+                }
+                "accuracy" => {
+                    self.next()?;
+                    let a = self.parse_float()?;
+                    if !(a > 0.0 && a.is_finite()) {
+                        return Err(
+                            self.error_at(t.span, "a parametric's accuracy must be positive")
+                        );
+                    }
+                    data.accuracy = a;
+                }
+                "max_gradient" => {
+                    self.next()?;
+                    data.max_gradient = self.parse_float()?;
+                }
+                "precompute" => {
+                    // POV-Ray's table of bounds (a speed-up): read and not needed.
+                    self.next()?;
+                    self.parse_float()?;
+                    for axis in ["x", "y", "z"] {
+                        self.comma()?;
+                        if matches!(&self.peek_token()?.kind, TokenKind::Ident(n) if &**n == axis) {
+                            self.next()?;
+                        }
+                    }
+                }
+                _ => break,
+            }
+        }
+        Ok(Shape::Parametric(Arc::new(data)))
     }
 
     fn parse_blob(&mut self) -> PResult<Shape> {
@@ -2559,11 +2644,6 @@ impl Parser {
             }
         }
         Ok(())
-    }
-
-    /// Skip a block item like `blob { ... }` whose keyword was taken.
-    pub(crate) fn skip_block(&mut self, k: &str) -> PResult<()> {
-        self.skip_braced(k)
     }
 
     /// The interior of a material block.

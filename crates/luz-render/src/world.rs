@@ -1992,6 +1992,9 @@ fn build_geometry(
         Shape::Isosurface(d) => {
             Geometry::Isosurface(Box::new(crate::shapes::IsosurfaceGeometry::new(d)?))
         }
+        Shape::Parametric(d) => {
+            Geometry::Parametric(Box::new(crate::shapes::ParametricGeometry::new(d)?))
+        }
         Shape::Julia(d) => Geometry::Julia(Box::new(crate::shapes::JuliaGeometry::new(d)?)),
         Shape::Mesh(m) => {
             if m.triangles.is_empty() {

@@ -1062,6 +1062,8 @@ pub enum Shape {
     Blob(Arc<BlobData>),
     /// `isosurface`: where a function crosses its threshold, inside a container.
     Isosurface(Arc<IsosurfaceData>),
+    /// `parametric { }`.
+    Parametric(Arc<ParametricData>),
     /// `height_field`: a grid of heights over the unit square.
     HeightField(Arc<HeightFieldData>),
     /// julia_fractal: a 3D slice of a 4D quaternion or hypercomplex Julia set.
@@ -1405,6 +1407,27 @@ pub struct IsosurfaceData {
     pub evaluate: Option<[f64; 3]>,
     /// `open`: the container's surface is not part of the object.
     pub open: bool,
+}
+
+/// POV-Ray's `parametric`: the surface `(x(u, v), y(u, v), z(u, v))` over a
+/// rectangle of `(u, v)`, the part of it inside a container. Not solid
+/// (nothing is inside it), as in POV-Ray.
+#[derive(Clone, Debug)]
+pub struct ParametricData {
+    /// The functions of `(u, v)` giving x, y and z (object space).
+    pub functions: [Arc<func::Program>; 3],
+    /// The `(u, v)` rectangle's low and high corners (ordered).
+    pub uv_min: [f64; 2],
+    /// See `uv_min`.
+    pub uv_max: [f64; 2],
+    /// `contained_by` (a box from -1 to 1 by default): only the surface inside it is seen.
+    pub container: Container,
+    /// `accuracy` (0.001): POV-Ray's subdivision limit; here the step of
+    /// the normal's differences and the tolerance of the refined hits.
+    pub accuracy: f64,
+    /// `max_gradient` (1): POV-Ray's bound on the functions' slopes
+    /// (accepted; the surface is found without it).
+    pub max_gradient: f64,
 }
 
 /// An object: a shape with its transform, texture and flags.

@@ -121,23 +121,29 @@ impl IsosurfaceGeometry {
     /// The container's interval along the ray and the faces it enters and
     /// leaves by.
     fn container_span(&self, ray: &Ray) -> Option<(f64, f64, u32, u32)> {
-        match self.data.container {
-            Container::Box { min, max } => {
-                super::box_shape::slab_span(ray, min, max).filter(|s| s.1 > 0.0)
+        container_span(&self.data.container, ray)
+    }
+}
+
+/// The interval of `ray` within the container `c` (ending ahead of the
+/// origin) and the faces it enters and leaves by (0–5 a box's, 6 the sphere).
+pub(super) fn container_span(c: &Container, ray: &Ray) -> Option<(f64, f64, u32, u32)> {
+    match *c {
+        Container::Box { min, max } => {
+            super::box_shape::slab_span(ray, min, max).filter(|s| s.1 > 0.0)
+        }
+        Container::Sphere { center, radius } => {
+            let oc = ray.origin - center;
+            let a = ray.direction.length_squared();
+            let b = oc.dot(ray.direction);
+            let c = oc.length_squared() - radius * radius;
+            let disc = b * b - a * c;
+            if disc <= 0.0 {
+                return None;
             }
-            Container::Sphere { center, radius } => {
-                let oc = ray.origin - center;
-                let a = ray.direction.length_squared();
-                let b = oc.dot(ray.direction);
-                let c = oc.length_squared() - radius * radius;
-                let disc = b * b - a * c;
-                if disc <= 0.0 {
-                    return None;
-                }
-                let s = disc.sqrt();
-                let (t0, t1) = ((-b - s) / a, (-b + s) / a);
-                (t1 > 0.0).then_some((t0, t1, SPHERE_SIDE, SPHERE_SIDE))
-            }
+            let s = disc.sqrt();
+            let (t0, t1) = ((-b - s) / a, (-b + s) / a);
+            (t1 > 0.0).then_some((t0, t1, SPHERE_SIDE, SPHERE_SIDE))
         }
     }
 }

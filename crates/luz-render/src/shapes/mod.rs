@@ -26,6 +26,7 @@ mod lathe;
 mod lemon;
 mod mesh;
 mod ovus;
+mod parametric;
 mod plane;
 mod poly;
 mod polygon;
@@ -45,6 +46,7 @@ pub use lathe::LatheGeometry;
 pub use lemon::LemonGeometry;
 pub use mesh::MeshGeometry;
 pub use ovus::OvusGeometry;
+pub use parametric::ParametricGeometry;
 pub use poly::PolyGeometry;
 pub use polygon::{polygon_contains, polygon_triangles, PolygonGeometry};
 pub use sor::SorGeometry;
@@ -140,6 +142,8 @@ pub enum Geometry {
     Blob(Box<BlobGeometry>),
     /// A function's level set inside a container.
     Isosurface(Box<IsosurfaceGeometry>),
+    /// `parametric`: a surface of (u, v) inside its container.
+    Parametric(Box<ParametricGeometry>),
     /// A grid of heights, two triangles a cell (shared by the worlds made
     /// of one height field, see `world.rs`).
     HeightField(std::sync::Arc<HeightFieldGeometry>),
@@ -257,6 +261,7 @@ enum View<'a> {
     SphereSweep(&'a SphereSweepGeometry),
     Blob(&'a BlobGeometry),
     Isosurface(&'a IsosurfaceGeometry),
+    Parametric(&'a ParametricGeometry),
     HeightField(&'a HeightFieldGeometry),
     Julia(&'a JuliaGeometry),
 }
@@ -308,6 +313,7 @@ impl Geometry {
             Geometry::SphereSweep(p) => View::SphereSweep(p),
             Geometry::Blob(p) => View::Blob(p),
             Geometry::Isosurface(p) => View::Isosurface(p),
+            Geometry::Parametric(p) => View::Parametric(p),
             Geometry::HeightField(p) => View::HeightField(p),
             Geometry::Julia(p) => View::Julia(p),
             Geometry::Superellipsoid { e, n } => View::Superellipsoid(Superellipsoid { e, n }),
@@ -328,6 +334,7 @@ impl Geometry {
             View::Poly(s) => s.bounds(),
             View::Blob(s) => s.bounds(),
             View::Isosurface(s) => s.bounds(),
+            View::Parametric(s) => s.bounds(),
             View::HeightField(s) => s.bounds(),
             View::Julia(s) => s.bounds(),
             View::Lathe(s) => s.bounds(),
@@ -355,6 +362,7 @@ impl Geometry {
             View::Poly(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Blob(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Isosurface(s) => s.all_hits(ray, t_min, t_max, hits),
+            View::Parametric(s) => s.all_hits(ray, t_min, t_max, hits),
             View::HeightField(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Julia(s) => s.all_hits(ray, t_min, t_max, hits),
             View::Lathe(s) => s.all_hits(ray, t_min, t_max, hits),
@@ -396,6 +404,7 @@ impl Geometry {
             View::Poly(s) => s.inside(p),
             View::Blob(s) => s.inside(p),
             View::Isosurface(s) => s.inside(p),
+            View::Parametric(s) => s.inside(p),
             View::HeightField(s) => s.inside(p),
             View::Julia(s) => s.inside(p),
             View::Lathe(s) => s.inside(p),
@@ -423,6 +432,7 @@ impl Geometry {
             View::Poly(s) => Surface::normal(s, p, hit),
             View::Blob(s) => Surface::normal(s, p, hit),
             View::Isosurface(s) => Surface::normal(s, p, hit),
+            View::Parametric(s) => Surface::normal(s, p, hit),
             View::HeightField(s) => Surface::normal(s, p, hit),
             View::Julia(s) => Surface::normal(s, p, hit),
             View::Lathe(s) => Surface::normal(s, p, hit),
@@ -455,6 +465,7 @@ impl Geometry {
             View::Poly(s) => s.area(),
             View::Blob(s) => s.area(),
             View::Isosurface(s) => s.area(),
+            View::Parametric(s) => s.area(),
             View::HeightField(s) => s.area(),
             View::Julia(s) => s.area(),
             View::Lathe(s) => s.area(),
@@ -485,6 +496,7 @@ impl Geometry {
             View::Poly(s) => s.flat_triangles(),
             View::Blob(s) => s.flat_triangles(),
             View::Isosurface(s) => s.flat_triangles(),
+            View::Parametric(s) => s.flat_triangles(),
             View::HeightField(s) => s.flat_triangles(),
             View::Julia(s) => s.flat_triangles(),
             View::Lathe(s) => s.flat_triangles(),
@@ -517,6 +529,7 @@ impl Geometry {
             View::Poly(s) => s.sample_curved(u),
             View::Blob(s) => s.sample_curved(u),
             View::Isosurface(s) => s.sample_curved(u),
+            View::Parametric(s) => s.sample_curved(u),
             View::HeightField(s) => s.sample_curved(u),
             View::Julia(s) => s.sample_curved(u),
             View::Lathe(s) => s.sample_curved(u),
@@ -546,6 +559,7 @@ impl Geometry {
             View::Poly(s) => s.sampled_normal(p),
             View::Blob(s) => s.sampled_normal(p),
             View::Isosurface(s) => s.sampled_normal(p),
+            View::Parametric(s) => s.sampled_normal(p),
             View::HeightField(s) => s.sampled_normal(p),
             View::Julia(s) => s.sampled_normal(p),
             View::Lathe(s) => s.sampled_normal(p),
@@ -581,6 +595,7 @@ impl Geometry {
             View::Poly(s) => s.uv(p, hit),
             View::Blob(s) => s.uv(p, hit),
             View::Isosurface(s) => s.uv(p, hit),
+            View::Parametric(s) => s.uv(p, hit),
             View::HeightField(s) => s.uv(p, hit),
             View::Julia(s) => s.uv(p, hit),
             View::Lathe(s) => s.uv(p, hit),
@@ -615,6 +630,7 @@ impl Geometry {
             },
             View::Box(b) => b.pov_uv(p, hit),
             View::Torus(t) => t.pov_uv(p),
+            View::Parametric(s) => s.pov_uv(hit),
             _ => (world.x, world.y),
         }
     }
@@ -640,6 +656,7 @@ impl Geometry {
             View::Poly(s) => s.tessellate(size),
             View::Blob(s) => s.tessellate(size),
             View::Isosurface(s) => s.tessellate(size),
+            View::Parametric(s) => s.tessellate(size),
             View::HeightField(s) => s.tessellate(size),
             View::Julia(s) => s.tessellate(size),
             View::Lathe(s) => s.tessellate(size),

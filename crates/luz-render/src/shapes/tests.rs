@@ -475,6 +475,7 @@ fn surface_distance(g: &Geometry, p: Vec3) -> f64 {
         | Geometry::Lemon(_)
         | Geometry::Blob(_)
         | Geometry::Isosurface(_)
+        | Geometry::Parametric(_)
         | Geometry::HeightField(_)
         | Geometry::BicubicPatch(_)
         | Geometry::SphereSweep(_)
@@ -859,6 +860,7 @@ fn binning(g: &Geometry) -> Binning<'_> {
         | Geometry::Lemon(_)
         | Geometry::Blob(_)
         | Geometry::Isosurface(_)
+        | Geometry::Parametric(_)
         | Geometry::HeightField(_)
         | Geometry::BicubicPatch(_)
         | Geometry::SphereSweep(_)
@@ -3408,5 +3410,117 @@ mod revolutions {
             })
             .is_none());
         }
+    }
+}
+
+/// Parametric surfaces: a sphere by its angles, cut by its container,
+/// against the analytic sphere.
+mod parametrics {
+    use super::*;
+    use crate::shapes::ParametricGeometry;
+    use luz_scene::func::{compile, Binary, Def, Expr, Unary};
+    use luz_scene::{Container, ParametricData};
+    use std::f64::consts::PI;
+    use std::sync::Arc;
+
+    fn f(body: Expr) -> Arc<luz_scene::func::Program> {
+        Arc::new(compile(&Def { params: 3, body }).unwrap())
+    }
+    fn mul(a: Expr, b: Expr) -> Expr {
+        Expr::Binary(Binary::Mul, Box::new(a), Box::new(b))
+    }
+    fn un(op: Unary, i: usize) -> Expr {
+        Expr::Unary(op, Box::new(Expr::Param(i)))
+    }
+
+    /// `r (sin u cos v, cos u, sin u sin v)` over u in [0, π], v in [0, 2π],
+    /// in a box that cuts the cap above y = 0.5 away.
+    fn cut_sphere(r: f64) -> (ParametricData, Geometry) {
+        let c = || Expr::Const(r);
+        let d = ParametricData {
+            functions: [
+                f(mul(c(), mul(un(Unary::Sin, 0), un(Unary::Cos, 1)))),
+                f(mul(c(), un(Unary::Cos, 0))),
+                f(mul(c(), mul(un(Unary::Sin, 0), un(Unary::Sin, 1)))),
+            ],
+            uv_min: [0.0, 0.0],
+            uv_max: [PI, 2.0 * PI],
+            container: Container::Box {
+                min: Vec3::splat(-1.0),
+                max: Vec3::new(1.0, 0.5, 1.0),
+            },
+            accuracy: 0.001,
+            max_gradient: 1.0,
+        };
+        let g = Geometry::Parametric(Box::new(ParametricGeometry::new(&d).unwrap()));
+        (d, g)
+    }
+
+    #[test]
+    fn a_parametric_sphere_has_the_spheres_nearest_hit_in_its_container() {
+        let r = 0.8;
+        let (d, g) = cut_sphere(r);
+        let sphere = Geometry::Sphere {
+            center: Vec3::ZERO,
+            radius: r,
+        };
+        let b = g.bounds();
+        let mut draw = Draw::new(41);
+        let (mut hits, mut cut, mut other, mut missed) = (0, 0, 0, 0);
+        for _ in 0..2000 {
+            let o = draw.direction() * 3.0;
+            let target = draw.in_box(&Bounds3::new(Vec3::splat(-0.9), Vec3::splat(0.9)));
+            let ray = Ray::new(o, target - o);
+            // The analytic answer: the sphere's nearest hit below the cut.
+            let want = hits_along(&sphere, &ray, 0.0)
+                .into_iter()
+                .map(|h| h.t)
+                .find(|&t| ray.at(t).y <= 0.5);
+            let got = hits_along(&g, &ray, 0.0);
+            assert!(got.len() <= 1, "one hit per ray, as POV-Ray");
+            cut += usize::from(hits_along(&sphere, &ray, 0.0).len() > usize::from(want.is_some()));
+            match (want, got.first()) {
+                (None, None) => {}
+                (Some(t), Some(h)) => {
+                    let p = ray.at(h.t);
+                    // Grazing rays may refine to the other side's point.
+                    if (h.t - t).abs() > 1e-6 * t {
+                        assert!(
+                            (p.length() - r).abs() < 1e-7,
+                            "off the sphere at {p:?} ({} vs {t})",
+                            h.t
+                        );
+                        other += 1;
+                        continue;
+                    }
+                    assert!(b.contains(p), "bounds");
+                    let n = g.normal(p, h);
+                    assert!(n.cross(p / r).length() < 5e-3, "normal {n:?} at {p:?}");
+                    let (u, v) = g.uv(p, h);
+                    assert!((0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v));
+                    assert!(!g.inside(p * 0.5), "not solid");
+                    hits += 1;
+                }
+                // Rays grazing the silhouette may miss the grid's chords.
+                (Some(t), None) => {
+                    let p = ray.at(t);
+                    let grazing = ray.direction.normalize().dot(p / r).abs();
+                    assert!(grazing < 0.05, "missed a hit at {p:?} ({grazing})");
+                    missed += 1;
+                }
+                (None, Some(h)) => panic!("a hit where the sphere has none: {:?}", ray.at(h.t)),
+            }
+        }
+        assert!(
+            hits > 1200 && cut > 50 && other + missed < 5,
+            "{hits} {cut} {other} {missed}"
+        );
+        // The area of the sphere without its cap (the grid's triangles that
+        // reach the container: within a few per cent).
+        let want = 4.0 * PI * r * r - 2.0 * PI * r * (r - 0.5);
+        let area = g.area().unwrap();
+        assert!((area / want - 1.0).abs() < 0.03, "area {area} vs {want}");
+        assert!(!g.tessellate(0.1).is_empty());
+        let _ = d;
     }
 }

@@ -209,6 +209,20 @@ const CASES: &[(&str, &str, &str, usize, usize)] = &[
         2,
         14,
     ),
+    (
+        "parametric_without_function",
+        "parametric {\n  function { u }, function { v },\n  <0, 0>, <1, 1>\n}\n",
+        "a parametric's z is `function { ... }` of u and v",
+        3,
+        3,
+    ),
+    (
+        "parametric_bad_function",
+        "parametric {\n  function { u + }, function { v }, function { 0 }\n  <0, 0>, <1, 1>\n}\n",
+        "expected a function expression, found `}`",
+        2,
+        18,
+    ),
 ];
 
 #[allow(clippy::too_many_arguments)]

@@ -1908,3 +1908,36 @@ fn blob_textures_and_light_groups_match_povray() {
     ];
     all_within(&povray, &dir, 0.01, cases.into_iter());
 }
+
+/// `parametric`: a Möbius strip (POV-Ray's own example in
+/// portfolio/allobjects.pov), a spiral sheet cut by its box (the templates'
+/// sample) and a sphere by its angles cut by its box, as POV-Ray renders
+/// them. POV-Ray's subdivision leaves its hits within `accuracy` of the
+/// surface (dots along edges and shadow lines that luz's refined hits do not
+/// have): the bound is 0.03.
+#[test]
+fn parametric_surfaces_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-parametric");
+    let scene = "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
+        camera { location <0, 3, -7> look_at <0, 0, 0> angle 45 }\n\
+        light_source { <-5, 10, -8> rgb 1 }\n\
+        light_source { <5, 3, -8> rgb 0.4 }\n\
+        background { rgb <0.2, 0.3, 0.4> }\n\
+        parametric { function { cos(u) + v*cos(u/2)*cos(u) } function { sin(u) + v*cos(u/2)*sin(u) } function { v*sin(u/2) }\n\
+          <0, -0.3>, <2*pi, 0.3> contained_by { box { <-2, -2, -2>, <2, 2, 2> } } accuracy 0.001 precompute 20, x, y, z\n\
+          rotate <-60, 33, 0> translate <-1.4, 0, 0> pigment { rgb <1, 0.5, 0.3> } finish { specular 0.4 } }\n\
+        parametric { function { u*v*sin(15*v) }, function { v }, function { u*v*cos(15*v) } <0, 0>, <1, 1>\n\
+          contained_by { box { <-1, -1, -1>, <1, 1, 1> } } accuracy 0.005 precompute 15 x, y, z\n\
+          rotate 180*x translate <1.5, 0.5, 0> pigment { rgb <0.4, 0.9, 0.5> } }\n\
+        parametric { function { 0.8*sin(u)*cos(v) }, function { 0.8*cos(u) }, function { 0.8*sin(u)*sin(v) } <0, 0>, <pi, 2*pi>\n\
+          contained_by { box { <-1, -0.5, -1>, <1, 1, 1> } } translate <0, -1.2, 1.5> pigment { rgb <0.3, 0.5, 1> } }\n";
+    all_within(
+        &povray,
+        &dir,
+        0.03,
+        [("parametric", scene.to_string())].into_iter(),
+    );
+}
