@@ -1207,26 +1207,35 @@ impl Parser {
         Ok(Shape::HeightField(Arc::new(hf)))
     }
 
-    /// The body of `isosurface` after `{`, up to its object modifiers.
-    fn parse_isosurface(&mut self, span: Span) -> PResult<Shape> {
+    /// `function { ... }` that gives a number (an isosurface's, a
+    /// parametric's): `expected` says what should come otherwise, `whose`
+    /// names the function's owner.
+    fn parse_number_function(
+        &mut self,
+        expected: &str,
+        whose: &str,
+    ) -> PResult<Arc<luz_scene::func::Program>> {
         let t = self.next()?;
         if !matches!(&t.kind, TokenKind::Ident(k) if &**k == "function") {
-            return Err(self.error_at(
-                t.span,
-                format!(
-                    "an isosurface starts with `function {{ ... }}`, found {}",
-                    describe(&t.kind)
-                ),
-            ));
+            return Err(self.error_at(t.span, format!("{expected}, found {}", describe(&t.kind))));
         }
         self.expect("{", "after function")?;
         let f = self.parse_function_body()?;
-        let Some(function) = f.program().cloned() else {
-            return Err(self.error_at(
+        match f.program() {
+            Some(p) => Ok(p.clone()),
+            None => Err(self.error_at(
                 t.span,
-                "an isosurface's function must give a number (a pigment, transform or spline function needs a member such as `.x`)",
-            ));
-        };
+                format!("{whose} function must give a number (a pigment, transform or spline function needs a member such as `.x`)"),
+            )),
+        }
+    }
+
+    /// The body of `isosurface` after `{`, up to its object modifiers.
+    fn parse_isosurface(&mut self, span: Span) -> PResult<Shape> {
+        let function = self.parse_number_function(
+            "an isosurface starts with `function { ... }`",
+            "an isosurface's",
+        )?;
         let mut iso = luz_scene::IsosurfaceData {
             function,
             container: luz_scene::Container::Box {
@@ -1356,25 +1365,10 @@ impl Parser {
             if axis != "x" {
                 self.comma()?;
             }
-            let t = self.next()?;
-            if !matches!(&t.kind, TokenKind::Ident(k) if &**k == "function") {
-                return Err(self.error_at(
-                    t.span,
-                    format!(
-                        "a parametric's {axis} is `function {{ ... }}` of u and v, found {}",
-                        describe(&t.kind)
-                    ),
-                ));
-            }
-            self.expect("{", "after function")?;
-            let f = self.parse_function_body()?;
-            let Some(p) = f.program().cloned() else {
-                return Err(self.error_at(
-                    t.span,
-                    "a parametric's function must give a number (a pigment, transform or spline function needs a member such as `.x`)",
-                ));
-            };
-            functions.push(p);
+            functions.push(self.parse_number_function(
+                &format!("a parametric's {axis} is `function {{ ... }}` of u and v"),
+                "a parametric's",
+            )?);
         }
         let a = self.parse_vector()?;
         self.comma()?;
