@@ -58,6 +58,9 @@ pub fn transform_light(l: &mut Light, t: &Transform) {
         a.axis1 = t.vector(a.axis1);
         a.axis2 = t.vector(a.axis2);
     }
+    if let Some(o) = &mut l.projected_through {
+        Arc::make_mut(o).apply(t);
+    }
 }
 
 /// Object-space bounds of a shape.
@@ -2831,7 +2834,13 @@ impl Parser {
                         l.photons.media_attenuation = on;
                     }
                 }
-                "projected_through" => self.skip_braced(k)?,
+                "projected_through" => {
+                    // Only intersected: its texture and interior play no part.
+                    self.expect("{", "after projected_through")?;
+                    let o = self.parse_object()?.object;
+                    self.expect("}", "to close projected_through")?;
+                    l.projected_through = Some(Arc::new(o));
+                }
                 "looks_like" => {
                     // The object stands for the light: placed at the light's position,
                     // moved with it, and casting no shadow (POV-Ray keeps it out of its

@@ -542,6 +542,10 @@ pub struct Light {
     /// The `light_group` the light belongs to (`None`: a global light, which
     /// lights every object but those of groups without `global_lights`).
     pub group: Option<u32>,
+    /// `projected_through { object }`: the light reaches only the points
+    /// whose shadow ray passes through the object (only what lies between
+    /// the point and the object shadows them). World space.
+    pub projected_through: Option<Arc<Object>>,
 }
 
 impl Light {
@@ -559,6 +563,7 @@ impl Light {
             area_illumination: false,
             photons: LightPhotons::default(),
             group: None,
+            projected_through: None,
         }
     }
 }

@@ -473,7 +473,7 @@ fn directions(
     // A light without its fade: the fade goes with the path length at the store.
     let cone = luz_scene::Light {
         fade_power: 0.0,
-        ..*light
+        ..light.clone()
     };
     let jitter = s.jitter;
     let mut ring = 0u32;

@@ -260,6 +260,8 @@ pub struct Whitted<'a> {
     photon_summary: Option<String>,
     /// The interiors' and the atmosphere's media.
     media: super::media::MediaTable<'a>,
+    /// Per light: its `projected_through` object, as a world of its own.
+    projected: Vec<Option<World>>,
 }
 
 /// What a shadow ray needs besides its geometry.
@@ -271,6 +273,18 @@ struct ShadowContext<'i> {
     /// The interiors the ray starts in, where media are about: each stretch
     /// that ends at a surface is dimmed by their media.
     interiors: Option<&'i Interiors>,
+    /// The light's `projected_through` object: the light passes only where
+    /// the shadow ray meets it, and only what lies before it shadows.
+    through: Option<&'i World>,
+}
+
+/// How far the shadow ray from `p` towards a light `ldist` away goes before
+/// it meets the light's `projected_through` object `w` (`None`: it does not
+/// meet it before the light, and the light does not reach `p`).
+fn projection_distance(w: &World, p: Vec3, ldir: Vec3, ldist: f64, time: f64) -> Option<f64> {
+    let ray = Ray::at_time(p, ldir, time);
+    w.intersect(&ray, SHADOW_TOLERANCE, ldist, RayKind::Shadow)
+        .map(|h| h.t)
 }
 
 /// Per-layer data kept for the reflection rays.
@@ -297,6 +311,11 @@ impl<'a> Whitted<'a> {
             photons: None,
             photon_summary: None,
             media: super::media::MediaTable::new(world, scene),
+            projected: scene
+                .lights
+                .iter()
+                .map(|l| l.projected_through.as_deref().map(World::single))
+                .collect(),
         }
     }
 
@@ -784,6 +803,7 @@ impl<'a> Whitted<'a> {
             let ctx = ShadowContext {
                 photon_block: photon_shadows.then_some(light.photons.refraction),
                 interiors: Some(interiors),
+                through: self.projected[i].as_ref(),
             };
             let area = light
                 .area
@@ -1269,7 +1289,7 @@ impl<'a> Whitted<'a> {
         if f.diffuse == 0.0 && f.phong == 0.0 && f.specular == 0.0 {
             return out;
         }
-        for light in &self.scene.lights {
+        for (li, light) in self.scene.lights.iter().enumerate() {
             if !material.lit_by(light.group) {
                 continue;
             }
@@ -1280,6 +1300,7 @@ impl<'a> Whitted<'a> {
             let ctx = ShadowContext {
                 photon_block: info.photon_shadows.then_some(light.photons.refraction),
                 interiors: media_interiors,
+                through: self.projected[li].as_ref(),
             };
             let lc = light.color * attenuate(light, ldir, ldist);
             let lc = self.atmosphere_dims(lc, light, p, ldir, ldist, time);
@@ -1322,7 +1343,14 @@ impl<'a> Whitted<'a> {
                 continue;
             }
             let lc = if light.shadowless || self.options.quality < 4 {
-                lc
+                // A shadowless light projected through an object still
+                // passes only through it.
+                match ctx.through {
+                    Some(w) if projection_distance(w, p, ldir, ldist, info.time).is_none() => {
+                        Vec3::ZERO
+                    }
+                    _ => lc,
+                }
             } else {
                 self.shadow(p, ldir, ldist, lc, ctx, stats, info.time)
             };
@@ -1451,6 +1479,15 @@ impl<'a> Whitted<'a> {
         among: Option<&[u32]>,
     ) -> Vec3 {
         stats.shadow += 1;
+        // Projected through an object: blocked unless the ray meets it, and
+        // shadowed only by what lies before it (POV-Ray's projectedDepth).
+        let ldist = match ctx.through {
+            Some(w) => match projection_distance(w, p, ldir, ldist, time) {
+                Some(d) => d,
+                None => return Vec3::ZERO,
+            },
+            None => ldist,
+        };
         let ray = Ray::at_time(p, ldir, time);
         let (t0, t1) = (SHADOW_TOLERANCE, ldist - SHADOW_TOLERANCE);
         let occluded = match among {

@@ -1863,10 +1863,11 @@ fn all_within<'a>(
 /// wearing the blob's or its union's, with a negative component; and POV-Ray's
 /// light groups: a group's lights light only its objects (through a union
 /// inside it), which the global lights light only with `global_lights on`; a
-/// negative light in a group; a light in a union is global. As POV-Ray renders
-/// them.
+/// negative light in a group; a light in a union is global. Lights
+/// `projected_through` an object: lit only through it (a shadowless one
+/// too), shadowed only by what lies before it. As POV-Ray renders them.
 #[test]
-fn blob_textures_and_light_groups_match_povray() {
+fn blob_textures_light_groups_and_projected_lights_match_povray() {
     let Some(povray) = povray_binary() else {
         return;
     };
@@ -1904,6 +1905,20 @@ fn blob_textures_and_light_groups_match_povray() {
         (
             "light_group_global",
             format!("{world}{}", group("global_lights on translate y*0.2")),
+        ),
+        (
+            "projected_through",
+            "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n\
+             camera { location <0, 2, -7> look_at <0, 0.5, 0> }\n\
+             plane { y, -1 pigment { rgb 0.8 } }\n\
+             plane { z, 2 pigment { rgb <0.5, 0.6, 0.9> } }\n\
+             #declare Window = union { box { <-1.5, 0, -0.05>, <-0.2, 1.5, 0.05> } torus { 0.6, 0.1 rotate x*90 translate <1, 0.8, 0> } translate z*-3 }\n\
+             object { Window pigment { rgb <0.9, 0.8, 0.2> } }\n\
+             sphere { <-0.5, 0, 0>, 0.6 pigment { rgb 1 } }\n\
+             light_source { <0, 2, -10> rgb 1.5 projected_through { Window } }\n\
+             light_source { <3, 4, -9> rgb 0.6 shadowless projected_through { box { <-2, -1, -2>, <0, 3, 0> } } }\n\
+             light_source { <-4, 6, -8> rgb 0.3 }\n"
+                .to_string(),
         ),
     ];
     all_within(&povray, &dir, 0.01, cases.into_iter());
