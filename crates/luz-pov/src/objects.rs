@@ -626,8 +626,10 @@ impl Parser {
                 "global_lights" => {
                     obj.object.global_lights = Some(self.parse_optional_bool()?);
                 }
-                "no_radiosity" | "double_illuminate" | "smooth" | "hierarchy" | "split_union"
-                | "cutaway_textures" => {
+                "double_illuminate" => {
+                    obj.object.double_illuminate = self.parse_optional_bool()?;
+                }
+                "no_radiosity" | "smooth" | "hierarchy" | "split_union" | "cutaway_textures" => {
                     self.parse_optional_bool()?;
                 }
                 "uv_mapping" => {

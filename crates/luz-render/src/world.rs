@@ -50,6 +50,8 @@ pub struct Material {
     pub light_groups: Vec<u32>,
     /// Whether the global lights (those of no group) light it.
     pub global_lights: bool,
+    /// `double_illuminate`: lit from behind too.
+    pub double_illuminate: bool,
 }
 
 impl Material {
@@ -454,6 +456,8 @@ struct Inherited {
     light_groups: Vec<u32>,
     /// `global_lights` of the nearest that says it (true when none does).
     global_lights: bool,
+    /// `double_illuminate` (an object's or an enclosing CSG's).
+    double_illuminate: bool,
 }
 
 impl World {
@@ -495,6 +499,7 @@ impl World {
                     photons: o.photons,
                     light_groups: Vec::new(),
                     global_lights: true,
+                    double_illuminate: false,
                 },
                 flags,
                 &mut tops,
@@ -1687,6 +1692,7 @@ impl Builder {
                 g
             },
             global_lights: o.global_lights.unwrap_or(inh.global_lights),
+            double_illuminate: inh.double_illuminate || o.double_illuminate,
         }
     }
 
@@ -1872,6 +1878,7 @@ impl Builder {
             photons: inh.photons,
             light_groups: inh.light_groups.clone(),
             global_lights: inh.global_lights,
+            double_illuminate: inh.double_illuminate,
         }
     }
 }

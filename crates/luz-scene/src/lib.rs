@@ -1458,6 +1458,9 @@ pub struct Object {
     pub no_image: bool,
     /// `no_reflection`.
     pub no_reflection: bool,
+    /// `double_illuminate`: lights behind the surface light it too (the
+    /// children of a CSG inherit it).
+    pub double_illuminate: bool,
     /// `uv_mapping` on the object: the textures given to it from then on (and
     /// its mesh's own) are uv-mapped ([`crate::PatternPigment::uv_mapping`]);
     /// kept so that copies (`object { O texture { } }`) map theirs too.
@@ -1494,6 +1497,7 @@ impl Object {
             no_shadow: false,
             no_image: false,
             no_reflection: false,
+            double_illuminate: false,
             uv_mapping: false,
             photons: ObjectPhotons::default(),
             light_groups: Vec::new(),

@@ -33,6 +33,7 @@ pub const LANGUAGE: &[(&str, &str, Status, &str, &str)] = &[
     ("object", "mesh2", Supported, "mesh2 { vertex_vectors { 3, 0, x, y } face_indices { 1, <0, 1, 2> } }", ""),
     ("object", "union, merge, intersection, difference", Supported, "difference { sphere { 0, 1 } box { 0, 2 } }", ""),
     ("object", "light_group, global_lights", Supported, "light_group { sphere { 0, 1 } light_source { <2, 3, -4> rgb 1 } global_lights on }", "a group's lights light only its objects (media are lit by the global lights only)"),
+    ("object", "double_illuminate", Supported, "sphere { 0, 1 double_illuminate }", "lights behind a surface light it too, in the classic method (not the photons gathered on it)"),
     ("object", "clipped_by, bounded_by, inverse", Supported, "sphere { 0, 1 clipped_by { plane { y, 0 } } }", ""),
     ("object", "blob", Supported, "blob { threshold 0.5 sphere { 0, 1, 1 texture { pigment { rgb 1 } } } }", "spheres, cylinders, `component`, strengths and transforms by POV-Ray's quartics; a component's own texture is blended by the magnitude of its field, as POV-Ray blends them"),
     ("object", "lathe", Supported, "lathe { linear_spline 3, <0, 0>, <1, 1>, <0, 2> }", "linear, quadratic, cubic and Bézier profiles; the degree-6 ray polynomial by Sturm sequences"),

@@ -1289,6 +1289,7 @@ impl<'a> Whitted<'a> {
         if f.diffuse == 0.0 && f.phong == 0.0 && f.specular == 0.0 {
             return out;
         }
+        let two_sided = material.double_illuminate;
         for (li, light) in self.scene.lights.iter().enumerate() {
             if !material.lit_by(light.group) {
                 continue;
@@ -1307,7 +1308,7 @@ impl<'a> Whitted<'a> {
             if lc == Vec3::ZERO {
                 continue;
             }
-            if n.dot(ldir) < 1e-10 {
+            if n.dot(ldir) < 1e-10 && !two_sided {
                 continue;
             }
             let area = light.area.filter(|a| {
@@ -1331,14 +1332,14 @@ impl<'a> Whitted<'a> {
                 if light.area_illumination {
                     // Every point of the light shades the surface on its own.
                     out += self.area_light(p, light, &a, ldir, lc, ctx, stats, info, |dir, col| {
-                        light_terms(dir, col, d, n, c, f, att, false)
+                        light_terms(dir, col, d, n, c, f, att, false, two_sided)
                     });
                     continue;
                 }
                 let shadowed =
                     self.area_light(p, light, &a, ldir, lc, ctx, stats, info, |_, col| col);
                 if shadowed != Vec3::ZERO {
-                    out += light_terms(ldir, shadowed, d, n, c, f, att, false);
+                    out += light_terms(ldir, shadowed, d, n, c, f, att, false, two_sided);
                 }
                 continue;
             }
@@ -1355,7 +1356,7 @@ impl<'a> Whitted<'a> {
                 self.shadow(p, ldir, ldist, lc, ctx, stats, info.time)
             };
             if lc != Vec3::ZERO {
-                out += light_terms(ldir, lc, d, n, c, f, att, light.shadowless);
+                out += light_terms(ldir, lc, d, n, c, f, att, light.shadowless, two_sided);
             }
         }
         out
@@ -1638,7 +1639,9 @@ fn block(
 }
 
 /// Diffuse, phong and specular of one light arriving along `ldir` with colour `lc`
-/// (highlights left out for shadowless lights, as POV-Ray does).
+/// (highlights left out for shadowless lights, as POV-Ray does). `two_sided`:
+/// POV-Ray's `double_illuminate`, a light behind the surface lights it too
+/// (its diffuse by the cosine's magnitude).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn light_terms(
     ldir: Vec3,
@@ -1649,11 +1652,15 @@ pub(crate) fn light_terms(
     f: &Finish,
     att: f64,
     shadowless: bool,
+    two_sided: bool,
 ) -> Vec3 {
     let mut out = Vec3::ZERO;
-    let cos_l = n.dot(ldir);
+    let mut cos_l = n.dot(ldir);
     if cos_l < 1e-10 {
-        return out;
+        if !two_sided {
+            return out;
+        }
+        cos_l = cos_l.abs();
     }
     if f.diffuse != 0.0 {
         let k = with_brilliance(cos_l, f.brilliance) * f.diffuse * att;
@@ -1754,7 +1761,7 @@ fn photon_light(
         let l = ph.incoming_dir();
         let pw = Vec3::from(ph.flux());
         let k = n.dot(l).clamp(0.1, 1.0);
-        sum += light_terms(l, pw / k, d, ln, c, f, att, false);
+        sum += light_terms(l, pw / k, d, ln, c, f, att, false, false);
     }
     sum / area
 }

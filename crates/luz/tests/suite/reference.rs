@@ -1865,7 +1865,8 @@ fn all_within<'a>(
 /// inside it), which the global lights light only with `global_lights on`; a
 /// negative light in a group; a light in a union is global. Lights
 /// `projected_through` an object: lit only through it (a shadowless one
-/// too), shadowed only by what lies before it. As POV-Ray renders them.
+/// too), shadowed only by what lies before it. `double_illuminate` (on a
+/// union's children): lit from behind. As POV-Ray renders them.
 #[test]
 fn blob_textures_light_groups_and_projected_lights_match_povray() {
     let Some(povray) = povray_binary() else {
@@ -1918,6 +1919,17 @@ fn blob_textures_light_groups_and_projected_lights_match_povray() {
              light_source { <0, 2, -10> rgb 1.5 projected_through { Window } }\n\
              light_source { <3, 4, -9> rgb 0.6 shadowless projected_through { box { <-2, -1, -2>, <0, 3, 0> } } }\n\
              light_source { <-4, 6, -8> rgb 0.3 }\n"
+                .to_string(),
+        ),
+        (
+            "double_illuminate",
+            "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n\
+             camera { location <0, 2, -7> look_at <0, 0.5, 0> }\n\
+             plane { y, -1 pigment { rgb <0.3, 0.4, 0.6> } }\n\
+             union { box { <-2.5, -1, 0>, <-0.2, 2, 0.1> } disc { <1.2, 0.5, 0>, -z, 1 } pigment { rgb 1 filter 0.6 } double_illuminate }\n\
+             box { <-0.1, -1, 0>, <0.1, 2, 0.1> pigment { rgb 1 filter 0.6 } }\n\
+             light_source { <1, 3, 8> rgb 1.5 }\n\
+             light_source { <-3, 5, -6> rgb 0.4 shadowless }\n"
                 .to_string(),
         ),
     ];
