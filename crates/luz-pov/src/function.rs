@@ -193,7 +193,12 @@ impl Parser {
         let f = match &*k {
             "pattern" => {
                 self.expect("{", "after pattern")?;
-                let pig = self.parse_pattern_block(t.span)?;
+                let mut pig = self.parse_pattern_block(t.span)?;
+                // The scene's noise generator, when already given (the walk
+                // over the scene's textures does not reach into functions).
+                if let Some(g) = self.noise_generator {
+                    crate::textures::resolve_pigment_noise(&mut pig, g);
+                }
                 if let Pigment::Pattern(pp) = &pig {
                     if pp.pattern.needs_hit() {
                         // As in POV-Ray: a function has no surface to read.
@@ -221,7 +226,13 @@ impl Parser {
                     program: Arc::new(program),
                 }
             }
-            "pigment" => Function::Vector(Source::Pigment(self.parse_pigment_block(t.span)?)),
+            "pigment" => {
+                let mut pig = self.parse_pigment_block(t.span)?;
+                if let Some(g) = self.noise_generator {
+                    crate::textures::resolve_pigment_noise(&mut pig, g);
+                }
+                Function::Vector(Source::Pigment(pig))
+            }
             "transform" => Function::Vector(Source::Transform(Box::new(
                 self.parse_transform_value(t.span)?,
             ))),

@@ -420,6 +420,18 @@ mod tests {
         assert_eq!(gen("#version 3.1;\nsphere { 0, 1 pigment { bozo } }\n"), 1);
         // 3.7's default stays 0 ("the scene's"), which evaluation reads as 2.
         assert_eq!(gen("sphere { 0, 1 pigment { bozo } }\n"), 0);
+        // Patterns inside functions take the generator given before them
+        // (incdemo/func_gradient.pov's agate).
+        let s = scene_of("global_settings { noise_generator 1 }\n#declare F = function { pattern { agate } }\nsphere { 0, 1 pigment { function { F(x, y, z) } } }\n");
+        let luz_scene::Pigment::Pattern(pp) = &s.objects[0].texture.as_ref().unwrap().pigment
+        else {
+            panic!("no pattern");
+        };
+        let luz_scene::Pattern::Function(f) = &pp.pattern else {
+            panic!("not a function pattern: {:?}", pp.pattern);
+        };
+        let inner: Vec<u8> = f.patterns.iter().map(|p| p.noise_generator).collect();
+        assert_eq!(inner, vec![1]);
     }
 
     #[test]

@@ -31,35 +31,39 @@ fn pattern_reaches_entry(pattern: &Pigment, entry: &mut Texture) {
     }
 }
 
+/// Give the patterns of `p` (and of its maps) that name no noise generator
+/// (0) the generator `g`.
+pub(crate) fn resolve_pigment_noise(p: &mut Pigment, g: u8) {
+    if let Pigment::Pattern(pp) = p {
+        let needs = pp.noise_generator == 0
+            || matches!(pp.pattern, Pattern::PigmentPattern(_))
+            || match &pp.blend {
+                Blend::PigmentMap(_) | Blend::List(_) => true,
+                Blend::ColorMap(_) => false,
+            };
+        if !needs {
+            return;
+        }
+        let pp = Arc::make_mut(pp);
+        if pp.noise_generator == 0 {
+            pp.noise_generator = g;
+        }
+        if let Pattern::PigmentPattern(inner) = &mut pp.pattern {
+            resolve_pigment_noise(Arc::make_mut(&mut inner.0), g);
+        }
+        match &mut pp.blend {
+            Blend::PigmentMap(m) => m.iter_mut().for_each(|(_, p)| resolve_pigment_noise(p, g)),
+            Blend::List(l) => l.iter_mut().for_each(|p| resolve_pigment_noise(p, g)),
+            Blend::ColorMap(_) => {}
+        }
+    }
+}
+
 /// Give every pattern of the scene that names no noise generator (0) the scene's.
 /// A walk over all textures, done only when the scene's is not the default that
 /// evaluation assumes (2), so that shared meshes are not copied for nothing.
 pub fn resolve_noise_generator(scene: &mut luz_scene::Scene, generator: u8) {
-    fn pigment(p: &mut Pigment, g: u8) {
-        if let Pigment::Pattern(pp) = p {
-            let needs = pp.noise_generator == 0
-                || matches!(pp.pattern, Pattern::PigmentPattern(_))
-                || match &pp.blend {
-                    Blend::PigmentMap(_) | Blend::List(_) => true,
-                    Blend::ColorMap(_) => false,
-                };
-            if !needs {
-                return;
-            }
-            let pp = Arc::make_mut(pp);
-            if pp.noise_generator == 0 {
-                pp.noise_generator = g;
-            }
-            if let Pattern::PigmentPattern(inner) = &mut pp.pattern {
-                pigment(Arc::make_mut(&mut inner.0), g);
-            }
-            match &mut pp.blend {
-                Blend::PigmentMap(m) => m.iter_mut().for_each(|(_, p)| pigment(p, g)),
-                Blend::List(l) => l.iter_mut().for_each(|p| pigment(p, g)),
-                Blend::ColorMap(_) => {}
-            }
-        }
-    }
+    use resolve_pigment_noise as pigment;
     /// Maps shared by declared normals are resolved once and stay shared
     /// (`memo`: each map as read, and as resolved).
     type Memo = Vec<(Arc<Vec<(f64, Normal)>>, Arc<Vec<(f64, Normal)>>)>;
