@@ -71,34 +71,40 @@ impl Function {
     }
 }
 
-/// A spline: control points by parameter, linear interpolation between them.
+/// A spline: control points by parameter and how they are interpolated
+/// ([`func::SplineKind`]).
 #[derive(Debug, Clone)]
 pub struct Spline {
     /// `(t, point)` in increasing `t`.
     pub points: Vec<(f64, Num)>,
+    /// `linear_spline`, `quadratic_spline`, `cubic_spline` or `natural_spline`.
+    pub kind: func::SplineKind,
 }
 
 impl Spline {
-    /// The point at `t` (clamped to the ends).
+    /// The point at `t` (the first point's kind of value).
     pub fn eval(&self, t: f64) -> Num {
-        let p = &self.points;
-        if p.is_empty() {
+        let Some(first) = self.points.first() else {
             return Num::vec3(Vec3::ZERO);
+        };
+        let points: Vec<(f64, [f64; 5])> = self.points.iter().map(|(t, v)| (*t, v.c)).collect();
+        let second = if self.kind == func::SplineKind::Natural {
+            func::natural_second_derivatives(&points)
+        } else {
+            Vec::new()
+        };
+        Num {
+            c: func::spline_value(self.kind, &points, &second, t),
+            ..first.1
         }
-        if t <= p[0].0 {
-            return p[0].1;
-        }
-        for w in p.windows(2) {
-            if t <= w[1].0 {
-                let f = (t - w[0].0) / (w[1].0 - w[0].0).max(1e-300);
-                let mut r = w[0].1;
-                for i in 0..5 {
-                    r.c[i] = w[0].1.c[i] + (w[1].1.c[i] - w[0].1.c[i]) * f;
-                }
-                return r;
-            }
-        }
-        p[p.len() - 1].1
+    }
+
+    /// The spline as a function's source.
+    pub fn to_source(&self) -> func::Spline {
+        func::Spline::new(
+            self.kind,
+            self.points.iter().map(|(t, v)| (*t, v.c)).collect(),
+        )
     }
 }
 
@@ -259,9 +265,7 @@ impl Parser {
                         }
                     }
                 };
-                Function::Vector(Source::Spline(Arc::new(func::Spline {
-                    points: sp.points.iter().map(|(t, v)| (*t, v.c)).collect(),
-                })))
+                Function::Vector(Source::Spline(Arc::new(sp.to_source())))
             }
         };
         self.expect("}", "to close the function")?;
@@ -582,6 +586,7 @@ impl Parser {
     pub(crate) fn parse_spline(&mut self, span: Span) -> PResult<Spline> {
         self.expect("{", "after spline")?;
         let mut points = Vec::new();
+        let mut kind = func::SplineKind::Linear;
         loop {
             let t = self.peek_token()?.clone();
             match &t.kind {
@@ -595,12 +600,19 @@ impl Parser {
                         "linear_spline" | "quadratic_spline" | "cubic_spline" | "natural_spline"
                     ) =>
                 {
+                    kind = match &**k {
+                        "quadratic_spline" => func::SplineKind::Quadratic,
+                        "cubic_spline" => func::SplineKind::Cubic,
+                        "natural_spline" => func::SplineKind::Natural,
+                        _ => func::SplineKind::Linear,
+                    };
                     self.next()?;
                 }
                 TokenKind::Ident(k) if matches!(self.lookup(k), Some(Value::Spline(_))) => {
                     self.next()?;
                     if let Some(Value::Spline(s)) = self.lookup(k) {
                         points = s.points.clone();
+                        kind = s.kind;
                     }
                 }
                 _ => {
@@ -614,6 +626,6 @@ impl Parser {
         }
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         let _ = span;
-        Ok(Spline { points })
+        Ok(Spline { points, kind })
     }
 }

@@ -307,31 +307,175 @@ impl Binary {
     }
 }
 
-/// A spline of `spline { }`: control points by parameter, interpolated linearly.
+/// How a `spline { }` interpolates its points (POV-Ray's four kinds).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SplineKind {
+    /// `linear_spline` (the default): straight between points.
+    #[default]
+    Linear,
+    /// `quadratic_spline`: the parabola through each point, the one before
+    /// it and the one after (the first segment: through the first three).
+    Quadratic,
+    /// `cubic_spline`: Catmull-Rom between the second and the next-to-last
+    /// points (tangents the mean of the two slopes beside a point); the
+    /// first and last points only shape the ends, beyond which the value stays.
+    Cubic,
+    /// `natural_spline`: the cubic through every point with zero curvature
+    /// at both ends.
+    Natural,
+}
+
+/// A spline of `spline { }`: control points by parameter and how they are
+/// interpolated; before the first point and past the last the value stays
+/// at the end (at the second or next-to-last point for `cubic_spline`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spline {
+    /// How the points are interpolated.
+    pub kind: SplineKind,
     /// `(t, value)` in increasing `t`; values have up to five components.
     pub points: Vec<(f64, [f64; 5])>,
+    /// `natural_spline`'s second derivatives at the points (else empty).
+    second: Vec<[f64; 5]>,
 }
 
 impl Spline {
-    /// The value at `t` (clamped to the ends).
-    pub fn eval(&self, t: f64) -> [f64; 5] {
-        let p = &self.points;
-        let Some(first) = p.first() else {
-            return [0.0; 5];
+    /// The spline of `kind` through `points` (in increasing `t`).
+    pub fn new(kind: SplineKind, points: Vec<(f64, [f64; 5])>) -> Spline {
+        let second = if kind == SplineKind::Natural {
+            natural_second_derivatives(&points)
+        } else {
+            Vec::new()
         };
-        if t <= first.0 {
-            return first.1;
+        Spline {
+            kind,
+            points,
+            second,
         }
-        for w in p.windows(2) {
-            if t <= w[1].0 {
-                let f = (t - w[0].0) / (w[1].0 - w[0].0).max(1e-300);
-                return std::array::from_fn(|i| w[0].1[i] + (w[1].1[i] - w[0].1[i]) * f);
+    }
+
+    /// The value at `t`.
+    pub fn eval(&self, t: f64) -> [f64; 5] {
+        spline_value(self.kind, &self.points, &self.second, t)
+    }
+}
+
+/// The second derivatives of the natural cubic spline through `points`
+/// (zero at both ends), per component: the tridiagonal system solved by
+/// elimination.
+#[allow(clippy::needless_range_loop)] // one component of every row at a time
+pub fn natural_second_derivatives(points: &[(f64, [f64; 5])]) -> Vec<[f64; 5]> {
+    let n = points.len();
+    let mut m = vec![[0.0; 5]; n];
+    if n < 3 {
+        return m;
+    }
+    let h: Vec<f64> = points.windows(2).map(|w| w[1].0 - w[0].0).collect();
+    for k in 0..5 {
+        let slope: Vec<f64> = points
+            .windows(2)
+            .zip(&h)
+            .map(|(w, h)| (w[1].1[k] - w[0].1[k]) / h)
+            .collect();
+        // Rows 1..n-1: h[i-1] m[i-1] + 2 (h[i-1] + h[i]) m[i] + h[i] m[i+1] = 6 (s[i] - s[i-1]).
+        let mut diag = vec![0.0; n];
+        let mut rhs = vec![0.0; n];
+        for i in 1..n - 1 {
+            diag[i] = 2.0 * (h[i - 1] + h[i]);
+            rhs[i] = 6.0 * (slope[i] - slope[i - 1]);
+            if i > 1 {
+                let f = h[i - 1] / diag[i - 1];
+                diag[i] -= f * h[i - 1];
+                rhs[i] -= f * rhs[i - 1];
             }
         }
-        p[p.len() - 1].1
+        for i in (1..n - 1).rev() {
+            m[i][k] = (rhs[i] - h[i] * m[i + 1][k]) / diag[i];
+        }
     }
+    m
+}
+
+/// The value of a spline of `kind` through `points` at `t` (`second`: the
+/// natural spline's second derivatives, unused by the other kinds).
+pub fn spline_value(
+    kind: SplineKind,
+    points: &[(f64, [f64; 5])],
+    second: &[[f64; 5]],
+    t: f64,
+) -> [f64; 5] {
+    let n = points.len();
+    if n == 0 {
+        return [0.0; 5];
+    }
+    if n == 1 {
+        return points[0].1;
+    }
+    let last = n - 1;
+    // The segment's end: the first point at or past t (0 before the first,
+    // n past the last), as POV-Ray finds it.
+    let i = if t <= points[0].0 {
+        0
+    } else if t >= points[last].0 {
+        n
+    } else {
+        points.partition_point(|p| p.0 < t)
+    };
+    let x = |j: usize| points[j].0;
+    let y = |j: usize, k: usize| points[j].1[k];
+    let lerp =
+        |j: usize, k: usize| y(j, k) + (t - x(j)) * (y(j + 1, k) - y(j, k)) / (x(j + 1) - x(j));
+    if kind == SplineKind::Cubic {
+        return std::array::from_fn(|k| {
+            if n == 2 {
+                (y(0, k) + y(1, k)) / 2.0
+            } else if i < 2 {
+                y(1, k)
+            } else if i >= last {
+                y(last - 1, k)
+            } else {
+                // Hermite on [i-1, i] with the mean slopes beside each end.
+                let (a, b) = (i - 1, i);
+                let dt = x(b) - x(a);
+                let u = (t - x(a)) / dt;
+                let slope = |p: usize, q: usize| (y(q, k) - y(p, k)) / (x(q) - x(p));
+                let m0 = (slope(a - 1, a) + slope(a, b)) / 2.0 * dt;
+                let m1 = (slope(b, b + 1) + slope(a, b)) / 2.0 * dt;
+                let (u2, u3) = (u * u, u * u * u);
+                y(a, k) * (2.0 * u3 - 3.0 * u2 + 1.0)
+                    + y(b, k) * (3.0 * u2 - 2.0 * u3)
+                    + m0 * (u3 - 2.0 * u2 + u)
+                    + m1 * (u3 - u2)
+            }
+        });
+    }
+    if i == 0 {
+        return points[0].1;
+    }
+    if i > last {
+        return points[last].1;
+    }
+    std::array::from_fn(|k| match kind {
+        SplineKind::Quadratic if n > 2 => {
+            // The parabola through three points around the segment.
+            let c = if i > 1 { i - 1 } else { 1 };
+            let (p0, p1, p2) = (c - 1, c, c + 1);
+            let l = |a: usize, b: usize, d: usize| {
+                (t - x(b)) * (t - x(d)) / ((x(a) - x(b)) * (x(a) - x(d)))
+            };
+            y(p0, k) * l(p0, p1, p2) + y(p1, k) * l(p1, p0, p2) + y(p2, k) * l(p2, p0, p1)
+        }
+        SplineKind::Natural if second.len() == n => {
+            let a = i - 1;
+            let h = x(i) - x(a);
+            let s = t - x(a);
+            let (ma, mb) = (second[a][k], second[i][k]);
+            y(a, k)
+                + s * ((y(i, k) - y(a, k)) / h - h * (mb + 2.0 * ma) / 6.0)
+                + s * s * ma / 2.0
+                + s * s * s * (mb - ma) / (6.0 * h)
+        }
+        _ => lerp(i - 1, k),
+    })
 }
 
 /// What a vector-valued function reads its five values from.
@@ -922,12 +1066,13 @@ mod tests {
 
     #[test]
     fn vector_sources_and_members() {
-        let s = Source::Spline(Arc::new(Spline {
-            points: vec![
+        let s = Source::Spline(Arc::new(Spline::new(
+            SplineKind::Linear,
+            vec![
                 (0.0, [0.0, 10.0, 0.0, 0.0, 0.0]),
                 (1.0, [2.0, 20.0, 1.0, 0.0, 0.0]),
             ],
-        }));
+        )));
         let e = Expr::Vector(s, Member::Component(1), vec![Expr::Param(0)]);
         let prog = compile(&def(1, e)).unwrap();
         assert_eq!(prog.eval(&[0.25], &NoHost), 12.5);
