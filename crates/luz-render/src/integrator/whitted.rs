@@ -1563,6 +1563,16 @@ impl<'a> Whitted<'a> {
                 let c = eval_pigment_at(&layer.pigment, tp, surface.as_ref());
                 f = f.mul_elem(c.rgb * c.filter + Vec3::splat(c.transmit));
                 if let (Some(n), true) = (n, interior.caustics != 0.0) {
+                    // At the layer's perturbed normal (the bumps make the
+                    // caustics), facing the shadow ray as POV-Ray's does.
+                    let n = match layer.normal.as_deref() {
+                        Some(nm) if self.options.quality >= 8 => {
+                            let facing = if n.dot(ldir) > 0.0 { -n } else { n };
+                            let space = material.texture_space(false).at(time);
+                            perturb_normal(nm, tp, facing, &space, surface.as_ref())
+                        }
+                        _ => n,
+                    };
                     // POV-Ray's parser keeps `caustics C` as the exponent 45·C.
                     f *= 1.0 + n.dot(ldir).abs().powf(45.0 * interior.caustics);
                 }
