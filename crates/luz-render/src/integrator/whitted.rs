@@ -1112,7 +1112,8 @@ impl<'a> Whitted<'a> {
             let w = weight * fil_col.abs().max_component();
             if w >= settings.adc_bailout {
                 secondary = true;
-                let (col, tir) = self.transmit(ray, p, n, hit, level, w, interiors, stats, info);
+                let (col, tir) =
+                    self.transmit(ray, p, n, facing, hit, level, w, interiors, stats, info);
                 let mut att_col = Vec3::ONE;
                 if !entering && interior.fade_distance.abs() > 1e-10 {
                     att_col = fade(
@@ -1139,12 +1140,7 @@ impl<'a> Whitted<'a> {
                 continue;
             }
             secondary = true;
-            let mut rdir = reflect_direction(d, n).normalize();
-            if rdir.dot(facing) < 0.0 {
-                // A bumped normal sent the ray into the surface: reflect about the
-                // surface's own normal instead (as POV-Ray does).
-                rdir = reflect_direction(d, facing).normalize();
-            }
+            let rdir = pov_reflection(d, n, facing);
             stats.reflected += 1;
             let rr = Ray::at_time(p, rdir, ray.time);
             let col = self.trace(
@@ -1180,6 +1176,7 @@ impl<'a> Whitted<'a> {
         ray: &Ray,
         p: Vec3,
         n: Vec3,
+        facing: Vec3,
         hit: &Hit,
         level: u32,
         weight: f64,
@@ -1228,7 +1225,7 @@ impl<'a> Whitted<'a> {
         let k = 1.0 + eta * eta * (c * c - 1.0);
         if k < 0.0 {
             // Total internal reflection: the transmitted weight goes to a reflected ray.
-            let rdir = reflect_direction(d, n).normalize();
+            let rdir = pov_reflection(d, n, facing);
             let r = Ray::at_time(p, rdir, ray.time);
             stats.reflected += 1;
             return (
@@ -1794,6 +1791,24 @@ pub(crate) fn texture_layers(t: &Texture) -> impl DoubleEndedIterator<Item = &Te
 #[inline]
 fn reflect_direction(d: Vec3, n: Vec3) -> Vec3 {
     d.reflect(n)
+}
+
+/// The direction of a reflected ray about the (perturbed) normal `n`, kept
+/// out of the surface whose own normal, facing the ray, is `facing`, as
+/// POV-Ray's ComputeReflection keeps it: a ray sent into the surface is
+/// reflected about the surface's normal instead where it also goes behind
+/// `n`, and otherwise mirrored back out across the surface.
+fn pov_reflection(d: Vec3, n: Vec3, facing: Vec3) -> Vec3 {
+    let r = reflect_direction(d, n);
+    let into = r.dot(facing);
+    if into >= 0.0 {
+        return r.normalize();
+    }
+    if r.dot(n) < 0.0 {
+        reflect_direction(d, facing).normalize()
+    } else {
+        (r - facing * (2.0 * into)).normalize()
+    }
 }
 
 /// Interior fading over a distance.

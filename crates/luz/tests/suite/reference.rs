@@ -2021,3 +2021,34 @@ fn splines_of_every_kind_give_povrays_values() {
     assert_eq!(pov.len(), 41, "POV-Ray printed {pov:?}");
     assert_eq!(luz, pov);
 }
+
+/// Bumped surfaces as POV-Ray's ComputeReflection and ComputeShadowTexture
+/// take them: a reflected ray that a bump sends into the surface is turned
+/// back out (also after total internal reflection, seen from inside a
+/// bumped water plane), and faked caustics follow the bumped normal.
+#[test]
+fn bumped_reflections_and_faked_caustics_match_povray() {
+    let Some(povray) = povray_binary() else {
+        return;
+    };
+    let dir = scratch("reference-bumped-reflection");
+    let water = "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
+        light_source { <0, 50, 0> rgb 1 }\n\
+        camera { angle 65 location <0, 6, -15> look_at <0, 2, 0> }\n\
+        plane { y, 0 pigment { rgb 0.6 } finish { ambient 0.1 diffuse 0.7 } }\n\
+        plane { y, 10 hollow on pigment { rgbf <0.7, 0.7, 1, 0.9> } finish { reflection 0.7 }\n\
+          interior { ior 1.1 caustics 1.0 } translate <5, 0, -10> normal { bumps 0.5 } }\n";
+    let mirror = "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
+        light_source { <-20, 30, -10> rgb 1 }\n\
+        camera { location <0, 1, -10> look_at <0, 0.5, 0> }\n\
+        sky_sphere { pigment { gradient y color_map { [0 rgb <0.8, 0.8, 1>] [1 rgb <0.1, 0.2, 0.6>] } } }\n\
+        plane { y, 0 pigment { rgb <0, 0.1, 0.2> } finish { reflection 0.8 } normal { ripples 0.8 scale 0.5 } }\n\
+        sphere { <0, 1, 5>, 1 pigment { rgb <1, 0.4, 0.2> } }\n";
+    // 0.0245 and 0.0000 measured (0.2055 and 0.0416 before these fixes).
+    all_within(
+        &povray,
+        &dir,
+        0.035,
+        [("water", water.to_string()), ("mirror", mirror.to_string())].into_iter(),
+    );
+}
