@@ -2580,10 +2580,12 @@ impl Parser {
                     normal = tex.layers.last().unwrap_or(&tex).normal.clone();
                     crate::textures::transform_normal(&mut normal, &obj.object.rest_transform());
                 }
+                // As POV-Ray, into the top layer of a layered texture.
+                let top = tex.layers.last().unwrap_or(&tex);
                 let mut piece = Texture {
-                    pigment: tex.pigment.clone(),
+                    pigment: top.pigment.clone(),
                     normal,
-                    finish: tex.finish,
+                    finish: top.finish,
                     layers: Vec::new(),
                     pattern: None,
                 };
@@ -2597,19 +2599,20 @@ impl Parser {
                 }
                 // Only the part just read goes into the object's space (the rest is
                 // there already).
+                let top = match tex.layers.last_mut() {
+                    Some(top) => top,
+                    None => &mut tex,
+                };
                 match &**k {
                     "pigment" => {
                         crate::textures::transform_pigment(&mut piece.pigment, &to_object);
-                        tex.pigment = piece.pigment;
+                        top.pigment = piece.pigment;
                     }
                     "normal" => {
                         crate::textures::transform_normal(&mut piece.normal, &to_object);
-                        match tex.layers.last_mut() {
-                            Some(top) => top.normal = piece.normal,
-                            None => tex.normal = piece.normal,
-                        }
+                        top.normal = piece.normal;
                     }
-                    "finish" => tex.finish = piece.finish,
+                    "finish" => top.finish = piece.finish,
                     _ => {}
                 }
                 tex

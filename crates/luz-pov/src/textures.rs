@@ -635,6 +635,12 @@ impl Parser {
         k: &str,
         span: Span,
     ) -> PResult<()> {
+        // A layered texture's head in POV-Ray is its top layer: that is the
+        // one `texture { LAYERED pigment { ... } }` changes.
+        let tex = match tex.layers.last_mut() {
+            Some(top) => top,
+            None => tex,
+        };
         match k {
             // POV-Ray reads a texture's pigment block into the pigment it has:
             // modifiers alone (`texture { T pigment { scale 2 } }`) change it.

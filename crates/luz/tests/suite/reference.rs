@@ -2052,3 +2052,32 @@ fn bumped_reflections_and_faked_caustics_match_povray() {
         [("water", water.to_string()), ("mirror", mirror.to_string())].into_iter(),
     );
 }
+
+/// A layered texture's pigment, finish and normal changed after it (in the
+/// texture block, or on the object) change its top layer, POV-Ray's head of
+/// the layers (stones.inc's T_Stone1, as interior/ballbox1.pov changes it).
+#[test]
+fn changes_to_a_layered_texture_reach_its_top_layer_as_in_povray() {
+    let (Some(povray), Some(inc)) = (povray_binary(), povray_includes()) else {
+        return;
+    };
+    let dir = scratch("reference-layered-changes");
+    for f in ["colors.inc", "stones.inc", "stones1.inc", "stones2.inc"] {
+        std::fs::copy(inc.join(f), dir.join(f)).unwrap();
+    }
+    let world = "#include \"colors.inc\"\n#include \"stones.inc\"\n\
+        camera { location <0, 3, -4> look_at 0 }\n\
+        light_source { <-30, 11, 20> rgb 1 }\n\
+        light_source { <31, 12, -20> rgb 1 }\n\
+        sphere { <0, 0.5, 1>, 1 pigment { rgb <1, 0, 0> } }\n";
+    let cases = [
+        ("in_block", "plane { y, -1.5 texture { T_Stone1 pigment { octaves 3 rotate 90*z } finish { reflection 0.1 } } }"),
+        ("on_object", "plane { y, -1.5 texture { T_Stone1 } pigment { rotate 90*z } normal { bumps 0.5 } }"),
+    ];
+    all_within(
+        &povray,
+        &dir,
+        0.01,
+        cases.iter().map(|(n, o)| (*n, format!("{world}{o}\n"))),
+    );
+}
