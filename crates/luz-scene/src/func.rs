@@ -544,6 +544,10 @@ pub enum Op {
     Unary(Unary),
     /// Pop b, replace a with `a op b`.
     Binary(Binary),
+    /// Replace the top `a` with `a op local` (a `Load` and a `Binary` in one).
+    BinaryLoad(Binary, u32),
+    /// Replace the top `a` with `a op constant` (a `Const` and a `Binary` in one).
+    BinaryConst(Binary, f64),
     /// Pop the top; jump to the instruction if it is 0.
     JumpIfZero(u32),
     /// Jump to the instruction.
@@ -672,6 +676,12 @@ impl Program {
                     sp -= 1;
                     stack[sp - 1] = b.apply(stack[sp - 1], stack[sp]);
                 }
+                Op::BinaryLoad(b, i) => {
+                    stack[sp - 1] = b.apply(stack[sp - 1], locals[i as usize]);
+                }
+                Op::BinaryConst(b, c) => {
+                    stack[sp - 1] = b.apply(stack[sp - 1], c);
+                }
                 Op::JumpIfZero(t) => {
                     sp -= 1;
                     if stack[sp] == 0.0 {
@@ -797,7 +807,51 @@ pub fn compile(def: &Def) -> Result<Program, String> {
         loops: Vec::new(),
     };
     c.emit(&def.body, 0)?;
+    c.p.ops = fuse(std::mem::take(&mut c.p.ops));
     Ok(c.p)
+}
+
+/// The program with each `Load` or `Const` that feeds a `Binary` fused
+/// into one instruction with it (half the dispatches of most arithmetic; the
+/// same operations in the same order). A `Binary` that a jump lands on
+/// stays apart; jumps are renumbered.
+fn fuse(ops: Vec<Op>) -> Vec<Op> {
+    let n = ops.len();
+    let mut target = vec![false; n + 1];
+    for op in &ops {
+        if let Op::Jump(t) | Op::JumpIfZero(t) = op {
+            target[*t as usize] = true;
+        }
+    }
+    let mut at = vec![0u32; n + 1];
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < n {
+        at[i] = out.len() as u32;
+        let fused = match (ops[i], ops.get(i + 1)) {
+            (Op::Load(l), Some(&Op::Binary(b))) if !target[i + 1] => Some(Op::BinaryLoad(b, l)),
+            (Op::Const(c), Some(&Op::Binary(b))) if !target[i + 1] => Some(Op::BinaryConst(b, c)),
+            _ => None,
+        };
+        match fused {
+            Some(op) => {
+                at[i + 1] = out.len() as u32;
+                out.push(op);
+                i += 2;
+            }
+            None => {
+                out.push(ops[i]);
+                i += 1;
+            }
+        }
+    }
+    at[n] = out.len() as u32;
+    for op in &mut out {
+        if let Op::Jump(t) | Op::JumpIfZero(t) = op {
+            *t = at[*t as usize];
+        }
+    }
+    out
 }
 
 struct Compiler {
@@ -828,7 +882,7 @@ impl Compiler {
             Op::Internal(id) => self.depth -= 2 + INTERNAL[id as usize].1,
             Op::Pattern(_) => self.depth -= 2,
             Op::Vector(i, _) => self.depth -= self.p.sources[i as usize].arity() - 1,
-            Op::Unary(_) | Op::Jump(_) => {}
+            Op::Unary(_) | Op::Jump(_) | Op::BinaryLoad(..) | Op::BinaryConst(..) => {}
         }
         self.p.stack = self.p.stack.max(self.depth);
         self.p.ops.push(op);
@@ -1026,8 +1080,24 @@ mod tests {
         );
         let prog = compile(&def(3, e)).unwrap();
         assert_eq!(prog.eval(&[3.0, 4.0, 0.0], &NoHost), 24.0);
-        assert!(prog.ops.contains(&Op::Const(1.0)));
-        assert!(!prog.ops.contains(&Op::Const(2.0)));
+        // (2 - 1) folded to 1, which the subtraction takes fused with it; each
+        // product takes its second x (y) fused: 6 instructions, not 9.
+        assert!(prog.ops.contains(&Op::BinaryConst(Binary::Sub, 1.0)));
+        assert_eq!(
+            prog.ops,
+            vec![
+                Op::Load(0),
+                Op::BinaryLoad(Binary::Mul, 0),
+                Op::Load(1),
+                Op::BinaryLoad(Binary::Mul, 1),
+                Op::Binary(Binary::Add),
+                Op::BinaryConst(Binary::Sub, 1.0),
+            ]
+        );
+        assert!(!prog
+            .ops
+            .iter()
+            .any(|op| matches!(op, Op::Const(c) | Op::BinaryConst(_, c) if *c == 2.0)));
         // x < 0 ? -x : sqrt(x)
         let s = Expr::Select(
             Box::new(Expr::Binary(Binary::Lt, p(0), k(0.0))),
