@@ -172,6 +172,35 @@ fn gif_heights(path: &Path) -> Result<HeightImage, ImageError> {
     })
 }
 
+/// A Fractint continuous-potential file (`height_field { pot "f.pot" }`):
+/// a GIF twice as wide as the field, whose left half holds each height's
+/// high byte and right half its low byte, as palette indices (the palette
+/// itself unused), as POV-Ray reads it.
+pub fn read_pot_heights(path: &Path) -> Result<HeightImage, ImageError> {
+    let (w, height, indices) = read_gif_palette_indices(path)?;
+    if w % 2 != 0 {
+        return Err(ImageError::malformed(
+            "POT",
+            format!(
+                "{}: a POT file's width is even ({w} is not)",
+                path.display()
+            ),
+        ));
+    }
+    let width = w / 2;
+    let heights = (0..height)
+        .flat_map(|y| {
+            let row = &indices[y * w..(y + 1) * w];
+            (0..width).map(move |x| u16::from(row[x]) << 8 | u16::from(row[x + width]))
+        })
+        .collect();
+    Ok(HeightImage {
+        width,
+        height,
+        heights,
+    })
+}
+
 /// A GIF's palette index of every pixel of its canvas (its first frame placed
 /// on it, index 0 around), rows top first: (width, height, indices).
 pub fn read_gif_palette_indices(path: &Path) -> Result<(usize, usize, Vec<u8>), ImageError> {
@@ -239,6 +268,29 @@ fn crate_heights(path: &Path, format: TextureFormat) -> Result<HeightImage, Imag
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_pot_file_pairs_its_halves_into_16_bit_heights() {
+        // 4 × 2 indices: the left two columns high bytes, the right two low.
+        let dir = std::env::temp_dir().join(format!("luz-pot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.pot");
+        let palette: Vec<u8> = (0..=255u8).flat_map(|i| [i, i, i]).collect();
+        let mut e =
+            gif::Encoder::new(std::fs::File::create(&path).unwrap(), 4, 2, &palette).unwrap();
+        let frame = gif::Frame {
+            width: 4,
+            height: 2,
+            buffer: std::borrow::Cow::Owned(vec![1, 2, 30, 40, 255, 0, 7, 9]),
+            ..gif::Frame::default()
+        };
+        e.write_frame(&frame).unwrap();
+        drop(e);
+        let h = read_pot_heights(&path).unwrap();
+        assert_eq!((h.width, h.height), (2, 2));
+        assert_eq!(h.heights, vec![1 << 8 | 30, 2 << 8 | 40, 255 << 8 | 7, 9]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn povrays_conversions() {

@@ -64,7 +64,9 @@ pub use flip::{
 pub use hdr_flip::{
     compute_hdr_flip, compute_hdr_flip_with_exposures, mean_hdr_flip, HdrExposures, HdrFlipResult,
 };
-pub use heights::{grey_height, read_gif_palette_indices, read_height_image, HeightImage};
+pub use heights::{
+    grey_height, read_gif_palette_indices, read_height_image, read_pot_heights, HeightImage,
+};
 pub use png_io::{
     read_png, read_png_palette_indices, read_png_rgba8, write_png_gray16, write_png_gray_alpha16,
     write_png_rgb16, write_png_rgb8, write_png_rgba16, write_png_rgba8,

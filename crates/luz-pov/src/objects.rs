@@ -1154,14 +1154,18 @@ impl Parser {
             (w, h, heights)
         } else {
             let mut format = None;
+            let mut pot = false;
             if let TokenKind::Ident(k) = &t.kind {
                 if let Some(f) = luz_image::TextureFormat::from_keyword(k) {
                     self.next()?;
                     format = Some(f);
-                } else if matches!(&**k, "iff" | "tiff" | "sys" | "pot") {
+                } else if &**k == "pot" {
+                    self.next()?;
+                    pot = true;
+                } else if matches!(&**k, "iff" | "tiff" | "sys") {
                     return Err(self.error_at(
                         t.span,
-                        format!("`{k}` height field images are not read by luz (png, gif, tga, ppm, pgm, jpeg, bmp, hdr and exr are)"),
+                        format!("`{k}` height field images are not read by luz (png, gif, pot, tga, ppm, pgm, jpeg, bmp, hdr and exr are)"),
                     ));
                 }
             }
@@ -1170,7 +1174,12 @@ impl Parser {
             let Some(path) = self.find_file(&name, name_span)? else {
                 return Err(self.error_at(name_span, format!("cannot find image file \"{name}\"")));
             };
-            let img = luz_image::read_height_image(&path, format).map_err(|e| {
+            let read = if pot {
+                luz_image::read_pot_heights(&path)
+            } else {
+                luz_image::read_height_image(&path, format)
+            };
+            let img = read.map_err(|e| {
                 self.error_at(
                     name_span,
                     format!("cannot read height field image \"{name}\": {e}"),
