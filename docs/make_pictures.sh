@@ -77,6 +77,10 @@ echo radiosity
 "$luz" render examples/hdr_sky.pov --width 480 --height 270 --method path --spp 256 --output "$out/hdr_sky.path.png" --quiet
 echo hdr_sky
 
+"$luz" render examples/parametric.pov --width 480 --height 360 --antialias 0.3 --output "$out/parametric.whitted.png" --quiet
+povray +Iexamples/parametric.pov "+O$out/parametric.povray.png" +W480 +H360 +A0.3 +WT2 -D -V >/dev/null 2>&1
+echo parametric
+
 pair whitted ../shared/scenes/whitted.pov
 pair radiosity_room ../shared/scenes/radiosity_room.pov
 pair soft_shadows ../shared/scenes/soft_shadows.pov
