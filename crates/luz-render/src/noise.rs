@@ -12,8 +12,9 @@
 //! `noise` is POV-Ray's "original" (generator 1) or "range corrected" (generator 2,
 //! 3.7's default) lattice noise: at each of the 8 corners of the unit cell, a
 //! linear function picked by hashing the corner, weighted by the s-curve
-//! `3f² - 2f³`. `dnoise` is the vector version used by turbulence. Generator 3
-//! (Perlin's) is evaluated as generator 2.
+//! `3f² - 2f³`. `dnoise` is the vector version used by turbulence (POV-Ray's
+//! for every generator). Generator 3 is Perlin's gradient noise on POV-Ray's
+//! own tables ([`perlin`]), generated as POV-Ray generates them too.
 
 use std::sync::OnceLock;
 
@@ -358,8 +359,13 @@ fn corners(p: Vec3) -> Corners {
     (d, w, m)
 }
 
-/// Solid noise in [0, 1] (`generator` 1: original; otherwise range corrected).
+/// Solid noise in [0, 1] (`generator` 1: original; 3: Perlin's; otherwise
+/// range corrected).
 pub fn noise(p: Vec3, generator: u8) -> f64 {
+    if generator == 3 {
+        // POV-Ray's correction of its tables' bias, clamped to [0, 1].
+        return (0.5 * (1.59 * perlin(p) + 0.985)).clamp(0.0, 1.0);
+    }
     let r = &tables().r;
     let (d, w, m) = corners(p);
     let mut sum = 0.0;
@@ -372,6 +378,117 @@ pub fn noise(p: Vec3, generator: u8) -> f64 {
     } else {
         ((sum + 1.05242) * 0.489_855_82).clamp(0.0, 1.0)
     }
+}
+
+/// Entries of generator 3's tables (a power of 2: coordinates are masked).
+const PERLIN_ENTRIES: usize = 2048;
+
+/// Generator 3's tables, as POV-Ray's InitSolidNoise makes them: 2048 unit
+/// gradients drawn uniformly in the unit ball by its linear congruential
+/// generator (`r = r·1812433253 + 12345` in 32 bits, a coordinate
+/// `((r >> 16) & 0x7FFF) mod 4096 − 2048` over 2048, redrawn outside the ball
+/// or too near its centre) and normalised; a permutation of 0..2048 shuffled
+/// in steps of two from the top by the same generator (its slot 2048, zero
+/// at first, takes part as in POV-Ray); both extended by their first
+/// entries so that an index plus one needs no wrap.
+struct PerlinTables {
+    perm: Vec<usize>,
+    grad: Vec<[f64; 3]>,
+}
+
+fn perlin_tables() -> &'static PerlinTables {
+    static T: OnceLock<PerlinTables> = OnceLock::new();
+    T.get_or_init(|| {
+        let n = PERLIN_ENTRIES;
+        let mut r: i32 = 1;
+        let mut next = || {
+            r = (i64::from(r) * 1_812_433_253 + 12_345) as i32;
+            ((r >> 16) & 0x7FFF) as usize
+        };
+        let mut grad = vec![[0.0; 3]; 2 * (n + 1)];
+        for g in grad.iter_mut().take(n) {
+            let v = loop {
+                let v: [f64; 3] =
+                    std::array::from_fn(|_| ((next() % (2 * n)) as f64 - n as f64) / n as f64);
+                let s = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+                if (1.0e-5..=1.0).contains(&s) {
+                    let k = 1.0 / s.sqrt();
+                    break v.map(|c| c * k);
+                }
+            };
+            *g = v;
+        }
+        let mut perm: Vec<usize> = (0..2 * (n + 1))
+            .map(|i| if i < n { i } else { 0 })
+            .collect();
+        let mut i = n;
+        while i > 0 {
+            let k = perm[i];
+            let j = next() % n;
+            perm[i] = perm[j];
+            perm[j] = k;
+            i -= 2;
+        }
+        for i in 0..n + 2 {
+            perm[n + i] = perm[i];
+            grad[n + i] = grad[i];
+        }
+        PerlinTables { perm, grad }
+    })
+}
+
+/// Perlin's gradient noise at `p` (about [-1, 1]), as POV-Ray's SolidNoise
+/// computes it: the lattice cell of `p` moved by POV-Ray's rollover offset,
+/// each corner's gradient dotted with the offset from it, blended by the
+/// s-curve along x, then y, then z.
+pub fn perlin(p: Vec3) -> f64 {
+    const ROLLOVER: f64 = 10_000_000.023_157_213;
+    let t = perlin_tables();
+    let mask = PERLIN_ENTRIES as i64 - 1;
+    let setup = |c: f64| {
+        let v = c + ROLLOVER;
+        let it = v.floor() as i64;
+        let b0 = (it & mask) as usize;
+        let b1 = ((b0 as i64 + 1) & mask) as usize;
+        let r0 = v - it as f64;
+        (b0, b1, r0, r0 - 1.0)
+    };
+    let (bx0, bx1, rx0, rx1) = setup(p.x);
+    let (by0, by1, ry0, ry1) = setup(p.y);
+    let (bz0, bz1, rz0, rz1) = setup(p.z);
+    let (i, j) = (t.perm[bx0], t.perm[bx1]);
+    let (b00, b10) = (t.perm[i + by0], t.perm[j + by0]);
+    let (b01, b11) = (t.perm[i + by1], t.perm[j + by1]);
+    let s = |x: f64| x * x * (3.0 - 2.0 * x);
+    let (sx, sy, sz) = (s(rx0), s(ry0), s(rz0));
+    let lerp = |t: f64, a: f64, b: f64| a + t * (b - a);
+    let at = |g: usize, x: f64, y: f64, z: f64| {
+        let q = t.grad[g];
+        x * q[0] + y * q[1] + z * q[2]
+    };
+    let a = lerp(
+        sx,
+        at(b00 + bz0, rx0, ry0, rz0),
+        at(b10 + bz0, rx1, ry0, rz0),
+    );
+    let b = lerp(
+        sx,
+        at(b01 + bz0, rx0, ry1, rz0),
+        at(b11 + bz0, rx1, ry1, rz0),
+    );
+    let c = lerp(sy, a, b);
+    let a = lerp(
+        sx,
+        at(b00 + bz1, rx0, ry0, rz1),
+        at(b10 + bz1, rx1, ry0, rz1),
+    );
+    let b = lerp(
+        sx,
+        at(b01 + bz1, rx0, ry1, rz1),
+        at(b11 + bz1, rx1, ry1, rz1),
+    );
+    let d = lerp(sy, a, b);
+    lerp(sz, c, d)
 }
 
 /// Vector noise (each component a lattice noise of its own), about [-1, 1].

@@ -532,6 +532,10 @@ fn noise_patterns_and_normals_match_povray() {
         ("dents", 0.01),
         ("granite", 0.01),
         ("granite noise_generator 1", 0.01),
+        // Perlin's noise (generator 3) on POV-Ray's own generated tables.
+        ("bozo noise_generator 3", 0.01),
+        ("wrinkles noise_generator 3", 0.01),
+        ("agate noise_generator 3", 0.01),
         ("marble turbulence 0.8", 0.01),
         (
             "wood turbulence <0.2, 0.05, 0> octaves 3 lambda 2.5 omega 0.7",
