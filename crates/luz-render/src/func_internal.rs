@@ -26,7 +26,6 @@
 //! no pattern, and POV-Ray then returns 0, as [`internal`] does.
 
 use std::f64::consts::{PI, SQRT_2, TAU};
-use std::sync::OnceLock;
 
 use luz_math::Vec3;
 use luz_scene::func::INTERNAL;
@@ -200,124 +199,9 @@ fn generator(v: f64) -> u8 {
 #[inline]
 fn noise_any(p: Vec3, g: u8) -> f64 {
     match g {
-        3 => (0.5 * (1.59 * perlin(p) + 0.985)).clamp(0.0, 1.0),
-        2 => noise(p, 2),
+        2 | 3 => noise(p, g),
         _ => noise(p, 1),
     }
-}
-
-/// The tables of POV-Ray's Perlin noise (generator 3): 2048 random unit
-/// gradients and a partly shuffled permutation of 0..2048, both repeated so
-/// that lookups need no wrap.
-struct PerlinTables {
-    perm: [u16; PERLIN_SLOTS],
-    grad: [[f64; 3]; PERLIN_SLOTS],
-}
-
-const PERLIN_N: usize = 2048;
-const PERLIN_SLOTS: usize = 2 * (PERLIN_N + 1);
-
-fn perlin_tables() -> &'static PerlinTables {
-    static T: OnceLock<PerlinTables> = OnceLock::new();
-    T.get_or_init(|| {
-        let mut t = PerlinTables {
-            perm: [0; PERLIN_SLOTS],
-            grad: [[0.0; 3]; PERLIN_SLOTS],
-        };
-        // The same 32-bit linear congruential generator as the lattice noise,
-        // starting from 1; 15 bits taken from bit 16 up.
-        let mut state: i32 = 1;
-        let mut next = move || {
-            state = state.wrapping_mul(1_812_433_253).wrapping_add(12345);
-            (state >> 16) & 0x7FFF
-        };
-        // Gradients: rejection sampling in the unit ball, then normalised.
-        for g in t.grad.iter_mut().take(PERLIN_N) {
-            let v = loop {
-                let mut v = [0.0; 3];
-                for c in &mut v {
-                    *c = f64::from(next() % (2 * PERLIN_N as i32) - PERLIN_N as i32)
-                        / PERLIN_N as f64;
-                }
-                let s = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-                if (1.0e-5..=1.0).contains(&s) {
-                    let k = 1.0 / s.sqrt();
-                    break [v[0] * k, v[1] * k, v[2] * k];
-                }
-            };
-            *g = v;
-        }
-        // Permutation: the identity on 0..2048 (slot 2048 is 0), every second
-        // slot from 2048 down swapped with a random one.
-        for (i, slot) in t.perm.iter_mut().take(PERLIN_N).enumerate() {
-            *slot = i as u16;
-        }
-        let mut i = PERLIN_N;
-        while i > 0 {
-            let j = (next() % PERLIN_N as i32) as usize;
-            t.perm.swap(i, j);
-            i -= 2;
-        }
-        // The repeat, in order (it reads slots it has already written).
-        for i in 0..PERLIN_N + 2 {
-            t.perm[PERLIN_N + i] = t.perm[i];
-            t.grad[PERLIN_N + i] = t.grad[i];
-        }
-        t
-    })
-}
-
-/// POV-Ray's Perlin gradient noise (`SolidNoise`), about [-0.6, 0.6].
-fn perlin(p: Vec3) -> f64 {
-    let t = perlin_tables();
-    // The coordinates are offset by a large constant first, as POV-Ray does
-    // (which also costs the same bits of precision).
-    let setup = |v: f64| {
-        let s = v + 10_000_000.023_157_213;
-        let i = s.floor() as i32;
-        let b0 = (i & (PERLIN_N as i32 - 1)) as usize;
-        let r0 = s - f64::from(i);
-        (b0, (b0 + 1) & (PERLIN_N - 1), r0, r0 - 1.0)
-    };
-    let (bx0, bx1, rx0, rx1) = setup(p.x);
-    let (by0, by1, ry0, ry1) = setup(p.y);
-    let (bz0, bz1, rz0, rz1) = setup(p.z);
-    let i = usize::from(t.perm[bx0]);
-    let j = usize::from(t.perm[bx1]);
-    let b00 = usize::from(t.perm[i + by0]);
-    let b10 = usize::from(t.perm[j + by0]);
-    let b01 = usize::from(t.perm[i + by1]);
-    let b11 = usize::from(t.perm[j + by1]);
-    let scurve = |v: f64| v * v * (3.0 - 2.0 * v);
-    let lerp = |s: f64, a: f64, b: f64| a + s * (b - a);
-    let at = |k: usize, rx: f64, ry: f64, rz: f64| {
-        let g = &t.grad[k];
-        rx * g[0] + ry * g[1] + rz * g[2]
-    };
-    let (sx, sy, sz) = (scurve(rx0), scurve(ry0), scurve(rz0));
-    let a = lerp(
-        sx,
-        at(b00 + bz0, rx0, ry0, rz0),
-        at(b10 + bz0, rx1, ry0, rz0),
-    );
-    let b = lerp(
-        sx,
-        at(b01 + bz0, rx0, ry1, rz0),
-        at(b11 + bz0, rx1, ry1, rz0),
-    );
-    let c = lerp(sy, a, b);
-    let a = lerp(
-        sx,
-        at(b00 + bz1, rx0, ry0, rz1),
-        at(b10 + bz1, rx1, ry0, rz1),
-    );
-    let b = lerp(
-        sx,
-        at(b01 + bz1, rx0, ry1, rz1),
-        at(b11 + bz1, rx1, ry1, rz1),
-    );
-    let d = lerp(sy, a, b);
-    lerp(sz, c, d)
 }
 
 /// The cross section of the helices and the spiral: a circle for `shape` 1,

@@ -380,92 +380,96 @@ pub fn noise(p: Vec3, generator: u8) -> f64 {
     }
 }
 
-/// Entries of generator 3's tables (a power of 2: coordinates are masked).
-const PERLIN_ENTRIES: usize = 2048;
-
-/// Generator 3's tables, as POV-Ray's InitSolidNoise makes them: 2048 unit
-/// gradients drawn uniformly in the unit ball by its linear congruential
-/// generator (`r = r·1812433253 + 12345` in 32 bits, a coordinate
-/// `((r >> 16) & 0x7FFF) mod 4096 − 2048` over 2048, redrawn outside the ball
-/// or too near its centre) and normalised; a permutation of 0..2048 shuffled
-/// in steps of two from the top by the same generator (its slot 2048, zero
-/// at first, takes part as in POV-Ray); both extended by their first
-/// entries so that an index plus one needs no wrap.
+/// The tables of POV-Ray's Perlin noise (generator 3): 2048 random unit
+/// gradients and a partly shuffled permutation of 0..2048, both repeated so
+/// that lookups need no wrap.
 struct PerlinTables {
-    perm: Vec<usize>,
-    grad: Vec<[f64; 3]>,
+    perm: [u16; PERLIN_SLOTS],
+    grad: [[f64; 3]; PERLIN_SLOTS],
 }
+
+const PERLIN_N: usize = 2048;
+const PERLIN_SLOTS: usize = 2 * (PERLIN_N + 1);
 
 fn perlin_tables() -> &'static PerlinTables {
     static T: OnceLock<PerlinTables> = OnceLock::new();
     T.get_or_init(|| {
-        let n = PERLIN_ENTRIES;
-        let mut r: i32 = 1;
-        let mut next = || {
-            r = (i64::from(r) * 1_812_433_253 + 12_345) as i32;
-            ((r >> 16) & 0x7FFF) as usize
+        let mut t = PerlinTables {
+            perm: [0; PERLIN_SLOTS],
+            grad: [[0.0; 3]; PERLIN_SLOTS],
         };
-        let mut grad = vec![[0.0; 3]; 2 * (n + 1)];
-        for g in grad.iter_mut().take(n) {
+        // The same 32-bit linear congruential generator as the lattice noise,
+        // starting from 1; 15 bits taken from bit 16 up.
+        let mut state: i32 = 1;
+        let mut next = move || {
+            state = state.wrapping_mul(1_812_433_253).wrapping_add(12345);
+            (state >> 16) & 0x7FFF
+        };
+        // Gradients: rejection sampling in the unit ball, then normalised.
+        for g in t.grad.iter_mut().take(PERLIN_N) {
             let v = loop {
-                let v: [f64; 3] =
-                    std::array::from_fn(|_| ((next() % (2 * n)) as f64 - n as f64) / n as f64);
+                let mut v = [0.0; 3];
+                for c in &mut v {
+                    *c = f64::from(next() % (2 * PERLIN_N as i32) - PERLIN_N as i32)
+                        / PERLIN_N as f64;
+                }
                 let s = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
                 if (1.0e-5..=1.0).contains(&s) {
                     let k = 1.0 / s.sqrt();
-                    break v.map(|c| c * k);
+                    break [v[0] * k, v[1] * k, v[2] * k];
                 }
             };
             *g = v;
         }
-        let mut perm: Vec<usize> = (0..2 * (n + 1))
-            .map(|i| if i < n { i } else { 0 })
-            .collect();
-        let mut i = n;
+        // Permutation: the identity on 0..2048 (slot 2048 is 0), every second
+        // slot from 2048 down swapped with a random one.
+        for (i, slot) in t.perm.iter_mut().take(PERLIN_N).enumerate() {
+            *slot = i as u16;
+        }
+        let mut i = PERLIN_N;
         while i > 0 {
-            let k = perm[i];
-            let j = next() % n;
-            perm[i] = perm[j];
-            perm[j] = k;
+            let j = (next() % PERLIN_N as i32) as usize;
+            t.perm.swap(i, j);
             i -= 2;
         }
-        for i in 0..n + 2 {
-            perm[n + i] = perm[i];
-            grad[n + i] = grad[i];
+        // The repeat, in order (it reads slots it has already written).
+        for i in 0..PERLIN_N + 2 {
+            t.perm[PERLIN_N + i] = t.perm[i];
+            t.grad[PERLIN_N + i] = t.grad[i];
         }
-        PerlinTables { perm, grad }
+        t
     })
 }
 
-/// Perlin's gradient noise at `p` (about [-1, 1]), as POV-Ray's SolidNoise
-/// computes it: the lattice cell of `p` moved by POV-Ray's rollover offset,
-/// each corner's gradient dotted with the offset from it, blended by the
-/// s-curve along x, then y, then z.
+/// POV-Ray's Perlin gradient noise (`SolidNoise`, noise generator 3),
+/// about [-0.6, 0.6].
 pub fn perlin(p: Vec3) -> f64 {
-    const ROLLOVER: f64 = 10_000_000.023_157_213;
     let t = perlin_tables();
-    let mask = PERLIN_ENTRIES as i64 - 1;
-    let setup = |c: f64| {
-        let v = c + ROLLOVER;
-        let it = v.floor() as i64;
-        let b0 = (it & mask) as usize;
-        let b1 = ((b0 as i64 + 1) & mask) as usize;
-        let r0 = v - it as f64;
-        (b0, b1, r0, r0 - 1.0)
+    // The coordinates are offset by a large constant first, as POV-Ray does
+    // (which also costs the same bits of precision).
+    let setup = |v: f64| {
+        let s = v + 10_000_000.023_157_213;
+        let i = s.floor() as i32;
+        let b0 = (i & (PERLIN_N as i32 - 1)) as usize;
+        let r0 = s - f64::from(i);
+        (b0, (b0 + 1) & (PERLIN_N - 1), r0, r0 - 1.0)
     };
     let (bx0, bx1, rx0, rx1) = setup(p.x);
     let (by0, by1, ry0, ry1) = setup(p.y);
     let (bz0, bz1, rz0, rz1) = setup(p.z);
-    let (i, j) = (t.perm[bx0], t.perm[bx1]);
-    let (b00, b10) = (t.perm[i + by0], t.perm[j + by0]);
-    let (b01, b11) = (t.perm[i + by1], t.perm[j + by1]);
-    let s = |x: f64| x * x * (3.0 - 2.0 * x);
-    let (sx, sy, sz) = (s(rx0), s(ry0), s(rz0));
-    let lerp = |t: f64, a: f64, b: f64| a + t * (b - a);
-    let at = |g: usize, x: f64, y: f64, z: f64| {
-        let q = t.grad[g];
-        x * q[0] + y * q[1] + z * q[2]
+    let i = usize::from(t.perm[bx0]);
+    let j = usize::from(t.perm[bx1]);
+    let b00 = usize::from(t.perm[i + by0]);
+    let b10 = usize::from(t.perm[j + by0]);
+    let b01 = usize::from(t.perm[i + by1]);
+    let b11 = usize::from(t.perm[j + by1]);
+    let scurve = |v: f64| v * v * (3.0 - 2.0 * v);
+    let lerp = |s: f64, a: f64, b: f64| a + s * (b - a);
+    let at = |k: usize, rx: f64, ry: f64, rz: f64| {
+        let g = &t.grad[k];
+        rx * g[0] + ry * g[1] + rz * g[2]
     };
+    let (sx, sy, sz) = (scurve(rx0), scurve(ry0), scurve(rz0));
     let a = lerp(
         sx,
         at(b00 + bz0, rx0, ry0, rz0),
