@@ -990,12 +990,7 @@ impl Parser {
                     }
                     Binding::Ref { scope, name: n } => {
                         let (s, n) = (*scope, n.clone());
-                        if let Some((si, key)) = self.follow(s, &n) {
-                            self.scopes[si].insert(key, Binding::Value(value));
-                        } else {
-                            let last = self.scopes.len() - 1;
-                            self.scopes[s.min(last)].insert(n, Binding::Value(value));
-                        }
+                        self.assign_through(s, n, value);
                         return;
                     }
                 }
@@ -1004,15 +999,33 @@ impl Parser {
         self.scopes[0].insert(name, Binding::Value(value));
     }
 
-    /// `#local`: bind in the innermost scope.
+    /// Assign `value` to the variable a by-reference parameter names (`name`
+    /// in scope `scope`, or what that refers to in turn).
+    fn assign_through(&mut self, scope: usize, name: Rc<str>, value: Value) {
+        if let Some((si, key)) = self.follow(scope, &name) {
+            self.scopes[si].insert(key, Binding::Value(value));
+        } else {
+            let last = self.scopes.len() - 1;
+            self.scopes[scope.min(last)].insert(name, Binding::Value(value));
+        }
+    }
+
+    /// `#local`: bind in the innermost scope. A macro's parameter passed by
+    /// reference (a lone identifier) stays one: assigning to it assigns to
+    /// the caller's variable, as in POV-Ray.
     pub(crate) fn declare_local(&mut self, name: Rc<str>, value: Value) {
         let top = self.scopes.len() - 1;
-        self.scopes[top].insert(name, Binding::Value(value));
+        self.declare_local_in(top, name, value);
     }
 
     /// `#local` into scope `scope` (or the innermost, if that one has closed).
     pub(crate) fn declare_local_in(&mut self, scope: usize, name: Rc<str>, value: Value) {
         let at = scope.min(self.scopes.len() - 1);
+        if let Some(Binding::Ref { scope: s, name: n }) = self.scopes[at].get(&*name) {
+            let (s, n) = (*s, n.clone());
+            self.assign_through(s, n, value);
+            return;
+        }
         self.scopes[at].insert(name, Binding::Value(value));
     }
 

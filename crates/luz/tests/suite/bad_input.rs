@@ -392,6 +392,52 @@ fn a_break_in_a_macro_ends_the_macro() {
     );
 }
 
+/// A lone identifier passed to a macro is passed by reference, as in
+/// POV-Ray: `#local` or `#declare` of the parameter inside the macro changes
+/// the caller's variable (a global, a caller's local, a vector); anything
+/// else is passed by value. (language/tracevines.pov grows its vines by it;
+/// POV-Ray prints the same lines.)
+#[test]
+fn macro_arguments_that_are_identifiers_are_passed_by_reference() {
+    let dir = scratch("macro-by-reference");
+    let scene = dir.join("r.pov");
+    std::fs::write(
+        &scene,
+        "#macro M(A) #local A = A + 1; #end\n#macro D(A) #declare A = A * 10; #end\n\
+         #declare X = 1;\nM(X)\n#debug concat(\"after local \", str(X,0,0), \"\\n\")\n\
+         D(X)\n#debug concat(\"after declare \", str(X,0,0), \"\\n\")\n\
+         #macro Outer()\n  #local Y = 5;\n  M(Y)\n  #debug concat(\"after nested \", str(Y,0,0), \"\\n\")\n#end\nOuter()\n\
+         #declare V = <1,2,3>;\n#macro MV(A) #local A = A + <1,1,1>; #end\nMV(V)\n\
+         #debug concat(\"after vector \", vstr(3,V,\",\",0,0), \"\\n\")\n\
+         M(X + 0)\n#debug concat(\"after value \", str(X,0,0), \"\\n\")\n\
+         sphere { 0, 1 }\n",
+    )
+    .unwrap();
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "-F",
+    ]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("after")).collect();
+    assert_eq!(
+        lines,
+        [
+            "after local 2",
+            "after declare 20",
+            "after nested 6",
+            "after vector 2,3,4",
+            "after value 20"
+        ],
+        "{err}"
+    );
+}
+
 #[test]
 fn deep_nesting_is_an_error_not_a_crash() {
     let dir = scratch("bad-nesting");
