@@ -77,34 +77,40 @@ impl Function {
 pub struct Spline {
     /// `(t, point)` in increasing `t`.
     pub points: Vec<(f64, Num)>,
-    /// `linear_spline`, `quadratic_spline`, `cubic_spline` or `natural_spline`.
-    pub kind: func::SplineKind,
+    /// The same points as the interpolating curve (its kind, and what it
+    /// precomputes), built once: what `S(t)` and spline functions evaluate.
+    curve: Arc<func::Spline>,
 }
 
 impl Spline {
+    /// The spline of `kind` through `points` (in increasing `t`).
+    pub fn new(points: Vec<(f64, Num)>, kind: func::SplineKind) -> Spline {
+        let curve = Arc::new(func::Spline::new(
+            kind,
+            points.iter().map(|(t, v)| (*t, v.c)).collect(),
+        ));
+        Spline { points, curve }
+    }
+
+    /// `linear_spline`, `quadratic_spline`, `cubic_spline` or `natural_spline`.
+    pub fn kind(&self) -> func::SplineKind {
+        self.curve.kind
+    }
+
     /// The point at `t` (the first point's kind of value).
     pub fn eval(&self, t: f64) -> Num {
         let Some(first) = self.points.first() else {
             return Num::vec3(Vec3::ZERO);
         };
-        let points: Vec<(f64, [f64; 5])> = self.points.iter().map(|(t, v)| (*t, v.c)).collect();
-        let second = if self.kind == func::SplineKind::Natural {
-            func::natural_second_derivatives(&points)
-        } else {
-            Vec::new()
-        };
         Num {
-            c: func::spline_value(self.kind, &points, &second, t),
+            c: self.curve.eval(t),
             ..first.1
         }
     }
 
     /// The spline as a function's source.
-    pub fn to_source(&self) -> func::Spline {
-        func::Spline::new(
-            self.kind,
-            self.points.iter().map(|(t, v)| (*t, v.c)).collect(),
-        )
+    pub fn to_source(&self) -> Arc<func::Spline> {
+        self.curve.clone()
     }
 }
 
@@ -265,7 +271,7 @@ impl Parser {
                         }
                     }
                 };
-                Function::Vector(Source::Spline(Arc::new(sp.to_source())))
+                Function::Vector(Source::Spline(sp.to_source()))
             }
         };
         self.expect("}", "to close the function")?;
@@ -612,7 +618,7 @@ impl Parser {
                     self.next()?;
                     if let Some(Value::Spline(s)) = self.lookup(k) {
                         points = s.points.clone();
-                        kind = s.kind;
+                        kind = s.kind();
                     }
                 }
                 _ => {
@@ -626,6 +632,6 @@ impl Parser {
         }
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         let _ = span;
-        Ok(Spline { points, kind })
+        Ok(Spline::new(points, kind))
     }
 }

@@ -470,29 +470,13 @@ pub fn perlin(p: Vec3) -> f64 {
         rx * g[0] + ry * g[1] + rz * g[2]
     };
     let (sx, sy, sz) = (scurve(rx0), scurve(ry0), scurve(rz0));
-    let a = lerp(
-        sx,
-        at(b00 + bz0, rx0, ry0, rz0),
-        at(b10 + bz0, rx1, ry0, rz0),
-    );
-    let b = lerp(
-        sx,
-        at(b01 + bz0, rx0, ry1, rz0),
-        at(b11 + bz0, rx1, ry1, rz0),
-    );
-    let c = lerp(sy, a, b);
-    let a = lerp(
-        sx,
-        at(b00 + bz1, rx0, ry0, rz1),
-        at(b10 + bz1, rx1, ry0, rz1),
-    );
-    let b = lerp(
-        sx,
-        at(b01 + bz1, rx0, ry1, rz1),
-        at(b11 + bz1, rx1, ry1, rz1),
-    );
-    let d = lerp(sy, a, b);
-    lerp(sz, c, d)
+    // The cell's face at z offset `rz` (lattice row `bz`), blended in x then y.
+    let face = |bz: usize, rz: f64| {
+        let a = lerp(sx, at(b00 + bz, rx0, ry0, rz), at(b10 + bz, rx1, ry0, rz));
+        let b = lerp(sx, at(b01 + bz, rx0, ry1, rz), at(b11 + bz, rx1, ry1, rz));
+        lerp(sy, a, b)
+    };
+    lerp(sz, face(bz0, rz0), face(bz1, rz1))
 }
 
 /// Vector noise (each component a lattice noise of its own), about [-1, 1].

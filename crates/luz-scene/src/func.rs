@@ -363,7 +363,7 @@ impl Spline {
 /// (zero at both ends), per component: the tridiagonal system solved by
 /// elimination.
 #[allow(clippy::needless_range_loop)] // one component of every row at a time
-pub fn natural_second_derivatives(points: &[(f64, [f64; 5])]) -> Vec<[f64; 5]> {
+fn natural_second_derivatives(points: &[(f64, [f64; 5])]) -> Vec<[f64; 5]> {
     let n = points.len();
     let mut m = vec![[0.0; 5]; n];
     if n < 3 {
@@ -397,7 +397,7 @@ pub fn natural_second_derivatives(points: &[(f64, [f64; 5])]) -> Vec<[f64; 5]> {
 
 /// The value of a spline of `kind` through `points` at `t` (`second`: the
 /// natural spline's second derivatives, unused by the other kinds).
-pub fn spline_value(
+fn spline_value(
     kind: SplineKind,
     points: &[(f64, [f64; 5])],
     second: &[[f64; 5]],

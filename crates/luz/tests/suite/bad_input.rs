@@ -349,22 +349,16 @@ fn every_parse_error_message_is_located_where_it_is() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// A `#break` in a macro's body, outside the macro's own loops, ends the macro
-/// (as in POV-Ray 3.7), not the caller's `#while`.
-#[test]
-fn a_break_in_a_macro_ends_the_macro() {
-    let dir = scratch("break-macro");
-    let scene = dir.join("b.pov");
-    std::fs::write(
-        &scene,
-        "#macro M(N)\n  #debug concat(\"in M \", str(N,0,0), \"\\n\")\n  #if (1) #break #end\n  #debug \"after break\\n\"\n#end\n\
-         #declare I = 0;\n#while (I < 3)\n  #declare I = I + 1;\n  M(I)\n  #debug concat(\"after M \", str(I,0,0), \"\\n\")\n#end\n\
-         #debug \"done\\n\"\nsphere { 0, 1 }\n",
-    )
-    .unwrap();
+/// What luz prints (`#debug`) rendering `scene` at 8 × 8, written to a
+/// fresh folder `name`: all of it, and the lines `keep` keeps. The render
+/// must succeed.
+fn debug_lines(name: &str, scene: &str, keep: impl Fn(&str) -> bool) -> (String, Vec<String>) {
+    let dir = scratch(name);
+    let path = dir.join("s.pov");
+    std::fs::write(&path, scene).unwrap();
     let o = run(&[
         "render",
-        scene.to_str().unwrap(),
+        path.to_str().unwrap(),
         "--width",
         "8",
         "--height",
@@ -373,10 +367,25 @@ fn a_break_in_a_macro_ends_the_macro() {
     ]);
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
-    let lines: Vec<&str> = err
+    let lines = err
         .lines()
-        .filter(|l| l.starts_with("in M") || l.starts_with("after") || *l == "done")
+        .filter(|l| keep(l))
+        .map(str::to_string)
         .collect();
+    (err, lines)
+}
+
+/// A `#break` in a macro's body, outside the macro's own loops, ends the macro
+/// (as in POV-Ray 3.7), not the caller's `#while`.
+#[test]
+fn a_break_in_a_macro_ends_the_macro() {
+    let (err, lines) = debug_lines(
+        "break-macro",
+        "#macro M(N)\n  #debug concat(\"in M \", str(N,0,0), \"\\n\")\n  #if (1) #break #end\n  #debug \"after break\\n\"\n#end\n\
+         #declare I = 0;\n#while (I < 3)\n  #declare I = I + 1;\n  M(I)\n  #debug concat(\"after M \", str(I,0,0), \"\\n\")\n#end\n\
+         #debug \"done\\n\"\nsphere { 0, 1 }\n",
+        |l| l.starts_with("in M") || l.starts_with("after") || l == "done",
+    );
     assert_eq!(
         lines,
         [
@@ -399,10 +408,8 @@ fn a_break_in_a_macro_ends_the_macro() {
 /// POV-Ray prints the same lines.)
 #[test]
 fn macro_arguments_that_are_identifiers_are_passed_by_reference() {
-    let dir = scratch("macro-by-reference");
-    let scene = dir.join("r.pov");
-    std::fs::write(
-        &scene,
+    let (err, lines) = debug_lines(
+        "macro-by-reference",
         "#macro M(A) #local A = A + 1; #end\n#macro D(A) #declare A = A * 10; #end\n\
          #declare X = 1;\nM(X)\n#debug concat(\"after local \", str(X,0,0), \"\\n\")\n\
          D(X)\n#debug concat(\"after declare \", str(X,0,0), \"\\n\")\n\
@@ -411,20 +418,8 @@ fn macro_arguments_that_are_identifiers_are_passed_by_reference() {
          #debug concat(\"after vector \", vstr(3,V,\",\",0,0), \"\\n\")\n\
          M(X + 0)\n#debug concat(\"after value \", str(X,0,0), \"\\n\")\n\
          sphere { 0, 1 }\n",
-    )
-    .unwrap();
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "--width",
-        "8",
-        "--height",
-        "8",
-        "-F",
-    ]);
-    let err = stderr(&o);
-    assert!(o.status.success(), "{err}");
-    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("after")).collect();
+        |l| l.starts_with("after"),
+    );
     assert_eq!(
         lines,
         [

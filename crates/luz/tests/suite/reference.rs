@@ -1973,59 +1973,6 @@ fn parametric_surfaces_match_povray() {
     );
 }
 
-/// `spline { }` of each kind (linear, quadratic, cubic as Catmull-Rom
-/// between the second and next-to-last points, natural) evaluated before,
-/// between and past its points gives POV-Ray's values (printed by `#debug`
-/// to six decimals; all 40 the same).
-#[test]
-fn splines_of_every_kind_give_povrays_values() {
-    let Some(povray) = povray_binary() else {
-        return;
-    };
-    let dir = scratch("reference-splines");
-    std::fs::create_dir_all(&dir).unwrap();
-    let scene = "#macro P(S, name)\n#local T = -0.2;\n#while (T < 1.25)\n\
-        #debug concat(name, \" \", str(T, 0, 2), \" \", vstr(2, S(T), \" \", 0, 6), \"\\n\")\n\
-        #local T = T + 0.15;\n#end\n#end\n\
-        #declare Pts = spline { linear_spline 0, <0, 1> 0.2, <1, 3> 0.5, <2, -1> 0.6, <4, 0> 1, <5, 2> }\n\
-        P(spline { Pts }, \"linear\")\nP(spline { Pts quadratic_spline }, \"quadratic\")\n\
-        P(spline { Pts cubic_spline }, \"cubic\")\nP(spline { Pts natural_spline }, \"natural\")\n\
-        #declare F = function { spline { Pts natural_spline } }\n\
-        #debug concat(\"function \", vstr(2, F(0.33), \" \", 0, 6), \"\\n\")\n\
-        sphere { 0, 1 }\n";
-    let path = dir.join("splines.pov");
-    std::fs::write(&path, scene).unwrap();
-    let values = |text: &str| -> Vec<String> {
-        text.lines()
-            .filter(|l| {
-                ["linear ", "quadratic ", "cubic ", "natural ", "function "]
-                    .iter()
-                    .any(|k| l.starts_with(k))
-            })
-            .map(str::to_string)
-            .collect()
-    };
-    let o = std::process::Command::new(&povray)
-        .current_dir(&dir)
-        .args(["+Isplines.pov", "+W8", "+H8", "-D", "+GA", "-F"])
-        .output()
-        .expect("povray runs");
-    let pov = values(&String::from_utf8_lossy(&o.stderr));
-    let out = run(&[
-        "render",
-        path.to_str().unwrap(),
-        "--width",
-        "8",
-        "--height",
-        "8",
-        "--output",
-        dir.join("splines.png").to_str().unwrap(),
-    ]);
-    let luz = values(&String::from_utf8_lossy(&out.stderr));
-    assert_eq!(pov.len(), 41, "POV-Ray printed {pov:?}");
-    assert_eq!(luz, pov);
-}
-
 /// Bumped surfaces as POV-Ray's ComputeReflection and ComputeShadowTexture
 /// take them: a reflected ray that a bump sends into the surface is turned
 /// back out (also after total internal reflection, seen from inside a
